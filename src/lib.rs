@@ -1,0 +1,14 @@
+//! ambrotor: flexible rotors on active magnetic bearings.
+//!
+//! Data flows one way, and the module tree follows it:
+//!
+//! ```text
+//! input (rotor file) → fe (finite elements) → modal (modes, Campbell)
+//!   → erom → multibody → statespace → control → closedloop → analysis → report
+//! ```
+//!
+//! `linalg` holds numerical kernels (balancing, matrix exponential, Lyapunov and Riccati solvers)
+//! that faer does not provide; every other module may use it, it uses none of them.
+
+pub mod linalg;
+pub mod statespace;

@@ -1,0 +1,6 @@
+//! Numerical kernels that faer does not provide (see `../shared/design/dependencies.md`).
+
+pub mod balance;
+pub mod care;
+pub mod expm;
+pub mod lyapunov;

@@ -1,0 +1,1 @@
+//! Linear time-invariant state-space models.
