@@ -1,0 +1,121 @@
+//! The rotor file as written: serde structures that keep the position of every value, so that
+//! validation (`validate.rs`) can point at the line of a bad one. Unknown keys are refused.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+pub(crate) type S<T> = Spanned<T>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawFile {
+    pub rotor: Option<RawRotor>,
+    pub model: Option<RawModel>,
+    #[serde(default)]
+    pub material: Vec<S<RawMaterial>>,
+    #[serde(default)]
+    pub shaft: Vec<S<RawShaft>>,
+    #[serde(default)]
+    pub disk: Vec<S<RawDisk>>,
+    #[serde(default)]
+    pub bearing: Vec<S<RawBearing>>,
+    #[serde(default)]
+    pub amb: Vec<S<RawAmb>>,
+    #[serde(default)]
+    pub sensor: Vec<S<RawSensor>>,
+    pub erom: Option<S<RawErom>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRotor {
+    pub name: Option<String>,
+    pub description: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawModel {
+    pub shear: Option<bool>,
+    pub rotary_inertia: Option<bool>,
+    pub gyroscopic: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawMaterial {
+    pub name: S<String>,
+    pub density: S<f64>,
+    pub youngs_modulus: S<f64>,
+    pub poisson_ratio: Option<S<f64>>,
+    pub shear_modulus: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawShaft {
+    pub length: S<f64>,
+    pub outer_diameter: S<f64>,
+    pub inner_diameter: Option<S<f64>>,
+    pub material: S<String>,
+    pub elements: S<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDisk {
+    pub name: Option<String>,
+    pub z: S<f64>,
+    pub mass: Option<S<f64>>,
+    pub polar_inertia: Option<S<f64>>,
+    pub diametral_inertia: Option<S<f64>>,
+    pub width: Option<S<f64>>,
+    pub outer_diameter: Option<S<f64>>,
+    pub inner_diameter: Option<S<f64>>,
+    pub material: Option<S<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawBearing {
+    pub name: Option<String>,
+    pub z: S<f64>,
+    pub kxx: Option<S<f64>>,
+    pub kyy: Option<S<f64>>,
+    pub kxy: Option<S<f64>>,
+    pub kyx: Option<S<f64>>,
+    pub cxx: Option<S<f64>>,
+    pub cyy: Option<S<f64>>,
+    pub cxy: Option<S<f64>>,
+    pub cyx: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawAmb {
+    pub name: S<String>,
+    pub z: S<f64>,
+    pub current_gain: Option<S<f64>>,
+    pub negative_stiffness: Option<S<f64>>,
+    pub coil_turns: Option<S<f64>>,
+    pub pole_area: Option<S<f64>>,
+    pub air_gap: Option<S<f64>>,
+    pub bias_current: Option<S<f64>>,
+    pub pole_angle_deg: Option<S<f64>>,
+    pub current_limit: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSensor {
+    pub name: S<String>,
+    pub z: S<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawErom {
+    pub modes: Option<S<i64>>,
+    pub stations: Option<S<Vec<S<f64>>>>,
+    pub names: Option<S<Vec<S<String>>>>,
+}

@@ -1,0 +1,233 @@
+//! The validated rotor description, in SI units: what the FE model is built from.
+
+use serde::Serialize;
+
+/// Switches of the beam model.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ModelOptions {
+    /// Timoshenko shear deformation (Cowper's coefficient); `false` gives a Rayleigh beam.
+    pub shear: bool,
+    /// Rotary inertia of the shaft cross-sections.
+    pub rotary_inertia: bool,
+    /// Gyroscopic coupling (shaft and disks).
+    pub gyroscopic: bool,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        Self {
+            shear: true,
+            rotary_inertia: true,
+            gyroscopic: true,
+        }
+    }
+}
+
+/// An isotropic linear elastic material.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Material {
+    pub name: String,
+    /// kg/m³
+    pub density: f64,
+    /// Pa
+    pub youngs_modulus: f64,
+    /// Pa
+    pub shear_modulus: f64,
+    /// ν, from `E / (2G) − 1` when the file gives G.
+    pub poisson_ratio: f64,
+}
+
+impl Material {
+    /// A material from E, ν: `G = E / (2 (1 + ν))`.
+    pub fn from_poisson(name: &str, density: f64, youngs_modulus: f64, poisson_ratio: f64) -> Self {
+        Self {
+            name: name.to_string(),
+            density,
+            youngs_modulus,
+            shear_modulus: youngs_modulus / (2.0 * (1.0 + poisson_ratio)),
+            poisson_ratio,
+        }
+    }
+}
+
+/// A shaft section of constant annular cross-section, `z_start .. z_start + length`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ShaftSection {
+    pub z_start: f64,
+    pub length: f64,
+    pub outer_diameter: f64,
+    pub inner_diameter: f64,
+    /// Index into [`RotorSpec::materials`].
+    pub material: usize,
+    /// Number of FE elements asked for (more appear where stations fall inside the section).
+    pub elements: usize,
+}
+
+impl ShaftSection {
+    pub fn z_end(&self) -> f64 {
+        self.z_start + self.length
+    }
+}
+
+/// A rigid disk at a station: mass, polar and diametral inertia (about its own centre).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Disk {
+    pub name: String,
+    pub z: f64,
+    pub mass: f64,
+    pub polar_inertia: f64,
+    pub diametral_inertia: f64,
+}
+
+impl Disk {
+    /// A disk from its geometry: `m = ρ π (d_o² − d_i²) w / 4`, polar `m (d_o² + d_i²) / 8`,
+    /// diametral `polar / 2 + m w² / 12`.
+    pub fn from_geometry(name: &str, z: f64, width: f64, outer: f64, inner: f64, rho: f64) -> Self {
+        let mass = rho * std::f64::consts::PI * (outer * outer - inner * inner) * width / 4.0;
+        let polar = mass * (outer * outer + inner * inner) / 8.0;
+        Self {
+            name: name.to_string(),
+            z,
+            mass,
+            polar_inertia: polar,
+            diametral_inertia: polar / 2.0 + mass * width * width / 12.0,
+        }
+    }
+}
+
+/// A linear support at a station: `f = −K u − C u̇` with `u = (x, y)`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Bearing {
+    pub name: String,
+    pub z: f64,
+    /// `[[kxx, kxy], [kyx, kyy]]`, N/m
+    pub k: [[f64; 2]; 2],
+    /// `[[cxx, cxy], [cyx, cyy]]`, N s/m
+    pub c: [[f64; 2]; 2],
+}
+
+impl Bearing {
+    /// True when the support is the same in every radial direction (kxx = kyy, kxy = −kyx and
+    /// the same for damping): the rotor model then separates into forward and backward whirl.
+    pub fn is_isotropic(&self) -> bool {
+        let iso = |m: &[[f64; 2]; 2]| {
+            let scale = m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+            let tol = 1e-12 * scale;
+            (m[0][0] - m[1][1]).abs() <= tol && (m[0][1] + m[1][0]).abs() <= tol
+        };
+        iso(&self.k) && iso(&self.c)
+    }
+}
+
+/// The magnetic circuit of a radial AMB axis (differential driving), method.md §5.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MagneticCircuit {
+    pub coil_turns: f64,
+    /// m²
+    pub pole_area: f64,
+    /// m
+    pub air_gap: f64,
+    /// A
+    pub bias_current: f64,
+    /// degrees
+    pub pole_angle_deg: f64,
+}
+
+/// Vacuum permeability μ0, H/m.
+pub const MU0: f64 = 4.0e-7 * std::f64::consts::PI;
+
+impl MagneticCircuit {
+    /// `k = μ0 N² A cos α / 4` of the nonlinear force law
+    /// `f = k [(i0 + i)² / (g0 − x)² − (i0 − i)² / (g0 + x)²]`.
+    pub fn force_constant(&self) -> f64 {
+        MU0 * self.coil_turns.powi(2) * self.pole_area * self.pole_angle_deg.to_radians().cos()
+            / 4.0
+    }
+
+    /// `k_i = μ0 N² A i0 cos α / g0²`, N/A.
+    pub fn current_gain(&self) -> f64 {
+        4.0 * self.force_constant() * self.bias_current / self.air_gap.powi(2)
+    }
+
+    /// `k_s = μ0 N² A i0² cos α / g0³`, N/m (positive: destabilising).
+    pub fn negative_stiffness(&self) -> f64 {
+        4.0 * self.force_constant() * self.bias_current.powi(2) / self.air_gap.powi(3)
+    }
+}
+
+/// An active magnetic bearing (both radial axes x and y at one station): `f = k_i i + k_s x`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Amb {
+    pub name: String,
+    pub z: f64,
+    /// k_i, N/A
+    pub current_gain: f64,
+    /// k_s, N/m, positive (destabilising)
+    pub negative_stiffness: f64,
+    /// Given when k_i and k_s were derived from the magnetic circuit.
+    pub circuit: Option<MagneticCircuit>,
+    /// Peak control current, A (None: unlimited).
+    pub current_limit: Option<f64>,
+}
+
+/// A displacement sensor (x and y) at a station.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Sensor {
+    pub name: String,
+    pub z: f64,
+}
+
+/// The `[erom]` table: retained elastic modes per plane and the rigid-body-element stations.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EromSpec {
+    pub modes: usize,
+    /// z of each element, as given (None: the default station set).
+    pub stations: Option<Vec<f64>>,
+    /// Element names (None: B1, B2, … from the top down).
+    pub names: Option<Vec<String>>,
+}
+
+impl Default for EromSpec {
+    fn default() -> Self {
+        Self {
+            modes: 2,
+            stations: None,
+            names: None,
+        }
+    }
+}
+
+/// A validated rotor description.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RotorSpec {
+    pub name: String,
+    /// Free text from `[rotor] description`.
+    pub description: String,
+    pub options: ModelOptions,
+    pub materials: Vec<Material>,
+    pub sections: Vec<ShaftSection>,
+    pub disks: Vec<Disk>,
+    pub bearings: Vec<Bearing>,
+    pub ambs: Vec<Amb>,
+    pub sensors: Vec<Sensor>,
+    pub erom: EromSpec,
+}
+
+impl RotorSpec {
+    /// Length of the rotor, m.
+    pub fn length(&self) -> f64 {
+        self.sections.last().map_or(0.0, ShaftSection::z_end)
+    }
+
+    /// The stations (z) that must be FE nodes: disks, bearings, AMBs, sensors, EROM stations.
+    pub fn stations(&self) -> Vec<f64> {
+        let mut z: Vec<f64> = self.disks.iter().map(|d| d.z).collect();
+        z.extend(self.bearings.iter().map(|b| b.z));
+        z.extend(self.ambs.iter().map(|a| a.z));
+        z.extend(self.sensors.iter().map(|s| s.z));
+        if let Some(st) = &self.erom.stations {
+            z.extend(st.iter().copied());
+        }
+        z
+    }
+}

@@ -1,0 +1,264 @@
+//! The Campbell diagram: natural frequencies against spin speed, as tracked branches, and the
+//! critical speeds where a branch crosses the 1× line `f = Ω / 2π`.
+//!
+//! Speeds are solved independently (in parallel); branches are then followed from speed to speed
+//! within each whirl direction by the modal assurance criterion
+//! `MAC(a, b) = |aᴴ b|² / (|a|² |b|²)` of the modal coordinates (greedy, best pairs first), so that
+//! crossing branches keep their identity instead of being re-sorted by frequency. A mode with no
+//! partner (MAC < 0.3) starts a new branch (e.g. the forward conical rigid mode of a free-free
+//! rotor, which leaves 0 Hz as soon as it spins).
+
+use super::basis::ModalError;
+use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
+use crate::fe::FeModel;
+use faer::c64;
+use rayon::prelude::*;
+
+/// Options of modal analyses.
+#[derive(Clone, Copy, Debug)]
+pub struct ModalOptions {
+    /// Branches kept per whirl direction (the lowest at the first speed).
+    pub count: usize,
+    /// Plane modes in the reduction basis (None: `max(3 count + 10, 24)`, capped at all).
+    pub basis: Option<usize>,
+}
+
+impl Default for ModalOptions {
+    fn default() -> Self {
+        Self {
+            count: 6,
+            basis: None,
+        }
+    }
+}
+
+impl ModalOptions {
+    pub fn basis_size(&self) -> usize {
+        self.basis.unwrap_or((3 * self.count + 10).max(24))
+    }
+}
+
+/// One tracked branch of the Campbell diagram.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Branch {
+    /// e.g. `"2F"`: second forward branch by frequency at its first speed.
+    pub label: String,
+    pub whirl: Whirl,
+    /// Rigid-body mode (shaft strain energy under 5 %) at most speeds of the branch.
+    pub rigid: bool,
+    /// Hz per speed; NaN where the branch does not exist.
+    pub frequency_hz: Vec<f64>,
+    pub damping_ratio: Vec<f64>,
+}
+
+/// A crossing of a branch with the 1× line.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct CriticalSpeed {
+    pub speed_hz: f64,
+    pub branch: String,
+    pub whirl: Whirl,
+    pub rigid: bool,
+    /// Damping ratio of the branch there (interpolated).
+    pub damping_ratio: f64,
+}
+
+/// A Campbell diagram.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Campbell {
+    pub speeds_hz: Vec<f64>,
+    pub branches: Vec<Branch>,
+    pub critical_speeds: Vec<CriticalSpeed>,
+    pub basis_size: usize,
+}
+
+fn mac(a: &[c64], b: &[c64]) -> f64 {
+    let mut dot = c64::new(0.0, 0.0);
+    let (mut na, mut nb) = (0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        dot += x.conj() * y;
+        na += x.norm_sqr();
+        nb += y.norm_sqr();
+    }
+    if na == 0.0 || nb == 0.0 {
+        0.0
+    } else {
+        dot.norm_sqr() / (na * nb)
+    }
+}
+
+struct Track {
+    whirl: Whirl,
+    start: usize,
+    points: Vec<Option<(f64, f64, bool)>>,
+    last: Vec<c64>,
+    alive: bool,
+}
+
+impl Campbell {
+    /// Solves the FE model at each speed (Hz) and tracks the branches.
+    pub fn compute(
+        model: &FeModel,
+        speeds_hz: &[f64],
+        opts: &ModalOptions,
+        progress: Option<&(dyn Fn() + Sync)>,
+    ) -> Result<Self, ModalError> {
+        let reduced = ReducedRotor::new(model, Some(opts.basis_size()))?;
+        Self::from_reduced(&reduced, speeds_hz, opts, progress)
+    }
+
+    /// As [`Campbell::compute`], from an already reduced rotor.
+    pub fn from_reduced(
+        reduced: &ReducedRotor,
+        speeds_hz: &[f64],
+        opts: &ModalOptions,
+        progress: Option<&(dyn Fn() + Sync)>,
+    ) -> Result<Self, ModalError> {
+        if speeds_hz.is_empty() || speeds_hz.iter().any(|s| !s.is_finite()) {
+            return Err(ModalError::Invalid(
+                "speeds must be finite and not empty".into(),
+            ));
+        }
+        if speeds_hz.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(ModalError::Invalid("speeds must increase".into()));
+        }
+        faer::set_global_parallelism(faer::Par::Seq);
+        let solved: Vec<SpeedModes> = speeds_hz
+            .par_iter()
+            .map(|&s| {
+                let r = reduced.solve(2.0 * std::f64::consts::PI * s);
+                if let Some(p) = progress {
+                    p();
+                }
+                r
+            })
+            .collect::<Result<_, _>>()?;
+        let mut branches = Vec::new();
+        for whirl in [Whirl::Forward, Whirl::Backward] {
+            branches.extend(track(&solved, whirl, opts.count));
+        }
+        let critical_speeds = critical_speeds(speeds_hz, &branches);
+        Ok(Self {
+            speeds_hz: speeds_hz.to_vec(),
+            branches,
+            critical_speeds,
+            basis_size: reduced.basis_size(),
+        })
+    }
+}
+
+fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Branch> {
+    let ns = solved.len();
+    let mut tracks: Vec<Track> = Vec::new();
+    for (k, sm) in solved.iter().enumerate() {
+        let cands: Vec<&Mode> = sm.modes.iter().filter(|m| m.whirl == whirl).collect();
+        let mut pairs = Vec::new();
+        for (t, tr) in tracks.iter().enumerate().filter(|(_, t)| t.alive) {
+            for (c, m) in cands.iter().enumerate() {
+                pairs.push((mac(&tr.last, &m.coords), t, c));
+            }
+        }
+        pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut used_t = vec![false; tracks.len()];
+        let mut used_c = vec![false; cands.len()];
+        for (score, t, c) in pairs {
+            if score < 0.3 || used_t[t] || used_c[c] {
+                continue;
+            }
+            used_t[t] = true;
+            used_c[c] = true;
+            let m = cands[c];
+            tracks[t].points[k] = Some((m.frequency_hz, m.damping_ratio, m.rigid));
+            tracks[t].last = m.coords.clone();
+        }
+        for (t, tr) in tracks.iter_mut().enumerate() {
+            if tr.alive && !used_t[t] {
+                tr.alive = false;
+            }
+        }
+        for (c, m) in cands.iter().enumerate() {
+            if !used_c[c] {
+                let mut points = vec![None; ns];
+                points[k] = Some((m.frequency_hz, m.damping_ratio, m.rigid));
+                tracks.push(Track {
+                    whirl,
+                    start: k,
+                    points,
+                    last: m.coords.clone(),
+                    alive: true,
+                });
+            }
+        }
+    }
+    // Keep the branches that start at or below the count-th lowest frequency at the first speed
+    // (later-born branches too, when they start below it).
+    let mut first: Vec<f64> = tracks
+        .iter()
+        .filter(|t| t.start == 0)
+        .filter_map(|t| t.points[0].map(|p| p.0))
+        .collect();
+    first.sort_by(f64::total_cmp);
+    let cutoff = first
+        .get(count.saturating_sub(1))
+        .copied()
+        .unwrap_or(f64::INFINITY)
+        * (1.0 + 1e-9);
+    let mut kept: Vec<&Track> = tracks
+        .iter()
+        .filter(|t| t.points[t.start].is_some_and(|p| p.0 <= cutoff))
+        .collect();
+    kept.sort_by(|a, b| {
+        let fa = a.points[a.start].map_or(f64::INFINITY, |p| p.0);
+        let fb = b.points[b.start].map_or(f64::INFINITY, |p| p.0);
+        fa.total_cmp(&fb)
+    });
+    let letter = if whirl == Whirl::Forward { 'F' } else { 'B' };
+    kept.iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let rigid_count = t.points.iter().flatten().filter(|p| p.2).count();
+            let total = t.points.iter().flatten().count();
+            Branch {
+                label: format!("{}{}", i + 1, letter),
+                whirl: t.whirl,
+                rigid: 2 * rigid_count > total,
+                frequency_hz: t
+                    .points
+                    .iter()
+                    .map(|p| p.map_or(f64::NAN, |p| p.0))
+                    .collect(),
+                damping_ratio: t
+                    .points
+                    .iter()
+                    .map(|p| p.map_or(f64::NAN, |p| p.1))
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+fn critical_speeds(speeds: &[f64], branches: &[Branch]) -> Vec<CriticalSpeed> {
+    let mut out = Vec::new();
+    for b in branches {
+        for k in 0..speeds.len().saturating_sub(1) {
+            let (f0, f1) = (b.frequency_hz[k], b.frequency_hz[k + 1]);
+            if !(f0.is_finite() && f1.is_finite()) {
+                continue;
+            }
+            let (d0, d1) = (f0 - speeds[k], f1 - speeds[k + 1]);
+            if d0 > 0.0 && d1 <= 0.0 || d0 < 0.0 && d1 >= 0.0 {
+                let t = d0 / (d0 - d1);
+                let z0 = b.damping_ratio[k];
+                let z1 = b.damping_ratio[k + 1];
+                out.push(CriticalSpeed {
+                    speed_hz: speeds[k] + t * (speeds[k + 1] - speeds[k]),
+                    branch: b.label.clone(),
+                    whirl: b.whirl,
+                    rigid: b.rigid,
+                    damping_ratio: z0 + t * (z1 - z0),
+                });
+            }
+        }
+    }
+    out.sort_by(|a, b| a.speed_hz.total_cmp(&b.speed_hz));
+    out
+}

@@ -1,0 +1,12 @@
+//! Modal analysis of the FE rotor: undamped plane modes, modes at a speed (whirl, damping, shapes,
+//! modal masses), and the Campbell diagram with critical speeds.
+
+mod basis;
+mod campbell;
+mod modes;
+mod solver;
+
+pub use basis::{ModalError, PlaneModes};
+pub use campbell::{Branch, Campbell, CriticalSpeed, ModalOptions};
+pub use modes::{Modes, RigidBodyMode};
+pub use solver::{Mode, ReducedRotor, SpeedModes, Whirl};

@@ -1,0 +1,70 @@
+//! Modes of the rotor at one spin speed, with the zero-frequency rigid-body motions of a free or
+//! partly supported rotor listed as such.
+
+use super::basis::ModalError;
+use super::campbell::ModalOptions;
+use super::solver::{Mode, ReducedRotor};
+use crate::fe::FeModel;
+
+/// A zero-frequency rigid-body motion (in each of the two planes).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RigidBodyMode {
+    /// `"translation"`, `"tilt about the centre of gravity"`, or `"rigid-body motion"`.
+    pub kind: String,
+    /// kg for a translation, kg m² for a tilt.
+    pub modal_mass: f64,
+}
+
+/// The modes at one speed.
+#[derive(Clone, Debug)]
+pub struct Modes {
+    pub speed_hz: f64,
+    /// Zero-frequency rigid-body motions (free-free: translation and tilt).
+    pub rigid_body: Vec<RigidBodyMode>,
+    /// The oscillating modes, lowest first (forward and backward whirl listed separately).
+    pub modes: Vec<Mode>,
+    pub basis_size: usize,
+    /// True when the isotropic formulation (exact forward/backward split) was used.
+    pub isotropic: bool,
+}
+
+impl Modes {
+    /// Modes of `model` spinning at `speed_hz`; `opts.count` oscillating modes are kept.
+    pub fn compute(
+        model: &FeModel,
+        speed_hz: f64,
+        opts: &ModalOptions,
+    ) -> Result<Self, ModalError> {
+        let reduced = ReducedRotor::new(model, Some(opts.basis_size()))?;
+        let solved = reduced.solve(2.0 * std::f64::consts::PI * speed_hz)?;
+        let mp = model.mass_properties();
+        let rigid_body = match reduced.basis.rigid {
+            0 => vec![],
+            2 => vec![
+                RigidBodyMode {
+                    kind: "translation".into(),
+                    modal_mass: mp.mass,
+                },
+                RigidBodyMode {
+                    kind: "tilt about the centre of gravity".into(),
+                    modal_mass: mp.diametral_inertia,
+                },
+            ],
+            n => (0..n)
+                .map(|_| RigidBodyMode {
+                    kind: "rigid-body motion".into(),
+                    modal_mass: f64::NAN,
+                })
+                .collect(),
+        };
+        let mut modes = solved.modes;
+        modes.truncate(opts.count);
+        Ok(Self {
+            speed_hz,
+            rigid_body,
+            modes,
+            basis_size: reduced.basis_size(),
+            isotropic: reduced.is_isotropic(),
+        })
+    }
+}

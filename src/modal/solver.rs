@@ -1,0 +1,332 @@
+//! The rotating, damped eigenproblem `(λ² M + λ (C + Ω G) + K) q = 0`, solved in the basis of the
+//! undamped plane modes (`basis.rs`).
+//!
+//! *Isotropic supports* (`kxx = kyy`, `kxy = −kyx`, same for damping): with `w = x + i y` the two
+//! planes merge into one complex plane, `M_p ẅ + (C_c − i Ω G_p) ẇ + K_c w = 0`,
+//! `K_c = K_p + Σ (kxx − i kxy)`, `C_c = Σ (cxx − i cxy)`. An eigenvalue `λ = σ + i ω` is a forward
+//! whirl when `ω > 0` and a backward whirl when `ω < 0`: the split is exact, even at zero speed.
+//!
+//! *General supports*: both planes, real matrices; the whirl direction of a mode with
+//! `x = Re(X e^{iωt})`, `y = Re(Y e^{iωt})` follows from its forward and backward circular parts,
+//! `Σ|X + iY|²` against `Σ|X − iY|²`.
+//!
+//! In modal coordinates `q = Φ η` (`Φᵀ M Φ = I`) the first-order state is scaled,
+//! `z = (S η, η̇)` with `S = diag(ω_r)`, which keeps the companion matrix of norm `~ω_max` instead
+//! of `ω_max²`. The basis is truncated to the lowest modes (documented accuracy in
+//! BENCHMARKS.md); with the whole basis the solve is exact.
+
+use super::basis::{ModalError, PlaneModes};
+use crate::fe::FeModel;
+use faer::{c64, Mat};
+
+/// Direction of whirl relative to the spin.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Whirl {
+    Forward,
+    Backward,
+}
+
+impl std::fmt::Display for Whirl {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Whirl::Forward => "forward",
+            Whirl::Backward => "backward",
+        })
+    }
+}
+
+/// One mode of the rotating rotor.
+#[derive(Clone, Debug)]
+pub struct Mode {
+    /// `λ = σ + i ω_d` with `ω_d ≥ 0`, rad/s.
+    pub eigenvalue: c64,
+    /// Damped natural frequency `ω_d / 2π`, Hz.
+    pub frequency_hz: f64,
+    /// `ζ = −σ / |λ|`.
+    pub damping_ratio: f64,
+    pub whirl: Whirl,
+    /// `(F − B) / (F + B)` of the forward and backward circular parts: +1 circular forward,
+    /// −1 circular backward, 0 planar.
+    pub whirl_ratio: f64,
+    /// Rigid-body mode: the shaft's strain energy is under 5 % of the mode's stiffness energy.
+    pub rigid: bool,
+    /// Shape in modal coordinates (for tracking).
+    pub coords: Vec<c64>,
+    /// Translations x and y at the nodes, scaled so that the largest `√(|x|² + |y|²)` is 1.
+    pub x: Vec<c64>,
+    pub y: Vec<c64>,
+    /// Rotations (φ, ψ) at the nodes, on the same scale.
+    pub phi: Vec<c64>,
+    pub psi: Vec<c64>,
+    /// Modal mass for that scaling, `(Xᴴ M_p X + Yᴴ M_p Y) / max(|x|² + |y|²)`, kg.
+    pub modal_mass: f64,
+}
+
+/// The result at one speed.
+#[derive(Clone, Debug)]
+pub struct SpeedModes {
+    /// Spin speed, rad/s.
+    pub speed: f64,
+    /// Oscillating modes, by frequency.
+    pub modes: Vec<Mode>,
+    /// Zero eigenvalues (rigid-body motions without stiffness).
+    pub zero_eigenvalues: usize,
+    /// Real negative eigenvalues (overdamped motions).
+    pub overdamped: usize,
+}
+
+/// The rotor reduced to `m` plane modes, ready to be solved at any speed.
+#[derive(Clone, Debug)]
+pub struct ReducedRotor {
+    pub basis: PlaneModes,
+    isotropic: bool,
+    n_nodes: usize,
+    /// Isotropic: m×m complex `K`, `C`; general: 2m×2m real (as complex with zero imaginary).
+    k: Mat<c64>,
+    c: Mat<c64>,
+    /// Gyroscopic per unit speed, same layout, already including `−i` (isotropic) or the skew
+    /// plane coupling (general).
+    g: Mat<c64>,
+    /// Shaft strain stiffness in modal coordinates (same layout).
+    k_shaft: Mat<c64>,
+    mp: Mat<f64>,
+    scale: Vec<f64>,
+}
+
+fn project(phi: &Mat<f64>, a: &Mat<f64>) -> Mat<f64> {
+    phi.transpose() * a * phi
+}
+
+fn cplx(a: &Mat<f64>) -> Mat<c64> {
+    Mat::from_fn(a.nrows(), a.ncols(), |i, j| c64::new(a[(i, j)], 0.0))
+}
+
+impl ReducedRotor {
+    /// Builds the reduced rotor from `basis_size` plane modes (None or too large: all).
+    pub fn new(model: &FeModel, basis_size: Option<usize>) -> Result<Self, ModalError> {
+        let full = PlaneModes::new(model)?;
+        let m = basis_size.unwrap_or(full.len()).clamp(1, full.len());
+        let basis = PlaneModes {
+            omega: full.omega[..m].to_vec(),
+            shapes: full.shapes.subcols(0, m).to_owned(),
+            rigid: full.rigid.min(m),
+        };
+        let phi = &basis.shapes;
+        let n = phi.nrows();
+        let plane_support = |f: &dyn Fn(&crate::input::Bearing) -> f64| {
+            let mut s = Mat::<f64>::zeros(n, n);
+            for b in &model.bearings {
+                s[(2 * b.node, 2 * b.node)] += f(&b.bearing);
+            }
+            project(phi, &s)
+        };
+        let ks = project(phi, &model.kp);
+        let kt = project(phi, &(&model.kp + model.support_plane_stiffness()));
+        let gm = project(phi, &model.gp);
+        let isotropic = model.is_isotropic();
+        let (k, c, g, k_shaft) = if isotropic {
+            let kxy = plane_support(&|b| b.k[0][1]);
+            let cxx = plane_support(&|b| b.c[0][0]);
+            let cxy = plane_support(&|b| b.c[0][1]);
+            let k = Mat::from_fn(m, m, |i, j| c64::new(kt[(i, j)], -kxy[(i, j)]));
+            let c = Mat::from_fn(m, m, |i, j| c64::new(cxx[(i, j)], -cxy[(i, j)]));
+            let g = Mat::from_fn(m, m, |i, j| c64::new(0.0, -gm[(i, j)]));
+            (k, c, g, cplx(&ks))
+        } else {
+            let sup = |r: usize, s: usize, damp: bool| {
+                plane_support(&|b| if damp { b.c[r][s] } else { b.k[r][s] })
+            };
+            let iso = plane_support(&|b| 0.5 * (b.k[0][0] + b.k[1][1]));
+            let block = |xx: Mat<f64>, xy: Mat<f64>, yx: Mat<f64>, yy: Mat<f64>| {
+                Mat::from_fn(2 * m, 2 * m, |i, j| {
+                    let v = match (i < m, j < m) {
+                        (true, true) => xx[(i, j)],
+                        (true, false) => xy[(i, j - m)],
+                        (false, true) => yx[(i - m, j)],
+                        (false, false) => yy[(i - m, j - m)],
+                    };
+                    c64::new(v, 0.0)
+                })
+            };
+            let kx = &kt - &iso + sup(0, 0, false);
+            let ky = &kt - &iso + sup(1, 1, false);
+            let k = block(kx, sup(0, 1, false), sup(1, 0, false), ky);
+            let c = block(
+                sup(0, 0, true),
+                sup(0, 1, true),
+                sup(1, 0, true),
+                sup(1, 1, true),
+            );
+            let z = Mat::<f64>::zeros(m, m);
+            let g = block(z.clone(), gm.clone(), -&gm, z.clone());
+            let k_shaft = block(ks.clone(), z.clone(), z, ks);
+            (k, c, g, k_shaft)
+        };
+        let wmax = basis.omega.iter().fold(0.0f64, |a, &w| a.max(w)).max(1.0);
+        let floor = 1e-4 * wmax;
+        let mut scale: Vec<f64> = basis.omega.iter().map(|&w| w.max(floor)).collect();
+        if !isotropic {
+            scale = scale.iter().chain(scale.iter()).copied().collect();
+        }
+        Ok(Self {
+            basis,
+            isotropic,
+            n_nodes: model.n_nodes(),
+            k,
+            c,
+            g,
+            k_shaft,
+            mp: model.mp.clone(),
+            scale,
+        })
+    }
+
+    /// True when the isotropic (complex-plane) formulation is used.
+    pub fn is_isotropic(&self) -> bool {
+        self.isotropic
+    }
+
+    /// Size of the modal basis per plane.
+    pub fn basis_size(&self) -> usize {
+        self.basis.len()
+    }
+
+    /// Largest basis frequency, rad/s.
+    fn omega_max(&self) -> f64 {
+        self.basis
+            .omega
+            .iter()
+            .fold(0.0f64, |a, &w| a.max(w))
+            .max(1.0)
+    }
+
+    /// Solves at spin speed `speed` (rad/s).
+    pub fn solve(&self, speed: f64) -> Result<SpeedModes, ModalError> {
+        if !speed.is_finite() {
+            return Err(ModalError::Invalid(format!(
+                "speed must be finite, got {speed}"
+            )));
+        }
+        let d = self.k.nrows();
+        let s = &self.scale;
+        // z = (S η, η̇):  ż = [[0, S], [−K S⁻¹, −(C + Ω G)]] z
+        let a = Mat::from_fn(2 * d, 2 * d, |i, j| match (i < d, j < d) {
+            (true, true) => c64::new(0.0, 0.0),
+            (true, false) => {
+                if i == j - d {
+                    c64::new(s[i], 0.0)
+                } else {
+                    c64::new(0.0, 0.0)
+                }
+            }
+            (false, true) => -self.k[(i - d, j)] / s[j],
+            (false, false) => -(self.c[(i - d, j - d)] + self.g[(i - d, j - d)] * speed),
+        });
+        let eig = a.eigen().map_err(|_| ModalError::NoConvergence)?;
+        let (vals, vecs) = (eig.S(), eig.U());
+        let zero_tol = 1e-6 * self.omega_max();
+        let mut out = SpeedModes {
+            speed,
+            modes: Vec::new(),
+            zero_eigenvalues: 0,
+            overdamped: 0,
+        };
+        for e in 0..2 * d {
+            let lam = vals[e];
+            if lam.norm() < zero_tol {
+                out.zero_eigenvalues += 1;
+                continue;
+            }
+            let backward_root = self.isotropic && lam.im < 0.0;
+            if !self.isotropic && lam.im < 0.0 {
+                continue; // the conjugate of a kept root
+            }
+            if lam.im.abs() < zero_tol {
+                out.overdamped += 1;
+                continue;
+            }
+            let eta: Vec<c64> = (0..d).map(|i| vecs[(i, e)] / s[i]).collect();
+            out.modes.push(self.mode(lam, &eta, backward_root));
+        }
+        out.modes
+            .sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        Ok(out)
+    }
+
+    fn mode(&self, lam: c64, eta: &[c64], backward_root: bool) -> Mode {
+        let m = self.basis.len();
+        let phi = &self.basis.shapes;
+        let plane = |coef: &[c64]| -> Vec<c64> {
+            (0..phi.nrows())
+                .map(|p| (0..m).fold(c64::new(0.0, 0.0), |acc, r| acc + coef[r] * phi[(p, r)]))
+                .collect()
+        };
+        let i = c64::new(0.0, 1.0);
+        let (xp, yp): (Vec<c64>, Vec<c64>) = if self.isotropic {
+            let w = plane(eta);
+            if backward_root {
+                let wc: Vec<c64> = w.iter().map(|v| v.conj()).collect();
+                (wc.clone(), wc.iter().map(|v| i * v).collect())
+            } else {
+                (w.clone(), w.iter().map(|v| -i * v).collect())
+            }
+        } else {
+            (plane(&eta[..m]), plane(&eta[m..]))
+        };
+        let nn = self.n_nodes;
+        let tr = |v: &[c64], k: usize| v[2 * k];
+        let rot = |v: &[c64], k: usize| v[2 * k + 1];
+        let (mut f, mut b, mut peak) = (0.0, 0.0, 0.0f64);
+        for k in 0..nn {
+            let (x, y) = (tr(&xp, k), tr(&yp, k));
+            f += (x + i * y).norm_sqr();
+            b += (x - i * y).norm_sqr();
+            peak = peak.max(x.norm_sqr() + y.norm_sqr());
+        }
+        let norm = if peak > 0.0 { 1.0 / peak.sqrt() } else { 1.0 };
+        let quad = |v: &[c64]| -> f64 {
+            let mut acc = 0.0;
+            for p in 0..v.len() {
+                for q in 0..v.len() {
+                    acc += (v[p].conj() * v[q]).re * self.mp[(p, q)];
+                }
+            }
+            acc
+        };
+        let modal_mass = (quad(&xp) + quad(&yp)) * norm * norm;
+        let herm = |a: &Mat<c64>| -> f64 {
+            let mut acc = c64::new(0.0, 0.0);
+            for p in 0..eta.len() {
+                for q in 0..eta.len() {
+                    acc += eta[p].conj() * a[(p, q)] * eta[q];
+                }
+            }
+            acc.re
+        };
+        let e_kin: f64 = eta.iter().map(|v| v.norm_sqr()).sum();
+        let e_shaft = herm(&self.k_shaft);
+        let e_total = herm(&self.k);
+        let rigid = e_shaft <= 0.05 * e_total.max(e_kin * (2.0 * std::f64::consts::PI).powi(2));
+        let omega = lam.im.abs();
+        let whirl_ratio = if f + b > 0.0 { (f - b) / (f + b) } else { 0.0 };
+        Mode {
+            eigenvalue: c64::new(lam.re, omega),
+            frequency_hz: omega / (2.0 * std::f64::consts::PI),
+            damping_ratio: -lam.re / lam.norm(),
+            whirl: if whirl_ratio >= 0.0 {
+                Whirl::Forward
+            } else {
+                Whirl::Backward
+            },
+            whirl_ratio,
+            rigid,
+            coords: eta.to_vec(),
+            x: (0..nn).map(|k| tr(&xp, k) * norm).collect(),
+            y: (0..nn).map(|k| tr(&yp, k) * norm).collect(),
+            phi: (0..nn).map(|k| rot(&xp, k) * norm).collect(),
+            psi: (0..nn).map(|k| rot(&yp, k) * norm).collect(),
+            modal_mass,
+        }
+    }
+}
