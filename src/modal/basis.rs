@@ -35,14 +35,26 @@ pub struct PlaneModes {
 
 impl PlaneModes {
     /// Solves the plane problem of `model` with stiffness `kp + ks` (shaft + isotropic supports).
+    ///
+    /// The number of rigid-body modes is structural, not a threshold on ω²: a plane of the rotor
+    /// has 2 (translation, tilt) less one per distinct supported node, at least 0.
     pub fn new(model: &FeModel) -> Result<Self, ModalError> {
         let mut k = model.kp.clone();
         k += model.support_plane_stiffness();
-        Self::solve(&model.mp, &k)
+        let mut supported: Vec<usize> = model
+            .bearings
+            .iter()
+            .filter(|b| b.bearing.k[0][0] + b.bearing.k[1][1] > 0.0)
+            .map(|b| b.node)
+            .collect();
+        supported.sort_unstable();
+        supported.dedup();
+        Self::solve(&model.mp, &k, 2usize.saturating_sub(supported.len()))
     }
 
-    /// Solves `K φ = ω² M φ` for symmetric `K` and SPD `M`.
-    pub fn solve(m: &Mat<f64>, k: &Mat<f64>) -> Result<Self, ModalError> {
+    /// Solves `K φ = ω² M φ` for symmetric `K` and SPD `M`, whose `rigid` lowest modes are
+    /// rigid-body modes (ω = 0).
+    pub fn solve(m: &Mat<f64>, k: &Mat<f64>, rigid: usize) -> Result<Self, ModalError> {
         let n = m.nrows();
         let llt = m
             .llt(Side::Lower)
@@ -68,15 +80,14 @@ impl PlaneModes {
         let s = eig.S();
         let lam: Vec<f64> = (0..n).map(|i| s[i]).collect();
         let scale = lam.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        // Rigid modes: ω² below round-off of the largest eigenvalue.
-        let zero_tol = 1e-9 * scale;
-        if let Some(&neg) = lam.iter().find(|&&v| v < -zero_tol) {
+        // Round-off scatters the rigid-body eigenvalues by ~1e-16 of the largest one.
+        if let Some(&neg) = lam[rigid.min(n)..].iter().find(|&&v| v < -1e-10 * scale) {
             return Err(ModalError::Unstable(neg));
         }
-        let rigid = lam.iter().filter(|&&v| v <= zero_tol).count();
         let omega = lam
             .iter()
-            .map(|&v| if v <= zero_tol { 0.0 } else { v.sqrt() })
+            .enumerate()
+            .map(|(i, &v)| if i < rigid { 0.0 } else { v.max(0.0).sqrt() })
             .collect();
         // Φ = L⁻ᵀ Y
         let mut phi = eig.U().to_owned();
@@ -88,7 +99,7 @@ impl PlaneModes {
         Ok(Self {
             omega,
             shapes: phi,
-            rigid,
+            rigid: rigid.min(n),
         })
     }
 

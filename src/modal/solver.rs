@@ -94,6 +94,11 @@ pub struct ReducedRotor {
     scale: Vec<f64>,
 }
 
+/// The lowest non-zero basis frequency (1 rad/s if there is none).
+fn lowest_elastic(omega: &[f64]) -> f64 {
+    omega.iter().copied().find(|&w| w > 0.0).unwrap_or(1.0)
+}
+
 fn project(phi: &Mat<f64>, a: &Mat<f64>) -> Mat<f64> {
     phi.transpose() * a * phi
 }
@@ -121,8 +126,14 @@ impl ReducedRotor {
             }
             project(phi, &s)
         };
-        let ks = project(phi, &model.kp);
-        let kt = project(phi, &(&model.kp + model.support_plane_stiffness()));
+        // Φᵀ (K_p + K_s) Φ = Λ exactly by construction: use Λ rather than a projection that
+        // carries the round-off of a very stiff shaft; the shaft's part is Λ − Φᵀ K_s Φ.
+        let kt = Mat::from_fn(
+            m,
+            m,
+            |i, j| if i == j { basis.omega[i].powi(2) } else { 0.0 },
+        );
+        let ks = &kt - project(phi, &model.support_plane_stiffness());
         let gm = project(phi, &model.gp);
         let isotropic = model.is_isotropic();
         let (k, c, g, k_shaft) = if isotropic {
@@ -163,8 +174,7 @@ impl ReducedRotor {
             let k_shaft = block(ks.clone(), z.clone(), z, ks);
             (k, c, g, k_shaft)
         };
-        let wmax = basis.omega.iter().fold(0.0f64, |a, &w| a.max(w)).max(1.0);
-        let floor = 1e-4 * wmax;
+        let floor = 1e-4 * lowest_elastic(&basis.omega);
         let mut scale: Vec<f64> = basis.omega.iter().map(|&w| w.max(floor)).collect();
         if !isotropic {
             scale = scale.iter().chain(scale.iter()).copied().collect();
@@ -192,13 +202,15 @@ impl ReducedRotor {
         self.basis.len()
     }
 
-    /// Largest basis frequency, rad/s.
-    fn omega_max(&self) -> f64 {
-        self.basis
-            .omega
-            .iter()
-            .fold(0.0f64, |a, &w| a.max(w))
-            .max(1.0)
+    /// Below this |λ| an eigenvalue is a zero rigid-body root: 1e-6 of the lowest elastic basis
+    /// frequency (the defective zero roots scatter by ~1e-10 of it, see `new`); none without
+    /// rigid basis modes.
+    fn zero_tolerance(&self) -> f64 {
+        if self.basis.rigid == 0 {
+            0.0
+        } else {
+            1e-6 * lowest_elastic(&self.basis.omega)
+        }
     }
 
     /// Solves at spin speed `speed` (rad/s).
@@ -225,7 +237,7 @@ impl ReducedRotor {
         });
         let eig = a.eigen().map_err(|_| ModalError::NoConvergence)?;
         let (vals, vecs) = (eig.S(), eig.U());
-        let zero_tol = 1e-6 * self.omega_max();
+        let zero_tol = self.zero_tolerance();
         let mut out = SpeedModes {
             speed,
             modes: Vec::new(),
@@ -242,7 +254,7 @@ impl ReducedRotor {
             if !self.isotropic && lam.im < 0.0 {
                 continue; // the conjugate of a kept root
             }
-            if lam.im.abs() < zero_tol {
+            if lam.im.abs() <= 1e-9 * lam.norm() {
                 out.overdamped += 1;
                 continue;
             }
