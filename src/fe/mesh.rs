@@ -73,3 +73,26 @@ impl Mesh {
         self.nodes.iter().position(|&n| (n - z).abs() <= tol)
     }
 }
+
+impl Mesh {
+    /// Weights of the plane coordinates (`2 i` translation, `2 i + 1` rotation of node `i`) that
+    /// give the translation at `z`: the nodal value on a node, else the cubic Hermite interpolation
+    /// `w(ξ) = N₁ w₁ + N₂ h θ₁ + N₃ w₂ + N₄ h θ₂` of the element holding `z`
+    /// (`N₁ = 1 − 3ξ² + 2ξ³`, `N₂ = ξ − 2ξ² + ξ³`, `N₃ = 3ξ² − 2ξ³`, `N₄ = ξ³ − ξ²`).
+    /// None outside the rotor.
+    pub fn translation_weights(&self, z: f64) -> Option<Vec<(usize, f64)>> {
+        if let Some(i) = self.node_at(z) {
+            return Some(vec![(2 * i, 1.0)]);
+        }
+        let e = self.nodes.windows(2).position(|w| z > w[0] && z < w[1])?;
+        let h = self.nodes[e + 1] - self.nodes[e];
+        let x = (z - self.nodes[e]) / h;
+        let (x2, x3) = (x * x, x * x * x);
+        Some(vec![
+            (2 * e, 1.0 - 3.0 * x2 + 2.0 * x3),
+            (2 * e + 1, h * (x - 2.0 * x2 + x3)),
+            (2 * e + 2, 3.0 * x2 - 2.0 * x3),
+            (2 * e + 3, h * (x3 - x2)),
+        ])
+    }
+}

@@ -118,4 +118,5 @@ pub(crate) struct RawErom {
     pub modes: Option<S<i64>>,
     pub stations: Option<S<Vec<S<f64>>>>,
     pub names: Option<S<Vec<S<String>>>>,
+    pub damping_ratio: Option<S<f64>>,
 }

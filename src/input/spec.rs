@@ -185,6 +185,8 @@ pub struct EromSpec {
     pub stations: Option<Vec<f64>>,
     /// Element names (None: B1, B2, … from the top down).
     pub names: Option<Vec<String>>,
+    /// Modal damping ratio of the retained elastic modes (default 0).
+    pub damping_ratio: f64,
 }
 
 impl Default for EromSpec {
@@ -193,6 +195,7 @@ impl Default for EromSpec {
             modes: 2,
             stations: None,
             names: None,
+            damping_ratio: 0.0,
         }
     }
 }

@@ -247,10 +247,21 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
                     ));
                 }
             }
+            let damping_ratio = match &e.damping_ratio {
+                None => 0.0,
+                Some(v) => {
+                    let z = c.non_negative(v, "erom.damping_ratio")?;
+                    if z >= 1.0 {
+                        return Err(c.err(v.span(), "erom.damping_ratio", "must be below 1"));
+                    }
+                    z
+                }
+            };
             EromSpec {
                 modes,
                 stations,
                 names,
+                damping_ratio,
             }
         }
     };
