@@ -53,7 +53,7 @@ pub enum ExpmError {
 
 /// `θ_m` of Higham (2005), Table 2.3, for `m = 3, 5, 7, 9, 13`.
 const THETA_3: f64 = 1.495_585_217_958_292e-2;
-const THETA_5: f64 = 2.539_398_330_063_230e-1;
+const THETA_5: f64 = 2.539_398_330_063_23e-1;
 const THETA_7: f64 = 9.504_178_996_162_932e-1;
 const THETA_9: f64 = 2.097_847_961_257_068e0;
 const THETA_13: f64 = 5.371_920_351_148_152e0;

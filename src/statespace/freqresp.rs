@@ -1,0 +1,145 @@
+//! Frequency response `G(jω) = C (jωI − A)⁻¹ B + D` (continuous) or `G(e^{jωT})` (discrete),
+//! through one Hessenberg reduction and an O(n²) solve per frequency, parallel over frequencies.
+
+use faer::{c64, Mat};
+use rayon::prelude::*;
+
+use super::error::StateSpaceError;
+use super::hessenberg::HessenbergForm;
+use super::model::StateSpace;
+
+/// Frequency response of a system with `p` outputs and `m` inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrequencyResponse {
+    /// Frequencies in rad/s, as given.
+    pub omega: Vec<f64>,
+    /// `data[k]` is the p×m matrix `G` at `omega[k]`. At singular points every entry is NaN.
+    pub data: Vec<Mat<c64>>,
+    /// Indices `k` where `omega[k]` is (to working precision) a pole on the imaginary axis
+    /// (continuous) or the unit circle (discrete): `sI − A` is singular there, so `G` is
+    /// undefined and `data[k]` is NaN. Sorted ascending.
+    pub singular: Vec<usize>,
+    /// Input names of the system.
+    pub inputs: Vec<String>,
+    /// Output names of the system.
+    pub outputs: Vec<String>,
+}
+
+impl FrequencyResponse {
+    /// `G_{out,inp}` at every frequency.
+    ///
+    /// # Panics
+    /// If `out ≥ p` or `inp ≥ m`.
+    pub fn siso(&self, out: usize, inp: usize) -> Vec<c64> {
+        assert!(
+            out < self.outputs.len() && inp < self.inputs.len(),
+            "FrequencyResponse::siso: index ({out}, {inp}) out of range"
+        );
+        self.data.iter().map(|g| g[(out, inp)]).collect()
+    }
+
+    /// `20 log₁₀ |G_{out,inp}|` in dB (NaN at singular points).
+    ///
+    /// # Panics
+    /// If `out ≥ p` or `inp ≥ m`.
+    pub fn magnitude_db(&self, out: usize, inp: usize) -> Vec<f64> {
+        self.siso(out, inp)
+            .iter()
+            .map(|g| 20.0 * g.norm().log10())
+            .collect()
+    }
+
+    /// Phase of `G_{out,inp}` in degrees, unwrapped along the frequency vector: each jump of more
+    /// than 180° between consecutive finite points is removed by adding a multiple of 360°. The
+    /// first finite point lies in (−180°, 180°]. NaN at singular points (unwrapping continues
+    /// across them).
+    ///
+    /// # Panics
+    /// If `out ≥ p` or `inp ≥ m`.
+    pub fn phase_deg(&self, out: usize, inp: usize) -> Vec<f64> {
+        let mut previous: Option<f64> = None;
+        self.siso(out, inp)
+            .iter()
+            .map(|g| {
+                let raw = g.arg().to_degrees();
+                if !raw.is_finite() {
+                    return f64::NAN;
+                }
+                let unwrapped = match previous {
+                    None => raw,
+                    Some(prev) => raw + 360.0 * ((prev - raw) / 360.0).round(),
+                };
+                previous = Some(unwrapped);
+                unwrapped
+            })
+            .collect()
+    }
+}
+
+impl StateSpace {
+    /// Transfer matrix `G(s) = C (sI − A)⁻¹ B + D` at one complex point `s` (for a discrete system
+    /// `s` is the `z` of `G(z)`). Error [`StateSpaceError::Singular`] if `s` is a pole to working
+    /// precision. For many points use [`StateSpace::freqresp`], which reduces `A` only once.
+    pub fn evaluate(&self, s: c64) -> Result<Mat<c64>, StateSpaceError> {
+        if !s.is_finite() {
+            return Err(StateSpaceError::InvalidFrequency(s.norm()));
+        }
+        let form = HessenbergForm::new(self);
+        form.evaluate(s, &mut form.workspace())
+            .ok_or(StateSpaceError::Singular("sI − A (s is a pole)"))
+    }
+
+    /// Frequency response at `omegas` (rad/s): `G(jω)` for continuous systems, `G(e^{jωT})` for
+    /// discrete ones.
+    ///
+    /// Method: `A = Q H Qᵀ` (Householder Hessenberg reduction, once), then per frequency the
+    /// shifted Hessenberg system `(sI − H) X = Qᵀ B` is solved by Gaussian elimination with
+    /// partial pivoting along the subdiagonal in O(n²) per right-hand side, and
+    /// `G = C Q X + D`. Frequencies are processed in chunks in parallel (rayon), one workspace per
+    /// chunk.
+    ///
+    /// A frequency on a pole gives a flagged point ([`FrequencyResponse::singular`], NaN data)
+    /// rather than an error, so that a sweep over an undamped or integrating system still returns
+    /// every other point. Error [`StateSpaceError::InvalidFrequency`] for NaN/infinite `ω`.
+    pub fn freqresp(&self, omegas: &[f64]) -> Result<FrequencyResponse, StateSpaceError> {
+        if let Some(&bad) = omegas.iter().find(|w| !w.is_finite()) {
+            return Err(StateSpaceError::InvalidFrequency(bad));
+        }
+        let form = HessenbergForm::new(self);
+        let dt = self.dt();
+        let shift = |w: f64| match dt {
+            None => c64::new(0.0, w),
+            Some(t) => c64::from_polar(1.0, w * t),
+        };
+        let chunk = omegas
+            .len()
+            .div_ceil(4 * rayon::current_num_threads())
+            .max(16);
+        let results: Vec<Option<Mat<c64>>> = omegas
+            .par_chunks(chunk)
+            .flat_map_iter(|ws| {
+                let mut work = form.workspace();
+                ws.iter()
+                    .map(|&w| form.evaluate(shift(w), &mut work))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let (p, m) = (self.noutputs(), self.ninputs());
+        let singular = results
+            .iter()
+            .enumerate()
+            .filter_map(|(k, g)| g.is_none().then_some(k))
+            .collect();
+        let data = results
+            .into_iter()
+            .map(|g| g.unwrap_or_else(|| Mat::from_fn(p, m, |_, _| c64::new(f64::NAN, f64::NAN))))
+            .collect();
+        Ok(FrequencyResponse {
+            omega: omegas.to_vec(),
+            data,
+            singular,
+            inputs: self.inputs().to_vec(),
+            outputs: self.outputs().to_vec(),
+        })
+    }
+}
