@@ -10,8 +10,10 @@
 //! `linalg` holds numerical kernels (balancing, matrix exponential, Lyapunov and Riccati solvers)
 //! that faer does not provide; every other module may use it, it uses none of them.
 
+pub mod erom;
 pub mod fe;
 pub mod input;
 pub mod linalg;
 pub mod modal;
+pub mod report;
 pub mod statespace;

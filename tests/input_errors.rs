@@ -38,23 +38,51 @@ fn the_base_file_is_valid() {
 
 #[test]
 fn unknown_key() {
-    check(&BASE.replace("elements = 6", "elements = 6\nouter_diam = 0.1"), 12, "outer_diam", "unknown field");
+    check(
+        &BASE.replace("elements = 6", "elements = 6\nouter_diam = 0.1"),
+        12,
+        "outer_diam",
+        "unknown field",
+    );
 }
 
 #[test]
 fn missing_material() {
-    check(&BASE.replace("material = \"steel\"", "material = \"stee1\""), 10, "shaft[0].material", "no material named \"stee1\"");
+    check(
+        &BASE.replace("material = \"steel\"", "material = \"stee1\""),
+        10,
+        "shaft[0].material",
+        "no material named \"stee1\"",
+    );
 }
 
 #[test]
 fn non_positive_length_and_diameter() {
-    check(&BASE.replace("length = 0.6", "length = 0.0"), 8, "shaft[0].length", "must be positive");
-    check(&BASE.replace("outer_diameter = 0.05", "outer_diameter = -0.05"), 9, "shaft[0].outer_diameter", "must be positive");
+    check(
+        &BASE.replace("length = 0.6", "length = 0.0"),
+        8,
+        "shaft[0].length",
+        "must be positive",
+    );
+    check(
+        &BASE.replace("outer_diameter = 0.05", "outer_diameter = -0.05"),
+        9,
+        "shaft[0].outer_diameter",
+        "must be positive",
+    );
 }
 
 #[test]
 fn inner_not_below_outer() {
-    check(&BASE.replace("outer_diameter = 0.05", "outer_diameter = 0.05\ninner_diameter = 0.05"), 10, "shaft[0].inner_diameter", "must be smaller");
+    check(
+        &BASE.replace(
+            "outer_diameter = 0.05",
+            "outer_diameter = 0.05\ninner_diameter = 0.05",
+        ),
+        10,
+        "shaft[0].inner_diameter",
+        "must be smaller",
+    );
 }
 
 #[test]
@@ -67,16 +95,41 @@ fn station_outside_the_rotor() {
 
 #[test]
 fn nan_and_inf() {
-    check(&BASE.replace("density = 7850.0", "density = nan"), 3, "material[0].density", "finite");
-    check(&BASE.replace("youngs_modulus = 2.1e11", "youngs_modulus = inf"), 4, "material[0].youngs_modulus", "finite");
+    check(
+        &BASE.replace("density = 7850.0", "density = nan"),
+        3,
+        "material[0].density",
+        "finite",
+    );
+    check(
+        &BASE.replace("youngs_modulus = 2.1e11", "youngs_modulus = inf"),
+        4,
+        "material[0].youngs_modulus",
+        "finite",
+    );
 }
 
 #[test]
 fn poisson_out_of_range() {
-    check(&BASE.replace("poisson_ratio = 0.3", "poisson_ratio = 0.5"), 5, "material[0].poisson_ratio", "outside (-1, 0.5)");
-    check(&BASE.replace("poisson_ratio = 0.3", "poisson_ratio = -1.2"), 5, "material[0].poisson_ratio", "outside (-1, 0.5)");
+    check(
+        &BASE.replace("poisson_ratio = 0.3", "poisson_ratio = 0.5"),
+        5,
+        "material[0].poisson_ratio",
+        "outside (-1, 0.5)",
+    );
+    check(
+        &BASE.replace("poisson_ratio = 0.3", "poisson_ratio = -1.2"),
+        5,
+        "material[0].poisson_ratio",
+        "outside (-1, 0.5)",
+    );
     // From E and G: ν = E/(2G) − 1 = 0.75.
-    check(&BASE.replace("poisson_ratio = 0.3", "shear_modulus = 6.0e10"), 5, "material[0].shear_modulus", "outside (-1, 0.5)");
+    check(
+        &BASE.replace("poisson_ratio = 0.3", "shear_modulus = 6.0e10"),
+        5,
+        "material[0].shear_modulus",
+        "outside (-1, 0.5)",
+    );
 }
 
 #[test]
@@ -105,7 +158,9 @@ fn amb_needs_gains_or_circuit() {
 fn duplicate_names_and_missing_shaft() {
     let t = format!("{BASE}\n[[amb]]\nname = \"B2\"\nz = 0.55\ncurrent_gain = 80.0\nnegative_stiffness = 2e5\n[[sensor]]\nname = \"B2\"\nz = 0.6\n");
     check(&t, 20, "sensor[0].name", "duplicate name");
-    let e = err("[[material]]\nname = \"s\"\ndensity = 1.0\nyoungs_modulus = 1.0\npoisson_ratio = 0.3\n");
+    let e = err(
+        "[[material]]\nname = \"s\"\ndensity = 1.0\nyoungs_modulus = 1.0\npoisson_ratio = 0.3\n",
+    );
     assert!(e.to_string().contains("at least one [[shaft]]"), "{e}");
 }
 

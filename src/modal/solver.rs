@@ -325,7 +325,10 @@ impl ReducedRotor {
         Mode {
             eigenvalue: c64::new(lam.re, omega),
             frequency_hz: omega / (2.0 * std::f64::consts::PI),
-            damping_ratio: -lam.re / lam.norm(),
+            // |ζ| below 1e-12 is the eigen-solver's round-off on an undamped mode.
+            damping_ratio: Some(-lam.re / lam.norm())
+                .filter(|z| z.abs() > 1e-12)
+                .unwrap_or(0.0),
             whirl: if whirl_ratio >= 0.0 {
                 Whirl::Forward
             } else {

@@ -1,0 +1,194 @@
+//! `ambrotor campbell ROTOR.toml --speeds START:STOP:COUNT [--rpm]`: the Campbell diagram.
+
+use super::common::{load, wrote, Output};
+use ambrotor::modal::{Campbell, ModalOptions};
+use ambrotor::report::{self, format_table, write_csv, write_csv_rows, Cell};
+use anyhow::{bail, Context, Result};
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Rotor file (TOML).
+    pub rotor: PathBuf,
+    /// Speed range START:STOP:COUNT, Hz (with --rpm: rpm).
+    #[arg(long, default_value = "0:400:81")]
+    pub speeds: String,
+    /// Take --speeds in rpm.
+    #[arg(long)]
+    pub rpm: bool,
+    /// Branches per whirl direction.
+    #[arg(long, default_value_t = 6)]
+    pub count: usize,
+    /// Plane modes in the reduction basis (default: 3·count + 10, at least 24; all if fewer).
+    #[arg(long)]
+    pub basis: Option<usize>,
+    #[command(flatten)]
+    pub output: Output,
+}
+
+/// Parses `START:STOP:COUNT` into `COUNT` evenly spaced values.
+pub fn parse_range(s: &str, what: &str) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() != 3 {
+        bail!("{what} must be START:STOP:COUNT, got \"{s}\"");
+    }
+    let start: f64 = parts[0]
+        .trim()
+        .parse()
+        .with_context(|| format!("{what}: START \"{}\" is not a number", parts[0]))?;
+    let stop: f64 = parts[1]
+        .trim()
+        .parse()
+        .with_context(|| format!("{what}: STOP \"{}\" is not a number", parts[1]))?;
+    let count: usize = parts[2]
+        .trim()
+        .parse()
+        .with_context(|| format!("{what}: COUNT \"{}\" is not a whole number", parts[2]))?;
+    if !(start.is_finite() && stop.is_finite()) || start < 0.0 || stop <= start || count < 2 {
+        bail!("{what} must have 0 ≤ START < STOP and COUNT ≥ 2, got \"{s}\"");
+    }
+    Ok((0..count)
+        .map(|i| start + (stop - start) * i as f64 / (count - 1) as f64)
+        .collect())
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let mut speeds = parse_range(&args.speeds, "--speeds")?;
+    if args.rpm {
+        speeds.iter_mut().for_each(|s| *s /= 60.0);
+    }
+    anyhow::ensure!(args.count >= 1, "--count must be at least 1");
+    let (spec, model) = load(&args.rotor)?;
+    let opts = ModalOptions {
+        count: args.count,
+        basis: args.basis,
+    };
+    let bar = indicatif::ProgressBar::new(speeds.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("campbell {bar:40} {pos}/{len} speeds")
+            .expect("valid template"),
+    );
+    let tick = || bar.inc(1);
+    let c = Campbell::compute(&model, &speeds, &opts, Some(&tick))?;
+    bar.finish_and_clear();
+    let doc = json!({
+        "rotor": spec.name,
+        "speed_hz": c.speeds_hz,
+        "basis_size": c.basis_size,
+        "critical_speeds_hz": c.critical_speeds.iter().map(|s| s.speed_hz).collect::<Vec<_>>(),
+        "critical_speeds": c.critical_speeds,
+        "branches": c.branches,
+    });
+    let mut table = format!(
+        "Campbell diagram of {}: {} speeds from {} to {} Hz, {} branches\n",
+        spec.name,
+        speeds.len(),
+        speeds[0],
+        speeds[speeds.len() - 1],
+        c.branches.len()
+    );
+    let branch_rows: Vec<Vec<Cell>> = c
+        .branches
+        .iter()
+        .map(|b| {
+            let first = b
+                .frequency_hz
+                .iter()
+                .copied()
+                .find(|v| v.is_finite())
+                .unwrap_or(f64::NAN);
+            let last = b
+                .frequency_hz
+                .iter()
+                .rev()
+                .copied()
+                .find(|v| v.is_finite())
+                .unwrap_or(f64::NAN);
+            vec![
+                Cell::Text(b.label.clone()),
+                Cell::Text(b.whirl.to_string()),
+                Cell::Text(if b.rigid {
+                    "rigid".into()
+                } else {
+                    "elastic".into()
+                }),
+                Cell::Float(first),
+                Cell::Float(last),
+            ]
+        })
+        .collect();
+    table += &format_table(
+        &[
+            "branch",
+            "whirl",
+            "kind",
+            "first speed [Hz]",
+            "last speed [Hz]",
+        ],
+        &branch_rows,
+    );
+    table += "\ncritical speeds (1× crossings)\n";
+    let crit_rows: Vec<Vec<Cell>> = c
+        .critical_speeds
+        .iter()
+        .map(|s| {
+            vec![
+                Cell::Float(s.speed_hz),
+                Cell::Float(s.speed_hz * 60.0),
+                Cell::Text(s.branch.clone()),
+                Cell::Text(s.whirl.to_string()),
+                Cell::Float(s.damping_ratio),
+            ]
+        })
+        .collect();
+    table += &format_table(
+        &[
+            "speed [Hz]",
+            "speed [rpm]",
+            "branch",
+            "whirl",
+            "damping ratio",
+        ],
+        &crit_rows,
+    );
+    args.output.print(&doc, &table)?;
+    if let Some(dir) = args.output.dir()? {
+        let mut written = Vec::new();
+        let p = dir.join("campbell.csv");
+        let mut headers = vec!["speed_hz".to_string()];
+        let mut cols = vec![c.speeds_hz.clone()];
+        for b in &c.branches {
+            headers.push(format!("{}_frequency_hz", b.label));
+            cols.push(b.frequency_hz.clone());
+            headers.push(format!("{}_damping_ratio", b.label));
+            cols.push(b.damping_ratio.clone());
+        }
+        let h: Vec<&str> = headers.iter().map(String::as_str).collect();
+        write_csv(&p, &h, &cols)?;
+        written.push(p);
+        let p = dir.join("critical_speeds.csv");
+        let rows: Vec<Vec<Cell>> = c
+            .critical_speeds
+            .iter()
+            .map(|s| {
+                vec![
+                    Cell::Float(s.speed_hz),
+                    Cell::Text(s.branch.clone()),
+                    Cell::Text(s.whirl.to_string()),
+                    Cell::Text(s.rigid.to_string()),
+                    Cell::Float(s.damping_ratio),
+                ]
+            })
+            .collect();
+        write_csv_rows(
+            &p,
+            &["speed_hz", "branch", "whirl", "rigid", "damping_ratio"],
+            &rows,
+        )?;
+        written.push(p);
+        written.extend(report::figures::campbell(&c, &spec.name).save(&dir.join("campbell"))?);
+        wrote(&written);
+    }
+    Ok(())
+}

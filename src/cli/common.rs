@@ -1,0 +1,56 @@
+//! Pieces shared by the subcommands: loading a rotor, output directory, JSON printing.
+
+use ambrotor::fe::FeModel;
+use ambrotor::input::{self, RotorSpec};
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+
+/// Output options shared by the analysis subcommands.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Output {
+    /// Print a JSON document instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write CSV data and SVG + PNG plots into this directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+impl Output {
+    /// The output directory, created, if one was asked for.
+    pub fn dir(&self) -> Result<Option<&Path>> {
+        match &self.out {
+            None => Ok(None),
+            Some(d) => {
+                std::fs::create_dir_all(d).with_context(|| {
+                    format!("cannot create the output directory {}", d.display())
+                })?;
+                Ok(Some(d.as_path()))
+            }
+        }
+    }
+
+    /// Prints `doc` as JSON when `--json`, else `table`.
+    pub fn print(&self, doc: &serde_json::Value, table: &str) -> Result<()> {
+        if self.json {
+            println!("{}", serde_json::to_string_pretty(doc)?);
+        } else {
+            print!("{table}");
+        }
+        Ok(())
+    }
+}
+
+/// Reads, validates and meshes a rotor file.
+pub fn load(path: &Path) -> Result<(RotorSpec, FeModel)> {
+    let spec = input::load(path)?;
+    let model = FeModel::new(&spec);
+    Ok((spec, model))
+}
+
+/// Reports the files written, on stderr (stdout stays the table or JSON).
+pub fn wrote(paths: &[PathBuf]) {
+    for p in paths {
+        eprintln!("wrote {}", p.display());
+    }
+}

@@ -1,0 +1,46 @@
+//! Command-line interface: argument parsing and dispatch; each subcommand in its own file.
+
+mod campbell;
+mod common;
+mod info;
+mod modes;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Flexible rotors on active magnetic bearings: FE model, modes, Campbell diagram, EROM, control.
+#[derive(Parser, Debug)]
+#[command(name = "ambrotor", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Mass, centre of gravity, inertias and mesh of a rotor.
+    Info(info::Args),
+    /// Natural frequencies, damping, whirl and mode shapes at one speed.
+    Modes(modes::Args),
+    /// Campbell diagram over a speed range, with critical speeds.
+    Campbell(campbell::Args),
+}
+
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info(a) => info::run(&a),
+        Command::Modes(a) => modes::run(&a),
+        Command::Campbell(a) => campbell::run(&a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}

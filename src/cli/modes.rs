@@ -1,0 +1,156 @@
+//! `ambrotor modes ROTOR.toml [--speed HZ] [--count N]`: modes at one speed.
+
+use super::common::{load, wrote, Output};
+use ambrotor::modal::{ModalOptions, Modes};
+use ambrotor::report::{self, format_table, write_csv, write_csv_rows, Cell};
+use anyhow::Result;
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Rotor file (TOML).
+    pub rotor: PathBuf,
+    /// Spin speed, Hz (with --rpm: rpm).
+    #[arg(long, default_value_t = 0.0)]
+    pub speed: f64,
+    /// Take --speed in rpm.
+    #[arg(long)]
+    pub rpm: bool,
+    /// Number of oscillating modes to report (forward and backward counted separately).
+    #[arg(long, default_value_t = 8)]
+    pub count: usize,
+    /// Plane modes in the reduction basis (default: 3·count + 10, at least 24; all if fewer).
+    #[arg(long)]
+    pub basis: Option<usize>,
+    #[command(flatten)]
+    pub output: Output,
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    anyhow::ensure!(args.speed.is_finite(), "--speed must be a finite number");
+    anyhow::ensure!(args.count >= 1, "--count must be at least 1");
+    let speed_hz = if args.rpm {
+        args.speed / 60.0
+    } else {
+        args.speed
+    };
+    let (spec, model) = load(&args.rotor)?;
+    let opts = ModalOptions {
+        count: args.count,
+        basis: args.basis,
+    };
+    let modes = Modes::compute(&model, speed_hz, &opts)?;
+    let z = &model.mesh.nodes;
+    let doc = json!({
+        "rotor": spec.name,
+        "speed_hz": speed_hz,
+        "basis_size": modes.basis_size,
+        "isotropic": modes.isotropic,
+        "frequency_hz": modes.modes.iter().map(|m| m.frequency_hz).collect::<Vec<_>>(),
+        "rigid_body_modes": modes.rigid_body.iter().map(|r| json!({"kind": r.kind, "frequency_hz": 0.0, "modal_mass": r.modal_mass})).collect::<Vec<_>>(),
+        "modes": modes.modes.iter().enumerate().map(|(i, m)| json!({
+            "index": i + 1,
+            "frequency_hz": m.frequency_hz,
+            "damping_ratio": m.damping_ratio,
+            "whirl": m.whirl,
+            "whirl_ratio": m.whirl_ratio,
+            "rigid": m.rigid,
+            "modal_mass_kg": m.modal_mass,
+            "eigenvalue": {"re": m.eigenvalue.re, "im": m.eigenvalue.im},
+            "shape": {
+                "z_m": z,
+                "x_re": m.x.iter().map(|v| v.re).collect::<Vec<_>>(),
+                "x_im": m.x.iter().map(|v| v.im).collect::<Vec<_>>(),
+                "y_re": m.y.iter().map(|v| v.re).collect::<Vec<_>>(),
+                "y_im": m.y.iter().map(|v| v.im).collect::<Vec<_>>(),
+            },
+        })).collect::<Vec<_>>(),
+    });
+    let mut rows: Vec<Vec<Cell>> = modes
+        .rigid_body
+        .iter()
+        .map(|r| {
+            vec![
+                Cell::Text("-".into()),
+                Cell::Float(0.0),
+                Cell::Text("-".into()),
+                Cell::Text("-".into()),
+                Cell::Text(format!("rigid body: {}", r.kind)),
+            ]
+        })
+        .collect();
+    rows.extend(modes.modes.iter().enumerate().map(|(i, m)| {
+        vec![
+            Cell::Int(i as i64 + 1),
+            Cell::Float(m.frequency_hz),
+            Cell::Float(m.damping_ratio),
+            Cell::Text(m.whirl.to_string()),
+            Cell::Text(if m.rigid {
+                "rigid".into()
+            } else {
+                "elastic".into()
+            }),
+        ]
+    }));
+    let table = format!(
+        "modes of {} at {} Hz ({} rpm)\n{}",
+        spec.name,
+        speed_hz,
+        speed_hz * 60.0,
+        format_table(
+            &["mode", "frequency [Hz]", "damping ratio", "whirl", "kind"],
+            &rows
+        )
+    );
+    args.output.print(&doc, &table)?;
+    if let Some(dir) = args.output.dir()? {
+        let mut written = Vec::new();
+        let p = dir.join("modes.csv");
+        let csv_rows: Vec<Vec<Cell>> = modes
+            .modes
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                vec![
+                    Cell::Int(i as i64 + 1),
+                    Cell::Float(m.frequency_hz),
+                    Cell::Float(m.damping_ratio),
+                    Cell::Text(m.whirl.to_string()),
+                    Cell::Text(m.rigid.to_string()),
+                    Cell::Float(m.modal_mass),
+                ]
+            })
+            .collect();
+        write_csv_rows(
+            &p,
+            &[
+                "mode",
+                "frequency_hz",
+                "damping_ratio",
+                "whirl",
+                "rigid",
+                "modal_mass_kg",
+            ],
+            &csv_rows,
+        )?;
+        written.push(p);
+        let p = dir.join("mode_shapes.csv");
+        let mut headers = vec!["z_m".to_string()];
+        let mut cols = vec![z.clone()];
+        for (i, m) in modes.modes.iter().enumerate() {
+            let shape = report::figures::real_shape(&m.x, &m.y);
+            headers.push(format!("mode{}_x", i + 1));
+            cols.push(shape.0);
+            headers.push(format!("mode{}_y", i + 1));
+            cols.push(shape.1);
+        }
+        let h: Vec<&str> = headers.iter().map(String::as_str).collect();
+        write_csv(&p, &h, &cols)?;
+        written.push(p);
+        let fig = report::figures::mode_shapes(&model, &modes);
+        written.extend(fig.save(&dir.join("mode_shapes"))?);
+        wrote(&written);
+    }
+    Ok(())
+}

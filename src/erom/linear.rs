@@ -1,0 +1,125 @@
+//! The linear EROM, both planes: `M q̈ + (D + Ω G) q̇ + K q = B f`, `y = C q`, in
+//! `q = (x_A, φ_A, q_x1..q_xn, y_A, ψ_A, q_y1..q_yn)` (`φ_A`, `ψ_A` the tilts of the reference
+//! body in the x–z and y–z planes, positive as `dx/dz`, `dy/dz`: the FE convention).
+//!
+//! Assembled from the identified bodies through the kinematics of method.md §2, not assumed:
+//! with `t_j = (1, ℓ_j, u_1j..u_nj)` and `b_j = (0, 1, s_1j..s_nj)`,
+//! `M_p = M_A t_A t_Aᵀ + J_A e_φ e_φᵀ + Σ_j (m_j t_j t_jᵀ + J_j b_j b_jᵀ)`,
+//! `G_p = P_A e_φ e_φᵀ + Σ_j P_j b_j b_jᵀ` (entering the x rows as `+Ω G_p ẏ`),
+//! `K_p = diag(0, 0, μ_r ω_r²)`, `D_p = diag(0, 0, 2 ζ μ_r ω_r)`.
+//! A force at any z enters through `(1, z − z_G, u_1(z)..u_n(z))`, the displacement at z is read
+//! the same way (FE shapes interpolated between nodes by `Mesh::translation_weights`).
+
+use super::identify::Erom;
+use faer::Mat;
+
+/// The linear EROM.
+#[derive(Clone, Debug)]
+pub struct LinearErom {
+    pub m: Mat<f64>,
+    /// Gyroscopic matrix per unit spin speed (skew-symmetric).
+    pub g: Mat<f64>,
+    pub k: Mat<f64>,
+    pub d: Mat<f64>,
+    /// Coordinate names.
+    pub coordinates: Vec<String>,
+    cg_z: f64,
+    /// Per retained mode, its FE plane shape.
+    shapes: Vec<Vec<f64>>,
+    mesh: crate::fe::Mesh,
+}
+
+/// Lateral direction of a force or displacement.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    X,
+    Y,
+}
+
+impl LinearErom {
+    pub fn new(erom: &Erom) -> Self {
+        let n = erom.n_modes();
+        let p = 2 + n;
+        let outer = |v: &[f64], w: f64, m: &mut Mat<f64>| {
+            for a in 0..p {
+                for b in 0..p {
+                    m[(a, b)] += w * v[a] * v[b];
+                }
+            }
+        };
+        let mut mp = Mat::<f64>::zeros(p, p);
+        let mut gp = Mat::<f64>::zeros(p, p);
+        let a = &erom.reference;
+        let mut t_a = vec![0.0; p];
+        t_a[0] = 1.0;
+        t_a[1] = a.distance;
+        let mut e_phi = vec![0.0; p];
+        e_phi[1] = 1.0;
+        outer(&t_a, a.mass, &mut mp);
+        outer(&e_phi, a.inertia_x, &mut mp);
+        outer(&e_phi, a.inertia_z, &mut gp);
+        for (j, el) in erom.elements.iter().enumerate() {
+            let mut t = vec![1.0, el.distance];
+            t.extend(erom.modes.iter().map(|m| m.u[j]));
+            let mut b = vec![0.0, 1.0];
+            b.extend(erom.modes.iter().map(|m| m.s[j]));
+            outer(&t, el.mass, &mut mp);
+            outer(&b, el.inertia_x, &mut mp);
+            outer(&b, el.inertia_z, &mut gp);
+        }
+        let mut kp = Mat::<f64>::zeros(p, p);
+        let mut dp = Mat::<f64>::zeros(p, p);
+        for (r, m) in erom.modes.iter().enumerate() {
+            kp[(2 + r, 2 + r)] = m.modal_mass * m.omega * m.omega;
+            dp[(2 + r, 2 + r)] = 2.0 * erom.damping_ratio * m.modal_mass * m.omega;
+        }
+        let both = |x: &Mat<f64>| {
+            Mat::from_fn(2 * p, 2 * p, |i, j| {
+                if (i < p) == (j < p) {
+                    x[(i % p, j % p)]
+                } else {
+                    0.0
+                }
+            })
+        };
+        let g = Mat::from_fn(2 * p, 2 * p, |i, j| match (i < p, j < p) {
+            (true, false) => gp[(i, j - p)],
+            (false, true) => -gp[(i - p, j)],
+            _ => 0.0,
+        });
+        let mut coordinates = vec!["x_A".to_string(), "phi_A".to_string()];
+        coordinates.extend((1..=n).map(|r| format!("q_x{r}")));
+        coordinates.extend(["y_A".to_string(), "psi_A".to_string()]);
+        coordinates.extend((1..=n).map(|r| format!("q_y{r}")));
+        Self {
+            m: both(&mp),
+            g,
+            k: both(&kp),
+            d: both(&dp),
+            coordinates,
+            cg_z: erom.target.cg_z,
+            shapes: erom.modes.iter().map(|m| m.shape.clone()).collect(),
+            mesh: erom.mesh.clone(),
+        }
+    }
+
+    /// Number of coordinates, `2 (2 + n)`.
+    pub fn n_dof(&self) -> usize {
+        self.m.nrows()
+    }
+
+    /// The row `(1, z − z_G, u_1(z)..u_n(z))` placed in the plane of `dir`: the generalised
+    /// force of a unit force at `z`, and the displacement at `z`. None outside the rotor.
+    pub fn station_row(&self, z: f64, dir: Direction) -> Option<Vec<f64>> {
+        let w = self.mesh.translation_weights(z)?;
+        let p = 2 + self.shapes.len();
+        let off = if dir == Direction::X { 0 } else { p };
+        let mut row = vec![0.0; 2 * p];
+        row[off] = 1.0;
+        row[off + 1] = z - self.cg_z;
+        for (r, shape) in self.shapes.iter().enumerate() {
+            row[off + 2 + r] = w.iter().map(|&(i, c)| c * shape[i]).sum();
+        }
+        Some(row)
+    }
+}

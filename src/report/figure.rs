@@ -1,0 +1,188 @@
+//! The figure description: plain data (`Figure` → `Panel` → `Series`) plus builder helpers.
+//!
+//! Nothing here draws; [`crate::report::plot`] renders a [`Figure`] to SVG and PNG. The types
+//! know nothing about rotordynamics: analysis modules fill them with their own results
+//! (a Bode plot is two panels sharing a log frequency axis, a Campbell diagram one panel with
+//! a line per mode, a dashed 1× line and markers at the critical speeds).
+
+/// Axis scale. On a [`Scale::Log`] axis non-positive values are skipped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Scale {
+    #[default]
+    Linear,
+    Log,
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Style {
+    /// Solid line.
+    #[default]
+    Line,
+    /// Dashed line, e.g. the 1× excitation line of a Campbell diagram.
+    Dashed,
+    /// Filled circles, no line.
+    Points,
+    /// Solid line with filled circles at the data points.
+    LinePoints,
+}
+
+/// One data set. Non-finite points split a line into separate pieces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend entry; an empty name gives no legend entry.
+    pub name: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub style: Style,
+    /// Index into [`crate::report::PALETTE`] (taken modulo its length); `None` uses the
+    /// series' position in its panel.
+    pub color: Option<usize>,
+}
+
+/// A labelled point, e.g. a critical speed on a Campbell diagram.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    pub x: f64,
+    pub y: f64,
+    pub label: String,
+}
+
+/// One set of axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    /// Axis label including the unit, e.g. `"Frequency [Hz]"`.
+    pub x_label: String,
+    pub y_label: String,
+    pub x_scale: Scale,
+    pub y_scale: Scale,
+    /// Fixed axis range; `None` fits the data (series and markers) with a little padding.
+    pub x_range: Option<(f64, f64)>,
+    pub y_range: Option<(f64, f64)>,
+    pub series: Vec<Series>,
+    /// Vertical reference lines at an x value, with a label (may be empty).
+    pub vlines: Vec<(f64, String)>,
+    pub markers: Vec<Marker>,
+    /// Draw a legend of the named series.
+    pub legend: bool,
+}
+
+/// A figure: a title above panels stacked vertically with a common width, saved as SVG + PNG.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    pub title: String,
+    pub panels: Vec<Panel>,
+    /// Size in pixels (the SVG uses the same user units).
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Series {
+    /// A solid line with the automatic colour.
+    pub fn new(name: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Self {
+            name: name.into(),
+            x,
+            y,
+            style: Style::default(),
+            color: None,
+        }
+    }
+
+    pub fn style(mut self, style: Style) -> Self {
+        self.style = style;
+        self
+    }
+
+    pub fn color(mut self, palette_index: usize) -> Self {
+        self.color = Some(palette_index);
+        self
+    }
+}
+
+impl Panel {
+    /// Linear axes, automatic ranges, legend on.
+    pub fn new(x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+        Self {
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            x_scale: Scale::Linear,
+            y_scale: Scale::Linear,
+            x_range: None,
+            y_range: None,
+            series: Vec::new(),
+            vlines: Vec::new(),
+            markers: Vec::new(),
+            legend: true,
+        }
+    }
+
+    pub fn log_x(mut self) -> Self {
+        self.x_scale = Scale::Log;
+        self
+    }
+
+    pub fn log_y(mut self) -> Self {
+        self.y_scale = Scale::Log;
+        self
+    }
+
+    pub fn x_range(mut self, min: f64, max: f64) -> Self {
+        self.x_range = Some((min, max));
+        self
+    }
+
+    pub fn y_range(mut self, min: f64, max: f64) -> Self {
+        self.y_range = Some((min, max));
+        self
+    }
+
+    pub fn series(mut self, series: Series) -> Self {
+        self.series.push(series);
+        self
+    }
+
+    pub fn vline(mut self, x: f64, label: impl Into<String>) -> Self {
+        self.vlines.push((x, label.into()));
+        self
+    }
+
+    pub fn marker(mut self, x: f64, y: f64, label: impl Into<String>) -> Self {
+        self.markers.push(Marker {
+            x,
+            y,
+            label: label.into(),
+        });
+        self
+    }
+
+    pub fn legend(mut self, on: bool) -> Self {
+        self.legend = on;
+        self
+    }
+}
+
+impl Figure {
+    /// Default size 1000 × 700 px, readable when scaled to the width of an A4 text column.
+    pub const DEFAULT_SIZE: (u32, u32) = (1000, 700);
+
+    pub fn new(title: impl Into<String>) -> Self {
+        Self {
+            title: title.into(),
+            panels: Vec::new(),
+            width: Self::DEFAULT_SIZE.0,
+            height: Self::DEFAULT_SIZE.1,
+        }
+    }
+
+    pub fn panel(mut self, panel: Panel) -> Self {
+        self.panels.push(panel);
+        self
+    }
+
+    pub fn size(mut self, width: u32, height: u32) -> Self {
+        self.width = width;
+        self.height = height;
+        self
+    }
+}

@@ -1,0 +1,518 @@
+//! Rendering a [`Figure`] to SVG and PNG with plotters.
+//!
+//! Both files come from the same drawing code, run once per backend. Text uses the bundled
+//! DejaVu Sans (`assets/DejaVuSans.ttf`), registered with plotters' `ab_glyph` font table on
+//! first use, so no system font or fontconfig is needed. Layout: title on top, panels stacked
+//! below with one common y-label column so that their plotting areas line up.
+
+use std::error::Error;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::chart::SeriesAnno;
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{register_font, FontStyle};
+
+use super::axis::{plot_range, to_plot, AxisSpec, Ticks};
+use super::clip::{clip_polyline, runs, Bounds};
+use super::figure::{Figure, Panel, Scale, Style};
+use super::labels::{place_label, PixelBox};
+
+/// Colour-blind-friendly palette (Okabe & Ito 2008, without the yellow that vanishes on
+/// white): blue, vermillion, bluish green, reddish purple, orange, sky blue, black.
+/// [`super::Series::color`] indexes it, modulo its length.
+pub const PALETTE: [(u8, u8, u8); 7] = [
+    (0x00, 0x72, 0xB2),
+    (0xD5, 0x5E, 0x00),
+    (0x00, 0x9E, 0x73),
+    (0xCC, 0x79, 0xA7),
+    (0xE6, 0x9F, 0x00),
+    (0x56, 0xB4, 0xE9),
+    (0x00, 0x00, 0x00),
+];
+
+/// Palette index of black, e.g. for the 1× line of a Campbell diagram.
+pub const BLACK_INDEX: usize = 6;
+
+/// Why a figure could not be written; every variant names the file concerned.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error("cannot plot {path}: {reason}")]
+    InvalidFigure { path: PathBuf, reason: String },
+    #[error("cannot write {path}: {message}")]
+    Render { path: PathBuf, message: String },
+    #[error("cannot plot {path}: the bundled font assets/DejaVuSans.ttf failed to load")]
+    Font { path: PathBuf },
+}
+
+const FAMILY: &str = "sans-serif";
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+/// Registers the bundled font once per process; `false` if it could not be parsed.
+fn font_registered() -> bool {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    *REGISTERED.get_or_init(|| register_font(FAMILY, FontStyle::Normal, FONT).is_ok())
+}
+
+/// `stem` with `.ext` appended (not replacing an extension: `bode.v2` → `bode.v2.svg`).
+fn with_suffix(stem: &Path, ext: &str) -> PathBuf {
+    let mut name = stem.as_os_str().to_owned();
+    name.push(".");
+    name.push(ext);
+    PathBuf::from(name)
+}
+
+impl Figure {
+    /// Writes `stem.svg` and `stem.png` (the parent directory must exist) and returns their
+    /// paths in that order. The figure must have a panel and be at least 200 × 150 px; series
+    /// need as many x as y values; fixed ranges must be increasing (and positive on log axes).
+    pub fn save(&self, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
+        let invalid = |reason: String| PlotError::InvalidFigure {
+            path: stem.to_path_buf(),
+            reason,
+        };
+        if self.width < 200 || self.height < 150 {
+            return Err(invalid(format!(
+                "size {}×{} px is below the minimum 200×150",
+                self.width, self.height
+            )));
+        }
+        if self.panels.is_empty() {
+            return Err(invalid("the figure has no panels".into()));
+        }
+        if !font_registered() {
+            return Err(PlotError::Font {
+                path: stem.to_path_buf(),
+            });
+        }
+        let sizes = Sizes::new(self);
+        let prepared = self
+            .panels
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Prepared::new(p, &sizes).map_err(|e| invalid(format!("panel {i}: {e}"))))
+            .collect::<Result<Vec<_>, _>>()?;
+
+        let dims = (self.width, self.height);
+        let svg = with_suffix(stem, "svg");
+        let png = with_suffix(stem, "png");
+        let failed = |path: &Path| {
+            let path = path.to_path_buf();
+            move |e: Box<dyn Error>| PlotError::Render {
+                path,
+                message: e.to_string(),
+            }
+        };
+        render(
+            &SVGBackend::new(&svg, dims).into_drawing_area(),
+            self,
+            &prepared,
+            &sizes,
+        )
+        .map_err(failed(&svg))?;
+        render(
+            &BitMapBackend::new(&png, dims).into_drawing_area(),
+            self,
+            &prepared,
+            &sizes,
+        )
+        .map_err(failed(&png))?;
+        Ok([svg, png])
+    }
+}
+
+/// Pixel sizes scaled with the figure: at 1000 × 700 px the tick labels are 17 px high,
+/// i.e. about 9 pt when the figure is printed 16 cm wide.
+struct Sizes {
+    title: f64,
+    label: f64,
+    tick: f64,
+    legend: f64,
+    note: f64,
+    line: u32,
+    point: u32,
+    marker: u32,
+    tick_len: i32,
+    margin: i32,
+    panel_height: f64,
+    width: f64,
+}
+
+impl Sizes {
+    fn new(fig: &Figure) -> Self {
+        let s = (f64::from(fig.width) / 1000.0)
+            .min(f64::from(fig.height) / 700.0)
+            .clamp(0.4, 4.0);
+        let px = |v: f64| (v * s).round().max(1.0);
+        let title = if fig.title.is_empty() { 0.0 } else { px(26.0) };
+        Sizes {
+            title,
+            label: px(20.0),
+            tick: px(17.0),
+            legend: px(16.0),
+            note: px(18.0),
+            line: px(2.0) as u32,
+            point: px(3.5) as u32,
+            marker: px(7.0) as u32,
+            tick_len: px(6.0) as i32,
+            margin: px(12.0) as i32,
+            panel_height: (f64::from(fig.height) - 1.8 * title) / fig.panels.len() as f64,
+            width: f64::from(fig.width),
+        }
+    }
+
+    /// Height of the area below a plot: tick labels plus, if present, the axis label.
+    fn x_label_area(&self, has_label: bool) -> i32 {
+        let desc = if has_label { 1.2 * self.label } else { 0.0 };
+        (1.1 * self.tick + desc) as i32 + 2 * self.tick_len
+    }
+}
+
+/// A panel with its plot-coordinate bounds and ticks resolved.
+struct Prepared<'a> {
+    panel: &'a Panel,
+    x: AxisSpec,
+    y: AxisSpec,
+    /// Per series, its runs of showable points in plot coordinates.
+    runs: Vec<Vec<Vec<(f64, f64)>>>,
+    has_data: bool,
+}
+
+impl Prepared<'_> {
+    fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.runs.iter().flatten().flatten().copied()
+    }
+}
+
+impl<'a> Prepared<'a> {
+    fn new(panel: &'a Panel, sizes: &Sizes) -> Result<Self, String> {
+        if let Some(s) = panel.series.iter().find(|s| s.x.len() != s.y.len()) {
+            return Err(format!(
+                "series '{}' has {} x values but {} y values",
+                s.name,
+                s.x.len(),
+                s.y.len()
+            ));
+        }
+        let scales = (panel.x_scale, panel.y_scale);
+        let series_runs: Vec<_> = panel
+            .series
+            .iter()
+            .map(|s| runs(&s.x, &s.y, scales))
+            .collect();
+        let marks: Vec<(f64, f64)> = panel
+            .markers
+            .iter()
+            .filter_map(|m| Some((to_plot(scales.0, m.x)?, to_plot(scales.1, m.y)?)))
+            .collect();
+        let points = || series_runs.iter().flatten().flatten().chain(&marks);
+        let vline_x = panel.vlines.iter().filter_map(|v| to_plot(scales.0, v.0));
+        let x = plot_range(
+            scales.0,
+            panel.x_range,
+            points().map(|p| p.0).chain(vline_x),
+            0.02,
+        )
+        .map_err(|e| format!("x {e}"))?;
+        // With a fixed x range, fit y to what is visible.
+        let y_data = points().filter(|p| (x.0..=x.1).contains(&p.0));
+        let y = plot_range(scales.1, panel.y_range, y_data.map(|p| p.1), 0.05)
+            .map_err(|e| format!("y {e}"))?;
+        let plot_width = sizes.width * 0.8;
+        let plot_height = sizes.panel_height - f64::from(sizes.x_label_area(true));
+        Ok(Self {
+            panel,
+            x: AxisSpec {
+                range: x,
+                ticks: Ticks::new(scales.0, x, (plot_width / 110.0) as usize),
+            },
+            y: AxisSpec {
+                range: y,
+                ticks: Ticks::new(scales.1, y, (plot_height / 55.0) as usize),
+            },
+            has_data: series_runs.iter().flatten().next().is_some(),
+            runs: series_runs,
+        })
+    }
+}
+
+type Drawn = Result<(), Box<dyn Error>>;
+
+fn render<DB>(root: &DrawingArea<DB, Shift>, fig: &Figure, panels: &[Prepared], sz: &Sizes) -> Drawn
+where
+    DB: DrawingBackend,
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let body = if fig.title.is_empty() {
+        root.clone()
+    } else {
+        let (top, body) = root.split_vertically((1.8 * sz.title) as i32);
+        let (w, h) = top.dim_in_pixel();
+        let style = TextStyle::from((FAMILY, sz.title).into_font())
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        top.draw_text(
+            &fig.title,
+            &style,
+            (w as i32 / 2, h as i32 / 2 + sz.margin / 2),
+        )?;
+        body
+    };
+    // One y-label column width for all panels, so that the plotting areas line up.
+    let tick_font = TextStyle::from((FAMILY, sz.tick).into_font());
+    let text_width = |s: &str| {
+        root.estimate_text_size(s, &tick_font)
+            .map(|(w, _)| w as i32)
+    };
+    let mut y_tick_width = 0;
+    let mut right_overhang = 0;
+    for p in panels {
+        for (_, label) in &p.y.ticks.major {
+            y_tick_width = y_tick_width.max(text_width(label)?);
+        }
+        if let Some((_, label)) = p.x.ticks.major.last() {
+            right_overhang = right_overhang.max(text_width(label)? / 2);
+        }
+    }
+    let any_y_label = panels.iter().any(|p| !p.panel.y_label.is_empty());
+    let y_area = y_tick_width
+        + 3 * sz.tick_len
+        + if any_y_label {
+            (1.5 * sz.label) as i32
+        } else {
+            0
+        };
+    let margin_right = (right_overhang + sz.tick_len).max(2 * sz.margin);
+    for (area, p) in body.split_evenly((panels.len(), 1)).iter().zip(panels) {
+        draw_panel(area, p, sz, y_area, margin_right)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn color(index: usize) -> RGBColor {
+    let (r, g, b) = PALETTE[index % PALETTE.len()];
+    RGBColor(r, g, b)
+}
+
+fn draw_panel<'a, DB>(
+    area: &'a DrawingArea<DB, Shift>,
+    p: &Prepared,
+    sz: &Sizes,
+    y_area: i32,
+    margin_right: i32,
+) -> Drawn
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+{
+    let panel = p.panel;
+    let b = Bounds {
+        x: p.x.range,
+        y: p.y.range,
+    };
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(sz.margin)
+        .margin_bottom(sz.margin / 2)
+        .margin_left(sz.margin)
+        .margin_right(margin_right)
+        .x_label_area_size(sz.x_label_area(!panel.x_label.is_empty()))
+        .y_label_area_size(y_area)
+        .build_cartesian_2d(p.x.clone(), p.y.clone())?;
+
+    let mut mesh = chart.configure_mesh();
+    mesh.label_style((FAMILY, sz.tick))
+        .axis_desc_style((FAMILY, sz.label))
+        .bold_line_style(BLACK.mix(0.18))
+        .light_line_style(BLACK.mix(0.06))
+        .axis_style(BLACK)
+        .set_all_tick_mark_size(sz.tick_len);
+    if !panel.x_label.is_empty() {
+        mesh.x_desc(&panel.x_label);
+    }
+    if !panel.y_label.is_empty() {
+        mesh.y_desc(&panel.y_label);
+    }
+    mesh.draw()?;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(b.x.0, b.y.0), (b.x.1, b.y.1)],
+        BLACK,
+    )))?;
+
+    let scales = (panel.x_scale, panel.y_scale);
+    let gray = RGBColor(0x55, 0x55, 0x55);
+    let annotation = (FAMILY, sz.legend).into_font();
+    // Pixel boxes of the annotations drawn so far, for placing marker labels.
+    let mut taken: Vec<PixelBox> = Vec::new();
+    let (plot_x, plot_y) = chart.plotting_area().get_pixel_range();
+    let plot_box = (plot_x.start, plot_y.start, plot_x.end, plot_y.end);
+    let text_size = |text: &str, style: &TextStyle| {
+        area.estimate_text_size(text, style)
+            .map(|(w, h)| (w as i32, h as i32))
+    };
+    for (x, label) in &panel.vlines {
+        let Some(px) = to_plot(scales.0, *x).filter(|px| (b.x.0..=b.x.1).contains(px)) else {
+            continue;
+        };
+        let style = gray.stroke_width(sz.line.div_ceil(2) + 1);
+        let line = [(px, b.y.0), (px, b.y.1)];
+        chart.draw_series(DashedLineSeries::new(line, 4 * sz.line, 3 * sz.line, style))?;
+        // Read upwards, just left of the line, starting at the top.
+        let text = TextStyle::from(annotation.clone().transform(FontTransform::Rotate270))
+            .color(&gray)
+            .pos(Pos::new(HPos::Right, VPos::Bottom));
+        let offset = (-(sz.line as i32) - 2, sz.margin / 2);
+        let (w, h) = text_size(label, &text)?;
+        let (x_px, _) = chart.backend_coord(&(px, b.y.1));
+        let x1 = x_px + offset.0;
+        taken.push((x1 - h, plot_box.1 + offset.1, x1, plot_box.1 + offset.1 + w));
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((px, b.y.1)) + Text::new(label.clone(), offset, text),
+        ))?;
+    }
+
+    let mut legend_entries = 0;
+    for (i, (s, pieces)) in panel.series.iter().zip(&p.runs).enumerate() {
+        let col = color(s.color.unwrap_or(i));
+        let line = col.stroke_width(sz.line);
+        if s.style != Style::Points {
+            for piece in pieces.iter().flat_map(|r| clip_polyline(r, &b)) {
+                if s.style == Style::Dashed {
+                    chart.draw_series(DashedLineSeries::new(
+                        piece,
+                        5 * sz.line,
+                        4 * sz.line,
+                        line,
+                    ))?;
+                } else {
+                    chart.draw_series(LineSeries::new(piece, line))?;
+                }
+            }
+        }
+        if matches!(s.style, Style::Points | Style::LinePoints) {
+            let inside = pieces.iter().flatten().filter(|&&q| b.contains(q));
+            chart.draw_series(inside.map(|&q| Circle::new(q, sz.point, col.filled())))?;
+        }
+        if panel.legend && !s.name.is_empty() {
+            legend_entries += 1;
+            let (style, r, len) = (s.style, sz.point, 3 * sz.legend as i32);
+            let anno = chart.draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())?;
+            set_legend(anno.label(s.name.as_str()), style, line, r, len);
+        }
+    }
+
+    let visible_markers: Vec<_> = panel
+        .markers
+        .iter()
+        .filter_map(|m| {
+            let q = (to_plot(scales.0, m.x)?, to_plot(scales.1, m.y)?);
+            b.contains(q).then_some((q, &m.label))
+        })
+        .collect();
+    let r = sz.marker as i32;
+    for (q, _) in &visible_markers {
+        let (x, y) = chart.backend_coord(q);
+        taken.push((x - r, y - r, x + r, y + r));
+    }
+    for (q, label) in visible_markers {
+        let text = TextStyle::from(annotation.clone()).pos(Pos::new(HPos::Left, VPos::Top));
+        let at = chart.backend_coord(&q);
+        let (w, h) = text_size(label, &text)?;
+        let corner = place_label(at, (w, h), r, &plot_box, &mut taken);
+        let (dx, dy) = (corner.0 - at.0, corner.1 - at.1);
+        // A translucent backing keeps the label readable over grid and lines.
+        let backing = [(dx - 2, dy - 1), (dx + w + 2, dy + h + 1)];
+        chart.draw_series(std::iter::once(
+            EmptyElement::at(q)
+                + Circle::new((0, 0), sz.marker, BLACK.stroke_width(sz.line))
+                + Rectangle::new(backing, WHITE.mix(0.8).filled())
+                + Text::new(label.clone(), (dx, dy), text),
+        ))?;
+    }
+
+    if !p.has_data {
+        let some_log = scales.0 == Scale::Log || scales.1 == Scale::Log;
+        let note = if some_log {
+            "no finite (positive on log axes) data"
+        } else {
+            "no finite data"
+        };
+        let style = TextStyle::from((FAMILY, sz.note).into_font())
+            .color(&gray)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        let centre = ((b.x.0 + b.x.1) / 2.0, (b.y.0 + b.y.1) / 2.0);
+        chart.draw_series(std::iter::once(Text::new(note, centre, style)))?;
+    }
+
+    if legend_entries > 0 {
+        chart
+            .configure_series_labels()
+            .position(legend_corner(p.points(), &b))
+            .label_font((FAMILY, sz.legend))
+            .legend_area_size((4 * sz.legend as i32) as u32)
+            .margin(sz.margin as u32 / 2 + 2)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.5))
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// Sets the legend sample for a series of the given style: a `len` px line, dashed line,
+/// dot, or line with a dot.
+fn set_legend<'a, DB: DrawingBackend + 'a>(
+    anno: &mut SeriesAnno<'a, DB>,
+    style: Style,
+    line: ShapeStyle,
+    radius: u32,
+    len: i32,
+) {
+    let dot = line.color.filled();
+    match style {
+        Style::Line => {
+            anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + len, y)], line))
+        }
+        Style::Dashed => anno.legend(move |(x, y)| {
+            let dash = (len / 4).max(2) as u32;
+            DashedPathElement::new(vec![(x, y), (x + len, y)], dash, dash / 2 + 1, line)
+        }),
+        Style::Points => anno.legend(move |(x, y)| Circle::new((x + len / 2, y), radius, dot)),
+        Style::LinePoints => anno.legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (len, 0)], line)
+                + Circle::new((len / 2, 0), radius, dot)
+        }),
+    };
+}
+
+/// The corner whose 40 % × 40 % region of the axes box holds the fewest data points (upper
+/// right wins ties), so that the legend hides as little data as possible.
+fn legend_corner(points: impl Iterator<Item = (f64, f64)>, b: &Bounds) -> SeriesLabelPosition {
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    // Is the axis fraction `f` in the high (or low) 40 % band?
+    let in_band = |f: f64, high: bool| {
+        if high {
+            (0.6..=1.0).contains(&f)
+        } else {
+            (0.0..=0.4).contains(&f)
+        }
+    };
+    let mut counts = [0usize; 4];
+    for (x, y) in points {
+        let fx = (x - b.x.0) / (b.x.1 - b.x.0);
+        let fy = (y - b.y.0) / (b.y.1 - b.y.0);
+        for (count, &(_, right, top)) in counts.iter_mut().zip(&corners) {
+            *count += usize::from(in_band(fx, right) && in_band(fy, top));
+        }
+    }
+    let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(0);
+    corners[best].0.clone()
+}
