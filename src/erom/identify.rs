@@ -255,6 +255,27 @@ impl Erom {
             })
             .collect();
 
+        for (r, m) in modes.iter().enumerate() {
+            let reach = m.u.iter().chain(&m.s).fold(0.0f64, |a, v| a.max(v.abs()));
+            if reach < 1e-9 {
+                return Err(EromError::Singular {
+                    what: "mass and inertia",
+                    rank: 0,
+                    needed: 1,
+                    ratio: 0.0,
+                    hint: format!("every station sits on a node of mode {} (no displacement, no slope): it cannot be represented", r + 1),
+                });
+            }
+            if m.u.iter().fold(0.0f64, |a, v| a.max(v.abs())) < 1e-9 {
+                return Err(EromError::Singular {
+                    what: "mass and inertia",
+                    rank: 0,
+                    needed: 1,
+                    ratio: 0.0,
+                    hint: format!("every station sits on a translation node of mode {}: its momentum constraint is empty", r + 1),
+                });
+            }
+        }
         // (m, J) system.
         let mut rows: Vec<(String, Vec<f64>, f64)> = Vec::new();
         let mref = target.mass / ne as f64;
@@ -437,9 +458,10 @@ fn spring_matrix(modes: &[EromMode]) -> Mat<f64> {
     let pinv = match phi.thin_svd() {
         Ok(svd) => {
             let s = svd.S();
-            let smax = (0..modes.len()).map(|i| s[i]).fold(0.0, f64::max);
+            let k = modes.len().min(ne);
+            let smax = (0..k).map(|i| s[i]).fold(0.0, f64::max);
             Mat::from_fn(modes.len(), ne, |r, j| {
-                (0..modes.len())
+                (0..k)
                     .filter(|&i| s[i] > 1e-12 * smax)
                     .map(|i| svd.V()[(r, i)] * svd.U()[(j, i)] / s[i])
                     .sum::<f64>()

@@ -23,6 +23,8 @@ pub struct LinearErom {
     pub d: Mat<f64>,
     /// Coordinate names.
     pub coordinates: Vec<String>,
+    /// The plane matrices `M_p`, `G_p`, `K_p`, `D_p` (one plane, `2 + n` square).
+    pub plane: [Mat<f64>; 4],
     cg_z: f64,
     /// Per retained mode, its FE plane shape.
     shapes: Vec<Vec<f64>>,
@@ -97,6 +99,7 @@ impl LinearErom {
             k: both(&kp),
             d: both(&dp),
             coordinates,
+            plane: [mp, gp, kp, dp],
             cg_z: erom.target.cg_z,
             shapes: erom.modes.iter().map(|m| m.shape.clone()).collect(),
             mesh: erom.mesh.clone(),
@@ -121,5 +124,56 @@ impl LinearErom {
             row[off + 2 + r] = w.iter().map(|&(i, c)| c * shape[i]).sum();
         }
         Some(row)
+    }
+}
+
+impl LinearErom {
+    /// Natural frequencies (Hz) and whirl at spin `speed` (rad/s), from the complex-plane form
+    /// `M_p ẅ + (D_p − i Ω G_p) ẇ + K_p w = 0` (`w = x + i y`): `Im λ > 0` is forward whirl.
+    /// The zero roots of the rigid motions without stiffness are left out. Lowest first.
+    pub fn frequencies(
+        &self,
+        speed: f64,
+    ) -> Result<Vec<(f64, crate::modal::Whirl)>, crate::modal::ModalError> {
+        use faer::c64;
+        use faer::linalg::solvers::Solve;
+        let [mp, gp, kp, dp] = &self.plane;
+        let p = mp.nrows();
+        let lu = mp.partial_piv_lu();
+        let minv_k = lu.solve(kp);
+        let minv_d = lu.solve(dp);
+        let minv_g = lu.solve(gp);
+        let a = Mat::from_fn(2 * p, 2 * p, |i, j| match (i < p, j < p) {
+            (true, true) => c64::new(0.0, 0.0),
+            (true, false) => c64::new(if i == j - p { 1.0 } else { 0.0 }, 0.0),
+            (false, true) => c64::new(-minv_k[(i - p, j)], 0.0),
+            (false, false) => c64::new(-minv_d[(i - p, j - p)], speed * minv_g[(i - p, j - p)]),
+        });
+        let vals = a
+            .eigenvalues()
+            .map_err(|_| crate::modal::ModalError::NoConvergence)?;
+        let lowest = self.plane[2]
+            .diagonal()
+            .column_vector()
+            .iter()
+            .zip(mp.diagonal().column_vector().iter())
+            .filter(|(k, _)| **k > 0.0)
+            .map(|(k, m)| (k / m).sqrt())
+            .fold(f64::INFINITY, f64::min);
+        let tol = 1e-6 * if lowest.is_finite() { lowest } else { 1.0 };
+        let mut out: Vec<(f64, crate::modal::Whirl)> = vals
+            .iter()
+            .filter(|l| l.norm() > tol)
+            .map(|l| {
+                let w = if l.im >= 0.0 {
+                    crate::modal::Whirl::Forward
+                } else {
+                    crate::modal::Whirl::Backward
+                };
+                (l.im.abs() / (2.0 * std::f64::consts::PI), w)
+            })
+            .collect();
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(out)
     }
 }

@@ -41,7 +41,8 @@ impl ModalOptions {
 /// One tracked branch of the Campbell diagram.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Branch {
-    /// e.g. `"2F"`: second forward branch by frequency at its first speed.
+    /// `"2F"`: the second elastic forward branch by frequency at its first speed; `"R1F"`: the
+    /// first rigid-body forward branch.
     pub label: String,
     pub whirl: Whirl,
     /// Rigid-body mode (shaft strain energy under 5 %) at most speeds of the branch.
@@ -212,15 +213,25 @@ fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Branch> {
         fa.total_cmp(&fb)
     });
     let letter = if whirl == Whirl::Forward { 'F' } else { 'B' };
+    let (mut n_rigid, mut n_elastic) = (0, 0);
     kept.iter()
-        .enumerate()
-        .map(|(i, t)| {
+        .map(|t| {
             let rigid_count = t.points.iter().flatten().filter(|p| p.2).count();
             let total = t.points.iter().flatten().count();
+            let rigid = 2 * rigid_count > total;
+            // Elastic branches are numbered on their own (1F = 1st elastic mode, forward);
+            // rigid-body branches get an R.
+            let label = if rigid {
+                n_rigid += 1;
+                format!("R{n_rigid}{letter}")
+            } else {
+                n_elastic += 1;
+                format!("{n_elastic}{letter}")
+            };
             Branch {
-                label: format!("{}{}", i + 1, letter),
+                label,
                 whirl: t.whirl,
-                rigid: 2 * rigid_count > total,
+                rigid,
                 frequency_hz: t
                     .points
                     .iter()

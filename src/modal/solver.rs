@@ -49,7 +49,8 @@ pub struct Mode {
     /// `(F − B) / (F + B)` of the forward and backward circular parts: +1 circular forward,
     /// −1 circular backward, 0 planar.
     pub whirl_ratio: f64,
-    /// Rigid-body mode: the shaft's strain energy is under 5 % of the mode's stiffness energy.
+    /// Rigid-body mode: the shaft's strain energy is under 5 % of the mode's stiffness energy
+    /// (free rotor: of the lowest elastic mode's at the same amplitude).
     pub rigid: bool,
     /// Shape in modal coordinates (for tracking).
     pub coords: Vec<c64>,
@@ -319,7 +320,10 @@ impl ReducedRotor {
         let e_kin: f64 = eta.iter().map(|v| v.norm_sqr()).sum();
         let e_shaft = herm(&self.k_shaft);
         let e_total = herm(&self.k);
-        let rigid = e_shaft <= 0.05 * e_total.max(e_kin * (2.0 * std::f64::consts::PI).powi(2));
+        // Rigid: the shaft's strain energy is under 5 % of the mode's stiffness energy, or (free
+        // rotor, no support energy) under 5 % of what the lowest elastic mode would store.
+        let w_low = lowest_elastic(&self.basis.omega);
+        let rigid = e_shaft <= 0.05 * e_total.max(e_kin * w_low * w_low);
         let omega = lam.im.abs();
         let whirl_ratio = if f + b > 0.0 { (f - b) / (f + b) } else { 0.0 };
         Mode {
