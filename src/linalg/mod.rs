@@ -2,5 +2,8 @@
 
 pub mod balance;
 pub mod care;
+pub mod error;
 pub mod expm;
 pub mod lyapunov;
+
+pub use error::{CareError, LinalgError};
