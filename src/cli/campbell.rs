@@ -152,7 +152,7 @@ pub fn run(args: &Args) -> Result<()> {
         ],
         &crit_rows,
     );
-    args.output.print(&doc, &table)?;
+    args.output.print("campbell", &doc, &table)?;
     if let Some(dir) = args.output.dir()? {
         let mut written = Vec::new();
         let p = dir.join("campbell.csv");

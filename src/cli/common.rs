@@ -30,12 +30,19 @@ impl Output {
         }
     }
 
-    /// Prints `doc` as JSON when `--json`, else `table`.
-    pub fn print(&self, doc: &serde_json::Value, table: &str) -> Result<()> {
+    /// Prints `doc` as JSON when `--json`, else `table`; with `--out`, also writes the JSON
+    /// document as `DIR/<name>.json`.
+    pub fn print(&self, name: &str, doc: &serde_json::Value, table: &str) -> Result<()> {
         if self.json {
             println!("{}", serde_json::to_string_pretty(doc)?);
         } else {
-            print!("{table}");
+            println!("{}", table.trim_end());
+        }
+        if let Some(dir) = self.dir()? {
+            let p = dir.join(format!("{name}.json"));
+            std::fs::write(&p, serde_json::to_string_pretty(doc)?)
+                .with_context(|| format!("cannot write {}", p.display()))?;
+            wrote(&[p]);
         }
         Ok(())
     }

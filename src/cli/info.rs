@@ -118,11 +118,6 @@ pub fn run(args: &Args) -> Result<()> {
         table += "\n";
         table += &format_table(&["station", "name", "z [m]", "mass [kg]"], &stations);
     }
-    args.output.print(&doc, &table)?;
-    if let Some(dir) = args.output.dir()? {
-        let p = dir.join("info.json");
-        std::fs::write(&p, serde_json::to_string_pretty(&doc)?)?;
-        super::common::wrote(&[p]);
-    }
+    args.output.print("info", &doc, &table)?;
     Ok(())
 }

@@ -2,8 +2,10 @@
 
 mod campbell;
 mod common;
+mod erom;
 mod info;
 mod modes;
+mod report;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -24,6 +26,10 @@ enum Command {
     Modes(modes::Args),
     /// Campbell diagram over a speed range, with critical speeds.
     Campbell(campbell::Args),
+    /// The EROM (Extended Reduced Order Physical Model): Table 1, residuals, FE vs EROM.
+    Erom(erom::Args),
+    /// Everything in one command: info, modes, Campbell diagram, EROM; files in --out DIR.
+    Report(report::Args),
 }
 
 pub fn run() -> ExitCode {
@@ -32,6 +38,8 @@ pub fn run() -> ExitCode {
         Command::Info(a) => info::run(&a),
         Command::Modes(a) => modes::run(&a),
         Command::Campbell(a) => campbell::run(&a),
+        Command::Erom(a) => erom::run(&a),
+        Command::Report(a) => report::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -103,7 +103,7 @@ pub fn run(args: &Args) -> Result<()> {
             &rows
         )
     );
-    args.output.print(&doc, &table)?;
+    args.output.print("modes", &doc, &table)?;
     if let Some(dir) = args.output.dir()? {
         let mut written = Vec::new();
         let p = dir.join("modes.csv");

@@ -1,0 +1,61 @@
+//! `ambrotor report ROTOR.toml --out DIR`: every analysis of the rotor in one command — info,
+//! modes at rest, the Campbell diagram and the EROM — as tables on stdout and JSON, CSV, SVG and
+//! PNG files in DIR.
+
+use super::common::Output;
+use super::{campbell, erom, info, modes};
+use anyhow::Result;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Rotor file (TOML).
+    pub rotor: PathBuf,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+    /// Campbell speed range START:STOP:COUNT, Hz.
+    #[arg(long, default_value = "0:400:81")]
+    pub speeds: String,
+    /// Oscillating modes in the modes table (forward and backward counted separately).
+    #[arg(long, default_value_t = 8)]
+    pub count: usize,
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let output = Output {
+        json: false,
+        out: Some(args.out.clone()),
+    };
+    info::run(&info::Args {
+        rotor: args.rotor.clone(),
+        output: output.clone(),
+    })?;
+    println!();
+    modes::run(&modes::Args {
+        rotor: args.rotor.clone(),
+        speed: 0.0,
+        rpm: false,
+        count: args.count,
+        basis: None,
+        output: output.clone(),
+    })?;
+    println!();
+    campbell::run(&campbell::Args {
+        rotor: args.rotor.clone(),
+        speeds: args.speeds.clone(),
+        rpm: false,
+        count: 6,
+        basis: None,
+        output: output.clone(),
+    })?;
+    let spec = ambrotor::input::load(&args.rotor)?;
+    if spec.bearings.is_empty() || !spec.ambs.is_empty() {
+        println!();
+        erom::run(&erom::Args {
+            rotor: args.rotor.clone(),
+            output,
+        })?;
+    }
+    Ok(())
+}
