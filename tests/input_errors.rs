@@ -88,9 +88,9 @@ fn inner_not_below_outer() {
 #[test]
 fn station_outside_the_rotor() {
     let t = format!("{BASE}\n[[disk]]\nz = 0.7\nmass = 1.0\n");
-    check(&t, 15, "disk[0].z", "outside the rotor");
+    check(&t, 14, "disk[0].z", "outside the rotor");
     let t = format!("{BASE}\n[[sensor]]\nname = \"B1\"\nz = -0.01\n");
-    check(&t, 16, "sensor[0].z", "outside the rotor");
+    check(&t, 15, "sensor[0].z", "outside the rotor");
 }
 
 #[test]
@@ -157,7 +157,7 @@ fn amb_needs_gains_or_circuit() {
 #[test]
 fn duplicate_names_and_missing_shaft() {
     let t = format!("{BASE}\n[[amb]]\nname = \"B2\"\nz = 0.55\ncurrent_gain = 80.0\nnegative_stiffness = 2e5\n[[sensor]]\nname = \"B2\"\nz = 0.6\n");
-    check(&t, 20, "sensor[0].name", "duplicate name");
+    check(&t, 19, "sensor[0].name", "duplicate name");
     let e = err(
         "[[material]]\nname = \"s\"\ndensity = 1.0\nyoungs_modulus = 1.0\npoisson_ratio = 0.3\n",
     );
