@@ -327,7 +327,9 @@ impl StateSpace {
         if self.nstates() == 0 {
             return Ok(Vec::new());
         }
-        self.a.eigenvalues().map_err(|_| StateSpaceError::Eigen)
+        // Balanced first (faer does not balance; AMB models mix 1e5 N/m and 1e-6 m scales).
+        crate::linalg::balance::balanced_eigenvalues(self.a.as_ref())
+            .map_err(|_| StateSpaceError::Eigen)
     }
 
     /// Asymptotic stability: every pole has `Re λ < 0` (continuous) or `|λ| < 1` (discrete).
