@@ -10,10 +10,13 @@
 //! `linalg` holds numerical kernels (balancing, matrix exponential, Lyapunov and Riccati solvers)
 //! that faer does not provide; every other module may use it, it uses none of them.
 
+pub mod closedloop;
+pub mod control;
 pub mod erom;
 pub mod fe;
 pub mod input;
 pub mod linalg;
 pub mod modal;
+pub mod plant;
 pub mod report;
 pub mod statespace;

@@ -2,6 +2,7 @@
 
 mod campbell;
 mod common;
+mod design;
 mod erom;
 mod info;
 mod modes;
@@ -28,6 +29,8 @@ enum Command {
     Campbell(campbell::Args),
     /// The EROM (Extended Reduced Order Physical Model): Table 1, residuals, FE vs EROM.
     Erom(erom::Args),
+    /// PID levitation and LQ vibration control: closed-loop stability, responses, sensitivity.
+    Design(design::Args),
     /// Everything in one command: info, modes, Campbell diagram, EROM; files in --out DIR.
     Report(report::Args),
 }
@@ -40,6 +43,7 @@ pub fn run() -> ExitCode {
         Command::Campbell(a) => campbell::run(&a),
         Command::Erom(a) => erom::run(&a),
         Command::Report(a) => report::run(&a),
+        Command::Design(a) => design::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

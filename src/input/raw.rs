@@ -24,6 +24,42 @@ pub(crate) struct RawFile {
     #[serde(default)]
     pub sensor: Vec<S<RawSensor>>,
     pub erom: Option<S<RawErom>>,
+    pub controller: Option<RawController>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawController {
+    pub pid: Option<RawPid>,
+    pub filter: Option<RawFilter>,
+    pub lq: Option<RawLq>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPid {
+    pub alpha1: Option<S<f64>>,
+    pub alpha2: Option<S<f64>>,
+    pub t1: Option<S<f64>>,
+    pub t2: Option<S<f64>>,
+    pub integral_time: Option<S<f64>>,
+    pub gains: Option<S<Vec<S<f64>>>>,
+    pub rigid_targets_hz: Option<S<Vec<S<f64>>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawFilter {
+    pub frequency_hz: Option<S<f64>>,
+    pub damping: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLq {
+    pub weight: Option<S<f64>>,
+    pub input_weight: Option<S<f64>>,
+    pub design_speed_hz: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -200,6 +200,84 @@ impl Default for EromSpec {
     }
 }
 
+/// The double lead-lag "PID" of eq. 27 with an optional integral:
+/// `C(s) = K [ (α1 T1 s + 1)/(T1 s + 1) · (α2 T2 s + 1)/(T2 s + 1) + 1/(T_i s) ]`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PidSpec {
+    pub alpha1: f64,
+    pub alpha2: f64,
+    /// s
+    pub t1: f64,
+    /// s
+    pub t2: f64,
+    /// Integral time T_i, s (None: no integral).
+    pub integral_time: Option<f64>,
+    /// Gains K (A/m) per AMB in file order; None: tuned to `rigid_targets_hz`.
+    pub gains: Option<Vec<f64>>,
+    /// Closed-loop rigid-mode frequencies at rest the tuning aims at (parallel, conical), Hz.
+    pub rigid_targets_hz: [f64; 2],
+}
+
+impl Default for PidSpec {
+    fn default() -> Self {
+        Self {
+            alpha1: 5.77511299392671,
+            alpha2: 3.22442479388603,
+            t1: 8e-3,
+            t2: 8e-3,
+            integral_time: Some(0.1),
+            gains: None,
+            rigid_targets_hz: [35.0, 85.0],
+        }
+    }
+}
+
+/// The second-order sensor filter per axis, `ω_f² / (s² + 2 ζ ω_f s + ω_f²)`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FilterSpec {
+    pub frequency_hz: f64,
+    pub damping: f64,
+}
+
+impl Default for FilterSpec {
+    fn default() -> Self {
+        Self {
+            frequency_hz: 2000.0,
+            damping: 0.7,
+        }
+    }
+}
+
+/// LQ vibration control weights (eq. 30-33): `Q = w · diag(μ_r ω_r², μ_r)` on the elastic modal
+/// displacements and velocities, `R = r · I` on the control inputs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LqSpec {
+    /// w (None: chosen by the design for ≥ 10 dB at the critical speeds).
+    pub weight: Option<f64>,
+    /// r
+    pub input_weight: f64,
+    /// Spin speed of the design model, Hz.
+    pub design_speed_hz: f64,
+}
+
+impl Default for LqSpec {
+    fn default() -> Self {
+        Self {
+            weight: None,
+            input_weight: 1.0,
+            design_speed_hz: 0.0,
+        }
+    }
+}
+
+/// The `[controller]` tables.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ControllerSpec {
+    pub pid: PidSpec,
+    pub filter: FilterSpec,
+    pub lq: LqSpec,
+}
+
 /// A validated rotor description.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RotorSpec {
@@ -214,6 +292,7 @@ pub struct RotorSpec {
     pub ambs: Vec<Amb>,
     pub sensors: Vec<Sensor>,
     pub erom: EromSpec,
+    pub controller: ControllerSpec,
 }
 
 impl RotorSpec {

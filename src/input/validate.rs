@@ -288,7 +288,9 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         .as_ref()
         .and_then(|r| r.description.clone())
         .unwrap_or_default();
+    let controller = controller(&c, &raw)?;
     Ok(RotorSpec {
+        controller,
         name,
         description,
         options,
@@ -505,4 +507,80 @@ fn check_unique_names(c: &Checker, raw: &RawFile) -> R<()> {
         seen.push(name.get_ref());
     }
     Ok(())
+}
+
+fn controller(c: &Checker, raw: &RawFile) -> R<ControllerSpec> {
+    let mut out = ControllerSpec::default();
+    let Some(ctl) = &raw.controller else {
+        return Ok(out);
+    };
+    if let Some(p) = &ctl.pid {
+        let pos = |v: &Option<S<f64>>, key: &str, d: f64| {
+            v.as_ref().map_or(Ok(d), |v| c.positive(v, key))
+        };
+        out.pid.alpha1 = pos(&p.alpha1, "controller.pid.alpha1", out.pid.alpha1)?;
+        out.pid.alpha2 = pos(&p.alpha2, "controller.pid.alpha2", out.pid.alpha2)?;
+        out.pid.t1 = pos(&p.t1, "controller.pid.t1", out.pid.t1)?;
+        out.pid.t2 = pos(&p.t2, "controller.pid.t2", out.pid.t2)?;
+        if let Some(v) = &p.integral_time {
+            let t = c.non_negative(v, "controller.pid.integral_time")?;
+            out.pid.integral_time = (t > 0.0).then_some(t);
+        }
+        if let Some(g) = &p.gains {
+            let gains = g
+                .get_ref()
+                .iter()
+                .enumerate()
+                .map(|(i, v)| c.positive(v, &format!("controller.pid.gains[{i}]")))
+                .collect::<R<Vec<_>>>()?;
+            if gains.len() != raw.amb.len() {
+                return Err(c.err(
+                    g.span(),
+                    "controller.pid.gains",
+                    format!(
+                        "{} gains for {} AMBs: give one per AMB, in file order",
+                        gains.len(),
+                        raw.amb.len()
+                    ),
+                ));
+            }
+            out.pid.gains = Some(gains);
+        }
+        if let Some(t) = &p.rigid_targets_hz {
+            let v = t
+                .get_ref()
+                .iter()
+                .enumerate()
+                .map(|(i, v)| c.positive(v, &format!("controller.pid.rigid_targets_hz[{i}]")))
+                .collect::<R<Vec<_>>>()?;
+            if v.len() != 2 || v[0] >= v[1] {
+                return Err(c.err(
+                    t.span(),
+                    "controller.pid.rigid_targets_hz",
+                    "give two increasing frequencies [parallel, conical] in Hz",
+                ));
+            }
+            out.pid.rigid_targets_hz = [v[0], v[1]];
+        }
+    }
+    if let Some(f) = &ctl.filter {
+        if let Some(v) = &f.frequency_hz {
+            out.filter.frequency_hz = c.positive(v, "controller.filter.frequency_hz")?;
+        }
+        if let Some(v) = &f.damping {
+            out.filter.damping = c.positive(v, "controller.filter.damping")?;
+        }
+    }
+    if let Some(l) = &ctl.lq {
+        if let Some(v) = &l.weight {
+            out.lq.weight = Some(c.positive(v, "controller.lq.weight")?);
+        }
+        if let Some(v) = &l.input_weight {
+            out.lq.input_weight = c.positive(v, "controller.lq.input_weight")?;
+        }
+        if let Some(v) = &l.design_speed_hz {
+            out.lq.design_speed_hz = c.non_negative(v, "controller.lq.design_speed_hz")?;
+        }
+    }
+    Ok(out)
 }

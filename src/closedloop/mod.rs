@@ -1,0 +1,14 @@
+//! The closed loop (paper §5-6): the augmented system of eq. 30-33, PID gain tuning, LQ and LQG,
+//! and the closed-loop analyses (Campbell with damping, responses at the critical speeds,
+//! ISO 14839-3 sensitivity).
+
+pub mod analysis;
+mod augmented;
+mod design;
+mod lq;
+mod tuning;
+
+pub use augmented::{axes, Augmented, Axis};
+pub use design::{design, Design, DesignError, PeakReduction, Response, SpeedPoint};
+pub use lq::{design_lq, elastic_weights, kalman_gain, lqg_closed, LqDesign};
+pub use tuning::{pids_for, tune, TuningError};

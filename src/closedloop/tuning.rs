@@ -1,0 +1,140 @@
+//! Gain tuning of the lead-lag PIDs: the gains (one per AMB, the same for its x and y axes) such
+//! that the two lowest closed-loop modes at rest sit at the target frequencies of the parallel and
+//! conical rigid modes (default 35 and 85 Hz, Fig. 4). Newton's method on `log f(log K)` with a
+//! finite-difference Jacobian, from the rigid-rotor estimate `k_i K |C(jω)| − k_s = M ω² / n_AMB`.
+
+use super::analysis::{closed_loop_modes, distinct};
+use super::augmented::{Augmented, Axis};
+use crate::control::{LeadLag, SensorFilter};
+use crate::input::{PidSpec, RotorSpec};
+use crate::statespace::StateSpace;
+use faer::c64;
+use std::f64::consts::PI;
+
+/// Why the tuning failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TuningError {
+    #[error("the PID gain tuning did not reach the rigid-mode targets {targets:?} Hz (last: {last:?} Hz after {iterations} iterations); give [controller.pid] gains")]
+    NoConvergence {
+        targets: [f64; 2],
+        last: Vec<f64>,
+        iterations: usize,
+    },
+    #[error("the closed loop has no oscillating modes to tune")]
+    NoModes,
+}
+
+/// One gain per AMB → one lead-lag per axis.
+pub fn pids_for(spec: &PidSpec, axes: &[Axis], ambs: &[String], gains: &[f64]) -> Vec<LeadLag> {
+    axes.iter()
+        .map(|ax| {
+            let a = ambs
+                .iter()
+                .position(|n| ax.name.starts_with(&format!("{n}_")))
+                .unwrap_or(0);
+            LeadLag::new(spec, gains[a.min(gains.len() - 1)])
+        })
+        .collect()
+}
+
+/// The two lowest closed-loop modes above a quarter of the lowest target: the rigid modes (the
+/// slow modes of the integral action, near `1 / (2π T_i)`, are left out).
+fn lowest_two(
+    plant: &StateSpace,
+    axes: &[Axis],
+    filter: &SensorFilter,
+    spec: &PidSpec,
+    ambs: &[String],
+    gains: &[f64],
+) -> Option<Vec<f64>> {
+    let aug = Augmented::new(plant, axes, filter, &pids_for(spec, axes, ambs, gains));
+    let (modes, _) = closed_loop_modes(&aug.closed(None)).ok()?;
+    let floor = 0.25 * spec.rigid_targets_hz[0];
+    let d: Vec<_> = distinct(&modes)
+        .into_iter()
+        .filter(|m| m.frequency_hz > floor)
+        .collect();
+    (d.len() >= 2).then(|| vec![d[0].frequency_hz, d[1].frequency_hz])
+}
+
+/// Tunes the gains on the AMB plant at rest.
+pub fn tune(
+    plant_at_rest: &StateSpace,
+    axes: &[Axis],
+    filter: &SensorFilter,
+    rotor: &RotorSpec,
+    mass: f64,
+) -> Result<Vec<f64>, TuningError> {
+    let spec = &rotor.controller.pid;
+    let ambs: Vec<String> = rotor.ambs.iter().map(|a| a.name.clone()).collect();
+    let targets = spec.rigid_targets_hz;
+    let w = 2.0 * PI * targets[0];
+    let amb = &rotor.ambs[0];
+    let mag = LeadLag::new(
+        &PidSpec {
+            integral_time: None,
+            ..spec.clone()
+        },
+        1.0,
+    )
+    .transfer(c64::new(0.0, w))
+    .norm();
+    // The rigid-rotor estimate, but never below the static requirement k_i K > k_s.
+    let g0 = ((amb.negative_stiffness + mass * w * w / ambs.len() as f64)
+        / (amb.current_gain * mag))
+        .max(1.2 * amb.negative_stiffness / amb.current_gain);
+    let mut x: Vec<f64> = vec![g0.ln(); ambs.len()];
+    let nt = ambs.len().min(2);
+    let eval = |x: &[f64]| -> Option<Vec<f64>> {
+        let g: Vec<f64> = x.iter().map(|v| v.exp()).collect();
+        lowest_two(plant_at_rest, axes, filter, spec, &ambs, &g)
+            .map(|f| (0..nt).map(|i| (f[i] / targets[i]).ln()).collect())
+    };
+    let mut last = vec![];
+    for it in 0..60 {
+        let r = eval(&x).ok_or(TuningError::NoModes)?;
+        last = r.iter().zip(targets).map(|(v, t)| t * v.exp()).collect();
+        if r.iter().all(|v| v.abs() < 1e-9) {
+            return Ok(x.iter().map(|v| v.exp()).collect());
+        }
+        // Jacobian by forward differences in log gain.
+        let h = 1e-5;
+        let mut jac = vec![vec![0.0; x.len()]; nt];
+        for j in 0..x.len() {
+            let mut xp = x.clone();
+            xp[j] += h;
+            let rp = eval(&xp).ok_or(TuningError::NoModes)?;
+            for i in 0..nt {
+                jac[i][j] = (rp[i] - r[i]) / h;
+            }
+        }
+        let step: Vec<f64> = if x.len() == 2 && nt == 2 {
+            let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
+            if det.abs() < 1e-14 {
+                return Err(TuningError::NoConvergence {
+                    targets,
+                    last,
+                    iterations: it,
+                });
+            }
+            vec![
+                -(jac[1][1] * r[0] - jac[0][1] * r[1]) / det,
+                -(-jac[1][0] * r[0] + jac[0][0] * r[1]) / det,
+            ]
+        } else {
+            // One target (one AMB, or more AMBs sharing the first target): a common gain.
+            let s: f64 = jac[0].iter().sum();
+            vec![-r[0] / s; x.len()]
+        };
+        let big = step.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let scale = if big > 0.5 { 0.5 / big } else { 1.0 };
+        for (xi, si) in x.iter_mut().zip(&step) {
+            *xi += scale * si;
+        }
+    }
+    Err(TuningError::NoConvergence {
+        targets,
+        last,
+        iterations: 60,
+    })
+}

@@ -1,0 +1,187 @@
+//! Controllers and closed-loop pieces against closed forms (issue 5, validation).
+
+use ambrotor::closedloop::analysis::sensitivity;
+use ambrotor::closedloop::{axes, Augmented};
+use ambrotor::control::{LeadLag, SensorFilter};
+use ambrotor::erom::{Erom, LinearErom};
+use ambrotor::fe::FeModel;
+use ambrotor::input::PidSpec;
+use ambrotor::plant::{rotor_plant, PlantKind};
+use ambrotor::statespace::StateSpace;
+use faer::{c64, Mat};
+use std::f64::consts::PI;
+
+fn ss_eval(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f64>, s: c64) -> Mat<c64> {
+    StateSpace::new(a.clone(), b.clone(), c.clone(), d.clone(), None)
+        .unwrap()
+        .evaluate(s)
+        .unwrap()
+}
+
+/// The lead-lag realisation equals eq. 27 (with and without the integral) to 1e-12 relative over
+/// 0.1 Hz-10 kHz: both are exact, so only round-off of a 3-state solve remains.
+#[test]
+fn lead_lag_realisation_matches_eq_27() {
+    for integral in [None, Some(0.1)] {
+        let spec = PidSpec {
+            integral_time: integral,
+            ..PidSpec::default()
+        };
+        let ll = LeadLag::new(&spec, 1234.5);
+        let (a, b, c, d) = ll.matrices();
+        for k in 0..=50 {
+            let f = 0.1 * 10f64.powf(5.0 * k as f64 / 50.0);
+            let s = c64::new(0.0, 2.0 * PI * f);
+            let h = ss_eval(&a, &b, &c, &d, s)[(0, 0)];
+            let t = ll.transfer(s);
+            assert!((h - t).norm() / t.norm() < 1e-12, "{f} Hz: {h} vs {t}");
+        }
+    }
+    // The paper's constants are the defaults.
+    let p = PidSpec::default();
+    assert_eq!(
+        (p.alpha1, p.alpha2, p.t1, p.t2),
+        (5.77511299392671, 3.22442479388603, 8e-3, 8e-3)
+    );
+    let f = SensorFilter {
+        omega: 2.0 * PI * 1000.0,
+        damping: 0.7,
+    };
+    let (a, b, c, d) = f.matrices();
+    let s = c64::new(0.0, 2.0 * PI * 700.0);
+    assert!((ss_eval(&a, &b, &c, &d, s)[(0, 0)] - f.transfer(s)).norm() < 1e-12);
+}
+
+/// 1-DOF AMB (issue 5): m = 5 kg, k_s = 2.5077e5 N/m, k_i = 83.591 N/A, PD K_p = 11501 A/m,
+/// K_d = 13.5298 A s/m: closed-loop natural frequency √((k_i K_p − k_s)/m) and damping
+/// k_i K_d / (2 m ω), built with the state-space feedback; 1e-12 (a 2×2 eigenproblem).
+#[test]
+fn one_dof_amb_pd_closed_form() {
+    let (m, ks, ki, kp, kd) = (5.0, 2.5077e5, 83.591, 11501.0, 13.5298);
+    let a = Mat::from_fn(2, 2, |i, j| match (i, j) {
+        (0, 1) => 1.0,
+        (1, 0) => ks / m,
+        _ => 0.0,
+    });
+    let b = Mat::from_fn(2, 1, |i, _| if i == 1 { ki / m } else { 0.0 });
+    let plant = StateSpace::new(a, b, Mat::identity(2, 2), Mat::zeros(2, 1), None).unwrap();
+    let pd = StateSpace::gain(Mat::from_fn(1, 2, |_, j| if j == 0 { kp } else { kd })).unwrap();
+    let closed = plant.feedback_neg(&pd).unwrap();
+    let poles = closed.poles().unwrap();
+    let w = ((ki * kp - ks) / m).sqrt();
+    let zeta = ki * kd / (2.0 * m * w);
+    for p in poles {
+        assert!(
+            (p.norm() / w - 1.0).abs() < 1e-12,
+            "|λ| = {} vs ω = {w}",
+            p.norm()
+        );
+        assert!((-p.re / p.norm() / zeta - 1.0).abs() < 1e-12);
+    }
+    assert!(
+        (w / (2.0 * PI) - 60.0).abs() < 0.1,
+        "the 1-DOF check sits at 60 Hz"
+    );
+}
+
+/// Sensitivity of L(s) = k/(s+1)³ (gain margin 8/k): S = 1/(1 + L) to 1e-12 over a grid, and at
+/// the phase crossover ω = √3 the closed form |S| = GM/(GM − 1).
+#[test]
+fn sensitivity_of_a_known_loop() {
+    let k = 4.0;
+    // (s+1)³ in controllable form.
+    let a = Mat::from_fn(3, 3, |i, j| match (i, j) {
+        (0, 1) | (1, 2) => 1.0,
+        (2, 0) => -1.0,
+        (2, 1) => -3.0,
+        (2, 2) => -3.0,
+        _ => 0.0,
+    });
+    let b = Mat::from_fn(3, 1, |i, _| if i == 2 { 1.0 } else { 0.0 });
+    let c = Mat::from_fn(1, 3, |_, j| if j == 0 { k } else { 0.0 });
+    let a_cl = &a - &b * &c;
+    let mut hz: Vec<f64> = (1..200).map(|i| 0.005 * i as f64).collect();
+    hz.push(3f64.sqrt() / (2.0 * PI));
+    let s = sensitivity(&a_cl, &b, &c, &hz).unwrap();
+    for (i, f) in hz.iter().enumerate() {
+        let jw = c64::new(0.0, 2.0 * PI * f);
+        let one = c64::new(1.0, 0.0);
+        let l = c64::new(k, 0.0) / ((jw + one) * (jw + one) * (jw + one));
+        let exact = (one / (one + l)).norm();
+        assert!((s[0][i] / exact - 1.0).abs() < 1e-12, "{f} Hz");
+    }
+    let gm = 8.0 / k;
+    assert!((s[0][hz.len() - 1] / (gm / (gm - 1.0)) - 1.0).abs() < 1e-12);
+}
+
+/// The augmented system of eq. 30-31, built from explicit blocks, equals the series connection
+/// filters → PIDs → plant made with the state-space algebra (transfer functions to 1e-10 at
+/// several s, state dimension 8 + 12 + 16 = 36).
+#[test]
+fn augmented_system_equals_state_space_series() {
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let model = FeModel::new(&spec);
+    let lin = LinearErom::new(&Erom::identify(&spec, &model).unwrap());
+    let plant = rotor_plant(&lin, &spec, 2.0 * PI * 130.0, PlantKind::Amb).unwrap();
+    let ax = axes(&plant, &spec).unwrap();
+    let filter = SensorFilter {
+        omega: 2.0 * PI * 2000.0,
+        damping: 0.7,
+    };
+    let pids: Vec<LeadLag> = [900.0, 900.0, 1100.0, 1100.0]
+        .iter()
+        .map(|g| LeadLag::new(&PidSpec::default(), *g))
+        .collect();
+    let aug = Augmented::new(&plant, &ax, &filter, &pids);
+    assert_eq!(aug.n_states(), 36);
+    // State-space algebra: append 4 filters, 4 PIDs; plant restricted to currents → sensors.
+    let f1 = {
+        let (a, b, c, d) = filter.matrices();
+        StateSpace::new(a, b, c, d, None).unwrap()
+    };
+    let mut fs = f1.clone();
+    let mut hs = pids[0].state_space("a0").unwrap();
+    for (i, p) in pids.iter().enumerate().skip(1) {
+        fs = fs.append(&f1).unwrap();
+        hs = hs
+            .append(&p.state_space(&format!("a{i}")).unwrap())
+            .unwrap();
+    }
+    let ins: Vec<String> = ax
+        .iter()
+        .map(|a| plant.inputs()[a.current_input].clone())
+        .collect();
+    let outs: Vec<String> = ax
+        .iter()
+        .map(|a| plant.outputs()[a.sensor_output].clone())
+        .collect();
+    let ins: Vec<&str> = ins.iter().map(String::as_str).collect();
+    let outs: Vec<&str> = outs.iter().map(String::as_str).collect();
+    let sub = plant.subsystem(&ins, &outs).unwrap();
+    let chain = fs.series(&hs).unwrap().series(&sub).unwrap();
+    assert_eq!(chain.nstates(), 36);
+    let ours = StateSpace::new(
+        aug.a.clone(),
+        aug.b_u.clone(),
+        aug.c.clone(),
+        Mat::zeros(4, 4),
+        None,
+    )
+    .unwrap();
+    for f in [3.0, 35.0, 160.0, 391.0, 1500.0] {
+        let s = c64::new(0.5, 2.0 * PI * f);
+        let (g1, g2) = (ours.evaluate(s).unwrap(), chain.evaluate(s).unwrap());
+        let scale = (0..4)
+            .flat_map(|i| (0..4).map(move |j| (i, j)))
+            .map(|(i, j)| g2[(i, j)].norm())
+            .fold(0.0, f64::max);
+        for i in 0..4 {
+            for j in 0..4 {
+                assert!(
+                    (g1[(i, j)] - g2[(i, j)]).norm() <= 1e-10 * scale,
+                    "{f} Hz ({i},{j})"
+                );
+            }
+        }
+    }
+}
