@@ -145,6 +145,8 @@ def run_amb(binary, c, model, env, timeout):
         last = err[-1] if err else f"exit {p.returncode}"
         if "unknown case" in (p.stderr or "").lower() or "unrecognized subcommand" in (p.stderr or "").lower():
             return None, wall, "not run", f"ambrotor-bench: unknown case '{c['kind']}' ({last})", cmd
+        if p.returncode == 3:  # the case exists but the library cannot run it yet
+            return None, wall, "not run", f"ambrotor-bench: {last}", cmd
         return None, wall, "failed", f"exit {p.returncode}: {last}", cmd
     try:
         out = json.loads(p.stdout)
@@ -373,8 +375,10 @@ def write_md(path, records, mach, argv, load0, load1, started, env_threads):
                                f"eig in {fb} call(s) of the last timed run")
         aj = r["amb"]["json"]
         if aj:
+            info = aj.get("info", {})
+            extra = "".join(f"; {k} {v:.2f} s" for k, v in info.items() if isinstance(v, (int, float)))
             methods.append(f"- `{r['case']['id']}` ambrotor {aj.get('version', '')}: {aj.get('method', '')}"
-                           f" (excluded: {aj.get('excluded', '?')})")
+                           f" (excluded: {aj.get('excluded', '?')}{extra}; threads {aj.get('threads', '?')})")
         if r["case"]["note"]:
             methods.append(f"- `{r['case']['id']}` note: {r['case']['note']}")
     ver = ", ".join(f"{k} {v}" for k, v in sorted(versions.items()))

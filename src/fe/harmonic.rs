@@ -1,0 +1,399 @@
+//! Harmonic response of the full FE model (no modal truncation): the receptance.
+//!
+//! For a force `f(t) = Re(F e^{iωt})` the steady state `q(t) = Re(X e^{iωt})` of
+//! `M q̈ + (C + Ω G) q̇ + K q = f` solves
+//!
+//! ```text
+//! D(ω) X = F,    D(ω) = K − ω² M + i ω (C + Ω G),
+//! ```
+//!
+//! and the receptance from DOF `j` to DOF `k` is `H_kj(ω) = X_k` for `F = e_j` (m/N for
+//! translations). `D` is banded: 4 DOF per node `(x, y, φ, ψ)` and nearest-neighbour beam
+//! elements couple DOF `4i .. 4i+7`, so 7 sub- and 7 super-diagonals; disks and bearings only
+//! add to the diagonal 4×4 node blocks. The bandwidth is measured from the matrices, not assumed.
+//!
+//! faer has no banded solver, so this module has its own: LU with partial pivoting in LAPACK's
+//! band storage (the algorithm of `zgbtf2`/`zgbtrs`), where row interchanges widen `U` to
+//! `kl + ku` super-diagonals. One frequency costs `O(n kl (kl + ku))` instead of the dense
+//! `O(n³)`; frequencies are independent and solved in parallel with rayon (the thread count of
+//! rayon's pool, `RAYON_NUM_THREADS`). No faer call is made inside a frequency.
+//!
+//! A pivot `|u_jj| ≤ n ε max_i |D_ij|` (the `|re| + |im|` norm, column `j` of the unfactored
+//! `D`) is reported as a singular dynamic stiffness at that frequency: an undamped resonance hit
+//! exactly, or `ω = 0` on a rotor with unsupported rigid-body motions.
+
+use super::model::FeModel;
+use faer::{c64, Mat};
+use rayon::prelude::*;
+
+/// Direction of a nodal DOF, in the order of the global vector.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dof {
+    /// Translation x.
+    X,
+    /// Translation y.
+    Y,
+    /// Rotation φ in the x–z plane (slope `dx/dz`).
+    Phi,
+    /// Rotation ψ in the y–z plane (slope `dy/dz`).
+    Psi,
+}
+
+/// Global index of DOF `dir` of node `node`: `4 node + (0, 1, 2, 3)` for `(x, y, φ, ψ)`.
+pub fn dof(node: usize, dir: Dof) -> usize {
+    4 * node
+        + match dir {
+            Dof::X => 0,
+            Dof::Y => 1,
+            Dof::Phi => 2,
+            Dof::Psi => 3,
+        }
+}
+
+/// Why a harmonic response could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HarmonicError {
+    #[error("DOF {dof} is out of range: the model has {n_dof} DOF (4 per node)")]
+    DofOutOfRange { dof: usize, n_dof: usize },
+    #[error("the {what} must be finite, got {value}")]
+    NonFinite { what: &'static str, value: f64 },
+    #[error(
+        "the dynamic stiffness is singular at ω = {omega} rad/s ({} Hz): an undamped resonance \
+         or an unsupported rigid-body motion at ω = 0",
+        .omega / (2.0 * std::f64::consts::PI)
+    )]
+    Singular { omega: f64 },
+}
+
+/// A receptance `H(ω)`, one complex value per excitation frequency.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Receptance {
+    /// Excitation frequencies, rad/s.
+    pub omega: Vec<f64>,
+    /// `X_out / F_in` per frequency (m/N, rad/N, m/(N m) or rad/(N m) by the DOF kinds).
+    pub values: Vec<c64>,
+}
+
+impl Receptance {
+    /// `|H(ω)|` per frequency.
+    pub fn magnitude(&self) -> Vec<f64> {
+        self.values.iter().map(|v| v.norm()).collect()
+    }
+}
+
+/// `|re| + |im|`: LAPACK's pivoting norm (cheaper than `|z|`, equivalent within √2).
+#[inline]
+fn cabs1(z: c64) -> f64 {
+    z.re.abs() + z.im.abs()
+}
+
+/// `D(ω)` of a model at one speed, with `K`, `M` and `B = C + Ω G` held as real bands.
+#[derive(Clone, Debug)]
+pub struct DynamicStiffness {
+    n: usize,
+    kl: usize,
+    ku: usize,
+    /// Compact band storage, `kl + ku + 1` rows per column: `(i, j)` at `j (kl+ku+1) + ku + i − j`.
+    k: Vec<f64>,
+    m: Vec<f64>,
+    b: Vec<f64>,
+}
+
+/// Lower and upper bandwidth of the nonzeros of the given matrices.
+fn bandwidth(mats: &[&Mat<f64>]) -> (usize, usize) {
+    let (mut kl, mut ku) = (0, 0);
+    for a in mats {
+        for j in 0..a.ncols() {
+            for i in 0..a.nrows() {
+                if a[(i, j)] != 0.0 {
+                    if i > j {
+                        kl = kl.max(i - j);
+                    } else {
+                        ku = ku.max(j - i);
+                    }
+                }
+            }
+        }
+    }
+    (kl, ku)
+}
+
+impl DynamicStiffness {
+    /// The dynamic stiffness of `model` spinning at `speed` (rad/s).
+    pub fn new(model: &FeModel, speed: f64) -> Result<Self, HarmonicError> {
+        if !speed.is_finite() {
+            return Err(HarmonicError::NonFinite {
+                what: "speed",
+                value: speed,
+            });
+        }
+        let k = model.stiffness_matrix();
+        let m = model.mass_matrix();
+        let c = model.damping_matrix();
+        let g = model.gyroscopic_matrix();
+        let (kl, ku) = bandwidth(&[&k, &m, &c, &g]);
+        let n = k.nrows();
+        let rows = kl + ku + 1;
+        let band = |f: &dyn Fn(usize, usize) -> f64| {
+            let mut out = vec![0.0; rows * n];
+            for j in 0..n {
+                for i in j.saturating_sub(ku)..(j + kl + 1).min(n) {
+                    out[j * rows + ku + i - j] = f(i, j);
+                }
+            }
+            out
+        };
+        Ok(Self {
+            n,
+            kl,
+            ku,
+            k: band(&|i, j| k[(i, j)]),
+            m: band(&|i, j| m[(i, j)]),
+            b: band(&|i, j| c[(i, j)] + speed * g[(i, j)]),
+        })
+    }
+
+    /// Number of DOF.
+    pub fn n_dof(&self) -> usize {
+        self.n
+    }
+
+    /// `(sub-diagonals, super-diagonals)` of `D`.
+    pub fn bandwidth(&self) -> (usize, usize) {
+        (self.kl, self.ku)
+    }
+
+    /// `D(ω)_ij` (zero outside the band).
+    pub fn entry(&self, omega: f64, i: usize, j: usize) -> c64 {
+        if i + self.ku < j || j + self.kl < i {
+            return c64::new(0.0, 0.0);
+        }
+        let p = j * (self.kl + self.ku + 1) + self.ku + i - j;
+        c64::new(self.k[p] - omega * omega * self.m[p], omega * self.b[p])
+    }
+
+    /// Factors `D(ω)` into `lu` (reusing its storage).
+    pub fn factor_into(&self, omega: f64, lu: &mut BandLu) -> Result<(), HarmonicError> {
+        if !omega.is_finite() {
+            return Err(HarmonicError::NonFinite {
+                what: "excitation frequency",
+                value: omega,
+            });
+        }
+        let (n, kl, ku) = (self.n, self.kl, self.ku);
+        let rows = kl + ku + 1;
+        let ld = 2 * kl + ku + 1;
+        lu.n = n;
+        lu.kl = kl;
+        lu.ku = ku;
+        lu.ab.clear();
+        lu.ab.resize(ld * n, c64::new(0.0, 0.0));
+        lu.ipiv.clear();
+        lu.ipiv.resize(n, 0);
+        lu.col_max.clear();
+        lu.col_max.resize(n, 0.0);
+        let w2 = omega * omega;
+        for j in 0..n {
+            let src = j * rows;
+            // The first `kl` rows of a column in `ab` are fill-in space for U.
+            let dst = j * ld + kl;
+            let mut big = 0.0f64;
+            for r in 0..rows {
+                let v = c64::new(
+                    self.k[src + r] - w2 * self.m[src + r],
+                    omega * self.b[src + r],
+                );
+                big = big.max(cabs1(v));
+                lu.ab[dst + r] = v;
+            }
+            lu.col_max[j] = big;
+        }
+        lu.factor().map_err(|()| HarmonicError::Singular { omega })
+    }
+
+    /// Factors `D(ω)`.
+    pub fn factor(&self, omega: f64) -> Result<BandLu, HarmonicError> {
+        let mut lu = BandLu::default();
+        self.factor_into(omega, &mut lu)?;
+        Ok(lu)
+    }
+}
+
+/// LU factors with partial pivoting of a complex band matrix, `P D = L U`, in LAPACK band
+/// storage: `kv = kl + ku`, element `(i, j)` of the working matrix at `j (2 kl + ku + 1) + kv + i − j`;
+/// `U` occupies the `kv` super-diagonals and the diagonal, the multipliers of `L` the `kl`
+/// sub-diagonals.
+#[derive(Clone, Debug, Default)]
+pub struct BandLu {
+    n: usize,
+    kl: usize,
+    ku: usize,
+    ab: Vec<c64>,
+    ipiv: Vec<usize>,
+    /// Largest `|re| + |im|` of each column before factoring (for the singularity test).
+    col_max: Vec<f64>,
+}
+
+impl BandLu {
+    fn ld(&self) -> usize {
+        2 * self.kl + self.ku + 1
+    }
+
+    /// In-place factorisation (`zgbtf2`); `Err` at the first pivot at or below `n ε` of its
+    /// column's size.
+    fn factor(&mut self) -> Result<(), ()> {
+        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
+        let kv = kl + ku;
+        let ab = &mut self.ab;
+        let tol = n as f64 * f64::EPSILON;
+        // Last column touched by the row interchanges so far.
+        let mut ju = 0usize;
+        for j in 0..n {
+            let km = kl.min(n - 1 - j);
+            let col = j * ld + kv;
+            let mut jp = 0;
+            let mut best = cabs1(ab[col]);
+            for t in 1..=km {
+                let v = cabs1(ab[col + t]);
+                if v > best {
+                    best = v;
+                    jp = t;
+                }
+            }
+            self.ipiv[j] = j + jp;
+            if !best.is_finite() || best <= tol * self.col_max[j] {
+                return Err(());
+            }
+            ju = ju.max((j + ku + jp).min(n - 1));
+            if jp != 0 {
+                for c in j..=ju {
+                    let base = c * ld + kv;
+                    ab.swap(base + j - c, base + j + jp - c);
+                }
+            }
+            if km == 0 {
+                continue;
+            }
+            let inv = c64::new(1.0, 0.0) / ab[col];
+            for t in 1..=km {
+                ab[col + t] *= inv;
+            }
+            // Rank-1 update of the trailing block, column by column (contiguous in memory).
+            for c in j + 1..=ju {
+                let base = c * ld + kv + j - c;
+                let u = ab[base];
+                if u == c64::new(0.0, 0.0) {
+                    continue;
+                }
+                for t in 1..=km {
+                    let l = ab[col + t];
+                    ab[base + t] -= l * u;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Solves `D x = b` in place (`zgbtrs`, no transpose).
+    pub fn solve_in_place(&self, b: &mut [c64]) {
+        let (n, kl, ld) = (self.n, self.kl, self.ld());
+        let kv = kl + self.ku;
+        assert_eq!(b.len(), n, "right-hand side of the wrong length");
+        let ab = &self.ab;
+        // L y = P b
+        for j in 0..n {
+            let p = self.ipiv[j];
+            if p != j {
+                b.swap(p, j);
+            }
+            let bj = b[j];
+            if bj == c64::new(0.0, 0.0) {
+                continue;
+            }
+            let km = kl.min(n - 1 - j);
+            let col = j * ld + kv;
+            for t in 1..=km {
+                b[j + t] -= ab[col + t] * bj;
+            }
+        }
+        // U x = y
+        for j in (0..n).rev() {
+            let col = j * ld + kv;
+            b[j] /= ab[col];
+            let bj = b[j];
+            if bj == c64::new(0.0, 0.0) {
+                continue;
+            }
+            for r in j.saturating_sub(kv)..j {
+                b[r] -= ab[col + r - j] * bj;
+            }
+        }
+    }
+}
+
+impl FeModel {
+    /// The receptance `X_out / F_in` of the full model at spin speed `speed` (rad/s), for each
+    /// excitation frequency in `omegas` (rad/s). See the module doc for the equation and solver.
+    pub fn receptance(
+        &self,
+        speed: f64,
+        input_dof: usize,
+        output_dof: usize,
+        omegas: &[f64],
+    ) -> Result<Receptance, HarmonicError> {
+        let mut all = self.receptances(speed, input_dof, &[output_dof], omegas)?;
+        Ok(all.remove(0))
+    }
+
+    /// As [`FeModel::receptance`], read at several output DOF from the same solves (one
+    /// [`Receptance`] per entry of `output_dofs`, in order).
+    pub fn receptances(
+        &self,
+        speed: f64,
+        input_dof: usize,
+        output_dofs: &[usize],
+        omegas: &[f64],
+    ) -> Result<Vec<Receptance>, HarmonicError> {
+        let n_dof = self.n_dof();
+        for &d in std::iter::once(&input_dof).chain(output_dofs) {
+            if d >= n_dof {
+                return Err(HarmonicError::DofOutOfRange { dof: d, n_dof });
+            }
+        }
+        if let Some(&w) = omegas.iter().find(|w| !w.is_finite()) {
+            return Err(HarmonicError::NonFinite {
+                what: "excitation frequency",
+                value: w,
+            });
+        }
+        let dyn_k = DynamicStiffness::new(self, speed)?;
+        let solved: Vec<Result<Vec<c64>, HarmonicError>> = omegas
+            .par_iter()
+            .with_min_len(8)
+            .map_init(
+                || (BandLu::default(), vec![c64::new(0.0, 0.0); n_dof]),
+                |(lu, x), &w| {
+                    dyn_k.factor_into(w, lu)?;
+                    x.fill(c64::new(0.0, 0.0));
+                    x[input_dof] = c64::new(1.0, 0.0);
+                    lu.solve_in_place(x);
+                    Ok(output_dofs.iter().map(|&o| x[o]).collect())
+                },
+            )
+            .collect();
+        let mut out: Vec<Receptance> = output_dofs
+            .iter()
+            .map(|_| Receptance {
+                omega: omegas.to_vec(),
+                values: Vec::with_capacity(omegas.len()),
+            })
+            .collect();
+        // The error of the lowest frequency that failed, whatever the thread schedule.
+        for row in solved {
+            for (r, v) in out.iter_mut().zip(row?) {
+                r.values.push(v);
+            }
+        }
+        Ok(out)
+    }
+}
