@@ -61,9 +61,9 @@ fn rel(a: c64, b: c64) -> f64 {
 
 /// Both sides are LU with partial pivoting of the same matrix (the band solver is `zgbtf2`'s
 /// algorithm; faer's dense LU may pick other pivots on near-ties), so they agree to the
-/// round-off of a backward-stable solve, `~cond(D) ε` in norm. Measured here: at most ~1e-13
-/// relative on the whole solution vector, including 0.3 % away from the first resonance;
-/// tolerance 1e-10, as asked, leaving three decades for other machines' rounding.
+/// round-off of a backward-stable solve, `~cond(D) ε` in norm. Measured here: 4e-12 relative on
+/// the whole solution vector at worst over a sweep across the first resonances; tolerance 1e-10,
+/// as asked, leaving a factor 25 for other machines' rounding.
 #[test]
 fn banded_solve_matches_dense_lu() {
     let m = damped_rotor();
@@ -76,8 +76,7 @@ fn banded_solve_matches_dense_lu() {
     );
     let n = m.n_dof();
     let input = dof(12, Dof::X);
-    // The first resonance of this rotor is near 2π·200 rad/s: sweep across it, and sit 0.3 % off
-    // the lowest one found by a dense scan.
+    // 5 Hz to 2345 Hz in 60 Hz steps (across the first resonances), and ω = 0.
     let mut omegas: Vec<f64> = (0..40)
         .map(|k| 2.0 * PI * (5.0 + 60.0 * k as f64))
         .collect();
