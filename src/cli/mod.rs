@@ -4,9 +4,11 @@ mod campbell;
 mod common;
 mod design;
 mod erom;
+mod frf;
 mod info;
 mod modes;
 mod report;
+mod statespace;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -29,6 +31,10 @@ enum Command {
     Campbell(campbell::Args),
     /// The EROM (Extended Reduced Order Physical Model): Table 1, residuals, FE vs EROM.
     Erom(erom::Args),
+    /// The linear radial model A, B, C, D (free mechanical rotor, or with --amb the AMB plant).
+    Statespace(statespace::Args),
+    /// Receptance of the full FE model between two stations: Bode plot and CSV.
+    Frf(frf::Args),
     /// PID levitation and LQ vibration control: closed-loop stability, responses, sensitivity.
     Design(design::Args),
     /// Everything in one command: info, modes, Campbell diagram, EROM; files in --out DIR.
@@ -44,6 +50,8 @@ pub fn run() -> ExitCode {
         Command::Erom(a) => erom::run(&a),
         Command::Report(a) => report::run(&a),
         Command::Design(a) => design::run(&a),
+        Command::Statespace(a) => statespace::run(&a),
+        Command::Frf(a) => frf::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,84 @@
+//! `ambrotor statespace ROTOR.toml --speed HZ [--amb]`: the linear radial model as A, B, C, D
+//! with state, input and output names (method.md §4).
+
+use super::common::{load, Output};
+use ambrotor::erom::{Erom, LinearErom};
+use ambrotor::plant::{rotor_plant, PlantKind};
+use ambrotor::report::{format_table, Cell};
+use anyhow::Result;
+use faer::MatRef;
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Rotor file (TOML) with [[amb]] and [[sensor]].
+    pub rotor: PathBuf,
+    /// Spin speed, Hz.
+    #[arg(long, default_value_t = 0.0)]
+    pub speed: f64,
+    /// The AMB plant: inputs are the control currents, the AMB negative stiffness included
+    /// (default: the free mechanical rotor, inputs are forces at the AMB stations).
+    #[arg(long)]
+    pub amb: bool,
+    #[command(flatten)]
+    pub output: Output,
+}
+
+fn rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    anyhow::ensure!(args.speed.is_finite(), "--speed must be a finite number");
+    let (spec, model) = load(&args.rotor)?;
+    let lin = LinearErom::new(&Erom::identify(&spec, &model)?);
+    let kind = if args.amb {
+        PlantKind::Amb
+    } else {
+        PlantKind::Mechanical
+    };
+    let ss = rotor_plant(&lin, &spec, 2.0 * std::f64::consts::PI * args.speed, kind)?;
+    let poles = ss.poles()?;
+    let doc = json!({
+        "rotor": spec.name,
+        "speed_hz": args.speed,
+        "plant": if args.amb { "amb" } else { "mechanical" },
+        "a": rows(ss.a()), "b": rows(ss.b()), "c": rows(ss.c()), "d": rows(ss.d()),
+        "states": ss.states(), "inputs": ss.inputs(), "outputs": ss.outputs(),
+        "poles": poles.iter().map(|p| json!({"re": p.re, "im": p.im})).collect::<Vec<_>>(),
+    });
+    let mut t = format!(
+        "{} plant of {} at {} Hz: {} states, {} inputs, {} outputs\nstates:  {}\ninputs:  {}\noutputs: {}\n\n",
+        if args.amb { "AMB" } else { "mechanical" },
+        spec.name,
+        args.speed,
+        ss.nstates(),
+        ss.ninputs(),
+        ss.noutputs(),
+        ss.states().join(" "),
+        ss.inputs().join(" "),
+        ss.outputs().join(" ")
+    );
+    let mut p = poles.clone();
+    p.sort_by(|a, b| {
+        a.im.abs()
+            .total_cmp(&b.im.abs())
+            .then(a.re.total_cmp(&b.re))
+    });
+    let prow: Vec<Vec<Cell>> = p
+        .iter()
+        .map(|l| {
+            vec![
+                Cell::Float(l.re),
+                Cell::Float(l.im),
+                Cell::Float(l.im.abs() / (2.0 * std::f64::consts::PI)),
+            ]
+        })
+        .collect();
+    t += &format_table(&["Re λ [1/s]", "Im λ [rad/s]", "|Im λ| [Hz]"], &prow);
+    t += "(--json gives A, B, C, D)\n";
+    args.output.print("statespace", &doc, &t)
+}
