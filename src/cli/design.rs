@@ -163,7 +163,20 @@ pub fn run(args: &Args) -> Result<()> {
     t += &format_table(&["axis", "PID", "PID+LQ", "zone (PID+LQ)"], &srows);
     args.output.print("design", &doc, &t)?;
     if let Some(dir) = args.output.dir()? {
-        wrote(&figures(&d, &spec.name, dir)?);
+        let mut files = figures(&d, &spec.name, dir)?;
+        let m = |x: &faer::Mat<f64>| {
+            (0..x.nrows())
+                .map(|i| (0..x.ncols()).map(|j| x[(i, j)]).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        };
+        let [a, b, q, r] = &d.lq_problem;
+        let p = dir.join("lq_problem.json");
+        std::fs::write(
+            &p,
+            serde_json::to_string(&json!({"A": m(a), "B": m(b), "Q": m(q), "R": m(r)}))?,
+        )?;
+        files.push(p);
+        wrote(&files);
     }
     Ok(())
 }

@@ -12,7 +12,7 @@ use super::analysis::{
     closed_loop_modes, distinct, log_grid, magnitude, peak_in, sensitivity, zone, ClosedLoopMode,
 };
 use super::augmented::{axes, Augmented, Axis};
-use super::lq::{design_lq, elastic_weights, kalman_gain, lqg_closed, LqDesign};
+use super::lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
 use super::tuning::{pids_for, tune, TuningError};
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::{Erom, EromError, LinearErom};
@@ -101,6 +101,8 @@ pub struct Design {
     pub sensitivity_curves: Vec<Vec<f64>>,
     pub weight_search: Vec<(f64, f64)>,
     pub weight_met: bool,
+    /// The LQ problem `(A, B, Q, R)` at the design speed (for cross-checks, e.g. with scipy).
+    pub lq_problem: [Mat<f64>; 4],
 }
 
 struct Context<'a> {
@@ -273,6 +275,12 @@ pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<De
     };
     let aug_d = ctx.augmented(spec.controller.lq.design_speed_hz)?;
     let lq = lq_at(&aug_d, weight)?;
+    let lq_problem = lq_problem(
+        &aug_d,
+        &elastic_weights(&aug_d, &ctx.lin, &ctx.elastic),
+        weight,
+        r_in,
+    );
     let (kalman, kalman_residual) = kalman_gain(&aug_d, 1.0, 1e-6)?;
     // Scheduled LQ and observer at a speed.
     let scheduled = |a: &Augmented| -> Result<(Mat<f64>, Mat<f64>), DesignError> {
@@ -378,6 +386,7 @@ pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<De
         sensitivity_curves: curves,
         weight_search,
         weight_met,
+        lq_problem,
     })
 }
 

@@ -46,6 +46,18 @@ pub fn elastic_weights(
     w
 }
 
+/// The LQ problem `(A − B_U C, B_U, Q, R)` with `Q = weight · diag(...)`, `R = r I`.
+pub fn lq_problem(aug: &Augmented, weights: &[(usize, f64)], weight: f64, r: f64) -> [Mat<f64>; 4] {
+    let n = aug.n_states();
+    let mut q = Mat::zeros(n, n);
+    for &(i, w) in weights {
+        q[(i, i)] = weight * w;
+    }
+    let m = aug.b_u.ncols();
+    let rm = Mat::from_fn(m, m, |i, j| if i == j { r } else { 0.0 });
+    [aug.closed(None), aug.b_u.clone(), q, rm]
+}
+
 /// LQ gain on the PID-closed augmented system with `Q = weight · diag(...)`, `R = r I`.
 pub fn design_lq(
     aug: &Augmented,
@@ -53,15 +65,8 @@ pub fn design_lq(
     weight: f64,
     r: f64,
 ) -> Result<LqDesign, CareError> {
-    let n = aug.n_states();
-    let a = aug.closed(None);
-    let mut q = Mat::zeros(n, n);
-    for &(i, w) in weights {
-        q[(i, i)] = weight * w;
-    }
-    let m = aug.b_u.ncols();
-    let rm = Mat::from_fn(m, m, |i, j| if i == j { r } else { 0.0 });
-    let care = lqr(a.as_ref(), aug.b_u.as_ref(), q.as_ref(), rm.as_ref())?;
+    let [a, b, q, rm] = lq_problem(aug, weights, weight, r);
+    let care = lqr(a.as_ref(), b.as_ref(), q.as_ref(), rm.as_ref())?;
     Ok(LqDesign {
         k: care.k,
         residual: care.residual,

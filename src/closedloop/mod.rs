@@ -10,5 +10,5 @@ mod tuning;
 
 pub use augmented::{axes, Augmented, Axis};
 pub use design::{design, Design, DesignError, PeakReduction, Response, SpeedPoint};
-pub use lq::{design_lq, elastic_weights, kalman_gain, lqg_closed, LqDesign};
+pub use lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
 pub use tuning::{pids_for, tune, TuningError};

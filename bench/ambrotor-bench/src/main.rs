@@ -92,7 +92,6 @@ enum Case {
 
 const CASES: [&str; 4] = ["modal", "campbell", "frf", "care"];
 /// Exit status of a case the library cannot run yet (the harness lists it as "not run").
-const NOT_AVAILABLE: i32 = 3;
 
 fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     match n {
@@ -220,9 +219,49 @@ fn care(common: &Common) -> Result<Output> {
             bail!("{}: no matrix {key}", common.model);
         }
     }
-    // `ambrotor::linalg::care` has no `solve_care` on this branch (it is written on another one).
-    eprintln!("care solver not on this branch yet");
-    std::process::exit(NOT_AVAILABLE);
+    let mat = |key: &str| -> Result<faer::Mat<f64>> {
+        let rows = doc[key].as_array().with_context(|| format!("{key} is not a matrix"))?;
+        let r = rows.len();
+        let c = rows.first().and_then(|x| x.as_array()).map_or(0, |x| x.len());
+        let mut m = faer::Mat::zeros(r, c);
+        for (i, row) in rows.iter().enumerate() {
+            let row = row.as_array().with_context(|| format!("{key}[{i}] is not a row"))?;
+            if row.len() != c {
+                bail!("{key}: ragged rows");
+            }
+            for (j, v) in row.iter().enumerate() {
+                m[(i, j)] = v.as_f64().with_context(|| format!("{key}[{i}][{j}] is not a number"))?;
+            }
+        }
+        Ok(m)
+    };
+    let (a, b, q, r) = (mat("A")?, mat("B")?, mat("Q")?, mat("R")?);
+    let (care, times) = timed(common.repeat, || {
+        Ok(ambrotor::linalg::care::solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())?)
+    })?;
+    // The harness's residual: ‖res‖F / (‖AᵀX‖F + ‖XA‖F + ‖X B R⁻¹ Bᵀ X‖F + ‖Q‖F), untimed.
+    let x = &care.x;
+    let atx = a.transpose() * x;
+    let xa = x * &a;
+    let xbk = x * &b * &care.k;
+    let res = &atx + &xa - &xbk + &q;
+    let residual = res.norm_l2() / (atx.norm_l2() + xa.norm_l2() + xbk.norm_l2() + q.norm_l2());
+    let closed = &a - &b * &care.k;
+    let cl_max = ambrotor::linalg::balance::balanced_eigenvalues(closed.as_ref())
+        .map(|e| e.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max))
+        .unwrap_or(f64::NAN);
+    Ok(Output {
+        times,
+        result: json!({
+            "residual": residual,
+            "x_fro_norm": x.norm_l2(),
+            "closed_loop_max_real": cl_max,
+            "n": a.nrows(),
+        }),
+        method: "timed: ambrotor::linalg::care::solve_care (scaled Hamiltonian matrix sign function + Newton-Kleinman)".into(),
+        excluded: "first call, reading the JSON",
+        info: json!({"iterations": care.iterations, "newton_steps": care.newton_steps}),
+    })
 }
 
 fn run(case: &Case) -> Result<(Output, &'static str)> {
