@@ -77,3 +77,35 @@ fn zero_speed_forward_backward_coincide() {
         assert!((pair[0].frequency_hz / w - 1.0).abs() < 1e-9);
     }
 }
+
+/// Modal masses: an Euler-Bernoulli free-free mode scaled to a largest translation of 1 (at the
+/// ends) has `μ = ρAL/4` (`∫φ² = L` for end value 2). 40 elements: FE error ~1e-6; tolerance 1e-4.
+#[test]
+fn free_free_modal_mass_is_a_quarter_of_the_mass() {
+    let m = common::model(&shaft(
+        L,
+        D,
+        40,
+        "shear = false\nrotary_inertia = false",
+        "",
+    ));
+    let total = m.mass_properties().mass;
+    let modes = Modes::compute(
+        &m,
+        0.0,
+        &ModalOptions {
+            count: 6,
+            basis: None,
+        },
+    )
+    .unwrap();
+    for md in &modes.modes {
+        assert!(
+            (md.modal_mass / (total / 4.0) - 1.0).abs() < 1e-4,
+            "{} Hz: {} vs {}",
+            md.frequency_hz,
+            md.modal_mass,
+            total / 4.0
+        );
+    }
+}

@@ -91,7 +91,6 @@ pub struct ReducedRotor {
     g: Mat<c64>,
     /// Shaft strain stiffness in modal coordinates (same layout).
     k_shaft: Mat<c64>,
-    mp: Mat<f64>,
     scale: Vec<f64>,
 }
 
@@ -188,7 +187,6 @@ impl ReducedRotor {
             c,
             g,
             k_shaft,
-            mp: model.mp.clone(),
             scale,
         })
     }
@@ -298,16 +296,11 @@ impl ReducedRotor {
             peak = peak.max(x.norm_sqr() + y.norm_sqr());
         }
         let norm = if peak > 0.0 { 1.0 / peak.sqrt() } else { 1.0 };
-        let quad = |v: &[c64]| -> f64 {
-            let mut acc = 0.0;
-            for p in 0..v.len() {
-                for q in 0..v.len() {
-                    acc += (v[p].conj() * v[q]).re * self.mp[(p, q)];
-                }
-            }
-            acc
-        };
-        let modal_mass = (quad(&xp) + quad(&yp)) * norm * norm;
+        // Φ is M_p-orthonormal, so Xᴴ M_p X + Yᴴ M_p Y = |η|² per plane: twice |η|² for the
+        // circular (isotropic) shape, |η_x|² + |η_y|² in the general case.
+        let eta2: f64 = eta.iter().map(|v| v.norm_sqr()).sum();
+        let planes = if self.isotropic { 2.0 } else { 1.0 };
+        let modal_mass = planes * eta2 * norm * norm;
         let herm = |a: &Mat<c64>| -> f64 {
             let mut acc = c64::new(0.0, 0.0);
             for p in 0..eta.len() {
