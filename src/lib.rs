@@ -15,5 +15,6 @@ pub mod fe;
 pub mod input;
 pub mod linalg;
 pub mod modal;
+pub mod multibody;
 pub mod report;
 pub mod statespace;

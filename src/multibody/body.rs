@@ -1,0 +1,431 @@
+//! One rigid body of the EROM and its kinematics under the constraints (eq. 13, 15).
+//!
+//! Frames. `N` is the non-spinning frame of the reference body A (its z axis is A's spin axis,
+//! its angular velocity `ω_N = (Ω_x, Ω_y, 0)` has no component along that axis), `R_N` its
+//! attitude (a unit quaternion, valid for any rotation). Body j (an element B_j, or A itself
+//! with no elastic shape) has the non-spinning frame `E_j = R_N R_t(v_j)`, turned from N by
+//! its elastic tilt, the rotation `R_t(v) = exp(ṽ)` about the lateral rotation vector
+//! `v_j = (−ψ_j, φ_j, 0)`, `φ_j = Σ_r s_r(z_j) q_xr` (slope `dx/dz`), `ψ_j = Σ_r s_r(z_j) q_yr`
+//! (slope `dy/dz`; the axis `R_t e_z ≈ (φ_j, ψ_j, 1)`), and the material frame `E_j R_z(θ)`:
+//! every element spins with A (no torsion).
+//!
+//! The exponential map matters beyond first order: `R_t(R_z(χ) v) = R_z(χ) R_t(v) R_z(χ)ᵀ`, so
+//! turning N about its axis by χ while turning the modal coordinates back by −χ leaves every
+//! body where it was. The configuration is then a function of the physical state alone, the
+//! "no spin of N" condition is a mere choice of generalised speeds, and the model is
+//! holonomic: energy and angular momentum are conserved exactly. (A Cardan tilt
+//! `R_y(φ) R_x(−ψ)` adds a twist `φψ/2` that depends on N's heading, which makes the
+//! condition a nonholonomic constraint; angular momentum then drifts, at 10⁻⁸ here.)
+//!
+//! Position of body j: `p_j = r_O + R_N a_j`, `a_j = (Σ u_r(z_j) q_xr, Σ u_r(z_j) q_yr, ℓ_j)`,
+//! with `r_O` the point of the axis at the rotor's centre of gravity and `ℓ_j = z_j − z_G`.
+//!
+//! Velocities `H_j = (V_j, ω_j)` (V inertial, ω in `E_j` components) are linear in
+//! `S = (V_O, Ω, q̇_x, q̇_y)`, `H_j = H_S,j(Q) S` (eq. 15, `H_S̄ = 0` for a torque-driven rotor):
+//!
+//! ```text
+//! V_j = V_O + R_N (ω_N × a_j + ȧ_j)
+//! ω_j = R_tᵀ ω_N + ω_rel + Ω_z e_z,   ω_rel = J_r(v) v̇,
+//! J_r(v) = I − c₁ ṽ + c₂ ṽ²,  c₁ = (1 − cos ϑ)/ϑ²,  c₂ = (ϑ − sin ϑ)/ϑ³,  ϑ = |v|
+//! ```
+//!
+//! and the convective part of `dH/dt` (the `dH_S/dt S` of eq. 17), with `ċ_i = c_i'(ϑ²) 2 v·v̇`:
+//!
+//! ```text
+//! c_V = R_N [ω_N × (ω_N × a_j) + 2 ω_N × ȧ_j]
+//! c_ω = −ω_rel × (R_tᵀ ω_N) − ċ₁ v × v̇ + ċ₂ v × (v × v̇) + c₂ v̇ × (v × v̇)
+//! ```
+//!
+//! Because the inertia `diag(J, J, P)` is the same in `E_j` and in the spinning material axes,
+//! the body's Euler equation (eq. 6, 8) written in `E_j` reads `J ω̇ + ω_E × J ω = N` with
+//! `ω_E = ω − Ω_z e_z` the frame rate: the spin angle θ appears nowhere.
+
+pub(crate) type V3 = [f64; 3];
+
+pub(crate) fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+pub(crate) fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+pub(crate) fn scale(s: f64, a: V3) -> V3 {
+    [s * a[0], s * a[1], s * a[2]]
+}
+
+pub(crate) fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `R v` for a row-major 3×3 matrix.
+pub(crate) fn mul(r: &[V3; 3], v: V3) -> V3 {
+    [dot(r[0], v), dot(r[1], v), dot(r[2], v)]
+}
+
+/// `Rᵀ v`.
+pub(crate) fn mul_t(r: &[V3; 3], v: V3) -> V3 {
+    [
+        r[0][0] * v[0] + r[1][0] * v[1] + r[2][0] * v[2],
+        r[0][1] * v[0] + r[1][1] * v[1] + r[2][1] * v[2],
+        r[0][2] * v[0] + r[1][2] * v[1] + r[2][2] * v[2],
+    ]
+}
+
+/// Rotation matrix (body → inertial) of the quaternion `e = (w, x, y, z)`, normalised first.
+pub(crate) fn rotation(e: &[f64]) -> [V3; 3] {
+    let n = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3]).sqrt();
+    let (w, x, y, z) = (e[0] / n, e[1] / n, e[2] / n, e[3] / n);
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
+/// `sin ϑ/ϑ`, `c₁`, `c₂` and `c₁'`, `c₂'` (derivatives with respect to `t = ϑ²`), by their
+/// Taylor series below `t = 10⁻²` (first neglected terms below 10⁻¹⁸) and closed forms above.
+pub(crate) fn exp_coefficients(t: f64) -> [f64; 5] {
+    if t < 1e-2 {
+        let p = |c: &[f64]| c.iter().rev().fold(0.0, |acc, ci| acc * t + ci);
+        [
+            p(&[1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0]),
+            p(&[
+                0.5,
+                -1.0 / 24.0,
+                1.0 / 720.0,
+                -1.0 / 40320.0,
+                1.0 / 3628800.0,
+            ]),
+            p(&[
+                1.0 / 6.0,
+                -1.0 / 120.0,
+                1.0 / 5040.0,
+                -1.0 / 362880.0,
+                1.0 / 39916800.0,
+            ]),
+            p(&[-1.0 / 24.0, 2.0 / 720.0, -3.0 / 40320.0, 4.0 / 3628800.0]),
+            p(&[
+                -1.0 / 120.0,
+                2.0 / 5040.0,
+                -3.0 / 362880.0,
+                4.0 / 39916800.0,
+            ]),
+        ]
+    } else {
+        let th = t.sqrt();
+        let (s, c) = th.sin_cos();
+        [
+            s / th,
+            (1.0 - c) / t,
+            (th - s) / (t * th),
+            (0.5 * th * s - (1.0 - c)) / (t * t),
+            ((1.0 - c) * th - 3.0 * (th - s)) / (2.0 * t * t * th),
+        ]
+    }
+}
+
+/// `exp(ṽ) = I + (sin ϑ/ϑ) ṽ + c₁ ṽ²` (Rodrigues).
+pub(crate) fn exp_rotation(v: V3) -> [V3; 3] {
+    let [s0, c1, ..] = exp_coefficients(dot(v, v));
+    let mut r = [[0.0; 3]; 3];
+    let k = [[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]];
+    for i in 0..3 {
+        for j in 0..3 {
+            let k2: f64 = (0..3).map(|m| k[i][m] * k[m][j]).sum();
+            r[i][j] = f64::from(i == j) + s0 * k[i][j] + c1 * k2;
+        }
+    }
+    r
+}
+
+/// A rigid body of the EROM: the reference body A (`u`, `s` empty) or an element B_j.
+#[derive(Clone, Debug)]
+pub(crate) struct Body {
+    pub mass: f64,
+    /// Diametral inertia J (about the body's x and y axes), kg m².
+    pub diametral: f64,
+    /// Polar inertia P (about the body's spin axis), kg m².
+    pub polar: f64,
+    /// `ℓ = z − z_G`, m.
+    pub ell: f64,
+    /// Mode translations `u_r(z_j)` and slopes `s_r(z_j)`, one per retained mode.
+    pub u: Vec<f64>,
+    pub s: Vec<f64>,
+}
+
+/// The configuration-dependent quantities shared by every body.
+pub(crate) struct Frame<'a> {
+    /// Position and velocity of the axis point O at the centre of gravity (inertial).
+    pub r_o: V3,
+    pub v_o: V3,
+    pub r_n: [V3; 3],
+    /// `ω_N = (Ω_x, Ω_y, 0)` in N components.
+    pub omega_n: V3,
+    pub spin: f64,
+    pub qx: &'a [f64],
+    pub qy: &'a [f64],
+    pub dqx: &'a [f64],
+    pub dqy: &'a [f64],
+}
+
+/// What the constraint addition method needs from one body at one state.
+pub(crate) struct BodyState {
+    /// `∂V/∂S` and `∂ω/∂S` (rows of `H_S`), each 3 × n_S, row-major.
+    pub hv: [Vec<f64>; 3],
+    pub hw: [Vec<f64>; 3],
+    pub v: V3,
+    pub w: V3,
+    /// Convective accelerations `(dH_S/dt) S`.
+    pub cv: V3,
+    pub cw: V3,
+    /// Frame rate `ω_E` (for the gyroscopic term).
+    pub w_frame: V3,
+    /// Position (inertial) and the frame `E = R_N R_t` (for momenta and energy).
+    pub p: V3,
+    pub r_e: [V3; 3],
+}
+
+/// The translation, velocity and partial velocities of the axis point with shape values `u`
+/// at `ℓ` (bodies and force/sensor stations alike): returns `(a, ȧ)` in N components.
+pub(crate) fn axis_point(u: &[f64], ell: f64, f: &Frame) -> (V3, V3) {
+    let mut a = [0.0, 0.0, ell];
+    let mut da = [0.0; 3];
+    for (r, &ur) in u.iter().enumerate() {
+        a[0] += ur * f.qx[r];
+        a[1] += ur * f.qy[r];
+        da[0] += ur * f.dqx[r];
+        da[1] += ur * f.dqy[r];
+    }
+    (a, da)
+}
+
+/// Rows `∂V/∂S` of the axis point with shape values `u` and N-frame offset `a`.
+pub(crate) fn point_jacobian(u: &[f64], a: V3, r_n: &[V3; 3], ns: usize) -> [Vec<f64>; 3] {
+    let n = u.len();
+    let mut hv = [vec![0.0; ns], vec![0.0; ns], vec![0.0; ns]];
+    let cx = mul(r_n, cross([1.0, 0.0, 0.0], a));
+    let cy = mul(r_n, cross([0.0, 1.0, 0.0], a));
+    for i in 0..3 {
+        hv[i][i] = 1.0;
+        hv[i][3] = cx[i];
+        hv[i][4] = cy[i];
+        for (r, &ur) in u.iter().enumerate() {
+            hv[i][6 + r] = r_n[i][0] * ur;
+            hv[i][6 + n + r] = r_n[i][1] * ur;
+        }
+    }
+    hv
+}
+
+impl Body {
+    /// `H_S`, `H`, the convective terms and the frame rate of this body (see the module doc).
+    pub fn state(&self, f: &Frame, ns: usize) -> BodyState {
+        let n = self.u.len();
+        let (a, da) = axis_point(&self.u, self.ell, f);
+        let hv = point_jacobian(&self.u, a, &f.r_n, ns);
+        let w_n = f.omega_n;
+        let v_rel = add(cross(w_n, a), da);
+        let v = add(f.v_o, mul(&f.r_n, v_rel));
+        let cv = mul(
+            &f.r_n,
+            add(cross(w_n, cross(w_n, a)), scale(2.0, cross(w_n, da))),
+        );
+        let (mut phi, mut psi, mut dphi, mut dpsi) = (0.0, 0.0, 0.0, 0.0);
+        for r in 0..n {
+            phi += self.s[r] * f.qx[r];
+            psi += self.s[r] * f.qy[r];
+            dphi += self.s[r] * f.dqx[r];
+            dpsi += self.s[r] * f.dqy[r];
+        }
+        let rv = [-psi, phi, 0.0];
+        let dv = [-dpsi, dphi, 0.0];
+        let rt = exp_rotation(rv);
+        let [_, c1, c2, d1, d2] = exp_coefficients(dot(rv, rv));
+        // J_r columns along e_x (−ψ) and e_y (φ): J_r e = e − c₁ v × e + c₂ v × (v × e).
+        let jr = |e: V3| {
+            add(
+                add(e, scale(-c1, cross(rv, e))),
+                scale(c2, cross(rv, cross(rv, e))),
+            )
+        };
+        let (jx, jy) = (jr([1.0, 0.0, 0.0]), jr([0.0, 1.0, 0.0]));
+        let w_rel = jr(dv);
+        let wn_e = mul_t(&rt, w_n);
+        let w_frame = add(wn_e, w_rel);
+        let w = add(w_frame, [0.0, 0.0, f.spin]);
+        let vdv = cross(rv, dv);
+        let rate = 2.0 * dot(rv, dv);
+        let cw = add(
+            add(scale(-1.0, cross(w_rel, wn_e)), scale(-d1 * rate, vdv)),
+            add(scale(d2 * rate, cross(rv, vdv)), scale(c2, cross(dv, vdv))),
+        );
+        let ex = mul_t(&rt, [1.0, 0.0, 0.0]);
+        let ey = mul_t(&rt, [0.0, 1.0, 0.0]);
+        let mut hw = [vec![0.0; ns], vec![0.0; ns], vec![0.0; ns]];
+        for i in 0..3 {
+            hw[i][3] = ex[i];
+            hw[i][4] = ey[i];
+        }
+        hw[2][5] = 1.0;
+        for r in 0..n {
+            for i in 0..3 {
+                hw[i][6 + r] = self.s[r] * jy[i];
+                hw[i][6 + n + r] = -self.s[r] * jx[i];
+            }
+        }
+        let mut r_e = [[0.0; 3]; 3];
+        for (i, row) in r_e.iter_mut().enumerate() {
+            for (k, x) in row.iter_mut().enumerate() {
+                *x = (0..3).map(|m| f.r_n[i][m] * rt[m][k]).sum();
+            }
+        }
+        let p = add(f.r_o, mul(&f.r_n, a));
+        BodyState {
+            hv,
+            hw,
+            v,
+            w,
+            cv,
+            cw,
+            w_frame,
+            p,
+            r_e,
+        }
+    }
+
+    /// `J ω` in body (E) axes.
+    pub fn inertia_times(&self, w: V3) -> V3 {
+        [
+            self.diametral * w[0],
+            self.diametral * w[1],
+            self.polar * w[2],
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mat_mul(a: &[V3; 3], b: &[V3; 3]) -> [V3; 3] {
+        let mut r = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                r[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+            }
+        }
+        r
+    }
+
+    /// `H = H_S S` and the convective terms equal central differences of H along the motion
+    /// with `Ṡ = 0`, and ω is the angular velocity of the body's frame plus the spin (h = 1e-5 s: O(h²) ≈ 1e-10 truncation), for small tilts (series branch)
+    /// and large ones (closed forms), to 1e-7 relative.
+    #[test]
+    fn convective_terms_are_the_time_derivative_of_h() {
+        for (q0, dq) in [(2e-4, 0.3), (0.15, 2.0)] {
+            let body = Body {
+                mass: 1.0,
+                diametral: 0.1,
+                polar: 0.05,
+                ell: 0.2,
+                u: vec![0.8, -0.5],
+                s: vec![3.0, -7.0],
+            };
+            let ns = 10;
+            let r0 = exp_rotation([0.3, -0.4, 0.2]);
+            let w_n = [1.7, -2.3, 0.0];
+            let qx0 = [q0, -0.5 * q0];
+            let qy0 = [0.7 * q0, q0];
+            let dqx = [dq, -0.4 * dq];
+            let dqy = [-0.6 * dq, 0.9 * dq];
+            let v_o = [0.2, 0.1, -0.3];
+            let spin = 40.0;
+            let at = |t: f64| {
+                let qx: Vec<f64> = (0..2).map(|r| qx0[r] + t * dqx[r]).collect();
+                let qy: Vec<f64> = (0..2).map(|r| qy0[r] + t * dqy[r]).collect();
+                let r_n = mat_mul(&r0, &exp_rotation(scale(t, w_n)));
+                let f = Frame {
+                    r_o: scale(t, v_o),
+                    v_o,
+                    r_n,
+                    omega_n: w_n,
+                    spin,
+                    qx: &qx,
+                    qy: &qy,
+                    dqx: &dqx,
+                    dqy: &dqy,
+                };
+                let st = body.state(&f, ns);
+                let mut s = vec![0.0; ns];
+                s[..3].copy_from_slice(&v_o);
+                s[3..5].copy_from_slice(&w_n[..2]);
+                s[5] = spin;
+                s[6..8].copy_from_slice(&dqx);
+                s[8..10].copy_from_slice(&dqy);
+                let hs = |h: &[Vec<f64>; 3]| -> V3 {
+                    [0, 1, 2].map(|i| (0..ns).map(|k| h[i][k] * s[k]).sum())
+                };
+                (
+                    st.v,
+                    st.w,
+                    hs(&st.hv),
+                    hs(&st.hw),
+                    st.cv,
+                    st.cw,
+                    st.p,
+                    st.r_e,
+                )
+            };
+            let h = 1e-5;
+            let (v, w, hv, hw, cv, cw, _, re) = at(0.0);
+            let (vp, wp, _, _, _, _, pp, rp) = at(h);
+            let (vm, wm, _, _, _, _, pm, rm) = at(-h);
+            // Angular velocity of the frame E from Rᵀ dR/dt (skew), plus the spin.
+            let mut rdot = [[0.0; 3]; 3];
+            for i in 0..3 {
+                for j in 0..3 {
+                    rdot[i][j] = (rp[i][j] - rm[i][j]) / (2.0 * h);
+                }
+            }
+            let mut ret = [[0.0; 3]; 3];
+            for i in 0..3 {
+                for j in 0..3 {
+                    ret[i][j] = (0..3).map(|k| re[k][i] * rdot[k][j]).sum();
+                }
+            }
+            let w_fd = [ret[2][1], ret[0][2], ret[1][0] + spin];
+            let close = |a: V3, b: V3, what: &str| {
+                let scale = dot(b, b).sqrt().max(1.0);
+                for i in 0..3 {
+                    assert!(
+                        (a[i] - b[i]).abs() < 1e-7 * scale,
+                        "{what} (q0 {q0}): {a:?} vs {b:?}"
+                    );
+                }
+            };
+            close(w_fd, w, "ω = frame rate + spin");
+            close(hv, v, "H_S S = V");
+            close(hw, w, "H_S S = ω");
+            close(scale(0.5 / h, add(pp, scale(-1.0, pm))), v, "dp/dt = V");
+            close(scale(0.5 / h, add(vp, scale(-1.0, vm))), cv, "c_V");
+            close(scale(0.5 / h, add(wp, scale(-1.0, wm))), cw, "c_ω");
+        }
+    }
+}

@@ -1,0 +1,536 @@
+//! The nonlinear multibody EROM by the constraint addition method (eq. 9-20).
+//!
+//! Per body (A and every B_j, see `body`), with `H_j = H_S,j(Q) S` and `M^H_j = diag(m I₃, J)`,
+//! `J = diag(J_j, J_j, P_j)`:
+//!
+//! ```text
+//! M^S = Σ_j H_S,jᵀ M^H_j H_S,j                                              (16)
+//! F^S = Σ_j H_S,jᵀ (F^H_j − M^H_j (dH_S,j/dt) S) + Σ_k J_kᵀ F_k − K q − D q̇   (17)
+//! F^H_j = (m_j g,  N_j − ω_E,j × J ω_j)                                     (11), Euler (6, 8)
+//! ```
+//!
+//! `J_k = ∂V(z_k)/∂S` is the partial velocity of the axis point at a force station `z_k` (any z:
+//! the modal translations `u_r(z)` are interpolated from the FE shapes), `F_k` the inertial
+//! lateral force there; `K = diag(μ_r ω_r²)`, `D = diag(2 ζ μ_r ω_r)` are the springs of eq. 4
+//! in modal form, acting on both planes. The motor torque `T` acts on A about its axis
+//! (`N_A = T e_z` in N), the axial (thrust) force on A along inertial z, gravity `−g e_z` on
+//! every body. Then `M^S Ṡ = F^S` (14) and `Q̇ = L S` (19):
+//!
+//! ```text
+//! ṙ_O = V_O,   ė = ½ e ⊗ (0, Ω_x, Ω_y, 0),   θ̇ = Ω_z,   q̇ = q̇
+//! ```
+//!
+//! so `X = (S, Q)` (eq. 23) with `S = (V_O, Ω, q̇_x, q̇_y)` (6 + 2n) and
+//! `Q = (r_O, e, θ, q_x, q_y)` (8 + 2n): 14 + 4n states. The spin angle θ is cyclic (nothing
+//! depends on it), so steady spin `Ω = (0, 0, Ω)` with everything else at rest is an
+//! equilibrium of every other state.
+//!
+//! With [`SpinDrive::Speed`] the speed is prescribed instead: `Ω̇_z` is the input, the spin
+//! row of eq. 14 is dropped and its known acceleration moved to the right-hand side (this is
+//! eq. 15 with `H_S̄ = H_S,Ω_z Ω(t)`, the speed carried as a state).
+
+use super::body::{add, axis_point, cross, dot, mul, point_jacobian, rotation, scale, Body, Frame};
+use super::MultibodyError;
+use crate::erom::{Direction, Erom};
+
+/// How the spin is driven: the last input is a motor torque (N m) or the prescribed spin
+/// acceleration (rad/s²).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpinDrive {
+    Torque,
+    Speed,
+}
+
+/// A force or sensor station: lateral direction at `z` (m above the bottom end).
+#[derive(Clone, Debug)]
+pub struct Station {
+    pub z: f64,
+    pub direction: Direction,
+    /// `u_r(z)` of every retained mode.
+    u: Vec<f64>,
+}
+
+/// The nonlinear multibody model of an EROM.
+#[derive(Clone, Debug)]
+pub struct MultibodyModel {
+    bodies: Vec<Body>,
+    body_names: Vec<String>,
+    n: usize,
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
+    cg_z: f64,
+    length: f64,
+    /// Lowest retained elastic frequency, rad/s (scale for zero roots).
+    pub(crate) lowest_omega: f64,
+    inputs: Vec<Station>,
+    outputs: Vec<Station>,
+    gravity: f64,
+    drive: SpinDrive,
+}
+
+fn check(what: &str, v: f64) -> Result<f64, MultibodyError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(MultibodyError::NonFinite {
+            what: what.to_string(),
+            value: v,
+        })
+    }
+}
+
+impl MultibodyModel {
+    /// The model of `erom` with lateral forces at `inputs` and displacement sensors at
+    /// `outputs` (any z on the rotor), torque-driven, without gravity.
+    pub fn new(
+        erom: &Erom,
+        inputs: &[(f64, Direction)],
+        outputs: &[(f64, Direction)],
+    ) -> Result<Self, MultibodyError> {
+        let n = erom.n_modes();
+        let length = erom.mesh.nodes.last().copied().unwrap_or(0.0);
+        let station = |&(z, direction): &(f64, Direction)| -> Result<Station, MultibodyError> {
+            check("station z", z)?;
+            let w = erom
+                .mesh
+                .translation_weights(z)
+                .ok_or(MultibodyError::Outside { z, length })?;
+            let u = erom
+                .modes
+                .iter()
+                .map(|m| w.iter().map(|&(i, c)| c * m.shape[i]).sum())
+                .collect();
+            Ok(Station { z, direction, u })
+        };
+        let inputs = inputs.iter().map(station).collect::<Result<Vec<_>, _>>()?;
+        let outputs = outputs.iter().map(station).collect::<Result<Vec<_>, _>>()?;
+        let a = &erom.reference;
+        let mut bodies = vec![Body {
+            mass: a.mass,
+            diametral: a.inertia_x,
+            polar: a.inertia_z,
+            ell: a.distance,
+            u: Vec::new(),
+            s: Vec::new(),
+        }];
+        let mut body_names = vec![a.name.clone()];
+        for (j, el) in erom.elements.iter().enumerate() {
+            bodies.push(Body {
+                mass: el.mass,
+                diametral: el.inertia_x,
+                polar: el.inertia_z,
+                ell: el.distance,
+                u: erom.modes.iter().map(|m| m.u[j]).collect(),
+                s: erom.modes.iter().map(|m| m.s[j]).collect(),
+            });
+            body_names.push(el.name.clone());
+        }
+        for b in &bodies {
+            for v in [b.mass, b.diametral, b.polar, b.ell]
+                .iter()
+                .chain(&b.u)
+                .chain(&b.s)
+            {
+                check("EROM body parameter", *v)?;
+            }
+        }
+        if erom.elements.iter().any(|e| e.inertia_x != e.inertia_y) || a.inertia_x != a.inertia_y {
+            return Err(MultibodyError::NotAxisymmetric);
+        }
+        let stiffness: Vec<f64> = erom
+            .modes
+            .iter()
+            .map(|m| m.modal_mass * m.omega * m.omega)
+            .collect();
+        let damping = erom
+            .modes
+            .iter()
+            .map(|m| 2.0 * erom.damping_ratio * m.modal_mass * m.omega)
+            .collect();
+        for v in stiffness.iter().chain(&damping) {
+            check("modal stiffness or damping", *v)?;
+        }
+        let lowest_omega = erom
+            .modes
+            .iter()
+            .map(|m| m.omega)
+            .fold(f64::INFINITY, f64::min);
+        Ok(Self {
+            bodies,
+            body_names,
+            n,
+            stiffness,
+            damping,
+            cg_z: erom.target.cg_z,
+            length,
+            lowest_omega,
+            inputs,
+            outputs,
+            gravity: 0.0,
+            drive: SpinDrive::Torque,
+        })
+    }
+
+    /// Gravity `g` (m/s²) along −z on every body.
+    pub fn with_gravity(mut self, g: f64) -> Result<Self, MultibodyError> {
+        self.gravity = check("gravity", g)?;
+        Ok(self)
+    }
+
+    pub fn with_drive(mut self, drive: SpinDrive) -> Self {
+        self.drive = drive;
+        self
+    }
+
+    pub fn drive(&self) -> SpinDrive {
+        self.drive
+    }
+
+    /// Retained elastic modes per plane.
+    pub fn n_modes(&self) -> usize {
+        self.n
+    }
+
+    /// `dim S = 6 + 2n`.
+    pub fn n_velocities(&self) -> usize {
+        6 + 2 * self.n
+    }
+
+    /// `dim X = dim S + dim Q = 14 + 4n`.
+    pub fn n_states(&self) -> usize {
+        14 + 4 * self.n
+    }
+
+    /// Lateral forces, then the axial force on A, then the spin drive.
+    pub fn n_inputs(&self) -> usize {
+        self.inputs.len() + 2
+    }
+
+    pub fn n_outputs(&self) -> usize {
+        self.outputs.len()
+    }
+
+    pub fn inputs(&self) -> &[Station] {
+        &self.inputs
+    }
+
+    pub fn outputs(&self) -> &[Station] {
+        &self.outputs
+    }
+
+    /// Names of the bodies, A first.
+    pub fn body_names(&self) -> &[String] {
+        &self.body_names
+    }
+
+    /// Index in X of the first entry of `Q`.
+    pub fn q_offset(&self) -> usize {
+        self.n_velocities()
+    }
+
+    /// Names of the states X = (S, Q).
+    pub fn state_names(&self) -> Vec<String> {
+        let mut v: Vec<String> = ["V_x", "V_y", "V_z", "Omega_x", "Omega_y", "Omega_z"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        v.extend((1..=self.n).map(|r| format!("dq_x{r}")));
+        v.extend((1..=self.n).map(|r| format!("dq_y{r}")));
+        v.extend(
+            ["r_x", "r_y", "r_z", "e_w", "e_x", "e_y", "e_z", "theta"]
+                .iter()
+                .map(|s| s.to_string()),
+        );
+        v.extend((1..=self.n).map(|r| format!("q_x{r}")));
+        v.extend((1..=self.n).map(|r| format!("q_y{r}")));
+        v
+    }
+
+    pub fn input_names(&self) -> Vec<String> {
+        let mut v: Vec<String> = self.inputs.iter().map(|s| station_name("F", s)).collect();
+        v.push("F_axial".into());
+        v.push(match self.drive {
+            SpinDrive::Torque => "T_motor".into(),
+            SpinDrive::Speed => "dOmega_spin".into(),
+        });
+        v
+    }
+
+    pub fn output_names(&self) -> Vec<String> {
+        self.outputs.iter().map(|s| station_name("d", s)).collect()
+    }
+
+    /// Steady spin at `speed` (rad/s): the rotor upright with O on the axis at `z = z_G`, all at
+    /// rest but the spin; the input holds it (the axial force carries the weight).
+    pub fn equilibrium(&self, speed: f64) -> Result<(Vec<f64>, Vec<f64>), MultibodyError> {
+        check("speed", speed)?;
+        let mut x = vec![0.0; self.n_states()];
+        x[5] = speed;
+        let o = self.q_offset();
+        x[o + 2] = self.cg_z;
+        x[o + 3] = 1.0;
+        let mut u = vec![0.0; self.n_inputs()];
+        u[self.inputs.len()] = self.total_mass() * self.gravity;
+        Ok((x, u))
+    }
+
+    pub fn total_mass(&self) -> f64 {
+        self.bodies.iter().map(|b| b.mass).sum()
+    }
+
+    /// `Σ P_j` over all bodies: the real polar inertia when the EROM holds.
+    pub fn polar_inertia(&self) -> f64 {
+        self.bodies.iter().map(|b| b.polar).sum()
+    }
+
+    fn frame<'a>(&self, x: &'a [f64]) -> Frame<'a> {
+        let n = self.n;
+        let o = self.q_offset();
+        Frame {
+            r_o: [x[o], x[o + 1], x[o + 2]],
+            v_o: [x[0], x[1], x[2]],
+            r_n: rotation(&x[o + 3..o + 7]),
+            omega_n: [x[3], x[4], 0.0],
+            spin: x[5],
+            qx: &x[o + 8..o + 8 + n],
+            qy: &x[o + 8 + n..o + 8 + 2 * n],
+            dqx: &x[6..6 + n],
+            dqy: &x[6 + n..6 + 2 * n],
+        }
+    }
+
+    fn check_lengths(&self, x: &[f64], u: &[f64]) {
+        assert_eq!(x.len(), self.n_states(), "state length");
+        assert_eq!(u.len(), self.n_inputs(), "input length");
+    }
+
+    /// The generalised mass matrix `M^S` (row-major, eq. 16) and force `F^S` (eq. 17).
+    pub fn generalized(&self, x: &[f64], u: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        self.check_lengths(x, u);
+        let ns = self.n_velocities();
+        let n = self.n;
+        let f = self.frame(x);
+        let mut m = vec![0.0; ns * ns];
+        let mut fs = vec![0.0; ns];
+        let axial = u[self.inputs.len()];
+        let torque = if self.drive == SpinDrive::Torque {
+            u[self.inputs.len() + 1]
+        } else {
+            0.0
+        };
+        for (k, b) in self.bodies.iter().enumerate() {
+            let st = b.state(&f, ns);
+            let mut force = [0.0, 0.0, -b.mass * self.gravity];
+            let mut torque_b = [0.0; 3];
+            if k == 0 {
+                force[2] += axial;
+                torque_b[2] = torque;
+            }
+            let ft = add(force, scale(-b.mass, st.cv));
+            let jw = b.inertia_times(st.w);
+            let fr = add(
+                add(torque_b, scale(-1.0, cross(st.w_frame, jw))),
+                scale(-1.0, b.inertia_times(st.cw)),
+            );
+            let jd = [b.diametral, b.diametral, b.polar];
+            for i in 0..3 {
+                let (hv, hw) = (&st.hv[i], &st.hw[i]);
+                for a in 0..ns {
+                    fs[a] += hv[a] * ft[i] + hw[a] * fr[i];
+                    let (mv, mw) = (b.mass * hv[a], jd[i] * hw[a]);
+                    if mv == 0.0 && mw == 0.0 {
+                        continue;
+                    }
+                    for c in 0..ns {
+                        m[a * ns + c] += mv * hv[c] + mw * hw[c];
+                    }
+                }
+            }
+        }
+        for (k, s) in self.inputs.iter().enumerate() {
+            let (a, _) = axis_point(&s.u, s.z - self.cg_z, &f);
+            let hv = point_jacobian(&s.u, a, &f.r_n, ns);
+            let e = direction_vector(s.direction);
+            for (i, row) in hv.iter().enumerate() {
+                for c in 0..ns {
+                    fs[c] += row[c] * e[i] * u[k];
+                }
+            }
+        }
+        for r in 0..n {
+            fs[6 + r] -= self.stiffness[r] * f.qx[r] + self.damping[r] * f.dqx[r];
+            fs[6 + n + r] -= self.stiffness[r] * f.qy[r] + self.damping[r] * f.dqy[r];
+        }
+        (m, fs)
+    }
+
+    /// The right-hand side of eq. 20, `dX/dt = f(X, U)`. NaN entries if `M^S` is singular.
+    ///
+    /// # Panics
+    /// If `x` or `u` has the wrong length ([`Self::n_states`], [`Self::n_inputs`]).
+    pub fn rhs(&self, x: &[f64], u: &[f64]) -> Vec<f64> {
+        let ns = self.n_velocities();
+        let (m, mut fs) = self.generalized(x, u);
+        let ds = match self.drive {
+            SpinDrive::Torque => solve(&m, &fs, ns, None),
+            SpinDrive::Speed => {
+                let acc = u[self.inputs.len() + 1];
+                for a in 0..ns {
+                    fs[a] -= m[a * ns + 5] * acc;
+                }
+                let mut ds = solve(&m, &fs, ns, Some(5));
+                ds[5] = acc;
+                ds
+            }
+        };
+        let mut dx = ds;
+        dx.resize(self.n_states(), 0.0);
+        let o = self.q_offset();
+        dx[o..o + 3].copy_from_slice(&x[0..3]);
+        let e = &x[o + 3..o + 7];
+        let w = [x[3], x[4], 0.0];
+        let v = [e[1], e[2], e[3]];
+        let ev = add(scale(e[0], w), cross(v, w));
+        dx[o + 3] = -0.5 * dot(v, w);
+        for i in 0..3 {
+            dx[o + 4 + i] = 0.5 * ev[i];
+        }
+        dx[o + 7] = x[5];
+        dx[o + 8..].copy_from_slice(&x[6..ns]);
+        dx
+    }
+
+    /// The sensor readings: inertial lateral displacement of the axis at each output station.
+    pub fn output(&self, x: &[f64]) -> Vec<f64> {
+        assert_eq!(x.len(), self.n_states(), "state length");
+        let f = self.frame(x);
+        self.outputs
+            .iter()
+            .map(|s| {
+                let (a, _) = axis_point(&s.u, s.z - self.cg_z, &f);
+                let p = add(f.r_o, mul(&f.r_n, a));
+                dot(p, direction_vector(s.direction))
+            })
+            .collect()
+    }
+
+    /// Kinetic energy `Σ ½ m V² + ½ ωᵀ J ω`, modal strain energy `½ Σ μ_r ω_r² (q_xr² + q_yr²)`
+    /// and gravity potential `Σ m g p_z`.
+    pub fn energy(&self, x: &[f64]) -> Energy {
+        assert_eq!(x.len(), self.n_states(), "state length");
+        let f = self.frame(x);
+        let ns = self.n_velocities();
+        let (mut kinetic, mut potential) = (0.0, 0.0);
+        for b in &self.bodies {
+            let st = b.state(&f, ns);
+            kinetic += 0.5 * b.mass * dot(st.v, st.v) + 0.5 * dot(st.w, b.inertia_times(st.w));
+            potential += b.mass * self.gravity * st.p[2];
+        }
+        let strain = (0..self.n)
+            .map(|r| 0.5 * self.stiffness[r] * (f.qx[r].powi(2) + f.qy[r].powi(2)))
+            .sum();
+        Energy {
+            kinetic,
+            strain,
+            gravity: potential,
+        }
+    }
+
+    /// Linear momentum `Σ m V` and angular momentum about the inertial origin
+    /// `Σ (m p × V + R_E J ω)`, inertial components.
+    pub fn momentum(&self, x: &[f64]) -> ([f64; 3], [f64; 3]) {
+        assert_eq!(x.len(), self.n_states(), "state length");
+        let f = self.frame(x);
+        let ns = self.n_velocities();
+        let (mut lin, mut ang) = ([0.0; 3], [0.0; 3]);
+        for b in &self.bodies {
+            let st = b.state(&f, ns);
+            lin = add(lin, scale(b.mass, st.v));
+            ang = add(ang, scale(b.mass, cross(st.p, st.v)));
+            ang = add(ang, mul(&st.r_e, b.inertia_times(st.w)));
+        }
+        (lin, ang)
+    }
+
+    /// Rotor length (m).
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// Centre of gravity above the bottom end (m).
+    pub fn cg_z(&self) -> f64 {
+        self.cg_z
+    }
+}
+
+/// Energy of a state, J.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Energy {
+    pub kinetic: f64,
+    pub strain: f64,
+    pub gravity: f64,
+}
+
+impl Energy {
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.strain + self.gravity
+    }
+}
+
+fn direction_vector(d: Direction) -> [f64; 3] {
+    match d {
+        Direction::X => [1.0, 0.0, 0.0],
+        Direction::Y => [0.0, 1.0, 0.0],
+    }
+}
+
+fn station_name(prefix: &str, s: &Station) -> String {
+    let d = match s.direction {
+        Direction::X => "x",
+        Direction::Y => "y",
+    };
+    format!("{prefix}_{d}@{}", s.z)
+}
+
+/// Solves `M x = f` (row-major `m`, size `n`) by Gaussian elimination with partial pivoting,
+/// leaving out row and column `skip` (its entry of x is set to 0). NaN if singular.
+fn solve(m: &[f64], f: &[f64], n: usize, skip: Option<usize>) -> Vec<f64> {
+    let idx: Vec<usize> = (0..n).filter(|&i| Some(i) != skip).collect();
+    let k = idx.len();
+    let mut a: Vec<f64> = (0..k * k).map(|p| m[idx[p / k] * n + idx[p % k]]).collect();
+    let mut b: Vec<f64> = idx.iter().map(|&i| f[i]).collect();
+    let scale_max = a.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    for col in 0..k {
+        let piv = (col..k)
+            .max_by(|&i, &j| a[i * k + col].abs().total_cmp(&a[j * k + col].abs()))
+            .unwrap_or(col);
+        if a[piv * k + col].abs() <= 1e-14 * scale_max {
+            return vec![f64::NAN; n];
+        }
+        if piv != col {
+            for c in 0..k {
+                a.swap(piv * k + c, col * k + c);
+            }
+            b.swap(piv, col);
+        }
+        let d = a[col * k + col];
+        for r in col + 1..k {
+            let l = a[r * k + col] / d;
+            if l != 0.0 {
+                for c in col..k {
+                    a[r * k + c] -= l * a[col * k + c];
+                }
+                b[r] -= l * b[col];
+            }
+        }
+    }
+    for r in (0..k).rev() {
+        let s: f64 = (r + 1..k).map(|c| a[r * k + c] * b[c]).sum();
+        b[r] = (b[r] - s) / a[r * k + r];
+    }
+    let mut x = vec![0.0; n];
+    for (p, &i) in idx.iter().enumerate() {
+        x[i] = b[p];
+    }
+    x
+}
