@@ -18,5 +18,6 @@ pub mod input;
 pub mod linalg;
 pub mod modal;
 pub mod plant;
+pub mod multibody;
 pub mod report;
 pub mod statespace;
