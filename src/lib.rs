@@ -17,7 +17,7 @@ pub mod fe;
 pub mod input;
 pub mod linalg;
 pub mod modal;
-pub mod plant;
 pub mod multibody;
+pub mod plant;
 pub mod report;
 pub mod statespace;

@@ -185,3 +185,36 @@ fn augmented_system_equals_state_space_series() {
         }
     }
 }
+
+/// The AMB plant from the numerically linearised multibody equations equals the analytic one
+/// (entries to 1e-6 of the largest, the tolerance; measured ~1e-11) at 0, 30, 300 Hz.
+#[test]
+fn amb_plant_from_multibody_equals_analytic() {
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let model = FeModel::new(&spec);
+    let erom = Erom::identify(&spec, &model).unwrap();
+    let lin = LinearErom::new(&erom);
+    for hz in [0.0, 30.0, 300.0] {
+        let w = 2.0 * PI * hz;
+        let p1 = rotor_plant(&lin, &spec, w, PlantKind::Amb).unwrap();
+        let p2 = ambrotor::plant::rotor_plant_multibody(&erom, &spec, w, PlantKind::Amb).unwrap();
+        assert_eq!(p1.states(), p2.states());
+        assert_eq!(p1.inputs(), p2.inputs());
+        for (x, y) in [(p1.a(), p2.a()), (p1.b(), p2.b()), (p1.c(), p2.c())] {
+            let scale = (0..x.nrows())
+                .flat_map(|i| (0..x.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| x[(i, j)].abs())
+                .fold(0.0, f64::max);
+            for i in 0..x.nrows() {
+                for j in 0..x.ncols() {
+                    assert!(
+                        (x[(i, j)] - y[(i, j)]).abs() <= 1e-6 * scale,
+                        "{hz} Hz ({i},{j}): {} vs {}",
+                        x[(i, j)],
+                        y[(i, j)]
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,9 +1,10 @@
 //! `ambrotor statespace ROTOR.toml --speed HZ [--amb]`: the linear radial model as A, B, C, D
-//! with state, input and output names (method.md §4).
+//! with state, input and output names (method.md §4), linearised from the multibody equations
+//! (or, with `--analytic`, from the linear EROM).
 
 use super::common::{load, Output};
 use ambrotor::erom::{Erom, LinearErom};
-use ambrotor::plant::{rotor_plant, PlantKind};
+use ambrotor::plant::{rotor_plant, rotor_plant_multibody, PlantKind};
 use ambrotor::report::{format_table, Cell};
 use anyhow::Result;
 use faer::MatRef;
@@ -21,6 +22,10 @@ pub struct Args {
     /// (default: the free mechanical rotor, inputs are forces at the AMB stations).
     #[arg(long)]
     pub amb: bool,
+    /// Build it from the analytic linear EROM instead of linearising the multibody equations
+    /// (the two agree to round-off).
+    #[arg(long)]
+    pub analytic: bool,
     #[command(flatten)]
     pub output: Output,
 }
@@ -46,6 +51,7 @@ pub fn run(args: &Args) -> Result<()> {
         "rotor": spec.name,
         "speed_hz": args.speed,
         "plant": if args.amb { "amb" } else { "mechanical" },
+        "source": if args.analytic { "analytic linear EROM" } else { "linearised multibody equations (eq. 24-26)" },
         "a": rows(ss.a()), "b": rows(ss.b()), "c": rows(ss.c()), "d": rows(ss.d()),
         "states": ss.states(), "inputs": ss.inputs(), "outputs": ss.outputs(),
         "poles": poles.iter().map(|p| json!({"re": p.re, "im": p.im})).collect::<Vec<_>>(),

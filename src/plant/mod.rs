@@ -10,9 +10,13 @@
 //! the inputs are the control currents (`B_u` columns `k_i t(z_amb)`) and `K_eff = K − Σ k_s t tᵀ`;
 //! the forces at the AMB stations stay as disturbance inputs `f_<AMB>_x`, `f_<AMB>_y`.
 //! Outputs: displacements at the sensor stations, `<sensor>_x`, `<sensor>_y`.
+//!
+//! Two roads to the same model: [`rotor_plant`] from the analytic linear EROM,
+//! [`rotor_plant_multibody`] from the numerical linearisation of the multibody equations.
 
-use crate::erom::{Direction, LinearErom};
+use crate::erom::{Direction, Erom, LinearErom};
 use crate::input::RotorSpec;
+use crate::multibody::{linearize, MultibodyError};
 use crate::statespace::{StateSpace, StateSpaceError};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
@@ -26,6 +30,8 @@ pub enum PlantError {
     Missing(&'static str),
     #[error(transparent)]
     StateSpace(#[from] StateSpaceError),
+    #[error(transparent)]
+    Multibody(#[from] MultibodyError),
 }
 
 /// Which plant: the free mechanical rotor, or the rotor with its AMBs' force law.
@@ -37,81 +43,160 @@ pub enum PlantKind {
 
 const DIRS: [(Direction, &str); 2] = [(Direction::X, "x"), (Direction::Y, "y")];
 
-/// Builds the plant at spin `speed` (rad/s).
-pub fn rotor_plant(
-    lin: &LinearErom,
-    spec: &RotorSpec,
-    speed: f64,
-    kind: PlantKind,
-) -> Result<StateSpace, PlantError> {
+/// The mechanical model at one speed: `ẋ = A x + B_f f`, sensor rows `C_s`, AMB-station rows
+/// `C_a` (one per AMB axis, in the order of `B_f`'s columns), state names.
+struct Mechanical {
+    a: Mat<f64>,
+    b_f: Mat<f64>,
+    c_s: Mat<f64>,
+    c_a: Mat<f64>,
+    states: Vec<String>,
+}
+
+fn check(spec: &RotorSpec) -> Result<(), PlantError> {
     if spec.ambs.is_empty() {
         return Err(PlantError::Missing("[[amb]]"));
     }
     if spec.sensors.is_empty() {
         return Err(PlantError::Missing("[[sensor]]"));
     }
+    Ok(())
+}
+
+fn amb_stations(spec: &RotorSpec) -> Vec<(f64, Direction)> {
+    spec.ambs
+        .iter()
+        .flat_map(|a| DIRS.iter().map(move |(d, _)| (a.z, *d)))
+        .collect()
+}
+
+fn sensor_stations(spec: &RotorSpec) -> Vec<(f64, Direction)> {
+    spec.sensors
+        .iter()
+        .flat_map(|s| DIRS.iter().map(move |(d, _)| (s.z, *d)))
+        .collect()
+}
+
+/// Builds the plant at spin `speed` (rad/s) from the analytic linear EROM.
+pub fn rotor_plant(
+    lin: &LinearErom,
+    spec: &RotorSpec,
+    speed: f64,
+    kind: PlantKind,
+) -> Result<StateSpace, PlantError> {
+    check(spec)?;
     let n = lin.n_dof();
-    let row = |z: f64, d: Direction| lin.station_row(z, d).ok_or(PlantError::Station(z));
-    let mut k_eff = lin.k.clone();
-    let mut cols: Vec<Vec<f64>> = Vec::new();
-    let mut inputs: Vec<String> = Vec::new();
-    let mut force_cols = Vec::new();
-    let mut force_names = Vec::new();
-    for a in &spec.ambs {
-        for (d, dn) in DIRS {
-            let t = row(a.z, d)?;
-            if kind == PlantKind::Amb {
-                for i in 0..n {
-                    for j in 0..n {
-                        k_eff[(i, j)] -= a.negative_stiffness * t[i] * t[j];
-                    }
-                }
-                cols.push(t.iter().map(|v| v * a.current_gain).collect());
-                inputs.push(format!("i_{}_{dn}", a.name));
-            }
-            force_cols.push(t);
-            force_names.push(format!("f_{}_{dn}", a.name));
-        }
-    }
-    cols.extend(force_cols);
-    inputs.extend(force_names);
-    let mut outputs = Vec::new();
-    let mut c_rows = Vec::new();
-    for s in &spec.sensors {
-        for (d, dn) in DIRS {
-            c_rows.push(row(s.z, d)?);
-            outputs.push(format!("{}_{dn}", s.name));
-        }
-    }
+    let rows = |st: &[(f64, Direction)]| -> Result<Mat<f64>, PlantError> {
+        let r: Vec<Vec<f64>> = st
+            .iter()
+            .map(|&(z, d)| lin.station_row(z, d).ok_or(PlantError::Station(z)))
+            .collect::<Result<_, _>>()?;
+        Ok(Mat::from_fn(r.len(), n, |i, j| r[i][j]))
+    };
+    let t_a = rows(&amb_stations(spec))?;
+    let t_s = rows(&sensor_stations(spec))?;
     let lu = lin.m.partial_piv_lu();
-    let minv_k = lu.solve(&k_eff);
-    let damp = &lin.d + &lin.g * speed;
-    let minv_d = lu.solve(&damp);
-    let bu = Mat::from_fn(n, cols.len(), |i, j| cols[j][i]);
-    let minv_b = lu.solve(&bu);
+    let minv_k = lu.solve(&lin.k);
+    let minv_d = lu.solve(&(&lin.d + &lin.g * speed));
+    let minv_b = lu.solve(t_a.transpose());
     let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
         (true, true) => 0.0,
         (true, false) => f64::from(u8::from(i == j - n)),
         (false, true) => -minv_k[(i - n, j)],
         (false, false) => -minv_d[(i - n, j - n)],
     });
-    let b = Mat::from_fn(2 * n, cols.len(), |i, j| {
+    let b_f = Mat::from_fn(2 * n, t_a.nrows(), |i, j| {
         if i < n {
             0.0
         } else {
             minv_b[(i - n, j)]
         }
     });
-    let c = Mat::from_fn(
-        c_rows.len(),
-        2 * n,
-        |i, j| if j < n { c_rows[i][j] } else { 0.0 },
-    );
-    let d = Mat::zeros(c_rows.len(), cols.len());
+    let pad =
+        |t: &Mat<f64>| Mat::from_fn(t.nrows(), 2 * n, |i, j| if j < n { t[(i, j)] } else { 0.0 });
     let mut states: Vec<String> = lin.coordinates.clone();
     states.extend(lin.coordinates.iter().map(|s| format!("d{s}")));
-    Ok(StateSpace::new(a, b, c, d, None)?
-        .with_state_names(&states)?
+    assemble(
+        Mechanical {
+            a,
+            b_f,
+            c_s: pad(&t_s),
+            c_a: pad(&t_a),
+            states,
+        },
+        spec,
+        kind,
+    )
+}
+
+/// Builds the plant at spin `speed` (rad/s) from the nonlinear multibody equations, linearised
+/// numerically (eq. 24-26): the same model as [`rotor_plant`], by another road.
+pub fn rotor_plant_multibody(
+    erom: &Erom,
+    spec: &RotorSpec,
+    speed: f64,
+    kind: PlantKind,
+) -> Result<StateSpace, PlantError> {
+    check(spec)?;
+    let inputs = amb_stations(spec);
+    let mut outputs = sensor_stations(spec);
+    let ns = outputs.len();
+    outputs.extend(inputs.iter().copied());
+    let lm = linearize(erom, speed, &inputs, &outputs)?;
+    let c_s = lm.c.subrows(0, ns).to_owned();
+    let c_a = lm.c.subrows(ns, inputs.len()).to_owned();
+    assemble(
+        Mechanical {
+            a: lm.a,
+            b_f: lm.b,
+            c_s,
+            c_a,
+            states: lm.state_names,
+        },
+        spec,
+        kind,
+    )
+}
+
+/// Names the signals and, for the AMB plant, closes `f = k_i i + k_s x` at every AMB axis:
+/// `A + B_f diag(k_s) C_a`, current inputs `B_f diag(k_i)`, force inputs kept as disturbances.
+fn assemble(m: Mechanical, spec: &RotorSpec, kind: PlantKind) -> Result<StateSpace, PlantError> {
+    let axes: Vec<(&crate::input::Amb, &str)> = spec
+        .ambs
+        .iter()
+        .flat_map(|a| DIRS.iter().map(move |(_, dn)| (a, *dn)))
+        .collect();
+    let na = axes.len();
+    let mut a = m.a;
+    let mut inputs = Vec::new();
+    let b = if kind == PlantKind::Amb {
+        for (k, (amb, _)) in axes.iter().enumerate() {
+            for i in 0..a.nrows() {
+                for j in 0..a.ncols() {
+                    a[(i, j)] += m.b_f[(i, k)] * amb.negative_stiffness * m.c_a[(k, j)];
+                }
+            }
+        }
+        inputs.extend(axes.iter().map(|(amb, d)| format!("i_{}_{d}", amb.name)));
+        Mat::from_fn(a.nrows(), 2 * na, |i, j| {
+            if j < na {
+                m.b_f[(i, j)] * axes[j].0.current_gain
+            } else {
+                m.b_f[(i, j - na)]
+            }
+        })
+    } else {
+        m.b_f.clone()
+    };
+    inputs.extend(axes.iter().map(|(amb, d)| format!("f_{}_{d}", amb.name)));
+    let outputs: Vec<String> = spec
+        .sensors
+        .iter()
+        .flat_map(|s| DIRS.iter().map(move |(_, dn)| format!("{}_{dn}", s.name)))
+        .collect();
+    let d = Mat::zeros(m.c_s.nrows(), b.ncols());
+    Ok(StateSpace::new(a, b, m.c_s, d, None)?
+        .with_state_names(&m.states)?
         .with_input_names(&inputs)?
         .with_output_names(&outputs)?)
 }
