@@ -39,13 +39,18 @@ fn rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
 pub fn run(args: &Args) -> Result<()> {
     anyhow::ensure!(args.speed.is_finite(), "--speed must be a finite number");
     let (spec, model) = load(&args.rotor)?;
-    let lin = LinearErom::new(&Erom::identify(&spec, &model)?);
+    let erom = Erom::identify(&spec, &model)?;
     let kind = if args.amb {
         PlantKind::Amb
     } else {
         PlantKind::Mechanical
     };
-    let ss = rotor_plant(&lin, &spec, 2.0 * std::f64::consts::PI * args.speed, kind)?;
+    let w = 2.0 * std::f64::consts::PI * args.speed;
+    let ss = if args.analytic {
+        rotor_plant(&LinearErom::new(&erom), &spec, w, kind)?
+    } else {
+        rotor_plant_multibody(&erom, &spec, w, kind)?
+    };
     let poles = ss.poles()?;
     let doc = json!({
         "rotor": spec.name,
