@@ -140,7 +140,10 @@ fn zero_speed_frequencies_equal_fe() {
 fn campbell_equals_fe_truncation() {
     let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
     let model = FeModel::new(&spec);
-    let erom = Erom::identify(&spec, &model).unwrap();
+    // Undamped, as the FE model it is compared with (the example's 1 % modal damping left out).
+    let names = spec.erom.names.clone().unwrap();
+    let erom =
+        Erom::identify_with(&model, 2, spec.erom.stations.as_ref().unwrap(), &names, 0.0).unwrap();
     let lin = LinearErom::new(&erom);
     let trunc = ReducedRotor::new(&model, Some(4)).unwrap();
     let full = ReducedRotor::new(&model, None).unwrap();

@@ -28,7 +28,10 @@ const OUTPUTS: [(f64, Direction); 5] = [
 
 fn seed() -> Erom {
     let spec = ambrotor::input::load(EXAMPLE).unwrap();
-    Erom::identify(&spec, &FeModel::new(&spec)).unwrap()
+    let mut erom = Erom::identify(&spec, &FeModel::new(&spec)).unwrap();
+    // Undamped: the conservation tests need it; the tests with damping set their own.
+    erom.damping_ratio = 0.0;
+    erom
 }
 
 /// `A = [[0, I], [−M⁻¹K, −M⁻¹(D + ΩG)]]`, `B = [0; M⁻¹ b]`, `C` rows `station_row`.

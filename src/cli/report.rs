@@ -1,9 +1,9 @@
 //! `ambrotor report ROTOR.toml --out DIR`: every analysis of the rotor in one command — info,
-//! modes at rest, the Campbell diagram and the EROM — as tables on stdout and JSON, CSV, SVG and
-//! PNG files in DIR.
+//! modes at rest, the Campbell diagram, the EROM and (with AMBs and sensors) the control design —
+//! as tables on stdout and JSON, CSV, SVG and PNG files in DIR.
 
 use super::common::Output;
-use super::{campbell, erom, info, modes};
+use super::{campbell, design, erom, info, modes};
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -54,6 +54,14 @@ pub fn run(args: &Args) -> Result<()> {
         println!();
         erom::run(&erom::Args {
             rotor: args.rotor.clone(),
+            output: output.clone(),
+        })?;
+    }
+    if !spec.ambs.is_empty() && !spec.sensors.is_empty() {
+        println!();
+        design::run(&design::Args {
+            rotor: args.rotor.clone(),
+            speeds: "0:400:41".into(),
             output,
         })?;
     }

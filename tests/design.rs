@@ -1,0 +1,60 @@
+//! The control design of the example rotor (issue 5): the numbers the paper's method must give.
+
+use ambrotor::closedloop::design;
+use ambrotor::fe::FeModel;
+
+/// PID tuned to the 35 / 85 Hz rigid modes (Newton to 1e-9 in log frequency: 1e-6 here), PID
+/// alone stable over 0-400 Hz, PID+LQ stable and every elastic resonance at each critical speed
+/// cut by at least 10 dB, Riccati residual below 1e-10, sensitivity in ISO zone A or B with LQ.
+#[test]
+fn example_rotor_design() {
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let model = FeModel::new(&spec);
+    let speeds: Vec<f64> = (0..=20).map(|i| 20.0 * i as f64).collect();
+    let d = design(&spec, &model, &speeds).unwrap();
+    assert!(d.gains_tuned);
+    assert_eq!(d.rigid_modes_hz.len(), 2);
+    assert!(
+        (d.rigid_modes_hz[0] / 35.0 - 1.0).abs() < 1e-6,
+        "{:?}",
+        d.rigid_modes_hz
+    );
+    assert!(
+        (d.rigid_modes_hz[1] / 85.0 - 1.0).abs() < 1e-6,
+        "{:?}",
+        d.rigid_modes_hz
+    );
+    assert_eq!(d.critical_speeds_hz.len(), 3, "{:?}", d.critical_speeds_hz);
+    let unstable = |p: &[ambrotor::closedloop::SpeedPoint]| {
+        p.iter()
+            .filter(|s| !s.stable)
+            .map(|s| s.speed_hz)
+            .collect::<Vec<_>>()
+    };
+    assert!(
+        unstable(&d.campbell_pid).is_empty(),
+        "PID unstable at {:?}",
+        unstable(&d.campbell_pid)
+    );
+    assert!(
+        unstable(&d.campbell_lq).is_empty(),
+        "PID+LQ unstable at {:?}",
+        unstable(&d.campbell_lq)
+    );
+    assert!(
+        unstable(&d.campbell_lqg).is_empty(),
+        "PID+LQG unstable at {:?}",
+        unstable(&d.campbell_lqg)
+    );
+    assert!(d.weight_met);
+    for r in &d.reductions {
+        assert!(r.reduction_db >= 10.0, "{r:?}");
+    }
+    assert!(d.lq.residual < 1e-10, "{}", d.lq.residual);
+    assert!(
+        d.zones().iter().all(|z| *z == 'A' || *z == 'B'),
+        "{:?} {:?}",
+        d.zones(),
+        d.sensitivity_lq
+    );
+}
