@@ -218,3 +218,53 @@ fn amb_plant_from_multibody_equals_analytic() {
         }
     }
 }
+
+/// The nonlinear force law's derivatives at the operating point are k_i and k_s (central
+/// differences, h = 1e-7 of the scale: ~1e-9 relative); the current limit clips.
+#[test]
+fn actuator_force_law_linearises_to_ki_ks() {
+    use ambrotor::control::Actuator;
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let act = Actuator::new(&spec.ambs[0]);
+    let (hi, hx) = (1e-7, 5e-11);
+    let dfi = (act.force(hi, 0.0) - act.force(-hi, 0.0)) / (2.0 * hi);
+    let dfx = (act.force(0.0, hx) - act.force(0.0, -hx)) / (2.0 * hx);
+    assert!(
+        (dfi / act.current_gain - 1.0).abs() < 1e-6,
+        "{dfi} vs {}",
+        act.current_gain
+    );
+    assert!(
+        (dfx / act.negative_stiffness - 1.0).abs() < 1e-6,
+        "{dfx} vs {}",
+        act.negative_stiffness
+    );
+    assert_eq!(act.force(0.0, 0.0), 0.0);
+    let lim = act.current_limit.unwrap();
+    assert_eq!(act.force(10.0 * lim, 0.0), act.force(lim, 0.0));
+}
+
+/// Padé delays and the first-order lag against their transfer functions (1e-12), and the delay's
+/// phase against −ωτ at low frequency (order 2: error ~ (ωτ)⁵/720).
+#[test]
+fn delay_and_lag_blocks() {
+    use ambrotor::control::{first_order_lag, pade_delay};
+    let tau = 1e-4;
+    for f in [10.0, 100.0, 1000.0] {
+        let s = c64::new(0.0, 2.0 * PI * f);
+        let x = s * tau;
+        let one = c64::new(1.0, 0.0);
+        let p1 = (one - x * 0.5) / (one + x * 0.5);
+        let p2 = (one - x * 0.5 + x * x / 12.0) / (one + x * 0.5 + x * x / 12.0);
+        assert!((pade_delay(tau, 1).unwrap().evaluate(s).unwrap()[(0, 0)] - p1).norm() < 1e-12);
+        assert!((pade_delay(tau, 2).unwrap().evaluate(s).unwrap()[(0, 0)] - p2).norm() < 1e-12);
+        let wt = 2.0 * PI * f * tau;
+        assert!((p2.arg() + wt).abs() < wt.powi(5) / 100.0 + 1e-15, "{f} Hz");
+        let lag = first_order_lag(2.0 * PI * 500.0)
+            .unwrap()
+            .evaluate(s)
+            .unwrap()[(0, 0)];
+        let w = 2.0 * PI * 500.0;
+        assert!((lag - c64::new(w, 0.0) / (s + w)).norm() < 1e-12);
+    }
+}
