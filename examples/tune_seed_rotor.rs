@@ -1,51 +1,120 @@
 //! Design of `examples/seed_rotor.toml`: the seed paper's rotor (method.md §7), whose geometry the
 //! paper does not give, designed to match its figures (11 kg, CG at B6, free-free elastic modes
-//! 160 / 390 Hz, 1× crossings 130 / 210 / 320 Hz).
+//! 160 / 390 Hz, 1× crossings 130 / 210 / 320 Hz) and so that the FE model truncated to the
+//! EROM's modes (rigid + 2 elastic plane modes) keeps the full FE Campbell within 1 % for the
+//! four retained elastic branches over 0-400 Hz spin (objective: under 0.6 %).
 //!
 //! ```text
-//! cargo run --release --example tune_seed_rotor            # check the bundled file
-//! cargo run --release --example tune_seed_rotor -- tune    # Nelder–Mead on the free parameters
+//! cargo run --release --example tune_seed_rotor                   # check the bundled file
+//! cargo run --release --example tune_seed_rotor -- tune [p1..p7]  # Nelder–Mead from the start
+//! cargo run --release --example tune_seed_rotor -- probe p1..p7   # cost, modal G, one point
 //! ```
 //!
-//! Free parameters: shaft diameter below and above z = ZS, flywheel outer diameter, width and
-//! centre z, motor rotor centre z. Fixed: AMB laminations at B2 and B6, the motor rotor size.
-//! `-- start` reports the starting point; `-- tune` prints the optimum (unrounded) and its report;
-//! the bundled file holds it rounded. Any other argument is a rotor file to check.
+//! Free parameters (NAMES): diameters of the flywheel hub (from the flywheel's lower face to
+//! z = z_step) and of the shaft above, flywheel outer diameter, width and centre z, motor rotor
+//! centre z, z_step. Fixed: the 28 mm shaft end below the flywheel, AMB laminations at B2 and
+//! B6, the motor rotor size. `-- start` reports the starting point; `-- tune` prints the optimum
+//! (unrounded) and its report (`NO_REPORT=1`: figures only); the bundled file holds it rounded.
+//! Any other argument is a rotor file to check.
+//!
+//! The crossings and the truncation pull against each other: both come from the flywheel's
+//! polar inertia (the split needs it to tilt in modes 1 and 2, the truncation error is its
+//! coupling to the left-out 3rd mode, the flywheel rocking on its seat). Every start tried ends
+//! on the same front: truncation about 0.6-0.7 % with the crossings 7-10 % from the paper's,
+//! hub and flywheel width at their upper bounds.
 
 use ambrotor::fe::FeModel;
 use ambrotor::input::parse_rotor;
 use ambrotor::modal::{Campbell, ModalOptions, PlaneModes, ReducedRotor, Whirl};
 use std::f64::consts::PI;
 
-const ZS: f64 = 0.15; // step between the lower (flywheel) and upper shaft diameters
-const NAMES: [&str; 6] = ["d_low", "d_up", "fw_od", "fw_width", "fw_z", "motor_z"];
-const LO: [f64; 6] = [0.015, 0.015, 0.08, 0.01, 0.02, 0.26];
-const HI: [f64; 6] = [0.045, 0.040, 0.20, 0.08, 0.14, 0.50];
+/// Scale of the crossing errors (the test allows ±15 %).
+const CROSSING_SCALE: f64 = 0.05;
+/// Scale of the truncation objective (max deviation of the 2-mode truncation from the full FE).
+const TRUNC_SCALE: f64 = 0.01;
+/// Above this the truncation objective rises steeply (0.1 % costs as much as one tolerance).
+const TRUNC_LIMIT: f64 = 0.006;
+/// Number of free parameters.
+const N: usize = 7;
+const NAMES: [&str; N] = [
+    "d_low", "d_up", "fw_od", "fw_width", "fw_z", "motor_z", "z_step",
+];
+const LO: [f64; N] = [0.015, 0.015, 0.08, 0.01, 0.02, 0.26, 0.06];
+const HI: [f64; N] = [0.060, 0.040, 0.20, 0.08, 0.14, 0.50, 0.19];
+/// Diameter of the shaft end below the flywheel (fixed).
+const STUB: f64 = 0.028;
+/// Target element length (all shaft sections).
+const ELEMENT: f64 = 0.015;
 
-fn rotor_toml(p: &[f64; 6]) -> String {
-    let [d_low, d_up, fw_od, fw_w, fw_z, mot_z] = *p;
+fn rotor_toml(p: &[f64; N]) -> String {
+    let [d_low, d_up, fw_od, fw_w, fw_z, mot_z, zs] = *p;
     let disk = |name: &str, z: f64, w: f64, od: f64, id: f64| {
         format!("[[disk]]\nname = \"{name}\"\nz = {z}\nwidth = {w}\nouter_diameter = {od}\ninner_diameter = {id}\nmaterial = \"steel\"\n")
     };
-    let id_at = |z: f64| if z < ZS { d_low } else { d_up };
+    // Shaft: a STUB-diameter end below the flywheel, the hub (d_low) from the flywheel's lower
+    // face to z_step, d_up above.
+    let z_hub = fw_z - 0.5 * fw_w;
+    let id_at = |z: f64| if z < zs { d_low } else { d_up };
     let mut t = String::from(
         "[rotor]\nname = \"seed\"\n[[material]]\nname = \"steel\"\ndensity = 7850.0\nyoungs_modulus = 2.1e11\npoisson_ratio = 0.3\n",
     );
-    t += &format!(
-        "[[shaft]]\nlength = {ZS}\nouter_diameter = {d_low}\nmaterial = \"steel\"\nelements = 10\n"
-    );
-    t += &format!(
-        "[[shaft]]\nlength = {}\nouter_diameter = {d_up}\nmaterial = \"steel\"\nelements = 30\n",
-        0.6 - ZS
-    );
-    t += &disk("flywheel", fw_z, fw_w, fw_od, id_at(fw_z));
-    t += &disk("B6 laminations", 0.19539, 0.03, 0.065, d_up);
-    t += &disk("motor rotor", mot_z, 0.06, 0.06, d_up);
-    t += &disk("B2 laminations", 0.5582, 0.03, 0.065, d_up);
+    for (len, d) in [(z_hub, STUB), (zs - z_hub, d_low), (0.6 - zs, d_up)] {
+        let n = ((len / ELEMENT).round() as usize).max(1);
+        t += &format!(
+            "[[shaft]]\nlength = {len}\nouter_diameter = {d}\nmaterial = \"steel\"\nelements = {n}\n"
+        );
+    }
+    t += &disk("flywheel", fw_z, fw_w, fw_od, d_low);
+    t += &disk("B6 laminations", 0.19539, 0.03, 0.065, id_at(0.19539));
+    t += &disk("motor rotor", mot_z, 0.06, 0.06, id_at(mot_z));
+    t += &disk("B2 laminations", 0.5582, 0.03, 0.065, id_at(0.5582));
     t
 }
 
+/// Largest deviation of the FE model truncated to rigid + 2 elastic plane modes (the EROM's
+/// modes) from the reference `full` for each retained branch 1F, 1B, 2F, 2B (elastic modes in
+/// frequency order per whirl; the rigid forward conical whirl is the 5th entry) over `speeds`:
+/// (relative deviation, spin Hz, truncated frequency Hz).
+fn truncation(
+    trunc: &ReducedRotor,
+    full: &ReducedRotor,
+    speeds: &[f64],
+) -> anyhow::Result<[(f64, f64, f64); 5]> {
+    let mut worst = [(0.0, 0.0, 0.0); 5];
+    for &s in speeds {
+        let t = trunc.solve(2.0 * PI * s)?;
+        let f = full.solve(2.0 * PI * s)?;
+        for whirl in [Whirl::Forward, Whirl::Backward] {
+            let mut k = 0;
+            for m in t.modes.iter().filter(|m| m.whirl == whirl) {
+                let nearest = f
+                    .modes
+                    .iter()
+                    .filter(|o| o.whirl == whirl)
+                    .map(|o| (o.frequency_hz / m.frequency_hz - 1.0).abs())
+                    .fold(f64::INFINITY, f64::min);
+                // Elastic by frequency (see `figures`): the conical whirl stays under 40 Hz.
+                let slot = if m.frequency_hz < 60.0 {
+                    4
+                } else {
+                    let i = 2 * k + usize::from(whirl == Whirl::Backward);
+                    k += 1;
+                    i
+                };
+                if slot < 5 && nearest > worst[slot].0 {
+                    worst[slot] = (nearest, s, m.frequency_hz);
+                }
+            }
+        }
+    }
+    Ok(worst)
+}
+
+const BRANCHES: [&str; 5] = ["1F", "1B", "2F", "2B", "R1F"];
+
 struct Figures {
+    /// Max truncation deviation over the retained elastic branches (0-400 Hz spin, 10 Hz steps).
+    trunc: f64,
     mass: f64,
     cg: f64,
     f1: f64,
@@ -75,7 +144,11 @@ fn figures(toml: &str) -> anyhow::Result<Figures> {
             .copied()
             .ok_or_else(|| anyhow::anyhow!("no elastic mode {k}"))
     };
+    let trunc4 = ReducedRotor::new(&model, Some(4))?;
+    let speeds: Vec<f64> = (0..=40).map(|k| 10.0 * k as f64).collect();
+    let tr = truncation(&trunc4, &red, &speeds)?;
     Ok(Figures {
+        trunc: tr[..4].iter().map(|w| w.0).fold(0.0, f64::max),
         mass: mp.mass,
         cg: mp.cg_z,
         f1: hz(pm.omega[pm.rigid]),
@@ -89,12 +162,14 @@ fn figures(toml: &str) -> anyhow::Result<Figures> {
 }
 
 /// Sum of squared errors, each relative to its tolerance (crossings: to a third of ±15 %).
-fn cost(p: &[f64; 6]) -> f64 {
+fn cost(p: &[f64; N]) -> f64 {
     let out = p
         .iter()
         .zip(LO.iter().zip(HI))
         .map(|(v, (l, h))| ((l - v).max(0.0) + (v - h).max(0.0)) / (h - l))
-        .sum::<f64>();
+        .sum::<f64>()
+        + (0.01 - (p[4] - 0.5 * p[3])).max(0.0) / 0.1
+        + (p[4] + 0.5 * p[3] - p[6]).max(0.0) / 0.1;
     let Ok(f) = figures(&rotor_toml(p)) else {
         return 1e9;
     };
@@ -103,22 +178,24 @@ fn cost(p: &[f64; 6]) -> f64 {
         (f.cg - 0.1954) / 0.003,
         (f.f1 / 160.0 - 1.0) / 0.005,
         (f.f2 / 390.0 - 1.0) / 0.005,
-        (f.at[0] / 130.0 - 1.0) / 0.05,
-        (f.at[1] / 210.0 - 1.0) / 0.05,
-        (f.at[2] / 320.0 - 1.0) / 0.05,
+        (f.at[0] / 130.0 - 1.0) / CROSSING_SCALE,
+        (f.at[1] / 210.0 - 1.0) / CROSSING_SCALE,
+        (f.at[2] / 320.0 - 1.0) / CROSSING_SCALE,
+        f.trunc / TRUNC_SCALE,
+        (f.trunc - TRUNC_LIMIT).max(0.0) / 0.001,
     ];
     e.iter().map(|x| x * x).sum::<f64>() + 1e6 * out * out
 }
 
-fn nelder_mead(x0: [f64; 6], iters: usize) -> [f64; 6] {
-    let n = 6;
-    let mut s: Vec<([f64; 6], f64)> = vec![(x0, cost(&x0))];
+fn nelder_mead(x0: [f64; N], iters: usize) -> [f64; N] {
+    let n = N;
+    let mut s: Vec<([f64; N], f64)> = vec![(x0, cost(&x0))];
     for i in 0..n {
         let mut x = x0;
         x[i] += 0.08 * (HI[i] - LO[i]);
         s.push((x, cost(&x)));
     }
-    let comb = |a: &[f64; 6], b: &[f64; 6], t: f64| -> [f64; 6] {
+    let comb = |a: &[f64; N], b: &[f64; N], t: f64| -> [f64; N] {
         std::array::from_fn(|i| a[i] + t * (b[i] - a[i]))
     };
     for it in 0..iters {
@@ -126,7 +203,7 @@ fn nelder_mead(x0: [f64; 6], iters: usize) -> [f64; 6] {
         if it % 20 == 0 {
             eprintln!("{it:4} cost {:.4e}", s[0].1);
         }
-        let c: [f64; 6] =
+        let c: [f64; N] =
             std::array::from_fn(|i| s[..n].iter().map(|v| v.0[i]).sum::<f64>() / n as f64);
         let w = s[n].0;
         let r = comb(&c, &w, -1.0);
@@ -207,6 +284,16 @@ fn report(toml: &str) -> anyhow::Result<()> {
         let at = |s: usize| b.frequency_hz[s];
         println!("branch {:3} {:8} rigid {:5}: {:7.2} Hz at 0, {:7.2} at 100, {:7.2} at 200, {:7.2} at 400", b.label, b.whirl.to_string(), b.rigid, at(0), at(100), at(200), at(400));
     }
+    let trunc4 = ReducedRotor::new(&model, Some(4))?;
+    let full = ReducedRotor::new(&model, None)?;
+    let t = truncation(&trunc4, &full, &speeds)?;
+    println!("FE truncated to rigid + 2 elastic modes vs full FE, max over 0-400 Hz spin (1 Hz):");
+    for (name, (d, s, f)) in BRANCHES.iter().zip(t) {
+        println!(
+            "  {name:3}: {:.3} % at {s:.0} Hz spin ({f:.2} Hz)",
+            100.0 * d
+        );
+    }
     for cs in &c.critical_speeds {
         println!(
             "critical speed {:7.2} Hz: branch {} ({}, rigid {})",
@@ -217,7 +304,20 @@ fn report(toml: &str) -> anyhow::Result<()> {
 }
 
 fn main() -> anyhow::Result<()> {
-    let start = [0.025, 0.025, 0.16, 0.04, 0.09, 0.37];
+    let given: Vec<f64> = std::env::args()
+        .skip(2)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let start = if given.len() == N {
+        std::array::from_fn(|i| given[i])
+    } else {
+        // The rounded optimum of a run without the STUB end (hub from z = 0 to z_step).
+        [0.060, 0.0235, 0.130, 0.050, 0.108, 0.42, 0.135]
+    };
+    if std::env::args().nth(1).as_deref() == Some("probe") {
+        probe(&start);
+        return Ok(());
+    }
     if std::env::args().nth(1).as_deref() == Some("start") {
         return report(&rotor_toml(&start));
     }
@@ -232,9 +332,12 @@ fn main() -> anyhow::Result<()> {
         }
         let f = figures(&rotor_toml(&x))?;
         println!(
-            "mass {:.3} cg {:.4} f1 {:.2} f2 {:.2} 1B(130) {:.1} 1F(210) {:.1} 2B(320) {:.1}",
-            f.mass, f.cg, f.f1, f.f2, f.at[0], f.at[1], f.at[2]
+            "mass {:.3} cg {:.4} f1 {:.2} f2 {:.2} 1B(130) {:.1} 1F(210) {:.1} 2B(320) {:.1} truncation {:.3} %",
+            f.mass, f.cg, f.f1, f.f2, f.at[0], f.at[1], f.at[2], 100.0 * f.trunc
         );
+        if std::env::var_os("NO_REPORT").is_some() {
+            return Ok(());
+        }
         report(&rotor_toml(&x))
     } else {
         let path = std::env::args()
@@ -242,4 +345,52 @@ fn main() -> anyhow::Result<()> {
             .unwrap_or("examples/seed_rotor.toml".into());
         report(&std::fs::read_to_string(path)?)
     }
+}
+
+/// One point: the modal gyroscopic matrix of the first 6 plane modes (the coupling of modes 2
+/// and 3 is the truncation error), with `SHAPES=1` the shapes of modes 1-3 (translation, slope
+/// per node), and the cost terms.
+fn probe(p: &[f64; N]) {
+    let t0 = std::time::Instant::now();
+    let f = figures(&rotor_toml(p)).unwrap();
+    let spec = parse_rotor(&rotor_toml(p), "p").unwrap();
+    let model = FeModel::new(&spec);
+    let pm = PlaneModes::new(&model).unwrap();
+    let phi = pm.shapes.subcols(0, 6).to_owned();
+    let g = phi.transpose() * &model.gp * &phi;
+    eprintln!(
+        "omega Hz {:.1?}",
+        pm.omega[..6]
+            .iter()
+            .map(|w| w / (2.0 * PI))
+            .collect::<Vec<_>>()
+    );
+    for i in 0..6 {
+        eprintln!("  G {:9.5?}", (0..6).map(|j| g[(i, j)]).collect::<Vec<_>>());
+    }
+    if std::env::var("SHAPES").is_ok() {
+        for (n, z) in model.mesh.nodes.iter().enumerate() {
+            eprintln!(
+                "  z {z:.4} {:?}",
+                (2..5)
+                    .map(|r| format!(
+                        "{:7.3} {:7.2}",
+                        pm.shapes[(2 * n, r)],
+                        pm.shapes[(2 * n + 1, r)]
+                    ))
+                    .collect::<Vec<_>>()
+            );
+        }
+    }
+    eprintln!(
+        "cost {:.3} trunc {:.3} % mass {:.3} cg {:.4} f {:.1} {:.1} at {:?} ({:?})",
+        cost(p),
+        100.0 * f.trunc,
+        f.mass,
+        f.cg,
+        f.f1,
+        f.f2,
+        f.at,
+        t0.elapsed()
+    );
 }
