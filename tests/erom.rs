@@ -131,11 +131,8 @@ fn zero_speed_frequencies_equal_fe() {
 /// Campbell of the EROM equals that of the FE model truncated to the same modes (rigid +
 /// retained elastic) to 1e-6 over 0-400 Hz (both exact solutions of the same 4×4 plane problem:
 /// 1e-6 is the eigen-solver's accuracy on the defective zero roots' neighbours), and the full FE
-/// Campbell within 1 % for the retained modes in the paper's band (Fig. 6: 0-400 Hz natural
-/// frequency), on the example rotor over its speed range. Above the band the 2nd forward branch
-/// of the 2-mode EROM sits up to 1.5 % off (measured: 1.46 % at 508.4 Hz, 210 Hz spin): the
-/// gyroscopic coupling to the left-out 3rd mode (972 Hz), a limit of the truncation, not an
-/// error of the identification (that part is the 1e-6 check).
+/// Campbell within 1 % for the retained modes, on the example rotor over its speed range
+/// (measured: at most 0.62 %, the 2nd forward branch at 400 Hz spin).
 #[test]
 fn campbell_equals_fe_truncation() {
     let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
