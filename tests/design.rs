@@ -5,7 +5,8 @@ use ambrotor::fe::FeModel;
 
 /// PID tuned to the 35 / 85 Hz rigid modes (Newton to 1e-9 in log frequency: 1e-6 here), PID
 /// alone stable over 0-400 Hz, PID+LQ stable and every elastic resonance at each critical speed
-/// cut by at least 10 dB, Riccati residual below 1e-10, sensitivity in ISO zone A or B with LQ.
+/// cut by at least 10 dB while the rigid-mode band changes by under 3 dB, Riccati residual below
+/// 1e-10, sensitivity in ISO zone A or B with LQ.
 #[test]
 fn example_rotor_design() {
     let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
@@ -51,6 +52,12 @@ fn example_rotor_design() {
         assert!(r.reduction_db >= 10.0, "{r:?}");
     }
     assert!(d.lq.residual < 1e-10, "{}", d.lq.residual);
+    // The rigid-mode response changes little: within 3 dB over the rigid-mode band (measured
+    // under 1 dB).
+    assert_eq!(d.rigid_change_db.len(), 3);
+    for (s, c) in &d.rigid_change_db {
+        assert!(c.abs() < 3.0, "rigid band changes by {c} dB at {s} Hz");
+    }
     assert!(
         d.zones().iter().all(|z| *z == 'A' || *z == 'B'),
         "{:?} {:?}",

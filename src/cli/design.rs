@@ -64,6 +64,7 @@ pub fn run(args: &Args) -> Result<()> {
         "sensitivity_peaks_pid": d.sensitivity_pid,
         "sensitivity_zones": d.zones().iter().map(|z| z.to_string()).collect::<Vec<_>>(),
         "peak_reduction_db": d.reductions,
+        "rigid_mode_change_db": d.rigid_change_db.iter().map(|(s, v)| json!({"critical_speed_hz": s, "change_db": v})).collect::<Vec<_>>(),
         "lq_weight": d.lq.weight,
         "lq_weight_met_10db": d.weight_met,
         "lq_weight_search": d.weight_search.iter().map(|(w, r)| json!({"weight": w, "worst_reduction_db": r})).collect::<Vec<_>>(),
@@ -146,6 +147,16 @@ pub fn run(args: &Args) -> Result<()> {
             "LQG reduction [dB]",
         ],
         &rrows,
+    );
+    t += &format!(
+        "rigid-mode response with LQ (peak over {:.0}-{:.0} Hz vs PID): {}\n",
+        0.7 * d.rigid_modes_hz.first().copied().unwrap_or(0.0),
+        1.3 * d.rigid_modes_hz.last().copied().unwrap_or(0.0),
+        d.rigid_change_db
+            .iter()
+            .map(|(s, v)| format!("{v:+.1} dB at {s:.0} Hz"))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     t += "\nsensitivity (ISO 14839-3, peak |S| over rest and the critical speeds)\n";
     let srows: Vec<Vec<Cell>> = axes

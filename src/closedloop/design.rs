@@ -93,6 +93,10 @@ pub struct Design {
     pub campbell_lqg: Vec<SpeedPoint>,
     pub responses: Vec<Response>,
     pub reductions: Vec<PeakReduction>,
+    /// Change of the rigid-mode response with LQ, per critical speed: peak over the band of the
+    /// rigid modes (0.7 × lowest to 1.3 × highest closed-loop rigid mode at rest), PID+LQ over
+    /// PID, dB (negative: LQ lowers it).
+    pub rigid_change_db: Vec<(f64, f64)>,
     /// Largest |S| per axis over rest and the critical speeds, PID and PID+LQ.
     pub sensitivity_pid: Vec<f64>,
     pub sensitivity_lq: Vec<f64>,
@@ -313,6 +317,11 @@ pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<De
         });
     }
     let mut reductions = Vec::new();
+    let mut rigid_change_db = Vec::new();
+    let rigid_band = (
+        0.7 * rigid_modes_hz.first().copied().unwrap_or(0.0),
+        1.3 * rigid_modes_hz.last().copied().unwrap_or(0.0),
+    );
     let mut crit_k = Vec::new();
     for (i, a) in crit_aug.iter().enumerate() {
         let (k, l) = scheduled(a)?;
@@ -324,6 +333,11 @@ pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<De
             lqg: respond(a, lqg_closed(a, a, &k, &l), &hz)?,
         };
         crit_k.push(k);
+        let (lo, hi) = rigid_band;
+        rigid_change_db.push((
+            r.speed_hz,
+            db(peak_in(&hz, &r.lq, lo, hi), peak_in(&hz, &r.pid, lo, hi)),
+        ));
         for &f in &crit_modes[i] {
             let (lo, hi) = (0.85 * f, 1.15 * f);
             let (p, l, g) = (
@@ -380,6 +394,7 @@ pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<De
         campbell_lqg,
         responses,
         reductions,
+        rigid_change_db,
         sensitivity_pid: sens_pid,
         sensitivity_lq: sens_lq,
         sensitivity_hz: s_hz,
