@@ -59,11 +59,15 @@ pub fn run(args: &Args) -> Result<()> {
     }
     if !spec.ambs.is_empty() && !spec.sensors.is_empty() {
         println!();
-        design::run(&design::Args {
+        // The design needs a controllable rotor (AMBs, sensors, a tunable PID): when it fails,
+        // the report keeps what it has and says why.
+        if let Err(e) = design::run(&design::Args {
             rotor: args.rotor.clone(),
-            speeds: "0:400:41".into(),
+            speeds: args.speeds.clone(),
             output,
-        })?;
+        }) {
+            eprintln!("control design skipped: {e:#}");
+        }
     }
     Ok(())
 }
