@@ -268,3 +268,29 @@ fn delay_and_lag_blocks() {
         assert!((lag - c64::new(w, 0.0) / (s + w)).norm() < 1e-12);
     }
 }
+
+/// Thrust axis (eq. 34): the ZOH step response equals the closed form of an underdamped
+/// second-order system, `z(t) = (F/k)[1 − e^{−ζωt}(cos ω_d t + ζ/√(1−ζ²) sin ω_d t)]`, to 1e-10
+/// of the final value (ZOH of a constant input is exact; round-off over 2000 steps remains).
+#[test]
+fn thrust_pd_step_response_closed_form() {
+    use ambrotor::closedloop::ThrustAxis;
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let t = spec.thrust.as_ref().unwrap();
+    let axis = ThrustAxis::new(t, 11.0);
+    let (w, z) = (axis.natural_frequency(), axis.damping_ratio());
+    assert!((w - ((t.current_gain * t.kp - t.negative_stiffness) / 11.0).sqrt()).abs() < 1e-12 * w);
+    assert!((z - t.current_gain * t.kd / (2.0 * 11.0 * w)).abs() < 1e-12);
+    let force = 10.0;
+    let r = axis.step_response(force, 1e-4, 2000).unwrap();
+    let (time, zz) = (r.time, r.z);
+    let fin = force / axis.stiffness();
+    let wd = w * (1.0 - z * z).sqrt();
+    for (tt, v) in time.iter().zip(&zz) {
+        let exact = fin
+            * (1.0
+                - (-z * w * tt).exp()
+                    * ((wd * tt).cos() + z / (1.0 - z * z).sqrt() * (wd * tt).sin()));
+        assert!((v - exact).abs() < 1e-10 * fin, "t = {tt}: {v} vs {exact}");
+    }
+}

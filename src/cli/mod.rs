@@ -9,6 +9,7 @@ mod info;
 mod modes;
 mod report;
 mod statespace;
+mod thrust;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -35,6 +36,8 @@ enum Command {
     Statespace(statespace::Args),
     /// Receptance of the full FE model between two stations: Bode plot and CSV.
     Frf(frf::Args),
+    /// The thrust axis with its PD controller (eq. 34): frequency and step responses.
+    Thrust(thrust::Args),
     /// PID levitation and LQ vibration control: closed-loop stability, responses, sensitivity.
     Design(design::Args),
     /// Everything in one command: info, modes, Campbell diagram, EROM; files in --out DIR.
@@ -52,6 +55,7 @@ pub fn run() -> ExitCode {
         Command::Design(a) => design::run(&a),
         Command::Statespace(a) => statespace::run(&a),
         Command::Frf(a) => frf::run(&a),
+        Command::Thrust(a) => thrust::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,7 +3,7 @@
 //! as tables on stdout and JSON, CSV, SVG and PNG files in DIR.
 
 use super::common::Output;
-use super::{campbell, design, erom, info, modes};
+use super::{campbell, design, erom, info, modes, thrust};
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -68,6 +68,17 @@ pub fn run(args: &Args) -> Result<()> {
         }) {
             eprintln!("control design skipped: {e:#}");
         }
+    }
+    if spec.thrust.is_some() {
+        println!();
+        thrust::run(&thrust::Args {
+            rotor: args.rotor.clone(),
+            step: 10.0,
+            output: Output {
+                json: false,
+                out: Some(args.out.clone()),
+            },
+        })?;
     }
     Ok(())
 }

@@ -6,9 +6,11 @@ pub mod analysis;
 mod augmented;
 mod design;
 mod lq;
+mod thrust;
 mod tuning;
 
 pub use augmented::{axes, Augmented, Axis};
 pub use design::{design, Design, DesignError, PeakReduction, Response, SpeedPoint};
 pub use lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
+pub use thrust::{StepResponse, ThrustAxis};
 pub use tuning::{pids_for, tune, TuningError};

@@ -25,6 +25,17 @@ pub(crate) struct RawFile {
     pub sensor: Vec<S<RawSensor>>,
     pub erom: Option<S<RawErom>>,
     pub controller: Option<RawController>,
+    pub thrust: Option<S<RawThrust>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawThrust {
+    pub current_gain: S<f64>,
+    pub negative_stiffness: S<f64>,
+    pub kp: S<f64>,
+    pub kd: S<f64>,
+    pub mass: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -270,6 +270,22 @@ impl Default for LqSpec {
     }
 }
 
+/// The thrust (axial) AMB with its PD controller (paper §7, eq. 34): `m z̈ = k_s z + k_i i`,
+/// `i = −(k_p z + k_d ż)`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ThrustSpec {
+    /// k_i, N/A
+    pub current_gain: f64,
+    /// k_s, N/m (positive: destabilising)
+    pub negative_stiffness: f64,
+    /// A/m
+    pub kp: f64,
+    /// A s/m
+    pub kd: f64,
+    /// kg (None: the rotor's mass)
+    pub mass: Option<f64>,
+}
+
 /// The `[controller]` tables.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ControllerSpec {
@@ -293,6 +309,7 @@ pub struct RotorSpec {
     pub sensors: Vec<Sensor>,
     pub erom: EromSpec,
     pub controller: ControllerSpec,
+    pub thrust: Option<ThrustSpec>,
 }
 
 impl RotorSpec {

@@ -289,7 +289,26 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         .and_then(|r| r.description.clone())
         .unwrap_or_default();
     let controller = controller(&c, &raw)?;
+    let thrust = match &raw.thrust {
+        None => None,
+        Some(t) => {
+            let t = t.get_ref();
+            Some(ThrustSpec {
+                current_gain: c.positive(&t.current_gain, "thrust.current_gain")?,
+                negative_stiffness: c
+                    .non_negative(&t.negative_stiffness, "thrust.negative_stiffness")?,
+                kp: c.positive(&t.kp, "thrust.kp")?,
+                kd: c.positive(&t.kd, "thrust.kd")?,
+                mass: t
+                    .mass
+                    .as_ref()
+                    .map(|m| c.positive(m, "thrust.mass"))
+                    .transpose()?,
+            })
+        }
+    };
     Ok(RotorSpec {
+        thrust,
         controller,
         name,
         description,
