@@ -3,6 +3,7 @@
 use ambrotor::fe::FeModel;
 use ambrotor::input::{self, RotorSpec};
 use anyhow::{Context, Result};
+use faer::MatRef;
 use std::path::{Path, PathBuf};
 
 /// Output options shared by the analysis subcommands.
@@ -60,4 +61,11 @@ pub fn wrote(paths: &[PathBuf]) {
     for p in paths {
         eprintln!("wrote {}", p.display());
     }
+}
+
+/// A matrix as row-major nested arrays, the JSON layout of every matrix the CLI writes.
+pub fn rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
 }

@@ -4,7 +4,7 @@
 //! 10-12) and the data.
 
 use super::campbell::parse_range;
-use super::common::{load, wrote, Output};
+use super::common::{load, rows, wrote, Output};
 use ambrotor::closedloop::{design, Design, SpeedPoint};
 use ambrotor::report::{format_table, write_csv, Cell, Figure, Panel, Series, Style, BLACK_INDEX};
 use anyhow::Result;
@@ -68,7 +68,7 @@ pub fn run(args: &Args) -> Result<()> {
         "lq_weight": d.lq.weight,
         "lq_weight_met_10db": d.weight_met,
         "lq_weight_search": d.weight_search.iter().map(|(w, r)| json!({"weight": w, "worst_reduction_db": r})).collect::<Vec<_>>(),
-        "lq_gain": (0..k.nrows()).map(|i| (0..k.ncols()).map(|j| k[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "lq_gain": rows(k.as_ref()),
         "riccati_residual": d.lq.residual,
         "kalman_riccati_residual": d.kalman_residual,
         "campbell": {"pid": d.campbell_pid, "lq": d.campbell_lq, "lqg": d.campbell_lqg},
@@ -175,16 +175,13 @@ pub fn run(args: &Args) -> Result<()> {
     args.output.print("design", &doc, &t)?;
     if let Some(dir) = args.output.dir()? {
         let mut files = figures(&d, &spec.name, dir)?;
-        let m = |x: &faer::Mat<f64>| {
-            (0..x.nrows())
-                .map(|i| (0..x.ncols()).map(|j| x[(i, j)]).collect::<Vec<_>>())
-                .collect::<Vec<_>>()
-        };
         let [a, b, q, r] = &d.lq_problem;
         let p = dir.join("lq_problem.json");
         std::fs::write(
             &p,
-            serde_json::to_string(&json!({"A": m(a), "B": m(b), "Q": m(q), "R": m(r)}))?,
+            serde_json::to_string(
+                &json!({"A": rows(a.as_ref()), "B": rows(b.as_ref()), "Q": rows(q.as_ref()), "R": rows(r.as_ref())}),
+            )?,
         )?;
         files.push(p);
         wrote(&files);

@@ -1,6 +1,6 @@
 //! `ambrotor erom ROTOR.toml`: the EROM's Table 1, constraint residuals, FE-vs-EROM frequencies.
 
-use super::common::{load, wrote, Output};
+use super::common::{load, rows, wrote, Output};
 use ambrotor::erom::{Erom, LinearErom, RigidElement};
 use ambrotor::modal::PlaneModes;
 use ambrotor::report::{format_table, write_csv_rows, Cell, Figure, Panel, Series, Style};
@@ -53,7 +53,7 @@ pub fn run(args: &Args) -> Result<()> {
         "residuals": erom.residuals.iter().map(|(n, r)| json!({"constraint": n, "relative_residual": r})).collect::<Vec<_>>(),
         "frequencies_hz": {"fe": fe, "erom": ef},
         "modal_mass_kg": erom.modes.iter().map(|m| m.modal_mass).collect::<Vec<_>>(),
-        "spring_matrix_n_per_m": (0..erom.springs.nrows()).map(|i| (0..erom.springs.ncols()).map(|j| erom.springs[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "spring_matrix_n_per_m": rows(erom.springs.as_ref()),
         "warnings": erom.warnings,
     });
     let headers = [

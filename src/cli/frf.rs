@@ -4,6 +4,7 @@
 //! `_y`, e.g. `B2_x`.
 
 use super::common::{load, wrote, Output};
+use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::erom::default_stations;
 use ambrotor::fe::{dof, Dof, FeModel};
 use ambrotor::input::RotorSpec;
@@ -78,10 +79,8 @@ pub fn run(args: &Args) -> Result<()> {
         args.from > 0.0 && args.to > args.from && args.to.is_finite() && args.points >= 2,
         "need 0 < --from < --to and --points ≥ 2"
     );
-    let (a, b, n) = (args.from.ln(), args.to.ln(), args.points);
-    let hz: Vec<f64> = (0..n)
-        .map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp())
-        .collect();
+    let hz = log_grid(args.from, args.to, args.points);
+    let n = hz.len();
     let (spec, model) = load(&args.rotor)?;
     let (i, o) = (
         resolve(&spec, &model, &args.input)?,

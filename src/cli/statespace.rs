@@ -2,12 +2,11 @@
 //! with state, input and output names (method.md §4), linearised from the multibody equations
 //! (or, with `--analytic`, from the linear EROM).
 
-use super::common::{load, Output};
+use super::common::{load, rows, Output};
 use ambrotor::erom::{Erom, LinearErom};
 use ambrotor::plant::{rotor_plant, rotor_plant_multibody, PlantKind};
 use ambrotor::report::{format_table, Cell};
 use anyhow::Result;
-use faer::MatRef;
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -28,12 +27,6 @@ pub struct Args {
     pub analytic: bool,
     #[command(flatten)]
     pub output: Output,
-}
-
-fn rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows())
-        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
-        .collect()
 }
 
 pub fn run(args: &Args) -> Result<()> {
