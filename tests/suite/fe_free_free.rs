@@ -1,8 +1,8 @@
 //! Free-free uniform shaft against closed forms (issue 2, validation).
 
-mod common;
+
 use ambrotor::modal::{ModalOptions, Modes, PlaneModes};
-use common::*;
+use crate::common::*;
 
 const E: f64 = 2.1e11;
 const RHO: f64 = 7850.0;
@@ -16,7 +16,7 @@ fn eb(beta_l: f64) -> f64 {
 }
 
 fn elastic(model: &str, elements: usize) -> Vec<f64> {
-    let m = common::model(&shaft(L, D, elements, model, ""));
+    let m = crate::common::model(&shaft(L, D, elements, model, ""));
     let pm = PlaneModes::new(&m).unwrap();
     assert_eq!(pm.rigid, 2, "free-free: translation and tilt");
     pm.omega[2..].to_vec()
@@ -59,7 +59,7 @@ fn timoshenko_converges_below_euler_bernoulli() {
 /// complex-plane solution equals the plane modes.
 #[test]
 fn zero_speed_forward_backward_coincide() {
-    let m = common::model(&shaft(L, D, 30, "", ""));
+    let m = crate::common::model(&shaft(L, D, 30, "", ""));
     let opts = ModalOptions {
         count: 8,
         basis: None,
@@ -82,7 +82,7 @@ fn zero_speed_forward_backward_coincide() {
 /// ends) has `μ = ρAL/4` (`∫φ² = L` for end value 2). 40 elements: FE error ~1e-6; tolerance 1e-4.
 #[test]
 fn free_free_modal_mass_is_a_quarter_of_the_mass() {
-    let m = common::model(&shaft(
+    let m = crate::common::model(&shaft(
         L,
         D,
         40,

@@ -1,8 +1,8 @@
 //! Spinning shafts and rigid rotors against closed forms (issue 2, validation).
 
-mod common;
+
 use ambrotor::modal::{ModalOptions, Modes, Whirl};
-use common::*;
+use crate::common::*;
 use std::f64::consts::PI;
 
 /// Simply supported spinning Rayleigh shaft (no shear, rotary inertia and gyroscopics on):
