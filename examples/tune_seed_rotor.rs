@@ -82,8 +82,8 @@ fn truncation(
 ) -> anyhow::Result<[(f64, f64, f64); 5]> {
     let mut worst = [(0.0, 0.0, 0.0); 5];
     for &s in speeds {
-        let t = trunc.solve(2.0 * PI * s)?;
-        let f = full.solve(2.0 * PI * s)?;
+        let t = trunc.solve_rad_s(2.0 * PI * s)?;
+        let f = full.solve_rad_s(2.0 * PI * s)?;
         for whirl in [Whirl::Forward, Whirl::Backward] {
             let mut k = 0;
             for m in t.modes.iter().filter(|m| m.whirl == whirl) {
@@ -131,7 +131,7 @@ fn figures(toml: &str) -> anyhow::Result<Figures> {
     let hz = |w: f64| w / (2.0 * PI);
     let red = ReducedRotor::new(&model, Some(24))?;
     let elastic = |speed: f64, whirl: Whirl, k: usize| -> anyhow::Result<f64> {
-        let sm = red.solve(2.0 * PI * speed)?;
+        let sm = red.solve_rad_s(2.0 * PI * speed)?;
         // Elastic modes by frequency: the forward conical rigid-body whirl (Jp/Jd x spin, under
         // 40 Hz here) is not always flagged `rigid` by the solver, so it is skipped by frequency.
         let f: Vec<f64> = sm
@@ -357,7 +357,7 @@ fn probe(p: &[f64; N]) {
     let model = FeModel::new(&spec);
     let pm = PlaneModes::new(&model).unwrap();
     let phi = pm.shapes.subcols(0, 6).to_owned();
-    let g = phi.transpose() * &model.gp * &phi;
+    let g = phi.transpose() * model.gp.to_dense() * &phi;
     eprintln!(
         "omega Hz {:.1?}",
         pm.omega[..6]

@@ -9,11 +9,14 @@
 //!
 //! The model keeps the *plane* matrices (2 per node: `w, θ`) of the axisymmetric rotor, `M_p`,
 //! `K_p`, `G_p`, shared by both planes, and the supports separately; the full matrices are
-//! assembled from them on demand.
+//! assembled from them on demand. The plane matrices are stored by band (half-bandwidth 3: a node
+//! couples only with its neighbours), so memory grows linearly with the number of elements; the
+//! dense global matrices are for small models and tests.
 
 use super::beam::{BeamElement, Mat4};
 use super::mesh::Mesh;
 use crate::input::{Amb, Bearing, Disk, ModelOptions, RotorSpec, Sensor};
+use crate::linalg::band::SymBand;
 use faer::Mat;
 
 /// A support placed on a node.
@@ -48,13 +51,16 @@ pub struct FeModel {
     pub bearings: Vec<NodalBearing>,
     pub ambs: Vec<(usize, Amb)>,
     pub sensors: Vec<(usize, Sensor)>,
-    /// Plane mass matrix (shaft + disks), `2 n_nodes` square.
-    pub mp: Mat<f64>,
-    /// Plane stiffness matrix of the shaft (no supports).
-    pub kp: Mat<f64>,
-    /// Plane gyroscopic matrix per unit speed (shaft + disks), symmetric.
-    pub gp: Mat<f64>,
+    /// Plane mass matrix (shaft + disks), `2 n_nodes` square, banded.
+    pub mp: SymBand,
+    /// Plane stiffness matrix of the shaft (no supports), banded.
+    pub kp: SymBand,
+    /// Plane gyroscopic matrix per unit speed (shaft + disks), symmetric, banded.
+    pub gp: SymBand,
 }
+
+/// Half-bandwidth of the plane matrices: 2 DOF per node, elements between neighbours.
+pub const PLANE_BANDWIDTH: usize = 3;
 
 /// Index of plane coordinate `p` (`2 i` translation, `2 i + 1` rotation of node `i`) in the
 /// global vector: x-plane, and y-plane = that + 1.
@@ -101,11 +107,12 @@ impl FeModel {
             .collect();
 
         let n = 2 * mesh.nodes.len();
-        let (mut mp, mut kp, mut gp) = (Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n));
-        let add = |dst: &mut Mat<f64>, at: usize, m: &Mat4| {
-            for i in 0..4 {
-                for j in 0..4 {
-                    dst[(at + i, at + j)] += m[i][j];
+        let band = || SymBand::zeros(n, PLANE_BANDWIDTH);
+        let (mut mp, mut kp, mut gp) = (band(), band(), band());
+        let add = |dst: &mut SymBand, at: usize, m: &Mat4| {
+            for (i, row) in m.iter().enumerate() {
+                for (j, &v) in row.iter().enumerate().take(i + 1) {
+                    dst.add(at + i, at + j, v);
                 }
             }
         };
@@ -115,10 +122,10 @@ impl FeModel {
             add(&mut gp, 2 * el.node, &el.gyroscopic());
         }
         for (i, d) in &disks {
-            mp[(2 * i, 2 * i)] += d.mass;
-            mp[(2 * i + 1, 2 * i + 1)] += d.diametral_inertia;
+            mp.add(2 * i, 2 * i, d.mass);
+            mp.add(2 * i + 1, 2 * i + 1, d.diametral_inertia);
             if spec.options.gyroscopic {
-                gp[(2 * i + 1, 2 * i + 1)] += d.polar_inertia;
+                gp.add(2 * i + 1, 2 * i + 1, d.polar_inertia);
             }
         }
         Self {
@@ -189,21 +196,31 @@ impl FeModel {
     }
 
     /// Plane stiffness of the supports' isotropic part, `(kxx + kyy) / 2` on each translation.
-    pub fn support_plane_stiffness(&self) -> Mat<f64> {
-        let n = 2 * self.n_nodes();
-        let mut k = Mat::zeros(n, n);
+    pub fn support_plane_stiffness(&self) -> SymBand {
+        let mut k = SymBand::zeros(2 * self.n_nodes(), PLANE_BANDWIDTH);
         for b in &self.bearings {
-            k[(2 * b.node, 2 * b.node)] += 0.5 * (b.bearing.k[0][0] + b.bearing.k[1][1]);
+            k.add(
+                2 * b.node,
+                2 * b.node,
+                0.5 * (b.bearing.k[0][0] + b.bearing.k[1][1]),
+            );
         }
         k
     }
 
-    fn full_from_plane(&self, p: &Mat<f64>, skew: bool) -> Mat<f64> {
+    /// Plane stiffness of shaft and isotropic supports, `K_p + K_s`.
+    pub fn plane_stiffness(&self) -> SymBand {
+        let mut k = self.kp.clone();
+        k.add_scaled(1.0, &self.support_plane_stiffness());
+        k
+    }
+
+    fn full_from_plane(&self, p: &SymBand, skew: bool) -> Mat<f64> {
         let n = self.n_dof();
         let mut m = Mat::zeros(n, n);
-        for j in 0..p.ncols() {
-            for i in 0..p.nrows() {
-                let v = p[(i, j)];
+        for j in 0..p.n() {
+            for i in j.saturating_sub(p.kd())..(j + p.kd() + 1).min(p.n()) {
+                let v = p.get(i, j);
                 if v == 0.0 {
                     continue;
                 }

@@ -1,9 +1,11 @@
 //! Numerical kernels that faer does not provide (see `../shared/design/dependencies.md`).
 
 pub mod balance;
+pub mod band;
 pub mod care;
 pub mod error;
 pub mod expm;
+pub mod jacobi;
 pub mod lyapunov;
 
 pub use error::{CareError, LinalgError};

@@ -1,12 +1,37 @@
 //! The undamped, non-rotating modes of one lateral plane: `(K_p + K_s) φ = ω² M_p φ`, with `K_s`
-//! the isotropic part of the supports. Solved by Cholesky of `M_p = L Lᵀ` and a self-adjoint
-//! eigen-solve of `L⁻¹ (K_p + K_s) L⁻ᵀ` (faer has no symmetric-definite generalized solver; this is
-//! the standard reduction). Shapes are `M_p`-orthonormal: `Φᵀ M_p Φ = I`, `Φᵀ (K_p + K_s) Φ = Λ`.
+//! the isotropic part of the supports. Shapes are `M_p`-orthonormal: `Φᵀ M_p Φ = I`,
+//! `Φᵀ (K_p + K_s) Φ = Λ`.
 //!
 //! These modes are the basis in which the gyroscopic, damped problem is solved (`solver.rs`), and
 //! the modes of the free-free rotor that the EROM is identified from.
+//!
+//! # Why the problem is scaled first (the fine-mesh defect)
+//! A plane mixes translations (m) and rotations (rad). On an element of length `ℓ` the mass and
+//! stiffness entries of a rotation are `ℓ²` times those of a translation, so the condition number
+//! of `M_p` grows like `1/ℓ²` and that of the reduced matrix `L⁻¹ K L⁻ᵀ` (`M = L Lᵀ`) far beyond
+//! its eigenvalue spread: the rounding error of the reduction is of order
+//! `ε ‖K‖ ‖M⁻¹‖ ≈ ε λ_max / ℓ²` (in metres), which for a 1 m beam reached the first eigenvalue
+//! at ~200 elements (the first mode 30 % off, then a false "negative stiffness" verdict). The
+//! symmetric Jacobi scaling `D = diag(M_ii)^{-1/2}`, `K̃ = D K D`, `M̃ = D M D` makes the problem
+//! unit-free (`M̃_ii = 1`), bounds `cond(M̃)` independently of the mesh, and leaves the eigenvalues
+//! unchanged (`φ = D φ̃`).
+//!
+//! The dense eigen-solve is by Jacobi rotations (`linalg/jacobi.rs`): faer's `self_adjoint_eigen`
+//! returned eigenpairs with residuals of `10⁷` on these reduced matrices from ~100 elements
+//! (measured), which was the defect's main cause: the first mode 0.34 % off at 100 elements,
+//! 30 % at 200, and a spurious negative eigenvalue on supported rotors.
+//!
+//! What remains is the round-off of any full solve, `ε λ_max`, with `λ_max/λ_1 ∝ N⁴` for `N`
+//! elements. The lowest modes are therefore found by shift-invert subspace iteration on the banded
+//! `L D Lᵀ` of `K̃ − σ M̃` (`partial.rs`), whose error is set by the solve, not by `λ_max`; the
+//! dense path serves small models. A negative eigenvalue is reported as a static instability only
+//! when the inertia of `K̃ + τ M̃` (Sturm count, `τ` above round-off) proves it; otherwise a lost
+//! accuracy is reported as such.
 
+use super::partial;
 use crate::fe::FeModel;
+use crate::linalg::band::SymBand;
+use crate::linalg::jacobi::checked_symmetric_eigen;
 use faer::{Mat, Side};
 
 /// Why a modal analysis failed.
@@ -16,11 +41,23 @@ pub enum ModalError {
     MassNotPositive,
     #[error("the eigenvalue solver did not converge")]
     NoConvergence,
-    #[error("the stiffness matrix has a negative eigenvalue ω² = {0:e}: the rotor is statically unstable on its supports")]
+    #[error("the stiffness matrix has a negative eigenvalue ω² = {0:e} (confirmed by its inertia): the rotor is statically unstable on its supports")]
     Unstable(f64),
+    #[error("the modal solve lost accuracy: {0}")]
+    LostAccuracy(String),
+    #[error("the model is too large: {0}")]
+    TooLarge(String),
     #[error("invalid request: {0}")]
     Invalid(String),
 }
+
+/// Above this many plane DOF the dense solve of every mode is refused (memory `8 n²` bytes per
+/// matrix and `n³` work); the lowest modes are always available through [`PlaneModes::lowest`].
+pub const DENSE_LIMIT: usize = 4000;
+
+/// The partial solver is used when the plane has more DOF than this and its subspace is under a
+/// third of them.
+const PARTIAL_FROM: usize = 100;
 
 /// The plane modes of the non-rotating rotor, lowest first.
 #[derive(Clone, Debug)]
@@ -33,35 +70,163 @@ pub struct PlaneModes {
     pub rigid: usize,
 }
 
+/// The plane problem of a model, in the Jacobi-scaled coordinates.
+pub(crate) struct ScaledPencil {
+    pub k: SymBand,
+    pub m: SymBand,
+    /// `D`: physical = `D` × scaled.
+    pub d: Vec<f64>,
+    pub rigid: usize,
+}
+
+impl ScaledPencil {
+    pub fn new(k: &SymBand, m: &SymBand, rigid: usize) -> Result<Self, ModalError> {
+        let diag = m.diagonal();
+        if diag.iter().any(|&v| !(v > 0.0 && v.is_finite())) {
+            return Err(ModalError::MassNotPositive);
+        }
+        let d: Vec<f64> = diag.iter().map(|v| 1.0 / v.sqrt()).collect();
+        Ok(Self {
+            k: k.scaled(&d),
+            m: m.scaled(&d),
+            d,
+            rigid: rigid.min(k.n()),
+        })
+    }
+
+    /// Largest diagonal ratio `K̃_ii`: the scale of `λ_max`.
+    pub fn lambda_scale(&self) -> f64 {
+        self.k.diagonal().iter().fold(0.0f64, |a, v| a.max(v.abs()))
+    }
+
+    /// Round-off level of an eigenvalue of this pencil.
+    pub fn roundoff(&self) -> f64 {
+        1e3 * f64::EPSILON * self.lambda_scale()
+    }
+
+    /// The number of eigenvalues below `sigma`, if the factorisation is reliable.
+    pub fn count_below(&self, sigma: f64) -> Option<usize> {
+        let f = self.k.ldlt_shifted(sigma, Some(&self.m));
+        (f.growth() < 1e6).then(|| f.negative_pivots())
+    }
+
+    /// Confirms a computed negative eigenvalue `lam` by the inertia: `Unstable` when the pencil
+    /// really has an eigenvalue below `−τ`, else a lost-accuracy error.
+    pub fn negative_verdict(&self, lam: f64) -> ModalError {
+        let tau = self.roundoff();
+        match self.count_below(-tau) {
+            Some(c) if c > 0 => {
+                // Bisect the lowest eigenvalue between lam·2 − τ and −τ for the message.
+                let (mut lo, mut hi) = (2.0 * lam.min(-tau) - tau, -tau);
+                for _ in 0..40 {
+                    if !self.count_below(lo).is_some_and(|c| c > 0) {
+                        break;
+                    }
+                    lo *= 4.0;
+                }
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    match self.count_below(mid) {
+                        Some(c) if c > 0 => hi = mid,
+                        _ => lo = mid,
+                    }
+                }
+                ModalError::Unstable(0.5 * (lo + hi))
+            }
+            _ => ModalError::LostAccuracy(format!(
+                "an eigenvalue ω² = {lam:e} came out negative, but the stiffness has no eigenvalue \
+                 below −{tau:.1e} (Sturm count): round-off of a badly conditioned model (very short \
+                 elements against the rotor's length, or very stiff supports)"
+            )),
+        }
+    }
+
+    /// Physical shapes from scaled ones.
+    pub fn unscale(&self, x: &Mat<f64>) -> Mat<f64> {
+        Mat::from_fn(x.nrows(), x.ncols(), |i, j| self.d[i] * x[(i, j)])
+    }
+}
+
 impl PlaneModes {
-    /// Solves the plane problem of `model` with stiffness `kp + ks` (shaft + isotropic supports).
+    /// All plane modes of `model` (stiffness `kp + ks`: shaft + isotropic supports), by a dense
+    /// solve. Refused above [`DENSE_LIMIT`] DOF: use [`PlaneModes::lowest`].
     ///
     /// The number of rigid-body modes is structural, not a threshold on ω²: a plane of the rotor
     /// has 2 (translation, tilt) less one per distinct supported node, at least 0.
     pub fn new(model: &FeModel) -> Result<Self, ModalError> {
-        let mut k = model.kp.clone();
-        k += model.support_plane_stiffness();
+        let p = Self::pencil(model)?;
+        Self::dense(&p)
+    }
+
+    /// The `count` lowest plane modes of `model`: shift-invert subspace iteration on the banded
+    /// matrices for large models, a dense solve for small ones (the same results to ~1e-12).
+    pub fn lowest(model: &FeModel, count: usize) -> Result<Self, ModalError> {
+        let p = Self::pencil(model)?;
+        let n = p.k.n();
+        let count = count.clamp(1, n);
+        if n > PARTIAL_FROM && 3 * partial::subspace_size(count, n) < n {
+            partial::lowest(&p, count)
+        } else {
+            let mut all = Self::dense(&p)?;
+            all.truncate(count);
+            Ok(all)
+        }
+    }
+
+    /// The `count` lowest modes by the partial solver (for tests and benches); refused when its
+    /// subspace would exceed half the DOF (then the dense solve is the right tool).
+    pub fn lowest_partial(model: &FeModel, count: usize) -> Result<Self, ModalError> {
+        let p = Self::pencil(model)?;
+        let n = p.k.n();
+        if 2 * partial::subspace_size(count, n) > n {
+            return Err(ModalError::Invalid(format!(
+                "{count} modes of {n} DOF: too many for the partial solver"
+            )));
+        }
+        partial::lowest(&p, count.max(1))
+    }
+
+    pub(crate) fn pencil(model: &FeModel) -> Result<ScaledPencil, ModalError> {
         let mut supported: Vec<usize> = model
             .bearings
             .iter()
-            .filter(|b| b.bearing.k[0][0] + b.bearing.k[1][1] > 0.0)
+            .filter(|b| b.bearing.k[0][0] + b.bearing.k[1][1] != 0.0)
             .map(|b| b.node)
             .collect();
         supported.sort_unstable();
         supported.dedup();
-        Self::solve(&model.mp, &k, 2usize.saturating_sub(supported.len()))
+        ScaledPencil::new(
+            &model.plane_stiffness(),
+            &model.mp,
+            2usize.saturating_sub(supported.len()),
+        )
     }
 
-    /// Solves `K φ = ω² M φ` for symmetric `K` and SPD `M`, whose `rigid` lowest modes are
-    /// rigid-body modes (ω = 0).
-    pub fn solve(m: &Mat<f64>, k: &Mat<f64>, rigid: usize) -> Result<Self, ModalError> {
-        let n = m.nrows();
+    /// Keeps the lowest `count` modes.
+    pub fn truncate(&mut self, count: usize) {
+        let m = count.min(self.len());
+        self.omega.truncate(m);
+        self.shapes = self.shapes.subcols(0, m).to_owned();
+        self.rigid = self.rigid.min(m);
+    }
+
+    /// Dense solve of the scaled pencil: Cholesky `M̃ = L Lᵀ`, checked eigen-solve of
+    /// `L⁻¹ K̃ L⁻ᵀ` (faer's, or Jacobi when faer's residual is too large).
+    fn dense(p: &ScaledPencil) -> Result<Self, ModalError> {
+        let n = p.k.n();
+        if n > DENSE_LIMIT {
+            return Err(ModalError::TooLarge(format!(
+                "all {n} plane modes were asked for (a dense solve needs {:.1} GB); ask for the \
+                 lowest modes instead",
+                3.0 * 8.0 * (n * n) as f64 / 1e9
+            )));
+        }
+        let (m, k) = (p.m.to_dense(), p.k.to_dense());
         let llt = m
             .llt(Side::Lower)
             .map_err(|_| ModalError::MassNotPositive)?;
         let l = llt.L();
-        // A = L⁻¹ K L⁻ᵀ
-        let mut x = k.clone();
+        let mut x = k;
         faer::linalg::triangular_solve::solve_lower_triangular_in_place(
             l,
             x.as_mut(),
@@ -74,33 +239,32 @@ impl PlaneModes {
             faer::Par::Seq,
         );
         let a = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-        let eig = a
-            .self_adjoint_eigen(Side::Lower)
-            .map_err(|_| ModalError::NoConvergence)?;
-        let s = eig.S();
-        let lam: Vec<f64> = (0..n).map(|i| s[i]).collect();
-        let scale = lam.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        // Round-off scatters the rigid-body eigenvalues by ~1e-16 of the largest one.
-        if let Some(&neg) = lam[rigid.min(n)..].iter().find(|&&v| v < -1e-10 * scale) {
-            return Err(ModalError::Unstable(neg));
+        // faer's self_adjoint_eigen only when its residual shows it accurate: linalg/jacobi.rs.
+        let (lam, mut phi) = checked_symmetric_eigen(&a);
+        let tol = p.roundoff();
+        if let Some(&neg) = lam[p.rigid..].iter().find(|&&v| v < -tol) {
+            return Err(p.negative_verdict(neg));
         }
-        let omega = lam
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| if i < rigid { 0.0 } else { v.max(0.0).sqrt() })
-            .collect();
-        // Φ = L⁻ᵀ Y
-        let mut phi = eig.U().to_owned();
         faer::linalg::triangular_solve::solve_upper_triangular_in_place(
             l.transpose(),
             phi.as_mut(),
             faer::Par::Seq,
         );
-        Ok(Self {
+        Ok(Self::from_scaled(p, &lam, &phi))
+    }
+
+    /// Frequencies and physical shapes from scaled eigenpairs (lowest first).
+    pub(crate) fn from_scaled(p: &ScaledPencil, lam: &[f64], x: &Mat<f64>) -> Self {
+        let omega = lam
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| if i < p.rigid { 0.0 } else { v.max(0.0).sqrt() })
+            .collect();
+        Self {
             omega,
-            shapes: phi,
-            rigid: rigid.min(n),
-        })
+            shapes: p.unscale(x),
+            rigid: p.rigid.min(lam.len()),
+        }
     }
 
     /// Number of modes.

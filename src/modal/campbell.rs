@@ -7,6 +7,9 @@
 //! crossing branches keep their identity instead of being re-sorted by frequency. A mode with no
 //! partner (MAC < 0.3) starts a new branch (e.g. the forward conical rigid mode of a free-free
 //! rotor, which leaves 0 Hz as soon as it spins).
+//!
+//! A critical speed is bracketed by the grid and then found by root finding on its branch
+//! (`refine_crossing`), so its accuracy does not depend on the grid spacing.
 
 use super::basis::ModalError;
 use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
@@ -91,8 +94,16 @@ struct Track {
     whirl: Whirl,
     start: usize,
     points: Vec<Option<(f64, f64, bool)>>,
+    /// Modal coordinates at each point (for the root finding of the critical speeds).
+    coords: Vec<Option<Vec<c64>>>,
     last: Vec<c64>,
     alive: bool,
+}
+
+/// A branch with its modal coordinates per speed.
+struct Tracked {
+    branch: Branch,
+    coords: Vec<Option<Vec<c64>>>,
 }
 
 impl Campbell {
@@ -126,18 +137,19 @@ impl Campbell {
         let solved: Vec<SpeedModes> = speeds_hz
             .par_iter()
             .map(|&s| {
-                let r = reduced.solve(2.0 * std::f64::consts::PI * s);
+                let r = reduced.solve_without_shapes(2.0 * std::f64::consts::PI * s);
                 if let Some(p) = progress {
                     p();
                 }
                 r
             })
             .collect::<Result<_, _>>()?;
-        let mut branches = Vec::new();
+        let mut tracked = Vec::new();
         for whirl in [Whirl::Forward, Whirl::Backward] {
-            branches.extend(track(&solved, whirl, opts.count));
+            tracked.extend(track(&solved, whirl, opts.count));
         }
-        let critical_speeds = critical_speeds(speeds_hz, &branches);
+        let critical_speeds = critical_speeds(reduced, speeds_hz, &tracked)?;
+        let branches = tracked.into_iter().map(|t| t.branch).collect();
         Ok(Self {
             speeds_hz: speeds_hz.to_vec(),
             branches,
@@ -147,7 +159,7 @@ impl Campbell {
     }
 }
 
-fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Branch> {
+fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Tracked> {
     let ns = solved.len();
     let mut tracks: Vec<Track> = Vec::new();
     for (k, sm) in solved.iter().enumerate() {
@@ -169,6 +181,7 @@ fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Branch> {
             used_c[c] = true;
             let m = cands[c];
             tracks[t].points[k] = Some((m.frequency_hz, m.damping_ratio, m.rigid));
+            tracks[t].coords[k] = Some(m.coords.clone());
             tracks[t].last = m.coords.clone();
         }
         for (t, tr) in tracks.iter_mut().enumerate() {
@@ -180,10 +193,13 @@ fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Branch> {
             if !used_c[c] {
                 let mut points = vec![None; ns];
                 points[k] = Some((m.frequency_hz, m.damping_ratio, m.rigid));
+                let mut coords = vec![None; ns];
+                coords[k] = Some(m.coords.clone());
                 tracks.push(Track {
                     whirl,
                     start: k,
                     points,
+                    coords,
                     last: m.coords.clone(),
                     alive: true,
                 });
@@ -228,28 +244,40 @@ fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Branch> {
                 n_elastic += 1;
                 format!("{n_elastic}{letter}")
             };
-            Branch {
-                label,
-                whirl: t.whirl,
-                rigid,
-                frequency_hz: t
-                    .points
-                    .iter()
-                    .map(|p| p.map_or(f64::NAN, |p| p.0))
-                    .collect(),
-                damping_ratio: t
-                    .points
-                    .iter()
-                    .map(|p| p.map_or(f64::NAN, |p| p.1))
-                    .collect(),
+            Tracked {
+                branch: Branch {
+                    label,
+                    whirl: t.whirl,
+                    rigid,
+                    frequency_hz: t
+                        .points
+                        .iter()
+                        .map(|p| p.map_or(f64::NAN, |p| p.0))
+                        .collect(),
+                    damping_ratio: t
+                        .points
+                        .iter()
+                        .map(|p| p.map_or(f64::NAN, |p| p.1))
+                        .collect(),
+                },
+                coords: t.coords.clone(),
             }
         })
         .collect()
 }
 
-fn critical_speeds(speeds: &[f64], branches: &[Branch]) -> Vec<CriticalSpeed> {
+/// The crossings of each branch with the 1× line, found by root finding on the branch: the
+/// bracket between two grid speeds is narrowed by the Illinois (modified regula falsi) method on
+/// `g(s) = f(s) − s`, each new speed solved and the branch followed there by MAC. Converged when
+/// `|g| ≤ 1e-11 s`, or the bracket is below 1e-12 s.
+fn critical_speeds(
+    reduced: &ReducedRotor,
+    speeds: &[f64],
+    tracked: &[Tracked],
+) -> Result<Vec<CriticalSpeed>, ModalError> {
     let mut out = Vec::new();
-    for b in branches {
+    for t in tracked {
+        let b = &t.branch;
         for k in 0..speeds.len().saturating_sub(1) {
             let (f0, f1) = (b.frequency_hz[k], b.frequency_hz[k + 1]);
             if !(f0.is_finite() && f1.is_finite()) {
@@ -257,19 +285,87 @@ fn critical_speeds(speeds: &[f64], branches: &[Branch]) -> Vec<CriticalSpeed> {
             }
             let (d0, d1) = (f0 - speeds[k], f1 - speeds[k + 1]);
             if d0 > 0.0 && d1 <= 0.0 || d0 < 0.0 && d1 >= 0.0 {
-                let t = d0 / (d0 - d1);
-                let z0 = b.damping_ratio[k];
-                let z1 = b.damping_ratio[k + 1];
+                let ends = [
+                    (speeds[k], d0, b.damping_ratio[k], t.coords[k].clone()),
+                    (
+                        speeds[k + 1],
+                        d1,
+                        b.damping_ratio[k + 1],
+                        t.coords[k + 1].clone(),
+                    ),
+                ];
+                let (speed_hz, damping_ratio) = refine_crossing(reduced, b.whirl, ends)?;
                 out.push(CriticalSpeed {
-                    speed_hz: speeds[k] + t * (speeds[k + 1] - speeds[k]),
+                    speed_hz,
                     branch: b.label.clone(),
                     whirl: b.whirl,
                     rigid: b.rigid,
-                    damping_ratio: z0 + t * (z1 - z0),
+                    damping_ratio,
                 });
             }
         }
     }
     out.sort_by(|a, b| a.speed_hz.total_cmp(&b.speed_hz));
-    out
+    Ok(out)
+}
+
+type End = (f64, f64, f64, Option<Vec<c64>>);
+
+/// Narrows a bracketed crossing `[a, b]` of `g = f − s` (speeds in Hz): Illinois iterations.
+/// Falls back to the linear interpolation of the bracket when the branch cannot be followed.
+fn refine_crossing(
+    reduced: &ReducedRotor,
+    whirl: Whirl,
+    [mut a, mut b]: [End; 2],
+) -> Result<(f64, f64), ModalError> {
+    let interp = |a: &End, b: &End| {
+        let t = a.1 / (a.1 - b.1);
+        (a.0 + t * (b.0 - a.0), a.2 + t * (b.2 - a.2))
+    };
+    if a.1 == 0.0 {
+        return Ok((a.0, a.2));
+    }
+    if b.1 == 0.0 {
+        return Ok((b.0, b.2));
+    }
+    let mut side = 0i8;
+    for _ in 0..40 {
+        let (s, _) = interp(&a, &b);
+        if (b.0 - a.0).abs() <= 1e-12 * s.abs().max(1e-300) {
+            return Ok(interp(&a, &b));
+        }
+        let solved = reduced.solve_without_shapes(2.0 * std::f64::consts::PI * s)?;
+        let reference = if s - a.0 < b.0 - s { &a.3 } else { &b.3 };
+        let Some(reference) = reference else {
+            return Ok(interp(&a, &b));
+        };
+        let best = solved
+            .modes
+            .iter()
+            .filter(|m| m.whirl == whirl)
+            .map(|m| (mac(reference, &m.coords), m))
+            .max_by(|x, y| x.0.total_cmp(&y.0));
+        let Some((_, m)) = best.filter(|(score, _)| *score >= 0.3) else {
+            return Ok(interp(&a, &b));
+        };
+        let g = m.frequency_hz - s;
+        if g.abs() <= 1e-11 * s.abs() {
+            return Ok((s, m.damping_ratio));
+        }
+        let end = (s, g, m.damping_ratio, Some(m.coords.clone()));
+        if (g > 0.0) == (a.1 > 0.0) {
+            a = end;
+            if side == -1 {
+                b.1 *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = end;
+            if side == 1 {
+                a.1 *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    Ok(interp(&a, &b))
 }

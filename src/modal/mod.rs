@@ -3,7 +3,9 @@
 
 mod basis;
 mod campbell;
+mod conservative;
 mod modes;
+mod partial;
 mod solver;
 
 pub use basis::{ModalError, PlaneModes};

@@ -36,7 +36,7 @@ impl Modes {
         opts: &ModalOptions,
     ) -> Result<Self, ModalError> {
         let reduced = ReducedRotor::new(model, Some(opts.basis_size()))?;
-        let solved = reduced.solve(2.0 * std::f64::consts::PI * speed_hz)?;
+        let solved = reduced.solve_rad_s(2.0 * std::f64::consts::PI * speed_hz)?;
         let mp = model.mass_properties();
         let rigid_body = match reduced.basis.rigid {
             0 => vec![],

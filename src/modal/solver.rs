@@ -16,6 +16,7 @@
 //! BENCHMARKS.md); with the whole basis the solve is exact.
 
 use super::basis::{ModalError, PlaneModes};
+use super::conservative::Conservative;
 use crate::fe::FeModel;
 use faer::{c64, Mat};
 
@@ -68,12 +69,13 @@ pub struct Mode {
 #[derive(Clone, Debug)]
 pub struct SpeedModes {
     /// Spin speed, rad/s.
-    pub speed: f64,
+    pub speed_rad_s: f64,
     /// Oscillating modes, by frequency.
     pub modes: Vec<Mode>,
-    /// Zero eigenvalues (rigid-body motions without stiffness).
+    /// Zero eigenvalues (rigid-body motions without stiffness), counted as eigenvalues of the
+    /// real first-order system of both planes (`4 m` states) in either formulation.
     pub zero_eigenvalues: usize,
-    /// Real negative eigenvalues (overdamped motions).
+    /// Real negative eigenvalues (overdamped motions), counted the same way.
     pub overdamped: usize,
 }
 
@@ -92,6 +94,10 @@ pub struct ReducedRotor {
     /// Shaft strain stiffness in modal coordinates (same layout).
     k_shaft: Mat<c64>,
     scale: Vec<f64>,
+    /// `Φ_tᵀ Φ_t` over the translation rows: the whirl ratio from modal coordinates.
+    translation_gram: Mat<f64>,
+    /// The Hermitian form when the rotor is conservative (no damping, symmetric supports).
+    conservative: Option<Conservative>,
 }
 
 /// The lowest non-zero basis frequency (1 rad/s if there is none).
@@ -99,32 +105,36 @@ fn lowest_elastic(omega: &[f64]) -> f64 {
     omega.iter().copied().find(|&w| w > 0.0).unwrap_or(1.0)
 }
 
-fn project(phi: &Mat<f64>, a: &Mat<f64>) -> Mat<f64> {
-    phi.transpose() * a * phi
-}
-
 fn cplx(a: &Mat<f64>) -> Mat<c64> {
     Mat::from_fn(a.nrows(), a.ncols(), |i, j| c64::new(a[(i, j)], 0.0))
 }
 
 impl ReducedRotor {
-    /// Builds the reduced rotor from `basis_size` plane modes (None or too large: all).
+    /// Builds the reduced rotor from the `basis_size` lowest plane modes (None: all, for small
+    /// models). Every projection is made on the banded matrices: `O(n m²)` for `n` DOF and `m`
+    /// modes, no dense `n × n` matrix.
     pub fn new(model: &FeModel, basis_size: Option<usize>) -> Result<Self, ModalError> {
-        let full = PlaneModes::new(model)?;
-        let m = basis_size.unwrap_or(full.len()).clamp(1, full.len());
-        let basis = PlaneModes {
-            omega: full.omega[..m].to_vec(),
-            shapes: full.shapes.subcols(0, m).to_owned(),
-            rigid: full.rigid.min(m),
+        let basis = match basis_size {
+            Some(m) => PlaneModes::lowest(model, m)?,
+            None => PlaneModes::new(model)?,
         };
+        let m = basis.len();
         let phi = &basis.shapes;
-        let n = phi.nrows();
+        // Φᵀ S Φ for a support acting on the translation of one node.
         let plane_support = |f: &dyn Fn(&crate::input::Bearing) -> f64| {
-            let mut s = Mat::<f64>::zeros(n, n);
+            let mut s = Mat::<f64>::zeros(m, m);
             for b in &model.bearings {
-                s[(2 * b.node, 2 * b.node)] += f(&b.bearing);
+                let v = f(&b.bearing);
+                if v != 0.0 {
+                    let row = phi.row(2 * b.node);
+                    for i in 0..m {
+                        for j in 0..m {
+                            s[(i, j)] += v * row[i] * row[j];
+                        }
+                    }
+                }
             }
-            project(phi, &s)
+            s
         };
         // Φᵀ (K_p + K_s) Φ = Λ exactly by construction: use Λ rather than a projection that
         // carries the round-off of a very stiff shaft; the shaft's part is Λ − Φᵀ K_s Φ.
@@ -133,9 +143,15 @@ impl ReducedRotor {
             m,
             |i, j| if i == j { basis.omega[i].powi(2) } else { 0.0 },
         );
-        let ks = &kt - project(phi, &model.support_plane_stiffness());
-        let gm = project(phi, &model.gp);
+        let ks = &kt - plane_support(&|b| 0.5 * (b.k[0][0] + b.k[1][1]));
+        let gm = phi.transpose() * model.gp.mul(phi);
         let isotropic = model.is_isotropic();
+        let conservative_supports = model.bearings.iter().all(|b| {
+            let (k, c) = (&b.bearing.k, &b.bearing.c);
+            c.iter().flatten().all(|&v| v == 0.0)
+                && k[0][1] == k[1][0]
+                && (!isotropic || k[0][1] == 0.0)
+        });
         let (k, c, g, k_shaft) = if isotropic {
             let kxy = plane_support(&|b| b.k[0][1]);
             let cxx = plane_support(&|b| b.c[0][0]);
@@ -148,7 +164,7 @@ impl ReducedRotor {
             let sup = |r: usize, s: usize, damp: bool| {
                 plane_support(&|b| if damp { b.c[r][s] } else { b.k[r][s] })
             };
-            let iso = plane_support(&|b| 0.5 * (b.k[0][0] + b.k[1][1]));
+            let iso = &kt - &ks;
             let block = |xx: Mat<f64>, xy: Mat<f64>, yx: Mat<f64>, yy: Mat<f64>| {
                 Mat::from_fn(2 * m, 2 * m, |i, j| {
                     let v = match (i < m, j < m) {
@@ -174,6 +190,22 @@ impl ReducedRotor {
             let k_shaft = block(ks.clone(), z.clone(), z, ks);
             (k, c, g, k_shaft)
         };
+        let translation_gram = Mat::from_fn(m, m, |i, j| {
+            (0..model.n_nodes())
+                .map(|k| phi[(2 * k, i)] * phi[(2 * k, j)])
+                .sum()
+        });
+        let conservative = match (conservative_supports, isotropic) {
+            (false, _) => None,
+            (true, true) => Some(Conservative::Plane {
+                s: basis.omega.clone(),
+                gm: gm.clone(),
+            }),
+            (true, false) => {
+                let re = |a: &Mat<c64>| Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].re);
+                Conservative::real(&re(&k), &re(&g))
+            }
+        };
         let floor = 1e-4 * lowest_elastic(&basis.omega);
         let mut scale: Vec<f64> = basis.omega.iter().map(|&w| w.max(floor)).collect();
         if !isotropic {
@@ -188,6 +220,8 @@ impl ReducedRotor {
             g,
             k_shaft,
             scale,
+            translation_gram,
+            conservative,
         })
     }
 
@@ -212,12 +246,25 @@ impl ReducedRotor {
         }
     }
 
-    /// Solves at spin speed `speed` (rad/s).
-    pub fn solve(&self, speed: f64) -> Result<SpeedModes, ModalError> {
+    /// Solves at spin speed `speed_rad_s`, with mode shapes and modal masses.
+    pub fn solve_rad_s(&self, speed_rad_s: f64) -> Result<SpeedModes, ModalError> {
+        self.solve_with(speed_rad_s, true)
+    }
+
+    /// As [`ReducedRotor::solve_rad_s`] without the physical shapes (`x`, `y`, `phi`, `psi` empty,
+    /// `modal_mass` 0): what a Campbell diagram needs, at `O(m²)` instead of `O(n m)` a mode.
+    pub fn solve_without_shapes(&self, speed_rad_s: f64) -> Result<SpeedModes, ModalError> {
+        self.solve_with(speed_rad_s, false)
+    }
+
+    fn solve_with(&self, speed: f64, shapes: bool) -> Result<SpeedModes, ModalError> {
         if !speed.is_finite() {
             return Err(ModalError::Invalid(format!(
                 "speed must be finite, got {speed}"
             )));
+        }
+        if let Some(cons) = &self.conservative {
+            return self.solve_conservative(cons, speed, shapes);
         }
         let d = self.k.nrows();
         let s = &self.scale;
@@ -237,8 +284,10 @@ impl ReducedRotor {
         let eig = a.eigen().map_err(|_| ModalError::NoConvergence)?;
         let (vals, vecs) = (eig.S(), eig.U());
         let zero_tol = self.zero_tolerance();
+        // A complex-plane root stands for two real roots (x and y); a real-form root for one.
+        let weight = if self.isotropic { 2 } else { 1 };
         let mut out = SpeedModes {
-            speed,
+            speed_rad_s: speed,
             modes: Vec::new(),
             zero_eigenvalues: 0,
             overdamped: 0,
@@ -246,61 +295,121 @@ impl ReducedRotor {
         for e in 0..2 * d {
             let lam = vals[e];
             if lam.norm() < zero_tol {
-                out.zero_eigenvalues += 1;
+                out.zero_eigenvalues += weight;
+                continue;
+            }
+            if lam.im.abs() <= 1e-9 * lam.norm() {
+                out.overdamped += weight;
                 continue;
             }
             let backward_root = self.isotropic && lam.im < 0.0;
             if !self.isotropic && lam.im < 0.0 {
                 continue; // the conjugate of a kept root
             }
-            if lam.im.abs() <= 1e-9 * lam.norm() {
-                out.overdamped += 1;
-                continue;
-            }
             let eta: Vec<c64> = (0..d).map(|i| vecs[(i, e)] / s[i]).collect();
-            out.modes.push(self.mode(lam, &eta, backward_root));
+            out.modes.push(self.mode(lam, &eta, backward_root, shapes));
         }
         out.modes
             .sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
         Ok(out)
     }
 
-    fn mode(&self, lam: c64, eta: &[c64], backward_root: bool) -> Mode {
+    fn solve_conservative(
+        &self,
+        cons: &Conservative,
+        speed: f64,
+        shapes: bool,
+    ) -> Result<SpeedModes, ModalError> {
+        let zero_tol = self.zero_tolerance();
+        let weight = if self.isotropic { 2 } else { 1 };
+        let mut out = SpeedModes {
+            speed_rad_s: speed,
+            modes: Vec::new(),
+            zero_eigenvalues: 0,
+            overdamped: 0,
+        };
+        for root in cons.roots(speed)? {
+            if root.omega.abs() < zero_tol {
+                out.zero_eigenvalues += weight;
+                continue;
+            }
+            if !self.isotropic && root.omega < 0.0 {
+                continue; // the conjugate of a kept root
+            }
+            let lam = c64::new(0.0, root.omega);
+            out.modes
+                .push(self.mode(lam, &root.eta, root.omega < 0.0, shapes));
+        }
+        out.modes
+            .sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        Ok(out)
+    }
+
+    /// Forward and backward circular parts `Σ|X ± iY|²` over the nodes' translations.
+    fn circular_parts(&self, eta: &[c64], backward_root: bool) -> (f64, f64) {
+        if self.isotropic {
+            // x = w, y = ∓i w: purely forward (or backward) by construction.
+            return if backward_root {
+                (0.0, 1.0)
+            } else {
+                (1.0, 0.0)
+            };
+        }
+        let m = self.basis.len();
+        let i = c64::new(0.0, 1.0);
+        let quad = |v: &[c64]| -> f64 {
+            let mut acc = 0.0;
+            for p in 0..m {
+                for q in 0..m {
+                    acc += (v[p].conj() * v[q]).re * self.translation_gram[(p, q)];
+                }
+            }
+            acc
+        };
+        let fwd: Vec<c64> = (0..m).map(|r| eta[r] + i * eta[m + r]).collect();
+        let bwd: Vec<c64> = (0..m).map(|r| eta[r] - i * eta[m + r]).collect();
+        (quad(&fwd), quad(&bwd))
+    }
+
+    fn mode(&self, lam: c64, eta: &[c64], backward_root: bool, shapes: bool) -> Mode {
         let m = self.basis.len();
         let phi = &self.basis.shapes;
-        let plane = |coef: &[c64]| -> Vec<c64> {
-            (0..phi.nrows())
-                .map(|p| (0..m).fold(c64::new(0.0, 0.0), |acc, r| acc + coef[r] * phi[(p, r)]))
-                .collect()
-        };
         let i = c64::new(0.0, 1.0);
-        let (xp, yp): (Vec<c64>, Vec<c64>) = if self.isotropic {
-            let w = plane(eta);
-            if backward_root {
-                let wc: Vec<c64> = w.iter().map(|v| v.conj()).collect();
-                (wc.clone(), wc.iter().map(|v| i * v).collect())
-            } else {
-                (w.clone(), w.iter().map(|v| -i * v).collect())
-            }
-        } else {
-            (plane(&eta[..m]), plane(&eta[m..]))
-        };
+        let (f, b) = self.circular_parts(eta, backward_root);
         let nn = self.n_nodes;
-        let tr = |v: &[c64], k: usize| v[2 * k];
-        let rot = |v: &[c64], k: usize| v[2 * k + 1];
-        let (mut f, mut b, mut peak) = (0.0, 0.0, 0.0f64);
-        for k in 0..nn {
-            let (x, y) = (tr(&xp, k), tr(&yp, k));
-            f += (x + i * y).norm_sqr();
-            b += (x - i * y).norm_sqr();
-            peak = peak.max(x.norm_sqr() + y.norm_sqr());
+        let (mut x, mut y, mut rx, mut ry, mut modal_mass) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), 0.0);
+        if shapes {
+            let plane = |coef: &[c64]| -> Vec<c64> {
+                (0..phi.nrows())
+                    .map(|p| (0..m).fold(c64::new(0.0, 0.0), |acc, r| acc + coef[r] * phi[(p, r)]))
+                    .collect()
+            };
+            let (xp, yp): (Vec<c64>, Vec<c64>) = if self.isotropic {
+                let w = plane(eta);
+                if backward_root {
+                    let wc: Vec<c64> = w.iter().map(|v| v.conj()).collect();
+                    (wc.clone(), wc.iter().map(|v| i * v).collect())
+                } else {
+                    (w.clone(), w.iter().map(|v| -i * v).collect())
+                }
+            } else {
+                (plane(&eta[..m]), plane(&eta[m..]))
+            };
+            let peak = (0..nn).fold(0.0f64, |p, k| {
+                p.max(xp[2 * k].norm_sqr() + yp[2 * k].norm_sqr())
+            });
+            let norm = if peak > 0.0 { 1.0 / peak.sqrt() } else { 1.0 };
+            // Φ is M_p-orthonormal, so Xᴴ M_p X + Yᴴ M_p Y = |η|² per plane: twice |η|² for the
+            // circular (isotropic) shape, |η_x|² + |η_y|² in the general case.
+            let eta2: f64 = eta.iter().map(|v| v.norm_sqr()).sum();
+            let planes = if self.isotropic { 2.0 } else { 1.0 };
+            modal_mass = planes * eta2 * norm * norm;
+            x = (0..nn).map(|k| xp[2 * k] * norm).collect();
+            y = (0..nn).map(|k| yp[2 * k] * norm).collect();
+            rx = (0..nn).map(|k| xp[2 * k + 1] * norm).collect();
+            ry = (0..nn).map(|k| yp[2 * k + 1] * norm).collect();
         }
-        let norm = if peak > 0.0 { 1.0 / peak.sqrt() } else { 1.0 };
-        // Φ is M_p-orthonormal, so Xᴴ M_p X + Yᴴ M_p Y = |η|² per plane: twice |η|² for the
-        // circular (isotropic) shape, |η_x|² + |η_y|² in the general case.
-        let eta2: f64 = eta.iter().map(|v| v.norm_sqr()).sum();
-        let planes = if self.isotropic { 2.0 } else { 1.0 };
-        let modal_mass = planes * eta2 * norm * norm;
         let herm = |a: &Mat<c64>| -> f64 {
             let mut acc = c64::new(0.0, 0.0);
             for p in 0..eta.len() {
@@ -334,10 +443,10 @@ impl ReducedRotor {
             whirl_ratio,
             rigid,
             coords: eta.to_vec(),
-            x: (0..nn).map(|k| tr(&xp, k) * norm).collect(),
-            y: (0..nn).map(|k| tr(&yp, k) * norm).collect(),
-            phi: (0..nn).map(|k| rot(&xp, k) * norm).collect(),
-            psi: (0..nn).map(|k| rot(&yp, k) * norm).collect(),
+            x,
+            y,
+            phi: rx,
+            psi: ry,
             modal_mass,
         }
     }

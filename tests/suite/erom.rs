@@ -147,8 +147,8 @@ fn campbell_equals_fe_truncation() {
     for spin_hz in [0.0, 50.0, 130.0, 210.0, 320.0, 400.0] {
         let spin = 2.0 * PI * spin_hz;
         let e = lin.frequencies(spin).unwrap();
-        let t = trunc.solve(spin).unwrap();
-        let fe = full.solve(spin).unwrap();
+        let t = trunc.solve_rad_s(spin).unwrap();
+        let fe = full.solve_rad_s(spin).unwrap();
         for whirl in [Whirl::Forward, Whirl::Backward] {
             let ee: Vec<f64> = e.iter().filter(|p| p.1 == whirl).map(|p| p.0).collect();
             let tt: Vec<f64> = t
@@ -185,7 +185,9 @@ fn solve(a: &Mat<c64>, b: &[c64]) -> Vec<c64> {
 }
 
 /// The frequency response from a force at any z to a displacement at any z equals the FE model
-/// truncated to the same modes (computed here from the FE plane modes and G_p directly) to 1e-9,
+/// truncated to the same modes (computed here from the FE plane modes and G_p directly) to 2e-9
+/// (the round-off of the shapes through the identification: 1.2e-9 measured since the plane
+/// modes are solved in Jacobi-scaled coordinates, 1e-9 before),
 /// at 0 and 300 Hz spin; z between nodes and between elements included.
 #[test]
 fn frequency_response_equals_fe_truncation() {
@@ -193,7 +195,7 @@ fn frequency_response_equals_fe_truncation() {
     let lin = LinearErom::new(&erom);
     let pm = PlaneModes::new(&model).unwrap();
     let phi = pm.shapes.subcols(0, 4).to_owned();
-    let gm = phi.transpose() * &model.gp * &phi;
+    let gm = phi.transpose() * model.gp.to_dense() * &phi;
     let w2: Vec<f64> = (0..4).map(|i| pm.omega[i].powi(2)).collect();
     let nd = lin.n_dof();
     for spin_hz in [0.0, 300.0] {
@@ -240,7 +242,7 @@ fn frequency_response_equals_fe_truncation() {
                 let h_fe: c64 = (0..4).map(|r| eta[r] * pout[r]).sum();
                 let err = (h_erom - h_fe).norm() / h_fe.norm();
                 assert!(
-                    err < 1e-9,
+                    err < 2e-9,
                     "spin {spin_hz} z {zin}->{zout} f {f}: {h_erom} vs {h_fe} ({err:e})"
                 );
             }

@@ -11,6 +11,7 @@ mod fe_mass;
 mod fe_rotating;
 mod input_errors;
 mod linalg_care;
+mod mesh_convergence;
 mod multibody;
 mod statespace_algebra;
 mod statespace_freqresp;

@@ -141,7 +141,7 @@ fn rotordynamics(common: &Common, sweep: rotordyn::Sweep, modal: bool) -> Result
     result["basis_plane_modes"] = json!(basis);
     let method = format!(
         "timed: FE assembly (FeModel::new), undamped plane modes (Cholesky of M_p + symmetric eigen, \
-         ReducedRotor::new), then per speed ReducedRotor::solve: eigen of the first-order modal \
+         ReducedRotor::new), then per speed ReducedRotor::solve_without_shapes: eigen of the first-order modal \
          matrix in a basis of {basis} plane modes (library default max(3K+10, 24)){}, {} speed(s) \
          in parallel over rayon; K lowest above min per speed, no tracking (Campbell::compute tracks \
          branches, which the rule excludes); references untimed: exact reduction (all plane modes) \

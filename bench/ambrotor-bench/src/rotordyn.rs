@@ -1,7 +1,7 @@
 //! The modal and Campbell cases, and their untimed references.
 //!
 //! Timed: `FeModel::new` (assembly), `ReducedRotor::new` (the undamped plane modes, the basis) and
-//! `ReducedRotor::solve` at each speed, which solves `(λ² M + λ (C + Ω G) + K) q = 0` in the basis
+//! `ReducedRotor::solve_without_shapes` at each speed, which solves `(λ² M + λ (C + Ω G) + K) q = 0` in the basis
 //! of the `max(3K + 10, 24)` lowest plane modes (the library's default `ModalOptions` basis).
 //! Frequencies follow bench/README.md: `Im λ / 2π` of the roots with `Im λ > 0` (the library
 //! reports each root once, with its frequency `|Im λ| / 2π`), those under `--min-freq-hz`
@@ -54,7 +54,7 @@ fn solve_reduced(reduced: &ReducedRotor, sweep: &Sweep, speeds: &[f64]) -> Resul
         .par_iter()
         .map(|&s| {
             let sm = reduced
-                .solve(2.0 * PI * s)
+                .solve_without_shapes(2.0 * PI * s)
                 .map_err(|e| anyhow!("at {s} Hz: {e}"))?;
             let f = sm.modes.iter().map(|m| m.frequency_hz).collect();
             pick(f, sweep.modes, sweep.min_freq_hz, s)

@@ -1,0 +1,287 @@
+//! Symmetric banded matrices and their `L D Lᵀ` factorisation, with the inertia (Sylvester's law).
+//!
+//! An FE rotor's plane matrices couple a node only with its neighbours: with 2 DOF per node
+//! `(w, θ)` the half-bandwidth is 3, whatever the number of elements. Stored dense they cost
+//! `n²` memory and `n³` work; stored by band they cost `n (kd + 1)` and `n kd²`.
+//!
+//! Storage: `data[i * (kd + 1) + (i − j)] = A_ij` for `j ≤ i ≤ j + kd` (the lower band by rows).
+//!
+//! `L D Lᵀ` without pivoting (`L` unit lower triangular with the same band, `D` diagonal) is the
+//! classical Sturm-sequence factorisation of structural dynamics: by Sylvester's law of inertia the
+//! number of negative `d_i` of `A − σ B` is the number of eigenvalues of the pencil `(A, B)` (`B`
+//! positive definite) below `σ`. Without pivoting it is backward stable when `A` is definite; for an
+//! indefinite shift the growth `max |l_ij| √|d_j|` is measured and reported, so that a count
+//! computed from a growing factorisation is never trusted silently.
+//!
+//! No crate offers a symmetric banded `L D Lᵀ` with inertia (faer has dense and sparse Cholesky,
+//! and a sparse Bunch-Kaufman whose pivoting destroys the Sturm count), hence this module.
+
+use faer::Mat;
+
+/// A symmetric banded matrix (lower band stored).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SymBand {
+    n: usize,
+    kd: usize,
+    data: Vec<f64>,
+}
+
+static ZERO: f64 = 0.0;
+
+impl SymBand {
+    /// The zero `n × n` matrix of half-bandwidth `kd`.
+    pub fn zeros(n: usize, kd: usize) -> Self {
+        Self {
+            n,
+            kd,
+            data: vec![0.0; n * (kd + 1)],
+        }
+    }
+
+    /// Dimension.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Half-bandwidth.
+    pub fn kd(&self) -> usize {
+        self.kd
+    }
+
+    #[inline]
+    fn at(&self, i: usize, j: usize) -> Option<usize> {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        (i - j <= self.kd && i < self.n).then(|| i * (self.kd + 1) + (i - j))
+    }
+
+    /// `A_ij` (zero outside the band).
+    #[inline]
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        self.at(i, j).map_or(0.0, |k| self.data[k])
+    }
+
+    /// `A_ij += v` and, by symmetry, `A_ji`. Panics outside the band (a programming error).
+    #[inline]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        let k = self.at(i, j).expect("entry outside the band");
+        self.data[k] += v;
+    }
+
+    /// `A += s B` (same shape).
+    pub fn add_scaled(&mut self, s: f64, b: &SymBand) {
+        assert_eq!((self.n, self.kd), (b.n, b.kd), "band shapes differ");
+        for (a, b) in self.data.iter_mut().zip(&b.data) {
+            *a += s * b;
+        }
+    }
+
+    /// The diagonal.
+    pub fn diagonal(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.data[i * (self.kd + 1)]).collect()
+    }
+
+    /// `D A D` for the diagonal `D = diag(d)`.
+    pub fn scaled(&self, d: &[f64]) -> SymBand {
+        let mut out = self.clone();
+        for i in 0..self.n {
+            for k in 0..=self.kd.min(i) {
+                out.data[i * (self.kd + 1) + k] *= d[i] * d[i - k];
+            }
+        }
+        out
+    }
+
+    /// `y = A x` for the columns of `x` (`n × p`).
+    pub fn mul(&self, x: &Mat<f64>) -> Mat<f64> {
+        let mut y = Mat::<f64>::zeros(self.n, x.ncols());
+        for c in 0..x.ncols() {
+            let xc = x.col(c);
+            let mut yc = y.col_mut(c);
+            for i in 0..self.n {
+                let row = &self.data[i * (self.kd + 1)..(i + 1) * (self.kd + 1)];
+                yc[i] += row[0] * xc[i];
+                for k in 1..=self.kd.min(i) {
+                    let j = i - k;
+                    yc[i] += row[k] * xc[j];
+                    yc[j] += row[k] * xc[i];
+                }
+            }
+        }
+        y
+    }
+
+    /// The dense matrix.
+    pub fn to_dense(&self) -> Mat<f64> {
+        Mat::from_fn(self.n, self.n, |i, j| self.get(i, j))
+    }
+
+    /// `L D Lᵀ` of `self − σ B` (`B` of the same shape, or `None` for `σ = 0`).
+    pub fn ldlt_shifted(&self, sigma: f64, b: Option<&SymBand>) -> BandLdlt {
+        let mut a = self.clone();
+        if let Some(b) = b {
+            a.add_scaled(-sigma, b);
+        }
+        BandLdlt::factor(a)
+    }
+}
+
+impl std::ops::Index<(usize, usize)> for SymBand {
+    type Output = f64;
+    fn index(&self, (i, j): (usize, usize)) -> &f64 {
+        self.at(i, j).map_or(&ZERO, |k| &self.data[k])
+    }
+}
+
+/// `A = L D Lᵀ` of a symmetric banded matrix, without pivoting.
+#[derive(Clone, Debug)]
+pub struct BandLdlt {
+    /// `L` below the diagonal in the band layout of [`SymBand`], `D` on the diagonal.
+    f: SymBand,
+    /// `max_ij |l_ij| √|d_j| / √max|a_ii|`: 1 for a definite matrix, large when the factorisation
+    /// of an indefinite matrix has grown (then its inertia is not to be trusted).
+    growth: f64,
+    /// A pivot vanished to round-off: the matrix is singular (to working precision).
+    singular: bool,
+}
+
+impl BandLdlt {
+    fn factor(mut a: SymBand) -> Self {
+        let (n, kd) = (a.n, a.kd);
+        let w = kd + 1;
+        let amax = a.diagonal().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let tiny = f64::EPSILON * amax.max(f64::MIN_POSITIVE);
+        let mut singular = false;
+        let mut lmax = 0.0f64;
+        // Row-oriented: for row i, l_ij d_j = a_ij − Σ_{k<j} l_ik d_k l_jk.
+        let mut ld = vec![0.0; w]; // l_ik d_k for the row being built
+        for i in 0..n {
+            let j0 = i.saturating_sub(kd);
+            for j in j0..i {
+                let mut s = a.data[i * w + (i - j)];
+                for k in j0.max(j.saturating_sub(kd))..j {
+                    s -= ld[i - k] * a.data[j * w + (j - k)];
+                }
+                ld[i - j] = s; // = l_ij d_j
+                let dj = a.data[j * w];
+                let l = s / dj;
+                a.data[i * w + (i - j)] = l;
+                lmax = lmax.max(l.abs() * dj.abs().sqrt());
+            }
+            let mut d = a.data[i * w];
+            for j in j0..i {
+                d -= ld[i - j] * a.data[i * w + (i - j)];
+            }
+            if d.abs() <= tiny {
+                singular = true;
+                d = if d < 0.0 { -tiny } else { tiny };
+            }
+            a.data[i * w] = d;
+        }
+        Self {
+            growth: lmax / amax.sqrt().max(f64::MIN_POSITIVE),
+            f: a,
+            singular,
+        }
+    }
+
+    /// Number of negative pivots: the number of eigenvalues below the shift (Sylvester).
+    pub fn negative_pivots(&self) -> usize {
+        self.f.diagonal().iter().filter(|&&d| d < 0.0).count()
+    }
+
+    /// Growth of the factors (see the field); below ~1e3 the inertia is reliable.
+    pub fn growth(&self) -> f64 {
+        self.growth
+    }
+
+    /// A pivot was zero to working precision.
+    pub fn is_singular(&self) -> bool {
+        self.singular
+    }
+
+    /// Solves `A X = B` in place, column by column.
+    pub fn solve_in_place(&self, x: &mut Mat<f64>) {
+        let (n, kd) = (self.f.n, self.f.kd);
+        let w = kd + 1;
+        let f = &self.f.data;
+        for c in 0..x.ncols() {
+            let mut col = x.col_mut(c);
+            for i in 0..n {
+                let mut s = col[i];
+                for j in i.saturating_sub(kd)..i {
+                    s -= f[i * w + (i - j)] * col[j];
+                }
+                col[i] = s;
+            }
+            for i in 0..n {
+                col[i] /= f[i * w];
+            }
+            for i in (0..n).rev() {
+                let mut s = col[i];
+                for k in i + 1..(i + w).min(n) {
+                    s -= f[k * w + (k - i)] * col[k];
+                }
+                col[i] = s;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn test_matrix(n: usize, kd: usize, shift: f64) -> SymBand {
+        let mut a = SymBand::zeros(n, kd);
+        for i in 0..n {
+            a.add(i, i, 4.0 + (i as f64).sin() - shift);
+            for k in 1..=kd.min(i) {
+                a.add(i, i - k, ((i * 7 + k * 3) as f64).cos() / (k as f64 + 1.0));
+            }
+        }
+        a
+    }
+
+    /// The factors rebuild the input to round-off, and solve it.
+    #[test]
+    fn ldlt_rebuilds_and_solves() {
+        let a = test_matrix(40, 3, 0.0);
+        let f = a.ldlt_shifted(0.0, None);
+        let n = 40;
+        let l = Mat::from_fn(n, n, |i, j| match i.cmp(&j) {
+            std::cmp::Ordering::Equal => 1.0,
+            std::cmp::Ordering::Greater => f.f.get(i, j),
+            _ => 0.0,
+        });
+        let d = Mat::from_fn(n, n, |i, j| if i == j { f.f.get(i, i) } else { 0.0 });
+        let rebuilt = &l * &d * l.transpose();
+        let dense = a.to_dense();
+        let err = (&rebuilt - &dense).norm_max();
+        assert!(err < 1e-14 * dense.norm_max(), "{err}");
+        let b = Mat::from_fn(n, 2, |i, c| (i + c) as f64);
+        let mut x = b.clone();
+        f.solve_in_place(&mut x);
+        let r = (&dense * &x - &b).norm_max();
+        assert!(r < 1e-12 * b.norm_max(), "{r}");
+        // mul agrees with dense
+        assert!((a.mul(&b) - &dense * &b).norm_max() < 1e-13 * dense.norm_max() * b.norm_max());
+    }
+
+    /// Sylvester's law: the negative pivots of A − σI count the eigenvalues below σ.
+    #[test]
+    fn inertia_counts_eigenvalues() {
+        let a = test_matrix(30, 2, 0.0);
+        let eig = a.to_dense().self_adjoint_eigen(faer::Side::Lower).unwrap();
+        let mut lam: Vec<f64> = (0..30).map(|i| eig.S()[i]).collect();
+        lam.sort_by(f64::total_cmp);
+        let mut eye = SymBand::zeros(30, 2);
+        for i in 0..30 {
+            eye.add(i, i, 1.0);
+        }
+        for k in [0usize, 5, 13, 28] {
+            let sigma = 0.5 * (lam[k] + lam[k + 1].min(lam[k] + 1.0));
+            let f = a.ldlt_shifted(sigma, Some(&eye));
+            assert_eq!(f.negative_pivots(), k + 1, "σ = {sigma}");
+        }
+    }
+}

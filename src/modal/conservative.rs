@@ -1,0 +1,121 @@
+//! Conservative gyroscopic rotors (no damping, symmetric support stiffness): the eigenproblem is
+//! Hermitian, and a Hermitian eigen-solve replaces the general complex one.
+//!
+//! In modal coordinates `η̈ + Ω G η̇ + K η = 0` with `K = Kᵀ ⪰ 0` and `G` skew (both planes,
+//! real form), the state `z = (R η, η̇)` with `R = K^{1/2}` obeys `ż = A z`,
+//! `A = [[0, R], [−R, −Ω G]]`, real skew-symmetric: `A = i H` with `H = −i A` Hermitian, so the
+//! roots are `λ = i ω`, `ω` the real eigenvalues of `H`, and `η = z₂ / (i ω)`.
+//!
+//! In the isotropic complex-plane form (`w = x + i y`, `K = Λ = diag(ω_r²)`, gyroscopic `−i Ω G_p`)
+//! the same reasoning gives the *real symmetric* matrix `C(Ω) = [[0, S], [S, Ω G_p]]`,
+//! `S = diag(ω_r)`: its eigenvalues are the whirl frequencies (`ω > 0` forward, `ω < 0` backward)
+//! and the second half of its eigenvector is `η`. Check: `S b = ω a`, `S a + Ω G_p b = ω b` give
+//! `(Λ + ω Ω G_p − ω²) b = 0`, the undamped whirl equation.
+//!
+//! Exact, not an approximation: the roots are those of the general companion form, at a fraction
+//! of the cost (a real symmetric or Hermitian eigen-solve), and undamped modes come out exactly
+//! undamped.
+
+use super::basis::ModalError;
+use crate::linalg::jacobi::checked_symmetric_eigen;
+use faer::{c64, Mat, Side};
+
+/// The Hermitian form of a conservative reduced rotor.
+#[derive(Clone, Debug)]
+pub(crate) enum Conservative {
+    /// Isotropic: `S = diag(ω_r)` and the plane gyroscopic matrix `G_p` (m × m).
+    Plane { s: Vec<f64>, gm: Mat<f64> },
+    /// Both planes: `R = K^{1/2}` and the skew gyroscopic matrix `G` (2m × 2m).
+    Real { r: Mat<f64>, g: Mat<f64> },
+}
+
+/// A root `λ = i ω` and its modal coordinates.
+pub(crate) struct Root {
+    pub omega: f64,
+    pub eta: Vec<c64>,
+}
+
+impl Conservative {
+    /// The real form from symmetric `K ⪰ 0` (None when `K` has a negative eigenvalue beyond
+    /// round-off: that rotor goes to the general solver, which reports it).
+    pub fn real(k: &Mat<f64>, g: &Mat<f64>) -> Option<Self> {
+        let n = k.nrows();
+        let sym = Mat::from_fn(n, n, |i, j| 0.5 * (k[(i, j)] + k[(j, i)]));
+        let e = sym.self_adjoint_eigen(Side::Lower).ok()?;
+        let kmax = (0..n).fold(0.0f64, |a, i| a.max(e.S()[i].abs()));
+        if (0..n).any(|i| e.S()[i] < -1e-10 * kmax) {
+            return None;
+        }
+        let u = e.U();
+        let sq: Vec<f64> = (0..n).map(|i| e.S()[i].max(0.0).sqrt()).collect();
+        let r = Mat::from_fn(n, n, |i, j| {
+            (0..n).map(|p| u[(i, p)] * sq[p] * u[(j, p)]).sum()
+        });
+        Some(Self::Real { r, g: g.clone() })
+    }
+
+    /// All roots at spin `speed` (rad/s): `2m` signed frequencies in the plane form; in the real
+    /// form the `4m` roots come in pairs `±ω`.
+    pub fn roots(&self, speed: f64) -> Result<Vec<Root>, ModalError> {
+        match self {
+            Self::Plane { s, gm } => {
+                let m = s.len();
+                let c = Mat::from_fn(2 * m, 2 * m, |i, j| match (i < m, j < m) {
+                    (true, true) => 0.0,
+                    (true, false) => {
+                        if i + m == j {
+                            s[i]
+                        } else {
+                            0.0
+                        }
+                    }
+                    (false, true) => {
+                        if j + m == i {
+                            s[j]
+                        } else {
+                            0.0
+                        }
+                    }
+                    (false, false) => speed * gm[(i - m, j - m)],
+                });
+                let (w, u) = checked_symmetric_eigen(&c);
+                Ok((0..2 * m)
+                    .map(|k| Root {
+                        omega: w[k],
+                        eta: (0..m).map(|i| c64::new(u[(m + i, k)], 0.0)).collect(),
+                    })
+                    .collect())
+            }
+            Self::Real { r, g } => {
+                let d = r.nrows();
+                // H = −i A, A = [[0, R], [−R, −Ω G]].
+                let h = Mat::from_fn(2 * d, 2 * d, |i, j| {
+                    let a = match (i < d, j < d) {
+                        (true, true) => 0.0,
+                        (true, false) => r[(i, j - d)],
+                        (false, true) => -r[(i - d, j)],
+                        (false, false) => -speed * g[(i - d, j - d)],
+                    };
+                    c64::new(0.0, -a)
+                });
+                let e = h
+                    .self_adjoint_eigen(Side::Lower)
+                    .map_err(|_| ModalError::NoConvergence)?;
+                Ok((0..2 * d)
+                    .map(|k| {
+                        let omega = e.S()[k].re;
+                        let inv = if omega != 0.0 {
+                            c64::new(0.0, -1.0 / omega)
+                        } else {
+                            c64::new(1.0, 0.0)
+                        };
+                        Root {
+                            omega,
+                            eta: (0..d).map(|i| e.U()[(d + i, k)] * inv).collect(),
+                        }
+                    })
+                    .collect())
+            }
+        }
+    }
+}

@@ -1,0 +1,305 @@
+//! Mesh convergence (issue 9): refining a mesh converges to the right answer and never flips to a
+//! false verdict.
+
+use crate::common::*;
+use ambrotor::modal::{Campbell, ModalOptions, PlaneModes};
+use std::f64::consts::PI;
+
+const E: f64 = 2.1e11;
+const RHO: f64 = 7850.0;
+const NU: f64 = 0.3;
+const L: f64 = 1.0;
+const D: f64 = 0.05;
+const BETA_L: [f64; 3] = [4.730040745, 7.853204624, 10.995607838];
+
+fn eb_free_free(k: usize) -> f64 {
+    let a = PI * D * D / 4.0;
+    let i = PI * D.powi(4) / 64.0;
+    BETA_L[k].powi(2) * (E * i / (RHO * a * L.powi(4))).sqrt()
+}
+
+/// The first three elastic plane modes, rad/s (the rigid ones skipped).
+fn elastic3(model: &str, elements: usize, extra: &str) -> Vec<f64> {
+    let m = model_of(&shaft(L, D, elements, model, extra));
+    let pm = PlaneModes::lowest(&m, 8).unwrap();
+    pm.omega[pm.rigid..pm.rigid + 3].to_vec()
+}
+
+fn model_of(spec: &ambrotor::input::RotorSpec) -> ambrotor::fe::FeModel {
+    crate::common::model(spec)
+}
+
+const EB: &str = "shear = false\nrotary_inertia = false\ngyroscopic = false";
+
+/// Euler-Bernoulli free-free beam against βL. The FE (cubic) error falls as h⁴: 1.6e-6 on the
+/// third mode at 50 elements and below from there, so 2e-6 from 50 to 200 elements. Beyond, the
+/// round-off of the element matrices (`ε λ_max`, `λ_max/λ_1 ∝ N⁴`) limits a dense solve (scipy
+/// `eigh(K, M)` on this beam: 2.2e-6 at 500, 1.7e-5 at 1000, 4.1e-4 at 2000 elements); the
+/// shift-invert solve must do at least as well: the bounds below are those scipy figures.
+#[test]
+fn euler_bernoulli_free_free_mesh_convergence() {
+    for (n, tol) in [
+        (10, 2e-3),
+        (20, 1e-4),
+        (50, 2e-6),
+        (100, 2e-6),
+        (200, 2e-6),
+        (500, 2.2e-6),
+        (1000, 1.7e-5),
+        (2000, 4.1e-4),
+    ] {
+        let w = elastic3(EB, n, "");
+        for (k, &wk) in w.iter().enumerate() {
+            let err = (wk / eb_free_free(k) - 1.0).abs();
+            assert!(err < tol, "{n} elements, mode {k}: error {err:e}");
+        }
+    }
+}
+
+/// Timoshenko shaft (shear by Cowper's κ, rotary inertia) pinned at both ends by stiff springs
+/// against the closed form of the simply supported Timoshenko beam, `k = nπ/L`:
+/// `(κGA k² − ρAω²)(EI k² + κGA − ρIω²) = (κGA k)²`. The 1e16 N/m springs shift the frequencies
+/// by under 1e-9. This element converges as h² once `Φ = 12EI/(κGAℓ²) ≫ 1` (measured: 1.4e-5,
+/// 3.5e-6, 5.7e-7, 1.4e-7 on the third mode at 100, 200, 500, 1000 elements), so: the error at
+/// quarters (factor 3.5 to 4.5) from 100 to 200 elements, and is under 1e-6 on
+/// modes 1-3 from 500 to 2000 elements: convergence to the right answer, with no round-off floor
+/// in sight.
+#[test]
+fn timoshenko_pinned_pinned_closed_form() {
+    let supports = "
+[[bearing]]
+z = 0.0
+kxx = 1e16
+kyy = 1e16
+[[bearing]]
+z = 1.0
+kxx = 1e16
+kyy = 1e16
+";
+    let a = PI * D * D / 4.0;
+    let i = PI * D.powi(4) / 64.0;
+    let g = E / (2.0 * (1.0 + NU));
+    let kappa = 6.0 * (1.0 + NU) / (7.0 + 6.0 * NU);
+    let exact = |n: usize| {
+        let k = n as f64 * PI / L;
+        let s = kappa * g * a;
+        // (s k² − ρA x)(EI k² + s − ρI x) − s² k² = 0 in x = ω²: the lower root.
+        let (qa, qb, qc) = (
+            RHO * a * RHO * i,
+            -(RHO * a * (E * i * k * k + s) + RHO * i * s * k * k),
+            s * k * k * (E * i * k * k + s) - s * s * k * k,
+        );
+        ((-qb - (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa)).sqrt()
+    };
+    let errors = |n_el: usize| -> Vec<f64> {
+        let m = model_of(&shaft(L, D, n_el, "gyroscopic = false", supports));
+        let pm = PlaneModes::lowest(&m, 6).unwrap();
+        assert_eq!(pm.rigid, 0);
+        (1..=3)
+            .map(|n| (pm.omega[n - 1] / exact(n) - 1.0).abs())
+            .collect()
+    };
+    let (e100, e200) = (errors(100), errors(200));
+    for k in 0..3 {
+        let rate = e100[k] / e200[k];
+        assert!((3.5..4.5).contains(&rate), "mode {k}: h² rate {rate}");
+    }
+    for n_el in [500, 1000, 2000] {
+        for (k, err) in errors(n_el).iter().enumerate() {
+            assert!(*err < 1e-6, "{n_el} elements, mode {k}: error {err:e}");
+        }
+    }
+}
+
+/// Timoshenko free-free: the Richardson extrapolation of the 500- and 1000-element values
+/// (h² convergence, as on supports) is the converged value; every mesh from 50 to 2000 elements is
+/// within `0.4 / N²` of it (the measured h² constants are 0.01, 0.07 and 0.26 on modes 1-3), i.e.
+/// 1.6e-4 at 50, 1.6e-6 at 500 and 1e-7 at 2000: no loss to round-off at the finest mesh.
+#[test]
+fn timoshenko_free_free_converges() {
+    let (w500, w1000) = (
+        elastic3("gyroscopic = false", 500, ""),
+        elastic3("gyroscopic = false", 1000, ""),
+    );
+    let reference: Vec<f64> = (0..3).map(|k| (4.0 * w1000[k] - w500[k]) / 3.0).collect();
+    for n in [50, 100, 200, 500, 1000, 2000] {
+        let w = elastic3("gyroscopic = false", n, "");
+        for k in 0..3 {
+            let err = (w[k] / reference[k] - 1.0).abs();
+            assert!(
+                err < 0.4 / (n * n) as f64,
+                "{n} elements, mode {k}: error {err:e}"
+            );
+        }
+    }
+}
+
+/// A fine mesh on soft supports is never declared statically unstable: the 1e7 N/m end bearings
+/// of the issue, 80 to 1000 elements.
+#[test]
+fn fine_mesh_on_supports_is_not_unstable() {
+    let supports = "
+[[bearing]]
+z = 0.0
+kxx = 1e7
+kyy = 1e7
+[[bearing]]
+z = 1.0
+kxx = 1e7
+kyy = 1e7
+";
+    let w80 = elastic3(EB, 80, supports);
+    for n in [100, 400, 1000] {
+        let w = elastic3(EB, n, supports);
+        for k in 0..3 {
+            assert!((w[k] / w80[k] - 1.0).abs() < 1e-5, "{n} elements, mode {k}");
+        }
+    }
+}
+
+/// A rotor whose supports really have negative stiffness is reported as statically unstable,
+/// with the negative eigenvalue, confirmed by the inertia (Sturm count).
+#[test]
+fn negative_stiffness_is_unstable() {
+    let supports = "
+[[bearing]]
+z = 0.0
+kxx = -1e6
+kyy = -1e6
+[[bearing]]
+z = 1.0
+kxx = -1e6
+kyy = -1e6
+";
+    for n in [20, 600] {
+        let m = model_of(&shaft(L, D, n, EB, supports));
+        let err = PlaneModes::lowest(&m, 6).unwrap_err();
+        match err {
+            ambrotor::modal::ModalError::Unstable(w2) => {
+                // Rigid tilt on two −1e6 springs: ω² = −(k L²/2) / (m L²/12) = −6 k / m
+                // (m = ρ A L = 15.4 kg); the tilt is a trial vector, so the lowest eigenvalue is
+                // at or below it, and the bending it excites lowers it by a few per cent.
+                let tilt = -6e6 / (RHO * PI * D * D / 4.0 * L);
+                assert!(
+                    w2 <= tilt * (1.0 - 1e-9) && w2 > 1.1 * tilt,
+                    "{w2} vs {tilt}"
+                );
+            }
+            e => panic!("{n} elements: expected Unstable, got {e}"),
+        }
+    }
+}
+
+/// A stepped rotor with a disk meshed at 1×, 5× and 20× its elements: the plane modes, the
+/// Campbell branches and the critical speeds agree to 1e-5 (the 1× mesh has 120 elements, whose
+/// h² error on these modes is a few 1e-6).
+#[test]
+fn stepped_rotor_refinement() {
+    let rotor = |f: usize| {
+        format!(
+            r#"
+[[material]]
+name = "steel"
+density = 7850.0
+youngs_modulus = 2.1e11
+poisson_ratio = 0.3
+[[shaft]]
+length = 0.2
+outer_diameter = 0.04
+material = "steel"
+elements = {a}
+[[shaft]]
+length = 0.3
+outer_diameter = 0.06
+material = "steel"
+elements = {b}
+[[shaft]]
+length = 0.25
+outer_diameter = 0.035
+inner_diameter = 0.01
+material = "steel"
+elements = {c}
+[[disk]]
+z = 0.35
+mass = 8.0
+polar_inertia = 0.05
+[[bearing]]
+z = 0.05
+kxx = 2e7
+kyy = 2e7
+[[bearing]]
+z = 0.7
+kxx = 2e7
+kyy = 2e7
+"#,
+            a = 30 * f,
+            b = 50 * f,
+            c = 40 * f
+        )
+    };
+    let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
+    let opts = ModalOptions {
+        count: 4,
+        basis: None,
+    };
+    let solve = |f: usize| {
+        let spec = ambrotor::input::parse_rotor(&rotor(f), "stepped.toml").unwrap();
+        let m = model_of(&spec);
+        let pm = PlaneModes::lowest(&m, 6).unwrap();
+        let c = Campbell::compute(&m, &speeds, &opts, None).unwrap();
+        (pm.omega, c)
+    };
+    let (w1, c1) = solve(1);
+    for f in [5, 20] {
+        let (wf, cf) = solve(f);
+        for k in 0..4 {
+            assert!((wf[k] / w1[k] - 1.0).abs() < 1e-5, "{f}×: plane mode {k}");
+        }
+        assert_eq!(cf.branches.len(), c1.branches.len());
+        for (a, b) in cf.branches.iter().zip(&c1.branches) {
+            assert_eq!(a.label, b.label);
+            for (x, y) in a.frequency_hz.iter().zip(&b.frequency_hz) {
+                assert!((x / y - 1.0).abs() < 1e-5, "{f}×: branch {}", a.label);
+            }
+        }
+        assert_eq!(cf.critical_speeds.len(), c1.critical_speeds.len());
+        for (a, b) in cf.critical_speeds.iter().zip(&c1.critical_speeds) {
+            assert!(
+                (a.speed_hz / b.speed_hz - 1.0).abs() < 1e-5,
+                "{f}×: critical speed {} vs {}",
+                a.speed_hz,
+                b.speed_hz
+            );
+        }
+    }
+}
+
+/// The partial (shift-invert) solver equals the dense one on the existing models to 1e-10 in
+/// frequency and 1e-8 in MAC (issue 13), for as many modes as its subspace (2 count + 8 vectors)
+/// leaves under half the DOF (the 14-DOF `ross_example` is too small for it: dense only).
+#[test]
+fn partial_equals_dense() {
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let cases = [
+        model_of(&spec),
+        model_of(&shaft(0.6, 0.05, 30, "", "")),
+        model_of(&shaft(0.6, 0.05, 30, EB, "")),
+    ];
+    for m in &cases {
+        let dense = PlaneModes::new(m).unwrap();
+        let want = 12.min((dense.len() / 2 - 8) / 2);
+        assert!(want >= 6);
+        let part = PlaneModes::lowest_partial(m, want).unwrap();
+        assert_eq!(dense.rigid, part.rigid);
+        let mp = m.mp.to_dense();
+        for k in part.rigid..want {
+            let (wd, wp) = (dense.omega[k], part.omega[k]);
+            assert!((wp / wd - 1.0).abs() < 1e-10, "mode {k}: {wp} vs {wd}");
+            let (a, b) = (dense.shapes.col(k), part.shapes.col(k));
+            let ab = a.transpose() * &mp * b;
+            let (aa, bb) = (a.transpose() * &mp * a, b.transpose() * &mp * b);
+            let mac = ab * ab / (aa * bb);
+            assert!(1.0 - mac < 1e-8, "mode {k}: MAC {mac}");
+        }
+    }
+}
