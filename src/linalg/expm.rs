@@ -24,6 +24,7 @@
 //! faer 0.24 has no matrix exponential, and zero-order-hold discretisation
 //! ([`crate::statespace`]) needs one.
 
+use faer::linalg::solvers::Solve;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
 

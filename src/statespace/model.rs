@@ -1,5 +1,6 @@
 //! The [`StateSpace`] type: construction, validation, names, sub-systems, poles and DC gain.
 
+use faer::linalg::solvers::Solve;
 use faer::prelude::*;
 use faer::{c64, Mat, MatRef};
 
