@@ -4,8 +4,11 @@
 //!
 //! ```text
 //! input (rotor file) → fe (finite elements) → modal (modes, Campbell)
-//!   → erom → multibody → statespace → control → closedloop → analysis → report
+//!   → erom → multibody → plant → control → closedloop (with its analyses) → study → report
 //! ```
+//!
+//! `statespace` (named linear systems) is used from `plant` on; `study` runs the chain once per
+//! rotor file for the front ends (CLI, HTML report, Python).
 //!
 //! `linalg` holds numerical kernels (balancing, matrix exponential, Lyapunov and Riccati solvers)
 //! that faer does not provide; every other module may use it, it uses none of them.
@@ -21,3 +24,4 @@ pub mod multibody;
 pub mod plant;
 pub mod report;
 pub mod statespace;
+pub mod study;

@@ -4,12 +4,13 @@
 //! 10-12) and the data.
 
 use super::campbell::parse_range;
-use super::common::{load, rows, wrote, Output};
-use ambrotor::closedloop::{design, Design, SpeedPoint};
-use ambrotor::report::{format_table, write_csv, Cell, Figure, Panel, Series, Style, BLACK_INDEX};
+use super::common::{rows, wrote, Output};
+use ambrotor::closedloop::analysis::log_grid;
+use ambrotor::closedloop::{Design, ResponseKind, SpeedPoint};
+use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
+use ambrotor::study::Study;
 use anyhow::Result;
 use faer::c64;
-use serde_json::json;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
@@ -23,56 +24,18 @@ pub struct Args {
     pub output: Output,
 }
 
-fn verdict(points: &[SpeedPoint]) -> (bool, Vec<f64>) {
-    let bad: Vec<f64> = points
-        .iter()
-        .filter(|p| !p.stable)
-        .map(|p| p.speed_hz)
-        .collect();
-    (bad.is_empty(), bad)
-}
-
-fn min_damping(points: &[SpeedPoint]) -> f64 {
-    points
-        .iter()
-        .flat_map(|p| p.modes.iter().map(|m| m.damping_ratio))
-        .fold(f64::INFINITY, f64::min)
-}
-
 pub fn run(args: &Args) -> Result<()> {
     let speeds = parse_range(&args.speeds, "--speeds")?;
-    let (spec, model) = load(&args.rotor)?;
-    let d = design(&spec, &model, &speeds)?;
-    let (stable_pid, bad_pid) = verdict(&d.campbell_pid);
-    let (stable_lq, bad_lq) = verdict(&d.campbell_lq);
-    let (stable_lqg, bad_lqg) = verdict(&d.campbell_lqg);
+    let study = Study::load(&args.rotor)?;
+    show(&study, &speeds, &args.output)
+}
+
+/// The design of a study over `speeds` (Hz): table or JSON, and with `--out` the figures and data.
+pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
+    let spec = &study.spec;
+    let d = study.design(speeds)?;
+    let doc = study.design_summary(speeds)?;
     let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
-    let k = &d.lq.k;
-    let doc = json!({
-        "rotor": spec.name,
-        "gains_a_per_m": d.gains,
-        "gains_tuned": d.gains_tuned,
-        "axes": d.axes,
-        "critical_speeds_hz": d.critical_speeds_hz,
-        "rigid_modes_hz": d.rigid_modes_hz,
-        "stable": stable_lq,
-        "stable_pid": stable_pid,
-        "stable_lqg": stable_lqg,
-        "unstable_speeds_hz": {"pid": bad_pid, "lq": bad_lq, "lqg": bad_lqg},
-        "min_damping_ratio": {"pid": min_damping(&d.campbell_pid), "lq": min_damping(&d.campbell_lq), "lqg": min_damping(&d.campbell_lqg)},
-        "sensitivity_peaks": d.axes.iter().zip(&d.sensitivity_lq).map(|(a, p)| (a.name.clone(), json!(p))).collect::<serde_json::Map<_, _>>(),
-        "sensitivity_peaks_pid": d.sensitivity_pid,
-        "sensitivity_zones": d.zones().iter().map(|z| z.to_string()).collect::<Vec<_>>(),
-        "peak_reduction_db": d.reductions,
-        "rigid_mode_change_db": d.rigid_change_db.iter().map(|(s, v)| json!({"critical_speed_hz": s, "change_db": v})).collect::<Vec<_>>(),
-        "lq_weight": d.lq.weight,
-        "lq_weight_met_10db": d.weight_met,
-        "lq_weight_search": d.weight_search.iter().map(|(w, r)| json!({"weight": w, "worst_reduction_db": r})).collect::<Vec<_>>(),
-        "lq_gain": rows(k.as_ref()),
-        "riccati_residual": d.lq.residual,
-        "kalman_riccati_residual": d.kalman_residual,
-        "campbell": {"pid": d.campbell_pid, "lq": d.campbell_lq, "lqg": d.campbell_lqg},
-    });
     let mut t = format!("control design of {}\n", spec.name);
     let grows: Vec<Vec<Cell>> = spec
         .ambs
@@ -91,12 +54,18 @@ pub fn run(args: &Args) -> Result<()> {
         ],
         &grows,
     );
+    t += &match doc.rigid_targets_hz {
+        Some(targets) => format!(
+            "closed-loop rigid modes at rest: {:.2?} Hz (targets {targets:?})\n",
+            d.rigid_modes_hz
+        ),
+        None => format!(
+            "closed-loop rigid modes at rest: {:.2?} Hz (given gains)\n",
+            d.rigid_modes_hz
+        ),
+    };
     t += &format!(
-        "closed-loop rigid modes at rest: {:.2?} Hz (targets {:?})\n",
-        d.rigid_modes_hz, spec.controller.pid.rigid_targets_hz
-    );
-    t += &format!(
-        "critical speeds (free-free Campbell): {:.1?} Hz\n",
+        "critical speeds (Campbell of the supported FE model): {:.1?} Hz\n",
         d.critical_speeds_hz
     );
     let say = |name: &str, ok: bool, bad: &[f64]| {
@@ -110,16 +79,19 @@ pub fn run(args: &Args) -> Result<()> {
             format!("{name}: UNSTABLE at {bad:?} Hz\n")
         }
     };
-    t += &say("PID", stable_pid, &bad_pid);
-    t += &say("PID+LQ", stable_lq, &bad_lq);
-    t += &say("PID+LQG (Kalman filter)", stable_lqg, &bad_lqg);
+    let bad = &doc.unstable_speeds_hz;
+    t += &say("PID", doc.stable_pid, &bad.pid);
+    t += &say("PID+LQ", doc.stable, &bad.lq);
+    t += &say("PID+LQG (Kalman filter)", doc.stable_lqg, &bad.lqg);
     t += &format!(
         "LQ weight {:e}{}; Riccati residual {:.2e}\n\n",
         d.lq.weight,
-        if d.weight_met {
-            ""
-        } else {
-            " (10 dB not reached at every peak)"
+        match &d.weight.unmet {
+            None => String::new(),
+            Some(why) => format!(
+                " ({} dB not reached at every peak: {why})",
+                d.options.target_reduction_db
+            ),
         },
         d.lq.residual
     );
@@ -150,8 +122,8 @@ pub fn run(args: &Args) -> Result<()> {
     );
     t += &format!(
         "rigid-mode response with LQ (peak over {:.0}-{:.0} Hz vs PID): {}\n",
-        0.7 * d.rigid_modes_hz.first().copied().unwrap_or(0.0),
-        1.3 * d.rigid_modes_hz.last().copied().unwrap_or(0.0),
+        d.rigid_band_hz[0],
+        d.rigid_band_hz[1],
         d.rigid_change_db
             .iter()
             .map(|(s, v)| format!("{v:+.1} dB at {s:.0} Hz"))
@@ -172,16 +144,19 @@ pub fn run(args: &Args) -> Result<()> {
         })
         .collect();
     t += &format_table(&["axis", "PID", "PID+LQ", "zone (PID+LQ)"], &srows);
-    args.output.print("design", &doc, &t)?;
-    if let Some(dir) = args.output.dir()? {
-        let mut files = figures(&d, &spec.name, dir)?;
+    output.print("design", &serde_json::to_value(&doc)?, &t)?;
+    if let Some(dir) = output.dir()? {
+        let mut files = figures(d, &spec.name, dir)?;
         let [a, b, q, r] = &d.lq_problem;
         let p = dir.join("lq_problem.json");
         std::fs::write(
             &p,
-            serde_json::to_string(
-                &json!({"A": rows(a.as_ref()), "B": rows(b.as_ref()), "Q": rows(q.as_ref()), "R": rows(r.as_ref())}),
-            )?,
+            serde_json::to_string(&LqProblem {
+                a: rows(a.as_ref()),
+                b: rows(b.as_ref()),
+                q: rows(q.as_ref()),
+                r: rows(r.as_ref()),
+            })?,
         )?;
         files.push(p);
         wrote(&files);
@@ -189,27 +164,52 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
+/// The LQ problem `(A, B, Q, R)` as written to `lq_problem.json`.
+#[derive(serde::Serialize)]
+#[serde(rename_all = "UPPERCASE")]
+struct LqProblem {
+    a: Vec<Vec<f64>>,
+    b: Vec<Vec<f64>>,
+    q: Vec<Vec<f64>>,
+    r: Vec<Vec<f64>>,
+}
+
+fn smallest_damping(points: &[SpeedPoint]) -> Vec<f64> {
+    points
+        .iter()
+        .map(|p| {
+            p.modes
+                .iter()
+                .map(|m| m.damping_ratio)
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+fn frequencies(points: &[SpeedPoint]) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .flat_map(|p| p.modes.iter().map(move |m| (p.speed_hz, m.frequency_hz)))
+        .collect()
+}
+
 fn figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut w = Vec::new();
     for r in &d.responses {
         let stem = format!("frf_{:.0}hz", r.speed_hz);
-        let mut panel = Panel::new("frequency [Hz]", "|x_B1 / F_B2| [m/N]")
-            .log_x()
-            .log_y()
-            .series(Series::new("PID", r.frequency_hz.clone(), r.pid.clone()).color(0));
-        if r.speed_hz > 35.0 {
-            panel = panel
-                .series(Series::new("PID + LQ", r.frequency_hz.clone(), r.lq.clone()).color(1))
-                .series(
-                    Series::new("PID + LQG", r.frequency_hz.clone(), r.lqg.clone())
-                        .style(Style::Dashed)
-                        .color(2),
-                );
+        let mut curves = vec![("PID", r.pid.as_slice(), Style::Line)];
+        if r.kind == ResponseKind::CriticalSpeed {
+            curves.push(("PID + LQ", r.lq.as_slice(), Style::Line));
+            curves.push(("PID + LQG", r.lqg.as_slice(), Style::Dashed));
         }
         w.extend(
-            Figure::new(format!("{rotor}: response at {:.0} Hz spin", r.speed_hz))
-                .panel(panel.legend(true))
-                .save(&dir.join(&stem))?,
+            figures::frequency_response(
+                &format!("{rotor}: response at {:.0} Hz spin", r.speed_hz),
+                &format!("|{} / {}| [m/N]", r.output, r.input),
+                &r.frequency_hz,
+                &curves,
+            )
+            .save(&dir.join(&stem))?,
         );
         write_csv(
             &dir.join(format!("{stem}.csv")),
@@ -223,99 +223,55 @@ fn figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
         )?;
         w.push(dir.join(format!("{stem}.csv")));
     }
-    let scatter = |pts: &[SpeedPoint], name: &str, color: usize| {
-        let (x, y): (Vec<f64>, Vec<f64>) = pts
-            .iter()
-            .flat_map(|p| {
-                p.modes
-                    .iter()
-                    .filter(|m| m.frequency_hz < 600.0)
-                    .map(move |m| (p.speed_hz, m.frequency_hz))
-            })
-            .unzip();
-        Series::new(name, x, y).style(Style::Points).color(color)
-    };
-    let s: Vec<f64> = d.campbell_pid.iter().map(|p| p.speed_hz).collect();
-    let panel = Panel::new("spin speed [Hz]", "closed-loop natural frequency [Hz]")
-        .series(scatter(&d.campbell_pid, "PID", 0))
-        .series(scatter(&d.campbell_lq, "PID + LQ", 1))
-        .series(Series::new("1×", s.clone(), s.clone()).color(BLACK_INDEX))
-        .y_range(0.0, 600.0);
-    let (zs, zp): (Vec<f64>, Vec<f64>) = d
-        .campbell_lq
-        .iter()
-        .map(|p| {
+    let speeds: Vec<f64> = d.campbell_pid.iter().map(|p| p.speed_hz).collect();
+    let campbell = figures::ClosedLoopCampbell {
+        speeds_hz: &speeds,
+        controllers: vec![
             (
-                p.speed_hz,
-                p.modes
-                    .iter()
-                    .map(|m| m.damping_ratio)
-                    .fold(f64::INFINITY, f64::min),
-            )
-        })
-        .unzip();
-    let zpid: Vec<f64> = d
-        .campbell_pid
-        .iter()
-        .map(|p| {
-            p.modes
-                .iter()
-                .map(|m| m.damping_ratio)
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect();
-    let damp = Panel::new("spin speed [Hz]", "smallest damping ratio")
-        .series(Series::new("PID", zs.clone(), zpid).color(0))
-        .series(Series::new("PID + LQ", zs, zp).color(1));
+                "PID",
+                frequencies(&d.campbell_pid),
+                smallest_damping(&d.campbell_pid),
+            ),
+            (
+                "PID + LQ",
+                frequencies(&d.campbell_lq),
+                smallest_damping(&d.campbell_lq),
+            ),
+        ],
+        f_max_hz: 600.0,
+    };
     w.extend(
-        Figure::new(format!("{rotor}: closed-loop Campbell diagram"))
-            .panel(panel.legend(true))
-            .panel(damp.legend(true))
-            .size(1000, 900)
+        figures::closed_loop_campbell(&format!("{rotor}: closed-loop Campbell diagram"), &campbell)
             .save(&dir.join("closed_loop_campbell"))?,
     );
-    let mut sp = Panel::new("frequency [Hz]", "|S| (PID + LQ, at rest)").log_x();
-    for (i, c) in d.sensitivity_curves.iter().enumerate() {
-        sp = sp.series(
-            Series::new(d.axes[i].name.clone(), d.sensitivity_hz.clone(), c.clone()).color(i),
-        );
-    }
-    for (v, name) in [(3.0, "A/B"), (4.0, "B/C"), (5.0, "C/D")] {
-        sp = sp.series(
-            Series::new(format!("zone {name}"), vec![1.0, 2000.0], vec![v, v])
-                .style(Style::Dashed)
-                .color(BLACK_INDEX),
-        );
-    }
+    let curves: Vec<(String, Vec<f64>)> = d
+        .axes
+        .iter()
+        .map(|a| a.name.clone())
+        .zip(d.sensitivity_curves.iter().cloned())
+        .collect();
     w.extend(
-        Figure::new(format!("{rotor}: sensitivity (ISO 14839-3)"))
-            .panel(sp.legend(true))
-            .save(&dir.join("sensitivity"))?,
+        figures::sensitivity(
+            &format!("{rotor}: sensitivity (ISO 14839-3)"),
+            "|S| (PID + LQ, at rest)",
+            &d.sensitivity_hz,
+            &curves,
+        )
+        .save(&dir.join("sensitivity"))?,
     );
-    let hz = ambrotor::closedloop::analysis::log_grid(0.1, 10_000.0, 600);
+    let hz = log_grid(0.1, 10_000.0, 600);
     let pid = &d.pids[0];
     let h: Vec<c64> = hz
         .iter()
         .map(|f| pid.transfer(c64::new(0.0, 2.0 * std::f64::consts::PI * f)))
         .collect();
-    let mag: Vec<f64> = h.iter().map(|v| 20.0 * v.norm().log10()).collect();
-    let ph: Vec<f64> = h.iter().map(|v| v.arg().to_degrees()).collect();
     w.extend(
-        Figure::new(format!(
-            "{rotor}: PID controller of {} (eq. 27)",
-            d.axes[0].name
-        ))
-        .panel(
-            Panel::new("", "gain [dB A/m]")
-                .log_x()
-                .series(Series::new("|C|", hz.clone(), mag)),
+        figures::bode(
+            &format!("{rotor}: PID controller of {} (eq. 27)", d.axes[0].name),
+            "gain [dB A/m]",
+            &hz,
+            &h,
         )
-        .panel(
-            Panel::new("frequency [Hz]", "phase [deg]")
-                .log_x()
-                .series(Series::new("arg C", hz, ph)),
-        )
-        .size(1000, 800)
         .save(&dir.join("controller_bode"))?,
     );
     Ok(w)

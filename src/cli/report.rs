@@ -1,9 +1,12 @@
 //! `ambrotor report ROTOR.toml --out DIR`: every analysis of the rotor in one command — info,
 //! modes at rest, the Campbell diagram, the EROM and (with AMBs and sensors) the control design —
-//! as tables on stdout and JSON, CSV, SVG and PNG files in DIR.
+//! as tables on stdout and JSON, CSV, SVG and PNG files in DIR. The control design runs on one
+//! [`Study`] of the rotor file.
 
+use super::campbell::parse_range;
 use super::common::Output;
 use super::{campbell, design, erom, info, modes, thrust};
+use ambrotor::study::Study;
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -49,7 +52,8 @@ pub fn run(args: &Args) -> Result<()> {
         basis: None,
         output: output.clone(),
     })?;
-    let spec = ambrotor::input::load(&args.rotor)?;
+    let study = Study::load(&args.rotor)?;
+    let spec = &study.spec;
     if spec.bearings.is_empty() || !spec.ambs.is_empty() {
         println!();
         erom::run(&erom::Args {
@@ -61,11 +65,8 @@ pub fn run(args: &Args) -> Result<()> {
         println!();
         // The design needs a controllable rotor (AMBs, sensors, a tunable PID): when it fails,
         // the report keeps what it has and says why.
-        if let Err(e) = design::run(&design::Args {
-            rotor: args.rotor.clone(),
-            speeds: args.speeds.clone(),
-            output,
-        }) {
+        let speeds = parse_range(&args.speeds, "--speeds")?;
+        if let Err(e) = design::show(&study, &speeds, &output) {
             eprintln!("control design skipped: {e:#}");
         }
     }

@@ -1,7 +1,9 @@
-//! The whole control design of paper §5-6 on a rotor file: EROM → AMB plant → PID tuned to the
-//! rigid-mode targets → filtered LQ (weight chosen for ≥ 10 dB at the critical speeds unless
-//! given) → LQG → closed-loop Campbell, frequency responses at the critical speeds (PID vs
-//! PID+LQ, Fig. 10-12), sensitivity (ISO 14839-3).
+//! The whole control design of paper §5-6 on a rotor file, in stages: EROM → AMB plant → PID
+//! tuned to the rigid-mode targets ([`Designer::new`]) → filtered LQ, weight chosen for the target
+//! reduction at the critical speeds unless given ([`Designer::choose_weight`]) → the LQ gain and
+//! Kalman filter scheduled over the speeds ([`Designer::scheduled`]) → closed-loop Campbell,
+//! frequency responses at the critical speeds (PID vs PID+LQ, Fig. 10-12), sensitivity
+//! (ISO 14839-3) ([`Designer::analyse`]). The numbers of the method are [`DesignOptions`].
 //!
 //! The LQ gain (and the Kalman filter of the LQG) is *speed-scheduled*: designed on the augmented
 //! model at each analysed speed (the spin speed is measured on a real machine). With this rotor's
@@ -17,6 +19,7 @@ use super::tuning::{pids_for, tune, TuningError};
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::{Erom, EromError, LinearErom};
 use crate::fe::FeModel;
+pub use crate::input::DesignOptions;
 use crate::input::RotorSpec;
 use crate::linalg::CareError;
 use crate::modal::{Campbell, ModalError, ModalOptions};
@@ -51,10 +54,23 @@ pub struct SpeedPoint {
     pub stable: bool,
 }
 
+/// Why a response was computed: a reference speed of [`DesignOptions::response_speeds_hz`]
+/// (PID alone is the point) or a critical speed (PID vs PID+LQ).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ResponseKind {
+    Reference,
+    CriticalSpeed,
+}
+
 /// Frequency responses (disturbance force at the first AMB, x → its axis sensor, x) at a speed.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Response {
     pub speed_hz: f64,
+    pub kind: ResponseKind,
+    /// The input and output signals: `f_<AMB>_x` (N), `<sensor>_x` (m).
+    pub input: String,
+    pub output: String,
     pub frequency_hz: Vec<f64>,
     /// m/N
     pub pid: Vec<f64>,
@@ -75,14 +91,30 @@ pub struct PeakReduction {
     pub lqg_reduction_db: f64,
 }
 
+/// The outcome of the LQ weight choice.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct WeightChoice {
+    pub weight: f64,
+    /// Every weight tried and the smallest reduction it gave over the critical speeds and elastic
+    /// modes, dB (None: not measurable, see `unmet`).
+    pub search: Vec<(f64, Option<f64>)>,
+    /// The target reduction reached at every elastic peak of every critical speed.
+    pub met: bool,
+    /// Why the target was not met (None when met).
+    pub unmet: Option<String>,
+}
+
 /// Everything the design found.
 #[derive(Clone, Debug)]
 pub struct Design {
+    pub options: DesignOptions,
     pub axes: Vec<Axis>,
     pub filter: SensorFilter,
     pub pids: Vec<LeadLag>,
     pub gains: Vec<f64>,
     pub gains_tuned: bool,
+    /// The rigid-mode targets of the tuning (`[controller.pid] rigid_targets_hz`), Hz.
+    pub rigid_targets_hz: [f64; 2],
     pub lq: LqDesign,
     pub kalman: Mat<f64>,
     pub kalman_residual: f64,
@@ -94,34 +126,44 @@ pub struct Design {
     pub responses: Vec<Response>,
     pub reductions: Vec<PeakReduction>,
     /// Change of the rigid-mode response with LQ, per critical speed: peak over the band of the
-    /// rigid modes (0.7 × lowest to 1.3 × highest closed-loop rigid mode at rest), PID+LQ over
-    /// PID, dB (negative: LQ lowers it).
+    /// rigid modes (`rigid_band_hz`), PID+LQ over PID, dB (negative: LQ lowers it).
     pub rigid_change_db: Vec<(f64, f64)>,
+    /// [`DesignOptions::rigid_band`] times the lowest and highest closed-loop rigid modes at rest.
+    pub rigid_band_hz: [f64; 2],
     /// Largest |S| per axis over rest and the critical speeds, PID and PID+LQ.
     pub sensitivity_pid: Vec<f64>,
     pub sensitivity_lq: Vec<f64>,
     /// |S| per axis at rest over `sensitivity_hz` (PID+LQ), for the plot.
     pub sensitivity_hz: Vec<f64>,
     pub sensitivity_curves: Vec<Vec<f64>>,
-    pub weight_search: Vec<(f64, f64)>,
-    pub weight_met: bool,
+    pub weight: WeightChoice,
     /// The LQ problem `(A, B, Q, R)` at the design speed (for cross-checks, e.g. with scipy).
     pub lq_problem: [Mat<f64>; 4],
 }
 
-struct Context<'a> {
+/// The tuned loop: the first stage of the design, and what the later stages work on.
+pub struct Designer<'a> {
     spec: &'a RotorSpec,
+    options: DesignOptions,
     lin: LinearErom,
-    axes: Vec<Axis>,
-    filter: SensorFilter,
-    pids: Vec<LeadLag>,
+    pub axes: Vec<Axis>,
+    pub filter: SensorFilter,
+    pub pids: Vec<LeadLag>,
+    pub gains: Vec<f64>,
+    pub gains_tuned: bool,
+    /// `(μ_r, ω_r)` of the retained elastic modes, kg and rad/s.
     elastic: Vec<(f64, f64)>,
 }
 
-impl Context<'_> {
+impl Designer<'_> {
     fn augmented(&self, speed_hz: f64) -> Result<Augmented, DesignError> {
         let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
-        Ok(Augmented::new(&plant, &self.axes, &self.filter, &self.pids))
+        Ok(Augmented::new(
+            &plant,
+            &self.axes,
+            &self.filter,
+            &self.pids,
+        )?)
     }
 
     fn point(&self, speed_hz: f64, a: &Mat<f64>) -> Result<SpeedPoint, DesignError> {
@@ -147,270 +189,421 @@ impl Context<'_> {
     }
 }
 
-fn respond(aug: &Augmented, a_cl: Mat<f64>, hz: &[f64]) -> Result<Vec<f64>, DesignError> {
-    let n = a_cl.nrows();
-    let b = Mat::from_fn(n, 1, |i, _| {
-        if i < aug.n_states() {
-            aug.b_d[(i, 0)]
-        } else {
-            0.0
-        }
-    });
-    let c = Mat::from_fn(1, n, |_, j| {
-        if j < aug.n_states() {
-            aug.c[(0, j)]
-        } else {
-            0.0
-        }
-    });
-    let sys = StateSpace::new(a_cl, b, c, Mat::zeros(1, 1), None)?;
-    Ok(magnitude(&sys, 0, 0, hz)?)
+/// |y / f| of a closed loop from its first disturbance input (the first AMB's x force) to its
+/// first axis sensor signal.
+fn respond(closed: StateSpace, hz: &[f64]) -> Result<Vec<f64>, DesignError> {
+    Ok(magnitude(&closed, 0, 0, hz)?)
 }
 
 fn db(a: f64, b: f64) -> f64 {
     20.0 * (a / b).log10()
 }
 
-/// Runs the design. `speeds_hz`: the speed grid of the closed-loop Campbell diagram.
+/// The design with the options of the rotor file (`[controller.design]`). `speeds_hz`: the speed
+/// grid of the closed-loop Campbell diagram.
 pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<Design, DesignError> {
     let erom = Erom::identify(spec, model)?;
-    let lin = LinearErom::new(&erom);
-    let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
-    let axes = axes(&plant0, spec)?;
-    let filter = SensorFilter {
-        omega: 2.0 * PI * spec.controller.filter.frequency_hz,
-        damping: spec.controller.filter.damping,
-    };
-    let ambs: Vec<String> = spec.ambs.iter().map(|a| a.name.clone()).collect();
-    let (gains, tuned) = match &spec.controller.pid.gains {
-        Some(g) => (g.clone(), false),
-        None => (tune(&plant0, &axes, &filter, spec, erom.target.mass)?, true),
-    };
-    let pids = pids_for(&spec.controller.pid, &axes, &ambs, &gains);
-    let elastic: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
-    let ctx = Context {
-        spec,
-        lin,
-        axes,
-        filter,
-        pids,
-        elastic,
-    };
+    design_with(spec, model, &erom, speeds_hz, &spec.controller.design)
+}
 
-    let speed_max = speeds_hz.iter().copied().fold(0.0, f64::max);
-    let campbell = Campbell::compute(model, &log_free(speed_max), &ModalOptions::default(), None)?;
-    let critical_speeds_hz: Vec<f64> = campbell
-        .critical_speeds
-        .iter()
-        .filter(|c| !c.rigid)
-        .map(|c| c.speed_hz)
-        .collect();
+/// The design on an identified EROM, with explicit options.
+pub fn design_with(
+    spec: &RotorSpec,
+    model: &FeModel,
+    erom: &Erom,
+    speeds_hz: &[f64],
+    options: &DesignOptions,
+) -> Result<Design, DesignError> {
+    let d = Designer::new(spec, erom, options)?;
+    let critical = d.critical_speeds_hz(model, speeds_hz)?;
+    let weight = d.choose_weight(&critical)?;
+    d.analyse(&critical, weight, speeds_hz)
+}
 
-    let aug0 = ctx.augmented(0.0)?;
-    let rest = closed_loop_modes(&aug0.closed(None))?.0;
-    let floor = 0.25 * spec.controller.pid.rigid_targets_hz[0];
-    let rigid_modes_hz: Vec<f64> = distinct(&rest)
-        .iter()
-        .filter(|m| m.frequency_hz > floor)
-        .take(2)
-        .map(|m| m.frequency_hz)
-        .collect();
+/// The critical speeds and what the weight search and the analysis need at each.
+pub struct CriticalSpeeds {
+    pub speeds_hz: Vec<f64>,
+    augmented: Vec<Augmented>,
+    /// Elastic mode frequencies of the free-free EROM at each critical speed, Hz.
+    modes_hz: Vec<Vec<f64>>,
+    /// PID responses at each critical speed.
+    pid: Vec<Vec<f64>>,
+    hz: Vec<f64>,
+}
 
-    let hz = log_grid(1.0, 1000.0, 2000);
-    let r_in = spec.controller.lq.input_weight;
-    let lq_at = |a: &Augmented, w: f64| -> Result<LqDesign, DesignError> {
-        let weights = elastic_weights(a, &ctx.lin, &ctx.elastic);
-        Ok(design_lq(a, &weights, w, r_in)?)
-    };
-    let crit_aug: Vec<Augmented> = critical_speeds_hz
-        .iter()
-        .map(|&s| ctx.augmented(s))
-        .collect::<Result<_, _>>()?;
-    let crit_modes: Vec<Vec<f64>> = critical_speeds_hz
-        .iter()
-        .map(|&s| ctx.elastic_modes(s))
-        .collect::<Result<_, _>>()?;
-    let pid_resp: Vec<Vec<f64>> = crit_aug
-        .iter()
-        .map(|a| respond(a, a.closed(None), &hz))
-        .collect::<Result<_, _>>()?;
-    // The smallest reduction over critical speeds and elastic modes, for a weight w (the LQ gain
-    // scheduled: designed at each critical speed).
-    let worst = |w: f64| -> Result<f64, DesignError> {
-        let mut worst = f64::INFINITY;
-        for (i, a) in crit_aug.iter().enumerate() {
-            let k = lq_at(a, w)?.k;
-            let lq = respond(a, a.closed(Some(&k)), &hz)?;
-            for &f in &crit_modes[i] {
-                worst = worst.min(db(
-                    peak_in(&hz, &pid_resp[i], 0.85 * f, 1.15 * f),
-                    peak_in(&hz, &lq, 0.85 * f, 1.15 * f),
-                ));
-            }
-        }
-        Ok(worst)
-    };
-    let mut weight_search = Vec::new();
-    let (weight, weight_met) = match spec.controller.lq.weight {
-        Some(w) => {
-            let r = worst(w)?;
-            weight_search.push((w, r));
-            (w, r >= 10.0)
-        }
-        None => {
-            let mut best = (f64::NAN, f64::NEG_INFINITY);
-            for e in -8..=12 {
-                let w = 10f64.powi(e);
-                let Ok(r) = worst(w) else { continue };
-                weight_search.push((w, r));
-                if r > best.1 {
-                    best = (w, r);
-                }
-                if r >= 10.0 {
-                    best = (w, r);
-                    break;
-                }
-            }
-            if best.0.is_nan() {
-                return Err(CareError::NotStabilising.into());
-            }
-            (best.0, best.1 >= 10.0)
-        }
-    };
-    let aug_d = ctx.augmented(spec.controller.lq.design_speed_hz)?;
-    let lq = lq_at(&aug_d, weight)?;
-    let lq_problem = lq_problem(
-        &aug_d,
-        &elastic_weights(&aug_d, &ctx.lin, &ctx.elastic),
-        weight,
-        r_in,
-    );
-    let (kalman, kalman_residual) = kalman_gain(&aug_d, 1.0, 1e-6)?;
-    // Scheduled LQ and observer at a speed.
-    let scheduled = |a: &Augmented| -> Result<(Mat<f64>, Mat<f64>), DesignError> {
-        let k = lq_at(a, weight)?.k;
-        let (l, _) = kalman_gain(a, 1.0, 1e-6)?;
-        Ok((k, l))
-    };
-
-    let mut campbell_pid = Vec::new();
-    let mut campbell_lq = Vec::new();
-    let mut campbell_lqg = Vec::new();
-    for &s in speeds_hz {
-        let a = ctx.augmented(s)?;
-        let (k, l) = scheduled(&a)?;
-        campbell_pid.push(ctx.point(s, &a.closed(None))?);
-        campbell_lq.push(ctx.point(s, &a.closed(Some(&k)))?);
-        campbell_lqg.push(ctx.point(s, &lqg_closed(&a, &a, &k, &l))?);
-    }
-
-    let mut responses = Vec::new();
-    for s in [0.0, 30.0] {
-        let a = ctx.augmented(s)?;
-        let (k, l) = scheduled(&a)?;
-        responses.push(Response {
-            speed_hz: s,
-            frequency_hz: hz.clone(),
-            pid: respond(&a, a.closed(None), &hz)?,
-            lq: respond(&a, a.closed(Some(&k)), &hz)?,
-            lqg: respond(&a, lqg_closed(&a, &a, &k, &l), &hz)?,
-        });
-    }
-    let mut reductions = Vec::new();
-    let mut rigid_change_db = Vec::new();
-    let rigid_band = (
-        0.7 * rigid_modes_hz.first().copied().unwrap_or(0.0),
-        1.3 * rigid_modes_hz.last().copied().unwrap_or(0.0),
-    );
-    let mut crit_k = Vec::new();
-    for (i, a) in crit_aug.iter().enumerate() {
-        let (k, l) = scheduled(a)?;
-        let r = Response {
-            speed_hz: critical_speeds_hz[i],
-            frequency_hz: hz.clone(),
-            pid: pid_resp[i].clone(),
-            lq: respond(a, a.closed(Some(&k)), &hz)?,
-            lqg: respond(a, lqg_closed(a, a, &k, &l), &hz)?,
+impl<'a> Designer<'a> {
+    /// Stage 1: the AMB plant at rest, its axes, the filter and the PIDs (gains tuned to the
+    /// rigid-mode targets unless given).
+    pub fn new(
+        spec: &'a RotorSpec,
+        erom: &Erom,
+        options: &DesignOptions,
+    ) -> Result<Designer<'a>, DesignError> {
+        super::tuning::check_axes(spec)?;
+        let lin = LinearErom::new(erom);
+        let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
+        let axes = axes(&plant0, spec)?;
+        let filter = SensorFilter {
+            omega: 2.0 * PI * spec.controller.filter.frequency_hz,
+            damping: spec.controller.filter.damping,
         };
-        crit_k.push(k);
-        let (lo, hi) = rigid_band;
-        rigid_change_db.push((
-            r.speed_hz,
-            db(peak_in(&hz, &r.lq, lo, hi), peak_in(&hz, &r.pid, lo, hi)),
-        ));
-        for &f in &crit_modes[i] {
-            let (lo, hi) = (0.85 * f, 1.15 * f);
-            let (p, l, g) = (
-                peak_in(&hz, &r.pid, lo, hi),
-                peak_in(&hz, &r.lq, lo, hi),
-                peak_in(&hz, &r.lqg, lo, hi),
-            );
-            reductions.push(PeakReduction {
-                critical_speed_hz: r.speed_hz,
-                mode_hz: f,
-                pid_peak: p,
-                lq_peak: l,
-                lqg_peak: g,
-                reduction_db: db(p, l),
-                lqg_reduction_db: db(p, g),
+        let (gains, tuned) = match &spec.controller.pid.gains {
+            Some(g) => (g.clone(), false),
+            None => (tune(&plant0, &axes, &filter, spec, erom.target.mass)?, true),
+        };
+        let pids = pids_for(&spec.controller.pid, &axes, &gains);
+        let elastic: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+        Ok(Designer {
+            spec,
+            options: options.clone(),
+            lin,
+            axes,
+            filter,
+            pids,
+            gains,
+            gains_tuned: tuned,
+            elastic,
+        })
+    }
+
+    fn response_grid(&self) -> Vec<f64> {
+        let [a, b] = self.options.response_grid_hz;
+        log_grid(a, b, self.options.response_points)
+    }
+
+    /// The elastic critical speeds of the supported FE model up to the top of `speeds_hz`, with the
+    /// PID responses there.
+    pub fn critical_speeds_hz(
+        &self,
+        model: &FeModel,
+        speeds_hz: &[f64],
+    ) -> Result<CriticalSpeeds, DesignError> {
+        let speed_max = speeds_hz.iter().copied().fold(0.0, f64::max);
+        let grid = campbell_grid(speed_max, self.options.critical_speed_step_hz);
+        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+        let speeds: Vec<f64> = campbell
+            .critical_speeds
+            .iter()
+            .filter(|c| !c.rigid)
+            .map(|c| c.speed_hz)
+            .collect();
+        let hz = self.response_grid();
+        let augmented: Vec<Augmented> = speeds
+            .iter()
+            .map(|&s| self.augmented(s))
+            .collect::<Result<_, _>>()?;
+        let modes_hz = speeds
+            .iter()
+            .map(|&s| self.elastic_modes(s))
+            .collect::<Result<_, _>>()?;
+        let pid = augmented
+            .iter()
+            .map(|a| respond(a.closed_system(None)?, &hz))
+            .collect::<Result<_, _>>()?;
+        Ok(CriticalSpeeds {
+            speeds_hz: speeds,
+            augmented,
+            modes_hz,
+            pid,
+            hz,
+        })
+    }
+
+    fn lq_at(&self, a: &Augmented, w: f64) -> Result<LqDesign, DesignError> {
+        let weights = elastic_weights(a, &self.elastic)?;
+        Ok(design_lq(
+            a,
+            &weights,
+            w,
+            self.spec.controller.lq.input_weight,
+        )?)
+    }
+
+    fn band(&self, f: f64) -> (f64, f64) {
+        let [lo, hi] = self.options.peak_band;
+        (lo * f, hi * f)
+    }
+
+    /// The smallest reduction over the critical speeds and their elastic modes for a weight `w`
+    /// (the LQ gain scheduled: designed at each critical speed), or why there is none.
+    fn worst(&self, crit: &CriticalSpeeds, w: f64) -> Result<Result<f64, String>, DesignError> {
+        if crit.speeds_hz.is_empty() {
+            return Ok(Err(
+                "no elastic critical speed in the speed range: no resonance to reduce".into(),
+            ));
+        }
+        let mut worst = f64::INFINITY;
+        for (i, a) in crit.augmented.iter().enumerate() {
+            let k = self.lq_at(a, w)?.k;
+            let lq = respond(a.closed_system(Some(&k))?, &crit.hz)?;
+            if crit.modes_hz[i].is_empty() {
+                return Ok(Err(format!(
+                    "no elastic mode of the EROM found at the critical speed {:.1} Hz",
+                    crit.speeds_hz[i]
+                )));
+            }
+            for &f in &crit.modes_hz[i] {
+                let (lo, hi) = self.band(f);
+                let r = db(
+                    peak_in(&crit.hz, &crit.pid[i], lo, hi),
+                    peak_in(&crit.hz, &lq, lo, hi),
+                );
+                if !r.is_finite() {
+                    return Ok(Err(format!(
+                        "the resonance of the {f:.1} Hz mode at the critical speed {:.1} Hz has no finite peak in {lo:.1}-{hi:.1} Hz (outside the response grid, or not finite)",
+                        crit.speeds_hz[i]
+                    )));
+                }
+                worst = worst.min(r);
+            }
+        }
+        Ok(Ok(worst))
+    }
+
+    /// Stage 2: the LQ weight, given (`[controller.lq] weight`) or the smallest power of ten in
+    /// the search range that reaches the target reduction (else the best found).
+    pub fn choose_weight(&self, crit: &CriticalSpeeds) -> Result<WeightChoice, DesignError> {
+        let target = self.options.target_reduction_db;
+        let mut search = Vec::new();
+        let verdict = |r: &Result<f64, String>| match r {
+            Ok(v) if *v >= target => None,
+            Ok(v) => Some(format!(
+                "the smallest reduction is {v:.1} dB, below the {target} dB target"
+            )),
+            Err(why) => Some(why.clone()),
+        };
+        if let Some(w) = self.spec.controller.lq.weight {
+            let r = self.worst(crit, w)?;
+            search.push((w, r.clone().ok()));
+            let unmet = verdict(&r);
+            return Ok(WeightChoice {
+                weight: w,
+                search,
+                met: unmet.is_none(),
+                unmet,
             });
         }
-        responses.push(r);
+        let [e0, e1] = self.options.weight_exponents;
+        let mut best: Option<(f64, Result<f64, String>)> = None;
+        for e in e0..=e1 {
+            let w = 10f64.powi(e);
+            // A weight whose Riccati equation has no stabilising solution is skipped.
+            let Ok(r) = self.worst(crit, w) else { continue };
+            search.push((w, r.clone().ok()));
+            if let Err(why) = &r {
+                // Not measurable: no weight will be.
+                return Ok(WeightChoice {
+                    weight: w,
+                    search,
+                    met: false,
+                    unmet: Some(why.clone()),
+                });
+            }
+            let better = match (&best, &r) {
+                (None, _) => true,
+                (Some((_, Ok(b))), Ok(v)) => v > b,
+                _ => false,
+            };
+            let reached = verdict(&r).is_none();
+            if better || reached {
+                best = Some((w, r));
+            }
+            if reached {
+                break;
+            }
+        }
+        let Some((weight, r)) = best else {
+            return Err(CareError::NotStabilising.into());
+        };
+        let unmet = verdict(&r).map(|why| {
+            format!("{why} for every weight 1e{e0}..1e{e1}; weight {weight:e} gave the largest")
+        });
+        Ok(WeightChoice {
+            weight,
+            search,
+            met: unmet.is_none(),
+            unmet,
+        })
     }
 
-    let s_hz = log_grid(1.0, 2000.0, 1500);
-    let na = ctx.axes.len();
-    let (mut sens_pid, mut sens_lq) = (vec![0.0f64; na], vec![0.0f64; na]);
-    let mut curves = Vec::new();
-    let k0 = lq_at(&aug0, weight)?.k;
-    for (i, (a, k)) in std::iter::once((&aug0, &k0))
-        .chain(crit_aug.iter().zip(&crit_k))
-        .enumerate()
-    {
-        let ck = &a.c + k;
-        let sp = sensitivity(&a.closed(None), &a.b_u, &a.c, &s_hz)?;
-        let sl = sensitivity(&a.closed(Some(k)), &a.b_u, &ck, &s_hz)?;
-        for k in 0..na {
-            sens_pid[k] = sens_pid[k].max(sp[k].iter().copied().fold(0.0, f64::max));
-            sens_lq[k] = sens_lq[k].max(sl[k].iter().copied().fold(0.0, f64::max));
-        }
-        if i == 0 {
-            curves = sl;
-        }
+    /// Stage 3: the LQ gain and the Kalman gain scheduled at the speed of `a`.
+    pub fn scheduled(
+        &self,
+        a: &Augmented,
+        weight: f64,
+    ) -> Result<(Mat<f64>, Mat<f64>), DesignError> {
+        let k = self.lq_at(a, weight)?.k;
+        let (l, _) = kalman_gain(
+            a,
+            self.options.kalman_force_noise_n,
+            self.options.kalman_sensor_noise_m,
+        )?;
+        Ok((k, l))
     }
-    Ok(Design {
-        axes: ctx.axes,
-        filter: ctx.filter,
-        pids: ctx.pids,
-        gains,
-        gains_tuned: tuned,
-        lq,
-        kalman,
-        kalman_residual,
-        critical_speeds_hz,
-        rigid_modes_hz,
-        campbell_pid,
-        campbell_lq,
-        campbell_lqg,
-        responses,
-        reductions,
-        rigid_change_db,
-        sensitivity_pid: sens_pid,
-        sensitivity_lq: sens_lq,
-        sensitivity_hz: s_hz,
-        sensitivity_curves: curves,
-        weight_search,
-        weight_met,
-        lq_problem,
-    })
+
+    fn response(
+        &self,
+        a: &Augmented,
+        speed_hz: f64,
+        kind: ResponseKind,
+        weight: f64,
+        hz: &[f64],
+    ) -> Result<(Response, Mat<f64>), DesignError> {
+        let (k, l) = self.scheduled(a, weight)?;
+        let r = Response {
+            speed_hz,
+            kind,
+            input: a.disturbances.first().cloned().unwrap_or_default(),
+            output: self
+                .axes
+                .first()
+                .map(|x| x.sensor_signal.clone())
+                .unwrap_or_default(),
+            frequency_hz: hz.to_vec(),
+            pid: respond(a.closed_system(None)?, hz)?,
+            lq: respond(a.closed_system(Some(&k))?, hz)?,
+            lqg: respond(lqg_closed(a, a, &k, &l)?, hz)?,
+        };
+        Ok((r, k))
+    }
+
+    /// Stage 4: the closed-loop analyses with the chosen weight.
+    pub fn analyse(
+        self,
+        crit: &CriticalSpeeds,
+        weight: WeightChoice,
+        speeds_hz: &[f64],
+    ) -> Result<Design, DesignError> {
+        let w = weight.weight;
+        let opts = &self.options;
+        let aug0 = self.augmented(0.0)?;
+        let rest = closed_loop_modes(&aug0.closed(None))?.0;
+        let floor = 0.25 * self.spec.controller.pid.rigid_targets_hz[0];
+        let rigid_modes_hz: Vec<f64> = distinct(&rest)
+            .iter()
+            .filter(|m| m.frequency_hz > floor)
+            .take(2)
+            .map(|m| m.frequency_hz)
+            .collect();
+        let r_in = self.spec.controller.lq.input_weight;
+        let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
+        let lq = self.lq_at(&aug_d, w)?;
+        let lq_problem = lq_problem(&aug_d, &elastic_weights(&aug_d, &self.elastic)?, w, r_in);
+        let (kalman, kalman_residual) = kalman_gain(
+            &aug_d,
+            opts.kalman_force_noise_n,
+            opts.kalman_sensor_noise_m,
+        )?;
+
+        let mut campbell_pid = Vec::new();
+        let mut campbell_lq = Vec::new();
+        let mut campbell_lqg = Vec::new();
+        for &s in speeds_hz {
+            let a = self.augmented(s)?;
+            let (k, l) = self.scheduled(&a, w)?;
+            campbell_pid.push(self.point(s, &a.closed(None))?);
+            campbell_lq.push(self.point(s, &a.closed(Some(&k)))?);
+            campbell_lqg.push(self.point(s, &lqg_closed(&a, &a, &k, &l)?.a().to_owned())?);
+        }
+
+        let hz = &crit.hz;
+        let mut responses = Vec::new();
+        for &s in &opts.response_speeds_hz {
+            let a = self.augmented(s)?;
+            responses.push(self.response(&a, s, ResponseKind::Reference, w, hz)?.0);
+        }
+        let mut reductions = Vec::new();
+        let mut rigid_change_db = Vec::new();
+        let rigid_band_hz = [
+            opts.rigid_band[0] * rigid_modes_hz.first().copied().unwrap_or(0.0),
+            opts.rigid_band[1] * rigid_modes_hz.last().copied().unwrap_or(0.0),
+        ];
+        let mut crit_k = Vec::new();
+        for (i, a) in crit.augmented.iter().enumerate() {
+            let (r, k) = self.response(a, crit.speeds_hz[i], ResponseKind::CriticalSpeed, w, hz)?;
+            crit_k.push(k);
+            let [lo, hi] = rigid_band_hz;
+            rigid_change_db.push((
+                r.speed_hz,
+                db(peak_in(hz, &r.lq, lo, hi), peak_in(hz, &r.pid, lo, hi)),
+            ));
+            for &f in &crit.modes_hz[i] {
+                let (lo, hi) = self.band(f);
+                let (p, l, g) = (
+                    peak_in(hz, &r.pid, lo, hi),
+                    peak_in(hz, &r.lq, lo, hi),
+                    peak_in(hz, &r.lqg, lo, hi),
+                );
+                reductions.push(PeakReduction {
+                    critical_speed_hz: r.speed_hz,
+                    mode_hz: f,
+                    pid_peak: p,
+                    lq_peak: l,
+                    lqg_peak: g,
+                    reduction_db: db(p, l),
+                    lqg_reduction_db: db(p, g),
+                });
+            }
+            responses.push(r);
+        }
+
+        let [s0, s1] = opts.sensitivity_grid_hz;
+        let s_hz = log_grid(s0, s1, opts.sensitivity_points);
+        let na = self.axes.len();
+        let (mut sens_pid, mut sens_lq) = (vec![0.0f64; na], vec![0.0f64; na]);
+        let mut curves = Vec::new();
+        let k0 = self.lq_at(&aug0, w)?.k;
+        for (i, (a, k)) in std::iter::once((&aug0, &k0))
+            .chain(crit.augmented.iter().zip(&crit_k))
+            .enumerate()
+        {
+            let ck = &a.c + k;
+            let sp = sensitivity(&a.closed(None), &a.b_u, &a.c, &s_hz)?;
+            let sl = sensitivity(&a.closed(Some(k)), &a.b_u, &ck, &s_hz)?;
+            for k in 0..na {
+                sens_pid[k] = sens_pid[k].max(sp[k].iter().copied().fold(0.0, f64::max));
+                sens_lq[k] = sens_lq[k].max(sl[k].iter().copied().fold(0.0, f64::max));
+            }
+            if i == 0 {
+                curves = sl;
+            }
+        }
+        Ok(Design {
+            options: self.options.clone(),
+            axes: self.axes,
+            filter: self.filter,
+            pids: self.pids,
+            gains: self.gains,
+            gains_tuned: self.gains_tuned,
+            rigid_targets_hz: self.spec.controller.pid.rigid_targets_hz,
+            lq,
+            kalman,
+            kalman_residual,
+            critical_speeds_hz: crit.speeds_hz.clone(),
+            rigid_modes_hz,
+            campbell_pid,
+            campbell_lq,
+            campbell_lqg,
+            responses,
+            reductions,
+            rigid_change_db,
+            rigid_band_hz,
+            sensitivity_pid: sens_pid,
+            sensitivity_lq: sens_lq,
+            sensitivity_hz: s_hz,
+            sensitivity_curves: curves,
+            weight,
+            lq_problem,
+        })
+    }
 }
 
-/// Speeds for the open-loop Campbell that gives the critical speeds: 0 to max in 2 Hz steps.
-fn log_free(max_hz: f64) -> Vec<f64> {
-    let n = ((max_hz / 2.0).ceil() as usize).max(2);
+/// Speeds for the open-loop Campbell that gives the critical speeds: 0 to max in steps of about
+/// `step_hz` (a linear grid).
+fn campbell_grid(max_hz: f64, step_hz: f64) -> Vec<f64> {
+    let n = ((max_hz / step_hz).ceil() as usize).max(2);
     (0..=n).map(|i| max_hz * i as f64 / n as f64).collect()
 }
-
 impl Design {
     /// ISO 14839-3 zones of the PID+LQ sensitivity peaks.
     pub fn zones(&self) -> Vec<char> {

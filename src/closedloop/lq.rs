@@ -11,9 +11,11 @@
 //! in the LQ term: `U = −y − K_fh X_fh − K_p x̂`.
 
 use super::augmented::Augmented;
-use crate::erom::LinearErom;
+use crate::erom::{Direction, LinearErom};
 use crate::linalg::care::lqr;
 use crate::linalg::CareError;
+use crate::plant::velocity_state;
+use crate::statespace::{StateSpace, StateSpaceError};
 use faer::Mat;
 
 /// An LQ design.
@@ -26,24 +28,22 @@ pub struct LqDesign {
     pub weight: f64,
 }
 
-/// The plant-state offsets of the elastic coordinates and their weights `(index, weight)`.
+/// The elastic modal displacements and velocities of the plant, found by name in `aug`, and
+/// their weights `(index, weight)`: `μ_r ω_r²` (strain energy) and `μ_r` (kinetic energy).
+/// `modal`: `(μ_r, ω_r)` per retained mode, modal mass kg and frequency rad/s.
 pub fn elastic_weights(
     aug: &Augmented,
-    lin: &LinearErom,
     modal: &[(f64, f64)],
-) -> Vec<(usize, f64)> {
-    let off = aug.n_f + aug.n_h;
-    let ndof = lin.n_dof();
-    let p = ndof / 2;
+) -> Result<Vec<(usize, f64)>, StateSpaceError> {
     let mut w = Vec::new();
-    for plane in 0..2 {
+    for dir in [Direction::X, Direction::Y] {
         for (r, (mu, omega)) in modal.iter().enumerate() {
-            let q = off + plane * p + 2 + r;
-            w.push((q, mu * omega * omega));
-            w.push((q + ndof, *mu));
+            let q = LinearErom::modal_coordinate(dir, r);
+            w.push((aug.state_index(&q)?, mu * omega * omega));
+            w.push((aug.state_index(&velocity_state(&q))?, *mu));
         }
     }
-    w
+    Ok(w)
 }
 
 /// The LQ problem `(A − B_U C, B_U, Q, R)` with `Q = weight · diag(...)`, `R = r I`.
@@ -74,67 +74,88 @@ pub fn design_lq(
     })
 }
 
-/// The Kalman gain `L` of the plant part of `aug` (designed on `design`, the augmented system
-/// at the design speed), with force noise `sigma_f` (N) and sensor noise `sigma_y` (m).
+/// The plant part of `aug`: `(A_p, C_p, B_d)` on the plant states.
+fn plant_part(aug: &Augmented) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let ps = &aug.plant_states;
+    let ap = Mat::from_fn(ps.len(), ps.len(), |i, j| aug.a[(ps[i], ps[j])]);
+    let cp = Mat::from_fn(aug.c.nrows(), ps.len(), |i, j| aug.c[(i, ps[j])]);
+    let bd = Mat::from_fn(ps.len(), aug.b_d.ncols(), |i, j| aug.b_d[(ps[i], j)]);
+    (ap, cp, bd)
+}
+
+/// The Kalman gain `L` of the plant part of `design` (the augmented system at the design
+/// speed), with force noise `sigma_f_n` (N) and sensor noise `sigma_y_m` (m).
 pub fn kalman_gain(
     design: &Augmented,
-    sigma_f: f64,
-    sigma_y: f64,
+    sigma_f_n: f64,
+    sigma_y_m: f64,
 ) -> Result<(Mat<f64>, f64), CareError> {
-    let off = design.n_f + design.n_h;
-    let np = design.n_p;
-    let ap = design.a.submatrix(off, off, np, np).to_owned();
-    let cp = design.c.submatrix(0, off, design.c.nrows(), np).to_owned();
-    let bd = design
-        .b_d
-        .submatrix(off, 0, np, design.b_d.ncols())
-        .to_owned();
-    let w = &bd * bd.transpose() * (sigma_f * sigma_f);
+    let (ap, cp, bd) = plant_part(design);
+    let w = &bd * bd.transpose() * (sigma_f_n * sigma_f_n);
     let ny = cp.nrows();
-    let v = Mat::from_fn(ny, ny, |i, j| if i == j { sigma_y * sigma_y } else { 0.0 });
+    let v = Mat::from_fn(
+        ny,
+        ny,
+        |i, j| {
+            if i == j {
+                sigma_y_m * sigma_y_m
+            } else {
+                0.0
+            }
+        },
+    );
     let care = lqr(ap.transpose(), cp.transpose(), w.as_ref(), v.as_ref())?;
     // care.k = V⁻¹ C P  →  L = (V⁻¹ C P)ᵀ = P Cᵀ V⁻¹
     Ok((care.k.transpose().to_owned(), care.residual))
 }
 
-/// The LQG closed loop at the speed of `aug` (states `(X, x̂)`), with the observer `l` and the
-/// observer model `model` (the augmented system at the design speed).
-pub fn lqg_closed(aug: &Augmented, model: &Augmented, k: &Mat<f64>, l: &Mat<f64>) -> Mat<f64> {
+/// The LQG closed loop at the speed of `aug`, states `(X, x̂)`, from the disturbance inputs to the
+/// axis sensor signals. The observer runs on `model` (the augmented system at the design speed)
+/// and is driven by the axis currents `i = C_i X + D_i U` and the sensor signals `y = C X`:
+///
+/// ```text
+/// U = −y − K_c X − K_p x̂                      (K_c: K on the controller-side states, K_p: on the plant's)
+/// Ẋ  = (A − B_U (C + K_c)) X − B_U K_p x̂
+/// x̂̇ = (B_i C_i − B_i D_i (C + K_c) + L C) X + (A_p − L C_p − B_i D_i K_p) x̂
+/// ```
+pub fn lqg_closed(
+    aug: &Augmented,
+    model: &Augmented,
+    k: &Mat<f64>,
+    l: &Mat<f64>,
+) -> Result<StateSpace, StateSpaceError> {
     let n = aug.n_states();
-    let off = aug.n_f + aug.n_h;
-    let np = aug.n_p;
-    let mut k_fh = k.clone();
+    let ps = &aug.plant_states;
+    let np = ps.len();
+    let mut k_c = k.clone();
     for i in 0..k.nrows() {
-        for j in off..n {
-            k_fh[(i, j)] = 0.0;
+        for &j in ps {
+            k_c[(i, j)] = 0.0;
         }
     }
-    let k_p = k.submatrix(0, off, k.nrows(), np).to_owned();
-    let top_left = aug.closed(Some(&k_fh));
+    let k_p = Mat::from_fn(k.nrows(), np, |i, j| k[(i, ps[j])]);
+    let (ap_m, cp_m, _) = plant_part(model);
+    let ck = &aug.c + &k_c;
+    let top_left = &aug.a - &aug.b_u * &ck;
     let top_right = -(&aug.b_u * &k_p);
-    let ap_m = model.a.submatrix(off, off, np, np).to_owned();
-    let cp_m = model.c.submatrix(0, off, model.c.nrows(), np).to_owned();
-    let drive = model.a.submatrix(off, 0, np, off).to_owned(); // B_i (D_h C_f, C_h)
-    let cp = aug.c.submatrix(0, off, aug.c.nrows(), np).to_owned();
-    let lc = l * &cp;
-    let obs = &ap_m - l * &cp_m;
-    let mut a = Mat::zeros(n + np, n + np);
-    for i in 0..n {
-        for j in 0..n {
-            a[(i, j)] = top_left[(i, j)];
-        }
-        for j in 0..np {
-            a[(i, n + j)] = top_right[(i, j)];
-        }
-    }
-    for i in 0..np {
-        for j in 0..off {
-            a[(n + i, j)] = drive[(i, j)];
-        }
-        for j in 0..np {
-            a[(n + i, off + j)] = lc[(i, j)];
-            a[(n + i, n + j)] = obs[(i, j)];
-        }
-    }
-    a
+    let bi_di = &model.b_i * &model.d_i;
+    let bottom_left = &model.b_i * &model.c_i - &bi_di * &ck + l * &aug.c;
+    let bottom_right = &ap_m - l * &cp_m - &bi_di * &k_p;
+    let a = Mat::from_fn(n + np, n + np, |i, j| match (i < n, j < n) {
+        (true, true) => top_left[(i, j)],
+        (true, false) => top_right[(i, j - n)],
+        (false, true) => bottom_left[(i - n, j)],
+        (false, false) => bottom_right[(i - n, j - n)],
+    });
+    let nd = aug.b_d.ncols();
+    let b = Mat::from_fn(n + np, nd, |i, j| if i < n { aug.b_d[(i, j)] } else { 0.0 });
+    let ny = aug.c.nrows();
+    let c = Mat::from_fn(ny, n + np, |i, j| if j < n { aug.c[(i, j)] } else { 0.0 });
+    let mut states = aug.states.clone();
+    states.extend(ps.iter().map(|&j| format!("hat_{}", aug.states[j])));
+    let outputs: Vec<String> = aug.system.outputs()[..ny].to_vec();
+    StateSpace::new(a, b, c, Mat::zeros(ny, nd), None)?
+        .with_state_names(&states)?
+        .with_input_names(&aug.disturbances)?
+        .with_output_names(&outputs)
 }

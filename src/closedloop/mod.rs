@@ -9,8 +9,11 @@ mod lq;
 mod thrust;
 mod tuning;
 
-pub use augmented::{axes, Augmented, Axis};
-pub use design::{design, Design, DesignError, PeakReduction, Response, SpeedPoint};
+pub use augmented::{axes, Augmented, Axis, AxisPath};
+pub use design::{
+    design, design_with, CriticalSpeeds, Design, DesignError, DesignOptions, Designer,
+    PeakReduction, Response, ResponseKind, SpeedPoint, WeightChoice,
+};
 pub use lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};
 pub use tuning::{pids_for, tune, TuningError};

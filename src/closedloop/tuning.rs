@@ -22,19 +22,65 @@ pub enum TuningError {
     },
     #[error("the closed loop has no oscillating modes to tune")]
     NoModes,
+    #[error("the PID gains {gains:?} A/m place the rigid modes at the targets {targets:?} Hz but the loop at rest is unstable: its pole at {pole_re:.3} {pole_im:+.3}i /s has a positive real part; {cause}")]
+    Unstable {
+        targets: [f64; 2],
+        gains: Vec<f64>,
+        pole_re: f64,
+        pole_im: f64,
+        cause: String,
+    },
+    #[error("{ambs} AMB(s) and {sensors} sensor(s): levitating the 4 rigid-body DOF (2 translations, 2 tilts) needs at least 2 AMBs and 2 sensors at distinct stations")]
+    TooFewAxes { ambs: usize, sensors: usize },
 }
 
-/// One gain per AMB → one lead-lag per axis.
-pub fn pids_for(spec: &PidSpec, axes: &[Axis], ambs: &[String], gains: &[f64]) -> Vec<LeadLag> {
+/// The root cause of an unstable tuned loop: the static condition `k_i K > k_s` per AMB, else
+/// a mode the PIDs do not damp (an elastic mode between an AMB and its sensor, non-collocated).
+fn instability_cause(rotor: &RotorSpec, gains: &[f64]) -> String {
+    for (a, g) in rotor.ambs.iter().zip(gains) {
+        if a.current_gain * g <= a.negative_stiffness {
+            return format!(
+                "at AMB {}, k_i K = {:.3e} N/m is not above k_s = {:.3e} N/m (the static condition): raise the rigid-mode targets or k_i, or lower k_s",
+                a.name,
+                a.current_gain * g,
+                a.negative_stiffness
+            );
+        }
+    }
+    "k_i K > k_s holds at every AMB: an elastic mode is destabilised (sensor and AMB not collocated, or too little phase lead at that mode): move the sensor nearer the AMB, or change the lead-lag or the targets".into()
+}
+
+/// The pole of largest real part of the PID loop at rest.
+fn rightmost_pole(aug: &Augmented) -> Option<c64> {
+    crate::linalg::balance::balanced_eigenvalues(aug.closed(None).as_ref())
+        .ok()?
+        .into_iter()
+        .max_by(|a, b| a.re.total_cmp(&b.re))
+}
+
+/// One gain per AMB → one lead-lag per axis (the gain of the axis' AMB; with fewer gains than
+/// AMBs, the last gain).
+pub fn pids_for(spec: &PidSpec, axes: &[Axis], gains: &[f64]) -> Vec<LeadLag> {
     axes.iter()
-        .map(|ax| {
-            let a = ambs
-                .iter()
-                .position(|n| ax.name.starts_with(&format!("{n}_")))
-                .unwrap_or(0);
-            LeadLag::new(spec, gains[a.min(gains.len() - 1)])
-        })
+        .map(|ax| LeadLag::new(spec, gains[ax.amb_index.min(gains.len() - 1)]))
         .collect()
+}
+
+/// The rigid rotor has 4 lateral DOF: it needs 2 AMBs (4 axes) and 2 sensor stations.
+pub fn check_axes(rotor: &RotorSpec) -> Result<(), TuningError> {
+    let mut z: Vec<f64> = rotor.sensors.iter().map(|s| s.z).collect();
+    z.sort_by(f64::total_cmp);
+    z.dedup();
+    let mut za: Vec<f64> = rotor.ambs.iter().map(|a| a.z).collect();
+    za.sort_by(f64::total_cmp);
+    za.dedup();
+    if za.len() < 2 || z.len() < 2 {
+        return Err(TuningError::TooFewAxes {
+            ambs: rotor.ambs.len(),
+            sensors: rotor.sensors.len(),
+        });
+    }
+    Ok(())
 }
 
 /// The two lowest closed-loop modes above a quarter of the lowest target: the rigid modes (the
@@ -44,10 +90,9 @@ fn lowest_two(
     axes: &[Axis],
     filter: &SensorFilter,
     spec: &PidSpec,
-    ambs: &[String],
     gains: &[f64],
 ) -> Option<Vec<f64>> {
-    let aug = Augmented::new(plant, axes, filter, &pids_for(spec, axes, ambs, gains));
+    let aug = Augmented::new(plant, axes, filter, &pids_for(spec, axes, gains)).ok()?;
     let (modes, _) = closed_loop_modes(&aug.closed(None)).ok()?;
     let floor = 0.25 * spec.rigid_targets_hz[0];
     let d: Vec<_> = distinct(&modes)
@@ -66,6 +111,7 @@ pub fn tune(
     mass: f64,
 ) -> Result<Vec<f64>, TuningError> {
     let spec = &rotor.controller.pid;
+    check_axes(rotor)?;
     let ambs: Vec<String> = rotor.ambs.iter().map(|a| a.name.clone()).collect();
     let targets = spec.rigid_targets_hz;
     let w = 2.0 * PI * targets[0];
@@ -87,7 +133,7 @@ pub fn tune(
     let nt = ambs.len().min(2);
     let eval = |x: &[f64]| -> Option<Vec<f64>> {
         let g: Vec<f64> = x.iter().map(|v| v.exp()).collect();
-        lowest_two(plant_at_rest, axes, filter, spec, &ambs, &g)
+        lowest_two(plant_at_rest, axes, filter, spec, &g)
             .map(|f| (0..nt).map(|i| (f[i] / targets[i]).ln()).collect())
     };
     let mut last = vec![];
@@ -95,7 +141,20 @@ pub fn tune(
         let r = eval(&x).ok_or(TuningError::NoModes)?;
         last = r.iter().zip(targets).map(|(v, t)| t * v.exp()).collect();
         if r.iter().all(|v| v.abs() < 1e-9) {
-            return Ok(x.iter().map(|v| v.exp()).collect());
+            let gains: Vec<f64> = x.iter().map(|v| v.exp()).collect();
+            // A tuning that reports success has checked stability.
+            let aug = Augmented::new(plant_at_rest, axes, filter, &pids_for(spec, axes, &gains))
+                .map_err(|_| TuningError::NoModes)?;
+            if let Some(p) = rightmost_pole(&aug).filter(|p| p.re >= 0.0) {
+                return Err(TuningError::Unstable {
+                    targets,
+                    cause: instability_cause(rotor, &gains),
+                    gains,
+                    pole_re: p.re,
+                    pole_im: p.im,
+                });
+            }
+            return Ok(gains);
         }
         // Jacobian by forward differences in log gain.
         let h = 1e-5;

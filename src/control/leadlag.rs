@@ -107,6 +107,15 @@ impl SensorFilter {
         (a, b, c, Mat::zeros(1, 1))
     }
 
+    /// As a state-space system (m → m), states `filter_<axis>`, `dfilter_<axis>`.
+    pub fn state_space(&self, axis: &str) -> Result<StateSpace, StateSpaceError> {
+        let (a, b, c, d) = self.matrices();
+        StateSpace::new(a, b, c, d, None)?
+            .with_state_names(&[format!("filter_{axis}"), format!("dfilter_{axis}")])?
+            .with_input_names(&[format!("u_{axis}")])?
+            .with_output_names(&[format!("e_{axis}")])
+    }
+
     pub fn transfer(&self, s: c64) -> c64 {
         let w = self.omega;
         c64::new(w * w, 0.0) / (s * s + s * (2.0 * self.damping * w) + w * w)

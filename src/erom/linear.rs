@@ -90,9 +90,9 @@ impl LinearErom {
             _ => 0.0,
         });
         let mut coordinates = vec!["x_A".to_string(), "phi_A".to_string()];
-        coordinates.extend((1..=n).map(|r| format!("q_x{r}")));
+        coordinates.extend((0..n).map(|r| Self::modal_coordinate(Direction::X, r)));
         coordinates.extend(["y_A".to_string(), "psi_A".to_string()]);
-        coordinates.extend((1..=n).map(|r| format!("q_y{r}")));
+        coordinates.extend((0..n).map(|r| Self::modal_coordinate(Direction::Y, r)));
         Self {
             m: both(&mp),
             g,
@@ -104,6 +104,16 @@ impl LinearErom {
             shapes: erom.modes.iter().map(|m| m.shape.clone()).collect(),
             mesh: erom.mesh.clone(),
         }
+    }
+
+    /// The name of the elastic modal coordinate of retained mode `r` (from 0) in one plane:
+    /// `q_x1`, `q_y1`, ...
+    pub fn modal_coordinate(dir: Direction, r: usize) -> String {
+        let plane = match dir {
+            Direction::X => "x",
+            Direction::Y => "y",
+        };
+        format!("q_{plane}{}", r + 1)
     }
 
     /// Number of coordinates, `2 (2 + n)`.

@@ -44,6 +44,19 @@ pub(crate) struct RawController {
     pub pid: Option<RawPid>,
     pub filter: Option<RawFilter>,
     pub lq: Option<RawLq>,
+    pub design: Option<RawDesign>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDesign {
+    pub peak_band: Option<S<Vec<S<f64>>>>,
+    pub target_reduction_db: Option<S<f64>>,
+    pub weight_range: Option<S<Vec<S<f64>>>>,
+    pub response_speeds_hz: Option<S<Vec<S<f64>>>>,
+    pub kalman_force_noise: Option<S<f64>>,
+    pub kalman_sensor_noise: Option<S<f64>>,
+    pub rigid_band: Option<S<Vec<S<f64>>>>,
 }
 
 #[derive(Debug, Deserialize)]

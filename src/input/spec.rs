@@ -286,12 +286,62 @@ pub struct ThrustSpec {
     pub mass: Option<f64>,
 }
 
+/// The numbers of the control design (`[controller.design]`): bands, goals and grids of the
+/// weight search and of the analyses. The defaults are the paper's reading (method.md §5-6).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DesignOptions {
+    /// Band around an elastic mode frequency where its resonance peak is looked for, as
+    /// fractions of the mode frequency `[low, high]`.
+    pub peak_band: [f64; 2],
+    /// The reduction of every elastic peak at every critical speed the LQ weight aims at, dB.
+    pub target_reduction_db: f64,
+    /// The LQ weights tried, `10^e` for `e` from the first to the second exponent.
+    pub weight_exponents: [i32; 2],
+    /// Spin speeds of the reference responses (PID alone drawn), Hz.
+    pub response_speeds_hz: Vec<f64>,
+    /// Kalman filter process noise (force at each AMB station), N.
+    pub kalman_force_noise_n: f64,
+    /// Kalman filter sensor noise, m.
+    pub kalman_sensor_noise_m: f64,
+    /// Band of the rigid modes, as fractions `[low, high]` of the lowest and highest
+    /// closed-loop rigid modes at rest.
+    pub rigid_band: [f64; 2],
+    /// Frequency grid of the responses `[from, to]` Hz and its point count (logarithmic).
+    pub response_grid_hz: [f64; 2],
+    pub response_points: usize,
+    /// Frequency grid of the sensitivity functions.
+    pub sensitivity_grid_hz: [f64; 2],
+    pub sensitivity_points: usize,
+    /// Speed step of the open-loop Campbell diagram that gives the critical speeds, Hz.
+    pub critical_speed_step_hz: f64,
+}
+
+impl Default for DesignOptions {
+    fn default() -> Self {
+        Self {
+            peak_band: [0.85, 1.15],
+            target_reduction_db: 10.0,
+            weight_exponents: [-8, 12],
+            response_speeds_hz: vec![0.0, 30.0],
+            kalman_force_noise_n: 1.0,
+            kalman_sensor_noise_m: 1e-6,
+            rigid_band: [0.7, 1.3],
+            response_grid_hz: [1.0, 1000.0],
+            response_points: 2000,
+            sensitivity_grid_hz: [1.0, 2000.0],
+            sensitivity_points: 1500,
+            critical_speed_step_hz: 2.0,
+        }
+    }
+}
+
 /// The `[controller]` tables.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ControllerSpec {
     pub pid: PidSpec,
     pub filter: FilterSpec,
     pub lq: LqSpec,
+    pub design: DesignOptions,
 }
 
 /// A validated rotor description.

@@ -601,5 +601,66 @@ fn controller(c: &Checker, raw: &RawFile) -> R<ControllerSpec> {
             out.lq.design_speed_hz = c.non_negative(v, "controller.lq.design_speed_hz")?;
         }
     }
+    if let Some(d) = &ctl.design {
+        design(c, d, &mut out.design)?;
+    }
     Ok(out)
+}
+
+/// A list of finite numbers.
+fn list(c: &Checker, v: &S<Vec<S<f64>>>, key: &str) -> R<Vec<f64>> {
+    v.get_ref()
+        .iter()
+        .enumerate()
+        .map(|(i, x)| c.finite(x, &format!("{key}[{i}]")))
+        .collect()
+}
+
+/// An increasing pair of positive numbers.
+fn pair(c: &Checker, v: &S<Vec<S<f64>>>, key: &str) -> R<[f64; 2]> {
+    match list(c, v, key)?.as_slice() {
+        &[a, b] if a > 0.0 && a < b => Ok([a, b]),
+        _ => Err(c.err(
+            v.span(),
+            key,
+            "give two increasing positive numbers [low, high]",
+        )),
+    }
+}
+
+/// `[controller.design]`.
+fn design(c: &Checker, d: &super::raw::RawDesign, out: &mut DesignOptions) -> R<()> {
+    if let Some(v) = &d.peak_band {
+        out.peak_band = pair(c, v, "controller.design.peak_band")?;
+    }
+    if let Some(v) = &d.target_reduction_db {
+        out.target_reduction_db = c.positive(v, "controller.design.target_reduction_db")?;
+    }
+    if let Some(v) = &d.weight_range {
+        let key = "controller.design.weight_range";
+        let [lo, hi] = pair(c, v, key)?;
+        let (a, b) = (lo.log10(), hi.log10());
+        if a.fract() != 0.0 || b.fract() != 0.0 || a < -300.0 || b > 300.0 {
+            return Err(c.err(v.span(), key, "give two powers of ten, e.g. [1e-8, 1e12]"));
+        }
+        out.weight_exponents = [a as i32, b as i32];
+    }
+    if let Some(v) = &d.response_speeds_hz {
+        let key = "controller.design.response_speeds_hz";
+        let speeds = list(c, v, key)?;
+        if speeds.iter().any(|s| *s < 0.0) {
+            return Err(c.err(v.span(), key, "speeds must not be negative"));
+        }
+        out.response_speeds_hz = speeds;
+    }
+    if let Some(v) = &d.kalman_force_noise {
+        out.kalman_force_noise_n = c.positive(v, "controller.design.kalman_force_noise")?;
+    }
+    if let Some(v) = &d.kalman_sensor_noise {
+        out.kalman_sensor_noise_m = c.positive(v, "controller.design.kalman_sensor_noise")?;
+    }
+    if let Some(v) = &d.rigid_band {
+        out.rigid_band = pair(c, v, "controller.design.rigid_band")?;
+    }
+    Ok(())
 }

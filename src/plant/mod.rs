@@ -77,6 +77,11 @@ fn sensor_stations(spec: &RotorSpec) -> Vec<(f64, Direction)> {
         .collect()
 }
 
+/// The name of the plant state that is the velocity of coordinate `coordinate` (`dq_x1`).
+pub fn velocity_state(coordinate: &str) -> String {
+    format!("d{coordinate}")
+}
+
 /// Builds the plant at spin `speed` (rad/s) from the analytic linear EROM.
 pub fn rotor_plant(
     lin: &LinearErom,
@@ -115,7 +120,7 @@ pub fn rotor_plant(
     let pad =
         |t: &Mat<f64>| Mat::from_fn(t.nrows(), 2 * n, |i, j| if j < n { t[(i, j)] } else { 0.0 });
     let mut states: Vec<String> = lin.coordinates.clone();
-    states.extend(lin.coordinates.iter().map(|s| format!("d{s}")));
+    states.extend(lin.coordinates.iter().map(|s| velocity_state(s)));
     assemble(
         Mechanical {
             a,

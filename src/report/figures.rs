@@ -145,3 +145,95 @@ pub fn campbell(c: &Campbell, rotor: &str) -> Figure {
             .legend(true),
     )
 }
+
+/// Frequency responses of one input-output pair (log-log): one curve per `(label, magnitude,
+/// style)` over `hz`.
+pub fn frequency_response(
+    title: &str,
+    y_label: &str,
+    hz: &[f64],
+    curves: &[(&str, &[f64], Style)],
+) -> Figure {
+    let mut panel = Panel::new("frequency [Hz]", y_label).log_x().log_y();
+    for (i, (label, mag, style)) in curves.iter().enumerate() {
+        panel = panel.series(
+            Series::new(*label, hz.to_vec(), mag.to_vec())
+                .style(*style)
+                .color(i),
+        );
+    }
+    Figure::new(title).panel(panel.legend(true))
+}
+
+/// Closed-loop natural frequencies over spin speed, one point set per controller, with the 1×
+/// line (up to `f_max_hz`), and the smallest damping ratio per speed below.
+pub struct ClosedLoopCampbell<'a> {
+    pub speeds_hz: &'a [f64],
+    /// `(label, (speed, frequency) points, smallest damping ratio per speed)`.
+    pub controllers: Vec<(&'a str, Vec<(f64, f64)>, Vec<f64>)>,
+    pub f_max_hz: f64,
+}
+
+/// The closed-loop Campbell diagram (Fig. 8).
+pub fn closed_loop_campbell(title: &str, c: &ClosedLoopCampbell) -> Figure {
+    let s = c.speeds_hz.to_vec();
+    let mut panel = Panel::new("spin speed [Hz]", "closed-loop natural frequency [Hz]");
+    let mut damp = Panel::new("spin speed [Hz]", "smallest damping ratio");
+    for (i, (label, points, zeta)) in c.controllers.iter().enumerate() {
+        let (x, y): (Vec<f64>, Vec<f64>) =
+            points.iter().copied().filter(|p| p.1 < c.f_max_hz).unzip();
+        panel = panel.series(Series::new(*label, x, y).style(Style::Points).color(i));
+        damp = damp.series(Series::new(*label, s.clone(), zeta.clone()).color(i));
+    }
+    panel = panel
+        .series(Series::new("1×", s.clone(), s.clone()).color(BLACK_INDEX))
+        .y_range(0.0, c.f_max_hz);
+    Figure::new(title)
+        .panel(panel.legend(true))
+        .panel(damp.legend(true))
+        .size(1000, 900)
+}
+
+/// Sensitivity functions `|S|` (one curve per `(axis, values)` over `hz`) with the ISO 14839-3
+/// zone limits 3, 4, 5.
+pub fn sensitivity(
+    title: &str,
+    y_label: &str,
+    hz: &[f64],
+    curves: &[(String, Vec<f64>)],
+) -> Figure {
+    let mut sp = Panel::new("frequency [Hz]", y_label).log_x();
+    for (i, (name, c)) in curves.iter().enumerate() {
+        sp = sp.series(Series::new(name.clone(), hz.to_vec(), c.clone()).color(i));
+    }
+    let (lo, hi) = (
+        hz.first().copied().unwrap_or(1.0),
+        hz.last().copied().unwrap_or(1.0),
+    );
+    for (v, name) in [(3.0, "A/B"), (4.0, "B/C"), (5.0, "C/D")] {
+        sp = sp.series(
+            Series::new(format!("zone {name}"), vec![lo, hi], vec![v, v])
+                .style(Style::Dashed)
+                .color(BLACK_INDEX),
+        );
+    }
+    Figure::new(title).panel(sp.legend(true))
+}
+
+/// Bode diagram of a frequency response `h` over `hz`: gain in dB (`gain_label`) and phase.
+pub fn bode(title: &str, gain_label: &str, hz: &[f64], h: &[c64]) -> Figure {
+    let mag: Vec<f64> = h.iter().map(|v| 20.0 * v.norm().log10()).collect();
+    let ph: Vec<f64> = h.iter().map(|v| v.arg().to_degrees()).collect();
+    Figure::new(title)
+        .panel(
+            Panel::new("", gain_label)
+                .log_x()
+                .series(Series::new("|C|", hz.to_vec(), mag)),
+        )
+        .panel(
+            Panel::new("frequency [Hz]", "phase [deg]")
+                .log_x()
+                .series(Series::new("arg C", hz.to_vec(), ph)),
+        )
+        .size(1000, 800)
+}

@@ -65,6 +65,21 @@ impl HessenbergForm {
         let mut h = sys.a().to_owned();
         let mut b = sys.b().to_owned();
         let mut c = sys.c().to_owned();
+        // Diagonal balancing first, D⁻¹ A D, D⁻¹ B, C D with D in powers of 2 (exact): the
+        // transfer function is unchanged, and sI − A of an AMB loop (1e-6 m next to 1e4 A/m
+        // gains) loses far fewer digits.
+        if let Ok(bal) = crate::linalg::balance::balance(h.as_ref()) {
+            let d = &bal.scale;
+            h = bal.matrix;
+            for i in 0..n {
+                for j in 0..m {
+                    b[(i, j)] /= d[i];
+                }
+                for k in 0..p {
+                    c[(k, i)] *= d[i];
+                }
+            }
+        }
         if n > 2 {
             let par = faer::get_global_parallelism();
             let bs = recommended_block_size::<f64>(n - 1, n - 1);

@@ -132,7 +132,7 @@ fn augmented_system_equals_state_space_series() {
         .iter()
         .map(|g| LeadLag::new(&PidSpec::default(), *g))
         .collect();
-    let aug = Augmented::new(&plant, &ax, &filter, &pids);
+    let aug = Augmented::new(&plant, &ax, &filter, &pids).unwrap();
     assert_eq!(aug.n_states(), 36);
     // State-space algebra: append 4 filters, 4 PIDs; plant restricted to currents → sensors.
     let f1 = {

@@ -47,7 +47,7 @@ fn example_rotor_design() {
         "PID+LQG unstable at {:?}",
         unstable(&d.campbell_lqg)
     );
-    assert!(d.weight_met);
+    assert!(d.weight.met);
     for r in &d.reductions {
         assert!(r.reduction_db >= 10.0, "{r:?}");
     }

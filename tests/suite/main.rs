@@ -1,8 +1,10 @@
 //! All integration tests in one binary (one link against faer instead of one per file).
 
+mod closed_loop_blocks;
 mod common;
 mod control;
 mod design;
+mod design_failures;
 mod erom;
 mod example_rotor;
 mod fe_free_free;

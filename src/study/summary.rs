@@ -1,0 +1,149 @@
+//! The serialisable summary of a control design: what `ambrotor design --json` prints.
+
+use crate::closedloop::{Axis, Design, PeakReduction, SpeedPoint};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// A value per controller: PID alone, PID+LQ, PID+LQG.
+#[derive(Clone, Debug, Serialize)]
+pub struct Verdicts<T> {
+    pub pid: T,
+    pub lq: T,
+    pub lqg: T,
+}
+
+/// A rigid-band change at a critical speed.
+#[derive(Clone, Debug, Serialize)]
+pub struct RigidChange {
+    pub critical_speed_hz: f64,
+    pub change_db: f64,
+}
+
+/// One weight of the LQ weight search.
+#[derive(Clone, Debug, Serialize)]
+pub struct WeightTried {
+    pub weight: f64,
+    /// dB (None: not measurable, see `lq_weight_unmet`).
+    pub worst_reduction_db: Option<f64>,
+}
+
+/// The summary of a [`Design`].
+#[derive(Clone, Debug, Serialize)]
+pub struct DesignSummary {
+    pub rotor: String,
+    pub gains_a_per_m: Vec<f64>,
+    pub gains_tuned: bool,
+    /// The rigid-mode targets of the tuning, Hz (None: the gains were given).
+    pub rigid_targets_hz: Option<[f64; 2]>,
+    pub axes: Vec<Axis>,
+    pub critical_speeds_hz: Vec<f64>,
+    pub rigid_modes_hz: Vec<f64>,
+    /// PID+LQ stable at every speed.
+    pub stable: bool,
+    pub stable_pid: bool,
+    pub stable_lqg: bool,
+    pub unstable_speeds_hz: Verdicts<Vec<f64>>,
+    pub min_damping_ratio: Verdicts<f64>,
+    /// Largest |S| per axis, PID+LQ.
+    pub sensitivity_peaks: BTreeMap<String, f64>,
+    pub sensitivity_peaks_pid: Vec<f64>,
+    pub sensitivity_zones: Vec<String>,
+    pub peak_reduction_db: Vec<PeakReduction>,
+    pub rigid_band_hz: [f64; 2],
+    pub rigid_mode_change_db: Vec<RigidChange>,
+    pub lq_weight: f64,
+    pub lq_target_reduction_db: f64,
+    pub lq_weight_met: bool,
+    pub lq_weight_unmet: Option<String>,
+    pub lq_weight_search: Vec<WeightTried>,
+    /// K, one row per axis.
+    pub lq_gain: Vec<Vec<f64>>,
+    pub riccati_residual: f64,
+    pub kalman_riccati_residual: f64,
+    pub campbell: Verdicts<Vec<SpeedPoint>>,
+}
+
+fn unstable(points: &[SpeedPoint]) -> Vec<f64> {
+    points
+        .iter()
+        .filter(|p| !p.stable)
+        .map(|p| p.speed_hz)
+        .collect()
+}
+
+fn min_damping(points: &[SpeedPoint]) -> f64 {
+    points
+        .iter()
+        .flat_map(|p| p.modes.iter().map(|m| m.damping_ratio))
+        .fold(f64::INFINITY, f64::min)
+}
+
+impl DesignSummary {
+    pub fn new(rotor: &str, d: &Design) -> DesignSummary {
+        let unstable_speeds_hz = Verdicts {
+            pid: unstable(&d.campbell_pid),
+            lq: unstable(&d.campbell_lq),
+            lqg: unstable(&d.campbell_lqg),
+        };
+        let k = &d.lq.k;
+        DesignSummary {
+            rotor: rotor.to_string(),
+            gains_a_per_m: d.gains.clone(),
+            gains_tuned: d.gains_tuned,
+            rigid_targets_hz: d.gains_tuned.then_some(d.rigid_targets_hz),
+            axes: d.axes.clone(),
+            critical_speeds_hz: d.critical_speeds_hz.clone(),
+            rigid_modes_hz: d.rigid_modes_hz.clone(),
+            stable: unstable_speeds_hz.lq.is_empty(),
+            stable_pid: unstable_speeds_hz.pid.is_empty(),
+            stable_lqg: unstable_speeds_hz.lqg.is_empty(),
+            unstable_speeds_hz,
+            min_damping_ratio: Verdicts {
+                pid: min_damping(&d.campbell_pid),
+                lq: min_damping(&d.campbell_lq),
+                lqg: min_damping(&d.campbell_lqg),
+            },
+            sensitivity_peaks: d
+                .axes
+                .iter()
+                .zip(&d.sensitivity_lq)
+                .map(|(a, p)| (a.name.clone(), *p))
+                .collect(),
+            sensitivity_peaks_pid: d.sensitivity_pid.clone(),
+            sensitivity_zones: d.zones().iter().map(|z| z.to_string()).collect(),
+            peak_reduction_db: d.reductions.clone(),
+            rigid_band_hz: d.rigid_band_hz,
+            rigid_mode_change_db: d
+                .rigid_change_db
+                .iter()
+                .map(|&(s, v)| RigidChange {
+                    critical_speed_hz: s,
+                    change_db: v,
+                })
+                .collect(),
+            lq_weight: d.weight.weight,
+            lq_target_reduction_db: d.options.target_reduction_db,
+            lq_weight_met: d.weight.met,
+            lq_weight_unmet: d.weight.unmet.clone(),
+            lq_weight_search: d
+                .weight
+                .search
+                .iter()
+                .map(|&(w, r)| WeightTried {
+                    weight: w,
+                    worst_reduction_db: r,
+                })
+                .collect(),
+            lq_gain: (0..k.nrows())
+                .map(|i| (0..k.ncols()).map(|j| k[(i, j)]).collect())
+                .collect(),
+            riccati_residual: d.lq.residual,
+            kalman_riccati_residual: d.kalman_residual,
+            campbell: Verdicts {
+                pid: d.campbell_pid.clone(),
+                lq: d.campbell_lq.clone(),
+                lqg: d.campbell_lqg.clone(),
+            },
+        }
+    }
+}

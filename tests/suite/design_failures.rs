@@ -1,0 +1,65 @@
+//! Silent failures of the control design made loud (issue 10, item 6): each test failed before.
+
+use ambrotor::closedloop::{axes, design, pids_for, DesignError, TuningError};
+use ambrotor::erom::{Erom, LinearErom};
+use ambrotor::fe::FeModel;
+use ambrotor::input::parse_rotor;
+use ambrotor::plant::{rotor_plant, PlantKind};
+
+fn example_text() -> String {
+    std::fs::read_to_string("examples/seed_rotor.toml").unwrap()
+}
+
+/// With no elastic critical speed in the speed range the weight search has nothing to reduce:
+/// before, `worst` stayed +∞, the first weight (1e-8) was taken and reported as meeting 10 dB.
+#[test]
+fn no_critical_speed_is_not_a_met_target() {
+    let spec = parse_rotor(&example_text(), "seed_rotor.toml").unwrap();
+    let model = FeModel::new(&spec);
+    let d = design(&spec, &model, &[0.0, 10.0, 20.0]).unwrap();
+    assert!(
+        d.critical_speeds_hz.is_empty(),
+        "{:?}",
+        d.critical_speeds_hz
+    );
+    assert!(!d.weight.met);
+    let why = d.weight.unmet.clone().unwrap();
+    assert!(why.contains("no elastic critical speed"), "{why}");
+}
+
+/// AMBs named `A1` and `A1_top`: each axis gets its own AMB's gain (before, `A1_top_x` matched
+/// the prefix `A1_` and took A1's gain).
+#[test]
+fn amb_names_sharing_a_prefix_keep_their_gains() {
+    let text = example_text()
+        .replace("name = \"B2\"", "name = \"A1\"")
+        .replace("name = \"B6\"", "name = \"A1_top\"");
+    let spec = parse_rotor(&text, "prefix.toml").unwrap();
+    let model = FeModel::new(&spec);
+    let lin = LinearErom::new(&Erom::identify(&spec, &model).unwrap());
+    let plant = rotor_plant(&lin, &spec, 0.0, PlantKind::Amb).unwrap();
+    let ax = axes(&plant, &spec).unwrap();
+    let pids = pids_for(&spec.controller.pid, &ax, &[100.0, 200.0]);
+    for (a, p) in ax.iter().zip(&pids) {
+        let want = if a.amb == "A1" { 100.0 } else { 200.0 };
+        assert_eq!(p.gain, want, "{}", a.name);
+    }
+    assert_eq!(ax.iter().filter(|a| a.amb == "A1_top").count(), 2);
+}
+
+/// One AMB cannot levitate the 4 rigid DOF: said up front, before any tuning or Riccati
+/// numerics (before: an LQ "does not stabilise" error, or a PID tuning miss).
+#[test]
+fn one_amb_is_refused_with_the_root_cause() {
+    let text = example_text();
+    let start = text.find("[[amb]]\nname = \"B6\"").unwrap();
+    let end = start + text[start..].find("\n\n").unwrap();
+    let one = format!("{}{}", &text[..start], &text[end..]);
+    let spec = parse_rotor(&one, "one_amb.toml").unwrap();
+    assert_eq!(spec.ambs.len(), 1);
+    let model = FeModel::new(&spec);
+    match design(&spec, &model, &[0.0]) {
+        Err(DesignError::Tuning(TuningError::TooFewAxes { ambs: 1, .. })) => {}
+        other => panic!("{:?}", other.map(|d| d.gains)),
+    }
+}
