@@ -227,16 +227,16 @@ fn figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
     let campbell = figures::ClosedLoopCampbell {
         speeds_hz: &speeds,
         controllers: vec![
-            (
-                "PID",
-                frequencies(&d.campbell_pid),
-                smallest_damping(&d.campbell_pid),
-            ),
-            (
-                "PID + LQ",
-                frequencies(&d.campbell_lq),
-                smallest_damping(&d.campbell_lq),
-            ),
+            figures::ControllerModes {
+                label: "PID",
+                points: frequencies(&d.campbell_pid),
+                smallest_damping: smallest_damping(&d.campbell_pid),
+            },
+            figures::ControllerModes {
+                label: "PID + LQ",
+                points: frequencies(&d.campbell_lq),
+                smallest_damping: smallest_damping(&d.campbell_lq),
+            },
         ],
         f_max_hz: 600.0,
     };

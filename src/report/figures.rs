@@ -165,12 +165,20 @@ pub fn frequency_response(
     Figure::new(title).panel(panel.legend(true))
 }
 
+/// One controller's closed-loop modes over spin speed.
+pub struct ControllerModes<'a> {
+    pub label: &'a str,
+    /// `(spin speed, natural frequency)` points, Hz.
+    pub points: Vec<(f64, f64)>,
+    /// Smallest damping ratio per spin speed.
+    pub smallest_damping: Vec<f64>,
+}
+
 /// Closed-loop natural frequencies over spin speed, one point set per controller, with the 1×
 /// line (up to `f_max_hz`), and the smallest damping ratio per speed below.
 pub struct ClosedLoopCampbell<'a> {
     pub speeds_hz: &'a [f64],
-    /// `(label, (speed, frequency) points, smallest damping ratio per speed)`.
-    pub controllers: Vec<(&'a str, Vec<(f64, f64)>, Vec<f64>)>,
+    pub controllers: Vec<ControllerModes<'a>>,
     pub f_max_hz: f64,
 }
 
@@ -179,11 +187,15 @@ pub fn closed_loop_campbell(title: &str, c: &ClosedLoopCampbell) -> Figure {
     let s = c.speeds_hz.to_vec();
     let mut panel = Panel::new("spin speed [Hz]", "closed-loop natural frequency [Hz]");
     let mut damp = Panel::new("spin speed [Hz]", "smallest damping ratio");
-    for (i, (label, points, zeta)) in c.controllers.iter().enumerate() {
-        let (x, y): (Vec<f64>, Vec<f64>) =
-            points.iter().copied().filter(|p| p.1 < c.f_max_hz).unzip();
-        panel = panel.series(Series::new(*label, x, y).style(Style::Points).color(i));
-        damp = damp.series(Series::new(*label, s.clone(), zeta.clone()).color(i));
+    for (i, m) in c.controllers.iter().enumerate() {
+        let (x, y): (Vec<f64>, Vec<f64>) = m
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.1 < c.f_max_hz)
+            .unzip();
+        panel = panel.series(Series::new(m.label, x, y).style(Style::Points).color(i));
+        damp = damp.series(Series::new(m.label, s.clone(), m.smallest_damping.clone()).color(i));
     }
     panel = panel
         .series(Series::new("1×", s.clone(), s.clone()).color(BLACK_INDEX))
