@@ -54,6 +54,21 @@ pub enum EromError {
         ratio: f64,
         hint: String,
     },
+    #[error("the EROM does not reproduce the FE model: mode {mode} is at {erom_hz:.2} Hz against the FE's {fe_hz:.2} Hz ({error:+.1} %; largest constraint residual {residual:.2e}); choose other [erom] stations, or set [erom] max_frequency_error above {limit} to go on with it")]
+    NotReproduced {
+        mode: usize,
+        fe_hz: f64,
+        erom_hz: f64,
+        error: f64,
+        limit: f64,
+        residual: f64,
+    },
+    #[error("the EROM reference body has {what} = {value:.4e} {unit}, which is not physical: the elements take more than the rotor has; choose other [erom] stations")]
+    NonPhysical {
+        what: &'static str,
+        value: f64,
+        unit: &'static str,
+    },
 }
 
 /// One rigid body (element or reference body).
@@ -191,6 +206,50 @@ impl Erom {
             .unwrap_or_else(|| super::default_stations(spec));
         let names = station_names(&z, spec.erom.names.as_deref());
         Self::identify_with(model, n, &z, &names, spec.erom.damping_ratio)
+    }
+
+    /// [`Erom::identify`], refused if it does not reproduce the FE frequencies at rest within
+    /// `[erom] max_frequency_error` ([`Erom::check_frequencies`]): what a design builds on.
+    pub fn identify_checked(spec: &RotorSpec, model: &FeModel) -> Result<Self, EromError> {
+        let erom = Self::identify(spec, model)?;
+        erom.check_frequencies(spec.erom.max_frequency_error)?;
+        Ok(erom)
+    }
+
+    /// The natural frequencies at rest of the FE modes retained and of the linear EROM, Hz, mode
+    /// by mode (x/y pairs counted once).
+    pub fn frequencies_at_rest_hz(&self) -> Result<Vec<(f64, f64)>, EromError> {
+        let ef: Vec<f64> = super::LinearErom::new(self)
+            .frequencies(0.0)?
+            .iter()
+            .step_by(2)
+            .map(|p| p.0)
+            .collect();
+        Ok(self
+            .modes
+            .iter()
+            .zip(ef)
+            .map(|(m, e)| (m.omega / (2.0 * std::f64::consts::PI), e))
+            .collect())
+    }
+
+    /// Refuses an EROM whose frequency at rest differs from its FE mode by more than `limit`
+    /// (relative).
+    pub fn check_frequencies(&self, limit: f64) -> Result<(), EromError> {
+        for (r, (fe, e)) in self.frequencies_at_rest_hz()?.into_iter().enumerate() {
+            let error = e / fe - 1.0;
+            if error.is_nan() || error.abs() > limit {
+                return Err(EromError::NotReproduced {
+                    mode: r + 1,
+                    fe_hz: fe,
+                    erom_hz: e,
+                    error: 100.0 * error,
+                    limit,
+                    residual: self.residual,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Identifies the EROM with `n` elastic modes per plane and elements at `z` (each a node).
@@ -359,7 +418,14 @@ impl Erom {
                 })
                 .sum()
         });
-        let pref = (target.polar_inertia / ne as f64).max(1e-300);
+        // The polar inertia the FE model's gyroscopic matrix holds (the rigid tilt's
+        // `tᵀ G t`): the mass polar inertia for a gyroscopic model, less (or none) without.
+        let polar_total = if free.options.gyroscopic {
+            target.polar_inertia
+        } else {
+            gyroscopic_fe[(0, 0)]
+        };
+        let pref = (polar_total / ne as f64).max(1e-300);
         let mut prow: Vec<(String, Vec<f64>, f64)> = Vec::new();
         for r in 0..n {
             prow.push((
@@ -377,7 +443,7 @@ impl Erom {
                 ));
             }
         }
-        let polar = if target.polar_inertia > 0.0 {
+        let polar = if polar_total > 0.0 {
             let pmat = Mat::from_fn(prow.len(), ne, |i, j| prow[i].1[j]);
             let pd: Vec<f64> = prow.iter().map(|r| r.2).collect();
             let ps = solve(&pmat, &pd, "polar inertia", hint)?;
@@ -426,9 +492,20 @@ impl Erom {
             mass: ma,
             inertia_x: ja,
             inertia_y: ja,
-            inertia_z: target.polar_inertia - polars.iter().sum::<f64>(),
+            inertia_z: polar_total - polars.iter().sum::<f64>(),
         };
-        let springs = spring_matrix(&modes);
+        // The reference body carries the rigid motion: its mass and diametral inertia must be
+        // positive (its polar inertia only balances the gyroscopic constraints and may be of
+        // either sign).
+        for (what, value, unit) in [
+            ("mass", reference.mass, "kg"),
+            ("diametral inertia", reference.inertia_x, "kg m²"),
+        ] {
+            if value.is_nan() || value <= 0.0 {
+                return Err(EromError::NonPhysical { what, value, unit });
+            }
+        }
+        let springs = spring_matrix(&modes)?;
         Ok(Self {
             rotor: model.name.clone(),
             elements,
@@ -452,9 +529,19 @@ impl Erom {
 }
 
 /// Eq. 4: `k = Φ⁺ᵀ diag(μ ω²) Φ⁺`, Φ (stations × modes) the station displacements.
-fn spring_matrix(modes: &[EromMode]) -> Mat<f64> {
+fn spring_matrix(modes: &[EromMode]) -> Result<Mat<f64>, EromError> {
     let ne = modes.first().map_or(0, |m| m.u.len());
     let phi = Mat::from_fn(ne, modes.len(), |j, r| modes[r].u[j]);
+    let failed = || EromError::Singular {
+        what: "spring (eq. 4)",
+        rank: 0,
+        needed: modes.len().min(ne),
+        ratio: 0.0,
+        hint: "the SVD of the station mode shapes failed (not finite, or no convergence)".into(),
+    };
+    if (0..ne).any(|j| (0..modes.len()).any(|r| !phi[(j, r)].is_finite())) {
+        return Err(failed());
+    }
     let pinv = match phi.thin_svd() {
         Ok(svd) => {
             let s = svd.S();
@@ -467,15 +554,40 @@ fn spring_matrix(modes: &[EromMode]) -> Mat<f64> {
                     .sum::<f64>()
             })
         }
-        Err(_) => Mat::zeros(modes.len(), ne),
+        Err(_) => return Err(failed()),
     };
     let w: Vec<f64> = modes
         .iter()
         .map(|m| m.modal_mass * m.omega * m.omega)
         .collect();
-    Mat::from_fn(ne, ne, |a, b| {
+    Ok(Mat::from_fn(ne, ne, |a, b| {
         (0..modes.len())
             .map(|r| pinv[(r, a)] * w[r] * pinv[(r, b)])
             .sum()
-    })
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A failed SVD of the station shapes is an error; before, it silently gave a zero spring
+    /// matrix (a rotor without elastic stiffness).
+    #[test]
+    fn failed_spring_svd_is_an_error() {
+        let mode = |u: Vec<f64>| EromMode {
+            omega: 1000.0,
+            modal_mass: 1.0,
+            s: vec![0.0; u.len()],
+            shape: vec![],
+            u,
+        };
+        let ok = spring_matrix(&[mode(vec![1.0, -0.5])]).unwrap();
+        // One mode, two stations: k = Φ⁺ᵀ μω² Φ⁺ with Φ⁺ = Φᵀ / |Φ|², k₀₀ = 1e6 / 1.25².
+        assert!((ok[(0, 0)] / (1e6 / 1.5625) - 1.0).abs() < 1e-12);
+        assert!(matches!(
+            spring_matrix(&[mode(vec![f64::NAN, 1.0])]),
+            Err(EromError::Singular { .. })
+        ));
+    }
 }

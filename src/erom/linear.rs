@@ -138,12 +138,12 @@ impl LinearErom {
 }
 
 impl LinearErom {
-    /// Natural frequencies (Hz) and whirl at spin `speed` (rad/s), from the complex-plane form
+    /// Natural frequencies (Hz) and whirl at spin `omega_rad_s`, from the complex-plane form
     /// `M_p ẅ + (D_p − i Ω G_p) ẇ + K_p w = 0` (`w = x + i y`): `Im λ > 0` is forward whirl.
     /// The zero roots of the rigid motions without stiffness are left out. Lowest first.
     pub fn frequencies(
         &self,
-        speed: f64,
+        omega_rad_s: f64,
     ) -> Result<Vec<(f64, crate::modal::Whirl)>, crate::modal::ModalError> {
         use faer::c64;
         use faer::linalg::solvers::Solve;
@@ -157,7 +157,10 @@ impl LinearErom {
             (true, true) => c64::new(0.0, 0.0),
             (true, false) => c64::new(if i == j - p { 1.0 } else { 0.0 }, 0.0),
             (false, true) => c64::new(-minv_k[(i - p, j)], 0.0),
-            (false, false) => c64::new(-minv_d[(i - p, j - p)], speed * minv_g[(i - p, j - p)]),
+            (false, false) => c64::new(
+                -minv_d[(i - p, j - p)],
+                omega_rad_s * minv_g[(i - p, j - p)],
+            ),
         });
         let vals = a
             .eigenvalues()

@@ -179,4 +179,5 @@ pub(crate) struct RawErom {
     pub stations: Option<S<Vec<S<f64>>>>,
     pub names: Option<S<Vec<S<String>>>>,
     pub damping_ratio: Option<S<f64>>,
+    pub max_frequency_error: Option<S<f64>>,
 }

@@ -187,6 +187,9 @@ pub struct EromSpec {
     pub names: Option<Vec<String>>,
     /// Modal damping ratio of the retained elastic modes (default 0).
     pub damping_ratio: f64,
+    /// Largest relative difference between an EROM natural frequency at rest and the FE mode it
+    /// retains before the EROM is refused (default 0.05).
+    pub max_frequency_error: f64,
 }
 
 impl Default for EromSpec {
@@ -196,6 +199,7 @@ impl Default for EromSpec {
             stations: None,
             names: None,
             damping_ratio: 0.0,
+            max_frequency_error: 0.05,
         }
     }
 }

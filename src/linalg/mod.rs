@@ -2,6 +2,7 @@
 
 pub mod balance;
 pub mod care;
+pub mod dense;
 pub mod error;
 pub mod expm;
 pub mod lyapunov;

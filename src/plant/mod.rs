@@ -16,10 +16,10 @@
 
 use crate::erom::{Direction, Erom, LinearErom};
 use crate::input::RotorSpec;
+use crate::linalg::dense::solve_nonsingular;
 use crate::multibody::{linearize, MultibodyError};
 use crate::statespace::{StateSpace, StateSpaceError};
-use faer::linalg::solvers::Solve;
-use faer::Mat;
+use faer::{Mat, MatRef};
 
 /// Why a plant could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -28,6 +28,8 @@ pub enum PlantError {
     Station(f64),
     #[error("the rotor has no {0}: the plant needs at least one")]
     Missing(&'static str),
+    #[error("the EROM mass matrix is singular: an element or the reference body has no mass")]
+    SingularMass,
     #[error(transparent)]
     StateSpace(#[from] StateSpaceError),
     #[error(transparent)]
@@ -82,11 +84,11 @@ pub fn velocity_state(coordinate: &str) -> String {
     format!("d{coordinate}")
 }
 
-/// Builds the plant at spin `speed` (rad/s) from the analytic linear EROM.
+/// Builds the plant at spin `omega_rad_s` from the analytic linear EROM.
 pub fn rotor_plant(
     lin: &LinearErom,
     spec: &RotorSpec,
-    speed: f64,
+    omega_rad_s: f64,
     kind: PlantKind,
 ) -> Result<StateSpace, PlantError> {
     check(spec)?;
@@ -100,10 +102,12 @@ pub fn rotor_plant(
     };
     let t_a = rows(&amb_stations(spec))?;
     let t_s = rows(&sensor_stations(spec))?;
-    let lu = lin.m.partial_piv_lu();
-    let minv_k = lu.solve(&lin.k);
-    let minv_d = lu.solve(&(&lin.d + &lin.g * speed));
-    let minv_b = lu.solve(t_a.transpose());
+    let minv = |rhs: MatRef<'_, f64>| {
+        solve_nonsingular(lin.m.as_ref(), rhs).ok_or(PlantError::SingularMass)
+    };
+    let minv_k = minv(lin.k.as_ref())?;
+    let minv_d = minv((&lin.d + &lin.g * omega_rad_s).as_ref())?;
+    let minv_b = minv(t_a.transpose())?;
     let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
         (true, true) => 0.0,
         (true, false) => f64::from(u8::from(i == j - n)),
@@ -134,12 +138,12 @@ pub fn rotor_plant(
     )
 }
 
-/// Builds the plant at spin `speed` (rad/s) from the nonlinear multibody equations, linearised
+/// Builds the plant at spin `omega_rad_s` from the nonlinear multibody equations, linearised
 /// numerically (eq. 24-26): the same model as [`rotor_plant`], by another road.
 pub fn rotor_plant_multibody(
     erom: &Erom,
     spec: &RotorSpec,
-    speed: f64,
+    omega_rad_s: f64,
     kind: PlantKind,
 ) -> Result<StateSpace, PlantError> {
     check(spec)?;
@@ -147,7 +151,7 @@ pub fn rotor_plant_multibody(
     let mut outputs = sensor_stations(spec);
     let ns = outputs.len();
     outputs.extend(inputs.iter().copied());
-    let lm = linearize(erom, speed, &inputs, &outputs)?;
+    let lm = linearize(erom, omega_rad_s, &inputs, &outputs)?;
     let c_s = lm.c.subrows(0, ns).to_owned();
     let c_a = lm.c.subrows(ns, inputs.len()).to_owned();
     assemble(

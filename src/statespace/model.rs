@@ -1,6 +1,5 @@
 //! The [`StateSpace`] type: construction, validation, names, sub-systems, poles and DC gain.
 
-use faer::linalg::solvers::Solve;
 use faer::prelude::*;
 use faer::{c64, Mat, MatRef};
 
@@ -67,22 +66,7 @@ pub(crate) fn check_sample_time(dt: Option<f64>) -> Result<(), StateSpaceError> 
     }
 }
 
-/// Solves `M X = R` by LU with partial pivoting; `None` if `M` is numerically singular (a pivot
-/// at most `n·ε·max|M|`) or the solution is not finite.
-pub(crate) fn solve_nonsingular(m: MatRef<'_, f64>, rhs: MatRef<'_, f64>) -> Option<Mat<f64>> {
-    let n = m.nrows();
-    if n == 0 {
-        return Some(Mat::zeros(0, rhs.ncols()));
-    }
-    let lu = m.partial_piv_lu();
-    let tol = n as f64 * f64::EPSILON * m.norm_max();
-    let u = lu.U();
-    if (0..n).any(|i| u[(i, i)].abs() <= tol) {
-        return None;
-    }
-    let x = lu.solve(rhs);
-    check_finite("solution", x.as_ref()).ok().map(|()| x)
-}
+pub(crate) use crate::linalg::dense::solve_nonsingular;
 
 impl StateSpace {
     /// A system with default names `x0.., u0.., y0..`; `dt = None` is continuous time, `Some(T)`
@@ -322,8 +306,8 @@ impl StateSpace {
         )
     }
 
-    /// Poles: the eigenvalues of `A`, in the order faer returns them (no sorting, no balancing;
-    /// badly scaled models should be balanced first).
+    /// Poles: the eigenvalues of `A`, computed after diagonal balancing (exact similarity), in
+    /// the order faer returns them (no sorting).
     pub fn poles(&self) -> Result<Vec<c64>, StateSpaceError> {
         if self.nstates() == 0 {
             return Ok(Vec::new());

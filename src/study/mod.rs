@@ -53,12 +53,13 @@ impl Study {
         self.model.get_or_init(|| FeModel::new(&self.spec))
     }
 
-    /// The EROM identified from the FE model (once).
+    /// The EROM identified from the FE model (once), refused if it does not reproduce the FE
+    /// ([`Erom::identify_checked`]).
     pub fn erom(&self) -> Result<&Erom, StudyError> {
         if let Some(e) = self.erom.get() {
             return Ok(e);
         }
-        let e = Erom::identify(&self.spec, self.model())?;
+        let e = Erom::identify_checked(&self.spec, self.model())?;
         Ok(self.erom.get_or_init(|| e))
     }
 

@@ -6,6 +6,7 @@ mod control;
 mod design;
 mod design_failures;
 mod erom;
+mod erom_failures;
 mod example_rotor;
 mod fe_free_free;
 mod fe_harmonic;

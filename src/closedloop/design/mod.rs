@@ -28,6 +28,9 @@ use crate::statespace::{StateSpace, StateSpaceError};
 use faer::Mat;
 use std::f64::consts::PI;
 
+mod weight;
+pub use weight::WeightChoice;
+
 /// Why a design failed.
 #[derive(Debug, thiserror::Error)]
 pub enum DesignError {
@@ -89,19 +92,6 @@ pub struct PeakReduction {
     pub lqg_peak: f64,
     pub reduction_db: f64,
     pub lqg_reduction_db: f64,
-}
-
-/// The outcome of the LQ weight choice.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct WeightChoice {
-    pub weight: f64,
-    /// Every weight tried and the smallest reduction it gave over the critical speeds and elastic
-    /// modes, dB (None: not measurable, see `unmet`).
-    pub search: Vec<(f64, Option<f64>)>,
-    /// The target reduction reached at every elastic peak of every critical speed.
-    pub met: bool,
-    /// Why the target was not met (None when met).
-    pub unmet: Option<String>,
 }
 
 /// Everything the design found.
@@ -202,7 +192,7 @@ fn db(a: f64, b: f64) -> f64 {
 /// The design with the options of the rotor file (`[controller.design]`). `speeds_hz`: the speed
 /// grid of the closed-loop Campbell diagram.
 pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<Design, DesignError> {
-    let erom = Erom::identify(spec, model)?;
+    let erom = Erom::identify_checked(spec, model)?;
     design_with(spec, model, &erom, speeds_hz, &spec.controller.design)
 }
 
@@ -317,113 +307,6 @@ impl<'a> Designer<'a> {
             w,
             self.spec.controller.lq.input_weight,
         )?)
-    }
-
-    fn band(&self, f: f64) -> (f64, f64) {
-        let [lo, hi] = self.options.peak_band;
-        (lo * f, hi * f)
-    }
-
-    /// The smallest reduction over the critical speeds and their elastic modes for a weight `w`
-    /// (the LQ gain scheduled: designed at each critical speed), or why there is none.
-    fn worst(&self, crit: &CriticalSpeeds, w: f64) -> Result<Result<f64, String>, DesignError> {
-        if crit.speeds_hz.is_empty() {
-            return Ok(Err(
-                "no elastic critical speed in the speed range: no resonance to reduce".into(),
-            ));
-        }
-        let mut worst = f64::INFINITY;
-        for (i, a) in crit.augmented.iter().enumerate() {
-            let k = self.lq_at(a, w)?.k;
-            let lq = respond(a.closed_system(Some(&k))?, &crit.hz)?;
-            if crit.modes_hz[i].is_empty() {
-                return Ok(Err(format!(
-                    "no elastic mode of the EROM found at the critical speed {:.1} Hz",
-                    crit.speeds_hz[i]
-                )));
-            }
-            for &f in &crit.modes_hz[i] {
-                let (lo, hi) = self.band(f);
-                let r = db(
-                    peak_in(&crit.hz, &crit.pid[i], lo, hi),
-                    peak_in(&crit.hz, &lq, lo, hi),
-                );
-                if !r.is_finite() {
-                    return Ok(Err(format!(
-                        "the resonance of the {f:.1} Hz mode at the critical speed {:.1} Hz has no finite peak in {lo:.1}-{hi:.1} Hz (outside the response grid, or not finite)",
-                        crit.speeds_hz[i]
-                    )));
-                }
-                worst = worst.min(r);
-            }
-        }
-        Ok(Ok(worst))
-    }
-
-    /// Stage 2: the LQ weight, given (`[controller.lq] weight`) or the smallest power of ten in
-    /// the search range that reaches the target reduction (else the best found).
-    pub fn choose_weight(&self, crit: &CriticalSpeeds) -> Result<WeightChoice, DesignError> {
-        let target = self.options.target_reduction_db;
-        let mut search = Vec::new();
-        let verdict = |r: &Result<f64, String>| match r {
-            Ok(v) if *v >= target => None,
-            Ok(v) => Some(format!(
-                "the smallest reduction is {v:.1} dB, below the {target} dB target"
-            )),
-            Err(why) => Some(why.clone()),
-        };
-        if let Some(w) = self.spec.controller.lq.weight {
-            let r = self.worst(crit, w)?;
-            search.push((w, r.clone().ok()));
-            let unmet = verdict(&r);
-            return Ok(WeightChoice {
-                weight: w,
-                search,
-                met: unmet.is_none(),
-                unmet,
-            });
-        }
-        let [e0, e1] = self.options.weight_exponents;
-        let mut best: Option<(f64, Result<f64, String>)> = None;
-        for e in e0..=e1 {
-            let w = 10f64.powi(e);
-            // A weight whose Riccati equation has no stabilising solution is skipped.
-            let Ok(r) = self.worst(crit, w) else { continue };
-            search.push((w, r.clone().ok()));
-            if let Err(why) = &r {
-                // Not measurable: no weight will be.
-                return Ok(WeightChoice {
-                    weight: w,
-                    search,
-                    met: false,
-                    unmet: Some(why.clone()),
-                });
-            }
-            let better = match (&best, &r) {
-                (None, _) => true,
-                (Some((_, Ok(b))), Ok(v)) => v > b,
-                _ => false,
-            };
-            let reached = verdict(&r).is_none();
-            if better || reached {
-                best = Some((w, r));
-            }
-            if reached {
-                break;
-            }
-        }
-        let Some((weight, r)) = best else {
-            return Err(CareError::NotStabilising.into());
-        };
-        let unmet = verdict(&r).map(|why| {
-            format!("{why} for every weight 1e{e0}..1e{e1}; weight {weight:e} gave the largest")
-        });
-        Ok(WeightChoice {
-            weight,
-            search,
-            met: unmet.is_none(),
-            unmet,
-        })
     }
 
     /// Stage 3: the LQ gain and the Kalman gain scheduled at the speed of `a`.
