@@ -144,6 +144,9 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
         })
         .collect();
     t += &format_table(&["axis", "PID", "PID+LQ", "zone (PID+LQ)"], &srows);
+    for n in &d.notes {
+        t += &format!("note: {n}\n");
+    }
     output.print("design", &serde_json::to_value(&doc)?, &t)?;
     if let Some(dir) = output.dir()? {
         let mut files = figures(d, &spec.name, dir)?;

@@ -11,7 +11,7 @@ mod tuning;
 
 pub use augmented::{axes, Augmented, Axis, AxisPath};
 pub use design::{
-    design, design_with, CriticalSpeeds, Design, DesignError, DesignOptions, Designer,
+    design, design_with, gain_notes, CriticalSpeeds, Design, DesignError, DesignOptions, Designer,
     PeakReduction, Response, ResponseKind, SpeedPoint, WeightChoice,
 };
 pub use lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};

@@ -61,6 +61,7 @@ pub struct DesignSummary {
     pub riccati_residual: f64,
     pub kalman_riccati_residual: f64,
     pub campbell: Verdicts<Vec<SpeedPoint>>,
+    pub notes: Vec<String>,
 }
 
 fn unstable(points: &[SpeedPoint]) -> Vec<f64> {
@@ -144,6 +145,7 @@ impl DesignSummary {
                 lq: d.campbell_lq.clone(),
                 lqg: d.campbell_lqg.clone(),
             },
+            notes: d.notes.clone(),
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Silent failures of the control design made loud (issue 10, item 6): each test failed before.
 
-use ambrotor::closedloop::{axes, design, pids_for, DesignError, TuningError};
+use ambrotor::closedloop::{axes, design, gain_notes, pids_for, DesignError, TuningError};
 use ambrotor::erom::{Erom, LinearErom};
 use ambrotor::fe::FeModel;
 use ambrotor::input::parse_rotor;
@@ -62,4 +62,30 @@ fn one_amb_is_refused_with_the_root_cause() {
         Err(DesignError::Tuning(TuningError::TooFewAxes { ambs: 1, .. })) => {}
         other => panic!("{:?}", other.map(|d| d.gains)),
     }
+}
+
+/// A gain of 4.7e7 A/m (what `k_i = 0.01 N/A` was tuned to): the design notes that it turns
+/// sensor noise into more current than the AMB carries, and that a tenth of the air gap demands
+/// more than the current limit (before: not a word); a given `current_limit` is said to be
+/// unused by the linear design. The example's own gains (~1e3 A/m) give no gain note.
+#[test]
+fn saturating_gain_is_noted() {
+    let spec = parse_rotor(&example_text(), "seed_rotor.toml").unwrap();
+    let opts = &spec.controller.design;
+    let notes = gain_notes(&spec, &[4.7e7, 4.7e7], opts);
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("AMB B2") && n.contains("sensor noise")),
+        "{notes:?}"
+    );
+    assert!(notes.iter().any(|n| n.contains("air gap")), "{notes:?}");
+    let quiet = gain_notes(&spec, &[1000.0, 1000.0], opts);
+    assert!(
+        quiet
+            .iter()
+            .all(|n| n.contains("not used by the linear design")),
+        "{quiet:?}"
+    );
+    assert_eq!(quiet.len(), 2);
 }

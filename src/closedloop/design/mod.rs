@@ -127,6 +127,8 @@ pub struct Design {
     pub sensitivity_hz: Vec<f64>,
     pub sensitivity_curves: Vec<Vec<f64>>,
     pub weight: WeightChoice,
+    /// What the user should know about the result (gains that saturate, inputs left unused).
+    pub notes: Vec<String>,
     /// The LQ problem `(A, B, Q, R)` at the design speed (for cross-checks, e.g. with scipy).
     pub lq_problem: [Mat<f64>; 4],
 }
@@ -451,6 +453,7 @@ impl<'a> Designer<'a> {
                 curves = sl;
             }
         }
+        let notes = gain_notes(self.spec, &self.gains, opts);
         Ok(Design {
             options: self.options.clone(),
             axes: self.axes,
@@ -477,8 +480,46 @@ impl<'a> Designer<'a> {
             sensitivity_curves: curves,
             weight,
             lq_problem,
+            notes,
         })
     }
+}
+
+/// Notes on the PID gains: a gain that turns the sensor noise (`kalman_sensor_noise_m`) or a
+/// tenth of the air gap into more current than the AMB may carry, or into more than 1 A when no
+/// limit is given; and that `current_limit` is not used by the linear design.
+pub fn gain_notes(spec: &RotorSpec, gains: &[f64], opts: &DesignOptions) -> Vec<String> {
+    let mut notes = Vec::new();
+    for (a, &k) in spec.ambs.iter().zip(gains) {
+        let noise = k * opts.kalman_sensor_noise_m;
+        let limit = a.current_limit.unwrap_or(1.0);
+        if noise > 0.1 * limit {
+            notes.push(format!(
+                "AMB {}: the gain {k:.3e} A/m turns {:.0e} m of sensor noise into {noise:.3e} A, more than a tenth of {} (k_i = {} N/A may be too small)",
+                a.name,
+                opts.kalman_sensor_noise_m,
+                a.current_limit
+                    .map_or("1 A (no current_limit given)".to_string(), |l| format!("the current limit {l} A")),
+                a.current_gain
+            ));
+        }
+        if let (Some(c), Some(l)) = (&a.circuit, a.current_limit) {
+            let i = k * 0.1 * c.air_gap;
+            if i > l {
+                notes.push(format!(
+                    "AMB {}: a displacement of a tenth of the air gap demands {i:.3e} A, above the current limit {l} A",
+                    a.name
+                ));
+            }
+        }
+        if let Some(l) = a.current_limit {
+            notes.push(format!(
+                "AMB {}: current_limit = {l} A is not used by the linear design (only by the nonlinear force law)",
+                a.name
+            ));
+        }
+    }
+    notes
 }
 
 /// Speeds for the open-loop Campbell that gives the critical speeds: 0 to max in steps of about
