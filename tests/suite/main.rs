@@ -1,9 +1,12 @@
 //! All integration tests in one binary (one link against faer instead of one per file).
 
+mod closed_loop_blocks;
 mod common;
 mod control;
 mod design;
+mod design_failures;
 mod erom;
+mod erom_failures;
 mod example_rotor;
 mod fe_free_free;
 mod fe_harmonic;

@@ -1,0 +1,536 @@
+//! The whole control design of paper §5-6 on a rotor file, in stages: EROM → AMB plant → PID
+//! tuned to the rigid-mode targets ([`Designer::new`]) → filtered LQ, weight chosen for the target
+//! reduction at the critical speeds unless given ([`Designer::choose_weight`]) → the LQ gain and
+//! Kalman filter scheduled over the speeds ([`Designer::scheduled`]) → closed-loop Campbell,
+//! frequency responses at the critical speeds (PID vs PID+LQ, Fig. 10-12), sensitivity
+//! (ISO 14839-3) ([`Designer::analyse`]). The numbers of the method are [`DesignOptions`].
+//!
+//! The LQ gain (and the Kalman filter of the LQG) is *speed-scheduled*: designed on the augmented
+//! model at each analysed speed (the spin speed is measured on a real machine). With this rotor's
+//! strong gyroscopic split a single gain designed at rest does not hold the elastic modes over
+//! 0-400 Hz; `lq` in [`Design`] is the gain at `[controller.lq] design_speed_hz`.
+
+use super::analysis::{
+    closed_loop_modes, distinct, log_grid, magnitude, peak_in, sensitivity, zone, ClosedLoopMode,
+};
+use super::augmented::{axes, Augmented, Axis};
+use super::lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
+use super::tuning::{pids_for, tune, TuningError};
+use crate::control::{LeadLag, SensorFilter};
+use crate::erom::{Erom, EromError, LinearErom};
+use crate::fe::FeModel;
+pub use crate::input::DesignOptions;
+use crate::input::RotorSpec;
+use crate::linalg::CareError;
+use crate::modal::{Campbell, ModalError, ModalOptions};
+use crate::plant::{rotor_plant, PlantError, PlantKind};
+use crate::statespace::{StateSpace, StateSpaceError};
+use faer::Mat;
+use std::f64::consts::PI;
+
+mod weight;
+pub use weight::WeightChoice;
+
+/// Why a design failed.
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    #[error(transparent)]
+    Erom(#[from] EromError),
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    #[error(transparent)]
+    StateSpace(#[from] StateSpaceError),
+    #[error(transparent)]
+    Tuning(#[from] TuningError),
+    #[error("LQ design: {0}")]
+    Care(#[from] CareError),
+    #[error(transparent)]
+    Modal(#[from] ModalError),
+}
+
+/// Closed-loop behaviour at one speed.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SpeedPoint {
+    pub speed_hz: f64,
+    pub modes: Vec<ClosedLoopMode>,
+    pub max_real: f64,
+    pub stable: bool,
+}
+
+/// Why a response was computed: a reference speed of [`DesignOptions::response_speeds_hz`]
+/// (PID alone is the point) or a critical speed (PID vs PID+LQ).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ResponseKind {
+    Reference,
+    CriticalSpeed,
+}
+
+/// Frequency responses (disturbance force at the first AMB, x → its axis sensor, x) at a speed.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Response {
+    pub speed_hz: f64,
+    pub kind: ResponseKind,
+    /// The input and output signals: `f_<AMB>_x` (N), `<sensor>_x` (m).
+    pub input: String,
+    pub output: String,
+    pub frequency_hz: Vec<f64>,
+    /// m/N
+    pub pid: Vec<f64>,
+    pub lq: Vec<f64>,
+    pub lqg: Vec<f64>,
+}
+
+/// Reduction of one elastic resonance at one critical speed.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PeakReduction {
+    pub critical_speed_hz: f64,
+    /// Open-loop (free-free EROM) frequency of the mode at that speed, Hz.
+    pub mode_hz: f64,
+    pub pid_peak: f64,
+    pub lq_peak: f64,
+    pub lqg_peak: f64,
+    pub reduction_db: f64,
+    pub lqg_reduction_db: f64,
+}
+
+/// Everything the design found.
+#[derive(Clone, Debug)]
+pub struct Design {
+    pub options: DesignOptions,
+    pub axes: Vec<Axis>,
+    pub filter: SensorFilter,
+    pub pids: Vec<LeadLag>,
+    pub gains: Vec<f64>,
+    pub gains_tuned: bool,
+    /// The rigid-mode targets of the tuning (`[controller.pid] rigid_targets_hz`), Hz.
+    pub rigid_targets_hz: [f64; 2],
+    pub lq: LqDesign,
+    pub kalman: Mat<f64>,
+    pub kalman_residual: f64,
+    pub critical_speeds_hz: Vec<f64>,
+    pub rigid_modes_hz: Vec<f64>,
+    pub campbell_pid: Vec<SpeedPoint>,
+    pub campbell_lq: Vec<SpeedPoint>,
+    pub campbell_lqg: Vec<SpeedPoint>,
+    pub responses: Vec<Response>,
+    pub reductions: Vec<PeakReduction>,
+    /// Change of the rigid-mode response with LQ, per critical speed: peak over the band of the
+    /// rigid modes (`rigid_band_hz`), PID+LQ over PID, dB (negative: LQ lowers it).
+    pub rigid_change_db: Vec<(f64, f64)>,
+    /// [`DesignOptions::rigid_band`] times the lowest and highest closed-loop rigid modes at rest.
+    pub rigid_band_hz: [f64; 2],
+    /// Largest |S| per axis over rest and the critical speeds, PID and PID+LQ.
+    pub sensitivity_pid: Vec<f64>,
+    pub sensitivity_lq: Vec<f64>,
+    /// |S| per axis at rest over `sensitivity_hz` (PID+LQ), for the plot.
+    pub sensitivity_hz: Vec<f64>,
+    pub sensitivity_curves: Vec<Vec<f64>>,
+    pub weight: WeightChoice,
+    /// What the user should know about the result (gains that saturate, inputs left unused).
+    pub notes: Vec<String>,
+    /// The LQ problem `(A, B, Q, R)` at the design speed (for cross-checks, e.g. with scipy).
+    pub lq_problem: [Mat<f64>; 4],
+}
+
+/// The tuned loop: the first stage of the design, and what the later stages work on.
+pub struct Designer<'a> {
+    spec: &'a RotorSpec,
+    options: DesignOptions,
+    lin: LinearErom,
+    pub axes: Vec<Axis>,
+    pub filter: SensorFilter,
+    pub pids: Vec<LeadLag>,
+    pub gains: Vec<f64>,
+    pub gains_tuned: bool,
+    /// `(μ_r, ω_r)` of the retained elastic modes, kg and rad/s.
+    elastic: Vec<(f64, f64)>,
+}
+
+impl Designer<'_> {
+    fn augmented(&self, speed_hz: f64) -> Result<Augmented, DesignError> {
+        let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
+        Ok(Augmented::new(
+            &plant,
+            &self.axes,
+            &self.filter,
+            &self.pids,
+        )?)
+    }
+
+    fn point(&self, speed_hz: f64, a: &Mat<f64>) -> Result<SpeedPoint, DesignError> {
+        let (modes, max_re) = closed_loop_modes(a)?;
+        Ok(SpeedPoint {
+            speed_hz,
+            modes,
+            max_real: max_re,
+            stable: max_re < 0.0,
+        })
+    }
+
+    /// Elastic mode frequencies of the free-free EROM at a speed (Hz).
+    fn elastic_modes(&self, speed_hz: f64) -> Result<Vec<f64>, DesignError> {
+        let f1 = self.elastic.first().map_or(0.0, |e| e.1) / (2.0 * PI);
+        Ok(self
+            .lin
+            .frequencies(2.0 * PI * speed_hz)?
+            .iter()
+            .map(|p| p.0)
+            .filter(|&f| f > 0.5 * f1)
+            .collect())
+    }
+}
+
+/// |y / f| of a closed loop from its first disturbance input (the first AMB's x force) to its
+/// first axis sensor signal.
+fn respond(closed: StateSpace, hz: &[f64]) -> Result<Vec<f64>, DesignError> {
+    Ok(magnitude(&closed, 0, 0, hz)?)
+}
+
+fn db(a: f64, b: f64) -> f64 {
+    20.0 * (a / b).log10()
+}
+
+/// The design with the options of the rotor file (`[controller.design]`). `speeds_hz`: the speed
+/// grid of the closed-loop Campbell diagram.
+pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<Design, DesignError> {
+    let erom = Erom::identify_checked(spec, model)?;
+    design_with(spec, model, &erom, speeds_hz, &spec.controller.design)
+}
+
+/// The design on an identified EROM, with explicit options.
+pub fn design_with(
+    spec: &RotorSpec,
+    model: &FeModel,
+    erom: &Erom,
+    speeds_hz: &[f64],
+    options: &DesignOptions,
+) -> Result<Design, DesignError> {
+    let d = Designer::new(spec, erom, options)?;
+    let critical = d.critical_speeds_hz(model, speeds_hz)?;
+    let weight = d.choose_weight(&critical)?;
+    d.analyse(&critical, weight, speeds_hz)
+}
+
+/// The critical speeds and what the weight search and the analysis need at each.
+pub struct CriticalSpeeds {
+    pub speeds_hz: Vec<f64>,
+    augmented: Vec<Augmented>,
+    /// Elastic mode frequencies of the free-free EROM at each critical speed, Hz.
+    modes_hz: Vec<Vec<f64>>,
+    /// PID responses at each critical speed.
+    pid: Vec<Vec<f64>>,
+    hz: Vec<f64>,
+}
+
+impl<'a> Designer<'a> {
+    /// Stage 1: the AMB plant at rest, its axes, the filter and the PIDs (gains tuned to the
+    /// rigid-mode targets unless given).
+    pub fn new(
+        spec: &'a RotorSpec,
+        erom: &Erom,
+        options: &DesignOptions,
+    ) -> Result<Designer<'a>, DesignError> {
+        super::tuning::check_axes(spec)?;
+        let lin = LinearErom::new(erom);
+        let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
+        let axes = axes(&plant0, spec)?;
+        let filter = SensorFilter {
+            omega: 2.0 * PI * spec.controller.filter.frequency_hz,
+            damping: spec.controller.filter.damping,
+        };
+        let (gains, tuned) = match &spec.controller.pid.gains {
+            Some(g) => (g.clone(), false),
+            None => (tune(&plant0, &axes, &filter, spec, erom.target.mass)?, true),
+        };
+        let pids = pids_for(&spec.controller.pid, &axes, &gains);
+        let elastic: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+        Ok(Designer {
+            spec,
+            options: options.clone(),
+            lin,
+            axes,
+            filter,
+            pids,
+            gains,
+            gains_tuned: tuned,
+            elastic,
+        })
+    }
+
+    fn response_grid(&self) -> Vec<f64> {
+        let [a, b] = self.options.response_grid_hz;
+        log_grid(a, b, self.options.response_points)
+    }
+
+    /// The elastic critical speeds of the supported FE model up to the top of `speeds_hz`, with the
+    /// PID responses there.
+    pub fn critical_speeds_hz(
+        &self,
+        model: &FeModel,
+        speeds_hz: &[f64],
+    ) -> Result<CriticalSpeeds, DesignError> {
+        let speed_max = speeds_hz.iter().copied().fold(0.0, f64::max);
+        let grid = campbell_grid(speed_max, self.options.critical_speed_step_hz);
+        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+        let speeds: Vec<f64> = campbell
+            .critical_speeds
+            .iter()
+            .filter(|c| !c.rigid)
+            .map(|c| c.speed_hz)
+            .collect();
+        let hz = self.response_grid();
+        let augmented: Vec<Augmented> = speeds
+            .iter()
+            .map(|&s| self.augmented(s))
+            .collect::<Result<_, _>>()?;
+        let modes_hz = speeds
+            .iter()
+            .map(|&s| self.elastic_modes(s))
+            .collect::<Result<_, _>>()?;
+        let pid = augmented
+            .iter()
+            .map(|a| respond(a.closed_system(None)?, &hz))
+            .collect::<Result<_, _>>()?;
+        Ok(CriticalSpeeds {
+            speeds_hz: speeds,
+            augmented,
+            modes_hz,
+            pid,
+            hz,
+        })
+    }
+
+    fn lq_at(&self, a: &Augmented, w: f64) -> Result<LqDesign, DesignError> {
+        let weights = elastic_weights(a, &self.elastic)?;
+        Ok(design_lq(
+            a,
+            &weights,
+            w,
+            self.spec.controller.lq.input_weight,
+        )?)
+    }
+
+    /// Stage 3: the LQ gain and the Kalman gain scheduled at the speed of `a`.
+    pub fn scheduled(
+        &self,
+        a: &Augmented,
+        weight: f64,
+    ) -> Result<(Mat<f64>, Mat<f64>), DesignError> {
+        let k = self.lq_at(a, weight)?.k;
+        let (l, _) = kalman_gain(
+            a,
+            self.options.kalman_force_noise_n,
+            self.options.kalman_sensor_noise_m,
+        )?;
+        Ok((k, l))
+    }
+
+    fn response(
+        &self,
+        a: &Augmented,
+        speed_hz: f64,
+        kind: ResponseKind,
+        weight: f64,
+        hz: &[f64],
+    ) -> Result<(Response, Mat<f64>), DesignError> {
+        let (k, l) = self.scheduled(a, weight)?;
+        let r = Response {
+            speed_hz,
+            kind,
+            input: a.disturbances.first().cloned().unwrap_or_default(),
+            output: self
+                .axes
+                .first()
+                .map(|x| x.sensor_signal.clone())
+                .unwrap_or_default(),
+            frequency_hz: hz.to_vec(),
+            pid: respond(a.closed_system(None)?, hz)?,
+            lq: respond(a.closed_system(Some(&k))?, hz)?,
+            lqg: respond(lqg_closed(a, a, &k, &l)?, hz)?,
+        };
+        Ok((r, k))
+    }
+
+    /// Stage 4: the closed-loop analyses with the chosen weight.
+    pub fn analyse(
+        self,
+        crit: &CriticalSpeeds,
+        weight: WeightChoice,
+        speeds_hz: &[f64],
+    ) -> Result<Design, DesignError> {
+        let w = weight.weight;
+        let opts = &self.options;
+        let aug0 = self.augmented(0.0)?;
+        let rest = closed_loop_modes(&aug0.closed(None))?.0;
+        let floor = 0.25 * self.spec.controller.pid.rigid_targets_hz[0];
+        let rigid_modes_hz: Vec<f64> = distinct(&rest)
+            .iter()
+            .filter(|m| m.frequency_hz > floor)
+            .take(2)
+            .map(|m| m.frequency_hz)
+            .collect();
+        let r_in = self.spec.controller.lq.input_weight;
+        let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
+        let lq = self.lq_at(&aug_d, w)?;
+        let lq_problem = lq_problem(&aug_d, &elastic_weights(&aug_d, &self.elastic)?, w, r_in);
+        let (kalman, kalman_residual) = kalman_gain(
+            &aug_d,
+            opts.kalman_force_noise_n,
+            opts.kalman_sensor_noise_m,
+        )?;
+
+        let mut campbell_pid = Vec::new();
+        let mut campbell_lq = Vec::new();
+        let mut campbell_lqg = Vec::new();
+        for &s in speeds_hz {
+            let a = self.augmented(s)?;
+            let (k, l) = self.scheduled(&a, w)?;
+            campbell_pid.push(self.point(s, &a.closed(None))?);
+            campbell_lq.push(self.point(s, &a.closed(Some(&k)))?);
+            campbell_lqg.push(self.point(s, &lqg_closed(&a, &a, &k, &l)?.a().to_owned())?);
+        }
+
+        let hz = &crit.hz;
+        let mut responses = Vec::new();
+        for &s in &opts.response_speeds_hz {
+            let a = self.augmented(s)?;
+            responses.push(self.response(&a, s, ResponseKind::Reference, w, hz)?.0);
+        }
+        let mut reductions = Vec::new();
+        let mut rigid_change_db = Vec::new();
+        let rigid_band_hz = [
+            opts.rigid_band[0] * rigid_modes_hz.first().copied().unwrap_or(0.0),
+            opts.rigid_band[1] * rigid_modes_hz.last().copied().unwrap_or(0.0),
+        ];
+        let mut crit_k = Vec::new();
+        for (i, a) in crit.augmented.iter().enumerate() {
+            let (r, k) = self.response(a, crit.speeds_hz[i], ResponseKind::CriticalSpeed, w, hz)?;
+            crit_k.push(k);
+            let [lo, hi] = rigid_band_hz;
+            rigid_change_db.push((
+                r.speed_hz,
+                db(peak_in(hz, &r.lq, lo, hi), peak_in(hz, &r.pid, lo, hi)),
+            ));
+            for &f in &crit.modes_hz[i] {
+                let (lo, hi) = self.band(f);
+                let (p, l, g) = (
+                    peak_in(hz, &r.pid, lo, hi),
+                    peak_in(hz, &r.lq, lo, hi),
+                    peak_in(hz, &r.lqg, lo, hi),
+                );
+                reductions.push(PeakReduction {
+                    critical_speed_hz: r.speed_hz,
+                    mode_hz: f,
+                    pid_peak: p,
+                    lq_peak: l,
+                    lqg_peak: g,
+                    reduction_db: db(p, l),
+                    lqg_reduction_db: db(p, g),
+                });
+            }
+            responses.push(r);
+        }
+
+        let [s0, s1] = opts.sensitivity_grid_hz;
+        let s_hz = log_grid(s0, s1, opts.sensitivity_points);
+        let na = self.axes.len();
+        let (mut sens_pid, mut sens_lq) = (vec![0.0f64; na], vec![0.0f64; na]);
+        let mut curves = Vec::new();
+        let k0 = self.lq_at(&aug0, w)?.k;
+        for (i, (a, k)) in std::iter::once((&aug0, &k0))
+            .chain(crit.augmented.iter().zip(&crit_k))
+            .enumerate()
+        {
+            let ck = &a.c + k;
+            let sp = sensitivity(&a.closed(None), &a.b_u, &a.c, &s_hz)?;
+            let sl = sensitivity(&a.closed(Some(k)), &a.b_u, &ck, &s_hz)?;
+            for k in 0..na {
+                sens_pid[k] = sens_pid[k].max(sp[k].iter().copied().fold(0.0, f64::max));
+                sens_lq[k] = sens_lq[k].max(sl[k].iter().copied().fold(0.0, f64::max));
+            }
+            if i == 0 {
+                curves = sl;
+            }
+        }
+        let notes = gain_notes(self.spec, &self.gains, opts);
+        Ok(Design {
+            options: self.options.clone(),
+            axes: self.axes,
+            filter: self.filter,
+            pids: self.pids,
+            gains: self.gains,
+            gains_tuned: self.gains_tuned,
+            rigid_targets_hz: self.spec.controller.pid.rigid_targets_hz,
+            lq,
+            kalman,
+            kalman_residual,
+            critical_speeds_hz: crit.speeds_hz.clone(),
+            rigid_modes_hz,
+            campbell_pid,
+            campbell_lq,
+            campbell_lqg,
+            responses,
+            reductions,
+            rigid_change_db,
+            rigid_band_hz,
+            sensitivity_pid: sens_pid,
+            sensitivity_lq: sens_lq,
+            sensitivity_hz: s_hz,
+            sensitivity_curves: curves,
+            weight,
+            lq_problem,
+            notes,
+        })
+    }
+}
+
+/// Notes on the PID gains: a gain that turns the sensor noise (`kalman_sensor_noise_m`) or a
+/// tenth of the air gap into more current than the AMB may carry, or into more than 1 A when no
+/// limit is given; and that `current_limit` is not used by the linear design.
+pub fn gain_notes(spec: &RotorSpec, gains: &[f64], opts: &DesignOptions) -> Vec<String> {
+    let mut notes = Vec::new();
+    for (a, &k) in spec.ambs.iter().zip(gains) {
+        let noise = k * opts.kalman_sensor_noise_m;
+        let limit = a.current_limit.unwrap_or(1.0);
+        if noise > 0.1 * limit {
+            notes.push(format!(
+                "AMB {}: the gain {k:.3e} A/m turns {:.0e} m of sensor noise into {noise:.3e} A, more than a tenth of {} (k_i = {} N/A may be too small)",
+                a.name,
+                opts.kalman_sensor_noise_m,
+                a.current_limit
+                    .map_or("1 A (no current_limit given)".to_string(), |l| format!("the current limit {l} A")),
+                a.current_gain
+            ));
+        }
+        if let (Some(c), Some(l)) = (&a.circuit, a.current_limit) {
+            let i = k * 0.1 * c.air_gap;
+            if i > l {
+                notes.push(format!(
+                    "AMB {}: a displacement of a tenth of the air gap demands {i:.3e} A, above the current limit {l} A",
+                    a.name
+                ));
+            }
+        }
+        if let Some(l) = a.current_limit {
+            notes.push(format!(
+                "AMB {}: current_limit = {l} A is not used by the linear design (only by the nonlinear force law)",
+                a.name
+            ));
+        }
+    }
+    notes
+}
+
+/// Speeds for the open-loop Campbell that gives the critical speeds: 0 to max in steps of about
+/// `step_hz` (a linear grid).
+fn campbell_grid(max_hz: f64, step_hz: f64) -> Vec<f64> {
+    let n = ((max_hz / step_hz).ceil() as usize).max(2);
+    (0..=n).map(|i| max_hz * i as f64 / n as f64).collect()
+}
+impl Design {
+    /// ISO 14839-3 zones of the PID+LQ sensitivity peaks.
+    pub fn zones(&self) -> Vec<char> {
+        self.sensitivity_lq.iter().map(|&p| zone(p)).collect()
+    }
+}
