@@ -7,6 +7,9 @@
 //!   → erom → multibody → statespace → control → closedloop → analysis → report
 //! ```
 //!
+//! `standards` (stability margins, ISO 14839-3, API 617) judges curves and loop evaluators
+//! handed to it; it uses `input` only for the operating range.
+//!
 //! `linalg` holds numerical kernels (balancing, matrix exponential, Lyapunov and Riccati solvers)
 //! that faer does not provide; every other module may use it, it uses none of them.
 
@@ -20,4 +23,5 @@ pub mod modal;
 pub mod multibody;
 pub mod plant;
 pub mod report;
+pub mod standards;
 pub mod statespace;

@@ -1,9 +1,28 @@
-//! Controllers of the radial AMB axes (paper §5, method.md §5): the actuator force law, the
-//! double lead-lag "PID" (eq. 27), the sensor filter, amplifier/sensor lags and delay blocks.
-//! The LQ / LQG designs on the augmented system are in `closedloop`.
+//! Controllers of the radial AMB axes (paper §5, method.md §5) and their signal chain: the
+//! actuator force law, the double lead-lag "PID" (eq. 27), the PID with a filtered derivative, a
+//! transfer function, a state-space controller ([`Controller`] holds any of them), the sensor
+//! filter, amplifier and sensor lags, delays, the sampled-data loop, and the loop's frequency
+//! responses ([`LoopTransfer`]). The LQ / LQG designs on the augmented system are in
+//! `closedloop`.
 
 mod actuator;
+mod chain;
+mod error;
+mod law;
 mod leadlag;
+mod loop_transfer;
+mod pid;
+mod sampled;
+mod transfer;
 
 pub use actuator::{first_order_lag, pade_delay, Actuator};
+pub use chain::{
+    amplifier, analog_plant, block_diagonal, delay_factor, delay_pade, sample_time, sensor,
+};
+pub use error::ControllerError;
+pub use law::Controller;
 pub use leadlag::{LeadLag, SensorFilter};
+pub use loop_transfer::LoopTransfer;
+pub use pid::Pid;
+pub use sampled::{common_sampling, discrete_controller, sampled_plant, zoh_with_delays};
+pub use transfer::{polynomial, TransferFunction};

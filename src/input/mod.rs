@@ -5,12 +5,18 @@
 //! println!("{} m long", spec.length());
 //! ```
 
+mod controller;
 mod error;
+mod operating;
 mod raw;
 mod spec;
 mod validate;
 
+pub use controller::{
+    AmbController, ControllerLaw, Discretisation, RadialControllers, SignalChain,
+};
 pub use error::RotorFileError;
+pub use operating::{OperatingRange, Orientation};
 pub use spec::*;
 pub use validate::parse_rotor;
 

@@ -26,6 +26,7 @@ pub(crate) struct RawFile {
     pub erom: Option<S<RawErom>>,
     pub controller: Option<RawController>,
     pub thrust: Option<S<RawThrust>>,
+    pub operating: Option<S<super::operating::RawOperating>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -44,6 +45,21 @@ pub(crate) struct RawController {
     pub pid: Option<RawPid>,
     pub filter: Option<RawFilter>,
     pub lq: Option<RawLq>,
+    // The radial law, its chain and per-AMB overrides: validated in `controller.rs`.
+    pub kind: Option<S<String>>,
+    pub kp: Option<S<f64>>,
+    pub ki: Option<S<f64>>,
+    pub kd: Option<S<f64>>,
+    pub derivative_filter_hz: Option<S<f64>>,
+    pub numerator: Option<S<Vec<S<f64>>>>,
+    pub denominator: Option<S<Vec<S<f64>>>>,
+    pub gain: Option<S<f64>>,
+    pub a: Option<S<Vec<S<Vec<S<f64>>>>>>,
+    pub b: Option<S<Vec<S<f64>>>>,
+    pub c: Option<S<Vec<S<f64>>>>,
+    pub d: Option<S<f64>>,
+    pub chain: Option<super::controller::RawChain>,
+    pub amb: Option<std::collections::BTreeMap<String, S<RawController>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -78,6 +94,7 @@ pub(crate) struct RawLq {
 pub(crate) struct RawRotor {
     pub name: Option<String>,
     pub description: Option<String>,
+    pub orientation: Option<S<String>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -292,6 +292,8 @@ pub struct ControllerSpec {
     pub pid: PidSpec,
     pub filter: FilterSpec,
     pub lq: LqSpec,
+    /// The radial law and signal chain of each AMB (`input/controller.rs`).
+    pub radial: super::RadialControllers,
 }
 
 /// A validated rotor description.
@@ -310,6 +312,10 @@ pub struct RotorSpec {
     pub erom: EromSpec,
     pub controller: ControllerSpec,
     pub thrust: Option<ThrustSpec>,
+    /// `[operating]` (None: no separation verdict).
+    pub operating: Option<super::OperatingRange>,
+    /// `[rotor] orientation`.
+    pub orientation: super::Orientation,
 }
 
 impl RotorSpec {

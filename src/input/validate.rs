@@ -7,12 +7,12 @@ use super::spec::*;
 
 type R<T> = Result<T, RotorFileError>;
 
-struct Checker<'a> {
+pub(super) struct Checker<'a> {
     loc: Locator<'a>,
 }
 
 impl Checker<'_> {
-    fn err(
+    pub(super) fn err(
         &self,
         span: std::ops::Range<usize>,
         key: &str,
@@ -21,7 +21,7 @@ impl Checker<'_> {
         self.loc.error(span, key, reason)
     }
 
-    fn finite(&self, v: &S<f64>, key: &str) -> R<f64> {
+    pub(super) fn finite(&self, v: &S<f64>, key: &str) -> R<f64> {
         let x = *v.get_ref();
         if x.is_finite() {
             Ok(x)
@@ -30,7 +30,7 @@ impl Checker<'_> {
         }
     }
 
-    fn positive(&self, v: &S<f64>, key: &str) -> R<f64> {
+    pub(super) fn positive(&self, v: &S<f64>, key: &str) -> R<f64> {
         let x = self.finite(v, key)?;
         if x > 0.0 {
             Ok(x)
@@ -39,7 +39,7 @@ impl Checker<'_> {
         }
     }
 
-    fn non_negative(&self, v: &S<f64>, key: &str) -> R<f64> {
+    pub(super) fn non_negative(&self, v: &S<f64>, key: &str) -> R<f64> {
         let x = self.finite(v, key)?;
         if x >= 0.0 {
             Ok(x)
@@ -289,6 +289,8 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         .and_then(|r| r.description.clone())
         .unwrap_or_default();
     let controller = controller(&c, &raw)?;
+    let operating = super::operating::operating(&c, raw.operating.as_ref())?;
+    let orientation = super::operating::orientation(&c, raw.rotor.as_ref())?;
     let thrust = match &raw.thrust {
         None => None,
         Some(t) => {
@@ -308,6 +310,8 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         }
     };
     Ok(RotorSpec {
+        operating,
+        orientation,
         thrust,
         controller,
         name,
@@ -533,6 +537,12 @@ fn controller(c: &Checker, raw: &RawFile) -> R<ControllerSpec> {
     let Some(ctl) = &raw.controller else {
         return Ok(out);
     };
+    let ambs: Vec<String> = raw
+        .amb
+        .iter()
+        .map(|a| a.get_ref().name.get_ref().clone())
+        .collect();
+    out.radial = super::controller::radial(c, ctl, &ambs)?;
     if let Some(p) = &ctl.pid {
         let pos = |v: &Option<S<f64>>, key: &str, d: f64| {
             v.as_ref().map_or(Ok(d), |v| c.positive(v, key))

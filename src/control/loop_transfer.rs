@@ -1,0 +1,173 @@
+//! Frequency responses of the AMB loop with the signal chain, exact in the delay and in the
+//! sampling, on state-space inputs: a continuous `plant` (inputs: AMB currents, outputs: sensor
+//! displacements, one of each per axis) and a continuous `controller` (inputs: the measured
+//! displacements, outputs: the currents, `i = −K(s) e`).
+//!
+//! Broken at the controller input (where ISO 14839-3 adds its excitation to the sensor signal),
+//! the loop transfer matrix and the sensitivity are
+//!
+//! ```text
+//! analog:   L(jω) = Sen(jω) P(jω) Amp(jω) e^{−jωτ} K(jω)            (τ = diag of the delays)
+//! sampled:  L(e^{jωT}) = G_zoh(e^{jωT}) K_d(e^{jωT})                 (see `sampled`)
+//! S = (I + L)⁻¹
+//! ```
+//!
+//! and axis `k`'s loop, broken at that axis with the others closed, is `l_k = 1/S_kk − 1`
+//! (so `S_kk = 1/(1 + l_k)`: its margins are those of the multi-axis loop at that point).
+
+use super::chain::{analog_plant, block_diagonal, check_axes, delay_factor};
+use super::sampled::{common_sampling, discrete_controller, sampled_plant};
+use super::ControllerError;
+use crate::input::SignalChain;
+use crate::statespace::StateSpace;
+use faer::linalg::solvers::DenseSolveCore;
+use faer::{c64, Mat};
+
+/// A loop ready to be evaluated at any frequency.
+#[derive(Clone, Debug)]
+pub struct LoopTransfer {
+    /// Continuous (with the delays applied exactly) or discrete (delays in the registers).
+    plant: StateSpace,
+    controller: StateSpace,
+    chains: Vec<SignalChain>,
+    sampled: bool,
+}
+
+impl LoopTransfer {
+    /// `chains[k]` is axis `k`'s (plant input `k`, output `k`). The controller must have as
+    /// many inputs as the plant has outputs and vice versa (block-diagonal for per-axis
+    /// controllers, see [`block_diagonal`]). A sample rate in the chains (the same for every
+    /// axis) makes the loop sampled-data.
+    pub fn new(
+        plant: &StateSpace,
+        controller: &StateSpace,
+        chains: &[SignalChain],
+    ) -> Result<Self, ControllerError> {
+        check_axes(plant, chains)?;
+        if controller.ninputs() != plant.noutputs() || controller.noutputs() != plant.ninputs() {
+            return Err(ControllerError::Loop(format!(
+                "controller with {} inputs and {} outputs around a plant with {} outputs and {} inputs",
+                controller.ninputs(),
+                controller.noutputs(),
+                plant.noutputs(),
+                plant.ninputs()
+            )));
+        }
+        let (plant, controller, sampled) = match common_sampling(chains)? {
+            Some((t, rule)) => (
+                sampled_plant(plant, chains, t)?,
+                discrete_controller(controller, t, rule)?,
+                true,
+            ),
+            None => (
+                analog_plant(plant, chains, false)?,
+                controller.clone(),
+                false,
+            ),
+        };
+        Ok(Self {
+            plant,
+            controller,
+            chains: chains.to_vec(),
+            sampled,
+        })
+    }
+
+    /// The loop of per-axis SISO controllers `controllers[k]` (block-diagonal).
+    pub fn per_axis(
+        plant: &StateSpace,
+        controllers: &[StateSpace],
+        chains: &[SignalChain],
+    ) -> Result<Self, ControllerError> {
+        Self::new(plant, &block_diagonal(controllers)?, chains)
+    }
+
+    /// True for a sampled-data loop.
+    pub fn is_sampled(&self) -> bool {
+        self.sampled
+    }
+
+    /// Number of axes.
+    pub fn axes(&self) -> usize {
+        self.chains.len()
+    }
+
+    /// `L` (axes × axes) at each `omegas` (rad/s). A frequency on a pole of the plant or the
+    /// controller gives NaN entries.
+    pub fn loop_matrix(&self, omegas: &[f64]) -> Result<Vec<Mat<c64>>, ControllerError> {
+        let g = self.plant.freqresp(omegas)?;
+        let k = self.controller.freqresp(omegas)?;
+        let q = self.axes();
+        Ok(omegas
+            .iter()
+            .enumerate()
+            .map(|(i, &w)| {
+                let mut gd = g.data[i].clone();
+                if !self.sampled {
+                    for (j, chain) in self.chains.iter().enumerate() {
+                        let f = delay_factor(chain, w);
+                        for r in 0..q {
+                            gd[(r, j)] *= f;
+                        }
+                    }
+                }
+                &gd * &k.data[i]
+            })
+            .collect())
+    }
+
+    /// The sensitivity matrix `S = (I + L)⁻¹` at each frequency (NaN where `I + L` is
+    /// singular or `L` undefined).
+    pub fn sensitivity_matrix(&self, omegas: &[f64]) -> Result<Vec<Mat<c64>>, ControllerError> {
+        let q = self.axes();
+        Ok(self
+            .loop_matrix(omegas)?
+            .into_iter()
+            .map(|l| {
+                let m = Mat::<c64>::identity(q, q) + &l;
+                let inv = m.partial_piv_lu().inverse();
+                if inv
+                    .col_iter()
+                    .flat_map(|c| c.iter().copied().collect::<Vec<_>>())
+                    .all(|v| v.is_finite())
+                {
+                    inv
+                } else {
+                    Mat::from_fn(q, q, |_, _| c64::new(f64::NAN, f64::NAN))
+                }
+            })
+            .collect())
+    }
+
+    /// `S_kk`: the sensitivity of axis `k` with every loop closed.
+    pub fn axis_sensitivity(&self, k: usize, omegas: &[f64]) -> Result<Vec<c64>, ControllerError> {
+        self.check_axis(k)?;
+        Ok(self
+            .sensitivity_matrix(omegas)?
+            .iter()
+            .map(|s| s[(k, k)])
+            .collect())
+    }
+
+    /// `l_k = 1/S_kk − 1`: axis `k`'s loop broken there with the others closed (for one axis,
+    /// simply `L`).
+    pub fn axis_loop(&self, k: usize, omegas: &[f64]) -> Result<Vec<c64>, ControllerError> {
+        let one = c64::new(1.0, 0.0);
+        Ok(self
+            .axis_sensitivity(k, omegas)?
+            .into_iter()
+            .map(|s| one / s - one)
+            .collect())
+    }
+
+    fn check_axis(&self, k: usize) -> Result<(), ControllerError> {
+        if k < self.axes() {
+            Ok(())
+        } else {
+            Err(ControllerError::Loop(format!(
+                "axis {k} of {}",
+                self.axes()
+            )))
+        }
+    }
+}

@@ -1,0 +1,193 @@
+//! The sampled-data loop: a digital controller at sample time `T` between an A/D converter and a
+//! zero-order hold, around the continuous plant (with amplifier and sensor).
+//!
+//! The continuous part with an input delay `τ_j = d_j T + f_j` (`0 ≤ f_j < T`) on input `j` is
+//! discretised exactly for inputs held constant over each sample (Åström & Wittenmark, Computer-
+//! Controlled Systems, §2.3, "systems with time delay"):
+//!
+//! ```text
+//! x[k+1] = Φ x[k] + Σ_j ( Γ0_j u_j[k − d_j] + Γ1_j u_j[k − d_j − 1] )
+//! Φ = e^{AT},  Γ0_j = ∫₀^{T−f_j} e^{As} ds b_j,  Γ1_j = e^{A(T−f_j)} ∫₀^{f_j} e^{As} ds b_j
+//! y[k] = C x[k] + Σ_j D_j u_j[k − d_j − (f_j > 0)]
+//! ```
+//!
+//! realised with shift registers `v_{j,r}[k] = u_j[k − r]`, `r = 1 … d_j + (f_j > 0)`, after the
+//! plant states. Each `∫₀^h e^{As} ds b` comes from `exp([[A, b], [0, 0]] h)`, like
+//! [`StateSpace::c2d_zoh`]. The controller is discretised by the chain's rule: Tustin (bilinear,
+//! the default) or zero-order hold. The frequency response of the result on the unit circle,
+//! `G(e^{jωT})`, is then exact for the sampled loop (as seen at the sampling instants).
+
+use super::chain::{analog_plant, check_axes, sample_time};
+use super::ControllerError;
+use crate::input::{Discretisation, SignalChain};
+use crate::linalg::expm::try_expm;
+use crate::statespace::{StateSpace, StateSpaceError};
+use faer::Mat;
+
+/// `(e^{Ah}, ∫₀^h e^{As} ds b)` for one column `b`.
+fn hold(
+    a: faer::MatRef<'_, f64>,
+    b: faer::MatRef<'_, f64>,
+    h: f64,
+) -> Result<(Mat<f64>, Mat<f64>), ControllerError> {
+    let n = a.nrows();
+    let aug = Mat::from_fn(n + 1, n + 1, |i, j| match (i < n, j < n) {
+        (true, true) => a[(i, j)] * h,
+        (true, false) => b[(i, 0)] * h,
+        _ => 0.0,
+    });
+    let e = try_expm(aug.as_ref()).map_err(StateSpaceError::from)?;
+    Ok((
+        e.as_ref().submatrix(0, 0, n, n).to_owned(),
+        e.as_ref().submatrix(0, n, n, 1).to_owned(),
+    ))
+}
+
+/// Zero-order-hold discretisation of the continuous `sys` at sample time `t` with the input
+/// delays `delays[j]` (s, ≥ 0), per the module doc. States: `sys`'s, then the registers
+/// `<input>_z<r>`; inputs and outputs keep their names.
+pub fn zoh_with_delays(
+    sys: &StateSpace,
+    t: f64,
+    delays: &[f64],
+) -> Result<StateSpace, ControllerError> {
+    let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
+    if delays.len() != m || delays.iter().any(|d| !(d.is_finite() && *d >= 0.0)) {
+        return Err(ControllerError::Loop(format!(
+            "{} delays for {m} inputs, each finite and ≥ 0",
+            delays.len()
+        )));
+    }
+    if !(t.is_finite() && t > 0.0) {
+        return Err(StateSpaceError::InvalidSampleTime(t).into());
+    }
+    if let Some(dt) = sys.dt() {
+        return Err(StateSpaceError::NotContinuous(dt).into());
+    }
+    // Whole samples and fraction of each delay (a fraction within 1e-12 T of a whole sample
+    // counts as whole, so that τ = T is one register, not one plus an empty fraction).
+    let split: Vec<(usize, f64)> = delays
+        .iter()
+        .map(|&tau| {
+            let q = tau / t;
+            let whole = (q + 1e-12).floor();
+            let frac = ((q - whole) * t).max(0.0);
+            (whole as usize, if frac < 1e-12 * t { 0.0 } else { frac })
+        })
+        .collect();
+    let registers: Vec<usize> = split
+        .iter()
+        .map(|&(d, f)| d + usize::from(f > 0.0))
+        .collect();
+    let offsets: Vec<usize> = registers
+        .iter()
+        .scan(n, |acc, r| {
+            let o = *acc;
+            *acc += r;
+            Some(o)
+        })
+        .collect();
+    let total = n + registers.iter().sum::<usize>();
+    let (phi, _) = hold(sys.a(), Mat::<f64>::zeros(n, 1).as_ref(), t)?;
+    let mut a = Mat::<f64>::zeros(total, total);
+    let mut b = Mat::<f64>::zeros(total, m);
+    let mut c = Mat::<f64>::zeros(p, total);
+    let mut d = Mat::<f64>::zeros(p, m);
+    for i in 0..n {
+        for j in 0..n {
+            a[(i, j)] = phi[(i, j)];
+        }
+        for k in 0..p {
+            c[(k, i)] = sys.c()[(k, i)];
+        }
+    }
+    // Adds column `v` where `u_j[k − r]` enters: the input (r = 0) or register r.
+    let place =
+        |a: &mut Mat<f64>, b: &mut Mat<f64>, j: usize, r: usize, v: &Mat<f64>, rows: usize| {
+            for i in 0..rows {
+                if r == 0 {
+                    b[(i, j)] += v[(i, 0)];
+                } else {
+                    a[(i, offsets[j] + r - 1)] += v[(i, 0)];
+                }
+            }
+        };
+    for j in 0..m {
+        let (whole, frac) = split[j];
+        let bj = sys.b().subcols(j, 1);
+        let (phi1, g0) = hold(sys.a(), bj, t - frac)?;
+        place(&mut a, &mut b, j, whole, &g0, n);
+        if frac > 0.0 {
+            let (_, g2) = hold(sys.a(), bj, frac)?;
+            place(&mut a, &mut b, j, whole + 1, &(&phi1 * &g2), n);
+        }
+        // Shift registers: v_1[k+1] = u[k], v_r[k+1] = v_{r−1}[k].
+        for r in 1..=registers[j] {
+            let row = offsets[j] + r - 1;
+            if r == 1 {
+                b[(row, j)] = 1.0;
+            } else {
+                a[(row, row - 1)] = 1.0;
+            }
+        }
+        let feed = Mat::from_fn(p, 1, |k, _| sys.d()[(k, j)]);
+        let r = registers[j];
+        for k in 0..p {
+            if r == 0 {
+                d[(k, j)] += feed[(k, 0)];
+            } else {
+                c[(k, offsets[j] + r - 1)] += feed[(k, 0)];
+            }
+        }
+    }
+    let mut states = sys.states().to_vec();
+    for (j, &r) in registers.iter().enumerate() {
+        states.extend((1..=r).map(|q| format!("{}_z{q}", sys.inputs()[j])));
+    }
+    Ok(StateSpace::new(a, b, c, d, Some(t))?
+        .with_state_names(&states)?
+        .with_input_names(sys.inputs())?
+        .with_output_names(sys.outputs())?)
+}
+
+/// The common sample time of the axes' chains (None: analog controller). Error if some axes are
+/// sampled and others not, or at different rates, or by different rules.
+pub fn common_sampling(
+    chains: &[SignalChain],
+) -> Result<Option<(f64, Discretisation)>, ControllerError> {
+    let first = chains.first().map(|c| (sample_time(c), c.discretisation));
+    if chains
+        .iter()
+        .any(|c| Some((sample_time(c), c.discretisation)) != first)
+    {
+        return Err(ControllerError::Loop(
+            "every AMB axis of one loop must have the same sample rate and discretisation".into(),
+        ));
+    }
+    Ok(first.and_then(|(t, rule)| t.map(|t| (t, rule))))
+}
+
+/// The digital controller: `controller` discretised at `t` by `rule`.
+pub fn discrete_controller(
+    controller: &StateSpace,
+    t: f64,
+    rule: Discretisation,
+) -> Result<StateSpace, ControllerError> {
+    Ok(match rule {
+        Discretisation::Tustin => controller.c2d_tustin(t, None)?,
+        Discretisation::Zoh => controller.c2d_zoh(t)?,
+    })
+}
+
+/// The sampled continuous part: amplifier, plant and sensor with the delays, by
+/// [`zoh_with_delays`] at the chains' common sample time `t`.
+pub fn sampled_plant(
+    plant: &StateSpace,
+    chains: &[SignalChain],
+    t: f64,
+) -> Result<StateSpace, ControllerError> {
+    check_axes(plant, chains)?;
+    let analog = analog_plant(plant, chains, false)?;
+    let delays: Vec<f64> = chains.iter().map(|c| c.delay_s.unwrap_or(0.0)).collect();
+    zoh_with_delays(&analog, t, &delays)
+}
