@@ -14,3 +14,4 @@ mod linalg_care;
 mod multibody;
 mod statespace_algebra;
 mod statespace_freqresp;
+mod control_laws;
