@@ -75,13 +75,19 @@ fn pid_on_one_dof_amb_poles_and_sensitivity() {
     let poles = closed.poles().unwrap();
     assert_eq!(poles.len(), 4);
     for l in &poles {
-        let value = coeffs.iter().fold(c64::new(0.0, 0.0), |acc, &a| acc * l + a);
+        let value = coeffs
+            .iter()
+            .fold(c64::new(0.0, 0.0), |acc, &a| acc * l + a);
         let scale: f64 = coeffs
             .iter()
             .enumerate()
             .map(|(k, a)| a.abs() * l.norm().powi(4 - k as i32))
             .sum();
-        assert!(value.norm() / scale < 1e-12, "pole {l}: residual {}", value.norm() / scale);
+        assert!(
+            value.norm() / scale < 1e-12,
+            "pole {l}: residual {}",
+            value.norm() / scale
+        );
         assert!(l.re < 0.0, "the PID levitates the rotor: {l}");
     }
     let hz = grid(1.0, 1e4, 200);
@@ -90,7 +96,10 @@ fn pid_on_one_dof_amb_poles_and_sensitivity() {
         .unwrap();
     for (f, s) in hz.iter().zip(&s) {
         let exact = c64::new(1.0, 0.0) / (plant_tf(jw(*f)) * p.transfer(jw(*f)) + 1.0);
-        assert!((s - exact).norm() / exact.norm() < 1e-12, "{f} Hz: {s} vs {exact}");
+        assert!(
+            (s - exact).norm() / exact.norm() < 1e-12,
+            "{f} Hz: {s} vs {exact}"
+        );
     }
 }
 
@@ -106,7 +115,13 @@ fn mul(a: &[f64], b: &[f64]) -> Vec<f64> {
 
 fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
     let n = a.len().max(b.len());
-    let at = |p: &[f64], k: usize| if k + p.len() >= n { p[k + p.len() - n] } else { 0.0 };
+    let at = |p: &[f64], k: usize| {
+        if k + p.len() >= n {
+            p[k + p.len() - n]
+        } else {
+            0.0
+        }
+    };
     (0..n).map(|k| at(a, k) + at(b, k)).collect()
 }
 
@@ -136,10 +151,17 @@ fn transfer_with_lead_lag_coefficients_equals_lead_lag() {
     let (a, b) = (tf.state_space("x").unwrap(), ll.state_space("x").unwrap());
     assert_eq!(a.nstates(), b.nstates());
     let hz = grid(0.1, 1e4, 101);
-    let (fa, fb) = (a.freqresp(&rad(&hz)).unwrap(), b.freqresp(&rad(&hz)).unwrap());
+    let (fa, fb) = (
+        a.freqresp(&rad(&hz)).unwrap(),
+        b.freqresp(&rad(&hz)).unwrap(),
+    );
     for k in 0..hz.len() {
         let (x, y) = (fa.data[k][(0, 0)], fb.data[k][(0, 0)]);
-        assert!((x - y).norm() / y.norm() < 1e-12, "{} Hz: {x} vs {y}", hz[k]);
+        assert!(
+            (x - y).norm() / y.norm() < 1e-12,
+            "{} Hz: {x} vs {y}",
+            hz[k]
+        );
         let exact = LeadLag::new(&spec, gain).transfer(jw(hz[k]));
         assert!((x - exact).norm() / exact.norm() < 1e-12);
     }
@@ -153,7 +175,11 @@ fn statespace_equals_transfer() {
     let (num, den) = ([3e3, 1.8e6, 1.2e9], [1.0, 2e3, 3e6, 1e8]);
     let tf = TransferFunction::new(&num, &den, 1.0).unwrap();
     let law = ControllerLaw::StateSpace {
-        a: vec![vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0], vec![-1e8, -3e6, -2e3]],
+        a: vec![
+            vec![0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 1.0],
+            vec![-1e8, -3e6, -2e3],
+        ],
         b: vec![0.0, 0.0, 1.0],
         c: vec![1.2e9, 1.8e6, 3e3],
         d: 0.0,
@@ -164,10 +190,19 @@ fn statespace_equals_transfer() {
         let (x, y) = (ss.transfer(jw(f)).unwrap(), tfc.transfer(jw(f)).unwrap());
         let z = tfc.state_space("x").unwrap().evaluate(jw(f)).unwrap()[(0, 0)];
         assert!((x - y).norm() / y.norm() < 1e-12, "{f} Hz: {x} vs {y}");
-        assert!((z - y).norm() / y.norm() < 1e-12, "{f} Hz: realisation {z} vs {y}");
+        assert!(
+            (z - y).norm() / y.norm() < 1e-12,
+            "{f} Hz: realisation {z} vs {y}"
+        );
     }
-    assert!(TransferFunction::new(&[1.0, 0.0, 0.0], &[1.0, 1.0], 1.0).is_err(), "improper");
-    assert!(TransferFunction::new(&[1.0], &[0.0, 1.0], 1.0).is_err(), "zero leading a_0");
+    assert!(
+        TransferFunction::new(&[1.0, 0.0, 0.0], &[1.0, 1.0], 1.0).is_err(),
+        "improper"
+    );
+    assert!(
+        TransferFunction::new(&[1.0], &[0.0, 1.0], 1.0).is_err(),
+        "zero leading a_0"
+    );
 }
 
 /// A pure delay τ lowers the phase margin by exactly ω_c τ (in degrees, 1e-7) at an unchanged
@@ -188,12 +223,21 @@ fn delay_lowers_phase_margin_by_omega_c_tau() {
         delay_s: Some(tau),
         ..SignalChain::default()
     });
-    let (fc, pm) = (ideal.phase_margin_hz.unwrap(), ideal.phase_margin_deg.unwrap());
-    let (fd, pmd) = (delayed.phase_margin_hz.unwrap(), delayed.phase_margin_deg.unwrap());
+    let (fc, pm) = (
+        ideal.phase_margin_hz.unwrap(),
+        ideal.phase_margin_deg.unwrap(),
+    );
+    let (fd, pmd) = (
+        delayed.phase_margin_hz.unwrap(),
+        delayed.phase_margin_deg.unwrap(),
+    );
     assert!(pm > 20.0, "the PID loop has a real margin: {pm}°");
     assert!((fd / fc - 1.0).abs() < 1e-10, "crossover {fc} vs {fd} Hz");
     let drop = (2.0 * PI * fc * tau).to_degrees();
-    assert!((pm - pmd - drop).abs() < 1e-7, "PM {pm} → {pmd}, ω_c τ = {drop}°");
+    assert!(
+        (pm - pmd - drop).abs() < 1e-7,
+        "PM {pm} → {pmd}, ω_c τ = {drop}°"
+    );
     // The open-loop-unstable AMB has a lower gain margin (gain may fall) from the integrator
     // and negative stiffness: a negative GM.
     assert!(ideal.phase_crossovers.iter().any(|&(_, gm)| gm < 0.0));
@@ -218,7 +262,10 @@ fn amplifier_and_sensor_change_sensitivity_per_closed_form() {
     for (f, s) in hz.iter().zip(&s) {
         let l = plant_tf(jw(*f)) * p.transfer(jw(*f)) * lag(*f, fa) * lag(*f, fs);
         let exact = c64::new(1.0, 0.0) / (l + 1.0);
-        assert!((s - exact).norm() / exact.norm() < 1e-12, "{f} Hz: {s} vs {exact}");
+        assert!(
+            (s - exact).norm() / exact.norm() < 1e-12,
+            "{f} Hz: {s} vs {exact}"
+        );
     }
 }
 
@@ -281,7 +328,9 @@ fn sampled_loop_agrees_with_zoh_simulation() {
     let ctl = Controller::Pid(p);
     let period = 50; // samples: f = 100 Hz
     let f = fs / period as f64;
-    let s_theory = loop_of(&ctl, chain).axis_sensitivity(0, &[2.0 * PI * f]).unwrap()[0];
+    let s_theory = loop_of(&ctl, chain)
+        .axis_sensitivity(0, &[2.0 * PI * f])
+        .unwrap()[0];
 
     let kd = ctl.state_space("x").unwrap().c2d_tustin(t, None).unwrap();
     let n = kd.nstates();

@@ -2,6 +2,7 @@
 
 mod common;
 mod control;
+mod control_laws;
 mod design;
 mod erom;
 mod example_rotor;
@@ -14,4 +15,4 @@ mod linalg_care;
 mod multibody;
 mod statespace_algebra;
 mod statespace_freqresp;
-mod control_laws;
+mod ufu_amb_rig;

@@ -9,6 +9,9 @@ told from axial/torsional ones by the share of the eigenvector in the x, y, tilt
 """
 
 import numpy as np
+import warnings
+
+warnings.filterwarnings("ignore")
 import ross as rs
 from ross.bearings.magnetic.amb_models import rotor_example_amb_complex_controllers
 
@@ -33,4 +36,17 @@ for k, wn in enumerate(modal.wn):
     if share > 0.99 and wn > 1.0:
         lateral.append(wn / (2 * np.pi))
 print("dof_per_node", ndof)
-print("lateral_hz", " ".join(f"{f:.6f}" for f in lateral))
+print("run_modal_lateral_hz", " ".join(f"{f:.6f}" for f in lateral))
+
+# The undamped generalized eigenproblem K v = w^2 M v of ROSS's own matrices at rest.
+import scipy.linalg as sl
+
+w2, vec = sl.eigh(rotor.K(0), rotor.M(0))
+lat = []
+for k, val in enumerate(w2):
+    v = np.abs(vec[:, k]) ** 2
+    per_node = v.reshape(-1, ndof)
+    share = per_node[:, [0, 1, 3, 4]].sum() / per_node.sum()
+    if share > 0.99 and val > 1.0:
+        lat.append(np.sqrt(val) / (2 * np.pi))
+print("eigh_lateral_hz", " ".join(f"{f:.6f}" for f in lat[:16]))

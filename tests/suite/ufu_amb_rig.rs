@@ -1,0 +1,162 @@
+//! The second example, the UFU AMB test rig (`examples/ufu_amb_rig.toml`), against ROSS.
+//!
+//! Reference values: ROSS 3.1.0 (`pip install ross-rotordynamics==3.1.0`, Python 3.13), script
+//! `tests/suite/reference/ufu_free_free_ross.py`: ROSS's own
+//! `rotor_example_amb_complex_controllers(ambs=False)` rebuilt without the shaft's proportional
+//! damping; mass `rotor.m`; natural frequencies from `scipy.linalg.eigh(rotor.K(0), rotor.M(0))`
+//! (undamped, at rest), lateral modes picked by eigenvector share (> 99 % in x, y and the tilts),
+//! each a degenerate x/y pair of which one is listed. The example file itself is written by
+//! `tests/suite/reference/ufu_amb_rig_toml.py` from the facts of ROSS's `amb_models.py`.
+
+use ambrotor::control::{polynomial, Controller};
+use ambrotor::input::{load, ControllerLaw, Orientation};
+use ambrotor::modal::PlaneModes;
+use faer::c64;
+use std::f64::consts::PI;
+
+const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/ufu_amb_rig.toml");
+
+/// ROSS `rotor.m`, kg.
+const ROSS_MASS: f64 = 5.9356333565629065;
+
+/// ROSS free-free lateral natural frequencies, Hz (eigh of ROSS's K and M, printed to 1e-6 Hz).
+const ROSS_FREE_FREE_HZ: [f64; 8] = [
+    104.188326,
+    400.282792,
+    768.237052,
+    1117.597697,
+    2612.086150,
+    3321.834670,
+    3950.036084,
+    7133.019278,
+];
+
+/// 52 elements, 19 disks, 2 AMBs with sensors, horizontal; the mass equals ROSS's to 1e-12
+/// relative (the same geometric integrals of the same data).
+#[test]
+fn ufu_rig_is_read_as_ross_builds_it() {
+    let spec = load(FILE).unwrap();
+    assert_eq!(spec.sections.len(), 52);
+    assert_eq!(spec.disks.len(), 19);
+    assert_eq!((spec.ambs.len(), spec.sensors.len()), (2, 2));
+    assert_eq!(spec.orientation, Orientation::Horizontal);
+    let model = crate::common::model(&spec);
+    let mass = model.mass_properties().mass;
+    assert!(
+        (mass / ROSS_MASS - 1.0).abs() < 1e-12,
+        "mass {mass} kg vs ROSS {ROSS_MASS}"
+    );
+    // ROSS's k_i = μ0 N² A i0 cos α / g0² = 111.5 N/A and k_s = k_i i0/g0 = 258 kN/m (its comment).
+    let amb = &spec.ambs[0];
+    assert!(
+        (amb.current_gain - 111.47).abs() < 0.01,
+        "k_i = {}",
+        amb.current_gain
+    );
+    assert!((amb.negative_stiffness / 258.0e3 - 1.0).abs() < 1e-3);
+}
+
+/// Free-free lateral natural frequencies against ROSS: both are Timoshenko beams with rotary
+/// inertia on the same 52 elements with the same rigid disks, and the first eight agree to the
+/// 1e-6 Hz the reference was printed with (measured 2e-9 relative at worst); tolerance 1e-8
+/// relative (the printing's 5e-9 at 104 Hz, doubled).
+#[test]
+fn ufu_rig_free_free_modes_match_ross() {
+    let spec = load(FILE).unwrap();
+    let pm = PlaneModes::new(&crate::common::model(&spec)).unwrap();
+    assert_eq!(pm.rigid, 2);
+    for (k, ross) in ROSS_FREE_FREE_HZ.iter().enumerate() {
+        let ours = pm.omega[2 + k] / (2.0 * PI);
+        assert!(
+            (ours / ross - 1.0).abs() < 1e-8,
+            "mode {k}: {ours} Hz vs ROSS {ross} Hz ({:e})",
+            ours / ross - 1.0
+        );
+    }
+}
+
+fn first_order(s: c64, zero: f64, pole: f64) -> c64 {
+    (s + zero) / (s + pole)
+}
+
+fn biquad(s: c64, n: [f64; 2], d: [f64; 2]) -> c64 {
+    (s * s + s * n[0] + n[1]) / (s * s + s * d[0] + d[1])
+}
+
+/// The expanded controllers of the file equal ROSS's factored c_13 and c_24 (PI, two lead-lags,
+/// two biquads, in A/m) to 1e-12 relative from 1 Hz to 5 kHz, both as the parsed polynomials
+/// and through the "transfer" realisation (7 states each).
+#[test]
+fn ufu_rig_controllers_equal_ross_factored_forms() {
+    let spec = load(FILE).unwrap();
+    let w = |hz: f64| 2.0 * PI * hz;
+    let c13 = |s: c64| {
+        first_order(s, 46.0, 0.0)
+            * 1e6
+            * 0.0062
+            * 0.4
+            * (400.0 / 77.0)
+            * first_order(s, w(77.0), w(400.0))
+            * (409.0 / 124.0)
+            * first_order(s, w(124.0), w(409.0))
+            * biquad(
+                s,
+                [371.964570185032, 5404595.37003653],
+                [1301.87599564761, 3095107.94018162],
+            )
+            * biquad(
+                s,
+                [282.743338823081, 22206609.9024511],
+                [1337.06183336782, 17458343.225087],
+            )
+    };
+    let c24 = |s: c64| {
+        first_order(s, 35.0, 0.0)
+            * 1e6
+            * 0.0046
+            * 2.0
+            * (75.0 / 25.0)
+            * first_order(s, w(25.0), w(75.0))
+            * (1690.0 / 260.0)
+            * first_order(s, w(260.0), w(1690.0))
+            * biquad(
+                s,
+                [1468.38040628787, 3206634.46991393],
+                [931.168062524015, 3206634.46991393],
+            )
+            * biquad(
+                s,
+                [1357.16802635079, 6316546.81669719],
+                [1240.30077963725, 8720782.44880256],
+            )
+    };
+    let factored: [(&str, &dyn Fn(c64) -> c64); 2] = [("AMB1", &c13), ("AMB2", &c24)];
+    for (amb, exact) in factored {
+        let law = spec.controller.radial.for_amb(amb).law;
+        let ControllerLaw::Transfer {
+            numerator,
+            denominator,
+            gain,
+        } = &law
+        else {
+            panic!("{amb}: {law:?}");
+        };
+        let ctl = Controller::new(&law, &spec.controller.pid, 0.0).unwrap();
+        let sys = ctl.state_space(amb).unwrap();
+        assert_eq!(sys.nstates(), 7);
+        for k in 0..=40 {
+            let s = c64::new(0.0, w(10f64.powf(k as f64 * 3.7 / 40.0)));
+            let e = exact(s);
+            let p = polynomial(numerator, s) / polynomial(denominator, s) * *gain;
+            let r = sys.evaluate(s).unwrap()[(0, 0)];
+            assert!(
+                (p - e).norm() / e.norm() < 1e-12,
+                "{amb} at {s}: {p} vs {e}"
+            );
+            assert!(
+                (r - e).norm() / e.norm() < 1e-12,
+                "{amb} realised at {s}: {r} vs {e}"
+            );
+        }
+    }
+}
