@@ -28,7 +28,7 @@ pub fn unbalance_g_mm(mass_kg: f64, max_speed_hz: f64) -> f64 {
 /// A peak of an unbalance response over speed.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct ResponsePeak {
-    /// N_c, Hz (the grid point of the local maximum).
+    /// N_c, Hz (refined between the grid neighbours of the local maximum).
     pub speed_hz: f64,
     pub amplitude: f64,
     /// `N_c/(N_2 − N_1)`; None when a half-power point lies outside the grid or another
@@ -56,7 +56,27 @@ fn half_power_point(speeds: &[f64], amp: &[f64], i: usize, step: isize, level: f
     }
 }
 
-/// Every strict local maximum of `amplitude` over the increasing `speeds_hz`, with its AF.
+/// The vertex of the parabola through the three points around a grid maximum at `i`:
+/// `(speed, amplitude)`, kept within the neighbours.
+fn parabolic_vertex(f: &[f64], a: &[f64], i: usize) -> (f64, f64) {
+    let (x0, x1, x2) = (f[i - 1], f[i], f[i + 1]);
+    let (y0, y1, y2) = (a[i - 1], a[i], a[i + 1]);
+    let d01 = (y1 - y0) / (x1 - x0);
+    let d12 = (y2 - y1) / (x2 - x1);
+    let curvature = (d12 - d01) / (x2 - x0);
+    if curvature >= 0.0 || curvature.is_nan() {
+        return (x1, y1);
+    }
+    // The parabola about x1: y = y1 + slope (x − x1) + curvature (x − x1)².
+    let slope = d01 + curvature * (x1 - x0);
+    let xv = (x1 - slope / (2.0 * curvature)).clamp(x0, x2);
+    let yv = y1 + slope * (xv - x1) + curvature * (xv - x1).powi(2);
+    (xv, yv.max(y1))
+}
+
+/// Every strict local maximum of `amplitude` over the increasing `speeds_hz`, with its AF. The
+/// peak's speed and amplitude are refined by the parabola through the grid maximum and its
+/// neighbours; the half-power level is that amplitude over √2.
 pub fn amplification_factors(speeds_hz: &[f64], amplitude: &[f64]) -> Vec<ResponsePeak> {
     let n = speeds_hz.len().min(amplitude.len());
     (1..n.saturating_sub(1))
@@ -65,14 +85,15 @@ pub fn amplification_factors(speeds_hz: &[f64], amplitude: &[f64]) -> Vec<Respon
             a.is_finite() && a > amplitude[i - 1] && a >= amplitude[i + 1]
         })
         .map(|i| {
-            let level = amplitude[i] / 2f64.sqrt();
+            let (nc, peak) = parabolic_vertex(speeds_hz, amplitude, i);
+            let level = peak / 2f64.sqrt();
             let n1 = half_power_point(speeds_hz, amplitude, i, -1, level);
             let n2 = half_power_point(speeds_hz, amplitude, i, 1, level);
             let half = n1.zip(n2);
             ResponsePeak {
-                speed_hz: speeds_hz[i],
-                amplitude: amplitude[i],
-                amplification_factor: half.map(|(a, b)| speeds_hz[i] / (b - a)),
+                speed_hz: nc,
+                amplitude: peak,
+                amplification_factor: half.map(|(a, b)| nc / (b - a)),
                 half_power_hz: half,
             }
         })

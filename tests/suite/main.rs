@@ -16,3 +16,4 @@ mod multibody;
 mod statespace_algebra;
 mod statespace_freqresp;
 mod ufu_amb_rig;
+mod standards;
