@@ -29,12 +29,23 @@ fn iso_14839_zone_boundaries() {
 fn sensitivity_peak_refined_to_closed_form() {
     let z = 0.1;
     let mag = |r: f64| 1.0 / c64::new(1.0 - r * r, 2.0 * z * r).norm();
-    let hz: Vec<f64> = (0..30).map(|k| 0.2 * (10f64).powf(k as f64 / 29.0)).collect();
+    let hz: Vec<f64> = (0..30)
+        .map(|k| 0.2 * (10f64).powf(k as f64 / 29.0))
+        .collect();
     let m: Vec<f64> = hz.iter().map(|&r| mag(r)).collect();
-    let p = sensitivity_peak(&hz, &m, |r| Ok::<_, ()>(mag(r))).unwrap().unwrap();
-    let (peak, at) = (1.0 / (2.0 * z * (1.0 - z * z).sqrt()), (1.0 - 2.0 * z * z).sqrt());
+    let p = sensitivity_peak(&hz, &m, |r| Ok::<_, ()>(mag(r)))
+        .unwrap()
+        .unwrap();
+    let (peak, at) = (
+        1.0 / (2.0 * z * (1.0 - z * z).sqrt()),
+        (1.0 - 2.0 * z * z).sqrt(),
+    );
     assert!((p.peak / peak - 1.0).abs() < 1e-12, "{} vs {peak}", p.peak);
-    assert!((p.frequency_hz / at - 1.0).abs() < 1e-6, "{} vs {at}", p.frequency_hz);
+    assert!(
+        (p.frequency_hz / at - 1.0).abs() < 1e-6,
+        "{} vs {at}",
+        p.frequency_hz
+    );
     assert_eq!(p.zone(), Zone::D);
 }
 
@@ -48,7 +59,9 @@ fn margins_of_a_third_order_loop() {
         let s = c64::new(0.0, w);
         c64::new(k, 0.0) / (s * (s + 1.0) * (s + 1.0))
     };
-    let w: Vec<f64> = (0..50).map(|i| 0.01 * (1e4f64).powf(i as f64 / 49.0)).collect();
+    let w: Vec<f64> = (0..50)
+        .map(|i| 0.01 * (1e4f64).powf(i as f64 / 49.0))
+        .collect();
     let v: Vec<c64> = w.iter().map(|&x| l(x)).collect();
     let m = stability_margins(&w, &v, |x| Ok::<_, ()>(l(x))).unwrap();
     let gm = 20.0 * (2.0 / k).log10();
@@ -61,7 +74,11 @@ fn margins_of_a_third_order_loop() {
     }
     let pm = 90.0 - 2.0 * wc.atan().to_degrees();
     assert!((m.phase_margin_hz.unwrap() / wc - 1.0).abs() < 1e-9);
-    assert!((m.phase_margin_deg.unwrap() - pm).abs() < 1e-9, "{:?} vs {pm}", m.phase_margin_deg);
+    assert!(
+        (m.phase_margin_deg.unwrap() - pm).abs() < 1e-9,
+        "{:?} vs {pm}",
+        m.phase_margin_deg
+    );
     // Above K = 2 the loop is unstable: the gain margin turns negative.
     let l4 = |x: f64| l(x) * 8.0;
     let v4: Vec<c64> = w.iter().map(|&x| l4(x)).collect();
@@ -100,13 +117,26 @@ fn api_617_amplification_factor_is_one_over_two_zeta() {
         let us = 1.0 - 2.0 * z * z;
         let h = 2.0 * z * (1.0 - z * z).sqrt();
         let exact = us.powf(-0.5) / ((us - h).powf(-0.5) - (us + h).powf(-0.5));
-        assert!((af / exact - 1.0).abs() < 1e-6, "ζ {z}: AF {af} vs exact {exact}");
-        assert!((af * 2.0 * z - 1.0).abs() < 5.0 * z * z, "ζ {z}: AF {af} vs {}", 1.0 / (2.0 * z));
+        assert!(
+            (af / exact - 1.0).abs() < 1e-6,
+            "ζ {z}: AF {af} vs exact {exact}"
+        );
+        assert!(
+            (af * 2.0 * z - 1.0).abs() < 5.0 * z * z,
+            "ζ {z}: AF {af} vs {}",
+            1.0 / (2.0 * z)
+        );
     }
     // A peak whose half-power point lies beyond the grid has no AF.
     let speeds: Vec<f64> = (0..100).map(|k| k as f64).collect();
-    let amp: Vec<f64> = speeds.iter().map(|f| 1.0 / (1.0 + (f - 98.0f64).powi(2) / 100.0)).collect();
-    assert_eq!(amplification_factors(&speeds, &amp)[0].amplification_factor, None);
+    let amp: Vec<f64> = speeds
+        .iter()
+        .map(|f| 1.0 / (1.0 + (f - 98.0f64).powi(2) / 100.0))
+        .collect();
+    assert_eq!(
+        amplification_factors(&speeds, &amp)[0].amplification_factor,
+        None
+    );
 }
 
 /// The separation-margin rules at their boundaries: none below AF 2.5; 0 % below and 10 %
@@ -160,5 +190,8 @@ fn api_617_separation_verdicts() {
     assert_eq!(verdict(50.0, None).required_margin_percent, Some(16.0));
     assert_eq!(verdict(300.0, None).required_margin_percent, Some(26.0));
     let none = separation(&peak(150.0, Some(10.0)), None);
-    assert_eq!((none.pass, none.margin_percent, none.required_margin_percent), (None, None, None));
+    assert_eq!(
+        (none.pass, none.margin_percent, none.required_margin_percent),
+        (None, None, None)
+    );
 }
