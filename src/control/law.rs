@@ -17,7 +17,7 @@ pub enum Controller {
     /// A proper transfer function.
     Transfer(TransferFunction),
     /// A SISO state-space system (continuous).
-    StateSpace(StateSpace),
+    StateSpace(Box<StateSpace>),
 }
 
 impl Controller {
@@ -48,13 +48,13 @@ impl Controller {
                         "state-space controller: a must be {n}×{n}, b and c of {n} values"
                     )));
                 }
-                Self::StateSpace(StateSpace::new(
+                Self::StateSpace(Box::new(StateSpace::new(
                     Mat::from_fn(n, n, |i, j| a[i][j]),
                     Mat::from_fn(n, 1, |i, _| b[i]),
                     Mat::from_fn(1, n, |_, j| c[j]),
                     Mat::from_fn(1, 1, |_, _| *d),
                     None,
-                )?)
+                )?))
             }
         })
     }
@@ -70,7 +70,7 @@ impl Controller {
         if let Some(t) = sys.dt() {
             return Err(crate::statespace::StateSpaceError::NotContinuous(t).into());
         }
-        Ok(Self::StateSpace(sys))
+        Ok(Self::StateSpace(Box::new(sys)))
     }
 
     /// `C(s)` at one complex point.
@@ -107,13 +107,13 @@ impl Controller {
                 gain: t.gain * factor,
                 ..t.clone()
             }),
-            Self::StateSpace(sys) => Self::StateSpace(StateSpace::new(
+            Self::StateSpace(sys) => Self::StateSpace(Box::new(StateSpace::new(
                 sys.a().to_owned(),
                 sys.b().to_owned(),
                 sys.c() * faer::Scale(factor),
                 sys.d() * faer::Scale(factor),
                 None,
-            )?),
+            )?)),
         })
     }
 
@@ -123,7 +123,7 @@ impl Controller {
             Self::LeadLag(l) => l.state_space(axis)?,
             Self::Pid(p) => p.state_space()?,
             Self::Transfer(t) => t.state_space()?,
-            Self::StateSpace(sys) => sys.clone(),
+            Self::StateSpace(sys) => (**sys).clone(),
         };
         let states: Vec<String> = (0..sys.nstates())
             .map(|k| format!("ctl_{axis}_{k}"))

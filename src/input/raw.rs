@@ -5,6 +5,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 pub(crate) type S<T> = Spanned<T>;
+/// A matrix as rows of numbers, every value with its position.
+pub(crate) type RawMatrix = S<Vec<S<Vec<S<f64>>>>>;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -54,7 +56,7 @@ pub(crate) struct RawController {
     pub numerator: Option<S<Vec<S<f64>>>>,
     pub denominator: Option<S<Vec<S<f64>>>>,
     pub gain: Option<S<f64>>,
-    pub a: Option<S<Vec<S<Vec<S<f64>>>>>>,
+    pub a: Option<RawMatrix>,
     pub b: Option<S<Vec<S<f64>>>>,
     pub c: Option<S<Vec<S<f64>>>>,
     pub d: Option<S<f64>>,

@@ -155,14 +155,10 @@ fn transfer_with_lead_lag_coefficients_equals_lead_lag() {
         a.freqresp(&rad(&hz)).unwrap(),
         b.freqresp(&rad(&hz)).unwrap(),
     );
-    for k in 0..hz.len() {
+    for (k, &f) in hz.iter().enumerate() {
         let (x, y) = (fa.data[k][(0, 0)], fb.data[k][(0, 0)]);
-        assert!(
-            (x - y).norm() / y.norm() < 1e-12,
-            "{} Hz: {x} vs {y}",
-            hz[k]
-        );
-        let exact = LeadLag::new(&spec, gain).transfer(jw(hz[k]));
+        assert!((x - y).norm() / y.norm() < 1e-12, "{f} Hz: {x} vs {y}");
+        let exact = LeadLag::new(&spec, gain).transfer(jw(f));
         assert!((x - exact).norm() / exact.norm() < 1e-12);
     }
 }
