@@ -376,3 +376,54 @@ fn sampled_loop_agrees_with_zoh_simulation() {
         "simulation {s_sim} vs unit circle {s_theory}"
     );
 }
+
+/// The ZOH discretisation with an input delay against the exact solution of
+/// `ẋ = −x + u(t − τ)`, `y = x + 2 u(t − τ)` (feed-through delayed too) for held inputs:
+/// `x(t + h) = e^{−h} x + (1 − e^{−h}) u` over each interval where the delayed input is constant.
+/// τ = 0, 0.3 T, T and 2.7 T; 1e-13 (closed form against a 2-4 state recursion).
+#[test]
+fn zoh_with_delay_matches_exact_solution() {
+    use ambrotor::control::zoh_with_delays;
+    let one = |v: f64| Mat::from_fn(1, 1, |_, _| v);
+    let sys = StateSpace::new(one(-1.0), one(1.0), one(1.0), one(2.0), None).unwrap();
+    let t = 0.1;
+    let u: Vec<f64> = (0..40).map(|k| ((k * 7919) % 13) as f64 - 6.0).collect();
+    for tau in [0.0, 0.3 * t, t, 2.7 * t] {
+        let d = zoh_with_delays(&sys, t, &[tau]).unwrap();
+        let n = d.nstates();
+        let mut z = vec![0.0; n];
+        // The delayed input at time s: u[k] for s − τ in [kT, (k+1)T), 0 before.
+        let held = |s: f64| {
+            let q = ((s - tau) / t + 1e-9).floor();
+            if q < 0.0 {
+                0.0
+            } else {
+                u[q as usize]
+            }
+        };
+        let mut x = 0.0;
+        for k in 0..u.len() {
+            let y = (0..n).map(|j| d.c()[(0, j)] * z[j]).sum::<f64>() + d.d()[(0, 0)] * u[k];
+            let exact = x + 2.0 * held(k as f64 * t);
+            assert!(
+                (y - exact).abs() < 1e-13,
+                "τ {tau} sample {k}: {y} vs {exact}"
+            );
+            z = (0..n)
+                .map(|i| (0..n).map(|j| d.a()[(i, j)] * z[j]).sum::<f64>() + d.b()[(i, 0)] * u[k])
+                .collect();
+            // Exact over [kT, (k+1)T], split where the delayed input switches.
+            let frac = tau - (tau / t + 1e-9).floor() * t;
+            let cuts = if frac > 1e-12 {
+                vec![0.0, frac, t]
+            } else {
+                vec![0.0, t]
+            };
+            for w in cuts.windows(2) {
+                let h = w[1] - w[0];
+                let uin = held(k as f64 * t + w[0]);
+                x = (-h).exp() * x + (1.0 - (-h).exp()) * uin;
+            }
+        }
+    }
+}

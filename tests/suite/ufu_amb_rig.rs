@@ -160,3 +160,73 @@ fn ufu_rig_controllers_equal_ross_factored_forms() {
         }
     }
 }
+
+/// The rig's loop with its own controllers (c_13 on AMB1 x and y, c_24 on AMB2), a 2 kHz
+/// amplifier and a 10 kHz sensor, on the EROM AMB plant at 50 Hz spin (4 axes, gyroscopically
+/// coupled): closed-loop stable, and each axis' sensitivity `S_kk` from `(I + L)⁻¹` equals an
+/// independent state-space closed loop (`StateSpace::feedback` of the block-diagonal controller
+/// and the analog plant, `S = I − G K (I + G K)⁻¹`) over 1 Hz-2 kHz to 1e-8 of `1 + |G T|`
+/// (two exact routes; where `|S|` dips near a mode the second one cancels `1 − G T`, so the
+/// error is measured against the size of the terms, not of `S`).
+#[test]
+fn ufu_rig_mimo_sensitivity_equals_state_space_closed_loop() {
+    use ambrotor::control::{analog_plant, block_diagonal, LoopTransfer};
+    use ambrotor::erom::{Erom, LinearErom};
+    use ambrotor::input::SignalChain;
+    use ambrotor::plant::{rotor_plant, PlantKind};
+    use faer::Mat;
+    let spec = load(FILE).unwrap();
+    let model = crate::common::model(&spec);
+    let lin = LinearErom::new(&Erom::identify(&spec, &model).unwrap());
+    let full = rotor_plant(&lin, &spec, 2.0 * PI * 50.0, PlantKind::Amb).unwrap();
+    let plant = full
+        .subsystem(
+            &["i_AMB1_x", "i_AMB1_y", "i_AMB2_x", "i_AMB2_y"],
+            &["S1_x", "S1_y", "S2_x", "S2_y"],
+        )
+        .unwrap();
+    let axes = [("AMB1", "x"), ("AMB1", "y"), ("AMB2", "x"), ("AMB2", "y")];
+    let controllers: Vec<_> = axes
+        .iter()
+        .map(|(amb, d)| {
+            let law = spec.controller.radial.for_amb(amb).law;
+            Controller::new(&law, &spec.controller.pid, 0.0)
+                .unwrap()
+                .state_space(&format!("{amb}_{d}"))
+                .unwrap()
+        })
+        .collect();
+    let chain = SignalChain {
+        amplifier_bandwidth_hz: Some(2000.0),
+        sensor_bandwidth_hz: Some(10000.0),
+        ..SignalChain::default()
+    };
+    let chains = vec![chain; 4];
+    let lt = LoopTransfer::per_axis(&plant, &controllers, &chains).unwrap();
+    let g = analog_plant(&plant, &chains, false).unwrap();
+    let k = block_diagonal(&controllers).unwrap();
+    // e = y + d, i = −K e: the closed loop from d to e is G-fed-back K with unit feed-through.
+    // T = K (I + G K)⁻¹: from the excitation d to −i.
+    let closed_e = k.feedback(&g, -1.0).unwrap();
+    assert!(
+        closed_e.is_stable().unwrap(),
+        "the rig's own controllers levitate it"
+    );
+    let hz: Vec<f64> = (0..80).map(|i| 10f64.powf(3.3 * i as f64 / 79.0)).collect();
+    let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
+    let t = closed_e.freqresp(&w).unwrap();
+    let gr = g.freqresp(&w).unwrap();
+    for axis in 0..4 {
+        let s = lt.axis_sensitivity(axis, &w).unwrap();
+        for (i, f) in hz.iter().enumerate() {
+            // e = d − G K (I + G K)⁻¹ d  ⇒  S = I − G · [K (I + G K)⁻¹] = I − G T.
+            let gt: Mat<c64> = &gr.data[i] * &t.data[i];
+            let want = c64::new(1.0, 0.0) - gt[(axis, axis)];
+            assert!(
+                (s[i] - want).norm() < 1e-8 * (1.0 + gt[(axis, axis)].norm()),
+                "axis {axis} at {f} Hz: {} vs {want}",
+                s[i]
+            );
+        }
+    }
+}
