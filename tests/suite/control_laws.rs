@@ -402,15 +402,15 @@ fn zoh_with_delay_matches_exact_solution() {
             }
         };
         let mut x = 0.0;
-        for k in 0..u.len() {
-            let y = (0..n).map(|j| d.c()[(0, j)] * z[j]).sum::<f64>() + d.d()[(0, 0)] * u[k];
+        for (k, &uk) in u.iter().enumerate() {
+            let y = (0..n).map(|j| d.c()[(0, j)] * z[j]).sum::<f64>() + d.d()[(0, 0)] * uk;
             let exact = x + 2.0 * held(k as f64 * t);
             assert!(
                 (y - exact).abs() < 1e-13,
                 "τ {tau} sample {k}: {y} vs {exact}"
             );
             z = (0..n)
-                .map(|i| (0..n).map(|j| d.a()[(i, j)] * z[j]).sum::<f64>() + d.b()[(i, 0)] * u[k])
+                .map(|i| (0..n).map(|j| d.a()[(i, j)] * z[j]).sum::<f64>() + d.b()[(i, 0)] * uk)
                 .collect();
             // Exact over [kT, (k+1)T], split where the delayed input switches.
             let frac = tau - (tau / t + 1e-9).floor() * t;
