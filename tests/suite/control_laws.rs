@@ -427,3 +427,92 @@ fn zoh_with_delay_matches_exact_solution() {
         }
     }
 }
+
+/// Eigenvalue analyses: with the delay by its Padé approximant of order 2 (`analog_plant` with
+/// `pade = true`), every closed-loop pole λ with |λτ| < 0.2 is a root of the exact
+/// characteristic equation `1 + P(λ) C(λ) e^{−λτ} = 0` to 1e-6 of |P C| (the approximant's error
+/// is (λτ)⁵/720 ≈ 4e-7 there). With the discrete loop at 100 kHz (ZOH plant, Tustin
+/// controller), the poles `ln z / T` of the sampled closed loop nearest the continuous ones
+/// (no delay) match them to 1 % (the hold's T/2 lag shifts them by ~ωT).
+#[test]
+fn eigenvalue_paths_pade_and_discrete() {
+    use ambrotor::control::{analog_plant, discrete_controller, sampled_plant};
+    let p = pid();
+    let ctl = Controller::Pid(p.clone());
+    let k = ctl.state_space("x").unwrap();
+    let tau = 60e-6;
+    let chain = SignalChain {
+        delay_s: Some(tau),
+        pade_order: 2,
+        ..SignalChain::default()
+    };
+    let g = analog_plant(&one_dof(), std::slice::from_ref(&chain), true).unwrap();
+    let poles = k.feedback(&g, -1.0).unwrap().poles().unwrap();
+    let mut checked = 0;
+    for l in poles.iter().filter(|l| l.norm() * tau < 0.2) {
+        let pc = plant_tf(*l) * p.transfer(*l);
+        let r = (pc * (-*l * tau).exp() + 1.0).norm();
+        assert!(
+            r < 1e-6 * pc.norm(),
+            "λ {l}: residual {r} of |PC| {}",
+            pc.norm()
+        );
+        checked += 1;
+    }
+    assert!(checked >= 3, "{checked} poles checked");
+
+    let t = 1e-5;
+    let ideal = SignalChain::default();
+    let gd = sampled_plant(&one_dof(), std::slice::from_ref(&ideal), t).unwrap();
+    let kd = discrete_controller(&k, t, Discretisation::Tustin).unwrap();
+    let zpoles = kd.feedback(&gd, -1.0).unwrap().poles().unwrap();
+    assert!(zpoles.iter().all(|z| z.norm() < 1.0), "sampled loop stable");
+    let continuous = one_dof().feedback_neg(&k).unwrap().poles().unwrap();
+    for s in continuous {
+        let nearest = zpoles
+            .iter()
+            .map(|z| c64::new(z.norm().ln(), z.arg()) / t)
+            .min_by(|a, b| (a - s).norm().total_cmp(&(b - s).norm()))
+            .unwrap();
+        assert!((nearest - s).norm() < 1e-2 * s.norm(), "{s} vs {nearest}");
+    }
+}
+
+/// The overall gain a tuning scales: `scaled(f)` multiplies C(s) by f for every kind (1e-14).
+#[test]
+fn scaled_controllers_scale_their_transfer() {
+    let spec = PidSpec::default();
+    let laws = [
+        ControllerLaw::LeadLag,
+        ControllerLaw::Pid {
+            kp: 5e3,
+            ki: 1e3,
+            kd: 4.0,
+            derivative_filter_hz: Some(800.0),
+        },
+        ControllerLaw::Transfer {
+            numerator: vec![1.0, 50.0],
+            denominator: vec![1.0, 500.0],
+            gain: 3e3,
+        },
+        ControllerLaw::StateSpace {
+            a: vec![vec![-300.0]],
+            b: vec![1.0],
+            c: vec![2e5],
+            d: 1e3,
+        },
+    ];
+    for law in &laws {
+        let c = Controller::new(law, &spec, 2500.0).unwrap();
+        let c2 = c.scaled(1.7).unwrap();
+        for f in [1.0, 37.0, 900.0] {
+            let (a, b) = (c.transfer(jw(f)).unwrap(), c2.transfer(jw(f)).unwrap());
+            let r = c2.state_space("x").unwrap().evaluate(jw(f)).unwrap()[(0, 0)];
+            assert!((b - a * 1.7).norm() < 1e-14 * b.norm(), "{law:?} at {f} Hz");
+            assert!(
+                (r - b).norm() < 1e-12 * b.norm(),
+                "{law:?} realised at {f} Hz"
+            );
+        }
+    }
+}
