@@ -4,6 +4,7 @@
 //! on sampled curves and evaluators of them; it knows nothing of rotors or controllers.
 
 pub mod api617;
+pub mod axis;
 pub mod iso14839;
 pub mod margins;
 
@@ -11,5 +12,6 @@ pub use api617::{
     amplification_factors, required_margin_percent, separation, unbalance_g_mm, ResponsePeak,
     SeparationCheck, Side,
 };
+pub use axis::{axis_stability, AxisStability};
 pub use iso14839::{sensitivity_peak, SensitivityPeak, Zone};
 pub use margins::{stability_margins, StabilityMargins};

@@ -195,3 +195,38 @@ fn api_617_separation_verdicts() {
         (None, None, None)
     );
 }
+
+/// One axis' verdict of `L = K/(s (s + 1)²)`, K = 0.5 ("Hz" = rad/s): the margins as above and
+/// the sensitivity peak against a brute-force search of `|1/(1 + L)|` on 2e5 points (1e-8: the
+/// brute force's own resolution of a flat maximum).
+#[test]
+fn axis_stability_of_a_third_order_loop() {
+    use ambrotor::standards::axis_stability;
+    let l = |w: f64| {
+        let s = c64::new(0.0, w);
+        c64::new(0.5, 0.0) / (s * (s + 1.0) * (s + 1.0))
+    };
+    let w: Vec<f64> = (0..60)
+        .map(|i| 0.01 * (1e4f64).powf(i as f64 / 59.0))
+        .collect();
+    let v = axis_stability(&w, |f: &[f64]| {
+        Ok::<_, ()>(f.iter().map(|&x| l(x)).collect())
+    })
+    .unwrap()
+    .unwrap();
+    let brute = (0..200_000)
+        .map(|i| 0.1 + 2.0 * i as f64 / 200_000.0)
+        .map(|x| (c64::new(1.0, 0.0) / (l(x) + 1.0)).norm())
+        .fold(0.0, f64::max);
+    assert!(
+        (v.sensitivity_peak / brute - 1.0).abs() < 1e-8,
+        "{} vs {brute}",
+        v.sensitivity_peak
+    );
+    assert!(
+        v.sensitivity_peak >= brute,
+        "the refined peak is at least the sampled one"
+    );
+    assert_eq!(v.zone, Zone::of_peak(brute));
+    assert!((v.gain_margin_db.unwrap() - 20.0 * 4f64.log10()).abs() < 1e-9);
+}
