@@ -17,7 +17,7 @@
 //! the default) or zero-order hold. The frequency response of the result on the unit circle,
 //! `G(e^{jωT})`, is then exact for the sampled loop (as seen at the sampling instants).
 
-use super::chain::{analog_plant, check_axes, sample_time};
+use super::chain::{analog_plant, sample_time};
 use super::ControllerError;
 use crate::input::{Discretisation, SignalChain};
 use crate::linalg::expm::try_expm;
@@ -186,7 +186,6 @@ pub fn sampled_plant(
     chains: &[SignalChain],
     t: f64,
 ) -> Result<StateSpace, ControllerError> {
-    check_axes(plant, chains)?;
     let analog = analog_plant(plant, chains, false)?;
     let delays: Vec<f64> = chains.iter().map(|c| c.delay_s.unwrap_or(0.0)).collect();
     zoh_with_delays(&analog, t, &delays)
