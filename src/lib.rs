@@ -9,6 +9,8 @@
 //!
 //! `statespace` (named linear systems) is used from `plant` on; `study` runs the chain once per
 //! rotor file for the front ends (CLI, HTML report, Python).
+//! `standards` (stability margins, ISO 14839-3, API 617) judges curves and loop evaluators
+//! handed to it; it uses `input` only for the operating range.
 //!
 //! `linalg` holds numerical kernels (balancing, matrix exponential, Lyapunov and Riccati solvers)
 //! that faer does not provide; every other module may use it, it uses none of them.
@@ -23,5 +25,6 @@ pub mod modal;
 pub mod multibody;
 pub mod plant;
 pub mod report;
+pub mod standards;
 pub mod statespace;
 pub mod study;

@@ -346,6 +346,8 @@ pub struct ControllerSpec {
     pub filter: FilterSpec,
     pub lq: LqSpec,
     pub design: DesignOptions,
+    /// The radial law and signal chain of each AMB (`input/controller.rs`).
+    pub radial: super::RadialControllers,
 }
 
 /// A validated rotor description.
@@ -364,6 +366,10 @@ pub struct RotorSpec {
     pub erom: EromSpec,
     pub controller: ControllerSpec,
     pub thrust: Option<ThrustSpec>,
+    /// `[operating]` (None: no separation verdict).
+    pub operating: Option<super::OperatingRange>,
+    /// `[rotor] orientation`.
+    pub orientation: super::Orientation,
 }
 
 impl RotorSpec {

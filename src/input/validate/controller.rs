@@ -10,6 +10,12 @@ pub(super) fn controller(c: &Checker, raw: &RawFile) -> R<ControllerSpec> {
     let Some(ctl) = &raw.controller else {
         return Ok(out);
     };
+    let ambs: Vec<String> = raw
+        .amb
+        .iter()
+        .map(|a| a.get_ref().name.get_ref().clone())
+        .collect();
+    out.radial = crate::input::controller::radial(c, ctl, &ambs)?;
     if let Some(p) = &ctl.pid {
         let pos = |v: &Option<S<f64>>, key: &str, d: f64| {
             v.as_ref().map_or(Ok(d), |v| c.positive(v, key))

@@ -16,12 +16,12 @@ use parts::{amb, check_unique_names, disk, material};
 
 type R<T> = Result<T, RotorFileError>;
 
-struct Checker<'a> {
+pub(super) struct Checker<'a> {
     loc: Locator<'a>,
 }
 
 impl Checker<'_> {
-    fn err(
+    pub(super) fn err(
         &self,
         span: std::ops::Range<usize>,
         key: &str,
@@ -30,7 +30,7 @@ impl Checker<'_> {
         self.loc.error(span, key, reason)
     }
 
-    fn finite(&self, v: &S<f64>, key: &str) -> R<f64> {
+    pub(super) fn finite(&self, v: &S<f64>, key: &str) -> R<f64> {
         let x = *v.get_ref();
         if x.is_finite() {
             Ok(x)
@@ -39,7 +39,7 @@ impl Checker<'_> {
         }
     }
 
-    fn positive(&self, v: &S<f64>, key: &str) -> R<f64> {
+    pub(super) fn positive(&self, v: &S<f64>, key: &str) -> R<f64> {
         let x = self.finite(v, key)?;
         if x > 0.0 {
             Ok(x)
@@ -48,7 +48,7 @@ impl Checker<'_> {
         }
     }
 
-    fn non_negative(&self, v: &S<f64>, key: &str) -> R<f64> {
+    pub(super) fn non_negative(&self, v: &S<f64>, key: &str) -> R<f64> {
         let x = self.finite(v, key)?;
         if x >= 0.0 {
             Ok(x)
@@ -242,7 +242,11 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         .unwrap_or_default();
     let controller = controller::controller(&c, &raw)?;
     let thrust = controller::thrust(&c, &raw)?;
+    let operating = super::operating::operating(&c, raw.operating.as_ref())?;
+    let orientation = super::operating::orientation(&c, raw.rotor.as_ref())?;
     Ok(RotorSpec {
+        operating,
+        orientation,
         thrust,
         controller,
         name,
