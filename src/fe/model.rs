@@ -73,11 +73,15 @@ impl FeModel {
             .enumerate()
             .map(|(e, &s)| {
                 let sec = &spec.sections[s];
+                let (z0, z1) = (mesh.nodes[e], mesh.nodes[e + 1]);
+                let ((od0, id0), (od1, id1)) = (sec.diameters_at(z0), sec.diameters_at(z1));
                 BeamElement {
                     node: e,
-                    length: mesh.nodes[e + 1] - mesh.nodes[e],
-                    outer_diameter: sec.outer_diameter,
-                    inner_diameter: sec.inner_diameter,
+                    length: z1 - z0,
+                    outer_diameter: od0,
+                    inner_diameter: id0,
+                    outer_diameter_end: od1,
+                    inner_diameter_end: id1,
                     material: spec.materials[sec.material].clone(),
                     options: spec.options,
                 }
@@ -150,7 +154,7 @@ impl FeModel {
         let mut mass = 0.0;
         let mut moment = 0.0;
         for el in &self.elements {
-            let zc = self.mesh.nodes[el.node] + el.length / 2.0;
+            let zc = self.mesh.nodes[el.node] + el.mass_centre();
             mass += el.mass();
             moment += el.mass() * zc;
         }
@@ -161,15 +165,14 @@ impl FeModel {
         let cg = moment / mass;
         let (mut jd, mut jp) = (0.0, 0.0);
         for el in &self.elements {
-            let zc = self.mesh.nodes[el.node] + el.length / 2.0;
-            let rho_i = el.material.density * el.second_moment();
+            let zc = self.mesh.nodes[el.node] + el.mass_centre();
             let rot = if self.options.rotary_inertia {
-                rho_i * el.length
+                el.section_inertia()
             } else {
                 0.0
             };
-            jd += el.mass() * ((zc - cg).powi(2) + el.length.powi(2) / 12.0) + rot;
-            jp += 2.0 * rho_i * el.length;
+            jd += el.mass() * (zc - cg).powi(2) + el.translational_inertia() + rot;
+            jp += 2.0 * el.section_inertia();
         }
         for (_, d) in &self.disks {
             jd += d.diametral_inertia + d.mass * (d.z - cg).powi(2);

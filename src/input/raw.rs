@@ -104,6 +104,8 @@ pub(crate) struct RawShaft {
     pub length: S<f64>,
     pub outer_diameter: S<f64>,
     pub inner_diameter: Option<S<f64>>,
+    pub outer_diameter_end: Option<S<f64>>,
+    pub inner_diameter_end: Option<S<f64>>,
     pub material: S<String>,
     pub elements: S<i64>,
 }

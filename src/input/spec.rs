@@ -50,13 +50,20 @@ impl Material {
     }
 }
 
-/// A shaft section of constant annular cross-section, `z_start .. z_start + length`.
+/// A shaft section of annular cross-section, `z_start .. z_start + length`: cylindrical, or
+/// tapered with diameters varying linearly from the start values to the end values.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ShaftSection {
     pub z_start: f64,
     pub length: f64,
+    /// Outer diameter at `z_start`, m.
     pub outer_diameter: f64,
+    /// Inner diameter at `z_start`, m.
     pub inner_diameter: f64,
+    /// Outer diameter at the section's upper end, m (= `outer_diameter` when cylindrical).
+    pub outer_diameter_end: f64,
+    /// Inner diameter at the section's upper end, m (= `inner_diameter` when cylindrical).
+    pub inner_diameter_end: f64,
     /// Index into [`RotorSpec::materials`].
     pub material: usize,
     /// Number of FE elements asked for (more appear where stations fall inside the section).
@@ -66,6 +73,15 @@ pub struct ShaftSection {
 impl ShaftSection {
     pub fn z_end(&self) -> f64 {
         self.z_start + self.length
+    }
+
+    /// Outer and inner diameter at `z` (linear between the section's ends).
+    pub fn diameters_at(&self, z: f64) -> (f64, f64) {
+        let t = ((z - self.z_start) / self.length).clamp(0.0, 1.0);
+        (
+            self.outer_diameter + (self.outer_diameter_end - self.outer_diameter) * t,
+            self.inner_diameter + (self.inner_diameter_end - self.inner_diameter) * t,
+        )
     }
 }
 

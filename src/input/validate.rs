@@ -128,21 +128,18 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         let s = s.get_ref();
         let k = |f: &str| format!("shaft[{i}].{f}");
         let length = c.positive(&s.length, &k("length"))?;
-        let outer = c.positive(&s.outer_diameter, &k("outer_diameter"))?;
-        let inner = match &s.inner_diameter {
-            Some(v) => c.non_negative(v, &k("inner_diameter"))?,
-            None => 0.0,
+        let start = (&s.outer_diameter, s.inner_diameter.as_ref());
+        let (outer, inner) = annulus(&c, start, true, &k, "")?;
+        let (outer_end, inner_end) = match (&s.outer_diameter_end, &s.inner_diameter_end) {
+            (None, None) => (outer, inner),
+            (o, i) => {
+                let end = (
+                    o.as_ref().unwrap_or(&s.outer_diameter),
+                    i.as_ref().or(s.inner_diameter.as_ref()),
+                );
+                annulus(&c, end, i.is_some(), &k, "_end")?
+            }
         };
-        if inner >= outer {
-            let v = s.inner_diameter.as_ref().expect("inner > 0 was given");
-            return Err(c.err(
-                v.span(),
-                &k("inner_diameter"),
-                format!(
-                    "inner diameter {inner} m must be smaller than the outer diameter {outer} m"
-                ),
-            ));
-        }
         let elements = *s.elements.get_ref();
         if !(1..=100_000).contains(&elements) {
             return Err(c.err(
@@ -156,6 +153,8 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
             length,
             outer_diameter: outer,
             inner_diameter: inner,
+            outer_diameter_end: outer_end,
+            inner_diameter_end: inner_end,
             material: find_material(&s.material, &k("material"))?,
             elements: elements as usize,
         });
@@ -321,6 +320,34 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         sensors,
         erom,
     })
+}
+
+/// The diameters `(outer, inner)` at one end of a shaft section (`suffix` "" or "_end"), checked
+/// `outer > 0`, `0 ≤ inner < outer`. An inner diameter not smaller than the outer one is blamed
+/// on the inner key when `blame_inner`, else on the outer key.
+fn annulus(
+    c: &Checker,
+    (outer, inner): (&S<f64>, Option<&S<f64>>),
+    blame_inner: bool,
+    k: &dyn Fn(&str) -> String,
+    suffix: &str,
+) -> R<(f64, f64)> {
+    let o = c.positive(outer, &k(&format!("outer_diameter{suffix}")))?;
+    let i = inner.map_or(Ok(0.0), |v| {
+        c.non_negative(v, &k(&format!("inner_diameter{suffix}")))
+    })?;
+    if i >= o {
+        let (span, key) = match inner {
+            Some(v) if blame_inner => (v.span(), "inner"),
+            _ => (outer.span(), "outer"),
+        };
+        return Err(c.err(
+            span,
+            &k(&format!("{key}_diameter{suffix}")),
+            format!("inner diameter {i} m must be smaller than the outer diameter {o} m"),
+        ));
+    }
+    Ok((o, i))
 }
 
 fn material(c: &Checker, m: &S<RawMaterial>, i: usize) -> R<Material> {

@@ -9,6 +9,7 @@ mod fe_free_free;
 mod fe_harmonic;
 mod fe_mass;
 mod fe_rotating;
+mod fe_tapered;
 mod input_errors;
 mod linalg_care;
 mod multibody;
