@@ -5,6 +5,7 @@ mod common;
 mod design;
 mod erom;
 mod frf;
+mod import_ross;
 mod info;
 mod modes;
 mod report;
@@ -42,6 +43,8 @@ enum Command {
     Design(design::Args),
     /// Everything in one command: info, modes, Campbell diagram, EROM; files in --out DIR.
     Report(report::Args),
+    /// Convert a rotor saved by ROSS 3.x (`Rotor.save`) into an ambrotor rotor file.
+    ImportRoss(import_ross::Args),
 }
 
 pub fn run() -> ExitCode {
@@ -56,6 +59,7 @@ pub fn run() -> ExitCode {
         Command::Statespace(a) => statespace::run(&a),
         Command::Frf(a) => frf::run(&a),
         Command::Thrust(a) => thrust::run(&a),
+        Command::ImportRoss(a) => import_ross::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,12 +7,16 @@
 
 mod error;
 mod raw;
+mod ross;
 mod spec;
 mod validate;
+mod write;
 
 pub use error::RotorFileError;
+pub use ross::{load_ross, parse_ross};
 pub use spec::*;
 pub use validate::parse_rotor;
+pub use write::rotor_toml;
 
 use std::path::Path;
 

@@ -13,5 +13,6 @@ mod fe_tapered;
 mod input_errors;
 mod linalg_care;
 mod multibody;
+mod ross_import;
 mod statespace_algebra;
 mod statespace_freqresp;
