@@ -1,0 +1,371 @@
+"""ambrotor: flexible rotors on active magnetic bearings (FE model, modes, Campbell diagram,
+EROM, AMB plant, PID + LQ control design), from Python.
+
+>>> import ambrotor as ab
+>>> rotor = ab.Rotor.from_file("examples/seed_rotor.toml")
+>>> camp = rotor.campbell(np.linspace(0, 400, 101))
+>>> camp.frequency_hz.shape           # (branches, speeds)
+
+Units are SI, frequencies and speeds in Hz. Every result has numpy arrays, the names of their
+rows/columns, and ``to_dict()``. Errors raise :class:`RotorFileError` (a bad rotor file: the
+CLI's ``file:line:column: `key`: reason`` text) or :class:`AmbrotorError` (an analysis that
+cannot be done).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field, fields
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _native
+from ._native import AmbrotorError, RotorFileError
+
+__all__ = [
+    "AmbrotorError", "RotorFileError", "Rotor", "Info", "Mode", "Modes", "Branch",
+    "CriticalSpeed", "Campbell", "Erom", "StateSpace", "Frf", "Design",
+]
+__version__ = "0.1.0"
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if hasattr(v, "to_dict"):
+        return v.to_dict()
+    return v
+
+
+class _Result:
+    """Base of the result objects: ``to_dict()`` gives plain Python types (lists, not arrays)."""
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}  # type: ignore[arg-type]
+
+
+@dataclass
+class Info(_Result):
+    """Mass properties and description of a rotor (SI units)."""
+    name: str
+    length_m: float
+    mass_kg: float
+    cg_z_m: float
+    diametral_inertia_cg_kg_m2: float
+    polar_inertia_kg_m2: float
+    nodes_z_m: np.ndarray
+    elements: int
+    dof: int
+    sections: List[dict]
+    materials: List[dict]
+    disks: List[dict]
+    bearings: List[dict]
+    ambs: List[dict]
+    sensors: List[dict]
+    options: dict
+
+    def stations(self) -> Dict[str, float]:
+        """Named stations (disks, bearings, AMBs, sensors) and their z, m."""
+        out: Dict[str, float] = {}
+        for group in (self.disks, self.bearings, self.ambs, self.sensors):
+            for s in group:
+                out[s["name"]] = s["z"]
+        return out
+
+
+@dataclass
+class Mode(_Result):
+    """One mode at a speed: damped frequency (Hz), damping ratio, whirl, shape at the nodes."""
+    frequency_hz: float
+    damping_ratio: float
+    eigenvalue: complex
+    whirl: str
+    whirl_ratio: float
+    rigid: bool
+    modal_mass: float
+    x: np.ndarray
+    y: np.ndarray
+
+
+@dataclass
+class Modes(_Result):
+    """The modes at one speed, lowest first; ``frequency_hz`` etc. are arrays over the modes."""
+    speed_hz: float
+    modes: List[Mode]
+    rigid_body: List[dict]
+    basis_size: int
+    isotropic: bool
+    nodes_z_m: np.ndarray
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return np.array([m.frequency_hz for m in self.modes])
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        return np.array([m.damping_ratio for m in self.modes])
+
+    @property
+    def whirl(self) -> List[str]:
+        return [m.whirl for m in self.modes]
+
+
+@dataclass
+class Branch(_Result):
+    label: str
+    whirl: str
+    rigid: bool
+    frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+
+
+@dataclass
+class CriticalSpeed(_Result):
+    speed_hz: float
+    branch: str
+    whirl: str
+    rigid: bool
+    damping_ratio: float
+
+
+@dataclass
+class Campbell(_Result):
+    """Campbell diagram: ``frequency_hz[b, s]`` of branch ``branches[b]`` at ``speeds_hz[s]``
+    (NaN where a branch does not exist), and the critical speeds (crossings of the 1x line)."""
+    speeds_hz: np.ndarray
+    branch_labels: List[str]
+    whirl: List[str]
+    frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+    branches: List[Branch]
+    critical_speeds: List[CriticalSpeed]
+    basis_size: int
+
+    @property
+    def critical_speeds_hz(self) -> np.ndarray:
+        return np.array([c.speed_hz for c in self.critical_speeds])
+
+
+@dataclass
+class Erom(_Result):
+    """The EROM: rigid elements, modal frequencies/masses and the element spring matrix."""
+    rotor: str
+    element_names: List[str]
+    elements: List[dict]
+    reference_body: dict
+    modal_frequency_hz: np.ndarray
+    modal_mass_kg: np.ndarray
+    springs_n_per_m: np.ndarray
+    residual: float
+    residuals: List[Tuple[str, float]]
+    warnings: List[str]
+    damping_ratio: float
+
+
+@dataclass
+class StateSpace(_Result):
+    """``x' = A x + B u``, ``y = C x + D u`` with the names of states, inputs and outputs."""
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    states: List[str]
+    inputs: List[str]
+    outputs: List[str]
+    speed_hz: float
+    amb: bool
+
+    @property
+    def poles(self) -> np.ndarray:
+        return np.linalg.eigvals(self.a)
+
+    def to_control(self):
+        """The system as a ``control.StateSpace`` (python-control), with the signal names."""
+        try:
+            import control
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("StateSpace.to_control() needs python-control: pip install control") from e
+        return control.ss(self.a, self.b, self.c, self.d, states=list(self.states),
+                          inputs=list(self.inputs), outputs=list(self.outputs))
+
+
+@dataclass
+class Frf(_Result):
+    """Receptance ``H(f)`` (m/N, complex) of the full FE model between two stations."""
+    frequency_hz: np.ndarray
+    h: np.ndarray
+    input: str
+    output: str
+    speed_hz: float
+
+    @property
+    def magnitude(self) -> np.ndarray:
+        return np.abs(self.h)
+
+    @property
+    def phase_deg(self) -> np.ndarray:
+        return np.degrees(np.unwrap(np.angle(self.h)))
+
+
+@dataclass
+class Design(_Result):
+    """PID levitation + LQ vibration control design (see ``ambrotor design``)."""
+    gains: np.ndarray
+    gains_tuned: bool
+    critical_speeds_hz: np.ndarray
+    rigid_modes_hz: np.ndarray
+    speeds_hz: np.ndarray
+    stable_pid: np.ndarray
+    stable_lq: np.ndarray
+    stable_lqg: np.ndarray
+    max_real_pid: np.ndarray
+    max_real_lq: np.ndarray
+    reductions: List[dict]
+    sensitivity_pid: np.ndarray
+    sensitivity_lq: np.ndarray
+    weight_met: bool
+    raw: dict = field(repr=False)
+
+
+def _speeds(speeds_hz) -> List[float]:
+    s = np.asarray(speeds_hz, dtype=float).ravel()
+    return s.tolist()
+
+
+class Rotor:
+    """A rotor: its validated description and FE model. Make one with :meth:`from_file`,
+    :meth:`from_toml` or :meth:`from_ross`."""
+
+    def __init__(self, native: "_native.NativeRotor"):
+        self._native = native
+
+    @classmethod
+    def from_file(cls, path) -> "Rotor":
+        """Read an ambrotor rotor file (TOML). Raises :class:`RotorFileError`."""
+        return cls(_native.from_file(str(path)))
+
+    @classmethod
+    def from_toml(cls, text: str, name: str = "<string>") -> "Rotor":
+        """Parse rotor-file text; ``name`` is the file name used in error messages."""
+        return cls(_native.from_toml(text, name))
+
+    @classmethod
+    def from_ross(cls, path) -> "Rotor":
+        """Read a rotor saved by ROSS 3.x (``rotor.save("file.toml")``): shaft elements
+        (tapered too), disks, constant linear bearings; anything else raises
+        :class:`RotorFileError` naming it."""
+        return cls(_native.from_ross(str(path)))
+
+    def to_toml(self) -> str:
+        """Rotor-file text of the mechanical rotor (materials, shaft, disks, bearings)."""
+        return self._native.to_toml()
+
+    def info(self) -> Info:
+        """Mass, centre of gravity, inertias, mesh and stations."""
+        d = json.loads(self._native.info())
+        d["nodes_z_m"] = np.array(d["nodes_z_m"])
+        return Info(**d)
+
+    def modes(self, speed_hz: float = 0.0, count: int = 6) -> Modes:
+        """The ``count`` lowest modes at spin ``speed_hz`` (Hz)."""
+        d = json.loads(self._native.modes(float(speed_hz), int(count)))
+        modes = []
+        for m in d["modes"]:
+            m["eigenvalue"] = complex(*m["eigenvalue"])
+            m["x"] = np.array(m["x"]["re"]) + 1j * np.array(m["x"]["im"])
+            m["y"] = np.array(m["y"]["re"]) + 1j * np.array(m["y"]["im"])
+            modes.append(Mode(**m))
+        d["modes"] = modes
+        d["nodes_z_m"] = np.array(d["nodes_z_m"])
+        return Modes(**d)
+
+    def campbell(self, speeds_hz: Sequence[float], count: int = 6) -> Campbell:
+        """Campbell diagram over increasing ``speeds_hz``: ``count`` branches per whirl."""
+        d = json.loads(self._native.campbell(_speeds(speeds_hz), int(count)))
+        nan = float("nan")
+        branches = [
+            Branch(label=b["label"], whirl=b["whirl"], rigid=b["rigid"],
+                   frequency_hz=np.array([nan if v is None else v for v in b["frequency_hz"]]),
+                   damping_ratio=np.array([nan if v is None else v for v in b["damping_ratio"]]))
+            for b in d["branches"]
+        ]
+        n = len(d["speeds_hz"])
+        return Campbell(
+            speeds_hz=np.array(d["speeds_hz"]),
+            branch_labels=[b.label for b in branches],
+            whirl=[b.whirl for b in branches],
+            frequency_hz=np.array([b.frequency_hz for b in branches]).reshape(len(branches), n),
+            damping_ratio=np.array([b.damping_ratio for b in branches]).reshape(len(branches), n),
+            branches=branches,
+            critical_speeds=[CriticalSpeed(**c) for c in d["critical_speeds"]],
+            basis_size=d["basis_size"],
+        )
+
+    def erom(self) -> Erom:
+        """The Extended Reduced Order physical Model (rigid elements and springs)."""
+        d = json.loads(self._native.erom())
+        return Erom(
+            rotor=d["rotor"], element_names=[e["name"] for e in d["elements"]],
+            elements=d["elements"], reference_body=d["reference_body"],
+            modal_frequency_hz=np.array(d["modal_frequency_hz"]),
+            modal_mass_kg=np.array(d["modal_mass_kg"]),
+            springs_n_per_m=np.array(d["springs_n_per_m"]), residual=d["residual"],
+            residuals=[tuple(r) for r in d["residuals"]], warnings=d["warnings"],
+            damping_ratio=d["damping_ratio"],
+        )
+
+    def statespace(self, speed_hz: float = 0.0, amb: bool = True) -> StateSpace:
+        """The linear radial model at ``speed_hz``: with ``amb`` the AMB plant (coil currents
+        in, sensor displacements out), else the free mechanical rotor (forces in)."""
+        d = json.loads(self._native.statespace(float(speed_hz), bool(amb)))
+        nx = len(d["states"])
+        nu, ny = len(d["inputs"]), len(d["outputs"])
+        shape = {"a": (nx, nx), "b": (nx, nu), "c": (ny, nx), "d": (ny, nu)}
+        for k, s in shape.items():
+            d[k] = np.array(d[k], dtype=float).reshape(s)
+        return StateSpace(**d)
+
+    def _station(self, where: Union[str, Tuple[float, str]]) -> Tuple[float, str, str]:
+        if isinstance(where, str):
+            name, sep, direction = where.rpartition("_")
+            stations = self.info().stations()
+            if not sep or name not in stations:
+                raise AmbrotorError(f"\"{where}\": expected STATION_x or STATION_y with a station of "
+                                    f"{sorted(stations)}")
+            return stations[name], direction, where
+        z, direction = where
+        return float(z), direction, f"z={z}_{direction}"
+
+    def frf(self, input: Union[str, Tuple[float, str]], output: Union[str, Tuple[float, str]],
+            frequencies_hz: Sequence[float], speed_hz: float = 0.0) -> Frf:
+        """Receptance of the full FE model from a force at ``input`` to the displacement at
+        ``output``: each ``"STATION_x"``/``"STATION_y"`` or ``(z, "x"|"y")``."""
+        zi, di, ni = self._station(input)
+        zo, do, no = self._station(output)
+        d = json.loads(self._native.frf(zi, di, zo, do, _speeds(frequencies_hz), float(speed_hz)))
+        h = np.array(d["re"]) + 1j * np.array(d["im"])
+        return Frf(frequency_hz=np.array(d["frequency_hz"]), h=h, input=ni, output=no,
+                   speed_hz=d["speed_hz"])
+
+    def design(self, speeds_hz: Optional[Sequence[float]] = None) -> Design:
+        """PID levitation and LQ vibration control over ``speeds_hz`` (default 0-400 Hz, 41)."""
+        speeds = _speeds(np.linspace(0.0, 400.0, 41) if speeds_hz is None else speeds_hz)
+        d = json.loads(self._native.design(speeds))
+        return Design(
+            gains=np.array(d["gains"]), gains_tuned=d["gains_tuned"],
+            critical_speeds_hz=np.array(d["critical_speeds_hz"]),
+            rigid_modes_hz=np.array(d["rigid_modes_hz"]), speeds_hz=np.array(d["pid"]["speeds_hz"]),
+            stable_pid=np.array(d["pid"]["stable"]), stable_lq=np.array(d["lq"]["stable"]),
+            stable_lqg=np.array(d["lqg"]["stable"]), max_real_pid=np.array(d["pid"]["max_real"]),
+            max_real_lq=np.array(d["lq"]["max_real"]), reductions=d["reductions"],
+            sensitivity_pid=np.array(d["sensitivity_pid"]),
+            sensitivity_lq=np.array(d["sensitivity_lq"]), weight_met=d["weight_met"], raw=d,
+        )
+
+    def __repr__(self) -> str:
+        i = self.info()
+        return f"<ambrotor.Rotor {i.name!r}: {i.length_m:.4g} m, {i.mass_kg:.4g} kg, {i.elements} elements>"

@@ -1,0 +1,250 @@
+//! `ambrotor._native`: the Rust library behind the Python package. Each method is a thin call of
+//! one library function (the `lib_*` functions below, so that a change of the library's API is
+//! adapted here and nowhere else) whose result crosses to Python as a JSON document (f64 written
+//! in shortest round-trip form, so the numbers arrive unchanged); `ambrotor/__init__.py` turns
+//! them into result objects with numpy arrays.
+
+use ambrotor::closedloop::{design, Design, SpeedPoint};
+use ambrotor::erom::Erom;
+use ambrotor::fe::{dof, Dof, FeModel};
+use ambrotor::input::{self, RotorSpec};
+use ambrotor::modal::{Campbell, ModalOptions, Modes};
+use ambrotor::plant::{rotor_plant_multibody, PlantKind};
+use faer::MatRef;
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use serde_json::{json, Value};
+use std::f64::consts::PI;
+
+create_exception!(_native, AmbrotorError, PyException, "An error of ambrotor (the CLI's text).");
+create_exception!(
+    _native,
+    RotorFileError,
+    AmbrotorError,
+    "An error in a rotor file: `file:line:column: `key`: reason`."
+);
+
+fn fail(e: impl std::fmt::Display) -> PyErr {
+    AmbrotorError::new_err(e.to_string())
+}
+
+fn file_error(e: input::RotorFileError) -> PyErr {
+    RotorFileError::new_err(e.to_string())
+}
+
+fn rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+fn cplx(v: &[faer::c64]) -> Value {
+    json!({"re": v.iter().map(|c| c.re).collect::<Vec<_>>(), "im": v.iter().map(|c| c.im).collect::<Vec<_>>()})
+}
+
+// --- The library calls (the only place that names library functions). ---
+
+fn lib_modes(model: &FeModel, speed_hz: f64, count: usize) -> Result<Modes, String> {
+    let opts = ModalOptions { count, basis: None };
+    Modes::compute(model, speed_hz, &opts).map_err(|e| e.to_string())
+}
+
+fn lib_campbell(model: &FeModel, speeds_hz: &[f64], count: usize) -> Result<Campbell, String> {
+    let opts = ModalOptions { count, basis: None };
+    Campbell::compute(model, speeds_hz, &opts, None).map_err(|e| e.to_string())
+}
+
+fn lib_erom(spec: &RotorSpec, model: &FeModel) -> Result<Erom, String> {
+    Erom::identify(spec, model).map_err(|e| e.to_string())
+}
+
+fn lib_design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<Design, String> {
+    design(spec, model, speeds_hz).map_err(|e| e.to_string())
+}
+
+/// A rotor: the validated description and its FE model.
+#[pyclass(module = "ambrotor._native", frozen)]
+struct NativeRotor {
+    spec: RotorSpec,
+    model: FeModel,
+}
+
+fn rotor(spec: RotorSpec) -> NativeRotor {
+    let model = FeModel::new(&spec);
+    NativeRotor { spec, model }
+}
+
+/// Reads and validates an ambrotor rotor file.
+#[pyfunction]
+fn from_file(path: &str) -> PyResult<NativeRotor> {
+    input::load(path).map(rotor).map_err(file_error)
+}
+
+/// Parses an ambrotor rotor file's text; `name` is the file name used in errors.
+#[pyfunction]
+#[pyo3(signature = (text, name = "<string>"))]
+fn from_toml(text: &str, name: &str) -> PyResult<NativeRotor> {
+    input::parse_rotor(text, name).map(rotor).map_err(file_error)
+}
+
+/// Reads a rotor file saved by ROSS 3.x.
+#[pyfunction]
+fn from_ross(path: &str) -> PyResult<NativeRotor> {
+    input::load_ross(path).map(rotor).map_err(file_error)
+}
+
+fn speed_points(points: &[SpeedPoint]) -> Value {
+    json!({
+        "speeds_hz": points.iter().map(|p| p.speed_hz).collect::<Vec<_>>(),
+        "max_real": points.iter().map(|p| p.max_real).collect::<Vec<_>>(),
+        "stable": points.iter().map(|p| p.stable).collect::<Vec<_>>(),
+    })
+}
+
+#[pymethods]
+impl NativeRotor {
+    /// The rotor file text of the mechanical rotor (materials, shaft, disks, bearings).
+    fn to_toml(&self) -> String {
+        input::rotor_toml(&self.spec)
+    }
+
+    fn info(&self) -> String {
+        let mp = self.model.mass_properties();
+        json!({
+            "name": self.spec.name,
+            "length_m": self.spec.length(),
+            "mass_kg": mp.mass,
+            "cg_z_m": mp.cg_z,
+            "diametral_inertia_cg_kg_m2": mp.diametral_inertia,
+            "polar_inertia_kg_m2": mp.polar_inertia,
+            "nodes_z_m": self.model.mesh.nodes,
+            "elements": self.model.elements.len(),
+            "dof": self.model.n_dof(),
+            "sections": self.spec.sections,
+            "materials": self.spec.materials,
+            "disks": self.spec.disks,
+            "bearings": self.spec.bearings,
+            "ambs": self.spec.ambs,
+            "sensors": self.spec.sensors,
+            "options": self.spec.options,
+        })
+        .to_string()
+    }
+
+    fn modes(&self, py: Python<'_>, speed_hz: f64, count: usize) -> PyResult<String> {
+        let m = py.allow_threads(|| lib_modes(&self.model, speed_hz, count)).map_err(fail)?;
+        let modes: Vec<Value> = m
+            .modes
+            .iter()
+            .map(|o| {
+                json!({
+                    "frequency_hz": o.frequency_hz, "damping_ratio": o.damping_ratio,
+                    "eigenvalue": [o.eigenvalue.re, o.eigenvalue.im],
+                    "whirl": o.whirl, "whirl_ratio": o.whirl_ratio, "rigid": o.rigid,
+                    "modal_mass": o.modal_mass, "x": cplx(&o.x), "y": cplx(&o.y),
+                })
+            })
+            .collect();
+        Ok(json!({
+            "speed_hz": m.speed_hz, "modes": modes, "rigid_body": m.rigid_body,
+            "basis_size": m.basis_size, "isotropic": m.isotropic, "nodes_z_m": self.model.mesh.nodes,
+        })
+        .to_string())
+    }
+
+    fn campbell(&self, py: Python<'_>, speeds_hz: Vec<f64>, count: usize) -> PyResult<String> {
+        let c = py
+            .allow_threads(|| lib_campbell(&self.model, &speeds_hz, count))
+            .map_err(fail)?;
+        serde_json::to_string(&c).map_err(fail)
+    }
+
+    fn erom(&self, py: Python<'_>) -> PyResult<String> {
+        let e = py.allow_threads(|| lib_erom(&self.spec, &self.model)).map_err(fail)?;
+        let f0: Vec<f64> = e.modes.iter().map(|m| m.omega / (2.0 * PI)).collect();
+        Ok(json!({
+            "rotor": e.rotor, "elements": e.elements, "reference_body": e.reference,
+            "modal_frequency_hz": f0,
+            "modal_mass_kg": e.modes.iter().map(|m| m.modal_mass).collect::<Vec<_>>(),
+            "springs_n_per_m": rows(e.springs.as_ref()), "residual": e.residual,
+            "residuals": e.residuals, "warnings": e.warnings, "damping_ratio": e.damping_ratio,
+        })
+        .to_string())
+    }
+
+    #[pyo3(signature = (speed_hz, amb = true))]
+    fn statespace(&self, py: Python<'_>, speed_hz: f64, amb: bool) -> PyResult<String> {
+        let kind = if amb { PlantKind::Amb } else { PlantKind::Mechanical };
+        let ss = py.allow_threads(|| {
+            let e = lib_erom(&self.spec, &self.model)?;
+            rotor_plant_multibody(&e, &self.spec, 2.0 * PI * speed_hz, kind).map_err(|e| e.to_string())
+        });
+        let ss = ss.map_err(fail)?;
+        Ok(json!({
+            "speed_hz": speed_hz, "amb": amb,
+            "a": rows(ss.a()), "b": rows(ss.b()), "c": rows(ss.c()), "d": rows(ss.d()),
+            "states": ss.states(), "inputs": ss.inputs(), "outputs": ss.outputs(),
+        })
+        .to_string())
+    }
+
+    /// Receptance of the full FE model from a force at `(z_in, dir_in)` to the displacement at
+    /// `(z_out, dir_out)` (directions "x" or "y"), at spin `speed_hz`.
+    fn frf(
+        &self,
+        py: Python<'_>,
+        z_in: f64,
+        dir_in: &str,
+        z_out: f64,
+        dir_out: &str,
+        frequencies_hz: Vec<f64>,
+        speed_hz: f64,
+    ) -> PyResult<String> {
+        let at = |z: f64, d: &str| -> PyResult<usize> {
+            let node = self.model.mesh.node_at(z).ok_or_else(|| {
+                fail(format!("z = {z} m is not an FE node (stations of the rotor are)"))
+            })?;
+            match d {
+                "x" => Ok(dof(node, Dof::X)),
+                "y" => Ok(dof(node, Dof::Y)),
+                _ => Err(fail(format!("direction \"{d}\": expected \"x\" or \"y\""))),
+            }
+        };
+        let (i, o) = (at(z_in, dir_in)?, at(z_out, dir_out)?);
+        let w: Vec<f64> = frequencies_hz.iter().map(|f| 2.0 * PI * f).collect();
+        let r = py
+            .allow_threads(|| self.model.receptance(2.0 * PI * speed_hz, i, o, &w))
+            .map_err(fail)?;
+        let re: Vec<f64> = r.values.iter().map(|v| v.re).collect();
+        let im: Vec<f64> = r.values.iter().map(|v| v.im).collect();
+        Ok(json!({"frequency_hz": frequencies_hz, "re": re, "im": im, "speed_hz": speed_hz}).to_string())
+    }
+
+    fn design(&self, py: Python<'_>, speeds_hz: Vec<f64>) -> PyResult<String> {
+        let d = py
+            .allow_threads(|| lib_design(&self.spec, &self.model, &speeds_hz))
+            .map_err(fail)?;
+        Ok(json!({
+            "gains": d.gains, "gains_tuned": d.gains_tuned,
+            "critical_speeds_hz": d.critical_speeds_hz, "rigid_modes_hz": d.rigid_modes_hz,
+            "pid": speed_points(&d.campbell_pid), "lq": speed_points(&d.campbell_lq),
+            "lqg": speed_points(&d.campbell_lqg), "reductions": d.reductions,
+            "responses": d.responses, "sensitivity_pid": d.sensitivity_pid,
+            "sensitivity_lq": d.sensitivity_lq, "weight_met": d.weight_met,
+            "lq_weight_search": d.weight_search,
+        })
+        .to_string())
+    }
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<NativeRotor>()?;
+    m.add_function(wrap_pyfunction!(from_file, m)?)?;
+    m.add_function(wrap_pyfunction!(from_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(from_ross, m)?)?;
+    m.add("AmbrotorError", m.py().get_type::<AmbrotorError>())?;
+    m.add("RotorFileError", m.py().get_type::<RotorFileError>())?;
+    Ok(())
+}
