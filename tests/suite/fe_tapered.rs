@@ -149,9 +149,9 @@ fn tapered_stiffness_has_the_rigid_null_space() {
             assert!(r.abs() < 1e-12 * s * el.length.max(1.0), "K u = {r}");
         }
     }
-    for i in 0..4 {
-        for j in 0..4 {
-            assert!((k[i][j] - k[j][i]).abs() <= 1e-14 * s);
+    for (i, row) in k.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            assert!((v - k[j][i]).abs() <= 1e-14 * s);
         }
     }
 }
