@@ -17,7 +17,12 @@ use pyo3::prelude::*;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 
-create_exception!(_native, AmbrotorError, PyException, "An error of ambrotor (the CLI's text).");
+create_exception!(
+    _native,
+    AmbrotorError,
+    PyException,
+    "An error of ambrotor (the CLI's text)."
+);
 create_exception!(
     _native,
     RotorFileError,
@@ -85,7 +90,9 @@ fn from_file(path: &str) -> PyResult<NativeRotor> {
 #[pyfunction]
 #[pyo3(signature = (text, name = "<string>"))]
 fn from_toml(text: &str, name: &str) -> PyResult<NativeRotor> {
-    input::parse_rotor(text, name).map(rotor).map_err(file_error)
+    input::parse_rotor(text, name)
+        .map(rotor)
+        .map_err(file_error)
 }
 
 /// Reads a rotor file saved by ROSS 3.x.
@@ -133,7 +140,9 @@ impl NativeRotor {
     }
 
     fn modes(&self, py: Python<'_>, speed_hz: f64, count: usize) -> PyResult<String> {
-        let m = py.allow_threads(|| lib_modes(&self.model, speed_hz, count)).map_err(fail)?;
+        let m = py
+            .allow_threads(|| lib_modes(&self.model, speed_hz, count))
+            .map_err(fail)?;
         let modes: Vec<Value> = m
             .modes
             .iter()
@@ -161,7 +170,9 @@ impl NativeRotor {
     }
 
     fn erom(&self, py: Python<'_>) -> PyResult<String> {
-        let e = py.allow_threads(|| lib_erom(&self.spec, &self.model)).map_err(fail)?;
+        let e = py
+            .allow_threads(|| lib_erom(&self.spec, &self.model))
+            .map_err(fail)?;
         let f0: Vec<f64> = e.modes.iter().map(|m| m.omega / (2.0 * PI)).collect();
         Ok(json!({
             "rotor": e.rotor, "elements": e.elements, "reference_body": e.reference,
@@ -175,10 +186,15 @@ impl NativeRotor {
 
     #[pyo3(signature = (speed_hz, amb = true))]
     fn statespace(&self, py: Python<'_>, speed_hz: f64, amb: bool) -> PyResult<String> {
-        let kind = if amb { PlantKind::Amb } else { PlantKind::Mechanical };
+        let kind = if amb {
+            PlantKind::Amb
+        } else {
+            PlantKind::Mechanical
+        };
         let ss = py.allow_threads(|| {
             let e = lib_erom(&self.spec, &self.model)?;
-            rotor_plant_multibody(&e, &self.spec, 2.0 * PI * speed_hz, kind).map_err(|e| e.to_string())
+            rotor_plant_multibody(&e, &self.spec, 2.0 * PI * speed_hz, kind)
+                .map_err(|e| e.to_string())
         });
         let ss = ss.map_err(fail)?;
         Ok(json!({
@@ -203,7 +219,9 @@ impl NativeRotor {
     ) -> PyResult<String> {
         let at = |z: f64, d: &str| -> PyResult<usize> {
             let node = self.model.mesh.node_at(z).ok_or_else(|| {
-                fail(format!("z = {z} m is not an FE node (stations of the rotor are)"))
+                fail(format!(
+                    "z = {z} m is not an FE node (stations of the rotor are)"
+                ))
             })?;
             match d {
                 "x" => Ok(dof(node, Dof::X)),
@@ -218,7 +236,10 @@ impl NativeRotor {
             .map_err(fail)?;
         let re: Vec<f64> = r.values.iter().map(|v| v.re).collect();
         let im: Vec<f64> = r.values.iter().map(|v| v.im).collect();
-        Ok(json!({"frequency_hz": frequencies_hz, "re": re, "im": im, "speed_hz": speed_hz}).to_string())
+        Ok(
+            json!({"frequency_hz": frequencies_hz, "re": re, "im": im, "speed_hz": speed_hz})
+                .to_string(),
+        )
     }
 
     fn design(&self, py: Python<'_>, speeds_hz: Vec<f64>) -> PyResult<String> {

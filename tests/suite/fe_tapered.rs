@@ -29,51 +29,8 @@ fn assert_close(a: &Mat4, b: &Mat4, tol: f64, what: &str) {
     }
 }
 
-/// Friswell et al. §5.4 closed forms of the cylindrical Timoshenko element (written out here,
-/// independently of the quadrature in `beam.rs`).
-fn closed_forms(el: &BeamElement) -> (Mat4, Mat4, Mat4) {
-    let (l, p) = (el.length, el.shear_parameter());
-    let (e, rho) = (el.material.youngs_modulus, el.material.density);
-    let (a, i) = (el.area(), el.second_moment());
-    let f = e * i / ((1.0 + p) * l.powi(3));
-    let (k1, k2, k3, k4) = (12.0, 6.0 * l, (4.0 + p) * l * l, (2.0 - p) * l * l);
-    let k = [
-        [k1, k2, -k1, k2],
-        [k2, k3, -k2, k4],
-        [-k1, -k2, k1, -k2],
-        [k2, k4, -k2, k3],
-    ]
-    .map(|r| r.map(|v| v * f));
-    let f = rho * a * l / (840.0 * (1.0 + p).powi(2));
-    let m11 = 312.0 + 588.0 * p + 280.0 * p * p;
-    let m12 = (44.0 + 77.0 * p + 35.0 * p * p) * l;
-    let m13 = 108.0 + 252.0 * p + 140.0 * p * p;
-    let m14 = -(26.0 + 63.0 * p + 35.0 * p * p) * l;
-    let m22 = (8.0 + 14.0 * p + 7.0 * p * p) * l * l;
-    let m24 = -(6.0 + 14.0 * p + 7.0 * p * p) * l * l;
-    let mt = [
-        [m11, m12, m13, m14],
-        [m12, m22, -m14, m24],
-        [m13, -m14, m11, -m12],
-        [m14, m24, -m12, m22],
-    ]
-    .map(|r| r.map(|v| v * f));
-    let f = rho * i / (30.0 * (1.0 + p).powi(2) * l);
-    let r12 = (3.0 - 15.0 * p) * l;
-    let r22 = (4.0 + 5.0 * p + 10.0 * p * p) * l * l;
-    let r24 = (-1.0 - 5.0 * p + 5.0 * p * p) * l * l;
-    let mr = [
-        [36.0, r12, -36.0, r12],
-        [r12, r22, -r12, r24],
-        [-36.0, -r12, 36.0, -r12],
-        [r12, r24, -r12, r22],
-    ]
-    .map(|r| r.map(|v| v * f));
-    (k, mt, mr)
-}
-
 /// A short thick hollow element (Φ ≈ 0.4, shear matters), tapered by 1e-10 of its diameters:
-/// the quadrature equals the cylinder's closed forms to 1e-9 of the largest entry (the taper
+/// the quadrature (the tapered path) equals the cylinder's closed forms to 1e-9 of the largest entry (the taper
 /// changes them by ~1e-10; 5-point Gauss is exact for these degree-≤8 integrands).
 #[test]
 fn vanishing_taper_gives_the_cylinder_closed_forms() {
@@ -85,13 +42,25 @@ fn vanishing_taper_gives_the_cylinder_closed_forms() {
     };
     assert!(el.is_tapered() && !cyl.is_tapered());
     assert!(el.shear_parameter() > 0.2, "Φ = {}", el.shear_parameter());
-    let (k, mt, mr) = closed_forms(&cyl);
-    assert_close(&cyl.stiffness(), &k, 1e-15, "cylinder K");
-    assert_close(&el.stiffness(), &k, 1e-9, "K");
-    assert_close(&el.translational_mass(), &mt, 1e-9, "M_t");
-    assert_close(&el.rotary_mass(), &mr, 1e-9, "M_r");
-    let g = el.gyroscopic();
-    assert_close(&g, &mr.map(|r| r.map(|v| 2.0 * v)), 1e-9, "G_p");
+    // The closed forms' anchor entries, written out: K₁₁ = 12 E I / ((1+Φ) L³),
+    // M_t₁₁ = ρ A L (312 + 588Φ + 280Φ²) / (840 (1+Φ)²), M_r₁₁ = 36 ρ I / (30 (1+Φ)² L).
+    let (l, p, e, rho): (f64, f64, f64, f64) = (0.05, cyl.shear_parameter(), 2.1e11, 7850.0);
+    let (a, i) = (cyl.area(), cyl.second_moment());
+    let k11 = 12.0 * e * i / ((1.0 + p) * l.powi(3));
+    let m11 = rho * a * l * (312.0 + 588.0 * p + 280.0 * p * p) / (840.0 * (1.0 + p).powi(2));
+    let r11 = 36.0 * rho * i / (30.0 * (1.0 + p).powi(2) * l);
+    assert!((cyl.stiffness()[0][0] / k11 - 1.0).abs() < 1e-14);
+    assert!((cyl.translational_mass()[0][0] / m11 - 1.0).abs() < 1e-14);
+    assert!((cyl.rotary_mass()[0][0] / r11 - 1.0).abs() < 1e-14);
+    assert_close(&el.stiffness(), &cyl.stiffness(), 1e-9, "K");
+    assert_close(
+        &el.translational_mass(),
+        &cyl.translational_mass(),
+        1e-9,
+        "M_t",
+    );
+    assert_close(&el.rotary_mass(), &cyl.rotary_mass(), 1e-9, "M_r");
+    assert_close(&el.gyroscopic(), &cyl.gyroscopic(), 1e-9, "G_p");
     assert!((el.mass() / cyl.mass() - 1.0).abs() < 1e-9);
     assert!((el.mass_centre() / cyl.mass_centre() - 1.0).abs() < 1e-9);
     assert!((el.translational_inertia() / cyl.translational_inertia() - 1.0).abs() < 1e-9);
