@@ -346,7 +346,7 @@ class Rotor:
         ``output``: each ``"STATION_x"``/``"STATION_y"`` or ``(z, "x"|"y")``."""
         zi, di, ni = self._station(input)
         zo, do, no = self._station(output)
-        d = json.loads(self._native.frf(zi, di, zo, do, _speeds(frequencies_hz), float(speed_hz)))
+        d = json.loads(self._native.frf((zi, di), (zo, do), _speeds(frequencies_hz), float(speed_hz)))
         h = np.array(d["re"]) + 1j * np.array(d["im"])
         return Frf(frequency_hz=np.array(d["frequency_hz"]), h=h, input=ni, output=no,
                    speed_hz=d["speed_hz"])

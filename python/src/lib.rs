@@ -205,15 +205,13 @@ impl NativeRotor {
         .to_string())
     }
 
-    /// Receptance of the full FE model from a force at `(z_in, dir_in)` to the displacement at
-    /// `(z_out, dir_out)` (directions "x" or "y"), at spin `speed_hz`.
+    /// Receptance of the full FE model from a force at `input = (z, dir)` to the displacement at
+    /// `output = (z, dir)` (directions "x" or "y"), at spin `speed_hz`.
     fn frf(
         &self,
         py: Python<'_>,
-        z_in: f64,
-        dir_in: &str,
-        z_out: f64,
-        dir_out: &str,
+        input: (f64, String),
+        output: (f64, String),
         frequencies_hz: Vec<f64>,
         speed_hz: f64,
     ) -> PyResult<String> {
@@ -229,7 +227,7 @@ impl NativeRotor {
                 _ => Err(fail(format!("direction \"{d}\": expected \"x\" or \"y\""))),
             }
         };
-        let (i, o) = (at(z_in, dir_in)?, at(z_out, dir_out)?);
+        let (i, o) = (at(input.0, &input.1)?, at(output.0, &output.1)?);
         let w: Vec<f64> = frequencies_hz.iter().map(|f| 2.0 * PI * f).collect();
         let r = py
             .allow_threads(|| self.model.receptance(2.0 * PI * speed_hz, i, o, &w))
