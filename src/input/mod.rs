@@ -9,16 +9,20 @@ mod controller;
 mod error;
 mod operating;
 mod raw;
+mod ross;
 mod spec;
 mod validate;
+mod write;
 
 pub use controller::{
     AmbController, ControllerLaw, Discretisation, RadialControllers, SignalChain,
 };
 pub use error::RotorFileError;
 pub use operating::{OperatingRange, Orientation};
+pub use ross::{load_ross, parse_ross};
 pub use spec::*;
 pub use validate::parse_rotor;
+pub use write::rotor_toml;
 
 use std::path::Path;
 
