@@ -26,6 +26,7 @@
 
 use faer::prelude::*;
 use faer::{Mat, MatRef};
+use faer::linalg::solvers::Solve;
 
 /// Errors reported by [`try_expm`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -2,6 +2,7 @@
 
 use faer::prelude::*;
 use faer::{c64, Mat, MatRef};
+use faer::linalg::solvers::Solve;
 
 use super::error::{SignalKind, StateSpaceError};
 use super::names::{check_names, default_names};
