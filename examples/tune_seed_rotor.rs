@@ -28,37 +28,43 @@ use ambrotor::input::parse_rotor;
 use ambrotor::modal::{Campbell, ModalOptions, PlaneModes, ReducedRotor, Whirl};
 use std::f64::consts::PI;
 
-/// Scale of the crossing errors (the test allows ±15 %).
-const CROSSING_SCALE: f64 = 0.05;
-/// Scale of the truncation objective (max deviation of the 2-mode truncation from the full FE).
-const TRUNC_SCALE: f64 = 0.01;
+/// Scale of the crossing errors (the test allows ±3 %).
+const CROSSING_SCALE: f64 = 0.01;
+/// Above this the crossing objective rises steeply. For 2B the objective is the frequency at
+/// 320 Hz spin, about 1.1 × the crossing's deviation (its slope is about −0.1).
+const CROSSING_LIMIT: f64 = 0.027;
+/// Scale of the truncation objective (max deviation of the 2-mode truncation from the full FE
+/// up to `SPIN_MAX`; the test allows 2 %).
+const TRUNC_SCALE: f64 = 0.02;
 /// Above this the truncation objective rises steeply (0.1 % costs as much as one tolerance).
-const TRUNC_LIMIT: f64 = 0.006;
+const TRUNC_LIMIT: f64 = 0.0175;
+/// Top of the spin range of the truncation objective [Hz]: just above the highest critical
+/// speed (the paper's 320 Hz).
+const SPIN_MAX: f64 = 329.0;
 /// Number of free parameters.
-const N: usize = 7;
+const N: usize = 10;
 const NAMES: [&str; N] = [
-    "d_low", "d_up", "fw_od", "fw_width", "fw_z", "motor_z", "z_step",
+    "d_low", "d_up", "fw_od", "fw_width", "fw_z", "motor_z", "z_step", "motor_od", "motor_w",
+    "d_end",
 ];
-const LO: [f64; N] = [0.015, 0.015, 0.08, 0.01, 0.02, 0.26, 0.06];
-const HI: [f64; N] = [0.060, 0.040, 0.20, 0.08, 0.14, 0.50, 0.19];
-/// Diameter of the shaft end below the flywheel (fixed).
-const STUB: f64 = 0.028;
+const LO: [f64; N] = [0.015, 0.015, 0.08, 0.01, 0.02, 0.26, 0.06, 0.04, 0.02, 0.015];
+const HI: [f64; N] = [0.060, 0.040, 0.20, 0.08, 0.14, 0.50, 0.19, 0.16, 0.08, 0.060];
 /// Target element length (all shaft sections).
 const ELEMENT: f64 = 0.015;
 
 fn rotor_toml(p: &[f64; N]) -> String {
-    let [d_low, d_up, fw_od, fw_w, fw_z, mot_z, zs] = *p;
+    let [d_low, d_up, fw_od, fw_w, fw_z, mot_z, zs, mot_od, mot_w, d_end] = *p;
     let disk = |name: &str, z: f64, w: f64, od: f64, id: f64| {
         format!("[[disk]]\nname = \"{name}\"\nz = {z}\nwidth = {w}\nouter_diameter = {od}\ninner_diameter = {id}\nmaterial = \"steel\"\n")
     };
-    // Shaft: a STUB-diameter end below the flywheel, the hub (d_low) from the flywheel's lower
+    // Shaft: a d_end-diameter end below the flywheel, the hub (d_low) from the flywheel's lower
     // face to z_step, d_up above.
     let z_hub = fw_z - 0.5 * fw_w;
     let id_at = |z: f64| if z < zs { d_low } else { d_up };
     let mut t = String::from(
         "[rotor]\nname = \"seed\"\n[[material]]\nname = \"steel\"\ndensity = 7850.0\nyoungs_modulus = 2.1e11\npoisson_ratio = 0.3\n",
     );
-    for (len, d) in [(z_hub, STUB), (zs - z_hub, d_low), (0.6 - zs, d_up)] {
+    for (len, d) in [(z_hub, d_end), (zs - z_hub, d_low), (0.6 - zs, d_up)] {
         let n = ((len / ELEMENT).round() as usize).max(1);
         t += &format!(
             "[[shaft]]\nlength = {len}\nouter_diameter = {d}\nmaterial = \"steel\"\nelements = {n}\n"
@@ -66,7 +72,7 @@ fn rotor_toml(p: &[f64; N]) -> String {
     }
     t += &disk("flywheel", fw_z, fw_w, fw_od, d_low);
     t += &disk("B6 laminations", 0.19539, 0.03, 0.065, id_at(0.19539));
-    t += &disk("motor rotor", mot_z, 0.06, 0.06, id_at(mot_z));
+    t += &disk("motor rotor", mot_z, mot_w, mot_od, id_at(mot_z));
     t += &disk("B2 laminations", 0.5582, 0.03, 0.065, id_at(0.5582));
     t
 }
@@ -145,7 +151,9 @@ fn figures(toml: &str) -> anyhow::Result<Figures> {
             .ok_or_else(|| anyhow::anyhow!("no elastic mode {k}"))
     };
     let trunc4 = ReducedRotor::new(&model, Some(4))?;
-    let speeds: Vec<f64> = (0..=40).map(|k| 10.0 * k as f64).collect();
+    let speeds: Vec<f64> = (0..=(SPIN_MAX / 10.0) as usize)
+        .map(|k| 10.0 * k as f64)
+        .collect();
     let tr = truncation(&trunc4, &red, &speeds)?;
     Ok(Figures {
         trunc: tr[..4].iter().map(|w| w.0).fold(0.0, f64::max),
@@ -169,19 +177,26 @@ fn cost(p: &[f64; N]) -> f64 {
         .map(|(v, (l, h))| ((l - v).max(0.0) + (v - h).max(0.0)) / (h - l))
         .sum::<f64>()
         + (0.01 - (p[4] - 0.5 * p[3])).max(0.0) / 0.1
-        + (p[4] + 0.5 * p[3] - p[6]).max(0.0) / 0.1;
+        + (p[4] + 0.5 * p[3] - p[6]).max(0.0) / 0.1
+        // The motor between the laminations of B6 (top face 0.2104) and B2 (lower face 0.5432).
+        + (0.2154 - (p[5] - 0.5 * p[8])).max(0.0) / 0.1
+        + (p[5] + 0.5 * p[8] - 0.5382).max(0.0) / 0.1;
     let Ok(f) = figures(&rotor_toml(p)) else {
         return 1e9;
     };
     let e = [
-        (f.mass / 11.0 - 1.0) / 0.02,
-        (f.cg - 0.1954) / 0.003,
+        (f.mass / 11.0 - 1.0) / 0.01,
+        (f.cg - 0.1954) / 0.001,
         (f.f1 / 160.0 - 1.0) / 0.005,
         (f.f2 / 390.0 - 1.0) / 0.005,
         (f.at[0] / 130.0 - 1.0) / CROSSING_SCALE,
         (f.at[1] / 210.0 - 1.0) / CROSSING_SCALE,
         (f.at[2] / 320.0 - 1.0) / CROSSING_SCALE,
         f.trunc / TRUNC_SCALE,
+        // Steep above 2.5 % (the test allows 3 %).
+        ((f.at[0] / 130.0 - 1.0).abs() - CROSSING_LIMIT).max(0.0) / 0.002,
+        ((f.at[1] / 210.0 - 1.0).abs() - CROSSING_LIMIT).max(0.0) / 0.002,
+        ((f.at[2] / 320.0 - 1.0).abs() - 1.1 * CROSSING_LIMIT).max(0.0) / 0.002,
         (f.trunc - TRUNC_LIMIT).max(0.0) / 0.001,
     ];
     e.iter().map(|x| x * x).sum::<f64>() + 1e6 * out * out
@@ -286,8 +301,8 @@ fn report(toml: &str) -> anyhow::Result<()> {
     }
     let trunc4 = ReducedRotor::new(&model, Some(4))?;
     let full = ReducedRotor::new(&model, None)?;
-    let t = truncation(&trunc4, &full, &speeds)?;
-    println!("FE truncated to rigid + 2 elastic modes vs full FE, max over 0-400 Hz spin (1 Hz):");
+    let t = truncation(&trunc4, &full, &speeds[..=SPIN_MAX as usize])?;
+    println!("FE truncated to rigid + 2 elastic modes vs full FE, max over 0-{SPIN_MAX} Hz spin (1 Hz):");
     for (name, (d, s, f)) in BRANCHES.iter().zip(t) {
         println!(
             "  {name:3}: {:.3} % at {s:.0} Hz spin ({f:.2} Hz)",
@@ -312,7 +327,7 @@ fn main() -> anyhow::Result<()> {
         std::array::from_fn(|i| given[i])
     } else {
         // The rounded optimum of a run without the STUB end (hub from z = 0 to z_step).
-        [0.060, 0.0235, 0.130, 0.050, 0.108, 0.42, 0.135]
+        [0.058, 0.0234, 0.146, 0.052, 0.1015, 0.387, 0.1275, 0.065, 0.045, 0.028]
     };
     if std::env::args().nth(1).as_deref() == Some("probe") {
         probe(&start);
@@ -323,8 +338,9 @@ fn main() -> anyhow::Result<()> {
     }
     if std::env::args().nth(1).as_deref() == Some("tune") {
         let mut x = start;
-        for round in 0..3 {
-            x = nelder_mead(x, 300);
+        let env = |k: &str, d: usize| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+        for round in 0..env("ROUNDS", 3) {
+            x = nelder_mead(x, env("ITERS", 300));
             eprintln!("round {round}: cost {:.4e}", cost(&x));
         }
         for (n, v) in NAMES.iter().zip(x) {

@@ -35,9 +35,9 @@ impl Output {
     /// document as `DIR/<name>.json`.
     pub fn print(&self, name: &str, doc: &serde_json::Value, table: &str) -> Result<()> {
         if self.json {
-            println!("{}", serde_json::to_string_pretty(doc)?);
+            say(&serde_json::to_string_pretty(doc)?);
         } else {
-            println!("{}", table.trim_end());
+            say(table.trim_end());
         }
         if let Some(dir) = self.dir()? {
             let p = dir.join(format!("{name}.json"));
@@ -49,9 +49,19 @@ impl Output {
     }
 }
 
+/// Prints a line on stdout; a closed pipe (`ambrotor … | head`) is not an error: the run goes
+/// on and writes its files.
+pub fn say(text: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stdout().lock(), "{text}");
+}
+
 /// Reads, validates and meshes a rotor file.
 pub fn load(path: &Path) -> Result<(RotorSpec, FeModel)> {
     let spec = input::load(path)?;
+    for w in input::plausibility_warnings(&spec) {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     let model = FeModel::new(&spec);
     Ok((spec, model))
 }

@@ -38,12 +38,17 @@ pub fn run(args: &Args) -> Result<()> {
     let fe: Vec<f64> = (0..erom.n_modes())
         .map(|r| pm.omega[2 + r] / (2.0 * std::f64::consts::PI))
         .collect();
-    let ef: Vec<f64> = lin
-        .frequencies(0.0)?
-        .iter()
-        .step_by(2)
-        .map(|p| p.0)
-        .collect();
+    // Like with like: the FE modes are undamped, so the EROM column is the EROM without its
+    // modal damping; the damped frequencies are shown beside it.
+    let at_rest = |l: &LinearErom| -> Result<Vec<f64>> {
+        Ok(l.frequencies(0.0)?.iter().step_by(2).map(|p| p.0).collect())
+    };
+    let undamped = Erom {
+        damping_ratio: 0.0,
+        ..erom.clone()
+    };
+    let ef = at_rest(&LinearErom::new(&undamped))?;
+    let ed = at_rest(&lin)?;
     let doc = json!({
         "rotor": spec.name,
         "modes": erom.n_modes(),
@@ -51,7 +56,7 @@ pub fn run(args: &Args) -> Result<()> {
         "reference_body": erom.reference,
         "residual": erom.residual,
         "residuals": erom.residuals.iter().map(|(n, r)| json!({"constraint": n, "relative_residual": r})).collect::<Vec<_>>(),
-        "frequencies_hz": {"fe": fe, "erom": ef},
+        "frequencies_hz": {"fe": fe, "erom": ef, "erom_damped": ed, "damping_ratio": erom.damping_ratio},
         "modal_mass_kg": erom.modes.iter().map(|m| m.modal_mass).collect::<Vec<_>>(),
         "spring_matrix_n_per_m": rows(erom.springs.as_ref()),
         "warnings": erom.warnings,
@@ -85,20 +90,28 @@ pub fn run(args: &Args) -> Result<()> {
     table += &format_table(&["constraint", "relative residual"], &res_rows);
     let f_rows: Vec<Vec<Cell>> = fe
         .iter()
-        .zip(&ef)
+        .zip(ef.iter().zip(&ed))
         .enumerate()
-        .map(|(i, (a, b))| {
+        .map(|(i, (a, (b, d)))| {
             vec![
                 Cell::Int(i as i64 + 1),
                 Cell::Float(*a),
                 Cell::Float(*b),
                 Cell::Float(b / a - 1.0),
+                Cell::Float(*d),
             ]
         })
         .collect();
-    table += "\nfree-free elastic frequencies at rest\n";
+    table += "\nfree-free elastic frequencies at rest, undamped (FE and EROM)\n";
+    let damped = format!("EROM, ζ = {} [Hz]", erom.damping_ratio);
     table += &format_table(
-        &["mode", "FE [Hz]", "EROM [Hz]", "relative difference"],
+        &[
+            "mode",
+            "FE [Hz]",
+            "EROM [Hz]",
+            "relative difference",
+            damped.as_str(),
+        ],
         &f_rows,
     );
     for w in &erom.warnings {

@@ -7,6 +7,7 @@ mod erom;
 mod frf;
 mod info;
 mod modes;
+mod page;
 mod report;
 mod statespace;
 mod thrust;

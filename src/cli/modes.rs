@@ -12,7 +12,7 @@ pub struct Args {
     /// Rotor file (TOML).
     pub rotor: PathBuf,
     /// Spin speed, Hz (with --rpm: rpm).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     pub speed: f64,
     /// Take --speed in rpm.
     #[arg(long)]

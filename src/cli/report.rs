@@ -2,8 +2,8 @@
 //! modes at rest, the Campbell diagram, the EROM and (with AMBs and sensors) the control design —
 //! as tables on stdout and JSON, CSV, SVG and PNG files in DIR.
 
-use super::common::Output;
-use super::{campbell, design, erom, info, modes, thrust};
+use super::common::{say, wrote, Output};
+use super::{campbell, design, erom, info, modes, page, thrust};
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -31,7 +31,7 @@ pub fn run(args: &Args) -> Result<()> {
         rotor: args.rotor.clone(),
         output: output.clone(),
     })?;
-    println!();
+    say("");
     modes::run(&modes::Args {
         rotor: args.rotor.clone(),
         speed: 0.0,
@@ -40,7 +40,7 @@ pub fn run(args: &Args) -> Result<()> {
         basis: None,
         output: output.clone(),
     })?;
-    println!();
+    say("");
     campbell::run(&campbell::Args {
         rotor: args.rotor.clone(),
         speeds: args.speeds.clone(),
@@ -51,14 +51,14 @@ pub fn run(args: &Args) -> Result<()> {
     })?;
     let spec = ambrotor::input::load(&args.rotor)?;
     if spec.bearings.is_empty() || !spec.ambs.is_empty() {
-        println!();
+        say("");
         erom::run(&erom::Args {
             rotor: args.rotor.clone(),
             output: output.clone(),
         })?;
     }
     if !spec.ambs.is_empty() && !spec.sensors.is_empty() {
-        println!();
+        say("");
         // The design needs a controllable rotor (AMBs, sensors, a tunable PID): when it fails,
         // the report keeps what it has and says why.
         if let Err(e) = design::run(&design::Args {
@@ -70,7 +70,7 @@ pub fn run(args: &Args) -> Result<()> {
         }
     }
     if spec.thrust.is_some() {
-        println!();
+        say("");
         thrust::run(&thrust::Args {
             rotor: args.rotor.clone(),
             step: 10.0,
@@ -80,5 +80,6 @@ pub fn run(args: &Args) -> Result<()> {
             },
         })?;
     }
+    wrote(&[page::write(&args.rotor, &spec, &args.out)?]);
     Ok(())
 }

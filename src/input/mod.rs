@@ -6,11 +6,13 @@
 //! ```
 
 mod error;
+mod plausibility;
 mod raw;
 mod spec;
 mod validate;
 
 pub use error::RotorFileError;
+pub use plausibility::plausibility_warnings;
 pub use spec::*;
 pub use validate::parse_rotor;
 

@@ -95,7 +95,15 @@ pub fn mode_shapes(model: &FeModel, modes: &Modes) -> Figure {
 pub fn campbell(c: &Campbell, rotor: &str) -> Figure {
     let s = &c.speeds_hz;
     let mut panel = Panel::new("spin speed [Hz]", "natural frequency [Hz]");
-    for (i, b) in c.branches.iter().enumerate() {
+    // One colour per mode family (the label without its F/B suffix): forward solid, backward
+    // dashed in the same colour.
+    let mut families: Vec<&str> = Vec::new();
+    for b in c.branches.iter() {
+        let family = b.label.trim_end_matches(['F', 'B']);
+        let i = families.iter().position(|f| *f == family).unwrap_or_else(|| {
+            families.push(family);
+            families.len() - 1
+        });
         let style = if b.whirl == Whirl::Forward {
             Style::Line
         } else {

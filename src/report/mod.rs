@@ -27,6 +27,7 @@ mod axis;
 mod clip;
 mod figure;
 pub mod figures;
+pub mod html;
 mod labels;
 mod number;
 mod plot;

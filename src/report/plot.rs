@@ -99,6 +99,8 @@ impl Figure {
         let dims = (self.width, self.height);
         let svg = with_suffix(stem, "svg");
         let png = with_suffix(stem, "png");
+        // Drawn under temporary names and renamed: a stopped run leaves no half-written file.
+        let (svg_tmp, png_tmp) = (with_suffix(stem, "tmp.svg"), with_suffix(stem, "tmp.png"));
         let failed = |path: &Path| {
             let path = path.to_path_buf();
             move |e: Box<dyn Error>| PlotError::Render {
@@ -107,21 +109,66 @@ impl Figure {
             }
         };
         render(
-            &SVGBackend::new(&svg, dims).into_drawing_area(),
+            &SVGBackend::new(&svg_tmp, dims).into_drawing_area(),
             self,
             &prepared,
             &sizes,
         )
         .map_err(failed(&svg))?;
+        // The PNG is drawn at SUPERSAMPLE × the size and averaged down: plotters' bitmap lines
+        // are not antialiased, so a thick sloped line drawn at 1× looks stair-stepped.
+        let big = (dims.0 * SUPERSAMPLE, dims.1 * SUPERSAMPLE);
+        let mut buf = vec![0u8; (big.0 * big.1 * 3) as usize];
         render(
-            &BitMapBackend::new(&png, dims).into_drawing_area(),
+            &BitMapBackend::with_buffer(&mut buf, big).into_drawing_area(),
             self,
             &prepared,
-            &sizes,
+            &Sizes::scaled(self, f64::from(SUPERSAMPLE)),
         )
         .map_err(failed(&png))?;
+        let small = downsample(&buf, big, SUPERSAMPLE);
+        write_png(&png_tmp, dims, &small).map_err(failed(&png))?;
+        for (tmp, path) in [(&svg_tmp, &svg), (&png_tmp, &png)] {
+            std::fs::rename(tmp, path).map_err(|e| PlotError::Render {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+        }
         Ok([svg, png])
     }
+}
+
+/// Supersampling factor of the PNG (see [`Figure::save`]).
+const SUPERSAMPLE: u32 = 2;
+
+/// Averages `k × k` blocks of an RGB buffer of `dims` pixels.
+fn downsample(buf: &[u8], dims: (u32, u32), k: u32) -> Vec<u8> {
+    let (w, h) = (dims.0 / k, dims.1 / k);
+    let mut out = vec![0u8; (w * h * 3) as usize];
+    let n = k * k;
+    for y in 0..h {
+        for x in 0..w {
+            for c in 0..3 {
+                let mut sum = 0u32;
+                for dy in 0..k {
+                    for dx in 0..k {
+                        let i = (((y * k + dy) * dims.0 + x * k + dx) * 3 + c) as usize;
+                        sum += u32::from(buf[i]);
+                    }
+                }
+                out[((y * w + x) * 3 + c) as usize] = ((sum + n / 2) / n) as u8;
+            }
+        }
+    }
+    out
+}
+
+/// Writes an RGB buffer as PNG through plotters' bitmap backend.
+fn write_png(path: &Path, dims: (u32, u32), rgb: &[u8]) -> Result<(), Box<dyn Error>> {
+    let mut b = BitMapBackend::new(path, dims);
+    b.blit_bitmap((0, 0), dims, rgb)?;
+    b.present()?;
+    Ok(())
 }
 
 /// Pixel sizes scaled with the figure: at 1000 × 700 px the tick labels are 17 px high,
@@ -143,7 +190,12 @@ struct Sizes {
 
 impl Sizes {
     fn new(fig: &Figure) -> Self {
-        let s = (f64::from(fig.width) / 1000.0)
+        Self::scaled(fig, 1.0)
+    }
+
+    /// The sizes of `fig` drawn `k` times larger (pixel counts × k, same layout).
+    fn scaled(fig: &Figure, k: f64) -> Self {
+        let s = k * (f64::from(fig.width) / 1000.0)
             .min(f64::from(fig.height) / 700.0)
             .clamp(0.4, 4.0);
         let px = |v: f64| (v * s).round().max(1.0);
@@ -159,8 +211,8 @@ impl Sizes {
             marker: px(7.0) as u32,
             tick_len: px(6.0) as i32,
             margin: px(12.0) as i32,
-            panel_height: (f64::from(fig.height) - 1.8 * title) / fig.panels.len() as f64,
-            width: f64::from(fig.width),
+            panel_height: (k * f64::from(fig.height) - 1.8 * title) / fig.panels.len() as f64,
+            width: k * f64::from(fig.width),
         }
     }
 
@@ -396,7 +448,11 @@ where
             let inside = pieces.iter().flatten().filter(|&&q| b.contains(q));
             chart.draw_series(inside.map(|&q| Circle::new(q, sz.point, col.filled())))?;
         }
-        if panel.legend && !s.name.is_empty() {
+        // The legend lists only what the axes show.
+        let visible = pieces.iter().flatten().any(|&q| b.contains(q))
+            || (s.style != Style::Points
+                && pieces.iter().any(|r| !clip_polyline(r, &b).is_empty()));
+        if panel.legend && !s.name.is_empty() && visible {
             legend_entries += 1;
             let (style, r, len) = (s.style, sz.point, 3 * sz.legend as i32);
             let anno = chart.draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())?;

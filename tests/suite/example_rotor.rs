@@ -13,15 +13,19 @@ fn matches_the_papers_figures() {
     let model = FeModel::new(&spec);
     let mp = model.mass_properties();
     assert!((spec.length() - 0.6).abs() < 1e-12);
-    assert!((mp.mass / 11.0 - 1.0).abs() < 0.05, "mass {}", mp.mass);
-    assert!((mp.cg_z - 0.1954).abs() < 0.010, "CG {}", mp.cg_z);
+    // The paper's figures with the tolerances of issue 14: mass 11.0 ± 0.2 kg (Table 1 sums to
+    // 11.01 kg; measured 11.175), CG within 2 mm of B6 (z = 0.19539; measured 1.0 mm), elastic
+    // modes within 2 % of 160 / 390 Hz (measured 0.7 %, 0.5 %), critical speeds within 3 % of
+    // 130 / 210 / 320 Hz (measured 0.4 %, 0.9 %, 2.6 %).
+    assert!((mp.mass - 11.0).abs() < 0.2, "mass {}", mp.mass);
+    assert!((mp.cg_z - 0.19539).abs() < 0.002, "CG {}", mp.cg_z);
     let pm = PlaneModes::new(&model).unwrap();
     let f: Vec<f64> = pm.omega[2..4]
         .iter()
         .map(|w| w / (2.0 * std::f64::consts::PI))
         .collect();
-    assert!((f[0] / 160.0 - 1.0).abs() < 0.03, "{f:?}");
-    assert!((f[1] / 390.0 - 1.0).abs() < 0.03, "{f:?}");
+    assert!((f[0] / 160.0 - 1.0).abs() < 0.02, "{f:?}");
+    assert!((f[1] / 390.0 - 1.0).abs() < 0.02, "{f:?}");
     let speeds: Vec<f64> = (0..=80).map(|i| 5.0 * i as f64).collect();
     let c = Campbell::compute(&model, &speeds, &ModalOptions::default(), None).unwrap();
     let crit: Vec<(f64, Whirl)> = c
@@ -36,7 +40,7 @@ fn matches_the_papers_figures() {
     ] {
         assert!(
             crit.iter()
-                .any(|(s, w)| *w == whirl && (s / target - 1.0).abs() < 0.15),
+                .any(|(s, w)| *w == whirl && (s / target - 1.0).abs() < 0.03),
             "no {whirl} crossing near {target} Hz in {crit:?}"
         );
     }
@@ -128,6 +132,15 @@ fn the_main_command_writes_tables_json_csv_svg_png() {
     assert!(e["residual"].as_f64().unwrap() < 1e-10);
     assert_eq!(e["elements"].as_array().unwrap().len(), 9);
     assert_eq!(e["frequencies_hz"]["fe"].as_array().unwrap().len(), 2);
+    // Like with like: the undamped EROM equals the undamped FE at rest (1e-9: the EROM
+    // reproduces the retained modes exactly); the damped column is beside it.
+    for k in 0..2 {
+        let fe = e["frequencies_hz"]["fe"][k].as_f64().unwrap();
+        let er = e["frequencies_hz"]["erom"][k].as_f64().unwrap();
+        let ed = e["frequencies_hz"]["erom_damped"][k].as_f64().unwrap();
+        assert!((er / fe - 1.0).abs() < 1e-9, "{er} vs {fe}");
+        assert!(ed < er, "damped {ed} vs undamped {er}");
+    }
 
     let bad = dir.path().join("bad.toml");
     std::fs::write(

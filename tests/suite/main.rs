@@ -1,5 +1,6 @@
 //! All integration tests in one binary (one link against faer instead of one per file).
 
+mod browser;
 mod common;
 mod control;
 mod design;

@@ -8,7 +8,7 @@
 use std::time::Instant;
 
 use ambrotor::statespace::{FrequencyResponse, StateSpace};
-use faer::prelude::*;
+use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 use rayon::prelude::*;
 

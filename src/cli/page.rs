@@ -1,0 +1,298 @@
+//! `DIR/report.html`: the report's one page, assembled after the analyses have written their
+//! files into DIR. Figures are the SVG files beside it (inlined), in the paper's order, each
+//! with a caption naming the command and the files; the numbers come from the rotor file
+//! (recomputed: EROM Table 1, the paper comparison) and from the JSON files of the run.
+//! Figures of DIR that the page does not know are shown at the end, so nothing is lost.
+
+use ambrotor::erom::Erom;
+use ambrotor::fe::FeModel;
+use ambrotor::input::RotorSpec;
+use ambrotor::report::html::paper::{is_paper_rotor, paper_comparison};
+use ambrotor::report::html::rotor::rotor_svg;
+use ambrotor::report::html::{write_atomic, Block, Page, Section};
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+
+/// (section id, section title, file stem, caption, producing command). `{r}` in a caption is
+/// the rotor file.
+const FIGURES: &[(&str, &str, &str, &str, &str)] = &[
+    ("fig2", "Fig. 2: mode shapes (FE, free-free)", "mode_shapes",
+     "Free-free mode shapes of the FE model at rest (translation along z; rigid-body motions dashed); AMB and sensor stations marked.",
+     "ambrotor modes {r} --out DIR"),
+    ("fig2", "", "erom_modes",
+     "The retained elastic modes of the FE model and their values at the EROM stations (the rigid body elements of Fig. 3).",
+     "ambrotor erom {r} --out DIR"),
+    ("fig4", "Fig. 4-5: frequency responses at 0 and 30 Hz", "frf_0hz",
+     "Frequency response at rest, disturbance force at the first AMB to the displacement at the first sensor (closed loop with the PID; with LQ beside it). The paper's peaks: rigid modes at 35 and 85 Hz, elastic modes at 160 and 390 Hz.",
+     "ambrotor design {r} --out DIR"),
+    ("fig4", "", "frf_30hz",
+     "The same response at 30 Hz spin (Fig. 5).",
+     "ambrotor design {r} --out DIR"),
+    ("fig6", "Fig. 6: Campbell diagram", "campbell",
+     "Natural frequencies of the free-free FE rotor against spin speed (forward solid, backward dashed, one colour per mode), the 1× line and the critical speeds where a branch crosses it.",
+     "ambrotor campbell {r} --out DIR"),
+    ("fig8", "Fig. 8: the PID (double lead-lag, eq. 27)", "controller_bode",
+     "Gain and phase of the levitation controller of eq. 27 with the tuned gain.",
+     "ambrotor design {r} --out DIR"),
+    ("fig10", "Fig. 10-12: PID and PID + LQ at the critical speeds", "frf_CRITICAL",
+     "Response at a critical speed, PID alone and PID + LQ (the paper: Fig. 10-12 at 130, 210 and 320 Hz); the LQ lowers the elastic resonance crossing 1×.",
+     "ambrotor design {r} --out DIR"),
+    ("fig14", "Fig. 14-15: thrust axis with the PD of eq. 34", "thrust_frf",
+     "Frequency response of the thrust axis (Fig. 14).",
+     "ambrotor thrust {r} --out DIR"),
+    ("fig14", "", "thrust_step", "Step response of the thrust axis (Fig. 15).", "ambrotor thrust {r} --out DIR"),
+    ("beyond", "Beyond the paper", "closed_loop_campbell",
+     "Closed-loop Campbell diagram with the damping ratio of every mode (PID and PID + LQ); negative damping is instability.",
+     "ambrotor design {r} --out DIR"),
+    ("beyond", "", "sensitivity",
+     "Sensitivity function per axis at rest with the ISO 14839-3 zone limits.",
+     "ambrotor design {r} --out DIR"),
+];
+
+fn read(dir: &Path, name: &str) -> Option<String> {
+    std::fs::read_to_string(dir.join(name)).ok()
+}
+
+fn json(dir: &Path, name: &str) -> Option<serde_json::Value> {
+    serde_json::from_str(&read(dir, name)?).ok()
+}
+
+fn data_links(dir: &Path, stem: &str) -> Vec<String> {
+    [format!("{stem}.csv"), format!("{stem}.png")]
+        .into_iter()
+        .filter(|f| dir.join(f).exists())
+        .collect()
+}
+
+fn fmt(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e5).contains(&v.abs()) {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.4e}")
+    }
+}
+
+/// Table 1 in both frames: distance from the centre of gravity and from B5 (the paper's).
+fn table1(erom: &Erom) -> Block {
+    let b5 = erom.elements.iter().find(|e| e.name == "B5").map(|e| e.z);
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for e in erom.elements.iter().chain(std::iter::once(&erom.reference)) {
+        let mut r = vec![e.name.clone(), fmt(e.z), fmt(e.distance)];
+        if let Some(z5) = b5 {
+            r.push(fmt(e.z - z5));
+        }
+        r.extend([fmt(e.mass), fmt(e.inertia_x), fmt(e.inertia_y), fmt(e.inertia_z)]);
+        rows.push(r);
+    }
+    let mut h = vec!["element", "z [m]", "from CG [m]"];
+    if b5.is_some() {
+        h.push("from B5 [m] (paper's frame)");
+    }
+    h.extend(["mass [kg]", "J_X [kg m²]", "J_Y [kg m²]", "J_P [kg m²]"]);
+    Block::table(
+        format!(
+            "Table 1: the EROM's rigid body elements and reference body (largest constraint residual {:.2e}); ambrotor erom, erom_table1.csv",
+            erom.residual
+        ),
+        &h,
+        rows,
+    )
+}
+
+/// Builds the page for the rotor file `rotor` from the files in `dir` and writes
+/// `dir/report.html` (and `dir/paper.json` for the paper's rotor).
+pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
+    let model = FeModel::new(spec);
+    let r = rotor.display().to_string();
+    let mp = model.mass_properties();
+    let mut page = Page::new(format!("ambrotor report: {}", spec.name))
+        .intro(format!(
+            "Rotor file {r}. {}. The figures are the SVG files beside this page; each caption names the command that made it.",
+            spec.description
+        ));
+    let stations: Vec<(f64, String)> = match (&spec.erom.stations, &spec.erom.names) {
+        (Some(z), Some(n)) => z.iter().copied().zip(n.iter().cloned()).collect(),
+        _ => Vec::new(),
+    };
+    let info = Block::table(
+        "The rotor (ambrotor info, info.json)",
+        &["quantity", "value"],
+        vec![
+            vec!["length [m]".into(), fmt(spec.length())],
+            vec!["mass [kg]".into(), fmt(mp.mass)],
+            vec!["centre of gravity z [m]".into(), fmt(mp.cg_z)],
+            vec!["diametral inertia about the CG [kg m²]".into(), fmt(mp.diametral_inertia)],
+            vec!["polar inertia [kg m²]".into(), fmt(mp.polar_inertia)],
+            vec!["FE elements".into(), model.elements.len().to_string()],
+        ],
+    );
+    page = page.section(
+        Section::new("rotor", "The rotor, to scale")
+            .block(Block::figure(
+                &rotor_svg(spec, &stations),
+                "The rotor drawn to scale (z left to right from the bottom end; diameters vertical at the same scale): shaft sections, disks, AMBs (red), sensors (green) and EROM stations (blue, dashed).",
+                &[],
+            ))
+            .block(info),
+    );
+    let mut used = Vec::new();
+    let mut current: Option<Section> = None;
+    // The responses at the critical speeds: frf_<speed>hz other than at 0 and 30 Hz.
+    let mut critical: Vec<(f64, String)> = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read {}", dir.display()))?
+        .filter_map(|e| {
+            let n = e.ok()?.file_name().to_string_lossy().to_string();
+            let v: f64 = n.strip_prefix("frf_")?.strip_suffix("hz.svg")?.parse().ok()?;
+            (v != 0.0 && v != 30.0).then(|| (v, format!("frf_{v}hz")))
+        })
+        .collect();
+    critical.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let expanded = FIGURES.iter().flat_map(|&(id, title, stem, caption, cmd)| {
+        if stem == "frf_CRITICAL" {
+            critical
+                .iter()
+                .enumerate()
+                .map(|(i, (v, s))| {
+                    let t = if i == 0 { title } else { "" };
+                    (id, t, s.clone(), format!("{caption} Here at {v} Hz spin."), cmd)
+                })
+                .collect::<Vec<_>>()
+        } else {
+            vec![(id, title, stem.to_string(), caption.to_string(), cmd)]
+        }
+    });
+    for (id, title, stem, caption, cmd) in expanded.collect::<Vec<_>>() {
+        let stem = stem.as_str();
+        let Some(svg) = read(dir, &format!("{stem}.svg")) else {
+            continue;
+        };
+        used.push(stem.to_string());
+        if current.as_ref().is_none_or(|s| s.id != id) {
+            if let Some(s) = current.take() {
+                page = page.section(s);
+            }
+            let t = if title.is_empty() { id } else { title };
+            current = Some(Section::new(id, t));
+        }
+        let links = data_links(dir, stem);
+        let links: Vec<&str> = links.iter().map(String::as_str).collect();
+        let text = format!("{caption} Made by: {} ({stem}.svg).", cmd.replace("{r}", &r));
+        let s = current.take().map(|s| s.block(Block::figure(&svg, text, &links)));
+        current = s;
+        if stem == "erom_modes" {
+            if let Ok(erom) = Erom::identify(spec, &model) {
+                current = current.map(|s| s.block(table1(&erom)));
+            }
+        }
+    }
+    if let Some(s) = current.take() {
+        page = page.section(s);
+    }
+    // Figures of DIR the list above does not know.
+    let mut other = Section::new("other", "Other figures");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "svg"))
+        .collect();
+    names.sort();
+    for p in names {
+        let stem = p.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+        if used.contains(&stem) {
+            continue;
+        }
+        if let Ok(svg) = std::fs::read_to_string(&p) {
+            let links = data_links(dir, &stem);
+            let links: Vec<&str> = links.iter().map(String::as_str).collect();
+            other = other.block(Block::figure(&svg, format!("{stem}.svg"), &links));
+        }
+    }
+    if !other.blocks.is_empty() {
+        page = page.section(other);
+    }
+    let design = json(dir, "design.json");
+    if is_paper_rotor(spec) {
+        let rigid: Option<Vec<f64>> = design.as_ref().and_then(|d| {
+            serde_json::from_value(d["rigid_modes_hz"].clone()).ok()
+        });
+        let rows = paper_comparison(spec, &model, rigid.as_deref())?;
+        write_atomic(&dir.join("paper.json"), serde_json::to_string_pretty(&rows)?.as_bytes())?;
+        let t: Vec<Vec<String>> = rows
+            .iter()
+            .map(|p| {
+                let dev = if p.deviation_kind == "mm" {
+                    format!("{:+.2} mm", p.deviation)
+                } else {
+                    format!("{:+.2} %", 100.0 * p.deviation)
+                };
+                vec![p.quantity.clone(), p.unit.clone(), fmt(p.paper), fmt(p.ours), dev, p.source.clone()]
+            })
+            .collect();
+        page = page.section(Section::new("paper", "The paper beside us").block(Block::table(
+            "Every number the paper states, ours computed from the rotor file (paper.json)",
+            &["quantity", "unit", "paper", "ours", "deviation", "where in the paper"],
+            t,
+        )));
+    }
+    let mut checks = Section::new("checks", "Numbers a reviewer checks");
+    if let Some(e) = json(dir, "erom.json") {
+        let rows: Vec<Vec<String>> = e["residuals"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|r| {
+                vec![
+                    r["constraint"].as_str().unwrap_or("").to_string(),
+                    fmt(r["relative_residual"].as_f64().unwrap_or(f64::NAN)),
+                ]
+            })
+            .collect();
+        checks = checks.block(Block::table(
+            "EROM constraint residuals (erom.json)",
+            &["constraint", "relative residual"],
+            rows,
+        ));
+    }
+    if let Some(d) = &design {
+        let num = |k: &str| d[k].as_f64().map_or("-".to_string(), fmt);
+        let yes = |k: &str| match d[k].as_bool() {
+            Some(true) => "stable".to_string(),
+            Some(false) => "UNSTABLE".to_string(),
+            None => "-".to_string(),
+        };
+        checks = checks.block(Block::table(
+            "Control design (design.json)",
+            &["quantity", "value"],
+            vec![
+                vec!["LQ Riccati residual".into(), num("riccati_residual")],
+                vec!["Kalman Riccati residual".into(), num("kalman_riccati_residual")],
+                vec!["PID over the speed range".into(), yes("stable_pid")],
+                vec!["PID + LQ over the speed range".into(), yes("stable")],
+                vec!["PID + LQG over the speed range".into(), yes("stable_lqg")],
+            ],
+        ));
+        let mut rows = Vec::new();
+        for (name, key) in [("PID", "pid"), ("PID + LQ", "lq")] {
+            for p in d["campbell"][key].as_array().into_iter().flatten() {
+                rows.push(vec![
+                    name.to_string(),
+                    fmt(p["speed_hz"].as_f64().unwrap_or(f64::NAN)),
+                    fmt(p["max_real"].as_f64().unwrap_or(f64::NAN)),
+                    if p["stable"].as_bool() == Some(true) { "stable" } else { "UNSTABLE" }.into(),
+                ]);
+            }
+        }
+        checks = checks.block(Block::table(
+            "Stability verdict per speed: largest real part of the closed-loop poles",
+            &["controller", "spin [Hz]", "max Re λ [1/s]", "verdict"],
+            rows,
+        ));
+    }
+    if !checks.blocks.is_empty() {
+        page = page.section(checks);
+    }
+    let path = dir.join("report.html");
+    page.write(&path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}

@@ -1,0 +1,193 @@
+//! The seed paper's numbers beside ours, for the bundled example rotor (`[rotor] name = "seed"`).
+//!
+//! The paper's values are its printed figures (method.md §7: Fig. 2, 4, 6, Table 1, eq. 27);
+//! ours are computed from the rotor file every time: total mass and centre of gravity
+//! (`FeModel::mass_properties`), free-free elastic modes (`PlaneModes`), critical speeds (1×
+//! crossings of the FE Campbell diagram over 0-400 Hz in 2 Hz steps, interpolated), the
+//! lead-lag's α and T (the `[controller.pid]` table), the station positions, and the
+//! closed-loop rigid modes at rest when the caller has them (from the control design).
+//! Deviation = ours / paper − 1 (an absolute difference in mm for positions).
+
+use crate::fe::FeModel;
+use crate::input::RotorSpec;
+use crate::modal::{Campbell, ModalError, ModalOptions, PlaneModes, Whirl};
+use std::f64::consts::PI;
+
+/// One number of the paper and ours.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PaperRow {
+    pub quantity: String,
+    pub unit: String,
+    pub paper: f64,
+    pub ours: f64,
+    /// `ours / paper − 1`, or for positions `ours − paper` in mm.
+    pub deviation: f64,
+    /// `"relative"` or `"mm"`.
+    pub deviation_kind: &'static str,
+    /// Where the paper states it.
+    pub source: String,
+}
+
+/// Station positions of Table 1 / Fig. 3 as distance above B5, m (method.md §7).
+pub const PAPER_STATIONS: [(&str, f64); 9] = [
+    ("B1", 0.3767),
+    ("B2", 0.3349),
+    ("B3", 0.23721),
+    ("B4", 0.1116),
+    ("B5", 0.0),
+    ("B6", -0.02791),
+    ("B7", -0.05581),
+    ("B8", -0.09767),
+    ("B9", -0.2233),
+];
+/// z of B5 above the bottom end in the paper's rotor, m.
+pub const PAPER_B5_Z: f64 = 0.2233;
+
+/// Is this the paper's rotor (the bundled example), for which the comparison applies?
+pub fn is_paper_rotor(spec: &RotorSpec) -> bool {
+    spec.name == "seed"
+}
+
+fn rel(q: &str, unit: &str, paper: f64, ours: f64, source: &str) -> PaperRow {
+    PaperRow {
+        quantity: q.into(),
+        unit: unit.into(),
+        paper,
+        ours,
+        deviation: ours / paper - 1.0,
+        deviation_kind: "relative",
+        source: source.into(),
+    }
+}
+
+/// Every number the paper states, with ours; `rigid_modes_hz`: the closed-loop rigid modes at
+/// rest from the control design (rows left out when `None`).
+pub fn paper_comparison(
+    spec: &RotorSpec,
+    model: &FeModel,
+    rigid_modes_hz: Option<&[f64]>,
+) -> Result<Vec<PaperRow>, ModalError> {
+    let mut rows = Vec::new();
+    let mp = model.mass_properties();
+    rows.push(rel("total mass", "kg", 11.01, mp.mass, "Table 1 (sum)"));
+    let pm = PlaneModes::new(model)?;
+    for (k, paper) in [160.0, 390.0].into_iter().enumerate() {
+        if let Some(w) = pm.omega.get(pm.rigid + k) {
+            rows.push(rel(
+                &format!("free-free elastic mode {}", k + 1),
+                "Hz",
+                paper,
+                w / (2.0 * PI),
+                "Fig. 2, Fig. 4",
+            ));
+        }
+    }
+    if let Some(r) = rigid_modes_hz {
+        for (k, (paper, name)) in [(35.0, "parallel"), (85.0, "conical")].iter().enumerate() {
+            if let Some(&ours) = r.get(k) {
+                rows.push(rel(
+                    &format!("closed-loop rigid mode ({name}) at rest"),
+                    "Hz",
+                    *paper,
+                    ours,
+                    "Fig. 4",
+                ));
+            }
+        }
+    }
+    let speeds: Vec<f64> = (0..=200).map(|i| 2.0 * i as f64).collect();
+    let c = Campbell::compute(model, &speeds, &ModalOptions::default(), None)?;
+    for (paper, whirl) in [
+        (130.0, Whirl::Backward),
+        (210.0, Whirl::Forward),
+        (320.0, Whirl::Backward),
+    ] {
+        let near = c
+            .critical_speeds
+            .iter()
+            .filter(|s| s.whirl == whirl && !s.rigid)
+            .min_by(|a, b| (a.speed_hz - paper).abs().total_cmp(&(b.speed_hz - paper).abs()));
+        if let Some(s) = near {
+            rows.push(rel(
+                &format!("critical speed ({whirl}, branch {})", s.branch),
+                "Hz",
+                paper,
+                s.speed_hz,
+                "Fig. 6",
+            ));
+        }
+    }
+    let pid = &spec.controller.pid;
+    rows.push(rel("lead-lag α1", "", 5.77511299392671, pid.alpha1, "eq. 27"));
+    rows.push(rel("lead-lag α2", "", 3.22442479388603, pid.alpha2, "eq. 27"));
+    rows.push(rel("lead-lag T1", "s", 8e-3, pid.t1, "eq. 27"));
+    rows.push(rel("lead-lag T2", "s", 8e-3, pid.t2, "eq. 27"));
+    // Positions above B5 (ours: the rotor's B5 station, or the paper's z of B5).
+    let names = spec.erom.names.clone().unwrap_or_default();
+    let stations = spec.erom.stations.clone().unwrap_or_default();
+    let z_of = |n: &str| names.iter().position(|m| m == n).map(|i| stations[i]);
+    let b5 = z_of("B5").unwrap_or(PAPER_B5_Z);
+    let mm = |q: String, paper: f64, ours: f64, source: &str| PaperRow {
+        quantity: q,
+        unit: "m above B5".into(),
+        paper,
+        ours,
+        deviation: 1000.0 * (ours - paper),
+        deviation_kind: "mm",
+        source: source.into(),
+    };
+    rows.push(mm(
+        "centre of gravity".into(),
+        PAPER_STATIONS[5].1,
+        mp.cg_z - b5,
+        "Table 1 (on B6)",
+    ));
+    for (n, paper) in PAPER_STATIONS {
+        if let Some(z) = z_of(n) {
+            rows.push(mm(format!("station {n}"), paper, z - b5, "Table 1, Fig. 3"));
+        }
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The values are computed: a longer flywheel moves the mass, the CG, the elastic modes and
+    /// the critical speeds; the lead-lag rows follow the file.
+    #[test]
+    fn values_follow_the_geometry() {
+        let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+        let base = crate::input::parse_rotor(&text, "seed").unwrap();
+        let changed = text.replacen("width = 0.", "width = 0.0", 1);
+        assert_ne!(changed, text);
+        let other = crate::input::parse_rotor(&changed, "seed").unwrap();
+        let a = paper_comparison(&base, &FeModel::new(&base), Some(&[35.0, 85.0])).unwrap();
+        let b = paper_comparison(&other, &FeModel::new(&other), None).unwrap();
+        let get = |rows: &[PaperRow], q: &str| {
+            rows.iter()
+                .find(|r| r.quantity.starts_with(q))
+                .map(|r| r.ours)
+                .unwrap()
+        };
+        for q in [
+            "total mass",
+            "free-free elastic mode 1",
+            "free-free elastic mode 2",
+            "critical speed (backward",
+            "centre of gravity",
+        ] {
+            assert!(
+                (get(&a, q) / get(&b, q) - 1.0).abs() > 1e-3,
+                "{q}: {} vs {}",
+                get(&a, q),
+                get(&b, q)
+            );
+        }
+        assert_eq!(get(&a, "closed-loop rigid mode (parallel)"), 35.0);
+        assert!(b.iter().all(|r| !r.quantity.starts_with("closed-loop")));
+        assert!(is_paper_rotor(&base));
+        assert_eq!(a.iter().filter(|r| r.quantity.starts_with("station")).count(), 9);
+    }
+}
