@@ -47,8 +47,12 @@ const NAMES: [&str; N] = [
     "d_low", "d_up", "fw_od", "fw_width", "fw_z", "motor_z", "z_step", "motor_od", "motor_w",
     "d_end",
 ];
-const LO: [f64; N] = [0.015, 0.015, 0.08, 0.01, 0.02, 0.26, 0.06, 0.04, 0.02, 0.015];
-const HI: [f64; N] = [0.060, 0.040, 0.20, 0.08, 0.14, 0.50, 0.19, 0.16, 0.08, 0.060];
+const LO: [f64; N] = [
+    0.015, 0.015, 0.08, 0.01, 0.02, 0.26, 0.06, 0.04, 0.02, 0.015,
+];
+const HI: [f64; N] = [
+    0.060, 0.040, 0.20, 0.08, 0.14, 0.50, 0.19, 0.16, 0.08, 0.060,
+];
 /// Target element length (all shaft sections).
 const ELEMENT: f64 = 0.015;
 
@@ -302,7 +306,9 @@ fn report(toml: &str) -> anyhow::Result<()> {
     let trunc4 = ReducedRotor::new(&model, Some(4))?;
     let full = ReducedRotor::new(&model, None)?;
     let t = truncation(&trunc4, &full, &speeds[..=SPIN_MAX as usize])?;
-    println!("FE truncated to rigid + 2 elastic modes vs full FE, max over 0-{SPIN_MAX} Hz spin (1 Hz):");
+    println!(
+        "FE truncated to rigid + 2 elastic modes vs full FE, max over 0-{SPIN_MAX} Hz spin (1 Hz):"
+    );
     for (name, (d, s, f)) in BRANCHES.iter().zip(t) {
         println!(
             "  {name:3}: {:.3} % at {s:.0} Hz spin ({f:.2} Hz)",
@@ -327,7 +333,9 @@ fn main() -> anyhow::Result<()> {
         std::array::from_fn(|i| given[i])
     } else {
         // The rounded optimum of a run without the STUB end (hub from z = 0 to z_step).
-        [0.058, 0.0234, 0.146, 0.052, 0.1015, 0.387, 0.1275, 0.065, 0.045, 0.028]
+        [
+            0.058, 0.0234, 0.146, 0.052, 0.1015, 0.387, 0.1275, 0.065, 0.045, 0.028,
+        ]
     };
     if std::env::args().nth(1).as_deref() == Some("probe") {
         probe(&start);
@@ -338,7 +346,12 @@ fn main() -> anyhow::Result<()> {
     }
     if std::env::args().nth(1).as_deref() == Some("tune") {
         let mut x = start;
-        let env = |k: &str, d: usize| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+        let env = |k: &str, d: usize| {
+            std::env::var(k)
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(d)
+        };
         for round in 0..env("ROUNDS", 3) {
             x = nelder_mead(x, env("ITERS", 300));
             eprintln!("round {round}: cost {:.4e}", cost(&x));

@@ -53,6 +53,15 @@ pub fn parse_range(s: &str, what: &str) -> Result<Vec<f64>> {
         .collect())
 }
 
+/// "UNSTABLE" for a negative damping ratio (the mode grows), else "stable".
+fn stability(smallest_damping: f64) -> &'static str {
+    if smallest_damping < 0.0 {
+        "UNSTABLE"
+    } else {
+        "stable"
+    }
+}
+
 pub fn run(args: &Args) -> Result<()> {
     let mut speeds = parse_range(&args.speeds, "--speeds")?;
     if args.rpm {
@@ -105,6 +114,12 @@ pub fn run(args: &Args) -> Result<()> {
                 .copied()
                 .find(|v| v.is_finite())
                 .unwrap_or(f64::NAN);
+            let zeta = b
+                .damping_ratio
+                .iter()
+                .copied()
+                .filter(|v| v.is_finite())
+                .fold(f64::INFINITY, f64::min);
             vec![
                 Cell::Text(b.label.clone()),
                 Cell::Text(b.whirl.to_string()),
@@ -115,6 +130,8 @@ pub fn run(args: &Args) -> Result<()> {
                 }),
                 Cell::Float(first),
                 Cell::Float(last),
+                Cell::Float(if zeta.is_finite() { zeta } else { f64::NAN }),
+                Cell::Text(stability(zeta).into()),
             ]
         })
         .collect();
@@ -123,11 +140,25 @@ pub fn run(args: &Args) -> Result<()> {
             "branch",
             "whirl",
             "kind",
-            "first speed [Hz]",
-            "last speed [Hz]",
+            "frequency at the first speed [Hz]",
+            "frequency at the last speed [Hz]",
+            "smallest damping ratio",
+            "stability",
         ],
         &branch_rows,
     );
+    let unstable: Vec<&str> = c
+        .branches
+        .iter()
+        .filter(|b| b.damping_ratio.iter().any(|v| *v < 0.0))
+        .map(|b| b.label.as_str())
+        .collect();
+    if !unstable.is_empty() {
+        table += &format!(
+            "UNSTABLE: negative damping ratio on branches {}\n",
+            unstable.join(", ")
+        );
+    }
     table += "\ncritical speeds (1× crossings)\n";
     let crit_rows: Vec<Vec<Cell>> = c
         .critical_speeds
@@ -187,7 +218,22 @@ pub fn run(args: &Args) -> Result<()> {
             &rows,
         )?;
         written.push(p);
-        written.extend(report::figures::campbell(&c, &spec.name).save(&dir.join("campbell"))?);
+        let mut fig = report::figures::campbell(&c, &spec.name);
+        if args.rpm {
+            // Speeds in rpm on the x axis (the frequencies stay in Hz).
+            for p in &mut fig.panels {
+                p.x_label = "spin speed [rpm]".into();
+                p.x_range = p.x_range.map(|(a, b)| (60.0 * a, 60.0 * b));
+                p.series
+                    .iter_mut()
+                    .for_each(|s| s.x.iter_mut().for_each(|v| *v *= 60.0));
+                p.markers.iter_mut().for_each(|m| {
+                    m.x *= 60.0;
+                    m.label = format!("{:.0} rpm, {}", 60.0 * m.y, m.label);
+                });
+            }
+        }
+        written.extend(fig.save(&dir.join("campbell"))?);
         wrote(&written);
     }
     Ok(())

@@ -81,7 +81,12 @@ fn table1(erom: &Erom) -> Block {
         if let Some(z5) = b5 {
             r.push(fmt(e.z - z5));
         }
-        r.extend([fmt(e.mass), fmt(e.inertia_x), fmt(e.inertia_y), fmt(e.inertia_z)]);
+        r.extend([
+            fmt(e.mass),
+            fmt(e.inertia_x),
+            fmt(e.inertia_y),
+            fmt(e.inertia_z),
+        ]);
         rows.push(r);
     }
     let mut h = vec!["element", "z [m]", "from CG [m]"];
@@ -121,7 +126,10 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
             vec!["length [m]".into(), fmt(spec.length())],
             vec!["mass [kg]".into(), fmt(mp.mass)],
             vec!["centre of gravity z [m]".into(), fmt(mp.cg_z)],
-            vec!["diametral inertia about the CG [kg m²]".into(), fmt(mp.diametral_inertia)],
+            vec![
+                "diametral inertia about the CG [kg m²]".into(),
+                fmt(mp.diametral_inertia),
+            ],
             vec!["polar inertia [kg m²]".into(), fmt(mp.polar_inertia)],
             vec!["FE elements".into(), model.elements.len().to_string()],
         ],
@@ -142,7 +150,11 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
         .with_context(|| format!("cannot read {}", dir.display()))?
         .filter_map(|e| {
             let n = e.ok()?.file_name().to_string_lossy().to_string();
-            let v: f64 = n.strip_prefix("frf_")?.strip_suffix("hz.svg")?.parse().ok()?;
+            let v: f64 = n
+                .strip_prefix("frf_")?
+                .strip_suffix("hz.svg")?
+                .parse()
+                .ok()?;
             (v != 0.0 && v != 30.0).then(|| (v, format!("frf_{v}hz")))
         })
         .collect();
@@ -154,7 +166,13 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
                 .enumerate()
                 .map(|(i, (v, s))| {
                     let t = if i == 0 { title } else { "" };
-                    (id, t, s.clone(), format!("{caption} Here at {v} Hz spin."), cmd)
+                    (
+                        id,
+                        t,
+                        s.clone(),
+                        format!("{caption} Here at {v} Hz spin."),
+                        cmd,
+                    )
                 })
                 .collect::<Vec<_>>()
         } else {
@@ -176,8 +194,13 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
         }
         let links = data_links(dir, stem);
         let links: Vec<&str> = links.iter().map(String::as_str).collect();
-        let text = format!("{caption} Made by: {} ({stem}.svg).", cmd.replace("{r}", &r));
-        let s = current.take().map(|s| s.block(Block::figure(&svg, text, &links)));
+        let text = format!(
+            "{caption} Made by: {} ({stem}.svg).",
+            cmd.replace("{r}", &r)
+        );
+        let s = current
+            .take()
+            .map(|s| s.block(Block::figure(&svg, text, &links)));
         current = s;
         if stem == "erom_modes" {
             if let Ok(erom) = Erom::identify(spec, &model) {
@@ -197,7 +220,10 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
         .collect();
     names.sort();
     for p in names {
-        let stem = p.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+        let stem = p
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
         if used.contains(&stem) {
             continue;
         }
@@ -212,11 +238,14 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
     }
     let design = json(dir, "design.json");
     if is_paper_rotor(spec) {
-        let rigid: Option<Vec<f64>> = design.as_ref().and_then(|d| {
-            serde_json::from_value(d["rigid_modes_hz"].clone()).ok()
-        });
+        let rigid: Option<Vec<f64>> = design
+            .as_ref()
+            .and_then(|d| serde_json::from_value(d["rigid_modes_hz"].clone()).ok());
         let rows = paper_comparison(spec, &model, rigid.as_deref())?;
-        write_atomic(&dir.join("paper.json"), serde_json::to_string_pretty(&rows)?.as_bytes())?;
+        write_atomic(
+            &dir.join("paper.json"),
+            serde_json::to_string_pretty(&rows)?.as_bytes(),
+        )?;
         let t: Vec<Vec<String>> = rows
             .iter()
             .map(|p| {
@@ -225,14 +254,30 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
                 } else {
                     format!("{:+.2} %", 100.0 * p.deviation)
                 };
-                vec![p.quantity.clone(), p.unit.clone(), fmt(p.paper), fmt(p.ours), dev, p.source.clone()]
+                vec![
+                    p.quantity.clone(),
+                    p.unit.clone(),
+                    fmt(p.paper),
+                    fmt(p.ours),
+                    dev,
+                    p.source.clone(),
+                ]
             })
             .collect();
-        page = page.section(Section::new("paper", "The paper beside us").block(Block::table(
-            "Every number the paper states, ours computed from the rotor file (paper.json)",
-            &["quantity", "unit", "paper", "ours", "deviation", "where in the paper"],
-            t,
-        )));
+        page = page.section(
+            Section::new("paper", "The paper beside us").block(Block::table(
+                "Every number the paper states, ours computed from the rotor file (paper.json)",
+                &[
+                    "quantity",
+                    "unit",
+                    "paper",
+                    "ours",
+                    "deviation",
+                    "where in the paper",
+                ],
+                t,
+            )),
+        );
     }
     let mut checks = Section::new("checks", "Numbers a reviewer checks");
     if let Some(e) = json(dir, "erom.json") {
@@ -265,7 +310,10 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
             &["quantity", "value"],
             vec![
                 vec!["LQ Riccati residual".into(), num("riccati_residual")],
-                vec!["Kalman Riccati residual".into(), num("kalman_riccati_residual")],
+                vec![
+                    "Kalman Riccati residual".into(),
+                    num("kalman_riccati_residual"),
+                ],
                 vec!["PID over the speed range".into(), yes("stable_pid")],
                 vec!["PID + LQ over the speed range".into(), yes("stable")],
                 vec!["PID + LQG over the speed range".into(), yes("stable_lqg")],
@@ -278,7 +326,12 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
                     name.to_string(),
                     fmt(p["speed_hz"].as_f64().unwrap_or(f64::NAN)),
                     fmt(p["max_real"].as_f64().unwrap_or(f64::NAN)),
-                    if p["stable"].as_bool() == Some(true) { "stable" } else { "UNSTABLE" }.into(),
+                    if p["stable"].as_bool() == Some(true) {
+                        "stable"
+                    } else {
+                        "UNSTABLE"
+                    }
+                    .into(),
                 ]);
             }
         }

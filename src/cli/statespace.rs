@@ -14,9 +14,12 @@ use std::path::PathBuf;
 pub struct Args {
     /// Rotor file (TOML) with [[amb]] and [[sensor]].
     pub rotor: PathBuf,
-    /// Spin speed, Hz.
-    #[arg(long, default_value_t = 0.0)]
+    /// Spin speed, Hz (with --rpm: rpm; negative: the other spin direction).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     pub speed: f64,
+    /// Take --speed in rpm.
+    #[arg(long)]
+    pub rpm: bool,
     /// The AMB plant: inputs are the control currents, the AMB negative stiffness included
     /// (default: the free mechanical rotor, inputs are forces at the AMB stations).
     #[arg(long)]
@@ -38,7 +41,12 @@ pub fn run(args: &Args) -> Result<()> {
     } else {
         PlantKind::Mechanical
     };
-    let w = 2.0 * std::f64::consts::PI * args.speed;
+    let speed_hz = if args.rpm {
+        args.speed / 60.0
+    } else {
+        args.speed
+    };
+    let w = 2.0 * std::f64::consts::PI * speed_hz;
     let ss = if args.analytic {
         rotor_plant(&LinearErom::new(&erom), &spec, w, kind)?
     } else {
@@ -47,7 +55,7 @@ pub fn run(args: &Args) -> Result<()> {
     let poles = ss.poles()?;
     let doc = json!({
         "rotor": spec.name,
-        "speed_hz": args.speed,
+        "speed_hz": speed_hz,
         "plant": if args.amb { "amb" } else { "mechanical" },
         "source": if args.analytic { "analytic linear EROM" } else { "linearised multibody equations (eq. 24-26)" },
         "a": rows(ss.a()), "b": rows(ss.b()), "c": rows(ss.c()), "d": rows(ss.d()),
@@ -58,7 +66,7 @@ pub fn run(args: &Args) -> Result<()> {
         "{} plant of {} at {} Hz: {} states, {} inputs, {} outputs\nstates:  {}\ninputs:  {}\noutputs: {}\n\n",
         if args.amb { "AMB" } else { "mechanical" },
         spec.name,
-        args.speed,
+        speed_hz,
         ss.nstates(),
         ss.ninputs(),
         ss.noutputs(),

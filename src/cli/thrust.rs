@@ -104,7 +104,11 @@ pub fn run(args: &Args) -> Result<()> {
                 "{}: thrust axis, {} N force step",
                 spec.name, args.step
             ))
-            .panel(Panel::new("", "z [m]").series(Series::new("displacement", time.clone(), z)))
+            .panel(Panel::new("", "z [µm]").series(Series::new(
+                "displacement",
+                time.clone(),
+                z.iter().map(|v| 1e6 * v).collect(),
+            )))
             .panel(
                 Panel::new("time [s]", "control current [A]")
                     .series(Series::new("current", time, i)),

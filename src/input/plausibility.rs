@@ -73,7 +73,11 @@ pub fn plausibility_warnings(spec: &RotorSpec) -> Vec<String> {
             ));
         }
     }
-    let mass = spec.sections.iter().map(|s| section_mass(spec, s)).sum::<f64>()
+    let mass = spec
+        .sections
+        .iter()
+        .map(|s| section_mass(spec, s))
+        .sum::<f64>()
         + spec.disks.iter().map(|d| d.mass).sum::<f64>();
     w.extend(range(
         "total mass (shaft and disks)".into(),
@@ -101,7 +105,9 @@ mod tests {
     const STEEL: &str = "[rotor]\nname = \"t\"\n[[material]]\nname = \"steel\"\ndensity = 7850.0\nyoungs_modulus = 2.1e11\npoisson_ratio = 0.3\n";
 
     fn shaft(len: f64, d: f64) -> String {
-        format!("[[shaft]]\nlength = {len}\nouter_diameter = {d}\nmaterial = \"steel\"\nelements = 4\n")
+        format!(
+            "[[shaft]]\nlength = {len}\nouter_diameter = {d}\nmaterial = \"steel\"\nelements = 4\n"
+        )
     }
 
     /// An SI file gives no warning; the same file in millimetres warns on the length, the

@@ -24,9 +24,9 @@
 //! faer 0.24 has no matrix exponential, and zero-order-hold discretisation
 //! ([`crate::statespace`]) needs one.
 
+use faer::linalg::solvers::Solve;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
-use faer::linalg::solvers::Solve;
 
 /// Errors reported by [`try_expm`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

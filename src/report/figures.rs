@@ -100,10 +100,13 @@ pub fn campbell(c: &Campbell, rotor: &str) -> Figure {
     let mut families: Vec<&str> = Vec::new();
     for b in c.branches.iter() {
         let family = b.label.trim_end_matches(['F', 'B']);
-        let i = families.iter().position(|f| *f == family).unwrap_or_else(|| {
-            families.push(family);
-            families.len() - 1
-        });
+        let i = families
+            .iter()
+            .position(|f| *f == family)
+            .unwrap_or_else(|| {
+                families.push(family);
+                families.len() - 1
+            });
         let style = if b.whirl == Whirl::Forward {
             Style::Line
         } else {

@@ -195,9 +195,10 @@ impl Sizes {
 
     /// The sizes of `fig` drawn `k` times larger (pixel counts × k, same layout).
     fn scaled(fig: &Figure, k: f64) -> Self {
-        let s = k * (f64::from(fig.width) / 1000.0)
-            .min(f64::from(fig.height) / 700.0)
-            .clamp(0.4, 4.0);
+        let s = k
+            * (f64::from(fig.width) / 1000.0)
+                .min(f64::from(fig.height) / 700.0)
+                .clamp(0.4, 4.0);
         let px = |v: f64| (v * s).round().max(1.0);
         let title = if fig.title.is_empty() { 0.0 } else { px(26.0) };
         Sizes {

@@ -1,8 +1,8 @@
 //! The [`StateSpace`] type: construction, validation, names, sub-systems, poles and DC gain.
 
+use faer::linalg::solvers::Solve;
 use faer::prelude::*;
 use faer::{c64, Mat, MatRef};
-use faer::linalg::solvers::Solve;
 
 use super::error::{SignalKind, StateSpaceError};
 use super::names::{check_names, default_names};

@@ -70,7 +70,11 @@ fn report_page_renders_in_chromium() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let page = dir.path().join("report.html");
     let html = std::fs::read_to_string(&page).unwrap();
     assert!(!html.contains("<script"), "the page must need no script");
@@ -99,7 +103,11 @@ fn report_page_renders_in_chromium() {
         );
     }
     let size = std::fs::metadata(&shot).map(|m| m.len()).unwrap_or(0);
-    assert!(size > 10_000, "screenshot {} has {size} bytes", shot.display());
+    assert!(
+        size > 10_000,
+        "screenshot {} has {size} bytes",
+        shot.display()
+    );
     eprintln!("screenshot: {}", shot.display());
 
     // A copy with a probe script: sizes and contents of every figure after layout.
@@ -120,8 +128,19 @@ fn report_page_renders_in_chromium() {
         .collect();
     assert_eq!(rows.len(), figures, "{}", &dom[start..]);
     for r in &rows {
-        assert!(r[1] > 300.0 && r[2] > 100.0, "figure {} is {}×{} px", r[0], r[1], r[2]);
+        assert!(
+            r[1] > 300.0 && r[2] > 100.0,
+            "figure {} is {}×{} px",
+            r[0],
+            r[1],
+            r[2]
+        );
         assert!(r[3] >= 4.0, "figure {} has {} texts (axes?)", r[0], r[3]);
-        assert!(r[4] >= 3.0, "figure {} has {} drawn elements (data?)", r[0], r[4]);
+        assert!(
+            r[4] >= 3.0,
+            "figure {} has {} drawn elements (data?)",
+            r[0],
+            r[4]
+        );
     }
 }

@@ -57,7 +57,11 @@ fn example_rotor_design() {
     // 83.1 and 82.5 Hz). The parallel mode (35 Hz) is damped by the lead-lag's 44° of phase
     // lead and shows no peak of its own (measured).
     assert_eq!(spec.controller.pid.integral_time, None);
-    for r in d.responses.iter().filter(|r| r.speed_hz == 0.0 || r.speed_hz == 30.0) {
+    for r in d
+        .responses
+        .iter()
+        .filter(|r| r.speed_hz == 0.0 || r.speed_hz == 30.0)
+    {
         let (f, p) = (&r.frequency_hz, &r.pid);
         let peaks: Vec<f64> = (1..p.len() - 1)
             .filter(|&i| p[i] > p[i - 1] && p[i] > p[i + 1])
@@ -78,7 +82,10 @@ fn example_rotor_design() {
     // by under 3 dB (measured: it falls, by 0.3, 1.4 and 4.1 dB) and falls by under 10 dB.
     assert_eq!(d.rigid_change_db.len(), 3);
     for (s, c) in &d.rigid_change_db {
-        assert!(*c < 3.0 && *c > -10.0, "rigid band changes by {c} dB at {s} Hz");
+        assert!(
+            *c < 3.0 && *c > -10.0,
+            "rigid band changes by {c} dB at {s} Hz"
+        );
     }
     assert!(
         d.zones().iter().all(|z| *z == 'A' || *z == 'B'),

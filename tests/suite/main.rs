@@ -1,6 +1,7 @@
 //! All integration tests in one binary (one link against faer instead of one per file).
 
 mod browser;
+mod cli;
 mod common;
 mod control;
 mod design;

@@ -199,11 +199,7 @@ fn block_html(h: &mut String, b: &Block) {
             caption,
             links,
         } => {
-            let _ = write!(
-                h,
-                "<figure>\n{svg}\n<figcaption>{}",
-                escape(caption)
-            );
+            let _ = write!(h, "<figure>\n{svg}\n<figcaption>{}", escape(caption));
             if !links.is_empty() {
                 h.push_str(" Data: ");
                 let l: Vec<String> = links

@@ -106,7 +106,11 @@ pub fn paper_comparison(
             .critical_speeds
             .iter()
             .filter(|s| s.whirl == whirl && !s.rigid)
-            .min_by(|a, b| (a.speed_hz - paper).abs().total_cmp(&(b.speed_hz - paper).abs()));
+            .min_by(|a, b| {
+                (a.speed_hz - paper)
+                    .abs()
+                    .total_cmp(&(b.speed_hz - paper).abs())
+            });
         if let Some(s) = near {
             rows.push(rel(
                 &format!("critical speed ({whirl}, branch {})", s.branch),
@@ -118,8 +122,20 @@ pub fn paper_comparison(
         }
     }
     let pid = &spec.controller.pid;
-    rows.push(rel("lead-lag α1", "", 5.77511299392671, pid.alpha1, "eq. 27"));
-    rows.push(rel("lead-lag α2", "", 3.22442479388603, pid.alpha2, "eq. 27"));
+    rows.push(rel(
+        "lead-lag α1",
+        "",
+        5.77511299392671,
+        pid.alpha1,
+        "eq. 27",
+    ));
+    rows.push(rel(
+        "lead-lag α2",
+        "",
+        3.22442479388603,
+        pid.alpha2,
+        "eq. 27",
+    ));
     rows.push(rel("lead-lag T1", "s", 8e-3, pid.t1, "eq. 27"));
     rows.push(rel("lead-lag T2", "s", 8e-3, pid.t2, "eq. 27"));
     // Positions above B5 (ours: the rotor's B5 station, or the paper's z of B5).
@@ -188,6 +204,11 @@ mod tests {
         assert_eq!(get(&a, "closed-loop rigid mode (parallel)"), 35.0);
         assert!(b.iter().all(|r| !r.quantity.starts_with("closed-loop")));
         assert!(is_paper_rotor(&base));
-        assert_eq!(a.iter().filter(|r| r.quantity.starts_with("station")).count(), 9);
+        assert_eq!(
+            a.iter()
+                .filter(|r| r.quantity.starts_with("station"))
+                .count(),
+            9
+        );
     }
 }

@@ -24,7 +24,10 @@ pub fn disk_extent(mass: f64, polar: f64, di: f64, rho: f64) -> Option<(f64, f64
         return None;
     }
     let od = do2.sqrt();
-    Some((od, 4.0 * mass / (rho * std::f64::consts::PI * (do2 - di * di))))
+    Some((
+        od,
+        4.0 * mass / (rho * std::f64::consts::PI * (do2 - di * di)),
+    ))
 }
 
 /// The SVG markup of the rotor of `spec`, with the EROM stations `stations` (z, name).
@@ -112,7 +115,11 @@ pub fn rotor_svg(spec: &RotorSpec, stations: &[(f64, String)]) -> String {
         // Stator poles above and below the rotor, 30 px wide, with the AMB's name.
         let gap = 0.5 * local(a.z) * scale + 6.0;
         for sign in [-1.0, 1.0] {
-            let y0 = if sign < 0.0 { cy - gap - 18.0 } else { cy + gap };
+            let y0 = if sign < 0.0 {
+                cy - gap - 18.0
+            } else {
+                cy + gap
+            };
             let _ = write!(
                 s,
                 "<rect class=\"amb\" x=\"{:.2}\" y=\"{y0:.2}\" width=\"30\" height=\"18\" \
