@@ -77,11 +77,33 @@ pub fn mode_shapes(model: &FeModel, modes: &Modes) -> Figure {
             shape,
         ));
     }
-    for (_, a) in &model.ambs {
-        panel = panel.vline(a.z, format!("AMB {}", a.name));
+    // Stations marked: AMBs, sensors, disks, bearings; several at one z share one line.
+    let mut marks: Vec<(f64, String)> = Vec::new();
+    let named = model
+        .ambs
+        .iter()
+        .map(|(_, a)| (a.z, format!("AMB {}", a.name)))
+        .chain(
+            model
+                .sensors
+                .iter()
+                .map(|(_, s)| (s.z, format!("sensor {}", s.name))),
+        )
+        .chain(model.disks.iter().map(|(_, d)| (d.z, d.name.clone())))
+        .chain(
+            model
+                .bearings
+                .iter()
+                .map(|b| (b.bearing.z, format!("bearing {}", b.bearing.name))),
+        );
+    for (z, label) in named {
+        match marks.iter_mut().find(|m| (m.0 - z).abs() < 1e-9) {
+            Some(m) => m.1 = format!("{} / {label}", m.1),
+            None => marks.push((z, label)),
+        }
     }
-    for (_, s) in &model.sensors {
-        panel = panel.vline(s.z, format!("sensor {}", s.name));
+    for (z, label) in marks {
+        panel = panel.vline(z, label);
     }
     Figure::new(format!(
         "Mode shapes of {} at {} Hz",

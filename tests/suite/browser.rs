@@ -63,18 +63,8 @@ fn report_page_renders_in_chromium() {
         eprintln!("SKIPPED report_page_renders_in_chromium: chromium is not installed");
         return;
     };
-    let exe = env!("CARGO_BIN_EXE_ambrotor");
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(exe)
-        .args(["report", "examples/seed_rotor.toml", "--out"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::common::report_example(dir.path());
     let page = dir.path().join("report.html");
     let html = std::fs::read_to_string(&page).unwrap();
     assert!(!html.contains("<script"), "the page must need no script");

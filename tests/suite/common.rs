@@ -32,3 +32,19 @@ elements = {elements}
 pub fn model(spec: &RotorSpec) -> FeModel {
     FeModel::new(spec)
 }
+
+/// `ambrotor report examples/seed_rotor.toml --out DIR` (the README's main command), asserted
+/// successful; its output.
+pub fn report_example(dir: &std::path::Path) -> std::process::Output {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .args(["report", "examples/seed_rotor.toml", "--out"])
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}

@@ -78,16 +78,7 @@ fn matches_the_papers_figures() {
 fn the_main_command_writes_tables_json_csv_svg_png() {
     let exe = env!("CARGO_BIN_EXE_ambrotor");
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(exe)
-        .args(["report", EXAMPLE, "--out"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = crate::common::report_example(dir.path());
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("critical speeds") && stdout.contains("Table 1"),
