@@ -1,27 +1,27 @@
 //! Design of `examples/seed_rotor.toml`: the seed paper's rotor (method.md §7), whose geometry the
 //! paper does not give, designed to match its figures (11 kg, CG at B6, free-free elastic modes
-//! 160 / 390 Hz, 1× crossings 130 / 210 / 320 Hz) and so that the FE model truncated to the
-//! EROM's modes (rigid + 2 elastic plane modes) keeps the full FE Campbell within 1 % for the
-//! four retained elastic branches over 0-400 Hz spin (objective: under 0.6 %).
+//! 160 / 390 Hz, 1× crossings 130 / 210 / 320 Hz, within 3 %) and so that the FE model truncated
+//! to the EROM's modes (rigid + 2 elastic plane modes) keeps the full FE Campbell within about
+//! 2 % for the four retained elastic branches up to the highest critical speed (`SPIN_MAX`).
 //!
 //! ```text
 //! cargo run --release --example tune_seed_rotor                   # check the bundled file
-//! cargo run --release --example tune_seed_rotor -- tune [p1..p7]  # Nelder–Mead from the start
-//! cargo run --release --example tune_seed_rotor -- probe p1..p7   # cost, modal G, one point
+//! cargo run --release --example tune_seed_rotor -- tune [p1..p10]  # Nelder–Mead from the start
+//! cargo run --release --example tune_seed_rotor -- probe p1..p10   # cost, modal G, one point
 //! ```
 //!
 //! Free parameters (NAMES): diameters of the flywheel hub (from the flywheel's lower face to
 //! z = z_step) and of the shaft above, flywheel outer diameter, width and centre z, motor rotor
-//! centre z, z_step. Fixed: the 28 mm shaft end below the flywheel, AMB laminations at B2 and
-//! B6, the motor rotor size. `-- start` reports the starting point; `-- tune` prints the optimum
+//! centre z, z_step, motor rotor diameter and width, diameter of the shaft end below the
+//! flywheel. Fixed: the AMB laminations at B2 and B6. `-- start` reports the starting point; `-- tune` prints the optimum
 //! (unrounded) and its report (`NO_REPORT=1`: figures only); the bundled file holds it rounded.
 //! Any other argument is a rotor file to check.
 //!
 //! The crossings and the truncation pull against each other: both come from the flywheel's
 //! polar inertia (the split needs it to tilt in modes 1 and 2, the truncation error is its
 //! coupling to the left-out 3rd mode, the flywheel rocking on its seat). Every start tried ends
-//! on the same front: truncation about 0.6-0.7 % with the crossings 7-10 % from the paper's,
-//! hub and flywheel width at their upper bounds.
+//! on the same front: the 2B crossing about 2.6 % above 320 Hz with the 2F branch about 2 % off
+//! the full FE at that speed.
 
 use ambrotor::fe::FeModel;
 use ambrotor::input::parse_rotor;
@@ -332,7 +332,7 @@ fn main() -> anyhow::Result<()> {
     let start = if given.len() == N {
         std::array::from_fn(|i| given[i])
     } else {
-        // The rounded optimum of a run without the STUB end (hub from z = 0 to z_step).
+        // The bundled file's values.
         [
             0.058, 0.0234, 0.146, 0.052, 0.1015, 0.387, 0.1275, 0.065, 0.045, 0.028,
         ]
