@@ -8,6 +8,7 @@ mod frf;
 mod import_ross;
 mod info;
 mod modes;
+mod page;
 mod report;
 mod statespace;
 mod thrust;

@@ -4,8 +4,8 @@
 //! [`Study`] of the rotor file.
 
 use super::campbell::parse_range;
-use super::common::Output;
-use super::{campbell, design, erom, info, modes, thrust};
+use super::common::{say, wrote, Output};
+use super::{campbell, design, erom, info, modes, page, thrust};
 use ambrotor::study::Study;
 use anyhow::Result;
 use std::path::PathBuf;
@@ -34,7 +34,7 @@ pub fn run(args: &Args) -> Result<()> {
         rotor: args.rotor.clone(),
         output: output.clone(),
     })?;
-    println!();
+    say("");
     modes::run(&modes::Args {
         rotor: args.rotor.clone(),
         speed: 0.0,
@@ -43,7 +43,7 @@ pub fn run(args: &Args) -> Result<()> {
         basis: None,
         output: output.clone(),
     })?;
-    println!();
+    say("");
     campbell::run(&campbell::Args {
         rotor: args.rotor.clone(),
         speeds: args.speeds.clone(),
@@ -55,14 +55,14 @@ pub fn run(args: &Args) -> Result<()> {
     let study = Study::load(&args.rotor)?;
     let spec = &study.spec;
     if spec.bearings.is_empty() || !spec.ambs.is_empty() {
-        println!();
+        say("");
         erom::run(&erom::Args {
             rotor: args.rotor.clone(),
             output: output.clone(),
         })?;
     }
     if !spec.ambs.is_empty() && !spec.sensors.is_empty() {
-        println!();
+        say("");
         // The design needs a controllable rotor (AMBs, sensors, a tunable PID): when it fails,
         // the report keeps what it has and says why.
         let speeds = parse_range(&args.speeds, "--speeds")?;
@@ -71,7 +71,7 @@ pub fn run(args: &Args) -> Result<()> {
         }
     }
     if spec.thrust.is_some() {
-        println!();
+        say("");
         thrust::run(&thrust::Args {
             rotor: args.rotor.clone(),
             step: 10.0,
@@ -81,5 +81,6 @@ pub fn run(args: &Args) -> Result<()> {
             },
         })?;
     }
+    wrote(&[page::write(&args.rotor, &spec, &args.out)?]);
     Ok(())
 }

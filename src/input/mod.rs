@@ -8,6 +8,7 @@
 mod controller;
 mod error;
 mod operating;
+mod plausibility;
 mod raw;
 mod ross;
 mod spec;
@@ -19,6 +20,7 @@ pub use controller::{
 };
 pub use error::RotorFileError;
 pub use operating::{OperatingRange, Orientation};
+pub use plausibility::plausibility_warnings;
 pub use ross::{load_ross, parse_ross};
 pub use spec::*;
 pub use validate::parse_rotor;

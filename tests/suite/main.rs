@@ -1,5 +1,7 @@
 //! All integration tests in one binary (one link against faer instead of one per file).
 
+mod browser;
+mod cli;
 mod closed_loop_blocks;
 mod common;
 mod control;
