@@ -20,4 +20,5 @@ pub mod modal;
 pub mod multibody;
 pub mod plant;
 pub mod report;
+pub mod sim;
 pub mod statespace;

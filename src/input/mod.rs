@@ -7,10 +7,12 @@
 
 mod error;
 mod raw;
+mod sim;
 mod spec;
 mod validate;
 
 pub use error::RotorFileError;
+pub use sim::{BackupBearing, RunupSpec, SimSpec, Unbalance, UnbalanceAmount};
 pub use spec::*;
 pub use validate::parse_rotor;
 

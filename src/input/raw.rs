@@ -26,6 +26,11 @@ pub(crate) struct RawFile {
     pub erom: Option<S<RawErom>>,
     pub controller: Option<RawController>,
     pub thrust: Option<S<RawThrust>>,
+    #[serde(default)]
+    pub backup_bearing: Vec<S<super::sim::RawBackupBearing>>,
+    #[serde(default)]
+    pub unbalance: Vec<S<super::sim::RawUnbalance>>,
+    pub runup: Option<S<super::sim::RawRunup>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -310,6 +310,8 @@ pub struct RotorSpec {
     pub erom: EromSpec,
     pub controller: ControllerSpec,
     pub thrust: Option<ThrustSpec>,
+    /// `[[backup_bearing]]`, `[[unbalance]]`, `[runup]` (time simulation, `sim.rs`).
+    pub sim: super::sim::SimSpec,
 }
 
 impl RotorSpec {

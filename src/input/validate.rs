@@ -7,12 +7,12 @@ use super::spec::*;
 
 type R<T> = Result<T, RotorFileError>;
 
-struct Checker<'a> {
-    loc: Locator<'a>,
+pub(super) struct Checker<'a> {
+    pub(super) loc: Locator<'a>,
 }
 
 impl Checker<'_> {
-    fn err(
+    pub(super) fn err(
         &self,
         span: std::ops::Range<usize>,
         key: &str,
@@ -21,7 +21,7 @@ impl Checker<'_> {
         self.loc.error(span, key, reason)
     }
 
-    fn finite(&self, v: &S<f64>, key: &str) -> R<f64> {
+    pub(super) fn finite(&self, v: &S<f64>, key: &str) -> R<f64> {
         let x = *v.get_ref();
         if x.is_finite() {
             Ok(x)
@@ -30,7 +30,7 @@ impl Checker<'_> {
         }
     }
 
-    fn positive(&self, v: &S<f64>, key: &str) -> R<f64> {
+    pub(super) fn positive(&self, v: &S<f64>, key: &str) -> R<f64> {
         let x = self.finite(v, key)?;
         if x > 0.0 {
             Ok(x)
@@ -39,7 +39,7 @@ impl Checker<'_> {
         }
     }
 
-    fn non_negative(&self, v: &S<f64>, key: &str) -> R<f64> {
+    pub(super) fn non_negative(&self, v: &S<f64>, key: &str) -> R<f64> {
         let x = self.finite(v, key)?;
         if x >= 0.0 {
             Ok(x)
@@ -57,7 +57,7 @@ impl Checker<'_> {
     }
 
     /// A station z must lie on the rotor, `0 ≤ z ≤ L` (to 1e-9 L).
-    fn station(&self, v: &S<f64>, key: &str, length: f64) -> R<f64> {
+    pub(super) fn station(&self, v: &S<f64>, key: &str, length: f64) -> R<f64> {
         let z = self.finite(v, key)?;
         let tol = 1e-9 * length;
         if z < -tol || z > length + tol {
@@ -307,7 +307,9 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
             })
         }
     };
+    let sim = super::sim::simulation(&c, &raw, length)?;
     Ok(RotorSpec {
+        sim,
         thrust,
         controller,
         name,

@@ -116,6 +116,28 @@ impl MultibodyModel {
         pos
     }
 
+    /// The radial state `x_r = T X` (first order about the upright rotor, module doc) of a full
+    /// state `x`, written into `out` (length `4 (2 + n)`).
+    pub fn radial_state(&self, x: &[f64], out: &mut [f64]) {
+        let n = self.n_modes();
+        let o = self.q_offset();
+        let p = 2 + n;
+        out[0] = x[o];
+        out[1] = 2.0 * x[o + 5];
+        out[p] = x[o + 1];
+        out[p + 1] = -2.0 * x[o + 4];
+        out[2 * p] = x[0];
+        out[2 * p + 1] = x[4];
+        out[3 * p] = x[1];
+        out[3 * p + 1] = -x[3];
+        for r in 0..n {
+            out[2 + r] = x[o + 8 + r];
+            out[p + 2 + r] = x[o + 8 + n + r];
+            out[2 * p + 2 + r] = x[6 + r];
+            out[3 * p + 2 + r] = x[6 + n + r];
+        }
+    }
+
     /// Radial state names, as `LinearErom::coordinates` then their rates.
     fn radial_names(&self) -> Vec<String> {
         let n = self.n_modes();

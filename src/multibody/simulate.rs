@@ -112,3 +112,49 @@ impl MultibodyModel {
         )
     }
 }
+
+/// Work space of [`rk4_step_into`]: the four slopes and the shifted state.
+#[derive(Clone, Debug)]
+pub struct Rk4Work {
+    k: [Vec<f64>; 4],
+    shifted: Vec<f64>,
+}
+
+impl Rk4Work {
+    pub fn new(n: usize) -> Self {
+        Self {
+            k: std::array::from_fn(|_| vec![0.0; n]),
+            shifted: vec![0.0; n],
+        }
+    }
+}
+
+/// One RK4 step of `dx/dt = f(t, x)` in place, `f(t, x, dx)` writing the slope into `dx`:
+/// the same formula as [`rk4_step`], without allocating.
+pub fn rk4_step_into(
+    f: &mut impl FnMut(f64, &[f64], &mut [f64]),
+    t: f64,
+    x: &mut [f64],
+    h: f64,
+    w: &mut Rk4Work,
+) {
+    let n = x.len();
+    let [k1, k2, k3, k4] = &mut w.k;
+    let s = &mut w.shifted;
+    f(t, x, k1);
+    for i in 0..n {
+        s[i] = x[i] + 0.5 * h * k1[i];
+    }
+    f(t + 0.5 * h, s, k2);
+    for i in 0..n {
+        s[i] = x[i] + 0.5 * h * k2[i];
+    }
+    f(t + 0.5 * h, s, k3);
+    for i in 0..n {
+        s[i] = x[i] + h * k3[i];
+    }
+    f(t + h, s, k4);
+    for i in 0..n {
+        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+}

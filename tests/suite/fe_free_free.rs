@@ -1,8 +1,7 @@
 //! Free-free uniform shaft against closed forms (issue 2, validation).
 
-
-use ambrotor::modal::{ModalOptions, Modes, PlaneModes};
 use crate::common::*;
+use ambrotor::modal::{ModalOptions, Modes, PlaneModes};
 
 const E: f64 = 2.1e11;
 const RHO: f64 = 7850.0;

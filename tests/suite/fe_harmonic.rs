@@ -1,10 +1,9 @@
 //! The receptance of the full FE model (`src/fe/harmonic.rs`) against a dense complex LU solve of
 //! the same system, closed forms of a rigid rotor on springs, reciprocity, and the typed errors.
 
-
+use crate::common::*;
 use ambrotor::fe::{dof, Dof, DynamicStiffness, FeModel, HarmonicError};
 use ambrotor::input::parse_rotor;
-use crate::common::*;
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 use std::f64::consts::PI;

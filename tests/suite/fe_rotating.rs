@@ -1,8 +1,7 @@
 //! Spinning shafts and rigid rotors against closed forms (issue 2, validation).
 
-
-use ambrotor::modal::{ModalOptions, Modes, Whirl};
 use crate::common::*;
+use ambrotor::modal::{ModalOptions, Modes, Whirl};
 use std::f64::consts::PI;
 
 /// Simply supported spinning Rayleigh shaft (no shear, rotary inertia and gyroscopics on):

@@ -1,0 +1,273 @@
+//! The digital controller: the difference equations the DSP runs at the sample rate, made from
+//! the continuous design by zero-order hold (or Tustin for the filter + PID block).
+//!
+//! ```text
+//! i[k]      = C_c x_c[k]                                        (current command, held by the ZOH)
+//! e[k]      = −(y[k] + K(Ω[k]) [x_c[k]; x̂[k]])                  (K = 0: PID alone)
+//! x_c[k+1]  = Φ_c x_c[k] + Γ_c e[k]                             (filter + PID)
+//! x̂[k+1]    = Φ_o(Ω[k]) x̂[k] + Γ_o(Ω[k]) [i[k]; y[k]]           (Kalman filter, LQG only)
+//! ```
+//!
+//! with `(Φ_c, Γ_c) = ZOH(A_c, B_c)` and `(Φ_o, Γ_o) = ZOH(A_p − L C_p, [B_i, L])` at each grid
+//! speed. With LQ (state feedback) `x̂` is the plant state itself (measured, the paper's ideal
+//! LQ). The gain tables are interpolated linearly in the measured speed between grid points and
+//! held constant outside the grid, as a DSP holds a gain table. The same matrices are what
+//! [`crate::export`] writes out. `step` does not allocate.
+
+use super::design::ControlDesign;
+use super::SimError;
+use crate::statespace::StateSpace;
+use faer::{Mat, MatRef};
+use serde::Serialize;
+
+/// Which controller runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    Pid,
+    Lq,
+    Lqg,
+}
+
+impl ControllerKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Pid => "pid",
+            Self::Lq => "lq",
+            Self::Lqg => "lqg",
+        }
+    }
+}
+
+/// Discretisation of the filter + PID block.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Discretisation {
+    Zoh,
+    Tustin,
+}
+
+/// The signal chain around the controller. Ideal for now: the sample rate only (the amplifier,
+/// sensor and delay of `[controller.chain]` will be wired here).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SignalChain {
+    pub sample_rate_hz: f64,
+}
+
+impl Default for SignalChain {
+    fn default() -> Self {
+        Self {
+            sample_rate_hz: 10_000.0,
+        }
+    }
+}
+
+/// Row-major copy of a matrix.
+fn flat(m: MatRef<'_, f64>) -> Vec<f64> {
+    (0..m.nrows())
+        .flat_map(|i| (0..m.ncols()).map(move |j| m[(i, j)]))
+        .collect()
+}
+
+/// The discrete controller (matrices row-major) and its state.
+#[derive(Clone, Debug, Serialize)]
+pub struct DigitalController {
+    pub kind: ControllerKind,
+    pub discretisation: Discretisation,
+    pub sample_rate_hz: f64,
+    pub axes: Vec<String>,
+    /// Sensor signal (x, y per sensor, in file order) that feeds each axis.
+    pub sensor_outputs: Vec<usize>,
+    /// Axes, filter + PID states, plant states.
+    pub n_axes: usize,
+    pub n_controller: usize,
+    pub n_plant: usize,
+    pub phi_c: Vec<f64>,
+    pub gamma_c: Vec<f64>,
+    pub c_c: Vec<f64>,
+    /// Grid speeds (Hz) of the tables, increasing.
+    pub speeds_hz: Vec<f64>,
+    /// Per grid speed: `K` (n_axes × (n_controller + n_plant)), `Φ_o` (n_plant²), `Γ_o`
+    /// (n_plant × 2 n_axes).
+    pub k: Vec<Vec<f64>>,
+    pub phi_o: Vec<Vec<f64>>,
+    pub gamma_o: Vec<Vec<f64>>,
+    #[serde(skip)]
+    x_c: Vec<f64>,
+    #[serde(skip)]
+    x_o: Vec<f64>,
+    #[serde(skip)]
+    e: Vec<f64>,
+    #[serde(skip)]
+    next: Vec<f64>,
+}
+
+impl DigitalController {
+    /// Discretises `design` at the chain's sample rate.
+    pub fn new(
+        design: &ControlDesign,
+        kind: ControllerKind,
+        chain: &SignalChain,
+        discretisation: Discretisation,
+    ) -> Result<Self, SimError> {
+        let fs = chain.sample_rate_hz;
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(SimError::Invalid(format!(
+                "sample rate must be positive, got {fs} Hz"
+            )));
+        }
+        let t = 1.0 / fs;
+        let (na, nc, np) = (design.axes.len(), design.n_controller(), design.n_plant());
+        let block = StateSpace::new(
+            design.a_c.clone(),
+            design.b_c.clone(),
+            design.c_c.clone(),
+            Mat::zeros(na, na),
+            None,
+        )?;
+        let d = match discretisation {
+            Discretisation::Zoh => block.c2d_zoh(t)?,
+            Discretisation::Tustin => block.c2d_tustin(t, None)?,
+        };
+        let mut out = Self {
+            kind,
+            discretisation,
+            sample_rate_hz: fs,
+            axes: design.axes.iter().map(|a| a.name.clone()).collect(),
+            sensor_outputs: design.axes.iter().map(|a| a.sensor_output).collect(),
+            n_axes: na,
+            n_controller: nc,
+            n_plant: np,
+            phi_c: flat(d.a()),
+            gamma_c: flat(d.b()),
+            c_c: flat(d.c()),
+            speeds_hz: Vec::new(),
+            k: Vec::new(),
+            phi_o: Vec::new(),
+            gamma_o: Vec::new(),
+            x_c: vec![0.0; nc],
+            x_o: vec![0.0; np],
+            e: vec![0.0; na],
+            next: vec![0.0; nc.max(np)],
+        };
+        if kind == ControllerKind::Pid {
+            return Ok(out);
+        }
+        for p in &design.schedule {
+            out.speeds_hz.push(p.speed_hz);
+            out.k.push(flat(p.k.as_ref()));
+            if kind == ControllerKind::Lqg {
+                let a = &p.a_p - &p.l * &p.c_p;
+                let b = Mat::from_fn(np, 2 * na, |i, j| {
+                    if j < na {
+                        p.b_i[(i, j)]
+                    } else {
+                        p.l[(i, j - na)]
+                    }
+                });
+                let obs = StateSpace::new(a, b, Mat::zeros(1, np), Mat::zeros(1, 2 * na), None)?
+                    .c2d_zoh(t)?;
+                out.phi_o.push(flat(obs.a()));
+                out.gamma_o.push(flat(obs.b()));
+            }
+        }
+        if out.speeds_hz.windows(2).any(|w| w[1] <= w[0]) || out.speeds_hz.is_empty() {
+            return Err(SimError::Invalid(
+                "the gain schedule needs increasing grid speeds".into(),
+            ));
+        }
+        Ok(out)
+    }
+
+    /// Sets every state to zero.
+    pub fn reset(&mut self) {
+        self.x_c.iter_mut().for_each(|v| *v = 0.0);
+        self.x_o.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// Whether the controller needs the plant state (LQ state feedback).
+    pub fn needs_plant_state(&self) -> bool {
+        self.kind == ControllerKind::Lq
+    }
+
+    /// The observer's plant-state estimate (LQG), zeros otherwise.
+    pub fn estimate(&self) -> &[f64] {
+        &self.x_o
+    }
+
+    /// Grid interval and weight of the upper point for a speed (held outside the grid).
+    pub fn interpolation(&self, speed_hz: f64) -> (usize, f64) {
+        let g = &self.speeds_hz;
+        let n = g.len();
+        if n < 2 || speed_hz <= g[0] {
+            return (0, 0.0);
+        }
+        if speed_hz >= g[n - 1] {
+            return (n - 2, 1.0);
+        }
+        let j = g.partition_point(|&s| s <= speed_hz) - 1;
+        (j, (speed_hz - g[j]) / (g[j + 1] - g[j]))
+    }
+
+    /// One sample: sensor readings `y` (m, one per axis), measured speed (Hz), the plant state
+    /// for LQ (`x_p`, else ignored), the current commands out (A, one per axis).
+    pub fn step(&mut self, y: &[f64], speed_hz: f64, x_p: &[f64], current: &mut [f64]) {
+        let (na, nc, np) = (self.n_axes, self.n_controller, self.n_plant);
+        for (k, c) in current.iter_mut().enumerate().take(na) {
+            *c = (0..nc).map(|j| self.c_c[k * nc + j] * self.x_c[j]).sum();
+        }
+        let (j, w) = self.interpolation(speed_hz);
+        let nk = nc + np;
+        for k in 0..na {
+            let mut e = y[k];
+            if self.kind != ControllerKind::Pid {
+                let (lo, hi) = (&self.k[j], &self.k[(j + 1).min(self.k.len() - 1)]);
+                let gain = |m: usize| (1.0 - w) * lo[k * nk + m] + w * hi[k * nk + m];
+                for m in 0..nc {
+                    e += gain(m) * self.x_c[m];
+                }
+                let xp = if self.kind == ControllerKind::Lq {
+                    x_p
+                } else {
+                    &self.x_o
+                };
+                for m in 0..np {
+                    e += gain(nc + m) * xp[m];
+                }
+            }
+            self.e[k] = -e;
+        }
+        if self.kind == ControllerKind::Lqg {
+            let up = (j + 1).min(self.phi_o.len() - 1);
+            let (pl, ph, gl, gh) = (
+                &self.phi_o[j],
+                &self.phi_o[up],
+                &self.gamma_o[j],
+                &self.gamma_o[up],
+            );
+            for i in 0..np {
+                let mut s = 0.0;
+                for m in 0..np {
+                    s += ((1.0 - w) * pl[i * np + m] + w * ph[i * np + m]) * self.x_o[m];
+                }
+                for m in 0..2 * na {
+                    let u = if m < na { current[m] } else { y[m - na] };
+                    s += ((1.0 - w) * gl[i * 2 * na + m] + w * gh[i * 2 * na + m]) * u;
+                }
+                self.next[i] = s;
+            }
+            self.x_o.copy_from_slice(&self.next[..np]);
+        }
+        for i in 0..nc {
+            let mut s = 0.0;
+            for m in 0..nc {
+                s += self.phi_c[i * nc + m] * self.x_c[m];
+            }
+            for m in 0..na {
+                s += self.gamma_c[i * na + m] * self.e[m];
+            }
+            self.next[i] = s;
+        }
+        self.x_c.copy_from_slice(&self.next[..nc]);
+    }
+}

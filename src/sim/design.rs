@@ -1,0 +1,155 @@
+//! The one adapter between `closedloop` and the simulation: the continuous control design of
+//! paper §5-6 (filter, "PID", speed-scheduled LQ gain and Kalman filter) in the form the digital
+//! controller discretises. Everything taken from `closedloop` passes here.
+//!
+//! Continuous controller block per axis (filter then PID, augmented states `X_fh = (X_f, X_h)`):
+//!
+//! ```text
+//! Ẋ_fh = A_c X_fh + B_c e,   i = C_c X_fh,   A_c = [A_f 0; B_h C_f A_h], B_c = [B_f; 0],
+//! C_c = [D_h C_f, C_h]       (so that the augmented plant rows read B_i C_c)
+//! e = −(y + K(Ω) [X_fh; x_p])                                   (the loop of eq. 30-33)
+//! ```
+//!
+//! and at every speed Ω_g of a grid the LQ gain `K(Ω_g)` and the Kalman observer
+//! `x̂̇ = (A_p − L C_p) x̂ + B_i i + L y` of the plant at Ω_g (`closedloop::kalman_gain`,
+//! force noise 1 N, sensor noise 1 µm, as in `closedloop::design`).
+
+use crate::closedloop::{
+    axes, design, design_lq, elastic_weights, kalman_gain, Augmented, Axis, DesignError,
+};
+use crate::control::{LeadLag, SensorFilter};
+use crate::erom::{Erom, LinearErom};
+use crate::fe::FeModel;
+use crate::input::RotorSpec;
+use crate::plant::{rotor_plant, PlantKind};
+use faer::Mat;
+use std::f64::consts::PI;
+
+/// The plant and LQ/observer matrices at one speed of the schedule.
+#[derive(Clone, Debug)]
+pub struct ScheduledPoint {
+    pub speed_hz: f64,
+    /// LQ gain on `(X_fh, x_p)`, one row per axis.
+    pub k: Mat<f64>,
+    pub a_p: Mat<f64>,
+    /// Plant columns of the axis currents.
+    pub b_i: Mat<f64>,
+    /// Plant rows of the axis sensors.
+    pub c_p: Mat<f64>,
+    /// Kalman gain.
+    pub l: Mat<f64>,
+}
+
+/// The continuous control design the digital controller is made from.
+#[derive(Clone, Debug)]
+pub struct ControlDesign {
+    pub axes: Vec<Axis>,
+    pub filter: SensorFilter,
+    pub pids: Vec<LeadLag>,
+    pub a_c: Mat<f64>,
+    pub b_c: Mat<f64>,
+    pub c_c: Mat<f64>,
+    pub schedule: Vec<ScheduledPoint>,
+    pub lq_weight: f64,
+    /// Elastic critical speeds of the FE rotor (Hz), from `closedloop::design`.
+    pub critical_speeds_hz: Vec<f64>,
+    /// Top of the gain schedule (Hz): the default run-up end.
+    pub end_hz: f64,
+    pub erom: Erom,
+}
+
+impl ControlDesign {
+    /// Runs the design of `closedloop` over 0 to `top_hz` (None: 1.05 × the highest retained
+    /// free-free elastic frequency, so the critical speeds of the retained modes below it are
+    /// found) and the LQ gain and Kalman filter on a grid of at most `step_hz` from 0 to `end_hz`
+    /// (None: 1.15 × the highest critical speed found, `top_hz` if there is none).
+    pub fn new(
+        spec: &RotorSpec,
+        model: &FeModel,
+        top_hz: Option<f64>,
+        end_hz: Option<f64>,
+        step_hz: f64,
+    ) -> Result<Self, DesignError> {
+        let erom = Erom::identify(spec, model)?;
+        let f_max = erom.modes.iter().map(|m| m.omega).fold(0.0, f64::max) / (2.0 * PI);
+        let top = top_hz.unwrap_or(1.05 * f_max).max(1.0);
+        let speeds_hz: Vec<f64> = (0..=20).map(|i| top * i as f64 / 20.0).collect();
+        let d = design(spec, model, &speeds_hz)?;
+        let end = end_hz.unwrap_or_else(|| {
+            d.critical_speeds_hz
+                .iter()
+                .copied()
+                .fold(None, |m: Option<f64>, c| Some(m.map_or(c, |m| m.max(c))))
+                .map_or(top, |c| 1.15 * c)
+        });
+        let n = ((end / step_hz.max(1e-3)).ceil() as usize).max(1);
+        let grid_hz: Vec<f64> = (0..=n).map(|i| end * i as f64 / n as f64).collect();
+        let lin = LinearErom::new(&erom);
+        let modal: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+        let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
+        let axes = axes(&plant0, spec)?;
+        let aug0 = Augmented::new(&plant0, &axes, &d.filter, &d.pids);
+        let off = aug0.n_f + aug0.n_h;
+        let a_c = aug0.a.submatrix(0, 0, off, off).to_owned();
+        let b_c = aug0.b_u.submatrix(0, 0, off, axes.len()).to_owned();
+        let c_c = current_rows(&d.filter, &d.pids, aug0.n_f, off);
+        let mut schedule = Vec::with_capacity(grid_hz.len());
+        for &s in &grid_hz {
+            let plant = rotor_plant(&lin, spec, 2.0 * PI * s, PlantKind::Amb)?;
+            let aug = Augmented::new(&plant, &axes, &d.filter, &d.pids);
+            let w = elastic_weights(&aug, &lin, &modal);
+            let k = design_lq(&aug, &w, d.lq.weight, spec.controller.lq.input_weight)?.k;
+            let (l, _) = kalman_gain(&aug, 1.0, 1e-6)?;
+            let np = aug.n_p;
+            schedule.push(ScheduledPoint {
+                speed_hz: s,
+                k,
+                a_p: aug.a.submatrix(off, off, np, np).to_owned(),
+                b_i: Mat::from_fn(np, axes.len(), |i, k| plant.b()[(i, axes[k].current_input)]),
+                c_p: aug.c.submatrix(0, off, axes.len(), np).to_owned(),
+                l,
+            });
+        }
+        Ok(Self {
+            axes,
+            filter: d.filter,
+            pids: d.pids,
+            a_c,
+            b_c,
+            c_c,
+            schedule,
+            lq_weight: d.lq.weight,
+            critical_speeds_hz: d.critical_speeds_hz,
+            end_hz: end,
+            erom,
+        })
+    }
+
+    /// Filter + PID states.
+    pub fn n_controller(&self) -> usize {
+        self.a_c.nrows()
+    }
+
+    /// Plant states.
+    pub fn n_plant(&self) -> usize {
+        self.schedule.first().map_or(0, |p| p.a_p.nrows())
+    }
+}
+
+/// `C_c`: axis k's current is `D_h C_f x_f + C_h x_h` (filter output `C_f = [1, 0]`).
+fn current_rows(filter: &SensorFilter, pids: &[LeadLag], n_f: usize, n: usize) -> Mat<f64> {
+    let (_, _, cf, _) = filter.matrices();
+    let mut c = Mat::zeros(pids.len(), n);
+    let mut j = n_f;
+    for (k, p) in pids.iter().enumerate() {
+        let (_, _, ch, dh) = p.matrices();
+        for m in 0..cf.ncols() {
+            c[(k, 2 * k + m)] = dh[(0, 0)] * cf[(0, m)];
+        }
+        for m in 0..ch.ncols() {
+            c[(k, j + m)] = ch[(0, m)];
+        }
+        j += ch.ncols();
+    }
+    c
+}

@@ -1,0 +1,39 @@
+//! Time simulation of the rotor on its AMBs under the digital controller (levitation,
+//! unbalance response, run-up through the critical speeds).
+//!
+//! The continuous plant is the nonlinear multibody EROM of eq. 5-20 (not its linearisation) with
+//! the speed prescribed, the nonlinear differential AMB force law with bias, current limit and
+//! coil currents ≥ 0, unbalance forces and penalty contact with Coulomb friction on the backup
+//! bearings ([`rotor`]). The controller is the set of difference equations the DSP would run at
+//! the sample rate, with a zero-order hold on the currents ([`controller`]); between samples the
+//! plant is integrated by RK4 with the inner step of [`engine`]. [`design`] is the one adapter to
+//! `closedloop`; [`scenario`] sets up the three runs and reads their results.
+
+pub mod controller;
+pub mod design;
+pub mod engine;
+pub mod rotor;
+pub mod scenario;
+
+pub use controller::{ControllerKind, DigitalController, Discretisation, SignalChain};
+pub use design::{ControlDesign, ScheduledPoint};
+pub use engine::{run, History, RunOptions, RunResult, SpeedProfile, Touchdown};
+pub use rotor::NonlinearRotor;
+pub use scenario::{Levitation, Peak, Scenario, Simulation, Summary};
+
+/// Why a simulation could not be set up or run.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error(transparent)]
+    Design(#[from] crate::closedloop::DesignError),
+    #[error(transparent)]
+    Multibody(#[from] crate::multibody::MultibodyError),
+    #[error(transparent)]
+    StateSpace(#[from] crate::statespace::StateSpaceError),
+    #[error("station z = {0} m is not on the rotor")]
+    Station(f64),
+    #[error("{0}")]
+    Invalid(String),
+    #[error("the simulation diverged (non-finite state) at t = {t} s")]
+    Diverged { t: f64 },
+}

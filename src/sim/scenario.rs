@@ -1,0 +1,239 @@
+//! The three runs of a rotor file and what is read from them:
+//!
+//! - *levitation*: from rest, the centre offset by the backup clearance (resting on the backup
+//!   bearings), to the centre at zero speed; rise time (10 % → 90 % of the travel of the first
+//!   sensor's radial displacement), overshoot (largest excursion past the centre over the start
+//!   offset, along the offset), peak current;
+//! - *unbalance*: constant speed;
+//! - *run-up*: the `[runup]` ramp to `end_hz` (default 1.15 × the highest critical speed).
+//!
+//! The peak of each sensor's radial amplitude through each critical speed `c` is read in
+//! `[0.85 c, 1.15 c]`; a critical speed is *passed* when the run went above `1.15 c` (or ended
+//! above `c`) with no touchdown while the speed was in that band.
+
+use super::controller::{ControllerKind, DigitalController, Discretisation, SignalChain};
+use super::design::ControlDesign;
+use super::engine::{run, RunOptions, RunResult, SpeedProfile, Touchdown};
+use super::rotor::NonlinearRotor;
+use super::SimError;
+use crate::erom::LinearErom;
+use crate::fe::FeModel;
+use crate::input::RotorSpec;
+use serde::Serialize;
+
+/// Which run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Scenario {
+    Levitation,
+    Unbalance { speed_hz: f64 },
+    Runup,
+}
+
+/// The amplitude peak of one sensor through one critical speed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Peak {
+    pub critical_speed_hz: f64,
+    pub sensor: String,
+    pub speed_hz: f64,
+    pub amplitude_m: f64,
+}
+
+/// Levitation figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Levitation {
+    pub rise_time_s: f64,
+    pub overshoot_percent: f64,
+    pub peak_current_a: f64,
+}
+
+/// What a run showed (the JSON of `ambrotor simulate`, per controller).
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub controller: ControllerKind,
+    pub touchdown: bool,
+    pub touchdowns: Vec<Touchdown>,
+    pub max_displacement_m: Vec<f64>,
+    /// Per AMB, the larger of its two axes.
+    pub max_current_a: Vec<f64>,
+    pub current_saturated: bool,
+    pub peaks: Vec<Peak>,
+    pub passed_critical_speeds_hz: Vec<f64>,
+    pub levitation: Option<Levitation>,
+}
+
+/// A rotor file ready to simulate: the control design, the nonlinear rotor, the chain.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    pub design: ControlDesign,
+    pub rotor: NonlinearRotor,
+    pub chain: SignalChain,
+    pub sensors: Vec<String>,
+    pub ambs: Vec<String>,
+    pub runup: SpeedProfile,
+    /// Fastest motion retained (Hz), for the inner step.
+    pub fastest_hz: f64,
+}
+
+impl Simulation {
+    pub fn new(spec: &RotorSpec, model: &FeModel, chain: SignalChain) -> Result<Self, SimError> {
+        let r = &spec.sim.runup;
+        let design = ControlDesign::new(spec, model, None, r.end_hz, 20.0)?;
+        let rotor = NonlinearRotor::new(spec, &design)?;
+        let runup = SpeedProfile {
+            start_hz: r.start_hz,
+            end_hz: design.end_hz,
+            rate_hz_per_s: r.rate_hz_per_s,
+        };
+        let lin = LinearErom::new(&design.erom);
+        let top = lin
+            .frequencies(2.0 * std::f64::consts::PI * design.end_hz)
+            .map_err(|e| SimError::Invalid(format!("frequencies of the EROM: {e}")))?
+            .iter()
+            .map(|p| p.0)
+            .fold(0.0, f64::max);
+        let contact = spec
+            .sim
+            .backup_bearings
+            .iter()
+            .filter_map(|b| {
+                NonlinearRotor::inverse_mass_at(&design, b.z)
+                    .map(|w| (b.stiffness * w).sqrt() / (2.0 * std::f64::consts::PI))
+            })
+            .fold(0.0, f64::max);
+        Ok(Self {
+            fastest_hz: top.max(contact),
+            rotor,
+            chain,
+            sensors: spec.sensors.iter().map(|s| s.name.clone()).collect(),
+            ambs: spec.ambs.iter().map(|a| a.name.clone()).collect(),
+            runup,
+            design,
+        })
+    }
+
+    /// The digital controller of a kind (ZOH).
+    pub fn controller(&self, kind: ControllerKind) -> Result<DigitalController, SimError> {
+        DigitalController::new(&self.design, kind, &self.chain, Discretisation::Zoh)
+    }
+
+    /// Default options of a scenario: duration, speed, start offset.
+    pub fn options(&self, scenario: Scenario) -> RunOptions {
+        let clearance = self
+            .rotor
+            .backups
+            .iter()
+            .map(|b| b.clearance)
+            .fold(f64::INFINITY, f64::min);
+        let (duration_s, speed, offset) = match scenario {
+            Scenario::Levitation => (
+                0.5,
+                SpeedProfile::constant(0.0),
+                if clearance.is_finite() {
+                    clearance
+                } else {
+                    0.0
+                },
+            ),
+            Scenario::Unbalance { speed_hz } => (2.0, SpeedProfile::constant(speed_hz), 0.0),
+            Scenario::Runup => (self.runup.ramp_time().max(0.1), self.runup, 0.0),
+        };
+        RunOptions {
+            duration_s,
+            speed,
+            offset: (offset, 0.0),
+            record_every: 10,
+            substeps: None,
+        }
+    }
+
+    /// Runs a controller.
+    pub fn run(
+        &mut self,
+        ctrl: &mut DigitalController,
+        opt: &RunOptions,
+        progress: impl FnMut(usize, usize),
+    ) -> Result<RunResult, SimError> {
+        run(&mut self.rotor, ctrl, opt, self.fastest_hz, progress)
+    }
+
+    /// Reads the summary of a run.
+    pub fn summary(&self, kind: ControllerKind, opt: &RunOptions, r: &RunResult) -> Summary {
+        let crit = &self.design.critical_speeds_hz;
+        let top = r.amplitude.iter().map(|a| a.0).fold(0.0, f64::max);
+        let mut peaks = Vec::new();
+        let mut passed = Vec::new();
+        for &c in crit {
+            let (lo, hi) = (0.85 * c, 1.15 * c);
+            if top < lo {
+                continue;
+            }
+            for (s, name) in self.sensors.iter().enumerate() {
+                let best = r
+                    .amplitude
+                    .iter()
+                    .filter(|a| a.0 >= lo && a.0 <= hi)
+                    .max_by(|a, b| a.1[s].total_cmp(&b.1[s]));
+                if let Some((speed_hz, amp)) = best {
+                    peaks.push(Peak {
+                        critical_speed_hz: c,
+                        sensor: name.clone(),
+                        speed_hz: *speed_hz,
+                        amplitude_m: amp[s],
+                    });
+                }
+            }
+            let speed_at =
+                |t: f64| (opt.speed.start_hz + opt.speed.rate_hz_per_s * t).min(opt.speed.end_hz);
+            let hit = r.touchdowns.iter().any(|t| {
+                let (a, b) = (t.speed_hz, speed_at(t.time_s + t.duration_s));
+                a <= hi && b >= lo
+            });
+            if (top >= hi || top >= c) && !hit {
+                passed.push(c);
+            }
+        }
+        let max_current_a = r
+            .max_current_a
+            .chunks(2)
+            .map(|p| p.iter().copied().fold(0.0, f64::max))
+            .collect();
+        Summary {
+            controller: kind,
+            touchdown: !r.touchdowns.is_empty(),
+            touchdowns: r.touchdowns.clone(),
+            max_displacement_m: r.max_displacement_m.clone(),
+            max_current_a,
+            current_saturated: r.current_saturated,
+            peaks,
+            passed_critical_speeds_hz: passed,
+            levitation: (opt.offset.0 != 0.0).then(|| levitation(opt, r)),
+        }
+    }
+}
+
+fn levitation(opt: &RunOptions, r: &RunResult) -> Levitation {
+    let h = &r.history;
+    let x0 = opt.offset.0;
+    let travel: Vec<f64> = h
+        .sensors
+        .iter()
+        .map(|y| 1.0 - y[0].hypot(y[1]) / x0.abs())
+        .collect();
+    let first = |f: f64| {
+        travel
+            .iter()
+            .position(|&v| v >= f)
+            .map_or(f64::NAN, |i| h.time[i])
+    };
+    let overshoot = h
+        .sensors
+        .iter()
+        .map(|y| -y[0] * x0.signum())
+        .fold(0.0, f64::max)
+        / x0.abs();
+    Levitation {
+        rise_time_s: first(0.9) - first(0.1),
+        overshoot_percent: 100.0 * overshoot,
+        peak_current_a: r.max_current_a.iter().copied().fold(0.0, f64::max),
+    }
+}
