@@ -8,6 +8,7 @@ mod frf;
 mod info;
 mod modes;
 mod report;
+mod simulate;
 mod statespace;
 mod thrust;
 
@@ -42,6 +43,8 @@ enum Command {
     Design(design::Args),
     /// Everything in one command: info, modes, Campbell diagram, EROM; files in --out DIR.
     Report(report::Args),
+    /// Time simulation: levitation, unbalance response or run-up under the digital controller.
+    Simulate(simulate::Args),
 }
 
 pub fn run() -> ExitCode {
@@ -56,6 +59,7 @@ pub fn run() -> ExitCode {
         Command::Statespace(a) => statespace::run(&a),
         Command::Frf(a) => frf::run(&a),
         Command::Thrust(a) => thrust::run(&a),
+        Command::Simulate(a) => simulate::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,321 @@
+//! `ambrotor simulate ROTOR.toml levitation|unbalance|runup`: the nonlinear rotor on its
+//! nonlinear AMBs under the digital controller, in the time domain (`ambrotor::sim`). JSON per
+//! controller (touchdowns, largest displacement and current, saturation, peaks through the
+//! critical speeds, critical speeds passed); with `--out DIR` the run-up diagram, orbits,
+//! currents against their limit, speed against time, and CSV time histories.
+
+use super::common::{load, wrote, Output};
+use ambrotor::report::{write_csv, Figure, Panel, Series, Style, BLACK_INDEX};
+use ambrotor::sim::{ControllerKind, RunOptions, RunResult, Scenario, SignalChain, Simulation};
+use anyhow::{bail, Result};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Which {
+    Levitation,
+    Unbalance,
+    Runup,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Controllers {
+    Pid,
+    Lq,
+    Lqg,
+    All,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Rotor file (TOML) with [[amb]], [[sensor]]; optionally [[backup_bearing]],
+    /// [[unbalance]], [runup].
+    pub rotor: PathBuf,
+    /// levitation (from the backup bearings), unbalance (constant --speed), runup ([runup]).
+    pub scenario: Which,
+    /// Speed of the unbalance run, Hz.
+    #[arg(long)]
+    pub speed: Option<f64>,
+    #[arg(long, value_enum, default_value = "all")]
+    pub controller: Controllers,
+    /// Controller sample rate, Hz.
+    #[arg(long, default_value_t = 10_000.0)]
+    pub sample_rate: f64,
+    /// Duration, s (default: 0.5 levitation, 2 unbalance, the ramp for a run-up).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Keep every N-th controller sample in the CSV histories.
+    #[arg(long, default_value_t = 10)]
+    pub decimate: usize,
+    #[command(flatten)]
+    pub output: Output,
+}
+
+fn kinds(c: Controllers) -> Vec<ControllerKind> {
+    match c {
+        Controllers::Pid => vec![ControllerKind::Pid],
+        Controllers::Lq => vec![ControllerKind::Lq],
+        Controllers::Lqg => vec![ControllerKind::Lqg],
+        Controllers::All => vec![ControllerKind::Pid, ControllerKind::Lq, ControllerKind::Lqg],
+    }
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let (spec, model) = load(&args.rotor)?;
+    let scenario = match args.scenario {
+        Which::Levitation => Scenario::Levitation,
+        Which::Runup => Scenario::Runup,
+        Which::Unbalance => match args.speed {
+            Some(s) if s.is_finite() && s >= 0.0 => Scenario::Unbalance { speed_hz: s },
+            _ => bail!("unbalance needs --speed HZ (a speed ≥ 0)"),
+        },
+    };
+    let chain = SignalChain {
+        sample_rate_hz: args.sample_rate,
+    };
+    let mut sim = Simulation::new(&spec, &model, chain)?;
+    let mut opt: RunOptions = sim.options(scenario);
+    if let Some(d) = args.duration {
+        opt.duration_s = d;
+    }
+    opt.record_every = args.decimate.max(1);
+    let mut doc = serde_json::Map::new();
+    let mut runs = Vec::new();
+    for kind in kinds(args.controller) {
+        let mut ctrl = sim.controller(kind)?;
+        let bar = indicatif::ProgressBar::new(1);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(&format!(
+                "{:<4} {{bar:40}} {{pos}}/{{len}} samples {{elapsed}}",
+                kind.name()
+            ))
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        let start = Instant::now();
+        let r = sim.run(&mut ctrl, &opt, |k, n| {
+            bar.set_length(n as u64);
+            bar.set_position(k as u64);
+        })?;
+        bar.finish_and_clear();
+        let wall = start.elapsed().as_secs_f64();
+        let s = sim.summary(kind, &opt, &r);
+        let mut v = serde_json::to_value(&s)?;
+        v["wall_time_s"] = json!(wall);
+        doc.insert(kind.name().into(), v);
+        doc.insert("steps".into(), json!(r.steps));
+        doc.insert("inner_step_s".into(), json!(r.inner_step_s));
+        doc.insert("substeps".into(), json!(r.substeps));
+        runs.push((kind, r));
+    }
+    doc.insert("sample_rate_hz".into(), json!(args.sample_rate));
+    doc.insert("duration_s".into(), json!(opt.duration_s));
+    doc.insert(
+        "critical_speeds_hz".into(),
+        json!(sim.design.critical_speeds_hz),
+    );
+    doc.insert("sensors".into(), json!(sim.sensors));
+    doc.insert("ambs".into(), json!(sim.ambs));
+    doc.insert("fastest_motion_hz".into(), json!(sim.fastest_hz));
+    let doc = serde_json::Value::Object(doc);
+    let mut t = format!(
+        "{} of {}: {} samples at {} Hz ({} RK4 steps of {:.2e} s each), {:.3} s\n",
+        match args.scenario {
+            Which::Levitation => "levitation",
+            Which::Unbalance => "unbalance response",
+            Which::Runup => "run-up",
+        },
+        spec.name,
+        runs.first().map_or(0, |r| r.1.steps),
+        args.sample_rate,
+        runs.first().map_or(0, |r| r.1.substeps),
+        runs.first().map_or(0.0, |r| r.1.inner_step_s),
+        opt.duration_s
+    );
+    t += &format!(
+        "critical speeds: {:.1?} Hz\n",
+        sim.design.critical_speeds_hz
+    );
+    for (kind, _) in &runs {
+        let s = &doc[kind.name()];
+        t += &format!(
+            "{:<4} touchdown {:<5} saturated {:<5} max displacement {:.3e} m, max current {:.3} A, passed {} Hz, wall {:.2} s\n",
+            kind.name(),
+            s["touchdown"],
+            s["current_saturated"],
+            s["max_displacement_m"].as_array().map_or(0.0, |a| a.iter().filter_map(|v| v.as_f64()).fold(0.0, f64::max)),
+            s["max_current_a"].as_array().map_or(0.0, |a| a.iter().filter_map(|v| v.as_f64()).fold(0.0, f64::max)),
+            s["passed_critical_speeds_hz"],
+            s["wall_time_s"].as_f64().unwrap_or(0.0),
+        );
+        if let Some(l) = s.get("levitation").filter(|l| !l.is_null()) {
+            t += &format!(
+                "     rise time {:.4} s, overshoot {:.1} %, peak current {:.3} A\n",
+                l["rise_time_s"].as_f64().unwrap_or(f64::NAN),
+                l["overshoot_percent"].as_f64().unwrap_or(f64::NAN),
+                l["peak_current_a"].as_f64().unwrap_or(f64::NAN)
+            );
+        }
+    }
+    args.output.print("simulate", &doc, &t)?;
+    if let Some(dir) = args.output.dir()? {
+        let files = outputs(&sim, &runs, dir, args.scenario)?;
+        wrote(&files);
+    }
+    Ok(())
+}
+
+/// Largest amplitude of sensor `s` in speed bins of `width` Hz.
+fn envelope(r: &RunResult, s: usize, width: f64) -> (Vec<f64>, Vec<f64>) {
+    let mut bins: Vec<(f64, f64)> = Vec::new();
+    for (speed, amps) in &r.amplitude {
+        let b = (speed / width).floor();
+        match bins.last_mut() {
+            Some(last) if last.0 == b => last.1 = last.1.max(amps[s]),
+            _ => bins.push((b, amps[s])),
+        }
+    }
+    bins.iter().map(|(b, a)| ((b + 0.5) * width, *a)).unzip()
+}
+
+fn outputs(
+    sim: &Simulation,
+    runs: &[(ControllerKind, RunResult)],
+    dir: &Path,
+    which: Which,
+) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let crit = &sim.design.critical_speeds_hz;
+    for (kind, r) in runs {
+        let h = &r.history;
+        let mut headers = vec!["time_s".to_string(), "speed_hz".to_string()];
+        let mut cols = vec![h.time.clone(), h.speed_hz.clone()];
+        for (s, name) in sim.sensors.iter().enumerate() {
+            for (d, dn) in ["x", "y"].iter().enumerate() {
+                headers.push(format!("{name}_{dn}_m"));
+                cols.push(h.sensors.iter().map(|y| y[2 * s + d]).collect());
+            }
+        }
+        for (a, name) in sim.ambs.iter().enumerate() {
+            for (d, dn) in ["x", "y"].iter().enumerate() {
+                headers.push(format!("i_{name}_{dn}_a"));
+                cols.push(h.currents.iter().map(|c| c[2 * a + d]).collect());
+            }
+        }
+        for (b, bb) in sim.rotor.backups.iter().enumerate() {
+            headers.push(format!("contact_{}_n", bb.name));
+            cols.push(h.contact.iter().map(|c| c[b]).collect());
+        }
+        let p = dir.join(format!("history_{}.csv", kind.name()));
+        let hr: Vec<&str> = headers.iter().map(|s| s.as_str()).collect();
+        write_csv(&p, &hr, &cols)?;
+        files.push(p);
+    }
+    if which == Which::Runup {
+        let mut fig = Figure::new(format!(
+            "run-up: radial amplitude at the sensors, {} Hz control",
+            sim.chain.sample_rate_hz
+        ));
+        for (s, name) in sim.sensors.iter().enumerate() {
+            let mut panel = Panel::new("Speed [Hz]", format!("amplitude at {name} [m]"));
+            for (i, (kind, r)) in runs.iter().enumerate() {
+                let (x, y) = envelope(r, s, 1.0);
+                panel = panel.series(Series::new(kind.name().to_uppercase(), x, y).color(i));
+            }
+            for c in crit {
+                panel = panel.vline(*c, format!("{c:.0} Hz"));
+            }
+            fig = fig.panel(panel);
+        }
+        files.extend(fig.save(&dir.join("runup_amplitude"))?);
+        let mut fig = Figure::new(format!(
+            "orbits at {} through the critical speeds (±1 Hz)",
+            sim.sensors[0]
+        ));
+        for c in crit {
+            let mut panel = Panel::new("x [m]", "y [m]");
+            for (i, (kind, r)) in runs.iter().enumerate() {
+                let h = &r.history;
+                let sel: Vec<usize> = (0..h.time.len())
+                    .filter(|&k| (h.speed_hz[k] - c).abs() <= 1.0)
+                    .collect();
+                let x = sel.iter().map(|&k| h.sensors[k][0]).collect();
+                let y = sel.iter().map(|&k| h.sensors[k][1]).collect();
+                panel = panel.series(
+                    Series::new(format!("{} at {c:.0} Hz", kind.name().to_uppercase()), x, y)
+                        .color(i),
+                );
+            }
+            fig = fig.panel(panel);
+        }
+        if !crit.is_empty() {
+            files.extend(fig.save(&dir.join("runup_orbits"))?);
+        }
+    } else {
+        let mut fig = Figure::new("orbits at the sensors (last 0.1 s)");
+        for (s, name) in sim.sensors.iter().enumerate() {
+            let mut panel = Panel::new(format!("x at {name} [m]"), format!("y at {name} [m]"));
+            for (i, (kind, r)) in runs.iter().enumerate() {
+                let h = &r.history;
+                let t_end = h.time.last().copied().unwrap_or(0.0);
+                let sel: Vec<usize> = (0..h.time.len())
+                    .filter(|&k| which == Which::Levitation || h.time[k] >= t_end - 0.1)
+                    .collect();
+                let x = sel.iter().map(|&k| h.sensors[k][2 * s]).collect();
+                let y = sel.iter().map(|&k| h.sensors[k][2 * s + 1]).collect();
+                panel = panel.series(Series::new(kind.name().to_uppercase(), x, y).color(i));
+            }
+            fig = fig.panel(panel);
+        }
+        files.extend(fig.save(&dir.join(format!(
+            "{}_orbits",
+            if which == Which::Levitation {
+                "levitation"
+            } else {
+                "unbalance"
+            }
+        )))?);
+    }
+    let mut fig = Figure::new("current commands against the amplifier limit");
+    for (kind, r) in runs {
+        let h = &r.history;
+        let mut panel = Panel::new(
+            "Time [s]",
+            format!("{} current [A]", kind.name().to_uppercase()),
+        );
+        for (a, name) in sim.ambs.iter().enumerate() {
+            for (d, dn) in ["x", "y"].iter().enumerate() {
+                let y = h.currents.iter().map(|c| c[2 * a + d]).collect();
+                panel = panel.series(
+                    Series::new(format!("{name} {dn}"), h.time.clone(), y).color(2 * a + d),
+                );
+            }
+        }
+        if let Some(l) = sim.rotor.actuators.first().and_then(|a| a.current_limit) {
+            let t = vec![0.0, h.time.last().copied().unwrap_or(0.0)];
+            panel = panel
+                .series(
+                    Series::new("limit", t.clone(), vec![l, l])
+                        .style(Style::Dashed)
+                        .color(BLACK_INDEX),
+                )
+                .series(
+                    Series::new("", t, vec![-l, -l])
+                        .style(Style::Dashed)
+                        .color(BLACK_INDEX),
+                );
+        }
+        fig = fig.panel(panel);
+    }
+    files.extend(fig.save(&dir.join("currents"))?);
+    if let Some((_, r)) = runs.first() {
+        let h = &r.history;
+        let fig = Figure::new("speed").panel(
+            Panel::new("Time [s]", "Speed [Hz]")
+                .series(Series::new("speed", h.time.clone(), h.speed_hz.clone()))
+                .legend(false),
+        );
+        files.extend(fig.save(&dir.join("speed"))?);
+    }
+    Ok(files)
+}
