@@ -13,6 +13,7 @@
 pub mod closedloop;
 pub mod control;
 pub mod erom;
+pub mod export;
 pub mod fe;
 pub mod input;
 pub mod linalg;

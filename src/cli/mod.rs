@@ -4,6 +4,7 @@ mod campbell;
 mod common;
 mod design;
 mod erom;
+mod export;
 mod frf;
 mod info;
 mod modes;
@@ -45,6 +46,8 @@ enum Command {
     Report(report::Args),
     /// Time simulation: levitation, unbalance response or run-up under the digital controller.
     Simulate(simulate::Args),
+    /// The digital controllers as JSON matrices and portable C99 (controller.h, controller.c).
+    ExportController(export::Args),
 }
 
 pub fn run() -> ExitCode {
@@ -60,6 +63,7 @@ pub fn run() -> ExitCode {
         Command::Frf(a) => frf::run(&a),
         Command::Thrust(a) => thrust::run(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::ExportController(a) => export::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

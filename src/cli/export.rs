@@ -1,0 +1,52 @@
+//! `ambrotor export-controller ROTOR.toml --sample-rate HZ --out DIR`: the digital controllers
+//! that `ambrotor simulate` runs (PID, PID + LQ, PID + LQG), each as `DIR/<kind>/controller.json`
+//! (matrices) and portable C99 `controller.h` / `controller.c` (`ambrotor::export`).
+
+use super::common::{load, wrote};
+use ambrotor::export::{to_c, to_json};
+use ambrotor::sim::{ControllerKind, SignalChain, Simulation};
+use anyhow::{Context, Result};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Rotor file (TOML) with [[amb]], [[sensor]] and optionally [controller].
+    pub rotor: PathBuf,
+    /// Controller sample rate, Hz.
+    #[arg(long, default_value_t = 10_000.0)]
+    pub sample_rate: f64,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+pub fn run(args: &Args) -> Result<()> {
+    let (spec, model) = load(&args.rotor)?;
+    let chain = SignalChain {
+        sample_rate_hz: args.sample_rate,
+    };
+    let sim = Simulation::new(&spec, &model, chain)?;
+    let mut files = Vec::new();
+    for kind in [ControllerKind::Pid, ControllerKind::Lq, ControllerKind::Lqg] {
+        let c = sim.controller(kind)?;
+        let dir = args.out.join(kind.name());
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        let (h, src) = to_c(&c);
+        for (name, text) in [
+            ("controller.json", to_json(&c)?),
+            ("controller.h", h),
+            ("controller.c", src),
+        ] {
+            let p = dir.join(name);
+            std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
+            files.push(p);
+        }
+    }
+    println!(
+        "exported the PID, PID + LQ and PID + LQG controllers of {} at {} Hz",
+        spec.name, args.sample_rate
+    );
+    wrote(&files);
+    Ok(())
+}

@@ -1,0 +1,158 @@
+//! The digital controller written out for a DSP: its matrices as JSON and as portable C99
+//! (`controller.h`, `controller.c`: one state struct, one step function, no allocation,
+//! `double`, or `float` with `-DAMB_FLOAT`). The C step is the same arithmetic, in the same
+//! order, as [`crate::sim::DigitalController::step`], on the same matrices.
+
+use crate::sim::{ControllerKind, DigitalController};
+use std::fmt::Write;
+
+/// The controller as JSON (every matrix row-major, with its dimensions).
+pub fn to_json(c: &DigitalController) -> Result<String, serde_json::Error> {
+    serde_json::to_string_pretty(c)
+}
+
+fn array(out: &mut String, name: &str, v: &[f64]) {
+    let _ = write!(out, "static const amb_real {name}[{}] = {{", v.len().max(1));
+    if v.is_empty() {
+        out.push('0');
+    }
+    for (i, x) in v.iter().enumerate() {
+        if i % 4 == 0 {
+            out.push_str("\n    ");
+        }
+        let _ = write!(out, "{x:.17e}, ");
+    }
+    out.push_str("\n};\n");
+}
+
+/// `(controller.h, controller.c)`.
+pub fn to_c(c: &DigitalController) -> (String, String) {
+    let kind = match c.kind {
+        ControllerKind::Pid => 0,
+        ControllerKind::Lq => 1,
+        ControllerKind::Lqg => 2,
+    };
+    let ng = c.speeds_hz.len();
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        r#"/* The digital AMB controller exported by ambrotor ({name}, {fs} Hz, ZOH/Tustin of the
+ * continuous design; see the crate's sim::controller module for the equations).
+ *   i[k] = C_c x_c[k];  e[k] = -(y[k] + K(speed) [x_c; x_p]);  x_c[k+1] = Phi_c x_c + Gamma_c e
+ *   LQG: x_o[k+1] = Phi_o(speed) x_o + Gamma_o(speed) [i; y]   (x_p = x_o)
+ * Gains interpolated linearly in the measured speed, held outside the grid. C99, no allocation.
+ * Define AMB_FLOAT for single precision. */
+#ifndef AMB_CONTROLLER_H
+#define AMB_CONTROLLER_H
+
+#ifdef AMB_FLOAT
+typedef float amb_real;
+#else
+typedef double amb_real;
+#endif
+
+#define AMB_KIND {kind} /* 0 PID, 1 PID + LQ (plant state measured), 2 PID + LQG */
+#define AMB_SAMPLE_RATE_HZ {fs:.17e}
+#define AMB_N_AXES {na}
+#define AMB_N_CTRL {nc}
+#define AMB_N_PLANT {np}
+#define AMB_N_GRID {ng}
+
+typedef struct {{
+    amb_real x_c[AMB_N_CTRL];
+    amb_real x_o[AMB_N_PLANT];
+}} amb_controller;
+
+void amb_controller_reset(amb_controller *s);
+
+/* One sample: y[AMB_N_AXES] sensor signals (m) in the axis order {axes:?}, speed (Hz), x_p the
+ * plant state for AMB_KIND 1 (else may be NULL), current[AMB_N_AXES] the commands (A). */
+void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz,
+                         const amb_real *x_p, amb_real *current);
+
+#endif
+"#,
+        name = c.kind.name(),
+        fs = c.sample_rate_hz,
+        na = c.n_axes,
+        nc = c.n_controller,
+        np = c.n_plant,
+        axes = c.axes,
+    );
+    let mut s = String::from("#include \"controller.h\"\n#include <stddef.h>\n\n");
+    array(&mut s, "PHI_C", &c.phi_c);
+    array(&mut s, "GAMMA_C", &c.gamma_c);
+    array(&mut s, "C_C", &c.c_c);
+    array(&mut s, "GRID_HZ", &c.speeds_hz);
+    array(&mut s, "K_TABLE", &c.k.concat());
+    array(&mut s, "PHI_O", &c.phi_o.concat());
+    array(&mut s, "GAMMA_O", &c.gamma_o.concat());
+    s.push_str(STEP_C);
+    (h, s)
+}
+
+const STEP_C: &str = r#"
+void amb_controller_reset(amb_controller *s) {
+    int i;
+    for (i = 0; i < AMB_N_CTRL; ++i) s->x_c[i] = 0;
+    for (i = 0; i < AMB_N_PLANT; ++i) s->x_o[i] = 0;
+}
+
+static void interpolation(amb_real speed, int *j, amb_real *w) {
+    int n = AMB_N_GRID;
+    *j = 0;
+    *w = 0;
+    if (n < 2 || speed <= GRID_HZ[0]) return;
+    if (speed >= GRID_HZ[n - 1]) { *j = n - 2; *w = 1; return; }
+    while (*j + 1 < n && GRID_HZ[*j + 1] <= speed) ++*j;
+    *w = (speed - GRID_HZ[*j]) / (GRID_HZ[*j + 1] - GRID_HZ[*j]);
+}
+
+void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz,
+                         const amb_real *x_p, amb_real *current) {
+    enum { NA = AMB_N_AXES, NC = AMB_N_CTRL, NP = AMB_N_PLANT, NK = AMB_N_CTRL + AMB_N_PLANT };
+    amb_real e[AMB_N_AXES], next[AMB_N_CTRL > AMB_N_PLANT ? AMB_N_CTRL : AMB_N_PLANT];
+    int i, k, m, j = 0, up = 0;
+    amb_real w = 0;
+    const amb_real *xp = (AMB_KIND == 1) ? x_p : s->x_o;
+    for (k = 0; k < NA; ++k) {
+        amb_real c = 0;
+        for (m = 0; m < NC; ++m) c += C_C[k * NC + m] * s->x_c[m];
+        current[k] = c;
+    }
+    if (AMB_KIND != 0) {
+        interpolation(speed_hz, &j, &w);
+        up = (j + 1 < AMB_N_GRID) ? j + 1 : AMB_N_GRID - 1;
+    }
+    for (k = 0; k < NA; ++k) {
+        amb_real v = y[k];
+        if (AMB_KIND != 0) {
+            const amb_real *lo = K_TABLE + (size_t)j * NA * NK, *hi = K_TABLE + (size_t)up * NA * NK;
+            for (m = 0; m < NC; ++m) v += ((1 - w) * lo[k * NK + m] + w * hi[k * NK + m]) * s->x_c[m];
+            for (m = 0; m < NP; ++m) v += ((1 - w) * lo[k * NK + NC + m] + w * hi[k * NK + NC + m]) * xp[m];
+        }
+        e[k] = -v;
+    }
+    if (AMB_KIND == 2) {
+        const amb_real *pl = PHI_O + (size_t)j * NP * NP, *ph = PHI_O + (size_t)up * NP * NP;
+        const amb_real *gl = GAMMA_O + (size_t)j * NP * 2 * NA, *gh = GAMMA_O + (size_t)up * NP * 2 * NA;
+        for (i = 0; i < NP; ++i) {
+            amb_real v = 0;
+            for (m = 0; m < NP; ++m) v += ((1 - w) * pl[i * NP + m] + w * ph[i * NP + m]) * s->x_o[m];
+            for (m = 0; m < 2 * NA; ++m) {
+                amb_real u = (m < NA) ? current[m] : y[m - NA];
+                v += ((1 - w) * gl[i * 2 * NA + m] + w * gh[i * 2 * NA + m]) * u;
+            }
+            next[i] = v;
+        }
+        for (i = 0; i < NP; ++i) s->x_o[i] = next[i];
+    }
+    for (i = 0; i < NC; ++i) {
+        amb_real v = 0;
+        for (m = 0; m < NC; ++m) v += PHI_C[i * NC + m] * s->x_c[m];
+        for (m = 0; m < NA; ++m) v += GAMMA_C[i * NA + m] * e[m];
+        next[i] = v;
+    }
+    for (i = 0; i < NC; ++i) s->x_c[i] = next[i];
+}
+"#;
