@@ -19,7 +19,7 @@
 use super::design::ControlDesign;
 use super::SimError;
 use crate::control::Actuator;
-use crate::erom::{Direction, LinearErom};
+use crate::erom::{Direction, Erom, LinearErom};
 use crate::input::{BackupBearing, RotorSpec};
 use crate::multibody::{MultibodyModel, SpinDrive};
 
@@ -46,8 +46,8 @@ pub struct NonlinearRotor {
 const DIRS: [Direction; 2] = [Direction::X, Direction::Y];
 
 impl NonlinearRotor {
-    pub fn new(spec: &RotorSpec, design: &ControlDesign) -> Result<Self, SimError> {
-        let erom = &design.erom;
+    /// The rotor of `spec` (its AMBs, `[[unbalance]]`, `[[backup_bearing]]`) on its EROM.
+    pub fn new(spec: &RotorSpec, erom: &Erom) -> Result<Self, SimError> {
         let lin = LinearErom::new(erom);
         let pairs = |z: f64| DIRS.map(|d| (z, d));
         let mut inputs: Vec<(f64, Direction)> = spec.ambs.iter().flat_map(|a| pairs(a.z)).collect();

@@ -78,7 +78,7 @@ impl Simulation {
     pub fn new(spec: &RotorSpec, model: &FeModel, chain: SignalChain) -> Result<Self, SimError> {
         let r = &spec.sim.runup;
         let design = ControlDesign::new(spec, model, None, r.end_hz, 20.0)?;
-        let rotor = NonlinearRotor::new(spec, &design)?;
+        let rotor = NonlinearRotor::new(spec, &design.erom)?;
         let runup = SpeedProfile {
             start_hz: r.start_hz,
             end_hz: design.end_hz,

@@ -12,5 +12,6 @@ mod fe_rotating;
 mod input_errors;
 mod linalg_care;
 mod multibody;
+mod sim;
 mod statespace_algebra;
 mod statespace_freqresp;

@@ -1,0 +1,390 @@
+//! Time simulation (`ambrotor::sim`) and the exported controller (`ambrotor::export`).
+
+use ambrotor::closedloop::{axes, Augmented};
+use ambrotor::control::Actuator;
+use ambrotor::erom::{Erom, LinearErom};
+use ambrotor::export::to_c;
+use ambrotor::fe::FeModel;
+use ambrotor::input::{parse_rotor, RotorSpec};
+use ambrotor::multibody::{rk4_step_into, Rk4Work};
+use ambrotor::plant::{rotor_plant, PlantKind};
+use ambrotor::sim::{
+    ControllerKind, NonlinearRotor, RunOptions, Scenario, SignalChain, Simulation, SpeedProfile,
+};
+use faer::c64;
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+fn seed_text(extra: &str) -> String {
+    let base = std::fs::read_to_string("examples/seed_rotor.toml").expect("example rotor");
+    format!("{base}\n{extra}")
+}
+
+/// The example rotor with the test tables (backup bearings, G 6.3 unbalance, run-up).
+fn seed() -> &'static (RotorSpec, FeModel, Simulation) {
+    static S: OnceLock<(RotorSpec, FeModel, Simulation)> = OnceLock::new();
+    S.get_or_init(|| {
+        let tables = std::fs::read_to_string("tests/data/sim_tables.toml").expect("tables");
+        let spec = parse_rotor(&seed_text(&tables), "seed+sim.toml").expect("valid");
+        let model = FeModel::new(&spec);
+        let sim = Simulation::new(&spec, &model, SignalChain::default()).expect("simulation");
+        (spec, model, sim)
+    })
+}
+
+/// Deterministic pseudo-random numbers in [-1, 1) (a 64-bit LCG).
+fn random(n: usize, seed: u64) -> Vec<f64> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        })
+        .collect()
+}
+
+#[test]
+fn force_law_is_linear_for_small_motion_and_follows_its_closed_form_near_the_gap() {
+    let (spec, _, _) = seed();
+    let a = Actuator::new(&spec.ambs[0]);
+    let (_, _, g0) = a.circuit.expect("circuit");
+    // i = 0: f = k i0² 4 g0 x / (g0² − x²)², so f / (k_s x) = 1 / (1 − (x/g0)²)² exactly.
+    for r in [1e-4, 1e-3, 1e-2, 0.1, 0.5, 0.9] {
+        let x = r * g0;
+        let ratio = a.force(0.0, x) / a.linear_force(0.0, x);
+        let exact = 1.0 / (1.0 - r * r).powi(2);
+        assert!(
+            (ratio / exact - 1.0).abs() < 1e-12,
+            "x/g0 {r}: {ratio} vs {exact}"
+        );
+    }
+    // Small motion and current: the linear law, relative error O(x/g0 + i/i0)² (1e-3 → ~1e-6).
+    let (k_i, i0) = (a.current_gain, a.circuit.expect("circuit").1);
+    let (x, i) = (1e-3 * g0, 1e-3 * i0);
+    let f_lin = k_i * i + a.negative_stiffness * x;
+    assert!((a.force(i, x) / f_lin - 1.0).abs() < 1e-5);
+}
+
+#[test]
+fn discrete_controller_matrices_are_the_zoh_of_the_continuous_ones() {
+    let (_, _, sim) = seed();
+    let c = sim.controller(ControllerKind::Pid).expect("controller");
+    let (a, b) = (&sim.design.a_c, &sim.design.b_c);
+    let (n, m) = (a.nrows(), b.ncols());
+    let t = 1.0 / c.sample_rate_hz;
+    // Independent reference: RK4 with 2000 steps over one sample of ẋ = A x + B u, from x = e_j
+    // (column j of Φ) and from x = 0 with u = e_j held (column j of Γ); RK4's own error at
+    // |λ| h < 1e-3 is below 1e-14. Tolerance 1e-8 of the column's largest entry: the Padé
+    // exponential of the augmented [A B; 0 0] T (norm ~ ω_f² T ~ 1e4 for the 2 kHz filter)
+    // loses about ‖·‖ ε in its squarings.
+    let mut work = Rk4Work::new(n);
+    let steps = 2000;
+    let h = t / steps as f64;
+    for col in 0..n + m {
+        let mut x = vec![0.0; n];
+        let mut u = vec![0.0; m];
+        if col < n {
+            x[col] = 1.0;
+        } else {
+            u[col - n] = 1.0;
+        }
+        let mut f = |_: f64, x: &[f64], dx: &mut [f64]| {
+            for i in 0..n {
+                dx[i] = (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>()
+                    + (0..m).map(|j| b[(i, j)] * u[j]).sum::<f64>();
+            }
+        };
+        for s in 0..steps {
+            rk4_step_into(&mut f, s as f64 * h, &mut x, h, &mut work);
+        }
+        let scale = x.iter().fold(1e-30f64, |s, v| s.max(v.abs()));
+        for i in 0..n {
+            let d = if col < n {
+                c.phi_c[i * n + col]
+            } else {
+                c.gamma_c[i * m + col - n]
+            };
+            assert!(
+                (d - x[i]).abs() <= 1e-8 * scale,
+                "({i}, {col}): {d} vs {}",
+                x[i]
+            );
+        }
+    }
+}
+
+/// A free-free steel shaft with one backup bearing at its middle, without AMBs.
+fn drop_rotor(stiffness: f64, damping: f64) -> (RotorSpec, Erom) {
+    let text = r#"
+[[material]]
+name = "steel"
+density = 7850.0
+youngs_modulus = 2.1e11
+poisson_ratio = 0.3
+
+[[shaft]]
+length = 0.6
+outer_diameter = 0.04
+material = "steel"
+elements = 20
+
+[erom]
+modes = 2
+stations = [0.0, 0.15, 0.3, 0.45, 0.6]
+
+[[backup_bearing]]
+z = 0.3
+clearance = 1.0e-4
+"#;
+    let text = format!("{text}stiffness = {stiffness}\ndamping = {damping}\nfriction = 0.0\n");
+    let spec = parse_rotor(&text, "drop.toml").expect("valid");
+    let model = FeModel::new(&spec);
+    let erom = Erom::identify(&spec, &model).expect("erom");
+    (spec, erom)
+}
+
+/// Runs the uncontrolled rotor from the state `x` for `duration` s with step `h`; returns the
+/// times and the contact force at each step.
+fn free_run(rotor: &mut NonlinearRotor, x: &mut [f64], h: f64, duration: f64) -> Vec<(f64, f64)> {
+    let mut work = Rk4Work::new(x.len());
+    let mut out = Vec::new();
+    let steps = (duration / h).round() as usize;
+    for k in 0..steps {
+        let f = rotor.contact_at(x, &[])[0];
+        out.push((k as f64 * h, f));
+        let mut d = |_: f64, xx: &[f64], dx: &mut [f64]| rotor.derivative(xx, &[], 0.0, dx);
+        rk4_step_into(&mut d, k as f64 * h, x, h, &mut work);
+    }
+    out
+}
+
+#[test]
+fn dropped_rotor_bounces_as_the_penalty_closed_form_says() {
+    // Undamped penalty contact at the centre of gravity (no tilt): a half period of the spring
+    // k on the mass, with the elastic modes' static compliance at the station in series,
+    // k_eff = 1 / (1/k + Σ u_r²/(μ_r ω_r²)); contact time π √(M / k_eff), the rotor leaves at
+    // the speed it arrived. Contact at ~20 Hz, the first elastic mode ~560 Hz: the modes follow
+    // quasi-statically to (20/560)² ≈ 1e-3; tolerance 1 %.
+    let k = 1.0e5;
+    let (spec, erom) = drop_rotor(k, 0.0);
+    let mut rotor = NonlinearRotor::new(&spec, &erom).expect("rotor");
+    let w = erom.mesh.translation_weights(0.3).expect("station");
+    let compliance: f64 = erom
+        .modes
+        .iter()
+        .map(|m| {
+            let u: f64 = w.iter().map(|&(i, c)| c * m.shape[i]).sum();
+            u * u / (m.modal_mass * m.omega * m.omega)
+        })
+        .sum();
+    let k_eff = 1.0 / (1.0 / k + compliance);
+    let mass = erom.target.mass;
+    let t_contact = PI * (mass / k_eff).sqrt();
+    let v0 = 0.01;
+    let mut x = rotor.initial_state(0.0, 1.0e-4, 0.0).expect("state");
+    x[0] = v0; // V_x: moving into the bearing
+    let h = 2e-5;
+    let hist = free_run(&mut rotor, &mut x, h, 1.5 * t_contact);
+    let touching: Vec<f64> = hist.iter().filter(|p| p.1 > 0.0).map(|p| p.0).collect();
+    let duration = touching.last().expect("contact") - touching[0] + h;
+    assert!(
+        (duration / t_contact - 1.0).abs() < 0.01,
+        "contact {duration} s vs closed form {t_contact} s"
+    );
+    // After the bounce the rotor moves back out at −v0 (no damping): momentum M V_x.
+    assert!(
+        (x[0] / -v0 - 1.0).abs() < 0.01,
+        "rebound {} vs {}",
+        x[0],
+        -v0
+    );
+}
+
+#[test]
+fn no_contact_force_inside_the_clearance() {
+    let (spec, erom) = drop_rotor(1.0e7, 100.0);
+    let mut rotor = NonlinearRotor::new(&spec, &erom).expect("rotor");
+    // From 0.2 c toward the bearing at 1 mm/s for 0.05 s: it travels 0.5 c, stays inside.
+    let mut x = rotor.initial_state(0.0, 2.0e-5, 0.0).expect("state");
+    x[0] = 1e-3;
+    let hist = free_run(&mut rotor, &mut x, 1e-4, 0.05);
+    assert!(hist.iter().all(|p| p.1 == 0.0));
+    // The same at 3 mm/s crosses the clearance (0.8 c travel + 0.2 c start): contact appears.
+    let mut x = rotor.initial_state(0.0, 2.0e-5, 0.0).expect("state");
+    x[0] = 3e-3;
+    let hist = free_run(&mut rotor, &mut x, 1e-5, 0.05);
+    assert!(hist.iter().any(|p| p.1 > 0.0));
+}
+
+#[test]
+fn exported_c_controller_reproduces_the_rust_one() {
+    let (_, _, sim) = seed();
+    let dir = tempfile::tempdir().expect("tempdir");
+    for kind in [ControllerKind::Pid, ControllerKind::Lqg] {
+        let mut ctrl = sim.controller(kind).expect("controller");
+        let (h, c) = to_c(&ctrl);
+        std::fs::write(dir.path().join("controller.h"), h).expect("write");
+        std::fs::write(dir.path().join("controller.c"), c).expect("write");
+        let main = r#"#include "controller.h"
+#include <stdio.h>
+int main(void) {
+    amb_controller s; double y[AMB_N_AXES], i[AMB_N_AXES], speed; int k, n;
+    amb_controller_reset(&s);
+    while (scanf("%lf", &speed) == 1) {
+        for (k = 0; k < AMB_N_AXES; ++k) if (scanf("%lf", &y[k]) != 1) return 1;
+        amb_controller_step(&s, y, speed, NULL, i);
+        for (n = 0; n < AMB_N_AXES; ++n) printf("%.17e ", i[n]);
+        printf("\n");
+    }
+    return 0;
+}
+"#;
+        std::fs::write(dir.path().join("main.c"), main).expect("write");
+        let exe = dir.path().join("ctrl");
+        let st = std::process::Command::new("cc")
+            .args(["-std=c99", "-O2", "-o"])
+            .arg(&exe)
+            .arg(dir.path().join("main.c"))
+            .arg(dir.path().join("controller.c"))
+            .status()
+            .expect("cc runs");
+        assert!(st.success(), "cc failed");
+        let na = ctrl.n_axes;
+        let steps = 300;
+        let r = random(steps * (na + 1), 7);
+        let mut input = String::new();
+        let mut expected = Vec::new();
+        let mut cur = vec![0.0; na];
+        for k in 0..steps {
+            let speed = 200.0 + 190.0 * r[k * (na + 1)];
+            let y: Vec<f64> = (0..na).map(|a| 1e-5 * r[k * (na + 1) + 1 + a]).collect();
+            input += &format!("{speed:.17e} ");
+            for v in &y {
+                input += &format!("{v:.17e} ");
+            }
+            input += "\n";
+            ctrl.step(&y, speed, &[], &mut cur);
+            expected.push(cur.clone());
+        }
+        let mut child = std::process::Command::new(&exe)
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .expect("run");
+        use std::io::Write;
+        child
+            .stdin
+            .take()
+            .expect("stdin")
+            .write_all(input.as_bytes())
+            .expect("feed");
+        let out = child.wait_with_output().expect("output");
+        let text = String::from_utf8(out.stdout).expect("utf8");
+        let got: Vec<Vec<f64>> = text
+            .lines()
+            .map(|l| {
+                l.split_whitespace()
+                    .map(|v| v.parse().expect("number"))
+                    .collect()
+            })
+            .collect();
+        assert_eq!(got.len(), steps);
+        let scale = expected
+            .iter()
+            .flatten()
+            .fold(0.0f64, |s, v| s.max(v.abs()));
+        assert!(scale > 0.0);
+        for (g, e) in got.iter().zip(&expected) {
+            for (a, b) in g.iter().zip(e) {
+                assert!(
+                    (a - b).abs() <= 1e-12 * scale.max(1.0),
+                    "{kind:?}: C {a} vs Rust {b}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn small_unbalance_steady_state_equals_the_linear_closed_loop_response() {
+    // Unbalance at the B2 AMB station (so the linear model's AMB-force input carries it),
+    // 20 Hz, PID + LQ, 40 kHz control (the sampling's phase lag at 20 Hz, 1.5 samples, 0.27°,
+    // is below the 1 % tolerance). Reference: the continuous closed loop of eq. 30-33 with the
+    // gain at 20 Hz, force phasors F_x = U Ω², F_y = −j U Ω².
+    let extra = "[[unbalance]]\nz = 0.5582\namount = 2.0e-6\nangle_deg = 30.0\n";
+    let spec = parse_rotor(&seed_text(extra), "seed+u.toml").expect("valid");
+    let model = FeModel::new(&spec);
+    let chain = SignalChain {
+        sample_rate_hz: 40_000.0,
+    };
+    let mut sim = Simulation::new(&spec, &model, chain).expect("simulation");
+    let speed_hz = 20.0;
+    let mut ctrl = sim.controller(ControllerKind::Lq).expect("controller");
+    let opt = RunOptions {
+        duration_s: 0.5,
+        speed: SpeedProfile::constant(speed_hz),
+        offset: (0.0, 0.0),
+        record_every: 1,
+        substeps: None,
+    };
+    let r = sim.run(&mut ctrl, &opt, |_, _| {}).expect("run");
+    let h = &r.history;
+    // Least squares of y(t) = a cos Ωt + b sin Ωt over the last 0.1 s (2 periods).
+    let w = 2.0 * PI * speed_hz;
+    let (mut s, mut rhs) = ([[0.0; 2]; 2], [0.0; 2]);
+    for (k, &t) in h.time.iter().enumerate().filter(|(_, &t)| t >= 0.4) {
+        let (c, sn) = ((w * t).cos(), (w * t).sin());
+        let y = h.sensors[k][0];
+        s[0][0] += c * c;
+        s[0][1] += c * sn;
+        s[1][1] += sn * sn;
+        rhs[0] += c * y;
+        rhs[1] += sn * y;
+    }
+    s[1][0] = s[0][1];
+    let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+    let a = (rhs[0] * s[1][1] - rhs[1] * s[0][1]) / det;
+    let b = (s[0][0] * rhs[1] - s[1][0] * rhs[0]) / det;
+    let sim_phasor = c64::new(a, -b); // y = Re(Y e^{jΩt})
+
+    let erom = Erom::identify(&spec, &model).expect("erom");
+    let lin = LinearErom::new(&erom);
+    let plant = rotor_plant(&lin, &spec, w, PlantKind::Amb).expect("plant");
+    let ax = axes(&plant, &spec).expect("axes");
+    let aug = Augmented::new(&plant, &ax, &sim.design.filter, &sim.design.pids);
+    // The gain the controller uses at 20 Hz: interpolated between its grid points.
+    let (j, wt) = ctrl.interpolation(speed_hz);
+    let sch = &sim.design.schedule;
+    let k = &sch[j].k * faer::Scale(1.0 - wt) + &sch[j + 1].k * faer::Scale(wt);
+    let u = 2.0e-6 * w * w;
+    let e = c64::new(30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let (fx, fy) = (e * u, e * c64::new(0.0, -u));
+    let g = |d: usize| {
+        aug.disturbance_response(Some(&k), d)
+            .expect("ss")
+            .evaluate(c64::new(0.0, w))
+            .expect("frf")[(0, 0)]
+    };
+    let lin_phasor = g(0) * fx + g(1) * fy;
+    let rel = (sim_phasor - lin_phasor).norm() / lin_phasor.norm();
+    assert!(
+        rel < 0.01,
+        "simulated {sim_phasor:?} vs linear {lin_phasor:?}: {rel:.2e}"
+    );
+}
+
+#[test]
+#[ignore = "long: the example's 10 s run-up with PID + LQ (cargo test --release -- --ignored)"]
+fn example_runup_passes_every_critical_speed_with_lq() {
+    let (_, _, sim) = seed();
+    let mut sim = sim.clone();
+    let opt = sim.options(Scenario::Runup);
+    let mut ctrl = sim.controller(ControllerKind::Lq).expect("controller");
+    let r = sim.run(&mut ctrl, &opt, |_, _| {}).expect("run");
+    let s = sim.summary(ControllerKind::Lq, &opt, &r);
+    assert!(!s.touchdown, "{:?}", s.touchdowns);
+    assert!(!s.current_saturated);
+    assert_eq!(s.passed_critical_speeds_hz, sim.design.critical_speeds_hz);
+}
