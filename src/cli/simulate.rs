@@ -106,6 +106,7 @@ pub fn run(args: &Args) -> Result<()> {
         doc.insert("steps".into(), json!(r.steps));
         doc.insert("inner_step_s".into(), json!(r.inner_step_s));
         doc.insert("substeps".into(), json!(r.substeps));
+        doc.insert("substeps_contact".into(), json!(r.substeps_contact));
         runs.push((kind, r));
     }
     doc.insert("sample_rate_hz".into(), json!(args.sample_rate));
@@ -116,7 +117,8 @@ pub fn run(args: &Args) -> Result<()> {
     );
     doc.insert("sensors".into(), json!(sim.sensors));
     doc.insert("ambs".into(), json!(sim.ambs));
-    doc.insert("fastest_motion_hz".into(), json!(sim.fastest_hz));
+    doc.insert("fastest_free_motion_hz".into(), json!(sim.fastest_hz.0));
+    doc.insert("fastest_contact_motion_hz".into(), json!(sim.fastest_hz.1));
     let doc = serde_json::Value::Object(doc);
     let mut t = format!(
         "{} of {}: {} samples at {} Hz ({} RK4 steps of {:.2e} s each), {:.3} s\n",
@@ -148,6 +150,9 @@ pub fn run(args: &Args) -> Result<()> {
             s["passed_critical_speeds_hz"],
             s["wall_time_s"].as_f64().unwrap_or(0.0),
         );
+        if let Some(t_d) = s["diverged_at_s"].as_f64() {
+            t += &format!("     the motion ran away at t = {t_d:.4} s: run stopped there\n");
+        }
         if let Some(l) = s.get("levitation").filter(|l| !l.is_null()) {
             t += &format!(
                 "     rise time {:.4} s, overshoot {:.1} %, peak current {:.3} A\n",

@@ -231,8 +231,8 @@ impl DigitalController {
                 } else {
                     &self.x_o
                 };
-                for m in 0..np {
-                    e += gain(nc + m) * xp[m];
+                for (m, v) in xp.iter().enumerate().take(np) {
+                    e += gain(nc + m) * v;
                 }
             }
             self.e[k] = -e;

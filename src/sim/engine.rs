@@ -3,9 +3,9 @@
 //! rotor is integrated over `T` by `n` RK4 steps of `h = T / n`.
 //!
 //! Inner step: `h ≤ 1 / (20 f_fast)`, twenty steps per period of the fastest motion retained:
-//! the highest free-rotor frequency of the linear EROM at the top speed, and the contact
-//! frequency `√(k / m_eff)` of each backup bearing (`m_eff` from
-//! [`NonlinearRotor::inverse_mass_at`]). At `ωh = 2π/20` RK4's amplification factor of an
+//! the highest free-rotor frequency of the linear EROM at the top speed and, for the samples
+//! that start with a backup station beyond half its clearance, the contact frequency
+//! `√(k / m_eff)` of each backup bearing (`m_eff` from [`NonlinearRotor::inverse_mass_at`]). At `ωh = 2π/20` RK4's amplification factor of an
 //! undamped oscillator is `1 − (ωh)⁶/144`, its phase error `(ωh)⁵/120` per step: per period
 //! `1.3·10⁻⁴` in amplitude and `5·10⁻⁴` rad in phase at the fastest motion, less below it.
 //! The integration allocates nothing of its own per step (the multibody right-hand side returns
@@ -71,7 +71,8 @@ pub struct RunOptions {
     pub offset: (f64, f64),
     /// Keep every `record_every`-th sample in the history (1: all).
     pub record_every: usize,
-    /// Inner RK4 steps per sample (None: from the fastest motion, module doc).
+    /// Inner RK4 steps per sample (None: from the fastest motion, module doc), the same with
+    /// and without contact.
     pub substeps: Option<usize>,
 }
 
@@ -102,8 +103,13 @@ pub struct RunResult {
     /// envelope is read from these).
     pub amplitude: Vec<(f64, Vec<f64>)>,
     pub steps: usize,
+    /// RK4 steps per sample away from the backup bearings and near them.
     pub substeps: usize,
+    pub substeps_contact: usize,
     pub inner_step_s: f64,
+    /// The time the state became non-finite (the motion ran away, e.g. into the pole faces);
+    /// the run stops there and reports what it saw until then.
+    pub diverged_at_s: Option<f64>,
 }
 
 /// The inner step count for a sample time `t`: `h ≤ 1/(20 f_fast)`.
@@ -111,12 +117,13 @@ pub fn substeps(t: f64, fastest_hz: f64) -> usize {
     ((20.0 * fastest_hz * t).ceil() as usize).max(1)
 }
 
-/// Runs the controller `ctrl` on `rotor` (its state reset) as `opt` says.
+/// Runs the controller `ctrl` on `rotor` (its state reset) as `opt` says; `fastest_hz`: the
+/// fastest free motion and the fastest contact motion (Hz).
 pub fn run(
     rotor: &mut NonlinearRotor,
     ctrl: &mut DigitalController,
     opt: &RunOptions,
-    fastest_hz: f64,
+    fastest_hz: (f64, f64),
     mut progress: impl FnMut(usize, usize),
 ) -> Result<RunResult, SimError> {
     let t_s = 1.0 / ctrl.sample_rate_hz;
@@ -127,8 +134,11 @@ pub fn run(
         )));
     }
     let steps = (opt.duration_s / t_s).round() as usize;
-    let n_sub = opt.substeps.unwrap_or_else(|| substeps(t_s, fastest_hz));
-    let h = t_s / n_sub as f64;
+    let n_free = opt.substeps.unwrap_or_else(|| substeps(t_s, fastest_hz.0));
+    let n_contact = opt
+        .substeps
+        .unwrap_or_else(|| substeps(t_s, fastest_hz.0.max(fastest_hz.1)));
+    let h = t_s / n_free as f64;
     ctrl.reset();
     let mut x = rotor.initial_state(2.0 * PI * opt.speed.start_hz, opt.offset.0, opt.offset.1)?;
     let na = rotor.n_axes();
@@ -152,8 +162,10 @@ pub fn run(
         current_saturated: false,
         amplitude: Vec::with_capacity(steps),
         steps,
-        substeps: n_sub,
+        substeps: n_free,
+        substeps_contact: n_contact,
         inner_step_s: h,
+        diverged_at_s: None,
     };
     let names: Vec<String> = rotor.backups.iter().map(|b| b.name.clone()).collect();
     let mut open: Vec<Option<usize>> = vec![None; names.len()];
@@ -211,6 +223,12 @@ pub fn run(
             hist.currents.push(current.clone());
             hist.contact.push(contact);
         }
+        let n_sub = if n_contact > n_free && rotor.near_contact(&x, 0.5) {
+            n_contact
+        } else {
+            n_free
+        };
+        let h = t_s / n_sub as f64;
         for s in 0..n_sub {
             let t0 = t + s as f64 * h;
             let mut f = |tt: f64, xx: &[f64], dx: &mut [f64]| {
@@ -219,7 +237,8 @@ pub fn run(
             rk4_step_into(&mut f, t0, &mut x, h, &mut work);
         }
         if x.iter().any(|v| !v.is_finite()) {
-            return Err(SimError::Diverged { t: t + t_s });
+            out.diverged_at_s = Some(t + t_s);
+            break;
         }
         if k % 1000 == 0 {
             progress(k, steps);

@@ -34,6 +34,4 @@ pub enum SimError {
     Station(f64),
     #[error("{0}")]
     Invalid(String),
-    #[error("the simulation diverged (non-finite state) at t = {t} s")]
-    Diverged { t: f64 },
 }

@@ -168,6 +168,19 @@ impl NonlinearRotor {
         dx.copy_from_slice(&f);
     }
 
+    /// Whether any backup station is beyond `fraction` of its clearance.
+    pub fn near_contact(&self, x: &[f64], fraction: f64) -> bool {
+        if self.backups.is_empty() {
+            return false;
+        }
+        let y = self.model.output(x);
+        let yb = self.n_sensor_outputs + self.actuators.len();
+        self.backups
+            .iter()
+            .enumerate()
+            .any(|(b, bb)| y[yb + 2 * b].hypot(y[yb + 2 * b + 1]) > fraction * bb.clearance)
+    }
+
     /// The contact forces at state `x` (normal, per backup bearing).
     pub fn contact_at(&mut self, x: &[f64], current: &[f64]) -> &[f64] {
         self.forces(x, current, 0.0);

@@ -59,6 +59,8 @@ pub struct Summary {
     pub peaks: Vec<Peak>,
     pub passed_critical_speeds_hz: Vec<f64>,
     pub levitation: Option<Levitation>,
+    /// When the motion ran away (non-finite state), s; the run stopped there.
+    pub diverged_at_s: Option<f64>,
 }
 
 /// A rotor file ready to simulate: the control design, the nonlinear rotor, the chain.
@@ -70,8 +72,8 @@ pub struct Simulation {
     pub sensors: Vec<String>,
     pub ambs: Vec<String>,
     pub runup: SpeedProfile,
-    /// Fastest motion retained (Hz), for the inner step.
-    pub fastest_hz: f64,
+    /// Fastest free motion and fastest contact motion retained (Hz), for the inner step.
+    pub fastest_hz: (f64, f64),
 }
 
 impl Simulation {
@@ -101,7 +103,7 @@ impl Simulation {
             })
             .fold(0.0, f64::max);
         Ok(Self {
-            fastest_hz: top.max(contact),
+            fastest_hz: (top, contact),
             rotor,
             chain,
             sensors: spec.sensors.iter().map(|s| s.name.clone()).collect(),
@@ -188,7 +190,7 @@ impl Simulation {
                 let (a, b) = (t.speed_hz, speed_at(t.time_s + t.duration_s));
                 a <= hi && b >= lo
             });
-            if (top >= hi || top >= c) && !hit {
+            if (top >= hi || top >= c) && !hit && r.diverged_at_s.is_none() {
                 passed.push(c);
             }
         }
@@ -207,6 +209,7 @@ impl Simulation {
             peaks,
             passed_critical_speeds_hz: passed,
             levitation: (opt.offset.0 != 0.0).then(|| levitation(opt, r)),
+            diverged_at_s: r.diverged_at_s,
         }
     }
 }

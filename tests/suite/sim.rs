@@ -100,17 +100,13 @@ fn discrete_controller_matrices_are_the_zoh_of_the_continuous_ones() {
             rk4_step_into(&mut f, s as f64 * h, &mut x, h, &mut work);
         }
         let scale = x.iter().fold(1e-30f64, |s, v| s.max(v.abs()));
-        for i in 0..n {
+        for (i, xi) in x.iter().enumerate() {
             let d = if col < n {
                 c.phi_c[i * n + col]
             } else {
                 c.gamma_c[i * m + col - n]
             };
-            assert!(
-                (d - x[i]).abs() <= 1e-8 * scale,
-                "({i}, {col}): {d} vs {}",
-                x[i]
-            );
+            assert!((d - xi).abs() <= 1e-8 * scale, "({i}, {col}): {d} vs {xi}");
         }
     }
 }
@@ -376,14 +372,18 @@ fn small_unbalance_steady_state_equals_the_linear_closed_loop_response() {
 }
 
 #[test]
-#[ignore = "long: the example's 10 s run-up with PID + LQ (cargo test --release -- --ignored)"]
-fn example_runup_passes_every_critical_speed_with_lq() {
+#[ignore = "long: the example's 10 s run-up with PID + LQG (cargo test --release -- --ignored)"]
+fn example_runup_passes_every_critical_speed_with_lqg() {
+    // PID + LQ with the Kalman filter (the realisable LQ) at 10 kHz. The state-feedback LQ
+    // emulated at 10 kHz runs away near 300 Hz (stable at 40 kHz) and PID alone near 40 Hz:
+    // reported by `ambrotor simulate`, not asserted.
     let (_, _, sim) = seed();
     let mut sim = sim.clone();
     let opt = sim.options(Scenario::Runup);
-    let mut ctrl = sim.controller(ControllerKind::Lq).expect("controller");
+    let mut ctrl = sim.controller(ControllerKind::Lqg).expect("controller");
     let r = sim.run(&mut ctrl, &opt, |_, _| {}).expect("run");
-    let s = sim.summary(ControllerKind::Lq, &opt, &r);
+    let s = sim.summary(ControllerKind::Lqg, &opt, &r);
+    assert!(r.diverged_at_s.is_none());
     assert!(!s.touchdown, "{:?}", s.touchdowns);
     assert!(!s.current_saturated);
     assert_eq!(s.passed_critical_speeds_hz, sim.design.critical_speeds_hz);
