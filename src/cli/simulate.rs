@@ -6,7 +6,9 @@
 
 use super::common::{load, wrote, Output};
 use ambrotor::report::{write_csv, Figure, Panel, Series, Style, BLACK_INDEX};
-use ambrotor::sim::{ControllerKind, RunOptions, RunResult, Scenario, SignalChain, Simulation};
+use ambrotor::sim::{
+    ControllerKind, History, RunOptions, RunResult, Scenario, SignalChain, Simulation,
+};
 use anyhow::{bail, Result};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -45,7 +47,7 @@ pub struct Args {
     /// Duration, s (default: 0.5 levitation, 2 unbalance, the ramp for a run-up).
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Keep every N-th controller sample in the CSV histories.
+    /// Keep every N-th controller sample in the CSV histories (the plots use every sample).
     #[arg(long, default_value_t = 10)]
     pub decimate: usize,
     #[command(flatten)]
@@ -79,7 +81,7 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(d) = args.duration {
         opt.duration_s = d;
     }
-    opt.record_every = args.decimate.max(1);
+    opt.record_every = 1;
     let mut doc = serde_json::Map::new();
     let mut runs = Vec::new();
     for kind in kinds(args.controller) {
@@ -164,10 +166,22 @@ pub fn run(args: &Args) -> Result<()> {
     }
     args.output.print("simulate", &doc, &t)?;
     if let Some(dir) = args.output.dir()? {
-        let files = outputs(&sim, &runs, dir, args.scenario)?;
+        let files = outputs(&sim, &runs, dir, args.scenario, args.decimate.max(1))?;
         wrote(&files);
     }
     Ok(())
+}
+
+/// Every `every`-th sample of a history.
+fn decimated(h: &History, every: usize) -> History {
+    let pick = |v: &[Vec<f64>]| v.iter().step_by(every).cloned().collect();
+    History {
+        time: h.time.iter().step_by(every).copied().collect(),
+        speed_hz: h.speed_hz.iter().step_by(every).copied().collect(),
+        sensors: pick(&h.sensors),
+        currents: pick(&h.currents),
+        contact: pick(&h.contact),
+    }
 }
 
 /// Largest amplitude of sensor `s` in speed bins of `width` Hz.
@@ -188,11 +202,12 @@ fn outputs(
     runs: &[(ControllerKind, RunResult)],
     dir: &Path,
     which: Which,
+    every: usize,
 ) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     let crit = &sim.design.critical_speeds_hz;
     for (kind, r) in runs {
-        let h = &r.history;
+        let h = &decimated(&r.history, every);
         let mut headers = vec!["time_s".to_string(), "speed_hz".to_string()];
         let mut cols = vec![h.time.clone(), h.speed_hz.clone()];
         for (s, name) in sim.sensors.iter().enumerate() {
@@ -283,7 +298,7 @@ fn outputs(
     }
     let mut fig = Figure::new("current commands against the amplifier limit");
     for (kind, r) in runs {
-        let h = &r.history;
+        let h = &decimated(&r.history, 10);
         let mut panel = Panel::new(
             "Time [s]",
             format!("{} current [A]", kind.name().to_uppercase()),
@@ -314,7 +329,7 @@ fn outputs(
     }
     files.extend(fig.save(&dir.join("currents"))?);
     if let Some((_, r)) = runs.first() {
-        let h = &r.history;
+        let h = &decimated(&r.history, 10);
         let fig = Figure::new("speed").panel(
             Panel::new("Time [s]", "Speed [Hz]")
                 .series(Series::new("speed", h.time.clone(), h.speed_hz.clone()))
