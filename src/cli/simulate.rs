@@ -237,10 +237,26 @@ fn outputs(
             sim.chain.sample_rate_hz
         ));
         for (s, name) in sim.sensors.iter().enumerate() {
-            let mut panel = Panel::new("Speed [Hz]", format!("amplitude at {name} [m]"));
+            // Log scale: a run that ran away and one that stayed within microns, side by side.
+            let mut panel = Panel::new("Speed [Hz]", format!("amplitude at {name} [m]")).log_y();
+            let mut top = 0.0f64;
             for (i, (kind, r)) in runs.iter().enumerate() {
                 let (x, y) = envelope(r, s, 1.0);
+                top = x.iter().copied().fold(top, f64::max);
                 panel = panel.series(Series::new(kind.name().to_uppercase(), x, y).color(i));
+            }
+            if let Some(c) = sim
+                .rotor
+                .backups
+                .iter()
+                .map(|b| b.clearance)
+                .reduce(f64::min)
+            {
+                panel = panel.series(
+                    Series::new("backup clearance", vec![0.0, top], vec![c, c])
+                        .style(Style::Dashed)
+                        .color(BLACK_INDEX),
+                );
             }
             for c in crit {
                 panel = panel.vline(*c, format!("{c:.0} Hz"));

@@ -69,6 +69,9 @@ pub struct RunOptions {
     pub speed: SpeedProfile,
     /// Initial offset of the rotor centre (m).
     pub offset: (f64, f64),
+    /// Lift-off: the position reference of every sensor signal falls linearly from the initial
+    /// offset to the centre over this time (s); 0 asks for the centre at once (a step).
+    pub lift_ramp_s: f64,
     /// Keep every `record_every`-th sample in the history (1: all).
     pub record_every: usize,
     /// Inner RK4 steps per sample (None: from the fastest motion, module doc), the same with
@@ -174,8 +177,14 @@ pub fn run(
         let t = k as f64 * t_s;
         rotor.sensors(&x, &mut y);
         let speed_hz = x[5] / (2.0 * PI);
+        let left = if opt.lift_ramp_s > 0.0 {
+            (1.0 - t / opt.lift_ramp_s).max(0.0)
+        } else {
+            0.0
+        };
         for (a, &s) in sensor_of.iter().enumerate() {
-            axis_y[a] = y[s];
+            let r = if s % 2 == 0 { opt.offset.0 } else { opt.offset.1 };
+            axis_y[a] = y[s] - left * r;
         }
         if ctrl.needs_plant_state() {
             rotor.radial_state(&x, &mut radial);

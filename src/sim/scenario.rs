@@ -1,9 +1,10 @@
 //! The three runs of a rotor file and what is read from them:
 //!
 //! - *levitation*: from rest, the centre offset by the backup clearance (resting on the backup
-//!   bearings), to the centre at zero speed; rise time (10 % → 90 % of the travel of the first
-//!   sensor's radial displacement), overshoot (largest excursion past the centre over the start
-//!   offset, along the offset), peak current;
+//!   bearings), to the centre at zero speed, the position reference falling linearly to the
+//!   centre in 50 ms (a step would saturate the amplifiers); rise time (10 % → 90 % of the
+//!   travel of the first sensor's radial displacement), overshoot (largest excursion past the
+//!   centre over the start offset, along the offset), peak current;
 //! - *unbalance*: constant speed;
 //! - *run-up*: the `[runup]` ramp to `end_hz` (default 1.15 × the highest critical speed).
 //!
@@ -143,6 +144,7 @@ impl Simulation {
             duration_s,
             speed,
             offset: (offset, 0.0),
+            lift_ramp_s: if offset != 0.0 { 0.05 } else { 0.0 },
             record_every: 10,
             substeps: None,
         }

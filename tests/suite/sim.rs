@@ -322,6 +322,7 @@ fn small_unbalance_steady_state_equals_the_linear_closed_loop_response() {
         duration_s: 0.5,
         speed: SpeedProfile::constant(speed_hz),
         offset: (0.0, 0.0),
+        lift_ramp_s: 0.0,
         record_every: 1,
         substeps: None,
     };

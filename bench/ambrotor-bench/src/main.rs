@@ -5,6 +5,7 @@
 //! ambrotor-bench campbell --model FILE.toml --repeat N --speed-min-hz F --speed-max-hz F --n-speeds S --modes K --min-freq-hz F
 //! ambrotor-bench frf      --model FILE.toml --repeat N --speed-hz F --freq-min-hz F --freq-max-hz F --n-freq F --input-z Z --output-z Z
 //! ambrotor-bench care     --model FILE.json --repeat N
+//! ambrotor-bench runup    --model FILE.toml --repeat N [--tables EXTRA.toml] [--controller pid|lq|lqg]
 //! ```
 //!
 //! Each prints one JSON object on stdout: one untimed warm-up call, then N calls timed with
@@ -88,9 +89,20 @@ enum Case {
         #[command(flatten)]
         common: Common,
     },
+    /// The run-up of `ambrotor simulate ROTOR runup` (nonlinear multibody EROM, nonlinear AMBs,
+    /// discrete controller at 10 kHz), one controller.
+    Runup {
+        #[command(flatten)]
+        common: Common,
+        /// Extra tables appended to the rotor file (backup bearings, unbalance, [runup]).
+        #[arg(long)]
+        tables: Option<String>,
+        #[arg(long, default_value = "lqg")]
+        controller: String,
+    },
 }
 
-const CASES: [&str; 4] = ["modal", "campbell", "frf", "care"];
+const CASES: [&str; 5] = ["modal", "campbell", "frf", "care", "runup"];
 /// Exit status of a case the library cannot run yet (the harness lists it as "not run").
 
 fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
@@ -264,6 +276,45 @@ fn care(common: &Common) -> Result<Output> {
     })
 }
 
+fn runup(common: &Common, tables: &Option<String>, controller: &str) -> Result<Output> {
+    use ambrotor::sim::{ControllerKind, Scenario, SignalChain, Simulation};
+    let mut text = std::fs::read_to_string(&common.model)
+        .with_context(|| format!("reading {}", common.model))?;
+    if let Some(t) = tables {
+        text += "\n";
+        text += &std::fs::read_to_string(t).with_context(|| format!("reading {t}"))?;
+    }
+    let spec = ambrotor::input::parse_rotor(&text, &common.model)?;
+    let model = FeModel::new(&spec);
+    let mut sim = Simulation::new(&spec, &model, SignalChain::default())?;
+    let kind = match controller {
+        "pid" => ControllerKind::Pid,
+        "lq" => ControllerKind::Lq,
+        "lqg" => ControllerKind::Lqg,
+        other => bail!("unknown controller {other}"),
+    };
+    let opt = sim.options(Scenario::Runup);
+    let mut ctrl = sim.controller(kind)?;
+    let (r, times) = timed(common.repeat, || Ok(sim.run(&mut ctrl, &opt, |_, _| {})?))?;
+    let s = sim.summary(kind, &opt, &r);
+    Ok(Output {
+        times,
+        result: json!({
+            "touchdown": s.touchdown,
+            "current_saturated": s.current_saturated,
+            "max_displacement_m": s.max_displacement_m,
+            "passed_critical_speeds_hz": s.passed_critical_speeds_hz,
+            "diverged_at_s": s.diverged_at_s,
+        }),
+        method: format!(
+            "timed: ambrotor::sim::Simulation::run, {} controller at 10 kHz, {} samples, RK4 {}/{} steps per sample (free/near contact)",
+            controller, r.steps, r.substeps, r.substeps_contact
+        ),
+        excluded: "first call, reading the file, the control design (closedloop::design and the gain schedule)",
+        info: json!({"duration_s": opt.duration_s, "steps": r.steps, "inner_step_s": r.inner_step_s}),
+    })
+}
+
 fn run(case: &Case) -> Result<(Output, &'static str)> {
     Ok(match case {
         Case::Modal {
@@ -318,6 +369,11 @@ fn run(case: &Case) -> Result<(Output, &'static str)> {
             "frf",
         ),
         Case::Care { common } => (care(common)?, "care"),
+        Case::Runup {
+            common,
+            tables,
+            controller,
+        } => (runup(common, tables, controller)?, "runup"),
     })
 }
 
