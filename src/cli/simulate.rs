@@ -287,6 +287,29 @@ fn outputs(
         if !crit.is_empty() {
             files.extend(fig.save(&dir.join("runup_orbits"))?);
         }
+    } else if which == Which::Levitation {
+        let clearance = sim
+            .rotor
+            .backups
+            .iter()
+            .map(|b| b.clearance)
+            .reduce(f64::min);
+        let mut fig = Figure::new("lift-off: displacement at the sensors along the start offset");
+        for (s, name) in sim.sensors.iter().enumerate() {
+            let mut panel = Panel::new("Time [s]", format!("x at {name} [m]"));
+            for (i, (kind, r)) in runs.iter().enumerate() {
+                let h = &r.history;
+                let x = h.sensors.iter().map(|y| y[2 * s]).collect();
+                panel = panel
+                    .series(Series::new(kind.name().to_uppercase(), h.time.clone(), x).color(i));
+            }
+            if let Some(c) = clearance {
+                // A run that ran away leaves the plot: the clearance bounds what matters.
+                panel = panel.y_range(-2.0 * c, 2.0 * c);
+            }
+            fig = fig.panel(panel);
+        }
+        files.extend(fig.save(&dir.join("levitation"))?);
     } else {
         let mut fig = Figure::new("orbits at the sensors (last 0.1 s)");
         for (s, name) in sim.sensors.iter().enumerate() {
@@ -295,7 +318,7 @@ fn outputs(
                 let h = &r.history;
                 let t_end = h.time.last().copied().unwrap_or(0.0);
                 let sel: Vec<usize> = (0..h.time.len())
-                    .filter(|&k| which == Which::Levitation || h.time[k] >= t_end - 0.1)
+                    .filter(|&k| h.time[k] >= t_end - 0.1)
                     .collect();
                 let x = sel.iter().map(|&k| h.sensors[k][2 * s]).collect();
                 let y = sel.iter().map(|&k| h.sensors[k][2 * s + 1]).collect();
@@ -303,14 +326,7 @@ fn outputs(
             }
             fig = fig.panel(panel);
         }
-        files.extend(fig.save(&dir.join(format!(
-            "{}_orbits",
-            if which == Which::Levitation {
-                "levitation"
-            } else {
-                "unbalance"
-            }
-        )))?);
+        files.extend(fig.save(&dir.join("unbalance_orbits"))?);
     }
     let mut fig = Figure::new("current commands against the amplifier limit");
     for (kind, r) in runs {

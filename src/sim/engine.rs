@@ -183,11 +183,19 @@ pub fn run(
             0.0
         };
         for (a, &s) in sensor_of.iter().enumerate() {
-            let r = if s % 2 == 0 { opt.offset.0 } else { opt.offset.1 };
+            let r = if s % 2 == 0 {
+                opt.offset.0
+            } else {
+                opt.offset.1
+            };
             axis_y[a] = y[s] - left * r;
         }
         if ctrl.needs_plant_state() {
+            // The same reference on the rigid translations x_A, y_A of the measured state.
             rotor.radial_state(&x, &mut radial);
+            let p = 2 + rotor.model.n_modes();
+            radial[0] -= left * opt.offset.0;
+            radial[p] -= left * opt.offset.1;
         }
         ctrl.step(&axis_y, speed_hz, &radial, &mut current);
         for (a, c) in current.iter_mut().enumerate() {

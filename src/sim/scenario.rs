@@ -201,10 +201,18 @@ impl Simulation {
             .chunks(2)
             .map(|p| p.iter().copied().fold(0.0, f64::max))
             .collect();
+        // A levitation starts resting on the backup bearings: the contacts while the reference
+        // is still lifting (t < lift_ramp_s) are the lift-off, not touchdowns.
+        let touchdowns: Vec<Touchdown> = r
+            .touchdowns
+            .iter()
+            .filter(|t| opt.offset == (0.0, 0.0) || t.time_s >= opt.lift_ramp_s)
+            .cloned()
+            .collect();
         Summary {
             controller: kind,
-            touchdown: !r.touchdowns.is_empty(),
-            touchdowns: r.touchdowns.clone(),
+            touchdown: !touchdowns.is_empty(),
+            touchdowns,
             max_displacement_m: r.max_displacement_m.clone(),
             max_current_a,
             current_saturated: r.current_saturated,
