@@ -113,29 +113,11 @@ fn discrete_controller_matrices_are_the_zoh_of_the_continuous_ones() {
 
 /// A free-free steel shaft with one backup bearing at its middle, without AMBs.
 fn drop_rotor(stiffness: f64, damping: f64) -> (RotorSpec, Erom) {
-    let text = r#"
-[[material]]
-name = "steel"
-density = 7850.0
-youngs_modulus = 2.1e11
-poisson_ratio = 0.3
-
-[[shaft]]
-length = 0.6
-outer_diameter = 0.04
-material = "steel"
-elements = 20
-
-[erom]
-modes = 2
-stations = [0.0, 0.15, 0.3, 0.45, 0.6]
-
-[[backup_bearing]]
-z = 0.3
-clearance = 1.0e-4
-"#;
-    let text = format!("{text}stiffness = {stiffness}\ndamping = {damping}\nfriction = 0.0\n");
-    let spec = parse_rotor(&text, "drop.toml").expect("valid");
+    let extra = format!(
+        "[erom]\nmodes = 2\nstations = [0.0, 0.15, 0.3, 0.45, 0.6]\n\n[[backup_bearing]]\nz = 0.3\n\
+         clearance = 1.0e-4\nstiffness = {stiffness}\ndamping = {damping}\nfriction = 0.0\n"
+    );
+    let spec = crate::common::shaft(0.6, 0.04, 20, "", &extra);
     let model = FeModel::new(&spec);
     let erom = Erom::identify(&spec, &model).expect("erom");
     (spec, erom)
