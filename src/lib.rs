@@ -18,6 +18,7 @@
 pub mod closedloop;
 pub mod control;
 pub mod erom;
+pub mod export;
 pub mod fe;
 pub mod input;
 pub mod linalg;
@@ -25,6 +26,7 @@ pub mod modal;
 pub mod multibody;
 pub mod plant;
 pub mod report;
+pub mod sim;
 pub mod standards;
 pub mod statespace;
 pub mod study;

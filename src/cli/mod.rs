@@ -4,12 +4,14 @@ mod campbell;
 mod common;
 mod design;
 mod erom;
+mod export;
 mod frf;
 mod import_ross;
 mod info;
 mod modes;
 mod page;
 mod report;
+mod simulate;
 mod statespace;
 mod thrust;
 
@@ -46,6 +48,10 @@ enum Command {
     Report(report::Args),
     /// Convert a rotor saved by ROSS 3.x (`Rotor.save`) into an ambrotor rotor file.
     ImportRoss(import_ross::Args),
+    /// Time simulation: levitation, unbalance response or run-up under the digital controller.
+    Simulate(simulate::Args),
+    /// The digital controllers as JSON matrices and portable C99 (controller.h, controller.c).
+    ExportController(export::Args),
 }
 
 pub fn run() -> ExitCode {
@@ -61,6 +67,8 @@ pub fn run() -> ExitCode {
         Command::Frf(a) => frf::run(&a),
         Command::Thrust(a) => thrust::run(&a),
         Command::ImportRoss(a) => import_ross::run(&a),
+        Command::Simulate(a) => simulate::run(&a),
+        Command::ExportController(a) => export::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

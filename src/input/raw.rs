@@ -29,6 +29,11 @@ pub(crate) struct RawFile {
     pub controller: Option<RawController>,
     pub thrust: Option<S<RawThrust>>,
     pub operating: Option<S<super::operating::RawOperating>>,
+    #[serde(default)]
+    pub backup_bearing: Vec<S<super::sim::RawBackupBearing>>,
+    #[serde(default)]
+    pub unbalance: Vec<S<super::sim::RawUnbalance>>,
+    pub runup: Option<S<super::sim::RawRunup>>,
 }
 
 #[derive(Debug, Deserialize)]

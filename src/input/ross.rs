@@ -435,6 +435,7 @@ impl Ross<'_> {
             thrust: None,
             operating: None,
             orientation: Default::default(),
+            sim: Default::default(),
         })
     }
 

@@ -386,6 +386,8 @@ pub struct RotorSpec {
     pub operating: Option<super::OperatingRange>,
     /// `[rotor] orientation`.
     pub orientation: super::Orientation,
+    /// `[[backup_bearing]]`, `[[unbalance]]`, `[runup]` (time simulation, `sim.rs`).
+    pub sim: super::sim::SimSpec,
 }
 
 impl RotorSpec {

@@ -22,6 +22,7 @@ mod linalg_care;
 mod mesh_convergence;
 mod multibody;
 mod ross_import;
+mod sim;
 mod standards;
 mod statespace_algebra;
 mod statespace_freqresp;

@@ -46,6 +46,8 @@ pub enum DesignError {
     Care(#[from] CareError),
     #[error(transparent)]
     Modal(#[from] ModalError),
+    #[error("{0}")]
+    Invalid(String),
 }
 
 /// Closed-loop behaviour at one speed.

@@ -17,7 +17,7 @@ use parts::{amb, check_unique_names, disk, material};
 type R<T> = Result<T, RotorFileError>;
 
 pub(super) struct Checker<'a> {
-    loc: Locator<'a>,
+    pub(super) loc: Locator<'a>,
 }
 
 impl Checker<'_> {
@@ -66,7 +66,7 @@ impl Checker<'_> {
     }
 
     /// A station z must lie on the rotor, `0 ≤ z ≤ L` (to 1e-9 L).
-    fn station(&self, v: &S<f64>, key: &str, length: f64) -> R<f64> {
+    pub(super) fn station(&self, v: &S<f64>, key: &str, length: f64) -> R<f64> {
         let z = self.finite(v, key)?;
         let tol = 1e-9 * length;
         if z < -tol || z > length + tol {
@@ -243,7 +243,9 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
     let thrust = controller::thrust(&c, &raw)?;
     let operating = super::operating::operating(&c, raw.operating.as_ref())?;
     let orientation = super::operating::orientation(&c, raw.rotor.as_ref())?;
+    let sim = super::sim::simulation(&c, &raw, length)?;
     Ok(RotorSpec {
+        sim,
         operating,
         orientation,
         thrust,
