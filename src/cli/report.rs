@@ -81,6 +81,6 @@ pub fn run(args: &Args) -> Result<()> {
             },
         })?;
     }
-    wrote(&[page::write(&args.rotor, &spec, &args.out)?]);
+    wrote(&[page::write(&args.rotor, spec, &args.out)?]);
     Ok(())
 }

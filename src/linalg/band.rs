@@ -100,10 +100,10 @@ impl SymBand {
             for i in 0..self.n {
                 let row = &self.data[i * (self.kd + 1)..(i + 1) * (self.kd + 1)];
                 yc[i] += row[0] * xc[i];
-                for k in 1..=self.kd.min(i) {
+                for (k, &a) in row.iter().enumerate().take(self.kd.min(i) + 1).skip(1) {
                     let j = i - k;
-                    yc[i] += row[k] * xc[j];
-                    yc[j] += row[k] * xc[i];
+                    yc[i] += a * xc[j];
+                    yc[j] += a * xc[i];
                 }
             }
         }

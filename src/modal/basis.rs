@@ -119,7 +119,7 @@ impl ScaledPencil {
                 // Bisect the lowest eigenvalue between lam·2 − τ and −τ for the message.
                 let (mut lo, mut hi) = (2.0 * lam.min(-tau) - tau, -tau);
                 for _ in 0..40 {
-                    if !self.count_below(lo).is_some_and(|c| c > 0) {
+                    if self.count_below(lo).is_none_or(|c| c == 0) {
                         break;
                     }
                     lo *= 4.0;
