@@ -63,6 +63,9 @@ pub fn load(path: &Path) -> Result<(RotorSpec, FeModel)> {
         eprintln!("warning: {}: {w}", path.display());
     }
     let model = FeModel::new(&spec);
+    for w in model.accuracy_warnings() {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     Ok((spec, model))
 }
 

@@ -34,7 +34,7 @@ pub fn run(args: &Args) -> Result<()> {
     let lin = LinearErom::new(&erom);
     let mut free = model.clone();
     free.bearings.clear();
-    let pm = PlaneModes::new(&free)?;
+    let pm = PlaneModes::lowest(&free, 2 + erom.n_modes())?;
     let fe: Vec<f64> = (0..erom.n_modes())
         .map(|r| pm.omega[2 + r] / (2.0 * std::f64::consts::PI))
         .collect();

@@ -266,7 +266,7 @@ impl Erom {
             warnings.push("the supports of the rotor file are left out: the EROM is identified from the free-free modes".into());
             free.bearings.clear();
         }
-        let pm = PlaneModes::new(&free)?;
+        let pm = PlaneModes::lowest(&free, 2 + n)?;
         if pm.rigid != 2 {
             return Err(EromError::NotFree(pm.rigid));
         }

@@ -1,6 +1,7 @@
 //! Finite elements of the rotor: Timoshenko beams, rigid disks, linear supports, and the harmonic
 //! response (receptance) of the assembled model.
 
+mod accuracy;
 mod beam;
 mod harmonic;
 mod mesh;

@@ -303,3 +303,83 @@ fn partial_equals_dense() {
         }
     }
 }
+
+/// A mesh fine enough for round-off to matter is named in a warning (issue 9, item 3): the
+/// 2000-element beam (measured error 2.6e-5 on its first mode) is, the 200-element one (1.6e-9)
+/// is not.
+#[test]
+fn round_off_warning_names_the_section() {
+    let fine = model_of(&shaft(L, D, 2000, EB, ""));
+    let w = fine.accuracy_warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("shaft[0]: elements of 0.500 mm"),
+        "{}",
+        w[0]
+    );
+    assert!(model_of(&shaft(L, D, 200, EB, ""))
+        .accuracy_warnings()
+        .is_empty());
+}
+
+/// The example rotor with every section's element count multiplied by 10: the EROM (Table 1),
+/// the plant and the design figures change by less than 1e-4 relative (issue 9).
+#[test]
+fn example_rotor_refined_tenfold() {
+    use ambrotor::closedloop::design;
+    use ambrotor::erom::Erom;
+    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    let mut fine = String::new();
+    for line in text.lines() {
+        match line.trim_start().strip_prefix("elements = ") {
+            Some(n) => {
+                let n: usize = n.trim().parse().unwrap();
+                fine.push_str(&format!("elements = {}\n", 10 * n));
+            }
+            None => {
+                fine.push_str(line);
+                fine.push('\n');
+            }
+        }
+    }
+    let specs = [
+        ambrotor::input::parse_rotor(&text, "seed.toml").unwrap(),
+        ambrotor::input::parse_rotor(&fine, "seed10.toml").unwrap(),
+    ];
+    let models: Vec<_> = specs.iter().map(model_of).collect();
+    assert!(models[1].elements.len() > 8 * models[0].elements.len());
+    let rel = |a: f64, b: f64, scale: f64| (a - b).abs() / scale;
+    let eroms: Vec<Erom> = (0..2)
+        .map(|i| Erom::identify(&specs[i], &models[i]).unwrap())
+        .collect();
+    let total = models[0].mass_properties();
+    for (a, b) in eroms[0].elements.iter().zip(&eroms[1].elements) {
+        assert!(rel(a.mass, b.mass, total.mass) < 1e-4, "{} mass", a.name);
+        assert!(
+            rel(a.inertia_x, b.inertia_x, total.diametral_inertia) < 1e-4,
+            "{} inertia",
+            a.name
+        );
+    }
+    for (a, b) in eroms[0].modes.iter().zip(&eroms[1].modes) {
+        assert!(rel(a.omega, b.omega, a.omega) < 1e-4, "EROM mode");
+    }
+    let speeds: Vec<f64> = (0..=20).map(|i| 20.0 * i as f64).collect();
+    let d: Vec<_> = (0..2)
+        .map(|i| design(&specs[i], &models[i], &speeds).unwrap())
+        .collect();
+    for (a, b) in d[0].critical_speeds_hz.iter().zip(&d[1].critical_speeds_hz) {
+        assert!(rel(*a, *b, *a) < 1e-4, "critical speed {a} vs {b}");
+    }
+    for (a, b) in d[0].rigid_modes_hz.iter().zip(&d[1].rigid_modes_hz) {
+        assert!(rel(*a, *b, *a) < 1e-4, "rigid mode {a} vs {b}");
+    }
+    for (a, b) in d[0].pids.iter().zip(&d[1].pids) {
+        assert!(
+            rel(a.gain, b.gain, a.gain) < 1e-4,
+            "PID gain {} vs {}",
+            a.gain,
+            b.gain
+        );
+    }
+}

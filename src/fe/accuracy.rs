@@ -1,0 +1,57 @@
+//! Where round-off, not the mesh, limits the accuracy of the frequencies: elements so short
+//! against the rotor that the stiffness entries of one element (`~EI/ℓ³`) dwarf what a smooth
+//! mode stores (`~EI/L³`).
+//!
+//! A rounding of relative size `ε` in every element matrix breaks the rigid-body null space of
+//! each element by `ε EI/ℓ³`; summed over the `L/ℓ` elements of a smooth mode, against its strain
+//! energy `~500 EI/L³` (the first free-free mode), it shifts `ω²` by about `ε (L/ℓ)⁴ / 500`.
+//! Measured on the uniform free-free Euler-Bernoulli beam (the worst case: shear softens the
+//! element stiffness): 2.6e-5 at 2000 elements, 1.9e-4 at 5000, against the estimate's 1.6e-5
+//! and 6e-4 (for `ω`, half of it). A section whose estimate exceeds 1e-6 is named in a warning.
+
+use super::model::FeModel;
+
+/// Estimated relative error of the lowest frequencies above which a section is named.
+pub const WARN_ABOVE: f64 = 1e-6;
+
+impl FeModel {
+    /// One warning per shaft section whose elements are short enough for round-off to cost
+    /// more than [`WARN_ABOVE`] in the lowest frequencies.
+    pub fn accuracy_warnings(&self) -> Vec<String> {
+        let length = self.mesh.nodes.last().copied().unwrap_or(0.0) - self.mesh.nodes[0];
+        let mut out = Vec::new();
+        let sections = self
+            .mesh
+            .element_section
+            .iter()
+            .copied()
+            .max()
+            .map_or(0, |s| s + 1);
+        for s in 0..sections {
+            let els: Vec<_> = self
+                .elements
+                .iter()
+                .zip(&self.mesh.element_section)
+                .filter(|(_, &es)| es == s)
+                .map(|(e, _)| e)
+                .collect();
+            let Some(shortest) = els.iter().map(|e| e.length).reduce(f64::min) else {
+                continue;
+            };
+            let ratio = length / shortest;
+            let estimate = 0.5 * f64::EPSILON * ratio.powi(4) / 500.0;
+            if estimate > WARN_ABOVE {
+                let d = els[0].outer_diameter;
+                out.push(format!(
+                    "shaft[{s}]: elements of {:.3} mm ({:.0}× shorter than the diameter, 1/{:.0} \
+                     of the rotor): round-off may cost ~{estimate:.0e} relative in the lowest \
+                     frequencies; fewer elements give a more accurate answer",
+                    shortest * 1e3,
+                    d / shortest,
+                    ratio
+                ));
+            }
+        }
+        out
+    }
+}
