@@ -250,8 +250,8 @@ impl NativeRotor {
             "pid": speed_points(&d.campbell_pid), "lq": speed_points(&d.campbell_lq),
             "lqg": speed_points(&d.campbell_lqg), "reductions": d.reductions,
             "responses": d.responses, "sensitivity_pid": d.sensitivity_pid,
-            "sensitivity_lq": d.sensitivity_lq, "weight_met": d.weight_met,
-            "lq_weight_search": d.weight_search,
+            "sensitivity_lq": d.sensitivity_lq, "weight_met": d.weight.met,
+            "lq_weight_search": d.weight.search,
         })
         .to_string())
     }

@@ -158,14 +158,17 @@ fn iterate(p: &ScaledPencil, count: usize, q: usize) -> Result<(Vec<f64>, Mat<f6
         // The vectors converge as the square root of the values: check them on their own, by
         // the M̃-norm of the change of each (sign-aligned) unit vector.
         let vectors = values && {
-            let d = Mat::from_fn(n, count, |i, j| {
-                let s = if (0..n).map(|k| x[(k, j)] * px[(k, j)]).sum::<f64>() < 0.0 {
-                    -1.0
-                } else {
-                    1.0
-                };
-                x[(i, j)] - s * px[(i, j)]
-            });
+            let sign: Vec<f64> = (0..count)
+                .map(|j| {
+                    let dot: f64 = (0..n).map(|k| x[(k, j)] * px[(k, j)]).sum();
+                    if dot < 0.0 {
+                        -1.0
+                    } else {
+                        1.0
+                    }
+                })
+                .collect();
+            let d = Mat::from_fn(n, count, |i, j| x[(i, j)] - sign[j] * px[(i, j)]);
             let md = p.m.mul(&d);
             (rigid..count)
                 .all(|j| (0..n).map(|k| d[(k, j)] * md[(k, j)]).sum::<f64>() <= VTOL * VTOL)
