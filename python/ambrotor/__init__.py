@@ -366,6 +366,24 @@ class Rotor:
             sensitivity_lq=np.array(d["sensitivity_lq"]), weight_met=d["weight_met"], raw=d,
         )
 
+    def simulate(
+        self,
+        scenario: str,
+        controller: str = "all",
+        speed_hz: Optional[float] = None,
+        sample_rate_hz: float = 10000.0,
+    ) -> dict:
+        """Time simulation on the nonlinear rotor and AMBs under the digital controller.
+
+        ``scenario``: ``"levitation"``, ``"unbalance"`` (needs ``speed_hz``) or ``"runup"``;
+        ``controller``: ``"pid"``, ``"lq"``, ``"lqg"`` or ``"all"``. Returns the dictionary of
+        ``ambrotor simulate --json``: one summary per controller (``touchdown``, ``touchdowns``,
+        ``max_displacement_m``, ``max_current_a``, ``current_saturated``, ``peaks``,
+        ``passed_critical_speeds_hz``, ...), and ``sample_rate_hz``, ``duration_s``, ``steps``.
+        """
+        kinds = ["pid", "lq", "lqg"] if controller == "all" else [controller]
+        return json.loads(self._native.simulate(scenario, kinds, speed_hz, float(sample_rate_hz)))
+
     def __repr__(self) -> str:
         i = self.info()
         return f"<ambrotor.Rotor {i.name!r}: {i.length_m:.4g} m, {i.mass_kg:.4g} kg, {i.elements} elements>"

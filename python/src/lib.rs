@@ -68,6 +68,58 @@ fn lib_design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<De
     design(spec, model, speeds_hz).map_err(|e| e.to_string())
 }
 
+/// One time simulation per controller (the library's `Summary`, as `ambrotor simulate --json`).
+fn lib_simulate(
+    spec: &RotorSpec,
+    model: &FeModel,
+    scenario: &str,
+    speed_hz: Option<f64>,
+    controllers: &[String],
+    sample_rate_hz: f64,
+) -> Result<Value, String> {
+    use ambrotor::sim::{ControllerKind, Scenario, SignalChain, Simulation};
+    let scenario = match (scenario, speed_hz) {
+        ("levitation", _) => Scenario::Levitation,
+        ("runup", _) => Scenario::Runup,
+        ("unbalance", Some(s)) if s.is_finite() && s >= 0.0 => Scenario::Unbalance { speed_hz: s },
+        ("unbalance", _) => return Err("unbalance needs speed_hz ≥ 0".into()),
+        (other, _) => {
+            return Err(format!(
+                "unknown scenario {other:?} (levitation, unbalance, runup)"
+            ))
+        }
+    };
+    let mut sim =
+        Simulation::new(spec, model, SignalChain { sample_rate_hz }).map_err(|e| e.to_string())?;
+    let opt = sim.options(scenario);
+    let mut doc = serde_json::Map::new();
+    for c in controllers {
+        let kind = match c.as_str() {
+            "pid" => ControllerKind::Pid,
+            "lq" => ControllerKind::Lq,
+            "lqg" => ControllerKind::Lqg,
+            other => return Err(format!("unknown controller {other:?} (pid, lq, lqg)")),
+        };
+        let mut ctrl = sim.controller(kind).map_err(|e| e.to_string())?;
+        let r = sim
+            .run(&mut ctrl, &opt, |_, _| {})
+            .map_err(|e| e.to_string())?;
+        let summary = sim.summary(kind, &opt, &r);
+        doc.insert(
+            c.clone(),
+            serde_json::to_value(&summary).map_err(|e| e.to_string())?,
+        );
+        doc.insert("steps".into(), json!(r.steps));
+    }
+    doc.insert("sample_rate_hz".into(), json!(sample_rate_hz));
+    doc.insert("duration_s".into(), json!(opt.duration_s));
+    doc.insert(
+        "critical_speeds_hz".into(),
+        json!(sim.design.critical_speeds_hz),
+    );
+    Ok(Value::Object(doc))
+}
+
 /// A rotor: the validated description and its FE model.
 #[pyclass(module = "ambrotor._native", frozen)]
 struct NativeRotor {
@@ -238,6 +290,30 @@ impl NativeRotor {
             json!({"frequency_hz": frequencies_hz, "re": re, "im": im, "speed_hz": speed_hz})
                 .to_string(),
         )
+    }
+
+    #[pyo3(signature = (scenario, controllers, speed_hz = None, sample_rate_hz = 10000.0))]
+    fn simulate(
+        &self,
+        py: Python<'_>,
+        scenario: String,
+        controllers: Vec<String>,
+        speed_hz: Option<f64>,
+        sample_rate_hz: f64,
+    ) -> PyResult<String> {
+        let v = py
+            .allow_threads(|| {
+                lib_simulate(
+                    &self.spec,
+                    &self.model,
+                    &scenario,
+                    speed_hz,
+                    &controllers,
+                    sample_rate_hz,
+                )
+            })
+            .map_err(fail)?;
+        Ok(v.to_string())
     }
 
     fn design(&self, py: Python<'_>, speeds_hz: Vec<f64>) -> PyResult<String> {

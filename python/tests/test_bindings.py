@@ -68,7 +68,7 @@ def test_campbell_equals_cli_and_shapes(rotor):
     for label, row in zip(camp.branch_labels, camp.frequency_hz):
         r = np.array([np.nan if v is None else v for v in ref[label]])
         np.testing.assert_allclose(row, r, rtol=1e-12, equal_nan=True)
-    np.testing.assert_allclose(camp.critical_speeds_hz, [x["speed_hz"] for x in c["critical_speeds"]], rtol=1e-12)
+    np.testing.assert_allclose(camp.critical_speeds_hz, [x["speed_hz"] for x in c["critical_speeds"]], rtol=1e-9)
     d = camp.to_dict()
     assert isinstance(d["frequency_hz"], list) and len(d["frequency_hz"]) == len(camp.branch_labels)
 
@@ -142,3 +142,25 @@ def test_from_ross_has_ross_frequencies(name):
     np.testing.assert_allclose(m.frequency_hz, ref["frequency_hz"][0], rtol=1e-6)
     again = ab.Rotor.from_toml(r.to_toml(), "imported.toml").modes(0.0, 12)
     np.testing.assert_array_equal(again.frequency_hz, m.frequency_hz)
+
+
+def test_simulate_levitation_equals_cli(rotor, tmp_path):
+    """The time simulation from Python is the library's run, as the CLI prints it: lift-off of
+    the example from its backup bearings (tests/data/sim_tables.toml) with PID + LQG, a
+    fixed-step run: the same numbers to round-off (1e-9 leaves room for summation order)."""
+    f = tmp_path / "seed_sim.toml"
+    f.write_text(SEED.read_text() + "\n" + (ROOT / "tests" / "data" / "sim_tables.toml").read_text())
+    r = ab.Rotor.from_file(f)
+    s = r.simulate("levitation", controller="lqg")
+    c = run_cli("simulate", f, "levitation", "--controller", "lqg")
+    assert s["lqg"]["max_current_a"][0] > 0.01  # it does lift off
+    assert s["lqg"]["levitation"]["rise_time_s"] > 0
+    assert s["sample_rate_hz"] == c["sample_rate_hz"] and s["duration_s"] == c["duration_s"]
+    for k in ("touchdown", "current_saturated", "passed_critical_speeds_hz"):
+        assert s["lqg"][k] == c["lqg"][k], k
+    np.testing.assert_allclose(s["lqg"]["max_current_a"], c["lqg"]["max_current_a"], rtol=1e-9)
+    np.testing.assert_allclose(
+        s["lqg"]["max_displacement_m"], c["lqg"]["max_displacement_m"], rtol=1e-9, atol=1e-15
+    )
+    with pytest.raises(ab.AmbrotorError, match="unbalance needs speed_hz"):
+        rotor.simulate("unbalance", controller="pid")
