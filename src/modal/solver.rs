@@ -164,7 +164,6 @@ impl ReducedRotor {
             let sup = |r: usize, s: usize, damp: bool| {
                 plane_support(&|b| if damp { b.c[r][s] } else { b.k[r][s] })
             };
-            let iso = &kt - &ks;
             let block = |xx: Mat<f64>, xy: Mat<f64>, yx: Mat<f64>, yy: Mat<f64>| {
                 Mat::from_fn(2 * m, 2 * m, |i, j| {
                     let v = match (i < m, j < m) {
@@ -176,8 +175,9 @@ impl ReducedRotor {
                     c64::new(v, 0.0)
                 })
             };
-            let kx = &kt - &iso + sup(0, 0, false);
-            let ky = &kt - &iso + sup(1, 1, false);
+            // Shaft part plus each plane's own support stiffness.
+            let kx = &ks + sup(0, 0, false);
+            let ky = &ks + sup(1, 1, false);
             let k = block(kx, sup(0, 1, false), sup(1, 0, false), ky);
             let c = block(
                 sup(0, 0, true),
@@ -283,6 +283,41 @@ impl ReducedRotor {
         });
         let eig = a.eigen().map_err(|_| ModalError::NoConvergence)?;
         let (vals, vecs) = (eig.S(), eig.U());
+        Ok(self.classify(
+            speed,
+            shapes,
+            2 * d,
+            |e| vals[e],
+            |e| (0..d).map(|i| vecs[(i, e)] / s[i]).collect(),
+        ))
+    }
+
+    fn solve_conservative(
+        &self,
+        cons: &Conservative,
+        speed: f64,
+        shapes: bool,
+    ) -> Result<SpeedModes, ModalError> {
+        let roots = cons.roots(speed)?;
+        Ok(self.classify(
+            speed,
+            shapes,
+            roots.len(),
+            |e| c64::new(0.0, roots[e].omega),
+            |e| roots[e].eta.clone(),
+        ))
+    }
+
+    /// Sorts the `n` roots `λ_e` into zero roots, overdamped roots and oscillating modes (one per
+    /// conjugate pair in the real form), lowest first; `eta(e)` gives the modal coordinates.
+    fn classify(
+        &self,
+        speed: f64,
+        shapes: bool,
+        n: usize,
+        lam: impl Fn(usize) -> c64,
+        eta: impl Fn(usize) -> Vec<c64>,
+    ) -> SpeedModes {
         let zero_tol = self.zero_tolerance();
         // A complex-plane root stands for two real roots (x and y); a real-form root for one.
         let weight = if self.isotropic { 2 } else { 1 };
@@ -292,57 +327,25 @@ impl ReducedRotor {
             zero_eigenvalues: 0,
             overdamped: 0,
         };
-        for e in 0..2 * d {
-            let lam = vals[e];
-            if lam.norm() < zero_tol {
+        for e in 0..n {
+            let l = lam(e);
+            if l.norm() < zero_tol {
                 out.zero_eigenvalues += weight;
                 continue;
             }
-            if lam.im.abs() <= 1e-9 * lam.norm() {
+            if l.im.abs() <= 1e-9 * l.norm() {
                 out.overdamped += weight;
                 continue;
             }
-            let backward_root = self.isotropic && lam.im < 0.0;
-            if !self.isotropic && lam.im < 0.0 {
+            if !self.isotropic && l.im < 0.0 {
                 continue; // the conjugate of a kept root
             }
-            let eta: Vec<c64> = (0..d).map(|i| vecs[(i, e)] / s[i]).collect();
-            out.modes.push(self.mode(lam, &eta, backward_root, shapes));
+            let backward_root = self.isotropic && l.im < 0.0;
+            out.modes.push(self.mode(l, &eta(e), backward_root, shapes));
         }
         out.modes
             .sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-        Ok(out)
-    }
-
-    fn solve_conservative(
-        &self,
-        cons: &Conservative,
-        speed: f64,
-        shapes: bool,
-    ) -> Result<SpeedModes, ModalError> {
-        let zero_tol = self.zero_tolerance();
-        let weight = if self.isotropic { 2 } else { 1 };
-        let mut out = SpeedModes {
-            speed_rad_s: speed,
-            modes: Vec::new(),
-            zero_eigenvalues: 0,
-            overdamped: 0,
-        };
-        for root in cons.roots(speed)? {
-            if root.omega.abs() < zero_tol {
-                out.zero_eigenvalues += weight;
-                continue;
-            }
-            if !self.isotropic && root.omega < 0.0 {
-                continue; // the conjugate of a kept root
-            }
-            let lam = c64::new(0.0, root.omega);
-            out.modes
-                .push(self.mode(lam, &root.eta, root.omega < 0.0, shapes));
-        }
-        out.modes
-            .sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-        Ok(out)
+        out
     }
 
     /// Forward and backward circular parts `Σ|X ± iY|²` over the nodes' translations.
