@@ -4,7 +4,8 @@
 //!
 //! ```text
 //! input (rotor file) → fe (finite elements) → modal (modes, Campbell)
-//!   → erom → multibody → plant → control → closedloop (with its analyses) → study → report
+//!   → erom → multibody → plant → control → closedloop (with its analyses)
+//!   → sim (time simulation) → export (digital controller as JSON and C) → study → report
 //! ```
 //!
 //! `statespace` (named linear systems) is used from `plant` on; `study` runs the chain once per
@@ -12,8 +13,9 @@
 //! `standards` (stability margins, ISO 14839-3, API 617) judges curves and loop evaluators
 //! handed to it; it uses `input` only for the operating range.
 //!
-//! `linalg` holds numerical kernels (balancing, matrix exponential, Lyapunov and Riccati solvers)
-//! that faer does not provide; every other module may use it, it uses none of them.
+//! `linalg` holds numerical kernels (balancing, matrix exponential, Lyapunov and Riccati solvers,
+//! banded LDLᵀ, rank-checked least squares, checked dense solves) that faer does not provide;
+//! every other module may use it, it uses none of them.
 
 pub mod closedloop;
 pub mod control;

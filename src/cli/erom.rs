@@ -2,7 +2,6 @@
 
 use super::common::{load, rows, wrote, Output};
 use ambrotor::erom::{Erom, LinearErom, RigidElement};
-use ambrotor::modal::PlaneModes;
 use ambrotor::report::{format_table, write_csv_rows, Cell, Figure, Panel, Series, Style};
 use anyhow::Result;
 use serde_json::json;
@@ -19,12 +18,12 @@ pub struct Args {
 fn row(e: &RigidElement) -> Vec<Cell> {
     vec![
         Cell::Text(e.name.clone()),
-        Cell::Float(e.z),
-        Cell::Float(e.distance),
-        Cell::Float(e.mass),
-        Cell::Float(e.inertia_x),
-        Cell::Float(e.inertia_y),
-        Cell::Float(e.inertia_z),
+        Cell::Float(e.z_m),
+        Cell::Float(e.distance_m),
+        Cell::Float(e.mass_kg),
+        Cell::Float(e.inertia_x_kg_m2),
+        Cell::Float(e.inertia_y_kg_m2),
+        Cell::Float(e.inertia_z_kg_m2),
     ]
 }
 
@@ -32,11 +31,11 @@ pub fn run(args: &Args) -> Result<()> {
     let (spec, model) = load(&args.rotor)?;
     let erom = Erom::identify(&spec, &model)?;
     let lin = LinearErom::new(&erom);
-    let mut free = model.clone();
-    free.bearings.clear();
-    let pm = PlaneModes::lowest(&free, 2 + erom.n_modes())?;
-    let fe: Vec<f64> = (0..erom.n_modes())
-        .map(|r| pm.omega[2 + r] / (2.0 * std::f64::consts::PI))
+    // The retained FE modes are the free-free ones the EROM was identified from.
+    let fe: Vec<f64> = erom
+        .modes
+        .iter()
+        .map(|m| m.omega_rad_s / (2.0 * std::f64::consts::PI))
         .collect();
     // Like with like: the FE modes are undamped, so the EROM column is the EROM without its
     // modal damping; the damped frequencies are shown beside it.
@@ -57,7 +56,7 @@ pub fn run(args: &Args) -> Result<()> {
         "residual": erom.residual,
         "residuals": erom.residuals.iter().map(|(n, r)| json!({"constraint": n, "relative_residual": r})).collect::<Vec<_>>(),
         "frequencies_hz": {"fe": fe, "erom": ef, "erom_damped": ed, "damping_ratio": erom.damping_ratio},
-        "modal_mass_kg": erom.modes.iter().map(|m| m.modal_mass).collect::<Vec<_>>(),
+        "modal_mass_kg": erom.modes.iter().map(|m| m.modal_mass_kg).collect::<Vec<_>>(),
         "spring_matrix_n_per_m": rows(erom.springs.as_ref()),
         "warnings": erom.warnings,
     });
@@ -141,14 +140,14 @@ pub fn run(args: &Args) -> Result<()> {
             &csv_rows,
         )?;
         written.push(p);
-        let z = free.mesh.nodes.clone();
+        let z = erom.mesh.nodes.clone();
         let mut panel = Panel::new("z [m]", "translation (normalised)");
         for (r, m) in erom.modes.iter().enumerate() {
             let u: Vec<f64> = (0..z.len()).map(|i| m.shape[2 * i]).collect();
             panel = panel.series(
                 Series::new(format!("FE mode {}: {:.1} Hz", r + 1, fe[r]), z.clone(), u).color(r),
             );
-            let zs: Vec<f64> = erom.elements.iter().map(|e| e.z).collect();
+            let zs: Vec<f64> = erom.elements.iter().map(|e| e.z_m).collect();
             panel = panel.series(
                 Series::new(format!("EROM stations, mode {}", r + 1), zs, m.u.clone())
                     .style(Style::Points)
@@ -156,7 +155,7 @@ pub fn run(args: &Args) -> Result<()> {
             );
         }
         for e in &erom.elements {
-            panel = panel.vline(e.z, e.name.clone());
+            panel = panel.vline(e.z_m, e.name.clone());
         }
         let fig = Figure::new(format!(
             "Free-free modes of {} and the EROM stations",
@@ -166,5 +165,9 @@ pub fn run(args: &Args) -> Result<()> {
         written.extend(fig.save(&dir.join("erom_modes"))?);
         wrote(&written);
     }
+    // Shown first (the table is the diagnosis), then refused as `design` refuses it: an EROM
+    // that does not reproduce the FE model is an error unless `[erom] max_frequency_error`
+    // lets it through.
+    erom.check_frequencies(spec.erom.max_frequency_error)?;
     Ok(())
 }

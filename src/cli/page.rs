@@ -74,18 +74,18 @@ fn fmt(v: f64) -> String {
 
 /// Table 1 in both frames: distance from the centre of gravity and from B5 (the paper's).
 fn table1(erom: &Erom) -> Block {
-    let b5 = erom.elements.iter().find(|e| e.name == "B5").map(|e| e.z);
+    let b5 = erom.elements.iter().find(|e| e.name == "B5").map(|e| e.z_m);
     let mut rows: Vec<Vec<String>> = Vec::new();
     for e in erom.elements.iter().chain(std::iter::once(&erom.reference)) {
-        let mut r = vec![e.name.clone(), fmt(e.z), fmt(e.distance)];
+        let mut r = vec![e.name.clone(), fmt(e.z_m), fmt(e.distance_m)];
         if let Some(z5) = b5 {
-            r.push(fmt(e.z - z5));
+            r.push(fmt(e.z_m - z5));
         }
         r.extend([
-            fmt(e.mass),
-            fmt(e.inertia_x),
-            fmt(e.inertia_y),
-            fmt(e.inertia_z),
+            fmt(e.mass_kg),
+            fmt(e.inertia_x_kg_m2),
+            fmt(e.inertia_y_kg_m2),
+            fmt(e.inertia_z_kg_m2),
         ]);
         rows.push(r);
     }

@@ -20,13 +20,15 @@
 //! exact one of minimum norm in scaled unknowns `m_j / (M/N)`, `J_j / (J/N)`, `P_j / (P/N)`
 //! (N elements): the smallest elements that satisfy the constraints, leaving most of the mass to
 //! the reference body, as Table 1 does. With fewer, least squares on rows scaled to unit norm,
-//! with the residual reported and a warning. Both by SVD (faer), which also detects a singular
-//! set: a rank-deficient constraint matrix.
-//!
-//! Reference body (eq. 2-3): `M_A = M − Σ m_j`, `J_A = J − Σ (J_j + m_j ℓ_j²) − M_A ℓ_A²`,
-//! `P_A = P − Σ P_j`, at `ℓ_A = −Σ m_j ℓ_j / M_A` (0 when the constraints hold).
-//! Springs (eq. 4): `k = Φ⁺ᵀ diag(μ ω²) Φ⁺` with Φ the station displacements of the modes.
+//! with the residual reported and a warning. Both by the rank-checked SVD of
+//! [`crate::linalg::lstsq`], which also detects a singular set: a rank-deficient constraint
+//! matrix. The rows, the reference body (eq. 2-3) and the springs (eq. 4) are built in
+//! [`super::constraints`]; this file finds the free-free modes at the stations and runs the
+//! stages.
 
+use super::constraints::{
+    mass_inertia_rows, polar_rows, reference_body, solve_rows, spring_matrix,
+};
 use super::stations::station_names;
 use crate::fe::{FeModel, MassProperties};
 use crate::input::RotorSpec;
@@ -76,24 +78,24 @@ pub enum EromError {
 pub struct RigidElement {
     pub name: String,
     /// Station above the bottom end, m.
-    pub z: f64,
+    pub z_m: f64,
     /// Distance from the rotor's centre of gravity, `z − z_G`, m.
-    pub distance: f64,
-    pub mass: f64,
+    pub distance_m: f64,
+    pub mass_kg: f64,
     /// Diametral inertias about the X and Y axes (equal), kg m².
-    pub inertia_x: f64,
-    pub inertia_y: f64,
+    pub inertia_x_kg_m2: f64,
+    pub inertia_y_kg_m2: f64,
     /// Polar inertia about the spin axis Z, kg m².
-    pub inertia_z: f64,
+    pub inertia_z_kg_m2: f64,
 }
 
 /// A retained elastic mode, normalised to a largest translation of 1.
 #[derive(Clone, Debug)]
 pub struct EromMode {
-    /// rad/s
-    pub omega: f64,
+    /// Undamped natural frequency, rad/s.
+    pub omega_rad_s: f64,
     /// `φᵀ M_p φ`, kg.
-    pub modal_mass: f64,
+    pub modal_mass_kg: f64,
     /// Translations and slopes at the element stations.
     pub u: Vec<f64>,
     pub s: Vec<f64>,
@@ -122,77 +124,6 @@ pub struct Erom {
     pub damping_ratio: f64,
     /// The FE model's mesh, for displacements at any z.
     pub mesh: crate::fe::Mesh,
-}
-
-struct Solved {
-    x: Vec<f64>,
-    residuals: Vec<f64>,
-    overdetermined: bool,
-}
-
-/// Solves `C x = d` exactly with minimum norm (underdetermined) or by least squares, by SVD.
-fn solve(c: &Mat<f64>, d: &[f64], what: &'static str, hint: &str) -> Result<Solved, EromError> {
-    let (rows, cols) = (c.nrows(), c.ncols());
-    // Rows scaled to unit norm: relative residuals, well-balanced least squares.
-    let norms: Vec<f64> = (0..rows)
-        .map(|i| {
-            (0..cols)
-                .map(|j| c[(i, j)].powi(2))
-                .sum::<f64>()
-                .sqrt()
-                .max(1e-300)
-        })
-        .collect();
-    let cs = Mat::from_fn(rows, cols, |i, j| c[(i, j)] / norms[i]);
-    let ds: Vec<f64> = d.iter().zip(&norms).map(|(v, n)| v / n).collect();
-    let svd = cs.thin_svd().map_err(|_| EromError::Singular {
-        what,
-        rank: 0,
-        needed: rows.min(cols),
-        ratio: 0.0,
-        hint: "the SVD did not converge".into(),
-    })?;
-    let sv = svd.S();
-    let k = rows.min(cols);
-    let smax = (0..k).map(|i| sv[i]).fold(0.0, f64::max);
-    let rank = (0..k).filter(|&i| sv[i] > 1e-10 * smax).count();
-    if rank < k {
-        let smin = (0..k).map(|i| sv[i]).fold(f64::INFINITY, f64::min);
-        return Err(EromError::Singular {
-            what,
-            rank,
-            needed: k,
-            ratio: smin / smax,
-            hint: hint.to_string(),
-        });
-    }
-    let (u, v) = (svd.U(), svd.V());
-    let mut x = vec![0.0; cols];
-    for i in 0..k {
-        let coef = (0..rows).map(|r| u[(r, i)] * ds[r]).sum::<f64>() / sv[i];
-        for (j, xj) in x.iter_mut().enumerate() {
-            *xj += coef * v[(j, i)];
-        }
-    }
-    let residuals = (0..rows)
-        .map(|i| {
-            let lhs: f64 = (0..cols).map(|j| c[(i, j)] * x[j]).sum();
-            let scale: f64 = (0..cols)
-                .map(|j| (c[(i, j)] * x[j]).abs())
-                .sum::<f64>()
-                .max(d[i].abs());
-            if scale > 0.0 {
-                (lhs - d[i]).abs() / scale
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    Ok(Solved {
-        x,
-        residuals,
-        overdetermined: rows > cols,
-    })
 }
 
 impl Erom {
@@ -229,7 +160,7 @@ impl Erom {
             .modes
             .iter()
             .zip(ef)
-            .map(|(m, e)| (m.omega / (2.0 * std::f64::consts::PI), e))
+            .map(|(m, e)| (m.omega_rad_s / (2.0 * std::f64::consts::PI), e))
             .collect())
     }
 
@@ -252,7 +183,9 @@ impl Erom {
         Ok(())
     }
 
-    /// Identifies the EROM with `n` elastic modes per plane and elements at `z` (each a node).
+    /// Identifies the EROM with `n` elastic modes per plane and elements at `z` (each a node):
+    /// free-free modes at the stations, then the (m, J) system, the polar inertias, the
+    /// reference body and the springs.
     pub fn identify_with(
         model: &FeModel,
         n: usize,
@@ -266,126 +199,17 @@ impl Erom {
             warnings.push("the supports of the rotor file are left out: the EROM is identified from the free-free modes".into());
             free.bearings.clear();
         }
-        let pm = PlaneModes::lowest(&free, 2 + n)?;
-        if pm.rigid != 2 {
-            return Err(EromError::NotFree(pm.rigid));
-        }
-        if pm.len() < 2 + n {
-            return Err(EromError::TooManyModes {
-                requested: n,
-                available: pm.len() - 2,
-            });
-        }
-        let length = free.mesh.nodes.last().copied().unwrap_or(0.0);
-        let mut sorted = z.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        for w in sorted.windows(2) {
-            if (w[1] - w[0]).abs() <= 1e-9 * length {
-                return Err(EromError::DuplicateStation(w[0], w[1]));
-            }
-        }
-        let nodes: Vec<usize> = z
-            .iter()
-            .map(|&zz| free.mesh.node_at(zz).ok_or(EromError::StationOutside(zz)))
-            .collect::<Result<_, _>>()?;
+        let modes = station_modes(&free, n, z)?;
         let target = free.mass_properties();
         let ell: Vec<f64> = z.iter().map(|v| v - target.cg_z).collect();
         let ne = z.len();
+        let hint = "stations may sit on nodes of a retained mode (zero displacement and slope), or be too few to tell the modes apart";
 
-        let modes: Vec<EromMode> = (0..n)
-            .map(|r| {
-                let col = pm.shapes.col(2 + r);
-                let (mut peak, mut sign) = (0.0f64, 1.0);
-                for i in 0..free.n_nodes() {
-                    if col[2 * i].abs() > peak {
-                        peak = col[2 * i].abs();
-                        sign = col[2 * i].signum();
-                    }
-                }
-                let scale = sign / peak;
-                let shape: Vec<f64> = col.iter().map(|v| v * scale).collect();
-                EromMode {
-                    omega: pm.omega[2 + r],
-                    modal_mass: scale * scale, // Φᵀ M Φ = 1 before scaling
-                    u: nodes.iter().map(|&i| shape[2 * i]).collect(),
-                    s: nodes.iter().map(|&i| shape[2 * i + 1]).collect(),
-                    shape,
-                }
-            })
-            .collect();
-
-        for (r, m) in modes.iter().enumerate() {
-            let reach = m.u.iter().chain(&m.s).fold(0.0f64, |a, v| a.max(v.abs()));
-            if reach < 1e-9 {
-                return Err(EromError::Singular {
-                    what: "mass and inertia",
-                    rank: 0,
-                    needed: 1,
-                    ratio: 0.0,
-                    hint: format!("every station sits on a node of mode {} (no displacement, no slope): it cannot be represented", r + 1),
-                });
-            }
-            if m.u.iter().fold(0.0f64, |a, v| a.max(v.abs())) < 1e-9 {
-                return Err(EromError::Singular {
-                    what: "mass and inertia",
-                    rank: 0,
-                    needed: 1,
-                    ratio: 0.0,
-                    hint: format!("every station sits on a translation node of mode {}: its momentum constraint is empty", r + 1),
-                });
-            }
-        }
         // (m, J) system.
-        let mut rows: Vec<(String, Vec<f64>, f64)> = Vec::new();
         let mref = target.mass / ne as f64;
         let jref = target.diametral_inertia / ne as f64;
-        let row = |f: &dyn Fn(usize) -> (f64, f64)| -> Vec<f64> {
-            let mut v = vec![0.0; 2 * ne];
-            for j in 0..ne {
-                let (a, b) = f(j);
-                v[j] = a * mref;
-                v[ne + j] = b * jref;
-            }
-            v
-        };
-        for (r, m) in modes.iter().enumerate() {
-            rows.push((
-                format!("kinetic energy of mode {}", r + 1),
-                row(&|j| (m.u[j].powi(2), m.s[j].powi(2))),
-                m.modal_mass,
-            ));
-        }
-        for r in 0..n {
-            for k in r + 1..n {
-                let (a, b) = (&modes[r], &modes[k]);
-                rows.push((
-                    format!("orthogonality of modes {} and {}", r + 1, k + 1),
-                    row(&|j| (a.u[j] * b.u[j], a.s[j] * b.s[j])),
-                    0.0,
-                ));
-            }
-        }
-        for (r, m) in modes.iter().enumerate() {
-            rows.push((
-                format!("momentum of mode {}", r + 1),
-                row(&|j| (m.u[j], 0.0)),
-                0.0,
-            ));
-            rows.push((
-                format!("angular momentum of mode {}", r + 1),
-                row(&|j| (ell[j] * m.u[j], m.s[j])),
-                0.0,
-            ));
-        }
-        rows.push((
-            "first moment about the CG".into(),
-            row(&|j| (ell[j], 0.0)),
-            0.0,
-        ));
-        let cmat = Mat::from_fn(rows.len(), 2 * ne, |i, j| rows[i].1[j]);
-        let d: Vec<f64> = rows.iter().map(|r| r.2).collect();
-        let hint = "stations may sit on nodes of a retained mode (zero displacement and slope), or be too few to tell the modes apart";
-        let mj = solve(&cmat, &d, "mass and inertia", hint)?;
+        let mut rows = mass_inertia_rows(&modes, &ell, mref, jref);
+        let mj = solve_rows(&rows, "mass and inertia", hint)?;
         if mj.overdetermined {
             warnings.push(format!(
                 "{} stations give {} unknowns for {} constraints: least-squares solution, constraints not met exactly",
@@ -394,30 +218,9 @@ impl Erom {
                 rows.len()
             ));
         }
-        let masses: Vec<f64> = (0..ne).map(|j| mj.x[j] * mref).collect();
-        let inertias: Vec<f64> = (0..ne).map(|j| mj.x[ne + j] * jref).collect();
 
-        // Polar inertias from gyroscopic agreement.
-        let mut tilt = vec![0.0; 2 * free.n_nodes()];
-        for i in 0..free.n_nodes() {
-            tilt[2 * i] = free.mesh.nodes[i] - target.cg_z;
-            tilt[2 * i + 1] = 1.0;
-        }
-        let mut basis: Vec<&[f64]> = vec![&tilt];
-        basis.extend(modes.iter().map(|m| m.shape.as_slice()));
-        let gyroscopic_fe = Mat::from_fn(n + 1, n + 1, |a, b| {
-            let (u, v) = (basis[a], basis[b]);
-            u.iter()
-                .enumerate()
-                .map(|(p, up)| {
-                    up * v
-                        .iter()
-                        .enumerate()
-                        .map(|(q, vq)| free.gp[(p, q)] * vq)
-                        .sum::<f64>()
-                })
-                .sum()
-        });
+        // Polar inertias from gyroscopic agreement with the FE model.
+        let gyroscopic_fe = modal_gyroscopic(&free, &modes, target.cg_z);
         // The polar inertia the FE model's gyroscopic matrix holds (the rigid tilt's
         // `tᵀ G t`): the mass polar inertia for a gyroscopic model, less (or none) without.
         let polar_total = if free.options.gyroscopic {
@@ -425,43 +228,24 @@ impl Erom {
         } else {
             gyroscopic_fe[(0, 0)]
         };
-        let pref = (polar_total / ne as f64).max(1e-300);
-        let mut prow: Vec<(String, Vec<f64>, f64)> = Vec::new();
-        for r in 0..n {
-            prow.push((
-                format!("gyroscopic coupling of tilt and mode {}", r + 1),
-                (0..ne).map(|j| modes[r].s[j] * pref).collect(),
-                gyroscopic_fe[(0, r + 1)],
-            ));
-            for k in r..n {
-                prow.push((
-                    format!("gyroscopic term of modes {} and {}", r + 1, k + 1),
-                    (0..ne)
-                        .map(|j| modes[r].s[j] * modes[k].s[j] * pref)
-                        .collect(),
-                    gyroscopic_fe[(r + 1, k + 1)],
-                ));
-            }
-        }
-        let polar = if polar_total > 0.0 {
-            let pmat = Mat::from_fn(prow.len(), ne, |i, j| prow[i].1[j]);
-            let pd: Vec<f64> = prow.iter().map(|r| r.2).collect();
-            let ps = solve(&pmat, &pd, "polar inertia", hint)?;
+        let mut all_res = mj.residuals.clone();
+        let polars = if polar_total > 0.0 {
+            let pref = polar_total / ne as f64;
+            let prow = polar_rows(&modes, &gyroscopic_fe, pref);
+            let ps = solve_rows(&prow, "polar inertia", hint)?;
             if ps.overdetermined {
                 warnings.push(format!(
                     "{ne} stations for {} gyroscopic constraints: least-squares polar inertias",
                     prow.len()
                 ));
             }
-            let mut res = mj.residuals.clone();
-            res.extend(ps.residuals);
+            all_res.extend(ps.residuals);
             rows.extend(prow);
-            (ps.x.iter().map(|v| v * pref).collect::<Vec<f64>>(), res)
+            ps.x.iter().map(|v| v * pref).collect::<Vec<f64>>()
         } else {
-            (vec![0.0; ne], mj.residuals.clone())
+            vec![0.0; ne]
         };
-        let (polars, all_res) = polar;
-        let residuals: Vec<(String, f64)> = rows.iter().map(|r| r.0.clone()).zip(all_res).collect();
+        let residuals: Vec<(String, f64)> = rows.into_iter().map(|r| r.name).zip(all_res).collect();
         let residual = residuals.iter().map(|r| r.1).fold(0.0, f64::max);
 
         let elements: Vec<RigidElement> = (0..ne)
@@ -470,41 +254,15 @@ impl Erom {
                     .get(j)
                     .cloned()
                     .unwrap_or_else(|| format!("B{}", j + 1)),
-                z: z[j],
-                distance: ell[j],
-                mass: masses[j],
-                inertia_x: inertias[j],
-                inertia_y: inertias[j],
-                inertia_z: polars[j],
+                z_m: z[j],
+                distance_m: ell[j],
+                mass_kg: mj.x[j] * mref,
+                inertia_x_kg_m2: mj.x[ne + j] * jref,
+                inertia_y_kg_m2: mj.x[ne + j] * jref,
+                inertia_z_kg_m2: polars[j],
             })
             .collect();
-        let ma = target.mass - masses.iter().sum::<f64>();
-        let la = -masses.iter().zip(&ell).map(|(m, l)| m * l).sum::<f64>() / ma;
-        let ja = target.diametral_inertia
-            - (0..ne)
-                .map(|j| inertias[j] + masses[j] * ell[j].powi(2))
-                .sum::<f64>()
-            - ma * la * la;
-        let reference = RigidElement {
-            name: "A".into(),
-            z: target.cg_z + la,
-            distance: la,
-            mass: ma,
-            inertia_x: ja,
-            inertia_y: ja,
-            inertia_z: polar_total - polars.iter().sum::<f64>(),
-        };
-        // The reference body carries the rigid motion: its mass and diametral inertia must be
-        // positive (its polar inertia only balances the gyroscopic constraints and may be of
-        // either sign).
-        for (what, value, unit) in [
-            ("mass", reference.mass, "kg"),
-            ("diametral inertia", reference.inertia_x, "kg m²"),
-        ] {
-            if value.is_nan() || value <= 0.0 {
-                return Err(EromError::NonPhysical { what, value, unit });
-            }
-        }
+        let reference = reference_body(&target, polar_total, &elements)?;
         let springs = spring_matrix(&modes)?;
         Ok(Self {
             rotor: model.name.clone(),
@@ -528,66 +286,83 @@ impl Erom {
     }
 }
 
-/// Eq. 4: `k = Φ⁺ᵀ diag(μ ω²) Φ⁺`, Φ (stations × modes) the station displacements.
-fn spring_matrix(modes: &[EromMode]) -> Result<Mat<f64>, EromError> {
-    let ne = modes.first().map_or(0, |m| m.u.len());
-    let phi = Mat::from_fn(ne, modes.len(), |j, r| modes[r].u[j]);
-    let failed = || EromError::Singular {
-        what: "spring (eq. 4)",
-        rank: 0,
-        needed: modes.len().min(ne),
-        ratio: 0.0,
-        hint: "the SVD of the station mode shapes failed (not finite, or no convergence)".into(),
-    };
-    if (0..ne).any(|j| (0..modes.len()).any(|r| !phi[(j, r)].is_finite())) {
-        return Err(failed());
+/// The `n` lowest free-free elastic modes of `free` at the stations `z`, each normalised to a
+/// largest translation of 1; refused when a station is off the rotor or doubled, or when the
+/// stations cannot see a mode.
+fn station_modes(free: &FeModel, n: usize, z: &[f64]) -> Result<Vec<EromMode>, EromError> {
+    let pm = PlaneModes::lowest(free, 2 + n)?;
+    if pm.rigid != 2 {
+        return Err(EromError::NotFree(pm.rigid));
     }
-    let pinv = match phi.thin_svd() {
-        Ok(svd) => {
-            let s = svd.S();
-            let k = modes.len().min(ne);
-            let smax = (0..k).map(|i| s[i]).fold(0.0, f64::max);
-            Mat::from_fn(modes.len(), ne, |r, j| {
-                (0..k)
-                    .filter(|&i| s[i] > 1e-12 * smax)
-                    .map(|i| svd.V()[(r, i)] * svd.U()[(j, i)] / s[i])
-                    .sum::<f64>()
-            })
+    if pm.len() < 2 + n {
+        return Err(EromError::TooManyModes {
+            requested: n,
+            available: pm.len() - 2,
+        });
+    }
+    let length = free.mesh.nodes.last().copied().unwrap_or(0.0);
+    let mut sorted = z.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    for w in sorted.windows(2) {
+        if (w[1] - w[0]).abs() <= 1e-9 * length {
+            return Err(EromError::DuplicateStation(w[0], w[1]));
         }
-        Err(_) => return Err(failed()),
-    };
-    let w: Vec<f64> = modes
+    }
+    let nodes: Vec<usize> = z
         .iter()
-        .map(|m| m.modal_mass * m.omega * m.omega)
+        .map(|&zz| free.mesh.node_at(zz).ok_or(EromError::StationOutside(zz)))
+        .collect::<Result<_, _>>()?;
+    let modes: Vec<EromMode> = (0..n)
+        .map(|r| {
+            let col = pm.shapes.col(2 + r);
+            let (mut peak, mut sign) = (0.0f64, 1.0);
+            for i in 0..free.n_nodes() {
+                if col[2 * i].abs() > peak {
+                    peak = col[2 * i].abs();
+                    sign = col[2 * i].signum();
+                }
+            }
+            let scale = sign / peak;
+            let shape: Vec<f64> = col.iter().map(|v| v * scale).collect();
+            EromMode {
+                omega_rad_s: pm.omega[2 + r],
+                modal_mass_kg: scale * scale, // Φᵀ M Φ = 1 before scaling
+                u: nodes.iter().map(|&i| shape[2 * i]).collect(),
+                s: nodes.iter().map(|&i| shape[2 * i + 1]).collect(),
+                shape,
+            }
+        })
         .collect();
-    Ok(Mat::from_fn(ne, ne, |a, b| {
-        (0..modes.len())
-            .map(|r| pinv[(r, a)] * w[r] * pinv[(r, b)])
-            .sum()
-    }))
+    for (r, m) in modes.iter().enumerate() {
+        let singular = |hint: String| EromError::Singular {
+            what: "mass and inertia",
+            rank: 0,
+            needed: 1,
+            ratio: 0.0,
+            hint,
+        };
+        let reach = m.u.iter().chain(&m.s).fold(0.0f64, |a, v| a.max(v.abs()));
+        if reach < 1e-9 {
+            return Err(singular(format!("every station sits on a node of mode {} (no displacement, no slope): it cannot be represented", r + 1)));
+        }
+        if m.u.iter().fold(0.0f64, |a, v| a.max(v.abs())) < 1e-9 {
+            return Err(singular(format!("every station sits on a translation node of mode {}: its momentum constraint is empty", r + 1)));
+        }
+    }
+    Ok(modes)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A failed SVD of the station shapes is an error; before, it silently gave a zero spring
-    /// matrix (a rotor without elastic stiffness).
-    #[test]
-    fn failed_spring_svd_is_an_error() {
-        let mode = |u: Vec<f64>| EromMode {
-            omega: 1000.0,
-            modal_mass: 1.0,
-            s: vec![0.0; u.len()],
-            shape: vec![],
-            u,
-        };
-        let ok = spring_matrix(&[mode(vec![1.0, -0.5])]).unwrap();
-        // One mode, two stations: k = Φ⁺ᵀ μω² Φ⁺ with Φ⁺ = Φᵀ / |Φ|², k₀₀ = 1e6 / 1.25².
-        assert!((ok[(0, 0)] / (1e6 / 1.5625) - 1.0).abs() < 1e-12);
-        assert!(matches!(
-            spring_matrix(&[mode(vec![f64::NAN, 1.0])]),
-            Err(EromError::Singular { .. })
-        ));
+/// The FE modal gyroscopic matrix per unit speed `g = Φᵀ G_p Φ` in `(β, q_1..q_n)`, Φ the
+/// rigid tilt about the CG (at `cg_z`) and the modes' plane shapes.
+fn modal_gyroscopic(free: &FeModel, modes: &[EromMode], cg_z: f64) -> Mat<f64> {
+    let mut tilt = vec![0.0; 2 * free.n_nodes()];
+    for i in 0..free.n_nodes() {
+        tilt[2 * i] = free.mesh.nodes[i] - cg_z;
+        tilt[2 * i + 1] = 1.0;
     }
+    let mut basis: Vec<&[f64]> = vec![&tilt];
+    basis.extend(modes.iter().map(|m| m.shape.as_slice()));
+    let n = basis.len();
+    let phi = Mat::from_fn(tilt.len(), n, |p, a| basis[a][p]);
+    phi.transpose() * free.gp.mul(&phi)
 }

@@ -54,26 +54,26 @@ impl LinearErom {
         let a = &erom.reference;
         let mut t_a = vec![0.0; p];
         t_a[0] = 1.0;
-        t_a[1] = a.distance;
+        t_a[1] = a.distance_m;
         let mut e_phi = vec![0.0; p];
         e_phi[1] = 1.0;
-        outer(&t_a, a.mass, &mut mp);
-        outer(&e_phi, a.inertia_x, &mut mp);
-        outer(&e_phi, a.inertia_z, &mut gp);
+        outer(&t_a, a.mass_kg, &mut mp);
+        outer(&e_phi, a.inertia_x_kg_m2, &mut mp);
+        outer(&e_phi, a.inertia_z_kg_m2, &mut gp);
         for (j, el) in erom.elements.iter().enumerate() {
-            let mut t = vec![1.0, el.distance];
+            let mut t = vec![1.0, el.distance_m];
             t.extend(erom.modes.iter().map(|m| m.u[j]));
             let mut b = vec![0.0, 1.0];
             b.extend(erom.modes.iter().map(|m| m.s[j]));
-            outer(&t, el.mass, &mut mp);
-            outer(&b, el.inertia_x, &mut mp);
-            outer(&b, el.inertia_z, &mut gp);
+            outer(&t, el.mass_kg, &mut mp);
+            outer(&b, el.inertia_x_kg_m2, &mut mp);
+            outer(&b, el.inertia_z_kg_m2, &mut gp);
         }
         let mut kp = Mat::<f64>::zeros(p, p);
         let mut dp = Mat::<f64>::zeros(p, p);
         for (r, m) in erom.modes.iter().enumerate() {
-            kp[(2 + r, 2 + r)] = m.modal_mass * m.omega * m.omega;
-            dp[(2 + r, 2 + r)] = 2.0 * erom.damping_ratio * m.modal_mass * m.omega;
+            kp[(2 + r, 2 + r)] = m.modal_mass_kg * m.omega_rad_s * m.omega_rad_s;
+            dp[(2 + r, 2 + r)] = 2.0 * erom.damping_ratio * m.modal_mass_kg * m.omega_rad_s;
         }
         let both = |x: &Mat<f64>| {
             Mat::from_fn(2 * p, 2 * p, |i, j| {
@@ -145,14 +145,15 @@ impl LinearErom {
         &self,
         omega_rad_s: f64,
     ) -> Result<Vec<(f64, crate::modal::Whirl)>, crate::modal::ModalError> {
+        use crate::linalg::dense::solve_nonsingular;
         use faer::c64;
-        use faer::linalg::solvers::Solve;
         let [mp, gp, kp, dp] = &self.plane;
         let p = mp.nrows();
-        let lu = mp.partial_piv_lu();
-        let minv_k = lu.solve(kp);
-        let minv_d = lu.solve(dp);
-        let minv_g = lu.solve(gp);
+        let minv = |rhs: &Mat<f64>| {
+            solve_nonsingular(mp.as_ref(), rhs.as_ref())
+                .ok_or(crate::modal::ModalError::MassNotPositive)
+        };
+        let (minv_k, minv_d, minv_g) = (minv(kp)?, minv(dp)?, minv(gp)?);
         let a = Mat::from_fn(2 * p, 2 * p, |i, j| match (i < p, j < p) {
             (true, true) => c64::new(0.0, 0.0),
             (true, false) => c64::new(if i == j - p { 1.0 } else { 0.0 }, 0.0),

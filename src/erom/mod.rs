@@ -13,6 +13,7 @@
 //! `identify` finds the element masses, diametral and polar inertias from the constraints of
 //! eq. 1 (plus gyroscopic agreement); `linear` assembles the linear model in `(x_A, β_A, q)`.
 
+mod constraints;
 mod identify;
 mod linear;
 mod stations;

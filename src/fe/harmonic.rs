@@ -58,18 +58,18 @@ pub enum HarmonicError {
     #[error("the {what} must be finite, got {value}")]
     NonFinite { what: &'static str, value: f64 },
     #[error(
-        "the dynamic stiffness is singular at ω = {omega} rad/s ({} Hz): an undamped resonance \
-         or an unsupported rigid-body motion at ω = 0",
-        .omega / (2.0 * std::f64::consts::PI)
+        "the dynamic stiffness is singular at ω = {omega_rad_s} rad/s ({} Hz): an undamped \
+         resonance or an unsupported rigid-body motion at ω = 0",
+        .omega_rad_s / (2.0 * std::f64::consts::PI)
     )]
-    Singular { omega: f64 },
+    Singular { omega_rad_s: f64 },
 }
 
 /// A receptance `H(ω)`, one complex value per excitation frequency.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Receptance {
     /// Excitation frequencies, rad/s.
-    pub omega: Vec<f64>,
+    pub omega_rad_s: Vec<f64>,
     /// `X_out / F_in` per frequency (m/N, rad/N, m/(N m) or rad/(N m) by the DOF kinds).
     pub values: Vec<c64>,
 }
@@ -119,12 +119,12 @@ fn bandwidth(mats: &[&Mat<f64>]) -> (usize, usize) {
 }
 
 impl DynamicStiffness {
-    /// The dynamic stiffness of `model` spinning at `speed` (rad/s).
-    pub fn new(model: &FeModel, speed: f64) -> Result<Self, HarmonicError> {
-        if !speed.is_finite() {
+    /// The dynamic stiffness of `model` spinning at `speed_rad_s`.
+    pub fn new(model: &FeModel, speed_rad_s: f64) -> Result<Self, HarmonicError> {
+        if !speed_rad_s.is_finite() {
             return Err(HarmonicError::NonFinite {
                 what: "speed",
-                value: speed,
+                value: speed_rad_s,
             });
         }
         let k = model.stiffness_matrix();
@@ -149,7 +149,7 @@ impl DynamicStiffness {
             ku,
             k: band(&|i, j| k[(i, j)]),
             m: band(&|i, j| m[(i, j)]),
-            b: band(&|i, j| c[(i, j)] + speed * g[(i, j)]),
+            b: band(&|i, j| c[(i, j)] + speed_rad_s * g[(i, j)]),
         })
     }
 
@@ -164,20 +164,23 @@ impl DynamicStiffness {
     }
 
     /// `D(ω)_ij` (zero outside the band).
-    pub fn entry(&self, omega: f64, i: usize, j: usize) -> c64 {
+    pub fn entry(&self, omega_rad_s: f64, i: usize, j: usize) -> c64 {
         if i + self.ku < j || j + self.kl < i {
             return c64::new(0.0, 0.0);
         }
         let p = j * (self.kl + self.ku + 1) + self.ku + i - j;
-        c64::new(self.k[p] - omega * omega * self.m[p], omega * self.b[p])
+        c64::new(
+            self.k[p] - omega_rad_s * omega_rad_s * self.m[p],
+            omega_rad_s * self.b[p],
+        )
     }
 
     /// Factors `D(ω)` into `lu` (reusing its storage).
-    pub fn factor_into(&self, omega: f64, lu: &mut BandLu) -> Result<(), HarmonicError> {
-        if !omega.is_finite() {
+    pub fn factor_into(&self, omega_rad_s: f64, lu: &mut BandLu) -> Result<(), HarmonicError> {
+        if !omega_rad_s.is_finite() {
             return Err(HarmonicError::NonFinite {
                 what: "excitation frequency",
-                value: omega,
+                value: omega_rad_s,
             });
         }
         let (n, kl, ku) = (self.n, self.kl, self.ku);
@@ -192,7 +195,7 @@ impl DynamicStiffness {
         lu.ipiv.resize(n, 0);
         lu.col_max.clear();
         lu.col_max.resize(n, 0.0);
-        let w2 = omega * omega;
+        let w2 = omega_rad_s * omega_rad_s;
         for j in 0..n {
             let src = j * rows;
             // The first `kl` rows of a column in `ab` are fill-in space for U.
@@ -201,20 +204,21 @@ impl DynamicStiffness {
             for r in 0..rows {
                 let v = c64::new(
                     self.k[src + r] - w2 * self.m[src + r],
-                    omega * self.b[src + r],
+                    omega_rad_s * self.b[src + r],
                 );
                 big = big.max(cabs1(v));
                 lu.ab[dst + r] = v;
             }
             lu.col_max[j] = big;
         }
-        lu.factor().map_err(|()| HarmonicError::Singular { omega })
+        lu.factor()
+            .map_err(|()| HarmonicError::Singular { omega_rad_s })
     }
 
     /// Factors `D(ω)`.
-    pub fn factor(&self, omega: f64) -> Result<BandLu, HarmonicError> {
+    pub fn factor(&self, omega_rad_s: f64) -> Result<BandLu, HarmonicError> {
         let mut lu = BandLu::default();
-        self.factor_into(omega, &mut lu)?;
+        self.factor_into(omega_rad_s, &mut lu)?;
         Ok(lu)
     }
 }
@@ -332,16 +336,16 @@ impl BandLu {
 }
 
 impl FeModel {
-    /// The receptance `X_out / F_in` of the full model at spin speed `speed` (rad/s), for each
-    /// excitation frequency in `omegas` (rad/s). See the module doc for the equation and solver.
+    /// The receptance `X_out / F_in` of the full model at spin speed `speed_rad_s`, for each
+    /// excitation frequency in `omegas_rad_s`. See the module doc for the equation and solver.
     pub fn receptance(
         &self,
-        speed: f64,
+        speed_rad_s: f64,
         input_dof: usize,
         output_dof: usize,
-        omegas: &[f64],
+        omegas_rad_s: &[f64],
     ) -> Result<Receptance, HarmonicError> {
-        let mut all = self.receptances(speed, input_dof, &[output_dof], omegas)?;
+        let mut all = self.receptances(speed_rad_s, input_dof, &[output_dof], omegas_rad_s)?;
         Ok(all.remove(0))
     }
 
@@ -349,10 +353,10 @@ impl FeModel {
     /// [`Receptance`] per entry of `output_dofs`, in order).
     pub fn receptances(
         &self,
-        speed: f64,
+        speed_rad_s: f64,
         input_dof: usize,
         output_dofs: &[usize],
-        omegas: &[f64],
+        omegas_rad_s: &[f64],
     ) -> Result<Vec<Receptance>, HarmonicError> {
         let n_dof = self.n_dof();
         for &d in std::iter::once(&input_dof).chain(output_dofs) {
@@ -360,14 +364,14 @@ impl FeModel {
                 return Err(HarmonicError::DofOutOfRange { dof: d, n_dof });
             }
         }
-        if let Some(&w) = omegas.iter().find(|w| !w.is_finite()) {
+        if let Some(&w) = omegas_rad_s.iter().find(|w| !w.is_finite()) {
             return Err(HarmonicError::NonFinite {
                 what: "excitation frequency",
                 value: w,
             });
         }
-        let dyn_k = DynamicStiffness::new(self, speed)?;
-        let solved: Vec<Result<Vec<c64>, HarmonicError>> = omegas
+        let dyn_k = DynamicStiffness::new(self, speed_rad_s)?;
+        let solved: Vec<Result<Vec<c64>, HarmonicError>> = omegas_rad_s
             .par_iter()
             .with_min_len(8)
             .map_init(
@@ -384,8 +388,8 @@ impl FeModel {
         let mut out: Vec<Receptance> = output_dofs
             .iter()
             .map(|_| Receptance {
-                omega: omegas.to_vec(),
-                values: Vec::with_capacity(omegas.len()),
+                omega_rad_s: omegas_rad_s.to_vec(),
+                values: Vec::with_capacity(omegas_rad_s.len()),
             })
             .collect();
         // The error of the lowest frequency that failed, whatever the thread schedule.

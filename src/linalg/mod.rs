@@ -7,6 +7,7 @@ pub mod dense;
 pub mod error;
 pub mod expm;
 pub mod jacobi;
+pub mod lstsq;
 pub mod lyapunov;
 
 pub use error::{CareError, LinalgError};

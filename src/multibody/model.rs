@@ -106,20 +106,20 @@ impl MultibodyModel {
         let outputs = outputs.iter().map(station).collect::<Result<Vec<_>, _>>()?;
         let a = &erom.reference;
         let mut bodies = vec![Body {
-            mass: a.mass,
-            diametral: a.inertia_x,
-            polar: a.inertia_z,
-            ell: a.distance,
+            mass: a.mass_kg,
+            diametral: a.inertia_x_kg_m2,
+            polar: a.inertia_z_kg_m2,
+            ell: a.distance_m,
             u: Vec::new(),
             s: Vec::new(),
         }];
         let mut body_names = vec![a.name.clone()];
         for (j, el) in erom.elements.iter().enumerate() {
             bodies.push(Body {
-                mass: el.mass,
-                diametral: el.inertia_x,
-                polar: el.inertia_z,
-                ell: el.distance,
+                mass: el.mass_kg,
+                diametral: el.inertia_x_kg_m2,
+                polar: el.inertia_z_kg_m2,
+                ell: el.distance_m,
                 u: erom.modes.iter().map(|m| m.u[j]).collect(),
                 s: erom.modes.iter().map(|m| m.s[j]).collect(),
             });
@@ -134,18 +134,23 @@ impl MultibodyModel {
                 check("EROM body parameter", *v)?;
             }
         }
-        if erom.elements.iter().any(|e| e.inertia_x != e.inertia_y) || a.inertia_x != a.inertia_y {
+        if erom
+            .elements
+            .iter()
+            .any(|e| e.inertia_x_kg_m2 != e.inertia_y_kg_m2)
+            || a.inertia_x_kg_m2 != a.inertia_y_kg_m2
+        {
             return Err(MultibodyError::NotAxisymmetric);
         }
         let stiffness: Vec<f64> = erom
             .modes
             .iter()
-            .map(|m| m.modal_mass * m.omega * m.omega)
+            .map(|m| m.modal_mass_kg * m.omega_rad_s * m.omega_rad_s)
             .collect();
         let damping = erom
             .modes
             .iter()
-            .map(|m| 2.0 * erom.damping_ratio * m.modal_mass * m.omega)
+            .map(|m| 2.0 * erom.damping_ratio * m.modal_mass_kg * m.omega_rad_s)
             .collect();
         for v in stiffness.iter().chain(&damping) {
             check("modal stiffness or damping", *v)?;
@@ -153,7 +158,7 @@ impl MultibodyModel {
         let lowest_omega = erom
             .modes
             .iter()
-            .map(|m| m.omega)
+            .map(|m| m.omega_rad_s)
             .fold(f64::INFINITY, f64::min);
         Ok(Self {
             bodies,

@@ -71,7 +71,7 @@ impl ControlDesign {
         step_hz: f64,
     ) -> Result<Self, DesignError> {
         let erom = Erom::identify(spec, model)?;
-        let f_max = erom.modes.iter().map(|m| m.omega).fold(0.0, f64::max) / (2.0 * PI);
+        let f_max = erom.modes.iter().map(|m| m.omega_rad_s).fold(0.0, f64::max) / (2.0 * PI);
         let top = top_hz.unwrap_or(1.05 * f_max).max(1.0);
         let speeds_hz: Vec<f64> = (0..=20).map(|i| top * i as f64 / 20.0).collect();
         let d = design(spec, model, &speeds_hz)?;
@@ -85,7 +85,11 @@ impl ControlDesign {
         let n = ((end / step_hz.max(1e-3)).ceil() as usize).max(1);
         let grid_hz: Vec<f64> = (0..=n).map(|i| end * i as f64 / n as f64).collect();
         let lin = LinearErom::new(&erom);
-        let modal: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+        let modal: Vec<(f64, f64)> = erom
+            .modes
+            .iter()
+            .map(|m| (m.modal_mass_kg, m.omega_rad_s))
+            .collect();
         let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
         let axes = axes(&plant0, spec)?;
         let aug0 = Augmented::new(&plant0, &axes, &d.filter, &d.pids)?;

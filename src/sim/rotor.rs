@@ -208,7 +208,7 @@ impl NonlinearRotor {
             .iter()
             .map(|m| {
                 let u: f64 = w.iter().map(|&(i, c)| c * m.shape[i]).sum();
-                u * u / m.modal_mass
+                u * u / m.modal_mass_kg
             })
             .sum();
         Some(1.0 / e.target.mass + l * l / e.target.diametral_inertia + modal)

@@ -72,7 +72,7 @@ fn constraints_hold_with_the_papers_nine_stations() {
         erom.residuals
     );
     assert_eq!(erom.elements[0].name, "B1");
-    assert!(erom.reference.distance.abs() < 1e-10, "A sits at the CG");
+    assert!(erom.reference.distance_m.abs() < 1e-10, "A sits at the CG");
 }
 
 /// Total mass, CG and rigid inertias of the assembled EROM equal the FE rotor's to 1e-10
@@ -93,7 +93,7 @@ fn rigid_properties_are_the_fe_rotors() {
     assert!(rel(g[(1, 1)], mp.polar_inertia) < 1e-10);
     // Modal masses and decoupling: M_p = diag(M, J, μ) to 1e-10.
     for r in 0..2 {
-        assert!(rel(m[(2 + r, 2 + r)], erom.modes[r].modal_mass) < 1e-10);
+        assert!(rel(m[(2 + r, 2 + r)], erom.modes[r].modal_mass_kg) < 1e-10);
         for c in 0..4 {
             if c != 2 + r {
                 assert!(m[(2 + r, c)].abs() < 1e-10 * m[(2 + r, 2 + r)].max(1.0));

@@ -37,6 +37,32 @@ fn erom_that_misses_the_fe_is_an_error() {
     let lenient = text.replace("[erom]\n", "[erom]\nmax_frequency_error = 10.0\n");
     let spec = parse_rotor(&lenient, "two_stations.toml").unwrap();
     assert!(Erom::identify_checked(&spec, &model).is_ok());
+    // The `erom` command shows the table (the diagnosis) and then exits non-zero; before, it
+    // exited 0 with a warning on stderr only.
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("two_stations.toml");
+    std::fs::write(&bad, &text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .arg("erom")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "exit 0: {stderr}");
+    assert!(stderr.contains("does not reproduce the FE"), "{stderr}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("Table 1"));
+    let ok = dir.path().join("lenient.toml");
+    std::fs::write(&ok, &lenient).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .arg("erom")
+        .arg(&ok)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // And the design says why it stops.
     let spec = parse_rotor(&text, "two_stations.toml").unwrap();
     let err = ambrotor::closedloop::design(&spec, &model, &[0.0]).unwrap_err();
@@ -85,8 +111,8 @@ fn non_gyroscopic_model_gives_a_non_gyroscopic_erom() {
     let fe_polar: f64 = (0..2 * n)
         .map(|p| t[p] * (0..2 * n).map(|q| model.gp[(p, q)] * t[q]).sum::<f64>())
         .sum();
-    let erom_polar: f64 =
-        erom.reference.inertia_z + erom.elements.iter().map(|e| e.inertia_z).sum::<f64>();
+    let erom_polar: f64 = erom.reference.inertia_z_kg_m2
+        + erom.elements.iter().map(|e| e.inertia_z_kg_m2).sum::<f64>();
     let full = model.mass_properties().polar_inertia;
     assert!(fe_polar < full, "{fe_polar} vs {full}");
     assert!(

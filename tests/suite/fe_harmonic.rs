@@ -111,7 +111,7 @@ fn banded_solve_matches_dense_lu() {
         f[(input, 0)] = c64::new(1.0, 0.0);
         let xd = d.partial_piv_lu().solve(&f);
         for (o, rec) in outs.iter().zip(&r) {
-            assert_eq!(rec.omega[k], w);
+            assert_eq!(rec.omega_rad_s[k], w);
             let e = rel(rec.values[k], xd[(*o, 0)]);
             assert!(e < 1e-10, "ω = {w}, DOF {o}: {e:e}");
         }
@@ -322,10 +322,10 @@ fn singular_dynamic_stiffness_names_the_frequency() {
     let i = dof(0, Dof::X);
     assert_eq!(
         m.receptance(0.0, i, i, &[100.0, 0.0, 200.0]),
-        Err(HarmonicError::Singular { omega: 0.0 })
+        Err(HarmonicError::Singular { omega_rad_s: 0.0 })
     );
     let msg = HarmonicError::Singular {
-        omega: 2.0 * PI * 10.0,
+        omega_rad_s: 2.0 * PI * 10.0,
     }
     .to_string();
     assert!(msg.contains("10 Hz"), "{msg}");
@@ -333,7 +333,7 @@ fn singular_dynamic_stiffness_names_the_frequency() {
     let w1 = modes.omega[modes.rigid];
     assert_eq!(
         m.receptance(0.0, i, i, &[w1]),
-        Err(HarmonicError::Singular { omega: w1 })
+        Err(HarmonicError::Singular { omega_rad_s: w1 })
     );
     let near = m.receptance(0.0, i, i, &[w1 * (1.0 + 1e-6)]).unwrap();
     assert!(

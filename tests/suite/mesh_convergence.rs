@@ -354,15 +354,26 @@ fn example_rotor_refined_tenfold() {
         .collect();
     let total = models[0].mass_properties();
     for (a, b) in eroms[0].elements.iter().zip(&eroms[1].elements) {
-        assert!(rel(a.mass, b.mass, total.mass) < 1e-4, "{} mass", a.name);
         assert!(
-            rel(a.inertia_x, b.inertia_x, total.diametral_inertia) < 1e-4,
+            rel(a.mass_kg, b.mass_kg, total.mass) < 1e-4,
+            "{} mass",
+            a.name
+        );
+        assert!(
+            rel(
+                a.inertia_x_kg_m2,
+                b.inertia_x_kg_m2,
+                total.diametral_inertia
+            ) < 1e-4,
             "{} inertia",
             a.name
         );
     }
     for (a, b) in eroms[0].modes.iter().zip(&eroms[1].modes) {
-        assert!(rel(a.omega, b.omega, a.omega) < 1e-4, "EROM mode");
+        assert!(
+            rel(a.omega_rad_s, b.omega_rad_s, a.omega_rad_s) < 1e-4,
+            "EROM mode"
+        );
     }
     let speeds: Vec<f64> = (0..=20).map(|i| 20.0 * i as f64).collect();
     let d: Vec<_> = (0..2)

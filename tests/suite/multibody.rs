@@ -120,12 +120,12 @@ fn rigid_rotor() -> Erom {
         elements: Vec::new(),
         reference: RigidElement {
             name: "A".into(),
-            z: zg,
-            distance: 0.0,
-            mass,
-            inertia_x: j,
-            inertia_y: j,
-            inertia_z: p,
+            z_m: zg,
+            distance_m: 0.0,
+            mass_kg: mass,
+            inertia_x_kg_m2: j,
+            inertia_y_kg_m2: j,
+            inertia_z_kg_m2: p,
         },
         modes: Vec::new(),
         target: MassProperties {

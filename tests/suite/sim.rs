@@ -154,7 +154,7 @@ fn dropped_rotor_bounces_as_the_penalty_closed_form_says() {
         .iter()
         .map(|m| {
             let u: f64 = w.iter().map(|&(i, c)| c * m.shape[i]).sum();
-            u * u / (m.modal_mass * m.omega * m.omega)
+            u * u / (m.modal_mass_kg * m.omega_rad_s * m.omega_rad_s)
         })
         .sum();
     let k_eff = 1.0 / (1.0 / k + compliance);

@@ -246,7 +246,11 @@ impl<'a> Designer<'a> {
             None => (tune(&plant0, &axes, &filter, spec, erom.target.mass)?, true),
         };
         let pids = pids_for(&spec.controller.pid, &axes, &gains);
-        let elastic: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+        let elastic: Vec<(f64, f64)> = erom
+            .modes
+            .iter()
+            .map(|m| (m.modal_mass_kg, m.omega_rad_s))
+            .collect();
         Ok(Designer {
             spec,
             options: options.clone(),
