@@ -40,29 +40,21 @@ fn erom_that_misses_the_fe_is_an_error() {
     // The `erom` command shows the table (the diagnosis) and then exits non-zero; before, it
     // exited 0 with a warning on stderr only.
     let dir = tempfile::tempdir().unwrap();
-    let bad = dir.path().join("two_stations.toml");
-    std::fs::write(&bad, &text).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
-        .arg("erom")
-        .arg(&bad)
-        .output()
-        .unwrap();
+    let run = |name: &str, text: &str| {
+        let file = dir.path().join(name);
+        std::fs::write(&file, text).unwrap();
+        std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+            .arg("erom")
+            .arg(&file)
+            .output()
+            .unwrap()
+    };
+    let out = run("two_stations.toml", &text);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "exit 0: {stderr}");
     assert!(stderr.contains("does not reproduce the FE"), "{stderr}");
     assert!(String::from_utf8_lossy(&out.stdout).contains("Table 1"));
-    let ok = dir.path().join("lenient.toml");
-    std::fs::write(&ok, &lenient).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
-        .arg("erom")
-        .arg(&ok)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(run("lenient.toml", &lenient).status.success());
     // And the design says why it stops.
     let spec = parse_rotor(&text, "two_stations.toml").unwrap();
     let err = ambrotor::closedloop::design(&spec, &model, &[0.0]).unwrap_err();
