@@ -36,18 +36,53 @@ pub enum TuningError {
 
 /// The root cause of an unstable tuned loop: the static condition `k_i K > k_s` per AMB, else
 /// a mode the PIDs do not damp (an elastic mode between an AMB and its sensor, non-collocated).
-fn instability_cause(rotor: &RotorSpec, gains: &[f64]) -> String {
+///
+/// The tuning sets `k_i K |C(jω_t)| ≈ k_s + m ω_t²` (m = rotor mass per AMB), so `k_i K` does not
+/// depend on `k_i` (the tuned K scales as 1/k_i): with a lead ratio `|C(jω_t)| / C(0)` the static
+/// condition needs `m ω_t² > k_s (|C(jω_t)|/C(0) − 1)`, met above the frequency this finds.
+fn instability_cause(rotor: &RotorSpec, gains: &[f64], mass: f64, pole: c64) -> String {
+    let lead = LeadLag::new(
+        &PidSpec {
+            integral_time: None,
+            ..rotor.controller.pid.clone()
+        },
+        1.0,
+    );
+    let ratio = |f: f64| lead.transfer(c64::new(0.0, 2.0 * PI * f)).norm();
+    let m = mass / rotor.ambs.len().max(1) as f64;
     for (a, g) in rotor.ambs.iter().zip(gains) {
         if a.current_gain * g <= a.negative_stiffness {
+            let ks = a.negative_stiffness;
+            let met = |f: f64| m * (2.0 * PI * f).powi(2) > ks * (ratio(f) - 1.0);
+            let t = rotor.controller.pid.rigid_targets_hz[0];
+            let needed = (1..=400)
+                .map(|i| t * 1.02f64.powi(i))
+                .find(|&f| met(f))
+                .map_or(
+                    "no frequency below 2700× the target: lower the lead".to_string(),
+                    |f| format!("a lowest rigid-mode target above about {f:.0} Hz"),
+                );
             return format!(
-                "at AMB {}, k_i K = {:.3e} N/m is not above k_s = {:.3e} N/m (the static condition): raise the rigid-mode targets or k_i, or lower k_s",
+                "at AMB {}, k_i K = {:.3e} N/m is not above k_s = {:.3e} N/m (the static condition). \
+                 The targets ask for k_i K |C(jω)| ≈ k_s + m ω² at the rigid mode, and this lead-lag \
+                 has |C(jω)|/C(0) = {:.1} at {t} Hz, so its static stiffness stays below k_s whatever \
+                 k_i is (the tuned K scales as 1/k_i). Change one of: {needed}; less lead \
+                 (pid.alpha1, pid.alpha2 nearer 1, or pid.t1, pid.t2 smaller); a lower k_s (bias \
+                 current)",
                 a.name,
                 a.current_gain * g,
-                a.negative_stiffness
+                ks,
+                ratio(t),
             );
         }
     }
-    "k_i K > k_s holds at every AMB: an elastic mode is destabilised (sensor and AMB not collocated, or too little phase lead at that mode): move the sensor nearer the AMB, or change the lead-lag or the targets".into()
+    format!(
+        "k_i K > k_s holds at every AMB: the mode at {:.1} Hz is destabilised (sensor and AMB not \
+         collocated, or the lead-lag gives phase lag there: its lead sits near the rigid modes): \
+         move the sensor nearer the AMB, or change the lead-lag (pid.t1, pid.t2, pid.alpha1, \
+         pid.alpha2) or the targets",
+        pole.im.abs() / (2.0 * PI)
+    )
 }
 
 /// The pole of largest real part of the PID loop at rest.
@@ -148,7 +183,7 @@ pub fn tune(
             if let Some(p) = rightmost_pole(&aug).filter(|p| p.re >= 0.0) {
                 return Err(TuningError::Unstable {
                     targets,
-                    cause: instability_cause(rotor, &gains),
+                    cause: instability_cause(rotor, &gains, mass, p),
                     gains,
                     pole_re: p.re,
                     pole_im: p.im,

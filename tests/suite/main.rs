@@ -26,4 +26,5 @@ mod sim;
 mod standards;
 mod statespace_algebra;
 mod statespace_freqresp;
+mod tuning_stability;
 mod ufu_amb_rig;
