@@ -1,7 +1,8 @@
 //! From the rotor file as written (`raw.rs`) to a validated [`RotorSpec`]: every check names the
 //! file, line, key and reason. Nothing here panics on user input.
 //!
-//! One file per group of tables: `parts` (materials, disks, AMBs, names), `erom`, `controller`
+//! One file per group of tables: `parts` (materials, disks, bearings, AMBs, sensors, names),
+//! `shaft` (sections), `erom`, `controller`
 //! (`[controller.*]` and `[thrust]`); a new table gets its own file.
 
 use super::error::{Locator, RotorFileError};
@@ -11,8 +12,9 @@ use super::spec::*;
 mod controller;
 mod erom;
 mod parts;
+mod shaft;
 
-use parts::{amb, check_unique_names, disk, material};
+use parts::{amb, check_unique_names, disk};
 
 type R<T> = Result<T, RotorFileError>;
 
@@ -95,18 +97,7 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         c.err(span, &key, e.message().trim().to_string())
     })?;
 
-    let materials = raw
-        .material
-        .iter()
-        .enumerate()
-        .map(|(i, m)| material(&c, m, i))
-        .collect::<R<Vec<_>>>()?;
-    for (i, m) in raw.material.iter().enumerate() {
-        if materials[..i].iter().any(|o| o.name == materials[i].name) {
-            let key = format!("material[{i}].name");
-            return Err(c.err(m.get_ref().name.span(), &key, "duplicate material name"));
-        }
-    }
+    let materials = parts::materials(&c, &raw)?;
     let find_material = |name: &S<String>, key: &str| -> R<usize> {
         materials
             .iter()
@@ -124,52 +115,8 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
             })
     };
 
-    if raw.shaft.is_empty() {
-        return Err(c.missing(
-            0..0,
-            "shaft",
-            "the rotor needs at least one [[shaft]] section",
-        ));
-    }
-    let mut sections = Vec::with_capacity(raw.shaft.len());
-    let mut z = 0.0;
-    for (i, s) in raw.shaft.iter().enumerate() {
-        let s = s.get_ref();
-        let k = |f: &str| format!("shaft[{i}].{f}");
-        let length = c.positive(&s.length, &k("length"))?;
-        let start = (&s.outer_diameter, s.inner_diameter.as_ref());
-        let (outer, inner) = annulus(&c, start, true, &k, "")?;
-        let (outer_end, inner_end) = match (&s.outer_diameter_end, &s.inner_diameter_end) {
-            (None, None) => (outer, inner),
-            (o, i) => {
-                let end = (
-                    o.as_ref().unwrap_or(&s.outer_diameter),
-                    i.as_ref().or(s.inner_diameter.as_ref()),
-                );
-                annulus(&c, end, i.is_some(), &k, "_end")?
-            }
-        };
-        let elements = *s.elements.get_ref();
-        if !(1..=100_000).contains(&elements) {
-            return Err(c.err(
-                s.elements.span(),
-                &k("elements"),
-                format!("must be a whole number from 1 to 100000, got {elements}"),
-            ));
-        }
-        sections.push(ShaftSection {
-            z_start: z,
-            length,
-            outer_diameter: outer,
-            inner_diameter: inner,
-            outer_diameter_end: outer_end,
-            inner_diameter_end: inner_end,
-            material: find_material(&s.material, &k("material"))?,
-            elements: elements as usize,
-        });
-        z += length;
-    }
-    let length = z;
+    let sections = shaft::sections(&c, &raw, &find_material)?;
+    let length = sections.iter().map(|s| s.length).sum::<f64>();
 
     let disks = raw
         .disk
@@ -178,25 +125,7 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         .map(|(i, d)| disk(&c, d, i, length, &materials, &find_material))
         .collect::<R<Vec<_>>>()?;
 
-    let mut bearings = Vec::new();
-    for (i, b) in raw.bearing.iter().enumerate() {
-        let b = b.get_ref();
-        let k = |f: &str| format!("bearing[{i}].{f}");
-        let kxx = c.opt_finite(&b.kxx, &k("kxx"))?;
-        let kyy = c.opt_finite(&b.kyy, &k("kyy"))?;
-        let kxy = c.opt_finite(&b.kxy, &k("kxy"))?;
-        let kyx = c.opt_finite(&b.kyx, &k("kyx"))?;
-        let cxx = c.opt_finite(&b.cxx, &k("cxx"))?;
-        let cyy = c.opt_finite(&b.cyy, &k("cyy"))?;
-        let cxy = c.opt_finite(&b.cxy, &k("cxy"))?;
-        let cyx = c.opt_finite(&b.cyx, &k("cyx"))?;
-        bearings.push(Bearing {
-            name: b.name.clone().unwrap_or_else(|| format!("bearing{i}")),
-            z: c.station(&b.z, &k("z"), length)?,
-            k: [[kxx, kxy], [kyx, kyy]],
-            c: [[cxx, cxy], [cyx, cyy]],
-        });
-    }
+    let bearings = parts::bearings(&c, &raw, length)?;
 
     let ambs = raw
         .amb
@@ -205,14 +134,7 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         .map(|(i, a)| amb(&c, a, i, length))
         .collect::<R<Vec<_>>>()?;
 
-    let mut sensors = Vec::new();
-    for (i, s) in raw.sensor.iter().enumerate() {
-        let s = s.get_ref();
-        sensors.push(Sensor {
-            name: s.name.get_ref().clone(),
-            z: c.station(&s.z, &format!("sensor[{i}].z"), length)?,
-        });
-    }
+    let sensors = parts::sensors(&c, &raw, length)?;
     check_unique_names(&c, &raw)?;
 
     let erom = erom::erom(&c, &raw, length)?;
@@ -261,32 +183,4 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         sensors,
         erom,
     })
-}
-
-/// The diameters `(outer, inner)` at one end of a shaft section (`suffix` "" or "_end"), checked
-/// `outer > 0`, `0 ≤ inner < outer`. An inner diameter not smaller than the outer one is blamed
-/// on the inner key when `blame_inner`, else on the outer key.
-fn annulus(
-    c: &Checker,
-    (outer, inner): (&S<f64>, Option<&S<f64>>),
-    blame_inner: bool,
-    k: &dyn Fn(&str) -> String,
-    suffix: &str,
-) -> R<(f64, f64)> {
-    let o = c.positive(outer, &k(&format!("outer_diameter{suffix}")))?;
-    let i = inner.map_or(Ok(0.0), |v| {
-        c.non_negative(v, &k(&format!("inner_diameter{suffix}")))
-    })?;
-    if i >= o {
-        let (span, key) = match inner {
-            Some(v) if blame_inner => (v.span(), "inner"),
-            _ => (outer.span(), "outer"),
-        };
-        return Err(c.err(
-            span,
-            &k(&format!("{key}_diameter{suffix}")),
-            format!("inner diameter {i} m must be smaller than the outer diameter {o} m"),
-        ));
-    }
-    Ok((o, i))
 }

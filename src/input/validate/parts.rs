@@ -208,3 +208,58 @@ pub(super) fn check_unique_names(c: &Checker, raw: &RawFile) -> R<()> {
     }
     Ok(())
 }
+
+/// `[[material]]`, names unique.
+pub(super) fn materials(c: &Checker, raw: &RawFile) -> R<Vec<Material>> {
+    let materials = raw
+        .material
+        .iter()
+        .enumerate()
+        .map(|(i, m)| material(c, m, i))
+        .collect::<R<Vec<_>>>()?;
+    for (i, m) in raw.material.iter().enumerate() {
+        if materials[..i].iter().any(|o| o.name == materials[i].name) {
+            let key = format!("material[{i}].name");
+            return Err(c.err(m.get_ref().name.span(), &key, "duplicate material name"));
+        }
+    }
+    Ok(materials)
+}
+
+/// `[[bearing]]`: linear supports (stiffness and damping, cross terms allowed).
+pub(super) fn bearings(c: &Checker, raw: &RawFile, length: f64) -> R<Vec<Bearing>> {
+    let mut bearings = Vec::new();
+    for (i, b) in raw.bearing.iter().enumerate() {
+        let b = b.get_ref();
+        let k = |f: &str| format!("bearing[{i}].{f}");
+        let kxx = c.opt_finite(&b.kxx, &k("kxx"))?;
+        let kyy = c.opt_finite(&b.kyy, &k("kyy"))?;
+        let kxy = c.opt_finite(&b.kxy, &k("kxy"))?;
+        let kyx = c.opt_finite(&b.kyx, &k("kyx"))?;
+        let cxx = c.opt_finite(&b.cxx, &k("cxx"))?;
+        let cyy = c.opt_finite(&b.cyy, &k("cyy"))?;
+        let cxy = c.opt_finite(&b.cxy, &k("cxy"))?;
+        let cyx = c.opt_finite(&b.cyx, &k("cyx"))?;
+        bearings.push(Bearing {
+            name: b.name.clone().unwrap_or_else(|| format!("bearing{i}")),
+            z: c.station(&b.z, &k("z"), length)?,
+            k: [[kxx, kxy], [kyx, kyy]],
+            c: [[cxx, cxy], [cyx, cyy]],
+        });
+    }
+
+    Ok(bearings)
+}
+
+/// `[[sensor]]`: named displacement sensors on the rotor.
+pub(super) fn sensors(c: &Checker, raw: &RawFile, length: f64) -> R<Vec<Sensor>> {
+    let mut sensors = Vec::new();
+    for (i, s) in raw.sensor.iter().enumerate() {
+        let s = s.get_ref();
+        sensors.push(Sensor {
+            name: s.name.get_ref().clone(),
+            z: c.station(&s.z, &format!("sensor[{i}].z"), length)?,
+        });
+    }
+    Ok(sensors)
+}
