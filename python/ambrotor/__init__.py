@@ -152,12 +152,16 @@ class Campbell(_Result):
 
 @dataclass
 class Erom(_Result):
-    """The EROM: rigid elements, modal frequencies/masses and the element spring matrix."""
+    """The EROM: rigid elements, modal frequencies/masses and the element spring matrix.
+
+    ``modal_frequency_hz``: the retained free-free FE modes; ``erom_frequency_hz``: the
+    undamped linear EROM's, mode by mode (like for like)."""
     rotor: str
     element_names: List[str]
     elements: List[dict]
     reference_body: dict
     modal_frequency_hz: np.ndarray
+    erom_frequency_hz: np.ndarray
     modal_mass_kg: np.ndarray
     springs_n_per_m: np.ndarray
     residual: float
@@ -311,11 +315,12 @@ class Rotor:
         return Erom(
             rotor=d["rotor"], element_names=[e["name"] for e in d["elements"]],
             elements=d["elements"], reference_body=d["reference_body"],
-            modal_frequency_hz=np.array(d["modal_frequency_hz"]),
+            modal_frequency_hz=np.array(d["frequencies_hz"]["fe"]),
+            erom_frequency_hz=np.array(d["frequencies_hz"]["erom"]),
             modal_mass_kg=np.array(d["modal_mass_kg"]),
-            springs_n_per_m=np.array(d["springs_n_per_m"]), residual=d["residual"],
-            residuals=[tuple(r) for r in d["residuals"]], warnings=d["warnings"],
-            damping_ratio=d["damping_ratio"],
+            springs_n_per_m=np.array(d["spring_matrix_n_per_m"]), residual=d["residual"],
+            residuals=[(r["constraint"], r["relative_residual"]) for r in d["residuals"]],
+            warnings=d["warnings"], damping_ratio=d["frequencies_hz"]["damping_ratio"],
         )
 
     def statespace(self, speed_hz: float = 0.0, amb: bool = True) -> StateSpace:

@@ -225,15 +225,8 @@ impl NativeRotor {
         let e = py
             .allow_threads(|| lib_erom(&self.spec, &self.model))
             .map_err(fail)?;
-        let f0: Vec<f64> = e.modes.iter().map(|m| m.omega_rad_s / (2.0 * PI)).collect();
-        Ok(json!({
-            "rotor": e.rotor, "elements": e.elements, "reference_body": e.reference,
-            "modal_frequency_hz": f0,
-            "modal_mass_kg": e.modes.iter().map(|m| m.modal_mass_kg).collect::<Vec<_>>(),
-            "springs_n_per_m": rows(e.springs.as_ref()), "residual": e.residual,
-            "residuals": e.residuals, "warnings": e.warnings, "damping_ratio": e.damping_ratio,
-        })
-        .to_string())
+        let summary = e.summary().map_err(fail)?;
+        serde_json::to_string(&summary).map_err(fail)
     }
 
     #[pyo3(signature = (speed_hz, amb = true))]

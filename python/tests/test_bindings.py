@@ -98,6 +98,9 @@ def test_erom(rotor):
     c = run_cli("erom", SEED)
     np.testing.assert_allclose(e.modal_frequency_hz[: len(c["frequencies_hz"]["fe"])],
                                c["frequencies_hz"]["fe"], rtol=1e-9)
+    # Like for like (both undamped): the example's EROM reproduces its FE modes to 1 %.
+    np.testing.assert_allclose(e.erom_frequency_hz, e.modal_frequency_hz, rtol=1e-2)
+    np.testing.assert_allclose(e.erom_frequency_hz, c["frequencies_hz"]["erom"], rtol=1e-12)
     n = len(e.element_names)
     assert e.springs_n_per_m.shape[0] == e.springs_n_per_m.shape[1]
     assert n == len(c["elements"])

@@ -1,10 +1,9 @@
 //! `ambrotor erom ROTOR.toml`: the EROM's Table 1, constraint residuals, FE-vs-EROM frequencies.
 
-use super::common::{load, rows, wrote, Output};
-use ambrotor::erom::{Erom, LinearErom, RigidElement};
+use super::common::{load, wrote, Output};
+use ambrotor::erom::{Erom, RigidElement};
 use ambrotor::report::{format_table, write_csv_rows, Cell, Figure, Panel, Series, Style};
 use anyhow::Result;
-use serde_json::json;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -30,36 +29,12 @@ fn row(e: &RigidElement) -> Vec<Cell> {
 pub fn run(args: &Args) -> Result<()> {
     let (spec, model) = load(&args.rotor)?;
     let erom = Erom::identify(&spec, &model)?;
-    let lin = LinearErom::new(&erom);
-    // The retained FE modes are the free-free ones the EROM was identified from.
-    let fe: Vec<f64> = erom
-        .modes
-        .iter()
-        .map(|m| m.omega_rad_s / (2.0 * std::f64::consts::PI))
-        .collect();
-    // Like with like: the FE modes are undamped, so the EROM column is the EROM without its
-    // modal damping; the damped frequencies are shown beside it.
-    let at_rest = |l: &LinearErom| -> Result<Vec<f64>> {
-        Ok(l.frequencies(0.0)?.iter().step_by(2).map(|p| p.0).collect())
-    };
-    let undamped = Erom {
-        damping_ratio: 0.0,
-        ..erom.clone()
-    };
-    let ef = at_rest(&LinearErom::new(&undamped))?;
-    let ed = at_rest(&lin)?;
-    let doc = json!({
-        "rotor": spec.name,
-        "modes": erom.n_modes(),
-        "elements": erom.elements,
-        "reference_body": erom.reference,
-        "residual": erom.residual,
-        "residuals": erom.residuals.iter().map(|(n, r)| json!({"constraint": n, "relative_residual": r})).collect::<Vec<_>>(),
-        "frequencies_hz": {"fe": fe, "erom": ef, "erom_damped": ed, "damping_ratio": erom.damping_ratio},
-        "modal_mass_kg": erom.modes.iter().map(|m| m.modal_mass_kg).collect::<Vec<_>>(),
-        "spring_matrix_n_per_m": rows(erom.springs.as_ref()),
-        "warnings": erom.warnings,
-    });
+    let summary = erom.summary()?;
+    let (fe, ef, ed) = (
+        &summary.frequencies_hz.fe,
+        &summary.frequencies_hz.erom,
+        &summary.frequencies_hz.erom_damped,
+    );
     let headers = [
         "element",
         "z [m]",
@@ -89,7 +64,7 @@ pub fn run(args: &Args) -> Result<()> {
     table += &format_table(&["constraint", "relative residual"], &res_rows);
     let f_rows: Vec<Vec<Cell>> = fe
         .iter()
-        .zip(ef.iter().zip(&ed))
+        .zip(ef.iter().zip(ed))
         .enumerate()
         .map(|(i, (a, (b, d)))| {
             vec![
@@ -116,7 +91,8 @@ pub fn run(args: &Args) -> Result<()> {
     for w in &erom.warnings {
         table += &format!("warning: {w}\n");
     }
-    args.output.print("erom", &doc, &table)?;
+    args.output
+        .print("erom", &serde_json::to_value(&summary)?, &table)?;
     if let Some(dir) = args.output.dir()? {
         let mut written = Vec::new();
         let p = dir.join("erom_table1.csv");

@@ -17,8 +17,10 @@ mod constraints;
 mod identify;
 mod linear;
 mod stations;
+mod summary;
 
 pub use identify::{Erom, EromError, EromMode, RigidElement};
 pub use linear::Direction;
 pub use linear::LinearErom;
 pub use stations::default_stations;
+pub use summary::{ConstraintResidual, EromSummary, FrequencyComparison};
