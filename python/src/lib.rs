@@ -89,8 +89,10 @@ fn lib_simulate(
             ))
         }
     };
-    let mut sim =
-        Simulation::new(spec, model, SignalChain { sample_rate_hz }).map_err(|e| e.to_string())?;
+    let chain = SignalChain::from_spec(spec)
+        .map_err(|e| e.to_string())?
+        .with_sample_rate(sample_rate_hz);
+    let mut sim = Simulation::new(spec, model, chain).map_err(|e| e.to_string())?;
     let opt = sim.options(scenario);
     let mut doc = serde_json::Map::new();
     for c in controllers {

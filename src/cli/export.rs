@@ -12,9 +12,9 @@ use std::path::PathBuf;
 pub struct Args {
     /// Rotor file (TOML) with [[amb]], [[sensor]] and optionally [controller].
     pub rotor: PathBuf,
-    /// Controller sample rate, Hz.
-    #[arg(long, default_value_t = 10_000.0)]
-    pub sample_rate: f64,
+    /// Controller sample rate, Hz (default: `[controller.chain] sample_rate_hz`, else 10 kHz).
+    #[arg(long)]
+    pub sample_rate: Option<f64>,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -22,10 +22,11 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<()> {
     let (spec, model) = load(&args.rotor)?;
-    let chain = SignalChain {
-        sample_rate_hz: args.sample_rate,
-    };
-    let sim = Simulation::new(&spec, &model, chain)?;
+    let mut chain = SignalChain::from_spec(&spec)?;
+    if let Some(f) = args.sample_rate {
+        chain = chain.with_sample_rate(f);
+    }
+    let sim = Simulation::new(&spec, &model, chain.clone())?;
     let mut files = Vec::new();
     for kind in [ControllerKind::Pid, ControllerKind::Lq, ControllerKind::Lqg] {
         let c = sim.controller(kind)?;
@@ -45,7 +46,7 @@ pub fn run(args: &Args) -> Result<()> {
     }
     println!(
         "exported the PID, PID + LQ and PID + LQG controllers of {} at {} Hz",
-        spec.name, args.sample_rate
+        spec.name, chain.sample_rate_hz
     );
     wrote(&files);
     Ok(())

@@ -6,9 +6,7 @@
 
 use super::common::{load, wrote, Output};
 use ambrotor::report::{write_csv, Figure, Panel, Series, Style, BLACK_INDEX};
-use ambrotor::sim::{
-    ControllerKind, History, RunOptions, RunResult, Scenario, SignalChain, Simulation,
-};
+use ambrotor::sim::{ControllerKind, RunOptions, RunResult, Scenario, SignalChain, Simulation};
 use anyhow::{bail, Result};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -41,9 +39,9 @@ pub struct Args {
     pub speed: Option<f64>,
     #[arg(long, value_enum, default_value = "all")]
     pub controller: Controllers,
-    /// Controller sample rate, Hz.
-    #[arg(long, default_value_t = 10_000.0)]
-    pub sample_rate: f64,
+    /// Controller sample rate, Hz (default: `[controller.chain] sample_rate_hz`, else 10 kHz).
+    #[arg(long)]
+    pub sample_rate: Option<f64>,
     /// Duration, s (default: 0.5 levitation, 2 unbalance, the ramp for a run-up).
     #[arg(long)]
     pub duration: Option<f64>,
@@ -73,10 +71,11 @@ pub fn run(args: &Args) -> Result<()> {
             _ => bail!("unbalance needs --speed HZ (a speed ≥ 0)"),
         },
     };
-    let chain = SignalChain {
-        sample_rate_hz: args.sample_rate,
-    };
-    let mut sim = Simulation::new(&spec, &model, chain)?;
+    let mut chain = SignalChain::from_spec(&spec)?;
+    if let Some(f) = args.sample_rate {
+        chain = chain.with_sample_rate(f);
+    }
+    let mut sim = Simulation::new(&spec, &model, chain.clone())?;
     let mut opt: RunOptions = sim.options(scenario);
     if let Some(d) = args.duration {
         opt.duration_s = d;
@@ -111,7 +110,8 @@ pub fn run(args: &Args) -> Result<()> {
         doc.insert("substeps_contact".into(), json!(r.substeps_contact));
         runs.push((kind, r));
     }
-    doc.insert("sample_rate_hz".into(), json!(args.sample_rate));
+    doc.insert("sample_rate_hz".into(), json!(chain.sample_rate_hz));
+    doc.insert("chain".into(), serde_json::to_value(&chain)?);
     doc.insert("duration_s".into(), json!(opt.duration_s));
     doc.insert(
         "critical_speeds_hz".into(),
@@ -131,7 +131,7 @@ pub fn run(args: &Args) -> Result<()> {
         },
         spec.name,
         runs.first().map_or(0, |r| r.1.steps),
-        args.sample_rate,
+        chain.sample_rate_hz,
         runs.first().map_or(0, |r| r.1.substeps),
         runs.first().map_or(0.0, |r| r.1.inner_step_s),
         opt.duration_s
@@ -172,26 +172,14 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Every `every`-th sample of a history.
-fn decimated(h: &History, every: usize) -> History {
-    let pick = |v: &[Vec<f64>]| v.iter().step_by(every).cloned().collect();
-    History {
-        time: h.time.iter().step_by(every).copied().collect(),
-        speed_hz: h.speed_hz.iter().step_by(every).copied().collect(),
-        sensors: pick(&h.sensors),
-        currents: pick(&h.currents),
-        contact: pick(&h.contact),
-    }
-}
-
 /// Largest amplitude of sensor `s` in speed bins of `width` Hz.
 fn envelope(r: &RunResult, s: usize, width: f64) -> (Vec<f64>, Vec<f64>) {
     let mut bins: Vec<(f64, f64)> = Vec::new();
-    for (speed, amps) in &r.amplitude {
+    for (speed, &amp) in r.speed_hz.iter().zip(&r.amplitude_m[s]) {
         let b = (speed / width).floor();
         match bins.last_mut() {
-            Some(last) if last.0 == b => last.1 = last.1.max(amps[s]),
-            _ => bins.push((b, amps[s])),
+            Some(last) if last.0 == b => last.1 = last.1.max(amp),
+            _ => bins.push((b, amp)),
         }
     }
     bins.iter().map(|(b, a)| ((b + 0.5) * width, *a)).unzip()
@@ -207,24 +195,24 @@ fn outputs(
     let mut files = Vec::new();
     let crit = &sim.design.critical_speeds_hz;
     for (kind, r) in runs {
-        let h = &decimated(&r.history, every);
+        let h = r.history.decimated(every);
         let mut headers = vec!["time_s".to_string(), "speed_hz".to_string()];
-        let mut cols = vec![h.time.clone(), h.speed_hz.clone()];
+        let mut cols = vec![h.time_s.clone(), h.speed_hz.clone()];
         for (s, name) in sim.sensors.iter().enumerate() {
             for (d, dn) in ["x", "y"].iter().enumerate() {
                 headers.push(format!("{name}_{dn}_m"));
-                cols.push(h.sensors.iter().map(|y| y[2 * s + d]).collect());
+                cols.push(h.sensor_m[2 * s + d].clone());
             }
         }
         for (a, name) in sim.ambs.iter().enumerate() {
             for (d, dn) in ["x", "y"].iter().enumerate() {
                 headers.push(format!("i_{name}_{dn}_a"));
-                cols.push(h.currents.iter().map(|c| c[2 * a + d]).collect());
+                cols.push(h.current_a[2 * a + d].clone());
             }
         }
         for (b, bb) in sim.rotor.backups.iter().enumerate() {
             headers.push(format!("contact_{}_n", bb.name));
-            cols.push(h.contact.iter().map(|c| c[b]).collect());
+            cols.push(h.contact_n[b].clone());
         }
         let p = dir.join(format!("history_{}.csv", kind.name()));
         let hr: Vec<&str> = headers.iter().map(|s| s.as_str()).collect();
@@ -272,11 +260,11 @@ fn outputs(
             let mut panel = Panel::new("x [m]", "y [m]");
             for (i, (kind, r)) in runs.iter().enumerate() {
                 let h = &r.history;
-                let sel: Vec<usize> = (0..h.time.len())
+                let sel: Vec<usize> = (0..h.len())
                     .filter(|&k| (h.speed_hz[k] - c).abs() <= 1.0)
                     .collect();
-                let x = sel.iter().map(|&k| h.sensors[k][0]).collect();
-                let y = sel.iter().map(|&k| h.sensors[k][1]).collect();
+                let x = sel.iter().map(|&k| h.sensor_m[0][k]).collect();
+                let y = sel.iter().map(|&k| h.sensor_m[1][k]).collect();
                 panel = panel.series(
                     Series::new(format!("{} at {c:.0} Hz", kind.name().to_uppercase()), x, y)
                         .color(i),
@@ -299,9 +287,9 @@ fn outputs(
             let mut panel = Panel::new("Time [s]", format!("x at {name} [m]"));
             for (i, (kind, r)) in runs.iter().enumerate() {
                 let h = &r.history;
-                let x = h.sensors.iter().map(|y| y[2 * s]).collect();
+                let x = h.sensor_m[2 * s].clone();
                 panel = panel
-                    .series(Series::new(kind.name().to_uppercase(), h.time.clone(), x).color(i));
+                    .series(Series::new(kind.name().to_uppercase(), h.time_s.clone(), x).color(i));
             }
             if let Some(c) = clearance {
                 // A run that ran away leaves the plot: the clearance bounds what matters.
@@ -316,12 +304,12 @@ fn outputs(
             let mut panel = Panel::new(format!("x at {name} [m]"), format!("y at {name} [m]"));
             for (i, (kind, r)) in runs.iter().enumerate() {
                 let h = &r.history;
-                let t_end = h.time.last().copied().unwrap_or(0.0);
-                let sel: Vec<usize> = (0..h.time.len())
-                    .filter(|&k| h.time[k] >= t_end - 0.1)
+                let t_end = h.time_s.last().copied().unwrap_or(0.0);
+                let sel: Vec<usize> = (0..h.len())
+                    .filter(|&k| h.time_s[k] >= t_end - 0.1)
                     .collect();
-                let x = sel.iter().map(|&k| h.sensors[k][2 * s]).collect();
-                let y = sel.iter().map(|&k| h.sensors[k][2 * s + 1]).collect();
+                let x = sel.iter().map(|&k| h.sensor_m[2 * s][k]).collect();
+                let y = sel.iter().map(|&k| h.sensor_m[2 * s + 1][k]).collect();
                 panel = panel.series(Series::new(kind.name().to_uppercase(), x, y).color(i));
             }
             fig = fig.panel(panel);
@@ -330,21 +318,21 @@ fn outputs(
     }
     let mut fig = Figure::new("current commands against the amplifier limit");
     for (kind, r) in runs {
-        let h = &decimated(&r.history, 10);
+        let h = &r.history.decimated(10);
         let mut panel = Panel::new(
             "Time [s]",
             format!("{} current [A]", kind.name().to_uppercase()),
         );
         for (a, name) in sim.ambs.iter().enumerate() {
             for (d, dn) in ["x", "y"].iter().enumerate() {
-                let y = h.currents.iter().map(|c| c[2 * a + d]).collect();
+                let y = h.current_a[2 * a + d].clone();
                 panel = panel.series(
-                    Series::new(format!("{name} {dn}"), h.time.clone(), y).color(2 * a + d),
+                    Series::new(format!("{name} {dn}"), h.time_s.clone(), y).color(2 * a + d),
                 );
             }
         }
         if let Some(l) = sim.rotor.actuators.first().and_then(|a| a.current_limit) {
-            let t = vec![0.0, h.time.last().copied().unwrap_or(0.0)];
+            let t = vec![0.0, h.time_s.last().copied().unwrap_or(0.0)];
             panel = panel
                 .series(
                     Series::new("limit", t.clone(), vec![l, l])
@@ -361,10 +349,10 @@ fn outputs(
     }
     files.extend(fig.save(&dir.join("currents"))?);
     if let Some((_, r)) = runs.first() {
-        let h = &decimated(&r.history, 10);
+        let h = &r.history.decimated(10);
         let fig = Figure::new("speed").panel(
             Panel::new("Time [s]", "Speed [Hz]")
-                .series(Series::new("speed", h.time.clone(), h.speed_hz.clone()))
+                .series(Series::new("speed", h.time_s.clone(), h.speed_hz.clone()))
                 .legend(false),
         );
         files.extend(fig.save(&dir.join("speed"))?);

@@ -6,6 +6,7 @@ pub mod care;
 pub mod dense;
 pub mod error;
 pub mod expm;
+pub mod gauss;
 pub mod jacobi;
 pub mod lyapunov;
 

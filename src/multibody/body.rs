@@ -186,6 +186,7 @@ pub(crate) struct Frame<'a> {
 }
 
 /// What the constraint addition method needs from one body at one state.
+#[derive(Clone, Debug)]
 pub(crate) struct BodyState {
     /// `∂V/∂S` and `∂ω/∂S` (rows of `H_S`), each 3 × n_S, row-major.
     pub hv: [Vec<f64>; 3],
@@ -216,34 +217,59 @@ pub(crate) fn axis_point(u: &[f64], ell: f64, f: &Frame) -> (V3, V3) {
     (a, da)
 }
 
-/// Rows `∂V/∂S` of the axis point with shape values `u` and N-frame offset `a`.
-pub(crate) fn point_jacobian(u: &[f64], a: V3, r_n: &[V3; 3], ns: usize) -> [Vec<f64>; 3] {
+/// Rows `∂V/∂S` of the axis point with shape values `u` and N-frame offset `a`, written into
+/// `hv` (three rows of length n_S, zeroed first: the reference body has no modes).
+pub(crate) fn point_jacobian_into(u: &[f64], a: V3, r_n: &[V3; 3], hv: &mut [Vec<f64>; 3]) {
     let n = u.len();
-    let mut hv = [vec![0.0; ns], vec![0.0; ns], vec![0.0; ns]];
     let cx = mul(r_n, cross([1.0, 0.0, 0.0], a));
     let cy = mul(r_n, cross([0.0, 1.0, 0.0], a));
-    for i in 0..3 {
-        hv[i][i] = 1.0;
-        hv[i][3] = cx[i];
-        hv[i][4] = cy[i];
+    for (i, row) in hv.iter_mut().enumerate() {
+        row.iter_mut().for_each(|v| *v = 0.0);
+        row[i] = 1.0;
+        row[3] = cx[i];
+        row[4] = cy[i];
         for (r, &ur) in u.iter().enumerate() {
-            hv[i][6 + r] = r_n[i][0] * ur;
-            hv[i][6 + n + r] = r_n[i][1] * ur;
+            row[6 + r] = r_n[i][0] * ur;
+            row[6 + n + r] = r_n[i][1] * ur;
         }
     }
-    hv
+}
+
+impl BodyState {
+    /// A state with rows of length `ns` (filled by [`Body::state_into`]).
+    pub fn new(ns: usize) -> Self {
+        let rows = || [vec![0.0; ns], vec![0.0; ns], vec![0.0; ns]];
+        Self {
+            hv: rows(),
+            hw: rows(),
+            v: [0.0; 3],
+            w: [0.0; 3],
+            cv: [0.0; 3],
+            cw: [0.0; 3],
+            w_frame: [0.0; 3],
+            p: [0.0; 3],
+            r_e: [[0.0; 3]; 3],
+        }
+    }
 }
 
 impl Body {
     /// `H_S`, `H`, the convective terms and the frame rate of this body (see the module doc).
     pub fn state(&self, f: &Frame, ns: usize) -> BodyState {
+        let mut st = BodyState::new(ns);
+        self.state_into(f, &mut st);
+        st
+    }
+
+    /// [`Self::state`] into a state made by [`BodyState::new`] (no allocation).
+    pub fn state_into(&self, f: &Frame, st: &mut BodyState) {
         let n = self.u.len();
         let (a, da) = axis_point(&self.u, self.ell, f);
-        let hv = point_jacobian(&self.u, a, &f.r_n, ns);
+        point_jacobian_into(&self.u, a, &f.r_n, &mut st.hv);
         let w_n = f.omega_n;
         let v_rel = add(cross(w_n, a), da);
-        let v = add(f.v_o, mul(&f.r_n, v_rel));
-        let cv = mul(
+        st.v = add(f.v_o, mul(&f.r_n, v_rel));
+        st.cv = mul(
             &f.r_n,
             add(cross(w_n, cross(w_n, a)), scale(2.0, cross(w_n, da))),
         );
@@ -268,46 +294,32 @@ impl Body {
         let (jx, jy) = (jr([1.0, 0.0, 0.0]), jr([0.0, 1.0, 0.0]));
         let w_rel = jr(dv);
         let wn_e = mul_t(&rt, w_n);
-        let w_frame = add(wn_e, w_rel);
-        let w = add(w_frame, [0.0, 0.0, f.spin]);
+        st.w_frame = add(wn_e, w_rel);
+        st.w = add(st.w_frame, [0.0, 0.0, f.spin]);
         let vdv = cross(rv, dv);
         let rate = 2.0 * dot(rv, dv);
-        let cw = add(
+        st.cw = add(
             add(scale(-1.0, cross(w_rel, wn_e)), scale(-d1 * rate, vdv)),
             add(scale(d2 * rate, cross(rv, vdv)), scale(c2, cross(dv, vdv))),
         );
         let ex = mul_t(&rt, [1.0, 0.0, 0.0]);
         let ey = mul_t(&rt, [0.0, 1.0, 0.0]);
-        let mut hw = [vec![0.0; ns], vec![0.0; ns], vec![0.0; ns]];
-        for i in 0..3 {
-            hw[i][3] = ex[i];
-            hw[i][4] = ey[i];
-        }
-        hw[2][5] = 1.0;
-        for r in 0..n {
-            for i in 0..3 {
-                hw[i][6 + r] = self.s[r] * jy[i];
-                hw[i][6 + n + r] = -self.s[r] * jx[i];
+        for (i, row) in st.hw.iter_mut().enumerate() {
+            row.iter_mut().for_each(|v| *v = 0.0);
+            row[3] = ex[i];
+            row[4] = ey[i];
+            for r in 0..n {
+                row[6 + r] = self.s[r] * jy[i];
+                row[6 + n + r] = -self.s[r] * jx[i];
             }
         }
-        let mut r_e = [[0.0; 3]; 3];
-        for (i, row) in r_e.iter_mut().enumerate() {
+        st.hw[2][5] = 1.0;
+        for (i, row) in st.r_e.iter_mut().enumerate() {
             for (k, x) in row.iter_mut().enumerate() {
                 *x = (0..3).map(|m| f.r_n[i][m] * rt[m][k]).sum();
             }
         }
-        let p = add(f.r_o, mul(&f.r_n, a));
-        BodyState {
-            hv,
-            hw,
-            v,
-            w,
-            cv,
-            cw,
-            w_frame,
-            p,
-            r_e,
-        }
+        st.p = add(f.r_o, mul(&f.r_n, a));
     }
 
     /// `J ω` in body (E) axes.

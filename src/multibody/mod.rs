@@ -35,7 +35,7 @@ mod model;
 mod simulate;
 
 pub use linearize::{linearize, step, Coupling, LinearizedModel};
-pub use model::{Energy, MultibodyModel, SpinDrive, Station};
+pub use model::{Energy, MultibodyModel, MultibodyWork, SpinDrive, Station};
 pub use simulate::{rk4, rk4_step, rk4_step_into, Rk4Work, Trajectory};
 
 /// Why a multibody model could not be built, linearised or simulated.

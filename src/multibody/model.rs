@@ -29,9 +29,12 @@
 //! row of eq. 14 is dropped and its known acceleration moved to the right-hand side (this is
 //! eq. 15 with `H_S̄ = H_S,Ω_z Ω(t)`, the speed carried as a state).
 
-use super::body::{add, axis_point, cross, dot, mul, point_jacobian, rotation, scale, Body, Frame};
+use super::body::{
+    add, axis_point, cross, dot, mul, point_jacobian_into, rotation, scale, Body, BodyState, Frame,
+};
 use super::MultibodyError;
 use crate::erom::{Direction, Erom};
+use crate::linalg::gauss::{solve_in_place, GaussWork};
 
 /// How the spin is driven: the last input is a motor torque (N m) or the prescribed spin
 /// acceleration (rad/s²).
@@ -304,22 +307,45 @@ impl MultibodyModel {
         assert_eq!(u.len(), self.n_inputs(), "input length");
     }
 
+    /// The work space of [`Self::rhs_into`] for this model.
+    pub fn work(&self) -> MultibodyWork {
+        let ns = self.n_velocities();
+        MultibodyWork {
+            m: vec![0.0; ns * ns],
+            fs: vec![0.0; ns],
+            ds: vec![0.0; ns],
+            body: BodyState::new(ns),
+            station: [vec![0.0; ns], vec![0.0; ns], vec![0.0; ns]],
+            gauss: GaussWork::new(ns),
+        }
+    }
+
     /// The generalised mass matrix `M^S` (row-major, eq. 16) and force `F^S` (eq. 17).
     pub fn generalized(&self, x: &[f64], u: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let mut w = self.work();
+        self.generalized_into(x, u, &mut w);
+        (w.m, w.fs)
+    }
+
+    /// [`Self::generalized`] into `w.m`, `w.fs` (no allocation). `M^S` is symmetric: the upper
+    /// triangle is summed and mirrored.
+    fn generalized_into(&self, x: &[f64], u: &[f64], w: &mut MultibodyWork) {
         self.check_lengths(x, u);
         let ns = self.n_velocities();
         let n = self.n;
         let f = self.frame(x);
-        let mut m = vec![0.0; ns * ns];
-        let mut fs = vec![0.0; ns];
+        let (m, fs) = (&mut w.m, &mut w.fs);
+        m.iter_mut().for_each(|v| *v = 0.0);
+        fs.iter_mut().for_each(|v| *v = 0.0);
         let axial = u[self.inputs.len()];
         let torque = if self.drive == SpinDrive::Torque {
             u[self.inputs.len() + 1]
         } else {
             0.0
         };
+        let st = &mut w.body;
         for (k, b) in self.bodies.iter().enumerate() {
-            let st = b.state(&f, ns);
+            b.state_into(&f, st);
             let mut force = [0.0, 0.0, -b.mass * self.gravity];
             let mut torque_b = [0.0; 3];
             if k == 0 {
@@ -341,17 +367,29 @@ impl MultibodyModel {
                     if mv == 0.0 && mw == 0.0 {
                         continue;
                     }
-                    for c in 0..ns {
-                        m[a * ns + c] += mv * hv[c] + mw * hw[c];
+                    let row = &mut m[a * ns..(a + 1) * ns];
+                    for c in a..ns {
+                        row[c] += mv * hv[c] + mw * hw[c];
                     }
                 }
             }
         }
+        for a in 0..ns {
+            for c in 0..a {
+                m[a * ns + c] = m[c * ns + a];
+            }
+        }
         for (k, s) in self.inputs.iter().enumerate() {
+            if u[k] == 0.0 {
+                continue;
+            }
             let (a, _) = axis_point(&s.u, s.z - self.cg_z, &f);
-            let hv = point_jacobian(&s.u, a, &f.r_n, ns);
+            point_jacobian_into(&s.u, a, &f.r_n, &mut w.station);
             let e = direction_vector(s.direction);
-            for (i, row) in hv.iter().enumerate() {
+            for (i, row) in w.station.iter().enumerate() {
+                if e[i] == 0.0 {
+                    continue;
+                }
                 for c in 0..ns {
                     fs[c] += row[c] * e[i] * u[k];
                 }
@@ -361,7 +399,6 @@ impl MultibodyModel {
             fs[6 + r] -= self.stiffness[r] * f.qx[r] + self.damping[r] * f.dqx[r];
             fs[6 + n + r] -= self.stiffness[r] * f.qy[r] + self.damping[r] * f.dqy[r];
         }
-        (m, fs)
     }
 
     /// The right-hand side of eq. 20, `dX/dt = f(X, U)`. NaN entries if `M^S` is singular.
@@ -369,49 +406,64 @@ impl MultibodyModel {
     /// # Panics
     /// If `x` or `u` has the wrong length ([`Self::n_states`], [`Self::n_inputs`]).
     pub fn rhs(&self, x: &[f64], u: &[f64]) -> Vec<f64> {
+        let mut dx = vec![0.0; self.n_states()];
+        self.rhs_into(x, u, &mut dx, &mut self.work());
+        dx
+    }
+
+    /// [`Self::rhs`] into `dx` with the work space `w` of [`Self::work`]: no allocation (the
+    /// hot path of the time simulation).
+    ///
+    /// # Panics
+    /// If `x`, `u` or `dx` has the wrong length.
+    pub fn rhs_into(&self, x: &[f64], u: &[f64], dx: &mut [f64], w: &mut MultibodyWork) {
+        assert_eq!(dx.len(), self.n_states(), "derivative length");
         let ns = self.n_velocities();
-        let (m, mut fs) = self.generalized(x, u);
-        let ds = match self.drive {
-            SpinDrive::Torque => solve(&m, &fs, ns, None),
+        self.generalized_into(x, u, w);
+        match self.drive {
+            SpinDrive::Torque => {
+                solve_in_place(&w.m, &w.fs, ns, None, &mut w.ds, &mut w.gauss);
+            }
             SpinDrive::Speed => {
                 let acc = u[self.inputs.len() + 1];
                 for a in 0..ns {
-                    fs[a] -= m[a * ns + 5] * acc;
+                    w.fs[a] -= w.m[a * ns + 5] * acc;
                 }
-                let mut ds = solve(&m, &fs, ns, Some(5));
-                ds[5] = acc;
-                ds
+                solve_in_place(&w.m, &w.fs, ns, Some(5), &mut w.ds, &mut w.gauss);
+                w.ds[5] = acc;
             }
-        };
-        let mut dx = ds;
-        dx.resize(self.n_states(), 0.0);
+        }
+        dx[..ns].copy_from_slice(&w.ds);
         let o = self.q_offset();
         dx[o..o + 3].copy_from_slice(&x[0..3]);
         let e = &x[o + 3..o + 7];
-        let w = [x[3], x[4], 0.0];
+        let om = [x[3], x[4], 0.0];
         let v = [e[1], e[2], e[3]];
-        let ev = add(scale(e[0], w), cross(v, w));
-        dx[o + 3] = -0.5 * dot(v, w);
+        let ev = add(scale(e[0], om), cross(v, om));
+        dx[o + 3] = -0.5 * dot(v, om);
         for i in 0..3 {
             dx[o + 4 + i] = 0.5 * ev[i];
         }
         dx[o + 7] = x[5];
         dx[o + 8..].copy_from_slice(&x[6..ns]);
-        dx
     }
 
     /// The sensor readings: inertial lateral displacement of the axis at each output station.
     pub fn output(&self, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.outputs.len()];
+        self.output_into(x, &mut y);
+        y
+    }
+
+    /// [`Self::output`] into `y` (length [`Self::n_outputs`]), no allocation.
+    pub fn output_into(&self, x: &[f64], y: &mut [f64]) {
         assert_eq!(x.len(), self.n_states(), "state length");
         let f = self.frame(x);
-        self.outputs
-            .iter()
-            .map(|s| {
-                let (a, _) = axis_point(&s.u, s.z - self.cg_z, &f);
-                let p = add(f.r_o, mul(&f.r_n, a));
-                dot(p, direction_vector(s.direction))
-            })
-            .collect()
+        for (s, out) in self.outputs.iter().zip(y.iter_mut()) {
+            let (a, _) = axis_point(&s.u, s.z - self.cg_z, &f);
+            let p = add(f.r_o, mul(&f.r_n, a));
+            *out = dot(p, direction_vector(s.direction));
+        }
     }
 
     /// Kinetic energy `Σ ½ m V² + ½ ωᵀ J ω`, modal strain energy `½ Σ μ_r ω_r² (q_xr² + q_yr²)`
@@ -463,6 +515,18 @@ impl MultibodyModel {
     }
 }
 
+/// Work space of [`MultibodyModel::rhs_into`]: `M^S`, `F^S`, `Ṡ`, one body's kinematics, a
+/// station's partial velocities and the elimination's buffers.
+#[derive(Clone, Debug)]
+pub struct MultibodyWork {
+    m: Vec<f64>,
+    fs: Vec<f64>,
+    ds: Vec<f64>,
+    body: BodyState,
+    station: [Vec<f64>; 3],
+    gauss: GaussWork,
+}
+
 /// Energy of a state, J.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Energy {
@@ -490,47 +554,4 @@ fn station_name(prefix: &str, s: &Station) -> String {
         Direction::Y => "y",
     };
     format!("{prefix}_{d}@{}", s.z)
-}
-
-/// Solves `M x = f` (row-major `m`, size `n`) by Gaussian elimination with partial pivoting,
-/// leaving out row and column `skip` (its entry of x is set to 0). NaN if singular.
-fn solve(m: &[f64], f: &[f64], n: usize, skip: Option<usize>) -> Vec<f64> {
-    let idx: Vec<usize> = (0..n).filter(|&i| Some(i) != skip).collect();
-    let k = idx.len();
-    let mut a: Vec<f64> = (0..k * k).map(|p| m[idx[p / k] * n + idx[p % k]]).collect();
-    let mut b: Vec<f64> = idx.iter().map(|&i| f[i]).collect();
-    let scale_max = a.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-    for col in 0..k {
-        let piv = (col..k)
-            .max_by(|&i, &j| a[i * k + col].abs().total_cmp(&a[j * k + col].abs()))
-            .unwrap_or(col);
-        if a[piv * k + col].abs() <= 1e-14 * scale_max {
-            return vec![f64::NAN; n];
-        }
-        if piv != col {
-            for c in 0..k {
-                a.swap(piv * k + c, col * k + c);
-            }
-            b.swap(piv, col);
-        }
-        let d = a[col * k + col];
-        for r in col + 1..k {
-            let l = a[r * k + col] / d;
-            if l != 0.0 {
-                for c in col..k {
-                    a[r * k + c] -= l * a[col * k + c];
-                }
-                b[r] -= l * b[col];
-            }
-        }
-    }
-    for r in (0..k).rev() {
-        let s: f64 = (r + 1..k).map(|c| a[r * k + c] * b[c]).sum();
-        b[r] = (b[r] - s) / a[r * k + r];
-    }
-    let mut x = vec![0.0; n];
-    for (p, &i) in idx.iter().enumerate() {
-        x[i] = b[p];
-    }
-    x
 }

@@ -2,8 +2,8 @@
 //! the continuous design by zero-order hold (or Tustin for the filter + PID block).
 //!
 //! ```text
-//! i[k]      = C_c x_c[k]                                        (current command, held by the ZOH)
 //! e[k]      = −(y[k] + K(Ω[k]) [x_c[k]; x̂[k]])                  (K = 0: PID alone)
+//! i[k]      = C_c x_c[k] + D_c e[k]                             (current command, held by the ZOH)
 //! x_c[k+1]  = Φ_c x_c[k] + Γ_c e[k]                             (filter + PID)
 //! x̂[k+1]    = Φ_o(Ω[k]) x̂[k] + Γ_o(Ω[k]) [i[k]; y[k]]           (Kalman filter, LQG only)
 //! ```
@@ -14,6 +14,7 @@
 //! held constant outside the grid, as a DSP holds a gain table. The same matrices are what
 //! [`crate::export`] writes out. `step` does not allocate.
 
+use super::chain::SignalChain;
 use super::design::ControlDesign;
 use super::SimError;
 use crate::statespace::StateSpace;
@@ -47,21 +48,6 @@ pub enum Discretisation {
     Tustin,
 }
 
-/// The signal chain around the controller. Ideal for now: the sample rate only (the amplifier,
-/// sensor and delay of `[controller.chain]` will be wired here).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct SignalChain {
-    pub sample_rate_hz: f64,
-}
-
-impl Default for SignalChain {
-    fn default() -> Self {
-        Self {
-            sample_rate_hz: 10_000.0,
-        }
-    }
-}
-
 /// Row-major copy of a matrix.
 fn flat(m: MatRef<'_, f64>) -> Vec<f64> {
     (0..m.nrows())
@@ -85,6 +71,10 @@ pub struct DigitalController {
     pub phi_c: Vec<f64>,
     pub gamma_c: Vec<f64>,
     pub c_c: Vec<f64>,
+    /// Feed-through `D_c` (n_axes²): zero for the zero-order hold.
+    pub d_c: Vec<f64>,
+    /// The signal chain the controller was made for (sample rate, amplifier, sensor, delay).
+    pub chain: SignalChain,
     /// Grid speeds (Hz) of the tables, increasing.
     pub speeds_hz: Vec<f64>,
     /// Per grid speed: `K` (n_axes × (n_controller + n_plant)), `Φ_o` (n_plant²), `Γ_o`
@@ -110,12 +100,8 @@ impl DigitalController {
         chain: &SignalChain,
         discretisation: Discretisation,
     ) -> Result<Self, SimError> {
+        chain.check()?;
         let fs = chain.sample_rate_hz;
-        if !(fs.is_finite() && fs > 0.0) {
-            return Err(SimError::Invalid(format!(
-                "sample rate must be positive, got {fs} Hz"
-            )));
-        }
         let t = 1.0 / fs;
         let (na, nc, np) = (design.axes.len(), design.n_controller(), design.n_plant());
         let block = StateSpace::new(
@@ -141,6 +127,8 @@ impl DigitalController {
             phi_c: flat(d.a()),
             gamma_c: flat(d.b()),
             c_c: flat(d.c()),
+            d_c: flat(d.d()),
+            chain: chain.clone(),
             speeds_hz: Vec::new(),
             k: Vec::new(),
             phi_o: Vec::new(),
@@ -213,9 +201,6 @@ impl DigitalController {
     /// for LQ (`x_p`, else ignored), the current commands out (A, one per axis).
     pub fn step(&mut self, y: &[f64], speed_hz: f64, x_p: &[f64], current: &mut [f64]) {
         let (na, nc, np) = (self.n_axes, self.n_controller, self.n_plant);
-        for (k, c) in current.iter_mut().enumerate().take(na) {
-            *c = (0..nc).map(|j| self.c_c[k * nc + j] * self.x_c[j]).sum();
-        }
         let (j, w) = self.interpolation(speed_hz);
         let nk = nc + np;
         for k in 0..na {
@@ -236,6 +221,16 @@ impl DigitalController {
                 }
             }
             self.e[k] = -e;
+        }
+        for (k, c) in current.iter_mut().enumerate().take(na) {
+            let mut v = 0.0;
+            for j in 0..nc {
+                v += self.c_c[k * nc + j] * self.x_c[j];
+            }
+            for m in 0..na {
+                v += self.d_c[k * na + m] * self.e[m];
+            }
+            *c = v;
         }
         if self.kind == ControllerKind::Lqg {
             let up = (j + 1).min(self.phi_o.len() - 1);

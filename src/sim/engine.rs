@@ -1,6 +1,8 @@
-//! The sampled-data loop: at every sample `t_k = k T` the controller reads the sensors and the
-//! speed and sets the currents; the amplifier holds them (zero-order hold) while the nonlinear
-//! rotor is integrated over `T` by `n` RK4 steps of `h = T / n`.
+//! The sampled-data loop: at every sample `t_k = k T` the controller reads the sensors (through
+//! the sensor lag of the chain) and the speed and sets the current commands; each command is
+//! held (zero-order hold) and reaches the amplifier after the chain's delay, while the
+//! nonlinear rotor and the chain's lags are integrated over `T` by RK4 steps of `h ≤ T / n`
+//! (the sample is split where a delayed command switches).
 //!
 //! Inner step: `h ≤ 1 / (20 f_fast)`, twenty steps per period of the fastest motion retained:
 //! the highest free-rotor frequency of the linear EROM at the top speed and, for the samples
@@ -8,8 +10,8 @@
 //! `√(k / m_eff)` of each backup bearing (`m_eff` from [`NonlinearRotor::inverse_mass_at`]). At `ωh = 2π/20` RK4's amplification factor of an
 //! undamped oscillator is `1 − (ωh)⁶/144`, its phase error `(ωh)⁵/120` per step: per period
 //! `1.3·10⁻⁴` in amplitude and `5·10⁻⁴` rad in phase at the fastest motion, less below it.
-//! The integration allocates nothing of its own per step (the multibody right-hand side returns
-//! vectors, and the recorded samples are stored).
+//! Nothing is allocated per sample: the multibody right-hand side, the controller step and the
+//! recording write into buffers made before the loop (the histories are reserved in full).
 
 use super::controller::DigitalController;
 use super::rotor::NonlinearRotor;
@@ -79,17 +81,54 @@ pub struct RunOptions {
     pub substeps: Option<usize>,
 }
 
-/// The time histories (every `record_every`-th sample) and what was seen over every sample.
+/// The time histories (every `record_every`-th sample), one column per signal, and what was
+/// seen over every sample. Preallocated: recording does not allocate per sample.
 #[derive(Clone, Debug, Default)]
 pub struct History {
-    pub time: Vec<f64>,
+    pub time_s: Vec<f64>,
     pub speed_hz: Vec<f64>,
-    /// Per sample: x, y of every sensor.
-    pub sensors: Vec<Vec<f64>>,
-    /// Per sample: the current command of every axis (A), after the amplifier's limit.
-    pub currents: Vec<Vec<f64>>,
-    /// Per sample: normal contact force at every backup bearing (N).
-    pub contact: Vec<Vec<f64>>,
+    /// Per sensor signal (x, y of every sensor): its value at each recorded sample, m.
+    pub sensor_m: Vec<Vec<f64>>,
+    /// Per axis: the current command at each recorded sample (A), after the amplifier's limit.
+    pub current_a: Vec<Vec<f64>>,
+    /// Per backup bearing: the normal contact force at each recorded sample, N.
+    pub contact_n: Vec<Vec<f64>>,
+}
+
+impl History {
+    fn with_capacity(n: usize, sensors: usize, axes: usize, backups: usize) -> Self {
+        let cols = |k: usize| (0..k).map(|_| Vec::with_capacity(n)).collect();
+        Self {
+            time_s: Vec::with_capacity(n),
+            speed_hz: Vec::with_capacity(n),
+            sensor_m: cols(sensors),
+            current_a: cols(axes),
+            contact_n: cols(backups),
+        }
+    }
+
+    /// Number of recorded samples.
+    pub fn len(&self) -> usize {
+        self.time_s.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.time_s.is_empty()
+    }
+
+    /// Every `every`-th recorded sample.
+    pub fn decimated(&self, every: usize) -> History {
+        let every = every.max(1);
+        let pick = |v: &[f64]| v.iter().step_by(every).copied().collect::<Vec<f64>>();
+        let cols = |c: &[Vec<f64>]| c.iter().map(|v| pick(v)).collect();
+        History {
+            time_s: pick(&self.time_s),
+            speed_hz: pick(&self.speed_hz),
+            sensor_m: cols(&self.sensor_m),
+            current_a: cols(&self.current_a),
+            contact_n: cols(&self.contact_n),
+        }
+    }
 }
 
 /// The outcome of a run.
@@ -102,9 +141,10 @@ pub struct RunResult {
     /// Largest |current command| per axis, A.
     pub max_current_a: Vec<f64>,
     pub current_saturated: bool,
-    /// Per sample (every sample): speed and the radial displacement per sensor (the run-up
-    /// envelope is read from these).
-    pub amplitude: Vec<(f64, Vec<f64>)>,
+    /// The measured speed at every sample, Hz, and per sensor the radial displacement at every
+    /// sample, m (the run-up envelope is read from these).
+    pub speed_hz: Vec<f64>,
+    pub amplitude_m: Vec<Vec<f64>>,
     pub steps: usize,
     /// RK4 steps per sample away from the backup bearings and near them.
     pub substeps: usize,
@@ -120,8 +160,19 @@ pub fn substeps(t: f64, fastest_hz: f64) -> usize {
     ((20.0 * fastest_hz * t).ceil() as usize).max(1)
 }
 
+/// The command delay of each axis as whole samples `d` and a fraction `f` (s, `0 ≤ f < T`):
+/// `τ = d T + f` (a fraction within 1e-12 T of a whole sample counts as whole).
+fn split_delay(tau: f64, t: f64) -> (usize, f64) {
+    let q = tau / t;
+    let whole = (q + 1e-12).floor();
+    let frac = ((q - whole) * t).max(0.0);
+    (whole as usize, if frac < 1e-12 * t { 0.0 } else { frac })
+}
+
 /// Runs the controller `ctrl` on `rotor` (its state reset) as `opt` says; `fastest_hz`: the
-/// fastest free motion and the fastest contact motion (Hz).
+/// fastest free motion and the fastest contact motion (Hz). The chain is the controller's: each
+/// axis' command reaches its amplifier `τ` after the sample that computed it (over a sample,
+/// the command of sample `k − d − 1` until `t_k + f`, then that of `k − d`).
 pub fn run(
     rotor: &mut NonlinearRotor,
     ctrl: &mut DigitalController,
@@ -146,7 +197,8 @@ pub fn run(
     let mut x = rotor.initial_state(2.0 * PI * opt.speed.start_hz, opt.offset.0, opt.offset.1)?;
     let na = rotor.n_axes();
     let n_sensor_out = rotor.n_sensor_outputs();
-    let mut y = vec![0.0; n_sensor_out];
+    let n_sensors = n_sensor_out / 2;
+    let nb = rotor.backups.len();
     let mut radial = vec![0.0; 4 * (2 + rotor.model.n_modes())];
     let mut current = vec![0.0; na];
     let mut axis_y = vec![0.0; na];
@@ -156,14 +208,27 @@ pub fn run(
         .iter()
         .map(|a| a.current_limit.unwrap_or(f64::INFINITY))
         .collect();
+    // The commands in flight: per axis the last d + 2 commands, newest first.
+    let delays: Vec<(usize, f64)> = (0..na)
+        .map(|k| split_delay(ctrl.chain.axis(k).delay_s, t_s))
+        .collect();
+    let depth = delays.iter().map(|d| d.0 + 2).max().unwrap_or(2);
+    let mut queue = vec![vec![0.0; depth]; na];
+    let mut applied = vec![0.0; na];
+    let mut breaks: Vec<f64> = delays.iter().map(|d| d.1).filter(|&f| f > 0.0).collect();
+    breaks.sort_by(f64::total_cmp);
+    breaks.dedup();
+    breaks.push(t_s);
     let mut work = Rk4Work::new(x.len());
+    let every = opt.record_every.max(1);
     let mut out = RunResult {
-        history: History::default(),
+        history: History::with_capacity(steps / every + 1, n_sensor_out, na, nb),
         touchdowns: Vec::new(),
-        max_displacement_m: vec![0.0; n_sensor_out / 2],
+        max_displacement_m: vec![0.0; n_sensors],
         max_current_a: vec![0.0; na],
         current_saturated: false,
-        amplitude: Vec::with_capacity(steps),
+        speed_hz: Vec::with_capacity(steps),
+        amplitude_m: (0..n_sensors).map(|_| Vec::with_capacity(steps)).collect(),
         steps,
         substeps: n_free,
         substeps_contact: n_contact,
@@ -172,10 +237,10 @@ pub fn run(
     };
     let names: Vec<String> = rotor.backups.iter().map(|b| b.name.clone()).collect();
     let mut open: Vec<Option<usize>> = vec![None; names.len()];
-    let every = opt.record_every.max(1);
     for k in 0..steps {
         let t = k as f64 * t_s;
-        rotor.sensors(&x, &mut y);
+        rotor.observe(&x);
+        rotor.readings(&x, &mut axis_y);
         let speed_hz = x[5] / (2.0 * PI);
         let left = if opt.lift_ramp_s > 0.0 {
             (1.0 - t / opt.lift_ramp_s).max(0.0)
@@ -188,7 +253,7 @@ pub fn run(
             } else {
                 opt.offset.1
             };
-            axis_y[a] = y[s] - left * r;
+            axis_y[a] -= left * r;
         }
         if ctrl.needs_plant_state() {
             // The same reference on the rigid translations x_A, y_A of the measured state.
@@ -204,14 +269,36 @@ pub fn run(
                 out.current_saturated = true;
             }
             *c = c.clamp(-limits[a], limits[a]);
+            queue[a].rotate_right(1);
+            queue[a][0] = *c;
         }
-        let amps: Vec<f64> = y.chunks(2).map(|p| p[0].hypot(p[1])).collect();
-        for (m, a) in out.max_displacement_m.iter_mut().zip(&amps) {
-            *m = m.max(*a);
+        let ys = rotor.sensors();
+        out.speed_hz.push(speed_hz);
+        for (s, col) in out.amplitude_m.iter_mut().enumerate() {
+            let a = ys[2 * s].hypot(ys[2 * s + 1]);
+            out.max_displacement_m[s] = out.max_displacement_m[s].max(a);
+            col.push(a);
         }
-        out.amplitude.push((speed_hz, amps));
-        let contact = rotor.contact_at(&x, &current).to_vec();
+        if k % every == 0 {
+            let hist = &mut out.history;
+            hist.time_s.push(t);
+            hist.speed_hz.push(speed_hz);
+            for (col, &v) in hist.sensor_m.iter_mut().zip(ys) {
+                col.push(v);
+            }
+            for (col, &v) in hist.current_a.iter_mut().zip(&current) {
+                col.push(v);
+            }
+        }
+        let near = n_contact > n_free && rotor.near_contact(0.5);
+        for (a, q) in queue.iter().enumerate() {
+            applied[a] = q[delays[a].0 + usize::from(delays[a].1 > 0.0)];
+        }
+        let contact = rotor.contact_at(&x, &applied);
         for (b, &f) in contact.iter().enumerate() {
+            if k % every == 0 {
+                out.history.contact_n[b].push(f);
+            }
             match (open[b], f > 0.0) {
                 (None, true) => {
                     open[b] = Some(out.touchdowns.len());
@@ -232,26 +319,25 @@ pub fn run(
                 (None, false) => {}
             }
         }
-        if k % every == 0 {
-            let hist = &mut out.history;
-            hist.time.push(t);
-            hist.speed_hz.push(speed_hz);
-            hist.sensors.push(y.clone());
-            hist.currents.push(current.clone());
-            hist.contact.push(contact);
-        }
-        let n_sub = if n_contact > n_free && rotor.near_contact(&x, 0.5) {
-            n_contact
-        } else {
-            n_free
-        };
-        let h = t_s / n_sub as f64;
-        for s in 0..n_sub {
-            let t0 = t + s as f64 * h;
-            let mut f = |tt: f64, xx: &[f64], dx: &mut [f64]| {
-                rotor.derivative(xx, &current, opt.speed.acceleration(tt), dx)
-            };
-            rk4_step_into(&mut f, t0, &mut x, h, &mut work);
+        let n_sub = if near { n_contact } else { n_free };
+        let h_max = t_s / n_sub as f64;
+        let mut t0 = 0.0;
+        for &t1 in &breaks {
+            // Over [t0, t1) axis a holds the command whose delay fraction is ≤ t0.
+            for (a, q) in queue.iter().enumerate() {
+                let (d, f) = delays[a];
+                applied[a] = if f > 0.0 && t0 < f { q[d + 1] } else { q[d] };
+            }
+            let n = (((t1 - t0) / h_max) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+            let hh = (t1 - t0) / n as f64;
+            for s in 0..n {
+                let ts = t + t0 + s as f64 * hh;
+                let mut f = |tt: f64, xx: &[f64], dx: &mut [f64]| {
+                    rotor.derivative(xx, &applied, opt.speed.acceleration(tt), dx)
+                };
+                rk4_step_into(&mut f, ts, &mut x, hh, &mut work);
+            }
+            t0 = t1;
         }
         if x.iter().any(|v| !v.is_finite()) {
             out.diverged_at_s = Some(t + t_s);

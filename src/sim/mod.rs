@@ -9,13 +9,16 @@
 //! plant is integrated by RK4 with the inner step of [`engine`]. [`design`] is the one adapter to
 //! `closedloop`; [`scenario`] sets up the three runs and reads their results.
 
+pub mod chain;
 pub mod controller;
 pub mod design;
 pub mod engine;
 pub mod rotor;
 pub mod scenario;
+pub mod stability;
 
-pub use controller::{ControllerKind, DigitalController, Discretisation, SignalChain};
+pub use chain::{AxisChain, SignalChain, DEFAULT_SAMPLE_RATE_HZ};
+pub use controller::{ControllerKind, DigitalController, Discretisation};
 pub use design::{ControlDesign, ScheduledPoint};
 pub use engine::{run, History, RunOptions, RunResult, SpeedProfile, Touchdown};
 pub use rotor::NonlinearRotor;

@@ -16,12 +16,14 @@
 //!   velocity is the linear one, `(row of the station) · q̇` in the radial coordinates (its error
 //!   is second order in the tilt). The friction torque on the spin is taken by the speed drive.
 
+use super::chain::SignalChain;
 use super::design::ControlDesign;
 use super::SimError;
 use crate::control::Actuator;
 use crate::erom::{Direction, Erom, LinearErom};
 use crate::input::{BackupBearing, RotorSpec};
-use crate::multibody::{MultibodyModel, SpinDrive};
+use crate::multibody::{MultibodyModel, MultibodyWork, SpinDrive};
+use std::f64::consts::PI;
 
 /// Slip speed scale of the friction regularisation, m/s.
 pub const SLIP_SCALE: f64 = 1e-3;
@@ -39,6 +41,16 @@ pub struct NonlinearRotor {
     n_sensor_outputs: usize,
     radial: Vec<f64>,
     u: Vec<f64>,
+    /// Outputs of the multibody model (sensors, AMB stations, backup stations) at the last
+    /// evaluation.
+    y: Vec<f64>,
+    coil: Vec<f64>,
+    work: MultibodyWork,
+    /// Per axis: amplifier bandwidth ω_a and sensor bandwidth ω_s (rad/s; None ideal), and the
+    /// sensor signal the axis reads.
+    amplifier_rad_s: Vec<Option<f64>>,
+    sensor_rad_s: Vec<Option<f64>>,
+    axis_sensor: Vec<usize>,
     /// Contact force magnitude (normal) at each backup, at the last force evaluation.
     pub contact: Vec<f64>,
 }
@@ -46,8 +58,21 @@ pub struct NonlinearRotor {
 const DIRS: [Direction; 2] = [Direction::X, Direction::Y];
 
 impl NonlinearRotor {
-    /// The rotor of `spec` (its AMBs, `[[unbalance]]`, `[[backup_bearing]]`) on its EROM.
+    /// The rotor of `spec` (its AMBs, `[[unbalance]]`, `[[backup_bearing]]`) on its EROM with
+    /// an ideal signal chain.
     pub fn new(spec: &RotorSpec, erom: &Erom) -> Result<Self, SimError> {
+        let axis_sensor = (0..2 * spec.ambs.len()).map(|k| k % 2).collect();
+        Self::with_chain(spec, erom, &SignalChain::default(), axis_sensor)
+    }
+
+    /// The rotor with the amplifier and sensor lags of `chain`; `axis_sensor[k]` is the sensor
+    /// signal (x, y per sensor in file order) that axis `k` reads.
+    pub fn with_chain(
+        spec: &RotorSpec,
+        erom: &Erom,
+        chain: &SignalChain,
+        axis_sensor: Vec<usize>,
+    ) -> Result<Self, SimError> {
         let lin = LinearErom::new(erom);
         let pairs = |z: f64| DIRS.map(|d| (z, d));
         let mut inputs: Vec<(f64, Direction)> = spec.ambs.iter().flat_map(|a| pairs(a.z)).collect();
@@ -71,7 +96,26 @@ impl NonlinearRotor {
         sim.resolve_unbalance(erom.target.mass);
         let nu = model.n_inputs();
         let nr = 2 * lin.n_dof();
+        let na = 2 * spec.ambs.len();
+        if axis_sensor.len() != na || axis_sensor.iter().any(|&s| s >= 2 * spec.sensors.len()) {
+            return Err(SimError::Invalid(format!(
+                "{} axis sensor signals for {na} axes and {} sensor signals",
+                axis_sensor.len(),
+                2 * spec.sensors.len()
+            )));
+        }
+        let rad = |f: Option<f64>| f.map(|f| 2.0 * PI * f);
         Ok(Self {
+            amplifier_rad_s: (0..na)
+                .map(|k| rad(chain.axis(k).amplifier_bandwidth_hz))
+                .collect(),
+            sensor_rad_s: (0..na)
+                .map(|k| rad(chain.axis(k).sensor_bandwidth_hz))
+                .collect(),
+            axis_sensor,
+            y: vec![0.0; model.n_outputs()],
+            coil: vec![0.0; na],
+            work: model.work(),
             actuators: spec
                 .ambs
                 .iter()
@@ -101,10 +145,45 @@ impl NonlinearRotor {
         self.actuators.len()
     }
 
-    /// Sensor readings (x, y per sensor) of a state.
-    pub fn sensors(&self, x: &[f64], out: &mut [f64]) {
-        let y = self.model.output(x);
-        out.copy_from_slice(&y[..self.n_sensor_outputs]);
+    /// States: the multibody model's, then per axis the amplifier's coil current (A) and the
+    /// sensor's filtered reading (m) (unused, constant, for an ideal element).
+    pub fn n_states(&self) -> usize {
+        self.model.n_states() + 2 * self.actuators.len()
+    }
+
+    /// Evaluates the model outputs at `x` (read by the accessors below).
+    pub fn observe(&mut self, x: &[f64]) {
+        let n = self.model.n_states();
+        self.model.output_into(&x[..n], &mut self.y);
+    }
+
+    /// Sensor signals (x, y per sensor) at the last [`Self::observe`].
+    pub fn sensors(&self) -> &[f64] {
+        &self.y[..self.n_sensor_outputs]
+    }
+
+    /// What each axis reads (m): its sensor signal through the sensor lag, at the last
+    /// [`Self::observe`] of `x`.
+    pub fn readings(&self, x: &[f64], out: &mut [f64]) {
+        let base = self.model.n_states() + self.actuators.len();
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = match self.sensor_rad_s[k] {
+                Some(_) => x[base + k],
+                None => self.y[self.axis_sensor[k]],
+            };
+        }
+    }
+
+    /// The coil currents (A) for a state and the held command: the amplifier states, or the
+    /// command itself for an ideal amplifier.
+    pub fn coil_currents(&self, x: &[f64], command: &[f64], out: &mut [f64]) {
+        let base = self.model.n_states();
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = match self.amplifier_rad_s[k] {
+                Some(_) => x[base + k],
+                None => command[k],
+            };
+        }
     }
 
     /// The radial state of the linear plant (`LinearErom` coordinates and rates).
@@ -112,14 +191,26 @@ impl NonlinearRotor {
         self.model.radial_state(x, out);
     }
 
-    /// Fills the model inputs for state `x`, held currents and spin acceleration `alpha`.
-    fn forces(&mut self, x: &[f64], current: &[f64], alpha: f64) {
-        let y = self.model.output(x);
+    /// The state at which the chain is at rest for the rotor state `x` (coil currents zero,
+    /// sensor states equal to the signals).
+    pub fn settle_chain(&mut self, x: &mut [f64]) {
+        self.observe(x);
+        let (n, na) = (self.model.n_states(), self.actuators.len());
+        for k in 0..na {
+            x[n + k] = 0.0;
+            x[n + na + k] = self.y[self.axis_sensor[k]];
+        }
+    }
+
+    /// Fills the model inputs for state `x` (outputs observed), coil currents and spin
+    /// acceleration `alpha`.
+    fn forces(&mut self, x: &[f64], alpha: f64) {
+        let y = &self.y;
         let na = self.actuators.len();
         let ns = self.n_sensor_outputs;
         for (k, a) in self.actuators.iter().enumerate() {
             let g = a.circuit.map_or(f64::INFINITY, |c| 0.99 * c.2);
-            self.u[k] = a.force(current[k], y[ns + k].clamp(-g, g));
+            self.u[k] = a.force(self.coil[k], y[ns + k].clamp(-g, g));
         }
         let (theta, omega) = (x[self.model.q_offset() + 7], x[5]);
         let mut j = na;
@@ -161,39 +252,58 @@ impl NonlinearRotor {
         self.u[j + 1] = alpha;
     }
 
-    /// `dx/dt` with the currents held and spin acceleration `alpha` (rad/s²).
-    pub fn derivative(&mut self, x: &[f64], current: &[f64], alpha: f64, dx: &mut [f64]) {
-        self.forces(x, current, alpha);
-        let f = self.model.rhs(x, &self.u);
-        dx.copy_from_slice(&f);
-    }
-
-    /// Whether any backup station is beyond `fraction` of its clearance.
-    pub fn near_contact(&self, x: &[f64], fraction: f64) -> bool {
-        if self.backups.is_empty() {
-            return false;
+    /// `dx/dt` with the current commands held and spin acceleration `alpha` (rad/s²); `x` and
+    /// `dx` of length [`Self::n_states`]. No allocation.
+    pub fn derivative(&mut self, x: &[f64], command: &[f64], alpha: f64, dx: &mut [f64]) {
+        let (n, na) = (self.model.n_states(), self.actuators.len());
+        self.model.output_into(&x[..n], &mut self.y);
+        let mut coil = std::mem::take(&mut self.coil);
+        self.coil_currents(x, command, &mut coil);
+        self.coil = coil;
+        self.forces(x, alpha);
+        self.model
+            .rhs_into(&x[..n], &self.u, &mut dx[..n], &mut self.work);
+        for k in 0..na {
+            dx[n + k] = self.amplifier_rad_s[k].map_or(0.0, |w| w * (command[k] - x[n + k]));
+            dx[n + na + k] = self.sensor_rad_s[k]
+                .map_or(0.0, |w| w * (self.y[self.axis_sensor[k]] - x[n + na + k]));
         }
-        let y = self.model.output(x);
-        let yb = self.n_sensor_outputs + self.actuators.len();
-        self.backups
-            .iter()
-            .enumerate()
-            .any(|(b, bb)| y[yb + 2 * b].hypot(y[yb + 2 * b + 1]) > fraction * bb.clearance)
     }
 
-    /// The contact forces at state `x` (normal, per backup bearing).
-    pub fn contact_at(&mut self, x: &[f64], current: &[f64]) -> &[f64] {
-        self.forces(x, current, 0.0);
+    /// Whether any backup station is beyond `fraction` of its clearance (at the last
+    /// [`Self::observe`]).
+    pub fn near_contact(&self, fraction: f64) -> bool {
+        let yb = self.n_sensor_outputs + self.actuators.len();
+        self.backups.iter().enumerate().any(|(b, bb)| {
+            self.y[yb + 2 * b].hypot(self.y[yb + 2 * b + 1]) > fraction * bb.clearance
+        })
+    }
+
+    /// The normal contact forces (N, per backup bearing) at state `x` with the held commands.
+    pub fn contact_at(&mut self, x: &[f64], command: &[f64]) -> &[f64] {
+        let n = self.model.n_states();
+        self.model.output_into(&x[..n], &mut self.y);
+        let mut coil = std::mem::take(&mut self.coil);
+        self.coil_currents(x, command, &mut coil);
+        self.coil = coil;
+        self.forces(x, 0.0);
         &self.contact
     }
 
-    /// The state of the rotor at rest, spinning at `speed` rad/s, its centre offset by
-    /// `(dx, dy)` (a rigid translation).
-    pub fn initial_state(&self, speed: f64, dx: f64, dy: f64) -> Result<Vec<f64>, SimError> {
-        let (mut x, _) = self.model.equilibrium(speed)?;
+    /// The state of the rotor at rest, spinning at `omega_rad_s`, its centre offset by
+    /// `(dx, dy)` m (a rigid translation), the chain at rest (length [`Self::n_states`]).
+    pub fn initial_state(
+        &mut self,
+        omega_rad_s: f64,
+        dx: f64,
+        dy: f64,
+    ) -> Result<Vec<f64>, SimError> {
+        let (mut x, _) = self.model.equilibrium(omega_rad_s)?;
         let o = self.model.q_offset();
         x[o] += dx;
         x[o + 1] += dy;
+        x.resize(self.n_states(), 0.0);
+        self.settle_chain(&mut x);
         Ok(x)
     }
 

@@ -12,7 +12,8 @@
 //! `[0.85 c, 1.15 c]`; a critical speed is *passed* when the run went above `1.15 c` (or ended
 //! above `c`) with no touchdown while the speed was in that band.
 
-use super::controller::{ControllerKind, DigitalController, Discretisation, SignalChain};
+use super::chain::SignalChain;
+use super::controller::{ControllerKind, DigitalController, Discretisation};
 use super::design::ControlDesign;
 use super::engine::{run, RunOptions, RunResult, SpeedProfile, Touchdown};
 use super::rotor::NonlinearRotor;
@@ -80,8 +81,10 @@ pub struct Simulation {
 impl Simulation {
     pub fn new(spec: &RotorSpec, model: &FeModel, chain: SignalChain) -> Result<Self, SimError> {
         let r = &spec.sim.runup;
+        chain.check()?;
         let design = ControlDesign::new(spec, model, None, r.end_hz, 20.0)?;
-        let rotor = NonlinearRotor::new(spec, &design.erom)?;
+        let axis_sensor = design.axes.iter().map(|a| a.sensor_output).collect();
+        let rotor = NonlinearRotor::with_chain(spec, &design.erom, &chain, axis_sensor)?;
         let runup = SpeedProfile {
             start_hz: r.start_hz,
             end_hz: design.end_hz,
@@ -163,7 +166,7 @@ impl Simulation {
     /// Reads the summary of a run.
     pub fn summary(&self, kind: ControllerKind, opt: &RunOptions, r: &RunResult) -> Summary {
         let crit = &self.design.critical_speeds_hz;
-        let top = r.amplitude.iter().map(|a| a.0).fold(0.0, f64::max);
+        let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
         let mut peaks = Vec::new();
         let mut passed = Vec::new();
         for &c in crit {
@@ -172,17 +175,16 @@ impl Simulation {
                 continue;
             }
             for (s, name) in self.sensors.iter().enumerate() {
-                let best = r
-                    .amplitude
-                    .iter()
-                    .filter(|a| a.0 >= lo && a.0 <= hi)
-                    .max_by(|a, b| a.1[s].total_cmp(&b.1[s]));
-                if let Some((speed_hz, amp)) = best {
+                let amp = &r.amplitude_m[s];
+                let best = (0..r.speed_hz.len())
+                    .filter(|&k| r.speed_hz[k] >= lo && r.speed_hz[k] <= hi)
+                    .max_by(|&a, &b| amp[a].total_cmp(&amp[b]));
+                if let Some(k) = best {
                     peaks.push(Peak {
                         critical_speed_hz: c,
                         sensor: name.clone(),
-                        speed_hz: *speed_hz,
-                        amplitude_m: amp[s],
+                        speed_hz: r.speed_hz[k],
+                        amplitude_m: amp[k],
                     });
                 }
             }
@@ -227,23 +229,17 @@ impl Simulation {
 fn levitation(opt: &RunOptions, r: &RunResult) -> Levitation {
     let h = &r.history;
     let x0 = opt.offset.0;
-    let travel: Vec<f64> = h
-        .sensors
-        .iter()
-        .map(|y| 1.0 - y[0].hypot(y[1]) / x0.abs())
+    let (sx, sy) = (&h.sensor_m[0], &h.sensor_m[1]);
+    let travel: Vec<f64> = (0..h.len())
+        .map(|k| 1.0 - sx[k].hypot(sy[k]) / x0.abs())
         .collect();
     let first = |f: f64| {
         travel
             .iter()
             .position(|&v| v >= f)
-            .map_or(f64::NAN, |i| h.time[i])
+            .map_or(f64::NAN, |i| h.time_s[i])
     };
-    let overshoot = h
-        .sensors
-        .iter()
-        .map(|y| -y[0] * x0.signum())
-        .fold(0.0, f64::max)
-        / x0.abs();
+    let overshoot = sx.iter().map(|x| -x * x0.signum()).fold(0.0, f64::max) / x0.abs();
     Levitation {
         rise_time_s: first(0.9) - first(0.1),
         overshoot_percent: 100.0 * overshoot,

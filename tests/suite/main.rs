@@ -23,6 +23,7 @@ mod mesh_convergence;
 mod multibody;
 mod ross_import;
 mod sim;
+mod sim_digital;
 mod standards;
 mod statespace_algebra;
 mod statespace_freqresp;

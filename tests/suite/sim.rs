@@ -294,9 +294,7 @@ fn small_unbalance_steady_state_equals_the_linear_closed_loop_response() {
     let extra = "[[unbalance]]\nz = 0.5582\namount = 2.0e-6\nangle_deg = 30.0\n";
     let spec = parse_rotor(&seed_text(extra), "seed+u.toml").expect("valid");
     let model = FeModel::new(&spec);
-    let chain = SignalChain {
-        sample_rate_hz: 40_000.0,
-    };
+    let chain = SignalChain::ideal(40_000.0);
     let mut sim = Simulation::new(&spec, &model, chain).expect("simulation");
     let speed_hz = 20.0;
     let mut ctrl = sim.controller(ControllerKind::Lq).expect("controller");
@@ -313,9 +311,9 @@ fn small_unbalance_steady_state_equals_the_linear_closed_loop_response() {
     // Least squares of y(t) = a cos Ωt + b sin Ωt over the last 0.1 s (2 periods).
     let w = 2.0 * PI * speed_hz;
     let (mut s, mut rhs) = ([[0.0; 2]; 2], [0.0; 2]);
-    for (k, &t) in h.time.iter().enumerate().filter(|(_, &t)| t >= 0.4) {
+    for (k, &t) in h.time_s.iter().enumerate().filter(|(_, &t)| t >= 0.4) {
         let (c, sn) = ((w * t).cos(), (w * t).sin());
-        let y = h.sensors[k][0];
+        let y = h.sensor_m[0][k];
         s[0][0] += c * c;
         s[0][1] += c * sn;
         s[1][1] += sn * sn;

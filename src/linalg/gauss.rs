@@ -1,0 +1,213 @@
+//! Gaussian elimination with partial pivoting on a small dense row-major matrix, in place and
+//! without allocating: the kernel of the hot path of the time simulation (the multibody
+//! `M^S Ṡ = F^S` of eq. 14, ~10 unknowns, solved four times per RK4 step), where building a
+//! faer matrix per call would cost more than the elimination.
+//!
+//! [`lu_in_place`] overwrites `A` (n × n, row-major) with `L` (unit lower, below the diagonal)
+//! and `U` (on and above it), the row exchanges in `perm`, so that `P A = L U` with
+//! `(P A)[i] = A[perm[i]]`; [`lu_solve_in_place`] then solves `A x = b` by forward and back
+//! substitution. A pivot at most `tol · max|A|` makes the matrix singular (`None`).
+
+/// Factors `a` (n × n row-major) in place; `perm` (length n) receives the row order. `tol`:
+/// the relative pivot threshold. Returns `None` if a pivot is at most `tol · max|a|` (or the
+/// matrix holds a non-finite entry).
+pub fn lu_in_place(a: &mut [f64], n: usize, perm: &mut [usize], tol: f64) -> Option<()> {
+    debug_assert!(a.len() >= n * n && perm.len() >= n);
+    let scale = a[..n * n].iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    if !scale.is_finite() {
+        return None;
+    }
+    for (i, p) in perm.iter_mut().enumerate().take(n) {
+        *p = i;
+    }
+    for col in 0..n {
+        let mut piv = col;
+        for r in col + 1..n {
+            if a[r * n + col].abs() > a[piv * n + col].abs() {
+                piv = r;
+            }
+        }
+        if a[piv * n + col].abs() <= tol * scale {
+            return None;
+        }
+        if piv != col {
+            for c in 0..n {
+                a.swap(piv * n + c, col * n + c);
+            }
+            perm.swap(piv, col);
+        }
+        let d = a[col * n + col];
+        for r in col + 1..n {
+            let l = a[r * n + col] / d;
+            a[r * n + col] = l;
+            if l != 0.0 {
+                for c in col + 1..n {
+                    a[r * n + c] -= l * a[col * n + c];
+                }
+            }
+        }
+    }
+    Some(())
+}
+
+/// Solves `A x = b` with the factors of [`lu_in_place`]; `b` is overwritten by `x`, `work`
+/// (length n) is scratch.
+pub fn lu_solve_in_place(lu: &[f64], n: usize, perm: &[usize], b: &mut [f64], work: &mut [f64]) {
+    for i in 0..n {
+        work[i] = b[perm[i]];
+    }
+    for i in 0..n {
+        let mut s = work[i];
+        for c in 0..i {
+            s -= lu[i * n + c] * work[c];
+        }
+        work[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = work[i];
+        for c in i + 1..n {
+            s -= lu[i * n + c] * work[c];
+        }
+        work[i] = s / lu[i * n + i];
+    }
+    b[..n].copy_from_slice(&work[..n]);
+}
+
+/// Work space of [`solve_in_place`] for systems of up to `n` unknowns.
+#[derive(Clone, Debug)]
+pub struct GaussWork {
+    a: Vec<f64>,
+    perm: Vec<usize>,
+    rhs: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl GaussWork {
+    pub fn new(n: usize) -> Self {
+        Self {
+            a: vec![0.0; n * n],
+            perm: vec![0; n],
+            rhs: vec![0.0; n],
+            tmp: vec![0.0; n],
+        }
+    }
+}
+
+/// Solves `M x = f` (row-major `m`, size `n`) leaving out row and column `skip` (its entry of
+/// `x` is set to 0), into `x`; `m` and `f` are not changed. `false` (and `x` NaN) if the matrix
+/// is singular (a pivot at most `1e-14 · max|M|`).
+pub fn solve_in_place(
+    m: &[f64],
+    f: &[f64],
+    n: usize,
+    skip: Option<usize>,
+    x: &mut [f64],
+    w: &mut GaussWork,
+) -> bool {
+    let k = n - usize::from(skip.is_some_and(|s| s < n));
+    let keep = |p: usize| match skip {
+        Some(s) if p >= s => p + 1,
+        _ => p,
+    };
+    for p in 0..k {
+        let i = keep(p);
+        w.rhs[p] = f[i];
+        for q in 0..k {
+            w.a[p * k + q] = m[i * n + keep(q)];
+        }
+    }
+    if lu_in_place(&mut w.a, k, &mut w.perm, 1e-14).is_none() {
+        x[..n].iter_mut().for_each(|v| *v = f64::NAN);
+        return false;
+    }
+    lu_solve_in_place(&w.a, k, &w.perm, &mut w.rhs, &mut w.tmp);
+    for v in x[..n].iter_mut() {
+        *v = 0.0;
+    }
+    for p in 0..k {
+        x[keep(p)] = w.rhs[p];
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn matrix(n: usize) -> Vec<f64> {
+        // Non-symmetric, needs pivoting (small leading entries).
+        (0..n * n)
+            .map(|p| {
+                let (i, j) = (p / n, p % n);
+                let base = 1.0 / (1.0 + i as f64 + 2.0 * j as f64);
+                if i == j {
+                    base * 1e-3
+                } else {
+                    base + 0.1 * ((i * 7 + j * 3) % 5) as f64
+                }
+            })
+            .collect()
+    }
+
+    /// The faer way: the factors rebuild the input, `L U = P A` entry by entry to 1e-14 of
+    /// max|A| (round-off of a 6 × 6 elimination, growth below 10 here).
+    #[test]
+    fn factors_rebuild_the_input() {
+        let n = 6;
+        let a = matrix(n);
+        let mut lu = a.clone();
+        let mut perm = vec![0; n];
+        lu_in_place(&mut lu, n, &mut perm, 1e-14).expect("nonsingular");
+        assert_ne!(
+            perm,
+            (0..n).collect::<Vec<_>>(),
+            "the test matrix needs pivoting"
+        );
+        let big = a.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        for i in 0..n {
+            for j in 0..n {
+                let s: f64 = (0..n)
+                    .map(|k| {
+                        let l = match k.cmp(&i) {
+                            std::cmp::Ordering::Less => lu[i * n + k],
+                            std::cmp::Ordering::Equal => 1.0,
+                            std::cmp::Ordering::Greater => 0.0,
+                        };
+                        let u = if k <= j { lu[k * n + j] } else { 0.0 };
+                        l * u
+                    })
+                    .sum();
+                let pa = a[perm[i] * n + j];
+                assert!((s - pa).abs() <= 1e-14 * big, "({i}, {j}): {s} vs {pa}");
+            }
+        }
+    }
+
+    /// The solution satisfies `M x = f` to 1e-13 relative residual, with and without a skipped
+    /// row/column (whose entry is 0); a singular matrix gives NaN and `false`.
+    #[test]
+    fn solves_with_a_skipped_unknown_and_refuses_a_singular_matrix() {
+        let n = 6;
+        let m = matrix(n);
+        let f: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let mut w = GaussWork::new(n);
+        for skip in [None, Some(0), Some(3), Some(5)] {
+            let mut x = vec![0.0; n];
+            assert!(solve_in_place(&m, &f, n, skip, &mut x, &mut w));
+            for i in (0..n).filter(|&i| Some(i) != skip) {
+                let r: f64 = (0..n).map(|j| m[i * n + j] * x[j]).sum();
+                assert!((r - f[i]).abs() <= 1e-13 * f[i].abs(), "{skip:?} row {i}");
+            }
+            if let Some(s) = skip {
+                assert_eq!(x[s], 0.0);
+            }
+        }
+        let mut sing = m.clone();
+        for j in 0..n {
+            sing[2 * n + j] = 2.0 * sing[j];
+        }
+        let mut x = vec![0.0; n];
+        assert!(!solve_in_place(&sing, &f, n, None, &mut x, &mut w));
+        assert!(x.iter().all(|v| v.is_nan()));
+    }
+}

@@ -1,0 +1,226 @@
+//! The signal chain of the simulation (`[controller.chain]`, per AMB with its overrides): the
+//! sample rate of the digital controller (10 kHz when absent) and per axis
+//!
+//! ```text
+//! command i_c[k] (held) → delay τ → amplifier  di/dt = ω_a (i_c(t − τ) − i)  → coil current i
+//! sensor displacement y → sensor  dy_m/dt = ω_s (y − y_m)  → sampled reading y_m[k]
+//! ```
+//!
+//! (an absent bandwidth is an ideal element: `i = i_c(t − τ)`, `y_m = y`). The same chain is
+//! integrated in the nonlinear simulation ([`super::engine`]) and discretised exactly here for
+//! the linear checks ([`sampled_plant`]: zero-order hold with the input delay,
+//! [`crate::control::sampled::zoh_with_delays`]).
+
+use super::SimError;
+use crate::control::zoh_with_delays;
+use crate::input::RotorSpec;
+use crate::statespace::StateSpace;
+use faer::Mat;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// The default sample rate of the digital controller, Hz.
+pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 10_000.0;
+
+/// The analog elements of one axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct AxisChain {
+    /// First-order current loop bandwidth `ω_a/2π`, Hz (None: ideal).
+    pub amplifier_bandwidth_hz: Option<f64>,
+    /// First-order sensor bandwidth `ω_s/2π`, Hz (None: ideal).
+    pub sensor_bandwidth_hz: Option<f64>,
+    /// Computation and transport delay τ of the current command, s.
+    pub delay_s: f64,
+}
+
+/// The sample rate and the chain of every axis (x, y of each AMB in file order).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SignalChain {
+    pub sample_rate_hz: f64,
+    /// One per axis; empty: every axis ideal.
+    pub axes: Vec<AxisChain>,
+}
+
+impl Default for SignalChain {
+    fn default() -> Self {
+        Self::ideal(DEFAULT_SAMPLE_RATE_HZ)
+    }
+}
+
+impl SignalChain {
+    /// Ideal amplifier and sensor, no delay, sampled at `sample_rate_hz`.
+    pub fn ideal(sample_rate_hz: f64) -> Self {
+        Self {
+            sample_rate_hz,
+            axes: Vec::new(),
+        }
+    }
+
+    /// The chain of the rotor file: `[controller.chain]` and its per-AMB overrides; the sample
+    /// rate from the file, else 10 kHz. Error if the AMBs are sampled at different rates.
+    pub fn from_spec(spec: &RotorSpec) -> Result<Self, SimError> {
+        let radial = &spec.controller.radial;
+        let mut rate: Option<f64> = None;
+        let mut axes = Vec::with_capacity(2 * spec.ambs.len());
+        for a in &spec.ambs {
+            let c = radial.for_amb(&a.name).chain;
+            if let Some(f) = c.sample_rate_hz {
+                if rate.is_some_and(|r| r != f) {
+                    return Err(SimError::Invalid(format!(
+                        "controller.chain: AMB {} is sampled at {f} Hz, another at {} Hz; the \
+                         simulation runs one digital controller at one rate",
+                        a.name,
+                        rate.unwrap_or(f)
+                    )));
+                }
+                rate = Some(f);
+            }
+            let ax = AxisChain {
+                amplifier_bandwidth_hz: c.amplifier_bandwidth_hz,
+                sensor_bandwidth_hz: c.sensor_bandwidth_hz,
+                delay_s: c.delay_s.unwrap_or(0.0),
+            };
+            axes.extend([ax, ax]);
+        }
+        let out = Self {
+            sample_rate_hz: rate.unwrap_or(DEFAULT_SAMPLE_RATE_HZ),
+            axes,
+        };
+        out.check()?;
+        Ok(out)
+    }
+
+    /// The same chain at another sample rate.
+    pub fn with_sample_rate(mut self, sample_rate_hz: f64) -> Self {
+        self.sample_rate_hz = sample_rate_hz;
+        self
+    }
+
+    /// Axis `k`'s elements (ideal when not given).
+    pub fn axis(&self, k: usize) -> AxisChain {
+        self.axes.get(k).copied().unwrap_or_default()
+    }
+
+    /// Whether any axis has an amplifier or sensor lag or a delay.
+    pub fn is_ideal(&self) -> bool {
+        self.axes.iter().all(|a| *a == AxisChain::default())
+    }
+
+    /// Checks the values: a positive finite sample rate, positive finite bandwidths, a finite
+    /// delay ≥ 0.
+    pub fn check(&self) -> Result<(), SimError> {
+        let fs = self.sample_rate_hz;
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(SimError::Invalid(format!(
+                "sample rate must be positive, got {fs} Hz"
+            )));
+        }
+        for (k, a) in self.axes.iter().enumerate() {
+            for (what, v) in [
+                ("amplifier_bandwidth_hz", a.amplifier_bandwidth_hz),
+                ("sensor_bandwidth_hz", a.sensor_bandwidth_hz),
+            ] {
+                if let Some(f) = v.filter(|f| !(f.is_finite() && *f > 0.0)) {
+                    return Err(SimError::Invalid(format!(
+                        "axis {k}: {what} must be positive, got {f}"
+                    )));
+                }
+            }
+            if !(a.delay_s.is_finite() && a.delay_s >= 0.0) {
+                return Err(SimError::Invalid(format!(
+                    "axis {k}: delay_s must be finite and ≥ 0, got {}",
+                    a.delay_s
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The continuous plant with the chain, sampled: `x_s[k+1] = Φ x_s[k] + Γ i_c[k]`,
+/// `y_m[k] = C x_s[k]`; `plant_states` the indices of the plant's own states in `x_s`.
+#[derive(Clone, Debug)]
+pub struct SampledPlant {
+    pub phi: Mat<f64>,
+    pub gamma: Mat<f64>,
+    pub c: Mat<f64>,
+    pub plant_states: Vec<usize>,
+}
+
+/// The plant `ẋ = A x + B i`, `y = C x` (one input and one output per axis) with each axis'
+/// amplifier and sensor lags (states after the plant's: amplifiers, then sensors) and delays,
+/// zero-order-hold discretised at `t`.
+pub fn sampled_plant(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    c: &Mat<f64>,
+    chain: &SignalChain,
+    t: f64,
+) -> Result<SampledPlant, SimError> {
+    let (np, na) = (a.nrows(), b.ncols());
+    let amps: Vec<(usize, f64)> = (0..na)
+        .filter_map(|k| {
+            chain
+                .axis(k)
+                .amplifier_bandwidth_hz
+                .map(|f| (k, 2.0 * PI * f))
+        })
+        .collect();
+    let sens: Vec<(usize, f64)> = (0..na)
+        .filter_map(|k| chain.axis(k).sensor_bandwidth_hz.map(|f| (k, 2.0 * PI * f)))
+        .collect();
+    let n = np + amps.len() + sens.len();
+    let mut aa = Mat::<f64>::zeros(n, n);
+    let mut bb = Mat::<f64>::zeros(n, na);
+    let mut cc = Mat::<f64>::zeros(na, n);
+    for i in 0..np {
+        for j in 0..np {
+            aa[(i, j)] = a[(i, j)];
+        }
+    }
+    // Current into the plant: the amplifier state, or the command itself.
+    for k in 0..na {
+        match amps.iter().position(|&(ax, _)| ax == k) {
+            Some(p) => {
+                let s = np + p;
+                let w = amps[p].1;
+                aa[(s, s)] = -w;
+                bb[(s, k)] = w;
+                for i in 0..np {
+                    aa[(i, s)] = b[(i, k)];
+                }
+            }
+            None => {
+                for i in 0..np {
+                    bb[(i, k)] = b[(i, k)];
+                }
+            }
+        }
+        match sens.iter().position(|&(ax, _)| ax == k) {
+            Some(p) => {
+                let s = np + amps.len() + p;
+                let w = sens[p].1;
+                aa[(s, s)] = -w;
+                for j in 0..np {
+                    aa[(s, j)] = w * c[(k, j)];
+                }
+                cc[(k, s)] = 1.0;
+            }
+            None => {
+                for j in 0..np {
+                    cc[(k, j)] = c[(k, j)];
+                }
+            }
+        }
+    }
+    let sys = StateSpace::new(aa, bb, cc, Mat::zeros(na, na), None)?;
+    let delays: Vec<f64> = (0..na).map(|k| chain.axis(k).delay_s).collect();
+    let d = zoh_with_delays(&sys, t, &delays)
+        .map_err(|e| SimError::Invalid(format!("sampled plant: {e}")))?;
+    Ok(SampledPlant {
+        phi: d.a().to_owned(),
+        gamma: d.b().to_owned(),
+        c: d.c().to_owned(),
+        plant_states: (0..np).collect(),
+    })
+}
