@@ -38,7 +38,7 @@ pub fn to_c(c: &DigitalController) -> (String, String) {
         h,
         r#"/* The digital AMB controller exported by ambrotor ({name}, {fs} Hz, ZOH/Tustin of the
  * continuous design; see the crate's sim::controller module for the equations).
- *   i[k] = C_c x_c[k];  e[k] = -(y[k] + K(speed) [x_c; x_p]);  x_c[k+1] = Phi_c x_c + Gamma_c e
+ *   e[k] = -(y[k] + K(speed) [x_c; x_p]);  i[k] = C_c x_c[k] + D_c e[k];  x_c[k+1] = Phi_c x_c + Gamma_c e
  *   LQG: x_o[k+1] = Phi_o(speed) x_o + Gamma_o(speed) [i; y]   (x_p = x_o)
  * Gains interpolated linearly in the measured speed, held outside the grid. C99, no allocation.
  * Define AMB_FLOAT for single precision. */
@@ -83,6 +83,7 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
     array(&mut s, "PHI_C", &c.phi_c);
     array(&mut s, "GAMMA_C", &c.gamma_c);
     array(&mut s, "C_C", &c.c_c);
+    array(&mut s, "D_C", &c.d_c);
     array(&mut s, "GRID_HZ", &c.speeds_hz);
     array(&mut s, "K_TABLE", &c.k.concat());
     array(&mut s, "PHI_O", &c.phi_o.concat());
@@ -115,11 +116,6 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
     int i, k, m, j = 0, up = 0;
     amb_real w = 0;
     const amb_real *xp = (AMB_KIND == 1) ? x_p : s->x_o;
-    for (k = 0; k < NA; ++k) {
-        amb_real c = 0;
-        for (m = 0; m < NC; ++m) c += C_C[k * NC + m] * s->x_c[m];
-        current[k] = c;
-    }
     if (AMB_KIND != 0) {
         interpolation(speed_hz, &j, &w);
         up = (j + 1 < AMB_N_GRID) ? j + 1 : AMB_N_GRID - 1;
@@ -132,6 +128,12 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
             for (m = 0; m < NP; ++m) v += ((1 - w) * lo[k * NK + NC + m] + w * hi[k * NK + NC + m]) * xp[m];
         }
         e[k] = -v;
+    }
+    for (k = 0; k < NA; ++k) {
+        amb_real c = 0;
+        for (m = 0; m < NC; ++m) c += C_C[k * NC + m] * s->x_c[m];
+        for (m = 0; m < NA; ++m) c += D_C[k * NA + m] * e[m];
+        current[k] = c;
     }
     if (AMB_KIND == 2) {
         const amb_real *pl = PHI_O + (size_t)j * NP * NP, *ph = PHI_O + (size_t)up * NP * NP;

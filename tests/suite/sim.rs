@@ -9,7 +9,8 @@ use ambrotor::input::{parse_rotor, RotorSpec};
 use ambrotor::multibody::{rk4_step_into, Rk4Work};
 use ambrotor::plant::{rotor_plant, PlantKind};
 use ambrotor::sim::{
-    ControllerKind, NonlinearRotor, RunOptions, Scenario, SignalChain, Simulation, SpeedProfile,
+    ControllerKind, DigitalController, Discretisation, NonlinearRotor, RunOptions, Scenario,
+    SignalChain, Simulation, SpeedProfile,
 };
 use faer::c64;
 use std::f64::consts::PI;
@@ -200,8 +201,17 @@ fn no_contact_force_inside_the_clearance() {
 fn exported_c_controller_reproduces_the_rust_one() {
     let (_, _, sim) = seed();
     let dir = tempfile::tempdir().expect("tempdir");
-    for kind in [ControllerKind::Pid, ControllerKind::Lqg] {
-        let mut ctrl = sim.controller(kind).expect("controller");
+    // Tustin gives the controller a feed-through D_c: the C has it too.
+    for (kind, disc) in [
+        (ControllerKind::Pid, Discretisation::Zoh),
+        (ControllerKind::Lqg, Discretisation::Zoh),
+        (ControllerKind::Lqg, Discretisation::Tustin),
+    ] {
+        let mut ctrl =
+            DigitalController::new(&sim.design, kind, &sim.chain, disc).expect("controller");
+        if disc == Discretisation::Tustin {
+            assert!(ctrl.d_c.iter().any(|v| *v != 0.0));
+        }
         let (h, c) = to_c(&ctrl);
         std::fs::write(dir.path().join("controller.h"), h).expect("write");
         std::fs::write(dir.path().join("controller.c"), c).expect("write");
@@ -355,9 +365,12 @@ fn small_unbalance_steady_state_equals_the_linear_closed_loop_response() {
 #[test]
 #[ignore = "long: the example's 10 s run-up with PID + LQG (cargo test --release -- --ignored)"]
 fn example_runup_passes_every_critical_speed_with_lqg() {
-    // PID + LQ with the Kalman filter (the realisable LQ) at 10 kHz. The state-feedback LQ
-    // emulated at 10 kHz runs away near 300 Hz (stable at 40 kHz) and PID alone near 40 Hz:
-    // reported by `ambrotor simulate`, not asserted.
+    // PID + LQ with the Kalman filter (the realisable LQ) at 10 kHz. PID alone runs away (its
+    // sampled loop is unstable at 10 kHz: tests/suite/sim_digital.rs). The state-feedback LQ
+    // runs away near 286 Hz at 10 kHz and at 40 kHz alike, while its linearised sampled loop
+    // is stable: its currents reach 2.4 × the bias current (one coil off, the negative
+    // stiffness of the force law up to 5.8 × its linear value); with the linear force law the
+    // same run passes (measured: max 1.95 A). Reported by `ambrotor simulate`, not asserted.
     let (_, _, sim) = seed();
     let mut sim = sim.clone();
     let opt = sim.options(Scenario::Runup);

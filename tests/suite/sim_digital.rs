@@ -1,100 +1,211 @@
-//! The digital loop: stability of the sampled loop, discretisation, the exported C.
+//! The digital loop: stability of the linearised sampled loop (discrete closed-loop eigenvalues),
+//! the sampled plant with the signal chain, the `[controller.chain]` keys in the simulation and
+//! the JSON of a run-up.
 
 use ambrotor::fe::FeModel;
-use ambrotor::input::parse_rotor;
+use ambrotor::input::{parse_rotor, RotorSpec};
+use ambrotor::sim::chain::sampled_plant;
 use ambrotor::sim::stability::spectral_radii;
-use ambrotor::sim::{ControllerKind, DigitalController, Discretisation, SignalChain, Simulation};
+use ambrotor::sim::{
+    AxisChain, ControllerKind, DigitalController, Discretisation, SignalChain, Simulation,
+};
+use ambrotor::statespace::StateSpace;
+use faer::Mat;
+use std::sync::OnceLock;
 
-#[test]
-#[ignore = "diagnostic"]
-fn diagnose_sampled_loop() {
+fn seed_text() -> String {
     let base = std::fs::read_to_string("examples/seed_rotor.toml").expect("example rotor");
     let tables = std::fs::read_to_string("tests/data/sim_tables.toml").expect("tables");
-    let spec = parse_rotor(&format!("{base}\n{tables}"), "seed.toml").expect("valid");
-    let model = FeModel::new(&spec);
-    let sim = Simulation::new(&spec, &model, SignalChain::default()).expect("simulation");
-    let speeds: Vec<f64> = (0..=38).map(|i| 10.0 * i as f64).collect();
-    {
-        use ambrotor::closedloop::{axes, Augmented};
-        use ambrotor::erom::LinearErom;
-        use ambrotor::linalg::balance::balanced_eigenvalues;
-        use ambrotor::plant::{rotor_plant, PlantKind};
-        let lin = LinearErom::new(&sim.design.erom);
-        for s in [0.0, 100.0, 300.0] {
-            let plant =
-                rotor_plant(&lin, &spec, 2.0 * std::f64::consts::PI * s, PlantKind::Amb).unwrap();
-            let ax = axes(&plant, &spec).unwrap();
-            let aug = Augmented::new(&plant, &ax, &sim.design.filter, &sim.design.pids).unwrap();
-            let ev = balanced_eigenvalues(aug.closed(None).as_ref()).unwrap();
-            let mut v: Vec<_> = ev
-                .iter()
-                .filter(|z| z.re > -30.0)
-                .map(|z| (z.re, z.im / 6.283185307))
-                .collect();
-            v.sort_by(|a, b| b.0.total_cmp(&a.0));
-            println!("continuous PID at {s} Hz: {:?}", &v[..v.len().min(6)]);
-            for fs in [10_000.0, 40_000.0] {
-                let c = DigitalController::new(
-                    &sim.design,
-                    ControllerKind::Pid,
-                    &SignalChain::ideal(fs),
-                    Discretisation::Zoh,
-                )
-                .unwrap();
-                let m = ambrotor::sim::stability::transition(&sim.design, &c, s).unwrap();
-                let ev = balanced_eigenvalues(m.as_ref()).unwrap();
-                let mut v: Vec<_> = ev
-                    .iter()
-                    .filter(|z| z.norm() > 0.9995)
-                    .map(|z| (z.norm(), z.im.atan2(z.re) * fs / 6.283185307))
-                    .collect();
-                v.sort_by(|a, b| b.0.total_cmp(&a.0));
-                println!("  discrete ZOH {fs}: {:?}", &v[..v.len().min(6)]);
+    format!("{base}\n{tables}")
+}
+
+fn seed() -> &'static (RotorSpec, Simulation) {
+    static S: OnceLock<(RotorSpec, Simulation)> = OnceLock::new();
+    S.get_or_init(|| {
+        let spec = parse_rotor(&seed_text(), "seed+sim.toml").expect("valid");
+        let model = FeModel::new(&spec);
+        let sim = Simulation::new(&spec, &model, SignalChain::default()).expect("simulation");
+        (spec, sim)
+    })
+}
+
+/// The linearised sampled loop at 10 kHz (plant by exact zero-order hold, the controller's own
+/// difference equations): with PID + LQ and PID + LQG every eigenvalue is inside the unit
+/// circle at every speed from rest to the top of the schedule in 10 Hz steps (measured
+/// ρ ≤ 0.99937, the slow lead-lag poles); PID alone is not: the first elastic mode (188 Hz at
+/// rest, damping ratio 1.25 % in the continuous loop with the non-collocated sensors) loses its
+/// damping to the sampling's lag (measured |z| = 1.00093 at rest), and at 40 kHz it is stable
+/// at rest (measured ρ = 0.99984). The tolerance is the exact bound 1: these are the facts the
+/// run-up shows (`ambrotor simulate ... runup`).
+#[test]
+fn sampled_loop_is_stable_with_lq_and_lqg_and_not_with_pid_alone_at_10_khz() {
+    let (_, sim) = seed();
+    let top = sim.design.end_hz;
+    let speeds: Vec<f64> = (0..)
+        .map(|i| 10.0 * i as f64)
+        .take_while(|&s| s <= top)
+        .collect();
+    for kind in [ControllerKind::Lq, ControllerKind::Lqg] {
+        let c = sim.controller(kind).expect("controller");
+        let r = spectral_radii(&sim.design, &c, &speeds).expect("radii");
+        for (s, rho) in speeds.iter().zip(&r) {
+            assert!(*rho < 1.0, "{kind:?} at {s} Hz: ρ = {rho}");
+        }
+    }
+    let pid = sim.controller(ControllerKind::Pid).expect("pid");
+    let r = spectral_radii(&sim.design, &pid, &[0.0]).expect("radii");
+    assert!(r[0] > 1.0, "PID alone at 10 kHz, at rest: ρ = {}", r[0]);
+    let fast = DigitalController::new(
+        &sim.design,
+        ControllerKind::Pid,
+        &SignalChain::ideal(40_000.0),
+        Discretisation::Zoh,
+    )
+    .expect("pid 40 kHz");
+    let r = spectral_radii(&sim.design, &fast, &[0.0]).expect("radii");
+    assert!(r[0] < 1.0, "PID alone at 40 kHz, at rest: ρ = {}", r[0]);
+}
+
+/// The sampled plant of an ideal chain is the plain zero-order hold of the plant (exactly: the
+/// same exponential); a one-sample delay adds one register per axis, `x[k+1] = Φ x + Γ v`,
+/// `v[k+1] = u[k]` (entries to 1e-14 of the largest); an amplifier lag adds a state whose
+/// steady gain is 1 (the DC gain of the sampled plant is the plant's, to 1e-9 relative).
+#[test]
+fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
+    // A mass on a spring with a damper, 2 axes (independent copies).
+    let (w, z) = (2.0 * std::f64::consts::PI * 50.0, 0.05);
+    let mut a = Mat::<f64>::zeros(4, 4);
+    for k in 0..2 {
+        a[(2 * k, 2 * k + 1)] = 1.0;
+        a[(2 * k + 1, 2 * k)] = -w * w;
+        a[(2 * k + 1, 2 * k + 1)] = -2.0 * z * w;
+    }
+    let b = Mat::from_fn(4, 2, |i, k| f64::from(i == 2 * k + 1));
+    let c = Mat::from_fn(2, 4, |k, j| f64::from(j == 2 * k));
+    let t = 1e-4;
+    let ideal = sampled_plant(&a, &b, &c, &SignalChain::ideal(1e4), t).expect("sampled");
+    let zoh = StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(2, 2), None)
+        .expect("ss")
+        .c2d_zoh(t)
+        .expect("zoh");
+    let close = |x: faer::MatRef<'_, f64>, y: faer::MatRef<'_, f64>| {
+        let big = (0..y.nrows())
+            .flat_map(|i| (0..y.ncols()).map(move |j| (i, j)))
+            .fold(0.0f64, |m, (i, j)| m.max(y[(i, j)].abs()));
+        for i in 0..y.nrows() {
+            for j in 0..y.ncols() {
+                assert!((x[(i, j)] - y[(i, j)]).abs() <= 1e-14 * big, "({i}, {j})");
             }
         }
+    };
+    close(ideal.phi.as_ref(), zoh.a());
+    close(ideal.gamma.as_ref(), zoh.b());
+    let delayed = SignalChain {
+        sample_rate_hz: 1e4,
+        axes: vec![
+            AxisChain {
+                delay_s: t,
+                ..AxisChain::default()
+            };
+            2
+        ],
+    };
+    let d = sampled_plant(&a, &b, &c, &delayed, t).expect("delayed");
+    assert_eq!(d.phi.nrows(), 6);
+    close(d.phi.as_ref().submatrix(0, 0, 4, 4), zoh.a());
+    close(d.phi.as_ref().submatrix(0, 4, 4, 2), zoh.b());
+    for k in 0..2 {
+        assert_eq!(d.gamma[(4 + k, k)], 1.0);
+        assert!((0..4).all(|i| d.gamma[(i, k)] == 0.0));
     }
-    {
-        let c = DigitalController::new(
-            &sim.design,
-            ControllerKind::Lq,
-            &SignalChain::ideal(10_000.0),
-            Discretisation::Zoh,
-        )
-        .expect("c");
-        let fine: Vec<f64> = (0..=80).map(|i| 5.0 * i as f64).collect();
-        let r = spectral_radii(&sim.design, &c, &fine).expect("radii");
-        for (s, v) in fine.iter().zip(&r) {
-            print!("{s}:{v:.5} ");
-        }
-        println!();
-        // The plant at the opposite spin with the gain of +speed.
-        let mut flipped = sim.design.clone();
-        let s0 = flipped.schedule[0].a_p.clone();
-        for p in &mut flipped.schedule {
-            p.a_p = &s0 * faer::Scale(2.0) - &p.a_p;
-        }
-        let r = spectral_radii(&flipped, &c, &fine).expect("radii");
-        for (s, v) in fine.iter().zip(&r) {
-            print!("{s}:{v:.5} ");
-        }
-        println!();
+    let lag = SignalChain {
+        sample_rate_hz: 1e4,
+        axes: vec![
+            AxisChain {
+                amplifier_bandwidth_hz: Some(2000.0),
+                sensor_bandwidth_hz: Some(5000.0),
+                delay_s: 0.0,
+            };
+            2
+        ],
+    };
+    let l = sampled_plant(&a, &b, &c, &lag, t).expect("lag");
+    assert_eq!(l.phi.nrows(), 8);
+    // DC gain C (I − Φ)⁻¹ Γ of the sampled plant = the plant's 1/ω².
+    let n = l.phi.nrows();
+    let ima = Mat::<f64>::identity(n, n) - &l.phi;
+    let x = ambrotor::linalg::dense::solve_nonsingular(ima.as_ref(), l.gamma.as_ref())
+        .expect("nonsingular");
+    let g = &l.c * &x;
+    assert!(
+        (g[(0, 0)] * w * w - 1.0).abs() < 1e-9,
+        "{}",
+        g[(0, 0)] * w * w
+    );
+    assert!(g[(0, 1)].abs() < 1e-12);
+}
+
+/// `[controller.chain]` reaches the simulation: the sample rate of the file replaces the 10 kHz
+/// default, the lags and delay are those of the file, and the JSON states them; a run-up's JSON
+/// has every key of issue 12 (a 0.05 s run: the keys, not the verdict).
+#[test]
+fn chain_keys_reach_the_simulation_and_the_runup_json_has_its_keys() {
+    let text = format!(
+        "{}\n[controller.chain]\nsample_rate_hz = 20000.0\namplifier_bandwidth_hz = 3000.0\n\
+         sensor_bandwidth_hz = 8000.0\ndelay_s = 5.0e-5\n",
+        seed_text()
+    );
+    let spec = parse_rotor(&text, "chain.toml").expect("valid");
+    let chain = SignalChain::from_spec(&spec).expect("chain");
+    assert_eq!(chain.sample_rate_hz, 20_000.0);
+    assert_eq!(chain.axes.len(), 4);
+    assert!(chain.axes.iter().all(|a| *a
+        == AxisChain {
+            amplifier_bandwidth_hz: Some(3000.0),
+            sensor_bandwidth_hz: Some(8000.0),
+            delay_s: 5.0e-5,
+        }));
+    let (seed_spec, _) = seed();
+    assert_eq!(
+        SignalChain::from_spec(seed_spec)
+            .expect("chain")
+            .sample_rate_hz,
+        10_000.0
+    );
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("chain.toml");
+    std::fs::write(&path, &text).expect("write");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .arg("simulate")
+        .arg(&path)
+        .args([
+            "runup",
+            "--controller",
+            "lqg",
+            "--duration",
+            "0.05",
+            "--json",
+        ])
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    assert_eq!(v["sample_rate_hz"].as_f64(), Some(20_000.0));
+    assert_eq!(v["duration_s"].as_f64(), Some(0.05));
+    assert_eq!(v["steps"].as_u64(), Some(1000));
+    assert_eq!(v["chain"]["axes"][0]["delay_s"].as_f64(), Some(5.0e-5));
+    let r = &v["lqg"];
+    for key in [
+        "touchdown",
+        "touchdowns",
+        "max_displacement_m",
+        "max_current_a",
+        "current_saturated",
+        "peaks",
+        "passed_critical_speeds_hz",
+    ] {
+        assert!(!r[key].is_null(), "key {key} missing: {r}");
     }
-    for fs in [10_000.0, 20_000.0, 40_000.0] {
-        for disc in [Discretisation::Zoh, Discretisation::Tustin] {
-            for kind in [ControllerKind::Pid, ControllerKind::Lq, ControllerKind::Lqg] {
-                let c = DigitalController::new(&sim.design, kind, &SignalChain::ideal(fs), disc)
-                    .expect("controller");
-                let r = spectral_radii(&sim.design, &c, &speeds).expect("radii");
-                let (i, m) = r
-                    .iter()
-                    .enumerate()
-                    .fold((0, 0.0), |b, (i, &v)| if v > b.1 { (i, v) } else { b });
-                let first = r.iter().position(|&v| v >= 1.0).map(|i| speeds[i]);
-                println!(
-                    "{fs:>6} {disc:?} {kind:?}: max rho {m:.6} at {} Hz, first unstable {first:?}",
-                    speeds[i]
-                );
-            }
-        }
-    }
+    assert_eq!(r["max_displacement_m"].as_array().map(Vec::len), Some(2));
+    assert_eq!(r["max_current_a"].as_array().map(Vec::len), Some(2));
 }
