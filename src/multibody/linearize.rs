@@ -57,7 +57,7 @@ impl Coupling {
 #[derive(Clone, Debug)]
 pub struct LinearizedModel {
     /// Spin speed, rad/s.
-    pub speed: f64,
+    pub omega_rad_s: f64,
     /// The radial model `ẋ = A x + B u`, `y = C x`, `x = (q, q̇)` in the `LinearErom` order,
     /// `u` the lateral forces at the input stations.
     pub a: Mat<f64>,
@@ -85,14 +85,14 @@ pub fn step(x: f64) -> f64 {
 }
 
 /// Builds the multibody model of `erom` (forces at `inputs`, sensors at `outputs`, torque
-/// drive, no gravity) and linearises it at steady spin `speed` (rad/s).
+/// drive, no gravity) and linearises it at steady spin `omega_rad_s`.
 pub fn linearize(
     erom: &Erom,
-    speed: f64,
+    omega_rad_s: f64,
     inputs: &[(f64, Direction)],
     outputs: &[(f64, Direction)],
 ) -> Result<LinearizedModel, MultibodyError> {
-    MultibodyModel::new(erom, inputs, outputs)?.linearize(speed)
+    MultibodyModel::new(erom, inputs, outputs)?.linearize(omega_rad_s)
 }
 
 fn frob(rows: impl Iterator<Item = f64>) -> f64 {
@@ -150,9 +150,9 @@ impl MultibodyModel {
         q
     }
 
-    /// Linearises at steady spin `speed` (rad/s): eq. 24-26 and the radial reduction.
-    pub fn linearize(&self, speed: f64) -> Result<LinearizedModel, MultibodyError> {
-        let (x0, u0) = self.equilibrium(speed)?;
+    /// Linearises at steady spin `omega_rad_s`: eq. 24-26 and the radial reduction.
+    pub fn linearize(&self, omega_rad_s: f64) -> Result<LinearizedModel, MultibodyError> {
+        let (x0, u0) = self.equilibrium(omega_rad_s)?;
         let (nx, nu, ny) = (self.n_states(), self.n_inputs(), self.n_outputs());
         let f0 = self.rhs(&x0, &u0);
         let theta = self.q_offset() + 7;
@@ -262,7 +262,7 @@ impl MultibodyModel {
             drive: ratio(drive_radial, drive_dropped),
         };
         Ok(LinearizedModel {
-            speed,
+            omega_rad_s,
             a,
             b,
             c,

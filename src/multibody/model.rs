@@ -263,12 +263,12 @@ impl MultibodyModel {
         self.outputs.iter().map(|s| station_name("d", s)).collect()
     }
 
-    /// Steady spin at `speed` (rad/s): the rotor upright with O on the axis at `z = z_G`, all at
+    /// Steady spin at `omega_rad_s`: the rotor upright with O on the axis at `z = z_G`, all at
     /// rest but the spin; the input holds it (the axial force carries the weight).
-    pub fn equilibrium(&self, speed: f64) -> Result<(Vec<f64>, Vec<f64>), MultibodyError> {
-        check("speed", speed)?;
+    pub fn equilibrium(&self, omega_rad_s: f64) -> Result<(Vec<f64>, Vec<f64>), MultibodyError> {
+        check("spin speed", omega_rad_s)?;
         let mut x = vec![0.0; self.n_states()];
-        x[5] = speed;
+        x[5] = omega_rad_s;
         let o = self.q_offset();
         x[o + 2] = self.cg_z;
         x[o + 3] = 1.0;
