@@ -23,9 +23,15 @@ pub struct Args {
     /// Plane modes in the reduction basis (default: 3·count + 10, at least 24; all if fewer).
     #[arg(long)]
     pub basis: Option<usize>,
+    /// The rotor on its AMBs with their PID loops closed ([controller] kind, chain, gains):
+    /// closed-loop modes and damping, and their 1× crossings.
+    #[arg(long)]
+    pub amb: bool,
     #[command(flatten)]
     pub output: Output,
 }
+
+pub(super) mod amb;
 
 /// Parses `START:STOP:COUNT` into `COUNT` evenly spaced values.
 pub fn parse_range(s: &str, what: &str) -> Result<Vec<f64>> {
@@ -68,6 +74,9 @@ pub fn run(args: &Args) -> Result<()> {
         speeds.iter_mut().for_each(|s| *s /= 60.0);
     }
     anyhow::ensure!(args.count >= 1, "--count must be at least 1");
+    if args.amb {
+        return amb::campbell(&args.rotor, &speeds, &args.output);
+    }
     let (spec, model) = load(&args.rotor)?;
     let opts = ModalOptions {
         count: args.count,

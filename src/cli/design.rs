@@ -5,7 +5,11 @@
 
 use super::campbell::parse_range;
 use super::common::{rows, wrote, Output};
+mod acceptance;
+
+use acceptance::{acceptance_json, acceptance_table};
 use ambrotor::closedloop::analysis::log_grid;
+use ambrotor::closedloop::gravity::static_loads;
 use ambrotor::closedloop::{Design, ResponseKind, SpeedPoint};
 use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
 use ambrotor::study::Study;
@@ -37,30 +41,37 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
     let doc = study.design_summary(speeds)?;
     let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
     let mut t = format!("control design of {}\n", spec.name);
-    let grows: Vec<Vec<Cell>> = spec
-        .ambs
-        .iter()
-        .zip(&d.gains)
-        .map(|(a, g)| vec![Cell::Text(a.name.clone()), Cell::Float(*g)])
-        .collect();
-    t += &format_table(
-        &[
-            "AMB",
-            if d.gains_tuned {
-                "PID gain [A/m] (tuned)"
-            } else {
-                "PID gain [A/m]"
-            },
-        ],
-        &grows,
-    );
+    if d.gains.is_empty() {
+        t += &format!(
+            "controller: [controller] kind = \"{}\" as given (no gain tuning)\n",
+            kind_name(&spec.controller.radial.law)
+        );
+    } else {
+        let grows: Vec<Vec<Cell>> = spec
+            .ambs
+            .iter()
+            .zip(&d.gains)
+            .map(|(a, g)| vec![Cell::Text(a.name.clone()), Cell::Float(*g)])
+            .collect();
+        t += &format_table(
+            &[
+                "AMB",
+                if d.gains_tuned {
+                    "PID gain [A/m] (tuned)"
+                } else {
+                    "PID gain [A/m]"
+                },
+            ],
+            &grows,
+        );
+    }
     t += &match doc.rigid_targets_hz {
         Some(targets) => format!(
             "closed-loop rigid modes at rest: {:.2?} Hz (targets {targets:?})\n",
             d.rigid_modes_hz
         ),
         None => format!(
-            "closed-loop rigid modes at rest: {:.2?} Hz (given gains)\n",
+            "closed-loop rigid modes at rest: {:.2?} Hz (gains given, no tuning)\n",
             d.rigid_modes_hz
         ),
     };
@@ -130,7 +141,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    t += "\nsensitivity (ISO 14839-3, peak |S| over rest and the critical speeds)\n";
+    t += "\ninput-side sensitivity of the full-state LQ loop (peak |S| at the path input U, over rest and the critical speeds)\n";
     let srows: Vec<Vec<Cell>> = axes
         .iter()
         .enumerate()
@@ -144,10 +155,14 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
         })
         .collect();
     t += &format_table(&["axis", "PID", "PID+LQ", "zone (PID+LQ)"], &srows);
+    let loads = static_loads(spec, &study.model().mass_properties())?;
+    t += &acceptance_table(d, &loads, spec.operating.is_some());
     for n in &d.notes {
         t += &format!("note: {n}\n");
     }
-    output.print("design", &serde_json::to_value(&doc)?, &t)?;
+    let mut json = serde_json::to_value(&doc)?;
+    acceptance_json(&mut json, d, &loads)?;
+    output.print("design", &json, &t)?;
     if let Some(dir) = output.dir()? {
         let mut files = figures(d, &spec.name, dir)?;
         let [a, b, q, r] = &d.lq_problem;
@@ -175,6 +190,16 @@ struct LqProblem {
     b: Vec<Vec<f64>>,
     q: Vec<Vec<f64>>,
     r: Vec<Vec<f64>>,
+}
+
+fn kind_name(law: &ambrotor::input::ControllerLaw) -> &'static str {
+    use ambrotor::input::ControllerLaw as L;
+    match law {
+        L::LeadLag => "leadlag",
+        L::Pid { .. } => "pid",
+        L::Transfer { .. } => "transfer",
+        L::StateSpace { .. } => "statespace",
+    }
 }
 
 fn smallest_damping(points: &[SpeedPoint]) -> Vec<f64> {
@@ -262,15 +287,32 @@ fn figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
         )
         .save(&dir.join("sensitivity"))?,
     );
-    let hz = log_grid(0.1, 10_000.0, 600);
-    let pid = &d.pids[0];
-    let h: Vec<c64> = hz
+    let curves: Vec<(String, Vec<f64>)> = d
+        .axes
         .iter()
-        .map(|f| pid.transfer(c64::new(0.0, 2.0 * std::f64::consts::PI * f)))
+        .map(|a| a.name.clone())
+        .zip(d.acceptance.pid_sensitivity_at_rest.iter().cloned())
         .collect();
     w.extend(
+        figures::sensitivity(
+            &format!("{rotor}: sensitivity at the controller input (ISO 14839-3)"),
+            "|S| (PID with its signal chain, at rest)",
+            &d.acceptance.sensitivity_hz,
+            &curves,
+        )
+        .save(&dir.join("sensitivity_controller_input"))?,
+    );
+    let hz = log_grid(0.1, 10_000.0, 600);
+    let controller = d.loops[0].controller()?;
+    let omegas: Vec<f64> = hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
+    let h: Vec<c64> = controller.freqresp(&omegas)?.siso(0, 0);
+    w.extend(
         figures::bode(
-            &format!("{rotor}: PID controller of {} (eq. 27)", d.axes[0].name),
+            &format!(
+                "{rotor}: controller of {} ({})",
+                d.axes[0].name,
+                if d.pids.is_empty() { "as given" } else { "filter and eq. 27" }
+            ),
             "gain [dB A/m]",
             &hz,
             &h,

@@ -23,6 +23,9 @@ pub struct Args {
     /// Plane modes in the reduction basis (default: 3·count + 10, at least 24; all if fewer).
     #[arg(long)]
     pub basis: Option<usize>,
+    /// The rotor on its AMBs with their PID loops closed ([controller] kind, chain, gains).
+    #[arg(long)]
+    pub amb: bool,
     #[command(flatten)]
     pub output: Output,
 }
@@ -35,6 +38,9 @@ pub fn run(args: &Args) -> Result<()> {
     } else {
         args.speed
     };
+    if args.amb {
+        return super::campbell::amb::modes(&args.rotor, speed_hz, args.count, &args.output);
+    }
     let (spec, model) = load(&args.rotor)?;
     let opts = ModalOptions {
         count: args.count,

@@ -41,6 +41,7 @@ pub fn run(args: &Args) -> Result<()> {
         rpm: false,
         count: args.count,
         basis: None,
+        amb: false,
         output: output.clone(),
     })?;
     say("");
@@ -50,6 +51,7 @@ pub fn run(args: &Args) -> Result<()> {
         rpm: false,
         count: 6,
         basis: None,
+        amb: false,
         output: output.clone(),
     })?;
     let study = Study::load(&args.rotor)?;

@@ -4,8 +4,7 @@
 //! Sensitivity: with the loop broken at axis k's controller input and the other loops closed,
 //! `S_k = 1 / (1 + G_o,k)`; with the whole loop `U = −(C + K) X + v` closed this is the transfer
 //! from `v_k` to the controller input `e_k = v_k − ((C + K) X)_k`:
-//! `S_k(s) = 1 − [(C + K)(sI − A_cl)⁻¹ B_U]_kk`. Zones by peak |S|: A < 3 (9.5 dB) ≤ B < 4 (12 dB)
-//! ≤ C < 5 (14 dB) ≤ D.
+//! `S_k(s) = 1 − [(C + K)(sI − A_cl)⁻¹ B_U]_kk`. Zones: [`crate::standards::Zone`].
 
 use crate::linalg::balance::balanced_eigenvalues;
 use crate::statespace::{StateSpace, StateSpaceError};
@@ -76,16 +75,6 @@ pub fn peak_in(hz: &[f64], mag: &[f64], lo: f64, hi: f64) -> f64 {
         .filter(|(f, m)| **f >= lo && **f <= hi && m.is_finite())
         .map(|(_, m)| *m)
         .fold(f64::NAN, f64::max)
-}
-
-/// ISO 14839-3 zone of a sensitivity peak (absolute value).
-pub fn zone(peak: f64) -> char {
-    match peak {
-        p if p < 3.0 => 'A',
-        p if p < 4.0 => 'B',
-        p if p < 5.0 => 'C',
-        _ => 'D',
-    }
 }
 
 /// `S_k(jω)` of every axis of the closed loop `A_cl = A − B_U (C + K)`, over `hz`.

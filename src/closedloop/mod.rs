@@ -5,13 +5,16 @@
 pub mod analysis;
 mod augmented;
 mod design;
+pub mod gravity;
 mod lq;
+pub mod radial;
 mod thrust;
 mod tuning;
 
 pub use augmented::{axes, Augmented, Axis, AxisPath};
 pub use design::{
-    design, design_with, gain_notes, CriticalSpeeds, Design, DesignError, DesignOptions, Designer,
+    crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
+    ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, UnbalancePeak, Design, DesignError, DesignOptions, Designer,
     PeakReduction, Response, ResponseKind, SpeedPoint, WeightChoice,
 };
 pub use lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};

@@ -4,8 +4,8 @@
 //! finite-difference Jacobian, from the rigid-rotor estimate `k_i K |C(jω)| − k_s = M ω² / n_AMB`.
 
 use super::analysis::{closed_loop_modes, distinct};
-use super::augmented::{Augmented, Axis};
-use crate::control::{LeadLag, SensorFilter};
+use super::augmented::{Augmented, Axis, AxisPath};
+use crate::control::LeadLag;
 use crate::input::{PidSpec, RotorSpec};
 use crate::statespace::StateSpace;
 use faer::c64;
@@ -83,16 +83,19 @@ pub fn check_axes(rotor: &RotorSpec) -> Result<(), TuningError> {
     Ok(())
 }
 
+/// The axis paths of the loop for given lead-lag gains (A/m, one per AMB).
+pub type PathsFor<'a> = dyn Fn(&[f64]) -> Option<Vec<AxisPath>> + 'a;
+
 /// The two lowest closed-loop modes above a quarter of the lowest target: the rigid modes (the
 /// slow modes of the integral action, near `1 / (2π T_i)`, are left out).
 fn lowest_two(
     plant: &StateSpace,
     axes: &[Axis],
-    filter: &SensorFilter,
+    paths: &PathsFor,
     spec: &PidSpec,
     gains: &[f64],
 ) -> Option<Vec<f64>> {
-    let aug = Augmented::new(plant, axes, filter, &pids_for(spec, axes, gains)).ok()?;
+    let aug = Augmented::from_paths(plant, axes, &paths(gains)?).ok()?;
     let (modes, _) = closed_loop_modes(&aug.closed(None)).ok()?;
     let floor = 0.25 * spec.rigid_targets_hz[0];
     let d: Vec<_> = distinct(&modes)
@@ -102,11 +105,12 @@ fn lowest_two(
     (d.len() >= 2).then(|| vec![d[0].frequency_hz, d[1].frequency_hz])
 }
 
-/// Tunes the gains on the AMB plant at rest.
+/// Tunes the gains on the AMB plant at rest, the loop of each gain vector being `paths(gains)`
+/// (the paper's filter and eq. 27, with the signal chain when the rotor file gives one).
 pub fn tune(
     plant_at_rest: &StateSpace,
     axes: &[Axis],
-    filter: &SensorFilter,
+    paths: &PathsFor,
     rotor: &RotorSpec,
     mass: f64,
 ) -> Result<Vec<f64>, TuningError> {
@@ -133,7 +137,7 @@ pub fn tune(
     let nt = ambs.len().min(2);
     let eval = |x: &[f64]| -> Option<Vec<f64>> {
         let g: Vec<f64> = x.iter().map(|v| v.exp()).collect();
-        lowest_two(plant_at_rest, axes, filter, spec, &g)
+        lowest_two(plant_at_rest, axes, paths, spec, &g)
             .map(|f| (0..nt).map(|i| (f[i] / targets[i]).ln()).collect())
     };
     let mut last = vec![];
@@ -143,8 +147,9 @@ pub fn tune(
         if r.iter().all(|v| v.abs() < 1e-9) {
             let gains: Vec<f64> = x.iter().map(|v| v.exp()).collect();
             // A tuning that reports success has checked stability.
-            let aug = Augmented::new(plant_at_rest, axes, filter, &pids_for(spec, axes, &gains))
-                .map_err(|_| TuningError::NoModes)?;
+            let aug = paths(&gains)
+                .and_then(|p| Augmented::from_paths(plant_at_rest, axes, &p).ok())
+                .ok_or(TuningError::NoModes)?;
             if let Some(p) = rightmost_pole(&aug).filter(|p| p.re >= 0.0) {
                 return Err(TuningError::Unstable {
                     targets,

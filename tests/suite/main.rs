@@ -7,6 +7,7 @@ mod common;
 mod control;
 mod control_laws;
 mod design;
+mod design_acceptance;
 mod design_failures;
 mod erom;
 mod erom_failures;

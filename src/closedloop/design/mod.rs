@@ -11,12 +11,13 @@
 //! 0-400 Hz; `lq` in [`Design`] is the gain at `[controller.lq] design_speed_hz`.
 
 use super::analysis::{
-    closed_loop_modes, distinct, log_grid, magnitude, peak_in, sensitivity, zone, ClosedLoopMode,
+    closed_loop_modes, distinct, log_grid, magnitude, peak_in, sensitivity, ClosedLoopMode,
 };
-use super::augmented::{axes, Augmented, Axis};
+use super::augmented::{axes, Augmented, AxisPath, Axis};
+use super::radial::{all_lead_lag, axis_loops, paths, AxisLoop};
 use super::lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
 use super::tuning::{pids_for, tune, TuningError};
-use crate::control::{LeadLag, SensorFilter};
+use crate::control::{ControllerError, LeadLag, SensorFilter};
 use crate::erom::{Erom, EromError, LinearErom};
 use crate::fe::FeModel;
 pub use crate::input::DesignOptions;
@@ -28,7 +29,13 @@ use crate::statespace::{StateSpace, StateSpaceError};
 use faer::Mat;
 use std::f64::consts::PI;
 
+mod acceptance;
+mod on_amb;
 mod weight;
+pub use acceptance::{
+    crossings, lqg_sensitivity, Acceptance, AxisVerdict, ClosedLoopCritical, ControllerVerdict,
+    UnbalancePeak,
+};
 pub use weight::WeightChoice;
 
 /// Why a design failed.
@@ -46,6 +53,8 @@ pub enum DesignError {
     Care(#[from] CareError),
     #[error(transparent)]
     Modal(#[from] ModalError),
+    #[error(transparent)]
+    Controller(#[from] ControllerError),
     #[error("{0}")]
     Invalid(String),
 }
@@ -102,9 +111,14 @@ pub struct Design {
     pub options: DesignOptions,
     pub axes: Vec<Axis>,
     pub filter: SensorFilter,
+    /// The lead-lags of eq. 27 per axis (empty unless every AMB has `kind = "leadlag"`).
     pub pids: Vec<LeadLag>,
     pub gains: Vec<f64>,
     pub gains_tuned: bool,
+    /// The loop of each axis as built: controller of `[controller] kind` and signal chain.
+    pub loops: Vec<AxisLoop>,
+    /// Margins, ISO 14839-3, API 617 and the closed-loop critical speeds (`acceptance.rs`).
+    pub acceptance: Acceptance,
     /// The rigid-mode targets of the tuning (`[controller.pid] rigid_targets_hz`), Hz.
     pub rigid_targets_hz: [f64; 2],
     pub lq: LqDesign,
@@ -145,6 +159,10 @@ pub struct Designer<'a> {
     pub pids: Vec<LeadLag>,
     pub gains: Vec<f64>,
     pub gains_tuned: bool,
+    pub loops: Vec<AxisLoop>,
+    paths: Vec<AxisPath>,
+    /// The rotor mass (EROM target), kg.
+    mass_kg: f64,
     /// `(μ_r, ω_r)` of the retained elastic modes, kg and rad/s.
     elastic: Vec<(f64, f64)>,
 }
@@ -152,12 +170,7 @@ pub struct Designer<'a> {
 impl Designer<'_> {
     fn augmented(&self, speed_hz: f64) -> Result<Augmented, DesignError> {
         let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
-        Ok(Augmented::new(
-            &plant,
-            &self.axes,
-            &self.filter,
-            &self.pids,
-        )?)
+        Ok(Augmented::from_paths(&plant, &self.axes, &self.paths)?)
     }
 
     fn point(&self, speed_hz: f64, a: &Mat<f64>) -> Result<SpeedPoint, DesignError> {
@@ -241,11 +254,27 @@ impl<'a> Designer<'a> {
             omega: 2.0 * PI * spec.controller.filter.frequency_hz,
             damping: spec.controller.filter.damping,
         };
+        let lead_lag = all_lead_lag(spec);
         let (gains, tuned) = match &spec.controller.pid.gains {
             Some(g) => (g.clone(), false),
-            None => (tune(&plant0, &axes, &filter, spec, erom.target.mass)?, true),
+            None if lead_lag => {
+                let paths_for = |g: &[f64]| {
+                    axis_loops(spec, &axes, &filter, g)
+                        .and_then(|l| paths(&l))
+                        .ok()
+                };
+                let g = tune(&plant0, &axes, &paths_for, spec, erom.target.mass)?;
+                (g, true)
+            }
+            None => (Vec::new(), false),
         };
-        let pids = pids_for(&spec.controller.pid, &axes, &gains);
+        let loops = axis_loops(spec, &axes, &filter, &gains)?;
+        let paths = paths(&loops)?;
+        let pids = if lead_lag {
+            pids_for(&spec.controller.pid, &axes, &gains)
+        } else {
+            Vec::new()
+        };
         let elastic: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
         Ok(Designer {
             spec,
@@ -256,6 +285,9 @@ impl<'a> Designer<'a> {
             pids,
             gains,
             gains_tuned: tuned,
+            loops,
+            paths,
+            mass_kg: erom.target.mass,
             elastic,
         })
     }
@@ -456,6 +488,8 @@ impl<'a> Designer<'a> {
             }
         }
         let notes = gain_notes(self.spec, &self.gains, opts);
+        let acceptance =
+            self.acceptance(crit, w, speeds_hz, [&campbell_pid, &campbell_lq, &campbell_lqg])?;
         Ok(Design {
             options: self.options.clone(),
             axes: self.axes,
@@ -463,6 +497,8 @@ impl<'a> Designer<'a> {
             pids: self.pids,
             gains: self.gains,
             gains_tuned: self.gains_tuned,
+            loops: self.loops,
+            acceptance,
             rigid_targets_hz: self.spec.controller.pid.rigid_targets_hz,
             lq,
             kalman,
@@ -533,6 +569,9 @@ fn campbell_grid(max_hz: f64, step_hz: f64) -> Vec<f64> {
 impl Design {
     /// ISO 14839-3 zones of the PID+LQ sensitivity peaks.
     pub fn zones(&self) -> Vec<char> {
-        self.sensitivity_lq.iter().map(|&p| zone(p)).collect()
+        self.sensitivity_lq
+            .iter()
+            .map(|&p| crate::standards::Zone::of_peak(p).letter())
+            .collect()
     }
 }

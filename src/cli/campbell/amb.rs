@@ -1,0 +1,144 @@
+//! `--amb` for `ambrotor modes` and `ambrotor campbell`: the rotor on its AMBs with the PID
+//! loops of the rotor file closed (the design's first stage: controller kind, signal chain,
+//! gains tuned to the rigid-mode targets or given), its closed-loop modes and their 1×
+//! crossings (the closed-loop critical speeds).
+
+use crate::cli::common::{wrote, Output};
+use ambrotor::closedloop::{crossings, Designer, SpeedPoint};
+use ambrotor::report::{figures, format_table, write_csv_rows, Cell};
+use ambrotor::study::Study;
+use anyhow::Result;
+use serde_json::json;
+use std::path::Path;
+
+/// The closed-loop points of the rotor file at `speeds_hz`.
+fn points(rotor: &Path, speeds_hz: &[f64]) -> Result<(String, Vec<SpeedPoint>)> {
+    let study = Study::load(rotor)?;
+    let spec = &study.spec;
+    let d = Designer::new(spec, study.erom()?, &spec.controller.design)?;
+    let p = speeds_hz
+        .iter()
+        .map(|&s| d.closed_loop_point(s))
+        .collect::<Result<_, _>>()?;
+    Ok((spec.name.clone(), p))
+}
+
+fn mode_rows(p: &SpeedPoint, count: usize) -> Vec<Vec<Cell>> {
+    p.modes
+        .iter()
+        .take(count)
+        .enumerate()
+        .map(|(i, m)| {
+            vec![
+                Cell::Int(i as i64 + 1),
+                Cell::Float(m.frequency_hz),
+                Cell::Float(m.damping_ratio),
+            ]
+        })
+        .collect()
+}
+
+/// `ambrotor modes --amb`: the lowest `count` closed-loop modes at `speed_hz`.
+pub fn modes(rotor: &Path, speed_hz: f64, count: usize, output: &Output) -> Result<()> {
+    let (name, p) = points(rotor, &[speed_hz])?;
+    let p = &p[0];
+    let doc = json!({
+        "rotor": name,
+        "speed_hz": speed_hz,
+        "amb_loops_closed": true,
+        "stable": p.stable,
+        "max_real_part_per_s": p.max_real,
+        "modes": p.modes.iter().take(count).collect::<Vec<_>>(),
+    });
+    let table = format!(
+        "closed-loop modes of {name} on its AMBs (PID loops closed) at {speed_hz} Hz: {}\n{}",
+        if p.stable { "stable" } else { "UNSTABLE" },
+        format_table(
+            &["mode", "frequency [Hz]", "damping ratio"],
+            &mode_rows(p, count)
+        )
+    );
+    output.print("modes", &doc, &table)?;
+    if let Some(dir) = output.dir()? {
+        let path = dir.join("modes_amb.csv");
+        write_csv_rows(
+            &path,
+            &["mode", "frequency_hz", "damping_ratio"],
+            &mode_rows(p, count),
+        )?;
+        wrote(&[path]);
+    }
+    Ok(())
+}
+
+/// `ambrotor campbell --amb`: the closed-loop Campbell diagram and its 1× crossings.
+pub fn campbell(rotor: &Path, speeds_hz: &[f64], output: &Output) -> Result<()> {
+    let (name, pts) = points(rotor, speeds_hz)?;
+    let crit = crossings(&pts);
+    let doc = json!({
+        "rotor": name,
+        "amb_loops_closed": true,
+        "speed_hz": speeds_hz,
+        "points": pts,
+        "closed_loop_critical_speeds_hz": crit,
+    });
+    let unstable: Vec<f64> = pts.iter().filter(|p| !p.stable).map(|p| p.speed_hz).collect();
+    let mut table = format!(
+        "closed-loop Campbell diagram of {name} on its AMBs (PID loops closed): {} speeds from {} to {} Hz, {}\n",
+        speeds_hz.len(),
+        speeds_hz[0],
+        speeds_hz[speeds_hz.len() - 1],
+        if unstable.is_empty() {
+            "stable at every speed".to_string()
+        } else {
+            format!("UNSTABLE at {unstable:?} Hz")
+        }
+    );
+    table += "closed-loop critical speeds (1× crossings, rigid modes included)\n";
+    let rows: Vec<Vec<Cell>> = crit
+        .iter()
+        .map(|c| {
+            vec![
+                Cell::Float(c.speed_hz),
+                Cell::Float(60.0 * c.speed_hz),
+                Cell::Float(c.damping_ratio),
+            ]
+        })
+        .collect();
+    table += &format_table(&["speed [Hz]", "speed [rpm]", "damping ratio"], &rows);
+    output.print("campbell", &doc, &table)?;
+    if let Some(dir) = output.dir()? {
+        let mut written = Vec::new();
+        let p = dir.join("critical_speeds_amb.csv");
+        write_csv_rows(&p, &["speed_hz", "speed_rpm", "damping_ratio"], &rows)?;
+        written.push(p);
+        let freq: Vec<(f64, f64)> = pts
+            .iter()
+            .flat_map(|p| p.modes.iter().map(move |m| (p.speed_hz, m.frequency_hz)))
+            .collect();
+        let damping: Vec<f64> = pts
+            .iter()
+            .map(|p| {
+                p.modes
+                    .iter()
+                    .map(|m| m.damping_ratio)
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let c = figures::ClosedLoopCampbell {
+            speeds_hz,
+            controllers: vec![figures::ControllerModes {
+                label: "PID",
+                points: freq,
+                smallest_damping: damping,
+            }],
+            f_max_hz: 1.5 * speeds_hz[speeds_hz.len() - 1].max(100.0),
+        };
+        written.extend(
+            figures::closed_loop_campbell(&format!("{name}: Campbell diagram on the AMBs"), &c)
+                .save(&dir.join("campbell_amb"))?,
+        );
+        wrote(&written);
+    }
+    Ok(())
+}

@@ -1,0 +1,197 @@
+//! The acceptance part of `ambrotor design`: margins and ISO 14839-3 zones at the controller
+//! input, the API 617 unbalance table, the closed-loop critical speeds and the static load of a
+//! horizontal rotor, as table rows and as the JSON keys added to the design summary.
+
+use ambrotor::closedloop::gravity::StaticLoad;
+use ambrotor::closedloop::{AxisVerdict, ClosedLoopCritical, ControllerVerdict, Design};
+use ambrotor::report::{format_table, Cell};
+use anyhow::Result;
+use serde_json::{json, Map, Value};
+
+fn opt(v: Option<f64>) -> Cell {
+    v.map_or(Cell::Text("-".into()), Cell::Float)
+}
+
+fn verdict_rows(v: &ControllerVerdict) -> Vec<Vec<Cell>> {
+    v.axes
+        .iter()
+        .flatten()
+        .map(|a| {
+            vec![
+                Cell::Text(a.axis.clone()),
+                Cell::Float(a.stability.sensitivity_peak),
+                Cell::Float(20.0 * a.stability.sensitivity_peak.log10()),
+                Cell::Float(a.stability.sensitivity_peak_hz),
+                Cell::Text(a.stability.zone.letter().to_string()),
+                opt(a.stability.gain_margin_db),
+                opt(a.stability.phase_margin_deg),
+                Cell::Float(a.speed_hz),
+            ]
+        })
+        .collect()
+}
+
+fn criticals(c: &[ClosedLoopCritical]) -> String {
+    if c.is_empty() {
+        return "none".into();
+    }
+    c.iter()
+        .map(|c| format!("{:.1} Hz (ζ {:.3})", c.speed_hz, c.damping_ratio))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The text of the acceptance checks.
+pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> String {
+    let a = &d.acceptance;
+    let head = [
+        "axis",
+        "|S|max",
+        "|S|max [dB]",
+        "at [Hz]",
+        "ISO zone",
+        "gain margin [dB]",
+        "phase margin [deg]",
+        "worst at spin [Hz]",
+    ];
+    let mut t = format!(
+        "\nat the controller input (ISO 14839-3: excitation added to the sensor signal, one axis at a time), worst of rest and the critical speeds\nPID alone, with the signal chain ({}):\n",
+        if a.sampled {
+            "sampled-data loop, exact on the unit circle"
+        } else {
+            "delay exact"
+        }
+    );
+    t += &format_table(&head, &verdict_rows(&a.pid));
+    t += "PID + LQG (Kalman filter), signal chain in the model (delay by Padé):\n";
+    t += &format_table(&head, &verdict_rows(&a.lqg));
+    let [pid, lq, lqg] = &a.closed_loop_critical_speeds;
+    t += &format!(
+        "closed-loop critical speeds (crossings of the closed-loop Campbell with 1x, rigid modes included):\n  PID: {}\n  PID+LQ: {}\n  PID+LQG: {}\n",
+        criticals(pid),
+        criticals(lq),
+        criticals(lqg)
+    );
+    if let Some(u) = a.unbalance_g_mm {
+        t += &format!(
+            "\nAPI 617 unbalance response (PID, U = 6350 W/N = {u:.3} g mm split over the AMB stations){}\n",
+            if operating {
+                ""
+            } else {
+                "; no [operating] range: no separation verdict"
+            }
+        );
+        let rows: Vec<Vec<Cell>> = a
+            .api617
+            .iter()
+            .map(|p| {
+                vec![
+                    Cell::Float(p.check.speed_hz),
+                    opt(p.check.amplification_factor),
+                    opt(p.check.required_margin_percent),
+                    opt(p.check.margin_percent),
+                    Cell::Text(match p.check.pass {
+                        Some(true) => "pass".into(),
+                        Some(false) => "FAIL".into(),
+                        None => "-".into(),
+                    }),
+                    Cell::Text(format!("{} at {}", p.placement, p.output)),
+                ]
+            })
+            .collect();
+        t += &format_table(
+            &[
+                "peak [Hz]",
+                "AF",
+                "required SM [%]",
+                "SM [%]",
+                "verdict",
+                "seen",
+            ],
+            &rows,
+        );
+    }
+    if !loads.is_empty() {
+        t += "\nstatic load of the horizontal rotor (weight carried by the AMBs)\n";
+        let rows: Vec<Vec<Cell>> = loads
+            .iter()
+            .map(|l| {
+                vec![
+                    Cell::Text(l.amb.clone()),
+                    Cell::Float(l.load_n),
+                    opt(l.bias_current_a),
+                    Cell::Float(l.control_current_a),
+                    Cell::Text(if l.over_limit { "over the limit" } else { "" }.into()),
+                ]
+            })
+            .collect();
+        t += &format_table(
+            &[
+                "AMB",
+                "load [N]",
+                "bias current [A]",
+                "control current [A]",
+                "",
+            ],
+            &rows,
+        );
+    }
+    t
+}
+
+/// The per-axis keys of one controller, with `suffix` (`""` or `"_pid"`).
+fn verdict_json(out: &mut Map<String, Value>, v: &ControllerVerdict, suffix: &str) {
+    let by_axis = |f: &dyn Fn(&AxisVerdict) -> Value| -> Value {
+        Value::Object(
+            v.axes
+                .iter()
+                .flatten()
+                .map(|a| (a.axis.clone(), f(a)))
+                .collect(),
+        )
+    };
+    let keys: [(&str, &dyn Fn(&AxisVerdict) -> Value); 6] = [
+        ("sensitivity_peaks", &|a| json!(a.stability.sensitivity_peak)),
+        ("sensitivity_peak_hz", &|a| {
+            json!(a.stability.sensitivity_peak_hz)
+        }),
+        ("iso_zone", &|a| json!(a.stability.zone.letter().to_string())),
+        ("gain_margin_db", &|a| json!(a.stability.gain_margin_db)),
+        ("phase_margin_deg", &|a| json!(a.stability.phase_margin_deg)),
+        ("sensitivity_worst_speed_hz", &|a| json!(a.speed_hz)),
+    ];
+    for (k, f) in keys {
+        out.insert(format!("{k}{suffix}"), by_axis(f));
+    }
+}
+
+/// Adds the acceptance keys to the design summary `doc` (an object). The summary's own
+/// `sensitivity_peaks`, `sensitivity_peaks_pid` and `sensitivity_zones` (the full-state LQ loop
+/// broken at the path input) are kept as `*_input_side`.
+pub fn acceptance_json(doc: &mut Value, d: &Design, loads: &[StaticLoad]) -> Result<()> {
+    let Some(out) = doc.as_object_mut() else {
+        anyhow::bail!("the design summary is not a JSON object");
+    };
+    for (old, new) in [
+        ("sensitivity_peaks", "sensitivity_peaks_lq_input_side"),
+        ("sensitivity_peaks_pid", "sensitivity_peaks_pid_input_side"),
+        ("sensitivity_zones", "sensitivity_zones_lq_input_side"),
+    ] {
+        if let Some(v) = out.remove(old) {
+            out.insert(new.into(), v);
+        }
+    }
+    let a = &d.acceptance;
+    verdict_json(out, &a.lqg, "");
+    verdict_json(out, &a.pid, "_pid");
+    out.insert("sampled_data_loop".into(), json!(a.sampled));
+    out.insert("api617_unbalance_g_mm".into(), json!(a.unbalance_g_mm));
+    out.insert("api617".into(), serde_json::to_value(&a.api617)?);
+    let [pid, lq, lqg] = &a.closed_loop_critical_speeds;
+    out.insert(
+        "closed_loop_critical_speeds_hz".into(),
+        json!({ "pid": pid, "lq": lq, "lqg": lqg }),
+    );
+    out.insert("static_load".into(), serde_json::to_value(loads)?);
+    Ok(())
+}

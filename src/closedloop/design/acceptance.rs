@@ -1,0 +1,429 @@
+//! The acceptance checks of the loop as built (ISO 14839-3, margins, API 617) and the critical
+//! speeds of the machine on its AMBs.
+//!
+//! *Sensitivity and margins at the controller input* (ISO 14839-3's point: an excitation `v`
+//! added to the measured signal, one axis at a time, every loop closed), per axis `k`, at rest
+//! and at every critical speed, the worst (largest peak) reported with its speed:
+//!
+//! - PID alone (the `[controller] kind` law with its chain): `S = (I + L)⁻¹` of
+//!   [`LoopTransfer`], exact in the delay and in the sampling; `l_k = 1/S_kk − 1`.
+//! - PID + LQG (the vibration controller a DSP can run): `y_m = C X + v` feeds both the axis
+//!   paths (`U = −y_m − K_fh X_fh − K_p x̂`) and the Kalman filter
+//!   (`x̂̇ = A_p x̂ + B_i i + L (y_m − C_p x̂)`, `i = C_i X + D_i U`), so on the closed loop
+//!   `(A_cl, ·)` of `lqg_closed`
+//!   `S(s) = I + [C 0] (sI − A_cl)⁻¹ B_v`, `B_v = [−B_U; L − B_i D_i]`, on the augmented model
+//!   with the chain (delay by Padé, see `radial`).
+//!
+//! *API 617 unbalance response* (PID alone, on the augmented model with the chain): the test
+//! unbalance `U = 6350 W/N` g·mm (`W` the EROM's rotor mass, `N` 60 × the maximum continuous
+//! speed, or the top of the speed grid without `[operating]`) split equally between the AMB
+//! stations (the plant's force inputs), once in phase (parallel and first bending modes) and
+//! once in anti-phase (conical modes), rotating forward: `F_x = (U/n) Ω²`, `F_y = −j F_x`. The
+//! amplitude `|Y|` of every axis sensor over a speed grid gives the peaks, their amplification
+//! factor and separation margin ([`crate::standards::api617`]); peaks of several curves within
+//! 2 % of each other are one peak (the largest kept).
+//!
+//! *Closed-loop critical speeds*: the crossings of every closed-loop Campbell curve with 1×
+//! (rigid modes included), per controller: between two speeds `s_0 < s_1` of the grid a mode
+//! with `f_0 > s_0` whose nearest mode at `s_1` has `f_1 ≤ s_1` crosses at
+//! `s = s_0 + (s_1 − s_0) (f_0 − s_0)/((f_0 − s_0) − (f_1 − s_1))` (linear), its damping ratio
+//! interpolated likewise, with the slope `(f_1 − f_0)/(s_1 − s_0)`; crossings within 0.5 % are
+//! one (the x/y pair).
+
+use super::{CriticalSpeeds, DesignError, Designer, SpeedPoint};
+use crate::closedloop::analysis::log_grid;
+use crate::closedloop::augmented::Augmented;
+use crate::closedloop::lq::lqg_closed;
+use crate::control::{block_diagonal, LoopTransfer};
+use crate::plant::{rotor_plant, PlantKind};
+use crate::standards::{
+    amplification_factors, axis_stability, separation, unbalance_g_mm, AxisStability,
+    ResponsePeak, SeparationCheck,
+};
+use crate::statespace::StateSpace;
+use faer::{c64, Mat};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Speeds of the API 617 unbalance response, and of the local grid around each peak.
+const UNBALANCE_SPEEDS: usize = 401;
+const LOCAL_SPEEDS: usize = 121;
+
+/// The verdict of one axis: the worst of rest and the critical speeds.
+#[derive(Clone, Debug, Serialize)]
+pub struct AxisVerdict {
+    pub axis: String,
+    /// Spin speed of the worst case, Hz.
+    pub speed_hz: f64,
+    pub stability: AxisStability,
+}
+
+/// Per-axis verdicts of one controller (None for an axis whose loop is nowhere finite).
+#[derive(Clone, Debug, Serialize)]
+pub struct ControllerVerdict {
+    pub axes: Vec<Option<AxisVerdict>>,
+}
+
+/// A crossing of a closed-loop Campbell curve with 1×.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ClosedLoopCritical {
+    pub speed_hz: f64,
+    pub damping_ratio: f64,
+    /// `df/dΩ` of the mode there (Hz/Hz): a response peak over speed is `1/(1 − slope)` times
+    /// narrower than over frequency, its amplification factor `(1 − slope)/(2ζ)`.
+    pub frequency_slope: f64,
+}
+
+/// The API 617 result of one peak, with where it was seen.
+#[derive(Clone, Debug, Serialize)]
+pub struct UnbalancePeak {
+    #[serde(flatten)]
+    pub check: SeparationCheck,
+    /// `in_phase` or `anti_phase`.
+    pub placement: String,
+    /// The axis sensor signal of the largest amplitude.
+    pub output: String,
+    /// m
+    pub amplitude_m: f64,
+}
+
+/// Everything [`Designer`]'s acceptance stage finds.
+#[derive(Clone, Debug, Serialize)]
+pub struct Acceptance {
+    /// PID alone at the controller input, exact chain.
+    pub pid: ControllerVerdict,
+    /// PID + LQG at the controller input (Padé chain).
+    pub lqg: ControllerVerdict,
+    /// True for a sampled-data loop (`sample_rate_hz`): the PID verdict is the discrete one.
+    pub sampled: bool,
+    /// The frequency grid of the verdicts, Hz.
+    pub sensitivity_hz: Vec<f64>,
+    /// `|S_kk|` of the PID loop at rest per axis over `sensitivity_hz` (exact chain).
+    pub pid_sensitivity_at_rest: Vec<Vec<f64>>,
+    /// The API 617 test unbalance, g·mm (None without a speed range).
+    pub unbalance_g_mm: Option<f64>,
+    pub api617: Vec<UnbalancePeak>,
+    /// Per controller: PID, PID+LQ, PID+LQG.
+    pub closed_loop_critical_speeds: [Vec<ClosedLoopCritical>; 3],
+}
+
+/// The axis plant: current of each axis in, its sensor out (rows may repeat a sensor).
+fn axis_plant(plant: &StateSpace, aug_axes: &[crate::closedloop::Axis]) -> Result<StateSpace, DesignError> {
+    let n = plant.nstates();
+    let q = aug_axes.len();
+    let names: Vec<String> = aug_axes.iter().map(|a| a.name.clone()).collect();
+    Ok(StateSpace::new(
+        plant.a().to_owned(),
+        Mat::from_fn(n, q, |i, j| plant.b()[(i, aug_axes[j].current_input)]),
+        Mat::from_fn(q, n, |i, j| plant.c()[(aug_axes[i].sensor_output, j)]),
+        Mat::from_fn(q, q, |i, j| {
+            plant.d()[(aug_axes[i].sensor_output, aug_axes[j].current_input)]
+        }),
+        None,
+    )?
+    .with_input_names(&names.iter().map(|s| format!("i_{s}")).collect::<Vec<_>>())?
+    .with_output_names(&names)?)
+}
+
+/// Keeps the worst (largest sensitivity peak) of `best` and `new`.
+fn worse(best: &mut Option<AxisVerdict>, new: Option<AxisVerdict>) {
+    if let Some(n) = new {
+        if best
+            .as_ref()
+            .is_none_or(|b| n.stability.sensitivity_peak > b.stability.sensitivity_peak)
+        {
+            *best = Some(n);
+        }
+    }
+}
+
+/// `S_kk` at the sensor of the PID + LQG loop (module doc) of axis `axis`, as a SISO system from
+/// the excitation `v_k` to the measured signal `y_m,k`.
+pub fn lqg_sensitivity(
+    a: &Augmented,
+    k: &Mat<f64>,
+    l: &Mat<f64>,
+    axis: usize,
+) -> Result<StateSpace, DesignError> {
+    let closed = lqg_closed(a, a, k, l)?;
+    let (n, np) = (a.n_states(), a.n_plant());
+    let total = closed.nstates();
+    if total != n + np {
+        return Err(DesignError::Invalid(format!(
+            "the LQG loop has {total} states, not the {n} + {np} of the augmented system and the plant estimate"
+        )));
+    }
+    let bi_di = &a.b_i * &a.d_i;
+    let b = Mat::from_fn(total, 1, |i, _| {
+        if i < n {
+            -a.b_u[(i, axis)]
+        } else {
+            l[(i - n, axis)] - bi_di[(i - n, axis)]
+        }
+    });
+    let c = Mat::from_fn(1, total, |_, j| if j < n { a.c[(axis, j)] } else { 0.0 });
+    Ok(StateSpace::new(
+        closed.a().to_owned(),
+        b,
+        c,
+        Mat::from_fn(1, 1, |_, _| 1.0),
+        None,
+    )?)
+}
+
+/// The loop `l = 1/S − 1` of a SISO sensitivity system at `hz`.
+fn loop_of(s: &StateSpace, hz: &[f64]) -> Result<Vec<c64>, DesignError> {
+    let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
+    let one = c64::new(1.0, 0.0);
+    Ok(s.freqresp(&w)?
+        .siso(0, 0)
+        .into_iter()
+        .map(|v| one / v - one)
+        .collect())
+}
+
+/// Closed-loop critical speeds of one Campbell diagram (module doc).
+pub fn crossings(points: &[SpeedPoint]) -> Vec<ClosedLoopCritical> {
+    let mut out: Vec<ClosedLoopCritical> = Vec::new();
+    for w in points.windows(2) {
+        let (p0, p1) = (&w[0], &w[1]);
+        let (s0, s1) = (p0.speed_hz, p1.speed_hz);
+        for m0 in p0.modes.iter().filter(|m| m.frequency_hz > s0) {
+            let Some(m1) = p1.modes.iter().min_by(|a, b| {
+                (a.frequency_hz - m0.frequency_hz)
+                    .abs()
+                    .total_cmp(&(b.frequency_hz - m0.frequency_hz).abs())
+            }) else {
+                continue;
+            };
+            let (g0, g1) = (m0.frequency_hz - s0, m1.frequency_hz - s1);
+            if g1 > 0.0 {
+                continue;
+            }
+            let t = g0 / (g0 - g1);
+            let c = ClosedLoopCritical {
+                speed_hz: s0 + t * (s1 - s0),
+                damping_ratio: m0.damping_ratio + t * (m1.damping_ratio - m0.damping_ratio),
+                frequency_slope: (m1.frequency_hz - m0.frequency_hz) / (s1 - s0),
+            };
+            if out
+                .iter()
+                .all(|o| (o.speed_hz / c.speed_hz - 1.0).abs() > 5e-3)
+            {
+                out.push(c);
+            }
+        }
+    }
+    out.sort_by(|a, b| a.speed_hz.total_cmp(&b.speed_hz));
+    out
+}
+
+impl Designer<'_> {
+    /// The sensitivity grid (Hz), below the Nyquist frequency for a sampled loop.
+    fn acceptance_grid(&self) -> Vec<f64> {
+        let [s0, s1] = self.options.sensitivity_grid_hz;
+        let nyquist = self
+            .loops
+            .iter()
+            .filter_map(|l| l.chain.sample_rate_hz)
+            .fold(f64::INFINITY, f64::min)
+            * 0.5;
+        let top = s1.min(0.999 * nyquist);
+        log_grid(s0, top.max(1.01 * s0), self.options.sensitivity_points)
+    }
+
+    /// The exact loop of the PID alone at one speed (axis plant, controllers, chains).
+    fn pid_loop(&self, speed_hz: f64) -> Result<LoopTransfer, DesignError> {
+        let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
+        let p = axis_plant(&plant, &self.axes)?;
+        let controllers: Vec<StateSpace> = self
+            .loops
+            .iter()
+            .map(|l| l.controller())
+            .collect::<Result<_, _>>()?;
+        let chains: Vec<_> = self.loops.iter().map(|l| l.chain.clone()).collect();
+        Ok(LoopTransfer::new(&p, &block_diagonal(&controllers)?, &chains)?)
+    }
+
+    /// The PID verdict of every axis at one speed (exact loop).
+    fn pid_verdicts(
+        &self,
+        lt: &LoopTransfer,
+        speed_hz: f64,
+        hz: &[f64],
+    ) -> Result<Vec<Option<AxisVerdict>>, DesignError> {
+        (0..self.axes.len())
+            .map(|k| {
+                let st = axis_stability(hz, |f: &[f64]| {
+                    let w: Vec<f64> = f.iter().map(|v| 2.0 * PI * v).collect();
+                    lt.axis_loop(k, &w)
+                })?;
+                Ok(st.map(|stability| AxisVerdict {
+                    axis: self.axes[k].name.clone(),
+                    speed_hz,
+                    stability,
+                }))
+            })
+            .collect()
+    }
+
+    /// The PID + LQG verdict of every axis on the augmented model `a` at `speed_hz`.
+    fn lqg_verdicts(
+        &self,
+        a: &Augmented,
+        speed_hz: f64,
+        weight: f64,
+        hz: &[f64],
+    ) -> Result<Vec<Option<AxisVerdict>>, DesignError> {
+        let (k, l) = self.scheduled(a, weight)?;
+        (0..self.axes.len())
+            .map(|ax| {
+                let s = lqg_sensitivity(a, &k, &l, ax)?;
+                let st = axis_stability(hz, |f: &[f64]| loop_of(&s, f))?;
+                Ok(st.map(|stability| AxisVerdict {
+                    axis: self.axes[ax].name.clone(),
+                    speed_hz,
+                    stability,
+                }))
+            })
+            .collect()
+    }
+
+    /// `|Y|` of every axis sensor per placement (in phase, anti-phase) at each of `speeds` (Hz)
+    /// for the test unbalance `u_kg_m` (module doc): `[placement][axis][speed]`.
+    fn unbalance_amplitudes(
+        &self,
+        speeds: &[f64],
+        u_kg_m: f64,
+    ) -> Result<[Vec<Vec<f64>>; 2], DesignError> {
+        let na = self.axes.len();
+        let ambs: Vec<String> = self.spec.ambs.iter().map(|a| a.name.clone()).collect();
+        let mut amp = [
+            vec![vec![0.0; speeds.len()]; na],
+            vec![vec![0.0; speeds.len()]; na],
+        ];
+        for (i, &s) in speeds.iter().enumerate() {
+            let sys = self.augmented(s)?.closed_system(None)?;
+            let omega = 2.0 * PI * s;
+            let h = sys.evaluate(c64::new(0.0, omega))?;
+            let f = u_kg_m / ambs.len() as f64 * omega * omega;
+            for (pl, anti) in amp.iter_mut().zip([false, true]) {
+                let mut force = vec![c64::new(0.0, 0.0); sys.ninputs()];
+                for (j, amb) in ambs.iter().enumerate() {
+                    let sign = if anti && j % 2 == 1 { -f } else { f };
+                    for (d, v) in [("x", c64::new(sign, 0.0)), ("y", c64::new(0.0, -sign))] {
+                        let name = format!("f_{amb}_{d}");
+                        if let Some(col) = sys.inputs().iter().position(|x| *x == name) {
+                            force[col] = v;
+                        }
+                    }
+                }
+                for (k, row) in pl.iter_mut().enumerate() {
+                    let y: c64 = (0..sys.ninputs()).map(|j| h[(k, j)] * force[j]).sum();
+                    row[i] = y.norm();
+                }
+            }
+        }
+        Ok(amp)
+    }
+
+    /// API 617 (module doc) for the PID loop up to `top_hz`: peaks on a grid of
+    /// `UNBALANCE_SPEEDS`, each then resolved on a local grid of `LOCAL_SPEEDS` over 4 half-power
+    /// bandwidths (at least 4 grid steps) either side, where its AF is taken.
+    fn api617(&self, top_hz: f64) -> Result<(f64, Vec<UnbalancePeak>), DesignError> {
+        let range = self.spec.operating.as_ref();
+        let n_max = range.map_or(top_hz, |r| r.max_speed_hz);
+        let u_g_mm = unbalance_g_mm(self.mass_kg, n_max);
+        let u_kg_m = u_g_mm * 1e-6;
+        let step = top_hz / UNBALANCE_SPEEDS as f64;
+        let speeds: Vec<f64> = (1..=UNBALANCE_SPEEDS).map(|i| step * i as f64).collect();
+        let amp = self.unbalance_amplitudes(&speeds, u_kg_m)?;
+        // (placement, axis, coarse peak), one per 2 % of speed, the largest kept.
+        let mut coarse: Vec<(usize, usize, ResponsePeak)> = Vec::new();
+        for (pl, curves) in amp.iter().enumerate() {
+            for (k, curve) in curves.iter().enumerate() {
+                for p in amplification_factors(&speeds, curve) {
+                    match coarse
+                        .iter_mut()
+                        .find(|q| (q.2.speed_hz / p.speed_hz - 1.0).abs() < 0.02)
+                    {
+                        Some(q) if q.2.amplitude < p.amplitude => *q = (pl, k, p),
+                        Some(_) => {}
+                        None => coarse.push((pl, k, p)),
+                    }
+                }
+            }
+        }
+        let mut peaks = Vec::new();
+        for (pl, k, p) in coarse {
+            let bw = p.half_power_hz.map_or(0.0, |(a, b)| b - a);
+            let half = (4.0 * bw).max(4.0 * step);
+            let (lo, hi) = ((p.speed_hz - half).max(0.5 * step), p.speed_hz + half);
+            let local: Vec<f64> = (0..LOCAL_SPEEDS)
+                .map(|i| lo + (hi - lo) * i as f64 / (LOCAL_SPEEDS - 1) as f64)
+                .collect();
+            let fine = &self.unbalance_amplitudes(&local, u_kg_m)?[pl][k];
+            let best = amplification_factors(&local, fine)
+                .into_iter()
+                .filter(|q| q.amplification_factor.is_some())
+                .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+                .unwrap_or(p);
+            peaks.push(UnbalancePeak {
+                check: separation(&best, range),
+                placement: ["in_phase", "anti_phase"][pl].into(),
+                output: self.axes[k].sensor_signal.clone(),
+                amplitude_m: best.amplitude,
+            });
+        }
+        peaks.sort_by(|a, b| a.check.speed_hz.total_cmp(&b.check.speed_hz));
+        Ok((u_g_mm, peaks))
+    }
+
+    /// Stage 4's acceptance checks (module doc); `campbell` per controller (PID, LQ, LQG).
+    pub(super) fn acceptance(
+        &self,
+        crit: &CriticalSpeeds,
+        weight: f64,
+        speeds_hz: &[f64],
+        campbell: [&[SpeedPoint]; 3],
+    ) -> Result<Acceptance, DesignError> {
+        let hz = self.acceptance_grid();
+        let na = self.axes.len();
+        let (mut pid, mut lqg) = (vec![None; na], vec![None; na]);
+        let aug0 = self.augmented(0.0)?;
+        let cases = std::iter::once((0.0, &aug0)).chain(crit.speeds_hz.iter().copied().zip(&crit.augmented));
+        let mut curves = Vec::new();
+        for (s, a) in cases {
+            let lt = self.pid_loop(s)?;
+            if s == 0.0 {
+                let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
+                curves = (0..na)
+                    .map(|k| Ok(lt.axis_sensitivity(k, &w)?.iter().map(|v| v.norm()).collect()))
+                    .collect::<Result<_, DesignError>>()?;
+            }
+            for (b, n) in pid.iter_mut().zip(self.pid_verdicts(&lt, s, &hz)?) {
+                worse(b, n);
+            }
+            for (b, n) in lqg.iter_mut().zip(self.lqg_verdicts(a, s, weight, &hz)?) {
+                worse(b, n);
+            }
+        }
+        let top = speeds_hz.iter().copied().fold(0.0, f64::max);
+        let (unbalance, api617) = if top > 0.0 {
+            let (u, p) = self.api617(top)?;
+            (Some(u), p)
+        } else {
+            (None, Vec::new())
+        };
+        Ok(Acceptance {
+            pid: ControllerVerdict { axes: pid },
+            lqg: ControllerVerdict { axes: lqg },
+            sampled: self.loops.iter().any(|l| l.chain.sample_rate_hz.is_some()),
+            sensitivity_hz: hz,
+            pid_sensitivity_at_rest: curves,
+            unbalance_g_mm: unbalance,
+            api617,
+            closed_loop_critical_speeds: campbell.map(crossings),
+        })
+    }
+}

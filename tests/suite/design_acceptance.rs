@@ -1,0 +1,207 @@
+//! `ambrotor design`'s acceptance checks (issue 11): the loop as built (controller kind and
+//! signal chain) in the design, the sensitivity and margins at the controller input, the
+//! closed-loop critical speeds, API 617 and the static load of a horizontal rotor.
+
+use ambrotor::closedloop::analysis::{sensitivity, ClosedLoopMode};
+use ambrotor::closedloop::gravity::{static_loads, GRAVITY_M_S2};
+use ambrotor::closedloop::radial::paths;
+use ambrotor::closedloop::{
+    crossings, design, kalman_gain, lqg_sensitivity, Augmented, Design, SpeedPoint,
+};
+use ambrotor::erom::{Erom, LinearErom};
+use ambrotor::fe::FeModel;
+use ambrotor::input::{parse_rotor, RotorSpec};
+use ambrotor::plant::{rotor_plant, PlantKind};
+use faer::Mat;
+use std::f64::consts::PI;
+
+fn seed_with(extra: &str) -> RotorSpec {
+    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    parse_rotor(&format!("{text}\n{extra}\n"), "seed_chain.toml").unwrap()
+}
+
+const CHAIN: &str =
+    "[controller.chain]\namplifier_bandwidth_hz = 2000.0\nsensor_bandwidth_hz = 10000.0";
+
+/// The design at rest and 20 Hz (no critical speed: the weight search has nothing to do).
+fn quick_design(spec: &RotorSpec) -> (Design, Augmented) {
+    let model = FeModel::new(spec);
+    let d = design(spec, &model, &[0.0, 20.0]).unwrap();
+    let lin = LinearErom::new(&Erom::identify(spec, &model).unwrap());
+    let plant = rotor_plant(&lin, spec, 0.0, PlantKind::Amb).unwrap();
+    let aug = Augmented::from_paths(&plant, &d.axes, &paths(&d.loops).unwrap()).unwrap();
+    (d, aug)
+}
+
+fn max_rel(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x / y - 1.0).abs())
+        .fold(0.0, f64::max)
+}
+
+/// With an amplifier and a sensor lag (no delay: both routes are exact) the PID sensitivity at
+/// the controller input by the transfer matrix `(I + L)⁻¹` of `LoopTransfer` equals the
+/// closed-loop state space of the augmented system with the chain's blocks in its paths,
+/// `1 − [C (sI − A_cl)⁻¹ B_U]_kk`: two independent routes, equal to round-off (1e-7 relative,
+/// the conditioning of `I + L` near the sharp elastic resonances). The tuning saw the chain:
+/// the rigid modes meet the targets to 1e-6 with gains that differ from the ideal loop's.
+#[test]
+fn design_sees_the_signal_chain() {
+    let (d, aug) = quick_design(&seed_with(CHAIN));
+    let hz = &d.acceptance.sensitivity_hz;
+    let ss = sensitivity(&aug.closed(None), &aug.b_u, &aug.c, hz).unwrap();
+    for (k, curve) in d.acceptance.pid_sensitivity_at_rest.iter().enumerate() {
+        let e = max_rel(curve, &ss[k]);
+        assert!(e < 1e-7, "axis {k}: {e:e}");
+    }
+    for (m, t) in d.rigid_modes_hz.iter().zip([35.0, 85.0]) {
+        assert!((m / t - 1.0).abs() < 1e-6, "{:?}", d.rigid_modes_hz);
+    }
+    let (ideal, ideal_aug) = quick_design(&seed_with(""));
+    // One amplifier and one sensor state per axis.
+    assert_eq!(aug.n_states(), ideal_aug.n_states() + 2 * d.axes.len());
+    for (a, b) in d.gains.iter().zip(&ideal.gains) {
+        assert!((a / b - 1.0).abs() > 1e-3, "chain {a} vs ideal {b}");
+    }
+    // The reported PID peak is the largest |S| (refined beyond the grid samples).
+    for (v, curve) in d.acceptance.pid.axes.iter().zip(&ss) {
+        let v = v.as_ref().unwrap();
+        let grid = curve.iter().copied().fold(0.0, f64::max);
+        assert!(v.stability.sensitivity_peak >= grid * (1.0 - 1e-12));
+    }
+}
+
+/// PID + LQG with a zero LQ gain: the Kalman filter's states then never reach the loop, so the
+/// sensitivity at the sensor is the PID's (identity, 1e-9 relative).
+#[test]
+fn lqg_sensitivity_without_lq_gain_is_the_pid_one() {
+    let (d, aug) = quick_design(&seed_with(""));
+    let (l, _) = kalman_gain(&aug, 1.0, 1e-6).unwrap();
+    let k = Mat::<f64>::zeros(aug.c.nrows(), aug.n_states());
+    let hz = &d.acceptance.sensitivity_hz;
+    let ss = sensitivity(&aug.closed(None), &aug.b_u, &aug.c, hz).unwrap();
+    let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
+    for (axis, pid) in ss.iter().enumerate() {
+        let s = lqg_sensitivity(&aug, &k, &l, axis).unwrap();
+        let lqg: Vec<f64> = s
+            .freqresp(&w)
+            .unwrap()
+            .siso(0, 0)
+            .iter()
+            .map(|v| v.norm())
+            .collect();
+        let e = max_rel(&lqg, pid);
+        assert!(e < 1e-9, "axis {axis}: {e:e}");
+    }
+}
+
+fn point(speed_hz: f64, modes: &[(f64, f64)]) -> SpeedPoint {
+    SpeedPoint {
+        speed_hz,
+        modes: modes
+            .iter()
+            .map(|&(frequency_hz, damping_ratio)| ClosedLoopMode {
+                frequency_hz,
+                damping_ratio,
+            })
+            .collect(),
+        max_real: -1.0,
+        stable: true,
+    }
+}
+
+/// Straight Campbell lines cross 1× where the closed form says: `f = 35` at 35 Hz, `f = 50 +
+/// s/2` at 100 Hz (linear interpolation is exact on lines: 1e-12), damping interpolated; a
+/// duplicate (x/y) line gives one crossing.
+#[test]
+fn closed_loop_crossings_of_straight_lines() {
+    let pts: Vec<SpeedPoint> = (0..30)
+        .map(|i| {
+            let s = 7.0 * i as f64;
+            let f = 50.0 + 0.5 * s;
+            point(s, &[(35.0, 0.1), (35.0, 0.1), (f, 0.02 + 1e-4 * s)])
+        })
+        .collect();
+    let c = crossings(&pts);
+    assert_eq!(c.len(), 2, "{c:?}");
+    assert!((c[0].speed_hz - 35.0).abs() < 1e-12 && (c[0].damping_ratio - 0.1).abs() < 1e-12);
+    assert!((c[1].speed_hz - 100.0).abs() < 1e-12, "{c:?}");
+    assert!((c[1].damping_ratio - (0.02 + 1e-2)).abs() < 1e-12, "{c:?}");
+    assert!(c[0].frequency_slope.abs() < 1e-12 && (c[1].frequency_slope - 0.5).abs() < 1e-12);
+}
+
+/// A horizontal rotor's weight is carried by its two AMBs: forces sum to `m g` and balance the
+/// moment about the centre of gravity (1e-12 relative); control current `F/k_i`. Vertical: none.
+#[test]
+fn static_load_balances_the_weight() {
+    let spec = seed_with("").clone();
+    let model = FeModel::new(&spec);
+    let mp = model.mass_properties();
+    assert!(static_loads(&spec, &mp).unwrap().is_empty());
+    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    let h = parse_rotor(
+        &text.replacen("[rotor]\n", "[rotor]\norientation = \"horizontal\"\n", 1),
+        "h.toml",
+    )
+    .unwrap();
+    let loads = static_loads(&h, &mp).unwrap();
+    let w = mp.mass * GRAVITY_M_S2;
+    let sum: f64 = loads.iter().map(|l| l.load_n).sum();
+    assert!((sum / w - 1.0).abs() < 1e-12);
+    let moment: f64 = loads
+        .iter()
+        .zip(&h.ambs)
+        .map(|(l, a)| l.load_n * (a.z - mp.cg_z))
+        .sum();
+    assert!(moment.abs() < 1e-12 * w, "{moment}");
+    for (l, a) in loads.iter().zip(&h.ambs) {
+        assert!((l.control_current_a * a.current_gain / l.load_n - 1.0).abs() < 1e-12);
+    }
+}
+
+/// API 617 on the example (PID): the lightly damped elastic peak's amplification factor by
+/// half-power agrees with `(1 − σ)/(2ζ)` of the PID closed-loop Campbell crossing nearest to it
+/// (ζ its damping ratio, σ = df/dΩ its slope: the peak over speed is narrower by `1 − σ` than
+/// over frequency; light damping, one dominant mode: 10 %, ζ and σ being interpolated on a 20 Hz
+/// grid) and
+/// sits within 1 % of that crossing; with `[operating]` each verdict is `margin ≥ required`.
+#[test]
+fn api617_on_the_example() {
+    let spec = seed_with("[operating]\nmin_speed_hz = 50.0\nmax_speed_hz = 120.0");
+    let model = FeModel::new(&spec);
+    let speeds: Vec<f64> = (0..=20).map(|i| 20.0 * i as f64).collect();
+    let d = design(&spec, &model, &speeds).unwrap();
+    let a = &d.acceptance;
+    let u = a.unbalance_g_mm.unwrap();
+    let m = Erom::identify(&spec, &model).unwrap().target.mass;
+    assert!((u / (6350.0 * m / 7200.0) - 1.0).abs() < 1e-12);
+    let light = a
+        .api617
+        .iter()
+        .filter(|p| p.check.amplification_factor.is_some_and(|af| af > 20.0))
+        .max_by(|x, y| x.amplitude_m.total_cmp(&y.amplitude_m))
+        .expect("a lightly damped peak");
+    let af = light.check.amplification_factor.unwrap();
+    let near = a.closed_loop_critical_speeds[0]
+        .iter()
+        .min_by(|x, y| {
+            (x.speed_hz - light.check.speed_hz)
+                .abs()
+                .total_cmp(&(y.speed_hz - light.check.speed_hz).abs())
+        })
+        .unwrap();
+    assert!((near.speed_hz / light.check.speed_hz - 1.0).abs() < 0.01, "{near:?} {light:?}");
+    let closed_form = (1.0 - near.frequency_slope) / (2.0 * near.damping_ratio);
+    assert!((af / closed_form - 1.0).abs() < 0.10, "AF {af} vs (1 − σ)/(2ζ) {closed_form} ({near:?})");
+    for p in &a.api617 {
+        let c = &p.check;
+        let want = c
+            .required_margin_percent
+            .is_none_or(|r| c.margin_percent.unwrap() >= r);
+        assert_eq!(c.pass, Some(want), "{c:?}");
+    }
+    // The lowest closed-loop critical speed is the parallel rigid mode (35 Hz at rest).
+    let lowest = a.closed_loop_critical_speeds[0][0].speed_hz;
+    assert!((lowest / 35.0 - 1.0).abs() < 0.1, "{lowest}");
+}
