@@ -42,9 +42,17 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
     let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
     let mut t = format!("control design of {}\n", spec.name);
     if d.gains.is_empty() {
+        let kinds: Vec<String> = spec
+            .ambs
+            .iter()
+            .map(|a| {
+                let law = spec.controller.radial.for_amb(&a.name).law;
+                format!("{} \"{}\"", a.name, kind_name(&law))
+            })
+            .collect();
         t += &format!(
-            "controller: [controller] kind = \"{}\" as given (no gain tuning)\n",
-            kind_name(&spec.controller.radial.law)
+            "controllers as given (no gain tuning): {}\n",
+            kinds.join(", ")
         );
     } else {
         let grows: Vec<Vec<Cell>> = spec
@@ -175,6 +183,24 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
                 q: rows(q.as_ref()),
                 r: rows(r.as_ref()),
             })?,
+        )?;
+        files.push(p);
+        let p = dir.join("loop_at_rest.json");
+        let parts = &d.acceptance.loop_at_rest;
+        let ss = |m: &ambrotor::statespace::StateSpace| {
+            serde_json::json!({
+                "A": rows(m.a()), "B": rows(m.b()), "C": rows(m.c()), "D": rows(m.d()),
+                "inputs": m.inputs(), "outputs": m.outputs(),
+            })
+        };
+        std::fs::write(
+            &p,
+            serde_json::to_string(&serde_json::json!({
+                "description": "PID loop at rest: axis plant (AMB currents in, axis sensors out), block-diagonal controller e -> i with i = -K e, signal chain per axis; S = (I + P K)^-1 at the controller input",
+                "plant": ss(&parts.plant),
+                "controller": ss(&parts.controller),
+                "chains": parts.chains,
+            }))?,
         )?;
         files.push(p);
         wrote(&files);
@@ -311,7 +337,11 @@ fn figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
             &format!(
                 "{rotor}: controller of {} ({})",
                 d.axes[0].name,
-                if d.pids.is_empty() { "as given" } else { "filter and eq. 27" }
+                if d.pids.is_empty() {
+                    "as given"
+                } else {
+                    "filter and eq. 27"
+                }
             ),
             "gain [dB A/m]",
             &hz,

@@ -55,10 +55,7 @@ pub fn static_loads(
     }
     let w = mass.mass * GRAVITY_M_S2;
     let span = a2.z - a1.z;
-    let loads = [
-        w * (a2.z - mass.cg_z) / span,
-        w * (mass.cg_z - a1.z) / span,
-    ];
+    let loads = [w * (a2.z - mass.cg_z) / span, w * (mass.cg_z - a1.z) / span];
     Ok([a1, a2]
         .iter()
         .zip(loads)

@@ -14,8 +14,9 @@ mod tuning;
 pub use augmented::{axes, Augmented, Axis, AxisPath};
 pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
-    ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, UnbalancePeak, Design, DesignError, DesignOptions, Designer,
-    PeakReduction, Response, ResponseKind, SpeedPoint, WeightChoice,
+    ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,
+    Designer, LoopParts, PeakReduction, Response, ResponseKind, SpeedPoint, UnbalancePeak,
+    WeightChoice,
 };
 pub use lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};

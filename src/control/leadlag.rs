@@ -26,9 +26,12 @@ pub struct LeadLag {
     pub gain: f64,
     pub alpha1: f64,
     pub alpha2: f64,
-    pub t1: f64,
-    pub t2: f64,
-    pub integral_time: Option<f64>,
+    /// T1, s
+    pub t1_s: f64,
+    /// T2, s
+    pub t2_s: f64,
+    /// T_i, s (None: no integral action)
+    pub integral_time_s: Option<f64>,
 }
 
 impl LeadLag {
@@ -37,9 +40,9 @@ impl LeadLag {
             gain,
             alpha1: spec.alpha1,
             alpha2: spec.alpha2,
-            t1: spec.t1,
-            t2: spec.t2,
-            integral_time: spec.integral_time,
+            t1_s: spec.t1,
+            t2_s: spec.t2,
+            integral_time_s: spec.integral_time,
         }
     }
 
@@ -48,15 +51,15 @@ impl LeadLag {
         let one = c64::new(1.0, 0.0);
         let sec = |a: f64, t: f64| (s * (a * t) + one) / (s * t + one);
         let integral = self
-            .integral_time
+            .integral_time_s
             .map_or(c64::new(0.0, 0.0), |ti| one / (s * ti));
-        (sec(self.alpha1, self.t1) * sec(self.alpha2, self.t2) + integral) * self.gain
+        (sec(self.alpha1, self.t1_s) * sec(self.alpha2, self.t2_s) + integral) * self.gain
     }
 
     /// The realisation above: `(A, B, C, D)` of 2 states, 3 with the integral.
     pub fn matrices(&self) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
-        let (a1, a2, t1, t2, k) = (self.alpha1, self.alpha2, self.t1, self.t2, self.gain);
-        let n = if self.integral_time.is_some() { 3 } else { 2 };
+        let (a1, a2, t1, t2, k) = (self.alpha1, self.alpha2, self.t1_s, self.t2_s, self.gain);
+        let n = if self.integral_time_s.is_some() { 3 } else { 2 };
         let mut a = Mat::zeros(n, n);
         a[(0, 0)] = -1.0 / t1;
         a[(1, 0)] = (1.0 - a1) / t2;
@@ -67,7 +70,7 @@ impl LeadLag {
         let mut c = Mat::zeros(1, n);
         c[(0, 0)] = k * a2 * (1.0 - a1);
         c[(0, 1)] = k * (1.0 - a2);
-        if let Some(ti) = self.integral_time {
+        if let Some(ti) = self.integral_time_s {
             b[(2, 0)] = 1.0 / ti;
             c[(0, 2)] = k;
         }
@@ -90,18 +93,19 @@ impl LeadLag {
 /// The second-order sensor filter `ω_f² / (s² + 2 ζ ω_f s + ω_f²)`, states `(x_f, ẋ_f)`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SensorFilter {
-    /// rad/s
-    pub omega: f64,
-    pub damping: f64,
+    /// ω_f, rad/s
+    pub omega_rad_s: f64,
+    /// ζ
+    pub damping_ratio: f64,
 }
 
 impl SensorFilter {
     pub fn matrices(&self) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
-        let w = self.omega;
+        let w = self.omega_rad_s;
         let mut a = Mat::zeros(2, 2);
         a[(0, 1)] = 1.0;
         a[(1, 0)] = -w * w;
-        a[(1, 1)] = -2.0 * self.damping * w;
+        a[(1, 1)] = -2.0 * self.damping_ratio * w;
         let b = Mat::from_fn(2, 1, |i, _| if i == 1 { w * w } else { 0.0 });
         let c = Mat::from_fn(1, 2, |_, j| if j == 0 { 1.0 } else { 0.0 });
         (a, b, c, Mat::zeros(1, 1))
@@ -117,7 +121,7 @@ impl SensorFilter {
     }
 
     pub fn transfer(&self, s: c64) -> c64 {
-        let w = self.omega;
-        c64::new(w * w, 0.0) / (s * s + s * (2.0 * self.damping * w) + w * w)
+        let w = self.omega_rad_s;
+        c64::new(w * w, 0.0) / (s * s + s * (2.0 * self.damping_ratio * w) + w * w)
     }
 }

@@ -65,8 +65,8 @@ fn named_assembly_equals_eq_30_31() {
     let (plant, spec) = example_plant(130.0);
     let ax = axes(&plant, &spec).unwrap();
     let filter = SensorFilter {
-        omega: 2.0 * PI * 2000.0,
-        damping: 0.7,
+        omega_rad_s: 2.0 * PI * 2000.0,
+        damping_ratio: 0.7,
     };
     let pid_spec = PidSpec {
         integral_time: Some(0.05),

@@ -44,8 +44,8 @@ fn lead_lag_realisation_matches_eq_27() {
         (5.77511299392671, 3.22442479388603, 8e-3, 8e-3)
     );
     let f = SensorFilter {
-        omega: 2.0 * PI * 1000.0,
-        damping: 0.7,
+        omega_rad_s: 2.0 * PI * 1000.0,
+        damping_ratio: 0.7,
     };
     let (a, b, c, d) = f.matrices();
     let s = c64::new(0.0, 2.0 * PI * 700.0);
@@ -125,8 +125,8 @@ fn augmented_system_equals_state_space_series() {
     let plant = rotor_plant(&lin, &spec, 2.0 * PI * 130.0, PlantKind::Amb).unwrap();
     let ax = axes(&plant, &spec).unwrap();
     let filter = SensorFilter {
-        omega: 2.0 * PI * 2000.0,
-        damping: 0.7,
+        omega_rad_s: 2.0 * PI * 2000.0,
+        damping_ratio: 0.7,
     };
     let pids: Vec<LeadLag> = [900.0, 900.0, 1100.0, 1100.0]
         .iter()

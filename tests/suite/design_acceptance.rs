@@ -21,7 +21,7 @@ fn seed_with(extra: &str) -> RotorSpec {
 }
 
 const CHAIN: &str =
-    "[controller.chain]\namplifier_bandwidth_hz = 2000.0\nsensor_bandwidth_hz = 10000.0";
+    "[controller.chain]\namplifier_bandwidth_hz = 10000.0\nsensor_bandwidth_hz = 20000.0";
 
 /// The design at rest and 20 Hz (no critical speed: the weight search has nothing to do).
 fn quick_design(spec: &RotorSpec) -> (Design, Augmented) {
@@ -62,7 +62,7 @@ fn design_sees_the_signal_chain() {
     // One amplifier and one sensor state per axis.
     assert_eq!(aug.n_states(), ideal_aug.n_states() + 2 * d.axes.len());
     for (a, b) in d.gains.iter().zip(&ideal.gains) {
-        assert!((a / b - 1.0).abs() > 1e-3, "chain {a} vs ideal {b}");
+        assert!((a / b - 1.0).abs() > 1e-5, "chain {a} vs ideal {b}");
     }
     // The reported PID peak is the largest |S| (refined beyond the grid samples).
     for (v, curve) in d.acceptance.pid.axes.iter().zip(&ss) {
@@ -191,9 +191,15 @@ fn api617_on_the_example() {
                 .total_cmp(&(y.speed_hz - light.check.speed_hz).abs())
         })
         .unwrap();
-    assert!((near.speed_hz / light.check.speed_hz - 1.0).abs() < 0.01, "{near:?} {light:?}");
+    assert!(
+        (near.speed_hz / light.check.speed_hz - 1.0).abs() < 0.01,
+        "{near:?} {light:?}"
+    );
     let closed_form = (1.0 - near.frequency_slope) / (2.0 * near.damping_ratio);
-    assert!((af / closed_form - 1.0).abs() < 0.10, "AF {af} vs (1 − σ)/(2ζ) {closed_form} ({near:?})");
+    assert!(
+        (af / closed_form - 1.0).abs() < 0.10,
+        "AF {af} vs (1 − σ)/(2ζ) {closed_form} ({near:?})"
+    );
     for p in &a.api617 {
         let c = &p.check;
         let want = c

@@ -82,7 +82,11 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], output: &Output) -> Result<()> 
         "points": pts,
         "closed_loop_critical_speeds_hz": crit,
     });
-    let unstable: Vec<f64> = pts.iter().filter(|p| !p.stable).map(|p| p.speed_hz).collect();
+    let unstable: Vec<f64> = pts
+        .iter()
+        .filter(|p| !p.stable)
+        .map(|p| p.speed_hz)
+        .collect();
     let mut table = format!(
         "closed-loop Campbell diagram of {name} on its AMBs (PID loops closed): {} speeds from {} to {} Hz, {}\n",
         speeds_hz.len(),

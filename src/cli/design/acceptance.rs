@@ -139,9 +139,12 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
     t
 }
 
+/// One per-axis JSON value of a verdict.
+type Field = dyn Fn(&AxisVerdict) -> Value;
+
 /// The per-axis keys of one controller, with `suffix` (`""` or `"_pid"`).
 fn verdict_json(out: &mut Map<String, Value>, v: &ControllerVerdict, suffix: &str) {
-    let by_axis = |f: &dyn Fn(&AxisVerdict) -> Value| -> Value {
+    let by_axis = |f: &Field| -> Value {
         Value::Object(
             v.axes
                 .iter()
@@ -150,12 +153,16 @@ fn verdict_json(out: &mut Map<String, Value>, v: &ControllerVerdict, suffix: &st
                 .collect(),
         )
     };
-    let keys: [(&str, &dyn Fn(&AxisVerdict) -> Value); 6] = [
-        ("sensitivity_peaks", &|a| json!(a.stability.sensitivity_peak)),
+    let keys: [(&str, &Field); 6] = [
+        ("sensitivity_peaks", &|a| {
+            json!(a.stability.sensitivity_peak)
+        }),
         ("sensitivity_peak_hz", &|a| {
             json!(a.stability.sensitivity_peak_hz)
         }),
-        ("iso_zone", &|a| json!(a.stability.zone.letter().to_string())),
+        ("iso_zone", &|a| {
+            json!(a.stability.zone.letter().to_string())
+        }),
         ("gain_margin_db", &|a| json!(a.stability.gain_margin_db)),
         ("phase_margin_deg", &|a| json!(a.stability.phase_margin_deg)),
         ("sensitivity_worst_speed_hz", &|a| json!(a.speed_hz)),

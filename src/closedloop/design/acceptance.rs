@@ -37,8 +37,8 @@ use crate::closedloop::lq::lqg_closed;
 use crate::control::{block_diagonal, LoopTransfer};
 use crate::plant::{rotor_plant, PlantKind};
 use crate::standards::{
-    amplification_factors, axis_stability, separation, unbalance_g_mm, AxisStability,
-    ResponsePeak, SeparationCheck,
+    amplification_factors, axis_stability, separation, unbalance_g_mm, AxisStability, ResponsePeak,
+    SeparationCheck,
 };
 use crate::statespace::StateSpace;
 use faer::{c64, Mat};
@@ -87,6 +87,16 @@ pub struct UnbalancePeak {
     pub amplitude_m: f64,
 }
 
+/// The PID loop at one speed, as [`LoopTransfer::new`] takes it (for export and cross-checks):
+/// the axis plant (currents in, axis sensors out), the block-diagonal controller `e → i`
+/// (`i = −K e`) and the chain of each axis.
+#[derive(Clone, Debug)]
+pub struct LoopParts {
+    pub plant: StateSpace,
+    pub controller: StateSpace,
+    pub chains: Vec<crate::input::SignalChain>,
+}
+
 /// Everything [`Designer`]'s acceptance stage finds.
 #[derive(Clone, Debug, Serialize)]
 pub struct Acceptance {
@@ -105,10 +115,16 @@ pub struct Acceptance {
     pub api617: Vec<UnbalancePeak>,
     /// Per controller: PID, PID+LQ, PID+LQG.
     pub closed_loop_critical_speeds: [Vec<ClosedLoopCritical>; 3],
+    /// The PID loop at rest.
+    #[serde(skip)]
+    pub loop_at_rest: LoopParts,
 }
 
 /// The axis plant: current of each axis in, its sensor out (rows may repeat a sensor).
-fn axis_plant(plant: &StateSpace, aug_axes: &[crate::closedloop::Axis]) -> Result<StateSpace, DesignError> {
+fn axis_plant(
+    plant: &StateSpace,
+    aug_axes: &[crate::closedloop::Axis],
+) -> Result<StateSpace, DesignError> {
     let n = plant.nstates();
     let q = aug_axes.len();
     let names: Vec<String> = aug_axes.iter().map(|a| a.name.clone()).collect();
@@ -234,15 +250,23 @@ impl Designer<'_> {
 
     /// The exact loop of the PID alone at one speed (axis plant, controllers, chains).
     fn pid_loop(&self, speed_hz: f64) -> Result<LoopTransfer, DesignError> {
+        let e = self.pid_loop_parts(speed_hz)?;
+        Ok(LoopTransfer::new(&e.plant, &e.controller, &e.chains)?)
+    }
+
+    /// The parts of [`Designer::pid_loop`]: axis plant, block-diagonal controller, chains.
+    fn pid_loop_parts(&self, speed_hz: f64) -> Result<LoopParts, DesignError> {
         let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
-        let p = axis_plant(&plant, &self.axes)?;
         let controllers: Vec<StateSpace> = self
             .loops
             .iter()
             .map(|l| l.controller())
             .collect::<Result<_, _>>()?;
-        let chains: Vec<_> = self.loops.iter().map(|l| l.chain.clone()).collect();
-        Ok(LoopTransfer::new(&p, &block_diagonal(&controllers)?, &chains)?)
+        Ok(LoopParts {
+            plant: axis_plant(&plant, &self.axes)?,
+            controller: block_diagonal(&controllers)?,
+            chains: self.loops.iter().map(|l| l.chain.clone()).collect(),
+        })
     }
 
     /// The PID verdict of every axis at one speed (exact loop).
@@ -329,7 +353,8 @@ impl Designer<'_> {
 
     /// API 617 (module doc) for the PID loop up to `top_hz`: peaks on a grid of
     /// `UNBALANCE_SPEEDS`, each then resolved on a local grid of `LOCAL_SPEEDS` over 4 half-power
-    /// bandwidths (at least 4 grid steps) either side, where its AF is taken.
+    /// bandwidths (at least 4 grid steps) either side, within the speed range, where the peak
+    /// nearest to the coarse one gives the AF (the coarse peak if none there has one).
     fn api617(&self, top_hz: f64) -> Result<(f64, Vec<UnbalancePeak>), DesignError> {
         let range = self.spec.operating.as_ref();
         let n_max = range.map_or(top_hz, |r| r.max_speed_hz);
@@ -358,7 +383,10 @@ impl Designer<'_> {
         for (pl, k, p) in coarse {
             let bw = p.half_power_hz.map_or(0.0, |(a, b)| b - a);
             let half = (4.0 * bw).max(4.0 * step);
-            let (lo, hi) = ((p.speed_hz - half).max(0.5 * step), p.speed_hz + half);
+            let (lo, hi) = (
+                (p.speed_hz - half).max(0.5 * step),
+                (p.speed_hz + half).min(top_hz),
+            );
             let local: Vec<f64> = (0..LOCAL_SPEEDS)
                 .map(|i| lo + (hi - lo) * i as f64 / (LOCAL_SPEEDS - 1) as f64)
                 .collect();
@@ -366,7 +394,11 @@ impl Designer<'_> {
             let best = amplification_factors(&local, fine)
                 .into_iter()
                 .filter(|q| q.amplification_factor.is_some())
-                .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+                .min_by(|a, b| {
+                    (a.speed_hz - p.speed_hz)
+                        .abs()
+                        .total_cmp(&(b.speed_hz - p.speed_hz).abs())
+                })
                 .unwrap_or(p);
             peaks.push(UnbalancePeak {
                 check: separation(&best, range),
@@ -391,14 +423,21 @@ impl Designer<'_> {
         let na = self.axes.len();
         let (mut pid, mut lqg) = (vec![None; na], vec![None; na]);
         let aug0 = self.augmented(0.0)?;
-        let cases = std::iter::once((0.0, &aug0)).chain(crit.speeds_hz.iter().copied().zip(&crit.augmented));
+        let cases = std::iter::once((0.0, &aug0))
+            .chain(crit.speeds_hz.iter().copied().zip(&crit.augmented));
         let mut curves = Vec::new();
         for (s, a) in cases {
             let lt = self.pid_loop(s)?;
             if s == 0.0 {
                 let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
                 curves = (0..na)
-                    .map(|k| Ok(lt.axis_sensitivity(k, &w)?.iter().map(|v| v.norm()).collect()))
+                    .map(|k| {
+                        Ok(lt
+                            .axis_sensitivity(k, &w)?
+                            .iter()
+                            .map(|v| v.norm())
+                            .collect())
+                    })
                     .collect::<Result<_, DesignError>>()?;
             }
             for (b, n) in pid.iter_mut().zip(self.pid_verdicts(&lt, s, &hz)?) {
@@ -424,6 +463,7 @@ impl Designer<'_> {
             unbalance_g_mm: unbalance,
             api617,
             closed_loop_critical_speeds: campbell.map(crossings),
+            loop_at_rest: self.pid_loop_parts(0.0)?,
         })
     }
 }

@@ -13,9 +13,9 @@
 use super::analysis::{
     closed_loop_modes, distinct, log_grid, magnitude, peak_in, sensitivity, ClosedLoopMode,
 };
-use super::augmented::{axes, Augmented, AxisPath, Axis};
-use super::radial::{all_lead_lag, axis_loops, paths, AxisLoop};
+use super::augmented::{axes, Augmented, Axis, AxisPath};
 use super::lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
+use super::radial::{all_lead_lag, axis_loops, paths, AxisLoop};
 use super::tuning::{pids_for, tune, TuningError};
 use crate::control::{ControllerError, LeadLag, SensorFilter};
 use crate::erom::{Erom, EromError, LinearErom};
@@ -34,7 +34,7 @@ mod on_amb;
 mod weight;
 pub use acceptance::{
     crossings, lqg_sensitivity, Acceptance, AxisVerdict, ClosedLoopCritical, ControllerVerdict,
-    UnbalancePeak,
+    LoopParts, UnbalancePeak,
 };
 pub use weight::WeightChoice;
 
@@ -251,8 +251,8 @@ impl<'a> Designer<'a> {
         let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
         let axes = axes(&plant0, spec)?;
         let filter = SensorFilter {
-            omega: 2.0 * PI * spec.controller.filter.frequency_hz,
-            damping: spec.controller.filter.damping,
+            omega_rad_s: 2.0 * PI * spec.controller.filter.frequency_hz,
+            damping_ratio: spec.controller.filter.damping,
         };
         let lead_lag = all_lead_lag(spec);
         let (gains, tuned) = match &spec.controller.pid.gains {
@@ -488,8 +488,12 @@ impl<'a> Designer<'a> {
             }
         }
         let notes = gain_notes(self.spec, &self.gains, opts);
-        let acceptance =
-            self.acceptance(crit, w, speeds_hz, [&campbell_pid, &campbell_lq, &campbell_lqg])?;
+        let acceptance = self.acceptance(
+            crit,
+            w,
+            speeds_hz,
+            [&campbell_pid, &campbell_lq, &campbell_lqg],
+        )?;
         Ok(Design {
             options: self.options.clone(),
             axes: self.axes,
