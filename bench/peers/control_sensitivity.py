@@ -53,7 +53,7 @@ def main():
         loop = control.series(k, g)  # L = G K
         sens = control.feedback(control.ss([], [], [], np.eye(q)), loop)
         resp = sens.frequency_response(w)
-        mag = np.abs(np.asarray(resp.fresp))  # (out, in, freq)
+        mag = np.abs(np.asarray(resp.frdata))  # (out, in, freq)
         best = min(best, time.perf_counter() - t)
     ours = json.loads(subprocess.run([binary, path, str(points), str(repeat)], check=True,
                                      capture_output=True, text=True).stdout)

@@ -228,7 +228,8 @@ fn kind_name(law: &ambrotor::input::ControllerLaw) -> &'static str {
     }
 }
 
-fn smallest_damping(points: &[SpeedPoint]) -> Vec<f64> {
+/// The smallest damping ratio at each speed.
+pub(crate) fn smallest_damping(points: &[SpeedPoint]) -> Vec<f64> {
     points
         .iter()
         .map(|p| {
@@ -240,7 +241,8 @@ fn smallest_damping(points: &[SpeedPoint]) -> Vec<f64> {
         .collect()
 }
 
-fn frequencies(points: &[SpeedPoint]) -> Vec<(f64, f64)> {
+/// Every `(speed, mode frequency)` pair, Hz.
+pub(crate) fn frequencies(points: &[SpeedPoint]) -> Vec<(f64, f64)> {
     points
         .iter()
         .flat_map(|p| p.modes.iter().map(move |m| (p.speed_hz, m.frequency_hz)))

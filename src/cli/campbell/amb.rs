@@ -4,6 +4,7 @@
 //! crossings (the closed-loop critical speeds).
 
 use crate::cli::common::{wrote, Output};
+use crate::cli::design::{frequencies, smallest_damping};
 use ambrotor::closedloop::{crossings, Designer, SpeedPoint};
 use ambrotor::report::{figures, format_table, write_csv_rows, Cell};
 use ambrotor::study::Study;
@@ -116,25 +117,12 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], output: &Output) -> Result<()> 
         let p = dir.join("critical_speeds_amb.csv");
         write_csv_rows(&p, &["speed_hz", "speed_rpm", "damping_ratio"], &rows)?;
         written.push(p);
-        let freq: Vec<(f64, f64)> = pts
-            .iter()
-            .flat_map(|p| p.modes.iter().map(move |m| (p.speed_hz, m.frequency_hz)))
-            .collect();
-        let damping: Vec<f64> = pts
-            .iter()
-            .map(|p| {
-                p.modes
-                    .iter()
-                    .map(|m| m.damping_ratio)
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
         let c = figures::ClosedLoopCampbell {
             speeds_hz,
             controllers: vec![figures::ControllerModes {
                 label: "PID",
-                points: freq,
-                smallest_damping: damping,
+                points: frequencies(&pts),
+                smallest_damping: smallest_damping(&pts),
             }],
             f_max_hz: 1.5 * speeds_hz[speeds_hz.len() - 1].max(100.0),
         };
