@@ -211,3 +211,75 @@ fn api617_on_the_example() {
     let lowest = a.closed_loop_critical_speeds[0][0].speed_hz;
     assert!((lowest / 35.0 - 1.0).abs() < 0.1, "{lowest}");
 }
+
+/// `ambrotor design --json` carries the acceptance keys (one value per axis, a zone letter, the
+/// API 617 entries with their five keys, the closed-loop critical speeds per controller), and
+/// `ambrotor modes --amb` gives the closed-loop rigid modes at rest at the tuning targets
+/// (35 / 85 Hz to 1e-3: the table's rounding).
+#[test]
+fn design_json_and_modes_amb() {
+    let exe = env!("CARGO_BIN_EXE_ambrotor");
+    let o = std::process::Command::new(exe)
+        .args([
+            "design",
+            "examples/seed_rotor.toml",
+            "--speeds",
+            "0:400:21",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "sensitivity_peaks",
+        "sensitivity_peak_hz",
+        "iso_zone",
+        "gain_margin_db",
+        "phase_margin_deg",
+        "sensitivity_peaks_pid",
+        "iso_zone_pid",
+        "gain_margin_db_pid",
+        "phase_margin_deg_pid",
+    ] {
+        let m = v[key].as_object().unwrap_or_else(|| panic!("{key}"));
+        assert_eq!(m.len(), 4, "{key}: {m:?}");
+    }
+    for z in v["iso_zone"].as_object().unwrap().values() {
+        assert!(["A", "B", "C", "D"].contains(&z.as_str().unwrap()));
+    }
+    let api = v["api617"].as_array().unwrap();
+    assert!(!api.is_empty());
+    for p in api {
+        for key in [
+            "speed_hz",
+            "amplification_factor",
+            "required_margin_percent",
+            "margin_percent",
+            "pass",
+        ] {
+            assert!(p.get(key).is_some(), "{key} in {p}");
+        }
+        assert!(p["pass"].is_null(), "no [operating]: no verdict");
+    }
+    for c in ["pid", "lq", "lqg"] {
+        assert!(v["closed_loop_critical_speeds_hz"][c].is_array(), "{c}");
+    }
+    assert!(v["sensitivity_peaks_lq_input_side"].is_object());
+    let o = std::process::Command::new(exe)
+        .args(["modes", "examples/seed_rotor.toml", "--amb", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let f: Vec<f64> = v["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().unwrap())
+        .collect();
+    assert!(
+        (f[0] / 35.0 - 1.0).abs() < 1e-3 && (f[2] / 85.0 - 1.0).abs() < 1e-3,
+        "{f:?}"
+    );
+}
