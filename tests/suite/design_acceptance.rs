@@ -283,3 +283,33 @@ fn design_json_and_modes_amb() {
         "{f:?}"
     );
 }
+
+/// A digital controller at 10 MHz: the design's PID verdict is the sampled-data one
+/// (`sampled`), and it converges to the analog loop's: the sensitivity peak within 2 % (the
+/// seed's B2 peak, |S| ≈ 12, turns a phase error φ into about |S| φ relative: ω T ≈ 1e-4 rad
+/// at the 188 Hz mode) at the same frequency within 0.1 %.
+#[test]
+fn sampled_design_converges_to_the_analog_one() {
+    let (analog, _) = quick_design(&seed_with(""));
+    let (digital, _) = quick_design(&seed_with("[controller.chain]\nsample_rate_hz = 1.0e7"));
+    assert!(digital.acceptance.sampled && !analog.acceptance.sampled);
+    for (a, d) in analog
+        .acceptance
+        .pid
+        .axes
+        .iter()
+        .zip(&digital.acceptance.pid.axes)
+    {
+        let (a, d) = (
+            &a.as_ref().unwrap().stability,
+            &d.as_ref().unwrap().stability,
+        );
+        assert!(
+            (d.sensitivity_peak / a.sensitivity_peak - 1.0).abs() < 0.02,
+            "{} vs {}",
+            d.sensitivity_peak,
+            a.sensitivity_peak
+        );
+        assert!((d.sensitivity_peak_hz / a.sensitivity_peak_hz - 1.0).abs() < 1e-3);
+    }
+}
