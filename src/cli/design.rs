@@ -130,6 +130,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    t += &lqg_lines(d);
     t += "\nsensitivity (ISO 14839-3, peak |S| over rest and the critical speeds)\n";
     let srows: Vec<Vec<Cell>> = axes
         .iter()
@@ -147,7 +148,15 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
     for n in &d.notes {
         t += &format!("note: {n}\n");
     }
-    output.print("design", &serde_json::to_value(&doc)?, &t)?;
+    let mut json = serde_json::to_value(&doc)?;
+    if let Some(m) = json.as_object_mut() {
+        m.insert(
+            "lqg_rigid_band_change_db".into(),
+            serde_json::to_value(&d.lqg_rigid_change_db)?,
+        );
+        m.insert("lqg_estimator".into(), serde_json::to_value(&d.recovery)?);
+    }
+    output.print("design", &json, &t)?;
     if let Some(dir) = output.dir()? {
         let mut files = figures(d, &spec.name, dir)?;
         let [a, b, q, r] = &d.lq_problem;
@@ -165,6 +174,31 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
         wrote(&files);
     }
     Ok(())
+}
+
+/// The PID + LQG lines of the table: rigid-band change and the Kalman filter's noise model.
+fn lqg_lines(d: &Design) -> String {
+    let r = &d.recovery;
+    let e = &r.estimator;
+    let mut t = format!(
+        "rigid-mode response with LQG (same band): {}\n",
+        d.lqg_rigid_change_db
+            .iter()
+            .map(|c| format!("{:+.1} dB at {:.0} Hz", c.change_db, c.critical_speed_hz))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    t += &format!(
+        "LQG Kalman filter: force noise {} N, sensor noise {:e} m, loop-transfer recovery current {:.3e} A{}\n",
+        e.force_noise_n,
+        e.sensor_noise_m,
+        e.recovery_current_a,
+        match &r.unmet {
+            None => " (LQG targets met at every critical speed)".to_string(),
+            Some(why) => format!(" ({why})"),
+        }
+    );
+    t
 }
 
 /// The LQ problem `(A, B, Q, R)` as written to `lq_problem.json`.

@@ -6,11 +6,11 @@
 //! (`linalg::care`). The loop becomes `U = −(C + K) X`.
 //!
 //! *LQG*: the plant states are not measured. A Kalman filter on the axis sensor signals,
-//! `x̂̇ = A_p x̂ + B_i i + L (y − C_p x̂)`, `L = P C_pᵀ V⁻¹` from the dual CARE with process noise
-//! `W = σ_f² B_d B_dᵀ` (forces at the AMB stations) and sensor noise `V = σ_y² I`, replaces `x_p`
-//! in the LQ term: `U = −y − K_fh X_fh − K_p x̂`.
+//! `x̂̇ = A_p x̂ + B_i i + L (y − C_p x̂)` (`super::lqg`: noise model and loop-transfer recovery),
+//! replaces `x_p` in the LQ term: `U = −y − K_fh X_fh − K_p x̂`.
 
 use super::augmented::Augmented;
+use super::lqg::{kalman_filter, plant_part, Estimator};
 use crate::erom::{Direction, LinearErom};
 use crate::linalg::care::lqr;
 use crate::linalg::CareError;
@@ -74,39 +74,21 @@ pub fn design_lq(
     })
 }
 
-/// The plant part of `aug`: `(A_p, C_p, B_d)` on the plant states.
-fn plant_part(aug: &Augmented) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
-    let ps = &aug.plant_states;
-    let ap = Mat::from_fn(ps.len(), ps.len(), |i, j| aug.a[(ps[i], ps[j])]);
-    let cp = Mat::from_fn(aug.c.nrows(), ps.len(), |i, j| aug.c[(i, ps[j])]);
-    let bd = Mat::from_fn(ps.len(), aug.b_d.ncols(), |i, j| aug.b_d[(ps[i], j)]);
-    (ap, cp, bd)
-}
-
 /// The Kalman gain `L` of the plant part of `design` (the augmented system at the design
-/// speed), with force noise `sigma_f_n` (N) and sensor noise `sigma_y_m` (m).
+/// speed), with force noise `sigma_f_n` (N) and sensor noise `sigma_y_m` (m), no recovery
+/// ([`super::lqg::kalman_filter`] with σ_i = 0), and the relative residual of its Riccati equation.
 pub fn kalman_gain(
     design: &Augmented,
     sigma_f_n: f64,
     sigma_y_m: f64,
 ) -> Result<(Mat<f64>, f64), CareError> {
-    let (ap, cp, bd) = plant_part(design);
-    let w = &bd * bd.transpose() * (sigma_f_n * sigma_f_n);
-    let ny = cp.nrows();
-    let v = Mat::from_fn(
-        ny,
-        ny,
-        |i, j| {
-            if i == j {
-                sigma_y_m * sigma_y_m
-            } else {
-                0.0
-            }
-        },
-    );
-    let care = lqr(ap.transpose(), cp.transpose(), w.as_ref(), v.as_ref())?;
-    // care.k = V⁻¹ C P  →  L = (V⁻¹ C P)ᵀ = P Cᵀ V⁻¹
-    Ok((care.k.transpose().to_owned(), care.residual))
+    let est = Estimator {
+        force_noise_n: sigma_f_n,
+        sensor_noise_m: sigma_y_m,
+        recovery_current_a: 0.0,
+    };
+    let k = kalman_filter(design, &est)?;
+    Ok((k.l, k.residual))
 }
 
 /// The LQG closed loop at the speed of `aug`, states `(X, x̂)`, from the disturbance inputs to the

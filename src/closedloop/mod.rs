@@ -6,13 +6,14 @@ pub mod analysis;
 mod augmented;
 mod design;
 mod lq;
+pub mod lqg;
 mod thrust;
 mod tuning;
 
 pub use augmented::{axes, Augmented, Axis, AxisPath};
 pub use design::{
     design, design_with, gain_notes, CriticalSpeeds, Design, DesignError, DesignOptions, Designer,
-    PeakReduction, Response, ResponseKind, SpeedPoint, WeightChoice,
+    LqgRigidChange, PeakReduction, Response, ResponseKind, SpeedPoint, WeightChoice,
 };
 pub use lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};

@@ -14,7 +14,8 @@ use super::analysis::{
     closed_loop_modes, distinct, log_grid, magnitude, peak_in, sensitivity, zone, ClosedLoopMode,
 };
 use super::augmented::{axes, Augmented, Axis};
-use super::lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
+use super::lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};
+use super::lqg::{kalman_filter, Estimator, RecoveryChoice};
 use super::tuning::{pids_for, tune, TuningError};
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::{Erom, EromError, LinearErom};
@@ -28,6 +29,7 @@ use crate::statespace::{StateSpace, StateSpaceError};
 use faer::Mat;
 use std::f64::consts::PI;
 
+mod recovery;
 mod weight;
 pub use weight::WeightChoice;
 
@@ -96,6 +98,14 @@ pub struct PeakReduction {
     pub lqg_reduction_db: f64,
 }
 
+/// A rigid-band change with PID + LQG at one critical speed (peak over `rigid_band_hz`, PID +
+/// LQG over PID, dB).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LqgRigidChange {
+    pub critical_speed_hz: f64,
+    pub change_db: f64,
+}
+
 /// Everything the design found.
 #[derive(Clone, Debug)]
 pub struct Design {
@@ -120,6 +130,10 @@ pub struct Design {
     /// Change of the rigid-mode response with LQ, per critical speed: peak over the band of the
     /// rigid modes (`rigid_band_hz`), PID+LQ over PID, dB (negative: LQ lowers it).
     pub rigid_change_db: Vec<(f64, f64)>,
+    /// The same with PID + LQG.
+    pub lqg_rigid_change_db: Vec<LqgRigidChange>,
+    /// The Kalman filter's noise model (loop-transfer recovery searched, `closedloop::lqg`).
+    pub recovery: RecoveryChoice,
     /// [`DesignOptions::rigid_band`] times the lowest and highest closed-loop rigid modes at rest.
     pub rigid_band_hz: [f64; 2],
     /// Largest |S| per axis over rest and the critical speeds, PID and PID+LQ.
@@ -313,19 +327,15 @@ impl<'a> Designer<'a> {
         )?)
     }
 
-    /// Stage 3: the LQ gain and the Kalman gain scheduled at the speed of `a`.
+    /// Stage 3: the LQ gain and the Kalman gain (noise model `est`) scheduled at the speed of `a`.
     pub fn scheduled(
         &self,
         a: &Augmented,
         weight: f64,
+        est: &Estimator,
     ) -> Result<(Mat<f64>, Mat<f64>), DesignError> {
         let k = self.lq_at(a, weight)?.k;
-        let (l, _) = kalman_gain(
-            a,
-            self.options.kalman_force_noise_n,
-            self.options.kalman_sensor_noise_m,
-        )?;
-        Ok((k, l))
+        Ok((k, kalman_filter(a, est)?.l))
     }
 
     fn response(
@@ -334,9 +344,10 @@ impl<'a> Designer<'a> {
         speed_hz: f64,
         kind: ResponseKind,
         weight: f64,
+        est: &Estimator,
         hz: &[f64],
     ) -> Result<(Response, Mat<f64>), DesignError> {
-        let (k, l) = self.scheduled(a, weight)?;
+        let (k, l) = self.scheduled(a, weight, est)?;
         let r = Response {
             speed_hz,
             kind,
@@ -376,18 +387,21 @@ impl<'a> Designer<'a> {
         let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
         let lq = self.lq_at(&aug_d, w)?;
         let lq_problem = lq_problem(&aug_d, &elastic_weights(&aug_d, &self.elastic)?, w, r_in);
-        let (kalman, kalman_residual) = kalman_gain(
-            &aug_d,
-            opts.kalman_force_noise_n,
-            opts.kalman_sensor_noise_m,
-        )?;
+        let rigid_band_hz = [
+            opts.rigid_band[0] * rigid_modes_hz.first().copied().unwrap_or(0.0),
+            opts.rigid_band[1] * rigid_modes_hz.last().copied().unwrap_or(0.0),
+        ];
+        let recovery = self.choose_recovery(crit, w, rigid_band_hz)?;
+        let est = recovery.estimator;
+        let kal = kalman_filter(&aug_d, &est)?;
+        let (kalman, kalman_residual) = (kal.l, kal.residual);
 
         let mut campbell_pid = Vec::new();
         let mut campbell_lq = Vec::new();
         let mut campbell_lqg = Vec::new();
         for &s in speeds_hz {
             let a = self.augmented(s)?;
-            let (k, l) = self.scheduled(&a, w)?;
+            let (k, l) = self.scheduled(&a, w, &est)?;
             campbell_pid.push(self.point(s, &a.closed(None))?);
             campbell_lq.push(self.point(s, &a.closed(Some(&k)))?);
             campbell_lqg.push(self.point(s, &lqg_closed(&a, &a, &k, &l)?.a().to_owned())?);
@@ -397,23 +411,28 @@ impl<'a> Designer<'a> {
         let mut responses = Vec::new();
         for &s in &opts.response_speeds_hz {
             let a = self.augmented(s)?;
-            responses.push(self.response(&a, s, ResponseKind::Reference, w, hz)?.0);
+            responses.push(
+                self.response(&a, s, ResponseKind::Reference, w, &est, hz)?
+                    .0,
+            );
         }
         let mut reductions = Vec::new();
         let mut rigid_change_db = Vec::new();
-        let rigid_band_hz = [
-            opts.rigid_band[0] * rigid_modes_hz.first().copied().unwrap_or(0.0),
-            opts.rigid_band[1] * rigid_modes_hz.last().copied().unwrap_or(0.0),
-        ];
+        let mut lqg_rigid_change_db = Vec::new();
         let mut crit_k = Vec::new();
         for (i, a) in crit.augmented.iter().enumerate() {
-            let (r, k) = self.response(a, crit.speeds_hz[i], ResponseKind::CriticalSpeed, w, hz)?;
+            let speed = crit.speeds_hz[i];
+            let (r, k) = self.response(a, speed, ResponseKind::CriticalSpeed, w, &est, hz)?;
             crit_k.push(k);
             let [lo, hi] = rigid_band_hz;
             rigid_change_db.push((
                 r.speed_hz,
                 db(peak_in(hz, &r.lq, lo, hi), peak_in(hz, &r.pid, lo, hi)),
             ));
+            lqg_rigid_change_db.push(LqgRigidChange {
+                critical_speed_hz: speed,
+                change_db: db(peak_in(hz, &r.lqg, lo, hi), peak_in(hz, &r.pid, lo, hi)),
+            });
             for &f in &crit.modes_hz[i] {
                 let (lo, hi) = self.band(f);
                 let (p, l, g) = (
@@ -475,6 +494,8 @@ impl<'a> Designer<'a> {
             responses,
             reductions,
             rigid_change_db,
+            lqg_rigid_change_db,
+            recovery,
             rigid_band_hz,
             sensitivity_pid: sens_pid,
             sensitivity_lq: sens_lq,

@@ -1,0 +1,295 @@
+//! The realisable vibration controller: PID + LQ with the plant states estimated by a Kalman
+//! filter, and loop-transfer recovery (Doyle & Stein) of the full-state LQ.
+//!
+//! *Filter*: on the plant part `(A_p, B_i, C_p)` of the augmented system (the states a DSP cannot
+//! measure; the filter, PID and signal-chain states are its own or driven only by its own
+//! outputs, so it knows them),
+//!
+//! ```text
+//! x̂̇ = A_p x̂ + B_i i + L (y − C_p x̂),   L = P C_pᵀ V⁻¹,
+//! A_p P + P A_pᵀ − P C_pᵀ V⁻¹ C_p P + W = 0,
+//! W = σ_f² B_d B_dᵀ + σ_i² B_i B_iᵀ,   V = σ_y² I
+//! ```
+//!
+//! (σ_f: force noise at the disturbance inputs, N; σ_y: sensor noise, m; σ_i: the *recovery*
+//! current noise at the axis currents, A). With `x̃ = x_p − x̂` the loop is
+//! `x̃̇ = (A_p − L C_p) x̃ + B_dp f` and the LQG response from `f` is the LQ response plus the
+//! LQ term driven by `x̃`: as σ_i → ∞ the filter gain grows so that `(sI − A_p + L C_p)⁻¹ B_i → 0`
+//! for a minimum-phase `(A_p, B_i, C_p)`, and PID + LQG tends to PID + LQ. The disturbances of
+//! the AMB plant are forces at the AMB stations, so `B_dp` is a multiple of `B_i` and the
+//! recovery holds for them too.
+//!
+//! *Why it is needed* (measured on `examples/seed_rotor.toml`, `tests/suite/lqg.rs`): with the
+//! physical noise figures alone (σ_f = 1 N, σ_y = 1 µm) the filter poles stay within 4 % of the
+//! plant's lightly damped modes (slowest decay 64 1/s, fastest pole 436-553 Hz): the filter trusts
+//! its model, the disturbance-driven motion stays in `x̃`, and the LQ term fed with `x̂` raises the
+//! rigid-mode band by 12-14 dB and cuts the elastic peaks by only 3.3-30.8 dB. The transmission
+//! zeros of `(A_p, B_i, C_p)` (non-collocated sensors) are all in the left half-plane (damping
+//! ratios 0.004-0.007 at every critical speed), so the recovery is possible: the filter poles
+//! move onto those zeros and to higher frequencies as σ_i grows.
+//!
+//! *Recovery search* ([`choose_recovery`]): σ_i = 0 (the physical noise model), then
+//! `10^{e/2}` A for `e` in [`RECOVERY_EXPONENTS`], the first that meets the targets at every
+//! critical speed (every elastic peak cut by ≥ the target reduction, the rigid-mode band within
+//! ±[`RIGID_BAND_TOLERANCE_DB`]); the smallest σ_i keeps the filter as slow (as little noise
+//! amplification) as the targets allow.
+
+use super::analysis::{magnitude, peak_in};
+use super::augmented::Augmented;
+use super::lq::lqg_closed;
+use crate::linalg::care::lqr;
+use crate::linalg::CareError;
+use crate::statespace::StateSpaceError;
+use faer::Mat;
+
+/// The largest change of the rigid-mode band (peak over the band, PID + LQG over PID) the
+/// recovery search accepts, dB (issue 11 item 5).
+pub const RIGID_BAND_TOLERANCE_DB: f64 = 3.0;
+/// Exponents `e` of the recovery current noise `σ_i = 10^{e/2}` A tried after σ_i = 0.
+pub const RECOVERY_EXPONENTS: [i32; 2] = [-4, 10];
+
+/// The noise model of the Kalman filter.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Estimator {
+    /// σ_f, force noise at each disturbance input (the AMB stations), N.
+    pub force_noise_n: f64,
+    /// σ_y, sensor noise, m.
+    pub sensor_noise_m: f64,
+    /// σ_i, recovery current noise at each axis current, A (0: plain Kalman filter).
+    pub recovery_current_a: f64,
+}
+
+/// A Kalman filter of the plant part.
+#[derive(Clone, Debug)]
+pub struct Kalman {
+    /// `L`, plant states × axes.
+    pub l: Mat<f64>,
+    /// `P`, the filter Riccati solution.
+    pub p: Mat<f64>,
+    /// Relative residual of the filter Riccati equation.
+    pub residual: f64,
+}
+
+/// The plant part of `aug`: `(A_p, C_p, B_d)` on the plant states.
+pub fn plant_part(aug: &Augmented) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let ps = &aug.plant_states;
+    let ap = Mat::from_fn(ps.len(), ps.len(), |i, j| aug.a[(ps[i], ps[j])]);
+    let cp = Mat::from_fn(aug.c.nrows(), ps.len(), |i, j| aug.c[(i, ps[j])]);
+    let bd = Mat::from_fn(ps.len(), aug.b_d.ncols(), |i, j| aug.b_d[(ps[i], j)]);
+    (ap, cp, bd)
+}
+
+/// The filter problem `(A_p, C_p, W, V)` of the module doc.
+pub fn filter_problem(design: &Augmented, est: &Estimator) -> [Mat<f64>; 4] {
+    let (ap, cp, bd) = plant_part(design);
+    let (sf, si, sy) = (
+        est.force_noise_n,
+        est.recovery_current_a,
+        est.sensor_noise_m,
+    );
+    let w = &bd * bd.transpose() * (sf * sf) + &design.b_i * design.b_i.transpose() * (si * si);
+    let w = Mat::from_fn(w.nrows(), w.ncols(), |i, j| 0.5 * (w[(i, j)] + w[(j, i)]));
+    let ny = cp.nrows();
+    let v = Mat::from_fn(ny, ny, |i, j| if i == j { sy * sy } else { 0.0 });
+    [ap, cp, w, v]
+}
+
+/// The Kalman filter of the plant part of `design` (the augmented system at the speed it is
+/// used at) for the noise model `est`: the dual CARE `(A_pᵀ, C_pᵀ, W, V)`.
+pub fn kalman_filter(design: &Augmented, est: &Estimator) -> Result<Kalman, CareError> {
+    let [ap, cp, w, v] = filter_problem(design, est);
+    let care = lqr(ap.transpose(), cp.transpose(), w.as_ref(), v.as_ref())?;
+    // care.k = V⁻¹ C P  →  L = (V⁻¹ C P)ᵀ = P Cᵀ V⁻¹
+    Ok(Kalman {
+        l: care.k.transpose().to_owned(),
+        p: care.x,
+        residual: care.residual,
+    })
+}
+
+/// What the targets ask of PID + LQG at each critical speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LqgTargets {
+    /// Every elastic peak cut by at least this much, dB.
+    pub reduction_db: f64,
+    /// The rigid-mode band changed by at most this much either way, dB.
+    pub rigid_band_db: f64,
+    /// Band around each elastic mode where its peak is looked for, fractions of its frequency.
+    pub peak_band: [f64; 2],
+    /// The rigid-mode band, Hz.
+    pub rigid_band_hz: [f64; 2],
+}
+
+/// One critical speed as the search sees it: the augmented system there, its LQ gain, the
+/// elastic mode frequencies (Hz) and the PID response over `hz`.
+pub struct LqgCase<'a> {
+    pub speed_hz: f64,
+    pub augmented: &'a Augmented,
+    pub k: &'a Mat<f64>,
+    pub modes_hz: &'a [f64],
+    pub pid: &'a [f64],
+}
+
+/// PID + LQG at one critical speed: the reduction of each elastic peak and the rigid-band change.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LqgFigures {
+    pub speed_hz: f64,
+    /// PID peak over PID + LQG peak, per elastic mode, dB.
+    pub reduction_db: Vec<f64>,
+    /// Peak over the rigid-mode band, PID + LQG over PID, dB.
+    pub rigid_band_change_db: f64,
+}
+
+fn db(a: f64, b: f64) -> f64 {
+    20.0 * (a / b).log10()
+}
+
+/// The PID + LQG figures of `case` (response from the first disturbance to the first sensor
+/// signal over `hz`, as the design's responses).
+pub fn lqg_figures(
+    case: &LqgCase,
+    est: &Estimator,
+    targets: &LqgTargets,
+    hz: &[f64],
+) -> Result<LqgFigures, LqgError> {
+    let kal = kalman_filter(case.augmented, est)?;
+    let cl = lqg_closed(case.augmented, case.augmented, case.k, &kal.l)?;
+    let lqg = magnitude(&cl, 0, 0, hz)?;
+    let [lo, hi] = targets.peak_band;
+    let reduction_db = case
+        .modes_hz
+        .iter()
+        .map(|&f| {
+            db(
+                peak_in(hz, case.pid, lo * f, hi * f),
+                peak_in(hz, &lqg, lo * f, hi * f),
+            )
+        })
+        .collect();
+    let [a, b] = targets.rigid_band_hz;
+    Ok(LqgFigures {
+        speed_hz: case.speed_hz,
+        reduction_db,
+        rigid_band_change_db: db(peak_in(hz, &lqg, a, b), peak_in(hz, case.pid, a, b)),
+    })
+}
+
+/// Why an LQG figure could not be computed.
+#[derive(Debug, thiserror::Error)]
+pub enum LqgError {
+    #[error("Kalman filter: {0}")]
+    Care(#[from] CareError),
+    #[error(transparent)]
+    StateSpace(#[from] StateSpaceError),
+}
+
+/// One recovery current tried.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RecoveryTried {
+    pub recovery_current_a: f64,
+    /// Smallest elastic-peak reduction over the critical speeds, dB.
+    pub worst_reduction_db: f64,
+    /// Largest |rigid-band change| over the critical speeds, dB.
+    pub worst_rigid_band_change_db: f64,
+}
+
+/// The outcome of the recovery search.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RecoveryChoice {
+    pub estimator: Estimator,
+    pub search: Vec<RecoveryTried>,
+    /// The PID + LQG figures at each critical speed with the chosen estimator.
+    pub figures: Vec<LqgFigures>,
+    pub met: bool,
+    /// Why the targets were not met (None when met).
+    pub unmet: Option<String>,
+}
+
+/// How far `f` is from the targets (≥ 0: met): the smaller of the reduction margin and the
+/// rigid-band margin, dB; and the worst reduction and rigid change.
+fn score(figs: &[LqgFigures], t: &LqgTargets) -> (f64, f64, f64) {
+    let worst_red = figs
+        .iter()
+        .flat_map(|f| f.reduction_db.iter().copied())
+        .fold(f64::INFINITY, f64::min);
+    let worst_rigid = figs
+        .iter()
+        .map(|f| f.rigid_band_change_db.abs())
+        .fold(0.0, f64::max);
+    let margin = (worst_red - t.reduction_db).min(t.rigid_band_db - worst_rigid);
+    (
+        if margin.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            margin
+        },
+        worst_red,
+        worst_rigid,
+    )
+}
+
+/// The recovery search of the module doc, from the physical noise model `base` (its
+/// `recovery_current_a` is ignored). A recovery current whose filter Riccati equation fails is
+/// skipped; with no critical speed the plain filter is kept.
+pub fn choose_recovery(
+    cases: &[LqgCase],
+    base: Estimator,
+    targets: &LqgTargets,
+    hz: &[f64],
+) -> Result<RecoveryChoice, LqgError> {
+    let [e0, e1] = RECOVERY_EXPONENTS;
+    let currents = std::iter::once(0.0).chain((e0..=e1).map(|e| 10f64.powf(f64::from(e) / 2.0)));
+    let mut search = Vec::new();
+    let mut best: Option<(f64, Estimator, Vec<LqgFigures>)> = None;
+    let mut last_err = None;
+    for si in currents {
+        let est = Estimator {
+            recovery_current_a: si,
+            ..base
+        };
+        let figs: Result<Vec<_>, _> = cases
+            .iter()
+            .map(|c| lqg_figures(c, &est, targets, hz))
+            .collect();
+        let figs = match figs {
+            Ok(f) => f,
+            Err(e) => {
+                last_err = Some(e);
+                continue;
+            }
+        };
+        let (margin, red, rigid) = score(&figs, targets);
+        search.push(RecoveryTried {
+            recovery_current_a: si,
+            worst_reduction_db: red,
+            worst_rigid_band_change_db: rigid,
+        });
+        let met = margin >= 0.0;
+        if best.as_ref().is_none_or(|b| margin > b.0) || met {
+            best = Some((margin, est, figs));
+        }
+        if met || cases.is_empty() {
+            break;
+        }
+    }
+    let Some((margin, estimator, figures)) = best else {
+        return Err(last_err.unwrap_or(LqgError::Care(CareError::NotStabilising)));
+    };
+    let unmet = (margin < 0.0).then(|| {
+        let (_, red, rigid) = score(&figures, targets);
+        format!(
+            "no recovery current up to 1e{} A meets the targets (≥ {} dB at every elastic peak, rigid band within ±{} dB); σ_i = {:.3e} A came closest: smallest reduction {red:.1} dB, largest rigid-band change {rigid:.1} dB",
+            f64::from(e1) / 2.0,
+            targets.reduction_db,
+            targets.rigid_band_db,
+            estimator.recovery_current_a
+        )
+    });
+    Ok(RecoveryChoice {
+        estimator,
+        search,
+        figures,
+        met: unmet.is_none(),
+        unmet,
+    })
+}
