@@ -19,6 +19,7 @@ mod fe_tapered;
 mod input_controller;
 mod input_errors;
 mod linalg_care;
+mod lqg;
 mod mesh_convergence;
 mod multibody;
 mod ross_import;

@@ -1,0 +1,243 @@
+//! PID + LQG, the realisable vibration controller (issue 11 item 5): the Kalman filter with
+//! loop-transfer recovery meets the targets of the full-state LQ on the example rotor, with and
+//! without a signal chain; the Riccati equations of the regulator and of the filter hold; the
+//! closed loop obeys the separation principle; it is stable over the design grid.
+
+use ambrotor::closedloop::analysis::{log_grid, magnitude};
+use ambrotor::closedloop::lqg::{
+    choose_recovery, filter_problem, kalman_filter, plant_part, LqgCase, LqgTargets,
+    RIGID_BAND_TOLERANCE_DB,
+};
+use ambrotor::closedloop::{
+    design, design_lq, elastic_weights, lqg_closed, Augmented, AxisPath, Design,
+};
+use ambrotor::control::{amplifier, delay_pade, sensor};
+use ambrotor::erom::{Erom, LinearErom};
+use ambrotor::fe::FeModel;
+use ambrotor::input::{RotorSpec, SignalChain};
+use ambrotor::linalg::balance::balanced_eigenvalues;
+use ambrotor::linalg::care::lqr;
+use ambrotor::plant::{rotor_plant, PlantKind};
+use faer::{c64, Mat};
+use std::f64::consts::PI;
+
+/// The example and its design over the CLI's default grid (0-400 Hz, 41 speeds).
+fn example() -> (RotorSpec, FeModel, Design) {
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let model = FeModel::new(&spec);
+    let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
+    let d = design(&spec, &model, &speeds).unwrap();
+    (spec, model, d)
+}
+
+/// The augmented system of the design at `speed_hz`, the paper's paths with `chain` blocks
+/// (sensor lag before the filter; Padé delay and amplifier lag after eq. 27).
+fn augmented(
+    spec: &RotorSpec,
+    lin: &LinearErom,
+    d: &Design,
+    speed_hz: f64,
+    chain: Option<&SignalChain>,
+) -> Augmented {
+    let plant = rotor_plant(lin, spec, 2.0 * PI * speed_hz, PlantKind::Amb).unwrap();
+    let mut paths = AxisPath::paper_all(&d.axes, &d.filter, &d.pids).unwrap();
+    if let Some(c) = chain {
+        for p in &mut paths {
+            p.measurement.insert(0, sensor(c).unwrap());
+            p.actuation = vec![delay_pade(c).unwrap(), amplifier(c).unwrap()];
+        }
+    }
+    Augmented::from_paths(&plant, &d.axes, &paths).unwrap()
+}
+
+/// Frobenius norm.
+fn norm(m: &Mat<f64>) -> f64 {
+    m.norm_l2()
+}
+
+/// Every LQG reduction at every critical speed ≥ 10 dB and every rigid-band change within
+/// ±3 dB: the targets themselves (no tolerance beyond round-off of the responses, which are the
+/// same numbers the table prints). Measured: smallest reduction 11.8 dB (130.5 Hz spin, 130.6 Hz
+/// mode), rigid-band changes +2.3, +1.5, −1.0 dB, recovery current 10 A. The plain Kalman filter
+/// (σ_i = 0, the first entry of the search) misses both (3.3 dB, +14 dB): the cause of the gap.
+#[test]
+fn lqg_meets_the_targets_on_the_example() {
+    let (_, _, d) = example();
+    assert!(d.recovery.met, "{:?}", d.recovery.unmet);
+    assert_eq!(d.reductions.len(), 12);
+    for r in &d.reductions {
+        assert!(r.lqg_reduction_db >= 10.0, "{r:?}");
+    }
+    assert_eq!(d.lqg_rigid_change_db.len(), d.critical_speeds_hz.len());
+    for c in &d.lqg_rigid_change_db {
+        assert!(c.change_db.abs() <= RIGID_BAND_TOLERANCE_DB, "{c:?}");
+    }
+    let plain = &d.recovery.search[0];
+    assert_eq!(plain.recovery_current_a, 0.0);
+    assert!(plain.worst_reduction_db < 10.0, "{plain:?}");
+    assert!(plain.worst_rigid_band_change_db > 3.0, "{plain:?}");
+    assert!(d.recovery.estimator.recovery_current_a > 0.0);
+    // Stable over the grid: closed-loop eigenvalues of plant + PID + LQG at every speed.
+    assert_eq!(d.campbell_lqg.len(), 41);
+    for p in &d.campbell_lqg {
+        assert!(p.stable, "unstable at {} Hz: {}", p.speed_hz, p.max_real);
+    }
+}
+
+/// Regulator and filter Riccati equations, residuals recomputed here from X and P (not the
+/// solver's own figure): ‖AᵀX + XA − XBR⁻¹BᵀX + Q‖/‖Q‖ < 1e-10 and
+/// ‖A P + P Aᵀ − P Cᵀ V⁻¹ C P + W‖/‖W‖ < 1e-12 (measured 2e-17 and 1e-16: a few ε, after the
+/// solver's Newton refinement; the bound leaves 1e4 for other platforms' rounding), K = R⁻¹BᵀX
+/// and L = P Cᵀ V⁻¹ to 1e-10.
+#[test]
+fn riccati_residuals_of_regulator_and_filter() {
+    let (spec, _, d) = example();
+    let [a, b, q, r] = &d.lq_problem;
+    let x = lqr(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        .unwrap()
+        .x;
+    let rinv = 1.0 / r[(0, 0)];
+    let res = a.transpose() * &x + &x * a - &x * b * b.transpose() * &x * rinv + q;
+    assert!(norm(&res) / norm(q) < 1e-12, "{}", norm(&res) / norm(q));
+    let k = b.transpose() * &x * rinv;
+    assert!(norm(&(&k - &d.lq.k)) / norm(&k) < 1e-10);
+
+    let erom = Erom::identify_checked(&spec, &FeModel::new(&spec)).unwrap();
+    let lin = LinearErom::new(&erom);
+    for s in [0.0, 208.059, 400.0] {
+        let aug = augmented(&spec, &lin, &d, s, None);
+        let est = d.recovery.estimator;
+        let kal = kalman_filter(&aug, &est).unwrap();
+        let [ap, cp, w, v] = filter_problem(&aug, &est);
+        let vinv = 1.0 / v[(0, 0)];
+        let p = &kal.p;
+        let res = &ap * p + p * ap.transpose() - p * cp.transpose() * &cp * p * vinv + &w;
+        assert!(
+            norm(&res) / norm(&w) < 1e-12,
+            "{s} Hz: {}",
+            norm(&res) / norm(&w)
+        );
+        let l = p * cp.transpose() * vinv;
+        assert!(norm(&(&l - &kal.l)) / norm(&l) < 1e-10);
+    }
+}
+
+/// Separation principle: the eigenvalues of plant + PID + LQG are those of the LQ loop
+/// `A − B_U (C + K)` and of the filter `A_p − L C_p`, each matched to its nearest (greedy) within
+/// 1e-10 of the largest |λ| (measured 3e-15 to 8e-15; eigenvalues of a 48-state non-normal
+/// matrix move by up to their condition number times ε, hence the margin).
+#[test]
+fn separation_principle() {
+    let (spec, _, d) = example();
+    let erom = Erom::identify_checked(&spec, &FeModel::new(&spec)).unwrap();
+    let lin = LinearErom::new(&erom);
+    let modal: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+    for s in [0.0, 130.468, 328.273] {
+        let aug = augmented(&spec, &lin, &d, s, None);
+        let w = elastic_weights(&aug, &modal).unwrap();
+        let k = design_lq(&aug, &w, d.lq.weight, spec.controller.lq.input_weight)
+            .unwrap()
+            .k;
+        let kal = kalman_filter(&aug, &d.recovery.estimator).unwrap();
+        let cl = lqg_closed(&aug, &aug, &k, &kal.l).unwrap();
+        let mut got = balanced_eigenvalues(cl.a()).unwrap();
+        let (ap, cp, _) = plant_part(&aug);
+        let mut want = balanced_eigenvalues(aug.closed(Some(&k)).as_ref()).unwrap();
+        want.extend(balanced_eigenvalues((&ap - &kal.l * &cp).as_ref()).unwrap());
+        assert_eq!(got.len(), want.len());
+        let scale = want.iter().map(|l| l.norm()).fold(0.0, f64::max);
+        let mut worst = 0.0f64;
+        for l in &want {
+            let (i, e) = got
+                .iter()
+                .enumerate()
+                .map(|(i, g)| (i, (g - l).norm()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            worst = worst.max(e / scale);
+            got.swap_remove(i);
+        }
+        assert!(worst < 1e-10, "{s} Hz: {worst:e}");
+    }
+}
+
+/// With a signal chain in the loop (amplifier 3 kHz, sensor 10 kHz, 30 µs delay by its 2nd-order
+/// Padé approximant, the PID gains and LQ weight of the ideal design) the recovery search still
+/// meets both targets at every critical speed (measured: smallest reduction 10.5 dB, rigid-band
+/// changes +2.0, +0.7, −1.8 dB), and PID + LQG is stable over 0-400 Hz. PID alone is not: its
+/// elastic forward modes have 0.3-0.7 % damping without a chain (`design` Campbell), and this
+/// chain's phase lag makes them grow (Re λ up to +14 1/s at 130.5 Hz spin); its responses here
+/// are the formal `C (jωI − A)⁻¹ B`, the reference of the reductions as in `design`. (With a slower chain, 2 kHz /
+/// 5 kHz / 50 µs, the full-state LQ itself, the limit of the recovery, cuts the 130.6 Hz peak at
+/// 130.5 Hz spin by only 9.6 dB at this weight and raises the rigid band by 5 dB at the weight
+/// that cuts it by 12.6 dB: there the LQ weights, not the estimator, are the limit.)
+#[test]
+fn lqg_meets_the_targets_with_a_signal_chain() {
+    let (spec, _, d) = example();
+    let erom = Erom::identify_checked(&spec, &FeModel::new(&spec)).unwrap();
+    let lin = LinearErom::new(&erom);
+    let modal: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+    let chain = SignalChain {
+        amplifier_bandwidth_hz: Some(3000.0),
+        sensor_bandwidth_hz: Some(10000.0),
+        delay_s: Some(30e-6),
+        pade_order: 2,
+        ..SignalChain::default()
+    };
+    let hz = log_grid(1.0, 1000.0, 2000);
+    let f1 = modal[0].1 / (2.0 * PI);
+    let mut data = Vec::new();
+    for &s in &d.critical_speeds_hz {
+        let aug = augmented(&spec, &lin, &d, s, Some(&chain));
+        let w = elastic_weights(&aug, &modal).unwrap();
+        let k = design_lq(&aug, &w, d.lq.weight, spec.controller.lq.input_weight)
+            .unwrap()
+            .k;
+        let pid = magnitude(&aug.closed_system(None).unwrap(), 0, 0, &hz).unwrap();
+        let modes: Vec<f64> = lin
+            .frequencies(2.0 * PI * s)
+            .unwrap()
+            .iter()
+            .map(|p| p.0)
+            .filter(|&f| f > 0.5 * f1)
+            .collect();
+        data.push((s, aug, k, modes, pid));
+    }
+    let cases: Vec<LqgCase> = data
+        .iter()
+        .map(|(s, aug, k, modes, pid)| LqgCase {
+            speed_hz: *s,
+            augmented: aug,
+            k,
+            modes_hz: modes,
+            pid,
+        })
+        .collect();
+    let targets = LqgTargets {
+        reduction_db: 10.0,
+        rigid_band_db: RIGID_BAND_TOLERANCE_DB,
+        peak_band: d.options.peak_band,
+        rigid_band_hz: d.rigid_band_hz,
+    };
+    let base = d.recovery.estimator;
+    let choice = choose_recovery(&cases, base, &targets, &hz).unwrap();
+    assert!(choice.met, "{:?} {:?}", choice.unmet, choice.figures);
+    for f in &choice.figures {
+        assert!(f.reduction_db.iter().all(|&r| r >= 10.0), "{f:?}");
+        assert!(f.rigid_band_change_db.abs() <= 3.0, "{f:?}");
+    }
+    // Stable over the design grid, the gain and the filter scheduled at each speed.
+    for i in 0..=40 {
+        let s = 10.0 * i as f64;
+        let aug = augmented(&spec, &lin, &d, s, Some(&chain));
+        let w = elastic_weights(&aug, &modal).unwrap();
+        let k = design_lq(&aug, &w, d.lq.weight, spec.controller.lq.input_weight)
+            .unwrap()
+            .k;
+        let kal = kalman_filter(&aug, &choice.estimator).unwrap();
+        let cl = lqg_closed(&aug, &aug, &k, &kal.l).unwrap();
+        let ev: Vec<c64> = balanced_eigenvalues(cl.a()).unwrap();
+        let max_re = ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+        assert!(max_re < 0.0, "{s} Hz: max Re {max_re:e}");
+    }
+}
