@@ -26,7 +26,12 @@
 //! rigid-mode band by 12-14 dB and cuts the elastic peaks by only 3.3-30.8 dB. The transmission
 //! zeros of `(A_p, B_i, C_p)` (non-collocated sensors) are all in the left half-plane (damping
 //! ratios 0.004-0.007 at every critical speed), so the recovery is possible: the filter poles
-//! move onto those zeros and to higher frequencies as σ_i grows.
+//! move onto those zeros and to higher frequencies as σ_i grows. The search picks σ_i = 10 A
+//! (fastest filter pole about 3.2 kHz): every elastic peak cut by 11.8-49.3 dB (LQ: 14.8-52.9),
+//! rigid band +2.3, +1.5, −1.0 dB at 130.5, 208.1, 328.3 Hz (peak over the band; pointwise the
+//! LQG response lies at most 4.5 dB above PID's between 10 and 60 Hz, where the plain filter put
+//! it 16 dB above). As σ_i → ∞ the figures tend to the LQ's (measured: within 0.1 dB at
+//! σ_i ≈ 3e4 A), so the full-state LQ, not observability at the sensors, is the limit.
 //!
 //! *Recovery search* ([`choose_recovery`]): σ_i = 0 (the physical noise model), then
 //! `10^{e/2}` A for `e` in [`RECOVERY_EXPONENTS`], the first that meets the targets at every

@@ -1,7 +1,9 @@
 //! The whole control design of paper §5-6 on a rotor file, in stages: EROM → AMB plant → PID
 //! tuned to the rigid-mode targets ([`Designer::new`]) → filtered LQ, weight chosen for the target
-//! reduction at the critical speeds unless given ([`Designer::choose_weight`]) → the LQ gain and
-//! Kalman filter scheduled over the speeds ([`Designer::scheduled`]) → closed-loop Campbell,
+//! reduction at the critical speeds unless given ([`Designer::choose_weight`]) → the Kalman
+//! filter's loop-transfer recovery searched for the PID + LQG targets
+//! ([`Designer::choose_recovery`], `closedloop::lqg`) → the LQ gain and Kalman filter scheduled
+//! over the speeds ([`Designer::scheduled`]) → closed-loop Campbell,
 //! frequency responses at the critical speeds (PID vs PID+LQ, Fig. 10-12), sensitivity
 //! (ISO 14839-3) ([`Designer::analyse`]). The numbers of the method are [`DesignOptions`].
 //!
