@@ -21,13 +21,28 @@ use ambrotor::plant::{rotor_plant, PlantKind};
 use faer::{c64, Mat};
 use std::f64::consts::PI;
 
-/// The example and its design over the CLI's default grid (0-400 Hz, 41 speeds).
-fn example() -> (RotorSpec, FeModel, Design) {
+/// The example, its design over the CLI's default grid (0-400 Hz, 41 speeds), its linear EROM
+/// and the `(μ_r, ω_r)` of its elastic modes.
+struct Example {
+    spec: RotorSpec,
+    d: Design,
+    lin: LinearErom,
+    modal: Vec<(f64, f64)>,
+}
+
+fn example() -> Example {
     let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
     let model = FeModel::new(&spec);
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = design(&spec, &model, &speeds).unwrap();
-    (spec, model, d)
+    let erom = Erom::identify_checked(&spec, &model).unwrap();
+    let modal = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+    Example {
+        lin: LinearErom::new(&erom),
+        spec,
+        d,
+        modal,
+    }
 }
 
 /// The augmented system of the design at `speed_hz`, the paper's paths with `chain` blocks
@@ -62,7 +77,7 @@ fn norm(m: &Mat<f64>) -> f64 {
 /// (σ_i = 0, the first entry of the search) misses both (3.3 dB, +14 dB): the cause of the gap.
 #[test]
 fn lqg_meets_the_targets_on_the_example() {
-    let (_, _, d) = example();
+    let d = example().d;
     assert!(d.recovery.met, "{:?}", d.recovery.unmet);
     assert_eq!(d.reductions.len(), 12);
     for r in &d.reductions {
@@ -91,7 +106,7 @@ fn lqg_meets_the_targets_on_the_example() {
 /// and L = P Cᵀ V⁻¹ to 1e-10.
 #[test]
 fn riccati_residuals_of_regulator_and_filter() {
-    let (spec, _, d) = example();
+    let Example { spec, d, lin, .. } = example();
     let [a, b, q, r] = &d.lq_problem;
     let x = lqr(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
         .unwrap()
@@ -102,8 +117,6 @@ fn riccati_residuals_of_regulator_and_filter() {
     let k = b.transpose() * &x * rinv;
     assert!(norm(&(&k - &d.lq.k)) / norm(&k) < 1e-10);
 
-    let erom = Erom::identify_checked(&spec, &FeModel::new(&spec)).unwrap();
-    let lin = LinearErom::new(&erom);
     for s in [0.0, 208.059, 400.0] {
         let aug = augmented(&spec, &lin, &d, s, None);
         let est = d.recovery.estimator;
@@ -128,10 +141,12 @@ fn riccati_residuals_of_regulator_and_filter() {
 /// matrix move by up to their condition number times ε, hence the margin).
 #[test]
 fn separation_principle() {
-    let (spec, _, d) = example();
-    let erom = Erom::identify_checked(&spec, &FeModel::new(&spec)).unwrap();
-    let lin = LinearErom::new(&erom);
-    let modal: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+    let Example {
+        spec,
+        d,
+        lin,
+        modal,
+    } = example();
     for s in [0.0, 130.468, 328.273] {
         let aug = augmented(&spec, &lin, &d, s, None);
         let w = elastic_weights(&aug, &modal).unwrap();
@@ -173,10 +188,12 @@ fn separation_principle() {
 /// that cuts it by 12.6 dB: there the LQ weights, not the estimator, are the limit.)
 #[test]
 fn lqg_meets_the_targets_with_a_signal_chain() {
-    let (spec, _, d) = example();
-    let erom = Erom::identify_checked(&spec, &FeModel::new(&spec)).unwrap();
-    let lin = LinearErom::new(&erom);
-    let modal: Vec<(f64, f64)> = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+    let Example {
+        spec,
+        d,
+        lin,
+        modal,
+    } = example();
     let chain = SignalChain {
         amplifier_bandwidth_hz: Some(3000.0),
         sensor_bandwidth_hz: Some(10000.0),
