@@ -36,7 +36,11 @@ fn example() -> Example {
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = design(&spec, &model, &speeds).unwrap();
     let erom = Erom::identify_checked(&spec, &model).unwrap();
-    let modal = erom.modes.iter().map(|m| (m.modal_mass, m.omega)).collect();
+    let modal = erom
+        .modes
+        .iter()
+        .map(|m| (m.modal_mass_kg, m.omega_rad_s))
+        .collect();
     Example {
         lin: LinearErom::new(&erom),
         spec,
