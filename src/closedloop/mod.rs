@@ -7,6 +7,7 @@ mod augmented;
 mod design;
 pub mod gravity;
 mod lq;
+pub mod lqg;
 pub mod radial;
 mod thrust;
 mod tuning;
@@ -15,8 +16,8 @@ pub use augmented::{axes, Augmented, Axis, AxisPath};
 pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
     ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,
-    Designer, LoopParts, PeakReduction, Response, ResponseKind, SpeedPoint, UnbalancePeak,
-    WeightChoice,
+    Designer, LoopParts, LqgRigidChange, PeakReduction, Response, ResponseKind, SpeedPoint,
+    UnbalancePeak, WeightChoice,
 };
 pub use lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};

@@ -34,6 +34,7 @@ use super::{CriticalSpeeds, DesignError, Designer, SpeedPoint};
 use crate::closedloop::analysis::log_grid;
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::lq::lqg_closed;
+use crate::closedloop::lqg::Estimator;
 use crate::control::{block_diagonal, LoopTransfer};
 use crate::plant::{rotor_plant, PlantKind};
 use crate::standards::{
@@ -297,9 +298,10 @@ impl Designer<'_> {
         a: &Augmented,
         speed_hz: f64,
         weight: f64,
+        est: &Estimator,
         hz: &[f64],
     ) -> Result<Vec<Option<AxisVerdict>>, DesignError> {
-        let (k, l) = self.scheduled(a, weight)?;
+        let (k, l) = self.scheduled(a, weight, est)?;
         (0..self.axes.len())
             .map(|ax| {
                 let s = lqg_sensitivity(a, &k, &l, ax)?;
@@ -416,6 +418,7 @@ impl Designer<'_> {
         &self,
         crit: &CriticalSpeeds,
         weight: f64,
+        est: &Estimator,
         speeds_hz: &[f64],
         campbell: [&[SpeedPoint]; 3],
     ) -> Result<Acceptance, DesignError> {
@@ -443,7 +446,10 @@ impl Designer<'_> {
             for (b, n) in pid.iter_mut().zip(self.pid_verdicts(&lt, s, &hz)?) {
                 worse(b, n);
             }
-            for (b, n) in lqg.iter_mut().zip(self.lqg_verdicts(a, s, weight, &hz)?) {
+            for (b, n) in lqg
+                .iter_mut()
+                .zip(self.lqg_verdicts(a, s, weight, est, &hz)?)
+            {
                 worse(b, n);
             }
         }
