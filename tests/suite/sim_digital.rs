@@ -150,20 +150,23 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
 /// has every key of issue 12 (a 0.05 s run: the keys, not the verdict).
 #[test]
 fn chain_keys_reach_the_simulation_and_the_runup_json_has_its_keys() {
+    // A fast chain: the seed PID has only about 5° of phase lead at its 188 Hz bending mode at
+    // rest, and the tuning (now on the loop as built) refuses a PID that the chain makes
+    // unstable there (3 kHz amplifier, 8 kHz sensor and 50 µs already take 10°).
     let text = format!(
-        "{}\n[controller.chain]\nsample_rate_hz = 20000.0\namplifier_bandwidth_hz = 3000.0\n\
-         sensor_bandwidth_hz = 8000.0\ndelay_s = 5.0e-5\n",
+        "{}\n[controller.chain]\nsample_rate_hz = 40000.0\namplifier_bandwidth_hz = 20000.0\n\
+         sensor_bandwidth_hz = 40000.0\ndelay_s = 5.0e-6\n",
         seed_text()
     );
     let spec = parse_rotor(&text, "chain.toml").expect("valid");
     let chain = SignalChain::from_spec(&spec).expect("chain");
-    assert_eq!(chain.sample_rate_hz, 20_000.0);
+    assert_eq!(chain.sample_rate_hz, 40_000.0);
     assert_eq!(chain.axes.len(), 4);
     assert!(chain.axes.iter().all(|a| *a
         == AxisChain {
-            amplifier_bandwidth_hz: Some(3000.0),
-            sensor_bandwidth_hz: Some(8000.0),
-            delay_s: 5.0e-5,
+            amplifier_bandwidth_hz: Some(20000.0),
+            sensor_bandwidth_hz: Some(40000.0),
+            delay_s: 5.0e-6,
         }));
     let (seed_spec, _) = seed();
     assert_eq!(
@@ -190,10 +193,10 @@ fn chain_keys_reach_the_simulation_and_the_runup_json_has_its_keys() {
         .expect("runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
-    assert_eq!(v["sample_rate_hz"].as_f64(), Some(20_000.0));
+    assert_eq!(v["sample_rate_hz"].as_f64(), Some(40_000.0));
     assert_eq!(v["duration_s"].as_f64(), Some(0.05));
-    assert_eq!(v["steps"].as_u64(), Some(1000));
-    assert_eq!(v["chain"]["axes"][0]["delay_s"].as_f64(), Some(5.0e-5));
+    assert_eq!(v["steps"].as_u64(), Some(2000));
+    assert_eq!(v["chain"]["axes"][0]["delay_s"].as_f64(), Some(5.0e-6));
     let r = &v["lqg"];
     for key in [
         "touchdown",
