@@ -1,8 +1,9 @@
 //! `ambrotor campbell ROTOR.toml --speeds START:STOP:COUNT [--rpm]`: the Campbell diagram.
 
-use super::common::{load, wrote, Output};
-use ambrotor::modal::{Campbell, ModalOptions};
+use super::common::{progress, study, wrote, Output};
+use ambrotor::modal::ModalOptions;
 use ambrotor::report::{self, format_table, write_csv, write_csv_rows, Cell};
+use ambrotor::study::{CampbellCurves, Study};
 use anyhow::{bail, Context, Result};
 use serde_json::json;
 use std::path::PathBuf;
@@ -63,23 +64,24 @@ fn stability(smallest_damping: f64) -> &'static str {
 }
 
 pub fn run(args: &Args) -> Result<()> {
+    show(&study(&args.rotor)?, args)
+}
+
+/// The Campbell diagram of a study over `args.speeds`.
+pub fn show(study: &Study, args: &Args) -> Result<()> {
     let mut speeds = parse_range(&args.speeds, "--speeds")?;
     if args.rpm {
         speeds.iter_mut().for_each(|s| *s /= 60.0);
     }
     anyhow::ensure!(args.count >= 1, "--count must be at least 1");
-    let (spec, model) = load(&args.rotor)?;
+    let spec = &study.spec;
     let opts = ModalOptions {
         count: args.count,
         basis: args.basis,
     };
-    let bar = indicatif::ProgressBar::new(speeds.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("campbell {bar:40} {pos}/{len} speeds")
-            .expect("valid template"),
-    );
+    let bar = progress(speeds.len() as u64, "campbell");
     let tick = || bar.inc(1);
-    let c = Campbell::compute(&model, &speeds, &opts, Some(&tick))?;
+    let c = study.campbell(&speeds, &opts, Some(&tick))?;
     bar.finish_and_clear();
     let doc = json!({
         "rotor": spec.name,
@@ -218,7 +220,7 @@ pub fn run(args: &Args) -> Result<()> {
             &rows,
         )?;
         written.push(p);
-        let mut fig = report::figures::campbell(&c, &spec.name);
+        let mut fig = report::figures::campbell(&CampbellCurves::from(&*c), &spec.name);
         if args.rpm {
             // Speeds in rpm on the x axis (the frequencies stay in Hz).
             for p in &mut fig.panels {

@@ -1,13 +1,60 @@
-//! Pieces shared by the subcommands: loading a rotor, output directory, JSON printing.
+//! Pieces shared by the subcommands: loading a rotor, output directory, JSON printing, progress
+//! on the terminal, `--quiet`.
 
 use ambrotor::fe::FeModel;
 use ambrotor::input::{self, RotorSpec};
+use ambrotor::report::html::write_atomic;
+use ambrotor::study::Study;
 use anyhow::{Context, Result};
 use faer::MatRef;
+use std::cell::RefCell;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// `--quiet`: no progress bars and no "wrote FILE" lines (warnings and errors stay).
+pub fn set_quiet(on: bool) {
+    QUIET.store(on, Ordering::Relaxed);
+}
+
+fn quiet() -> bool {
+    QUIET.load(Ordering::Relaxed)
+}
+
+/// A progress bar on stderr for a step that may take over a second: drawn only when stderr is
+/// a terminal and not `--quiet` (hidden otherwise, so that logs and pipes stay clean).
+pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
+    if quiet() || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    let template = format!("{what:<12} {{bar:40}} {{pos}}/{{len}} {{elapsed}}");
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// A spinner on stderr for a step of unknown length (as [`progress`]: terminal only).
+pub fn spinner(what: &str) -> indicatif::ProgressBar {
+    if quiet() || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_message(what.to_string());
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
+}
+
+/// The JSON documents of several subcommands collected into one (`report --json`).
+pub type Sink = Rc<RefCell<serde_json::Map<String, serde_json::Value>>>;
 
 /// Output options shared by the analysis subcommands.
-#[derive(clap::Args, Debug, Clone)]
+#[derive(clap::Args, Debug, Clone, Default)]
 pub struct Output {
     /// Print a JSON document instead of the table.
     #[arg(long)]
@@ -15,6 +62,9 @@ pub struct Output {
     /// Write CSV data and SVG + PNG plots into this directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// When set, documents go here (under their name) instead of stdout.
+    #[arg(skip)]
+    pub sink: Option<Sink>,
 }
 
 impl Output {
@@ -31,17 +81,23 @@ impl Output {
         }
     }
 
-    /// Prints `doc` as JSON when `--json`, else `table`; with `--out`, also writes the JSON
-    /// document as `DIR/<name>.json`.
+    /// Prints `doc` as JSON when `--json`, else `table` (into the sink instead, if any); with
+    /// `--out`, also writes the JSON document as `DIR/<name>.json`.
     pub fn print(&self, name: &str, doc: &serde_json::Value, table: &str) -> Result<()> {
-        if self.json {
-            say(&serde_json::to_string_pretty(doc)?);
-        } else {
-            say(table.trim_end());
+        match &self.sink {
+            Some(sink) => {
+                sink.borrow_mut().insert(name.to_string(), doc.clone());
+                if !self.json {
+                    say(table.trim_end());
+                    say("");
+                }
+            }
+            None if self.json => say(&serde_json::to_string_pretty(doc)?),
+            None => say(table.trim_end()),
         }
         if let Some(dir) = self.dir()? {
             let p = dir.join(format!("{name}.json"));
-            std::fs::write(&p, serde_json::to_string_pretty(doc)?)
+            write_atomic(&p, serde_json::to_string_pretty(doc)?.as_bytes())
                 .with_context(|| format!("cannot write {}", p.display()))?;
             wrote(&[p]);
         }
@@ -56,21 +112,34 @@ pub fn say(text: &str) {
     let _ = writeln!(std::io::stdout().lock(), "{text}");
 }
 
+/// Prints a rotor file's warnings on stderr.
+fn warn(path: &Path, warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+}
+
 /// Reads, validates and meshes a rotor file.
 pub fn load(path: &Path) -> Result<(RotorSpec, FeModel)> {
     let spec = input::load(path)?;
-    for w in input::plausibility_warnings(&spec) {
-        eprintln!("warning: {}: {w}", path.display());
-    }
+    warn(path, &input::plausibility_warnings(&spec));
     let model = FeModel::new(&spec);
-    for w in model.accuracy_warnings() {
-        eprintln!("warning: {}: {w}", path.display());
-    }
+    warn(path, &model.accuracy_warnings());
     Ok((spec, model))
 }
 
-/// Reports the files written, on stderr (stdout stays the table or JSON).
+/// Reads and validates a rotor file into a [`Study`], its warnings printed.
+pub fn study(path: &Path) -> Result<Study> {
+    let s = Study::load(path)?;
+    warn(path, &s.warnings());
+    Ok(s)
+}
+
+/// Reports the files written, on stderr (stdout stays the table or JSON); not with `--quiet`.
 pub fn wrote(paths: &[PathBuf]) {
+    if quiet() {
+        return;
+    }
     for p in paths {
         eprintln!("wrote {}", p.display());
     }

@@ -4,7 +4,7 @@
 //! 10-12) and the data.
 
 use super::campbell::parse_range;
-use super::common::{rows, wrote, Output};
+use super::common::{rows, spinner, wrote, Output};
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::{Design, ResponseKind, SpeedPoint};
 use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
@@ -33,7 +33,9 @@ pub fn run(args: &Args) -> Result<()> {
 /// The design of a study over `speeds` (Hz): table or JSON, and with `--out` the figures and data.
 pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
     let spec = &study.spec;
+    let bar = spinner("control design");
     let d = study.design(speeds)?;
+    bar.finish_and_clear();
     let doc = study.design_summary(speeds)?;
     let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
     let mut t = format!("control design of {}\n", spec.name);

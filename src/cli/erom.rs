@@ -1,9 +1,10 @@
 //! `ambrotor erom ROTOR.toml`: the EROM's Table 1, constraint residuals, FE-vs-EROM frequencies.
 
-use super::common::{load, rows, wrote, Output};
+use super::common::{rows, study, wrote, Output};
 use ambrotor::erom::{Erom, LinearErom, RigidElement};
 use ambrotor::modal::PlaneModes;
 use ambrotor::report::{format_table, write_csv_rows, Cell, Figure, Panel, Series, Style};
+use ambrotor::study::Study;
 use anyhow::Result;
 use serde_json::json;
 use std::path::PathBuf;
@@ -29,8 +30,14 @@ fn row(e: &RigidElement) -> Vec<Cell> {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let (spec, model) = load(&args.rotor)?;
-    let erom = Erom::identify(&spec, &model)?;
+    let s = study(&args.rotor)?;
+    let erom = Erom::identify(&s.spec, s.model())?;
+    show(&s, &erom, &args.output)
+}
+
+/// Table 1, residuals and the FE-vs-EROM frequencies of `erom`, identified on `study`.
+pub fn show(study: &Study, erom: &Erom, output: &Output) -> Result<()> {
+    let (spec, model) = (&study.spec, study.model());
     let lin = LinearErom::new(&erom);
     let mut free = model.clone();
     free.bearings.clear();
@@ -117,8 +124,8 @@ pub fn run(args: &Args) -> Result<()> {
     for w in &erom.warnings {
         table += &format!("warning: {w}\n");
     }
-    args.output.print("erom", &doc, &table)?;
-    if let Some(dir) = args.output.dir()? {
+    output.print("erom", &doc, &table)?;
+    if let Some(dir) = output.dir()? {
         let mut written = Vec::new();
         let p = dir.join("erom_table1.csv");
         let csv_rows: Vec<Vec<Cell>> = erom

@@ -17,9 +17,12 @@ use std::path::PathBuf;
 pub struct Args {
     /// Rotor file (TOML).
     pub rotor: PathBuf,
-    /// Spin speed, Hz.
-    #[arg(long, default_value_t = 0.0)]
+    /// Spin speed, Hz (with --rpm: rpm; negative: the other spin direction).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     pub speed: f64,
+    /// Take --speed in rpm.
+    #[arg(long)]
+    pub rpm: bool,
     /// Force input: STATION_x or STATION_y.
     #[arg(long)]
     pub input: String,
@@ -81,13 +84,18 @@ pub fn run(args: &Args) -> Result<()> {
     );
     let hz = log_grid(args.from, args.to, args.points);
     let n = hz.len();
+    let speed_hz = if args.rpm {
+        args.speed / 60.0
+    } else {
+        args.speed
+    };
     let (spec, model) = load(&args.rotor)?;
     let (i, o) = (
         resolve(&spec, &model, &args.input)?,
         resolve(&spec, &model, &args.output_at)?,
     );
     let w: Vec<f64> = hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
-    let r = model.receptance(2.0 * std::f64::consts::PI * args.speed, i, o, &w)?;
+    let r = model.receptance(2.0 * std::f64::consts::PI * speed_hz, i, o, &w)?;
     let mag: Vec<f64> = r.values.iter().map(|v| v.norm()).collect();
     let mut phase: Vec<f64> = r.values.iter().map(|v| v.arg().to_degrees()).collect();
     for k in 1..phase.len() {
@@ -102,13 +110,13 @@ pub fn run(args: &Args) -> Result<()> {
         (0, 0.0),
         |acc, (k, &m)| if m > acc.1 { (k, m) } else { acc },
     );
-    let doc = json!({"rotor": spec.name, "speed_hz": args.speed, "input": args.input, "output": args.output_at, "frequency_hz": hz, "magnitude_m_per_n": mag, "phase_deg": phase});
+    let doc = json!({"rotor": spec.name, "speed_hz": speed_hz, "input": args.input, "output": args.output_at, "frequency_hz": hz, "magnitude_m_per_n": mag, "phase_deg": phase});
     let t = format!(
         "receptance {} → {} of {} at {} Hz spin (full FE model, {} supports): {} frequencies {}-{} Hz\nlargest |H| = {:.4e} m/N at {:.2} Hz\n",
         args.input,
         args.output_at,
         spec.name,
-        args.speed,
+        speed_hz,
         spec.bearings.len(),
         n,
         hz[0],
@@ -127,8 +135,15 @@ pub fn run(args: &Args) -> Result<()> {
         let mut files = vec![p];
         files.extend(
             Figure::new(format!(
-                "{}: {} → {} at {} Hz spin",
-                spec.name, args.input, args.output_at, args.speed
+                "{}: {} → {} at {}",
+                spec.name,
+                args.input,
+                args.output_at,
+                if args.rpm {
+                    format!("{} rpm spin", args.speed)
+                } else {
+                    format!("{} Hz spin", args.speed)
+                }
             ))
             .panel(
                 Panel::new("", "|H| [m/N]")

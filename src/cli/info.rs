@@ -1,7 +1,8 @@
 //! `ambrotor info ROTOR.toml`: mass, centre of gravity, inertias and mesh.
 
-use super::common::{load, Output};
+use super::common::{study, Output};
 use ambrotor::report::{format_table, Cell};
+use ambrotor::study::Study;
 use anyhow::Result;
 use serde_json::json;
 use std::path::PathBuf;
@@ -15,7 +16,12 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let (spec, model) = load(&args.rotor)?;
+    show(&study(&args.rotor)?, &args.output)
+}
+
+/// The table (or JSON) of a study's rotor.
+pub fn show(study: &Study, output: &Output) -> Result<()> {
+    let (spec, model) = (&study.spec, study.model());
     let mp = model.mass_properties();
     let doc = json!({
         "name": spec.name,
@@ -118,6 +124,6 @@ pub fn run(args: &Args) -> Result<()> {
         table += "\n";
         table += &format_table(&["station", "name", "z [m]", "mass [kg]"], &stations);
     }
-    args.output.print("info", &doc, &table)?;
+    output.print("info", &doc, &table)?;
     Ok(())
 }

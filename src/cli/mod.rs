@@ -22,6 +22,10 @@ use std::process::ExitCode;
 #[derive(Parser, Debug)]
 #[command(name = "ambrotor", version, about, long_about = None)]
 struct Cli {
+    /// No progress bars and no "wrote FILE" lines on stderr (for scripts; warnings and errors
+    /// stay).
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -44,7 +48,8 @@ enum Command {
     Thrust(thrust::Args),
     /// PID levitation and LQ vibration control: closed-loop stability, responses, sensitivity.
     Design(design::Args),
-    /// Everything in one command: info, modes, Campbell diagram, EROM; files in --out DIR.
+    /// Everything in one command: info, modes, Campbell diagram, EROM, control design, thrust,
+    /// run-up; files and report.html in --out DIR.
     Report(report::Args),
     /// Convert a rotor saved by ROSS 3.x (`Rotor.save`) into an ambrotor rotor file.
     ImportRoss(import_ross::Args),
@@ -56,6 +61,7 @@ enum Command {
 
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
+    common::set_quiet(cli.quiet);
     let result = match cli.command {
         Command::Info(a) => info::run(&a),
         Command::Modes(a) => modes::run(&a),

@@ -1,8 +1,9 @@
 //! `ambrotor modes ROTOR.toml [--speed HZ] [--count N]`: modes at one speed.
 
-use super::common::{load, wrote, Output};
-use ambrotor::modal::{ModalOptions, Modes};
+use super::common::{study, wrote, Output};
+use ambrotor::modal::ModalOptions;
 use ambrotor::report::{self, format_table, write_csv, write_csv_rows, Cell};
+use ambrotor::study::Study;
 use anyhow::Result;
 use serde_json::json;
 use std::path::PathBuf;
@@ -28,6 +29,11 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<()> {
+    show(&study(&args.rotor)?, args)
+}
+
+/// The modes of a study at `args.speed` (its rotor file is the study's).
+pub fn show(study: &Study, args: &Args) -> Result<()> {
     anyhow::ensure!(args.speed.is_finite(), "--speed must be a finite number");
     anyhow::ensure!(args.count >= 1, "--count must be at least 1");
     let speed_hz = if args.rpm {
@@ -35,12 +41,12 @@ pub fn run(args: &Args) -> Result<()> {
     } else {
         args.speed
     };
-    let (spec, model) = load(&args.rotor)?;
+    let (spec, model) = (&study.spec, study.model());
     let opts = ModalOptions {
         count: args.count,
         basis: args.basis,
     };
-    let modes = Modes::compute(&model, speed_hz, &opts)?;
+    let modes = study.modes(speed_hz, &opts)?;
     let z = &model.mesh.nodes;
     let doc = json!({
         "rotor": spec.name,
@@ -139,7 +145,7 @@ pub fn run(args: &Args) -> Result<()> {
         let mut headers = vec!["z_m".to_string()];
         let mut cols = vec![z.clone()];
         for (i, m) in modes.modes.iter().enumerate() {
-            let shape = report::figures::real_shape(&m.x, &m.y);
+            let shape = ambrotor::study::real_shape(&m.x, &m.y);
             headers.push(format!("mode{}_x", i + 1));
             cols.push(shape.0);
             headers.push(format!("mode{}_y", i + 1));
@@ -148,7 +154,7 @@ pub fn run(args: &Args) -> Result<()> {
         let h: Vec<&str> = headers.iter().map(String::as_str).collect();
         write_csv(&p, &h, &cols)?;
         written.push(p);
-        let fig = report::figures::mode_shapes(&model, &modes);
+        let fig = report::figures::mode_shapes(&study.mode_shapes(speed_hz, &opts)?);
         written.extend(fig.save(&dir.join("mode_shapes"))?);
         wrote(&written);
     }

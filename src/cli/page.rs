@@ -5,13 +5,16 @@
 //! Figures of DIR that the page does not know are shown at the end, so nothing is lost.
 
 use ambrotor::erom::Erom;
-use ambrotor::fe::FeModel;
-use ambrotor::input::RotorSpec;
-use ambrotor::report::html::paper::{is_paper_rotor, paper_comparison};
+use ambrotor::modal::ModalOptions;
 use ambrotor::report::html::rotor::rotor_svg;
 use ambrotor::report::html::{write_atomic, Block, Page, Section};
+use ambrotor::standards::api617::{amplification_factors, separation};
+use ambrotor::study::{is_paper_rotor, paper_comparison, RunupStudy, Study};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
+
+/// Branches per whirl direction of the report's Campbell diagram.
+pub const CAMPBELL_COUNT: usize = 6;
 
 /// (section id, section title, file stem, caption, producing command). `{r}` in a caption is
 /// the rotor file.
@@ -23,7 +26,7 @@ const FIGURES: &[(&str, &str, &str, &str, &str)] = &[
      "The retained elastic modes of the FE model and their values at the EROM stations (the rigid body elements of Fig. 3).",
      "ambrotor erom {r} --out DIR"),
     ("fig4", "Fig. 4-5: frequency responses at 0 and 30 Hz", "frf_0hz",
-     "Frequency response at rest, disturbance force at the first AMB to the displacement at the first sensor (closed loop with the PID; with LQ beside it). The paper's peaks: rigid modes at 35 and 85 Hz, elastic modes at 160 and 390 Hz.",
+     "Frequency response at rest, disturbance force at the first AMB to the displacement at the first sensor (closed loop with the PID). The paper names peaks at the rigid modes (35 and 85 Hz) and the elastic modes (160 and 390 Hz). The closed-loop modes at rest are listed below the figure: the parallel mode's damping comes from the lead-lag's phase lead at its frequency, and below it the response is the loop's static compliance 1/(k_i K − k_s) (the lead-lag's gain at rest is about 1/14 of its gain at 35 Hz); a well-damped parallel mode therefore shows as a shoulder, not a peak.",
      "ambrotor design {r} --out DIR"),
     ("fig4", "", "frf_30hz",
      "The same response at 30 Hz spin (Fig. 5).",
@@ -51,6 +54,196 @@ const FIGURES: &[(&str, &str, &str, &str, &str)] = &[
 
 fn read(dir: &Path, name: &str) -> Option<String> {
     std::fs::read_to_string(dir.join(name)).ok()
+}
+
+fn r_name(rotor: &Path) -> String {
+    rotor.display().to_string()
+}
+
+/// The closed-loop modes at rest with the PID (frequency, damping ratio), from the design.
+fn rest_modes(study: &Study) -> Option<Block> {
+    let d = study.design(study.design_speeds_hz()?).ok()?;
+    let at_rest = d.campbell_pid.first()?;
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    let mut last = f64::NAN;
+    for m in &at_rest.modes {
+        if (m.frequency_hz - last).abs() <= 1e-6 * last.abs() || m.frequency_hz > 1000.0 {
+            continue;
+        }
+        last = m.frequency_hz;
+        rows.push(vec![fmt(m.frequency_hz), fmt(m.damping_ratio)]);
+    }
+    Some(Block::table(
+        format!(
+            "Closed-loop modes at rest with the PID (each a pair, x and y), spin {} Hz",
+            at_rest.speed_hz
+        ),
+        &["frequency [Hz]", "damping ratio"],
+        rows,
+    ))
+}
+
+/// The sensitivity peaks per axis and their ISO 14839-3 zone, PID and PID + LQ.
+fn iso_section(study: &Study) -> Option<Section> {
+    let d = study.design_summary(study.design_speeds_hz()?).ok()?;
+    let rows: Vec<Vec<String>> = d
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            vec![
+                format!("{} (AMB {}, sensor {})", a.name, a.amb, a.sensor),
+                d.sensitivity_peaks_pid
+                    .get(i)
+                    .map_or("-".into(), |v| fmt(*v)),
+                d.sensitivity_peaks
+                    .get(&a.name)
+                    .map_or("-".into(), |v| fmt(*v)),
+                d.sensitivity_zones.get(i).cloned().unwrap_or_default(),
+            ]
+        })
+        .collect();
+    Some(Section::new("iso", "Sensitivity and ISO 14839-3 zones").block(Block::table(
+        "Peak |S| per axis over rest and the critical speeds (ISO 14839-3: zone A below 3, B below 4, C below 5, D above); ambrotor design, design.json",
+        &["axis", "PID", "PID + LQ", "zone (PID + LQ)"],
+        rows,
+    )))
+}
+
+/// The run-up: its diagram, the verdict per controller and the API 617 separation check of
+/// its peaks.
+fn runup_section(r: &RunupStudy, study: &Study, dir: &Path, rotor: &str) -> Section {
+    let mut s = Section::new(
+        "runup",
+        "Run-up through the critical speeds (time simulation)",
+    );
+    if let Some(svg) = read(dir, "report_runup.svg") {
+        let mut links = data_links(dir, "report_runup");
+        links.extend(
+            r.runs
+                .iter()
+                .map(|run| format!("report_runup_{}.csv", run.summary.controller.name())),
+        );
+        links.push("runup.json".into());
+        let links: Vec<&str> = links.iter().map(String::as_str).collect();
+        let shortened = if (r.rate_hz_per_s - r.file_rate_hz_per_s).abs() > 1e-9 {
+            format!(
+                " The ramp here is {:.0} Hz/s, {:.0}× the rotor file's {:.0} Hz/s, to keep the report short: a faster passage excites the resonances less, so these peaks are lower than in `ambrotor simulate {rotor} runup`, which runs the file's ramp.",
+                r.rate_hz_per_s,
+                r.rate_hz_per_s / r.file_rate_hz_per_s,
+                r.file_rate_hz_per_s
+            )
+        } else {
+            String::new()
+        };
+        s = s.block(Block::figure(
+            &svg,
+            format!(
+                "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz (PID alone, PID + LQ); critical speeds marked.{shortened} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
+                r.start_hz, r.end_hz, r.sample_rate_hz
+            ),
+            &links,
+        ));
+    }
+    let rows: Vec<Vec<String>> = r
+        .runs
+        .iter()
+        .map(|run| {
+            let m = &run.summary;
+            vec![
+                m.controller.name().to_string(),
+                if m.touchdown { "yes" } else { "no" }.into(),
+                if m.current_saturated { "yes" } else { "no" }.into(),
+                fmt(m.max_displacement_m.iter().copied().fold(0.0, f64::max)),
+                fmt(m.max_current_a.iter().copied().fold(0.0, f64::max)),
+                if run.ran_away(r.air_gap_m) {
+                    "YES: beyond the air gap".into()
+                } else {
+                    "no".into()
+                },
+                format!("{:.1?}", run.passed_hz(r.air_gap_m)),
+                format!("{:.1?}", r.critical_speeds_hz),
+            ]
+        })
+        .collect();
+    s = s.block(Block::table(
+        "Verdict of the run-up per controller (runup.json)",
+        &[
+            "controller",
+            "touchdown",
+            "current saturated",
+            "largest displacement [m]",
+            "largest current [A]",
+            "ran away",
+            "critical speeds passed [Hz]",
+            "critical speeds [Hz]",
+        ],
+        rows,
+    ));
+    // API 617 on the run-up envelope: per controller, sensor and critical speed, the highest
+    // response peak within ±15 % of it (a run that left the air gap is not read).
+    let range = study.spec.operating.as_ref();
+    let mut rows = Vec::new();
+    for run in r.runs.iter().filter(|run| !run.ran_away(r.air_gap_m)) {
+        for (k, sensor) in r.sensors.iter().enumerate() {
+            let peaks = amplification_factors(&run.envelope_speed_hz, &run.envelope_m[k]);
+            for &c in &r.critical_speeds_hz {
+                let best = peaks
+                    .iter()
+                    .filter(|p| (0.85 * c..=1.15 * c).contains(&p.speed_hz))
+                    .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude));
+                let opt = |v: Option<f64>| v.map_or("-".to_string(), fmt);
+                let Some(p) = best else {
+                    rows.push(vec![
+                        run.summary.controller.name().to_string(),
+                        sensor.clone(),
+                        fmt(c),
+                        "no peak within ±15 %".into(),
+                        "-".into(),
+                        "-".into(),
+                        "-".into(),
+                        "-".into(),
+                        "none required (no resonance)".into(),
+                    ]);
+                    continue;
+                };
+                let chk = separation(p, range);
+                rows.push(vec![
+                    run.summary.controller.name().to_string(),
+                    sensor.clone(),
+                    fmt(c),
+                    fmt(p.speed_hz),
+                    fmt(p.amplitude),
+                    opt(chk.amplification_factor),
+                    opt(chk.required_margin_percent),
+                    opt(chk.margin_percent),
+                    match chk.pass {
+                        Some(true) => "pass".into(),
+                        Some(false) => "FAIL".into(),
+                        None => "- (no [operating] range)".into(),
+                    },
+                ]);
+            }
+        }
+    }
+    if !rows.is_empty() {
+        s = s.block(Block::table(
+            "API 617 separation margins of the run-up's response peaks near each critical speed (amplification factor AF by the half-power method on the run-up envelope, AF < 2.5 needs no margin; margins against the rotor file's [operating] range; a run that left the air gap is not read)",
+            &[
+                "controller",
+                "sensor",
+                "critical speed [Hz]",
+                "peak speed [Hz]",
+                "amplitude [m]",
+                "AF",
+                "required margin [%]",
+                "margin [%]",
+                "verdict",
+            ],
+            rows,
+        ));
+    }
+    s
 }
 
 fn json(dir: &Path, name: &str) -> Option<serde_json::Value> {
@@ -106,8 +299,15 @@ fn table1(erom: &Erom) -> Block {
 
 /// Builds the page for the rotor file `rotor` from the files in `dir` and writes
 /// `dir/report.html` (and `dir/paper.json` for the paper's rotor).
-pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
-    let model = FeModel::new(spec);
+pub fn write(
+    rotor: &Path,
+    study: &Study,
+    dir: &Path,
+    speeds_hz: &[f64],
+    runup: Option<&RunupStudy>,
+) -> Result<PathBuf> {
+    let spec = &study.spec;
+    let model = study.model();
     let r = rotor.display().to_string();
     let mp = model.mass_properties();
     let mut page = Page::new(format!("ambrotor report: {}", spec.name))
@@ -202,9 +402,14 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
             .take()
             .map(|s| s.block(Block::figure(&svg, text, &links)));
         current = s;
+        if stem == "frf_0hz" {
+            if let Some(b) = rest_modes(study) {
+                current = current.map(|s| s.block(b));
+            }
+        }
         if stem == "erom_modes" {
-            if let Ok(erom) = Erom::identify(spec, &model) {
-                current = current.map(|s| s.block(table1(&erom)));
+            if let Ok(erom) = study.erom() {
+                current = current.map(|s| s.block(table1(erom)));
             }
         }
     }
@@ -224,7 +429,7 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
-        if used.contains(&stem) {
+        if used.contains(&stem) || stem == "report_runup" {
             continue;
         }
         if let Ok(svg) = std::fs::read_to_string(&p) {
@@ -233,15 +438,29 @@ pub fn write(rotor: &Path, spec: &RotorSpec, dir: &Path) -> Result<PathBuf> {
             other = other.block(Block::figure(&svg, format!("{stem}.svg"), &links));
         }
     }
+    if let Some(r) = runup {
+        page = page.section(runup_section(r, study, dir, &r_name(rotor)));
+    }
+    if let Some(s) = iso_section(study) {
+        page = page.section(s);
+    }
     if !other.blocks.is_empty() {
         page = page.section(other);
     }
-    let design = json(dir, "design.json");
+    let design = study
+        .design_speeds_hz()
+        .and_then(|s| study.design_summary(s).ok())
+        .and_then(|d| serde_json::to_value(d).ok());
     if is_paper_rotor(spec) {
         let rigid: Option<Vec<f64>> = design
             .as_ref()
             .and_then(|d| serde_json::from_value(d["rigid_modes_hz"].clone()).ok());
-        let rows = paper_comparison(spec, &model, rigid.as_deref())?;
+        let opts = ModalOptions {
+            count: CAMPBELL_COUNT,
+            basis: None,
+        };
+        let campbell = study.campbell(speeds_hz, &opts, None)?;
+        let rows = paper_comparison(spec, model, &campbell, rigid.as_deref())?;
         write_atomic(
             &dir.join("paper.json"),
             serde_json::to_string_pretty(&rows)?.as_bytes(),

@@ -1,14 +1,18 @@
 //! `ambrotor report ROTOR.toml --out DIR`: every analysis of the rotor in one command — info,
-//! modes at rest, the Campbell diagram, the EROM and (with AMBs and sensors) the control design —
-//! as tables on stdout and JSON, CSV, SVG and PNG files in DIR. The control design runs on one
-//! [`Study`] of the rotor file.
+//! modes at rest, the Campbell diagram, the EROM, (with AMBs and sensors) the control design
+//! and the run-up, the thrust axis — as tables on stdout (or one JSON document with `--json`)
+//! and JSON, CSV, SVG and PNG files and `report.html` in DIR. Everything runs on one
+//! [`Study`] of the rotor file: each stage is computed once and serves every section.
 
 use super::campbell::parse_range;
-use super::common::{say, wrote, Output};
+use super::common::{progress, say, study, wrote, Output, Sink};
 use super::{campbell, design, erom, info, modes, page, thrust};
-use ambrotor::study::Study;
+use ambrotor::report::{figures, write_csv};
+use ambrotor::study::{RunupOptions, RunupStudy, Study};
 use anyhow::Result;
-use std::path::PathBuf;
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -23,64 +27,144 @@ pub struct Args {
     /// Oscillating modes in the modes table (forward and backward counted separately).
     #[arg(long, default_value_t = 8)]
     pub count: usize,
+    /// Print one JSON document (every section under its name) instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Speed-up of the run-up's ramp over the rotor file's `[runup] rate_hz_per_s` (the
+    /// report's run-up is shortened to keep the report quick; 1 = as the file says).
+    #[arg(long, default_value_t = RUNUP_SPEEDUP)]
+    pub runup_speedup: f64,
+    /// Leave the run-up (time simulation) out.
+    #[arg(long)]
+    pub no_runup: bool,
 }
 
+/// The report's default run-up speed-up (see [`Args::runup_speedup`]).
+pub const RUNUP_SPEEDUP: f64 = 10.0;
+
 pub fn run(args: &Args) -> Result<()> {
+    let sink: Option<Sink> = args
+        .json
+        .then(|| Rc::new(RefCell::new(serde_json::Map::new())));
     let output = Output {
-        json: false,
+        json: args.json,
         out: Some(args.out.clone()),
+        sink: sink.clone(),
     };
-    info::run(&info::Args {
-        rotor: args.rotor.clone(),
-        output: output.clone(),
-    })?;
-    say("");
-    modes::run(&modes::Args {
-        rotor: args.rotor.clone(),
-        speed: 0.0,
-        rpm: false,
-        count: args.count,
-        basis: None,
-        output: output.clone(),
-    })?;
-    say("");
-    campbell::run(&campbell::Args {
-        rotor: args.rotor.clone(),
-        speeds: args.speeds.clone(),
-        rpm: false,
-        count: 6,
-        basis: None,
-        output: output.clone(),
-    })?;
-    let study = Study::load(&args.rotor)?;
+    let study = study(&args.rotor)?;
+    let speeds = parse_range(&args.speeds, "--speeds")?;
+    info::show(&study, &output)?;
+    modes::show(
+        &study,
+        &modes::Args {
+            rotor: args.rotor.clone(),
+            speed: 0.0,
+            rpm: false,
+            count: args.count,
+            basis: None,
+            output: output.clone(),
+        },
+    )?;
+    campbell::show(
+        &study,
+        &campbell::Args {
+            rotor: args.rotor.clone(),
+            speeds: args.speeds.clone(),
+            rpm: false,
+            count: page::CAMPBELL_COUNT,
+            basis: None,
+            output: output.clone(),
+        },
+    )?;
     let spec = &study.spec;
     if spec.bearings.is_empty() || !spec.ambs.is_empty() {
-        say("");
-        erom::run(&erom::Args {
-            rotor: args.rotor.clone(),
-            output: output.clone(),
-        })?;
+        erom::show(&study, study.erom()?, &output)?;
     }
+    let mut runup = None;
     if !spec.ambs.is_empty() && !spec.sensors.is_empty() {
-        say("");
         // The design needs a controllable rotor (AMBs, sensors, a tunable PID): when it fails,
         // the report keeps what it has and says why.
-        let speeds = parse_range(&args.speeds, "--speeds")?;
-        if let Err(e) = design::show(&study, &speeds, &output) {
-            eprintln!("control design skipped: {e:#}");
+        match design::show(&study, &speeds, &output) {
+            Err(e) => eprintln!("control design skipped: {e:#}"),
+            Ok(()) if !args.no_runup => match show_runup(&study, args, &output) {
+                Ok(r) => runup = Some(r),
+                Err(e) => eprintln!("run-up skipped: {e:#}"),
+            },
+            Ok(()) => {}
         }
     }
     if spec.thrust.is_some() {
-        say("");
-        thrust::run(&thrust::Args {
-            rotor: args.rotor.clone(),
-            step: 10.0,
-            output: Output {
-                json: false,
-                out: Some(args.out.clone()),
-            },
-        })?;
+        thrust::show(&study, 10.0, &output)?;
     }
-    wrote(&[page::write(&args.rotor, spec, &args.out)?]);
+    let html = page::write(&args.rotor, &study, &args.out, &speeds, runup.as_ref())?;
+    wrote(&[html]);
+    if let Some(sink) = sink {
+        let doc = serde_json::Value::Object(sink.take());
+        say(&serde_json::to_string_pretty(&doc)?);
+    }
     Ok(())
+}
+
+/// The run-up (PID and PID + LQ), its table, JSON, CSV and run-up diagram.
+fn show_runup(study: &Study, args: &Args, output: &Output) -> Result<RunupStudy> {
+    let opts = RunupOptions {
+        rate_factor: args.runup_speedup,
+        ..RunupOptions::default()
+    };
+    let bar = progress(1, "run-up");
+    let r = study.runup(&opts, |k, n| {
+        bar.set_length(n as u64);
+        bar.set_position(k as u64);
+    })?;
+    bar.finish_and_clear();
+    let mut t = format!(
+        "run-up of {}: {:.0} → {:.0} Hz at {:.0} Hz/s ({}× the rotor file's {:.0} Hz/s), {:.3} s at {} Hz\n",
+        study.spec.name,
+        r.start_hz,
+        r.end_hz,
+        r.rate_hz_per_s,
+        args.runup_speedup,
+        r.file_rate_hz_per_s,
+        r.duration_s,
+        r.sample_rate_hz
+    );
+    for run in &r.runs {
+        let s = &run.summary;
+        t += &format!(
+            "{:<4} touchdown {:<5} saturated {:<5} largest displacement {:.3e} m{}, passed {:.1?} Hz\n",
+            s.controller.name(),
+            s.touchdown,
+            s.current_saturated,
+            s.max_displacement_m.iter().copied().fold(0.0, f64::max),
+            if run.ran_away(r.air_gap_m) {
+                " (RAN AWAY: beyond the air gap)"
+            } else {
+                ""
+            },
+            run.passed_hz(r.air_gap_m)
+        );
+    }
+    output.print("runup", &serde_json::to_value(&r)?, &t)?;
+    if let Some(dir) = output.dir()? {
+        wrote(&runup_files(&r, &study.spec.name, dir)?);
+    }
+    Ok(r)
+}
+
+fn runup_files(r: &RunupStudy, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = figures::runup(r, rotor)
+        .save(&dir.join("report_runup"))?
+        .into();
+    for run in &r.runs {
+        let name = run.summary.controller.name();
+        let p = dir.join(format!("report_runup_{name}.csv"));
+        let mut headers = vec!["speed_hz".to_string()];
+        headers.extend(r.sensors.iter().map(|s| format!("{s}_amplitude_m")));
+        let h: Vec<&str> = headers.iter().map(String::as_str).collect();
+        let mut cols = vec![run.envelope_speed_hz.clone()];
+        cols.extend(run.envelope_m.iter().cloned());
+        write_csv(&p, &h, &cols)?;
+        files.push(p);
+    }
+    Ok(files)
 }

@@ -1,10 +1,11 @@
 //! `ambrotor thrust ROTOR.toml`: the thrust axis with its PD controller (paper §7, eq. 34):
 //! natural frequency, damping, the frequency response (Fig. 14) and a step response (Fig. 15).
 
-use super::common::{load, wrote, Output};
+use super::common::{study, wrote, Output};
 use ambrotor::closedloop::analysis::{log_grid, magnitude};
 use ambrotor::closedloop::ThrustAxis;
 use ambrotor::report::{write_csv, Figure, Panel, Series};
+use ambrotor::study::Study;
 use anyhow::{Context, Result};
 use serde_json::json;
 use std::f64::consts::PI;
@@ -22,15 +23,22 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    anyhow::ensure!(args.step.is_finite(), "--step must be a finite number");
-    let (spec, model) = load(&args.rotor)?;
-    let t = spec.thrust.as_ref().with_context(|| {
-        format!(
-            "{}: no [thrust] table (current_gain, negative_stiffness, kp, kd)",
-            args.rotor.display()
-        )
-    })?;
-    let axis = ThrustAxis::new(t, model.mass_properties().mass);
+    let s = study(&args.rotor)?;
+    anyhow::ensure!(
+        s.spec.thrust.is_some(),
+        "{}: no [thrust] table (current_gain, negative_stiffness, kp, kd)",
+        args.rotor.display()
+    );
+    show(&s, args.step, &args.output)
+}
+
+/// The thrust axis of a study (which has a `[thrust]` table) under a force step of `step` N.
+pub fn show(study: &Study, step: f64, output: &Output) -> Result<()> {
+    anyhow::ensure!(step.is_finite(), "--step must be a finite number");
+    let spec = &study.spec;
+    let axis: ThrustAxis = study
+        .thrust()
+        .context("the rotor file has no [thrust] table")?;
     anyhow::ensure!(
         axis.stiffness() > 0.0,
         "the thrust loop is statically unstable: k_i k_p = {:.4e} N/m does not exceed k_s = {:.4e} N/m; raise kp",
@@ -43,7 +51,7 @@ pub fn run(args: &Args) -> Result<()> {
     let mag = magnitude(&sys, 0, 0, &hz)?;
     // Ten periods of the natural frequency, 200 samples a period.
     let dt = 2.0 * PI / wn / 200.0;
-    let r = axis.step_response(args.step, dt, 2000)?;
+    let r = axis.step_response(step, dt, 2000)?;
     let (time, z, i) = (r.time, r.z, r.current);
     let doc = json!({
         "rotor": spec.name,
@@ -53,7 +61,7 @@ pub fn run(args: &Args) -> Result<()> {
         "static_compliance_m_per_n": 1.0 / axis.stiffness(),
         "frequency_hz": hz,
         "magnitude_m_per_n": mag,
-        "step": {"force_n": args.step, "time_s": time, "z_m": z, "current_a": i},
+        "step": {"force_n": step, "time_s": time, "z_m": z, "current_a": i},
     });
     let table = format!(
         "thrust axis of {}: m = {:.4} kg, k_i = {} N/A, k_s = {} N/m, PD k_p = {} A/m, k_d = {} A s/m\n\
@@ -68,12 +76,12 @@ pub fn run(args: &Args) -> Result<()> {
         wn / (2.0 * PI),
         zeta,
         1.0 / axis.stiffness(),
-        args.step,
-        args.step / axis.stiffness(),
+        step,
+        step / axis.stiffness(),
         z.iter().fold(0.0f64, |a, v| a.max(v.abs()))
     );
-    args.output.print("thrust", &doc, &table)?;
-    if let Some(dir) = args.output.dir()? {
+    output.print("thrust", &doc, &table)?;
+    if let Some(dir) = output.dir()? {
         let mut files = Vec::new();
         let p = dir.join("thrust_frf.csv");
         write_csv(
@@ -100,21 +108,18 @@ pub fn run(args: &Args) -> Result<()> {
                 .save(&dir.join("thrust_frf"))?,
         );
         files.extend(
-            Figure::new(format!(
-                "{}: thrust axis, {} N force step",
-                spec.name, args.step
-            ))
-            .panel(Panel::new("", "z [µm]").series(Series::new(
-                "displacement",
-                time.clone(),
-                z.iter().map(|v| 1e6 * v).collect(),
-            )))
-            .panel(
-                Panel::new("time [s]", "control current [A]")
-                    .series(Series::new("current", time, i)),
-            )
-            .size(1000, 800)
-            .save(&dir.join("thrust_step"))?,
+            Figure::new(format!("{}: thrust axis, {} N force step", spec.name, step))
+                .panel(Panel::new("", "z [µm]").series(Series::new(
+                    "displacement",
+                    time.clone(),
+                    z.iter().map(|v| 1e6 * v).collect(),
+                )))
+                .panel(
+                    Panel::new("time [s]", "control current [A]")
+                        .series(Series::new("current", time, i)),
+                )
+                .size(1000, 800)
+                .save(&dir.join("thrust_step"))?,
         );
         wrote(&files);
     }

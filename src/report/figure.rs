@@ -25,6 +25,17 @@ pub enum Style {
     Points,
     /// Solid line with filled circles at the data points.
     LinePoints,
+    /// Hollow squares, no line (a second point set beside [`Style::Points`]).
+    Squares,
+    /// Crosses (×), no line (a third point set).
+    Crosses,
+}
+
+impl Style {
+    /// Drawn as marks only, no line.
+    pub fn is_marks(self) -> bool {
+        matches!(self, Style::Points | Style::Squares | Style::Crosses)
+    }
 }
 
 /// One data set. Non-finite points split a line into separate pieces.

@@ -1,105 +1,35 @@
 //! Figures of the rotordynamic results: mode shapes (the paper's Fig. 2) and the Campbell diagram
-//! with the 1× line and the critical speeds (Fig. 6).
+//! with the 1× line and the critical speeds (Fig. 6), the closed-loop figures of the design, the
+//! run-up diagram. They draw results ([`crate::study`]'s plain data), never a model.
 
 use super::{Figure, Panel, Series, Style, BLACK_INDEX};
-use crate::fe::FeModel;
-use crate::modal::{Campbell, Modes, Whirl};
-use faer::c64;
+use crate::study::{CampbellCurves, ModeShapes, StationKind};
 
-/// A complex shape turned real: rotated so that its largest translation is real and positive.
-pub fn real_shape(x: &[c64], y: &[c64]) -> (Vec<f64>, Vec<f64>) {
-    let k = (0..x.len()).max_by(|&a, &b| {
-        (x[a].norm_sqr() + y[a].norm_sqr()).total_cmp(&(x[b].norm_sqr() + y[b].norm_sqr()))
-    });
-    let Some(k) = k else {
-        return (vec![], vec![]);
-    };
-    let pivot = if x[k].norm() >= y[k].norm() {
-        x[k]
-    } else {
-        y[k]
-    };
-    let rot = if pivot.norm() > 0.0 {
-        pivot.conj() / pivot.norm()
-    } else {
-        c64::new(1.0, 0.0)
-    };
-    (
-        x.iter().map(|v| (v * rot).re).collect(),
-        y.iter().map(|v| (v * rot).re).collect(),
-    )
-}
-
-/// Mode shapes along the rotor: translation of each distinct mode (a forward/backward pair of
-/// equal frequency is drawn once), and the rigid-body motions of a free rotor.
-pub fn mode_shapes(model: &FeModel, modes: &Modes) -> Figure {
-    let z = model.mesh.nodes.clone();
-    let mp = model.mass_properties();
+/// Mode shapes along the rotor, the stations (AMBs, sensors, disks, bearings) marked; several
+/// at one z share one line.
+pub fn mode_shapes(shapes: &ModeShapes) -> Figure {
+    let z = &shapes.z_m;
     let mut panel = Panel::new("z [m]", "translation (normalised)");
-    for r in &modes.rigid_body {
-        let y: Vec<f64> = if r.kind == "translation" {
-            vec![1.0; z.len()]
+    for l in &shapes.lines {
+        let style = if l.rigid_body_motion {
+            Style::Dashed
         } else {
-            let span = z
-                .iter()
-                .map(|v| (v - mp.cg_z).abs())
-                .fold(0.0, f64::max)
-                .max(1e-300);
-            z.iter().map(|v| (v - mp.cg_z) / span).collect()
+            Style::Line
         };
-        panel = panel.series(
-            Series::new(format!("rigid body: {}, 0 Hz", r.kind), z.clone(), y).style(Style::Dashed),
-        );
+        panel = panel
+            .series(Series::new(l.label.clone(), z.clone(), l.translation.clone()).style(style));
     }
-    let mut last: Option<f64> = None;
-    for (i, m) in modes.modes.iter().enumerate() {
-        if last.is_some_and(|f| (m.frequency_hz - f).abs() <= 1e-6 * f.abs().max(1e-9)) {
-            continue;
-        }
-        last = Some(m.frequency_hz);
-        let (xr, yr) = real_shape(&m.x, &m.y);
-        // A circular mode has equal x and y amplitudes: draw the larger (x after the rotation).
-        let shape =
-            if xr.iter().map(|v| v.abs()).sum::<f64>() >= yr.iter().map(|v| v.abs()).sum::<f64>() {
-                xr
-            } else {
-                yr
-            };
-        let kind = if m.rigid { "rigid" } else { "elastic" };
-        let whirl = if modes.speed_hz == 0.0 {
-            String::new()
-        } else {
-            format!(", {}", m.whirl)
-        };
-        panel = panel.series(Series::new(
-            format!("mode {}: {:.1} Hz ({kind}{whirl})", i + 1, m.frequency_hz),
-            z.clone(),
-            shape,
-        ));
-    }
-    // Stations marked: AMBs, sensors, disks, bearings; several at one z share one line.
     let mut marks: Vec<(f64, String)> = Vec::new();
-    let named = model
-        .ambs
-        .iter()
-        .map(|(_, a)| (a.z, format!("AMB {}", a.name)))
-        .chain(
-            model
-                .sensors
-                .iter()
-                .map(|(_, s)| (s.z, format!("sensor {}", s.name))),
-        )
-        .chain(model.disks.iter().map(|(_, d)| (d.z, d.name.clone())))
-        .chain(
-            model
-                .bearings
-                .iter()
-                .map(|b| (b.bearing.z, format!("bearing {}", b.bearing.name))),
-        );
-    for (z, label) in named {
-        match marks.iter_mut().find(|m| (m.0 - z).abs() < 1e-9) {
+    for st in &shapes.stations {
+        let label = match st.kind {
+            StationKind::Amb => format!("AMB {}", st.name),
+            StationKind::Sensor => format!("sensor {}", st.name),
+            StationKind::Disk => format!("disk {}", st.name),
+            StationKind::Bearing => format!("bearing {}", st.name),
+        };
+        match marks.iter_mut().find(|m| (m.0 - st.z_m).abs() < 1e-9) {
             Some(m) => m.1 = format!("{} / {label}", m.1),
-            None => marks.push((z, label)),
+            None => marks.push((st.z_m, label)),
         }
     }
     for (z, label) in marks {
@@ -107,20 +37,21 @@ pub fn mode_shapes(model: &FeModel, modes: &Modes) -> Figure {
     }
     Figure::new(format!(
         "Mode shapes of {} at {} Hz",
-        model.name, modes.speed_hz
+        shapes.rotor, shapes.speed_hz
     ))
     .panel(panel.legend(true))
 }
 
-/// The Campbell diagram: branches (forward solid, backward dashed), the 1× line and the critical
-/// speeds marked.
-pub fn campbell(c: &Campbell, rotor: &str) -> Figure {
+/// The Campbell diagram: branches (one colour per mode family, forward solid, backward
+/// dashed), the 1× line and the critical speeds marked; points of negative damping (the mode
+/// grows: unstable) are crossed and named in the title.
+pub fn campbell(c: &CampbellCurves, rotor: &str) -> Figure {
     let s = &c.speeds_hz;
     let mut panel = Panel::new("spin speed [Hz]", "natural frequency [Hz]");
-    // One colour per mode family (the label without its F/B suffix): forward solid, backward
-    // dashed in the same colour.
     let mut families: Vec<&str> = Vec::new();
-    for b in c.branches.iter() {
+    let (mut ux, mut uy) = (Vec::new(), Vec::new());
+    let mut unstable: Vec<&str> = Vec::new();
+    for b in &c.branches {
         let family = b.label.trim_end_matches(['F', 'B']);
         let i = families
             .iter()
@@ -129,27 +60,45 @@ pub fn campbell(c: &Campbell, rotor: &str) -> Figure {
                 families.push(family);
                 families.len() - 1
             });
-        let style = if b.whirl == Whirl::Forward {
-            Style::Line
+        let (style, whirl) = if b.forward {
+            (Style::Line, "forward")
         } else {
-            Style::Dashed
+            (Style::Dashed, "backward")
         };
         let kind = if b.rigid { "rigid" } else { "elastic" };
         panel = panel.series(
             Series::new(
-                format!("{} {} ({kind})", b.label, b.whirl),
+                format!("{} {whirl} ({kind})", b.label),
                 s.clone(),
                 b.frequency_hz.clone(),
             )
             .style(style)
             .color(i % BLACK_INDEX),
         );
+        let mut any = false;
+        for ((x, f), z) in s.iter().zip(&b.frequency_hz).zip(&b.damping_ratio) {
+            if *z < 0.0 && f.is_finite() {
+                ux.push(*x);
+                uy.push(*f);
+                any = true;
+            }
+        }
+        if any {
+            unstable.push(&b.label);
+        }
     }
     panel = panel.series(
         Series::new("1× spin", s.clone(), s.clone())
             .style(Style::Line)
             .color(BLACK_INDEX),
     );
+    if !ux.is_empty() {
+        panel = panel.series(
+            Series::new("UNSTABLE (damping ratio < 0)", ux, uy)
+                .style(Style::Crosses)
+                .color(BLACK_INDEX),
+        );
+    }
     for cs in &c.critical_speeds {
         panel = panel.marker(
             cs.speed_hz,
@@ -171,7 +120,15 @@ pub fn campbell(c: &Campbell, rotor: &str) -> Figure {
     } else {
         top
     };
-    Figure::new(format!("Campbell diagram of {rotor}")).panel(
+    let title = if unstable.is_empty() {
+        format!("Campbell diagram of {rotor}")
+    } else {
+        format!(
+            "Campbell diagram of {rotor}: UNSTABLE on {}",
+            unstable.join(", ")
+        )
+    };
+    Figure::new(title).panel(
         panel
             .x_range(s[0], s[s.len() - 1])
             .y_range(0.0, 1.25 * fmax)
@@ -215,11 +172,16 @@ pub struct ClosedLoopCampbell<'a> {
     pub f_max_hz: f64,
 }
 
-/// The closed-loop Campbell diagram (Fig. 8).
+/// The closed-loop Campbell diagram: one mark per controller (filled circles, hollow squares,
+/// crosses, so that coinciding modes stay visible), the 1× line; below, the smallest damping
+/// ratio per speed with the stability limit ζ = 0, and UNSTABLE in the title when a controller
+/// crosses it.
 pub fn closed_loop_campbell(title: &str, c: &ClosedLoopCampbell) -> Figure {
     let s = c.speeds_hz.to_vec();
     let mut panel = Panel::new("spin speed [Hz]", "closed-loop natural frequency [Hz]");
     let mut damp = Panel::new("spin speed [Hz]", "smallest damping ratio");
+    let marks = [Style::Points, Style::Squares, Style::Crosses];
+    let mut unstable = Vec::new();
     for (i, m) in c.controllers.iter().enumerate() {
         let (x, y): (Vec<f64>, Vec<f64>) = m
             .points
@@ -227,12 +189,31 @@ pub fn closed_loop_campbell(title: &str, c: &ClosedLoopCampbell) -> Figure {
             .copied()
             .filter(|p| p.1 < c.f_max_hz)
             .unzip();
-        panel = panel.series(Series::new(m.label, x, y).style(Style::Points).color(i));
+        panel = panel.series(
+            Series::new(m.label, x, y)
+                .style(marks[i % marks.len()])
+                .color(i),
+        );
         damp = damp.series(Series::new(m.label, s.clone(), m.smallest_damping.clone()).color(i));
+        if m.smallest_damping.iter().any(|z| *z < 0.0) {
+            unstable.push(m.label);
+        }
     }
     panel = panel
         .series(Series::new("1×", s.clone(), s.clone()).color(BLACK_INDEX))
         .y_range(0.0, c.f_max_hz);
+    if let (Some(a), Some(b)) = (s.first(), s.last()) {
+        damp = damp.series(
+            Series::new("stability limit ζ = 0", vec![*a, *b], vec![0.0, 0.0])
+                .style(Style::Dashed)
+                .color(BLACK_INDEX),
+        );
+    }
+    let title = if unstable.is_empty() {
+        title.to_string()
+    } else {
+        format!("{title}: UNSTABLE with {}", unstable.join(", "))
+    };
     Figure::new(title)
         .panel(panel.legend(true))
         .panel(damp.legend(true))
@@ -255,18 +236,31 @@ pub fn sensitivity(
         hz.first().copied().unwrap_or(1.0),
         hz.last().copied().unwrap_or(1.0),
     );
-    for (v, name) in [(3.0, "A/B"), (4.0, "B/C"), (5.0, "C/D")] {
+    // The zone limits, each its own colour, and the legend's room above them.
+    for (k, (v, name)) in [(3.0, "A/B"), (4.0, "B/C"), (5.0, "C/D")]
+        .into_iter()
+        .enumerate()
+    {
         sp = sp.series(
-            Series::new(format!("zone {name}"), vec![lo, hi], vec![v, v])
-                .style(Style::Dashed)
-                .color(BLACK_INDEX),
+            Series::new(
+                format!("ISO zone limit {name}: |S| = {v}"),
+                vec![lo, hi],
+                vec![v, v],
+            )
+            .style(Style::Dashed)
+            .color(curves.len() + k),
         );
     }
-    Figure::new(title).panel(sp.legend(true))
+    let top = curves
+        .iter()
+        .flat_map(|(_, c)| c.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold(5.0, f64::max);
+    Figure::new(title).panel(sp.y_range(0.0, 1.6 * top).legend(true))
 }
 
 /// Bode diagram of a frequency response `h` over `hz`: gain in dB (`gain_label`) and phase.
-pub fn bode(title: &str, gain_label: &str, hz: &[f64], h: &[c64]) -> Figure {
+pub fn bode(title: &str, gain_label: &str, hz: &[f64], h: &[faer::c64]) -> Figure {
     let mag: Vec<f64> = h.iter().map(|v| 20.0 * v.norm().log10()).collect();
     let ph: Vec<f64> = h.iter().map(|v| v.arg().to_degrees()).collect();
     Figure::new(title)
@@ -281,4 +275,69 @@ pub fn bode(title: &str, gain_label: &str, hz: &[f64], h: &[c64]) -> Figure {
                 .series(Series::new("arg C", hz.to_vec(), ph)),
         )
         .size(1000, 800)
+}
+
+/// The run-up diagram: at each sensor the amplitude envelope (µm) against spin speed, one curve
+/// per controller, the critical speeds marked.
+pub fn runup(r: &crate::study::RunupStudy, rotor: &str) -> Figure {
+    let mut fig = Figure::new(format!(
+        "{rotor}: run-up {:.0} → {:.0} Hz at {:.0} Hz/s",
+        r.start_hz, r.end_hz, r.rate_hz_per_s
+    ));
+    for (k, sensor) in r.sensors.iter().enumerate() {
+        let mut p = Panel::new(
+            if k + 1 == r.sensors.len() {
+                "spin speed [Hz]"
+            } else {
+                ""
+            },
+            format!("amplitude at {sensor} [µm]"),
+        );
+        for (i, run) in r.runs.iter().enumerate() {
+            let label = match run.summary.controller.name() {
+                "pid" => "PID",
+                "lq" => "PID + LQ",
+                _ => "PID + LQG",
+            };
+            let y: Vec<f64> = run.envelope_m[k].iter().map(|v| 1e6 * v).collect();
+            p = p.series(
+                Series::new(label, run.envelope_speed_hz.clone(), y)
+                    .style(if i == 0 { Style::Line } else { Style::Dashed })
+                    .color(i),
+            );
+        }
+        for c in &r.critical_speeds_hz {
+            p = p.vline(*c, format!("critical speed {c:.0} Hz"));
+        }
+        // Log amplitude: PID + LQ's micrometres beside a run that left the air gap, which is
+        // drawn up to it (the rest is in the CSV).
+        let values = || {
+            r.runs
+                .iter()
+                .flat_map(|run| run.envelope_m[k].iter().copied())
+                .filter(|v| v.is_finite() && *v > 0.0)
+        };
+        let top = values().fold(0.0, f64::max);
+        let shown = top.min(r.air_gap_m);
+        if shown > 0.0 {
+            let lo = values().fold(f64::INFINITY, f64::min).max(1e-3 * shown);
+            p = p.log_y().y_range(1e6 * 0.8 * lo, 1e6 * 1.5 * shown);
+        }
+        if top > r.air_gap_m {
+            let (a, b) = (r.start_hz, r.end_hz);
+            let gap = 1e6 * r.air_gap_m;
+            p = p.series(
+                Series::new(
+                    "AMB air gap (the rotor left it)",
+                    vec![a, b],
+                    vec![gap, gap],
+                )
+                .style(Style::Dashed)
+                .color(BLACK_INDEX),
+            );
+        }
+        fig = fig.panel(p.legend(true));
+    }
+    let h = 350 * r.sensors.len().max(1) as u32 + 100;
+    fig.size(1000, h)
 }

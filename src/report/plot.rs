@@ -431,7 +431,7 @@ where
     for (i, (s, pieces)) in panel.series.iter().zip(&p.runs).enumerate() {
         let col = color(s.color.unwrap_or(i));
         let line = col.stroke_width(sz.line);
-        if s.style != Style::Points {
+        if !s.style.is_marks() {
             for piece in pieces.iter().flat_map(|r| clip_polyline(r, &b)) {
                 if s.style == Style::Dashed {
                     chart.draw_series(DashedLineSeries::new(
@@ -445,14 +445,30 @@ where
                 }
             }
         }
-        if matches!(s.style, Style::Points | Style::LinePoints) {
-            let inside = pieces.iter().flatten().filter(|&&q| b.contains(q));
-            chart.draw_series(inside.map(|&q| Circle::new(q, sz.point, col.filled())))?;
+        let inside = || pieces.iter().flatten().filter(|&&q| b.contains(q));
+        match s.style {
+            Style::Points | Style::LinePoints => {
+                chart.draw_series(inside().map(|&q| Circle::new(q, sz.point, col.filled())))?;
+            }
+            Style::Squares => {
+                let (r, w) = (sz.point as i32 + 1, sz.line.div_ceil(2));
+                chart.draw_series(inside().map(|&q| {
+                    EmptyElement::at(q) + Rectangle::new([(-r, -r), (r, r)], col.stroke_width(w))
+                }))?;
+            }
+            Style::Crosses => {
+                let (r, w) = (sz.point as i32 + 1, sz.line.div_ceil(2));
+                chart.draw_series(inside().map(|&q| {
+                    EmptyElement::at(q)
+                        + PathElement::new(vec![(-r, -r), (r, r)], col.stroke_width(w))
+                        + PathElement::new(vec![(-r, r), (r, -r)], col.stroke_width(w))
+                }))?;
+            }
+            Style::Line | Style::Dashed => {}
         }
         // The legend lists only what the axes show.
         let visible = pieces.iter().flatten().any(|&q| b.contains(q))
-            || (s.style != Style::Points
-                && pieces.iter().any(|r| !clip_polyline(r, &b).is_empty()));
+            || (!s.style.is_marks() && pieces.iter().any(|r| !clip_polyline(r, &b).is_empty()));
         if panel.legend && !s.name.is_empty() && visible {
             legend_entries += 1;
             let (style, r, len) = (s.style, sz.point, 3 * sz.legend as i32);
@@ -537,6 +553,21 @@ fn set_legend<'a, DB: DrawingBackend + 'a>(
             DashedPathElement::new(vec![(x, y), (x + len, y)], dash, dash / 2 + 1, line)
         }),
         Style::Points => anno.legend(move |(x, y)| Circle::new((x + len / 2, y), radius, dot)),
+        Style::Squares => anno.legend(move |(x, y)| {
+            let r = radius as i32 + 1;
+            let c = (x + len / 2, y);
+            Rectangle::new(
+                [(c.0 - r, c.1 - r), (c.0 + r, c.1 + r)],
+                line.color.stroke_width(2),
+            )
+        }),
+        Style::Crosses => anno.legend(move |(x, y)| {
+            let r = radius as i32 + 1;
+            let c = (x + len / 2, y);
+            EmptyElement::at(c)
+                + PathElement::new(vec![(-r, -r), (r, r)], line.color.stroke_width(2))
+                + PathElement::new(vec![(-r, r), (r, -r)], line.color.stroke_width(2))
+        }),
         Style::LinePoints => anno.legend(move |(x, y)| {
             EmptyElement::at((x, y))
                 + PathElement::new(vec![(0, 0), (len, 0)], line)

@@ -150,15 +150,22 @@ fn write_records(
         path: path.to_path_buf(),
         source,
     };
-    let mut writer = csv::Writer::from_path(path).map_err(csv_err)?;
+    let io_err = |source| TableError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    // Written under a temporary name and renamed: a stopped run leaves no half-written file.
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = std::path::PathBuf::from(tmp);
+    let mut writer = csv::Writer::from_path(&tmp).map_err(csv_err)?;
     writer.write_record(headers).map_err(csv_err)?;
     for record in records {
         writer.write_record(&record).map_err(csv_err)?;
     }
-    writer.flush().map_err(|source| TableError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    writer.flush().map_err(io_err)?;
+    drop(writer);
+    std::fs::rename(&tmp, path).map_err(io_err)
 }
 
 /// An aligned plain-text table: header, a rule, then the rows. Columns whose cells are all
@@ -229,6 +236,12 @@ mod tests {
         let f: Vec<f64> = vec![0.1 + 0.2, 1e-300, 12345.678901234567, -0.0, 7.0];
         let g: Vec<f64> = vec![1.0 / 3.0, f64::MAX, f64::MIN_POSITIVE, 2.0f64.sqrt(), 1e20];
         write_csv(&path, &["f [Hz]", "|G| [m/N]"], &[f.clone(), g.clone()]).unwrap();
+        // Written under a temporary name and renamed: nothing but the file is left.
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["sweep.csv"]);
         let mut reader = csv::Reader::from_path(&path).unwrap();
         assert_eq!(reader.headers().unwrap(), vec!["f [Hz]", "|G| [m/N]"]);
         let mut back = [Vec::new(), Vec::new()];

@@ -289,3 +289,65 @@ fn caller_errors_are_reported_with_the_path() {
     assert!(err.to_string().contains("f.svg"), "{err}");
     assert!(!stem.with_extension("svg").exists());
 }
+
+/// A Campbell diagram with a negative damping ratio says UNSTABLE in its title and crosses the
+/// unstable points; a stable one does not.
+#[test]
+fn campbell_flags_negative_damping() {
+    use crate::report::figures;
+    use crate::study::{BranchCurve, CampbellCurves};
+    let branch = |z: f64| BranchCurve {
+        label: "1F".into(),
+        forward: true,
+        rigid: false,
+        frequency_hz: vec![100.0, 110.0, 120.0],
+        damping_ratio: vec![0.01, z, z],
+    };
+    let curves = |z: f64| CampbellCurves {
+        speeds_hz: vec![0.0, 100.0, 200.0],
+        branches: vec![branch(z)],
+        critical_speeds: vec![],
+    };
+    let bad = figures::campbell(&curves(-0.035), "r");
+    assert!(bad.title.contains("UNSTABLE on 1F"), "{}", bad.title);
+    let crosses = bad.panels[0]
+        .series
+        .iter()
+        .find(|s| s.style == Style::Crosses)
+        .unwrap();
+    assert_eq!(crosses.x, [100.0, 200.0]);
+    let good = figures::campbell(&curves(0.01), "r");
+    assert!(!good.title.contains("UNSTABLE"));
+    assert!(good.panels[0]
+        .series
+        .iter()
+        .all(|s| s.style != Style::Crosses));
+}
+
+/// The closed-loop Campbell diagram draws each controller with its own mark, and the
+/// sensitivity plot each ISO zone limit in its own colour with its value in the legend.
+#[test]
+fn controllers_and_zones_are_told_apart() {
+    use crate::report::figures::{self, ClosedLoopCampbell, ControllerModes};
+    let m = |label| ControllerModes {
+        label,
+        points: vec![(0.0, 35.0)],
+        smallest_damping: vec![0.1],
+    };
+    let fig = figures::closed_loop_campbell(
+        "t",
+        &ClosedLoopCampbell {
+            speeds_hz: &[0.0],
+            controllers: vec![m("PID"), m("PID + LQ"), m("PID + LQG")],
+            f_max_hz: 100.0,
+        },
+    );
+    let styles: Vec<Style> = fig.panels[0].series[..3].iter().map(|s| s.style).collect();
+    assert_eq!(styles, [Style::Points, Style::Squares, Style::Crosses]);
+    let s = figures::sensitivity("s", "|S|", &[1.0, 10.0], &[("B2_x".into(), vec![1.0, 2.0])]);
+    let zones: Vec<_> = s.panels[0].series[1..].iter().collect();
+    assert_eq!(zones.len(), 3);
+    assert!(zones[0].name.contains("|S| = 3") && zones[2].name.contains("|S| = 5"));
+    let colours: Vec<_> = zones.iter().map(|z| z.color).collect();
+    assert!(colours[0] != colours[1] && colours[1] != colours[2] && colours[0] != colours[2]);
+}

@@ -70,6 +70,16 @@ fn report_page_renders_in_chromium() {
     assert!(!html.contains("<script"), "the page must need no script");
     let figures = html.matches("<figure>").count();
     assert!(figures >= 10, "{figures} figures");
+    // The run-up (issue 12 item 6): its diagram, verdict and API 617 table; ISO zones.
+    for part in [
+        "Run-up through the critical speeds",
+        "report_runup_lq.csv",
+        "Verdict of the run-up per controller",
+        "API 617 separation margins",
+        "ISO 14839-3 zones",
+    ] {
+        assert!(html.contains(part), "no \"{part}\" in report.html");
+    }
 
     // The page as it is, for the console and the screenshot.
     let profile = tempfile::tempdir().unwrap();

@@ -132,10 +132,9 @@ fn zero_speed_frequencies_equal_fe() {
 /// retained elastic) to 1e-6 (both exact solutions of the same 4×4 plane problem: 1e-6 is the
 /// eigen-solver's accuracy on the defective zero roots' neighbours), and the full FE within 2 %
 /// for every branch up to the highest critical speed (issue 14), on the example rotor. Measured
-/// up to 328.3 Hz spin: 1F 0.44 %, 1B 0.29 %, 2B 0.27 %, rigid conical whirl 0.12 %; the 2nd
-/// forward branch, which lies above every critical speed (388-553 Hz) and never crosses 1×,
-/// reaches 2.05 % there: it is held to 2.5 %. Each EROM critical speed (a 1× crossing of an
-/// EROM branch) is within 1 % of the full FE's (measured at most 0.27 %).
+/// up to 328.6 Hz spin: 1F 0.42 %, 1B 0.28 %, 2B 0.27 %, rigid conical whirl 0.12 %, and the 2nd
+/// forward branch (387-544 Hz, above every critical speed, never crossing 1×) 1.90 %. Each EROM
+/// critical speed (a 1× crossing of an EROM branch) is within 1 % of the full FE's.
 #[test]
 fn campbell_equals_fe_truncation() {
     let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
@@ -147,7 +146,7 @@ fn campbell_equals_fe_truncation() {
     let lin = LinearErom::new(&erom);
     let trunc = ReducedRotor::new(&model, Some(4)).unwrap();
     let full = ReducedRotor::new(&model, None).unwrap();
-    // Critical speeds of the full FE (the example's: 130.5, 208.1, 328.3 Hz).
+    // Critical speeds of the full FE (the example's: 131.1, 206.0, 328.6 Hz).
     let speeds: Vec<f64> = (0..=100).map(|i| 4.0 * i as f64).collect();
     let c = ambrotor::modal::Campbell::compute(
         &model,
@@ -186,9 +185,8 @@ fn campbell_equals_fe_truncation() {
                     .filter(|m| m.whirl == whirl)
                     .map(|m| (m.frequency_hz / a - 1.0).abs())
                     .fold(f64::INFINITY, f64::min);
-                let tol = if *a > top { 0.025 } else { 0.02 };
                 assert!(
-                    nearest < tol,
+                    nearest < 0.02,
                     "{spin_hz} Hz {whirl}: EROM {a} Hz is {nearest:e} from the full FE"
                 );
             }

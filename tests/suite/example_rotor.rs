@@ -14,9 +14,10 @@ fn matches_the_papers_figures() {
     let mp = model.mass_properties();
     assert!((spec.length() - 0.6).abs() < 1e-12);
     // The paper's figures with the tolerances of issue 14: mass 11.0 ± 0.2 kg (Table 1 sums to
-    // 11.01 kg; measured 11.175), CG within 2 mm of B6 (z = 0.19539; measured 1.0 mm), elastic
-    // modes within 2 % of 160 / 390 Hz (measured 0.7 %, 0.5 %), critical speeds within 3 % of
-    // 130 / 210 / 320 Hz (measured 0.4 %, 0.9 %, 2.6 %).
+    // 11.01 kg; measured 11.224), CG within 2 mm of B6 (z = 0.19539; measured 0.5 mm), elastic
+    // modes within 2 % of 160 / 390 Hz (measured 0.8 %, 0.8 %), critical speeds within 3 % of
+    // 130 / 210 / 320 Hz (measured 0.9 %, 1.9 %, 2.7 %). The EROM's branches and critical
+    // speeds against the full FE: tests/suite/erom.rs, campbell_equals_fe_truncation.
     assert!((mp.mass - 11.0).abs() < 0.2, "mass {}", mp.mass);
     assert!((mp.cg_z - 0.19539).abs() < 0.002, "CG {}", mp.cg_z);
     let pm = PlaneModes::new(&model).unwrap();
@@ -138,7 +139,7 @@ fn the_main_command_writes_tables_json_csv_svg_png() {
         &bad,
         std::fs::read_to_string(EXAMPLE)
             .unwrap()
-            .replace("outer_diameter = 0.028", "outer_diameter = -0.028"),
+            .replace("outer_diameter = 0.0347", "outer_diameter = -0.0347"),
     )
     .unwrap();
     let o = Command::new(exe).args(["info"]).arg(&bad).output().unwrap();

@@ -21,6 +21,7 @@ mod input_errors;
 mod linalg_care;
 mod mesh_convergence;
 mod multibody;
+mod report_study;
 mod ross_import;
 mod sim;
 mod standards;

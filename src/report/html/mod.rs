@@ -3,8 +3,7 @@
 //! The page needs nothing beside it to be read: the CSS is inline, the figures are inline SVG,
 //! there is no script and no network reference (links to the CSV/JSON files beside the page are
 //! relative and optional). Like the rest of [`crate::report`] it knows nothing about rotors,
-//! except [`rotor`] (a rotor drawn to scale) and [`paper`] (the seed paper's numbers beside
-//! ours), which turn a rotor into the page's plain blocks.
+//! except [`rotor`] (a rotor drawn to scale), which turns a rotor file into an SVG drawing.
 //!
 //! ```
 //! use ambrotor::report::html::{Block, Page, Section};
@@ -16,7 +15,6 @@
 //! assert!(page.to_html().contains("<table"));
 //! ```
 
-pub mod paper;
 pub mod rotor;
 
 use std::fmt::Write as _;

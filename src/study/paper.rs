@@ -3,14 +3,14 @@
 //! The paper's values are its printed figures (method.md §7: Fig. 2, 4, 6, Table 1, eq. 27);
 //! ours are computed from the rotor file every time: total mass and centre of gravity
 //! (`FeModel::mass_properties`), free-free elastic modes (`PlaneModes`), critical speeds (1×
-//! crossings of the FE Campbell diagram over 0-400 Hz in 2 Hz steps, interpolated), the
+//! crossings of the study's FE Campbell diagram, interpolated), the
 //! lead-lag's α and T (the `[controller.pid]` table), the station positions, and the
 //! closed-loop rigid modes at rest when the caller has them (from the control design).
 //! Deviation = ours / paper − 1 (an absolute difference in mm for positions).
 
 use crate::fe::FeModel;
 use crate::input::RotorSpec;
-use crate::modal::{Campbell, ModalError, ModalOptions, PlaneModes, Whirl};
+use crate::modal::{Campbell, ModalError, PlaneModes, Whirl};
 use std::f64::consts::PI;
 
 /// One number of the paper and ours.
@@ -60,11 +60,13 @@ fn rel(q: &str, unit: &str, paper: f64, ours: f64, source: &str) -> PaperRow {
     }
 }
 
-/// Every number the paper states, with ours; `rigid_modes_hz`: the closed-loop rigid modes at
-/// rest from the control design (rows left out when `None`).
+/// Every number the paper states, with ours; `campbell`: the FE Campbell diagram (its critical
+/// speeds are read); `rigid_modes_hz`: the closed-loop rigid modes at rest from the control
+/// design (rows left out when `None`).
 pub fn paper_comparison(
     spec: &RotorSpec,
     model: &FeModel,
+    campbell: &Campbell,
     rigid_modes_hz: Option<&[f64]>,
 ) -> Result<Vec<PaperRow>, ModalError> {
     let mut rows = Vec::new();
@@ -95,8 +97,7 @@ pub fn paper_comparison(
             }
         }
     }
-    let speeds: Vec<f64> = (0..=200).map(|i| 2.0 * i as f64).collect();
-    let c = Campbell::compute(model, &speeds, &ModalOptions::default(), None)?;
+    let c = campbell;
     for (paper, whirl) in [
         (130.0, Whirl::Backward),
         (210.0, Whirl::Forward),
@@ -179,8 +180,15 @@ mod tests {
         let changed = text.replacen("width = 0.", "width = 0.0", 1);
         assert_ne!(changed, text);
         let other = crate::input::parse_rotor(&changed, "seed").unwrap();
-        let a = paper_comparison(&base, &FeModel::new(&base), Some(&[35.0, 85.0])).unwrap();
-        let b = paper_comparison(&other, &FeModel::new(&other), None).unwrap();
+        let speeds: Vec<f64> = (0..=200).map(|i| 2.0 * i as f64).collect();
+        let row = |spec: &RotorSpec, rigid: Option<&[f64]>| {
+            let model = FeModel::new(spec);
+            let opts = crate::modal::ModalOptions::default();
+            let c = Campbell::compute(&model, &speeds, &opts, None).unwrap();
+            paper_comparison(spec, &model, &c, rigid).unwrap()
+        };
+        let a = row(&base, Some(&[35.0, 85.0]));
+        let b = row(&other, None);
         let get = |rows: &[PaperRow], q: &str| {
             rows.iter()
                 .find(|r| r.quantity.starts_with(q))

@@ -1,0 +1,205 @@
+//! The run-up of the time simulation ([`crate::sim`]) as a study result: the nonlinear rotor on
+//! its nonlinear AMBs under the digital controllers (PID alone and PID + LQ), the speed ramped
+//! from the `[runup]` start to its end through every critical speed; per controller the
+//! summary of `ambrotor simulate ROTOR runup` and the amplitude envelope against speed at each
+//! sensor (the largest radial displacement in each speed bin of `bin_hz`).
+
+use crate::fe::FeModel;
+use crate::input::RotorSpec;
+use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation, Summary};
+use serde::Serialize;
+
+/// How the run-up is made.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunupOptions {
+    pub controllers: Vec<ControllerKind>,
+    pub sample_rate_hz: f64,
+    /// The ramp rate is the rotor file's `[runup] rate_hz_per_s` times this (1: as the file
+    /// says; a report may run faster to stay short, and says so).
+    pub rate_factor: f64,
+    /// Width of the speed bins of the amplitude envelope, Hz.
+    pub bin_hz: f64,
+}
+
+impl Default for RunupOptions {
+    fn default() -> Self {
+        RunupOptions {
+            controllers: vec![ControllerKind::Pid, ControllerKind::Lq],
+            sample_rate_hz: 10_000.0,
+            rate_factor: 1.0,
+            bin_hz: 2.0,
+        }
+    }
+}
+
+/// One controller's run-up.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunupRun {
+    pub summary: Summary,
+    /// Bin centres, Hz.
+    pub envelope_speed_hz: Vec<f64>,
+    /// Per sensor, the largest radial displacement in each bin, m.
+    pub envelope_m: Vec<Vec<f64>>,
+    pub wall_time_s: f64,
+}
+
+/// The run-ups of a rotor file.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunupStudy {
+    pub sample_rate_hz: f64,
+    pub start_hz: f64,
+    pub end_hz: f64,
+    pub rate_hz_per_s: f64,
+    /// The rotor file's rate, Hz/s (equal to `rate_hz_per_s` unless the run was sped up).
+    pub file_rate_hz_per_s: f64,
+    pub duration_s: f64,
+    pub critical_speeds_hz: Vec<f64>,
+    pub sensors: Vec<String>,
+    /// The smallest AMB air gap, m (infinite when no AMB gives its magnetic circuit): a
+    /// displacement beyond it would put the rotor on the pole faces (without backup bearings
+    /// the model carries on: such a run has run away).
+    pub air_gap_m: f64,
+    pub runs: Vec<RunupRun>,
+}
+
+impl RunupRun {
+    /// The motion went beyond the air gap `air_gap_m` (or became non-finite).
+    pub fn ran_away(&self, air_gap_m: f64) -> bool {
+        self.summary.diverged_at_s.is_some()
+            || self
+                .summary
+                .max_displacement_m
+                .iter()
+                .any(|d| !(d.is_finite() && *d < air_gap_m))
+    }
+
+    /// The critical speeds passed: the simulation's list, up to the first speed where the
+    /// envelope left the air gap.
+    pub fn passed_hz(&self, air_gap_m: f64) -> Vec<f64> {
+        let out = self
+            .envelope_speed_hz
+            .iter()
+            .zip(0..)
+            .find(|(_, i)| {
+                self.envelope_m
+                    .iter()
+                    .any(|e| !(e[*i].is_finite() && e[*i] < air_gap_m))
+            })
+            .map_or(f64::INFINITY, |(s, _)| *s);
+        self.summary
+            .passed_critical_speeds_hz
+            .iter()
+            .copied()
+            .filter(|c| *c < out)
+            .collect()
+    }
+}
+
+impl RunupStudy {
+    pub fn run(
+        spec: &RotorSpec,
+        model: &FeModel,
+        opts: &RunupOptions,
+        mut progress: impl FnMut(usize, usize),
+    ) -> Result<RunupStudy, SimError> {
+        if !(opts.rate_factor.is_finite() && opts.rate_factor > 0.0) {
+            return Err(SimError::Invalid(format!(
+                "the run-up's rate factor must be finite and positive, got {}",
+                opts.rate_factor
+            )));
+        }
+        let chain = SignalChain {
+            sample_rate_hz: opts.sample_rate_hz,
+        };
+        let mut sim = Simulation::new(spec, model, chain)?;
+        let mut opt = sim.options(Scenario::Runup);
+        let file_rate = opt.speed.rate_hz_per_s;
+        opt.speed.rate_hz_per_s *= opts.rate_factor;
+        opt.duration_s = opt.speed.ramp_time().max(0.1);
+        let n_sensors = sim.sensors.len();
+        let total = opts.controllers.len();
+        let mut runs = Vec::new();
+        for (k, &kind) in opts.controllers.iter().enumerate() {
+            let mut ctrl = sim.controller(kind)?;
+            let start = std::time::Instant::now();
+            let r = sim.run(&mut ctrl, &opt, |i, n| progress(k * n + i, total * n))?;
+            let wall_time_s = start.elapsed().as_secs_f64();
+            let mut speed: Vec<f64> = Vec::new();
+            let mut env: Vec<Vec<f64>> = vec![Vec::new(); n_sensors];
+            let mut bin = f64::NAN;
+            for (s, amps) in &r.amplitude {
+                let b = (s / opts.bin_hz).floor();
+                if b != bin {
+                    bin = b;
+                    speed.push((b + 0.5) * opts.bin_hz);
+                    env.iter_mut().for_each(|e| e.push(0.0));
+                }
+                for (e, a) in env.iter_mut().zip(amps) {
+                    if let Some(last) = e.last_mut() {
+                        *last = last.max(*a);
+                    }
+                }
+            }
+            runs.push(RunupRun {
+                summary: sim.summary(kind, &opt, &r),
+                envelope_speed_hz: speed,
+                envelope_m: env,
+                wall_time_s,
+            });
+        }
+        Ok(RunupStudy {
+            sample_rate_hz: opts.sample_rate_hz,
+            start_hz: opt.speed.start_hz,
+            end_hz: opt.speed.end_hz,
+            rate_hz_per_s: opt.speed.rate_hz_per_s,
+            file_rate_hz_per_s: file_rate,
+            duration_s: opt.duration_s,
+            critical_speeds_hz: sim.design.critical_speeds_hz.clone(),
+            sensors: sim.sensors.clone(),
+            air_gap_m: spec
+                .ambs
+                .iter()
+                .filter_map(|a| a.circuit.as_ref().map(|c| c.air_gap))
+                .fold(f64::INFINITY, f64::min),
+            runs,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(env: Vec<f64>, passed: Vec<f64>) -> RunupRun {
+        RunupRun {
+            summary: Summary {
+                controller: ControllerKind::Pid,
+                touchdown: false,
+                touchdowns: vec![],
+                max_displacement_m: vec![env.iter().copied().fold(0.0, f64::max)],
+                max_current_a: vec![1.0],
+                current_saturated: false,
+                peaks: vec![],
+                passed_critical_speeds_hz: passed,
+                levitation: None,
+                diverged_at_s: None,
+            },
+            envelope_speed_hz: vec![100.0, 200.0, 300.0, 400.0],
+            envelope_m: vec![env],
+            wall_time_s: 0.0,
+        }
+    }
+
+    /// A run whose envelope leaves the air gap at 300 Hz has run away and passed only the
+    /// critical speeds below 300 Hz; one inside the gap keeps the simulation's list.
+    #[test]
+    fn a_run_beyond_the_air_gap_has_run_away() {
+        let gap = 5e-4;
+        let away = run(vec![1e-6, 2e-6, 1e-3, 94.0], vec![130.0, 208.0, 328.0]);
+        assert!(away.ran_away(gap));
+        assert_eq!(away.passed_hz(gap), [130.0, 208.0]);
+        let fine = run(vec![1e-6, 2e-6, 3e-6, 1e-6], vec![130.0, 208.0, 328.0]);
+        assert!(!fine.ran_away(gap));
+        assert_eq!(fine.passed_hz(gap), [130.0, 208.0, 328.0]);
+    }
+}
