@@ -32,12 +32,12 @@ use std::f64::consts::PI;
 const CROSSING_SCALE: f64 = 0.01;
 /// Above this the crossing objective rises steeply. For 2B the objective is the frequency at
 /// 320 Hz spin, about 1.1 × the crossing's deviation (its slope is about −0.1).
-const CROSSING_LIMIT: f64 = 0.027;
+const CROSSING_LIMIT: f64 = 0.022;
 /// Scale of the truncation objective (max deviation of the 2-mode truncation from the full FE
 /// up to `SPIN_MAX`; the test allows 2 %).
 const TRUNC_SCALE: f64 = 0.02;
 /// Above this the truncation objective rises steeply (0.1 % costs as much as one tolerance).
-const TRUNC_LIMIT: f64 = 0.0175;
+const TRUNC_LIMIT: f64 = 0.0185;
 /// Top of the spin range of the truncation objective [Hz]: just above the highest critical
 /// speed (the paper's 320 Hz).
 const SPIN_MAX: f64 = 329.0;
@@ -155,9 +155,8 @@ fn figures(toml: &str) -> anyhow::Result<Figures> {
             .ok_or_else(|| anyhow::anyhow!("no elastic mode {k}"))
     };
     let trunc4 = ReducedRotor::new(&model, Some(4))?;
-    let speeds: Vec<f64> = (0..=(SPIN_MAX / 10.0) as usize)
-        .map(|k| 10.0 * k as f64)
-        .collect();
+    // 10 Hz steps to 340 Hz: past the highest critical speed, where 2F deviates most.
+    let speeds: Vec<f64> = (0..=34usize).map(|k| 10.0 * k as f64).collect();
     let tr = truncation(&trunc4, &red, &speeds)?;
     Ok(Figures {
         trunc: tr[..4].iter().map(|w| w.0).fold(0.0, f64::max),
@@ -190,7 +189,7 @@ fn cost(p: &[f64; N]) -> f64 {
     };
     let e = [
         (f.mass / 11.0 - 1.0) / 0.01,
-        (f.cg - 0.1954) / 0.001,
+        (f.cg - 0.1954) / 0.0005,
         (f.f1 / 160.0 - 1.0) / 0.005,
         (f.f2 / 390.0 - 1.0) / 0.005,
         (f.at[0] / 130.0 - 1.0) / CROSSING_SCALE,
@@ -334,7 +333,7 @@ fn main() -> anyhow::Result<()> {
     } else {
         // The bundled file's values.
         [
-            0.058, 0.0234, 0.146, 0.052, 0.1015, 0.387, 0.1275, 0.065, 0.045, 0.028,
+            0.060, 0.0236, 0.148, 0.049, 0.1007, 0.3865, 0.125, 0.067, 0.0436, 0.0347,
         ]
     };
     if std::env::args().nth(1).as_deref() == Some("probe") {

@@ -38,7 +38,7 @@ pub fn run(args: &Args) -> Result<()> {
 /// Table 1, residuals and the FE-vs-EROM frequencies of `erom`, identified on `study`.
 pub fn show(study: &Study, erom: &Erom, output: &Output) -> Result<()> {
     let (spec, model) = (&study.spec, study.model());
-    let lin = LinearErom::new(&erom);
+    let lin = LinearErom::new(erom);
     let mut free = model.clone();
     free.bearings.clear();
     let pm = PlaneModes::lowest(&free, 2 + erom.n_modes())?;

@@ -139,8 +139,13 @@ fn runup_section(r: &RunupStudy, study: &Study, dir: &Path, rotor: &str) -> Sect
         s = s.block(Block::figure(
             &svg,
             format!(
-                "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz (PID alone, PID + LQ); critical speeds marked.{shortened} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
-                r.start_hz, r.end_hz, r.sample_rate_hz
+                "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz (PID alone, PID + LQ); critical speeds marked.{shortened}{} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
+                r.start_hz,
+                r.end_hz,
+                r.sample_rate_hz,
+                r.default_unbalance
+                    .as_ref()
+                    .map_or(String::new(), |u| format!(" Unbalance: {u}."))
             ),
             &links,
         ));

@@ -6,7 +6,10 @@
 
 use crate::fe::FeModel;
 use crate::input::RotorSpec;
-use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation, Summary};
+use crate::input::{Unbalance, UnbalanceAmount};
+use crate::sim::{
+    ControllerKind, NonlinearRotor, Scenario, SignalChain, SimError, Simulation, Summary,
+};
 use serde::Serialize;
 
 /// How the run-up is made.
@@ -55,6 +58,8 @@ pub struct RunupStudy {
     pub duration_s: f64,
     pub critical_speeds_hz: Vec<f64>,
     pub sensors: Vec<String>,
+    /// The unbalance the run used when the rotor file gives none (see [`RunupStudy::run`]).
+    pub default_unbalance: Option<String>,
     /// The smallest AMB air gap, m (infinite when no AMB gives its magnetic circuit): a
     /// displacement beyond it would put the rotor on the pole faces (without backup bearings
     /// the model carries on: such a run has run away).
@@ -112,6 +117,32 @@ impl RunupStudy {
             sample_rate_hz: opts.sample_rate_hz,
         };
         let mut sim = Simulation::new(spec, model, chain)?;
+        // Without an unbalance a run-up shows nothing: a file with no [[unbalance]] runs with
+        // an ISO 21940-11 grade G 2.5 at its heaviest disk (the CG without disks), for the
+        // run-up's end speed, and says so.
+        let mut default_unbalance = None;
+        if spec.sim.unbalances.is_empty() {
+            let z = spec
+                .disks
+                .iter()
+                .max_by(|a, b| a.mass.total_cmp(&b.mass))
+                .map_or(model.mass_properties().cg_z, |d| d.z);
+            let mut with = spec.clone();
+            with.sim.unbalances.push(Unbalance {
+                z,
+                given: UnbalanceAmount::Grade {
+                    grade: 2.5,
+                    max_speed_hz: sim.runup.end_hz,
+                },
+                amount: 0.0,
+                angle_deg: 0.0,
+            });
+            sim.rotor = NonlinearRotor::new(&with, &sim.design.erom)?;
+            default_unbalance = Some(format!(
+                "no [[unbalance]] in the rotor file: ISO 21940-11 grade G 2.5 for {:.0} Hz at z = {z} m",
+                sim.runup.end_hz
+            ));
+        }
         let mut opt = sim.options(Scenario::Runup);
         let file_rate = opt.speed.rate_hz_per_s;
         opt.speed.rate_hz_per_s *= opts.rate_factor;
@@ -156,6 +187,7 @@ impl RunupStudy {
             duration_s: opt.duration_s,
             critical_speeds_hz: sim.design.critical_speeds_hz.clone(),
             sensors: sim.sensors.clone(),
+            default_unbalance,
             air_gap_m: spec
                 .ambs
                 .iter()
