@@ -4,7 +4,7 @@
 //! 10-12) and the data.
 
 use super::campbell::parse_range;
-use super::common::{rows, wrote, Output};
+use super::common::{rows, spinner, wrote, Output};
 mod acceptance;
 
 use acceptance::{acceptance_json, acceptance_table};
@@ -37,7 +37,9 @@ pub fn run(args: &Args) -> Result<()> {
 /// The design of a study over `speeds` (Hz): table or JSON, and with `--out` the figures and data.
 pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
     let spec = &study.spec;
+    let bar = spinner("control design");
     let d = study.design(speeds)?;
+    bar.finish_and_clear();
     let doc = study.design_summary(speeds)?;
     let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
     let mut t = format!("control design of {}\n", spec.name);

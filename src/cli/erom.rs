@@ -1,8 +1,9 @@
 //! `ambrotor erom ROTOR.toml`: the EROM's Table 1, constraint residuals, FE-vs-EROM frequencies.
 
-use super::common::{load, wrote, Output};
+use super::common::{study, wrote, Output};
 use ambrotor::erom::{Erom, RigidElement};
 use ambrotor::report::{format_table, write_csv_rows, Cell, Figure, Panel, Series, Style};
+use ambrotor::study::Study;
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -27,8 +28,14 @@ fn row(e: &RigidElement) -> Vec<Cell> {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let (spec, model) = load(&args.rotor)?;
-    let erom = Erom::identify(&spec, &model)?;
+    let s = study(&args.rotor)?;
+    let erom = Erom::identify(&s.spec, s.model())?;
+    show(&s, &erom, &args.output)
+}
+
+/// Table 1, residuals and the FE-vs-EROM frequencies of `erom`, identified on `study`.
+pub fn show(study: &Study, erom: &Erom, output: &Output) -> Result<()> {
+    let spec = &study.spec;
     let summary = erom.summary()?;
     let (fe, ef, ed) = (
         &summary.frequencies_hz.fe,
@@ -91,9 +98,8 @@ pub fn run(args: &Args) -> Result<()> {
     for w in &erom.warnings {
         table += &format!("warning: {w}\n");
     }
-    args.output
-        .print("erom", &serde_json::to_value(&summary)?, &table)?;
-    if let Some(dir) = args.output.dir()? {
+    output.print("erom", &serde_json::to_value(&summary)?, &table)?;
+    if let Some(dir) = output.dir()? {
         let mut written = Vec::new();
         let p = dir.join("erom_table1.csv");
         let csv_rows: Vec<Vec<Cell>> = erom

@@ -23,6 +23,7 @@ mod linalg_care;
 mod lqg;
 mod mesh_convergence;
 mod multibody;
+mod report_study;
 mod ross_import;
 mod sim;
 mod sim_digital;
