@@ -129,9 +129,11 @@ def tail(path, n=3):
         return ""
 
 
-def run_amb(binary, c, model, env, timeout):
+def run_amb(binary, c, model, env, timeout, references=True):
     """One ambrotor-bench process. Returns (json or None, wall_s, status, reason)."""
     cmd = [str(binary), c["kind"], "--model", str(model), "--repeat", "1"] + opt_list(c["opts"])
+    if not references:
+        cmd.append("--no-references")
     if not Path(binary).exists():
         return None, None, "not run", f"{rel(binary)} not built", cmd
     t0 = time.perf_counter()
@@ -248,15 +250,33 @@ def run_case(c, args, env, log_dir):
             except Exception as e:  # noqa: BLE001 - report, never crash
                 pr.update(status="failed", reason=str(e))
     amb = rec["amb"]
+    # Modal and Campbell: one process with the untimed references (accuracy), then the timed
+    # processes without them, so that the process wall is start-up, reading, warm-up, timed
+    # call and output only.
+    refs_apart = c["kind"] in ("modal", "campbell")
+    ref_json = None
+    if refs_apart:
+        out, _, status, reason, cmd = run_amb(args.amb_bin, c, model, env, args.timeout)
+        if status != "ok":
+            amb.update(status=status, reason=reason, cmd=cmd)
+        ref_json = out
     for i in range(n):
         if amb["status"] == "ok":
-            out, wall, status, reason, cmd = run_amb(args.amb_bin, c, model, env, args.timeout)
+            out, wall, status, reason, cmd = run_amb(args.amb_bin, c, model, env, args.timeout,
+                                                     references=not refs_apart)
             amb["cmd"] = cmd
             if status != "ok":
                 amb.update(status=status, reason=reason)
             else:
                 amb["times"] += out["times_s"]
                 amb["walls"].append(wall)
+                if ref_json is not None:
+                    # The timed run's frequencies, the reference run's accuracy figures.
+                    for k in ("dense_reference_max_rel_err", "dense_reference_speeds_hz",
+                              "exact_reduction_max_rel_err"):
+                        if k in ref_json.get("result", {}):
+                            out["result"][k] = ref_json["result"][k]
+                    out.setdefault("info", {})["reference_s"] = ref_json.get("info", {}).get("reference_s")
                 amb["json"] = out
         for prog, p in peers.items():
             pr = rec["peers"][prog]
@@ -399,7 +419,8 @@ within this one run: both sides ran alternately on the same machine, in the same
 Times are medians of in-process timings: each side times only the computation, after one
 untimed warm-up call (peers: also after their import; ROSS's import, 6-8 s, and its first call,
 numba JIT, 6-8 s, are excluded). "ambrotor process wall" is the harness's clock around one whole
-`ambrotor-bench` process (start-up, reading the model, warm-up call, timed call, output).
+`ambrotor-bench` process (start-up, reading the model, warm-up call, timed call, output; for
+modal and Campbell cases the untimed accuracy references run in a separate process).
 "peer/ambrotor" > 1 means ambrotor is faster. Accuracy columns: relative differences.
 
 {md_table(rs)}

@@ -10,7 +10,7 @@
 //! and the receptance from DOF `j` to DOF `k` is `H_kj(ω) = X_k` for `F = e_j` (m/N for
 //! translations). `D` is banded: 4 DOF per node `(x, y, φ, ψ)` and nearest-neighbour beam
 //! elements couple DOF `4i .. 4i+7`, so 7 sub- and 7 super-diagonals; disks and bearings only
-//! add to the diagonal 4×4 node blocks. The bandwidth is measured from the matrices, not assumed.
+//! add to the diagonal 4×4 node blocks. The bandwidth is measured from the nonzeros, not assumed.
 //!
 //! faer has no banded solver, so this module has its own: LU with partial pivoting in LAPACK's
 //! band storage (the algorithm of `zgbtf2`/`zgbtrs`), where row interchanges widen `U` to
@@ -22,8 +22,8 @@
 //! `D`) is reported as a singular dynamic stiffness at that frequency: an undamped resonance hit
 //! exactly, or `ω = 0` on a rotor with unsupported rigid-body motions.
 
-use super::model::FeModel;
-use faer::{c64, Mat};
+use super::model::{x_plane_index, FeModel};
+use faer::c64;
 use rayon::prelude::*;
 
 /// Direction of a nodal DOF, in the order of the global vector.
@@ -99,27 +99,10 @@ pub struct DynamicStiffness {
     b: Vec<f64>,
 }
 
-/// Lower and upper bandwidth of the nonzeros of the given matrices.
-fn bandwidth(mats: &[&Mat<f64>]) -> (usize, usize) {
-    let (mut kl, mut ku) = (0, 0);
-    for a in mats {
-        for j in 0..a.ncols() {
-            for i in 0..a.nrows() {
-                if a[(i, j)] != 0.0 {
-                    if i > j {
-                        kl = kl.max(i - j);
-                    } else {
-                        ku = ku.max(j - i);
-                    }
-                }
-            }
-        }
-    }
-    (kl, ku)
-}
-
 impl DynamicStiffness {
-    /// The dynamic stiffness of `model` spinning at `speed` (rad/s).
+    /// The dynamic stiffness of `model` spinning at `speed` (rad/s), assembled by band from the
+    /// plane matrices and the supports (no dense `n × n` matrix); the bandwidth is that of the
+    /// nonzeros.
     pub fn new(model: &FeModel, speed: f64) -> Result<Self, HarmonicError> {
         if !speed.is_finite() {
             return Err(HarmonicError::NonFinite {
@@ -127,30 +110,58 @@ impl DynamicStiffness {
                 value: speed,
             });
         }
-        let k = model.stiffness_matrix();
-        let m = model.mass_matrix();
-        let c = model.damping_matrix();
-        let g = model.gyroscopic_matrix();
-        let (kl, ku) = bandwidth(&[&k, &m, &c, &g]);
-        let n = k.nrows();
-        let rows = kl + ku + 1;
-        let band = |f: &dyn Fn(usize, usize) -> f64| {
-            let mut out = vec![0.0; rows * n];
-            for j in 0..n {
-                for i in j.saturating_sub(ku)..(j + kl + 1).min(n) {
-                    out[j * rows + ku + i - j] = f(i, j);
+        // (i, j, value) triplets of K, M, C and G, in the global layout of FeModel.
+        let mut trip: [Vec<(usize, usize, f64)>; 4] = Default::default();
+        for (t, p) in [(0, &model.kp), (1, &model.mp), (3, &model.gp)] {
+            for i in 0..p.n() {
+                for j in i.saturating_sub(p.kd())..(i + p.kd() + 1).min(p.n()) {
+                    let v = p.get(i, j);
+                    if v == 0.0 {
+                        continue;
+                    }
+                    let (gi, gj) = (x_plane_index(i), x_plane_index(j));
+                    if t == 3 {
+                        trip[t].push((gi, gj + 1, v));
+                        trip[t].push((gi + 1, gj, -v));
+                    } else {
+                        trip[t].push((gi, gj, v));
+                        trip[t].push((gi + 1, gj + 1, v));
+                    }
                 }
+            }
+        }
+        for b in &model.bearings {
+            let i = 4 * b.node;
+            for r in 0..2 {
+                for s in 0..2 {
+                    for (t, v) in [(0, b.bearing.k[r][s]), (2, b.bearing.c[r][s])] {
+                        if v != 0.0 {
+                            trip[t].push((i + r, i + s, v));
+                        }
+                    }
+                }
+            }
+        }
+        let (mut kl, mut ku) = (0, 0);
+        for &(i, j, _) in trip.iter().flatten() {
+            if i > j {
+                kl = kl.max(i - j);
+            } else {
+                ku = ku.max(j - i);
+            }
+        }
+        let n = model.n_dof();
+        let rows = kl + ku + 1;
+        let band = |t: usize| {
+            let mut out = vec![0.0; rows * n];
+            for &(i, j, v) in &trip[t] {
+                out[j * rows + ku + i - j] += v;
             }
             out
         };
-        Ok(Self {
-            n,
-            kl,
-            ku,
-            k: band(&|i, j| k[(i, j)]),
-            m: band(&|i, j| m[(i, j)]),
-            b: band(&|i, j| c[(i, j)] + speed * g[(i, j)]),
-        })
+        let (k, m, c, g) = (band(0), band(1), band(2), band(3));
+        let b = c.iter().zip(&g).map(|(c, g)| c + speed * g).collect();
+        Ok(Self { n, kl, ku, k, m, b })
     }
 
     /// Number of DOF.
@@ -161,6 +172,15 @@ impl DynamicStiffness {
     /// `(sub-diagonals, super-diagonals)` of `D`.
     pub fn bandwidth(&self) -> (usize, usize) {
         (self.kl, self.ku)
+    }
+
+    /// `(K_ij, M_ij, (C + Ω G)_ij)` (zero outside the band).
+    pub fn parts(&self, i: usize, j: usize) -> (f64, f64, f64) {
+        if i + self.ku < j || j + self.kl < i {
+            return (0.0, 0.0, 0.0);
+        }
+        let p = j * (self.kl + self.ku + 1) + self.ku + i - j;
+        (self.k[p], self.m[p], self.b[p])
     }
 
     /// `D(ω)_ij` (zero outside the band).
@@ -209,6 +229,58 @@ impl DynamicStiffness {
             lu.col_max[j] = big;
         }
         lu.factor().map_err(|()| HarmonicError::Singular { omega })
+    }
+
+    /// Factors the quadratic pencil `Q(λ) = K + λ (C + Ω G) + λ² M` at a complex `λ` into `lu`
+    /// (`Q(iω) = D(ω)`): what an eigenvalue refinement of the full model needs.
+    pub fn factor_pencil_into(&self, lambda: c64, lu: &mut BandLu) -> Result<(), HarmonicError> {
+        if !(lambda.re.is_finite() && lambda.im.is_finite()) {
+            return Err(HarmonicError::NonFinite {
+                what: "eigenvalue",
+                value: lambda.norm(),
+            });
+        }
+        let (n, kl, ku) = (self.n, self.kl, self.ku);
+        let rows = kl + ku + 1;
+        let ld = 2 * kl + ku + 1;
+        lu.n = n;
+        lu.kl = kl;
+        lu.ku = ku;
+        lu.ab.clear();
+        lu.ab.resize(ld * n, c64::new(0.0, 0.0));
+        lu.ipiv.clear();
+        lu.ipiv.resize(n, 0);
+        lu.col_max.clear();
+        lu.col_max.resize(n, 0.0);
+        let l2 = lambda * lambda;
+        for j in 0..n {
+            let src = j * rows;
+            let dst = j * ld + kl;
+            let mut big = 0.0f64;
+            for r in 0..rows {
+                let v = lambda * self.b[src + r] + l2 * self.m[src + r] + self.k[src + r];
+                big = big.max(cabs1(v));
+                lu.ab[dst + r] = v;
+            }
+            lu.col_max[j] = big;
+        }
+        lu.factor()
+            .map_err(|()| HarmonicError::Singular { omega: lambda.im })
+    }
+
+    /// `y = Q'(λ) x = (2 λ M + C + Ω G) x`.
+    pub fn pencil_derivative_mul(&self, lambda: c64, x: &[c64]) -> Vec<c64> {
+        let (n, kl, ku) = (self.n, self.kl, self.ku);
+        let rows = kl + ku + 1;
+        let two_l = lambda * 2.0;
+        let mut y = vec![c64::new(0.0, 0.0); n];
+        for (j, &xj) in x.iter().enumerate().take(n) {
+            for i in j.saturating_sub(ku)..(j + kl + 1).min(n) {
+                let p = j * rows + ku + i - j;
+                y[i] += (two_l * self.m[p] + self.b[p]) * xj;
+            }
+        }
+        y
     }
 
     /// Factors `D(ω)`.

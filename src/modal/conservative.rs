@@ -60,24 +60,7 @@ impl Conservative {
         match self {
             Self::Plane { s, gm } => {
                 let m = s.len();
-                let c = Mat::from_fn(2 * m, 2 * m, |i, j| match (i < m, j < m) {
-                    (true, true) => 0.0,
-                    (true, false) => {
-                        if i + m == j {
-                            s[i]
-                        } else {
-                            0.0
-                        }
-                    }
-                    (false, true) => {
-                        if j + m == i {
-                            s[j]
-                        } else {
-                            0.0
-                        }
-                    }
-                    (false, false) => speed * gm[(i - m, j - m)],
-                });
+                let c = plane_matrix(s, gm, speed);
                 let (w, u) = checked_symmetric_eigen(&c);
                 Ok((0..2 * m)
                     .map(|k| Root {
@@ -88,16 +71,7 @@ impl Conservative {
             }
             Self::Real { r, g } => {
                 let d = r.nrows();
-                // H = −i A, A = [[0, R], [−R, −Ω G]].
-                let h = Mat::from_fn(2 * d, 2 * d, |i, j| {
-                    let a = match (i < d, j < d) {
-                        (true, true) => 0.0,
-                        (true, false) => r[(i, j - d)],
-                        (false, true) => -r[(i - d, j)],
-                        (false, false) => -speed * g[(i - d, j - d)],
-                    };
-                    c64::new(0.0, -a)
-                });
+                let h = hermitian(r, g, speed);
                 let e = h
                     .self_adjoint_eigen(Side::Lower)
                     .map_err(|_| ModalError::NoConvergence)?;
@@ -118,4 +92,72 @@ impl Conservative {
             }
         }
     }
+
+    /// The roots' frequencies only (rad/s, no eigenvectors), ascending: in the plane form the
+    /// `2m` signed ones (`ω > 0` forward); in the real form the `2m` non-negative ones of the
+    /// `±ω` pairs (the whirl follows from a vector only).
+    pub fn frequencies(&self, speed: f64) -> Result<Vec<f64>, ModalError> {
+        match self {
+            // At rest the planes decouple: ±ω_r (plane form), the eigenvalues of R = K^{1/2}.
+            Self::Plane { s, .. } if speed == 0.0 => {
+                let mut w: Vec<f64> = s.iter().flat_map(|&v| [v, -v]).collect();
+                w.sort_by(f64::total_cmp);
+                Ok(w)
+            }
+            Self::Real { r, .. } if speed == 0.0 => {
+                let mut w = r
+                    .self_adjoint_eigenvalues(Side::Lower)
+                    .map_err(|_| ModalError::NoConvergence)?;
+                w.sort_by(f64::total_cmp);
+                Ok(w)
+            }
+            Self::Plane { s, gm } => plane_matrix(s, gm, speed)
+                .self_adjoint_eigenvalues(Side::Lower)
+                .map_err(|_| ModalError::NoConvergence),
+            Self::Real { r, g } => {
+                let mut w = hermitian(r, g, speed)
+                    .self_adjoint_eigenvalues(Side::Lower)
+                    .map_err(|_| ModalError::NoConvergence)?;
+                w.sort_by(f64::total_cmp);
+                Ok(w.split_off(w.len() / 2))
+            }
+        }
+    }
+}
+
+/// `C(Ω) = [[0, S], [S, Ω G_p]]` of the plane form.
+fn plane_matrix(s: &[f64], gm: &Mat<f64>, speed: f64) -> Mat<f64> {
+    let m = s.len();
+    Mat::from_fn(2 * m, 2 * m, |i, j| match (i < m, j < m) {
+        (true, true) => 0.0,
+        (true, false) => {
+            if i + m == j {
+                s[i]
+            } else {
+                0.0
+            }
+        }
+        (false, true) => {
+            if j + m == i {
+                s[j]
+            } else {
+                0.0
+            }
+        }
+        (false, false) => speed * gm[(i - m, j - m)],
+    })
+}
+
+/// `H = −i A`, `A = [[0, R], [−R, −Ω G]]`, of the real form.
+fn hermitian(r: &Mat<f64>, g: &Mat<f64>, speed: f64) -> Mat<c64> {
+    let d = r.nrows();
+    Mat::from_fn(2 * d, 2 * d, |i, j| {
+        let a = match (i < d, j < d) {
+            (true, true) => 0.0,
+            (true, false) => r[(i, j - d)],
+            (false, true) => -r[(i - d, j)],
+            (false, false) => -speed * g[(i - d, j - d)],
+        };
+        c64::new(0.0, -a)
+    })
 }

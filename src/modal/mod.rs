@@ -4,11 +4,14 @@
 mod basis;
 mod campbell;
 mod conservative;
+mod continuation;
 mod modes;
 mod partial;
+mod refine;
 mod solver;
 
 pub use basis::{ModalError, PlaneModes};
 pub use campbell::{Branch, Campbell, CriticalSpeed, ModalOptions};
-pub use modes::{Modes, RigidBodyMode};
+pub use modes::{Modes, RigidBodyKind, RigidBodyMode};
+pub use refine::Root;
 pub use solver::{Mode, ReducedRotor, SpeedModes, Whirl};

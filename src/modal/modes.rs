@@ -6,11 +6,34 @@ use super::campbell::ModalOptions;
 use super::solver::{Mode, ReducedRotor};
 use crate::fe::FeModel;
 
+/// What a zero-frequency rigid-body motion is (serialised and displayed as the words below).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum RigidBodyKind {
+    /// The free rotor's translation.
+    #[serde(rename = "translation")]
+    Translation,
+    /// The free rotor's tilt about its centre of gravity.
+    #[serde(rename = "tilt about the centre of gravity")]
+    Tilt,
+    /// A rigid-body motion of a partly supported rotor (pivoting about its support).
+    #[serde(rename = "rigid-body motion")]
+    Other,
+}
+
+impl std::fmt::Display for RigidBodyKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Translation => "translation",
+            Self::Tilt => "tilt about the centre of gravity",
+            Self::Other => "rigid-body motion",
+        })
+    }
+}
+
 /// A zero-frequency rigid-body motion (in each of the two planes).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct RigidBodyMode {
-    /// `"translation"`, `"tilt about the centre of gravity"`, or `"rigid-body motion"`.
-    pub kind: String,
+    pub kind: RigidBodyKind,
     /// kg for a translation, kg m² for a tilt.
     pub modal_mass: f64,
 }
@@ -42,17 +65,17 @@ impl Modes {
             0 => vec![],
             2 => vec![
                 RigidBodyMode {
-                    kind: "translation".into(),
+                    kind: RigidBodyKind::Translation,
                     modal_mass: mp.mass,
                 },
                 RigidBodyMode {
-                    kind: "tilt about the centre of gravity".into(),
+                    kind: RigidBodyKind::Tilt,
                     modal_mass: mp.diametral_inertia,
                 },
             ],
             n => (0..n)
                 .map(|_| RigidBodyMode {
-                    kind: "rigid-body motion".into(),
+                    kind: RigidBodyKind::Other,
                     modal_mass: f64::NAN,
                 })
                 .collect(),

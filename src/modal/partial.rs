@@ -83,7 +83,7 @@ fn start(n: usize, q: usize) -> Mat<f64> {
     start_seeded(n, q, 0)
 }
 
-fn start_seeded(n: usize, q: usize, seed: u64) -> Mat<f64> {
+pub(crate) fn start_seeded(n: usize, q: usize, seed: u64) -> Mat<f64> {
     let mut state: u64 = 0x9E37_79B9_7F4A_7C15 ^ seed.wrapping_mul(0xD1B5_4A32_D192_ED03);
     let rigid_like = if seed == 0 { 2 } else { 0 };
     Mat::from_fn(n, q, |i, j| match j {

@@ -79,6 +79,13 @@ pub struct SpeedModes {
     pub overdamped: usize,
 }
 
+/// A root from its eigenvalue alone: `λ` with `Im λ > 0`, and the whirl when known.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Guess {
+    pub lambda: c64,
+    pub whirl: Option<Whirl>,
+}
+
 /// The rotor reduced to `m` plane modes, ready to be solved at any speed.
 #[derive(Clone, Debug)]
 pub struct ReducedRotor {
@@ -98,6 +105,8 @@ pub struct ReducedRotor {
     translation_gram: Mat<f64>,
     /// The Hermitian form when the rotor is conservative (no damping, symmetric supports).
     conservative: Option<Conservative>,
+    /// Every plane mode is in the basis.
+    complete: bool,
 }
 
 /// The lowest non-zero basis frequency (1 rad/s if there is none).
@@ -212,6 +221,7 @@ impl ReducedRotor {
             scale = scale.iter().chain(scale.iter()).copied().collect();
         }
         Ok(Self {
+            complete: basis.len() == model.mp.n(),
             basis,
             isotropic,
             n_nodes: model.n_nodes(),
@@ -266,10 +276,25 @@ impl ReducedRotor {
         if let Some(cons) = &self.conservative {
             return self.solve_conservative(cons, speed, shapes);
         }
+        let a = self.companion(speed);
+        let (d, s) = (self.k.nrows(), &self.scale);
+        let eig = a.eigen().map_err(|_| ModalError::NoConvergence)?;
+        let (vals, vecs) = (eig.S(), eig.U());
+        Ok(self.classify(
+            speed,
+            shapes,
+            2 * d,
+            |e| vals[e],
+            |e| (0..d).map(|i| vecs[(i, e)] / s[i]).collect(),
+        ))
+    }
+
+    /// The first-order matrix at `speed`: with `z = (S η, η̇)`,
+    /// `ż = [[0, S], [−K S⁻¹, −(C + Ω G)]] z`.
+    fn companion(&self, speed: f64) -> Mat<c64> {
         let d = self.k.nrows();
         let s = &self.scale;
-        // z = (S η, η̇):  ż = [[0, S], [−K S⁻¹, −(C + Ω G)]] z
-        let a = Mat::from_fn(2 * d, 2 * d, |i, j| match (i < d, j < d) {
+        Mat::from_fn(2 * d, 2 * d, |i, j| match (i < d, j < d) {
             (true, true) => c64::new(0.0, 0.0),
             (true, false) => {
                 if i == j - d {
@@ -280,16 +305,55 @@ impl ReducedRotor {
             }
             (false, true) => -self.k[(i - d, j)] / s[j],
             (false, false) => -(self.c[(i - d, j - d)] + self.g[(i - d, j - d)] * speed),
-        });
-        let eig = a.eigen().map_err(|_| ModalError::NoConvergence)?;
-        let (vals, vecs) = (eig.S(), eig.U());
-        Ok(self.classify(
-            speed,
-            shapes,
-            2 * d,
-            |e| vals[e],
-            |e| (0..d).map(|i| vecs[(i, e)] / s[i]).collect(),
-        ))
+        })
+    }
+
+    /// The oscillating roots at `speed` (rad/s) from eigenvalues only (no eigenvectors), each
+    /// once with `Im λ > 0`, ascending, with the whirl where the eigenvalue alone gives it (the
+    /// sign of the frequency in the isotropic form); zero and overdamped roots left out.
+    pub(crate) fn root_guesses(&self, speed: f64) -> Result<Vec<Guess>, ModalError> {
+        if !speed.is_finite() {
+            return Err(ModalError::Invalid(format!(
+                "speed must be finite, got {speed}"
+            )));
+        }
+        let lams: Vec<c64> = match &self.conservative {
+            Some(cons) => cons
+                .frequencies(speed)?
+                .into_iter()
+                .map(|w| c64::new(0.0, w))
+                .collect(),
+            None => self
+                .companion(speed)
+                .eigenvalues()
+                .map_err(|_| ModalError::NoConvergence)?,
+        };
+        let zero_tol = self.zero_tolerance();
+        let mut out: Vec<Guess> = lams
+            .into_iter()
+            .filter(|l| l.norm() >= zero_tol && l.im.abs() > 1e-9 * l.norm())
+            .filter(|l| self.isotropic || l.im > 0.0)
+            .map(|l| Guess {
+                lambda: c64::new(l.re, l.im.abs()),
+                whirl: self.isotropic.then_some(if l.im > 0.0 {
+                    Whirl::Forward
+                } else {
+                    Whirl::Backward
+                }),
+            })
+            .collect();
+        out.sort_by(|a, b| a.lambda.im.total_cmp(&b.lambda.im));
+        Ok(out)
+    }
+
+    /// True when the basis holds every plane mode (the reduction is exact).
+    pub(crate) fn is_complete(&self) -> bool {
+        self.complete
+    }
+
+    /// True when the rotor is conservative (undamped, symmetric supports).
+    pub(crate) fn is_conservative(&self) -> bool {
+        self.conservative.is_some()
     }
 
     fn solve_conservative(

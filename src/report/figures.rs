@@ -3,7 +3,7 @@
 
 use super::{Figure, Panel, Series, Style, BLACK_INDEX};
 use crate::fe::FeModel;
-use crate::modal::{Campbell, Modes, Whirl};
+use crate::modal::{Campbell, Modes, RigidBodyKind, Whirl};
 use faer::c64;
 
 /// A complex shape turned real: rotated so that its largest translation is real and positive.
@@ -37,7 +37,7 @@ pub fn mode_shapes(model: &FeModel, modes: &Modes) -> Figure {
     let mp = model.mass_properties();
     let mut panel = Panel::new("z [m]", "translation (normalised)");
     for r in &modes.rigid_body {
-        let y: Vec<f64> = if r.kind == "translation" {
+        let y: Vec<f64> = if r.kind == RigidBodyKind::Translation {
             vec![1.0; z.len()]
         } else {
             let span = z

@@ -37,6 +37,9 @@ struct Common {
     /// Timed runs after one untimed warm-up.
     #[arg(long, default_value_t = 5)]
     repeat: usize,
+    /// Skip the untimed references (modal, campbell): the harness times whole processes so.
+    #[arg(long)]
+    no_references: bool,
 }
 
 #[derive(Subcommand)]
@@ -139,33 +142,40 @@ fn rotordynamics(common: &Common, sweep: rotordyn::Sweep, modal: bool) -> Result
     let (spec, resectioned) = model::load(&common.model)?;
     let n_dof = 4 * model::peer_nodes(&spec).len();
     let (freqs, times) = timed(common.repeat, || rotordyn::frequencies(&spec, &sweep))?;
-    let refs = rotordyn::references(&spec, &sweep, &freqs)?;
-    let basis = rotordyn::basis_size(&sweep);
+    let refs = if common.no_references {
+        None
+    } else {
+        Some(rotordyn::references(&spec, &sweep, &freqs)?)
+    };
+    let basis = rotordyn::estimate_basis(&sweep);
     let mut result = if modal {
         json!({"speed_hz": sweep.speeds_hz[0], "frequencies_hz": freqs[0]})
     } else {
         json!({"speeds_hz": sweep.speeds_hz, "frequencies_hz": freqs})
     };
-    result["dense_reference_max_rel_err"] = json!(refs.dense_max_rel_err);
-    result["dense_reference_speeds_hz"] = json!(refs.speeds_hz);
-    result["exact_reduction_max_rel_err"] = json!(refs.exact_reduction_max_rel_err);
+    if let Some(refs) = &refs {
+        result["dense_reference_max_rel_err"] = json!(refs.dense_max_rel_err);
+        result["dense_reference_speeds_hz"] = json!(refs.speeds_hz);
+        result["exact_reduction_max_rel_err"] = json!(refs.exact_reduction_max_rel_err);
+    }
     result["n_dof"] = json!(n_dof);
     result["basis_plane_modes"] = json!(basis);
     let method = format!(
-        "timed: FE assembly (FeModel::new), undamped plane modes (Cholesky of M_p + symmetric eigen, \
-         ReducedRotor::new), then per speed ReducedRotor::solve_without_shapes: eigen of the first-order modal \
-         matrix in a basis of {basis} plane modes (library default max(3K+10, 24)){}, {} speed(s) \
-         in parallel over rayon; K lowest above min per speed, no tracking (Campbell::compute tracks \
-         branches, which the rule excludes); references untimed: exact reduction (all plane modes) \
-         and dense eigenvalues of the full {}x{} first-order matrix{}",
+        "timed: FE assembly (FeModel::new), the {basis} lowest undamped plane modes \
+         (ReducedRotor::new: dense below 100 plane DOF, else shift-invert subspace iteration on the \
+         banded matrices), then ReducedRotor::roots_along: eigenvalues only of the reduced \
+         first-order matrix (real symmetric / Hermitian for undamped rotors) refined by Newton on the \
+         full banded FE matrices, and for undamped rotors followed from speed to speed (a few banded \
+         L D L^T a root, completeness checked by their inertia){}, {} speed(s), one thread; K lowest \
+         above min per speed; references untimed: exact reduction (all plane modes) and dense \
+         eigenvalues of the full {}x{} first-order matrix{}",
         if resectioned { "; shaft re-sectioned to the peers' mesh" } else { "" },
         sweep.speeds_hz.len(),
         2 * n_dof,
         2 * n_dof,
-        if refs.exact_reduction_max_rel_err.is_none() {
-            " (exact reduction skipped above 400 DOF)"
-        } else {
-            ""
+        match &refs {
+            Some(r) if r.exact_reduction_max_rel_err.is_none() => " (exact reduction skipped above 400 DOF)",
+            _ => "",
         }
     );
     Ok(Output {
@@ -173,7 +183,7 @@ fn rotordynamics(common: &Common, sweep: rotordyn::Sweep, modal: bool) -> Result
         result,
         method,
         excluded: "first call, reading the rotor file",
-        info: json!({"reference_s": refs.seconds}),
+        info: json!({"reference_s": refs.as_ref().map(|r| r.seconds)}),
     })
 }
 

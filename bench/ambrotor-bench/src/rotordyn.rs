@@ -13,7 +13,7 @@
 
 use ambrotor::fe::FeModel;
 use ambrotor::input::RotorSpec;
-use ambrotor::modal::{ModalOptions, ReducedRotor};
+use ambrotor::modal::ReducedRotor;
 use anyhow::{anyhow, bail, Context, Result};
 use faer::{Mat, Side};
 use rayon::prelude::*;
@@ -40,13 +40,11 @@ fn pick(mut f: Vec<f64>, k: usize, min: f64, speed_hz: f64) -> Result<Vec<f64>> 
     Ok(f)
 }
 
-/// Plane modes in the basis of the timed solve.
-pub fn basis_size(sweep: &Sweep) -> usize {
-    ModalOptions {
-        count: sweep.modes,
-        basis: None,
-    }
-    .basis_size()
+/// Plane modes in the basis whose eigenvalues start the refinement: `max(K + 8, 16)` (the
+/// refinement on the full model makes the roots exact, so the basis only has to hold the wanted
+/// roots' estimates).
+pub fn estimate_basis(sweep: &Sweep) -> usize {
+    (sweep.modes + 8).max(16)
 }
 
 fn solve_reduced(reduced: &ReducedRotor, sweep: &Sweep, speeds: &[f64]) -> Result<Vec<Vec<f64>>> {
@@ -62,11 +60,21 @@ fn solve_reduced(reduced: &ReducedRotor, sweep: &Sweep, speeds: &[f64]) -> Resul
         .collect()
 }
 
-/// The timed computation: frequencies per speed, `[S][K]`.
+/// The timed computation: frequencies per speed, `[S][K]`: the reduced rotor's eigenvalues
+/// refined on the full model, followed along the speeds (`ReducedRotor::roots_along`).
 pub fn frequencies(spec: &RotorSpec, sweep: &Sweep) -> Result<Vec<Vec<f64>>> {
     let model = FeModel::new(spec);
-    let reduced = ReducedRotor::new(&model, Some(basis_size(sweep)))?;
-    solve_reduced(&reduced, sweep, &sweep.speeds_hz)
+    let reduced = ReducedRotor::new(&model, Some(estimate_basis(sweep)))?;
+    let speeds: Vec<f64> = sweep.speeds_hz.iter().map(|s| 2.0 * PI * s).collect();
+    let roots = reduced.roots_along(&model, &speeds, sweep.modes, sweep.min_freq_hz)?;
+    roots
+        .into_iter()
+        .zip(&sweep.speeds_hz)
+        .map(|(r, &s)| {
+            let f = r.iter().map(|r| r.frequency_hz).collect();
+            pick(f, sweep.modes, sweep.min_freq_hz, s)
+        })
+        .collect()
 }
 
 /// Indices of `n` speeds: first, last and evenly between (the ROSS peer's rule).
