@@ -192,7 +192,9 @@ impl DynamicStiffness {
         c64::new(self.k[p] - omega * omega * self.m[p], omega * self.b[p])
     }
 
-    /// Factors `D(ω)` into `lu` (reusing its storage).
+    /// Factors `D(ω)` into `lu` (reusing its storage): `Q(iω)` of
+    /// [`DynamicStiffness::factor_pencil_into`], whose entries at `λ = iω` are exactly
+    /// `K − ω² M + i ω (C + Ω G)`.
     pub fn factor_into(&self, omega: f64, lu: &mut BandLu) -> Result<(), HarmonicError> {
         if !omega.is_finite() {
             return Err(HarmonicError::NonFinite {
@@ -200,35 +202,7 @@ impl DynamicStiffness {
                 value: omega,
             });
         }
-        let (n, kl, ku) = (self.n, self.kl, self.ku);
-        let rows = kl + ku + 1;
-        let ld = 2 * kl + ku + 1;
-        lu.n = n;
-        lu.kl = kl;
-        lu.ku = ku;
-        lu.ab.clear();
-        lu.ab.resize(ld * n, c64::new(0.0, 0.0));
-        lu.ipiv.clear();
-        lu.ipiv.resize(n, 0);
-        lu.col_max.clear();
-        lu.col_max.resize(n, 0.0);
-        let w2 = omega * omega;
-        for j in 0..n {
-            let src = j * rows;
-            // The first `kl` rows of a column in `ab` are fill-in space for U.
-            let dst = j * ld + kl;
-            let mut big = 0.0f64;
-            for r in 0..rows {
-                let v = c64::new(
-                    self.k[src + r] - w2 * self.m[src + r],
-                    omega * self.b[src + r],
-                );
-                big = big.max(cabs1(v));
-                lu.ab[dst + r] = v;
-            }
-            lu.col_max[j] = big;
-        }
-        lu.factor().map_err(|()| HarmonicError::Singular { omega })
+        self.factor_pencil_into(c64::new(0.0, omega), lu)
     }
 
     /// Factors the quadratic pencil `Q(λ) = K + λ (C + Ω G) + λ² M` at a complex `λ` into `lu`

@@ -42,7 +42,10 @@ impl ReducedRotor {
         count: usize,
         min_frequency_hz: f64,
     ) -> Result<Vec<Vec<Root>>, ModalError> {
-        if speeds_rad_s.windows(2).any(|w| !(w[1] > w[0])) {
+        if speeds_rad_s
+            .windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
             return Err(ModalError::Invalid("speeds must increase".into()));
         }
         if !self.is_conservative() {
@@ -163,7 +166,11 @@ fn follow(
     wanted.sort_by(f64::total_cmp);
     let top = wanted.get(count.max(1) - 1)? * (1.0 + 1e-7);
     let bottom = (2.0 * PI * min_frequency_hz * (1.0 - 1e-7)).max(1e-9 * top);
-    let directions: &[f64] = if p.is_real_form() { &[1.0] } else { &[1.0, -1.0] };
+    let directions: &[f64] = if p.is_real_form() {
+        &[1.0]
+    } else {
+        &[1.0, -1.0]
+    };
     for &d in directions {
         let counted = p.count_below(d * top)? as i64 - p.count_below(d * bottom)? as i64;
         let found = next

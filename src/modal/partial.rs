@@ -34,8 +34,13 @@ const VTOL: f64 = 1e-10;
 const MAX_STEPS: usize = 300;
 /// Past this many steps converged values suffice (vectors of a cluster rotate within it).
 const VECTOR_STEPS: usize = 150;
-/// The value tolerance past `VECTOR_STEPS`.
+/// The value tolerance past `VECTOR_STEPS`, or once the values stagnate.
 const LOOSE_TOL: f64 = 1e-9;
+/// The values stagnate (round-off, not convergence, sets their change: fine meshes) when their
+/// largest relative change has not fallen below this fraction of the previous one for
+/// `STAGNANT_STEPS` steps in a row; a converging subspace shrinks it by `λ_count/λ_{q+1}` a step.
+const STAGNANT_RATIO: f64 = 0.7;
+const STAGNANT_STEPS: usize = 3;
 
 /// The `count` lowest eigenpairs of the scaled pencil.
 pub(crate) fn lowest(p: &ScaledPencil, count: usize) -> Result<PlaneModes, ModalError> {
@@ -120,6 +125,7 @@ fn iterate(p: &ScaledPencil, count: usize, q: usize) -> Result<(Vec<f64>, Mat<f6
     // The rigid-body modes (λ = 0, a degenerate cluster) are exact to round-off as soon as the
     // subspace holds them; convergence is judged on the elastic ones.
     let rigid = p.rigid.min(count);
+    let (mut last_change, mut stagnant) = (f64::INFINITY, 0usize);
     for step in 0..MAX_STEPS {
         let mut b = p.m.mul(&x);
         let mut y = b.clone();
@@ -175,10 +181,21 @@ fn iterate(p: &ScaledPencil, count: usize, q: usize) -> Result<(Vec<f64>, Mat<f6
         };
         // Past VECTOR_STEPS: values settled to round-off (which on very fine meshes jitters above
         // TOL) are accepted.
-        let loose = lam.len() == q
-            && prev.len() == q
-            && (rigid..count).all(|i| (lam[i] - prev[i]).abs() <= LOOSE_TOL * scale(i));
-        if vectors || (loose && step >= VECTOR_STEPS) {
+        let change = if lam.len() == q && prev.len() == q {
+            (rigid..count)
+                .map(|i| (lam[i] - prev[i]).abs() / scale(i))
+                .fold(0.0, f64::max)
+        } else {
+            f64::INFINITY
+        };
+        stagnant = if change > STAGNANT_RATIO * last_change {
+            stagnant + 1
+        } else {
+            0
+        };
+        last_change = change;
+        let loose = change <= LOOSE_TOL;
+        if vectors || (loose && (step >= VECTOR_STEPS || stagnant >= STAGNANT_STEPS)) {
             return Ok((lam, x));
         }
         prev = lam;

@@ -50,8 +50,8 @@ pub struct Root {
 }
 
 /// Relative Newton step at which a root counts as converged: the method converges
-/// quadratically, so the error after a step of `δ` is of order `δ²` (1e-18 here), below round-off.
-const TOL: f64 = 1e-9;
+/// quadratically, so the error after a step of `δ` is of order `δ²`, far below round-off.
+const TOL: f64 = 1e-11;
 /// Accepted at the step limit when the last step is below this.
 const LOOSE_TOL: f64 = 1e-10;
 const MAX_STEPS: usize = 12;
@@ -73,7 +73,7 @@ trait Pencil {
     type T: Copy;
     type Factor;
     fn factor(&self, l: Self::T) -> Result<Self::Factor, Breakdown>;
-    fn solve(&self, f: &Self::Factor, x: &mut Vec<Self::T>);
+    fn solve(&self, f: &Self::Factor, x: &mut [Self::T]);
     fn derivative_mul(&self, l: Self::T, x: &[Self::T]) -> Vec<Self::T>;
     fn dot(a: &[Self::T], b: &[Self::T]) -> Self::T;
     fn norm(a: &[Self::T]) -> f64;
@@ -206,7 +206,7 @@ impl Pencil for SymPencil {
             Ok(f)
         }
     }
-    fn solve(&self, f: &BandLdlt, x: &mut Vec<f64>) {
+    fn solve(&self, f: &BandLdlt, x: &mut [f64]) {
         let mut m = Mat::from_fn(x.len(), 1, |i, _| x[i]);
         f.solve_in_place(&mut m);
         for (i, v) in x.iter_mut().enumerate() {
@@ -260,7 +260,7 @@ impl Pencil for FullPencil {
             Err(_) => Err(Breakdown::Unreliable),
         }
     }
-    fn solve(&self, f: &BandLu, x: &mut Vec<c64>) {
+    fn solve(&self, f: &BandLu, x: &mut [c64]) {
         f.solve_in_place(x);
     }
     fn derivative_mul(&self, l: c64, x: &[c64]) -> Vec<c64> {
@@ -383,8 +383,8 @@ pub(crate) struct Refiner {
 
 impl Refiner {
     pub fn new(reduced: &ReducedRotor, model: &FeModel, speed: f64) -> Result<Self, ModalError> {
-        let full = DynamicStiffness::new(model, speed)
-            .map_err(|e| ModalError::Invalid(e.to_string()))?;
+        let full =
+            DynamicStiffness::new(model, speed).map_err(|e| ModalError::Invalid(e.to_string()))?;
         let sym = match (reduced.is_conservative(), reduced.is_isotropic()) {
             (false, _) => None,
             (true, true) => Some(SymPencil::plane(model, speed)),

@@ -20,6 +20,7 @@ mod input_controller;
 mod input_errors;
 mod linalg_care;
 mod mesh_convergence;
+mod modal_roots;
 mod multibody;
 mod ross_import;
 mod sim;

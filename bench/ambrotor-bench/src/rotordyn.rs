@@ -1,13 +1,15 @@
 //! The modal and Campbell cases, and their untimed references.
 //!
-//! Timed: `FeModel::new` (assembly), `ReducedRotor::new` (the undamped plane modes, the basis) and
-//! `ReducedRotor::solve_without_shapes` at each speed, which solves `(λ² M + λ (C + Ω G) + K) q = 0` in the basis
-//! of the `max(3K + 10, 24)` lowest plane modes (the library's default `ModalOptions` basis).
-//! Frequencies follow bench/README.md: `Im λ / 2π` of the roots with `Im λ > 0` (the library
-//! reports each root once, with its frequency `|Im λ| / 2π`), those under `--min-freq-hz`
-//! dropped, sorted, the K lowest; per speed, no tracking.
+//! Timed: `FeModel::new` (assembly), `ReducedRotor::new` (the `max(K + 8, 16)` lowest undamped
+//! plane modes, the basis) and `ReducedRotor::roots_along` over the speeds: the eigenvalues of
+//! `(λ² M + λ (C + Ω G) + K) q = 0` in that basis refined by Newton's method on the full banded
+//! model (so the roots are those of the full model, not of the basis), and for undamped rotors
+//! followed from speed to speed with an inertia (Sturm) check. Frequencies follow
+//! bench/README.md: `Im λ / 2π` of the roots with `Im λ > 0`, those under `--min-freq-hz`
+//! dropped, sorted, the K lowest; no tracking in the result.
 //!
-//! References (untimed): the same solve with every plane mode in the basis (an exact reduction),
+//! References (untimed; skipped with `--no-references`): the same solve with every plane mode in
+//! the basis (an exact reduction, `solve_without_shapes`),
 //! and an independent dense one, the eigenvalues of the full first-order matrix
 //! `[[0, I], [−M⁻¹K, −M⁻¹(C + Ω G)]]` of the assembled `4 n_nodes` DOF (faer `eigenvalues`).
 
