@@ -249,9 +249,10 @@ impl DynamicStiffness {
         let two_l = lambda * 2.0;
         let mut y = vec![c64::new(0.0, 0.0); n];
         for (j, &xj) in x.iter().enumerate().take(n) {
-            for i in j.saturating_sub(ku)..(j + kl + 1).min(n) {
+            let (lo, hi) = (j.saturating_sub(ku), (j + kl + 1).min(n));
+            for (i, yi) in y.iter_mut().enumerate().take(hi).skip(lo) {
                 let p = j * rows + ku + i - j;
-                y[i] += (two_l * self.m[p] + self.b[p]) * xj;
+                *yi += (two_l * self.m[p] + self.b[p]) * xj;
             }
         }
         y

@@ -128,10 +128,9 @@ fn grid_crossings(m: &FeModel, speeds_hz: &[f64]) -> Vec<f64> {
         .map(|s| lowest(&reduced, 2.0 * PI * s, 10))
         .collect();
     let mut out = Vec::new();
-    for k in 0..10 {
-        for i in 0..speeds_hz.len() - 1 {
-            let g0 = roots[i][k] - speeds_hz[i];
-            let g1 = roots[i + 1][k] - speeds_hz[i + 1];
+    for (i, pair) in roots.windows(2).enumerate() {
+        for (&f0, &f1) in pair[0].iter().zip(&pair[1]) {
+            let (g0, g1) = (f0 - speeds_hz[i], f1 - speeds_hz[i + 1]);
             if (g0 > 0.0) != (g1 > 0.0) {
                 let t = g0 / (g0 - g1);
                 out.push(speeds_hz[i] + t * (speeds_hz[i + 1] - speeds_hz[i]));
