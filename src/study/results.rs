@@ -76,7 +76,7 @@ impl ModeShapes {
         let mp = model.mass_properties();
         let mut lines = Vec::new();
         for r in &modes.rigid_body {
-            let y: Vec<f64> = if r.kind == "translation" {
+            let y: Vec<f64> = if r.kind == crate::modal::RigidBodyKind::Translation {
                 vec![1.0; z.len()]
             } else {
                 let span = z

@@ -22,6 +22,7 @@ mod input_errors;
 mod linalg_care;
 mod lqg;
 mod mesh_convergence;
+mod modal_roots;
 mod multibody;
 mod report_study;
 mod ross_import;
