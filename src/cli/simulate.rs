@@ -45,6 +45,10 @@ pub struct Args {
     /// Duration, s (default: 0.5 levitation, 2 unbalance, the ramp for a run-up).
     #[arg(long)]
     pub duration: Option<f64>,
+    /// Inner RK4 steps per controller sample, near the backup bearings too (default: from the
+    /// fastest motion retained, `ω h ≤ 0.4`).
+    #[arg(long)]
+    pub substeps: Option<usize>,
     /// Keep every N-th controller sample in the CSV histories (the plots use every sample).
     #[arg(long, default_value_t = 10)]
     pub decimate: usize,
@@ -81,6 +85,12 @@ pub fn run(args: &Args) -> Result<()> {
         opt.duration_s = d;
     }
     opt.record_every = 1;
+    if let Some(n) = args.substeps {
+        if n == 0 {
+            bail!("--substeps must be at least 1");
+        }
+        opt.substeps = Some(n);
+    }
     let mut doc = serde_json::Map::new();
     let mut runs = Vec::new();
     for kind in kinds(args.controller) {

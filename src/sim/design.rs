@@ -15,7 +15,7 @@
 //! force noise 1 N, sensor noise 1 µm, as in `closedloop::design`).
 
 use crate::closedloop::{
-    axes, design, design_lq, elastic_weights, kalman_gain, Augmented, Axis, DesignError,
+    axes, design_lq, elastic_weights, kalman_gain, Augmented, Axis, DesignError, Designer,
 };
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::{Erom, LinearErom};
@@ -70,13 +70,20 @@ impl ControlDesign {
         end_hz: Option<f64>,
         step_hz: f64,
     ) -> Result<Self, DesignError> {
-        let erom = Erom::identify(spec, model)?;
+        // The stages of `closedloop::design` the controller needs (filter and PIDs, critical
+        // speeds, LQ weight), without its analyses (Campbell diagrams, responses, sensitivity):
+        // the same functions on the same inputs, so the same numbers, at a fraction of the cost.
+        let erom = Erom::identify_checked(spec, model)?;
         let f_max = erom.modes.iter().map(|m| m.omega_rad_s).fold(0.0, f64::max) / (2.0 * PI);
         let top = top_hz.unwrap_or(1.05 * f_max).max(1.0);
         let speeds_hz: Vec<f64> = (0..=20).map(|i| top * i as f64 / 20.0).collect();
-        let d = design(spec, model, &speeds_hz)?;
+        let designer = Designer::new(spec, &erom, &spec.controller.design)?;
+        let crit = designer.critical_speeds_hz(model, &speeds_hz)?;
+        let weight = designer.choose_weight(&crit)?.weight;
+        let critical_speeds_hz = crit.speeds_hz.clone();
+        let (filter, pids) = (designer.filter.clone(), designer.pids.clone());
         let end = end_hz.unwrap_or_else(|| {
-            d.critical_speeds_hz
+            critical_speeds_hz
                 .iter()
                 .copied()
                 .fold(None, |m: Option<f64>, c| Some(m.map_or(c, |m| m.max(c))))
@@ -92,7 +99,7 @@ impl ControlDesign {
             .collect();
         let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
         let axes = axes(&plant0, spec)?;
-        let aug0 = Augmented::new(&plant0, &axes, &d.filter, &d.pids)?;
+        let aug0 = Augmented::new(&plant0, &axes, &filter, &pids)?;
         // The controller states come first, the plant's last (checked: the discrete controller
         // and the gain table rely on that order).
         let off = aug0.a.nrows() - aug0.plant_states.len();
@@ -107,9 +114,9 @@ impl ControlDesign {
         let mut schedule = Vec::with_capacity(grid_hz.len());
         for &s in &grid_hz {
             let plant = rotor_plant(&lin, spec, 2.0 * PI * s, PlantKind::Amb)?;
-            let aug = Augmented::new(&plant, &axes, &d.filter, &d.pids)?;
+            let aug = Augmented::new(&plant, &axes, &filter, &pids)?;
             let w = elastic_weights(&aug, &modal)?;
-            let k = design_lq(&aug, &w, d.lq.weight, spec.controller.lq.input_weight)?.k;
+            let k = design_lq(&aug, &w, weight, spec.controller.lq.input_weight)?.k;
             let (l, _) = kalman_gain(&aug, 1.0, 1e-6)?;
             let np = aug.plant_states.len();
             schedule.push(ScheduledPoint {
@@ -123,14 +130,14 @@ impl ControlDesign {
         }
         Ok(Self {
             axes,
-            filter: d.filter,
-            pids: d.pids,
+            filter,
+            pids,
             a_c,
             b_c,
             c_c,
             schedule,
-            lq_weight: d.lq.weight,
-            critical_speeds_hz: d.critical_speeds_hz,
+            lq_weight: weight,
+            critical_speeds_hz,
             end_hz: end,
             erom,
         })

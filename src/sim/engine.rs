@@ -4,12 +4,21 @@
 //! nonlinear rotor and the chain's lags are integrated over `T` by RK4 steps of `h ≤ T / n`
 //! (the sample is split where a delayed command switches).
 //!
-//! Inner step: `h ≤ 1 / (20 f_fast)`, twenty steps per period of the fastest motion retained:
-//! the highest free-rotor frequency of the linear EROM at the top speed and, for the samples
-//! that start with a backup station beyond half its clearance, the contact frequency
-//! `√(k / m_eff)` of each backup bearing (`m_eff` from [`NonlinearRotor::inverse_mass_at`]). At `ωh = 2π/20` RK4's amplification factor of an
-//! undamped oscillator is `1 − (ωh)⁶/144`, its phase error `(ωh)⁵/120` per step: per period
-//! `1.3·10⁻⁴` in amplitude and `5·10⁻⁴` rad in phase at the fastest motion, less below it.
+//! Inner step: `h = T / n`, the fewest steps with `ω_fast h ≤ 0.4` ([`MAX_OMEGA_H`]), `ω_fast`
+//! the fastest motion retained: the highest free-rotor frequency of the linear EROM at the top
+//! speed, the bandwidths of the chain's amplifier and sensor lags (first-order, `λ = 2π f_c`)
+//! and, for the samples that start with a backup station beyond half its clearance, the contact
+//! frequency `√(k / m_eff)` of each backup bearing (`m_eff` from
+//! [`NonlinearRotor::inverse_mass_at`]). RK4 is stable to `|λh| ≈ 2.8` on both axes; the bound
+//! is set by accuracy. For an undamped oscillator RK4's amplification factor per step is
+//! `1 − (ωh)⁶/144` and its phase error `(ωh)⁵/120`: a numerical damping ratio `(ωh)⁵/144`
+//! ≤ 7·10⁻⁵ and a relative frequency error `(ωh)⁴/120` ≤ 2·10⁻⁴ at `ωh = 0.4`, far below the
+//! modal damping and the closed loop's; for a first-order lag the relative error of the decay
+//! per step is `(λh)⁵/120` ≤ 9·10⁻⁵. The unbalance forcing (≤ the top speed) and the modes
+//! near the critical speeds have `ωh` smaller still (their errors fall as `(ωh)⁴`). On the
+//! example at 10 kHz, `ω_fast h = 2π·589 Hz·10⁻⁴ s = 0.37`: one step per sample (three near a
+//! backup bearing, 1289 Hz); 1, 2 and 4 steps give the run-up's largest displacement and peak
+//! amplitudes to 10⁻⁴ relative (BENCHMARKS.md, "Time simulation").
 //! Nothing is allocated per sample: the multibody right-hand side, the controller step and the
 //! recording write into buffers made before the loop (the histories are reserved in full).
 
@@ -155,9 +164,13 @@ pub struct RunResult {
     pub diverged_at_s: Option<f64>,
 }
 
-/// The inner step count for a sample time `t`: `h ≤ 1/(20 f_fast)`.
+/// The largest `ω h` of the fastest retained motion (module doc).
+pub const MAX_OMEGA_H: f64 = 0.4;
+
+/// The inner step count for a sample time `t`: the fewest `n` with `2π f_fast t / n ≤ 0.4`.
 pub fn substeps(t: f64, fastest_hz: f64) -> usize {
-    ((20.0 * fastest_hz * t).ceil() as usize).max(1)
+    let z = 2.0 * PI * fastest_hz * t / MAX_OMEGA_H;
+    ((z * (1.0 - 1e-12)).ceil() as usize).max(1)
 }
 
 /// The command delay of each axis as whole samples `d` and a fraction `f` (s, `0 ≤ f < T`):
@@ -188,10 +201,19 @@ pub fn run(
         )));
     }
     let steps = (opt.duration_s / t_s).round() as usize;
-    let n_free = opt.substeps.unwrap_or_else(|| substeps(t_s, fastest_hz.0));
+    // The chain's first-order lags are integrated with the rotor: their bandwidths count.
+    let lags_hz = (0..rotor.n_axes())
+        .flat_map(|k| {
+            let a = ctrl.chain.axis(k);
+            [a.amplifier_bandwidth_hz, a.sensor_bandwidth_hz]
+        })
+        .flatten()
+        .fold(0.0, f64::max);
+    let free_hz = fastest_hz.0.max(lags_hz);
+    let n_free = opt.substeps.unwrap_or_else(|| substeps(t_s, free_hz));
     let n_contact = opt
         .substeps
-        .unwrap_or_else(|| substeps(t_s, fastest_hz.0.max(fastest_hz.1)));
+        .unwrap_or_else(|| substeps(t_s, free_hz.max(fastest_hz.1)));
     let h = t_s / n_free as f64;
     ctrl.reset();
     let mut x = rotor.initial_state(2.0 * PI * opt.speed.start_hz, opt.offset.0, opt.offset.1)?;
