@@ -9,25 +9,28 @@ Usage: /tmp/py-ross-venv/bin/python bench/sim_peers.py [--ambrotor PATH] [--spee
 
 Common case: examples/seed_rotor.toml with the unbalance of bench/sim_peers_unbalance.toml
 (1e-5 kg m at each AMB station, B2 at 0°, B6 at 90°: the linear plant of `ambrotor statespace
---amb` has force inputs there), PID controller, sample and step 1e-4 s.
+--amb` has force inputs there), sample and step 1e-4 s, speed 30 Hz. The controller is PID + LQ
+(the PID alone is not stable in the 10 kHz sampled loop: `sim::stability`, and the run-up).
 
-- ambrotor: `ambrotor simulate ROTOR unbalance --speed S --controller pid --duration D`,
+- ambrotor: `ambrotor simulate ROTOR unbalance --speed S --controller lq --duration D`,
   histories at every sample; its in-process run time (the design excluded).
-- scipy: the plant of `ambrotor statespace --amb --speed S --json` (continuous, 16 states)
-  with the unbalance as an exosystem (w = (cos Ωt, sin Ωt), ẇ = Ω [[0,-1],[1,0]] w), ZOH-
-  discretised at T (exact for the held current and for the sinusoid), closed with the exported
-  discrete PID (`ambrotor export-controller`: x_c+ = Φ_c x_c + Γ_c e, i = C_c x_c + D_c e,
-  e = -y): one discrete LTI, `scipy.signal.dlsim` from the initial exostate.
+- scipy (`dlsim`): the plant of `ambrotor statespace --amb --analytic --speed S --json`
+  (continuous, 16 states) with the unbalance as an exosystem (w = (cos Ωt, sin Ωt),
+  ẇ = Ω [[0,-1],[1,0]] w), ZOH-discretised at T (exact for the held current and the sinusoid),
+  closed with the exported discrete controller (`ambrotor export-controller`, lq:
+  x_c+ = Φ_c x_c + Γ_c e, i = C_c x_c + D_c e, e = -(y + K_c x_c + K_p x_p), K interpolated in
+  the speed table at S as the controller does): one discrete LTI from the initial exostate.
 - ROSS: the same geometry (bench/peers common.load_rotor: shaft sections, disks, the mesh rule)
-  with a linear bearing at each AMB node whose complex stiffness is the PID's at the unbalance
-  frequency, k + jΩc = k_i C(e^{jΩT}) · ZOH(jΩ) − k_s (k_i, k_s of the AMB from its circuit, C the
-  discrete PID of the axis); the sensors (B1, B7) are not at the AMBs (B2, B6), a bearing acts
-  on its own node: this non-collocation is the approximation. ROSS integrates its full FE
-  model (48 nodes × 6 DOF); `run_time_response(speed, F, t)`, same t.
+  with a linear bearing at each AMB node equal to the discrete PID's equivalent at the unbalance
+  frequency, k + jΩc = k_i C(e^{jΩT}) ZOH(jΩ) - k_s (an LQ state feedback has no local bearing
+  equivalent: the -F/x it gives at B6 is a negative stiffness, on which ROSS diverges); sensors
+  between nodes by linear interpolation. `run_time_response(speed, F, t)`, same t. Its
+  like-for-like peer: scipy `lsim` of ambrotor's linear EROM plant on the same bearings.
 
 Accuracy: the steady amplitude (largest radial displacement over the last 20 % of the run) at
-each sensor, each peer against the others; and ambrotor's history against scipy's, sample by
-sample (their relative difference: the nonlinearity plus the RK4 error).
+each sensor: ambrotor against scipy dlsim (same loop: the nonlinearity plus the RK4 error), ROSS
+against scipy lsim on the same bearings (full FE against the 2-mode EROM); and ambrotor's history
+against scipy's, sample by sample, over the last 20 %.
 """
 import argparse
 import json

@@ -17,8 +17,8 @@
 //! per step is `(λh)⁵/120` ≤ 9·10⁻⁵. The unbalance forcing (≤ the top speed) and the modes
 //! near the critical speeds have `ωh` smaller still (their errors fall as `(ωh)⁴`). On the
 //! example at 10 kHz, `ω_fast h = 2π·589 Hz·10⁻⁴ s = 0.37`: one step per sample (three near a
-//! backup bearing, 1289 Hz); 1, 2 and 4 steps give the run-up's largest displacement and peak
-//! amplitudes to 10⁻⁴ relative (BENCHMARKS.md, "Time simulation").
+//! backup bearing, 1289 Hz); 1, 2 and 4 steps give the LQG run-up's largest displacement and
+//! peak amplitudes to 5·10⁻⁵ relative (BENCHMARKS.md, "Time simulation").
 //! Nothing is allocated per sample: the multibody right-hand side, the controller step and the
 //! recording write into buffers made before the loop (the histories are reserved in full).
 
