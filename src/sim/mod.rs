@@ -20,7 +20,9 @@ pub mod stability;
 pub use chain::{AxisChain, SignalChain, DEFAULT_SAMPLE_RATE_HZ};
 pub use controller::{ControllerKind, DigitalController, Discretisation};
 pub use design::{ControlDesign, ScheduledPoint};
-pub use engine::{run, History, RunOptions, RunResult, SpeedProfile, Touchdown};
+pub use engine::{
+    run, substeps, History, RunOptions, RunResult, SpeedProfile, Touchdown, MAX_OMEGA_H,
+};
 pub use rotor::NonlinearRotor;
 pub use scenario::{Levitation, Peak, Scenario, Simulation, Summary};
 

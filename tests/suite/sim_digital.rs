@@ -209,3 +209,57 @@ fn chain_keys_reach_the_simulation_and_the_runup_json_has_its_keys() {
     assert_eq!(r["max_displacement_m"].as_array().map(Vec::len), Some(2));
     assert_eq!(r["max_current_a"].as_array().map(Vec::len), Some(2));
 }
+
+/// The inner step rule `ω_fast h ≤ 0.4` and the accuracy it is chosen for: RK4 on the undamped
+/// oscillator `ẍ = −ω² x` at `ωh = 0.4`, integrated over 2000 steps (127 periods), loses
+/// amplitude at the rate of a damping ratio `(ωh)⁵/144` and runs fast by `(ωh)⁴/120` relative
+/// (the leading terms of RK4's amplification factor `R(iz) = 1 − z²/2 + z⁴/24 + i(z − z³/6)`;
+/// the next terms change them by 2 % and 6 % at z = 0.4; 25 % still tells a wrong power of z,
+/// a factor 2.5). The rule takes one
+/// step per 1e-4 s sample for the example's fastest free motion (589 Hz, ωh = 0.37) and three
+/// for its contact motion (1289 Hz), and never a step with `ωh > 0.4`.
+#[test]
+fn inner_step_rule_bounds_the_rk4_damping_and_frequency_errors() {
+    use ambrotor::multibody::{rk4_step_into, Rk4Work};
+    use ambrotor::sim::{substeps, MAX_OMEGA_H};
+    use std::f64::consts::PI;
+    let omega = 2.0 * PI * 589.0;
+    let z = MAX_OMEGA_H;
+    let h = z / omega;
+    let mut x = vec![1.0, 0.0];
+    let mut w = Rk4Work::new(2);
+    let n = 2000;
+    let mut f = |_t: f64, s: &[f64], d: &mut [f64]| {
+        d[0] = s[1];
+        d[1] = -omega * omega * s[0];
+    };
+    for k in 0..n {
+        rk4_step_into(&mut f, k as f64 * h, &mut x, h, &mut w);
+    }
+    // Exact: x = A^n cos(n φ), ẋ/ω = −A^n sin(n φ), with A, φ the modulus and argument per step.
+    let amp = x[0].hypot(x[1] / omega);
+    let zeta = -amp.ln() / (n as f64 * z);
+    let phase = (-x[1] / omega).atan2(x[0]);
+    let turns = (n as f64 * z / (2.0 * PI)).floor();
+    let total = phase.rem_euclid(2.0 * PI) + 2.0 * PI * turns;
+    let freq_err = total / (n as f64 * z) - 1.0;
+    let (zeta_lead, freq_lead) = (z.powi(5) / 144.0, z.powi(4) / 120.0);
+    assert!(
+        (zeta / zeta_lead - 1.0).abs() < 0.25,
+        "damping {zeta:e} vs {zeta_lead:e}"
+    );
+    assert!(
+        (freq_err.abs() / freq_lead - 1.0).abs() < 0.25,
+        "frequency error {freq_err:e} vs {freq_lead:e}"
+    );
+    assert!(zeta < 7.2e-5 && freq_err.abs() < 2.2e-4);
+    let t = 1e-4;
+    assert_eq!(substeps(t, 589.14), 1);
+    assert_eq!(substeps(t, 1288.65), 3);
+    for k in 1..200 {
+        let f_hz = 50.0 * k as f64;
+        let m = substeps(t, f_hz);
+        assert!(2.0 * PI * f_hz * t / m as f64 <= MAX_OMEGA_H * (1.0 + 1e-12));
+        assert!(m == 1 || 2.0 * PI * f_hz * t / (m - 1) as f64 > MAX_OMEGA_H);
+    }
+}
