@@ -403,6 +403,25 @@ impl<'a> Designer<'a> {
         Ok((r, k))
     }
 
+    /// The two lowest closed-loop (rigid) modes of the PID loop at rest, Hz, and the band of
+    /// the rigid modes `[rigid_band[0] × lowest, rigid_band[1] × highest]` the LQ and LQG must
+    /// leave alone.
+    pub fn rigid_band(&self) -> Result<(Vec<f64>, [f64; 2]), DesignError> {
+        let rest = closed_loop_modes(&self.augmented(0.0)?.closed(None))?.0;
+        let floor = 0.25 * self.spec.controller.pid.rigid_targets_hz[0];
+        let rigid_modes_hz: Vec<f64> = distinct(&rest)
+            .iter()
+            .filter(|m| m.frequency_hz > floor)
+            .take(2)
+            .map(|m| m.frequency_hz)
+            .collect();
+        let band = [
+            self.options.rigid_band[0] * rigid_modes_hz.first().copied().unwrap_or(0.0),
+            self.options.rigid_band[1] * rigid_modes_hz.last().copied().unwrap_or(0.0),
+        ];
+        Ok((rigid_modes_hz, band))
+    }
+
     /// Stage 4: the closed-loop analyses with the chosen weight.
     pub fn analyse(
         self,
@@ -413,22 +432,11 @@ impl<'a> Designer<'a> {
         let w = weight.weight;
         let opts = &self.options;
         let aug0 = self.augmented(0.0)?;
-        let rest = closed_loop_modes(&aug0.closed(None))?.0;
-        let floor = 0.25 * self.spec.controller.pid.rigid_targets_hz[0];
-        let rigid_modes_hz: Vec<f64> = distinct(&rest)
-            .iter()
-            .filter(|m| m.frequency_hz > floor)
-            .take(2)
-            .map(|m| m.frequency_hz)
-            .collect();
+        let (rigid_modes_hz, rigid_band_hz) = self.rigid_band()?;
         let r_in = self.spec.controller.lq.input_weight;
         let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
         let lq = self.lq_at(&aug_d, w)?;
         let lq_problem = lq_problem(&aug_d, &elastic_weights(&aug_d, &self.elastic)?, w, r_in);
-        let rigid_band_hz = [
-            opts.rigid_band[0] * rigid_modes_hz.first().copied().unwrap_or(0.0),
-            opts.rigid_band[1] * rigid_modes_hz.last().copied().unwrap_or(0.0),
-        ];
         let recovery = self.choose_recovery(crit, w, rigid_band_hz)?;
         let est = recovery.estimator;
         let kal = kalman_filter(&aug_d, &est)?;
