@@ -80,6 +80,14 @@ pub fn run(args: &Args) -> Result<()> {
         chain = chain.with_sample_rate(f);
     }
     let mut sim = Simulation::new(&spec, &model, chain.clone())?;
+    let default_unbalance = if scenario == Scenario::Levitation {
+        None
+    } else {
+        sim.with_default_unbalance(&spec, &model)?
+    };
+    if let Some(n) = &default_unbalance {
+        eprintln!("note: {n}");
+    }
     let mut opt: RunOptions = sim.options(scenario);
     if let Some(d) = args.duration {
         opt.duration_s = d;
@@ -92,6 +100,7 @@ pub fn run(args: &Args) -> Result<()> {
         opt.substeps = Some(n);
     }
     let mut doc = serde_json::Map::new();
+    doc.insert("default_unbalance".into(), json!(default_unbalance));
     let mut runs = Vec::new();
     for kind in kinds(args.controller) {
         let mut ctrl = sim.controller(kind)?;

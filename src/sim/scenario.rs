@@ -63,6 +63,9 @@ pub struct Summary {
     pub levitation: Option<Levitation>,
     /// When the motion ran away (non-finite state), s; the run stopped there.
     pub diverged_at_s: Option<f64>,
+    /// The speed at which a sensor displacement first reached the AMB air gap (or became
+    /// non-finite): the rotor left the bearing's gap; no critical speed above it is passed.
+    pub ran_away_at_hz: Option<f64>,
 }
 
 /// A rotor file ready to simulate: the control design, the nonlinear rotor, the chain.
@@ -118,6 +121,44 @@ impl Simulation {
     }
 
     /// The digital controller of a kind (ZOH).
+    /// Without an `[[unbalance]]` a run-up or an unbalance run shows nothing: a rotor file
+    /// without one runs with an ISO 21940-11 grade G 2.5 unbalance (precision rotors:
+    /// turbines, compressors, machine-tool drives) at its heaviest disk (the CG without disks)
+    /// for the run-up's end speed. Returns the note that says so, `None` when the file has its
+    /// own.
+    pub fn with_default_unbalance(
+        &mut self,
+        spec: &RotorSpec,
+        model: &FeModel,
+    ) -> Result<Option<String>, SimError> {
+        use crate::input::{Unbalance, UnbalanceAmount};
+        if !spec.sim.unbalances.is_empty() {
+            return Ok(None);
+        }
+        let z = spec
+            .disks
+            .iter()
+            .max_by(|a, b| a.mass.total_cmp(&b.mass))
+            .map_or(model.mass_properties().cg_z, |d| d.z);
+        let mut with = spec.clone();
+        with.sim.unbalances.push(Unbalance {
+            z,
+            given: UnbalanceAmount::Grade {
+                grade: 2.5,
+                max_speed_hz: self.runup.end_hz,
+            },
+            amount: 0.0,
+            angle_deg: 0.0,
+        });
+        let axis_sensor = self.design.axes.iter().map(|a| a.sensor_output).collect();
+        self.rotor =
+            NonlinearRotor::with_chain(&with, &self.design.erom, &self.chain, axis_sensor)?;
+        Ok(Some(format!(
+            "no [[unbalance]] in the rotor file: ISO 21940-11 grade G 2.5 for {:.0} Hz at z = {z} m",
+            self.runup.end_hz
+        )))
+    }
+
     pub fn controller(&self, kind: ControllerKind) -> Result<DigitalController, SimError> {
         DigitalController::new(&self.design, kind, &self.chain, Discretisation::Zoh)
     }
@@ -164,9 +205,28 @@ impl Simulation {
     }
 
     /// Reads the summary of a run.
+    /// The smallest AMB air gap, m (∞ when no AMB gives its magnetic circuit): a sensor
+    /// displacement beyond it means the rotor has left the bearing's gap, contact with the
+    /// stator or the motion running away, whether or not backup bearings are modelled.
+    pub fn air_gap_m(&self) -> f64 {
+        self.rotor
+            .actuators
+            .iter()
+            .filter_map(|a| a.circuit.map(|c| c.2))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     pub fn summary(&self, kind: ControllerKind, opt: &RunOptions, r: &RunResult) -> Summary {
         let crit = &self.design.critical_speeds_hz;
         let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
+        let gap = self.air_gap_m();
+        let ran_away_at_hz = (0..r.speed_hz.len())
+            .find(|&k| {
+                r.amplitude_m
+                    .iter()
+                    .any(|a| !(a[k].is_finite() && a[k] < gap))
+            })
+            .map(|k| r.speed_hz[k]);
         let mut peaks = Vec::new();
         let mut passed = Vec::new();
         for &c in crit {
@@ -194,7 +254,8 @@ impl Simulation {
                 let (a, b) = (t.speed_hz, speed_at(t.time_s + t.duration_s));
                 a <= hi && b >= lo
             });
-            if (top >= hi || top >= c) && !hit && r.diverged_at_s.is_none() {
+            let away = ran_away_at_hz.is_some_and(|v| v <= hi);
+            if (top >= hi || top >= c) && !hit && !away && r.diverged_at_s.is_none() {
                 passed.push(c);
             }
         }
@@ -222,6 +283,7 @@ impl Simulation {
             passed_critical_speeds_hz: passed,
             levitation: (opt.offset.0 != 0.0).then(|| levitation(opt, r)),
             diverged_at_s: r.diverged_at_s,
+            ran_away_at_hz,
         }
     }
 }

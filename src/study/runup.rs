@@ -6,10 +6,7 @@
 
 use crate::fe::FeModel;
 use crate::input::RotorSpec;
-use crate::input::{Unbalance, UnbalanceAmount};
-use crate::sim::{
-    ControllerKind, NonlinearRotor, Scenario, SignalChain, SimError, Simulation, Summary,
-};
+use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation, Summary};
 use serde::Serialize;
 
 /// How the run-up is made.
@@ -121,32 +118,7 @@ impl RunupStudy {
         }
         let sample_rate_hz = chain.sample_rate_hz;
         let mut sim = Simulation::new(spec, model, chain)?;
-        // Without an unbalance a run-up shows nothing: a file with no [[unbalance]] runs with
-        // an ISO 21940-11 grade G 2.5 at its heaviest disk (the CG without disks), for the
-        // run-up's end speed, and says so.
-        let mut default_unbalance = None;
-        if spec.sim.unbalances.is_empty() {
-            let z = spec
-                .disks
-                .iter()
-                .max_by(|a, b| a.mass.total_cmp(&b.mass))
-                .map_or(model.mass_properties().cg_z, |d| d.z);
-            let mut with = spec.clone();
-            with.sim.unbalances.push(Unbalance {
-                z,
-                given: UnbalanceAmount::Grade {
-                    grade: 2.5,
-                    max_speed_hz: sim.runup.end_hz,
-                },
-                amount: 0.0,
-                angle_deg: 0.0,
-            });
-            sim.rotor = NonlinearRotor::new(&with, &sim.design.erom)?;
-            default_unbalance = Some(format!(
-                "no [[unbalance]] in the rotor file: ISO 21940-11 grade G 2.5 for {:.0} Hz at z = {z} m",
-                sim.runup.end_hz
-            ));
-        }
+        let default_unbalance = sim.with_default_unbalance(spec, model)?;
         let mut opt = sim.options(Scenario::Runup);
         let file_rate = opt.speed.rate_hz_per_s;
         opt.speed.rate_hz_per_s *= opts.rate_factor;
@@ -219,6 +191,7 @@ mod tests {
                 passed_critical_speeds_hz: passed,
                 levitation: None,
                 diverged_at_s: None,
+                ran_away_at_hz: None,
             },
             envelope_speed_hz: vec![100.0, 200.0, 300.0, 400.0],
             envelope_m: vec![env],

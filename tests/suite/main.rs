@@ -33,3 +33,4 @@ mod statespace_algebra;
 mod statespace_freqresp;
 mod tuning_stability;
 mod ufu_amb_rig;
+mod sim_runup_example;
