@@ -160,8 +160,8 @@ fn figures(toml: &str) -> anyhow::Result<Figures> {
     let tr = truncation(&trunc4, &red, &speeds)?;
     Ok(Figures {
         trunc: tr[..4].iter().map(|w| w.0).fold(0.0, f64::max),
-        mass: mp.mass,
-        cg: mp.cg_z,
+        mass: mp.mass_kg,
+        cg: mp.cg_z_m,
         f1: hz(pm.omega[pm.rigid]),
         f2: hz(pm.omega[pm.rigid + 1]),
         at: [
@@ -263,7 +263,7 @@ fn report(toml: &str) -> anyhow::Result<()> {
     );
     println!(
         "mass {:.3} kg, cg {:.4} m, Jd(cg) {:.4} kg m², Jp {:.4} kg m²",
-        mp.mass, mp.cg_z, mp.diametral_inertia, mp.polar_inertia
+        mp.mass_kg, mp.cg_z_m, mp.diametral_inertia_kg_m2, mp.polar_inertia_kg_m2
     );
     let el: Vec<f64> = pm.omega[pm.rigid..]
         .iter()

@@ -26,10 +26,10 @@ pub fn show(study: &Study, output: &Output) -> Result<()> {
     let doc = json!({
         "name": spec.name,
         "length_m": spec.length(),
-        "mass_kg": mp.mass,
-        "cg_z_m": mp.cg_z,
-        "diametral_inertia_cg_kg_m2": mp.diametral_inertia,
-        "polar_inertia_kg_m2": mp.polar_inertia,
+        "mass_kg": mp.mass_kg,
+        "cg_z_m": mp.cg_z_m,
+        "diametral_inertia_cg_kg_m2": mp.diametral_inertia_kg_m2,
+        "polar_inertia_kg_m2": mp.polar_inertia_kg_m2,
         "nodes": model.n_nodes(),
         "elements": model.elements.len(),
         "dof": model.n_dof(),
@@ -48,22 +48,22 @@ pub fn show(study: &Study, output: &Output) -> Result<()> {
         ],
         vec![
             Cell::Text("mass".into()),
-            f(mp.mass),
+            f(mp.mass_kg),
             Cell::Text("kg".into()),
         ],
         vec![
             Cell::Text("centre of gravity z".into()),
-            f(mp.cg_z),
+            f(mp.cg_z_m),
             Cell::Text("m".into()),
         ],
         vec![
             Cell::Text("diametral inertia about CG".into()),
-            f(mp.diametral_inertia),
+            f(mp.diametral_inertia_kg_m2),
             Cell::Text("kg m²".into()),
         ],
         vec![
             Cell::Text("polar inertia".into()),
-            f(mp.polar_inertia),
+            f(mp.polar_inertia_kg_m2),
             Cell::Text("kg m²".into()),
         ],
         vec![

@@ -329,13 +329,13 @@ pub fn write(
         &["quantity", "value"],
         vec![
             vec!["length [m]".into(), fmt(spec.length())],
-            vec!["mass [kg]".into(), fmt(mp.mass)],
-            vec!["centre of gravity z [m]".into(), fmt(mp.cg_z)],
+            vec!["mass [kg]".into(), fmt(mp.mass_kg)],
+            vec!["centre of gravity z [m]".into(), fmt(mp.cg_z_m)],
             vec![
                 "diametral inertia about the CG [kg m²]".into(),
-                fmt(mp.diametral_inertia),
+                fmt(mp.diametral_inertia_kg_m2),
             ],
-            vec!["polar inertia [kg m²]".into(), fmt(mp.polar_inertia)],
+            vec!["polar inertia [kg m²]".into(), fmt(mp.polar_inertia_kg_m2)],
             vec!["FE elements".into(), model.elements.len().to_string()],
         ],
     );

@@ -53,9 +53,12 @@ pub fn static_loads(
     if a1.z == a2.z {
         return Err(StaticLoadError::Indeterminate(1));
     }
-    let w = mass.mass * GRAVITY_M_S2;
+    let w = mass.mass_kg * GRAVITY_M_S2;
     let span = a2.z - a1.z;
-    let loads = [w * (a2.z - mass.cg_z) / span, w * (mass.cg_z - a1.z) / span];
+    let loads = [
+        w * (a2.z - mass.cg_z_m) / span,
+        w * (mass.cg_z_m - a1.z) / span,
+    ];
     Ok([a1, a2]
         .iter()
         .zip(loads)

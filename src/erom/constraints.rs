@@ -192,13 +192,13 @@ pub(super) fn reference_body(
     polar_total_kg_m2: f64,
     elements: &[RigidElement],
 ) -> Result<RigidElement, EromError> {
-    let ma = target.mass - elements.iter().map(|e| e.mass_kg).sum::<f64>();
+    let ma = target.mass_kg - elements.iter().map(|e| e.mass_kg).sum::<f64>();
     let la = -elements
         .iter()
         .map(|e| e.mass_kg * e.distance_m)
         .sum::<f64>()
         / ma;
-    let ja = target.diametral_inertia
+    let ja = target.diametral_inertia_kg_m2
         - elements
             .iter()
             .map(|e| e.inertia_x_kg_m2 + e.mass_kg * e.distance_m.powi(2))
@@ -211,7 +211,7 @@ pub(super) fn reference_body(
     }
     Ok(RigidElement {
         name: "A".into(),
-        z_m: target.cg_z + la,
+        z_m: target.cg_z_m + la,
         distance_m: la,
         mass_kg: ma,
         inertia_x_kg_m2: ja,
@@ -287,10 +287,10 @@ mod tests {
     #[test]
     fn reference_body_is_eq_2_3_and_never_negative() {
         let target = MassProperties {
-            mass: 10.0,
-            cg_z: 0.5,
-            diametral_inertia: 1.0,
-            polar_inertia: 0.02,
+            mass_kg: 10.0,
+            cg_z_m: 0.5,
+            diametral_inertia_kg_m2: 1.0,
+            polar_inertia_kg_m2: 0.02,
         };
         // Two 1 kg elements at ±0.2 m: M_A = 8, ℓ_A = 0, J_A = 1 − 2 (0.01 + 0.04) = 0.9.
         let els = [element(1.0, 0.2, 0.01), element(1.0, -0.2, 0.01)];

@@ -201,13 +201,13 @@ impl Erom {
         }
         let modes = station_modes(&free, n, z)?;
         let target = free.mass_properties();
-        let ell: Vec<f64> = z.iter().map(|v| v - target.cg_z).collect();
+        let ell: Vec<f64> = z.iter().map(|v| v - target.cg_z_m).collect();
         let ne = z.len();
         let hint = "stations may sit on nodes of a retained mode (zero displacement and slope), or be too few to tell the modes apart";
 
         // (m, J) system.
-        let mref = target.mass / ne as f64;
-        let jref = target.diametral_inertia / ne as f64;
+        let mref = target.mass_kg / ne as f64;
+        let jref = target.diametral_inertia_kg_m2 / ne as f64;
         let mut rows = mass_inertia_rows(&modes, &ell, mref, jref);
         let mj = solve_rows(&rows, "mass and inertia", hint)?;
         if mj.overdetermined {
@@ -220,11 +220,11 @@ impl Erom {
         }
 
         // Polar inertias from gyroscopic agreement with the FE model.
-        let gyroscopic_fe = modal_gyroscopic(&free, &modes, target.cg_z);
+        let gyroscopic_fe = modal_gyroscopic(&free, &modes, target.cg_z_m);
         // The polar inertia the FE model's gyroscopic matrix holds (the rigid tilt's
         // `tᵀ G t`): the mass polar inertia for a gyroscopic model, less (or none) without.
         let polar_total = if free.options.gyroscopic {
-            target.polar_inertia
+            target.polar_inertia_kg_m2
         } else {
             gyroscopic_fe[(0, 0)]
         };

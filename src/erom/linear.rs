@@ -100,7 +100,7 @@ impl LinearErom {
             d: both(&dp),
             coordinates,
             plane: [mp, gp, kp, dp],
-            cg_z: erom.target.cg_z,
+            cg_z: erom.target.cg_z_m,
             shapes: erom.modes.iter().map(|m| m.shape.clone()).collect(),
             mesh: erom.mesh.clone(),
         }

@@ -29,14 +29,13 @@ pub struct NodalBearing {
 /// Total mass properties of the rotor.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct MassProperties {
-    /// kg
-    pub mass: f64,
+    pub mass_kg: f64,
     /// Centre of gravity above the bottom end, m.
-    pub cg_z: f64,
+    pub cg_z_m: f64,
     /// Diametral moment of inertia about the centre of gravity, kg m².
-    pub diametral_inertia: f64,
+    pub diametral_inertia_kg_m2: f64,
     /// Polar moment of inertia, kg m².
-    pub polar_inertia: f64,
+    pub polar_inertia_kg_m2: f64,
 }
 
 /// The FE model of a rotor.
@@ -186,10 +185,10 @@ impl FeModel {
             jp += d.polar_inertia;
         }
         MassProperties {
-            mass,
-            cg_z: cg,
-            diametral_inertia: jd,
-            polar_inertia: jp,
+            mass_kg: mass,
+            cg_z_m: cg,
+            diametral_inertia_kg_m2: jd,
+            polar_inertia_kg_m2: jp,
         }
     }
 

@@ -66,11 +66,11 @@ impl Modes {
             2 => vec![
                 RigidBodyMode {
                     kind: RigidBodyKind::Translation,
-                    modal_mass: mp.mass,
+                    modal_mass: mp.mass_kg,
                 },
                 RigidBodyMode {
                     kind: RigidBodyKind::Tilt,
-                    modal_mass: mp.diametral_inertia,
+                    modal_mass: mp.diametral_inertia_kg_m2,
                 },
             ],
             n => (0..n)

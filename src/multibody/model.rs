@@ -169,7 +169,7 @@ impl MultibodyModel {
             n,
             stiffness,
             damping,
-            cg_z: erom.target.cg_z,
+            cg_z: erom.target.cg_z_m,
             length,
             lowest_omega,
             inputs,

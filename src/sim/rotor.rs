@@ -93,7 +93,7 @@ impl NonlinearRotor {
             })
             .collect::<Result<Vec<_>, SimError>>()?;
         let mut sim = spec.sim.clone();
-        sim.resolve_unbalance(erom.target.mass);
+        sim.resolve_unbalance(erom.target.mass_kg);
         let nu = model.n_inputs();
         let nr = 2 * lin.n_dof();
         let na = 2 * spec.ambs.len();
@@ -312,7 +312,7 @@ impl NonlinearRotor {
     pub fn inverse_mass_at(design: &ControlDesign, z: f64) -> Option<f64> {
         let e = &design.erom;
         let w = e.mesh.translation_weights(z)?;
-        let l = z - e.target.cg_z;
+        let l = z - e.target.cg_z_m;
         let modal: f64 = e
             .modes
             .iter()
@@ -321,6 +321,6 @@ impl NonlinearRotor {
                 u * u / m.modal_mass_kg
             })
             .sum();
-        Some(1.0 / e.target.mass + l * l / e.target.diametral_inertia + modal)
+        Some(1.0 / e.target.mass_kg + l * l / e.target.diametral_inertia_kg_m2 + modal)
     }
 }

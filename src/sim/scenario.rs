@@ -139,7 +139,7 @@ impl Simulation {
             .disks
             .iter()
             .max_by(|a, b| a.mass.total_cmp(&b.mass))
-            .map_or(model.mass_properties().cg_z, |d| d.z);
+            .map_or(model.mass_properties().cg_z_m, |d| d.z);
         let mut with = spec.clone();
         with.sim.unbalances.push(Unbalance {
             z,

@@ -148,7 +148,7 @@ impl Study {
     /// The thrust axis with its PD controller, if the file has a `[thrust]` table.
     pub fn thrust(&self) -> Option<ThrustAxis> {
         let t = self.spec.thrust.as_ref()?;
-        Some(ThrustAxis::new(t, self.model().mass_properties().mass))
+        Some(ThrustAxis::new(t, self.model().mass_properties().mass_kg))
     }
 
     /// The EROM identified from the FE model (once), refused if it does not reproduce the FE

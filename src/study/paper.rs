@@ -71,7 +71,7 @@ pub fn paper_comparison(
 ) -> Result<Vec<PaperRow>, ModalError> {
     let mut rows = Vec::new();
     let mp = model.mass_properties();
-    rows.push(rel("total mass", "kg", 11.01, mp.mass, "Table 1 (sum)"));
+    rows.push(rel("total mass", "kg", 11.01, mp.mass_kg, "Table 1 (sum)"));
     let pm = PlaneModes::new(model)?;
     for (k, paper) in [160.0, 390.0].into_iter().enumerate() {
         if let Some(w) = pm.omega.get(pm.rigid + k) {
@@ -156,7 +156,7 @@ pub fn paper_comparison(
     rows.push(mm(
         "centre of gravity".into(),
         PAPER_STATIONS[5].1,
-        mp.cg_z - b5,
+        mp.cg_z_m - b5,
         "Table 1 (on B6)",
     ));
     for (n, paper) in PAPER_STATIONS {

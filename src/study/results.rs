@@ -81,10 +81,10 @@ impl ModeShapes {
             } else {
                 let span = z
                     .iter()
-                    .map(|v| (v - mp.cg_z).abs())
+                    .map(|v| (v - mp.cg_z_m).abs())
                     .fold(0.0, f64::max)
                     .max(1e-300);
-                z.iter().map(|v| (v - mp.cg_z) / span).collect()
+                z.iter().map(|v| (v - mp.cg_z_m) / span).collect()
             };
             lines.push(ShapeLine {
                 label: format!("rigid body: {}, 0 Hz", r.kind),

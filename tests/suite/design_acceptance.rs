@@ -146,13 +146,13 @@ fn static_load_balances_the_weight() {
     )
     .unwrap();
     let loads = static_loads(&h, &mp).unwrap();
-    let w = mp.mass * GRAVITY_M_S2;
+    let w = mp.mass_kg * GRAVITY_M_S2;
     let sum: f64 = loads.iter().map(|l| l.load_n).sum();
     assert!((sum / w - 1.0).abs() < 1e-12);
     let moment: f64 = loads
         .iter()
         .zip(&h.ambs)
-        .map(|(l, a)| l.load_n * (a.z - mp.cg_z))
+        .map(|(l, a)| l.load_n * (a.z - mp.cg_z_m))
         .sum();
     assert!(moment.abs() < 1e-12 * w, "{moment}");
     for (l, a) in loads.iter().zip(&h.ambs) {
@@ -174,7 +174,7 @@ fn api617_on_the_example() {
     let d = design(&spec, &model, &speeds).unwrap();
     let a = &d.acceptance;
     let u = a.unbalance_g_mm.unwrap();
-    let m = Erom::identify(&spec, &model).unwrap().target.mass;
+    let m = Erom::identify(&spec, &model).unwrap().target.mass_kg;
     assert!((u / (6350.0 * m / 7200.0) - 1.0).abs() < 1e-12);
     let light = a
         .api617

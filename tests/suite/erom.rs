@@ -84,13 +84,13 @@ fn rigid_properties_are_the_fe_rotors() {
     let mp = model.mass_properties();
     let [m, g, _, _] = &lin.plane;
     let rel = |a: f64, b: f64| ((a - b) / b).abs();
-    assert!(rel(m[(0, 0)], mp.mass) < 1e-10);
+    assert!(rel(m[(0, 0)], mp.mass_kg) < 1e-10);
     assert!(
-        m[(0, 1)].abs() < 1e-10 * mp.mass * 0.6,
+        m[(0, 1)].abs() < 1e-10 * mp.mass_kg * 0.6,
         "x_A at the CG: no mass–tilt coupling"
     );
-    assert!(rel(m[(1, 1)], mp.diametral_inertia) < 1e-10);
-    assert!(rel(g[(1, 1)], mp.polar_inertia) < 1e-10);
+    assert!(rel(m[(1, 1)], mp.diametral_inertia_kg_m2) < 1e-10);
+    assert!(rel(g[(1, 1)], mp.polar_inertia_kg_m2) < 1e-10);
     // Modal masses and decoupling: M_p = diag(M, J, μ) to 1e-10.
     for r in 0..2 {
         assert!(rel(m[(2 + r, 2 + r)], erom.modes[r].modal_mass_kg) < 1e-10);

@@ -89,7 +89,7 @@ fn non_gyroscopic_model_gives_a_non_gyroscopic_erom() {
     assert!(!spec.options.gyroscopic);
     let model = FeModel::new(&spec);
     let erom = Erom::identify(&spec, &model).unwrap();
-    let cg = model.mass_properties().cg_z;
+    let cg = model.mass_properties().cg_z_m;
     let n = model.mesh.nodes.len();
     let t: Vec<f64> = (0..2 * n)
         .map(|i| {
@@ -105,7 +105,7 @@ fn non_gyroscopic_model_gives_a_non_gyroscopic_erom() {
         .sum();
     let erom_polar: f64 = erom.reference.inertia_z_kg_m2
         + erom.elements.iter().map(|e| e.inertia_z_kg_m2).sum::<f64>();
-    let full = model.mass_properties().polar_inertia;
+    let full = model.mass_properties().polar_inertia_kg_m2;
     assert!(fe_polar < full, "{fe_polar} vs {full}");
     assert!(
         (erom_polar - fe_polar).abs() <= 1e-9 * full,

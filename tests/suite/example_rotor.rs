@@ -18,8 +18,8 @@ fn matches_the_papers_figures() {
     // modes within 2 % of 160 / 390 Hz (measured 0.8 %, 0.8 %), critical speeds within 3 % of
     // 130 / 210 / 320 Hz (measured 0.9 %, 1.9 %, 2.7 %). The EROM's branches and critical
     // speeds against the full FE: tests/suite/erom.rs, campbell_equals_fe_truncation.
-    assert!((mp.mass - 11.0).abs() < 0.2, "mass {}", mp.mass);
-    assert!((mp.cg_z - 0.19539).abs() < 0.002, "CG {}", mp.cg_z);
+    assert!((mp.mass_kg - 11.0).abs() < 0.2, "mass {}", mp.mass_kg);
+    assert!((mp.cg_z_m - 0.19539).abs() < 0.002, "CG {}", mp.cg_z_m);
     let pm = PlaneModes::new(&model).unwrap();
     let f: Vec<f64> = pm.omega[2..4]
         .iter()

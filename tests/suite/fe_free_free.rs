@@ -88,7 +88,7 @@ fn free_free_modal_mass_is_a_quarter_of_the_mass() {
         "shear = false\nrotary_inertia = false",
         "",
     ));
-    let total = m.mass_properties().mass;
+    let total = m.mass_properties().mass_kg;
     let modes = Modes::compute(
         &m,
         0.0,

@@ -204,7 +204,7 @@ fn flexibility_ratio(k: f64) -> f64 {
 fn rigid_rotor_central_static_compliance() {
     let k = 1e4;
     let m = rigid_rotor(k);
-    let mass = m.mass_properties().mass;
+    let mass = m.mass_properties().mass_kg;
     let wn = (2.0 * k / mass).sqrt();
     let centre = m.mesh.node_at(0.25).unwrap();
     let w = 1e-4 * wn;
@@ -232,7 +232,7 @@ fn rigid_rotor_central_static_compliance() {
 fn rigid_rotor_force_at_a_bearing_is_one_spring() {
     let k = 1e4;
     let m = rigid_rotor(k);
-    let wn = (2.0 * k / m.mass_properties().mass).sqrt();
+    let wn = (2.0 * k / m.mass_properties().mass_kg).sqrt();
     let last = m.n_nodes() - 1;
     let w = [1e-4 * wn];
     let tol = 2.0 * (flexibility_ratio(k) + 1e-8) * 4.0;
@@ -269,7 +269,7 @@ fn rigid_rotor_force_at_a_bearing_is_one_spring() {
 fn rigid_rotor_bounce_is_one_dof() {
     let k = 1e4;
     let m = rigid_rotor(k);
-    let mass = m.mass_properties().mass;
+    let mass = m.mass_properties().mass_kg;
     let wn = (2.0 * k / mass).sqrt();
     let c = m.mesh.node_at(0.25).unwrap();
     let omegas: Vec<f64> = [0.3, 0.7, 1.3, 2.0, 5.0].iter().map(|f| f * wn).collect();

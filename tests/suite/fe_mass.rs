@@ -77,10 +77,10 @@ fn matrices_carry_the_geometry_mass_and_inertia() {
     let (m, cg, jd, jp) = by_hand();
     let mp = model.mass_properties();
     let rel = |a: f64, b: f64| ((a - b) / b).abs();
-    assert!(rel(mp.mass, m) < 1e-12, "{} vs {m}", mp.mass);
-    assert!(rel(mp.cg_z, cg) < 1e-12);
-    assert!(rel(mp.diametral_inertia, jd) < 1e-12);
-    assert!(rel(mp.polar_inertia, jp) < 1e-12);
+    assert!(rel(mp.mass_kg, m) < 1e-12, "{} vs {m}", mp.mass_kg);
+    assert!(rel(mp.cg_z_m, cg) < 1e-12);
+    assert!(rel(mp.diametral_inertia_kg_m2, jd) < 1e-12);
+    assert!(rel(mp.polar_inertia_kg_m2, jp) < 1e-12);
 
     let n = model.n_nodes();
     let full_m = model.mass_matrix();

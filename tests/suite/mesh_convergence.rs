@@ -355,7 +355,7 @@ fn example_rotor_refined_tenfold() {
     let total = models[0].mass_properties();
     for (a, b) in eroms[0].elements.iter().zip(&eroms[1].elements) {
         assert!(
-            rel(a.mass_kg, b.mass_kg, total.mass) < 1e-4,
+            rel(a.mass_kg, b.mass_kg, total.mass_kg) < 1e-4,
             "{} mass",
             a.name
         );
@@ -363,7 +363,7 @@ fn example_rotor_refined_tenfold() {
             rel(
                 a.inertia_x_kg_m2,
                 b.inertia_x_kg_m2,
-                total.diametral_inertia
+                total.diametral_inertia_kg_m2
             ) < 1e-4,
             "{} inertia",
             a.name

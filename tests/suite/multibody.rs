@@ -129,10 +129,10 @@ fn rigid_rotor() -> Erom {
         },
         modes: Vec::new(),
         target: MassProperties {
-            mass,
-            cg_z: zg,
-            diametral_inertia: j,
-            polar_inertia: p,
+            mass_kg: mass,
+            cg_z_m: zg,
+            diametral_inertia_kg_m2: j,
+            polar_inertia_kg_m2: p,
         },
         gyroscopic_fe: Mat::zeros(1, 1),
         residual: 0.0,
@@ -267,7 +267,7 @@ fn free_motion_conserves_energy_and_angular_momentum() {
 #[test]
 fn spin_up_under_constant_torque() {
     let erom = seed();
-    let p_real = erom.target.polar_inertia;
+    let p_real = erom.target.polar_inertia_kg_m2;
     let model = MultibodyModel::new(&erom, &INPUTS, &OUTPUTS).unwrap();
     assert!((model.polar_inertia() / p_real - 1.0).abs() < 1e-12);
     let torque = 0.2;
@@ -367,7 +367,7 @@ fn gravity_decouples_from_the_radial_model() {
     let plain = MultibodyModel::new(&erom, &INPUTS, &OUTPUTS).unwrap();
     let heavy = plain.clone().with_gravity(9.81).unwrap();
     let (_, u) = heavy.equilibrium(0.0).unwrap();
-    assert!((u[4] / (9.81 * erom.target.mass) - 1.0).abs() < 1e-12);
+    assert!((u[4] / (9.81 * erom.target.mass_kg) - 1.0).abs() < 1e-12);
     let w = 2.0 * PI * 100.0;
     let (a, b) = (plain.linearize(w).unwrap(), heavy.linearize(w).unwrap());
     assert!(b.equilibrium_residual < 1e-12);
@@ -393,7 +393,7 @@ fn forward_conical_branch_is_polar_over_diametral_times_speed() {
         assert!((f[0].0 / (0.2 * hz) - 1.0).abs() < 1e-9, "{f:?}");
     }
     let erom = seed();
-    let ratio = erom.target.polar_inertia / erom.target.diametral_inertia;
+    let ratio = erom.target.polar_inertia_kg_m2 / erom.target.diametral_inertia_kg_m2;
     let dev = |hz: f64| {
         let f = linearize(&erom, 2.0 * PI * hz, &INPUTS, &OUTPUTS)
             .unwrap()

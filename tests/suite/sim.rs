@@ -159,7 +159,7 @@ fn dropped_rotor_bounces_as_the_penalty_closed_form_says() {
         })
         .sum();
     let k_eff = 1.0 / (1.0 / k + compliance);
-    let mass = erom.target.mass;
+    let mass = erom.target.mass_kg;
     let t_contact = PI * (mass / k_eff).sqrt();
     let v0 = 0.01;
     let mut x = rotor.initial_state(0.0, 1.0e-4, 0.0).expect("state");

@@ -56,7 +56,9 @@ fn example_runup_passes_every_critical_speed_with_pid_lq() {
 #[test]
 fn pid_alone_is_reported_as_it_is() {
     let r = &runup("pid")["pid"];
-    let away = r["ran_away_at_hz"].as_f64().expect("PID alone runs away at 10 kHz");
+    let away = r["ran_away_at_hz"]
+        .as_f64()
+        .expect("PID alone runs away at 10 kHz");
     assert!(speeds(&r["passed_critical_speeds_hz"])
         .iter()
         .all(|c| *c < away));

@@ -41,7 +41,7 @@ fn ufu_rig_is_read_as_ross_builds_it() {
     assert_eq!((spec.ambs.len(), spec.sensors.len()), (2, 2));
     assert_eq!(spec.orientation, Orientation::Horizontal);
     let model = crate::common::model(&spec);
-    let mass = model.mass_properties().mass;
+    let mass = model.mass_properties().mass_kg;
     assert!(
         (mass / ROSS_MASS - 1.0).abs() < 1e-12,
         "mass {mass} kg vs ROSS {ROSS_MASS}"

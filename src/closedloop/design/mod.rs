@@ -279,7 +279,7 @@ impl<'a> Designer<'a> {
                         .and_then(|l| paths(&l))
                         .ok()
                 };
-                let g = tune(&plant0, &axes, &paths_for, spec, erom.target.mass)?;
+                let g = tune(&plant0, &axes, &paths_for, spec, erom.target.mass_kg)?;
                 (g, true)
             }
             None => (Vec::new(), false),
@@ -307,7 +307,7 @@ impl<'a> Designer<'a> {
             gains_tuned: tuned,
             loops,
             paths,
-            mass_kg: erom.target.mass,
+            mass_kg: erom.target.mass_kg,
             elastic,
         })
     }
