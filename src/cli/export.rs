@@ -2,7 +2,7 @@
 //! that `ambrotor simulate` runs (PID, PID + LQ, PID + LQG), each as `DIR/<kind>/controller.json`
 //! (matrices) and portable C99 `controller.h` / `controller.c` (`ambrotor::export`).
 
-use super::common::{load, wrote};
+use super::common::{load, say, wrote};
 use ambrotor::export::{to_c, to_json};
 use ambrotor::sim::{ControllerKind, SignalChain, Simulation};
 use anyhow::{Context, Result};
@@ -44,10 +44,10 @@ pub fn run(args: &Args) -> Result<()> {
             files.push(p);
         }
     }
-    println!(
+    say(&format!(
         "exported the PID, PID + LQ and PID + LQG controllers of {} at {} Hz",
         spec.name, chain.sample_rate_hz
-    );
+    ));
     wrote(&files);
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `ambrotor import-ross FILE.toml --out ROTOR.toml`: a rotor saved by ROSS 3.x (`Rotor.save`)
 //! written as an ambrotor rotor file (one shaft section per ROSS element, so the meshes match).
 
+use super::common::say;
 use ambrotor::input::{load_ross, parse_rotor, rotor_toml};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
@@ -31,13 +32,13 @@ pub fn run(args: &Args) -> Result<()> {
             s.outer_diameter_end != s.outer_diameter || s.inner_diameter_end != s.inner_diameter
         })
         .count();
-    println!(
+    say(&format!(
         "{out}: {} shaft sections ({tapered} tapered), {} materials, {} disks, {} bearings, {:.6} m",
         spec.sections.len(),
         spec.materials.len(),
         spec.disks.len(),
         spec.bearings.len(),
         spec.length()
-    );
+    ));
     Ok(())
 }
