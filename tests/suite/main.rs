@@ -28,6 +28,7 @@ mod report_study;
 mod ross_import;
 mod sim;
 mod sim_digital;
+mod sim_linear_loop;
 mod sim_runup_example;
 mod standards;
 mod statespace_algebra;
