@@ -51,9 +51,9 @@ fn step_response_of_the_digital_loop_is_its_exact_discrete_response() {
         let mut worst = 0.0f64;
         let mut scale = 0.0f64;
         for y in &sim_y {
-            for k in 0..na {
+            for (k, yk) in y.iter().enumerate() {
                 let exact: f64 = (0..ns).map(|i| sp.c[(k, i)] * z[(i, 0)]).sum();
-                worst = worst.max((exact - y[k]).abs());
+                worst = worst.max((exact - yk).abs());
                 scale = scale.max(exact.abs());
             }
             z = &m * &z + &g;
