@@ -161,12 +161,12 @@ fn runup_section(r: &RunupStudy, study: &Study, dir: &Path, rotor: &str) -> Sect
                 if m.current_saturated { "yes" } else { "no" }.into(),
                 fmt(m.max_displacement_m.iter().copied().fold(0.0, f64::max)),
                 fmt(m.max_current_a.iter().copied().fold(0.0, f64::max)),
-                if run.ran_away(r.air_gap_m) {
+                if run.ran_away() {
                     "YES: beyond the air gap".into()
                 } else {
                     "no".into()
                 },
-                format!("{:.1?}", run.passed_hz(r.air_gap_m)),
+                format!("{:.1?}", run.summary.passed_critical_speeds_hz),
                 format!("{:.1?}", r.critical_speeds_hz),
             ]
         })
@@ -189,7 +189,7 @@ fn runup_section(r: &RunupStudy, study: &Study, dir: &Path, rotor: &str) -> Sect
     // response peak within ±15 % of it (a run that left the air gap is not read).
     let range = study.spec.operating.as_ref();
     let mut rows = Vec::new();
-    for run in r.runs.iter().filter(|run| !run.ran_away(r.air_gap_m)) {
+    for run in r.runs.iter().filter(|run| !run.ran_away()) {
         for (k, sensor) in r.sensors.iter().enumerate() {
             let peaks = amplification_factors(&run.envelope_speed_hz, &run.envelope_m[k]);
             for &c in &r.critical_speeds_hz {

@@ -138,12 +138,12 @@ fn show_runup(study: &Study, args: &Args, output: &Output) -> Result<RunupStudy>
             s.touchdown,
             s.current_saturated,
             s.max_displacement_m.iter().copied().fold(0.0, f64::max),
-            if run.ran_away(r.air_gap_m) {
+            if run.ran_away() {
                 " (RAN AWAY: beyond the air gap)"
             } else {
                 ""
             },
-            run.passed_hz(r.air_gap_m)
+            s.passed_critical_speeds_hz
         );
     }
     output.print("runup", &serde_json::to_value(&r)?, &t)?;

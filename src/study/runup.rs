@@ -67,35 +67,10 @@ pub struct RunupStudy {
 }
 
 impl RunupRun {
-    /// The motion went beyond the air gap `air_gap_m` (or became non-finite).
-    pub fn ran_away(&self, air_gap_m: f64) -> bool {
-        self.summary.diverged_at_s.is_some()
-            || self
-                .summary
-                .max_displacement_m
-                .iter()
-                .any(|d| !(d.is_finite() && *d < air_gap_m))
-    }
-
-    /// The critical speeds passed: the simulation's list, up to the first speed where the
-    /// envelope left the air gap.
-    pub fn passed_hz(&self, air_gap_m: f64) -> Vec<f64> {
-        let out = self
-            .envelope_speed_hz
-            .iter()
-            .zip(0..)
-            .find(|(_, i)| {
-                self.envelope_m
-                    .iter()
-                    .any(|e| !(e[*i].is_finite() && e[*i] < air_gap_m))
-            })
-            .map_or(f64::INFINITY, |(s, _)| *s);
-        self.summary
-            .passed_critical_speeds_hz
-            .iter()
-            .copied()
-            .filter(|c| *c < out)
-            .collect()
+    /// The motion left the air gap or became non-finite (the simulation's verdict,
+    /// [`Summary::ran_away_at_hz`]); its `passed_critical_speeds_hz` then stop below that speed.
+    pub fn ran_away(&self) -> bool {
+        self.summary.diverged_at_s.is_some() || self.summary.ran_away_at_hz.is_some()
     }
 }
 
@@ -178,37 +153,34 @@ impl RunupStudy {
 mod tests {
     use super::*;
 
-    fn run(env: Vec<f64>, passed: Vec<f64>) -> RunupRun {
+    fn run(ran_away_at_hz: Option<f64>, diverged_at_s: Option<f64>) -> RunupRun {
         RunupRun {
             summary: Summary {
                 controller: ControllerKind::Pid,
                 touchdown: false,
                 touchdowns: vec![],
-                max_displacement_m: vec![env.iter().copied().fold(0.0, f64::max)],
+                max_displacement_m: vec![1e-6],
                 max_current_a: vec![1.0],
                 current_saturated: false,
                 peaks: vec![],
-                passed_critical_speeds_hz: passed,
+                passed_critical_speeds_hz: vec![],
                 levitation: None,
-                diverged_at_s: None,
-                ran_away_at_hz: None,
+                diverged_at_s,
+                ran_away_at_hz,
             },
-            envelope_speed_hz: vec![100.0, 200.0, 300.0, 400.0],
-            envelope_m: vec![env],
+            envelope_speed_hz: vec![],
+            envelope_m: vec![],
             wall_time_s: 0.0,
         }
     }
 
-    /// A run whose envelope leaves the air gap at 300 Hz has run away and passed only the
-    /// critical speeds below 300 Hz; one inside the gap keeps the simulation's list.
+    /// The report's "ran away" is the simulation's verdict: beyond the air gap, or non-finite.
+    /// (Which critical speeds such a run passed is the simulation's too:
+    /// `tests/suite/sim_runup_example.rs`.)
     #[test]
     fn a_run_beyond_the_air_gap_has_run_away() {
-        let gap = 5e-4;
-        let away = run(vec![1e-6, 2e-6, 1e-3, 94.0], vec![130.0, 208.0, 328.0]);
-        assert!(away.ran_away(gap));
-        assert_eq!(away.passed_hz(gap), [130.0, 208.0]);
-        let fine = run(vec![1e-6, 2e-6, 3e-6, 1e-6], vec![130.0, 208.0, 328.0]);
-        assert!(!fine.ran_away(gap));
-        assert_eq!(fine.passed_hz(gap), [130.0, 208.0, 328.0]);
+        assert!(run(Some(300.0), None).ran_away());
+        assert!(run(None, Some(1.2)).ran_away());
+        assert!(!run(None, None).ran_away());
     }
 }

@@ -403,11 +403,11 @@ impl<'a> Designer<'a> {
         Ok((r, k))
     }
 
-    /// The two lowest closed-loop (rigid) modes of the PID loop at rest, Hz, and the band of
-    /// the rigid modes `[rigid_band[0] × lowest, rigid_band[1] × highest]` the LQ and LQG must
-    /// leave alone.
-    pub fn rigid_band(&self) -> Result<(Vec<f64>, [f64; 2]), DesignError> {
-        let rest = closed_loop_modes(&self.augmented(0.0)?.closed(None))?.0;
+    /// The two lowest closed-loop (rigid) modes of the PID loop at rest (`aug0`, the augmented
+    /// system at rest), Hz, and the band of the rigid modes
+    /// `[rigid_band[0] × lowest, rigid_band[1] × highest]` the LQ and LQG must leave alone.
+    pub fn rigid_band(&self, aug0: &Augmented) -> Result<(Vec<f64>, [f64; 2]), DesignError> {
+        let rest = closed_loop_modes(&aug0.closed(None))?.0;
         let floor = 0.25 * self.spec.controller.pid.rigid_targets_hz[0];
         let rigid_modes_hz: Vec<f64> = distinct(&rest)
             .iter()
@@ -432,7 +432,7 @@ impl<'a> Designer<'a> {
         let w = weight.weight;
         let opts = &self.options;
         let aug0 = self.augmented(0.0)?;
-        let (rigid_modes_hz, rigid_band_hz) = self.rigid_band()?;
+        let (rigid_modes_hz, rigid_band_hz) = self.rigid_band(&aug0)?;
         let r_in = self.spec.controller.lq.input_weight;
         let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
         let lq = self.lq_at(&aug_d, w)?;
