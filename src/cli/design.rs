@@ -6,6 +6,7 @@
 use super::campbell::parse_range;
 use super::common::{rows, spinner, wrote, Output};
 mod acceptance;
+pub mod equivalent;
 
 use acceptance::{acceptance_json, acceptance_table};
 use ambrotor::closedloop::analysis::log_grid;
@@ -168,6 +169,8 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
     t += &format_table(&["axis", "PID", "PID+LQ", "zone (PID+LQ)"], &srows);
     let loads = static_loads(spec, &study.model().mass_properties())?;
     t += &acceptance_table(d, &loads, spec.operating.is_some());
+    let eq = equivalent::equivalent(study, d);
+    t += &equivalent::text(&eq, d);
     for n in &d.notes {
         t += &format!("note: {n}\n");
     }
@@ -179,10 +182,11 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
             serde_json::to_value(&d.lqg_rigid_change_db)?,
         );
         m.insert("lqg_estimator".into(), serde_json::to_value(&d.recovery)?);
+        m.insert("equivalent_bearings".into(), equivalent::to_json(&eq, d));
     }
     output.print("design", &json, &t)?;
     if let Some(dir) = output.dir()? {
-        let mut files = figures(d, &spec.name, dir)?;
+        let mut files = figures(d, &spec.name, dir, &eq)?;
         let [a, b, q, r] = &d.lq_problem;
         let p = dir.join("lq_problem.json");
         std::fs::write(
@@ -284,7 +288,12 @@ pub(crate) fn frequencies(points: &[SpeedPoint]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
+fn figures(
+    d: &Design,
+    rotor: &str,
+    dir: &Path,
+    eq: &[equivalent::EquivalentSet],
+) -> Result<Vec<PathBuf>> {
     let mut w = Vec::new();
     for r in &d.responses {
         let stem = format!("frf_{:.0}hz", r.speed_hz);
@@ -292,6 +301,13 @@ fn figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
         if r.kind == ResponseKind::CriticalSpeed {
             curves.push(("PID + LQ", r.lq.as_slice(), Style::Line));
             curves.push(("PID + LQG", r.lqg.as_slice(), Style::Dashed));
+        }
+        let extra: Vec<(&equivalent::EquivalentSet, &[f64])> = eq
+            .iter()
+            .filter_map(|set| Some((set, equivalent::curve(set, r.speed_hz)?)))
+            .collect();
+        for (set, h) in &extra {
+            curves.push((set.label.as_str(), h, Style::Dashed));
         }
         w.extend(
             figures::frequency_response(
@@ -302,16 +318,22 @@ fn figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
             )
             .save(&dir.join(&stem))?,
         );
-        write_csv(
-            &dir.join(format!("{stem}.csv")),
-            &["frequency_hz", "pid_m_per_n", "lq_m_per_n", "lqg_m_per_n"],
-            &[
-                r.frequency_hz.clone(),
-                r.pid.clone(),
-                r.lq.clone(),
-                r.lqg.clone(),
-            ],
-        )?;
+        let mut head = vec!["frequency_hz", "pid_m_per_n", "lq_m_per_n", "lqg_m_per_n"];
+        let mut cols = vec![
+            r.frequency_hz.clone(),
+            r.pid.clone(),
+            r.lq.clone(),
+            r.lqg.clone(),
+        ];
+        let keys: Vec<String> = extra
+            .iter()
+            .map(|(set, _)| format!("springs_{}_m_per_n", set.key))
+            .collect();
+        for ((_, h), key) in extra.iter().zip(&keys) {
+            head.push(key);
+            cols.push(h.to_vec());
+        }
+        write_csv(&dir.join(format!("{stem}.csv")), &head, &cols)?;
         w.push(dir.join(format!("{stem}.csv")));
     }
     let speeds: Vec<f64> = d.campbell_pid.iter().map(|p| p.speed_hz).collect();

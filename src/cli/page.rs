@@ -26,10 +26,10 @@ const FIGURES: &[(&str, &str, &str, &str, &str)] = &[
      "The retained elastic modes of the FE model and their values at the EROM stations (the rigid body elements of Fig. 3).",
      "ambrotor erom {r} --out DIR"),
     ("fig4", "Fig. 4-5: frequency responses at 0 and 30 Hz", "frf_0hz",
-     "Frequency response at rest, disturbance force at the first AMB to the displacement at the first sensor (closed loop with the PID). The paper names peaks at the rigid modes (35 and 85 Hz) and the elastic modes (160 and 390 Hz). The closed-loop modes at rest are listed below the figure: the parallel mode's damping comes from the lead-lag's phase lead at its frequency, and below it the response is the loop's static compliance 1/(k_i K − k_s) (the lead-lag's gain at rest is about 1/14 of its gain at 35 Hz); a well-damped parallel mode therefore shows as a shoulder, not a peak.",
+     "Frequency response at rest, disturbance force at the first AMB to the displacement at the first sensor. The paper (§4.1, before its controller of §5) names peaks at the rigid modes (35 and 85 Hz) and the elastic modes (160 and 390 Hz). Three models: (1) the closed loop with the PID (solid); (2) the Fig. 4-5 model (orange dashed): the rotor on springs at the AMBs, acting on the displacement at their sensors as the loop does, whose stiffnesses put its rigid modes at the loop's 35.0 and 85.0 Hz, lightly damped (the EROM's modal damping ratio): it peaks where Fig. 4 does at the rigid modes and the 2nd elastic mode (the paper table below gives the numbers), and its 1st elastic peak is the free-free 158.8 Hz mode stiffened by the supports to about 189 Hz (as in the closed loop), which the paper names by its free-free value, \"around 160 Hz\" (Fig. 2); (3) the same supports fitted with the loop's own rigid damping (ζ 0.36 and 0.115, green dashed): no 35 Hz peak. So the closed loop's missing 35 Hz peak is its damping, not a reading of the plot: the lead-lag's phase lead at 35 Hz (44°) damps the parallel mode to ζ ≈ 0.36, and on this rotor a parallel-mode peak needs ζ below about 0.15 (tests/suite/paper_fig4.rs); below it the closed loop's response is its static compliance 1/(k_i K − k_s), the lead-lag's gain at rest being about 1/14 of its gain at 35 Hz. The fitted coefficients: ambrotor design (equivalent_bearings in design.json). The closed-loop modes at rest are listed below the figure.",
      "ambrotor design {r} --out DIR"),
     ("fig4", "", "frf_30hz",
-     "The same response at 30 Hz spin (Fig. 5).",
+     "The same responses at 30 Hz spin (Fig. 5): the gyroscopic effect splits each peak of the springs model into a backward and a forward one.",
      "ambrotor design {r} --out DIR"),
     ("fig6", "Fig. 6: Campbell diagram", "campbell",
      "Natural frequencies of the free-free FE rotor against spin speed (forward solid, backward dashed, one colour per mode), the 1× line and the critical speeds where a branch crosses it.",
@@ -83,10 +83,37 @@ fn rest_modes(study: &Study) -> Option<Block> {
     ))
 }
 
-/// The sensitivity peaks per axis and their ISO 14839-3 zone, PID and PID + LQ.
+/// ISO 14839-3 at the controller input (sensitivity peak, zone, gain and phase margins) for
+/// PID alone and PID + LQG, and the input-side full-state LQ loop beside it.
 fn iso_section(study: &Study) -> Option<Section> {
-    let d = study.design_summary(study.design_speeds_hz()?).ok()?;
-    let rows: Vec<Vec<String>> = d
+    let speeds = study.design_speeds_hz()?;
+    let design = study.design(speeds).ok()?;
+    let d = study.design_summary(speeds).ok()?;
+    let a = &design.acceptance;
+    let opt = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1}"));
+    let mut rows = Vec::new();
+    for (name, v) in [("PID alone", &a.pid), ("PID + LQG", &a.lqg)] {
+        for ax in v.axes.iter().flatten() {
+            let st = &ax.stability;
+            rows.push(vec![
+                name.to_string(),
+                ax.axis.clone(),
+                format!("{:.2}", st.sensitivity_peak),
+                format!("{:.1}", 20.0 * st.sensitivity_peak.log10()),
+                format!("{:.1}", st.sensitivity_peak_hz),
+                st.zone.letter().to_string(),
+                opt(st.gain_margin_db),
+                opt(st.phase_margin_deg),
+                format!("{:.1}", ax.speed_hz),
+            ]);
+        }
+    }
+    let chain = if a.sampled {
+        "the sampled-data loop, exact on the unit circle"
+    } else {
+        "the signal chain of the rotor file, the delay exact"
+    };
+    let input_side: Vec<Vec<String>> = d
         .axes
         .iter()
         .enumerate()
@@ -103,11 +130,29 @@ fn iso_section(study: &Study) -> Option<Section> {
             ]
         })
         .collect();
-    Some(Section::new("iso", "Sensitivity and ISO 14839-3 zones").block(Block::table(
-        "Peak |S| per axis over rest and the critical speeds (ISO 14839-3: zone A below 3, B below 4, C below 5, D above); ambrotor design, design.json",
-        &["axis", "PID", "PID + LQ", "zone (PID + LQ)"],
-        rows,
-    )))
+    Some(
+        Section::new("iso", "Sensitivity, margins and ISO 14839-3 zones")
+            .block(Block::table(
+                format!("At the controller input, where ISO 14839-3 takes it (excitation added to the sensor signal, one axis at a time, every other loop closed), with {chain}: peak |S| per axis, its ISO 14839-3 zone (A below 3 = 9.5 dB, B below 4 = 12 dB, C below 5 = 14 dB, D above), the gain and phase margins of the loop broken there, the worst of rest and the critical speeds; ambrotor design, design.json (sensitivity_peaks, iso_zone, gain_margin_db, phase_margin_deg; *_pid for PID alone)"),
+                &[
+                    "controller",
+                    "axis",
+                    "|S|max",
+                    "|S|max [dB]",
+                    "at [Hz]",
+                    "zone",
+                    "gain margin [dB]",
+                    "phase margin [deg]",
+                    "worst at spin [Hz]",
+                ],
+                rows,
+            ))
+            .block(Block::table(
+                "The input-side loop (broken at the current input of the full-state LQ loop, the design model without the chain): peak |S| per axis over rest and the critical speeds; design.json (sensitivity_peaks_lq_input_side, sensitivity_peaks_pid_input_side)",
+                &["axis", "PID", "PID + LQ", "zone (PID + LQ)"],
+                input_side,
+            )),
+    )
 }
 
 /// The run-up: its diagram, the verdict per controller and the API 617 separation check of
@@ -465,7 +510,20 @@ pub fn write(
             basis: None,
         };
         let campbell = study.campbell(speeds_hz, &opts, None)?;
-        let rows = paper_comparison(spec, model, &campbell, rigid.as_deref())?;
+        // The Fig. 4 peaks of the springs model at rest (light damping), from the design.
+        let fig4: Option<Vec<f64>> = study
+            .design_speeds_hz()
+            .and_then(|s| study.design(s).ok())
+            .and_then(|d| {
+                let sets = super::design::equivalent::equivalent(study, d);
+                let h = super::design::equivalent::curve(sets.first()?, 0.0)?;
+                let r = d.responses.iter().find(|r| r.speed_hz == 0.0)?;
+                Some(ambrotor::closedloop::equivalent::peaks_hz(
+                    &r.frequency_hz,
+                    h,
+                ))
+            });
+        let rows = paper_comparison(spec, model, &campbell, rigid.as_deref(), fig4.as_deref())?;
         write_atomic(
             &dir.join("paper.json"),
             serde_json::to_string_pretty(&rows)?.as_bytes(),

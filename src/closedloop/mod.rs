@@ -5,6 +5,7 @@
 pub mod analysis;
 mod augmented;
 mod design;
+pub mod equivalent;
 pub mod gravity;
 mod lq;
 pub mod lqg;

@@ -11,7 +11,7 @@ use std::sync::OnceLock;
 
 use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
-use plotters::element::DashedPathElement;
+use plotters::element::{DashedPathElement, IntoDynElement};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
@@ -367,9 +367,24 @@ where
         x: p.x.range,
         y: p.y.range,
     };
+    // With labelled reference lines along its top edge, a legend inside the axes would hide
+    // them (or the data): it goes below the axes instead, in two columns.
+    let below = panel.legend && panel.vlines.iter().any(|v| !v.1.is_empty());
+    let named = panel
+        .series
+        .iter()
+        .zip(&p.runs)
+        .filter(|(s, pieces)| !s.name.is_empty() && shown(s, pieces, &b))
+        .count();
+    let row_h = (1.5 * sz.legend) as i32;
+    let band = if below && named > 0 {
+        named.div_ceil(2) as i32 * row_h + sz.margin
+    } else {
+        0
+    };
     let mut chart = ChartBuilder::on(area)
         .margin_top(sz.margin)
-        .margin_bottom(sz.margin / 2)
+        .margin_bottom(sz.margin / 2 + band)
         .margin_left(sz.margin)
         .margin_right(margin_right)
         .x_label_area_size(sz.x_label_area(!panel.x_label.is_empty()))
@@ -467,13 +482,23 @@ where
             Style::Line | Style::Dashed => {}
         }
         // The legend lists only what the axes show.
-        let visible = pieces.iter().flatten().any(|&q| b.contains(q))
-            || (!s.style.is_marks() && pieces.iter().any(|r| !clip_polyline(r, &b).is_empty()));
-        if panel.legend && !s.name.is_empty() && visible {
+        if panel.legend && !s.name.is_empty() && shown(s, pieces, &b) {
+            let (r, len) = (sz.point, 3 * sz.legend as i32);
+            if below {
+                let (w, h) = area.dim_in_pixel();
+                let col_w = (w as i32 - plot_box.0 - margin_right) / 2;
+                let (row, col) = (legend_entries / 2, legend_entries % 2);
+                let x = plot_box.0 + col * col_w;
+                let y = h as i32 - band + row * row_h + row_h / 2;
+                set_legend(At(area, (x, y)), s.style, line, r, len)?;
+                let text =
+                    TextStyle::from(annotation.clone()).pos(Pos::new(HPos::Left, VPos::Center));
+                area.draw_text(&s.name, &text, (x + len + sz.margin / 2, y))?;
+            } else {
+                let anno = chart.draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())?;
+                set_legend(anno.label(s.name.as_str()), s.style, line, r, len)?;
+            }
             legend_entries += 1;
-            let (style, r, len) = (s.style, sz.point, 3 * sz.legend as i32);
-            let anno = chart.draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())?;
-            set_legend(anno.label(s.name.as_str()), style, line, r, len);
         }
     }
 
@@ -520,7 +545,7 @@ where
         chart.draw_series(std::iter::once(Text::new(note, centre, style)))?;
     }
 
-    if legend_entries > 0 {
+    if legend_entries > 0 && !below {
         chart
             .configure_series_labels()
             .position(legend_corner(p.points(), &b))
@@ -534,46 +559,84 @@ where
     Ok(())
 }
 
-/// Sets the legend sample for a series of the given style: a `len` px line, dashed line,
-/// dot, or line with a dot.
+/// Does any of the series show inside the axes (a point inside, or a line piece crossing them)?
+fn shown(s: &super::figure::Series, pieces: &[Vec<(f64, f64)>], b: &Bounds) -> bool {
+    pieces.iter().flatten().any(|&q| b.contains(q))
+        || (!s.style.is_marks() && pieces.iter().any(|r| !clip_polyline(r, b).is_empty()))
+}
+
+/// Where a legend sample goes: plotters' own legend inside the axes, or a point of the panel's
+/// drawing area (the legend below the axes).
+trait LegendSink<'a, DB: DrawingBackend + 'a> {
+    fn take<E, F>(self, sample: F) -> Drawn
+    where
+        E: IntoDynElement<'a, DB, (i32, i32)> + 'a,
+        F: Fn((i32, i32)) -> E + 'a;
+}
+
+impl<'a, DB: DrawingBackend + 'a> LegendSink<'a, DB> for &mut SeriesAnno<'a, DB> {
+    fn take<E, F>(self, sample: F) -> Drawn
+    where
+        E: IntoDynElement<'a, DB, (i32, i32)> + 'a,
+        F: Fn((i32, i32)) -> E + 'a,
+    {
+        self.legend(sample);
+        Ok(())
+    }
+}
+
+/// A legend sample drawn at a pixel of a drawing area.
+struct At<'b, DB: DrawingBackend>(&'b DrawingArea<DB, Shift>, (i32, i32));
+
+impl<'a, 'b, DB> LegendSink<'a, DB> for At<'b, DB>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+{
+    fn take<E, F>(self, sample: F) -> Drawn
+    where
+        E: IntoDynElement<'a, DB, (i32, i32)> + 'a,
+        F: Fn((i32, i32)) -> E + 'a,
+    {
+        self.0.draw(&sample(self.1).into_dyn())?;
+        Ok(())
+    }
+}
+
+/// The legend sample for a series of the given style: a `len` px line, dashed line, dot,
+/// square, cross, or line with a dot.
 fn set_legend<'a, DB: DrawingBackend + 'a>(
-    anno: &mut SeriesAnno<'a, DB>,
+    sink: impl LegendSink<'a, DB>,
     style: Style,
     line: ShapeStyle,
     radius: u32,
     len: i32,
-) {
+) -> Drawn {
     let dot = line.color.filled();
+    let r = radius as i32 + 1;
+    let thin = line.color.stroke_width(2);
     match style {
-        Style::Line => {
-            anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + len, y)], line))
-        }
-        Style::Dashed => anno.legend(move |(x, y)| {
+        Style::Line => sink.take(move |(x, y)| PathElement::new(vec![(x, y), (x + len, y)], line)),
+        Style::Dashed => sink.take(move |(x, y)| {
             let dash = (len / 4).max(2) as u32;
             DashedPathElement::new(vec![(x, y), (x + len, y)], dash, dash / 2 + 1, line)
         }),
-        Style::Points => anno.legend(move |(x, y)| Circle::new((x + len / 2, y), radius, dot)),
-        Style::Squares => anno.legend(move |(x, y)| {
-            let r = radius as i32 + 1;
+        Style::Points => sink.take(move |(x, y)| Circle::new((x + len / 2, y), radius, dot)),
+        Style::Squares => sink.take(move |(x, y)| {
             let c = (x + len / 2, y);
-            Rectangle::new(
-                [(c.0 - r, c.1 - r), (c.0 + r, c.1 + r)],
-                line.color.stroke_width(2),
-            )
+            Rectangle::new([(c.0 - r, c.1 - r), (c.0 + r, c.1 + r)], thin)
         }),
-        Style::Crosses => anno.legend(move |(x, y)| {
-            let r = radius as i32 + 1;
-            let c = (x + len / 2, y);
-            EmptyElement::at(c)
-                + PathElement::new(vec![(-r, -r), (r, r)], line.color.stroke_width(2))
-                + PathElement::new(vec![(-r, r), (r, -r)], line.color.stroke_width(2))
+        Style::Crosses => sink.take(move |(x, y)| {
+            EmptyElement::at((x + len / 2, y))
+                + PathElement::new(vec![(-r, -r), (r, r)], thin)
+                + PathElement::new(vec![(-r, r), (r, -r)], thin)
         }),
-        Style::LinePoints => anno.legend(move |(x, y)| {
+        Style::LinePoints => sink.take(move |(x, y)| {
             EmptyElement::at((x, y))
                 + PathElement::new(vec![(0, 0), (len, 0)], line)
                 + Circle::new((len / 2, 0), radius, dot)
         }),
-    };
+    }
 }
 
 /// The corner whose 40 % × 40 % region of the axes box holds the fewest data points (upper

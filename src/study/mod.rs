@@ -8,7 +8,9 @@ mod results;
 mod runup;
 mod summary;
 
-pub use paper::{is_paper_rotor, paper_comparison, PaperRow, PAPER_B5_Z, PAPER_STATIONS};
+pub use paper::{
+    is_paper_rotor, paper_comparison, PaperRow, PAPER_B5_Z, PAPER_FIG4_PEAKS, PAPER_STATIONS,
+};
 pub use results::{
     real_shape, BranchCurve, CampbellCurves, CriticalMark, ModeShapes, ShapeLine, StationKind,
     StationMark,

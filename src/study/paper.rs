@@ -60,14 +60,25 @@ fn rel(q: &str, unit: &str, paper: f64, ours: f64, source: &str) -> PaperRow {
     }
 }
 
+/// The peaks Fig. 4 names (paper §4.1), Hz, and what they are.
+pub const PAPER_FIG4_PEAKS: [(f64, &str); 4] = [
+    (35.0, "parallel rigid mode"),
+    (85.0, "conical rigid mode"),
+    (160.0, "1st elastic mode"),
+    (390.0, "2nd elastic mode"),
+];
+
 /// Every number the paper states, with ours; `campbell`: the FE Campbell diagram (its critical
 /// speeds are read); `rigid_modes_hz`: the closed-loop rigid modes at rest from the control
-/// design (rows left out when `None`).
+/// design; `fig4_peaks_hz`: the response peaks at rest of the Fig. 4-5 model (the rotor on
+/// springs with the loop's rigid frequencies, `closedloop::equivalent`), each paper peak read
+/// as the nearest of ours (rows left out when `None`).
 pub fn paper_comparison(
     spec: &RotorSpec,
     model: &FeModel,
     campbell: &Campbell,
     rigid_modes_hz: Option<&[f64]>,
+    fig4_peaks_hz: Option<&[f64]>,
 ) -> Result<Vec<PaperRow>, ModalError> {
     let mut rows = Vec::new();
     let mp = model.mass_properties();
@@ -93,6 +104,22 @@ pub fn paper_comparison(
                     *paper,
                     ours,
                     "Fig. 4",
+                ));
+            }
+        }
+    }
+    if let Some(peaks) = fig4_peaks_hz {
+        for (paper, what) in PAPER_FIG4_PEAKS {
+            let near = peaks
+                .iter()
+                .min_by(|a, b| (*a - paper).abs().total_cmp(&(*b - paper).abs()));
+            if let Some(&ours) = near {
+                rows.push(rel(
+                    &format!("Fig. 4 response peak: {what}"),
+                    "Hz",
+                    paper,
+                    ours,
+                    "Fig. 4, §4.1",
                 ));
             }
         }
@@ -185,7 +212,7 @@ mod tests {
             let model = FeModel::new(spec);
             let opts = crate::modal::ModalOptions::default();
             let c = Campbell::compute(&model, &speeds, &opts, None).unwrap();
-            paper_comparison(spec, &model, &c, rigid).unwrap()
+            paper_comparison(spec, &model, &c, rigid, None).unwrap()
         };
         let a = row(&base, Some(&[35.0, 85.0]));
         let b = row(&other, None);

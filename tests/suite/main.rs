@@ -24,6 +24,7 @@ mod lqg;
 mod mesh_convergence;
 mod modal_roots;
 mod multibody;
+mod paper_fig4;
 mod report_study;
 mod ross_import;
 mod sim;
