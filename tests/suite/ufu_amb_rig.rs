@@ -49,7 +49,8 @@ fn ufu_rig_is_read_as_ross_builds_it() {
         (mass / ROSS_MASS - 1.0).abs() < 1e-12,
         "mass {mass} kg vs ROSS {ROSS_MASS}"
     );
-    // ROSS's k_i = μ0 N² A i0 cos α / g0² = 111.5 N/A and k_s = k_i i0/g0 = 258 kN/m (its comment).
+    // k_i = μ0 N² A i0 cos α / g0² = 111.5 N/A and k_s = k_i i0/g0 = 258 kN/m: ROSS's formula,
+    // with twice ROSS's N² A (ROSS 3.1.0: k_i = 55.73 N/A, k_s = −129.0 kN/m; the file's header).
     let amb = &spec.ambs[0];
     assert!(
         (amb.current_gain - 111.47).abs() < 0.01,
@@ -481,4 +482,123 @@ fn ufu_rig_design_sensitivity_peaks_match_ross_model() {
             st.sensitivity_peak_hz
         );
     }
+}
+
+/// `(spin Hz, |S| of AMB1_x, |S| of AMB2_x at SPOT_HZ)`, file parameters, rigid modes plus the
+/// first four elastic modes per plane of ROSS's free-free model ("modal4").
+const FILE_MODAL4: [(f64, [f64; 7], [f64; 7]); 2] = [
+    (
+        0.0,
+        [
+            0.491725532904,
+            1.493254106010,
+            1.255199518895,
+            1.662081078327,
+            1.103588698118,
+            1.073886964010,
+            1.029323234684,
+        ],
+        [
+            0.410811192279,
+            0.478511263002,
+            0.089877342922,
+            0.913661042168,
+            1.090411215374,
+            1.214937667546,
+            1.060177398250,
+        ],
+    ),
+    (
+        100.0,
+        [
+            0.491739991915,
+            1.493542515208,
+            1.253326553023,
+            1.661990097570,
+            1.100838836234,
+            1.074672066202,
+            1.028987763201,
+        ],
+        [
+            0.410824325063,
+            0.478651632205,
+            0.093162683994,
+            0.913803383367,
+            1.090511373421,
+            1.214866729785,
+            1.042822432976,
+        ],
+    ),
+];
+
+/// The same on ROSS's full FE model (212 lateral DOF, no truncation).
+const FILE_FULL: [(f64, [f64; 7], [f64; 7]); 2] = [
+    (
+        0.0,
+        [
+            0.491725754477,
+            1.493518070922,
+            1.255541545072,
+            1.658832509508,
+            1.102154025879,
+            1.071405932857,
+            1.028245106888,
+        ],
+        [
+            0.410811291600,
+            0.478554504970,
+            0.089925245496,
+            0.914356047518,
+            1.091200885080,
+            1.211727817447,
+            1.054922386486,
+        ],
+    ),
+    (
+        100.0,
+        [
+            0.491740247364,
+            1.493807577418,
+            1.253674602325,
+            1.658736533535,
+            1.099374503441,
+            1.072115838582,
+            1.027930453264,
+        ],
+        [
+            0.410824454018,
+            0.478695243475,
+            0.093207790190,
+            0.914496901654,
+            1.091297064722,
+            1.211653543741,
+            1.037603893075,
+        ],
+    ),
+];
+
+/// The default EROM (2 elastic modes per plane) is a modal truncation: against ROSS's full FE
+/// model its `|S|` is off by up to 0.08 (AMB2 at 1 kHz, where the truncated 768 Hz and 1118 Hz
+/// modes act). With 4 modes per plane (14 stations: the shaft ends, the AMBs and the disks'
+/// neighbourhood, reference body mass positive, constraint residual 2e-15) ambrotor equals the
+/// "modal4" reference to the same 1e-9 (measured 1.9e-11) and the full model to 6e-3 (the
+/// modes above 1.2 kHz; measured 5.3e-3, AMB2 at 1 kHz).
+#[test]
+fn ufu_rig_sensitivity_converges_to_ross_full_model() {
+    let two = load(FILE).unwrap();
+    assert!(worst_error(&two, &FILE_FULL) > 0.05);
+    let mut four = two.clone();
+    four.erom.modes = 4;
+    four.erom.stations = Some(vec![
+        0.0, 0.072, 0.153, 0.1905, 0.2379, 0.2853, 0.3243, 0.364, 0.4147, 0.463, 0.5113, 0.5669,
+        0.6141, 0.6461,
+    ]);
+    four.erom.names = None;
+    let err4 = worst_error(&four, &FILE_MODAL4);
+    assert!(
+        err4 < SENSITIVITY_TOL,
+        "4-mode EROM vs modal4 reference: {err4:e}"
+    );
+    let full = worst_error(&four, &FILE_FULL);
+    assert!(full < 6e-3, "4-mode EROM vs full FE: {full:e}");
 }

@@ -1,3 +1,6 @@
+"""Writes examples/ufu_amb_rig.toml from the facts of ROSS 3.1.0's amb_models.py (see its header
+for what differs from ROSS).  Run: python ufu_amb_rig_toml.py examples/ufu_amb_rig.toml
+"""
 import numpy as np
 from math import pi, degrees
 Li = [0.0,0.012,0.032,0.052,0.072,0.092,0.112,0.1208,0.12724,0.13475,0.14049,0.14689,0.15299,0.159170,0.16535,0.180350,0.1905,0.2063,0.2221,0.2379,0.2537,0.2695,0.2853,0.3011,0.3169,0.3243,0.3363,0.358,0.364,0.3705,0.3825,0.3986,0.4147,0.4308,0.4469,0.4630,0.4791,0.4952,0.5113,0.5274,0.5356,0.5457,0.5607,0.5669,0.5731,0.5792,0.5856,0.5913,0.5989,0.6053,0.6141,0.6341,0.6461]
@@ -8,15 +11,22 @@ od[0]=6.35; od[1:5]=[32]*4; od[5:14]=[34.8]*9; od[14:16]=[49.9]*2; od[16:27]=[19
 od[27:29]=[54]*2; od[29:40]=[19.05]*11; od[40:42]=[49.9]*2; od[42:51]=[34.8]*9; od[51]=6.35
 out=[]
 w=out.append
-w('''# The UFU AMB test rig (LMEst, Federal University of Uberlandia), as ROSS models it in
+w('''# The UFU AMB test rig (LMEst, Federal University of Uberlandia), after ROSS's model in
 # ross/bearings/magnetic/amb_models.py, rotor_example_amb_complex_controllers (petrobras/ross,
-# ROSS 3.1.0; model details: doi.org/10.14393/ufu.di.2015.186). Facts carried over: the 53 node
+# ROSS 3.1.0; model details: doi.org/10.14393/ufu.di.2015.186). Carried over exactly: the 53 node
 # positions (rounded to 0.1 mm as ROSS does), the 52 element diameters, the two materials, the
-# three central disks and sixteen lamination disks (from their geometry), the two AMBs (nodes
-# 12 and 43) with their magnetic circuit, and their controllers c_13 and c_24 (PI, two
-# lead-lags, two biquads, in A/m) as transfer functions. ROSS's shaft damping (alpha = 2.5,
-# beta = 1e-4) has no counterpart here. Sensors are collocated with the AMBs (ROSS's magnetic
-# bearing element measures at its own node). The rig is horizontal.
+# three central disks and sixteen lamination disks (from their geometry), the AMB stations
+# (nodes 12 and 43), gap, bias and pole angle, and the structure of the controllers c_13 and c_24
+# (PI, two lead-lags, two biquads, in A/m) as transfer functions. NOT as in ROSS 3.1.0 (see
+# BENCHMARKS.md, "UFU rig sensitivity vs ROSS"): (1) coil_turns x pole_area: ROSS has nw = 138,
+# ag = 470.3 mm^2, so k_i = 55.73 N/A and |k_s| = 129.0 kN/m; here N^2 A is twice that (k_i =
+# 111.47 N/A, k_s = 258.0 kN/m); (2) the controller gains: ROSS's c_13 carries 0.0062 twice and
+# c_24 0.0046 twice (high-frequency gains 263.46 and 825.24 A/m), here once (42493.5 and 179400
+# A/m); (3) ROSS's time simulation applies F = k_i u + k_s x with its k_s < 0, a restoring spring,
+# where here (and in ROSS's own bearing coefficients k_eq = k_s + k_i C) k_s destabilises: ROSS's
+# numbers with that sign do not levitate the rotor (closed-loop pole at +247.6 1/s). ROSS's shaft
+# damping (alpha = 2.5, beta = 1e-4) has no counterpart here. Sensors are collocated with the
+# AMBs (ROSS's magnetic bearing element measures at its own node). The rig is horizontal.
 
 [rotor]
 name = "ufu_amb_rig"
@@ -114,4 +124,4 @@ gain = {g24!r}
 numerator = {fmt(n24)}
 denominator = {fmt(d24)}
 ''')
-open('/work/wt-ctrl/examples/ufu_amb_rig.toml','w').write("\n".join(out))
+open(__import__('sys').argv[1] if len(__import__('sys').argv) > 1 else 'ufu_amb_rig.toml','w').write("\n".join(out))
