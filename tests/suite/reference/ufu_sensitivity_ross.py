@@ -2,8 +2,9 @@
 tests/suite/ufu_amb_rig.rs and BENCHMARKS.md, section "UFU rig sensitivity vs ROSS").
 
 Run with ROSS 3.1.0, python-control 0.10.2, scipy (Python >= 3.13):
-    python ufu_sensitivity_ross.py            # frequency-domain references (a few seconds)
-    python ufu_sensitivity_ross.py --chirp    # plus ROSS's own run_amb_sensitivity (minutes)
+    python ufu_sensitivity_ross.py                    # frequency-domain references (minutes)
+    python ufu_sensitivity_ross.py --ross-chirp       # ROSS's own run_amb_sensitivity (12 min)
+    python ufu_sensitivity_ross.py --reference-chirp  # ROSS's chirp estimator on the exact loop
 
 The structure is ROSS's: M, K, G of `rotor_example_amb_complex_controllers(ambs=False)`
 (52 shaft elements, 19 disks, 6 DOF per node), rebuilt without the shaft's proportional damping
@@ -121,11 +122,12 @@ def ctrl_fr(c_list, w):
     return out  # per AMB
 
 
-def sensitivity(params, model, speed_hz, hz, damped=False, rotate=0.0):
-    """S_kk of the 4 axes over hz (every loop closed), in a sensor frame rotated by `rotate`."""
+def sensitivity(params, model, speed_hz, hz, damped=False, rotate=0.0, delay_s=0.0):
+    """S_kk of the 4 axes over hz (every loop closed), in a sensor frame rotated by `rotate`;
+    `delay_s` delays the whole AMB force (k_f x and k_i i) as ROSS's Newmark loop does (the force
+    of step n from the displacement of step n - 1)."""
     ki, kf, cs = params
     m, k, g, c, b = structure(model)
-    k_eff = k - kf * b @ b.T
     om = 2 * PI * speed_hz
     cd = c if damped else 0 * c
     R = np.array([[np.cos(rotate), np.sin(rotate)], [-np.sin(rotate), np.cos(rotate)]])
@@ -133,8 +135,9 @@ def sensitivity(params, model, speed_hz, hz, damped=False, rotate=0.0):
     S = np.zeros((4, len(hz)), dtype=complex)
     for i, f in enumerate(hz):
         w = 2 * PI * f
-        z = k_eff - w * w * m + 1j * w * (cd + om * g)
-        p = ki * b.T @ np.linalg.solve(z, b)
+        lag = np.exp(-1j * w * delay_s)
+        z = k - kf * lag * b @ b.T - w * w * m + 1j * w * (cd + om * g)
+        p = ki * lag * b.T @ np.linalg.solve(z, b)
         cf = ctrl_fr(cs, w)
         kc = np.diag([cf[0], cf[0], cf[1], cf[1]])
         # in the rotated frame: measured v = T y, force x-frame = T^T (k_i * i_v)
@@ -159,21 +162,22 @@ def closed_loop_stable(params, model, speed_hz, damped=False):
     return np.max(np.real(cl.poles()))
 
 
-def peak(params, model, speed_hz, axis, damped=False, grid=None):
+def peak(params, model, speed_hz, axis, damped=False, grid=None, delay_s=0.0):
     """Peak |S_kk| and its frequency: the largest point of a 1500-point log grid (1 Hz-2 kHz,
     ambrotor's default), then refined by a bounded search between its neighbours."""
     from scipy.optimize import minimize_scalar
 
     hz = np.logspace(0, np.log10(2000), 1500) if grid is None else grid
-    s = np.abs(sensitivity(params, model, speed_hz, hz, damped)[axis])
+    s = np.abs(sensitivity(params, model, speed_hz, hz, damped, delay_s=delay_s)[axis])
     i = int(np.argmax(s))
     lo, hi = hz[max(i - 1, 0)], hz[min(i + 1, len(hz) - 1)]
-    f = lambda x: -abs(sensitivity(params, model, speed_hz, np.array([x]), damped)[axis, 0])
+    f = lambda x: -abs(
+        sensitivity(params, model, speed_hz, np.array([x]), damped, delay_s=delay_s)[axis, 0])
     r = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-7})
     return (-r.fun, r.x) if -r.fun >= s[i] else (s[i], hz[i])
 
 
-if __name__ == "__main__" and "--chirp-only" not in sys.argv:
+if __name__ == "__main__" and len(sys.argv) == 1:
     print("ross", rs.__version__, "control", ct.__version__)
     print(f"k_i ROSS {ki_ross!r} N/A, ks ROSS {ks_ross!r} N/m; file k_i {ki_file!r}, k_s {ks_file!r}")
     print("ROSS c_13(inf), c_24(inf):", [float(c.num[0][0][0] / c.den[0][0][0]) for c in c_ross])
@@ -204,7 +208,7 @@ if __name__ == "__main__" and "--chirp-only" not in sys.argv:
     s0 = sensitivity(PARAMS["file"], "modal2", 100.0, spot_hz)
     s45 = sensitivity(PARAMS["file"], "modal2", 100.0, spot_hz, rotate=0.78539816)
     print("max |S_vv - S_xx| (45 deg frame, 100 Hz spin):", np.abs(s0 - s45).max())
-if __name__ == "__main__" and ("--chirp" in sys.argv or "--chirp-only" in sys.argv):
+if __name__ == "__main__" and "--ross-chirp" in sys.argv:
     if True:
         # ROSS's own run_amb_sensitivity, on ROSS's own rotor (shaft damping included).
         import time
@@ -224,3 +228,97 @@ if __name__ == "__main__" and ("--chirp" in sys.argv or "--chirp-only" in sys.ar
                           f" ({20*np.log10(res.max_abs_sensitivities[tag][ax]):.3f} dB),"
                           f" in band peak {a[i]:.4f} ({20*np.log10(a[i]):.3f} dB) at {f[i]:.2f} Hz")
             print("time", time.time() - t0)
+
+
+def chirp_of_reference(params, model, speed_hz, damped, axis, t_max=2.0, dt=1e-4, fmax=150.0):
+    """ROSS's estimator on the exact continuous loop: the closed loop `S_kk` (python-control)
+    driven by ROSS's chirp (same arguments as run_amb_sensitivity), then ROSS's
+    compute_freq_resp on (e, d). Isolates the chirp/FFT estimation from ROSS's time stepping.
+    (On the full model python-control's forced_response returns NaN; "modal4" is within
+    0.01 dB of it at these 30-40 Hz peaks.)"""
+    from scipy.signal import chirp
+    from ross.utils import compute_freq_resp
+
+    ki, kf, cs = params
+    m, k, g, c, b = structure(model)
+    n = m.shape[0]
+    om = 2 * PI * speed_hz
+    cd = c if damped else 0 * c
+    minv = np.linalg.inv(m)
+    a = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-minv @ (k - kf * b @ b.T), -minv @ (cd + om * g)]])
+    plant = ct.ss(a, np.vstack([np.zeros((n, 4)), minv @ b * ki]),
+                  np.hstack([b.T, np.zeros((4, n))]), np.zeros((4, 4)))
+    kc = ct.append(*[ct.ss(cs[0]), ct.ss(cs[0]), ct.ss(cs[1]), ct.ss(cs[1])])
+    s_sys = ct.feedback(ct.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((4, 0)), np.eye(4)),
+                        plant * kc, sign=-1)
+    t = np.arange(0, t_max, dt)
+    d = 10e-6 * chirp(t, f0=0.001, f1=fmax, t1=float(t[-1]), method="logarithmic", phi=-90)
+    u = np.zeros((4, len(t)))
+    u[axis] = d
+    e = ct.forced_response(s_sys, t, u).outputs[axis]
+    f, h_abs, _, _, _ = compute_freq_resp(t, e, d)
+    band = (f > 0.5) & (f <= fmax)
+    i = int(np.argmax(np.where(band, h_abs, 0)))
+    return h_abs[i], f[i]
+
+
+def ross_scheme(params, model, axis, t_max=2.0, dt=1e-4, fmax=150.0):
+    """ROSS's run_amb_sensitivity re-enacted on `model` (damped, at rest): average-acceleration
+    Newmark whose right-hand side at step n is the AMB force from the displacement of step n-1
+    (ROSS's _converge_simple_newmark passes disp_resp=y0), the controller Tustin-discretised at
+    dt (build_controller), F = k_i u + k_f x, e = y + d, then ROSS's compute_freq_resp."""
+    from scipy.signal import chirp
+    from ross.utils import compute_freq_resp
+
+    ki, kf, cs = params
+    m, k, g, c, b = structure(model)
+    t = np.arange(0, t_max, dt)
+    d = 10e-6 * chirp(t, f0=0.001, f1=fmax, t1=float(t[-1]), method="logarithmic", phi=-90)
+    ctl = []
+    for j in range(4):
+        z = ct.ss(ct.sample_system(cs[j // 2], dt, method="tustin"))
+        ctl.append([np.asarray(z.A), np.asarray(z.B), np.asarray(z.C), np.asarray(z.D),
+                    np.zeros((z.A.shape[0], 1))])
+    gam, bet = 0.5, 0.25
+    jac_inv = np.linalg.inv(m + gam * dt * c + bet * dt * dt * k)
+    n = m.shape[0]
+    y, yd, ydd = np.zeros(n), np.zeros(n), np.zeros(n)
+    exc, dist = [0.0], [0.0]
+    for i in range(1, len(t)):
+        meas = b.T @ y
+        force = np.zeros(4)
+        for j in range(4):
+            e = meas[j] + (d[i] if j == axis else 0.0)
+            if j == axis:
+                exc.append(d[i])
+                dist.append(e)
+            A_, B_, C_, D_, xc = ctl[j]
+            u = (C_ @ xc + D_ * (-e)).item()
+            ctl[j][4] = A_ @ xc + B_ * (-e)
+            force[j] = ki * u + kf * meas[j]
+        yd_p = yd + (1 - gam) * dt * ydd
+        y_p = y + dt * yd + (0.5 - bet) * dt * dt * ydd
+        ydd = jac_inv @ (b @ force - c @ yd_p - k @ y_p)
+        yd = yd_p + gam * dt * ydd
+        y = y_p + bet * dt * dt * ydd
+    f, h_abs, _, _, _ = compute_freq_resp(t, np.array(dist), np.array(exc))
+    band = (f > 0.5) & (f <= fmax)
+    i = int(np.argmax(np.where(band, h_abs, 0)))
+    return h_abs[i], f[i]
+
+
+if __name__ == "__main__" and "--reference-chirp" in sys.argv:
+    for model, damped in (("modal4", True),):
+        for k in (0, 2):
+            pd, fd = peak(PARAMS["ross"], "full", 0.0, k, True, delay_s=1e-4)
+            print(f"ross full damped axis {k}, AMB force delayed one Newmark step (1e-4 s): exact "
+                  f"peak {20*np.log10(pd):.3f} dB at {fd:.2f} Hz", flush=True)
+            a, f = chirp_of_reference(PARAMS["ross"], model, 0.0, damped, k)
+            p, fp = peak(PARAMS["ross"], model, 0.0, k, damped)
+            print(f"ross {model} damped={damped} axis {k}: exact peak {20*np.log10(p):.3f} dB at "
+                  f"{fp:.2f} Hz; ROSS's chirp estimator on it: {a:.4f} ({20*np.log10(a):.3f} dB) "
+                  f"at {f:.2f} Hz", flush=True)
+            a, f = ross_scheme(PARAMS["ross"], model, k)
+            print(f"ross {model} damped axis {k}: ROSS's time scheme re-enacted, then its estimator: "
+                  f"{a:.4f} ({20*np.log10(a):.3f} dB) at {f:.2f} Hz", flush=True)
