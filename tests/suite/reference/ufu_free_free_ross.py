@@ -12,18 +12,9 @@ import numpy as np
 import warnings
 
 warnings.filterwarnings("ignore")
-import ross as rs
-from ross.bearings.magnetic.amb_models import rotor_example_amb_complex_controllers
+# ROSS's rotor without the shaft damping, as ufu_sensitivity_ross.py builds it (same folder).
+from ufu_sensitivity_ross import rotor
 
-base = rotor_example_amb_complex_controllers(ambs=False)
-shaft = [
-    rs.ShaftElement(
-        L=e.L, idl=e.idl, odl=e.odl, material=e.material,
-        shear_effects=True, rotary_inertia=True, gyroscopic=True,
-    )
-    for e in base.shaft_elements
-]
-rotor = rs.Rotor(shaft_elements=shaft, disk_elements=base.disk_elements)
 print("mass_kg", rotor.m)
 modal = rotor.run_modal(speed=0, num_modes=60)
 ev = modal.evectors

@@ -146,7 +146,8 @@ def sensitivity(params, model, speed_hz, hz, damped=False, rotate=0.0, delay_s=0
     return S
 
 
-def closed_loop_stable(params, model, speed_hz, damped=False):
+def loop_parts(params, model, speed_hz, damped=False):
+    """The state-space plant (currents -> sensor displacements) and the block-diagonal controller."""
     ki, kf, cs = params
     m, k, g, c, b = structure(model)
     n = m.shape[0]
@@ -158,6 +159,11 @@ def closed_loop_stable(params, model, speed_hz, damped=False):
     plant = ct.ss(a, np.vstack([np.zeros((n, 4)), minv @ b * ki]),
                   np.hstack([b.T, np.zeros((4, n))]), np.zeros((4, 4)))
     kc = ct.append(*[ct.ss(cs[0]), ct.ss(cs[0]), ct.ss(cs[1]), ct.ss(cs[1])])
+    return plant, kc
+
+
+def closed_loop_stable(params, model, speed_hz, damped=False):
+    plant, kc = loop_parts(params, model, speed_hz, damped)
     cl = ct.feedback(plant, kc, sign=-1)
     return np.max(np.real(cl.poles()))
 
@@ -239,17 +245,7 @@ def chirp_of_reference(params, model, speed_hz, damped, axis, t_max=2.0, dt=1e-4
     from scipy.signal import chirp
     from ross.utils import compute_freq_resp
 
-    ki, kf, cs = params
-    m, k, g, c, b = structure(model)
-    n = m.shape[0]
-    om = 2 * PI * speed_hz
-    cd = c if damped else 0 * c
-    minv = np.linalg.inv(m)
-    a = np.block([[np.zeros((n, n)), np.eye(n)],
-                  [-minv @ (k - kf * b @ b.T), -minv @ (cd + om * g)]])
-    plant = ct.ss(a, np.vstack([np.zeros((n, 4)), minv @ b * ki]),
-                  np.hstack([b.T, np.zeros((4, n))]), np.zeros((4, 4)))
-    kc = ct.append(*[ct.ss(cs[0]), ct.ss(cs[0]), ct.ss(cs[1]), ct.ss(cs[1])])
+    plant, kc = loop_parts(params, model, speed_hz, damped)
     s_sys = ct.feedback(ct.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((4, 0)), np.eye(4)),
                         plant * kc, sign=-1)
     t = np.arange(0, t_max, dt)
