@@ -13,6 +13,9 @@ use ambrotor::study::{is_paper_rotor, paper_comparison, RunupStudy, Study};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
+mod iso;
+use iso::iso_section;
+
 /// Branches per whirl direction of the report's Campbell diagram.
 pub const CAMPBELL_COUNT: usize = 6;
 
@@ -81,78 +84,6 @@ fn rest_modes(study: &Study) -> Option<Block> {
         &["frequency [Hz]", "damping ratio"],
         rows,
     ))
-}
-
-/// ISO 14839-3 at the controller input (sensitivity peak, zone, gain and phase margins) for
-/// PID alone and PID + LQG, and the input-side full-state LQ loop beside it.
-fn iso_section(study: &Study) -> Option<Section> {
-    let speeds = study.design_speeds_hz()?;
-    let design = study.design(speeds).ok()?;
-    let d = study.design_summary(speeds).ok()?;
-    let a = &design.acceptance;
-    let opt = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1}"));
-    let mut rows = Vec::new();
-    for (name, v) in [("PID alone", &a.pid), ("PID + LQG", &a.lqg)] {
-        for ax in v.axes.iter().flatten() {
-            let st = &ax.stability;
-            rows.push(vec![
-                name.to_string(),
-                ax.axis.clone(),
-                format!("{:.2}", st.sensitivity_peak),
-                format!("{:.1}", 20.0 * st.sensitivity_peak.log10()),
-                format!("{:.1}", st.sensitivity_peak_hz),
-                st.zone.letter().to_string(),
-                opt(st.gain_margin_db),
-                opt(st.phase_margin_deg),
-                format!("{:.1}", ax.speed_hz),
-            ]);
-        }
-    }
-    let chain = if a.sampled {
-        "the sampled-data loop, exact on the unit circle"
-    } else {
-        "the signal chain of the rotor file, the delay exact"
-    };
-    let input_side: Vec<Vec<String>> = d
-        .axes
-        .iter()
-        .enumerate()
-        .map(|(i, a)| {
-            vec![
-                format!("{} (AMB {}, sensor {})", a.name, a.amb, a.sensor),
-                d.sensitivity_peaks_pid
-                    .get(i)
-                    .map_or("-".into(), |v| fmt(*v)),
-                d.sensitivity_peaks
-                    .get(&a.name)
-                    .map_or("-".into(), |v| fmt(*v)),
-                d.sensitivity_zones.get(i).cloned().unwrap_or_default(),
-            ]
-        })
-        .collect();
-    Some(
-        Section::new("iso", "Sensitivity, margins and ISO 14839-3 zones")
-            .block(Block::table(
-                format!("At the controller input, where ISO 14839-3 takes it (excitation added to the sensor signal, one axis at a time, every other loop closed), with {chain}: peak |S| per axis, its ISO 14839-3 zone (A below 3 = 9.5 dB, B below 4 = 12 dB, C below 5 = 14 dB, D above), the gain and phase margins of the loop broken there, the worst of rest and the critical speeds; ambrotor design, design.json (sensitivity_peaks, iso_zone, gain_margin_db, phase_margin_deg; *_pid for PID alone)"),
-                &[
-                    "controller",
-                    "axis",
-                    "|S|max",
-                    "|S|max [dB]",
-                    "at [Hz]",
-                    "zone",
-                    "gain margin [dB]",
-                    "phase margin [deg]",
-                    "worst at spin [Hz]",
-                ],
-                rows,
-            ))
-            .block(Block::table(
-                "The input-side loop (broken at the current input of the full-state LQ loop, the design model without the chain): peak |S| per axis over rest and the critical speeds; design.json (sensitivity_peaks_lq_input_side, sensitivity_peaks_pid_input_side)",
-                &["axis", "PID", "PID + LQ", "zone (PID + LQ)"],
-                input_side,
-            )),
-    )
 }
 
 /// The run-up: its diagram, the verdict per controller and the API 617 separation check of

@@ -29,6 +29,7 @@ mod figure;
 pub mod figures;
 pub mod html;
 mod labels;
+mod legend;
 mod number;
 mod plot;
 mod table;
