@@ -365,7 +365,7 @@ fn figures(
         .collect();
     w.extend(
         figures::sensitivity(
-            &format!("{rotor}: sensitivity (ISO 14839-3)"),
+            &format!("{rotor}: sensitivity of the input-side PID + LQ loop"),
             "|S| (PID + LQ, at rest)",
             &d.sensitivity_hz,
             &curves,

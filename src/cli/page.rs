@@ -50,8 +50,11 @@ const FIGURES: &[(&str, &str, &str, &str, &str)] = &[
     ("beyond", "Beyond the paper", "closed_loop_campbell",
      "Closed-loop Campbell diagram with the damping ratio of every mode (PID and PID + LQ); negative damping is instability.",
      "ambrotor design {r} --out DIR"),
+    ("beyond", "", "sensitivity_controller_input",
+     "Sensitivity per axis at rest where ISO 14839-3 takes it: excitation added to the sensor signal at the controller input, one axis at a time, the other loops closed, PID alone with the rotor file's signal chain; zone limits A/B, B/C, C/D at |S| = 3, 4, 5. The worst over rest and the critical speeds, with the margins, is in the table of the section on ISO 14839-3 below.",
+     "ambrotor design {r} --out DIR"),
     ("beyond", "", "sensitivity",
-     "Sensitivity function per axis at rest with the ISO 14839-3 zone limits.",
+     "Sensitivity per axis at rest of the input-side loop: broken at the current input of the full-state PID + LQ loop (not ISO 14839-3's point: the full-state LQ needs every state and is not what a DSP runs); the zone lines for scale.",
      "ambrotor design {r} --out DIR"),
 ];
 
