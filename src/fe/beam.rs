@@ -278,6 +278,24 @@ impl BeamElement {
         k
     }
 
+    /// The element's deformation coordinates: its end rotations relative to the chord,
+    /// `α = (θ1 − ψ, θ2 − ψ)` with `ψ = (w2 − w1) / L`, for plane coordinates `(w1, θ1, w2, θ2)`.
+    /// Both vanish for a rigid motion (translation `(1, 0, 1, 0)`, rotation `(0, 1, L, 1)`).
+    pub fn chord_rotations(&self, v: [f64; 4]) -> [f64; 2] {
+        let psi = (v[2] - v[0]) / self.length;
+        [v[1] - psi, v[3] - psi]
+    }
+
+    /// The stiffness in chord rotations, `K_α`, such that `vᵀ K v = αᵀ K_α α` for every `v`:
+    /// the `(θ1, θ2)` rows and columns of `K`. Exact because `K` annihilates both rigid motions
+    /// (`v = w1 (1, 0, 1, 0) + ψ (0, 1, L, 1) + α1 e_θ1 + α2 e_θ2`), which holds for the cylindrical,
+    /// the shear-deformable and the tapered element alike: `N_θ'` and `γ` vanish on them.
+    /// Cylindrical: `E I / ((1+Φ) L) [4+Φ, 2−Φ; 2−Φ, 4+Φ]`.
+    pub fn chord_stiffness(&self) -> [[f64; 2]; 2] {
+        let k = self.stiffness();
+        [[k[1][1], k[1][3]], [k[3][1], k[3][3]]]
+    }
+
     /// Translational mass matrix `M_t` of one plane.
     pub fn translational_mass(&self) -> Mat4 {
         let (l, p) = (self.length, self.shear_parameter());

@@ -27,7 +27,15 @@
 //! dense path serves small models. A negative eigenvalue is reported as a static instability only
 //! when the inertia of `K̃ + τ M̃` (Sturm count, `τ` above round-off) proves it; otherwise a lost
 //! accuracy is reported as such.
+//!
+//! Neither solve escapes the rounding of the assembled `K`: it perturbs each eigenvalue by
+//! `~ε λ_max` whatever the algorithm (measured on the free-free beam: 2.6e-5 at 2000 elements,
+//! 3.8e-4 at 5000). The elastic frequencies are therefore finally taken from the Rayleigh quotient
+//! of each converged shape in the elements' deformation coordinates (`energy.rs`), accurate to
+//! `~ε N²` plus the square of the shape's error (1e-12 at 2000 elements, 1.1e-7 at 5000); the
+//! shapes are kept as solved.
 
+use super::energy::StrainForm;
 use super::partial;
 use crate::fe::FeModel;
 use crate::linalg::band::SymBand;
@@ -58,6 +66,19 @@ pub const DENSE_LIMIT: usize = 4000;
 /// The partial solver is used when the plane has more DOF than this and its subspace is under a
 /// third of them.
 const PARTIAL_FROM: usize = 100;
+
+/// The distinct nodes on which an isotropic support stiffness acts, ascending.
+fn supported_nodes(model: &FeModel) -> Vec<usize> {
+    let mut supported: Vec<usize> = model
+        .bearings
+        .iter()
+        .filter(|b| b.bearing.k[0][0] + b.bearing.k[1][1] != 0.0)
+        .map(|b| b.node)
+        .collect();
+    supported.sort_unstable();
+    supported.dedup();
+    supported
+}
 
 /// The plane modes of the non-rotating rotor, lowest first.
 #[derive(Clone, Debug)]
@@ -155,7 +176,7 @@ impl PlaneModes {
     /// has 2 (translation, tilt) less one per distinct supported node, at least 0.
     pub fn new(model: &FeModel) -> Result<Self, ModalError> {
         let p = Self::pencil(model)?;
-        Self::dense(&p)
+        Ok(Self::dense(&p)?.accurate_frequencies(model))
     }
 
     /// The `count` lowest plane modes of `model`: shift-invert subspace iteration on the banded
@@ -164,13 +185,14 @@ impl PlaneModes {
         let p = Self::pencil(model)?;
         let n = p.k.n();
         let count = count.clamp(1, n);
-        if n > PARTIAL_FROM && 3 * partial::subspace_size(count, n) < n {
-            partial::lowest(&p, count)
+        let modes = if n > PARTIAL_FROM && 3 * partial::subspace_size(count, n) < n {
+            partial::lowest(&p, count)?
         } else {
             let mut all = Self::dense(&p)?;
             all.truncate(count);
-            Ok(all)
-        }
+            all
+        };
+        Ok(modes.accurate_frequencies(model))
     }
 
     /// The `count` lowest modes by the partial solver (for tests and benches); refused when its
@@ -183,22 +205,35 @@ impl PlaneModes {
                 "{count} modes of {n} DOF: too many for the partial solver"
             )));
         }
-        partial::lowest(&p, count.max(1))
+        Ok(partial::lowest(&p, count.max(1))?.accurate_frequencies(model))
+    }
+
+    /// The elastic frequencies from the accurate Rayleigh quotient of their shapes,
+    /// `ω² = Σ_e α_eᵀ K_α α_e + Σ_b k_b w_b²` over `φᵀ M_p φ` (`energy.rs`): free of the `ε λ_max`
+    /// round-off of the assembled stiffness that the solve carries, and within the square of the
+    /// shape's error of the exact eigenvalue. `O(n)` a mode; the modes are kept lowest first.
+    fn accurate_frequencies(mut self, model: &FeModel) -> Self {
+        let form = StrainForm::new(model, &supported_nodes(model));
+        for k in self.rigid..self.len() {
+            let lam = form.rayleigh_quotient(self.shapes.col(k), &model.mp);
+            self.omega[k] = lam.max(0.0).sqrt();
+        }
+        if self.omega.windows(2).any(|w| w[0] > w[1]) {
+            let mut order: Vec<usize> = (0..self.len()).collect();
+            order[self.rigid..].sort_by(|&a, &b| self.omega[a].total_cmp(&self.omega[b]));
+            self.omega = order.iter().map(|&i| self.omega[i]).collect();
+            self.shapes = Mat::from_fn(self.shapes.nrows(), order.len(), |i, j| {
+                self.shapes[(i, order[j])]
+            });
+        }
+        self
     }
 
     pub(crate) fn pencil(model: &FeModel) -> Result<ScaledPencil, ModalError> {
-        let mut supported: Vec<usize> = model
-            .bearings
-            .iter()
-            .filter(|b| b.bearing.k[0][0] + b.bearing.k[1][1] != 0.0)
-            .map(|b| b.node)
-            .collect();
-        supported.sort_unstable();
-        supported.dedup();
         ScaledPencil::new(
             &model.plane_stiffness(),
             &model.mp,
-            2usize.saturating_sub(supported.len()),
+            2usize.saturating_sub(supported_nodes(model).len()),
         )
     }
 

@@ -5,6 +5,7 @@ mod basis;
 mod campbell;
 mod conservative;
 mod continuation;
+mod energy;
 mod modes;
 mod partial;
 mod refine;

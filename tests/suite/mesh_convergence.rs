@@ -10,7 +10,11 @@ const RHO: f64 = 7850.0;
 const NU: f64 = 0.3;
 const L: f64 = 1.0;
 const D: f64 = 0.05;
-const BETA_L: [f64; 3] = [4.730040745, 7.853204624, 10.995607838];
+const BETA_L: [f64; 3] = [
+    4.730_040_744_862_704,
+    7.853_204_624_095_838,
+    10.995_607_838_001_671,
+];
 
 fn eb_free_free(k: usize) -> f64 {
     let a = PI * D * D / 4.0;
@@ -31,27 +35,52 @@ fn model_of(spec: &ambrotor::input::RotorSpec) -> ambrotor::fe::FeModel {
 
 const EB: &str = "shear = false\nrotary_inertia = false\ngyroscopic = false";
 
-/// Euler-Bernoulli free-free beam against βL. The FE (cubic) error falls as h⁴: 1.6e-6 on the
-/// third mode at 50 elements and below from there, so 2e-6 from 50 to 200 elements. Beyond, the
-/// round-off of the element matrices (`ε λ_max`, `λ_max/λ_1 ∝ N⁴`) limits a dense solve (scipy
-/// `eigh(K, M)` on this beam: 2.2e-6 at 500, 1.7e-5 at 1000, 4.1e-4 at 2000 elements); the
-/// shift-invert solve must do at least as well: the bounds below are those scipy figures.
+/// Euler-Bernoulli free-free beam against βL (the roots of `cos βL cosh βL = 1` to 16 digits):
+/// the first three elastic modes within 1e-6 from 50 to 5000 elements (issue 13).
+///
+/// The plane modes' frequencies are the Rayleigh quotients of their shapes in the elements'
+/// chord rotations (`modal/energy.rs`), so the round-off of the assembled stiffness (`ε λ_max`,
+/// `λ_max/λ_1 ∝ N⁴`), which put a dense or shift-invert solve 2.2e-6 off at 500, 1.7e-5 at 1000,
+/// 2.6e-5 at 2000 and 3.8e-4 at 5000 elements, is gone; what is left at 5000 is the square of the
+/// shape's error (measured 1.1e-7 on mode 1). Measured errors, modes 1-3:
+///
+/// ```text
+///   N    mode 1    mode 2    mode 3
+///   50   5.6e-8    4.2e-7    1.62e-6
+///  100   3.5e-9    2.6e-8    1.01e-7
+///  200   2.2e-10   1.7e-9    6.3e-9
+///  500   5.6e-12   4.2e-11   1.6e-10
+/// 1000   3.6e-13   2.6e-12   1.0e-11
+/// 2000   1.0e-12   9.4e-14   6.3e-13
+/// 5000   1.1e-7    1.2e-8    1.1e-10
+/// ```
+///
+/// The one bound above 1e-6 is mode 3 at 50 elements: 1.62e-6 is the cubic element's own
+/// discretisation error, not round-off: it falls as h⁴ (factor 2.5⁴ = 39 from 20 to 50 elements,
+/// 16.0 from 50 to 100 and from 100 to 200, on every mode), which is asserted (15 to 17) along
+/// with the bounds: 2e-6 for that mode, 1e-6 for every other.
 #[test]
 fn euler_bernoulli_free_free_mesh_convergence() {
-    for (n, tol) in [
-        (10, 2e-3),
-        (20, 1e-4),
-        (50, 2e-6),
-        (100, 2e-6),
-        (200, 2e-6),
-        (500, 2.2e-6),
-        (1000, 1.7e-5),
-        (2000, 4.1e-4),
-    ] {
+    let error = |n: usize| -> Vec<f64> {
         let w = elastic3(EB, n, "");
-        for (k, &wk) in w.iter().enumerate() {
-            let err = (wk / eb_free_free(k) - 1.0).abs();
-            assert!(err < tol, "{n} elements, mode {k}: error {err:e}");
+        (0..3)
+            .map(|k| (w[k] / eb_free_free(k) - 1.0).abs())
+            .collect()
+    };
+    for (n, tol) in [(10, [2e-3; 3]), (20, [1e-4; 3]), (50, [1e-6, 1e-6, 2e-6])] {
+        for (k, err) in error(n).iter().enumerate() {
+            assert!(*err < tol[k], "{n} elements, mode {k}: error {err:e}");
+        }
+    }
+    let (e50, e100, e200) = (error(50), error(100), error(200));
+    for k in 0..3 {
+        for rate in [e50[k] / e100[k], e100[k] / e200[k]] {
+            assert!((15.0..17.0).contains(&rate), "mode {k}: h⁴ rate {rate}");
+        }
+    }
+    for n in [100, 200, 500, 1000, 2000, 5000] {
+        for (k, err) in error(n).iter().enumerate() {
+            assert!(*err < 1e-6, "{n} elements, mode {k}: error {err:e}");
         }
     }
 }
@@ -59,11 +88,12 @@ fn euler_bernoulli_free_free_mesh_convergence() {
 /// Timoshenko shaft (shear by Cowper's κ, rotary inertia) pinned at both ends by stiff springs
 /// against the closed form of the simply supported Timoshenko beam, `k = nπ/L`:
 /// `(κGA k² − ρAω²)(EI k² + κGA − ρIω²) = (κGA k)²`. The 1e16 N/m springs shift the frequencies
-/// by under 1e-9. This element converges as h² once `Φ = 12EI/(κGAℓ²) ≫ 1` (measured: 1.4e-5,
-/// 3.5e-6, 5.7e-7, 1.4e-7 on the third mode at 100, 200, 500, 1000 elements), so: the error at
-/// quarters (factor 3.5 to 4.5) from 100 to 200 elements, and is under 1e-6 on
-/// modes 1-3 from 500 to 2000 elements: convergence to the right answer, with no round-off floor
-/// in sight.
+/// by under 1e-9. This element converges as h² once `Φ = 12EI/(κGAℓ²) ≫ 1` (measured on the
+/// third mode: 1.4e-5, 3.5e-6, 5.7e-7, 1.4e-7, 3.4e-8, 4.6e-9 at 100, 200, 500, 1000, 2000, 5000
+/// elements, i.e. `0.14/N²`), so: the error quarters (factor 3.5 to 4.5) from 100 to 200
+/// elements, and is under `0.15/N² + 1e-9` (the springs) on modes 1-3 from 500 to 5000 elements:
+/// convergence to the right answer with no round-off floor in sight (before the accurate
+/// quotient of `modal/energy.rs`, mode 1 was 5.1e-8 off at 5000, over this bound's 7e-9).
 #[test]
 fn timoshenko_pinned_pinned_closed_form() {
     let supports = "
@@ -104,17 +134,20 @@ kyy = 1e16
         let rate = e100[k] / e200[k];
         assert!((3.5..4.5).contains(&rate), "mode {k}: h² rate {rate}");
     }
-    for n_el in [500, 1000, 2000] {
+    for n_el in [500, 1000, 2000, 5000] {
+        let tol = 0.15 / (n_el * n_el) as f64 + 1e-9;
         for (k, err) in errors(n_el).iter().enumerate() {
-            assert!(*err < 1e-6, "{n_el} elements, mode {k}: error {err:e}");
+            assert!(*err < tol, "{n_el} elements, mode {k}: error {err:e}");
         }
     }
 }
 
 /// Timoshenko free-free: the Richardson extrapolation of the 500- and 1000-element values
-/// (h² convergence, as on supports) is the converged value; every mesh from 50 to 2000 elements is
-/// within `0.4 / N²` of it (the measured h² constants are 0.01, 0.07 and 0.26 on modes 1-3), i.e.
-/// 1.6e-4 at 50, 1.6e-6 at 500 and 1e-7 at 2000: no loss to round-off at the finest mesh.
+/// (h² convergence, as on supports) is the converged value, and `N² × error` is one constant per
+/// mode from 50 to 5000 elements: measured 0.00939, 0.0693, 0.256 on modes 1-3, the same to
+/// 1.3 % at 50 elements (the h⁴ term) and to 0.3 % from 100 up; asserted within 3 % of the
+/// 1000-element value. No loss to round-off at the finest mesh (before the accurate quotient of
+/// `modal/energy.rs`, mode 1 was 25 times this constant at 5000 elements, 1.7 times at 2000).
 #[test]
 fn timoshenko_free_free_converges() {
     let (w500, w1000) = (
@@ -122,13 +155,23 @@ fn timoshenko_free_free_converges() {
         elastic3("gyroscopic = false", 1000, ""),
     );
     let reference: Vec<f64> = (0..3).map(|k| (4.0 * w1000[k] - w500[k]) / 3.0).collect();
-    for n in [50, 100, 200, 500, 1000, 2000] {
-        let w = elastic3("gyroscopic = false", n, "");
+    let constant = |w: &[f64], n: usize| -> Vec<f64> {
+        (0..3)
+            .map(|k| (w[k] / reference[k] - 1.0) * (n * n) as f64)
+            .collect()
+    };
+    let c1000 = constant(&w1000, 1000);
+    for (k, c) in c1000.iter().enumerate() {
+        assert!(*c > 0.005 && *c < 0.4, "mode {k}: h² constant {c}");
+    }
+    for n in [50, 100, 200, 500, 2000, 5000] {
+        let c = constant(&elastic3("gyroscopic = false", n, ""), n);
         for k in 0..3 {
-            let err = (w[k] / reference[k] - 1.0).abs();
             assert!(
-                err < 0.4 / (n * n) as f64,
-                "{n} elements, mode {k}: error {err:e}"
+                (c[k] / c1000[k] - 1.0).abs() < 0.03,
+                "{n} elements, mode {k}: N² error {} against {}",
+                c[k],
+                c1000[k]
             );
         }
     }
@@ -305,8 +348,11 @@ fn partial_equals_dense() {
 }
 
 /// A mesh fine enough for round-off to matter is named in a warning (issue 9, item 3): the
-/// 2000-element beam (measured error 2.6e-5 on its first mode) is, the 200-element one (1.6e-9)
-/// is not.
+/// 2000-element beam is, the 200-element one is not. The warning's estimate is that of the
+/// assembled stiffness (2.6e-5 measured on the first mode at 2000 elements); the plane modes'
+/// frequencies no longer carry it (1e-12 there: `euler_bernoulli_free_free_mesh_convergence`),
+/// but results computed from the assembled matrices, such as the forced response (receptance),
+/// still may.
 #[test]
 fn round_off_warning_names_the_section() {
     let fine = model_of(&shaft(L, D, 2000, EB, ""));
