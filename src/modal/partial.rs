@@ -56,7 +56,7 @@ pub(crate) fn lowest(p: &ScaledPencil, count: usize) -> Result<PlaneModes, Modal
             return Err(p.negative_verdict(neg));
         }
         // Sturm check: exactly `count` eigenvalues below the midpoint to the next Ritz value.
-        let complete = if count < q {
+        let complete = if count < lam.len() {
             let mid = 0.5 * (lam[count - 1] + lam[count]);
             p.count_below(mid).is_none_or(|c| c == count)
         } else {
@@ -144,8 +144,13 @@ fn iterate(p: &ScaledPencil, count: usize, q: usize) -> Result<(Vec<f64>, Mat<f6
         let (mu, w) = ritz(&ar, &mr)?;
         let lam: Vec<f64> = mu.iter().map(|m| m + sigma).collect();
         x = &y * &w;
-        if lam.len() < q {
-            // Directions lost to round-off: refill with fresh vectors.
+        if lam.len() <= count {
+            // Directions lost to round-off, down to the wanted modes: refill with fresh vectors.
+            // Above that the subspace goes on with what it kept: a fresh vector's `F⁻¹ M x` lies
+            // in the span of the lowest modes to `(λ_1 − σ)/(λ_q − σ)`, so on a spectrum as spread
+            // as a fine mesh's it would be dropped again, and its near-dependence, kept just
+            // above the drop threshold, made the Ritz values jitter at 1e-7 (no convergence:
+            // 28 modes of the 100-element free-free beam, `ambrotor modes`' default basis).
             let extra = start_seeded(n, q - lam.len(), refill);
             refill += 1;
             x = Mat::from_fn(n, q, |i, j| {
@@ -158,9 +163,10 @@ fn iterate(p: &ScaledPencil, count: usize, q: usize) -> Result<(Vec<f64>, Mat<f6
         }
         let lam_e = lam.get(p.rigid).map_or(tau, |v| v.abs()).max(tau);
         let scale = |i: usize| lam[i].abs().max(lam_e);
-        let values = lam.len() == q
-            && prev.len() == q
-            && (rigid..count).all(|i| (lam[i] - prev[i]).abs() <= TOL * scale(i));
+        // The wanted values and the next one (the Sturm check's midpoint) exist in both steps.
+        let comparable = lam.len() > count.min(q - 1) && prev.len() > count.min(q - 1);
+        let values =
+            comparable && (rigid..count).all(|i| (lam[i] - prev[i]).abs() <= TOL * scale(i));
         // The vectors converge as the square root of the values: check them on their own, by
         // the M̃-norm of the change of each (sign-aligned) unit vector.
         let vectors = values && {
@@ -181,7 +187,7 @@ fn iterate(p: &ScaledPencil, count: usize, q: usize) -> Result<(Vec<f64>, Mat<f6
         };
         // Past VECTOR_STEPS: values settled to round-off (which on very fine meshes jitters above
         // TOL) are accepted.
-        let change = if lam.len() == q && prev.len() == q {
+        let change = if comparable {
             (rigid..count)
                 .map(|i| (lam[i] - prev[i]).abs() / scale(i))
                 .fold(0.0, f64::max)

@@ -347,6 +347,27 @@ fn partial_equals_dense() {
     }
 }
 
+/// The partial solver with a subspace of over a quarter of the DOF on a spread spectrum: 24 to
+/// 30 modes of the 100-element free-free beam (202 DOF; 28 is `ambrotor modes`' default basis),
+/// which did not converge (its refilled vectors were dropped and refilled at every step), equal
+/// the dense solve to 1e-10, with the Sturm count of the partial solve's own check.
+#[test]
+fn partial_solver_large_subspace() {
+    let m = model_of(&shaft(L, D, 100, EB, ""));
+    let dense = PlaneModes::new(&m).unwrap();
+    for count in [24, 28, 30] {
+        let part = PlaneModes::lowest_partial(&m, count).unwrap();
+        assert_eq!(part.len(), count);
+        for k in part.rigid..count {
+            let (wd, wp) = (dense.omega[k], part.omega[k]);
+            assert!(
+                (wp / wd - 1.0).abs() < 1e-10,
+                "{count} modes, mode {k}: {wp} vs {wd}"
+            );
+        }
+    }
+}
+
 /// A mesh fine enough for round-off to matter is named in a warning (issue 9, item 3): the
 /// 2000-element beam is, the 200-element one is not. The warning's estimate is that of the
 /// assembled stiffness (2.6e-5 measured on the first mode at 2000 elements); the plane modes'
