@@ -143,32 +143,29 @@ mod tests {
     use super::*;
     use crate::fe::FeModel;
 
-    fn model(options: &str, extra: &str, elements: usize) -> FeModel {
+    /// A steel rotor: `[model]` options, then `body` (shafts and supports).
+    fn rotor(options: &str, body: &str) -> FeModel {
         let text = format!(
-            r#"
-[model]
-{options}
-[[material]]
-name = "steel"
-density = 7850.0
-youngs_modulus = 2.1e11
-poisson_ratio = 0.3
-[[shaft]]
-length = 0.4
-outer_diameter = 0.05
-material = "steel"
-elements = {elements}
-[[shaft]]
-length = 0.3
-outer_diameter = 0.08
-outer_diameter_end = 0.04
-inner_diameter = 0.01
-material = "steel"
-elements = {elements}
-{extra}
-"#
+            "[model]\n{options}\n[[material]]\nname = \"steel\"\ndensity = 7850.0\n\
+             youngs_modulus = 2.1e11\npoisson_ratio = 0.3\n{body}"
         );
         FeModel::new(&crate::input::parse_rotor(&text, "energy.toml").unwrap())
+    }
+
+    /// A stepped rotor: a cylinder, then a tapered hollow section, `elements` each.
+    fn model(options: &str, extra: &str, elements: usize) -> FeModel {
+        let shaft = |length: f64, od: &str| {
+            format!(
+                "[[shaft]]\nlength = {length}\n{od}\nmaterial = \"steel\"\nelements = {elements}\n"
+            )
+        };
+        let body = shaft(0.4, "outer_diameter = 0.05")
+            + &shaft(
+                0.3,
+                "outer_diameter = 0.08\nouter_diameter_end = 0.04\ninner_diameter = 0.01",
+            )
+            + extra;
+        rotor(options, &body)
     }
 
     const SUPPORTS: &str = "
@@ -254,23 +251,10 @@ kyy = 2e8
     /// over 1e-4): the accuracy advantage.
     #[test]
     fn strain_form_is_accurate_on_a_smooth_vector() {
-        let text = r#"
-[model]
-shear = false
-rotary_inertia = false
-gyroscopic = false
-[[material]]
-name = "steel"
-density = 7850.0
-youngs_modulus = 2.1e11
-poisson_ratio = 0.3
-[[shaft]]
-length = 1.0
-outer_diameter = 0.05
-material = "steel"
-elements = 5000
-"#;
-        let m = FeModel::new(&crate::input::parse_rotor(text, "beam.toml").unwrap());
+        let m = rotor(
+            "shear = false\nrotary_inertia = false\ngyroscopic = false",
+            "[[shaft]]\nlength = 1.0\nouter_diameter = 0.05\nmaterial = \"steel\"\nelements = 5000\n",
+        );
         let z = &m.mesh.nodes;
         let v = Col::from_fn(m.mp.n(), |i| {
             let z = z[i / 2];
