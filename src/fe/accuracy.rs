@@ -8,6 +8,9 @@
 //! Measured on the uniform free-free Euler-Bernoulli beam (the worst case: shear softens the
 //! element stiffness): 2.6e-5 at 2000 elements, 1.9e-4 at 5000, against the estimate's 1.6e-5
 //! and 6e-4 (for `ω`, half of it). A section whose estimate exceeds 1e-6 is named in a warning.
+//! The plane natural frequencies escape it: `modal::energy` takes their Rayleigh quotient from
+//! the element strain energies (1.1e-7 at 5000 elements); what uses the assembled matrices
+//! (receptances, Newton roots at speed) does not.
 
 use super::model::FeModel;
 
@@ -44,8 +47,10 @@ impl FeModel {
                 let d = els[0].outer_diameter;
                 out.push(format!(
                     "shaft[{s}]: elements of {:.3} mm ({:.0}× shorter than the diameter, 1/{:.0} \
-                     of the rotor): round-off may cost ~{estimate:.0e} relative in the lowest \
-                     frequencies; fewer elements give a more accurate answer",
+                     of the rotor): round-off of the assembled matrices may cost ~{estimate:.0e} \
+                     relative in what is computed from them (frequency responses, roots at \
+                     speed); the plane natural frequencies use the element strain energies and \
+                     keep their accuracy; fewer elements give a more accurate answer",
                     shortest * 1e3,
                     d / shortest,
                     ratio
