@@ -10,7 +10,7 @@
 //! replaces `x_p` in the LQ term: `U = −y − K_fh X_fh − K_p x̂`.
 
 use super::augmented::Augmented;
-use super::lqg::{kalman_filter, plant_part, Estimator};
+use super::lqg::plant_part;
 use crate::erom::{Direction, LinearErom};
 use crate::linalg::care::lqr;
 use crate::linalg::CareError;
@@ -72,23 +72,6 @@ pub fn design_lq(
         residual: care.residual,
         weight,
     })
-}
-
-/// The Kalman gain `L` of the plant part of `design` (the augmented system at the design
-/// speed), with force noise `sigma_f_n` (N) and sensor noise `sigma_y_m` (m), no recovery
-/// ([`super::lqg::kalman_filter`] with σ_i = 0), and the relative residual of its Riccati equation.
-pub fn kalman_gain(
-    design: &Augmented,
-    sigma_f_n: f64,
-    sigma_y_m: f64,
-) -> Result<(Mat<f64>, f64), CareError> {
-    let est = Estimator {
-        force_noise_n: sigma_f_n,
-        sensor_noise_m: sigma_y_m,
-        recovery_current_a: 0.0,
-    };
-    let k = kalman_filter(design, &est)?;
-    Ok((k.l, k.residual))
 }
 
 /// The LQG closed loop at the speed of `aug`, states `(X, x̂)`, from the disturbance inputs to the

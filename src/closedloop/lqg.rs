@@ -196,6 +196,85 @@ pub struct RecoveryTried {
     pub worst_reduction_db: f64,
     /// Largest |rigid-band change| over the critical speeds, dB.
     pub worst_rigid_band_change_db: f64,
+    /// The stability of the loop as built with this filter.
+    pub loop_check: LoopCheck,
+}
+
+/// The stability of PID + LQG with one filter, judged on the loop as built at the design speeds:
+/// the sampled-data loop when the controller is digital (spectral radius of the one-sample
+/// transition matrix, [`super::sampled_loop`]), else the continuous loop with the chain's Padé
+/// (largest real part of the closed-loop poles). Stable means `ρ ≤ e^{−σ T}` or `max Re ≤ −σ`
+/// with the margin σ = [`STABILITY_MARGIN_PER_S`] at every speed.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LoopCheck {
+    /// `"sampled"` or `"continuous"`.
+    pub loop_model: &'static str,
+    pub speeds_hz: Vec<f64>,
+    /// Sampled: ρ at each speed.
+    pub spectral_radius: Option<Vec<f64>>,
+    /// Sampled: the sample time, s.
+    pub sample_time_s: Option<f64>,
+    /// Continuous: the largest real part of the closed-loop poles at each speed, 1/s.
+    pub max_real_per_s: Option<Vec<f64>>,
+    pub stable: bool,
+}
+
+/// The stability margin the recovery search asks of the loop as built: every pole decays at
+/// least this fast, 1/s (a disturbance dies within about a second; a loop that only just holds
+/// is not a design). On the example at 10 kHz the slowest pole of PID + LQG with the plain
+/// filter decays at 6.5 1/s, so the margin does not reject a loop for its PID part.
+pub const STABILITY_MARGIN_PER_S: f64 = 1.0;
+
+impl LoopCheck {
+    /// The sampled verdict from the spectral radii at `speeds_hz`, sample time `t` (s).
+    pub fn sampled(speeds_hz: Vec<f64>, rho: Vec<f64>, t: f64) -> Self {
+        let bound = (-STABILITY_MARGIN_PER_S * t).exp();
+        Self {
+            loop_model: "sampled",
+            stable: rho.iter().all(|r| *r <= bound),
+            speeds_hz,
+            spectral_radius: Some(rho),
+            sample_time_s: Some(t),
+            max_real_per_s: None,
+        }
+    }
+
+    /// The continuous verdict from the largest real parts at `speeds_hz`.
+    pub fn continuous(speeds_hz: Vec<f64>, max_real_per_s: Vec<f64>) -> Self {
+        Self {
+            loop_model: "continuous",
+            stable: max_real_per_s
+                .iter()
+                .all(|r| *r <= -STABILITY_MARGIN_PER_S),
+            speeds_hz,
+            spectral_radius: None,
+            sample_time_s: None,
+            max_real_per_s: Some(max_real_per_s),
+        }
+    }
+
+    /// The worst value: the largest ρ (sampled) or the largest real part (continuous).
+    pub fn worst(&self) -> f64 {
+        self.spectral_radius
+            .as_ref()
+            .or(self.max_real_per_s.as_ref())
+            .map_or(f64::NAN, |v| v.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+    }
+}
+
+/// The continuous stability check of [`LoopCheck`] on the cases themselves (each critical
+/// speed's augmented system, its LQ gain, the filter of `est` designed there).
+pub fn continuous_check(cases: &[LqgCase], est: &Estimator) -> Result<LoopCheck, LqgError> {
+    let mut max_re = Vec::with_capacity(cases.len());
+    for c in cases {
+        let kal = kalman_filter(c.augmented, est)?;
+        let cl = lqg_closed(c.augmented, c.augmented, c.k, &kal.l)?;
+        max_re.push(super::analysis::closed_loop_modes(&cl.a().to_owned())?.1);
+    }
+    Ok(LoopCheck::continuous(
+        cases.iter().map(|c| c.speed_hz).collect(),
+        max_re,
+    ))
 }
 
 /// The outcome of the recovery search.
@@ -205,6 +284,8 @@ pub struct RecoveryChoice {
     pub search: Vec<RecoveryTried>,
     /// The PID + LQG figures at each critical speed with the chosen estimator.
     pub figures: Vec<LqgFigures>,
+    /// The stability of the loop as built with the chosen estimator.
+    pub loop_check: LoopCheck,
     pub met: bool,
     /// Why the targets were not met (None when met).
     pub unmet: Option<String>,
@@ -234,18 +315,24 @@ fn score(figs: &[LqgFigures], t: &LqgTargets) -> (f64, f64, f64) {
 }
 
 /// The recovery search of the module doc, from the physical noise model `base` (its
-/// `recovery_current_a` is ignored). A recovery current whose filter Riccati equation fails is
-/// skipped; with no critical speed the plain filter is kept.
-pub fn choose_recovery(
+/// `recovery_current_a` is ignored), each candidate judged by `judge` on the loop as built
+/// ([`LoopCheck`]; [`continuous_check`] for an analog loop): a candidate meets the targets only
+/// with a stable loop. A recovery current whose filter Riccati equation fails is skipped; with
+/// no critical speed the plain filter is kept.
+pub fn choose_recovery<E>(
     cases: &[LqgCase],
     base: Estimator,
     targets: &LqgTargets,
     hz: &[f64],
-) -> Result<RecoveryChoice, LqgError> {
+    judge: &dyn Fn(&Estimator) -> Result<LoopCheck, E>,
+) -> Result<RecoveryChoice, E>
+where
+    E: From<LqgError>,
+{
     let [e0, e1] = RECOVERY_EXPONENTS;
     let currents = std::iter::once(0.0).chain((e0..=e1).map(|e| 10f64.powf(f64::from(e) / 2.0)));
     let mut search = Vec::new();
-    let mut best: Option<(f64, Estimator, Vec<LqgFigures>)> = None;
+    let mut best: Option<(f64, Estimator, Vec<LqgFigures>, LoopCheck)> = None;
     let mut last_err = None;
     for si in currents {
         let est = Estimator {
@@ -263,27 +350,54 @@ pub fn choose_recovery(
                 continue;
             }
         };
+        let check = judge(&est)?;
         let (margin, red, rigid) = score(&figs, targets);
+        // An unstable loop is never a candidate; among stable ones the closest to the targets.
+        let margin = if check.stable { margin } else { f64::NEG_INFINITY };
         search.push(RecoveryTried {
             recovery_current_a: si,
             worst_reduction_db: red,
             worst_rigid_band_change_db: rigid,
+            loop_check: check.clone(),
         });
         let met = margin >= 0.0;
         if best.as_ref().is_none_or(|b| margin > b.0) || met {
-            best = Some((margin, est, figs));
+            best = Some((margin, est, figs, check));
         }
         if met || cases.is_empty() {
             break;
         }
     }
-    let Some((margin, estimator, figures)) = best else {
-        return Err(last_err.unwrap_or(LqgError::Care(CareError::NotStabilising)));
+    let Some((margin, estimator, figures, loop_check)) = best else {
+        return Err(last_err
+            .unwrap_or(LqgError::Care(CareError::NotStabilising))
+            .into());
     };
     let unmet = (margin < 0.0).then(|| {
         let (_, red, rigid) = score(&figures, targets);
+        let rejected = search.iter().filter(|t| !t.loop_check.stable).count();
+        let stability = if loop_check.stable {
+            if rejected > 0 {
+                format!(
+                    "; {rejected} of {} filters tried rejected: their {} loop is unstable or decays slower than {} 1/s",
+                    search.len(),
+                    loop_check.loop_model,
+                    STABILITY_MARGIN_PER_S
+                )
+            } else {
+                String::new()
+            }
+        } else {
+            format!(
+                "; no filter tried gives a stable {} loop with the margin ({} 1/s): worst {} {:.6}",
+                loop_check.loop_model,
+                STABILITY_MARGIN_PER_S,
+                if loop_check.spectral_radius.is_some() { "spectral radius" } else { "real part (1/s)" },
+                loop_check.worst()
+            )
+        };
         format!(
-            "no recovery current up to 1e{} A meets the targets (≥ {} dB at every elastic peak, rigid band within ±{} dB); σ_i = {:.3e} A came closest: smallest reduction {red:.1} dB, largest rigid-band change {rigid:.1} dB",
+            "no recovery current up to 1e{} A meets the targets (≥ {} dB at every elastic peak, rigid band within ±{} dB); σ_i = {:.3e} A came closest: smallest reduction {red:.1} dB, largest rigid-band change {rigid:.1} dB{stability}",
             f64::from(e1) / 2.0,
             targets.reduction_db,
             targets.rigid_band_db,
@@ -294,6 +408,7 @@ pub fn choose_recovery(
         estimator,
         search,
         figures,
+        loop_check,
         met: unmet.is_none(),
         unmet,
     })

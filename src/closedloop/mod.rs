@@ -9,6 +9,7 @@ pub mod gravity;
 mod lq;
 pub mod lqg;
 pub mod radial;
+pub mod sampled_loop;
 mod thrust;
 mod tuning;
 
@@ -16,9 +17,9 @@ pub use augmented::{axes, Augmented, Axis, AxisPath};
 pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
     ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,
-    Designer, LoopParts, LqgRigidChange, PeakReduction, Response, ResponseKind, SpeedPoint,
-    UnbalancePeak, WeightChoice,
+    Designer, DspLaw, LoopParts, LqgRigidChange, PeakReduction, Response, ResponseKind, SpeedPoint,
+    SampledCase, SampledLoop, UnbalancePeak, WeightChoice,
 };
-pub use lq::{design_lq, elastic_weights, kalman_gain, lq_problem, lqg_closed, LqDesign};
+pub use lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};
 pub use tuning::{pids_for, tune, TuningError};

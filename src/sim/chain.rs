@@ -137,15 +137,7 @@ impl SignalChain {
     }
 }
 
-/// The continuous plant with the chain, sampled: `x_s[k+1] = Φ x_s[k] + Γ i_c[k]`,
-/// `y_m[k] = C x_s[k]`; `plant_states` the indices of the plant's own states in `x_s`.
-#[derive(Clone, Debug)]
-pub struct SampledPlant {
-    pub phi: Mat<f64>,
-    pub gamma: Mat<f64>,
-    pub c: Mat<f64>,
-    pub plant_states: Vec<usize>,
-}
+pub use crate::closedloop::sampled_loop::SampledPlant;
 
 /// The plant `ẋ = A x + B i`, `y = C x` (one input and one output per axis) with each axis'
 /// amplifier and sensor lags (states after the plant's: amplifiers, then sensors) and delays,

@@ -17,8 +17,9 @@
 use super::chain::SignalChain;
 use super::design::ControlDesign;
 use super::SimError;
+use crate::closedloop::sampled_loop::observer_zoh;
 use crate::statespace::StateSpace;
-use faer::{Mat, MatRef};
+use faer::MatRef;
 use serde::Serialize;
 
 /// Which controller runs.
@@ -108,7 +109,7 @@ impl DigitalController {
             design.a_c.clone(),
             design.b_c.clone(),
             design.c_c.clone(),
-            Mat::zeros(na, na),
+            design.d_c.clone(),
             None,
         )?;
         let d = match discretisation {
@@ -145,18 +146,9 @@ impl DigitalController {
             out.speeds_hz.push(p.speed_hz);
             out.k.push(flat(p.k.as_ref()));
             if kind == ControllerKind::Lqg {
-                let a = &p.a_p - &p.l * &p.c_p;
-                let b = Mat::from_fn(np, 2 * na, |i, j| {
-                    if j < na {
-                        p.b_i[(i, j)]
-                    } else {
-                        p.l[(i, j - na)]
-                    }
-                });
-                let obs = StateSpace::new(a, b, Mat::zeros(1, np), Mat::zeros(1, 2 * na), None)?
-                    .c2d_zoh(t)?;
-                out.phi_o.push(flat(obs.a()));
-                out.gamma_o.push(flat(obs.b()));
+                let (phi_o, gamma_o) = observer_zoh(&p.a_p, &p.b_i, &p.c_p, &p.l, t)?;
+                out.phi_o.push(flat(phi_o.as_ref()));
+                out.gamma_o.push(flat(gamma_o.as_ref()));
             }
         }
         if out.speeds_hz.windows(2).any(|w| w[1] <= w[0]) || out.speeds_hz.is_empty() {

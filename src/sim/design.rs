@@ -11,17 +11,19 @@
 //! ```
 //!
 //! and at every speed Ω_g of a grid the LQ gain `K(Ω_g)` and the Kalman observer
-//! `x̂̇ = (A_p − L C_p) x̂ + B_i i + L y` of the plant at Ω_g (`closedloop::kalman_gain`,
-//! force noise 1 N, sensor noise 1 µm, as in `closedloop::design`).
+//! `x̂̇ = (A_p − L C_p) x̂ + B_i i + L y` of the plant at Ω_g. All of it is the design's digital
+//! controller (`closedloop::design`'s `digital` stage: the DSP's model without the chain blocks,
+//! its LQ gain, and the Kalman filter whose loop-transfer recovery the design chose judging each
+//! candidate on the sampled-data loop this simulation runs: its sample rate, its chain, the law
+//! by ZOH). There is no other filter: the matrices here are the design's.
 
-use crate::closedloop::{
-    axes, design_lq, elastic_weights, kalman_gain, Augmented, Axis, DesignError, Designer,
-};
+use super::chain::SignalChain;
+use crate::closedloop::lqg::{kalman_filter, plant_part, RecoveryChoice};
+use crate::closedloop::{Axis, DesignError, Designer, SampledLoop};
 use crate::control::{LeadLag, SensorFilter};
-use crate::erom::{Erom, LinearErom};
+use crate::erom::Erom;
 use crate::fe::FeModel;
-use crate::input::RotorSpec;
-use crate::plant::{rotor_plant, PlantKind};
+use crate::input::{Discretisation, RotorSpec};
 use faer::Mat;
 use std::f64::consts::PI;
 
@@ -46,11 +48,17 @@ pub struct ControlDesign {
     pub axes: Vec<Axis>,
     pub filter: SensorFilter,
     pub pids: Vec<LeadLag>,
+    /// The DSP's law `ẋ_c = A_c x_c + B_c e`, `i = C_c x_c + D_c e` (filter + law of each axis).
     pub a_c: Mat<f64>,
     pub b_c: Mat<f64>,
     pub c_c: Mat<f64>,
+    pub d_c: Mat<f64>,
     pub schedule: Vec<ScheduledPoint>,
     pub lq_weight: f64,
+    /// The design's recovery search for the Kalman filter, judged on [`ControlDesign::sampled_loop`].
+    pub recovery: RecoveryChoice,
+    /// The sampled-data loop the filter was judged on.
+    pub sampled_loop: SampledLoop,
     /// Elastic critical speeds of the FE rotor (Hz), from `closedloop::design`.
     pub critical_speeds_hz: Vec<f64>,
     /// Top of the gain schedule (Hz): the default run-up end.
@@ -58,21 +66,46 @@ pub struct ControlDesign {
     pub erom: Erom,
 }
 
+/// The sampled loop of the simulation: `chain` around the DSP, the law by ZOH (the rule the
+/// simulation's controller uses), for `n_axes` axes.
+pub fn simulation_loop(chain: &SignalChain, n_axes: usize) -> SampledLoop {
+    let fs = chain.sample_rate_hz;
+    SampledLoop {
+        sample_time_s: 1.0 / fs,
+        rule: Discretisation::Zoh,
+        chains: (0..n_axes)
+            .map(|k| {
+                let a = chain.axis(k);
+                crate::input::SignalChain {
+                    amplifier_bandwidth_hz: a.amplifier_bandwidth_hz,
+                    sensor_bandwidth_hz: a.sensor_bandwidth_hz,
+                    delay_s: (a.delay_s > 0.0).then_some(a.delay_s),
+                    sample_rate_hz: Some(fs),
+                    discretisation: Discretisation::Zoh,
+                    ..Default::default()
+                }
+            })
+            .collect(),
+    }
+}
+
 impl ControlDesign {
     /// Runs the design of `closedloop` over 0 to `top_hz` (None: 1.05 × the highest retained
     /// free-free elastic frequency, so the critical speeds of the retained modes below it are
     /// found) and the LQ gain and Kalman filter on a grid of at most `step_hz` from 0 to `end_hz`
-    /// (None: 1.15 × the highest critical speed found, `top_hz` if there is none).
+    /// (None: 1.15 × the highest critical speed found, `top_hz` if there is none), the filter's
+    /// recovery judged on the sampled loop of `chain`.
     pub fn new(
         spec: &RotorSpec,
         model: &FeModel,
         top_hz: Option<f64>,
         end_hz: Option<f64>,
         step_hz: f64,
+        chain: &SignalChain,
     ) -> Result<Self, DesignError> {
         // The stages of `closedloop::design` the controller needs (filter and PIDs, critical
-        // speeds, LQ weight), without its analyses (Campbell diagrams, responses, sensitivity):
-        // the same functions on the same inputs, so the same numbers, at a fraction of the cost.
+        // speeds, LQ weight, the filter's recovery), without its analyses (Campbell diagrams,
+        // responses, sensitivity): the same functions on the same inputs, so the same numbers.
         let erom = Erom::identify_checked(spec, model)?;
         let f_max = erom.modes.iter().map(|m| m.omega_rad_s).fold(0.0, f64::max) / (2.0 * PI);
         let top = top_hz.unwrap_or(1.05 * f_max).max(1.0);
@@ -80,6 +113,10 @@ impl ControlDesign {
         let designer = Designer::new(spec, &erom, &spec.controller.design)?;
         let crit = designer.critical_speeds_hz(model, &speeds_hz)?;
         let weight = designer.choose_weight(&crit)?.weight;
+        let (_, band) = designer.rigid_band(&designer.augmented(0.0)?)?;
+        let sampled_loop = simulation_loop(chain, designer.axes.len());
+        let recovery = designer.choose_recovery(&crit, weight, band, Some(&sampled_loop))?;
+        let est = recovery.estimator;
         let critical_speeds_hz = crit.speeds_hz.clone();
         let (filter, pids) = (designer.filter.clone(), designer.pids.clone());
         let end = end_hz.unwrap_or_else(|| {
@@ -91,58 +128,39 @@ impl ControlDesign {
         });
         let n = ((end / step_hz.max(1e-3)).ceil() as usize).max(1);
         let grid_hz: Vec<f64> = (0..=n).map(|i| end * i as f64 / n as f64).collect();
-        let lin = LinearErom::new(&erom);
-        let modal: Vec<(f64, f64)> = erom
-            .modes
-            .iter()
-            .map(|m| (m.modal_mass_kg, m.omega_rad_s))
-            .collect();
-        let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
-        let axes = axes(&plant0, spec)?;
-        let aug0 = Augmented::new(&plant0, &axes, &filter, &pids)?;
-        // The controller states come first, the plant's last (checked: the discrete controller
-        // and the gain table rely on that order).
-        let off = aug0.a.nrows() - aug0.plant_states.len();
-        if aug0.plant_states != (off..aug0.a.nrows()).collect::<Vec<_>>() {
-            return Err(DesignError::Invalid(
-                "the augmented system does not keep the plant states last".into(),
-            ));
-        }
-        let a_c = aug0.a.submatrix(0, 0, off, off).to_owned();
-        let b_c = aug0.b_u.submatrix(0, 0, off, axes.len()).to_owned();
-        let c_c = aug0.c_i.submatrix(0, 0, axes.len(), off).to_owned();
+        let law = designer.dsp_law(&designer.dsp_augmented(0.0)?)?;
         let mut schedule = Vec::with_capacity(grid_hz.len());
         for &s in &grid_hz {
-            let plant = rotor_plant(&lin, spec, 2.0 * PI * s, PlantKind::Amb)?;
-            let aug = Augmented::new(&plant, &axes, &filter, &pids)?;
-            let w = elastic_weights(&aug, &modal)?;
-            let k = design_lq(&aug, &w, weight, spec.controller.lq.input_weight)?.k;
-            let (l, _) = kalman_gain(&aug, 1.0, 1e-6)?;
-            let np = aug.plant_states.len();
+            let aug = designer.dsp_augmented(s)?;
+            let k = designer.dsp_gain(&aug, weight)?;
+            let l = kalman_filter(&aug, &est)?.l;
+            let (a_p, c_p, _) = plant_part(&aug);
             schedule.push(ScheduledPoint {
                 speed_hz: s,
                 k,
-                a_p: aug.a.submatrix(off, off, np, np).to_owned(),
-                b_i: Mat::from_fn(np, axes.len(), |i, k| plant.b()[(i, axes[k].current_input)]),
-                c_p: aug.c.submatrix(0, off, axes.len(), np).to_owned(),
+                a_p,
+                b_i: aug.b_i.clone(),
+                c_p,
                 l,
             });
         }
         Ok(Self {
-            axes,
+            axes: designer.axes.clone(),
             filter,
             pids,
-            a_c,
-            b_c,
-            c_c,
+            a_c: law.a_c,
+            b_c: law.b_c,
+            c_c: law.c_c,
+            d_c: law.d_c,
             schedule,
             lq_weight: weight,
+            recovery,
+            sampled_loop,
             critical_speeds_hz,
             end_hz: end,
             erom,
         })
     }
-
     /// Filter + PID states.
     pub fn n_controller(&self) -> usize {
         self.a_c.nrows()

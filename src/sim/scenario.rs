@@ -85,7 +85,7 @@ impl Simulation {
     pub fn new(spec: &RotorSpec, model: &FeModel, chain: SignalChain) -> Result<Self, SimError> {
         let r = &spec.sim.runup;
         chain.check()?;
-        let design = ControlDesign::new(spec, model, None, r.end_hz, 20.0)?;
+        let design = ControlDesign::new(spec, model, None, r.end_hz, 20.0, &chain)?;
         let axis_sensor = design.axes.iter().map(|a| a.sensor_output).collect();
         let rotor = NonlinearRotor::with_chain(spec, &design.erom, &chain, axis_sensor)?;
         let runup = SpeedProfile {

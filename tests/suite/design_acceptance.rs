@@ -4,9 +4,10 @@
 
 use ambrotor::closedloop::analysis::{sensitivity, ClosedLoopMode};
 use ambrotor::closedloop::gravity::{static_loads, GRAVITY_M_S2};
+use ambrotor::closedloop::lqg::{kalman_filter, Estimator};
 use ambrotor::closedloop::radial::paths;
 use ambrotor::closedloop::{
-    crossings, design, kalman_gain, lqg_sensitivity, Augmented, Design, SpeedPoint,
+    crossings, design, lqg_sensitivity, Augmented, Design, SpeedPoint,
 };
 use ambrotor::erom::{Erom, LinearErom};
 use ambrotor::fe::FeModel;
@@ -77,7 +78,12 @@ fn design_sees_the_signal_chain() {
 #[test]
 fn lqg_sensitivity_without_lq_gain_is_the_pid_one() {
     let (d, aug) = quick_design(&seed_with(""));
-    let (l, _) = kalman_gain(&aug, 1.0, 1e-6).unwrap();
+    let plain = Estimator {
+        force_noise_n: 1.0,
+        sensor_noise_m: 1e-6,
+        recovery_current_a: 0.0,
+    };
+    let l = kalman_filter(&aug, &plain).unwrap().l;
     let k = Mat::<f64>::zeros(aug.c.nrows(), aug.n_states());
     let hz = &d.acceptance.sensitivity_hz;
     let ss = sensitivity(&aug.closed(None), &aug.b_u, &aug.c, hz).unwrap();

@@ -5,7 +5,7 @@
 
 use ambrotor::closedloop::analysis::{log_grid, magnitude};
 use ambrotor::closedloop::lqg::{
-    choose_recovery, filter_problem, kalman_filter, plant_part, LqgCase, LqgTargets,
+    choose_recovery, continuous_check, filter_problem, kalman_filter, plant_part, LqgCase, LqgTargets,
     RIGID_BAND_TOLERANCE_DB,
 };
 use ambrotor::closedloop::{
@@ -241,7 +241,9 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
         rigid_band_hz: d.rigid_band_hz,
     };
     let base = d.recovery.estimator;
-    let choice = choose_recovery(&cases, base, &targets, &hz).unwrap();
+    let choice = choose_recovery(&cases, base, &targets, &hz, &|e| continuous_check(&cases, e))
+        .unwrap();
+    assert!(choice.loop_check.stable, "{:?}", choice.loop_check);
     assert!(choice.met, "{:?} {:?}", choice.unmet, choice.figures);
     for f in &choice.figures {
         assert!(f.reduction_db.iter().all(|&r| r >= 10.0), "{f:?}");
@@ -260,5 +262,94 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
         let ev: Vec<c64> = balanced_eigenvalues(cl.a()).unwrap();
         let max_re = ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
         assert!(max_re < 0.0, "{s} Hz: max Re {max_re:e}");
+    }
+}
+
+/// The example's digital loop as the simulation runs it (10 kHz default, ideal chain, the law
+/// by ZOH): the recovery is judged on that sampled-data loop, so the chosen filter's loop is
+/// stable at rest and at every critical speed with the margin (ρ ≤ e^{−σT}, σ = 1 1/s). The
+/// filter the continuous search picks (σ_i = 10 A) is rejected: its sampled loop has ρ > 1
+/// (1.00026 at rest, as `sim::stability` measured before). The simulation's controller is the
+/// design's (its LQ and Kalman gains at every grid speed are the design's for the chosen noise
+/// model, bit for bit: the same function on the same model); the sampled loop the simulation
+/// checks (`sim::stability`, its own state order) has the design's spectral radius at rest
+/// (1e-9: two assemblies of one matrix) and is stable at every grid speed.
+///
+/// Measured: at 10 kHz no recovery current meets both figures with a stable loop (σ_i = 3.16 A:
+/// smallest cut 10.4 dB, rigid band +3.8 dB, ρ ≤ 0.99980; σ_i = 10 A: 11.9 dB, +2.3 dB, but
+/// ρ = 1.0003-1.0030). The search keeps the stable filter closest to the targets, every
+/// elastic peak cut by ≥ 10 dB (asserted), and says the rigid-band target is unmet.
+#[test]
+fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
+    use ambrotor::closedloop::lqg::STABILITY_MARGIN_PER_S;
+    use ambrotor::sim::stability::spectral_radii;
+    use ambrotor::sim::{ControllerKind, Simulation};
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let model = FeModel::new(&spec);
+    let chain = ambrotor::sim::SignalChain::from_spec(&spec).unwrap();
+    let sim = Simulation::new(&spec, &model, chain).unwrap();
+    let d = &sim.design;
+    let r = &d.recovery;
+    let check = &r.loop_check;
+    assert_eq!(check.loop_model, "sampled");
+    let t = 1e-4;
+    let bound = (-STABILITY_MARGIN_PER_S * t).exp();
+    let rho = check.spectral_radius.clone().unwrap();
+    eprintln!(
+        "chosen σ_i = {:e} A, ρ at {:?} Hz: {rho:?}",
+        r.estimator.recovery_current_a, check.speeds_hz
+    );
+    assert!(rho.iter().all(|p| *p <= bound), "{rho:?}");
+    let continuous = r
+        .search
+        .iter()
+        .find(|c| c.recovery_current_a == 10.0)
+        .unwrap();
+    let rho10 = continuous.loop_check.spectral_radius.clone().unwrap();
+    assert!(rho10.iter().all(|p| *p > 1.0), "{rho10:?}");
+    assert_ne!(r.estimator.recovery_current_a, 10.0);
+    for f in &r.figures {
+        eprintln!("{f:?}");
+        assert!(f.reduction_db.iter().all(|&x| x >= 10.0), "{f:?}");
+    }
+    if !r.met {
+        assert!(r.unmet.as_ref().unwrap().contains("rejected"), "{:?}", r.unmet);
+    }
+    let erom = Erom::identify_checked(&spec, &model).unwrap();
+    let designer =
+        ambrotor::closedloop::Designer::new(&spec, &erom, &spec.controller.design).unwrap();
+    for p in &d.schedule {
+        let aug = designer.dsp_augmented(p.speed_hz).unwrap();
+        let l = kalman_filter(&aug, &r.estimator).unwrap().l;
+        assert_eq!(norm(&(&l - &p.l)), 0.0, "{} Hz", p.speed_hz);
+        let k = designer.dsp_gain(&aug, d.lq_weight).unwrap();
+        assert_eq!(norm(&(&k - &p.k)), 0.0, "{} Hz", p.speed_hz);
+    }
+    let ctrl = sim.controller(ControllerKind::Lqg).unwrap();
+    let grid: Vec<f64> = d.schedule.iter().map(|p| p.speed_hz).collect();
+    let radii = spectral_radii(d, &ctrl, &grid).unwrap();
+    eprintln!("sim ρ over the grid {radii:?}");
+    assert!((radii[0] - rho[0]).abs() < 1e-9, "{} vs {}", radii[0], rho[0]);
+    assert!(radii.iter().all(|p| *p < 1.0), "{radii:?}");
+    // The exported controller is the simulation's: its observer tables are the ZOH of the
+    // design's filter at every grid speed (to 1e-14 of the largest entry: serde_json's default
+    // parser is not correctly rounded, an ulp or so).
+    let json: serde_json::Value =
+        serde_json::from_str(&ambrotor::export::to_json(&ctrl).unwrap()).unwrap();
+    let phi_o = json["phi_o"].as_array().unwrap();
+    for (j, p) in d.schedule.iter().enumerate() {
+        let (phi, _) = ambrotor::closedloop::sampled_loop::observer_zoh(
+            &p.a_p, &p.b_i, &p.c_p, &p.l, t,
+        )
+        .unwrap();
+        let row = phi_o[j].as_array().unwrap();
+        let n = phi.nrows();
+        let scale = (0..n * n)
+            .map(|i| phi[(i / n, i % n)].abs())
+            .fold(0.0, f64::max);
+        let err = (0..n * n)
+            .map(|i| (row[i].as_f64().unwrap() - phi[(i / n, i % n)]).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-14 * scale, "{j}: {err:e} of {scale:e}");
     }
 }

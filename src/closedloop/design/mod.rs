@@ -33,6 +33,7 @@ use faer::Mat;
 use std::f64::consts::PI;
 
 mod acceptance;
+mod digital;
 mod on_amb;
 mod recovery;
 mod weight;
@@ -40,6 +41,7 @@ pub use acceptance::{
     crossings, lqg_sensitivity, Acceptance, AxisVerdict, ClosedLoopCritical, ControllerVerdict,
     LoopParts, UnbalancePeak,
 };
+pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use weight::WeightChoice;
 
 /// Why a design failed.
@@ -184,7 +186,9 @@ pub struct Designer<'a> {
 }
 
 impl Designer<'_> {
-    fn augmented(&self, speed_hz: f64) -> Result<Augmented, DesignError> {
+    /// The augmented system of the design model (the loops as built, chain blocks included) at
+    /// `speed_hz`.
+    pub fn augmented(&self, speed_hz: f64) -> Result<Augmented, DesignError> {
         let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
         Ok(Augmented::from_paths(&plant, &self.axes, &self.paths)?)
     }
@@ -437,7 +441,8 @@ impl<'a> Designer<'a> {
         let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
         let lq = self.lq_at(&aug_d, w)?;
         let lq_problem = lq_problem(&aug_d, &elastic_weights(&aug_d, &self.elastic)?, w, r_in);
-        let recovery = self.choose_recovery(crit, w, rigid_band_hz)?;
+        let sampled = self.sampled_loop_of_file()?;
+        let recovery = self.choose_recovery(crit, w, rigid_band_hz, sampled.as_ref())?;
         let est = recovery.estimator;
         let kal = kalman_filter(&aug_d, &est)?;
         let (kalman, kalman_residual) = (kal.l, kal.residual);

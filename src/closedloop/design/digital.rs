@@ -1,0 +1,170 @@
+//! The digital controller the design stands for: what the simulation runs and the C export
+//! writes, and what the loop-transfer recovery judges its Kalman filter on when the loop is
+//! sampled.
+//!
+//! The DSP runs, per axis, the law without the signal chain (the paper's sensor filter and
+//! eq. 27, or the law of `[controller] kind`): the amplifier, the sensor, the delay and the hold
+//! are the hardware around it and belong to the sampled plant
+//! ([`crate::closedloop::sampled_loop`]). Its LQ gain is designed on that model
+//! ([`Designer::dsp_augmented`]: the DSP's own states and the plant's), its Kalman filter is the
+//! design's ([`crate::closedloop::lqg::kalman_filter`] with the chosen noise model: the plant
+//! part, identical in every model), and the law is discretised by the chain's rule
+//! (`discretisation`, Tustin by default; the simulation's controller uses ZOH and says so).
+//! With an ideal chain this model is the design's augmented system itself.
+
+use super::{DesignError, Designer};
+use crate::closedloop::augmented::{Augmented, AxisPath};
+use crate::closedloop::lqg::{kalman_filter, plant_part, Estimator};
+use crate::closedloop::sampled_loop::{
+    observer_zoh, spectral_radius, transition, DigitalLaw, SampledPlant,
+};
+use crate::control::{common_sampling, discrete_controller, sampled_plant};
+use crate::input::{Discretisation, SignalChain};
+use crate::plant::{rotor_plant, PlantKind};
+use crate::statespace::StateSpace;
+use faer::Mat;
+use std::f64::consts::PI;
+
+/// A sampled loop: the sample time, the rule that discretises the law, and the analog chain of
+/// every axis (amplifier, sensor, delay; its `sample_rate_hz` and `discretisation` unused).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampledLoop {
+    pub sample_time_s: f64,
+    pub rule: Discretisation,
+    pub chains: Vec<SignalChain>,
+}
+
+/// The continuous law of the DSP `ẋ_c = A_c x_c + B_c e`, `i = C_c x_c + D_c e`.
+#[derive(Clone, Debug)]
+pub struct DspLaw {
+    pub a_c: Mat<f64>,
+    pub b_c: Mat<f64>,
+    pub c_c: Mat<f64>,
+    pub d_c: Mat<f64>,
+}
+
+/// What the sampled loop needs at one speed and does not depend on the Kalman filter.
+pub struct SampledCase {
+    pub speed_hz: f64,
+    pub augmented: Augmented,
+    pub k: Mat<f64>,
+    plant: SampledPlant,
+}
+
+impl Designer<'_> {
+    /// The axis paths of the DSP: each loop's filter and law, no chain block.
+    pub(super) fn dsp_paths(&self) -> Vec<AxisPath> {
+        self.loops
+            .iter()
+            .map(|l| AxisPath {
+                measurement: l.filter.iter().cloned().collect(),
+                controller: l.law.clone(),
+                actuation: Vec::new(),
+            })
+            .collect()
+    }
+
+    /// The augmented system of the DSP's model at `speed_hz` (module doc).
+    pub fn dsp_augmented(&self, speed_hz: f64) -> Result<Augmented, DesignError> {
+        let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
+        Ok(Augmented::from_paths(&plant, &self.axes, &self.dsp_paths())?)
+    }
+
+    /// The LQ gain of the DSP at the speed of `aug` (a [`Designer::dsp_augmented`]) for weight `w`.
+    pub fn dsp_gain(&self, aug: &Augmented, w: f64) -> Result<Mat<f64>, DesignError> {
+        Ok(self.lq_at(aug, w)?.k)
+    }
+
+    /// The continuous law of the DSP: the controller-side block of `aug` (a
+    /// [`Designer::dsp_augmented`]), whose plant states must come last.
+    pub fn dsp_law(&self, aug: &Augmented) -> Result<DspLaw, DesignError> {
+        let n = aug.n_states();
+        let off = n - aug.n_plant();
+        if aug.plant_states != (off..n).collect::<Vec<_>>() {
+            return Err(DesignError::Invalid(
+                "the augmented system does not keep the plant states last".into(),
+            ));
+        }
+        let na = self.axes.len();
+        Ok(DspLaw {
+            a_c: aug.a.submatrix(0, 0, off, off).to_owned(),
+            b_c: aug.b_u.submatrix(0, 0, off, na).to_owned(),
+            c_c: aug.c_i.submatrix(0, 0, na, off).to_owned(),
+            d_c: aug.d_i.clone(),
+        })
+    }
+
+    /// The sampled loop of the rotor file (`[controller.chain] sample_rate_hz`), None for an
+    /// analog controller.
+    pub fn sampled_loop_of_file(&self) -> Result<Option<SampledLoop>, DesignError> {
+        let chains: Vec<SignalChain> = self.loops.iter().map(|l| l.chain.clone()).collect();
+        Ok(common_sampling(&chains)?.map(|(t, rule)| SampledLoop {
+            sample_time_s: t,
+            rule,
+            chains,
+        }))
+    }
+
+    /// The estimator-independent part of the sampled loop at `speed_hz` for LQ weight `w`.
+    pub fn sampled_case(
+        &self,
+        speed_hz: f64,
+        w: f64,
+        lp: &SampledLoop,
+    ) -> Result<SampledCase, DesignError> {
+        let augmented = self.dsp_augmented(speed_hz)?;
+        let k = self.dsp_gain(&augmented, w)?;
+        let (a_p, c_p, _) = plant_part(&augmented);
+        let np = a_p.nrows();
+        let na = self.axes.len();
+        let plant = StateSpace::new(a_p, augmented.b_i.clone(), c_p, Mat::zeros(na, na), None)?;
+        let d = sampled_plant(&plant, &lp.chains, lp.sample_time_s)?;
+        // `analog_plant`'s states: the amplifier lags, then the plant's, then the sensors'.
+        let n_amp = lp
+            .chains
+            .iter()
+            .filter(|c| c.amplifier_bandwidth_hz.is_some())
+            .count();
+        Ok(SampledCase {
+            speed_hz,
+            augmented,
+            k,
+            plant: SampledPlant {
+                phi: d.a().to_owned(),
+                gamma: d.b().to_owned(),
+                c: d.c().to_owned(),
+                plant_states: (n_amp..n_amp + np).collect(),
+            },
+        })
+    }
+
+    /// The spectral radius of the sampled PID + LQG loop of `case` with the Kalman filter of
+    /// `est`.
+    pub fn sampled_radius(
+        &self,
+        case: &SampledCase,
+        est: &Estimator,
+        lp: &SampledLoop,
+    ) -> Result<f64, DesignError> {
+        let aug = &case.augmented;
+        let t = lp.sample_time_s;
+        let law = self.dsp_law(aug)?;
+        let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
+        let d = discrete_controller(&block, t, lp.rule)?;
+        let l = kalman_filter(aug, est)?.l;
+        let (a_p, c_p, _) = plant_part(aug);
+        let observer = observer_zoh(&a_p, &aug.b_i, &c_p, &l, t)?;
+        let m = transition(
+            &case.plant,
+            &DigitalLaw {
+                phi_c: d.a().to_owned(),
+                gamma_c: d.b().to_owned(),
+                c_c: d.c().to_owned(),
+                d_c: d.d().to_owned(),
+                k: Some(case.k.clone()),
+                observer: Some(observer),
+            },
+        );
+        spectral_radius(&m).map_err(DesignError::Invalid)
+    }
+}
