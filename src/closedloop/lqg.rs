@@ -219,16 +219,23 @@ pub struct LoopCheck {
     pub stable: bool,
 }
 
-/// The stability margin the recovery search asks of the loop as built: every pole decays at
-/// least this fast, 1/s (a disturbance dies within about a second; a loop that only just holds
-/// is not a design). On the example at 10 kHz the slowest pole of PID + LQG with the plain
-/// filter decays at 6.5 1/s, so the margin does not reject a loop for its PID part.
+/// The stability margin the recovery search asks of the continuous loop: every pole decays at
+/// least this fast, 1/s (a loop that only just holds is not a design). The example's chosen
+/// filter (σ_i = 10 A) decays at between 1 and 3 1/s in the continuous loop.
 pub const STABILITY_MARGIN_PER_S: f64 = 1.0;
+
+/// The margin asked of the sampled-data loop, 1/s: larger than the continuous one because the
+/// linear check at the design speeds leaves out what a run meets between them (the gain tables
+/// interpolated, the nonlinear force law). Measured on the example at 10 kHz: with 1 1/s the
+/// search took σ_i = 3.16 A (slowest decay 2.0 1/s), whose nonlinear run-up ran away at
+/// 101.7 Hz (currents saturated); with 3 1/s it takes σ_i = 1 A (4.7 1/s), whose run-up passes
+/// all three critical speeds (max 28 µm, 0.86 A).
+pub const SAMPLED_STABILITY_MARGIN_PER_S: f64 = 3.0;
 
 impl LoopCheck {
     /// The sampled verdict from the spectral radii at `speeds_hz`, sample time `t` (s).
     pub fn sampled(speeds_hz: Vec<f64>, rho: Vec<f64>, t: f64) -> Self {
-        let bound = (-STABILITY_MARGIN_PER_S * t).exp();
+        let bound = (-SAMPLED_STABILITY_MARGIN_PER_S * t).exp();
         Self {
             loop_model: "sampled",
             stable: rho.iter().all(|r| *r <= bound),
@@ -243,13 +250,20 @@ impl LoopCheck {
     pub fn continuous(speeds_hz: Vec<f64>, max_real_per_s: Vec<f64>) -> Self {
         Self {
             loop_model: "continuous",
-            stable: max_real_per_s
-                .iter()
-                .all(|r| *r <= -STABILITY_MARGIN_PER_S),
+            stable: max_real_per_s.iter().all(|r| *r <= -STABILITY_MARGIN_PER_S),
             speeds_hz,
             spectral_radius: None,
             sample_time_s: None,
             max_real_per_s: Some(max_real_per_s),
+        }
+    }
+
+    /// The margin the verdict asked for, 1/s.
+    pub fn margin_per_s(&self) -> f64 {
+        if self.spectral_radius.is_some() {
+            SAMPLED_STABILITY_MARGIN_PER_S
+        } else {
+            STABILITY_MARGIN_PER_S
         }
     }
 
@@ -258,7 +272,9 @@ impl LoopCheck {
         self.spectral_radius
             .as_ref()
             .or(self.max_real_per_s.as_ref())
-            .map_or(f64::NAN, |v| v.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+            .map_or(f64::NAN, |v| {
+                v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            })
     }
 }
 
@@ -353,7 +369,11 @@ where
         let check = judge(&est)?;
         let (margin, red, rigid) = score(&figs, targets);
         // An unstable loop is never a candidate; among stable ones the closest to the targets.
-        let margin = if check.stable { margin } else { f64::NEG_INFINITY };
+        let margin = if check.stable {
+            margin
+        } else {
+            f64::NEG_INFINITY
+        };
         search.push(RecoveryTried {
             recovery_current_a: si,
             worst_reduction_db: red,
@@ -382,7 +402,7 @@ where
                     "; {rejected} of {} filters tried rejected: their {} loop is unstable or decays slower than {} 1/s",
                     search.len(),
                     loop_check.loop_model,
-                    STABILITY_MARGIN_PER_S
+                    loop_check.margin_per_s()
                 )
             } else {
                 String::new()
@@ -391,7 +411,7 @@ where
             format!(
                 "; no filter tried gives a stable {} loop with the margin ({} 1/s): worst {} {:.6}",
                 loop_check.loop_model,
-                STABILITY_MARGIN_PER_S,
+                loop_check.margin_per_s(),
                 if loop_check.spectral_radius.is_some() { "spectral radius" } else { "real part (1/s)" },
                 loop_check.worst()
             )

@@ -67,12 +67,8 @@ pub fn transition(
         })
     };
     let k = (ctrl.kind != ControllerKind::Pid).then(|| lerp(&ctrl.k, na, nc + np));
-    let observer = (ctrl.kind == ControllerKind::Lqg).then(|| {
-        (
-            lerp(&ctrl.phi_o, np, np),
-            lerp(&ctrl.gamma_o, np, 2 * na),
-        )
-    });
+    let observer = (ctrl.kind == ControllerKind::Lqg)
+        .then(|| (lerp(&ctrl.phi_o, np, np), lerp(&ctrl.gamma_o, np, 2 * na)));
     let law = DigitalLaw {
         phi_c: mat(&ctrl.phi_c, nc, nc),
         gamma_c: mat(&ctrl.gamma_c, nc, na),

@@ -6,9 +6,7 @@ use ambrotor::closedloop::analysis::{sensitivity, ClosedLoopMode};
 use ambrotor::closedloop::gravity::{static_loads, GRAVITY_M_S2};
 use ambrotor::closedloop::lqg::{kalman_filter, Estimator};
 use ambrotor::closedloop::radial::paths;
-use ambrotor::closedloop::{
-    crossings, design, lqg_sensitivity, Augmented, Design, SpeedPoint,
-};
+use ambrotor::closedloop::{crossings, design, lqg_sensitivity, Augmented, Design, SpeedPoint};
 use ambrotor::erom::{Erom, LinearErom};
 use ambrotor::fe::FeModel;
 use ambrotor::input::{parse_rotor, RotorSpec};

@@ -5,8 +5,8 @@
 
 use ambrotor::closedloop::analysis::{log_grid, magnitude};
 use ambrotor::closedloop::lqg::{
-    choose_recovery, continuous_check, filter_problem, kalman_filter, plant_part, LqgCase, LqgTargets,
-    RIGID_BAND_TOLERANCE_DB,
+    choose_recovery, continuous_check, filter_problem, kalman_filter, plant_part, LqgCase,
+    LqgTargets, RIGID_BAND_TOLERANCE_DB,
 };
 use ambrotor::closedloop::{
     design, design_lq, elastic_weights, lqg_closed, Augmented, AxisPath, Design,
@@ -241,8 +241,10 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
         rigid_band_hz: d.rigid_band_hz,
     };
     let base = d.recovery.estimator;
-    let choice = choose_recovery(&cases, base, &targets, &hz, &|e| continuous_check(&cases, e))
-        .unwrap();
+    let choice = choose_recovery(&cases, base, &targets, &hz, &|e| {
+        continuous_check(&cases, e)
+    })
+    .unwrap();
     assert!(choice.loop_check.stable, "{:?}", choice.loop_check);
     assert!(choice.met, "{:?} {:?}", choice.unmet, choice.figures);
     for f in &choice.figures {
@@ -267,7 +269,7 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
 
 /// The example's digital loop as the simulation runs it (10 kHz default, ideal chain, the law
 /// by ZOH): the recovery is judged on that sampled-data loop, so the chosen filter's loop is
-/// stable at rest and at every critical speed with the margin (ρ ≤ e^{−σT}, σ = 1 1/s). The
+/// stable at rest and at every critical speed with the margin (ρ ≤ e^{−σT}, σ = 3 1/s). The
 /// filter the continuous search picks (σ_i = 10 A) is rejected: its sampled loop has ρ > 1
 /// (1.00026 at rest, as `sim::stability` measured before). The simulation's controller is the
 /// design's (its LQ and Kalman gains at every grid speed are the design's for the chosen noise
@@ -275,13 +277,14 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
 /// checks (`sim::stability`, its own state order) has the design's spectral radius at rest
 /// (1e-9: two assemblies of one matrix) and is stable at every grid speed.
 ///
-/// Measured: at 10 kHz no recovery current meets both figures with a stable loop (σ_i = 3.16 A:
-/// smallest cut 10.4 dB, rigid band +3.8 dB, ρ ≤ 0.99980; σ_i = 10 A: 11.9 dB, +2.3 dB, but
-/// ρ = 1.0003-1.0030). The search keeps the stable filter closest to the targets, every
-/// elastic peak cut by ≥ 10 dB (asserted), and says the rigid-band target is unmet.
+/// Measured: at 10 kHz no recovery current meets both figures with a stable loop (σ_i = 1 A,
+/// chosen: smallest cut 8.0 dB, rigid band +5.6 dB, ρ ≤ 0.99953; σ_i = 3.16 A: 10.4 dB,
+/// +3.8 dB, ρ ≤ 0.99980, inside the unit circle but not the margin; σ_i = 10 A: 11.9 dB,
+/// +2.3 dB, ρ = 1.0003-1.0030). The search keeps the stable filter closest to the targets and
+/// says they are unmet and why (asserted).
 #[test]
 fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
-    use ambrotor::closedloop::lqg::STABILITY_MARGIN_PER_S;
+    use ambrotor::closedloop::lqg::SAMPLED_STABILITY_MARGIN_PER_S;
     use ambrotor::sim::stability::spectral_radii;
     use ambrotor::sim::{ControllerKind, Simulation};
     let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
@@ -293,7 +296,7 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
     let check = &r.loop_check;
     assert_eq!(check.loop_model, "sampled");
     let t = 1e-4;
-    let bound = (-STABILITY_MARGIN_PER_S * t).exp();
+    let bound = (-SAMPLED_STABILITY_MARGIN_PER_S * t).exp();
     let rho = check.spectral_radius.clone().unwrap();
     eprintln!(
         "chosen σ_i = {:e} A, ρ at {:?} Hz: {rho:?}",
@@ -310,10 +313,17 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
     assert_ne!(r.estimator.recovery_current_a, 10.0);
     for f in &r.figures {
         eprintln!("{f:?}");
-        assert!(f.reduction_db.iter().all(|&x| x >= 10.0), "{f:?}");
     }
-    if !r.met {
-        assert!(r.unmet.as_ref().unwrap().contains("rejected"), "{:?}", r.unmet);
+    assert!(!r.met);
+    assert!(
+        r.unmet.as_ref().unwrap().contains("rejected"),
+        "{:?}",
+        r.unmet
+    );
+    // Every candidate kept or rejected by its own verdict.
+    for c in &r.search {
+        let p = c.loop_check.spectral_radius.as_ref().unwrap();
+        assert_eq!(c.loop_check.stable, p.iter().all(|x| *x <= bound));
     }
     let erom = Erom::identify_checked(&spec, &model).unwrap();
     let designer =
@@ -329,7 +339,12 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
     let grid: Vec<f64> = d.schedule.iter().map(|p| p.speed_hz).collect();
     let radii = spectral_radii(d, &ctrl, &grid).unwrap();
     eprintln!("sim ρ over the grid {radii:?}");
-    assert!((radii[0] - rho[0]).abs() < 1e-9, "{} vs {}", radii[0], rho[0]);
+    assert!(
+        (radii[0] - rho[0]).abs() < 1e-9,
+        "{} vs {}",
+        radii[0],
+        rho[0]
+    );
     assert!(radii.iter().all(|p| *p < 1.0), "{radii:?}");
     // The exported controller is the simulation's: its observer tables are the ZOH of the
     // design's filter at every grid speed (to 1e-14 of the largest entry: serde_json's default
@@ -338,10 +353,9 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
         serde_json::from_str(&ambrotor::export::to_json(&ctrl).unwrap()).unwrap();
     let phi_o = json["phi_o"].as_array().unwrap();
     for (j, p) in d.schedule.iter().enumerate() {
-        let (phi, _) = ambrotor::closedloop::sampled_loop::observer_zoh(
-            &p.a_p, &p.b_i, &p.c_p, &p.l, t,
-        )
-        .unwrap();
+        let (phi, _) =
+            ambrotor::closedloop::sampled_loop::observer_zoh(&p.a_p, &p.b_i, &p.c_p, &p.l, t)
+                .unwrap();
         let row = phi_o[j].as_array().unwrap();
         let n = phi.nrows();
         let scale = (0..n * n)

@@ -67,7 +67,11 @@ impl Designer<'_> {
     /// The augmented system of the DSP's model at `speed_hz` (module doc).
     pub fn dsp_augmented(&self, speed_hz: f64) -> Result<Augmented, DesignError> {
         let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
-        Ok(Augmented::from_paths(&plant, &self.axes, &self.dsp_paths())?)
+        Ok(Augmented::from_paths(
+            &plant,
+            &self.axes,
+            &self.dsp_paths(),
+        )?)
     }
 
     /// The LQ gain of the DSP at the speed of `aug` (a [`Designer::dsp_augmented`]) for weight `w`.
