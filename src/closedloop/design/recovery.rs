@@ -13,6 +13,9 @@ use crate::closedloop::lqg::{
     RecoveryChoice, RIGID_BAND_TOLERANCE_DB,
 };
 
+/// A candidate filter's verdict on the loop as built.
+type Judge<'a> = Box<dyn Fn(&Estimator) -> Result<LoopCheck, DesignError> + 'a>;
+
 impl From<LqgError> for DesignError {
     fn from(e: LqgError) -> Self {
         match e {
@@ -64,7 +67,7 @@ impl Designer<'_> {
             rigid_band_hz,
         };
         let judged: Vec<f64> = std::iter::once(0.0).chain(crit.speeds_hz.clone()).collect();
-        let judge: Box<dyn Fn(&Estimator) -> Result<LoopCheck, DesignError>> = match sampled {
+        let judge: Judge = match sampled {
             Some(lp) => {
                 let sc = judged
                     .iter()
