@@ -28,6 +28,9 @@ pub struct Args {
     /// closed-loop modes and damping, and their 1× crossings.
     #[arg(long)]
     pub amb: bool,
+    /// With --amb: pid, lqg or lq (ideal); default the one the design recommends, stated.
+    #[arg(long, value_enum, requires = "amb")]
+    pub controller: Option<amb::ControllerArg>,
     #[command(flatten)]
     pub output: Output,
 }
@@ -81,7 +84,7 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
     }
     anyhow::ensure!(args.count >= 1, "--count must be at least 1");
     if args.amb {
-        return amb::campbell(&args.rotor, &speeds, &args.output);
+        return amb::campbell(&args.rotor, &speeds, args.controller, &args.output);
     }
     let spec = &study.spec;
     let opts = ModalOptions {

@@ -24,9 +24,13 @@ pub struct Args {
     /// Plane modes in the reduction basis (default: 3·count + 10, at least 24; all if fewer).
     #[arg(long)]
     pub basis: Option<usize>,
-    /// The rotor on its AMBs with their PID loops closed ([controller] kind, chain, gains).
+    /// The rotor on its AMBs with their loops closed ([controller] kind, chain, gains).
     #[arg(long)]
     pub amb: bool,
+    /// With --amb: PID alone, PID + LQG, or PID + LQ (ideal: full state measured); default the
+    /// one the design recommends (PID + LQG when its Kalman filter met the targets), stated.
+    #[arg(long, value_enum, requires = "amb")]
+    pub controller: Option<super::campbell::amb::ControllerArg>,
     #[command(flatten)]
     pub output: Output,
 }
@@ -45,7 +49,13 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
         args.speed
     };
     if args.amb {
-        return super::campbell::amb::modes(&args.rotor, speed_hz, args.count, &args.output);
+        return super::campbell::amb::modes(
+            &args.rotor,
+            speed_hz,
+            args.count,
+            args.controller,
+            &args.output,
+        );
     }
     let (spec, model) = (&study.spec, study.model());
     let opts = ModalOptions {

@@ -63,6 +63,7 @@ pub fn run(args: &Args) -> Result<()> {
             count: args.count,
             basis: None,
             amb: false,
+            controller: None,
             output: output.clone(),
         },
     )?;
@@ -75,6 +76,7 @@ pub fn run(args: &Args) -> Result<()> {
             count: page::CAMPBELL_COUNT,
             basis: None,
             amb: false,
+            controller: None,
             output: output.clone(),
         },
     )?;

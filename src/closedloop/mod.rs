@@ -17,8 +17,9 @@ pub use augmented::{axes, Augmented, Axis, AxisPath};
 pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
     ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,
-    Designer, DspLaw, LoopParts, LqgRigidChange, PeakReduction, Response, ResponseKind,
-    SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, WeightChoice,
+    Designer, DspLaw, GainTable, LoopController, LoopParts, LqgRigidChange, PeakReduction,
+    Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, VibrationDesign,
+    WeightChoice,
 };
 pub use lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};

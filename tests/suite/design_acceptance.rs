@@ -214,6 +214,26 @@ fn api617_on_the_example() {
     // The lowest closed-loop critical speed is the parallel rigid mode (35 Hz at rest).
     let lowest = a.closed_loop_critical_speeds[0][0].speed_hz;
     assert!((lowest / 35.0 - 1.0).abs() < 0.1, "{lowest}");
+    // Per controller (PID + LQG, PID + LQ): the worst response at least 20 dB below PID's (the
+    // vibration controller damps the lightly damped peak; the closed form above does not
+    // apply to LQG as is: its Campbell has crossings of Kalman-filter modes sitting on the
+    // transmission zeros, ζ ≈ 0.007, that the unbalance barely excites), and every verdict is
+    // margin ≥ required.
+    let worst = |p: &[ambrotor::closedloop::UnbalancePeak]| {
+        p.iter().map(|x| x.amplitude_m).fold(0.0, f64::max)
+    };
+    for peaks in [&a.api617_lqg, &a.api617_lq] {
+        assert!(!peaks.is_empty());
+        eprintln!("worst {} m vs PID {} m", worst(peaks), worst(&a.api617));
+        assert!(worst(peaks) < 0.1 * worst(&a.api617)); // measured: 2.6 µm (LQG), 1.6 µm (LQ) vs 625 µm
+        for p in peaks {
+            let c = &p.check;
+            let want = c
+                .required_margin_percent
+                .is_none_or(|r| c.margin_percent.unwrap() >= r);
+            assert_eq!(c.pass, Some(want), "{c:?}");
+        }
+    }
 }
 
 /// `ambrotor design --json` carries the acceptance keys (one value per axis, a zone letter, the
@@ -252,6 +272,9 @@ fn design_json_and_modes_amb() {
     for z in v["iso_zone"].as_object().unwrap().values() {
         assert!(["A", "B", "C", "D"].contains(&z.as_str().unwrap()));
     }
+    for key in ["api617_lqg", "api617_lq"] {
+        assert!(!v[key].as_array().unwrap().is_empty(), "{key}");
+    }
     let api = v["api617"].as_array().unwrap();
     assert!(!api.is_empty());
     for p in api {
@@ -271,11 +294,19 @@ fn design_json_and_modes_amb() {
     }
     assert!(v["sensitivity_peaks_lq_input_side"].is_object());
     let o = std::process::Command::new(exe)
-        .args(["modes", "examples/seed_rotor.toml", "--amb", "--json"])
+        .args([
+            "modes",
+            "examples/seed_rotor.toml",
+            "--amb",
+            "--controller",
+            "pid",
+            "--json",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["controller"], "pid");
     let f: Vec<f64> = v["modes"]
         .as_array()
         .unwrap()
@@ -315,5 +346,48 @@ fn sampled_design_converges_to_the_analog_one() {
             a.sensitivity_peak
         );
         assert!((d.sensitivity_peak_hz / a.sensitivity_peak_hz - 1.0).abs() < 1e-3);
+    }
+}
+
+/// `modes --amb` per controller: without `--controller` it takes the design's recommendation
+/// (PID + LQG on the example: its Kalman filter meets the targets in the continuous loop) and
+/// says so; the PID + LQG and PID + LQ modes at rest are the eigenvalues of the design's own
+/// closed loops there (the design's Campbell point at 0 Hz, to 1e-9 relative: the same matrices
+/// assembled twice).
+#[test]
+fn modes_amb_per_controller() {
+    let exe = env!("CARGO_BIN_EXE_ambrotor");
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["modes", "examples/seed_rotor.toml", "--amb", "--json"];
+        args.extend_from_slice(extra);
+        let o = std::process::Command::new(exe)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let default = run(&[]);
+    assert_eq!(default["controller"], "lqg");
+    assert!(default["controller_chosen_by"]
+        .as_str()
+        .unwrap()
+        .contains("recommended"));
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let model = FeModel::new(&spec);
+    let d = design(&spec, &model, &[0.0, 400.0]).unwrap();
+    for (v, point) in [
+        (&default, &d.campbell_lqg[0]),
+        (&run(&["--controller", "lq"]), &d.campbell_lq[0]),
+    ] {
+        let got: Vec<f64> = v["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m["frequency_hz"].as_f64().unwrap())
+            .collect();
+        for (g, w) in got.iter().zip(&point.modes) {
+            assert!((g / w.frequency_hz - 1.0).abs() < 1e-9, "{g} vs {w:?}");
+        }
     }
 }

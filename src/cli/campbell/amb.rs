@@ -1,27 +1,66 @@
-//! `--amb` for `ambrotor modes` and `ambrotor campbell`: the rotor on its AMBs with the PID
-//! loops of the rotor file closed (the design's first stage: controller kind, signal chain,
-//! gains tuned to the rigid-mode targets or given), its closed-loop modes and their 1×
-//! crossings (the closed-loop critical speeds).
+//! `--amb` for `ambrotor modes` and `ambrotor campbell`: the rotor on its AMBs with the loops
+//! of the rotor file closed (controller kind, signal chain, gains tuned to the rigid-mode
+//! targets or given) and `--controller pid|lqg|lq` (default: the one the design recommends,
+//! PID + LQG when its recovery met the targets with a stable loop, else PID; stated), its
+//! closed-loop modes and their 1× crossings (the closed-loop critical speeds).
 
 use crate::cli::common::{wrote, Output};
 use crate::cli::design::{frequencies, smallest_damping};
-use ambrotor::closedloop::{crossings, Designer, SpeedPoint};
+use ambrotor::closedloop::{crossings, Designer, LoopController, SpeedPoint};
 use ambrotor::report::{figures, format_table, write_csv_rows, Cell};
 use ambrotor::study::Study;
 use anyhow::Result;
 use serde_json::json;
 use std::path::Path;
 
-/// The closed-loop points of the rotor file at `speeds_hz`.
-fn points(rotor: &Path, speeds_hz: &[f64]) -> Result<(String, Vec<SpeedPoint>)> {
+/// `--controller` of `modes --amb` and `campbell --amb`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ControllerArg {
+    Pid,
+    Lqg,
+    Lq,
+}
+
+/// The closed-loop points of the rotor file at `speeds_hz` with `choice` (None: the design's
+/// recommendation), the controller used and how it was chosen.
+fn points(
+    rotor: &Path,
+    speeds_hz: &[f64],
+    choice: Option<ControllerArg>,
+) -> Result<(String, Vec<SpeedPoint>, LoopController, String)> {
     let study = Study::load(rotor)?;
     let spec = &study.spec;
     let d = Designer::new(spec, study.erom()?, &spec.controller.design)?;
+    let asked = choice.map(|c| match c {
+        ControllerArg::Pid => LoopController::Pid,
+        ControllerArg::Lqg => LoopController::Lqg,
+        ControllerArg::Lq => LoopController::Lq,
+    });
+    let top = speeds_hz.iter().copied().fold(0.0, f64::max);
+    let vib = match asked {
+        Some(LoopController::Pid) => None,
+        _ => Some(d.vibration(study.model(), top.max(400.0))?),
+    };
+    let (ctrl, how) = match (asked, &vib) {
+        (Some(c), _) => (c, "--controller".to_string()),
+        (None, Some(v)) => (
+            v.recommended,
+            format!(
+                "recommended by the design ({})",
+                if v.recommended == LoopController::Lqg {
+                    "its Kalman filter met the targets with a stable loop"
+                } else {
+                    "PID + LQG did not meet its targets"
+                }
+            ),
+        ),
+        (None, None) => (LoopController::Pid, "--controller".to_string()),
+    };
     let p = speeds_hz
         .iter()
-        .map(|&s| d.closed_loop_point(s))
+        .map(|&s| d.closed_loop_point_with(s, ctrl, vib.as_ref()))
         .collect::<Result<_, _>>()?;
-    Ok((spec.name.clone(), p))
+    Ok((spec.name.clone(), p, ctrl, how))
 }
 
 fn mode_rows(p: &SpeedPoint, count: usize) -> Vec<Vec<Cell>> {
@@ -40,19 +79,28 @@ fn mode_rows(p: &SpeedPoint, count: usize) -> Vec<Vec<Cell>> {
 }
 
 /// `ambrotor modes --amb`: the lowest `count` closed-loop modes at `speed_hz`.
-pub fn modes(rotor: &Path, speed_hz: f64, count: usize, output: &Output) -> Result<()> {
-    let (name, p) = points(rotor, &[speed_hz])?;
+pub fn modes(
+    rotor: &Path,
+    speed_hz: f64,
+    count: usize,
+    choice: Option<ControllerArg>,
+    output: &Output,
+) -> Result<()> {
+    let (name, p, ctrl, how) = points(rotor, &[speed_hz], choice)?;
     let p = &p[0];
     let doc = json!({
         "rotor": name,
         "speed_hz": speed_hz,
         "amb_loops_closed": true,
+        "controller": ctrl,
+        "controller_chosen_by": how,
         "stable": p.stable,
         "max_real_part_per_s": p.max_real,
         "modes": p.modes.iter().take(count).collect::<Vec<_>>(),
     });
     let table = format!(
-        "closed-loop modes of {name} on its AMBs (PID loops closed) at {speed_hz} Hz: {}\n{}",
+        "closed-loop modes of {name} on its AMBs ({} loops closed, {how}) at {speed_hz} Hz: {}\n{}",
+        ctrl.label(),
         if p.stable { "stable" } else { "UNSTABLE" },
         format_table(
             &["mode", "frequency [Hz]", "damping ratio"],
@@ -73,12 +121,19 @@ pub fn modes(rotor: &Path, speed_hz: f64, count: usize, output: &Output) -> Resu
 }
 
 /// `ambrotor campbell --amb`: the closed-loop Campbell diagram and its 1× crossings.
-pub fn campbell(rotor: &Path, speeds_hz: &[f64], output: &Output) -> Result<()> {
-    let (name, pts) = points(rotor, speeds_hz)?;
+pub fn campbell(
+    rotor: &Path,
+    speeds_hz: &[f64],
+    choice: Option<ControllerArg>,
+    output: &Output,
+) -> Result<()> {
+    let (name, pts, ctrl, how) = points(rotor, speeds_hz, choice)?;
     let crit = crossings(&pts);
     let doc = json!({
         "rotor": name,
         "amb_loops_closed": true,
+        "controller": ctrl,
+        "controller_chosen_by": how,
         "speed_hz": speeds_hz,
         "points": pts,
         "closed_loop_critical_speeds_hz": crit,
@@ -89,7 +144,8 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], output: &Output) -> Result<()> 
         .map(|p| p.speed_hz)
         .collect();
     let mut table = format!(
-        "closed-loop Campbell diagram of {name} on its AMBs (PID loops closed): {} speeds from {} to {} Hz, {}\n",
+        "closed-loop Campbell diagram of {name} on its AMBs ({} loops closed, {how}): {} speeds from {} to {} Hz, {}\n",
+        ctrl.label(),
         speeds_hz.len(),
         speeds_hz[0],
         speeds_hz[speeds_hz.len() - 1],
@@ -120,7 +176,7 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], output: &Output) -> Result<()> 
         let c = figures::ClosedLoopCampbell {
             speeds_hz,
             controllers: vec![figures::ControllerModes {
-                label: "PID",
+                label: ctrl.label(),
                 points: frequencies(&pts),
                 smallest_damping: smallest_damping(&pts),
             }],

@@ -3,7 +3,9 @@
 //! horizontal rotor, as table rows and as the JSON keys added to the design summary.
 
 use ambrotor::closedloop::gravity::StaticLoad;
-use ambrotor::closedloop::{AxisVerdict, ClosedLoopCritical, ControllerVerdict, Design};
+use ambrotor::closedloop::{
+    AxisVerdict, ClosedLoopCritical, ControllerVerdict, Design, LoopController,
+};
 use ambrotor::report::{format_table, Cell};
 use anyhow::Result;
 use serde_json::{json, Map, Value};
@@ -74,18 +76,24 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
     );
     if let Some(u) = a.unbalance_g_mm {
         t += &format!(
-            "\nAPI 617 unbalance response (PID, U = 6350 W/N = {u:.3} g mm split over the AMB stations){}\n",
+            "\nAPI 617 unbalance response (per controller, U = 6350 W/N = {u:.3} g mm split over the AMB stations){}\n",
             if operating {
                 ""
             } else {
                 "; no [operating] range: no separation verdict"
             }
         );
-        let rows: Vec<Vec<Cell>> = a
-            .api617
+        let per_controller = [
+            (LoopController::Pid, &a.api617),
+            (LoopController::Lqg, &a.api617_lqg),
+            (LoopController::Lq, &a.api617_lq),
+        ];
+        let rows: Vec<Vec<Cell>> = per_controller
             .iter()
-            .map(|p| {
+            .flat_map(|(c, peaks)| peaks.iter().map(move |p| (c, p)))
+            .map(|(c, p)| {
                 vec![
+                    Cell::Text(c.label().into()),
                     Cell::Float(p.check.speed_hz),
                     opt(p.check.amplification_factor),
                     opt(p.check.required_margin_percent),
@@ -101,6 +109,7 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
             .collect();
         t += &format_table(
             &[
+                "controller",
                 "peak [Hz]",
                 "AF",
                 "required SM [%]",
@@ -194,6 +203,8 @@ pub fn acceptance_json(doc: &mut Value, d: &Design, loads: &[StaticLoad]) -> Res
     out.insert("sampled_data_loop".into(), json!(a.sampled));
     out.insert("api617_unbalance_g_mm".into(), json!(a.unbalance_g_mm));
     out.insert("api617".into(), serde_json::to_value(&a.api617)?);
+    out.insert("api617_lqg".into(), serde_json::to_value(&a.api617_lqg)?);
+    out.insert("api617_lq".into(), serde_json::to_value(&a.api617_lq)?);
     let [pid, lq, lqg] = &a.closed_loop_critical_speeds;
     out.insert(
         "closed_loop_critical_speeds_hz".into(),

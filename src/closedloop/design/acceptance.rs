@@ -14,7 +14,10 @@
 //!   `S(s) = I + [C 0] (sI − A_cl)⁻¹ B_v`, `B_v = [−B_U; L − B_i D_i]`, on the augmented model
 //!   with the chain (delay by Padé, see `radial`).
 //!
-//! *API 617 unbalance response* (PID alone, on the augmented model with the chain): the test
+//! *API 617 unbalance response* (per controller: PID alone, PID + LQG, and PID + LQ labelled
+//! ideal, on the augmented model with the chain; the LQ gain and the Kalman filter at a speed
+//! interpolated linearly between the speeds of the closed-loop Campbell grid, as a DSP's gain
+//! table is): the test
 //! unbalance `U = 6350 W/N` g·mm (`W` the EROM's rotor mass, `N` 60 × the maximum continuous
 //! speed, or the top of the speed grid without `[operating]`) split equally between the AMB
 //! stations (the plant's force inputs), once in phase (parallel and first bending modes) and
@@ -113,12 +116,74 @@ pub struct Acceptance {
     pub pid_sensitivity_at_rest: Vec<Vec<f64>>,
     /// The API 617 test unbalance, g·mm (None without a speed range).
     pub unbalance_g_mm: Option<f64>,
+    /// API 617 peaks of PID alone.
     pub api617: Vec<UnbalancePeak>,
+    /// The same for PID + LQG (the realisable vibration controller).
+    pub api617_lqg: Vec<UnbalancePeak>,
+    /// The same for PID + LQ (ideal: full state measured).
+    pub api617_lq: Vec<UnbalancePeak>,
     /// Per controller: PID, PID+LQ, PID+LQG.
     pub closed_loop_critical_speeds: [Vec<ClosedLoopCritical>; 3],
     /// The PID loop at rest.
     #[serde(skip)]
     pub loop_at_rest: LoopParts,
+}
+
+/// Which loop a response is computed for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LoopController {
+    /// PID alone (the `[controller] kind` law).
+    Pid,
+    /// PID + LQ, the full state measured (ideal).
+    Lq,
+    /// PID + LQG, the Kalman filter's estimate (what a DSP runs).
+    Lqg,
+}
+
+impl LoopController {
+    /// How a table names it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Pid => "PID",
+            Self::Lq => "PID+LQ (ideal)",
+            Self::Lqg => "PID+LQG",
+        }
+    }
+}
+
+/// The LQ gain and the Kalman gain scheduled at the speeds of a grid (increasing), Hz.
+#[derive(Clone, Debug, Default)]
+pub struct GainTable {
+    pub speeds_hz: Vec<f64>,
+    pub k: Vec<Mat<f64>>,
+    pub l: Vec<Mat<f64>>,
+}
+
+impl GainTable {
+    /// `(K, L)` at `speed_hz`, linear between the grid speeds, held outside.
+    pub fn at(&self, speed_hz: f64) -> Option<(Mat<f64>, Mat<f64>)> {
+        let g = &self.speeds_hz;
+        let n = g.len();
+        if n == 0 {
+            return None;
+        }
+        let (j, w) = if n < 2 || speed_hz <= g[0] {
+            (0, 0.0)
+        } else if speed_hz >= g[n - 1] {
+            (n - 2, 1.0)
+        } else {
+            let j = g.partition_point(|&s| s <= speed_hz) - 1;
+            (j, (speed_hz - g[j]) / (g[j + 1] - g[j]))
+        };
+        let up = (j + 1).min(n - 1);
+        let lerp = |m: &[Mat<f64>]| {
+            Mat::from_fn(m[j].nrows(), m[j].ncols(), |r, c| {
+                (1.0 - w) * m[j][(r, c)] + w * m[up][(r, c)]
+            })
+        };
+        Some((lerp(&self.k), lerp(&self.l)))
+    }
 }
 
 /// The axis plant: current of each axis in, its sensor out (rows may repeat a sensor).
@@ -321,6 +386,8 @@ impl Designer<'_> {
         &self,
         speeds: &[f64],
         u_kg_m: f64,
+        ctrl: LoopController,
+        gains: &GainTable,
     ) -> Result<[Vec<Vec<f64>>; 2], DesignError> {
         let na = self.axes.len();
         let ambs: Vec<String> = self.spec.ambs.iter().map(|a| a.name.clone()).collect();
@@ -329,7 +396,13 @@ impl Designer<'_> {
             vec![vec![0.0; speeds.len()]; na],
         ];
         for (i, &s) in speeds.iter().enumerate() {
-            let sys = self.augmented(s)?.closed_system(None)?;
+            let a = self.augmented(s)?;
+            let kl = gains.at(s);
+            let sys = match (ctrl, kl) {
+                (LoopController::Lq, Some((k, _))) => a.closed_system(Some(&k))?,
+                (LoopController::Lqg, Some((k, l))) => lqg_closed(&a, &a, &k, &l)?,
+                _ => a.closed_system(None)?,
+            };
             let omega = 2.0 * PI * s;
             let h = sys.evaluate(c64::new(0.0, omega))?;
             let f = u_kg_m / ambs.len() as f64 * omega * omega;
@@ -357,14 +430,19 @@ impl Designer<'_> {
     /// `UNBALANCE_SPEEDS`, each then resolved on a local grid of `LOCAL_SPEEDS` over 4 half-power
     /// bandwidths (at least 4 grid steps) either side, within the speed range, where the peak
     /// nearest to the coarse one gives the AF (the coarse peak if none there has one).
-    fn api617(&self, top_hz: f64) -> Result<(f64, Vec<UnbalancePeak>), DesignError> {
+    fn api617(
+        &self,
+        top_hz: f64,
+        ctrl: LoopController,
+        gains: &GainTable,
+    ) -> Result<(f64, Vec<UnbalancePeak>), DesignError> {
         let range = self.spec.operating.as_ref();
         let n_max = range.map_or(top_hz, |r| r.max_speed_hz);
         let u_g_mm = unbalance_g_mm(self.mass_kg, n_max);
         let u_kg_m = u_g_mm * 1e-6;
         let step = top_hz / UNBALANCE_SPEEDS as f64;
         let speeds: Vec<f64> = (1..=UNBALANCE_SPEEDS).map(|i| step * i as f64).collect();
-        let amp = self.unbalance_amplitudes(&speeds, u_kg_m)?;
+        let amp = self.unbalance_amplitudes(&speeds, u_kg_m, ctrl, gains)?;
         // (placement, axis, coarse peak), one per 2 % of speed, the largest kept.
         let mut coarse: Vec<(usize, usize, ResponsePeak)> = Vec::new();
         for (pl, curves) in amp.iter().enumerate() {
@@ -392,7 +470,7 @@ impl Designer<'_> {
             let local: Vec<f64> = (0..LOCAL_SPEEDS)
                 .map(|i| lo + (hi - lo) * i as f64 / (LOCAL_SPEEDS - 1) as f64)
                 .collect();
-            let fine = &self.unbalance_amplitudes(&local, u_kg_m)?[pl][k];
+            let fine = &self.unbalance_amplitudes(&local, u_kg_m, ctrl, gains)?[pl][k];
             let best = amplification_factors(&local, fine)
                 .into_iter()
                 .filter(|q| q.amplification_factor.is_some())
@@ -421,6 +499,7 @@ impl Designer<'_> {
         est: &Estimator,
         speeds_hz: &[f64],
         campbell: [&[SpeedPoint]; 3],
+        gains: &GainTable,
     ) -> Result<Acceptance, DesignError> {
         let hz = self.acceptance_grid();
         let na = self.axes.len();
@@ -454,12 +533,18 @@ impl Designer<'_> {
             }
         }
         let top = speeds_hz.iter().copied().fold(0.0, f64::max);
-        let (unbalance, api617) = if top > 0.0 {
-            let (u, p) = self.api617(top)?;
-            (Some(u), p)
-        } else {
-            (None, Vec::new())
-        };
+        let (mut unbalance, mut api617) = (None, [Vec::new(), Vec::new(), Vec::new()]);
+        if top > 0.0 {
+            for (i, c) in [LoopController::Pid, LoopController::Lqg, LoopController::Lq]
+                .into_iter()
+                .enumerate()
+            {
+                let (u, p) = self.api617(top, c, gains)?;
+                unbalance = Some(u);
+                api617[i] = p;
+            }
+        }
+        let [api617, api617_lqg, api617_lq] = api617;
         Ok(Acceptance {
             pid: ControllerVerdict { axes: pid },
             lqg: ControllerVerdict { axes: lqg },
@@ -468,6 +553,8 @@ impl Designer<'_> {
             pid_sensitivity_at_rest: curves,
             unbalance_g_mm: unbalance,
             api617,
+            api617_lqg,
+            api617_lq,
             closed_loop_critical_speeds: campbell.map(crossings),
             loop_at_rest: self.pid_loop_parts(0.0)?,
         })

@@ -39,9 +39,10 @@ mod recovery;
 mod weight;
 pub use acceptance::{
     crossings, lqg_sensitivity, Acceptance, AxisVerdict, ClosedLoopCritical, ControllerVerdict,
-    LoopParts, UnbalancePeak,
+    GainTable, LoopController, LoopParts, UnbalancePeak,
 };
 pub use digital::{DspLaw, SampledCase, SampledLoop};
+pub use on_amb::VibrationDesign;
 pub use weight::WeightChoice;
 
 /// Why a design failed.
@@ -450,12 +451,22 @@ impl<'a> Designer<'a> {
         let mut campbell_pid = Vec::new();
         let mut campbell_lq = Vec::new();
         let mut campbell_lqg = Vec::new();
+        let mut scheduled = Vec::new();
         for &s in speeds_hz {
             let a = self.augmented(s)?;
             let (k, l) = self.scheduled(&a, w, &est)?;
+            scheduled.push((s, k.clone(), l.clone()));
             campbell_pid.push(self.point(s, &a.closed(None))?);
             campbell_lq.push(self.point(s, &a.closed(Some(&k)))?);
             campbell_lqg.push(self.point(s, &lqg_closed(&a, &a, &k, &l)?.a().to_owned())?);
+        }
+        scheduled.sort_by(|a, b| a.0.total_cmp(&b.0));
+        scheduled.dedup_by(|a, b| a.0 == b.0);
+        let mut gains = GainTable::default();
+        for (s, k, l) in scheduled {
+            gains.speeds_hz.push(s);
+            gains.k.push(k);
+            gains.l.push(l);
         }
 
         let hz = &crit.hz;
@@ -532,6 +543,7 @@ impl<'a> Designer<'a> {
             &est,
             speeds_hz,
             [&campbell_pid, &campbell_lq, &campbell_lqg],
+            &gains,
         )?;
         Ok(Design {
             options: self.options.clone(),
