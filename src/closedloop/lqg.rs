@@ -229,7 +229,10 @@ pub const STABILITY_MARGIN_PER_S: f64 = 1.0;
 /// interpolated, the nonlinear force law). Measured on the example at 10 kHz: with 1 1/s the
 /// search took σ_i = 3.16 A (slowest decay 2.0 1/s), whose nonlinear run-up ran away at
 /// 101.7 Hz (currents saturated); with 3 1/s it takes σ_i = 1 A (4.7 1/s), whose run-up passes
-/// all three critical speeds (max 28 µm, 0.86 A).
+/// all three critical speeds (max 28 µm, 0.86 A). Open: the harsher G 6.3 run-up of
+/// `tests/suite/sim.rs` (ignored) diverges with PID + LQG for σ_i = 1 A, and also with 5 1/s
+/// (σ_i ≤ 0.316 A); it passed with the plain filter (σ_i = 0). A discrete-time filter designed
+/// on the sampled plant is the likely cure.
 pub const SAMPLED_STABILITY_MARGIN_PER_S: f64 = 3.0;
 
 impl LoopCheck {
