@@ -33,13 +33,18 @@ use faer::Mat;
 use std::f64::consts::PI;
 
 mod acceptance;
+mod digital;
+mod notes;
 mod on_amb;
 mod recovery;
 mod weight;
 pub use acceptance::{
     crossings, lqg_sensitivity, Acceptance, AxisVerdict, ClosedLoopCritical, ControllerVerdict,
-    LoopParts, UnbalancePeak,
+    GainTable, LoopController, LoopParts, UnbalancePeak,
 };
+pub use digital::{DspLaw, SampledCase, SampledLoop};
+pub use notes::gain_notes;
+pub use on_amb::VibrationDesign;
 pub use weight::WeightChoice;
 
 /// Why a design failed.
@@ -184,7 +189,9 @@ pub struct Designer<'a> {
 }
 
 impl Designer<'_> {
-    fn augmented(&self, speed_hz: f64) -> Result<Augmented, DesignError> {
+    /// The augmented system of the design model (the loops as built, chain blocks included) at
+    /// `speed_hz`.
+    pub fn augmented(&self, speed_hz: f64) -> Result<Augmented, DesignError> {
         let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
         Ok(Augmented::from_paths(&plant, &self.axes, &self.paths)?)
     }
@@ -437,7 +444,8 @@ impl<'a> Designer<'a> {
         let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
         let lq = self.lq_at(&aug_d, w)?;
         let lq_problem = lq_problem(&aug_d, &elastic_weights(&aug_d, &self.elastic)?, w, r_in);
-        let recovery = self.choose_recovery(crit, w, rigid_band_hz)?;
+        let sampled = self.sampled_loop_of_file()?;
+        let recovery = self.choose_recovery(crit, w, rigid_band_hz, sampled.as_ref())?;
         let est = recovery.estimator;
         let kal = kalman_filter(&aug_d, &est)?;
         let (kalman, kalman_residual) = (kal.l, kal.residual);
@@ -445,12 +453,22 @@ impl<'a> Designer<'a> {
         let mut campbell_pid = Vec::new();
         let mut campbell_lq = Vec::new();
         let mut campbell_lqg = Vec::new();
+        let mut scheduled = Vec::new();
         for &s in speeds_hz {
             let a = self.augmented(s)?;
             let (k, l) = self.scheduled(&a, w, &est)?;
+            scheduled.push((s, k.clone(), l.clone()));
             campbell_pid.push(self.point(s, &a.closed(None))?);
             campbell_lq.push(self.point(s, &a.closed(Some(&k)))?);
             campbell_lqg.push(self.point(s, &lqg_closed(&a, &a, &k, &l)?.a().to_owned())?);
+        }
+        scheduled.sort_by(|a, b| a.0.total_cmp(&b.0));
+        scheduled.dedup_by(|a, b| a.0 == b.0);
+        let mut gains = GainTable::default();
+        for (s, k, l) in scheduled {
+            gains.speeds_hz.push(s);
+            gains.k.push(k);
+            gains.l.push(l);
         }
 
         let hz = &crit.hz;
@@ -527,6 +545,7 @@ impl<'a> Designer<'a> {
             &est,
             speeds_hz,
             [&campbell_pid, &campbell_lq, &campbell_lqg],
+            &gains,
         )?;
         Ok(Design {
             options: self.options.clone(),
@@ -561,43 +580,6 @@ impl<'a> Designer<'a> {
             notes,
         })
     }
-}
-
-/// Notes on the PID gains: a gain that turns the sensor noise (`kalman_sensor_noise_m`) or a
-/// tenth of the air gap into more current than the AMB may carry, or into more than 1 A when no
-/// limit is given; and that `current_limit` is not used by the linear design.
-pub fn gain_notes(spec: &RotorSpec, gains: &[f64], opts: &DesignOptions) -> Vec<String> {
-    let mut notes = Vec::new();
-    for (a, &k) in spec.ambs.iter().zip(gains) {
-        let noise = k * opts.kalman_sensor_noise_m;
-        let limit = a.current_limit.unwrap_or(1.0);
-        if noise > 0.1 * limit {
-            notes.push(format!(
-                "AMB {}: the gain {k:.3e} A/m turns {:.0e} m of sensor noise into {noise:.3e} A, more than a tenth of {} (k_i = {} N/A may be too small)",
-                a.name,
-                opts.kalman_sensor_noise_m,
-                a.current_limit
-                    .map_or("1 A (no current_limit given)".to_string(), |l| format!("the current limit {l} A")),
-                a.current_gain
-            ));
-        }
-        if let (Some(c), Some(l)) = (&a.circuit, a.current_limit) {
-            let i = k * 0.1 * c.air_gap;
-            if i > l {
-                notes.push(format!(
-                    "AMB {}: a displacement of a tenth of the air gap demands {i:.3e} A, above the current limit {l} A",
-                    a.name
-                ));
-            }
-        }
-        if let Some(l) = a.current_limit {
-            notes.push(format!(
-                "AMB {}: current_limit = {l} A is not used by the linear design (only by the nonlinear force law)",
-                a.name
-            ));
-        }
-    }
-    notes
 }
 
 /// Speeds for the open-loop Campbell that gives the critical speeds: 0 to max in steps of about
