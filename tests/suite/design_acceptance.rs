@@ -391,3 +391,36 @@ fn modes_amb_per_controller() {
         }
     }
 }
+
+/// The whirl of the closed-loop crossings (PID, the example over 0-400 Hz): the gyroscopic
+/// split of a rigid mode puts its backward crossing below its forward one (the backward branch
+/// falls with speed, the forward one rises), and the elastic crossings keep the whirl order of
+/// the FE Campbell's (1B, 1F, 2B: the AMBs stiffen those modes, they do not turn their whirl),
+/// an independent classification (the FE solver's eigenvectors).
+#[test]
+fn closed_loop_crossings_have_their_whirl() {
+    use ambrotor::modal::{Campbell, ModalOptions, Whirl};
+    let spec = seed_with("");
+    let model = FeModel::new(&spec);
+    let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
+    let d = design(&spec, &model, &speeds).unwrap();
+    let pid = &d.acceptance.closed_loop_critical_speeds[0];
+    assert!(pid.iter().all(|c| c.whirl.is_some()), "{pid:?}");
+    let whirl = |lo: f64, hi: f64| -> Vec<Whirl> {
+        pid.iter()
+            .filter(|c| (lo..hi).contains(&c.speed_hz))
+            .filter_map(|c| c.whirl)
+            .collect()
+    };
+    // The parallel (near 35 Hz) and conical (near 85 Hz) pairs.
+    assert_eq!(whirl(25.0, 45.0), [Whirl::Backward, Whirl::Forward]);
+    assert_eq!(whirl(60.0, 110.0), [Whirl::Backward, Whirl::Forward]);
+    let fe = Campbell::compute(&model, &speeds, &ModalOptions::default(), None).unwrap();
+    let fe_elastic: Vec<Whirl> = fe
+        .critical_speeds
+        .iter()
+        .filter(|c| !c.rigid)
+        .map(|c| c.whirl)
+        .collect();
+    assert_eq!(whirl(120.0, 400.0), fe_elastic);
+}

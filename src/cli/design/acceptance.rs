@@ -38,7 +38,10 @@ fn criticals(c: &[ClosedLoopCritical]) -> String {
         return "none".into();
     }
     c.iter()
-        .map(|c| format!("{:.1} Hz (ζ {:.3})", c.speed_hz, c.damping_ratio))
+        .map(|c| {
+            let w = c.whirl.map_or(String::new(), |w| format!("{w}, "));
+            format!("{:.1} Hz ({w}ζ {:.3})", c.speed_hz, c.damping_ratio)
+        })
         .collect::<Vec<_>>()
         .join(", ")
 }

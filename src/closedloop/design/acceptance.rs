@@ -39,6 +39,8 @@ use crate::closedloop::augmented::Augmented;
 use crate::closedloop::lq::lqg_closed;
 use crate::closedloop::lqg::Estimator;
 use crate::control::{block_diagonal, LoopTransfer};
+use crate::linalg::balance::balanced_eigen;
+use crate::modal::Whirl;
 use crate::plant::{rotor_plant, PlantKind};
 use crate::standards::{
     amplification_factors, axis_stability, separation, unbalance_g_mm, AxisStability, ResponsePeak,
@@ -76,6 +78,10 @@ pub struct ClosedLoopCritical {
     /// `df/dΩ` of the mode there (Hz/Hz): a response peak over speed is `1/(1 − slope)` times
     /// narrower than over frequency, its amplification factor `(1 − slope)/(2ζ)`.
     pub frequency_slope: f64,
+    /// The whirl of the crossing mode (from its eigenvector at the crossing speed, see
+    /// `Designer::crossing_whirl`): only forward modes are excited by unbalance. `None` where
+    /// it was not classified.
+    pub whirl: Option<Whirl>,
 }
 
 /// The API 617 result of one peak, with where it was seen.
@@ -287,6 +293,7 @@ pub fn crossings(points: &[SpeedPoint]) -> Vec<ClosedLoopCritical> {
                 speed_hz: s0 + t * (s1 - s0),
                 damping_ratio: m0.damping_ratio + t * (m1.damping_ratio - m0.damping_ratio),
                 frequency_slope: (m1.frequency_hz - m0.frequency_hz) / (s1 - s0),
+                whirl: None,
             };
             if out
                 .iter()
@@ -378,6 +385,71 @@ impl Designer<'_> {
                 }))
             })
             .collect()
+    }
+
+    /// The crossings of the three closed-loop Campbell diagrams (PID, PID + LQ, PID + LQG),
+    /// each with its whirl.
+    fn classified(
+        &self,
+        campbell: [&[SpeedPoint]; 3],
+        gains: &GainTable,
+    ) -> Result<[Vec<ClosedLoopCritical>; 3], DesignError> {
+        let mut out = campbell.map(crossings);
+        for (list, ctrl) in
+            out.iter_mut()
+                .zip([LoopController::Pid, LoopController::Lq, LoopController::Lqg])
+        {
+            for c in list.iter_mut() {
+                c.whirl = self.crossing_whirl(c, ctrl, gains)?;
+            }
+        }
+        Ok(out)
+    }
+
+    /// The whirl of a crossing: the closed-loop mode nearest `λ = −ζω/√(1 − ζ²) + jω`,
+    /// `ω = 2π × speed` (its damped frequency equals the speed there), and its rotor
+    /// displacements `q_x`, `q_y` (the plant's x- and y-plane coordinates, paired): with
+    /// `x = Re(v_x e^{λt})`, `y = Re(v_y e^{λt})`, `x = cos ωt, y = sin ωt` (turning from x to y)
+    /// has `v_y = −j v_x`, so `Σ Im(v̄_x v_y) < 0`. That is forward whirl in the plant's
+    /// convention (the spin's sense); checked against the FE Campbell's whirl and the gyroscopic
+    /// split of the conical mode in `tests/suite/design_acceptance.rs`.
+    fn crossing_whirl(
+        &self,
+        c: &ClosedLoopCritical,
+        ctrl: LoopController,
+        gains: &GainTable,
+    ) -> Result<Option<Whirl>, DesignError> {
+        let a = self.augmented(c.speed_hz)?;
+        let sys = match (ctrl, gains.at(c.speed_hz)) {
+            (LoopController::Lq, Some((k, _))) => a.closed_system(Some(&k))?,
+            (LoopController::Lqg, Some((k, l))) => lqg_closed(&a, &a, &k, &l)?,
+            _ => a.closed_system(None)?,
+        };
+        let Ok((ev, v)) = balanced_eigen(sys.a()) else {
+            return Ok(None);
+        };
+        let w = 2.0 * PI * c.speed_hz;
+        let z = c.damping_ratio.clamp(-0.99, 0.99);
+        let target = c64::new(-z * w / (1.0 - z * z).sqrt(), w);
+        let Some(k) = (0..ev.len())
+            .filter(|&k| ev[k].im > 0.0)
+            .min_by(|&i, &j| (ev[i] - target).norm().total_cmp(&(ev[j] - target).norm()))
+        else {
+            return Ok(None);
+        };
+        let nq = a.plant_states.len() / 2;
+        let p = nq / 2;
+        let turn: f64 = (0..p)
+            .map(|i| {
+                let (x, y) = (v[(a.plant_states[i], k)], v[(a.plant_states[p + i], k)]);
+                (x.conj() * y).im
+            })
+            .sum();
+        Ok(Some(if turn < 0.0 {
+            Whirl::Forward
+        } else {
+            Whirl::Backward
+        }))
     }
 
     /// `|Y|` of every axis sensor per placement (in phase, anti-phase) at each of `speeds` (Hz)
@@ -555,7 +627,7 @@ impl Designer<'_> {
             api617,
             api617_lqg,
             api617_lq,
-            closed_loop_critical_speeds: campbell.map(crossings),
+            closed_loop_critical_speeds: self.classified(campbell, gains)?,
             loop_at_rest: self.pid_loop_parts(0.0)?,
         })
     }
