@@ -159,6 +159,29 @@ def run_amb(binary, c, model, env, timeout, references=True):
     return out, wall, "ok", "", cmd
 
 
+def run_cli(cli, c, model, env, timeout, out_path):
+    """The real CLI's Campbell command, whole process (start-up, reading, model, solve, JSON
+    written to a file): its wall time, or None and the reason."""
+    o = c["opts"]
+    cmd = [str(cli), "campbell", str(model), "--speeds",
+           f"{o['--speed-min-hz']}:{o['--speed-max-hz']}:{o['--n-speeds']}",
+           "--count", str(o["--modes"]), "--json", "--quiet"]
+    if not Path(cli).exists():
+        return None, f"{rel(cli)} not built", cmd
+    with open(out_path, "w") as f:
+        t0 = time.perf_counter()
+        try:
+            p = subprocess.run(cmd, stdout=f, stderr=subprocess.PIPE, text=True, env=env,
+                               timeout=timeout, cwd=str(ROOT))
+        except subprocess.TimeoutExpired:
+            return None, f"timeout after {timeout} s", cmd
+        wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        err = (p.stderr or "").strip().splitlines()
+        return None, f"exit {p.returncode}: {err[-1] if err else ''}", cmd
+    return wall, "", cmd
+
+
 def rel(p):
     try:
         return str(Path(p).resolve().relative_to(ROOT))
@@ -230,7 +253,8 @@ def fmt_s(x):
 def run_case(c, args, env, log_dir):
     model = MODELS / c["model"]
     n = args.repeat if c["max_repeat"] is None or args.no_cap else min(args.repeat, c["max_repeat"])
-    rec = {"case": c, "runs": n, "amb": {"status": "ok", "reason": "", "times": [], "walls": [], "json": None},
+    rec = {"case": c, "runs": n, "amb": {"status": "ok", "reason": "", "times": [], "walls": [], "json": None,
+                                         "cli_walls": [], "cli_reason": ""},
            "peers": {}}
     if not model.exists():
         rec["amb"].update(status="not run", reason=f"{rel(model)} missing")
@@ -278,6 +302,14 @@ def run_case(c, args, env, log_dir):
                             out["result"][k] = ref_json["result"][k]
                     out.setdefault("info", {})["reference_s"] = ref_json.get("info", {}).get("reference_s")
                 amb["json"] = out
+        if c["kind"] == "campbell" and not amb["cli_reason"]:
+            wall, reason, cmd = run_cli(args.amb_cli, c, model, env, args.timeout,
+                                        log_dir / f"{c['id']}-cli.json")
+            amb["cli_cmd"] = cmd
+            if wall is None:
+                amb["cli_reason"] = reason
+            else:
+                amb["cli_walls"].append(wall)
         for prog, p in peers.items():
             pr = rec["peers"][prog]
             if pr["status"] != "ok":
@@ -337,11 +369,12 @@ def rows(records):
     out = []
     for r in records:
         c, amb = r["case"], r["amb"]
-        ta, wa = med(amb["times"]), med(amb["walls"])
+        ta, wa, wc = med(amb["times"]), med(amb["walls"]), med(amb.get("cli_walls", []))
         amb_ref = (amb["json"] or {}).get("result", {}).get("dense_reference_max_rel_err") if amb["json"] else None
         for prog, pr in (r["peers"].items() or [("—", {"status": "not run", "reason": "no peer", "times": []})]):
             tp = med(pr["times"])
             ratio = f"{tp / ta:.2f}" if (ta and tp) else "—"
+            cli_ratio = f"{tp / wc:.2f}" if (wc and tp) else "—"
             acc = ""
             if amb["json"] and pr.get("json"):
                 acc, _ = compare(c["kind"], amb["json"], pr["json"])
@@ -355,6 +388,7 @@ def rows(records):
             out.append({
                 "case": c["id"], "peer": f"{prog} {ver}".strip(), "runs": r["runs"],
                 "amb": fmt_s(ta), "peer_t": fmt_s(tp), "ratio": ratio, "wall": fmt_s(wa),
+                "cli": fmt_s(wc) if wc else (amb.get("cli_reason") or "—"), "cli_ratio": cli_ratio,
                 "acc": acc or "—",
                 "amb_ref": f"{amb_ref:.1e}" if isinstance(amb_ref, (int, float)) else "—",
                 "peer_ref": f"{peer_ref:.1e}" if isinstance(peer_ref, (int, float)) else "—",
@@ -364,9 +398,10 @@ def rows(records):
 
 
 HEAD = ["case", "peer", "runs", "ambrotor median", "peer median", "peer/ambrotor",
-        "ambrotor process wall (median)", "ambrotor vs peer", "ambrotor vs dense eig", "peer vs dense eig",
+        "ambrotor process wall (median)", "CLI process wall (median)", "peer / CLI process",
+        "ambrotor vs peer", "ambrotor vs dense eig", "peer vs dense eig",
         "status"]
-KEYS = ["case", "peer", "runs", "amb", "peer_t", "ratio", "wall", "acc", "amb_ref", "peer_ref", "status"]
+KEYS = ["case", "peer", "runs", "amb", "peer_t", "ratio", "wall", "cli", "cli_ratio", "acc", "amb_ref", "peer_ref", "status"]
 
 
 def md_table(rs):
@@ -421,6 +456,11 @@ untimed warm-up call (peers: also after their import; ROSS's import, 6-8 s, and 
 numba JIT, 6-8 s, are excluded). "ambrotor process wall" is the harness's clock around one whole
 `ambrotor-bench` process (start-up, reading the model, warm-up call, timed call, output; for
 modal and Campbell cases the untimed accuracy references run in a separate process).
+"CLI process wall" (Campbell cases) is the harness's clock around the real command line,
+`ambrotor campbell MODEL --speeds MIN:MAX:S --count K --json --quiet` with its JSON written to a
+file: process start, reading and parsing the rotor file, FE assembly, reduction, the solve of
+every speed, branch tracking, critical speeds and output, no warm-up; "peer / CLI process"
+divides the peer's in-process median by it (the peer's import and first call excluded).
 "peer/ambrotor" > 1 means ambrotor is faster. Accuracy columns: relative differences.
 
 {md_table(rs)}
@@ -438,6 +478,9 @@ def main():
     ap.add_argument("--cases", default="all", help="comma-separated case ids or kinds (e.g. campbell,care-care200)")
     ap.add_argument("--python", default=sys.executable, help="Python of the peers' venv")
     ap.add_argument("--amb-bin", default=str(BENCH / "target" / "release" / "ambrotor-bench"))
+    ap.add_argument("--amb-cli", default=str(Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+                                             / "release" / "ambrotor"),
+                    help="the ambrotor CLI, timed as a whole process for the Campbell cases")
     ap.add_argument("--threads", type=int, default=1,
                     help="threads for both sides (default 1: the 2 cores are shared; BLAS threads thrash under load)")
     ap.add_argument("--timeout", type=float, default=1800.0, help="seconds per call")

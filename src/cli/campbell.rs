@@ -1,7 +1,7 @@
 //! `ambrotor campbell ROTOR.toml --speeds START:STOP:COUNT [--rpm]`: the Campbell diagram.
 
 use super::common::{progress, study, wrote, Output};
-use ambrotor::modal::ModalOptions;
+use ambrotor::modal::{Campbell, ModalOptions};
 use ambrotor::report::{self, format_table, write_csv, write_csv_rows, Cell};
 use ambrotor::study::{CampbellCurves, Study};
 use anyhow::{bail, Context, Result};
@@ -90,7 +90,8 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
     };
     let bar = progress(speeds.len() as u64, "campbell");
     let tick = || bar.inc(1);
-    let c = study.campbell(&speeds, &opts, Some(&tick))?;
+    // Frequencies from the full model by continuation where the rotor is conservative.
+    let c = Campbell::compute_followed(study.model(), &speeds, &opts, Some(&tick))?;
     bar.finish_and_clear();
     let doc = json!({
         "rotor": spec.name,
@@ -229,7 +230,7 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
             &rows,
         )?;
         written.push(p);
-        let mut fig = report::figures::campbell(&CampbellCurves::from(&*c), &spec.name);
+        let mut fig = report::figures::campbell(&CampbellCurves::from(&c), &spec.name);
         if args.rpm {
             // Speeds in rpm on the x axis (the frequencies stay in Hz).
             for p in &mut fig.panels {

@@ -94,20 +94,38 @@ impl SymBand {
     /// `y = A x` for the columns of `x` (`n × p`).
     pub fn mul(&self, x: &Mat<f64>) -> Mat<f64> {
         let mut y = Mat::<f64>::zeros(self.n, x.ncols());
+        let (mut xc, mut yc) = (vec![0.0; self.n], vec![0.0; self.n]);
         for c in 0..x.ncols() {
-            let xc = x.col(c);
-            let mut yc = y.col_mut(c);
-            for i in 0..self.n {
-                let row = &self.data[i * (self.kd + 1)..(i + 1) * (self.kd + 1)];
-                yc[i] += row[0] * xc[i];
-                for (k, &a) in row.iter().enumerate().take(self.kd.min(i) + 1).skip(1) {
-                    let j = i - k;
-                    yc[i] += a * xc[j];
-                    yc[j] += a * xc[i];
-                }
-            }
+            xc.iter_mut().enumerate().for_each(|(i, v)| *v = x[(i, c)]);
+            self.mul_into(&xc, &mut yc);
+            yc.iter().enumerate().for_each(|(i, &v)| y[(i, c)] = v);
         }
         y
+    }
+
+    /// `y = A x` for one vector (no allocation).
+    pub fn mul_into(&self, x: &[f64], y: &mut [f64]) {
+        let (n, kd) = (self.n, self.kd);
+        let w = kd + 1;
+        assert!(
+            x.len() >= n && y.len() >= n,
+            "vector shorter than the matrix"
+        );
+        y[..n].fill(0.0);
+        for i in 0..n {
+            let row = &self.data[i * w..(i + 1) * w];
+            let pmax = kd.min(i);
+            let xi = x[i];
+            let mut s = row[0] * xi;
+            for (a, (xj, yj)) in row[1..=pmax]
+                .iter()
+                .zip(x[i - pmax..i].iter().zip(&mut y[i - pmax..i]).rev())
+            {
+                s += a * xj;
+                *yj += a * xi;
+            }
+            y[i] += s;
+        }
     }
 
     /// The dense matrix.
@@ -145,48 +163,86 @@ pub struct BandLdlt {
 }
 
 impl BandLdlt {
-    fn factor(mut a: SymBand) -> Self {
+    fn factor(a: SymBand) -> Self {
+        let mut f = Self {
+            f: a,
+            growth: 0.0,
+            singular: false,
+        };
+        f.factor_in_place();
+        f
+    }
+
+    /// An empty workspace for [`BandLdlt::factor_combination`].
+    pub fn workspace() -> Self {
+        Self::factor(SymBand::zeros(0, 0))
+    }
+
+    /// Refactors this workspace as `L D Lᵀ` of `Σ c_t A_t` (every `A_t` of one shape), reusing
+    /// its storage: no allocation when the shape is unchanged.
+    pub fn factor_combination(&mut self, terms: &[(f64, &SymBand)]) {
+        let Some(&(_, first)) = terms.first() else {
+            return;
+        };
+        if (self.f.n, self.f.kd) != (first.n, first.kd) {
+            self.f = SymBand::zeros(first.n, first.kd);
+        }
+        self.f.data.fill(0.0);
+        for &(c, a) in terms {
+            assert_eq!((a.n, a.kd), (first.n, first.kd), "band shapes differ");
+            for (d, v) in self.f.data.iter_mut().zip(&a.data) {
+                *d += c * v;
+            }
+        }
+        self.factor_in_place();
+    }
+
+    fn factor_in_place(&mut self) {
+        let a = &mut self.f;
         let (n, kd) = (a.n, a.kd);
         let w = kd + 1;
-        let amax = a.diagonal().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let amax = (0..n).fold(0.0f64, |m, i| m.max(a.data[i * w].abs()));
         let tiny = f64::EPSILON * amax.max(f64::MIN_POSITIVE);
         let mut singular = false;
         let mut lmax = 0.0f64;
-        // Row-oriented: for row i, l_ij d_j = a_ij − Σ_{k<j} l_ik d_k l_jk.
-        let mut ld = vec![0.0; w]; // l_ik d_k for the row being built
+        // Row-oriented: for row i, l_ij d_j = a_ij − Σ_{k<j} l_ik d_k l_jk; with p = i − j and
+        // q = i − k, l_jk is row j's entry q − p.
+        let mut ld = vec![0.0; w]; // l_ik d_k for the row being built, by i − k
         for i in 0..n {
-            let j0 = i.saturating_sub(kd);
-            for j in j0..i {
-                let mut s = a.data[i * w + (i - j)];
-                for k in j0.max(j.saturating_sub(kd))..j {
-                    s -= ld[i - k] * a.data[j * w + (j - k)];
+            let pmax = kd.min(i);
+            for p in (1..=pmax).rev() {
+                let j = i - p;
+                let (before, row_i) = a.data.split_at_mut(i * w);
+                let row_j = &before[j * w..(j + 1) * w];
+                let mut s = row_i[p];
+                for (x, y) in ld[p + 1..=pmax].iter().zip(&row_j[1..=pmax - p]) {
+                    s -= x * y;
                 }
-                ld[i - j] = s; // = l_ij d_j
-                let dj = a.data[j * w];
+                ld[p] = s; // = l_ij d_j
+                let dj = row_j[0];
                 let l = s / dj;
-                a.data[i * w + (i - j)] = l;
+                row_i[p] = l;
                 lmax = lmax.max(l.abs() * dj.abs().sqrt());
             }
-            let mut d = a.data[i * w];
-            for j in j0..i {
-                d -= ld[i - j] * a.data[i * w + (i - j)];
+            let row_i = &mut a.data[i * w..(i + 1) * w];
+            let mut d = row_i[0];
+            for (x, l) in ld[1..=pmax].iter().zip(&row_i[1..=pmax]) {
+                d -= x * l;
             }
             if d.abs() <= tiny {
                 singular = true;
                 d = if d < 0.0 { -tiny } else { tiny };
             }
-            a.data[i * w] = d;
+            row_i[0] = d;
         }
-        Self {
-            growth: lmax / amax.sqrt().max(f64::MIN_POSITIVE),
-            f: a,
-            singular,
-        }
+        self.growth = lmax / amax.sqrt().max(f64::MIN_POSITIVE);
+        self.singular = singular;
     }
 
     /// Number of negative pivots: the number of eigenvalues below the shift (Sylvester).
     pub fn negative_pivots(&self) -> usize {
-        self.f.diagonal().iter().filter(|&&d| d < 0.0).count()
+        let w = self.f.kd + 1;
+        (0..self.f.n).filter(|&i| self.f.data[i * w] < 0.0).count()
     }
 
     /// Growth of the factors (see the field); below ~1e3 the inertia is reliable.
@@ -201,27 +257,38 @@ impl BandLdlt {
 
     /// Solves `A X = B` in place, column by column.
     pub fn solve_in_place(&self, x: &mut Mat<f64>) {
+        let mut col = vec![0.0; self.f.n];
+        for c in 0..x.ncols() {
+            col.iter_mut().enumerate().for_each(|(i, v)| *v = x[(i, c)]);
+            self.solve_slice(&mut col);
+            col.iter().enumerate().for_each(|(i, &v)| x[(i, c)] = v);
+        }
+    }
+
+    /// Solves `A x = b` in place for one vector (no allocation).
+    pub fn solve_slice(&self, x: &mut [f64]) {
         let (n, kd) = (self.f.n, self.f.kd);
         let w = kd + 1;
         let f = &self.f.data;
-        for c in 0..x.ncols() {
-            let mut col = x.col_mut(c);
-            for i in 0..n {
-                let mut s = col[i];
-                for j in i.saturating_sub(kd)..i {
-                    s -= f[i * w + (i - j)] * col[j];
-                }
-                col[i] = s;
+        assert!(x.len() >= n, "vector shorter than the matrix");
+        for i in 0..n {
+            let row = &f[i * w..(i + 1) * w];
+            let pmax = kd.min(i);
+            let mut s = x[i];
+            for (l, xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter().rev()) {
+                s -= l * xv;
             }
-            for i in 0..n {
-                col[i] /= f[i * w];
-            }
-            for i in (0..n).rev() {
-                let mut s = col[i];
-                for k in i + 1..(i + w).min(n) {
-                    s -= f[k * w + (k - i)] * col[k];
-                }
-                col[i] = s;
+            x[i] = s;
+        }
+        for i in 0..n {
+            x[i] /= f[i * w];
+        }
+        for i in (0..n).rev() {
+            let row = &f[i * w..(i + 1) * w];
+            let pmax = kd.min(i);
+            let xi = x[i];
+            for (l, xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter_mut().rev()) {
+                *xv -= l * xi;
             }
         }
     }

@@ -7,6 +7,7 @@ pub mod dense;
 pub mod error;
 pub mod expm;
 pub mod gauss;
+pub mod herm_band;
 pub mod jacobi;
 pub mod lstsq;
 pub mod lyapunov;

@@ -12,6 +12,7 @@
 //! (`refine_crossing`), so its accuracy does not depend on the grid spacing.
 
 use super::basis::ModalError;
+use super::refine::Refiner;
 use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
 use crate::fe::FeModel;
 use faer::c64;
@@ -118,6 +119,41 @@ impl Campbell {
         Self::from_reduced(&reduced, speeds_hz, opts, progress)
     }
 
+    /// As [`Campbell::compute`], with the frequencies of a conservative rotor (undamped,
+    /// symmetric supports) from the full model by continuation along the speeds
+    /// (`ReducedRotor::modes_along`: a few banded factorisations a root and speed instead of a
+    /// dense eigen-solve of the reduced rotor with vectors), so without the basis truncation;
+    /// the branches are tracked by MAC of the projected modal coordinates and the critical
+    /// speeds found as in [`Campbell::compute`]. Other rotors, or roots that cannot be
+    /// followed: [`Campbell::compute`].
+    pub fn compute_followed(
+        model: &FeModel,
+        speeds_hz: &[f64],
+        opts: &ModalOptions,
+        progress: Option<&(dyn Fn() + Sync)>,
+    ) -> Result<Self, ModalError> {
+        let reduced = ReducedRotor::new(model, Some(opts.basis_size()))?;
+        check_speeds(speeds_hz)?;
+        let speeds: Vec<f64> = speeds_hz
+            .iter()
+            .map(|s| 2.0 * std::f64::consts::PI * s)
+            .collect();
+        let Some(solved) = reduced.modes_along(model, &speeds, opts.count, progress)? else {
+            return Self::from_reduced(&reduced, speeds_hz, opts, progress);
+        };
+        // At a speed inside a bracket: Newton from the interpolated frequency and the vector
+        // the bracket end's modal coordinates expand to.
+        let mut refiner = Refiner::new(&reduced, model)?;
+        let mut solve = |s_hz: f64, whirl: Whirl, reference: &[c64], guess_hz: f64| {
+            refiner.set_speed(2.0 * std::f64::consts::PI * s_hz);
+            Ok(reduced
+                .mode_near(model, &refiner, whirl, guess_hz, reference)
+                .filter(|m| m.whirl == whirl)
+                .map(|m| (mac(reference, &m.coords), m)))
+        };
+        Self::from_solved(&reduced, speeds_hz, opts, &solved, &mut solve)
+    }
+
     /// As [`Campbell::compute`], from an already reduced rotor.
     pub fn from_reduced(
         reduced: &ReducedRotor,
@@ -125,14 +161,7 @@ impl Campbell {
         opts: &ModalOptions,
         progress: Option<&(dyn Fn() + Sync)>,
     ) -> Result<Self, ModalError> {
-        if speeds_hz.is_empty() || speeds_hz.iter().any(|s| !s.is_finite()) {
-            return Err(ModalError::Invalid(
-                "speeds must be finite and not empty".into(),
-            ));
-        }
-        if speeds_hz.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(ModalError::Invalid("speeds must increase".into()));
-        }
+        check_speeds(speeds_hz)?;
         faer::set_global_parallelism(faer::Par::Seq);
         let solved: Vec<SpeedModes> = speeds_hz
             .par_iter()
@@ -144,11 +173,32 @@ impl Campbell {
                 r
             })
             .collect::<Result<_, _>>()?;
+        // At a speed inside a bracket: the reduced rotor's mode of that whirl closest by MAC.
+        let mut solve = |s_hz: f64, whirl: Whirl, reference: &[c64], _guess_hz: f64| {
+            let solved = reduced.solve_without_shapes(2.0 * std::f64::consts::PI * s_hz)?;
+            Ok(solved
+                .modes
+                .into_iter()
+                .filter(|m| m.whirl == whirl)
+                .map(|m| (mac(reference, &m.coords), m))
+                .max_by(|x, y| x.0.total_cmp(&y.0)))
+        };
+        Self::from_solved(reduced, speeds_hz, opts, &solved, &mut solve)
+    }
+
+    /// Tracks the branches through the modes at each speed and finds the critical speeds.
+    fn from_solved(
+        reduced: &ReducedRotor,
+        speeds_hz: &[f64],
+        opts: &ModalOptions,
+        solved: &[SpeedModes],
+        solve: &mut ModeAt,
+    ) -> Result<Self, ModalError> {
         let mut tracked = Vec::new();
         for whirl in [Whirl::Forward, Whirl::Backward] {
-            tracked.extend(track(&solved, whirl, opts.count));
+            tracked.extend(track(solved, whirl, opts.count));
         }
-        let critical_speeds = critical_speeds(reduced, speeds_hz, &tracked)?;
+        let critical_speeds = critical_speeds(speeds_hz, &tracked, solve)?;
         let branches = tracked.into_iter().map(|t| t.branch).collect();
         Ok(Self {
             speeds_hz: speeds_hz.to_vec(),
@@ -157,6 +207,18 @@ impl Campbell {
             basis_size: reduced.basis_size(),
         })
     }
+}
+
+fn check_speeds(speeds_hz: &[f64]) -> Result<(), ModalError> {
+    if speeds_hz.is_empty() || speeds_hz.iter().any(|s| !s.is_finite()) {
+        return Err(ModalError::Invalid(
+            "speeds must be finite and not empty".into(),
+        ));
+    }
+    if speeds_hz.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(ModalError::Invalid("speeds must increase".into()));
+    }
+    Ok(())
 }
 
 fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Tracked> {
@@ -271,9 +333,9 @@ fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Tracked> {
 /// `g(s) = f(s) − s`, each new speed solved and the branch followed there by MAC. Converged when
 /// `|g| ≤ 1e-11 s`, or the bracket is below 1e-12 s.
 fn critical_speeds(
-    reduced: &ReducedRotor,
     speeds: &[f64],
     tracked: &[Tracked],
+    solve: &mut ModeAt,
 ) -> Result<Vec<CriticalSpeed>, ModalError> {
     let mut out = Vec::new();
     for t in tracked {
@@ -294,7 +356,7 @@ fn critical_speeds(
                         t.coords[k + 1].clone(),
                     ),
                 ];
-                let (speed_hz, damping_ratio) = refine_crossing(reduced, b.whirl, ends)?;
+                let (speed_hz, damping_ratio) = refine_crossing(solve, b.whirl, ends)?;
                 out.push(CriticalSpeed {
                     speed_hz,
                     branch: b.label.clone(),
@@ -311,10 +373,15 @@ fn critical_speeds(
 
 type End = (f64, f64, f64, Option<Vec<c64>>);
 
+/// The mode of a whirl at a speed (Hz) that matches reference modal coordinates, with its MAC
+/// against them: from a frequency guess (Hz) and the reference.
+type ModeAt<'a> =
+    dyn FnMut(f64, Whirl, &[c64], f64) -> Result<Option<(f64, Mode)>, ModalError> + 'a;
+
 /// Narrows a bracketed crossing `[a, b]` of `g = f − s` (speeds in Hz): Illinois iterations.
 /// Falls back to the linear interpolation of the bracket when the branch cannot be followed.
 fn refine_crossing(
-    reduced: &ReducedRotor,
+    solve: &mut ModeAt,
     whirl: Whirl,
     [mut a, mut b]: [End; 2],
 ) -> Result<(f64, f64), ModalError> {
@@ -334,17 +401,14 @@ fn refine_crossing(
         if (b.0 - a.0).abs() <= 1e-12 * s.abs().max(1e-300) {
             return Ok(interp(&a, &b));
         }
-        let solved = reduced.solve_without_shapes(2.0 * std::f64::consts::PI * s)?;
         let reference = if s - a.0 < b.0 - s { &a.3 } else { &b.3 };
         let Some(reference) = reference else {
             return Ok(interp(&a, &b));
         };
-        let best = solved
-            .modes
-            .iter()
-            .filter(|m| m.whirl == whirl)
-            .map(|m| (mac(reference, &m.coords), m))
-            .max_by(|x, y| x.0.total_cmp(&y.0));
+        // The branch's frequency there by linear interpolation (f = g + s at the ends).
+        let t = (s - a.0) / (b.0 - a.0);
+        let guess_hz = (a.1 + a.0) + t * ((b.1 + b.0) - (a.1 + a.0));
+        let best = solve(s, whirl, reference, guess_hz)?;
         let Some((_, m)) = best.filter(|(score, _)| *score >= 0.3) else {
             return Ok(interp(&a, &b));
         };

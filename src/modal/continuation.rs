@@ -1,12 +1,12 @@
 //! The roots along the speed axis by continuation: each root at a speed is the start of Newton's
-//! method (`refine.rs`) at the next, from its frequency extrapolated linearly over the last two
-//! speeds and its vector, so that a speed costs a few banded factorisations a root instead of a
+//! method (`refine.rs`) at the next, from its frequency extrapolated over the last three speeds
+//! (the quadratic through them; linear over two at the start) and its vector, so that a speed costs a few banded factorisations a root instead of a
 //! dense eigen-solve; following a root from speed to speed is also its tracking.
 //!
 //! Conservative rotors only (no damping, symmetric supports), where the symmetric form of
 //! `Q(ω)` has an inertia that counts the roots: the number of roots in `(0, ω)` (plane form: per
 //! whirl direction, `ω < 0` backward) is the number of negative pivots of `Q(ω)` (each root twice
-//! in the real form of both planes). This holds because `μ(ω)`, the eigenvalue of `Q(ω)` through
+//! in the Hermitian form of both planes, each once). This holds because `μ(ω)`, the eigenvalue of `Q(ω)` through
 //! zero at a root, has `dμ/dω = −k/ω − ω m < 0` there (`k = vᴴ K v ≥ 0`, `m = vᴴ M v > 0`, from
 //! `vᴴ Q v = 0`; plane form backward: `d/d|ω|` of it `= −Ω vᵀ G_p v − 2 |ω| m < 0`, `G_p ⪰ 0`), so
 //! every crossing adds one negative pivot. At each speed the followed roots are checked against
@@ -17,20 +17,45 @@
 
 use super::basis::ModalError;
 use super::refine::{Refiner, Root, Seeded};
-use super::solver::{ReducedRotor, Whirl};
-use crate::fe::FeModel;
+use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
+use crate::fe::{x_plane_index, FeModel};
+use faer::c64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Roots followed beyond the wanted ones (a crossing inside the window keeps them all).
 const SPARE: usize = 2;
 
-/// A followed root: signed frequency (rad/s) at the last two speeds and its vector.
+/// A followed root: `(speed, signed frequency)` (rad/s) at up to the last three speeds, the
+/// latest last, and its vector.
 struct Followed {
-    w: f64,
-    w_prev: Option<f64>,
-    x: Vec<f64>,
+    history: Vec<(f64, f64)>,
+    x: Vec<c64>,
 }
+
+impl Followed {
+    /// The latest signed frequency.
+    fn w(&self) -> f64 {
+        self.history.last().map_or(0.0, |h| h.1)
+    }
+
+    /// The frequency at `speed` extrapolated by the polynomial (Lagrange) through the history.
+    fn predict(&self, speed: f64) -> f64 {
+        let h = &self.history;
+        (0..h.len())
+            .map(|a| {
+                let basis: f64 = (0..h.len())
+                    .filter(|&b| b != a)
+                    .map(|b| (speed - h[b].0) / (h[a].0 - h[b].0))
+                    .product();
+                basis * h[a].1
+            })
+            .sum()
+    }
+}
+
+/// Speeds of history kept per followed root (3: quadratic extrapolation).
+const HISTORY: usize = 3;
 
 impl ReducedRotor {
     /// [`ReducedRotor::roots`] at each of `speeds_rad_s` (increasing): by continuation for a
@@ -56,16 +81,17 @@ impl ReducedRotor {
         }
         let mut out = Vec::with_capacity(speeds_rad_s.len());
         let mut followed: Vec<Followed> = Vec::new();
+        let mut refiner = Refiner::new(self, model)?;
         for (k, &speed) in speeds_rad_s.iter().enumerate() {
-            let refiner = Refiner::new(self, model, speed)?;
-            let step = (k >= 2).then(|| {
-                (speed - speeds_rad_s[k - 1]) / (speeds_rad_s[k - 1] - speeds_rad_s[k - 2])
-            });
+            refiner.set_speed(speed);
             let (roots, signed, fresh) =
-                match follow(&refiner, &followed, step, count, min_frequency_hz) {
+                match follow(&refiner, &followed, speed, count, min_frequency_hz) {
                     Some((r, w)) => (r, w, false),
                     None => {
-                        let seeded = refiner.seed(self, count + SPARE, min_frequency_hz, true)?;
+                        // Vectors only where a next speed follows them.
+                        let vectors = k + 1 < speeds_rad_s.len();
+                        let seeded =
+                            refiner.seed(self, count + SPARE, min_frequency_hz, vectors)?;
                         let signed = signed_of(&refiner, &seeded);
                         (seeded, signed, true)
                     }
@@ -74,11 +100,21 @@ impl ReducedRotor {
             let mut next: Vec<Followed> = Vec::with_capacity(roots.len());
             for (i, ((_, x), &w)) in roots.iter().zip(&signed).enumerate() {
                 match x {
-                    Some(x) => next.push(Followed {
-                        w,
-                        w_prev: (!fresh).then(|| followed[i].w),
-                        x: x.clone(),
-                    }),
+                    Some(x) => {
+                        let mut history = if fresh {
+                            Vec::with_capacity(HISTORY)
+                        } else {
+                            std::mem::take(&mut followed[i].history)
+                        };
+                        if history.len() == HISTORY {
+                            history.remove(0);
+                        }
+                        history.push((speed, w));
+                        next.push(Followed {
+                            history,
+                            x: x.clone(),
+                        });
+                    }
                     None => {
                         next.clear(); // a root without a vector: re-seed at the next speed
                         break;
@@ -98,7 +134,7 @@ impl ReducedRotor {
 
 /// The signed frequencies of roots (negative: backward whirl in the plane form).
 fn signed_of(refiner: &Refiner, roots: &[Seeded]) -> Vec<f64> {
-    let plane = refiner.sym.as_ref().is_some_and(|p| !p.is_real_form());
+    let plane = refiner.sym.as_ref().is_some_and(|p| !p.is_both_planes());
     roots
         .iter()
         .map(|(r, _)| {
@@ -117,7 +153,7 @@ fn signed_of(refiner: &Refiner, roots: &[Seeded]) -> Vec<f64> {
 fn follow(
     refiner: &Refiner,
     followed: &[Followed],
-    step: Option<f64>,
+    speed: f64,
     count: usize,
     min_frequency_hz: f64,
 ) -> Option<(Vec<Seeded>, Vec<f64>)> {
@@ -125,26 +161,19 @@ fn follow(
     if followed.len() < count {
         return None;
     }
-    let predicted: Vec<f64> = followed
-        .iter()
-        .map(|f| match (f.w_prev, step) {
-            (Some(wp), Some(s)) => f.w + s * (f.w - wp),
-            _ => f.w,
-        })
-        .collect();
     let mut next: Vec<(Seeded, f64)> = Vec::with_capacity(followed.len());
-    for (i, f) in followed.iter().enumerate() {
-        let w0 = predicted[i];
+    for f in followed {
+        let w0 = f.predict(speed);
         // A bounded step; a jump to a neighbour is caught by the distinctness and inertia checks.
         let reach = 0.25 * w0.abs();
         let seeded = refiner.refine_sym(w0, f.x.clone(), reach)?;
-        let w = if p.is_real_form() || seeded.0.whirl == Some(Whirl::Forward) {
+        let w = if p.is_both_planes() || seeded.0.whirl == Some(Whirl::Forward) {
             seeded.0.eigenvalue.im
         } else {
             -seeded.0.eigenvalue.im
         };
         // A root that changed whirl or sign has met another: re-seed.
-        if w * f.w < 0.0 {
+        if w * f.w() < 0.0 {
             return None;
         }
         next.push((seeded, w));
@@ -166,7 +195,7 @@ fn follow(
     wanted.sort_by(f64::total_cmp);
     let top = wanted.get(count.max(1) - 1)? * (1.0 + 1e-7);
     let bottom = (2.0 * PI * min_frequency_hz * (1.0 - 1e-7)).max(1e-9 * top);
-    let directions: &[f64] = if p.is_real_form() {
+    let directions: &[f64] = if p.is_both_planes() {
         &[1.0]
     } else {
         &[1.0, -1.0]
@@ -182,4 +211,305 @@ fn follow(
         }
     }
     Some(next.into_iter().unzip())
+}
+
+/// Relative distance below which a seeded root is one already followed.
+const SAME_ROOT: f64 = 1e-7;
+
+impl ReducedRotor {
+    /// The modes of a conservative rotor at each of `speeds_rad_s` (increasing) for a Campbell
+    /// diagram, by continuation on the full model (module doc): every root up to the cut-off (the
+    /// `count_per_whirl`-th lowest frequency of each whirl direction at the first speed, the
+    /// higher of the two) is followed for as long as Newton's method holds it, wherever it goes,
+    /// and a root entering below the cut-off is added when the inertia count finds it missing.
+    /// Each mode's modal coordinates are the projection `Φᵀ M_p x` of its full-model vector on
+    /// the basis (the coordinates the dense solve gives, for the MAC tracking and the rigid /
+    /// whirl classification of [`ReducedRotor::mode`]). None for other rotors, or when the
+    /// roots cannot be followed (the caller then solves speed by speed).
+    pub(crate) fn modes_along(
+        &self,
+        model: &FeModel,
+        speeds_rad_s: &[f64],
+        count_per_whirl: usize,
+        progress: Option<&(dyn Fn() + Sync)>,
+    ) -> Result<Option<Vec<SpeedModes>>, ModalError> {
+        if !self.is_conservative() || speeds_rad_s.is_empty() {
+            return Ok(None);
+        }
+        let mut refiner = Refiner::new(self, model)?;
+        let zero = self.zero_tolerance();
+        let mut followed: Vec<Followed> = Vec::new();
+        let mut cutoff = f64::NAN;
+        let mut out = Vec::with_capacity(speeds_rad_s.len());
+        for (k, &speed) in speeds_rad_s.iter().enumerate() {
+            refiner.set_speed(speed);
+            let Some(p) = refiner.sym.as_ref() else {
+                return Ok(None);
+            };
+            let signed = |r: &Seeded| {
+                let w = r.0.eigenvalue.im;
+                if !p.is_both_planes() && r.0.whirl == Some(Whirl::Backward) {
+                    -w
+                } else {
+                    w
+                }
+            };
+            if k == 0 {
+                // Enough estimates for `count_per_whirl` of each whirl direction.
+                let mut est: Vec<f64> = self
+                    .root_guesses(speed)?
+                    .iter()
+                    .map(|g| g.lambda.im)
+                    .filter(|&w| w >= zero)
+                    .collect();
+                est.sort_by(f64::total_cmp);
+                let Some(&w_max) = est.get((2 * count_per_whirl + 3).min(est.len()).max(1) - 1)
+                else {
+                    return Ok(None);
+                };
+                let Some(seeded) = self.seed_modes(model, &refiner, speed, w_max)? else {
+                    return Ok(None);
+                };
+                let mut per_whirl: [Vec<f64>; 2] = Default::default();
+                for r in &seeded {
+                    per_whirl[(r.0.whirl == Some(Whirl::Backward)) as usize]
+                        .push(r.0.eigenvalue.im);
+                }
+                cutoff = per_whirl
+                    .iter()
+                    .map(|v| v.get(count_per_whirl.max(1) - 1).copied().unwrap_or(w_max))
+                    .fold(0.0, f64::max)
+                    * (1.0 + 1e-7);
+            }
+            // Follow.
+            let mut next: Vec<Followed> = Vec::with_capacity(followed.len() + 2);
+            let mut vectors: Vec<(Root, Vec<c64>)> = Vec::with_capacity(followed.len() + 2);
+            for f in &mut followed {
+                let w0 = f.predict(speed);
+                let Some((r, Some(x))) = refiner.refine_sym(w0, f.x.clone(), 0.25 * w0.abs())
+                else {
+                    return Ok(None);
+                };
+                let w = signed(&(r, None));
+                if w * f.w() < 0.0 {
+                    return Ok(None);
+                }
+                let mut history = std::mem::take(&mut f.history);
+                if history.len() == HISTORY {
+                    history.remove(0);
+                }
+                history.push((speed, w));
+                next.push(Followed {
+                    history,
+                    x: x.clone(),
+                });
+                vectors.push((r, x));
+            }
+            let mut ws: Vec<f64> = next.iter().map(Followed::w).collect();
+            ws.sort_by(f64::total_cmp);
+            if ws
+                .windows(2)
+                .any(|p| (p[1] - p[0]).abs() <= 1e-9 * p[1].abs().max(p[0].abs()))
+            {
+                return Ok(None); // two followed roots converged to one
+            }
+            // Completeness below the cut-off; a missing root is seeded and added.
+            if !complete(p, &next, zero, cutoff) {
+                let Some(seeded) = self.seed_modes(model, &refiner, speed, cutoff)? else {
+                    return Ok(None);
+                };
+                for r in seeded {
+                    let Some(x) = r.1.clone() else {
+                        return Ok(None);
+                    };
+                    let w = signed(&r);
+                    if w.abs() < zero
+                        || next
+                            .iter()
+                            .any(|f| (f.w() - w).abs() <= SAME_ROOT * w.abs())
+                    {
+                        continue;
+                    }
+                    next.push(Followed {
+                        history: vec![(speed, w)],
+                        x: x.clone(),
+                    });
+                    vectors.push((r.0, x));
+                }
+                if !complete(p, &next, zero, cutoff) {
+                    return Ok(None);
+                }
+            }
+            followed = next;
+            let mut modes: Vec<Mode> = vectors
+                .iter()
+                .map(|(r, x)| {
+                    let backward = !p.is_both_planes() && r.whirl == Some(Whirl::Backward);
+                    let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
+                    self.mode(
+                        lam,
+                        &self.project(model, x, p.is_both_planes()),
+                        backward,
+                        false,
+                    )
+                })
+                .collect();
+            modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+            out.push(SpeedModes {
+                speed_rad_s: speed,
+                modes,
+                zero_eigenvalues: 0,
+                overdamped: 0,
+            });
+            if let Some(p) = progress {
+                p();
+            }
+        }
+        Ok(Some(out))
+    }
+
+    /// Every root up to `max_rad_s` at `speed` (the refiner's), refined from the reduced rotor's
+    /// modes (eigenvalue and the vector its modal coordinates expand to, a start that also
+    /// separates a root from the rigid-body zero roots next to it); None when one fails.
+    fn seed_modes(
+        &self,
+        model: &FeModel,
+        refiner: &Refiner,
+        speed: f64,
+        max_rad_s: f64,
+    ) -> Result<Option<Vec<Seeded>>, ModalError> {
+        let Some(p) = refiner.sym.as_ref() else {
+            return Ok(None);
+        };
+        let both = p.is_both_planes();
+        let signed = |m: &Mode| {
+            let w = m.eigenvalue.im;
+            if !both && m.whirl == Whirl::Backward {
+                -w
+            } else {
+                w
+            }
+        };
+        let modes = self.solve_without_shapes(speed)?.modes;
+        let ws: Vec<f64> = modes.iter().map(signed).collect();
+        let mut out = Vec::new();
+        for (i, m) in modes.iter().enumerate() {
+            if m.eigenvalue.im > max_rad_s * 1.001 {
+                continue;
+            }
+            let reach = 0.5
+                * ws.iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .map(|(_, w)| (w - ws[i]).abs())
+                    .fold(f64::INFINITY, f64::min);
+            let x0 = self.expand(model, &m.coords, both);
+            match refiner.refine_sym(ws[i], x0, reach) {
+                Some(r) => out.push(r),
+                None => return Ok(None),
+            }
+        }
+        Ok(Some(out))
+    }
+
+    /// The mode of `whirl` near `guess_hz` at the refiner's speed, by Newton's method from the
+    /// vector that the modal coordinates `coords` expand to (`Φ η`); None when it fails.
+    pub(crate) fn mode_near(
+        &self,
+        model: &FeModel,
+        refiner: &Refiner,
+        whirl: Whirl,
+        guess_hz: f64,
+        coords: &[c64],
+    ) -> Option<Mode> {
+        let p = refiner.sym.as_ref()?;
+        let both = p.is_both_planes();
+        let backward = !both && whirl == Whirl::Backward;
+        let w0 = 2.0 * PI * guess_hz * if backward { -1.0 } else { 1.0 };
+        let (r, Some(x)) =
+            refiner.refine_sym(w0, self.expand(model, coords, both), 0.25 * w0.abs())?
+        else {
+            return None;
+        };
+        let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
+        Some(self.mode(lam, &self.project(model, &x, both), backward, false))
+    }
+
+    /// The vector of the conservative form that modal coordinates expand to: `Φ η` (plane
+    /// form), or `Φ η_x`, `Φ η_y` in the global layout (both planes).
+    fn expand(&self, model: &FeModel, eta: &[c64], both_planes: bool) -> Vec<c64> {
+        let phi = &self.basis.shapes;
+        let (n, m) = (model.mp.n(), phi.ncols());
+        let plane = |e: &[c64], p: usize| {
+            (0..m).fold(c64::new(0.0, 0.0), |acc, r| acc + e[r] * phi[(p, r)])
+        };
+        if both_planes {
+            let mut x = vec![c64::new(0.0, 0.0); model.n_dof()];
+            for p in 0..n {
+                x[x_plane_index(p)] = plane(&eta[..m], p);
+                x[x_plane_index(p) + 1] = plane(&eta[m..], p);
+            }
+            x
+        } else {
+            (0..n).map(|p| plane(eta, p)).collect()
+        }
+    }
+
+    /// The modal coordinates `Φᵀ M_p x` of a vector of the conservative form: the plane form's
+    /// (one plane, real), or both planes' `(η_x, η_y)` from the global layout.
+    fn project(&self, model: &FeModel, x: &[c64], both_planes: bool) -> Vec<c64> {
+        let phi = &self.basis.shapes;
+        let n = model.mp.n();
+        let plane = |part: &dyn Fn(usize) -> c64| -> Vec<c64> {
+            let (re, im): (Vec<f64>, Vec<f64>) = (0..n)
+                .map(|i| {
+                    let v = part(i);
+                    (v.re, v.im)
+                })
+                .unzip();
+            let (mut mre, mut mim) = (vec![0.0; n], vec![0.0; n]);
+            model.mp.mul_into(&re, &mut mre);
+            model.mp.mul_into(&im, &mut mim);
+            (0..phi.ncols())
+                .map(|r| {
+                    let col = phi.col_as_slice(r);
+                    let (a, b) = col
+                        .iter()
+                        .zip(mre.iter().zip(&mim))
+                        .fold((0.0, 0.0), |(a, b), (f, (x, y))| (a + f * x, b + f * y));
+                    c64::new(a, b)
+                })
+                .collect()
+        };
+        if both_planes {
+            let mut eta = plane(&|p| x[x_plane_index(p)]);
+            eta.extend(plane(&|p| x[x_plane_index(p) + 1]));
+            eta
+        } else {
+            plane(&|p| x[p])
+        }
+    }
+}
+
+/// True when the inertia of `Q` counts as many roots in `[zero, cutoff]` (per whirl direction
+/// in the plane form) as are followed there.
+fn complete(p: &super::pencil::Hermitian, followed: &[Followed], zero: f64, cutoff: f64) -> bool {
+    let directions: &[f64] = if p.is_both_planes() {
+        &[1.0]
+    } else {
+        &[1.0, -1.0]
+    };
+    for &d in directions {
+        let (Some(hi), Some(lo)) = (p.count_below(d * cutoff), p.count_below(d * zero)) else {
+            return false;
+        };
+        let found = followed
+            .iter()
+            .filter(|f| f.w() * d > 0.0 && (zero..=cutoff).contains(&f.w().abs()))
+            .count();
+        if hi.saturating_sub(lo) != found {
+            return false;
+        }
+    }
+    true
 }

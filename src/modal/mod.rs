@@ -7,6 +7,7 @@ mod conservative;
 mod continuation;
 mod modes;
 mod partial;
+mod pencil;
 mod refine;
 mod solver;
 

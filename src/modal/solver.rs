@@ -248,7 +248,7 @@ impl ReducedRotor {
     /// Below this |λ| an eigenvalue is a zero rigid-body root: 1e-6 of the lowest elastic basis
     /// frequency (the defective zero roots scatter by ~1e-10 of it, see `new`); none without
     /// rigid basis modes.
-    fn zero_tolerance(&self) -> f64 {
+    pub(crate) fn zero_tolerance(&self) -> f64 {
         if self.basis.rigid == 0 {
             0.0
         } else {
@@ -426,10 +426,14 @@ impl ReducedRotor {
         let i = c64::new(0.0, 1.0);
         let quad = |v: &[c64]| -> f64 {
             let mut acc = 0.0;
-            for p in 0..m {
-                for q in 0..m {
-                    acc += (v[p].conj() * v[q]).re * self.translation_gram[(p, q)];
-                }
+            for (q, vq) in v.iter().enumerate() {
+                let s = self
+                    .translation_gram
+                    .col_as_slice(q)
+                    .iter()
+                    .zip(v)
+                    .fold(c64::new(0.0, 0.0), |s, (g, vp)| s + vp.conj() * *g);
+                acc += (s * vq).re;
             }
             acc
         };
@@ -438,7 +442,7 @@ impl ReducedRotor {
         (quad(&fwd), quad(&bwd))
     }
 
-    fn mode(&self, lam: c64, eta: &[c64], backward_root: bool, shapes: bool) -> Mode {
+    pub(crate) fn mode(&self, lam: c64, eta: &[c64], backward_root: bool, shapes: bool) -> Mode {
         let m = self.basis.len();
         let phi = &self.basis.shapes;
         let i = c64::new(0.0, 1.0);
@@ -477,14 +481,18 @@ impl ReducedRotor {
             rx = (0..nn).map(|k| xp[2 * k + 1] * norm).collect();
             ry = (0..nn).map(|k| yp[2 * k + 1] * norm).collect();
         }
+        // ηᴴ A η by columns (contiguous).
         let herm = |a: &Mat<c64>| -> f64 {
-            let mut acc = c64::new(0.0, 0.0);
-            for p in 0..eta.len() {
-                for q in 0..eta.len() {
-                    acc += eta[p].conj() * a[(p, q)] * eta[q];
-                }
+            let mut acc = 0.0;
+            for (q, eq) in eta.iter().enumerate() {
+                let s = a
+                    .col_as_slice(q)
+                    .iter()
+                    .zip(eta)
+                    .fold(c64::new(0.0, 0.0), |s, (a, e)| s + e.conj() * a);
+                acc += (s * eq).re;
             }
-            acc.re
+            acc
         };
         let e_kin: f64 = eta.iter().map(|v| v.norm_sqr()).sum();
         let e_shaft = herm(&self.k_shaft);

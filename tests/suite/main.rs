@@ -17,6 +17,7 @@ mod fe_harmonic;
 mod fe_mass;
 mod fe_rotating;
 mod fe_tapered;
+mod herm_band;
 mod input_controller;
 mod input_errors;
 mod linalg_care;

@@ -196,3 +196,62 @@ fn oversized_model_is_refused() {
         other => panic!("expected TooLarge, got {:?}", other.map(|r| r.basis_size())),
     }
 }
+
+/// The Campbell diagram by continuation on the full model (`Campbell::compute_followed`, what
+/// `ambrotor campbell` runs) against the dense solve of the exact reduction at every speed: each
+/// branch point is one of the exact roots to 1e-9 (both round-off: Newton stops at a relative
+/// step of 1e-11; a lost or swapped root would be off by a spacing, 1e-2 or more), and the
+/// critical speeds agree to 1e-9. The damped rotor (not conservative) and the free-free one
+/// (its forward rigid-body whirl, at about 1 % of the speed, is below what the factorisation of
+/// the full model resolves: `Q(ω)`'s pivot of that root, `~ω² m`, is under the round-off of
+/// `K`) take the dense path and must give the same diagram as `Campbell::compute`.
+#[test]
+fn followed_campbell_equals_the_exact_reduction() {
+    for (name, m) in rotors() {
+        let speeds: Vec<f64> = (0..41).map(|i| 25.0 * i as f64).collect();
+        let opts = ModalOptions::default();
+        let followed = Campbell::compute_followed(&m, &speeds, &opts, None).unwrap();
+        if name != "anisotropic" {
+            let dense = Campbell::compute(&m, &speeds, &opts, None).unwrap();
+            assert_eq!(
+                format!("{:?}", followed.critical_speeds),
+                format!("{:?}", dense.critical_speeds)
+            );
+            continue;
+        }
+        let exact = ReducedRotor::new(&m, None).unwrap();
+        for (k, &s) in speeds.iter().enumerate() {
+            let f = exact.solve_without_shapes(2.0 * PI * s).unwrap();
+            for b in &followed.branches {
+                let v = b.frequency_hz[k];
+                if !v.is_finite() {
+                    continue;
+                }
+                let err = f
+                    .modes
+                    .iter()
+                    .map(|r| (r.frequency_hz / v - 1.0).abs())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(err < 1e-9, "{name} {} at {s} Hz: {err:e}", b.label);
+            }
+        }
+        let full = ModalOptions {
+            basis: Some(usize::MAX),
+            ..opts
+        };
+        let reference = Campbell::compute(&m, &speeds, &full, None).unwrap();
+        let crit = |c: &Campbell| -> Vec<f64> {
+            c.critical_speeds
+                .iter()
+                .map(|c| c.speed_hz)
+                .filter(|&s| s > 5.0)
+                .collect()
+        };
+        let (a, b) = (crit(&followed), crit(&reference));
+        assert!(!a.is_empty(), "{name}");
+        assert_eq!(a.len(), b.len(), "{name}: {a:?} vs {b:?}");
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x / y - 1.0).abs() < 1e-9, "{name}: {x} vs {y}");
+        }
+    }
+}
