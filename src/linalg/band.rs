@@ -105,27 +105,7 @@ impl SymBand {
 
     /// `y = A x` for one vector (no allocation).
     pub fn mul_into(&self, x: &[f64], y: &mut [f64]) {
-        let (n, kd) = (self.n, self.kd);
-        let w = kd + 1;
-        assert!(
-            x.len() >= n && y.len() >= n,
-            "vector shorter than the matrix"
-        );
-        y[..n].fill(0.0);
-        for i in 0..n {
-            let row = &self.data[i * w..(i + 1) * w];
-            let pmax = kd.min(i);
-            let xi = x[i];
-            let mut s = row[0] * xi;
-            for (a, (xj, yj)) in row[1..=pmax]
-                .iter()
-                .zip(x[i - pmax..i].iter().zip(&mut y[i - pmax..i]).rev())
-            {
-                s += a * xj;
-                *yj += a * xi;
-            }
-            y[i] += s;
-        }
+        band_mul(self.n, self.kd, &self.data, x, y, |v| v);
     }
 
     /// The dense matrix.
@@ -267,29 +247,78 @@ impl BandLdlt {
 
     /// Solves `A x = b` in place for one vector (no allocation).
     pub fn solve_slice(&self, x: &mut [f64]) {
-        let (n, kd) = (self.f.n, self.f.kd);
-        let w = kd + 1;
-        let f = &self.f.data;
-        assert!(x.len() >= n, "vector shorter than the matrix");
-        for i in 0..n {
-            let row = &f[i * w..(i + 1) * w];
-            let pmax = kd.min(i);
-            let mut s = x[i];
-            for (l, xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter().rev()) {
-                s -= l * xv;
-            }
-            x[i] = s;
+        solve_factored(self.f.n, self.f.kd, &self.f.data, x, |v| v, |d| d);
+    }
+}
+
+/// `y = A x` for the lower band `a` (layout of [`SymBand`]) of a symmetric (`conj` the
+/// identity) or Hermitian (`conj` the conjugate) matrix: `A_ji = conj(A_ij)`.
+pub(crate) fn band_mul<T>(n: usize, kd: usize, a: &[T], x: &[T], y: &mut [T], conj: impl Fn(T) -> T)
+where
+    T: Copy + Default + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
+{
+    let w = kd + 1;
+    assert!(
+        a.len() >= n * w && x.len() >= n && y.len() >= n,
+        "sizes differ"
+    );
+    y[..n].fill(T::default());
+    for i in 0..n {
+        let row = &a[i * w..(i + 1) * w];
+        let pmax = kd.min(i);
+        let xi = x[i];
+        let mut s = row[0] * xi;
+        for (&a, (&xj, yj)) in row[1..=pmax]
+            .iter()
+            .zip(x[i - pmax..i].iter().zip(&mut y[i - pmax..i]).rev())
+        {
+            s = s + a * xj;
+            *yj = *yj + conj(a) * xi;
         }
-        for i in 0..n {
-            x[i] /= f[i * w];
+        y[i] = y[i] + s;
+    }
+}
+
+/// Solves `L D Lᴴ x = b` in place (`x` holds `b`) for factors in the band layout of
+/// [`SymBand`]: `L` strictly below the diagonal, `D_i = pivot(f_ii)` on it; `conj` is the
+/// scalar's conjugate (the identity for real factors). Forward `L y = b`, `y /= D`, backward
+/// `Lᴴ x = y` by rows of `L`.
+pub(crate) fn solve_factored<T>(
+    n: usize,
+    kd: usize,
+    f: &[T],
+    x: &mut [T],
+    conj: impl Fn(T) -> T,
+    pivot: impl Fn(T) -> f64,
+) where
+    T: Copy
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<Output = T>
+        + std::ops::Div<f64, Output = T>,
+{
+    let w = kd + 1;
+    assert!(
+        x.len() >= n && f.len() >= n * w,
+        "vector shorter than the matrix"
+    );
+    for i in 0..n {
+        let row = &f[i * w..(i + 1) * w];
+        let pmax = kd.min(i);
+        let mut s = x[i];
+        for (&l, &xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter().rev()) {
+            s = s - l * xv;
         }
-        for i in (0..n).rev() {
-            let row = &f[i * w..(i + 1) * w];
-            let pmax = kd.min(i);
-            let xi = x[i];
-            for (l, xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter_mut().rev()) {
-                *xv -= l * xi;
-            }
+        x[i] = s;
+    }
+    for i in 0..n {
+        x[i] = x[i] / pivot(f[i * w]);
+    }
+    for i in (0..n).rev() {
+        let row = &f[i * w..(i + 1) * w];
+        let pmax = kd.min(i);
+        let xi = x[i];
+        for (&l, xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter_mut().rev()) {
+            *xv = *xv - conj(l) * xi;
         }
     }
 }

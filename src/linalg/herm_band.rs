@@ -20,6 +20,7 @@
 //! same shape allocates nothing. No crate offers a Hermitian banded `L D Lᴴ` with inertia (faer's
 //! sparse Bunch-Kaufman pivots, which destroys the count), hence this module.
 
+use super::band::{band_mul, solve_factored};
 use faer::{c64, Mat};
 
 /// A Hermitian banded matrix (lower band stored).
@@ -91,23 +92,7 @@ impl HermBand {
 
 /// `y = A x` for the Hermitian band `a` in the layout of the module doc.
 pub fn hermitian_band_mul(n: usize, kd: usize, a: &[c64], x: &[c64], y: &mut [c64]) {
-    let w = kd + 1;
-    assert!(
-        a.len() >= n * w && x.len() >= n && y.len() >= n,
-        "sizes differ"
-    );
-    y[..n].fill(c64::new(0.0, 0.0));
-    for i in 0..n {
-        let row = &a[i * w..(i + 1) * w];
-        let xi = x[i];
-        let mut s = row[0] * xi;
-        for p in 1..=kd.min(i) {
-            let j = i - p;
-            s += row[p] * x[j];
-            y[j] += row[p].conj() * xi;
-        }
-        y[i] += s;
-    }
+    band_mul(n, kd, a, x, y, |v| v.conj());
 }
 
 /// A reusable `A = L D Lᴴ` factorisation (module doc).
@@ -209,30 +194,7 @@ impl HermLdlt {
 
     /// Solves `A x = b` in place (`x` holds `b` on entry).
     pub fn solve_in_place(&self, x: &mut [c64]) {
-        let (n, kd) = (self.n, self.kd);
-        let w = kd + 1;
-        let f = &self.f;
-        assert!(x.len() >= n, "vector shorter than the matrix");
-        for i in 0..n {
-            let row = &f[i * w..(i + 1) * w];
-            let pmax = kd.min(i);
-            let mut s = x[i];
-            for (l, xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter().rev()) {
-                s -= l * xv;
-            }
-            x[i] = s;
-        }
-        for i in 0..n {
-            x[i] /= f[i * w].re;
-        }
-        for i in (0..n).rev() {
-            let row = &f[i * w..(i + 1) * w];
-            let pmax = kd.min(i);
-            let xi = x[i];
-            for (l, xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter_mut().rev()) {
-                *xv -= l.conj() * xi;
-            }
-        }
+        solve_factored(self.n, self.kd, &self.f, x, |v| v.conj(), |d| d.re);
     }
 }
 

@@ -34,6 +34,15 @@ struct Followed {
 }
 
 impl Followed {
+    /// The root at `speed` with signed frequency `w` and vector `x`, after `history`.
+    fn at(mut history: Vec<(f64, f64)>, speed: f64, w: f64, x: Vec<c64>) -> Self {
+        if history.len() == HISTORY {
+            history.remove(0);
+        }
+        history.push((speed, w));
+        Self { history, x }
+    }
+
     /// The latest signed frequency.
     fn w(&self) -> f64 {
         self.history.last().map_or(0.0, |h| h.1)
@@ -101,19 +110,12 @@ impl ReducedRotor {
             for (i, ((_, x), &w)) in roots.iter().zip(&signed).enumerate() {
                 match x {
                     Some(x) => {
-                        let mut history = if fresh {
+                        let history = if fresh {
                             Vec::with_capacity(HISTORY)
                         } else {
                             std::mem::take(&mut followed[i].history)
                         };
-                        if history.len() == HISTORY {
-                            history.remove(0);
-                        }
-                        history.push((speed, w));
-                        next.push(Followed {
-                            history,
-                            x: x.clone(),
-                        });
+                        next.push(Followed::at(history, speed, w, x.clone()));
                     }
                     None => {
                         next.clear(); // a root without a vector: re-seed at the next speed
@@ -294,15 +296,8 @@ impl ReducedRotor {
                 if w * f.w() < 0.0 {
                     return Ok(None);
                 }
-                let mut history = std::mem::take(&mut f.history);
-                if history.len() == HISTORY {
-                    history.remove(0);
-                }
-                history.push((speed, w));
-                next.push(Followed {
-                    history,
-                    x: x.clone(),
-                });
+                let history = std::mem::take(&mut f.history);
+                next.push(Followed::at(history, speed, w, x.clone()));
                 vectors.push((r, x));
             }
             let mut ws: Vec<f64> = next.iter().map(Followed::w).collect();

@@ -155,7 +155,7 @@ impl Pencil for SymPencil {
     fn factor(&self, w: f64) -> Result<(), Breakdown> {
         self.factor_raw(w);
         let ws = self.ws.borrow();
-        if !(ws.0.growth() < MAX_GROWTH) {
+        if ws.0.growth().is_nan() || ws.0.growth() >= MAX_GROWTH {
             Err(Breakdown::Unreliable)
         } else if ws.0.is_singular() {
             Err(Breakdown::Singular)
@@ -262,7 +262,7 @@ impl Pencil for HermPencil {
     fn factor(&self, w: c64) -> Result<(), Breakdown> {
         self.factor_raw(w.re);
         let ws = self.ws.borrow();
-        if !(ws.growth() < MAX_GROWTH) {
+        if ws.growth().is_nan() || ws.growth() >= MAX_GROWTH {
             Err(Breakdown::Unreliable)
         } else if ws.is_singular() {
             Err(Breakdown::Singular)
