@@ -8,6 +8,7 @@ mod continuation;
 mod energy;
 mod modes;
 mod partial;
+mod pencil;
 mod refine;
 mod solver;
 
