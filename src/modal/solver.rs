@@ -98,8 +98,10 @@ pub struct ReducedRotor {
     /// Gyroscopic per unit speed, same layout, already including `−i` (isotropic) or the skew
     /// plane coupling (general).
     g: Mat<c64>,
-    /// Shaft strain stiffness in modal coordinates (same layout).
-    k_shaft: Mat<c64>,
+    /// Each support: the basis shapes' translation at its node (`Φ` row, one plane) and its
+    /// stiffness `[[kxx, kxy], [kyx, kyy]]`, N/m: with the basis frequencies, the stiffness and
+    /// strain energies of a mode in `O(m)` (`support_energies`) instead of `O(m²)`.
+    supports: Vec<(Vec<f64>, [[f64; 2]; 2])>,
     scale: Vec<f64>,
     /// `Φ_tᵀ Φ_t` over the translation rows: the whirl ratio from modal coordinates.
     translation_gram: Mat<f64>,
@@ -112,10 +114,6 @@ pub struct ReducedRotor {
 /// The lowest non-zero basis frequency (1 rad/s if there is none).
 fn lowest_elastic(omega: &[f64]) -> f64 {
     omega.iter().copied().find(|&w| w > 0.0).unwrap_or(1.0)
-}
-
-fn cplx(a: &Mat<f64>) -> Mat<c64> {
-    Mat::from_fn(a.nrows(), a.ncols(), |i, j| c64::new(a[(i, j)], 0.0))
 }
 
 impl ReducedRotor {
@@ -161,14 +159,14 @@ impl ReducedRotor {
                 && k[0][1] == k[1][0]
                 && (!isotropic || k[0][1] == 0.0)
         });
-        let (k, c, g, k_shaft) = if isotropic {
+        let (k, c, g) = if isotropic {
             let kxy = plane_support(&|b| b.k[0][1]);
             let cxx = plane_support(&|b| b.c[0][0]);
             let cxy = plane_support(&|b| b.c[0][1]);
             let k = Mat::from_fn(m, m, |i, j| c64::new(kt[(i, j)], -kxy[(i, j)]));
             let c = Mat::from_fn(m, m, |i, j| c64::new(cxx[(i, j)], -cxy[(i, j)]));
             let g = Mat::from_fn(m, m, |i, j| c64::new(0.0, -gm[(i, j)]));
-            (k, c, g, cplx(&ks))
+            (k, c, g)
         } else {
             let sup = |r: usize, s: usize, damp: bool| {
                 plane_support(&|b| if damp { b.c[r][s] } else { b.k[r][s] })
@@ -195,10 +193,17 @@ impl ReducedRotor {
                 sup(1, 1, true),
             );
             let z = Mat::<f64>::zeros(m, m);
-            let g = block(z.clone(), gm.clone(), -&gm, z.clone());
-            let k_shaft = block(ks.clone(), z.clone(), z, ks);
-            (k, c, g, k_shaft)
+            let g = block(z.clone(), gm.clone(), -&gm, z);
+            (k, c, g)
         };
+        let supports = model
+            .bearings
+            .iter()
+            .map(|b| {
+                let row = (0..m).map(|r| phi[(2 * b.node, r)]).collect();
+                (row, b.bearing.k)
+            })
+            .collect();
         let translation_gram = Mat::from_fn(m, m, |i, j| {
             (0..model.n_nodes())
                 .map(|k| phi[(2 * k, i)] * phi[(2 * k, j)])
@@ -228,7 +233,7 @@ impl ReducedRotor {
             k,
             c,
             g,
-            k_shaft,
+            supports,
             scale,
             translation_gram,
             conservative,
@@ -442,6 +447,48 @@ impl ReducedRotor {
         (quad(&fwd), quad(&bwd))
     }
 
+    /// The shaft's strain and the whole stiffness quadratic forms of modal coordinates `η`
+    /// `Re ηᴴ K_shaft η` and `Re ηᴴ K η`: with `Φᵀ (K_p + K_s) Φ = Λ` and each support acting on
+    /// its node's translation `u = φ_b η` (per plane),
+    /// `ηᴴ K_shaft η = Σ ω_r² |η_r|² − Σ_b k̄_b |u_b|²` (`k̄ = (kxx + kyy) / 2`, the part in `K_s`),
+    /// `ηᴴ K η = ηᴴ K_shaft η + Σ_b uᴴ k_b u` (both planes, `u = (u_x, u_y)`; the complex plane's
+    /// `K = Λ − i kxy` adds nothing real).
+    fn energies(&self, eta: &[c64]) -> (f64, f64) {
+        let m = self.basis.len();
+        let w2 = |e: &[c64]| -> f64 {
+            e.iter()
+                .zip(&self.basis.omega)
+                .map(|(v, w)| w * w * v.norm_sqr())
+                .sum()
+        };
+        let at = |row: &[f64], e: &[c64]| -> c64 {
+            row.iter()
+                .zip(e)
+                .fold(c64::new(0.0, 0.0), |acc, (r, v)| acc + *v * *r)
+        };
+        if self.isotropic {
+            let mut shaft = w2(eta);
+            let total = shaft;
+            for (row, k) in &self.supports {
+                shaft -= 0.5 * (k[0][0] + k[1][1]) * at(row, eta).norm_sqr();
+            }
+            return (shaft, total);
+        }
+        let (ex, ey) = eta.split_at(m);
+        let mut shaft = w2(ex) + w2(ey);
+        let mut support = 0.0;
+        for (row, k) in &self.supports {
+            let (ux, uy) = (at(row, ex), at(row, ey));
+            let (xx, yy) = (ux.norm_sqr(), uy.norm_sqr());
+            shaft -= 0.5 * (k[0][0] + k[1][1]) * (xx + yy);
+            support += k[0][0] * xx
+                + k[1][1] * yy
+                + k[0][1] * (ux.conj() * uy).re
+                + k[1][0] * (uy.conj() * ux).re;
+        }
+        (shaft, shaft + support)
+    }
+
     pub(crate) fn mode(&self, lam: c64, eta: &[c64], backward_root: bool, shapes: bool) -> Mode {
         let m = self.basis.len();
         let phi = &self.basis.shapes;
@@ -481,22 +528,8 @@ impl ReducedRotor {
             rx = (0..nn).map(|k| xp[2 * k + 1] * norm).collect();
             ry = (0..nn).map(|k| yp[2 * k + 1] * norm).collect();
         }
-        // ηᴴ A η by columns (contiguous).
-        let herm = |a: &Mat<c64>| -> f64 {
-            let mut acc = 0.0;
-            for (q, eq) in eta.iter().enumerate() {
-                let s = a
-                    .col_as_slice(q)
-                    .iter()
-                    .zip(eta)
-                    .fold(c64::new(0.0, 0.0), |s, (a, e)| s + e.conj() * a);
-                acc += (s * eq).re;
-            }
-            acc
-        };
         let e_kin: f64 = eta.iter().map(|v| v.norm_sqr()).sum();
-        let e_shaft = herm(&self.k_shaft);
-        let e_total = herm(&self.k);
+        let (e_shaft, e_total) = self.energies(eta);
         // Rigid: the shaft's strain energy is under 5 % of the mode's stiffness energy, or (free
         // rotor, no support energy) under 5 % of what the lowest elastic mode would store.
         let w_low = lowest_elastic(&self.basis.omega);
