@@ -3,6 +3,7 @@
 pub mod balance;
 pub mod band;
 pub mod care;
+pub mod dare;
 pub mod dense;
 pub mod error;
 pub mod expm;

@@ -1,0 +1,306 @@
+//! Discrete algebraic Riccati equation (DARE) and discrete LQR gains.
+//!
+//! Solves `X = Aᵀ X A − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q` for the stabilising solution
+//! `X = Xᵀ ⪰ 0` (`A − B K` Schur stable, `K = (R + Bᵀ X B)⁻¹ Bᵀ X A`), given `Q = Qᵀ ⪰ 0` and
+//! `R = Rᵀ ≻ 0`, by the structure-preserving doubling algorithm (SDA; Chu, Fan, Lin & Wang,
+//! *J. Phys. A* 2004). With `G = B R⁻¹ Bᵀ` and `W_k = I + G_k H_k`:
+//!
+//! ```text
+//! A₀ = A,  G₀ = G,  H₀ = Q,
+//! A_{k+1} = A_k W_k⁻¹ A_k,
+//! G_{k+1} = G_k + A_k W_k⁻¹ G_k A_kᵀ,
+//! H_{k+1} = H_k + A_kᵀ H_k W_k⁻¹ A_k   → X  (quadratically, as ρ(A − B K)^(2^k)).
+//! ```
+//!
+//! Before the iteration the states are scaled exactly by the power-2 diagonal `D` of the
+//! symplectic balancing ([`balance_hamiltonian`]): `(A, G, Q) ↦ (D⁻¹ A D, D⁻¹ G D⁻¹, D Q D)`,
+//! `X = D⁻¹ X̃ D⁻¹` (the DARE is invariant under this change of coordinates; AMB plants mix
+//! 1e5 N/m, µm and ampere-level entries). The iteration stops when
+//! `‖H_{k+1} − H_k‖_F ≤ 4ε ‖H_{k+1}‖_F`; the result is checked: `ρ(A − B K) < 1` by the
+//! eigenvalues of the closed loop. The reported [`Dare::residual`] is
+//! `‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F` in the original coordinates.
+//!
+//! The dual problem `(Aᵀ, Cᵀ, W, V)` gives the one-step predictor Kalman filter of
+//! `x[k+1] = A x + w`, `y = C x + v`: `P = X`, `L = Kᵀ = A P Cᵀ (C P Cᵀ + V)⁻¹`.
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef, Side};
+
+use super::balance::{balance_hamiltonian, balanced_eigenvalues};
+use super::error::{check_finite, check_shape, check_square, check_symmetric, LinalgError};
+
+/// Stabilising solution of the DARE and the matching state-feedback gain.
+#[derive(Debug, Clone)]
+pub struct Dare {
+    /// X = Xᵀ ⪰ 0.
+    pub x: Mat<f64>,
+    /// K = (R + Bᵀ X B)⁻¹ Bᵀ X A (u[k] = −K x[k]).
+    pub k: Mat<f64>,
+    /// ‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F (0 for X = 0).
+    pub residual: f64,
+    /// ρ(A − B K) < 1.
+    pub spectral_radius: f64,
+    /// Doubling steps taken.
+    pub iterations: usize,
+}
+
+/// Why the DARE could not be solved.
+#[derive(Debug, thiserror::Error)]
+pub enum DareError {
+    #[error(transparent)]
+    Linalg(#[from] LinalgError),
+    #[error("R is not symmetric positive definite")]
+    RNotPositiveDefinite,
+    #[error("the doubling step {iteration} met a singular I + G H")]
+    Singular { iteration: usize },
+    #[error("the doubling iteration did not converge in {iterations} steps (last relative change {last_change:e}): (A, B) not stabilisable or (Q, A) not detectable on the unit circle")]
+    NoConvergence { iterations: usize, last_change: f64 },
+    #[error(
+        "the computed solution does not stabilise A − B K (spectral radius {spectral_radius})"
+    )]
+    NotStabilising { spectral_radius: f64 },
+}
+
+/// At most this many doubling steps: each squares the contraction ρ(A − B K), so 60 steps reach
+/// ρ^(2^60) and only a closed loop within ~1e-16 of the unit circle needs more.
+const MAX_STEPS: usize = 60;
+/// The stopping test on the relative change of H (a few ε: the floor of the rounding).
+const STOP_TOL: f64 = 4.0 * f64::EPSILON;
+
+/// Solves the DARE for its stabilising solution. Shapes: A n×n, B n×m, Q n×n, R m×m.
+/// Never panics on bad input; see [`DareError`].
+pub fn solve_dare(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+) -> Result<Dare, DareError> {
+    let n = check_square("A", a)?;
+    let m = b.ncols();
+    check_shape("B", b, (n, m))?;
+    check_shape("Q", q, (n, n))?;
+    check_shape("R", r, (m, m))?;
+    for (what, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
+        check_finite(what, mat)?;
+    }
+    check_symmetric("Q", q)?;
+    check_symmetric("R", r)?;
+    let q = symmetrised(q);
+    let r = symmetrised(r);
+    let llt = r
+        .llt(Side::Lower)
+        .map_err(|_| DareError::RNotPositiveDefinite)?;
+    let g = symmetrised((b * llt.solve(b.transpose())).as_ref());
+
+    let bal = balance_hamiltonian(a, g.as_ref(), q.as_ref())?;
+    let d = &bal.scale;
+    let (mut ak, mut gk, mut hk) = (bal.a, bal.g, bal.q);
+    let eye = Mat::<f64>::identity(n, n);
+    let mut iterations = 0;
+    let mut last_change = f64::INFINITY;
+    while last_change > STOP_TOL {
+        if iterations == MAX_STEPS {
+            return Err(DareError::NoConvergence {
+                iterations,
+                last_change,
+            });
+        }
+        iterations += 1;
+        let w = &eye + &gk * &hk;
+        let lu = w.partial_piv_lu();
+        let wa = lu.solve(&ak);
+        let wg = lu.solve(&gk);
+        if !(all_finite(&wa) && all_finite(&wg)) {
+            return Err(DareError::Singular {
+                iteration: iterations,
+            });
+        }
+        let h_next = symmetrised((&hk + ak.transpose() * &hk * &wa).as_ref());
+        let g_next = symmetrised((&gk + &ak * &wg * ak.transpose()).as_ref());
+        let a_next = &ak * &wa;
+        let hn = h_next.norm_l2();
+        let change = (&h_next - &hk).norm_l2();
+        last_change = if hn > 0.0 { change / hn } else { change };
+        if !last_change.is_finite() {
+            return Err(DareError::NoConvergence {
+                iterations,
+                last_change,
+            });
+        }
+        (ak, gk, hk) = (a_next, g_next, h_next);
+    }
+
+    let x = Mat::from_fn(n, n, |i, j| hk[(i, j)] / (d[i] * d[j]));
+    let btx = b.transpose() * &x;
+    let s = symmetrised((&r + &btx * b).as_ref());
+    let k = s
+        .llt(Side::Lower)
+        .map_err(|_| DareError::RNotPositiveDefinite)?
+        .solve(&btx * a);
+    let closed = a - b * &k;
+    let spectral_radius = balanced_eigenvalues(closed.as_ref())?
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    if spectral_radius.is_nan() || spectral_radius >= 1.0 {
+        return Err(DareError::NotStabilising { spectral_radius });
+    }
+    let residual = relative_residual(a, b, q.as_ref(), x.as_ref(), k.as_ref());
+    Ok(Dare {
+        x,
+        k,
+        residual,
+        spectral_radius,
+        iterations,
+    })
+}
+
+/// Discrete linear-quadratic regulator: [`solve_dare`], named as control engineers say it. The
+/// optimal control of x[k+1] = A x + B u for Σ xᵀ Q x + uᵀ R u is u = −K x.
+pub fn dlqr(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+) -> Result<Dare, DareError> {
+    solve_dare(a, b, q, r)
+}
+
+fn all_finite(m: &Mat<f64>) -> bool {
+    (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)].is_finite()))
+}
+
+fn symmetrised(m: MatRef<'_, f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| 0.5 * (m[(i, j)] + m[(j, i)]))
+}
+
+/// `‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F` (the [`Dare::residual`]).
+fn relative_residual(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    x: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+) -> f64 {
+    let xa = x * a;
+    let res = a.transpose() * &xa - x - a.transpose() * (x * b) * k + q;
+    let num = res.norm_l2();
+    match x.norm_l2() {
+        0.0 => num,
+        xn => num / xn,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reproducible uniform number in [−1, 1) (64-bit LCG, Knuth's MMIX constants).
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*state >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    fn random(rows: usize, cols: usize, state: &mut u64) -> Mat<f64> {
+        Mat::from_fn(rows, cols, |_, _| uniform(state))
+    }
+
+    #[test]
+    fn scalar_closed_form() {
+        // x = a² x − a² b² x² / (r + b² x) + q  ⇔  b² x² + (r − a² r − q b²) x − q r = 0:
+        // x = [−(r − a² r − q b²) + √((r − a² r − q b²)² + 4 b² q r)] / (2 b²).
+        // a = 1.5 (unstable), b = 2, q = 3, r = 0.5: c = 0.5 − 1.125 − 12 = −12.625,
+        // x = (12.625 + √(159.390625 + 24))/8. Tolerance 1e-14 relative: a handful of roundings.
+        let (a, b, q, r) = (1.5, 2.0, 3.0, 0.5);
+        let c: f64 = r - a * a * r - q * b * b;
+        let exact = (-c + (c * c + 4.0 * b * b * q * r).sqrt()) / (2.0 * b * b);
+        let one = |v: f64| Mat::from_fn(1, 1, |_, _| v);
+        let s = solve_dare(
+            one(a).as_ref(),
+            one(b).as_ref(),
+            one(q).as_ref(),
+            one(r).as_ref(),
+        )
+        .unwrap();
+        assert!(
+            (s.x[(0, 0)] - exact).abs() <= 1e-14 * exact,
+            "{}",
+            s.x[(0, 0)]
+        );
+        // K = b x a / (r + b² x), and |a − b K| < 1.
+        let k = b * exact * a / (r + b * b * exact);
+        assert!((s.k[(0, 0)] - k).abs() <= 1e-14 * k.abs());
+        assert!((a - b * k).abs() < 1.0);
+        assert!(s.residual <= 1e-14);
+    }
+
+    #[test]
+    fn random_stabilisable_systems_have_small_residual_and_a_stable_loop() {
+        // Random A scaled to spectral radius about 1.3 (some modes unstable), random B, Q = Cᵀ C
+        // + Cholesky-safe R: generically stabilisable and detectable. Residual within 1e-10
+        // relative (the SDA's attainable accuracy is a few ε κ; these are well conditioned).
+        let mut state = 0x5eed_u64;
+        for (n, m) in [(2, 1), (4, 2), (8, 3), (12, 1), (20, 4)] {
+            let a0 = random(n, n, &mut state);
+            let rho = balanced_eigenvalues(a0.as_ref())
+                .unwrap()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
+            let a = a0 * faer::Scale(1.3 / rho);
+            let b = random(n, m, &mut state);
+            let c = random(n.div_ceil(2), n, &mut state);
+            let q = c.transpose() * &c;
+            let rr = random(m, m, &mut state);
+            let r = &rr * rr.transpose() + Mat::<f64>::identity(m, m);
+            let s = solve_dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+            assert!(s.residual <= 1e-10, "n = {n}: residual {:e}", s.residual);
+            assert!(s.spectral_radius < 1.0);
+            // X symmetric positive semi-definite.
+            let ev = s.x.self_adjoint_eigenvalues(Side::Lower).unwrap();
+            let max = ev.iter().copied().fold(0.0, f64::max);
+            assert!(ev.iter().all(|e| *e >= -1e-10 * max), "n = {n}: {ev:?}");
+        }
+    }
+
+    #[test]
+    fn badly_scaled_states_are_balanced() {
+        // The scalar problem embedded with states scaled by 1e6 and 1e-6 (a diagonal similarity
+        // leaves the closed-form X only rescaled): X = D⁻¹ diag(x₁, x₂) D⁻¹ exactly.
+        let (a, b, q, r) = (1.5, 2.0, 3.0, 0.5);
+        let c: f64 = r - a * a * r - q * b * b;
+        let exact = (-c + (c * c + 4.0 * b * b * q * r).sqrt()) / (2.0 * b * b);
+        let dd = [1e6, 1e-6];
+        let am = Mat::from_fn(2, 2, |i, j| if i == j { a } else { 0.0 });
+        let bm = Mat::from_fn(2, 2, |i, j| if i == j { b / dd[i] } else { 0.0 });
+        let qm = Mat::from_fn(2, 2, |i, j| if i == j { q * dd[i] * dd[i] } else { 0.0 });
+        let rm = Mat::from_fn(2, 2, |i, j| if i == j { r } else { 0.0 });
+        let s = solve_dare(am.as_ref(), bm.as_ref(), qm.as_ref(), rm.as_ref()).unwrap();
+        for i in 0..2 {
+            let want = exact * dd[i] * dd[i];
+            assert!((s.x[(i, i)] - want).abs() <= 1e-13 * want);
+        }
+    }
+
+    #[test]
+    fn bad_inputs_are_typed_errors() {
+        let one = Mat::from_fn(1, 1, |_, _| 1.0);
+        let neg = Mat::from_fn(1, 1, |_, _| -1.0);
+        assert!(matches!(
+            solve_dare(one.as_ref(), one.as_ref(), one.as_ref(), neg.as_ref()),
+            Err(DareError::RNotPositiveDefinite)
+        ));
+        // An unstable mode the input cannot reach: no stabilising solution.
+        let a = Mat::from_fn(2, 2, |i, j| if i == j { 2.0 } else { 0.0 });
+        let b = Mat::from_fn(2, 1, |i, _| if i == 0 { 1.0 } else { 0.0 });
+        let q = Mat::<f64>::identity(2, 2);
+        assert!(solve_dare(a.as_ref(), b.as_ref(), q.as_ref(), one.as_ref()).is_err());
+        let nan = Mat::from_fn(1, 1, |_, _| f64::NAN);
+        assert!(matches!(
+            solve_dare(nan.as_ref(), one.as_ref(), one.as_ref(), one.as_ref()),
+            Err(DareError::Linalg(_))
+        ));
+    }
+}
