@@ -43,7 +43,10 @@ use super::analysis::{magnitude, peak_in};
 use super::augmented::Augmented;
 use super::lq::lqg_closed;
 use crate::linalg::care::lqr;
+use crate::linalg::dare::{solve_dare, DareError};
+use crate::linalg::expm::try_expm;
 use crate::linalg::CareError;
+use crate::statespace::StateSpace;
 use crate::statespace::StateSpaceError;
 use faer::Mat;
 
@@ -110,6 +113,111 @@ pub fn kalman_filter(design: &Augmented, est: &Estimator) -> Result<Kalman, Care
         p: care.x,
         residual: care.residual,
     })
+}
+
+/// The Kalman filter of the sampled plant part (one-step predictor), for a DSP that samples
+/// `y[k]` and holds `i[k]` over `T`:
+///
+/// ```text
+/// x̂[k+1] = Φ x̂[k] + Γ i[k] + L_d (y[k] − C_p x̂[k])  =  Φ_o x̂[k] + Γ_o [i[k]; y[k]],
+/// (Φ, Γ) = ZOH(A_p, B_i),  Φ_o = Φ − L_d C_p,  Γ_o = [Γ, L_d],
+/// L_d = Φ P C_pᵀ (C_p P C_pᵀ + V_d)⁻¹,   P the dual DARE (Φᵀ, C_pᵀ, W_d, V_d),
+/// W_d = ∫₀ᵀ e^{A_p τ} W e^{A_pᵀ τ} dτ (Van Loan),   V_d = V / T,
+/// ```
+///
+/// with the continuous noise model `(W, V)` of [`filter_problem`] (force noise, recovery current
+/// noise, sensor noise): as `T → 0` it tends to the continuous filter. `Φ_o` is Schur stable by
+/// construction, so on the ZOH-sampled plant the filter error decays whatever the gain (the
+/// separation principle in discrete time).
+#[derive(Clone, Debug)]
+pub struct DiscreteKalman {
+    /// `L_d`, plant states × axes.
+    pub l: Mat<f64>,
+    /// `P`, the predicted error covariance (the DARE solution).
+    pub p: Mat<f64>,
+    /// `Φ_o` (plant states²) and `Γ_o` (plant states × 2 axes), as [`crate::closedloop::sampled_loop::DigitalLaw`] takes them.
+    pub phi_o: Mat<f64>,
+    pub gamma_o: Mat<f64>,
+    /// Relative residual of the DARE.
+    pub residual: f64,
+    /// ρ(Φ_o) < 1.
+    pub spectral_radius: f64,
+}
+
+/// The discrete Kalman filter of [`DiscreteKalman`] on the plant part of `design` held over
+/// `sample_time_s`.
+pub fn discrete_kalman_filter(
+    design: &Augmented,
+    est: &Estimator,
+    sample_time_s: f64,
+) -> Result<DiscreteKalman, LqgError> {
+    let [ap, cp, w, v] = filter_problem(design, est);
+    let np = ap.nrows();
+    let na = design.b_i.ncols();
+    let t = sample_time_s;
+    let d = StateSpace::new(
+        ap.clone(),
+        design.b_i.clone(),
+        cp.clone(),
+        Mat::zeros(cp.nrows(), na),
+        None,
+    )?
+    .c2d_zoh(t)?;
+    let phi = d.a().to_owned();
+    // Van Loan: exp([[−A, W], [0, Aᵀ]] T) = [[·, F₁₂], [0, F₂₂]], W_d = F₂₂ᵀ F₁₂.
+    let m = Mat::from_fn(2 * np, 2 * np, |i, j| match (i < np, j < np) {
+        (true, true) => -ap[(i, j)] * t,
+        (true, false) => w[(i, j - np)] * t,
+        (false, true) => 0.0,
+        (false, false) => ap[(j - np, i - np)] * t,
+    });
+    let e = try_expm(m.as_ref()).map_err(StateSpaceError::from)?;
+    let f12 = e.submatrix(0, np, np, np);
+    let f22 = e.submatrix(np, np, np, np);
+    let wd = f22.transpose() * f12;
+    let wd = Mat::from_fn(np, np, |i, j| 0.5 * (wd[(i, j)] + wd[(j, i)]));
+    let vd = Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[(i, j)] / t);
+    let dare = solve_dare(phi.transpose(), cp.transpose(), wd.as_ref(), vd.as_ref())?;
+    let l = dare.k.transpose().to_owned();
+    let (phi_o, gamma_o) = predictor_observer(&ap, &design.b_i, &cp, &l, t)?;
+    Ok(DiscreteKalman {
+        l,
+        p: dare.x,
+        phi_o,
+        gamma_o,
+        residual: dare.residual,
+        spectral_radius: dare.spectral_radius,
+    })
+}
+
+/// `(Φ_o, Γ_o) = (Φ − L_d C_p, [Γ, L_d])` with `(Φ, Γ) = ZOH(A_p, B_i)` over `t`: the predictor
+/// of [`DiscreteKalman`] for the gain `l_d`, as the DSP steps it.
+pub fn predictor_observer(
+    a_p: &Mat<f64>,
+    b_i: &Mat<f64>,
+    c_p: &Mat<f64>,
+    l_d: &Mat<f64>,
+    t: f64,
+) -> Result<(Mat<f64>, Mat<f64>), StateSpaceError> {
+    let (np, na) = (a_p.nrows(), b_i.ncols());
+    let d = StateSpace::new(
+        a_p.clone(),
+        b_i.clone(),
+        c_p.clone(),
+        Mat::zeros(c_p.nrows(), na),
+        None,
+    )?
+    .c2d_zoh(t)?;
+    let phi_o = d.a() - l_d * c_p;
+    let gamma = d.b();
+    let gamma_o = Mat::from_fn(np, 2 * na, |i, j| {
+        if j < na {
+            gamma[(i, j)]
+        } else {
+            l_d[(i, j - na)]
+        }
+    });
+    Ok((phi_o, gamma_o))
 }
 
 /// What the targets ask of PID + LQG at each critical speed.
@@ -186,6 +294,8 @@ pub enum LqgError {
     Care(#[from] CareError),
     #[error(transparent)]
     StateSpace(#[from] StateSpaceError),
+    #[error("discrete Kalman filter: {0}")]
+    Dare(#[from] DareError),
 }
 
 /// One recovery current tried.
@@ -231,8 +341,10 @@ pub const STABILITY_MARGIN_PER_S: f64 = 1.0;
 /// 101.7 Hz (currents saturated); with 3 1/s it takes σ_i = 1 A (4.7 1/s), whose run-up passes
 /// all three critical speeds (max 28 µm, 0.86 A). Open: the harsher G 6.3 run-up of
 /// `tests/suite/sim.rs` (ignored) diverges with PID + LQG for σ_i = 1 A, and also with 5 1/s
-/// (σ_i ≤ 0.316 A); it passed with the plain filter (σ_i = 0). A discrete-time filter designed
-/// on the sampled plant is the likely cure.
+/// (σ_i ≤ 0.316 A); it passed with the plain filter (σ_i = 0). With the discrete-time filter
+/// ([`discrete_kalman_filter`], now the DSP's) the sampled loop is stable (ρ < 1) for every σ_i
+/// from 0 to 1e5 A, but from σ_i = 3.16 A on it decays slower than this margin (10 A: 1.4 1/s at
+/// 328 Hz; σ_i → ∞: 1.3 1/s), so the search still takes σ_i = 1 A (tests/suite/lqg.rs).
 pub const SAMPLED_STABILITY_MARGIN_PER_S: f64 = 3.0;
 
 impl LoopCheck {

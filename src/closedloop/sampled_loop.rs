@@ -13,7 +13,7 @@
 //! e[k]     = −(y[k] + K_c x_c[k] + K_p x̂[k])   (x̂ = x_p for LQ, the filter state for LQG)
 //! i[k]     = C_c x_c[k] + D_c e[k]
 //! x_c[k+1] = Φ_c x_c + Γ_c e[k]                 (filter + law, ZOH or Tustin of A_c, B_c, C_c)
-//! x̂[k+1]   = Φ_o x̂ + Γ_o [i[k]; y[k]]           (LQG: ZOH of (A_p − L C_p, [B_i, L]))
+//! x̂[k+1]   = Φ_o x̂ + Γ_o [i[k]; y[k]]           (LQG: the filter's (Φ_o, Γ_o))
 //! ```
 //!
 //! the state is `z = (x_s, x_c, x̂)` and `z[k+1] = M z[k]` ([`transition`]).

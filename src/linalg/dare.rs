@@ -278,8 +278,8 @@ mod tests {
         let qm = Mat::from_fn(2, 2, |i, j| if i == j { q * dd[i] * dd[i] } else { 0.0 });
         let rm = Mat::from_fn(2, 2, |i, j| if i == j { r } else { 0.0 });
         let s = solve_dare(am.as_ref(), bm.as_ref(), qm.as_ref(), rm.as_ref()).unwrap();
-        for i in 0..2 {
-            let want = exact * dd[i] * dd[i];
+        for (i, di) in dd.iter().enumerate() {
+            let want = exact * di * di;
             assert!((s.x[(i, i)] - want).abs() <= 1e-13 * want);
         }
     }

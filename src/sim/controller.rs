@@ -8,8 +8,9 @@
 //! x̂[k+1]    = Φ_o(Ω[k]) x̂[k] + Γ_o(Ω[k]) [i[k]; y[k]]           (Kalman filter, LQG only)
 //! ```
 //!
-//! with `(Φ_c, Γ_c) = ZOH(A_c, B_c)` and `(Φ_o, Γ_o) = ZOH(A_p − L C_p, [B_i, L])` at each grid
-//! speed. With LQ (state feedback) `x̂` is the plant state itself (measured, the paper's ideal
+//! with `(Φ_c, Γ_c) = ZOH(A_c, B_c)` and `(Φ_o, Γ_o) = (Φ − L_d C_p, [Γ, L_d])`, `(Φ, Γ) =
+//! ZOH(A_p, B_i)`, at each grid speed: the one-step predictor Kalman filter designed on the
+//! sampled plant part ([`crate::closedloop::lqg::DiscreteKalman`], gain `L_d` from the DARE). With LQ (state feedback) `x̂` is the plant state itself (measured, the paper's ideal
 //! LQ). The gain tables are interpolated linearly in the measured speed between grid points and
 //! held constant outside the grid, as a DSP holds a gain table. The same matrices are what
 //! [`crate::export`] writes out. `step` does not allocate.
@@ -17,7 +18,7 @@
 use super::chain::SignalChain;
 use super::design::ControlDesign;
 use super::SimError;
-use crate::closedloop::sampled_loop::observer_zoh;
+use crate::closedloop::lqg::predictor_observer;
 use crate::statespace::StateSpace;
 use faer::MatRef;
 use serde::Serialize;
@@ -142,11 +143,18 @@ impl DigitalController {
         if kind == ControllerKind::Pid {
             return Ok(out);
         }
+        let designed = design.sampled_loop.sample_time_s;
+        if kind == ControllerKind::Lqg && (designed - t).abs() > 1e-12 * t {
+            return Err(SimError::Invalid(format!(
+                "the Kalman filter was designed for a {} Hz sample rate, the chain samples at {fs} Hz",
+                1.0 / designed
+            )));
+        }
         for p in &design.schedule {
             out.speeds_hz.push(p.speed_hz);
             out.k.push(flat(p.k.as_ref()));
             if kind == ControllerKind::Lqg {
-                let (phi_o, gamma_o) = observer_zoh(&p.a_p, &p.b_i, &p.c_p, &p.l, t)?;
+                let (phi_o, gamma_o) = predictor_observer(&p.a_p, &p.b_i, &p.c_p, &p.l, t)?;
                 out.phi_o.push(flat(phi_o.as_ref()));
                 out.gamma_o.push(flat(gamma_o.as_ref()));
             }

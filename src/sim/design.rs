@@ -18,7 +18,7 @@
 //! by ZOH). There is no other filter: the matrices here are the design's.
 
 use super::chain::SignalChain;
-use crate::closedloop::lqg::{kalman_filter, plant_part, RecoveryChoice};
+use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, RecoveryChoice};
 use crate::closedloop::{Axis, DesignError, Designer, SampledLoop};
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::Erom;
@@ -38,7 +38,8 @@ pub struct ScheduledPoint {
     pub b_i: Mat<f64>,
     /// Plant rows of the axis sensors.
     pub c_p: Mat<f64>,
-    /// Kalman gain.
+    /// Kalman gain of the sampled plant part (one-step predictor `L_d`,
+    /// [`crate::closedloop::lqg::DiscreteKalman`]) at the chain's sample time.
     pub l: Mat<f64>,
 }
 
@@ -133,7 +134,7 @@ impl ControlDesign {
         for &s in &grid_hz {
             let aug = designer.dsp_augmented(s)?;
             let k = designer.dsp_gain(&aug, weight)?;
-            let l = kalman_filter(&aug, &est)?.l;
+            let l = discrete_kalman_filter(&aug, &est, sampled_loop.sample_time_s)?.l;
             let (a_p, c_p, _) = plant_part(&aug);
             schedule.push(ScheduledPoint {
                 speed_hz: s,

@@ -303,13 +303,34 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
         r.estimator.recovery_current_a, check.speeds_hz
     );
     assert!(rho.iter().all(|p| *p <= bound), "{rho:?}");
+    for c in &r.search {
+        eprintln!(
+            "σ_i = {:e} A: smallest cut {:.2} dB, rigid {:.2} dB, ρ {:?}",
+            c.recovery_current_a,
+            c.worst_reduction_db,
+            c.worst_rigid_band_change_db,
+            c.loop_check.spectral_radius
+        );
+    }
+    // The discrete-time filter (DARE on the sampled plant part) keeps the sampled loop stable
+    // (ρ < 1) at rest and at every critical speed for every recovery current tried; with the
+    // ZOH of the continuous filter σ_i = 10 A gave ρ > 1. σ_i = 10 A (the continuous design's
+    // choice) still decays slower than the margin: ρ up to 0.99986 (1.4 1/s) at 328 Hz.
+    for c in &r.search {
+        let p = c.loop_check.spectral_radius.as_ref().unwrap();
+        assert!(
+            p.iter().all(|x| *x < 1.0),
+            "σ_i = {}: {p:?}",
+            c.recovery_current_a
+        );
+    }
     let continuous = r
         .search
         .iter()
         .find(|c| c.recovery_current_a == 10.0)
         .unwrap();
     let rho10 = continuous.loop_check.spectral_radius.clone().unwrap();
-    assert!(rho10.iter().all(|p| *p > 1.0), "{rho10:?}");
+    assert!(rho10.iter().any(|p| *p > bound), "{rho10:?}");
     assert_ne!(r.estimator.recovery_current_a, 10.0);
     for f in &r.figures {
         eprintln!("{f:?}");
@@ -330,8 +351,17 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
         ambrotor::closedloop::Designer::new(&spec, &erom, &spec.controller.design).unwrap();
     for p in &d.schedule {
         let aug = designer.dsp_augmented(p.speed_hz).unwrap();
-        let l = kalman_filter(&aug, &r.estimator).unwrap().l;
-        assert_eq!(norm(&(&l - &p.l)), 0.0, "{} Hz", p.speed_hz);
+        // The simulation's filter is the DARE's: the same gain, and the DARE solved (residual
+        // within 1e-10 relative, the solver's tested accuracy) with a Schur-stable predictor.
+        let kal = ambrotor::closedloop::lqg::discrete_kalman_filter(&aug, &r.estimator, t).unwrap();
+        assert_eq!(norm(&(&kal.l - &p.l)), 0.0, "{} Hz", p.speed_hz);
+        assert!(
+            kal.residual <= 1e-10,
+            "{} Hz: {:e}",
+            p.speed_hz,
+            kal.residual
+        );
+        assert!(kal.spectral_radius < 1.0, "{} Hz", p.speed_hz);
         let k = designer.dsp_gain(&aug, d.lq_weight).unwrap();
         assert_eq!(norm(&(&k - &p.k)), 0.0, "{} Hz", p.speed_hz);
     }
@@ -346,16 +376,15 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
         rho[0]
     );
     assert!(radii.iter().all(|p| *p < 1.0), "{radii:?}");
-    // The exported controller is the simulation's: its observer tables are the ZOH of the
-    // design's filter at every grid speed (to 1e-14 of the largest entry: serde_json's default
+    // The exported controller is the simulation's: its observer tables are the predictor
+    // Φ − L_d C_p of the discrete filter at every grid speed (to 1e-14 of the largest entry: serde_json's default
     // parser is not correctly rounded, an ulp or so).
     let json: serde_json::Value =
         serde_json::from_str(&ambrotor::export::to_json(&ctrl).unwrap()).unwrap();
     let phi_o = json["phi_o"].as_array().unwrap();
     for (j, p) in d.schedule.iter().enumerate() {
         let (phi, _) =
-            ambrotor::closedloop::sampled_loop::observer_zoh(&p.a_p, &p.b_i, &p.c_p, &p.l, t)
-                .unwrap();
+            ambrotor::closedloop::lqg::predictor_observer(&p.a_p, &p.b_i, &p.c_p, &p.l, t).unwrap();
         let row = phi_o[j].as_array().unwrap();
         let n = phi.nrows();
         let scale = (0..n * n)

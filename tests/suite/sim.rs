@@ -377,6 +377,12 @@ fn example_runup_passes_every_critical_speed_with_lqg() {
     let mut ctrl = sim.controller(ControllerKind::Lqg).expect("controller");
     let r = sim.run(&mut ctrl, &opt, |_, _| {}).expect("run");
     let s = sim.summary(ControllerKind::Lqg, &opt, &r);
+    eprintln!(
+        "σ_i = {} A, diverged at {:?} s, passed {:?} Hz",
+        sim.design.recovery.estimator.recovery_current_a,
+        r.diverged_at_s,
+        s.passed_critical_speeds_hz
+    );
     assert!(r.diverged_at_s.is_none());
     assert!(!s.touchdown, "{:?}", s.touchdowns);
     assert!(!s.current_saturated);

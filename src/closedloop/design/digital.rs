@@ -6,18 +6,17 @@
 //! eq. 27, or the law of `[controller] kind`): the amplifier, the sensor, the delay and the hold
 //! are the hardware around it and belong to the sampled plant
 //! ([`crate::closedloop::sampled_loop`]). Its LQ gain is designed on that model
-//! ([`Designer::dsp_augmented`]: the DSP's own states and the plant's), its Kalman filter is the
-//! design's ([`crate::closedloop::lqg::kalman_filter`] with the chosen noise model: the plant
-//! part, identical in every model), and the law is discretised by the chain's rule
+//! ([`Designer::dsp_augmented`]: the DSP's own states and the plant's), its Kalman filter is
+//! designed in discrete time on the ZOH-sampled plant part with the chosen noise model
+//! ([`crate::closedloop::lqg::discrete_kalman_filter`], one-step predictor: stable by
+//! construction), and the law is discretised by the chain's rule
 //! (`discretisation`, Tustin by default; the simulation's controller uses ZOH and says so).
 //! With an ideal chain this model is the design's augmented system itself.
 
 use super::{DesignError, Designer};
 use crate::closedloop::augmented::{Augmented, AxisPath};
-use crate::closedloop::lqg::{kalman_filter, plant_part, Estimator};
-use crate::closedloop::sampled_loop::{
-    observer_zoh, spectral_radius, transition, DigitalLaw, SampledPlant,
-};
+use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, Estimator};
+use crate::closedloop::sampled_loop::{spectral_radius, transition, DigitalLaw, SampledPlant};
 use crate::control::{common_sampling, discrete_controller, sampled_plant};
 use crate::input::{Discretisation, SignalChain};
 use crate::plant::{rotor_plant, PlantKind};
@@ -155,9 +154,8 @@ impl Designer<'_> {
         let law = self.dsp_law(aug)?;
         let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
         let d = discrete_controller(&block, t, lp.rule)?;
-        let l = kalman_filter(aug, est)?.l;
-        let (a_p, c_p, _) = plant_part(aug);
-        let observer = observer_zoh(&a_p, &aug.b_i, &c_p, &l, t)?;
+        let kal = discrete_kalman_filter(aug, est, t)?;
+        let observer = (kal.phi_o, kal.gamma_o);
         let m = transition(
             &case.plant,
             &DigitalLaw {

@@ -21,6 +21,7 @@ impl From<LqgError> for DesignError {
         match e {
             LqgError::Care(c) => DesignError::Care(c),
             LqgError::StateSpace(s) => DesignError::StateSpace(s),
+            e @ LqgError::Dare(_) => DesignError::Invalid(e.to_string()),
         }
     }
 }
