@@ -78,16 +78,7 @@ pub fn solve_care(
     q: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
 ) -> Result<Care, CareError> {
-    let n = check_square("A", a)?;
-    let m = b.ncols();
-    check_shape("B", b, (n, m))?;
-    check_shape("Q", q, (n, n))?;
-    check_shape("R", r, (m, m))?;
-    for (what, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
-        check_finite(what, mat)?;
-    }
-    check_symmetric("Q", q)?;
-    check_symmetric("R", r)?;
+    let (n, m) = check_riccati_inputs(a, b, q, r)?;
     let q = symmetrised(q);
 
     // 1. Input scaling and G = B R⁻¹ Bᵀ.
@@ -147,6 +138,27 @@ pub fn solve_care(
     })
 }
 
+/// The shapes (A n×n, B n×m, Q n×n, R m×m), finiteness and symmetry of Q and R that a Riccati
+/// equation needs; returns (n, m).
+pub(crate) fn check_riccati_inputs(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+) -> Result<(usize, usize), LinalgError> {
+    let n = check_square("A", a)?;
+    let m = b.ncols();
+    check_shape("B", b, (n, m))?;
+    check_shape("Q", q, (n, n))?;
+    check_shape("R", r, (m, m))?;
+    for (what, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
+        check_finite(what, mat)?;
+    }
+    check_symmetric("Q", q)?;
+    check_symmetric("R", r)?;
+    Ok((n, m))
+}
+
 /// Linear-quadratic regulator: the same as [`solve_care`], named as control engineers say it.
 /// The optimal control of ẋ = A x + B u for ∫ xᵀ Q x + uᵀ R u dt is u = −K x.
 pub fn lqr(
@@ -163,7 +175,8 @@ fn pow2(x: f64) -> f64 {
     2f64.powi(x.log2().round() as i32)
 }
 
-fn symmetrised(m: MatRef<'_, f64>) -> Mat<f64> {
+/// (M + Mᵀ)/2.
+pub(crate) fn symmetrised(m: MatRef<'_, f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| 0.5 * (m[(i, j)] + m[(j, i)]))
 }
 

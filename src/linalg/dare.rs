@@ -27,7 +27,8 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 
 use super::balance::{balance_hamiltonian, balanced_eigenvalues};
-use super::error::{check_finite, check_shape, check_square, check_symmetric, LinalgError};
+use super::care::{check_riccati_inputs, symmetrised};
+use super::error::LinalgError;
 
 /// Stabilising solution of the DARE and the matching state-feedback gain.
 #[derive(Debug, Clone)]
@@ -75,16 +76,7 @@ pub fn solve_dare(
     q: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
 ) -> Result<Dare, DareError> {
-    let n = check_square("A", a)?;
-    let m = b.ncols();
-    check_shape("B", b, (n, m))?;
-    check_shape("Q", q, (n, n))?;
-    check_shape("R", r, (m, m))?;
-    for (what, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
-        check_finite(what, mat)?;
-    }
-    check_symmetric("Q", q)?;
-    check_symmetric("R", r)?;
+    let (n, _) = check_riccati_inputs(a, b, q, r)?;
     let q = symmetrised(q);
     let r = symmetrised(r);
     let llt = r
@@ -155,23 +147,8 @@ pub fn solve_dare(
     })
 }
 
-/// Discrete linear-quadratic regulator: [`solve_dare`], named as control engineers say it. The
-/// optimal control of x[k+1] = A x + B u for Σ xᵀ Q x + uᵀ R u is u = −K x.
-pub fn dlqr(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-) -> Result<Dare, DareError> {
-    solve_dare(a, b, q, r)
-}
-
 fn all_finite(m: &Mat<f64>) -> bool {
     (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)].is_finite()))
-}
-
-fn symmetrised(m: MatRef<'_, f64>) -> Mat<f64> {
-    Mat::from_fn(m.nrows(), m.ncols(), |i, j| 0.5 * (m[(i, j)] + m[(j, i)]))
 }
 
 /// `‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F` (the [`Dare::residual`]).
