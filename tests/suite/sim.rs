@@ -371,6 +371,9 @@ fn example_runup_passes_every_critical_speed_with_lqg() {
     // is stable: its currents reach 2.4 × the bias current (one coil off, the negative
     // stiffness of the force law up to 5.8 × its linear value); with the linear force law the
     // same run passes (measured: max 1.95 A). Reported by `ambrotor simulate`, not asserted.
+    // With the discrete-time Kalman filter (DARE on the sampled plant) and σ_i = 1 A (the
+    // search's choice under the 3 1/s sampled margin) this run still diverges, at 6.34 s;
+    // with the margin lowered to 1 1/s the search takes σ_i = 10 A and it diverges at 2.74 s.
     let (_, _, sim) = seed();
     let mut sim = sim.clone();
     let opt = sim.options(Scenario::Runup);
