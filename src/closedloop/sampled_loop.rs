@@ -13,13 +13,13 @@
 //! e[k]     = −(y[k] + K_c x_c[k] + K_p x̂[k])   (x̂ = x_p for LQ, the filter state for LQG)
 //! i[k]     = C_c x_c[k] + D_c e[k]
 //! x_c[k+1] = Φ_c x_c + Γ_c e[k]                 (filter + law, ZOH or Tustin of A_c, B_c, C_c)
-//! x̂[k+1]   = Φ_o x̂ + Γ_o [i[k]; y[k]]           (LQG: the filter's (Φ_o, Γ_o))
+//! x̂[k+1]   = Φ_o x̂ + Γ_o [i[k]; y[k]]           (LQG: the discrete filter's predictor,
+//!                                              `closedloop::lqg::predictor_observer`)
 //! ```
 //!
 //! the state is `z = (x_s, x_c, x̂)` and `z[k+1] = M z[k]` ([`transition`]).
 
 use crate::linalg::balance::balanced_eigenvalues;
-use crate::statespace::{StateSpace, StateSpaceError};
 use faer::Mat;
 
 /// The continuous part sampled: `x_s[k+1] = Φ x_s[k] + Γ i[k]`, `y[k] = C x_s[k]`;
@@ -43,28 +43,6 @@ pub struct DigitalLaw {
     pub k: Option<Mat<f64>>,
     /// `(Φ_o, Γ_o)` of the Kalman filter (LQG); None with `k`: LQ on the measured plant state.
     pub observer: Option<(Mat<f64>, Mat<f64>)>,
-}
-
-/// `(Φ_o, Γ_o)`: the Kalman filter `x̂̇ = (A_p − L C_p) x̂ + [B_i, L] [i; y]` held over a sample
-/// `t` (zero-order hold, as the DSP applies it).
-pub fn observer_zoh(
-    a_p: &Mat<f64>,
-    b_i: &Mat<f64>,
-    c_p: &Mat<f64>,
-    l: &Mat<f64>,
-    t: f64,
-) -> Result<(Mat<f64>, Mat<f64>), StateSpaceError> {
-    let (np, na) = (a_p.nrows(), b_i.ncols());
-    let a = a_p - l * c_p;
-    let b = Mat::from_fn(np, 2 * na, |i, j| {
-        if j < na {
-            b_i[(i, j)]
-        } else {
-            l[(i, j - na)]
-        }
-    });
-    let d = StateSpace::new(a, b, Mat::zeros(1, np), Mat::zeros(1, 2 * na), None)?.c2d_zoh(t)?;
-    Ok((d.a().to_owned(), d.b().to_owned()))
 }
 
 /// The one-sample transition matrix `M` of the module doc; states `(x_s, x_c, x̂)`.
