@@ -3,6 +3,7 @@
 //! inertia is the dense eigenvalue count of `Q(ω)` and the number of the rotor's roots below `ω`.
 
 use crate::common::*;
+use crate::modal_roots::{bearing_pair, DISK, TIMOSHENKO};
 use ambrotor::fe::{DynamicStiffness, FeModel};
 use ambrotor::linalg::herm_band::{HermBand, HermLdlt};
 use ambrotor::modal::ReducedRotor;
@@ -15,27 +16,8 @@ fn anisotropic() -> FeModel {
         0.6,
         0.05,
         12,
-        "shear = true\nrotary_inertia = true\ngyroscopic = true",
-        r#"
-[[disk]]
-name = "disk"
-z = 0.35
-mass = 12.0
-polar_inertia = 0.12
-diametral_inertia = 0.07
-
-[[bearing]]
-name = "b0"
-z = 0.0
-kxx = 2e7
-kyy = 1.2e7
-
-[[bearing]]
-name = "b1"
-z = 0.6
-kxx = 2e7
-kyy = 1.2e7
-"#,
+        TIMOSHENKO,
+        &format!("{DISK}{}", bearing_pair("kxx = 2e7\nkyy = 1.2e7")),
     ))
 }
 

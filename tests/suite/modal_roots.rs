@@ -7,9 +7,9 @@ use ambrotor::fe::FeModel;
 use ambrotor::modal::{Campbell, ModalError, ModalOptions, PlaneModes, ReducedRotor, Root};
 use std::f64::consts::PI;
 
-const TIMOSHENKO: &str = "shear = true\nrotary_inertia = true\ngyroscopic = true";
+pub(crate) const TIMOSHENKO: &str = "shear = true\nrotary_inertia = true\ngyroscopic = true";
 
-const DISK: &str = r#"
+pub(crate) const DISK: &str = r#"
 [[disk]]
 name = "disk"
 z = 0.35
@@ -30,7 +30,7 @@ fn rotor(bearings: &str) -> FeModel {
     ))
 }
 
-fn bearing_pair(k: &str) -> String {
+pub(crate) fn bearing_pair(k: &str) -> String {
     [0.0, 0.6]
         .iter()
         .enumerate()
