@@ -21,26 +21,37 @@
 //!
 //! *Why it is needed* (measured on `examples/seed_rotor.toml`, `tests/suite/lqg.rs`): with the
 //! physical noise figures alone (σ_f = 1 N, σ_y = 1 µm) the filter poles stay within 4 % of the
-//! plant's lightly damped modes (slowest decay 64 1/s, fastest pole 436-553 Hz): the filter trusts
-//! its model, the disturbance-driven motion stays in `x̃`, and the LQ term fed with `x̂` raises the
-//! rigid-mode band by 12-14 dB and cuts the elastic peaks by only 3.3-30.8 dB. The transmission
-//! zeros of `(A_p, B_i, C_p)` (non-collocated sensors) are all in the left half-plane (damping
-//! ratios 0.004-0.007 at every critical speed), so the recovery is possible: the filter poles
-//! move onto those zeros and to higher frequencies as σ_i grows. The search picks σ_i = 10 A
-//! (fastest filter pole about 3.2 kHz): every elastic peak cut by 11.8-49.3 dB (LQ: 14.8-52.9),
-//! rigid band +2.3, +1.5, −1.0 dB at 130.5, 208.1, 328.3 Hz (peak over the band; pointwise the
-//! LQG response lies at most 4.5 dB above PID's between 10 and 60 Hz, where the plain filter put
-//! it 16 dB above). As σ_i → ∞ the figures tend to the LQ's (measured: within 0.1 dB at
-//! σ_i ≈ 3e4 A), so the full-state LQ, not observability at the sensors, is the limit.
+//! plant's lightly damped modes: the filter trusts its model, the disturbance-driven motion
+//! stays in `x̃`, and the LQ term fed with `x̂` raises the rigid-mode band by 12-14 dB and cuts
+//! the elastic peaks by only 3.5-30 dB. The transmission zeros of `(A_p, B_i, C_p)`
+//! (non-collocated sensors) are all in the left half-plane, so the recovery is possible: as σ_i
+//! grows the filter poles move onto those zeros and to higher frequencies.
+//!
+//! *Degree of stability* (Anderson & Moore, *Optimal Control*, §3.5): those zeros are lightly
+//! damped (ζ 0.004-0.007 at the critical speeds; at 328.6 Hz spin a pair at 48 Hz decays at
+//! 1.34 1/s), and a filter pole that lands on one is a mode of the loop that rings: excited
+//! from the sensor signal it put |S| = 14 at 48 Hz (ISO 14839-3 zone D), and the sampled loop
+//! decayed at 1.4 1/s where PID + LQ decays at 6.45 1/s. So the filter is designed with a
+//! prescribed degree of stability α ([`Estimator::min_decay_per_s`]): the Riccati equation of
+//! `A_p + α I` (continuous) or of `e^{αT} Φ` (discrete, the gain scaled back by `e^{−αT}`),
+//! whose stabilising gain puts every pole of `A_p − L C_p` left of `−α` (inside the circle of
+//! radius `e^{−αT}`). A zero right of `−α` is then approached from its mirror image about
+//! `−α`, not landed on, and the filter mode there is damped at `ζ ≳ α/ω`. How the design picks α
+//! (the largest of a few steps below the lowest rigid mode's `ω` that still meets the targets)
+//! and what it measured: [`crate::closedloop::design`]'s `recovery` stage. On the example at
+//! 10 kHz: with α = 6.45 1/s (PID + LQ's own slowest decay) σ_i = 10 A met the targets on the
+//! sampled loop, but PID + LQG was in zone D at rest (|S| 6.2 at 83 Hz) and a filter mode
+//! crossed 1× at 99 Hz with ζ 0.017 (API 617 AF 22); with α = 220 1/s: zone A, ζ ≥ 0.22.
 //!
 //! *Recovery search* ([`choose_recovery`]): σ_i = 0 (the physical noise model), then
 //! `10^{e/2}` A for `e` in [`RECOVERY_EXPONENTS`], the first that meets the targets at every
 //! critical speed (every elastic peak cut by ≥ the target reduction, the rigid-mode band within
-//! ±[`RIGID_BAND_TOLERANCE_DB`]); the smallest σ_i keeps the filter as slow (as little noise
-//! amplification) as the targets allow.
+//! ±[`RIGID_BAND_TOLERANCE_DB`]) with a loop as built that passes [`LoopCheck`]; the smallest
+//! σ_i keeps the filter as slow (as little noise amplification) as the targets allow.
 
 use super::analysis::{magnitude, peak_in};
 use super::augmented::Augmented;
+pub use super::loop_check::{continuous_check, LoopCheck, DECAY_TOLERANCE};
 use super::lq::lqg_closed;
 use crate::linalg::care::lqr;
 use crate::linalg::dare::{solve_dare, DareError};
@@ -65,6 +76,9 @@ pub struct Estimator {
     pub sensor_noise_m: f64,
     /// σ_i, recovery current noise at each axis current, A (0: plain Kalman filter).
     pub recovery_current_a: f64,
+    /// α, the prescribed degree of stability of the filter, 1/s: every filter pole decays at
+    /// least this fast (0: none; module doc, *Degree of stability*).
+    pub min_decay_per_s: f64,
 }
 
 /// A Kalman filter of the plant part.
@@ -103,10 +117,15 @@ pub fn filter_problem(design: &Augmented, est: &Estimator) -> [Mat<f64>; 4] {
 }
 
 /// The Kalman filter of the plant part of `design` (the augmented system at the speed it is
-/// used at) for the noise model `est`: the dual CARE `(A_pᵀ, C_pᵀ, W, V)`.
+/// used at) for the noise model `est`: the dual CARE `(A_pᵀ + α I, C_pᵀ, W, V)` (α the degree
+/// of stability, module doc).
 pub fn kalman_filter(design: &Augmented, est: &Estimator) -> Result<Kalman, CareError> {
     let [ap, cp, w, v] = filter_problem(design, est);
-    let care = lqr(ap.transpose(), cp.transpose(), w.as_ref(), v.as_ref())?;
+    let alpha = est.min_decay_per_s;
+    let shifted = Mat::from_fn(ap.ncols(), ap.nrows(), |i, j| {
+        ap[(j, i)] + if i == j { alpha } else { 0.0 }
+    });
+    let care = lqr(shifted.as_ref(), cp.transpose(), w.as_ref(), v.as_ref())?;
     // care.k = V⁻¹ C P  →  L = (V⁻¹ C P)ᵀ = P Cᵀ V⁻¹
     Ok(Kalman {
         l: care.k.transpose().to_owned(),
@@ -125,6 +144,9 @@ pub fn kalman_filter(design: &Augmented, est: &Estimator) -> Result<Kalman, Care
 /// W_d = ∫₀ᵀ e^{A_p τ} W e^{A_pᵀ τ} dτ (Van Loan),   V_d = V / T,
 /// ```
 ///
+/// (with a degree of stability α the DARE is that of `e^{αT} Φ` and `L_d` its gain times
+/// `e^{−αT}`, so that `ρ(Φ_o) ≤ e^{−αT}`: module doc),
+///
 /// with the continuous noise model `(W, V)` of [`filter_problem`] (force noise, recovery current
 /// noise, sensor noise): as `T → 0` it tends to the continuous filter. `Φ_o` is Schur stable by
 /// construction, so on the ZOH-sampled plant the filter error decays whatever the gain (the
@@ -133,14 +155,14 @@ pub fn kalman_filter(design: &Augmented, est: &Estimator) -> Result<Kalman, Care
 pub struct DiscreteKalman {
     /// `L_d`, plant states × axes.
     pub l: Mat<f64>,
-    /// `P`, the predicted error covariance (the DARE solution).
+    /// `P`, the predicted error covariance (the DARE solution; of the scaled problem with α).
     pub p: Mat<f64>,
     /// `Φ_o` (plant states²) and `Γ_o` (plant states × 2 axes), as [`crate::closedloop::sampled_loop::DigitalLaw`] takes them.
     pub phi_o: Mat<f64>,
     pub gamma_o: Mat<f64>,
     /// Relative residual of the DARE.
     pub residual: f64,
-    /// ρ(Φ_o) < 1.
+    /// ρ(Φ_o) < e^{−αT}.
     pub spectral_radius: f64,
 }
 
@@ -177,8 +199,11 @@ pub fn discrete_kalman_filter(
     let wd = f22.transpose() * f12;
     let wd = Mat::from_fn(np, np, |i, j| 0.5 * (wd[(i, j)] + wd[(j, i)]));
     let vd = Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[(i, j)] / t);
-    let dare = solve_dare(phi.transpose(), cp.transpose(), wd.as_ref(), vd.as_ref())?;
-    let l = dare.k.transpose().to_owned();
+    // Degree of stability: the DARE of e^{αT} Φ, its gain scaled back by e^{−αT}.
+    let grow = (est.min_decay_per_s * t).exp();
+    let phi_grown = phi.transpose() * grow;
+    let dare = solve_dare(phi_grown.as_ref(), cp.transpose(), wd.as_ref(), vd.as_ref())?;
+    let l = dare.k.transpose() / grow;
     let (phi_o, gamma_o) = predictor_observer(&ap, &design.b_i, &cp, &l, t)?;
     Ok(DiscreteKalman {
         l,
@@ -186,7 +211,7 @@ pub fn discrete_kalman_filter(
         phi_o,
         gamma_o,
         residual: dare.residual,
-        spectral_radius: dare.spectral_radius,
+        spectral_radius: dare.spectral_radius / grow,
     })
 }
 
@@ -302,110 +327,14 @@ pub enum LqgError {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct RecoveryTried {
     pub recovery_current_a: f64,
+    /// The filter's degree of stability α, 1/s.
+    pub min_decay_per_s: f64,
     /// Smallest elastic-peak reduction over the critical speeds, dB.
     pub worst_reduction_db: f64,
     /// Largest |rigid-band change| over the critical speeds, dB.
     pub worst_rigid_band_change_db: f64,
     /// The stability of the loop as built with this filter.
     pub loop_check: LoopCheck,
-}
-
-/// The stability of PID + LQG with one filter, judged on the loop as built at the design speeds:
-/// the sampled-data loop when the controller is digital (spectral radius of the one-sample
-/// transition matrix, [`super::sampled_loop`]), else the continuous loop with the chain's Padé
-/// (largest real part of the closed-loop poles). Stable means `ρ ≤ e^{−σ T}` or `max Re ≤ −σ`
-/// with the margin σ = [`STABILITY_MARGIN_PER_S`] at every speed.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct LoopCheck {
-    /// `"sampled"` or `"continuous"`.
-    pub loop_model: &'static str,
-    pub speeds_hz: Vec<f64>,
-    /// Sampled: ρ at each speed.
-    pub spectral_radius: Option<Vec<f64>>,
-    /// Sampled: the sample time, s.
-    pub sample_time_s: Option<f64>,
-    /// Continuous: the largest real part of the closed-loop poles at each speed, 1/s.
-    pub max_real_per_s: Option<Vec<f64>>,
-    pub stable: bool,
-}
-
-/// The stability margin the recovery search asks of the continuous loop: every pole decays at
-/// least this fast, 1/s (a loop that only just holds is not a design). The example's chosen
-/// filter (σ_i = 10 A) decays at between 1 and 3 1/s in the continuous loop.
-pub const STABILITY_MARGIN_PER_S: f64 = 1.0;
-
-/// The margin asked of the sampled-data loop, 1/s: larger than the continuous one because the
-/// linear check at the design speeds leaves out what a run meets between them (the gain tables
-/// interpolated, the nonlinear force law). Measured on the example at 10 kHz: with 1 1/s the
-/// search took σ_i = 3.16 A (slowest decay 2.0 1/s), whose nonlinear run-up ran away at
-/// 101.7 Hz (currents saturated); with 3 1/s it takes σ_i = 1 A (4.7 1/s), whose run-up passes
-/// all three critical speeds (max 28 µm, 0.86 A). Open: the harsher G 6.3 run-up of
-/// `tests/suite/sim.rs` (ignored) diverges with PID + LQG for σ_i = 1 A, and also with 5 1/s
-/// (σ_i ≤ 0.316 A); it passed with the plain filter (σ_i = 0). With the discrete-time filter
-/// ([`discrete_kalman_filter`], now the DSP's) the sampled loop is stable (ρ < 1) for every σ_i
-/// from 0 to 1e5 A, but from σ_i = 3.16 A on it decays slower than this margin (10 A: 1.4 1/s at
-/// 328 Hz; σ_i → ∞: 1.3 1/s), so the search still takes σ_i = 1 A (tests/suite/lqg.rs).
-pub const SAMPLED_STABILITY_MARGIN_PER_S: f64 = 3.0;
-
-impl LoopCheck {
-    /// The sampled verdict from the spectral radii at `speeds_hz`, sample time `t` (s).
-    pub fn sampled(speeds_hz: Vec<f64>, rho: Vec<f64>, t: f64) -> Self {
-        let bound = (-SAMPLED_STABILITY_MARGIN_PER_S * t).exp();
-        Self {
-            loop_model: "sampled",
-            stable: rho.iter().all(|r| *r <= bound),
-            speeds_hz,
-            spectral_radius: Some(rho),
-            sample_time_s: Some(t),
-            max_real_per_s: None,
-        }
-    }
-
-    /// The continuous verdict from the largest real parts at `speeds_hz`.
-    pub fn continuous(speeds_hz: Vec<f64>, max_real_per_s: Vec<f64>) -> Self {
-        Self {
-            loop_model: "continuous",
-            stable: max_real_per_s.iter().all(|r| *r <= -STABILITY_MARGIN_PER_S),
-            speeds_hz,
-            spectral_radius: None,
-            sample_time_s: None,
-            max_real_per_s: Some(max_real_per_s),
-        }
-    }
-
-    /// The margin the verdict asked for, 1/s.
-    pub fn margin_per_s(&self) -> f64 {
-        if self.spectral_radius.is_some() {
-            SAMPLED_STABILITY_MARGIN_PER_S
-        } else {
-            STABILITY_MARGIN_PER_S
-        }
-    }
-
-    /// The worst value: the largest ρ (sampled) or the largest real part (continuous).
-    pub fn worst(&self) -> f64 {
-        self.spectral_radius
-            .as_ref()
-            .or(self.max_real_per_s.as_ref())
-            .map_or(f64::NAN, |v| {
-                v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-            })
-    }
-}
-
-/// The continuous stability check of [`LoopCheck`] on the cases themselves (each critical
-/// speed's augmented system, its LQ gain, the filter of `est` designed there).
-pub fn continuous_check(cases: &[LqgCase], est: &Estimator) -> Result<LoopCheck, LqgError> {
-    let mut max_re = Vec::with_capacity(cases.len());
-    for c in cases {
-        let kal = kalman_filter(c.augmented, est)?;
-        let cl = lqg_closed(c.augmented, c.augmented, c.k, &kal.l)?;
-        max_re.push(super::analysis::closed_loop_modes(&cl.a().to_owned())?.1);
-    }
-    Ok(LoopCheck::continuous(
-        cases.iter().map(|c| c.speed_hz).collect(),
-        max_re,
-    ))
 }
 
 /// The outcome of the recovery search.
@@ -491,6 +420,7 @@ where
         };
         search.push(RecoveryTried {
             recovery_current_a: si,
+            min_decay_per_s: est.min_decay_per_s,
             worst_reduction_db: red,
             worst_rigid_band_change_db: rigid,
             loop_check: check.clone(),
@@ -514,21 +444,22 @@ where
         let stability = if loop_check.stable {
             if rejected > 0 {
                 format!(
-                    "; {rejected} of {} filters tried rejected: their {} loop is unstable or decays slower than {} 1/s",
+                    "; {rejected} of {} filters tried rejected: their {} loop is unstable or decays slower than {:.3} 1/s (PID + LQ's less {:.0} %)",
                     search.len(),
                     loop_check.loop_model,
-                    loop_check.margin_per_s()
+                    loop_check.required_decay_per_s,
+                    100.0 * DECAY_TOLERANCE
                 )
             } else {
                 String::new()
             }
         } else {
             format!(
-                "; no filter tried gives a stable {} loop with the margin ({} 1/s): worst {} {:.6}",
+                "; no filter tried gives a {} loop that decays at {:.3} 1/s (PID + LQ's less {:.0} %): the closest decays at {:.3} 1/s",
                 loop_check.loop_model,
-                loop_check.margin_per_s(),
-                if loop_check.spectral_radius.is_some() { "spectral radius" } else { "real part (1/s)" },
-                loop_check.worst()
+                loop_check.required_decay_per_s,
+                100.0 * DECAY_TOLERANCE,
+                loop_check.worst_decay_per_s()
             )
         };
         format!(

@@ -7,6 +7,7 @@ mod augmented;
 mod design;
 pub mod equivalent;
 pub mod gravity;
+pub mod loop_check;
 mod lq;
 pub mod lqg;
 pub mod radial;

@@ -79,6 +79,7 @@ pub(crate) struct RawDesign {
     pub response_speeds_hz: Option<S<Vec<S<f64>>>>,
     pub kalman_force_noise: Option<S<f64>>,
     pub kalman_sensor_noise: Option<S<f64>>,
+    pub kalman_min_decay: Option<S<f64>>,
     pub rigid_band: Option<S<Vec<S<f64>>>>,
 }
 

@@ -323,6 +323,9 @@ pub struct DesignOptions {
     pub kalman_force_noise_n: f64,
     /// Kalman filter sensor noise, m.
     pub kalman_sensor_noise_m: f64,
+    /// The Kalman filter's prescribed degree of stability α, 1/s (None: the slowest decay of
+    /// PID + LQ at rest and at the critical speeds; `closedloop::lqg`).
+    pub kalman_min_decay_per_s: Option<f64>,
     /// Band of the rigid modes, as fractions `[low, high]` of the lowest and highest
     /// closed-loop rigid modes at rest.
     pub rigid_band: [f64; 2],
@@ -345,6 +348,7 @@ impl Default for DesignOptions {
             response_speeds_hz: vec![0.0, 30.0],
             kalman_force_noise_n: 1.0,
             kalman_sensor_noise_m: 1e-6,
+            kalman_min_decay_per_s: None,
             rigid_band: [0.7, 1.3],
             response_grid_hz: [1.0, 1000.0],
             response_points: 2000,

@@ -80,6 +80,7 @@ fn lqg_sensitivity_without_lq_gain_is_the_pid_one() {
         force_noise_n: 1.0,
         sensor_noise_m: 1e-6,
         recovery_current_a: 0.0,
+        min_decay_per_s: 0.0,
     };
     let l = kalman_filter(&aug, &plain).unwrap().l;
     let k = Mat::<f64>::zeros(aug.c.nrows(), aug.n_states());

@@ -103,11 +103,13 @@ fn lqg_meets_the_targets_on_the_example() {
     }
 }
 
-/// Regulator and filter Riccati equations, residuals recomputed here from X and P (not the
-/// solver's own figure): ‖AᵀX + XA − XBR⁻¹BᵀX + Q‖/‖Q‖ < 1e-10 and
-/// ‖A P + P Aᵀ − P Cᵀ V⁻¹ C P + W‖/‖W‖ < 1e-12 (measured 2e-17 and 1e-16: a few ε, after the
-/// solver's Newton refinement; the bound leaves 1e4 for other platforms' rounding), K = R⁻¹BᵀX
-/// and L = P Cᵀ V⁻¹ to 1e-10.
+/// Regulator and filter Riccati equations (the filter's of `A_p + α I`, α its degree of
+/// stability), residuals recomputed here from X and P (not the solver's own figure): ‖AᵀX + XA − XBR⁻¹BᵀX + Q‖/‖Q‖ < 1e-12 and
+/// ‖A P + P Aᵀ − P Cᵀ V⁻¹ C P + W‖/‖W‖ < 1e-10 (measured 2e-17 for the regulator; for the
+/// filter, with its degree of stability α = 220 1/s and σ_i = 10 A, up to 1.8e-12 at rest, against
+/// 1e-16 without α: the shifted equation is solved to ~1e4 ε of ‖W‖ while ‖A P‖ is 0.2 ‖W‖, so
+/// this is the solver's accuracy, not cancellation; the bound leaves 50× for other platforms),
+/// K = R⁻¹BᵀX and L = P Cᵀ V⁻¹ to 1e-10.
 #[test]
 fn riccati_residuals_of_regulator_and_filter() {
     let Example { spec, d, lin, .. } = example();
@@ -126,11 +128,16 @@ fn riccati_residuals_of_regulator_and_filter() {
         let est = d.recovery.estimator;
         let kal = kalman_filter(&aug, &est).unwrap();
         let [ap, cp, w, v] = filter_problem(&aug, &est);
+        // The filter's degree of stability α: the Riccati equation of A_p + α I.
+        let alpha = est.min_decay_per_s;
+        let ap = Mat::from_fn(ap.nrows(), ap.ncols(), |i, j| {
+            ap[(i, j)] + if i == j { alpha } else { 0.0 }
+        });
         let vinv = 1.0 / v[(0, 0)];
         let p = &kal.p;
         let res = &ap * p + p * ap.transpose() - p * cp.transpose() * &cp * p * vinv + &w;
         assert!(
-            norm(&res) / norm(&w) < 1e-12,
+            norm(&res) / norm(&w) < 1e-10,
             "{s} Hz: {}",
             norm(&res) / norm(&w)
         );
@@ -268,23 +275,20 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
 }
 
 /// The example's digital loop as the simulation runs it (10 kHz default, ideal chain, the law
-/// by ZOH): the recovery is judged on that sampled-data loop, so the chosen filter's loop is
-/// stable at rest and at every critical speed with the margin (ρ ≤ e^{−σT}, σ = 3 1/s). The
-/// filter the continuous search picks (σ_i = 10 A) is rejected: its sampled loop has ρ > 1
-/// (1.00026 at rest, as `sim::stability` measured before). The simulation's controller is the
-/// design's (its LQ and Kalman gains at every grid speed are the design's for the chosen noise
-/// model, bit for bit: the same function on the same model); the sampled loop the simulation
-/// checks (`sim::stability`, its own state order) has the design's spectral radius at rest
-/// (1e-9: two assemblies of one matrix) and is stable at every grid speed.
-///
-/// Measured: at 10 kHz no recovery current meets both figures with a stable loop (σ_i = 1 A,
-/// chosen: smallest cut 8.0 dB, rigid band +5.6 dB, ρ ≤ 0.99953; σ_i = 3.16 A: 10.4 dB,
-/// +3.8 dB, ρ ≤ 0.99980, inside the unit circle but not the margin; σ_i = 10 A: 11.9 dB,
-/// +2.3 dB, ρ = 1.0003-1.0030). The search keeps the stable filter closest to the targets and
-/// says they are unmet and why (asserted).
+/// by ZOH): the recovery is judged on that sampled-data loop against the same loop with the
+/// full-state LQ (`closedloop::loop_check`), and with the filter's degree of stability α (the
+/// slowest decay of PID + LQ, 6.45 1/s here) the targets are met there: measured σ_i = 10 A,
+/// smallest cut 11.9 dB, rigid band +2.3 dB, the sampled loop decaying at 6.46 1/s at rest and
+/// at every critical speed (PID + LQ: 6.46-6.55 1/s). Without α the same σ_i decayed at
+/// 1.42 1/s at 328.6 Hz (a filter pole on the plant's 48 Hz transmission zero) and the search
+/// settled for σ_i = 1 A, 8.0 dB and +5.6 dB. The simulation's controller is the design's (its
+/// LQ and Kalman gains at every grid speed are the design's for the chosen noise model, bit for
+/// bit: the same function on the same model); the sampled loop the simulation checks
+/// (`sim::stability`, its own state order) has the design's spectral radius at rest (1e-9: two
+/// assemblies of one matrix) and is stable at every grid speed.
 #[test]
 fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
-    use ambrotor::closedloop::lqg::SAMPLED_STABILITY_MARGIN_PER_S;
+    use ambrotor::closedloop::loop_check::DECAY_TOLERANCE;
     use ambrotor::sim::stability::spectral_radii;
     use ambrotor::sim::{ControllerKind, Simulation};
     let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
@@ -296,56 +300,56 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
     let check = &r.loop_check;
     assert_eq!(check.loop_model, "sampled");
     let t = 1e-4;
-    let bound = (-SAMPLED_STABILITY_MARGIN_PER_S * t).exp();
-    let rho = check.spectral_radius.clone().unwrap();
-    eprintln!(
-        "chosen σ_i = {:e} A, ρ at {:?} Hz: {rho:?}",
-        r.estimator.recovery_current_a, check.speeds_hz
-    );
-    assert!(rho.iter().all(|p| *p <= bound), "{rho:?}");
+    assert_eq!(check.sample_time_s, Some(t));
     for c in &r.search {
         eprintln!(
-            "σ_i = {:e} A: smallest cut {:.2} dB, rigid {:.2} dB, ρ {:?}",
+            "σ_i = {:e} A: smallest cut {:.2} dB, rigid {:.2} dB, decay {:?} (full state {:?})",
             c.recovery_current_a,
             c.worst_reduction_db,
             c.worst_rigid_band_change_db,
-            c.loop_check.spectral_radius
+            c.loop_check.decay_per_s,
+            c.loop_check.full_state_decay_per_s
+        );
+        // Every candidate kept or rejected by its own verdict: stable, and its slowest decay
+        // within the tolerance of the full-state loop's.
+        let lc = &c.loop_check;
+        let full = lc
+            .full_state_decay_per_s
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let worst = lc.decay_per_s.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(
+            lc.stable,
+            worst > 0.0 && worst >= (1.0 - DECAY_TOLERANCE) * full
         );
     }
-    // The discrete-time filter (DARE on the sampled plant part) keeps the sampled loop stable
-    // (ρ < 1) at rest and at every critical speed for every recovery current tried; with the
-    // ZOH of the continuous filter σ_i = 10 A gave ρ > 1. σ_i = 10 A (the continuous design's
-    // choice) still decays slower than the margin: ρ up to 0.99986 (1.4 1/s) at 328 Hz.
-    for c in &r.search {
-        let p = c.loop_check.spectral_radius.as_ref().unwrap();
-        assert!(
-            p.iter().all(|x| *x < 1.0),
-            "σ_i = {}: {p:?}",
-            c.recovery_current_a
-        );
+    // α is the first step of the search, the angular frequency of the lowest closed-loop
+    // rigid mode at rest (the 35 Hz target, met to 1e-6 by the tuning): 2π · 35 = 219.9 1/s.
+    let alpha = r.estimator.min_decay_per_s;
+    assert!(
+        (alpha / (2.0 * PI * 35.0) - 1.0).abs() < 1e-4,
+        "α = {alpha}"
+    );
+    assert!(r.met, "{:?}", r.unmet);
+    assert!(check.stable);
+    // The filter is far faster than the loop's slowest mode (a 1 Hz real pole of the sensor
+    // filter, 6.46-6.55 1/s), so by the separation principle the sampled PID + LQG loop decays
+    // as PID + LQ does (measured: equal to 1e-9 relative; 1e-6 asked: the eigenvalue round-off
+    // of two 60-state transition matrices).
+    for (g, f) in check.decay_per_s.iter().zip(&check.full_state_decay_per_s) {
+        assert!((g / f - 1.0).abs() < 1e-6, "{g} vs {f}");
+        assert!(*f > 6.4 && *f < 6.6, "{f}");
     }
-    let continuous = r
-        .search
-        .iter()
-        .find(|c| c.recovery_current_a == 10.0)
-        .unwrap();
-    let rho10 = continuous.loop_check.spectral_radius.clone().unwrap();
-    assert!(rho10.iter().any(|p| *p > bound), "{rho10:?}");
-    assert_ne!(r.estimator.recovery_current_a, 10.0);
     for f in &r.figures {
         eprintln!("{f:?}");
+        assert!(f.reduction_db.iter().all(|x| *x >= 10.0), "{f:?}");
+        assert!(
+            f.rigid_band_change_db.abs() <= RIGID_BAND_TOLERANCE_DB,
+            "{f:?}"
+        );
     }
-    assert!(!r.met);
-    assert!(
-        r.unmet.as_ref().unwrap().contains("rejected"),
-        "{:?}",
-        r.unmet
-    );
-    // Every candidate kept or rejected by its own verdict.
-    for c in &r.search {
-        let p = c.loop_check.spectral_radius.as_ref().unwrap();
-        assert_eq!(c.loop_check.stable, p.iter().all(|x| *x <= bound));
-    }
+    let rho: Vec<f64> = check.decay_per_s.iter().map(|x| (-x * t).exp()).collect();
     let erom = Erom::identify_checked(&spec, &model).unwrap();
     let designer =
         ambrotor::closedloop::Designer::new(&spec, &erom, &spec.controller.design).unwrap();
@@ -394,5 +398,96 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
             .map(|i| (row[i].as_f64().unwrap() - phi[(i / n, i % n)]).abs())
             .fold(0.0, f64::max);
         assert!(err < 1e-14 * scale, "{j}: {err:e} of {scale:e}");
+    }
+}
+
+/// The filter's prescribed degree of stability α (Anderson & Moore §3.5), continuous and
+/// discrete, on the example at its three critical speeds and at rest, for α = 0, 50 and 220 1/s
+/// and two recovery currents: every pole of `A_p − L C_p` has `Re λ ≤ −α` and every eigenvalue
+/// of the predictor `Φ − L_d C_p` has `|z| ≤ e^{−αT}` (T = 100 µs), to 1e-9 relative (the
+/// eigenvalue round-off of a 16-state matrix is ~1e-12 of its norm; the bound is met with
+/// equality for the poles the Riccati shift leaves on `−α`); with α = 0 both filters are the
+/// plain Kalman filters of the same noise model (identical gains). With α > 0 the largest
+/// pole real part moves left of −α: the bound is active, not slack (asserted for α = 220).
+#[test]
+fn kalman_filter_has_its_degree_of_stability() {
+    use ambrotor::closedloop::lqg::{discrete_kalman_filter, Estimator};
+    let Example { spec, d, lin, .. } = example();
+    let t = 1e-4;
+    for s in [0.0, 131.13, 206.13, 328.65] {
+        let aug = augmented(&spec, &lin, &d, s, None);
+        let (ap, cp, _) = plant_part(&aug);
+        for si in [1.0, 10.0] {
+            let plain = Estimator {
+                force_noise_n: 1.0,
+                sensor_noise_m: 1e-6,
+                recovery_current_a: si,
+                min_decay_per_s: 0.0,
+            };
+            let mut slowest_plain = 0.0;
+            for alpha in [0.0, 50.0, 220.0] {
+                let est = Estimator {
+                    min_decay_per_s: alpha,
+                    ..plain
+                };
+                let kal = kalman_filter(&aug, &est).unwrap();
+                let ev = balanced_eigenvalues((&ap - &kal.l * &cp).as_ref()).unwrap();
+                let max_re = ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+                assert!(
+                    max_re <= -alpha * (1.0 - 1e-9),
+                    "{s} Hz σ_i {si} α {alpha}: max Re {max_re}"
+                );
+                if alpha == 0.0 {
+                    slowest_plain = -max_re;
+                }
+                if alpha == 220.0 {
+                    assert!(slowest_plain < 220.0, "{slowest_plain}");
+                }
+                let dk = discrete_kalman_filter(&aug, &est, t).unwrap();
+                let rho = balanced_eigenvalues(dk.phi_o.as_ref())
+                    .unwrap()
+                    .iter()
+                    .map(|z| z.norm())
+                    .fold(0.0, f64::max);
+                let bound = (-alpha * t).exp();
+                assert!(
+                    rho <= bound * (1.0 + 1e-9),
+                    "{s} Hz σ_i {si} α {alpha}: ρ {rho} > {bound}"
+                );
+                assert!(
+                    (dk.spectral_radius - rho).abs() <= 1e-9,
+                    "{} {rho}",
+                    dk.spectral_radius
+                );
+            }
+        }
+    }
+}
+
+/// What the degree of stability buys on the example (the design over 0-400 Hz): PID + LQG at the
+/// controller input is in ISO 14839-3 zone A on every axis (measured |S| ≤ 1.71; 14.2 and zone D
+/// with the filter poles on the plant's lightly damped transmission zeros, no α), every
+/// closed-loop PID + LQG mode that crosses 1× is damped at ζ ≥ 0.2 (measured ≥ 0.224; 0.017 at
+/// 99 Hz with α = 6.45 1/s, where the nonlinear run-up ran away at 101 Hz), and no API 617
+/// unbalance peak of PID + LQG has an amplification factor ≥ 2.5 (measured ≤ 1.43; 22.4 with
+/// α = 6.45 1/s).
+#[test]
+fn lqg_with_its_degree_of_stability_is_zone_a_and_well_damped() {
+    use ambrotor::standards::Zone;
+    let Example { d, .. } = example();
+    let acc = &d.acceptance;
+    for v in acc.lqg.axes.iter() {
+        let v = v.as_ref().expect("an LQG verdict per axis");
+        assert_eq!(v.stability.zone, Zone::A, "{v:?}");
+        assert!(v.stability.sensitivity_peak < 3.0, "{v:?}");
+    }
+    for c in &acc.closed_loop_critical_speeds[2] {
+        assert!(c.damping_ratio >= 0.2, "{c:?}");
+    }
+    assert!(!acc.api617_lqg.is_empty());
+    for p in &acc.api617_lqg {
+        if let Some(af) = p.check.amplification_factor {
+            assert!(af < 2.5, "{p:?}");
+        }
     }
 }

@@ -372,8 +372,14 @@ fn example_runup_passes_every_critical_speed_with_lqg() {
     // stiffness of the force law up to 5.8 × its linear value); with the linear force law the
     // same run passes (measured: max 1.95 A). Reported by `ambrotor simulate`, not asserted.
     // With the discrete-time Kalman filter (DARE on the sampled plant) and σ_i = 1 A (the
-    // search's choice under the 3 1/s sampled margin) this run still diverges, at 6.34 s;
-    // with the margin lowered to 1 1/s the search takes σ_i = 10 A and it diverges at 2.74 s.
+    // search's choice under the old 3 1/s sampled margin) this run diverged at 6.34 s; with
+    // σ_i = 10 A and no degree of stability at 2.74 s; with α = 6.45 1/s at 2.80 s (101 Hz: a
+    // filter mode crossing 1× at 99 Hz with ζ 0.017). With α = 220 1/s (the design's choice now)
+    // the G 2.5 run-up of `ambrotor simulate` passes 131 and 206 Hz and runs away at 322 Hz:
+    // PID + LQG's currents grow with Ω² to 0.8 A rms at B6 by 320 Hz (twice the bias: one coil
+    // off) while PID + LQ holds the same rotor with 0.1 A. The unbalance sits at the disk
+    // (z = 0.10 m), outside the filter's disturbance model (forces at the AMB stations), which
+    // the recovery does not cover. Open (issue 11 item 5).
     let (_, _, sim) = seed();
     let mut sim = sim.clone();
     let opt = sim.options(Scenario::Runup);

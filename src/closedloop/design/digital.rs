@@ -142,11 +142,11 @@ impl Designer<'_> {
     }
 
     /// The spectral radius of the sampled PID + LQG loop of `case` with the Kalman filter of
-    /// `est`.
+    /// `est`, or (`None`) of PID + LQ on the measured plant state.
     pub fn sampled_radius(
         &self,
         case: &SampledCase,
-        est: &Estimator,
+        est: Option<&Estimator>,
         lp: &SampledLoop,
     ) -> Result<f64, DesignError> {
         let aug = &case.augmented;
@@ -154,8 +154,13 @@ impl Designer<'_> {
         let law = self.dsp_law(aug)?;
         let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
         let d = discrete_controller(&block, t, lp.rule)?;
-        let kal = discrete_kalman_filter(aug, est, t)?;
-        let observer = (kal.phi_o, kal.gamma_o);
+        let observer = match est {
+            Some(est) => {
+                let kal = discrete_kalman_filter(aug, est, t)?;
+                Some((kal.phi_o, kal.gamma_o))
+            }
+            None => None,
+        };
         let m = transition(
             &case.plant,
             &DigitalLaw {
@@ -164,7 +169,7 @@ impl Designer<'_> {
                 c_c: d.c().to_owned(),
                 d_c: d.d().to_owned(),
                 k: Some(case.k.clone()),
-                observer: Some(observer),
+                observer,
             },
         );
         spectral_radius(&m).map_err(DesignError::Invalid)

@@ -2,16 +2,38 @@
 //! (`[controller.design] kalman_force_noise`, `kalman_sensor_noise`) with the loop-transfer
 //! recovery current searched for the LQG targets at the critical speeds
 //! ([`crate::closedloop::lqg::choose_recovery`]; the LQ gain there with the chosen weight),
-//! each candidate judged on the loop as built at rest and at the critical speeds: the
-//! sampled-data loop of the DSP ([`super::digital`]) when the loop is sampled, else the
-//! continuous loop of the design model (the chain's Padé).
+//! each candidate judged on the loop as built at rest and at the critical speeds against the
+//! same loop with the full-state LQ ([`crate::closedloop::loop_check`]): the sampled-data loop
+//! of the DSP ([`super::digital`]) when the loop is sampled, else the continuous loop of the
+//! design model (the chain's Padé).
+//!
+//! The filter's degree of stability α ([`crate::closedloop::lqg`], module doc) is
+//! `[controller.design] kalman_min_decay` (1/s) when given. By default the search tries
+//! `α = ω_r`, `ω_r/3`, `ω_r/10` (ω_r the angular frequency of the lowest closed-loop rigid mode
+//! at rest: a filter whose error settles within a radian of the slowest motion the loop
+//! controls) and last the slowest decay of PID + LQ on the design model, and keeps the first
+//! (largest) α with which some recovery current meets the targets: the larger α, the better
+//! damped the filter's own modes, which sit near the plant's lightly damped transmission zeros
+//! and, crossing 1×, are excited by unbalance. Measured on the example (`tests/suite/lqg.rs`):
+//! α = ω_r = 220 1/s with σ_i = 10 A meets the targets (smallest cut 10.7 dB, rigid band
+//! +0.4 / +1.5 / +0.6 dB); the filter modes that cross 1× have ζ ≥ 0.22 (0.017 with α = 6.45
+//! 1/s), PID + LQG is in ISO 14839-3 zone A on every axis (|S| ≤ 1.71; zone D, 6.2, with
+//! α = 6.45 1/s and 14.2 without α), and the API 617 amplification factors of PID + LQG are
+//! ≤ 1.43 (22.4 with α = 6.45 1/s). With α = 2 ω_r no recovery current meets the targets
+//! (smallest cut 4.7 dB, rigid band +5.1 dB): the recovery near the zeros is lost.
 
 use super::digital::SampledLoop;
 use super::{CriticalSpeeds, DesignError, Designer};
+use crate::closedloop::loop_check::{full_state_decays, slowest};
 use crate::closedloop::lqg::{
     choose_recovery, continuous_check, Estimator, LoopCheck, LqgCase, LqgError, LqgTargets,
     RecoveryChoice, RIGID_BAND_TOLERANCE_DB,
 };
+
+/// The degrees of stability tried for the Kalman filter, as fractions of the angular frequency
+/// of the lowest closed-loop rigid mode at rest, largest first (then the slowest decay of
+/// PID + LQ): module doc.
+pub const DEGREE_OF_STABILITY_STEPS: [f64; 3] = [1.0, 1.0 / 3.0, 0.1];
 
 /// A candidate filter's verdict on the loop as built.
 type Judge<'a> = Box<dyn Fn(&Estimator) -> Result<LoopCheck, DesignError> + 'a>;
@@ -27,12 +49,13 @@ impl From<LqgError> for DesignError {
 }
 
 impl Designer<'_> {
-    /// The physical noise model of the rotor file, no recovery.
+    /// The physical noise model of the rotor file, no recovery, no degree of stability.
     pub fn plain_estimator(&self) -> Estimator {
         Estimator {
             force_noise_n: self.options.kalman_force_noise_n,
             sensor_noise_m: self.options.kalman_sensor_noise_m,
             recovery_current_a: 0.0,
+            min_decay_per_s: 0.0,
         }
     }
 
@@ -67,38 +90,78 @@ impl Designer<'_> {
             peak_band: self.options.peak_band,
             rigid_band_hz,
         };
-        let judged: Vec<f64> = std::iter::once(0.0).chain(crit.speeds_hz.clone()).collect();
+        // Judged at rest and at every critical speed; α from PID + LQ there (module doc).
+        let aug0 = self.augmented(0.0)?;
+        let k0 = self.lq_at(&aug0, weight)?.k;
+        let all: Vec<LqgCase> = std::iter::once(LqgCase {
+            speed_hz: 0.0,
+            augmented: &aug0,
+            k: &k0,
+            modes_hz: &[],
+            pid: &[],
+        })
+        .chain(cases.iter().map(|c| LqgCase { ..*c }))
+        .collect();
+        let alphas: Vec<f64> = match self.options.kalman_min_decay_per_s {
+            Some(a) => vec![a],
+            None => {
+                let floor = slowest(&full_state_decays(&all)?).max(0.0);
+                let lowest_rigid_hz = self.rigid_band(&aug0)?.0.first().copied().unwrap_or(0.0);
+                let w = 2.0 * std::f64::consts::PI * lowest_rigid_hz;
+                DEGREE_OF_STABILITY_STEPS
+                    .iter()
+                    .map(|f| f * w)
+                    .filter(|a| *a > floor)
+                    .chain(std::iter::once(floor))
+                    .collect()
+            }
+        };
+        let judged: Vec<f64> = all.iter().map(|c| c.speed_hz).collect();
         let judge: Judge = match sampled {
             Some(lp) => {
                 let sc = judged
                     .iter()
                     .map(|&s| self.sampled_case(s, weight, lp))
                     .collect::<Result<Vec<_>, _>>()?;
+                let full = sc
+                    .iter()
+                    .map(|c| self.sampled_radius(c, None, lp))
+                    .collect::<Result<Vec<_>, _>>()?;
                 Box::new(move |est: &Estimator| {
                     let rho = sc
                         .iter()
-                        .map(|c| self.sampled_radius(c, est, lp))
+                        .map(|c| self.sampled_radius(c, Some(est), lp))
                         .collect::<Result<Vec<_>, _>>()?;
-                    Ok(LoopCheck::sampled(judged.clone(), rho, lp.sample_time_s))
+                    Ok(LoopCheck::sampled(
+                        judged.clone(),
+                        &rho,
+                        &full,
+                        lp.sample_time_s,
+                    ))
                 })
             }
-            None => {
-                let aug0 = self.augmented(0.0)?;
-                let k0 = self.lq_at(&aug0, weight)?.k;
-                let all: Vec<LqgCase> = std::iter::once(LqgCase {
-                    speed_hz: 0.0,
-                    augmented: &aug0,
-                    k: &k0,
-                    modes_hz: &[],
-                    pid: &[],
-                })
-                .chain(cases.iter().map(|c| LqgCase { ..*c }))
-                .collect();
-                return choose_recovery(&cases, self.plain_estimator(), &targets, &crit.hz, &|e| {
-                    Ok::<_, DesignError>(continuous_check(&all, e)?)
-                });
-            }
+            None => Box::new(|e: &Estimator| Ok(continuous_check(&all, e)?)),
         };
-        choose_recovery(&cases, self.plain_estimator(), &targets, &crit.hz, &*judge)
+        // The largest α that meets the targets (the best damped filter), else the smallest.
+        let mut tried = Vec::new();
+        let mut choice = None;
+        for alpha in alphas {
+            let base = Estimator {
+                min_decay_per_s: alpha,
+                ..self.plain_estimator()
+            };
+            let c = choose_recovery(&cases, base, &targets, &crit.hz, &*judge)?;
+            tried.extend(c.search.iter().cloned());
+            let met = c.met;
+            choice = Some(c);
+            if met {
+                break;
+            }
+        }
+        let mut choice = choice.ok_or_else(|| {
+            DesignError::Invalid("no degree of stability to try for the Kalman filter".into())
+        })?;
+        choice.search = tried;
+        Ok(choice)
     }
 }

@@ -142,6 +142,9 @@ fn design(c: &Checker, d: &crate::input::raw::RawDesign, out: &mut DesignOptions
     if let Some(v) = &d.kalman_sensor_noise {
         out.kalman_sensor_noise_m = c.positive(v, "controller.design.kalman_sensor_noise")?;
     }
+    if let Some(v) = &d.kalman_min_decay {
+        out.kalman_min_decay_per_s = Some(c.non_negative(v, "controller.design.kalman_min_decay")?);
+    }
     if let Some(v) = &d.rigid_band {
         out.rigid_band = pair(c, v, "controller.design.rigid_band")?;
     }
