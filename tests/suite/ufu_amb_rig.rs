@@ -602,3 +602,29 @@ fn ufu_rig_sensitivity_converges_to_ross_full_model() {
     let full = worst_error(&four, &FILE_FULL);
     assert!(full < 6e-3, "4-mode EROM vs full FE: {full:e}");
 }
+
+/// PID + LQG on the UFU rig (its own PI / lead-lag / biquad controllers, PID + LQ on top): with
+/// the filter's degree of stability (`closedloop::lqg`, α = the lowest closed-loop rigid mode's
+/// ω here) the recovery search meets the targets at the three critical speeds: every elastic
+/// peak cut by ≥ 10 dB (measured 12.7-34.4 dB) and the rigid band changed by ≤ 3 dB (measured
+/// +0.4 to +0.8 dB). Without α no recovery current met them (smallest cut −1.1 dB, rigid band
+/// +4.7 dB) and the filter modes crossing 1× near 89-90 Hz had ζ 0.003; now the least damped
+/// PID + LQG crossing has ζ 0.079 (asserted ≥ 0.05).
+#[test]
+fn ufu_rig_lqg_meets_the_targets_with_a_well_damped_filter() {
+    let spec = load(FILE).unwrap();
+    let model = crate::common::model(&spec);
+    let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
+    let d = design(&spec, &model, &speeds).unwrap();
+    assert!(d.recovery.met, "{:?}", d.recovery.unmet);
+    assert!(d.recovery.estimator.min_decay_per_s > 0.0);
+    for f in &d.recovery.figures {
+        assert!(f.reduction_db.iter().all(|r| *r >= 10.0), "{f:?}");
+        assert!(f.rigid_band_change_db.abs() <= 3.0, "{f:?}");
+    }
+    let lqg = &d.acceptance.closed_loop_critical_speeds[2];
+    assert!(!lqg.is_empty());
+    for c in lqg {
+        assert!(c.damping_ratio >= 0.05, "{c:?}");
+    }
+}
