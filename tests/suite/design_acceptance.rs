@@ -88,17 +88,22 @@ fn lqg_sensitivity_without_lq_gain_is_the_pid_one() {
     let ss = sensitivity(&aug.closed(None), &aug.b_u, &aug.c, hz).unwrap();
     let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
     for (axis, pid) in ss.iter().enumerate() {
-        let s = lqg_sensitivity(&aug, &k, &l, axis).unwrap();
-        let lqg: Vec<f64> = s
-            .freqresp(&w)
-            .unwrap()
-            .siso(0, 0)
-            .iter()
-            .map(|v| v.norm())
-            .collect();
+        let lqg = lqg_magnitude(&aug, &k, &l, axis, &w);
         let e = max_rel(&lqg, pid);
         assert!(e < 1e-9, "axis {axis}: {e:e}");
     }
+}
+
+/// `|S_kk|` of `lqg_sensitivity` over `w` (rad/s).
+fn lqg_magnitude(aug: &Augmented, k: &Mat<f64>, l: &Mat<f64>, axis: usize, w: &[f64]) -> Vec<f64> {
+    lqg_sensitivity(aug, k, l, axis)
+        .unwrap()
+        .freqresp(w)
+        .unwrap()
+        .siso(0, 0)
+        .iter()
+        .map(|v| v.norm())
+        .collect()
 }
 
 fn point(speed_hz: f64, modes: &[(f64, f64)]) -> SpeedPoint {
@@ -424,4 +429,62 @@ fn closed_loop_crossings_have_their_whirl() {
         .map(|c| c.whirl)
         .collect();
     assert_eq!(whirl(120.0, 400.0), fe_elastic);
+}
+
+/// PID + LQG as one controller `i = −K(s) y_m` (`Designer::lqg_controller`) in the exact loop
+/// of PID alone's plant and chains: without a chain its sensitivity at the controller input
+/// equals the closed-loop form of `lqg_sensitivity` (the augmented system with the observer,
+/// `S = I + [C 0](sI − A_cl)⁻¹ B_v`), axis by axis, at rest and at 206 Hz spin, to 1e-8 relative
+/// over 1-2000 Hz (two realisations of one transfer function: ~1e-12 measured, the margin
+/// covers the conditioning near the sensitivity peaks).
+#[test]
+fn lqg_controller_loop_equals_the_closed_loop_sensitivity() {
+    use ambrotor::closedloop::analysis::log_grid;
+    use ambrotor::control::LoopTransfer;
+    let spec = seed_with("");
+    let model = FeModel::new(&spec);
+    let erom = Erom::identify_checked(&spec, &model).unwrap();
+    let designer =
+        ambrotor::closedloop::Designer::new(&spec, &erom, &spec.controller.design).unwrap();
+    let est = Estimator {
+        force_noise_n: 1.0,
+        sensor_noise_m: 1e-6,
+        recovery_current_a: 10.0,
+        min_decay_per_s: 220.0,
+    };
+    let weight = 1e-3;
+    let hz = log_grid(1.0, 2000.0, 800);
+    let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
+    let lin = LinearErom::new(&erom);
+    for s in [0.0, 206.0] {
+        let aug = designer.dsp_augmented(s).unwrap();
+        let k = designer.dsp_gain(&aug, weight).unwrap();
+        let l = kalman_filter(&aug, &est).unwrap().l;
+        let plant = rotor_plant(&lin, &spec, 2.0 * PI * s, PlantKind::Amb).unwrap();
+        // Currents in, axis sensors out (the plant has no feed-through).
+        let ax = &designer.axes;
+        let (n, q) = (plant.nstates(), ax.len());
+        let axis_plant = ambrotor::statespace::StateSpace::new(
+            plant.a().to_owned(),
+            Mat::from_fn(n, q, |i, j| plant.b()[(i, ax[j].current_input)]),
+            Mat::from_fn(q, n, |i, j| plant.c()[(ax[i].sensor_output, j)]),
+            Mat::zeros(q, q),
+            None,
+        )
+        .unwrap();
+        let ctrl = designer.lqg_controller(s, weight, &est).unwrap();
+        let chains = vec![ambrotor::input::SignalChain::default(); designer.axes.len()];
+        let lt = LoopTransfer::new(&axis_plant, &ctrl, &chains).unwrap();
+        for axis in 0..designer.axes.len() {
+            let exact: Vec<f64> = lt
+                .axis_sensitivity(axis, &w)
+                .unwrap()
+                .iter()
+                .map(|v| v.norm())
+                .collect();
+            let closed = lqg_magnitude(&aug, &k, &l, axis, &w);
+            let e = max_rel(&exact, &closed);
+            assert!(e < 1e-8, "{s} Hz axis {axis}: {e:e}");
+        }
+    }
 }

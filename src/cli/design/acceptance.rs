@@ -59,16 +59,16 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
         "phase margin [deg]",
         "worst at spin [Hz]",
     ];
+    let how = if a.sampled {
+        "sampled-data loop, exact on the unit circle"
+    } else {
+        "delay exact"
+    };
     let mut t = format!(
-        "\nat the controller input (ISO 14839-3: excitation added to the sensor signal, one axis at a time), worst of rest and the critical speeds\nPID alone, with the signal chain ({}):\n",
-        if a.sampled {
-            "sampled-data loop, exact on the unit circle"
-        } else {
-            "delay exact"
-        }
+        "\nat the controller input (ISO 14839-3: excitation added to the sensor signal, one axis at a time), worst of rest and the critical speeds\nPID alone, with the signal chain ({how}):\n"
     );
     t += &format_table(&head, &verdict_rows(&a.pid));
-    t += "PID + LQG (Kalman filter), signal chain in the model (delay by Padé):\n";
+    t += &format!("PID + LQG (Kalman filter), with the signal chain ({how}):\n");
     t += &format_table(&head, &verdict_rows(&a.lqg));
     let [pid, lq, lqg] = &a.closed_loop_critical_speeds;
     t += &format!(

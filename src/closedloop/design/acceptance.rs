@@ -9,10 +9,13 @@
 //!   [`LoopTransfer`], exact in the delay and in the sampling; `l_k = 1/S_kk − 1`.
 //! - PID + LQG (the vibration controller a DSP can run): `y_m = C X + v` feeds both the axis
 //!   paths (`U = −y_m − K_fh X_fh − K_p x̂`) and the Kalman filter
-//!   (`x̂̇ = A_p x̂ + B_i i + L (y_m − C_p x̂)`, `i = C_i X + D_i U`), so on the closed loop
-//!   `(A_cl, ·)` of `lqg_closed`
-//!   `S(s) = I + [C 0] (sI − A_cl)⁻¹ B_v`, `B_v = [−B_U; L − B_i D_i]`, on the augmented model
-//!   with the chain (delay by Padé, see `radial`).
+//!   (`x̂̇ = A_p x̂ + B_i i + L (y_m − C_p x̂)`, `i = C_i X + D_i U`): the whole of it is one
+//!   controller `i = −K(s) y_m` ([`Designer::lqg_controller`], on the DSP's model: LQ gain and
+//!   filter designed without the chain blocks), closed around the same plant and chains as PID
+//!   alone, so exact in the delay and in the sampling too (a sampled loop discretises `K` by the
+//!   chain's rule). Without a chain it equals
+//!   `S(s) = I + [C 0] (sI − A_cl)⁻¹ B_v`, `B_v = [−B_U; L − B_i D_i]` on the closed loop
+//!   `(A_cl, ·)` of `lqg_closed` ([`lqg_sensitivity`], the cross-check in the tests).
 //!
 //! *API 617 unbalance response* (per controller: PID alone, PID + LQG, and PID + LQ labelled
 //! ideal, on the augmented model with the chain; the LQ gain and the Kalman filter at a speed
@@ -259,17 +262,6 @@ pub fn lqg_sensitivity(
     )?)
 }
 
-/// The loop `l = 1/S − 1` of a SISO sensitivity system at `hz`.
-fn loop_of(s: &StateSpace, hz: &[f64]) -> Result<Vec<c64>, DesignError> {
-    let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
-    let one = c64::new(1.0, 0.0);
-    Ok(s.freqresp(&w)?
-        .siso(0, 0)
-        .into_iter()
-        .map(|v| one / v - one)
-        .collect())
-}
-
 /// Closed-loop critical speeds of one Campbell diagram (module doc).
 pub fn crossings(points: &[SpeedPoint]) -> Vec<ClosedLoopCritical> {
     let mut out: Vec<ClosedLoopCritical> = Vec::new();
@@ -342,7 +334,8 @@ impl Designer<'_> {
         })
     }
 
-    /// The PID verdict of every axis at one speed (exact loop).
+    /// The verdict of every axis at one speed on the exact loop `lt` (PID alone's, or PID +
+    /// LQG's).
     fn pid_verdicts(
         &self,
         lt: &LoopTransfer,
@@ -364,27 +357,19 @@ impl Designer<'_> {
             .collect()
     }
 
-    /// The PID + LQG verdict of every axis on the augmented model `a` at `speed_hz`.
+    /// The PID + LQG verdict of every axis at `speed_hz`: the exact loop (delay, sampling) of
+    /// [`Designer::lqg_controller`] around the plant and chains of PID alone's.
     fn lqg_verdicts(
         &self,
-        a: &Augmented,
         speed_hz: f64,
         weight: f64,
         est: &Estimator,
         hz: &[f64],
     ) -> Result<Vec<Option<AxisVerdict>>, DesignError> {
-        let (k, l) = self.scheduled(a, weight, est)?;
-        (0..self.axes.len())
-            .map(|ax| {
-                let s = lqg_sensitivity(a, &k, &l, ax)?;
-                let st = axis_stability(hz, |f: &[f64]| loop_of(&s, f))?;
-                Ok(st.map(|stability| AxisVerdict {
-                    axis: self.axes[ax].name.clone(),
-                    speed_hz,
-                    stability,
-                }))
-            })
-            .collect()
+        let parts = self.pid_loop_parts(speed_hz)?;
+        let ctrl = self.lqg_controller(speed_hz, weight, est)?;
+        let lt = LoopTransfer::new(&parts.plant, &ctrl, &parts.chains)?;
+        self.pid_verdicts(&lt, speed_hz, hz)
     }
 
     /// The crossings of the three closed-loop Campbell diagrams (PID, PID + LQ, PID + LQG),
@@ -576,11 +561,8 @@ impl Designer<'_> {
         let hz = self.acceptance_grid();
         let na = self.axes.len();
         let (mut pid, mut lqg) = (vec![None; na], vec![None; na]);
-        let aug0 = self.augmented(0.0)?;
-        let cases = std::iter::once((0.0, &aug0))
-            .chain(crit.speeds_hz.iter().copied().zip(&crit.augmented));
         let mut curves = Vec::new();
-        for (s, a) in cases {
+        for s in std::iter::once(0.0).chain(crit.speeds_hz.iter().copied()) {
             let lt = self.pid_loop(s)?;
             if s == 0.0 {
                 let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
@@ -597,10 +579,7 @@ impl Designer<'_> {
             for (b, n) in pid.iter_mut().zip(self.pid_verdicts(&lt, s, &hz)?) {
                 worse(b, n);
             }
-            for (b, n) in lqg
-                .iter_mut()
-                .zip(self.lqg_verdicts(a, s, weight, est, &hz)?)
-            {
+            for (b, n) in lqg.iter_mut().zip(self.lqg_verdicts(s, weight, est, &hz)?) {
                 worse(b, n);
             }
         }

@@ -174,4 +174,64 @@ impl Designer<'_> {
         );
         spectral_radius(&m).map_err(DesignError::Invalid)
     }
+
+    /// PID + LQG as one controller from the measured displacements `y_m` to the currents, in
+    /// [`crate::control::LoopTransfer`]'s form `i = −K(s) y_m` (so that its loop with the plant
+    /// and the chain is exact in the delay and in the sampling, as PID alone's): on the DSP's
+    /// model at `speed_hz` ([`Designer::dsp_augmented`]), its LQ gain for weight `w` and the
+    /// continuous Kalman filter of `est`, states `ξ = (x_c, x̂)`,
+    ///
+    /// ```text
+    /// U  = −y_m − K_c x_c − K_p x̂,    i = C_c x_c + D_c U,
+    /// ẋ_c = A_c x_c + B_c U,          x̂̇ = A_p x̂ + B_i i + L (y_m − C_p x̂),
+    /// K(s): ξ̇ = [A_c − B_c K_c, −B_c K_p; B_i (C_c − D_c K_c), A_p − L C_p − B_i D_c K_p] ξ
+    ///          + [−B_c; L − B_i D_c] y_m,    −i = −[C_c − D_c K_c, −D_c K_p] ξ + D_c y_m.
+    /// ```
+    ///
+    /// A sampled loop discretises it by the chain's rule, like PID alone's law (the DSP itself
+    /// runs the discrete Kalman predictor, [`crate::closedloop::lqg::discrete_kalman_filter`]).
+    pub fn lqg_controller(
+        &self,
+        speed_hz: f64,
+        w: f64,
+        est: &Estimator,
+    ) -> Result<StateSpace, DesignError> {
+        let aug = self.dsp_augmented(speed_hz)?;
+        let k = self.dsp_gain(&aug, w)?;
+        let l = crate::closedloop::lqg::kalman_filter(&aug, est)?.l;
+        let law = self.dsp_law(&aug)?;
+        let (a_p, c_p, _) = plant_part(&aug);
+        let (nc, np) = (law.a_c.nrows(), a_p.nrows());
+        let k_c = k.submatrix(0, 0, k.nrows(), nc).to_owned();
+        let k_p = k.submatrix(0, nc, k.nrows(), np).to_owned();
+        let b_i = &aug.b_i;
+        let c_x = &law.c_c - &law.d_c * &k_c;
+        let blocks = [
+            [&law.a_c - &law.b_c * &k_c, -(&law.b_c * &k_p)],
+            [b_i * &c_x, &a_p - &l * &c_p - b_i * &law.d_c * &k_p],
+        ];
+        let a = Mat::from_fn(nc + np, nc + np, |i, j| {
+            let (r, ii) = if i < nc { (0, i) } else { (1, i - nc) };
+            let (c, jj) = if j < nc { (0, j) } else { (1, j - nc) };
+            blocks[r][c][(ii, jj)]
+        });
+        let b_lower = &l - b_i * &law.d_c;
+        let na = law.d_c.ncols();
+        let b = Mat::from_fn(nc + np, na, |i, j| {
+            if i < nc {
+                -law.b_c[(i, j)]
+            } else {
+                b_lower[(i - nc, j)]
+            }
+        });
+        let c_lower = &law.d_c * &k_p;
+        let c = Mat::from_fn(law.c_c.nrows(), nc + np, |i, j| {
+            if j < nc {
+                -c_x[(i, j)]
+            } else {
+                c_lower[(i, j - nc)]
+            }
+        });
+        Ok(StateSpace::new(a, b, c, law.d_c.clone(), None)?)
+    }
 }
