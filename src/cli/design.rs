@@ -235,10 +235,11 @@ fn lqg_lines(d: &Design) -> String {
             .join(", ")
     );
     t += &format!(
-        "LQG Kalman filter: force noise {} N, sensor noise {:e} m, loop-transfer recovery current {:.3e} A{}\n",
+        "LQG Kalman filter: force noise {} N, sensor noise {:e} m, loop-transfer recovery current {:.3e} A, degree of stability {:.1} 1/s{}\n",
         e.force_noise_n,
         e.sensor_noise_m,
         e.recovery_current_a,
+        e.min_decay_per_s,
         match &r.unmet {
             None => " (LQG targets met at every critical speed)".to_string(),
             Some(why) => format!(" ({why})"),

@@ -145,7 +145,7 @@ impl Designer<'_> {
         // The largest α that meets the targets (the best damped filter), else the smallest.
         let mut tried = Vec::new();
         let mut choice = None;
-        for alpha in alphas {
+        for &alpha in &alphas {
             let base = Estimator {
                 min_decay_per_s: alpha,
                 ..self.plain_estimator()
@@ -162,6 +162,13 @@ impl Designer<'_> {
             DesignError::Invalid("no degree of stability to try for the Kalman filter".into())
         })?;
         choice.search = tried;
+        if let Some(why) = choice.unmet.as_mut() {
+            let list: Vec<String> = alphas.iter().map(|a| format!("{a:.3}")).collect();
+            why.push_str(&format!(
+                "; filter degrees of stability α tried: {} 1/s (the last kept)",
+                list.join(", ")
+            ));
+        }
         Ok(choice)
     }
 }
