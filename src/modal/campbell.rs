@@ -163,7 +163,7 @@ impl Campbell {
     ) -> Result<Self, ModalError> {
         check_speeds(speeds_hz)?;
         faer::set_global_parallelism(faer::Par::Seq);
-        let solved: Vec<SpeedModes> = speeds_hz
+        let mut solved: Vec<SpeedModes> = speeds_hz
             .par_iter()
             .map(|&s| {
                 let r = reduced.solve_without_shapes(2.0 * std::f64::consts::PI * s);
@@ -173,6 +173,9 @@ impl Campbell {
                 r
             })
             .collect::<Result<_, _>>()?;
+        if !reduced.is_isotropic() && speeds_hz[0] == 0.0 {
+            whirl_at_rest(&mut solved);
+        }
         // At a speed inside a bracket: the reduced rotor's mode of that whirl closest by MAC.
         let mut solve = |s_hz: f64, whirl: Whirl, reference: &[c64], _guess_hz: f64| {
             let solved = reduced.solve_without_shapes(2.0 * std::f64::consts::PI * s_hz)?;
@@ -206,6 +209,24 @@ impl Campbell {
             critical_speeds,
             basis_size: reduced.basis_size(),
         })
+    }
+}
+
+/// At rest the modes of an anisotropic rotor are planar (whirl ratio 0 to round-off), neither
+/// forward nor backward: each takes the whirl of the mode it continues into at the next speed
+/// (the highest MAC there), the direction it has as soon as the rotor spins.
+fn whirl_at_rest(solved: &mut [SpeedModes]) {
+    let [rest, next, ..] = solved else {
+        return;
+    };
+    for m in &mut rest.modes {
+        if let Some(n) = next
+            .modes
+            .iter()
+            .max_by(|a, b| mac(&m.coords, &a.coords).total_cmp(&mac(&m.coords, &b.coords)))
+        {
+            m.whirl = n.whirl;
+        }
     }
 }
 

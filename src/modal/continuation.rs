@@ -228,6 +228,12 @@ impl ReducedRotor {
     /// the basis (the coordinates the dense solve gives, for the MAC tracking and the rigid /
     /// whirl classification of [`ReducedRotor::mode`]). None for other rotors, or when the
     /// roots cannot be followed (the caller then solves speed by speed).
+    ///
+    /// *At rest* (a first speed of 0) the modes of an anisotropic rotor are planar: neither
+    /// forward nor backward (whirl ratio 0 to round-off). Each takes the whirl of its own
+    /// continuation at the next speed, the direction it has as soon as the rotor spins, and the
+    /// cut-off is set from those labels (so `count_per_whirl` of each direction, not the lowest
+    /// `2 count_per_whirl` of one).
     pub(crate) fn modes_along(
         &self,
         model: &FeModel,
@@ -242,20 +248,31 @@ impl ReducedRotor {
         let zero = self.zero_tolerance();
         let mut followed: Vec<Followed> = Vec::new();
         let mut cutoff = f64::NAN;
+        // The first speed's roots (seeded for the cut-off, followed from there).
+        let mut first: Option<Vec<Seeded>> = None;
+        // The modes at rest, in the followed order, until the next speed gives their whirl.
+        let mut at_rest: Option<Vec<Mode>> = None;
         let mut out = Vec::with_capacity(speeds_rad_s.len());
         for (k, &speed) in speeds_rad_s.iter().enumerate() {
             refiner.set_speed(speed);
             let Some(p) = refiner.sym.as_ref() else {
                 return Ok(None);
             };
-            let signed = |r: &Seeded| {
-                let w = r.0.eigenvalue.im;
-                if !p.is_both_planes() && r.0.whirl == Some(Whirl::Backward) {
+            let both = p.is_both_planes();
+            let signed = |r: &Root| {
+                let w = r.eigenvalue.im;
+                if !both && r.whirl == Some(Whirl::Backward) {
                     -w
                 } else {
                     w
                 }
             };
+            let to_mode = |r: &Root, x: &[c64]| {
+                let backward = !both && r.whirl == Some(Whirl::Backward);
+                let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
+                self.mode(lam, &self.project(model, x, both), backward, false)
+            };
+            let rest = k == 0 && speed == 0.0 && both && speeds_rad_s.len() > 1;
             if k == 0 {
                 // Enough estimates for `count_per_whirl` of each whirl direction.
                 let mut est: Vec<f64> = self
@@ -272,33 +289,33 @@ impl ReducedRotor {
                 let Some(seeded) = self.seed_modes(model, &refiner, speed, w_max)? else {
                     return Ok(None);
                 };
-                let mut per_whirl: [Vec<f64>; 2] = Default::default();
-                for r in &seeded {
-                    per_whirl[(r.0.whirl == Some(Whirl::Backward)) as usize]
-                        .push(r.0.eigenvalue.im);
-                }
-                cutoff = per_whirl
-                    .iter()
-                    .map(|v| v.get(count_per_whirl.max(1) - 1).copied().unwrap_or(w_max))
-                    .fold(0.0, f64::max)
-                    * (1.0 + 1e-7);
+                cutoff = if rest {
+                    w_max * (1.0 + 1e-7) // set at the next speed, from the whirl labels
+                } else {
+                    whirl_cutoff(
+                        seeded.iter().map(|r| (r.0.whirl, r.0.eigenvalue.im)),
+                        count_per_whirl,
+                        w_max,
+                    )
+                };
+                first = Some(seeded);
             }
             // Follow.
             let mut next: Vec<Followed> = Vec::with_capacity(followed.len() + 2);
-            let mut vectors: Vec<(Root, Vec<c64>)> = Vec::with_capacity(followed.len() + 2);
+            let mut modes: Vec<Mode> = Vec::with_capacity(followed.len() + 2);
             for f in &mut followed {
                 let w0 = f.predict(speed);
                 let Some((r, Some(x))) = refiner.refine_sym(w0, f.x.clone(), 0.25 * w0.abs())
                 else {
                     return Ok(None);
                 };
-                let w = signed(&(r, None));
+                let w = signed(&r);
                 if w * f.w() < 0.0 {
                     return Ok(None);
                 }
+                modes.push(to_mode(&r, &x));
                 let history = std::mem::take(&mut f.history);
-                next.push(Followed::at(history, speed, w, x.clone()));
-                vectors.push((r, x));
+                next.push(Followed::at(history, speed, w, x));
             }
             let mut ws: Vec<f64> = next.iter().map(Followed::w).collect();
             ws.sort_by(f64::total_cmp);
@@ -308,54 +325,68 @@ impl ReducedRotor {
             {
                 return Ok(None); // two followed roots converged to one
             }
+            if let Some(mut rest_modes) = at_rest.take() {
+                // The whirl at rest is the one each root has here; then the cut-off.
+                for (m0, m) in rest_modes.iter_mut().zip(&modes) {
+                    m0.whirl = m.whirl;
+                }
+                cutoff = whirl_cutoff(
+                    rest_modes.iter().map(|m| (Some(m.whirl), m.eigenvalue.im)),
+                    count_per_whirl,
+                    cutoff,
+                );
+                let keep: Vec<bool> = rest_modes
+                    .iter()
+                    .map(|m| m.eigenvalue.im <= cutoff)
+                    .collect();
+                let mut it = keep.iter();
+                next.retain(|_| *it.next().unwrap_or(&true));
+                let mut it = keep.iter();
+                modes.retain(|_| *it.next().unwrap_or(&true));
+                let mut it = keep.iter();
+                rest_modes.retain(|_| *it.next().unwrap_or(&true));
+                rest_modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+                out.push(speed_modes(speeds_rad_s[0], rest_modes));
+            }
             // Completeness below the cut-off; a missing root is seeded and added.
             if !complete(p, &next, zero, cutoff) {
-                let Some(seeded) = self.seed_modes(model, &refiner, speed, cutoff)? else {
-                    return Ok(None);
+                let seeded = match first.take() {
+                    Some(s) => s,
+                    None => match self.seed_modes(model, &refiner, speed, cutoff)? {
+                        Some(s) => s,
+                        None => return Ok(None),
+                    },
                 };
                 for r in seeded {
                     let Some(x) = r.1.clone() else {
                         return Ok(None);
                     };
-                    let w = signed(&r);
+                    let w = signed(&r.0);
                     if w.abs() < zero
+                        || w.abs() > cutoff * 1.001
                         || next
                             .iter()
                             .any(|f| (f.w() - w).abs() <= SAME_ROOT * w.abs())
                     {
                         continue;
                     }
+                    modes.push(to_mode(&r.0, &x));
                     next.push(Followed {
                         history: vec![(speed, w)],
-                        x: x.clone(),
+                        x,
                     });
-                    vectors.push((r.0, x));
                 }
                 if !complete(p, &next, zero, cutoff) {
                     return Ok(None);
                 }
             }
             followed = next;
-            let mut modes: Vec<Mode> = vectors
-                .iter()
-                .map(|(r, x)| {
-                    let backward = !p.is_both_planes() && r.whirl == Some(Whirl::Backward);
-                    let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
-                    self.mode(
-                        lam,
-                        &self.project(model, x, p.is_both_planes()),
-                        backward,
-                        false,
-                    )
-                })
-                .collect();
-            modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-            out.push(SpeedModes {
-                speed_rad_s: speed,
-                modes,
-                zero_eigenvalues: 0,
-                overdamped: 0,
-            });
+            if rest {
+                at_rest = Some(modes);
+            } else {
+                modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+                out.push(speed_modes(speed, modes));
+            }
             if let Some(p) = progress {
                 p();
             }
@@ -483,6 +514,37 @@ impl ReducedRotor {
         } else {
             plane(&|p| x[p])
         }
+    }
+}
+
+/// The cut-off of the followed roots: the `count`-th lowest frequency (rad/s) of each whirl
+/// direction, the higher of the two (`fallback` for a direction with fewer), with a margin.
+fn whirl_cutoff(
+    roots: impl Iterator<Item = (Option<Whirl>, f64)>,
+    count: usize,
+    fallback: f64,
+) -> f64 {
+    let mut per_whirl: [Vec<f64>; 2] = Default::default();
+    for (whirl, w) in roots {
+        per_whirl[(whirl == Some(Whirl::Backward)) as usize].push(w);
+    }
+    per_whirl
+        .iter_mut()
+        .map(|v| {
+            v.sort_by(f64::total_cmp);
+            v.get(count.max(1) - 1).copied().unwrap_or(fallback)
+        })
+        .fold(0.0, f64::max)
+        * (1.0 + 1e-7)
+}
+
+/// The modes of one speed (undamped: no zero or overdamped eigenvalues counted).
+fn speed_modes(speed_rad_s: f64, modes: Vec<Mode>) -> SpeedModes {
+    SpeedModes {
+        speed_rad_s,
+        modes,
+        zero_eigenvalues: 0,
+        overdamped: 0,
     }
 }
 

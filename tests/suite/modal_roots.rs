@@ -4,7 +4,7 @@
 
 use crate::common::*;
 use ambrotor::fe::FeModel;
-use ambrotor::modal::{Campbell, ModalError, ModalOptions, PlaneModes, ReducedRotor, Root};
+use ambrotor::modal::{Campbell, ModalError, ModalOptions, PlaneModes, ReducedRotor, Root, Whirl};
 use std::f64::consts::PI;
 
 pub(crate) const TIMOSHENKO: &str = "shear = true\nrotary_inertia = true\ngyroscopic = true";
@@ -252,6 +252,55 @@ fn followed_campbell_equals_the_exact_reduction() {
         assert_eq!(a.len(), b.len(), "{name}: {a:?} vs {b:?}");
         for (x, y) in a.iter().zip(&b) {
             assert!((x / y - 1.0).abs() < 1e-9, "{name}: {x} vs {y}");
+        }
+    }
+}
+
+/// At rest the modes of an anisotropic rotor are planar, neither forward nor backward; a
+/// Campbell branch takes the whirl its mode has as soon as the rotor spins. So the diagram from
+/// 0 Hz has `count` forward and `count` backward branches, each whole from 0 Hz, with the labels
+/// of the diagram started at 0.01 Hz and its first frequencies to 1e-6 (the gyroscopic shift
+/// over 0.01 Hz is of order `(Ω/ω)²`, below 1e-8). Both paths: continuation on the full model
+/// and the dense solve of the reduced rotor. (Before, every planar mode at rest went to the
+/// forward side: no backward branch began at 0 Hz, and the backward ones began at 25 Hz.)
+#[test]
+fn anisotropic_whirl_at_rest_is_the_whirl_when_spinning() {
+    let m = rotor(&bearing_pair("kxx = 2e7\nkyy = 1.2e7"));
+    let opts = ModalOptions {
+        count: 4,
+        basis: None,
+    };
+    let speeds: Vec<f64> = (0..21).map(|i| 25.0 * i as f64).collect();
+    let mut spinning = speeds.clone();
+    spinning[0] = 0.01;
+    type Compute = fn(
+        &FeModel,
+        &[f64],
+        &ModalOptions,
+        Option<&(dyn Fn() + Sync)>,
+    ) -> Result<Campbell, ModalError>;
+    let paths: [(&str, Compute); 2] = [
+        ("followed", Campbell::compute_followed),
+        ("dense", Campbell::compute),
+    ];
+    for (path, compute) in paths {
+        let at_rest = compute(&m, &speeds, &opts, None).unwrap();
+        let spun = compute(&m, &spinning, &opts, None).unwrap();
+        for whirl in [Whirl::Forward, Whirl::Backward] {
+            let n = at_rest.branches.iter().filter(|b| b.whirl == whirl).count();
+            assert_eq!(n, opts.count, "{path}: {whirl} branches");
+        }
+        let labels =
+            |c: &Campbell| -> Vec<String> { c.branches.iter().map(|b| b.label.clone()).collect() };
+        assert_eq!(labels(&at_rest), labels(&spun), "{path}");
+        for (a, b) in at_rest.branches.iter().zip(&spun.branches) {
+            assert!(
+                a.frequency_hz.iter().all(|f| f.is_finite()),
+                "{path} {}: not whole from 0 Hz",
+                a.label
+            );
+            let rel = (a.frequency_hz[0] / b.frequency_hz[0] - 1.0).abs();
+            assert!(rel < 1e-6, "{path} {}: {rel:e}", a.label);
         }
     }
 }
