@@ -16,6 +16,7 @@
 //! speed ([`ReducedRotor::roots`]).
 
 use super::basis::ModalError;
+use super::low::LowRoots;
 use super::refine::{Refiner, Root, Seeded};
 use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
 use crate::fe::{x_plane_index, FeModel};
@@ -28,14 +29,14 @@ const SPARE: usize = 2;
 
 /// A followed root: `(speed, signed frequency)` (rad/s) at up to the last three speeds, the
 /// latest last, and its vector.
-struct Followed {
-    history: Vec<(f64, f64)>,
-    x: Vec<c64>,
+pub(super) struct Followed {
+    pub(super) history: Vec<(f64, f64)>,
+    pub(super) x: Vec<c64>,
 }
 
 impl Followed {
     /// The root at `speed` with signed frequency `w` and vector `x`, after `history`.
-    fn at(mut history: Vec<(f64, f64)>, speed: f64, w: f64, x: Vec<c64>) -> Self {
+    pub(super) fn at(mut history: Vec<(f64, f64)>, speed: f64, w: f64, x: Vec<c64>) -> Self {
         if history.len() == HISTORY {
             history.remove(0);
         }
@@ -44,23 +45,38 @@ impl Followed {
     }
 
     /// The latest signed frequency.
-    fn w(&self) -> f64 {
+    pub(super) fn w(&self) -> f64 {
         self.history.last().map_or(0.0, |h| h.1)
     }
 
     /// The frequency at `speed` extrapolated by the polynomial (Lagrange) through the history.
-    fn predict(&self, speed: f64) -> f64 {
-        let h = &self.history;
-        (0..h.len())
-            .map(|a| {
-                let basis: f64 = (0..h.len())
-                    .filter(|&b| b != a)
-                    .map(|b| (speed - h[b].0) / (h[a].0 - h[b].0))
-                    .product();
-                basis * h[a].1
-            })
-            .sum()
+    pub(super) fn predict(&self, speed: f64) -> f64 {
+        lagrange(&self.history, speed)
     }
+
+    /// As [`Followed::predict`] for a root about proportional to the speed (a rigid-body
+    /// whirl, `ω ≈ Ω I_p / I_d`): `Ω` times the extrapolated `ω / Ω` (plain extrapolation when
+    /// the history holds a zero speed).
+    pub(super) fn predict_proportional(&self, speed: f64) -> f64 {
+        if self.history.iter().any(|h| h.0 == 0.0) {
+            return self.predict(speed);
+        }
+        let ratios: Vec<(f64, f64)> = self.history.iter().map(|h| (h.0, h.1 / h.0)).collect();
+        speed * lagrange(&ratios, speed)
+    }
+}
+
+/// The polynomial through the points `h` (Lagrange form) at `x`.
+fn lagrange(h: &[(f64, f64)], x: f64) -> f64 {
+    (0..h.len())
+        .map(|a| {
+            let basis: f64 = (0..h.len())
+                .filter(|&b| b != a)
+                .map(|b| (x - h[b].0) / (h[a].0 - h[b].0))
+                .product();
+            basis * h[a].1
+        })
+        .sum()
 }
 
 /// Speeds of history kept per followed root (3: quadratic extrapolation).
@@ -216,7 +232,7 @@ fn follow(
 }
 
 /// Relative distance below which a seeded root is one already followed.
-const SAME_ROOT: f64 = 1e-7;
+pub(super) const SAME_ROOT: f64 = 1e-7;
 
 impl ReducedRotor {
     /// The modes of a conservative rotor at each of `speeds_rad_s` (increasing) for a Campbell
@@ -246,6 +262,12 @@ impl ReducedRotor {
         }
         let mut refiner = Refiner::new(self, model)?;
         let zero = self.zero_tolerance();
+        // A free rotor's low (rigid-body) roots on the reduced rotor (`low.rs`), the others on
+        // the full model from `bottom` up.
+        let mut low = self
+            .low_roots()
+            .map(|(q, bottom)| LowRoots::new(q, zero, bottom));
+        let bottom = low.as_ref().map_or(zero, |l| l.bottom);
         let mut followed: Vec<Followed> = Vec::new();
         let mut cutoff = f64::NAN;
         // The first speed's roots (seeded for the cut-off, followed from there).
@@ -255,6 +277,9 @@ impl ReducedRotor {
         let mut out = Vec::with_capacity(speeds_rad_s.len());
         for (k, &speed) in speeds_rad_s.iter().enumerate() {
             refiner.set_speed(speed);
+            if let Some(l) = &mut low {
+                l.set_speed(speed);
+            }
             let Some(p) = refiner.sym.as_ref() else {
                 return Ok(None);
             };
@@ -279,14 +304,14 @@ impl ReducedRotor {
                     .root_guesses(speed)?
                     .iter()
                     .map(|g| g.lambda.im)
-                    .filter(|&w| w >= zero)
+                    .filter(|&w| w >= bottom)
                     .collect();
                 est.sort_by(f64::total_cmp);
                 let Some(&w_max) = est.get((2 * count_per_whirl + 3).min(est.len()).max(1) - 1)
                 else {
                     return Ok(None);
                 };
-                let Some(seeded) = self.seed_modes(model, &refiner, speed, w_max)? else {
+                let Some(seeded) = self.seed_modes(model, &refiner, speed, bottom, w_max)? else {
                     return Ok(None);
                 };
                 cutoff = if rest {
@@ -349,10 +374,10 @@ impl ReducedRotor {
                 out.push(speed_modes(speeds_rad_s[0], rest_modes));
             }
             // Completeness below the cut-off; a missing root is seeded and added.
-            if !complete(p, &next, zero, cutoff) {
+            if !complete(&|w| p.count_below(w), both, &next, bottom, cutoff) {
                 let seeded = match first.take() {
                     Some(s) => s,
-                    None => match self.seed_modes(model, &refiner, speed, cutoff)? {
+                    None => match self.seed_modes(model, &refiner, speed, bottom, cutoff)? {
                         Some(s) => s,
                         None => return Ok(None),
                     },
@@ -362,7 +387,7 @@ impl ReducedRotor {
                         return Ok(None);
                     };
                     let w = signed(&r.0);
-                    if w.abs() < zero
+                    if w.abs() < bottom
                         || w.abs() > cutoff * 1.001
                         || next
                             .iter()
@@ -376,8 +401,16 @@ impl ReducedRotor {
                         x,
                     });
                 }
-                if !complete(p, &next, zero, cutoff) {
+                if !complete(&|w| p.count_below(w), both, &next, bottom, cutoff) {
                     return Ok(None);
+                }
+            }
+            if let Some(l) = &mut low {
+                let Some(roots) = l.step(self, speed)? else {
+                    return Ok(None);
+                };
+                for (w, eta) in roots {
+                    modes.push(self.mode(c64::new(0.0, w), &eta, w < 0.0, false));
                 }
             }
             followed = next;
@@ -394,7 +427,7 @@ impl ReducedRotor {
         Ok(Some(out))
     }
 
-    /// Every root up to `max_rad_s` at `speed` (the refiner's), refined from the reduced rotor's
+    /// Every root in `[min_rad_s, max_rad_s]` at `speed` (the refiner's), refined from the reduced rotor's
     /// modes (eigenvalue and the vector its modal coordinates expand to, a start that also
     /// separates a root from the rigid-body zero roots next to it); None when one fails.
     fn seed_modes(
@@ -402,6 +435,7 @@ impl ReducedRotor {
         model: &FeModel,
         refiner: &Refiner,
         speed: f64,
+        min_rad_s: f64,
         max_rad_s: f64,
     ) -> Result<Option<Vec<Seeded>>, ModalError> {
         let Some(p) = refiner.sym.as_ref() else {
@@ -420,7 +454,7 @@ impl ReducedRotor {
         let ws: Vec<f64> = modes.iter().map(signed).collect();
         let mut out = Vec::new();
         for (i, m) in modes.iter().enumerate() {
-            if m.eigenvalue.im > max_rad_s * 1.001 {
+            if m.eigenvalue.im > max_rad_s * 1.001 || m.eigenvalue.im < min_rad_s {
                 continue;
             }
             let reach = 0.5
@@ -548,21 +582,24 @@ fn speed_modes(speed_rad_s: f64, modes: Vec<Mode>) -> SpeedModes {
     }
 }
 
-/// True when the inertia of `Q` counts as many roots in `[zero, cutoff]` (per whirl direction
-/// in the plane form) as are followed there.
-fn complete(p: &super::pencil::Hermitian, followed: &[Followed], zero: f64, cutoff: f64) -> bool {
-    let directions: &[f64] = if p.is_both_planes() {
-        &[1.0]
-    } else {
-        &[1.0, -1.0]
-    };
+/// True when the inertia (`count_below(ω)`: roots in `(0, |ω|)`, of the sign's whirl direction
+/// unless `both_planes`) counts as many roots in `[bottom, cutoff]` (per whirl direction in the
+/// plane form) as are followed there.
+pub(super) fn complete(
+    count_below: &dyn Fn(f64) -> Option<usize>,
+    both_planes: bool,
+    followed: &[Followed],
+    bottom: f64,
+    cutoff: f64,
+) -> bool {
+    let directions: &[f64] = if both_planes { &[1.0] } else { &[1.0, -1.0] };
     for &d in directions {
-        let (Some(hi), Some(lo)) = (p.count_below(d * cutoff), p.count_below(d * zero)) else {
+        let (Some(hi), Some(lo)) = (count_below(d * cutoff), count_below(d * bottom)) else {
             return false;
         };
         let found = followed
             .iter()
-            .filter(|f| f.w() * d > 0.0 && (zero..=cutoff).contains(&f.w().abs()))
+            .filter(|f| f.w() * d > 0.0 && (bottom..=cutoff).contains(&f.w().abs()))
             .count();
         if hi.saturating_sub(lo) != found {
             return false;

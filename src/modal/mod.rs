@@ -6,6 +6,7 @@ mod campbell;
 mod conservative;
 mod continuation;
 mod energy;
+mod low;
 mod modes;
 mod partial;
 mod pencil;

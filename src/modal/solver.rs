@@ -250,6 +250,19 @@ impl ReducedRotor {
         self.basis.len()
     }
 
+    /// A free isotropic conservative rotor's reduced plane form for its low (rigid-body) roots
+    /// (`low.rs`), with the frequency (rad/s) below which a root is low: half the lowest elastic
+    /// basis frequency. None for other rotors.
+    pub(crate) fn low_roots(&self) -> Option<(super::low::ReducedPlane, f64)> {
+        match &self.conservative {
+            Some(Conservative::Plane { s, gm }) if self.basis.rigid > 0 => Some((
+                super::low::ReducedPlane::new(s, gm),
+                0.5 * lowest_elastic(&self.basis.omega),
+            )),
+            _ => None,
+        }
+    }
+
     /// Below this |λ| an eigenvalue is a zero rigid-body root: 1e-6 of the lowest elastic basis
     /// frequency (the defective zero roots scatter by ~1e-10 of it, see `new`); none without
     /// rigid basis modes.

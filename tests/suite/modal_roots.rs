@@ -199,30 +199,46 @@ fn oversized_model_is_refused() {
 
 /// The Campbell diagram by continuation on the full model (`Campbell::compute_followed`, what
 /// `ambrotor campbell` runs) against the dense solve of the exact reduction at every speed: each
-/// branch point is one of the exact roots to 1e-9 (both round-off: Newton stops at a relative
-/// step of 1e-11; a lost or swapped root would be off by a spacing, 1e-2 or more), and the
-/// critical speeds agree to 1e-9. The damped rotor (not conservative) and the free-free one
-/// (its forward rigid-body whirl, at about 1 % of the speed, is below what the factorisation of
-/// the full model resolves: `Q(ω)`'s pivot of that root, `~ω² m`, is under the round-off of
-/// `K`) take the dense path and must give the same diagram as `Campbell::compute`.
+/// elastic branch point is one of the exact roots to 1e-9 (both round-off: Newton stops at a
+/// relative step of 1e-11; a lost or swapped root would be off by a spacing, 1e-2 or more), and
+/// the critical speeds agree to 1e-9. The free-free rotor's forward rigid-body whirl (about 1 %
+/// of the speed) is followed on the reduced rotor (its pivot in the full model's `Q(ω)`, `~ω² m`,
+/// is under the round-off of `K`; `modal/low.rs`), so that branch equals the dense solve of the
+/// same reduced rotor (`Campbell::compute`) to 1e-9. The damped rotor (not conservative) takes
+/// the dense path and must give the same diagram as `Campbell::compute`.
 #[test]
 fn followed_campbell_equals_the_exact_reduction() {
     for (name, m) in rotors() {
         let speeds: Vec<f64> = (0..41).map(|i| 25.0 * i as f64).collect();
         let opts = ModalOptions::default();
         let followed = Campbell::compute_followed(&m, &speeds, &opts, None).unwrap();
-        if name != "anisotropic" {
-            let dense = Campbell::compute(&m, &speeds, &opts, None).unwrap();
+        let dense = Campbell::compute(&m, &speeds, &opts, None).unwrap();
+        if name == "damped" {
             assert_eq!(
                 format!("{:?}", followed.critical_speeds),
                 format!("{:?}", dense.critical_speeds)
             );
             continue;
         }
+        let rigid: Vec<_> = followed.branches.iter().filter(|b| b.rigid).collect();
+        assert_eq!(
+            rigid.is_empty(),
+            name != "free-free",
+            "{name}: rigid branches"
+        );
+        for b in rigid {
+            let d = dense.branches.iter().find(|d| d.label == b.label).unwrap();
+            for (k, (x, y)) in b.frequency_hz.iter().zip(&d.frequency_hz).enumerate() {
+                assert_eq!(x.is_finite(), y.is_finite(), "{name} {} at {k}", b.label);
+                if x.is_finite() {
+                    assert!((x / y - 1.0).abs() < 1e-9, "{name} {}: {x} vs {y}", b.label);
+                }
+            }
+        }
         let exact = ReducedRotor::new(&m, None).unwrap();
         for (k, &s) in speeds.iter().enumerate() {
             let f = exact.solve_without_shapes(2.0 * PI * s).unwrap();
-            for b in &followed.branches {
+            for b in followed.branches.iter().filter(|b| !b.rigid) {
                 let v = b.frequency_hz[k];
                 if !v.is_finite() {
                     continue;
