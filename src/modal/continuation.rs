@@ -19,7 +19,7 @@ use super::basis::ModalError;
 use super::low::LowRoots;
 use super::refine::{Refiner, Root, Seeded};
 use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
-use crate::fe::{x_plane_index, FeModel};
+use crate::fe::FeModel;
 use faer::c64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -328,9 +328,12 @@ impl ReducedRotor {
             // Follow.
             let mut next: Vec<Followed> = Vec::with_capacity(followed.len() + 2);
             let mut modes: Vec<Mode> = Vec::with_capacity(followed.len() + 2);
-            for f in &mut followed {
+            let previous: Vec<f64> = followed.iter().map(Followed::w).collect();
+            for (i, f) in followed.iter_mut().enumerate() {
                 let w0 = f.predict(speed);
-                let Some((r, Some(x))) = refiner.refine_sym(w0, f.x.clone(), 0.25 * w0.abs())
+                let accept = accepted_step(&previous, i, bottom, cutoff);
+                let Some((r, Some(x))) =
+                    refiner.refine_sym_accepting(w0, f.x.clone(), 0.25 * w0.abs(), accept)
                 else {
                     return Ok(None);
                 };
@@ -494,60 +497,28 @@ impl ReducedRotor {
         let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
         Some(self.mode(lam, &self.project(model, &x, both), backward, false))
     }
+}
 
-    /// The vector of the conservative form that modal coordinates expand to: `Φ η` (plane
-    /// form), or `Φ η_x`, `Φ η_y` in the global layout (both planes).
-    fn expand(&self, model: &FeModel, eta: &[c64], both_planes: bool) -> Vec<c64> {
-        let phi = &self.basis.shapes;
-        let (n, m) = (model.mp.n(), phi.ncols());
-        let plane = |e: &[c64], p: usize| {
-            (0..m).fold(c64::new(0.0, 0.0), |acc, r| acc + e[r] * phi[(p, r)])
-        };
-        if both_planes {
-            let mut x = vec![c64::new(0.0, 0.0); model.n_dof()];
-            for p in 0..n {
-                x[x_plane_index(p)] = plane(&eta[..m], p);
-                x[x_plane_index(p) + 1] = plane(&eta[m..], p);
-            }
-            x
-        } else {
-            (0..n).map(|p| plane(eta, p)).collect()
-        }
-    }
+/// Relative error accepted for a followed root's frequency without a confirming factorisation.
+const ACCEPT_ERROR: f64 = 1e-12;
 
-    /// The modal coordinates `Φᵀ M_p x` of a vector of the conservative form: the plane form's
-    /// (one plane, real), or both planes' `(η_x, η_y)` from the global layout.
-    fn project(&self, model: &FeModel, x: &[c64], both_planes: bool) -> Vec<c64> {
-        let phi = &self.basis.shapes;
-        let n = model.mp.n();
-        let plane = |part: &dyn Fn(usize) -> c64| -> Vec<c64> {
-            let (re, im): (Vec<f64>, Vec<f64>) = (0..n)
-                .map(|i| {
-                    let v = part(i);
-                    (v.re, v.im)
-                })
-                .unzip();
-            let (mut mre, mut mim) = (vec![0.0; n], vec![0.0; n]);
-            model.mp.mul_into(&re, &mut mre);
-            model.mp.mul_into(&im, &mut mim);
-            (0..phi.ncols())
-                .map(|r| {
-                    let col = phi.col_as_slice(r);
-                    let (a, b) = col
-                        .iter()
-                        .zip(mre.iter().zip(&mim))
-                        .fold((0.0, 0.0), |(a, b), (f, (x, y))| (a + f * x, b + f * y));
-                    c64::new(a, b)
-                })
-                .collect()
-        };
-        if both_planes {
-            let mut eta = plane(&|p| x[x_plane_index(p)]);
-            eta.extend(plane(&|p| x[x_plane_index(p) + 1]));
-            eta
-        } else {
-            plane(&|p| x[p])
-        }
+/// The relative Newton step accepted for followed root `i` of `ws` (signed frequencies at the
+/// previous speed; every root with `|ω|` in `[bottom, cutoff]` is among them, by the inertia
+/// check): after a step `δ` the error is about `(|ω| / gap) δ²` (`pencil::newton_accepting`),
+/// `gap` the distance to the nearest other root, at least the distance to the nearest followed
+/// one and to the window's ends; at most 1e-6, 0 for a root outside the window.
+fn accepted_step(ws: &[f64], i: usize, bottom: f64, cutoff: f64) -> f64 {
+    let w = ws[i];
+    let gap = ws
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != i)
+        .map(|(_, v)| (v - w).abs())
+        .fold((cutoff - w.abs()).min(w.abs() - bottom), f64::min);
+    if gap > 0.0 {
+        (ACCEPT_ERROR * gap / w.abs()).sqrt().min(1e-6)
+    } else {
+        0.0
     }
 }
 
@@ -594,7 +565,13 @@ pub(super) fn complete(
 ) -> bool {
     let directions: &[f64] = if both_planes { &[1.0] } else { &[1.0, -1.0] };
     for &d in directions {
-        let (Some(hi), Some(lo)) = (count_below(d * cutoff), count_below(d * bottom)) else {
+        // From 0 (a rotor without rigid-body modes): `Q(0) = K ≻ 0` has no negative pivot.
+        let lo = if bottom == 0.0 {
+            Some(0)
+        } else {
+            count_below(d * bottom)
+        };
+        let (Some(hi), Some(lo)) = (count_below(d * cutoff), lo) else {
             return false;
         };
         let found = followed

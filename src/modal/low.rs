@@ -177,6 +177,9 @@ impl Pencil for ReducedPlane {
     }
 }
 
+/// A low root: its signed frequency (rad/s, negative backward) and modal coordinates.
+pub(crate) type LowRoot = (f64, Vec<c64>);
+
 /// The low roots of a free rotor followed from speed to speed on [`ReducedPlane`], with the
 /// same continuation and inertia check as the full model's roots (`continuation.rs`), in the
 /// window `[zero, bottom)`.
@@ -219,7 +222,7 @@ impl LowRoots {
         &mut self,
         reduced: &ReducedRotor,
         speed: f64,
-    ) -> Result<Option<Vec<(f64, Vec<c64>)>>, ModalError> {
+    ) -> Result<Option<Vec<LowRoot>>, ModalError> {
         let mut next: Vec<Followed> = Vec::with_capacity(self.followed.len() + 1);
         for mut f in std::mem::take(&mut self.followed) {
             let w0 = f.predict_proportional(speed);

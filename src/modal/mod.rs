@@ -5,6 +5,7 @@ mod basis;
 mod campbell;
 mod conservative;
 mod continuation;
+mod coords;
 mod energy;
 mod low;
 mod modes;

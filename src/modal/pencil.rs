@@ -69,6 +69,20 @@ pub(crate) trait Pencil {
 /// with its vector in `x`. `u` is scratch of the same length. None when it does not converge
 /// or a factorisation breaks down.
 pub(crate) fn newton<P: Pencil>(p: &P, l0: P::T, x: &mut [P::T], u: &mut [P::T]) -> Option<P::T> {
+    newton_accepting(p, l0, x, u, 0.0)
+}
+
+/// As [`newton`], also accepting the value after a relative step of at most `accept`, without
+/// the factorisation that would confirm it: convergence is quadratic, so after a step of `δ`
+/// (relative) the error is about `(|λ| / gap) δ²`, `gap` the distance to the nearest other
+/// root; a caller that knows the gap sets `accept = √(ε_target gap / |λ|)`.
+pub(crate) fn newton_accepting<P: Pencil>(
+    p: &P,
+    l0: P::T,
+    x: &mut [P::T],
+    u: &mut [P::T],
+    accept: f64,
+) -> Option<P::T> {
     // An estimate that is a root to working precision (a complete basis) is moved off it by
     // 1e-8 relative, so that the start vector can be computed.
     let l0 = match p.factor(l0) {
@@ -99,7 +113,7 @@ pub(crate) fn newton<P: Pencil>(p: &P, l0: P::T, x: &mut [P::T], u: &mut [P::T])
         l = P::sub(l, dl);
         x.copy_from_slice(u);
         last = P::abs(dl) / P::abs(l).max(f64::MIN_POSITIVE);
-        if last <= TOL {
+        if last <= TOL || last <= accept {
             return Some(l);
         }
         match p.factor(l) {
@@ -406,13 +420,13 @@ impl Hermitian {
     }
 
     /// Newton from the signed frequency `w0` and the start vector in `x` (a real vector in the
-    /// plane form); the signed root, its vector in `x`.
-    pub fn newton(&self, w0: f64, x: &mut [c64]) -> Option<f64> {
+    /// plane form); the signed root, its vector in `x`. `accept`: as in [`newton_accepting`].
+    pub fn newton(&self, w0: f64, x: &mut [c64], accept: f64) -> Option<f64> {
         match self {
             Self::Plane(p) => {
                 let mut xr: Vec<f64> = x.iter().map(|v| v.re).collect();
                 let mut u = vec![0.0; xr.len()];
-                let w = newton(p, w0, &mut xr, &mut u)?;
+                let w = newton_accepting(p, w0, &mut xr, &mut u, accept)?;
                 x.iter_mut()
                     .zip(&xr)
                     .for_each(|(v, &r)| *v = c64::new(r, 0.0));
@@ -420,7 +434,7 @@ impl Hermitian {
             }
             Self::Both(p) => {
                 let mut u = vec![c64::new(0.0, 0.0); x.len()];
-                newton(p, c64::new(w0, 0.0), x, &mut u).map(|w| w.re)
+                newton_accepting(p, c64::new(w0, 0.0), x, &mut u, accept).map(|w| w.re)
             }
         }
     }

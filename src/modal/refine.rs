@@ -193,9 +193,21 @@ impl<'a> Refiner<'a> {
 
     /// Newton in the conservative form from the signed frequency `w0` and start vector `x`;
     /// None when it fails or moves further than `reach`.
-    pub fn refine_sym(&self, w0: f64, mut x: Vec<c64>, reach: f64) -> Option<Seeded> {
+    pub fn refine_sym(&self, w0: f64, x: Vec<c64>, reach: f64) -> Option<Seeded> {
+        self.refine_sym_accepting(w0, x, reach, 0.0)
+    }
+
+    /// As [`Refiner::refine_sym`], accepting a relative step of at most `accept` as converged
+    /// (`pencil::newton_accepting`).
+    pub fn refine_sym_accepting(
+        &self,
+        w0: f64,
+        mut x: Vec<c64>,
+        reach: f64,
+        accept: f64,
+    ) -> Option<Seeded> {
         let p = self.sym.as_ref()?;
-        let w = p.newton(w0, &mut x)?;
+        let w = p.newton(w0, &mut x, accept)?;
         ((w - w0).abs() <= reach).then(|| {
             let whirl = p.whirl(&x, w);
             (root(c64::new(0.0, w.abs()), Some(whirl), true), Some(x))

@@ -109,6 +109,8 @@ pub struct ReducedRotor {
     conservative: Option<Conservative>,
     /// Every plane mode is in the basis.
     complete: bool,
+    /// `M_p Φ` (n × m), for the modal coordinates of full-model vectors (`coords.rs`).
+    mass_shapes: std::sync::OnceLock<Mat<f64>>,
 }
 
 /// The lowest non-zero basis frequency (1 rad/s if there is none).
@@ -227,6 +229,7 @@ impl ReducedRotor {
         }
         Ok(Self {
             complete: basis.len() == model.mp.n(),
+            mass_shapes: std::sync::OnceLock::new(),
             basis,
             isotropic,
             n_nodes: model.n_nodes(),
@@ -238,6 +241,12 @@ impl ReducedRotor {
             translation_gram,
             conservative,
         })
+    }
+
+    /// `M_p Φ` of `model` (the model this rotor was reduced from), computed once.
+    pub(crate) fn mass_shapes(&self, model: &FeModel) -> &Mat<f64> {
+        self.mass_shapes
+            .get_or_init(|| model.mp.mul(&self.basis.shapes))
     }
 
     /// True when the isotropic (complex-plane) formulation is used.
