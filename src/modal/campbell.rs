@@ -124,7 +124,9 @@ impl Campbell {
     /// (`ReducedRotor::modes_along`: a few banded factorisations a root and speed instead of a
     /// dense eigen-solve of the reduced rotor with vectors), so without the basis truncation;
     /// the branches are tracked by MAC of the projected modal coordinates and the critical
-    /// speeds found as in [`Campbell::compute`]. Other rotors, or roots that cannot be
+    /// speeds found as in [`Campbell::compute`]. A free rotor's rigid-body whirls (below half
+    /// its lowest elastic frequency) are followed on the reduced rotor instead (`low.rs`: the
+    /// full model's factorisation cannot resolve them). Other rotors, or roots that cannot be
     /// followed: [`Campbell::compute`].
     pub fn compute_followed(
         model: &FeModel,
