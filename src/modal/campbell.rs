@@ -124,7 +124,9 @@ impl Campbell {
     /// (`ReducedRotor::modes_along`: a few banded factorisations a root and speed instead of a
     /// dense eigen-solve of the reduced rotor with vectors), so without the basis truncation;
     /// the branches are tracked by MAC of the projected modal coordinates and the critical
-    /// speeds found as in [`Campbell::compute`]. Other rotors, or roots that cannot be
+    /// speeds found as in [`Campbell::compute`]. A free rotor's rigid-body whirls (below half
+    /// its lowest elastic frequency) are followed on the reduced rotor instead (`low.rs`: the
+    /// full model's factorisation cannot resolve them). Other rotors, or roots that cannot be
     /// followed: [`Campbell::compute`].
     pub fn compute_followed(
         model: &FeModel,
@@ -163,7 +165,7 @@ impl Campbell {
     ) -> Result<Self, ModalError> {
         check_speeds(speeds_hz)?;
         faer::set_global_parallelism(faer::Par::Seq);
-        let solved: Vec<SpeedModes> = speeds_hz
+        let mut solved: Vec<SpeedModes> = speeds_hz
             .par_iter()
             .map(|&s| {
                 let r = reduced.solve_without_shapes(2.0 * std::f64::consts::PI * s);
@@ -173,6 +175,9 @@ impl Campbell {
                 r
             })
             .collect::<Result<_, _>>()?;
+        if !reduced.is_isotropic() && speeds_hz[0] == 0.0 {
+            whirl_at_rest(&mut solved);
+        }
         // At a speed inside a bracket: the reduced rotor's mode of that whirl closest by MAC.
         let mut solve = |s_hz: f64, whirl: Whirl, reference: &[c64], _guess_hz: f64| {
             let solved = reduced.solve_without_shapes(2.0 * std::f64::consts::PI * s_hz)?;
@@ -206,6 +211,24 @@ impl Campbell {
             critical_speeds,
             basis_size: reduced.basis_size(),
         })
+    }
+}
+
+/// At rest the modes of an anisotropic rotor are planar (whirl ratio 0 to round-off), neither
+/// forward nor backward: each takes the whirl of the mode it continues into at the next speed
+/// (the highest MAC there), the direction it has as soon as the rotor spins.
+fn whirl_at_rest(solved: &mut [SpeedModes]) {
+    let [rest, next, ..] = solved else {
+        return;
+    };
+    for m in &mut rest.modes {
+        if let Some(n) = next
+            .modes
+            .iter()
+            .max_by(|a, b| mac(&m.coords, &a.coords).total_cmp(&mac(&m.coords, &b.coords)))
+        {
+            m.whirl = n.whirl;
+        }
     }
 }
 

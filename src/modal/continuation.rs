@@ -16,9 +16,10 @@
 //! speed ([`ReducedRotor::roots`]).
 
 use super::basis::ModalError;
+use super::low::LowRoots;
 use super::refine::{Refiner, Root, Seeded};
 use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
-use crate::fe::{x_plane_index, FeModel};
+use crate::fe::FeModel;
 use faer::c64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -28,14 +29,14 @@ const SPARE: usize = 2;
 
 /// A followed root: `(speed, signed frequency)` (rad/s) at up to the last three speeds, the
 /// latest last, and its vector.
-struct Followed {
-    history: Vec<(f64, f64)>,
-    x: Vec<c64>,
+pub(super) struct Followed {
+    pub(super) history: Vec<(f64, f64)>,
+    pub(super) x: Vec<c64>,
 }
 
 impl Followed {
     /// The root at `speed` with signed frequency `w` and vector `x`, after `history`.
-    fn at(mut history: Vec<(f64, f64)>, speed: f64, w: f64, x: Vec<c64>) -> Self {
+    pub(super) fn at(mut history: Vec<(f64, f64)>, speed: f64, w: f64, x: Vec<c64>) -> Self {
         if history.len() == HISTORY {
             history.remove(0);
         }
@@ -44,23 +45,38 @@ impl Followed {
     }
 
     /// The latest signed frequency.
-    fn w(&self) -> f64 {
+    pub(super) fn w(&self) -> f64 {
         self.history.last().map_or(0.0, |h| h.1)
     }
 
     /// The frequency at `speed` extrapolated by the polynomial (Lagrange) through the history.
-    fn predict(&self, speed: f64) -> f64 {
-        let h = &self.history;
-        (0..h.len())
-            .map(|a| {
-                let basis: f64 = (0..h.len())
-                    .filter(|&b| b != a)
-                    .map(|b| (speed - h[b].0) / (h[a].0 - h[b].0))
-                    .product();
-                basis * h[a].1
-            })
-            .sum()
+    pub(super) fn predict(&self, speed: f64) -> f64 {
+        lagrange(&self.history, speed)
     }
+
+    /// As [`Followed::predict`] for a root about proportional to the speed (a rigid-body
+    /// whirl, `ω ≈ Ω I_p / I_d`): `Ω` times the extrapolated `ω / Ω` (plain extrapolation when
+    /// the history holds a zero speed).
+    pub(super) fn predict_proportional(&self, speed: f64) -> f64 {
+        if self.history.iter().any(|h| h.0 == 0.0) {
+            return self.predict(speed);
+        }
+        let ratios: Vec<(f64, f64)> = self.history.iter().map(|h| (h.0, h.1 / h.0)).collect();
+        speed * lagrange(&ratios, speed)
+    }
+}
+
+/// The polynomial through the points `h` (Lagrange form) at `x`.
+fn lagrange(h: &[(f64, f64)], x: f64) -> f64 {
+    (0..h.len())
+        .map(|a| {
+            let basis: f64 = (0..h.len())
+                .filter(|&b| b != a)
+                .map(|b| (x - h[b].0) / (h[a].0 - h[b].0))
+                .product();
+            basis * h[a].1
+        })
+        .sum()
 }
 
 /// Speeds of history kept per followed root (3: quadratic extrapolation).
@@ -216,7 +232,7 @@ fn follow(
 }
 
 /// Relative distance below which a seeded root is one already followed.
-const SAME_ROOT: f64 = 1e-7;
+pub(super) const SAME_ROOT: f64 = 1e-7;
 
 impl ReducedRotor {
     /// The modes of a conservative rotor at each of `speeds_rad_s` (increasing) for a Campbell
@@ -228,6 +244,12 @@ impl ReducedRotor {
     /// the basis (the coordinates the dense solve gives, for the MAC tracking and the rigid /
     /// whirl classification of [`ReducedRotor::mode`]). None for other rotors, or when the
     /// roots cannot be followed (the caller then solves speed by speed).
+    ///
+    /// *At rest* (a first speed of 0) the modes of an anisotropic rotor are planar: neither
+    /// forward nor backward (whirl ratio 0 to round-off). Each takes the whirl of its own
+    /// continuation at the next speed, the direction it has as soon as the rotor spins, and the
+    /// cut-off is set from those labels (so `count_per_whirl` of each direction, not the lowest
+    /// `2 count_per_whirl` of one).
     pub(crate) fn modes_along(
         &self,
         model: &FeModel,
@@ -240,65 +262,88 @@ impl ReducedRotor {
         }
         let mut refiner = Refiner::new(self, model)?;
         let zero = self.zero_tolerance();
+        // A free rotor's low (rigid-body) roots on the reduced rotor (`low.rs`), the others on
+        // the full model from `bottom` up.
+        let mut low = self
+            .low_roots()
+            .map(|(q, bottom)| LowRoots::new(q, zero, bottom));
+        let bottom = low.as_ref().map_or(zero, |l| l.bottom);
         let mut followed: Vec<Followed> = Vec::new();
         let mut cutoff = f64::NAN;
+        // The first speed's roots (seeded for the cut-off, followed from there).
+        let mut first: Option<Vec<Seeded>> = None;
+        // The modes at rest, in the followed order, until the next speed gives their whirl.
+        let mut at_rest: Option<Vec<Mode>> = None;
         let mut out = Vec::with_capacity(speeds_rad_s.len());
         for (k, &speed) in speeds_rad_s.iter().enumerate() {
             refiner.set_speed(speed);
+            if let Some(l) = &mut low {
+                l.set_speed(speed);
+            }
             let Some(p) = refiner.sym.as_ref() else {
                 return Ok(None);
             };
-            let signed = |r: &Seeded| {
-                let w = r.0.eigenvalue.im;
-                if !p.is_both_planes() && r.0.whirl == Some(Whirl::Backward) {
+            let both = p.is_both_planes();
+            let signed = |r: &Root| {
+                let w = r.eigenvalue.im;
+                if !both && r.whirl == Some(Whirl::Backward) {
                     -w
                 } else {
                     w
                 }
             };
+            let to_mode = |r: &Root, x: &[c64]| {
+                let backward = !both && r.whirl == Some(Whirl::Backward);
+                let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
+                self.mode(lam, &self.project(model, x, both), backward, false)
+            };
+            let rest = k == 0 && speed == 0.0 && both && speeds_rad_s.len() > 1;
             if k == 0 {
                 // Enough estimates for `count_per_whirl` of each whirl direction.
                 let mut est: Vec<f64> = self
                     .root_guesses(speed)?
                     .iter()
                     .map(|g| g.lambda.im)
-                    .filter(|&w| w >= zero)
+                    .filter(|&w| w >= bottom)
                     .collect();
                 est.sort_by(f64::total_cmp);
                 let Some(&w_max) = est.get((2 * count_per_whirl + 3).min(est.len()).max(1) - 1)
                 else {
                     return Ok(None);
                 };
-                let Some(seeded) = self.seed_modes(model, &refiner, speed, w_max)? else {
+                let Some(seeded) = self.seed_modes(model, &refiner, speed, bottom, w_max)? else {
                     return Ok(None);
                 };
-                let mut per_whirl: [Vec<f64>; 2] = Default::default();
-                for r in &seeded {
-                    per_whirl[(r.0.whirl == Some(Whirl::Backward)) as usize]
-                        .push(r.0.eigenvalue.im);
-                }
-                cutoff = per_whirl
-                    .iter()
-                    .map(|v| v.get(count_per_whirl.max(1) - 1).copied().unwrap_or(w_max))
-                    .fold(0.0, f64::max)
-                    * (1.0 + 1e-7);
+                cutoff = if rest {
+                    w_max * (1.0 + 1e-7) // set at the next speed, from the whirl labels
+                } else {
+                    whirl_cutoff(
+                        seeded.iter().map(|r| (r.0.whirl, r.0.eigenvalue.im)),
+                        count_per_whirl,
+                        w_max,
+                    )
+                };
+                first = Some(seeded);
             }
             // Follow.
             let mut next: Vec<Followed> = Vec::with_capacity(followed.len() + 2);
-            let mut vectors: Vec<(Root, Vec<c64>)> = Vec::with_capacity(followed.len() + 2);
-            for f in &mut followed {
+            let mut modes: Vec<Mode> = Vec::with_capacity(followed.len() + 2);
+            let previous: Vec<f64> = followed.iter().map(Followed::w).collect();
+            for (i, f) in followed.iter_mut().enumerate() {
                 let w0 = f.predict(speed);
-                let Some((r, Some(x))) = refiner.refine_sym(w0, f.x.clone(), 0.25 * w0.abs())
+                let accept = accepted_step(&previous, i, bottom, cutoff);
+                let Some((r, Some(x))) =
+                    refiner.refine_sym_accepting(w0, f.x.clone(), 0.25 * w0.abs(), accept)
                 else {
                     return Ok(None);
                 };
-                let w = signed(&(r, None));
+                let w = signed(&r);
                 if w * f.w() < 0.0 {
                     return Ok(None);
                 }
+                modes.push(to_mode(&r, &x));
                 let history = std::mem::take(&mut f.history);
-                next.push(Followed::at(history, speed, w, x.clone()));
-                vectors.push((r, x));
+                next.push(Followed::at(history, speed, w, x));
             }
             let mut ws: Vec<f64> = next.iter().map(Followed::w).collect();
             ws.sort_by(f64::total_cmp);
@@ -308,54 +353,76 @@ impl ReducedRotor {
             {
                 return Ok(None); // two followed roots converged to one
             }
+            if let Some(mut rest_modes) = at_rest.take() {
+                // The whirl at rest is the one each root has here; then the cut-off.
+                for (m0, m) in rest_modes.iter_mut().zip(&modes) {
+                    m0.whirl = m.whirl;
+                }
+                cutoff = whirl_cutoff(
+                    rest_modes.iter().map(|m| (Some(m.whirl), m.eigenvalue.im)),
+                    count_per_whirl,
+                    cutoff,
+                );
+                let keep: Vec<bool> = rest_modes
+                    .iter()
+                    .map(|m| m.eigenvalue.im <= cutoff)
+                    .collect();
+                let mut it = keep.iter();
+                next.retain(|_| *it.next().unwrap_or(&true));
+                let mut it = keep.iter();
+                modes.retain(|_| *it.next().unwrap_or(&true));
+                let mut it = keep.iter();
+                rest_modes.retain(|_| *it.next().unwrap_or(&true));
+                rest_modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+                out.push(speed_modes(speeds_rad_s[0], rest_modes));
+            }
             // Completeness below the cut-off; a missing root is seeded and added.
-            if !complete(p, &next, zero, cutoff) {
-                let Some(seeded) = self.seed_modes(model, &refiner, speed, cutoff)? else {
-                    return Ok(None);
+            if !complete(&|w| p.count_below(w), both, &next, bottom, cutoff) {
+                let seeded = match first.take() {
+                    Some(s) => s,
+                    None => match self.seed_modes(model, &refiner, speed, bottom, cutoff)? {
+                        Some(s) => s,
+                        None => return Ok(None),
+                    },
                 };
                 for r in seeded {
                     let Some(x) = r.1.clone() else {
                         return Ok(None);
                     };
-                    let w = signed(&r);
-                    if w.abs() < zero
+                    let w = signed(&r.0);
+                    if w.abs() < bottom
+                        || w.abs() > cutoff * 1.001
                         || next
                             .iter()
                             .any(|f| (f.w() - w).abs() <= SAME_ROOT * w.abs())
                     {
                         continue;
                     }
+                    modes.push(to_mode(&r.0, &x));
                     next.push(Followed {
                         history: vec![(speed, w)],
-                        x: x.clone(),
+                        x,
                     });
-                    vectors.push((r.0, x));
                 }
-                if !complete(p, &next, zero, cutoff) {
+                if !complete(&|w| p.count_below(w), both, &next, bottom, cutoff) {
                     return Ok(None);
                 }
             }
+            if let Some(l) = &mut low {
+                let Some(roots) = l.step(self, speed)? else {
+                    return Ok(None);
+                };
+                for (w, eta) in roots {
+                    modes.push(self.mode(c64::new(0.0, w), &eta, w < 0.0, false));
+                }
+            }
             followed = next;
-            let mut modes: Vec<Mode> = vectors
-                .iter()
-                .map(|(r, x)| {
-                    let backward = !p.is_both_planes() && r.whirl == Some(Whirl::Backward);
-                    let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
-                    self.mode(
-                        lam,
-                        &self.project(model, x, p.is_both_planes()),
-                        backward,
-                        false,
-                    )
-                })
-                .collect();
-            modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-            out.push(SpeedModes {
-                speed_rad_s: speed,
-                modes,
-                zero_eigenvalues: 0,
-                overdamped: 0,
-            });
+            if rest {
+                at_rest = Some(modes);
+            } else {
+                modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+                out.push(speed_modes(speed, modes));
+            }
             if let Some(p) = progress {
                 p();
             }
@@ -363,7 +430,7 @@ impl ReducedRotor {
         Ok(Some(out))
     }
 
-    /// Every root up to `max_rad_s` at `speed` (the refiner's), refined from the reduced rotor's
+    /// Every root in `[min_rad_s, max_rad_s]` at `speed` (the refiner's), refined from the reduced rotor's
     /// modes (eigenvalue and the vector its modal coordinates expand to, a start that also
     /// separates a root from the rigid-body zero roots next to it); None when one fails.
     fn seed_modes(
@@ -371,6 +438,7 @@ impl ReducedRotor {
         model: &FeModel,
         refiner: &Refiner,
         speed: f64,
+        min_rad_s: f64,
         max_rad_s: f64,
     ) -> Result<Option<Vec<Seeded>>, ModalError> {
         let Some(p) = refiner.sym.as_ref() else {
@@ -389,7 +457,7 @@ impl ReducedRotor {
         let ws: Vec<f64> = modes.iter().map(signed).collect();
         let mut out = Vec::new();
         for (i, m) in modes.iter().enumerate() {
-            if m.eigenvalue.im > max_rad_s * 1.001 {
+            if m.eigenvalue.im > max_rad_s * 1.001 || m.eigenvalue.im < min_rad_s {
                 continue;
             }
             let reach = 0.5
@@ -429,78 +497,86 @@ impl ReducedRotor {
         let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
         Some(self.mode(lam, &self.project(model, &x, both), backward, false))
     }
+}
 
-    /// The vector of the conservative form that modal coordinates expand to: `Φ η` (plane
-    /// form), or `Φ η_x`, `Φ η_y` in the global layout (both planes).
-    fn expand(&self, model: &FeModel, eta: &[c64], both_planes: bool) -> Vec<c64> {
-        let phi = &self.basis.shapes;
-        let (n, m) = (model.mp.n(), phi.ncols());
-        let plane = |e: &[c64], p: usize| {
-            (0..m).fold(c64::new(0.0, 0.0), |acc, r| acc + e[r] * phi[(p, r)])
-        };
-        if both_planes {
-            let mut x = vec![c64::new(0.0, 0.0); model.n_dof()];
-            for p in 0..n {
-                x[x_plane_index(p)] = plane(&eta[..m], p);
-                x[x_plane_index(p) + 1] = plane(&eta[m..], p);
-            }
-            x
-        } else {
-            (0..n).map(|p| plane(eta, p)).collect()
-        }
-    }
+/// Relative error accepted for a followed root's frequency without a confirming factorisation.
+const ACCEPT_ERROR: f64 = 1e-12;
 
-    /// The modal coordinates `Φᵀ M_p x` of a vector of the conservative form: the plane form's
-    /// (one plane, real), or both planes' `(η_x, η_y)` from the global layout.
-    fn project(&self, model: &FeModel, x: &[c64], both_planes: bool) -> Vec<c64> {
-        let phi = &self.basis.shapes;
-        let n = model.mp.n();
-        let plane = |part: &dyn Fn(usize) -> c64| -> Vec<c64> {
-            let (re, im): (Vec<f64>, Vec<f64>) = (0..n)
-                .map(|i| {
-                    let v = part(i);
-                    (v.re, v.im)
-                })
-                .unzip();
-            let (mut mre, mut mim) = (vec![0.0; n], vec![0.0; n]);
-            model.mp.mul_into(&re, &mut mre);
-            model.mp.mul_into(&im, &mut mim);
-            (0..phi.ncols())
-                .map(|r| {
-                    let col = phi.col_as_slice(r);
-                    let (a, b) = col
-                        .iter()
-                        .zip(mre.iter().zip(&mim))
-                        .fold((0.0, 0.0), |(a, b), (f, (x, y))| (a + f * x, b + f * y));
-                    c64::new(a, b)
-                })
-                .collect()
-        };
-        if both_planes {
-            let mut eta = plane(&|p| x[x_plane_index(p)]);
-            eta.extend(plane(&|p| x[x_plane_index(p) + 1]));
-            eta
-        } else {
-            plane(&|p| x[p])
-        }
+/// The relative Newton step accepted for followed root `i` of `ws` (signed frequencies at the
+/// previous speed; every root with `|ω|` in `[bottom, cutoff]` is among them, by the inertia
+/// check): after a step `δ` the error is about `(|ω| / gap) δ²` (`pencil::newton_accepting`),
+/// `gap` the distance to the nearest other root, at least the distance to the nearest followed
+/// one and to the window's ends; at most 1e-6, 0 for a root outside the window.
+fn accepted_step(ws: &[f64], i: usize, bottom: f64, cutoff: f64) -> f64 {
+    let w = ws[i];
+    let gap = ws
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != i)
+        .map(|(_, v)| (v - w).abs())
+        .fold((cutoff - w.abs()).min(w.abs() - bottom), f64::min);
+    if gap > 0.0 {
+        (ACCEPT_ERROR * gap / w.abs()).sqrt().min(1e-6)
+    } else {
+        0.0
     }
 }
 
-/// True when the inertia of `Q` counts as many roots in `[zero, cutoff]` (per whirl direction
-/// in the plane form) as are followed there.
-fn complete(p: &super::pencil::Hermitian, followed: &[Followed], zero: f64, cutoff: f64) -> bool {
-    let directions: &[f64] = if p.is_both_planes() {
-        &[1.0]
-    } else {
-        &[1.0, -1.0]
-    };
+/// The cut-off of the followed roots: the `count`-th lowest frequency (rad/s) of each whirl
+/// direction, the higher of the two (`fallback` for a direction with fewer), with a margin.
+fn whirl_cutoff(
+    roots: impl Iterator<Item = (Option<Whirl>, f64)>,
+    count: usize,
+    fallback: f64,
+) -> f64 {
+    let mut per_whirl: [Vec<f64>; 2] = Default::default();
+    for (whirl, w) in roots {
+        per_whirl[(whirl == Some(Whirl::Backward)) as usize].push(w);
+    }
+    per_whirl
+        .iter_mut()
+        .map(|v| {
+            v.sort_by(f64::total_cmp);
+            v.get(count.max(1) - 1).copied().unwrap_or(fallback)
+        })
+        .fold(0.0, f64::max)
+        * (1.0 + 1e-7)
+}
+
+/// The modes of one speed (undamped: no zero or overdamped eigenvalues counted).
+fn speed_modes(speed_rad_s: f64, modes: Vec<Mode>) -> SpeedModes {
+    SpeedModes {
+        speed_rad_s,
+        modes,
+        zero_eigenvalues: 0,
+        overdamped: 0,
+    }
+}
+
+/// True when the inertia (`count_below(ω)`: roots in `(0, |ω|)`, of the sign's whirl direction
+/// unless `both_planes`) counts as many roots in `[bottom, cutoff]` (per whirl direction in the
+/// plane form) as are followed there.
+pub(super) fn complete(
+    count_below: &dyn Fn(f64) -> Option<usize>,
+    both_planes: bool,
+    followed: &[Followed],
+    bottom: f64,
+    cutoff: f64,
+) -> bool {
+    let directions: &[f64] = if both_planes { &[1.0] } else { &[1.0, -1.0] };
     for &d in directions {
-        let (Some(hi), Some(lo)) = (p.count_below(d * cutoff), p.count_below(d * zero)) else {
+        // From 0 (a rotor without rigid-body modes): `Q(0) = K ≻ 0` has no negative pivot.
+        let lo = if bottom == 0.0 {
+            Some(0)
+        } else {
+            count_below(d * bottom)
+        };
+        let (Some(hi), Some(lo)) = (count_below(d * cutoff), lo) else {
             return false;
         };
         let found = followed
             .iter()
-            .filter(|f| f.w() * d > 0.0 && (zero..=cutoff).contains(&f.w().abs()))
+            .filter(|f| f.w() * d > 0.0 && (bottom..=cutoff).contains(&f.w().abs()))
             .count();
         if hi.saturating_sub(lo) != found {
             return false;

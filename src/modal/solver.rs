@@ -109,6 +109,8 @@ pub struct ReducedRotor {
     conservative: Option<Conservative>,
     /// Every plane mode is in the basis.
     complete: bool,
+    /// `M_p Φ` (n × m), for the modal coordinates of full-model vectors (`coords.rs`).
+    mass_shapes: std::sync::OnceLock<Mat<f64>>,
 }
 
 /// The lowest non-zero basis frequency (1 rad/s if there is none).
@@ -227,6 +229,7 @@ impl ReducedRotor {
         }
         Ok(Self {
             complete: basis.len() == model.mp.n(),
+            mass_shapes: std::sync::OnceLock::new(),
             basis,
             isotropic,
             n_nodes: model.n_nodes(),
@@ -240,6 +243,12 @@ impl ReducedRotor {
         })
     }
 
+    /// `M_p Φ` of `model` (the model this rotor was reduced from), computed once.
+    pub(crate) fn mass_shapes(&self, model: &FeModel) -> &Mat<f64> {
+        self.mass_shapes
+            .get_or_init(|| model.mp.mul(&self.basis.shapes))
+    }
+
     /// True when the isotropic (complex-plane) formulation is used.
     pub fn is_isotropic(&self) -> bool {
         self.isotropic
@@ -248,6 +257,19 @@ impl ReducedRotor {
     /// Size of the modal basis per plane.
     pub fn basis_size(&self) -> usize {
         self.basis.len()
+    }
+
+    /// A free isotropic conservative rotor's reduced plane form for its low (rigid-body) roots
+    /// (`low.rs`), with the frequency (rad/s) below which a root is low: half the lowest elastic
+    /// basis frequency. None for other rotors.
+    pub(crate) fn low_roots(&self) -> Option<(super::low::ReducedPlane, f64)> {
+        match &self.conservative {
+            Some(Conservative::Plane { s, gm }) if self.basis.rigid > 0 => Some((
+                super::low::ReducedPlane::new(s, gm),
+                0.5 * lowest_elastic(&self.basis.omega),
+            )),
+            _ => None,
+        }
     }
 
     /// Below this |λ| an eigenvalue is a zero rigid-body root: 1e-6 of the lowest elastic basis

@@ -4,7 +4,7 @@
 
 use crate::common::*;
 use ambrotor::fe::FeModel;
-use ambrotor::modal::{Campbell, ModalError, ModalOptions, PlaneModes, ReducedRotor, Root};
+use ambrotor::modal::{Campbell, ModalError, ModalOptions, PlaneModes, ReducedRotor, Root, Whirl};
 use std::f64::consts::PI;
 
 pub(crate) const TIMOSHENKO: &str = "shear = true\nrotary_inertia = true\ngyroscopic = true";
@@ -199,30 +199,46 @@ fn oversized_model_is_refused() {
 
 /// The Campbell diagram by continuation on the full model (`Campbell::compute_followed`, what
 /// `ambrotor campbell` runs) against the dense solve of the exact reduction at every speed: each
-/// branch point is one of the exact roots to 1e-9 (both round-off: Newton stops at a relative
-/// step of 1e-11; a lost or swapped root would be off by a spacing, 1e-2 or more), and the
-/// critical speeds agree to 1e-9. The damped rotor (not conservative) and the free-free one
-/// (its forward rigid-body whirl, at about 1 % of the speed, is below what the factorisation of
-/// the full model resolves: `Q(ω)`'s pivot of that root, `~ω² m`, is under the round-off of
-/// `K`) take the dense path and must give the same diagram as `Campbell::compute`.
+/// elastic branch point is one of the exact roots to 1e-9 (both round-off: Newton stops at a
+/// relative step of 1e-11; a lost or swapped root would be off by a spacing, 1e-2 or more), and
+/// the critical speeds agree to 1e-9. The free-free rotor's forward rigid-body whirl (about 1 %
+/// of the speed) is followed on the reduced rotor (its pivot in the full model's `Q(ω)`, `~ω² m`,
+/// is under the round-off of `K`; `modal/low.rs`), so that branch equals the dense solve of the
+/// same reduced rotor (`Campbell::compute`) to 1e-9. The damped rotor (not conservative) takes
+/// the dense path and must give the same diagram as `Campbell::compute`.
 #[test]
 fn followed_campbell_equals_the_exact_reduction() {
     for (name, m) in rotors() {
         let speeds: Vec<f64> = (0..41).map(|i| 25.0 * i as f64).collect();
         let opts = ModalOptions::default();
         let followed = Campbell::compute_followed(&m, &speeds, &opts, None).unwrap();
-        if name != "anisotropic" {
-            let dense = Campbell::compute(&m, &speeds, &opts, None).unwrap();
+        let dense = Campbell::compute(&m, &speeds, &opts, None).unwrap();
+        if name == "damped" {
             assert_eq!(
                 format!("{:?}", followed.critical_speeds),
                 format!("{:?}", dense.critical_speeds)
             );
             continue;
         }
+        let rigid: Vec<_> = followed.branches.iter().filter(|b| b.rigid).collect();
+        assert_eq!(
+            rigid.is_empty(),
+            name != "free-free",
+            "{name}: rigid branches"
+        );
+        for b in rigid {
+            let d = dense.branches.iter().find(|d| d.label == b.label).unwrap();
+            for (k, (x, y)) in b.frequency_hz.iter().zip(&d.frequency_hz).enumerate() {
+                assert_eq!(x.is_finite(), y.is_finite(), "{name} {} at {k}", b.label);
+                if x.is_finite() {
+                    assert!((x / y - 1.0).abs() < 1e-9, "{name} {}: {x} vs {y}", b.label);
+                }
+            }
+        }
         let exact = ReducedRotor::new(&m, None).unwrap();
         for (k, &s) in speeds.iter().enumerate() {
             let f = exact.solve_without_shapes(2.0 * PI * s).unwrap();
-            for b in &followed.branches {
+            for b in followed.branches.iter().filter(|b| !b.rigid) {
                 let v = b.frequency_hz[k];
                 if !v.is_finite() {
                     continue;
@@ -252,6 +268,55 @@ fn followed_campbell_equals_the_exact_reduction() {
         assert_eq!(a.len(), b.len(), "{name}: {a:?} vs {b:?}");
         for (x, y) in a.iter().zip(&b) {
             assert!((x / y - 1.0).abs() < 1e-9, "{name}: {x} vs {y}");
+        }
+    }
+}
+
+/// At rest the modes of an anisotropic rotor are planar, neither forward nor backward; a
+/// Campbell branch takes the whirl its mode has as soon as the rotor spins. So the diagram from
+/// 0 Hz has `count` forward and `count` backward branches, each whole from 0 Hz, with the labels
+/// of the diagram started at 0.01 Hz and its first frequencies to 1e-6 (the gyroscopic shift
+/// over 0.01 Hz is of order `(Ω/ω)²`, below 1e-8). Both paths: continuation on the full model
+/// and the dense solve of the reduced rotor. (Before, every planar mode at rest went to the
+/// forward side: no backward branch began at 0 Hz, and the backward ones began at 25 Hz.)
+#[test]
+fn anisotropic_whirl_at_rest_is_the_whirl_when_spinning() {
+    let m = rotor(&bearing_pair("kxx = 2e7\nkyy = 1.2e7"));
+    let opts = ModalOptions {
+        count: 4,
+        basis: None,
+    };
+    let speeds: Vec<f64> = (0..21).map(|i| 25.0 * i as f64).collect();
+    let mut spinning = speeds.clone();
+    spinning[0] = 0.01;
+    type Compute = fn(
+        &FeModel,
+        &[f64],
+        &ModalOptions,
+        Option<&(dyn Fn() + Sync)>,
+    ) -> Result<Campbell, ModalError>;
+    let paths: [(&str, Compute); 2] = [
+        ("followed", Campbell::compute_followed),
+        ("dense", Campbell::compute),
+    ];
+    for (path, compute) in paths {
+        let at_rest = compute(&m, &speeds, &opts, None).unwrap();
+        let spun = compute(&m, &spinning, &opts, None).unwrap();
+        for whirl in [Whirl::Forward, Whirl::Backward] {
+            let n = at_rest.branches.iter().filter(|b| b.whirl == whirl).count();
+            assert_eq!(n, opts.count, "{path}: {whirl} branches");
+        }
+        let labels =
+            |c: &Campbell| -> Vec<String> { c.branches.iter().map(|b| b.label.clone()).collect() };
+        assert_eq!(labels(&at_rest), labels(&spun), "{path}");
+        for (a, b) in at_rest.branches.iter().zip(&spun.branches) {
+            assert!(
+                a.frequency_hz.iter().all(|f| f.is_finite()),
+                "{path} {}: not whole from 0 Hz",
+                a.label
+            );
+            let rel = (a.frequency_hz[0] / b.frequency_hz[0] - 1.0).abs();
+            assert!(rel < 1e-6, "{path} {}: {rel:e}", a.label);
         }
     }
 }
