@@ -38,7 +38,8 @@ pub fn to_c(c: &DigitalController) -> (String, String) {
         h,
         r#"/* The digital AMB controller exported by ambrotor ({name}, {fs} Hz, ZOH/Tustin of the
  * continuous design; see the crate's sim::controller module for the equations).
- *   e[k] = -(y[k] + K(speed) [x_c; x_p]);  i[k] = C_c x_c[k] + D_c e[k];  x_c[k+1] = Phi_c x_c + Gamma_c e
+ *   e[k] = -(y[k] + K(speed) [x_c; x_p]);  i[k] = clip(C_c x_c[k] + D_c e[k]);  x_c[k+1] = Phi_c x_c + Gamma_c e
+ *   (clip: to +-CURRENT_LIMIT, the amplifier's limit, so the filter sees the current the coils get)
  *   LQG: x_o[k+1] = Phi_o(speed) x_o + Gamma_o(speed) [i; y]   (x_p = x_o)
  * Gains interpolated linearly in the measured speed, held outside the grid. C99, no allocation.
  * Define AMB_FLOAT for single precision. */
@@ -84,6 +85,13 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
     array(&mut s, "GAMMA_C", &c.gamma_c);
     array(&mut s, "C_C", &c.c_c);
     array(&mut s, "D_C", &c.d_c);
+    // The amplifier's limits (1e300: none), where the commands are clipped.
+    let limits: Vec<f64> = c
+        .current_limit_a
+        .iter()
+        .map(|l| if l.is_finite() { *l } else { 1e300 })
+        .collect();
+    array(&mut s, "CURRENT_LIMIT", &limits);
     array(&mut s, "GRID_HZ", &c.speeds_hz);
     array(&mut s, "K_TABLE", &c.k.concat());
     array(&mut s, "PHI_O", &c.phi_o.concat());
@@ -133,6 +141,8 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
         amb_real c = 0;
         for (m = 0; m < NC; ++m) c += C_C[k * NC + m] * s->x_c[m];
         for (m = 0; m < NA; ++m) c += D_C[k * NA + m] * e[m];
+        if (c > CURRENT_LIMIT[k]) c = CURRENT_LIMIT[k];
+        if (c < -CURRENT_LIMIT[k]) c = -CURRENT_LIMIT[k];
         current[k] = c;
     }
     if (AMB_KIND == 2) {

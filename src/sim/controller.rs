@@ -84,6 +84,11 @@ pub struct DigitalController {
     pub k: Vec<Vec<f64>>,
     pub phi_o: Vec<Vec<f64>>,
     pub gamma_o: Vec<Vec<f64>>,
+    /// The amplifier's current limit per axis, A (infinite: none): the DSP clips its commands
+    /// there, and the Kalman filter is fed the clipped current, the one the coils get (so a
+    /// saturated lift-off does not drive the estimate away from the rotor).
+    #[serde(skip)]
+    pub current_limit_a: Vec<f64>,
     #[serde(skip)]
     x_c: Vec<f64>,
     #[serde(skip)]
@@ -135,6 +140,7 @@ impl DigitalController {
             k: Vec::new(),
             phi_o: Vec::new(),
             gamma_o: Vec::new(),
+            current_limit_a: vec![f64::INFINITY; na],
             x_c: vec![0.0; nc],
             x_o: vec![0.0; np],
             e: vec![0.0; na],
@@ -165,6 +171,15 @@ impl DigitalController {
             ));
         }
         Ok(out)
+    }
+
+    /// The controller clipping its commands at `limits` (A, one per axis; module doc of
+    /// [`DigitalController::current_limit_a`]).
+    pub fn with_current_limits(mut self, limits: Vec<f64>) -> Self {
+        if limits.len() == self.n_axes {
+            self.current_limit_a = limits;
+        }
+        self
     }
 
     /// Sets every state to zero.
@@ -230,7 +245,8 @@ impl DigitalController {
             for m in 0..na {
                 v += self.d_c[k * na + m] * self.e[m];
             }
-            *c = v;
+            let lim = self.current_limit_a[k];
+            *c = v.clamp(-lim, lim);
         }
         if self.kind == ControllerKind::Lqg {
             let up = (j + 1).min(self.phi_o.len() - 1);

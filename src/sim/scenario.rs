@@ -160,7 +160,16 @@ impl Simulation {
     }
 
     pub fn controller(&self, kind: ControllerKind) -> Result<DigitalController, SimError> {
-        DigitalController::new(&self.design, kind, &self.chain, Discretisation::Zoh)
+        let limits = self
+            .rotor
+            .actuators
+            .iter()
+            .map(|a| a.current_limit.unwrap_or(f64::INFINITY))
+            .collect();
+        Ok(
+            DigitalController::new(&self.design, kind, &self.chain, Discretisation::Zoh)?
+                .with_current_limits(limits),
+        )
     }
 
     /// Default options of a scenario: duration, speed, start offset.
