@@ -101,6 +101,16 @@ pub fn full_state_decays(cases: &[LqgCase]) -> Result<Vec<f64>, LqgError> {
 /// The continuous check of the module doc on the cases themselves (each speed's augmented
 /// system, its LQ gain, the filter of `est` designed there).
 pub fn continuous_check(cases: &[LqgCase], est: &Estimator) -> Result<LoopCheck, LqgError> {
+    continuous_check_against(cases, est, full_state_decays(cases)?)
+}
+
+/// [`continuous_check`] with the full-state decays of `cases` already known (they do not depend
+/// on the filter: a search computes them once).
+pub fn continuous_check_against(
+    cases: &[LqgCase],
+    est: &Estimator,
+    full_state_decay_per_s: Vec<f64>,
+) -> Result<LoopCheck, LqgError> {
     let mut decay = Vec::with_capacity(cases.len());
     for c in cases {
         let kal = kalman_filter(c.augmented, est)?;
@@ -112,6 +122,6 @@ pub fn continuous_check(cases: &[LqgCase], est: &Estimator) -> Result<LoopCheck,
         cases.iter().map(|c| c.speed_hz).collect(),
         None,
         decay,
-        full_state_decays(cases)?,
+        full_state_decay_per_s,
     ))
 }

@@ -24,10 +24,10 @@
 
 use super::digital::SampledLoop;
 use super::{CriticalSpeeds, DesignError, Designer};
-use crate::closedloop::loop_check::{full_state_decays, slowest};
+use crate::closedloop::loop_check::{continuous_check_against, full_state_decays, slowest};
 use crate::closedloop::lqg::{
-    choose_recovery, continuous_check, Estimator, LoopCheck, LqgCase, LqgError, LqgTargets,
-    RecoveryChoice, RIGID_BAND_TOLERANCE_DB,
+    choose_recovery, Estimator, LoopCheck, LqgCase, LqgError, LqgTargets, RecoveryChoice,
+    RIGID_BAND_TOLERANCE_DB,
 };
 
 /// The degrees of stability tried for the Kalman filter, as fractions of the angular frequency
@@ -102,10 +102,11 @@ impl Designer<'_> {
         })
         .chain(cases.iter().map(|c| LqgCase { ..*c }))
         .collect();
+        let full_lq = full_state_decays(&all)?;
         let alphas: Vec<f64> = match self.options.kalman_min_decay_per_s {
             Some(a) => vec![a],
             None => {
-                let floor = slowest(&full_state_decays(&all)?).max(0.0);
+                let floor = slowest(&full_lq).max(0.0);
                 let lowest_rigid_hz = self.rigid_band(&aug0)?.0.first().copied().unwrap_or(0.0);
                 let w = 2.0 * std::f64::consts::PI * lowest_rigid_hz;
                 DEGREE_OF_STABILITY_STEPS
@@ -140,7 +141,9 @@ impl Designer<'_> {
                     ))
                 })
             }
-            None => Box::new(|e: &Estimator| Ok(continuous_check(&all, e)?)),
+            None => {
+                Box::new(|e: &Estimator| Ok(continuous_check_against(&all, e, full_lq.clone())?))
+            }
         };
         // The largest α that meets the targets (the best damped filter), else the smallest.
         let mut tried = Vec::new();
