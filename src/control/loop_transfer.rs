@@ -37,7 +37,8 @@ impl LoopTransfer {
     /// `chains[k]` is axis `k`'s (plant input `k`, output `k`). The controller must have as
     /// many inputs as the plant has outputs and vice versa (block-diagonal for per-axis
     /// controllers, see [`block_diagonal`]). A sample rate in the chains (the same for every
-    /// axis) makes the loop sampled-data.
+    /// axis) makes the loop sampled-data: a continuous controller is then discretised by the
+    /// chain's rule, a discrete one (at that sample time) taken as it is.
     pub fn new(
         plant: &StateSpace,
         controller: &StateSpace,
@@ -56,9 +57,24 @@ impl LoopTransfer {
         let (plant, controller, sampled) = match common_sampling(chains)? {
             Some((t, rule)) => (
                 sampled_plant(plant, chains, t)?,
-                discrete_controller(controller, t, rule)?,
+                match controller.dt() {
+                    // A digital controller given as such (e.g. the DSP's own difference
+                    // equations) is used as it is, at the loop's sample time.
+                    Some(dt) if (dt / t - 1.0).abs() < 1e-12 => controller.clone(),
+                    Some(dt) => {
+                        return Err(ControllerError::Loop(format!(
+                            "a digital controller at sample time {dt:e} s in a loop sampled at {t:e} s"
+                        )))
+                    }
+                    None => discrete_controller(controller, t, rule)?,
+                },
                 true,
             ),
+            None if controller.dt().is_some() => {
+                return Err(ControllerError::Loop(
+                    "a digital controller in a loop without sample_rate_hz".into(),
+                ))
+            }
             None => (
                 analog_plant(plant, chains, false)?,
                 controller.clone(),
@@ -92,17 +108,29 @@ impl LoopTransfer {
         self.chains.len()
     }
 
-    /// `L` (axes × axes) at each `omegas` (rad/s). A frequency on a pole of the plant or the
-    /// controller gives NaN entries.
-    pub fn loop_matrix(&self, omegas: &[f64]) -> Result<Vec<Mat<c64>>, ControllerError> {
+    /// The sample time of a sampled-data loop.
+    pub fn sample_time(&self) -> Option<f64> {
+        self.controller.dt()
+    }
+
+    /// The chain of each axis.
+    pub fn chains(&self) -> &[SignalChain] {
+        &self.chains
+    }
+
+    /// `(G, K)` at each `omegas` (rad/s): the loop plant `G` (analog: `Sen P Amp` with each
+    /// input column delayed by `e^{−jωτ}`; sampled: `G_zoh(e^{jωT})`) and the controller `K`.
+    pub fn plant_and_controller(
+        &self,
+        omegas: &[f64],
+    ) -> Result<Vec<(Mat<c64>, Mat<c64>)>, ControllerError> {
         let g = self.plant.freqresp(omegas)?;
         let k = self.controller.freqresp(omegas)?;
         let q = self.axes();
         Ok(omegas
             .iter()
-            .enumerate()
-            .map(|(i, &w)| {
-                let mut gd = g.data[i].clone();
+            .zip(g.data.into_iter().zip(k.data))
+            .map(|(&w, (mut gd, kd))| {
                 if !self.sampled {
                     for (j, chain) in self.chains.iter().enumerate() {
                         let f = delay_factor(chain, w);
@@ -111,8 +139,18 @@ impl LoopTransfer {
                         }
                     }
                 }
-                &gd * &k.data[i]
+                (gd, kd)
             })
+            .collect())
+    }
+
+    /// `L` (axes × axes) at each `omegas` (rad/s). A frequency on a pole of the plant or the
+    /// controller gives NaN entries.
+    pub fn loop_matrix(&self, omegas: &[f64]) -> Result<Vec<Mat<c64>>, ControllerError> {
+        Ok(self
+            .plant_and_controller(omegas)?
+            .into_iter()
+            .map(|(g, k)| &g * &k)
             .collect())
     }
 

@@ -2,11 +2,12 @@
 //! actuator force law, the double lead-lag "PID" (eq. 27), the PID with a filtered derivative, a
 //! transfer function, a state-space controller ([`Controller`] holds any of them), the sensor
 //! filter, amplifier and sensor lags, delays, the sampled-data loop, and the loop's frequency
-//! responses ([`LoopTransfer`]). The LQ / LQG designs on the augmented system are in
+//! responses ([`LoopTransfer`], and to disturbances [`DisturbanceLoop`]). The LQ / LQG designs on the augmented system are in
 //! `closedloop`.
 
 mod actuator;
 mod chain;
+mod disturbance;
 mod error;
 mod law;
 mod leadlag;
@@ -19,6 +20,7 @@ pub use actuator::{first_order_lag, pade_delay, Actuator};
 pub use chain::{
     amplifier, analog_plant, block_diagonal, delay_factor, delay_pade, sample_time, sensor,
 };
+pub use disturbance::{zoh_fundamental, DisturbanceLoop};
 pub use error::ControllerError;
 pub use law::Controller;
 pub use leadlag::{LeadLag, SensorFilter};

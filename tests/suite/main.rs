@@ -8,6 +8,7 @@ mod control;
 mod control_laws;
 mod design;
 mod design_acceptance;
+mod disturbance_loop;
 mod design_failures;
 mod erom;
 mod erom_failures;
