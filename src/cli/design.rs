@@ -126,6 +126,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
                 Cell::Float(r.mode_hz),
                 Cell::Float(r.pid_peak),
                 Cell::Float(r.lq_peak),
+                Cell::Float(r.lqg_peak),
                 Cell::Float(r.reduction_db),
                 Cell::Float(r.lqg_reduction_db),
             ]
@@ -137,11 +138,15 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
             "mode [Hz]",
             "PID peak [m/N]",
             "PID+LQ peak [m/N]",
+            "PID+LQG peak [m/N]",
             "LQ reduction [dB]",
             "LQG reduction [dB]",
         ],
         &rrows,
     );
+    if d.responses.iter().any(|r| r.pid_design_model.is_some()) {
+        t += "PID and PID+LQG on the loop as built (delay exact, a sampled loop by its fundamental harmonic); PID+LQ (ideal: full state measured) on the design model (delay by Pade, hold by T/2), its reduction against PID on that model\n";
+    }
     t += &format!(
         "rigid-mode response with LQ (peak over {:.0}-{:.0} Hz vs PID): {}\n",
         d.rigid_band_hz[0],
@@ -300,7 +305,12 @@ fn figures(
         let stem = format!("frf_{:.0}hz", r.speed_hz);
         let mut curves = vec![("PID", r.pid.as_slice(), Style::Line)];
         if r.kind == ResponseKind::CriticalSpeed {
-            curves.push(("PID + LQ", r.lq.as_slice(), Style::Line));
+            let lq = if r.pid_design_model.is_some() {
+                "PID + LQ (ideal, design model)"
+            } else {
+                "PID + LQ"
+            };
+            curves.push((lq, r.lq.as_slice(), Style::Line));
             curves.push(("PID + LQG", r.lqg.as_slice(), Style::Dashed));
         }
         let extra: Vec<(&equivalent::EquivalentSet, &[f64])> = eq
@@ -326,6 +336,10 @@ fn figures(
             r.lq.clone(),
             r.lqg.clone(),
         ];
+        if let Some(p) = &r.pid_design_model {
+            head.push("pid_design_model_m_per_n");
+            cols.push(p.clone());
+        }
         let keys: Vec<String> = extra
             .iter()
             .map(|(set, _)| format!("springs_{}_m_per_n", set.key))

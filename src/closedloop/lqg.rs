@@ -282,17 +282,35 @@ fn db(a: f64, b: f64) -> f64 {
     20.0 * (a / b).log10()
 }
 
-/// The PID + LQG figures of `case` (response from the first disturbance to the first sensor
-/// signal over `hz`, as the design's responses).
+/// The PID + LQG response of `case` on its design model (from the first disturbance to the
+/// first axis sensor signal over `hz`, as the design's responses).
+pub fn design_model_response(
+    case: &LqgCase,
+    est: &Estimator,
+    hz: &[f64],
+) -> Result<Vec<f64>, LqgError> {
+    let kal = kalman_filter(case.augmented, est)?;
+    let cl = lqg_closed(case.augmented, case.augmented, case.k, &kal.l)?;
+    Ok(magnitude(&cl, 0, 0, hz)?)
+}
+
+/// The PID + LQG figures of `case` on its design model ([`design_model_response`]).
 pub fn lqg_figures(
     case: &LqgCase,
     est: &Estimator,
     targets: &LqgTargets,
     hz: &[f64],
 ) -> Result<LqgFigures, LqgError> {
-    let kal = kalman_filter(case.augmented, est)?;
-    let cl = lqg_closed(case.augmented, case.augmented, case.k, &kal.l)?;
-    let lqg = magnitude(&cl, 0, 0, hz)?;
+    Ok(figures_of(
+        case,
+        &design_model_response(case, est, hz)?,
+        targets,
+        hz,
+    ))
+}
+
+/// The figures of a PID + LQG response `lqg` over `hz` against the PID response of `case`.
+pub fn figures_of(case: &LqgCase, lqg: &[f64], targets: &LqgTargets, hz: &[f64]) -> LqgFigures {
     let [lo, hi] = targets.peak_band;
     let reduction_db = case
         .modes_hz
@@ -300,16 +318,16 @@ pub fn lqg_figures(
         .map(|&f| {
             db(
                 peak_in(hz, case.pid, lo * f, hi * f),
-                peak_in(hz, &lqg, lo * f, hi * f),
+                peak_in(hz, lqg, lo * f, hi * f),
             )
         })
         .collect();
     let [a, b] = targets.rigid_band_hz;
-    Ok(LqgFigures {
+    LqgFigures {
         speed_hz: case.speed_hz,
         reduction_db,
-        rigid_band_change_db: db(peak_in(hz, &lqg, a, b), peak_in(hz, case.pid, a, b)),
-    })
+        rigid_band_change_db: db(peak_in(hz, lqg, a, b), peak_in(hz, case.pid, a, b)),
+    }
 }
 
 /// Why an LQG figure could not be computed.
@@ -378,12 +396,34 @@ fn score(figs: &[LqgFigures], t: &LqgTargets) -> (f64, f64, f64) {
 /// `recovery_current_a` is ignored), each candidate judged by `judge` on the loop as built
 /// ([`LoopCheck`]; [`continuous_check`] for an analog loop): a candidate meets the targets only
 /// with a stable loop. A recovery current whose filter Riccati equation fails is skipped; with
-/// no critical speed the plain filter is kept.
+/// no critical speed the plain filter is kept. The figures are those of the design model
+/// ([`design_model_response`]); [`choose_recovery_with`] takes another response.
 pub fn choose_recovery<E>(
     cases: &[LqgCase],
     base: Estimator,
     targets: &LqgTargets,
     hz: &[f64],
+    judge: &dyn Fn(&Estimator) -> Result<LoopCheck, E>,
+) -> Result<RecoveryChoice, E>
+where
+    E: From<LqgError>,
+{
+    let respond = |c: &LqgCase, e: &Estimator| Ok(design_model_response(c, e, hz)?);
+    choose_recovery_with(cases, base, targets, hz, &respond, judge)
+}
+
+/// The PID + LQG response over the response grid of a case for a filter.
+pub type LqgResponse<'a, E> = dyn Fn(&LqgCase, &Estimator) -> Result<Vec<f64>, E> + 'a;
+
+/// [`choose_recovery`] with the PID + LQG response over `hz` of each case and filter given by
+/// `respond` (e.g. on the loop as built, exact in the delay and the sampling); a filter for
+/// which `respond` fails at some case is skipped.
+pub fn choose_recovery_with<E>(
+    cases: &[LqgCase],
+    base: Estimator,
+    targets: &LqgTargets,
+    hz: &[f64],
+    respond: &LqgResponse<'_, E>,
     judge: &dyn Fn(&Estimator) -> Result<LoopCheck, E>,
 ) -> Result<RecoveryChoice, E>
 where
@@ -399,9 +439,9 @@ where
             recovery_current_a: si,
             ..base
         };
-        let figs: Result<Vec<_>, _> = cases
+        let figs: Result<Vec<_>, E> = cases
             .iter()
-            .map(|c| lqg_figures(c, &est, targets, hz))
+            .map(|c| Ok(figures_of(c, &respond(c, &est)?, targets, hz)))
             .collect();
         let figs = match figs {
             Ok(f) => f,
@@ -434,9 +474,7 @@ where
         }
     }
     let Some((margin, estimator, figures, loop_check)) = best else {
-        return Err(last_err
-            .unwrap_or(LqgError::Care(CareError::NotStabilising))
-            .into());
+        return Err(last_err.unwrap_or_else(|| LqgError::Care(CareError::NotStabilising).into()));
     };
     let unmet = (margin < 0.0).then(|| {
         let (_, red, rigid) = score(&figures, targets);

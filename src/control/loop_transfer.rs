@@ -23,6 +23,9 @@ use crate::statespace::StateSpace;
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
 
+/// `(G, K)` at one frequency ([`LoopTransfer::plant_and_controller`]).
+pub type PlantAndController = (Mat<c64>, Mat<c64>);
+
 /// A loop ready to be evaluated at any frequency.
 #[derive(Clone, Debug)]
 pub struct LoopTransfer {
@@ -63,8 +66,8 @@ impl LoopTransfer {
                     Some(dt) if (dt / t - 1.0).abs() < 1e-12 => controller.clone(),
                     Some(dt) => {
                         return Err(ControllerError::Loop(format!(
-                            "a digital controller at sample time {dt:e} s in a loop sampled at {t:e} s"
-                        )))
+                        "a digital controller at sample time {dt:e} s in a loop sampled at {t:e} s"
+                    )))
                     }
                     None => discrete_controller(controller, t, rule)?,
                 },
@@ -123,7 +126,7 @@ impl LoopTransfer {
     pub fn plant_and_controller(
         &self,
         omegas: &[f64],
-    ) -> Result<Vec<(Mat<c64>, Mat<c64>)>, ControllerError> {
+    ) -> Result<Vec<PlantAndController>, ControllerError> {
         let g = self.plant.freqresp(omegas)?;
         let k = self.controller.freqresp(omegas)?;
         let q = self.axes();

@@ -14,7 +14,7 @@ use ambrotor::plant::{rotor_plant, PlantKind};
 use faer::Mat;
 use std::f64::consts::PI;
 
-fn seed_with(extra: &str) -> RotorSpec {
+pub fn seed_with(extra: &str) -> RotorSpec {
     let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
     parse_rotor(&format!("{text}\n{extra}\n"), "seed_chain.toml").unwrap()
 }
@@ -32,7 +32,7 @@ fn quick_design(spec: &RotorSpec) -> (Design, Augmented) {
     (d, aug)
 }
 
-fn max_rel(a: &[f64], b: &[f64]) -> f64 {
+pub fn max_rel(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x / y - 1.0).abs())

@@ -86,7 +86,10 @@ fn sampled_disturbance_response_converges_to_analog() {
     }
     assert!(previous < 1e-2, "{previous}");
     // H₀ → 1 and its small-argument branch joins the closed form.
-    let (a, b) = (zoh_fundamental(0.999e-6, 1.0), zoh_fundamental(1.001e-6, 1.0));
+    let (a, b) = (
+        zoh_fundamental(0.999e-6, 1.0),
+        zoh_fundamental(1.001e-6, 1.0),
+    );
     assert!((a - b).norm() < 1e-8, "{a} {b}");
 }
 
@@ -160,7 +163,9 @@ fn sampled_disturbance_response_agrees_with_simulation() {
             let k2 = deriv(add(s, k1, h / 2.0), i, time + h / 2.0);
             let k3 = deriv(add(s, k2, h / 2.0), i, time + h / 2.0);
             let k4 = deriv(add(s, k3, h), i, time + h);
-            s = std::array::from_fn(|q| s[q] + h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q]));
+            s = std::array::from_fn(|q| {
+                s[q] + h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
+            });
         }
     }
     let sim = acc * (2.0 / count as f64);
@@ -172,5 +177,8 @@ fn sampled_disturbance_response_agrees_with_simulation() {
     let mut analog = chain;
     analog.sample_rate_hz = None;
     let analog = response(analog, &[f])[0];
-    assert!((sim - analog).norm() / theory.norm() > 1e-2, "{sim} {analog}");
+    assert!(
+        (sim - analog).norm() / theory.norm() > 1e-2,
+        "{sim} {analog}"
+    );
 }

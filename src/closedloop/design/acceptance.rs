@@ -7,7 +7,8 @@
 //!
 //! - PID alone (the `[controller] kind` law with its chain): `S = (I + L)⁻¹` of
 //!   [`LoopTransfer`], exact in the delay and in the sampling; `l_k = 1/S_kk − 1`.
-//! - PID + LQG (the vibration controller a DSP can run): `y_m = C X + v` feeds both the axis
+//! - PID + LQG (the vibration controller a DSP can run; with `sample_rate_hz` its own difference
+//!   equations, [`Designer::lqg_loop_controller`]): `y_m = C X + v` feeds both the axis
 //!   paths (`U = −y_m − K_fh X_fh − K_p x̂`) and the Kalman filter
 //!   (`x̂̇ = A_p x̂ + B_i i + L (y_m − C_p x̂)`, `i = C_i X + D_i U`): the whole of it is one
 //!   controller `i = −K(s) y_m` ([`Designer::lqg_controller`], on the DSP's model: LQ gain and
@@ -17,17 +18,7 @@
 //!   `S(s) = I + [C 0] (sI − A_cl)⁻¹ B_v`, `B_v = [−B_U; L − B_i D_i]` on the closed loop
 //!   `(A_cl, ·)` of `lqg_closed` ([`lqg_sensitivity`], the cross-check in the tests).
 //!
-//! *API 617 unbalance response* (per controller: PID alone, PID + LQG, and PID + LQ labelled
-//! ideal, on the augmented model with the chain; the LQ gain and the Kalman filter at a speed
-//! interpolated linearly between the speeds of the closed-loop Campbell grid, as a DSP's gain
-//! table is): the test
-//! unbalance `U = 6350 W/N` g·mm (`W` the EROM's rotor mass, `N` 60 × the maximum continuous
-//! speed, or the top of the speed grid without `[operating]`) split equally between the AMB
-//! stations (the plant's force inputs), once in phase (parallel and first bending modes) and
-//! once in anti-phase (conical modes), rotating forward: `F_x = (U/n) Ω²`, `F_y = −j F_x`. The
-//! amplitude `|Y|` of every axis sensor over a speed grid gives the peaks, their amplification
-//! factor and separation margin ([`crate::standards::api617`]); peaks of several curves within
-//! 2 % of each other are one peak (the largest kept).
+//! *API 617 unbalance response*: `api617.rs`.
 //!
 //! *Closed-loop critical speeds*: the crossings of every closed-loop Campbell curve with 1×
 //! (rigid modes included), per controller: between two speeds `s_0 < s_1` of the grid a mode
@@ -36,27 +27,22 @@
 //! interpolated likewise, with the slope `(f_1 − f_0)/(s_1 − s_0)`; crossings within 0.5 % are
 //! one (the x/y pair).
 
+use super::api617::UnbalancePeak;
+use super::exact::axis_plant;
 use super::{CriticalSpeeds, DesignError, Designer, SpeedPoint};
 use crate::closedloop::analysis::log_grid;
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::lq::lqg_closed;
 use crate::closedloop::lqg::Estimator;
-use crate::control::{block_diagonal, LoopTransfer};
+use crate::control::LoopTransfer;
 use crate::linalg::balance::balanced_eigen;
 use crate::modal::Whirl;
 use crate::plant::{rotor_plant, PlantKind};
-use crate::standards::{
-    amplification_factors, axis_stability, separation, unbalance_g_mm, AxisStability, ResponsePeak,
-    SeparationCheck,
-};
+use crate::standards::{axis_stability, AxisStability};
 use crate::statespace::StateSpace;
 use faer::{c64, Mat};
 use serde::Serialize;
 use std::f64::consts::PI;
-
-/// Speeds of the API 617 unbalance response, and of the local grid around each peak.
-const UNBALANCE_SPEEDS: usize = 401;
-const LOCAL_SPEEDS: usize = 121;
 
 /// The verdict of one axis: the worst of rest and the critical speeds.
 #[derive(Clone, Debug, Serialize)]
@@ -85,19 +71,6 @@ pub struct ClosedLoopCritical {
     /// `Designer::crossing_whirl`): only forward modes are excited by unbalance. `None` where
     /// it was not classified.
     pub whirl: Option<Whirl>,
-}
-
-/// The API 617 result of one peak, with where it was seen.
-#[derive(Clone, Debug, Serialize)]
-pub struct UnbalancePeak {
-    #[serde(flatten)]
-    pub check: SeparationCheck,
-    /// `in_phase` or `anti_phase`.
-    pub placement: String,
-    /// The axis sensor signal of the largest amplitude.
-    pub output: String,
-    /// m
-    pub amplitude_m: f64,
 }
 
 /// The PID loop at one speed, as [`LoopTransfer::new`] takes it (for export and cross-checks):
@@ -169,6 +142,16 @@ pub struct GainTable {
     pub l: Vec<Mat<f64>>,
 }
 
+/// The gain tables of the design: on the design model (the closed-loop Campbell diagrams and
+/// PID + LQ), and the DSP's (its LQ gain on the chain-free model and its filter gain: the
+/// discrete `L_d` for a sampled loop, else the continuous `L`) for PID + LQG on the loop as
+/// built; the same table twice with an ideal chain.
+#[derive(Clone, Debug, Default)]
+pub struct ScheduledGains {
+    pub design: GainTable,
+    pub dsp: GainTable,
+}
+
 impl GainTable {
     /// `(K, L)` at `speed_hz`, linear between the grid speeds, held outside.
     pub fn at(&self, speed_hz: f64) -> Option<(Mat<f64>, Mat<f64>)> {
@@ -193,27 +176,6 @@ impl GainTable {
         };
         Some((lerp(&self.k), lerp(&self.l)))
     }
-}
-
-/// The axis plant: current of each axis in, its sensor out (rows may repeat a sensor).
-fn axis_plant(
-    plant: &StateSpace,
-    aug_axes: &[crate::closedloop::Axis],
-) -> Result<StateSpace, DesignError> {
-    let n = plant.nstates();
-    let q = aug_axes.len();
-    let names: Vec<String> = aug_axes.iter().map(|a| a.name.clone()).collect();
-    Ok(StateSpace::new(
-        plant.a().to_owned(),
-        Mat::from_fn(n, q, |i, j| plant.b()[(i, aug_axes[j].current_input)]),
-        Mat::from_fn(q, n, |i, j| plant.c()[(aug_axes[i].sensor_output, j)]),
-        Mat::from_fn(q, q, |i, j| {
-            plant.d()[(aug_axes[i].sensor_output, aug_axes[j].current_input)]
-        }),
-        None,
-    )?
-    .with_input_names(&names.iter().map(|s| format!("i_{s}")).collect::<Vec<_>>())?
-    .with_output_names(&names)?)
 }
 
 /// Keeps the worst (largest sensitivity peak) of `best` and `new`.
@@ -320,16 +282,11 @@ impl Designer<'_> {
     }
 
     /// The parts of [`Designer::pid_loop`]: axis plant, block-diagonal controller, chains.
-    fn pid_loop_parts(&self, speed_hz: f64) -> Result<LoopParts, DesignError> {
+    pub fn pid_loop_parts(&self, speed_hz: f64) -> Result<LoopParts, DesignError> {
         let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
-        let controllers: Vec<StateSpace> = self
-            .loops
-            .iter()
-            .map(|l| l.controller())
-            .collect::<Result<_, _>>()?;
         Ok(LoopParts {
-            plant: axis_plant(&plant, &self.axes)?,
-            controller: block_diagonal(&controllers)?,
+            plant: axis_plant(&plant, &self.axes, false)?,
+            controller: self.pid_controller()?,
             chains: self.loops.iter().map(|l| l.chain.clone()).collect(),
         })
     }
@@ -358,7 +315,8 @@ impl Designer<'_> {
     }
 
     /// The PID + LQG verdict of every axis at `speed_hz`: the exact loop (delay, sampling) of
-    /// [`Designer::lqg_controller`] around the plant and chains of PID alone's.
+    /// [`Designer::lqg_loop_controller`] (for a sampled loop the DSP's own difference equations)
+    /// around the plant and chains of PID alone's.
     fn lqg_verdicts(
         &self,
         speed_hz: f64,
@@ -367,7 +325,7 @@ impl Designer<'_> {
         hz: &[f64],
     ) -> Result<Vec<Option<AxisVerdict>>, DesignError> {
         let parts = self.pid_loop_parts(speed_hz)?;
-        let ctrl = self.lqg_controller(speed_hz, weight, est)?;
+        let ctrl = self.lqg_loop_controller(speed_hz, weight, est)?;
         let lt = LoopTransfer::new(&parts.plant, &ctrl, &parts.chains)?;
         self.pid_verdicts(&lt, speed_hz, hz)
     }
@@ -437,117 +395,6 @@ impl Designer<'_> {
         }))
     }
 
-    /// `|Y|` of every axis sensor per placement (in phase, anti-phase) at each of `speeds` (Hz)
-    /// for the test unbalance `u_kg_m` (module doc): `[placement][axis][speed]`.
-    fn unbalance_amplitudes(
-        &self,
-        speeds: &[f64],
-        u_kg_m: f64,
-        ctrl: LoopController,
-        gains: &GainTable,
-    ) -> Result<[Vec<Vec<f64>>; 2], DesignError> {
-        let na = self.axes.len();
-        let ambs: Vec<String> = self.spec.ambs.iter().map(|a| a.name.clone()).collect();
-        let mut amp = [
-            vec![vec![0.0; speeds.len()]; na],
-            vec![vec![0.0; speeds.len()]; na],
-        ];
-        for (i, &s) in speeds.iter().enumerate() {
-            let a = self.augmented(s)?;
-            let kl = gains.at(s);
-            let sys = match (ctrl, kl) {
-                (LoopController::Lq, Some((k, _))) => a.closed_system(Some(&k))?,
-                (LoopController::Lqg, Some((k, l))) => lqg_closed(&a, &a, &k, &l)?,
-                _ => a.closed_system(None)?,
-            };
-            let omega = 2.0 * PI * s;
-            let h = sys.evaluate(c64::new(0.0, omega))?;
-            let f = u_kg_m / ambs.len() as f64 * omega * omega;
-            for (pl, anti) in amp.iter_mut().zip([false, true]) {
-                let mut force = vec![c64::new(0.0, 0.0); sys.ninputs()];
-                for (j, amb) in ambs.iter().enumerate() {
-                    let sign = if anti && j % 2 == 1 { -f } else { f };
-                    for (d, v) in [("x", c64::new(sign, 0.0)), ("y", c64::new(0.0, -sign))] {
-                        let name = format!("f_{amb}_{d}");
-                        if let Some(col) = sys.inputs().iter().position(|x| *x == name) {
-                            force[col] = v;
-                        }
-                    }
-                }
-                for (k, row) in pl.iter_mut().enumerate() {
-                    let y: c64 = (0..sys.ninputs()).map(|j| h[(k, j)] * force[j]).sum();
-                    row[i] = y.norm();
-                }
-            }
-        }
-        Ok(amp)
-    }
-
-    /// API 617 (module doc) for the PID loop up to `top_hz`: peaks on a grid of
-    /// `UNBALANCE_SPEEDS`, each then resolved on a local grid of `LOCAL_SPEEDS` over 4 half-power
-    /// bandwidths (at least 4 grid steps) either side, within the speed range, where the peak
-    /// nearest to the coarse one gives the AF (the coarse peak if none there has one).
-    fn api617(
-        &self,
-        top_hz: f64,
-        ctrl: LoopController,
-        gains: &GainTable,
-    ) -> Result<(f64, Vec<UnbalancePeak>), DesignError> {
-        let range = self.spec.operating.as_ref();
-        let n_max = range.map_or(top_hz, |r| r.max_speed_hz);
-        let u_g_mm = unbalance_g_mm(self.mass_kg, n_max);
-        let u_kg_m = u_g_mm * 1e-6;
-        let step = top_hz / UNBALANCE_SPEEDS as f64;
-        let speeds: Vec<f64> = (1..=UNBALANCE_SPEEDS).map(|i| step * i as f64).collect();
-        let amp = self.unbalance_amplitudes(&speeds, u_kg_m, ctrl, gains)?;
-        // (placement, axis, coarse peak), one per 2 % of speed, the largest kept.
-        let mut coarse: Vec<(usize, usize, ResponsePeak)> = Vec::new();
-        for (pl, curves) in amp.iter().enumerate() {
-            for (k, curve) in curves.iter().enumerate() {
-                for p in amplification_factors(&speeds, curve) {
-                    match coarse
-                        .iter_mut()
-                        .find(|q| (q.2.speed_hz / p.speed_hz - 1.0).abs() < 0.02)
-                    {
-                        Some(q) if q.2.amplitude < p.amplitude => *q = (pl, k, p),
-                        Some(_) => {}
-                        None => coarse.push((pl, k, p)),
-                    }
-                }
-            }
-        }
-        let mut peaks = Vec::new();
-        for (pl, k, p) in coarse {
-            let bw = p.half_power_hz.map_or(0.0, |(a, b)| b - a);
-            let half = (4.0 * bw).max(4.0 * step);
-            let (lo, hi) = (
-                (p.speed_hz - half).max(0.5 * step),
-                (p.speed_hz + half).min(top_hz),
-            );
-            let local: Vec<f64> = (0..LOCAL_SPEEDS)
-                .map(|i| lo + (hi - lo) * i as f64 / (LOCAL_SPEEDS - 1) as f64)
-                .collect();
-            let fine = &self.unbalance_amplitudes(&local, u_kg_m, ctrl, gains)?[pl][k];
-            let best = amplification_factors(&local, fine)
-                .into_iter()
-                .filter(|q| q.amplification_factor.is_some())
-                .min_by(|a, b| {
-                    (a.speed_hz - p.speed_hz)
-                        .abs()
-                        .total_cmp(&(b.speed_hz - p.speed_hz).abs())
-                })
-                .unwrap_or(p);
-            peaks.push(UnbalancePeak {
-                check: separation(&best, range),
-                placement: ["in_phase", "anti_phase"][pl].into(),
-                output: self.axes[k].sensor_signal.clone(),
-                amplitude_m: best.amplitude,
-            });
-        }
-        peaks.sort_by(|a, b| a.check.speed_hz.total_cmp(&b.check.speed_hz));
-        Ok((u_g_mm, peaks))
-    }
-
     /// Stage 4's acceptance checks (module doc); `campbell` per controller (PID, LQ, LQG).
     pub(super) fn acceptance(
         &self,
@@ -556,7 +403,7 @@ impl Designer<'_> {
         est: &Estimator,
         speeds_hz: &[f64],
         campbell: [&[SpeedPoint]; 3],
-        gains: &GainTable,
+        gains: &ScheduledGains,
     ) -> Result<Acceptance, DesignError> {
         let hz = self.acceptance_grid();
         let na = self.axes.len();
@@ -606,7 +453,7 @@ impl Designer<'_> {
             api617,
             api617_lqg,
             api617_lq,
-            closed_loop_critical_speeds: self.classified(campbell, gains)?,
+            closed_loop_critical_speeds: self.classified(campbell, &gains.design)?,
             loop_at_rest: self.pid_loop_parts(0.0)?,
         })
     }

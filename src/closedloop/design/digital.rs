@@ -15,7 +15,7 @@
 
 use super::{DesignError, Designer};
 use crate::closedloop::augmented::{Augmented, AxisPath};
-use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, Estimator};
+use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, predictor_observer, Estimator};
 use crate::closedloop::sampled_loop::{spectral_radius, transition, DigitalLaw, SampledPlant};
 use crate::control::{common_sampling, discrete_controller, sampled_plant};
 use crate::input::{Discretisation, SignalChain};
@@ -78,6 +78,13 @@ impl Designer<'_> {
         Ok(self.lq_at(aug, w)?.k)
     }
 
+    /// The DSP's model at `speed_hz` and its LQ gain for weight `w`.
+    pub fn dsp_model(&self, speed_hz: f64, w: f64) -> Result<(Augmented, Mat<f64>), DesignError> {
+        let aug = self.dsp_augmented(speed_hz)?;
+        let k = self.dsp_gain(&aug, w)?;
+        Ok((aug, k))
+    }
+
     /// The continuous law of the DSP: the controller-side block of `aug` (a
     /// [`Designer::dsp_augmented`]), whose plant states must come last.
     pub fn dsp_law(&self, aug: &Augmented) -> Result<DspLaw, DesignError> {
@@ -115,8 +122,7 @@ impl Designer<'_> {
         w: f64,
         lp: &SampledLoop,
     ) -> Result<SampledCase, DesignError> {
-        let augmented = self.dsp_augmented(speed_hz)?;
-        let k = self.dsp_gain(&augmented, w)?;
+        let (augmented, k) = self.dsp_model(speed_hz, w)?;
         let (a_p, c_p, _) = plant_part(&augmented);
         let np = a_p.nrows();
         let na = self.axes.len();
@@ -179,59 +185,136 @@ impl Designer<'_> {
     /// [`crate::control::LoopTransfer`]'s form `i = −K(s) y_m` (so that its loop with the plant
     /// and the chain is exact in the delay and in the sampling, as PID alone's): on the DSP's
     /// model at `speed_hz` ([`Designer::dsp_augmented`]), its LQ gain for weight `w` and the
-    /// continuous Kalman filter of `est`, states `ξ = (x_c, x̂)`,
-    ///
-    /// ```text
-    /// U  = −y_m − K_c x_c − K_p x̂,    i = C_c x_c + D_c U,
-    /// ẋ_c = A_c x_c + B_c U,          x̂̇ = A_p x̂ + B_i i + L (y_m − C_p x̂),
-    /// K(s): ξ̇ = [A_c − B_c K_c, −B_c K_p; B_i (C_c − D_c K_c), A_p − L C_p − B_i D_c K_p] ξ
-    ///          + [−B_c; L − B_i D_c] y_m,    −i = −[C_c − D_c K_c, −D_c K_p] ξ + D_c y_m.
-    /// ```
-    ///
-    /// A sampled loop discretises it by the chain's rule, like PID alone's law (the DSP itself
-    /// runs the discrete Kalman predictor, [`crate::closedloop::lqg::discrete_kalman_filter`]).
+    /// continuous Kalman filter of `est` ([`Designer::lqg_controller_of`]). A sampled loop
+    /// discretises it by the chain's rule; [`Designer::lqg_loop_controller`] gives the DSP's own
+    /// difference equations instead.
     pub fn lqg_controller(
         &self,
         speed_hz: f64,
         w: f64,
         est: &Estimator,
     ) -> Result<StateSpace, DesignError> {
-        let aug = self.dsp_augmented(speed_hz)?;
-        let k = self.dsp_gain(&aug, w)?;
+        let (aug, k) = self.dsp_model(speed_hz, w)?;
         let l = crate::closedloop::lqg::kalman_filter(&aug, est)?.l;
-        let law = self.dsp_law(&aug)?;
-        let (a_p, c_p, _) = plant_part(&aug);
-        let (nc, np) = (law.a_c.nrows(), a_p.nrows());
+        self.lqg_controller_of(&aug, &k, &l, None)
+    }
+
+    /// PID + LQG at `speed_hz` as the loop as built runs it: with `sample_rate_hz` the DSP's
+    /// difference equations (the law discretised by the chain's rule, the discrete Kalman
+    /// predictor, [`discrete_kalman_filter`]: the controller the simulation and the C export
+    /// run, whose loop [`Designer::sampled_radius`] judges), else [`Designer::lqg_controller`].
+    pub fn lqg_loop_controller(
+        &self,
+        speed_hz: f64,
+        w: f64,
+        est: &Estimator,
+    ) -> Result<StateSpace, DesignError> {
+        let (aug, k) = self.dsp_model(speed_hz, w)?;
+        self.lqg_loop_controller_on(&aug, &k, est)
+    }
+
+    /// [`Designer::lqg_loop_controller`] on the DSP model `aug` with its LQ gain `k`.
+    pub fn lqg_loop_controller_on(
+        &self,
+        aug: &Augmented,
+        k: &Mat<f64>,
+        est: &Estimator,
+    ) -> Result<StateSpace, DesignError> {
+        match self.sampled_loop_of_file()? {
+            Some(lp) => {
+                let l_d = discrete_kalman_filter(aug, est, lp.sample_time_s)?.l;
+                self.lqg_controller_of(aug, k, &l_d, Some(&lp))
+            }
+            None => {
+                let l = crate::closedloop::lqg::kalman_filter(aug, est)?.l;
+                self.lqg_controller_of(aug, k, &l, None)
+            }
+        }
+    }
+
+    /// PID + LQG on the DSP model `aug` with the LQ gain `k = [K_c, K_p]` and the filter gain
+    /// `l`, states `ξ = (x_c, x̂)`, as `i = −K y_m`:
+    ///
+    /// ```text
+    /// U = −y_m − K_c x_c − K_p x̂,   i = C_c x_c + D_c U,
+    /// x_c' = Φ_c x_c + Γ_c U,        x̂' = Φ_o x̂ + Γ_i i + Γ_y y_m,
+    /// K: ξ' = [Φ_c − Γ_c K_c, −Γ_c K_p; Γ_i (C_c − D_c K_c), Φ_o − Γ_i D_c K_p] ξ
+    ///         + [−Γ_c; Γ_y − Γ_i D_c] y_m,     −i = [−(C_c − D_c K_c), D_c K_p] ξ + D_c y_m,
+    /// ```
+    ///
+    /// continuous (`lp` None: `'` = d/dt, `(Φ_c, Γ_c) = (A_c, B_c)`, `Φ_o = A_p − L C_p`,
+    /// `Γ_i = B_i`, `Γ_y = L`) or the DSP's one-sample step (`'` = next sample, the law
+    /// discretised by `lp.rule`, `(Φ_o, [Γ_i, Γ_y])` the predictor of
+    /// [`crate::closedloop::lqg::predictor_observer`] for `l = L_d`).
+    pub fn lqg_controller_of(
+        &self,
+        aug: &Augmented,
+        k: &Mat<f64>,
+        l: &Mat<f64>,
+        lp: Option<&SampledLoop>,
+    ) -> Result<StateSpace, DesignError> {
+        let law = self.dsp_law(aug)?;
+        let (a_p, c_p, _) = plant_part(aug);
+        let b_i = &aug.b_i;
+        let na = law.d_c.ncols();
+        let (phi_c, gamma_c, c_c, d_c, phi_o, g_i, g_y, dt) = match lp {
+            None => (
+                law.a_c,
+                law.b_c,
+                law.c_c,
+                law.d_c,
+                &a_p - l * &c_p,
+                b_i.clone(),
+                l.clone(),
+                None,
+            ),
+            Some(lp) => {
+                let t = lp.sample_time_s;
+                let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
+                let d = discrete_controller(&block, t, lp.rule)?;
+                let (phi_o, gamma_o) = predictor_observer(&a_p, b_i, &c_p, l, t)?;
+                let np = a_p.nrows();
+                (
+                    d.a().to_owned(),
+                    d.b().to_owned(),
+                    d.c().to_owned(),
+                    d.d().to_owned(),
+                    phi_o,
+                    gamma_o.submatrix(0, 0, np, na).to_owned(),
+                    gamma_o.submatrix(0, na, np, na).to_owned(),
+                    Some(t),
+                )
+            }
+        };
+        let (nc, np) = (phi_c.nrows(), phi_o.nrows());
         let k_c = k.submatrix(0, 0, k.nrows(), nc).to_owned();
         let k_p = k.submatrix(0, nc, k.nrows(), np).to_owned();
-        let b_i = &aug.b_i;
-        let c_x = &law.c_c - &law.d_c * &k_c;
+        let c_x = &c_c - &d_c * &k_c;
         let blocks = [
-            [&law.a_c - &law.b_c * &k_c, -(&law.b_c * &k_p)],
-            [b_i * &c_x, &a_p - &l * &c_p - b_i * &law.d_c * &k_p],
+            [&phi_c - &gamma_c * &k_c, -(&gamma_c * &k_p)],
+            [&g_i * &c_x, &phi_o - &g_i * &d_c * &k_p],
         ];
         let a = Mat::from_fn(nc + np, nc + np, |i, j| {
             let (r, ii) = if i < nc { (0, i) } else { (1, i - nc) };
             let (c, jj) = if j < nc { (0, j) } else { (1, j - nc) };
             blocks[r][c][(ii, jj)]
         });
-        let b_lower = &l - b_i * &law.d_c;
-        let na = law.d_c.ncols();
+        let b_lower = &g_y - &g_i * &d_c;
         let b = Mat::from_fn(nc + np, na, |i, j| {
             if i < nc {
-                -law.b_c[(i, j)]
+                -gamma_c[(i, j)]
             } else {
                 b_lower[(i - nc, j)]
             }
         });
-        let c_lower = &law.d_c * &k_p;
-        let c = Mat::from_fn(law.c_c.nrows(), nc + np, |i, j| {
+        let c_lower = &d_c * &k_p;
+        let c = Mat::from_fn(c_c.nrows(), nc + np, |i, j| {
             if j < nc {
                 -c_x[(i, j)]
             } else {
                 c_lower[(i, j - nc)]
             }
         });
-        Ok(StateSpace::new(a, b, c, law.d_c.clone(), None)?)
+        Ok(StateSpace::new(a, b, c, d_c, dt)?)
     }
 }

@@ -4,8 +4,9 @@
 //! filter's loop-transfer recovery searched for the PID + LQG targets
 //! ([`Designer::choose_recovery`], `closedloop::lqg`) → the LQ gain and Kalman filter scheduled
 //! over the speeds ([`Designer::scheduled`]) → closed-loop Campbell,
-//! frequency responses at the critical speeds (PID vs PID+LQ, Fig. 10-12), sensitivity
-//! (ISO 14839-3) ([`Designer::analyse`]). The numbers of the method are [`DesignOptions`].
+//! frequency responses at the critical speeds (PID vs PID+LQ, Fig. 10-12; PID and PID + LQG on
+//! the loop as built, `exact.rs`), sensitivity (ISO 14839-3) ([`Designer::analyse`]). The
+//! numbers of the method are [`DesignOptions`].
 //!
 //! The LQ gain (and the Kalman filter of the LQG) is *speed-scheduled*: designed on the augmented
 //! model at each analysed speed (the spin speed is measured on a real machine). With this rotor's
@@ -33,15 +34,18 @@ use faer::Mat;
 use std::f64::consts::PI;
 
 mod acceptance;
+mod api617;
 mod digital;
+mod exact;
 mod notes;
 mod on_amb;
 mod recovery;
 mod weight;
 pub use acceptance::{
     crossings, lqg_sensitivity, Acceptance, AxisVerdict, ClosedLoopCritical, ControllerVerdict,
-    GainTable, LoopController, LoopParts, UnbalancePeak,
+    GainTable, LoopController, LoopParts, ScheduledGains,
 };
+pub use api617::UnbalancePeak;
 pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
 pub use on_amb::VibrationDesign;
@@ -95,10 +99,15 @@ pub struct Response {
     pub input: String,
     pub output: String,
     pub frequency_hz: Vec<f64>,
-    /// m/N
+    /// m/N, PID alone and PID + LQG on the loop as built (module `exact`: the delay and the
+    /// sampling exact), PID + LQ on the design model (ideal: full state measured).
     pub pid: Vec<f64>,
     pub lq: Vec<f64>,
     pub lqg: Vec<f64>,
+    /// PID alone on the design model (chain by Padé, hold by `T/2`), the reference of the LQ
+    /// reductions; absent with an ideal chain (then equal to `pid`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pid_design_model: Option<Vec<f64>>,
 }
 
 /// Reduction of one elastic resonance at one critical speed.
@@ -107,10 +116,15 @@ pub struct PeakReduction {
     pub critical_speed_hz: f64,
     /// Open-loop (free-free EROM) frequency of the mode at that speed, Hz.
     pub mode_hz: f64,
+    /// Peaks (m/N) in the band of the mode: PID alone and PID + LQG on the loop as built, PID
+    /// alone and PID + LQ on the design model (equal to the loop's with an ideal chain).
     pub pid_peak: f64,
+    pub pid_design_model_peak: f64,
     pub lq_peak: f64,
     pub lqg_peak: f64,
+    /// PID + LQ against PID alone, both on the design model, dB.
     pub reduction_db: f64,
+    /// PID + LQG against PID alone, both on the loop as built, dB.
     pub lqg_reduction_db: f64,
 }
 
@@ -221,7 +235,7 @@ impl Designer<'_> {
 
 /// |y / f| of a closed loop from its first disturbance input (the first AMB's x force) to its
 /// first axis sensor signal.
-fn respond(closed: StateSpace, hz: &[f64]) -> Result<Vec<f64>, DesignError> {
+pub(super) fn respond(closed: StateSpace, hz: &[f64]) -> Result<Vec<f64>, DesignError> {
     Ok(magnitude(&closed, 0, 0, hz)?)
 }
 
@@ -349,10 +363,7 @@ impl<'a> Designer<'a> {
             .iter()
             .map(|&s| self.elastic_modes(s))
             .collect::<Result<_, _>>()?;
-        let pid = augmented
-            .iter()
-            .map(|a| respond(a.closed_system(None)?, &hz))
-            .collect::<Result<_, _>>()?;
+        let pid = self.pid_responses(&speeds, &augmented, &hz)?;
         Ok(CriticalSpeeds {
             speeds_hz: speeds,
             augmented,
@@ -362,7 +373,7 @@ impl<'a> Designer<'a> {
         })
     }
 
-    fn lq_at(&self, a: &Augmented, w: f64) -> Result<LqDesign, DesignError> {
+    pub(super) fn lq_at(&self, a: &Augmented, w: f64) -> Result<LqDesign, DesignError> {
         let weights = elastic_weights(a, &self.elastic)?;
         Ok(design_lq(
             a,
@@ -381,33 +392,6 @@ impl<'a> Designer<'a> {
     ) -> Result<(Mat<f64>, Mat<f64>), DesignError> {
         let k = self.lq_at(a, weight)?.k;
         Ok((k, kalman_filter(a, est)?.l))
-    }
-
-    fn response(
-        &self,
-        a: &Augmented,
-        speed_hz: f64,
-        kind: ResponseKind,
-        weight: f64,
-        est: &Estimator,
-        hz: &[f64],
-    ) -> Result<(Response, Mat<f64>), DesignError> {
-        let (k, l) = self.scheduled(a, weight, est)?;
-        let r = Response {
-            speed_hz,
-            kind,
-            input: a.disturbances.first().cloned().unwrap_or_default(),
-            output: self
-                .axes
-                .first()
-                .map(|x| x.sensor_signal.clone())
-                .unwrap_or_default(),
-            frequency_hz: hz.to_vec(),
-            pid: respond(a.closed_system(None)?, hz)?,
-            lq: respond(a.closed_system(Some(&k))?, hz)?,
-            lqg: respond(lqg_closed(a, a, &k, &l)?, hz)?,
-        };
-        Ok((r, k))
     }
 
     /// The two lowest closed-loop (rigid) modes of the PID loop at rest (`aug0`, the augmented
@@ -489,9 +473,10 @@ impl<'a> Designer<'a> {
             let (r, k) = self.response(a, speed, ResponseKind::CriticalSpeed, w, &est, hz)?;
             crit_k.push(k);
             let [lo, hi] = rigid_band_hz;
+            let pid_model = r.pid_design_model.as_ref().unwrap_or(&r.pid);
             rigid_change_db.push((
                 r.speed_hz,
-                db(peak_in(hz, &r.lq, lo, hi), peak_in(hz, &r.pid, lo, hi)),
+                db(peak_in(hz, &r.lq, lo, hi), peak_in(hz, pid_model, lo, hi)),
             ));
             lqg_rigid_change_db.push(LqgRigidChange {
                 critical_speed_hz: speed,
@@ -499,8 +484,9 @@ impl<'a> Designer<'a> {
             });
             for &f in &crit.modes_hz[i] {
                 let (lo, hi) = self.band(f);
-                let (p, l, g) = (
+                let (p, pm, l, g) = (
                     peak_in(hz, &r.pid, lo, hi),
+                    peak_in(hz, pid_model, lo, hi),
                     peak_in(hz, &r.lq, lo, hi),
                     peak_in(hz, &r.lqg, lo, hi),
                 );
@@ -508,9 +494,10 @@ impl<'a> Designer<'a> {
                     critical_speed_hz: r.speed_hz,
                     mode_hz: f,
                     pid_peak: p,
+                    pid_design_model_peak: pm,
                     lq_peak: l,
                     lqg_peak: g,
-                    reduction_db: db(p, l),
+                    reduction_db: db(pm, l),
                     lqg_reduction_db: db(p, g),
                 });
             }
@@ -539,6 +526,10 @@ impl<'a> Designer<'a> {
             }
         }
         let notes = gain_notes(self.spec, &self.gains, opts);
+        let gains = ScheduledGains {
+            dsp: self.dsp_gain_table(&gains, w, &est)?,
+            design: gains,
+        };
         let acceptance = self.acceptance(
             crit,
             w,

@@ -26,8 +26,8 @@ use super::digital::SampledLoop;
 use super::{CriticalSpeeds, DesignError, Designer};
 use crate::closedloop::loop_check::{continuous_check_against, full_state_decays, slowest};
 use crate::closedloop::lqg::{
-    choose_recovery, Estimator, LoopCheck, LqgCase, LqgError, LqgTargets, RecoveryChoice,
-    RIGID_BAND_TOLERANCE_DB,
+    choose_recovery_with, design_model_response, Estimator, LoopCheck, LqgCase, LqgError,
+    LqgTargets, RecoveryChoice, RIGID_BAND_TOLERANCE_DB,
 };
 
 /// The degrees of stability tried for the Kalman filter, as fractions of the angular frequency
@@ -37,6 +37,9 @@ pub const DEGREE_OF_STABILITY_STEPS: [f64; 3] = [1.0, 1.0 / 3.0, 0.1];
 
 /// A candidate filter's verdict on the loop as built.
 type Judge<'a> = Box<dyn Fn(&Estimator) -> Result<LoopCheck, DesignError> + 'a>;
+
+/// A candidate filter's PID + LQG response at one critical speed over the response grid.
+type Respond<'a> = Box<dyn Fn(&LqgCase, &Estimator) -> Result<Vec<f64>, DesignError> + 'a>;
 
 impl From<LqgError> for DesignError {
     fn from(e: LqgError) -> Self {
@@ -145,6 +148,29 @@ impl Designer<'_> {
                 Box::new(|e: &Estimator| Ok(continuous_check_against(&all, e, full_lq.clone())?))
             }
         };
+        // The figures on the loop as built: the design model itself with an ideal chain, else
+        // the exact loop of the DSP's PID + LQG (module `exact`), its model and LQ gain at each
+        // critical speed computed once.
+        let hz = &crit.hz;
+        let respond: Respond = if self.chain_is_ideal() {
+            Box::new(|c: &LqgCase, e: &Estimator| Ok(design_model_response(c, e, hz)?))
+        } else {
+            let dsp = crit
+                .speeds_hz
+                .iter()
+                .map(|&s| {
+                    let (aug, k) = self.dsp_model(s, weight)?;
+                    Ok((s, aug, k))
+                })
+                .collect::<Result<Vec<_>, DesignError>>()?;
+            Box::new(move |c: &LqgCase, e: &Estimator| {
+                let (s, aug, k) = dsp.iter().find(|d| d.0 == c.speed_hz).ok_or_else(|| {
+                    DesignError::Invalid(format!("no DSP model at {} Hz", c.speed_hz))
+                })?;
+                let ctrl = self.lqg_loop_controller_on(aug, k, e)?;
+                self.exact_response(*s, &ctrl, hz)
+            })
+        };
         // The largest α that meets the targets (the best damped filter), else the smallest.
         let mut tried = Vec::new();
         let mut choice = None;
@@ -153,7 +179,7 @@ impl Designer<'_> {
                 min_decay_per_s: alpha,
                 ..self.plain_estimator()
             };
-            let c = choose_recovery(&cases, base, &targets, &crit.hz, &*judge)?;
+            let c = choose_recovery_with(&cases, base, &targets, hz, &*respond, &*judge)?;
             tried.extend(c.search.iter().cloned());
             let met = c.met;
             choice = Some(c);
