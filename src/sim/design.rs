@@ -133,7 +133,7 @@ impl ControlDesign {
         let mut schedule = Vec::with_capacity(grid_hz.len());
         for &s in &grid_hz {
             let aug = designer.dsp_augmented(s)?;
-            let k = designer.dsp_gain(&aug, weight)?;
+            let k = designer.dsp_gain_on(&aug, weight, Some(&sampled_loop))?;
             let l = discrete_kalman_filter(&aug, &est, sampled_loop.sample_time_s)?.l;
             let (a_p, c_p, _) = plant_part(&aug);
             schedule.push(ScheduledPoint {

@@ -100,7 +100,8 @@ fn dsp_lqg_controller_closes_the_loop_the_recovery_judges() {
 /// built PID + LQG still meets the targets of issue 11: every elastic peak at every critical
 /// speed cut by ≥ 10 dB and the rigid band changed by ≤ 3 dB, the responses of PID alone and
 /// PID + LQG taken on the sampled loop (fundamental harmonic), those of PID + LQ on the design
-/// model (labelled so: `pid_design_model`). Measured: cuts 11.8-39.8 dB, rigid band ≤ +1.9 dB.
+/// model (labelled so: `pid_design_model`). Measured: cuts 11.2-39.8 dB, rigid band ≤ +2.7 dB
+/// (σ_i = 31.6 A, the discrete LQ gain of the DSP).
 #[test]
 fn sampled_example_meets_the_lqg_targets_on_the_loop_as_built() {
     let spec = seed_with("[controller.chain]\nsample_rate_hz = 10000.0");

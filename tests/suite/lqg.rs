@@ -366,7 +366,10 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
             kal.residual
         );
         assert!(kal.spectral_radius < 1.0, "{} Hz", p.speed_hz);
-        let k = designer.dsp_gain(&aug, d.lq_weight).unwrap();
+        // Its LQ gain is the DSP's discrete LQ on the same sampled loop, bit for bit.
+        let k = designer
+            .dsp_gain_on(&aug, d.lq_weight, Some(&d.sampled_loop))
+            .unwrap();
         assert_eq!(norm(&(&k - &p.k)), 0.0, "{} Hz", p.speed_hz);
     }
     let ctrl = sim.controller(ControllerKind::Lqg).unwrap();

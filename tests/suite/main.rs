@@ -11,6 +11,7 @@ mod design_acceptance;
 mod design_exact;
 mod design_failures;
 mod disturbance_loop;
+mod dsp_lq;
 mod erom;
 mod erom_failures;
 mod example_rotor;

@@ -6,7 +6,8 @@
 //! eq. 27, or the law of `[controller] kind`): the amplifier, the sensor, the delay and the hold
 //! are the hardware around it and belong to the sampled plant
 //! ([`crate::closedloop::sampled_loop`]). Its LQ gain is designed on that model
-//! ([`Designer::dsp_augmented`]: the DSP's own states and the plant's), its Kalman filter is
+//! ([`Designer::dsp_augmented`]: the DSP's own states and the plant's), in discrete time on
+//! the sampled model for a sampled loop ([`Designer::discrete_lq`], DARE), its Kalman filter is
 //! designed in discrete time on the ZOH-sampled plant part with the chosen noise model
 //! ([`crate::closedloop::lqg::discrete_kalman_filter`], one-step predictor: stable by
 //! construction), and the law is discretised by the chain's rule
@@ -73,15 +74,96 @@ impl Designer<'_> {
         )?)
     }
 
-    /// The LQ gain of the DSP at the speed of `aug` (a [`Designer::dsp_augmented`]) for weight `w`.
+    /// The continuous LQ gain of the DSP at the speed of `aug` (a [`Designer::dsp_augmented`])
+    /// for weight `w` (the CARE of `closedloop::lq`).
     pub fn dsp_gain(&self, aug: &Augmented, w: f64) -> Result<Mat<f64>, DesignError> {
         Ok(self.lq_at(aug, w)?.k)
     }
 
-    /// The DSP's model at `speed_hz` and its LQ gain for weight `w`.
+    /// The LQ gain the DSP runs: for a sampled loop `lp` the discrete LQ of its own sampled
+    /// model ([`Designer::discrete_lq`]), else the continuous one ([`Designer::dsp_gain`]).
+    pub fn dsp_gain_on(
+        &self,
+        aug: &Augmented,
+        w: f64,
+        lp: Option<&SampledLoop>,
+    ) -> Result<Mat<f64>, DesignError> {
+        match lp {
+            Some(lp) => Ok(self.discrete_lq(aug, w, lp)?.k),
+            None => self.dsp_gain(aug, w),
+        }
+    }
+
+    /// The discrete LQ gain of the DSP on the sampled loop `lp`: the law discretised by
+    /// `lp.rule` (`Φ_c, Γ_c, C_d, D_d`) and the plant part held over `T` (`Φ_p, Γ_p`, ZOH), with
+    /// the LQ term `v` added to the law's input (`e = −C_p x_p + v`, `v = −K z`, `z = (x_c, x_p)`):
+    ///
+    /// ```text
+    /// z[k+1] = F z + G v,   F = [Φ_c, −Γ_c C_p; Γ_p C_d, Φ_p − Γ_p D_d C_p],  G = [Γ_c; Γ_p D_d]
+    /// min Σ zᵀ Q T z + vᵀ R T v          (Q, R of the continuous problem, `closedloop::lq`)
+    /// ```
+    ///
+    /// by the DARE (`linalg::dare`): `F − G K` is Schur stable by construction, so PID + LQ on
+    /// the sampled model (ideal chain) is stable at any sample rate, where the continuous gain run
+    /// by the DSP is not when the loop has poles beyond the Nyquist frequency (the UFU rig's
+    /// controllers give PID + LQ real poles at −5e4 and −2e5 1/s). As `T → 0` it tends to the
+    /// continuous gain (`tests/suite/design_exact.rs`). The chain's lags and delay are left out,
+    /// as in the continuous design.
+    pub fn discrete_lq(
+        &self,
+        aug: &Augmented,
+        w: f64,
+        lp: &SampledLoop,
+    ) -> Result<crate::linalg::dare::Dare, DesignError> {
+        let t = lp.sample_time_s;
+        let law = self.dsp_law(aug)?;
+        let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
+        let d = discrete_controller(&block, t, lp.rule)?;
+        let (a_p, c_p, _) = plant_part(aug);
+        let na = aug.b_i.ncols();
+        let zoh = StateSpace::new(
+            a_p,
+            aug.b_i.clone(),
+            c_p.clone(),
+            Mat::zeros(c_p.nrows(), na),
+            None,
+        )?
+        .c2d_zoh(t)?;
+        let (phi_c, gamma_c, c_d, d_d) = (d.a(), d.b(), d.c(), d.d());
+        let (phi_p, gamma_p) = (zoh.a(), zoh.b());
+        let (nc, np) = (phi_c.nrows(), phi_p.nrows());
+        let blocks = [
+            [phi_c.to_owned(), -(gamma_c * &c_p)],
+            [gamma_p * c_d, phi_p - gamma_p * d_d * &c_p],
+        ];
+        let f = Mat::from_fn(nc + np, nc + np, |i, j| {
+            let (r, ii) = if i < nc { (0, i) } else { (1, i - nc) };
+            let (c, jj) = if j < nc { (0, j) } else { (1, j - nc) };
+            blocks[r][c][(ii, jj)]
+        });
+        let gp = gamma_p * d_d;
+        let g = Mat::from_fn(nc + np, na, |i, j| {
+            if i < nc {
+                gamma_c[(i, j)]
+            } else {
+                gp[(i - nc, j)]
+            }
+        });
+        let [_, _, q, r] = crate::closedloop::lq::lq_problem(
+            aug,
+            &crate::closedloop::lq::elastic_weights(aug, &self.elastic)?,
+            w,
+            self.spec.controller.lq.input_weight,
+        );
+        crate::linalg::dare::solve_dare(f.as_ref(), g.as_ref(), (q * t).as_ref(), (r * t).as_ref())
+            .map_err(|e| DesignError::Invalid(format!("discrete LQ of the DSP: {e}")))
+    }
+
+    /// The DSP's model at `speed_hz` and the LQ gain it runs for weight `w` on the loop of the
+    /// rotor file ([`Designer::dsp_gain_on`]).
     pub fn dsp_model(&self, speed_hz: f64, w: f64) -> Result<(Augmented, Mat<f64>), DesignError> {
         let aug = self.dsp_augmented(speed_hz)?;
-        let k = self.dsp_gain(&aug, w)?;
+        let k = self.dsp_gain_on(&aug, w, self.sampled_loop_of_file()?.as_ref())?;
         Ok((aug, k))
     }
 
@@ -122,7 +204,8 @@ impl Designer<'_> {
         w: f64,
         lp: &SampledLoop,
     ) -> Result<SampledCase, DesignError> {
-        let (augmented, k) = self.dsp_model(speed_hz, w)?;
+        let augmented = self.dsp_augmented(speed_hz)?;
+        let k = self.dsp_gain_on(&augmented, w, Some(lp))?;
         let (a_p, c_p, _) = plant_part(&augmented);
         let np = a_p.nrows();
         let na = self.axes.len();
@@ -194,7 +277,8 @@ impl Designer<'_> {
         w: f64,
         est: &Estimator,
     ) -> Result<StateSpace, DesignError> {
-        let (aug, k) = self.dsp_model(speed_hz, w)?;
+        let aug = self.dsp_augmented(speed_hz)?;
+        let k = self.dsp_gain(&aug, w)?;
         let l = crate::closedloop::lqg::kalman_filter(&aug, est)?.l;
         self.lqg_controller_of(&aug, &k, &l, None)
     }
