@@ -164,6 +164,45 @@ impl DynamicStiffness {
         Ok(Self { n, kl, ku, k, m, b })
     }
 
+    /// The two planes' dynamic stiffnesses when `D` does not couple them: every entry between
+    /// an x-plane DOF `(x, φ)` (even global index) and a y-plane DOF `(y, ψ)` (odd) is zero in
+    /// `K`, `M` and `B` (a rotor at rest or without gyroscopic terms, on supports without cross
+    /// terms). `D` is then block diagonal after the permutation to (x plane, y plane), and each
+    /// block, half the size and half the bandwidth, can be factored on its own: about
+    /// `2 (n/2) (kl/2) (kl/2 + ku/2)` against `n kl (kl + ku)` work, a quarter. Plane `p`'s DOF
+    /// `l` is global DOF `2 l + p`. None when the planes couple.
+    pub fn split_planes(&self) -> Option<[DynamicStiffness; 2]> {
+        let rows = self.kl + self.ku + 1;
+        if !self.n.is_multiple_of(2) || self.n == 0 {
+            return None;
+        }
+        for j in 0..self.n {
+            for i in j.saturating_sub(self.ku)..(j + self.kl + 1).min(self.n) {
+                let p = j * rows + self.ku + i - j;
+                if (i + j) % 2 == 1 && (self.k[p] != 0.0 || self.m[p] != 0.0 || self.b[p] != 0.0) {
+                    return None;
+                }
+            }
+        }
+        let (n, kl, ku) = (self.n / 2, self.kl / 2, self.ku / 2);
+        let prow = kl + ku + 1;
+        let plane = |par: usize| {
+            let (mut k, mut m, mut b) = (
+                vec![0.0; prow * n],
+                vec![0.0; prow * n],
+                vec![0.0; prow * n],
+            );
+            for lj in 0..n {
+                for li in lj.saturating_sub(ku)..(lj + kl + 1).min(n) {
+                    let q = lj * prow + ku + li - lj;
+                    (k[q], m[q], b[q]) = self.parts(2 * li + par, 2 * lj + par);
+                }
+            }
+            DynamicStiffness { n, kl, ku, k, m, b }
+        };
+        Some([plane(0), plane(1)])
+    }
+
     /// Number of DOF.
     pub fn n_dof(&self) -> usize {
         self.n
@@ -326,19 +365,19 @@ impl BandLu {
                 continue;
             }
             let inv = c64::new(1.0, 0.0) / ab[col];
-            for t in 1..=km {
-                ab[col + t] *= inv;
-            }
+            // Column j (the multipliers) and the columns right of it, as disjoint slices.
+            let (left, right) = ab.split_at_mut((j + 1) * ld);
+            let l = &mut left[col + 1..=col + km];
+            l.iter_mut().for_each(|v| *v *= inv);
             // Rank-1 update of the trailing block, column by column (contiguous in memory).
             for c in j + 1..=ju {
-                let base = c * ld + kv + j - c;
-                let u = ab[base];
+                let base = c * ld + kv + j - c - (j + 1) * ld;
+                let u = right[base];
                 if u == c64::new(0.0, 0.0) {
                     continue;
                 }
-                for t in 1..=km {
-                    let l = ab[col + t];
-                    ab[base + t] -= l * u;
+                for (a, &l) in right[base + 1..=base + km].iter_mut().zip(l.iter()) {
+                    *a -= l * u;
                 }
             }
         }
@@ -363,8 +402,8 @@ impl BandLu {
             }
             let km = kl.min(n - 1 - j);
             let col = j * ld + kv;
-            for t in 1..=km {
-                b[j + t] -= ab[col + t] * bj;
+            for (x, &l) in b[j + 1..=j + km].iter_mut().zip(&ab[col + 1..=col + km]) {
+                *x -= l * bj;
             }
         }
         // U x = y
@@ -375,8 +414,9 @@ impl BandLu {
             if bj == c64::new(0.0, 0.0) {
                 continue;
             }
-            for r in j.saturating_sub(kv)..j {
-                b[r] -= ab[col + r - j] * bj;
+            let r0 = j.saturating_sub(kv);
+            for (x, &u) in b[r0..j].iter_mut().zip(&ab[col + r0 - j..col]) {
+                *x -= u * bj;
             }
         }
     }

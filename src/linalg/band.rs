@@ -18,6 +18,30 @@
 
 use faer::Mat;
 
+/// Calls `$f::<KD>` with the half-bandwidth `$kd` as a constant for the rotor's bands (3: the
+/// plane form, 2 DOF a node; 7: both planes, 4 DOF a node), so that the inner loops over the band
+/// have fixed lengths and unroll; `KD = 0` passes any other width at run time.
+macro_rules! with_fixed_kd {
+    ($kd:expr, $f:ident $(::<$($g:ty),*>)? ( $($arg:expr),* )) => {
+        match $kd {
+            3 => $f::<$($($g,)*)? 3>(3, $($arg),*),
+            7 => $f::<$($($g,)*)? 7>(7, $($arg),*),
+            kd => $f::<$($($g,)*)? 0>(kd, $($arg),*),
+        }
+    };
+}
+pub(crate) use with_fixed_kd;
+
+/// The half-bandwidth: the constant `KD`, or `kd` when `KD = 0` (see [`with_fixed_kd`]).
+#[inline(always)]
+pub(crate) const fn width<const KD: usize>(kd: usize) -> usize {
+    if KD == 0 {
+        kd
+    } else {
+        KD
+    }
+}
+
 /// A symmetric banded matrix (lower band stored).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SymBand {
@@ -94,18 +118,15 @@ impl SymBand {
     /// `y = A x` for the columns of `x` (`n × p`).
     pub fn mul(&self, x: &Mat<f64>) -> Mat<f64> {
         let mut y = Mat::<f64>::zeros(self.n, x.ncols());
-        let (mut xc, mut yc) = (vec![0.0; self.n], vec![0.0; self.n]);
         for c in 0..x.ncols() {
-            xc.iter_mut().enumerate().for_each(|(i, v)| *v = x[(i, c)]);
-            self.mul_into(&xc, &mut yc);
-            yc.iter().enumerate().for_each(|(i, &v)| y[(i, c)] = v);
+            self.mul_into(x.col_as_slice(c), y.col_as_slice_mut(c));
         }
         y
     }
 
     /// `y = A x` for one vector (no allocation).
     pub fn mul_into(&self, x: &[f64], y: &mut [f64]) {
-        band_mul(self.n, self.kd, &self.data, x, y, |v| v);
+        with_fixed_kd!(self.kd, band_mul::<_>(self.n, &self.data, x, y, |v| v));
     }
 
     /// The dense matrix.
@@ -178,44 +199,9 @@ impl BandLdlt {
     }
 
     fn factor_in_place(&mut self) {
-        let a = &mut self.f;
-        let (n, kd) = (a.n, a.kd);
-        let w = kd + 1;
-        let amax = (0..n).fold(0.0f64, |m, i| m.max(a.data[i * w].abs()));
-        let tiny = f64::EPSILON * amax.max(f64::MIN_POSITIVE);
-        let mut singular = false;
-        let mut lmax = 0.0f64;
-        // Row-oriented: for row i, l_ij d_j = a_ij − Σ_{k<j} l_ik d_k l_jk; with p = i − j and
-        // q = i − k, l_jk is row j's entry q − p.
-        let mut ld = vec![0.0; w]; // l_ik d_k for the row being built, by i − k
-        for i in 0..n {
-            let pmax = kd.min(i);
-            for p in (1..=pmax).rev() {
-                let j = i - p;
-                let (before, row_i) = a.data.split_at_mut(i * w);
-                let row_j = &before[j * w..(j + 1) * w];
-                let mut s = row_i[p];
-                for (x, y) in ld[p + 1..=pmax].iter().zip(&row_j[1..=pmax - p]) {
-                    s -= x * y;
-                }
-                ld[p] = s; // = l_ij d_j
-                let dj = row_j[0];
-                let l = s / dj;
-                row_i[p] = l;
-                lmax = lmax.max(l.abs() * dj.abs().sqrt());
-            }
-            let row_i = &mut a.data[i * w..(i + 1) * w];
-            let mut d = row_i[0];
-            for (x, l) in ld[1..=pmax].iter().zip(&row_i[1..=pmax]) {
-                d -= x * l;
-            }
-            if d.abs() <= tiny {
-                singular = true;
-                d = if d < 0.0 { -tiny } else { tiny };
-            }
-            row_i[0] = d;
-        }
-        self.growth = lmax / amax.sqrt().max(f64::MIN_POSITIVE);
+        let (n, kd) = (self.f.n, self.f.kd);
+        let (growth, singular) = with_fixed_kd!(kd, factor_real_kd(n, &mut self.f.data));
+        self.growth = growth;
         self.singular = singular;
     }
 
@@ -237,55 +223,144 @@ impl BandLdlt {
 
     /// Solves `A X = B` in place, column by column.
     pub fn solve_in_place(&self, x: &mut Mat<f64>) {
-        let mut col = vec![0.0; self.f.n];
         for c in 0..x.ncols() {
-            col.iter_mut().enumerate().for_each(|(i, v)| *v = x[(i, c)]);
-            self.solve_slice(&mut col);
-            col.iter().enumerate().for_each(|(i, &v)| x[(i, c)] = v);
+            self.solve_slice(x.col_as_slice_mut(c));
         }
     }
 
     /// Solves `A x = b` in place for one vector (no allocation).
     pub fn solve_slice(&self, x: &mut [f64]) {
-        solve_factored(self.f.n, self.f.kd, &self.f.data, x, |v| v, |d| d);
+        with_fixed_kd!(
+            self.f.kd,
+            solve_factored::<_>(self.f.n, &self.f.data, x, |v| v, |d| d)
+        );
     }
 }
 
+/// `L D Lᵀ` in place of the lower band `a` (layout of [`SymBand`], module doc); returns the
+/// growth `max |l_ij| √|d_j| / √max|a_ii|` and whether a pivot vanished.
+#[inline(always)]
+fn factor_real_kd<const KD: usize>(kd: usize, n: usize, a: &mut [f64]) -> (f64, bool) {
+    let kd = width::<KD>(kd);
+    let w = kd + 1;
+    let amax = (0..n).fold(0.0f64, |m, i| m.max(a[i * w].abs()));
+    let tiny = f64::EPSILON * amax.max(f64::MIN_POSITIVE);
+    let mut singular = false;
+    let mut lmax = 0.0f64;
+    // Row-oriented: for row i, l_ij d_j = a_ij − Σ_{k<j} l_ik d_k l_jk; with p = i − j and
+    // q = i − k, l_jk is row j's entry q − p.
+    let mut ld = vec![0.0; w]; // l_ik d_k for the row being built, by i − k
+    for i in 0..kd.min(n) {
+        real_row(a, &mut ld, (tiny, &mut singular, &mut lmax), w, i, i);
+    }
+    for i in kd.min(n)..n {
+        real_row(a, &mut ld, (tiny, &mut singular, &mut lmax), w, i, kd);
+    }
+    (lmax / amax.sqrt().max(f64::MIN_POSITIVE), singular)
+}
+
+/// Row `i` of [`factor_real_kd`] (`pmax` columns left of the diagonal, band width `w`); `st`:
+/// the pivot floor, the singular flag and the running growth.
+#[inline(always)]
+fn real_row(
+    a: &mut [f64],
+    ld: &mut [f64],
+    st: (f64, &mut bool, &mut f64),
+    w: usize,
+    i: usize,
+    pmax: usize,
+) {
+    let (tiny, singular, lmax) = st;
+    let (before, rest) = a.split_at_mut(i * w);
+    let row_i = &mut rest[..=pmax];
+    for p in (1..=pmax).rev() {
+        let j = i - p;
+        let row_j = &before[j * w..j * w + pmax - p + 1];
+        let mut s = row_i[p];
+        for (x, y) in ld[p + 1..=pmax].iter().zip(&row_j[1..]) {
+            s -= x * y;
+        }
+        ld[p] = s; // = l_ij d_j
+        let dj = row_j[0];
+        let l = s / dj;
+        row_i[p] = l;
+        *lmax = lmax.max(l.abs() * dj.abs().sqrt());
+    }
+    let mut d = row_i[0];
+    for (x, l) in ld[1..=pmax].iter().zip(&row_i[1..]) {
+        d -= x * l;
+    }
+    if d.abs() <= tiny {
+        *singular = true;
+        d = if d < 0.0 { -tiny } else { tiny };
+    }
+    row_i[0] = d;
+}
+
 /// `y = A x` for the lower band `a` (layout of [`SymBand`]) of a symmetric (`conj` the
-/// identity) or Hermitian (`conj` the conjugate) matrix: `A_ji = conj(A_ij)`.
-pub(crate) fn band_mul<T>(n: usize, kd: usize, a: &[T], x: &[T], y: &mut [T], conj: impl Fn(T) -> T)
-where
+/// identity) or Hermitian (`conj` the conjugate) matrix: `A_ji = conj(A_ij)`; call it through
+/// [`with_fixed_kd`] (`with_fixed_kd!(kd, band_mul::<_>(n, a, x, y, conj))`).
+#[inline(always)]
+pub(crate) fn band_mul<T, const KD: usize>(
+    kd: usize,
+    n: usize,
+    a: &[T],
+    x: &[T],
+    y: &mut [T],
+    conj: impl Fn(T) -> T,
+) where
     T: Copy + Default + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
 {
+    let kd = width::<KD>(kd);
     let w = kd + 1;
     assert!(
         a.len() >= n * w && x.len() >= n && y.len() >= n,
         "sizes differ"
     );
     y[..n].fill(T::default());
-    for i in 0..n {
-        let row = &a[i * w..(i + 1) * w];
-        let pmax = kd.min(i);
-        let xi = x[i];
-        let mut s = row[0] * xi;
-        for (&a, (&xj, yj)) in row[1..=pmax]
-            .iter()
-            .zip(x[i - pmax..i].iter().zip(&mut y[i - pmax..i]).rev())
-        {
-            s = s + a * xj;
-            *yj = *yj + conj(a) * xi;
-        }
-        y[i] = y[i] + s;
+    // Row i couples to the `pmax = min(kd, i)` columns before it (a fixed `kd` past the first).
+    for i in 0..kd.min(n) {
+        band_mul_row(a, x, y, &conj, w, i, i);
     }
+    for i in kd.min(n)..n {
+        band_mul_row(a, x, y, &conj, w, i, kd);
+    }
+}
+
+/// Row `i` of [`band_mul`] (and, by symmetry, its column above the diagonal).
+#[inline(always)]
+fn band_mul_row<T>(
+    a: &[T],
+    x: &[T],
+    y: &mut [T],
+    conj: &impl Fn(T) -> T,
+    w: usize,
+    i: usize,
+    pmax: usize,
+) where
+    T: Copy + Default + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
+{
+    let row = &a[i * w..i * w + pmax + 1];
+    let xi = x[i];
+    let mut s = row[0] * xi;
+    for (&a, (&xj, yj)) in row[1..]
+        .iter()
+        .zip(x[i - pmax..i].iter().zip(&mut y[i - pmax..i]).rev())
+    {
+        s = s + a * xj;
+        *yj = *yj + conj(a) * xi;
+    }
+    y[i] = y[i] + s;
 }
 
 /// Solves `L D Lᴴ x = b` in place (`x` holds `b`) for factors in the band layout of
 /// [`SymBand`]: `L` strictly below the diagonal, `D_i = pivot(f_ii)` on it; `conj` is the
 /// scalar's conjugate (the identity for real factors). Forward `L y = b`, `y /= D`, backward
-/// `Lᴴ x = y` by rows of `L`.
-pub(crate) fn solve_factored<T>(
-    n: usize,
+/// `Lᴴ x = y` by rows of `L`. Called through [`with_fixed_kd`].
+#[inline(always)]
+pub(crate) fn solve_factored<T, const KD: usize>(
     kd: usize,
+    n: usize,
     f: &[T],
     x: &mut [T],
     conj: impl Fn(T) -> T,
@@ -296,30 +371,54 @@ pub(crate) fn solve_factored<T>(
         + std::ops::Mul<Output = T>
         + std::ops::Div<f64, Output = T>,
 {
+    let kd = width::<KD>(kd);
     let w = kd + 1;
     assert!(
         x.len() >= n && f.len() >= n * w,
         "vector shorter than the matrix"
     );
-    for i in 0..n {
-        let row = &f[i * w..(i + 1) * w];
-        let pmax = kd.min(i);
-        let mut s = x[i];
-        for (&l, &xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter().rev()) {
-            s = s - l * xv;
-        }
-        x[i] = s;
+    let edge = kd.min(n);
+    for i in 0..edge {
+        forward_row(f, x, w, i, i);
+    }
+    for i in edge..n {
+        forward_row(f, x, w, i, kd);
     }
     for i in 0..n {
         x[i] = x[i] / pivot(f[i * w]);
     }
-    for i in (0..n).rev() {
-        let row = &f[i * w..(i + 1) * w];
-        let pmax = kd.min(i);
-        let xi = x[i];
-        for (&l, xv) in row[1..=pmax].iter().zip(x[i - pmax..i].iter_mut().rev()) {
-            *xv = *xv - conj(l) * xi;
-        }
+    for i in (edge..n).rev() {
+        backward_row(f, x, &conj, w, i, kd);
+    }
+    for i in (0..edge).rev() {
+        backward_row(f, x, &conj, w, i, i);
+    }
+}
+
+/// Row `i` of the forward substitution `L y = b` (`pmax` entries of `L` left of the diagonal).
+#[inline(always)]
+fn forward_row<T>(f: &[T], x: &mut [T], w: usize, i: usize, pmax: usize)
+where
+    T: Copy + std::ops::Sub<Output = T> + std::ops::Mul<Output = T>,
+{
+    let row = &f[i * w + 1..i * w + pmax + 1];
+    let mut s = x[i];
+    for (&l, &xv) in row.iter().zip(x[i - pmax..i].iter().rev()) {
+        s = s - l * xv;
+    }
+    x[i] = s;
+}
+
+/// Row `i` of `L` in the backward substitution `Lᴴ x = y` (by rows: `x_j −= conj(l_ij) x_i`).
+#[inline(always)]
+fn backward_row<T>(f: &[T], x: &mut [T], conj: &impl Fn(T) -> T, w: usize, i: usize, pmax: usize)
+where
+    T: Copy + std::ops::Sub<Output = T> + std::ops::Mul<Output = T>,
+{
+    let row = &f[i * w + 1..i * w + pmax + 1];
+    let xi = x[i];
+    for (&l, xv) in row.iter().zip(x[i - pmax..i].iter_mut().rev()) {
+        *xv = *xv - conj(l) * xi;
     }
 }
 

@@ -77,13 +77,20 @@ pub struct Campbell {
 }
 
 fn mac(a: &[c64], b: &[c64]) -> f64 {
-    let mut dot = c64::new(0.0, 0.0);
-    let (mut na, mut nb) = (0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        dot += x.conj() * y;
-        na += x.norm_sqr();
-        nb += y.norm_sqr();
-    }
+    mac_normed(a, norm2(a), b, norm2(b))
+}
+
+/// `|a|²` summed in order (the sum [`mac`] forms).
+fn norm2(a: &[c64]) -> f64 {
+    a.iter().fold(0.0, |s, x| s + x.norm_sqr())
+}
+
+/// [`mac`] with `na = |a|²`, `nb = |b|²` given (computed once per vector when many pairs meet).
+fn mac_normed(a: &[c64], na: f64, b: &[c64], nb: f64) -> f64 {
+    let dot = a
+        .iter()
+        .zip(b)
+        .fold(c64::new(0.0, 0.0), |d, (x, y)| d + x.conj() * y);
     if na == 0.0 || nb == 0.0 {
         0.0
     } else {
@@ -249,10 +256,12 @@ fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Tracked> {
     let mut tracks: Vec<Track> = Vec::new();
     for (k, sm) in solved.iter().enumerate() {
         let cands: Vec<&Mode> = sm.modes.iter().filter(|m| m.whirl == whirl).collect();
+        let cand_norms: Vec<f64> = cands.iter().map(|m| norm2(&m.coords)).collect();
         let mut pairs = Vec::new();
         for (t, tr) in tracks.iter().enumerate().filter(|(_, t)| t.alive) {
+            let nt = norm2(&tr.last);
             for (c, m) in cands.iter().enumerate() {
-                pairs.push((mac(&tr.last, &m.coords), t, c));
+                pairs.push((mac_normed(&tr.last, nt, &m.coords, cand_norms[c]), t, c));
             }
         }
         pairs.sort_by(|a, b| b.0.total_cmp(&a.0));

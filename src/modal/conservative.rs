@@ -19,14 +19,21 @@
 use super::basis::ModalError;
 use crate::linalg::jacobi::checked_symmetric_eigen;
 use faer::{c64, Mat, Side};
+use std::sync::OnceLock;
 
 /// The Hermitian form of a conservative reduced rotor.
 #[derive(Clone, Debug)]
 pub(crate) enum Conservative {
     /// Isotropic: `S = diag(ω_r)` and the plane gyroscopic matrix `G_p` (m × m).
     Plane { s: Vec<f64>, gm: Mat<f64> },
-    /// Both planes: `R = K^{1/2}` and the skew gyroscopic matrix `G` (2m × 2m).
-    Real { r: Mat<f64>, g: Mat<f64> },
+    /// Both planes: `K` (2m × 2m), its frequencies at rest `√κ_i` (ascending), `R = K^{1/2}`
+    /// once needed and the skew gyroscopic matrix `G`.
+    Real {
+        k: Mat<f64>,
+        rest: Vec<f64>,
+        r: OnceLock<Option<Mat<f64>>>,
+        g: Mat<f64>,
+    },
 }
 
 /// A root `λ = i ω` and its modal coordinates.
@@ -37,21 +44,30 @@ pub(crate) struct Root {
 
 impl Conservative {
     /// The real form from symmetric `K ⪰ 0` (None when `K` has a negative eigenvalue beyond
-    /// round-off: that rotor goes to the general solver, which reports it).
+    /// round-off: that rotor goes to the general solver, which reports it). Only the eigenvalues
+    /// `κ_i` of `K` are computed here (the frequencies at rest are `√κ_i`); `R = K^{1/2}` is
+    /// formed when a spinning speed first needs it. When the two planes do not couple (`K_xy = 0`,
+    /// anisotropic supports without cross terms) each plane's block is solved on its own.
     pub fn real(k: &Mat<f64>, g: &Mat<f64>) -> Option<Self> {
         let n = k.nrows();
         let sym = Mat::from_fn(n, n, |i, j| 0.5 * (k[(i, j)] + k[(j, i)]));
-        let e = sym.self_adjoint_eigen(Side::Lower).ok()?;
-        let kmax = (0..n).fold(0.0f64, |a, i| a.max(e.S()[i].abs()));
-        if (0..n).any(|i| e.S()[i] < -1e-10 * kmax) {
+        let mut kappa = Vec::with_capacity(n);
+        for (a, len) in plane_blocks(&sym) {
+            let block = sym.submatrix(a, a, len, len).to_owned();
+            kappa.extend(block.self_adjoint_eigenvalues(Side::Lower).ok()?);
+        }
+        let kmax = kappa.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if kappa.iter().any(|&v| v < -1e-10 * kmax) {
             return None;
         }
-        let u = e.U();
-        let sq: Vec<f64> = (0..n).map(|i| e.S()[i].max(0.0).sqrt()).collect();
-        let r = Mat::from_fn(n, n, |i, j| {
-            (0..n).map(|p| u[(i, p)] * sq[p] * u[(j, p)]).sum()
-        });
-        Some(Self::Real { r, g: g.clone() })
+        let mut rest: Vec<f64> = kappa.iter().map(|v| v.max(0.0).sqrt()).collect();
+        rest.sort_by(f64::total_cmp);
+        Some(Self::Real {
+            k: sym,
+            rest,
+            r: OnceLock::new(),
+            g: g.clone(),
+        })
     }
 
     /// All roots at spin `speed` (rad/s): `2m` signed frequencies in the plane form; in the real
@@ -69,7 +85,11 @@ impl Conservative {
                     })
                     .collect())
             }
-            Self::Real { r, g } => {
+            Self::Real { k, r, g, .. } => {
+                let r = r
+                    .get_or_init(|| square_root(k))
+                    .as_ref()
+                    .ok_or(ModalError::NoConvergence)?;
                 let d = r.nrows();
                 let h = hermitian(r, g, speed);
                 let e = h
@@ -104,17 +124,15 @@ impl Conservative {
                 w.sort_by(f64::total_cmp);
                 Ok(w)
             }
-            Self::Real { r, .. } if speed == 0.0 => {
-                let mut w = r
-                    .self_adjoint_eigenvalues(Side::Lower)
-                    .map_err(|_| ModalError::NoConvergence)?;
-                w.sort_by(f64::total_cmp);
-                Ok(w)
-            }
+            Self::Real { rest, .. } if speed == 0.0 => Ok(rest.clone()),
             Self::Plane { s, gm } => plane_matrix(s, gm, speed)
                 .self_adjoint_eigenvalues(Side::Lower)
                 .map_err(|_| ModalError::NoConvergence),
-            Self::Real { r, g } => {
+            Self::Real { k, r, g, .. } => {
+                let r = r
+                    .get_or_init(|| square_root(k))
+                    .as_ref()
+                    .ok_or(ModalError::NoConvergence)?;
                 let mut w = hermitian(r, g, speed)
                     .self_adjoint_eigenvalues(Side::Lower)
                     .map_err(|_| ModalError::NoConvergence)?;
@@ -123,6 +141,35 @@ impl Conservative {
             }
         }
     }
+}
+
+/// The diagonal blocks `(start, size)` of the symmetric `2m × 2m` matrix `k` of both planes:
+/// the two planes when its coupling block `k[0..m, m..2m]` is zero, else the whole matrix.
+fn plane_blocks(k: &Mat<f64>) -> Vec<(usize, usize)> {
+    let n = k.nrows();
+    let m = n / 2;
+    let coupled = (0..m).any(|i| (m..n).any(|j| k[(i, j)] != 0.0));
+    if coupled || !n.is_multiple_of(2) || m == 0 {
+        vec![(0, n)]
+    } else {
+        vec![(0, m), (m, m)]
+    }
+}
+
+/// `R = K^{1/2} = U diag(√max(κ, 0)) Uᵀ` from `K = U diag(κ) Uᵀ`, block by block
+/// ([`plane_blocks`]; zero between uncoupled planes); None when an eigen-solve fails.
+fn square_root(k: &Mat<f64>) -> Option<Mat<f64>> {
+    let n = k.nrows();
+    let mut r = Mat::<f64>::zeros(n, n);
+    for (a, len) in plane_blocks(k) {
+        let block = k.submatrix(a, a, len, len).to_owned();
+        let e = block.self_adjoint_eigen(Side::Lower).ok()?;
+        let u = e.U();
+        let us = Mat::from_fn(len, len, |i, p| u[(i, p)] * e.S()[p].max(0.0).sqrt());
+        let rb = &us * u.transpose();
+        r.submatrix_mut(a, a, len, len).copy_from(&rb);
+    }
+    Some(r)
 }
 
 /// `C(Ω) = [[0, S], [S, Ω G_p]]` of the plane form.

@@ -1,7 +1,9 @@
 //! The roots along the speed axis by continuation: each root at a speed is the start of Newton's
-//! method (`refine.rs`) at the next, from its frequency extrapolated over the last three speeds
-//! (the quadratic through them; linear over two at the start) and its vector, so that a speed costs a few banded factorisations a root instead of a
-//! dense eigen-solve; following a root from speed to speed is also its tracking.
+//! method (`refine.rs`) at the next, from its frequency extrapolated over the last four speeds
+//! (the cubic through them, `ω(Ω) ≈ Σ_a ω_a Π_{b≠a} (Ω − Ω_b)/(Ω_a − Ω_b)`; lower degree over
+//! fewer at the start) and its vector, so that a speed costs about one banded factorisation a
+//! root instead of a dense eigen-solve; following a root from speed to speed is also its
+//! tracking.
 //!
 //! Conservative rotors only (no damping, symmetric supports), where the symmetric form of
 //! `Q(ω)` has an inertia that counts the roots: the number of roots in `(0, ω)` (plane form: per
@@ -79,8 +81,9 @@ fn lagrange(h: &[(f64, f64)], x: f64) -> f64 {
         .sum()
 }
 
-/// Speeds of history kept per followed root (3: quadratic extrapolation).
-const HISTORY: usize = 3;
+/// Speeds of history kept per followed root (4: cubic extrapolation; against the quadratic it
+/// cuts the roots that need a second factorisation on ross_example, 101 speeds, from 384 to 216).
+const HISTORY: usize = 4;
 
 impl ReducedRotor {
     /// [`ReducedRotor::roots`] at each of `speeds_rad_s` (increasing): by continuation for a

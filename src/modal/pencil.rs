@@ -21,7 +21,7 @@
 use super::solver::Whirl;
 use crate::fe::{BandLu, DynamicStiffness, FeModel};
 use crate::linalg::band::{BandLdlt, SymBand};
-use crate::linalg::herm_band::HermLdlt;
+use crate::linalg::herm_band::{hermitian_band_mul, HermLdlt};
 use faer::c64;
 use std::cell::RefCell;
 
@@ -221,6 +221,8 @@ pub(crate) struct HermPencil {
     g: Vec<f64>,
     spin: f64,
     ws: RefCell<HermLdlt>,
+    /// Scratch for the band of `Q'(ω)`.
+    dq: RefCell<Vec<c64>>,
 }
 
 impl HermPencil {
@@ -248,6 +250,7 @@ impl HermPencil {
             g,
             spin: 0.0,
             ws: RefCell::new(HermLdlt::default()),
+            dq: RefCell::new(Vec::new()),
         })
     }
 
@@ -288,23 +291,15 @@ impl Pencil for HermPencil {
         self.ws.borrow().solve_in_place(x);
     }
     fn derivative_mul(&self, w: c64, x: &[c64], y: &mut [c64]) {
-        // Q'(ω) = −2 ω M + i Ω G, applied as a Hermitian band product without a stored band:
-        // y_i = Σ_j a_ij x_j over the lower band and its conjugate transpose.
-        let (n, kd, w) = (self.n, self.kd, w.re);
-        let width = kd + 1;
-        y[..n].fill(c64::new(0.0, 0.0));
-        for i in 0..n {
-            let xi = x[i];
-            let mut s = c64::new(-2.0 * w * self.m[i * width], 0.0) * xi;
-            for p in 1..=kd.min(i) {
-                let q = i * width + p;
-                let a = c64::new(-2.0 * w * self.m[q], self.spin * self.g[q]);
-                let j = i - p;
-                s += a * x[j];
-                y[j] += a.conj() * xi;
-            }
-            y[i] += s;
+        // Q'(ω) = −2 ω M + i Ω G (`G` zero on the diagonal), its lower band written into
+        // scratch, then the Hermitian band product.
+        let w = w.re;
+        let mut dq = self.dq.borrow_mut();
+        dq.resize(self.m.len(), c64::new(0.0, 0.0));
+        for ((d, m), g) in dq.iter_mut().zip(&self.m).zip(&self.g) {
+            *d = c64::new(-2.0 * w * m, self.spin * g);
         }
+        hermitian_band_mul(self.n, self.kd, &dq, x, y);
     }
     fn dot(a: &[c64], b: &[c64]) -> c64 {
         a.iter()
@@ -329,17 +324,60 @@ impl Pencil for HermPencil {
     }
 }
 
-/// The full complex form `Q(λ)` on the 4-DOF-per-node band.
+/// The full complex form `Q(λ)` on the 4-DOF-per-node band, or, when `Q` does not couple the
+/// planes ([`DynamicStiffness::split_planes`]: at rest, supports without cross terms), on each
+/// plane's band: the same matrix, block diagonal, factored block by block.
 pub(crate) struct FullPencil {
-    d: DynamicStiffness,
-    lu: RefCell<BandLu>,
+    n: usize,
+    /// The whole band, or the x and y planes (plane `p`'s DOF `l` is global `2 l + p`).
+    forms: Vec<(DynamicStiffness, RefCell<BandLu>)>,
+    /// Gathered plane vectors.
+    scratch: RefCell<(Vec<c64>, Vec<c64>)>,
 }
 
 impl FullPencil {
     pub fn new(d: DynamicStiffness) -> Self {
+        let n = d.n_dof();
+        let forms = match d.split_planes() {
+            Some(planes) => planes.into_iter().collect(),
+            None => vec![d],
+        };
         Self {
-            d,
-            lu: RefCell::new(BandLu::default()),
+            n,
+            forms: forms
+                .into_iter()
+                .map(|f| (f, RefCell::new(BandLu::default())))
+                .collect(),
+            scratch: RefCell::new((Vec::new(), Vec::new())),
+        }
+    }
+
+    /// Applies `op(form, lu, x_p, y_p)` to each form with `x` (and `y`) gathered to its DOF and
+    /// `y` scattered back (`y = x`'s slot when only `x` is given).
+    fn per_form(
+        &self,
+        x: &[c64],
+        y: &mut [c64],
+        op: impl Fn(&DynamicStiffness, &RefCell<BandLu>, &mut [c64], &mut [c64]),
+    ) {
+        if let [(d, lu)] = self.forms.as_slice() {
+            let mut xs = x.to_vec();
+            op(d, lu, &mut xs, y);
+            return;
+        }
+        let mut guard = self.scratch.borrow_mut();
+        let (xs, ys) = &mut *guard;
+        let half = self.n / 2;
+        xs.resize(half, c64::new(0.0, 0.0));
+        ys.resize(half, c64::new(0.0, 0.0));
+        for (p, (d, lu)) in self.forms.iter().enumerate() {
+            for (l, v) in xs.iter_mut().enumerate() {
+                *v = x[2 * l + p];
+            }
+            op(d, lu, xs, ys);
+            for (l, v) in ys.iter().enumerate() {
+                y[2 * l + p] = *v;
+            }
         }
     }
 }
@@ -347,20 +385,38 @@ impl FullPencil {
 impl Pencil for FullPencil {
     type T = c64;
     fn n(&self) -> usize {
-        self.d.n_dof()
+        self.n
     }
     fn factor(&self, l: c64) -> Result<(), Breakdown> {
-        match self.d.factor_pencil_into(l, &mut self.lu.borrow_mut()) {
-            Ok(()) => Ok(()),
-            Err(crate::fe::HarmonicError::Singular { .. }) => Err(Breakdown::Singular),
-            Err(_) => Err(Breakdown::Unreliable),
+        let mut singular = false;
+        for (d, lu) in &self.forms {
+            match d.factor_pencil_into(l, &mut lu.borrow_mut()) {
+                Ok(()) => {}
+                Err(crate::fe::HarmonicError::Singular { .. }) => singular = true,
+                Err(_) => return Err(Breakdown::Unreliable),
+            }
+        }
+        if singular {
+            Err(Breakdown::Singular)
+        } else {
+            Ok(())
         }
     }
     fn solve(&self, x: &mut [c64]) {
-        self.lu.borrow().solve_in_place(x);
+        if let [(_, lu)] = self.forms.as_slice() {
+            lu.borrow().solve_in_place(x);
+            return;
+        }
+        let b = x.to_vec();
+        self.per_form(&b, x, |_, lu, xs, ys| {
+            lu.borrow().solve_in_place(xs);
+            ys.copy_from_slice(xs);
+        });
     }
     fn derivative_mul(&self, l: c64, x: &[c64], y: &mut [c64]) {
-        y.copy_from_slice(&self.d.pencil_derivative_mul(l, x));
+        self.per_form(x, y, |d, _, xs, ys| {
+            ys.copy_from_slice(&d.pencil_derivative_mul(l, xs));
+        });
     }
     fn dot(a: &[c64], b: &[c64]) -> c64 {
         HermPencil::dot(a, b)

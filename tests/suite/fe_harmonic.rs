@@ -39,7 +39,7 @@ cyy = 300.0
     model(&shaft(0.8, 0.04, 24, "", supports))
 }
 
-fn dense_dynamic_stiffness(m: &FeModel, speed: f64, w: f64) -> Mat<c64> {
+pub(crate) fn dense_dynamic_stiffness(m: &FeModel, speed: f64, w: f64) -> Mat<c64> {
     let (k, mm, c, g) = (
         m.stiffness_matrix(),
         m.mass_matrix(),

@@ -26,6 +26,7 @@ mod mesh_convergence;
 mod modal_roots;
 mod multibody;
 mod paper_fig4;
+mod plane_split;
 mod report_study;
 mod ross_import;
 mod sim;
