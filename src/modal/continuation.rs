@@ -19,6 +19,7 @@
 
 use super::basis::ModalError;
 use super::low::LowRoots;
+use super::pencil::accepted_step_for_gap;
 use super::refine::{Refiner, Root, Seeded};
 use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
 use crate::fe::FeModel;
@@ -502,9 +503,6 @@ impl ReducedRotor {
     }
 }
 
-/// Relative error accepted for a followed root's frequency without a confirming factorisation.
-const ACCEPT_ERROR: f64 = 1e-12;
-
 /// The relative Newton step accepted for followed root `i` of `ws` (signed frequencies at the
 /// previous speed; every root with `|ω|` in `[bottom, cutoff]` is among them, by the inertia
 /// check): after a step `δ` the error is about `(|ω| / gap) δ²` (`pencil::newton_accepting`),
@@ -518,11 +516,7 @@ fn accepted_step(ws: &[f64], i: usize, bottom: f64, cutoff: f64) -> f64 {
         .filter(|&(j, _)| j != i)
         .map(|(_, v)| (v - w).abs())
         .fold((cutoff - w.abs()).min(w.abs() - bottom), f64::min);
-    if gap > 0.0 {
-        (ACCEPT_ERROR * gap / w.abs()).sqrt().min(1e-6)
-    } else {
-        0.0
-    }
+    accepted_step_for_gap(gap, w.abs())
 }
 
 /// The cut-off of the followed roots: the `count`-th lowest frequency (rad/s) of each whirl

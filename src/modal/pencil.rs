@@ -69,19 +69,36 @@ pub(crate) trait Pencil {
 /// with its vector in `x`. `u` is scratch of the same length. None when it does not converge
 /// or a factorisation breaks down.
 pub(crate) fn newton<P: Pencil>(p: &P, l0: P::T, x: &mut [P::T], u: &mut [P::T]) -> Option<P::T> {
-    newton_accepting(p, l0, x, u, 0.0)
+    newton_accepting(p, l0, x, u, 0.0, 0)
+}
+
+/// Relative error of a root accepted without its confirming factorisation.
+pub(crate) const ACCEPT_ERROR: f64 = 1e-12;
+
+/// The relative step `δ` accepted for a root `λ` at distance `gap` from the nearest other root:
+/// the error after it, about `(|λ| / gap) δ²` (quadratic convergence), is at most
+/// [`ACCEPT_ERROR`]: `δ = √(ACCEPT_ERROR gap / |λ|)`, at most 1e-6; 0 (never) for `gap ≤ 0`.
+pub(crate) fn accepted_step_for_gap(gap: f64, lambda_abs: f64) -> f64 {
+    if gap > 0.0 && lambda_abs > 0.0 {
+        (ACCEPT_ERROR * gap / lambda_abs).sqrt().min(1e-6)
+    } else {
+        0.0
+    }
 }
 
 /// As [`newton`], also accepting the value after a relative step of at most `accept`, without
 /// the factorisation that would confirm it: convergence is quadratic, so after a step of `δ`
 /// (relative) the error is about `(|λ| / gap) δ²`, `gap` the distance to the nearest other
 /// root; a caller that knows the gap sets `accept = √(ε_target gap / |λ|)`.
+/// The rule applies from step `first` on (0: the first step; 1 when the start vector comes from
+/// a plain inverse-iteration step, not yet in the quadratic regime).
 pub(crate) fn newton_accepting<P: Pencil>(
     p: &P,
     l0: P::T,
     x: &mut [P::T],
     u: &mut [P::T],
     accept: f64,
+    first: usize,
 ) -> Option<P::T> {
     // An estimate that is a root to working precision (a complete basis) is moved off it by
     // 1e-8 relative, so that the start vector can be computed.
@@ -97,7 +114,7 @@ pub(crate) fn newton_accepting<P: Pencil>(
     p.solve(x);
     let mut l = l0;
     let mut last = f64::INFINITY;
-    for _ in 0..MAX_STEPS {
+    for step in 0..MAX_STEPS {
         let nx = P::norm(x);
         if !(nx.is_finite() && nx > 0.0) {
             return None;
@@ -113,7 +130,7 @@ pub(crate) fn newton_accepting<P: Pencil>(
         l = P::sub(l, dl);
         x.copy_from_slice(u);
         last = P::abs(dl) / P::abs(l).max(f64::MIN_POSITIVE);
-        if last <= TOL || last <= accept {
+        if last <= TOL || (step >= first && last <= accept) {
             return Some(l);
         }
         match p.factor(l) {
@@ -482,7 +499,7 @@ impl Hermitian {
             Self::Plane(p) => {
                 let mut xr: Vec<f64> = x.iter().map(|v| v.re).collect();
                 let mut u = vec![0.0; xr.len()];
-                let w = newton_accepting(p, w0, &mut xr, &mut u, accept)?;
+                let w = newton_accepting(p, w0, &mut xr, &mut u, accept, 0)?;
                 x.iter_mut()
                     .zip(&xr)
                     .for_each(|(v, &r)| *v = c64::new(r, 0.0));
@@ -490,7 +507,7 @@ impl Hermitian {
             }
             Self::Both(p) => {
                 let mut u = vec![c64::new(0.0, 0.0); x.len()];
-                newton_accepting(p, c64::new(w0, 0.0), x, &mut u, accept).map(|w| w.re)
+                newton_accepting(p, c64::new(w0, 0.0), x, &mut u, accept, 0).map(|w| w.re)
             }
         }
     }

@@ -10,7 +10,8 @@
 //! ```
 //!
 //! `Q'(λ) = 2 λ M + C + Ω G`, `w = x_k / |x_k|²`: quadratic convergence from the reduced
-//! solve's estimate (truncation error ~1e-6), so 2-4 factorisations of the banded `Q` a root.
+//! solve's estimate (truncation error ~1e-6), so 2-4 factorisations of the banded `Q` a root
+//! (2 on the full complex form, whose second step is accepted without confirming it).
 //! The start vector is one inverse-iteration step `Q(λ₀)⁻¹ b` from a fixed vector `b`.
 //!
 //! The forms of `Q` and the method itself are in `pencil.rs`: the conservative forms (real
@@ -24,7 +25,9 @@
 
 use super::basis::ModalError;
 use super::partial::start_seeded;
-use super::pencil::{newton, whirl_of, FullPencil, HermPencil, Hermitian, SymPencil};
+use super::pencil::{
+    accepted_step_for_gap, newton_accepting, whirl_of, FullPencil, HermPencil, Hermitian, SymPencil,
+};
 use super::solver::{Guess, ReducedRotor, Whirl};
 use crate::fe::{DynamicStiffness, FeModel};
 use faer::c64;
@@ -182,7 +185,13 @@ impl<'a> Refiner<'a> {
         };
         let mut x = start(self.model.n_dof());
         let mut u = x.clone();
-        match newton(full, g.lambda, &mut x, &mut u) {
+        // The nearest other estimate is 2 reach away: a step past the first below
+        // `accepted_step_for_gap` is taken as converged without the confirming factorisation
+        // (2 factorisations a root instead of 3-4). On this non-Hermitian form the error after
+        // it is not the Hermitian `(|λ|/gap) δ²` bound: measured on shaft200 at rest, up to
+        // 2e-11 relative against the fully converged roots (those agree with ROSS to 1e-10).
+        let accept = accepted_step_for_gap(2.0 * reach, g.lambda.norm());
+        match newton_accepting(full, g.lambda, &mut x, &mut u, accept, 1) {
             Some(l) if (l - g.lambda).norm() <= reach => (
                 root(c64::new(l.re, l.im.abs()), Some(whirl_of(&x)), true),
                 None,
