@@ -83,7 +83,7 @@ fn lagrange(h: &[(f64, f64)], x: f64) -> f64 {
 }
 
 /// Speeds of history kept per followed root (4: cubic extrapolation; against the quadratic it
-/// cuts the roots that need a second factorisation on ross_example, 101 speeds, from 384 to 216).
+/// cuts ross_example's Campbell, 101 speeds, from 2101 to 1933 factorisations).
 const HISTORY: usize = 4;
 
 impl ReducedRotor {
