@@ -1,7 +1,9 @@
 //! The roots along the speed axis by continuation: each root at a speed is the start of Newton's
-//! method (`refine.rs`) at the next, from its frequency extrapolated over the last three speeds
-//! (the quadratic through them; linear over two at the start) and its vector, so that a speed costs a few banded factorisations a root instead of a
-//! dense eigen-solve; following a root from speed to speed is also its tracking.
+//! method (`refine.rs`) at the next, from its frequency extrapolated over the last four speeds
+//! (the cubic through them, `ω(Ω) ≈ Σ_a ω_a Π_{b≠a} (Ω − Ω_b)/(Ω_a − Ω_b)`; lower degree over
+//! fewer at the start) and its vector, so that a speed costs about one banded factorisation a
+//! root instead of a dense eigen-solve; following a root from speed to speed is also its
+//! tracking.
 //!
 //! Conservative rotors only (no damping, symmetric supports), where the symmetric form of
 //! `Q(ω)` has an inertia that counts the roots: the number of roots in `(0, ω)` (plane form: per
@@ -17,6 +19,7 @@
 
 use super::basis::ModalError;
 use super::low::LowRoots;
+use super::pencil::accepted_step_for_gap;
 use super::refine::{Refiner, Root, Seeded};
 use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
 use crate::fe::FeModel;
@@ -79,8 +82,9 @@ fn lagrange(h: &[(f64, f64)], x: f64) -> f64 {
         .sum()
 }
 
-/// Speeds of history kept per followed root (3: quadratic extrapolation).
-const HISTORY: usize = 3;
+/// Speeds of history kept per followed root (4: cubic extrapolation; against the quadratic it
+/// cuts ross_example's Campbell, 101 speeds, from 2101 to 1933 factorisations).
+const HISTORY: usize = 4;
 
 impl ReducedRotor {
     /// [`ReducedRotor::roots`] at each of `speeds_rad_s` (increasing): by continuation for a
@@ -499,9 +503,6 @@ impl ReducedRotor {
     }
 }
 
-/// Relative error accepted for a followed root's frequency without a confirming factorisation.
-const ACCEPT_ERROR: f64 = 1e-12;
-
 /// The relative Newton step accepted for followed root `i` of `ws` (signed frequencies at the
 /// previous speed; every root with `|ω|` in `[bottom, cutoff]` is among them, by the inertia
 /// check): after a step `δ` the error is about `(|ω| / gap) δ²` (`pencil::newton_accepting`),
@@ -515,11 +516,7 @@ fn accepted_step(ws: &[f64], i: usize, bottom: f64, cutoff: f64) -> f64 {
         .filter(|&(j, _)| j != i)
         .map(|(_, v)| (v - w).abs())
         .fold((cutoff - w.abs()).min(w.abs() - bottom), f64::min);
-    if gap > 0.0 {
-        (ACCEPT_ERROR * gap / w.abs()).sqrt().min(1e-6)
-    } else {
-        0.0
-    }
+    accepted_step_for_gap(gap, w.abs())
 }
 
 /// The cut-off of the followed roots: the `count`-th lowest frequency (rad/s) of each whirl
