@@ -173,6 +173,11 @@ pub fn run(args: &Args) -> Result<()> {
         );
         if let Some(t_d) = s["diverged_at_s"].as_f64() {
             t += &format!("     the motion ran away at t = {t_d:.4} s: run stopped there\n");
+        } else if let Some(f) = s["ran_away_at_hz"].as_f64() {
+            t += &format!(
+                "     the rotor left the AMB air gap ({:.3e} m) at {f:.1} Hz: no critical speed above is passed, and the displacements beyond are not physical\n",
+                sim.air_gap_m()
+            );
         }
         if let Some(l) = s.get("levitation").filter(|l| !l.is_null()) {
             t += &format!(
