@@ -13,7 +13,9 @@
 //! and at every speed Ω_g of a grid the LQ gain `K(Ω_g)` and the Kalman observer
 //! `x̂̇ = (A_p − L C_p) x̂ + B_i i + L y` of the plant at Ω_g. All of it is the design's digital
 //! controller (`closedloop::design`'s `digital` stage: the DSP's model without the chain blocks,
-//! its LQ gain, and the Kalman filter whose loop-transfer recovery the design chose judging each
+//! its discrete LQ gain on that model sampled at this simulation's rate (`Designer::discrete_lq`:
+//! `K` acts on the discretised law's states), and the Kalman filter whose loop-transfer recovery
+//! the design chose judging each
 //! candidate on the sampled-data loop this simulation runs: its sample rate, its chain, the law
 //! by ZOH). There is no other filter: the matrices here are the design's.
 
