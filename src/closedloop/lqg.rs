@@ -175,16 +175,8 @@ pub fn discrete_kalman_filter(
 ) -> Result<DiscreteKalman, LqgError> {
     let [ap, cp, w, v] = filter_problem(design, est);
     let np = ap.nrows();
-    let na = design.b_i.ncols();
     let t = sample_time_s;
-    let d = StateSpace::new(
-        ap.clone(),
-        design.b_i.clone(),
-        cp.clone(),
-        Mat::zeros(cp.nrows(), na),
-        None,
-    )?
-    .c2d_zoh(t)?;
+    let d = plant_zoh(&ap, &design.b_i, &cp, t)?;
     let phi = d.a().to_owned();
     // Van Loan: exp([[−A, W], [0, Aᵀ]] T) = [[·, F₁₂], [0, F₂₂]], W_d = F₂₂ᵀ F₁₂.
     let m = Mat::from_fn(2 * np, 2 * np, |i, j| match (i < np, j < np) {
@@ -204,7 +196,7 @@ pub fn discrete_kalman_filter(
     let phi_grown = phi.transpose() * grow;
     let dare = solve_dare(phi_grown.as_ref(), cp.transpose(), wd.as_ref(), vd.as_ref())?;
     let l = dare.k.transpose() / grow;
-    let (phi_o, gamma_o) = predictor_observer(&ap, &design.b_i, &cp, &l, t)?;
+    let (phi_o, gamma_o) = predictor_of(&d, &cp, &l);
     Ok(DiscreteKalman {
         l,
         p: dare.x,
@@ -224,17 +216,31 @@ pub fn predictor_observer(
     l_d: &Mat<f64>,
     t: f64,
 ) -> Result<(Mat<f64>, Mat<f64>), StateSpaceError> {
-    let (np, na) = (a_p.nrows(), b_i.ncols());
-    let d = StateSpace::new(
+    Ok(predictor_of(&plant_zoh(a_p, b_i, c_p, t)?, c_p, l_d))
+}
+
+/// The plant part `(A_p, B_i, C_p)` held over `t` (ZOH): `(Φ, Γ, C_p)`.
+pub fn plant_zoh(
+    a_p: &Mat<f64>,
+    b_i: &Mat<f64>,
+    c_p: &Mat<f64>,
+    t: f64,
+) -> Result<StateSpace, StateSpaceError> {
+    StateSpace::new(
         a_p.clone(),
         b_i.clone(),
         c_p.clone(),
-        Mat::zeros(c_p.nrows(), na),
+        Mat::zeros(c_p.nrows(), b_i.ncols()),
         None,
     )?
-    .c2d_zoh(t)?;
-    let phi_o = d.a() - l_d * c_p;
-    let gamma = d.b();
+    .c2d_zoh(t)
+}
+
+/// [`predictor_observer`] on the plant already held, `zoh` = [`plant_zoh`].
+fn predictor_of(zoh: &StateSpace, c_p: &Mat<f64>, l_d: &Mat<f64>) -> (Mat<f64>, Mat<f64>) {
+    let (np, na) = (zoh.nstates(), zoh.ninputs());
+    let phi_o = zoh.a() - l_d * c_p;
+    let gamma = zoh.b();
     let gamma_o = Mat::from_fn(np, 2 * na, |i, j| {
         if j < na {
             gamma[(i, j)]
@@ -242,7 +248,7 @@ pub fn predictor_observer(
             l_d[(i, j - na)]
         }
     });
-    Ok((phi_o, gamma_o))
+    (phi_o, gamma_o)
 }
 
 /// What the targets ask of PID + LQG at each critical speed.

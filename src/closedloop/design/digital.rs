@@ -16,7 +16,9 @@
 
 use super::{DesignError, Designer};
 use crate::closedloop::augmented::{Augmented, AxisPath};
-use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, predictor_observer, Estimator};
+use crate::closedloop::lqg::{
+    discrete_kalman_filter, plant_part, plant_zoh, predictor_observer, Estimator,
+};
 use crate::closedloop::sampled_loop::{spectral_radius, transition, DigitalLaw, SampledPlant};
 use crate::control::{common_sampling, discrete_controller, sampled_plant};
 use crate::input::{Discretisation, SignalChain};
@@ -116,39 +118,16 @@ impl Designer<'_> {
         lp: &SampledLoop,
     ) -> Result<crate::linalg::dare::Dare, DesignError> {
         let t = lp.sample_time_s;
-        let law = self.dsp_law(aug)?;
-        let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
-        let d = discrete_controller(&block, t, lp.rule)?;
+        let d = self.discrete_law(aug, lp)?;
         let (a_p, c_p, _) = plant_part(aug);
-        let na = aug.b_i.ncols();
-        let zoh = StateSpace::new(
-            a_p,
-            aug.b_i.clone(),
-            c_p.clone(),
-            Mat::zeros(c_p.nrows(), na),
-            None,
-        )?
-        .c2d_zoh(t)?;
+        let zoh = plant_zoh(&a_p, &aug.b_i, &c_p, t)?;
         let (phi_c, gamma_c, c_d, d_d) = (d.a(), d.b(), d.c(), d.d());
         let (phi_p, gamma_p) = (zoh.a(), zoh.b());
-        let (nc, np) = (phi_c.nrows(), phi_p.nrows());
-        let blocks = [
+        let f = blocks([
             [phi_c.to_owned(), -(gamma_c * &c_p)],
             [gamma_p * c_d, phi_p - gamma_p * d_d * &c_p],
-        ];
-        let f = Mat::from_fn(nc + np, nc + np, |i, j| {
-            let (r, ii) = if i < nc { (0, i) } else { (1, i - nc) };
-            let (c, jj) = if j < nc { (0, j) } else { (1, j - nc) };
-            blocks[r][c][(ii, jj)]
-        });
-        let gp = gamma_p * d_d;
-        let g = Mat::from_fn(nc + np, na, |i, j| {
-            if i < nc {
-                gamma_c[(i, j)]
-            } else {
-                gp[(i - nc, j)]
-            }
-        });
+        ]);
+        let g = blocks([[gamma_c.to_owned()], [gamma_p * d_d]]);
         let [_, _, q, r] = crate::closedloop::lq::lq_problem(
             aug,
             &crate::closedloop::lq::elastic_weights(aug, &self.elastic)?,
@@ -157,6 +136,18 @@ impl Designer<'_> {
         );
         crate::linalg::dare::solve_dare(f.as_ref(), g.as_ref(), (q * t).as_ref(), (r * t).as_ref())
             .map_err(|e| DesignError::Invalid(format!("discrete LQ of the DSP: {e}")))
+    }
+
+    /// The DSP's law on `aug` (filter + controller of each axis) discretised by `lp.rule` at
+    /// `lp.sample_time_s`.
+    pub fn discrete_law(
+        &self,
+        aug: &Augmented,
+        lp: &SampledLoop,
+    ) -> Result<StateSpace, DesignError> {
+        let law = self.dsp_law(aug)?;
+        let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
+        Ok(discrete_controller(&block, lp.sample_time_s, lp.rule)?)
     }
 
     /// The DSP's model at `speed_hz` and the LQ gain it runs for weight `w` on the loop of the
@@ -240,9 +231,7 @@ impl Designer<'_> {
     ) -> Result<f64, DesignError> {
         let aug = &case.augmented;
         let t = lp.sample_time_s;
-        let law = self.dsp_law(aug)?;
-        let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
-        let d = discrete_controller(&block, t, lp.rule)?;
+        let d = self.discrete_law(aug, lp)?;
         let observer = match est {
             Some(est) => {
                 let kal = discrete_kalman_filter(aug, est, t)?;
@@ -354,8 +343,7 @@ impl Designer<'_> {
             ),
             Some(lp) => {
                 let t = lp.sample_time_s;
-                let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
-                let d = discrete_controller(&block, t, lp.rule)?;
+                let d = self.discrete_law(aug, lp)?;
                 let (phi_o, gamma_o) = predictor_observer(&a_p, b_i, &c_p, l, t)?;
                 let np = a_p.nrows();
                 (
@@ -374,31 +362,31 @@ impl Designer<'_> {
         let k_c = k.submatrix(0, 0, k.nrows(), nc).to_owned();
         let k_p = k.submatrix(0, nc, k.nrows(), np).to_owned();
         let c_x = &c_c - &d_c * &k_c;
-        let blocks = [
+        let a = blocks([
             [&phi_c - &gamma_c * &k_c, -(&gamma_c * &k_p)],
             [&g_i * &c_x, &phi_o - &g_i * &d_c * &k_p],
-        ];
-        let a = Mat::from_fn(nc + np, nc + np, |i, j| {
-            let (r, ii) = if i < nc { (0, i) } else { (1, i - nc) };
-            let (c, jj) = if j < nc { (0, j) } else { (1, j - nc) };
-            blocks[r][c][(ii, jj)]
-        });
-        let b_lower = &g_y - &g_i * &d_c;
-        let b = Mat::from_fn(nc + np, na, |i, j| {
-            if i < nc {
-                -gamma_c[(i, j)]
-            } else {
-                b_lower[(i - nc, j)]
-            }
-        });
-        let c_lower = &d_c * &k_p;
-        let c = Mat::from_fn(c_c.nrows(), nc + np, |i, j| {
-            if j < nc {
-                -c_x[(i, j)]
-            } else {
-                c_lower[(i, j - nc)]
-            }
-        });
+        ]);
+        let b = blocks([[-&gamma_c], [&g_y - &g_i * &d_c]]);
+        let c = blocks([[-&c_x, &d_c * &k_p]]);
         Ok(StateSpace::new(a, b, c, d_c, dt)?)
     }
+}
+
+/// The block matrix `[[M_00, M_01, …], [M_10, …], …]`: the blocks of one row share their row
+/// count, those of one column their column count.
+fn blocks<const R: usize, const C: usize>(b: [[Mat<f64>; C]; R]) -> Mat<f64> {
+    let rows: Vec<usize> = b.iter().map(|r| r[0].nrows()).collect();
+    let cols: Vec<usize> = b[0].iter().map(Mat::ncols).collect();
+    let locate = |sizes: &[usize], mut i: usize| {
+        let mut k = 0;
+        while i >= sizes[k] {
+            i -= sizes[k];
+            k += 1;
+        }
+        (k, i)
+    };
+    Mat::from_fn(rows.iter().sum(), cols.iter().sum(), |i, j| {
+        let ((r, ii), (c, jj)) = (locate(&rows, i), locate(&cols, j));
+        b[r][c][(ii, jj)]
+    })
 }
