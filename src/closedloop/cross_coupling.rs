@@ -34,7 +34,6 @@ use super::design::{DesignError, Designer, LoopController, SampledLoop, Vibratio
 use super::lq::lqg_closed;
 use super::lqg::{discrete_kalman_filter, plant_part};
 use super::sampled_loop::{transition, DigitalLaw, SampledPlant};
-use crate::control::sampled_plant;
 use crate::erom::{Direction, LinearErom};
 use crate::input::RotorSpec;
 use crate::linalg::balance::balanced_eigen;
@@ -246,49 +245,73 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
         matches!(self.side, Side::Sampled { .. })
     }
 
-    /// The loop's state matrix with `cc` (one-sample transition for a sampled loop) and the
-    /// indices of the plant's states in it (plant order: coordinates, then velocities).
-    fn loop_matrix(&self, cc: &[CrossCoupling]) -> Result<(Mat<f64>, Vec<usize>), DesignError> {
+    /// The sampled continuous part of the loop with `cc` (plant states after the amplifier
+    /// lags) and the DSP's law; None for a continuous loop.
+    fn sampled_part(
+        &self,
+        cc: &[CrossCoupling],
+    ) -> Result<Option<(SampledPlant, &DigitalLaw, f64)>, DesignError> {
+        let Side::Sampled { lp, law, paths } = &self.side else {
+            return Ok(None);
+        };
         let plant = rotor_plant(&self.lin, self.spec, self.omega_rad_s, PlantKind::Amb)?;
         let plant = with_cross_coupling(&plant, &self.lin, cc)?;
         let axes = &self.designer.axes;
-        match &self.side {
-            Side::Sampled { lp, law, paths } => {
-                let aug = Augmented::from_paths(&plant, axes, paths)?;
-                let (a_p, c_p, _) = plant_part(&aug);
-                let (np, na) = (a_p.nrows(), axes.len());
-                let part = StateSpace::new(a_p, aug.b_i.clone(), c_p, Mat::zeros(na, na), None)?;
-                let d = sampled_plant(&part, &lp.chains, lp.sample_time_s)?;
-                // `sampled_plant`'s states: the amplifier lags, then the plant's, then the sensors'.
-                let n_amp = lp
-                    .chains
-                    .iter()
-                    .filter(|c| c.amplifier_bandwidth_hz.is_some())
-                    .count();
-                let sp = SampledPlant {
-                    phi: d.a().to_owned(),
-                    gamma: d.b().to_owned(),
-                    c: d.c().to_owned(),
-                    plant_states: (n_amp..n_amp + np).collect(),
-                };
-                let m = transition(&sp, law);
-                Ok((m, sp.plant_states))
-            }
-            Side::Continuous {
-                nominal,
-                gains,
-                paths,
-            } => {
-                let aug = Augmented::from_paths(&plant, axes, paths)?;
-                let a = match (self.controller, gains) {
-                    (LoopController::Lq, Some((k, _))) => aug.closed(Some(k)),
-                    (LoopController::Lqg, Some((k, l))) => {
-                        lqg_closed(&aug, nominal, k, l)?.a().to_owned()
-                    }
-                    _ => aug.closed(None),
-                };
-                Ok((a, aug.plant_states.clone()))
-            }
+        let aug = Augmented::from_paths(&plant, axes, paths)?;
+        let (a_p, c_p, _) = plant_part(&aug);
+        let na = axes.len();
+        let part = StateSpace::new(a_p, aug.b_i.clone(), c_p, Mat::zeros(na, na), None)?;
+        let sp = super::rejection::sampled_part(&part, &lp.chains, lp.sample_time_s)?;
+        Ok(Some((sp, law, lp.sample_time_s)))
+    }
+
+    /// The loop's state matrix with `cc` (one-sample transition for a sampled loop) and the
+    /// indices of the plant's states in it (plant order: coordinates, then velocities).
+    fn loop_matrix(&self, cc: &[CrossCoupling]) -> Result<(Mat<f64>, Vec<usize>), DesignError> {
+        if let Some((sp, law, _)) = self.sampled_part(cc)? {
+            let m = transition(&sp, law);
+            return Ok((m, sp.plant_states));
+        }
+        let Side::Continuous {
+            nominal,
+            gains,
+            paths,
+        } = &self.side
+        else {
+            unreachable!("a loop is sampled or continuous")
+        };
+        let plant = rotor_plant(&self.lin, self.spec, self.omega_rad_s, PlantKind::Amb)?;
+        let plant = with_cross_coupling(&plant, &self.lin, cc)?;
+        let aug = Augmented::from_paths(&plant, &self.designer.axes, paths)?;
+        let a = match (self.controller, gains) {
+            (LoopController::Lq, Some((k, _))) => aug.closed(Some(k)),
+            (LoopController::Lqg, Some((k, l))) => lqg_closed(&aug, nominal, k, l)?.a().to_owned(),
+            _ => aug.closed(None),
+        };
+        Ok((a, aug.plant_states.clone()))
+    }
+
+    /// The loop without cross-coupling in the block form of the notch filter's analysis
+    /// ([`super::rejection::LoopBlocks`]). The continuous PID + LQG loop is not offered (its
+    /// observer's current input is the design model's): analyse it sampled.
+    pub fn blocks(&self) -> Result<super::rejection::LoopBlocks, DesignError> {
+        use super::rejection::LoopBlocks;
+        if let Some((sp, law, ts)) = self.sampled_part(&[])? {
+            return Ok(LoopBlocks::sampled(&sp, law, ts));
+        }
+        let Side::Continuous { gains, paths, .. } = &self.side else {
+            unreachable!("a loop is sampled or continuous")
+        };
+        let plant = rotor_plant(&self.lin, self.spec, self.omega_rad_s, PlantKind::Amb)?;
+        let aug = Augmented::from_paths(&plant, &self.designer.axes, paths)?;
+        match (self.controller, gains) {
+            (LoopController::Lqg, _) => Err(DesignError::Invalid(
+                "the notch filter's analysis of PID + LQG runs on the sampled loop: give \
+                 [controller.chain] sample_rate_hz"
+                    .into(),
+            )),
+            (LoopController::Lq, Some((k, _))) => Ok(LoopBlocks::continuous(&aug, Some(k))),
+            _ => Ok(LoopBlocks::continuous(&aug, None)),
         }
     }
 

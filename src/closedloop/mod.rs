@@ -13,6 +13,7 @@ mod lq;
 pub mod lqg;
 pub mod modal_plant;
 pub mod radial;
+pub mod rejection;
 pub mod sampled_loop;
 mod thrust;
 mod tuning;

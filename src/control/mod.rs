@@ -12,6 +12,7 @@ mod error;
 mod law;
 mod leadlag;
 mod loop_transfer;
+pub mod notch;
 mod pid;
 mod sampled;
 mod transfer;

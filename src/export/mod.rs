@@ -1,7 +1,8 @@
 //! The digital controller written out for a DSP: its matrices as JSON and as portable C99
 //! (`controller.h`, `controller.c`: one state struct, one step function, no allocation,
 //! `double`, or `float` with `-DAMB_FLOAT`). The C step is the same arithmetic, in the same
-//! order, as [`crate::sim::DigitalController::step`], on the same matrices.
+//! order, as [`crate::sim::DigitalController::step`], on the same matrices, with its generalized
+//! notch filter ([`crate::sim::notch`], compiled in when `AMB_NOTCH` is 1; link with `-lm`).
 
 use crate::sim::{ControllerKind, DigitalController};
 use std::fmt::Write;
@@ -70,7 +71,9 @@ pub fn to_c_checked(c: &DigitalController) -> Result<(String, String), ExportErr
         ("GAMMA_O", &gamma_o),
         ("SAMPLE_RATE_HZ", std::slice::from_ref(&c.sample_rate_hz)),
     ];
-    for (matrix, v) in tables {
+    let notch = c.notch.as_ref().map(notch_arrays).unwrap_or_default();
+    let notch_tables = notch.iter().map(|(n, v)| (*n, v.as_slice()));
+    for (matrix, v) in tables.into_iter().chain(notch_tables) {
         if let Some((index, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(ExportError::NotFinite {
                 controller: c.kind.name(),
@@ -118,10 +121,15 @@ typedef double amb_real;
 #define AMB_N_CTRL {nc}
 #define AMB_N_PLANT {np}
 #define AMB_N_GRID {ng}
+#define AMB_NOTCH {notch} /* 1: the generalized notch filter (unbalance rejection) runs */
+#define AMB_NOTCH_N_GRID {nng}
+#define AMB_NOTCH_N_BANDS {nb}
 
 typedef struct {{
     amb_real x_c[AMB_N_CTRL];
     amb_real x_o[AMB_N_PLANT];
+    amb_real q_re[AMB_N_AXES]; /* the notch filter's complex state per axis */
+    amb_real q_im[AMB_N_AXES];
 }} amb_controller;
 
 void amb_controller_reset(amb_controller *s);
@@ -138,6 +146,9 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
         na = c.n_axes,
         nc = c.n_controller,
         np = c.n_plant,
+        notch = u8::from(c.notch.is_some()),
+        nng = c.notch.as_ref().map_or(1, |n| n.speeds_hz.len()),
+        nb = c.notch.as_ref().map_or(0, |n| n.spec.off_bands_hz.len()),
         axes = c
             .axes
             .iter()
@@ -145,7 +156,7 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
             .collect::<Vec<_>>()
             .join(", "),
     );
-    let mut s = String::from("#include \"controller.h\"\n#include <stddef.h>\n\n");
+    let mut s = String::from("#include \"controller.h\"\n#include <stddef.h>\n#include <math.h>\n\n");
     array(&mut s, "PHI_C", &c.phi_c);
     array(&mut s, "GAMMA_C", &c.gamma_c);
     array(&mut s, "C_C", &c.c_c);
@@ -161,15 +172,116 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
     array(&mut s, "K_TABLE", &c.k.concat());
     array(&mut s, "PHI_O", &c.phi_o.concat());
     array(&mut s, "GAMMA_O", &c.gamma_o.concat());
+    if let Some(n) = &c.notch {
+        for (name, v) in notch_arrays(n) {
+            array(&mut s, name, &v);
+        }
+        s.push_str(NOTCH_C);
+    }
     s.push_str(STEP_C);
     (h, s)
 }
+
+/// The notch filter's tables: `NOTCH_PARAMS` = (ε, t_s, on_above_hz, fade_hz, mode: 0
+/// force-free, 1 displacement-free), the off bands (lo, hi pairs), the phase table's speeds and
+/// `T` (re, im; row-major per speed).
+fn notch_arrays(n: &crate::sim::notch::DspNotch) -> Vec<(&'static str, Vec<f64>)> {
+    let mode = match n.mode {
+        crate::input::RejectionMode::ForceFree => 0.0,
+        crate::input::RejectionMode::DisplacementFree => 1.0,
+    };
+    vec![
+        (
+            "NOTCH_PARAMS",
+            vec![n.gain_per_s, n.sample_time_s, n.spec.on_above_hz, n.spec.fade_hz, mode],
+        ),
+        ("NOTCH_BANDS", n.spec.off_bands_hz.concat()),
+        ("NOTCH_GRID_HZ", n.speeds_hz.clone()),
+        ("NOTCH_T_RE", n.t_re.concat()),
+        ("NOTCH_T_IM", n.t_im.concat()),
+    ]
+}
+
+const NOTCH_C: &str = r#"
+/* The generalized notch filter (crate::sim::notch): hat = 2 Re(T q) is subtracted from the
+ * current command; q[k+1] = phi q + gamma eps w r, phi = exp((-sigma + j W) ts),
+ * gamma = (phi - 1) / (-sigma + j W), sigma = eps (1 - w), W = 2 pi speed. */
+static amb_real notch_ramp(amb_real x) {
+    if (x < 0) x = 0;
+    if (x > 1) x = 1;
+    return 0.5 - 0.5 * cos(3.14159265358979323846 * x);
+}
+
+static amb_real notch_activity(amb_real speed) {
+    amb_real f = NOTCH_PARAMS[3], w = notch_ramp((speed - NOTCH_PARAMS[2]) / f);
+    int b;
+    for (b = 0; b < AMB_NOTCH_N_BANDS; ++b) {
+        amb_real below = notch_ramp((NOTCH_BANDS[2 * b] - speed) / f);
+        amb_real above = notch_ramp((speed - NOTCH_BANDS[2 * b + 1]) / f);
+        w *= below > above ? below : above;
+    }
+    return w;
+}
+
+static void notch_interpolation(amb_real speed, int *j, amb_real *w, int *up) {
+    int n = AMB_NOTCH_N_GRID;
+    *j = 0;
+    *w = 0;
+    if (n >= 2 && speed > NOTCH_GRID_HZ[0]) {
+        if (speed >= NOTCH_GRID_HZ[n - 1]) { *j = n - 2; *w = 1; }
+        else {
+            while (*j + 1 < n && NOTCH_GRID_HZ[*j + 1] <= speed) ++*j;
+            *w = (speed - NOTCH_GRID_HZ[*j]) / (NOTCH_GRID_HZ[*j + 1] - NOTCH_GRID_HZ[*j]);
+        }
+    }
+    *up = (*j + 1 < n) ? *j + 1 : n - 1;
+}
+
+static void notch_estimate(const amb_controller *s, amb_real speed, amb_real *hat) {
+    enum { NA = AMB_N_AXES };
+    int j, up, r, c;
+    amb_real w;
+    notch_interpolation(speed, &j, &w, &up);
+    for (r = 0; r < NA; ++r) {
+        amb_real v = 0;
+        for (c = 0; c < NA; ++c) {
+            int k = r * NA + c;
+            amb_real tr = (1 - w) * NOTCH_T_RE[j * NA * NA + k] + w * NOTCH_T_RE[up * NA * NA + k];
+            amb_real ti = (1 - w) * NOTCH_T_IM[j * NA * NA + k] + w * NOTCH_T_IM[up * NA * NA + k];
+            v += tr * s->q_re[c] - ti * s->q_im[c];
+        }
+        hat[r] = 2 * v;
+    }
+}
+
+static void notch_update(amb_controller *s, const amb_real *r, amb_real speed) {
+    amb_real w = notch_activity(speed), eps = NOTCH_PARAMS[0], ts = NOTCH_PARAMS[1];
+    amb_real pr = -eps * (1 - w), pi = 2.0 * 3.14159265358979323846 * speed;
+    amb_real mag = exp(pr * ts), phr = mag * cos(pi * ts), phi_ = mag * sin(pi * ts);
+    amb_real gr, gi;
+    int k;
+    if (hypot(pr, pi) * ts < 1e-8) { gr = ts; gi = 0; }
+    else {
+        amb_real nr = phr - 1, ni = phi_, d = pr * pr + pi * pi;
+        gr = (nr * pr + ni * pi) / d;
+        gi = (ni * pr - nr * pi) / d;
+    }
+    gr *= eps * w;
+    gi *= eps * w;
+    for (k = 0; k < AMB_N_AXES; ++k) {
+        amb_real u = s->q_re[k], v = s->q_im[k];
+        s->q_re[k] = phr * u - phi_ * v + gr * r[k];
+        s->q_im[k] = phi_ * u + phr * v + gi * r[k];
+    }
+}
+"#;
 
 const STEP_C: &str = r#"
 void amb_controller_reset(amb_controller *s) {
     int i;
     for (i = 0; i < AMB_N_CTRL; ++i) s->x_c[i] = 0;
     for (i = 0; i < AMB_N_PLANT; ++i) s->x_o[i] = 0;
+    for (i = 0; i < AMB_N_AXES; ++i) s->q_re[i] = s->q_im[i] = 0;
 }
 
 static void interpolation(amb_real speed, int *j, amb_real *w) {
@@ -202,14 +314,26 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
         }
         e[k] = -v;
     }
+    amb_real cmd[AMB_N_AXES];
+#if AMB_NOTCH
+    amb_real hat[AMB_N_AXES];
+    notch_estimate(s, speed_hz, hat);
+#endif
     for (k = 0; k < NA; ++k) {
-        amb_real c = 0;
+        amb_real c = 0, lim = CURRENT_LIMIT[k];
         for (m = 0; m < NC; ++m) c += C_C[k * NC + m] * s->x_c[m];
         for (m = 0; m < NA; ++m) c += D_C[k * NA + m] * e[m];
-        if (c > CURRENT_LIMIT[k]) c = CURRENT_LIMIT[k];
-        if (c < -CURRENT_LIMIT[k]) c = -CURRENT_LIMIT[k];
-        current[k] = c;
+        cmd[k] = c > lim ? lim : (c < -lim ? -lim : c);
+#if AMB_NOTCH
+        c -= hat[k];
+        current[k] = c > lim ? lim : (c < -lim ? -lim : c);
+#else
+        current[k] = cmd[k];
+#endif
     }
+#if AMB_NOTCH
+    notch_update(s, NOTCH_PARAMS[4] == 0 ? current : y, speed_hz);
+#endif
     if (AMB_KIND == 2) {
         const amb_real *pl = PHI_O + (size_t)j * NP * NP, *ph = PHI_O + (size_t)up * NP * NP;
         const amb_real *gl = GAMMA_O + (size_t)j * NP * 2 * NA, *gh = GAMMA_O + (size_t)up * NP * 2 * NA;
@@ -217,7 +341,7 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
             amb_real v = 0;
             for (m = 0; m < NP; ++m) v += ((1 - w) * pl[i * NP + m] + w * ph[i * NP + m]) * s->x_o[m];
             for (m = 0; m < 2 * NA; ++m) {
-                amb_real u = (m < NA) ? current[m] : y[m - NA];
+                amb_real u = (m < NA) ? cmd[m] : y[m - NA];
                 v += ((1 - w) * gl[i * 2 * NA + m] + w * gh[i * 2 * NA + m]) * u;
             }
             next[i] = v;

@@ -116,6 +116,8 @@ pub struct RadialControllers {
     pub chain: SignalChain,
     /// AMBs with their own law or chain, in name order.
     pub overrides: Vec<AmbController>,
+    /// `[controller.unbalance_rejection]` (None: no notch filter in the DSP).
+    pub unbalance_rejection: Option<super::UnbalanceRejection>,
 }
 
 impl Default for RadialControllers {
@@ -124,6 +126,7 @@ impl Default for RadialControllers {
             law: ControllerLaw::LeadLag,
             chain: SignalChain::default(),
             overrides: Vec::new(),
+            unbalance_rejection: None,
         }
     }
 }
@@ -168,6 +171,7 @@ pub(crate) fn radial(c: &Checker, ctl: &RawController, ambs: &[String]) -> R<Rad
             (raw.filter.is_some(), "filter"),
             (raw.lq.is_some(), "lq"),
             (raw.amb.is_some(), "amb"),
+            (raw.unbalance_rejection.is_some(), "unbalance_rejection"),
         ];
         if let Some((_, table)) = nested.iter().find(|(given, _)| *given) {
             return Err(c.err(
@@ -187,10 +191,15 @@ pub(crate) fn radial(c: &Checker, ctl: &RawController, ambs: &[String]) -> R<Rad
             )?,
         });
     }
+    let unbalance_rejection = match &ctl.unbalance_rejection {
+        Some(r) => Some(super::rejection::rejection(c, r)?),
+        None => None,
+    };
     Ok(RadialControllers {
         law,
         chain,
         overrides,
+        unbalance_rejection,
     })
 }
 

@@ -69,6 +69,7 @@ pub(crate) struct RawController {
     pub c: Option<S<Vec<S<f64>>>>,
     pub d: Option<S<f64>>,
     pub chain: Option<super::controller::RawChain>,
+    pub unbalance_rejection: Option<super::rejection::RawRejection>,
     pub amb: Option<std::collections::BTreeMap<String, S<RawController>>>,
 }
 

@@ -13,7 +13,10 @@
 //! sampled plant part ([`crate::closedloop::lqg::DiscreteKalman`], gain `L_d` from the DARE). With LQ (state feedback) `x̂` is the plant state itself (measured, the paper's ideal
 //! LQ). The gain tables are interpolated linearly in the measured speed between grid points and
 //! held constant outside the grid, as a DSP holds a gain table. The same matrices are what
-//! [`crate::export`] writes out. `step` does not allocate.
+//! [`crate::export`] writes out. With unbalance rejection ([`DigitalController::with_notch`]) the
+//! generalized notch filter of [`super::notch`] subtracts its synchronous estimate from the
+//! current command, `i[k] ← i[k] − î[k]`; the Kalman filter keeps being fed the command before
+//! that subtraction (the notch filter sits outside the controller). `step` does not allocate.
 
 use super::chain::SignalChain;
 use super::design::ControlDesign;
@@ -97,6 +100,14 @@ pub struct DigitalController {
     e: Vec<f64>,
     #[serde(skip)]
     next: Vec<f64>,
+    /// The current command before the notch filter's subtraction (clipped), A.
+    #[serde(skip)]
+    command: Vec<f64>,
+    /// The notch filter's input per axis.
+    #[serde(skip)]
+    notch_input: Vec<f64>,
+    /// The generalized notch filter (unbalance rejection), if any.
+    pub notch: Option<super::notch::DspNotch>,
 }
 
 impl DigitalController {
@@ -145,6 +156,9 @@ impl DigitalController {
             x_o: vec![0.0; np],
             e: vec![0.0; na],
             next: vec![0.0; nc.max(np)],
+            command: vec![0.0; na],
+            notch_input: vec![0.0; na],
+            notch: None,
         };
         if kind == ControllerKind::Pid {
             return Ok(out);
@@ -185,10 +199,21 @@ impl DigitalController {
         self
     }
 
+    /// The controller with the notch filter `notch` (made for it: [`super::notch::DspNotch::new`]).
+    pub fn with_notch(mut self, notch: super::notch::DspNotch) -> Self {
+        if notch.n_axes == self.n_axes {
+            self.notch = Some(notch);
+        }
+        self
+    }
+
     /// Sets every state to zero.
     pub fn reset(&mut self) {
         self.x_c.iter_mut().for_each(|v| *v = 0.0);
         self.x_o.iter_mut().for_each(|v| *v = 0.0);
+        if let Some(n) = self.notch.as_mut() {
+            n.reset();
+        }
     }
 
     /// Whether the controller needs the plant state (LQ state feedback).
@@ -240,6 +265,7 @@ impl DigitalController {
             }
             self.e[k] = -e;
         }
+        let hat = self.notch.as_mut().map(|n| n.estimate(speed_hz));
         for (k, c) in current.iter_mut().enumerate().take(na) {
             let mut v = 0.0;
             for j in 0..nc {
@@ -249,7 +275,19 @@ impl DigitalController {
                 v += self.d_c[k * na + m] * self.e[m];
             }
             let lim = self.current_limit_a[k];
-            *c = v.clamp(-lim, lim);
+            self.command[k] = v.clamp(-lim, lim);
+            *c = match hat {
+                Some(h) => (v - h[k]).clamp(-lim, lim),
+                None => self.command[k],
+            };
+        }
+        if let Some(n) = self.notch.as_mut() {
+            let r = match n.mode {
+                crate::input::RejectionMode::ForceFree => &current[..na],
+                crate::input::RejectionMode::DisplacementFree => &y[..na],
+            };
+            self.notch_input.copy_from_slice(r);
+            n.update(&self.notch_input, speed_hz);
         }
         if self.kind == ControllerKind::Lqg {
             let up = (j + 1).min(self.phi_o.len() - 1);
@@ -265,7 +303,7 @@ impl DigitalController {
                     s += ((1.0 - w) * pl[i * np + m] + w * ph[i * np + m]) * self.x_o[m];
                 }
                 for m in 0..2 * na {
-                    let u = if m < na { current[m] } else { y[m - na] };
+                    let u = if m < na { self.command[m] } else { y[m - na] };
                     s += ((1.0 - w) * gl[i * 2 * na + m] + w * gh[i * 2 * na + m]) * u;
                 }
                 self.next[i] = s;

@@ -13,6 +13,7 @@ pub mod chain;
 pub mod controller;
 pub mod design;
 pub mod engine;
+pub mod notch;
 pub mod rotor;
 pub mod scenario;
 pub mod stability;

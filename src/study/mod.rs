@@ -6,6 +6,7 @@
 mod paper;
 mod results;
 mod runup;
+pub mod rejection;
 pub mod stability;
 mod summary;
 

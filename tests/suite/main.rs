@@ -28,6 +28,7 @@ mod input_controller;
 mod input_errors;
 mod linalg_care;
 mod lqg;
+mod notch_rejection;
 mod mesh_convergence;
 mod modal_roots;
 mod multibody;

@@ -1,0 +1,314 @@
+//! Unbalance rejection in the run-up: the same run-up of the time simulation ([`crate::sim`]),
+//! the same controller, once without and once with the generalized notch filter of
+//! `[controller.unbalance_rejection]` ([`crate::sim::notch`]), and what the filter changes: the
+//! 1× control current per AMB (`current_1x_a`), the 1× transmitted bearing force and the 1×
+//! orbit at each sensor, against speed.
+//!
+//! The 1× amplitudes are read from the sampled histories over windows of [`WINDOW_REVS`]
+//! revolutions of the rotor angle `θ = 2π ∫ Ω dt` as `|2/N Σ v_k e^{−jθ_k}|`. The transmitted
+//! force of an AMB axis is the linearised bearing force `k_i I + k_s X` of those phasors, `X`
+//! the displacement at the AMB station read off the straight line through the two nearest
+//! sensors of that direction (a rigid-shaft estimate between the sensors; the sensor itself
+//! when there is one sensor). The verdict asks, where the filter is fully active, a 1× current
+//! at least [`TARGET_REDUCTION_DB`] below the run without it and below the bias, and both runs'
+//! largest displacement within [`GAP_FRACTION`] of the air gap.
+
+use crate::fe::FeModel;
+use crate::input::{RejectionMode, RotorSpec};
+use crate::sim::notch::DspNotch;
+use crate::sim::{ControllerKind, History, Scenario, SignalChain, SimError, Simulation};
+use faer::c64;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// Revolutions per window of the 1× read-out.
+pub const WINDOW_REVS: f64 = 8.0;
+/// The reduction of the 1× current asked for where the filter is active, dB.
+pub const TARGET_REDUCTION_DB: f64 = 20.0;
+/// The largest displacement allowed, as a fraction of the smallest air gap (ISO 14839-2's zone
+/// B/C boundary, 0.4 of the minimum clearance).
+pub const GAP_FRACTION: f64 = 0.4;
+
+/// One run's 1× read-out, per window.
+#[derive(Clone, Debug, Serialize)]
+pub struct OneXRun {
+    pub rejection: bool,
+    /// Window centres, Hz.
+    pub speed_hz: Vec<f64>,
+    /// Per AMB, the larger 1× current amplitude of its two axes, A.
+    pub current_1x_a: Vec<Vec<f64>>,
+    /// Per AMB, the larger 1× transmitted force amplitude of its two axes, N.
+    pub force_1x_n: Vec<Vec<f64>>,
+    /// Per sensor, the larger 1× displacement amplitude of x and y, m.
+    pub orbit_1x_m: Vec<Vec<f64>>,
+    /// Largest radial displacement per sensor over the run, m.
+    pub max_displacement_m: Vec<f64>,
+    pub ran_away_at_hz: Option<f64>,
+    pub wall_time_s: f64,
+}
+
+/// The run-up with and without unbalance rejection (module doc).
+#[derive(Clone, Debug, Serialize)]
+pub struct RejectionStudy {
+    pub controller: ControllerKind,
+    pub mode: RejectionMode,
+    pub gain_per_s: f64,
+    pub on_above_hz: f64,
+    pub off_bands_hz: Vec<[f64; 2]>,
+    pub ambs: Vec<String>,
+    pub sensors: Vec<String>,
+    /// Per AMB, its bias current (None: not given by a magnetic circuit), A.
+    pub bias_current_a: Vec<Option<f64>>,
+    pub air_gap_m: f64,
+    pub rate_hz_per_s: f64,
+    /// The filter's activity at each window of the runs.
+    pub activity: Vec<f64>,
+    /// The loop with the filter as the DSP closes it, every 10 Hz where active.
+    pub analysis: Vec<crate::closedloop::rejection::RejectionPoint>,
+    pub without: OneXRun,
+    pub with: OneXRun,
+    /// Where the filter is fully active: the smallest reduction of the 1× current, dB.
+    pub min_reduction_db: Option<f64>,
+    /// Where the filter is fully active: the largest 1× current over its AMB's bias.
+    pub max_current_1x_over_bias: Option<f64>,
+    /// Both runs' largest displacement over the air gap.
+    pub max_displacement_over_gap: [f64; 2],
+    /// The loop with the filter stable at every analysed speed.
+    pub stable_with_filter: bool,
+    pub met: bool,
+    pub verdict: String,
+}
+
+/// Window boundaries (sample indices) of [`WINDOW_REVS`] revolutions and the angle at each
+/// sample.
+fn windows(h: &History) -> (Vec<(usize, usize)>, Vec<f64>) {
+    let mut theta = Vec::with_capacity(h.len());
+    let mut acc = 0.0;
+    for k in 0..h.len() {
+        if k > 0 {
+            acc += 2.0 * PI * h.speed_hz[k] * (h.time_s[k] - h.time_s[k - 1]);
+        }
+        theta.push(acc);
+    }
+    let mut out = Vec::new();
+    let mut start = 0;
+    for k in 1..h.len() {
+        if theta[k] - theta[start] >= 2.0 * PI * WINDOW_REVS {
+            out.push((start, k));
+            start = k;
+        }
+    }
+    (out, theta)
+}
+
+fn phasor(v: &[f64], theta: &[f64], (a, b): (usize, usize)) -> c64 {
+    let s: c64 = (a..b)
+        .map(|k| c64::new(0.0, -theta[k]).exp() * v[k])
+        .sum();
+    s * (2.0 / (b - a) as f64)
+}
+
+/// The straight-line weights of the sensors for station `z` (two nearest sensors).
+fn station_weights(sensor_z: &[f64], z: f64) -> Vec<(usize, f64)> {
+    let mut idx: Vec<usize> = (0..sensor_z.len()).collect();
+    idx.sort_by(|&a, &b| (sensor_z[a] - z).abs().total_cmp(&(sensor_z[b] - z).abs()));
+    match idx.as_slice() {
+        [] => Vec::new(),
+        [only] => vec![(*only, 1.0)],
+        [a, b, ..] if (sensor_z[*a] - sensor_z[*b]).abs() < 1e-12 => vec![(*a, 1.0)],
+        [a, b, ..] => {
+            let t = (z - sensor_z[*a]) / (sensor_z[*b] - sensor_z[*a]);
+            vec![(*a, 1.0 - t), (*b, t)]
+        }
+    }
+}
+
+fn read_out(sim: &Simulation, spec: &RotorSpec, r: &crate::sim::RunResult) -> (Vec<f64>, OneXRun) {
+    let h = &r.history;
+    let (wins, theta) = windows(h);
+    let na = sim.ambs.len();
+    let ns = sim.sensors.len();
+    let sensor_z: Vec<f64> = spec.sensors.iter().map(|s| s.z).collect();
+    let mut run = OneXRun {
+        rejection: false,
+        speed_hz: Vec::new(),
+        current_1x_a: vec![Vec::new(); na],
+        force_1x_n: vec![Vec::new(); na],
+        orbit_1x_m: vec![Vec::new(); ns],
+        max_displacement_m: r.max_displacement_m.clone(),
+        ran_away_at_hz: None,
+        wall_time_s: 0.0,
+    };
+    for &w in &wins {
+        run.speed_hz.push(0.5 * (h.speed_hz[w.0] + h.speed_hz[w.1 - 1]));
+        let sig: Vec<c64> = h.sensor_m.iter().map(|v| phasor(v, &theta, w)).collect();
+        for (s, o) in run.orbit_1x_m.iter_mut().enumerate() {
+            o.push(sig[2 * s].norm().max(sig[2 * s + 1].norm()));
+        }
+        let mut cur = vec![0.0f64; na];
+        let mut force = vec![0.0f64; na];
+        for (k, ax) in sim.design.axes.iter().enumerate() {
+            let i = phasor(&h.current_a[k], &theta, w);
+            let amb = &spec.ambs[ax.amb_index];
+            let dir = usize::from(ax.name.ends_with("_y"));
+            let x: c64 = station_weights(&sensor_z, amb.z)
+                .iter()
+                .map(|&(s, wt)| sig[2 * s + dir] * wt)
+                .sum();
+            let f = i * amb.current_gain + x * amb.negative_stiffness;
+            cur[ax.amb_index] = cur[ax.amb_index].max(i.norm());
+            force[ax.amb_index] = force[ax.amb_index].max(f.norm());
+        }
+        for a in 0..na {
+            run.current_1x_a[a].push(cur[a]);
+            run.force_1x_n[a].push(force[a]);
+        }
+    }
+    let activity = run
+        .speed_hz
+        .iter()
+        .map(|&s| {
+            spec.controller
+                .radial
+                .unbalance_rejection
+                .as_ref()
+                .map_or(0.0, |u| crate::control::notch::activity(u, s))
+        })
+        .collect();
+    (activity, run)
+}
+
+impl RejectionStudy {
+    /// The run-up of `kind` with and without the rotor file's unbalance rejection, the ramp at
+    /// the file's rate times `rate_factor`.
+    pub fn run(
+        spec: &RotorSpec,
+        model: &FeModel,
+        kind: ControllerKind,
+        rate_factor: f64,
+        mut progress: impl FnMut(usize, usize),
+    ) -> Result<RejectionStudy, SimError> {
+        let rej = spec.controller.radial.unbalance_rejection.clone().ok_or_else(|| {
+            SimError::Invalid("the rotor file has no [controller.unbalance_rejection]".into())
+        })?;
+        if !(rate_factor.is_finite() && rate_factor > 0.0) {
+            return Err(SimError::Invalid(format!(
+                "the run-up's rate factor must be finite and positive, got {rate_factor}"
+            )));
+        }
+        let chain = SignalChain::from_spec(spec)?;
+        let mut sim = Simulation::new(spec, model, chain)?;
+        sim.with_default_unbalance(spec, model)?;
+        let mut opt = sim.options(Scenario::Runup);
+        opt.speed.rate_hz_per_s *= rate_factor;
+        opt.duration_s = opt.speed.ramp_time().max(0.1);
+        opt.record_every = 1;
+        let plain = sim.controller(kind)?;
+        let notch = DspNotch::new(&sim.design, &plain, &rej, opt.speed.end_hz)?;
+        let analysis = notch.analysis.clone();
+        let gain = notch.gain_per_s;
+        let mut runs = Vec::new();
+        for (k, mut ctrl) in [plain.clone(), plain.with_notch(notch)].into_iter().enumerate() {
+            let start = std::time::Instant::now();
+            let r = sim.run(&mut ctrl, &opt, |i, n| progress(k * n + i, 2 * n))?;
+            let summary = sim.summary(kind, &opt, &r);
+            let (activity, mut run) = read_out(&sim, spec, &r);
+            run.rejection = k == 1;
+            run.ran_away_at_hz = summary.ran_away_at_hz;
+            run.wall_time_s = start.elapsed().as_secs_f64();
+            runs.push((activity, run));
+        }
+        let (with_act, with) = runs.pop().expect("two runs");
+        let (_, without) = runs.pop().expect("two runs");
+        let bias: Vec<Option<f64>> = spec
+            .ambs
+            .iter()
+            .map(|a| a.circuit.as_ref().map(|c| c.bias_current))
+            .collect();
+        let mut study = RejectionStudy {
+            controller: kind,
+            mode: rej.mode,
+            gain_per_s: gain,
+            on_above_hz: rej.on_above_hz,
+            off_bands_hz: rej.off_bands_hz.clone(),
+            ambs: sim.ambs.clone(),
+            sensors: sim.sensors.clone(),
+            bias_current_a: bias,
+            air_gap_m: sim.air_gap_m(),
+            rate_hz_per_s: opt.speed.rate_hz_per_s,
+            activity: with_act,
+            stable_with_filter: analysis.iter().all(|p| p.stable),
+            analysis,
+            without,
+            with,
+            min_reduction_db: None,
+            max_current_1x_over_bias: None,
+            max_displacement_over_gap: [0.0; 2],
+            met: false,
+            verdict: String::new(),
+        };
+        study.judge();
+        Ok(study)
+    }
+
+    /// The figures of the verdict and the verdict in words (module doc).
+    fn judge(&mut self) {
+        let n = self.with.speed_hz.len().min(self.without.speed_hz.len());
+        let active: Vec<usize> = (0..n).filter(|&k| self.activity[k] >= 1.0).collect();
+        let mut red: Option<f64> = None;
+        let mut over: Option<f64> = None;
+        for &k in &active {
+            for a in 0..self.ambs.len() {
+                let (w0, w1) = (self.without.current_1x_a[a][k], self.with.current_1x_a[a][k]);
+                let db = 20.0 * (w0 / w1.max(f64::MIN_POSITIVE)).log10();
+                red = Some(red.map_or(db, |r| r.min(db)));
+                if let Some(b) = self.bias_current_a[a] {
+                    over = Some(over.map_or(w1 / b, |o: f64| o.max(w1 / b)));
+                }
+            }
+        }
+        let gap = |r: &OneXRun| r.max_displacement_m.iter().copied().fold(0.0, f64::max) / self.air_gap_m;
+        self.max_displacement_over_gap = [gap(&self.without), gap(&self.with)];
+        self.min_reduction_db = red;
+        self.max_current_1x_over_bias = over;
+        let mut fails = Vec::new();
+        if active.is_empty() {
+            fails.push("the filter is never fully active in the run-up".to_string());
+        }
+        if let Some(r) = red.filter(|r| *r < TARGET_REDUCTION_DB) {
+            fails.push(format!(
+                "the 1× current falls by only {r:.1} dB where the filter is active (asked: {TARGET_REDUCTION_DB} dB)"
+            ));
+        }
+        if let Some(o) = over.filter(|o| *o >= 1.0) {
+            fails.push(format!("the 1× current reaches {o:.2} × the bias where the filter is active"));
+        }
+        if self.max_displacement_over_gap[1] > GAP_FRACTION {
+            fails.push(format!(
+                "with the filter the rotor reaches {:.2} of the air gap (allowed: {GAP_FRACTION})",
+                self.max_displacement_over_gap[1]
+            ));
+        }
+        if !self.stable_with_filter {
+            let bad: Vec<String> = self
+                .analysis
+                .iter()
+                .filter(|p| !p.stable)
+                .map(|p| format!("{:.0}", p.speed_hz))
+                .collect();
+            fails.push(format!("the loop with the filter is unstable at {} Hz", bad.join(", ")));
+        }
+        self.met = fails.is_empty();
+        self.verdict = if self.met {
+            format!(
+                "met: where active the 1× current falls by at least {:.1} dB, stays below {:.2} × the bias, \
+                 and the rotor stays within {:.2} of the air gap",
+                red.unwrap_or(f64::NAN),
+                over.unwrap_or(0.0),
+                self.max_displacement_over_gap[1]
+            )
+        } else {
+            format!("not met: {}", fails.join("; "))
+        };
+    }
+}
