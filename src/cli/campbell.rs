@@ -33,6 +33,8 @@ pub struct Args {
     #[arg(long, value_enum, requires = "amb")]
     pub controller: Option<amb::ControllerArg>,
     #[command(flatten)]
+    pub as_built: super::design::LoopArg,
+    #[command(flatten)]
     pub output: Output,
 }
 
@@ -89,7 +91,12 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
     }
     anyhow::ensure!(args.count >= 1, "--count must be at least 1");
     if args.amb {
-        return amb::campbell(&args.rotor, &speeds, args.controller, &args.output);
+        return amb::campbell(
+            &args.rotor,
+            &speeds,
+            (args.controller, args.as_built.analog),
+            &args.output,
+        );
     }
     let spec = &study.spec;
     let opts = ModalOptions {

@@ -13,6 +13,7 @@ use acceptance::{acceptance_json, acceptance_table};
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::gravity::static_loads;
 use ambrotor::closedloop::{Design, ResponseKind, SpeedPoint, WholeRotor};
+use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
 use ambrotor::study::Study;
 use anyhow::Result;
@@ -27,7 +28,30 @@ pub struct Args {
     #[arg(long, default_value = "0:400:41")]
     pub speeds: String,
     #[command(flatten)]
+    pub as_built: LoopArg,
+    #[command(flatten)]
     pub output: Output,
+}
+
+/// `--analog`: which loop the analyses are made on.
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub struct LoopArg {
+    /// Analyse the analog loop (no sampling) instead of the loop as built: the DSP at the rotor
+    /// file's `[controller.chain] sample_rate_hz`, else at the default rate.
+    #[arg(long)]
+    pub analog: bool,
+}
+
+/// The study of a rotor file on the loop as built (or the analog loop with `analog`), its
+/// warnings printed, and that loop.
+pub fn study_as_built(path: &Path, analog: bool) -> Result<(Study, LoopAsBuilt)> {
+    let mut spec = ambrotor::input::load(path)?;
+    let lab = LoopAsBuilt::apply(&mut spec, analog);
+    let s = Study::new(spec);
+    for w in s.warnings() {
+        super::common::note(&format!("warning: {}: {w}", path.display()));
+    }
+    Ok((s, lab))
 }
 
 /// The whole-rotor verdicts in words, with the ideal PID + LQ line `lq` between them and the
@@ -48,19 +72,20 @@ fn whole_rotor_text(w: &WholeRotor, lq: &str) -> String {
 
 pub fn run(args: &Args) -> Result<()> {
     let speeds = parse_range(&args.speeds, "--speeds")?;
-    let study = Study::load(&args.rotor)?;
-    show(&study, &speeds, &args.output)
+    let (study, lab) = study_as_built(&args.rotor, args.as_built.analog)?;
+    show(&study, &speeds, &args.output, &lab)
 }
 
-/// The design of a study over `speeds` (Hz): table or JSON, and with `--out` the figures and data.
-pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
+/// The design of a study over `speeds` (Hz) on the loop `lab` (the study's): table or JSON,
+/// and with `--out` the figures and data.
+pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -> Result<()> {
     let spec = &study.spec;
     let bar = spinner("control design");
     let d = study.design(speeds)?;
     bar.finish_and_clear();
     let doc = study.design_summary(speeds)?;
     let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
-    let mut t = format!("control design of {}\n", spec.name);
+    let mut t = format!("control design of {}\n{}\n", spec.name, lab.line());
     if d.gains.is_empty() {
         let kinds: Vec<String> = spec
             .ambs
@@ -211,6 +236,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
             serde_json::to_value(&d.lqg_rigid_change_db)?,
         );
         m.insert("lqg_estimator".into(), serde_json::to_value(&d.recovery)?);
+        m.insert("loop_as_built".into(), serde_json::to_value(lab)?);
         m.insert("equivalent_bearings".into(), equivalent::to_json(&eq, d));
     }
     output.print("design", &json, &t)?;

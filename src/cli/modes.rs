@@ -32,6 +32,8 @@ pub struct Args {
     #[arg(long, value_enum, requires = "amb")]
     pub controller: Option<super::campbell::amb::ControllerArg>,
     #[command(flatten)]
+    pub as_built: super::design::LoopArg,
+    #[command(flatten)]
     pub output: Output,
 }
 
@@ -53,7 +55,7 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
             &args.rotor,
             speed_hz,
             args.count,
-            args.controller,
+            (args.controller, args.as_built.analog),
             &args.output,
         );
     }

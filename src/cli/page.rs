@@ -4,6 +4,7 @@
 //! (recomputed: EROM Table 1, the paper comparison) and from the JSON files of the run.
 //! Figures of DIR that the page does not know are shown at the end, so nothing is lost.
 
+use ambrotor::control::LoopAsBuilt;
 use ambrotor::erom::Erom;
 use ambrotor::modal::ModalOptions;
 use ambrotor::report::html::rotor::rotor_svg;
@@ -287,7 +288,7 @@ fn table1(erom: &Erom) -> Block {
 /// `dir/report.html` (and `dir/paper.json` for the paper's rotor).
 pub fn write(
     rotor: &Path,
-    study: &Study,
+    (study, lab): (&Study, &LoopAsBuilt),
     dir: &Path,
     speeds_hz: &[f64],
     runup: Option<&RunupStudy>,
@@ -298,8 +299,9 @@ pub fn write(
     let mp = model.mass_properties();
     let mut page = Page::new(format!("ambrotor report: {}", spec.name))
         .intro(format!(
-            "Rotor file {r}. {}. The figures are the SVG files beside this page; each caption names the command that made it.",
-            spec.description
+            "Rotor file {r}. {}. Every verdict below is on one loop: {}. The figures are the SVG files beside this page; each caption names the command that made it.",
+            spec.description,
+            lab.line()
         ));
     let stations: Vec<(f64, String)> = match (&spec.erom.stations, &spec.erom.names) {
         (Some(z), Some(n)) => z.iter().copied().zip(n.iter().cloned()).collect(),

@@ -5,7 +5,7 @@
 //! [`Study`] of the rotor file: each stage is computed once and serves every section.
 
 use super::campbell::parse_range;
-use super::common::{progress, say, study, wrote, Output, Sink};
+use super::common::{progress, say, wrote, Output, Sink};
 use super::{campbell, design, erom, info, modes, page, thrust};
 use ambrotor::report::{figures, write_csv};
 use ambrotor::study::{RunupOptions, RunupStudy, Study};
@@ -37,6 +37,8 @@ pub struct Args {
     /// Leave the run-up (time simulation) out.
     #[arg(long)]
     pub no_runup: bool,
+    #[command(flatten)]
+    pub as_built: design::LoopArg,
 }
 
 /// The report's default run-up speed-up (see [`Args::runup_speedup`]).
@@ -51,8 +53,9 @@ pub fn run(args: &Args) -> Result<()> {
         out: Some(args.out.clone()),
         sink: sink.clone(),
     };
-    let study = study(&args.rotor)?;
+    let (study, lab) = design::study_as_built(&args.rotor, args.as_built.analog)?;
     let speeds = parse_range(&args.speeds, "--speeds")?;
+    output.print("loop_as_built", &serde_json::to_value(&lab)?, &lab.line())?;
     info::show(&study, &output)?;
     modes::show(
         &study,
@@ -64,6 +67,7 @@ pub fn run(args: &Args) -> Result<()> {
             basis: None,
             amb: false,
             controller: None,
+            as_built: args.as_built,
             output: output.clone(),
         },
     )?;
@@ -77,6 +81,7 @@ pub fn run(args: &Args) -> Result<()> {
             basis: None,
             amb: false,
             controller: None,
+            as_built: args.as_built,
             output: output.clone(),
         },
     )?;
@@ -88,7 +93,7 @@ pub fn run(args: &Args) -> Result<()> {
     if !spec.ambs.is_empty() && !spec.sensors.is_empty() {
         // The design needs a controllable rotor (AMBs, sensors, a tunable PID): when it fails,
         // the report keeps what it has and says why.
-        match design::show(&study, &speeds, &output) {
+        match design::show(&study, &speeds, &output, &lab) {
             Err(e) => super::common::note(&format!("control design skipped: {e:#}")),
             Ok(()) if !args.no_runup => match show_runup(&study, args, &output) {
                 Ok(r) => runup = Some(r),
@@ -100,7 +105,7 @@ pub fn run(args: &Args) -> Result<()> {
     if spec.thrust.is_some() {
         thrust::show(&study, 10.0, &output)?;
     }
-    let html = page::write(&args.rotor, &study, &args.out, &speeds, runup.as_ref())?;
+    let html = page::write(&args.rotor, (&study, &lab), &args.out, &speeds, runup.as_ref())?;
     wrote(&[html]);
     if let Some(sink) = sink {
         let doc = serde_json::Value::Object(sink.take());

@@ -23,7 +23,7 @@ pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
     ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,
     Designer, DspLaw, GainTable, LoopController, LoopParts, LqgRigidChange, PeakReduction,
-    Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, VibrationDesign,
+    Remedy, Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, VibrationDesign,
     WeightChoice, WholeRotor,
 };
 pub use lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};

@@ -8,12 +8,122 @@
 //!
 //! Frequency responses use the delay exactly (`e^{−jωτ}`); eigenvalue analyses use its Padé
 //! approximant of the chain's order (`pade_delay`). An absent key is an ideal element.
+//!
+//! *The loop as built* ([`LoopAsBuilt`]): a magnetic bearing is run by a DSP, so where the rotor
+//! file gives no `sample_rate_hz` the controller is sampled at [`DEFAULT_SAMPLE_RATE_HZ`] in every
+//! analysis, the simulation and the export alike; the analog loop (no sampling) is analysed only
+//! when asked for ([`LoopAsBuilt::apply`] with `analog`).
 
 use super::{first_order_lag, pade_delay, ControllerError};
-use crate::input::SignalChain;
+use crate::input::{Discretisation, RotorSpec, SignalChain};
 use crate::statespace::StateSpace;
 use faer::{c64, Mat};
+use serde::Serialize;
 use std::f64::consts::PI;
+
+/// The sample rate of the digital controller where the rotor file gives none, Hz (a common rate
+/// of AMB controller boards; the same for the design, the simulation and the export).
+pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 10_000.0;
+
+/// Where the loop's sample rate comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RateSource {
+    /// `[controller.chain] sample_rate_hz` of the rotor file.
+    File,
+    /// [`DEFAULT_SAMPLE_RATE_HZ`]: the file gives none.
+    Default,
+    /// No sampling: the analog loop, asked for explicitly.
+    Analog,
+}
+
+/// The loop every analysis of one run is made on: the rotor file's `[controller.chain]` with
+/// its sample rate (or the default), its discretisation rule, delay, amplifier and sensor.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LoopAsBuilt {
+    pub sampled: bool,
+    /// Hz; None for the analog loop.
+    pub sample_rate_hz: Option<f64>,
+    pub rate_source: RateSource,
+    /// The rule turning `C(s)` into the DSP's difference equation (None for the analog loop).
+    pub discretisation: Option<Discretisation>,
+    /// Computation and transport delay τ, s (None: none).
+    pub delay_s: Option<f64>,
+    pub amplifier_bandwidth_hz: Option<f64>,
+    pub sensor_bandwidth_hz: Option<f64>,
+    /// AMBs with a chain of their own (`[controller.amb.<name>]`), in name order.
+    pub own_chain_ambs: Vec<String>,
+}
+
+impl LoopAsBuilt {
+    /// Makes `spec`'s chains the loop as built: the default rate wherever the file gives none;
+    /// with `analog`, no sampling anywhere (the analog loop asked for).
+    pub fn apply(spec: &mut RotorSpec, analog: bool) -> LoopAsBuilt {
+        let radial = &mut spec.controller.radial;
+        let source = if analog {
+            RateSource::Analog
+        } else if radial.chain.sample_rate_hz.is_some() {
+            RateSource::File
+        } else {
+            RateSource::Default
+        };
+        let set = |c: &mut SignalChain| {
+            if analog {
+                c.sample_rate_hz = None;
+            } else if c.sample_rate_hz.is_none() {
+                c.sample_rate_hz = Some(DEFAULT_SAMPLE_RATE_HZ);
+            }
+        };
+        set(&mut radial.chain);
+        radial.overrides.iter_mut().for_each(|o| set(&mut o.chain));
+        let c = &radial.chain;
+        LoopAsBuilt {
+            sampled: !analog,
+            sample_rate_hz: c.sample_rate_hz,
+            rate_source: source,
+            discretisation: (!analog).then_some(c.discretisation),
+            delay_s: c.delay_s,
+            amplifier_bandwidth_hz: c.amplifier_bandwidth_hz,
+            sensor_bandwidth_hz: c.sensor_bandwidth_hz,
+            own_chain_ambs: radial
+                .overrides
+                .iter()
+                .filter(|o| o.chain != *c)
+                .map(|o| o.amb.clone())
+                .collect(),
+        }
+    }
+
+    /// The loop in words, the first line of every output.
+    pub fn line(&self) -> String {
+        let lag = |f: Option<f64>| f.map_or("ideal".to_string(), |f| format!("{f} Hz lag"));
+        let rate = match (self.sample_rate_hz, self.rate_source) {
+            (Some(f), RateSource::File) => format!("sampled at {f} Hz (the rotor file's rate)"),
+            (Some(f), _) => format!(
+                "sampled at {f} Hz (the default DSP rate: the rotor file gives no \
+                 [controller.chain] sample_rate_hz)"
+            ),
+            (None, _) => "ANALOG (no sampling, asked for with --analog)".to_string(),
+        };
+        let rule = match self.discretisation {
+            Some(Discretisation::Tustin) => ", Tustin",
+            Some(Discretisation::Zoh) => ", zero-order hold",
+            None => "",
+        };
+        let own = if self.own_chain_ambs.is_empty() {
+            String::new()
+        } else {
+            format!("; own chain at {}", self.own_chain_ambs.join(", "))
+        };
+        format!(
+            "loop as built: {rate}{rule}, delay {}, amplifier {}, sensor {}{own}",
+            self.delay_s
+                .map_or("none".to_string(), |d| format!("{:.1} µs", d * 1e6)),
+            lag(self.amplifier_bandwidth_hz),
+            lag(self.sensor_bandwidth_hz),
+        )
+    }
+}
 
 /// `ω/(s + ω)` for a bandwidth in Hz, or the unit gain when absent.
 fn lag_or_unit(bandwidth_hz: Option<f64>) -> Result<StateSpace, ControllerError> {

@@ -20,7 +20,7 @@ use serde::Serialize;
 use std::f64::consts::PI;
 
 /// The default sample rate of the digital controller, Hz.
-pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 10_000.0;
+pub const DEFAULT_SAMPLE_RATE_HZ: f64 = crate::control::DEFAULT_SAMPLE_RATE_HZ;
 
 /// The analog elements of one axis.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]

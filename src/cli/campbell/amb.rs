@@ -5,10 +5,10 @@
 //! closed-loop modes and their 1× crossings (the closed-loop critical speeds).
 
 use crate::cli::common::{wrote, Output};
-use crate::cli::design::{frequencies, smallest_damping};
+use crate::cli::design::{frequencies, smallest_damping, study_as_built};
+use ambrotor::control::LoopAsBuilt;
 use ambrotor::closedloop::{crossings, Designer, LoopController, SpeedPoint};
 use ambrotor::report::{figures, format_table, write_csv_rows, Cell};
-use ambrotor::study::Study;
 use anyhow::Result;
 use serde_json::json;
 use std::path::Path;
@@ -21,14 +21,17 @@ pub enum ControllerArg {
     Lq,
 }
 
+/// `--controller` and `--analog`.
+pub type Choice = (Option<ControllerArg>, bool);
+
 /// The closed-loop points of the rotor file at `speeds_hz` with `choice` (None: the design's
 /// recommendation), the controller used and how it was chosen.
 fn points(
     rotor: &Path,
     speeds_hz: &[f64],
-    choice: Option<ControllerArg>,
-) -> Result<(String, Vec<SpeedPoint>, LoopController, String)> {
-    let study = Study::load(rotor)?;
+    (choice, analog): Choice,
+) -> Result<(String, Vec<SpeedPoint>, LoopController, String, LoopAsBuilt)> {
+    let (study, lab) = study_as_built(rotor, analog)?;
     let spec = &study.spec;
     let d = Designer::new(spec, study.erom()?, &spec.controller.design)?;
     let asked = choice.map(|c| match c {
@@ -60,7 +63,7 @@ fn points(
         .iter()
         .map(|&s| d.closed_loop_point_with(s, ctrl, vib.as_ref()))
         .collect::<Result<_, _>>()?;
-    Ok((spec.name.clone(), p, ctrl, how))
+    Ok((spec.name.clone(), p, ctrl, how, lab))
 }
 
 fn mode_rows(p: &SpeedPoint, count: usize) -> Vec<Vec<Cell>> {
@@ -83,15 +86,16 @@ pub fn modes(
     rotor: &Path,
     speed_hz: f64,
     count: usize,
-    choice: Option<ControllerArg>,
+    choice: Choice,
     output: &Output,
 ) -> Result<()> {
-    let (name, p, ctrl, how) = points(rotor, &[speed_hz], choice)?;
+    let (name, p, ctrl, how, lab) = points(rotor, &[speed_hz], choice)?;
     let p = &p[0];
     let doc = json!({
         "rotor": name,
         "speed_hz": speed_hz,
         "amb_loops_closed": true,
+        "loop_as_built": lab,
         "controller": ctrl,
         "controller_chosen_by": how,
         "stable": p.stable,
@@ -99,7 +103,8 @@ pub fn modes(
         "modes": p.modes.iter().take(count).collect::<Vec<_>>(),
     });
     let table = format!(
-        "closed-loop modes of {name} on its AMBs ({} loops closed, {how}) at {speed_hz} Hz: {}\n{}",
+        "{}\nclosed-loop modes of {name} on its AMBs ({} loops closed, {how}) at {speed_hz} Hz: {}\n{}",
+        lab.line(),
         ctrl.label(),
         if p.stable { "stable" } else { "UNSTABLE" },
         format_table(
@@ -124,14 +129,15 @@ pub fn modes(
 pub fn campbell(
     rotor: &Path,
     speeds_hz: &[f64],
-    choice: Option<ControllerArg>,
+    choice: Choice,
     output: &Output,
 ) -> Result<()> {
-    let (name, pts, ctrl, how) = points(rotor, speeds_hz, choice)?;
+    let (name, pts, ctrl, how, lab) = points(rotor, speeds_hz, choice)?;
     let crit = crossings(&pts);
     let doc = json!({
         "rotor": name,
         "amb_loops_closed": true,
+        "loop_as_built": lab,
         "controller": ctrl,
         "controller_chosen_by": how,
         "speed_hz": speeds_hz,
@@ -144,7 +150,8 @@ pub fn campbell(
         .map(|p| p.speed_hz)
         .collect();
     let mut table = format!(
-        "closed-loop Campbell diagram of {name} on its AMBs ({} loops closed, {how}): {} speeds from {} to {} Hz, {}\n",
+        "{}\nclosed-loop Campbell diagram of {name} on its AMBs ({} loops closed, {how}): {} speeds from {} to {} Hz, {}\n",
+        lab.line(),
         ctrl.label(),
         speeds_hz.len(),
         speeds_hz[0],

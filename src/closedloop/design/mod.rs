@@ -40,6 +40,7 @@ mod exact;
 mod notes;
 mod on_amb;
 mod recovery;
+mod remedy;
 mod weight;
 pub mod whole_rotor;
 mod whole_verdict;
@@ -51,6 +52,7 @@ pub use api617::UnbalancePeak;
 pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
 pub use on_amb::VibrationDesign;
+pub use remedy::Remedy;
 pub use weight::WeightChoice;
 pub use whole_rotor::WholeRotor;
 

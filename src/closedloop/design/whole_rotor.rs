@@ -124,13 +124,15 @@ pub struct WholeRotor {
     pub pid: ControllerOnRotor,
     pub lqg: ControllerOnRotor,
     pub spillover: Vec<SpilloverMode>,
+    /// For each controller unstable as built: what would make it stable (`remedy.rs`).
+    pub remedies: Vec<super::remedy::Remedy>,
 }
 
 /// Per plane mode, the indices of its states (x, y, ẋ, ẏ) in a loop part.
 type ModeStates = Vec<[usize; 4]>;
 
 /// The closed loop of the module doc.
-fn close(g: &StateSpace, k: &StateSpace) -> Mat<f64> {
+pub(super) fn close(g: &StateSpace, k: &StateSpace) -> Mat<f64> {
     let (ag, bg, cg) = (g.a().to_owned(), g.b().to_owned(), g.c().to_owned());
     let (ak, bk, ck, dk) = (k.a(), k.b().to_owned(), k.c().to_owned(), k.d().to_owned());
     let (ng, nk) = (ag.nrows(), ak.nrows());
@@ -172,7 +174,7 @@ fn mode_states(g: &StateSpace, m: usize) -> Option<Vec<[usize; 4]>> {
 
 /// The poles of a loop `a` (sample time `t` for a sampled one), each named by its dominant
 /// plane mode when `modes` (state indices and `ω_r`) are given.
-fn poles(
+pub(super) fn poles(
     a: &Mat<f64>,
     t: Option<f64>,
     speed_hz: f64,
@@ -513,6 +515,12 @@ impl Designer<'_> {
             let limits = (cutoff, lp.map(|l| 0.5 / l.sample_time_s));
             table.extend(spillover(ctrl, &rotor, first_left_out, &pick(0, c), limits));
         }
+        let pid = verdict(LoopController::Pid, &pick(0, 0), &pick(1, 0));
+        let lqg = verdict(LoopController::Lqg, &pick(0, 1), &pick(1, 1));
+        let mut remedies = Vec::new();
+        for v in [&pid, &lqg] {
+            remedies.extend(self.remedy_for(&rotor, v, dsp, lp)?);
+        }
         Ok(WholeRotor {
             loop_model: if sampled { "sampled" } else { "continuous" },
             sample_time_s: lp.map(|l| l.sample_time_s),
@@ -525,9 +533,10 @@ impl Designer<'_> {
             convergence_change: change,
             design_model_elastic_modes: self.elastic.len(),
             speeds_hz: speeds_hz.to_vec(),
-            pid: verdict(LoopController::Pid, &pick(0, 0), &pick(1, 0)),
-            lqg: verdict(LoopController::Lqg, &pick(0, 1), &pick(1, 1)),
+            pid,
+            lqg,
             spillover: table,
+            remedies,
         })
     }
 }

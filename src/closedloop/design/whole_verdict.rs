@@ -123,8 +123,15 @@ impl WholeRotor {
         let left_out = p
             .mode
             .is_some_and(|m| m > self.rigid_modes + self.design_model_elastic_modes);
+        let searched = self
+            .remedies
+            .iter()
+            .find(|r| r.controller == c.controller)
+            .map(|r| r.words())
+            .filter(|w| !w.is_empty())
+            .map_or(String::new(), |w| format!("{w}; or "));
         let mut s = format!(
-            " To stabilise it: a notch or low-pass at {:.0} Hz in the controller",
+            " To stabilise it: {searched}a notch or low-pass at {:.0} Hz in the controller",
             p.frequency_hz
         );
         if c.controller == LoopController::Lqg {
