@@ -15,7 +15,7 @@ use ambrotor::closedloop::gravity::static_loads;
 use ambrotor::closedloop::{Design, ResponseKind, SpeedPoint, WholeRotor};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
-use ambrotor::study::Study;
+use ambrotor::study::{DesignSummary, Study};
 use anyhow::Result;
 use faer::c64;
 use std::path::{Path, PathBuf};
@@ -84,8 +84,31 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
     let d = study.design(speeds)?;
     bar.finish_and_clear();
     let doc = study.design_summary(speeds)?;
-    let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
     let mut t = format!("control design of {}\n{}\n", spec.name, lab.line());
+    t += &gains_text(study, d, &doc);
+    t += &verdicts_text(d, &doc, speeds);
+    t += &reductions_text(d);
+    t += &lqg_lines(d);
+    t += &sensitivity_text(d);
+    let loads = static_loads(spec, &study.model().mass_properties())?;
+    t += &acceptance_table(d, &loads, spec.operating.is_some());
+    let eq = equivalent::equivalent(study, d);
+    t += &equivalent::text(&eq, d);
+    for n in &d.notes {
+        t += &format!("note: {n}\n");
+    }
+    let json = design_json(d, &doc, &loads, (&eq, lab))?;
+    output.print("design", &json, &t)?;
+    if let Some(dir) = output.dir()? {
+        wrote(&design_files(d, &spec.name, dir, &eq)?);
+    }
+    Ok(())
+}
+
+/// The gains (tuned or given), the rigid modes at rest and the rotor's own critical speeds.
+fn gains_text(study: &Study, d: &Design, doc: &DesignSummary) -> String {
+    let spec = &study.spec;
+    let mut t = String::new();
     if d.gains.is_empty() {
         let kinds: Vec<String> = spec
             .ambs
@@ -128,10 +151,23 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
             d.rigid_modes_hz
         ),
     };
-    t += &format!(
-        "critical speeds (Campbell of the supported FE model): {:.1?} Hz\n",
-        d.critical_speeds_hz
-    );
+    t += &if spec.bearings.is_empty() {
+        format!(
+            "crossings of the free-free rotor's Campbell with 1x (no supports in the file: the machine's critical speeds are the closed-loop crossings below): {:.1?} Hz\n",
+            d.critical_speeds_hz
+        )
+    } else {
+        format!(
+            "critical speeds (Campbell of the supported FE model): {:.1?} Hz\n",
+            d.critical_speeds_hz
+        )
+    };
+    t
+}
+
+/// The stability verdicts (whole rotor, or the design model without it) and the LQ weight.
+fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
+    let mut t = String::new();
     let say = |name: &str, ok: bool, bad: &[f64]| {
         if ok {
             format!(
@@ -166,6 +202,11 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
         },
         d.lq.residual
     );
+    t
+}
+
+/// The peak reductions at the critical speeds and the rigid-band change with LQ.
+fn reductions_text(d: &Design) -> String {
     let rrows: Vec<Vec<Cell>> = d
         .reductions
         .iter()
@@ -181,7 +222,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
             ]
         })
         .collect();
-    t += &format_table(
+    let mut t = format_table(
         &[
             "critical speed [Hz]",
             "mode [Hz]",
@@ -206,7 +247,13 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
             .collect::<Vec<_>>()
             .join(", ")
     );
-    t += &lqg_lines(d);
+    t
+}
+
+/// The input-side sensitivity table of the full-state LQ loop.
+fn sensitivity_text(d: &Design) -> String {
+    let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
+    let mut t = String::new();
     t += "\ninput-side sensitivity of the full-state LQ loop (peak |S| at the path input U, over rest and the critical speeds)\n";
     let srows: Vec<Vec<Cell>> = axes
         .iter()
@@ -221,15 +268,19 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
         })
         .collect();
     t += &format_table(&["axis", "PID", "PID+LQ", "zone (PID+LQ)"], &srows);
-    let loads = static_loads(spec, &study.model().mass_properties())?;
-    t += &acceptance_table(d, &loads, spec.operating.is_some());
-    let eq = equivalent::equivalent(study, d);
-    t += &equivalent::text(&eq, d);
-    for n in &d.notes {
-        t += &format!("note: {n}\n");
-    }
+    t
+}
+
+/// The design JSON: the summary, the acceptance keys, the loop as built and one verdict per
+/// controller.
+fn design_json(
+    d: &Design,
+    doc: &DesignSummary,
+    loads: &[ambrotor::closedloop::gravity::StaticLoad],
+    (eq, lab): (&[equivalent::EquivalentSet], &LoopAsBuilt),
+) -> Result<serde_json::Value> {
     let mut json = serde_json::to_value(&doc)?;
-    acceptance_json(&mut json, d, &loads)?;
+    acceptance_json(&mut json, d, loads)?;
     if let Some(m) = json.as_object_mut() {
         m.insert(
             "lqg_rigid_band_change_db".into(),
@@ -237,44 +288,51 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
         );
         m.insert("lqg_estimator".into(), serde_json::to_value(&d.recovery)?);
         m.insert("loop_as_built".into(), serde_json::to_value(lab)?);
-        m.insert("equivalent_bearings".into(), equivalent::to_json(&eq, d));
+        stability::verdicts_json(m, d);
+        m.insert("equivalent_bearings".into(), equivalent::to_json(eq, d));
     }
-    output.print("design", &json, &t)?;
-    if let Some(dir) = output.dir()? {
-        let mut files = figures(d, &spec.name, dir, &eq)?;
-        let [a, b, q, r] = &d.lq_problem;
-        let p = dir.join("lq_problem.json");
-        ambrotor::report::atomic::write_atomic(
-            &p,
-            &serde_json::to_vec(&LqProblem {
-                a: rows(a.as_ref()),
-                b: rows(b.as_ref()),
-                q: rows(q.as_ref()),
-                r: rows(r.as_ref()),
-            })?,
-        )?;
-        files.push(p);
-        let p = dir.join("loop_at_rest.json");
-        let parts = &d.acceptance.loop_at_rest;
-        let ss = |m: &ambrotor::statespace::StateSpace| {
-            serde_json::json!({
-                "A": rows(m.a()), "B": rows(m.b()), "C": rows(m.c()), "D": rows(m.d()),
-                "inputs": m.inputs(), "outputs": m.outputs(),
-            })
-        };
-        ambrotor::report::atomic::write_atomic(
-            &p,
-            &serde_json::to_vec(&serde_json::json!({
-                "description": "PID loop at rest: axis plant (AMB currents in, axis sensors out), block-diagonal controller e -> i with i = -K e, signal chain per axis; S = (I + P K)^-1 at the controller input",
-                "plant": ss(&parts.plant),
-                "controller": ss(&parts.controller),
-                "chains": parts.chains,
-            }))?,
-        )?;
-        files.push(p);
-        wrote(&files);
-    }
-    Ok(())
+    Ok(json)
+}
+
+/// The figures and data files of `--out`.
+fn design_files(
+    d: &Design,
+    rotor: &str,
+    dir: &Path,
+    eq: &[equivalent::EquivalentSet],
+) -> Result<Vec<PathBuf>> {
+    let mut files = figures(d, rotor, dir, eq)?;
+    let [a, b, q, r] = &d.lq_problem;
+    let p = dir.join("lq_problem.json");
+    ambrotor::report::atomic::write_atomic(
+        &p,
+        &serde_json::to_vec(&LqProblem {
+            a: rows(a.as_ref()),
+            b: rows(b.as_ref()),
+            q: rows(q.as_ref()),
+            r: rows(r.as_ref()),
+        })?,
+    )?;
+    files.push(p);
+    let p = dir.join("loop_at_rest.json");
+    let parts = &d.acceptance.loop_at_rest;
+    let ss = |m: &ambrotor::statespace::StateSpace| {
+        serde_json::json!({
+            "A": rows(m.a()), "B": rows(m.b()), "C": rows(m.c()), "D": rows(m.d()),
+            "inputs": m.inputs(), "outputs": m.outputs(),
+        })
+    };
+    ambrotor::report::atomic::write_atomic(
+        &p,
+        &serde_json::to_vec(&serde_json::json!({
+            "description": "PID loop at rest: axis plant (AMB currents in, axis sensors out), block-diagonal controller e -> i with i = -K e, signal chain per axis; S = (I + P K)^-1 at the controller input",
+            "plant": ss(&parts.plant),
+            "controller": ss(&parts.controller),
+            "chains": parts.chains,
+        }))?,
+    )?;
+    files.push(p);
+    Ok(files)
 }
 
 /// The PID + LQG lines of the table: rigid-band change and the Kalman filter's noise model.
@@ -295,9 +353,10 @@ fn lqg_lines(d: &Design) -> String {
         e.sensor_noise_m,
         e.recovery_current_a,
         e.min_decay_per_s,
-        match &r.unmet {
-            None => " (LQG targets met at every critical speed)".to_string(),
-            Some(why) => format!(" ({why})"),
+        match (&r.unmet, d.whole_rotor.as_ref().map(|w| w.lqg.stable)) {
+            (None, Some(false)) => " (LQG targets met at every critical speed on the design model; the loop as built is UNSTABLE, see above)".to_string(),
+            (None, _) => " (LQG targets met at every critical speed)".to_string(),
+            (Some(why), _) => format!(" ({why})"),
         }
     );
     t

@@ -105,7 +105,13 @@ pub fn run(args: &Args) -> Result<()> {
     if spec.thrust.is_some() {
         thrust::show(&study, 10.0, &output)?;
     }
-    let html = page::write(&args.rotor, (&study, &lab), &args.out, &speeds, runup.as_ref())?;
+    let html = page::write(
+        &args.rotor,
+        (&study, &lab),
+        &args.out,
+        &speeds,
+        runup.as_ref(),
+    )?;
     wrote(&[html]);
     if let Some(sink) = sink {
         let doc = serde_json::Value::Object(sink.take());

@@ -18,12 +18,13 @@ mod thrust;
 mod tuning;
 
 pub use augmented::{axes, Augmented, Axis, AxisPath};
+pub use design::whole_campbell;
 pub use design::whole_rotor;
 pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
     ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,
-    Designer, DspLaw, GainTable, LoopController, LoopParts, LqgRigidChange, PeakReduction,
-    Remedy, Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, VibrationDesign,
+    Designer, DspLaw, GainTable, LoopController, LoopParts, LqgRigidChange, PeakReduction, Remedy,
+    Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, VibrationDesign,
     WeightChoice, WholeRotor,
 };
 pub use lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};

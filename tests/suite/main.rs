@@ -1,6 +1,7 @@
 //! All integration tests in one binary (one link against faer instead of one per file).
 
 mod api617_level1;
+mod asbuilt_loop;
 mod browser;
 mod cli;
 mod closed_loop_blocks;

@@ -24,8 +24,10 @@
 //! (rigid modes included), per controller: between two speeds `s_0 < s_1` of the grid a mode
 //! with `f_0 > s_0` whose nearest mode at `s_1` has `f_1 ≤ s_1` crosses at
 //! `s = s_0 + (s_1 − s_0) (f_0 − s_0)/((f_0 − s_0) − (f_1 − s_1))` (linear), its damping ratio
-//! interpolated likewise, with the slope `(f_1 − f_0)/(s_1 − s_0)`; crossings within 0.5 % are
-//! one (the x/y pair).
+//! interpolated likewise, with the slope `(f_1 − f_0)/(s_1 − s_0)`. Each mode at `s_1` ends one
+//! crossing of a grid interval (the x/y duplicates of one mode are one crossing), and two
+//! crossings are merged only when they are the same to 1e-9: a forward and a backward mode
+//! crossing 1× a fraction of a hertz apart are two crossings, each with its whirl.
 
 use super::api617::UnbalancePeak;
 use super::exact::axis_plant;
@@ -230,14 +232,18 @@ pub fn crossings(points: &[SpeedPoint]) -> Vec<ClosedLoopCritical> {
     for w in points.windows(2) {
         let (p0, p1) = (&w[0], &w[1]);
         let (s0, s1) = (p0.speed_hz, p1.speed_hz);
+        let mut ended: Vec<usize> = Vec::new();
         for m0 in p0.modes.iter().filter(|m| m.frequency_hz > s0) {
-            let Some(m1) = p1.modes.iter().min_by(|a, b| {
+            let Some((j, m1)) = p1.modes.iter().enumerate().min_by(|(_, a), (_, b)| {
                 (a.frequency_hz - m0.frequency_hz)
                     .abs()
                     .total_cmp(&(b.frequency_hz - m0.frequency_hz).abs())
             }) else {
                 continue;
             };
+            if ended.contains(&j) {
+                continue;
+            }
             let (g0, g1) = (m0.frequency_hz - s0, m1.frequency_hz - s1);
             if g1 > 0.0 {
                 continue;
@@ -251,8 +257,9 @@ pub fn crossings(points: &[SpeedPoint]) -> Vec<ClosedLoopCritical> {
             };
             if out
                 .iter()
-                .all(|o| (o.speed_hz / c.speed_hz - 1.0).abs() > 5e-3)
+                .all(|o| (o.speed_hz / c.speed_hz - 1.0).abs() > 1e-9)
             {
+                ended.push(j);
                 out.push(c);
             }
         }

@@ -42,6 +42,7 @@ mod on_amb;
 mod recovery;
 mod remedy;
 mod weight;
+pub mod whole_campbell;
 pub mod whole_rotor;
 mod whole_verdict;
 pub use acceptance::{

@@ -133,7 +133,8 @@ impl Designer<'_> {
         let Some(tau) = chains.iter().filter_map(|c| c.delay_s).reduce(f64::max) else {
             return Ok(None);
         };
-        let stable_at = |f: f64| self.stable_trial(rotor, speeds, (&scaled_delays(chains, f), t), ctrl);
+        let stable_at =
+            |f: f64| self.stable_trial(rotor, speeds, (&scaled_delays(chains, f), t), ctrl);
         if !stable_at(0.0)? {
             return Ok(Some((false, None)));
         }
@@ -164,8 +165,7 @@ impl Designer<'_> {
         let chains: Vec<SignalChain> = self.loops.iter().map(|l| l.chain.clone()).collect();
         let t = lp.map(|l| l.sample_time_s);
         let pid = self.pid_as_run()?;
-        let ctrl: Box<dyn Fn(f64) -> Result<StateSpace, DesignError>> = match verdict.controller
-        {
+        let ctrl: Box<dyn Fn(f64) -> Result<StateSpace, DesignError>> = match verdict.controller {
             LoopController::Lqg => Box::new(|s| self.lqg_from_table(s, dsp)),
             _ => Box::new(move |_| Ok(pid.clone())),
         };
@@ -201,7 +201,11 @@ impl Remedy {
                 ),
             });
         }
-        match (self.file_delay_s, self.stable_without_delay, self.stable_below_delay_s) {
+        match (
+            self.file_delay_s,
+            self.stable_without_delay,
+            self.stable_below_delay_s,
+        ) {
             (Some(_), Some(true), Some(d)) => parts.push(format!(
                 "a delay under {:.1} µs (the file has {:.1} µs)",
                 d * 1e6,

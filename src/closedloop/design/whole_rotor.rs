@@ -37,6 +37,7 @@ use crate::closedloop::modal_plant::ModalRotor;
 use crate::control::{analog_plant, discrete_controller, sampled_plant};
 use crate::fe::FeModel;
 use crate::linalg::balance::balanced_eigen;
+use crate::modal::Whirl;
 use crate::plant::{rotor_plant, PlantKind};
 use crate::statespace::StateSpace;
 use faer::{c64, Mat};
@@ -68,6 +69,32 @@ pub struct LoopPole {
     /// The plane mode carrying most of its energy (1 = lowest, rigid modes first); None when
     /// the pole lives in the controller or the chain.
     pub mode: Option<usize>,
+    /// The whirl of an oscillating pole of the rotor, from its eigenvector's x- and y-plane
+    /// modal coordinates ([`whirl_of`]); None for a real pole or a controller pole.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub whirl: Option<Whirl>,
+}
+
+/// The whirl of eigenvector `k` (of a pole with `Im > 0` when `upper`): with the x- and
+/// y-plane modal coordinates `v_x`, `v_y` of every plane mode, `x = cos ωt`, `y = sin ωt`
+/// (turning from x to y, the spin's sense) has `v_y = −j v_x`, so `Σ Im(v̄_x v_y) < 0` is
+/// forward whirl (the convention of the design model's crossings); the conjugate pole's
+/// eigenvector is the conjugate, its sum the negative.
+pub fn whirl_of(v: &Mat<c64>, k: usize, idx: &[[usize; 4]], upper: bool) -> Option<Whirl> {
+    let turn: f64 = idx
+        .iter()
+        .map(|st| (v[(st[0], k)].conj() * v[(st[1], k)]).im)
+        .sum();
+    let size: f64 = idx
+        .iter()
+        .map(|st| v[(st[0], k)].norm_sqr() + v[(st[1], k)].norm_sqr())
+        .sum();
+    let turn = if upper { turn } else { -turn };
+    (size > 0.0 && turn.abs() > 1e-9 * size).then_some(if turn < 0.0 {
+        Whirl::Forward
+    } else {
+        Whirl::Backward
+    })
 }
 
 /// One controller's verdict on the whole rotor and on the design model, over the speeds.
@@ -189,6 +216,9 @@ pub(super) fn poles(
             None => *z,
         };
         let mode = modes.and_then(|(idx, w)| dominant(&v, k, idx, w));
+        let whirl = modes
+            .filter(|_| mode.is_some() && s.im != 0.0)
+            .and_then(|(idx, _)| whirl_of(&v, k, idx, s.im > 0.0));
         out.push(LoopPole {
             speed_hz,
             frequency_hz: s.im.abs() / (2.0 * PI),
@@ -200,6 +230,7 @@ pub(super) fn poles(
             growth_per_s: s.re,
             radius: t.map(|_| z.norm()),
             mode,
+            whirl,
         });
     }
     Ok(out)
@@ -300,6 +331,19 @@ impl Designer<'_> {
             .map(|(r, i)| (i.as_slice(), r.omega.as_slice()));
         let t = lp.map(|l| l.sample_time_s);
         poles(&close(&g, controller), t, speed_hz, modes)
+    }
+
+    /// The plant part `G` of the loop at `speed_hz` on `rotor` (None: the design model) as the
+    /// file builds it (chain, and the hold when sampled), with the sample time: closed with a
+    /// controller `i = −K y_m` it is the loop whose poles [`Designer::poles_with`] gives.
+    pub fn loop_plant_as_built(
+        &self,
+        rotor: Option<&ModalRotor>,
+        speed_hz: f64,
+    ) -> Result<(StateSpace, Option<f64>), DesignError> {
+        let lp = self.sampled_loop_of_file()?;
+        let (g, _) = self.loop_part(rotor, speed_hz, lp.as_ref())?;
+        Ok((g, lp.map(|l| l.sample_time_s)))
     }
 
     /// PID alone as the DSP runs it (the law discretised by the chain's rule when sampled).
