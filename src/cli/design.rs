@@ -13,8 +13,9 @@ use acceptance::{acceptance_json, acceptance_table};
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::gravity::static_loads;
 use ambrotor::closedloop::{Design, ResponseKind, SpeedPoint, WholeRotor};
+use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
-use ambrotor::study::Study;
+use ambrotor::study::{DesignSummary, Study};
 use anyhow::Result;
 use faer::c64;
 use std::path::{Path, PathBuf};
@@ -27,7 +28,30 @@ pub struct Args {
     #[arg(long, default_value = "0:400:41")]
     pub speeds: String,
     #[command(flatten)]
+    pub as_built: LoopArg,
+    #[command(flatten)]
     pub output: Output,
+}
+
+/// `--analog`: which loop the analyses are made on.
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub struct LoopArg {
+    /// Analyse the analog loop (no sampling) instead of the loop as built: the DSP at the rotor
+    /// file's `[controller.chain] sample_rate_hz`, else at the default rate.
+    #[arg(long)]
+    pub analog: bool,
+}
+
+/// The study of a rotor file on the loop as built (or the analog loop with `analog`), its
+/// warnings printed, and that loop.
+pub fn study_as_built(path: &Path, analog: bool) -> Result<(Study, LoopAsBuilt)> {
+    let mut spec = ambrotor::input::load(path)?;
+    let lab = LoopAsBuilt::apply(&mut spec, analog);
+    let s = Study::new(spec);
+    for w in s.warnings() {
+        super::common::note(&format!("warning: {}: {w}", path.display()));
+    }
+    Ok((s, lab))
 }
 
 /// The whole-rotor verdicts in words, with the ideal PID + LQ line `lq` between them and the
@@ -48,19 +72,43 @@ fn whole_rotor_text(w: &WholeRotor, lq: &str) -> String {
 
 pub fn run(args: &Args) -> Result<()> {
     let speeds = parse_range(&args.speeds, "--speeds")?;
-    let study = Study::load(&args.rotor)?;
-    show(&study, &speeds, &args.output)
+    let (study, lab) = study_as_built(&args.rotor, args.as_built.analog)?;
+    show(&study, &speeds, &args.output, &lab)
 }
 
-/// The design of a study over `speeds` (Hz): table or JSON, and with `--out` the figures and data.
-pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
+/// The design of a study over `speeds` (Hz) on the loop `lab` (the study's): table or JSON,
+/// and with `--out` the figures and data.
+pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -> Result<()> {
     let spec = &study.spec;
     let bar = spinner("control design");
     let d = study.design(speeds)?;
     bar.finish_and_clear();
     let doc = study.design_summary(speeds)?;
-    let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
-    let mut t = format!("control design of {}\n", spec.name);
+    let mut t = format!("control design of {}\n{}\n", spec.name, lab.line());
+    t += &gains_text(study, d, &doc);
+    t += &verdicts_text(d, &doc, speeds);
+    t += &reductions_text(d);
+    t += &lqg_lines(d);
+    t += &sensitivity_text(d);
+    let loads = static_loads(spec, &study.model().mass_properties())?;
+    t += &acceptance_table(d, &loads, spec.operating.is_some());
+    let eq = equivalent::equivalent(study, d);
+    t += &equivalent::text(&eq, d);
+    for n in &d.notes {
+        t += &format!("note: {n}\n");
+    }
+    let json = design_json(d, &doc, &loads, (&eq, lab))?;
+    output.print("design", &json, &t)?;
+    if let Some(dir) = output.dir()? {
+        wrote(&design_files(d, &spec.name, dir, &eq)?);
+    }
+    Ok(())
+}
+
+/// The gains (tuned or given), the rigid modes at rest and the rotor's own critical speeds.
+fn gains_text(study: &Study, d: &Design, doc: &DesignSummary) -> String {
+    let spec = &study.spec;
+    let mut t = String::new();
     if d.gains.is_empty() {
         let kinds: Vec<String> = spec
             .ambs
@@ -103,10 +151,23 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
             d.rigid_modes_hz
         ),
     };
-    t += &format!(
-        "critical speeds (Campbell of the supported FE model): {:.1?} Hz\n",
-        d.critical_speeds_hz
-    );
+    t += &if spec.bearings.is_empty() {
+        format!(
+            "crossings of the free-free rotor's Campbell with 1x (no supports in the file: the machine's critical speeds are the closed-loop crossings below): {:.1?} Hz\n",
+            d.critical_speeds_hz
+        )
+    } else {
+        format!(
+            "critical speeds (Campbell of the supported FE model): {:.1?} Hz\n",
+            d.critical_speeds_hz
+        )
+    };
+    t
+}
+
+/// The stability verdicts (whole rotor, or the design model without it) and the LQ weight.
+fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
+    let mut t = String::new();
     let say = |name: &str, ok: bool, bad: &[f64]| {
         if ok {
             format!(
@@ -141,6 +202,11 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
         },
         d.lq.residual
     );
+    t
+}
+
+/// The peak reductions at the critical speeds and the rigid-band change with LQ.
+fn reductions_text(d: &Design) -> String {
     let rrows: Vec<Vec<Cell>> = d
         .reductions
         .iter()
@@ -156,7 +222,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
             ]
         })
         .collect();
-    t += &format_table(
+    let mut t = format_table(
         &[
             "critical speed [Hz]",
             "mode [Hz]",
@@ -181,7 +247,13 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    t += &lqg_lines(d);
+    t
+}
+
+/// The input-side sensitivity table of the full-state LQ loop.
+fn sensitivity_text(d: &Design) -> String {
+    let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
+    let mut t = String::new();
     t += "\ninput-side sensitivity of the full-state LQ loop (peak |S| at the path input U, over rest and the critical speeds)\n";
     let srows: Vec<Vec<Cell>> = axes
         .iter()
@@ -196,59 +268,71 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output) -> Result<()> {
         })
         .collect();
     t += &format_table(&["axis", "PID", "PID+LQ", "zone (PID+LQ)"], &srows);
-    let loads = static_loads(spec, &study.model().mass_properties())?;
-    t += &acceptance_table(d, &loads, spec.operating.is_some());
-    let eq = equivalent::equivalent(study, d);
-    t += &equivalent::text(&eq, d);
-    for n in &d.notes {
-        t += &format!("note: {n}\n");
-    }
+    t
+}
+
+/// The design JSON: the summary, the acceptance keys, the loop as built and one verdict per
+/// controller.
+fn design_json(
+    d: &Design,
+    doc: &DesignSummary,
+    loads: &[ambrotor::closedloop::gravity::StaticLoad],
+    (eq, lab): (&[equivalent::EquivalentSet], &LoopAsBuilt),
+) -> Result<serde_json::Value> {
     let mut json = serde_json::to_value(&doc)?;
-    acceptance_json(&mut json, d, &loads)?;
+    acceptance_json(&mut json, d, loads)?;
     if let Some(m) = json.as_object_mut() {
         m.insert(
             "lqg_rigid_band_change_db".into(),
             serde_json::to_value(&d.lqg_rigid_change_db)?,
         );
         m.insert("lqg_estimator".into(), serde_json::to_value(&d.recovery)?);
-        m.insert("equivalent_bearings".into(), equivalent::to_json(&eq, d));
+        m.insert("loop_as_built".into(), serde_json::to_value(lab)?);
+        stability::verdicts_json(m, d);
+        m.insert("equivalent_bearings".into(), equivalent::to_json(eq, d));
     }
-    output.print("design", &json, &t)?;
-    if let Some(dir) = output.dir()? {
-        let mut files = figures(d, &spec.name, dir, &eq)?;
-        let [a, b, q, r] = &d.lq_problem;
-        let p = dir.join("lq_problem.json");
-        ambrotor::report::atomic::write_atomic(
-            &p,
-            &serde_json::to_vec(&LqProblem {
-                a: rows(a.as_ref()),
-                b: rows(b.as_ref()),
-                q: rows(q.as_ref()),
-                r: rows(r.as_ref()),
-            })?,
-        )?;
-        files.push(p);
-        let p = dir.join("loop_at_rest.json");
-        let parts = &d.acceptance.loop_at_rest;
-        let ss = |m: &ambrotor::statespace::StateSpace| {
-            serde_json::json!({
-                "A": rows(m.a()), "B": rows(m.b()), "C": rows(m.c()), "D": rows(m.d()),
-                "inputs": m.inputs(), "outputs": m.outputs(),
-            })
-        };
-        ambrotor::report::atomic::write_atomic(
-            &p,
-            &serde_json::to_vec(&serde_json::json!({
-                "description": "PID loop at rest: axis plant (AMB currents in, axis sensors out), block-diagonal controller e -> i with i = -K e, signal chain per axis; S = (I + P K)^-1 at the controller input",
-                "plant": ss(&parts.plant),
-                "controller": ss(&parts.controller),
-                "chains": parts.chains,
-            }))?,
-        )?;
-        files.push(p);
-        wrote(&files);
-    }
-    Ok(())
+    Ok(json)
+}
+
+/// The figures and data files of `--out`.
+fn design_files(
+    d: &Design,
+    rotor: &str,
+    dir: &Path,
+    eq: &[equivalent::EquivalentSet],
+) -> Result<Vec<PathBuf>> {
+    let mut files = figures(d, rotor, dir, eq)?;
+    let [a, b, q, r] = &d.lq_problem;
+    let p = dir.join("lq_problem.json");
+    ambrotor::report::atomic::write_atomic(
+        &p,
+        &serde_json::to_vec(&LqProblem {
+            a: rows(a.as_ref()),
+            b: rows(b.as_ref()),
+            q: rows(q.as_ref()),
+            r: rows(r.as_ref()),
+        })?,
+    )?;
+    files.push(p);
+    let p = dir.join("loop_at_rest.json");
+    let parts = &d.acceptance.loop_at_rest;
+    let ss = |m: &ambrotor::statespace::StateSpace| {
+        serde_json::json!({
+            "A": rows(m.a()), "B": rows(m.b()), "C": rows(m.c()), "D": rows(m.d()),
+            "inputs": m.inputs(), "outputs": m.outputs(),
+        })
+    };
+    ambrotor::report::atomic::write_atomic(
+        &p,
+        &serde_json::to_vec(&serde_json::json!({
+            "description": "PID loop at rest: axis plant (AMB currents in, axis sensors out), block-diagonal controller e -> i with i = -K e, signal chain per axis; S = (I + P K)^-1 at the controller input",
+            "plant": ss(&parts.plant),
+            "controller": ss(&parts.controller),
+            "chains": parts.chains,
+        }))?,
+    )?;
+    files.push(p);
+    Ok(files)
 }
 
 /// The PID + LQG lines of the table: rigid-band change and the Kalman filter's noise model.
@@ -269,9 +353,10 @@ fn lqg_lines(d: &Design) -> String {
         e.sensor_noise_m,
         e.recovery_current_a,
         e.min_decay_per_s,
-        match &r.unmet {
-            None => " (LQG targets met at every critical speed)".to_string(),
-            Some(why) => format!(" ({why})"),
+        match (&r.unmet, d.whole_rotor.as_ref().map(|w| w.lqg.stable)) {
+            (None, Some(false)) => " (LQG targets met at every critical speed on the design model; the loop as built is UNSTABLE, see above)".to_string(),
+            (None, _) => " (LQG targets met at every critical speed)".to_string(),
+            (Some(why), _) => format!(" ({why})"),
         }
     );
     t
