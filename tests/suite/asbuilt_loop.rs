@@ -107,11 +107,14 @@ fn eigen_growth(d: &Designer, rotor: &ModalRotor, speed_hz: f64, k: &StateSpace)
 #[test]
 fn verdicts_equal_the_growth_of_a_linear_simulation() {
     for path in ["examples/seed_rotor.toml", "examples/ufu_amb_rig.toml"] {
-        let study = Study::load(path.as_ref()).unwrap();
+        let mut spec = ambrotor::input::load(path).unwrap();
+        let lab = LoopAsBuilt::apply(&mut spec, false);
+        let study = Study::new(spec);
         let speeds = [0.0, 200.0, 400.0];
         let design = study.design(&speeds).unwrap();
         let w = design.whole_rotor.as_ref().unwrap();
-        let t_file = w.sample_time_s.expect("the examples are sampled");
+        let t_file = w.sample_time_s.expect("the loop as built is sampled");
+        assert_eq!(lab.sample_rate_hz, Some(1.0 / t_file));
         let zeta = study.spec.erom.damping_ratio;
         let rotor = ModalRotor::new(study.model(), w.plane_modes, zeta).unwrap();
         for (rate, check_design) in [(1.0 / t_file, true), (0.5 / t_file, false)] {
@@ -137,7 +140,7 @@ fn verdicts_equal_the_growth_of_a_linear_simulation() {
                         "{path} {name}: verdict {verdict} vs the loop's {sigma}"
                     );
                 }
-                let sim = simulated_growth(&g, &k, t, 3.0, 0.2);
+                let sim = simulated_growth(&g, &k, t, 8.0, 0.2);
                 assert!(
                     (sim - sigma).abs() <= 0.01 * sigma.abs(),
                     "{path} {name} at {rate} Hz: simulated {sim} 1/s vs verdict {sigma} 1/s"
@@ -204,7 +207,12 @@ fn report_sections_name_the_same_chain() {
     let design = read("design.json");
     let runup = read("runup.json");
     let rate = top["sample_rate_hz"].as_f64().unwrap();
-    assert_eq!(rate, 20000.0, "the example's [controller.chain]");
+    assert_eq!(
+        rate,
+        ambrotor::control::DEFAULT_SAMPLE_RATE_HZ,
+        "the default rate"
+    );
+    assert_eq!(top["rate_source"], "default");
     assert_eq!(design["loop_as_built"], top);
     let t = design["whole_rotor"]["sample_time_s"].as_f64().unwrap();
     assert!((t * rate - 1.0).abs() < 1e-12, "{t}");
@@ -224,7 +232,7 @@ fn report_sections_name_the_same_chain() {
     assert!(check.get("stable").is_none() && check["design_model_stable"].is_boolean());
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
     assert!(
-        html.contains("sampled at 20000 Hz"),
+        html.contains("sampled at 10000 Hz"),
         "the page states the loop"
     );
 }

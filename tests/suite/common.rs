@@ -48,3 +48,22 @@ pub fn report_example(dir: &std::path::Path) -> std::process::Output {
     );
     out
 }
+
+/// The seed example without its `[controller.chain]` (the DSP loop as built): the paper's
+/// design is of the analog loop, and the tests that compare with the paper, or add a chain of
+/// their own, start from it.
+pub fn paper_example_text() -> String {
+    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    let Some(start) = text.find("[controller.chain]") else {
+        return text;
+    };
+    let end = text[start..]
+        .find("\n[")
+        .map_or(text.len(), |i| start + i + 1);
+    format!("{}{}", &text[..start], &text[end..])
+}
+
+/// [`paper_example_text`] parsed.
+pub fn paper_example() -> ambrotor::input::RotorSpec {
+    ambrotor::input::parse_rotor(&paper_example_text(), "seed_rotor_analog.toml").unwrap()
+}

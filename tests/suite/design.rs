@@ -9,7 +9,7 @@ use ambrotor::fe::FeModel;
 /// 1e-10, sensitivity in ISO zone A or B with LQ.
 #[test]
 fn example_rotor_design() {
-    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let spec = crate::common::paper_example();
     let model = FeModel::new(&spec);
     let speeds: Vec<f64> = (0..=20).map(|i| 20.0 * i as f64).collect();
     let d = design(&spec, &model, &speeds).unwrap();

@@ -15,7 +15,7 @@ use faer::Mat;
 use std::f64::consts::PI;
 
 pub fn seed_with(extra: &str) -> RotorSpec {
-    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    let text = crate::common::paper_example_text();
     parse_rotor(&format!("{text}\n{extra}\n"), "seed_chain.toml").unwrap()
 }
 
@@ -149,7 +149,7 @@ fn static_load_balances_the_weight() {
     let model = FeModel::new(&spec);
     let mp = model.mass_properties();
     assert!(static_loads(&spec, &mp).unwrap().is_empty());
-    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    let text = crate::common::paper_example_text();
     let h = parse_rotor(
         &text.replacen("[rotor]\n", "[rotor]\norientation = \"horizontal\"\n", 1),
         "h.toml",
@@ -253,6 +253,7 @@ fn design_json_and_modes_amb() {
         .args([
             "design",
             "examples/seed_rotor.toml",
+            "--analog",
             "--speeds",
             "0:400:21",
             "--json",
@@ -303,6 +304,7 @@ fn design_json_and_modes_amb() {
         .args([
             "modes",
             "examples/seed_rotor.toml",
+            "--analog",
             "--amb",
             "--controller",
             "pid",
@@ -364,7 +366,13 @@ fn sampled_design_converges_to_the_analog_one() {
 fn modes_amb_per_controller() {
     let exe = env!("CARGO_BIN_EXE_ambrotor");
     let run = |extra: &[&str]| -> serde_json::Value {
-        let mut args = vec!["modes", "examples/seed_rotor.toml", "--amb", "--json"];
+        let mut args = vec![
+            "modes",
+            "examples/seed_rotor.toml",
+            "--analog",
+            "--amb",
+            "--json",
+        ];
         args.extend_from_slice(extra);
         let o = std::process::Command::new(exe)
             .args(&args)
@@ -379,7 +387,7 @@ fn modes_amb_per_controller() {
         .as_str()
         .unwrap()
         .contains("recommended"));
-    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let spec = crate::common::paper_example();
     let model = FeModel::new(&spec);
     let d = design(&spec, &model, &[0.0, 400.0]).unwrap();
     for (v, point) in [

@@ -15,7 +15,7 @@ fn example(name: &str) -> PathBuf {
 }
 
 fn seed_text() -> String {
-    std::fs::read_to_string(example("seed_rotor.toml")).unwrap()
+    crate::common::paper_example_text()
 }
 
 fn ambrotor(args: &[&str]) -> Output {

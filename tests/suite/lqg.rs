@@ -31,7 +31,7 @@ struct Example {
 }
 
 fn example() -> Example {
-    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let spec = crate::common::paper_example();
     let model = FeModel::new(&spec);
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = design(&spec, &model, &speeds).unwrap();
@@ -291,7 +291,7 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
     use ambrotor::closedloop::loop_check::DECAY_TOLERANCE;
     use ambrotor::sim::stability::spectral_radii;
     use ambrotor::sim::{ControllerKind, Simulation};
-    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    let spec = crate::common::paper_example();
     let model = FeModel::new(&spec);
     let chain = ambrotor::sim::SignalChain::from_spec(&spec).unwrap();
     let sim = Simulation::new(&spec, &model, chain).unwrap();
