@@ -1,8 +1,10 @@
-//! `ambrotor simulate ROTOR.toml levitation|unbalance|runup`: the nonlinear rotor on its
+//! `ambrotor simulate ROTOR.toml levitation|unbalance|runup|drop`: the nonlinear rotor on its
 //! nonlinear AMBs under the digital controller, in the time domain (`ambrotor::sim`). JSON per
-//! controller (touchdowns, largest displacement and current, saturation, peaks through the
-//! critical speeds, critical speeds passed); with `--out DIR` the run-up diagram, orbits,
-//! currents against their limit, speed against time, and CSV time histories.
+//! controller (touchdowns with their whirl, contact forces, friction energy, largest
+//! displacement and current, saturation, current beyond the bias, peaks through the critical
+//! speeds, critical speeds passed, the verdict in words); with `--out DIR` the run-up diagram,
+//! orbits, the orbits in the backup clearance and the contact forces, currents against their
+//! limit, speed against time, and CSV time histories.
 
 use super::common::{load, wrote, Output};
 use ambrotor::report::{write_csv, Figure, Panel, Series, Style, BLACK_INDEX};
@@ -17,6 +19,7 @@ pub enum Which {
     Levitation,
     Unbalance,
     Runup,
+    Drop,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,17 +35,21 @@ pub struct Args {
     /// Rotor file (TOML) with [[amb]], [[sensor]]; optionally [[backup_bearing]],
     /// [[unbalance]], [runup].
     pub rotor: PathBuf,
-    /// levitation (from the backup bearings), unbalance (constant --speed), runup ([runup]).
+    /// levitation (from the backup bearings), unbalance (constant --speed), runup ([runup]),
+    /// drop (power loss at --speed, then a coast-down).
     pub scenario: Which,
-    /// Speed of the unbalance run, Hz.
+    /// Speed of the unbalance run or of the drop, Hz.
     #[arg(long)]
     pub speed: Option<f64>,
+    /// Coast-down deceleration after a drop, Hz/s (default: the [runup] rate).
+    #[arg(long)]
+    pub deceleration: Option<f64>,
     #[arg(long, value_enum, default_value = "all")]
     pub controller: Controllers,
     /// Controller sample rate, Hz (default: `[controller.chain] sample_rate_hz`, else 10 kHz).
     #[arg(long)]
     pub sample_rate: Option<f64>,
-    /// Duration, s (default: 0.5 levitation, 2 unbalance, the ramp for a run-up).
+    /// Duration, s (default: 0.5 levitation, 2 unbalance and drop, the ramp for a run-up).
     #[arg(long)]
     pub duration: Option<f64>,
     /// Inner RK4 steps per controller sample, near the backup bearings too (default: from the
@@ -73,6 +80,16 @@ pub fn run(args: &Args) -> Result<()> {
         Which::Unbalance => match args.speed {
             Some(s) if s.is_finite() && s >= 0.0 => Scenario::Unbalance { speed_hz: s },
             _ => bail!("unbalance needs --speed HZ (a speed ≥ 0)"),
+        },
+        Which::Drop => match (args.speed, args.deceleration) {
+            (_, Some(d)) if !(d.is_finite() && d > 0.0) => {
+                bail!("--deceleration must be positive (Hz/s), got {d}")
+            }
+            (Some(s), d) if s.is_finite() && s >= 0.0 => Scenario::Drop {
+                speed_hz: s,
+                deceleration_hz_per_s: d,
+            },
+            _ => bail!("drop needs --speed HZ (a speed ≥ 0)"),
         },
     };
     let mut chain = SignalChain::from_spec(&spec)?;
@@ -147,6 +164,7 @@ pub fn run(args: &Args) -> Result<()> {
             Which::Levitation => "levitation",
             Which::Unbalance => "unbalance response",
             Which::Runup => "run-up",
+            Which::Drop => "drop (power loss) and coast-down",
         },
         spec.name,
         runs.first().map_or(0, |r| r.1.steps),
@@ -177,6 +195,22 @@ pub fn run(args: &Args) -> Result<()> {
             t += &format!(
                 "     the rotor left the AMB air gap ({:.3e} m) at {f:.1} Hz: no critical speed above is passed, and the displacements beyond are not physical\n",
                 sim.air_gap_m()
+            );
+        }
+        if let Some(v) = s["verdict"].as_str() {
+            t += &format!("     {v}\n");
+        }
+        if let Some(d) = s.get("drop").filter(|d| !d.is_null()) {
+            t += &format!(
+                "     drop at {:.1} Hz: contact after {} s, peak contact force {} N, whirl {} at {} Hz (rolling without slip: {} Hz), friction energy {:.2} J, {:.1} Hz at the end\n",
+                d["speed_hz"].as_f64().unwrap_or(f64::NAN),
+                d["time_to_contact_s"],
+                d["peak_contact_force_n"],
+                d["whirl"],
+                d["whirl_frequency_hz"],
+                d["rolling_whirl_hz"],
+                d["friction_energy_j"].as_f64().unwrap_or(f64::NAN),
+                d["end_speed_hz"].as_f64().unwrap_or(f64::NAN),
             );
         }
         if let Some(l) = s.get("levitation").filter(|l| !l.is_null()) {
@@ -241,6 +275,10 @@ fn outputs(
         for (b, bb) in sim.rotor.backups.iter().enumerate() {
             headers.push(format!("contact_{}_n", bb.name));
             cols.push(h.contact_n[b].clone());
+            for (d, dn) in ["x", "y"].iter().enumerate() {
+                headers.push(format!("{}_{dn}_m", bb.name));
+                cols.push(h.backup_m[2 * b + d].clone());
+            }
         }
         let p = dir.join(format!("history_{}.csv", kind.name()));
         let hr: Vec<&str> = headers.iter().map(|s| s.as_str()).collect();
@@ -326,7 +364,7 @@ fn outputs(
             fig = fig.panel(panel);
         }
         files.extend(fig.save(&dir.join("levitation"))?);
-    } else {
+    } else if which == Which::Unbalance {
         let mut fig = Figure::new("orbits at the sensors (last 0.1 s)");
         for (s, name) in sim.sensors.iter().enumerate() {
             let mut panel = Panel::new(format!("x at {name} [m]"), format!("y at {name} [m]"));
@@ -343,6 +381,9 @@ fn outputs(
             fig = fig.panel(panel);
         }
         files.extend(fig.save(&dir.join("unbalance_orbits"))?);
+    }
+    if !sim.rotor.backups.is_empty() {
+        files.extend(contact_figures(sim, runs, dir)?);
     }
     let mut fig = Figure::new("current commands against the amplifier limit");
     for (kind, r) in runs {
@@ -385,5 +426,68 @@ fn outputs(
         );
         files.extend(fig.save(&dir.join("speed"))?);
     }
+    Ok(files)
+}
+
+/// The orbit of every backup station inside its clearance circle and the contact forces
+/// against time, per controller.
+fn contact_figures(
+    sim: &Simulation,
+    runs: &[(ControllerKind, RunResult)],
+    dir: &Path,
+) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let mut fig = Figure::new("orbits of the backup stations in their clearance");
+    for (b, bb) in sim.rotor.backups.iter().enumerate() {
+        let c = bb.clearance;
+        let circle = |r: f64| -> (Vec<f64>, Vec<f64>) {
+            (0..=360)
+                .map(|k| {
+                    let a = (k as f64).to_radians();
+                    (r * a.cos(), r * a.sin())
+                })
+                .unzip()
+        };
+        let (cx, cy) = circle(c);
+        let mut panel = Panel::new(
+            format!("x at {} [m]", bb.name),
+            format!("y at {} [m]", bb.name),
+        )
+        .x_range(-1.3 * c, 1.3 * c)
+        .y_range(-1.3 * c, 1.3 * c);
+        for (i, (kind, r)) in runs.iter().enumerate() {
+            let h = &r.history;
+            panel = panel.series(
+                Series::new(
+                    kind.name().to_uppercase(),
+                    h.backup_m[2 * b].clone(),
+                    h.backup_m[2 * b + 1].clone(),
+                )
+                .color(i),
+            );
+        }
+        panel = panel.series(
+            Series::new("clearance", cx, cy)
+                .style(Style::Dashed)
+                .color(BLACK_INDEX),
+        );
+        fig = fig.panel(panel);
+    }
+    files.extend(fig.save(&dir.join("backup_orbits"))?);
+    let mut fig = Figure::new("contact force on the backup bearings");
+    for (kind, r) in runs {
+        let h = &r.history;
+        let mut panel = Panel::new(
+            "Time [s]",
+            format!("{} contact force [N]", kind.name().to_uppercase()),
+        );
+        for (b, bb) in sim.rotor.backups.iter().enumerate() {
+            panel = panel.series(
+                Series::new(bb.name.clone(), h.time_s.clone(), h.contact_n[b].clone()).color(b),
+            );
+        }
+        fig = fig.panel(panel);
+    }
+    files.extend(fig.save(&dir.join("contact_force"))?);
     Ok(files)
 }

@@ -22,6 +22,8 @@
 //! Nothing is allocated per sample: the multibody right-hand side, the controller step and the
 //! recording write into buffers made before the loop (the histories are reserved in full).
 
+use super::contact::{Sample, TouchdownLog};
+pub use super::contact::{Touchdown, Whirl};
 use super::controller::DigitalController;
 use super::rotor::NonlinearRotor;
 use super::SimError;
@@ -45,10 +47,19 @@ impl SpeedProfile {
         }
     }
 
-    /// Spin acceleration (rad/s²) at time t.
+    /// A coast-down from `start_hz` at `rate_hz_per_s` (> 0) to `end_hz` (< `start_hz`).
+    pub fn coast_down(start_hz: f64, end_hz: f64, rate_hz_per_s: f64) -> Self {
+        Self {
+            start_hz,
+            end_hz,
+            rate_hz_per_s,
+        }
+    }
+
+    /// Spin acceleration (rad/s²) at time t: `±2π rate` towards `end_hz` until it is reached.
     pub fn acceleration(&self, t: f64) -> f64 {
         if self.rate_hz_per_s > 0.0 && t < self.ramp_time() {
-            2.0 * PI * self.rate_hz_per_s
+            2.0 * PI * self.rate_hz_per_s * (self.end_hz - self.start_hz).signum()
         } else {
             0.0
         }
@@ -56,21 +67,17 @@ impl SpeedProfile {
 
     pub fn ramp_time(&self) -> f64 {
         if self.rate_hz_per_s > 0.0 {
-            (self.end_hz - self.start_hz).max(0.0) / self.rate_hz_per_s
+            (self.end_hz - self.start_hz).abs() / self.rate_hz_per_s
         } else {
             0.0
         }
     }
-}
 
-/// A touchdown on a backup bearing.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Touchdown {
-    pub time_s: f64,
-    pub speed_hz: f64,
-    pub station: String,
-    pub peak_force_n: f64,
-    pub duration_s: f64,
+    /// The speed at time t, Hz.
+    pub fn speed_at(&self, t: f64) -> f64 {
+        let ramp = self.ramp_time();
+        self.start_hz + (self.end_hz - self.start_hz).signum() * self.rate_hz_per_s * t.min(ramp)
+    }
 }
 
 /// What to run.
@@ -88,6 +95,11 @@ pub struct RunOptions {
     /// Inner RK4 steps per sample (None: from the fastest motion, module doc), the same with
     /// and without contact.
     pub substeps: Option<usize>,
+    /// The amplifiers lose power at this time (s): every coil current is zero from then on.
+    pub power_loss_s: Option<f64>,
+    /// Per axis, a constant current the DSP adds to its command (A): the static current that
+    /// holds a horizontal rotor's weight (empty: none).
+    pub static_current_a: Vec<f64>,
 }
 
 /// The time histories (every `record_every`-th sample), one column per signal, and what was
@@ -102,6 +114,8 @@ pub struct History {
     pub current_a: Vec<Vec<f64>>,
     /// Per backup bearing: the normal contact force at each recorded sample, N.
     pub contact_n: Vec<Vec<f64>>,
+    /// Per backup bearing, x then y: the station's displacement at each recorded sample, m.
+    pub backup_m: Vec<Vec<f64>>,
 }
 
 impl History {
@@ -113,6 +127,7 @@ impl History {
             sensor_m: cols(sensors),
             current_a: cols(axes),
             contact_n: cols(backups),
+            backup_m: cols(2 * backups),
         }
     }
 
@@ -136,6 +151,7 @@ impl History {
             sensor_m: cols(&self.sensor_m),
             current_a: cols(&self.current_a),
             contact_n: cols(&self.contact_n),
+            backup_m: cols(&self.backup_m),
         }
     }
 }
@@ -162,6 +178,20 @@ pub struct RunResult {
     /// The time the state became non-finite (the motion ran away, e.g. into the pole faces);
     /// the run stops there and reports what it saw until then.
     pub diverged_at_s: Option<f64>,
+    /// Per backup bearing: the largest normal contact force (N), the friction heat over the run
+    /// (J) and the largest penetration beyond the clearance (m).
+    pub peak_contact_force_n: Vec<f64>,
+    pub friction_energy_j: Vec<f64>,
+    pub max_penetration_m: Vec<f64>,
+    /// The first sample with no contact on any bearing, s (0 for a run that starts free;
+    /// `None`: in contact throughout).
+    pub free_at_s: Option<f64>,
+    /// The state at the end of the run.
+    pub final_state: Vec<f64>,
+    /// Per axis, the speeds (Hz, lowest and highest) at which the control current beyond the
+    /// static one exceeded the AMB's bias current (one coil off: the force law left its linear
+    /// range); `None`: never.
+    pub beyond_bias_hz: Vec<Option<(f64, f64)>>,
 }
 
 /// The largest `ω h` of the fastest retained motion (module doc).
@@ -182,6 +212,62 @@ fn split_delay(tau: f64, t: f64) -> (usize, f64) {
     (whole as usize, if frac < 1e-12 * t { 0.0 } else { frac })
 }
 
+/// The held commands of every axis: the last `d + 2` commands of each, newest first, and the
+/// delay split of each axis (module doc).
+struct Commands {
+    queue: Vec<Vec<f64>>,
+    delays: Vec<(usize, f64)>,
+    /// The delay fractions within a sample, increasing, then `T`.
+    breaks: Vec<f64>,
+    applied: Vec<f64>,
+}
+
+impl Commands {
+    fn new(ctrl: &DigitalController, na: usize, t_s: f64) -> Self {
+        let delays: Vec<(usize, f64)> = (0..na)
+            .map(|k| split_delay(ctrl.chain.axis(k).delay_s, t_s))
+            .collect();
+        let depth = delays.iter().map(|d| d.0 + 2).max().unwrap_or(2);
+        let mut breaks: Vec<f64> = delays.iter().map(|d| d.1).filter(|&f| f > 0.0).collect();
+        breaks.sort_by(f64::total_cmp);
+        breaks.dedup();
+        breaks.push(t_s);
+        Self {
+            queue: vec![vec![0.0; depth]; na],
+            delays,
+            breaks,
+            applied: vec![0.0; na],
+        }
+    }
+
+    fn push(&mut self, a: usize, c: f64) {
+        self.queue[a].rotate_right(1);
+        self.queue[a][0] = c;
+    }
+
+    /// Sets `applied` to the commands held from `t0` into the sample.
+    fn at(&mut self, t0: f64) {
+        for (a, q) in self.queue.iter().enumerate() {
+            let (d, f) = self.delays[a];
+            self.applied[a] = if f > 0.0 && t0 < f { q[d + 1] } else { q[d] };
+        }
+    }
+}
+
+/// The inner steps for a sample that starts near or in contact: the contact frequency's
+/// `n_contact` and, in sliding contact, enough for the friction's regularised rate
+/// `μ F_n / (v_0 m_eff)` to stay at `λ h ≤ 1` (module doc of [`super::contact`]).
+fn contact_substeps(rotor: &NonlinearRotor, n_contact: usize, t_s: f64) -> usize {
+    let rate = rotor
+        .backups
+        .iter()
+        .zip(&rotor.contact)
+        .zip(&rotor.backup_inverse_mass)
+        .map(|((b, f), w)| b.friction * f * w / super::contact::SLIP_SCALE)
+        .fold(0.0, f64::max);
+    n_contact.max((rate * t_s).ceil() as usize)
+}
+
 /// Runs the controller `ctrl` on `rotor` (its state reset) as `opt` says; `fastest_hz`: the
 /// fastest free motion and the fastest contact motion (Hz). The chain is the controller's: each
 /// axis' command reaches its amplifier `τ` after the sample that computed it (over a sample,
@@ -200,10 +286,17 @@ pub fn run(
             opt.duration_s
         )));
     }
+    let na = rotor.n_axes();
+    if !(opt.static_current_a.is_empty() || opt.static_current_a.len() == na) {
+        return Err(SimError::Invalid(format!(
+            "{} static currents for {na} axes",
+            opt.static_current_a.len()
+        )));
+    }
     let steps = crate::input::limits::simulation_steps(opt.duration_s, ctrl.sample_rate_hz)
         .map_err(SimError::Invalid)?;
     // The chain's first-order lags are integrated with the rotor: their bandwidths count.
-    let lags_hz = (0..rotor.n_axes())
+    let lags_hz = (0..na)
         .flat_map(|k| {
             let a = ctrl.chain.axis(k);
             [a.amplifier_bandwidth_hz, a.sensor_bandwidth_hz]
@@ -215,37 +308,23 @@ pub fn run(
     let n_contact = opt
         .substeps
         .unwrap_or_else(|| substeps(t_s, free_hz.max(fastest_hz.1)));
-    let h = t_s / n_free as f64;
     ctrl.reset();
+    rotor.power_lost = false;
     let mut x = rotor.initial_state(2.0 * PI * opt.speed.start_hz, opt.offset.0, opt.offset.1)?;
-    let na = rotor.n_axes();
-    let n_sensor_out = rotor.n_sensor_outputs();
-    let n_sensors = n_sensor_out / 2;
+    let static_a: Vec<f64> = (0..na)
+        .map(|a| opt.static_current_a.get(a).copied().unwrap_or(0.0))
+        .collect();
+    if opt.offset == (0.0, 0.0) && !opt.static_current_a.is_empty() {
+        // Started centred: from the static equilibrium the static currents hold.
+        rotor.hang(&mut x, &static_a);
+        rotor.settle_chain(&mut x);
+    }
+    rotor.hold_coil_currents(&mut x, &static_a);
+    let n_sensors = rotor.n_sensor_outputs() / 2;
     let nb = rotor.backups.len();
-    let mut radial = vec![0.0; 4 * (2 + rotor.model.n_modes())];
-    let mut current = vec![0.0; na];
-    let mut axis_y = vec![0.0; na];
-    let sensor_of = ctrl.sensor_outputs.clone();
-    let limits: Vec<f64> = rotor
-        .actuators
-        .iter()
-        .map(|a| a.current_limit.unwrap_or(f64::INFINITY))
-        .collect();
-    // The commands in flight: per axis the last d + 2 commands, newest first.
-    let delays: Vec<(usize, f64)> = (0..na)
-        .map(|k| split_delay(ctrl.chain.axis(k).delay_s, t_s))
-        .collect();
-    let depth = delays.iter().map(|d| d.0 + 2).max().unwrap_or(2);
-    let mut queue = vec![vec![0.0; depth]; na];
-    let mut applied = vec![0.0; na];
-    let mut breaks: Vec<f64> = delays.iter().map(|d| d.1).filter(|&f| f > 0.0).collect();
-    breaks.sort_by(f64::total_cmp);
-    breaks.dedup();
-    breaks.push(t_s);
-    let mut work = Rk4Work::new(x.len());
     let every = opt.record_every.max(1);
     let mut out = RunResult {
-        history: History::with_capacity(steps / every + 1, n_sensor_out, na, nb),
+        history: History::with_capacity(steps / every + 1, 2 * n_sensors, na, nb),
         touchdowns: Vec::new(),
         max_displacement_m: vec![0.0; n_sensors],
         max_current_a: vec![0.0; na],
@@ -255,113 +334,31 @@ pub fn run(
         steps,
         substeps: n_free,
         substeps_contact: n_contact,
-        inner_step_s: h,
+        inner_step_s: t_s / n_free as f64,
         diverged_at_s: None,
+        peak_contact_force_n: vec![0.0; nb],
+        friction_energy_j: vec![0.0; nb],
+        max_penetration_m: vec![0.0; nb],
+        free_at_s: None,
+        final_state: Vec::new(),
+        beyond_bias_hz: vec![None; na],
     };
-    let names: Vec<String> = rotor.backups.iter().map(|b| b.name.clone()).collect();
-    let mut open: Vec<Option<usize>> = vec![None; names.len()];
+    let mut loop_state = LoopState::new(rotor, ctrl, na, t_s);
+    let mut log = TouchdownLog::new(&rotor.backups);
     for k in 0..steps {
         let t = k as f64 * t_s;
-        rotor.observe(&x);
-        rotor.readings(&x, &mut axis_y);
-        let speed_hz = x[5] / (2.0 * PI);
-        let left = if opt.lift_ramp_s > 0.0 {
-            (1.0 - t / opt.lift_ramp_s).max(0.0)
-        } else {
-            0.0
-        };
-        for (a, &s) in sensor_of.iter().enumerate() {
-            let r = if s % 2 == 0 {
-                opt.offset.0
-            } else {
-                opt.offset.1
-            };
-            axis_y[a] -= left * r;
+        if opt.power_loss_s.is_some_and(|tf| t >= tf) {
+            rotor.power_lost = true;
         }
-        if ctrl.needs_plant_state() {
-            // The same reference on the rigid translations x_A, y_A of the measured state.
-            rotor.radial_state(&x, &mut radial);
-            let p = 2 + rotor.model.n_modes();
-            radial[0] -= left * opt.offset.0;
-            radial[p] -= left * opt.offset.1;
-        }
-        ctrl.step(&axis_y, speed_hz, &radial, &mut current);
-        for (a, c) in current.iter_mut().enumerate() {
-            out.max_current_a[a] = out.max_current_a[a].max(c.abs());
-            if c.abs() >= limits[a] {
-                out.current_saturated = true;
-            }
-            *c = c.clamp(-limits[a], limits[a]);
-            queue[a].rotate_right(1);
-            queue[a][0] = *c;
-        }
-        let ys = rotor.sensors();
-        out.speed_hz.push(speed_hz);
-        for (s, col) in out.amplitude_m.iter_mut().enumerate() {
-            let a = ys[2 * s].hypot(ys[2 * s + 1]);
-            out.max_displacement_m[s] = out.max_displacement_m[s].max(a);
-            col.push(a);
-        }
-        if k % every == 0 {
-            let hist = &mut out.history;
-            hist.time_s.push(t);
-            hist.speed_hz.push(speed_hz);
-            for (col, &v) in hist.sensor_m.iter_mut().zip(ys) {
-                col.push(v);
-            }
-            for (col, &v) in hist.current_a.iter_mut().zip(&current) {
-                col.push(v);
-            }
-        }
+        loop_state.control(rotor, ctrl, opt, &x, t, &mut out);
+        loop_state.record(rotor, &x, k % every == 0, t, &mut out, &mut log, t_s);
         let near = n_contact > n_free && rotor.near_contact(0.5);
-        for (a, q) in queue.iter().enumerate() {
-            applied[a] = q[delays[a].0 + usize::from(delays[a].1 > 0.0)];
-        }
-        let contact = rotor.contact_at(&x, &applied);
-        for (b, &f) in contact.iter().enumerate() {
-            if k % every == 0 {
-                out.history.contact_n[b].push(f);
-            }
-            match (open[b], f > 0.0) {
-                (None, true) => {
-                    open[b] = Some(out.touchdowns.len());
-                    out.touchdowns.push(Touchdown {
-                        time_s: t,
-                        speed_hz,
-                        station: names[b].clone(),
-                        peak_force_n: f,
-                        duration_s: 0.0,
-                    });
-                }
-                (Some(i), true) => {
-                    let td = &mut out.touchdowns[i];
-                    td.peak_force_n = td.peak_force_n.max(f);
-                    td.duration_s = t - td.time_s;
-                }
-                (Some(_), false) => open[b] = None,
-                (None, false) => {}
-            }
-        }
-        let n_sub = if near { n_contact } else { n_free };
-        let h_max = t_s / n_sub as f64;
-        let mut t0 = 0.0;
-        for &t1 in &breaks {
-            // Over [t0, t1) axis a holds the command whose delay fraction is ≤ t0.
-            for (a, q) in queue.iter().enumerate() {
-                let (d, f) = delays[a];
-                applied[a] = if f > 0.0 && t0 < f { q[d + 1] } else { q[d] };
-            }
-            let n = (((t1 - t0) / h_max) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
-            let hh = (t1 - t0) / n as f64;
-            for s in 0..n {
-                let ts = t + t0 + s as f64 * hh;
-                let mut f = |tt: f64, xx: &[f64], dx: &mut [f64]| {
-                    rotor.derivative(xx, &applied, opt.speed.acceleration(tt), dx)
-                };
-                rk4_step_into(&mut f, ts, &mut x, hh, &mut work);
-            }
-            t0 = t1;
-        }
+        let n_sub = if near {
+            contact_substeps(rotor, n_contact, t_s)
+        } else {
+            n_free
+        };
+        loop_state.integrate(rotor, opt, &mut x, t, t_s, n_sub);
         if x.iter().any(|v| !v.is_finite()) {
             out.diverged_at_s = Some(t + t_s);
             break;
@@ -371,5 +368,188 @@ pub fn run(
         }
     }
     progress(steps, steps);
+    out.touchdowns = log.touchdowns;
+    for b in 0..nb {
+        out.friction_energy_j[b] = rotor.friction_energy(&x, b);
+    }
+    out.final_state = x;
     Ok(out)
+}
+
+/// The loop's buffers over a run (nothing is allocated per sample).
+struct LoopState {
+    radial: Vec<f64>,
+    current: Vec<f64>,
+    axis_y: Vec<f64>,
+    sensor_of: Vec<usize>,
+    limits: Vec<f64>,
+    bias: Vec<f64>,
+    commands: Commands,
+    work: Rk4Work,
+}
+
+impl LoopState {
+    fn new(rotor: &NonlinearRotor, ctrl: &DigitalController, na: usize, t_s: f64) -> Self {
+        Self {
+            radial: vec![0.0; 4 * (2 + rotor.model.n_modes())],
+            current: vec![0.0; na],
+            axis_y: vec![0.0; na],
+            sensor_of: ctrl.sensor_outputs.clone(),
+            limits: rotor
+                .actuators
+                .iter()
+                .map(|a| a.current_limit.unwrap_or(f64::INFINITY))
+                .collect(),
+            bias: rotor
+                .actuators
+                .iter()
+                .map(|a| a.circuit.map_or(f64::INFINITY, |c| c.1))
+                .collect(),
+            commands: Commands::new(ctrl, na, t_s),
+            work: Rk4Work::new(rotor.n_states()),
+        }
+    }
+
+    /// One controller sample at `t`: readings, the law, the commands queued.
+    fn control(
+        &mut self,
+        rotor: &mut NonlinearRotor,
+        ctrl: &mut DigitalController,
+        opt: &RunOptions,
+        x: &[f64],
+        t: f64,
+        out: &mut RunResult,
+    ) {
+        rotor.observe(x);
+        rotor.readings(x, &mut self.axis_y);
+        let left = if opt.lift_ramp_s > 0.0 {
+            (1.0 - t / opt.lift_ramp_s).max(0.0)
+        } else {
+            0.0
+        };
+        for (a, &s) in self.sensor_of.iter().enumerate() {
+            let r = if s % 2 == 0 {
+                opt.offset.0
+            } else {
+                opt.offset.1
+            };
+            self.axis_y[a] -= left * r;
+        }
+        if ctrl.needs_plant_state() {
+            // The same reference on the rigid translations x_A, y_A of the measured state.
+            rotor.radial_state(x, &mut self.radial);
+            let p = 2 + rotor.model.n_modes();
+            self.radial[0] -= left * opt.offset.0;
+            self.radial[p] -= left * opt.offset.1;
+        }
+        let speed_hz = x[5] / (2.0 * PI);
+        ctrl.step(&self.axis_y, speed_hz, &self.radial, &mut self.current);
+        for (a, c) in self.current.iter_mut().enumerate() {
+            if c.abs() > self.bias[a] && !rotor.power_lost {
+                let r = out.beyond_bias_hz[a].get_or_insert((speed_hz, speed_hz));
+                *r = (r.0.min(speed_hz), r.1.max(speed_hz));
+            }
+            *c += opt.static_current_a.get(a).copied().unwrap_or(0.0);
+            if rotor.power_lost {
+                *c = 0.0;
+            }
+            out.max_current_a[a] = out.max_current_a[a].max(c.abs());
+            if c.abs() >= self.limits[a] {
+                out.current_saturated = true;
+            }
+            *c = c.clamp(-self.limits[a], self.limits[a]);
+            self.commands.push(a, *c);
+        }
+    }
+
+    /// What the sample shows: amplitudes, history (when `keep`), contacts.
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        rotor: &mut NonlinearRotor,
+        x: &[f64],
+        keep: bool,
+        t: f64,
+        out: &mut RunResult,
+        log: &mut TouchdownLog,
+        t_s: f64,
+    ) {
+        let speed_hz = x[5] / (2.0 * PI);
+        let ys = rotor.sensors();
+        out.speed_hz.push(speed_hz);
+        for (s, col) in out.amplitude_m.iter_mut().enumerate() {
+            let a = ys[2 * s].hypot(ys[2 * s + 1]);
+            out.max_displacement_m[s] = out.max_displacement_m[s].max(a);
+            col.push(a);
+        }
+        let hist = &mut out.history;
+        if keep {
+            hist.time_s.push(t);
+            hist.speed_hz.push(speed_hz);
+            for (col, &v) in hist.sensor_m.iter_mut().zip(ys) {
+                col.push(v);
+            }
+            for (col, &v) in hist.current_a.iter_mut().zip(&self.current) {
+                col.push(if rotor.power_lost { 0.0 } else { v });
+            }
+        }
+        self.commands.at(0.0);
+        rotor.contact_at(x, &self.commands.applied);
+        let mut any = false;
+        for b in 0..rotor.backups.len() {
+            let f = rotor.contact_detail[b];
+            let pos = rotor.backup_position(b);
+            any |= f.normal > 0.0;
+            if keep {
+                out.history.contact_n[b].push(f.normal);
+                out.history.backup_m[2 * b].push(pos.0);
+                out.history.backup_m[2 * b + 1].push(pos.1);
+            }
+            out.peak_contact_force_n[b] = out.peak_contact_force_n[b].max(f.normal);
+            let pen = pos.0.hypot(pos.1) - rotor.backups[b].clearance;
+            out.max_penetration_m[b] = out.max_penetration_m[b].max(pen.max(0.0));
+            let sample = Sample {
+                time_s: t,
+                speed_hz,
+                position: pos,
+                force: f,
+                friction_energy_j: rotor.friction_energy(x, b),
+            };
+            log.record(b, &sample, t_s);
+        }
+        if !any && out.free_at_s.is_none() {
+            out.free_at_s = Some(t);
+        }
+    }
+
+    /// Integrates the rotor over one sample from `t` with `n_sub` steps per sample (the sample
+    /// split where a delayed command switches).
+    fn integrate(
+        &mut self,
+        rotor: &mut NonlinearRotor,
+        opt: &RunOptions,
+        x: &mut [f64],
+        t: f64,
+        t_s: f64,
+        n_sub: usize,
+    ) {
+        let h_max = t_s / n_sub as f64;
+        let mut t0 = 0.0;
+        for bi in 0..self.commands.breaks.len() {
+            let t1 = self.commands.breaks[bi];
+            // Over [t0, t1) axis a holds the command whose delay fraction is ≤ t0.
+            self.commands.at(t0);
+            let applied = &self.commands.applied;
+            let n = (((t1 - t0) / h_max) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+            let hh = (t1 - t0) / n as f64;
+            for s in 0..n {
+                let ts = t + t0 + s as f64 * hh;
+                let mut f = |tt: f64, xx: &[f64], dx: &mut [f64]| {
+                    rotor.derivative(xx, applied, opt.speed.acceleration(tt), dx)
+                };
+                rk4_step_into(&mut f, ts, x, hh, &mut self.work);
+            }
+            t0 = t1;
+        }
+    }
 }

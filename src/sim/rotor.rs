@@ -1,43 +1,65 @@
 //! The continuous plant of the simulation: the nonlinear multibody EROM (eq. 5-20, speed
 //! prescribed) with the forces that act on it between two controller samples.
 //!
-//! - AMB axis k (current `i_k` held): the nonlinear differential law of
-//!   [`crate::control::Actuator::force`] at the axis displacement `x_k` of the AMB station,
-//!   `x_k` clipped to ±0.99 g0 (the law is singular at the pole face; a backup bearing keeps
-//!   the rotor away from it).
+//! - AMB axis k (current `i_k` held): the saturating differential law of [`super::magnet`] at
+//!   the axis displacement `x_k` of the AMB station (bounded at and beyond the pole faces);
+//!   zero once the amplifiers have lost power ([`NonlinearRotor::power_lost`]).
 //! - Unbalance `U` at angle φ (spin angle θ, speed Ω, acceleration α), the inertial reaction of
 //!   the eccentric mass: `F_x = U (Ω² cos ψ + α sin ψ)`, `F_y = U (Ω² sin ψ − α cos ψ)`,
 //!   `ψ = θ + φ`.
-//! - Backup bearing (clearance c, stiffness k, damping d, friction μ, journal radius R): with
-//!   the station's radial displacement `r` and unit normal `n`, penetration `δ = r − c`,
-//!   `F_n = max(0, k δ + d δ̇)` for `δ > 0`, zero inside the clearance; Coulomb friction
-//!   `F_t = −μ F_n tanh(v_s / v_0)` along the tangent `t = e_z × n`, at the slip speed
-//!   `v_s = ṙ·t + Ω R` of the rotor surface (`v_0` = 1 mm/s regularises the sign). The station
-//!   velocity is the linear one, `(row of the station) · q̇` in the radial coordinates (its error
-//!   is second order in the tilt). The friction torque on the spin is taken by the speed drive.
+//! - Backup bearings: the penalty contact with Coulomb friction of [`super::contact`]. The
+//!   station velocity is the linear one, `(row of the station) · q̇` in the radial coordinates
+//!   (its error is second order in the tilt). The friction torque on the spin is taken by the
+//!   speed drive.
+//! - Gravity of a horizontal rotor (`[rotor] orientation = "horizontal"`): `−m_j g e_y` at the
+//!   centre of every EROM body j (the weight of the bodies the EROM lumps the rotor into; a
+//!   vertical rotor's weight is axial, carried by the thrust bearing, and acts on no radial
+//!   coordinate).
+//!
+//! Beside the rotor and the chain the state carries energy integrals (integrated by the same
+//! RK4 steps, so they are the run's quadratures): per backup bearing the friction heat
+//! `∫ −F_t v_s dt` and the work of the normal force on the bearing `∫ F_n δ̇ dt` (its spring
+//! energy plus its damping's heat), and the work of the AMB, unbalance and gravity forces on
+//! the rotor `∫ Σ F_k · v_k dt`.
 
 use super::chain::SignalChain;
+use super::contact::{contact_force, ContactForce};
 use super::design::ControlDesign;
+use super::magnet::{MagnetAxis, DEFAULT_SATURATION_T};
 use super::SimError;
+use crate::closedloop::gravity::GRAVITY_M_S2;
 use crate::control::Actuator;
 use crate::erom::{Direction, Erom, LinearErom};
-use crate::input::{BackupBearing, RotorSpec};
+use crate::input::{BackupBearing, Orientation, RotorSpec};
 use crate::multibody::{MultibodyModel, MultibodyWork, SpinDrive};
 use std::f64::consts::PI;
 
-/// Slip speed scale of the friction regularisation, m/s.
-pub const SLIP_SCALE: f64 = 1e-3;
+pub use super::contact::SLIP_SCALE;
 
 /// The rotor with its AMBs, unbalances and backup bearings.
 #[derive(Clone, Debug)]
 pub struct NonlinearRotor {
     pub model: MultibodyModel,
     pub actuators: Vec<Actuator>,
+    /// The force law of each axis (saturating, [`super::magnet`]).
+    pub magnets: Vec<MagnetAxis>,
     pub backups: Vec<BackupBearing>,
+    /// `1 / m_eff` of each backup station (1/kg, [`NonlinearRotor::inverse_mass_at`]), for the
+    /// step in contact; 0 until the simulation sets it.
+    pub backup_inverse_mass: Vec<f64>,
+    /// The weight on each EROM body, N (`m_j g` along −y; empty for a vertical rotor).
+    pub weights: Vec<f64>,
+    /// The amplifiers have lost power: every coil current is zero.
+    pub power_lost: bool,
+    /// `μ_r ω_r²` of each retained mode, N/m, and the sensors' stations, m.
+    modal_stiffness: Vec<f64>,
+    sensor_z: Vec<f64>,
     /// `(U kg m, φ rad)` of each unbalance.
     pub unbalances: Vec<(f64, f64)>,
     /// Velocity rows (x, y) of each backup station on the radial rates.
     backup_rows: Vec<[Vec<f64>; 2]>,
+    /// Velocity rows of the AMB, unbalance and gravity inputs (in input order), for their work.
+    work_rows: Vec<Vec<f64>>,
     n_sensor_outputs: usize,
     radial: Vec<f64>,
     u: Vec<f64>,
@@ -53,6 +75,8 @@ pub struct NonlinearRotor {
     axis_sensor: Vec<usize>,
     /// Contact force magnitude (normal) at each backup, at the last force evaluation.
     pub contact: Vec<f64>,
+    /// The whole contact force of each backup at the last force evaluation.
+    pub contact_detail: Vec<ContactForce>,
 }
 
 const DIRS: [Direction; 2] = [Direction::X, Direction::Y];
@@ -78,6 +102,15 @@ impl NonlinearRotor {
         let mut inputs: Vec<(f64, Direction)> = spec.ambs.iter().flat_map(|a| pairs(a.z)).collect();
         inputs.extend(spec.sim.unbalances.iter().flat_map(|u| pairs(u.z)));
         inputs.extend(spec.sim.backup_bearings.iter().flat_map(|b| pairs(b.z)));
+        let bodies: Vec<(f64, f64)> = if spec.orientation == Orientation::Horizontal {
+            std::iter::once(&erom.reference)
+                .chain(&erom.elements)
+                .map(|e| (e.z_m, e.mass_kg * GRAVITY_M_S2))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        inputs.extend(bodies.iter().map(|b| (b.0, Direction::Y)));
         let mut outputs: Vec<(f64, Direction)> =
             spec.sensors.iter().flat_map(|s| pairs(s.z)).collect();
         outputs.extend(spec.ambs.iter().flat_map(|a| pairs(a.z)));
@@ -91,6 +124,14 @@ impl NonlinearRotor {
                 let row = |d| lin.station_row(b.z, d).ok_or(SimError::Station(b.z));
                 Ok([row(Direction::X)?, row(Direction::Y)?])
             })
+            .collect::<Result<Vec<_>, SimError>>()?;
+        let nb2 = 2 * spec.sim.backup_bearings.len();
+        let n_work = inputs.len() - nb2;
+        let work_rows = inputs
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j < n_work - bodies.len() || *j >= n_work - bodies.len() + nb2)
+            .map(|(_, &(z, d))| lin.station_row(z, d).ok_or(SimError::Station(z)))
             .collect::<Result<Vec<_>, SimError>>()?;
         let mut sim = spec.sim.clone();
         sim.resolve_unbalance(erom.target.mass_kg);
@@ -121,6 +162,21 @@ impl NonlinearRotor {
                 .iter()
                 .flat_map(|a| [Actuator::new(a), Actuator::new(a)])
                 .collect(),
+            magnets: spec
+                .ambs
+                .iter()
+                .flat_map(|a| [0, 1].map(|_| MagnetAxis::new(a, DEFAULT_SATURATION_T)))
+                .collect(),
+            backup_inverse_mass: vec![0.0; sim.backup_bearings.len()],
+            weights: bodies.iter().map(|b| b.1).collect(),
+            power_lost: false,
+            modal_stiffness: erom
+                .modes
+                .iter()
+                .map(|m| m.modal_mass_kg * m.omega_rad_s * m.omega_rad_s)
+                .collect(),
+            sensor_z: spec.sensors.iter().map(|s| s.z).collect(),
+            work_rows,
             backups: sim.backup_bearings.clone(),
             unbalances: sim
                 .unbalances
@@ -132,6 +188,7 @@ impl NonlinearRotor {
             radial: vec![0.0; nr],
             u: vec![0.0; nu],
             contact: vec![0.0; spec.sim.backup_bearings.len()],
+            contact_detail: vec![ContactForce::default(); spec.sim.backup_bearings.len()],
             model,
         })
     }
@@ -146,9 +203,37 @@ impl NonlinearRotor {
     }
 
     /// States: the multibody model's, then per axis the amplifier's coil current (A) and the
-    /// sensor's filtered reading (m) (unused, constant, for an ideal element).
+    /// sensor's filtered reading (m) (unused, constant, for an ideal element), then the energy
+    /// integrals (J, module doc): per backup bearing its friction heat and normal work, and the
+    /// work of the AMB, unbalance and gravity forces.
     pub fn n_states(&self) -> usize {
+        self.model.n_states() + 2 * self.actuators.len() + 2 * self.backups.len() + 1
+    }
+
+    /// Index of the first energy integral in the state.
+    pub fn energy_offset(&self) -> usize {
         self.model.n_states() + 2 * self.actuators.len()
+    }
+
+    /// Friction heat of backup bearing `b` so far (J) in state `x`.
+    pub fn friction_energy(&self, x: &[f64], b: usize) -> f64 {
+        x[self.energy_offset() + 2 * b]
+    }
+
+    /// Work of the normal contact force of backup `b` on the bearing so far (J).
+    pub fn normal_work(&self, x: &[f64], b: usize) -> f64 {
+        x[self.energy_offset() + 2 * b + 1]
+    }
+
+    /// Work of the AMB, unbalance and gravity forces on the rotor so far (J).
+    pub fn external_work(&self, x: &[f64]) -> f64 {
+        x[self.energy_offset() + 2 * self.backups.len()]
+    }
+
+    /// Displacement `(x, y)` of backup station `b` at the last [`Self::observe`], m.
+    pub fn backup_position(&self, b: usize) -> (f64, f64) {
+        let yb = self.n_sensor_outputs + self.actuators.len();
+        (self.y[yb + 2 * b], self.y[yb + 2 * b + 1])
     }
 
     /// Evaluates the model outputs at `x` (read by the accessors below).
@@ -202,15 +287,73 @@ impl NonlinearRotor {
         }
     }
 
+    /// Puts the rotor of state `x` (at rest, centred, straight) at its static equilibrium under
+    /// its weight and the AMB forces of the static currents `current` (A per axis) at the centre:
+    /// each mode at `μ_r ω_r² q_r = Q_r` (`Q_r` the modal force of the weights and the AMB
+    /// forces), then the rigid translation and tilt that bring the y reading of the first two
+    /// sensors back to zero (of the first one only, by translation, with a single sensor).
+    /// Nothing for a vertical rotor.
+    pub fn hang(&mut self, x: &mut [f64], current: &[f64]) {
+        if self.weights.is_empty() || current.len() != self.actuators.len() {
+            return;
+        }
+        let n = self.model.n_modes();
+        let (p, o) = (2 + n, self.model.q_offset());
+        let (na, nw, nr) = (
+            self.actuators.len(),
+            self.weights.len(),
+            self.work_rows.len(),
+        );
+        for r in 0..n {
+            let amb: f64 = (0..na)
+                .map(|k| self.work_rows[k][p + 2 + r] * self.magnets[k].force(current[k], 0.0))
+                .sum();
+            let weight: f64 = (0..nw)
+                .map(|j| self.work_rows[nr - nw + j][p + 2 + r] * self.weights[j])
+                .sum();
+            x[o + 8 + n + r] = (amb - weight) / self.modal_stiffness[r];
+        }
+        self.observe(x);
+        let cg = self.model.cg_z();
+        let (dy, dpsi) = match self.sensor_z.as_slice() {
+            [] => (0.0, 0.0),
+            [_] => (-self.y[1], 0.0),
+            [z1, z2, ..] => {
+                // y_s + Δy + (z_s − z_G) Δψ = 0 at both sensors.
+                let (y1, y2) = (self.y[1], self.y[3]);
+                let dpsi = -(y2 - y1) / (z2 - z1);
+                (-y1 - (z1 - cg) * dpsi, dpsi)
+            }
+        };
+        x[o + 1] += dy;
+        // ψ = dy/dz = −2 e_x for a small tilt about x.
+        x[o + 4] = -0.5 * dpsi;
+        x[o + 3] = (1.0 - x[o + 4] * x[o + 4]).sqrt();
+    }
+
+    /// Sets the amplifier states of `x` to the coil currents `current` (A, one per axis): the
+    /// chain at rest with a constant command.
+    pub fn hold_coil_currents(&self, x: &mut [f64], current: &[f64]) {
+        let n = self.model.n_states();
+        for (k, &c) in current.iter().enumerate().take(self.actuators.len()) {
+            if self.amplifier_rad_s[k].is_some() {
+                x[n + k] = c;
+            }
+        }
+    }
+
     /// Fills the model inputs for state `x` (outputs observed), coil currents and spin
     /// acceleration `alpha`.
     fn forces(&mut self, x: &[f64], alpha: f64) {
         let y = &self.y;
         let na = self.actuators.len();
         let ns = self.n_sensor_outputs;
-        for (k, a) in self.actuators.iter().enumerate() {
-            let g = a.circuit.map_or(f64::INFINITY, |c| 0.99 * c.2);
-            self.u[k] = a.force(self.coil[k], y[ns + k].clamp(-g, g));
+        for (k, a) in self.magnets.iter().enumerate() {
+            self.u[k] = if self.power_lost {
+                0.0
+            } else {
+                a.force(self.coil[k], y[ns + k])
+            };
         }
         let (theta, omega) = (x[self.model.q_offset() + 7], x[5]);
         let mut j = na;
@@ -220,36 +363,46 @@ impl NonlinearRotor {
             self.u[j + 1] = amount * (omega * omega * s - alpha * c);
             j += 2;
         }
-        if !self.backups.is_empty() {
-            self.model.radial_state(x, &mut self.radial);
-        }
+        self.model.radial_state(x, &mut self.radial);
         let nr = self.radial.len() / 2;
+        let rates = &self.radial[nr..];
+        let v = |row: &[f64]| -> f64 { row.iter().zip(rates).map(|(a, b)| a * b).sum() };
         let yb = ns + na;
         for (b, bb) in self.backups.iter().enumerate() {
-            let (dx, dy) = (y[yb + 2 * b], y[yb + 2 * b + 1]);
-            let r = dx.hypot(dy);
-            let (mut fx, mut fy, mut fn_) = (0.0, 0.0, 0.0);
-            if r > bb.clearance {
-                let (nx, ny) = (dx / r, dy / r);
-                let v =
-                    |row: &[f64]| -> f64 { (0..nr).map(|i| row[i] * self.radial[nr + i]).sum() };
-                let rows = &self.backup_rows[b];
-                let (vx, vy) = (v(&rows[0]), v(&rows[1]));
-                let dr = vx * nx + vy * ny;
-                fn_ = (bb.stiffness * (r - bb.clearance) + bb.damping * dr).max(0.0);
-                let (tx, ty) = (-ny, nx);
-                let slip = vx * tx + vy * ty + omega * bb.journal_radius;
-                let ft = -bb.friction * fn_ * (slip / SLIP_SCALE).tanh();
-                fx = -fn_ * nx + ft * tx;
-                fy = -fn_ * ny + ft * ty;
-            }
-            self.u[j] = fx;
-            self.u[j + 1] = fy;
-            self.contact[b] = fn_;
+            let rows = &self.backup_rows[b];
+            let c = contact_force(
+                bb,
+                (y[yb + 2 * b], y[yb + 2 * b + 1]),
+                (v(&rows[0]), v(&rows[1])),
+                omega,
+            );
+            self.u[j] = c.fx;
+            self.u[j + 1] = c.fy;
+            self.contact[b] = c.normal;
+            self.contact_detail[b] = c;
             j += 2;
+        }
+        for w in &self.weights {
+            self.u[j] = -w;
+            j += 1;
         }
         self.u[j] = 0.0;
         self.u[j + 1] = alpha;
+    }
+
+    /// Power of the AMB, unbalance and gravity forces on the rotor (W), after [`Self::forces`].
+    fn external_power(&self) -> f64 {
+        let nr = self.radial.len() / 2;
+        let rates = &self.radial[nr..];
+        let nb2 = 2 * self.backups.len();
+        let n_before = self.u.len() - 2 - self.weights.len() - nb2;
+        let forces = self.u[..n_before]
+            .iter()
+            .chain(&self.u[n_before + nb2..self.u.len() - 2]);
+        forces
+            .zip(&self.work_rows)
+            .map(|(f, row)| f * row.iter().zip(rates).map(|(a, b)| a * b).sum::<f64>())
+            .sum()
     }
 
     /// `dx/dt` with the current commands held and spin acceleration `alpha` (rad/s²); `x` and
@@ -268,6 +421,12 @@ impl NonlinearRotor {
             dx[n + na + k] = self.sensor_rad_s[k]
                 .map_or(0.0, |w| w * (self.y[self.axis_sensor[k]] - x[n + na + k]));
         }
+        let e = n + 2 * na;
+        for (b, c) in self.contact_detail.iter().enumerate() {
+            dx[e + 2 * b] = c.friction_power;
+            dx[e + 2 * b + 1] = -c.normal_power;
+        }
+        dx[e + 2 * self.backups.len()] = self.external_power();
     }
 
     /// Whether any backup station is beyond `fraction` of its clearance (at the last

@@ -1,71 +1,53 @@
-//! The three runs of a rotor file and what is read from them:
+//! The four runs of a rotor file and what is read from them ([`super::verdict`]):
 //!
-//! - *levitation*: from rest, the centre offset by the backup clearance (resting on the backup
-//!   bearings), to the centre at zero speed, the position reference falling linearly to the
-//!   centre in 50 ms (a step would saturate the amplifiers); rise time (10 % → 90 % of the
-//!   travel of the first sensor's radial displacement), overshoot (largest excursion past the
-//!   centre over the start offset, along the offset), peak current;
-//! - *unbalance*: constant speed;
-//! - *run-up*: the `[runup]` ramp to `end_hz` (default 1.15 × the highest critical speed).
+//! - *levitation*: from rest on the backup bearings to the centre at zero speed, the position
+//!   reference falling linearly to the centre in 50 ms (a step would saturate the amplifiers).
+//!   A horizontal rotor starts resting at the bottom of the smallest clearance (its weight on
+//!   the bearings' stiffness, `δ = W / Σ k`); a vertical one stands on its axial backup leaning
+//!   against the radial ones along x (offset c, the largest start a vertical rotor can have);
+//!   without backup bearings the start is half the smallest AMB air gap. Rise time (10 % → 90 %
+//!   of the travel of the first sensor's radial displacement), overshoot (largest excursion
+//!   past the centre over the start offset, along the offset), peak current, lift-off time;
+//! - *unbalance*: constant speed, the steady 1× response fitted at the end;
+//! - *run-up*: the `[runup]` ramp to `end_hz` (default 1.15 × the highest critical speed);
+//! - *drop*: levitated at a constant speed, the amplifiers lose power at
+//!   [`DROP_FAULT_S`]; the rotor falls onto its backup bearings and coasts down at a
+//!   deceleration (default the `[runup]` rate).
 //!
-//! The peak of each sensor's radial amplitude through each critical speed `c` is read in
-//! `[0.85 c, 1.15 c]`; a critical speed is *passed* when the run went above `1.15 c` (or ended
-//! above `c`) with no touchdown while the speed was in that band.
+//! A horizontal rotor's weight is carried from the start: the DSP adds to each AMB's y command
+//! the static current of the design's static load (`closedloop::gravity`, `i = F / k_i`, which
+//! at the centred rotor is exact for the differential law), so it hangs centred at the
+//! design's equilibrium currents, with or without integral action.
 
 use super::chain::SignalChain;
 use super::controller::{ControllerKind, DigitalController, Discretisation};
 use super::design::ControlDesign;
-use super::engine::{run, RunOptions, RunResult, SpeedProfile, Touchdown};
+use super::engine::{run, RunOptions, RunResult, SpeedProfile};
 use super::rotor::NonlinearRotor;
 use super::SimError;
 use crate::erom::LinearErom;
 use crate::fe::FeModel;
-use crate::input::RotorSpec;
-use serde::Serialize;
+use crate::input::{Orientation, RotorSpec};
+
+pub use super::verdict::{Drop, Levitation, Peak, Summary};
+
+/// When the amplifiers lose power in a drop, s (the rotor has settled at speed).
+pub const DROP_FAULT_S: f64 = 0.05;
 
 /// Which run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Scenario {
     Levitation,
-    Unbalance { speed_hz: f64 },
+    Unbalance {
+        speed_hz: f64,
+    },
     Runup,
-}
-
-/// The amplitude peak of one sensor through one critical speed.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Peak {
-    pub critical_speed_hz: f64,
-    pub sensor: String,
-    pub speed_hz: f64,
-    pub amplitude_m: f64,
-}
-
-/// Levitation figures.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Levitation {
-    pub rise_time_s: f64,
-    pub overshoot_percent: f64,
-    pub peak_current_a: f64,
-}
-
-/// What a run showed (the JSON of `ambrotor simulate`, per controller).
-#[derive(Clone, Debug, Serialize)]
-pub struct Summary {
-    pub controller: ControllerKind,
-    pub touchdown: bool,
-    pub touchdowns: Vec<Touchdown>,
-    pub max_displacement_m: Vec<f64>,
-    /// Per AMB, the larger of its two axes.
-    pub max_current_a: Vec<f64>,
-    pub current_saturated: bool,
-    pub peaks: Vec<Peak>,
-    pub passed_critical_speeds_hz: Vec<f64>,
-    pub levitation: Option<Levitation>,
-    /// When the motion ran away (non-finite state), s; the run stopped there.
-    pub diverged_at_s: Option<f64>,
-    /// The speed at which a sensor displacement first reached the AMB air gap (or became
-    /// non-finite): the rotor left the bearing's gap; no critical speed above it is passed.
-    pub ran_away_at_hz: Option<f64>,
+    /// Power loss at `speed_hz`, then a coast-down at `deceleration_hz_per_s` (None: the
+    /// `[runup]` rate).
+    Drop {
+        speed_hz: f64,
+        deceleration_hz_per_s: Option<f64>,
+    },
 }
 
 /// A rotor file ready to simulate: the control design, the nonlinear rotor, the chain.
@@ -79,6 +61,10 @@ pub struct Simulation {
     pub runup: SpeedProfile,
     /// Fastest free motion and fastest contact motion retained (Hz), for the inner step.
     pub fastest_hz: (f64, f64),
+    /// Per axis, the static current that holds a horizontal rotor's weight (A; empty for a
+    /// vertical rotor or one whose static load is not determinate).
+    pub static_current_a: Vec<f64>,
+    pub orientation: Orientation,
 }
 
 impl Simulation {
@@ -87,7 +73,21 @@ impl Simulation {
         chain.check()?;
         let design = ControlDesign::new(spec, model, None, r.end_hz, 20.0, &chain)?;
         let axis_sensor = design.axes.iter().map(|a| a.sensor_output).collect();
-        let rotor = NonlinearRotor::with_chain(spec, &design.erom, &chain, axis_sensor)?;
+        let mut rotor = NonlinearRotor::with_chain(spec, &design.erom, &chain, axis_sensor)?;
+        rotor.backup_inverse_mass = spec
+            .sim
+            .backup_bearings
+            .iter()
+            .map(|b| NonlinearRotor::inverse_mass_at(&design, b.z).unwrap_or(0.0))
+            .collect();
+        let static_current_a =
+            match crate::closedloop::gravity::static_loads(spec, &model.mass_properties()) {
+                Ok(loads) if !loads.is_empty() => loads
+                    .iter()
+                    .flat_map(|l| [0.0, l.control_current_a])
+                    .collect(),
+                _ => Vec::new(),
+            };
         let runup = SpeedProfile {
             start_hz: r.start_hz,
             end_hz: design.end_hz,
@@ -117,6 +117,8 @@ impl Simulation {
             ambs: spec.ambs.iter().map(|a| a.name.clone()).collect(),
             runup,
             design,
+            static_current_a,
+            orientation: spec.orientation,
         })
     }
 
@@ -151,8 +153,10 @@ impl Simulation {
             angle_deg: 0.0,
         });
         let axis_sensor = self.design.axes.iter().map(|a| a.sensor_output).collect();
+        let inverse_mass = std::mem::take(&mut self.rotor.backup_inverse_mass);
         self.rotor =
             NonlinearRotor::with_chain(&with, &self.design.erom, &self.chain, axis_sensor)?;
+        self.rotor.backup_inverse_mass = inverse_mass;
         Ok(Some(format!(
             "no [[unbalance]] in the rotor file: ISO 21940-11 grade G 2.5 for {:.0} Hz at z = {z} m",
             self.runup.end_hz
@@ -172,35 +176,57 @@ impl Simulation {
         )
     }
 
+    /// The start of a levitation (module doc), m.
+    pub fn rest_offset(&self) -> (f64, f64) {
+        let b = &self.rotor.backups;
+        let clearance = b.iter().map(|b| b.clearance).fold(f64::INFINITY, f64::min);
+        if !clearance.is_finite() {
+            let g = self.air_gap_m();
+            return (if g.is_finite() { 0.5 * g } else { 0.0 }, 0.0);
+        }
+        if self.orientation == Orientation::Horizontal {
+            let w: f64 = self.rotor.weights.iter().sum();
+            let k: f64 = b.iter().map(|b| b.stiffness).sum();
+            (0.0, -(clearance + w / k))
+        } else {
+            (clearance, 0.0)
+        }
+    }
+
     /// Default options of a scenario: duration, speed, start offset.
     pub fn options(&self, scenario: Scenario) -> RunOptions {
-        let clearance = self
-            .rotor
-            .backups
-            .iter()
-            .map(|b| b.clearance)
-            .fold(f64::INFINITY, f64::min);
-        let (duration_s, speed, offset) = match scenario {
-            Scenario::Levitation => (
-                0.5,
-                SpeedProfile::constant(0.0),
-                if clearance.is_finite() {
-                    clearance
-                } else {
-                    0.0
-                },
-            ),
-            Scenario::Unbalance { speed_hz } => (2.0, SpeedProfile::constant(speed_hz), 0.0),
-            Scenario::Runup => (self.runup.ramp_time().max(0.1), self.runup, 0.0),
-        };
-        RunOptions {
-            duration_s,
-            speed,
-            offset: (offset, 0.0),
-            lift_ramp_s: if offset != 0.0 { 0.05 } else { 0.0 },
+        let mut opt = RunOptions {
+            duration_s: 2.0,
+            speed: SpeedProfile::constant(0.0),
+            offset: (0.0, 0.0),
+            lift_ramp_s: 0.0,
             record_every: 10,
             substeps: None,
+            power_loss_s: None,
+            static_current_a: self.static_current_a.clone(),
+        };
+        match scenario {
+            Scenario::Levitation => {
+                opt.duration_s = 0.5;
+                opt.offset = self.rest_offset();
+                opt.lift_ramp_s = 0.05;
+            }
+            Scenario::Unbalance { speed_hz } => opt.speed = SpeedProfile::constant(speed_hz),
+            Scenario::Runup => {
+                opt.duration_s = self.runup.ramp_time().max(0.1);
+                opt.speed = self.runup;
+            }
+            Scenario::Drop {
+                speed_hz,
+                deceleration_hz_per_s,
+            } => {
+                let rate = deceleration_hz_per_s.unwrap_or(self.runup.rate_hz_per_s);
+                opt.speed = SpeedProfile::coast_down(speed_hz, 0.0, rate);
+                opt.power_loss_s = Some(DROP_FAULT_S);
+                opt.record_every = 1;
+            }
         }
+        opt
     }
 
     /// Runs a controller.
@@ -213,7 +239,6 @@ impl Simulation {
         run(&mut self.rotor, ctrl, opt, self.fastest_hz, progress)
     }
 
-    /// Reads the summary of a run.
     /// The smallest AMB air gap, m (∞ when no AMB gives its magnetic circuit): a sensor
     /// displacement beyond it means the rotor has left the bearing's gap, contact with the
     /// stator or the motion running away, whether or not backup bearings are modelled.
@@ -225,95 +250,8 @@ impl Simulation {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// Reads the summary of a run.
     pub fn summary(&self, kind: ControllerKind, opt: &RunOptions, r: &RunResult) -> Summary {
-        let crit = &self.design.critical_speeds_hz;
-        let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
-        let gap = self.air_gap_m();
-        let ran_away_at_hz = (0..r.speed_hz.len())
-            .find(|&k| {
-                r.amplitude_m
-                    .iter()
-                    .any(|a| !(a[k].is_finite() && a[k] < gap))
-            })
-            .map(|k| r.speed_hz[k]);
-        let mut peaks = Vec::new();
-        let mut passed = Vec::new();
-        for &c in crit {
-            let (lo, hi) = (0.85 * c, 1.15 * c);
-            if top < lo {
-                continue;
-            }
-            for (s, name) in self.sensors.iter().enumerate() {
-                let amp = &r.amplitude_m[s];
-                let best = (0..r.speed_hz.len())
-                    .filter(|&k| r.speed_hz[k] >= lo && r.speed_hz[k] <= hi)
-                    .max_by(|&a, &b| amp[a].total_cmp(&amp[b]));
-                if let Some(k) = best {
-                    peaks.push(Peak {
-                        critical_speed_hz: c,
-                        sensor: name.clone(),
-                        speed_hz: r.speed_hz[k],
-                        amplitude_m: amp[k],
-                    });
-                }
-            }
-            let speed_at =
-                |t: f64| (opt.speed.start_hz + opt.speed.rate_hz_per_s * t).min(opt.speed.end_hz);
-            let hit = r.touchdowns.iter().any(|t| {
-                let (a, b) = (t.speed_hz, speed_at(t.time_s + t.duration_s));
-                a <= hi && b >= lo
-            });
-            let away = ran_away_at_hz.is_some_and(|v| v <= hi);
-            if (top >= hi || top >= c) && !hit && !away && r.diverged_at_s.is_none() {
-                passed.push(c);
-            }
-        }
-        let max_current_a = r
-            .max_current_a
-            .chunks(2)
-            .map(|p| p.iter().copied().fold(0.0, f64::max))
-            .collect();
-        // A levitation starts resting on the backup bearings: the contacts while the reference
-        // is still lifting (t < lift_ramp_s) are the lift-off, not touchdowns.
-        let touchdowns: Vec<Touchdown> = r
-            .touchdowns
-            .iter()
-            .filter(|t| opt.offset == (0.0, 0.0) || t.time_s >= opt.lift_ramp_s)
-            .cloned()
-            .collect();
-        Summary {
-            controller: kind,
-            touchdown: !touchdowns.is_empty(),
-            touchdowns,
-            max_displacement_m: r.max_displacement_m.clone(),
-            max_current_a,
-            current_saturated: r.current_saturated,
-            peaks,
-            passed_critical_speeds_hz: passed,
-            levitation: (opt.offset.0 != 0.0).then(|| levitation(opt, r)),
-            diverged_at_s: r.diverged_at_s,
-            ran_away_at_hz,
-        }
-    }
-}
-
-fn levitation(opt: &RunOptions, r: &RunResult) -> Levitation {
-    let h = &r.history;
-    let x0 = opt.offset.0;
-    let (sx, sy) = (&h.sensor_m[0], &h.sensor_m[1]);
-    let travel: Vec<f64> = (0..h.len())
-        .map(|k| 1.0 - sx[k].hypot(sy[k]) / x0.abs())
-        .collect();
-    let first = |f: f64| {
-        travel
-            .iter()
-            .position(|&v| v >= f)
-            .map_or(f64::NAN, |i| h.time_s[i])
-    };
-    let overshoot = sx.iter().map(|x| -x * x0.signum()).fold(0.0, f64::max) / x0.abs();
-    Levitation {
-        rise_time_s: first(0.9) - first(0.1),
-        overshoot_percent: 100.0 * overshoot,
-        peak_current_a: r.max_current_a.iter().copied().fold(0.0, f64::max),
+        super::verdict::summary(self, kind, opt, r)
     }
 }

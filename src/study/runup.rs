@@ -1,8 +1,9 @@
 //! The run-up of the time simulation ([`crate::sim`]) as a study result: the nonlinear rotor on
 //! its nonlinear AMBs under the digital controllers (PID alone and PID + LQ), the speed ramped
 //! from the `[runup]` start to its end through every critical speed; per controller the
-//! summary of `ambrotor simulate ROTOR runup` and the amplitude envelope against speed at each
-//! sensor (the largest radial displacement in each speed bin of `bin_hz`).
+//! summary of `ambrotor simulate ROTOR runup` (every touchdown a row: time, speed, bearing,
+//! peak force, duration, whirl; the verdict in words) and the amplitude envelope against speed
+//! at each sensor (the largest radial displacement in each speed bin of `bin_hz`).
 
 use crate::fe::FeModel;
 use crate::input::RotorSpec;
@@ -162,11 +163,21 @@ mod tests {
                 max_displacement_m: vec![1e-6],
                 max_current_a: vec![1.0],
                 current_saturated: false,
+                current_beyond_bias: vec![],
                 peaks: vec![],
                 passed_critical_speeds_hz: vec![],
                 levitation: None,
                 diverged_at_s,
                 ran_away_at_hz,
+                backup_bearings: vec![],
+                peak_contact_force_n: vec![],
+                friction_energy_j: 0.0,
+                max_penetration_m: vec![],
+                whirl: None,
+                whirl_frequency_hz: None,
+                drop: None,
+                steady_state: vec![],
+                verdict: String::new(),
             },
             envelope_speed_hz: vec![],
             envelope_m: vec![],

@@ -39,6 +39,7 @@ mod sim;
 mod sim_digital;
 mod sim_linear_loop;
 mod sim_runup_example;
+mod sim_touchdown;
 mod standards;
 mod statespace_algebra;
 mod statespace_freqresp;

@@ -315,6 +315,8 @@ fn small_unbalance_steady_state_equals_the_linear_closed_loop_response() {
         lift_ramp_s: 0.0,
         record_every: 1,
         substeps: None,
+        power_loss_s: None,
+        static_current_a: Vec::new(),
     };
     let r = sim.run(&mut ctrl, &opt, |_, _| {}).expect("run");
     let h = &r.history;

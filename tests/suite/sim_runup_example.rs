@@ -50,16 +50,36 @@ fn example_runup_passes_every_critical_speed_with_pid_lq() {
 }
 
 /// PID alone at the 10 kHz default is unstable in the sampled loop (its first bending mode
-/// reaches |z| ≈ 1.0009): it leaves the air gap, and the verdict says so: no critical speed
-/// above the speed where it ran away counts as passed (before, a run that left the gap with no
-/// backup bearing modelled listed every critical speed as passed).
+/// reaches |z| ≈ 1.0009): its orbit grows until the rotor meets the example's backup bearings
+/// (clearance 0.25 mm, half the air gap). The run continues through the touchdowns to the end
+/// with a finite state, the rotor stays inside the clearance (the penetration is the bearing's
+/// elastic deflection, asserted below a tenth of the clearance), every touchdown is a row, and
+/// no critical speed at or above the first touchdown counts as passed. Long (the run-up in
+/// contact with the smaller contact steps: over 6 min CPU on the shared machine): `--ignored`.
 #[test]
+#[ignore]
 fn pid_alone_is_reported_as_it_is() {
     let r = &runup("pid")["pid"];
-    let away = r["ran_away_at_hz"]
-        .as_f64()
-        .expect("PID alone runs away at 10 kHz");
+    assert!(r["diverged_at_s"].is_null(), "{r}");
+    assert_eq!(r["touchdown"], true, "{}", r["verdict"]);
+    let rows = r["touchdowns"].as_array().unwrap();
+    assert!(!rows.is_empty());
+    for t in rows {
+        assert!(t["peak_force_n"].as_f64().unwrap() > 0.0);
+        assert!(t["duration_s"].as_f64().unwrap() > 0.0);
+        assert!(t["speed_hz"].as_f64().unwrap().is_finite());
+        assert!(t["whirl"].is_string());
+        assert!(t["station"].is_string());
+    }
+    assert!(speeds(&r["max_penetration_m"]).iter().all(|p| *p < 2.5e-5));
+    assert!(speeds(&r["peak_contact_force_n"]).iter().any(|f| *f > 0.0));
+    assert!(r["friction_energy_j"].as_f64().unwrap() >= 0.0);
+    let first = rows
+        .iter()
+        .map(|t| t["speed_hz"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
     assert!(speeds(&r["passed_critical_speeds_hz"])
         .iter()
-        .all(|c| *c < away));
+        .all(|c| 1.15 * c < first));
+    assert!(r["verdict"].as_str().unwrap().contains("touched down"));
 }

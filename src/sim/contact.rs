@@ -1,0 +1,247 @@
+//! Contact of the rotor with a backup (touchdown) bearing, and the touchdowns read from it.
+//!
+//! Penalty law (clearance c, stiffness k, damping d, friction μ, journal radius R): with the
+//! station's radial displacement `r`, unit normal `n` and velocity `v`, penetration `δ = r − c`,
+//!
+//! ```text
+//! F_n = max(0, k δ + d δ̇)  for δ > 0 (zero inside the clearance),   δ̇ = v·n
+//! F_t = −μ F_n tanh(v_s / v_0),   v_s = v·t + Ω R,   t = e_z × n
+//! ```
+//!
+//! `v_s` is the slip speed of the rotor surface over the (non-rotating) ring; `v_0` =
+//! [`SLIP_SCALE`] regularises Coulomb's sign. The power the friction turns into heat is
+//! `−F_t v_s ≥ 0` (its energy is the run's `friction_energy_j`); the normal force's power on the
+//! rotor is `−F_n δ̇`. With the rotor rolling on the ring without slip (`v_s = 0`) its centre
+//! whirls backward at the kinematic rate `ψ̇ = −Ω R / (c + δ)`.
+//!
+//! Why a penalty with fixed smaller steps and not an event-located or implicit integrator (e.g.
+//! the `diffsol` crate): the loop is sampled-data, the input is held over each sample and the
+//! sample is the natural restart of any integrator, so an adaptive solver would restart 10⁴
+//! times a second; the contact's stiffness and the rotor's effective mass at the bearing are
+//! known before the run, so the contact frequency `√(k/m_eff)` fixes the step that resolves an
+//! impact (RK4 at `ω h ≤ 0.4`: at least 8 steps per contact half-period) and the friction's
+//! regularised rate `μ F_n / (v_0 m_eff)` fixes the step in sliding contact (`λ h ≤ 1`, inside
+//! RK4's real-axis stability limit 2.78); [`crate::sim::engine`] takes the smaller steps for a
+//! sample that starts near or in contact, so the state stays finite through every touchdown.
+
+use serde::Serialize;
+
+/// Slip speed scale of the friction regularisation, m/s.
+pub const SLIP_SCALE: f64 = 1e-2;
+
+/// Contacts of one bearing less than this apart (s) are one touchdown (a bouncing rotor is one
+/// event, not a row per bounce).
+pub const EPISODE_GAP_S: f64 = 0.01;
+
+/// The contact force of one backup bearing at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactForce {
+    pub fx: f64,
+    pub fy: f64,
+    /// Normal force, N (≥ 0).
+    pub normal: f64,
+    /// Slip speed `v_s`, m/s.
+    pub slip: f64,
+    /// Heat rate of the friction `−F_t v_s` (W, ≥ 0) and power of the normal force on the rotor
+    /// `−F_n δ̇` (W).
+    pub friction_power: f64,
+    pub normal_power: f64,
+}
+
+/// The penalty contact of one bearing (module doc): station displacement `(dx, dy)` (m) and
+/// velocity `(vx, vy)` (m/s), spin `omega` (rad/s).
+pub fn contact_force(
+    b: &crate::input::BackupBearing,
+    (dx, dy): (f64, f64),
+    (vx, vy): (f64, f64),
+    omega: f64,
+) -> ContactForce {
+    let r = dx.hypot(dy);
+    if r <= b.clearance || !r.is_finite() {
+        return ContactForce::default();
+    }
+    let (nx, ny) = (dx / r, dy / r);
+    let dr = vx * nx + vy * ny;
+    let normal = (b.stiffness * (r - b.clearance) + b.damping * dr).max(0.0);
+    let (tx, ty) = (-ny, nx);
+    let slip = vx * tx + vy * ty + omega * b.journal_radius;
+    let ft = -b.friction * normal * (slip / SLIP_SCALE).tanh();
+    ContactForce {
+        fx: -normal * nx + ft * tx,
+        fy: -normal * ny + ft * ty,
+        normal,
+        slip,
+        friction_power: -ft * slip,
+        normal_power: -normal * dr,
+    }
+}
+
+/// How the rotor moved around a bearing while touching it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Whirl {
+    /// Less than one orbit around the clearance: impacts and rebounds.
+    Bouncing,
+    Forward,
+    Backward,
+}
+
+/// A touchdown on a backup bearing: contacts of one bearing less than [`EPISODE_GAP_S`] apart.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Touchdown {
+    pub time_s: f64,
+    pub speed_hz: f64,
+    /// The backup bearing's name.
+    pub station: String,
+    /// Largest normal contact force, N.
+    pub peak_force_n: f64,
+    /// From the first contact to the end of the last, s.
+    pub duration_s: f64,
+    /// Separate contacts (impacts) in the touchdown.
+    pub impacts: usize,
+    pub whirl: Whirl,
+    /// Mean whirl rate of the station around the bearing while it touched, Hz (+: with the
+    /// spin); `null` for a bouncing touchdown.
+    pub whirl_frequency_hz: Option<f64>,
+    /// The kinematic rate of rolling without slip at the touchdown's mean speed and
+    /// penetration, `−Ω R / (c + δ)`, Hz.
+    pub rolling_whirl_hz: f64,
+    /// Mean `|v_s| / (Ω R)` over the samples in contact (0: rolling; `null` at rest).
+    pub slip_fraction: Option<f64>,
+    pub friction_energy_j: f64,
+    /// Largest penetration `r − c` of the station into the bearing, m.
+    pub max_penetration_m: f64,
+}
+
+/// What one bearing's touchdown in progress has accumulated.
+#[derive(Clone, Debug, Default)]
+struct Open {
+    index: usize,
+    last_contact_s: f64,
+    angle: f64,
+    /// Turned since the last contact sample (counted when the station touches again).
+    pending: f64,
+    last_angle: f64,
+    contact_time_s: f64,
+    speed_sum: f64,
+    slip_sum: f64,
+    penetration_sum: f64,
+    samples: usize,
+    friction_start_j: f64,
+    in_contact: bool,
+}
+
+/// Reads the touchdowns of every bearing from the samples of a run.
+#[derive(Clone, Debug, Default)]
+pub struct TouchdownLog {
+    pub touchdowns: Vec<Touchdown>,
+    open: Vec<Option<Open>>,
+    names: Vec<String>,
+    /// Per bearing: clearance and journal radius, m.
+    geometry: Vec<(f64, f64)>,
+}
+
+/// One sample of one bearing, as the log reads it.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    pub time_s: f64,
+    pub speed_hz: f64,
+    /// Station displacement, m.
+    pub position: (f64, f64),
+    pub force: ContactForce,
+    /// The bearing's friction energy so far, J.
+    pub friction_energy_j: f64,
+}
+
+impl TouchdownLog {
+    pub fn new(bearings: &[crate::input::BackupBearing]) -> Self {
+        Self {
+            touchdowns: Vec::new(),
+            open: vec![None; bearings.len()],
+            names: bearings.iter().map(|b| b.name.clone()).collect(),
+            geometry: bearings
+                .iter()
+                .map(|b| (b.clearance, b.journal_radius))
+                .collect(),
+        }
+    }
+
+    /// Takes sample `s` of bearing `b` (`t_s`: the sample time of the run).
+    pub fn record(&mut self, b: usize, s: &Sample, t_s: f64) {
+        let touching = s.force.normal > 0.0;
+        let angle = s.position.1.atan2(s.position.0);
+        let (c, radius) = self.geometry[b];
+        let stale = self.open[b]
+            .as_ref()
+            .is_some_and(|o| !o.in_contact && s.time_s - o.last_contact_s > EPISODE_GAP_S);
+        if stale {
+            self.open[b] = None;
+        }
+        if touching && self.open[b].is_none() {
+            self.open[b] = Some(Open {
+                index: self.touchdowns.len(),
+                last_angle: angle,
+                friction_start_j: s.friction_energy_j,
+                ..Default::default()
+            });
+            self.touchdowns.push(Touchdown {
+                time_s: s.time_s,
+                speed_hz: s.speed_hz,
+                station: self.names[b].clone(),
+                peak_force_n: 0.0,
+                duration_s: 0.0,
+                impacts: 0,
+                whirl: Whirl::Bouncing,
+                whirl_frequency_hz: None,
+                rolling_whirl_hz: 0.0,
+                slip_fraction: None,
+                friction_energy_j: 0.0,
+                max_penetration_m: 0.0,
+            });
+        }
+        let Some(o) = self.open[b].as_mut() else {
+            return;
+        };
+        let mut d = angle - o.last_angle;
+        d -= (2.0 * std::f64::consts::PI) * (d / (2.0 * std::f64::consts::PI)).round();
+        o.pending += d;
+        o.last_angle = angle;
+        let td = &mut self.touchdowns[o.index];
+        if touching {
+            if !o.in_contact {
+                td.impacts += 1;
+            }
+            let r = s.position.0.hypot(s.position.1);
+            o.angle += o.pending;
+            o.pending = 0.0;
+            o.last_contact_s = s.time_s;
+            o.contact_time_s += t_s;
+            o.samples += 1;
+            o.speed_sum += s.speed_hz;
+            o.penetration_sum += r - c;
+            let surface = 2.0 * std::f64::consts::PI * s.speed_hz * radius;
+            if surface > 0.0 {
+                o.slip_sum += s.force.slip.abs() / surface;
+            }
+            td.peak_force_n = td.peak_force_n.max(s.force.normal);
+            td.max_penetration_m = td.max_penetration_m.max(r - c);
+            td.duration_s = s.time_s + t_s - td.time_s;
+        }
+        o.in_contact = touching;
+        td.friction_energy_j = s.friction_energy_j - o.friction_start_j;
+        let n = o.samples.max(1) as f64;
+        let mean_speed = o.speed_sum / n;
+        td.rolling_whirl_hz = -mean_speed * radius / (c + o.penetration_sum / n);
+        td.slip_fraction = (mean_speed > 0.0 && o.slip_sum > 0.0).then_some(o.slip_sum / n);
+        let turns = o.angle / (2.0 * std::f64::consts::PI);
+        td.whirl = if turns.abs() < 1.0 {
+            Whirl::Bouncing
+        } else if turns > 0.0 {
+            Whirl::Forward
+        } else {
+            Whirl::Backward
+        };
+        td.whirl_frequency_hz =
+            (td.whirl != Whirl::Bouncing).then_some(turns / td.duration_s.max(t_s));
+    }
+}

@@ -1,0 +1,101 @@
+//! The force law of one AMB axis in the time simulation: the differential law of
+//! [`crate::control::Actuator::force`] with the flux density of each magnet saturating, so that
+//! the force stays bounded however close the rotor comes to a pole face (or beyond it, where
+//! the backup bearing's penetration could put a station numerically).
+//!
+//! One electromagnet (two poles of area `A` at the half angle α, `N` turns, gap `g` on each
+//! pole, coil current `i_c`): with unsaturated iron the flux density in the gap is
+//! `B_l = μ0 N i_c / (2 g)` (T) and the magnet pulls with `F = B² A cos α / μ0` (N), which for
+//! `B = B_l` is `k i_c² / g²`, `k = μ0 N² A cos α / 4`: the law the linear analyses use. The
+//! lamination iron saturates at `B_s`: the flux density that reaches the gap is
+//!
+//! ```text
+//! B = B_l / (1 + (B_l / B_s)^p)^(1/p),   p = 8
+//! ```
+//!
+//! a sharp knee: `B/B_l = 1 − (B_l/B_s)^p / p + …`, so the force is today's law to
+//! `2 (B_l/B_s)^8 / 8` relative (2.4·10⁻⁶ at `B_l = 0.25 B_s`, 4·10⁻³ at `0.5 B_s`) and
+//! `B → B_s` above the knee: no magnet pulls harder than `F_s = B_s² A cos α / μ0`. The axis
+//! force is `F_up − F_down` with the gaps `g0 − x` and `g0 + x` (each kept ≥ `g0 / 1000`: the
+//! saturated magnet's force does not depend on it) and the coil currents
+//! `i0 ± i` held in `[0, i0 + i_max]` (the amplifier delivers no negative current and the
+//! control current is limited to `±i_max`).
+//!
+//! Default `B_s` = 1.5 T: the knee of the non-oriented silicon steel AMB laminations are made
+//! of (e.g. EN 10106 grade M270-35A reaches about 1.5 T at 2.5 kA/m; designers keep the bias
+//! plus control flux below it). Without a magnetic circuit in the rotor file the axis keeps the
+//! linear law `k_i i + k_s x` with the current limit (no pole geometry to saturate).
+
+use crate::control::Actuator;
+use crate::input::{Amb, MU0};
+
+/// Saturation flux density of the lamination iron used when the rotor file gives none, T.
+pub const DEFAULT_SATURATION_T: f64 = 1.5;
+
+/// Exponent of the saturation knee (module doc).
+pub const KNEE: i32 = 8;
+
+/// The saturating force law of one AMB axis (module doc).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MagnetAxis {
+    /// The linearised and unsaturated laws (k_i, k_s, circuit, current limit).
+    pub actuator: Actuator,
+    /// `A cos α / μ0` of one magnet, m²/(H/m), and `μ0 N / 2`, T m/A: `None` without a circuit.
+    geometry: Option<(f64, f64)>,
+    /// `B_s`, T.
+    pub saturation_t: f64,
+}
+
+impl MagnetAxis {
+    /// The axis of `amb` with saturation flux density `saturation_t` (T).
+    pub fn new(amb: &Amb, saturation_t: f64) -> Self {
+        Self {
+            actuator: Actuator::new(amb),
+            geometry: amb.circuit.as_ref().map(|c| {
+                let a = c.pole_area * c.pole_angle_deg.to_radians().cos() / MU0;
+                (a, 0.5 * MU0 * c.coil_turns)
+            }),
+            saturation_t,
+        }
+    }
+
+    /// The largest pull of one magnet, `B_s² A cos α / μ0`, N (∞ without a circuit).
+    pub fn saturation_force_n(&self) -> f64 {
+        self.geometry
+            .map_or(f64::INFINITY, |(a, _)| a * self.saturation_t.powi(2))
+    }
+
+    /// The pull of one magnet with coil current `coil` (A, ≥ 0) across the gap `gap` (m).
+    fn pull(&self, a: f64, n_half: f64, coil: f64, gap: f64) -> f64 {
+        let b_l = n_half * coil / gap;
+        let r = b_l / self.saturation_t;
+        let b = b_l / (1.0 + r.powi(KNEE)).powf(1.0 / KNEE as f64);
+        a * b * b
+    }
+
+    /// The axis force (N) for the control current `i` (A) at the displacement `x` (m), any `x`.
+    pub fn force(&self, i: f64, x: f64) -> f64 {
+        let (Some((a, n_half)), Some((_, i0, g0))) = (self.geometry, self.actuator.circuit) else {
+            return self.actuator.linear_force(i, x);
+        };
+        let i = self.actuator.limit(i);
+        let top = i0 + self.actuator.current_limit.unwrap_or(f64::INFINITY);
+        let (up, down) = ((i0 + i).clamp(0.0, top), (i0 - i).clamp(0.0, top));
+        let g_min = 1e-3 * g0;
+        self.pull(a, n_half, up, (g0 - x).max(g_min))
+            - self.pull(a, n_half, down, (g0 + x).max(g_min))
+    }
+
+    /// The flux density of the stronger magnet, T (0 without a circuit): what the linear-range
+    /// check compares with `B_s`.
+    pub fn flux_density_t(&self, i: f64, x: f64) -> f64 {
+        let (Some((_, n_half)), Some((_, i0, g0))) = (self.geometry, self.actuator.circuit) else {
+            return 0.0;
+        };
+        let i = self.actuator.limit(i);
+        let g_min = 1e-3 * g0;
+        let up = n_half * (i0 + i).max(0.0) / (g0 - x).max(g_min);
+        let down = n_half * (i0 - i).max(0.0) / (g0 + x).max(g_min);
+        up.max(down)
+    }
+}

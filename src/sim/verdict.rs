@@ -1,0 +1,446 @@
+//! What a run showed, read from its result: peaks through the critical speeds, the critical
+//! speeds passed, touchdowns, the linear range, levitation, drop and steady-state figures, and
+//! the verdict in words.
+//!
+//! - The peak of each sensor's radial amplitude through each critical speed `c` is read in
+//!   `[0.85 c, 1.15 c]`. A critical speed is *passed* by a run whose speed rose through it (a
+//!   constant-speed run passes none): the run went above `1.15 c` (or ended above `c`) with no
+//!   touchdown while the speed was in that band, with every sensor displacement in the band
+//!   below [`PASS_FRACTION`] of the smallest backup clearance (the AMB air gap without backup
+//!   bearings), and before the motion left the air gap.
+//! - `current_beyond_bias`: an AMB whose control current (beyond the static one) exceeded its
+//!   bias on either axis, with the speed range where it did: one coil is off there and the
+//!   force law has left its linear range (its negative stiffness grows).
+//! - Whirl of a touchdown ([`super::contact::Touchdown`]): the run's `whirl` and
+//!   `whirl_frequency_hz` are those of its longest touchdown.
+
+use super::contact::{Touchdown, Whirl};
+use super::controller::ControllerKind;
+use super::engine::{RunOptions, RunResult};
+use super::scenario::Simulation;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// A critical speed is passed only with the rotor inside this fraction of the backup clearance
+/// (or of the air gap): half of it keeps a margin against the touchdown an unbalance change
+/// or a bearing wear of the same order would bring.
+pub const PASS_FRACTION: f64 = 0.5;
+
+/// The amplitude peak of one sensor through one critical speed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Peak {
+    pub critical_speed_hz: f64,
+    pub sensor: String,
+    pub speed_hz: f64,
+    pub amplitude_m: f64,
+}
+
+/// Levitation figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Levitation {
+    pub rise_time_s: f64,
+    pub overshoot_percent: f64,
+    pub peak_current_a: f64,
+    /// When the rotor left every backup bearing, s (`null`: it never lifted off).
+    pub lift_off_s: Option<f64>,
+}
+
+/// The drop figures: after the power loss at `fault_s`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Drop {
+    pub fault_s: f64,
+    pub speed_hz: f64,
+    /// From the power loss to the first contact, s (`null`: no contact).
+    pub time_to_contact_s: Option<f64>,
+    /// Per backup bearing, N.
+    pub peak_contact_force_n: Vec<f64>,
+    pub whirl: Option<Whirl>,
+    pub whirl_frequency_hz: Option<f64>,
+    /// The kinematic backward whirl of rolling without slip in that touchdown, Hz.
+    pub rolling_whirl_hz: Option<f64>,
+    pub friction_energy_j: f64,
+    /// The speed at the end of the run, Hz.
+    pub end_speed_hz: f64,
+}
+
+/// An AMB whose control current exceeded its bias, and where.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BeyondBias {
+    pub amb: String,
+    pub from_hz: f64,
+    pub to_hz: f64,
+}
+
+/// The steady 1× response of one sensor signal: `y ≈ a cos(Ωt + φ)` fitted over whole
+/// revolutions at the end of a constant-speed run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SteadyState {
+    pub signal: String,
+    pub amplitude_m: f64,
+    pub phase_deg: f64,
+    /// RMS of the fit's residual over the fit's amplitude: small when the response is steady
+    /// and 1× (a transient or a sub-harmonic shows here).
+    pub residual: f64,
+    pub revolutions: usize,
+}
+
+/// What a run showed (the JSON of `ambrotor simulate`, per controller).
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub controller: ControllerKind,
+    pub touchdown: bool,
+    pub touchdowns: Vec<Touchdown>,
+    pub max_displacement_m: Vec<f64>,
+    /// Per AMB, the larger of its two axes.
+    pub max_current_a: Vec<f64>,
+    pub current_saturated: bool,
+    pub current_beyond_bias: Vec<BeyondBias>,
+    pub peaks: Vec<Peak>,
+    pub passed_critical_speeds_hz: Vec<f64>,
+    pub levitation: Option<Levitation>,
+    /// When the motion ran away (non-finite state), s; the run stopped there.
+    pub diverged_at_s: Option<f64>,
+    /// The speed at which a sensor displacement first reached the AMB air gap (or became
+    /// non-finite): the rotor left the bearing's gap; no critical speed above it is passed.
+    pub ran_away_at_hz: Option<f64>,
+    /// Per backup bearing (file order): largest normal force (N), friction heat (J), largest
+    /// penetration beyond the clearance (m).
+    pub backup_bearings: Vec<String>,
+    pub peak_contact_force_n: Vec<f64>,
+    pub friction_energy_j: f64,
+    pub max_penetration_m: Vec<f64>,
+    pub whirl: Option<Whirl>,
+    pub whirl_frequency_hz: Option<f64>,
+    pub drop: Option<Drop>,
+    pub steady_state: Vec<SteadyState>,
+    /// What happened, in words.
+    pub verdict: String,
+}
+
+/// The speed at which the rotor left the air gap (module doc of [`Summary::ran_away_at_hz`]).
+fn ran_away_at(r: &RunResult, gap: f64) -> Option<f64> {
+    (0..r.speed_hz.len())
+        .find(|&k| {
+            r.amplitude_m
+                .iter()
+                .any(|a| !(a[k].is_finite() && a[k] < gap))
+        })
+        .map(|k| r.speed_hz[k])
+}
+
+/// Peaks and passed critical speeds (module doc).
+fn crossings(
+    sim: &Simulation,
+    opt: &RunOptions,
+    r: &RunResult,
+    away: Option<f64>,
+) -> (Vec<Peak>, Vec<f64>) {
+    let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
+    let bound = sim
+        .rotor
+        .backups
+        .iter()
+        .map(|b| b.clearance)
+        .fold(sim.air_gap_m(), f64::min)
+        * PASS_FRACTION;
+    let rising = opt.speed.rate_hz_per_s > 0.0 && opt.speed.end_hz > opt.speed.start_hz;
+    let (mut peaks, mut passed) = (Vec::new(), Vec::new());
+    for &c in &sim.design.critical_speeds_hz {
+        let (lo, hi) = (0.85 * c, 1.15 * c);
+        if top < lo {
+            continue;
+        }
+        let mut inside = true;
+        for (s, name) in sim.sensors.iter().enumerate() {
+            let amp = &r.amplitude_m[s];
+            let best = (0..r.speed_hz.len())
+                .filter(|&k| r.speed_hz[k] >= lo && r.speed_hz[k] <= hi)
+                .max_by(|&a, &b| amp[a].total_cmp(&amp[b]));
+            if let Some(k) = best {
+                inside &= amp[k] < bound;
+                peaks.push(Peak {
+                    critical_speed_hz: c,
+                    sensor: name.clone(),
+                    speed_hz: r.speed_hz[k],
+                    amplitude_m: amp[k],
+                });
+            }
+        }
+        let hit = r.touchdowns.iter().any(|t| {
+            let (a, b) = (t.speed_hz, opt.speed.speed_at(t.time_s + t.duration_s));
+            a <= hi && b >= lo
+        });
+        let left = away.is_some_and(|v| v <= hi);
+        if rising && (top >= hi || top >= c) && inside && !hit && !left && r.diverged_at_s.is_none()
+        {
+            passed.push(c);
+        }
+    }
+    (peaks, passed)
+}
+
+/// Reads the summary of a run of `sim`.
+pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &RunResult) -> Summary {
+    let ran_away_at_hz = ran_away_at(r, sim.air_gap_m());
+    let (peaks, passed) = crossings(sim, opt, r, ran_away_at_hz);
+    let max_current_a = r
+        .max_current_a
+        .chunks(2)
+        .map(|p| p.iter().copied().fold(0.0, f64::max))
+        .collect();
+    let current_beyond_bias = sim
+        .ambs
+        .iter()
+        .enumerate()
+        .filter_map(|(a, name)| {
+            let axes = [2 * a, 2 * a + 1].map(|k| r.beyond_bias_hz.get(k).copied().flatten());
+            let (lo, hi) = axes
+                .iter()
+                .flatten()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+                    (lo.min(r.0), hi.max(r.1))
+                });
+            (lo <= hi).then(|| BeyondBias {
+                amb: name.clone(),
+                from_hz: lo,
+                to_hz: hi,
+            })
+        })
+        .collect();
+    let lifting = opt.offset != (0.0, 0.0);
+    // A levitation starts resting on the backup bearings: the contact it starts in is the
+    // lift-off, not a touchdown; contact that lasts past the lift ramp is one.
+    let touchdowns: Vec<Touchdown> = r
+        .touchdowns
+        .iter()
+        .filter(|t| !lifting || t.time_s > 0.0 || t.duration_s > opt.lift_ramp_s + 0.05)
+        .cloned()
+        .collect();
+    let longest = touchdowns
+        .iter()
+        .max_by(|a, b| a.duration_s.total_cmp(&b.duration_s));
+    let mut s = Summary {
+        controller: kind,
+        touchdown: !touchdowns.is_empty(),
+        max_displacement_m: r.max_displacement_m.clone(),
+        max_current_a,
+        current_saturated: r.current_saturated,
+        current_beyond_bias,
+        peaks,
+        passed_critical_speeds_hz: passed,
+        levitation: lifting.then(|| levitation(opt, r)),
+        diverged_at_s: r.diverged_at_s,
+        ran_away_at_hz,
+        backup_bearings: sim.rotor.backups.iter().map(|b| b.name.clone()).collect(),
+        peak_contact_force_n: r.peak_contact_force_n.clone(),
+        friction_energy_j: r.friction_energy_j.iter().sum(),
+        max_penetration_m: r.max_penetration_m.clone(),
+        whirl: longest.map(|t| t.whirl),
+        whirl_frequency_hz: longest.and_then(|t| t.whirl_frequency_hz),
+        drop: opt.power_loss_s.map(|f| drop(f, opt, r, &touchdowns)),
+        steady_state: if opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 && !lifting {
+            steady_state(sim, opt.speed.start_hz, r)
+        } else {
+            Vec::new()
+        },
+        touchdowns,
+        verdict: String::new(),
+    };
+    s.verdict = verdict(sim, &s);
+    s
+}
+
+fn drop(fault_s: f64, opt: &RunOptions, r: &RunResult, tds: &[Touchdown]) -> Drop {
+    let first = tds
+        .iter()
+        .filter(|t| t.time_s >= fault_s)
+        .map(|t| t.time_s)
+        .reduce(f64::min);
+    let longest = tds
+        .iter()
+        .filter(|t| t.time_s >= fault_s)
+        .max_by(|a, b| a.duration_s.total_cmp(&b.duration_s));
+    Drop {
+        fault_s,
+        speed_hz: opt.speed.start_hz,
+        time_to_contact_s: first.map(|t| t - fault_s),
+        peak_contact_force_n: r.peak_contact_force_n.clone(),
+        whirl: longest.map(|t| t.whirl),
+        whirl_frequency_hz: longest.and_then(|t| t.whirl_frequency_hz),
+        rolling_whirl_hz: longest.map(|t| t.rolling_whirl_hz),
+        friction_energy_j: r.friction_energy_j.iter().sum(),
+        end_speed_hz: r.speed_hz.last().copied().unwrap_or(0.0),
+    }
+}
+
+fn levitation(opt: &RunOptions, r: &RunResult) -> Levitation {
+    let h = &r.history;
+    let (x0, y0) = opt.offset;
+    let r0 = x0.hypot(y0);
+    let (sx, sy) = (&h.sensor_m[0], &h.sensor_m[1]);
+    let travel: Vec<f64> = (0..h.len())
+        .map(|k| 1.0 - sx[k].hypot(sy[k]) / r0)
+        .collect();
+    let first = |f: f64| {
+        travel
+            .iter()
+            .position(|&v| v >= f)
+            .map_or(f64::NAN, |i| h.time_s[i])
+    };
+    // Past the centre along the offset: −(x, y)·(x0, y0)/r0.
+    let overshoot = (0..h.len())
+        .map(|k| -(sx[k] * x0 + sy[k] * y0) / r0)
+        .fold(0.0, f64::max)
+        / r0;
+    Levitation {
+        rise_time_s: first(0.9) - first(0.1),
+        overshoot_percent: 100.0 * overshoot,
+        peak_current_a: r.max_current_a.iter().copied().fold(0.0, f64::max),
+        lift_off_s: r.free_at_s,
+    }
+}
+
+/// The 1× fit (see [`SteadyState`]) over the whole revolutions in the last half of the history.
+fn steady_state(sim: &Simulation, speed_hz: f64, r: &RunResult) -> Vec<SteadyState> {
+    let h = &r.history;
+    let (Some(&t_end), Some(&t_0)) = (h.time_s.last(), h.time_s.first()) else {
+        return Vec::new();
+    };
+    let revs = ((0.5 * (t_end - t_0) * speed_hz).floor() as usize).max(1);
+    let t_start = t_end - revs as f64 / speed_hz;
+    let w = 2.0 * PI * speed_hz;
+    let sel: Vec<usize> = (0..h.len()).filter(|&k| h.time_s[k] > t_start).collect();
+    let mut out = Vec::new();
+    for (s, name) in sim.sensors.iter().enumerate() {
+        for (d, dn) in ["x", "y"].iter().enumerate() {
+            let y = &h.sensor_m[2 * s + d];
+            let (mut m, mut rhs) = ([[0.0; 3]; 3], [0.0; 3]);
+            for &k in &sel {
+                let b = [(w * h.time_s[k]).cos(), (w * h.time_s[k]).sin(), 1.0];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        m[i][j] += b[i] * b[j];
+                    }
+                    rhs[i] += b[i] * y[k];
+                }
+            }
+            let Some(c) = solve3(m, rhs) else { continue };
+            let res: f64 = sel
+                .iter()
+                .map(|&k| {
+                    let t = h.time_s[k];
+                    (y[k] - c[0] * (w * t).cos() - c[1] * (w * t).sin() - c[2]).powi(2)
+                })
+                .sum::<f64>()
+                / sel.len().max(1) as f64;
+            let amp = c[0].hypot(c[1]);
+            out.push(SteadyState {
+                signal: format!("{name}_{dn}"),
+                amplitude_m: amp,
+                // a cos(Ωt + φ) = a cos φ cos Ωt − a sin φ sin Ωt.
+                phase_deg: (-c[1]).atan2(c[0]).to_degrees(),
+                residual: res.sqrt() / (amp / 2f64.sqrt()).max(1e-300),
+                revolutions: revs,
+            });
+        }
+    }
+    out
+}
+
+/// Solves a 3×3 system by Cramer's rule (None when singular).
+fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> Option<[f64; 3]> {
+    let det = |a: [[f64; 3]; 3]| {
+        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+    };
+    let d = det(m);
+    if d.abs() < 1e-300 {
+        return None;
+    }
+    let mut x = [0.0; 3];
+    for (c, xc) in x.iter_mut().enumerate() {
+        let mut a = m;
+        for i in 0..3 {
+            a[i][c] = r[i];
+        }
+        *xc = det(a) / d;
+    }
+    Some(x)
+}
+
+/// The verdict of a run in words.
+fn verdict(sim: &Simulation, s: &Summary) -> String {
+    let mut parts = Vec::new();
+    if let Some(t) = s.diverged_at_s {
+        parts.push(format!(
+            "the motion ran away (non-finite state) at t = {t:.4} s"
+        ));
+    } else if let Some(f) = s.ran_away_at_hz {
+        parts.push(format!(
+            "the rotor left the AMB air gap ({:.3} mm) at {f:.1} Hz",
+            1e3 * sim.air_gap_m()
+        ));
+    }
+    if let Some(l) = &s.levitation {
+        parts.push(match l.lift_off_s {
+            Some(t) if !s.touchdown => format!(
+                "lifted off at {t:.3} s, rise time {:.1} ms, overshoot {:.1} %",
+                1e3 * l.rise_time_s,
+                l.overshoot_percent
+            ),
+            _ => "did not lift off its backup bearings".into(),
+        });
+    }
+    for t in &s.touchdowns {
+        let whirl = match (t.whirl, t.whirl_frequency_hz) {
+            (Whirl::Bouncing, _) | (_, None) => "bouncing".to_string(),
+            (w, Some(f)) => format!(
+                "{} whirl at {f:.1} Hz",
+                if w == Whirl::Forward {
+                    "forward"
+                } else {
+                    "backward"
+                }
+            ),
+        };
+        parts.push(format!(
+            "touched down on {} at {:.1} Hz (t = {:.3} s): {:.0} N peak, {:.1} ms, {} impact(s), {whirl}",
+            t.station,
+            t.speed_hz,
+            t.time_s,
+            t.peak_force_n,
+            1e3 * t.duration_s,
+            t.impacts
+        ));
+    }
+    if s.touchdown {
+        let worst = s
+            .backup_bearings
+            .iter()
+            .zip(&s.max_penetration_m)
+            .max_by(|a, b| a.1.total_cmp(b.1));
+        if let Some((name, p)) = worst {
+            parts.push(format!(
+                "stayed inside the backup clearance (largest penetration {:.1} µm into {name}, the bearing's elastic deflection)",
+                1e6 * p
+            ));
+        }
+    }
+    for b in &s.current_beyond_bias {
+        parts.push(format!(
+            "{} needed more than its bias current at {:.0}-{:.0} Hz",
+            b.amb, b.from_hz, b.to_hz
+        ));
+    }
+    if s.current_saturated {
+        parts.push("a current command reached the amplifier's limit".into());
+    }
+    if !s.passed_critical_speeds_hz.is_empty() {
+        parts.push(format!("passed {:.1?} Hz", s.passed_critical_speeds_hz));
+    }
+    if parts.is_empty() {
+        parts.push("no touchdown, inside the linear range".into());
+    }
+    parts.join("; ")
+}
