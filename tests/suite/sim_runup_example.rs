@@ -56,7 +56,7 @@ fn example_runup_passes_every_critical_speed_with_pid_lq() {
 /// elastic deflection, asserted below a tenth of the clearance), every touchdown is a row, and
 /// no critical speed at or above the first touchdown counts as passed. Long (the run-up in
 /// contact with the smaller contact steps: over 6 min CPU on the shared machine): `--ignored`.
-/// Last run (before the friction scale was raised to 1 cm/s): no divergence, touchdown rows
+/// Last run (friction scale 1 cm/s, as committed): no divergence, touchdown rows
 /// present, then FAILED at the penetration bound (a station went 25 µm or more into its
 /// bearing); the penetration itself has not been measured yet.
 #[test]
