@@ -24,6 +24,7 @@ pub(crate) struct RawBackupBearing {
     pub damping: Option<S<f64>>,
     pub friction: Option<S<f64>>,
     pub journal_radius: Option<S<f64>>,
+    pub race_inertia: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -56,6 +57,9 @@ pub struct BackupBearing {
     pub friction: f64,
     /// Radius of the rotor's surface in contact (m): the shaft's at `z` unless given.
     pub journal_radius: f64,
+    /// Polar moment of inertia of the ring the rotor touches (kg m²): a ball bearing's inner
+    /// race, free to spin up under the friction; `None`: a ring that does not turn (a bushing).
+    pub race_inertia: Option<f64>,
 }
 
 /// How an unbalance was given.
@@ -157,6 +161,11 @@ pub(super) fn simulation(c: &Checker, raw: &RawFile, length: f64) -> R<SimSpec> 
                 Some(v) => c.positive(v, &k("journal_radius"))?,
                 None => shaft_radius(raw, z),
             },
+            race_inertia: b
+                .race_inertia
+                .as_ref()
+                .map(|v| c.positive(v, &k("race_inertia")))
+                .transpose()?,
         });
     }
     let mut unbalances = Vec::new();

@@ -8,8 +8,17 @@
 //! F_t = −μ F_n tanh(v_s / v_0),   v_s = v·t + Ω R,   t = e_z × n
 //! ```
 //!
-//! `v_s` is the slip speed of the rotor surface over the (non-rotating) ring; `v_0` =
-//! [`SLIP_SCALE`] regularises Coulomb's sign. The power the friction turns into heat is
+//! `v_s` is the slip speed of the rotor surface over the ring; `ω_r` the ring's spin (a ball
+//! bearing's inner race, `v_s = v·t + Ω R − ω_r R`; 0 for a ring that does not turn). The race
+//! spins up under the friction, `J_r ω̇_r = μ F_n R tanh(v_s / v_0)`; with its small inertia
+//! (a few 1e-6 kg m²) it follows the journal within a millisecond, a rate far beyond the
+//! rotor's, so it is advanced by backward Euler after each RK4 step ([`race_step`],
+//! unconditionally stable; the rotor's step holds the race speed of the step's start).
+//! `v_0` regularises Coulomb's sign: [`SLIP_SCALE`], raised for a sample whose normal force
+//! can be large to `2 μ F̂_n h / m_eff` ([`slip_scale`]), so that the regularised friction's
+//! rate `μ F_n / (v_0 m_eff)` stays at `λ h ≤ 0.5` with the contact's own step `h`: a sliding
+//! or rolling contact costs no more steps than an impact. Coulomb's law is then represented to
+//! within slip speeds `v_0` (stated per run as the largest `v_0 / (Ω R)`). The power the friction turns into heat is
 //! `−F_t v_s ≥ 0` (its energy is the run's `friction_energy_j`); the normal force's power on the
 //! rotor is `−F_n δ̇`. With the rotor rolling on the ring without slip (`v_s = 0`) its centre
 //! whirls backward at the kinematic rate `ψ̇ = −Ω R / (c + δ)`.
@@ -20,9 +29,8 @@
 //! times a second; the contact's stiffness and the rotor's effective mass at the bearing are
 //! known before the run, so the contact frequency `√(k/m_eff)` fixes the step that resolves an
 //! impact (RK4 at `ω h ≤ 0.4`: at least 8 steps per contact half-period) and the friction's
-//! regularised rate `μ F_n / (v_0 m_eff)` fixes the step in sliding contact (`λ h ≤ 1`, inside
-//! RK4's real-axis stability limit 2.78); [`crate::sim::engine`] takes the smaller steps for a
-//! sample that starts near or in contact, so the state stays finite through every touchdown.
+//! regularisation follows that step (above); [`crate::sim::engine`] takes the smaller steps for
+//! a sample that starts near or in contact, so the state stays finite through every touchdown.
 
 use serde::Serialize;
 
@@ -55,6 +63,8 @@ pub fn contact_force(
     (dx, dy): (f64, f64),
     (vx, vy): (f64, f64),
     omega: f64,
+    race: f64,
+    v0: f64,
 ) -> ContactForce {
     let r = dx.hypot(dy);
     if r <= b.clearance || !r.is_finite() {
@@ -64,8 +74,8 @@ pub fn contact_force(
     let dr = vx * nx + vy * ny;
     let normal = (b.stiffness * (r - b.clearance) + b.damping * dr).max(0.0);
     let (tx, ty) = (-ny, nx);
-    let slip = vx * tx + vy * ty + omega * b.journal_radius;
-    let ft = -b.friction * normal * (slip / SLIP_SCALE).tanh();
+    let slip = vx * tx + vy * ty + (omega - race) * b.journal_radius;
+    let ft = -b.friction * normal * (slip / v0).tanh();
     ContactForce {
         fx: -normal * nx + ft * tx,
         fy: -normal * ny + ft * ty,
@@ -74,6 +84,47 @@ pub fn contact_force(
         friction_power: -ft * slip,
         normal_power: -normal * dr,
     }
+}
+
+/// The friction's regularisation speed for a sample (module doc): `max(SLIP_SCALE,
+/// 2 μ F̂_n h w)`, `F̂_n` the largest normal force the sample can reach, `h` the inner step and
+/// `w = 1 / m_eff` of the station, m/s.
+pub fn slip_scale(b: &crate::input::BackupBearing, peak_normal: f64, h: f64, w: f64) -> f64 {
+    SLIP_SCALE.max(2.0 * b.friction * peak_normal * h * w)
+}
+
+/// The race speed after a step `h` (s) from `race` (rad/s) by backward Euler with the normal
+/// force `normal` and the slip `slip` (m/s) at the race speed `race`: with `u` the slip after
+/// the step, `J (s − u) / (R² h) = μ F_n tanh(u / v_0)`, solved by bisection (the left side
+/// falls and the right rises with `u`: one root between 0 and `s`).
+pub fn race_step(
+    b: &crate::input::BackupBearing,
+    race: f64,
+    slip: f64,
+    normal: f64,
+    h: f64,
+    v0: f64,
+) -> f64 {
+    let (Some(j), true) = (b.race_inertia, normal > 0.0 && b.friction > 0.0) else {
+        return race;
+    };
+    let r = b.journal_radius;
+    let a = j / (r * r * h);
+    let g = |u: f64| a * (slip - u) - b.friction * normal * (u / v0).tanh();
+    let (mut lo, mut hi) = if slip >= 0.0 {
+        (0.0, slip)
+    } else {
+        (slip, 0.0)
+    };
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    race + (slip - 0.5 * (lo + hi)) / r
 }
 
 /// How the rotor moved around a bearing while touching it.

@@ -254,18 +254,19 @@ impl Commands {
     }
 }
 
-/// The inner steps for a sample that starts near or in contact: the contact frequency's
-/// `n_contact` and, in sliding contact, enough for the friction's regularised rate
-/// `μ F_n / (v_0 m_eff)` to stay at `λ h ≤ 1` (module doc of [`super::contact`]).
-fn contact_substeps(rotor: &NonlinearRotor, n_contact: usize, t_s: f64) -> usize {
-    let rate = rotor
-        .backups
-        .iter()
-        .zip(&rotor.contact)
-        .zip(&rotor.backup_inverse_mass)
-        .map(|((b, f), w)| b.friction * f * w / super::contact::SLIP_SCALE)
-        .fold(0.0, f64::max);
-    n_contact.max((rate * t_s).ceil() as usize)
+/// Sets each backup's friction regularisation for a sample with contact steps `h`
+/// ([`super::contact::slip_scale`]): the normal force it can reach is bounded by the penalty
+/// law at the station's radius after a sample at its present speed.
+fn set_slip_scales(rotor: &mut NonlinearRotor, x: &[f64], h: f64, t_s: f64) {
+    rotor.observe(x);
+    for b in 0..rotor.backups.len() {
+        let (px, py) = rotor.backup_position(b);
+        let v = rotor.backup_speed(x, b);
+        let bb = &rotor.backups[b];
+        let reach = px.hypot(py) + v * t_s - bb.clearance;
+        let peak = (bb.stiffness * reach.max(0.0) + bb.damping * v).max(rotor.contact[b]);
+        rotor.slip_scale[b] = super::contact::slip_scale(bb, peak, h, rotor.backup_inverse_mass[b]);
+    }
 }
 
 /// Runs the controller `ctrl` on `rotor` (its state reset) as `opt` says; `fastest_hz`: the
@@ -344,17 +345,19 @@ pub fn run(
         beyond_bias_hz: vec![None; na],
     };
     let mut loop_state = LoopState::new(rotor, ctrl, na, t_s);
+    loop_state.last.clone_from(&static_a);
     let mut log = TouchdownLog::new(&rotor.backups);
     for k in 0..steps {
         let t = k as f64 * t_s;
         if opt.power_loss_s.is_some_and(|tf| t >= tf) {
             rotor.power_lost = true;
         }
-        loop_state.control(rotor, ctrl, opt, &x, t, &mut out);
+        loop_state.control(rotor, ctrl, opt, &x, (k, t_s), &mut out);
         loop_state.record(rotor, &x, k % every == 0, t, &mut out, &mut log, t_s);
         let near = n_contact > n_free && rotor.near_contact(0.5);
         let n_sub = if near {
-            contact_substeps(rotor, n_contact, t_s)
+            set_slip_scales(rotor, &x, t_s / n_contact as f64, t_s);
+            n_contact
         } else {
             n_free
         };
@@ -384,6 +387,8 @@ struct LoopState {
     sensor_of: Vec<usize>,
     limits: Vec<f64>,
     bias: Vec<f64>,
+    /// The command of the previous sample per axis (A), from which the amplifier slews.
+    last: Vec<f64>,
     commands: Commands,
     work: Rk4Work,
 }
@@ -405,6 +410,7 @@ impl LoopState {
                 .iter()
                 .map(|a| a.circuit.map_or(f64::INFINITY, |c| c.1))
                 .collect(),
+            last: vec![0.0; na],
             commands: Commands::new(ctrl, na, t_s),
             work: Rk4Work::new(rotor.n_states()),
         }
@@ -417,9 +423,10 @@ impl LoopState {
         ctrl: &mut DigitalController,
         opt: &RunOptions,
         x: &[f64],
-        t: f64,
+        (k, t_s): (usize, f64),
         out: &mut RunResult,
     ) {
+        let t = k as f64 * t_s;
         rotor.observe(x);
         rotor.readings(x, &mut self.axis_y);
         let left = if opt.lift_ramp_s > 0.0 {
@@ -458,6 +465,12 @@ impl LoopState {
                 out.current_saturated = true;
             }
             *c = c.clamp(-self.limits[a], self.limits[a]);
+            if !rotor.power_lost {
+                // The amplifier's supply slews the coil current at most V / L over a sample.
+                let step = rotor.magnets[a].slew_a_per_s(rotor.amb_position(a)) * t_s;
+                *c = self.last[a] + (*c - self.last[a]).clamp(-step, step);
+            }
+            self.last[a] = *c;
             self.commands.push(a, *c);
         }
     }
@@ -548,6 +561,7 @@ impl LoopState {
                     rotor.derivative(xx, applied, opt.speed.acceleration(tt), dx)
                 };
                 rk4_step_into(&mut f, ts, x, hh, &mut self.work);
+                rotor.spin_races(x, applied, hh);
             }
             t0 = t1;
         }

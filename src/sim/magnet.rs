@@ -21,6 +21,13 @@
 //! `i0 ± i` held in `[0, i0 + i_max]` (the amplifier delivers no negative current and the
 //! control current is limited to `±i_max`).
 //!
+//! The amplifier drives each coil from a supply of voltage `V` ([`DEFAULT_SUPPLY_V`]): the coil
+//! current changes no faster than `V / L`, `L = μ0 N² A / (2 g)` the inductance of a magnet
+//! across its gap `g` ([`MagnetAxis::slew_a_per_s`]). The time simulation holds each sample's
+//! command change to that slew over the sample: without it an ideal amplifier would swing the
+//! full current at kilohertz rates, a power (F v of a saturated magnet on a rotor whirling in
+//! its backup clearance: kilowatts) no amplifier can deliver into an inductive coil.
+//!
 //! Default `B_s` = 1.5 T: the knee of the non-oriented silicon steel AMB laminations are made
 //! of (e.g. EN 10106 grade M270-35A reaches about 1.5 T at 2.5 kA/m; designers keep the bias
 //! plus control flux below it). Without a magnetic circuit in the rotor file the axis keeps the
@@ -31,6 +38,10 @@ use crate::input::{Amb, MU0};
 
 /// Saturation flux density of the lamination iron used when the rotor file gives none, T.
 pub const DEFAULT_SATURATION_T: f64 = 1.5;
+
+/// Supply voltage of the amplifiers used when the rotor file gives none, V: the DC bus of a
+/// common PWM AMB amplifier (150-300 V); the lower end, so the slew limit is not optimistic.
+pub const DEFAULT_SUPPLY_V: f64 = 150.0;
 
 /// Exponent of the saturation knee (module doc).
 pub const KNEE: i32 = 8;
@@ -44,6 +55,10 @@ pub struct MagnetAxis {
     geometry: Option<(f64, f64)>,
     /// `B_s`, T.
     pub saturation_t: f64,
+    /// `μ0 N² A / 2` of one magnet (H m: its inductance times its gap), `None` without a circuit.
+    inductance_gap: Option<f64>,
+    /// The amplifier's supply voltage, V.
+    pub supply_v: f64,
 }
 
 impl MagnetAxis {
@@ -56,7 +71,25 @@ impl MagnetAxis {
                 (a, 0.5 * MU0 * c.coil_turns)
             }),
             saturation_t,
+            inductance_gap: amb
+                .circuit
+                .as_ref()
+                .map(|c| 0.5 * MU0 * c.coil_turns * c.coil_turns * c.pole_area),
+            supply_v: DEFAULT_SUPPLY_V,
         }
+    }
+
+    /// The fastest change of the control current the amplifier can drive at the displacement
+    /// `x` (m), A/s: `V / L` of the magnet with the smaller gap, `L = μ0 N² A / (2 g)` (two
+    /// poles in series, each across `g`; the iron's reluctance, the coil resistance and the
+    /// motion's back-EMF left out, so the bound is the largest the supply allows). ∞ without a
+    /// circuit.
+    pub fn slew_a_per_s(&self, x: f64) -> f64 {
+        let (Some(lg), Some((_, _, g0))) = (self.inductance_gap, self.actuator.circuit) else {
+            return f64::INFINITY;
+        };
+        let g = (g0 - x.abs()).max(1e-3 * g0);
+        self.supply_v * g / lg
     }
 
     /// The largest pull of one magnet, `B_s² A cos α / μ0`, N (∞ without a circuit).

@@ -77,6 +77,9 @@ pub struct NonlinearRotor {
     pub contact: Vec<f64>,
     /// The whole contact force of each backup at the last force evaluation.
     pub contact_detail: Vec<ContactForce>,
+    /// The friction's regularisation speed of each backup for the current sample, m/s
+    /// ([`super::contact::slip_scale`]).
+    pub slip_scale: Vec<f64>,
 }
 
 const DIRS: [Direction; 2] = [Direction::X, Direction::Y];
@@ -189,6 +192,7 @@ impl NonlinearRotor {
             u: vec![0.0; nu],
             contact: vec![0.0; spec.sim.backup_bearings.len()],
             contact_detail: vec![ContactForce::default(); spec.sim.backup_bearings.len()],
+            slip_scale: vec![SLIP_SCALE; spec.sim.backup_bearings.len()],
             model,
         })
     }
@@ -205,9 +209,41 @@ impl NonlinearRotor {
     /// States: the multibody model's, then per axis the amplifier's coil current (A) and the
     /// sensor's filtered reading (m) (unused, constant, for an ideal element), then the energy
     /// integrals (J, module doc): per backup bearing its friction heat and normal work, and the
-    /// work of the AMB, unbalance and gravity forces.
+    /// work of the AMB, unbalance and gravity forces, then per backup bearing the spin of its
+    /// race (rad/s; 0 for a ring that does not turn).
     pub fn n_states(&self) -> usize {
-        self.model.n_states() + 2 * self.actuators.len() + 2 * self.backups.len() + 1
+        self.model.n_states() + 2 * self.actuators.len() + 3 * self.backups.len() + 1
+    }
+
+    /// Index of backup `b`'s race spin in the state.
+    fn race_index(&self, b: usize) -> usize {
+        self.energy_offset() + 2 * self.backups.len() + 1 + b
+    }
+
+    /// Spin of backup `b`'s race in state `x`, rad/s.
+    pub fn race_speed(&self, x: &[f64], b: usize) -> f64 {
+        x[self.race_index(b)]
+    }
+
+    /// Advances the race spins of `x` over a step `h` just taken (backward Euler,
+    /// [`super::contact::race_step`]) with the held commands.
+    pub fn spin_races(&mut self, x: &mut [f64], command: &[f64], h: f64) {
+        if self.backups.iter().all(|b| b.race_inertia.is_none()) {
+            return;
+        }
+        self.contact_at(x, command);
+        for b in 0..self.backups.len() {
+            let c = self.contact_detail[b];
+            let i = self.race_index(b);
+            x[i] = super::contact::race_step(
+                &self.backups[b],
+                x[i],
+                c.slip,
+                c.normal,
+                h,
+                self.slip_scale[b],
+            );
+        }
     }
 
     /// Index of the first energy integral in the state.
@@ -236,10 +272,25 @@ impl NonlinearRotor {
         (self.y[yb + 2 * b], self.y[yb + 2 * b + 1])
     }
 
+    /// Speed of backup station `b` in state `x` (the linear station rows), m/s.
+    pub fn backup_speed(&mut self, x: &[f64], b: usize) -> f64 {
+        self.model.radial_state(x, &mut self.radial);
+        let nr = self.radial.len() / 2;
+        let rates = &self.radial[nr..];
+        let v = |row: &[f64]| -> f64 { row.iter().zip(rates).map(|(a, b)| a * b).sum() };
+        let rows = &self.backup_rows[b];
+        v(&rows[0]).hypot(v(&rows[1]))
+    }
+
     /// Evaluates the model outputs at `x` (read by the accessors below).
     pub fn observe(&mut self, x: &[f64]) {
         let n = self.model.n_states();
         self.model.output_into(&x[..n], &mut self.y);
+    }
+
+    /// The displacement of AMB axis `k`'s station at the last [`Self::observe`], m.
+    pub fn amb_position(&self, k: usize) -> f64 {
+        self.y[self.n_sensor_outputs + k]
     }
 
     /// Sensor signals (x, y per sensor) at the last [`Self::observe`].
@@ -370,11 +421,14 @@ impl NonlinearRotor {
         let yb = ns + na;
         for (b, bb) in self.backups.iter().enumerate() {
             let rows = &self.backup_rows[b];
+            let race = x[self.energy_offset() + 2 * self.backups.len() + 1 + b];
             let c = contact_force(
                 bb,
                 (y[yb + 2 * b], y[yb + 2 * b + 1]),
                 (v(&rows[0]), v(&rows[1])),
                 omega,
+                race,
+                self.slip_scale[b],
             );
             self.u[j] = c.fx;
             self.u[j + 1] = c.fy;
@@ -427,6 +481,9 @@ impl NonlinearRotor {
             dx[e + 2 * b + 1] = -c.normal_power;
         }
         dx[e + 2 * self.backups.len()] = self.external_power();
+        for b in 0..self.backups.len() {
+            dx[e + 2 * self.backups.len() + 1 + b] = 0.0;
+        }
     }
 
     /// Whether any backup station is beyond `fraction` of its clearance (at the last

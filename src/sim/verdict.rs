@@ -26,6 +26,10 @@ use std::f64::consts::PI;
 /// or a bearing wear of the same order would bring.
 pub const PASS_FRACTION: f64 = 0.5;
 
+/// A penetration into a backup bearing up to this fraction of its clearance is its elastic
+/// deflection; beyond it the verdict says the contact left the penalty model's range.
+pub const ELASTIC_FRACTION: f64 = 0.1;
+
 /// The amplitude peak of one sensor through one critical speed.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Peak {
@@ -421,10 +425,24 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
             .zip(&s.max_penetration_m)
             .max_by(|a, b| a.1.total_cmp(b.1));
         if let Some((name, p)) = worst {
-            parts.push(format!(
-                "stayed inside the backup clearance (largest penetration {:.1} µm into {name}, the bearing's elastic deflection)",
-                1e6 * p
-            ));
+            let c = sim
+                .rotor
+                .backups
+                .iter()
+                .find(|b| &b.name == name)
+                .map_or(f64::INFINITY, |b| b.clearance);
+            parts.push(if *p <= ELASTIC_FRACTION * c {
+                format!(
+                    "stayed inside the backup clearance (largest penetration {:.1} µm into {name}, the bearing's elastic deflection)",
+                    1e6 * p
+                )
+            } else {
+                format!(
+                    "went {:.1} µm into {name}, more than a tenth of its {:.0} µm clearance: beyond a bearing's elastic deflection, the contact forces are outside the model's range",
+                    1e6 * p,
+                    1e6 * c
+                )
+            });
         }
     }
     for b in &s.current_beyond_bias {

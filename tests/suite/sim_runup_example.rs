@@ -55,10 +55,10 @@ fn example_runup_passes_every_critical_speed_with_pid_lq() {
 /// with a finite state, the rotor stays inside the clearance (the penetration is the bearing's
 /// elastic deflection, asserted below a tenth of the clearance), every touchdown is a row, and
 /// no critical speed at or above the first touchdown counts as passed. Long (the run-up in
-/// contact with the smaller contact steps: over 6 min CPU on the shared machine): `--ignored`.
-/// Last run (friction scale 1 cm/s, as committed): no divergence, touchdown rows
-/// present, then FAILED at the penetration bound (a station went 25 µm or more into its
-/// bearing); the penetration itself has not been measured yet.
+/// contact: about 8 s CPU): `--ignored`.
+/// Last run (backup bearings of 2e8 N/m, 3000 N s/m, μ 0.2, spinning inner race; 150 V amplifier
+/// slew): finite to the end, 30 touchdown rows from 62.2 Hz, no critical speed passed; FAILS at
+/// the penetration bound: 48.5 µm into `top`, 43.0 µm into `bottom` (peaks 9.7 and 8.4 kN).
 #[test]
 #[ignore]
 fn pid_alone_is_reported_as_it_is() {
