@@ -111,7 +111,18 @@ pub(crate) fn simulate(
         chain = chain.with_sample_rate(f);
     }
     let sample_rate_hz = chain.sample_rate_hz;
-    let mut sim = Simulation::new(spec, model, chain).map_err(|e| e.to_string())?;
+    let kinds = controllers
+        .iter()
+        .map(|c| match c.as_str() {
+            "pid" => Ok(ControllerKind::Pid),
+            "lq" => Ok(ControllerKind::Lq),
+            "lqg" => Ok(ControllerKind::Lqg),
+            other => Err(format!("unknown controller {other:?} (pid, lq, lqg)")),
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    // Only the controllers asked for are designed (a PID run designs no LQ or Kalman filter).
+    let mut sim =
+        Simulation::for_controllers(spec, model, chain, &kinds).map_err(|e| e.to_string())?;
     let default_unbalance = if scenario == Scenario::Levitation {
         None
     } else {
@@ -127,13 +138,7 @@ pub(crate) fn simulate(
         critical_speeds_hz: sim.design.critical_speeds_hz.clone(),
         default_unbalance,
     };
-    for c in controllers {
-        let kind = match c.as_str() {
-            "pid" => ControllerKind::Pid,
-            "lq" => ControllerKind::Lq,
-            "lqg" => ControllerKind::Lqg,
-            other => return Err(format!("unknown controller {other:?} (pid, lq, lqg)")),
-        };
+    for (c, &kind) in controllers.iter().zip(&kinds) {
         let mut ctrl = sim.controller(kind).map_err(|e| e.to_string())?;
         let r = sim
             .run(&mut ctrl, &opt, |_, _| {})

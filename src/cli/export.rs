@@ -1,9 +1,11 @@
 //! `ambrotor export-controller ROTOR.toml --sample-rate HZ --out DIR`: the digital controllers
 //! that `ambrotor simulate` runs (PID, PID + LQ, PID + LQG), each as `DIR/<kind>/controller.json`
 //! (matrices) and portable C99 `controller.h` / `controller.c` (`ambrotor::export`), and
-//! `DIR/controllers.json`: which were exported, and why any other could not be.
+//! `DIR/controllers.json`: which were exported, and why any other could not be. `--controller`
+//! exports one of them, and designs only what that one needs (no LQ or Kalman filter for PID).
 
 use super::common::{load, note, say, wrote};
+use super::simulate::Controllers;
 use ambrotor::export::{to_c_checked, to_json};
 use ambrotor::report::atomic::write_atomic;
 use ambrotor::sim::{ControllerKind, SignalChain, Simulation};
@@ -20,6 +22,9 @@ pub struct Args {
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// The controller(s) to export.
+    #[arg(long, value_enum, default_value = "all")]
+    pub controller: Controllers,
 }
 
 pub fn run(args: &Args) -> Result<()> {
@@ -28,13 +33,14 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(f) = args.sample_rate {
         chain = chain.with_sample_rate(f);
     }
-    let sim = Simulation::new(&spec, &model, chain.clone())?;
+    let kinds = super::simulate::kinds(args.controller);
+    let sim = Simulation::for_controllers(&spec, &model, chain.clone(), &kinds)?;
     let mut files = Vec::new();
     let mut index = Vec::new();
     let mut exported = Vec::new();
     // Each controller stands alone: one that cannot be designed or written is stated in
     // controllers.json and on stderr, the others are exported.
-    for kind in [ControllerKind::Pid, ControllerKind::Lq, ControllerKind::Lqg] {
+    for kind in kinds {
         match export_one(&sim, kind, &args.out) {
             Ok(mut written) => {
                 files.append(&mut written);

@@ -56,7 +56,7 @@ pub struct Args {
     pub output: Output,
 }
 
-fn kinds(c: Controllers) -> Vec<ControllerKind> {
+pub(super) fn kinds(c: Controllers) -> Vec<ControllerKind> {
     match c {
         Controllers::Pid => vec![ControllerKind::Pid],
         Controllers::Lq => vec![ControllerKind::Lq],
@@ -79,7 +79,8 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(f) = args.sample_rate {
         chain = chain.with_sample_rate(f);
     }
-    let mut sim = Simulation::new(&spec, &model, chain.clone())?;
+    let mut sim =
+        Simulation::for_controllers(&spec, &model, chain.clone(), &kinds(args.controller))?;
     let default_unbalance = if scenario == Scenario::Levitation {
         None
     } else {

@@ -297,7 +297,26 @@ pub fn design_model_response(
 ) -> Result<Vec<f64>, LqgError> {
     let kal = kalman_filter(case.augmented, est)?;
     let cl = lqg_closed(case.augmented, case.augmented, case.k, &kal.l)?;
-    Ok(magnitude(&cl, 0, 0, hz)?)
+    Ok(siso_magnitude(&cl, 0, 0, hz)?)
+}
+
+/// `|G_out,inp(j2πf)|` over `hz` from the one-input, one-output part of `sys`: the shifted
+/// Hessenberg solve per frequency then has one right-hand side instead of one per input of
+/// `sys` (the same transfer function, to round-off).
+pub(crate) fn siso_magnitude(
+    sys: &StateSpace,
+    out: usize,
+    inp: usize,
+    hz: &[f64],
+) -> Result<Vec<f64>, StateSpaceError> {
+    let siso = StateSpace::new(
+        sys.a().to_owned(),
+        sys.b().subcols(inp, 1).to_owned(),
+        sys.c().subrows(out, 1).to_owned(),
+        sys.d().submatrix(out, inp, 1, 1).to_owned(),
+        sys.dt(),
+    )?;
+    magnitude(&siso, 0, 0, hz)
 }
 
 /// The PID + LQG figures of `case` on its design model ([`design_model_response`]).

@@ -18,6 +18,7 @@ mod thrust;
 mod tuning;
 
 pub use augmented::{axes, Augmented, Axis, AxisPath};
+pub use design::design_on;
 pub use design::whole_rotor;
 pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,

@@ -14,14 +14,23 @@ use std::f64::consts::PI;
 /// Why the tuning failed.
 #[derive(Debug, thiserror::Error)]
 pub enum TuningError {
-    #[error("the PID gain tuning did not reach the rigid-mode targets {targets:?} Hz (last: {last:?} Hz after {iterations} iterations); give [controller.pid] gains")]
+    #[error("the PID gain tuning did not reach the rigid-mode targets {targets:?} Hz (last: {last:?} Hz after {iterations} iterations, with the gains {gains:?} A/m, one per AMB; the loop's poles at rest with those gains: {poles}); give [controller.pid] gains")]
     NoConvergence {
         targets: [f64; 2],
         last: Vec<f64>,
         iterations: usize,
+        /// The last gains tried, A/m.
+        gains: Vec<f64>,
+        /// The PID loop's poles at rest with those gains (lowest frequency first), in words.
+        poles: String,
     },
-    #[error("the closed loop has no oscillating modes to tune")]
-    NoModes,
+    #[error("the closed loop has no two oscillating modes above a quarter of the lowest target to tune (with the gains {gains:?} A/m, one per AMB, its poles at rest: {poles}); give [controller.pid] gains or other rigid_targets_hz")]
+    NoModes {
+        /// The gains tried, A/m.
+        gains: Vec<f64>,
+        /// The PID loop's poles at rest with those gains, in words.
+        poles: String,
+    },
     #[error("the PID gains {gains:?} A/m place the rigid modes at the targets {targets:?} Hz but the loop at rest is unstable: its pole at {pole_re:.3} {pole_im:+.3}i /s has a positive real part; {cause}")]
     Unstable {
         targets: [f64; 2],
@@ -83,6 +92,39 @@ fn instability_cause(rotor: &RotorSpec, gains: &[f64], mass: f64, pole: c64) -> 
          pid.alpha2) or the targets",
         pole.im.abs() / (2.0 * PI)
     )
+}
+
+/// The poles of the PID loop at rest with `gains`, oscillating ones once (positive imaginary
+/// part), lowest frequency first, as `re ± im i 1/s`; at most 12.
+fn poles_text(plant: &StateSpace, axes: &[Axis], paths: &PathsFor, gains: &[f64]) -> String {
+    let eig = paths(gains)
+        .and_then(|p| Augmented::from_paths(plant, axes, &p).ok())
+        .and_then(|aug| {
+            crate::linalg::balance::balanced_eigenvalues(aug.closed(None).as_ref()).ok()
+        });
+    let Some(mut eig) = eig else {
+        return "not computable".into();
+    };
+    eig.retain(|p| p.im >= 0.0);
+    eig.sort_by(|a, b| a.im.total_cmp(&b.im).then(a.re.total_cmp(&b.re)));
+    let shown: Vec<String> = eig
+        .iter()
+        .take(12)
+        .map(|p| {
+            if p.im == 0.0 {
+                format!("{:.4e}", p.re)
+            } else {
+                format!("{:.4e} ± {:.4e}i", p.re, p.im)
+            }
+        })
+        .collect();
+    let more = eig.len().saturating_sub(12);
+    let tail = if more > 0 {
+        format!(" and {more} more")
+    } else {
+        String::new()
+    };
+    format!("{} 1/s{tail}", shown.join(", "))
 }
 
 /// The pole of largest real part of the PID loop at rest.
@@ -176,15 +218,33 @@ pub fn tune(
             .map(|f| (0..nt).map(|i| (f[i] / targets[i]).ln()).collect())
     };
     let mut last = vec![];
+    let gains_of = |x: &[f64]| -> Vec<f64> { x.iter().map(|v| v.exp()).collect() };
+    let no_modes = |x: &[f64]| {
+        let gains = gains_of(x);
+        TuningError::NoModes {
+            poles: poles_text(plant_at_rest, axes, paths, &gains),
+            gains,
+        }
+    };
+    let failed = |last: Vec<f64>, x: &[f64], iterations: usize| {
+        let gains = gains_of(x);
+        TuningError::NoConvergence {
+            targets,
+            last,
+            iterations,
+            poles: poles_text(plant_at_rest, axes, paths, &gains),
+            gains,
+        }
+    };
     for it in 0..60 {
-        let r = eval(&x).ok_or(TuningError::NoModes)?;
+        let r = eval(&x).ok_or_else(|| no_modes(&x))?;
         last = r.iter().zip(targets).map(|(v, t)| t * v.exp()).collect();
         if r.iter().all(|v| v.abs() < 1e-9) {
-            let gains: Vec<f64> = x.iter().map(|v| v.exp()).collect();
+            let gains = gains_of(&x);
             // A tuning that reports success has checked stability.
             let aug = paths(&gains)
                 .and_then(|p| Augmented::from_paths(plant_at_rest, axes, &p).ok())
-                .ok_or(TuningError::NoModes)?;
+                .ok_or_else(|| no_modes(&x))?;
             if let Some(p) = rightmost_pole(&aug).filter(|p| p.re >= 0.0) {
                 return Err(TuningError::Unstable {
                     targets,
@@ -202,7 +262,7 @@ pub fn tune(
         for j in 0..x.len() {
             let mut xp = x.clone();
             xp[j] += h;
-            let rp = eval(&xp).ok_or(TuningError::NoModes)?;
+            let rp = eval(&xp).ok_or_else(|| no_modes(&xp))?;
             for i in 0..nt {
                 jac[i][j] = (rp[i] - r[i]) / h;
             }
@@ -210,11 +270,7 @@ pub fn tune(
         let step: Vec<f64> = if x.len() == 2 && nt == 2 {
             let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
             if det.abs() < 1e-14 {
-                return Err(TuningError::NoConvergence {
-                    targets,
-                    last,
-                    iterations: it,
-                });
+                return Err(failed(last, &x, it));
             }
             vec![
                 -(jac[1][1] * r[0] - jac[0][1] * r[1]) / det,
@@ -231,9 +287,5 @@ pub fn tune(
             *xi += scale * si;
         }
     }
-    Err(TuningError::NoConvergence {
-        targets,
-        last,
-        iterations: 60,
-    })
+    Err(failed(last, &x, 60))
 }

@@ -21,11 +21,12 @@
 
 use super::chain::SignalChain;
 use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, RecoveryChoice};
-use crate::closedloop::{Axis, DesignError, Designer, SampledLoop};
+use crate::closedloop::{Axis, CriticalSpeeds, DesignError, Designer, SampledLoop};
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::Erom;
 use crate::fe::FeModel;
 use crate::input::{Discretisation, RotorSpec};
+use crate::modal::{Campbell, ModalOptions};
 use faer::Mat;
 use std::f64::consts::PI;
 
@@ -180,9 +181,10 @@ impl ControlDesign {
         let top = top_hz.unwrap_or(1.05 * f_max).max(1.0);
         let speeds_hz: Vec<f64> = (0..=20).map(|i| top * i as f64 / 20.0).collect();
         let designer = Designer::new(spec, &erom, &spec.controller.design)?;
-        let crit = designer.critical_speeds_hz(model, &speeds_hz)?;
+        let grid = Designer::critical_speed_grid(&spec.controller.design, &speeds_hz);
+        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+        let critical_speeds_hz = Designer::elastic_critical_speeds(&campbell);
         let sampled_loop = simulation_loop(chain, designer.axes.len());
-        let critical_speeds_hz = crit.speeds_hz.clone();
         let end = end_hz.unwrap_or_else(|| {
             critical_speeds_hz
                 .iter()
@@ -198,6 +200,8 @@ impl ControlDesign {
             .map(|&s| designer.dsp_augmented(s))
             .collect::<Result<Vec<_>, _>>()?;
         let nc = law.a_c.nrows();
+        // The responses at the critical speeds serve only the LQ weight and the filter's search.
+        let crit = || designer.critical_speeds_at(critical_speeds_hz.clone());
         let g = gains(
             &designer,
             &crit,
@@ -289,7 +293,7 @@ fn grid_intervals(end_hz: f64, step_hz: f64) -> Result<usize, DesignError> {
 #[allow(clippy::too_many_arguments)]
 fn gains(
     designer: &Designer,
-    crit: &crate::closedloop::CriticalSpeeds,
+    crit: &dyn Fn() -> Result<CriticalSpeeds, DesignError>,
     augmented: &[crate::closedloop::Augmented],
     grid_hz: &[f64],
     sampled_loop: &SampledLoop,
@@ -307,12 +311,14 @@ fn gains(
         failures: Vec::new(),
     };
     let want_lq = wanted.contains(&Lq) || wanted.contains(&Lqg);
-    let lq: Result<(f64, Vec<Mat<f64>>), ControllerFailure> = if want_lq {
-        lq_gains(designer, crit, augmented, grid_hz, sampled_loop)
+    let lq = if want_lq {
+        crit()
+            .map_err(|e| failure(Lq, "responses at the critical speeds".into(), &e))
+            .and_then(|c| Ok((lq_gains(designer, &c, augmented, grid_hz, sampled_loop)?, c)))
     } else {
         Err(not_asked(Lq))
     };
-    let (weight, k) = match lq {
+    let ((weight, k), crit) = match lq {
         Ok(v) => v,
         Err(f) => {
             for kind in [Lq, Lqg] {
@@ -332,7 +338,7 @@ fn gains(
         g.failures.push(not_asked(Lqg));
         return Ok(g);
     }
-    match kalman(designer, crit, weight, augmented, grid_hz, sampled_loop) {
+    match kalman(designer, &crit, weight, augmented, grid_hz, sampled_loop) {
         Ok((rec, l)) => (g.recovery, g.l) = (Some(rec), l),
         Err(f) => g.failures.push(f),
     }
@@ -379,7 +385,7 @@ fn not_asked(kind: super::ControllerKind) -> ControllerFailure {
 /// The LQ weight and the discrete LQ gain at every schedule speed.
 fn lq_gains(
     designer: &Designer,
-    crit: &crate::closedloop::CriticalSpeeds,
+    crit: &CriticalSpeeds,
     augmented: &[crate::closedloop::Augmented],
     grid_hz: &[f64],
     sampled_loop: &SampledLoop,
@@ -404,7 +410,7 @@ fn lq_gains(
 /// The Kalman filter's recovery search and the filter at every schedule speed.
 fn kalman(
     designer: &Designer,
-    crit: &crate::closedloop::CriticalSpeeds,
+    crit: &CriticalSpeeds,
     weight: f64,
     augmented: &[crate::closedloop::Augmented],
     grid_hz: &[f64],

@@ -83,9 +83,26 @@ pub struct Simulation {
 
 impl Simulation {
     pub fn new(spec: &RotorSpec, model: &FeModel, chain: SignalChain) -> Result<Self, SimError> {
+        Self::for_controllers(
+            spec,
+            model,
+            chain,
+            &[ControllerKind::Lq, ControllerKind::Lqg],
+        )
+    }
+
+    /// As [`Simulation::new`], designing beyond the PID only the controllers in `wanted`
+    /// ([`ControlDesign::with_controllers`]: a PID run designs no LQ gain or Kalman filter).
+    pub fn for_controllers(
+        spec: &RotorSpec,
+        model: &FeModel,
+        chain: SignalChain,
+        wanted: &[ControllerKind],
+    ) -> Result<Self, SimError> {
         let r = &spec.sim.runup;
         chain.check()?;
-        let design = ControlDesign::new(spec, model, None, r.end_hz, 20.0, &chain)?;
+        let design =
+            ControlDesign::with_controllers(spec, model, None, r.end_hz, 20.0, &chain, wanted)?;
         let axis_sensor = design.axes.iter().map(|a| a.sensor_output).collect();
         let rotor = NonlinearRotor::with_chain(spec, &design.erom, &chain, axis_sensor)?;
         let runup = SpeedProfile {

@@ -1,8 +1,10 @@
 //! A study of one rotor file: rotor file → FE model → modes, Campbell diagram → EROM → control
-//! design → run-up, each computed once, on demand, and kept. Front ends (the CLI's `report`
-//! and its subcommands, the HTML report, a Python layer) ask the study for results and only
-//! format them; every result derives `Serialize`.
+//! design → run-up, each computed once per set of inputs, on demand, and kept (a design over
+//! other speeds is another entry). Front ends (the CLI's `report` and its subcommands, the HTML
+//! report, the Python module) ask the study for results and only format them; every result
+//! derives `Serialize`. A study is `Sync`: threads (and Python) share one and its results.
 
+mod memo;
 mod paper;
 mod results;
 mod runup;
@@ -19,15 +21,15 @@ pub use results::{
 pub use runup::{RunupOptions, RunupRun, RunupStudy};
 pub use summary::{DesignSummary, Verdicts};
 
-use crate::closedloop::{design_with, Design, DesignError, ThrustAxis};
+use crate::closedloop::{design_on, Design, DesignError, Designer, ThrustAxis};
 use crate::erom::{Erom, EromError};
 use crate::fe::FeModel;
 use crate::input::{RotorFileError, RotorSpec};
 use crate::modal::{Campbell, ModalError, ModalOptions, Modes, Whirl};
 use crate::sim::SimError;
-use std::cell::{OnceCell, RefCell};
+use memo::Memo;
 use std::path::Path;
-use std::rc::Rc;
+use std::sync::{Arc, OnceLock};
 
 /// Why a study step failed.
 #[derive(Debug, thiserror::Error)]
@@ -44,42 +46,38 @@ pub enum StudyError {
     Sim(#[from] SimError),
 }
 
-/// A cache of results keyed by the parameters they were computed with.
-type Cache<K, V> = RefCell<Vec<(K, Rc<V>)>>;
-
-fn cached<K: PartialEq + Clone, V, E>(
-    cache: &Cache<K, V>,
-    key: &K,
-    compute: impl FnOnce() -> Result<V, E>,
-) -> Result<Rc<V>, E> {
-    if let Some((_, v)) = cache.borrow().iter().find(|(k, _)| k == key) {
-        return Ok(v.clone());
-    }
-    let v = Rc::new(compute()?);
-    cache.borrow_mut().push((key.clone(), v.clone()));
-    Ok(v)
-}
-
 /// The key of a modal computation: speeds (Hz, as bits), count, basis.
 type ModalKey = (Vec<u64>, usize, Option<usize>);
 
 fn modal_key(speeds_hz: &[f64], opts: &ModalOptions) -> ModalKey {
-    (
-        speeds_hz.iter().map(|v| v.to_bits()).collect(),
-        opts.count,
-        opts.basis,
-    )
+    (speeds_key(speeds_hz), opts.count, opts.basis)
+}
+
+/// A speed grid as a key: the bits of each speed (Hz).
+fn speeds_key(speeds_hz: &[f64]) -> Vec<u64> {
+    speeds_hz.iter().map(|v| v.to_bits()).collect()
+}
+
+/// How many times each stage of a study was computed (each distinct set of inputs once).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Computations {
+    pub fe_model: usize,
+    pub modes: usize,
+    /// Open-loop Campbell diagrams, those of the critical speeds included.
+    pub campbell: usize,
+    pub erom: usize,
+    pub design: usize,
 }
 
 /// One rotor and the results computed on it so far.
 pub struct Study {
     pub spec: RotorSpec,
-    model: OnceCell<FeModel>,
-    modes: Cache<ModalKey, Modes>,
-    campbell: Cache<ModalKey, Campbell>,
-    erom: OnceCell<Erom>,
-    /// The last design and the speed grid it was made on (Hz).
-    design: OnceCell<(Vec<f64>, Design)>,
+    model: OnceLock<FeModel>,
+    modes: Memo<ModalKey, Arc<Modes>>,
+    campbell: Memo<ModalKey, Arc<Campbell>>,
+    erom: Memo<(), Erom>,
+    /// The designs, keyed by their speed grid (Hz, as bits).
+    designs: Memo<Vec<u64>, (Vec<f64>, Design)>,
 }
 
 impl Study {
@@ -91,11 +89,22 @@ impl Study {
     pub fn new(spec: RotorSpec) -> Study {
         Study {
             spec,
-            model: OnceCell::new(),
-            modes: RefCell::new(Vec::new()),
-            campbell: RefCell::new(Vec::new()),
-            erom: OnceCell::new(),
-            design: OnceCell::new(),
+            model: OnceLock::new(),
+            modes: Memo::new(),
+            campbell: Memo::new(),
+            erom: Memo::new(),
+            designs: Memo::new(),
+        }
+    }
+
+    /// How many times each stage was computed so far.
+    pub fn computations(&self) -> Computations {
+        Computations {
+            fe_model: usize::from(self.model.get().is_some()),
+            modes: self.modes.computed(),
+            campbell: self.campbell.computed(),
+            erom: self.erom.computed(),
+            design: self.designs.computed(),
         }
     }
 
@@ -116,14 +125,17 @@ impl Study {
     /// The modes at `speed_hz` (computed once per speed and options). At rest the two modes
     /// of a degenerate pair (equal frequency) have no whirl of their own: they are labelled
     /// backward then forward, as they split at the smallest spin, whatever the basis size.
-    pub fn modes(&self, speed_hz: f64, opts: &ModalOptions) -> Result<Rc<Modes>, StudyError> {
-        cached(&self.modes, &modal_key(&[speed_hz], opts), || {
-            let mut m = Modes::compute(self.model(), speed_hz, opts)?;
-            if speed_hz == 0.0 {
-                label_pairs_at_rest(&mut m);
-            }
-            Ok(m)
-        })
+    pub fn modes(&self, speed_hz: f64, opts: &ModalOptions) -> Result<Arc<Modes>, StudyError> {
+        let m = self
+            .modes
+            .get_or_try_insert(modal_key(&[speed_hz], opts), || {
+                let mut m = Modes::compute(self.model(), speed_hz, opts)?;
+                if speed_hz == 0.0 {
+                    label_pairs_at_rest(&mut m);
+                }
+                Ok::<_, StudyError>(Arc::new(m))
+            })?;
+        Ok(m.clone())
     }
 
     /// The Campbell diagram over `speeds_hz` (computed once per speeds and options);
@@ -133,10 +145,14 @@ impl Study {
         speeds_hz: &[f64],
         opts: &ModalOptions,
         progress: Option<&(dyn Fn() + Sync)>,
-    ) -> Result<Rc<Campbell>, StudyError> {
-        cached(&self.campbell, &modal_key(speeds_hz, opts), || {
-            Ok(Campbell::compute(self.model(), speeds_hz, opts, progress)?)
-        })
+    ) -> Result<Arc<Campbell>, StudyError> {
+        let c = self
+            .campbell
+            .get_or_try_insert(modal_key(speeds_hz, opts), || {
+                let c = Campbell::compute(self.model(), speeds_hz, opts, progress)?;
+                Ok::<_, StudyError>(Arc::new(c))
+            })?;
+        Ok(c.clone())
     }
 
     /// The mode shapes of [`Study::modes`] as real lines with the rotor's stations.
@@ -157,33 +173,40 @@ impl Study {
     /// The EROM identified from the FE model (once), refused if it does not reproduce the FE
     /// ([`Erom::identify_checked`]).
     pub fn erom(&self) -> Result<&Erom, StudyError> {
-        if let Some(e) = self.erom.get() {
-            return Ok(e);
-        }
-        let e = Erom::identify_checked(&self.spec, self.model())?;
-        Ok(self.erom.get_or_init(|| e))
+        self.erom
+            .get_or_try_insert((), || Ok(Erom::identify_checked(&self.spec, self.model())?))
     }
 
-    /// The control design over `speeds_hz` with the rotor file's options (once per study: a
-    /// second call with other speeds recomputes nothing and returns the first design, whose
-    /// speeds [`Study::design_speeds_hz`] reports).
+    /// The open-loop Campbell diagram whose elastic 1× crossings are the critical speeds of a
+    /// design over `speeds_hz` ([`Designer::critical_speed_grid`], the default modal options):
+    /// one entry of [`Study::campbell`], shared by every user of those critical speeds.
+    pub fn critical_speed_campbell(&self, speeds_hz: &[f64]) -> Result<Arc<Campbell>, StudyError> {
+        let grid = Designer::critical_speed_grid(&self.spec.controller.design, speeds_hz);
+        self.campbell(&grid, &ModalOptions::default(), None)
+    }
+
+    /// The control design over `speeds_hz` with the rotor file's options, computed once per
+    /// speed grid (another grid is another design); its critical speeds from
+    /// [`Study::critical_speed_campbell`].
     pub fn design(&self, speeds_hz: &[f64]) -> Result<&Design, StudyError> {
-        if let Some((_, d)) = self.design.get() {
-            return Ok(d);
-        }
-        let d = design_with(
-            &self.spec,
-            self.model(),
-            self.erom()?,
-            speeds_hz,
-            &self.spec.controller.design,
-        )?;
-        Ok(&self.design.get_or_init(|| (speeds_hz.to_vec(), d)).1)
+        let entry = self.designs.get_or_try_insert(speeds_key(speeds_hz), || {
+            let campbell = self.critical_speed_campbell(speeds_hz)?;
+            let d = design_on(
+                &self.spec,
+                self.model(),
+                self.erom()?,
+                &campbell,
+                speeds_hz,
+                &self.spec.controller.design,
+            )?;
+            Ok::<_, StudyError>((speeds_hz.to_vec(), d))
+        })?;
+        Ok(&entry.1)
     }
 
-    /// The speed grid of the design computed, if any (Hz).
+    /// The speed grid of the first design computed, if any (Hz).
     pub fn design_speeds_hz(&self) -> Option<&[f64]> {
-        self.design.get().map(|(s, _)| s.as_slice())
+        self.designs.first().map(|(_, (s, _))| s.as_slice())
     }
 
     /// The design's summary (the document `ambrotor design --json` prints).

@@ -92,7 +92,7 @@ impl RunupStudy {
             chain = chain.with_sample_rate(f);
         }
         let sample_rate_hz = chain.sample_rate_hz;
-        let mut sim = Simulation::new(spec, model, chain)?;
+        let mut sim = Simulation::for_controllers(spec, model, chain, &opts.controllers)?;
         let default_unbalance = sim.with_default_unbalance(spec, model)?;
         let mut opt = sim.options(Scenario::Runup);
         let file_rate = opt.speed.rate_hz_per_s;

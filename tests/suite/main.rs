@@ -42,6 +42,7 @@ mod sim_runup_example;
 mod standards;
 mod statespace_algebra;
 mod statespace_freqresp;
+mod study_cache;
 mod tuning_stability;
 mod ufu_amb_rig;
 mod whole_rotor;

@@ -5,7 +5,7 @@
 use ambrotor::modal::ModalOptions;
 use ambrotor::study::Study;
 use std::process::Command;
-use std::rc::Rc;
+use std::sync::Arc;
 
 const EXAMPLE: &str = "examples/seed_rotor.toml";
 
@@ -28,12 +28,12 @@ fn a_study_computes_each_stage_once() {
     let speeds = [0.0, 100.0, 200.0];
     let a = s.campbell(&speeds, &opts, None).unwrap();
     let b = s.campbell(&speeds, &opts, None).unwrap();
-    assert!(Rc::ptr_eq(&a, &b));
+    assert!(Arc::ptr_eq(&a, &b));
     let c = s.campbell(&speeds[..2], &opts, None).unwrap();
-    assert!(!Rc::ptr_eq(&a, &c));
+    assert!(!Arc::ptr_eq(&a, &c));
     assert!(std::ptr::eq(s.model(), s.model()));
     let m1 = s.modes(0.0, &opts).unwrap();
-    assert!(Rc::ptr_eq(&m1, &s.modes(0.0, &opts).unwrap()));
+    assert!(Arc::ptr_eq(&m1, &s.modes(0.0, &opts).unwrap()));
     assert!(std::ptr::eq(s.erom().unwrap(), s.erom().unwrap()));
 }
 

@@ -104,9 +104,21 @@ impl Designer<'_> {
         controller: &StateSpace,
         hz: &[f64],
     ) -> Result<Vec<f64>, DesignError> {
-        Ok(self
-            .disturbance_loop(speed_hz, controller)?
-            .magnitude(0, 0, hz)?)
+        let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
+        let q = self.axes.len();
+        let full = axis_plant(&plant, &self.axes, true)?;
+        // Only the first disturbance and the first response: the same loop, its open part
+        // evaluated with one disturbance column and one response row instead of all of them.
+        let keep: Vec<usize> = (0..=q).collect();
+        let first = StateSpace::new(
+            full.a().to_owned(),
+            Mat::from_fn(full.nstates(), q + 1, |i, j| full.b()[(i, keep[j])]),
+            Mat::from_fn(q + 1, full.nstates(), |i, j| full.c()[(keep[i], j)]),
+            Mat::from_fn(q + 1, q + 1, |i, j| full.d()[(keep[i], keep[j])]),
+            None,
+        )?;
+        let chains: Vec<_> = self.loops.iter().map(|l| l.chain.clone()).collect();
+        Ok(DisturbanceLoop::new(&first, q, controller, &chains)?.magnitude(0, 0, hz)?)
     }
 
     /// The DSP's gain table at the speeds of `design` (the design model's) for LQ weight `w`

@@ -14,7 +14,7 @@
 //! 0-400 Hz; `lq` in [`Design`] is the gain at `[controller.lq] design_speed_hz`.
 
 use super::analysis::{
-    closed_loop_modes, distinct, log_grid, magnitude, peak_in, sensitivity, ClosedLoopMode,
+    closed_loop_modes, distinct, log_grid, peak_in, sensitivity, ClosedLoopMode,
 };
 use super::augmented::{axes, Augmented, Axis, AxisPath};
 use super::lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};
@@ -253,7 +253,7 @@ impl Designer<'_> {
 /// |y / f| of a closed loop from its first disturbance input (the first AMB's x force) to its
 /// first axis sensor signal.
 pub(super) fn respond(closed: StateSpace, hz: &[f64]) -> Result<Vec<f64>, DesignError> {
-    Ok(magnitude(&closed, 0, 0, hz)?)
+    Ok(super::lqg::siso_magnitude(&closed, 0, 0, hz)?)
 }
 
 fn db(a: f64, b: f64) -> f64 {
@@ -276,8 +276,26 @@ pub fn design_with(
     options: &DesignOptions,
 ) -> Result<Design, DesignError> {
     check_operating_range(spec, speeds_hz)?;
+    let grid = Designer::critical_speed_grid(options, speeds_hz);
+    let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+    design_on(spec, model, erom, &campbell, speeds_hz, options)
+}
+
+/// The design on an identified EROM whose critical speeds are the elastic 1× crossings of
+/// `campbell`, an open-loop Campbell diagram of the supported FE model on
+/// [`Designer::critical_speed_grid`] (computed once by the caller, e.g. a study, and shared
+/// with its other users).
+pub fn design_on(
+    spec: &RotorSpec,
+    model: &FeModel,
+    erom: &Erom,
+    campbell: &Campbell,
+    speeds_hz: &[f64],
+    options: &DesignOptions,
+) -> Result<Design, DesignError> {
+    check_operating_range(spec, speeds_hz)?;
     let d = Designer::new(spec, erom, options)?;
-    let critical = d.critical_speeds_hz(model, speeds_hz)?;
+    let critical = d.critical_speeds_at(Designer::elastic_critical_speeds(campbell))?;
     let weight = d.choose_weight(&critical)?;
     d.analyse_on(Some(model), &critical, weight, speeds_hz)
 }
@@ -369,6 +387,13 @@ impl<'a> Designer<'a> {
         log_grid(a, b, self.options.response_points)
     }
 
+    /// The speeds of the open-loop Campbell diagram whose 1× crossings are the design's critical
+    /// speeds: 0 to the top of `speeds_hz` in steps of about `critical_speed_step_hz`.
+    pub fn critical_speed_grid(options: &DesignOptions, speeds_hz: &[f64]) -> Vec<f64> {
+        let speed_max = speeds_hz.iter().copied().fold(0.0, f64::max);
+        campbell_grid(speed_max, options.critical_speed_step_hz)
+    }
+
     /// The elastic critical speeds of the supported FE model up to the top of `speeds_hz`, with the
     /// PID responses there.
     pub fn critical_speeds_hz(
@@ -376,15 +401,24 @@ impl<'a> Designer<'a> {
         model: &FeModel,
         speeds_hz: &[f64],
     ) -> Result<CriticalSpeeds, DesignError> {
-        let speed_max = speeds_hz.iter().copied().fold(0.0, f64::max);
-        let grid = campbell_grid(speed_max, self.options.critical_speed_step_hz);
+        let grid = Self::critical_speed_grid(&self.options, speeds_hz);
         let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-        let speeds: Vec<f64> = campbell
+        self.critical_speeds_at(Self::elastic_critical_speeds(&campbell))
+    }
+
+    /// The 1× crossings of the elastic branches of an open-loop Campbell diagram, Hz.
+    pub fn elastic_critical_speeds(campbell: &Campbell) -> Vec<f64> {
+        campbell
             .critical_speeds
             .iter()
             .filter(|c| !c.rigid)
             .map(|c| c.speed_hz)
-            .collect();
+            .collect()
+    }
+
+    /// What the weight search and the analysis need at the critical speeds `speeds` (Hz): the
+    /// design model, the free-free EROM's elastic modes and PID alone's response at each.
+    pub fn critical_speeds_at(&self, speeds: Vec<f64>) -> Result<CriticalSpeeds, DesignError> {
         let hz = self.response_grid();
         let augmented: Vec<Augmented> = speeds
             .iter()
