@@ -126,7 +126,10 @@ fn a_failed_tuning_names_its_last_gains_and_the_poles() {
         .err()
         .expect("the tuning reached 2000 Hz")
         .to_string();
-    assert!(err.contains("with the gains [") && err.contains("A/m"), "{err}");
+    assert!(
+        err.contains("with the gains [") && err.contains("A/m"),
+        "{err}"
+    );
     assert!(err.contains("poles at rest: "), "{err}");
     assert!(err.contains("controller.pid"), "no way out named: {err}");
 }
