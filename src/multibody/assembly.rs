@@ -28,7 +28,8 @@
 //! Written by hand: no linear-algebra crate exploits this structure, and the time simulation
 //! evaluates it four times per controller sample.
 
-use super::body::{add, cross, dot, mul, mul_t, scale, Body, Frame, Tilt, V3};
+use super::body::{add, cross, dot, scale, Body, Frame, Tilt, V3};
+use super::reduced::Partitioned;
 
 /// The bodies' mass moments of the translational part (module doc).
 #[derive(Clone, Debug)]
@@ -95,10 +96,10 @@ impl MassMoments {
         )
     }
 
-    /// Adds the translational part of `M^S` (upper triangle, row-major `ns × ns`) and `F^S`.
-    pub fn add_translation(&self, f: &Frame, loads: &Loads, m: &mut [f64], fs: &mut [f64]) {
+    /// Adds the translational part of `M^S` and `F^S` to `g` (partitioned form, [`Partitioned`]).
+    pub fn add_translation(&self, f: &Frame, loads: &Loads, g: &mut Partitioned) {
         let n = self.n;
-        let ns = 6 + 2 * n;
+        let nr = g.nr;
         let dotq = |v: &[f64], q: &[f64]| -> f64 { v.iter().zip(q).map(|(a, b)| a * b).sum() };
         let a1 = [dotq(&self.m_u, f.qx), dotq(&self.m_u, f.qy), self.m_ell];
         let d1 = [dotq(&self.m_u, f.dqx), dotq(&self.m_u, f.dqy), 0.0];
@@ -108,6 +109,7 @@ impl MassMoments {
         aa[2][2] = self.m_ell2;
         let w = f.omega_n;
         let b = loads.gravity_n;
+        let (c, f_r) = (&mut g.c, &mut g.f_r);
         for r in 0..n {
             let (pa, pd) = self.modal_moments(f, r);
             for (i, qi) in [f.qx[r], f.qy[r]].into_iter().enumerate() {
@@ -118,43 +120,39 @@ impl MassMoments {
             }
             ad[2][0] += self.m_ell_u[r] * f.dqx[r];
             ad[2][1] += self.m_ell_u[r] * f.dqy[r];
-            let g = add(scale(self.m_u[r], b), scale(-1.0, convective(w, pa, pd)));
-            fs[6 + r] += g[0];
-            fs[6 + n + r] += g[1];
-            for c in 0..3 {
-                m[c * ns + 6 + r] += f.r_n[c][0] * self.m_u[r];
-                m[c * ns + 6 + n + r] += f.r_n[c][1] * self.m_u[r];
-            }
-            m[3 * ns + 6 + n + r] -= self.m_ell_u[r];
-            m[4 * ns + 6 + r] += self.m_ell_u[r];
-            for s in 0..n {
-                let uu = self.m_uu[r * n + s];
-                if s >= r {
-                    m[(6 + r) * ns + 6 + s] += uu;
-                    m[(6 + n + r) * ns + 6 + n + s] += uu;
-                }
+            let gr = add(scale(self.m_u[r], b), scale(-1.0, convective(w, pa, pd)));
+            f_r[3 + r] += gr[0];
+            f_r[3 + n + r] += gr[1];
+            g.b[0][3 + r] = self.m_u[r];
+            g.b[1][3 + n + r] = self.m_u[r];
+            c[3 + n + r] -= self.m_ell_u[r];
+            c[nr + 3 + r] += self.m_ell_u[r];
+            let row = &self.m_uu[r * n..(r + 1) * n];
+            for (s, &uu) in row.iter().enumerate().skip(r) {
+                c[(3 + r) * nr + 3 + s] += uu;
+                c[(3 + n + r) * nr + 3 + n + s] += uu;
             }
         }
         aa[0][2] = dotq(&self.m_ell_u, f.qx);
         aa[1][2] = dotq(&self.m_ell_u, f.qy);
-        let g3 = mul(&f.r_n, [0.0, -self.m_ell, a1[1]]);
-        let g4 = mul(&f.r_n, [self.m_ell, 0.0, -a1[0]]);
-        for c in 0..3 {
-            m[c * ns + c] += self.mass;
-            m[c * ns + 3] += g3[c];
-            m[c * ns + 4] += g4[c];
+        // e_x × Σ m a and e_y × Σ m a: the columns Ω_x, Ω_y of B.
+        for (k, (cx, cy)) in [(0.0, self.m_ell), (-self.m_ell, 0.0), (a1[1], -a1[0])]
+            .into_iter()
+            .enumerate()
+        {
+            g.b[k][0] = cx;
+            g.b[k][1] = cy;
         }
-        m[3 * ns + 3] += aa[2][2] + aa[1][1];
-        m[3 * ns + 4] -= aa[0][1];
-        m[4 * ns + 4] += aa[2][2] + aa[0][0];
-        let total = add(
-            add(scale(self.mass, b), scale(-1.0, convective(w, a1, d1))),
-            loads.axial_n,
+        c[0] += aa[2][2] + aa[1][1];
+        c[1] -= aa[0][1];
+        c[nr + 1] += aa[2][2] + aa[0][0];
+        g.f_v = add(
+            g.f_v,
+            add(
+                add(scale(self.mass, b), scale(-1.0, convective(w, a1, d1))),
+                loads.axial_n,
+            ),
         );
-        let f_o = mul(&f.r_n, total);
-        for c in 0..3 {
-            fs[c] += f_o[c];
-        }
         let a_w = [
             aa[0][0] * w[0] + aa[0][1] * w[1] + aa[0][2] * w[2],
             aa[0][1] * w[0] + aa[1][1] * w[1] + aa[1][2] * w[2],
@@ -169,84 +167,97 @@ impl MassMoments {
                 cross([0.0, 0.0, loads.ell_a], loads.axial_n),
             ),
         );
-        fs[3] += tau[0];
-        fs[4] += tau[1];
+        f_r[0] += tau[0];
+        f_r[1] += tau[1];
+    }
+
+    pub fn mass(&self) -> f64 {
+        self.mass
     }
 }
 
-/// `Σ_i d_i p_i q_i`.
-fn weighted(d: V3, p: V3, q: V3) -> f64 {
-    d[0] * p[0] * q[0] + d[1] * p[1] * q[1] + d[2] * p[2] * q[2]
-}
-
-/// Adds body `b`'s rotational part of `M^S` (upper triangle, `ns = 6 + 2n`) and `F^S` at its
-/// tilt `t`, with the external torque `torque` (E components); `n` modes a plane (the
-/// reference body has no shape values: its modal columns are zero).
-pub(crate) fn add_rotation(
-    b: &Body,
-    t: &Tilt,
-    torque: V3,
-    n: usize,
-    m: &mut [f64],
-    fs: &mut [f64],
-) {
-    let ns = 6 + 2 * n;
-    let d = [b.diametral, b.diametral, b.polar];
-    let jw = [d[0] * t.w[0], d[1] * t.w[1], d[2] * t.w[2]];
-    let jc = [d[0] * t.cw[0], d[1] * t.cw[1], d[2] * t.cw[2]];
+/// Adds body `b`'s rotational part of `C` and `f_r` ([`Partitioned`]) at its tilt `t`, with the
+/// external torque `torque` (E components): the Gram matrix of the columns `e_x^E`, `e_y^E`,
+/// `e_z`, `J_r e_y`, `−J_r e_x` (the last two times `s_r`) under `diag(J, J, P)` and their
+/// products with `N − ω_E × J ω − J c_ω`. The reference body has no shape values: its modal
+/// columns are zero.
+pub(crate) fn add_rotation(b: &Body, t: &Tilt, torque: V3, g: &mut Partitioned) {
+    let (nr, n) = (g.nr, (g.nr - 3) / 2);
+    let (c, f_r) = (&mut g.c, &mut g.f_r);
+    let (dj, dp) = (b.diametral, b.polar);
+    let w = |a: V3, b: V3| dj * (a[0] * b[0] + a[1] * b[1]) + dp * a[2] * b[2];
+    let jw = [dj * t.w[0], dj * t.w[1], dp * t.w[2]];
+    let jc = [dj * t.cw[0], dj * t.cw[1], dp * t.cw[2]];
     let fr = add(
         add(torque, scale(-1.0, cross(t.w_frame, jw))),
         scale(-1.0, jc),
     );
-    let ez = [0.0, 0.0, 1.0];
-    let my = scale(-1.0, t.jx);
-    let rigid = [t.ex, t.ey, ez];
-    for (p, kp) in rigid.iter().enumerate() {
-        fs[3 + p] += dot(*kp, fr);
-        for (q, kq) in rigid.iter().enumerate().skip(p) {
-            m[(3 + p) * ns + 3 + q] += weighted(d, *kp, *kq);
-        }
-        let (px, py) = (weighted(d, *kp, t.jy), weighted(d, *kp, my));
-        for r in 0..b.s.len() {
-            m[(3 + p) * ns + 6 + r] += b.s[r] * px;
-            m[(3 + p) * ns + 6 + n + r] += b.s[r] * py;
+    let (ex, ey, jx, jy) = (t.ex, t.ey, t.jx, t.jy);
+    c[0] += w(ex, ex);
+    c[1] += w(ex, ey);
+    c[2] += dp * ex[2];
+    c[nr + 1] += w(ey, ey);
+    c[nr + 2] += dp * ey[2];
+    c[2 * nr + 2] += dp;
+    f_r[0] += dot(ex, fr);
+    f_r[1] += dot(ey, fr);
+    f_r[2] += fr[2];
+    if b.s.is_empty() {
+        return;
+    }
+    let px = [w(ex, jy), w(ey, jy), dp * jy[2]];
+    let py = [-w(ex, jx), -w(ey, jx), -dp * jx[2]];
+    for p in 0..3 {
+        let (rx, ry) = c[p * nr + 3..(p + 1) * nr].split_at_mut(n);
+        for ((x, y), &s) in rx.iter_mut().zip(ry).zip(&b.s) {
+            *x += s * px[p];
+            *y += s * py[p];
         }
     }
-    let (xx, xy, yy) = (
-        weighted(d, t.jy, t.jy),
-        weighted(d, t.jy, my),
-        weighted(d, my, my),
-    );
-    let (fx, fy) = (dot(t.jy, fr), dot(my, fr));
-    for r in 0..b.s.len() {
-        fs[6 + r] += b.s[r] * fx;
-        fs[6 + n + r] += b.s[r] * fy;
-        for s in 0..b.s.len() {
-            let ss = b.s[r] * b.s[s];
-            m[(6 + r) * ns + 6 + n + s] += ss * xy;
+    let (xx, xy, yy) = (w(jy, jy), -w(jy, jx), w(jx, jx));
+    let (fx, fy) = (dot(jy, fr), -dot(jx, fr));
+    for (r, &sr) in b.s.iter().enumerate() {
+        f_r[3 + r] += sr * fx;
+        f_r[3 + n + r] += sr * fy;
+        let (cx, cxy) = c[(3 + r) * nr + 3..(4 + r) * nr].split_at_mut(n);
+        for (s, ((x, y), &ss)) in cx.iter_mut().zip(cxy).zip(&b.s).enumerate() {
+            *y += sr * ss * xy;
             if s >= r {
-                m[(6 + r) * ns + 6 + s] += ss * xx;
-                m[(6 + n + r) * ns + 6 + n + s] += ss * yy;
+                *x += sr * ss * xx;
             }
+        }
+        let cy = &mut c[(3 + n + r) * nr + 3 + n + r..(4 + n + r) * nr];
+        for (y, &ss) in cy.iter_mut().zip(&b.s[r..]) {
+            *y += sr * ss * yy;
         }
     }
 }
 
-/// Adds the generalised force of a lateral force `force` along the inertial direction `e` at
-/// the axis point with shape values `u` and lever `ℓ`: `(∂V/∂S)ᵀ e force`.
-pub(crate) fn add_station_force(u: &[f64], ell: f64, e: V3, force: f64, f: &Frame, fs: &mut [f64]) {
+/// Adds the generalised force of a lateral force `force` along the inertial axis `i` (0: x,
+/// 1: y) at the axis point with shape values `u` and lever `ℓ`: `(∂V/∂S)ᵀ e_i force`; in N
+/// components `e_i` is row `i` of `R_N`.
+pub(crate) fn add_station_force(
+    u: &[f64],
+    ell: f64,
+    i: usize,
+    force: f64,
+    f: &Frame,
+    g: &mut Partitioned,
+) {
     let n = u.len();
-    let dotq = |q: &[f64]| -> f64 { u.iter().zip(q).map(|(a, b)| a * b).sum() };
-    let a = [dotq(f.qx), dotq(f.qy), ell];
-    let e_n = mul_t(&f.r_n, e);
-    let lever = cross(a, e_n);
-    for c in 0..3 {
-        fs[c] += e[c] * force;
+    let mut a = [0.0, 0.0, ell];
+    for ((&ur, &qx), &qy) in u.iter().zip(f.qx).zip(f.qy) {
+        a[0] += ur * qx;
+        a[1] += ur * qy;
     }
-    fs[3] += lever[0] * force;
-    fs[4] += lever[1] * force;
-    for (r, &ur) in u.iter().enumerate() {
-        fs[6 + r] += ur * e_n[0] * force;
-        fs[6 + n + r] += ur * e_n[1] * force;
+    let e_n = scale(force, f.r_n[i]);
+    let lever = cross(a, e_n);
+    g.f_v = add(g.f_v, e_n);
+    g.f_r[0] += lever[0];
+    g.f_r[1] += lever[1];
+    let (fx, fy) = g.f_r[3..3 + 2 * n].split_at_mut(n);
+    for ((x, y), &ur) in fx.iter_mut().zip(fy).zip(u) {
+        *x += ur * e_n[0];
+        *y += ur * e_n[1];
     }
 }

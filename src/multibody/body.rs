@@ -141,7 +141,8 @@ pub(crate) fn exp_coefficients(t: f64) -> [f64; 5] {
     }
 }
 
-/// `exp(ṽ) = I + (sin ϑ/ϑ) ṽ + c₁ ṽ²` (Rodrigues).
+/// `exp(ṽ) = I + (sin ϑ/ϑ) ṽ + c₁ ṽ²` (Rodrigues), for any `v` (the tests' oracle and frames).
+#[cfg(test)]
 pub(crate) fn exp_rotation(v: V3) -> [V3; 3] {
     let [s0, c1, ..] = exp_coefficients(dot(v, v));
     let mut r = [[0.0; 3]; 3];
@@ -314,14 +315,84 @@ impl Body {
     }
 
     /// The body's rotational kinematics (module doc): its elastic tilt `R_t(v)`, the columns
-    /// of `∂ω/∂S` in E components and the rates `ω_E`, `ω`, `c_ω`.
+    /// of `∂ω/∂S` in E components and the rates `ω_E`, `ω`, `c_ω`, in closed form for the
+    /// lateral `v = (−ψ, φ, 0)`: with `ṽ² = v vᵀ − ϑ² I`,
+    ///
+    /// ```text
+    /// R_t = | 1 − c₁φ²   −c₁φψ      s₀φ     |    J_r = | 1 − c₂φ²   −c₂φψ      −c₁φ    |
+    ///       | −c₁φψ      1 − c₁ψ²   s₀ψ     |          | −c₂φψ      1 − c₂ψ²   −c₁ψ    |
+    ///       | −s₀φ       −s₀ψ       1 − c₁ϑ²|          | c₁φ        c₁ψ        1 − c₂ϑ²|
+    /// ```
+    ///
+    /// (`s₀ = sin ϑ/ϑ`), `e_x^E`, `e_y^E` the first two rows of `R_t`, `J_r e_x`, `J_r e_y` the
+    /// first two columns of `J_r`, and `v × v̇ = κ e_z`, `κ = φ ψ̇ − ψ φ̇`.
     pub fn tilt(&self, f: &Frame) -> Tilt {
         let (mut phi, mut psi, mut dphi, mut dpsi) = (0.0, 0.0, 0.0, 0.0);
-        for r in 0..self.s.len() {
-            phi += self.s[r] * f.qx[r];
-            psi += self.s[r] * f.qy[r];
-            dphi += self.s[r] * f.dqx[r];
-            dpsi += self.s[r] * f.dqy[r];
+        for (r, &s) in self.s.iter().enumerate() {
+            phi += s * f.qx[r];
+            psi += s * f.qy[r];
+            dphi += s * f.dqx[r];
+            dpsi += s * f.dqy[r];
+        }
+        let (pp, qq, pq) = (phi * phi, psi * psi, phi * psi);
+        let t = pp + qq;
+        let [s0, c1, c2, d1, d2] = exp_coefficients(t);
+        let rt = [
+            [1.0 - c1 * pp, -c1 * pq, s0 * phi],
+            [-c1 * pq, 1.0 - c1 * qq, s0 * psi],
+            [-s0 * phi, -s0 * psi, 1.0 - c1 * t],
+        ];
+        let jx = [1.0 - c2 * pp, -c2 * pq, c1 * phi];
+        let jy = [-c2 * pq, 1.0 - c2 * qq, c1 * psi];
+        let [wx, wy, _] = f.omega_n;
+        let wn_e = add(scale(wx, rt[0]), scale(wy, rt[1]));
+        let w_rel = add(scale(-dpsi, jx), scale(dphi, jy));
+        let w_frame = add(wn_e, w_rel);
+        let kappa = phi * dpsi - psi * dphi;
+        let rate = 2.0 * (phi * dphi + psi * dpsi);
+        let lateral = d2 * rate * kappa;
+        let cw = add(
+            scale(-1.0, cross(w_rel, wn_e)),
+            [
+                lateral * phi + c2 * kappa * dphi,
+                lateral * psi + c2 * kappa * dpsi,
+                -d1 * rate * kappa,
+            ],
+        );
+        Tilt {
+            ex: rt[0],
+            ey: rt[1],
+            jx,
+            jy,
+            rt,
+            w_frame,
+            w: add(w_frame, [0.0, 0.0, f.spin]),
+            cw,
+        }
+    }
+
+    /// `J ω` in body (E) axes.
+    pub fn inertia_times(&self, w: V3) -> V3 {
+        [
+            self.diametral * w[0],
+            self.diametral * w[1],
+            self.polar * w[2],
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The general vector form of [`Body::tilt`] (any `v`), the oracle of its closed form.
+    fn tilt_general(body: &Body, f: &Frame) -> Tilt {
+        let (mut phi, mut psi, mut dphi, mut dpsi) = (0.0, 0.0, 0.0, 0.0);
+        for r in 0..body.s.len() {
+            phi += body.s[r] * f.qx[r];
+            psi += body.s[r] * f.qy[r];
+            dphi += body.s[r] * f.dqx[r];
+            dpsi += body.s[r] * f.dqy[r];
         }
         let rv = [-psi, phi, 0.0];
         let dv = [-dpsi, dphi, 0.0];
@@ -354,20 +425,6 @@ impl Body {
             cw,
         }
     }
-
-    /// `J ω` in body (E) axes.
-    pub fn inertia_times(&self, w: V3) -> V3 {
-        [
-            self.diametral * w[0],
-            self.diametral * w[1],
-            self.polar * w[2],
-        ]
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
 
     fn mat_mul(a: &[V3; 3], b: &[V3; 3]) -> [V3; 3] {
         let mut r = [[0.0; 3]; 3];
@@ -471,6 +528,58 @@ mod tests {
             close(scale(0.5 / h, add(pp, scale(-1.0, pm))), v, "dp/dt = V");
             close(scale(0.5 / h, add(vp, scale(-1.0, vm))), cv, "c_V");
             close(scale(0.5 / h, add(wp, scale(-1.0, wm))), cw, "c_ω");
+        }
+    }
+
+    /// The closed form of [`Body::tilt`] equals the general vector form for small tilts (the
+    /// series branch) and large ones (closed forms), moving and spinning: every field to
+    /// 1e-15 of its scale (a few ulps: the two differ only in the order of the products).
+    #[test]
+    fn closed_form_tilt_equals_the_vector_form() {
+        let body = Body {
+            mass: 1.0,
+            diametral: 0.1,
+            polar: 0.05,
+            ell: 0.2,
+            u: vec![0.8, -0.5],
+            s: vec![3.0, -7.0],
+        };
+        for q0 in [0.0, 3e-7, 2e-4, 0.15] {
+            let qx = [q0, -0.5 * q0];
+            let qy = [0.7 * q0, q0];
+            let dqx = [0.3, -0.12];
+            let dqy = [-0.18, 0.27];
+            let f = Frame {
+                r_o: [0.0; 3],
+                v_o: [0.2, 0.1, -0.3],
+                r_n: exp_rotation([0.3, -0.4, 0.2]),
+                omega_n: [1.7, -2.3, 0.0],
+                spin: 40.0,
+                qx: &qx,
+                qy: &qy,
+                dqx: &dqx,
+                dqy: &dqy,
+            };
+            let (a, b) = (body.tilt(&f), tilt_general(&body, &f));
+            let mut pairs = vec![
+                (a.ex, b.ex),
+                (a.ey, b.ey),
+                (a.jx, b.jx),
+                (a.jy, b.jy),
+                (a.w_frame, b.w_frame),
+                (a.w, b.w),
+                (a.cw, b.cw),
+            ];
+            pairs.extend(a.rt.iter().zip(&b.rt).map(|(x, y)| (*x, *y)));
+            for (x, y) in pairs {
+                let scale = dot(y, y).sqrt().max(1.0);
+                for i in 0..3 {
+                    assert!(
+                        (x[i] - y[i]).abs() <= 1e-15 * scale,
+                        "q0 {q0}: {x:?} vs {y:?}"
+                    );
+                }
+            }
         }
     }
 }

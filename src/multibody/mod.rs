@@ -33,6 +33,7 @@ mod assembly;
 mod body;
 mod linearize;
 mod model;
+mod reduced;
 mod simulate;
 
 pub use linearize::{linearize, step, Coupling, LinearizedModel};

@@ -31,9 +31,9 @@
 
 use super::assembly::{add_rotation, add_station_force, Loads, MassMoments};
 use super::body::{add, axis_point, cross, dot, mul, mul_t, rotation, scale, Body, Frame};
+use super::reduced::Partitioned;
 use super::MultibodyError;
 use crate::erom::{Direction, Erom};
-use crate::linalg::gauss::{solve_symmetric_in_place, GaussWork};
 
 /// How the spin is driven: the last input is a motor torque (N m) or the prescribed spin
 /// acceleration (rad/s²).
@@ -317,33 +317,28 @@ impl MultibodyModel {
 
     /// The work space of [`Self::rhs_into`] for this model.
     pub fn work(&self) -> MultibodyWork {
-        let ns = self.n_velocities();
         MultibodyWork {
-            m: vec![0.0; ns * ns],
-            fs: vec![0.0; ns],
-            ds: vec![0.0; ns],
-            gauss: GaussWork::new(ns),
+            parts: Partitioned::new(self.n, self.moments.mass()),
         }
     }
 
     /// The generalised mass matrix `M^S` (row-major, eq. 16) and force `F^S` (eq. 17).
     pub fn generalized(&self, x: &[f64], u: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let ns = self.n_velocities();
+        let (mut m, mut fs) = (vec![0.0; ns * ns], vec![0.0; ns]);
+        self.check_lengths(x, u);
         let mut w = self.work();
-        self.generalized_into(x, u, &mut w);
-        (w.m, w.fs)
+        let f = self.frame(x);
+        self.partitioned_into(&f, u, &mut w.parts);
+        w.parts.expand(&f.r_n, &mut m, &mut fs);
+        (m, fs)
     }
 
-    /// [`Self::generalized`] into `w.m`, `w.fs` (no allocation), in closed form from the mass
-    /// moments and each body's tilt (`assembly`). `M^S` is symmetric: the upper triangle is
-    /// summed and mirrored.
-    fn generalized_into(&self, x: &[f64], u: &[f64], w: &mut MultibodyWork) {
-        self.check_lengths(x, u);
-        let ns = self.n_velocities();
+    /// `M^S` and `F^S` in the partitioned form of `reduced` into `g` (no allocation), in
+    /// closed form from the mass moments and each body's tilt (`assembly`).
+    fn partitioned_into(&self, f: &Frame, u: &[f64], g: &mut Partitioned) {
         let n = self.n;
-        let f = self.frame(x);
-        let (m, fs) = (&mut w.m, &mut w.fs);
-        m.iter_mut().for_each(|v| *v = 0.0);
-        fs.iter_mut().for_each(|v| *v = 0.0);
+        g.clear();
         let axial = u[self.inputs.len()];
         let torque = if self.drive == SpinDrive::Torque {
             u[self.inputs.len() + 1]
@@ -355,26 +350,21 @@ impl MultibodyModel {
             axial_n: mul_t(&f.r_n, [0.0, 0.0, axial]),
             ell_a: self.bodies[0].ell,
         };
-        self.moments.add_translation(&f, &loads, m, fs);
+        self.moments.add_translation(f, &loads, g);
         for (k, b) in self.bodies.iter().enumerate() {
-            let t = b.tilt(&f);
+            let t = b.tilt(f);
             let torque_b = [0.0, 0.0, if k == 0 { torque } else { 0.0 }];
-            add_rotation(b, &t, torque_b, n, m, fs);
-        }
-        for a in 0..ns {
-            for c in 0..a {
-                m[a * ns + c] = m[c * ns + a];
-            }
+            add_rotation(b, &t, torque_b, g);
         }
         for (k, s) in self.inputs.iter().enumerate() {
             if u[k] != 0.0 {
-                let e = direction_vector(s.direction);
-                add_station_force(&s.u, s.z - self.cg_z, e, u[k], &f, fs);
+                let i = usize::from(s.direction == Direction::Y);
+                add_station_force(&s.u, s.z - self.cg_z, i, u[k], f, g);
             }
         }
         for r in 0..n {
-            fs[6 + r] -= self.stiffness[r] * f.qx[r] + self.damping[r] * f.dqx[r];
-            fs[6 + n + r] -= self.stiffness[r] * f.qy[r] + self.damping[r] * f.dqy[r];
+            g.f_r[3 + r] -= self.stiffness[r] * f.qx[r] + self.damping[r] * f.dqx[r];
+            g.f_r[3 + n + r] -= self.stiffness[r] * f.qy[r] + self.damping[r] * f.dqy[r];
         }
     }
 
@@ -395,22 +385,15 @@ impl MultibodyModel {
     /// If `x`, `u` or `dx` has the wrong length.
     pub fn rhs_into(&self, x: &[f64], u: &[f64], dx: &mut [f64], w: &mut MultibodyWork) {
         assert_eq!(dx.len(), self.n_states(), "derivative length");
+        self.check_lengths(x, u);
         let ns = self.n_velocities();
-        self.generalized_into(x, u, w);
-        match self.drive {
-            SpinDrive::Torque => {
-                solve_symmetric_in_place(&w.m, &w.fs, ns, None, &mut w.ds, &mut w.gauss);
-            }
-            SpinDrive::Speed => {
-                let acc = u[self.inputs.len() + 1];
-                for a in 0..ns {
-                    w.fs[a] -= w.m[a * ns + 5] * acc;
-                }
-                solve_symmetric_in_place(&w.m, &w.fs, ns, Some(5), &mut w.ds, &mut w.gauss);
-                w.ds[5] = acc;
-            }
-        }
-        dx[..ns].copy_from_slice(&w.ds);
+        let f = self.frame(x);
+        self.partitioned_into(&f, u, &mut w.parts);
+        let spin_acc = match self.drive {
+            SpinDrive::Torque => None,
+            SpinDrive::Speed => Some(u[self.inputs.len() + 1]),
+        };
+        w.parts.solve(&f.r_n, spin_acc, &mut dx[..ns]);
         let o = self.q_offset();
         dx[o..o + 3].copy_from_slice(&x[0..3]);
         let e = &x[o + 3..o + 7];
@@ -438,8 +421,9 @@ impl MultibodyModel {
         let f = self.frame(x);
         for (s, out) in self.outputs.iter().zip(y.iter_mut()) {
             let (a, _) = axis_point(&s.u, s.z - self.cg_z, &f);
-            let p = add(f.r_o, mul(&f.r_n, a));
-            *out = dot(p, direction_vector(s.direction));
+            // The inertial component of `r_O + R_N a` along the station's direction.
+            let i = usize::from(s.direction == Direction::Y);
+            *out = f.r_o[i] + dot(f.r_n[i], a);
         }
     }
 
@@ -492,14 +476,11 @@ impl MultibodyModel {
     }
 }
 
-/// Work space of [`MultibodyModel::rhs_into`]: `M^S`, `F^S`, `Ṡ` and the elimination's
-/// buffers.
+/// Work space of [`MultibodyModel::rhs_into`]: the partitioned `M^S`, `F^S` and the reduced
+/// solve's buffers (`reduced`).
 #[derive(Clone, Debug)]
 pub struct MultibodyWork {
-    m: Vec<f64>,
-    fs: Vec<f64>,
-    ds: Vec<f64>,
-    gauss: GaussWork,
+    parts: Partitioned,
 }
 
 /// Energy of a state, J.
@@ -513,13 +494,6 @@ pub struct Energy {
 impl Energy {
     pub fn total(&self) -> f64 {
         self.kinetic + self.strain + self.gravity
-    }
-}
-
-fn direction_vector(d: Direction) -> [f64; 3] {
-    match d {
-        Direction::X => [1.0, 0.0, 0.0],
-        Direction::Y => [0.0, 1.0, 0.0],
     }
 }
 

@@ -2,7 +2,7 @@
 //! summed), kept as the test oracle of the closed form in `assembly`.
 
 use super::super::body::{add, axis_point, cross, point_jacobian_into, scale, BodyState};
-use super::{direction_vector, MultibodyModel, SpinDrive};
+use super::{MultibodyModel, SpinDrive};
 use crate::erom::{Direction, Erom};
 use crate::fe::FeModel;
 
@@ -60,6 +60,14 @@ impl MultibodyModel {
             fs[6 + n + r] -= self.stiffness[r] * f.qy[r] + self.damping[r] * f.dqy[r];
         }
         (m, fs)
+    }
+}
+
+/// The unit vector of a station direction.
+fn direction_vector(d: Direction) -> [f64; 3] {
+    match d {
+        Direction::X => [1.0, 0.0, 0.0],
+        Direction::Y => [0.0, 1.0, 0.0],
     }
 }
 
@@ -127,6 +135,51 @@ fn closed_form_equals_the_sum_over_bodies() {
                 assert!(
                     (a - b).abs() <= 1e-13 * sf,
                     "F^S[{i}] {a} vs {b} ({scale_q})"
+                );
+            }
+        }
+    }
+}
+
+/// The right-hand side's reduced solve (`reduced`: the translation eliminated in closed form)
+/// equals Gaussian elimination with pivoting of the full `M^S Ṡ = F^S` summed body by body, for
+/// small and large elastic deflections, torque and speed drive: `Ṡ` to 1e-12 of its largest
+/// entry (the two eliminations' round-off on a system of condition number about 1e3).
+#[test]
+fn reduced_solve_equals_the_full_solve() {
+    use crate::linalg::gauss::{solve_in_place, GaussWork};
+    for drive in [SpinDrive::Torque, SpinDrive::Speed] {
+        let model = example(drive);
+        let ns = model.n_velocities();
+        for scale_q in [1e-7, 1e-3, 3e-2] {
+            let x = moving_state(&model, scale_q);
+            let u = [3.0, -2.0, 1.5, 4.0, 20.0, 0.7];
+            let dx = model.rhs(&x, &u);
+            let (m, mut f) = model.generalized_by_bodies(&x, &u);
+            let mut ds = vec![0.0; ns];
+            let skip = (drive == SpinDrive::Speed).then(|| {
+                for (a, fa) in f.iter_mut().enumerate() {
+                    *fa -= m[a * ns + 5] * u[5];
+                }
+                5
+            });
+            assert!(solve_in_place(
+                &m,
+                &f,
+                ns,
+                skip,
+                &mut ds,
+                &mut GaussWork::new(ns)
+            ));
+            if skip.is_some() {
+                ds[5] = u[5];
+            }
+            let big = ds.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            for (i, (a, b)) in dx[..ns].iter().zip(&ds).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-12 * big,
+                    "{drive:?} {scale_q}: dS[{i}] {a} vs {b} ({:.1e} of the largest)",
+                    (a - b).abs() / big
                 );
             }
         }
