@@ -16,6 +16,10 @@
 //! `linalg` holds numerical kernels (balancing, matrix exponential, Lyapunov and Riccati solvers,
 //! banded LDLᵀ, rank-checked least squares, checked dense solves) that faer does not provide;
 //! every other module may use it, it uses none of them.
+//!
+//! Features: `report` (the figures and the HTML page, with plotters) and `cli` (the command-line
+//! program, with clap and indicatif; implies `report`), both on by default. The Python module
+//! builds the library without them.
 
 pub mod closedloop;
 pub mod control;
@@ -27,6 +31,7 @@ pub mod linalg;
 pub mod modal;
 pub mod multibody;
 pub mod plant;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod sim;
 pub mod standards;
