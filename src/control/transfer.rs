@@ -109,6 +109,52 @@ impl TransferFunction {
         let bm = Mat::from_fn(n, 1, |i, _| ch[i + 1] * w0 * self.gain);
         let cm = Mat::from_fn(1, n, |_, j| if j == 0 { 1.0 } else { 0.0 });
         let dm = Mat::from_fn(1, 1, |_, _| b[0] * self.gain);
+        // |Â| ≤ 1 and ω_0 is finite, so only the input gains can overflow: gain · b̃ (the
+        // numerator over a_0) beyond the largest double.
+        let overflow = (0..n)
+            .map(|i| bm[(i, 0)])
+            .chain([dm[(0, 0)]])
+            .find(|v| !v.is_finite());
+        if let Some(value) = overflow {
+            return Err(ControllerError::BadValue {
+                what: "the transfer controller's input gain (gain × numerator / denominator[0], \
+                       scaled by the pole size)",
+                must: "finite (smaller gain or numerator, or a larger denominator[0])",
+                value,
+            });
+        }
         Ok(StateSpace::new(am, bm, cm, dm, None)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `C(s) = g (b_0 s + b_1)/(s + a_1)`: with `g b_0` beyond the largest double the
+    /// feed-through `D = g b_0` overflows, and with `g b_1 ω_0` the input column; both are
+    /// refused by name (they reached the closed loop as "A[i, j] is not finite" before), while
+    /// the same function at a representable gain realises to `C(s)` (to 1e-12 relative at
+    /// s = 100i: a first-order realisation, a few operations of round-off).
+    #[test]
+    fn overflowing_input_gains_are_refused_by_name() {
+        for (num, gain) in [(vec![1e300, 1.0], 1e10), (vec![1.0, 1e300], 1e10)] {
+            let tf = TransferFunction::new(&num, &[1.0, 1e3], gain).unwrap();
+            let err = tf.state_space().unwrap_err();
+            let text = err.to_string();
+            assert!(
+                matches!(err, ControllerError::BadValue { .. }) && text.contains("gain"),
+                "{num:?} × {gain}: {text}"
+            );
+        }
+        let tf = TransferFunction::new(&[2.0, 3.0], &[1.0, 1e3], 1e5).unwrap();
+        let ss = tf.state_space().unwrap();
+        let s = c64::new(0.0, 100.0);
+        let want = tf.transfer(s);
+        let got = ss.evaluate(s).unwrap()[(0, 0)];
+        assert!(
+            (got - want).norm() <= 1e-12 * want.norm(),
+            "{got} vs {want}"
+        );
     }
 }

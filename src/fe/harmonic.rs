@@ -12,9 +12,8 @@
 //! elements couple DOF `4i .. 4i+7`, so 7 sub- and 7 super-diagonals; disks and bearings only
 //! add to the diagonal 4×4 node blocks. The bandwidth is measured from the nonzeros, not assumed.
 //!
-//! faer has no banded solver, so this module has its own: LU with partial pivoting in LAPACK's
-//! band storage (the algorithm of `zgbtf2`/`zgbtrs`), where row interchanges widen `U` to
-//! `kl + ku` super-diagonals. One frequency costs `O(n kl (kl + ku))` instead of the dense
+//! Each frequency is solved by the band LU with partial pivoting of `linalg::band_lu` (faer
+//! has no banded solver). One frequency costs `O(n kl (kl + ku))` instead of the dense
 //! `O(n³)`; frequencies are independent and solved in parallel with rayon (the thread count of
 //! rayon's pool, `RAYON_NUM_THREADS`). No faer call is made inside a frequency.
 //!
@@ -23,6 +22,7 @@
 //! exactly, or `ω = 0` on a rotor with unsupported rigid-body motions.
 
 use super::model::{x_plane_index, FeModel};
+pub use crate::linalg::band_lu::BandLu;
 use faer::c64;
 use rayon::prelude::*;
 
@@ -79,12 +79,6 @@ impl Receptance {
     pub fn magnitude(&self) -> Vec<f64> {
         self.values.iter().map(|v| v.norm()).collect()
     }
-}
-
-/// `|re| + |im|`: LAPACK's pivoting norm (cheaper than `|z|`, equivalent within √2).
-#[inline]
-fn cabs1(z: c64) -> f64 {
-    z.re.abs() + z.im.abs()
 }
 
 /// `D(ω)` of a model at one speed, with `K`, `M` and `B = C + Ω G` held as real bands.
@@ -256,31 +250,15 @@ impl DynamicStiffness {
                 value: lambda.norm(),
             });
         }
-        let (n, kl, ku) = (self.n, self.kl, self.ku);
-        let rows = kl + ku + 1;
-        let ld = 2 * kl + ku + 1;
-        lu.n = n;
-        lu.kl = kl;
-        lu.ku = ku;
-        lu.ab.clear();
-        lu.ab.resize(ld * n, c64::new(0.0, 0.0));
-        lu.ipiv.clear();
-        lu.ipiv.resize(n, 0);
-        lu.col_max.clear();
-        lu.col_max.resize(n, 0.0);
+        let rows = self.kl + self.ku + 1;
         let l2 = lambda * lambda;
-        for j in 0..n {
+        lu.factor_with(self.n, self.kl, self.ku, |j, col| {
             let src = j * rows;
-            let dst = j * ld + kl;
-            let mut big = 0.0f64;
-            for r in 0..rows {
-                let v = lambda * self.b[src + r] + l2 * self.m[src + r] + self.k[src + r];
-                big = big.max(cabs1(v));
-                lu.ab[dst + r] = v;
+            for (r, v) in col.iter_mut().enumerate() {
+                *v = lambda * self.b[src + r] + l2 * self.m[src + r] + self.k[src + r];
             }
-            lu.col_max[j] = big;
-        }
-        lu.factor().map_err(|()| HarmonicError::Singular {
+        })
+        .map_err(|_| HarmonicError::Singular {
             omega_rad_s: lambda.im,
         })
     }
@@ -306,119 +284,6 @@ impl DynamicStiffness {
         let mut lu = BandLu::default();
         self.factor_into(omega_rad_s, &mut lu)?;
         Ok(lu)
-    }
-}
-
-/// LU factors with partial pivoting of a complex band matrix, `P D = L U`, in LAPACK band
-/// storage: `kv = kl + ku`, element `(i, j)` of the working matrix at `j (2 kl + ku + 1) + kv + i − j`;
-/// `U` occupies the `kv` super-diagonals and the diagonal, the multipliers of `L` the `kl`
-/// sub-diagonals.
-#[derive(Clone, Debug, Default)]
-pub struct BandLu {
-    n: usize,
-    kl: usize,
-    ku: usize,
-    ab: Vec<c64>,
-    ipiv: Vec<usize>,
-    /// Largest `|re| + |im|` of each column before factoring (for the singularity test).
-    col_max: Vec<f64>,
-}
-
-impl BandLu {
-    fn ld(&self) -> usize {
-        2 * self.kl + self.ku + 1
-    }
-
-    /// In-place factorisation (`zgbtf2`); `Err` at the first pivot at or below `n ε` of its
-    /// column's size.
-    fn factor(&mut self) -> Result<(), ()> {
-        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld());
-        let kv = kl + ku;
-        let ab = &mut self.ab;
-        let tol = n as f64 * f64::EPSILON;
-        // Last column touched by the row interchanges so far.
-        let mut ju = 0usize;
-        for j in 0..n {
-            let km = kl.min(n - 1 - j);
-            let col = j * ld + kv;
-            let mut jp = 0;
-            let mut best = cabs1(ab[col]);
-            for t in 1..=km {
-                let v = cabs1(ab[col + t]);
-                if v > best {
-                    best = v;
-                    jp = t;
-                }
-            }
-            self.ipiv[j] = j + jp;
-            if !best.is_finite() || best <= tol * self.col_max[j] {
-                return Err(());
-            }
-            ju = ju.max((j + ku + jp).min(n - 1));
-            if jp != 0 {
-                for c in j..=ju {
-                    let base = c * ld + kv;
-                    ab.swap(base + j - c, base + j + jp - c);
-                }
-            }
-            if km == 0 {
-                continue;
-            }
-            let inv = c64::new(1.0, 0.0) / ab[col];
-            // Column j (the multipliers) and the columns right of it, as disjoint slices.
-            let (left, right) = ab.split_at_mut((j + 1) * ld);
-            let l = &mut left[col + 1..=col + km];
-            l.iter_mut().for_each(|v| *v *= inv);
-            // Rank-1 update of the trailing block, column by column (contiguous in memory).
-            for c in j + 1..=ju {
-                let base = c * ld + kv + j - c - (j + 1) * ld;
-                let u = right[base];
-                if u == c64::new(0.0, 0.0) {
-                    continue;
-                }
-                for (a, &l) in right[base + 1..=base + km].iter_mut().zip(l.iter()) {
-                    *a -= l * u;
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Solves `D x = b` in place (`zgbtrs`, no transpose).
-    pub fn solve_in_place(&self, b: &mut [c64]) {
-        let (n, kl, ld) = (self.n, self.kl, self.ld());
-        let kv = kl + self.ku;
-        assert_eq!(b.len(), n, "right-hand side of the wrong length");
-        let ab = &self.ab;
-        // L y = P b
-        for j in 0..n {
-            let p = self.ipiv[j];
-            if p != j {
-                b.swap(p, j);
-            }
-            let bj = b[j];
-            if bj == c64::new(0.0, 0.0) {
-                continue;
-            }
-            let km = kl.min(n - 1 - j);
-            let col = j * ld + kv;
-            for (x, &l) in b[j + 1..=j + km].iter_mut().zip(&ab[col + 1..=col + km]) {
-                *x -= l * bj;
-            }
-        }
-        // U x = y
-        for j in (0..n).rev() {
-            let col = j * ld + kv;
-            b[j] /= ab[col];
-            let bj = b[j];
-            if bj == c64::new(0.0, 0.0) {
-                continue;
-            }
-            let r0 = j.saturating_sub(kv);
-            for (x, &u) in b[r0..j].iter_mut().zip(&ab[col + r0 - j..col]) {
-                *x -= u * bj;
-            }
-        }
     }
 }
 

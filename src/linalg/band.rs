@@ -422,6 +422,8 @@ where
     }
 }
 
+super::inertia::impl_inertia!(BandLdlt);
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -241,6 +241,8 @@ fn herm_row(f: &mut [c64], ld: &mut [c64], st: &mut RowState, w: usize, i: usize
     row_i[0] = c64::new(d, 0.0);
 }
 
+super::inertia::impl_inertia!(HermLdlt);
+
 #[cfg(test)]
 mod tests {
     use super::*;

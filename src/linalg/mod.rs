@@ -2,13 +2,16 @@
 
 pub mod balance;
 pub mod band;
+pub mod band_lu;
 pub mod care;
 pub mod dare;
 pub mod dense;
+pub mod dense_ldlt;
 pub mod error;
 pub mod expm;
 pub mod gauss;
 pub mod herm_band;
+pub mod inertia;
 pub mod jacobi;
 pub mod lstsq;
 pub mod lyapunov;

@@ -39,6 +39,7 @@ use super::energy::StrainForm;
 use super::partial;
 use crate::fe::FeModel;
 use crate::linalg::band::SymBand;
+use crate::linalg::inertia::Inertia;
 use crate::linalg::jacobi::checked_symmetric_eigen;
 use faer::{Mat, Side};
 
@@ -156,7 +157,7 @@ impl ScaledPencil {
     /// The number of eigenvalues below `sigma`, if the factorisation is reliable.
     pub fn count_below(&self, sigma: f64) -> Option<usize> {
         let f = self.k.ldlt_shifted(sigma, Some(&self.m));
-        (f.growth() < 1e6).then(|| f.negative_pivots())
+        f.trusted_count()
     }
 
     /// Confirms a computed negative eigenvalue `lam` by the inertia: `Unstable` when the pencil

@@ -19,13 +19,10 @@ use super::basis::ModalError;
 use super::continuation::{complete, Followed, SAME_ROOT};
 use super::pencil::{newton, Breakdown, Pencil, SymPencil};
 use super::solver::{ReducedRotor, Whirl};
+use crate::linalg::dense_ldlt::DenseLdlt;
+use crate::linalg::inertia::Inertia;
 use faer::{c64, Mat};
 use std::cell::RefCell;
-
-/// Above this growth the factors are not trusted for a solve, above `COUNT_GROWTH` not for an
-/// inertia count (as in `pencil.rs`).
-const MAX_GROWTH: f64 = 1e8;
-const COUNT_GROWTH: f64 = 1e6;
 
 /// The reduced plane form `Q_r(ω)` of an isotropic conservative rotor (module doc).
 pub(crate) struct ReducedPlane {
@@ -34,17 +31,7 @@ pub(crate) struct ReducedPlane {
     /// `G_r` in reverse basis order, row-major.
     g: Vec<f64>,
     spin: f64,
-    ws: RefCell<Ldlt>,
-}
-
-/// Dense `L D Lᵀ` without pivoting: `L` strictly below the diagonal (row-major), `D` on it.
-#[derive(Default)]
-struct Ldlt {
-    a: Vec<f64>,
-    /// `l_ik d_k` of the row being factored.
-    ld: Vec<f64>,
-    growth: f64,
-    singular: bool,
+    ws: RefCell<DenseLdlt>,
 }
 
 impl ReducedPlane {
@@ -57,7 +44,7 @@ impl ReducedPlane {
                 .map(|p| g[(m - 1 - p / m, m - 1 - p % m)])
                 .collect(),
             spin: 0.0,
-            ws: RefCell::new(Ldlt::default()),
+            ws: RefCell::new(DenseLdlt::default()),
         }
     }
 
@@ -69,52 +56,18 @@ impl ReducedPlane {
     /// factorisation grew too much to be trusted.
     pub fn count_below(&self, w: f64) -> Option<usize> {
         self.factor_raw(w);
-        let ws = self.ws.borrow();
-        let m = self.lambda.len();
-        (ws.growth < COUNT_GROWTH).then(|| (0..m).filter(|&i| ws.a[i * m + i] < 0.0).count())
+        self.ws.borrow().trusted_count()
     }
 
     fn factor_raw(&self, w: f64) {
         let m = self.lambda.len();
-        let mut ws = self.ws.borrow_mut();
-        let ws = &mut *ws;
-        ws.a.clear();
-        ws.a.extend((0..m * m).map(|p| {
-            let (i, j) = (p / m, p % m);
-            let diag = if i == j { self.lambda[i] - w * w } else { 0.0 };
-            diag + w * self.spin * self.g[p]
-        }));
-        let (a, ld) = (&mut ws.a, &mut ws.ld);
-        ld.resize(m, 0.0);
-        let amax = (0..m).fold(0.0f64, |s, i| s.max(a[i * m + i].abs()));
-        let (mut lmax, mut singular) = (0.0f64, false);
-        for i in 0..m {
-            // Row i: l_ij d_j = a_ij − Σ_{k<j} (l_ik d_k) l_jk, then d_i = a_ii − Σ l_ik² d_k.
-            for j in 0..i {
-                let (above, row_i) = a.split_at_mut(i * m);
-                let row_j = &above[j * m..j * m + j];
-                let s = row_i[j] - ld[..j].iter().zip(row_j).map(|(x, y)| x * y).sum::<f64>();
-                ld[j] = s; // l_ij d_j
-                let dj = above[j * m + j];
-                row_i[j] = s / dj;
-                lmax = lmax.max((s / dj).abs() * dj.abs().sqrt());
+        self.ws.borrow_mut().factor_with(m, |a| {
+            for (p, a) in a.iter_mut().enumerate() {
+                let (i, j) = (p / m, p % m);
+                let diag = if i == j { self.lambda[i] - w * w } else { 0.0 };
+                *a = diag + w * self.spin * self.g[p];
             }
-            let (mut d, mut size) = (a[i * m + i], a[i * m + i].abs());
-            for k in 0..i {
-                let t = ld[k] * a[i * m + k];
-                d -= t;
-                size += t.abs();
-            }
-            // Zero against the terms it was computed from (module doc).
-            let tiny = 4.0 * f64::EPSILON * size.max(f64::MIN_POSITIVE);
-            if d.abs() <= tiny {
-                singular = true;
-                d = if d < 0.0 { -tiny } else { tiny };
-            }
-            a[i * m + i] = d;
-        }
-        ws.growth = lmax / amax.sqrt().max(f64::MIN_POSITIVE);
-        ws.singular = singular;
+        });
     }
 }
 
@@ -125,29 +78,10 @@ impl Pencil for ReducedPlane {
     }
     fn factor(&self, w: f64) -> Result<(), Breakdown> {
         self.factor_raw(w);
-        let ws = self.ws.borrow();
-        if ws.growth.is_nan() || ws.growth >= MAX_GROWTH {
-            Err(Breakdown::Unreliable)
-        } else if ws.singular {
-            Err(Breakdown::Singular)
-        } else {
-            Ok(())
-        }
+        self.ws.borrow().usable()
     }
     fn solve(&self, x: &mut [f64]) {
-        let ws = self.ws.borrow();
-        let (a, m) = (&ws.a, self.lambda.len());
-        for i in 0..m {
-            let s: f64 = (0..i).map(|k| a[i * m + k] * x[k]).sum();
-            x[i] -= s;
-        }
-        for i in 0..m {
-            x[i] /= a[i * m + i];
-        }
-        for i in (0..m).rev() {
-            let s: f64 = (i + 1..m).map(|k| a[k * m + i] * x[k]).sum();
-            x[i] -= s;
-        }
+        self.ws.borrow().solve_in_place(x);
     }
     fn derivative_mul(&self, w: f64, x: &[f64], y: &mut [f64]) {
         // Q_r' = Ω G_r − 2 ω I.

@@ -22,6 +22,7 @@ use super::solver::Whirl;
 use crate::fe::{BandLu, DynamicStiffness, FeModel};
 use crate::linalg::band::{BandLdlt, SymBand};
 use crate::linalg::herm_band::{hermitian_band_mul, HermLdlt};
+use crate::linalg::inertia::Inertia;
 use faer::c64;
 use std::cell::RefCell;
 
@@ -31,18 +32,9 @@ const TOL: f64 = 1e-11;
 /// Accepted at the step limit when the last step is below this.
 const LOOSE_TOL: f64 = 1e-10;
 const MAX_STEPS: usize = 12;
-/// Above this growth a conservative form's `L D Lᵀ` / `L D Lᴴ` is not trusted for the solve.
-const MAX_GROWTH: f64 = 1e8;
-/// Above this growth an inertia count is not trusted (as in `basis.rs`).
-const COUNT_GROWTH: f64 = 1e6;
-
-/// Why a factorisation of `Q` was not used.
-pub(crate) enum Breakdown {
-    /// Singular to working precision: `λ` is a root.
-    Singular,
-    /// Unstable (grown) factorisation or non-finite input.
-    Unreliable,
-}
+/// Why a factorisation of `Q` was not used: singular to working precision (`λ` is a root), or
+/// grown or fed non-finite input (`linalg::inertia`).
+pub(crate) use crate::linalg::inertia::Breakdown;
 
 /// What Newton's method needs of a form of `Q`; the factorisation lives in the form.
 pub(crate) trait Pencil {
@@ -169,7 +161,7 @@ impl SymPencil {
     pub fn count_below(&self, w: f64) -> Option<usize> {
         self.factor_raw(w);
         let ws = self.ws.borrow();
-        (ws.0.growth() < COUNT_GROWTH).then(|| ws.0.negative_pivots())
+        ws.0.trusted_count()
     }
 
     fn factor_raw(&self, w: f64) {
@@ -185,14 +177,7 @@ impl Pencil for SymPencil {
     }
     fn factor(&self, w: f64) -> Result<(), Breakdown> {
         self.factor_raw(w);
-        let ws = self.ws.borrow();
-        if ws.0.growth().is_nan() || ws.0.growth() >= MAX_GROWTH {
-            Err(Breakdown::Unreliable)
-        } else if ws.0.is_singular() {
-            Err(Breakdown::Singular)
-        } else {
-            Ok(())
-        }
+        self.ws.borrow().0.usable()
     }
     fn solve(&self, x: &mut [f64]) {
         self.ws.borrow().0.solve_slice(x);
@@ -275,7 +260,7 @@ impl HermPencil {
     pub fn count_below(&self, w: f64) -> Option<usize> {
         self.factor_raw(w);
         let ws = self.ws.borrow();
-        (ws.growth() < COUNT_GROWTH).then(|| ws.negative_pivots())
+        ws.trusted_count()
     }
 
     fn factor_raw(&self, w: f64) {
@@ -295,14 +280,7 @@ impl Pencil for HermPencil {
     }
     fn factor(&self, w: c64) -> Result<(), Breakdown> {
         self.factor_raw(w.re);
-        let ws = self.ws.borrow();
-        if ws.growth().is_nan() || ws.growth() >= MAX_GROWTH {
-            Err(Breakdown::Unreliable)
-        } else if ws.is_singular() {
-            Err(Breakdown::Singular)
-        } else {
-            Ok(())
-        }
+        self.ws.borrow().usable()
     }
     fn solve(&self, x: &mut [c64]) {
         self.ws.borrow().solve_in_place(x);

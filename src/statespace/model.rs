@@ -349,6 +349,12 @@ impl StateSpace {
 mod tests {
     use super::*;
 
+    /// The system of zero matrices of shapes `[A, B, C, D]` (rows, columns), checked as given.
+    fn zeros(shapes: [(usize, usize); 4], dt: Option<f64>) -> Result<StateSpace, StateSpaceError> {
+        let [a, b, c, d] = shapes.map(|(r, k)| Mat::<f64>::zeros(r, k));
+        StateSpace::new(a, b, c, d, dt)
+    }
+
     fn first_order(a: f64) -> StateSpace {
         StateSpace::new(
             Mat::from_fn(1, 1, |_, _| -a),
@@ -362,14 +368,7 @@ mod tests {
 
     #[test]
     fn constructor_reports_bad_dimensions() {
-        let err = StateSpace::new(
-            Mat::zeros(2, 2),
-            Mat::zeros(3, 1),
-            Mat::zeros(1, 2),
-            Mat::zeros(1, 1),
-            None,
-        )
-        .unwrap_err();
+        let err = zeros([(2, 2), (3, 1), (1, 2), (1, 1)], None).unwrap_err();
         assert_eq!(
             err,
             StateSpaceError::Dimension {
@@ -380,23 +379,9 @@ mod tests {
                 want_cols: 1
             }
         );
-        let err = StateSpace::new(
-            Mat::zeros(2, 3),
-            Mat::zeros(2, 1),
-            Mat::zeros(1, 2),
-            Mat::zeros(1, 1),
-            None,
-        )
-        .unwrap_err();
+        let err = zeros([(2, 3), (2, 1), (1, 2), (1, 1)], None).unwrap_err();
         assert!(matches!(err, StateSpaceError::Dimension { ref matrix, .. } if matrix == "A"));
-        let err = StateSpace::new(
-            Mat::zeros(2, 2),
-            Mat::zeros(2, 1),
-            Mat::zeros(1, 2),
-            Mat::zeros(2, 1),
-            None,
-        )
-        .unwrap_err();
+        let err = zeros([(2, 2), (2, 1), (1, 2), (2, 1)], None).unwrap_err();
         assert!(matches!(err, StateSpaceError::Dimension { ref matrix, .. } if matrix == "D"));
     }
 
@@ -427,28 +412,14 @@ mod tests {
             Err(StateSpaceError::NonFinite { matrix: "D", .. })
         ));
         for t in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-            let err = StateSpace::new(
-                Mat::zeros(1, 1),
-                Mat::zeros(1, 1),
-                Mat::zeros(1, 1),
-                Mat::zeros(1, 1),
-                Some(t),
-            )
-            .unwrap_err();
+            let err = zeros([(1, 1), (1, 1), (1, 1), (1, 1)], Some(t)).unwrap_err();
             assert!(matches!(err, StateSpaceError::InvalidSampleTime(_)));
         }
     }
 
     #[test]
     fn names_defaults_renaming_and_lookup() {
-        let sys = StateSpace::new(
-            Mat::zeros(2, 2),
-            Mat::zeros(2, 3),
-            Mat::zeros(1, 2),
-            Mat::zeros(1, 3),
-            None,
-        )
-        .unwrap();
+        let sys = zeros([(2, 2), (2, 3), (1, 2), (1, 3)], None).unwrap();
         assert_eq!(sys.states(), ["x0", "x1"]);
         assert_eq!(sys.inputs(), ["u0", "u1", "u2"]);
         assert_eq!(sys.outputs(), ["y0"]);
