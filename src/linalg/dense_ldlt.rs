@@ -89,7 +89,7 @@ mod tests {
     use super::*;
     use crate::linalg::inertia::Inertia;
 
-    /// `A = diag(3, −2, 5, 1e-300 + …)` coupled: rebuilds `L D Lᵀ = A` to round-off (1e-14 of
+    /// `A`: diagonal 3, −2, 5, 4 coupled (Gershgorin: exactly one negative eigenvalue): rebuilds `L D Lᵀ = A` to round-off (1e-14 of
     /// max|A|: a 4 × 4 elimination with growth of order 1), counts one negative eigenvalue, and
     /// solves `A x = b` to the same relative residual.
     #[test]
