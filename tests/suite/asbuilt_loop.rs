@@ -100,7 +100,7 @@ fn eigen_growth(d: &Designer, rotor: &ModalRotor, speed_hz: f64, k: &StateSpace)
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// PID alone at the file's rate and at half of it, at the top speed, on both examples: the
+/// PID alone at the loop's rate (the default where the file gives none) and at twice it, at the top speed, on both examples: the
 /// simulated rate equals the verdict's to 1 %; at the file's rate it is the design's own
 /// whole-rotor verdict (`worst`, `|z|` → `ln|z|/T`), and PID + LQG (the DSP's controller)
 /// likewise.
@@ -117,7 +117,7 @@ fn verdicts_equal_the_growth_of_a_linear_simulation() {
         assert_eq!(lab.sample_rate_hz, Some(1.0 / t_file));
         let zeta = study.spec.erom.damping_ratio;
         let rotor = ModalRotor::new(study.model(), w.plane_modes, zeta).unwrap();
-        for (rate, check_design) in [(1.0 / t_file, true), (0.5 / t_file, false)] {
+        for (rate, check_design) in [(1.0 / t_file, true), (2.0 / t_file, false)] {
             let spec = at_rate(path, rate);
             let erom = study.erom().unwrap();
             let d = Designer::new(&spec, erom, &spec.controller.design).unwrap();

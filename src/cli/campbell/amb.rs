@@ -6,12 +6,9 @@
 
 use crate::cli::common::{wrote, Output};
 use crate::cli::design::{frequencies, smallest_damping, study_as_built};
-use ambrotor::closedloop::modal_plant::ModalRotor;
-use ambrotor::closedloop::whole_campbell::{campbell_point, machine_crossings};
-use ambrotor::closedloop::{crossings, DesignError, Designer, LoopController, SpeedPoint};
+use ambrotor::closedloop::{crossings, Designer, LoopController, SpeedPoint};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv_rows, Cell};
-use ambrotor::statespace::StateSpace;
 use anyhow::Result;
 use serde_json::json;
 use std::path::Path;
@@ -28,11 +25,12 @@ pub enum ControllerArg {
 pub type Choice = (Option<ControllerArg>, bool);
 
 /// The closed-loop points of the rotor file at `speeds_hz` with `choice` (None: the design's
-/// recommendation) on the loop as built: PID alone and PID + LQG on the whole rotor (the
-/// design's converged model, its plane mode count from the design at rest and the top speed),
-/// PID + LQ (ideal) on the design model; with the crossings, the controller, how it was chosen,
-/// the loop and the model in words.
-fn points(rotor: &Path, speeds_hz: &[f64], (choice, analog): Choice) -> Result<Points> {
+/// recommendation), the controller used and how it was chosen.
+fn points(
+    rotor: &Path,
+    speeds_hz: &[f64],
+    (choice, analog): Choice,
+) -> Result<(String, Vec<SpeedPoint>, LoopController, String, LoopAsBuilt)> {
     let (study, lab) = study_as_built(rotor, analog)?;
     let spec = &study.spec;
     let d = Designer::new(spec, study.erom()?, &spec.controller.design)?;
@@ -61,54 +59,12 @@ fn points(rotor: &Path, speeds_hz: &[f64], (choice, analog): Choice) -> Result<P
         ),
         (None, None) => (LoopController::Pid, "--controller".to_string()),
     };
-    if ctrl == LoopController::Lq {
-        let p: Vec<SpeedPoint> = speeds_hz
-            .iter()
-            .map(|&s| d.closed_loop_point_with(s, ctrl, vib.as_ref()))
-            .collect::<Result<_, _>>()?;
-        let crit = serde_json::to_value(crossings(&p))?;
-        let model = "the design model (PID + LQ feeds back its full state: ideal)".to_string();
-        return Ok((spec.name.clone(), p, crit, (ctrl, how), (lab, model)));
-    }
-    let w_count = study
-        .design(&[0.0, top.max(1.0)])?
-        .whole_rotor
-        .as_ref()
-        .map(|w| w.plane_modes)
-        .ok_or_else(|| anyhow::anyhow!("no whole-rotor model"))?;
-    let modal = ModalRotor::new(study.model(), w_count, spec.erom.damping_ratio)?;
-    let pid = d.pid_as_run()?;
-    let k = |s: f64| -> Result<StateSpace, DesignError> {
-        match &vib {
-            Some(v) if ctrl == LoopController::Lqg => {
-                d.lqg_loop_controller(s, v.weight, &v.estimator())
-            }
-            _ => Ok(pid.clone()),
-        }
-    };
-    let poles = d.whole_rotor_poles(&modal, speeds_hz, &k)?;
-    let p: Vec<SpeedPoint> = speeds_hz
+    let p = speeds_hz
         .iter()
-        .zip(&poles)
-        .map(|(&s, ps)| campbell_point(s, ps))
-        .collect();
-    let crit = serde_json::to_value(machine_crossings(&poles, modal.rigid))?;
-    let model = format!(
-        "the whole rotor ({w_count} plane modes, {} rigid)",
-        modal.rigid
-    );
-    Ok((spec.name.clone(), p, crit, (ctrl, how), (lab, model)))
+        .map(|&s| d.closed_loop_point_with(s, ctrl, vib.as_ref()))
+        .collect::<Result<_, _>>()?;
+    Ok((spec.name.clone(), p, ctrl, how, lab))
 }
-
-/// What [`points`] returns: rotor name, points, crossings (JSON), (controller, how chosen),
-/// (loop, model in words).
-type Points = (
-    String,
-    Vec<SpeedPoint>,
-    serde_json::Value,
-    (LoopController, String),
-    (LoopAsBuilt, String),
-);
 
 fn mode_rows(p: &SpeedPoint, count: usize) -> Vec<Vec<Cell>> {
     p.modes
@@ -133,7 +89,7 @@ pub fn modes(
     choice: Choice,
     output: &Output,
 ) -> Result<()> {
-    let (name, p, _, (ctrl, how), (lab, model)) = points(rotor, &[speed_hz], choice)?;
+    let (name, p, ctrl, how, lab) = points(rotor, &[speed_hz], choice)?;
     let p = &p[0];
     let doc = json!({
         "rotor": name,
@@ -142,13 +98,12 @@ pub fn modes(
         "loop_as_built": lab,
         "controller": ctrl,
         "controller_chosen_by": how,
-        "model": model,
         "stable": p.stable,
         "max_real_part_per_s": p.max_real,
         "modes": p.modes.iter().take(count).collect::<Vec<_>>(),
     });
     let table = format!(
-        "{}\nclosed-loop modes of {name} on its AMBs ({} loops closed, {how}; {model}) at {speed_hz} Hz: {}\n{}",
+        "{}\nclosed-loop modes of {name} on its AMBs ({} loops closed, {how}) at {speed_hz} Hz: {}\n{}",
         lab.line(),
         ctrl.label(),
         if p.stable { "stable" } else { "UNSTABLE" },
@@ -172,14 +127,14 @@ pub fn modes(
 
 /// `ambrotor campbell --amb`: the closed-loop Campbell diagram and its 1× crossings.
 pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output) -> Result<()> {
-    let (name, pts, crit, (ctrl, how), (lab, model)) = points(rotor, speeds_hz, choice)?;
+    let (name, pts, ctrl, how, lab) = points(rotor, speeds_hz, choice)?;
+    let crit = crossings(&pts);
     let doc = json!({
         "rotor": name,
         "amb_loops_closed": true,
         "loop_as_built": lab,
         "controller": ctrl,
         "controller_chosen_by": how,
-        "model": model,
         "speed_hz": speeds_hz,
         "points": pts,
         "closed_loop_critical_speeds_hz": crit,
@@ -190,7 +145,7 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
         .map(|p| p.speed_hz)
         .collect();
     let mut table = format!(
-        "{}\nclosed-loop Campbell diagram of {name} on its AMBs ({} loops closed, {how}; {model}): {} speeds from {} to {} Hz, {}\n",
+        "{}\nclosed-loop Campbell diagram of {name} on its AMBs ({} loops closed, {how}): {} speeds from {} to {} Hz, {}\n",
         lab.line(),
         ctrl.label(),
         speeds_hz.len(),
@@ -203,26 +158,22 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
         }
     );
     table += "closed-loop critical speeds (1× crossings, rigid modes included)\n";
-    let rows = crossing_rows(&crit);
-    table += &format_table(
-        &[
-            "speed [Hz]",
-            "speed [rpm]",
-            "damping ratio",
-            "whirl",
-            "rigid",
-        ],
-        &rows,
-    );
+    let rows: Vec<Vec<Cell>> = crit
+        .iter()
+        .map(|c| {
+            vec![
+                Cell::Float(c.speed_hz),
+                Cell::Float(60.0 * c.speed_hz),
+                Cell::Float(c.damping_ratio),
+            ]
+        })
+        .collect();
+    table += &format_table(&["speed [Hz]", "speed [rpm]", "damping ratio"], &rows);
     output.print("campbell", &doc, &table)?;
     if let Some(dir) = output.dir()? {
         let mut written = Vec::new();
         let p = dir.join("critical_speeds_amb.csv");
-        write_csv_rows(
-            &p,
-            &["speed_hz", "speed_rpm", "damping_ratio", "whirl", "rigid"],
-            &rows,
-        )?;
+        write_csv_rows(&p, &["speed_hz", "speed_rpm", "damping_ratio"], &rows)?;
         written.push(p);
         let c = figures::ClosedLoopCampbell {
             speeds_hz,
@@ -240,28 +191,4 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
         wrote(&written);
     }
     Ok(())
-}
-
-/// The table rows of the crossings (JSON of [`machine_crossings`] or [`crossings`]).
-fn crossing_rows(crit: &serde_json::Value) -> Vec<Vec<Cell>> {
-    let text = |v: &serde_json::Value| match v {
-        serde_json::Value::String(s) => s.clone(),
-        serde_json::Value::Bool(b) => b.to_string(),
-        _ => "-".to_string(),
-    };
-    crit.as_array()
-        .map(|a| a.as_slice())
-        .unwrap_or_default()
-        .iter()
-        .map(|c| {
-            let f = c["speed_hz"].as_f64().unwrap_or(f64::NAN);
-            vec![
-                Cell::Float(f),
-                Cell::Float(60.0 * f),
-                Cell::Float(c["damping_ratio"].as_f64().unwrap_or(f64::NAN)),
-                Cell::Text(text(&c["whirl"])),
-                Cell::Text(text(&c["rigid"])),
-            ]
-        })
-        .collect()
 }
