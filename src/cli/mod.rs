@@ -10,6 +10,7 @@ mod import_ross;
 mod info;
 mod modes;
 mod page;
+mod rejection;
 mod report;
 mod simulate;
 mod stability;
@@ -60,6 +61,8 @@ enum Command {
     ExportController(export::Args),
     /// API 617 Level I stability: log decrement against the impellers' cross-coupling, Q0, QA.
     Stability(stability::Args),
+    /// Unbalance rejection: the run-up with and without the generalized notch filter.
+    Rejection(rejection::Args),
 }
 
 pub fn run() -> ExitCode {
@@ -79,6 +82,7 @@ pub fn run() -> ExitCode {
         Command::Simulate(a) => simulate::run(&a),
         Command::ExportController(a) => export::run(&a),
         Command::Stability(a) => stability::run(&a),
+        Command::Rejection(a) => rejection::run(&a),
     };
     // A failed write to stdout fails the run, after its other errors.
     let result = result.and_then(|()| common::stdout_status());

@@ -14,6 +14,8 @@ use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
 mod iso;
+mod level1;
+mod rejection;
 mod verdicts;
 use iso::iso_section;
 use verdicts::{caption_for, verdict_section, STABILITY_STEM};
@@ -422,7 +424,12 @@ pub fn write(
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
-        if used.contains(&stem) || stem == "report_runup" || stem == STABILITY_STEM {
+        if used.contains(&stem)
+            || stem == "report_runup"
+            || stem == STABILITY_STEM
+            || stem == level1::LEVEL1_STEM
+            || stem == rejection::REJECTION_STEM
+        {
             continue;
         }
         if let Ok(svg) = std::fs::read_to_string(&p) {
@@ -438,6 +445,12 @@ pub fn write(
         page = page.section(s);
     }
     if let Some(s) = iso_section(study) {
+        page = page.section(s);
+    }
+    if let Some(s) = level1::level1_section(study, dir, &r_name(rotor)) {
+        page = page.section(s);
+    }
+    if let Some(s) = rejection::rejection_section(study, dir, &r_name(rotor)) {
         page = page.section(s);
     }
     if !other.blocks.is_empty() {

@@ -75,7 +75,7 @@ fn table(r: &StabilityStudy, rotor: &str) -> String {
     )
 }
 
-fn figure(r: &StabilityStudy, rotor: &str) -> Figure {
+pub(super) fn figure(r: &StabilityStudy, rotor: &str) -> Figure {
     let q: Vec<f64> = r.curve.iter().map(|p| p.q_n_per_m).collect();
     let d: Vec<f64> = r.curve.iter().map(|p| p.log_decrement).collect();
     let (lo, hi) = (0.0, q.last().copied().unwrap_or(1.0));

@@ -31,10 +31,10 @@
 use super::augmented::Augmented;
 use super::sampled_loop::{transition, DigitalLaw, SampledPlant};
 use super::DesignError;
-use crate::control::sampled_plant;
 use crate::control::notch::{
     converges_for_small_gain, notch_matrices, phase_parameter, predicted_shifts, PhaseParameter,
 };
+use crate::control::sampled_plant;
 use crate::input::RejectionMode;
 use crate::linalg::balance::balanced_eigenvalues;
 use crate::statespace::StateSpace;
@@ -109,14 +109,22 @@ impl LoopBlocks {
         let keep: Vec<usize> = (0..ns).chain(np..n).collect();
         let q: Vec<usize> = (ns..ns + na).collect();
         let w: Vec<usize> = (ns + na..np).collect();
-        let g = Mat::from_fn(keep.len(), na, |i, j| {
-            if i < ns {
-                sp.gamma[(i, j)]
-            } else {
-                0.0
-            }
-        });
-        let c_y = Mat::from_fn(na, keep.len(), |i, j| if j < ns { sp.c[(i, j)] } else { 0.0 });
+        let g = Mat::from_fn(
+            keep.len(),
+            na,
+            |i, j| {
+                if i < ns {
+                    sp.gamma[(i, j)]
+                } else {
+                    0.0
+                }
+            },
+        );
+        let c_y = Mat::from_fn(
+            na,
+            keep.len(),
+            |i, j| if j < ns { sp.c[(i, j)] } else { 0.0 },
+        );
         Self {
             a: pick(&m, &keep, &keep),
             g,
@@ -174,7 +182,11 @@ impl LoopBlocks {
     }
 
     /// `H(p₀)`, the transfer from the filter's output to its input (module doc).
-    pub fn to_filter(&self, mode: RejectionMode, omega_rad_s: f64) -> Result<Mat<c64>, DesignError> {
+    pub fn to_filter(
+        &self,
+        mode: RejectionMode,
+        omega_rad_s: f64,
+    ) -> Result<Mat<c64>, DesignError> {
         let na = self.axes();
         let (c_r, _) = self.input_rows(mode);
         let sys = StateSpace::new(
@@ -221,7 +233,11 @@ impl LoopBlocks {
                 bf_d[(i - n, j)]
             }
         });
-        let c = Mat::from_fn(na, n + nf, |i, j| if j < n { self.c_y[(i, j)] } else { 0.0 });
+        let c = Mat::from_fn(
+            na,
+            n + nf,
+            |i, j| if j < n { self.c_y[(i, j)] } else { 0.0 },
+        );
         (a, b, c)
     }
 }
@@ -348,6 +364,12 @@ pub fn rejection_point_with(
         stable: growth(&poles) < 0.0,
         stable_without: growth(&without) < 0.0,
         sensitivity_peak: sensitivity_peak(&a, &b, &c, blocks.ts, &grid)?,
-        sensitivity_peak_without: sensitivity_peak(&blocks.a, &blocks.b_d, &blocks.c_y, blocks.ts, &grid)?,
+        sensitivity_peak_without: sensitivity_peak(
+            &blocks.a,
+            &blocks.b_d,
+            &blocks.c_y,
+            blocks.ts,
+            &grid,
+        )?,
     })
 }

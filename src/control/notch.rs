@@ -118,7 +118,11 @@ pub fn phase_parameter(
         )));
     }
     let inv = h.partial_piv_lu().inverse();
-    if inv.col_iter().flat_map(|c| c.iter().copied()).any(|z| !z.is_finite()) {
+    if inv
+        .col_iter()
+        .flat_map(|c| c.iter().copied())
+        .any(|z| !z.is_finite())
+    {
         return Err(ControllerError::Loop(format!(
             "the loop's transfer at {:.3} Hz is singular: no notch filter acts there",
             omega_rad_s / (2.0 * PI)

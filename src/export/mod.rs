@@ -156,7 +156,8 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
             .collect::<Vec<_>>()
             .join(", "),
     );
-    let mut s = String::from("#include \"controller.h\"\n#include <stddef.h>\n#include <math.h>\n\n");
+    let mut s =
+        String::from("#include \"controller.h\"\n#include <stddef.h>\n#include <math.h>\n\n");
     array(&mut s, "PHI_C", &c.phi_c);
     array(&mut s, "GAMMA_C", &c.gamma_c);
     array(&mut s, "C_C", &c.c_c);
@@ -193,7 +194,13 @@ fn notch_arrays(n: &crate::sim::notch::DspNotch) -> Vec<(&'static str, Vec<f64>)
     vec![
         (
             "NOTCH_PARAMS",
-            vec![n.gain_per_s, n.sample_time_s, n.spec.on_above_hz, n.spec.fade_hz, mode],
+            vec![
+                n.gain_per_s,
+                n.sample_time_s,
+                n.spec.on_above_hz,
+                n.spec.fade_hz,
+                mode,
+            ],
         ),
         ("NOTCH_BANDS", n.spec.off_bands_hz.concat()),
         ("NOTCH_GRID_HZ", n.speeds_hz.clone()),

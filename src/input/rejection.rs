@@ -84,7 +84,9 @@ pub(crate) fn rejection(c: &Checker, raw: &RawRejection) -> R<UnbalanceRejection
                 return Err(c.err(
                     v.span(),
                     &k("mode"),
-                    format!("unknown mode \"{other}\": use \"force_free\" or \"displacement_free\""),
+                    format!(
+                        "unknown mode \"{other}\": use \"force_free\" or \"displacement_free\""
+                    ),
                 ))
             }
         },
@@ -102,7 +104,11 @@ pub(crate) fn rejection(c: &Checker, raw: &RawRejection) -> R<UnbalanceRejection
         }
         let (lo, hi) = (c.non_negative(&v[0], &key)?, c.non_negative(&v[1], &key)?);
         if hi <= lo {
-            return Err(c.err(band.span(), &key, format!("band [{lo}, {hi}] Hz: hi must exceed lo")));
+            return Err(c.err(
+                band.span(),
+                &key,
+                format!("band [{lo}, {hi}] Hz: hi must exceed lo"),
+            ));
         }
         if let Some(prev) = off_bands_hz.last() {
             if lo <= prev[1] {

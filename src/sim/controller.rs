@@ -53,6 +53,20 @@ pub enum Discretisation {
     Tustin,
 }
 
+/// The interval `j` of the increasing grid `g` that holds `speed_hz` and the weight of its upper
+/// point (held constant outside the grid, as a DSP holds a gain table).
+pub fn grid_interval(g: &[f64], speed_hz: f64) -> (usize, f64) {
+    let n = g.len();
+    if n < 2 || speed_hz <= g[0] {
+        return (0, 0.0);
+    }
+    if speed_hz >= g[n - 1] {
+        return (n - 2, 1.0);
+    }
+    let j = g.partition_point(|&s| s <= speed_hz) - 1;
+    (j, (speed_hz - g[j]) / (g[j + 1] - g[j]))
+}
+
 /// Row-major copy of a matrix.
 fn flat(m: MatRef<'_, f64>) -> Vec<f64> {
     (0..m.nrows())
@@ -228,16 +242,7 @@ impl DigitalController {
 
     /// Grid interval and weight of the upper point for a speed (held outside the grid).
     pub fn interpolation(&self, speed_hz: f64) -> (usize, f64) {
-        let g = &self.speeds_hz;
-        let n = g.len();
-        if n < 2 || speed_hz <= g[0] {
-            return (0, 0.0);
-        }
-        if speed_hz >= g[n - 1] {
-            return (n - 2, 1.0);
-        }
-        let j = g.partition_point(|&s| s <= speed_hz) - 1;
-        (j, (speed_hz - g[j]) / (g[j + 1] - g[j]))
+        grid_interval(&self.speeds_hz, speed_hz)
     }
 
     /// One sample: sensor readings `y` (m, one per axis), measured speed (Hz), the plant state

@@ -14,9 +14,12 @@
 //! ([`crate::closedloop::rejection`]), and interpolated linearly between table points. `step`
 //! does not allocate.
 
+use super::controller::grid_interval;
 use super::design::{simulation_loop, ControlDesign};
 use super::{ControllerKind, DigitalController, SimError};
-use crate::closedloop::rejection::{rejection_point_with, sampled_part, LoopBlocks, RejectionPoint};
+use crate::closedloop::rejection::{
+    rejection_point_with, sampled_part, LoopBlocks, RejectionPoint,
+};
 use crate::closedloop::sampled_loop::DigitalLaw;
 use crate::control::notch::{activity, default_gain, phase_parameter, zoh_factors, PhaseParameter};
 use crate::input::{RejectionMode, UnbalanceRejection};
@@ -74,13 +77,19 @@ pub fn dsp_blocks(
     let (na, nc, np) = (ctl.n_axes, ctl.n_controller, ctl.n_plant);
     let sched = &design.schedule;
     let grid: Vec<f64> = sched.iter().map(|p| p.speed_hz).collect();
-    let (j, w) = interval(&grid, speed_hz);
+    let (j, w) = grid_interval(&grid, speed_hz);
     let up = (j + 1).min(sched.len() - 1);
     let (lo, hi) = (&sched[j], &sched[up]);
     let a_p = Mat::from_fn(np, np, |r, c| {
         (1.0 - w) * lo.a_p[(r, c)] + w * hi.a_p[(r, c)]
     });
-    let part = StateSpace::new(a_p, lo.b_i.clone(), lo.c_p.clone(), Mat::zeros(na, na), None)?;
+    let part = StateSpace::new(
+        a_p,
+        lo.b_i.clone(),
+        lo.c_p.clone(),
+        Mat::zeros(na, na),
+        None,
+    )?;
     let ts = 1.0 / ctl.sample_rate_hz;
     let lp = simulation_loop(&ctl.chain, na);
     let sp = sampled_part(&part, &lp.chains, ts)?;
@@ -91,8 +100,7 @@ pub fn dsp_blocks(
         gamma_c: unflat(&ctl.gamma_c, nc, na),
         c_c: unflat(&ctl.c_c, na, nc),
         d_c: unflat(&ctl.d_c, na, na),
-        k: (ctl.kind != ControllerKind::Pid)
-            .then(|| mix(&ctl.k[kj], &ctl.k[kup], kw, na, nc + np)),
+        k: (ctl.kind != ControllerKind::Pid).then(|| mix(&ctl.k[kj], &ctl.k[kup], kw, na, nc + np)),
         observer: (ctl.kind == ControllerKind::Lqg).then(|| {
             (
                 mix(&ctl.phi_o[kj], &ctl.phi_o[kup], kw, np, np),
@@ -101,19 +109,6 @@ pub fn dsp_blocks(
         }),
     };
     Ok(LoopBlocks::sampled(&sp, &law, ts))
-}
-
-/// Grid interval and weight of the upper point (held outside the grid).
-fn interval(g: &[f64], s: f64) -> (usize, f64) {
-    let n = g.len();
-    if n < 2 || s <= g[0] {
-        return (0, 0.0);
-    }
-    if s >= g[n - 1] {
-        return (n - 2, 1.0);
-    }
-    let j = g.partition_point(|&v| v <= s) - 1;
-    (j, (s - g[j]) / (g[j + 1] - g[j]))
 }
 
 impl DspNotch {
@@ -207,7 +202,7 @@ impl DspNotch {
     /// The phase parameter at `speed_hz` as the DSP interpolates it.
     pub fn phase_at(&self, speed_hz: f64) -> PhaseParameter {
         let n = self.n_axes;
-        let (j, w) = interval(&self.speeds_hz, speed_hz);
+        let (j, w) = grid_interval(&self.speeds_hz, speed_hz);
         let up = (j + 1).min(self.speeds_hz.len() - 1);
         let m = |t: &[Vec<f64>]| -> Vec<Vec<f64>> {
             (0..n)
@@ -234,7 +229,7 @@ impl DspNotch {
     /// The estimate `î[k]` per axis at the measured speed (module doc).
     pub fn estimate(&mut self, speed_hz: f64) -> &[f64] {
         let n = self.n_axes;
-        let (j, w) = interval(&self.speeds_hz, speed_hz);
+        let (j, w) = grid_interval(&self.speeds_hz, speed_hz);
         let up = (j + 1).min(self.speeds_hz.len() - 1);
         for r in 0..n {
             let mut s = 0.0;

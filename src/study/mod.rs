@@ -4,9 +4,9 @@
 //! format them; every result derives `Serialize`.
 
 mod paper;
+pub mod rejection;
 mod results;
 mod runup;
-pub mod rejection;
 pub mod stability;
 mod summary;
 

@@ -102,9 +102,7 @@ fn windows(h: &History) -> (Vec<(usize, usize)>, Vec<f64>) {
 }
 
 fn phasor(v: &[f64], theta: &[f64], (a, b): (usize, usize)) -> c64 {
-    let s: c64 = (a..b)
-        .map(|k| c64::new(0.0, -theta[k]).exp() * v[k])
-        .sum();
+    let s: c64 = (a..b).map(|k| c64::new(0.0, -theta[k]).exp() * v[k]).sum();
     s * (2.0 / (b - a) as f64)
 }
 
@@ -140,7 +138,8 @@ fn read_out(sim: &Simulation, spec: &RotorSpec, r: &crate::sim::RunResult) -> (V
         wall_time_s: 0.0,
     };
     for &w in &wins {
-        run.speed_hz.push(0.5 * (h.speed_hz[w.0] + h.speed_hz[w.1 - 1]));
+        run.speed_hz
+            .push(0.5 * (h.speed_hz[w.0] + h.speed_hz[w.1 - 1]));
         let sig: Vec<c64> = h.sensor_m.iter().map(|v| phasor(v, &theta, w)).collect();
         for (s, o) in run.orbit_1x_m.iter_mut().enumerate() {
             o.push(sig[2 * s].norm().max(sig[2 * s + 1].norm()));
@@ -188,9 +187,14 @@ impl RejectionStudy {
         rate_factor: f64,
         mut progress: impl FnMut(usize, usize),
     ) -> Result<RejectionStudy, SimError> {
-        let rej = spec.controller.radial.unbalance_rejection.clone().ok_or_else(|| {
-            SimError::Invalid("the rotor file has no [controller.unbalance_rejection]".into())
-        })?;
+        let rej = spec
+            .controller
+            .radial
+            .unbalance_rejection
+            .clone()
+            .ok_or_else(|| {
+                SimError::Invalid("the rotor file has no [controller.unbalance_rejection]".into())
+            })?;
         if !(rate_factor.is_finite() && rate_factor > 0.0) {
             return Err(SimError::Invalid(format!(
                 "the run-up's rate factor must be finite and positive, got {rate_factor}"
@@ -208,7 +212,10 @@ impl RejectionStudy {
         let analysis = notch.analysis.clone();
         let gain = notch.gain_per_s;
         let mut runs = Vec::new();
-        for (k, mut ctrl) in [plain.clone(), plain.with_notch(notch)].into_iter().enumerate() {
+        for (k, mut ctrl) in [plain.clone(), plain.with_notch(notch)]
+            .into_iter()
+            .enumerate()
+        {
             let start = std::time::Instant::now();
             let r = sim.run(&mut ctrl, &opt, |i, n| progress(k * n + i, 2 * n))?;
             let summary = sim.summary(kind, &opt, &r);
@@ -259,7 +266,10 @@ impl RejectionStudy {
         let mut over: Option<f64> = None;
         for &k in &active {
             for a in 0..self.ambs.len() {
-                let (w0, w1) = (self.without.current_1x_a[a][k], self.with.current_1x_a[a][k]);
+                let (w0, w1) = (
+                    self.without.current_1x_a[a][k],
+                    self.with.current_1x_a[a][k],
+                );
                 let db = 20.0 * (w0 / w1.max(f64::MIN_POSITIVE)).log10();
                 red = Some(red.map_or(db, |r| r.min(db)));
                 if let Some(b) = self.bias_current_a[a] {
@@ -267,7 +277,8 @@ impl RejectionStudy {
                 }
             }
         }
-        let gap = |r: &OneXRun| r.max_displacement_m.iter().copied().fold(0.0, f64::max) / self.air_gap_m;
+        let gap =
+            |r: &OneXRun| r.max_displacement_m.iter().copied().fold(0.0, f64::max) / self.air_gap_m;
         self.max_displacement_over_gap = [gap(&self.without), gap(&self.with)];
         self.min_reduction_db = red;
         self.max_current_1x_over_bias = over;
@@ -281,7 +292,9 @@ impl RejectionStudy {
             ));
         }
         if let Some(o) = over.filter(|o| *o >= 1.0) {
-            fails.push(format!("the 1× current reaches {o:.2} × the bias where the filter is active"));
+            fails.push(format!(
+                "the 1× current reaches {o:.2} × the bias where the filter is active"
+            ));
         }
         if self.max_displacement_over_gap[1] > GAP_FRACTION {
             fails.push(format!(
@@ -296,7 +309,10 @@ impl RejectionStudy {
                 .filter(|p| !p.stable)
                 .map(|p| format!("{:.0}", p.speed_hz))
                 .collect();
-            fails.push(format!("the loop with the filter is unstable at {} Hz", bad.join(", ")));
+            fails.push(format!(
+                "the loop with the filter is unstable at {} Hz",
+                bad.join(", ")
+            ));
         }
         self.met = fails.is_empty();
         self.verdict = if self.met {

@@ -165,7 +165,11 @@ fn force_free_removes_the_synchronous_current() {
     let (_, i0) = simulate(None, &law, 2.0);
     let (_, i1) = simulate(Some(filter(&blocks, RejectionMode::ForceFree)), &law, 2.0);
     let (a0, a1) = (one_x(&i0, n), one_x(&i1, n));
-    assert!(a0 > 1e-3, "the unbalance needs a 1× current without the filter: {a0} A");
+    eprintln!("force-free: 1× current {a1:e} A with, {a0:e} A without");
+    assert!(
+        a0 > 1e-3,
+        "the unbalance needs a 1× current without the filter: {a0} A"
+    );
     assert!(a1 < 1e-3 * a0, "1× current {a1} A with, {a0} A without");
 }
 
@@ -176,10 +180,18 @@ fn displacement_free_removes_the_synchronous_displacement() {
     let (blocks, law) = sampled_blocks();
     let n = (0.2 * FS) as usize;
     let (y0, _) = simulate(None, &law, 2.0);
-    let (y1, _) = simulate(Some(filter(&blocks, RejectionMode::DisplacementFree)), &law, 2.0);
+    let (y1, _) = simulate(
+        Some(filter(&blocks, RejectionMode::DisplacementFree)),
+        &law,
+        2.0,
+    );
     let (a0, a1) = (one_x(&y0, n), one_x(&y1, n));
+    eprintln!("displacement-free: 1× displacement {a1:e} m with, {a0:e} m without");
     assert!(a0 > 1e-7, "1× displacement without the filter {a0} m");
-    assert!(a1 < 1e-3 * a0, "1× displacement {a1} m with, {a0} m without");
+    assert!(
+        a1 < 1e-3 * a0,
+        "1× displacement {a1} m with, {a0} m without"
+    );
 }
 
 /// The loop's stability over the phase parameter `T = e^{jφ} T₀` equals the paper's closed form
@@ -202,7 +214,11 @@ fn stability_over_the_phase_parameter_is_the_closed_form_condition() {
             let t = PhaseParameter::from_complex(&Mat::from_fn(1, 1, |_, _| rot * t0[(0, 0)]));
             let shifts = predicted_shifts(&t, &h, om, blocks.ts, 2.0).unwrap();
             let closed_form = converges_for_small_gain(&shifts);
-            assert_eq!(closed_form, phi.to_radians().cos() > 0.0, "{mode:?} φ = {phi}°");
+            assert_eq!(
+                closed_form,
+                phi.to_radians().cos() > 0.0,
+                "{mode:?} φ = {phi}°"
+            );
             let p = rejection_point_with(&blocks, mode, SPEED_HZ, 2.0, 1.0, t).unwrap();
             assert!(p.stable_without);
             assert_eq!(p.stable, closed_form, "{mode:?} φ = {phi}°: {p:?}");
@@ -210,9 +226,8 @@ fn stability_over_the_phase_parameter_is_the_closed_form_condition() {
     }
 }
 
-/// With the chosen phase parameter the filter's poles decay at ε (to 2 %: the first-order
-/// theory's error is O(ε / loop decay) = 2.5 % of the shift at ε = 2 1/s... bounded here by 2 %
-/// of ε because the loop decays at about 80 1/s).
+/// With the chosen phase parameter the filter's poles decay at ε = 2 1/s to 2 % (the
+/// first-order theory's error is of order ε over the loop's own decay rate, about 80 1/s here).
 #[test]
 fn chosen_phase_parameter_converges_at_the_gain() {
     let (blocks, _) = sampled_blocks();
