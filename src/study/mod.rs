@@ -6,9 +6,9 @@
 
 mod memo;
 mod paper;
+pub mod rejection;
 mod results;
 mod runup;
-pub mod rejection;
 pub mod stability;
 mod summary;
 
