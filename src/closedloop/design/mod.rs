@@ -276,9 +276,10 @@ pub fn design_with(
     options: &DesignOptions,
 ) -> Result<Design, DesignError> {
     check_operating_range(spec, speeds_hz)?;
-    let grid = Designer::critical_speed_grid(options, speeds_hz);
-    let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-    design_on(spec, model, erom, &campbell, speeds_hz, options)
+    let d = Designer::new(spec, erom, options)?;
+    let critical = d.critical_speeds_hz(model, speeds_hz)?;
+    let weight = d.choose_weight(&critical)?;
+    d.analyse_on(Some(model), &critical, weight, speeds_hz)
 }
 
 /// The design on an identified EROM whose critical speeds are the elastic 1× crossings of
