@@ -18,12 +18,15 @@ use serde::{Deserialize, Serialize};
 
 type R<T> = Result<T, RotorFileError>;
 
+/// The `off_bands_hz` list as written: `[[lo, hi], ...]`.
+type RawBands = S<Vec<S<Vec<S<f64>>>>>;
+
 /// The table as written.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawRejection {
     pub on_above_hz: S<f64>,
-    pub off_bands_hz: Option<S<Vec<S<Vec<S<f64>>>>>>,
+    pub off_bands_hz: Option<RawBands>,
     pub fade_hz: Option<S<f64>>,
     pub mode: Option<S<String>>,
     pub gain: Option<S<f64>>,

@@ -123,7 +123,7 @@ impl DspNotch {
         let ts = 1.0 / ctl.sample_rate_hz;
         let eps = default_gain(spec);
         let start = spec.on_above_hz.max(PHASE_STEP_HZ);
-        if !(end_hz > start) {
+        if end_hz.is_nan() || end_hz <= start {
             return Err(SimError::Invalid(format!(
                 "unbalance rejection above {} Hz: the run ends at {end_hz} Hz",
                 spec.on_above_hz
