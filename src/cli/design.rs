@@ -279,7 +279,7 @@ fn design_json(
     loads: &[ambrotor::closedloop::gravity::StaticLoad],
     (eq, lab): (&[equivalent::EquivalentSet], &LoopAsBuilt),
 ) -> Result<serde_json::Value> {
-    let mut json = serde_json::to_value(&doc)?;
+    let mut json = serde_json::to_value(doc)?;
     acceptance_json(&mut json, d, loads)?;
     if let Some(m) = json.as_object_mut() {
         m.insert(

@@ -106,8 +106,8 @@ fn simulate(notch: Option<DspNotch>, law: &StateSpace, seconds: f64) -> (Vec<f64
         let y = x;
         let e = -y;
         let mut i = law.d()[(0, 0)] * e;
-        for j in 0..nc {
-            i += law.c()[(0, j)] * xc[j];
+        for (j, xj) in xc.iter().enumerate() {
+            i += law.c()[(0, j)] * xj;
         }
         let next: Vec<f64> = (0..nc)
             .map(|r| (0..nc).map(|j| law.a()[(r, j)] * xc[j]).sum::<f64>() + law.b()[(r, 0)] * e)
@@ -207,7 +207,7 @@ fn stability_over_the_phase_parameter_is_the_closed_form_condition() {
         let h = blocks.to_filter(mode, om).unwrap();
         for step in 0..72 {
             let phi = -180.0 + 5.0 * step as f64;
-            if ((phi as f64).abs() - 90.0).abs() < 5.0 {
+            if (phi.abs() - 90.0).abs() < 5.0 {
                 continue;
             }
             let rot = c64::new(0.0, phi.to_radians()).exp();

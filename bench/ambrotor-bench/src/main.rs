@@ -106,7 +106,6 @@ enum Case {
 }
 
 const CASES: [&str; 5] = ["modal", "campbell", "frf", "care", "runup"];
-/// Exit status of a case the library cannot run yet (the harness lists it as "not run").
 
 fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     match n {
@@ -242,24 +241,38 @@ fn care(common: &Common) -> Result<Output> {
         }
     }
     let mat = |key: &str| -> Result<faer::Mat<f64>> {
-        let rows = doc[key].as_array().with_context(|| format!("{key} is not a matrix"))?;
+        let rows = doc[key]
+            .as_array()
+            .with_context(|| format!("{key} is not a matrix"))?;
         let r = rows.len();
-        let c = rows.first().and_then(|x| x.as_array()).map_or(0, |x| x.len());
+        let c = rows
+            .first()
+            .and_then(|x| x.as_array())
+            .map_or(0, |x| x.len());
         let mut m = faer::Mat::zeros(r, c);
         for (i, row) in rows.iter().enumerate() {
-            let row = row.as_array().with_context(|| format!("{key}[{i}] is not a row"))?;
+            let row = row
+                .as_array()
+                .with_context(|| format!("{key}[{i}] is not a row"))?;
             if row.len() != c {
                 bail!("{key}: ragged rows");
             }
             for (j, v) in row.iter().enumerate() {
-                m[(i, j)] = v.as_f64().with_context(|| format!("{key}[{i}][{j}] is not a number"))?;
+                m[(i, j)] = v
+                    .as_f64()
+                    .with_context(|| format!("{key}[{i}][{j}] is not a number"))?;
             }
         }
         Ok(m)
     };
     let (a, b, q, r) = (mat("A")?, mat("B")?, mat("Q")?, mat("R")?);
     let (care, times) = timed(common.repeat, || {
-        Ok(ambrotor::linalg::care::solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())?)
+        Ok(ambrotor::linalg::care::solve_care(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+        )?)
     })?;
     // The harness's residual: ‖res‖F / (‖AᵀX‖F + ‖XA‖F + ‖X B R⁻¹ Bᵀ X‖F + ‖Q‖F), untimed.
     let x = &care.x;
