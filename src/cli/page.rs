@@ -152,8 +152,18 @@ fn runup_section(r: &RunupStudy, study: &Study, dir: &Path, rotor: &str) -> Sect
                 },
                 format!("{:.1?}", run.summary.passed_critical_speeds_hz),
                 format!("{:.1?}", r.critical_speeds_hz),
+                m.verdict.clone(),
             ]
         })
+        .chain(r.failed.iter().map(|f| {
+            let mut row = vec![f.controller.name().to_string()];
+            row.extend(std::iter::repeat_n("-".to_string(), 7));
+            row.push(format!(
+                "NOT RUN: the controller could not be designed: {}",
+                f.reason
+            ));
+            row
+        }))
         .collect();
     s = s.block(Block::table(
         "Verdict of the run-up per controller (runup.json)",
@@ -166,6 +176,7 @@ fn runup_section(r: &RunupStudy, study: &Study, dir: &Path, rotor: &str) -> Sect
             "ran away",
             "critical speeds passed [Hz]",
             "critical speeds [Hz]",
+            "verdict",
         ],
         rows,
     ));

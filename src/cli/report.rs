@@ -159,6 +159,13 @@ fn show_runup(study: &Study, args: &Args, output: &Output) -> Result<RunupStudy>
             s.passed_critical_speeds_hz
         );
     }
+    for f in &r.failed {
+        t += &format!(
+            "{:<4} NOT RUN: the controller could not be designed: {}\n",
+            f.controller.name(),
+            f.reason
+        );
+    }
     output.print("runup", &serde_json::to_value(&r)?, &t)?;
     if let Some(dir) = output.dir()? {
         wrote(&runup_files(&r, &study.spec.name, dir)?);

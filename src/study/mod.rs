@@ -19,7 +19,7 @@ pub use results::{
     real_shape, BranchCurve, CampbellCurves, CriticalMark, ModeShapes, ShapeLine, StationKind,
     StationMark,
 };
-pub use runup::{RunupOptions, RunupRun, RunupStudy};
+pub use runup::{RunupFailure, RunupOptions, RunupRun, RunupStudy};
 pub use summary::{DesignSummary, Verdicts};
 
 use crate::closedloop::{design_on, Design, DesignError, Designer, ThrustAxis};

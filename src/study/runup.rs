@@ -65,6 +65,16 @@ pub struct RunupStudy {
     /// the model carries on: such a run has run away).
     pub air_gap_m: f64,
     pub runs: Vec<RunupRun>,
+    /// The controllers asked for that could not be designed or built, with the reason: the
+    /// others still run.
+    pub failed: Vec<RunupFailure>,
+}
+
+/// A controller of the run-up that could not be designed or built.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunupFailure {
+    pub controller: ControllerKind,
+    pub reason: String,
 }
 
 impl RunupRun {
@@ -102,8 +112,18 @@ impl RunupStudy {
         let n_sensors = sim.sensors.len();
         let total = opts.controllers.len();
         let mut runs = Vec::new();
+        let mut failed = Vec::new();
         for (k, &kind) in opts.controllers.iter().enumerate() {
-            let mut ctrl = sim.controller(kind)?;
+            let mut ctrl = match sim.controller(kind) {
+                Ok(c) => c,
+                Err(e) => {
+                    failed.push(RunupFailure {
+                        controller: kind,
+                        reason: e.to_string(),
+                    });
+                    continue;
+                }
+            };
             let start = std::time::Instant::now();
             let r = sim.run(&mut ctrl, &opt, |i, n| progress(k * n + i, total * n))?;
             let wall_time_s = start.elapsed().as_secs_f64();
@@ -146,6 +166,7 @@ impl RunupStudy {
                 .filter_map(|a| a.circuit.as_ref().map(|c| c.air_gap))
                 .fold(f64::INFINITY, f64::min),
             runs,
+            failed,
         })
     }
 }
