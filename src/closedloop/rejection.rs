@@ -321,7 +321,7 @@ pub fn rejection_point(
     let om = 2.0 * PI * speed_hz;
     let h = blocks.to_filter(mode, om)?;
     let t = phase_parameter(&h, om, blocks.ts)?;
-    rejection_point_with(blocks, mode, speed_hz, eps, w, t)
+    point_with_transfer(blocks, mode, speed_hz, (eps, w), t, &h)
 }
 
 /// As [`rejection_point`] with a given phase parameter `t`.
@@ -333,9 +333,21 @@ pub fn rejection_point_with(
     w: f64,
     t: PhaseParameter,
 ) -> Result<RejectionPoint, DesignError> {
+    let h = blocks.to_filter(mode, 2.0 * PI * speed_hz)?;
+    point_with_transfer(blocks, mode, speed_hz, (eps, w), t, &h)
+}
+
+/// As [`rejection_point_with`], with the loop's transfer `h` to the filter at Ω already known.
+fn point_with_transfer(
+    blocks: &LoopBlocks,
+    mode: RejectionMode,
+    speed_hz: f64,
+    (eps, w): (f64, f64),
+    t: PhaseParameter,
+    h: &Mat<c64>,
+) -> Result<RejectionPoint, DesignError> {
     let om = 2.0 * PI * speed_hz;
-    let h = blocks.to_filter(mode, om)?;
-    let small = converges_for_small_gain(&predicted_shifts(&t, &h, om, blocks.ts, eps)?);
+    let small = converges_for_small_gain(&predicted_shifts(&t, h, om, blocks.ts, eps)?);
     let f = notch_matrices(&t, om, eps, w, blocks.ts);
     let (a, b, c) = blocks.with_filter(mode, &f.a, &f.b, &f.c);
     let poles = s_plane(&a, blocks.ts)?;

@@ -385,6 +385,18 @@ impl Body {
 mod tests {
     use super::*;
 
+    /// A body with two modes, used by the tests below.
+    fn test_body() -> Body {
+        Body {
+            mass: 1.0,
+            diametral: 0.1,
+            polar: 0.05,
+            ell: 0.2,
+            u: vec![0.8, -0.5],
+            s: vec![3.0, -7.0],
+        }
+    }
+
     /// The general vector form of [`Body::tilt`] (any `v`), the oracle of its closed form.
     fn tilt_general(body: &Body, f: &Frame) -> Tilt {
         let (mut phi, mut psi, mut dphi, mut dpsi) = (0.0, 0.0, 0.0, 0.0);
@@ -442,14 +454,7 @@ mod tests {
     #[test]
     fn convective_terms_are_the_time_derivative_of_h() {
         for (q0, dq) in [(2e-4, 0.3), (0.15, 2.0)] {
-            let body = Body {
-                mass: 1.0,
-                diametral: 0.1,
-                polar: 0.05,
-                ell: 0.2,
-                u: vec![0.8, -0.5],
-                s: vec![3.0, -7.0],
-            };
+            let body = test_body();
             let ns = 10;
             let r0 = exp_rotation([0.3, -0.4, 0.2]);
             let w_n = [1.7, -2.3, 0.0];
@@ -536,14 +541,7 @@ mod tests {
     /// 1e-15 of its scale (a few ulps: the two differ only in the order of the products).
     #[test]
     fn closed_form_tilt_equals_the_vector_form() {
-        let body = Body {
-            mass: 1.0,
-            diametral: 0.1,
-            polar: 0.05,
-            ell: 0.2,
-            u: vec![0.8, -0.5],
-            s: vec![3.0, -7.0],
-        };
+        let body = test_body();
         for q0 in [0.0, 3e-7, 2e-4, 0.15] {
             let qx = [q0, -0.5 * q0];
             let qy = [0.7 * q0, q0];
