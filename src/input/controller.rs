@@ -265,7 +265,33 @@ fn law(c: &Checker, t: &RawController, table: &str) -> R<Option<ControllerLaw>> 
         "transfer" => transfer(c, t, &k, kind.span())?,
         _ => statespace(c, t, &k, kind.span())?,
     };
+    realisable(c, &law, table, kind.span())?;
     Ok(Some(law))
+}
+
+/// The law realised as the loop will realise it (`control::Controller`): a law whose matrices
+/// overflow or whose derived constants are not usable (a PID whose default derivative filter
+/// underflows) is refused here, at its table, instead of in the middle of a design with no key.
+/// A lead-lag's gain is tuned later and is not checked here.
+fn realisable(
+    c: &Checker,
+    law: &ControllerLaw,
+    table: &str,
+    span: std::ops::Range<usize>,
+) -> R<()> {
+    if *law == ControllerLaw::LeadLag {
+        return Ok(());
+    }
+    crate::control::Controller::new(law, &super::spec::PidSpec::default(), 1.0)
+        .and_then(|ctl| ctl.state_space("x"))
+        .map(|_| ())
+        .map_err(|e| {
+            c.err(
+                span,
+                table,
+                format!("this law cannot be realised as a state-space controller: {e}"),
+            )
+        })
 }
 
 fn pid(

@@ -349,3 +349,48 @@ fn negative_erom_masses_are_explained() {
         "{text}"
     );
 }
+
+/// Laws whose realisation overflows, each valid key by key: a PID with kp = 1e300 (its
+/// realisation's output row overflows: "C[0, 1] is not finite" in the middle of a design
+/// before), a PID whose default derivative filter 10 kp/(2π kd) underflows (kd = 1e308), and a
+/// transfer function whose input gain overflows. Each is refused at parse with the file, line
+/// and the controller table's key path (the common law and a per-AMB one).
+#[test]
+fn unrealisable_laws_are_refused_at_their_table() {
+    let text = std::fs::read_to_string(example("compressor.toml")).unwrap();
+    let pid = "kp = 27800.0\nki = 2.8e5\nkd = 30.8\n";
+    assert!(text.contains(pid));
+    let transfer = "kind = \"transfer\"\nnumerator = [1e300, 1e300]\ndenominator = [1.0, 1e10]\n";
+    let cases = [
+        (
+            "kp",
+            text.replacen("kp = 27800.0", "kp = 1e300", 1),
+            "controller",
+        ),
+        (
+            "kd",
+            text.replacen("kd = 30.8", "kd = 1e308", 1),
+            "controller",
+        ),
+        (
+            "transfer",
+            text.replacen(&format!("kind = \"pid\"\n{pid}"), transfer, 1),
+            "controller",
+        ),
+        (
+            "per-AMB transfer",
+            format!("{text}\n[controller.amb.AMB2]\n{transfer}"),
+            "controller.amb.AMB2",
+        ),
+    ];
+    for (what, case, key) in cases {
+        let e = parse_rotor(&case, "c.toml").unwrap_err();
+        assert_eq!(e.key(), Some(key), "{what}: {e}");
+        let s = e.to_string();
+        assert!(
+            s.starts_with("c.toml:") && s.contains("cannot be realised"),
+            "{what}: {s}"
+        );
+    }
+    assert!(parse_rotor(&text, "c.toml").is_ok());
+}
