@@ -293,6 +293,13 @@ fn overflowing_derived_quantities_and_type_errors_name_the_key() {
     assert_eq!(e.key(), Some("material[0].density"), "{e}");
     let line = typed.lines().position(|l| l.contains("\"7850\"")).unwrap() + 1;
     assert!(e.to_string().starts_with(&format!("t.toml:{line}:")), "{e}");
+    // A bias current of 1.797e308 A: k_i = μ0 N² A i0 cos α / g0² overflows (info --json gave
+    // current_gain null with exit 0); refused at the AMB's table.
+    let text = std::fs::read_to_string(example("compressor.toml")).unwrap();
+    let hot = text.replacen("bias_current = 1.0", "bias_current = 1.797e308", 1);
+    let e = parse_rotor(&hot, "b.toml").unwrap_err();
+    assert_eq!(e.key(), Some("amb[0]"), "{e}");
+    assert!(e.to_string().contains("k_i = inf"), "{e}");
 }
 
 /// `import-ross` of a ROSS disk of mass 0 cites the ROSS file's element and writes nothing.

@@ -1,11 +1,14 @@
 //! Property suite: the example rotor files mutated by a seeded generator (numbers set to 0,
 //! negative, huge, tiny, nan/inf; keys removed; wrong types; duplicated tables; long and
 //! strange names; values scaled) and run through the library's front door: load → info (mass
-//! properties) → modes at rest → EROM, and every tenth case `ambrotor info --json` through the
-//! binary. Each run must end in a clean error naming file:line:col and the key, or in a success
-//! whose numbers are all finite; never a panic (or, for the binary, an abort).
+//! properties) → modes at rest → EROM, and every case through the binary as `info`, `modes` and
+//! `erom --json`. Each run must end in a clean error naming file:line:col and the key, or in a
+//! success whose numbers (every number of the JSON document) are all finite; never a panic
+//! (or, for the binary, an abort).
 //!
-//! 240 cases run in CI; `faults_property_nightly` (ignored) runs 3000.
+//! 300 cases (the seed rotor, the UFU rig and the compressor in turn) run in CI;
+//! `faults_property_nightly` (ignored) runs 3000 and adds `design` and `campbell` through the
+//! binary for every 50th case.
 
 use ambrotor::erom::Erom;
 use ambrotor::fe::FeModel;
@@ -191,44 +194,117 @@ fn front_door(text: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// `ambrotor info --json` through the binary: exit 0 with finite numbers, or 1; never a
-/// panic (101) or an abort (signal).
-fn binary_info(text: &str, dir: &std::path::Path, case: usize) -> Result<(), String> {
-    let p = dir.join(format!("case{case}.toml"));
-    std::fs::write(&p, text).unwrap();
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
-        .args(["info", "--json"])
-        .arg(&p)
-        .output()
-        .unwrap();
-    match o.status.code() {
-        Some(0) => {
-            let doc: serde_json::Value =
-                serde_json::from_slice(&o.stdout).map_err(|e| e.to_string())?;
-            for k in ["length_m", "mass_kg", "cg_z_m", "polar_inertia_kg_m2"] {
-                if !doc[k].as_f64().is_some_and(f64::is_finite) {
-                    return Err(format!("info --json: {k} = {}", doc[k]));
-                }
-            }
-            Ok(())
-        }
-        Some(1) => Ok(()),
-        other => Err(format!(
-            "info exited {other:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        )),
+/// Where a JSON document holds a null or a non-finite number (serde writes a NaN or an
+/// infinity as null) at a path (indices dropped: `ambs.current_limit`) not in `optional`: that
+/// path. `optional` holds the paths where the unmutated example already has a null (an
+/// optional key it does not give).
+fn non_finite(v: &serde_json::Value, at: &str, optional: &[String]) -> Option<String> {
+    use serde_json::Value;
+    match v {
+        Value::Null => (!optional.iter().any(|o| o == at)).then(|| at.to_string()),
+        Value::Number(n) => (!n.as_f64().is_some_and(f64::is_finite)).then(|| at.to_string()),
+        Value::Array(a) => a.iter().find_map(|x| non_finite(x, at, optional)),
+        Value::Object(o) => o
+            .iter()
+            .find_map(|(k, x)| non_finite(x, &format!("{at}.{k}"), optional)),
+        _ => None,
     }
 }
 
-fn run_cases(cases: usize, seed: u64) {
+/// The paths of `v`'s nulls (indices dropped).
+fn nulls(v: &serde_json::Value, at: &str, out: &mut Vec<String>) {
+    use serde_json::Value;
+    match v {
+        Value::Null => out.push(at.to_string()),
+        Value::Array(a) => a.iter().for_each(|x| nulls(x, at, out)),
+        Value::Object(o) => o
+            .iter()
+            .for_each(|(k, x)| nulls(x, &format!("{at}.{k}"), out)),
+        _ => {}
+    }
+}
+
+/// `ambrotor <command> --json` through the binary: exit 0 with a JSON document of finite
+/// numbers only (nulls only where the example has them), or exit 1 with an `error:` message
+/// (one about the rotor file names its line, column and key); never a panic (101) or an
+/// abort (a signal). The document on success.
+fn binary_json(
+    args: &[&str],
+    p: &std::path::Path,
+    optional: &[String],
+) -> Result<Option<serde_json::Value>, String> {
+    let (code, doc, err) = run_json(args, p);
+    let cmd = args.join(" ");
+    match code {
+        Some(0) => {
+            let doc = doc.ok_or_else(|| format!("{cmd}: no JSON document on stdout"))?;
+            match non_finite(&doc, "", optional) {
+                Some(at) => Err(format!("{cmd} --json: {at} is not a finite number")),
+                None => Ok(Some(doc)),
+            }
+        }
+        Some(1) => {
+            let name = p.display().to_string();
+            match err.lines().find_map(|l| l.strip_prefix("error: ")) {
+                Some(e) if !e.starts_with(&name) || e.contains('`') => Ok(None),
+                _ => Err(format!("{cmd}: unclear error: {err}")),
+            }
+        }
+        other => Err(format!("{cmd} exited {other:?}: {err}")),
+    }
+}
+
+/// `ambrotor <command> --json FILE`: the exit code, the document on stdout and stderr.
+fn run_json(
+    args: &[&str],
+    p: &std::path::Path,
+) -> (Option<i32>, Option<serde_json::Value>, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .args(args)
+        .arg("--json")
+        .arg(p)
+        .output()
+        .unwrap();
+    let doc = serde_json::from_slice(&o.stdout).ok();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    (o.status.code(), doc, err)
+}
+
+/// The commands every case runs through the binary, and the heavier ones a nightly run adds
+/// for every 50th case.
+const BINARY: &[&[&str]] = &[&["info"], &["modes"], &["erom"]];
+const HEAVY: &[&[&str]] = &[&["design"], &["campbell", "--speeds", "0:400:5"]];
+
+fn run_cases(cases: usize, seed: u64, heavy: bool) {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let bases = ["seed_rotor.toml", "ufu_amb_rig.toml"]
+    let bases = ["seed_rotor.toml", "ufu_amb_rig.toml", "compressor.toml"]
         .map(|f| std::fs::read_to_string(root.join(f)).unwrap());
     let dir = tempfile::tempdir().unwrap();
+    let commands: Vec<&[&str]> = BINARY.iter().chain(HEAVY).copied().collect();
+    // The nulls of each unmutated example's documents (of the heavy commands only when run).
+    let optional: Vec<Vec<Vec<String>>> = bases
+        .iter()
+        .enumerate()
+        .map(|(b, text)| {
+            let p = dir.path().join(format!("base{b}.toml"));
+            std::fs::write(&p, text).unwrap();
+            let ran = if heavy { commands.len() } else { BINARY.len() };
+            commands[..ran]
+                .iter()
+                .map(|args| {
+                    let mut out = Vec::new();
+                    if let (Some(0), Some(doc), _) = run_json(args, &p) {
+                        nulls(&doc, "", &mut out);
+                    }
+                    out
+                })
+                .collect()
+        })
+        .collect();
     let mut rng = Lcg(seed);
     let mut failures = Vec::new();
     for case in 0..cases {
-        let base = &bases[case % 2];
+        let base = &bases[case % bases.len()];
         let (text, what) = mutate(base, &mut rng);
         // Two mutations in one case now and then.
         let (text, what) = if rng.below(4) == 0 {
@@ -250,8 +326,16 @@ fn run_cases(cases: usize, seed: u64) {
                 failures.push(format!("case {case} ({what}): PANIC {msg}"));
             }
         }
-        if case % 10 == 0 {
-            if let Err(e) = binary_info(&text, dir.path(), case) {
+        let p = dir.path().join(format!("case{case}.toml"));
+        std::fs::write(&p, &text).unwrap();
+        let ran = if heavy && case % 50 == 0 {
+            commands.len()
+        } else {
+            BINARY.len()
+        };
+        for (c, args) in commands.iter().enumerate().take(ran) {
+            let optional = &optional[case % bases.len()][c];
+            if let Err(e) = binary_json(args, &p, optional) {
                 failures.push(format!("case {case} ({what}): {e}"));
             }
         }
@@ -266,11 +350,11 @@ fn run_cases(cases: usize, seed: u64) {
 
 #[test]
 fn faults_property_ci() {
-    run_cases(240, 0x0a3b_5eed);
+    run_cases(300, 0x0a3b_5eed, false);
 }
 
 #[test]
-#[ignore = "nightly: 3000 mutated rotor files"]
+#[ignore = "nightly: 3000 mutated rotor files, design and campbell every 50th"]
 fn faults_property_nightly() {
-    run_cases(3000, 0x00c0_ffee);
+    run_cases(3000, 0x00c0_ffee, true);
 }

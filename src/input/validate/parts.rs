@@ -162,7 +162,11 @@ pub(super) fn amb(c: &Checker, a: &S<RawAmb>, i: usize, length: f64) -> R<Amb> {
                 bias_current: get(&a.bias_current, "bias_current")?,
                 pole_angle_deg: angle,
             };
-            (circuit.current_gain(), circuit.negative_stiffness(), Some(circuit))
+            let (ki, ks) = (circuit.current_gain(), circuit.negative_stiffness());
+            if !(ki.is_finite() && ki > 0.0 && ks.is_finite()) {
+                return Err(c.err(span, &format!("amb[{i}]"), format!("the magnetic circuit (coil_turns {}, pole_area {} m², air_gap {} m, bias_current {} A) gives k_i = {ki:e} N/A and k_s = {ks:e} N/m, not finite positive numbers", circuit.coil_turns, circuit.pole_area, circuit.air_gap, circuit.bias_current)));
+            }
+            (ki, ks, Some(circuit))
         }
         (false, false) => return Err(c.missing(span, &k("current_gain"), "missing: give current_gain + negative_stiffness, or the magnetic circuit")),
     };
