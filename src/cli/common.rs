@@ -146,6 +146,19 @@ pub fn note(text: &str) {
     let _ = writeln!(std::io::stderr().lock(), "{text}");
 }
 
+/// The `--sample-rate` flags: a positive, finite rate in Hz within the limit of the rotor
+/// file's `controller.chain.sample_rate_hz` (clap names the flag in the error).
+pub fn sample_rate_flag(s: &str) -> Result<f64, String> {
+    let fs: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(format!("must be a positive number of hertz, got {s}"));
+    }
+    match input::limits::sample_rate_beyond_limit(fs) {
+        Some(why) => Err(why),
+        None => Ok(fs),
+    }
+}
+
 /// Prints a rotor file's warnings on stderr.
 fn warn(path: &Path, warnings: &[String]) {
     for w in warnings {

@@ -17,7 +17,7 @@ pub struct Args {
     /// Rotor file (TOML) with [[amb]], [[sensor]] and optionally [controller].
     pub rotor: PathBuf,
     /// Controller sample rate, Hz (default: `[controller.chain] sample_rate_hz`, else 10 kHz).
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::sample_rate_flag)]
     pub sample_rate: Option<f64>,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]

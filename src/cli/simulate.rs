@@ -47,7 +47,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "all")]
     pub controller: Controllers,
     /// Controller sample rate, Hz (default: `[controller.chain] sample_rate_hz`, else 10 kHz).
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::sample_rate_flag)]
     pub sample_rate: Option<f64>,
     /// Duration, s (default: 0.5 levitation, 2 unbalance and drop, the ramp for a run-up).
     #[arg(long)]

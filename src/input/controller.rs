@@ -531,17 +531,8 @@ fn chain(c: &Checker, raw: Option<&RawChain>, base: SignalChain, table: &str) ->
     };
     let sample_rate_hz = pos(&r.sample_rate_hz, "sample_rate_hz", base.sample_rate_hz)?;
     if let (Some(fs), Some(v)) = (sample_rate_hz, &r.sample_rate_hz) {
-        let max = super::limits::MAX_SAMPLE_RATE_HZ;
-        if fs > max {
-            return Err(c.err(
-                v.span(),
-                &k("sample_rate_hz"),
-                format!(
-                    "{fs:e} Hz is {:e} DSP steps a simulated second, above the limit of {max:e} Hz \
-                     (AMB controllers sample at 1 to 100 kHz)",
-                    fs
-                ),
-            ));
+        if let Some(why) = super::limits::sample_rate_beyond_limit(fs) {
+            return Err(c.err(v.span(), &k("sample_rate_hz"), why));
         }
     }
     Ok(SignalChain {

@@ -19,6 +19,18 @@ pub const MAX_EROM_STATIONS: usize = 500;
 /// separately, by [`MAX_SIMULATION_STEPS`].
 pub const MAX_SAMPLE_RATE_HZ: f64 = 1e8;
 
+/// Why a DSP sample rate of `fs` Hz is refused, None when it is within
+/// [`MAX_SAMPLE_RATE_HZ`] (the rotor file's `controller.chain.sample_rate_hz` and the
+/// `--sample-rate` flags share it).
+pub fn sample_rate_beyond_limit(fs: f64) -> Option<String> {
+    (fs > MAX_SAMPLE_RATE_HZ).then(|| {
+        format!(
+            "{fs:e} Hz is {fs:e} DSP steps a simulated second, above the limit of \
+             {MAX_SAMPLE_RATE_HZ:e} Hz (AMB controllers sample at 1 to 100 kHz)"
+        )
+    })
+}
+
 /// The most steps of one time simulation (every step is one DSP sample): ten million steps of
 /// the recorded signals are about a gigabyte.
 pub const MAX_SIMULATION_STEPS: f64 = 1e7;

@@ -175,6 +175,23 @@ fn sizes_are_refused_with_key_size_and_limit() {
         "{e}"
     );
 
+    // The flag shares the file key's limit (it ran 1e7 steps at 1 GHz for 10 ms before).
+    for cmd in ["simulate", "export-controller"] {
+        let mut args = vec![cmd, "examples/seed_rotor.toml"];
+        args.extend(if cmd == "simulate" {
+            ["levitation", "--duration", "0.01"]
+        } else {
+            ["--out", "/nonexistent/never-written", "--quiet"]
+        });
+        args.extend(["--sample-rate", "1e9"]);
+        let o = ambrotor(&args);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {e}");
+        assert!(
+            e.contains("--sample-rate") && e.contains("1e8 Hz"),
+            "{cmd}: {e}"
+        );
+    }
     let e = ambrotor::input::limits::simulation_steps(1e9, 1e4).unwrap_err();
     assert!(
         e.contains("--duration") && e.contains("1e13 steps") && e.contains("1e7"),
