@@ -388,6 +388,12 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
     }
     if let Some(l) = &s.levitation {
         parts.push(match l.lift_off_s {
+            // A rotor that never rose from 10 % to 90 % of its travel has no rise time (NaN).
+            Some(t) if !s.touchdown && l.rise_time_s.is_nan() => format!(
+                "lifted off at {t:.3} s but did not rise from 10 % to 90 % of its travel (no \
+                 rise time), overshoot {:.1} %",
+                l.overshoot_percent
+            ),
             Some(t) if !s.touchdown => format!(
                 "lifted off at {t:.3} s, rise time {:.1} ms, overshoot {:.1} %",
                 1e3 * l.rise_time_s,

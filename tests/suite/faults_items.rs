@@ -418,3 +418,28 @@ fn unrealisable_laws_are_refused_at_their_table() {
     }
     assert!(parse_rotor(&text, "c.toml").is_ok());
 }
+
+/// A levitation the rotor never completes (the compressor's AMBs limited to 0.05 A, no backup
+/// bearing): the table and the verdict say it did not rise instead of "rise time NaN", and
+/// the JSON holds no NaN (serde's null for it is the documented "none").
+#[test]
+fn a_rotor_that_never_rose_has_no_nan_rise_time() {
+    let text = std::fs::read_to_string(example("compressor.toml")).unwrap();
+    let weak = text.replace("current_limit = 4.0", "current_limit = 0.05");
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "weak.toml", &weak);
+    let args = [
+        "simulate",
+        &p,
+        "levitation",
+        "--controller",
+        "pid",
+        "--duration",
+        "0.05",
+    ];
+    let o = ambrotor(&args);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!table.contains("NaN"), "{table}");
+    assert!(table.contains("did not rise from 10 % to 90 %"), "{table}");
+}
