@@ -175,7 +175,18 @@ fn sizes_are_refused_with_key_size_and_limit() {
         "{e}"
     );
 
-    // The flag shares the file key's limit (it ran 1e7 steps at 1 GHz for 10 ms before).
+    let e = ambrotor::input::limits::simulation_steps(1e9, 1e4).unwrap_err();
+    assert!(
+        e.contains("--duration") && e.contains("1e13 steps") && e.contains("1e7"),
+        "{e}"
+    );
+}
+
+/// The `--sample-rate` flags share the file key's limit: 1e9 Hz is refused naming the flag and
+/// the 1e8 Hz limit (simulate ran 1e7 steps at 1 GHz for 10 ms before, export-controller
+/// exported a 1 GHz controller).
+#[test]
+fn sample_rate_flags_share_the_file_limit() {
     for cmd in ["simulate", "export-controller"] {
         let mut args = vec![cmd, "examples/seed_rotor.toml"];
         args.extend(if cmd == "simulate" {
@@ -192,11 +203,6 @@ fn sizes_are_refused_with_key_size_and_limit() {
             "{cmd}: {e}"
         );
     }
-    let e = ambrotor::input::limits::simulation_steps(1e9, 1e4).unwrap_err();
-    assert!(
-        e.contains("--duration") && e.contains("1e13 steps") && e.contains("1e7"),
-        "{e}"
-    );
 }
 
 /// Replaces the line starting with `start` by `line`.
