@@ -3,12 +3,15 @@
 //! (matrices) and portable C99 `controller.h` / `controller.c` (`ambrotor::export`), and
 //! `DIR/controllers.json`: which were exported, and why any other could not be. `--controller`
 //! exports one of them, and designs only what that one needs (no LQ or Kalman filter for PID).
+//! Each is discretised by the rule the rotor file gives (`[controller.chain] discretisation`,
+//! named in the JSON and in the C header). With `[controller.unbalance_rejection]` each carries its generalized notch filter
+//! (`AMB_NOTCH` 1, the phase table up to the highest speed the file names).
 
 use super::common::{load, note, say, wrote};
 use super::simulate::Controllers;
 use ambrotor::export::{to_c_checked, to_json};
 use ambrotor::report::atomic::write_atomic;
-use ambrotor::sim::{ControllerKind, SignalChain, Simulation};
+use ambrotor::sim::{ControllerKind, DigitalController, Discretisation, SignalChain, Simulation};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -41,7 +44,7 @@ pub fn run(args: &Args) -> Result<()> {
     // Each controller stands alone: one that cannot be designed or written is stated in
     // controllers.json and on stderr, the others are exported.
     for kind in kinds {
-        match export_one(&sim, kind, &args.out) {
+        match export_one(&sim, &spec, kind, &args.out) {
             Ok(mut written) => {
                 files.append(&mut written);
                 exported.push(kind.name());
@@ -74,9 +77,33 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// One controller's `controller.json`, `controller.h` and `controller.c` in `out/<kind>/`.
-fn export_one(sim: &Simulation, kind: ControllerKind, out: &Path) -> Result<Vec<PathBuf>> {
+/// The controller of `kind` discretised by the rule the rotor file gives (`[controller.chain]
+/// discretisation`, Tustin when absent), the simulation's current limits.
+fn file_rule(
+    sim: &Simulation,
+    spec: &ambrotor::input::RotorSpec,
+    kind: ControllerKind,
+) -> Result<DigitalController> {
     let c = sim.controller(kind)?;
+    let rule = match spec.controller.radial.chain.discretisation {
+        ambrotor::input::Discretisation::Tustin => Discretisation::Tustin,
+        ambrotor::input::Discretisation::Zoh => Discretisation::Zoh,
+    };
+    if c.discretisation == rule {
+        return Ok(c);
+    }
+    Ok(DigitalController::new(&sim.design, kind, &sim.chain, rule)?
+        .with_current_limits(c.current_limit_a.clone()))
+}
+
+/// One controller's `controller.json`, `controller.h` and `controller.c` in `out/<kind>/`.
+fn export_one(
+    sim: &Simulation,
+    spec: &ambrotor::input::RotorSpec,
+    kind: ControllerKind,
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    let c = ambrotor::sim::notch::with_file_rejection(sim, spec, file_rule(sim, spec, kind)?)?;
     let (h, src) = to_c_checked(&c)?;
     let dir = out.join(kind.name());
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;

@@ -59,6 +59,9 @@ pub struct Args {
     /// Keep every N-th controller sample in the CSV histories (the plots use every sample).
     #[arg(long, default_value_t = 10)]
     pub decimate: usize,
+    /// Run the DSP with the rotor file's [controller.unbalance_rejection] (its notch filter).
+    #[arg(long)]
+    pub rejection: bool,
     #[command(flatten)]
     pub output: Output,
 }
@@ -122,6 +125,9 @@ pub fn run(args: &Args) -> Result<()> {
     let mut runs = Vec::new();
     for kind in kinds(args.controller) {
         let mut ctrl = sim.controller(kind)?;
+        if args.rejection {
+            ctrl = super::rejection::with_rejection(&sim, &spec, ctrl)?;
+        }
         let bar = indicatif::ProgressBar::new(1);
         bar.set_style(
             indicatif::ProgressStyle::with_template(&format!(
@@ -140,6 +146,7 @@ pub fn run(args: &Args) -> Result<()> {
         let s = sim.summary(kind, &opt, &r);
         let mut v = serde_json::to_value(&s)?;
         v["wall_time_s"] = json!(wall);
+        super::rejection::one_x_outputs(&sim, &spec, &opt, &r, &mut v, args.output.dir()?)?;
         doc.insert(kind.name().into(), v);
         doc.insert("steps".into(), json!(r.steps));
         doc.insert("inner_step_s".into(), json!(r.inner_step_s));
@@ -201,6 +208,7 @@ pub fn run(args: &Args) -> Result<()> {
         if let Some(v) = s["verdict"].as_str() {
             t += &format!("     {v}\n");
         }
+        t += &super::rejection::steady_line(s).unwrap_or_default();
         if let Some(d) = s.get("drop").filter(|d| !d.is_null()) {
             t += &format!(
                 "     drop at {:.1} Hz: contact after {} s, peak contact force {} N, whirl {} at {} Hz (rolling without slip: {} Hz), friction energy {:.2} J, {:.1} Hz at the end\n",

@@ -99,8 +99,8 @@ pub fn to_c(c: &DigitalController) -> (String, String) {
     let mut h = String::new();
     let _ = write!(
         h,
-        r#"/* The digital AMB controller exported by ambrotor ({name}, {fs} Hz, ZOH/Tustin of the
- * continuous design; see the crate's sim::controller module for the equations).
+        r#"/* The digital AMB controller exported by ambrotor ({name}, {fs} Hz, {disc} discretisation of
+ * the continuous design; see the crate's sim::controller module for the equations).
  *   e[k] = -(y[k] + K(speed) [x_c; x_p]);  i[k] = clip(C_c x_c[k] + D_c e[k]);  x_c[k+1] = Phi_c x_c + Gamma_c e
  *   (clip: to +-CURRENT_LIMIT, the amplifier's limit, so the filter sees the current the coils get)
  *   LQG: x_o[k+1] = Phi_o(speed) x_o + Gamma_o(speed) [i; y]   (x_p = x_o)
@@ -143,6 +143,10 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
 "#,
         name = c.kind.name(),
         fs = c.sample_rate_hz,
+        disc = match c.discretisation {
+            crate::sim::Discretisation::Zoh => "ZOH",
+            crate::sim::Discretisation::Tustin => "Tustin",
+        },
         na = c.n_axes,
         nc = c.n_controller,
         np = c.n_plant,

@@ -32,7 +32,7 @@ use std::f64::consts::PI;
 pub const PHASE_STEP_HZ: f64 = 1.0;
 /// Spacing of the speeds at which the loop with the filter is analysed in full (poles,
 /// sensitivity), Hz.
-pub const ANALYSIS_STEP_HZ: f64 = 10.0;
+pub const ANALYSIS_STEP_HZ: f64 = 2.0;
 
 /// The DSP's notch filter and its state.
 #[derive(Clone, Debug, Serialize)]
@@ -256,4 +256,23 @@ impl DspNotch {
             self.q_im[k] = phi.im * u + phi.re * v + g.im * rk;
         }
     }
+}
+
+/// `ctl` with the rotor file's `[controller.unbalance_rejection]`, its phase table up to the
+/// highest speed the file names (the run-up's end, `[operating] max_speed_hz`); `ctl` as it
+/// is when the file has no unbalance rejection.
+pub fn with_file_rejection(
+    sim: &super::Simulation,
+    spec: &crate::input::RotorSpec,
+    ctl: DigitalController,
+) -> Result<DigitalController, SimError> {
+    let Some(rej) = spec.controller.radial.unbalance_rejection.as_ref() else {
+        return Ok(ctl);
+    };
+    let top = spec
+        .operating
+        .as_ref()
+        .map_or(sim.runup.end_hz, |o| o.max_speed_hz.max(sim.runup.end_hz));
+    let notch = DspNotch::new(&sim.design, &ctl, rej, top)?;
+    Ok(ctl.with_notch(notch))
 }

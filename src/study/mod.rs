@@ -10,6 +10,7 @@ pub mod rejection;
 mod results;
 mod runup;
 pub mod stability;
+pub mod steady;
 mod summary;
 
 pub use paper::{

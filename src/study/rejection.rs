@@ -4,22 +4,19 @@
 //! 1× control current per AMB (`current_1x_a`), the 1× transmitted bearing force and the 1×
 //! orbit at each sensor, against speed.
 //!
-//! The 1× amplitudes are read from the sampled histories over windows of [`WINDOW_REVS`]
-//! revolutions of the rotor angle `θ = 2π ∫ Ω dt` as `|2/N Σ v_k e^{−jθ_k}|`. The transmitted
-//! force of an AMB axis is the linearised bearing force `k_i I + k_s X` of those phasors, `X`
-//! the displacement at the AMB station read off the straight line through the two nearest
-//! sensors of that direction (a rigid-shaft estimate between the sensors; the sensor itself
-//! when there is one sensor). The verdict asks, where the filter is fully active, a 1× current
-//! at least [`TARGET_REDUCTION_DB`] below the run without it and below the bias, and both runs'
-//! largest displacement within [`GAP_FRACTION`] of the air gap.
+//! The 1× amplitudes, the transmitted force `k_i I + k_s X` and the orbit are read from the
+//! sampled histories over windows of [`WINDOW_REVS`] revolutions ([`SteadyOneX::windows`]).
+//! The verdict asks, where the filter is fully active, a 1× current at least
+//! [`TARGET_REDUCTION_DB`] below the run without it and below the bias; of the run with the
+//! filter, the largest displacement within [`GAP_FRACTION`] of the air gap and every closed-loop
+//! critical speed of the ramp passed; and the loop with the filter stable at every analysed speed.
 
+use super::steady::SteadyOneX;
 use crate::fe::FeModel;
 use crate::input::{RejectionMode, RotorSpec};
 use crate::sim::notch::DspNotch;
-use crate::sim::{ControllerKind, History, Scenario, SignalChain, SimError, Simulation};
-use faer::c64;
+use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation};
 use serde::Serialize;
-use std::f64::consts::PI;
 
 /// Revolutions per window of the 1× read-out.
 pub const WINDOW_REVS: f64 = 8.0;
@@ -44,6 +41,8 @@ pub struct OneXRun {
     /// Largest radial displacement per sensor over the run, m.
     pub max_displacement_m: Vec<f64>,
     pub ran_away_at_hz: Option<f64>,
+    /// The critical speeds the run passed (the simulation's verdict, [`crate::sim::Summary`]).
+    pub passed_critical_speeds_hz: Vec<f64>,
     pub wall_time_s: f64,
 }
 
@@ -61,9 +60,13 @@ pub struct RejectionStudy {
     pub bias_current_a: Vec<Option<f64>>,
     pub air_gap_m: f64,
     pub rate_hz_per_s: f64,
+    /// The closed-loop critical speeds inside the ramp, Hz: the run with the filter must pass
+    /// each of them.
+    pub critical_speeds_hz: Vec<f64>,
     /// The filter's activity at each window of the runs.
     pub activity: Vec<f64>,
-    /// The loop with the filter as the DSP closes it, every 10 Hz where active.
+    /// The loop with the filter as the DSP closes it, every [`crate::sim::notch::ANALYSIS_STEP_HZ`]
+    /// where active.
     pub analysis: Vec<crate::closedloop::rejection::RejectionPoint>,
     pub without: OneXRun,
     pub with: OneXRun,
@@ -79,90 +82,24 @@ pub struct RejectionStudy {
     pub verdict: String,
 }
 
-/// Window boundaries (sample indices) of [`WINDOW_REVS`] revolutions and the angle at each
-/// sample.
-fn windows(h: &History) -> (Vec<(usize, usize)>, Vec<f64>) {
-    let mut theta = Vec::with_capacity(h.len());
-    let mut acc = 0.0;
-    for k in 0..h.len() {
-        if k > 0 {
-            acc += 2.0 * PI * h.speed_hz[k] * (h.time_s[k] - h.time_s[k - 1]);
-        }
-        theta.push(acc);
-    }
-    let mut out = Vec::new();
-    let mut start = 0;
-    for k in 1..h.len() {
-        if theta[k] - theta[start] >= 2.0 * PI * WINDOW_REVS {
-            out.push((start, k));
-            start = k;
-        }
-    }
-    (out, theta)
-}
-
-fn phasor(v: &[f64], theta: &[f64], (a, b): (usize, usize)) -> c64 {
-    let s: c64 = (a..b).map(|k| c64::new(0.0, -theta[k]).exp() * v[k]).sum();
-    s * (2.0 / (b - a) as f64)
-}
-
-/// The straight-line weights of the sensors for station `z` (two nearest sensors).
-fn station_weights(sensor_z: &[f64], z: f64) -> Vec<(usize, f64)> {
-    let mut idx: Vec<usize> = (0..sensor_z.len()).collect();
-    idx.sort_by(|&a, &b| (sensor_z[a] - z).abs().total_cmp(&(sensor_z[b] - z).abs()));
-    match idx.as_slice() {
-        [] => Vec::new(),
-        [only] => vec![(*only, 1.0)],
-        [a, b, ..] if (sensor_z[*a] - sensor_z[*b]).abs() < 1e-12 => vec![(*a, 1.0)],
-        [a, b, ..] => {
-            let t = (z - sensor_z[*a]) / (sensor_z[*b] - sensor_z[*a]);
-            vec![(*a, 1.0 - t), (*b, t)]
-        }
-    }
-}
-
 fn read_out(sim: &Simulation, spec: &RotorSpec, r: &crate::sim::RunResult) -> (Vec<f64>, OneXRun) {
-    let h = &r.history;
-    let (wins, theta) = windows(h);
-    let na = sim.ambs.len();
-    let ns = sim.sensors.len();
-    let sensor_z: Vec<f64> = spec.sensors.iter().map(|s| s.z).collect();
-    let mut run = OneXRun {
+    let wins = SteadyOneX::windows(sim, spec, &r.history, WINDOW_REVS);
+    let per = |f: fn(&SteadyOneX) -> &Vec<f64>, n: usize| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| wins.iter().map(|w| f(w)[i]).collect())
+            .collect()
+    };
+    let run = OneXRun {
         rejection: false,
-        speed_hz: Vec::new(),
-        current_1x_a: vec![Vec::new(); na],
-        force_1x_n: vec![Vec::new(); na],
-        orbit_1x_m: vec![Vec::new(); ns],
+        speed_hz: wins.iter().map(|w| w.speed_hz).collect(),
+        current_1x_a: per(|w| &w.current_1x_a, sim.ambs.len()),
+        force_1x_n: per(|w| &w.force_1x_n, sim.ambs.len()),
+        orbit_1x_m: per(|w| &w.orbit_1x_m, sim.sensors.len()),
         max_displacement_m: r.max_displacement_m.clone(),
         ran_away_at_hz: None,
+        passed_critical_speeds_hz: Vec::new(),
         wall_time_s: 0.0,
     };
-    for &w in &wins {
-        run.speed_hz
-            .push(0.5 * (h.speed_hz[w.0] + h.speed_hz[w.1 - 1]));
-        let sig: Vec<c64> = h.sensor_m.iter().map(|v| phasor(v, &theta, w)).collect();
-        for (s, o) in run.orbit_1x_m.iter_mut().enumerate() {
-            o.push(sig[2 * s].norm().max(sig[2 * s + 1].norm()));
-        }
-        let mut cur = vec![0.0f64; na];
-        let mut force = vec![0.0f64; na];
-        for (k, ax) in sim.design.axes.iter().enumerate() {
-            let i = phasor(&h.current_a[k], &theta, w);
-            let amb = &spec.ambs[ax.amb_index];
-            let dir = usize::from(ax.name.ends_with("_y"));
-            let x: c64 = station_weights(&sensor_z, amb.z)
-                .iter()
-                .map(|&(s, wt)| sig[2 * s + dir] * wt)
-                .sum();
-            let f = i * amb.current_gain + x * amb.negative_stiffness;
-            cur[ax.amb_index] = cur[ax.amb_index].max(i.norm());
-            force[ax.amb_index] = force[ax.amb_index].max(f.norm());
-        }
-        for a in 0..na {
-            run.current_1x_a[a].push(cur[a]);
-            run.force_1x_n[a].push(force[a]);
-        }
-    }
     let activity = run
         .speed_hz
         .iter()
@@ -222,6 +159,7 @@ impl RejectionStudy {
             let (activity, mut run) = read_out(&sim, spec, &r);
             run.rejection = k == 1;
             run.ran_away_at_hz = summary.ran_away_at_hz;
+            run.passed_critical_speeds_hz = summary.passed_critical_speeds_hz;
             run.wall_time_s = start.elapsed().as_secs_f64();
             runs.push((activity, run));
         }
@@ -243,6 +181,13 @@ impl RejectionStudy {
             bias_current_a: bias,
             air_gap_m: sim.air_gap_m(),
             rate_hz_per_s: opt.speed.rate_hz_per_s,
+            critical_speeds_hz: sim
+                .design
+                .critical_speeds_hz
+                .iter()
+                .copied()
+                .filter(|c| (opt.speed.start_hz..=opt.speed.end_hz).contains(c))
+                .collect(),
             activity: with_act,
             stable_with_filter: analysis.iter().all(|p| p.stable),
             analysis,
@@ -302,6 +247,18 @@ impl RejectionStudy {
                 self.max_displacement_over_gap[1]
             ));
         }
+        let missed: Vec<String> = self
+            .critical_speeds_hz
+            .iter()
+            .filter(|c| !self.with.passed_critical_speeds_hz.contains(c))
+            .map(|c| format!("{c:.1}"))
+            .collect();
+        if !missed.is_empty() {
+            fails.push(format!(
+                "with the filter the run-up does not pass the critical speed(s) {} Hz",
+                missed.join(", ")
+            ));
+        }
         if !self.stable_with_filter {
             let bad: Vec<String> = self
                 .analysis
@@ -317,8 +274,9 @@ impl RejectionStudy {
         self.met = fails.is_empty();
         self.verdict = if self.met {
             format!(
-                "met: where active the 1× current falls by at least {:.1} dB, stays below {:.2} × the bias, \
-                 and the rotor stays within {:.2} of the air gap",
+                "met: the run-up passes every critical speed ({:.1?} Hz); where active the 1× current falls by at \
+                 least {:.1} dB and stays below {:.2} × the bias; the rotor stays within {:.2} of the air gap",
+                self.critical_speeds_hz,
                 red.unwrap_or(f64::NAN),
                 over.unwrap_or(0.0),
                 self.max_displacement_over_gap[1]

@@ -57,7 +57,8 @@ fn table(na: usize) -> (Vec<f64>, Vec<PhaseParameter>) {
     (speeds, phases)
 }
 
-/// Both modes, PID and PID + LQG, the speed swept through the fade-in and an off band: the C
+/// Both modes, PID and PID + LQG, the speed swept (90 → 330 Hz) below, through the fade-in, the
+/// off band and above the table: the C
 /// and the Rust commands agree to 1e-12 of the largest command (the same arithmetic in the same
 /// order; `cos`, `sin`, `exp` of the C library may differ from Rust's in the last bit).
 #[test]
@@ -86,75 +87,150 @@ fn exported_c_notch_filter_equals_the_rust_one() {
             .expect("table");
         let mut ctrl = ctrl.with_notch(notch);
         let (h, c) = to_c_checked(&ctrl).expect("finite");
-        assert!(h.contains("#define AMB_NOTCH 1"));
-        std::fs::write(dir.path().join("controller.h"), h).expect("write");
-        std::fs::write(dir.path().join("controller.c"), c).expect("write");
-        std::fs::write(dir.path().join("main.c"), MAIN_C).expect("write");
-        let exe = dir.path().join("ctrl");
-        let st = std::process::Command::new("cc")
-            .args(["-std=c99", "-O2", "-o"])
-            .arg(&exe)
-            .arg(dir.path().join("main.c"))
-            .arg(dir.path().join("controller.c"))
-            .arg("-lm")
-            .status()
-            .expect("cc runs");
-        assert!(st.success(), "cc failed");
-        let steps = 3000;
-        let r = random(steps * na, 11);
-        let (mut input, mut expected) = (String::new(), Vec::new());
-        let mut cur = vec![0.0; na];
-        for k in 0..steps {
-            // 90 → 330 Hz: below, through the fade-in, the off band and above the table.
-            let speed = 90.0 + 240.0 * k as f64 / steps as f64;
-            let t = k as f64 / ctrl.sample_rate_hz;
-            let y: Vec<f64> = (0..na)
-                .map(|a| {
-                    1e-5 * ((2.0 * std::f64::consts::PI * speed * t).cos() + 0.3 * r[k * na + a])
-                })
-                .collect();
-            input += &format!("{speed:.17e} ");
-            for v in &y {
-                input += &format!("{v:.17e} ");
-            }
-            input += "\n";
-            ctrl.step(&y, speed, &[], &mut cur);
-            expected.push(cur.clone());
-        }
-        let mut child = std::process::Command::new(&exe)
-            .stdin(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::piped())
-            .spawn()
-            .expect("run");
-        // Fed from a thread: the answer fills the pipe before the question is all written.
-        let mut stdin = child.stdin.take().expect("stdin");
-        let feeder = std::thread::spawn(move || stdin.write_all(input.as_bytes()).expect("feed"));
-        let out = child.wait_with_output().expect("output");
-        feeder.join().expect("fed");
-        let text = String::from_utf8(out.stdout).expect("utf8");
-        let got: Vec<Vec<f64>> = text
-            .lines()
-            .map(|l| {
-                l.split_whitespace()
-                    .map(|v| v.parse().expect("number"))
-                    .collect()
-            })
-            .collect();
-        assert_eq!(got.len(), steps);
-        let scale = expected
-            .iter()
-            .flatten()
-            .fold(0.0f64, |s, v| s.max(v.abs()));
-        assert!(scale > 0.0);
-        let worst = got
-            .iter()
-            .zip(&expected)
-            .flat_map(|(g, e)| g.iter().zip(e).map(|(a, b)| (a - b).abs()))
-            .fold(0.0f64, f64::max);
-        eprintln!("{kind:?} {mode:?}: largest |C − Rust| {worst:e} A of {scale:e} A");
+        let worst = c_against_rust(&mut ctrl, &h, &c, dir.path(), (90.0, 330.0));
+        eprintln!("{kind:?} {mode:?}: largest |C − Rust| {worst:e} of the largest command");
         assert!(
-            worst <= 1e-12 * scale,
-            "{kind:?}: C vs Rust differ by {worst} A"
+            worst <= 1e-12,
+            "{kind:?}: C vs Rust differ by {worst} of the largest command"
         );
     }
+}
+
+/// Compiles `h`, `c` with a driver in `dir`, feeds it and `ctrl` the same test vector (the speed
+/// swept over `speeds`, a 1× signal plus noise) and returns the largest |C − Rust| command over
+/// the largest command.
+fn c_against_rust(
+    ctrl: &mut DigitalController,
+    h: &str,
+    c: &str,
+    dir: &std::path::Path,
+    speeds: (f64, f64),
+) -> f64 {
+    let na = ctrl.n_axes;
+    assert!(h.contains("#define AMB_NOTCH 1"));
+    std::fs::write(dir.join("controller.h"), h).expect("write");
+    std::fs::write(dir.join("controller.c"), c).expect("write");
+    std::fs::write(dir.join("main.c"), MAIN_C).expect("write");
+    let exe = dir.join("ctrl");
+    let st = std::process::Command::new("cc")
+        .args(["-std=c99", "-O2", "-o"])
+        .arg(&exe)
+        .arg(dir.join("main.c"))
+        .arg(dir.join("controller.c"))
+        .arg("-lm")
+        .status()
+        .expect("cc runs");
+    assert!(st.success(), "cc failed");
+    let steps = 3000;
+    let r = random(steps * na, 11);
+    let (mut input, mut expected) = (String::new(), Vec::new());
+    let mut cur = vec![0.0; na];
+    for k in 0..steps {
+        let speed = speeds.0 + (speeds.1 - speeds.0) * k as f64 / steps as f64;
+        let t = k as f64 / ctrl.sample_rate_hz;
+        let y: Vec<f64> = (0..na)
+            .map(|a| 1e-5 * ((2.0 * std::f64::consts::PI * speed * t).cos() + 0.3 * r[k * na + a]))
+            .collect();
+        input += &format!("{speed:.17e} ");
+        for v in &y {
+            input += &format!("{v:.17e} ");
+        }
+        input += "\n";
+        ctrl.step(&y, speed, &[], &mut cur);
+        expected.push(cur.clone());
+    }
+    let mut child = std::process::Command::new(&exe)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("run");
+    // Fed from a thread: the answer fills the pipe before the question is all written.
+    let mut stdin = child.stdin.take().expect("stdin");
+    let feeder = std::thread::spawn(move || stdin.write_all(input.as_bytes()).expect("feed"));
+    let out = child.wait_with_output().expect("output");
+    feeder.join().expect("fed");
+    let text = String::from_utf8(out.stdout).expect("utf8");
+    let got: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| {
+            l.split_whitespace()
+                .map(|v| v.parse().expect("number"))
+                .collect()
+        })
+        .collect();
+    assert_eq!(got.len(), steps);
+    let scale = expected
+        .iter()
+        .flatten()
+        .fold(0.0f64, |s, v| s.max(v.abs()));
+    assert!(scale > 0.0);
+    let worst = got
+        .iter()
+        .zip(&expected)
+        .flat_map(|(g, e)| g.iter().zip(e).map(|(a, b)| (a - b).abs()))
+        .fold(0.0f64, f64::max);
+    worst / scale
+}
+
+/// `ambrotor export-controller` on the compressor example: the exported controller carries the
+/// file's generalized notch filter (its table as the file gives it), names the file's
+/// discretisation (Tustin: `[controller.chain]` gives none) in the JSON and the C header, and
+/// its C, compiled, commands what the Rust controller with the same filter commands, to 1e-12 of
+/// the largest command, the speed swept through the fade-in (100-120 Hz), the off band
+/// (480-580 Hz with its fades) and above.
+#[test]
+fn exported_example_carries_the_files_notch_filter() {
+    let spec = load("examples/compressor.toml").expect("example");
+    let model = FeModel::new(&spec);
+    let sim = Simulation::new(&spec, &model, SignalChain::from_spec(&spec).expect("chain"))
+        .expect("simulation");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .args([
+            "export-controller",
+            "examples/compressor.toml",
+            "--controller",
+            "pid",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .expect("ambrotor runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let pid = dir.path().join("pid");
+    let read = |f: &str| std::fs::read_to_string(pid.join(f)).expect("exported file");
+    let json: serde_json::Value = serde_json::from_str(&read("controller.json")).expect("json");
+    assert_eq!(json["discretisation"], "tustin");
+    let file = spec
+        .controller
+        .radial
+        .unbalance_rejection
+        .clone()
+        .expect("table");
+    assert_eq!(json["notch"]["spec"]["on_above_hz"], file.on_above_hz);
+    assert_eq!(json["notch"]["spec"]["mode"], "force_free");
+    let (h, c) = (read("controller.h"), read("controller.c"));
+    assert!(h.contains("Tustin discretisation"), "{h}");
+    let tustin = Discretisation::Tustin;
+    let mut rust = DigitalController::new(&sim.design, ControllerKind::Pid, &sim.chain, tustin)
+        .expect("controller");
+    let notch =
+        DspNotch::new(&sim.design, &rust, &file, sim.runup.end_hz.max(180.0)).expect("notch");
+    assert_eq!(
+        json["notch"]["speeds_hz"],
+        serde_json::json!(notch.speeds_hz)
+    );
+    rust = rust.with_notch(notch);
+    let worst = c_against_rust(&mut rust, &h, &c, dir.path(), (90.0, 640.0));
+    eprintln!(
+        "exported compressor PID + notch: largest |C − Rust| {worst:e} of the largest command"
+    );
+    assert!(
+        worst <= 1e-12,
+        "C vs Rust differ by {worst} of the largest command"
+    );
 }
