@@ -275,7 +275,7 @@ impl RejectionStudy {
         self.verdict = if self.met {
             format!(
                 "met: the run-up passes every critical speed ({:.1?} Hz); where active the 1× current falls by at \
-                 least {:.1} dB and stays below {:.2} × the bias; the rotor stays within {:.2} of the air gap",
+                 least {:.1} dB and stays below {:.3} × the bias; the rotor stays within {:.4} of the air gap",
                 self.critical_speeds_hz,
                 red.unwrap_or(f64::NAN),
                 over.unwrap_or(0.0),

@@ -218,3 +218,38 @@ impl SteadyOneX {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sinusoid with an offset, sampled at a rate that is no multiple of its frequency
+    /// (10 kHz at 123.4 Hz: 81.04 samples a revolution): the fit returns its amplitude, phase and
+    /// offset to round-off, with a residual at round-off; a 2× component of a tenth of the
+    /// amplitude leaves the 1× amplitude within 2e-3 and shows as a residual of 0.1 (its RMS
+    /// over the 1× RMS) within 5e-3 (the 49.4 revolutions are not whole: the 2× leaks by
+    /// about 0.1 / (2π · 49) into the 1×).
+    #[test]
+    fn fit_recovers_a_sinusoid_and_its_residual() {
+        let (f, fs, n) = (123.4, 1e4, 4000);
+        let theta: Vec<f64> = (0..n).map(|k| 2.0 * PI * f * k as f64 / fs).collect();
+        let (amp, phase, offset) = (2.5e-6, 0.7, 3e-5);
+        let v: Vec<f64> = theta
+            .iter()
+            .map(|t| offset + amp * (t + phase).cos())
+            .collect();
+        let (p, rms) = fit(&v, &theta, (0, n)).expect("fit");
+        assert!((p.norm() - amp).abs() < 1e-12 * amp, "{}", p.norm());
+        assert!((p.im.atan2(p.re) - phase).abs() < 1e-10);
+        assert!(rms < 1e-12 * amp);
+        let w: Vec<f64> = v
+            .iter()
+            .zip(&theta)
+            .map(|(x, t)| x + 0.1 * amp * (2.0 * t).sin())
+            .collect();
+        let (q, rms) = fit(&w, &theta, (0, n)).expect("fit");
+        assert!((q.norm() - amp).abs() < 2e-3 * amp, "{}", q.norm());
+        let residual = rms / (q.norm() / 2f64.sqrt());
+        assert!((residual - 0.1).abs() < 5e-3, "{residual}");
+    }
+}
