@@ -7,7 +7,8 @@
 //! The 1× amplitudes, the transmitted force `k_i I + k_s X` and the orbit are read from the
 //! sampled histories over windows of [`WINDOW_REVS`] revolutions ([`SteadyOneX::windows`]).
 //! The verdict asks, where the filter is fully active, a 1× current at least
-//! [`TARGET_REDUCTION_DB`] below the run without it and below the bias; of the run with the
+//! [`TARGET_REDUCTION_DB`] below the run without it (in the windows where that run is a steady
+//! 1× response, [`REFERENCE_RESIDUAL`]) and below the bias; of the run with the
 //! filter, the largest displacement within [`GAP_FRACTION`] of the air gap and every closed-loop
 //! critical speed of the ramp passed; and the loop with the filter stable at every analysed speed.
 
@@ -22,6 +23,10 @@ use serde::Serialize;
 pub const WINDOW_REVS: f64 = 8.0;
 /// The reduction of the 1× current asked for where the filter is active, dB.
 pub const TARGET_REDUCTION_DB: f64 = 20.0;
+/// The largest fit residual of a window of the run without the filter for its 1× current to be
+/// a reference: above it the run is not a steady synchronous response (it has left the linear
+/// range, e.g.), and a ratio of 1× amplitudes against it measures nothing.
+pub const REFERENCE_RESIDUAL: f64 = 0.25;
 /// The largest displacement allowed, as a fraction of the smallest air gap (ISO 14839-2's zone
 /// B/C boundary, 0.4 of the minimum clearance).
 pub const GAP_FRACTION: f64 = 0.4;
@@ -38,6 +43,9 @@ pub struct OneXRun {
     pub force_1x_n: Vec<Vec<f64>>,
     /// Per sensor, the larger 1× displacement amplitude of x and y, m.
     pub orbit_1x_m: Vec<Vec<f64>>,
+    /// Per window, the 1× fit's residual (largest over the sensor signals): small for a steady
+    /// synchronous response ([`SteadyOneX::residual`]).
+    pub residual: Vec<f64>,
     /// Largest radial displacement per sensor over the run, m.
     pub max_displacement_m: Vec<f64>,
     pub ran_away_at_hz: Option<f64>,
@@ -70,8 +78,12 @@ pub struct RejectionStudy {
     pub analysis: Vec<crate::closedloop::rejection::RejectionPoint>,
     pub without: OneXRun,
     pub with: OneXRun,
-    /// Where the filter is fully active: the smallest reduction of the 1× current, dB.
+    /// Where the filter is fully active: the smallest reduction of the 1× current, dB (over the
+    /// windows where the run without it is a steady 1× response, [`REFERENCE_RESIDUAL`]).
     pub min_reduction_db: Option<f64>,
+    /// Window speeds (Hz) where the filter is fully active but the run without it is not a
+    /// steady 1× response: no reduction is judged there (the bias still is).
+    pub unsteady_reference_hz: Vec<f64>,
     /// Where the filter is fully active: the largest 1× current over its AMB's bias.
     pub max_current_1x_over_bias: Option<f64>,
     /// Both runs' largest displacement over the air gap.
@@ -95,6 +107,7 @@ fn read_out(sim: &Simulation, spec: &RotorSpec, r: &crate::sim::RunResult) -> (V
         current_1x_a: per(|w| &w.current_1x_a, sim.ambs.len()),
         force_1x_n: per(|w| &w.force_1x_n, sim.ambs.len()),
         orbit_1x_m: per(|w| &w.orbit_1x_m, sim.sensors.len()),
+        residual: wins.iter().map(|w| w.residual).collect(),
         max_displacement_m: r.max_displacement_m.clone(),
         ran_away_at_hz: None,
         passed_critical_speeds_hz: Vec::new(),
@@ -194,6 +207,7 @@ impl RejectionStudy {
             without,
             with,
             min_reduction_db: None,
+            unsteady_reference_hz: Vec::new(),
             max_current_1x_over_bias: None,
             max_displacement_over_gap: [0.0; 2],
             met: false,
@@ -209,14 +223,21 @@ impl RejectionStudy {
         let active: Vec<usize> = (0..n).filter(|&k| self.activity[k] >= 1.0).collect();
         let mut red: Option<f64> = None;
         let mut over: Option<f64> = None;
+        self.unsteady_reference_hz.clear();
         for &k in &active {
+            let reference = self.without.residual[k] <= REFERENCE_RESIDUAL;
+            if !reference {
+                self.unsteady_reference_hz.push(self.with.speed_hz[k]);
+            }
             for a in 0..self.ambs.len() {
                 let (w0, w1) = (
                     self.without.current_1x_a[a][k],
                     self.with.current_1x_a[a][k],
                 );
-                let db = 20.0 * (w0 / w1.max(f64::MIN_POSITIVE)).log10();
-                red = Some(red.map_or(db, |r| r.min(db)));
+                if reference {
+                    let db = 20.0 * (w0 / w1.max(f64::MIN_POSITIVE)).log10();
+                    red = Some(red.map_or(db, |r| r.min(db)));
+                }
                 if let Some(b) = self.bias_current_a[a] {
                     over = Some(over.map_or(w1 / b, |o: f64| o.max(w1 / b)));
                 }
@@ -230,6 +251,10 @@ impl RejectionStudy {
         let mut fails = Vec::new();
         if active.is_empty() {
             fails.push("the filter is never fully active in the run-up".to_string());
+        } else if red.is_none() {
+            fails.push(
+                "the run without the filter is nowhere a steady 1× response to compare with".into(),
+            );
         }
         if let Some(r) = red.filter(|r| *r < TARGET_REDUCTION_DB) {
             fails.push(format!(
@@ -272,6 +297,16 @@ impl RejectionStudy {
             ));
         }
         self.met = fails.is_empty();
+        let unsteady = match (
+            self.unsteady_reference_hz.first(),
+            self.unsteady_reference_hz.last(),
+        ) {
+            (Some(lo), Some(hi)) => format!(
+                " (no reduction judged in {} windows at {lo:.0}-{hi:.0} Hz, where the run without the filter is no steady 1× response, fit residual above {REFERENCE_RESIDUAL})",
+                self.unsteady_reference_hz.len()
+            ),
+            _ => String::new(),
+        };
         self.verdict = if self.met {
             format!(
                 "met: the run-up passes every critical speed ({:.1?} Hz); where active the 1× current falls by at \
@@ -280,9 +315,9 @@ impl RejectionStudy {
                 red.unwrap_or(f64::NAN),
                 over.unwrap_or(0.0),
                 self.max_displacement_over_gap[1]
-            )
+            ) + &unsteady
         } else {
-            format!("not met: {}", fails.join("; "))
+            format!("not met: {}{unsteady}", fails.join("; "))
         };
     }
 }
