@@ -47,9 +47,11 @@ pub(super) fn rejection_section(study: &Study, dir: &Path, rotor: &str) -> Optio
             ));
         }
     }
+    let first = r.analysis.first().map_or(0.0, |p| p.speed_hz);
     let rows: Vec<Vec<String>> = r
         .analysis
         .iter()
+        .filter(|p| !p.stable || (p.speed_hz - first).rem_euclid(10.0) < 1e-6)
         .map(|p| {
             vec![
                 fmt(p.speed_hz),
@@ -62,7 +64,7 @@ pub(super) fn rejection_section(study: &Study, dir: &Path, rotor: &str) -> Optio
         })
         .collect();
     s = s.block(Block::table(
-        "The loop with the filter as the DSP closes it (phase parameter T = −κ H⁻¹ from the loop at each speed)",
+        "The loop with the filter as the DSP closes it (phase parameter T = −κ H⁻¹ from the loop at each speed): every 10 Hz of the 2 Hz analysis, and every speed where it is unstable",
         &["speed [Hz]", "activity", "convergence rate [1/s]", "stable", "max |S| with", "max |S| without"],
         rows,
     ));
