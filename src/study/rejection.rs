@@ -14,7 +14,7 @@
 
 use super::steady::SteadyOneX;
 use crate::fe::FeModel;
-use crate::input::{RejectionMode, RotorSpec};
+use crate::input::{RejectionMode, RotorSpec, UnbalanceRejection};
 use crate::sim::notch::DspNotch;
 use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation};
 use serde::Serialize;
@@ -127,6 +127,22 @@ fn read_out(sim: &Simulation, spec: &RotorSpec, r: &crate::sim::RunResult) -> (V
     (activity, run)
 }
 
+/// The rotor file's unbalance rejection, and the rate factor checked.
+fn file_rejection(spec: &RotorSpec, rate_factor: f64) -> Result<UnbalanceRejection, SimError> {
+    if !(rate_factor.is_finite() && rate_factor > 0.0) {
+        return Err(SimError::Invalid(format!(
+            "the run-up's rate factor must be finite and positive, got {rate_factor}"
+        )));
+    }
+    spec.controller
+        .radial
+        .unbalance_rejection
+        .clone()
+        .ok_or_else(|| {
+            SimError::Invalid("the rotor file has no [controller.unbalance_rejection]".into())
+        })
+}
+
 impl RejectionStudy {
     /// The run-up of `kind` with and without the rotor file's unbalance rejection, the ramp at
     /// the file's rate times `rate_factor`.
@@ -137,19 +153,7 @@ impl RejectionStudy {
         rate_factor: f64,
         mut progress: impl FnMut(usize, usize),
     ) -> Result<RejectionStudy, SimError> {
-        let rej = spec
-            .controller
-            .radial
-            .unbalance_rejection
-            .clone()
-            .ok_or_else(|| {
-                SimError::Invalid("the rotor file has no [controller.unbalance_rejection]".into())
-            })?;
-        if !(rate_factor.is_finite() && rate_factor > 0.0) {
-            return Err(SimError::Invalid(format!(
-                "the run-up's rate factor must be finite and positive, got {rate_factor}"
-            )));
-        }
+        let rej = file_rejection(spec, rate_factor)?;
         let chain = SignalChain::from_spec(spec)?;
         let mut sim = Simulation::new(spec, model, chain)?;
         sim.with_default_unbalance(spec, model)?;
@@ -176,6 +180,9 @@ impl RejectionStudy {
             run.wall_time_s = start.elapsed().as_secs_f64();
             runs.push((activity, run));
         }
+        let range = opt.speed.start_hz..=opt.speed.end_hz;
+        let crit = sim.design.critical_speeds_hz.clone();
+        let crit: Vec<f64> = crit.into_iter().filter(|c| range.contains(c)).collect();
         let (with_act, with) = runs.pop().expect("two runs");
         let (_, without) = runs.pop().expect("two runs");
         let bias: Vec<Option<f64>> = spec
@@ -194,13 +201,7 @@ impl RejectionStudy {
             bias_current_a: bias,
             air_gap_m: sim.air_gap_m(),
             rate_hz_per_s: opt.speed.rate_hz_per_s,
-            critical_speeds_hz: sim
-                .design
-                .critical_speeds_hz
-                .iter()
-                .copied()
-                .filter(|c| (opt.speed.start_hz..=opt.speed.end_hz).contains(c))
-                .collect(),
+            critical_speeds_hz: crit,
             activity: with_act,
             stable_with_filter: analysis.iter().all(|p| p.stable),
             analysis,
@@ -217,14 +218,14 @@ impl RejectionStudy {
         Ok(study)
     }
 
-    /// The figures of the verdict and the verdict in words (module doc).
-    fn judge(&mut self) {
-        let n = self.with.speed_hz.len().min(self.without.speed_hz.len());
-        let active: Vec<usize> = (0..n).filter(|&k| self.activity[k] >= 1.0).collect();
+    /// Where the filter is fully active (`active` windows): the smallest reduction of the 1×
+    /// current over the windows with a steady reference, and the largest 1× current over the
+    /// bias; the windows without a steady reference into `unsteady_reference_hz`.
+    fn one_x_figures(&mut self, active: &[usize]) -> (Option<f64>, Option<f64>) {
         let mut red: Option<f64> = None;
         let mut over: Option<f64> = None;
         self.unsteady_reference_hz.clear();
-        for &k in &active {
+        for &k in active {
             let reference = self.without.residual[k] <= REFERENCE_RESIDUAL;
             if !reference {
                 self.unsteady_reference_hz.push(self.with.speed_hz[k]);
@@ -243,6 +244,28 @@ impl RejectionStudy {
                 }
             }
         }
+        (red, over)
+    }
+
+    /// The verdict's note on the windows without a steady reference.
+    fn unsteady_note(&self) -> String {
+        match (
+            self.unsteady_reference_hz.first(),
+            self.unsteady_reference_hz.last(),
+        ) {
+            (Some(lo), Some(hi)) => format!(
+                " (no reduction judged in {} windows at {lo:.0}-{hi:.0} Hz, where the run without the filter is no steady 1× response, fit residual above {REFERENCE_RESIDUAL})",
+                self.unsteady_reference_hz.len()
+            ),
+            _ => String::new(),
+        }
+    }
+
+    /// The figures of the verdict and the verdict in words (module doc).
+    fn judge(&mut self) {
+        let n = self.with.speed_hz.len().min(self.without.speed_hz.len());
+        let active: Vec<usize> = (0..n).filter(|&k| self.activity[k] >= 1.0).collect();
+        let (red, over) = self.one_x_figures(&active);
         let gap =
             |r: &OneXRun| r.max_displacement_m.iter().copied().fold(0.0, f64::max) / self.air_gap_m;
         self.max_displacement_over_gap = [gap(&self.without), gap(&self.with)];
@@ -297,16 +320,7 @@ impl RejectionStudy {
             ));
         }
         self.met = fails.is_empty();
-        let unsteady = match (
-            self.unsteady_reference_hz.first(),
-            self.unsteady_reference_hz.last(),
-        ) {
-            (Some(lo), Some(hi)) => format!(
-                " (no reduction judged in {} windows at {lo:.0}-{hi:.0} Hz, where the run without the filter is no steady 1× response, fit residual above {REFERENCE_RESIDUAL})",
-                self.unsteady_reference_hz.len()
-            ),
-            _ => String::new(),
-        };
+        let unsteady = self.unsteady_note();
         self.verdict = if self.met {
             format!(
                 "met: the run-up passes every critical speed ({:.1?} Hz); where active the 1× current falls by at \
