@@ -4,27 +4,29 @@
 //! 1× control current per AMB (`current_1x_a`), the 1× transmitted bearing force and the 1×
 //! orbit at each sensor, against speed.
 //!
-//! The 1× amplitudes are read from the sampled histories over windows of [`WINDOW_REVS`]
-//! revolutions of the rotor angle `θ = 2π ∫ Ω dt` as `|2/N Σ v_k e^{−jθ_k}|`. The transmitted
-//! force of an AMB axis is the linearised bearing force `k_i I + k_s X` of those phasors, `X`
-//! the displacement at the AMB station read off the straight line through the two nearest
-//! sensors of that direction (a rigid-shaft estimate between the sensors; the sensor itself
-//! when there is one sensor). The verdict asks, where the filter is fully active, a 1× current
-//! at least [`TARGET_REDUCTION_DB`] below the run without it and below the bias, and both runs'
-//! largest displacement within [`GAP_FRACTION`] of the air gap.
+//! The 1× amplitudes, the transmitted force `k_i I + k_s X` and the orbit are read from the
+//! sampled histories over windows of [`WINDOW_REVS`] revolutions ([`SteadyOneX::windows`]).
+//! The verdict asks, where the filter is fully active, a 1× current at least
+//! [`TARGET_REDUCTION_DB`] below the run without it (in the windows where that run is a steady
+//! 1× response, [`REFERENCE_RESIDUAL`]) and below the bias; of the run with the
+//! filter, the largest displacement within [`GAP_FRACTION`] of the air gap and every closed-loop
+//! critical speed of the ramp passed; and the loop with the filter stable at every analysed speed.
 
+use super::steady::SteadyOneX;
 use crate::fe::FeModel;
-use crate::input::{RejectionMode, RotorSpec};
+use crate::input::{RejectionMode, RotorSpec, UnbalanceRejection};
 use crate::sim::notch::DspNotch;
-use crate::sim::{ControllerKind, History, Scenario, SignalChain, SimError, Simulation};
-use faer::c64;
+use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation};
 use serde::Serialize;
-use std::f64::consts::PI;
 
 /// Revolutions per window of the 1× read-out.
 pub const WINDOW_REVS: f64 = 8.0;
 /// The reduction of the 1× current asked for where the filter is active, dB.
 pub const TARGET_REDUCTION_DB: f64 = 20.0;
+/// The largest fit residual of a window of the run without the filter for its 1× current to be
+/// a reference: above it the run is not a steady synchronous response (it has left the linear
+/// range, e.g.), and a ratio of 1× amplitudes against it measures nothing.
+pub const REFERENCE_RESIDUAL: f64 = 0.25;
 /// The largest displacement allowed, as a fraction of the smallest air gap (ISO 14839-2's zone
 /// B/C boundary, 0.4 of the minimum clearance).
 pub const GAP_FRACTION: f64 = 0.4;
@@ -41,9 +43,14 @@ pub struct OneXRun {
     pub force_1x_n: Vec<Vec<f64>>,
     /// Per sensor, the larger 1× displacement amplitude of x and y, m.
     pub orbit_1x_m: Vec<Vec<f64>>,
+    /// Per window, the 1× fit's residual (largest over the sensor signals): small for a steady
+    /// synchronous response ([`SteadyOneX::residual`]).
+    pub residual: Vec<f64>,
     /// Largest radial displacement per sensor over the run, m.
     pub max_displacement_m: Vec<f64>,
     pub ran_away_at_hz: Option<f64>,
+    /// The critical speeds the run passed (the simulation's verdict, [`crate::sim::Summary`]).
+    pub passed_critical_speeds_hz: Vec<f64>,
     pub wall_time_s: f64,
 }
 
@@ -61,14 +68,22 @@ pub struct RejectionStudy {
     pub bias_current_a: Vec<Option<f64>>,
     pub air_gap_m: f64,
     pub rate_hz_per_s: f64,
+    /// The closed-loop critical speeds inside the ramp, Hz: the run with the filter must pass
+    /// each of them.
+    pub critical_speeds_hz: Vec<f64>,
     /// The filter's activity at each window of the runs.
     pub activity: Vec<f64>,
-    /// The loop with the filter as the DSP closes it, every 10 Hz where active.
+    /// The loop with the filter as the DSP closes it, every [`crate::sim::notch::ANALYSIS_STEP_HZ`]
+    /// where active.
     pub analysis: Vec<crate::closedloop::rejection::RejectionPoint>,
     pub without: OneXRun,
     pub with: OneXRun,
-    /// Where the filter is fully active: the smallest reduction of the 1× current, dB.
+    /// Where the filter is fully active: the smallest reduction of the 1× current, dB (over the
+    /// windows where the run without it is a steady 1× response, [`REFERENCE_RESIDUAL`]).
     pub min_reduction_db: Option<f64>,
+    /// Window speeds (Hz) where the filter is fully active but the run without it is not a
+    /// steady 1× response: no reduction is judged there (the bias still is).
+    pub unsteady_reference_hz: Vec<f64>,
     /// Where the filter is fully active: the largest 1× current over its AMB's bias.
     pub max_current_1x_over_bias: Option<f64>,
     /// Both runs' largest displacement over the air gap.
@@ -79,90 +94,25 @@ pub struct RejectionStudy {
     pub verdict: String,
 }
 
-/// Window boundaries (sample indices) of [`WINDOW_REVS`] revolutions and the angle at each
-/// sample.
-fn windows(h: &History) -> (Vec<(usize, usize)>, Vec<f64>) {
-    let mut theta = Vec::with_capacity(h.len());
-    let mut acc = 0.0;
-    for k in 0..h.len() {
-        if k > 0 {
-            acc += 2.0 * PI * h.speed_hz[k] * (h.time_s[k] - h.time_s[k - 1]);
-        }
-        theta.push(acc);
-    }
-    let mut out = Vec::new();
-    let mut start = 0;
-    for k in 1..h.len() {
-        if theta[k] - theta[start] >= 2.0 * PI * WINDOW_REVS {
-            out.push((start, k));
-            start = k;
-        }
-    }
-    (out, theta)
-}
-
-fn phasor(v: &[f64], theta: &[f64], (a, b): (usize, usize)) -> c64 {
-    let s: c64 = (a..b).map(|k| c64::new(0.0, -theta[k]).exp() * v[k]).sum();
-    s * (2.0 / (b - a) as f64)
-}
-
-/// The straight-line weights of the sensors for station `z` (two nearest sensors).
-fn station_weights(sensor_z: &[f64], z: f64) -> Vec<(usize, f64)> {
-    let mut idx: Vec<usize> = (0..sensor_z.len()).collect();
-    idx.sort_by(|&a, &b| (sensor_z[a] - z).abs().total_cmp(&(sensor_z[b] - z).abs()));
-    match idx.as_slice() {
-        [] => Vec::new(),
-        [only] => vec![(*only, 1.0)],
-        [a, b, ..] if (sensor_z[*a] - sensor_z[*b]).abs() < 1e-12 => vec![(*a, 1.0)],
-        [a, b, ..] => {
-            let t = (z - sensor_z[*a]) / (sensor_z[*b] - sensor_z[*a]);
-            vec![(*a, 1.0 - t), (*b, t)]
-        }
-    }
-}
-
 fn read_out(sim: &Simulation, spec: &RotorSpec, r: &crate::sim::RunResult) -> (Vec<f64>, OneXRun) {
-    let h = &r.history;
-    let (wins, theta) = windows(h);
-    let na = sim.ambs.len();
-    let ns = sim.sensors.len();
-    let sensor_z: Vec<f64> = spec.sensors.iter().map(|s| s.z).collect();
-    let mut run = OneXRun {
+    let wins = SteadyOneX::windows(sim, spec, &r.history, WINDOW_REVS);
+    let per = |f: fn(&SteadyOneX) -> &Vec<f64>, n: usize| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| wins.iter().map(|w| f(w)[i]).collect())
+            .collect()
+    };
+    let run = OneXRun {
         rejection: false,
-        speed_hz: Vec::new(),
-        current_1x_a: vec![Vec::new(); na],
-        force_1x_n: vec![Vec::new(); na],
-        orbit_1x_m: vec![Vec::new(); ns],
+        speed_hz: wins.iter().map(|w| w.speed_hz).collect(),
+        current_1x_a: per(|w| &w.current_1x_a, sim.ambs.len()),
+        force_1x_n: per(|w| &w.force_1x_n, sim.ambs.len()),
+        orbit_1x_m: per(|w| &w.orbit_1x_m, sim.sensors.len()),
+        residual: wins.iter().map(|w| w.residual).collect(),
         max_displacement_m: r.max_displacement_m.clone(),
         ran_away_at_hz: None,
+        passed_critical_speeds_hz: Vec::new(),
         wall_time_s: 0.0,
     };
-    for &w in &wins {
-        run.speed_hz
-            .push(0.5 * (h.speed_hz[w.0] + h.speed_hz[w.1 - 1]));
-        let sig: Vec<c64> = h.sensor_m.iter().map(|v| phasor(v, &theta, w)).collect();
-        for (s, o) in run.orbit_1x_m.iter_mut().enumerate() {
-            o.push(sig[2 * s].norm().max(sig[2 * s + 1].norm()));
-        }
-        let mut cur = vec![0.0f64; na];
-        let mut force = vec![0.0f64; na];
-        for (k, ax) in sim.design.axes.iter().enumerate() {
-            let i = phasor(&h.current_a[k], &theta, w);
-            let amb = &spec.ambs[ax.amb_index];
-            let dir = usize::from(ax.name.ends_with("_y"));
-            let x: c64 = station_weights(&sensor_z, amb.z)
-                .iter()
-                .map(|&(s, wt)| sig[2 * s + dir] * wt)
-                .sum();
-            let f = i * amb.current_gain + x * amb.negative_stiffness;
-            cur[ax.amb_index] = cur[ax.amb_index].max(i.norm());
-            force[ax.amb_index] = force[ax.amb_index].max(f.norm());
-        }
-        for a in 0..na {
-            run.current_1x_a[a].push(cur[a]);
-            run.force_1x_n[a].push(force[a]);
-        }
-    }
     let activity = run
         .speed_hz
         .iter()
@@ -177,6 +127,22 @@ fn read_out(sim: &Simulation, spec: &RotorSpec, r: &crate::sim::RunResult) -> (V
     (activity, run)
 }
 
+/// The rotor file's unbalance rejection, and the rate factor checked.
+fn file_rejection(spec: &RotorSpec, rate_factor: f64) -> Result<UnbalanceRejection, SimError> {
+    if !(rate_factor.is_finite() && rate_factor > 0.0) {
+        return Err(SimError::Invalid(format!(
+            "the run-up's rate factor must be finite and positive, got {rate_factor}"
+        )));
+    }
+    spec.controller
+        .radial
+        .unbalance_rejection
+        .clone()
+        .ok_or_else(|| {
+            SimError::Invalid("the rotor file has no [controller.unbalance_rejection]".into())
+        })
+}
+
 impl RejectionStudy {
     /// The run-up of `kind` with and without the rotor file's unbalance rejection, the ramp at
     /// the file's rate times `rate_factor`.
@@ -187,19 +153,7 @@ impl RejectionStudy {
         rate_factor: f64,
         mut progress: impl FnMut(usize, usize),
     ) -> Result<RejectionStudy, SimError> {
-        let rej = spec
-            .controller
-            .radial
-            .unbalance_rejection
-            .clone()
-            .ok_or_else(|| {
-                SimError::Invalid("the rotor file has no [controller.unbalance_rejection]".into())
-            })?;
-        if !(rate_factor.is_finite() && rate_factor > 0.0) {
-            return Err(SimError::Invalid(format!(
-                "the run-up's rate factor must be finite and positive, got {rate_factor}"
-            )));
-        }
+        let rej = file_rejection(spec, rate_factor)?;
         let chain = SignalChain::from_spec(spec)?;
         let mut sim = Simulation::new(spec, model, chain)?;
         sim.with_default_unbalance(spec, model)?;
@@ -222,9 +176,13 @@ impl RejectionStudy {
             let (activity, mut run) = read_out(&sim, spec, &r);
             run.rejection = k == 1;
             run.ran_away_at_hz = summary.ran_away_at_hz;
+            run.passed_critical_speeds_hz = summary.passed_critical_speeds_hz;
             run.wall_time_s = start.elapsed().as_secs_f64();
             runs.push((activity, run));
         }
+        let range = opt.speed.start_hz..=opt.speed.end_hz;
+        let crit = sim.design.critical_speeds_hz.clone();
+        let crit: Vec<f64> = crit.into_iter().filter(|c| range.contains(c)).collect();
         let (with_act, with) = runs.pop().expect("two runs");
         let (_, without) = runs.pop().expect("two runs");
         let bias: Vec<Option<f64>> = spec
@@ -243,12 +201,14 @@ impl RejectionStudy {
             bias_current_a: bias,
             air_gap_m: sim.air_gap_m(),
             rate_hz_per_s: opt.speed.rate_hz_per_s,
+            critical_speeds_hz: crit,
             activity: with_act,
             stable_with_filter: analysis.iter().all(|p| p.stable),
             analysis,
             without,
             with,
             min_reduction_db: None,
+            unsteady_reference_hz: Vec::new(),
             max_current_1x_over_bias: None,
             max_displacement_over_gap: [0.0; 2],
             met: false,
@@ -258,25 +218,54 @@ impl RejectionStudy {
         Ok(study)
     }
 
-    /// The figures of the verdict and the verdict in words (module doc).
-    fn judge(&mut self) {
-        let n = self.with.speed_hz.len().min(self.without.speed_hz.len());
-        let active: Vec<usize> = (0..n).filter(|&k| self.activity[k] >= 1.0).collect();
+    /// Where the filter is fully active (`active` windows): the smallest reduction of the 1×
+    /// current over the windows with a steady reference, and the largest 1× current over the
+    /// bias; the windows without a steady reference into `unsteady_reference_hz`.
+    fn one_x_figures(&mut self, active: &[usize]) -> (Option<f64>, Option<f64>) {
         let mut red: Option<f64> = None;
         let mut over: Option<f64> = None;
-        for &k in &active {
+        self.unsteady_reference_hz.clear();
+        for &k in active {
+            let reference = self.without.residual[k] <= REFERENCE_RESIDUAL;
+            if !reference {
+                self.unsteady_reference_hz.push(self.with.speed_hz[k]);
+            }
             for a in 0..self.ambs.len() {
                 let (w0, w1) = (
                     self.without.current_1x_a[a][k],
                     self.with.current_1x_a[a][k],
                 );
-                let db = 20.0 * (w0 / w1.max(f64::MIN_POSITIVE)).log10();
-                red = Some(red.map_or(db, |r| r.min(db)));
+                if reference {
+                    let db = 20.0 * (w0 / w1.max(f64::MIN_POSITIVE)).log10();
+                    red = Some(red.map_or(db, |r| r.min(db)));
+                }
                 if let Some(b) = self.bias_current_a[a] {
                     over = Some(over.map_or(w1 / b, |o: f64| o.max(w1 / b)));
                 }
             }
         }
+        (red, over)
+    }
+
+    /// The verdict's note on the windows without a steady reference.
+    fn unsteady_note(&self) -> String {
+        match (
+            self.unsteady_reference_hz.first(),
+            self.unsteady_reference_hz.last(),
+        ) {
+            (Some(lo), Some(hi)) => format!(
+                " (no reduction judged in {} windows at {lo:.0}-{hi:.0} Hz, where the run without the filter is no steady 1× response, fit residual above {REFERENCE_RESIDUAL})",
+                self.unsteady_reference_hz.len()
+            ),
+            _ => String::new(),
+        }
+    }
+
+    /// The figures of the verdict and the verdict in words (module doc).
+    fn judge(&mut self) {
+        let n = self.with.speed_hz.len().min(self.without.speed_hz.len());
+        let active: Vec<usize> = (0..n).filter(|&k| self.activity[k] >= 1.0).collect();
+        let (red, over) = self.one_x_figures(&active);
         let gap =
             |r: &OneXRun| r.max_displacement_m.iter().copied().fold(0.0, f64::max) / self.air_gap_m;
         self.max_displacement_over_gap = [gap(&self.without), gap(&self.with)];
@@ -285,6 +274,10 @@ impl RejectionStudy {
         let mut fails = Vec::new();
         if active.is_empty() {
             fails.push("the filter is never fully active in the run-up".to_string());
+        } else if red.is_none() {
+            fails.push(
+                "the run without the filter is nowhere a steady 1× response to compare with".into(),
+            );
         }
         if let Some(r) = red.filter(|r| *r < TARGET_REDUCTION_DB) {
             fails.push(format!(
@@ -302,6 +295,18 @@ impl RejectionStudy {
                 self.max_displacement_over_gap[1]
             ));
         }
+        let missed: Vec<String> = self
+            .critical_speeds_hz
+            .iter()
+            .filter(|c| !self.with.passed_critical_speeds_hz.contains(c))
+            .map(|c| format!("{c:.1}"))
+            .collect();
+        if !missed.is_empty() {
+            fails.push(format!(
+                "with the filter the run-up does not pass the critical speed(s) {} Hz",
+                missed.join(", ")
+            ));
+        }
         if !self.stable_with_filter {
             let bad: Vec<String> = self
                 .analysis
@@ -315,16 +320,18 @@ impl RejectionStudy {
             ));
         }
         self.met = fails.is_empty();
+        let unsteady = self.unsteady_note();
         self.verdict = if self.met {
             format!(
-                "met: where active the 1× current falls by at least {:.1} dB, stays below {:.2} × the bias, \
-                 and the rotor stays within {:.2} of the air gap",
+                "met: the run-up passes every critical speed ({:.1?} Hz); where active the 1× current falls by at \
+                 least {:.1} dB and stays below {:.3} × the bias; the rotor stays within {:.4} of the air gap",
+                self.critical_speeds_hz,
                 red.unwrap_or(f64::NAN),
                 over.unwrap_or(0.0),
                 self.max_displacement_over_gap[1]
-            )
+            ) + &unsteady
         } else {
-            format!("not met: {}", fails.join("; "))
+            format!("not met: {}{unsteady}", fails.join("; "))
         };
     }
 }
