@@ -207,12 +207,13 @@ fn report_sections_name_the_same_chain() {
     let design = read("design.json");
     let runup = read("runup.json");
     let rate = top["sample_rate_hz"].as_f64().unwrap();
+    let spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
     assert_eq!(
-        rate,
-        ambrotor::control::DEFAULT_SAMPLE_RATE_HZ,
-        "the default rate"
+        Some(rate),
+        spec.controller.radial.chain.sample_rate_hz,
+        "the rotor file's rate"
     );
-    assert_eq!(top["rate_source"], "default");
+    assert_eq!(top["rate_source"], "file");
     assert_eq!(design["loop_as_built"], top);
     let t = design["whole_rotor"]["sample_time_s"].as_f64().unwrap();
     assert!((t * rate - 1.0).abs() < 1e-12, "{t}");
@@ -232,7 +233,7 @@ fn report_sections_name_the_same_chain() {
     assert!(check.get("stable").is_none() && check["design_model_stable"].is_boolean());
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
     assert!(
-        html.contains("sampled at 10000 Hz"),
+        html.contains(&format!("sampled at {rate} Hz")),
         "the page states the loop"
     );
 }

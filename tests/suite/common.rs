@@ -53,7 +53,13 @@ pub fn report_example(dir: &std::path::Path) -> std::process::Output {
 /// design is of the analog loop, and the tests that compare with the paper, or add a chain of
 /// their own, start from it.
 pub fn paper_example_text() -> String {
-    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    without_chain("examples/seed_rotor.toml")
+}
+
+/// The rotor file at `path` without its `[controller.chain]` table: the analog, ideal-chain
+/// loop of a model given without hardware (the paper's, ROSS's).
+pub fn without_chain(path: &str) -> String {
+    let text = std::fs::read_to_string(path).unwrap();
     let Some(start) = text.find("[controller.chain]") else {
         return text;
     };

@@ -365,14 +365,13 @@ fn sampled_design_converges_to_the_analog_one() {
 #[test]
 fn modes_amb_per_controller() {
     let exe = env!("CARGO_BIN_EXE_ambrotor");
+    // The paper's analog loop: the example without its DSP chain, as `paper_example` below.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("seed_rotor_analog.toml");
+    std::fs::write(&file, crate::common::paper_example_text()).unwrap();
+    let file = file.to_str().unwrap();
     let run = |extra: &[&str]| -> serde_json::Value {
-        let mut args = vec![
-            "modes",
-            "examples/seed_rotor.toml",
-            "--analog",
-            "--amb",
-            "--json",
-        ];
+        let mut args = vec!["modes", file, "--analog", "--amb", "--json"];
         args.extend_from_slice(extra);
         let o = std::process::Command::new(exe)
             .args(&args)

@@ -14,7 +14,8 @@ use faer::Mat;
 use std::sync::OnceLock;
 
 fn seed_text() -> String {
-    let base = std::fs::read_to_string("examples/seed_rotor.toml").expect("example rotor");
+    // The example without its DSP chain: these tests set the chain themselves.
+    let base = crate::common::paper_example_text();
     let tables = std::fs::read_to_string("tests/data/sim_tables.toml").expect("tables");
     format!("{base}\n{tables}")
 }

@@ -272,7 +272,10 @@ fn energy_balances_through_contact_with_friction_and_a_magnet() {
 
 #[test]
 fn horizontal_rotor_hangs_at_the_designs_static_currents_and_a_vertical_one_carries_none() {
-    let spec = example("ufu_amb_rig");
+    // The rig without its DSP chain (the default rate, ideal lags): its PID alone is unstable
+    // as built with the chain (an elastic mode grows from rest), which is not this test's subject.
+    let text = crate::common::without_chain("examples/ufu_amb_rig.toml");
+    let spec = parse_rotor(&text, "ufu_amb_rig").expect("valid");
     let model = FeModel::new(&spec);
     let loads = ambrotor::closedloop::gravity::static_loads(&spec, &model.mass_properties())
         .expect("loads");

@@ -19,6 +19,13 @@ use std::f64::consts::PI;
 
 const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/ufu_amb_rig.toml");
 
+/// The rig as ROSS models it: the file without its DSP chain (ROSS's loop is analog, with
+/// ideal amplifier and sensor).
+fn ross_rig() -> RotorSpec {
+    ambrotor::input::parse_rotor(&crate::common::without_chain(FILE), "ufu_amb_rig_ross.toml")
+        .unwrap()
+}
+
 /// ROSS `rotor.m`, kg.
 const ROSS_MASS: f64 = 5.9356333565629065;
 
@@ -177,7 +184,7 @@ fn ufu_rig_mimo_sensitivity_equals_state_space_closed_loop() {
     use ambrotor::control::{analog_plant, block_diagonal};
     use ambrotor::input::SignalChain;
     use faer::Mat;
-    let spec = load(FILE).unwrap();
+    let spec = ross_rig();
     let model = crate::common::model(&spec);
     let lin = LinearErom::new(&Erom::identify(&spec, &model).unwrap());
     let full = rotor_plant(&lin, &spec, 2.0 * PI * 50.0, PlantKind::Amb).unwrap();
@@ -406,7 +413,7 @@ const SENSITIVITY_TOL: f64 = 1e-9;
 /// one controller coefficient.
 #[test]
 fn ufu_rig_sensitivity_matches_ross_model() {
-    let spec = load(FILE).unwrap();
+    let spec = ross_rig();
     let err = worst_error(&spec, &FILE_MODAL2);
     assert!(
         err < SENSITIVITY_TOL,
@@ -436,7 +443,7 @@ fn ufu_rig_sensitivity_matches_ross_model() {
 /// −129 kN/m: `F = k_i u + k_s x`, `k_s < 0`), ambrotor's loop gives ROSS's sensitivity.
 #[test]
 fn ufu_rig_sensitivity_with_ross_parameters() {
-    let mut spec = load(FILE).unwrap();
+    let mut spec = ross_rig();
     for amb in &mut spec.ambs {
         amb.current_gain = 55.733523704962195;
         amb.negative_stiffness = -129012.78635407916;
@@ -463,7 +470,7 @@ fn ufu_rig_sensitivity_with_ross_parameters() {
 /// better).
 #[test]
 fn ufu_rig_design_sensitivity_peaks_match_ross_model() {
-    let spec = load(FILE).unwrap();
+    let spec = ross_rig();
     let model = crate::common::model(&spec);
     let d = design(&spec, &model, &[0.0, 100.0]).unwrap();
     assert!(d.critical_speeds_hz.iter().all(|&s| s > 100.0));
@@ -585,7 +592,7 @@ const FILE_FULL: [(f64, [f64; 7], [f64; 7]); 2] = [
 /// modes above 1.2 kHz; measured 5.3e-3, AMB2 at 1 kHz).
 #[test]
 fn ufu_rig_sensitivity_converges_to_ross_full_model() {
-    let two = load(FILE).unwrap();
+    let two = ross_rig();
     assert!(worst_error(&two, &FILE_FULL) > 0.05);
     let mut four = two.clone();
     four.erom.modes = 4;
@@ -603,7 +610,8 @@ fn ufu_rig_sensitivity_converges_to_ross_full_model() {
     assert!(full < 6e-3, "4-mode EROM vs full FE: {full:e}");
 }
 
-/// PID + LQG on the UFU rig (its own PI / lead-lag / biquad controllers, PID + LQ on top): with
+/// PID + LQG on the UFU rig as ROSS models it (analog, ideal chain; its own PI / lead-lag /
+/// biquad controllers, PID + LQ on top): with
 /// the filter's degree of stability (`closedloop::lqg`, α = the lowest closed-loop rigid mode's
 /// ω here) the recovery search meets the targets at the three critical speeds: every elastic
 /// peak cut by ≥ 10 dB (measured 12.7-34.4 dB) and the rigid band changed by ≤ 3 dB (measured
@@ -612,7 +620,7 @@ fn ufu_rig_sensitivity_converges_to_ross_full_model() {
 /// PID + LQG crossing has ζ 0.079 (asserted ≥ 0.05).
 #[test]
 fn ufu_rig_lqg_meets_the_targets_with_a_well_damped_filter() {
-    let spec = load(FILE).unwrap();
+    let spec = ross_rig();
     let model = crate::common::model(&spec);
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = design(&spec, &model, &speeds).unwrap();

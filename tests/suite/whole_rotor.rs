@@ -116,10 +116,11 @@ fn converged_model_poles_equal_the_full_fe_loop() {
 
 /// The design model's verdict of the whole-rotor machinery (the same closing of plant, chain
 /// and controller, on the EROM plant) equals the design's own closed-loop Campbell diagram on
-/// the example (an ideal chain: the two are the same loop), to round-off.
+/// the paper's example (its analog loop with an ideal chain: the two are the same loop), to
+/// round-off.
 #[test]
 fn design_model_side_equals_the_design_campbell() {
-    let study = Study::load(Path::new("examples/seed_rotor.toml")).unwrap();
+    let study = Study::new(crate::common::paper_example());
     let speeds: Vec<f64> = (0..=8).map(|i| 50.0 * i as f64).collect();
     let d = study.design(&speeds).unwrap();
     let w = d.whole_rotor.as_ref().unwrap();
