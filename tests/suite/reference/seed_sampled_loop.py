@@ -1,0 +1,235 @@
+"""Independent full-FE sampled closed loop of examples/seed_rotor.toml as built (reference values
+for tests/suite/whole_rotor.rs): numpy FE of the Timoshenko beam (Friswell et al., Dynamics of
+Rotating Machines, the closed-form cylindrical element with Cowper's shear coefficient), the
+rings lumped at their nodes (mass, polar and diametral inertia from their geometry), modal
+damping on every elastic free-free mode, the AMB force law f = k_i i + k_s x, and the DSP loop of
+the file's [controller.chain]: per axis the sensor filter and the lead-lag of eq. 27 discretised
+by Tustin, the plant with the amplifier's first-order lag held over one sample (exact ZOH). The
+PID gains are the design's tuned ones (inputs here, as a file's gains would be; the test checks
+that they are the design's). No code of ambrotor is used.
+
+Run:  python3 seed_sampled_loop.py > ../../fixtures/whole_rotor_seed_sampled.json
+"""
+
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg as sl
+
+GAINS = [1156.3873642557687, 1327.457022667926]  # A/m, AMB order of the file (B2, B6)
+SPEEDS_HZ = [0.0, 200.0, 400.0]
+CUTOFF_HZ = 1900.0  # compare the poles below this (the sensor filter's poles sit at 2 kHz)
+
+ROOT = Path(__file__).resolve().parents[3]
+spec = tomllib.loads((ROOT / "examples" / "seed_rotor.toml").read_text())
+mat = {m["name"]: m for m in spec["material"]}
+
+# Mesh: each section split evenly, then a node at every station.
+stations = {0.0}
+for d in spec["disk"]:
+    stations.add(d["z"])
+for a in spec["amb"]:
+    stations.add(a["z"])
+for s in spec["sensor"]:
+    stations.add(s["z"])
+stations.update(spec["erom"]["stations"])
+elements = []  # (z0, z1, od, id, material)
+z = 0.0
+for sh in spec["shaft"]:
+    L, n = sh["length"], sh["elements"]
+    cuts = list(np.linspace(z, z + L, n + 1))
+    cuts += [s for s in stations if z + 1e-9 < s < z + L - 1e-9]
+    cuts = sorted(set(round(c, 12) for c in cuts))
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        elements.append((a, b, sh["outer_diameter"], sh.get("inner_diameter", 0.0), mat[sh["material"]]))
+    z += L
+nodes = sorted(set([e[0] for e in elements] + [elements[-1][1]]))
+nn = len(nodes)
+n = 2 * nn
+
+
+def node(zz):
+    i = int(np.argmin(np.abs(np.array(nodes) - zz)))
+    assert abs(nodes[i] - zz) < 1e-9, zz
+    return i
+
+
+M, K, Gp = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+for (a, b, do, di, m) in elements:
+    h = b - a
+    rho, E, nu = m["density"], m["youngs_modulus"], m["poisson_ratio"]
+    Gs = E / (2 * (1 + nu))
+    A = np.pi * (do**2 - di**2) / 4
+    I = np.pi * (do**4 - di**4) / 64
+    r = di / do
+    kap = 6 * (1 + nu) * (1 + r * r) ** 2 / ((7 + 6 * nu) * (1 + r * r) ** 2 + (20 + 12 * nu) * r * r)
+    P = 12 * E * I / (kap * Gs * A * h * h)
+    k = E * I / ((1 + P) * h**3) * np.array(
+        [[12, 6 * h, -12, 6 * h], [6 * h, (4 + P) * h * h, -6 * h, (2 - P) * h * h],
+         [-12, -6 * h, 12, -6 * h], [6 * h, (2 - P) * h * h, -6 * h, (4 + P) * h * h]])
+    m1, m2 = 312 + 588 * P + 280 * P * P, (44 + 77 * P + 35 * P * P) * h
+    m3, m4 = 108 + 252 * P + 140 * P * P, -(26 + 63 * P + 35 * P * P) * h
+    m5, m6 = (8 + 14 * P + 7 * P * P) * h * h, -(6 + 14 * P + 7 * P * P) * h * h
+    mt = rho * A * h / (840 * (1 + P) ** 2) * np.array(
+        [[m1, m2, m3, m4], [m2, m5, -m4, m6], [m3, -m4, m1, -m2], [m4, m6, -m2, m5]])
+    r1, r2 = 36, (3 - 15 * P) * h
+    r3, r4 = (4 + 5 * P + 10 * P * P) * h * h, (-1 - 5 * P + 5 * P * P) * h * h
+    mr = rho * I / (30 * (1 + P) ** 2 * h) * np.array(
+        [[r1, r2, -r1, r2], [r2, r3, -r2, r4], [-r1, -r2, r1, -r2], [r2, r4, -r2, r3]])
+    i0 = 2 * node(a)
+    s = slice(i0, i0 + 4)
+    K[s, s] += k
+    M[s, s] += mt + mr
+    Gp[s, s] += 2 * mr
+
+for d in spec["disk"]:
+    rho = mat[d["material"]]["density"]
+    do, di, w = d["outer_diameter"], d["inner_diameter"], d["width"]
+    mass = rho * np.pi * (do**2 - di**2) * w / 4
+    ip = mass * (do**2 + di**2) / 8
+    idia = ip / 2 + mass * w * w / 12
+    i = node(d["z"])
+    M[2 * i, 2 * i] += mass
+    M[2 * i + 1, 2 * i + 1] += idia
+    Gp[2 * i + 1, 2 * i + 1] += ip
+
+zeta = spec["erom"]["damping_ratio"]
+w2, phi = sl.eigh(K, M)
+w = np.sqrt(np.clip(w2, 0, None))
+C = np.zeros((n, n))
+for r in range(2, n):  # the two rigid plane modes are undamped
+    v = M @ phi[:, r]
+    C += 2 * zeta * w[r] * np.outer(v, v)
+
+mu0 = 4e-7 * np.pi
+ambs = spec["amb"]
+kis, kss = [], []
+for a in ambs:
+    kf = mu0 * a["coil_turns"] ** 2 * a["pole_area"] * np.cos(np.radians(a["pole_angle_deg"])) / 4
+    kis.append(4 * kf * a["bias_current"] / a["air_gap"] ** 2)
+    kss.append(4 * kf * a["bias_current"] ** 2 / a["air_gap"] ** 3)
+sensor_of = []  # the nearest sensor to each AMB
+for a in ambs:
+    sensor_of.append(min(spec["sensor"], key=lambda s: abs(s["z"] - a["z"]))["z"])
+
+chain = spec["controller"]["chain"]
+T = 1.0 / chain["sample_rate_hz"]
+wa = 2 * np.pi * chain["amplifier_bandwidth_hz"]
+assert chain.get("discretisation", "tustin") == "tustin" and "delay_s" not in chain
+
+
+def law(gain):
+    """Sensor filter (2 kHz, 0.7) then eq. 27 (alpha1 5.775, alpha2 3.224, T1 = T2 = 8 ms, no
+    integral) as one continuous state space (A, B, C, D)."""
+    wf, zf = 2 * np.pi * 2000.0, 0.7
+    af = np.array([[0, 1], [-wf * wf, -2 * zf * wf]])
+    bf = np.array([[0], [wf * wf]])
+    cf = np.array([[1, 0]])
+    a1, a2, t1, t2 = 5.775, 3.224, 0.008, 0.008
+    al = np.array([[-1 / t1, 0], [(1 - a1) / t2, -1 / t2]])
+    bl = np.array([[1 / t1], [a1 / t2]])
+    cl = gain * np.array([[a2 * (1 - a1), 1 - a2]])
+    dl = gain * a1 * a2
+    A = np.block([[af, np.zeros((2, 2))], [bl @ cf, al]])
+    B = np.vstack([bf, np.zeros((2, 1))])
+    Cc = np.hstack([dl * cf, cl])
+    return A, B, Cc, np.zeros((1, 1))
+
+
+def tustin(A, B, Cc, D):
+    nx = A.shape[0]
+    I = np.eye(nx)
+    Minv = np.linalg.inv(I - A * T / 2)
+    Ad = Minv @ (I + A * T / 2)
+    Bd = Minv @ B * T
+    Cd = Cc @ Minv
+    Dd = D + Cc @ Minv @ B * T / 2
+    return Ad, Bd, Cd, Dd
+
+
+def sampled_loop(speed_hz):
+    om = 2 * np.pi * speed_hz
+    Z = np.zeros((n, n))
+    M2 = np.block([[M, Z], [Z, M]])
+    K2 = np.block([[K, Z], [Z, K]])
+    C2 = np.block([[C, Z], [Z, C]]) + om * np.block([[Z, Gp], [-Gp, Z]])
+    axes = [(a, p) for p in range(2) for a in range(len(ambs))]  # x axes then y axes
+    na = len(axes)
+    Bf = np.zeros((2 * n, na))  # force input per axis
+    Cy = np.zeros((na, 2 * n))  # sensor per axis
+    for j, (a, p) in enumerate(axes):
+        ia = node(ambs[a]["z"])
+        isn = node(sensor_of[a])
+        Bf[p * n + 2 * ia, j] = 1.0
+        Cy[j, p * n + 2 * isn] = 1.0
+        K2[p * n + 2 * ia, p * n + 2 * ia] -= kss[a]
+    Minv = np.linalg.inv(M2)
+    N = 2 * n
+    # States: q, q_dot, amplifier currents; input: current commands.
+    A = np.zeros((2 * N + na, 2 * N + na))
+    A[:N, N:2 * N] = np.eye(N)
+    A[N:2 * N, :N] = -Minv @ K2
+    A[N:2 * N, N:2 * N] = -Minv @ C2
+    A[N:2 * N, 2 * N:] = Minv @ Bf @ np.diag([kis[a] for a, _ in axes])
+    A[2 * N:, 2 * N:] = -wa * np.eye(na)
+    B = np.zeros((2 * N + na, na))
+    B[2 * N:, :] = wa * np.eye(na)
+    Cp = np.hstack([Cy, np.zeros((na, N + na))])
+    nx = A.shape[0]
+    E = sl.expm(np.block([[A, B], [np.zeros((na, nx + na))]]) * T)
+    Phi, Gam = E[:nx, :nx], E[:nx, nx:]
+    laws = [tustin(*law(GAINS[a])) for a, _ in axes]
+    nc = sum(l[0].shape[0] for l in laws)
+    Ak = sl.block_diag(*[l[0] for l in laws])
+    Bk = sl.block_diag(*[l[1] for l in laws])
+    Ck = sl.block_diag(*[l[2] for l in laws])
+    Dk = sl.block_diag(*[l[3] for l in laws])
+    # i = -(Ck xc + Dk y), y = Cp x.
+    top = np.hstack([Phi - Gam @ Dk @ Cp, -Gam @ Ck])
+    bot = np.hstack([Bk @ Cp, Ak])
+    assert nc == Ak.shape[0]
+    return np.vstack([top, bot]), np.linalg.eigvals(A)
+
+
+# The FE modes above the Nyquist frequency (up to 10^6 rad/s and beyond on this mesh) are
+# sampled too: their poles fold to |Im ln z / T| < pi / T, some below the cut-off, decaying at
+# zeta w. They are not poles of the modes below the cut-off (the loop barely moves them) and
+# differ between meshes: the poles within 1 % of the fold of an open-loop plant pole above the
+# Nyquist frequency (at that speed) are left out of the comparison.
+nyquist = np.pi / T
+
+
+def aliased(l, plant_poles):
+    fast = plant_poles[np.abs(plant_poles.imag) > nyquist]
+    folds = np.log(np.exp(fast * T)) / T
+    d = np.abs(np.abs(folds.real - l.real) + 1j * (np.abs(folds.imag) - abs(l.imag)))
+    return folds.size > 0 and np.min(d) < 1e-2 * abs(l)
+
+
+poles = []
+least = None
+for s in SPEEDS_HZ:
+    loop, plant_poles = sampled_loop(s)
+    z = np.linalg.eigvals(loop)
+    lam = np.log(z.astype(complex)) / T
+    keep = [(l.real, l.imag) for l in lam
+            if l.imag >= 0 and abs(l) < 2 * np.pi * CUTOFF_HZ and not aliased(l, plant_poles)]
+    poles.append(keep)
+    k = int(np.argmax(np.abs(z)))
+    if s == SPEEDS_HZ[-1]:
+        l = lam[k]
+        least = {"speed_hz": s, "radius": float(abs(z[k])), "frequency_hz": float(abs(l.imag) / (2 * np.pi)),
+                 "damping_ratio": float(-l.real / abs(l))}
+
+print(json.dumps({
+    "rotor": "examples/seed_rotor.toml",
+    "gains_a_per_m": GAINS,
+    "sample_time_s": T,
+    "cutoff_hz": CUTOFF_HZ,
+    "speeds_hz": SPEEDS_HZ,
+    "fe_nodes": nn,
+    "poles": poles,
+    "least_damped_at_top": least,
+}, indent=1))
