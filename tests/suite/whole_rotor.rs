@@ -207,51 +207,75 @@ fn operating_range_beyond_the_analysis_is_refused() {
     );
 }
 
-/// The seed example as built (its DSP chain: 20 kHz, Tustin, 5 kHz amplifier), PID alone: the
-/// sampled-data poles (`ln z / T`) below 1.9 kHz of the converged whole-rotor model equal those of
-/// an independent full-FE sampled loop (`reference/seed_sampled_loop.py`: numpy Timoshenko FE
-/// on its own mesh, the law and filter by Tustin, plant and amplifier by exact ZOH; fixture
-/// `tests/fixtures/whole_rotor_seed_sampled.json`) to 1e-3 of their modulus (the convergence
-/// criterion; found 9e-5, the two meshes differ), at rest, 200 and 400 Hz; the reference leaves
-/// out the folds of the FE modes above the Nyquist frequency (its docstring). The design's verdict names the
-/// reference's least damped pole at 400 Hz (the 1st elastic mode) to 1 % in frequency and
-/// damping ratio.
+/// Both examples as built (their DSP chains: the seed at 20 kHz, Tustin, 5 kHz amplifier; the
+/// UFU rig at 20 kHz, Tustin, one sample of delay, 3 kHz amplifier, 10 kHz sensor), PID alone:
+/// the sampled-data poles (`ln z / T`) below 1.9 kHz of the converged whole-rotor model equal
+/// those of an independent full-FE sampled loop (`reference/asbuilt_sampled_loop.py`: numpy
+/// Timoshenko FE on its own mesh, the law by Tustin, plant and chain by exact ZOH; fixtures
+/// `tests/fixtures/whole_rotor_{seed,ufu}_sampled.json`), at rest, 200 and 400 Hz, relative to
+/// their modulus; the reference leaves out the folds of the FE modes above the Nyquist frequency
+/// (its docstring). The seed: the converged model to 1e-3 (the convergence criterion; found
+/// 8.9e-5, the two meshes differ, so the model with every mode kept is no closer). The UFU rig
+/// (one element per ROSS element: the same mesh): every mode kept to 1e-5 (found 3.5e-7, the
+/// round-off of the two solves); its converged model (26 plane modes) is 1.32e-3 off, at a
+/// real controller pole near −6790 1/s, ABOVE the 1e-3 aim: each step of two modes moves the
+/// poles by less than 1e-3 while the truncated modes' static flexibility at the collocated,
+/// high-gain AMBs adds up (42 modes: 6.5e-4); asserted below 2e-3 so that it cannot grow. The
+/// design's verdict names the reference's least damped pole at 400 Hz (an elastic mode the PID
+/// drives unstable on both) to 1 % in frequency and damping ratio.
 #[test]
-fn seed_sampled_loop_equals_an_independent_full_fe_loop() {
-    let mut spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
-    ambrotor::control::LoopAsBuilt::apply(&mut spec, false);
-    let study = Study::new(spec);
-    let text = std::fs::read_to_string("tests/fixtures/whole_rotor_seed_sampled.json").unwrap();
-    let fx: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let speeds: Vec<f64> = (0..=8).map(|i| 50.0 * i as f64).collect();
-    let d = study.design(&speeds).unwrap();
-    for (g, r) in d.gains.iter().zip(fx["gains_a_per_m"].as_array().unwrap()) {
-        let r = r.as_f64().unwrap();
-        assert!(
-            (g / r - 1.0).abs() < 1e-9,
-            "the reference's gains: {g} vs {r}"
-        );
-    }
-    let w = d.whole_rotor.as_ref().unwrap();
-    assert_eq!(w.sample_time_s, fx["sample_time_s"].as_f64());
-    let spec = &study.spec;
-    let designer = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
-    let pid = designer.pid_as_run().unwrap();
-    let rotor = ModalRotor::new(study.model(), w.plane_modes, spec.erom.damping_ratio).unwrap();
-    for (i, s) in fx["speeds_hz"].as_array().unwrap().iter().enumerate() {
-        let s = s.as_f64().unwrap();
-        let ours = designer.poles_with(Some(&rotor), s, &pid).unwrap();
-        let e = worst_match(&fx["poles"][i], &ours);
-        assert!(e < 1e-3, "whole-rotor sampled loop at {s} Hz: {e:e}");
-    }
-    let reference = &fx["least_damped_at_top"];
-    let p = w.pid.least_damped.unwrap();
-    assert!(!w.pid.stable && p.speed_hz == 400.0, "{p:?}");
-    for (ours, key) in [
-        (p.frequency_hz, "frequency_hz"),
-        (p.damping_ratio, "damping_ratio"),
-    ] {
-        let r = reference[key].as_f64().unwrap();
-        assert!((ours / r - 1.0).abs() < 0.01, "{key}: {ours} vs {r}");
+fn sampled_loops_as_built_equal_an_independent_full_fe_loop() {
+    let cases = [
+        ("seed", "examples/seed_rotor.toml", 1e-3, 1e-3),
+        ("ufu", "examples/ufu_amb_rig.toml", 2e-3, 1e-5),
+    ];
+    for (name, path, tol_converged, tol_all) in cases {
+        let mut spec = ambrotor::input::load(path).unwrap();
+        ambrotor::control::LoopAsBuilt::apply(&mut spec, false);
+        let study = Study::new(spec);
+        let fixture = format!("tests/fixtures/whole_rotor_{name}_sampled.json");
+        let fx: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(fixture).unwrap()).unwrap();
+        let speeds: Vec<f64> = (0..=8).map(|i| 50.0 * i as f64).collect();
+        let d = study.design(&speeds).unwrap();
+        if let Some(gains) = fx["gains_a_per_m"].as_array() {
+            for (g, r) in d.gains.iter().zip(gains) {
+                let r = r.as_f64().unwrap();
+                assert!(
+                    (g / r - 1.0).abs() < 1e-9,
+                    "the reference's gains: {g} vs {r}"
+                );
+            }
+        }
+        let w = d.whole_rotor.as_ref().unwrap();
+        assert_eq!(w.sample_time_s, fx["sample_time_s"].as_f64());
+        let spec = &study.spec;
+        let designer = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
+        let pid = designer.pid_as_run().unwrap();
+        let zeta = spec.erom.damping_ratio;
+        let rotor = ModalRotor::new(study.model(), w.plane_modes, zeta).unwrap();
+        let all = ModalRotor::new(study.model(), 2 * study.model().n_nodes(), zeta).unwrap();
+        for (i, s) in fx["speeds_hz"].as_array().unwrap().iter().enumerate() {
+            let s = s.as_f64().unwrap();
+            let ours = designer.poles_with(Some(&rotor), s, &pid).unwrap();
+            let e = worst_match(&fx["poles"][i], &ours);
+            let full = designer.poles_with(Some(&all), s, &pid).unwrap();
+            let e_all = worst_match(&fx["poles"][i], &full);
+            assert!(e < tol_converged, "{name} at {s} Hz: converged model {e:e}");
+            assert!(
+                e_all < tol_all,
+                "{name} at {s} Hz: every mode kept {e_all:e}"
+            );
+        }
+        let reference = &fx["least_damped_at_top"];
+        let p = w.pid.least_damped.unwrap();
+        assert!(!w.pid.stable && p.speed_hz == 400.0, "{name}: {p:?}");
+        for (ours, key) in [
+            (p.frequency_hz, "frequency_hz"),
+            (p.damping_ratio, "damping_ratio"),
+        ] {
+            let r = reference[key].as_f64().unwrap();
+            assert!((ours / r - 1.0).abs() < 0.01, "{name} {key}: {ours} vs {r}");
+        }
     }
 }

@@ -1,29 +1,35 @@
-"""Independent full-FE sampled closed loop of examples/seed_rotor.toml as built (reference values
-for tests/suite/whole_rotor.rs): numpy FE of the Timoshenko beam (Friswell et al., Dynamics of
+"""Independent full-FE sampled closed loop of an example as built (reference values for
+tests/suite/whole_rotor.rs): numpy FE of the Timoshenko beam (Friswell et al., Dynamics of
 Rotating Machines, the closed-form cylindrical element with Cowper's shear coefficient), the
 rings lumped at their nodes (mass, polar and diametral inertia from their geometry), modal
 damping on every elastic free-free mode, the AMB force law f = k_i i + k_s x, and the DSP loop of
-the file's [controller.chain]: per axis the sensor filter and the lead-lag of eq. 27 discretised
-by Tustin, the plant with the amplifier's first-order lag held over one sample (exact ZOH). The
-PID gains are the design's tuned ones (inputs here, as a file's gains would be; the test checks
-that they are the design's). No code of ambrotor is used.
+the file's [controller.chain]: per axis the law (the seed's sensor filter and lead-lag of eq. 27,
+or the file's transfer function) discretised by Tustin, the plant with the amplifier's and the
+sensor's first-order lags held over one sample (exact ZOH), the delay a whole number of samples.
+The lead-lag's gains are the design's tuned ones (inputs here, as a file's gains would be; the
+test checks that they are the design's). No code of ambrotor is used.
 
-Run:  python3 seed_sampled_loop.py > ../../fixtures/whole_rotor_seed_sampled.json
+Run:  python3 asbuilt_sampled_loop.py seed_rotor > ../../fixtures/whole_rotor_seed_sampled.json
+      python3 asbuilt_sampled_loop.py ufu_amb_rig > ../../fixtures/whole_rotor_ufu_sampled.json
 """
 
 import json
+import sys
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import scipy.linalg as sl
+import scipy.signal as ss
 
-GAINS = [1156.3873642557687, 1327.457022667926]  # A/m, AMB order of the file (B2, B6)
+NAME = sys.argv[1]
+# The design's tuned lead-lag gains of the seed example, A/m, AMB order (B2, B6).
+GAINS = {"seed_rotor": [1156.3873642557687, 1327.457022667926]}.get(NAME)
 SPEEDS_HZ = [0.0, 200.0, 400.0]
-CUTOFF_HZ = 1900.0  # compare the poles below this (the sensor filter's poles sit at 2 kHz)
+CUTOFF_HZ = 1900.0  # compare the poles below this (the seed's sensor filter's poles sit at 2 kHz)
 
 ROOT = Path(__file__).resolve().parents[3]
-spec = tomllib.loads((ROOT / "examples" / "seed_rotor.toml").read_text())
+spec = tomllib.loads((ROOT / "examples" / f"{NAME}.toml").read_text())
 mat = {m["name"]: m for m in spec["material"]}
 
 # Mesh: each section split evenly, then a node at every station.
@@ -34,7 +40,7 @@ for a in spec["amb"]:
     stations.add(a["z"])
 for s in spec["sensor"]:
     stations.add(s["z"])
-stations.update(spec["erom"]["stations"])
+stations.update(spec.get("erom", {}).get("stations", []))
 elements = []  # (z0, z1, od, id, material)
 z = 0.0
 for sh in spec["shaft"]:
@@ -95,7 +101,7 @@ for d in spec["disk"]:
     M[2 * i + 1, 2 * i + 1] += idia
     Gp[2 * i + 1, 2 * i + 1] += ip
 
-zeta = spec["erom"]["damping_ratio"]
+zeta = spec.get("erom", {}).get("damping_ratio", 0.0)
 w2, phi = sl.eigh(K, M)
 w = np.sqrt(np.clip(w2, 0, None))
 C = np.zeros((n, n))
@@ -117,10 +123,23 @@ for a in ambs:
 chain = spec["controller"]["chain"]
 T = 1.0 / chain["sample_rate_hz"]
 wa = 2 * np.pi * chain["amplifier_bandwidth_hz"]
-assert chain.get("discretisation", "tustin") == "tustin" and "delay_s" not in chain
+ws = 2 * np.pi * chain["sensor_bandwidth_hz"] if "sensor_bandwidth_hz" in chain else None
+delay_samples = round(chain.get("delay_s", 0.0) / T)
+assert abs(delay_samples * T - chain.get("delay_s", 0.0)) < 1e-12, "a whole number of samples"
+assert chain.get("discretisation", "tustin") == "tustin"
 
 
-def law(gain):
+def law(a):
+    """The continuous law of AMB `a` as a state space (A, B, C, D)."""
+    own = spec["controller"].get("amb", {}).get(ambs[a]["name"])
+    if own is not None:
+        assert own["kind"] == "transfer"
+        A, B, Cc, D = ss.tf2ss(own.get("gain", 1.0) * np.array(own["numerator"]), own["denominator"])
+        return A, B, Cc, D
+    return lead_lag(GAINS[a])
+
+
+def lead_lag(gain):
     """Sensor filter (2 kHz, 0.7) then eq. 27 (alpha1 5.775, alpha2 3.224, T1 = T2 = 8 ms, no
     integral) as one continuous state space (A, B, C, D)."""
     wf, zf = 2 * np.pi * 2000.0, 0.7
@@ -167,20 +186,37 @@ def sampled_loop(speed_hz):
         K2[p * n + 2 * ia, p * n + 2 * ia] -= kss[a]
     Minv = np.linalg.inv(M2)
     N = 2 * n
-    # States: q, q_dot, amplifier currents; input: current commands.
-    A = np.zeros((2 * N + na, 2 * N + na))
+    # States: q, q_dot, amplifier currents, sensor outputs (with a sensor lag); input: current
+    # commands; output: the measured displacements.
+    nsen = na if ws else 0
+    nx = 2 * N + na + nsen
+    A = np.zeros((nx, nx))
     A[:N, N:2 * N] = np.eye(N)
     A[N:2 * N, :N] = -Minv @ K2
     A[N:2 * N, N:2 * N] = -Minv @ C2
-    A[N:2 * N, 2 * N:] = Minv @ Bf @ np.diag([kis[a] for a, _ in axes])
-    A[2 * N:, 2 * N:] = -wa * np.eye(na)
-    B = np.zeros((2 * N + na, na))
-    B[2 * N:, :] = wa * np.eye(na)
-    Cp = np.hstack([Cy, np.zeros((na, N + na))])
-    nx = A.shape[0]
+    A[N:2 * N, 2 * N:2 * N + na] = Minv @ Bf @ np.diag([kis[a] for a, _ in axes])
+    A[2 * N:2 * N + na, 2 * N:2 * N + na] = -wa * np.eye(na)
+    B = np.zeros((nx, na))
+    B[2 * N:2 * N + na, :] = wa * np.eye(na)
+    if ws:
+        A[2 * N + na:, :N] = ws * Cy
+        A[2 * N + na:, 2 * N + na:] = -ws * np.eye(na)
+        Cp = np.hstack([np.zeros((na, 2 * N + na)), np.eye(na)])
+    else:
+        Cp = np.hstack([Cy, np.zeros((na, N + na))])
     E = sl.expm(np.block([[A, B], [np.zeros((na, nx + na))]]) * T)
     Phi, Gam = E[:nx, :nx], E[:nx, nx:]
-    laws = [tustin(*law(GAINS[a])) for a, _ in axes]
+    # A delay of d samples: a shift register of the commands before the hold (the plant takes
+    # the oldest, the newest command enters the last).
+    d = delay_samples
+    if d:
+        nd = d * na
+        Phi = np.block([[Phi, np.hstack([Gam, np.zeros((nx, (d - 1) * na))])],
+                        [np.zeros((nd, nx)), np.eye(nd, k=na)]])
+        Gam = np.vstack([np.zeros((nx, na)), np.zeros((nd - na, na)), np.eye(na)])
+        Cp = np.hstack([Cp, np.zeros((na, nd))])
+        A = sl.block_diag(A, np.zeros((nd, nd)))
+    laws = [tustin(*law(a)) for a, _ in axes]
     nc = sum(l[0].shape[0] for l in laws)
     Ak = sl.block_diag(*[l[0] for l in laws])
     Bk = sl.block_diag(*[l[1] for l in laws])
@@ -224,7 +260,7 @@ for s in SPEEDS_HZ:
                  "damping_ratio": float(-l.real / abs(l))}
 
 print(json.dumps({
-    "rotor": "examples/seed_rotor.toml",
+    "rotor": f"examples/{NAME}.toml",
     "gains_a_per_m": GAINS,
     "sample_time_s": T,
     "cutoff_hz": CUTOFF_HZ,
