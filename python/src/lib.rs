@@ -5,6 +5,7 @@
 //! them into result objects with numpy arrays.
 
 use ambrotor::closedloop::{design, Design, SpeedPoint};
+use ambrotor::control::LoopAsBuilt;
 use ambrotor::erom::Erom;
 use ambrotor::fe::{dof, Dof, FeModel};
 use ambrotor::input::{self, RotorSpec};
@@ -185,14 +186,16 @@ fn lib_simulate(
     Ok(Value::Object(doc))
 }
 
-/// A rotor: the validated description and its FE model.
+/// A rotor: the validated description, its loop made the loop as built (the file's DSP rate, or
+/// the default rate the CLI uses, `control::DEFAULT_SAMPLE_RATE_HZ`), and its FE model.
 #[pyclass(module = "ambrotor._native", frozen)]
 struct NativeRotor {
     spec: RotorSpec,
     model: FeModel,
 }
 
-fn rotor(spec: RotorSpec) -> NativeRotor {
+fn rotor(mut spec: RotorSpec) -> NativeRotor {
+    LoopAsBuilt::apply(&mut spec, false);
     let model = FeModel::new(&spec);
     NativeRotor { spec, model }
 }

@@ -30,6 +30,7 @@ use ambrotor::closedloop::analysis::closed_loop_modes;
 use ambrotor::closedloop::{
     design, ControllerVerdict, Design, Designer, SpeedPoint, UnbalancePeak,
 };
+use ambrotor::control::LoopAsBuilt;
 use ambrotor::erom::Erom;
 use ambrotor::fe::FeModel;
 use ambrotor::input::{self, RotorSpec};
@@ -118,7 +119,8 @@ pub fn run(
     req: &Request,
 ) -> Result<Row, SampleError> {
     let text = apply(text, file, overrides).map_err(SampleError::Other)?;
-    let spec = input::parse_rotor(&text, file).map_err(SampleError::File)?;
+    let mut spec = input::parse_rotor(&text, file).map_err(SampleError::File)?;
+    LoopAsBuilt::apply(&mut spec, false);
     let model = FeModel::new(&spec);
     let mut row = Row::new();
     if req.pid_stability_only() {

@@ -105,10 +105,9 @@ def test_rows_equal_single_runs_of_the_varied_files(tmp_path):
         assert row["stable_pid"] == bool(d.stable_pid.all())
         assert row["max_real_pid"] == d.max_real_pid.max()  # bit for bit
     for i in range(2):
-        # The Python layer analyses the file's chain as written (analog where it gives no
-        # sample rate); the CLI fills in the default DSP rate unless asked for the analog loop.
-        c = run_cli("design", _single_run_file(full, i, tmp_path, RIGID), "--speeds", "0:100:2",
-                    "--analog")
+        # The Python layer and the CLI analyse the same loop as built (the file's DSP rate, or
+        # the default rate where it gives none).
+        c = run_cli("design", _single_run_file(full, i, tmp_path, RIGID), "--speeds", "0:100:2")
         row = full.table.iloc[i]
         for ctl, suffix in [("pid", "_pid"), ("lqg", "")]:
             assert row[f"s_max_{ctl}"] == max(c["sensitivity_peaks" + suffix].values())
