@@ -11,7 +11,7 @@ use super::common::{load, note, say, wrote};
 use super::simulate::Controllers;
 use ambrotor::export::{to_c_checked, to_json};
 use ambrotor::report::atomic::write_atomic;
-use ambrotor::sim::{ControllerKind, DigitalController, Discretisation, SignalChain, Simulation};
+use ambrotor::sim::{ControllerKind, SignalChain, Simulation};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -77,25 +77,6 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// The controller of `kind` discretised by the rule the rotor file gives (`[controller.chain]
-/// discretisation`, Tustin when absent), the simulation's current limits.
-fn file_rule(
-    sim: &Simulation,
-    spec: &ambrotor::input::RotorSpec,
-    kind: ControllerKind,
-) -> Result<DigitalController> {
-    let c = sim.controller(kind)?;
-    let rule = match spec.controller.radial.chain.discretisation {
-        ambrotor::input::Discretisation::Tustin => Discretisation::Tustin,
-        ambrotor::input::Discretisation::Zoh => Discretisation::Zoh,
-    };
-    if c.discretisation == rule {
-        return Ok(c);
-    }
-    Ok(DigitalController::new(&sim.design, kind, &sim.chain, rule)?
-        .with_current_limits(c.current_limit_a.clone()))
-}
-
 /// One controller's `controller.json`, `controller.h` and `controller.c` in `out/<kind>/`.
 fn export_one(
     sim: &Simulation,
@@ -103,7 +84,7 @@ fn export_one(
     kind: ControllerKind,
     out: &Path,
 ) -> Result<Vec<PathBuf>> {
-    let c = ambrotor::sim::notch::with_file_rejection(sim, spec, file_rule(sim, spec, kind)?)?;
+    let c = ambrotor::sim::notch::with_file_rejection(sim, spec, sim.controller(kind)?)?;
     let (h, src) = to_c_checked(&c)?;
     let dir = out.join(kind.name());
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;

@@ -37,6 +37,8 @@ pub struct AxisChain {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SignalChain {
     pub sample_rate_hz: f64,
+    /// The rule of the DSP's law (`[controller.chain] discretisation`; Tustin by default).
+    pub discretisation: crate::input::Discretisation,
     /// One per axis; empty: every axis ideal.
     pub axes: Vec<AxisChain>,
 }
@@ -52,6 +54,7 @@ impl SignalChain {
     pub fn ideal(sample_rate_hz: f64) -> Self {
         Self {
             sample_rate_hz,
+            discretisation: crate::input::Discretisation::default(),
             axes: Vec::new(),
         }
     }
@@ -84,10 +87,17 @@ impl SignalChain {
         }
         let out = Self {
             sample_rate_hz: rate.unwrap_or(DEFAULT_SAMPLE_RATE_HZ),
+            discretisation: radial.chain.discretisation,
             axes,
         };
         out.check()?;
         Ok(out)
+    }
+
+    /// The same chain with another rule for the DSP's law.
+    pub fn with_discretisation(mut self, rule: crate::input::Discretisation) -> Self {
+        self.discretisation = rule;
+        self
     }
 
     /// The same chain at another sample rate.

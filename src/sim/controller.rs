@@ -45,13 +45,10 @@ impl ControllerKind {
     }
 }
 
-/// Discretisation of the filter + PID block.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Discretisation {
-    Zoh,
-    Tustin,
-}
+/// The rule turning the filter + PID block `C(s)` into the DSP's difference equation: the
+/// rotor file's `[controller.chain] discretisation` (one type for the file, the analyses, the
+/// simulation and the export).
+pub use crate::input::Discretisation;
 
 /// The interval `j` of the increasing grid `g` that holds `speed_hz` and the weight of its upper
 /// point (held constant outside the grid, as a DSP holds a gain table).

@@ -25,7 +25,7 @@ use crate::closedloop::{Axis, CriticalSpeeds, DesignError, Designer, SampledLoop
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::Erom;
 use crate::fe::FeModel;
-use crate::input::{Discretisation, RotorSpec};
+use crate::input::RotorSpec;
 use crate::modal::{Campbell, ModalOptions};
 use faer::Mat;
 use std::f64::consts::PI;
@@ -75,13 +75,13 @@ pub struct ControlDesign {
     pub erom: Erom,
 }
 
-/// The sampled loop of the simulation: `chain` around the DSP, the law by ZOH (the rule the
-/// simulation's controller uses), for `n_axes` axes.
+/// The sampled loop of the simulation: `chain` around the DSP, the law by the chain's rule (the
+/// rule the simulation's controller uses), for `n_axes` axes.
 pub fn simulation_loop(chain: &SignalChain, n_axes: usize) -> SampledLoop {
     let fs = chain.sample_rate_hz;
     SampledLoop {
         sample_time_s: 1.0 / fs,
-        rule: Discretisation::Zoh,
+        rule: chain.discretisation,
         chains: (0..n_axes)
             .map(|k| {
                 let a = chain.axis(k);
@@ -90,7 +90,7 @@ pub fn simulation_loop(chain: &SignalChain, n_axes: usize) -> SampledLoop {
                     sensor_bandwidth_hz: a.sensor_bandwidth_hz,
                     delay_s: (a.delay_s > 0.0).then_some(a.delay_s),
                     sample_rate_hz: Some(fs),
-                    discretisation: Discretisation::Zoh,
+                    discretisation: chain.discretisation,
                     ..Default::default()
                 }
             })

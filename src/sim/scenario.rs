@@ -20,7 +20,7 @@
 //! design's equilibrium currents, with or without integral action.
 
 use super::chain::SignalChain;
-use super::controller::{ControllerKind, DigitalController, Discretisation};
+use super::controller::{ControllerKind, DigitalController};
 use super::design::ControlDesign;
 use super::engine::{run, RunOptions, RunResult, SpeedProfile};
 use super::rotor::NonlinearRotor;
@@ -188,7 +188,7 @@ impl Simulation {
             .map(|a| a.current_limit.unwrap_or(f64::INFINITY))
             .collect();
         Ok(
-            DigitalController::new(&self.design, kind, &self.chain, Discretisation::Zoh)?
+            DigitalController::new(&self.design, kind, &self.chain, self.chain.discretisation)?
                 .with_current_limits(limits),
         )
     }
