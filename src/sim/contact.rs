@@ -21,7 +21,8 @@
 //! within slip speeds `v_0` (stated per run as the largest `v_0 / (Ω R)`). The power the friction turns into heat is
 //! `−F_t v_s ≥ 0` (its energy is the run's `friction_energy_j`); the normal force's power on the
 //! rotor is `−F_n δ̇`. With the rotor rolling on the ring without slip (`v_s = 0`) its centre
-//! whirls backward at the kinematic rate `ψ̇ = −Ω R / (c + δ)`.
+//! whirls backward at the kinematic rate `ψ̇ = −(Ω − ω_r) R / (c + δ)` (`−Ω R / (c + δ)` on a
+//! ring that does not turn).
 //!
 //! Why a penalty with fixed smaller steps and not an event-located or implicit integrator (e.g.
 //! the `diffsol` crate): the loop is sampled-data, the input is held over each sample and the
@@ -50,6 +51,8 @@ pub struct ContactForce {
     pub normal: f64,
     /// Slip speed `v_s`, m/s.
     pub slip: f64,
+    /// Spin of the journal relative to the ring, `Ω − ω_r`, rad/s.
+    pub relative_spin: f64,
     /// Heat rate of the friction `−F_t v_s` (W, ≥ 0) and power of the normal force on the rotor
     /// `−F_n δ̇` (W).
     pub friction_power: f64,
@@ -81,6 +84,7 @@ pub fn contact_force(
         fy: -normal * ny + ft * ty,
         normal,
         slip,
+        relative_spin: omega - race,
         friction_power: -ft * slip,
         normal_power: -normal * dr,
     }
@@ -154,9 +158,14 @@ pub struct Touchdown {
     /// Mean whirl rate of the station around the bearing while it touched, Hz (+: with the
     /// spin); `null` for a bouncing touchdown.
     pub whirl_frequency_hz: Option<f64>,
-    /// The kinematic rate of rolling without slip at the touchdown's mean speed and
-    /// penetration, `−Ω R / (c + δ)`, Hz.
+    /// The kinematic rate of rolling without slip at the touchdown's mean spin relative to
+    /// the ring and mean penetration, `−(Ω − ω_r) R / (c + δ)`, Hz (`ω_r = 0` for a ring that
+    /// does not turn; a race that has spun up with the journal leaves little to roll on).
     pub rolling_whirl_hz: f64,
+    /// The whirl rate while in contact, Hz: the angle the station turned between consecutive
+    /// samples both in contact over the time in contact (`null` for a bouncing touchdown).
+    /// Rolling without slip makes it `rolling_whirl_hz`.
+    pub contact_whirl_hz: Option<f64>,
     /// Mean `|v_s| / (Ω R)` over the samples in contact (0: rolling; `null` at rest).
     pub slip_fraction: Option<f64>,
     pub friction_energy_j: f64,
@@ -172,9 +181,14 @@ struct Open {
     angle: f64,
     /// Turned since the last contact sample (counted when the station touches again).
     pending: f64,
+    /// Turned between consecutive samples both in contact.
+    contact_angle: f64,
+    /// Time between consecutive samples both in contact, s.
+    contact_pair_s: f64,
     last_angle: f64,
     contact_time_s: f64,
     speed_sum: f64,
+    relative_spin_sum: f64,
     slip_sum: f64,
     penetration_sum: f64,
     samples: usize,
@@ -244,6 +258,7 @@ impl TouchdownLog {
                 impacts: 0,
                 whirl: Whirl::Bouncing,
                 whirl_frequency_hz: None,
+                contact_whirl_hz: None,
                 rolling_whirl_hz: 0.0,
                 slip_fraction: None,
                 friction_energy_j: 0.0,
@@ -263,12 +278,17 @@ impl TouchdownLog {
                 td.impacts += 1;
             }
             let r = s.position.0.hypot(s.position.1);
+            if o.in_contact {
+                o.contact_angle += o.pending;
+                o.contact_pair_s += t_s;
+            }
             o.angle += o.pending;
             o.pending = 0.0;
             o.last_contact_s = s.time_s;
             o.contact_time_s += t_s;
             o.samples += 1;
             o.speed_sum += s.speed_hz;
+            o.relative_spin_sum += s.force.relative_spin / (2.0 * std::f64::consts::PI);
             o.penetration_sum += r - c;
             let surface = 2.0 * std::f64::consts::PI * s.speed_hz * radius;
             if surface > 0.0 {
@@ -282,7 +302,7 @@ impl TouchdownLog {
         td.friction_energy_j = s.friction_energy_j - o.friction_start_j;
         let n = o.samples.max(1) as f64;
         let mean_speed = o.speed_sum / n;
-        td.rolling_whirl_hz = -mean_speed * radius / (c + o.penetration_sum / n);
+        td.rolling_whirl_hz = -(o.relative_spin_sum / n) * radius / (c + o.penetration_sum / n);
         td.slip_fraction = (mean_speed > 0.0 && o.slip_sum > 0.0).then_some(o.slip_sum / n);
         let turns = o.angle / (2.0 * std::f64::consts::PI);
         td.whirl = if turns.abs() < 1.0 {
@@ -294,5 +314,8 @@ impl TouchdownLog {
         };
         td.whirl_frequency_hz =
             (td.whirl != Whirl::Bouncing).then_some(turns / td.duration_s.max(t_s));
+        td.contact_whirl_hz = (td.whirl != Whirl::Bouncing).then(|| {
+            o.contact_angle / (2.0 * std::f64::consts::PI) / o.contact_pair_s.max(t_s)
+        });
     }
 }

@@ -346,6 +346,14 @@ pub fn run(
     };
     let mut loop_state = LoopState::new(rotor, ctrl, na, t_s);
     loop_state.last.clone_from(&static_a);
+    if !opt.static_current_a.is_empty() && ctrl.needs_plant_state() {
+        // A state-feedback law is linearised at the static equilibrium: it feeds back the
+        // state's deviation from the rotor hanging at the static currents (the shaft's sag and
+        // the rigid offset that centres the sensors), not from the undeformed rotor.
+        let mut hung = rotor.initial_state(2.0 * PI * opt.speed.start_hz, 0.0, 0.0)?;
+        rotor.hang(&mut hung, &static_a);
+        rotor.radial_state(&hung, &mut loop_state.reference);
+    }
     let mut log = TouchdownLog::new(&rotor.backups);
     for k in 0..steps {
         let t = k as f64 * t_s;
@@ -382,6 +390,8 @@ pub fn run(
 /// The loop's buffers over a run (nothing is allocated per sample).
 struct LoopState {
     radial: Vec<f64>,
+    /// The radial state of the static equilibrium the state feedback is linearised at.
+    reference: Vec<f64>,
     current: Vec<f64>,
     axis_y: Vec<f64>,
     sensor_of: Vec<usize>,
@@ -389,6 +399,8 @@ struct LoopState {
     bias: Vec<f64>,
     /// The command of the previous sample per axis (A), from which the amplifier slews.
     last: Vec<f64>,
+    /// The axis displacement at the previous sample (m; `None` before the first).
+    last_x: Vec<Option<f64>>,
     commands: Commands,
     work: Rk4Work,
 }
@@ -397,6 +409,7 @@ impl LoopState {
     fn new(rotor: &NonlinearRotor, ctrl: &DigitalController, na: usize, t_s: f64) -> Self {
         Self {
             radial: vec![0.0; 4 * (2 + rotor.model.n_modes())],
+            reference: vec![0.0; 4 * (2 + rotor.model.n_modes())],
             current: vec![0.0; na],
             axis_y: vec![0.0; na],
             sensor_of: ctrl.sensor_outputs.clone(),
@@ -411,6 +424,7 @@ impl LoopState {
                 .map(|a| a.circuit.map_or(f64::INFINITY, |c| c.1))
                 .collect(),
             last: vec![0.0; na],
+            last_x: vec![None; na],
             commands: Commands::new(ctrl, na, t_s),
             work: Rk4Work::new(rotor.n_states()),
         }
@@ -445,6 +459,9 @@ impl LoopState {
         if ctrl.needs_plant_state() {
             // The same reference on the rigid translations x_A, y_A of the measured state.
             rotor.radial_state(x, &mut self.radial);
+            for (v, r) in self.radial.iter_mut().zip(&self.reference) {
+                *v -= r;
+            }
             let p = 2 + rotor.model.n_modes();
             self.radial[0] -= left * opt.offset.0;
             self.radial[p] -= left * opt.offset.1;
@@ -465,12 +482,16 @@ impl LoopState {
                 out.current_saturated = true;
             }
             *c = c.clamp(-self.limits[a], self.limits[a]);
+            let x_now = rotor.amb_position(a);
             if !rotor.power_lost {
-                // The amplifier's supply slews the coil current at most V / L over a sample.
-                let step = rotor.magnets[a].slew_a_per_s(rotor.amb_position(a)) * t_s;
-                *c = self.last[a] + (*c - self.last[a]).clamp(-step, step);
+                // The supply changes each coil's flux linkage by at most V T over a sample.
+                let last = (self.last[a], self.last_x[a].unwrap_or(x_now));
+                *c = rotor.magnets[a]
+                    .supply_limited(*c, last, x_now, t_s)
+                    .clamp(-self.limits[a], self.limits[a]);
             }
             self.last[a] = *c;
+            self.last_x[a] = Some(x_now);
             self.commands.push(a, *c);
         }
     }

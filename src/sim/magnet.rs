@@ -21,12 +21,17 @@
 //! `i0 ± i` held in `[0, i0 + i_max]` (the amplifier delivers no negative current and the
 //! control current is limited to `±i_max`).
 //!
-//! The amplifier drives each coil from a supply of voltage `V` ([`DEFAULT_SUPPLY_V`]): the coil
-//! current changes no faster than `V / L`, `L = μ0 N² A / (2 g)` the inductance of a magnet
-//! across its gap `g` ([`MagnetAxis::slew_a_per_s`]). The time simulation holds each sample's
-//! command change to that slew over the sample: without it an ideal amplifier would swing the
-//! full current at kilohertz rates, a power (F v of a saturated magnet on a rotor whirling in
-//! its backup clearance: kilowatts) no amplifier can deliver into an inductive coil.
+//! The amplifier drives each coil from a supply of voltage `V` ([`DEFAULT_SUPPLY_V`]). The coil
+//! voltage is the rate of its flux linkage, `u = dλ/dt`, `λ = L(g) i_c`, `L(g) = μ0 N² A / (2 g)`
+//! (two poles in series, each across `g`; iron reluctance and coil resistance left out), so
+//! `|dλ/dt| ≤ V`: over a sample `T` a coil's flux linkage changes by at most `V T`
+//! ([`MagnetAxis::supply_limited`]). The bound holds both for changing the current at a fixed
+//! gap (`di/dt ≤ V / L`, [`MagnetAxis::slew_a_per_s`]) and for the motional EMF `i_c dL/dt =
+//! −i_c L ġ / g` of a gap that changes: holding the current of a magnet whose gap opens or
+//! closes costs voltage, and beyond `V` the flux stays nearly constant (the current follows the
+//! gap, `i_c ∝ g`). Without it an ideal current source would hold kilo-ampere-turns against a
+//! rotor whirling at a kilohertz in its backup clearance — a motional EMF near 1 kV on the
+//! example, a power no 150 V amplifier delivers — and would feed that whirl.
 //!
 //! Default `B_s` = 1.5 T: the knee of the non-oriented silicon steel AMB laminations are made
 //! of (e.g. EN 10106 grade M270-35A reaches about 1.5 T at 2.5 kA/m; designers keep the bias
@@ -90,6 +95,36 @@ impl MagnetAxis {
         };
         let g = (g0 - x.abs()).max(1e-3 * g0);
         self.supply_v * g / lg
+    }
+
+    /// The control current (A) the amplifiers can apply from this sample on, closest to the
+    /// command `cmd` (A): each coil's flux linkage `λ = L(g) i_c` (module doc) within `V T` of
+    /// its value at the last sample (current `last_i` at displacement `last_x`, m), now at the
+    /// displacement `x` (m), over the sample `t_s` (s); a coil's current stays ≥ 0. When the two
+    /// coils' ranges do not meet, the middle of the gap between them. `cmd` without a circuit.
+    pub fn supply_limited(&self, cmd: f64, (last_i, last_x): (f64, f64), x: f64, t_s: f64) -> f64 {
+        let (Some(lg), Some((_, i0, g0))) = (self.inductance_gap, self.actuator.circuit) else {
+            return cmd;
+        };
+        let g_min = 1e-3 * g0;
+        let (gu0, gd0) = ((g0 - last_x).max(g_min), (g0 + last_x).max(g_min));
+        let (gu, gd) = ((g0 - x).max(g_min), (g0 + x).max(g_min));
+        let dl = self.supply_v * t_s;
+        // The range of a coil's current at its new gap: flux within V T of the last one, ≥ 0.
+        let range = |coil: f64, g_last: f64, g: f64| {
+            let l = lg * coil.max(0.0) / g_last;
+            (((l - dl) * g / lg).max(0.0), (l + dl) * g / lg)
+        };
+        let (lo_u, hi_u) = range(i0 + last_i, gu0, gu);
+        let (lo_d, hi_d) = range(i0 - last_i, gd0, gd);
+        // i0 + i in [lo_u, hi_u] (a coil held off counts as 0); i0 − i in [lo_d, hi_d].
+        let lo = if lo_u > 0.0 { lo_u - i0 } else { f64::NEG_INFINITY }.max(i0 - hi_d);
+        let hi = (hi_u - i0).min(if lo_d > 0.0 { i0 - lo_d } else { f64::INFINITY });
+        if lo <= hi {
+            cmd.clamp(lo, hi)
+        } else {
+            0.5 * (lo + hi)
+        }
     }
 
     /// The largest pull of one magnet, `B_s² A cos α / μ0`, N (∞ without a circuit).

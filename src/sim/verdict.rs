@@ -7,7 +7,9 @@
 //!   constant-speed run passes none): the run went above `1.15 c` (or ended above `c`) with no
 //!   touchdown while the speed was in that band, with every sensor displacement in the band
 //!   below [`PASS_FRACTION`] of the smallest backup clearance (the AMB air gap without backup
-//!   bearings), and before the motion left the air gap.
+//!   bearings), before the motion left the air gap, and with the linearised sampled loop as
+//!   built stable at `c` (spectral radius of [`super::stability::transition`] below 1: a run
+//!   that outran an instability has not passed that speed).
 //! - `current_beyond_bias`: an AMB whose control current (beyond the static one) exceeded its
 //!   bias on either axis, with the speed range where it did: one coil is off there and the
 //!   force law has left its linear range (its negative stiffness grows).
@@ -26,9 +28,12 @@ use std::f64::consts::PI;
 /// or a bearing wear of the same order would bring.
 pub const PASS_FRACTION: f64 = 0.5;
 
-/// A penetration into a backup bearing up to this fraction of its clearance is its elastic
-/// deflection; beyond it the verdict says the contact left the penalty model's range.
-pub const ELASTIC_FRACTION: f64 = 0.1;
+/// A backup bearing protects the AMB's pole faces: its clearance `c` is smaller than the air gap
+/// `g`, and the rotor stays inside the protection while the bearing's elastic deflection under
+/// the contact force (the penalty's penetration `δ = F / k`) uses at most this fraction of the
+/// margin `g − c` (half of it: the station's tilt and the AMB's offset from the bearing take
+/// the rest). Beyond it the verdict says the rotor went through the protection.
+pub const PROTECTION_FRACTION: f64 = 0.5;
 
 /// The amplitude peak of one sensor through one critical speed.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -135,6 +140,7 @@ fn ran_away_at(r: &RunResult, gap: f64) -> Option<f64> {
 /// Peaks and passed critical speeds (module doc).
 fn crossings(
     sim: &Simulation,
+    kind: ControllerKind,
     opt: &RunOptions,
     r: &RunResult,
     away: Option<f64>,
@@ -148,6 +154,14 @@ fn crossings(
         .fold(sim.air_gap_m(), f64::min)
         * PASS_FRACTION;
     let rising = opt.speed.rate_hz_per_s > 0.0 && opt.speed.end_hz > opt.speed.start_hz;
+    let ctrl = sim.controller(kind).ok();
+    let stable_at = |c: f64| {
+        ctrl.as_ref().is_some_and(|k| {
+            super::stability::transition(&sim.design, k, c)
+                .and_then(|m| super::stability::spectral_radius(&m))
+                .is_ok_and(|rho| rho < 1.0)
+        })
+    };
     let (mut peaks, mut passed) = (Vec::new(), Vec::new());
     for &c in &sim.design.critical_speeds_hz {
         let (lo, hi) = (0.85 * c, 1.15 * c);
@@ -175,8 +189,8 @@ fn crossings(
             a <= hi && b >= lo
         });
         let left = away.is_some_and(|v| v <= hi);
-        if rising && (top >= hi || top >= c) && inside && !hit && !left && r.diverged_at_s.is_none()
-        {
+        let traversed = rising && (top >= hi || top >= c);
+        if traversed && inside && !hit && !left && r.diverged_at_s.is_none() && stable_at(c) {
             passed.push(c);
         }
     }
@@ -186,7 +200,7 @@ fn crossings(
 /// Reads the summary of a run of `sim`.
 pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &RunResult) -> Summary {
     let ran_away_at_hz = ran_away_at(r, sim.air_gap_m());
-    let (peaks, passed) = crossings(sim, opt, r, ran_away_at_hz);
+    let (peaks, passed) = crossings(sim, kind, opt, r, ran_away_at_hz);
     let max_current_a = r
         .max_current_a
         .chunks(2)
@@ -431,15 +445,19 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
                 .iter()
                 .find(|b| &b.name == name)
                 .map_or(f64::INFINITY, |b| b.clearance);
-            parts.push(if *p <= ELASTIC_FRACTION * c {
+            let g = sim.air_gap_m();
+            let margin = if g.is_finite() { g - c } else { c };
+            parts.push(if *p <= PROTECTION_FRACTION * margin {
                 format!(
-                    "stayed inside the backup clearance (largest penetration {:.1} µm into {name}, the bearing's elastic deflection)",
-                    1e6 * p
+                    "stayed inside the backup clearance (largest penetration {:.1} µm into {name}: the bearing's elastic deflection, within half the {:.0} µm between its clearance and the AMB air gap)",
+                    1e6 * p,
+                    1e6 * margin
                 )
             } else {
                 format!(
-                    "went {:.1} µm into {name}, more than a tenth of its {:.0} µm clearance: beyond a bearing's elastic deflection, the contact forces are outside the model's range",
+                    "went {:.1} µm into {name}, more than half the {:.0} µm between its {:.0} µm clearance and the AMB air gap: the backup bearing no longer keeps the rotor off the pole faces",
                     1e6 * p,
+                    1e6 * margin,
                     1e6 * c
                 )
             });

@@ -42,6 +42,7 @@ mod sim;
 mod sim_digital;
 mod sim_linear_loop;
 mod sim_runup_example;
+mod sim_static_point;
 mod sim_touchdown;
 mod standards;
 mod statespace_algebra;

@@ -57,6 +57,34 @@ fn saturating_law_is_todays_law_in_the_linear_range_and_bounded_at_the_pole_face
     assert!((f / f_sat - 1.0).abs() < 0.01, "{f} vs {f_sat}");
 }
 
+/// The supply bound on the coils' flux linkage `λ = L(g) i`, `|dλ/dt| ≤ V` (`sim::magnet`):
+/// at a fixed gap it is the slew `V / L` over a sample; for a gap that moves faster than the
+/// supply can follow, the flux stays where it was, the current follows the gap (`i ∝ g`) and
+/// the two equal fluxes pull equally: no net force, where a held current would pull with the
+/// negative stiffness.
+#[test]
+fn the_supply_bounds_each_coils_flux_linkage() {
+    let spec = example("seed_rotor");
+    let m = MagnetAxis::new(&spec.ambs[0], DEFAULT_SATURATION_T);
+    let (_, i0, g0) = m.actuator.circuit.expect("circuit");
+    let t = 1e-4;
+    // Fixed gap: a far command is held to the slew (to round-off).
+    for x in [0.0, 0.3 * g0] {
+        let step = m.slew_a_per_s(x) * t;
+        // At an offset the coil with the smaller gap binds: its L is the larger.
+        let rel = m.supply_limited(10.0, (0.1, x), x, t) - 0.1;
+        assert!((rel / step - 1.0).abs() < 1e-12, "{rel} vs {step} A at x = {x}");
+    }
+    // A gap that moves 0.2 g0 within a sample of 1e-9 s: the flux is held (to V T / λ =
+    // 150 V · 1e-9 s / 8 mWb ≈ 2e-5 relative), the current is −i0 x / g0 in both coils.
+    let x = 0.2 * g0;
+    let i = m.supply_limited(0.0, (0.0, 0.0), x, 1e-9);
+    assert!((i / (-i0 * x / g0) - 1.0).abs() < 1e-4, "{i}");
+    assert!(m.force(i, x).abs() < 1e-3 * m.force(0.0, x).abs());
+    // Without a supply bound worth the name the command is what the coils get.
+    assert_eq!(m.supply_limited(0.05, (0.0, 0.0), x, 1.0), 0.05);
+}
+
 /// A free-free steel shaft (0.6 m, 40 mm) with backup bearings, no AMB unless `amb`.
 fn shaft(orientation: &str, backups: &str, amb: &str) -> (RotorSpec, Erom) {
     let text = format!(
