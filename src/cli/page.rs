@@ -9,7 +9,6 @@ use ambrotor::erom::Erom;
 use ambrotor::modal::ModalOptions;
 use ambrotor::report::html::rotor::rotor_svg;
 use ambrotor::report::html::{write_atomic, Block, Page, Section};
-use ambrotor::standards::api617::{amplification_factors, separation};
 use ambrotor::study::{is_paper_rotor, paper_comparison, RunupStudy, Study};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -17,6 +16,7 @@ use std::path::{Path, PathBuf};
 mod iso;
 mod level1;
 mod rejection;
+mod runup;
 mod verdicts;
 use iso::iso_section;
 use verdicts::{caption_for, verdict_section, STABILITY_STEM};
@@ -92,158 +92,6 @@ fn rest_modes(study: &Study) -> Option<Block> {
         &["frequency [Hz]", "damping ratio"],
         rows,
     ))
-}
-
-/// The run-up: its diagram, the verdict per controller and the API 617 separation check of
-/// its peaks.
-fn runup_section(r: &RunupStudy, study: &Study, dir: &Path, rotor: &str) -> Section {
-    let mut s = Section::new(
-        "runup",
-        "Run-up through the critical speeds (time simulation)",
-    );
-    if let Some(svg) = read(dir, "report_runup.svg") {
-        let mut links = data_links(dir, "report_runup");
-        links.extend(
-            r.runs
-                .iter()
-                .map(|run| format!("report_runup_{}.csv", run.summary.controller.name())),
-        );
-        links.push("runup.json".into());
-        let links: Vec<&str> = links.iter().map(String::as_str).collect();
-        let shortened = if (r.rate_hz_per_s - r.file_rate_hz_per_s).abs() > 1e-9 {
-            format!(
-                " The ramp here is {:.0} Hz/s, {:.0}× the rotor file's {:.0} Hz/s, to keep the report short: a faster passage excites the resonances less, so these peaks are lower than in `ambrotor simulate {rotor} runup`, which runs the file's ramp.",
-                r.rate_hz_per_s,
-                r.rate_hz_per_s / r.file_rate_hz_per_s,
-                r.file_rate_hz_per_s
-            )
-        } else {
-            String::new()
-        };
-        s = s.block(Block::figure(
-            &svg,
-            format!(
-                "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz (PID alone, PID + LQ); critical speeds marked.{shortened}{} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
-                r.start_hz,
-                r.end_hz,
-                r.sample_rate_hz,
-                r.default_unbalance
-                    .as_ref()
-                    .map_or(String::new(), |u| format!(" Unbalance: {u}."))
-            ),
-            &links,
-        ));
-    }
-    let rows: Vec<Vec<String>> = r
-        .runs
-        .iter()
-        .map(|run| {
-            let m = &run.summary;
-            vec![
-                m.controller.name().to_string(),
-                if m.touchdown { "yes" } else { "no" }.into(),
-                if m.current_saturated { "yes" } else { "no" }.into(),
-                fmt(m.max_displacement_m.iter().copied().fold(0.0, f64::max)),
-                fmt(m.max_current_a.iter().copied().fold(0.0, f64::max)),
-                if run.ran_away() {
-                    "YES: beyond the air gap".into()
-                } else {
-                    "no".into()
-                },
-                format!("{:.1?}", run.summary.passed_critical_speeds_hz),
-                format!("{:.1?}", r.critical_speeds_hz),
-                m.verdict.clone(),
-            ]
-        })
-        .chain(r.failed.iter().map(|f| {
-            let mut row = vec![f.controller.name().to_string()];
-            row.extend(std::iter::repeat_n("-".to_string(), 7));
-            row.push(format!(
-                "NOT RUN: the controller could not be designed: {}",
-                f.reason
-            ));
-            row
-        }))
-        .collect();
-    s = s.block(Block::table(
-        "Verdict of the run-up per controller (runup.json)",
-        &[
-            "controller",
-            "touchdown",
-            "current saturated",
-            "largest displacement [m]",
-            "largest current [A]",
-            "ran away",
-            "critical speeds passed [Hz]",
-            "critical speeds [Hz]",
-            "verdict",
-        ],
-        rows,
-    ));
-    // API 617 on the run-up envelope: per controller, sensor and critical speed, the highest
-    // response peak within ±15 % of it (a run that left the air gap is not read).
-    let range = study.spec.operating.as_ref();
-    let mut rows = Vec::new();
-    for run in r.runs.iter().filter(|run| !run.ran_away()) {
-        for (k, sensor) in r.sensors.iter().enumerate() {
-            let peaks = amplification_factors(&run.envelope_speed_hz, &run.envelope_m[k]);
-            for &c in &r.critical_speeds_hz {
-                let best = peaks
-                    .iter()
-                    .filter(|p| (0.85 * c..=1.15 * c).contains(&p.speed_hz))
-                    .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude));
-                let opt = |v: Option<f64>| v.map_or("-".to_string(), fmt);
-                let Some(p) = best else {
-                    rows.push(vec![
-                        run.summary.controller.name().to_string(),
-                        sensor.clone(),
-                        fmt(c),
-                        "no peak within ±15 %".into(),
-                        "-".into(),
-                        "-".into(),
-                        "-".into(),
-                        "-".into(),
-                        "none required (no resonance)".into(),
-                    ]);
-                    continue;
-                };
-                let chk = separation(p, range);
-                rows.push(vec![
-                    run.summary.controller.name().to_string(),
-                    sensor.clone(),
-                    fmt(c),
-                    fmt(p.speed_hz),
-                    fmt(p.amplitude),
-                    opt(chk.amplification_factor),
-                    opt(chk.required_margin_percent),
-                    opt(chk.margin_percent),
-                    match chk.pass {
-                        Some(true) => "pass".into(),
-                        Some(false) => "FAIL".into(),
-                        None => "- (no [operating] range)".into(),
-                    },
-                ]);
-            }
-        }
-    }
-    if !rows.is_empty() {
-        s = s.block(Block::table(
-            "API 617 separation margins of the run-up's response peaks near each critical speed (amplification factor AF by the half-power method on the run-up envelope, AF < 2.5 needs no margin; margins against the rotor file's [operating] range; a run that left the air gap is not read)",
-            &[
-                "controller",
-                "sensor",
-                "critical speed [Hz]",
-                "peak speed [Hz]",
-                "amplitude [m]",
-                "AF",
-                "required margin [%]",
-                "margin [%]",
-                "verdict",
-            ],
-            rows,
-        ));
-    }
-    s
 }
 
 fn json(dir: &Path, name: &str) -> Option<serde_json::Value> {
@@ -452,7 +300,7 @@ pub fn write(
         }
     }
     if let Some(r) = runup {
-        page = page.section(runup_section(r, study, dir, &r_name(rotor)));
+        page = page.section(runup::section(r, dir, &r_name(rotor)));
     }
     if let Some(s) = verdict_section(study, dir) {
         page = page.section(s);

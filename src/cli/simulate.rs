@@ -9,6 +9,7 @@
 use super::common::{load, wrote, Output};
 use ambrotor::report::{write_csv, Figure, Panel, Series, Style, BLACK_INDEX};
 use ambrotor::sim::{ControllerKind, RunOptions, RunResult, Scenario, SignalChain, Simulation};
+use ambrotor::study::envelope;
 use anyhow::{bail, Result};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -235,19 +236,6 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Largest amplitude of sensor `s` in speed bins of `width` Hz.
-fn envelope(r: &RunResult, s: usize, width: f64) -> (Vec<f64>, Vec<f64>) {
-    let mut bins: Vec<(f64, f64)> = Vec::new();
-    for (speed, &amp) in r.speed_hz.iter().zip(&r.amplitude_m[s]) {
-        let b = (speed / width).floor();
-        match bins.last_mut() {
-            Some(last) if last.0 == b => last.1 = last.1.max(amp),
-            _ => bins.push((b, amp)),
-        }
-    }
-    bins.iter().map(|(b, a)| ((b + 0.5) * width, *a)).unzip()
-}
-
 fn outputs(
     sim: &Simulation,
     runs: &[(ControllerKind, RunResult)],
@@ -296,7 +284,8 @@ fn outputs(
             let mut panel = Panel::new("Speed [Hz]", format!("amplitude at {name} [m]")).log_y();
             let mut top = 0.0f64;
             for (i, (kind, r)) in runs.iter().enumerate() {
-                let (x, y) = envelope(r, s, 1.0);
+                let (x, mut env) = envelope(&r.speed_hz, &r.amplitude_m, 1.0);
+                let y = env.swap_remove(s);
                 top = x.iter().copied().fold(top, f64::max);
                 panel = panel.series(Series::new(kind.name().to_uppercase(), x, y).color(i));
             }

@@ -314,8 +314,7 @@ impl TouchdownLog {
         };
         td.whirl_frequency_hz =
             (td.whirl != Whirl::Bouncing).then_some(turns / td.duration_s.max(t_s));
-        td.contact_whirl_hz = (td.whirl != Whirl::Bouncing).then(|| {
-            o.contact_angle / (2.0 * std::f64::consts::PI) / o.contact_pair_s.max(t_s)
-        });
+        td.contact_whirl_hz = (td.whirl != Whirl::Bouncing)
+            .then(|| o.contact_angle / (2.0 * std::f64::consts::PI) / o.contact_pair_s.max(t_s));
     }
 }

@@ -118,7 +118,12 @@ impl MagnetAxis {
         let (lo_u, hi_u) = range(i0 + last_i, gu0, gu);
         let (lo_d, hi_d) = range(i0 - last_i, gd0, gd);
         // i0 + i in [lo_u, hi_u] (a coil held off counts as 0); i0 − i in [lo_d, hi_d].
-        let lo = if lo_u > 0.0 { lo_u - i0 } else { f64::NEG_INFINITY }.max(i0 - hi_d);
+        let lo = if lo_u > 0.0 {
+            lo_u - i0
+        } else {
+            f64::NEG_INFINITY
+        }
+        .max(i0 - hi_d);
         let hi = (hi_u - i0).min(if lo_d > 0.0 { i0 - lo_d } else { f64::INFINITY });
         if lo <= hi {
             cmd.clamp(lo, hi)

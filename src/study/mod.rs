@@ -19,7 +19,10 @@ pub use results::{
     real_shape, BranchCurve, CampbellCurves, CriticalMark, ModeShapes, ShapeLine, StationKind,
     StationMark,
 };
-pub use runup::{RunupFailure, RunupOptions, RunupRun, RunupStudy};
+pub use runup::{
+    envelope, law_name, RunupFailure, RunupOptions, RunupRun, RunupSeparation, RunupStudy,
+    RunupVerdict,
+};
 pub use summary::{DesignSummary, Verdicts};
 
 use crate::closedloop::{design_on, Design, DesignError, Designer, ThrustAxis};

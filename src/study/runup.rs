@@ -1,14 +1,25 @@
 //! The run-up of the time simulation ([`crate::sim`]) as a study result: the nonlinear rotor on
-//! its nonlinear AMBs under the digital controllers (PID alone and PID + LQ), the speed ramped
+//! its nonlinear AMBs under the digital controllers (PID alone, PID + LQ, PID + LQG), the speed ramped
 //! from the `[runup]` start to its end through every critical speed; per controller the
 //! summary of `ambrotor simulate ROTOR runup` (every touchdown a row: time, speed, bearing,
 //! peak force, duration, whirl; the verdict in words) and the amplitude envelope against speed
-//! at each sensor (the largest radial displacement in each speed bin of `bin_hz`).
+//! at each sensor (the largest radial displacement in each speed bin of `bin_hz`), the verdict
+//! of each run in the report's words ([`RunupVerdict`]: passed / unstable as built at these
+//! speeds / left the gap at X Hz / touched down at X Hz / needed more than the bias from X Hz)
+//! and the API 617 separation check of the envelope's peaks near each critical speed
+//! ([`RunupSeparation`]; a run that left the air gap is not read, and a peak where the
+//! linearised sampled loop as built is unstable is marked so: its amplification factor is
+//! that of a transient, not of a resonance a stable machine would show).
 
 use crate::fe::FeModel;
-use crate::input::RotorSpec;
+use crate::input::{ControllerLaw, RotorSpec};
+use crate::sim::stability::spectral_radii;
 use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation, Summary};
+use crate::standards::api617::{amplification_factors, separation, ResponsePeak, SeparationCheck};
 use serde::Serialize;
+
+/// Speeds at which the run-up's verdict checks the linearised sampled loop, over the ramp.
+pub const STABILITY_SPEEDS: usize = 41;
 
 /// How the run-up is made.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,7 +38,7 @@ pub struct RunupOptions {
 impl Default for RunupOptions {
     fn default() -> Self {
         RunupOptions {
-            controllers: vec![ControllerKind::Pid, ControllerKind::Lq],
+            controllers: vec![ControllerKind::Pid, ControllerKind::Lq, ControllerKind::Lqg],
             sample_rate_hz: None,
             rate_factor: 1.0,
             bin_hz: 2.0,
@@ -44,6 +55,119 @@ pub struct RunupRun {
     /// Per sensor, the largest radial displacement in each bin, m.
     pub envelope_m: Vec<Vec<f64>>,
     pub wall_time_s: f64,
+    pub verdict: RunupVerdict,
+}
+
+/// A run-up's verdict (the words of [`RunupVerdict::words`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunupVerdict {
+    /// The speed ranges (Hz) over which the linearised sampled loop as built is unstable
+    /// (spectral radius ≥ 1 at [`STABILITY_SPEEDS`] speeds over the ramp), and its largest
+    /// spectral radius there.
+    pub unstable_hz: Vec<(f64, f64)>,
+    pub largest_spectral_radius: f64,
+    pub left_gap_at_hz: Option<f64>,
+    pub first_touchdown_hz: Option<f64>,
+    /// The lowest speed at which an AMB's control current exceeded its bias.
+    pub beyond_bias_from_hz: Option<f64>,
+    /// Every critical speed traversed was passed, with no touchdown, inside the air gap and the
+    /// linear range, the loop stable at every speed checked.
+    pub passed: bool,
+}
+
+impl RunupVerdict {
+    fn new(s: &Summary, grid: &[f64], rho: &[f64], traversed: &[f64]) -> Self {
+        let mut unstable_hz: Vec<(f64, f64)> = Vec::new();
+        for (k, (&f, &r)) in grid.iter().zip(rho).enumerate() {
+            if r < 1.0 {
+                continue;
+            }
+            match unstable_hz.last_mut() {
+                Some(last) if k > 0 && rho[k - 1] >= 1.0 => last.1 = f,
+                _ => unstable_hz.push((f, f)),
+            }
+        }
+        let beyond_bias_from_hz = s
+            .current_beyond_bias
+            .iter()
+            .map(|b| b.from_hz)
+            .reduce(f64::min);
+        let first_touchdown_hz = s.touchdowns.iter().map(|t| t.speed_hz).reduce(f64::min);
+        let left_gap_at_hz = s.ran_away_at_hz;
+        let passed = unstable_hz.is_empty()
+            && left_gap_at_hz.is_none()
+            && s.diverged_at_s.is_none()
+            && first_touchdown_hz.is_none()
+            && beyond_bias_from_hz.is_none()
+            && traversed
+                .iter()
+                .all(|c| s.passed_critical_speeds_hz.contains(c));
+        Self {
+            unstable_hz,
+            largest_spectral_radius: rho.iter().copied().fold(0.0, f64::max),
+            left_gap_at_hz,
+            first_touchdown_hz,
+            beyond_bias_from_hz,
+            passed,
+        }
+    }
+
+    /// The verdict in words: `passed`, or each way it failed.
+    pub fn words(&self) -> String {
+        if self.passed {
+            return "passed".into();
+        }
+        let mut w = Vec::new();
+        if !self.unstable_hz.is_empty() {
+            let r: Vec<String> = self
+                .unstable_hz
+                .iter()
+                .map(|(a, b)| format!("{a:.0}-{b:.0} Hz"))
+                .collect();
+            w.push(format!(
+                "unstable as built at {} (largest |z| {:.4})",
+                r.join(", "),
+                self.largest_spectral_radius
+            ));
+        }
+        if let Some(f) = self.left_gap_at_hz {
+            w.push(format!("left the gap at {f:.1} Hz"));
+        }
+        if let Some(f) = self.first_touchdown_hz {
+            w.push(format!("touched down at {f:.1} Hz"));
+        }
+        if let Some(f) = self.beyond_bias_from_hz {
+            w.push(format!("needed more than the bias from {f:.0} Hz"));
+        }
+        if w.is_empty() {
+            w.push("did not pass every critical speed it traversed".into());
+        }
+        w.join("; ")
+    }
+}
+
+/// The API 617 separation check of one run's envelope peak near one critical speed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunupSeparation {
+    pub controller: ControllerKind,
+    pub sensor: String,
+    pub critical_speed_hz: f64,
+    /// The highest envelope peak within ±15 % of the critical speed (`null`: none there, no
+    /// resonance to separate from).
+    pub peak: Option<ResponsePeak>,
+    pub check: Option<SeparationCheck>,
+    /// The linearised sampled loop as built is unstable at the critical speed.
+    pub loop_unstable: bool,
+}
+
+/// The name of the radial law the rotor file gives (what "PID" stands for in the run-up).
+pub fn law_name(law: &ControllerLaw) -> &'static str {
+    match law {
+        ControllerLaw::LeadLag => "double lead-lag (eq. 27)",
+        ControllerLaw::Pid { .. } => "PID with a filtered derivative",
+        ControllerLaw::Transfer { .. } => "transfer-function controller",
+        ControllerLaw::StateSpace { .. } => "state-space controller",
+    }
 }
 
 /// The run-ups of a rotor file.
@@ -65,6 +189,10 @@ pub struct RunupStudy {
     /// the model carries on: such a run has run away).
     pub air_gap_m: f64,
     pub runs: Vec<RunupRun>,
+    /// The radial law of the rotor file ([`law_name`]).
+    pub law: String,
+    /// The API 617 separation checks of every run that stayed in the air gap.
+    pub api617: Vec<RunupSeparation>,
     /// The controllers asked for that could not be designed or built, with the reason: the
     /// others still run.
     pub failed: Vec<RunupFailure>,
@@ -109,47 +237,26 @@ impl RunupStudy {
         let file_rate = opt.speed.rate_hz_per_s;
         opt.speed.rate_hz_per_s *= opts.rate_factor;
         opt.duration_s = opt.speed.ramp_time().max(0.1);
-        let n_sensors = sim.sensors.len();
         let total = opts.controllers.len();
         let mut runs = Vec::new();
         let mut failed = Vec::new();
         for (k, &kind) in opts.controllers.iter().enumerate() {
-            let mut ctrl = match sim.controller(kind) {
-                Ok(c) => c,
-                Err(e) => {
-                    failed.push(RunupFailure {
-                        controller: kind,
-                        reason: e.to_string(),
-                    });
-                    continue;
-                }
-            };
-            let start = std::time::Instant::now();
-            let r = sim.run(&mut ctrl, &opt, |i, n| progress(k * n + i, total * n))?;
-            let wall_time_s = start.elapsed().as_secs_f64();
-            let mut speed: Vec<f64> = Vec::new();
-            let mut env: Vec<Vec<f64>> = vec![Vec::new(); n_sensors];
-            let mut bin = f64::NAN;
-            for (k, s) in r.speed_hz.iter().enumerate() {
-                let b = (s / opts.bin_hz).floor();
-                if b != bin {
-                    bin = b;
-                    speed.push((b + 0.5) * opts.bin_hz);
-                    env.iter_mut().for_each(|e| e.push(0.0));
-                }
-                for (e, a) in env.iter_mut().zip(&r.amplitude_m) {
-                    if let Some(last) = e.last_mut() {
-                        *last = last.max(a[k]);
-                    }
-                }
-            }
-            runs.push(RunupRun {
-                summary: sim.summary(kind, &opt, &r),
-                envelope_speed_hz: speed,
-                envelope_m: env,
-                wall_time_s,
+            let run = Self::one(&mut sim, kind, &opt, opts.bin_hz, |i, n| {
+                progress(k * n + i, total * n)
             });
+            match run {
+                Ok(r) => runs.push(r),
+                Err(e) => failed.push(RunupFailure {
+                    controller: kind,
+                    reason: e.to_string(),
+                }),
+            }
         }
+        let api617 = runs
+            .iter()
+            .filter(|r| !r.ran_away())
+            .flat_map(|r| separations(r, &sim, spec))
+            .collect();
         Ok(RunupStudy {
             sample_rate_hz,
             start_hz: opt.speed.start_hz,
@@ -166,9 +273,105 @@ impl RunupStudy {
                 .filter_map(|a| a.circuit.as_ref().map(|c| c.air_gap))
                 .fold(f64::INFINITY, f64::min),
             runs,
+            law: law_name(&spec.controller.radial.law).into(),
+            api617,
             failed,
         })
     }
+
+    /// One controller's run-up: the run, its summary, envelope and verdict. A controller that
+    /// cannot be built is an error (listed under `failed`); so is a failed stability check.
+    fn one(
+        sim: &mut Simulation,
+        kind: ControllerKind,
+        opt: &crate::sim::RunOptions,
+        bin_hz: f64,
+        progress: impl FnMut(usize, usize),
+    ) -> Result<RunupRun, SimError> {
+        let mut ctrl = sim.controller(kind)?;
+        let n = STABILITY_SPEEDS;
+        let (a, b) = (opt.speed.start_hz, opt.speed.end_hz);
+        let grid: Vec<f64> = (0..n)
+            .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+            .collect();
+        let rho = spectral_radii(&sim.design, &ctrl, &grid)?;
+        let start = std::time::Instant::now();
+        let r = sim.run(&mut ctrl, opt, progress)?;
+        let wall_time_s = start.elapsed().as_secs_f64();
+        let (envelope_speed_hz, envelope_m) = envelope(&r.speed_hz, &r.amplitude_m, bin_hz);
+        let summary = sim.summary(kind, opt, &r);
+        let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
+        let traversed: Vec<f64> = sim
+            .design
+            .critical_speeds_hz
+            .iter()
+            .copied()
+            .filter(|&c| c <= top)
+            .collect();
+        Ok(RunupRun {
+            verdict: RunupVerdict::new(&summary, &grid, &rho, &traversed),
+            summary,
+            envelope_speed_hz,
+            envelope_m,
+            wall_time_s,
+        })
+    }
+}
+
+/// The amplitude envelope of a run: the largest of each sensor's `amplitude` (per sample) in
+/// each speed bin of `bin_hz`; returns the bin centres (Hz) and per sensor the envelope (m).
+pub fn envelope(
+    speed_hz: &[f64],
+    amplitude: &[Vec<f64>],
+    bin_hz: f64,
+) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let mut speed: Vec<f64> = Vec::new();
+    let mut env: Vec<Vec<f64>> = vec![Vec::new(); amplitude.len()];
+    let mut bin = f64::NAN;
+    for (k, s) in speed_hz.iter().enumerate() {
+        let b = (s / bin_hz).floor();
+        if b != bin {
+            bin = b;
+            speed.push((b + 0.5) * bin_hz);
+            env.iter_mut().for_each(|e| e.push(0.0));
+        }
+        for (e, a) in env.iter_mut().zip(amplitude) {
+            if let Some(last) = e.last_mut() {
+                *last = last.max(a[k]);
+            }
+        }
+    }
+    (speed, env)
+}
+
+/// The API 617 checks of one run (module doc): per sensor and critical speed, the highest
+/// envelope peak within ±15 % of it against the rotor file's `[operating]` range.
+fn separations(run: &RunupRun, sim: &Simulation, spec: &RotorSpec) -> Vec<RunupSeparation> {
+    let kind = run.summary.controller;
+    let ctrl = sim.controller(kind).ok();
+    let mut out = Vec::new();
+    for (k, sensor) in sim.sensors.iter().enumerate() {
+        let peaks = amplification_factors(&run.envelope_speed_hz, &run.envelope_m[k]);
+        for &c in &sim.design.critical_speeds_hz {
+            let peak = peaks
+                .iter()
+                .filter(|p| (0.85 * c..=1.15 * c).contains(&p.speed_hz))
+                .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+                .copied();
+            let loop_unstable = ctrl
+                .as_ref()
+                .is_none_or(|k| spectral_radii(&sim.design, k, &[c]).map_or(true, |r| r[0] >= 1.0));
+            out.push(RunupSeparation {
+                controller: kind,
+                sensor: sensor.clone(),
+                critical_speed_hz: c,
+                check: peak.map(|p| separation(&p, spec.operating.as_ref())),
+                peak,
+                loop_unstable,
+            });
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -176,30 +379,32 @@ mod tests {
     use super::*;
 
     fn run(ran_away_at_hz: Option<f64>, diverged_at_s: Option<f64>) -> RunupRun {
+        let summary = Summary {
+            controller: ControllerKind::Pid,
+            touchdown: false,
+            touchdowns: vec![],
+            max_displacement_m: vec![1e-6],
+            max_current_a: vec![1.0],
+            current_saturated: false,
+            current_beyond_bias: vec![],
+            peaks: vec![],
+            passed_critical_speeds_hz: vec![],
+            levitation: None,
+            diverged_at_s,
+            ran_away_at_hz,
+            backup_bearings: vec![],
+            peak_contact_force_n: vec![],
+            friction_energy_j: 0.0,
+            max_penetration_m: vec![],
+            whirl: None,
+            whirl_frequency_hz: None,
+            drop: None,
+            steady_state: vec![],
+            verdict: String::new(),
+        };
         RunupRun {
-            summary: Summary {
-                controller: ControllerKind::Pid,
-                touchdown: false,
-                touchdowns: vec![],
-                max_displacement_m: vec![1e-6],
-                max_current_a: vec![1.0],
-                current_saturated: false,
-                current_beyond_bias: vec![],
-                peaks: vec![],
-                passed_critical_speeds_hz: vec![],
-                levitation: None,
-                diverged_at_s,
-                ran_away_at_hz,
-                backup_bearings: vec![],
-                peak_contact_force_n: vec![],
-                friction_energy_j: 0.0,
-                max_penetration_m: vec![],
-                whirl: None,
-                whirl_frequency_hz: None,
-                drop: None,
-                steady_state: vec![],
-                verdict: String::new(),
-            },
+            verdict: RunupVerdict::new(&summary, &[], &[], &[]),
+            summary,
             envelope_speed_hz: vec![],
             envelope_m: vec![],
             wall_time_s: 0.0,

@@ -84,7 +84,10 @@ fn pid_alone_is_reported_as_it_is() {
         let slip = t["slip_fraction"].as_f64().unwrap_or(1.0);
         if let (true, Some(w)) = (slip < 0.01, t["contact_whirl_hz"].as_f64()) {
             let kin = t["rolling_whirl_hz"].as_f64().unwrap();
-            assert!((w / kin - 1.0).abs() < 0.05, "{w} vs {kin} Hz at slip {slip}");
+            assert!(
+                (w / kin - 1.0).abs() < 0.05,
+                "{w} vs {kin} Hz at slip {slip}"
+            );
         }
     }
     let (c, k, gap) = (2.5e-4, 2.0e8, 5.0e-4);
@@ -103,8 +106,14 @@ fn pid_alone_is_reported_as_it_is() {
     assert!(speeds(&r["passed_critical_speeds_hz"])
         .iter()
         .all(|c| 1.15 * c < first));
-    assert!(r["passed_critical_speeds_hz"].as_array().unwrap().is_empty());
+    assert!(r["passed_critical_speeds_hz"]
+        .as_array()
+        .unwrap()
+        .is_empty());
     let verdict = r["verdict"].as_str().unwrap();
     assert!(verdict.contains("touched down"), "{verdict}");
-    assert!(verdict.contains("stayed inside the backup clearance"), "{verdict}");
+    assert!(
+        verdict.contains("stayed inside the backup clearance"),
+        "{verdict}"
+    );
 }

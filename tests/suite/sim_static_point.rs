@@ -7,7 +7,14 @@ use std::process::Command;
 
 fn run(file: &str, controller: &str, extra: &[&str]) -> serde_json::Value {
     let o = Command::new(env!("CARGO_BIN_EXE_ambrotor"))
-        .args(["simulate", file, "runup", "--controller", controller, "--json"])
+        .args([
+            "simulate",
+            file,
+            "runup",
+            "--controller",
+            controller,
+            "--json",
+        ])
         .args(extra)
         .output()
         .unwrap();
@@ -84,7 +91,10 @@ fn horizontal_lq_runup_passes_as_the_vertical_one_does() {
         h["passed_critical_speeds_hz"],
         v["passed_critical_speeds_hz"]
     );
-    let (dh, dv) = (numbers(&h["max_displacement_m"]), numbers(&v["max_displacement_m"]));
+    let (dh, dv) = (
+        numbers(&h["max_displacement_m"]),
+        numbers(&v["max_displacement_m"]),
+    );
     for (a, b) in dh.iter().zip(&dv) {
         assert!((a / b - 1.0).abs() < 0.1, "{a} vs {b} m");
     }

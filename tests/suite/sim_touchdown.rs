@@ -73,7 +73,10 @@ fn the_supply_bounds_each_coils_flux_linkage() {
         let step = m.slew_a_per_s(x) * t;
         // At an offset the coil with the smaller gap binds: its L is the larger.
         let rel = m.supply_limited(10.0, (0.1, x), x, t) - 0.1;
-        assert!((rel / step - 1.0).abs() < 1e-12, "{rel} vs {step} A at x = {x}");
+        assert!(
+            (rel / step - 1.0).abs() < 1e-12,
+            "{rel} vs {step} A at x = {x}"
+        );
     }
     // A gap that moves 0.2 g0 within a sample of 1e-9 s: the flux is held (to V T / λ =
     // 150 V · 1e-9 s / 8 mWb ≈ 2e-5 relative), the current is −i0 x / g0 in both coils.

@@ -1,0 +1,182 @@
+//! The report's run-up section: the envelope figure, each controller's verdict in words and
+//! the API 617 check of the envelope, all rendered from the typed [`RunupStudy`] (the library
+//! computes them, `study::runup`).
+
+use super::{data_links, fmt, read};
+use ambrotor::report::html::{Block, Section};
+use ambrotor::sim::ControllerKind;
+use ambrotor::study::{RunupRun, RunupSeparation, RunupStudy};
+use std::path::Path;
+
+/// What each controller is, in the words of the rotor file's law.
+fn controller_words(kind: ControllerKind, law: &str) -> String {
+    match kind {
+        ControllerKind::Pid => format!("PID alone (the file's {law})"),
+        ControllerKind::Lq => format!("PID + LQ (the {law} with the full-state LQ)"),
+        ControllerKind::Lqg => {
+            format!("PID + LQG (the {law} with the LQ on a Kalman filter: what a DSP runs)")
+        }
+    }
+}
+
+/// The run-up section of the page.
+pub(super) fn section(r: &RunupStudy, dir: &Path, rotor: &str) -> Section {
+    let mut s = Section::new(
+        "runup",
+        "Run-up through the critical speeds (time simulation)",
+    );
+    if let Some(svg) = read(dir, "report_runup.svg") {
+        s = s.block(envelope_figure(r, dir, rotor, &svg));
+    }
+    let rows: Vec<Vec<String>> = r
+        .runs
+        .iter()
+        .map(|run| verdict_row(r, run))
+        .chain(r.failed.iter().map(|f| {
+            let mut row = vec![controller_words(f.controller, &r.law)];
+            row.extend(std::iter::repeat_n("-".to_string(), 6));
+            row.push(format!(
+                "NOT RUN: the controller could not be designed: {}",
+                f.reason
+            ));
+            row
+        }))
+        .collect();
+    s = s.block(Block::table(
+        "Verdict of the run-up per controller (runup.json): passed only with every critical speed it traversed passed (inside half the backup clearance, no touchdown, the linearised sampled loop as built stable there), no touchdown, inside the air gap and with no control current beyond the bias",
+        &[
+            "controller",
+            "verdict",
+            "largest displacement [m]",
+            "largest current [A]",
+            "current beyond bias",
+            "touchdowns (peak force, penetration)",
+            "critical speeds passed [Hz]",
+            "what the simulation saw",
+        ],
+        rows,
+    ));
+    let rows: Vec<Vec<String>> = r.api617.iter().map(separation_row).collect();
+    if !rows.is_empty() {
+        s = s.block(Block::table(
+            "API 617 separation margins of the run-up's response peaks near each critical speed (amplification factor AF by the half-power method on the run-up envelope, AF < 2.5 needs no margin; margins against the rotor file's [operating] range; a run that left the air gap is not read; where the loop as built is unstable the peak is a growing transient, not a resonance, and no margin is claimed)",
+            &[
+                "controller",
+                "sensor",
+                "critical speed [Hz]",
+                "peak speed [Hz]",
+                "amplitude [m]",
+                "AF",
+                "required margin [%]",
+                "margin [%]",
+                "verdict",
+            ],
+            rows,
+        ));
+    }
+    s
+}
+
+fn envelope_figure(r: &RunupStudy, dir: &Path, rotor: &str, svg: &str) -> Block {
+    let mut links = data_links(dir, "report_runup");
+    links.extend(
+        r.runs
+            .iter()
+            .map(|run| format!("report_runup_{}.csv", run.summary.controller.name())),
+    );
+    links.push("runup.json".into());
+    let links: Vec<&str> = links.iter().map(String::as_str).collect();
+    let shortened = if (r.rate_hz_per_s - r.file_rate_hz_per_s).abs() > 1e-9 {
+        format!(
+            " The ramp here is {:.0} Hz/s, {:.0}× the rotor file's {:.0} Hz/s, to keep the report short: a faster passage excites the resonances less, so these peaks are lower than in `ambrotor simulate {rotor} runup`, which runs the file's ramp.",
+            r.rate_hz_per_s,
+            r.rate_hz_per_s / r.file_rate_hz_per_s,
+            r.file_rate_hz_per_s
+        )
+    } else {
+        String::new()
+    };
+    let who: Vec<String> = r
+        .runs
+        .iter()
+        .map(|run| controller_words(run.summary.controller, &r.law))
+        .collect();
+    Block::figure(
+        svg,
+        format!(
+            "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz: {}; critical speeds marked.{shortened}{} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
+            r.start_hz,
+            r.end_hz,
+            r.sample_rate_hz,
+            who.join("; "),
+            r.default_unbalance
+                .as_ref()
+                .map_or(String::new(), |u| format!(" Unbalance: {u}."))
+        ),
+        &links,
+    )
+}
+
+fn verdict_row(r: &RunupStudy, run: &RunupRun) -> Vec<String> {
+    let m = &run.summary;
+    let beyond: Vec<String> = m
+        .current_beyond_bias
+        .iter()
+        .map(|b| format!("{} {:.0}-{:.0} Hz", b.amb, b.from_hz, b.to_hz))
+        .collect();
+    let contact: Vec<String> = m
+        .backup_bearings
+        .iter()
+        .zip(&m.peak_contact_force_n)
+        .zip(&m.max_penetration_m)
+        .filter(|((_, f), _)| **f > 0.0)
+        .map(|((b, f), p)| format!("{b}: {f:.0} N, {:.1} µm", 1e6 * p))
+        .collect();
+    vec![
+        controller_words(m.controller, &r.law),
+        run.verdict.words(),
+        fmt(m.max_displacement_m.iter().copied().fold(0.0, f64::max)),
+        fmt(m.max_current_a.iter().copied().fold(0.0, f64::max)),
+        if beyond.is_empty() {
+            "no".into()
+        } else {
+            beyond.join("; ")
+        },
+        if contact.is_empty() {
+            "none".into()
+        } else {
+            format!("{}: {}", m.touchdowns.len(), contact.join("; "))
+        },
+        format!("{:.1?}", m.passed_critical_speeds_hz),
+        m.verdict.clone(),
+    ]
+}
+
+fn separation_row(a: &RunupSeparation) -> Vec<String> {
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), fmt);
+    let mut row = vec![
+        a.controller.name().to_string(),
+        a.sensor.clone(),
+        fmt(a.critical_speed_hz),
+    ];
+    let (Some(p), Some(chk)) = (a.peak, a.check) else {
+        row.push("no peak within ±15 %".into());
+        row.extend(std::iter::repeat_n("-".to_string(), 4));
+        row.push("none required (no resonance)".into());
+        return row;
+    };
+    row.extend([
+        fmt(p.speed_hz),
+        fmt(p.amplitude),
+        opt(chk.amplification_factor),
+        opt(chk.required_margin_percent),
+        opt(chk.margin_percent),
+    ]);
+    row.push(match (a.loop_unstable, chk.pass) {
+        (true, _) => "NOT JUDGED: the loop as built is unstable here".into(),
+        (false, Some(true)) => "pass".into(),
+        (false, Some(false)) => "FAIL".into(),
+        (false, None) => "- (no [operating] range)".into(),
+    });
+    row
+}
