@@ -286,7 +286,7 @@ pub fn write(
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
         if used.contains(&stem)
-            || stem == "report_runup"
+            || runup::FIGURE_STEMS.contains(&stem.as_str())
             || stem == STABILITY_STEM
             || stem == level1::LEVEL1_STEM
             || stem == rejection::REJECTION_STEM

@@ -7,6 +7,7 @@
 //! limit, speed against time, and CSV time histories.
 
 use super::common::{load, wrote, Output};
+use ambrotor::input::BackupBearing;
 use ambrotor::report::{write_csv, Figure, Panel, Series, Style, BLACK_INDEX};
 use ambrotor::sim::{ControllerKind, RunOptions, RunResult, Scenario, SignalChain, Simulation};
 use ambrotor::study::envelope;
@@ -373,7 +374,17 @@ fn outputs(
         files.extend(fig.save(&dir.join("unbalance_orbits"))?);
     }
     if !sim.rotor.backups.is_empty() {
-        files.extend(contact_figures(sim, runs, dir)?);
+        let traces: Vec<ContactTrace> = runs
+            .iter()
+            .map(|(kind, r)| ContactTrace {
+                label: kind.name().to_uppercase(),
+                time_s: &r.history.time_s,
+                backup_m: &r.history.backup_m,
+                contact_n: &r.history.contact_n,
+            })
+            .collect();
+        let stems = ("backup_orbits", "contact_force");
+        files.extend(contact_figures(&sim.rotor.backups, &traces, dir, stems)?);
     }
     let mut fig = Figure::new("current commands against the amplifier limit");
     for (kind, r) in runs {
@@ -419,39 +430,45 @@ fn outputs(
     Ok(files)
 }
 
-/// The orbit of every backup station inside its clearance circle and the contact forces
-/// against time, per controller.
-fn contact_figures(
-    sim: &Simulation,
-    runs: &[(ControllerKind, RunResult)],
+/// One run's backup-station history for the contact figures: a label, the times (s), per
+/// bearing x then y (m) and per bearing the normal contact force (N).
+pub(crate) struct ContactTrace<'a> {
+    pub label: String,
+    pub time_s: &'a [f64],
+    pub backup_m: &'a [Vec<f64>],
+    pub contact_n: &'a [Vec<f64>],
+}
+
+/// The orbit of every backup station inside its clearance circle (`DIR/{orbits}.svg/.png`) and
+/// the contact forces against time (`DIR/{forces}.svg/.png`), one series per trace.
+pub(crate) fn contact_figures(
+    backups: &[BackupBearing],
+    traces: &[ContactTrace],
     dir: &Path,
+    (orbits, forces): (&str, &str),
 ) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     let mut fig = Figure::new("orbits of the backup stations in their clearance");
-    for (b, bb) in sim.rotor.backups.iter().enumerate() {
+    for (b, bb) in backups.iter().enumerate() {
         let c = bb.clearance;
-        let circle = |r: f64| -> (Vec<f64>, Vec<f64>) {
-            (0..=360)
-                .map(|k| {
-                    let a = (k as f64).to_radians();
-                    (r * a.cos(), r * a.sin())
-                })
-                .unzip()
-        };
-        let (cx, cy) = circle(c);
+        let (cx, cy): (Vec<f64>, Vec<f64>) = (0..=360)
+            .map(|k| {
+                let a = (k as f64).to_radians();
+                (c * a.cos(), c * a.sin())
+            })
+            .unzip();
         let mut panel = Panel::new(
             format!("x at {} [m]", bb.name),
             format!("y at {} [m]", bb.name),
         )
         .x_range(-1.3 * c, 1.3 * c)
         .y_range(-1.3 * c, 1.3 * c);
-        for (i, (kind, r)) in runs.iter().enumerate() {
-            let h = &r.history;
+        for (i, t) in traces.iter().enumerate() {
             panel = panel.series(
                 Series::new(
-                    kind.name().to_uppercase(),
-                    h.backup_m[2 * b].clone(),
-                    h.backup_m[2 * b + 1].clone(),
+                    t.label.clone(),
+                    t.backup_m[2 * b].clone(),
+                    t.backup_m[2 * b + 1].clone(),
                 )
                 .color(i),
             );
@@ -463,21 +480,17 @@ fn contact_figures(
         );
         fig = fig.panel(panel);
     }
-    files.extend(fig.save(&dir.join("backup_orbits"))?);
+    files.extend(fig.save(&dir.join(orbits))?);
     let mut fig = Figure::new("contact force on the backup bearings");
-    for (kind, r) in runs {
-        let h = &r.history;
-        let mut panel = Panel::new(
-            "Time [s]",
-            format!("{} contact force [N]", kind.name().to_uppercase()),
-        );
-        for (b, bb) in sim.rotor.backups.iter().enumerate() {
+    for t in traces {
+        let mut panel = Panel::new("Time [s]", format!("{} contact force [N]", t.label));
+        for (b, bb) in backups.iter().enumerate() {
             panel = panel.series(
-                Series::new(bb.name.clone(), h.time_s.clone(), h.contact_n[b].clone()).color(b),
+                Series::new(bb.name.clone(), t.time_s.to_vec(), t.contact_n[b].clone()).color(b),
             );
         }
         fig = fig.panel(panel);
     }
-    files.extend(fig.save(&dir.join("contact_force"))?);
+    files.extend(fig.save(&dir.join(forces))?);
     Ok(files)
 }

@@ -56,6 +56,15 @@ pub struct RunupRun {
     pub envelope_m: Vec<Vec<f64>>,
     pub wall_time_s: f64,
     pub verdict: RunupVerdict,
+    /// The recorded samples' times (s), per backup bearing x then y of its station (m) and
+    /// its normal contact force (N): the orbit and contact-force figures (not in the JSON; the
+    /// touchdown rows of the summary say where, when and how hard).
+    #[serde(skip)]
+    pub contact_time_s: Vec<f64>,
+    #[serde(skip)]
+    pub backup_m: Vec<Vec<f64>>,
+    #[serde(skip)]
+    pub contact_n: Vec<Vec<f64>>,
 }
 
 /// A run-up's verdict (the words of [`RunupVerdict::words`]).
@@ -189,6 +198,8 @@ pub struct RunupStudy {
     /// the model carries on: such a run has run away).
     pub air_gap_m: f64,
     pub runs: Vec<RunupRun>,
+    /// The rotor file's backup bearings.
+    pub backup_bearings: Vec<crate::input::BackupBearing>,
     /// The radial law of the rotor file ([`law_name`]).
     pub law: String,
     /// The API 617 separation checks of every run that stayed in the air gap.
@@ -273,6 +284,7 @@ impl RunupStudy {
                 .filter_map(|a| a.circuit.as_ref().map(|c| c.air_gap))
                 .fold(f64::INFINITY, f64::min),
             runs,
+            backup_bearings: spec.sim.backup_bearings.clone(),
             law: law_name(&spec.controller.radial.law).into(),
             api617,
             failed,
@@ -308,8 +320,12 @@ impl RunupStudy {
             .copied()
             .filter(|&c| c <= top)
             .collect();
+        let h = r.history;
         Ok(RunupRun {
             verdict: RunupVerdict::new(&summary, &grid, &rho, &traversed),
+            contact_time_s: h.time_s,
+            backup_m: h.backup_m,
+            contact_n: h.contact_n,
             summary,
             envelope_speed_hz,
             envelope_m,
@@ -404,6 +420,9 @@ mod tests {
         };
         RunupRun {
             verdict: RunupVerdict::new(&summary, &[], &[], &[]),
+            contact_time_s: vec![],
+            backup_m: vec![],
+            contact_n: vec![],
             summary,
             envelope_speed_hz: vec![],
             envelope_m: vec![],

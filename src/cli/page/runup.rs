@@ -3,10 +3,19 @@
 //! computes them, `study::runup`).
 
 use super::{data_links, fmt, read};
+use crate::cli::simulate::{contact_figures, ContactTrace};
 use ambrotor::report::html::{Block, Section};
+use ambrotor::report::write_csv;
 use ambrotor::sim::ControllerKind;
 use ambrotor::study::{RunupRun, RunupSeparation, RunupStudy};
 use std::path::Path;
+
+/// The figures of this section (the page shows them here, not among the others).
+pub(super) const FIGURE_STEMS: [&str; 3] = [
+    "report_runup",
+    "report_runup_orbits",
+    "report_runup_contact",
+];
 
 /// What each controller is, in the words of the rotor file's law.
 fn controller_words(kind: ControllerKind, law: &str) -> String {
@@ -27,6 +36,14 @@ pub(super) fn section(r: &RunupStudy, dir: &Path, rotor: &str) -> Section {
     );
     if let Some(svg) = read(dir, "report_runup.svg") {
         s = s.block(envelope_figure(r, dir, rotor, &svg));
+    }
+    match contact_blocks(r, dir, rotor) {
+        Ok(blocks) => {
+            for b in blocks {
+                s = s.block(b);
+            }
+        }
+        Err(e) => s = s.block(Block::text(format!("contact figures not written: {e:#}"))),
     }
     let rows: Vec<Vec<String>> = r
         .runs
@@ -179,4 +196,77 @@ fn separation_row(a: &RunupSeparation) -> Vec<String> {
         (false, None) => "- (no [operating] range)".into(),
     });
     row
+}
+
+/// The orbits of the backup stations in their clearance and the contact forces against time,
+/// written into `dir` (SVG, PNG and one CSV) when a run touched down.
+fn contact_blocks(r: &RunupStudy, dir: &Path, rotor: &str) -> anyhow::Result<Vec<Block>> {
+    if r.backup_bearings.is_empty() || r.runs.iter().all(|run| !run.summary.touchdown) {
+        return Ok(Vec::new());
+    }
+    let traces: Vec<ContactTrace> = r
+        .runs
+        .iter()
+        .map(|run| ContactTrace {
+            label: run.summary.controller.name().to_uppercase(),
+            time_s: &run.contact_time_s,
+            backup_m: &run.backup_m,
+            contact_n: &run.contact_n,
+        })
+        .collect();
+    contact_figures(
+        &r.backup_bearings,
+        &traces,
+        dir,
+        (FIGURE_STEMS[1], FIGURE_STEMS[2]),
+    )?;
+    let mut headers = vec!["time_s".to_string()];
+    let mut cols = vec![r.runs[0].contact_time_s.clone()];
+    for run in &r.runs {
+        let k = run.summary.controller.name();
+        for (b, bb) in r.backup_bearings.iter().enumerate() {
+            for (name, col) in [
+                ("x_m", &run.backup_m[2 * b]),
+                ("y_m", &run.backup_m[2 * b + 1]),
+                ("contact_n", &run.contact_n[b]),
+            ] {
+                headers.push(format!("{k}_{}_{name}", bb.name));
+                cols.push(col.clone());
+            }
+        }
+    }
+    let csv = format!("{}.csv", FIGURE_STEMS[2]);
+    let hr: Vec<&str> = headers.iter().map(String::as_str).collect();
+    write_csv(&dir.join(&csv), &hr, &cols)?;
+    let mut blocks = Vec::new();
+    let rows: Vec<String> = r
+        .runs
+        .iter()
+        .flat_map(|run| &run.summary.touchdowns)
+        .take(1)
+        .map(|t| {
+            format!(
+                " The first touchdown: {} at {:.1} Hz (t = {:.3} s), {:.0} N peak.",
+                t.station, t.speed_hz, t.time_s, t.peak_force_n
+            )
+        })
+        .collect();
+    for (stem, what) in [
+        (FIGURE_STEMS[1], "Orbit of each backup-bearing station in its clearance circle (dashed) over the run-up, per controller: inside the circle the rotor is free, on it the station rolls or slides on the bearing, beyond it by the bearing's elastic deflection."),
+        (FIGURE_STEMS[2], "Normal contact force on each backup bearing against time over the run-up, per controller."),
+    ] {
+        if let Some(svg) = read(dir, &format!("{stem}.svg")) {
+            let png = format!("{stem}.png");
+            let links = [png.as_str(), csv.as_str(), "runup.json"];
+            blocks.push(Block::figure(
+                &svg,
+                format!(
+                    "{what}{} Every touchdown is a row of runup.json (time, speed, bearing, peak force, duration, whirl). Made by: ambrotor report {rotor} --out DIR; the file's ramp: ambrotor simulate {rotor} runup --out DIR (backup_orbits, contact_force).",
+                    rows.concat()
+                ),
+                &links,
+            ));
+        }
+    }
+    Ok(blocks)
 }
