@@ -5,23 +5,28 @@
 
 use std::process::Command;
 
-fn runup(controller: &str) -> serde_json::Value {
+/// `ambrotor simulate ARGS --json`, its JSON.
+pub(crate) fn simulate(args: &[&str]) -> serde_json::Value {
     let o = Command::new(env!("CARGO_BIN_EXE_ambrotor"))
-        .args([
-            "simulate",
-            "examples/seed_rotor.toml",
-            "runup",
-            "--controller",
-            controller,
-            "--json",
-        ])
+        .arg("simulate")
+        .args(args)
+        .arg("--json")
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
-fn speeds(v: &serde_json::Value) -> Vec<f64> {
+fn runup(controller: &str) -> serde_json::Value {
+    simulate(&[
+        "examples/seed_rotor.toml",
+        "runup",
+        "--controller",
+        controller,
+    ])
+}
+
+pub(crate) fn speeds(v: &serde_json::Value) -> Vec<f64> {
     v.as_array()
         .unwrap()
         .iter()
@@ -116,4 +121,45 @@ fn pid_alone_is_reported_as_it_is() {
         verdict.contains("stayed inside the backup clearance"),
         "{verdict}"
     );
+}
+
+fn unbalance(controller: &str, speed: &str) -> serde_json::Value {
+    let file = "examples/seed_rotor.toml";
+    simulate(&[
+        file,
+        "unbalance",
+        "--speed",
+        speed,
+        "--controller",
+        controller,
+    ])
+}
+
+/// A constant-speed run passes no critical speed, whatever it shows; PID + LQG's 1× current
+/// stays below the 0.4 A bias at 150 Hz (measured 0.13 / 0.20 A) and exceeds it at 340 Hz on
+/// both AMBs (the current reaches the 3 A limit and the rotor drifts onto its backup bearings:
+/// the negative stiffness grows with the current), flagged per AMB with its speed range.
+#[test]
+fn a_constant_speed_run_passes_nothing_and_flags_current_beyond_bias() {
+    let low = &unbalance("lqg", "150")["lqg"];
+    assert!(low["current_beyond_bias"].as_array().unwrap().is_empty());
+    assert!(speeds(&low["max_current_a"]).iter().all(|i| *i < 0.4));
+    let high = &unbalance("lqg", "340")["lqg"];
+    let flags = high["current_beyond_bias"].as_array().unwrap();
+    let ambs: Vec<&str> = flags.iter().map(|f| f["amb"].as_str().unwrap()).collect();
+    assert_eq!(ambs, ["B2", "B6"]);
+    for f in flags {
+        assert_eq!(f["from_hz"].as_f64(), Some(340.0));
+        assert_eq!(f["to_hz"].as_f64(), Some(340.0));
+    }
+    for r in [low, high] {
+        assert!(r["passed_critical_speeds_hz"]
+            .as_array()
+            .unwrap()
+            .is_empty());
+    }
+    assert!(high["verdict"]
+        .as_str()
+        .unwrap()
+        .contains("needed more than its bias current"));
 }

@@ -3,23 +3,13 @@
 //! back the state's deviation from the rotor hanging at the design's static currents, so the
 //! first samples command exactly those currents and the rotor stays where it hangs.
 
+use super::sim_runup_example::{simulate, speeds};
 use std::process::Command;
 
 fn run(file: &str, controller: &str, extra: &[&str]) -> serde_json::Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_ambrotor"))
-        .args([
-            "simulate",
-            file,
-            "runup",
-            "--controller",
-            controller,
-            "--json",
-        ])
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).unwrap()
+    let mut args = vec![file, "runup", "--controller", controller];
+    args.extend_from_slice(extra);
+    simulate(&args)
 }
 
 fn design_static_currents(file: &str) -> Vec<f64> {
@@ -37,14 +27,6 @@ fn design_static_currents(file: &str) -> Vec<f64> {
         .collect()
 }
 
-fn numbers(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
-
 /// Over the first 10 ms (the run-up starting at rest) the LQ's largest current per AMB is
 /// its static current of the design's static load to 1e-3 relative (measured 2e-4 and 6e-4:
 /// the start of the spin and the default unbalance) and the rotor stays within 1e-7 m of its
@@ -58,10 +40,10 @@ fn lq_on_a_horizontal_rotor_holds_it_at_the_static_currents() {
     assert_eq!(stat.len(), 2);
     let r = &run(file, "lq", &["--duration", "0.01"])["lq"];
     assert_eq!(r["touchdown"], false, "{}", r["verdict"]);
-    for (i, s) in numbers(&r["max_current_a"]).iter().zip(&stat) {
+    for (i, s) in speeds(&r["max_current_a"]).iter().zip(&stat) {
         assert!((i / s - 1.0).abs() < 1e-3, "{i} A vs static {s} A");
     }
-    assert!(numbers(&r["max_displacement_m"]).iter().all(|x| *x < 1e-7));
+    assert!(speeds(&r["max_displacement_m"]).iter().all(|x| *x < 1e-7));
 }
 
 /// The whole run-up: the horizontal rotor under PID + LQ passes what the same rotor set vertical
@@ -92,8 +74,8 @@ fn horizontal_lq_runup_passes_as_the_vertical_one_does() {
         v["passed_critical_speeds_hz"]
     );
     let (dh, dv) = (
-        numbers(&h["max_displacement_m"]),
-        numbers(&v["max_displacement_m"]),
+        speeds(&h["max_displacement_m"]),
+        speeds(&v["max_displacement_m"]),
     );
     for (a, b) in dh.iter().zip(&dv) {
         assert!((a / b - 1.0).abs() < 0.1, "{a} vs {b} m");
