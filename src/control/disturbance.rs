@@ -27,7 +27,7 @@
 use super::chain::{amplifier, block_diagonal, sensor};
 use super::{ControllerError, LoopTransfer};
 use crate::input::SignalChain;
-use crate::statespace::StateSpace;
+use crate::statespace::{PreparedResponse, StateSpace};
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 
@@ -36,7 +36,7 @@ use faer::{c64, Mat};
 pub struct DisturbanceLoop {
     lt: LoopTransfer,
     /// `[[Sen P_mu Amp, Sen P_md], [P_yu Amp, P_yd]]`, continuous, no delay.
-    open: StateSpace,
+    open: PreparedResponse,
     axes: usize,
 }
 
@@ -79,7 +79,11 @@ impl DisturbanceLoop {
         let open = block_diagonal(&front)?
             .series(&bare)?
             .series(&block_diagonal(&back)?)?;
-        Ok(Self { lt, open, axes })
+        Ok(Self {
+            lt,
+            open: PreparedResponse::new(&open),
+            axes,
+        })
     }
 
     /// True for a sampled-data loop.

@@ -19,7 +19,7 @@ use super::chain::{analog_plant, block_diagonal, check_axes, delay_factor};
 use super::sampled::{common_sampling, discrete_controller, sampled_plant};
 use super::ControllerError;
 use crate::input::SignalChain;
-use crate::statespace::StateSpace;
+use crate::statespace::{PreparedResponse, StateSpace};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
 
@@ -30,8 +30,10 @@ pub type PlantAndController = (Mat<c64>, Mat<c64>);
 #[derive(Clone, Debug)]
 pub struct LoopTransfer {
     /// Continuous (with the delays applied exactly) or discrete (delays in the registers).
-    plant: StateSpace,
-    controller: StateSpace,
+    plant: PreparedResponse,
+    controller: PreparedResponse,
+    /// The controller's sample time (None: continuous).
+    dt: Option<f64>,
     chains: Vec<SignalChain>,
     sampled: bool,
 }
@@ -85,8 +87,9 @@ impl LoopTransfer {
             ),
         };
         Ok(Self {
-            plant,
-            controller,
+            plant: PreparedResponse::new(&plant),
+            dt: controller.dt(),
+            controller: PreparedResponse::new(&controller),
             chains: chains.to_vec(),
             sampled,
         })
@@ -113,7 +116,7 @@ impl LoopTransfer {
 
     /// The sample time of a sampled-data loop.
     pub fn sample_time(&self) -> Option<f64> {
-        self.controller.dt()
+        self.dt
     }
 
     /// The chain of each axis.
@@ -190,15 +193,29 @@ impl LoopTransfer {
             .collect())
     }
 
+    /// `S_kk` of every axis (`[axis][frequency]`) from one evaluation of the sensitivity
+    /// matrix: the same numbers as [`Self::axis_sensitivity`] axis by axis, at the cost of one.
+    pub fn axis_sensitivities(&self, omegas: &[f64]) -> Result<Vec<Vec<c64>>, ControllerError> {
+        let s = self.sensitivity_matrix(omegas)?;
+        Ok((0..self.axes())
+            .map(|k| s.iter().map(|m| m[(k, k)]).collect())
+            .collect())
+    }
+
     /// `l_k = 1/S_kk − 1`: axis `k`'s loop broken there with the others closed (for one axis,
     /// simply `L`).
     pub fn axis_loop(&self, k: usize, omegas: &[f64]) -> Result<Vec<c64>, ControllerError> {
-        let one = c64::new(1.0, 0.0);
         Ok(self
             .axis_sensitivity(k, omegas)?
             .into_iter()
-            .map(|s| one / s - one)
+            .map(Self::loop_of_sensitivity)
             .collect())
+    }
+
+    /// `l = 1/S − 1`: the loop at a point from its sensitivity `S = 1/(1 + l)`.
+    pub fn loop_of_sensitivity(s: c64) -> c64 {
+        let one = c64::new(1.0, 0.0);
+        one / s - one
     }
 
     fn check_axis(&self, k: usize) -> Result<(), ControllerError> {

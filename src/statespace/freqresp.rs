@@ -96,7 +96,8 @@ impl StateSpace {
     /// shifted Hessenberg system `(sI − H) X = Qᵀ B` is solved by Gaussian elimination with
     /// partial pivoting along the subdiagonal in O(n²) per right-hand side, and
     /// `G = C Q X + D`. Frequencies are processed in chunks in parallel (rayon), one workspace per
-    /// chunk.
+    /// chunk. To evaluate one system at many separate calls, reduce it once with
+    /// [`PreparedResponse`] (the same numbers).
     ///
     /// A frequency on a pole gives a flagged point ([`FrequencyResponse::singular`], NaN data)
     /// rather than an error, so that a sweep over an undamped or integrating system still returns
@@ -105,8 +106,39 @@ impl StateSpace {
         if let Some(&bad) = omegas.iter().find(|w| !w.is_finite()) {
             return Err(StateSpaceError::InvalidFrequency(bad));
         }
-        let form = HessenbergForm::new(self);
-        let dt = self.dt();
+        PreparedResponse::new(self).freqresp(omegas)
+    }
+}
+
+/// A system reduced to Hessenberg form once, for frequency responses at any number of later
+/// calls ([`StateSpace::freqresp`] reduces at every call): the reduction is O(n³), each
+/// frequency O(n²), so a loop evaluated at a grid and then at single frequencies (margins,
+/// peak refinement) pays the reduction once.
+#[derive(Debug, Clone)]
+pub struct PreparedResponse {
+    form: HessenbergForm,
+    dt: Option<f64>,
+    inputs: Vec<String>,
+    outputs: Vec<String>,
+}
+
+impl PreparedResponse {
+    pub fn new(sys: &StateSpace) -> Self {
+        Self {
+            form: HessenbergForm::new(sys),
+            dt: sys.dt(),
+            inputs: sys.inputs().to_vec(),
+            outputs: sys.outputs().to_vec(),
+        }
+    }
+
+    /// [`StateSpace::freqresp`] of the prepared system (the same numbers).
+    pub fn freqresp(&self, omegas: &[f64]) -> Result<FrequencyResponse, StateSpaceError> {
+        if let Some(&bad) = omegas.iter().find(|w| !w.is_finite()) {
+            return Err(StateSpaceError::InvalidFrequency(bad));
+        }
+        let form = &self.form;
+        let dt = self.dt;
         let shift = |w: f64| match dt {
             None => c64::new(0.0, w),
             Some(t) => c64::from_polar(1.0, w * t),
@@ -124,7 +156,7 @@ impl StateSpace {
                     .collect::<Vec<_>>()
             })
             .collect();
-        let (p, m) = (self.noutputs(), self.ninputs());
+        let (p, m) = (self.outputs.len(), self.inputs.len());
         let singular = results
             .iter()
             .enumerate()
@@ -138,8 +170,8 @@ impl StateSpace {
             omega: omegas.to_vec(),
             data,
             singular,
-            inputs: self.inputs().to_vec(),
-            outputs: self.outputs().to_vec(),
+            inputs: self.inputs.clone(),
+            outputs: self.outputs.clone(),
         })
     }
 }

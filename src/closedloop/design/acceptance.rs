@@ -180,6 +180,11 @@ impl GainTable {
     }
 }
 
+/// `2π f` of each frequency (Hz → rad/s).
+fn radians(hz: &[f64]) -> Vec<f64> {
+    hz.iter().map(|f| 2.0 * PI * f).collect()
+}
+
 /// Keeps the worst (largest sensitivity peak) of `best` and `new`.
 fn worse(best: &mut Option<AxisVerdict>, new: Option<AxisVerdict>) {
     if let Some(n) = new {
@@ -299,16 +304,26 @@ impl Designer<'_> {
     }
 
     /// The verdict of every axis at one speed on the exact loop `lt` (PID alone's, or PID +
-    /// LQG's).
+    /// LQG's); `grid`: its `S_kk` over `hz` per axis ([`LoopTransfer::axis_sensitivities`],
+    /// one evaluation of the loop for all axes), the refinements between grid points evaluated
+    /// axis by axis.
     fn pid_verdicts(
         &self,
         lt: &LoopTransfer,
         speed_hz: f64,
         hz: &[f64],
+        grid: &[Vec<c64>],
     ) -> Result<Vec<Option<AxisVerdict>>, DesignError> {
         (0..self.axes.len())
             .map(|k| {
+                let mut on_grid = Some(&grid[k]);
                 let st = axis_stability(hz, |f: &[f64]| {
+                    if let Some(g) = on_grid.take().filter(|_| f == hz) {
+                        return Ok(g
+                            .iter()
+                            .map(|&s| LoopTransfer::loop_of_sensitivity(s))
+                            .collect());
+                    }
                     let w: Vec<f64> = f.iter().map(|v| 2.0 * PI * v).collect();
                     lt.axis_loop(k, &w)
                 })?;
@@ -334,7 +349,8 @@ impl Designer<'_> {
         let parts = self.pid_loop_parts(speed_hz)?;
         let ctrl = self.lqg_loop_controller(speed_hz, weight, est)?;
         let lt = LoopTransfer::new(&parts.plant, &ctrl, &parts.chains)?;
-        self.pid_verdicts(&lt, speed_hz, hz)
+        let grid = lt.axis_sensitivities(&radians(hz))?;
+        self.pid_verdicts(&lt, speed_hz, hz, &grid)
     }
 
     /// The crossings of the three closed-loop Campbell diagrams (PID, PID + LQ, PID + LQG),
@@ -418,19 +434,14 @@ impl Designer<'_> {
         let mut curves = Vec::new();
         for s in std::iter::once(0.0).chain(crit.speeds_hz.iter().copied()) {
             let lt = self.pid_loop(s)?;
+            let grid = lt.axis_sensitivities(&radians(&hz))?;
             if s == 0.0 {
-                let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
-                curves = (0..na)
-                    .map(|k| {
-                        Ok(lt
-                            .axis_sensitivity(k, &w)?
-                            .iter()
-                            .map(|v| v.norm())
-                            .collect())
-                    })
-                    .collect::<Result<_, DesignError>>()?;
+                curves = grid
+                    .iter()
+                    .map(|g| g.iter().map(|v| v.norm()).collect())
+                    .collect();
             }
-            for (b, n) in pid.iter_mut().zip(self.pid_verdicts(&lt, s, &hz)?) {
+            for (b, n) in pid.iter_mut().zip(self.pid_verdicts(&lt, s, &hz, &grid)?) {
                 worse(b, n);
             }
             for (b, n) in lqg.iter_mut().zip(self.lqg_verdicts(s, weight, est, &hz)?) {
