@@ -176,13 +176,24 @@ impl MassMoments {
     }
 }
 
-/// Adds body `b`'s rotational part of `C` and `f_r` ([`Partitioned`]) at its tilt `t`, with the
-/// external torque `torque` (E components): the Gram matrix of the columns `e_x^E`, `e_y^E`,
-/// `e_z`, `J_r e_y`, `−J_r e_x` (the last two times `s_r`) under `diag(J, J, P)` and their
-/// products with `N − ω_E × J ω − J c_ω`. The reference body has no shape values: its modal
-/// columns are zero.
-pub(crate) fn add_rotation(b: &Body, t: &Tilt, torque: V3, g: &mut Partitioned) {
-    let (nr, n) = (g.nr, (g.nr - 3) / 2);
+/// How many rotational modal terms one elastic body gives ([`add_rotation`]): the columns
+/// `p_x`, `p_y` (3 each), the forces `f_x`, `f_y` and the Gram entries `xx`, `xy`, `yy`.
+pub(crate) const MODAL_TERMS: usize = 11;
+
+/// Adds body `b`'s rotational part of the first three rows of `C` and `f_r` ([`Partitioned`])
+/// at its tilt `t`, with the external torque `torque` (E components): the Gram matrix of the
+/// columns `e_x^E`, `e_y^E`, `e_z`, `J_r e_y`, `−J_r e_x` (the last two times `s_r`) under
+/// `diag(J, J, P)` and their products with `N − ω_E × J ω − J c_ω`. Returns the body's modal
+/// terms before the shape values `s_r` ([`MODAL_TERMS`], contracted over the bodies by
+/// [`ShapeProducts::add_modal`]); the reference body has no shape values and its modal terms
+/// are unused.
+pub(crate) fn add_rotation(
+    b: &Body,
+    t: &Tilt,
+    torque: V3,
+    g: &mut Partitioned,
+) -> [f64; MODAL_TERMS] {
+    let nr = g.nr;
     let (c, f_r) = (&mut g.c, &mut g.f_r);
     let (dj, dp) = (b.diametral, b.polar);
     let w = |a: V3, b: V3| dj * (a[0] * b[0] + a[1] * b[1]) + dp * a[2] * b[2];
@@ -202,33 +213,88 @@ pub(crate) fn add_rotation(b: &Body, t: &Tilt, torque: V3, g: &mut Partitioned) 
     f_r[0] += dot(ex, fr);
     f_r[1] += dot(ey, fr);
     f_r[2] += fr[2];
-    if b.s.is_empty() {
-        return;
-    }
-    let px = [w(ex, jy), w(ey, jy), dp * jy[2]];
-    let py = [-w(ex, jx), -w(ey, jx), -dp * jx[2]];
-    for p in 0..3 {
-        let (rx, ry) = c[p * nr + 3..(p + 1) * nr].split_at_mut(n);
-        for ((x, y), &s) in rx.iter_mut().zip(ry).zip(&b.s) {
-            *x += s * px[p];
-            *y += s * py[p];
-        }
-    }
-    let (xx, xy, yy) = (w(jy, jy), -w(jy, jx), w(jx, jx));
-    let (fx, fy) = (dot(jy, fr), -dot(jx, fr));
-    for (r, &sr) in b.s.iter().enumerate() {
-        f_r[3 + r] += sr * fx;
-        f_r[3 + n + r] += sr * fy;
-        let (cx, cxy) = c[(3 + r) * nr + 3..(4 + r) * nr].split_at_mut(n);
-        for (s, ((x, y), &ss)) in cx.iter_mut().zip(cxy).zip(&b.s).enumerate() {
-            *y += sr * ss * xy;
-            if s >= r {
-                *x += sr * ss * xx;
+    [
+        w(ex, jy),
+        w(ey, jy),
+        dp * jy[2],
+        -w(ex, jx),
+        -w(ey, jx),
+        -dp * jx[2],
+        dot(jy, fr),
+        -dot(jx, fr),
+        w(jy, jy),
+        -w(jy, jx),
+        w(jx, jx),
+    ]
+}
+
+/// The elastic bodies' shape values `s_jr` and products `s_jr s_js` (fixed by the bodies,
+/// computed once): the rotational modal part of `C` and `f_r` is
+/// `C_{p, q̇_xr} = Σ_j s_jr p_x,j[p]`, `f_{q̇_xr} = Σ_j s_jr f_x,j`,
+/// `C_{q̇_xr, q̇_xs} = Σ_j s_jr s_js xx_j` (and likewise for y and the x-y block), each a sum
+/// over the bodies of their [`add_rotation`] terms.
+#[derive(Clone, Debug)]
+pub(crate) struct ShapeProducts {
+    n: usize,
+    /// `s_jr`, mode-major (`r * bodies + j`).
+    s: Vec<f64>,
+    /// `s_jr s_js`, pair-major (`(r * n + s) * bodies + j`).
+    ss: Vec<f64>,
+}
+
+impl ShapeProducts {
+    /// From the elastic bodies (the reference body left out).
+    pub fn new(bodies: &[Body], n: usize) -> Self {
+        let nb = bodies.len();
+        let mut s = vec![0.0; n * nb];
+        let mut ss = vec![0.0; n * n * nb];
+        for (j, b) in bodies.iter().enumerate() {
+            for r in 0..n {
+                s[r * nb + j] = b.s[r];
+                for q in 0..n {
+                    ss[(r * n + q) * nb + j] = b.s[r] * b.s[q];
+                }
             }
         }
-        let cy = &mut c[(3 + n + r) * nr + 3 + n + r..(4 + n + r) * nr];
-        for (y, &ss) in cy.iter_mut().zip(&b.s[r..]) {
-            *y += sr * ss * yy;
+        Self { n, s, ss }
+    }
+
+    /// Adds the modal rows and columns of `C` and `f_r` from `terms` (one row of
+    /// [`MODAL_TERMS`] per elastic body, in the order of [`Self::new`]).
+    pub fn add_modal(&self, terms: &[f64], g: &mut Partitioned) {
+        let (nr, n) = (g.nr, self.n);
+        let nb = terms.len() / MODAL_TERMS;
+        let (c, f_r) = (&mut g.c, &mut g.f_r);
+        for r in 0..n {
+            let mut lin = [0.0; 8];
+            for (sr, t) in self.s[r * nb..(r + 1) * nb]
+                .iter()
+                .zip(terms.chunks_exact(MODAL_TERMS))
+            {
+                for (l, v) in lin.iter_mut().zip(t) {
+                    *l += sr * v;
+                }
+            }
+            for p in 0..3 {
+                c[p * nr + 3 + r] += lin[p];
+                c[p * nr + 3 + n + r] += lin[3 + p];
+            }
+            f_r[3 + r] += lin[6];
+            f_r[3 + n + r] += lin[7];
+            for q in 0..n {
+                let mut quad = [0.0; 3];
+                let pair = &self.ss[(r * n + q) * nb..(r * n + q + 1) * nb];
+                for (p, t) in pair.iter().zip(terms.chunks_exact(MODAL_TERMS)) {
+                    for (v, tt) in quad.iter_mut().zip(&t[8..]) {
+                        *v += p * tt;
+                    }
+                }
+                c[(3 + r) * nr + 3 + n + q] += quad[1];
+                if q >= r {
+                    c[(3 + r) * nr + 3 + q] += quad[0];
+                    c[(3 + n + r) * nr + 3 + n + q] += quad[2];
+                }
+            }
         }
     }
 }

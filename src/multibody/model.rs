@@ -29,8 +29,10 @@
 //! row of eq. 14 is dropped and its known acceleration moved to the right-hand side (this is
 //! eq. 15 with `H_S̄ = H_S,Ω_z Ω(t)`, the speed carried as a state).
 
-use super::assembly::{add_rotation, add_station_force, Loads, MassMoments};
-use super::body::{add, axis_point, cross, dot, mul, mul_t, rotation, scale, Body, Frame};
+use super::assembly::{
+    add_rotation, add_station_force, Loads, MassMoments, ShapeProducts, MODAL_TERMS,
+};
+use super::body::{add, cross, dot, mul, mul_t, rotation, scale, Body, Frame};
 use super::reduced::Partitioned;
 use super::MultibodyError;
 use crate::erom::{Direction, Erom};
@@ -68,8 +70,9 @@ pub struct MultibodyModel {
     outputs: Vec<Station>,
     gravity: f64,
     drive: SpinDrive,
-    /// The bodies' mass moments (`assembly`), fixed by the bodies.
+    /// The bodies' mass moments and shape products (`assembly`), fixed by the bodies.
     moments: MassMoments,
+    shapes: ShapeProducts,
 }
 
 fn check(what: &str, v: f64) -> Result<f64, MultibodyError> {
@@ -165,8 +168,10 @@ impl MultibodyModel {
             .map(|m| m.omega_rad_s)
             .fold(f64::INFINITY, f64::min);
         let moments = MassMoments::new(&bodies, n);
+        let shapes = ShapeProducts::new(&bodies[1..], n);
         Ok(Self {
             moments,
+            shapes,
             bodies,
             body_names,
             n,
@@ -319,6 +324,7 @@ impl MultibodyModel {
     pub fn work(&self) -> MultibodyWork {
         MultibodyWork {
             parts: Partitioned::new(self.n, self.moments.mass()),
+            modal: vec![0.0; MODAL_TERMS * (self.bodies.len() - 1)],
         }
     }
 
@@ -329,15 +335,16 @@ impl MultibodyModel {
         self.check_lengths(x, u);
         let mut w = self.work();
         let f = self.frame(x);
-        self.partitioned_into(&f, u, &mut w.parts);
+        self.partitioned_into(&f, u, &mut w);
         w.parts.expand(&f.r_n, &mut m, &mut fs);
         (m, fs)
     }
 
     /// `M^S` and `F^S` in the partitioned form of `reduced` into `g` (no allocation), in
     /// closed form from the mass moments and each body's tilt (`assembly`).
-    fn partitioned_into(&self, f: &Frame, u: &[f64], g: &mut Partitioned) {
+    fn partitioned_into(&self, f: &Frame, u: &[f64], w: &mut MultibodyWork) {
         let n = self.n;
+        let g = &mut w.parts;
         g.clear();
         let axial = u[self.inputs.len()];
         let torque = if self.drive == SpinDrive::Torque {
@@ -354,8 +361,12 @@ impl MultibodyModel {
         for (k, b) in self.bodies.iter().enumerate() {
             let t = b.tilt(f);
             let torque_b = [0.0, 0.0, if k == 0 { torque } else { 0.0 }];
-            add_rotation(b, &t, torque_b, g);
+            let terms = add_rotation(b, &t, torque_b, g);
+            if k > 0 {
+                w.modal[(k - 1) * MODAL_TERMS..k * MODAL_TERMS].copy_from_slice(&terms);
+            }
         }
+        self.shapes.add_modal(&w.modal, g);
         for (k, s) in self.inputs.iter().enumerate() {
             if u[k] != 0.0 {
                 let i = usize::from(s.direction == Direction::Y);
@@ -388,7 +399,7 @@ impl MultibodyModel {
         self.check_lengths(x, u);
         let ns = self.n_velocities();
         let f = self.frame(x);
-        self.partitioned_into(&f, u, &mut w.parts);
+        self.partitioned_into(&f, u, w);
         let spin_acc = match self.drive {
             SpinDrive::Torque => None,
             SpinDrive::Speed => Some(u[self.inputs.len() + 1]),
@@ -415,15 +426,22 @@ impl MultibodyModel {
         y
     }
 
-    /// [`Self::output`] into `y` (length [`Self::n_outputs`]), no allocation.
+    /// [`Self::output`] into `y` (length [`Self::n_outputs`]), no allocation: the axis point
+    /// `a = (u·q_x, u·q_y, ℓ)` of each station, read along its direction.
     pub fn output_into(&self, x: &[f64], y: &mut [f64]) {
         assert_eq!(x.len(), self.n_states(), "state length");
-        let f = self.frame(x);
+        let (n, o) = (self.n, self.q_offset());
+        let r_n = rotation(&x[o + 3..o + 7]);
+        let (qx, qy) = (&x[o + 8..o + 8 + n], &x[o + 8 + n..o + 8 + 2 * n]);
         for (s, out) in self.outputs.iter().zip(y.iter_mut()) {
-            let (a, _) = axis_point(&s.u, s.z - self.cg_z, &f);
+            let mut a = [0.0, 0.0, s.z - self.cg_z];
+            for ((&ur, &px), &py) in s.u.iter().zip(qx).zip(qy) {
+                a[0] += ur * px;
+                a[1] += ur * py;
+            }
             // The inertial component of `r_O + R_N a` along the station's direction.
             let i = usize::from(s.direction == Direction::Y);
-            *out = f.r_o[i] + dot(f.r_n[i], a);
+            *out = x[o + i] + dot(r_n[i], a);
         }
     }
 
@@ -481,6 +499,8 @@ impl MultibodyModel {
 #[derive(Clone, Debug)]
 pub struct MultibodyWork {
     parts: Partitioned,
+    /// The elastic bodies' rotational modal terms of one evaluation (`assembly`).
+    modal: Vec<f64>,
 }
 
 /// Energy of a state, J.

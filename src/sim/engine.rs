@@ -507,7 +507,8 @@ impl LoopState {
             }
         }
         self.commands.at(0.0);
-        rotor.contact_at(x, &self.commands.applied);
+        // `control` observed this state: its outputs are reused.
+        rotor.contact_observed(x, &self.commands.applied);
         let mut any = false;
         for b in 0..rotor.backups.len() {
             let f = rotor.contact_detail[b];

@@ -497,8 +497,12 @@ impl NonlinearRotor {
 
     /// The normal contact forces (N, per backup bearing) at state `x` with the held commands.
     pub fn contact_at(&mut self, x: &[f64], command: &[f64]) -> &[f64] {
-        let n = self.model.n_states();
-        self.model.output_into(&x[..n], &mut self.y);
+        self.observe(x);
+        self.contact_observed(x, command)
+    }
+
+    /// [`Self::contact_at`] of the state of the last [`Self::observe`] (its outputs reused).
+    pub fn contact_observed(&mut self, x: &[f64], command: &[f64]) -> &[f64] {
         let mut coil = std::mem::take(&mut self.coil);
         self.coil_currents(x, command, &mut coil);
         self.coil = coil;
