@@ -255,18 +255,20 @@ impl DigitalController {
             let mut e = y[k];
             if self.kind != ControllerKind::Pid {
                 let (lo, hi) = (&self.k[j], &self.k[(j + 1).min(self.k.len() - 1)]);
-                let gain = |m: usize| (1.0 - w) * lo[k * nk + m] + w * hi[k * nk + m];
-                for m in 0..nc {
-                    e += gain(m) * self.x_c[m];
-                }
+                let (lo, hi) = (&lo[k * nk..(k + 1) * nk], &hi[k * nk..(k + 1) * nk]);
                 let xp = if self.kind == ControllerKind::Lq {
                     x_p
                 } else {
                     &self.x_o
                 };
-                for (m, v) in xp.iter().enumerate().take(np) {
-                    e += gain(nc + m) * v;
+                // The blended gain row times the state as the blend of the two rows' products.
+                let (mut el, mut eh) = (0.0, 0.0);
+                let state = self.x_c.iter().take(nc).chain(xp.iter().take(np));
+                for ((a, b), v) in lo.iter().zip(hi).zip(state) {
+                    el += a * v;
+                    eh += b * v;
                 }
+                e += (1.0 - w) * el + w * eh;
             }
             self.e[k] = -e;
         }
@@ -302,16 +304,20 @@ impl DigitalController {
                 &self.gamma_o[j],
                 &self.gamma_o[up],
             );
+            // Each row of the blended Φ, Γ times the state as the blend of the two rows' products.
             for i in 0..np {
-                let mut s = 0.0;
-                for m in 0..np {
-                    s += ((1.0 - w) * pl[i * np + m] + w * ph[i * np + m]) * self.x_o[m];
+                let (mut lo, mut hi) = (0.0, 0.0);
+                let (rl, rh) = (&pl[i * np..(i + 1) * np], &ph[i * np..(i + 1) * np]);
+                for ((a, b), x) in rl.iter().zip(rh).zip(&self.x_o) {
+                    lo += a * x;
+                    hi += b * x;
                 }
                 for m in 0..2 * na {
                     let u = if m < na { self.command[m] } else { y[m - na] };
-                    s += ((1.0 - w) * gl[i * 2 * na + m] + w * gh[i * 2 * na + m]) * u;
+                    lo += gl[i * 2 * na + m] * u;
+                    hi += gh[i * 2 * na + m] * u;
                 }
-                self.next[i] = s;
+                self.next[i] = (1.0 - w) * lo + w * hi;
             }
             self.x_o.copy_from_slice(&self.next[..np]);
         }
