@@ -41,31 +41,10 @@ pub(crate) struct HessenbergForm {
     h_max: f64,
 }
 
-/// Scratch space for [`HessenbergForm::evaluate`] (one per thread): the shifted matrix and the
-/// right-hand sides with real and imaginary parts in separate arrays, so that the row updates
-/// run on contiguous reals (the same operations as on complex numbers, in the same order).
+/// Scratch space for [`HessenbergForm::evaluate`] (one per thread).
 pub(crate) struct Workspace {
-    lu_re: Vec<f64>,
-    lu_im: Vec<f64>,
-    x_re: Vec<f64>,
-    x_im: Vec<f64>,
-}
-
-/// `dst −= l · src` elementwise on split complex arrays (`l` complex): the products and
-/// differences of complex arithmetic, written out.
-fn sub_scaled(l: c64, dst: (&mut [f64], &mut [f64]), src: (&[f64], &[f64])) {
-    let (dr, di) = dst;
-    let (sr, si) = src;
-    for (((dr, di), &sr), &si) in dr.iter_mut().zip(di.iter_mut()).zip(sr).zip(si) {
-        *dr -= l.re * sr - l.im * si;
-        *di -= l.re * si + l.im * sr;
-    }
-}
-
-/// Swaps entries `a` and `b` of both parts.
-fn swap2(re: &mut [f64], im: &mut [f64], a: usize, b: usize) {
-    re.swap(a, b);
-    im.swap(a, b);
+    lu: Vec<c64>,
+    x: Vec<c64>,
 }
 
 fn row_major(m: &Mat<f64>) -> Vec<f64> {
@@ -165,12 +144,9 @@ impl HessenbergForm {
     }
 
     pub(crate) fn workspace(&self) -> Workspace {
-        let (nn, nm) = (self.n * self.n, self.n * self.m);
         Workspace {
-            lu_re: vec![0.0; nn],
-            lu_im: vec![0.0; nn],
-            x_re: vec![0.0; nm],
-            x_im: vec![0.0; nm],
+            lu: vec![c64::new(0.0, 0.0); self.n * self.n],
+            x: vec![c64::new(0.0, 0.0); self.n * self.m],
         }
     }
 
@@ -181,76 +157,67 @@ impl HessenbergForm {
     /// in a Hessenberg matrix), then back-substitution, all on row-major buffers.
     pub(crate) fn evaluate(&self, s: c64, ws: &mut Workspace) -> Option<Mat<c64>> {
         let (n, m) = (self.n, self.m);
-        let (lr, li) = (&mut ws.lu_re, &mut ws.lu_im);
-        let (xr, xi) = (&mut ws.x_re, &mut ws.x_im);
-        let at = |re: &[f64], im: &[f64], k: usize| c64::new(re[k], im[k]);
+        let lu = &mut ws.lu;
+        let x = &mut ws.x;
         for i in 0..n {
             let first = i.saturating_sub(1);
             for j in first..n {
-                lr[i * n + j] = -self.h[i * n + j];
-                li[i * n + j] = 0.0;
+                lu[i * n + j] = c64::new(-self.h[i * n + j], 0.0);
             }
-            lr[i * n + i] += s.re;
-            li[i * n + i] += s.im;
+            lu[i * n + i] += s;
         }
-        xr.copy_from_slice(&self.b);
-        xi.fill(0.0);
+        for (xi, &bi) in x.iter_mut().zip(&self.b) {
+            *xi = c64::new(bi, 0.0);
+        }
         for k in 0..n.saturating_sub(1) {
-            if abs1(at(lr, li, (k + 1) * n + k)) > abs1(at(lr, li, k * n + k)) {
+            if abs1(lu[(k + 1) * n + k]) > abs1(lu[k * n + k]) {
                 for j in k..n {
-                    swap2(lr, li, k * n + j, (k + 1) * n + j);
+                    lu.swap(k * n + j, (k + 1) * n + j);
                 }
                 for j in 0..m {
-                    swap2(xr, xi, k * m + j, (k + 1) * m + j);
+                    x.swap(k * m + j, (k + 1) * m + j);
                 }
             }
-            let pivot = at(lr, li, k * n + k);
+            let pivot = lu[k * n + k];
             if pivot == c64::new(0.0, 0.0) {
                 return None;
             }
-            let l = at(lr, li, (k + 1) * n + k) / pivot;
-            let ((ur, lwr), (ui, lwi)) =
-                (lr.split_at_mut((k + 1) * n), li.split_at_mut((k + 1) * n));
-            let row = k * n + k + 1..k * n + n;
-            sub_scaled(
-                l,
-                (&mut lwr[k + 1..n], &mut lwi[k + 1..n]),
-                (&ur[row.clone()], &ui[row]),
-            );
-            let ((xur, xlr), (xui, xli)) =
-                (xr.split_at_mut((k + 1) * m), xi.split_at_mut((k + 1) * m));
-            let row = k * m..k * m + m;
-            sub_scaled(
-                l,
-                (&mut xlr[..m], &mut xli[..m]),
-                (&xur[row.clone()], &xui[row]),
-            );
+            let l = lu[(k + 1) * n + k] / pivot;
+            let (upper, lower) = lu.split_at_mut((k + 1) * n);
+            for (dst, src) in lower[k + 1..n]
+                .iter_mut()
+                .zip(&upper[k * n + k + 1..k * n + n])
+            {
+                *dst -= l * *src;
+            }
+            let (xu, xl) = x.split_at_mut((k + 1) * m);
+            for (dst, src) in xl[..m].iter_mut().zip(&xu[k * m..k * m + m]) {
+                *dst -= l * *src;
+            }
         }
         let tol = f64::EPSILON * (self.h_max + s.norm());
         for i in (0..n).rev() {
-            let pivot = at(lr, li, i * n + i);
+            let pivot = lu[i * n + i];
             if abs1(pivot) <= tol {
                 return None;
             }
-            let ((xur, xlr), (xui, xli)) =
-                (xr.split_at_mut((i + 1) * m), xi.split_at_mut((i + 1) * m));
-            let (dr, di) = (&mut xur[i * m..], &mut xui[i * m..]);
+            let (xu, xl) = x.split_at_mut((i + 1) * m);
+            let xi = &mut xu[i * m..];
             for j in i + 1..n {
-                let u = at(lr, li, i * n + j);
-                let src = (j - i - 1) * m..(j - i) * m;
-                sub_scaled(u, (&mut *dr, &mut *di), (&xlr[src.clone()], &xli[src]));
+                let u = lu[i * n + j];
+                for (dst, src) in xi.iter_mut().zip(&xl[(j - i - 1) * m..(j - i) * m]) {
+                    *dst -= u * *src;
+                }
             }
             let inv = pivot.inv();
-            for (r, im) in dr.iter_mut().zip(di.iter_mut()) {
-                let v = c64::new(*r, *im) * inv;
-                (*r, *im) = (v.re, v.im);
+            for v in xi.iter_mut() {
+                *v *= inv;
             }
         }
-        let x = (&*xr, &*xi);
         let g = Mat::from_fn(self.p, m, |i, j| {
             let mut acc = c64::new(self.d[i * m + j], 0.0);
             for k in 0..n {
-                acc += c64::new(x.0[k * m + j], x.1[k * m + j]) * self.c[i * n + k];
+                acc += x[k * m + j] * self.c[i * n + k];
             }
             acc
         });
