@@ -36,6 +36,7 @@ mod notch_export;
 mod notch_rejection;
 mod paper_fig4;
 mod plane_split;
+mod prepared_response;
 mod report_study;
 mod ross_import;
 mod sim;
