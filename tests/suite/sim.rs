@@ -28,7 +28,11 @@ fn seed() -> &'static (RotorSpec, FeModel, Simulation) {
         let tables = std::fs::read_to_string("tests/data/sim_tables.toml").expect("tables");
         let spec = parse_rotor(&seed_text(&tables), "seed+sim.toml").expect("valid");
         let model = FeModel::new(&spec);
-        let sim = Simulation::new(&spec, &model, SignalChain::default()).expect("simulation");
+        // The law by zero-order hold, as these tests' figures are stated (the file's rule,
+        // Tustin by default, is the other one the DSP can run).
+        let chain =
+            SignalChain::default().with_discretisation(ambrotor::input::Discretisation::Zoh);
+        let sim = Simulation::new(&spec, &model, chain).expect("simulation");
         (spec, model, sim)
     })
 }

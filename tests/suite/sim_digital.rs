@@ -25,7 +25,11 @@ fn seed() -> &'static (RotorSpec, Simulation) {
     S.get_or_init(|| {
         let spec = parse_rotor(&seed_text(), "seed+sim.toml").expect("valid");
         let model = FeModel::new(&spec);
-        let sim = Simulation::new(&spec, &model, SignalChain::default()).expect("simulation");
+        // The law by zero-order hold, as these tests' figures are stated (the file's rule,
+        // Tustin by default, is the other one the DSP can run).
+        let chain =
+            SignalChain::default().with_discretisation(ambrotor::input::Discretisation::Zoh);
+        let sim = Simulation::new(&spec, &model, chain).expect("simulation");
         (spec, sim)
     })
 }
@@ -102,7 +106,6 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
     close(ideal.phi.as_ref(), zoh.a());
     close(ideal.gamma.as_ref(), zoh.b());
     let delayed = SignalChain {
-        sample_rate_hz: 1e4,
         axes: vec![
             AxisChain {
                 delay_s: t,
@@ -110,6 +113,7 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
             };
             2
         ],
+        ..SignalChain::ideal(1e4)
     };
     let d = sampled_plant(&a, &b, &c, &delayed, t).expect("delayed");
     assert_eq!(d.phi.nrows(), 6);
@@ -120,7 +124,6 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
         assert!((0..4).all(|i| d.gamma[(i, k)] == 0.0));
     }
     let lag = SignalChain {
-        sample_rate_hz: 1e4,
         axes: vec![
             AxisChain {
                 amplifier_bandwidth_hz: Some(2000.0),
@@ -129,6 +132,7 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
             };
             2
         ],
+        ..SignalChain::ideal(1e4)
     };
     let l = sampled_plant(&a, &b, &c, &lag, t).expect("lag");
     assert_eq!(l.phi.nrows(), 8);

@@ -81,13 +81,17 @@ fn pid_alone_is_reported_as_it_is() {
         assert!(t["speed_hz"].as_f64().unwrap().is_finite());
         assert!(t["whirl"].is_string());
         assert!(t["station"].is_string());
-        // Rolling without slip on the spinning race (slip below 1 % of the surface speed):
-        // the whirl in contact is the kinematic −(Ω − ω_r) R / (c + δ), to 5 % (both are means
-        // over a touchdown whose speed and penetration vary, and the mean of a product is not
-        // the product of the means; measured 0.05 % over the 7.9 s touchdown of the file's
-        // loop, up to 2.9 % over the 37 ms ones of the 20 kHz Tustin loop).
+        // Rolling without slip on the spinning race (slip below 0.1 % of the surface speed,
+        // over a touchdown of at least 50 ms, several whirl periods): the whirl in contact is
+        // the kinematic −(Ω − ω_r) R / (c + δ), to 5 % (both are means over a touchdown whose
+        // speed, race speed and penetration vary, and the mean of a product is not the product
+        // of the means; measured up to 3.4 % on the file's 20 kHz Tustin loop). The bound on
+        // the slip is tight because the race spins up towards the journal's speed: the rolling
+        // rate is the small difference Ω − ω_r, and a slip of 1 % of Ω R is already of its
+        // order (a 61 ms touchdown at 0.9 % slip rolls at 93 Hz against a kinematic −6 Hz).
         let slip = t["slip_fraction"].as_f64().unwrap_or(1.0);
-        if let (true, Some(w)) = (slip < 0.01, t["contact_whirl_hz"].as_f64()) {
+        let long = t["duration_s"].as_f64().unwrap() >= 0.05;
+        if let (true, Some(w)) = (slip < 1e-3 && long, t["contact_whirl_hz"].as_f64()) {
             let kin = t["rolling_whirl_hz"].as_f64().unwrap();
             assert!(
                 (w / kin - 1.0).abs() < 0.05,

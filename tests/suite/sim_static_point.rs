@@ -3,8 +3,24 @@
 //! back the state's deviation from the rotor hanging at the design's static currents, so the
 //! first samples command exactly those currents and the rotor stays where it hangs.
 
+//!
+//! The rig is taken without its `[controller.chain]`: with the DSP's one sample of delay the
+//! full-state LQ (designed on the chain-free sampled model) is unstable as built, in either
+//! orientation, which is not what these tests are about (the static operating point).
+
+use super::common::without_chain;
 use super::sim_runup_example::{simulate, speeds};
+use std::path::PathBuf;
 use std::process::Command;
+
+/// The UFU rig without its signal chain, written to a temporary file; `edit` changes its text.
+fn rig_without_chain(name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ambrotor-static-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, edit(without_chain("examples/ufu_amb_rig.toml"))).unwrap();
+    p
+}
 
 fn run(file: &str, controller: &str, extra: &[&str]) -> serde_json::Value {
     let mut args = vec![file, "runup", "--controller", controller];
@@ -35,7 +51,8 @@ fn design_static_currents(file: &str) -> Vec<f64> {
 /// the rotor out of the air gap within 7 ms.
 #[test]
 fn lq_on_a_horizontal_rotor_holds_it_at_the_static_currents() {
-    let file = "examples/ufu_amb_rig.toml";
+    let path = rig_without_chain("hold.toml", |t| t);
+    let file = path.to_str().unwrap();
     let stat = design_static_currents(file);
     assert_eq!(stat.len(), 2);
     let r = &run(file, "lq", &["--duration", "0.01"])["lq"];
@@ -44,6 +61,7 @@ fn lq_on_a_horizontal_rotor_holds_it_at_the_static_currents() {
         assert!((i / s - 1.0).abs() < 1e-3, "{i} A vs static {s} A");
     }
     assert!(speeds(&r["max_displacement_m"]).iter().all(|x| *x < 1e-7));
+    std::fs::remove_file(&path).ok();
 }
 
 /// The whole run-up: the horizontal rotor under PID + LQ passes what the same rotor set vertical
@@ -52,17 +70,12 @@ fn lq_on_a_horizontal_rotor_holds_it_at_the_static_currents() {
 /// point, their `k_i` and `k_s`, which the vertical rotor's bias-only point does not).
 #[test]
 fn horizontal_lq_runup_passes_as_the_vertical_one_does() {
-    let file = "examples/ufu_amb_rig.toml";
-    let text = std::fs::read_to_string(file).unwrap();
-    assert!(text.contains("orientation = \"horizontal\""));
-    let dir = std::env::temp_dir().join(format!("ambrotor-static-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let vertical = dir.join("vertical.toml");
-    std::fs::write(
-        &vertical,
-        text.replace("orientation = \"horizontal\"", "orientation = \"vertical\""),
-    )
-    .unwrap();
+    let horizontal = rig_without_chain("horizontal.toml", |t| t);
+    let file = horizontal.to_str().unwrap();
+    assert!(without_chain("examples/ufu_amb_rig.toml").contains("orientation = \"horizontal\""));
+    let vertical = rig_without_chain("vertical.toml", |t| {
+        t.replace("orientation = \"horizontal\"", "orientation = \"vertical\"")
+    });
     let h = &run(file, "lq", &[])["lq"];
     let v = &run(vertical.to_str().unwrap(), "lq", &[])["lq"];
     for r in [h, v] {
@@ -80,5 +93,6 @@ fn horizontal_lq_runup_passes_as_the_vertical_one_does() {
     for (a, b) in dh.iter().zip(&dv) {
         assert!((a / b - 1.0).abs() < 0.1, "{a} vs {b} m");
     }
-    std::fs::remove_dir_all(&dir).ok();
+    std::fs::remove_file(&horizontal).ok();
+    std::fs::remove_file(&vertical).ok();
 }

@@ -75,6 +75,19 @@ pub(super) fn disk(
                 .diametral_inertia
                 .as_ref()
                 .map_or(Ok(ip / 2.0), |v| c.non_negative(v, &k("diametral_inertia")))?;
+            // Any rigid body's principal moments obey the triangle inequality, so the polar
+            // moment is at most the sum of the two diametral ones (a thin disk has Ip = 2 Id);
+            // 1 % over is allowed for figures rounded where they were typed.
+            if let Some(v) = d.polar_inertia.as_ref().filter(|_| ip > 2.02 * id) {
+                return Err(c.err(
+                    v.span(),
+                    &k("polar_inertia"),
+                    format!(
+                        "{ip:e} kg m² is more than twice the diametral inertia {id:e} kg m²: no \
+                         rigid body has a polar moment above the sum of its two diametral ones"
+                    ),
+                ));
+            }
             Ok(Disk {
                 name,
                 z,
