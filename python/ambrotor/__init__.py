@@ -376,9 +376,12 @@ class Rotor:
         scenario: str,
         controller: str = "all",
         speed_hz: Optional[float] = None,
-        sample_rate_hz: float = 10000.0,
+        sample_rate_hz: Optional[float] = None,
     ) -> dict:
         """Time simulation on the nonlinear rotor and AMBs under the digital controller.
+
+        ``sample_rate_hz``: None for the loop as built (the file's ``[controller.chain]`` rate,
+        else the default 10 kHz), as ``ambrotor simulate`` runs it.
 
         ``scenario``: ``"levitation"``, ``"unbalance"`` (needs ``speed_hz``) or ``"runup"``;
         ``controller``: ``"pid"``, ``"lq"``, ``"lqg"`` or ``"all"``. Returns the dictionary of
@@ -389,7 +392,8 @@ class Rotor:
         (ISO 21940-11 G 2.5 at the heaviest disk; not for levitation).
         """
         kinds = ["pid", "lq", "lqg"] if controller == "all" else [controller]
-        return json.loads(self._native.simulate(scenario, kinds, speed_hz, float(sample_rate_hz)))
+        rate = None if sample_rate_hz is None else float(sample_rate_hz)
+        return json.loads(self._native.simulate(scenario, kinds, speed_hz, rate))
 
     def __repr__(self) -> str:
         i = self.info()

@@ -157,16 +157,9 @@ fn lib_simulate(
     scenario: &str,
     speed_hz: Option<f64>,
     controllers: &[String],
-    sample_rate_hz: f64,
+    sample_rate_hz: Option<f64>,
 ) -> Result<Value, String> {
-    let runs = simulate(
-        spec,
-        model,
-        scenario,
-        speed_hz,
-        controllers,
-        Some(sample_rate_hz),
-    )?;
+    let runs = simulate(spec, model, scenario, speed_hz, controllers, sample_rate_hz)?;
     let mut doc = serde_json::Map::new();
     for (c, summary) in &runs.summaries {
         doc.insert(
@@ -353,14 +346,14 @@ impl NativeRotor {
         )
     }
 
-    #[pyo3(signature = (scenario, controllers, speed_hz = None, sample_rate_hz = 10000.0))]
+    #[pyo3(signature = (scenario, controllers, speed_hz = None, sample_rate_hz = None))]
     fn simulate(
         &self,
         py: Python<'_>,
         scenario: String,
         controllers: Vec<String>,
         speed_hz: Option<f64>,
-        sample_rate_hz: f64,
+        sample_rate_hz: Option<f64>,
     ) -> PyResult<String> {
         let v = py
             .allow_threads(|| {

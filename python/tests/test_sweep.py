@@ -44,13 +44,16 @@ def test_path_grammar_expands_stars_names_indices_and_keeps_the_layout():
     old, new = text.splitlines(), out.splitlines()
     ops = [o for o in difflib.SequenceMatcher(a=old, b=new, autojunk=False).get_opcodes()
            if o[0] != "equal"]
-    # One line replaced in place (comments and layout kept), the new table inserted.
+    # One line replaced in place (comments and layout kept), the new key inserted into the
+    # file's own [controller.chain] table.
     assert [o[0] for o in ops] == ["replace", "insert"]
     (_, i0, i1, j0, j1), (_, _, _, k0, k1) = ops
     second = [i for i, line in enumerate(old) if line == "bias_current = 0.4"][1]
     assert (i0, i1, j0, j1) == (second, second + 1, second, second + 1)
     assert new[second] == "bias_current = 0.41"
-    assert new[k0:k1] == ["[controller.chain]", "delay_s = 0.00002", ""]
+    assert new[k0:k1] == ["delay_s = 0.00002"]
+    header = max(i for i, line in enumerate(new[:k0]) if line.startswith("["))
+    assert new[header] == "[controller.chain]"
     assert ab.Rotor.from_toml(out).info().ambs[1]["circuit"]["bias_current"] == 0.41
     for bad, why in [("amb.B9.z", 'no entry named "B9" (names: B2, B6)'),
                      ("amb[5].z", "has 2 entries, no [5]"), ("rotor.*", "`*` stands for every entry"),
