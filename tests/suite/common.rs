@@ -73,3 +73,28 @@ pub fn without_chain(path: &str) -> String {
 pub fn paper_example() -> ambrotor::input::RotorSpec {
     ambrotor::input::parse_rotor(&paper_example_text(), "seed_rotor_analog.toml").unwrap()
 }
+
+/// Runs a compiled C test driver: writes `input` to its stdin (from a thread: the answer can
+/// fill the pipe before the question is all written) and reads one row of numbers per line of
+/// its stdout.
+pub fn run_c_driver(exe: &std::path::Path, input: String) -> Vec<Vec<f64>> {
+    use std::io::Write;
+    let mut child = std::process::Command::new(exe)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("run");
+    let mut stdin = child.stdin.take().expect("stdin");
+    let feeder = std::thread::spawn(move || stdin.write_all(input.as_bytes()).expect("feed"));
+    let out = child.wait_with_output().expect("output");
+    feeder.join().expect("fed");
+    String::from_utf8(out.stdout)
+        .expect("utf8")
+        .lines()
+        .map(|l| {
+            l.split_whitespace()
+                .map(|v| v.parse().expect("number"))
+                .collect()
+        })
+        .collect()
+}

@@ -7,7 +7,6 @@ use ambrotor::fe::FeModel;
 use ambrotor::input::{load, RejectionMode, UnbalanceRejection};
 use ambrotor::sim::notch::DspNotch;
 use ambrotor::sim::{ControllerKind, DigitalController, Discretisation, SignalChain, Simulation};
-use std::io::Write;
 
 /// Deterministic pseudo-random numbers in [-1, 1) (a 64-bit LCG).
 fn random(n: usize, seed: u64) -> Vec<f64> {
@@ -139,25 +138,7 @@ fn c_against_rust(
         ctrl.step(&y, speed, &[], &mut cur);
         expected.push(cur.clone());
     }
-    let mut child = std::process::Command::new(&exe)
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .expect("run");
-    // Fed from a thread: the answer fills the pipe before the question is all written.
-    let mut stdin = child.stdin.take().expect("stdin");
-    let feeder = std::thread::spawn(move || stdin.write_all(input.as_bytes()).expect("feed"));
-    let out = child.wait_with_output().expect("output");
-    feeder.join().expect("fed");
-    let text = String::from_utf8(out.stdout).expect("utf8");
-    let got: Vec<Vec<f64>> = text
-        .lines()
-        .map(|l| {
-            l.split_whitespace()
-                .map(|v| v.parse().expect("number"))
-                .collect()
-        })
-        .collect();
+    let got = crate::common::run_c_driver(&exe, input);
     assert_eq!(got.len(), steps);
     let scale = expected
         .iter()

@@ -260,28 +260,7 @@ int main(void) {
             ctrl.step(&y, speed, &[], &mut cur);
             expected.push(cur.clone());
         }
-        let mut child = std::process::Command::new(&exe)
-            .stdin(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::piped())
-            .spawn()
-            .expect("run");
-        use std::io::Write;
-        child
-            .stdin
-            .take()
-            .expect("stdin")
-            .write_all(input.as_bytes())
-            .expect("feed");
-        let out = child.wait_with_output().expect("output");
-        let text = String::from_utf8(out.stdout).expect("utf8");
-        let got: Vec<Vec<f64>> = text
-            .lines()
-            .map(|l| {
-                l.split_whitespace()
-                    .map(|v| v.parse().expect("number"))
-                    .collect()
-            })
-            .collect();
+        let got = crate::common::run_c_driver(&exe, input);
         assert_eq!(got.len(), steps);
         let scale = expected
             .iter()
