@@ -74,11 +74,27 @@ pub fn paper_example() -> ambrotor::input::RotorSpec {
     ambrotor::input::parse_rotor(&paper_example_text(), "seed_rotor_analog.toml").unwrap()
 }
 
-/// Runs a compiled C test driver: writes `input` to its stdin (from a thread: the answer can
-/// fill the pipe before the question is all written) and reads one row of numbers per line of
-/// its stdout.
-pub fn run_c_driver(exe: &std::path::Path, input: String) -> Vec<Vec<f64>> {
+/// The exported C controller against the Rust one: the compiled driver `exe` reads one line
+/// `speed y_1 .. y_n` per sample on stdin (fed from a thread: the answer can fill the pipe
+/// before the question is all written) and prints the commanded currents; `ctrl` steps the
+/// same samples. Returns the largest difference of a command and the largest command.
+pub fn c_against_rust(
+    exe: &std::path::Path,
+    ctrl: &mut ambrotor::sim::DigitalController,
+    samples: &[(f64, Vec<f64>)],
+) -> (f64, f64) {
     use std::io::Write;
+    let (mut input, mut expected) = (String::new(), Vec::new());
+    let mut cur = vec![0.0; ctrl.n_axes];
+    for (speed, y) in samples {
+        input += &format!("{speed:.17e} ");
+        for v in y {
+            input += &format!("{v:.17e} ");
+        }
+        input += "\n";
+        ctrl.step(y, *speed, &[], &mut cur);
+        expected.push(cur.clone());
+    }
     let mut child = std::process::Command::new(exe)
         .stdin(std::process::Stdio::piped())
         .stdout(std::process::Stdio::piped())
@@ -88,7 +104,7 @@ pub fn run_c_driver(exe: &std::path::Path, input: String) -> Vec<Vec<f64>> {
     let feeder = std::thread::spawn(move || stdin.write_all(input.as_bytes()).expect("feed"));
     let out = child.wait_with_output().expect("output");
     feeder.join().expect("fed");
-    String::from_utf8(out.stdout)
+    let got: Vec<Vec<f64>> = String::from_utf8(out.stdout)
         .expect("utf8")
         .lines()
         .map(|l| {
@@ -96,5 +112,17 @@ pub fn run_c_driver(exe: &std::path::Path, input: String) -> Vec<Vec<f64>> {
                 .map(|v| v.parse().expect("number"))
                 .collect()
         })
-        .collect()
+        .collect();
+    assert_eq!(got.len(), samples.len());
+    let scale = expected
+        .iter()
+        .flatten()
+        .fold(0.0f64, |s, v| s.max(v.abs()));
+    assert!(scale > 0.0);
+    let worst = got
+        .iter()
+        .zip(&expected)
+        .flat_map(|(g, e)| g.iter().zip(e).map(|(a, b)| (a - b).abs()))
+        .fold(0.0f64, f64::max);
+    (worst, scale)
 }

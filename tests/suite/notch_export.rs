@@ -122,34 +122,19 @@ fn c_against_rust(
     assert!(st.success(), "cc failed");
     let steps = 3000;
     let r = random(steps * na, 11);
-    let (mut input, mut expected) = (String::new(), Vec::new());
-    let mut cur = vec![0.0; na];
-    for k in 0..steps {
-        let speed = speeds.0 + (speeds.1 - speeds.0) * k as f64 / steps as f64;
-        let t = k as f64 / ctrl.sample_rate_hz;
-        let y: Vec<f64> = (0..na)
-            .map(|a| 1e-5 * ((2.0 * std::f64::consts::PI * speed * t).cos() + 0.3 * r[k * na + a]))
-            .collect();
-        input += &format!("{speed:.17e} ");
-        for v in &y {
-            input += &format!("{v:.17e} ");
-        }
-        input += "\n";
-        ctrl.step(&y, speed, &[], &mut cur);
-        expected.push(cur.clone());
-    }
-    let got = crate::common::run_c_driver(&exe, input);
-    assert_eq!(got.len(), steps);
-    let scale = expected
-        .iter()
-        .flatten()
-        .fold(0.0f64, |s, v| s.max(v.abs()));
-    assert!(scale > 0.0);
-    let worst = got
-        .iter()
-        .zip(&expected)
-        .flat_map(|(g, e)| g.iter().zip(e).map(|(a, b)| (a - b).abs()))
-        .fold(0.0f64, f64::max);
+    let samples: Vec<(f64, Vec<f64>)> = (0..steps)
+        .map(|k| {
+            let speed = speeds.0 + (speeds.1 - speeds.0) * k as f64 / steps as f64;
+            let t = k as f64 / ctrl.sample_rate_hz;
+            let y = (0..na)
+                .map(|a| {
+                    1e-5 * ((2.0 * std::f64::consts::PI * speed * t).cos() + 0.3 * r[k * na + a])
+                })
+                .collect();
+            (speed, y)
+        })
+        .collect();
+    let (worst, scale) = crate::common::c_against_rust(&exe, ctrl, &samples);
     worst / scale
 }
 

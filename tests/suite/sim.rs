@@ -246,35 +246,20 @@ int main(void) {
         let na = ctrl.n_axes;
         let steps = 300;
         let r = random(steps * (na + 1), 7);
-        let mut input = String::new();
-        let mut expected = Vec::new();
-        let mut cur = vec![0.0; na];
-        for k in 0..steps {
-            let speed = 200.0 + 190.0 * r[k * (na + 1)];
-            let y: Vec<f64> = (0..na).map(|a| 1e-5 * r[k * (na + 1) + 1 + a]).collect();
-            input += &format!("{speed:.17e} ");
-            for v in &y {
-                input += &format!("{v:.17e} ");
-            }
-            input += "\n";
-            ctrl.step(&y, speed, &[], &mut cur);
-            expected.push(cur.clone());
-        }
-        let got = crate::common::run_c_driver(&exe, input);
-        assert_eq!(got.len(), steps);
-        let scale = expected
-            .iter()
-            .flatten()
-            .fold(0.0f64, |s, v| s.max(v.abs()));
-        assert!(scale > 0.0);
-        for (g, e) in got.iter().zip(&expected) {
-            for (a, b) in g.iter().zip(e) {
-                assert!(
-                    (a - b).abs() <= 1e-12 * scale.max(1.0),
-                    "{kind:?}: C {a} vs Rust {b}"
-                );
-            }
-        }
+        let samples: Vec<(f64, Vec<f64>)> = (0..steps)
+            .map(|k| {
+                let speed = 200.0 + 190.0 * r[k * (na + 1)];
+                (
+                    speed,
+                    (0..na).map(|a| 1e-5 * r[k * (na + 1) + 1 + a]).collect(),
+                )
+            })
+            .collect();
+        let (worst, scale) = crate::common::c_against_rust(&exe, &mut ctrl, &samples);
+        assert!(
+            worst <= 1e-12 * scale.max(1.0),
+            "{kind:?}: C and Rust differ by {worst} A (largest command {scale} A)"
+        );
     }
 }
 
