@@ -126,3 +126,52 @@ pub fn c_against_rust(
         .fold(0.0f64, f64::max);
     (worst, scale)
 }
+
+/// Deterministic pseudo-random numbers in [-1, 1) (a 64-bit LCG).
+pub fn random(n: usize, seed: u64) -> Vec<f64> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        })
+        .collect()
+}
+
+/// The test driver of an exported controller: reads `speed y_1 .. y_n` lines, prints the
+/// commanded currents.
+const C_DRIVER: &str = r#"#include "controller.h"
+#include <stdio.h>
+int main(void) {
+    amb_controller s; double y[AMB_N_AXES], i[AMB_N_AXES], speed; int k, n;
+    amb_controller_reset(&s);
+    while (scanf("%lf", &speed) == 1) {
+        for (k = 0; k < AMB_N_AXES; ++k) if (scanf("%lf", &y[k]) != 1) return 1;
+        amb_controller_step(&s, y, speed, NULL, i);
+        for (n = 0; n < AMB_N_AXES; ++n) printf("%.17e ", i[n]);
+        printf("\n");
+    }
+    return 0;
+}
+"#;
+
+/// Writes the exported `controller.h` / `controller.c` and the driver into `dir` and compiles
+/// them with `cc` (C99, libm); returns the executable.
+pub fn compile_c_controller(dir: &std::path::Path, h: &str, c: &str) -> std::path::PathBuf {
+    std::fs::write(dir.join("controller.h"), h).expect("write");
+    std::fs::write(dir.join("controller.c"), c).expect("write");
+    std::fs::write(dir.join("main.c"), C_DRIVER).expect("write");
+    let exe = dir.join("ctrl");
+    let st = std::process::Command::new("cc")
+        .args(["-std=c99", "-O2", "-o"])
+        .arg(&exe)
+        .arg(dir.join("main.c"))
+        .arg(dir.join("controller.c"))
+        .arg("-lm")
+        .status()
+        .expect("cc runs");
+    assert!(st.success(), "cc failed");
+    exe
+}

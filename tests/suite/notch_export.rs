@@ -1,40 +1,13 @@
 //! The exported C controller with the generalized notch filter: compiled with `cc`, its current
 //! commands equal the Rust DSP's ([`DigitalController::step`]) on a test vector, to round-off.
 
+use crate::common::random;
 use ambrotor::control::notch::PhaseParameter;
 use ambrotor::export::to_c_checked;
 use ambrotor::fe::FeModel;
 use ambrotor::input::{load, RejectionMode, UnbalanceRejection};
 use ambrotor::sim::notch::DspNotch;
 use ambrotor::sim::{ControllerKind, DigitalController, Discretisation, SignalChain, Simulation};
-
-/// Deterministic pseudo-random numbers in [-1, 1) (a 64-bit LCG).
-fn random(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    (0..n)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        })
-        .collect()
-}
-
-const MAIN_C: &str = r#"#include "controller.h"
-#include <stdio.h>
-int main(void) {
-    amb_controller s; double y[AMB_N_AXES], i[AMB_N_AXES], speed; int k, n;
-    amb_controller_reset(&s);
-    while (scanf("%lf", &speed) == 1) {
-        for (k = 0; k < AMB_N_AXES; ++k) if (scanf("%lf", &y[k]) != 1) return 1;
-        amb_controller_step(&s, y, speed, NULL, i);
-        for (n = 0; n < AMB_N_AXES; ++n) printf("%.17e ", i[n]);
-        printf("\n");
-    }
-    return 0;
-}
-"#;
 
 /// A phase table over 100-300 Hz whose entries vary with speed (so the interpolation is used).
 fn table(na: usize) -> (Vec<f64>, Vec<PhaseParameter>) {
@@ -107,19 +80,7 @@ fn c_against_rust(
 ) -> f64 {
     let na = ctrl.n_axes;
     assert!(h.contains("#define AMB_NOTCH 1"));
-    std::fs::write(dir.join("controller.h"), h).expect("write");
-    std::fs::write(dir.join("controller.c"), c).expect("write");
-    std::fs::write(dir.join("main.c"), MAIN_C).expect("write");
-    let exe = dir.join("ctrl");
-    let st = std::process::Command::new("cc")
-        .args(["-std=c99", "-O2", "-o"])
-        .arg(&exe)
-        .arg(dir.join("main.c"))
-        .arg(dir.join("controller.c"))
-        .arg("-lm")
-        .status()
-        .expect("cc runs");
-    assert!(st.success(), "cc failed");
+    let exe = crate::common::compile_c_controller(dir, h, c);
     let steps = 3000;
     let r = random(steps * na, 11);
     let samples: Vec<(f64, Vec<f64>)> = (0..steps)

@@ -16,6 +16,8 @@ use faer::c64;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
+use crate::common::random;
+
 fn seed_text(extra: &str) -> String {
     let base = std::fs::read_to_string("examples/seed_rotor.toml").expect("example rotor");
     format!("{base}\n{extra}")
@@ -35,19 +37,6 @@ fn seed() -> &'static (RotorSpec, FeModel, Simulation) {
         let sim = Simulation::new(&spec, &model, chain).expect("simulation");
         (spec, model, sim)
     })
-}
-
-/// Deterministic pseudo-random numbers in [-1, 1) (a 64-bit LCG).
-fn random(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    (0..n)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        })
-        .collect()
 }
 
 #[test]
@@ -217,32 +206,7 @@ fn exported_c_controller_reproduces_the_rust_one() {
             assert!(ctrl.d_c.iter().any(|v| *v != 0.0));
         }
         let (h, c) = to_c(&ctrl);
-        std::fs::write(dir.path().join("controller.h"), h).expect("write");
-        std::fs::write(dir.path().join("controller.c"), c).expect("write");
-        let main = r#"#include "controller.h"
-#include <stdio.h>
-int main(void) {
-    amb_controller s; double y[AMB_N_AXES], i[AMB_N_AXES], speed; int k, n;
-    amb_controller_reset(&s);
-    while (scanf("%lf", &speed) == 1) {
-        for (k = 0; k < AMB_N_AXES; ++k) if (scanf("%lf", &y[k]) != 1) return 1;
-        amb_controller_step(&s, y, speed, NULL, i);
-        for (n = 0; n < AMB_N_AXES; ++n) printf("%.17e ", i[n]);
-        printf("\n");
-    }
-    return 0;
-}
-"#;
-        std::fs::write(dir.path().join("main.c"), main).expect("write");
-        let exe = dir.path().join("ctrl");
-        let st = std::process::Command::new("cc")
-            .args(["-std=c99", "-O2", "-o"])
-            .arg(&exe)
-            .arg(dir.path().join("main.c"))
-            .arg(dir.path().join("controller.c"))
-            .status()
-            .expect("cc runs");
-        assert!(st.success(), "cc failed");
+        let exe = crate::common::compile_c_controller(dir.path(), &h, &c);
         let na = ctrl.n_axes;
         let steps = 300;
         let r = random(steps * (na + 1), 7);
