@@ -17,6 +17,7 @@ pub mod design;
 pub mod engine;
 pub mod magnet;
 pub mod notch;
+pub mod one_x;
 pub mod rotor;
 pub mod scenario;
 pub mod stability;

@@ -21,7 +21,6 @@ use super::controller::ControllerKind;
 use super::engine::{RunOptions, RunResult};
 use super::scenario::Simulation;
 use serde::Serialize;
-use std::f64::consts::PI;
 
 /// A critical speed is passed only with the rotor inside this fraction of the backup clearance
 /// (or of the air gap): half of it keeps a margin against the touchdown an unbalance change
@@ -318,7 +317,8 @@ fn levitation(opt: &RunOptions, r: &RunResult) -> Levitation {
     }
 }
 
-/// The 1× fit (see [`SteadyState`]) over the whole revolutions in the last half of the history.
+/// The 1× fit (see [`SteadyState`], [`super::one_x::fit`]) over the whole revolutions in the
+/// last half of the history.
 fn steady_state(sim: &Simulation, speed_hz: f64, r: &RunResult) -> Vec<SteadyState> {
     let h = &r.history;
     let (Some(&t_end), Some(&t_0)) = (h.time_s.last(), h.time_s.first()) else {
@@ -326,65 +326,26 @@ fn steady_state(sim: &Simulation, speed_hz: f64, r: &RunResult) -> Vec<SteadySta
     };
     let revs = ((0.5 * (t_end - t_0) * speed_hz).floor() as usize).max(1);
     let t_start = t_end - revs as f64 / speed_hz;
-    let w = 2.0 * PI * speed_hz;
-    let sel: Vec<usize> = (0..h.len()).filter(|&k| h.time_s[k] > t_start).collect();
+    let window = (h.time_s.partition_point(|&t| t <= t_start), h.len());
+    let theta = super::one_x::rotor_angle(h);
     let mut out = Vec::new();
     for (s, name) in sim.sensors.iter().enumerate() {
         for (d, dn) in ["x", "y"].iter().enumerate() {
-            let y = &h.sensor_m[2 * s + d];
-            let (mut m, mut rhs) = ([[0.0; 3]; 3], [0.0; 3]);
-            for &k in &sel {
-                let b = [(w * h.time_s[k]).cos(), (w * h.time_s[k]).sin(), 1.0];
-                for i in 0..3 {
-                    for j in 0..3 {
-                        m[i][j] += b[i] * b[j];
-                    }
-                    rhs[i] += b[i] * y[k];
-                }
-            }
-            let Some(c) = solve3(m, rhs) else { continue };
-            let res: f64 = sel
-                .iter()
-                .map(|&k| {
-                    let t = h.time_s[k];
-                    (y[k] - c[0] * (w * t).cos() - c[1] * (w * t).sin() - c[2]).powi(2)
-                })
-                .sum::<f64>()
-                / sel.len().max(1) as f64;
-            let amp = c[0].hypot(c[1]);
+            let Some((p, rms)) = super::one_x::fit(&h.sensor_m[2 * s + d], &theta, window) else {
+                continue;
+            };
+            let amp = p.norm();
             out.push(SteadyState {
                 signal: format!("{name}_{dn}"),
                 amplitude_m: amp,
-                // a cos(Ωt + φ) = a cos φ cos Ωt − a sin φ sin Ωt.
-                phase_deg: (-c[1]).atan2(c[0]).to_degrees(),
-                residual: res.sqrt() / (amp / 2f64.sqrt()).max(1e-300),
+                // P = a − j b for a cos θ + b sin θ = |P| cos(θ + arg P).
+                phase_deg: p.im.atan2(p.re).to_degrees(),
+                residual: rms / (amp / 2f64.sqrt()).max(1e-300),
                 revolutions: revs,
             });
         }
     }
     out
-}
-
-/// Solves a 3×3 system by Cramer's rule (None when singular).
-fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> Option<[f64; 3]> {
-    let det = |a: [[f64; 3]; 3]| {
-        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
-            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
-            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
-    };
-    let d = det(m);
-    if d.abs() < 1e-300 {
-        return None;
-    }
-    let mut x = [0.0; 3];
-    for (c, xc) in x.iter_mut().enumerate() {
-        let mut a = m;
-        for i in 0..3 {
-            a[i][c] = r[i];
-        }
-        *xc = det(a) / d;
-    }
-    Some(x)
 }
 
 /// The verdict of a run in words.

@@ -24,7 +24,7 @@
 //! ([`SteadyOneX::windows`]).
 
 use crate::input::RotorSpec;
-use crate::linalg::gauss::{cholesky_in_place, cholesky_solve_in_place};
+use crate::sim::one_x::{fit, rotor_angle};
 use crate::sim::{History, Simulation};
 use faer::c64;
 use serde::Serialize;
@@ -57,42 +57,6 @@ pub struct SteadyOneX {
     pub residual: f64,
     /// The largest relative change of a sensor amplitude between the window's two halves.
     pub change: f64,
-}
-
-/// The rotor angle at every recorded sample, rad (trapezoidal in the measured speed).
-pub fn rotor_angle(h: &History) -> Vec<f64> {
-    let mut theta = Vec::with_capacity(h.len());
-    let mut acc = 0.0;
-    for k in 0..h.len() {
-        if k > 0 {
-            let dt = h.time_s[k] - h.time_s[k - 1];
-            acc += PI * (h.speed_hz[k] + h.speed_hz[k - 1]) * dt;
-        }
-        theta.push(acc);
-    }
-    theta
-}
-
-/// The least-squares 1× fit of `v` over samples `a..b` (module doc): `(P, RMS residual)`.
-fn fit(v: &[f64], theta: &[f64], (a, b): (usize, usize)) -> Option<(c64, f64)> {
-    let mut m = [0.0; 9];
-    let mut rhs = [0.0; 3];
-    for k in a..b {
-        let basis = [theta[k].cos(), theta[k].sin(), 1.0];
-        for i in 0..3 {
-            rhs[i] += basis[i] * v[k];
-            for j in 0..3 {
-                m[3 * i + j] += basis[i] * basis[j];
-            }
-        }
-    }
-    cholesky_in_place(&mut m, 3, 1e-12)?;
-    cholesky_solve_in_place(&m, 3, &mut rhs);
-    let [ca, sb, c0] = rhs;
-    let ss: f64 = (a..b)
-        .map(|k| (v[k] - ca * theta[k].cos() - sb * theta[k].sin() - c0).powi(2))
-        .sum();
-    Some((c64::new(ca, -sb), (ss / (b - a) as f64).sqrt()))
 }
 
 /// The straight-line weights of the sensors for station `z` (the two nearest sensors).
