@@ -5,11 +5,11 @@
 //! A rounding of relative size `ε` in every element matrix breaks the rigid-body null space of
 //! each element by `ε EI/ℓ³`; summed over the `L/ℓ` elements of a smooth mode, against its strain
 //! energy `~500 EI/L³` (the first free-free mode), it shifts `ω²` by about `ε (L/ℓ)⁴ / 500`.
-//! Measured on the uniform free-free Euler-Bernoulli beam (the worst case: shear softens the
-//! element stiffness): 2.6e-5 at 2000 elements, 1.9e-4 at 5000, against the estimate's 1.6e-5
-//! and 6e-4 (for `ω`, half of it). A section whose estimate exceeds 1e-6 is named in a warning.
+//! The estimate is checked on the uniform free-free Euler-Bernoulli beam, the worst case (shear
+//! softens the element stiffness); the measured errors against it are in BENCHMARKS.md ("Beam
+//! accuracy at scale"). A section whose estimate exceeds [`WARN_ABOVE`] is named in a warning.
 //! The plane natural frequencies escape it: `modal::energy` takes their Rayleigh quotient from
-//! the element strain energies (1.1e-7 at 5000 elements); what uses the assembled matrices
+//! the element strain energies; what uses the assembled matrices
 //! (receptances, Newton roots at speed) does not.
 
 use super::model::FeModel;
