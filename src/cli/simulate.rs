@@ -321,8 +321,9 @@ fn outputs(
             "orbits at {} through the critical speeds (±1 Hz)",
             sim.sensors[0]
         ));
+        fig = fig.columns(crit.len().clamp(1, 3));
         for c in crit {
-            let mut panel = Panel::new("x [m]", "y [m]");
+            let mut panel = Panel::new("x [m]", "y [m]").equal_scale();
             for (i, (kind, r)) in runs.iter().enumerate() {
                 let h = &r.history;
                 let sel: Vec<usize> = (0..h.len())
@@ -338,7 +339,7 @@ fn outputs(
             fig = fig.panel(panel);
         }
         if !crit.is_empty() {
-            files.extend(fig.save(&dir.join("runup_orbits"))?);
+            files.extend(fig.square_cells().save(&dir.join("runup_orbits"))?);
         }
     } else if which == Which::Levitation {
         let clearance = sim
@@ -364,9 +365,11 @@ fn outputs(
         }
         files.extend(fig.save(&dir.join("levitation"))?);
     } else if which == Which::Unbalance {
-        let mut fig = Figure::new("orbits at the sensors (last 0.1 s)");
+        let mut fig = Figure::new("orbits at the sensors (last 0.1 s)")
+            .columns(sim.sensors.len().clamp(1, 3));
         for (s, name) in sim.sensors.iter().enumerate() {
-            let mut panel = Panel::new(format!("x at {name} [m]"), format!("y at {name} [m]"));
+            let mut panel =
+                Panel::new(format!("x at {name} [m]"), format!("y at {name} [m]")).equal_scale();
             for (i, (kind, r)) in runs.iter().enumerate() {
                 let h = &r.history;
                 let t_end = h.time_s.last().copied().unwrap_or(0.0);
@@ -379,7 +382,7 @@ fn outputs(
             }
             fig = fig.panel(panel);
         }
-        files.extend(fig.save(&dir.join("unbalance_orbits"))?);
+        files.extend(fig.square_cells().save(&dir.join("unbalance_orbits"))?);
     }
     if !sim.rotor.backups.is_empty() {
         let traces: Vec<ContactTrace> = runs
@@ -456,7 +459,8 @@ pub(crate) fn contact_figures(
     (orbits, forces): (&str, &str),
 ) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
-    let mut fig = Figure::new("orbits of the backup stations in their clearance");
+    let mut fig = Figure::new("orbits of the backup stations in their clearance")
+        .columns(backups.len().clamp(1, 3));
     for (b, bb) in backups.iter().enumerate() {
         let c = bb.clearance;
         let (cx, cy): (Vec<f64>, Vec<f64>) = (0..=360)
@@ -470,7 +474,8 @@ pub(crate) fn contact_figures(
             format!("y at {} [m]", bb.name),
         )
         .x_range(-1.3 * c, 1.3 * c)
-        .y_range(-1.3 * c, 1.3 * c);
+        .y_range(-1.3 * c, 1.3 * c)
+        .equal_scale();
         for (i, t) in traces.iter().enumerate() {
             panel = panel.series(
                 Series::new(
@@ -488,7 +493,7 @@ pub(crate) fn contact_figures(
         );
         fig = fig.panel(panel);
     }
-    files.extend(fig.save(&dir.join(orbits))?);
+    files.extend(fig.square_cells().save(&dir.join(orbits))?);
     let mut fig = Figure::new("contact force on the backup bearings");
     for t in traces {
         let mut panel = Panel::new("Time [s]", format!("{} contact force [N]", t.label));

@@ -25,6 +25,7 @@ pub(crate) struct RawBackupBearing {
     pub friction: Option<S<f64>>,
     pub journal_radius: Option<S<f64>>,
     pub race_inertia: Option<S<f64>>,
+    pub load_rating: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -46,7 +47,8 @@ pub(crate) struct RawRunup {
 }
 
 /// A backup (touchdown) bearing: a rigid ring of radial `clearance` around the rotor at `z`,
-/// penalty contact `stiffness` (N/m) and `damping` (N s/m), Coulomb `friction` coefficient.
+/// penalty contact `stiffness` (N/m) and `damping` (N s/m), Coulomb `friction` coefficient,
+/// and the radial force the bearing is rated for.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BackupBearing {
     pub name: String,
@@ -60,6 +62,11 @@ pub struct BackupBearing {
     /// Polar moment of inertia of the ring the rotor touches (kg m²): a ball bearing's inner
     /// race, free to spin up under the friction; `None`: a ring that does not turn (a bushing).
     pub race_inertia: Option<f64>,
+    /// The radial load the bearing takes without damage (N): for a rolling bearing its static
+    /// load rating `C0` (ISO 76: the load at which the permanent deformation of ball and race
+    /// reaches 1e-4 of the ball diameter), the bound a touchdown's peak contact force is judged
+    /// against. `None`: not given, so a touchdown's force cannot be judged.
+    pub load_rating: Option<f64>,
 }
 
 /// How an unbalance was given.
@@ -165,6 +172,11 @@ pub(super) fn simulation(c: &Checker, raw: &RawFile, length: f64) -> R<SimSpec> 
                 .race_inertia
                 .as_ref()
                 .map(|v| c.positive(v, &k("race_inertia")))
+                .transpose()?,
+            load_rating: b
+                .load_rating
+                .as_ref()
+                .map(|v| c.positive(v, &k("load_rating")))
                 .transpose()?,
         });
     }

@@ -56,6 +56,27 @@ pub(crate) fn clip_polyline(run: &[(f64, f64)], bounds: &Bounds) -> Vec<Vec<(f64
     out
 }
 
+/// `piece` without the points that land on the same pixel as the point kept before them
+/// (`pixel` maps a point to its pixel); the first and last points are kept. Lossless at the
+/// drawing's resolution: a history sampled far finer than the figure's pixels draws the same
+/// line from a fraction of its points, so the SVG stays small.
+pub(crate) fn thin<P: PartialEq>(
+    piece: Vec<(f64, f64)>,
+    pixel: impl Fn((f64, f64)) -> P,
+) -> Vec<(f64, f64)> {
+    let n = piece.len();
+    let mut out = Vec::with_capacity(n.min(4096));
+    let mut last: Option<P> = None;
+    for (k, q) in piece.into_iter().enumerate() {
+        let p = pixel(q);
+        if k + 1 == n || last.as_ref() != Some(&p) {
+            out.push(q);
+            last = Some(p);
+        }
+    }
+    out
+}
+
 fn flush(current: &mut Vec<(f64, f64)>, out: &mut Vec<Vec<(f64, f64)>>) {
     if current.len() >= 2 {
         out.push(std::mem::take(current));
@@ -134,6 +155,22 @@ mod tests {
         assert_eq!(pieces[0], vec![(0.1, 0.5), (0.5, 0.5), (0.5, 1.0)]);
         assert_eq!(pieces[1].last(), Some(&(0.9, 0.6)));
         assert!(pieces.iter().flatten().all(|&p| UNIT.contains(p)));
+    }
+
+    #[test]
+    fn thinning_drops_only_points_on_the_pixel_already_drawn() {
+        let to_px = |(x, y): (f64, f64)| ((10.0 * x).round() as i32, (10.0 * y).round() as i32);
+        let piece = vec![
+            (0.0, 0.0),
+            (0.01, 0.0),
+            (0.02, 0.0),
+            (0.5, 0.5),
+            (0.51, 0.5),
+        ];
+        assert_eq!(
+            thin(piece, to_px),
+            vec![(0.0, 0.0), (0.5, 0.5), (0.51, 0.5)]
+        );
     }
 
     #[test]

@@ -76,13 +76,20 @@ pub struct Panel {
     pub markers: Vec<Marker>,
     /// Draw a legend of the named series.
     pub legend: bool,
+    /// One metre (one unit of plot coordinate) is as long on x as on y: an orbit's circle is
+    /// drawn as a circle. The shorter range is widened about its centre to the panel's shape and
+    /// the plotting area is narrowed to the exact aspect.
+    pub equal_scale: bool,
 }
 
-/// A figure: a title above panels stacked vertically with a common width, saved as SVG + PNG.
+/// A figure: a title above panels in a grid of `columns` (filled row by row; 1: stacked
+/// vertically with a common width), saved as SVG + PNG.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
     pub title: String,
     pub panels: Vec<Panel>,
+    /// Panels per row (at least 1).
+    pub columns: usize,
     /// Size in pixels (the SVG uses the same user units).
     pub width: u32,
     pub height: u32,
@@ -125,6 +132,7 @@ impl Panel {
             vlines: Vec::new(),
             markers: Vec::new(),
             legend: true,
+            equal_scale: false,
         }
     }
 
@@ -171,6 +179,12 @@ impl Panel {
         self.legend = on;
         self
     }
+
+    /// Equal scale on x and y ([`Panel::equal_scale`]).
+    pub fn equal_scale(mut self) -> Self {
+        self.equal_scale = true;
+        self
+    }
 }
 
 impl Figure {
@@ -181,6 +195,7 @@ impl Figure {
         Self {
             title: title.into(),
             panels: Vec::new(),
+            columns: 1,
             width: Self::DEFAULT_SIZE.0,
             height: Self::DEFAULT_SIZE.1,
         }
@@ -188,6 +203,27 @@ impl Figure {
 
     pub fn panel(mut self, panel: Panel) -> Self {
         self.panels.push(panel);
+        self
+    }
+
+    /// Panels per row (`n` below 1 counts as 1).
+    pub fn columns(mut self, n: usize) -> Self {
+        self.columns = n.max(1);
+        self
+    }
+
+    /// Rows of the panel grid.
+    pub fn rows(&self) -> usize {
+        self.panels.len().div_ceil(self.columns.max(1))
+    }
+
+    /// Sets the height so that each cell of the grid is about square at the current width: the
+    /// shape for panels of [`Panel::equal_scale`] with equal ranges (orbits).
+    pub fn square_cells(mut self) -> Self {
+        let cell = self.width / self.columns.max(1) as u32;
+        let title = if self.title.is_empty() { 0 } else { 50 };
+        self.height =
+            (self.rows().max(1) as u32 * cell.saturating_sub(40) + title).clamp(150, 4000);
         self
     }
 

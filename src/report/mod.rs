@@ -20,9 +20,10 @@
 //! ```
 //!
 //! Files: `figure` (the data types and builders), `plot` (rendering, palette, `PlotError`),
-//! `axis` (ranges and ticks), `clip` (NaN splitting and clipping), `labels` (annotation placement), `number` (number
+//! `axis` (ranges and ticks), `aspect` (equal scale on x and y), `clip` (NaN splitting and clipping), `labels` (annotation placement), `number` (number
 //! formats), `table` (CSV and terminal tables).
 
+mod aspect;
 pub mod atomic;
 mod axis;
 mod clip;

@@ -15,9 +15,10 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
 
+use super::aspect::{narrowing, widen_to_aspect};
 use super::atomic::{write_atomic, write_atomic_with};
 use super::axis::{plot_range, to_plot, AxisSpec, Ticks};
-use super::clip::{clip_polyline, runs, Bounds};
+use super::clip::{clip_polyline, runs, thin, Bounds};
 use super::figure::{Figure, Panel, Scale, Style};
 use super::labels::{place_label, PixelBox};
 use super::legend::{legend_corner, set_legend, shown, At};
@@ -181,6 +182,7 @@ struct Sizes {
     marker: u32,
     tick_len: i32,
     margin: i32,
+    /// Height and width of one cell of the panel grid.
     panel_height: f64,
     width: f64,
 }
@@ -209,8 +211,8 @@ impl Sizes {
             marker: px(7.0) as u32,
             tick_len: px(6.0) as i32,
             margin: px(12.0) as i32,
-            panel_height: (k * f64::from(fig.height) - 1.8 * title) / fig.panels.len() as f64,
-            width: k * f64::from(fig.width),
+            panel_height: (k * f64::from(fig.height) - 1.8 * title) / fig.rows().max(1) as f64,
+            width: k * f64::from(fig.width) / fig.columns.max(1) as f64,
         }
     }
 
@@ -273,6 +275,11 @@ impl<'a> Prepared<'a> {
             .map_err(|e| format!("y {e}"))?;
         let plot_width = sizes.width * 0.8;
         let plot_height = sizes.panel_height - f64::from(sizes.x_label_area(true));
+        let (x, y) = if panel.equal_scale {
+            widen_to_aspect(x, y, plot_width / plot_height)
+        } else {
+            (x, y)
+        };
         Ok(Self {
             panel,
             x: AxisSpec {
@@ -336,7 +343,8 @@ where
             0
         };
     let margin_right = (right_overhang + sz.tick_len).max(2 * sz.margin);
-    for (area, p) in body.split_evenly((panels.len(), 1)).iter().zip(panels) {
+    let grid = (fig.rows().max(1), fig.columns.max(1));
+    for (area, p) in body.split_evenly(grid).iter().zip(panels) {
         draw_panel(area, p, sz, y_area, margin_right)?;
     }
     root.present()?;
@@ -379,14 +387,22 @@ where
     } else {
         0
     };
-    let mut chart = ChartBuilder::on(area)
-        .margin_top(sz.margin)
-        .margin_bottom(sz.margin / 2 + band)
-        .margin_left(sz.margin)
-        .margin_right(margin_right)
-        .x_label_area_size(sz.x_label_area(!panel.x_label.is_empty()))
-        .y_label_area_size(y_area)
-        .build_cartesian_2d(p.x.clone(), p.y.clone())?;
+    let build = |(cut_x, cut_y): (i32, i32)| {
+        ChartBuilder::on(area)
+            .margin_top(sz.margin + cut_y / 2)
+            .margin_bottom(sz.margin / 2 + band + cut_y - cut_y / 2)
+            .margin_left(sz.margin + cut_x / 2)
+            .margin_right(margin_right + cut_x - cut_x / 2)
+            .x_label_area_size(sz.x_label_area(!panel.x_label.is_empty()))
+            .y_label_area_size(y_area)
+            .build_cartesian_2d(p.x.clone(), p.y.clone())
+    };
+    let mut chart = build((0, 0))?;
+    if panel.equal_scale {
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        let spans = (b.x.1 - b.x.0, b.y.1 - b.y.0);
+        chart = build(narrowing((px.end - px.start, py.end - py.start), spans))?;
+    }
 
     let mut mesh = chart.configure_mesh();
     mesh.label_style((FAMILY, sz.tick))
@@ -445,6 +461,7 @@ where
         let line = col.stroke_width(sz.line);
         if !s.style.is_marks() {
             for piece in pieces.iter().flat_map(|r| clip_polyline(r, &b)) {
+                let piece = thin(piece, |q| chart.backend_coord(&q));
                 if s.style == Style::Dashed {
                     chart.draw_series(DashedLineSeries::new(
                         piece,

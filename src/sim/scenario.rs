@@ -232,6 +232,9 @@ impl Simulation {
             Scenario::Runup => {
                 opt.duration_s = self.runup.ramp_time().max(0.1);
                 opt.speed = self.runup;
+                // Every sample: a touchdown's whirl (about a kilohertz) and the orbits through
+                // the critical speeds need the controller's rate to be drawn without chords.
+                opt.record_every = 1;
             }
             Scenario::Drop {
                 speed_hz,

@@ -15,6 +15,9 @@
 //!   force law has left its linear range (its negative stiffness grows).
 //! - Whirl of a touchdown ([`super::contact::Touchdown`]): the run's `whirl` and
 //!   `whirl_frequency_hz` are those of its longest touchdown.
+//! - Load on a backup bearing ([`BackupLoad`]): the peak normal contact force `F̂` of the run
+//!   against the bearing's `load_rating` `C0`; within it when `F̂ ≤ C0`. Without a rating the
+//!   verdict says the force was not judged.
 
 use super::contact::{Touchdown, Whirl};
 use super::controller::ControllerKind;
@@ -79,6 +82,48 @@ pub struct BeyondBias {
     pub to_hz: f64,
 }
 
+/// A backup bearing's peak contact force over a run against its load rating.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BackupLoad {
+    pub bearing: String,
+    pub peak_contact_force_n: f64,
+    /// The file's `load_rating` (N); `None`: not given.
+    pub load_rating_n: Option<f64>,
+    /// `F̂ ≤ C0`; `None` without a rating (not judged).
+    pub within_rating: Option<bool>,
+}
+
+impl BackupLoad {
+    fn new(b: &crate::input::BackupBearing, peak: f64) -> Self {
+        Self {
+            bearing: b.name.clone(),
+            peak_contact_force_n: peak,
+            load_rating_n: b.load_rating,
+            within_rating: b.load_rating.map(|c0| peak <= c0),
+        }
+    }
+
+    /// The load in words (for a bearing the rotor touched).
+    fn words(&self) -> String {
+        let (name, f) = (&self.bearing, self.peak_contact_force_n);
+        match self.load_rating_n {
+            Some(c0) if f <= c0 => format!(
+                "{name} took {f:.0} N at most, within its load rating of {c0:.0} N ({:.0} %)",
+                100.0 * f / c0
+            ),
+            Some(c0) => format!(
+                "{name} took {f:.0} N, {:.1} × its load rating of {c0:.0} N: beyond what the \
+                 bearing is rated for",
+                f / c0
+            ),
+            None => format!(
+                "{name} took {f:.0} N at most; whether the bearing survives that could not be \
+                 judged (no load_rating for it in the rotor file)"
+            ),
+        }
+    }
+}
+
 /// The steady 1× response of one sensor signal: `y ≈ a cos(Ωt + φ)` fitted over whole
 /// revolutions at the end of a constant-speed run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -117,6 +162,8 @@ pub struct Summary {
     pub peak_contact_force_n: Vec<f64>,
     pub friction_energy_j: f64,
     pub max_penetration_m: Vec<f64>,
+    /// Per backup bearing, its peak contact force against its load rating.
+    pub backup_load: Vec<BackupLoad>,
     pub whirl: Option<Whirl>,
     pub whirl_frequency_hz: Option<f64>,
     pub drop: Option<Drop>,
@@ -252,6 +299,13 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         peak_contact_force_n: r.peak_contact_force_n.clone(),
         friction_energy_j: r.friction_energy_j.iter().sum(),
         max_penetration_m: r.max_penetration_m.clone(),
+        backup_load: sim
+            .rotor
+            .backups
+            .iter()
+            .zip(&r.peak_contact_force_n)
+            .map(|(b, &f)| BackupLoad::new(b, f))
+            .collect(),
         whirl: longest.map(|t| t.whirl),
         whirl_frequency_hz: longest.and_then(|t| t.whirl_frequency_hz),
         drop: opt.power_loss_s.map(|f| drop(f, opt, r, &touchdowns)),
@@ -429,6 +483,10 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
                 )
             });
         }
+    }
+    let touched = |name: &str| s.touchdowns.iter().any(|t| t.station == name);
+    for load in s.backup_load.iter().filter(|l| touched(&l.bearing)) {
+        parts.push(load.words());
     }
     for b in &s.current_beyond_bias {
         parts.push(format!(

@@ -2,6 +2,7 @@
 
 mod api617_level1;
 mod asbuilt_loop;
+mod backup_rating;
 mod browser;
 mod cli;
 mod closed_loop_blocks;
@@ -26,6 +27,7 @@ mod fe_harmonic;
 mod fe_mass;
 mod fe_rotating;
 mod fe_tapered;
+mod figure_orbit;
 mod herm_band;
 mod input_controller;
 mod input_errors;
