@@ -114,12 +114,7 @@ pub(crate) fn simulate(
     let sample_rate_hz = chain.sample_rate_hz;
     let kinds = controllers
         .iter()
-        .map(|c| match c.as_str() {
-            "pid" => Ok(ControllerKind::Pid),
-            "lq" => Ok(ControllerKind::Lq),
-            "lqg" => Ok(ControllerKind::Lqg),
-            other => Err(format!("unknown controller {other:?} (pid, lq, lqg)")),
-        })
+        .map(|c| c.parse::<ControllerKind>().map_err(|e| e.to_string()))
         .collect::<Result<Vec<_>, String>>()?;
     // Only the controllers asked for are designed (a PID run designs no LQ or Kalman filter).
     let mut sim =

@@ -31,7 +31,7 @@ pub struct Args {
     pub amb: bool,
     /// With --amb: pid, lqg or lq (ideal); default the one the design recommends, stated.
     #[arg(long, value_enum, requires = "amb")]
-    pub controller: Option<amb::ControllerArg>,
+    pub controller: Option<ambrotor::closedloop::LoopController>,
     #[command(flatten)]
     pub as_built: super::design::LoopArg,
     #[command(flatten)]

@@ -12,7 +12,7 @@ mod stability;
 use acceptance::{acceptance_json, acceptance_table};
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::gravity::static_loads;
-use ambrotor::closedloop::{Design, ResponseKind, SpeedPoint, WholeRotor};
+use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint, WholeRotor};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
 use ambrotor::study::{DesignSummary, Study};
@@ -182,12 +182,14 @@ fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
     let bad = &doc.unstable_speeds_hz;
     match &d.whole_rotor {
         Some(w) => {
-            t += &whole_rotor_text(w, &say("PID+LQ (ideal, design model)", doc.stable, &bad.lq))
+            let lq = format!("{} (design model)", LoopController::Lq.label_with(d.law));
+            t += &whole_rotor_text(w, &say(&lq, doc.stable, &bad.lq))
         }
         None => {
-            t += &say("PID", doc.stable_pid, &bad.pid);
-            t += &say("PID+LQ", doc.stable, &bad.lq);
-            t += &say("PID+LQG (Kalman filter)", doc.stable_lqg, &bad.lqg);
+            let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.law));
+            t += &say(&pid, doc.stable_pid, &bad.pid);
+            t += &say(&lq, doc.stable, &bad.lq);
+            t += &say(&format!("{lqg} (Kalman filter)"), doc.stable_lqg, &bad.lqg);
         }
     }
     t += &format!(
@@ -222,25 +224,27 @@ fn reductions_text(d: &Design) -> String {
             ]
         })
         .collect();
+    let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.law));
     let mut t = format_table(
         &[
             "critical speed [Hz]",
             "mode [Hz]",
-            "PID peak [m/N]",
-            "PID+LQ peak [m/N]",
-            "PID+LQG peak [m/N]",
+            &format!("{pid} peak [m/N]"),
+            &format!("{lq} peak [m/N]"),
+            &format!("{lqg} peak [m/N]"),
             "LQ reduction [dB]",
             "LQG reduction [dB]",
         ],
         &rrows,
     );
     if d.responses.iter().any(|r| r.pid_design_model.is_some()) {
-        t += "PID and PID+LQG on the loop as built (delay exact, a sampled loop by its fundamental harmonic); PID+LQ (ideal: full state measured) on the design model (delay by Pade, hold by T/2), its reduction against PID on that model\n";
+        t += &format!("{pid} and {lqg} on the loop as built (delay exact, a sampled loop by its fundamental harmonic); {lq} (full state measured) on the design model (delay by Pade, hold by T/2), its reduction against {pid} on that model\n");
     }
     t += &format!(
-        "rigid-mode response with LQ (peak over {:.0}-{:.0} Hz vs PID): {}\n",
+        "rigid-mode response with LQ (peak over {:.0}-{:.0} Hz vs {}): {}\n",
         d.rigid_band_hz[0],
         d.rigid_band_hz[1],
+        d.law,
         d.rigid_change_db
             .iter()
             .map(|(s, v)| format!("{v:+.1} dB at {s:.0} Hz"))
@@ -267,7 +271,8 @@ fn sensitivity_text(d: &Design) -> String {
             ]
         })
         .collect();
-    t += &format_table(&["axis", "PID", "PID+LQ", "zone (PID+LQ)"], &srows);
+    let lq = LoopController::Lq.label_with(d.law);
+    t += &format_table(&["axis", d.law, &lq, &format!("zone ({lq})")], &srows);
     t
 }
 
@@ -415,15 +420,16 @@ fn figures(
     }
     for r in &d.responses {
         let stem = format!("frf_{:.0}hz", r.speed_hz);
-        let mut curves = vec![("PID", r.pid.as_slice(), Style::Line)];
+        let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.law));
+        let lq = if r.pid_design_model.is_some() {
+            format!("{lq} (design model)")
+        } else {
+            lq
+        };
+        let mut curves = vec![(pid.as_str(), r.pid.as_slice(), Style::Line)];
         if r.kind == ResponseKind::CriticalSpeed {
-            let lq = if r.pid_design_model.is_some() {
-                "PID + LQ (ideal, design model)"
-            } else {
-                "PID + LQ"
-            };
-            curves.push((lq, r.lq.as_slice(), Style::Line));
-            curves.push(("PID + LQG", r.lqg.as_slice(), Style::Dashed));
+            curves.push((lq.as_str(), r.lq.as_slice(), Style::Line));
+            curves.push((lqg.as_str(), r.lqg.as_slice(), Style::Dashed));
         }
         let extra: Vec<(&equivalent::EquivalentSet, &[f64])> = eq
             .iter()
@@ -464,16 +470,17 @@ fn figures(
         w.push(dir.join(format!("{stem}.csv")));
     }
     let speeds: Vec<f64> = d.campbell_pid.iter().map(|p| p.speed_hz).collect();
+    let [pid, lq, _] = LoopController::ALL.map(|c| c.label_with(d.law));
     let campbell = figures::ClosedLoopCampbell {
         speeds_hz: &speeds,
         controllers: vec![
             figures::ControllerModes {
-                label: "PID",
+                label: &pid,
                 points: frequencies(&d.campbell_pid),
                 smallest_damping: smallest_damping(&d.campbell_pid),
             },
             figures::ControllerModes {
-                label: "PID + LQ",
+                label: &lq,
                 points: frequencies(&d.campbell_lq),
                 smallest_damping: smallest_damping(&d.campbell_lq),
             },

@@ -8,7 +8,6 @@
 //! (`AMB_NOTCH` 1, the phase table up to the highest speed the file names).
 
 use super::common::{load, note, say, wrote};
-use super::simulate::Controllers;
 use ambrotor::export::{to_c_checked, to_json};
 use ambrotor::report::atomic::write_atomic;
 use ambrotor::sim::{ControllerKind, SignalChain, Simulation};
@@ -25,9 +24,9 @@ pub struct Args {
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// The controller(s) to export.
-    #[arg(long, value_enum, default_value = "all")]
-    pub controller: Controllers,
+    /// The controller to export (default: all three).
+    #[arg(long, value_enum)]
+    pub controller: Option<ambrotor::control::ControllerKind>,
 }
 
 pub fn run(args: &Args) -> Result<()> {

@@ -30,7 +30,7 @@ pub struct Args {
     /// With --amb: PID alone, PID + LQG, or PID + LQ (ideal: full state measured); default the
     /// one the design recommends (PID + LQG when its Kalman filter met the targets), stated.
     #[arg(long, value_enum, requires = "amb")]
-    pub controller: Option<super::campbell::amb::ControllerArg>,
+    pub controller: Option<ambrotor::closedloop::LoopController>,
     #[command(flatten)]
     pub as_built: super::design::LoopArg,
     #[command(flatten)]

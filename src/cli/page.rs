@@ -407,6 +407,7 @@ pub fn write(
             Some(false) => "UNSTABLE".to_string(),
             None => "-".to_string(),
         };
+        let [pid, lq, lqg] = ambrotor::control::ControllerKind::ALL.map(|c| c.label_for(spec));
         checks = checks.block(Block::table(
             "Control design (design.json)",
             &["quantity", "value"],
@@ -417,15 +418,15 @@ pub fn write(
                     num("kalman_riccati_residual"),
                 ],
                 vec![
-                    "PID over the speed range, as built".into(),
+                    format!("{pid} over the speed range, as built"),
                     yes("stable_pid"),
                 ],
                 vec![
-                    "PID + LQ over the speed range (ideal, design model)".into(),
+                    format!("{lq} over the speed range (design model)"),
                     yes("stable"),
                 ],
                 vec![
-                    "PID + LQG over the speed range, as built".into(),
+                    format!("{lqg} over the speed range, as built"),
                     yes("stable_lqg"),
                 ],
             ],

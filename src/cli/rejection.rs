@@ -15,21 +15,13 @@ use anyhow::Result;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
-/// `--controller` of `rejection`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ControllerArg {
-    Pid,
-    Lq,
-    Lqg,
-}
-
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Rotor file (TOML) with [controller.unbalance_rejection].
     pub rotor: PathBuf,
     /// The controller the filter is added to.
     #[arg(long, value_enum, default_value = "pid")]
-    pub controller: ControllerArg,
+    pub controller: ControllerKind,
     /// The ramp at the rotor file's [runup] rate times this.
     #[arg(long, default_value_t = 1.0)]
     pub rate_factor: f64,
@@ -138,11 +130,7 @@ pub fn summary(r: &RejectionStudy) -> String {
 
 pub fn run(args: &Args) -> Result<()> {
     let s = study(&args.rotor)?;
-    let kind = match args.controller {
-        ControllerArg::Pid => ControllerKind::Pid,
-        ControllerArg::Lq => ControllerKind::Lq,
-        ControllerArg::Lqg => ControllerKind::Lqg,
-    };
+    let kind = args.controller;
     let bar = progress(1000, "run-up without and with rejection");
     let r = RejectionStudy::run(&s.spec, s.model(), kind, args.rate_factor, |i, n| {
         bar.set_position((1000 * i / n.max(1)) as u64)

@@ -24,14 +24,6 @@ pub enum Which {
     Drop,
 }
 
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Controllers {
-    Pid,
-    Lq,
-    Lqg,
-    All,
-}
-
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Rotor file (TOML) with [[amb]], [[sensor]]; optionally [[backup_bearing]],
@@ -46,8 +38,9 @@ pub struct Args {
     /// Coast-down deceleration after a drop, Hz/s (default: the [runup] rate).
     #[arg(long)]
     pub deceleration: Option<f64>,
-    #[arg(long, value_enum, default_value = "all")]
-    pub controller: Controllers,
+    /// The controller to run (default: all three).
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerKind>,
     /// Controller sample rate, Hz (default: `[controller.chain] sample_rate_hz`, else 10 kHz).
     #[arg(long, value_parser = super::common::sample_rate_flag)]
     pub sample_rate: Option<f64>,
@@ -68,13 +61,9 @@ pub struct Args {
     pub output: Output,
 }
 
-pub(super) fn kinds(c: Controllers) -> Vec<ControllerKind> {
-    match c {
-        Controllers::Pid => vec![ControllerKind::Pid],
-        Controllers::Lq => vec![ControllerKind::Lq],
-        Controllers::Lqg => vec![ControllerKind::Lqg],
-        Controllers::All => vec![ControllerKind::Pid, ControllerKind::Lq, ControllerKind::Lqg],
-    }
+/// The controller asked for, or all three.
+pub(super) fn kinds(c: Option<ControllerKind>) -> Vec<ControllerKind> {
+    c.map_or(ControllerKind::ALL.to_vec(), |k| vec![k])
 }
 
 pub fn run(args: &Args) -> Result<()> {

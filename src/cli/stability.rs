@@ -13,20 +13,13 @@ use anyhow::Result;
 use serde_json::json;
 use std::path::PathBuf;
 
-/// `--controller` of `stability`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ControllerArg {
-    Pid,
-    Lqg,
-}
-
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Rotor file (TOML) with [[impeller]] entries and [operating] max_speed_hz.
     pub rotor: PathBuf,
     /// PID alone or PID + LQG; default the one the design recommends, stated.
     #[arg(long, value_enum)]
-    pub controller: Option<ControllerArg>,
+    pub controller: Option<LoopController>,
     /// Points of the log decrement curve against Q.
     #[arg(long, default_value_t = 41)]
     pub points: usize,
@@ -60,7 +53,7 @@ fn table(r: &StabilityStudy, rotor: &str) -> String {
          whole loop stable at QA: {}\n{}\n",
         r.speed_hz,
         60.0 * r.speed_hz,
-        r.controller.label(),
+        r.controller.label_with(r.law),
         r.controller_choice,
         r.loop_model,
         format_table(&["impeller", "z [m]", "q_A [N/m]"], &rows),
@@ -101,7 +94,7 @@ pub(super) fn figure(r: &StabilityStudy, rotor: &str) -> Figure {
     }
     Figure::new(format!(
         "{rotor}: API 617 Level I, {} at {} Hz",
-        r.controller.label(),
+        r.controller.label_with(r.law),
         r.speed_hz
     ))
     .panel(p.legend(true))
@@ -109,12 +102,13 @@ pub(super) fn figure(r: &StabilityStudy, rotor: &str) -> Figure {
 
 pub fn run(args: &Args) -> Result<()> {
     anyhow::ensure!(args.points >= 2, "--points must be at least 2");
+    anyhow::ensure!(
+        args.controller != Some(LoopController::Lq),
+        "--controller: stability takes pid or lqg (the LQ measures the full state: no DSP runs it)"
+    );
     let s = study(&args.rotor)?;
     let opts = StabilityOptions {
-        controller: args.controller.map(|c| match c {
-            ControllerArg::Pid => LoopController::Pid,
-            ControllerArg::Lqg => LoopController::Lqg,
-        }),
+        controller: args.controller,
         curve_points: args.points,
     };
     let r = s.stability(&opts)?;

@@ -3,12 +3,13 @@
 //! transfer function, a state-space controller ([`Controller`] holds any of them), the sensor
 //! filter, amplifier and sensor lags, delays, the sampled-data loop, and the loop's frequency
 //! responses ([`LoopTransfer`], and to disturbances [`DisturbanceLoop`]). The LQ / LQG designs on the augmented system are in
-//! `closedloop`.
+//! `closedloop`; which of the three controllers runs is a [`ControllerKind`].
 
 mod actuator;
 mod chain;
 mod disturbance;
 mod error;
+mod kind;
 mod law;
 mod leadlag;
 mod loop_transfer;
@@ -24,6 +25,7 @@ pub use chain::{
 };
 pub use disturbance::{zoh_fundamental, DisturbanceLoop};
 pub use error::ControllerError;
+pub use kind::{radial_law_name, ControllerKind, UnknownController};
 pub use law::Controller;
 pub use leadlag::{LeadLag, SensorFilter};
 pub use loop_transfer::LoopTransfer;

@@ -26,24 +26,8 @@ use crate::statespace::StateSpace;
 use faer::MatRef;
 use serde::Serialize;
 
-/// Which controller runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ControllerKind {
-    Pid,
-    Lq,
-    Lqg,
-}
-
-impl ControllerKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Pid => "pid",
-            Self::Lq => "lq",
-            Self::Lqg => "lqg",
-        }
-    }
-}
+/// Which controller runs: the library's one controller kind.
+pub use crate::control::ControllerKind;
 
 /// The rule turning the filter + PID block `C(s)` into the DSP's difference equation: the
 /// rotor file's `[controller.chain] discretisation` (one type for the file, the analyses, the

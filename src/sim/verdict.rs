@@ -82,6 +82,13 @@ pub struct BeyondBias {
     pub to_hz: f64,
 }
 
+impl std::fmt::Display for BeyondBias {
+    /// `B2 320-345 Hz`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {:.0}-{:.0} Hz", self.amb, self.from_hz, self.to_hz)
+    }
+}
+
 /// A backup bearing's peak contact force over a run against its load rating.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BackupLoad {

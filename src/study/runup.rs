@@ -167,6 +167,10 @@ pub struct RunupSeparation {
     pub check: Option<SeparationCheck>,
     /// The linearised sampled loop as built is unstable at the critical speed.
     pub loop_unstable: bool,
+    /// The AMBs whose control current exceeded their bias in the run within ±15 % of the
+    /// critical speed, each with the whole speed range where it did: there the peak is the
+    /// response of a bearing outside its linear range.
+    pub current_beyond_bias: Vec<crate::sim::BeyondBias>,
 }
 
 /// The name of the radial law the rotor file gives (what "PID" stands for in the run-up).
@@ -384,6 +388,10 @@ fn separations(run: &RunupRun, sim: &Simulation, spec: &RotorSpec) -> Vec<RunupS
                 check: peak.map(|p| separation(&p, spec.operating.as_ref())),
                 peak,
                 loop_unstable,
+                current_beyond_bias: (run.summary.current_beyond_bias.iter())
+                    .filter(|b| b.from_hz <= 1.15 * c && b.to_hz >= 0.85 * c)
+                    .cloned()
+                    .collect(),
             });
         }
     }

@@ -74,6 +74,9 @@ pub struct CurvePoint {
 pub struct StabilityStudy {
     pub speed_hz: f64,
     pub controller: LoopController,
+    /// The rotor file's radial law (`PID`, `transfer function`, `state-space`), which the
+    /// controller's label names.
+    pub law: &'static str,
     /// Why this controller (asked, or recommended by the design).
     pub controller_choice: String,
     /// `"sampled"` (the DSP's loop) or `"continuous"` (the design model, chain by Padé).
@@ -293,6 +296,7 @@ impl Study {
         Ok(StabilityStudy {
             speed_hz,
             controller,
+            law: crate::control::radial_law_name(spec),
             controller_choice,
             loop_model: if lp.sampled() {
                 "sampled"

@@ -20,6 +20,7 @@ mod erom_failures;
 mod example_rotor;
 mod faults_dare;
 mod faults_items;
+mod faults_labels;
 mod faults_outputs;
 mod faults_property;
 mod fe_free_free;

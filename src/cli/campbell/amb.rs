@@ -13,16 +13,8 @@ use anyhow::Result;
 use serde_json::json;
 use std::path::Path;
 
-/// `--controller` of `modes --amb` and `campbell --amb`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ControllerArg {
-    Pid,
-    Lqg,
-    Lq,
-}
-
 /// `--controller` and `--analog`.
-pub type Choice = (Option<ControllerArg>, bool);
+pub type Choice = (Option<LoopController>, bool);
 
 /// The closed-loop points of the rotor file at `speeds_hz` with `choice` (None: the design's
 /// recommendation), the controller used and how it was chosen.
@@ -30,15 +22,17 @@ fn points(
     rotor: &Path,
     speeds_hz: &[f64],
     (choice, analog): Choice,
-) -> Result<(String, Vec<SpeedPoint>, LoopController, String, LoopAsBuilt)> {
+) -> Result<(
+    String,
+    Vec<SpeedPoint>,
+    (LoopController, &'static str),
+    String,
+    LoopAsBuilt,
+)> {
     let (study, lab) = study_as_built(rotor, analog)?;
     let spec = &study.spec;
     let d = Designer::new(spec, study.erom()?, &spec.controller.design)?;
-    let asked = choice.map(|c| match c {
-        ControllerArg::Pid => LoopController::Pid,
-        ControllerArg::Lqg => LoopController::Lqg,
-        ControllerArg::Lq => LoopController::Lq,
-    });
+    let asked = choice;
     let top = speeds_hz.iter().copied().fold(0.0, f64::max);
     let vib = match asked {
         Some(LoopController::Pid) => None,
@@ -63,7 +57,8 @@ fn points(
         .iter()
         .map(|&s| d.closed_loop_point_with(s, ctrl, vib.as_ref()))
         .collect::<Result<_, _>>()?;
-    Ok((spec.name.clone(), p, ctrl, how, lab))
+    let law = ambrotor::control::radial_law_name(spec);
+    Ok((spec.name.clone(), p, (ctrl, law), how, lab))
 }
 
 fn mode_rows(p: &SpeedPoint, count: usize) -> Vec<Vec<Cell>> {
@@ -89,7 +84,7 @@ pub fn modes(
     choice: Choice,
     output: &Output,
 ) -> Result<()> {
-    let (name, p, ctrl, how, lab) = points(rotor, &[speed_hz], choice)?;
+    let (name, p, (ctrl, law), how, lab) = points(rotor, &[speed_hz], choice)?;
     let p = &p[0];
     let doc = json!({
         "rotor": name,
@@ -105,7 +100,7 @@ pub fn modes(
     let table = format!(
         "{}\nclosed-loop modes of {name} on its AMBs ({} loops closed, {how}) at {speed_hz} Hz: {}\n{}",
         lab.line(),
-        ctrl.label(),
+        ctrl.label_with(law),
         if p.stable { "stable" } else { "UNSTABLE" },
         format_table(
             &["mode", "frequency [Hz]", "damping ratio"],
@@ -127,7 +122,7 @@ pub fn modes(
 
 /// `ambrotor campbell --amb`: the closed-loop Campbell diagram and its 1× crossings.
 pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output) -> Result<()> {
-    let (name, pts, ctrl, how, lab) = points(rotor, speeds_hz, choice)?;
+    let (name, pts, (ctrl, law), how, lab) = points(rotor, speeds_hz, choice)?;
     let crit = crossings(&pts);
     let doc = json!({
         "rotor": name,
@@ -147,7 +142,7 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
     let mut table = format!(
         "{}\nclosed-loop Campbell diagram of {name} on its AMBs ({} loops closed, {how}): {} speeds from {} to {} Hz, {}\n",
         lab.line(),
-        ctrl.label(),
+        ctrl.label_with(law),
         speeds_hz.len(),
         speeds_hz[0],
         speeds_hz[speeds_hz.len() - 1],
@@ -175,10 +170,11 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
         let p = dir.join("critical_speeds_amb.csv");
         write_csv_rows(&p, &["speed_hz", "speed_rpm", "damping_ratio"], &rows)?;
         written.push(p);
+        let label = ctrl.label_with(law);
         let c = figures::ClosedLoopCampbell {
             speeds_hz,
             controllers: vec![figures::ControllerModes {
-                label: ctrl.label(),
+                label: &label,
                 points: frequencies(&pts),
                 smallest_damping: smallest_damping(&pts),
             }],

@@ -77,14 +77,19 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
         "delay exact"
     };
     let mut t = format!(
-        "\nat the controller input (ISO 14839-3: excitation added to the sensor signal, one axis at a time), worst of rest and the critical speeds\nPID alone, with the signal chain ({how}):\n"
+        "\nat the controller input (ISO 14839-3: excitation added to the sensor signal, one axis at a time), worst of rest and the critical speeds\n{} alone, with the signal chain ({how}):\n",
+        d.law
     );
     t += &format_table(&head, &verdict_rows(&a.pid));
-    t += &format!("PID + LQG (Kalman filter), with the signal chain ({how}):\n");
+    t += &format!(
+        "{} (Kalman filter), with the signal chain ({how}):\n",
+        LoopController::Lqg.label_with(d.law)
+    );
     t += &format_table(&head, &verdict_rows(&a.lqg));
     let [pid, lq, lqg] = &a.closed_loop_critical_speeds;
+    let [pid_l, lq_l, lqg_l] = LoopController::ALL.map(|c| c.label_with(d.law));
     t += &format!(
-        "closed-loop critical speeds (crossings of the closed-loop Campbell with 1x, rigid modes included):\n  PID: {}\n  PID+LQ: {}\n  PID+LQG: {}\n",
+        "closed-loop critical speeds (crossings of the closed-loop Campbell with 1x, rigid modes included):\n  {pid_l}: {}\n  {lq_l}: {}\n  {lqg_l}: {}\n",
         criticals(pid),
         criticals(lq),
         criticals(lqg)
@@ -108,7 +113,7 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
             .flat_map(|(c, peaks)| peaks.iter().map(move |p| (c, p)))
             .map(|(c, p)| {
                 vec![
-                    Cell::Text(c.label().into()),
+                    Cell::Text(c.label_with(d.law)),
                     Cell::Float(p.check.speed_hz),
                     opt(p.check.amplification_factor),
                     opt(p.check.required_margin_percent),

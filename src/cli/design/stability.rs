@@ -3,7 +3,7 @@
 //! rotor and on the design model, the stability limit marked; and the spillover table.
 
 use ambrotor::closedloop::whole_rotor::ControllerOnRotor;
-use ambrotor::closedloop::{Design, WholeRotor};
+use ambrotor::closedloop::{Design, LoopController, WholeRotor};
 use ambrotor::report::{write_csv, write_csv_rows, Cell, Figure, Panel, Series, Style};
 use anyhow::Result;
 use serde_json::{json, Map, Value};
@@ -19,17 +19,18 @@ pub fn write(w: &WholeRotor, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
     };
     let s = &w.speeds_hz;
     let mut panel = Panel::new("spin speed [Hz]", label);
+    let (pid, lqg) = (w.law, LoopController::Lqg.label_with(w.law));
     let curves = [
-        ("PID, whole rotor", &w.pid.worst, Style::Line, 0),
-        ("PID + LQG, whole rotor", &w.lqg.worst, Style::Line, 1),
+        (format!("{pid}, whole rotor"), &w.pid.worst, Style::Line, 0),
+        (format!("{lqg}, whole rotor"), &w.lqg.worst, Style::Line, 1),
         (
-            "PID, design model",
+            format!("{pid}, design model"),
             &w.pid.design_model_worst,
             Style::Dashed,
             0,
         ),
         (
-            "PID + LQG, design model",
+            format!("{lqg}, design model"),
             &w.lqg.design_model_worst,
             Style::Dashed,
             1,
@@ -83,7 +84,7 @@ fn spillover_csv(w: &WholeRotor, dir: &Path) -> Result<PathBuf> {
     for m in &w.spillover {
         for p in &m.poles {
             rows.push(vec![
-                Cell::Text(m.controller.label().into()),
+                Cell::Text(m.controller.label_with(w.law)),
                 Cell::Float(m.mode as f64),
                 Cell::Float(m.free_free_hz),
                 Cell::Float(p.speed_hz),

@@ -37,7 +37,7 @@ pub(super) fn level1_section(study: &Study, dir: &Path, rotor: &str) -> Option<S
                 &svg,
                 format!(
                     "Log decrement of the first forward mode of the AMB loop as built ({}, {}, {} loop) at the maximum continuous speed {} Hz against the cross-coupled stiffness Q added at the impellers (shared in proportion to their anticipated q_A); QA and Q0 marked, the criterion δ ≥ {MIN_LOG_DECREMENT} at QA dashed. Made by: ambrotor stability {rotor} --out DIR.",
-                    r.controller.label(),
+                    r.controller.label_with(r.law),
                     r.controller_choice,
                     r.loop_model,
                     r.speed_hz

@@ -87,6 +87,7 @@ pub(super) fn section(r: &RunupStudy, dir: &Path, rotor: &str) -> Section {
                 "required margin [%]",
                 "margin [%]",
                 "verdict",
+                "current beyond bias within ±15 %",
             ],
             rows,
         ));
@@ -139,7 +140,7 @@ fn verdict_row(r: &RunupStudy, run: &RunupRun) -> Vec<String> {
     let beyond: Vec<String> = m
         .current_beyond_bias
         .iter()
-        .map(|b| format!("{} {:.0}-{:.0} Hz", b.amb, b.from_hz, b.to_hz))
+        .map(|b| b.to_string())
         .collect();
     let contact: Vec<String> = m
         .backup_bearings
@@ -176,10 +177,21 @@ fn separation_row(a: &RunupSeparation) -> Vec<String> {
         a.sensor.clone(),
         fmt(a.critical_speed_hz),
     ];
+    let beyond: Vec<String> = a
+        .current_beyond_bias
+        .iter()
+        .map(|b| b.to_string())
+        .collect();
+    let beyond = if beyond.is_empty() {
+        "no".to_string()
+    } else {
+        beyond.join("; ")
+    };
     let (Some(p), Some(chk)) = (a.peak, a.check) else {
         row.push("no peak within ±15 %".into());
         row.extend(std::iter::repeat_n("-".to_string(), 4));
         row.push("none required (no resonance)".into());
+        row.push(beyond);
         return row;
     };
     row.extend([
@@ -195,6 +207,7 @@ fn separation_row(a: &RunupSeparation) -> Vec<String> {
         (false, Some(false)) => "FAIL".into(),
         (false, None) => "- (no [operating] range)".into(),
     });
+    row.push(beyond);
     row
 }
 

@@ -65,7 +65,7 @@ fn api617_table(d: &ambrotor::closedloop::Design, w: &WholeRotor) -> Block {
     .flat_map(|(c, peaks)| peaks.iter().map(move |p| (*c, p)))
     .map(|(c, p)| {
         vec![
-            c.label().to_string(),
+            c.label_with(w.law),
             fmt(p.check.speed_hz),
             opt(p.check.amplification_factor),
             opt(p.check.required_margin_percent),
@@ -94,7 +94,7 @@ fn spillover_table(w: &WholeRotor) -> Block {
                 .iter()
                 .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))?;
             Some(vec![
-                m.controller.label().to_string(),
+                m.controller.label_with(w.law),
                 w.mode_words(m.mode),
                 fmt(p.frequency_hz),
                 fmt(p.damping_ratio),

@@ -113,28 +113,10 @@ pub struct Acceptance {
     pub loop_at_rest: LoopParts,
 }
 
-/// Which loop a response is computed for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum LoopController {
-    /// PID alone (the `[controller] kind` law).
-    Pid,
-    /// PID + LQ, the full state measured (ideal).
-    Lq,
-    /// PID + LQG, the Kalman filter's estimate (what a DSP runs).
-    Lqg,
-}
-
-impl LoopController {
-    /// How a table names it.
-    pub fn label(self) -> &'static str {
-        match self {
-            Self::Pid => "PID",
-            Self::Lq => "PID+LQ (ideal)",
-            Self::Lqg => "PID+LQG",
-        }
-    }
-}
+/// Which loop a response is computed for: the library's one controller kind (PID alone, PID +
+/// LQ with the full state measured, PID + LQG with the Kalman filter's estimate; its `label`
+/// names them, its `label_for` by the rotor file's radial law).
+pub use crate::control::ControllerKind as LoopController;
 
 /// The LQ gain and the Kalman gain scheduled at the speeds of a grid (increasing), Hz.
 #[derive(Clone, Debug, Default)]

@@ -157,6 +157,9 @@ pub struct LqgRigidChange {
 #[derive(Clone, Debug)]
 pub struct Design {
     pub options: DesignOptions,
+    /// The rotor file's radial law (`PID`, `transfer function`, `state-space`): what the
+    /// controllers' labels name ([`crate::control::radial_law_name`]).
+    pub law: &'static str,
     pub axes: Vec<Axis>,
     pub filter: SensorFilter,
     /// The lead-lags of eq. 27 per axis (empty unless every AMB has `kind = "leadlag"`).
@@ -624,6 +627,7 @@ impl<'a> Designer<'a> {
         };
         Ok(Design {
             options: self.options.clone(),
+            law: crate::control::radial_law_name(self.spec),
             axes: self.axes,
             filter: self.filter,
             pids: self.pids,

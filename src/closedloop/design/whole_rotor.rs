@@ -133,6 +133,9 @@ pub struct SpilloverMode {
 pub struct WholeRotor {
     /// `"sampled"` (the DSP's loop, ZOH) or `"continuous"`.
     pub loop_model: &'static str,
+    /// The rotor file's radial law (`PID`, `transfer function`, `state-space`): what the
+    /// controllers' labels name ([`crate::control::radial_law_name`]).
+    pub law: &'static str,
     pub sample_time_s: Option<f64>,
     /// Plane modes of the converged model (rigid included), the rigid ones, the highest kept.
     pub plane_modes: usize,
@@ -567,6 +570,7 @@ impl Designer<'_> {
         }
         Ok(WholeRotor {
             loop_model: if sampled { "sampled" } else { "continuous" },
+            law: crate::control::radial_law_name(self.spec),
             sample_time_s: lp.map(|l| l.sample_time_s),
             plane_modes: rotor.len(),
             rigid_modes: rotor.rigid,

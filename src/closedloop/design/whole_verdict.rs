@@ -71,7 +71,7 @@ impl WholeRotor {
 
     /// The verdict of one controller in words (one or two sentences).
     pub fn verdict_line(&self, c: &ControllerOnRotor) -> String {
-        let name = c.controller.label();
+        let name = c.controller.label_with(self.law);
         let (lo, hi) = (
             self.speeds_hz.first().copied().unwrap_or(0.0),
             self.speeds_hz.last().copied().unwrap_or(0.0),
@@ -155,7 +155,7 @@ impl WholeRotor {
             .map(|(s, p)| {
                 format!(
                     "  {:<16} {:<30} {:>9.1} Hz  damping ratio {:>8.4} at {} Hz{}",
-                    s.controller.label(),
+                    s.controller.label_with(self.law),
                     self.mode_words(s.mode),
                     p.frequency_hz,
                     p.damping_ratio,
