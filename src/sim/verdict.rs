@@ -82,10 +82,21 @@ pub struct BeyondBias {
     pub to_hz: f64,
 }
 
+impl BeyondBias {
+    /// The speed range in words: `320-345 Hz`, or `0 Hz` for one speed.
+    pub fn speeds(&self) -> String {
+        if (self.to_hz - self.from_hz).abs() < 0.5 {
+            format!("{:.0} Hz", self.from_hz)
+        } else {
+            format!("{:.0}-{:.0} Hz", self.from_hz, self.to_hz)
+        }
+    }
+}
+
 impl std::fmt::Display for BeyondBias {
     /// `B2 320-345 Hz`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} {:.0}-{:.0} Hz", self.amb, self.from_hz, self.to_hz)
+        write!(f, "{} {}", self.amb, self.speeds())
     }
 }
 
@@ -279,14 +290,7 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         })
         .collect();
     let lifting = opt.offset != (0.0, 0.0);
-    // A levitation starts resting on the backup bearings: the contact it starts in is the
-    // lift-off, not a touchdown; contact that lasts past the lift ramp is one.
-    let touchdowns: Vec<Touchdown> = r
-        .touchdowns
-        .iter()
-        .filter(|t| !lifting || t.time_s > 0.0 || t.duration_s > opt.lift_ramp_s + 0.05)
-        .cloned()
-        .collect();
+    let (touchdowns, lift_off_s) = lift_off(opt, r);
     let longest = touchdowns
         .iter()
         .max_by(|a, b| a.duration_s.total_cmp(&b.duration_s));
@@ -299,7 +303,7 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         current_beyond_bias,
         peaks,
         passed_critical_speeds_hz: passed,
-        levitation: lifting.then(|| levitation(opt, r)),
+        levitation: lifting.then(|| levitation(opt, r, lift_off_s)),
         diverged_at_s: r.diverged_at_s,
         ran_away_at_hz,
         backup_bearings: sim.rotor.backups.iter().map(|b| b.name.clone()).collect(),
@@ -351,7 +355,40 @@ fn drop(fault_s: f64, opt: &RunOptions, r: &RunResult, tds: &[Touchdown]) -> Dro
     }
 }
 
-fn levitation(opt: &RunOptions, r: &RunResult) -> Levitation {
+/// The touchdowns of a run and, for a levitation, when the rotor lifted off. A levitation
+/// starts resting on the backup bearings (a vertical rotor against one side, pulled there by
+/// the AMBs' negative stiffness until their current rises): the contacts that begin during the
+/// lift ramp and end within [`LIFT_SETTLE_S`] after it are the lift-off, not touchdowns, and the
+/// rotor lifted off when the last of them ended (at `free_at_s` if there was none). A contact
+/// that begins during the ramp and lasts beyond it is a touchdown: the rotor did not lift off.
+fn lift_off(opt: &RunOptions, r: &RunResult) -> (Vec<Touchdown>, Option<f64>) {
+    if opt.offset == (0.0, 0.0) {
+        return (r.touchdowns.clone(), r.free_at_s);
+    }
+    let ramp = opt.lift_ramp_s;
+    let phase =
+        |t: &&Touchdown| t.time_s <= ramp && t.time_s + t.duration_s <= ramp + LIFT_SETTLE_S;
+    let touchdowns: Vec<Touchdown> = r.touchdowns.iter().filter(|t| !phase(t)).cloned().collect();
+    let held = touchdowns.iter().any(|t| t.time_s <= ramp);
+    let last = r
+        .touchdowns
+        .iter()
+        .filter(phase)
+        .map(|t| t.time_s + t.duration_s)
+        .reduce(f64::max);
+    let lift = match (held, last, r.free_at_s) {
+        (true, ..) => None,
+        (false, Some(end), _) => Some(end),
+        (false, None, free) => free,
+    };
+    (touchdowns, lift)
+}
+
+/// How long after the lift ramp a contact of the lift-off may last, s (module doc of
+/// [`lift_off`]).
+const LIFT_SETTLE_S: f64 = 0.05;
+
+fn levitation(opt: &RunOptions, r: &RunResult, lift_off_s: Option<f64>) -> Levitation {
     let h = &r.history;
     let (x0, y0) = opt.offset;
     let r0 = x0.hypot(y0);
@@ -374,7 +411,7 @@ fn levitation(opt: &RunOptions, r: &RunResult) -> Levitation {
         rise_time_s: first(0.9) - first(0.1),
         overshoot_percent: 100.0 * overshoot,
         peak_current_a: r.max_current_a.iter().copied().fold(0.0, f64::max),
-        lift_off_s: r.free_at_s,
+        lift_off_s,
     }
 }
 
@@ -425,12 +462,12 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
     if let Some(l) = &s.levitation {
         parts.push(match l.lift_off_s {
             // A rotor that never rose from 10 % to 90 % of its travel has no rise time (NaN).
-            Some(t) if !s.touchdown && l.rise_time_s.is_nan() => format!(
+            Some(t) if l.rise_time_s.is_nan() => format!(
                 "lifted off at {t:.3} s but did not rise from 10 % to 90 % of its travel (no \
                  rise time), overshoot {:.1} %",
                 l.overshoot_percent
             ),
-            Some(t) if !s.touchdown => format!(
+            Some(t) => format!(
                 "lifted off at {t:.3} s, rise time {:.1} ms, overshoot {:.1} %",
                 1e3 * l.rise_time_s,
                 l.overshoot_percent
@@ -497,8 +534,9 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
     }
     for b in &s.current_beyond_bias {
         parts.push(format!(
-            "{} needed more than its bias current at {:.0}-{:.0} Hz",
-            b.amb, b.from_hz, b.to_hz
+            "{} needed more than its bias current at {}",
+            b.amb,
+            b.speeds()
         ));
     }
     if s.current_saturated {

@@ -55,6 +55,7 @@ mod standards;
 mod statespace_algebra;
 mod statespace_freqresp;
 mod study_cache;
+mod touchdown_levitation;
 mod tuning_stability;
 mod ufu_amb_rig;
 mod whole_rotor;
