@@ -420,6 +420,7 @@ mod tests {
             peak_contact_force_n: vec![],
             friction_energy_j: 0.0,
             max_penetration_m: vec![],
+            backup_load: vec![],
             whirl: None,
             whirl_frequency_hz: None,
             drop: None,

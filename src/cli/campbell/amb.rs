@@ -16,19 +16,19 @@ use std::path::Path;
 /// `--controller` and `--analog`.
 pub type Choice = (Option<LoopController>, bool);
 
-/// The closed-loop points of the rotor file at `speeds_hz` with `choice` (None: the design's
-/// recommendation), the controller used and how it was chosen.
-fn points(
-    rotor: &Path,
-    speeds_hz: &[f64],
-    (choice, analog): Choice,
-) -> Result<(
+/// The rotor's name, its closed-loop points, the controller with the file's radial law (what
+/// its label names), how the controller was chosen, the loop as built.
+type Points = (
     String,
     Vec<SpeedPoint>,
     (LoopController, &'static str),
     String,
     LoopAsBuilt,
-)> {
+);
+
+/// The closed-loop points of the rotor file at `speeds_hz` with `choice` (None: the design's
+/// recommendation), the controller used and how it was chosen.
+fn points(rotor: &Path, speeds_hz: &[f64], (choice, analog): Choice) -> Result<Points> {
     let (study, lab) = study_as_built(rotor, analog)?;
     let spec = &study.spec;
     let d = Designer::new(spec, study.erom()?, &spec.controller.design)?;
