@@ -1,20 +1,20 @@
 //! The sampled-data loop: at every sample `t_k = k T` the controller reads the sensors (through
 //! the sensor lag of the chain) and the speed and sets the current commands; each command is
 //! held (zero-order hold) and reaches the amplifier after the chain's delay, while the
-//! nonlinear rotor and the chain's lags are integrated over `T` by RK4 steps of `h ≤ T / n`
-//! (the sample is split where a delayed command switches).
+//! nonlinear rotor is integrated over `T` by RK4 steps of `h ≤ T / n` (the sample is split where
+//! a delayed command switches), the chain's first-order lags stepped exactly over each RK4 step
+//! ([`super::lags`]: the amplifier's current in closed form, the sensor's reading by the exact
+//! kernel against the rotor's stages).
 //!
 //! Inner step: `h = T / n`, the fewest steps with `ω_fast h ≤ 0.4` ([`MAX_OMEGA_H`]), `ω_fast`
 //! the fastest motion retained: the highest free-rotor frequency of the linear EROM at the top
-//! speed, the bandwidths of the chain's amplifier and sensor lags (first-order, `λ = 2π f_c`)
-//! and, for the samples that start with a backup station beyond half its clearance, the contact
+//! speed and, for the samples that start with a backup station beyond half its clearance, the contact
 //! frequency `√(k / m_eff)` of each backup bearing (`m_eff` from
 //! [`NonlinearRotor::inverse_mass_at`]). RK4 is stable to `|λh| ≈ 2.8` on both axes; the bound
 //! is set by accuracy. For an undamped oscillator RK4's amplification factor per step is
 //! `1 − (ωh)⁶/144` and its phase error `(ωh)⁵/120`: a numerical damping ratio `(ωh)⁵/144`
 //! ≤ 7·10⁻⁵ and a relative frequency error `(ωh)⁴/120` ≤ 2·10⁻⁴ at `ωh = 0.4`, far below the
-//! modal damping and the closed loop's; for a first-order lag the relative error of the decay
-//! per step is `(λh)⁵/120` ≤ 9·10⁻⁵. The unbalance forcing (≤ the top speed) and the modes
+//! modal damping and the closed loop's. The unbalance forcing (≤ the top speed) and the modes
 //! near the critical speeds have `ωh` smaller still (their errors fall as `(ωh)⁴`). On the
 //! example at 10 kHz, `ω_fast h = 2π·589 Hz·10⁻⁴ s = 0.37`: one step per sample (three near a
 //! backup bearing, 1289 Hz); 1, 2 and 4 steps give the LQG run-up's largest displacement and
@@ -296,15 +296,8 @@ pub fn run(
     }
     let steps = crate::input::limits::simulation_steps(opt.duration_s, ctrl.sample_rate_hz)
         .map_err(SimError::Invalid)?;
-    // The chain's first-order lags are integrated with the rotor: their bandwidths count.
-    let lags_hz = (0..na)
-        .flat_map(|k| {
-            let a = ctrl.chain.axis(k);
-            [a.amplifier_bandwidth_hz, a.sensor_bandwidth_hz]
-        })
-        .flatten()
-        .fold(0.0, f64::max);
-    let free_hz = fastest_hz.0.max(lags_hz);
+    // The chain's first-order lags are stepped exactly (`super::lags`): they set no bound.
+    let free_hz = fastest_hz.0;
     let n_free = opt.substeps.unwrap_or_else(|| substeps(t_s, free_hz));
     let n_contact = opt
         .substeps
@@ -579,10 +572,12 @@ impl LoopState {
             let hh = (t1 - t0) / n as f64;
             for s in 0..n {
                 let ts = t + t0 + s as f64 * hh;
+                rotor.start_lag_step(x, hh);
                 let mut f = |tt: f64, xx: &[f64], dx: &mut [f64]| {
-                    rotor.derivative(xx, applied, opt.speed.acceleration(tt), dx)
+                    rotor.derivative_exact_lags(xx, applied, opt.speed.acceleration(tt), dx)
                 };
                 rk4_step_into(&mut f, ts, x, hh, &mut self.work);
+                rotor.finish_lag_step(x, applied);
                 rotor.spin_races(x, applied, hh);
             }
             t0 = t1;

@@ -15,6 +15,7 @@ pub mod contact;
 pub mod controller;
 pub mod design;
 pub mod engine;
+pub mod lags;
 pub mod magnet;
 pub mod notch;
 pub mod one_x;

@@ -25,6 +25,7 @@
 use super::chain::SignalChain;
 use super::contact::{contact_force, ContactForce};
 use super::design::ControlDesign;
+use super::lags::LagStep;
 use super::magnet::{MagnetAxis, DEFAULT_SATURATION_T};
 use super::SimError;
 use crate::closedloop::gravity::GRAVITY_M_S2;
@@ -66,13 +67,15 @@ pub struct NonlinearRotor {
     /// Outputs of the multibody model (sensors, AMB stations, backup stations) at the last
     /// evaluation.
     y: Vec<f64>,
-    coil: Vec<f64>,
+    pub(super) coil: Vec<f64>,
     work: MultibodyWork,
     /// Per axis: amplifier bandwidth ω_a and sensor bandwidth ω_s (rad/s; None ideal), and the
     /// sensor signal the axis reads.
     amplifier_rad_s: Vec<Option<f64>>,
     sensor_rad_s: Vec<Option<f64>>,
     axis_sensor: Vec<usize>,
+    /// The exact step of the lags over one RK4 step ([`super::lags`]).
+    pub(super) lags: LagStep,
     /// Contact force magnitude (normal) at each backup, at the last force evaluation.
     pub contact: Vec<f64>,
     /// The whole contact force of each backup at the last force evaluation.
@@ -149,7 +152,14 @@ impl NonlinearRotor {
             )));
         }
         let rad = |f: Option<f64>| f.map(|f| 2.0 * PI * f);
+        let lag = |f: fn(&super::chain::AxisChain) -> Option<f64>| -> Vec<Option<f64>> {
+            (0..na).map(|k| rad(f(&chain.axis(k)))).collect()
+        };
         Ok(Self {
+            lags: LagStep::new(
+                lag(|a| a.amplifier_bandwidth_hz),
+                lag(|a| a.sensor_bandwidth_hz),
+            ),
             amplifier_rad_s: (0..na)
                 .map(|k| rad(chain.axis(k).amplifier_bandwidth_hz))
                 .collect(),
@@ -462,18 +472,58 @@ impl NonlinearRotor {
     /// `dx/dt` with the current commands held and spin acceleration `alpha` (rad/s²); `x` and
     /// `dx` of length [`Self::n_states`]. No allocation.
     pub fn derivative(&mut self, x: &[f64], command: &[f64], alpha: f64, dx: &mut [f64]) {
+        self.derivative_with(x, command, alpha, dx, false);
+    }
+
+    /// [`Self::derivative`] at the next RK4 stage of the step begun by
+    /// [`Self::start_lag_step`]: the coil currents of the stage's time, the lag states held
+    /// (their derivatives zero) and the sensor signal recorded for the exact step.
+    pub fn derivative_exact_lags(
+        &mut self,
+        x: &[f64],
+        command: &[f64],
+        alpha: f64,
+        dx: &mut [f64],
+    ) {
+        self.derivative_with(x, command, alpha, dx, true);
+        self.lags.stage += 1;
+    }
+
+    fn derivative_with(
+        &mut self,
+        x: &[f64],
+        command: &[f64],
+        alpha: f64,
+        dx: &mut [f64],
+        exact_lags: bool,
+    ) {
         let (n, na) = (self.model.n_states(), self.actuators.len());
         self.model.output_into(&x[..n], &mut self.y);
         let mut coil = std::mem::take(&mut self.coil);
         self.coil_currents(x, command, &mut coil);
+        if exact_lags {
+            for k in (0..na).filter(|&k| self.lags.has_amplifier(k)) {
+                coil[k] = self.lags.current(k, command[k]);
+            }
+            for k in 0..na {
+                if self.lags.has_sensor(k) {
+                    self.lags.sense(k, self.y[self.axis_sensor[k]]);
+                }
+            }
+        }
         self.coil = coil;
         self.forces(x, alpha);
         self.model
             .rhs_into(&x[..n], &self.u, &mut dx[..n], &mut self.work);
         for k in 0..na {
-            dx[n + k] = self.amplifier_rad_s[k].map_or(0.0, |w| w * (command[k] - x[n + k]));
-            dx[n + na + k] = self.sensor_rad_s[k]
-                .map_or(0.0, |w| w * (self.y[self.axis_sensor[k]] - x[n + na + k]));
+            dx[n + k] = match self.amplifier_rad_s[k] {
+                Some(w) if !exact_lags => w * (command[k] - x[n + k]),
+                _ => 0.0,
+            };
+            dx[n + na + k] = match self.sensor_rad_s[k] {
+                Some(w) if !exact_lags => w * (self.y[self.axis_sensor[k]] - x[n + na + k]),
+                _ => 0.0,
+            };
         }
         let e = n + 2 * na;
         for (b, c) in self.contact_detail.iter().enumerate() {
