@@ -3,7 +3,7 @@
 of the same samples, the speed-up of 2 local workers over 1, and the per-sample cost of design +
 run-up on the example (for extrapolation to 1000 samples).
 
-    python python/bench/sweep_overhead.py [--samples 200] [--repeat 3] [--full 2]
+    python python/bench/sweep_overhead.py [--samples 200] [--repeat 3] [--full 2] [--runup N]
 
 (from the repository root, with the package and dask distributed pandas installed). Study:
 examples/seed_rotor.toml, ``amb.*.bias_current`` rel_uniform ±5 %, seed 1. Stability of the PID
@@ -55,14 +55,37 @@ def cluster_start(repeat):
     return timed(start, repeat)
 
 
+def runup_speedup(n):
+    """Design verdicts + PID run-up: plain loop, 1 worker, 2 workers (one run each)."""
+    study = (["stability", "runup"], ["pid"])
+    sweep(SEED, VARY, 1, seed=1, workers=1)  # imports dask.distributed, warms the extension
+    loop = timed(lambda: plain_loop(n, *study), 1)
+    kw = dict(analyses=study[0], controller=study[1])
+    one = timed(lambda: sweep(SEED, VARY, n, seed=1, workers=1, **kw), 1)
+    print(f"  (load average after 1 worker: {os.getloadavg()})")
+    two = timed(lambda: sweep(SEED, VARY, n, seed=1, workers=2, **kw), 1)
+    print(f"design verdicts + PID run-up, {n} samples, wall / CPU [s]:")
+    for name, (w, c) in [("plain loop", loop), ("sweep, 1 worker", one),
+                         ("sweep, 2 workers", two)]:
+        print(f"  {name:20s} {w:8.2f} {c:8.2f}   per sample {w / n:6.2f} s wall {c / n:6.2f} s CPU")
+    print(f"  Dask against the plain loop, 1 worker: {1e3 * (one[0] - loop[0]) / n:.1f} ms wall "
+          f"per sample; speed-up 2 workers / 1 worker: {one[0] / two[0]:.2f}x; 1000 samples on "
+          f"2 workers: {1000 * two[0] / n / 3600:.2f} h at this load")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--samples", type=int, default=200)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--full", type=int, default=2)
+    ap.add_argument("--runup", type=int, default=0)
     a = ap.parse_args()
     n = a.samples
     print(f"load average at start: {os.getloadavg()}")
+    if a.runup:
+        runup_speedup(a.runup)
+        print(f"load average at end: {os.getloadavg()}")
+        return
     stab = (["stability"], ["pid"])
     sweep(SEED, VARY, 1, seed=1, workers=1)  # imports dask.distributed, warms the extension
     fixed = timed(lambda: sweep(SEED, VARY, 1, seed=1, workers=1), a.repeat)
