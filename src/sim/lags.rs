@@ -212,7 +212,15 @@ mod tests {
 
     #[test]
     fn weights_integrate_every_quadratic_exactly_against_the_kernel() {
-        for z in [-8.0, -3.14, -1.0001, -0.9999, -0.5, -1e-3, 0.0] {
+        for z in [
+            -8.0,
+            -std::f64::consts::PI,
+            -1.0001,
+            -0.9999,
+            -0.5,
+            -1e-3,
+            0.0,
+        ] {
             let w = quadratic_weights(z);
             for (a, b, c) in [(1.0, 0.0, 0.0), (0.3, -1.2, 0.0), (-0.7, 0.4, 2.5)] {
                 let p = |t: f64| a + b * t + c * t * t;
@@ -233,7 +241,7 @@ mod tests {
     fn the_stage_decays_make_rk4_integrate_the_transient_exactly() {
         // ẍ = e^{−ωt} from rest over one step by RK4 with the stage factors, against the exact
         // v = (1 − e^{−z})/ω, x = (z − 1 + e^{−z})/ω², z = ωh.
-        for z in [1e-3, 0.39, 0.999, 1.001, 1.5708, 6.0] {
+        for z in [1e-3, 0.39, 0.999, 1.001, std::f64::consts::FRAC_PI_2, 6.0] {
             let (w, h) = (z / 5e-5, 5e-5);
             let [g, g1, e] = stage_decays(z);
             let f = [1.0, g, g, g1];
@@ -269,6 +277,6 @@ mod tests {
         let i = l.current_at_end(0, 2.0);
         assert!((i - (2.0 + (0.25 - 2.0) * (-wa).exp())).abs() < 1e-15);
         let y = l.sensor_at_end(0, 0.5);
-        assert!((y - (1.5 + (0.5 - 1.5) * (-ws as f64).exp())).abs() < 1e-14);
+        assert!((y - (1.5 + (0.5 - 1.5) * (-ws).exp())).abs() < 1e-14);
     }
 }
