@@ -168,7 +168,9 @@ def tustin(A, B, Cc, D):
     return Ad, Bd, Cd, Dd
 
 
-def sampled_loop(speed_hz):
+def sampled_plant(speed_hz):
+    """The sampled plant with its chain at `speed_hz`: (Phi, Gam, Cp, A, axes), states q, q_dot,
+    amplifier currents, sensor outputs, delay registers; axes (AMB, plane) x axes first."""
     om = 2 * np.pi * speed_hz
     Z = np.zeros((n, n))
     M2 = np.block([[M, Z], [Z, M]])
@@ -216,6 +218,11 @@ def sampled_loop(speed_hz):
         Gam = np.vstack([np.zeros((nx, na)), np.zeros((nd - na, na)), np.eye(na)])
         Cp = np.hstack([Cp, np.zeros((na, nd))])
         A = sl.block_diag(A, np.zeros((nd, nd)))
+    return Phi, Gam, Cp, A, axes
+
+
+def sampled_loop(speed_hz):
+    Phi, Gam, Cp, A, axes = sampled_plant(speed_hz)
     laws = [tustin(*law(a)) for a, _ in axes]
     nc = sum(l[0].shape[0] for l in laws)
     Ak = sl.block_diag(*[l[0] for l in laws])
@@ -244,28 +251,29 @@ def aliased(l, plant_poles):
     return folds.size > 0 and np.min(d) < 1e-2 * abs(l)
 
 
-poles = []
-least = None
-for s in SPEEDS_HZ:
-    loop, plant_poles = sampled_loop(s)
-    z = np.linalg.eigvals(loop)
-    lam = np.log(z.astype(complex)) / T
-    keep = [(l.real, l.imag) for l in lam
-            if l.imag >= 0 and abs(l) < 2 * np.pi * CUTOFF_HZ and not aliased(l, plant_poles)]
-    poles.append(keep)
-    k = int(np.argmax(np.abs(z)))
-    if s == SPEEDS_HZ[-1]:
-        l = lam[k]
-        least = {"speed_hz": s, "radius": float(abs(z[k])), "frequency_hz": float(abs(l.imag) / (2 * np.pi)),
-                 "damping_ratio": float(-l.real / abs(l))}
+if __name__ == "__main__":
+    poles = []
+    least = None
+    for s in SPEEDS_HZ:
+        loop, plant_poles = sampled_loop(s)
+        z = np.linalg.eigvals(loop)
+        lam = np.log(z.astype(complex)) / T
+        keep = [(l.real, l.imag) for l in lam
+                if l.imag >= 0 and abs(l) < 2 * np.pi * CUTOFF_HZ and not aliased(l, plant_poles)]
+        poles.append(keep)
+        k = int(np.argmax(np.abs(z)))
+        if s == SPEEDS_HZ[-1]:
+            l = lam[k]
+            least = {"speed_hz": s, "radius": float(abs(z[k])), "frequency_hz": float(abs(l.imag) / (2 * np.pi)),
+                     "damping_ratio": float(-l.real / abs(l))}
 
-print(json.dumps({
-    "rotor": f"examples/{NAME}.toml",
-    "gains_a_per_m": GAINS,
-    "sample_time_s": T,
-    "cutoff_hz": CUTOFF_HZ,
-    "speeds_hz": SPEEDS_HZ,
-    "fe_nodes": nn,
-    "poles": poles,
-    "least_damped_at_top": least,
-}, indent=1))
+    print(json.dumps({
+        "rotor": f"examples/{NAME}.toml",
+        "gains_a_per_m": GAINS,
+        "sample_time_s": T,
+        "cutoff_hz": CUTOFF_HZ,
+        "speeds_hz": SPEEDS_HZ,
+        "fe_nodes": nn,
+        "poles": poles,
+        "least_damped_at_top": least,
+    }, indent=1))
