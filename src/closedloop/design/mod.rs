@@ -41,6 +41,7 @@ mod notes;
 mod on_amb;
 mod recovery;
 mod remedy;
+mod round_off;
 mod weight;
 pub mod whole_campbell;
 pub mod whole_rotor;

@@ -36,7 +36,6 @@ use super::{DesignError, Designer, GainTable, LoopController, SampledLoop};
 use crate::closedloop::modal_plant::ModalRotor;
 use crate::control::{analog_plant, discrete_controller, sampled_plant};
 use crate::fe::FeModel;
-use crate::linalg::balance::balanced_eigen;
 use crate::modal::Whirl;
 use crate::plant::{rotor_plant, PlantKind};
 use crate::statespace::StateSpace;
@@ -66,6 +65,9 @@ pub struct LoopPole {
     /// `|z|` of a sampled pole.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
+    /// The eigen-solver's round-off bound on `|z|` (sampled) or `Re s` (continuous, 1/s)
+    /// ([`super::round_off`]): within it of the stability boundary the pole is marginal.
+    pub round_off: f64,
     /// The plane mode carrying most of its energy (1 = lowest, rigid modes first); None when
     /// the pole lives in the controller or the chain.
     pub mode: Option<usize>,
@@ -122,6 +124,8 @@ pub struct SpilloverMode {
     pub free_free_hz: f64,
     pub poles: Vec<LoopPole>,
     pub stable: bool,
+    /// Stable, but some pole is marginal ([`marginal`]): undamped and not acted on by the loop.
+    pub marginal: bool,
     /// Above the cut-off: the model is not converged there (its poles are indicative).
     pub above_cutoff: bool,
     /// Above the Nyquist frequency of a sampled loop: its poles are seen aliased.
@@ -207,7 +211,7 @@ pub(super) fn poles(
     speed_hz: f64,
     modes: Option<(&[[usize; 4]], &[f64])>,
 ) -> Result<Vec<LoopPole>, DesignError> {
-    let (ev, v) = balanced_eigen(a.as_ref())
+    let (ev, v, bound) = super::round_off::eigen_with_bounds(a.as_ref())
         .map_err(|e| DesignError::Invalid(format!("eigenvalues of the whole-rotor loop: {e}")))?;
     let mut out = Vec::with_capacity(ev.len());
     for (k, z) in ev.iter().enumerate() {
@@ -229,6 +233,7 @@ pub(super) fn poles(
             },
             growth_per_s: s.re,
             radius: t.map(|_| z.norm()),
+            round_off: bound[k],
             mode,
             whirl,
         });
@@ -261,15 +266,20 @@ fn worst(p: &[LoopPole]) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// The growth rate a pole may have and still count as neutral, relative to its modulus (at
-/// least 1 rad/s): the round-off of the eigenvalues of an undamped mode the loop does not
-/// touch (1e-7: far above the ~1e-12 round-off, far below any damping ratio that matters).
-pub const NEUTRAL_GROWTH: f64 = 1e-7;
+/// How far a pole is beyond the stability boundary: `|z| − 1` (sampled) or `Re s` (1/s).
+fn excess(p: &LoopPole) -> f64 {
+    p.radius.map_or(p.growth_per_s, |r| r - 1.0)
+}
 
-/// True for a growing pole (beyond [`NEUTRAL_GROWTH`]).
+/// True for a growing pole: beyond the stability boundary by more than its round-off bound.
 pub fn grows(p: &LoopPole) -> bool {
-    let modulus = p.growth_per_s.hypot(2.0 * PI * p.frequency_hz);
-    p.growth_per_s.is_nan() || p.growth_per_s > NEUTRAL_GROWTH * modulus.max(1.0)
+    p.growth_per_s.is_nan() || excess(p) > p.round_off
+}
+
+/// True for a marginal pole: on the stability boundary to within its round-off bound (a mode
+/// undamped in the rotor file that the loop does not act on).
+pub fn marginal(p: &LoopPole) -> bool {
+    !grows(p) && excess(p) >= -p.round_off
 }
 
 impl Designer<'_> {
@@ -517,6 +527,7 @@ fn spillover(
                 above_cutoff: free_free_hz > cutoff,
                 aliased: nyquist.is_some_and(|f| free_free_hz > f),
                 stable: !poles.iter().any(grows),
+                marginal: !poles.iter().any(grows) && poles.iter().any(marginal),
                 poles,
             })
         })

@@ -106,8 +106,10 @@ impl WholeRotor {
             .map(|m| self.mode_words(m))
             .unwrap_or("a controller pole".into());
         format!(
-            "{mode} at {:.1} Hz, damping ratio {:.4} at {} Hz",
-            p.frequency_hz, p.damping_ratio, p.speed_hz
+            "{mode} at {:.1} Hz, damping ratio {} at {} Hz",
+            p.frequency_hz,
+            damping_text(p.damping_ratio),
+            p.speed_hz
         )
     }
 
@@ -154,13 +156,17 @@ impl WholeRotor {
             .filter_map(|s| Some((s, least(s)?)))
             .map(|(s, p)| {
                 format!(
-                    "  {:<16} {:<30} {:>9.1} Hz  damping ratio {:>8.4} at {} Hz{}",
+                    "  {:<16} {:<30} {:>9.1} Hz  damping ratio {:>9} at {} Hz{}",
                     s.controller.label(),
                     self.mode_words(s.mode),
                     p.frequency_hz,
-                    p.damping_ratio,
+                    damping_text(p.damping_ratio),
                     p.speed_hz,
-                    if s.stable { "" } else { "  UNSTABLE" }
+                    match (s.stable, s.marginal) {
+                        (false, _) => "  UNSTABLE",
+                        (true, true) => "  marginal: undamped and not acted on by the loop",
+                        (true, false) => "",
+                    }
                 ) + match (s.aliased, s.above_cutoff) {
                     (true, _) => " (above the Nyquist frequency: seen aliased)",
                     (false, true) => " (above the converged range)",
@@ -224,5 +230,15 @@ fn ordinal(n: usize) -> &'static str {
         (2, _) => "nd",
         (3, _) => "rd",
         _ => "th",
+    }
+}
+
+/// A damping ratio in words: four decimals, or three significant digits below 1e-3 (an undamped
+/// mode the loop barely moves, e.g. −1.29e-5, is not printed as −0.0000).
+fn damping_text(zeta: f64) -> String {
+    if zeta != 0.0 && zeta.abs() < 1e-3 {
+        format!("{zeta:.2e}")
+    } else {
+        format!("{zeta:.4}")
     }
 }
