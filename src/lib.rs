@@ -22,6 +22,7 @@
 //! builds the library without them.
 
 pub mod closedloop;
+pub mod computations;
 pub mod control;
 pub mod erom;
 pub mod export;

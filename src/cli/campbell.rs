@@ -7,7 +7,7 @@ use ambrotor::report::{self, format_table, write_csv, write_csv_rows, Cell};
 use ambrotor::study::{CampbellCurves, Study};
 use anyhow::{bail, Context, Result};
 use serde_json::json;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -83,7 +83,8 @@ pub fn run(args: &Args) -> Result<()> {
     show(&study(&args.rotor)?, args)
 }
 
-/// The Campbell diagram of a study over `args.speeds`.
+/// The Campbell diagram of a study over `args.speeds` (the study's: computed once per grid
+/// and count, shared with the page of `report`).
 pub fn show(study: &Study, args: &Args) -> Result<()> {
     let mut speeds = parse_range(&args.speeds, "--speeds")?;
     if args.rpm {
@@ -105,8 +106,7 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
     };
     let bar = progress(speeds.len() as u64, "campbell");
     let tick = || bar.inc(1);
-    // Frequencies from the full model by continuation where the rotor is conservative.
-    let c = Campbell::compute_followed(study.model(), &speeds, &opts, Some(&tick))?;
+    let c = study.campbell(&speeds, &opts, Some(&tick))?;
     bar.finish_and_clear();
     let doc = json!({
         "rotor": spec.name,
@@ -116,9 +116,32 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
         "critical_speeds": c.critical_speeds,
         "branches": c.branches,
     });
+    args.output
+        .print("campbell", &doc, &table(&c, &spec.name))?;
+    if let Some(dir) = args.output.dir()? {
+        let mut written = files(&c, dir)?;
+        let mut fig = report::figures::campbell(&CampbellCurves::from(&*c), &spec.name);
+        if args.rpm {
+            in_rpm(&mut fig);
+        }
+        written.extend(fig.save(&dir.join("campbell"))?);
+        wrote(&written);
+    }
+    Ok(())
+}
+
+/// The first and last finite value of a branch's curve (NaN if none).
+fn ends(v: &[f64]) -> (f64, f64) {
+    let first = v.iter().copied().find(|v| v.is_finite());
+    let last = v.iter().rev().copied().find(|v| v.is_finite());
+    (first.unwrap_or(f64::NAN), last.unwrap_or(f64::NAN))
+}
+
+/// The branches' table, the unstable ones named, and the critical speeds' table.
+fn table(c: &Campbell, rotor: &str) -> String {
+    let speeds = &c.speeds_hz;
     let mut table = format!(
-        "Campbell diagram of {}: {} speeds from {} to {} Hz, {} branches\n",
-        spec.name,
+        "Campbell diagram of {rotor}: {} speeds from {} to {} Hz, {} branches\n",
         speeds.len(),
         speeds[0],
         speeds[speeds.len() - 1],
@@ -128,33 +151,18 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
         .branches
         .iter()
         .map(|b| {
-            let first = b
-                .frequency_hz
-                .iter()
-                .copied()
-                .find(|v| v.is_finite())
-                .unwrap_or(f64::NAN);
-            let last = b
-                .frequency_hz
-                .iter()
-                .rev()
-                .copied()
-                .find(|v| v.is_finite())
-                .unwrap_or(f64::NAN);
+            let (first, last) = ends(&b.frequency_hz);
             let zeta = b
                 .damping_ratio
                 .iter()
                 .copied()
                 .filter(|v| v.is_finite())
                 .fold(f64::INFINITY, f64::min);
+            let kind = if b.rigid { "rigid" } else { "elastic" };
             vec![
                 Cell::Text(b.label.clone()),
                 Cell::Text(b.whirl.to_string()),
-                Cell::Text(if b.rigid {
-                    "rigid".into()
-                } else {
-                    "elastic".into()
-                }),
+                Cell::Text(kind.into()),
                 Cell::Float(first),
                 Cell::Float(last),
                 Cell::Float(if zeta.is_finite() { zeta } else { f64::NAN }),
@@ -186,8 +194,11 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
             unstable.join(", ")
         );
     }
-    table += "\ncritical speeds (1× crossings)\n";
-    let crit_rows: Vec<Vec<Cell>> = c
+    table + "\ncritical speeds (1× crossings)\n" + &critical_table(c)
+}
+
+fn critical_table(c: &Campbell) -> String {
+    let rows: Vec<Vec<Cell>> = c
         .critical_speeds
         .iter()
         .map(|s| {
@@ -200,7 +211,7 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
             ]
         })
         .collect();
-    table += &format_table(
+    format_table(
         &[
             "speed [Hz]",
             "speed [rpm]",
@@ -208,60 +219,56 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
             "whirl",
             "damping ratio",
         ],
-        &crit_rows,
-    );
-    args.output.print("campbell", &doc, &table)?;
-    if let Some(dir) = args.output.dir()? {
-        let mut written = Vec::new();
-        let p = dir.join("campbell.csv");
-        let mut headers = vec!["speed_hz".to_string()];
-        let mut cols = vec![c.speeds_hz.clone()];
-        for b in &c.branches {
-            headers.push(format!("{}_frequency_hz", b.label));
-            cols.push(b.frequency_hz.clone());
-            headers.push(format!("{}_damping_ratio", b.label));
-            cols.push(b.damping_ratio.clone());
-        }
-        let h: Vec<&str> = headers.iter().map(String::as_str).collect();
-        write_csv(&p, &h, &cols)?;
-        written.push(p);
-        let p = dir.join("critical_speeds.csv");
-        let rows: Vec<Vec<Cell>> = c
-            .critical_speeds
-            .iter()
-            .map(|s| {
-                vec![
-                    Cell::Float(s.speed_hz),
-                    Cell::Text(s.branch.clone()),
-                    Cell::Text(s.whirl.to_string()),
-                    Cell::Text(s.rigid.to_string()),
-                    Cell::Float(s.damping_ratio),
-                ]
-            })
-            .collect();
-        write_csv_rows(
-            &p,
-            &["speed_hz", "branch", "whirl", "rigid", "damping_ratio"],
-            &rows,
-        )?;
-        written.push(p);
-        let mut fig = report::figures::campbell(&CampbellCurves::from(&c), &spec.name);
-        if args.rpm {
-            // Speeds in rpm on the x axis (the frequencies stay in Hz).
-            for p in &mut fig.panels {
-                p.x_label = "spin speed [rpm]".into();
-                p.x_range = p.x_range.map(|(a, b)| (60.0 * a, 60.0 * b));
-                p.series
-                    .iter_mut()
-                    .for_each(|s| s.x.iter_mut().for_each(|v| *v *= 60.0));
-                p.markers.iter_mut().for_each(|m| {
-                    m.x *= 60.0;
-                    m.label = format!("{:.0} rpm, {}", 60.0 * m.y, m.label);
-                });
-            }
-        }
-        written.extend(fig.save(&dir.join("campbell"))?);
-        wrote(&written);
+        &rows,
+    )
+}
+
+/// `campbell.csv` (every branch's frequency and damping per speed) and `critical_speeds.csv`.
+fn files(c: &Campbell, dir: &Path) -> Result<Vec<PathBuf>> {
+    let p = dir.join("campbell.csv");
+    let mut headers = vec!["speed_hz".to_string()];
+    let mut cols = vec![c.speeds_hz.clone()];
+    for b in &c.branches {
+        headers.push(format!("{}_frequency_hz", b.label));
+        cols.push(b.frequency_hz.clone());
+        headers.push(format!("{}_damping_ratio", b.label));
+        cols.push(b.damping_ratio.clone());
     }
-    Ok(())
+    let h: Vec<&str> = headers.iter().map(String::as_str).collect();
+    write_csv(&p, &h, &cols)?;
+    let q = dir.join("critical_speeds.csv");
+    let rows: Vec<Vec<Cell>> = c
+        .critical_speeds
+        .iter()
+        .map(|s| {
+            vec![
+                Cell::Float(s.speed_hz),
+                Cell::Text(s.branch.clone()),
+                Cell::Text(s.whirl.to_string()),
+                Cell::Text(s.rigid.to_string()),
+                Cell::Float(s.damping_ratio),
+            ]
+        })
+        .collect();
+    write_csv_rows(
+        &q,
+        &["speed_hz", "branch", "whirl", "rigid", "damping_ratio"],
+        &rows,
+    )?;
+    Ok(vec![p, q])
+}
+
+/// Speeds in rpm on the x axis (the frequencies stay in Hz).
+fn in_rpm(fig: &mut report::Figure) {
+    for p in &mut fig.panels {
+        p.x_label = "spin speed [rpm]".into();
+        p.x_range = p.x_range.map(|(a, b)| (60.0 * a, 60.0 * b));
+        p.series
+            .iter_mut()
+            .for_each(|s| s.x.iter_mut().for_each(|v| *v *= 60.0));
+        p.markers.iter_mut().for_each(|m| {
+            m.x *= 60.0;
+            m.label = format!("{:.0} rpm, {}", 60.0 * m.y, m.label);
+        });
+    }
 }

@@ -15,7 +15,7 @@ use ambrotor::closedloop::gravity::static_loads;
 use ambrotor::closedloop::{Design, ResponseKind, SpeedPoint, WholeRotor};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
-use ambrotor::study::{DesignSummary, Study};
+use ambrotor::study::{DesignSummary, EquivalentSets, Study};
 use anyhow::Result;
 use faer::c64;
 use std::path::{Path, PathBuf};
@@ -92,15 +92,15 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
     t += &sensitivity_text(d);
     let loads = static_loads(spec, &study.model().mass_properties())?;
     t += &acceptance_table(d, &loads, spec.operating.is_some());
-    let eq = equivalent::equivalent(study, d);
-    t += &equivalent::text(&eq, d);
+    let eq = study.equivalent_bearings(speeds)?;
+    t += &equivalent::text(eq);
     for n in &d.notes {
         t += &format!("note: {n}\n");
     }
-    let json = design_json(d, &doc, &loads, (&eq, lab))?;
+    let json = design_json(d, &doc, &loads, (eq, lab))?;
     output.print("design", &json, &t)?;
     if let Some(dir) = output.dir()? {
-        wrote(&design_files(d, &spec.name, dir, &eq)?);
+        wrote(&design_files(d, &spec.name, dir, eq)?);
     }
     Ok(())
 }
@@ -277,7 +277,7 @@ fn design_json(
     d: &Design,
     doc: &DesignSummary,
     loads: &[ambrotor::closedloop::gravity::StaticLoad],
-    (eq, lab): (&[equivalent::EquivalentSet], &LoopAsBuilt),
+    (eq, lab): (&EquivalentSets, &LoopAsBuilt),
 ) -> Result<serde_json::Value> {
     let mut json = serde_json::to_value(doc)?;
     acceptance_json(&mut json, d, loads)?;
@@ -289,18 +289,13 @@ fn design_json(
         m.insert("lqg_estimator".into(), serde_json::to_value(&d.recovery)?);
         m.insert("loop_as_built".into(), serde_json::to_value(lab)?);
         stability::verdicts_json(m, d);
-        m.insert("equivalent_bearings".into(), equivalent::to_json(eq, d));
+        m.insert("equivalent_bearings".into(), serde_json::to_value(eq)?);
     }
     Ok(json)
 }
 
 /// The figures and data files of `--out`.
-fn design_files(
-    d: &Design,
-    rotor: &str,
-    dir: &Path,
-    eq: &[equivalent::EquivalentSet],
-) -> Result<Vec<PathBuf>> {
+fn design_files(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Result<Vec<PathBuf>> {
     let mut files = figures(d, rotor, dir, eq)?;
     let [a, b, q, r] = &d.lq_problem;
     let p = dir.join("lq_problem.json");
@@ -403,66 +398,86 @@ pub(crate) fn frequencies(points: &[SpeedPoint]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn figures(
-    d: &Design,
-    rotor: &str,
-    dir: &Path,
-    eq: &[equivalent::EquivalentSet],
-) -> Result<Vec<PathBuf>> {
+fn figures(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Result<Vec<PathBuf>> {
     let mut w = Vec::new();
     if let Some(whole) = &d.whole_rotor {
         w.extend(stability::write(whole, rotor, dir)?);
     }
     for r in &d.responses {
-        let stem = format!("frf_{:.0}hz", r.speed_hz);
-        let mut curves = vec![("PID", r.pid.as_slice(), Style::Line)];
-        if r.kind == ResponseKind::CriticalSpeed {
-            let lq = if r.pid_design_model.is_some() {
-                "PID + LQ (ideal, design model)"
-            } else {
-                "PID + LQ"
-            };
-            curves.push((lq, r.lq.as_slice(), Style::Line));
-            curves.push(("PID + LQG", r.lqg.as_slice(), Style::Dashed));
-        }
-        let extra: Vec<(&equivalent::EquivalentSet, &[f64])> = eq
-            .iter()
-            .filter_map(|set| Some((set, equivalent::curve(set, r.speed_hz)?)))
-            .collect();
-        for (set, h) in &extra {
-            curves.push((set.label.as_str(), h, Style::Dashed));
-        }
-        w.extend(
-            figures::frequency_response(
-                &format!("{rotor}: response at {:.0} Hz spin", r.speed_hz),
-                &format!("|{} / {}| [m/N]", r.output, r.input),
-                &r.frequency_hz,
-                &curves,
-            )
-            .save(&dir.join(&stem))?,
-        );
-        let mut head = vec!["frequency_hz", "pid_m_per_n", "lq_m_per_n", "lqg_m_per_n"];
-        let mut cols = vec![
-            r.frequency_hz.clone(),
-            r.pid.clone(),
-            r.lq.clone(),
-            r.lqg.clone(),
-        ];
-        if let Some(p) = &r.pid_design_model {
-            head.push("pid_design_model_m_per_n");
-            cols.push(p.clone());
-        }
-        let keys: Vec<String> = extra
-            .iter()
-            .map(|(set, _)| format!("springs_{}_m_per_n", set.key))
-            .collect();
-        for ((_, h), key) in extra.iter().zip(&keys) {
-            head.push(key);
-            cols.push(h.to_vec());
-        }
-        write_csv(&dir.join(format!("{stem}.csv")), &head, &cols)?;
-        w.push(dir.join(format!("{stem}.csv")));
+        w.extend(response_files(r, rotor, dir, eq)?);
     }
+    w.extend(loop_figures(d, rotor, dir)?);
+    Ok(w)
+}
+
+/// The figure and CSV of one response (`frf_<speed>hz`), with the equivalent bearings' curves
+/// at its speed.
+fn response_files(
+    r: &ambrotor::closedloop::Response,
+    rotor: &str,
+    dir: &Path,
+    eq: &EquivalentSets,
+) -> Result<Vec<PathBuf>> {
+    let stem = format!("frf_{:.0}hz", r.speed_hz);
+    let mut curves = vec![("PID", r.pid.as_slice(), Style::Line)];
+    if r.kind == ResponseKind::CriticalSpeed {
+        let lq = if r.pid_design_model.is_some() {
+            "PID + LQ (ideal, design model)"
+        } else {
+            "PID + LQ"
+        };
+        curves.push((lq, r.lq.as_slice(), Style::Line));
+        curves.push(("PID + LQG", r.lqg.as_slice(), Style::Dashed));
+    }
+    let labelled = equivalent::labelled(eq);
+    let extra: Vec<(&str, &String, &[f64])> = labelled
+        .iter()
+        .filter_map(|(key, label, fit)| {
+            Some((
+                *key,
+                label,
+                fit.response(r.speed_hz)?.magnitude_m_per_n.as_slice(),
+            ))
+        })
+        .collect();
+    for (_, label, h) in &extra {
+        curves.push((label.as_str(), h, Style::Dashed));
+    }
+    let mut w: Vec<PathBuf> = figures::frequency_response(
+        &format!("{rotor}: response at {:.0} Hz spin", r.speed_hz),
+        &format!("|{} / {}| [m/N]", r.output, r.input),
+        &r.frequency_hz,
+        &curves,
+    )
+    .save(&dir.join(&stem))?
+    .into();
+    let mut head = vec!["frequency_hz", "pid_m_per_n", "lq_m_per_n", "lqg_m_per_n"];
+    let mut cols = vec![
+        r.frequency_hz.clone(),
+        r.pid.clone(),
+        r.lq.clone(),
+        r.lqg.clone(),
+    ];
+    if let Some(p) = &r.pid_design_model {
+        head.push("pid_design_model_m_per_n");
+        cols.push(p.clone());
+    }
+    let keys: Vec<String> = extra
+        .iter()
+        .map(|(key, _, _)| format!("springs_{key}_m_per_n"))
+        .collect();
+    for ((_, _, h), key) in extra.iter().zip(&keys) {
+        head.push(key);
+        cols.push(h.to_vec());
+    }
+    write_csv(&dir.join(format!("{stem}.csv")), &head, &cols)?;
+    w.push(dir.join(format!("{stem}.csv")));
+    Ok(w)
+}
+
+/// The closed-loop Campbell diagram, both sensitivities and the controller's Bode plot.
+fn loop_figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut w = Vec::new();
     let speeds: Vec<f64> = d.campbell_pid.iter().map(|p| p.speed_hz).collect();
     let campbell = figures::ClosedLoopCampbell {
         speeds_hz: &speeds,

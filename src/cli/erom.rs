@@ -1,11 +1,11 @@
 //! `ambrotor erom ROTOR.toml`: the EROM's Table 1, constraint residuals, FE-vs-EROM frequencies.
 
 use super::common::{study, wrote, Output};
-use ambrotor::erom::{Erom, RigidElement};
+use ambrotor::erom::{Erom, FrequencyComparison, RigidElement};
 use ambrotor::report::{format_table, write_csv_rows, Cell, Figure, Panel, Series, Style};
 use ambrotor::study::Study;
 use anyhow::Result;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -70,11 +70,21 @@ pub fn run(args: &Args) -> Result<()> {
 pub fn show(study: &Study, erom: &Erom, output: &Output) -> Result<()> {
     let spec = &study.spec;
     let summary = erom.summary()?;
-    let (fe, ef, ed) = (
-        &summary.frequencies_hz.fe,
-        &summary.frequencies_hz.erom,
-        &summary.frequencies_hz.erom_damped,
-    );
+    let table = table(&spec.name, erom, &summary.frequencies_hz);
+    output.print("erom", &serde_json::to_value(&summary)?, &table)?;
+    if let Some(dir) = output.dir()? {
+        wrote(&files(erom, &summary.frequencies_hz.fe, &spec.name, dir)?);
+    }
+    // Shown first (the table is the diagnosis), then refused as `design` refuses it: an EROM
+    // that does not reproduce the FE model is an error unless `[erom] max_frequency_error`
+    // lets it through.
+    erom.check_frequencies(spec.erom.max_frequency_error)?;
+    Ok(())
+}
+
+/// Table 1, the constraint residuals, the frequencies and the warnings, as text.
+fn table(rotor: &str, erom: &Erom, f: &FrequencyComparison) -> String {
+    let (fe, ef, ed) = (&f.fe, &f.erom, &f.erom_damped);
     let headers = [
         "element",
         "z [m]",
@@ -87,8 +97,7 @@ pub fn show(study: &Study, erom: &Erom, output: &Output) -> Result<()> {
     let mut rows: Vec<Vec<Cell>> = erom.elements.iter().map(row).collect();
     rows.push(row(&erom.reference));
     let mut table = format!(
-        "EROM of {} ({} elastic modes per plane): Table 1\n",
-        spec.name,
+        "EROM of {rotor} ({} elastic modes per plane): Table 1\n",
         erom.n_modes()
     );
     table += &format_table(&headers, &rows);
@@ -134,58 +143,53 @@ pub fn show(study: &Study, erom: &Erom, output: &Output) -> Result<()> {
     for w in &erom.warnings {
         table += &format!("warning: {w}\n");
     }
-    output.print("erom", &serde_json::to_value(&summary)?, &table)?;
-    if let Some(dir) = output.dir()? {
-        let mut written = Vec::new();
-        let p = dir.join("erom_table1.csv");
-        let csv_rows: Vec<Vec<Cell>> = erom
-            .elements
-            .iter()
-            .chain(std::iter::once(&erom.reference))
-            .map(row)
-            .collect();
-        write_csv_rows(
-            &p,
-            &[
-                "element",
-                "z_m",
-                "distance_m",
-                "mass_kg",
-                "inertia_x_kg_m2",
-                "inertia_y_kg_m2",
-                "inertia_z_kg_m2",
-            ],
-            &csv_rows,
-        )?;
-        written.push(p);
-        let z = erom.mesh.nodes.clone();
-        let mut panel = Panel::new("z [m]", "translation (normalised)");
-        for (r, m) in erom.modes.iter().enumerate() {
-            let u: Vec<f64> = (0..z.len()).map(|i| m.shape[2 * i]).collect();
-            panel = panel.series(
-                Series::new(format!("FE mode {}: {:.1} Hz", r + 1, fe[r]), z.clone(), u).color(r),
-            );
-            let zs: Vec<f64> = erom.elements.iter().map(|e| e.z_m).collect();
-            panel = panel.series(
-                Series::new(format!("EROM stations, mode {}", r + 1), zs, m.u.clone())
-                    .style(Style::Points)
-                    .color(r),
-            );
-        }
-        for e in &erom.elements {
-            panel = panel.vline(e.z_m, e.name.clone());
-        }
-        let fig = Figure::new(format!(
-            "Free-free modes of {} and the EROM stations",
-            spec.name
-        ))
-        .panel(panel.legend(true));
-        written.extend(fig.save(&dir.join("erom_modes"))?);
-        wrote(&written);
+    table
+}
+
+/// `erom_table1.csv` and the figure of the FE modes at the EROM stations (`fe`: their
+/// frequencies, Hz).
+fn files(erom: &Erom, fe: &[f64], rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    let p = dir.join("erom_table1.csv");
+    let csv_rows: Vec<Vec<Cell>> = erom
+        .elements
+        .iter()
+        .chain(std::iter::once(&erom.reference))
+        .map(row)
+        .collect();
+    write_csv_rows(
+        &p,
+        &[
+            "element",
+            "z_m",
+            "distance_m",
+            "mass_kg",
+            "inertia_x_kg_m2",
+            "inertia_y_kg_m2",
+            "inertia_z_kg_m2",
+        ],
+        &csv_rows,
+    )?;
+    written.push(p);
+    let z = erom.mesh.nodes.clone();
+    let mut panel = Panel::new("z [m]", "translation (normalised)");
+    for (r, m) in erom.modes.iter().enumerate() {
+        let u: Vec<f64> = (0..z.len()).map(|i| m.shape[2 * i]).collect();
+        panel = panel.series(
+            Series::new(format!("FE mode {}: {:.1} Hz", r + 1, fe[r]), z.clone(), u).color(r),
+        );
+        let zs: Vec<f64> = erom.elements.iter().map(|e| e.z_m).collect();
+        panel = panel.series(
+            Series::new(format!("EROM stations, mode {}", r + 1), zs, m.u.clone())
+                .style(Style::Points)
+                .color(r),
+        );
     }
-    // Shown first (the table is the diagnosis), then refused as `design` refuses it: an EROM
-    // that does not reproduce the FE model is an error unless `[erom] max_frequency_error`
-    // lets it through.
-    erom.check_frequencies(spec.erom.max_frequency_error)?;
-    Ok(())
+    for e in &erom.elements {
+        panel = panel.vline(e.z_m, e.name.clone());
+    }
+    let fig = Figure::new(format!("Free-free modes of {rotor} and the EROM stations"))
+        .panel(panel.legend(true));
+    written.extend(fig.save(&dir.join("erom_modes"))?);
+    Ok(written)
 }

@@ -1,18 +1,20 @@
 //! `DIR/report.html`: the report's one page, assembled after the analyses have written their
 //! files into DIR. Figures are the SVG files beside it (inlined), in the paper's order, each
-//! with a caption naming the command and the files; the numbers come from the rotor file
-//! (recomputed: EROM Table 1, the paper comparison) and from the JSON files of the run.
-//! Figures of DIR that the page does not know are shown at the end, so nothing is lost.
+//! with a caption naming the command and the files; the numbers and the captions come from
+//! the study's typed results (the ones the JSON files were written from), never from re-read
+//! files. Figures of DIR that the page does not know are shown at the end, so nothing is lost.
 
+use ambrotor::closedloop::ResponseKind;
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::erom::Erom;
 use ambrotor::modal::ModalOptions;
 use ambrotor::report::html::rotor::rotor_svg;
 use ambrotor::report::html::{write_atomic, Block, Page, Section};
-use ambrotor::study::{is_paper_rotor, paper_comparison, RunupStudy, Study};
+use ambrotor::study::{is_paper_rotor, paper_comparison, DesignSummary, RunupStudy, Study};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
+mod fig4;
 mod iso;
 mod level1;
 mod rejection;
@@ -34,7 +36,7 @@ const FIGURES: &[(&str, &str, &str, &str, &str)] = &[
      "The retained elastic modes of the FE model and their values at the EROM stations (the rigid body elements of Fig. 3).",
      "ambrotor erom {r} --out DIR"),
     ("fig4", "Fig. 4-5: frequency responses at 0 and 30 Hz", "frf_0hz",
-     "Frequency response at rest, disturbance force at the first AMB to the displacement at the first sensor. The paper (§4.1, before its controller of §5) names peaks at the rigid modes (35 and 85 Hz) and the elastic modes (160 and 390 Hz). Three models: (1) the closed loop with the PID (solid); (2) the Fig. 4-5 model (orange dashed): the rotor on springs at the AMBs, acting on the displacement at their sensors as the loop does, whose stiffnesses put its rigid modes at the loop's 35.0 and 85.0 Hz, lightly damped (the EROM's modal damping ratio): it peaks where Fig. 4 does at the rigid modes and the 2nd elastic mode (the paper table below gives the numbers), and its 1st elastic peak is the free-free 158.8 Hz mode stiffened by the supports to about 189 Hz (as in the closed loop), which the paper names by its free-free value, \"around 160 Hz\" (Fig. 2); (3) the same supports fitted with the loop's own rigid damping (ζ 0.36 and 0.115, green dashed): no 35 Hz peak. So the closed loop's missing 35 Hz peak is its damping, not a reading of the plot: the lead-lag's phase lead at 35 Hz (44°) damps the parallel mode to ζ ≈ 0.36, and on this rotor a parallel-mode peak needs ζ below about 0.15 (tests/suite/paper_fig4.rs); below it the closed loop's response is its static compliance 1/(k_i K − k_s), the lead-lag's gain at rest being about 1/14 of its gain at 35 Hz. The fitted coefficients: ambrotor design (equivalent_bearings in design.json). The closed-loop modes at rest are listed below the figure.",
+     "Frequency response at rest, disturbance force at the first AMB to the displacement at the first sensor.",
      "ambrotor design {r} --out DIR"),
     ("fig4", "", "frf_30hz",
      "The same responses at 30 Hz spin (Fig. 5): the gyroscopic effect splits each peak of the springs model into a backward and a forward one.",
@@ -67,10 +69,6 @@ fn read(dir: &Path, name: &str) -> Option<String> {
     std::fs::read_to_string(dir.join(name)).ok()
 }
 
-fn r_name(rotor: &Path) -> String {
-    rotor.display().to_string()
-}
-
 /// The closed-loop modes at rest with the PID (frequency, damping ratio), from the design.
 fn rest_modes(study: &Study) -> Option<Block> {
     let d = study.design(study.design_speeds_hz()?).ok()?;
@@ -92,10 +90,6 @@ fn rest_modes(study: &Study) -> Option<Block> {
         &["frequency [Hz]", "damping ratio"],
         rows,
     ))
-}
-
-fn json(dir: &Path, name: &str) -> Option<serde_json::Value> {
-    serde_json::from_str(&read(dir, name)?).ok()
 }
 
 fn data_links(dir: &Path, stem: &str) -> Vec<String> {
@@ -145,8 +139,9 @@ fn table1(erom: &Erom) -> Block {
     )
 }
 
-/// Builds the page for the rotor file `rotor` from the files in `dir` and writes
-/// `dir/report.html` (and `dir/paper.json` for the paper's rotor).
+/// Builds the page for the rotor file `rotor` from the study's results (its figures the SVG
+/// files the analyses wrote into `dir`) and writes `dir/report.html` (and `dir/paper.json` for
+/// the paper's rotor).
 pub fn write(
     rotor: &Path,
     (study, lab): (&Study, &LoopAsBuilt),
@@ -155,15 +150,51 @@ pub fn write(
     runup: Option<&RunupStudy>,
 ) -> Result<PathBuf> {
     let spec = &study.spec;
-    let model = study.model();
     let r = rotor.display().to_string();
-    let mp = model.mass_properties();
     let mut page = Page::new(format!("ambrotor report: {}", spec.name))
         .intro(format!(
             "Rotor file {r}. {}. Every verdict below is on one loop: {}. The figures are the SVG files beside this page; each caption names the command that made it.",
             spec.description,
             lab.line()
-        ));
+        ))
+        .section(rotor_section(study));
+    let (sections, mut used) = figure_sections(study, dir, speeds_hz, &r);
+    for s in sections {
+        page = page.section(s);
+    }
+    used.extend(runup::FIGURE_STEMS.iter().map(|s| s.to_string()));
+    used.extend(
+        [
+            STABILITY_STEM,
+            level1::LEVEL1_STEM,
+            rejection::REJECTION_STEM,
+        ]
+        .map(String::from),
+    );
+    let other = other_figures(dir, &used)?;
+    let sections = [
+        runup.map(|u| runup::section(u, dir, &r)),
+        verdict_section(study, dir),
+        iso_section(study),
+        level1::level1_section(study, dir, &r),
+        rejection::rejection_section(study, dir, &r),
+        (!other.blocks.is_empty()).then_some(other),
+        paper_section(study, dir, speeds_hz)?,
+        checks_section(study, speeds_hz),
+    ];
+    for s in sections.into_iter().flatten() {
+        page = page.section(s);
+    }
+    let path = dir.join("report.html");
+    page.write(&path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
+/// The rotor drawn to scale and its mass properties.
+fn rotor_section(study: &Study) -> Section {
+    let (spec, model) = (&study.spec, study.model());
+    let mp = model.mass_properties();
     let stations: Vec<(f64, String)> = match (&spec.erom.stations, &spec.erom.names) {
         (Some(z), Some(n)) => z.iter().copied().zip(n.iter().cloned()).collect(),
         _ => Vec::new(),
@@ -183,96 +214,104 @@ pub fn write(
             vec!["FE elements".into(), model.elements.len().to_string()],
         ],
     );
-    page = page.section(
-        Section::new("rotor", "The rotor, to scale")
-            .block(Block::figure(
-                &rotor_svg(spec, &stations),
-                "The rotor drawn to scale (z left to right from the bottom end; diameters vertical at the same scale): shaft sections, disks, AMBs (red), sensors (green) and EROM stations (blue, dashed).",
-                &[],
-            ))
-            .block(info),
-    );
-    let mut used = Vec::new();
-    let mut current: Option<Section> = None;
-    // The responses at the critical speeds: frf_<speed>hz other than at 0 and 30 Hz.
-    let mut critical: Vec<(f64, String)> = std::fs::read_dir(dir)
-        .with_context(|| format!("cannot read {}", dir.display()))?
-        .filter_map(|e| {
-            let n = e.ok()?.file_name().to_string_lossy().to_string();
-            let v: f64 = n
-                .strip_prefix("frf_")?
-                .strip_suffix("hz.svg")?
-                .parse()
-                .ok()?;
-            (v != 0.0 && v != 30.0).then(|| (v, format!("frf_{v}hz")))
+    Section::new("rotor", "The rotor, to scale")
+        .block(Block::figure(
+            &rotor_svg(spec, &stations),
+            "The rotor drawn to scale (z left to right from the bottom end; diameters vertical at the same scale): shaft sections, disks, AMBs (red), sensors (green) and EROM stations (blue, dashed).",
+            &[],
+        ))
+        .block(info)
+}
+
+/// The figures of [`FIGURES`] in the paper's order, the responses at the design's critical
+/// speeds in place of `frf_CRITICAL`; each (section id, title, stem, caption, command).
+fn figure_list(
+    study: &Study,
+    speeds_hz: &[f64],
+) -> Vec<(&'static str, String, String, String, &'static str)> {
+    // The design's responses at its critical speeds (`ambrotor design` names them by speed).
+    let mut critical: Vec<String> = study
+        .computed_design(speeds_hz)
+        .map(|d| {
+            d.responses
+                .iter()
+                .filter(|r| r.kind == ResponseKind::CriticalSpeed)
+                .map(|r| format!("{:.0}", r.speed_hz))
+                .collect()
         })
-        .collect();
-    critical.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let expanded = FIGURES.iter().flat_map(|&(id, title, stem, caption, cmd)| {
-        if stem == "frf_CRITICAL" {
+        .unwrap_or_default();
+    critical.dedup();
+    FIGURES
+        .iter()
+        .flat_map(|&(id, title, stem, caption, cmd)| {
+            if stem != "frf_CRITICAL" {
+                return vec![(
+                    id,
+                    title.to_string(),
+                    stem.to_string(),
+                    caption.to_string(),
+                    cmd,
+                )];
+            }
             critical
                 .iter()
                 .enumerate()
-                .map(|(i, (v, s))| {
+                .map(|(i, v)| {
                     let t = if i == 0 { title } else { "" };
-                    (
-                        id,
-                        t,
-                        s.clone(),
-                        format!("{caption} Here at {v} Hz spin."),
-                        cmd,
-                    )
+                    let c = format!("{caption} Here at {v} Hz spin.");
+                    (id, t.to_string(), format!("frf_{v}hz"), c, cmd)
                 })
-                .collect::<Vec<_>>()
-        } else {
-            vec![(id, title, stem.to_string(), caption.to_string(), cmd)]
-        }
-    });
-    for (id, title, stem, caption, cmd) in expanded.collect::<Vec<_>>() {
-        let stem = stem.as_str();
+                .collect()
+        })
+        .collect()
+}
+
+/// The sections of the known figures that are in `dir`, and their stems.
+fn figure_sections(
+    study: &Study,
+    dir: &Path,
+    speeds_hz: &[f64],
+    r: &str,
+) -> (Vec<Section>, Vec<String>) {
+    let mut sections: Vec<Section> = Vec::new();
+    let mut used = Vec::new();
+    for (id, title, stem, caption, cmd) in figure_list(study, speeds_hz) {
         let Some(svg) = read(dir, &format!("{stem}.svg")) else {
             continue;
         };
-        used.push(stem.to_string());
-        if current.as_ref().is_none_or(|s| s.id != id) {
-            if let Some(s) = current.take() {
-                page = page.section(s);
-            }
-            let t = if title.is_empty() { id } else { title };
-            current = Some(Section::new(id, t));
+        used.push(stem.clone());
+        if sections.last().is_none_or(|s| s.id != id) {
+            let t = if title.is_empty() { id } else { title.as_str() };
+            sections.push(Section::new(id, t));
         }
-        let links = data_links(dir, stem);
+        let links = data_links(dir, &stem);
         let links: Vec<&str> = links.iter().map(String::as_str).collect();
-        let (title, caption) = caption_for(study, stem, title, &caption);
+        let (title, caption) = caption_for(study, &stem, &title, &caption);
+        let Some(mut s) = sections.pop() else {
+            continue;
+        };
         if !title.is_empty() {
-            current = current.map(|mut s| {
-                s.title = title.clone();
-                s
-            });
+            s.title = title;
         }
-        let text = format!(
-            "{caption} Made by: {} ({stem}.svg).",
-            cmd.replace("{r}", &r)
-        );
-        let s = current
-            .take()
-            .map(|s| s.block(Block::figure(&svg, text, &links)));
-        current = s;
+        let text = format!("{caption} Made by: {} ({stem}.svg).", cmd.replace("{r}", r));
+        s = s.block(Block::figure(&svg, text, &links));
         if stem == "frf_0hz" {
             if let Some(b) = rest_modes(study) {
-                current = current.map(|s| s.block(b));
+                s = s.block(b);
             }
         }
         if stem == "erom_modes" {
             if let Ok(erom) = study.erom() {
-                current = current.map(|s| s.block(table1(erom)));
+                s = s.block(table1(erom));
             }
         }
+        sections.push(s);
     }
-    if let Some(s) = current.take() {
-        page = page.section(s);
-    }
-    // Figures of DIR the list above does not know.
+    (sections, used)
+}
+
+/// The figures of `dir` that no section shows (`used`), so that nothing is lost.
+fn other_figures(dir: &Path, used: &[String]) -> Result<Section> {
     let mut other = Section::new("other", "Other figures");
     let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("cannot read {}", dir.display()))?
@@ -285,12 +324,7 @@ pub fn write(
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
-        if used.contains(&stem)
-            || runup::FIGURE_STEMS.contains(&stem.as_str())
-            || stem == STABILITY_STEM
-            || stem == level1::LEVEL1_STEM
-            || stem == rejection::REJECTION_STEM
-        {
+        if used.contains(&stem) {
             continue;
         }
         if let Ok(svg) = std::fs::read_to_string(&p) {
@@ -299,100 +333,80 @@ pub fn write(
             other = other.block(Block::figure(&svg, format!("{stem}.svg"), &links));
         }
     }
-    if let Some(r) = runup {
-        page = page.section(runup::section(r, dir, &r_name(rotor)));
+    Ok(other)
+}
+
+/// The paper's numbers beside ours, on the paper's rotor (also written as `paper.json`).
+fn paper_section(study: &Study, dir: &Path, speeds_hz: &[f64]) -> Result<Option<Section>> {
+    let spec = &study.spec;
+    if !is_paper_rotor(spec) {
+        return Ok(None);
     }
-    if let Some(s) = verdict_section(study, dir) {
-        page = page.section(s);
-    }
-    if let Some(s) = iso_section(study) {
-        page = page.section(s);
-    }
-    if let Some(s) = level1::level1_section(study, dir, &r_name(rotor)) {
-        page = page.section(s);
-    }
-    if let Some(s) = rejection::rejection_section(study, dir, &r_name(rotor)) {
-        page = page.section(s);
-    }
-    if !other.blocks.is_empty() {
-        page = page.section(other);
-    }
-    let design = study
-        .design_speeds_hz()
-        .and_then(|s| study.design_summary(s).ok())
-        .and_then(|d| serde_json::to_value(d).ok());
-    if is_paper_rotor(spec) {
-        let rigid: Option<Vec<f64>> = design
-            .as_ref()
-            .and_then(|d| serde_json::from_value(d["rigid_modes_hz"].clone()).ok());
-        let opts = ModalOptions {
-            count: CAMPBELL_COUNT,
-            basis: None,
-        };
-        let campbell = study.campbell(speeds_hz, &opts, None)?;
-        // The Fig. 4 peaks of the springs model at rest (light damping), from the design.
-        let fig4: Option<Vec<f64>> = study
-            .design_speeds_hz()
-            .and_then(|s| study.design(s).ok())
-            .and_then(|d| {
-                let sets = super::design::equivalent::equivalent(study, d);
-                let h = super::design::equivalent::curve(sets.first()?, 0.0)?;
-                let r = d.responses.iter().find(|r| r.speed_hz == 0.0)?;
-                Some(ambrotor::closedloop::equivalent::peaks_hz(
-                    &r.frequency_hz,
-                    h,
-                ))
-            });
-        let rows = paper_comparison(spec, model, &campbell, rigid.as_deref(), fig4.as_deref())?;
-        write_atomic(
-            &dir.join("paper.json"),
-            serde_json::to_string_pretty(&rows)?.as_bytes(),
-        )?;
-        let t: Vec<Vec<String>> = rows
-            .iter()
-            .map(|p| {
-                let dev = if p.deviation_kind == "mm" {
-                    format!("{:+.2} mm", p.deviation)
-                } else {
-                    format!("{:+.2} %", 100.0 * p.deviation)
-                };
-                vec![
-                    p.quantity.clone(),
-                    p.unit.clone(),
-                    fmt(p.paper),
-                    fmt(p.ours),
-                    dev,
-                    p.source.clone(),
-                ]
-            })
-            .collect();
-        page = page.section(
-            Section::new("paper", "The paper beside us").block(Block::table(
-                "Every number the paper states, ours computed from the rotor file (paper.json)",
-                &[
-                    "quantity",
-                    "unit",
-                    "paper",
-                    "ours",
-                    "deviation",
-                    "where in the paper",
-                ],
-                t,
-            )),
-        );
-    }
+    let rigid = study
+        .computed_design(speeds_hz)
+        .map(|d| d.rigid_modes_hz.as_slice());
+    let opts = ModalOptions {
+        count: CAMPBELL_COUNT,
+        basis: None,
+    };
+    let campbell = study.campbell(speeds_hz, &opts, None)?;
+    // The Fig. 4 peaks of the springs model at rest (light damping), from the design.
+    let fig4: Option<Vec<f64>> = study
+        .computed_design(speeds_hz)
+        .and_then(|_| study.equivalent_bearings(speeds_hz).ok())
+        .and_then(|e| Some(e.light_damping.response(0.0)?.peaks_hz.clone()));
+    let rows = paper_comparison(spec, study.model(), &campbell, rigid, fig4.as_deref())?;
+    write_atomic(
+        &dir.join("paper.json"),
+        serde_json::to_string_pretty(&rows)?.as_bytes(),
+    )?;
+    let t: Vec<Vec<String>> = rows
+        .iter()
+        .map(|p| {
+            let dev = if p.deviation_kind == "mm" {
+                format!("{:+.2} mm", p.deviation)
+            } else {
+                format!("{:+.2} %", 100.0 * p.deviation)
+            };
+            vec![
+                p.quantity.clone(),
+                p.unit.clone(),
+                fmt(p.paper),
+                fmt(p.ours),
+                dev,
+                p.source.clone(),
+            ]
+        })
+        .collect();
+    Ok(Some(Section::new("paper", "The paper beside us").block(
+        Block::table(
+            "Every number the paper states, ours computed from the rotor file (paper.json)",
+            &[
+                "quantity",
+                "unit",
+                "paper",
+                "ours",
+                "deviation",
+                "where in the paper",
+            ],
+            t,
+        ),
+    )))
+}
+
+/// The EROM's constraint residuals and the design's Riccati residuals and verdicts.
+fn checks_section(study: &Study, speeds_hz: &[f64]) -> Option<Section> {
+    let spec = &study.spec;
     let mut checks = Section::new("checks", "Numbers a reviewer checks");
-    if let Some(e) = json(dir, "erom.json") {
-        let rows: Vec<Vec<String>> = e["residuals"]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .map(|r| {
-                vec![
-                    r["constraint"].as_str().unwrap_or("").to_string(),
-                    fmt(r["relative_residual"].as_f64().unwrap_or(f64::NAN)),
-                ]
-            })
+    // The EROM of the report's EROM section (rotors on AMBs or free).
+    let erom = (spec.bearings.is_empty() || !spec.ambs.is_empty())
+        .then(|| study.erom().ok())
+        .flatten();
+    if let Some(e) = erom {
+        let rows: Vec<Vec<String>> = e
+            .residuals
+            .iter()
+            .map(|(n, r)| vec![n.clone(), fmt(*r)])
             .collect();
         checks = checks.block(Block::table(
             "EROM constraint residuals (erom.json)",
@@ -400,42 +414,33 @@ pub fn write(
             rows,
         ));
     }
-    if let Some(d) = &design {
-        let num = |k: &str| d[k].as_f64().map_or("-".to_string(), fmt);
-        let yes = |k: &str| match d[k].as_bool() {
-            Some(true) => "stable".to_string(),
-            Some(false) => "UNSTABLE".to_string(),
-            None => "-".to_string(),
-        };
+    if let Some(d) = study.computed_design(speeds_hz) {
+        let doc = DesignSummary::new(&spec.name, d);
+        let num = |v: f64| if v.is_finite() { fmt(v) } else { "-".into() };
+        let yes = |s: bool| if s { "stable" } else { "UNSTABLE" }.to_string();
         checks = checks.block(Block::table(
             "Control design (design.json)",
             &["quantity", "value"],
             vec![
-                vec!["LQ Riccati residual".into(), num("riccati_residual")],
+                vec!["LQ Riccati residual".into(), num(doc.riccati_residual)],
                 vec![
                     "Kalman Riccati residual".into(),
-                    num("kalman_riccati_residual"),
+                    num(doc.kalman_riccati_residual),
                 ],
                 vec![
                     "PID over the speed range, as built".into(),
-                    yes("stable_pid"),
+                    yes(doc.stable_pid),
                 ],
                 vec![
                     "PID + LQ over the speed range (ideal, design model)".into(),
-                    yes("stable"),
+                    yes(doc.stable),
                 ],
                 vec![
                     "PID + LQG over the speed range, as built".into(),
-                    yes("stable_lqg"),
+                    yes(doc.stable_lqg),
                 ],
             ],
         ));
     }
-    if !checks.blocks.is_empty() {
-        page = page.section(checks);
-    }
-    let path = dir.join("report.html");
-    page.write(&path)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(path)
+    (!checks.blocks.is_empty()).then_some(checks)
 }

@@ -2,7 +2,9 @@
 //! modes at rest, the Campbell diagram, the EROM, (with AMBs and sensors) the control design
 //! and the run-up, the thrust axis — as tables on stdout (or one JSON document with `--json`)
 //! and JSON, CSV, SVG and PNG files and `report.html` in DIR. Everything runs on one
-//! [`Study`] of the rotor file: each stage is computed once and serves every section.
+//! [`Study`] of the rotor file, which keeps each result by its inputs; `computations.json`
+//! counts the Campbell diagrams and control designs the run computed
+//! ([`ambrotor::computations`]).
 
 use super::campbell::parse_range;
 use super::common::{progress, say, wrote, Output, Sink};
@@ -113,6 +115,15 @@ pub fn run(args: &Args) -> Result<()> {
         runup.as_ref(),
     )?;
     wrote(&[html]);
+    let counts = ambrotor::computations::counts();
+    output.print(
+        "computations",
+        &serde_json::to_value(counts)?,
+        &format!(
+            "computed in this report: {} Campbell diagrams, {} control designs",
+            counts.campbell, counts.design
+        ),
+    )?;
     if let Some(sink) = sink {
         let doc = serde_json::Value::Object(sink.take());
         say(&serde_json::to_string_pretty(&doc)?);

@@ -206,6 +206,7 @@ impl Campbell {
         solved: &[SpeedModes],
         solve: &mut ModeAt,
     ) -> Result<Self, ModalError> {
+        crate::computations::count_campbell();
         let mut tracked = Vec::new();
         for whirl in [Whirl::Forward, Whirl::Backward] {
             tracked.extend(track(solved, whirl, opts.count));

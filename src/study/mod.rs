@@ -4,6 +4,8 @@
 //! report, the Python module) ask the study for results and only format them; every result
 //! derives `Serialize`. A study is `Sync`: threads (and Python) share one and its results.
 
+mod equivalent;
+mod fig4;
 mod memo;
 mod paper;
 pub mod rejection;
@@ -13,6 +15,8 @@ pub mod stability;
 pub mod steady;
 mod summary;
 
+pub use equivalent::{EquivalentFit, EquivalentResponse, EquivalentSets};
+pub use fig4::RestResponseReading;
 pub use paper::{
     is_paper_rotor, paper_comparison, PaperRow, PAPER_B5_Z, PAPER_FIG4_PEAKS, PAPER_STATIONS,
 };
@@ -27,7 +31,7 @@ pub use runup::{
 pub use summary::{DesignSummary, Verdicts};
 
 use crate::closedloop::{design_on, Design, DesignError, Designer, ThrustAxis};
-use crate::erom::{Erom, EromError};
+use crate::erom::{Erom, EromError, LinearErom};
 use crate::fe::FeModel;
 use crate::input::{RotorFileError, RotorSpec};
 use crate::modal::{Campbell, ModalError, ModalOptions, Modes, Whirl};
@@ -83,6 +87,8 @@ pub struct Study {
     erom: Memo<(), Erom>,
     /// The designs, keyed by their speed grid (Hz, as bits).
     designs: Memo<Vec<u64>, (Vec<f64>, Design)>,
+    /// The equivalent bearings of each design, keyed as the designs.
+    equivalent: Memo<Vec<u64>, EquivalentSets>,
 }
 
 impl Study {
@@ -99,6 +105,7 @@ impl Study {
             campbell: Memo::new(),
             erom: Memo::new(),
             designs: Memo::new(),
+            equivalent: Memo::new(),
         }
     }
 
@@ -143,8 +150,12 @@ impl Study {
         Ok(m.clone())
     }
 
-    /// The Campbell diagram over `speeds_hz` (computed once per speeds and options);
-    /// `progress` is called once per speed.
+    /// The Campbell diagram over `speeds_hz` (computed once per speeds and options;
+    /// another grid or count is another entry); `progress` is called once per speed. The one
+    /// method of every open-loop Campbell diagram of the library,
+    /// [`Campbell::compute_followed`]: a conservative rotor's frequencies from the full FE
+    /// model by continuation along the speeds, so without the reduction basis's truncation;
+    /// other rotors on the reduced rotor.
     pub fn campbell(
         &self,
         speeds_hz: &[f64],
@@ -154,7 +165,7 @@ impl Study {
         let c = self
             .campbell
             .get_or_try_insert(modal_key(speeds_hz, opts), || {
-                let c = Campbell::compute(self.model(), speeds_hz, opts, progress)?;
+                let c = Campbell::compute_followed(self.model(), speeds_hz, opts, progress)?;
                 Ok::<_, StudyError>(Arc::new(c))
             })?;
         Ok(c.clone())
@@ -207,6 +218,33 @@ impl Study {
             Ok::<_, StudyError>((speeds_hz.to_vec(), d))
         })?;
         Ok(&entry.1)
+    }
+
+    /// The rotor on the equivalent bearings of the design over `speeds_hz` (both fits, with
+    /// their responses), computed once per design.
+    pub fn equivalent_bearings(&self, speeds_hz: &[f64]) -> Result<&EquivalentSets, StudyError> {
+        self.equivalent
+            .get_or_try_insert(speeds_key(speeds_hz), || {
+                let d = self.design(speeds_hz)?;
+                let lin = LinearErom::new(self.erom()?);
+                Ok::<_, StudyError>(EquivalentSets::of_design(&self.spec, d, &lin))
+            })
+    }
+
+    /// The numbers the rest response's caption states ([`RestResponseReading`]) for the design
+    /// over `speeds_hz`; None when it has no two rigid modes or no fitted bearings.
+    pub fn rest_response_reading(
+        &self,
+        speeds_hz: &[f64],
+    ) -> Result<Option<RestResponseReading>, StudyError> {
+        let eq = self.equivalent_bearings(speeds_hz)?;
+        let d = self.design(speeds_hz)?;
+        Ok(RestResponseReading::new(d, self.erom()?, eq)?)
+    }
+
+    /// The design over `speeds_hz` if it was computed (and succeeded), without computing it.
+    pub fn computed_design(&self, speeds_hz: &[f64]) -> Option<&Design> {
+        self.designs.get(&speeds_key(speeds_hz)).map(|(_, d)| d)
     }
 
     /// The speed grid of the first design computed, if any (Hz).

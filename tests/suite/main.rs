@@ -40,6 +40,7 @@ mod paper_fig4;
 mod plane_split;
 mod prepared_response;
 mod rejection_example;
+mod report_counts;
 mod report_study;
 mod ross_import;
 mod sim;

@@ -149,7 +149,15 @@ pub(super) fn caption_for(
     let (name, bode) = controller_words(study);
     match stem {
         "controller_bode" => (format!("Fig. 8: {name}"), bode.to_string()),
-        "frf_0hz" if !is_paper_rotor(&study.spec) => (title.to_string(), rest_response(study)),
+        "frf_0hz" => {
+            let paper = is_paper_rotor(&study.spec)
+                .then(|| super::fig4::paper_rest_caption(study, study.design_speeds_hz()?))
+                .flatten();
+            (
+                title.to_string(),
+                paper.unwrap_or_else(|| rest_response(study)),
+            )
+        }
         s if s.starts_with("frf_") && s != "frf_30hz" && s != "frf_0hz" => (
             title.to_string(),
             format!("Response at a critical speed: {name} alone, with PID + LQ (ideal, design model) and PID + LQG; the LQ lowers the elastic resonance crossing 1×."),

@@ -336,6 +336,7 @@ impl<'a> Designer<'a> {
         erom: &Erom,
         options: &DesignOptions,
     ) -> Result<Designer<'a>, DesignError> {
+        crate::computations::count_design();
         super::tuning::check_axes(spec)?;
         let lin = LinearErom::new(erom);
         let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
@@ -406,7 +407,7 @@ impl<'a> Designer<'a> {
         speeds_hz: &[f64],
     ) -> Result<CriticalSpeeds, DesignError> {
         let grid = Self::critical_speed_grid(&self.options, speeds_hz);
-        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+        let campbell = Campbell::compute_followed(model, &grid, &ModalOptions::default(), None)?;
         self.critical_speeds_at(Self::elastic_critical_speeds(&campbell))
     }
 

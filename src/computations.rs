@@ -1,0 +1,39 @@
+//! How many times this process computed each of its expensive stages: Campbell diagrams (every
+//! open-loop diagram, whichever caller) and control designs (every controller synthesis,
+//! [`crate::closedloop::Designer::new`], the run-up's included). Counted where the stage is
+//! computed, so that a front end can show (and a test check) that one run computes each once;
+//! a [`crate::study::Study`] counts its own cache entries besides ([`crate::study::Computations`]).
+//!
+//! Relaxed atomics: a count is read after the computations it counts have returned.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+static CAMPBELL: AtomicUsize = AtomicUsize::new(0);
+static DESIGN: AtomicUsize = AtomicUsize::new(0);
+
+/// The counts of this process so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct ProcessCounts {
+    /// Open-loop Campbell diagrams computed.
+    pub campbell: usize,
+    /// Control designs started (the lead-lag/PID tuning and what follows it).
+    pub design: usize,
+}
+
+/// Counts one Campbell diagram.
+pub fn count_campbell() {
+    CAMPBELL.fetch_add(1, Ordering::Relaxed);
+}
+
+/// Counts one control design.
+pub fn count_design() {
+    DESIGN.fetch_add(1, Ordering::Relaxed);
+}
+
+/// The counts of this process so far.
+pub fn counts() -> ProcessCounts {
+    ProcessCounts {
+        campbell: CAMPBELL.load(Ordering::Relaxed),
+        design: DESIGN.load(Ordering::Relaxed),
+    }
+}
