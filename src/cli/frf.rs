@@ -11,7 +11,7 @@ use ambrotor::input::RotorSpec;
 use ambrotor::report::{write_csv, Figure, Panel, Series};
 use anyhow::{bail, Context, Result};
 use serde_json::json;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -97,15 +97,7 @@ pub fn run(args: &Args) -> Result<()> {
     let w: Vec<f64> = hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
     let r = model.receptance(2.0 * std::f64::consts::PI * speed_hz, i, o, &w)?;
     let mag: Vec<f64> = r.values.iter().map(|v| v.norm()).collect();
-    let mut phase: Vec<f64> = r.values.iter().map(|v| v.arg().to_degrees()).collect();
-    for k in 1..phase.len() {
-        while phase[k] - phase[k - 1] > 180.0 {
-            phase[k] -= 360.0;
-        }
-        while phase[k] - phase[k - 1] < -180.0 {
-            phase[k] += 360.0;
-        }
-    }
+    let phase = unwrapped_phase_deg(&r.values);
     let peak = mag.iter().enumerate().fold(
         (0, 0.0),
         |acc, (k, &m)| if m > acc.1 { (k, m) } else { acc },
@@ -126,40 +118,64 @@ pub fn run(args: &Args) -> Result<()> {
     );
     args.output.print("frf", &doc, &t)?;
     if let Some(dir) = args.output.dir()? {
-        let p = dir.join("frf.csv");
-        write_csv(
-            &p,
-            &["frequency_hz", "magnitude_m_per_n", "phase_deg"],
-            &[hz.clone(), mag.clone(), phase.clone()],
-        )?;
-        let mut files = vec![p];
-        files.extend(
-            Figure::new(format!(
-                "{}: {} → {} at {}",
-                spec.name,
-                args.input,
-                args.output_at,
-                if args.rpm {
-                    format!("{} rpm spin", args.speed)
-                } else {
-                    format!("{} Hz spin", args.speed)
-                }
-            ))
-            .panel(
-                Panel::new("", "|H| [m/N]")
-                    .log_x()
-                    .log_y()
-                    .series(Series::new("magnitude", hz.clone(), mag)),
-            )
-            .panel(
-                Panel::new("frequency [Hz]", "phase [deg]")
-                    .log_x()
-                    .series(Series::new("phase", hz, phase)),
-            )
-            .size(1000, 800)
-            .save(&dir.join("frf"))?,
-        );
-        wrote(&files);
+        wrote(&files(args, &spec.name, (hz, mag, phase), dir)?);
     }
     Ok(())
+}
+
+/// The phase of each value in degrees, unwrapped: no step of more than 180° between neighbours.
+fn unwrapped_phase_deg(values: &[faer::c64]) -> Vec<f64> {
+    let mut phase: Vec<f64> = values.iter().map(|v| v.arg().to_degrees()).collect();
+    for k in 1..phase.len() {
+        while phase[k] - phase[k - 1] > 180.0 {
+            phase[k] -= 360.0;
+        }
+        while phase[k] - phase[k - 1] < -180.0 {
+            phase[k] += 360.0;
+        }
+    }
+    phase
+}
+
+/// `frf.csv` and the figure of magnitude and phase.
+fn files(
+    args: &Args,
+    rotor: &str,
+    (hz, mag, phase): (Vec<f64>, Vec<f64>, Vec<f64>),
+    dir: &Path,
+) -> Result<Vec<PathBuf>> {
+    let p = dir.join("frf.csv");
+    write_csv(
+        &p,
+        &["frequency_hz", "magnitude_m_per_n", "phase_deg"],
+        &[hz.clone(), mag.clone(), phase.clone()],
+    )?;
+    let mut files = vec![p];
+    files.extend(
+        Figure::new(format!(
+            "{}: {} → {} at {}",
+            rotor,
+            args.input,
+            args.output_at,
+            if args.rpm {
+                format!("{} rpm spin", args.speed)
+            } else {
+                format!("{} Hz spin", args.speed)
+            }
+        ))
+        .panel(
+            Panel::new("", "|H| [m/N]")
+                .log_x()
+                .log_y()
+                .series(Series::new("magnitude", hz.clone(), mag)),
+        )
+        .panel(
+            Panel::new("frequency [Hz]", "phase [deg]")
+                .log_x()
+                .series(Series::new("phase", hz, phase)),
+        )
+        .size(1000, 800)
+        .save(&dir.join("frf"))?,
+    );
+    Ok(files)
 }

@@ -1,6 +1,7 @@
 //! `ambrotor info ROTOR.toml`: mass, centre of gravity, inertias and mesh.
 
 use super::common::{study, Output};
+use ambrotor::input::RotorSpec;
 use ambrotor::report::{format_table, Cell};
 use ambrotor::study::Study;
 use anyhow::Result;
@@ -39,8 +40,23 @@ pub fn show(study: &Study, output: &Output) -> Result<()> {
         "sensors": spec.sensors,
         "options": spec.options,
     });
+    let mut table = format!("rotor {}\n", spec.name);
+    table += &format_table(&["quantity", "value", "unit"], &quantities(study));
+    let stations = stations(spec);
+    if !stations.is_empty() {
+        table += "\n";
+        table += &format_table(&["station", "name", "z [m]", "mass [kg]"], &stations);
+    }
+    output.print("info", &doc, &table)?;
+    Ok(())
+}
+
+/// The rows of the rotor's mass properties and mesh.
+fn quantities(study: &Study) -> Vec<Vec<Cell>> {
+    let (spec, model) = (&study.spec, study.model());
+    let mp = model.mass_properties();
     let f = Cell::Float;
-    let rows = vec![
+    vec![
         vec![
             Cell::Text("length".into()),
             f(spec.length()),
@@ -81,11 +97,13 @@ pub fn show(study: &Study, output: &Output) -> Result<()> {
             Cell::Int(model.n_dof() as i64),
             Cell::Text(String::new()),
         ],
-    ];
-    let mut table = format!("rotor {}\n", spec.name);
-    table += &format_table(&["quantity", "value", "unit"], &rows);
-    let stations: Vec<Vec<Cell>> = spec
-        .disks
+    ]
+}
+
+/// The rows of the disks, bearings, AMBs and sensors.
+fn stations(spec: &RotorSpec) -> Vec<Vec<Cell>> {
+    let f = Cell::Float;
+    spec.disks
         .iter()
         .map(|d| {
             vec![
@@ -119,11 +137,5 @@ pub fn show(study: &Study, output: &Output) -> Result<()> {
                 Cell::Text(String::new()),
             ]
         }))
-        .collect();
-    if !stations.is_empty() {
-        table += "\n";
-        table += &format_table(&["station", "name", "z [m]", "mass [kg]"], &stations);
-    }
-    output.print("info", &doc, &table)?;
-    Ok(())
+        .collect()
 }

@@ -58,55 +58,7 @@ pub fn run(args: &Args) -> Result<()> {
     let (study, lab) = design::study_as_built(&args.rotor, args.as_built.analog)?;
     let speeds = parse_range(&args.speeds, "--speeds")?;
     output.print("loop_as_built", &serde_json::to_value(&lab)?, &lab.line())?;
-    info::show(&study, &output)?;
-    modes::show(
-        &study,
-        &modes::Args {
-            rotor: args.rotor.clone(),
-            speed: 0.0,
-            rpm: false,
-            count: args.count,
-            basis: None,
-            amb: false,
-            controller: None,
-            as_built: args.as_built,
-            output: output.clone(),
-        },
-    )?;
-    campbell::show(
-        &study,
-        &campbell::Args {
-            rotor: args.rotor.clone(),
-            speeds: args.speeds.clone(),
-            rpm: false,
-            count: page::CAMPBELL_COUNT,
-            basis: None,
-            amb: false,
-            controller: None,
-            as_built: args.as_built,
-            output: output.clone(),
-        },
-    )?;
-    let spec = &study.spec;
-    if spec.bearings.is_empty() || !spec.ambs.is_empty() {
-        erom::show(&study, study.erom()?, &output)?;
-    }
-    let mut runup = None;
-    if !spec.ambs.is_empty() && !spec.sensors.is_empty() {
-        // The design needs a controllable rotor (AMBs, sensors, a tunable PID): when it fails,
-        // the report keeps what it has and says why.
-        match design::show(&study, &speeds, &output, &lab) {
-            Err(e) => super::common::note(&format!("control design skipped: {e:#}")),
-            Ok(()) if !args.no_runup => match show_runup(&study, args, &output) {
-                Ok(r) => runup = Some(r),
-                Err(e) => super::common::note(&format!("run-up skipped: {e:#}")),
-            },
-            Ok(()) => {}
-        }
-    }
-    if spec.thrust.is_some() {
-        thrust::show(&study, 10.0, &output)?;
-    }
+    let runup = analyses(&study, args, &output, &lab)?;
     let html = page::write(
         &args.rotor,
         (&study, &lab),
@@ -129,6 +81,67 @@ pub fn run(args: &Args) -> Result<()> {
         say(&serde_json::to_string_pretty(&doc)?);
     }
     Ok(())
+}
+
+/// Every section but the page: info, modes, Campbell, EROM, design and run-up, thrust; the
+/// run-up, if it ran.
+fn analyses(
+    study: &Study,
+    args: &Args,
+    output: &Output,
+    lab: &ambrotor::control::LoopAsBuilt,
+) -> Result<Option<RunupStudy>> {
+    let speeds = parse_range(&args.speeds, "--speeds")?;
+    info::show(study, output)?;
+    modes::show(
+        study,
+        &modes::Args {
+            rotor: args.rotor.clone(),
+            speed: 0.0,
+            rpm: false,
+            count: args.count,
+            basis: None,
+            amb: false,
+            controller: None,
+            as_built: args.as_built,
+            output: output.clone(),
+        },
+    )?;
+    campbell::show(
+        study,
+        &campbell::Args {
+            rotor: args.rotor.clone(),
+            speeds: args.speeds.clone(),
+            rpm: false,
+            count: page::CAMPBELL_COUNT,
+            basis: None,
+            amb: false,
+            controller: None,
+            as_built: args.as_built,
+            output: output.clone(),
+        },
+    )?;
+    let spec = &study.spec;
+    if spec.bearings.is_empty() || !spec.ambs.is_empty() {
+        erom::show(study, study.erom()?, output)?;
+    }
+    let mut runup = None;
+    if !spec.ambs.is_empty() && !spec.sensors.is_empty() {
+        // The design needs a controllable rotor (AMBs, sensors, a tunable PID): when it fails,
+        // the report keeps what it has and says why.
+        match design::show(study, &speeds, output, lab) {
+            Err(e) => super::common::note(&format!("control design skipped: {e:#}")),
+            Ok(()) if !args.no_runup => match show_runup(study, args, output) {
+                Ok(r) => runup = Some(r),
+                Err(e) => super::common::note(&format!("run-up skipped: {e:#}")),
+            },
+            Ok(()) => {}
+        }
+    }
+    if spec.thrust.is_some() {
+        thrust::show(study, 10.0, output)?;
+    }
+    Ok(runup)
 }
 
 /// The run-up (PID and PID + LQ), its table, JSON, CSV and run-up diagram.

@@ -7,7 +7,7 @@
 //! limit, speed against time, and CSV time histories.
 
 use super::common::{load, wrote, Output};
-use ambrotor::input::BackupBearing;
+use ambrotor::input::{BackupBearing, RotorSpec};
 use ambrotor::report::{write_csv, Figure, Panel, Series, Style, BLACK_INDEX};
 use ambrotor::sim::{ControllerKind, RunOptions, RunResult, Scenario, SignalChain, Simulation};
 use ambrotor::study::envelope;
@@ -79,24 +79,7 @@ pub(super) fn kinds(c: Controllers) -> Vec<ControllerKind> {
 
 pub fn run(args: &Args) -> Result<()> {
     let (spec, model) = load(&args.rotor)?;
-    let scenario = match args.scenario {
-        Which::Levitation => Scenario::Levitation,
-        Which::Runup => Scenario::Runup,
-        Which::Unbalance => match args.speed {
-            Some(s) if s.is_finite() && s >= 0.0 => Scenario::Unbalance { speed_hz: s },
-            _ => bail!("unbalance needs --speed HZ (a speed ≥ 0)"),
-        },
-        Which::Drop => match (args.speed, args.deceleration) {
-            (_, Some(d)) if !(d.is_finite() && d > 0.0) => {
-                bail!("--deceleration must be positive (Hz/s), got {d}")
-            }
-            (Some(s), d) if s.is_finite() && s >= 0.0 => Scenario::Drop {
-                speed_hz: s,
-                deceleration_hz_per_s: d,
-            },
-            _ => bail!("drop needs --speed HZ (a speed ≥ 0)"),
-        },
-    };
+    let scenario = scenario(args)?;
     let mut chain = SignalChain::from_spec(&spec)?;
     if let Some(f) = args.sample_rate {
         chain = chain.with_sample_rate(f);
@@ -111,44 +94,12 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(n) = &default_unbalance {
         super::common::note(&format!("note: {n}"));
     }
-    let mut opt: RunOptions = sim.options(scenario);
-    if let Some(d) = args.duration {
-        opt.duration_s = d;
-    }
-    opt.record_every = 1;
-    if let Some(n) = args.substeps {
-        if n == 0 {
-            bail!("--substeps must be at least 1");
-        }
-        opt.substeps = Some(n);
-    }
+    let opt = options(&sim, scenario, args)?;
     let mut doc = serde_json::Map::new();
     doc.insert("default_unbalance".into(), json!(default_unbalance));
     let mut runs = Vec::new();
     for kind in kinds(args.controller) {
-        let mut ctrl = sim.controller(kind)?;
-        if args.rejection {
-            ctrl = super::rejection::with_rejection(&sim, &spec, ctrl)?;
-        }
-        let bar = indicatif::ProgressBar::new(1);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(&format!(
-                "{:<4} {{bar:40}} {{pos}}/{{len}} samples {{elapsed}}",
-                kind.name()
-            ))
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        let start = Instant::now();
-        let r = sim.run(&mut ctrl, &opt, |k, n| {
-            bar.set_length(n as u64);
-            bar.set_position(k as u64);
-        })?;
-        bar.finish_and_clear();
-        let wall = start.elapsed().as_secs_f64();
-        let s = sim.summary(kind, &opt, &r);
-        let mut v = serde_json::to_value(&s)?;
-        v["wall_time_s"] = json!(wall);
-        super::rejection::one_x_outputs(&sim, &spec, &opt, &r, &mut v, args.output.dir()?)?;
+        let (v, r) = run_one(&mut sim, &spec, kind, &opt, args)?;
         doc.insert(kind.name().into(), v);
         doc.insert("steps".into(), json!(r.steps));
         doc.insert("inner_step_s".into(), json!(r.inner_step_s));
@@ -168,75 +119,7 @@ pub fn run(args: &Args) -> Result<()> {
     doc.insert("fastest_free_motion_hz".into(), json!(sim.fastest_hz.0));
     doc.insert("fastest_contact_motion_hz".into(), json!(sim.fastest_hz.1));
     let doc = serde_json::Value::Object(doc);
-    let mut t = format!(
-        "{} of {}: {} samples at {} Hz ({} RK4 steps of {:.2e} s each), {:.3} s\n",
-        match args.scenario {
-            Which::Levitation => "levitation",
-            Which::Unbalance => "unbalance response",
-            Which::Runup => "run-up",
-            Which::Drop => "drop (power loss) and coast-down",
-        },
-        spec.name,
-        runs.first().map_or(0, |r| r.1.steps),
-        chain.sample_rate_hz,
-        runs.first().map_or(0, |r| r.1.substeps),
-        runs.first().map_or(0.0, |r| r.1.inner_step_s),
-        opt.duration_s
-    );
-    t += &format!(
-        "critical speeds: {:.1?} Hz\n",
-        sim.design.critical_speeds_hz
-    );
-    for (kind, _) in &runs {
-        let s = &doc[kind.name()];
-        t += &format!(
-            "{:<4} touchdown {:<5} saturated {:<5} max displacement {:.3e} m, max current {:.3} A, passed {} Hz, wall {:.2} s\n",
-            kind.name(),
-            s["touchdown"],
-            s["current_saturated"],
-            s["max_displacement_m"].as_array().map_or(0.0, |a| a.iter().filter_map(|v| v.as_f64()).fold(0.0, f64::max)),
-            s["max_current_a"].as_array().map_or(0.0, |a| a.iter().filter_map(|v| v.as_f64()).fold(0.0, f64::max)),
-            s["passed_critical_speeds_hz"],
-            s["wall_time_s"].as_f64().unwrap_or(0.0),
-        );
-        if let Some(t_d) = s["diverged_at_s"].as_f64() {
-            t += &format!("     the motion ran away at t = {t_d:.4} s: run stopped there\n");
-        } else if let Some(f) = s["ran_away_at_hz"].as_f64() {
-            t += &format!(
-                "     the rotor left the AMB air gap ({:.3e} m) at {f:.1} Hz: no critical speed above is passed, and the displacements beyond are not physical\n",
-                sim.air_gap_m()
-            );
-        }
-        if let Some(v) = s["verdict"].as_str() {
-            t += &format!("     {v}\n");
-        }
-        t += &super::rejection::steady_line(s).unwrap_or_default();
-        if let Some(d) = s.get("drop").filter(|d| !d.is_null()) {
-            t += &format!(
-                "     drop at {:.1} Hz: contact after {} s, peak contact force {} N, whirl {} at {} Hz (rolling without slip: {} Hz), friction energy {:.2} J, {:.1} Hz at the end\n",
-                d["speed_hz"].as_f64().unwrap_or(f64::NAN),
-                d["time_to_contact_s"],
-                d["peak_contact_force_n"],
-                d["whirl"],
-                d["whirl_frequency_hz"],
-                d["rolling_whirl_hz"],
-                d["friction_energy_j"].as_f64().unwrap_or(f64::NAN),
-                d["end_speed_hz"].as_f64().unwrap_or(f64::NAN),
-            );
-        }
-        if let Some(l) = s.get("levitation").filter(|l| !l.is_null()) {
-            // A rotor that never rose has no rise time (NaN in the run, null in the JSON).
-            let rise = l["rise_time_s"].as_f64().filter(|r| r.is_finite()).map_or(
-                "none (the rotor did not rise from 10 % to 90 % of its travel)".into(),
-                |r| format!("{r:.4} s"),
-            );
-            t += &format!(
-                "     rise time {rise}, overshoot {:.1} %, peak current {:.3} A\n",
-                l["overshoot_percent"].as_f64().unwrap_or(f64::NAN),
-                l["peak_current_a"].as_f64().unwrap_or(f64::NAN)
-            );
-        }
-    }
+    let t = text(args, &spec.name, (&sim, &opt), &runs, &doc);
     args.output.print("simulate", &doc, &t)?;
     if let Some(dir) = args.output.dir()? {
         let files = outputs(&sim, &runs, dir, args.scenario, args.decimate.max(1))?;
@@ -245,15 +128,209 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
+/// The scenario the flags ask for.
+fn scenario(args: &Args) -> Result<Scenario> {
+    Ok(match args.scenario {
+        Which::Levitation => Scenario::Levitation,
+        Which::Runup => Scenario::Runup,
+        Which::Unbalance => match args.speed {
+            Some(s) if s.is_finite() && s >= 0.0 => Scenario::Unbalance { speed_hz: s },
+            _ => bail!("unbalance needs --speed HZ (a speed ≥ 0)"),
+        },
+        Which::Drop => match (args.speed, args.deceleration) {
+            (_, Some(d)) if !(d.is_finite() && d > 0.0) => {
+                bail!("--deceleration must be positive (Hz/s), got {d}")
+            }
+            (Some(s), d) if s.is_finite() && s >= 0.0 => Scenario::Drop {
+                speed_hz: s,
+                deceleration_hz_per_s: d,
+            },
+            _ => bail!("drop needs --speed HZ (a speed ≥ 0)"),
+        },
+    })
+}
+
+/// The scenario's run options with the flags' duration and substeps.
+fn options(sim: &Simulation, scenario: Scenario, args: &Args) -> Result<RunOptions> {
+    let mut opt: RunOptions = sim.options(scenario);
+    if let Some(d) = args.duration {
+        opt.duration_s = d;
+    }
+    opt.record_every = 1;
+    if let Some(n) = args.substeps {
+        if n == 0 {
+            bail!("--substeps must be at least 1");
+        }
+        opt.substeps = Some(n);
+    }
+    Ok(opt)
+}
+
+/// One controller's run, its summary as JSON (with the wall time and the 1× outputs).
+fn run_one(
+    sim: &mut Simulation,
+    spec: &RotorSpec,
+    kind: ControllerKind,
+    opt: &RunOptions,
+    args: &Args,
+) -> Result<(serde_json::Value, RunResult)> {
+    let mut ctrl = sim.controller(kind)?;
+    if args.rejection {
+        ctrl = super::rejection::with_rejection(sim, spec, ctrl)?;
+    }
+    let bar = indicatif::ProgressBar::new(1);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{:<4} {{bar:40}} {{pos}}/{{len}} samples {{elapsed}}",
+            kind.name()
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let start = Instant::now();
+    let r = sim.run(&mut ctrl, opt, |k, n| {
+        bar.set_length(n as u64);
+        bar.set_position(k as u64);
+    })?;
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let s = sim.summary(kind, opt, &r);
+    let mut v = serde_json::to_value(&s)?;
+    v["wall_time_s"] = json!(wall);
+    super::rejection::one_x_outputs(sim, spec, opt, &r, &mut v, args.output.dir()?)?;
+    Ok((v, r))
+}
+
+/// The table of the runs (from their JSON summaries).
+fn text(
+    args: &Args,
+    rotor: &str,
+    (sim, opt): (&Simulation, &RunOptions),
+    runs: &Runs,
+    doc: &serde_json::Value,
+) -> String {
+    let mut t = format!(
+        "{} of {}: {} samples at {} Hz ({} RK4 steps of {:.2e} s each), {:.3} s\n",
+        match args.scenario {
+            Which::Levitation => "levitation",
+            Which::Unbalance => "unbalance response",
+            Which::Runup => "run-up",
+            Which::Drop => "drop (power loss) and coast-down",
+        },
+        rotor,
+        runs.first().map_or(0, |r| r.1.steps),
+        sim.chain.sample_rate_hz,
+        runs.first().map_or(0, |r| r.1.substeps),
+        runs.first().map_or(0.0, |r| r.1.inner_step_s),
+        opt.duration_s
+    );
+    t += &format!(
+        "critical speeds: {:.1?} Hz\n",
+        sim.design.critical_speeds_hz
+    );
+    for (kind, _) in runs {
+        t += &run_lines(sim, kind, &doc[kind.name()]);
+    }
+    t
+}
+
+/// The lines of one run in the table, from its JSON summary `s`.
+fn run_lines(sim: &Simulation, kind: &ControllerKind, s: &serde_json::Value) -> String {
+    let mut t = String::new();
+    t += &format!(
+    "{:<4} touchdown {:<5} saturated {:<5} max displacement {:.3e} m, max current {:.3} A, passed {} Hz, wall {:.2} s\n",
+    kind.name(),
+    s["touchdown"],
+    s["current_saturated"],
+    s["max_displacement_m"].as_array().map_or(0.0, |a| a.iter().filter_map(|v| v.as_f64()).fold(0.0, f64::max)),
+    s["max_current_a"].as_array().map_or(0.0, |a| a.iter().filter_map(|v| v.as_f64()).fold(0.0, f64::max)),
+    s["passed_critical_speeds_hz"],
+    s["wall_time_s"].as_f64().unwrap_or(0.0),
+);
+    if let Some(t_d) = s["diverged_at_s"].as_f64() {
+        t += &format!("     the motion ran away at t = {t_d:.4} s: run stopped there\n");
+    } else if let Some(f) = s["ran_away_at_hz"].as_f64() {
+        t += &format!(
+        "     the rotor left the AMB air gap ({:.3e} m) at {f:.1} Hz: no critical speed above is passed, and the displacements beyond are not physical\n",
+        sim.air_gap_m()
+    );
+    }
+    if let Some(v) = s["verdict"].as_str() {
+        t += &format!("     {v}\n");
+    }
+    t += &super::rejection::steady_line(s).unwrap_or_default();
+    if let Some(d) = s.get("drop").filter(|d| !d.is_null()) {
+        t += &format!(
+        "     drop at {:.1} Hz: contact after {} s, peak contact force {} N, whirl {} at {} Hz (rolling without slip: {} Hz), friction energy {:.2} J, {:.1} Hz at the end\n",
+        d["speed_hz"].as_f64().unwrap_or(f64::NAN),
+        d["time_to_contact_s"],
+        d["peak_contact_force_n"],
+        d["whirl"],
+        d["whirl_frequency_hz"],
+        d["rolling_whirl_hz"],
+        d["friction_energy_j"].as_f64().unwrap_or(f64::NAN),
+        d["end_speed_hz"].as_f64().unwrap_or(f64::NAN),
+    );
+    }
+    if let Some(l) = s.get("levitation").filter(|l| !l.is_null()) {
+        // A rotor that never rose has no rise time (NaN in the run, null in the JSON).
+        let rise = l["rise_time_s"].as_f64().filter(|r| r.is_finite()).map_or(
+            "none (the rotor did not rise from 10 % to 90 % of its travel)".into(),
+            |r| format!("{r:.4} s"),
+        );
+        t += &format!(
+            "     rise time {rise}, overshoot {:.1} %, peak current {:.3} A\n",
+            l["overshoot_percent"].as_f64().unwrap_or(f64::NAN),
+            l["peak_current_a"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
+    t
+}
+
+type Runs = [(ControllerKind, RunResult)];
+
 fn outputs(
     sim: &Simulation,
-    runs: &[(ControllerKind, RunResult)],
+    runs: &Runs,
     dir: &Path,
     which: Which,
     every: usize,
 ) -> Result<Vec<PathBuf>> {
+    let mut files = histories(sim, runs, dir, every)?;
+    match which {
+        Which::Runup => files.extend(runup_figures(sim, runs, dir)?),
+        Which::Levitation => files.extend(levitation_figure(sim, runs, dir)?),
+        Which::Unbalance => files.extend(unbalance_figure(sim, runs, dir)?),
+        Which::Drop => {}
+    }
+    if !sim.rotor.backups.is_empty() {
+        let traces: Vec<ContactTrace> = runs
+            .iter()
+            .map(|(kind, r)| ContactTrace {
+                label: kind.name().to_uppercase(),
+                time_s: &r.history.time_s,
+                backup_m: &r.history.backup_m,
+                contact_n: &r.history.contact_n,
+            })
+            .collect();
+        let stems = ("backup_orbits", "contact_force");
+        files.extend(contact_figures(&sim.rotor.backups, &traces, dir, stems)?);
+    }
+    files.extend(currents_figure(sim, runs, dir)?);
+    if let Some((_, r)) = runs.first() {
+        let h = &r.history.decimated(10);
+        let fig = Figure::new("speed").panel(
+            Panel::new("Time [s]", "Speed [Hz]")
+                .series(Series::new("speed", h.time_s.clone(), h.speed_hz.clone()))
+                .legend(false),
+        );
+        files.extend(fig.save(&dir.join("speed"))?);
+    }
+    Ok(files)
+}
+
+/// `history_<controller>.csv`: every `every`-th sample of each run.
+fn histories(sim: &Simulation, runs: &Runs, dir: &Path, every: usize) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
-    let crit = &sim.design.critical_speeds_hz;
     for (kind, r) in runs {
         let h = r.history.decimated(every);
         let mut headers = vec!["time_s".to_string(), "speed_hz".to_string()];
@@ -283,117 +360,119 @@ fn outputs(
         write_csv(&p, &hr, &cols)?;
         files.push(p);
     }
-    if which == Which::Runup {
-        let mut fig = Figure::new(format!(
-            "run-up: radial amplitude at the sensors, {} Hz control",
-            sim.chain.sample_rate_hz
-        ));
-        for (s, name) in sim.sensors.iter().enumerate() {
-            // Log scale: a run that ran away and one that stayed within microns, side by side.
-            let mut panel = Panel::new("Speed [Hz]", format!("amplitude at {name} [m]")).log_y();
-            let mut top = 0.0f64;
-            for (i, (kind, r)) in runs.iter().enumerate() {
-                let (x, mut env) = envelope(&r.speed_hz, &r.amplitude_m, 1.0);
-                let y = env.swap_remove(s);
-                top = x.iter().copied().fold(top, f64::max);
-                panel = panel.series(Series::new(kind.name().to_uppercase(), x, y).color(i));
-            }
-            if let Some(c) = sim
-                .rotor
-                .backups
-                .iter()
-                .map(|b| b.clearance)
-                .reduce(f64::min)
-            {
-                panel = panel.series(
-                    Series::new("backup clearance", vec![0.0, top], vec![c, c])
-                        .style(Style::Dashed)
-                        .color(BLACK_INDEX),
-                );
-            }
-            for c in crit {
-                panel = panel.vline(*c, format!("{c:.0} Hz"));
-            }
-            fig = fig.panel(panel);
+    Ok(files)
+}
+
+/// The run-up's amplitude envelopes and its orbits through the critical speeds.
+fn runup_figures(sim: &Simulation, runs: &Runs, dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let crit = &sim.design.critical_speeds_hz;
+    let mut fig = Figure::new(format!(
+        "run-up: radial amplitude at the sensors, {} Hz control",
+        sim.chain.sample_rate_hz
+    ));
+    for (s, name) in sim.sensors.iter().enumerate() {
+        // Log scale: a run that ran away and one that stayed within microns, side by side.
+        let mut panel = Panel::new("Speed [Hz]", format!("amplitude at {name} [m]")).log_y();
+        let mut top = 0.0f64;
+        for (i, (kind, r)) in runs.iter().enumerate() {
+            let (x, mut env) = envelope(&r.speed_hz, &r.amplitude_m, 1.0);
+            let y = env.swap_remove(s);
+            top = x.iter().copied().fold(top, f64::max);
+            panel = panel.series(Series::new(kind.name().to_uppercase(), x, y).color(i));
         }
-        files.extend(fig.save(&dir.join("runup_amplitude"))?);
-        let mut fig = Figure::new(format!(
-            "orbits at {} through the critical speeds (±1 Hz)",
-            sim.sensors[0]
-        ));
-        for c in crit {
-            let mut panel = Panel::new("x [m]", "y [m]");
-            for (i, (kind, r)) in runs.iter().enumerate() {
-                let h = &r.history;
-                let sel: Vec<usize> = (0..h.len())
-                    .filter(|&k| (h.speed_hz[k] - c).abs() <= 1.0)
-                    .collect();
-                let x = sel.iter().map(|&k| h.sensor_m[0][k]).collect();
-                let y = sel.iter().map(|&k| h.sensor_m[1][k]).collect();
-                panel = panel.series(
-                    Series::new(format!("{} at {c:.0} Hz", kind.name().to_uppercase()), x, y)
-                        .color(i),
-                );
-            }
-            fig = fig.panel(panel);
-        }
-        if !crit.is_empty() {
-            files.extend(fig.save(&dir.join("runup_orbits"))?);
-        }
-    } else if which == Which::Levitation {
-        let clearance = sim
+        if let Some(c) = sim
             .rotor
             .backups
             .iter()
             .map(|b| b.clearance)
-            .reduce(f64::min);
-        let mut fig = Figure::new("lift-off: displacement at the sensors along the start offset");
-        for (s, name) in sim.sensors.iter().enumerate() {
-            let mut panel = Panel::new("Time [s]", format!("x at {name} [m]"));
-            for (i, (kind, r)) in runs.iter().enumerate() {
-                let h = &r.history;
-                let x = h.sensor_m[2 * s].clone();
-                panel = panel
-                    .series(Series::new(kind.name().to_uppercase(), h.time_s.clone(), x).color(i));
-            }
-            if let Some(c) = clearance {
-                // A run that ran away leaves the plot: the clearance bounds what matters.
-                panel = panel.y_range(-2.0 * c, 2.0 * c);
-            }
-            fig = fig.panel(panel);
+            .reduce(f64::min)
+        {
+            panel = panel.series(
+                Series::new("backup clearance", vec![0.0, top], vec![c, c])
+                    .style(Style::Dashed)
+                    .color(BLACK_INDEX),
+            );
         }
-        files.extend(fig.save(&dir.join("levitation"))?);
-    } else if which == Which::Unbalance {
-        let mut fig = Figure::new("orbits at the sensors (last 0.1 s)");
-        for (s, name) in sim.sensors.iter().enumerate() {
-            let mut panel = Panel::new(format!("x at {name} [m]"), format!("y at {name} [m]"));
-            for (i, (kind, r)) in runs.iter().enumerate() {
-                let h = &r.history;
-                let t_end = h.time_s.last().copied().unwrap_or(0.0);
-                let sel: Vec<usize> = (0..h.len())
-                    .filter(|&k| h.time_s[k] >= t_end - 0.1)
-                    .collect();
-                let x = sel.iter().map(|&k| h.sensor_m[2 * s][k]).collect();
-                let y = sel.iter().map(|&k| h.sensor_m[2 * s + 1][k]).collect();
-                panel = panel.series(Series::new(kind.name().to_uppercase(), x, y).color(i));
-            }
-            fig = fig.panel(panel);
+        for c in crit {
+            panel = panel.vline(*c, format!("{c:.0} Hz"));
         }
-        files.extend(fig.save(&dir.join("unbalance_orbits"))?);
+        fig = fig.panel(panel);
     }
-    if !sim.rotor.backups.is_empty() {
-        let traces: Vec<ContactTrace> = runs
-            .iter()
-            .map(|(kind, r)| ContactTrace {
-                label: kind.name().to_uppercase(),
-                time_s: &r.history.time_s,
-                backup_m: &r.history.backup_m,
-                contact_n: &r.history.contact_n,
-            })
-            .collect();
-        let stems = ("backup_orbits", "contact_force");
-        files.extend(contact_figures(&sim.rotor.backups, &traces, dir, stems)?);
+    files.extend(fig.save(&dir.join("runup_amplitude"))?);
+    let mut fig = Figure::new(format!(
+        "orbits at {} through the critical speeds (±1 Hz)",
+        sim.sensors[0]
+    ));
+    for c in crit {
+        let mut panel = Panel::new("x [m]", "y [m]");
+        for (i, (kind, r)) in runs.iter().enumerate() {
+            let h = &r.history;
+            let sel: Vec<usize> = (0..h.len())
+                .filter(|&k| (h.speed_hz[k] - c).abs() <= 1.0)
+                .collect();
+            let x = sel.iter().map(|&k| h.sensor_m[0][k]).collect();
+            let y = sel.iter().map(|&k| h.sensor_m[1][k]).collect();
+            panel = panel.series(
+                Series::new(format!("{} at {c:.0} Hz", kind.name().to_uppercase()), x, y).color(i),
+            );
+        }
+        fig = fig.panel(panel);
     }
+    if !crit.is_empty() {
+        files.extend(fig.save(&dir.join("runup_orbits"))?);
+    }
+    Ok(files)
+}
+
+/// The lift-off: displacement at the sensors against time.
+fn levitation_figure(sim: &Simulation, runs: &Runs, dir: &Path) -> Result<[PathBuf; 2]> {
+    let clearance = sim
+        .rotor
+        .backups
+        .iter()
+        .map(|b| b.clearance)
+        .reduce(f64::min);
+    let mut fig = Figure::new("lift-off: displacement at the sensors along the start offset");
+    for (s, name) in sim.sensors.iter().enumerate() {
+        let mut panel = Panel::new("Time [s]", format!("x at {name} [m]"));
+        for (i, (kind, r)) in runs.iter().enumerate() {
+            let h = &r.history;
+            let x = h.sensor_m[2 * s].clone();
+            panel =
+                panel.series(Series::new(kind.name().to_uppercase(), h.time_s.clone(), x).color(i));
+        }
+        if let Some(c) = clearance {
+            // A run that ran away leaves the plot: the clearance bounds what matters.
+            panel = panel.y_range(-2.0 * c, 2.0 * c);
+        }
+        fig = fig.panel(panel);
+    }
+    Ok(fig.save(&dir.join("levitation"))?)
+}
+
+/// The orbits at the sensors over the last 0.1 s of a constant-speed run.
+fn unbalance_figure(sim: &Simulation, runs: &Runs, dir: &Path) -> Result<[PathBuf; 2]> {
+    let mut fig = Figure::new("orbits at the sensors (last 0.1 s)");
+    for (s, name) in sim.sensors.iter().enumerate() {
+        let mut panel = Panel::new(format!("x at {name} [m]"), format!("y at {name} [m]"));
+        for (i, (kind, r)) in runs.iter().enumerate() {
+            let h = &r.history;
+            let t_end = h.time_s.last().copied().unwrap_or(0.0);
+            let sel: Vec<usize> = (0..h.len())
+                .filter(|&k| h.time_s[k] >= t_end - 0.1)
+                .collect();
+            let x = sel.iter().map(|&k| h.sensor_m[2 * s][k]).collect();
+            let y = sel.iter().map(|&k| h.sensor_m[2 * s + 1][k]).collect();
+            panel = panel.series(Series::new(kind.name().to_uppercase(), x, y).color(i));
+        }
+        fig = fig.panel(panel);
+    }
+    Ok(fig.save(&dir.join("unbalance_orbits"))?)
+}
+
+/// The current commands of every run against the amplifier's limit.
+fn currents_figure(sim: &Simulation, runs: &Runs, dir: &Path) -> Result<[PathBuf; 2]> {
     let mut fig = Figure::new("current commands against the amplifier limit");
     for (kind, r) in runs {
         let h = &r.history.decimated(10);
@@ -425,17 +504,7 @@ fn outputs(
         }
         fig = fig.panel(panel);
     }
-    files.extend(fig.save(&dir.join("currents"))?);
-    if let Some((_, r)) = runs.first() {
-        let h = &r.history.decimated(10);
-        let fig = Figure::new("speed").panel(
-            Panel::new("Time [s]", "Speed [Hz]")
-                .series(Series::new("speed", h.time_s.clone(), h.speed_hz.clone()))
-                .legend(false),
-        );
-        files.extend(fig.save(&dir.join("speed"))?);
-    }
-    Ok(files)
+    Ok(fig.save(&dir.join("currents"))?)
 }
 
 /// One run's backup-station history for the contact figures: a label, the times (s), per

@@ -9,7 +9,7 @@ use ambrotor::study::Study;
 use anyhow::{Context, Result};
 use serde_json::json;
 use std::f64::consts::PI;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -82,46 +82,57 @@ pub fn show(study: &Study, step: f64, output: &Output) -> Result<()> {
     );
     output.print("thrust", &doc, &table)?;
     if let Some(dir) = output.dir()? {
-        let mut files = Vec::new();
-        let p = dir.join("thrust_frf.csv");
-        write_csv(
-            &p,
-            &["frequency_hz", "magnitude_m_per_n"],
-            &[hz.clone(), mag.clone()],
-        )?;
-        files.push(p);
-        let p = dir.join("thrust_step.csv");
-        write_csv(
-            &p,
-            &["time_s", "z_m", "current_a"],
-            &[time.clone(), z.clone(), i.clone()],
-        )?;
-        files.push(p);
-        files.extend(
-            Figure::new(format!("{}: thrust axis, PD (eq. 34)", spec.name))
-                .panel(
-                    Panel::new("frequency [Hz]", "|z / F_z| [m/N]")
-                        .log_x()
-                        .log_y()
-                        .series(Series::new("PD", hz, mag)),
-                )
-                .save(&dir.join("thrust_frf"))?,
-        );
-        files.extend(
-            Figure::new(format!("{}: thrust axis, {} N force step", spec.name, step))
-                .panel(Panel::new("", "z [µm]").series(Series::new(
-                    "displacement",
-                    time.clone(),
-                    z.iter().map(|v| 1e6 * v).collect(),
-                )))
-                .panel(
-                    Panel::new("time [s]", "control current [A]")
-                        .series(Series::new("current", time, i)),
-                )
-                .size(1000, 800)
-                .save(&dir.join("thrust_step"))?,
-        );
-        wrote(&files);
+        wrote(&files(&spec.name, step, (hz, mag), (time, z, i), dir)?);
     }
     Ok(())
+}
+
+/// The response's and the step's CSV files and figures.
+fn files(
+    rotor: &str,
+    step: f64,
+    (hz, mag): (Vec<f64>, Vec<f64>),
+    (time, z, i): (Vec<f64>, Vec<f64>, Vec<f64>),
+    dir: &Path,
+) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let p = dir.join("thrust_frf.csv");
+    write_csv(
+        &p,
+        &["frequency_hz", "magnitude_m_per_n"],
+        &[hz.clone(), mag.clone()],
+    )?;
+    files.push(p);
+    let p = dir.join("thrust_step.csv");
+    write_csv(
+        &p,
+        &["time_s", "z_m", "current_a"],
+        &[time.clone(), z.clone(), i.clone()],
+    )?;
+    files.push(p);
+    files.extend(
+        Figure::new(format!("{}: thrust axis, PD (eq. 34)", rotor))
+            .panel(
+                Panel::new("frequency [Hz]", "|z / F_z| [m/N]")
+                    .log_x()
+                    .log_y()
+                    .series(Series::new("PD", hz, mag)),
+            )
+            .save(&dir.join("thrust_frf"))?,
+    );
+    files.extend(
+        Figure::new(format!("{}: thrust axis, {} N force step", rotor, step))
+            .panel(Panel::new("", "z [µm]").series(Series::new(
+                "displacement",
+                time.clone(),
+                z.iter().map(|v| 1e6 * v).collect(),
+            )))
+            .panel(
+                Panel::new("time [s]", "control current [A]")
+                    .series(Series::new("current", time, i)),
+            )
+            .size(1000, 800)
+            .save(&dir.join("thrust_step"))?,
+    );
+    Ok(files)
 }

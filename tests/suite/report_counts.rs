@@ -1,6 +1,8 @@
 //! One `report` of the example computes each expensive stage as few times as its sections need,
 //! counted where the stage is computed (`ambrotor::computations`, written by the report as
-//! `computations.json`), and every JSON file it writes names the same critical speeds.
+//! `computations.json`), and every JSON file it writes names the same critical speeds; its page
+//! speaks of the example only (the UFU rig's page holds none of its numbers), its captions
+//! written from its own design.
 
 use std::path::Path;
 
@@ -49,6 +51,18 @@ fn collect(v: &serde_json::Value, path: &str, out: &mut Named) {
     }
 }
 
+/// `ambrotor --quiet report ROTOR --out DIR` into a new temporary DIR, asserted successful.
+fn report(rotor: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .args(["--quiet", "report", rotor, "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    dir
+}
+
 fn json_files(dir: &Path) -> Vec<(String, serde_json::Value)> {
     let mut files: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
@@ -77,15 +91,12 @@ fn json_files(dir: &Path) -> Vec<(String, serde_json::Value)> {
 /// within 1e-10 relative. The diagrams on different speed grids bracket each crossing
 /// differently and Newton stops at different iterates (measured up to 9e-12 relative apart);
 /// the reduced rotor's diagram instead of the full model's moves them by 9e-9, which fails.
+///
+/// Then the page (see [`the_ufu_rigs_page_holds_none_of_the_examples_numbers`]), on the same
+/// report of the example.
 #[test]
 fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
-    let dir = tempfile::tempdir().unwrap();
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
-        .args(["--quiet", "report", "examples/seed_rotor.toml", "--out"])
-        .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = report("examples/seed_rotor.toml");
     let files = json_files(dir.path());
     let counts = &files
         .iter()
@@ -124,4 +135,108 @@ fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
             );
         }
     }
+    the_ufu_rigs_page_holds_none_of_the_examples_numbers(&dir);
+}
+
+/// The page's prose: paragraphs, figure and table captions and headings, without the inlined
+/// figures, the style sheet and the tables' cells (which are data by construction).
+fn prose(page: &str) -> String {
+    let mut out = String::new();
+    for (open, close) in [
+        ("<p>", "</p>"),
+        ("<figcaption>", "</figcaption>"),
+        ("<caption>", "</caption>"),
+        ("<h1>", "</h1>"),
+        ("<h2>", "</h2>"),
+    ] {
+        let mut rest = page;
+        while let Some(i) = rest.find(open) {
+            let tail = &rest[i + open.len()..];
+            let j = tail.find(close).unwrap_or(tail.len());
+            let text = &tail[..j];
+            // Inlined figures sit inside <figure>, not in the caption; drop any markup left.
+            let mut plain = String::new();
+            let mut in_tag = false;
+            for c in text.chars() {
+                match c {
+                    '<' => in_tag = true,
+                    '>' => in_tag = false,
+                    c if !in_tag => plain.push(c),
+                    _ => {}
+                }
+            }
+            out += &plain;
+            out += " | ";
+            rest = &tail[j..];
+        }
+    }
+    out
+}
+
+/// The numbers of a text with a decimal point or of three digits or more (`158.8`, `0.115`,
+/// `189`): the ones that name a property of a rotor rather than a count.
+fn numbers(text: &str) -> std::collections::BTreeSet<String> {
+    let b = text.as_bytes();
+    let mut out = std::collections::BTreeSet::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts = b[i].is_ascii_digit()
+            && (i == 0
+                || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'.' || b[i - 1] == b'_'));
+        if !starts {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j < b.len() && (b[j].is_ascii_digit() || b[j] == b'.') {
+            j += 1;
+        }
+        let n = text[i..j].trim_end_matches('.');
+        let next_word = j < b.len() && (b[j].is_ascii_alphabetic() || b[j] == b'_');
+        if !next_word && (n.contains('.') || n.len() >= 3) {
+            out.insert(n.to_string());
+        }
+        i = j;
+    }
+    out
+}
+
+/// The UFU rig's report speaks only of the UFU rig: no number of the example's page prose
+/// appears in its page prose but those that are genuinely the same on both (each named below).
+/// The example's rest-response caption states its own design's loop damping (the equivalent
+/// bearings fitted with the loop's ζ, design.json), not a number written into the program.
+fn the_ufu_rigs_page_holds_none_of_the_examples_numbers(seed: &tempfile::TempDir) {
+    let ufu = report("examples/ufu_amb_rig.toml");
+    let page =
+        |d: &tempfile::TempDir| std::fs::read_to_string(d.path().join("report.html")).unwrap();
+    let (seed_page, ufu_page) = (prose(&page(seed)), prose(&page(&ufu)));
+    let seed_numbers = numbers(&seed_page);
+    assert!(seed_numbers.len() > 40, "{seed_numbers:?}");
+    // Genuinely the same: the standards' names (ISO 14839-3, ISO 21940-11, API 617) and
+    // ISO 14839-3's zone A limit |S| = 3 in dB, the unbalance grade G 2.5; both files' 20 kHz loop and the sample rates
+    // 1.5 to 8 times it that the remedy searches; the report's 0-400 Hz range and its ramp of
+    // 10 × the files' 40 Hz/s; 10 kHz, the example's FE convergence limit and the rig's
+    // sensor bandwidth.
+    let same = [
+        "14839", "21940", "617", "2.5", "9.5", "20000", "30000", "160000", "400", "10000",
+    ];
+    let ufu_numbers = numbers(&ufu_page);
+    let shared: Vec<&String> = ufu_numbers
+        .intersection(&seed_numbers)
+        .filter(|n| !same.contains(&n.as_str()))
+        .collect();
+    assert!(
+        shared.is_empty(),
+        "the example's numbers on the UFU page: {shared:?}"
+    );
+
+    let design: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(seed.path().join("design.json")).unwrap())
+            .unwrap();
+    let modes = design["equivalent_bearings"]["loop_damping"]["rigid_modes"]
+        .as_array()
+        .unwrap();
+    let zeta = |k: usize| modes[k]["damping_ratio"].as_f64().unwrap();
+    let stated = format!("ζ {:.2} and {:.3}", zeta(0), zeta(1));
+    assert!(seed_page.contains(&stated), "{stated} not in the caption");
 }
