@@ -191,63 +191,7 @@ impl Augmented {
                 want_cols: 1,
             });
         }
-        // Every block, stage-major, with its axis and position in the path.
-        let mut blocks: Vec<(usize, StateSpace)> = Vec::new();
-        for stage in 0..3 {
-            for (k, path) in paths.iter().enumerate() {
-                for b in path.stage(stage) {
-                    siso(b, &format!("axis {} block", axes[k].name))?;
-                    blocks.push((k, b.clone()));
-                }
-            }
-        }
-        // Block j of the path of axis k has input `<axis>.in<j>` and output `<axis>.in<j+1>`:
-        // the chain connects itself; `<axis>.in0` is `u_<axis>`, the last output `i_cmd_<axis>`.
-        let mut position = vec![0usize; axes.len()];
-        let mut named = Vec::with_capacity(blocks.len() + 1);
-        let all_states: Vec<String> = blocks
-            .iter()
-            .flat_map(|(_, b)| b.states().iter().cloned())
-            .chain(plant.states().iter().cloned())
-            .collect();
-        let repeated = |s: &String| all_states.iter().filter(|t| *t == s).count() > 1;
-        let mut connections: Vec<(String, String)> = Vec::new();
-        for (k, b) in &blocks {
-            let ax = &axes[*k].name;
-            let j = position[*k];
-            position[*k] += 1;
-            let last = j + 1 == paths_len(&paths[*k]);
-            let input = if j == 0 {
-                format!("u_{ax}")
-            } else {
-                format!("{ax}.in{j}")
-            };
-            let output = if last {
-                format!("i_cmd_{ax}")
-            } else {
-                format!("{ax}.in{}", j + 1)
-            };
-            let states: Vec<String> = b
-                .states()
-                .iter()
-                .map(|s| {
-                    if repeated(s) {
-                        format!("{ax}.{j}.{s}")
-                    } else {
-                        s.clone()
-                    }
-                })
-                .collect();
-            if !last {
-                connections.push((output.clone(), format!("{ax}.in{}", j + 1)));
-            }
-            named.push(
-                b.clone()
-                    .with_state_names(&states)?
-                    .with_input_names(&[input])?
-                    .with_output_names(&[output])?,
-            );
-        }
+        let (mut named, mut connections) = named_path_blocks(plant, axes, paths)?;
         // The axis sensor signal, through a unit gain named `y_<axis>` (two axes may read the
         // same plant output).
         for ax in axes {
@@ -275,7 +219,17 @@ impl Augmented {
             .map(|(a, b)| (a.as_str(), b.as_str()))
             .collect();
         let system = connect(&named, &conn, &refs(&ext_in), &refs(&ext_out))?;
+        Self::from_system(system, plant, axes, disturbances)
+    }
 
+    /// The augmented matrices of the connected `system`: its input and output groups picked
+    /// (`u`, disturbances; `y`, `i_cmd`), the plant's states located in it.
+    fn from_system(
+        system: StateSpace,
+        plant: &StateSpace,
+        axes: &[Axis],
+        disturbances: Vec<String>,
+    ) -> Result<Self, StateSpaceError> {
         let n = system.nstates();
         let na = axes.len();
         let all: Vec<usize> = (0..n).collect();
@@ -376,4 +330,73 @@ fn refs(v: &[String]) -> Vec<&str> {
 
 fn paths_len(p: &AxisPath) -> usize {
     p.measurement.len() + 1 + p.actuation.len()
+}
+
+/// The blocks of every axis path, stage-major, named for their axis and place: block `j` of
+/// axis `k` reads `<axis>.in<j>` and drives `<axis>.in<j+1>` (`<axis>.in0` is `u_<axis>`, the
+/// last output `i_cmd_<axis>`), a state name shared with another block or the plant prefixed
+/// `<axis>.<j>.`; with the connections of each path to itself.
+fn named_path_blocks(
+    plant: &StateSpace,
+    axes: &[Axis],
+    paths: &[AxisPath],
+) -> Result<(Vec<StateSpace>, Vec<(String, String)>), StateSpaceError> {
+    // Every block, stage-major, with its axis and position in the path.
+    let mut blocks: Vec<(usize, StateSpace)> = Vec::new();
+    for stage in 0..3 {
+        for (k, path) in paths.iter().enumerate() {
+            for b in path.stage(stage) {
+                siso(b, &format!("axis {} block", axes[k].name))?;
+                blocks.push((k, b.clone()));
+            }
+        }
+    }
+    // Block j of the path of axis k has input `<axis>.in<j>` and output `<axis>.in<j+1>`:
+    // the chain connects itself; `<axis>.in0` is `u_<axis>`, the last output `i_cmd_<axis>`.
+    let mut position = vec![0usize; axes.len()];
+    let mut named = Vec::with_capacity(blocks.len() + 1);
+    let all_states: Vec<String> = blocks
+        .iter()
+        .flat_map(|(_, b)| b.states().iter().cloned())
+        .chain(plant.states().iter().cloned())
+        .collect();
+    let repeated = |s: &String| all_states.iter().filter(|t| *t == s).count() > 1;
+    let mut connections: Vec<(String, String)> = Vec::new();
+    for (k, b) in &blocks {
+        let ax = &axes[*k].name;
+        let j = position[*k];
+        position[*k] += 1;
+        let last = j + 1 == paths_len(&paths[*k]);
+        let input = if j == 0 {
+            format!("u_{ax}")
+        } else {
+            format!("{ax}.in{j}")
+        };
+        let output = if last {
+            format!("i_cmd_{ax}")
+        } else {
+            format!("{ax}.in{}", j + 1)
+        };
+        let states: Vec<String> = b
+            .states()
+            .iter()
+            .map(|s| {
+                if repeated(s) {
+                    format!("{ax}.{j}.{s}")
+                } else {
+                    s.clone()
+                }
+            })
+            .collect();
+        if !last {
+            connections.push((output.clone(), format!("{ax}.in{}", j + 1)));
+        }
+        named.push(
+            b.clone()
+                .with_state_names(&states)?
+                .with_input_names(&[input])?
+                .with_output_names(&[output])?,
+        );
+    }
+    Ok((named, connections))
 }

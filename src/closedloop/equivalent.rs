@@ -154,28 +154,9 @@ impl EquivalentBearings {
         let (m, i) = (lin.plane[0][(0, 0)], lin.plane[0][(1, 1)]);
         let a: Vec<f64> = sup.rows.iter().map(|r| r[0].0[1]).collect();
         let (w1, w2) = (targets[0].norm(), targets[1].norm());
-        let (s, p) = (w1 * w1 + w2 * w2, w1 * w1 * w2 * w2);
-        let q = p * m * i / (a[0] - a[1]).powi(2);
-        let (al, be) = (1.0 / m + a[0] * a[0] / i, 1.0 / m + a[1] * a[1] / i);
-        let disc = s * s - 4.0 * al * be * q;
-        let k0 = if disc > 0.0 {
-            // Of the two roots, the one with the stiffnesses closest to each other.
-            let roots = [
-                (s + disc.sqrt()) / (2.0 * al),
-                (s - disc.sqrt()) / (2.0 * al),
-            ];
-            let ratio = |u: f64| (u * u / q).ln().abs();
-            let u = if ratio(roots[0]) < ratio(roots[1]) {
-                roots[0]
-            } else {
-                roots[1]
-            };
-            [u, q / u]
-        } else {
-            [0.5 * m * w1 * w1; 2]
-        };
+        let k0 = rigid_stiffnesses(m, i, &a, w1, w2);
         let c0 = modal_damping_guess(m, i, &a, k0, rigid, [w1, w2]);
-        let mut x = [k0[0].ln(), k0[1].ln(), c0[0].ln(), c0[1].ln()];
+        let x = [k0[0].ln(), k0[1].ln(), c0[0].ln(), c0[1].ln()];
         let residual = |x: &[f64; 4]| -> Result<[f64; 4], EquivalentError> {
             let e: Vec<f64> = x.iter().map(|v| v.exp()).collect();
             let p = sup.poles(&e[..2], &e[2..], 0.0)?;
@@ -187,42 +168,8 @@ impl EquivalentBearings {
                 .collect();
             Ok([r[0].re, r[0].im, r[1].re, r[1].im])
         };
+        let (x, r) = damped_newton(x, residual)?;
         let norm = |r: &[f64; 4]| r.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let mut r = residual(&x)?;
-        for _ in 0..60 {
-            if norm(&r) < 1e-11 {
-                break;
-            }
-            let h = 1e-7;
-            let mut jac = Mat::<f64>::zeros(4, 4);
-            for col in 0..4 {
-                let mut xp = x;
-                xp[col] += h;
-                let rp = residual(&xp)?;
-                for row in 0..4 {
-                    jac[(row, col)] = (rp[row] - r[row]) / h;
-                }
-            }
-            let rhs = Mat::from_fn(4, 1, |k, _| -r[k]);
-            let Some(dx) = solve_nonsingular(jac.as_ref(), rhs.as_ref()) else {
-                break;
-            };
-            let mut t = 1.0;
-            let mut improved = false;
-            for _ in 0..20 {
-                let xn: [f64; 4] = std::array::from_fn(|k| x[k] + t * dx[(k, 0)]);
-                if let Ok(rn) = residual(&xn) {
-                    if norm(&rn) < norm(&r) {
-                        (x, r, improved) = (xn, rn, true);
-                        break;
-                    }
-                }
-                t *= 0.5;
-            }
-            if !improved {
-                break;
-            }
-        }
         let err = norm(&r);
         if err > 1e-8 {
             return Err(EquivalentError::NoFit(err));
@@ -339,6 +286,79 @@ impl EquivalentBearings {
             .collect();
         Self::fit(lin, spec, &sensor_z, &rigid)
     }
+}
+
+/// The stiffnesses of two supports at `a` from the CG that give the rigid rotor (mass `m`,
+/// diametral inertia `i`) the undamped frequencies `w1`, `w2` (rad/s): the closed form of
+/// `det(K − ω² M) = 0`, of its two roots the one with the stiffnesses closest to each other;
+/// half `m w1²` each when it has none.
+fn rigid_stiffnesses(m: f64, i: f64, a: &[f64], w1: f64, w2: f64) -> [f64; 2] {
+    let (s, p) = (w1 * w1 + w2 * w2, w1 * w1 * w2 * w2);
+    let q = p * m * i / (a[0] - a[1]).powi(2);
+    let (al, be) = (1.0 / m + a[0] * a[0] / i, 1.0 / m + a[1] * a[1] / i);
+    let disc = s * s - 4.0 * al * be * q;
+    if disc > 0.0 {
+        // Of the two roots, the one with the stiffnesses closest to each other.
+        let roots = [
+            (s + disc.sqrt()) / (2.0 * al),
+            (s - disc.sqrt()) / (2.0 * al),
+        ];
+        let ratio = |u: f64| (u * u / q).ln().abs();
+        let u = if ratio(roots[0]) < ratio(roots[1]) {
+            roots[0]
+        } else {
+            roots[1]
+        };
+        [u, q / u]
+    } else {
+        [0.5 * m * w1 * w1; 2]
+    }
+}
+
+/// Damped Newton on the four log-coefficients `x` with a forward-difference Jacobian (step
+/// 1e-7), halving the step up to 20 times until the residual falls; stops below 1e-11, after 60
+/// steps, or when no step improves. The last `x` and its residual.
+fn damped_newton(
+    mut x: [f64; 4],
+    residual: impl Fn(&[f64; 4]) -> Result<[f64; 4], EquivalentError>,
+) -> Result<([f64; 4], [f64; 4]), EquivalentError> {
+    let norm = |r: &[f64; 4]| r.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mut r = residual(&x)?;
+    for _ in 0..60 {
+        if norm(&r) < 1e-11 {
+            break;
+        }
+        let h = 1e-7;
+        let mut jac = Mat::<f64>::zeros(4, 4);
+        for col in 0..4 {
+            let mut xp = x;
+            xp[col] += h;
+            let rp = residual(&xp)?;
+            for row in 0..4 {
+                jac[(row, col)] = (rp[row] - r[row]) / h;
+            }
+        }
+        let rhs = Mat::from_fn(4, 1, |k, _| -r[k]);
+        let Some(dx) = solve_nonsingular(jac.as_ref(), rhs.as_ref()) else {
+            break;
+        };
+        let mut t = 1.0;
+        let mut improved = false;
+        for _ in 0..20 {
+            let xn: [f64; 4] = std::array::from_fn(|k| x[k] + t * dx[(k, 0)]);
+            if let Ok(rn) = residual(&xn) {
+                if norm(&rn) < norm(&r) {
+                    (x, r, improved) = (xn, rn, true);
+                    break;
+                }
+            }
+            t *= 0.5;
+        }
+        if !improved {
+            break;
+        }
+    }
+    Ok((x, r))
 }
 
 /// Dampers that give the rigid rotor (mass `m`, inertia `i`, AMBs at `a` from the CG, springs

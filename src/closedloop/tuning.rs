@@ -182,6 +182,45 @@ fn lowest_two(
     (d.len() >= 2).then(|| vec![d[0].frequency_hz, d[1].frequency_hz])
 }
 
+/// The first gain of the tuning: the rigid rotor's estimate at the first target frequency
+/// (each of the AMBs carrying its share of the mass, `(k_s + m ω² / n) / (k_i |C(jω)|)` with
+/// the lead-lag at unit gain), never below the static requirement `k_i K > k_s` (1.2 k_s / k_i).
+fn initial_gain(rotor: &RotorSpec, mass: f64) -> f64 {
+    let spec = &rotor.controller.pid;
+    let w = 2.0 * PI * spec.rigid_targets_hz[0];
+    let amb = &rotor.ambs[0];
+    let mag = LeadLag::new(
+        &PidSpec {
+            integral_time: None,
+            ..spec.clone()
+        },
+        1.0,
+    )
+    .transfer(c64::new(0.0, w))
+    .norm();
+    ((amb.negative_stiffness + mass * w * w / rotor.ambs.len() as f64) / (amb.current_gain * mag))
+        .max(1.2 * amb.negative_stiffness / amb.current_gain)
+}
+
+/// The Newton step of the log gains from the Jacobian `jac` (targets × gains) and the residual
+/// `r`: Cramer's rule for two gains and two targets (None when singular); otherwise one target
+/// (one AMB, or more AMBs sharing the first target) and a common gain.
+fn newton_step(jac: &[Vec<f64>], r: &[f64], n_gains: usize) -> Option<Vec<f64>> {
+    if n_gains == 2 && jac.len() == 2 {
+        let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
+        if det.abs() < 1e-14 {
+            return None;
+        }
+        Some(vec![
+            -(jac[1][1] * r[0] - jac[0][1] * r[1]) / det,
+            -(-jac[1][0] * r[0] + jac[0][0] * r[1]) / det,
+        ])
+    } else {
+        let s: f64 = jac[0].iter().sum();
+        Some(vec![-r[0] / s; n_gains])
+    }
+}
+
 /// Tunes the gains on the AMB plant at rest, the loop of each gain vector being `paths(gains)`
 /// (the paper's filter and eq. 27, with the signal chain when the rotor file gives one).
 pub fn tune(
@@ -193,25 +232,9 @@ pub fn tune(
 ) -> Result<Vec<f64>, TuningError> {
     let spec = &rotor.controller.pid;
     check_axes(rotor)?;
-    let ambs: Vec<String> = rotor.ambs.iter().map(|a| a.name.clone()).collect();
     let targets = spec.rigid_targets_hz;
-    let w = 2.0 * PI * targets[0];
-    let amb = &rotor.ambs[0];
-    let mag = LeadLag::new(
-        &PidSpec {
-            integral_time: None,
-            ..spec.clone()
-        },
-        1.0,
-    )
-    .transfer(c64::new(0.0, w))
-    .norm();
-    // The rigid-rotor estimate, but never below the static requirement k_i K > k_s.
-    let g0 = ((amb.negative_stiffness + mass * w * w / ambs.len() as f64)
-        / (amb.current_gain * mag))
-        .max(1.2 * amb.negative_stiffness / amb.current_gain);
-    let mut x: Vec<f64> = vec![g0.ln(); ambs.len()];
-    let nt = ambs.len().min(2);
+    let mut x: Vec<f64> = vec![initial_gain(rotor, mass).ln(); rotor.ambs.len()];
+    let nt = rotor.ambs.len().min(2);
     let eval = |x: &[f64]| -> Option<Vec<f64>> {
         let g: Vec<f64> = x.iter().map(|v| v.exp()).collect();
         lowest_two(plant_at_rest, axes, paths, spec, &g)
@@ -267,19 +290,8 @@ pub fn tune(
                 jac[i][j] = (rp[i] - r[i]) / h;
             }
         }
-        let step: Vec<f64> = if x.len() == 2 && nt == 2 {
-            let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
-            if det.abs() < 1e-14 {
-                return Err(failed(last, &x, it));
-            }
-            vec![
-                -(jac[1][1] * r[0] - jac[0][1] * r[1]) / det,
-                -(-jac[1][0] * r[0] + jac[0][0] * r[1]) / det,
-            ]
-        } else {
-            // One target (one AMB, or more AMBs sharing the first target): a common gain.
-            let s: f64 = jac[0].iter().sum();
-            vec![-r[0] / s; x.len()]
+        let Some(step) = newton_step(&jac, &r, x.len()) else {
+            return Err(failed(last, &x, it));
         };
         let big = step.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let scale = if big > 0.5 { 0.5 / big } else { 1.0 };

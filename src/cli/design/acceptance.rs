@@ -90,72 +90,87 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
         criticals(lqg)
     );
     if let Some(u) = a.unbalance_g_mm {
-        t += &format!(
-            "\nAPI 617 unbalance response (per controller, U = 6350 W/N = {u:.3} g mm split over the AMB stations){}\n",
-            if operating {
-                ""
-            } else {
-                "; no [operating] range: no separation verdict"
-            }
-        );
-        let per_controller = [
-            (LoopController::Pid, &a.api617),
-            (LoopController::Lqg, &a.api617_lqg),
-            (LoopController::Lq, &a.api617_lq),
-        ];
-        let rows: Vec<Vec<Cell>> = per_controller
-            .iter()
-            .flat_map(|(c, peaks)| peaks.iter().map(move |p| (c, p)))
-            .map(|(c, p)| {
-                vec![
-                    Cell::Text(c.label().into()),
-                    Cell::Float(p.check.speed_hz),
-                    opt(p.check.amplification_factor),
-                    opt(p.check.required_margin_percent),
-                    opt(p.check.margin_percent),
-                    Cell::Text(api617_word(d, *c, p.check.speed_hz, p.check.pass)),
-                    Cell::Text(format!("{} at {}", p.placement, p.output)),
-                ]
-            })
-            .collect();
-        t += &format_table(
-            &[
-                "controller",
-                "peak [Hz]",
-                "AF",
-                "required SM [%]",
-                "SM [%]",
-                "verdict",
-                "seen",
-            ],
-            &rows,
-        );
+        t += &api617_table(d, u, operating);
     }
     if !loads.is_empty() {
-        t += "\nstatic load of the horizontal rotor (weight carried by the AMBs)\n";
-        let rows: Vec<Vec<Cell>> = loads
-            .iter()
-            .map(|l| {
-                vec![
-                    Cell::Text(l.amb.clone()),
-                    Cell::Float(l.load_n),
-                    opt(l.bias_current_a),
-                    Cell::Float(l.control_current_a),
-                    Cell::Text(if l.over_limit { "over the limit" } else { "" }.into()),
-                ]
-            })
-            .collect();
-        t += &format_table(
-            &[
-                "AMB",
-                "load [N]",
-                "bias current [A]",
-                "control current [A]",
-                "",
-            ],
-            &rows,
-        );
+        t += &loads_table(loads);
     }
+    t
+}
+
+/// The API 617 unbalance response per controller (`u`: the unbalance, g mm).
+fn api617_table(d: &Design, u: f64, operating: bool) -> String {
+    let a = &d.acceptance;
+    let mut t = String::new();
+    t += &format!(
+        "\nAPI 617 unbalance response (per controller, U = 6350 W/N = {u:.3} g mm split over the AMB stations){}\n",
+        if operating {
+            ""
+        } else {
+            "; no [operating] range: no separation verdict"
+        }
+    );
+    let per_controller = [
+        (LoopController::Pid, &a.api617),
+        (LoopController::Lqg, &a.api617_lqg),
+        (LoopController::Lq, &a.api617_lq),
+    ];
+    let rows: Vec<Vec<Cell>> = per_controller
+        .iter()
+        .flat_map(|(c, peaks)| peaks.iter().map(move |p| (c, p)))
+        .map(|(c, p)| {
+            vec![
+                Cell::Text(c.label().into()),
+                Cell::Float(p.check.speed_hz),
+                opt(p.check.amplification_factor),
+                opt(p.check.required_margin_percent),
+                opt(p.check.margin_percent),
+                Cell::Text(api617_word(d, *c, p.check.speed_hz, p.check.pass)),
+                Cell::Text(format!("{} at {}", p.placement, p.output)),
+            ]
+        })
+        .collect();
+    t += &format_table(
+        &[
+            "controller",
+            "peak [Hz]",
+            "AF",
+            "required SM [%]",
+            "SM [%]",
+            "verdict",
+            "seen",
+        ],
+        &rows,
+    );
+    t
+}
+
+/// The static load of a horizontal rotor per AMB.
+fn loads_table(loads: &[StaticLoad]) -> String {
+    let mut t = String::new();
+    t += "\nstatic load of the horizontal rotor (weight carried by the AMBs)\n";
+    let rows: Vec<Vec<Cell>> = loads
+        .iter()
+        .map(|l| {
+            vec![
+                Cell::Text(l.amb.clone()),
+                Cell::Float(l.load_n),
+                opt(l.bias_current_a),
+                Cell::Float(l.control_current_a),
+                Cell::Text(if l.over_limit { "over the limit" } else { "" }.into()),
+            ]
+        })
+        .collect();
+    t += &format_table(
+        &[
+            "AMB",
+            "load [N]",
+            "bias current [A]",
+            "control current [A]",
+            "",
+        ],
+        &rows,
+    );
     t
 }
 

@@ -6,7 +6,7 @@
 use super::fmt;
 use ambrotor::report::html::{Block, Section};
 use ambrotor::standards::api617_level1::{MIN_LOG_DECREMENT, MIN_Q_RATIO};
-use ambrotor::study::stability::StabilityOptions;
+use ambrotor::study::stability::{StabilityOptions, StabilityStudy};
 use ambrotor::study::Study;
 use std::path::Path;
 
@@ -46,11 +46,22 @@ pub(super) fn level1_section(study: &Study, dir: &Path, rotor: &str) -> Option<S
             ));
         }
     }
+    let rows = screening_rows(&r);
+    s = s.block(Block::table(
+        "API 617 Level I screening (ambrotor stability, stability.json)",
+        &["quantity", "value", "criterion"],
+        rows,
+    ));
+    Some(s.block(Block::text(r.verdict.join(" "))))
+}
+
+/// The screening table: QA, Q0, their ratio, the log decrements, CSR, the loop and the verdict.
+fn screening_rows(r: &StabilityStudy) -> Vec<Vec<String>> {
     let q0 = r
         .q0_n_per_m
         .map_or_else(|| format!("above {}", fmt(r.q0_bracket_n_per_m[0])), fmt);
     let yes = |b: bool| if b { "met" } else { "NOT met" }.to_string();
-    let rows = vec![
+    vec![
         vec![
             "anticipated cross-coupling QA [N/m]".into(),
             fmt(r.qa_n_per_m),
@@ -109,11 +120,5 @@ pub(super) fn level1_section(study: &Study, dir: &Path, rotor: &str) -> Option<S
             .into(),
             "-".into(),
         ],
-    ];
-    s = s.block(Block::table(
-        "API 617 Level I screening (ambrotor stability, stability.json)",
-        &["quantity", "value", "criterion"],
-        rows,
-    ));
-    Some(s.block(Block::text(r.verdict.join(" "))))
+    ]
 }
