@@ -332,6 +332,9 @@ fn paths_len(p: &AxisPath) -> usize {
     p.measurement.len() + 1 + p.actuation.len()
 }
 
+/// Signal connections `(from output, to input)` by name.
+type Connections = Vec<(String, String)>;
+
 /// The blocks of every axis path, stage-major, named for their axis and place: block `j` of
 /// axis `k` reads `<axis>.in<j>` and drives `<axis>.in<j+1>` (`<axis>.in0` is `u_<axis>`, the
 /// last output `i_cmd_<axis>`), a state name shared with another block or the plant prefixed
@@ -340,7 +343,7 @@ fn named_path_blocks(
     plant: &StateSpace,
     axes: &[Axis],
     paths: &[AxisPath],
-) -> Result<(Vec<StateSpace>, Vec<(String, String)>), StateSpaceError> {
+) -> Result<(Vec<StateSpace>, Connections), StateSpaceError> {
     // Every block, stage-major, with its axis and position in the path.
     let mut blocks: Vec<(usize, StateSpace)> = Vec::new();
     for stage in 0..3 {
