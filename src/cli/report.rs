@@ -2,7 +2,9 @@
 //! modes at rest, the Campbell diagram, the EROM, (with AMBs and sensors) the control design
 //! and the run-up, the thrust axis — as tables on stdout (or one JSON document with `--json`)
 //! and JSON, CSV, SVG and PNG files and `report.html` in DIR. Everything runs on one
-//! [`Study`] of the rotor file: each stage is computed once and serves every section.
+//! [`Study`] of the rotor file, which keeps each result by its inputs; `computations.json`
+//! counts the Campbell diagrams and control designs the run computed
+//! ([`ambrotor::computations`]).
 
 use super::campbell::parse_range;
 use super::common::{progress, say, wrote, Output, Sink};
@@ -56,9 +58,43 @@ pub fn run(args: &Args) -> Result<()> {
     let (study, lab) = design::study_as_built(&args.rotor, args.as_built.analog)?;
     let speeds = parse_range(&args.speeds, "--speeds")?;
     output.print("loop_as_built", &serde_json::to_value(&lab)?, &lab.line())?;
-    info::show(&study, &output)?;
+    let runup = analyses(&study, args, &output, &lab)?;
+    let html = page::write(
+        &args.rotor,
+        (&study, &lab),
+        &args.out,
+        &speeds,
+        runup.as_ref(),
+    )?;
+    wrote(&[html]);
+    let counts = ambrotor::computations::counts();
+    output.print(
+        "computations",
+        &serde_json::to_value(counts)?,
+        &format!(
+            "computed in this report: {} Campbell diagrams, {} control designs",
+            counts.campbell, counts.design
+        ),
+    )?;
+    if let Some(sink) = sink {
+        let doc = serde_json::Value::Object(sink.take());
+        say(&serde_json::to_string_pretty(&doc)?);
+    }
+    Ok(())
+}
+
+/// Every section but the page: info, modes, Campbell, EROM, design and run-up, thrust; the
+/// run-up, if it ran.
+fn analyses(
+    study: &Study,
+    args: &Args,
+    output: &Output,
+    lab: &ambrotor::control::LoopAsBuilt,
+) -> Result<Option<RunupStudy>> {
+    let speeds = parse_range(&args.speeds, "--speeds")?;
+    info::show(study, output)?;
     modes::show(
-        &study,
+        study,
         &modes::Args {
             rotor: args.rotor.clone(),
             speed: 0.0,
@@ -72,7 +108,7 @@ pub fn run(args: &Args) -> Result<()> {
         },
     )?;
     campbell::show(
-        &study,
+        study,
         &campbell::Args {
             rotor: args.rotor.clone(),
             speeds: args.speeds.clone(),
@@ -87,15 +123,15 @@ pub fn run(args: &Args) -> Result<()> {
     )?;
     let spec = &study.spec;
     if spec.bearings.is_empty() || !spec.ambs.is_empty() {
-        erom::show(&study, study.erom()?, &output)?;
+        erom::show(study, study.erom()?, output)?;
     }
     let mut runup = None;
     if !spec.ambs.is_empty() && !spec.sensors.is_empty() {
         // The design needs a controllable rotor (AMBs, sensors, a tunable PID): when it fails,
         // the report keeps what it has and says why.
-        match design::show(&study, &speeds, &output, &lab) {
+        match design::show(study, &speeds, output, lab) {
             Err(e) => super::common::note(&format!("control design skipped: {e:#}")),
-            Ok(()) if !args.no_runup => match show_runup(&study, args, &output) {
+            Ok(()) if !args.no_runup => match show_runup(study, args, output) {
                 Ok(r) => runup = Some(r),
                 Err(e) => super::common::note(&format!("run-up skipped: {e:#}")),
             },
@@ -103,21 +139,9 @@ pub fn run(args: &Args) -> Result<()> {
         }
     }
     if spec.thrust.is_some() {
-        thrust::show(&study, 10.0, &output)?;
+        thrust::show(study, 10.0, output)?;
     }
-    let html = page::write(
-        &args.rotor,
-        (&study, &lab),
-        &args.out,
-        &speeds,
-        runup.as_ref(),
-    )?;
-    wrote(&[html]);
-    if let Some(sink) = sink {
-        let doc = serde_json::Value::Object(sink.take());
-        say(&serde_json::to_string_pretty(&doc)?);
-    }
-    Ok(())
+    Ok(runup)
 }
 
 /// The run-up (PID and PID + LQ), its table, JSON, CSV and run-up diagram.

@@ -1,0 +1,242 @@
+//! One `report` of the example computes each expensive stage as few times as its sections need,
+//! counted where the stage is computed (`ambrotor::computations`, written by the report as
+//! `computations.json`), and every JSON file it writes names the same critical speeds; its page
+//! speaks of the example only (the UFU rig's page holds none of its numbers), its captions
+//! written from its own design.
+
+use std::path::Path;
+
+/// Every number under a key that names the critical speeds (`critical_speeds_hz`,
+/// `critical_speed_hz`, `passed_critical_speeds_hz`), with its file and path; the full lists
+/// (key `critical_speeds_hz`) apart. (`closed_loop_critical_speeds_hz`, the closed loop's 1×
+/// crossings per controller, is another quantity on this tree and is not collected.)
+#[derive(Default)]
+struct Named {
+    values: Vec<(String, f64)>,
+    lists: Vec<(String, Vec<f64>)>,
+}
+
+fn collect(v: &serde_json::Value, path: &str, out: &mut Named) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, x) in m {
+                let p = format!("{path}/{k}");
+                if [
+                    "critical_speeds_hz",
+                    "critical_speed_hz",
+                    "passed_critical_speeds_hz",
+                ]
+                .contains(&k.as_str())
+                {
+                    let xs: Vec<f64> = match x {
+                        serde_json::Value::Array(a) => {
+                            a.iter().map(|y| y.as_f64().expect("a speed")).collect()
+                        }
+                        y => vec![y.as_f64().expect("a speed")],
+                    };
+                    out.values.extend(xs.iter().map(|&s| (p.clone(), s)));
+                    if k == "critical_speeds_hz" {
+                        out.lists.push((p.clone(), xs));
+                    }
+                }
+                collect(x, &p, out);
+            }
+        }
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                collect(x, &format!("{path}[{i}]"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// `ambrotor --quiet report ROTOR --out DIR` into a new temporary DIR, asserted successful.
+fn report(rotor: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .args(["--quiet", "report", rotor, "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    dir
+}
+
+fn json_files(dir: &Path) -> Vec<(String, serde_json::Value)> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            let v = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+            (name, v)
+        })
+        .collect()
+}
+
+/// The README's main command: the rotor-only Campbell diagram is computed once for the
+/// Campbell section and the page (the paper table reads the same diagram); the design once.
+/// Besides, on this tree, the design computes the open-loop diagram of its critical speeds on
+/// its own grid, and the run-up and the rejection section each design their controllers again
+/// (`sim::ControlDesign`, with its own critical-speed diagram): 4 Campbell diagrams and 3
+/// designs in all. Any further recomputation fails the count.
+///
+/// The critical speeds: every list and value in every JSON file equals one of the design's
+/// within 1e-10 relative. The diagrams on different speed grids bracket each crossing
+/// differently and Newton stops at different iterates (measured up to 9e-12 relative apart);
+/// the reduced rotor's diagram instead of the full model's moves them by 9e-9, which fails.
+///
+/// Then the page (see [`the_ufu_rigs_page_holds_none_of_the_examples_numbers`]), on the same
+/// report of the example.
+#[test]
+fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
+    let dir = report("examples/seed_rotor.toml");
+    let files = json_files(dir.path());
+    let counts = &files
+        .iter()
+        .find(|(n, _)| n == "computations.json")
+        .unwrap()
+        .1;
+    assert_eq!(counts["campbell"], 4, "{counts}");
+    assert_eq!(counts["design"], 3, "{counts}");
+
+    let mut named: Vec<(String, Named)> = Vec::new();
+    for (name, v) in &files {
+        let mut n = Named::default();
+        collect(v, "", &mut n);
+        if !n.values.is_empty() {
+            named.push((name.clone(), n));
+        }
+    }
+    let names: Vec<&str> = named.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["campbell.json", "design.json", "runup.json"]);
+    let design = &named[1].1.lists[0];
+    assert_eq!(design.0, "/critical_speeds_hz");
+    let reference = &design.1;
+    assert_eq!(reference.len(), 3, "{reference:?}");
+    let same = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-10;
+    for (file, n) in &named {
+        for (path, list) in &n.lists {
+            assert_eq!(list.len(), reference.len(), "{file}{path}: {list:?}");
+            for (a, b) in list.iter().zip(reference) {
+                assert!(same(*a, *b), "{file}{path}: {a} against {b}");
+            }
+        }
+        for (path, s) in &n.values {
+            assert!(
+                reference.iter().any(|r| same(*s, *r)),
+                "{file}{path}: {s} is none of {reference:?}"
+            );
+        }
+    }
+    the_ufu_rigs_page_holds_none_of_the_examples_numbers(&dir);
+}
+
+/// The page's prose: paragraphs, figure and table captions and headings, without the inlined
+/// figures, the style sheet and the tables' cells (which are data by construction).
+fn prose(page: &str) -> String {
+    let mut out = String::new();
+    for (open, close) in [
+        ("<p>", "</p>"),
+        ("<figcaption>", "</figcaption>"),
+        ("<caption>", "</caption>"),
+        ("<h1>", "</h1>"),
+        ("<h2>", "</h2>"),
+    ] {
+        let mut rest = page;
+        while let Some(i) = rest.find(open) {
+            let tail = &rest[i + open.len()..];
+            let j = tail.find(close).unwrap_or(tail.len());
+            let text = &tail[..j];
+            // Inlined figures sit inside <figure>, not in the caption; drop any markup left.
+            let mut plain = String::new();
+            let mut in_tag = false;
+            for c in text.chars() {
+                match c {
+                    '<' => in_tag = true,
+                    '>' => in_tag = false,
+                    c if !in_tag => plain.push(c),
+                    _ => {}
+                }
+            }
+            out += &plain;
+            out += " | ";
+            rest = &tail[j..];
+        }
+    }
+    out
+}
+
+/// The numbers of a text with a decimal point or of three digits or more (`158.8`, `0.115`,
+/// `189`): the ones that name a property of a rotor rather than a count.
+fn numbers(text: &str) -> std::collections::BTreeSet<String> {
+    let b = text.as_bytes();
+    let mut out = std::collections::BTreeSet::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts = b[i].is_ascii_digit()
+            && (i == 0
+                || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'.' || b[i - 1] == b'_'));
+        if !starts {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j < b.len() && (b[j].is_ascii_digit() || b[j] == b'.') {
+            j += 1;
+        }
+        let n = text[i..j].trim_end_matches('.');
+        let next_word = j < b.len() && (b[j].is_ascii_alphabetic() || b[j] == b'_');
+        if !next_word && (n.contains('.') || n.len() >= 3) {
+            out.insert(n.to_string());
+        }
+        i = j;
+    }
+    out
+}
+
+/// The UFU rig's report speaks only of the UFU rig: no number of the example's page prose
+/// appears in its page prose but those that are genuinely the same on both (each named below).
+/// The example's rest-response caption states its own design's loop damping (the equivalent
+/// bearings fitted with the loop's ζ, design.json), not a number written into the program.
+fn the_ufu_rigs_page_holds_none_of_the_examples_numbers(seed: &tempfile::TempDir) {
+    let ufu = report("examples/ufu_amb_rig.toml");
+    let page =
+        |d: &tempfile::TempDir| std::fs::read_to_string(d.path().join("report.html")).unwrap();
+    let (seed_page, ufu_page) = (prose(&page(seed)), prose(&page(&ufu)));
+    let seed_numbers = numbers(&seed_page);
+    assert!(seed_numbers.len() > 40, "{seed_numbers:?}");
+    // Genuinely the same: the standards' names (ISO 14839-3, ISO 21940-11, API 617) and
+    // ISO 14839-3's zone A limit |S| = 3 in dB, the unbalance grade G 2.5; both files' 20 kHz loop and the sample rates
+    // 1.5 to 8 times it that the remedy searches; the report's 0-400 Hz range and its ramp of
+    // 10 × the files' 40 Hz/s; 10 kHz, the example's FE convergence limit and the rig's
+    // sensor bandwidth.
+    let same = [
+        "14839", "21940", "617", "2.5", "9.5", "20000", "30000", "160000", "400", "10000",
+    ];
+    let ufu_numbers = numbers(&ufu_page);
+    let shared: Vec<&String> = ufu_numbers
+        .intersection(&seed_numbers)
+        .filter(|n| !same.contains(&n.as_str()))
+        .collect();
+    assert!(
+        shared.is_empty(),
+        "the example's numbers on the UFU page: {shared:?}"
+    );
+
+    let design: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(seed.path().join("design.json")).unwrap())
+            .unwrap();
+    let modes = design["equivalent_bearings"]["loop_damping"]["rigid_modes"]
+        .as_array()
+        .unwrap();
+    let zeta = |k: usize| modes[k]["damping_ratio"].as_f64().unwrap();
+    let stated = format!("ζ {:.2} and {:.3}", zeta(0), zeta(1));
+    assert!(seed_page.contains(&stated), "{stated} not in the caption");
+}
