@@ -151,17 +151,16 @@ fn gains_text(study: &Study, d: &Design, doc: &DesignSummary) -> String {
             d.rigid_modes_hz
         ),
     };
-    t += &if spec.bearings.is_empty() {
-        format!(
-            "crossings of the free-free rotor's Campbell with 1x (no supports in the file: the machine's critical speeds are the closed-loop crossings below): {:.1?} Hz\n",
-            d.critical_speeds_hz
-        )
-    } else {
-        format!(
-            "critical speeds (Campbell of the supported FE model): {:.1?} Hz\n",
-            d.critical_speeds_hz
-        )
-    };
+    t += &format!(
+        "speeds the LQ is designed for (1x crossings of the FE rotor's own Campbell; the machine's critical speeds are the closed-loop crossings below): {:.1?} Hz\n",
+        d.critical_speeds_hz
+    );
+    if !spec.bearings.is_empty() {
+        t += &format!(
+            "rotor-only critical speeds (Campbell of the FE model on its [[bearing]] supports): {:.1?} Hz\n",
+            d.critical.rotor_only_hz
+        );
+    }
     t
 }
 

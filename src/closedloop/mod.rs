@@ -22,6 +22,7 @@ pub use augmented::{axes, Augmented, Axis, AxisPath};
 pub use design::design_on;
 pub use design::whole_campbell;
 pub use design::whole_rotor;
+pub use design::MachineCriticals;
 pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
     ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,

@@ -4,7 +4,7 @@
 
 use ambrotor::closedloop::gravity::StaticLoad;
 use ambrotor::closedloop::{
-    AxisVerdict, ClosedLoopCritical, ControllerVerdict, Design, LoopController,
+    AxisVerdict, ControllerVerdict, Design, LoopController, MachineCriticals,
 };
 use ambrotor::report::{format_table, Cell};
 use anyhow::Result;
@@ -31,19 +31,6 @@ fn verdict_rows(v: &ControllerVerdict) -> Vec<Vec<Cell>> {
             ]
         })
         .collect()
-}
-
-fn criticals(c: &[ClosedLoopCritical]) -> String {
-    if c.is_empty() {
-        return "none".into();
-    }
-    c.iter()
-        .map(|c| {
-            let w = c.whirl.map_or(String::new(), |w| format!("{w}, "));
-            format!("{:.1} Hz ({w}ζ {:.3})", c.speed_hz, c.damping_ratio)
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// The text of the acceptance checks.
@@ -82,12 +69,13 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
     t += &format_table(&head, &verdict_rows(&a.pid));
     t += &format!("PID + LQG (Kalman filter), with the signal chain ({how}):\n");
     t += &format_table(&head, &verdict_rows(&a.lqg));
-    let [pid, lq, lqg] = &a.closed_loop_critical_speeds;
+    let c = &d.critical;
     t += &format!(
-        "closed-loop critical speeds (crossings of the closed-loop Campbell with 1x, rigid modes included):\n  PID: {}\n  PID+LQ: {}\n  PID+LQG: {}\n",
-        criticals(pid),
-        criticals(lq),
-        criticals(lqg)
+        "closed-loop critical speeds (crossings of the closed-loop Campbell with 1x on the loop as built, whole rotor in {} plane modes; PID+LQ on the design model, ideal):\n  PID: {}\n  PID+LQ: {}\n  PID+LQG: {}\n",
+        c.plane_modes,
+        MachineCriticals::words(&c.pid),
+        MachineCriticals::words(&c.lq),
+        MachineCriticals::words(&c.lqg)
     );
     if let Some(u) = a.unbalance_g_mm {
         t += &format!(
@@ -216,10 +204,9 @@ pub fn acceptance_json(doc: &mut Value, d: &Design, loads: &[StaticLoad]) -> Res
     out.insert("api617".into(), serde_json::to_value(&a.api617)?);
     out.insert("api617_lqg".into(), serde_json::to_value(&a.api617_lqg)?);
     out.insert("api617_lq".into(), serde_json::to_value(&a.api617_lq)?);
-    let [pid, lq, lqg] = &a.closed_loop_critical_speeds;
     out.insert(
         "closed_loop_critical_speeds_hz".into(),
-        json!({ "pid": pid, "lq": lq, "lqg": lqg }),
+        serde_json::to_value(&d.critical)?,
     );
     out.insert("static_load".into(), serde_json::to_value(loads)?);
     Ok(())

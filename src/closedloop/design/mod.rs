@@ -13,11 +13,9 @@
 //! strong gyroscopic split a single gain designed at rest does not hold the elastic modes over
 //! 0-400 Hz; `lq` in [`Design`] is the gain at `[controller.lq] design_speed_hz`.
 
-use super::analysis::{
-    closed_loop_modes, distinct, log_grid, peak_in, sensitivity, ClosedLoopMode,
-};
+use super::analysis::{closed_loop_modes, log_grid, ClosedLoopMode};
 use super::augmented::{axes, Augmented, Axis, AxisPath};
-use super::lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};
+use super::lq::{design_lq, elastic_weights, LqDesign};
 use super::lqg::{kalman_filter, Estimator, RecoveryChoice};
 use super::radial::{all_lead_lag, axis_loops, paths, AxisLoop};
 use super::tuning::{pids_for, tune, TuningError};
@@ -27,20 +25,23 @@ use crate::fe::FeModel;
 pub use crate::input::DesignOptions;
 use crate::input::RotorSpec;
 use crate::linalg::CareError;
-use crate::modal::{Campbell, ModalError, ModalOptions};
+use crate::modal::ModalError;
 use crate::plant::{rotor_plant, PlantError, PlantKind};
 use crate::statespace::{StateSpace, StateSpaceError};
 use faer::Mat;
 use std::f64::consts::PI;
 
 mod acceptance;
+mod analyses;
 mod api617;
+mod critical;
 mod digital;
 mod exact;
 mod notes;
 mod on_amb;
 mod recovery;
 mod remedy;
+mod rigid;
 mod weight;
 pub mod whole_campbell;
 pub mod whole_rotor;
@@ -50,11 +51,13 @@ pub use acceptance::{
     GainTable, LoopController, LoopParts, ScheduledGains,
 };
 pub use api617::UnbalancePeak;
+pub use critical::{design_on, design_with, CriticalSpeeds};
 pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
 pub use on_amb::VibrationDesign;
 pub use remedy::Remedy;
 pub use weight::WeightChoice;
+pub use whole_campbell::MachineCriticals;
 pub use whole_rotor::WholeRotor;
 
 /// Why a design failed.
@@ -172,7 +175,14 @@ pub struct Design {
     pub lq: LqDesign,
     pub kalman: Mat<f64>,
     pub kalman_residual: f64,
+    /// The speeds the LQ and the Kalman filter are designed for: the elastic 1× crossings of
+    /// the FE model's Campbell diagram (free-free for a rotor without `[[bearing]]` supports).
     pub critical_speeds_hz: Vec<f64>,
+    /// The critical speeds of the machine: per controller its closed-loop crossings with 1×,
+    /// forward and backward, with whirl and damping (`whole_campbell.rs`).
+    pub critical: MachineCriticals,
+    /// The closed-loop modes of PID alone at rest whose shape is rigid
+    /// ([`Designer::rigid_shaped`]), the lowest two distinct, Hz.
     pub rigid_modes_hz: Vec<f64>,
     pub campbell_pid: Vec<SpeedPoint>,
     pub campbell_lq: Vec<SpeedPoint>,
@@ -270,64 +280,6 @@ pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<De
     design_with(spec, model, &erom, speeds_hz, &spec.controller.design)
 }
 
-/// The design on an identified EROM, with explicit options.
-pub fn design_with(
-    spec: &RotorSpec,
-    model: &FeModel,
-    erom: &Erom,
-    speeds_hz: &[f64],
-    options: &DesignOptions,
-) -> Result<Design, DesignError> {
-    check_operating_range(spec, speeds_hz)?;
-    let d = Designer::new(spec, erom, options)?;
-    let critical = d.critical_speeds_hz(model, speeds_hz)?;
-    let weight = d.choose_weight(&critical)?;
-    d.analyse_on(Some(model), &critical, weight, speeds_hz)
-}
-
-/// The design on an identified EROM whose critical speeds are the elastic 1× crossings of
-/// `campbell`, an open-loop Campbell diagram of the supported FE model on
-/// [`Designer::critical_speed_grid`] (computed once by the caller, e.g. a study, and shared
-/// with its other users).
-pub fn design_on(
-    spec: &RotorSpec,
-    model: &FeModel,
-    erom: &Erom,
-    campbell: &Campbell,
-    speeds_hz: &[f64],
-    options: &DesignOptions,
-) -> Result<Design, DesignError> {
-    check_operating_range(spec, speeds_hz)?;
-    let d = Designer::new(spec, erom, options)?;
-    let critical = d.critical_speeds_at(Designer::elastic_critical_speeds(campbell))?;
-    let weight = d.choose_weight(&critical)?;
-    d.analyse_on(Some(model), &critical, weight, speeds_hz)
-}
-
-/// Refuses an operating range beyond the analysed speeds (the verdicts would not cover it).
-fn check_operating_range(spec: &RotorSpec, speeds_hz: &[f64]) -> Result<(), DesignError> {
-    let top_hz = speeds_hz.iter().copied().fold(0.0, f64::max);
-    match &spec.operating {
-        Some(r) if r.max_speed_hz > top_hz => Err(DesignError::OperatingBeyondAnalysis {
-            max_speed_hz: r.max_speed_hz,
-            top_hz,
-            rpm_as_hz: r.max_speed_hz / 60.0,
-        }),
-        _ => Ok(()),
-    }
-}
-
-/// The critical speeds and what the weight search and the analysis need at each.
-pub struct CriticalSpeeds {
-    pub speeds_hz: Vec<f64>,
-    augmented: Vec<Augmented>,
-    /// Elastic mode frequencies of the free-free EROM at each critical speed, Hz.
-    modes_hz: Vec<Vec<f64>>,
-    /// PID responses at each critical speed.
-    pid: Vec<Vec<f64>>,
-    hz: Vec<f64>,
-}
-
 impl<'a> Designer<'a> {
     /// Stage 1: the AMB plant at rest, its axes, the filter and the PIDs (gains tuned to the
     /// rigid-mode targets unless given).
@@ -391,57 +343,6 @@ impl<'a> Designer<'a> {
         log_grid(a, b, self.options.response_points)
     }
 
-    /// The speeds of the open-loop Campbell diagram whose 1× crossings are the design's critical
-    /// speeds: 0 to the top of `speeds_hz` in steps of about `critical_speed_step_hz`.
-    pub fn critical_speed_grid(options: &DesignOptions, speeds_hz: &[f64]) -> Vec<f64> {
-        let speed_max = speeds_hz.iter().copied().fold(0.0, f64::max);
-        campbell_grid(speed_max, options.critical_speed_step_hz)
-    }
-
-    /// The elastic critical speeds of the supported FE model up to the top of `speeds_hz`, with the
-    /// PID responses there.
-    pub fn critical_speeds_hz(
-        &self,
-        model: &FeModel,
-        speeds_hz: &[f64],
-    ) -> Result<CriticalSpeeds, DesignError> {
-        let grid = Self::critical_speed_grid(&self.options, speeds_hz);
-        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-        self.critical_speeds_at(Self::elastic_critical_speeds(&campbell))
-    }
-
-    /// The 1× crossings of the elastic branches of an open-loop Campbell diagram, Hz.
-    pub fn elastic_critical_speeds(campbell: &Campbell) -> Vec<f64> {
-        campbell
-            .critical_speeds
-            .iter()
-            .filter(|c| !c.rigid)
-            .map(|c| c.speed_hz)
-            .collect()
-    }
-
-    /// What the weight search and the analysis need at the critical speeds `speeds` (Hz): the
-    /// design model, the free-free EROM's elastic modes and PID alone's response at each.
-    pub fn critical_speeds_at(&self, speeds: Vec<f64>) -> Result<CriticalSpeeds, DesignError> {
-        let hz = self.response_grid();
-        let augmented: Vec<Augmented> = speeds
-            .iter()
-            .map(|&s| self.augmented(s))
-            .collect::<Result<_, _>>()?;
-        let modes_hz = speeds
-            .iter()
-            .map(|&s| self.elastic_modes(s))
-            .collect::<Result<_, _>>()?;
-        let pid = self.pid_responses(&speeds, &augmented, &hz)?;
-        Ok(CriticalSpeeds {
-            speeds_hz: speeds,
-            augmented,
-            modes_hz,
-            pid,
-            hz,
-        })
-    }
-
     pub(super) fn lq_at(&self, a: &Augmented, w: f64) -> Result<LqDesign, DesignError> {
         let weights = elastic_weights(a, &self.elastic)?;
         Ok(design_lq(
@@ -463,25 +364,6 @@ impl<'a> Designer<'a> {
         Ok((k, kalman_filter(a, est)?.l))
     }
 
-    /// The two lowest closed-loop (rigid) modes of the PID loop at rest (`aug0`, the augmented
-    /// system at rest), Hz, and the band of the rigid modes
-    /// `[rigid_band[0] × lowest, rigid_band[1] × highest]` the LQ and LQG must leave alone.
-    pub fn rigid_band(&self, aug0: &Augmented) -> Result<(Vec<f64>, [f64; 2]), DesignError> {
-        let rest = closed_loop_modes(&aug0.closed(None))?.0;
-        let floor = 0.25 * self.spec.controller.pid.rigid_targets_hz[0];
-        let rigid_modes_hz: Vec<f64> = distinct(&rest)
-            .iter()
-            .filter(|m| m.frequency_hz > floor)
-            .take(2)
-            .map(|m| m.frequency_hz)
-            .collect();
-        let band = [
-            self.options.rigid_band[0] * rigid_modes_hz.first().copied().unwrap_or(0.0),
-            self.options.rigid_band[1] * rigid_modes_hz.last().copied().unwrap_or(0.0),
-        ];
-        Ok((rigid_modes_hz, band))
-    }
-
     /// Stage 4: the closed-loop analyses with the chosen weight, on the design model only.
     pub fn analyse(
         self,
@@ -501,127 +383,26 @@ impl<'a> Designer<'a> {
         speeds_hz: &[f64],
     ) -> Result<Design, DesignError> {
         let w = weight.weight;
-        let opts = &self.options;
         let aug0 = self.augmented(0.0)?;
         let (rigid_modes_hz, rigid_band_hz) = self.rigid_band(&aug0)?;
-        let r_in = self.spec.controller.lq.input_weight;
-        let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
-        let lq = self.lq_at(&aug_d, w)?;
-        let lq_problem = lq_problem(&aug_d, &elastic_weights(&aug_d, &self.elastic)?, w, r_in);
-        let sampled = self.sampled_loop_of_file()?;
-        let recovery = self.choose_recovery(crit, w, rigid_band_hz, sampled.as_ref())?;
-        let est = recovery.estimator;
-        let kal = kalman_filter(&aug_d, &est)?;
-        let (kalman, kalman_residual) = (kal.l, kal.residual);
-
-        let mut campbell_pid = Vec::new();
-        let mut campbell_lq = Vec::new();
-        let mut campbell_lqg = Vec::new();
-        let mut scheduled = Vec::new();
-        for &s in speeds_hz {
-            let a = self.augmented(s)?;
-            let (k, l) = self.scheduled(&a, w, &est)?;
-            scheduled.push((s, k.clone(), l.clone()));
-            campbell_pid.push(self.point(s, &a.closed(None))?);
-            campbell_lq.push(self.point(s, &a.closed(Some(&k)))?);
-            campbell_lqg.push(self.point(s, &lqg_closed(&a, &a, &k, &l)?.a().to_owned())?);
-        }
-        scheduled.sort_by(|a, b| a.0.total_cmp(&b.0));
-        scheduled.dedup_by(|a, b| a.0 == b.0);
-        let mut gains = GainTable::default();
-        for (s, k, l) in scheduled {
-            gains.speeds_hz.push(s);
-            gains.k.push(k);
-            gains.l.push(l);
-        }
-
-        let hz = &crit.hz;
-        let mut responses = Vec::new();
-        for &s in &opts.response_speeds_hz {
-            let a = self.augmented(s)?;
-            responses.push(
-                self.response(&a, s, ResponseKind::Reference, w, &est, hz)?
-                    .0,
-            );
-        }
-        let mut reductions = Vec::new();
-        let mut rigid_change_db = Vec::new();
-        let mut lqg_rigid_change_db = Vec::new();
-        let mut crit_k = Vec::new();
-        for (i, a) in crit.augmented.iter().enumerate() {
-            let speed = crit.speeds_hz[i];
-            let (r, k) = self.response(a, speed, ResponseKind::CriticalSpeed, w, &est, hz)?;
-            crit_k.push(k);
-            let [lo, hi] = rigid_band_hz;
-            let pid_model = r.pid_design_model.as_ref().unwrap_or(&r.pid);
-            rigid_change_db.push((
-                r.speed_hz,
-                db(peak_in(hz, &r.lq, lo, hi), peak_in(hz, pid_model, lo, hi)),
-            ));
-            lqg_rigid_change_db.push(LqgRigidChange {
-                critical_speed_hz: speed,
-                change_db: db(peak_in(hz, &r.lqg, lo, hi), peak_in(hz, &r.pid, lo, hi)),
-            });
-            for &f in &crit.modes_hz[i] {
-                let (lo, hi) = self.band(f);
-                let (p, pm, l, g) = (
-                    peak_in(hz, &r.pid, lo, hi),
-                    peak_in(hz, pid_model, lo, hi),
-                    peak_in(hz, &r.lq, lo, hi),
-                    peak_in(hz, &r.lqg, lo, hi),
-                );
-                reductions.push(PeakReduction {
-                    critical_speed_hz: r.speed_hz,
-                    mode_hz: f,
-                    pid_peak: p,
-                    pid_design_model_peak: pm,
-                    lq_peak: l,
-                    lqg_peak: g,
-                    reduction_db: db(pm, l),
-                    lqg_reduction_db: db(p, g),
-                });
-            }
-            responses.push(r);
-        }
-
-        let [s0, s1] = opts.sensitivity_grid_hz;
-        let s_hz = log_grid(s0, s1, opts.sensitivity_points);
-        let na = self.axes.len();
-        let (mut sens_pid, mut sens_lq) = (vec![0.0f64; na], vec![0.0f64; na]);
-        let mut curves = Vec::new();
-        let k0 = self.lq_at(&aug0, w)?.k;
-        for (i, (a, k)) in std::iter::once((&aug0, &k0))
-            .chain(crit.augmented.iter().zip(&crit_k))
-            .enumerate()
-        {
-            let ck = &a.c + k;
-            let sp = sensitivity(&a.closed(None), &a.b_u, &a.c, &s_hz)?;
-            let sl = sensitivity(&a.closed(Some(k)), &a.b_u, &ck, &s_hz)?;
-            for k in 0..na {
-                sens_pid[k] = sens_pid[k].max(sp[k].iter().copied().fold(0.0, f64::max));
-                sens_lq[k] = sens_lq[k].max(sl[k].iter().copied().fold(0.0, f64::max));
-            }
-            if i == 0 {
-                curves = sl;
-            }
-        }
-        let notes = gain_notes(self.spec, &self.gains, opts);
+        let syn = self.synthesis(crit, w, rigid_band_hz)?;
+        let est = syn.recovery.estimator;
+        let (campbell, gains) = self.campbells(speeds_hz, w, &est)?;
+        let resp = self.responses_at(crit, rigid_band_hz, w, &est)?;
+        let sens = self.sensitivities(&aug0, crit, &resp.crit_k, w)?;
+        let notes = gain_notes(self.spec, &self.gains, &self.options);
         let gains = ScheduledGains {
             dsp: self.dsp_gain_table(&gains, w, &est)?,
             design: gains,
         };
-        let acceptance = self.acceptance(
-            crit,
-            w,
-            &est,
-            speeds_hz,
-            [&campbell_pid, &campbell_lq, &campbell_lqg],
-            &gains,
-        )?;
+        let [pid, lq, lqg] = &campbell;
+        let acceptance = self.acceptance(crit, w, &est, speeds_hz, [pid, lq, lqg], &gains)?;
         let whole_rotor = match model {
             Some(m) => Some(self.whole_rotor(m, speeds_hz, &gains.dsp)?),
             None => None,
         };
+        let critical = self.machine_criticals(crit, &acceptance, &gains.dsp)?;
+        let [campbell_pid, campbell_lq, campbell_lqg] = campbell;
         Ok(Design {
             options: self.options.clone(),
             axes: self.axes,
@@ -632,38 +413,33 @@ impl<'a> Designer<'a> {
             loops: self.loops,
             acceptance,
             rigid_targets_hz: self.spec.controller.pid.rigid_targets_hz,
-            lq,
-            kalman,
-            kalman_residual,
+            lq: syn.lq,
+            kalman: syn.kalman,
+            kalman_residual: syn.kalman_residual,
             critical_speeds_hz: crit.speeds_hz.clone(),
+            critical,
             rigid_modes_hz,
             campbell_pid,
             campbell_lq,
             campbell_lqg,
-            responses,
-            reductions,
-            rigid_change_db,
-            lqg_rigid_change_db,
-            recovery,
+            responses: resp.responses,
+            reductions: resp.reductions,
+            rigid_change_db: resp.rigid_change_db,
+            lqg_rigid_change_db: resp.lqg_rigid_change_db,
+            recovery: syn.recovery,
             rigid_band_hz,
-            sensitivity_pid: sens_pid,
-            sensitivity_lq: sens_lq,
-            sensitivity_hz: s_hz,
-            sensitivity_curves: curves,
+            sensitivity_pid: sens.pid,
+            sensitivity_lq: sens.lq,
+            sensitivity_hz: sens.hz,
+            sensitivity_curves: sens.curves,
             weight,
-            lq_problem,
+            lq_problem: syn.lq_problem,
             notes,
             whole_rotor,
         })
     }
 }
 
-/// Speeds for the open-loop Campbell that gives the critical speeds: 0 to max in steps of about
-/// `step_hz` (a linear grid).
-fn campbell_grid(max_hz: f64, step_hz: f64) -> Vec<f64> {
-    let n = ((max_hz / step_hz).ceil() as usize).max(2);
-    (0..=n).map(|i| max_hz * i as f64 / n as f64).collect()
-}
 impl Design {
     /// ISO 14839-3 zones of the PID+LQ sensitivity peaks.
     pub fn zones(&self) -> Vec<char> {

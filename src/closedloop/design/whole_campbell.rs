@@ -13,10 +13,12 @@
 //! *Rigid* is the shape: the pole's plane mode is a rigid-body mode of the FE rotor (its
 //! dominant modal participation), not the pole's rank.
 
-use super::whole_rotor::{grows, LoopPole};
-use super::{DesignError, Designer, SpeedPoint};
+use super::acceptance::ClosedLoopCritical;
+use super::whole_rotor::{grows, LoopPole, MODE_STEP};
+use super::{Acceptance, CriticalSpeeds, DesignError, Designer, GainTable, SpeedPoint};
 use crate::closedloop::analysis::ClosedLoopMode;
 use crate::closedloop::modal_plant::ModalRotor;
+use crate::fe::FeModel;
 use crate::modal::Whirl;
 use crate::statespace::StateSpace;
 use serde::Serialize;
@@ -32,8 +34,83 @@ pub struct MachineCritical {
     pub whirl: Option<Whirl>,
     /// The plane mode (1 = lowest, rigid modes first) the pole lives in.
     pub mode: Option<usize>,
-    /// A rigid-body mode by its shape.
-    pub rigid: bool,
+    /// A rigid-body mode by its shape (None where the shape is not known: the ideal PID + LQ
+    /// on the design model).
+    pub rigid: Option<bool>,
+}
+
+/// The critical speeds of the machine: per controller the crossings of its closed-loop Campbell
+/// diagram with 1× on the loop as built, forward and backward, each with its whirl and damping.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct MachineCriticals {
+    /// The plane modes of the whole rotor the crossings of PID alone and PID + LQG are found on
+    /// ([`Designer::crossing_rotor`]).
+    pub plane_modes: usize,
+    pub pid: Vec<MachineCritical>,
+    /// PID + LQ feeds back the design model's full state: its crossings are the design
+    /// model's (ideal), their plane mode and shape not known.
+    pub lq: Vec<MachineCritical>,
+    pub lqg: Vec<MachineCritical>,
+    /// The 1× crossings of the rotor-only Campbell diagram (the FE model on its `[[bearing]]`
+    /// supports), only for a rotor that has such supports; empty otherwise (a free-free
+    /// rotor's crossings are no speeds of the machine).
+    pub rotor_only_hz: Vec<f64>,
+}
+
+impl MachineCritical {
+    /// An ideal crossing of the design model (no plane mode, no shape).
+    pub fn of_design_model(c: &ClosedLoopCritical) -> Self {
+        Self {
+            speed_hz: c.speed_hz,
+            damping_ratio: c.damping_ratio,
+            frequency_slope: c.frequency_slope,
+            whirl: c.whirl,
+            mode: None,
+            rigid: None,
+        }
+    }
+}
+
+impl MachineCriticals {
+    /// One controller's crossings in words: `162.7 Hz (backward, elastic mode 3, ζ 0.009)`.
+    pub fn words(list: &[MachineCritical]) -> String {
+        if list.is_empty() {
+            return "none".into();
+        }
+        list.iter()
+            .map(|c| {
+                let mut what = Vec::new();
+                if let Some(w) = c.whirl {
+                    what.push(w.to_string());
+                }
+                match (c.rigid, c.mode) {
+                    (Some(true), Some(m)) => what.push(format!("rigid mode {m}")),
+                    (Some(false), Some(m)) => what.push(format!("elastic mode {m}")),
+                    _ => {}
+                }
+                what.push(format!("ζ {:.3}", c.damping_ratio));
+                format!("{:.1} Hz ({})", c.speed_hz, what.join(", "))
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// Crossings closer than this are one speed for the LQ targets (a forward and a backward
+/// crossing a fraction of a hertz apart are one resonance speed to cut), Hz.
+pub const TARGET_MERGE_HZ: f64 = 1.0;
+
+/// The speeds the LQ and the Kalman filter are designed for: the crossings of PID alone's loop
+/// whose mode is elastic by its shape (every crossing when no shape is known), those within
+/// [`TARGET_MERGE_HZ`] of each other once.
+pub fn lq_targets_hz(pid: &[MachineCritical]) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for c in pid.iter().filter(|c| c.rigid != Some(true)) {
+        if out.last().is_none_or(|l| c.speed_hz - l > TARGET_MERGE_HZ) {
+            out.push(c.speed_hz);
+        }
+    }
+    out
 }
 
 /// The oscillating rotor poles of one speed, each once (a conjugate pair is one pole).
@@ -57,9 +134,12 @@ fn rotor_poles(poles: &[LoopPole]) -> Vec<LoopPole> {
     out
 }
 
-/// The crossings of the per-speed poles `points` (module doc); `rigid_modes` is the number of
-/// rigid plane modes of the rotor.
-pub fn machine_crossings(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<MachineCritical> {
+/// A crossing between two grid speeds with its bracket: `(s_0, f_0 − s_0)` and
+/// `(s_1, f_1 − s_1)`.
+type Bracketed = (MachineCritical, [(f64, f64); 2]);
+
+/// The crossings of the per-speed poles `points` with their brackets (module doc).
+fn bracketed(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Bracketed> {
     let pts: Vec<Vec<LoopPole>> = points.iter().map(|p| rotor_poles(p)).collect();
     let mut out = Vec::new();
     for w in pts.windows(2) {
@@ -68,16 +148,7 @@ pub fn machine_crossings(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Ma
         };
         let (s0, s1) = (a.speed_hz, b.speed_hz);
         for p0 in w[0].iter().filter(|p| p.frequency_hz > s0) {
-            let near = |same_mode: bool| {
-                w[1].iter()
-                    .filter(|q| q.whirl == p0.whirl && (!same_mode || q.mode == p0.mode))
-                    .min_by(|x, y| {
-                        (x.frequency_hz - p0.frequency_hz)
-                            .abs()
-                            .total_cmp(&(y.frequency_hz - p0.frequency_hz).abs())
-                    })
-            };
-            let Some(p1) = near(true).or_else(|| near(false)) else {
+            let Some(p1) = same_pole(&w[1], p0, p0.frequency_hz) else {
                 continue;
             };
             let (g0, g1) = (p0.frequency_hz - s0, p1.frequency_hz - s1);
@@ -85,18 +156,95 @@ pub fn machine_crossings(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Ma
                 continue;
             }
             let t = g0 / (g0 - g1);
-            out.push(MachineCritical {
+            let c = MachineCritical {
                 speed_hz: s0 + t * (s1 - s0),
                 damping_ratio: p0.damping_ratio + t * (p1.damping_ratio - p0.damping_ratio),
                 frequency_slope: (p1.frequency_hz - p0.frequency_hz) / (s1 - s0),
                 whirl: p0.whirl,
                 mode: p0.mode,
-                rigid: p0.mode.is_some_and(|m| m <= rigid_modes),
-            });
+                rigid: p0.mode.map(|m| m <= rigid_modes),
+            };
+            out.push((c, [(s0, g0), (s1, g1)]));
         }
     }
-    out.sort_by(|a, b| a.speed_hz.total_cmp(&b.speed_hz));
+    out.sort_by(|a, b| a.0.speed_hz.total_cmp(&b.0.speed_hz));
     out
+}
+
+/// The pole of `poles` that continues `p` (the same whirl, the same plane mode when there is
+/// one, else any mode) nearest to `near_hz` in frequency.
+fn same_pole(poles: &[LoopPole], p: &LoopPole, near_hz: f64) -> Option<LoopPole> {
+    let near = |same_mode: bool| {
+        poles
+            .iter()
+            .filter(|q| q.whirl == p.whirl && (!same_mode || q.mode == p.mode))
+            .min_by(|x, y| {
+                (x.frequency_hz - near_hz)
+                    .abs()
+                    .total_cmp(&(y.frequency_hz - near_hz).abs())
+            })
+            .copied()
+    };
+    near(true).or_else(|| near(false))
+}
+
+/// The crossings of the per-speed poles `points` (module doc); `rigid_modes` is the number of
+/// rigid plane modes of the rotor.
+pub fn machine_crossings(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<MachineCritical> {
+    bracketed(points, rigid_modes)
+        .into_iter()
+        .map(|b| b.0)
+        .collect()
+}
+
+/// A pole this damped or more at its crossing has no resonance peak (`|1/(1 − r² + 2jζr)|`
+/// peaks only for `ζ < 1/√2`): its crossing is no critical speed (a lag pole of the chain or
+/// the controller that the rotor's energy measure names by a plane mode is such a pole).
+pub const NO_PEAK_DAMPING: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// Regula falsi steps that refine a crossing between its grid speeds.
+pub const REFINE_STEPS: usize = 6;
+/// A refined crossing is within this of `f = Ω`, Hz.
+pub const REFINE_TOLERANCE_HZ: f64 = 1e-4;
+
+/// The crossing `b` refined by regula falsi on `g(Ω) = f(Ω) − Ω` of its pole, the poles at a
+/// speed from `poles_at`: the speed where the pole's damped frequency equals the speed to
+/// [`REFINE_TOLERANCE_HZ`] (or the last estimate after [`REFINE_STEPS`]), with its damping
+/// there and the slope of the last bracket.
+fn refine(
+    b: Bracketed,
+    poles_at: &dyn Fn(f64) -> Result<Vec<LoopPole>, DesignError>,
+) -> Result<MachineCritical, DesignError> {
+    let (mut c, [(mut s0, mut g0), (mut s1, mut g1)]) = b;
+    let pattern = LoopPole {
+        speed_hz: c.speed_hz,
+        frequency_hz: c.speed_hz,
+        damping_ratio: c.damping_ratio,
+        growth_per_s: 0.0,
+        radius: None,
+        mode: c.mode,
+        whirl: c.whirl,
+    };
+    for _ in 0..REFINE_STEPS {
+        let s = s0 + (s1 - s0) * g0 / (g0 - g1);
+        let poles = rotor_poles(&poles_at(s)?);
+        let Some(q) = same_pole(&poles, &pattern, s) else {
+            break;
+        };
+        let g = q.frequency_hz - s;
+        c.speed_hz = s;
+        c.damping_ratio = q.damping_ratio;
+        if g.abs() <= REFINE_TOLERANCE_HZ {
+            break;
+        }
+        if g > 0.0 {
+            (s0, g0) = (s, g);
+        } else {
+            (s1, g1) = (s, g);
+        }
+        c.frequency_slope = 1.0 + (g1 - g0) / (s1 - s0);
+    }
+    Ok(c)
 }
 
 /// The oscillating rotor poles of one speed as a closed-loop Campbell point (stability from
@@ -133,5 +281,94 @@ impl Designer<'_> {
             .par_iter()
             .map(|&s| self.poles_with(Some(rotor), s, &controller(s)?))
             .collect()
+    }
+}
+
+impl Designer<'_> {
+    /// The whole rotor the crossings are found on: the FE rotor in every plane mode below twice
+    /// the cut-off of the whole-rotor verdicts ([`Designer::whole_rotor_cutoff_hz`]; at least
+    /// the design model's modes and [`MODE_STEP`] more), the cut-off at least
+    /// three times `top_hz`, so every mode that crosses 1× below it is kept with the modes
+    /// above that load it statically.
+    pub fn crossing_rotor(&self, model: &FeModel, top_hz: f64) -> Result<ModalRotor, DesignError> {
+        let cutoff = self.whole_rotor_cutoff_hz(top_hz);
+        let limit = super::whole_rotor::MAX_PLANE_MODES.min(2 * model.n_nodes());
+        let zeta = self.spec.erom.damping_ratio;
+        let mut count = (2 + self.elastic.len() + MODE_STEP).min(limit);
+        let mut rotor = ModalRotor::new(model, count, zeta)?;
+        while rotor.top_hz() < 2.0 * cutoff && count < limit {
+            count = (count + MODE_STEP).min(limit);
+            rotor = ModalRotor::new(model, count, zeta)?;
+        }
+        Ok(rotor)
+    }
+
+    /// The crossings with 1× of the loop of `controller(speed)` on `rotor` over `speeds_hz`,
+    /// each refined between its grid speeds (module doc); a crossing with no resonance peak
+    /// ([`NO_PEAK_DAMPING`]) is left out.
+    pub fn criticals_on(
+        &self,
+        rotor: &ModalRotor,
+        speeds_hz: &[f64],
+        controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
+    ) -> Result<Vec<MachineCritical>, DesignError> {
+        let points = self.whole_rotor_poles(rotor, speeds_hz, controller)?;
+        let at = |s: f64| self.poles_with(Some(rotor), s, &controller(s)?);
+        let mut out = bracketed(&points, rotor.rigid)
+            .into_iter()
+            .map(|b| refine(b, &at))
+            .collect::<Result<Vec<_>, _>>()?;
+        out.retain(|c| c.damping_ratio < NO_PEAK_DAMPING);
+        out.sort_by(|a, b| a.speed_hz.total_cmp(&b.speed_hz));
+        Ok(out)
+    }
+
+    /// The crossings of PID alone (as the DSP runs it) on the whole rotor `model` over
+    /// `speeds_hz`, and the rotor they were found on.
+    pub fn pid_criticals(
+        &self,
+        model: &FeModel,
+        speeds_hz: &[f64],
+    ) -> Result<(Vec<MachineCritical>, ModalRotor), DesignError> {
+        let top = speeds_hz.iter().copied().fold(0.0, f64::max);
+        let rotor = self.crossing_rotor(model, top)?;
+        let pid = self.pid_as_run()?;
+        let list = self.criticals_on(&rotor, speeds_hz, &|_| Ok(pid.clone()))?;
+        Ok((list, rotor))
+    }
+
+    /// The critical speeds of the machine per controller: PID alone's from `crit` (the LQ
+    /// targets were chosen from them), PID + LQG's on the same whole rotor and grid with the
+    /// DSP's gains `dsp`, PID + LQ's the design model's (`acceptance`, ideal). Without a whole
+    /// rotor in `crit` (speeds given) every list is the design model's.
+    pub(super) fn machine_criticals(
+        &self,
+        crit: &CriticalSpeeds,
+        acceptance: &Acceptance,
+        dsp: &GainTable,
+    ) -> Result<MachineCriticals, DesignError> {
+        let ideal = |i: usize| -> Vec<MachineCritical> {
+            acceptance.closed_loop_critical_speeds[i]
+                .iter()
+                .map(MachineCritical::of_design_model)
+                .collect()
+        };
+        let Some(rotor) = crit.rotor.as_ref() else {
+            return Ok(MachineCriticals {
+                plane_modes: 0,
+                pid: ideal(0),
+                lq: ideal(1),
+                lqg: ideal(2),
+                rotor_only_hz: Vec::new(),
+            });
+        };
+        let lqg = self.criticals_on(rotor, &crit.grid_hz, &|s| self.lqg_from_table(s, dsp))?;
+        Ok(MachineCriticals {
+            plane_modes: rotor.len(),
+            pid: crit.machine.clone(),
+            lq: ideal(1),
+            lqg,
+            rotor_only_hz: Vec::new(),
+        })
     }
 }

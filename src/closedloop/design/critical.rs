@@ -1,0 +1,183 @@
+//! The critical speeds the design works at: the crossings with 1× of PID alone's loop as built
+//! on the whole rotor (`whole_campbell.rs`), the elastic ones the LQ and Kalman filter targets,
+//! with the design model and PID alone's responses there; the design's entry points that find
+//! them; the rotor-only crossings for a rotor on `[[bearing]]` supports.
+
+use super::whole_campbell::MachineCritical;
+use super::{Augmented, Design, DesignError, DesignOptions, Designer};
+use crate::erom::Erom;
+use crate::fe::FeModel;
+use crate::input::RotorSpec;
+use crate::modal::{Campbell, ModalOptions};
+
+/// The design on an identified EROM, with explicit options; the rotor-only Campbell diagram
+/// computed here on [`Designer::critical_speed_grid`].
+pub fn design_with(
+    spec: &RotorSpec,
+    model: &FeModel,
+    erom: &Erom,
+    speeds_hz: &[f64],
+    options: &DesignOptions,
+) -> Result<Design, DesignError> {
+    check_operating_range(spec, speeds_hz)?;
+    let grid = Designer::critical_speed_grid(options, speeds_hz);
+    let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+    design_on(spec, model, erom, &campbell, speeds_hz, options)
+}
+
+/// The design on an identified EROM whose LQ targets are the elastic 1× crossings of
+/// `campbell`, an open-loop Campbell diagram of the FE model on
+/// [`Designer::critical_speed_grid`] (computed once by the caller, e.g. a study, and shared
+/// with its other users); they are listed as the rotor-only critical speeds only when the
+/// rotor has `[[bearing]]` supports. The critical speeds of the machine are the closed-loop
+/// crossings of the whole rotor per controller ([`Design::critical`]).
+pub fn design_on(
+    spec: &RotorSpec,
+    model: &FeModel,
+    erom: &Erom,
+    campbell: &Campbell,
+    speeds_hz: &[f64],
+    options: &DesignOptions,
+) -> Result<Design, DesignError> {
+    check_operating_range(spec, speeds_hz)?;
+    let targets = Designer::elastic_critical_speeds(campbell);
+    let rotor_only = if spec.bearings.is_empty() {
+        Vec::new()
+    } else {
+        targets.clone()
+    };
+    Designer::new(spec, erom, options)?.design_on_rotor(model, targets, rotor_only, speeds_hz)
+}
+
+/// Refuses an operating range beyond the analysed speeds (the verdicts would not cover it).
+fn check_operating_range(spec: &RotorSpec, speeds_hz: &[f64]) -> Result<(), DesignError> {
+    let top_hz = speeds_hz.iter().copied().fold(0.0, f64::max);
+    match &spec.operating {
+        Some(r) if r.max_speed_hz > top_hz => Err(DesignError::OperatingBeyondAnalysis {
+            max_speed_hz: r.max_speed_hz,
+            top_hz,
+            rpm_as_hz: r.max_speed_hz / 60.0,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// The critical speeds and what the weight search and the analysis need at each.
+pub struct CriticalSpeeds {
+    pub speeds_hz: Vec<f64>,
+    pub(super) augmented: Vec<Augmented>,
+    /// Elastic mode frequencies of the free-free EROM at each critical speed, Hz.
+    pub(super) modes_hz: Vec<Vec<f64>>,
+    /// PID responses at each critical speed.
+    pub(super) pid: Vec<Vec<f64>>,
+    pub(super) hz: Vec<f64>,
+    /// PID alone's crossings on the whole rotor the speeds were chosen from (empty when the
+    /// speeds were given, [`Designer::critical_speeds_at`]).
+    pub machine: Vec<MachineCritical>,
+    /// The whole rotor of those crossings and the speeds they were searched on.
+    pub(super) rotor: Option<crate::closedloop::modal_plant::ModalRotor>,
+    pub(super) grid_hz: Vec<f64>,
+}
+
+/// The closed-loop crossings are searched on at least this many speed intervals
+/// ([`Designer::crossing_grid`]).
+pub const CROSSING_INTERVALS: usize = 20;
+
+impl Designer<'_> {
+    /// The design stages after the tuning, on the whole rotor `model`: the LQ targets
+    /// `targets` with the closed-loop crossings of PID alone on the whole rotor, the LQ weight
+    /// for the targets, and the analyses; `rotor_only` the rotor-only crossings to list (empty
+    /// for a rotor without supports).
+    fn design_on_rotor(
+        self,
+        model: &FeModel,
+        targets: Vec<f64>,
+        rotor_only: Vec<f64>,
+        speeds_hz: &[f64],
+    ) -> Result<Design, DesignError> {
+        let mut crit = self.critical_speeds_at(targets)?;
+        let top = speeds_hz.iter().copied().fold(0.0, f64::max);
+        crit.grid_hz = self.crossing_grid(top);
+        let (machine, rotor) = self.pid_criticals(model, &crit.grid_hz)?;
+        crit.machine = machine;
+        crit.rotor = Some(rotor);
+        let weight = self.choose_weight(&crit)?;
+        let mut d = self.analyse_on(Some(model), &crit, weight, speeds_hz)?;
+        d.critical.rotor_only_hz = rotor_only;
+        Ok(d)
+    }
+}
+
+impl Designer<'_> {
+    /// The speeds of the open-loop Campbell diagram whose 1× crossings are the design's critical
+    /// speeds: 0 to the top of `speeds_hz` in steps of about `critical_speed_step_hz`.
+    pub fn critical_speed_grid(options: &DesignOptions, speeds_hz: &[f64]) -> Vec<f64> {
+        let speed_max = speeds_hz.iter().copied().fold(0.0, f64::max);
+        campbell_grid(speed_max, options.critical_speed_step_hz)
+    }
+
+    /// The LQ targets up to the top of `speeds_hz`: the elastic 1× crossings of the FE model's
+    /// Campbell diagram on [`Designer::critical_speed_grid`], with the PID responses there.
+    pub fn critical_speeds_hz(
+        &self,
+        model: &FeModel,
+        speeds_hz: &[f64],
+    ) -> Result<CriticalSpeeds, DesignError> {
+        let grid = Self::critical_speed_grid(&self.options, speeds_hz);
+        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+        self.critical_speeds_at(Self::elastic_critical_speeds(&campbell))
+    }
+
+    /// The speeds the closed-loop crossings are searched on: 0 to `top_hz` in steps of
+    /// `critical_speed_step_hz`, at least `top_hz` / [`CROSSING_INTERVALS`] (each crossing is
+    /// then refined between its grid speeds).
+    pub fn crossing_grid(&self, top_hz: f64) -> Vec<f64> {
+        let step = self
+            .options
+            .critical_speed_step_hz
+            .max(top_hz / CROSSING_INTERVALS as f64);
+        campbell_grid(top_hz, step)
+    }
+
+    /// The 1× crossings of the elastic branches of an open-loop Campbell diagram, Hz.
+    pub fn elastic_critical_speeds(campbell: &Campbell) -> Vec<f64> {
+        campbell
+            .critical_speeds
+            .iter()
+            .filter(|c| !c.rigid)
+            .map(|c| c.speed_hz)
+            .collect()
+    }
+
+    /// What the weight search and the analysis need at the critical speeds `speeds` (Hz): the
+    /// design model, the free-free EROM's elastic modes and PID alone's response at each.
+    pub fn critical_speeds_at(&self, speeds: Vec<f64>) -> Result<CriticalSpeeds, DesignError> {
+        let hz = self.response_grid();
+        let augmented: Vec<Augmented> = speeds
+            .iter()
+            .map(|&s| self.augmented(s))
+            .collect::<Result<_, _>>()?;
+        let modes_hz = speeds
+            .iter()
+            .map(|&s| self.elastic_modes(s))
+            .collect::<Result<_, _>>()?;
+        let pid = self.pid_responses(&speeds, &augmented, &hz)?;
+        Ok(CriticalSpeeds {
+            speeds_hz: speeds,
+            augmented,
+            modes_hz,
+            pid,
+            hz,
+            machine: Vec::new(),
+            rotor: None,
+            grid_hz: Vec::new(),
+        })
+    }
+}
+
+/// Speeds for the open-loop Campbell that gives the critical speeds: 0 to max in steps of about
+/// `step_hz` (a linear grid).
+fn campbell_grid(max_hz: f64, step_hz: f64) -> Vec<f64> {
+    let n = ((max_hz / step_hz).ceil() as usize).max(2);
+    (0..=n).map(|i| max_hz * i as f64 / n as f64).collect()
+}

@@ -1,0 +1,76 @@
+//! The rigid modes of the PID loop by their shape: the closed-loop modes at rest whose kinetic
+//! energy the EROM's reference body carries (its modal participation), not the lowest two by
+//! rank, and the band of them the LQ and the Kalman filter must leave alone.
+
+use super::{DesignError, Designer};
+use crate::closedloop::analysis::{distinct, ClosedLoopMode};
+use crate::closedloop::augmented::Augmented;
+use crate::linalg::balance::balanced_eigen;
+use faer::c64;
+use std::f64::consts::PI;
+
+/// A closed-loop mode is rigid when the reference body carries more than this share of its
+/// kinetic energy ([`Designer::rigid_shaped`]).
+pub const RIGID_SHARE: f64 = 0.5;
+impl Designer<'_> {
+    /// The two lowest closed-loop rigid modes of the PID loop at rest (`aug0`, the augmented
+    /// system at rest; rigid by shape, [`Designer::rigid_shaped`]), Hz, and the band of the
+    /// rigid modes `[rigid_band[0] × lowest, rigid_band[1] × highest]` the LQ and LQG must
+    /// leave alone. An overdamped rigid mode has no frequency and is not among them.
+    pub fn rigid_band(&self, aug0: &Augmented) -> Result<(Vec<f64>, [f64; 2]), DesignError> {
+        let floor = 0.25 * self.spec.controller.pid.rigid_targets_hz[0];
+        let rigid_modes_hz: Vec<f64> = distinct(&self.rigid_shaped(aug0)?)
+            .iter()
+            .filter(|m| m.frequency_hz > floor)
+            .take(2)
+            .map(|m| m.frequency_hz)
+            .collect();
+        let band = [
+            self.options.rigid_band[0] * rigid_modes_hz.first().copied().unwrap_or(0.0),
+            self.options.rigid_band[1] * rigid_modes_hz.last().copied().unwrap_or(0.0),
+        ];
+        Ok((rigid_modes_hz, band))
+    }
+
+    /// The oscillating closed-loop modes of PID alone on the design model `aug` whose shape is
+    /// rigid, lowest first: with the eigenvector's displacements `q` of each plane
+    /// (`x_A, φ_A, q_1..q_n`) and the plane mass matrix `M_p` of the EROM, the reference body's
+    /// share `Re(q_Aᴴ M_AA q_A) / Re(qᴴ M_p q)` of the kinetic energy exceeds
+    /// [`RIGID_SHARE`] (the modal participation of the rigid-body coordinates; the elastic
+    /// coordinates are the free-free modes, mass-orthogonal to the rigid motion).
+    pub fn rigid_shaped(&self, aug: &Augmented) -> Result<Vec<ClosedLoopMode>, DesignError> {
+        let (ev, v) = balanced_eigen(aug.closed(None).as_ref())
+            .map_err(|e| DesignError::Invalid(format!("eigenvalues of the PID loop: {e}")))?;
+        let m = &self.lin.plane[0];
+        let p = m.nrows();
+        let mut out = Vec::new();
+        for (k, l) in ev.iter().enumerate() {
+            if l.im <= 1e-9 * l.norm() {
+                continue;
+            }
+            let (mut rigid, mut total) = (0.0, 0.0);
+            for plane in 0..2 {
+                let q: Vec<c64> = (0..p)
+                    .map(|i| v[(aug.plant_states[plane * p + i], k)])
+                    .collect();
+                for a in 0..p {
+                    for b in 0..p {
+                        let e = (q[a].conj() * q[b]).re * m[(a, b)];
+                        total += e;
+                        if a < 2 && b < 2 {
+                            rigid += e;
+                        }
+                    }
+                }
+            }
+            if total > 0.0 && rigid > RIGID_SHARE * total {
+                out.push(ClosedLoopMode {
+                    frequency_hz: l.im / (2.0 * PI),
+                    damping_ratio: -l.re / l.norm(),
+                });
+            }
+        }
+        out.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        Ok(out)
+    }
+}

@@ -1,0 +1,135 @@
+//! The critical speeds of the machine as built (`closedloop/design/whole_campbell.rs`): the
+//! crossings with 1× of PID alone's loop as the DSP runs it (20 kHz, Tustin, the chain) on the
+//! whole rotor, and the rigid modes by their shape, on the seed example.
+
+use ambrotor::closedloop::whole_campbell::NO_PEAK_DAMPING;
+use ambrotor::closedloop::{crossings, Designer};
+use ambrotor::modal::Whirl;
+use ambrotor::study::Study;
+
+fn seed_as_built() -> Study {
+    let mut spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
+    ambrotor::control::LoopAsBuilt::apply(&mut spec, false);
+    Study::new(spec)
+}
+
+/// Each crossing is where a pole of the loop has the damped frequency of the speed: the poles
+/// computed afresh at the crossing speed hold one of the same plane mode and whirl within
+/// 1e-3 Hz of it (the refinement stops at 1e-4 Hz) with the listed damping (1e-6). The
+/// crossings equal the design model's (the EROM, chain by Padé and hold by T/2, its own
+/// crossing search on a 2 Hz grid) to 0.5 % in speed and 0.005 in ζ: the two models differ
+/// in their truncation and in the hold's approximation, not in the rotor. A forward and a
+/// backward crossing 1.05 Hz apart (the parallel rigid mode) are two, each with its whirl;
+/// every mode's forward crossing rises with the speed faster than its backward one (the
+/// gyroscopic split); none is overdamped beyond a resonance peak.
+#[test]
+fn seed_crossings_are_the_loop_poles_at_one_times_the_speed() {
+    let study = seed_as_built();
+    let spec = &study.spec;
+    let d = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
+    let (list, rotor) = d
+        .pid_criticals(study.model(), &d.crossing_grid(400.0))
+        .unwrap();
+    let pid = d.pid_as_run().unwrap();
+    assert!(list.len() >= 7, "{list:?}");
+    for c in &list {
+        assert!(c.damping_ratio < NO_PEAK_DAMPING, "{c:?}");
+        let poles = d.poles_with(Some(&rotor), c.speed_hz, &pid).unwrap();
+        let p = poles
+            .iter()
+            .filter(|p| p.mode == c.mode && p.whirl == c.whirl && p.frequency_hz > 0.0)
+            .min_by(|a, b| {
+                (a.frequency_hz - c.speed_hz)
+                    .abs()
+                    .total_cmp(&(b.frequency_hz - c.speed_hz).abs())
+            })
+            .unwrap();
+        assert!((p.frequency_hz - c.speed_hz).abs() < 1e-3, "{c:?} vs {p:?}");
+        assert!(
+            (p.damping_ratio - c.damping_ratio).abs() < 1e-6,
+            "{c:?} vs {p:?}"
+        );
+    }
+    let grid: Vec<f64> = (0..=200).map(|i| 2.0 * i as f64).collect();
+    let points: Vec<_> = grid
+        .iter()
+        .map(|&s| d.closed_loop_point(s).unwrap())
+        .collect();
+    let model = crossings(&points);
+    for m in &model {
+        let near = list
+            .iter()
+            .min_by(|a, b| {
+                (a.speed_hz - m.speed_hz)
+                    .abs()
+                    .total_cmp(&(b.speed_hz - m.speed_hz).abs())
+            })
+            .unwrap();
+        assert!(
+            (near.speed_hz / m.speed_hz - 1.0).abs() < 5e-3,
+            "{m:?} vs {near:?}"
+        );
+        assert!(
+            (near.damping_ratio - m.damping_ratio).abs() < 5e-3,
+            "{m:?} vs {near:?}"
+        );
+    }
+    assert_eq!(model.len(), list.len(), "{model:?} vs {list:?}");
+    let tie = list.windows(2).any(|w| {
+        (w[1].speed_hz - w[0].speed_hz) < 1.5
+            && w[0].whirl == Some(Whirl::Backward)
+            && w[1].whirl == Some(Whirl::Forward)
+            && w[0].mode == w[1].mode
+    });
+    assert!(tie, "{list:?}");
+    for f in list.iter().filter(|c| c.whirl == Some(Whirl::Forward)) {
+        for b in list
+            .iter()
+            .filter(|c| c.whirl == Some(Whirl::Backward) && c.mode == f.mode)
+        {
+            assert!(f.frequency_slope > b.frequency_slope, "{f:?} vs {b:?}");
+        }
+    }
+}
+
+/// The rigid modes by shape: at rest the PID loop's modes whose kinetic energy the reference
+/// body carries are the tuned 35 and 85 Hz modes (to 1e-6, the tuning's accuracy); the first
+/// bending mode (189 Hz) is not among them, and the elastic crossings (the LQ targets) are
+/// those of the bending modes only.
+#[test]
+fn seed_rigid_modes_are_found_by_shape() {
+    let study = seed_as_built();
+    let spec = &study.spec;
+    let d = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
+    let aug0 = d.augmented(0.0).unwrap();
+    let shaped = d.rigid_shaped(&aug0).unwrap();
+    for target in [35.0, 85.0] {
+        assert!(
+            shaped
+                .iter()
+                .any(|m| (m.frequency_hz / target - 1.0).abs() < 1e-6),
+            "{shaped:?}"
+        );
+    }
+    assert!(
+        shaped
+            .iter()
+            .all(|m| (m.frequency_hz / 189.0 - 1.0).abs() > 0.05),
+        "{shaped:?}"
+    );
+    let (rigid, band) = d.rigid_band(&aug0).unwrap();
+    assert_eq!(rigid.len(), 2, "{rigid:?}");
+    assert!(
+        band[0] < 35.0 && band[1] > 85.0 && band[1] < 189.0,
+        "{band:?}"
+    );
+    let (list, _) = d
+        .pid_criticals(study.model(), &d.crossing_grid(400.0))
+        .unwrap();
+    let targets = ambrotor::closedloop::whole_campbell::lq_targets_hz(&list);
+    assert!(!targets.is_empty());
+    for t in &targets {
+        let c = list.iter().find(|c| c.speed_hz == *t).unwrap();
+        assert_eq!(c.rigid, Some(false), "{c:?}");
+    }
+}
