@@ -4,7 +4,7 @@
 
 use ambrotor::closedloop::gravity::StaticLoad;
 use ambrotor::closedloop::{
-    AxisVerdict, ClosedLoopCritical, ControllerVerdict, Design, LoopController,
+    AxisVerdict, ControllerVerdict, Design, LoopController, MachineCriticals,
 };
 use ambrotor::report::{format_table, Cell};
 use anyhow::Result;
@@ -31,19 +31,6 @@ fn verdict_rows(v: &ControllerVerdict) -> Vec<Vec<Cell>> {
             ]
         })
         .collect()
-}
-
-fn criticals(c: &[ClosedLoopCritical]) -> String {
-    if c.is_empty() {
-        return "none".into();
-    }
-    c.iter()
-        .map(|c| {
-            let w = c.whirl.map_or(String::new(), |w| format!("{w}, "));
-            format!("{:.1} Hz ({w}ζ {:.3})", c.speed_hz, c.damping_ratio)
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// The text of the acceptance checks.
@@ -86,13 +73,14 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
         LoopController::Lqg.label_with(d.law)
     );
     t += &format_table(&head, &verdict_rows(&a.lqg));
-    let [pid, lq, lqg] = &a.closed_loop_critical_speeds;
+    let c = &d.critical;
     let [pid_l, lq_l, lqg_l] = LoopController::ALL.map(|c| c.label_with(d.law));
     t += &format!(
-        "closed-loop critical speeds (crossings of the closed-loop Campbell with 1x, rigid modes included):\n  {pid_l}: {}\n  {lq_l}: {}\n  {lqg_l}: {}\n",
-        criticals(pid),
-        criticals(lq),
-        criticals(lqg)
+        "closed-loop critical speeds (crossings of the closed-loop Campbell with 1x on the loop as built, whole rotor in {} plane modes; {lq_l} on the design model):\n  {pid_l}: {}\n  {lq_l}: {}\n  {lqg_l}: {}\n",
+        c.plane_modes,
+        MachineCriticals::words(&c.pid),
+        MachineCriticals::words(&c.lq),
+        MachineCriticals::words(&c.lqg)
     );
     if let Some(u) = a.unbalance_g_mm {
         t += &api617_table(d, u, operating);
@@ -236,10 +224,9 @@ pub fn acceptance_json(doc: &mut Value, d: &Design, loads: &[StaticLoad]) -> Res
     out.insert("api617".into(), serde_json::to_value(&a.api617)?);
     out.insert("api617_lqg".into(), serde_json::to_value(&a.api617_lqg)?);
     out.insert("api617_lq".into(), serde_json::to_value(&a.api617_lq)?);
-    let [pid, lq, lqg] = &a.closed_loop_critical_speeds;
     out.insert(
         "closed_loop_critical_speeds_hz".into(),
-        json!({ "pid": pid, "lq": lq, "lqg": lqg }),
+        serde_json::to_value(&d.critical)?,
     );
     out.insert("static_load".into(), serde_json::to_value(loads)?);
     Ok(())
