@@ -222,6 +222,7 @@ fn refine(
         damping_ratio: c.damping_ratio,
         growth_per_s: 0.0,
         radius: None,
+        round_off: 0.0,
         mode: c.mode,
         whirl: c.whirl,
     };
