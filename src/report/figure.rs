@@ -217,10 +217,13 @@ impl Figure {
         self.panels.len().div_ceil(self.columns.max(1))
     }
 
-    /// Sets the height so that each cell of the grid is about square at the current width: the
-    /// shape for panels of [`Panel::equal_scale`] with equal ranges (orbits).
+    /// Sets the height so that each cell of the grid is about square, widening the figure to
+    /// at least 500 px a column (so its text stays readable): the shape for panels of
+    /// [`Panel::equal_scale`] with equal ranges (orbits).
     pub fn square_cells(mut self) -> Self {
-        let cell = self.width / self.columns.max(1) as u32;
+        let columns = self.columns.max(1) as u32;
+        self.width = self.width.max(500 * columns);
+        let cell = self.width / columns;
         let title = if self.title.is_empty() { 0 } else { 50 };
         self.height =
             (self.rows().max(1) as u32 * cell.saturating_sub(40) + title).clamp(150, 4000);

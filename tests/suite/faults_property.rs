@@ -211,6 +211,13 @@ fn non_finite(v: &serde_json::Value, at: &str, optional: &[String]) -> Option<St
     }
 }
 
+/// The keys a mutation description (`line 164: current_limit removed; …`) says were removed.
+fn removed_keys(what: &str) -> Vec<&str> {
+    what.split("; ")
+        .filter_map(|w| w.strip_suffix(" removed")?.rsplit(": ").next())
+        .collect()
+}
+
 /// The paths of `v`'s nulls (indices dropped).
 fn nulls(v: &serde_json::Value, at: &str, out: &mut Vec<String>) {
     use serde_json::Value;
@@ -334,8 +341,21 @@ fn run_cases(cases: usize, seed: u64, heavy: bool) {
             BINARY.len()
         };
         for (c, args) in commands.iter().enumerate().take(ran) {
-            let optional = &optional[case % bases.len()][c];
-            if let Err(e) = binary_json(args, &p, optional) {
+            // An optional key the mutation removed may be null wherever the document names it.
+            let mut optional = optional[case % bases.len()][c].clone();
+            let removed = removed_keys(&what);
+            let doc = (!removed.is_empty())
+                .then(|| run_json(args, &p).1)
+                .flatten();
+            if let Some(doc) = doc {
+                let mut all = Vec::new();
+                nulls(&doc, "", &mut all);
+                optional.extend(
+                    all.into_iter()
+                        .filter(|at| removed.iter().any(|k| at.ends_with(&format!(".{k}")))),
+                );
+            }
+            if let Err(e) = binary_json(args, &p, &optional) {
                 failures.push(format!("case {case} ({what}): {e}"));
             }
         }

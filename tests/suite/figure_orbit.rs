@@ -39,6 +39,18 @@ fn frames(svg: &str) -> Vec<(f64, f64, f64, f64)> {
         .collect()
 }
 
+/// Width and height of the box around `line`, px.
+fn extent(line: &[(f64, f64)]) -> (f64, f64) {
+    let span = |k: fn(&(f64, f64)) -> f64| {
+        let (lo, hi) = line
+            .iter()
+            .map(k)
+            .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+        hi - lo
+    };
+    (span(|p| p.0), span(|p| p.1))
+}
+
 fn circle(c: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
     (0..=n)
         .map(|k| {
@@ -82,19 +94,9 @@ fn equal_scale_panels_draw_a_circle_as_a_circle_and_clip_at_the_frame() {
             .collect();
         assert_eq!(circles.len(), 2, "{stem}");
         for line in &circles {
-            let (x0, x1) = line
-                .iter()
-                .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-            let (y0, y1) = line
-                .iter()
-                .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+            let (w, h) = extent(line);
             // Pixel coordinates are integers: equal to 2 px over a diameter of a few hundred.
-            assert!(
-                ((x1 - x0) - (y1 - y0)).abs() <= 2.0 && x1 - x0 > 100.0,
-                "{stem}: {} × {} px",
-                x1 - x0,
-                y1 - y0
-            );
+            assert!((w - h).abs() <= 2.0 && w > 100.0, "{stem}: {w} × {h} px");
         }
         // The escaping line ends at the frame it crosses.
         let escapes = polylines(&svg, "#D55E00");
@@ -113,18 +115,7 @@ fn equal_scale_panels_draw_a_circle_as_a_circle_and_clip_at_the_frame() {
     let fig = Figure::new("orbit").panel(orbit(false).legend(false));
     let [svg, _] = fig.save(&dir.join("auto")).expect("saved");
     let svg = std::fs::read_to_string(svg).expect("svg");
-    let line = &polylines(&svg, "#0072B2")[0];
-    let (x0, x1) = line
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let (y0, y1) = line
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    assert!(
-        ((x1 - x0) - (y1 - y0)).abs() <= 2.0,
-        "{} × {}",
-        x1 - x0,
-        y1 - y0
-    );
+    let (w, h) = extent(&polylines(&svg, "#0072B2")[0]);
+    assert!((w - h).abs() <= 2.0, "{w} × {h}");
     let _ = std::fs::remove_dir_all(&dir);
 }
