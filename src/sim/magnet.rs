@@ -142,9 +142,8 @@ impl MagnetAxis {
     fn pull(&self, a: f64, n_half: f64, coil: f64, gap: f64) -> f64 {
         let b_l = n_half * coil / gap;
         let r = b_l / self.saturation_t;
-        // b² = b_l² / (1 + r⁸)^{1/4}: two square roots instead of a power.
-        const _: () = assert!(KNEE == 8);
-        a * b_l * b_l / (1.0 + r.powi(KNEE)).sqrt().sqrt()
+        let b = b_l / (1.0 + r.powi(KNEE)).powf(1.0 / KNEE as f64);
+        a * b * b
     }
 
     /// The axis force (N) for the control current `i` (A) at the displacement `x` (m), any `x`.
