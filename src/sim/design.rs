@@ -182,7 +182,7 @@ impl ControlDesign {
         let speeds_hz: Vec<f64> = (0..=20).map(|i| top * i as f64 / 20.0).collect();
         let designer = Designer::new(spec, &erom, &spec.controller.design)?;
         let grid = Designer::critical_speed_grid(&spec.controller.design, &speeds_hz);
-        let campbell = Campbell::compute_followed(model, &grid, &ModalOptions::default(), None)?;
+        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
         let critical_speeds_hz = Designer::elastic_critical_speeds(&campbell);
         let sampled_loop = simulation_loop(chain, designer.axes.len());
         let end = end_hz.unwrap_or_else(|| {

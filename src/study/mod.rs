@@ -151,11 +151,10 @@ impl Study {
     }
 
     /// The Campbell diagram over `speeds_hz` (computed once per speeds and options;
-    /// another grid or count is another entry); `progress` is called once per speed. The one
-    /// method of every open-loop Campbell diagram of the library,
-    /// [`Campbell::compute_followed`]: a conservative rotor's frequencies from the full FE
-    /// model by continuation along the speeds, so without the reduction basis's truncation;
-    /// other rotors on the reduced rotor.
+    /// another grid or count is another entry); `progress` is called once per speed. The
+    /// method of every open-loop Campbell diagram of a design and a run-up,
+    /// [`Campbell::compute`] (the reduced rotor), so that the critical speeds of the Campbell
+    /// section, the design and the run-up are one set.
     pub fn campbell(
         &self,
         speeds_hz: &[f64],
@@ -165,7 +164,7 @@ impl Study {
         let c = self
             .campbell
             .get_or_try_insert(modal_key(speeds_hz, opts), || {
-                let c = Campbell::compute_followed(self.model(), speeds_hz, opts, progress)?;
+                let c = Campbell::compute(self.model(), speeds_hz, opts, progress)?;
                 Ok::<_, StudyError>(Arc::new(c))
             })?;
         Ok(c.clone())

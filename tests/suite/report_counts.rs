@@ -90,7 +90,8 @@ fn json_files(dir: &Path) -> Vec<(String, serde_json::Value)> {
 /// The critical speeds: every list and value in every JSON file equals one of the design's
 /// within 1e-10 relative. The diagrams on different speed grids bracket each crossing
 /// differently and Newton stops at different iterates (measured up to 9e-12 relative apart);
-/// the reduced rotor's diagram instead of the full model's moves them by 9e-9, which fails.
+/// the full model's diagram (`Campbell::compute_followed`) beside the reduced rotor's moves
+/// them by 9e-9, which fails.
 ///
 /// Then the page (see [`the_ufu_rigs_page_holds_none_of_the_examples_numbers`]), on the same
 /// report of the example.

@@ -407,7 +407,7 @@ impl<'a> Designer<'a> {
         speeds_hz: &[f64],
     ) -> Result<CriticalSpeeds, DesignError> {
         let grid = Self::critical_speed_grid(&self.options, speeds_hz);
-        let campbell = Campbell::compute_followed(model, &grid, &ModalOptions::default(), None)?;
+        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
         self.critical_speeds_at(Self::elastic_critical_speeds(&campbell))
     }
 
