@@ -21,7 +21,7 @@ pub fn design_with(
 ) -> Result<Design, DesignError> {
     check_operating_range(spec, speeds_hz)?;
     let grid = Designer::critical_speed_grid(options, speeds_hz);
-    let campbell = Campbell::compute_followed(model, &grid, &ModalOptions::default(), None)?;
+    let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
     design_on(spec, model, erom, &campbell, speeds_hz, options)
 }
 
@@ -124,7 +124,7 @@ impl Designer<'_> {
         speeds_hz: &[f64],
     ) -> Result<CriticalSpeeds, DesignError> {
         let grid = Self::critical_speed_grid(&self.options, speeds_hz);
-        let campbell = Campbell::compute_followed(model, &grid, &ModalOptions::default(), None)?;
+        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
         self.critical_speeds_at(Self::elastic_critical_speeds(&campbell))
     }
 
