@@ -32,7 +32,7 @@
 use super::augmented::{Augmented, AxisPath};
 use super::design::{DesignError, Designer, LoopController, SampledLoop, VibrationDesign};
 use super::lq::lqg_closed;
-use super::lqg::plant_part;
+use super::lqg::{discrete_kalman_filter, plant_part};
 use super::sampled_loop::{transition, DigitalLaw, SampledPlant};
 use crate::erom::{Direction, LinearErom};
 use crate::input::RotorSpec;
@@ -182,13 +182,16 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
             Some(lp) => {
                 let dsp = designer.dsp_augmented(speed_hz)?;
                 let d = designer.discrete_law(&dsp, &lp)?;
-                let (k, observer) = match (controller, vib) {
+                let k = match vib {
+                    Some(v) => Some(designer.dsp_gain_on(&dsp, v.weight, Some(&lp))?),
+                    None => None,
+                };
+                let observer = match (controller, vib) {
                     (LoopController::Lqg, Some(v)) => {
-                        let g = designer.dsp_lqg(&dsp, v.weight, &v.estimator(), &lp)?;
-                        (Some(g.k), Some((g.phi_o, g.gamma_o)))
+                        let kal = discrete_kalman_filter(&dsp, &v.estimator(), lp.sample_time_s)?;
+                        Some((kal.phi_o, kal.gamma_o))
                     }
-                    (_, Some(v)) => (Some(designer.dsp_gain_on(&dsp, v.weight, Some(&lp))?), None),
-                    _ => (None, None),
+                    _ => None,
                 };
                 let law = DigitalLaw {
                     phi_c: d.a().to_owned(),

@@ -174,47 +174,29 @@ pub fn discrete_kalman_filter(
     sample_time_s: f64,
 ) -> Result<DiscreteKalman, LqgError> {
     let [ap, cp, w, v] = filter_problem(design, est);
+    let np = ap.nrows();
     let t = sample_time_s;
     let d = plant_zoh(&ap, &design.b_i, &cp, t)?;
-    let wd = discrete_noise(&ap, &w, t)?;
-    let vd = Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[(i, j)] / t);
-    kalman_predictor(d.a(), d.b(), &cp, &wd, &vd, est.min_decay_per_s * t)
-}
-
-/// The process noise of `ẋ = A x + w` (intensity `W`) over one sample `t`:
-/// `W_d = ∫₀ᵀ e^{Aτ} W e^{Aᵀτ} dτ`, by Van Loan: `exp([[−A, W], [0, Aᵀ]] T) = [[·, F₁₂], [0,
-/// F₂₂]]`, `W_d = F₂₂ᵀ F₁₂` (symmetrised).
-pub fn discrete_noise(a: &Mat<f64>, w: &Mat<f64>, t: f64) -> Result<Mat<f64>, StateSpaceError> {
-    let np = a.nrows();
+    let phi = d.a().to_owned();
+    // Van Loan: exp([[−A, W], [0, Aᵀ]] T) = [[·, F₁₂], [0, F₂₂]], W_d = F₂₂ᵀ F₁₂.
     let m = Mat::from_fn(2 * np, 2 * np, |i, j| match (i < np, j < np) {
-        (true, true) => -a[(i, j)] * t,
+        (true, true) => -ap[(i, j)] * t,
         (true, false) => w[(i, j - np)] * t,
         (false, true) => 0.0,
-        (false, false) => a[(j - np, i - np)] * t,
+        (false, false) => ap[(j - np, i - np)] * t,
     });
     let e = try_expm(m.as_ref()).map_err(StateSpaceError::from)?;
     let f12 = e.submatrix(0, np, np, np);
     let f22 = e.submatrix(np, np, np, np);
     let wd = f22.transpose() * f12;
-    Ok(Mat::from_fn(np, np, |i, j| 0.5 * (wd[(i, j)] + wd[(j, i)])))
-}
-
-/// The one-step predictor Kalman filter of the sampled model `x[k+1] = Φ x + Γ i + w`,
-/// `y = C x + v` (`cov w = W_d`, `cov v = V_d`) with the degree of stability `α T = alpha_t`
-/// ([`DiscreteKalman`]: the dual DARE of `e^{αT} Φ`, its gain scaled back by `e^{−αT}`).
-pub fn kalman_predictor(
-    phi: faer::MatRef<'_, f64>,
-    gamma: faer::MatRef<'_, f64>,
-    c: &Mat<f64>,
-    wd: &Mat<f64>,
-    vd: &Mat<f64>,
-    alpha_t: f64,
-) -> Result<DiscreteKalman, LqgError> {
-    let grow = alpha_t.exp();
+    let wd = Mat::from_fn(np, np, |i, j| 0.5 * (wd[(i, j)] + wd[(j, i)]));
+    let vd = Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[(i, j)] / t);
+    // Degree of stability: the DARE of e^{αT} Φ, its gain scaled back by e^{−αT}.
+    let grow = (est.min_decay_per_s * t).exp();
     let phi_grown = phi.transpose() * grow;
-    let dare = solve_dare(phi_grown.as_ref(), c.transpose(), wd.as_ref(), vd.as_ref())?;
+    let dare = solve_dare(phi_grown.as_ref(), cp.transpose(), wd.as_ref(), vd.as_ref())?;
     let l = dare.k.transpose() / grow;
-    let (phi_o, gamma_o) = predictor_from(phi, gamma, c, &l);
+    let (phi_o, gamma_o) = predictor_of(&d, &cp, &l);
     Ok(DiscreteKalman {
         l,
         p: dare.x,
@@ -256,19 +238,9 @@ pub fn plant_zoh(
 
 /// [`predictor_observer`] on the plant already held, `zoh` = [`plant_zoh`].
 fn predictor_of(zoh: &StateSpace, c_p: &Mat<f64>, l_d: &Mat<f64>) -> (Mat<f64>, Mat<f64>) {
-    predictor_from(zoh.a(), zoh.b(), c_p, l_d)
-}
-
-/// `(Φ_o, Γ_o) = (Φ − L_d C, [Γ, L_d])`: the one-step predictor of a sampled model `(Φ, Γ, C)`
-/// for the gain `l_d`, as the DSP steps it.
-pub fn predictor_from(
-    phi: faer::MatRef<'_, f64>,
-    gamma: faer::MatRef<'_, f64>,
-    c: &Mat<f64>,
-    l_d: &Mat<f64>,
-) -> (Mat<f64>, Mat<f64>) {
-    let (np, na) = (phi.nrows(), gamma.ncols());
-    let phi_o = phi - l_d * c;
+    let (np, na) = (zoh.nstates(), zoh.ninputs());
+    let phi_o = zoh.a() - l_d * c_p;
+    let gamma = zoh.b();
     let gamma_o = Mat::from_fn(np, 2 * na, |i, j| {
         if j < na {
             gamma[(i, j)]

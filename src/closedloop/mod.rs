@@ -25,9 +25,9 @@ pub use design::whole_rotor;
 pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
     ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,
-    Designer, DspLaw, DspLqg, DspPlant, GainTable, LoopController, LoopParts, LqgRigidChange,
-    PeakReduction, Remedy, Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint,
-    UnbalancePeak, VibrationDesign, WeightChoice, WholeRotor,
+    Designer, DspLaw, GainTable, LoopController, LoopParts, LqgRigidChange, PeakReduction, Remedy,
+    Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, VibrationDesign,
+    WeightChoice, WholeRotor,
 };
 pub use lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};

@@ -8,12 +8,10 @@
 //! x̂[k+1]    = Φ_o(Ω[k]) x̂[k] + Γ_o(Ω[k]) [i[k]; y[k]]           (Kalman filter, LQG only)
 //! ```
 //!
-//! with `(Φ_c, Γ_c) = ZOH(A_c, B_c)` and, at each grid speed, `(Φ_o, Γ_o) = (Φ_s − L_d C_s,
-//! [Γ_s, L_d])`: the one-step predictor Kalman filter designed on the sampled plant with its
-//! chain (`Designer::dsp_lqg`: `x̂` estimates the plant's states, the amplifier and sensor
-//! lags and the delayed commands; `K` is the LQ gain on that model). With LQ (state
-//! feedback) `x̂` is the plant state itself (measured, the paper's ideal LQ, its gain on the
-//! chain-free sampled model). The gain tables are interpolated linearly in the measured speed between grid points and
+//! with `(Φ_c, Γ_c) = ZOH(A_c, B_c)` and `(Φ_o, Γ_o) = (Φ − L_d C_p, [Γ, L_d])`, `(Φ, Γ) =
+//! ZOH(A_p, B_i)`, at each grid speed: the one-step predictor Kalman filter designed on the
+//! sampled plant part ([`crate::closedloop::lqg::DiscreteKalman`], gain `L_d` from the DARE). With LQ (state feedback) `x̂` is the plant state itself (measured, the paper's ideal
+//! LQ). The gain tables are interpolated linearly in the measured speed between grid points and
 //! held constant outside the grid, as a DSP holds a gain table. The same matrices are what
 //! [`crate::export`] writes out. With unbalance rejection ([`DigitalController::with_notch`]) the
 //! generalized notch filter of [`super::notch`] subtracts its synchronous estimate from the
@@ -23,6 +21,7 @@
 use super::chain::SignalChain;
 use super::design::ControlDesign;
 use super::SimError;
+use crate::closedloop::lqg::predictor_observer;
 use crate::statespace::StateSpace;
 use faer::MatRef;
 use serde::Serialize;
@@ -81,8 +80,7 @@ pub struct DigitalController {
     pub axes: Vec<String>,
     /// Sensor signal (x, y per sensor, in file order) that feeds each axis.
     pub sensor_outputs: Vec<usize>,
-    /// Axes, filter + PID states, and the states `K` acts on after them: the plant's (LQ) or
-    /// the estimated ones (LQG: the sampled plant with its chain).
+    /// Axes, filter + PID states, plant states.
     pub n_axes: usize,
     pub n_controller: usize,
     pub n_plant: usize,
@@ -134,11 +132,7 @@ impl DigitalController {
         chain.check()?;
         let fs = chain.sample_rate_hz;
         let t = 1.0 / fs;
-        let np = match (kind, design.schedule.first()) {
-            (ControllerKind::Lqg, Some(p)) => p.lqg.phi_o.nrows(),
-            _ => design.n_plant(),
-        };
-        let (na, nc) = (design.axes.len(), design.n_controller());
+        let (na, nc, np) = (design.axes.len(), design.n_controller(), design.n_plant());
         let block = StateSpace::new(
             design.a_c.clone(),
             design.b_c.clone(),
@@ -192,12 +186,11 @@ impl DigitalController {
         }
         for p in &design.schedule {
             out.speeds_hz.push(p.speed_hz);
+            out.k.push(flat(p.k.as_ref()));
             if kind == ControllerKind::Lqg {
-                out.k.push(flat(p.lqg.k.as_ref()));
-                out.phi_o.push(flat(p.lqg.phi_o.as_ref()));
-                out.gamma_o.push(flat(p.lqg.gamma_o.as_ref()));
-            } else {
-                out.k.push(flat(p.k.as_ref()));
+                let (phi_o, gamma_o) = predictor_observer(&p.a_p, &p.b_i, &p.c_p, &p.l, t)?;
+                out.phi_o.push(flat(phi_o.as_ref()));
+                out.gamma_o.push(flat(gamma_o.as_ref()));
             }
         }
         if out.speeds_hz.windows(2).any(|w| w[1] <= w[0]) || out.speeds_hz.is_empty() {

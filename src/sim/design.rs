@@ -20,8 +20,7 @@
 //! by ZOH). There is no other filter: the matrices here are the design's.
 
 use super::chain::SignalChain;
-use crate::closedloop::lqg::{plant_part, RecoveryChoice};
-use crate::closedloop::DspLqg;
+use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, RecoveryChoice};
 use crate::closedloop::{Axis, CriticalSpeeds, DesignError, Designer, SampledLoop};
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::Erom;
@@ -42,10 +41,9 @@ pub struct ScheduledPoint {
     pub b_i: Mat<f64>,
     /// Plant rows of the axis sensors.
     pub c_p: Mat<f64>,
-    /// PID + LQG of the DSP on the sampled plant with its chain at the chain's sample time
-    /// (`Designer::dsp_lqg`: its LQ gain and one-step predictor Kalman filter); empty when
-    /// PID + LQG was not designed.
-    pub lqg: DspLqg,
+    /// Kalman gain of the sampled plant part (one-step predictor `L_d`,
+    /// [`crate::closedloop::lqg::DiscreteKalman`]) at the chain's sample time.
+    pub l: Mat<f64>,
 }
 
 /// The continuous control design the digital controller is made from.
@@ -128,7 +126,7 @@ struct Gains {
     weight: f64,
     recovery: Option<RecoveryChoice>,
     k: Vec<Mat<f64>>,
-    lqg: Vec<DspLqg>,
+    l: Vec<Mat<f64>>,
     failures: Vec<ControllerFailure>,
 }
 
@@ -216,8 +214,8 @@ impl ControlDesign {
         let schedule = grid_hz
             .iter()
             .zip(&augmented)
-            .zip(g.k.into_iter().zip(g.lqg))
-            .map(|((&s, aug), (k, lqg))| {
+            .zip(g.k.into_iter().zip(g.l))
+            .map(|((&s, aug), (k, l))| {
                 let (a_p, c_p, _) = plant_part(aug);
                 ScheduledPoint {
                     speed_hz: s,
@@ -225,7 +223,7 @@ impl ControlDesign {
                     a_p,
                     b_i: aug.b_i.clone(),
                     c_p,
-                    lqg,
+                    l,
                 }
             })
             .collect();
@@ -309,7 +307,7 @@ fn gains(
         weight: f64::NAN,
         recovery: None,
         k: zeros(designer.axes.len(), nc + np),
-        lqg: vec![DspLqg::empty(); grid_hz.len()],
+        l: zeros(np, designer.axes.len()),
         failures: Vec::new(),
     };
     let want_lq = wanted.contains(&Lq) || wanted.contains(&Lqg);
@@ -341,7 +339,7 @@ fn gains(
         return Ok(g);
     }
     match kalman(designer, &crit, weight, augmented, grid_hz, sampled_loop) {
-        Ok((rec, lqg)) => (g.recovery, g.lqg) = (Some(rec), lqg),
+        Ok((rec, l)) => (g.recovery, g.l) = (Some(rec), l),
         Err(f) => g.failures.push(f),
     }
     Ok(g)
@@ -409,8 +407,7 @@ fn lq_gains(
     Ok((weight, k))
 }
 
-/// The Kalman filter's recovery search and PID + LQG on the loop as built at every schedule
-/// speed.
+/// The Kalman filter's recovery search and the filter at every schedule speed.
 fn kalman(
     designer: &Designer,
     crit: &CriticalSpeeds,
@@ -418,7 +415,7 @@ fn kalman(
     augmented: &[crate::closedloop::Augmented],
     grid_hz: &[f64],
     sampled_loop: &SampledLoop,
-) -> Result<(RecoveryChoice, Vec<DspLqg>), ControllerFailure> {
+) -> Result<(RecoveryChoice, Vec<Mat<f64>>), ControllerFailure> {
     use super::ControllerKind::Lqg;
     let fail = |stage: String| move |e: DesignError| failure(Lqg, stage, &e);
     let (_, band) = designer
@@ -432,9 +429,9 @@ fn kalman(
         .iter()
         .zip(grid_hz)
         .map(|(aug, s)| {
-            designer
-                .dsp_lqg(aug, weight, &recovery.estimator, sampled_loop)
-                .map_err(fail(format!("Kalman filter at {s:.1} Hz")))
+            discrete_kalman_filter(aug, &recovery.estimator, sampled_loop.sample_time_s)
+                .map(|f| f.l)
+                .map_err(|e| fail(format!("Kalman filter at {s:.1} Hz"))(e.into()))
         })
         .collect::<Result<Vec<_>, _>>()?;
     Ok((recovery, l))

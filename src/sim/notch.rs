@@ -80,8 +80,7 @@ pub fn dsp_blocks(
     let (j, w) = grid_interval(&grid, speed_hz);
     let up = (j + 1).min(sched.len() - 1);
     let (lo, hi) = (&sched[j], &sched[up]);
-    let n_p = lo.a_p.nrows();
-    let a_p = Mat::from_fn(n_p, n_p, |r, c| {
+    let a_p = Mat::from_fn(np, np, |r, c| {
         (1.0 - w) * lo.a_p[(r, c)] + w * hi.a_p[(r, c)]
     });
     let part = StateSpace::new(

@@ -355,18 +355,10 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
         ambrotor::closedloop::Designer::new(&spec, &erom, &spec.controller.design).unwrap();
     for p in &d.schedule {
         let aug = designer.dsp_augmented(p.speed_hz).unwrap();
-        // The simulation's PID + LQG is the DSP's on the sampled plant with its chain (the
-        // same function on the same model: bit for bit), its filter the DARE's (solved to a
-        // residual within 1e-10 relative, the solver's tested accuracy) with a Schur-stable
-        // predictor.
-        let g = designer
-            .dsp_lqg(&aug, d.lq_weight, &r.estimator, &d.sampled_loop)
-            .unwrap();
-        assert_eq!(norm(&(&g.l - &p.lqg.l)), 0.0, "{} Hz", p.speed_hz);
-        assert_eq!(norm(&(&g.k - &p.lqg.k)), 0.0, "{} Hz", p.speed_hz);
-        let kal = designer
-            .dsp_kalman(&aug, &r.estimator, &d.sampled_loop)
-            .unwrap();
+        // The simulation's filter is the DARE's: the same gain, and the DARE solved (residual
+        // within 1e-10 relative, the solver's tested accuracy) with a Schur-stable predictor.
+        let kal = ambrotor::closedloop::lqg::discrete_kalman_filter(&aug, &r.estimator, t).unwrap();
+        assert_eq!(norm(&(&kal.l - &p.l)), 0.0, "{} Hz", p.speed_hz);
         assert!(
             kal.residual <= 1e-10,
             "{} Hz: {:e}",
@@ -374,7 +366,7 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
             kal.residual
         );
         assert!(kal.spectral_radius < 1.0, "{} Hz", p.speed_hz);
-        // PID + LQ's gain is the DSP's chain-free discrete LQ on the same sampled loop.
+        // Its LQ gain is the DSP's discrete LQ on the same sampled loop, bit for bit.
         let k = designer
             .dsp_gain_on(&aug, d.lq_weight, Some(&d.sampled_loop))
             .unwrap();
@@ -398,7 +390,8 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
         serde_json::from_str(&ambrotor::export::to_json(&ctrl).unwrap()).unwrap();
     let phi_o = json["phi_o"].as_array().unwrap();
     for (j, p) in d.schedule.iter().enumerate() {
-        let phi = &p.lqg.phi_o;
+        let (phi, _) =
+            ambrotor::closedloop::lqg::predictor_observer(&p.a_p, &p.b_i, &p.c_p, &p.l, t).unwrap();
         let row = phi_o[j].as_array().unwrap();
         let n = phi.nrows();
         let scale = (0..n * n)

@@ -3,31 +3,24 @@
 //! sampled.
 //!
 //! The DSP runs, per axis, the law without the signal chain (the paper's sensor filter and
-//! eq. 27, or the law of `[controller] kind`), discretised by the chain's rule
-//! (`discretisation`, Tustin by default): the amplifier, the sensor, the delay and the hold
-//! are the hardware around it. For a sampled loop PID + LQG is designed on that hardware
-//! as built ([`Designer::dsp_plant`]): the plant part of the DSP's model
-//! ([`Designer::dsp_augmented`]) with the amplifier and sensor lags as states, held over `T`,
-//! and the delay `τ = dT + f` by the standard augmentation
-//! `x[k+1] = Φ x + Γ0 u[k − d] + Γ1 u[k − d − 1]` (the delayed commands as register states;
-//! [`crate::control::zoh_with_delays`]). Its LQ gain is the DARE on that model with the
-//! DSP's law ([`Designer::discrete_lq_as_built`]) and its Kalman filter the one-step predictor
-//! of that model ([`Designer::dsp_kalman`]: the lags and the registers estimated with the
-//! plant), so the sampled PID + LQG loop is stable by construction (separation principle)
-//! wherever the model is the loop; the full-state reference the recovery is judged against
-//! ([`SampledCase`]) is the same LQ gain fed every state of that loop. The chain-free
-//! discrete gain ([`Designer::discrete_lq`], the plant alone held over `T`) is what the
-//! simulation's PID + LQ feeds the measured plant state. With an ideal chain both models are
-//! the design's augmented system held over `T`.
+//! eq. 27, or the law of `[controller] kind`): the amplifier, the sensor, the delay and the hold
+//! are the hardware around it and belong to the sampled plant
+//! ([`crate::closedloop::sampled_loop`]). Its LQ gain is designed on that model
+//! ([`Designer::dsp_augmented`]: the DSP's own states and the plant's), in discrete time on
+//! the sampled model for a sampled loop ([`Designer::discrete_lq`], DARE), its Kalman filter is
+//! designed in discrete time on the ZOH-sampled plant part with the chosen noise model
+//! ([`crate::closedloop::lqg::discrete_kalman_filter`], one-step predictor: stable by
+//! construction), and the law is discretised by the chain's rule
+//! (`discretisation`, Tustin by default; the simulation's controller uses ZOH and says so).
+//! With an ideal chain this model is the design's augmented system itself.
 
 use super::{DesignError, Designer};
 use crate::closedloop::augmented::{Augmented, AxisPath};
 use crate::closedloop::lqg::{
-    discrete_noise, filter_problem, kalman_predictor, plant_part, plant_zoh, predictor_from,
-    DiscreteKalman, Estimator,
+    discrete_kalman_filter, plant_part, plant_zoh, predictor_observer, Estimator,
 };
 use crate::closedloop::sampled_loop::{spectral_radius, transition, DigitalLaw, SampledPlant};
-use crate::control::{analog_plant, common_sampling, discrete_controller, zoh_with_delays};
+use crate::control::{common_sampling, discrete_controller, sampled_plant};
 use crate::input::{Discretisation, SignalChain};
 use crate::plant::{rotor_plant, PlantKind};
 use crate::statespace::StateSpace;
@@ -52,51 +45,12 @@ pub struct DspLaw {
     pub d_c: Mat<f64>,
 }
 
-/// What the sampled loop needs at one speed and does not depend on the Kalman filter: the DSP's
-/// model there, its LQ gain on the loop as built ([`Designer::discrete_lq_as_built`]) and the
-/// sampled plant with its chain, every state of which PID + LQ feeds back (the full-state loop
-/// with the chain as built: the plant's states measured, the lags' and the delayed commands'
-/// known).
+/// What the sampled loop needs at one speed and does not depend on the Kalman filter.
 pub struct SampledCase {
     pub speed_hz: f64,
     pub augmented: Augmented,
     pub k: Mat<f64>,
     plant: SampledPlant,
-    dsp: DspPlant,
-}
-
-/// The DSP's design model of a sampled loop ([`Designer::dsp_plant`]).
-#[derive(Clone, Debug)]
-pub struct DspPlant {
-    /// `x_s[k+1] = Φ_s x_s + Γ_s i[k]`, `y = C_s x_s`; `plant_states` where the plant's own
-    /// states sit in `x_s` (after the amplifier lags).
-    pub sampled: SampledPlant,
-    /// The continuous state and input matrices of the analog part (amplifier, plant, sensor;
-    /// its inputs the commands the DSP holds): the first states of `x_s`.
-    pub analog_a: Mat<f64>,
-    pub analog_b: Mat<f64>,
-}
-
-/// PID + LQG of the DSP at one speed on the loop as built ([`Designer::dsp_lqg`]): `K` on
-/// `(x_c, x̂_s)`, the predictor gain `L_d` and `(Φ_o, Γ_o) = (Φ_s − L_d C_s, [Γ_s, L_d])`.
-#[derive(Clone, Debug)]
-pub struct DspLqg {
-    pub k: Mat<f64>,
-    pub l: Mat<f64>,
-    pub phi_o: Mat<f64>,
-    pub gamma_o: Mat<f64>,
-}
-
-impl DspLqg {
-    /// No controller (every matrix empty): a PID + LQG that was not designed.
-    pub fn empty() -> Self {
-        Self {
-            k: Mat::new(),
-            l: Mat::new(),
-            phi_o: Mat::new(),
-            gamma_o: Mat::new(),
-        }
-    }
 }
 
 impl Designer<'_> {
@@ -155,195 +109,33 @@ impl Designer<'_> {
     /// the sampled model (ideal chain) is stable at any sample rate, where the continuous gain run
     /// by the DSP is not when the loop has poles beyond the Nyquist frequency (the UFU rig's
     /// controllers give PID + LQ real poles at −5e4 and −2e5 1/s). As `T → 0` it tends to the
-    /// continuous gain (`tests/suite/design_exact.rs`). The chain's lags and delay are left out
-    /// here; [`Designer::discrete_lq_as_built`] keeps them.
+    /// continuous gain (`tests/suite/design_exact.rs`). The chain's lags and delay are left out,
+    /// as in the continuous design.
     pub fn discrete_lq(
         &self,
         aug: &Augmented,
         w: f64,
         lp: &SampledLoop,
     ) -> Result<crate::linalg::dare::Dare, DesignError> {
-        let (a_p, c_p, _) = plant_part(aug);
-        let zoh = plant_zoh(&a_p, &aug.b_i, &c_p, lp.sample_time_s)?;
-        let plant = SampledPlant {
-            phi: zoh.a().to_owned(),
-            gamma: zoh.b().to_owned(),
-            c: c_p,
-            plant_states: (0..a_p.nrows()).collect(),
-        };
-        self.lq_on_sampled(aug, w, lp, &plant)
-    }
-
-    /// The discrete LQ gain of the DSP on the loop as built ([`Designer::dsp_plant`]: the plant
-    /// with the amplifier and sensor lags as states and the delay by the fractional-delay
-    /// registers): [`Designer::discrete_lq`] with `(Φ_p, Γ_p, C_p)` the sampled chain and plant
-    /// `(Φ_s, Γ_s, C_s)`, the weights on the plant's states alone (none on the chain's). The gain
-    /// acts on `z = (x_c, x_s)`; `F − G K` is Schur stable by construction, so the full-state
-    /// loop with the chain as built is stable wherever this model is the loop.
-    pub fn discrete_lq_as_built(
-        &self,
-        aug: &Augmented,
-        w: f64,
-        lp: &SampledLoop,
-    ) -> Result<crate::linalg::dare::Dare, DesignError> {
-        let dp = self.dsp_plant(aug, lp)?;
-        self.lq_on_sampled(aug, w, lp, &dp.sampled)
-    }
-
-    /// The DARE of [`Designer::discrete_lq`] on the sampled plant `sp` (its `plant_states` the
-    /// places of `aug`'s plant states in `x_s`, which carry the continuous problem's weights).
-    fn lq_on_sampled(
-        &self,
-        aug: &Augmented,
-        w: f64,
-        lp: &SampledLoop,
-        sp: &SampledPlant,
-    ) -> Result<crate::linalg::dare::Dare, DesignError> {
         let t = lp.sample_time_s;
         let d = self.discrete_law(aug, lp)?;
+        let (a_p, c_p, _) = plant_part(aug);
+        let zoh = plant_zoh(&a_p, &aug.b_i, &c_p, t)?;
         let (phi_c, gamma_c, c_d, d_d) = (d.a(), d.b(), d.c(), d.d());
-        let (phi_s, gamma_s, c_s) = (&sp.phi, &sp.gamma, &sp.c);
+        let (phi_p, gamma_p) = (zoh.a(), zoh.b());
         let f = blocks([
-            [phi_c.to_owned(), -(gamma_c * c_s)],
-            [gamma_s * c_d, phi_s - gamma_s * d_d * c_s],
+            [phi_c.to_owned(), -(gamma_c * &c_p)],
+            [gamma_p * c_d, phi_p - gamma_p * d_d * &c_p],
         ]);
-        let g = blocks([[gamma_c.to_owned()], [gamma_s * d_d]]);
+        let g = blocks([[gamma_c.to_owned()], [gamma_p * d_d]]);
         let [_, _, q, r] = crate::closedloop::lq::lq_problem(
             aug,
             &crate::closedloop::lq::elastic_weights(aug, &self.elastic)?,
             w,
             self.spec.controller.lq.input_weight,
         );
-        let nc = phi_c.nrows();
-        let at = |i: usize| {
-            if i < nc {
-                i
-            } else {
-                nc + sp.plant_states[i - nc]
-            }
-        };
-        let mut qz = Mat::<f64>::zeros(f.nrows(), f.nrows());
-        for i in 0..q.nrows() {
-            for j in 0..q.ncols() {
-                qz[(at(i), at(j))] = q[(i, j)] * t;
-            }
-        }
-        crate::linalg::dare::solve_dare(f.as_ref(), g.as_ref(), qz.as_ref(), (r * t).as_ref())
+        crate::linalg::dare::solve_dare(f.as_ref(), g.as_ref(), (q * t).as_ref(), (r * t).as_ref())
             .map_err(|e| DesignError::Invalid(format!("discrete LQ of the DSP: {e}")))
-    }
-
-    /// The DSP's design model of the sampled loop `lp` at the speed of `aug`: the plant part of
-    /// `aug` with the chain of every axis, `analog = sensor ∘ plant ∘ amplifier` (states: the
-    /// amplifier lags, the plant's, the sensor lags) held over `T` with the delay split into
-    /// whole samples and a fraction ([`zoh_with_delays`]: `x[k+1] = Φ x + Γ0 u[k − d] + Γ1
-    /// u[k − d − 1]`, the delayed commands as register states after the analog ones).
-    pub fn dsp_plant(&self, aug: &Augmented, lp: &SampledLoop) -> Result<DspPlant, DesignError> {
-        let (a_p, c_p, _) = plant_part(aug);
-        let np = a_p.nrows();
-        let na = self.axes.len();
-        let plant = StateSpace::new(a_p, aug.b_i.clone(), c_p, Mat::zeros(na, na), None)?;
-        let analog = analog_plant(&plant, &lp.chains, false)?;
-        let delays: Vec<f64> = lp.chains.iter().map(|c| c.delay_s.unwrap_or(0.0)).collect();
-        let d = zoh_with_delays(&analog, lp.sample_time_s, &delays)?;
-        // `analog_plant`'s states: the amplifier lags, then the plant's, then the sensors'.
-        let n_amp = lp
-            .chains
-            .iter()
-            .filter(|c| c.amplifier_bandwidth_hz.is_some())
-            .count();
-        Ok(DspPlant {
-            sampled: SampledPlant {
-                phi: d.a().to_owned(),
-                gamma: d.b().to_owned(),
-                c: d.c().to_owned(),
-                plant_states: (n_amp..n_amp + np).collect(),
-            },
-            analog_a: analog.a().to_owned(),
-            analog_b: analog.b().to_owned(),
-        })
-    }
-
-    /// The DSP's Kalman filter on the loop as built: the one-step predictor
-    /// ([`crate::closedloop::lqg::DiscreteKalman`]) of the sampled plant with its chain
-    /// ([`Designer::dsp_plant`], every state of `x_s` estimated: the lags and the delayed
-    /// commands too), with the noise model of `est` on the plant's states (`W` of
-    /// [`filter_problem`]) carried through the analog part over one sample (Van Loan,
-    /// [`discrete_noise`]; none on the registers: they hold the DSP's own commands),
-    /// `V_d = V / T`, and the degree of stability α.
-    pub fn dsp_kalman(
-        &self,
-        aug: &Augmented,
-        est: &Estimator,
-        lp: &SampledLoop,
-    ) -> Result<DiscreteKalman, DesignError> {
-        self.kalman_on(aug, est, lp, &self.dsp_plant(aug, lp)?)
-    }
-
-    /// [`Designer::dsp_kalman`] on the DSP plant `dp` of `aug`.
-    fn kalman_on(
-        &self,
-        aug: &Augmented,
-        est: &Estimator,
-        lp: &SampledLoop,
-        dp: &DspPlant,
-    ) -> Result<DiscreteKalman, DesignError> {
-        let t = lp.sample_time_s;
-        let force_only = Estimator {
-            recovery_current_a: 0.0,
-            ..*est
-        };
-        let [_, _, w, v] = filter_problem(aug, &force_only);
-        let sp = &dp.sampled;
-        let (n_an, ns) = (dp.analog_a.nrows(), sp.phi.nrows());
-        let ps = &sp.plant_states;
-        let si2 = est.recovery_current_a * est.recovery_current_a;
-        let b_a = &dp.analog_b;
-        let mut w_a = b_a * b_a.transpose() * si2;
-        for i in 0..ps.len() {
-            for j in 0..ps.len() {
-                w_a[(ps[i], ps[j])] += w[(i, j)];
-            }
-        }
-        let w_a = Mat::from_fn(n_an, n_an, |i, j| 0.5 * (w_a[(i, j)] + w_a[(j, i)]));
-        let w_da = discrete_noise(&dp.analog_a, &w_a, t)?;
-        let wd = Mat::from_fn(ns, ns, |i, j| {
-            if i < n_an && j < n_an {
-                w_da[(i, j)]
-            } else {
-                0.0
-            }
-        });
-        let vd = Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[(i, j)] / t);
-        let alpha_t = est.min_decay_per_s * t;
-        Ok(kalman_predictor(
-            sp.phi.as_ref(),
-            sp.gamma.as_ref(),
-            &sp.c,
-            &wd,
-            &vd,
-            alpha_t,
-        )?)
-    }
-
-    /// PID + LQG as the DSP runs it on the loop as built at the speed of `aug`: the LQ gain
-    /// ([`Designer::discrete_lq_as_built`]) and the Kalman predictor
-    /// ([`Designer::dsp_kalman`]) of the sampled plant with its chain.
-    pub fn dsp_lqg(
-        &self,
-        aug: &Augmented,
-        w: f64,
-        est: &Estimator,
-        lp: &SampledLoop,
-    ) -> Result<DspLqg, DesignError> {
-        let dp = self.dsp_plant(aug, lp)?;
-        let k = self.lq_on_sampled(aug, w, lp, &dp.sampled)?.k;
-        let kal = self.kalman_on(aug, est, lp, &dp)?;
-        Ok(DspLqg {
-            k,
-            l: kal.l,
-            phi_o: kal.phi_o,
-            gamma_o: kal.gamma_o,
-        })
     }
 
     /// The DSP's law on `aug` (filter + controller of each axis) discretised by `lp.rule` at
@@ -358,15 +150,11 @@ impl Designer<'_> {
         Ok(discrete_controller(&block, lp.sample_time_s, lp.rule)?)
     }
 
-    /// The DSP's model at `speed_hz` and the LQ gain PID + LQG runs for weight `w` on the loop
-    /// of the rotor file: on the sampled plant with its chain for a sampled loop
-    /// ([`Designer::discrete_lq_as_built`]), else the continuous gain.
+    /// The DSP's model at `speed_hz` and the LQ gain it runs for weight `w` on the loop of the
+    /// rotor file ([`Designer::dsp_gain_on`]).
     pub fn dsp_model(&self, speed_hz: f64, w: f64) -> Result<(Augmented, Mat<f64>), DesignError> {
         let aug = self.dsp_augmented(speed_hz)?;
-        let k = match self.sampled_loop_of_file()? {
-            Some(lp) => self.discrete_lq_as_built(&aug, w, &lp)?.k,
-            None => self.dsp_gain(&aug, w)?,
-        };
+        let k = self.dsp_gain_on(&aug, w, self.sampled_loop_of_file()?.as_ref())?;
         Ok((aug, k))
     }
 
@@ -408,24 +196,33 @@ impl Designer<'_> {
         lp: &SampledLoop,
     ) -> Result<SampledCase, DesignError> {
         let augmented = self.dsp_augmented(speed_hz)?;
-        let dsp = self.dsp_plant(&augmented, lp)?;
-        let k = self.lq_on_sampled(&augmented, w, lp, &dsp.sampled)?.k;
-        let plant = SampledPlant {
-            plant_states: (0..dsp.sampled.phi.nrows()).collect(),
-            ..dsp.sampled.clone()
-        };
+        let k = self.dsp_gain_on(&augmented, w, Some(lp))?;
+        let (a_p, c_p, _) = plant_part(&augmented);
+        let np = a_p.nrows();
+        let na = self.axes.len();
+        let plant = StateSpace::new(a_p, augmented.b_i.clone(), c_p, Mat::zeros(na, na), None)?;
+        let d = sampled_plant(&plant, &lp.chains, lp.sample_time_s)?;
+        // `analog_plant`'s states: the amplifier lags, then the plant's, then the sensors'.
+        let n_amp = lp
+            .chains
+            .iter()
+            .filter(|c| c.amplifier_bandwidth_hz.is_some())
+            .count();
         Ok(SampledCase {
             speed_hz,
             augmented,
             k,
-            plant,
-            dsp,
+            plant: SampledPlant {
+                phi: d.a().to_owned(),
+                gamma: d.b().to_owned(),
+                c: d.c().to_owned(),
+                plant_states: (n_amp..n_amp + np).collect(),
+            },
         })
     }
 
     /// The spectral radius of the sampled PID + LQG loop of `case` with the Kalman filter of
-    /// `est` ([`Designer::dsp_kalman`]), or (`None`) of PID + LQ on the full state of the loop
-    /// as built ([`SampledCase`]).
+    /// `est`, or (`None`) of PID + LQ on the measured plant state.
     pub fn sampled_radius(
         &self,
         case: &SampledCase,
@@ -433,10 +230,11 @@ impl Designer<'_> {
         lp: &SampledLoop,
     ) -> Result<f64, DesignError> {
         let aug = &case.augmented;
+        let t = lp.sample_time_s;
         let d = self.discrete_law(aug, lp)?;
         let observer = match est {
             Some(est) => {
-                let kal = self.kalman_on(aug, est, lp, &case.dsp)?;
+                let kal = discrete_kalman_filter(aug, est, t)?;
                 Some((kal.phi_o, kal.gamma_o))
             }
             None => None,
@@ -476,7 +274,7 @@ impl Designer<'_> {
 
     /// PID + LQG at `speed_hz` as the loop as built runs it: with `sample_rate_hz` the DSP's
     /// difference equations (the law discretised by the chain's rule, the discrete Kalman
-    /// predictor, [`Designer::dsp_kalman`] on the sampled plant with its chain: the controller the simulation and the C export
+    /// predictor, [`discrete_kalman_filter`]: the controller the simulation and the C export
     /// run, whose loop [`Designer::sampled_radius`] judges), else [`Designer::lqg_controller`].
     pub fn lqg_loop_controller(
         &self,
@@ -497,7 +295,7 @@ impl Designer<'_> {
     ) -> Result<StateSpace, DesignError> {
         match self.sampled_loop_of_file()? {
             Some(lp) => {
-                let l_d = self.dsp_kalman(aug, est, &lp)?.l;
+                let l_d = discrete_kalman_filter(aug, est, lp.sample_time_s)?.l;
                 self.lqg_controller_of(aug, k, &l_d, Some(&lp))
             }
             None => {
@@ -520,7 +318,7 @@ impl Designer<'_> {
     /// continuous (`lp` None: `'` = d/dt, `(Φ_c, Γ_c) = (A_c, B_c)`, `Φ_o = A_p − L C_p`,
     /// `Γ_i = B_i`, `Γ_y = L`) or the DSP's one-sample step (`'` = next sample, the law
     /// discretised by `lp.rule`, `(Φ_o, [Γ_i, Γ_y])` the predictor of
-    /// [`crate::closedloop::lqg::predictor_from`] of [`Designer::dsp_plant`] for `l = L_d`).
+    /// [`crate::closedloop::lqg::predictor_observer`] for `l = L_d`).
     pub fn lqg_controller_of(
         &self,
         aug: &Augmented,
@@ -546,9 +344,8 @@ impl Designer<'_> {
             Some(lp) => {
                 let t = lp.sample_time_s;
                 let d = self.discrete_law(aug, lp)?;
-                let sp = self.dsp_plant(aug, lp)?.sampled;
-                let (phi_o, gamma_o) = predictor_from(sp.phi.as_ref(), sp.gamma.as_ref(), &sp.c, l);
-                let np = sp.phi.nrows();
+                let (phi_o, gamma_o) = predictor_observer(&a_p, b_i, &c_p, l, t)?;
+                let np = a_p.nrows();
                 (
                     d.a().to_owned(),
                     d.b().to_owned(),

@@ -12,7 +12,7 @@
 use super::{respond, DesignError, Designer, GainTable, Response, ResponseKind};
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::lq::lqg_closed;
-use crate::closedloop::lqg::{kalman_filter, Estimator};
+use crate::closedloop::lqg::{discrete_kalman_filter, kalman_filter, Estimator};
 use crate::control::{block_diagonal, DisturbanceLoop};
 use crate::plant::{rotor_plant, PlantKind};
 use crate::statespace::StateSpace;
@@ -140,7 +140,7 @@ impl Designer<'_> {
             .map(|&s| {
                 let (aug, k) = self.dsp_model(s, w)?;
                 let l = match &lp {
-                    Some(lp) => self.dsp_kalman(&aug, est, lp)?.l,
+                    Some(lp) => discrete_kalman_filter(&aug, est, lp.sample_time_s)?.l,
                     None => kalman_filter(&aug, est)?.l,
                 };
                 Ok((k, l))

@@ -51,7 +51,7 @@ pub use acceptance::{
     GainTable, LoopController, LoopParts, ScheduledGains,
 };
 pub use api617::UnbalancePeak;
-pub use digital::{DspLaw, DspLqg, DspPlant, SampledCase, SampledLoop};
+pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
 pub use on_amb::VibrationDesign;
 pub use remedy::Remedy;
