@@ -53,7 +53,7 @@ pub use acceptance::{
 };
 pub use api617::UnbalancePeak;
 pub use critical::{design_on, design_with, CriticalSpeeds};
-pub use digital::{DspLaw, DspLqg, DspPlant, SampledCase, SampledLoop};
+pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
 pub use on_amb::VibrationDesign;
 pub use remedy::Remedy;
