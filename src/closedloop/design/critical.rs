@@ -20,9 +20,22 @@ pub fn design_with(
     options: &DesignOptions,
 ) -> Result<Design, DesignError> {
     check_operating_range(spec, speeds_hz)?;
+    let d = Designer::new(spec, erom, options)?;
     let grid = Designer::critical_speed_grid(options, speeds_hz);
     let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-    design_on(spec, model, erom, &campbell, speeds_hz, options)
+    let targets = Designer::elastic_critical_speeds(&campbell);
+    let rotor_only = rotor_only(spec, &targets);
+    d.design_on_rotor(model, targets, rotor_only, speeds_hz)
+}
+
+/// The rotor-only crossings to list: `crossings` for a rotor on `[[bearing]]` supports, none
+/// for a free-free one (its crossings are no speeds of the machine).
+fn rotor_only(spec: &RotorSpec, crossings: &[f64]) -> Vec<f64> {
+    if spec.bearings.is_empty() {
+        Vec::new()
+    } else {
+        crossings.to_vec()
+    }
 }
 
 /// The design on an identified EROM whose LQ targets are the elastic 1× crossings of
@@ -41,11 +54,7 @@ pub fn design_on(
 ) -> Result<Design, DesignError> {
     check_operating_range(spec, speeds_hz)?;
     let targets = Designer::elastic_critical_speeds(campbell);
-    let rotor_only = if spec.bearings.is_empty() {
-        Vec::new()
-    } else {
-        targets.clone()
-    };
+    let rotor_only = rotor_only(spec, &targets);
     Designer::new(spec, erom, options)?.design_on_rotor(model, targets, rotor_only, speeds_hz)
 }
 

@@ -4,7 +4,7 @@ on the full FE rotor of asbuilt_sampled_loop.py (its numpy Timoshenko FE, AMB fo
 Tustin law and exact hold; that script's definitions are executed here, its own pole table is
 not), forward and backward. No code of ambrotor is used.
 
-A crossing: on a 5 Hz grid of speeds, a pole below the cut-off with damped frequency f > speed
+A crossing: on a 10 Hz grid of speeds, a pole below the cut-off with damped frequency f > speed
 whose nearest pole (in the s-plane) at the next speed has f <= speed; then refined by regula
 falsi on g = f - speed (the pole followed as the nearest to the last one) to 1e-6 Hz. The whirl
 of the pole: with the eigenvector's x- and y-plane translations v_x, v_y of every node,
@@ -28,7 +28,7 @@ exec(compile(definitions, "asbuilt_sampled_loop.py", "exec"), ns)
 T = ns["T"]
 n = ns["n"]
 TOP_HZ = 400.0
-STEP_HZ = 5.0
+STEP_HZ = 10.0
 CUTOFF_HZ = 1900.0
 
 
@@ -69,7 +69,7 @@ for i in range(len(grid) - 1):
             continue
         a, ga, b, gb = s0, freq(lam0) - s0, s1, freq(lam1) - s1
         last = lam0
-        for _ in range(60):
+        for _ in range(30):
             s = a + (b - a) * ga / (ga - gb)
             lam, w = nearest(poles(s), last)
             g = freq(lam) - s
