@@ -62,7 +62,7 @@ fn lib_modes(model: &FeModel, speed_hz: f64, count: usize) -> Result<Modes, Stri
 
 fn lib_campbell(model: &FeModel, speeds_hz: &[f64], count: usize) -> Result<Campbell, String> {
     let opts = ModalOptions { count, basis: None };
-    Campbell::compute_followed(model, speeds_hz, &opts, None).map_err(|e| e.to_string())
+    Campbell::compute(model, speeds_hz, &opts, None).map_err(|e| e.to_string())
 }
 
 fn lib_erom(spec: &RotorSpec, model: &FeModel) -> Result<Erom, String> {

@@ -84,7 +84,8 @@ fn rest_modes(study: &Study) -> Option<Block> {
     }
     Some(Block::table(
         format!(
-            "Closed-loop modes at rest with the PID (each a pair, x and y), spin {} Hz",
+            "Closed-loop modes at rest with the {} (each a pair, x and y), spin {} Hz",
+            ambrotor::control::radial_law_name(&study.spec),
             at_rest.speed_hz
         ),
         &["frequency [Hz]", "damping ratio"],

@@ -147,7 +147,8 @@ pub(super) fn caption_for(
     default: &str,
 ) -> (String, String) {
     let (name, bode) = controller_words(study);
-    match stem {
+    let law = ambrotor::control::radial_law_name(&study.spec);
+    let (title, caption) = match stem {
         "controller_bode" => (format!("Fig. 8: {name}"), bode.to_string()),
         "frf_0hz" => {
             let paper = is_paper_rotor(&study.spec)
@@ -163,7 +164,23 @@ pub(super) fn caption_for(
             format!("Response at a critical speed: {name} alone, with PID + LQ (ideal, design model) and PID + LQG; the LQ lowers the elastic resonance crossing 1×."),
         ),
         _ => (title.to_string(), default.to_string()),
+    };
+    (relabel(&title, law), relabel(&caption, law))
+}
+
+/// `text` with the paper's controller names ("PID", "PID + LQ", "PID + LQG") replaced by the
+/// names of the rotor file's radial law `law` (unchanged for a PID).
+pub(super) fn relabel(text: &str, law: &str) -> String {
+    if law == "PID" {
+        return text.to_string();
     }
+    let [pid, lq, lqg] = ambrotor::control::ControllerKind::ALL.map(|c| c.label_with(law));
+    let lq = lq.trim_end_matches(" (ideal)").to_string();
+    text.replace("PID + LQG", "\u{1}")
+        .replace("PID + LQ", "\u{2}")
+        .replace("PID", &pid)
+        .replace('\u{1}', &lqg)
+        .replace('\u{2}', &lq)
 }
 
 /// The Fig. 4 caption from this rotor's data.
@@ -184,4 +201,19 @@ fn rest_response(study: &Study) -> String {
         .unwrap_or_default();
     let (name, _) = controller_words(study);
     format!("Frequency response at rest, disturbance force at the first AMB ({amb}) to the displacement at the first sensor ({sensor}), the closed loop with {name}, and the rotor on the equivalent springs of the loop (dashed; ambrotor design, equivalent_bearings in design.json).{rigid} The closed-loop modes at rest are listed below the figure.")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::relabel;
+
+    #[test]
+    fn captions_name_the_files_law() {
+        let text = "PID alone, PID + LQ and PID + LQG";
+        assert_eq!(relabel(text, "PID"), text);
+        assert_eq!(
+            relabel(text, "transfer function"),
+            "transfer function alone, transfer function + LQ and transfer function + LQG"
+        );
+    }
 }
