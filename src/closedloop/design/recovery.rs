@@ -14,13 +14,9 @@
 //! controls) and last the slowest decay of PID + LQ on the design model, and keeps the first
 //! (largest) α with which some recovery current meets the targets: the larger α, the better
 //! damped the filter's own modes, which sit near the plant's lightly damped transmission zeros
-//! and, crossing 1×, are excited by unbalance. Measured on the example (`tests/suite/lqg.rs`):
-//! α = ω_r = 220 1/s with σ_i = 10 A meets the targets (smallest cut 10.7 dB, rigid band
-//! +0.4 / +1.5 / +0.6 dB); the filter modes that cross 1× have ζ ≥ 0.22 (0.017 with α = 6.45
-//! 1/s), PID + LQG is in ISO 14839-3 zone A on every axis (|S| ≤ 1.71; zone D, 6.2, with
-//! α = 6.45 1/s and 14.2 without α), and the API 617 amplification factors of PID + LQG are
-//! ≤ 1.43 (22.4 with α = 6.45 1/s). With α = 2 ω_r no recovery current meets the targets
-//! (smallest cut 4.7 dB, rigid band +5.1 dB): the recovery near the zeros is lost.
+//! and, crossing 1×, are excited by unbalance. Too large an α (twice ω_r on the
+//! example) loses the recovery near those zeros: no recovery current then meets the targets.
+//! `tests/suite/lqg.rs` checks the chosen α and σ_i against the targets on the example.
 
 use super::digital::SampledLoop;
 use super::{CriticalSpeeds, DesignError, Designer};
