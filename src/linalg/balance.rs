@@ -211,15 +211,20 @@ pub fn balanced_eigen(a: MatRef<'_, f64>) -> Result<(Vec<c64>, Mat<c64>), Linalg
     let n = b.scale.len();
     let values: Vec<c64> = (0..n).map(|k| evd.S()[k]).collect();
     let mut v = Mat::from_fn(n, n, |i, k| evd.U()[(i, k)] * b.scale[i]);
-    for k in 0..n {
+    unit_columns(&mut v);
+    Ok((values, v))
+}
+
+/// Every nonzero column of `v` scaled to unit 2-norm.
+pub fn unit_columns(v: &mut Mat<c64>) {
+    for k in 0..v.ncols() {
         let norm = v.col(k).norm_l2();
         if norm > 0.0 {
-            for i in 0..n {
+            for i in 0..v.nrows() {
                 v[(i, k)] /= norm;
             }
         }
     }
-    Ok((values, v))
 }
 
 #[cfg(test)]

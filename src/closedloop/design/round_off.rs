@@ -18,7 +18,7 @@
 //! sampled pole is stable when `|z| − 1 < −bound`, growing when `|z| − 1 > bound` and marginal
 //! in between; a continuous one likewise with `Re s`.
 
-use crate::linalg::balance::balance;
+use crate::linalg::balance::{balance, unit_columns};
 use crate::linalg::error::LinalgError;
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat, MatRef};
@@ -40,14 +40,7 @@ pub fn eigen_with_bounds(a: MatRef<'_, f64>) -> Result<BoundedEigen, LinalgError
         .map_err(|_| LinalgError::EigenNoConvergence)?;
     let values: Vec<c64> = (0..n).map(|k| evd.S()[k]).collect();
     let mut x = evd.U().to_owned();
-    for k in 0..n {
-        let norm = x.col(k).norm_l2();
-        if norm > 0.0 {
-            for i in 0..n {
-                x[(i, k)] /= norm;
-            }
-        }
-    }
+    unit_columns(&mut x);
     let y = x.partial_piv_lu().inverse();
     let floor = ROUND_OFF_SAFETY * n as f64 * f64::EPSILON * b.matrix.norm_l2();
     let bounds = (0..n)
@@ -61,14 +54,7 @@ pub fn eigen_with_bounds(a: MatRef<'_, f64>) -> Result<BoundedEigen, LinalgError
         })
         .collect();
     let mut v = Mat::from_fn(n, n, |i, k| x[(i, k)] * b.scale[i]);
-    for k in 0..n {
-        let norm = v.col(k).norm_l2();
-        if norm > 0.0 {
-            for i in 0..n {
-                v[(i, k)] /= norm;
-            }
-        }
-    }
+    unit_columns(&mut v);
     Ok((values, v, bounds))
 }
 
