@@ -7,7 +7,6 @@
 use ambrotor::closedloop::ResponseKind;
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::erom::Erom;
-use ambrotor::modal::ModalOptions;
 use ambrotor::report::html::rotor::rotor_svg;
 use ambrotor::report::html::{write_atomic, Block, Page, Section};
 use ambrotor::study::{is_paper_rotor, paper_comparison, DesignSummary, RunupStudy, Study};
@@ -22,9 +21,6 @@ mod runup;
 mod verdicts;
 use iso::iso_section;
 use verdicts::{caption_for, verdict_section, STABILITY_STEM};
-
-/// Branches per whirl direction of the report's Campbell diagram.
-pub const CAMPBELL_COUNT: usize = 6;
 
 /// (section id, section title, file stem, caption, producing command). `{r}` in a caption is
 /// the rotor file.
@@ -178,7 +174,7 @@ pub fn write(
         verdict_section(study, dir),
         iso_section(study),
         level1::level1_section(study, dir, &r),
-        rejection::rejection_section(study, dir, &r),
+        rejection::rejection_section(study, dir, speeds_hz, &r),
         (!other.blocks.is_empty()).then_some(other),
         paper_section(study, dir, speeds_hz)?,
         checks_section(study, speeds_hz),
@@ -346,11 +342,7 @@ fn paper_section(study: &Study, dir: &Path, speeds_hz: &[f64]) -> Result<Option<
     let rigid = study
         .computed_design(speeds_hz)
         .map(|d| d.rigid_modes_hz.as_slice());
-    let opts = ModalOptions {
-        count: CAMPBELL_COUNT,
-        basis: None,
-    };
-    let campbell = study.campbell(speeds_hz, &opts, None)?;
+    let campbell = study.critical_speed_campbell(speeds_hz)?;
     // The Fig. 4 peaks of the springs model at rest (light damping), from the design.
     let fig4: Option<Vec<f64>> = study
         .computed_design(speeds_hz)

@@ -111,9 +111,10 @@ fn analyses(
         study,
         &campbell::Args {
             rotor: args.rotor.clone(),
-            speeds: args.speeds.clone(),
+            speeds: campbell_speeds(study, &speeds),
             rpm: false,
-            count: page::CAMPBELL_COUNT,
+            // The design's critical-speed diagram has the default count (one diagram).
+            count: ambrotor::modal::ModalOptions::default().count,
             basis: None,
             amb: false,
             controller: None,
@@ -131,7 +132,7 @@ fn analyses(
         // the report keeps what it has and says why.
         match design::show(study, &speeds, output, lab) {
             Err(e) => super::common::note(&format!("control design skipped: {e:#}")),
-            Ok(()) if !args.no_runup => match show_runup(study, args, output) {
+            Ok(()) if !args.no_runup => match show_runup(study, &speeds, args, output) {
                 Ok(r) => runup = Some(r),
                 Err(e) => super::common::note(&format!("run-up skipped: {e:#}")),
             },
@@ -144,14 +145,24 @@ fn analyses(
     Ok(runup)
 }
 
+/// The Campbell section's speeds as `--speeds` reads them: the grid of the design's critical
+/// speeds over `speeds` ([`ambrotor::closedloop::Designer::critical_speed_grid`], from 0 to
+/// their top), so that the section, the page and the design read one diagram.
+fn campbell_speeds(study: &Study, speeds: &[f64]) -> String {
+    let grid =
+        ambrotor::closedloop::Designer::critical_speed_grid(&study.spec.controller.design, speeds);
+    let top = speeds.iter().copied().fold(0.0, f64::max);
+    format!("0:{top}:{}", grid.len())
+}
+
 /// The run-up (PID and PID + LQ), its table, JSON, CSV and run-up diagram.
-fn show_runup(study: &Study, args: &Args, output: &Output) -> Result<RunupStudy> {
+fn show_runup(study: &Study, speeds: &[f64], args: &Args, output: &Output) -> Result<RunupStudy> {
     let opts = RunupOptions {
         rate_factor: args.runup_speedup,
         ..RunupOptions::default()
     };
     let bar = progress(1, "run-up");
-    let r = study.runup(&opts, |k, n| {
+    let r = study.runup_of_design(speeds, &opts, |k, n| {
         bar.set_length(n as u64);
         bar.set_position(k as u64);
     })?;

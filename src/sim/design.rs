@@ -15,13 +15,20 @@
 //! controller (`closedloop::design`'s `digital` stage: the DSP's model without the chain blocks,
 //! its discrete LQ gain on that model sampled at this simulation's rate (`Designer::discrete_lq`:
 //! `K` acts on the discretised law's states), and the Kalman filter whose loop-transfer recovery
-//! the design chose judging each
-//! candidate on the sampled-data loop this simulation runs: its sample rate, its chain, the law
-//! by ZOH). There is no other filter: the matrices here are the design's.
+//! the design chose judging each candidate on the sampled-data loop this simulation runs: its
+//! sample rate, its chain, the law by the chain's rule). There is no other filter: the matrices
+//! here are the design's.
+//!
+//! The controllers come either from a design made before ([`ControlDesign::of_design`]: a
+//! study's design, its PID gains, critical speeds, LQ weight and noise model taken as they are)
+//! or from the stages of the design run here for the controllers asked for
+//! ([`ControlDesign::with_controllers`], a simulation on its own).
 
 use super::chain::SignalChain;
 use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, RecoveryChoice};
-use crate::closedloop::{Axis, CriticalSpeeds, DesignError, Designer, SampledLoop};
+use crate::closedloop::{
+    Axis, CriticalSpeeds, Design, DesignError, Designer, MachineCriticals, SampledLoop,
+};
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::Erom;
 use crate::fe::FeModel;
@@ -70,6 +77,10 @@ pub struct ControlDesign {
     pub sampled_loop: SampledLoop,
     /// Elastic critical speeds of the FE rotor (Hz), from `closedloop::design`.
     pub critical_speeds_hz: Vec<f64>,
+    /// The design's critical speeds of the machine (per controller its closed-loop crossings
+    /// with 1× on the loop as built) when the controllers are a design's
+    /// ([`ControlDesign::of_design`]); None when designed here.
+    pub critical: Option<MachineCriticals>,
     /// Top of the gain schedule (Hz): the default run-up end.
     pub end_hz: f64,
     pub erom: Erom,
@@ -177,22 +188,78 @@ impl ControlDesign {
         // speeds, LQ weight, the filter's recovery), without its analyses (Campbell diagrams,
         // responses, sensitivity): the same functions on the same inputs, so the same numbers.
         let erom = Erom::identify_checked(spec, model)?;
-        let f_max = erom.modes.iter().map(|m| m.omega_rad_s).fold(0.0, f64::max) / (2.0 * PI);
-        let top = top_hz.unwrap_or(1.05 * f_max).max(1.0);
+        let top = top_hz.unwrap_or(1.05 * highest_mode_hz(&erom)).max(1.0);
         let speeds_hz: Vec<f64> = (0..=20).map(|i| top * i as f64 / 20.0).collect();
         let designer = Designer::new(spec, &erom, &spec.controller.design)?;
         let grid = Designer::critical_speed_grid(&spec.controller.design, &speeds_hz);
         let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
         let critical_speeds_hz = Designer::elastic_critical_speeds(&campbell);
+        let plan = Plan {
+            top_hz: top,
+            end_hz,
+            step_hz,
+            wanted,
+            source: Source::Search,
+        };
+        Self::scheduled(&designer, erom.clone(), critical_speeds_hz, chain, &plan)
+    }
+
+    /// The controllers of `design`, a design of the same rotor file made before on `erom` (a
+    /// study's), as the DSP runs them at the rate of `chain`: its PID gains, its critical speeds
+    /// (the default run-up end), its LQ weight and its Kalman filter's noise model, each
+    /// controller designed beyond the PID only when in `wanted` ([`ControlDesign::
+    /// with_controllers`] otherwise). No tuning, no Campbell diagram, no weight search; the
+    /// filter's recovery is searched again (at the design's critical speeds) only when the
+    /// design judged it on another sampled loop than the simulation's (another rate, or an
+    /// analog design).
+    #[allow(clippy::too_many_arguments)]
+    pub fn of_design(
+        spec: &RotorSpec,
+        erom: &Erom,
+        design: &Design,
+        end_hz: Option<f64>,
+        step_hz: f64,
+        chain: &SignalChain,
+        wanted: &[super::ControllerKind],
+    ) -> Result<Self, DesignError> {
+        let designer = Designer::with_gains(
+            spec,
+            erom,
+            &design.options,
+            design.gains.clone(),
+            design.gains_tuned,
+        )?;
+        let plan = Plan {
+            top_hz: (1.05 * highest_mode_hz(erom)).max(1.0),
+            end_hz,
+            step_hz,
+            wanted,
+            source: Source::Design(design),
+        };
+        let crit = design.critical_speeds_hz.clone();
+        let mut d = Self::scheduled(&designer, erom.clone(), crit, chain, &plan)?;
+        d.critical = Some(design.critical.clone());
+        Ok(d)
+    }
+
+    /// The DSP's law, the gain schedule from 0 to the run-up's end and the controllers of
+    /// `plan` on `designer`'s loop.
+    fn scheduled(
+        designer: &Designer,
+        erom: Erom,
+        critical_speeds_hz: Vec<f64>,
+        chain: &SignalChain,
+        plan: &Plan,
+    ) -> Result<Self, DesignError> {
         let sampled_loop = simulation_loop(chain, designer.axes.len());
-        let end = end_hz.unwrap_or_else(|| {
+        let end = plan.end_hz.unwrap_or_else(|| {
             critical_speeds_hz
                 .iter()
                 .copied()
                 .fold(None, |m: Option<f64>, c| Some(m.map_or(c, |m| m.max(c))))
-                .map_or(top, |c| 1.15 * c)
+                .map_or(plan.top_hz, |c| 1.15 * c)
         });
-        let n = grid_intervals(end, step_hz)?;
+        let n = grid_intervals(end, plan.step_hz)?;
         let grid_hz: Vec<f64> = (0..=n).map(|i| end * i as f64 / n as f64).collect();
         let law = designer.dsp_law(&designer.dsp_augmented(0.0)?)?;
         let augmented = grid_hz
@@ -202,15 +269,12 @@ impl ControlDesign {
         let nc = law.a_c.nrows();
         // The responses at the critical speeds serve only the LQ weight and the filter's search.
         let crit = || designer.critical_speeds_at(critical_speeds_hz.clone());
-        let g = gains(
-            &designer,
-            &crit,
-            &augmented,
-            &grid_hz,
-            &sampled_loop,
-            wanted,
-            nc,
-        )?;
+        let on = Schedule {
+            augmented: &augmented,
+            grid_hz: &grid_hz,
+            sampled_loop: &sampled_loop,
+        };
+        let g = gains(designer, &crit, &on, plan, nc)?;
         let schedule = grid_hz
             .iter()
             .zip(&augmented)
@@ -242,11 +306,12 @@ impl ControlDesign {
                     .failures
                     .iter()
                     .find(|f| f.controller == super::ControllerKind::Lqg);
-                not_designed(&designer, &sampled_loop, why)
+                not_designed(designer, &sampled_loop, why)
             }),
             failures: g.failures,
             sampled_loop,
             critical_speeds_hz,
+            critical: None,
             end_hz: end,
             erom,
         })
@@ -288,21 +353,50 @@ fn grid_intervals(end_hz: f64, step_hz: f64) -> Result<usize, DesignError> {
     Ok((n as usize).max(1))
 }
 
+/// The highest retained free-free elastic frequency of an EROM, Hz.
+fn highest_mode_hz(erom: &Erom) -> f64 {
+    erom.modes.iter().map(|m| m.omega_rad_s).fold(0.0, f64::max) / (2.0 * PI)
+}
+
+/// Where the LQ weight and the Kalman filter's noise model come from.
+#[derive(Clone, Copy)]
+enum Source<'d> {
+    /// Searched here, at the critical speeds (the simulation designs its own controllers).
+    Search,
+    /// The design's own; its recovery reused when judged on the simulation's sampled loop.
+    Design(&'d Design),
+}
+
+/// How the schedule is made: the speeds it spans, the controllers wanted and their source.
+struct Plan<'a> {
+    /// The run-up's end without a critical speed, Hz.
+    top_hz: f64,
+    end_hz: Option<f64>,
+    step_hz: f64,
+    wanted: &'a [super::ControllerKind],
+    source: Source<'a>,
+}
+
+/// The schedule's speeds and the DSP's model at each, and the loop they are sampled in.
+struct Schedule<'a> {
+    augmented: &'a [crate::closedloop::Augmented],
+    grid_hz: &'a [f64],
+    sampled_loop: &'a SampledLoop,
+}
+
 /// The LQ gains and Kalman filters at every schedule speed: each controller's stages run only
 /// when it is wanted, and a failed stage is recorded, not returned.
-#[allow(clippy::too_many_arguments)]
 fn gains(
     designer: &Designer,
     crit: &dyn Fn() -> Result<CriticalSpeeds, DesignError>,
-    augmented: &[crate::closedloop::Augmented],
-    grid_hz: &[f64],
-    sampled_loop: &SampledLoop,
-    wanted: &[super::ControllerKind],
+    on: &Schedule,
+    plan: &Plan,
     nc: usize,
 ) -> Result<Gains, DesignError> {
     use super::ControllerKind::{Lq, Lqg};
-    let np = augmented.first().map_or(0, |a| plant_part(a).0.nrows());
-    let zeros = |r: usize, c: usize| vec![Mat::<f64>::zeros(r, c); grid_hz.len()];
+    let (wanted, n) = (plan.wanted, on.grid_hz.len());
+    let np = on.augmented.first().map_or(0, |a| plant_part(a).0.nrows());
+    let zeros = |r: usize, c: usize| vec![Mat::<f64>::zeros(r, c); n];
     let mut g = Gains {
         weight: f64::NAN,
         recovery: None,
@@ -311,14 +405,19 @@ fn gains(
         failures: Vec::new(),
     };
     let want_lq = wanted.contains(&Lq) || wanted.contains(&Lqg);
+    let once = std::cell::OnceCell::new();
+    let crit = || match once.get() {
+        Some(c) => Ok(c),
+        None => crit()
+            .map(|c| &*once.get_or_init(|| c))
+            .map_err(|e| failure(Lq, "responses at the critical speeds".into(), &e)),
+    };
     let lq = if want_lq {
-        crit()
-            .map_err(|e| failure(Lq, "responses at the critical speeds".into(), &e))
-            .and_then(|c| Ok((lq_gains(designer, &c, augmented, grid_hz, sampled_loop)?, c)))
+        weight(designer, plan.source, &crit).and_then(|w| Ok((w, lq_gains(designer, w, on)?)))
     } else {
         Err(not_asked(Lq))
     };
-    let ((weight, k), crit) = match lq {
+    let (weight, k) = match lq {
         Ok(v) => v,
         Err(f) => {
             for kind in [Lq, Lqg] {
@@ -338,11 +437,57 @@ fn gains(
         g.failures.push(not_asked(Lqg));
         return Ok(g);
     }
-    match kalman(designer, &crit, weight, augmented, grid_hz, sampled_loop) {
+    let searched = |d: Option<&Design>| -> Result<_, ControllerFailure> {
+        let c = crit().map_err(|f| ControllerFailure {
+            controller: Lqg,
+            ..f
+        })?;
+        kalman(designer, c, weight, d.map(|d| d.rigid_band_hz), on)
+    };
+    let filter = match plan.source {
+        Source::Design(d) if judged_on(designer, on.sampled_loop) => {
+            filters(&d.recovery, on).map(|l| (d.recovery.clone(), l))
+        }
+        Source::Design(d) => searched(Some(d)),
+        Source::Search => searched(None),
+    };
+    match filter {
         Ok((rec, l)) => (g.recovery, g.l) = (Some(rec), l),
         Err(f) => g.failures.push(f),
     }
     Ok(g)
+}
+
+/// The LQ weight: the design's, or searched at the critical speeds.
+fn weight<'c>(
+    designer: &Designer,
+    source: Source,
+    crit: &dyn Fn() -> Result<&'c CriticalSpeeds, ControllerFailure>,
+) -> Result<f64, ControllerFailure> {
+    match source {
+        Source::Design(d) => Ok(d.weight.weight),
+        Source::Search => designer
+            .choose_weight(crit()?)
+            .map(|w| w.weight)
+            .map_err(|e| failure(super::ControllerKind::Lq, "LQ weight".into(), &e)),
+    }
+}
+
+/// The design's recovery was judged on `lp`: the rotor file's sampled loop is the simulation's
+/// (the same rate, rule and chain on every axis).
+fn judged_on(designer: &Designer, lp: &SampledLoop) -> bool {
+    let Ok(Some(file)) = designer.sampled_loop_of_file() else {
+        return false;
+    };
+    let delay = |d: Option<f64>| d.filter(|&d| d > 0.0);
+    file.sample_time_s == lp.sample_time_s
+        && file.rule == lp.rule
+        && file.chains.len() == lp.chains.len()
+        && file.chains.iter().zip(&lp.chains).all(|(a, b)| {
+            a.amplifier_bandwidth_hz == b.amplifier_bandwidth_hz
+                && a.sensor_bandwidth_hz == b.sensor_bandwidth_hz
+                && delay(a.delay_s) == delay(b.delay_s)
+        })
 }
 
 /// The recovery "choice" of a PID + LQG controller that was not designed: the plain filter's
@@ -382,57 +527,65 @@ fn not_asked(kind: super::ControllerKind) -> ControllerFailure {
     }
 }
 
-/// The LQ weight and the discrete LQ gain at every schedule speed.
+/// The discrete LQ gain for weight `weight` at every schedule speed.
 fn lq_gains(
     designer: &Designer,
-    crit: &CriticalSpeeds,
-    augmented: &[crate::closedloop::Augmented],
-    grid_hz: &[f64],
-    sampled_loop: &SampledLoop,
-) -> Result<(f64, Vec<Mat<f64>>), ControllerFailure> {
+    weight: f64,
+    on: &Schedule,
+) -> Result<Vec<Mat<f64>>, ControllerFailure> {
     use super::ControllerKind::Lq;
-    let weight = designer
-        .choose_weight(crit)
-        .map_err(|e| failure(Lq, "LQ weight".into(), &e))?
-        .weight;
-    let k = augmented
+    on.augmented
         .iter()
-        .zip(grid_hz)
+        .zip(on.grid_hz)
         .map(|(aug, s)| {
             designer
-                .dsp_gain_on(aug, weight, Some(sampled_loop))
+                .dsp_gain_on(aug, weight, Some(on.sampled_loop))
                 .map_err(|e| failure(Lq, format!("discrete LQ gain at {s:.1} Hz"), &e))
         })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok((weight, k))
+        .collect()
 }
 
-/// The Kalman filter's recovery search and the filter at every schedule speed.
+/// The Kalman filter's recovery search (in the rigid-mode band `band`, the designer's own when
+/// None) and the filter at every schedule speed.
 fn kalman(
     designer: &Designer,
     crit: &CriticalSpeeds,
     weight: f64,
-    augmented: &[crate::closedloop::Augmented],
-    grid_hz: &[f64],
-    sampled_loop: &SampledLoop,
+    band: Option<[f64; 2]>,
+    on: &Schedule,
 ) -> Result<(RecoveryChoice, Vec<Mat<f64>>), ControllerFailure> {
     use super::ControllerKind::Lqg;
     let fail = |stage: String| move |e: DesignError| failure(Lqg, stage, &e);
-    let (_, band) = designer
-        .augmented(0.0)
-        .and_then(|rest| designer.rigid_band(&rest))
-        .map_err(fail("rigid-body band".into()))?;
+    let band = match band {
+        Some(b) => b,
+        None => {
+            designer
+                .augmented(0.0)
+                .and_then(|rest| designer.rigid_band(&rest))
+                .map_err(fail("rigid-body band".into()))?
+                .1
+        }
+    };
     let recovery = designer
-        .choose_recovery(crit, weight, band, Some(sampled_loop))
+        .choose_recovery(crit, weight, band, Some(on.sampled_loop))
         .map_err(fail("Kalman filter recovery".into()))?;
-    let l = augmented
-        .iter()
-        .zip(grid_hz)
-        .map(|(aug, s)| {
-            discrete_kalman_filter(aug, &recovery.estimator, sampled_loop.sample_time_s)
-                .map(|f| f.l)
-                .map_err(|e| fail(format!("Kalman filter at {s:.1} Hz"))(e.into()))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let l = filters(&recovery, on)?;
     Ok((recovery, l))
+}
+
+/// The Kalman filter of the noise model `recovery` at every schedule speed.
+fn filters(recovery: &RecoveryChoice, on: &Schedule) -> Result<Vec<Mat<f64>>, ControllerFailure> {
+    let t = on.sampled_loop.sample_time_s;
+    on.augmented
+        .iter()
+        .zip(on.grid_hz)
+        .map(|(aug, s)| {
+            discrete_kalman_filter(aug, &recovery.estimator, t)
+                .map(|f| f.l)
+                .map_err(|e| {
+                    let stage = format!("Kalman filter at {s:.1} Hz");
+                    failure(super::ControllerKind::Lqg, stage, &e.into())
+                })
+        })
+        .collect()
 }

@@ -19,6 +19,7 @@ pub mod lags;
 pub mod magnet;
 pub mod notch;
 pub mod one_x;
+pub mod passage;
 pub mod rotor;
 pub mod scenario;
 pub mod stability;

@@ -25,7 +25,8 @@ use super::design::ControlDesign;
 use super::engine::{run, RunOptions, RunResult, SpeedProfile};
 use super::rotor::NonlinearRotor;
 use super::SimError;
-use crate::erom::LinearErom;
+use crate::closedloop::Design;
+use crate::erom::{Erom, LinearErom};
 use crate::fe::FeModel;
 use crate::input::{Orientation, RotorSpec};
 
@@ -89,6 +90,32 @@ impl Simulation {
         chain.check()?;
         let design =
             ControlDesign::with_controllers(spec, model, None, r.end_hz, 20.0, &chain, wanted)?;
+        Self::around(spec, model, chain, design)
+    }
+
+    /// As [`Simulation::for_controllers`], the controllers those of `design`, a design of the
+    /// same rotor file made before on `erom` (a study's: [`ControlDesign::of_design`]).
+    pub fn of_design(
+        spec: &RotorSpec,
+        model: &FeModel,
+        (erom, design): (&Erom, &Design),
+        chain: SignalChain,
+        wanted: &[ControllerKind],
+    ) -> Result<Self, SimError> {
+        let end_hz = spec.sim.runup.end_hz;
+        chain.check()?;
+        let design = ControlDesign::of_design(spec, erom, design, end_hz, 20.0, &chain, wanted)?;
+        Self::around(spec, model, chain, design)
+    }
+
+    /// The nonlinear rotor of the rotor file around the controllers of `design`.
+    fn around(
+        spec: &RotorSpec,
+        model: &FeModel,
+        chain: SignalChain,
+        design: ControlDesign,
+    ) -> Result<Self, SimError> {
+        let r = &spec.sim.runup;
         let axis_sensor = design.axes.iter().map(|a| a.sensor_output).collect();
         let mut rotor = NonlinearRotor::with_chain(spec, &design.erom, &chain, axis_sensor)?;
         rotor.backup_inverse_mass = spec

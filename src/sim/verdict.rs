@@ -3,13 +3,9 @@
 //! the verdict in words.
 //!
 //! - The peak of each sensor's radial amplitude through each critical speed `c` is read in
-//!   `[0.85 c, 1.15 c]`. A critical speed is *passed* by a run whose speed rose through it (a
-//!   constant-speed run passes none): the run went above `1.15 c` (or ended above `c`) with no
-//!   touchdown while the speed was in that band, with every sensor displacement in the band
-//!   below [`PASS_FRACTION`] of the smallest backup clearance (the AMB air gap without backup
-//!   bearings), before the motion left the air gap, and with the linearised sampled loop as
-//!   built stable at `c` (spectral radius of [`super::stability::transition`] below 1: a run
-//!   that outran an instability has not passed that speed).
+//!   `[0.85 c, 1.15 c]`; which critical speeds a run traversed and passed, and why it did not
+//!   pass one, is [`super::passage`]'s (the controller's closed-loop crossings on the loop as
+//!   built when the simulation runs a design's controllers; a constant-speed run passes none).
 //! - `current_beyond_bias`: an AMB whose control current (beyond the static one) exceeded its
 //!   bias on either axis, with the speed range where it did: one coil is off there and the
 //!   force law has left its linear range (its negative stiffness grows).
@@ -22,13 +18,11 @@
 use super::contact::{Touchdown, Whirl};
 use super::controller::ControllerKind;
 use super::engine::{RunOptions, RunResult};
+use super::passage::{CriticalPassage, CriticalSource};
 use super::scenario::Simulation;
 use serde::Serialize;
 
-/// A critical speed is passed only with the rotor inside this fraction of the backup clearance
-/// (or of the air gap): half of it keeps a margin against the touchdown an unbalance change
-/// or a bearing wear of the same order would bring.
-pub const PASS_FRACTION: f64 = 0.5;
+pub use super::passage::PASS_FRACTION;
 
 /// A backup bearing protects the AMB's pole faces: its clearance `c` is smaller than the air gap
 /// `g`, and the rotor stays inside the protection while the bearing's elastic deflection under
@@ -167,7 +161,12 @@ pub struct Summary {
     pub current_saturated: bool,
     pub current_beyond_bias: Vec<BeyondBias>,
     pub peaks: Vec<Peak>,
+    /// The critical speeds passed (those of `critical_speeds` with `passed`).
     pub passed_critical_speeds_hz: Vec<f64>,
+    /// Every critical speed of the controller the run reached (within 15 % below its top
+    /// speed), traversed or not, passed or why not ([`super::passage`]).
+    pub critical_speeds: Vec<CriticalPassage>,
+    pub critical_speeds_from: CriticalSource,
     pub levitation: Option<Levitation>,
     /// When the motion ran away (non-finite state), s; the run stopped there.
     pub diverged_at_s: Option<f64>,
@@ -201,70 +200,16 @@ fn ran_away_at(r: &RunResult, gap: f64) -> Option<f64> {
         .map(|k| r.speed_hz[k])
 }
 
-/// Peaks and passed critical speeds (module doc).
-fn crossings(
-    sim: &Simulation,
-    kind: ControllerKind,
-    opt: &RunOptions,
-    r: &RunResult,
-    away: Option<f64>,
-) -> (Vec<Peak>, Vec<f64>) {
-    let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
-    let bound = sim
-        .rotor
-        .backups
-        .iter()
-        .map(|b| b.clearance)
-        .fold(sim.air_gap_m(), f64::min)
-        * PASS_FRACTION;
-    let rising = opt.speed.rate_hz_per_s > 0.0 && opt.speed.end_hz > opt.speed.start_hz;
-    let ctrl = sim.controller(kind).ok();
-    let stable_at = |c: f64| {
-        ctrl.as_ref().is_some_and(|k| {
-            super::stability::transition(&sim.design, k, c)
-                .and_then(|m| super::stability::spectral_radius(&m))
-                .is_ok_and(|rho| rho < 1.0)
-        })
-    };
-    let (mut peaks, mut passed) = (Vec::new(), Vec::new());
-    for &c in &sim.design.critical_speeds_hz {
-        let (lo, hi) = (0.85 * c, 1.15 * c);
-        if top < lo {
-            continue;
-        }
-        let mut inside = true;
-        for (s, name) in sim.sensors.iter().enumerate() {
-            let amp = &r.amplitude_m[s];
-            let best = (0..r.speed_hz.len())
-                .filter(|&k| r.speed_hz[k] >= lo && r.speed_hz[k] <= hi)
-                .max_by(|&a, &b| amp[a].total_cmp(&amp[b]));
-            if let Some(k) = best {
-                inside &= amp[k] < bound;
-                peaks.push(Peak {
-                    critical_speed_hz: c,
-                    sensor: name.clone(),
-                    speed_hz: r.speed_hz[k],
-                    amplitude_m: amp[k],
-                });
-            }
-        }
-        let hit = r.touchdowns.iter().any(|t| {
-            let (a, b) = (t.speed_hz, opt.speed.speed_at(t.time_s + t.duration_s));
-            a <= hi && b >= lo
-        });
-        let left = away.is_some_and(|v| v <= hi);
-        let traversed = rising && (top >= hi || top >= c);
-        if traversed && inside && !hit && !left && r.diverged_at_s.is_none() && stable_at(c) {
-            passed.push(c);
-        }
-    }
-    (peaks, passed)
-}
-
 /// Reads the summary of a run of `sim`.
 pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &RunResult) -> Summary {
     let ran_away_at_hz = ran_away_at(r, sim.air_gap_m());
-    let (peaks, passed) = crossings(sim, kind, opt, r, ran_away_at_hz);
+    let (peaks, critical_speeds, critical_speeds_from) =
+        super::passage::passages(sim, kind, opt, r, ran_away_at_hz);
+    let passed = critical_speeds
+        .iter()
+        .filter(|c| c.passed)
+        .map(|c| c.speed_hz)
+        .collect();
     let max_current_a = r
         .max_current_a
         .chunks(2)
@@ -303,6 +248,8 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         current_beyond_bias,
         peaks,
         passed_critical_speeds_hz: passed,
+        critical_speeds,
+        critical_speeds_from,
         levitation: lifting.then(|| levitation(opt, r, lift_off_s)),
         diverged_at_s: r.diverged_at_s,
         ran_away_at_hz,
@@ -544,6 +491,12 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
     }
     if !s.passed_critical_speeds_hz.is_empty() {
         parts.push(format!("passed {:.1?} Hz", s.passed_critical_speeds_hz));
+    }
+    for c in &s.critical_speeds {
+        if let Some(why) = &c.not_passed {
+            let whirl = c.whirl.map_or(String::new(), |w| format!(" ({w})"));
+            parts.push(format!("did not pass {:.1} Hz{whirl}: {why}", c.speed_hz));
+        }
     }
     if parts.is_empty() {
         parts.push("no touchdown, inside the linear range".into());

@@ -256,14 +256,53 @@ impl Study {
         Ok(DesignSummary::new(&self.spec.name, self.design(speeds_hz)?))
     }
 
-    /// The run-up of the time simulation (see [`RunupStudy`]); `progress(done, total)` per
-    /// controller sample.
+    /// The run-up of the time simulation (see [`RunupStudy`]), its controllers designed for
+    /// the run; `progress(done, total)` per controller sample.
     pub fn runup(
         &self,
         opts: &RunupOptions,
         progress: impl FnMut(usize, usize),
     ) -> Result<RunupStudy, StudyError> {
         Ok(RunupStudy::run(&self.spec, self.model(), opts, progress)?)
+    }
+
+    /// The run-up of the time simulation under the controllers of the design over `speeds_hz`
+    /// ([`Study::design`], computed if it was not; [`RunupStudy::run_of`]): the run designs
+    /// nothing of its own.
+    pub fn runup_of_design(
+        &self,
+        speeds_hz: &[f64],
+        opts: &RunupOptions,
+        progress: impl FnMut(usize, usize),
+    ) -> Result<RunupStudy, StudyError> {
+        let d = (self.erom()?, self.design(speeds_hz)?);
+        Ok(RunupStudy::run_of(
+            &self.spec,
+            self.model(),
+            Some(d),
+            opts,
+            progress,
+        )?)
+    }
+
+    /// The run-up with and without the rotor file's unbalance rejection under the controller
+    /// `kind` of the design over `speeds_hz` ([`rejection::RejectionStudy::run_of`]).
+    pub fn rejection_of_design(
+        &self,
+        speeds_hz: &[f64],
+        kind: crate::sim::ControllerKind,
+        rate_factor: f64,
+        progress: impl FnMut(usize, usize),
+    ) -> Result<rejection::RejectionStudy, StudyError> {
+        let d = (self.erom()?, self.design(speeds_hz)?);
+        Ok(rejection::RejectionStudy::run_of(
+            &self.spec,
+            self.model(),
+            Some(d),
+            kind,
+            rate_factor,
+            progress,
+        )?)
     }
 }
 

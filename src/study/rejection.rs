@@ -13,6 +13,8 @@
 //! critical speed of the ramp passed; and the loop with the filter stable at every analysed speed.
 
 use super::steady::SteadyOneX;
+use crate::closedloop::Design;
+use crate::erom::Erom;
 use crate::fe::FeModel;
 use crate::input::{RejectionMode, RotorSpec, UnbalanceRejection};
 use crate::sim::notch::DspNotch;
@@ -151,11 +153,27 @@ impl RejectionStudy {
         model: &FeModel,
         kind: ControllerKind,
         rate_factor: f64,
+        progress: impl FnMut(usize, usize),
+    ) -> Result<RejectionStudy, SimError> {
+        Self::run_of(spec, model, None, kind, rate_factor, progress)
+    }
+
+    /// As [`RejectionStudy::run`], the controller that of `design` (a design of the same rotor
+    /// file made before on its EROM, [`Simulation::of_design`]) when given.
+    pub fn run_of(
+        spec: &RotorSpec,
+        model: &FeModel,
+        design: Option<(&Erom, &Design)>,
+        kind: ControllerKind,
+        rate_factor: f64,
         mut progress: impl FnMut(usize, usize),
     ) -> Result<RejectionStudy, SimError> {
         let rej = file_rejection(spec, rate_factor)?;
         let chain = SignalChain::from_spec(spec)?;
-        let mut sim = Simulation::new(spec, model, chain)?;
+        let mut sim = match design {
+            Some(d) => Simulation::of_design(spec, model, d, chain, &[kind])?,
+            None => Simulation::for_controllers(spec, model, chain, &[kind])?,
+        };
         sim.with_default_unbalance(spec, model)?;
         let mut opt = sim.options(Scenario::Runup);
         opt.speed.rate_hz_per_s *= rate_factor;
@@ -166,6 +184,7 @@ impl RejectionStudy {
         let analysis = notch.analysis.clone();
         let gain = notch.gain_per_s;
         let mut runs = Vec::new();
+        let mut crit = Vec::new();
         for (k, mut ctrl) in [plain.clone(), plain.with_notch(notch)]
             .into_iter()
             .enumerate()
@@ -177,12 +196,14 @@ impl RejectionStudy {
             run.rejection = k == 1;
             run.ran_away_at_hz = summary.ran_away_at_hz;
             run.passed_critical_speeds_hz = summary.passed_critical_speeds_hz;
+            // The critical speeds of the ramp: the crossings the run with the filter traversed.
+            crit = (summary.critical_speeds.iter())
+                .filter(|c| c.traversed)
+                .map(|c| c.speed_hz)
+                .collect();
             run.wall_time_s = start.elapsed().as_secs_f64();
             runs.push((activity, run));
         }
-        let range = opt.speed.start_hz..=opt.speed.end_hz;
-        let crit = sim.design.critical_speeds_hz.clone();
-        let crit: Vec<f64> = crit.into_iter().filter(|c| range.contains(c)).collect();
         let (with_act, with) = runs.pop().expect("two runs");
         let (_, without) = runs.pop().expect("two runs");
         let bias: Vec<Option<f64>> = spec

@@ -6,11 +6,14 @@
 //! at each sensor (the largest radial displacement in each speed bin of `bin_hz`), the verdict
 //! of each run in the report's words ([`RunupVerdict`]: passed / unstable as built at these
 //! speeds / left the gap at X Hz / touched down at X Hz / needed more than the bias from X Hz)
-//! and the API 617 separation check of the envelope's peaks near each critical speed
+//! and the API 617 separation check of the envelope's peaks near each forward critical speed
+//! the run reached (the controller's closed-loop crossings, [`crate::sim::passage`])
 //! ([`RunupSeparation`]; a run that left the air gap is not read, and a peak where the
 //! linearised sampled loop as built is unstable is marked so: its amplification factor is
 //! that of a transient, not of a resonance a stable machine would show).
 
+use crate::closedloop::Design;
+use crate::erom::Erom;
 use crate::fe::FeModel;
 use crate::input::{ControllerLaw, RotorSpec};
 use crate::sim::stability::spectral_radii;
@@ -229,9 +232,24 @@ impl RunupRun {
 }
 
 impl RunupStudy {
+    /// The run-ups of the controllers of `opts`, designed for the run
+    /// ([`Simulation::for_controllers`]).
     pub fn run(
         spec: &RotorSpec,
         model: &FeModel,
+        opts: &RunupOptions,
+        progress: impl FnMut(usize, usize),
+    ) -> Result<RunupStudy, SimError> {
+        Self::run_of(spec, model, None, opts, progress)
+    }
+
+    /// The run-ups of the controllers of `opts`, those of `design` (a design of the same rotor
+    /// file made before on its EROM, [`Simulation::of_design`]) when given, else designed for
+    /// the run.
+    pub fn run_of(
+        spec: &RotorSpec,
+        model: &FeModel,
+        design: Option<(&Erom, &Design)>,
         opts: &RunupOptions,
         mut progress: impl FnMut(usize, usize),
     ) -> Result<RunupStudy, SimError> {
@@ -246,7 +264,10 @@ impl RunupStudy {
             chain = chain.with_sample_rate(f);
         }
         let sample_rate_hz = chain.sample_rate_hz;
-        let mut sim = Simulation::for_controllers(spec, model, chain, &opts.controllers)?;
+        let mut sim = match design {
+            Some(d) => Simulation::of_design(spec, model, d, chain, &opts.controllers)?,
+            None => Simulation::for_controllers(spec, model, chain, &opts.controllers)?,
+        };
         let default_unbalance = sim.with_default_unbalance(spec, model)?;
         let mut opt = sim.options(Scenario::Runup);
         let file_rate = opt.speed.rate_hz_per_s;
@@ -316,13 +337,9 @@ impl RunupStudy {
         let wall_time_s = start.elapsed().as_secs_f64();
         let (envelope_speed_hz, envelope_m) = envelope(&r.speed_hz, &r.amplitude_m, bin_hz);
         let summary = sim.summary(kind, opt, &r);
-        let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
-        let traversed: Vec<f64> = sim
-            .design
-            .critical_speeds_hz
-            .iter()
-            .copied()
-            .filter(|&c| c <= top)
+        let traversed: Vec<f64> = (summary.critical_speeds.iter())
+            .filter(|c| c.traversed)
+            .map(|c| c.speed_hz)
             .collect();
         let h = r.history;
         Ok(RunupRun {
@@ -364,7 +381,8 @@ pub fn envelope(
     (speed, env)
 }
 
-/// The API 617 checks of one run (module doc): per sensor and critical speed, the highest
+/// The API 617 checks of one run (module doc): per sensor and forward critical speed the run
+/// reached (unbalance excites the forward ones; a rotor-only crossing has no whirl), the highest
 /// envelope peak within ±15 % of it against the rotor file's `[operating]` range.
 fn separations(run: &RunupRun, sim: &Simulation, spec: &RotorSpec) -> Vec<RunupSeparation> {
     let kind = run.summary.controller;
@@ -372,7 +390,10 @@ fn separations(run: &RunupRun, sim: &Simulation, spec: &RotorSpec) -> Vec<RunupS
     let mut out = Vec::new();
     for (k, sensor) in sim.sensors.iter().enumerate() {
         let peaks = amplification_factors(&run.envelope_speed_hz, &run.envelope_m[k]);
-        for &c in &sim.design.critical_speeds_hz {
+        let forward = (run.summary.critical_speeds.iter())
+            .filter(|c| c.whirl != Some(crate::modal::Whirl::Backward))
+            .map(|c| c.speed_hz);
+        for c in forward {
             let peak = peaks
                 .iter()
                 .filter(|p| (0.85 * c..=1.15 * c).contains(&p.speed_hz))
@@ -413,6 +434,8 @@ mod tests {
             current_beyond_bias: vec![],
             peaks: vec![],
             passed_critical_speeds_hz: vec![],
+            critical_speeds: vec![],
+            critical_speeds_from: crate::sim::passage::CriticalSource::RotorOnly,
             levitation: None,
             diverged_at_s,
             ran_away_at_hz,

@@ -7,9 +7,10 @@
 use std::path::Path;
 
 /// Every number under a key that names the critical speeds (`critical_speeds_hz`,
-/// `critical_speed_hz`, `passed_critical_speeds_hz`), with its file and path; the full lists
-/// (key `critical_speeds_hz`) apart. (`closed_loop_critical_speeds_hz`, the closed loop's 1×
-/// crossings per controller, is another quantity on this tree and is not collected.)
+/// `critical_speed_hz`, `passed_critical_speeds_hz`, the `speed_hz` of each `critical_speeds`
+/// row), with its file and path; the full lists (key `critical_speeds_hz`) apart.
+/// (`closed_loop_critical_speeds_hz`, the closed loop's 1× crossings per controller, is the
+/// reference of the run-up's values and is not collected.)
 #[derive(Default)]
 struct Named {
     values: Vec<(String, f64)>,
@@ -38,6 +39,12 @@ fn collect(v: &serde_json::Value, path: &str, out: &mut Named) {
                     if k == "critical_speeds_hz" {
                         out.lists.push((p.clone(), xs));
                     }
+                }
+                // The crossings a run-up reached (and the Campbell diagram's rows), each an
+                // object with its speed.
+                if let (true, serde_json::Value::Array(a)) = (k == "critical_speeds", x) {
+                    let speeds = a.iter().filter_map(|c| c["speed_hz"].as_f64());
+                    out.values.extend(speeds.map(|s| (p.clone(), s)));
                 }
                 collect(x, &p, out);
             }
@@ -80,18 +87,18 @@ fn json_files(dir: &Path) -> Vec<(String, serde_json::Value)> {
         .collect()
 }
 
-/// The README's main command: the rotor-only Campbell diagram is computed once for the
-/// Campbell section and the page (the paper table reads the same diagram); the design once.
-/// Besides, on this tree, the design computes the open-loop diagram of its critical speeds on
-/// its own grid, and the run-up and the rejection section each design their controllers again
-/// (`sim::ControlDesign`, with its own critical-speed diagram): 4 Campbell diagrams and 3
-/// designs in all. Any further recomputation fails the count.
+/// The README's main command computes one open-loop Campbell diagram and one control design:
+/// the Campbell section, the page (the paper table reads the same diagram) and the design's
+/// critical speeds read one diagram (the section is drawn on the design's critical-speed
+/// grid), and the run-up and the rejection section run the design's controllers
+/// (`ControlDesign::of_design`: no tuning, no diagram of their own). Any recomputation fails
+/// the count.
 ///
-/// The critical speeds: every list and value in every JSON file equals one of the design's
-/// within 1e-10 relative. The diagrams on different speed grids bracket each crossing
-/// differently and Newton stops at different iterates (measured up to 9e-12 relative apart);
-/// the full model's diagram (`Campbell::compute_followed`) beside the reduced rotor's moves
-/// them by 9e-9, which fails.
+/// The critical speeds: every list in every JSON file equals the design's within 1e-10
+/// relative (one diagram: in fact equal), and every single value (a run-up's crossings,
+/// passed or not, and its API 617 rows) is one of the design's: the rotor-only list or a
+/// controller's closed-loop crossings with 1× (`closed_loop_critical_speeds_hz`, the loop as
+/// built: what a run-up traverses).
 ///
 /// Then the page (see [`the_ufu_rigs_page_holds_none_of_the_examples_numbers`]), on the same
 /// report of the example.
@@ -104,8 +111,8 @@ fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
         .find(|(n, _)| n == "computations.json")
         .unwrap()
         .1;
-    assert_eq!(counts["campbell"], 4, "{counts}");
-    assert_eq!(counts["design"], 3, "{counts}");
+    assert_eq!(counts["campbell"], 1, "{counts}");
+    assert_eq!(counts["design"], 1, "{counts}");
 
     let mut named: Vec<(String, Named)> = Vec::new();
     for (name, v) in &files {
@@ -122,6 +129,14 @@ fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
     let reference = &design.1;
     assert_eq!(reference.len(), 3, "{reference:?}");
     let same = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-10;
+    let crossings = &files.iter().find(|(n, _)| n == "design.json").unwrap().1
+        ["closed_loop_critical_speeds_hz"];
+    let mut values = reference.clone();
+    for kind in ["pid", "lq", "lqg"] {
+        let list = crossings[kind].as_array().unwrap();
+        assert!(!list.is_empty(), "{kind}: no closed-loop crossing");
+        values.extend(list.iter().map(|c| c["speed_hz"].as_f64().unwrap()));
+    }
     for (file, n) in &named {
         for (path, list) in &n.lists {
             assert_eq!(list.len(), reference.len(), "{file}{path}: {list:?}");
@@ -131,8 +146,8 @@ fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
         }
         for (path, s) in &n.values {
             assert!(
-                reference.iter().any(|r| same(*s, *r)),
-                "{file}{path}: {s} is none of {reference:?}"
+                values.iter().any(|r| same(*s, *r)),
+                "{file}{path}: {s} is none of {values:?}"
             );
         }
     }

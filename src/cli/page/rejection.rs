@@ -6,7 +6,6 @@
 use super::fmt;
 use ambrotor::report::html::{Block, Section};
 use ambrotor::sim::ControllerKind;
-use ambrotor::study::rejection::RejectionStudy;
 use ambrotor::study::Study;
 use std::path::Path;
 
@@ -14,13 +13,19 @@ use std::path::Path;
 pub(super) const REJECTION_STEM: &str = "rejection_1x";
 
 /// The section, None when the rotor file has no unbalance rejection.
-pub(super) fn rejection_section(study: &Study, dir: &Path, rotor: &str) -> Option<Section> {
+/// The run-ups are made under the controllers of the design over `speeds_hz`.
+pub(super) fn rejection_section(
+    study: &Study,
+    dir: &Path,
+    speeds_hz: &[f64],
+    rotor: &str,
+) -> Option<Section> {
     study.spec.controller.radial.unbalance_rejection.as_ref()?;
     let mut s = Section::new(
         "rejection",
         "Unbalance rejection (generalized notch filter) in the run-up",
     );
-    let run = |kind| RejectionStudy::run(&study.spec, study.model(), kind, 1.0, |_, _| {});
+    let run = |kind| study.rejection_of_design(speeds_hz, kind, 1.0, |_, _| {});
     let r = match run(ControllerKind::Lqg).or_else(|_| run(ControllerKind::Pid)) {
         Ok(r) => r,
         Err(e) => {

@@ -236,6 +236,34 @@ pub struct Designer<'a> {
     elastic: Vec<(f64, f64)>,
 }
 
+/// The AMB plant at rest, its axes and the sensor filter: what the tuning and the loops start
+/// from.
+struct AtRest {
+    lin: LinearErom,
+    plant0: StateSpace,
+    axes: Vec<Axis>,
+    filter: SensorFilter,
+}
+
+impl AtRest {
+    fn new(spec: &RotorSpec, erom: &Erom) -> Result<Self, DesignError> {
+        super::tuning::check_axes(spec)?;
+        let lin = LinearErom::new(erom);
+        let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
+        let axes = axes(&plant0, spec)?;
+        let filter = SensorFilter {
+            omega_rad_s: 2.0 * PI * spec.controller.filter.frequency_hz,
+            damping_ratio: spec.controller.filter.damping,
+        };
+        Ok(Self {
+            lin,
+            plant0,
+            axes,
+            filter,
+        })
+    }
+}
+
 impl Designer<'_> {
     /// The augmented system of the design model (the loops as built, chain blocks included) at
     /// `speed_hz`.
@@ -293,31 +321,52 @@ impl<'a> Designer<'a> {
         options: &DesignOptions,
     ) -> Result<Designer<'a>, DesignError> {
         crate::computations::count_design();
-        super::tuning::check_axes(spec)?;
-        let lin = LinearErom::new(erom);
-        let plant0 = rotor_plant(&lin, spec, 0.0, PlantKind::Amb)?;
-        let axes = axes(&plant0, spec)?;
-        let filter = SensorFilter {
-            omega_rad_s: 2.0 * PI * spec.controller.filter.frequency_hz,
-            damping_ratio: spec.controller.filter.damping,
-        };
-        let lead_lag = all_lead_lag(spec);
+        let rest = AtRest::new(spec, erom)?;
         let (gains, tuned) = match &spec.controller.pid.gains {
             Some(g) => (g.clone(), false),
-            None if lead_lag => {
+            None if all_lead_lag(spec) => {
+                let (axes, filter) = (&rest.axes, &rest.filter);
                 let paths_for = |g: &[f64]| {
-                    axis_loops(spec, &axes, &filter, g)
+                    axis_loops(spec, axes, filter, g)
                         .and_then(|l| paths(&l))
                         .ok()
                 };
-                let g = tune(&plant0, &axes, &paths_for, spec, erom.target.mass_kg)?;
+                let g = tune(&rest.plant0, axes, &paths_for, spec, erom.target.mass_kg)?;
                 (g, true)
             }
             None => (Vec::new(), false),
         };
+        Self::assemble(spec, erom, options, rest, gains, tuned)
+    }
+
+    /// Stage 1 with the PID gains `gains` of a design made before (`tuned`: they were tuned):
+    /// no tuning and no design of its own, the same loop as that design's
+    /// ([`Designer::new`] on the same rotor file found these gains).
+    pub fn with_gains(
+        spec: &'a RotorSpec,
+        erom: &Erom,
+        options: &DesignOptions,
+        gains: Vec<f64>,
+        tuned: bool,
+    ) -> Result<Designer<'a>, DesignError> {
+        let rest = AtRest::new(spec, erom)?;
+        Self::assemble(spec, erom, options, rest, gains, tuned)
+    }
+
+    fn assemble(
+        spec: &'a RotorSpec,
+        erom: &Erom,
+        options: &DesignOptions,
+        rest: AtRest,
+        gains: Vec<f64>,
+        tuned: bool,
+    ) -> Result<Designer<'a>, DesignError> {
+        let AtRest {
+            lin, axes, filter, ..
+        } = rest;
         let loops = axis_loops(spec, &axes, &filter, &gains)?;
         let paths = paths(&loops)?;
-        let pids = if lead_lag {
+        let pids = if all_lead_lag(spec) {
             pids_for(&spec.controller.pid, &axes, &gains)
         } else {
             Vec::new()

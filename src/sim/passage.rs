@@ -1,0 +1,179 @@
+//! The critical speeds a run traversed and whether it passed each ([`super::verdict`]).
+//!
+//! The critical speeds of a controller are the crossings of its closed-loop Campbell diagram
+//! with 1× on the loop as built, forward and backward, when the simulation's controllers are
+//! those of a design ([`super::ControlDesign::critical`], `closedloop`'s `MachineCriticals`);
+//! a simulation that designed its controllers itself has only the rotor-only 1× crossings
+//! ([`super::ControlDesign::critical_speeds_hz`]), and says so
+//! ([`CriticalSource::RotorOnly`]).
+//!
+//! A crossing `c` is *traversed* by a run whose speed rose from at most `c` to at least `c`
+//! (a constant-speed run traverses none); it is *passed* when, in `[0.85 c, 1.15 c]`, the
+//! rotor did not touch down, every sensor displacement stayed below [`PASS_FRACTION`] of the
+//! smallest backup clearance (the AMB air gap without backup bearings), the motion had not left
+//! the air gap nor diverged, and the linearised sampled loop as built is stable at `c`
+//! (spectral radius of [`super::stability::transition`] below 1: a run that outran an
+//! instability has not passed that speed). Each crossing not passed says why in words.
+
+use super::controller::ControllerKind;
+use super::engine::{RunOptions, RunResult};
+use super::scenario::Simulation;
+use super::verdict::Peak;
+use crate::modal::Whirl;
+use serde::Serialize;
+
+/// A critical speed is passed only with the rotor inside this fraction of the backup clearance
+/// (or of the air gap): half of it keeps a margin against the touchdown an unbalance change
+/// or a bearing wear of the same order would bring.
+pub const PASS_FRACTION: f64 = 0.5;
+
+/// Where a simulation's critical speeds come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CriticalSource {
+    /// The controller's closed-loop crossings with 1× on the loop as built.
+    ClosedLoop,
+    /// The rotor-only 1× crossings (the simulation designed its own controllers, without the
+    /// closed-loop analyses).
+    RotorOnly,
+}
+
+/// A critical speed of the controller that the run reached.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CriticalPassage {
+    pub speed_hz: f64,
+    /// Of the closed-loop crossing (None for a rotor-only crossing).
+    pub whirl: Option<Whirl>,
+    pub damping_ratio: Option<f64>,
+    pub traversed: bool,
+    pub passed: bool,
+    /// Why a traversed crossing was not passed, in words (None when passed or not traversed).
+    pub not_passed: Option<String>,
+}
+
+/// One controller's critical speeds: `(speed, whirl, damping ratio)`, and where they come from.
+pub fn critical_speeds(
+    sim: &Simulation,
+    kind: ControllerKind,
+) -> (Vec<(f64, Option<Whirl>, Option<f64>)>, CriticalSource) {
+    match &sim.design.critical {
+        Some(m) => {
+            let list = match kind {
+                ControllerKind::Pid => &m.pid,
+                ControllerKind::Lq => &m.lq,
+                ControllerKind::Lqg => &m.lqg,
+            };
+            let out = list
+                .iter()
+                .map(|c| (c.speed_hz, c.whirl, Some(c.damping_ratio)))
+                .collect();
+            (out, CriticalSource::ClosedLoop)
+        }
+        None => {
+            let out = sim.design.critical_speeds_hz.iter();
+            (
+                out.map(|&c| (c, None, None)).collect(),
+                CriticalSource::RotorOnly,
+            )
+        }
+    }
+}
+
+/// Peaks through each critical speed the run reached and the passage of each (module doc);
+/// `away`: the speed at which the rotor left the air gap.
+pub fn passages(
+    sim: &Simulation,
+    kind: ControllerKind,
+    opt: &RunOptions,
+    r: &RunResult,
+    away: Option<f64>,
+) -> (Vec<Peak>, Vec<CriticalPassage>, CriticalSource) {
+    let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
+    let clearance = sim
+        .rotor
+        .backups
+        .iter()
+        .map(|b| b.clearance)
+        .fold(sim.air_gap_m(), f64::min);
+    let bound = clearance * PASS_FRACTION;
+    let (start, end) = (opt.speed.start_hz, opt.speed.end_hz);
+    let rising = opt.speed.rate_hz_per_s > 0.0 && end > start;
+    let ctrl = sim.controller(kind).ok();
+    let radius = |c: f64| {
+        ctrl.as_ref().and_then(|k| {
+            super::stability::transition(&sim.design, k, c)
+                .and_then(|m| super::stability::spectral_radius(&m))
+                .ok()
+        })
+    };
+    let (list, source) = critical_speeds(sim, kind);
+    let (mut peaks, mut out) = (Vec::new(), Vec::new());
+    for (c, whirl, damping_ratio) in list {
+        let (lo, hi) = (0.85 * c, 1.15 * c);
+        if top < lo {
+            continue;
+        }
+        let mut worst: Option<(f64, &str)> = None;
+        for (s, name) in sim.sensors.iter().enumerate() {
+            let amp = &r.amplitude_m[s];
+            let best = (0..r.speed_hz.len())
+                .filter(|&k| r.speed_hz[k] >= lo && r.speed_hz[k] <= hi)
+                .max_by(|&a, &b| amp[a].total_cmp(&amp[b]));
+            if let Some(k) = best {
+                if worst.is_none_or(|w| !(amp[k] <= w.0)) {
+                    worst = Some((amp[k], name));
+                }
+                peaks.push(Peak {
+                    critical_speed_hz: c,
+                    sensor: name.clone(),
+                    speed_hz: r.speed_hz[k],
+                    amplitude_m: amp[k],
+                });
+            }
+        }
+        let traversed = rising && start <= c && top >= c;
+        let mut why = Vec::new();
+        if traversed {
+            let hit = r.touchdowns.iter().find(|t| {
+                let (a, b) = (t.speed_hz, opt.speed.speed_at(t.time_s + t.duration_s));
+                a <= hi && b >= lo
+            });
+            if let Some(t) = hit {
+                why.push(format!(
+                    "touched down on {} at {:.1} Hz",
+                    t.station, t.speed_hz
+                ));
+            }
+            if let Some((a, name)) = worst.filter(|w| !(w.0 < bound)) {
+                why.push(format!(
+                    "{name} reached {:.1} µm, beyond {PASS_FRACTION} of the {:.0} µm clearance",
+                    1e6 * a,
+                    1e6 * clearance
+                ));
+            }
+            if let Some(v) = away.filter(|&v| v <= hi) {
+                why.push(format!("the rotor left the air gap at {v:.1} Hz"));
+            }
+            if r.diverged_at_s.is_some() {
+                why.push("the motion diverged".into());
+            }
+            match radius(c) {
+                Some(rho) if rho < 1.0 => {}
+                Some(rho) => why.push(format!(
+                    "the loop as built is unstable there (|z| {rho:.5})"
+                )),
+                None => why.push("the loop as built could not be checked there".into()),
+            }
+        }
+        let passed = traversed && why.is_empty();
+        out.push(CriticalPassage {
+            speed_hz: c,
+            whirl,
+            damping_ratio,
+            traversed,
+            passed,
+            not_passed: (!why.is_empty()).then(|| why.join(", ")),
+        });
+    }
+    (peaks, out, source)
+}
