@@ -9,13 +9,13 @@ mod acceptance;
 pub mod equivalent;
 mod stability;
 
-use acceptance::{acceptance_json, acceptance_table};
+use acceptance::acceptance_table;
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::gravity::static_loads;
 use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint, WholeRotor};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
-use ambrotor::study::{DesignSummary, EquivalentSets, Study};
+use ambrotor::study::{DesignDocument, DesignSummary, EquivalentSets, Study};
 use anyhow::Result;
 use faer::c64;
 use std::path::{Path, PathBuf};
@@ -97,7 +97,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
     for n in &d.notes {
         t += &format!("note: {n}\n");
     }
-    let json = design_json(d, &doc, &loads, (eq, lab))?;
+    let json = serde_json::to_value(DesignDocument::new(&spec.name, d, loads, (eq, lab)))?;
     output.print("design", &json, &t)?;
     if let Some(dir) = output.dir()? {
         wrote(&design_files(d, &spec.name, dir, eq)?);
@@ -273,29 +273,6 @@ fn sensitivity_text(d: &Design) -> String {
     let lq = LoopController::Lq.label_with(d.law);
     t += &format_table(&["axis", d.law, &lq, &format!("zone ({lq})")], &srows);
     t
-}
-
-/// The design JSON: the summary, the acceptance keys, the loop as built and one verdict per
-/// controller.
-fn design_json(
-    d: &Design,
-    doc: &DesignSummary,
-    loads: &[ambrotor::closedloop::gravity::StaticLoad],
-    (eq, lab): (&EquivalentSets, &LoopAsBuilt),
-) -> Result<serde_json::Value> {
-    let mut json = serde_json::to_value(doc)?;
-    acceptance_json(&mut json, d, loads)?;
-    if let Some(m) = json.as_object_mut() {
-        m.insert(
-            "lqg_rigid_band_change_db".into(),
-            serde_json::to_value(&d.lqg_rigid_change_db)?,
-        );
-        m.insert("lqg_estimator".into(), serde_json::to_value(&d.recovery)?);
-        m.insert("loop_as_built".into(), serde_json::to_value(lab)?);
-        stability::verdicts_json(m, d);
-        m.insert("equivalent_bearings".into(), serde_json::to_value(eq)?);
-    }
-    Ok(json)
 }
 
 /// The figures and data files of `--out`.

@@ -4,6 +4,7 @@
 //! report, the Python module) ask the study for results and only format them; every result
 //! derives `Serialize`. A study is `Sync`: threads (and Python) share one and its results.
 
+mod document;
 mod equivalent;
 mod fig4;
 mod memo;
@@ -15,6 +16,10 @@ pub mod stability;
 pub mod steady;
 mod summary;
 
+pub use document::{
+    AxisFigures, ControllerVerdicts, DesignDocument, EstimatorChoice, Judgement, OnRotor,
+    SearchCheck,
+};
 pub use equivalent::{EquivalentFit, EquivalentResponse, EquivalentSets};
 pub use fig4::RestResponseReading;
 pub use paper::{

@@ -49,9 +49,14 @@ pub struct DesignSummary {
     /// The same on the design model (the EROM), for comparison.
     pub design_model_unstable_speeds_hz: Verdicts<Vec<f64>>,
     pub min_damping_ratio: Verdicts<f64>,
-    /// Largest |S| per axis, PID+LQ.
+    /// Largest |S| per axis, PID+LQ: the full-state LQ loop broken at the path input (the
+    /// design's acceptance figures of PID + LQG on the loop as built are
+    /// [`super::DesignDocument`]'s `sensitivity_peaks`).
+    #[serde(rename = "sensitivity_peaks_lq_input_side")]
     pub sensitivity_peaks: BTreeMap<String, f64>,
+    #[serde(rename = "sensitivity_peaks_pid_input_side")]
     pub sensitivity_peaks_pid: Vec<f64>,
+    #[serde(rename = "sensitivity_zones_lq_input_side")]
     pub sensitivity_zones: Vec<String>,
     pub peak_reduction_db: Vec<PeakReduction>,
     pub rigid_band_hz: [f64; 2],

@@ -1,14 +1,10 @@
 //! The acceptance part of `ambrotor design`: margins and ISO 14839-3 zones at the controller
 //! input, the API 617 unbalance table, the closed-loop critical speeds and the static load of a
-//! horizontal rotor, as table rows and as the JSON keys added to the design summary.
+//! horizontal rotor, as table rows (the JSON keys are `ambrotor::study::DesignDocument`'s).
 
 use ambrotor::closedloop::gravity::StaticLoad;
-use ambrotor::closedloop::{
-    AxisVerdict, ControllerVerdict, Design, LoopController, MachineCriticals,
-};
+use ambrotor::closedloop::{ControllerVerdict, Design, LoopController, MachineCriticals};
 use ambrotor::report::{format_table, Cell};
-use anyhow::Result;
-use serde_json::{json, Map, Value};
 
 fn opt(v: Option<f64>) -> Cell {
     v.map_or(Cell::Text("-".into()), Cell::Float)
@@ -165,69 +161,4 @@ fn loads_table(loads: &[StaticLoad]) -> String {
         &rows,
     );
     t
-}
-
-/// One per-axis JSON value of a verdict.
-type Field = dyn Fn(&AxisVerdict) -> Value;
-
-/// The per-axis keys of one controller, with `suffix` (`""` or `"_pid"`).
-fn verdict_json(out: &mut Map<String, Value>, v: &ControllerVerdict, suffix: &str) {
-    let by_axis = |f: &Field| -> Value {
-        Value::Object(
-            v.axes
-                .iter()
-                .flatten()
-                .map(|a| (a.axis.clone(), f(a)))
-                .collect(),
-        )
-    };
-    let keys: [(&str, &Field); 6] = [
-        ("sensitivity_peaks", &|a| {
-            json!(a.stability.sensitivity_peak)
-        }),
-        ("sensitivity_peak_hz", &|a| {
-            json!(a.stability.sensitivity_peak_hz)
-        }),
-        ("iso_zone", &|a| {
-            json!(a.stability.zone.letter().to_string())
-        }),
-        ("gain_margin_db", &|a| json!(a.stability.gain_margin_db)),
-        ("phase_margin_deg", &|a| json!(a.stability.phase_margin_deg)),
-        ("sensitivity_worst_speed_hz", &|a| json!(a.speed_hz)),
-    ];
-    for (k, f) in keys {
-        out.insert(format!("{k}{suffix}"), by_axis(f));
-    }
-}
-
-/// Adds the acceptance keys to the design summary `doc` (an object). The summary's own
-/// `sensitivity_peaks`, `sensitivity_peaks_pid` and `sensitivity_zones` (the full-state LQ loop
-/// broken at the path input) are kept as `*_input_side`.
-pub fn acceptance_json(doc: &mut Value, d: &Design, loads: &[StaticLoad]) -> Result<()> {
-    let Some(out) = doc.as_object_mut() else {
-        anyhow::bail!("the design summary is not a JSON object");
-    };
-    for (old, new) in [
-        ("sensitivity_peaks", "sensitivity_peaks_lq_input_side"),
-        ("sensitivity_peaks_pid", "sensitivity_peaks_pid_input_side"),
-        ("sensitivity_zones", "sensitivity_zones_lq_input_side"),
-    ] {
-        if let Some(v) = out.remove(old) {
-            out.insert(new.into(), v);
-        }
-    }
-    let a = &d.acceptance;
-    verdict_json(out, &a.lqg, "");
-    verdict_json(out, &a.pid, "_pid");
-    out.insert("sampled_data_loop".into(), json!(a.sampled));
-    out.insert("api617_unbalance_g_mm".into(), json!(a.unbalance_g_mm));
-    out.insert("api617".into(), serde_json::to_value(&a.api617)?);
-    out.insert("api617_lqg".into(), serde_json::to_value(&a.api617_lqg)?);
-    out.insert("api617_lq".into(), serde_json::to_value(&a.api617_lq)?);
-    out.insert(
-        "closed_loop_critical_speeds_hz".into(),
-        serde_json::to_value(&d.critical)?,
-    );
-    out.insert("static_load".into(), serde_json::to_value(loads)?);
-    Ok(())
 }

@@ -2,11 +2,9 @@
 //! `Re s` (continuous loop) or `|z|` (sampled loop) against speed per controller, on the whole
 //! rotor and on the design model, the stability limit marked; and the spillover table.
 
-use ambrotor::closedloop::whole_rotor::ControllerOnRotor;
-use ambrotor::closedloop::{Design, LoopController, WholeRotor};
+use ambrotor::closedloop::{LoopController, WholeRotor};
 use ambrotor::report::{write_csv, write_csv_rows, Cell, Figure, Panel, Series, Style};
 use anyhow::Result;
-use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};
 
 /// Writes `whole_rotor_stability.{svg,png,csv}` and `whole_rotor_spillover.csv` into `dir`.
@@ -109,62 +107,4 @@ fn spillover_csv(w: &WholeRotor, dir: &Path) -> Result<PathBuf> {
         &rows,
     )?;
     Ok(path)
-}
-
-/// One verdict per controller in the design JSON, and the design-model checks named as such:
-/// `verdicts.{pid,lqg}` (`stable`, `unstable_speeds_hz`, the loop they are judged on, the
-/// least damped pole and, when unstable, what would make it stable) from the whole rotor on the
-/// loop as built, `verdicts.lq` (ideal, the design model); the Kalman filter search's
-/// `lqg_estimator.loop_check.stable` becomes `design_model_stable` (it judges the EROM's loop),
-/// and the ISO 14839-3 figures say whether their loop is stable as built.
-pub fn verdicts_json(out: &mut Map<String, Value>, d: &Design) {
-    let lq = json!({
-        "stable": out.get("stable").cloned().unwrap_or(Value::Null),
-        "unstable_speeds_hz": out.get("unstable_speeds_hz").and_then(|v| v.get("lq")).cloned().unwrap_or(Value::Null),
-        "judged_on": "the design model (the EROM, full state measured: ideal, not realisable)",
-    });
-    let on_rotor = |c: &ControllerOnRotor, w: &WholeRotor| {
-        json!({
-            "stable": c.stable,
-            "unstable_speeds_hz": c.unstable_speeds_hz,
-            "judged_on": format!("the whole rotor ({} plane modes), the {} loop as built", w.plane_modes, w.loop_model),
-            "least_damped": c.least_damped,
-            "remedy": w.remedies.iter().find(|r| r.controller == c.controller),
-            "verdict": w.verdict_line(c),
-            "design_model_stable": c.design_model_stable,
-        })
-    };
-    let (pid, lqg) = match &d.whole_rotor {
-        Some(w) => (on_rotor(&w.pid, w), on_rotor(&w.lqg, w)),
-        None => {
-            let on_model = |key: &str, c: &str| {
-                json!({
-                    "stable": out.get(key).cloned().unwrap_or(Value::Null),
-                    "unstable_speeds_hz": out.get("unstable_speeds_hz").and_then(|v| v.get(c)).cloned().unwrap_or(Value::Null),
-                    "judged_on": "the design model (no FE model given)",
-                })
-            };
-            (on_model("stable_pid", "pid"), on_model("stable_lqg", "lqg"))
-        }
-    };
-    let (pid_ok, lqg_ok) = (pid["stable"].clone(), lqg["stable"].clone());
-    out.insert(
-        "verdicts".into(),
-        json!({ "pid": pid, "lqg": lqg, "lq": lq }),
-    );
-    out.insert("iso_zone_pid_loop_stable_as_built".into(), pid_ok);
-    out.insert("iso_zone_loop_stable_as_built".into(), lqg_ok);
-    if let Some(check) = out
-        .get_mut("lqg_estimator")
-        .and_then(|e| e.get_mut("loop_check"))
-        .and_then(Value::as_object_mut)
-    {
-        if let Some(v) = check.remove("stable") {
-            check.insert("design_model_stable".into(), v);
-        }
-        check.insert(
-            "judged_on".into(),
-            json!("the design model (the EROM): the Kalman filter search's check; the verdict on the loop as built is verdicts.lqg"),
-        );
-    }
 }

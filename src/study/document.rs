@@ -1,0 +1,256 @@
+//! The document of a control design: what `ambrotor design --json` prints (and the report's
+//! `design.json`), one serde type. It holds the design's [`DesignSummary`] (its keys at the top
+//! level) and the acceptance stage's keys: per controller and axis the ISO 14839-3 figures of
+//! PID + LQG (`sensitivity_peaks`, ...) and of PID alone (the same keys ending in `_pid`), the
+//! API 617 rows, the closed-loop critical speeds of the machine, the static load, the Kalman
+//! filter's recovery, the loop as built, one verdict per controller (`verdicts`) and the
+//! equivalent bearings.
+
+use super::{DesignSummary, EquivalentSets};
+use crate::closedloop::gravity::StaticLoad;
+use crate::closedloop::lqg::{Estimator, LqgFigures, RecoveryTried};
+use crate::closedloop::whole_rotor::{ControllerOnRotor, LoopPole, WholeRotor};
+use crate::closedloop::{
+    AxisVerdict, ControllerVerdict, Design, LqgRigidChange, MachineCriticals, Remedy, UnbalancePeak,
+};
+use crate::control::LoopAsBuilt;
+use serde::ser::{SerializeMap, Serializer};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// `ambrotor design --json` (module doc).
+#[derive(Clone, Debug, Serialize)]
+pub struct DesignDocument {
+    #[serde(flatten)]
+    pub summary: DesignSummary,
+    /// PID + LQG's figures per axis (`sensitivity_peaks`, `sensitivity_peak_hz`, `iso_zone`,
+    /// `gain_margin_db`, `phase_margin_deg`, `sensitivity_worst_speed_hz`).
+    #[serde(flatten)]
+    pub lqg_axes: AxisFigures,
+    /// PID alone's, the same keys ending in `_pid`.
+    #[serde(flatten)]
+    pub pid_axes: AxisFigures,
+    pub sampled_data_loop: bool,
+    pub api617_unbalance_g_mm: Option<f64>,
+    pub api617: Vec<UnbalancePeak>,
+    pub api617_lqg: Vec<UnbalancePeak>,
+    pub api617_lq: Vec<UnbalancePeak>,
+    pub closed_loop_critical_speeds_hz: MachineCriticals,
+    pub static_load: Vec<StaticLoad>,
+    pub lqg_rigid_band_change_db: Vec<LqgRigidChange>,
+    pub lqg_estimator: EstimatorChoice,
+    pub loop_as_built: LoopAsBuilt,
+    pub verdicts: ControllerVerdicts,
+    /// PID alone's and PID + LQG's ISO 14839-3 zones stand on a loop stable as built.
+    pub iso_zone_pid_loop_stable_as_built: bool,
+    pub iso_zone_loop_stable_as_built: bool,
+    pub equivalent_bearings: EquivalentSets,
+}
+
+/// One controller's acceptance figures per axis, keyed by axis name, every key ending in
+/// `suffix` (an axis whose loop is nowhere finite is left out).
+#[derive(Clone, Debug)]
+pub struct AxisFigures {
+    pub suffix: &'static str,
+    pub axes: Vec<AxisVerdict>,
+}
+
+impl AxisFigures {
+    fn new(v: &ControllerVerdict, suffix: &'static str) -> Self {
+        Self {
+            suffix,
+            axes: v.axes.iter().flatten().cloned().collect(),
+        }
+    }
+
+    fn by_axis<T>(&self, f: impl Fn(&AxisVerdict) -> T) -> BTreeMap<&str, T> {
+        self.axes.iter().map(|a| (a.axis.as_str(), f(a))).collect()
+    }
+}
+
+impl Serialize for AxisFigures {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let k = |name: &str| format!("{name}{}", self.suffix);
+        let mut m = s.serialize_map(Some(6))?;
+        m.serialize_entry(
+            &k("sensitivity_peaks"),
+            &self.by_axis(|a| a.stability.sensitivity_peak),
+        )?;
+        m.serialize_entry(
+            &k("sensitivity_peak_hz"),
+            &self.by_axis(|a| a.stability.sensitivity_peak_hz),
+        )?;
+        m.serialize_entry(
+            &k("iso_zone"),
+            &self.by_axis(|a| a.stability.zone.letter().to_string()),
+        )?;
+        m.serialize_entry(
+            &k("gain_margin_db"),
+            &self.by_axis(|a| a.stability.gain_margin_db),
+        )?;
+        m.serialize_entry(
+            &k("phase_margin_deg"),
+            &self.by_axis(|a| a.stability.phase_margin_deg),
+        )?;
+        m.serialize_entry(
+            &k("sensitivity_worst_speed_hz"),
+            &self.by_axis(|a| a.speed_hz),
+        )?;
+        m.end()
+    }
+}
+
+/// The Kalman filter's recovery as the document states it: its search's loop check is the
+/// design model's (`design_model_stable`), the verdict on the loop as built is
+/// `verdicts.lqg`.
+#[derive(Clone, Debug, Serialize)]
+pub struct EstimatorChoice {
+    pub estimator: Estimator,
+    pub search: Vec<RecoveryTried>,
+    pub figures: Vec<LqgFigures>,
+    pub loop_check: SearchCheck,
+    pub met: bool,
+    pub unmet: Option<String>,
+}
+
+/// The recovery search's stability check ([`crate::closedloop::loop_check::LoopCheck`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct SearchCheck {
+    pub loop_model: &'static str,
+    pub speeds_hz: Vec<f64>,
+    pub sample_time_s: Option<f64>,
+    pub decay_per_s: Vec<f64>,
+    pub full_state_decay_per_s: Vec<f64>,
+    pub required_decay_per_s: f64,
+    pub design_model_stable: bool,
+    pub judged_on: &'static str,
+}
+
+/// One verdict per controller: PID alone and PID + LQG on the whole rotor as built (the design
+/// model without an FE model), PID + LQ on the design model (ideal).
+#[derive(Clone, Debug, Serialize)]
+pub struct ControllerVerdicts {
+    pub pid: Judgement,
+    pub lqg: Judgement,
+    pub lq: Judgement,
+}
+
+/// One controller's stability verdict and what it was judged on.
+#[derive(Clone, Debug, Serialize)]
+pub struct Judgement {
+    pub stable: bool,
+    pub unstable_speeds_hz: Vec<f64>,
+    pub judged_on: String,
+    #[serde(flatten)]
+    pub on_rotor: Option<OnRotor>,
+}
+
+/// A verdict on the whole rotor: its least damped pole, the remedy of an unstable loop, the
+/// verdict in words and the design model's.
+#[derive(Clone, Debug, Serialize)]
+pub struct OnRotor {
+    pub least_damped: Option<LoopPole>,
+    pub remedy: Option<Remedy>,
+    pub verdict: String,
+    pub design_model_stable: bool,
+}
+
+impl Judgement {
+    fn on_rotor(c: &ControllerOnRotor, w: &WholeRotor) -> Self {
+        Self {
+            stable: c.stable,
+            unstable_speeds_hz: c.unstable_speeds_hz.clone(),
+            judged_on: format!(
+                "the whole rotor ({} plane modes), the {} loop as built",
+                w.plane_modes, w.loop_model
+            ),
+            on_rotor: Some(OnRotor {
+                least_damped: c.least_damped,
+                remedy: w
+                    .remedies
+                    .iter()
+                    .find(|r| r.controller == c.controller)
+                    .cloned(),
+                verdict: w.verdict_line(c),
+                design_model_stable: c.design_model_stable,
+            }),
+        }
+    }
+
+    fn on_model(stable: bool, unstable_speeds_hz: &[f64], judged_on: &str) -> Self {
+        Self {
+            stable,
+            unstable_speeds_hz: unstable_speeds_hz.to_vec(),
+            judged_on: judged_on.into(),
+            on_rotor: None,
+        }
+    }
+}
+
+impl DesignDocument {
+    /// The document of `d` (a design of the rotor `rotor`) with its static load, equivalent
+    /// bearings and loop as built.
+    pub fn new(
+        rotor: &str,
+        d: &Design,
+        static_load: Vec<StaticLoad>,
+        (equivalent, lab): (&EquivalentSets, &LoopAsBuilt),
+    ) -> Self {
+        let summary = DesignSummary::new(rotor, d);
+        let u = &summary.unstable_speeds_hz;
+        let model = "the design model (no FE model given)";
+        let (pid, lqg) = match &d.whole_rotor {
+            Some(w) => (
+                Judgement::on_rotor(&w.pid, w),
+                Judgement::on_rotor(&w.lqg, w),
+            ),
+            None => (
+                Judgement::on_model(summary.stable_pid, &u.pid, model),
+                Judgement::on_model(summary.stable_lqg, &u.lqg, model),
+            ),
+        };
+        let lq = Judgement::on_model(
+            summary.stable,
+            &u.lq,
+            "the design model (the EROM, full state measured: ideal, not realisable)",
+        );
+        let a = &d.acceptance;
+        let r = &d.recovery;
+        let c = &r.loop_check;
+        Self {
+            lqg_axes: AxisFigures::new(&a.lqg, ""),
+            pid_axes: AxisFigures::new(&a.pid, "_pid"),
+            sampled_data_loop: a.sampled,
+            api617_unbalance_g_mm: a.unbalance_g_mm,
+            api617: a.api617.clone(),
+            api617_lqg: a.api617_lqg.clone(),
+            api617_lq: a.api617_lq.clone(),
+            closed_loop_critical_speeds_hz: d.critical.clone(),
+            static_load,
+            lqg_rigid_band_change_db: d.lqg_rigid_change_db.clone(),
+            lqg_estimator: EstimatorChoice {
+                estimator: r.estimator,
+                search: r.search.clone(),
+                figures: r.figures.clone(),
+                loop_check: SearchCheck {
+                    loop_model: c.loop_model,
+                    speeds_hz: c.speeds_hz.clone(),
+                    sample_time_s: c.sample_time_s,
+                    decay_per_s: c.decay_per_s.clone(),
+                    full_state_decay_per_s: c.full_state_decay_per_s.clone(),
+                    required_decay_per_s: c.required_decay_per_s,
+                    design_model_stable: c.stable,
+                    judged_on: "the design model (the EROM): the Kalman filter search's check; the verdict on the loop as built is verdicts.lqg",
+                },
+                met: r.met,
+                unmet: r.unmet.clone(),
+            },
+            loop_as_built: lab.clone(),
+            iso_zone_pid_loop_stable_as_built: pid.stable,
+            iso_zone_loop_stable_as_built: lqg.stable,
+            verdicts: ControllerVerdicts { pid, lqg, lq },
+            equivalent_bearings: equivalent.clone(),
+            summary,
+        }
+    }
+}
