@@ -57,6 +57,7 @@ mod standards;
 mod statespace_algebra;
 mod statespace_freqresp;
 mod study_cache;
+mod study_reuse;
 mod touchdown_levitation;
 mod tuning_stability;
 mod ufu_amb_rig;

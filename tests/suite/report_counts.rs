@@ -151,7 +151,48 @@ fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
             );
         }
     }
+    runups_traverse_the_designs_crossings(&files);
     the_ufu_rigs_page_holds_none_of_the_examples_numbers(&dir);
+}
+
+/// Each run-up's critical speeds are its controller's closed-loop crossings in the design (the
+/// loop as built), every one the ramp reached from 0 Hz traversed, and each traversed one not
+/// passed says why, in the row and in the run's verdict.
+fn runups_traverse_the_designs_crossings(files: &[(String, serde_json::Value)]) {
+    let file = |name: &str| &files.iter().find(|(n, _)| n == name).unwrap().1;
+    let (design, runup) = (file("design.json"), file("runup.json"));
+    let runs = runup["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3);
+    for run in runs {
+        let s = &run["summary"];
+        let kind = s["controller"].as_str().unwrap();
+        assert_eq!(s["critical_speeds_from"], "closed_loop", "{kind}");
+        let own: Vec<f64> = design["closed_loop_critical_speeds_hz"][kind]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["speed_hz"].as_f64().unwrap())
+            .collect();
+        let rows = s["critical_speeds"].as_array().unwrap();
+        assert!(!rows.is_empty(), "{kind}");
+        let verdict = s["verdict"].as_str().unwrap();
+        for c in rows {
+            let f = c["speed_hz"].as_f64().unwrap();
+            assert!(own.contains(&f), "{kind}: {f} Hz is none of {own:?}");
+            assert_eq!(c["traversed"], true, "{kind}: {c}");
+            match c["not_passed"].as_str() {
+                Some(why) => {
+                    assert_eq!(c["passed"], false);
+                    assert!(
+                        verdict.contains(&format!("did not pass {f:.1} Hz")),
+                        "{verdict}"
+                    );
+                    assert!(!why.is_empty());
+                }
+                None => assert_eq!(c["passed"], true, "{kind}: {c}"),
+            }
+        }
+    }
 }
 
 /// The page's prose: paragraphs, figure and table captions and headings, without the inlined
