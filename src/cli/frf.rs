@@ -97,7 +97,7 @@ pub fn run(args: &Args) -> Result<()> {
     let w: Vec<f64> = hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
     let r = model.receptance(2.0 * std::f64::consts::PI * speed_hz, i, o, &w)?;
     let mag: Vec<f64> = r.values.iter().map(|v| v.norm()).collect();
-    let phase = unwrapped_phase_deg(&r.values);
+    let phase = ambrotor::statespace::unwrapped_phase_deg(&r.values);
     let peak = mag.iter().enumerate().fold(
         (0, 0.0),
         |acc, (k, &m)| if m > acc.1 { (k, m) } else { acc },
@@ -121,20 +121,6 @@ pub fn run(args: &Args) -> Result<()> {
         wrote(&files(args, &spec.name, (hz, mag, phase), dir)?);
     }
     Ok(())
-}
-
-/// The phase of each value in degrees, unwrapped: no step of more than 180° between neighbours.
-fn unwrapped_phase_deg(values: &[faer::c64]) -> Vec<f64> {
-    let mut phase: Vec<f64> = values.iter().map(|v| v.arg().to_degrees()).collect();
-    for k in 1..phase.len() {
-        while phase[k] - phase[k - 1] > 180.0 {
-            phase[k] -= 360.0;
-        }
-        while phase[k] - phase[k - 1] < -180.0 {
-            phase[k] += 360.0;
-        }
-    }
-    phase
 }
 
 /// `frf.csv` and the figure of magnitude and phase.

@@ -2,13 +2,9 @@
 //! natural frequency, damping, the frequency response (Fig. 14) and a step response (Fig. 15).
 
 use super::common::{study, wrote, Output};
-use ambrotor::closedloop::analysis::{log_grid, magnitude};
-use ambrotor::closedloop::ThrustAxis;
 use ambrotor::report::{write_csv, Figure, Panel, Series};
 use ambrotor::study::Study;
 use anyhow::{Context, Result};
-use serde_json::json;
-use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
@@ -34,55 +30,39 @@ pub fn run(args: &Args) -> Result<()> {
 
 /// The thrust axis of a study (which has a `[thrust]` table) under a force step of `step` N.
 pub fn show(study: &Study, step: f64, output: &Output) -> Result<()> {
-    anyhow::ensure!(step.is_finite(), "--step must be a finite number");
-    let spec = &study.spec;
-    let axis: ThrustAxis = study
-        .thrust()
-        .context("the rotor file has no [thrust] table")?;
-    anyhow::ensure!(
-        axis.stiffness() > 0.0,
-        "the thrust loop is statically unstable: k_i k_p = {:.4e} N/m does not exceed k_s = {:.4e} N/m; raise kp",
-        axis.current_gain * axis.kp,
-        axis.negative_stiffness
-    );
-    let (wn, zeta) = (axis.natural_frequency(), axis.damping_ratio());
-    let sys = axis.closed_loop()?;
-    let hz = log_grid(1.0, 1000.0, 800);
-    let mag = magnitude(&sys, 0, 0, &hz)?;
-    // Ten periods of the natural frequency, 200 samples a period.
-    let dt = 2.0 * PI / wn / 200.0;
-    let r = axis.step_response(step, dt, 2000)?;
-    let (time, z, i) = (r.time, r.z, r.current);
-    let doc = json!({
-        "rotor": spec.name,
-        "axis": axis,
-        "natural_frequency_hz": wn / (2.0 * PI),
-        "damping_ratio": zeta,
-        "static_compliance_m_per_n": 1.0 / axis.stiffness(),
-        "frequency_hz": hz,
-        "magnitude_m_per_n": mag,
-        "step": {"force_n": step, "time_s": time, "z_m": z, "current_a": i},
-    });
+    let r = study
+        .thrust_response(step)
+        .context("the rotor file has no [thrust] table")??;
+    let axis = &r.axis;
+    let z = &r.step.z_m;
     let table = format!(
         "thrust axis of {}: m = {:.4} kg, k_i = {} N/A, k_s = {} N/m, PD k_p = {} A/m, k_d = {} A s/m\n\
          natural frequency {:.3} Hz, damping ratio {:.4}, static compliance {:.4e} m/N\n\
          step of {} N: final displacement {:.4e} m, peak {:.4e} m\n",
-        spec.name,
+        r.rotor,
         axis.mass,
         axis.current_gain,
         axis.negative_stiffness,
         axis.kp,
         axis.kd,
-        wn / (2.0 * PI),
-        zeta,
-        1.0 / axis.stiffness(),
+        r.natural_frequency_hz,
+        r.damping_ratio,
+        r.static_compliance_m_per_n,
         step,
         step / axis.stiffness(),
         z.iter().fold(0.0f64, |a, v| a.max(v.abs()))
     );
-    output.print("thrust", &doc, &table)?;
+    output.print("thrust", &serde_json::to_value(&r)?, &table)?;
     if let Some(dir) = output.dir()? {
-        wrote(&files(&spec.name, step, (hz, mag), (time, z, i), dir)?);
+        let s = r.step;
+        let curves = (r.frequency_hz, r.magnitude_m_per_n);
+        wrote(&files(
+            &r.rotor,
+            step,
+            curves,
+            (s.time_s, s.z_m, s.current_a),
+            dir,
+        )?);
     }
     Ok(())
 }

@@ -57,23 +57,36 @@ impl FrequencyResponse {
     /// # Panics
     /// If `out ≥ p` or `inp ≥ m`.
     pub fn phase_deg(&self, out: usize, inp: usize) -> Vec<f64> {
-        let mut previous: Option<f64> = None;
-        self.siso(out, inp)
-            .iter()
-            .map(|g| {
-                let raw = g.arg().to_degrees();
-                if !raw.is_finite() {
-                    return f64::NAN;
-                }
-                let unwrapped = match previous {
-                    None => raw,
-                    Some(prev) => raw + 360.0 * ((prev - raw) / 360.0).round(),
-                };
-                previous = Some(unwrapped);
-                unwrapped
-            })
-            .collect()
+        unwrapped_phase_deg(&self.siso(out, inp))
     }
+}
+
+/// The phase of each value in degrees, unwrapped along the sequence: each jump of more than
+/// 180° between consecutive finite points is removed by adding a multiple of 360° (a jump of
+/// exactly 180°, the phase of a real value changing sign, is kept). The first finite point
+/// lies in (−180°, 180°]. NaN at singular points (unwrapping continues across them).
+pub fn unwrapped_phase_deg(values: &[c64]) -> Vec<f64> {
+    let mut previous: Option<f64> = None;
+    values
+        .iter()
+        .map(|g| {
+            let raw = g.arg().to_degrees();
+            if !raw.is_finite() {
+                return f64::NAN;
+            }
+            let mut unwrapped = raw;
+            if let Some(prev) = previous {
+                while unwrapped - prev > 180.0 {
+                    unwrapped -= 360.0;
+                }
+                while unwrapped - prev < -180.0 {
+                    unwrapped += 360.0;
+                }
+            }
+            previous = Some(unwrapped);
+            unwrapped
+        })
+        .collect()
 }
 
 impl StateSpace {

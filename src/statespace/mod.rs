@@ -26,5 +26,5 @@ mod names;
 
 pub use connect::connect;
 pub use error::{SignalKind, StateSpaceError};
-pub use freqresp::{FrequencyResponse, PreparedResponse};
+pub use freqresp::{unwrapped_phase_deg, FrequencyResponse, PreparedResponse};
 pub use model::StateSpace;

@@ -15,6 +15,7 @@ mod runup;
 pub mod stability;
 pub mod steady;
 mod summary;
+pub mod thrust;
 
 pub use document::{
     AxisFigures, ControllerVerdicts, DesignDocument, EstimatorChoice, Judgement, OnRotor,
@@ -188,6 +189,16 @@ impl Study {
     pub fn thrust(&self) -> Option<ThrustAxis> {
         let t = self.spec.thrust.as_ref()?;
         Some(ThrustAxis::new(t, self.model().mass_properties().mass_kg))
+    }
+
+    /// The thrust axis's natural frequency, frequency and step responses under a force step of
+    /// `step_n` N ([`thrust::ThrustResponse`]); None without a `[thrust]` table.
+    pub fn thrust_response(
+        &self,
+        step_n: f64,
+    ) -> Option<Result<thrust::ThrustResponse, StudyError>> {
+        let axis = self.thrust()?;
+        Some(thrust::ThrustResponse::new(&self.spec.name, &axis, step_n).map_err(Into::into))
     }
 
     /// The EROM identified from the FE model (once), refused if it does not reproduce the FE
