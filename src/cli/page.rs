@@ -170,7 +170,7 @@ pub fn write(
     );
     let other = other_figures(dir, &used)?;
     let sections = [
-        runup.map(|u| runup::section(u, dir, &r)),
+        runup.map(|u| runup::section(u, dir, (&spec.name, &r))),
         verdict_section(study, dir),
         iso_section(study),
         level1::level1_section(study, dir, &r),

@@ -72,6 +72,49 @@ impl Figure {
     /// paths in that order. The figure must have a panel and be at least 200 × 150 px; series
     /// need as many x as y values; fixed ranges must be increasing (and positive on log axes).
     pub fn save(&self, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
+        self.save_with_svg(stem).map(|(paths, _)| paths)
+    }
+
+    /// As [`Figure::save`], also returning the SVG text written (for a page that inlines the
+    /// figure without reading the file back).
+    pub fn save_with_svg(&self, stem: &Path) -> Result<([PathBuf; 2], String), PlotError> {
+        let (svg_text, prepared) = self.drawn_svg(stem)?;
+        let dims = (self.width, self.height);
+        let svg = with_suffix(stem, "svg");
+        let png = with_suffix(stem, "png");
+        // Drawn in memory (SVG) or under a unique temporary name (PNG) and renamed in place:
+        // a stopped run leaves no half-written file (`atomic.rs`).
+        let failed = |path: &Path| {
+            let path = path.to_path_buf();
+            move |e: Box<dyn Error>| PlotError::Render {
+                path,
+                message: e.to_string(),
+            }
+        };
+        // The PNG is drawn at SUPERSAMPLE × the size and averaged down: plotters' bitmap lines
+        // are not antialiased, so a thick sloped line drawn at 1× looks stair-stepped.
+        let big = (dims.0 * SUPERSAMPLE, dims.1 * SUPERSAMPLE);
+        let mut buf = vec![0u8; (big.0 * big.1 * 3) as usize];
+        render(
+            &BitMapBackend::with_buffer(&mut buf, big).into_drawing_area(),
+            self,
+            &prepared,
+            &Sizes::scaled(self, f64::from(SUPERSAMPLE)),
+        )
+        .map_err(failed(&png))?;
+        let small = downsample(&buf, big, SUPERSAMPLE);
+        write_atomic(&svg, svg_text.as_bytes()).map_err(|e| failed(&svg)(Box::new(e)))?;
+        write_atomic_with(&png, |tmp| write_png(tmp, dims, &small)).map_err(failed(&png))?;
+        Ok(([svg, png], svg_text))
+    }
+
+    /// The SVG text of the figure, drawn in memory (no file; `stem` names it in errors), with
+    /// the figure's checks of [`Figure::save`].
+    pub fn svg(&self, stem: &Path) -> Result<String, PlotError> {
+        Ok(self.drawn_svg(stem)?.0)
+    }
+
+    fn drawn_svg(&self, stem: &Path) -> Result<(String, Vec<Prepared<'_>>), PlotError> {
         let invalid = |reason: String| PlotError::InvalidFigure {
             path: stem.to_path_buf(),
             reason,
@@ -97,42 +140,18 @@ impl Figure {
             .enumerate()
             .map(|(i, p)| Prepared::new(p, &sizes).map_err(|e| invalid(format!("panel {i}: {e}"))))
             .collect::<Result<Vec<_>, _>>()?;
-
-        let dims = (self.width, self.height);
-        let svg = with_suffix(stem, "svg");
-        let png = with_suffix(stem, "png");
-        // Drawn in memory (SVG) or under a unique temporary name (PNG) and renamed in place:
-        // a stopped run leaves no half-written file (`atomic.rs`).
-        let failed = |path: &Path| {
-            let path = path.to_path_buf();
-            move |e: Box<dyn Error>| PlotError::Render {
-                path,
-                message: e.to_string(),
-            }
-        };
         let mut svg_text = String::new();
         render(
-            &SVGBackend::with_string(&mut svg_text, dims).into_drawing_area(),
+            &SVGBackend::with_string(&mut svg_text, (self.width, self.height)).into_drawing_area(),
             self,
             &prepared,
             &sizes,
         )
-        .map_err(failed(&svg))?;
-        // The PNG is drawn at SUPERSAMPLE × the size and averaged down: plotters' bitmap lines
-        // are not antialiased, so a thick sloped line drawn at 1× looks stair-stepped.
-        let big = (dims.0 * SUPERSAMPLE, dims.1 * SUPERSAMPLE);
-        let mut buf = vec![0u8; (big.0 * big.1 * 3) as usize];
-        render(
-            &BitMapBackend::with_buffer(&mut buf, big).into_drawing_area(),
-            self,
-            &prepared,
-            &Sizes::scaled(self, f64::from(SUPERSAMPLE)),
-        )
-        .map_err(failed(&png))?;
-        let small = downsample(&buf, big, SUPERSAMPLE);
-        write_atomic(&svg, svg_text.as_bytes()).map_err(|e| failed(&svg)(Box::new(e)))?;
-        write_atomic_with(&png, |tmp| write_png(tmp, dims, &small)).map_err(failed(&png))?;
-        Ok([svg, png])
+        .map_err(|e| PlotError::Render {
+            path: with_suffix(stem, "svg"),
+            message: e.to_string(),
+        })?;
+        Ok((svg_text, prepared))
     }
 }
 

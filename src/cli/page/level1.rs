@@ -31,9 +31,8 @@ pub(super) fn level1_section(study: &Study, dir: &Path, rotor: &str) -> Option<S
         }
     };
     let fig = super::super::stability::figure(&r, &study.spec.name);
-    if fig.save(&dir.join(LEVEL1_STEM)).is_ok() {
-        if let Ok(svg) = std::fs::read_to_string(dir.join(format!("{LEVEL1_STEM}.svg"))) {
-            s = s.block(Block::figure(
+    if let Ok((_, svg)) = fig.save_with_svg(&dir.join(LEVEL1_STEM)) {
+        s = s.block(Block::figure(
                 &svg,
                 format!(
                     "Log decrement of the first forward mode of the AMB loop as built ({}, {}, {} loop) at the maximum continuous speed {} Hz against the cross-coupled stiffness Q added at the impellers (shared in proportion to their anticipated q_A); QA and Q0 marked, the criterion δ ≥ {MIN_LOG_DECREMENT} at QA dashed. Made by: ambrotor stability {rotor} --out DIR.",
@@ -44,7 +43,6 @@ pub(super) fn level1_section(study: &Study, dir: &Path, rotor: &str) -> Option<S
                 ),
                 &[],
             ));
-        }
     }
     let rows = screening_rows(&r);
     s = s.block(Block::table(

@@ -35,9 +35,8 @@ pub(super) fn rejection_section(
         }
     };
     let fig = super::super::rejection::figure(&r, &study.spec.name);
-    if fig.save(&dir.join(REJECTION_STEM)).is_ok() {
-        if let Ok(svg) = std::fs::read_to_string(dir.join(format!("{REJECTION_STEM}.svg"))) {
-            s = s.block(Block::figure(
+    if let Ok((_, svg)) = fig.save_with_svg(&dir.join(REJECTION_STEM)) {
+        s = s.block(Block::figure(
                 &svg,
                 format!(
                     "The same run-up ({:.0} Hz/s) under {} without (dashed) and with (solid) the generalized notch filter ({}, ε = {:.1} 1/s, on above {} Hz, off bands {:?} Hz): 1× current per AMB (its bias dashed), 1× transmitted force (k_i I + k_s X, X at the AMB read off the line through the sensors), 1× orbit per sensor; 1× read over windows of 8 revolutions. Made by: ambrotor rejection {rotor} --out DIR.",
@@ -50,7 +49,6 @@ pub(super) fn rejection_section(
                 ),
                 &[],
             ));
-        }
     }
     let first = r.analysis.first().map_or(0.0, |p| p.speed_hz);
     let rows: Vec<Vec<String>> = r

@@ -29,12 +29,14 @@ fn controller_words(kind: ControllerKind, law: &str) -> String {
 }
 
 /// The run-up section of the page.
-pub(super) fn section(r: &RunupStudy, dir: &Path, rotor: &str) -> Section {
+/// The envelope figure is drawn here from the run-up (the SVG in memory, the figure the report
+/// wrote as `report_runup`); `name` is the rotor's name, `rotor` its file.
+pub(super) fn section(r: &RunupStudy, dir: &Path, (name, rotor): (&str, &str)) -> Section {
     let mut s = Section::new(
         "runup",
         "Run-up through the critical speeds (time simulation)",
     );
-    if let Some(svg) = read(dir, "report_runup.svg") {
+    if let Ok(svg) = ambrotor::report::figures::runup(r, name).svg(&dir.join("report_runup")) {
         s = s.block(envelope_figure(r, dir, rotor, &svg));
     }
     match contact_blocks(r, dir, rotor) {
