@@ -409,7 +409,7 @@ fn gains(
     let crit = || match once.get() {
         Some(c) => Ok(c),
         None => crit()
-            .map(|c| &*once.get_or_init(|| c))
+            .map(|c| once.get_or_init(|| c))
             .map_err(|e| failure(Lq, "responses at the critical speeds".into(), &e)),
     };
     let lq = if want_lq {

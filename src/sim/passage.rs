@@ -51,11 +51,12 @@ pub struct CriticalPassage {
     pub not_passed: Option<String>,
 }
 
-/// One controller's critical speeds: `(speed, whirl, damping ratio)`, and where they come from.
-pub fn critical_speeds(
-    sim: &Simulation,
-    kind: ControllerKind,
-) -> (Vec<(f64, Option<Whirl>, Option<f64>)>, CriticalSource) {
+/// A critical speed: `(speed (Hz), whirl, damping ratio)` (the last two None for a rotor-only
+/// crossing).
+pub type Crossing = (f64, Option<Whirl>, Option<f64>);
+
+/// One controller's critical speeds and where they come from.
+pub fn critical_speeds(sim: &Simulation, kind: ControllerKind) -> (Vec<Crossing>, CriticalSource) {
     match &sim.design.critical {
         Some(m) => {
             let list = match kind {
@@ -120,7 +121,8 @@ pub fn passages(
                 .filter(|&k| r.speed_hz[k] >= lo && r.speed_hz[k] <= hi)
                 .max_by(|&a, &b| amp[a].total_cmp(&amp[b]));
             if let Some(k) = best {
-                if worst.is_none_or(|w| !(amp[k] <= w.0)) {
+                // A non-finite amplitude is the worst (the motion ran away there).
+                if worst.is_none_or(|w| !w.0.is_nan() && (amp[k].is_nan() || amp[k] > w.0)) {
                     worst = Some((amp[k], name));
                 }
                 peaks.push(Peak {
@@ -144,7 +146,7 @@ pub fn passages(
                     t.station, t.speed_hz
                 ));
             }
-            if let Some((a, name)) = worst.filter(|w| !(w.0 < bound)) {
+            if let Some((a, name)) = worst.filter(|w| w.0.is_nan() || w.0 >= bound) {
                 why.push(format!(
                     "{name} reached {:.1} µm, beyond {PASS_FRACTION} of the {:.0} µm clearance",
                     1e6 * a,

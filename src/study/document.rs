@@ -8,6 +8,7 @@
 
 use super::{DesignSummary, EquivalentSets};
 use crate::closedloop::gravity::StaticLoad;
+use crate::closedloop::loop_check::LoopCheck;
 use crate::closedloop::lqg::{Estimator, LqgFigures, RecoveryTried};
 use crate::closedloop::whole_rotor::{ControllerOnRotor, LoopPole, WholeRotor};
 use crate::closedloop::{
@@ -108,22 +109,28 @@ pub struct EstimatorChoice {
     pub estimator: Estimator,
     pub search: Vec<RecoveryTried>,
     pub figures: Vec<LqgFigures>,
-    pub loop_check: SearchCheck,
+    /// The search's stability check, on the design model ([`search_check`]).
+    #[serde(serialize_with = "search_check")]
+    pub loop_check: LoopCheck,
     pub met: bool,
     pub unmet: Option<String>,
 }
 
-/// The recovery search's stability check ([`crate::closedloop::loop_check::LoopCheck`]).
-#[derive(Clone, Debug, Serialize)]
-pub struct SearchCheck {
-    pub loop_model: &'static str,
-    pub speeds_hz: Vec<f64>,
-    pub sample_time_s: Option<f64>,
-    pub decay_per_s: Vec<f64>,
-    pub full_state_decay_per_s: Vec<f64>,
-    pub required_decay_per_s: f64,
-    pub design_model_stable: bool,
-    pub judged_on: &'static str,
+/// What the recovery search's loop check was judged on.
+const SEARCH_JUDGED_ON: &str = "the design model (the EROM): the Kalman filter search's check; \
+    the verdict on the loop as built is verdicts.lqg";
+
+/// The search's [`LoopCheck`] with its `stable` written `design_model_stable` and
+/// `judged_on` beside it.
+fn search_check<S: Serializer>(c: &LoopCheck, s: S) -> Result<S::Ok, S::Error> {
+    let mut v = serde_json::to_value(c).map_err(serde::ser::Error::custom)?;
+    if let Some(m) = v.as_object_mut() {
+        if let Some(stable) = m.remove("stable") {
+            m.insert("design_model_stable".into(), stable);
+        }
+        m.insert("judged_on".into(), SEARCH_JUDGED_ON.into());
+    }
+    v.serialize(s)
 }
 
 /// One verdict per controller: PID alone and PID + LQG on the whole rotor as built (the design
@@ -216,7 +223,6 @@ impl DesignDocument {
         );
         let a = &d.acceptance;
         let r = &d.recovery;
-        let c = &r.loop_check;
         Self {
             lqg_axes: AxisFigures::new(&a.lqg, ""),
             pid_axes: AxisFigures::new(&a.pid, "_pid"),
@@ -232,16 +238,7 @@ impl DesignDocument {
                 estimator: r.estimator,
                 search: r.search.clone(),
                 figures: r.figures.clone(),
-                loop_check: SearchCheck {
-                    loop_model: c.loop_model,
-                    speeds_hz: c.speeds_hz.clone(),
-                    sample_time_s: c.sample_time_s,
-                    decay_per_s: c.decay_per_s.clone(),
-                    full_state_decay_per_s: c.full_state_decay_per_s.clone(),
-                    required_decay_per_s: c.required_decay_per_s,
-                    design_model_stable: c.stable,
-                    judged_on: "the design model (the EROM): the Kalman filter search's check; the verdict on the loop as built is verdicts.lqg",
-                },
+                loop_check: r.loop_check.clone(),
                 met: r.met,
                 unmet: r.unmet.clone(),
             },

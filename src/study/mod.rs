@@ -19,7 +19,6 @@ pub mod thrust;
 
 pub use document::{
     AxisFigures, ControllerVerdicts, DesignDocument, EstimatorChoice, Judgement, OnRotor,
-    SearchCheck,
 };
 pub use equivalent::{EquivalentFit, EquivalentResponse, EquivalentSets};
 pub use fig4::RestResponseReading;
