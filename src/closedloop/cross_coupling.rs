@@ -172,11 +172,7 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
         let vib = match (controller, vib) {
             (LoopController::Pid, _) => None,
             (_, Some(v)) => Some(v),
-            (_, None) => {
-                return Err(DesignError::Invalid(
-                    "PID + LQ and PID + LQG need the design's LQ weight and Kalman filter".into(),
-                ))
-            }
+            (_, None) => return Err(DesignError::NoVibrationDesign),
         };
         let side = match designer.sampled_loop_of_file()? {
             Some(lp) => {
@@ -305,11 +301,9 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
         let plant = rotor_plant(&self.lin, self.spec, self.omega_rad_s, PlantKind::Amb)?;
         let aug = Augmented::from_paths(&plant, &self.designer.axes, paths)?;
         match (self.controller, gains) {
-            (LoopController::Lqg, _) => Err(DesignError::Invalid(
-                "the notch filter's analysis of PID + LQG runs on the sampled loop: give \
-                 [controller.chain] sample_rate_hz"
-                    .into(),
-            )),
+            (LoopController::Lqg, _) => Err(DesignError::NeedsSampledLoop {
+                analysis: "the notch filter's analysis of PID + LQG",
+            }),
             (LoopController::Lq, Some((k, _))) => Ok(LoopBlocks::continuous(&aug, Some(k))),
             _ => Ok(LoopBlocks::continuous(&aug, None)),
         }
@@ -318,8 +312,10 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
     /// The closed-loop modes with the cross-couplings `cc` (module doc).
     pub fn modes(&self, cc: &[CrossCoupling]) -> Result<LoopModes, DesignError> {
         let (m, plant) = self.loop_matrix(cc)?;
-        let (values, v) = balanced_eigen(m.as_ref())
-            .map_err(|e| DesignError::Invalid(format!("eigenvalues of the loop: {e}")))?;
+        let (values, v) = balanced_eigen(m.as_ref()).map_err(|source| DesignError::Eigen {
+            of: "the loop",
+            source,
+        })?;
         let w = v.partial_piv_lu().inverse();
         let t = match &self.side {
             Side::Sampled { lp, .. } => Some(lp.sample_time_s),

@@ -49,8 +49,18 @@ pub enum EquivalentError {
     Station(f64),
     #[error("no bearing coefficients reproduce the rigid poles (relative pole error {0:.1e} after Newton)")]
     NoFit(f64),
-    #[error("the equivalent-bearing model has no finite response or poles here: {0}")]
-    Numerics(String),
+    /// The EROM's mass matrix is singular: no poles.
+    #[error("the equivalent-bearing model has no poles: its mass matrix is singular")]
+    SingularMass,
+    /// The eigenvalues of the equivalent-bearing model could not be computed.
+    #[error("the equivalent-bearing model has no poles: {0}")]
+    Eigen(#[source] crate::linalg::error::LinalgError),
+    /// The dynamic stiffness is singular at a frequency of the response.
+    #[error(
+        "the equivalent-bearing model has no finite response at {frequency_hz} Hz: singular \
+         dynamic stiffness"
+    )]
+    SingularDynamicStiffness { frequency_hz: f64 },
 }
 
 /// The fitted spring-dampers, one per AMB (the same in x and y).
@@ -107,7 +117,7 @@ impl Supported<'_> {
         let (kk, dd) = self.matrices(k, c, omega_rad_s);
         let n = kk.nrows();
         let m = self.lin.m.as_ref();
-        let bad = || EquivalentError::Numerics("singular mass matrix".into());
+        let bad = || EquivalentError::SingularMass;
         let mk = solve_nonsingular(m, kk.as_ref()).ok_or_else(bad)?;
         let md = solve_nonsingular(m, dd.as_ref()).ok_or_else(bad)?;
         let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
@@ -116,8 +126,7 @@ impl Supported<'_> {
             (false, true) => -mk[(i - n, j)],
             (false, false) => -md[(i - n, j - n)],
         });
-        let ev = balanced_eigenvalues(a.as_ref())
-            .map_err(|e| EquivalentError::Numerics(e.to_string()))?;
+        let ev = balanced_eigenvalues(a.as_ref()).map_err(EquivalentError::Eigen)?;
         let mut up: Vec<c64> = ev.into_iter().filter(|l| l.im > 1e-9 * l.norm()).collect();
         up.sort_by(|a, b| a.im.total_cmp(&b.im));
         let mut out: Vec<c64> = Vec::new();
@@ -240,9 +249,9 @@ impl EquivalentBearings {
                 let x = z.partial_piv_lu().solve(&rhs);
                 let h: c64 = (0..n).map(|i| x[(i, 0)] * t_out[i]).sum();
                 let v = h.norm();
-                v.is_finite().then_some(v).ok_or_else(|| {
-                    EquivalentError::Numerics(format!("singular dynamic stiffness at {f} Hz"))
-                })
+                v.is_finite()
+                    .then_some(v)
+                    .ok_or_else(|| EquivalentError::SingularDynamicStiffness { frequency_hz: f })
             })
             .collect()
     }

@@ -103,10 +103,9 @@ pub fn axis_loops(
                     LeadLag::new(&spec.controller.pid, g).state_space(&ax.name)?,
                 ),
                 (ControllerLaw::LeadLag, None) => {
-                    return Err(ControllerError::Loop(format!(
-                        "AMB {}: a lead-lag controller needs a gain ([controller.pid] gains, or the tuning)",
-                        ax.amb
-                    )))
+                    return Err(ControllerError::NoGain {
+                        amb: ax.amb.clone(),
+                    })
                 }
                 (law, _) => (
                     None,

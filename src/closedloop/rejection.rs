@@ -268,8 +268,10 @@ pub struct RejectionPoint {
 
 /// Eigenvalues as `λ` (continuous) or `ln z / t_s` (sampled).
 fn s_plane(m: &Mat<f64>, ts: Option<f64>) -> Result<Vec<c64>, DesignError> {
-    let ev = balanced_eigenvalues(m.as_ref())
-        .map_err(|e| DesignError::Invalid(format!("eigenvalues of the loop: {e}")))?;
+    let ev = balanced_eigenvalues(m.as_ref()).map_err(|source| DesignError::Eigen {
+        of: "the loop",
+        source,
+    })?;
     Ok(ev
         .into_iter()
         .map(|z| match ts {

@@ -20,6 +20,7 @@
 //! the state is `z = (x_s, x_c, x̂)` and `z[k+1] = M z[k]` ([`transition`]).
 
 use crate::linalg::balance::balanced_eigenvalues;
+use crate::linalg::error::LinalgError;
 use faer::Mat;
 
 /// The continuous part sampled: `x_s[k+1] = Φ x_s[k] + Γ i[k]`, `y[k] = C x_s[k]`;
@@ -126,8 +127,7 @@ pub fn transition(sp: &SampledPlant, law: &DigitalLaw) -> Mat<f64> {
 }
 
 /// The spectral radius `max |z|` of a transition matrix.
-pub fn spectral_radius(m: &Mat<f64>) -> Result<f64, String> {
-    let ev = balanced_eigenvalues(m.as_ref())
-        .map_err(|e| format!("eigenvalues of the sampled loop: {e}"))?;
+pub fn spectral_radius(m: &Mat<f64>) -> Result<f64, LinalgError> {
+    let ev = balanced_eigenvalues(m.as_ref())?;
     Ok(ev.iter().map(|z| z.norm()).fold(0.0, f64::max))
 }

@@ -166,7 +166,7 @@ pub fn sample_time(chain: &SignalChain) -> Option<f64> {
 /// Block-diagonal stack of `blocks` (all SISO here): inputs and outputs in order.
 pub fn block_diagonal(blocks: &[StateSpace]) -> Result<StateSpace, ControllerError> {
     let Some((first, rest)) = blocks.split_first() else {
-        return Err(ControllerError::Loop("no blocks to stack".into()));
+        return Err(ControllerError::NoBlocks);
     };
     Ok(rest
         .iter()
@@ -180,10 +180,11 @@ pub(crate) fn check_axes(
 ) -> Result<(), ControllerError> {
     let (m, p) = (plant.ninputs(), plant.noutputs());
     if m != p || chains.len() != m {
-        return Err(ControllerError::Loop(format!(
-            "plant with {m} inputs and {p} outputs for {} axis chains: one input (AMB current) and one output (sensor) per axis",
-            chains.len()
-        )));
+        return Err(ControllerError::AxisCount {
+            inputs: m,
+            outputs: p,
+            chains: chains.len(),
+        });
     }
     Ok(())
 }

@@ -52,10 +52,12 @@ impl DisturbanceLoop {
     ) -> Result<Self, ControllerError> {
         let (m, p) = (plant.ninputs(), plant.noutputs());
         if axes == 0 || m <= axes || p <= axes || chains.len() != axes {
-            return Err(ControllerError::Loop(format!(
-                "a disturbance loop needs {axes} axis chains (got {}), currents then at least one disturbance among its {m} inputs, sensors then at least one response among its {p} outputs",
-                chains.len()
-            )));
+            return Err(ControllerError::DisturbanceLoop {
+                axes,
+                chains: chains.len(),
+                inputs: m,
+                outputs: p,
+            });
         }
         let loop_plant = StateSpace::new(
             plant.a().to_owned(),

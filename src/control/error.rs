@@ -24,9 +24,80 @@ pub enum ControllerError {
     /// A controller must have one input (displacement) and one output (current).
     #[error("a controller must be SISO, got {inputs} inputs and {outputs} outputs")]
     NotSiso { inputs: usize, outputs: usize },
-    /// The plant and the controller do not fit into one loop.
-    #[error("loop: {0}")]
-    Loop(String),
+    /// A block-diagonal stack of no blocks.
+    #[error("a block-diagonal controller needs at least one block")]
+    NoBlocks,
+    /// A loop needs one input (AMB current) and one output (sensor) per axis chain.
+    #[error(
+        "a plant with {inputs} inputs and {outputs} outputs for {chains} axis chains: one input \
+         (AMB current) and one output (sensor) per axis"
+    )]
+    AxisCount {
+        inputs: usize,
+        outputs: usize,
+        chains: usize,
+    },
+    /// A disturbance loop's plant has no disturbance input or no response output beyond its
+    /// axes, or not one chain per axis.
+    #[error(
+        "a disturbance loop needs {axes} axis chains (got {chains}), the currents then at least \
+         one disturbance among its {inputs} inputs, the sensors then at least one response \
+         among its {outputs} outputs"
+    )]
+    DisturbanceLoop {
+        axes: usize,
+        chains: usize,
+        inputs: usize,
+        outputs: usize,
+    },
+    /// The controller's inputs and outputs are not the plant's outputs and inputs.
+    #[error(
+        "a controller with {controller_inputs} inputs and {controller_outputs} outputs around a \
+         plant with {plant_outputs} outputs and {plant_inputs} inputs"
+    )]
+    Mismatch {
+        controller_inputs: usize,
+        controller_outputs: usize,
+        plant_outputs: usize,
+        plant_inputs: usize,
+    },
+    /// A digital controller in a loop sampled at another rate.
+    #[error(
+        "a digital controller at sample time {controller_s:e} s in a loop sampled at {loop_s:e} s"
+    )]
+    SampleTime { controller_s: f64, loop_s: f64 },
+    /// A digital controller in an analog loop.
+    #[error("a digital controller in a loop without controller.chain.sample_rate_hz")]
+    DigitalInAnalogLoop,
+    /// The axes of one loop are sampled at different rates or discretised by different rules.
+    #[error("every AMB axis of one loop must have the same sample rate and discretisation")]
+    MixedSampling,
+    /// An axis index beyond the loop's axes.
+    #[error("axis {axis} of a loop of {axes} axes")]
+    Axis { axis: usize, axes: usize },
+    /// Input delays that are not one finite non-negative value per input.
+    #[error("{delays} input delays for {inputs} inputs, each finite and ≥ 0 s")]
+    Delays { delays: usize, inputs: usize },
+    /// A state-space law whose matrices do not have the sizes of its `a`.
+    #[error("a state-space controller of order {order}: a must be {order}×{order}, b and c of {order} values")]
+    StateSpaceShape { order: usize },
+    /// The notch filter acts on a square loop transfer only.
+    #[error("the notch filter needs a square loop transfer, got {rows}×{cols}")]
+    NotSquare { rows: usize, cols: usize },
+    /// The loop's transfer has no inverse at this frequency: no notch filter acts there.
+    #[error("the loop's transfer at {frequency_hz:.3} Hz is singular: no notch filter acts there")]
+    SingularTransfer { frequency_hz: f64 },
+    /// The eigenvalues of a matrix of the loop could not be computed.
+    #[error("the eigenvalues of {of}: {source}")]
+    Eigen {
+        of: &'static str,
+        source: crate::linalg::error::LinalgError,
+    },
+    /// A lead-lag law without a gain (neither given nor tuned).
+    #[error(
+        "AMB {amb}: a lead-lag controller needs a gain ([controller.pid] gains, or the tuning)"
+    )]
+    NoGain { amb: String },
     /// A state-space operation failed.
     #[error(transparent)]
     StateSpace(#[from] StateSpaceError),

@@ -44,9 +44,7 @@ impl Controller {
             ControllerLaw::StateSpace { a, b, c, d } => {
                 let n = a.len();
                 if a.iter().any(|r| r.len() != n) || b.len() != n || c.len() != n {
-                    return Err(ControllerError::Loop(format!(
-                        "state-space controller: a must be {n}×{n}, b and c of {n} values"
-                    )));
+                    return Err(ControllerError::StateSpaceShape { order: n });
                 }
                 Self::StateSpace(Box::new(StateSpace::new(
                     Mat::from_fn(n, n, |i, j| a[i][j]),

@@ -51,13 +51,12 @@ impl LoopTransfer {
     ) -> Result<Self, ControllerError> {
         check_axes(plant, chains)?;
         if controller.ninputs() != plant.noutputs() || controller.noutputs() != plant.ninputs() {
-            return Err(ControllerError::Loop(format!(
-                "controller with {} inputs and {} outputs around a plant with {} outputs and {} inputs",
-                controller.ninputs(),
-                controller.noutputs(),
-                plant.noutputs(),
-                plant.ninputs()
-            )));
+            return Err(ControllerError::Mismatch {
+                controller_inputs: controller.ninputs(),
+                controller_outputs: controller.noutputs(),
+                plant_outputs: plant.noutputs(),
+                plant_inputs: plant.ninputs(),
+            });
         }
         let (plant, controller, sampled) = match common_sampling(chains)? {
             Some((t, rule)) => (
@@ -67,19 +66,16 @@ impl LoopTransfer {
                     // equations) is used as it is, at the loop's sample time.
                     Some(dt) if (dt / t - 1.0).abs() < 1e-12 => controller.clone(),
                     Some(dt) => {
-                        return Err(ControllerError::Loop(format!(
-                        "a digital controller at sample time {dt:e} s in a loop sampled at {t:e} s"
-                    )))
+                        return Err(ControllerError::SampleTime {
+                            controller_s: dt,
+                            loop_s: t,
+                        })
                     }
                     None => discrete_controller(controller, t, rule)?,
                 },
                 true,
             ),
-            None if controller.dt().is_some() => {
-                return Err(ControllerError::Loop(
-                    "a digital controller in a loop without sample_rate_hz".into(),
-                ))
-            }
+            None if controller.dt().is_some() => return Err(ControllerError::DigitalInAnalogLoop),
             None => (
                 analog_plant(plant, chains, false)?,
                 controller.clone(),
@@ -222,10 +218,10 @@ impl LoopTransfer {
         if k < self.axes() {
             Ok(())
         } else {
-            Err(ControllerError::Loop(format!(
-                "axis {k} of {}",
-                self.axes()
-            )))
+            Err(ControllerError::Axis {
+                axis: k,
+                axes: self.axes(),
+            })
         }
     }
 }

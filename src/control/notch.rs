@@ -111,11 +111,10 @@ pub fn phase_parameter(
 ) -> Result<PhaseParameter, ControllerError> {
     let n = h.nrows();
     if n == 0 || h.ncols() != n {
-        return Err(ControllerError::Loop(format!(
-            "the notch filter needs a square loop transfer, got {}×{}",
-            h.nrows(),
-            h.ncols()
-        )));
+        return Err(ControllerError::NotSquare {
+            rows: h.nrows(),
+            cols: h.ncols(),
+        });
     }
     let inv = h.partial_piv_lu().inverse();
     if inv
@@ -123,10 +122,9 @@ pub fn phase_parameter(
         .flat_map(|c| c.iter().copied())
         .any(|z| !z.is_finite())
     {
-        return Err(ControllerError::Loop(format!(
-            "the loop's transfer at {:.3} Hz is singular: no notch filter acts there",
-            omega_rad_s / (2.0 * PI)
-        )));
+        return Err(ControllerError::SingularTransfer {
+            frequency_hz: omega_rad_s / (2.0 * PI),
+        });
     }
     let k = -placement(omega_rad_s, ts);
     Ok(PhaseParameter::from_complex(&Mat::from_fn(n, n, |i, j| {
@@ -157,8 +155,10 @@ pub fn predicted_shifts(
             (false, true) => z.im,
         }
     });
-    balanced_eigenvalues(real.as_ref())
-        .map_err(|e| ControllerError::Loop(format!("eigenvalues of T H: {e}")))
+    balanced_eigenvalues(real.as_ref()).map_err(|source| ControllerError::Eigen {
+        of: "T H (the notch filter's shifts)",
+        source,
+    })
 }
 
 /// The closed-form condition of the paper: the filter converges for small gain when every

@@ -53,10 +53,10 @@ pub fn zoh_with_delays(
 ) -> Result<StateSpace, ControllerError> {
     let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
     if delays.len() != m || delays.iter().any(|d| !(d.is_finite() && *d >= 0.0)) {
-        return Err(ControllerError::Loop(format!(
-            "{} delays for {m} inputs, each finite and ≥ 0",
-            delays.len()
-        )));
+        return Err(ControllerError::Delays {
+            delays: delays.len(),
+            inputs: m,
+        });
     }
     if !(t.is_finite() && t > 0.0) {
         return Err(StateSpaceError::InvalidSampleTime(t).into());
@@ -160,9 +160,7 @@ pub fn common_sampling(
         .iter()
         .any(|c| Some((sample_time(c), c.discretisation)) != first)
     {
-        return Err(ControllerError::Loop(
-            "every AMB axis of one loop must have the same sample rate and discretisation".into(),
-        ));
+        return Err(ControllerError::MixedSampling);
     }
     Ok(first.and_then(|(t, rule)| t.map(|t| (t, rule))))
 }

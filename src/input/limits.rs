@@ -41,22 +41,43 @@ pub const MAX_SPEED_HZ: f64 = 1e6;
 /// The most speeds of one speed range.
 pub const MAX_SPEED_COUNT: usize = 100_000;
 
+/// Why a simulation's length is refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationSizeError {
+    /// The duration is not a positive number of seconds.
+    #[error("the simulated duration must be a positive number of seconds, got {0}")]
+    Duration(f64),
+    /// `duration_s × sample_rate_hz` steps exceed [`MAX_SIMULATION_STEPS`].
+    #[error(
+        "a {duration_s} s simulation at a {sample_rate_hz} Hz sample rate is {steps:e} steps, \
+         more than the limit of {limit:e}: shorten the duration (--duration, [runup]) or lower \
+         the sample rate (--sample-rate, controller.chain.sample_rate_hz)"
+    )]
+    TooManySteps {
+        duration_s: f64,
+        sample_rate_hz: f64,
+        steps: f64,
+        limit: f64,
+    },
+}
+
 /// The number of steps of a simulation of `duration_s` at `sample_rate_hz`, refused (naming
 /// both, the steps they imply and the limit) above [`MAX_SIMULATION_STEPS`].
-pub fn simulation_steps(duration_s: f64, sample_rate_hz: f64) -> Result<usize, String> {
+pub fn simulation_steps(
+    duration_s: f64,
+    sample_rate_hz: f64,
+) -> Result<usize, SimulationSizeError> {
     let steps = (duration_s * sample_rate_hz).round();
     if !(duration_s.is_finite() && duration_s > 0.0) {
-        return Err(format!(
-            "the simulated duration must be a positive number of seconds, got {duration_s}"
-        ));
+        return Err(SimulationSizeError::Duration(duration_s));
     }
     if !(steps.is_finite() && steps <= MAX_SIMULATION_STEPS) {
-        return Err(format!(
-            "a {duration_s} s simulation at a {sample_rate_hz} Hz sample rate is {steps:e} \
-             steps, more than the limit of {MAX_SIMULATION_STEPS:e}: shorten the duration \
-             (--duration, [runup]) or lower the sample rate (--sample-rate, \
-             controller.chain.sample_rate_hz)"
-        ));
+        return Err(SimulationSizeError::TooManySteps {
+            duration_s,
+            sample_rate_hz,
+            steps,
+            limit: MAX_SIMULATION_STEPS,
+        });
     }
     Ok(steps as usize)
 }
@@ -68,7 +89,7 @@ mod tests {
     #[test]
     fn simulation_size_is_refused_with_both_inputs_and_the_limit() {
         assert_eq!(simulation_steps(1.0, 1e4), Ok(10_000));
-        let e = simulation_steps(1e9, 1e4).unwrap_err();
+        let e = simulation_steps(1e9, 1e4).unwrap_err().to_string();
         assert!(
             e.contains("1000000000 s") && e.contains("1e13") && e.contains("1e7"),
             "{e}"

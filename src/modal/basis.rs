@@ -52,15 +52,54 @@ pub enum ModalError {
     NoConvergence,
     #[error("the stiffness matrix has a negative eigenvalue ω² = {0:e} (confirmed by its inertia): the rotor is statically unstable on its supports")]
     Unstable(f64),
-    #[error("the modal solve lost accuracy: {0}")]
-    LostAccuracy(String),
+    /// A computed `ω²` below zero that the stiffness's Sturm count does not confirm.
+    #[error(
+        "the modal solve lost accuracy: an eigenvalue ω² = {omega2:e} came out negative, but the \
+         stiffness has no eigenvalue below −{bound:.1e} (Sturm count): round-off of a badly \
+         conditioned model (very short elements against the rotor's length, or very stiff \
+         supports)"
+    )]
+    NegativeByRoundOff { omega2: f64, bound: f64 },
+    /// The partial eigensolver found fewer modes than the Sturm count shows.
+    #[error(
+        "the modal solve lost accuracy: the partial eigensolver missed modes that the Sturm \
+         count shows (repeated frequencies?)"
+    )]
+    MissedModes,
+    /// The eigenvalues of a modal matrix could not be computed.
+    #[error("the modal solve lost accuracy: the eigenvalues of {of}: {source}")]
+    Eigen {
+        of: &'static str,
+        source: crate::linalg::error::LinalgError,
+    },
     /// [`ModalError::Unstable`] with the supports of negative stiffness that cause it.
     #[error("the stiffness matrix has a negative eigenvalue ω² = {omega2:e} (confirmed by its inertia): the rotor is statically unstable on its supports ({supports})")]
     UnstableSupports { omega2: f64, supports: String },
-    #[error("the model is too large: {0}")]
-    TooLarge(String),
+    /// Every plane mode asked of a model beyond [`DENSE_LIMIT`] DOF.
+    #[error(
+        "the model is too large: all {dof} plane modes were asked for (a dense solve needs \
+         {gigabytes:.1} GB, the limit is {limit} DOF); ask for the lowest modes instead"
+    )]
+    TooLarge {
+        dof: usize,
+        gigabytes: f64,
+        limit: usize,
+    },
+    /// Speeds that are empty or not finite.
+    #[error("invalid request: the speeds must be finite and not empty")]
+    SpeedsNotFinite,
+    /// Speeds that do not increase.
+    #[error("invalid request: the speeds must increase")]
+    SpeedsNotIncreasing,
+    /// A spin speed that is not finite, rad/s.
+    #[error("invalid request: the spin speed must be finite, got {0} rad/s")]
+    SpeedNotFinite(f64),
+    /// More modes than the partial solver's subspace can hold for this model.
+    #[error("invalid request: {count} modes of {dof} DOF: too many for the partial solver")]
+    TooManyForPartial { count: usize, dof: usize },
+    /// The harmonic (both-plane) pencil of an anisotropic model could not be formed.
     #[error("invalid request: {0}")]
-    Invalid(String),
+    Harmonic(#[source] crate::fe::HarmonicError),
 }
 
 /// Above this many plane DOF the dense solve of every mode is refused (memory `8 n²` bytes per
@@ -183,11 +222,10 @@ impl ScaledPencil {
                 }
                 ModalError::Unstable(0.5 * (lo + hi))
             }
-            _ => ModalError::LostAccuracy(format!(
-                "an eigenvalue ω² = {lam:e} came out negative, but the stiffness has no eigenvalue \
-                 below −{tau:.1e} (Sturm count): round-off of a badly conditioned model (very short \
-                 elements against the rotor's length, or very stiff supports)"
-            )),
+            _ => ModalError::NegativeByRoundOff {
+                omega2: lam,
+                bound: tau,
+            },
         }
     }
 
@@ -232,9 +270,7 @@ impl PlaneModes {
         let p = Self::pencil(model)?;
         let n = p.k.n();
         if 2 * partial::subspace_size(count, n) > n {
-            return Err(ModalError::Invalid(format!(
-                "{count} modes of {n} DOF: too many for the partial solver"
-            )));
+            return Err(ModalError::TooManyForPartial { count, dof: n });
         }
         Ok(partial::lowest(&p, count.max(1))?.accurate_frequencies(model))
     }
@@ -281,11 +317,11 @@ impl PlaneModes {
     fn dense(p: &ScaledPencil) -> Result<Self, ModalError> {
         let n = p.k.n();
         if n > DENSE_LIMIT {
-            return Err(ModalError::TooLarge(format!(
-                "all {n} plane modes were asked for (a dense solve needs {:.1} GB); ask for the \
-                 lowest modes instead",
-                3.0 * 8.0 * (n * n) as f64 / 1e9
-            )));
+            return Err(ModalError::TooLarge {
+                dof: n,
+                gigabytes: 3.0 * 8.0 * (n * n) as f64 / 1e9,
+                limit: DENSE_LIMIT,
+            });
         }
         let (m, k) = (p.m.to_dense(), p.k.to_dense());
         let llt = m

@@ -242,12 +242,10 @@ fn whirl_at_rest(solved: &mut [SpeedModes]) {
 
 fn check_speeds(speeds_hz: &[f64]) -> Result<(), ModalError> {
     if speeds_hz.is_empty() || speeds_hz.iter().any(|s| !s.is_finite()) {
-        return Err(ModalError::Invalid(
-            "speeds must be finite and not empty".into(),
-        ));
+        return Err(ModalError::SpeedsNotFinite);
     }
     if speeds_hz.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(ModalError::Invalid("speeds must increase".into()));
+        return Err(ModalError::SpeedsNotIncreasing);
     }
     Ok(())
 }

@@ -100,7 +100,7 @@ impl ReducedRotor {
             .windows(2)
             .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
         {
-            return Err(ModalError::Invalid("speeds must increase".into()));
+            return Err(ModalError::SpeedsNotIncreasing);
         }
         if !self.is_conservative() {
             return speeds_rad_s

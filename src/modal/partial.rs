@@ -71,10 +71,7 @@ pub(crate) fn lowest(p: &ScaledPencil, count: usize) -> Result<PlaneModes, Modal
         }
         q = (2 * q).min(n);
     }
-    Err(ModalError::LostAccuracy(
-        "the partial eigensolver missed modes that the Sturm count shows (repeated frequencies?)"
-            .into(),
-    ))
+    Err(ModalError::MissedModes)
 }
 
 /// Vectors in the subspace for `count` wanted modes.

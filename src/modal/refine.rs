@@ -101,7 +101,7 @@ impl<'a> Refiner<'a> {
             (false, _) => None,
             (true, true) => Some(Hermitian::Plane(SymPencil::new(model))),
             (true, false) => Some(Hermitian::Both(
-                HermPencil::new(model).map_err(|e| ModalError::Invalid(e.to_string()))?,
+                HermPencil::new(model).map_err(ModalError::Harmonic)?,
             )),
         };
         Ok(Self {

@@ -62,8 +62,12 @@ pub struct ReducedRotor {
 /// supports (a negative stiffness in one plane that the isotropic basis does not see).
 fn static_stability(k: &Mat<c64>) -> Result<(), ModalError> {
     let re = Mat::from_fn(k.nrows(), k.ncols(), |i, j| k[(i, j)].re);
-    let lam = crate::linalg::balance::balanced_eigenvalues(re.as_ref())
-        .map_err(|e| ModalError::LostAccuracy(format!("eigenvalues of the stiffness: {e}")))?;
+    let lam = crate::linalg::balance::balanced_eigenvalues(re.as_ref()).map_err(|source| {
+        ModalError::Eigen {
+            of: "the stiffness",
+            source,
+        }
+    })?;
     let scale = lam.iter().fold(0.0f64, |a, l| a.max(l.norm()));
     let tol = 1e3 * f64::EPSILON * scale;
     match lam
@@ -263,9 +267,7 @@ impl ReducedRotor {
 
     fn solve_with(&self, speed: f64, shapes: bool) -> Result<SpeedModes, ModalError> {
         if !speed.is_finite() {
-            return Err(ModalError::Invalid(format!(
-                "speed must be finite, got {speed}"
-            )));
+            return Err(ModalError::SpeedNotFinite(speed));
         }
         if let Some(cons) = &self.conservative {
             return self.solve_conservative(cons, speed, shapes);
@@ -307,9 +309,7 @@ impl ReducedRotor {
     /// sign of the frequency in the isotropic form); zero and overdamped roots left out.
     pub(crate) fn root_guesses(&self, speed: f64) -> Result<Vec<Guess>, ModalError> {
         if !speed.is_finite() {
-            return Err(ModalError::Invalid(format!(
-                "speed must be finite, got {speed}"
-            )));
+            return Err(ModalError::SpeedNotFinite(speed));
         }
         let lams: Vec<c64> = match &self.conservative {
             Some(cons) => cons

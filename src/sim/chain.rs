@@ -69,12 +69,11 @@ impl SignalChain {
             let c = radial.for_amb(&a.name).chain;
             if let Some(f) = c.sample_rate_hz {
                 if rate.is_some_and(|r| r != f) {
-                    return Err(SimError::Invalid(format!(
-                        "controller.chain: AMB {} is sampled at {f} Hz, another at {} Hz; the \
-                         simulation runs one digital controller at one rate",
-                        a.name,
-                        rate.unwrap_or(f)
-                    )));
+                    return Err(SimError::MixedSampleRates {
+                        amb: a.name.clone(),
+                        rate_hz: f,
+                        other_hz: rate.unwrap_or(f),
+                    });
                 }
                 rate = Some(f);
             }
@@ -121,9 +120,12 @@ impl SignalChain {
     pub fn check(&self) -> Result<(), SimError> {
         let fs = self.sample_rate_hz;
         if !(fs.is_finite() && fs > 0.0) {
-            return Err(SimError::Invalid(format!(
-                "sample rate must be positive, got {fs} Hz"
-            )));
+            return Err(SimError::BadValue {
+                what: "the sample rate",
+                must: "positive",
+                value: fs,
+                unit: "Hz",
+            });
         }
         for (k, a) in self.axes.iter().enumerate() {
             for (what, v) in [
@@ -131,16 +133,21 @@ impl SignalChain {
                 ("sensor_bandwidth_hz", a.sensor_bandwidth_hz),
             ] {
                 if let Some(f) = v.filter(|f| !(f.is_finite() && *f > 0.0)) {
-                    return Err(SimError::Invalid(format!(
-                        "axis {k}: {what} must be positive, got {f}"
-                    )));
+                    return Err(SimError::BadChainValue {
+                        axis: k,
+                        key: what,
+                        must: "positive",
+                        value: f,
+                    });
                 }
             }
             if !(a.delay_s.is_finite() && a.delay_s >= 0.0) {
-                return Err(SimError::Invalid(format!(
-                    "axis {k}: delay_s must be finite and ≥ 0, got {}",
-                    a.delay_s
-                )));
+                return Err(SimError::BadChainValue {
+                    axis: k,
+                    key: "delay_s",
+                    must: "finite and ≥ 0",
+                    value: a.delay_s,
+                });
             }
         }
         Ok(())
@@ -217,8 +224,7 @@ pub fn sampled_plant(
     }
     let sys = StateSpace::new(aa, bb, cc, Mat::zeros(na, na), None)?;
     let delays: Vec<f64> = (0..na).map(|k| chain.axis(k).delay_s).collect();
-    let d = zoh_with_delays(&sys, t, &delays)
-        .map_err(|e| SimError::Invalid(format!("sampled plant: {e}")))?;
+    let d = zoh_with_delays(&sys, t, &delays).map_err(SimError::SampledPlant)?;
     Ok(SampledPlant {
         phi: d.a().to_owned(),
         gamma: d.b().to_owned(),

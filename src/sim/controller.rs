@@ -158,15 +158,13 @@ impl DigitalController {
         if kind == ControllerKind::Pid {
             return Ok(out);
         }
-        design
-            .check(kind)
-            .map_err(|f| SimError::Invalid(f.to_string()))?;
+        design.check(kind).map_err(SimError::NotDesigned)?;
         let designed = design.sampled_loop.sample_time_s;
         if kind == ControllerKind::Lqg && (designed - t).abs() > 1e-12 * t {
-            return Err(SimError::Invalid(format!(
-                "the Kalman filter was designed for a {} Hz sample rate, the chain samples at {fs} Hz",
-                1.0 / designed
-            )));
+            return Err(SimError::KalmanRate {
+                designed_hz: 1.0 / designed,
+                chain_hz: fs,
+            });
         }
         for p in &design.schedule {
             out.speeds_hz.push(p.speed_hz);
@@ -178,9 +176,7 @@ impl DigitalController {
             }
         }
         if out.speeds_hz.windows(2).any(|w| w[1] <= w[0]) || out.speeds_hz.is_empty() {
-            return Err(SimError::Invalid(
-                "the gain schedule needs increasing grid speeds".into(),
-            ));
+            return Err(SimError::GainSchedule);
         }
         Ok(out)
     }

@@ -280,10 +280,12 @@ pub const MAX_SCHEDULE_POINTS: usize = 10_000;
 fn grid_intervals(end_hz: f64, step_hz: f64) -> Result<usize, DesignError> {
     let n = (end_hz / step_hz.max(1e-3)).ceil();
     if !(n.is_finite() && n >= 0.0 && n < MAX_SCHEDULE_POINTS as f64) {
-        return Err(DesignError::Invalid(format!(
-            "a gain schedule to {end_hz} Hz in steps of {step_hz} Hz needs {n} points, more than \
-             the limit of {MAX_SCHEDULE_POINTS}: lower the run-up's end speed (`runup.end_hz`)"
-        )));
+        return Err(DesignError::ScheduleTooLong {
+            end_hz,
+            step_hz,
+            points: n,
+            limit: MAX_SCHEDULE_POINTS,
+        });
     }
     Ok((n as usize).max(1))
 }

@@ -282,20 +282,21 @@ pub fn run(
 ) -> Result<RunResult, SimError> {
     let t_s = 1.0 / ctrl.sample_rate_hz;
     if !(opt.duration_s.is_finite() && opt.duration_s > 0.0) {
-        return Err(SimError::Invalid(format!(
-            "duration must be positive, got {} s",
-            opt.duration_s
-        )));
+        return Err(SimError::BadValue {
+            what: "the duration",
+            must: "positive",
+            value: opt.duration_s,
+            unit: "s",
+        });
     }
     let na = rotor.n_axes();
     if !(opt.static_current_a.is_empty() || opt.static_current_a.len() == na) {
-        return Err(SimError::Invalid(format!(
-            "{} static currents for {na} axes",
-            opt.static_current_a.len()
-        )));
+        return Err(SimError::StaticCurrents {
+            currents: opt.static_current_a.len(),
+            axes: na,
+        });
     }
-    let steps = crate::input::limits::simulation_steps(opt.duration_s, ctrl.sample_rate_hz)
-        .map_err(SimError::Invalid)?;
+    let steps = crate::input::limits::simulation_steps(opt.duration_s, ctrl.sample_rate_hz)?;
     // The chain's first-order lags are stepped exactly (`super::lags`): they set no bound.
     let free_hz = fastest_hz.0;
     let n_free = opt.substeps.unwrap_or_else(|| substeps(t_s, free_hz));

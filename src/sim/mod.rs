@@ -46,6 +46,87 @@ pub enum SimError {
     StateSpace(#[from] crate::statespace::StateSpaceError),
     #[error("station z = {0} m is not on the rotor")]
     Station(f64),
+    /// A simulation parameter out of its range (`what` names it as the file or the flag does).
+    #[error("{what} must be {must}, got {value} {unit}")]
+    BadValue {
+        what: &'static str,
+        must: &'static str,
+        value: f64,
+        unit: &'static str,
+    },
+    /// A signal-chain value of one AMB axis (`controller.chain.<key>`) out of its range.
+    #[error("axis {axis}: controller.chain.{key} must be {must}, got {value}")]
+    BadChainValue {
+        axis: usize,
+        key: &'static str,
+        must: &'static str,
+        value: f64,
+    },
+    /// Two AMBs sampled at different rates: the simulation runs one DSP at one rate.
+    #[error(
+        "controller.chain: AMB {amb} is sampled at {rate_hz} Hz, another at {other_hz} Hz; the \
+         simulation runs one digital controller at one rate"
+    )]
+    MixedSampleRates {
+        amb: String,
+        rate_hz: f64,
+        other_hz: f64,
+    },
+    /// The static (bias-side) currents given do not match the AMB axes.
+    #[error("{currents} static currents for {axes} AMB axes")]
+    StaticCurrents { currents: usize, axes: usize },
+    /// The axis-to-sensor map does not fit the rotor's AMB axes and sensors.
+    #[error(
+        "{signals} axis sensor signals for {axes} AMB axes and {sensor_signals} sensor signals"
+    )]
+    AxisSensors {
+        signals: usize,
+        axes: usize,
+        sensor_signals: usize,
+    },
+    /// More steps than a simulation may have, or no positive duration.
+    #[error(transparent)]
+    Size(#[from] crate::input::limits::SimulationSizeError),
+    /// The plant could not be sampled (zero-order hold with the chain's delays).
+    #[error("the sampled plant: {0}")]
+    SampledPlant(#[source] crate::control::ControllerError),
+    /// The eigenvalues of a loop or model could not be computed.
+    #[error("the eigenvalues of {of}: {source}")]
+    Eigen {
+        of: &'static str,
+        source: crate::linalg::error::LinalgError,
+    },
+    /// The linear EROM's frequencies (for the inner step) could not be computed.
+    #[error("the frequencies of the EROM: {0}")]
+    EromFrequencies(#[source] crate::modal::ModalError),
+    /// A controller asked for was not designed (the stage and the reason).
     #[error("{0}")]
-    Invalid(String),
+    NotDesigned(crate::sim::ControllerFailure),
+    /// The DSP's Kalman filter was designed at another rate than the chain samples at.
+    #[error(
+        "the Kalman filter was designed for a {designed_hz} Hz sample rate, the chain samples \
+         at {chain_hz} Hz"
+    )]
+    KalmanRate { designed_hz: f64, chain_hz: f64 },
+    /// The gain schedule's grid speeds are missing or do not increase.
+    #[error("the gain schedule needs increasing grid speeds")]
+    GainSchedule,
+    /// The unbalance rejection is switched on above the run's end speed.
+    #[error("unbalance rejection above {on_above_hz} Hz: the run ends at {end_hz} Hz")]
+    RejectionBeyondRun { on_above_hz: f64, end_hz: f64 },
+    /// The notch filter's design failed at one speed of its phase table.
+    #[error("notch filter at {speed_hz} Hz: {source}")]
+    NotchFilter {
+        speed_hz: f64,
+        source: Box<crate::closedloop::DesignError>,
+    },
+    /// The notch filter's phase table is not one increasing table of the same axes.
+    #[error(
+        "the notch filter's phase table needs increasing speeds, one phase parameter of the \
+         same axes each"
+    )]
+    NotchTable,
+    /// An unbalance-rejection run of a file without one.
+    #[error("the rotor file has no [controller.unbalance_rejection]")]
+    NoRejection,
 }

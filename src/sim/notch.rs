@@ -21,6 +21,7 @@ use crate::closedloop::rejection::{
     rejection_point_with, sampled_part, LoopBlocks, RejectionPoint,
 };
 use crate::closedloop::sampled_loop::DigitalLaw;
+use crate::closedloop::DesignError;
 use crate::control::notch::{activity, default_gain, phase_parameter, zoh_factors, PhaseParameter};
 use crate::input::{RejectionMode, UnbalanceRejection};
 use crate::statespace::StateSpace;
@@ -124,29 +125,30 @@ impl DspNotch {
         let eps = default_gain(spec);
         let start = spec.on_above_hz.max(PHASE_STEP_HZ);
         if end_hz.is_nan() || end_hz <= start {
-            return Err(SimError::Invalid(format!(
-                "unbalance rejection above {} Hz: the run ends at {end_hz} Hz",
-                spec.on_above_hz
-            )));
+            return Err(SimError::RejectionBeyondRun {
+                on_above_hz: spec.on_above_hz,
+                end_hz,
+            });
         }
         let n = ((end_hz - start) / PHASE_STEP_HZ).ceil() as usize;
         let every = (ANALYSIS_STEP_HZ / PHASE_STEP_HZ).round().max(1.0) as usize;
         let (mut speeds, mut phases, mut analysis) = (Vec::new(), Vec::new(), Vec::new());
-        let bad = |s: f64, e: &dyn std::fmt::Display| {
-            SimError::Invalid(format!("notch filter at {s} Hz: {e}"))
+        let bad = |s: f64, e: DesignError| SimError::NotchFilter {
+            speed_hz: s,
+            source: Box::new(e),
         };
         for i in 0..=n {
             let s = (start + i as f64 * PHASE_STEP_HZ).min(end_hz);
             let blocks = dsp_blocks(design, ctl, s)?;
             let h = blocks
                 .to_filter(spec.mode, 2.0 * PI * s)
-                .map_err(|e| bad(s, &e))?;
-            let t = phase_parameter(&h, 2.0 * PI * s, Some(ts)).map_err(|e| bad(s, &e))?;
+                .map_err(|e| bad(s, e))?;
+            let t = phase_parameter(&h, 2.0 * PI * s, Some(ts)).map_err(|e| bad(s, e.into()))?;
             let w = activity(spec, s);
             if i % every == 0 && w > 0.0 {
                 analysis.push(
                     rejection_point_with(&blocks, spec.mode, s, eps, w, t.clone())
-                        .map_err(|e| bad(s, &e))?,
+                        .map_err(|e| bad(s, e))?,
                 );
             }
             speeds.push(s);
@@ -172,16 +174,20 @@ impl DspNotch {
             || phases.iter().any(|p| p.axes() != na)
             || speeds_hz.windows(2).any(|w| w[1] <= w[0])
         {
-            return Err(SimError::Invalid(
-                "the notch filter's phase table needs increasing speeds, one phase parameter of \
-                 the same axes each"
-                    .into(),
-            ));
+            return Err(SimError::NotchTable);
         }
-        if !(gain_per_s.is_finite() && gain_per_s > 0.0 && ts.is_finite() && ts > 0.0) {
-            return Err(SimError::Invalid(format!(
-                "the notch filter needs a positive gain and sample time, got {gain_per_s} 1/s, {ts} s"
-            )));
+        for (what, value, unit) in [
+            ("the notch filter's gain", gain_per_s, "1/s"),
+            ("the notch filter's sample time", ts, "s"),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(SimError::BadValue {
+                    what,
+                    must: "positive",
+                    value,
+                    unit,
+                });
+            }
         }
         Ok(Self {
             mode: spec.mode,

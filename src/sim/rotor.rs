@@ -145,11 +145,11 @@ impl NonlinearRotor {
         let nr = 2 * lin.n_dof();
         let na = 2 * spec.ambs.len();
         if axis_sensor.len() != na || axis_sensor.iter().any(|&s| s >= 2 * spec.sensors.len()) {
-            return Err(SimError::Invalid(format!(
-                "{} axis sensor signals for {na} axes and {} sensor signals",
-                axis_sensor.len(),
-                2 * spec.sensors.len()
-            )));
+            return Err(SimError::AxisSensors {
+                signals: axis_sensor.len(),
+                axes: na,
+                sensor_signals: 2 * spec.sensors.len(),
+            });
         }
         let rad = |f: Option<f64>| f.map(|f| 2.0 * PI * f);
         let lag = |f: fn(&super::chain::AxisChain) -> Option<f64>| -> Vec<Option<f64>> {

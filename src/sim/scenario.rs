@@ -113,7 +113,7 @@ impl Simulation {
         let lin = LinearErom::new(&design.erom);
         let top = lin
             .frequencies(2.0 * std::f64::consts::PI * design.end_hz)
-            .map_err(|e| SimError::Invalid(format!("frequencies of the EROM: {e}")))?
+            .map_err(SimError::EromFrequencies)?
             .iter()
             .map(|p| p.0)
             .fold(0.0, f64::max);

@@ -82,7 +82,10 @@ pub fn transition(
 
 /// The spectral radius `max |z|` of a transition matrix.
 pub fn spectral_radius(m: &Mat<f64>) -> Result<f64, SimError> {
-    sampled_loop::spectral_radius(m).map_err(SimError::Invalid)
+    sampled_loop::spectral_radius(m).map_err(|source| SimError::Eigen {
+        of: "the sampled loop",
+        source,
+    })
 }
 
 /// The spectral radius of the sampled loop at each speed.

@@ -130,17 +130,18 @@ fn read_out(sim: &Simulation, spec: &RotorSpec, r: &crate::sim::RunResult) -> (V
 /// The rotor file's unbalance rejection, and the rate factor checked.
 fn file_rejection(spec: &RotorSpec, rate_factor: f64) -> Result<UnbalanceRejection, SimError> {
     if !(rate_factor.is_finite() && rate_factor > 0.0) {
-        return Err(SimError::Invalid(format!(
-            "the run-up's rate factor must be finite and positive, got {rate_factor}"
-        )));
+        return Err(SimError::BadValue {
+            what: "the run-up's rate factor",
+            must: "finite and positive",
+            value: rate_factor,
+            unit: "",
+        });
     }
     spec.controller
         .radial
         .unbalance_rejection
         .clone()
-        .ok_or_else(|| {
-            SimError::Invalid("the rotor file has no [controller.unbalance_rejection]".into())
-        })
+        .ok_or(SimError::NoRejection)
 }
 
 impl RejectionStudy {

@@ -236,10 +236,12 @@ impl RunupStudy {
         mut progress: impl FnMut(usize, usize),
     ) -> Result<RunupStudy, SimError> {
         if !(opts.rate_factor.is_finite() && opts.rate_factor > 0.0) {
-            return Err(SimError::Invalid(format!(
-                "the run-up's rate factor must be finite and positive, got {}",
-                opts.rate_factor
-            )));
+            return Err(SimError::BadValue {
+                what: "the run-up's rate factor",
+                must: "finite and positive",
+                value: opts.rate_factor,
+                unit: "",
+            });
         }
         let mut chain = SignalChain::from_spec(spec)?;
         if let Some(f) = opts.sample_rate_hz {

@@ -119,11 +119,12 @@ fn shares(loads: &[ImpellerLoad], qa: f64, q: f64) -> Vec<CrossCoupling> {
 }
 
 fn first_forward(m: &LoopModes, q: f64) -> Result<LoopMode, DesignError> {
-    m.first_forward(ROTOR_SHARE).copied().ok_or_else(|| {
-        DesignError::Invalid(format!(
-            "the loop has no forward rotor mode at Q = {q:.4e} N/m (share in the rotor ≥ {ROTOR_SHARE})"
-        ))
-    })
+    m.first_forward(ROTOR_SHARE)
+        .copied()
+        .ok_or_else(|| DesignError::NoForwardRotorMode {
+            q_n_per_m: q,
+            share: ROTOR_SHARE,
+        })
 }
 
 /// The lowest natural frequency at rest on rigid supports at the AMB stations, Hz.
@@ -229,8 +230,11 @@ fn verdict(
     v
 }
 
-fn invalid(msg: impl Into<String>) -> StudyError {
-    StudyError::Design(DesignError::Invalid(msg.into()))
+fn needs(needs: &'static str) -> StudyError {
+    StudyError::Design(DesignError::Needs {
+        analysis: "the Level I analysis",
+        needs,
+    })
 }
 
 impl Study {
@@ -240,10 +244,10 @@ impl Study {
         let speed_hz = spec
             .operating
             .map(|o| o.max_speed_hz)
-            .ok_or_else(|| invalid("the Level I analysis needs [operating] max_speed_hz (the maximum continuous speed)"))?;
+            .ok_or_else(|| needs("[operating] max_speed_hz (the maximum continuous speed)"))?;
         if spec.impellers.is_empty() {
-            return Err(invalid(
-                "the Level I analysis needs at least one [[impeller]] (its anticipated cross-coupling)",
+            return Err(needs(
+                "at least one [[impeller]] (its anticipated cross-coupling)",
             ));
         }
         let loads = impeller_loads(spec, speed_hz);

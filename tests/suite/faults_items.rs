@@ -175,7 +175,9 @@ fn sizes_are_refused_with_key_size_and_limit() {
         "{e}"
     );
 
-    let e = ambrotor::input::limits::simulation_steps(1e9, 1e4).unwrap_err();
+    let e = ambrotor::input::limits::simulation_steps(1e9, 1e4)
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("--duration") && e.contains("1e13 steps") && e.contains("1e7"),
         "{e}"

@@ -185,14 +185,15 @@ fn critical_speeds_equal_a_fine_grid() {
 fn oversized_model_is_refused() {
     let m = model(&shaft(1.0, 0.05, 100_000, TIMOSHENKO, ""));
     match PlaneModes::new(&m) {
-        Err(ModalError::TooLarge(msg)) => {
+        Err(e @ ModalError::TooLarge { .. }) => {
+            let msg = e.to_string();
             assert!(msg.contains("200002"), "{msg}");
             assert!(msg.contains("GB"), "{msg}");
         }
         other => panic!("expected TooLarge, got {:?}", other.map(|p| p.len())),
     }
     match ReducedRotor::new(&m, None) {
-        Err(ModalError::TooLarge(_)) => {}
+        Err(ModalError::TooLarge { .. }) => {}
         other => panic!("expected TooLarge, got {:?}", other.map(|r| r.basis_size())),
     }
 }

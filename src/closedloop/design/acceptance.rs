@@ -191,9 +191,11 @@ pub fn lqg_sensitivity(
     let (n, np) = (a.n_states(), a.n_plant());
     let total = closed.nstates();
     if total != n + np {
-        return Err(DesignError::Invalid(format!(
-            "the LQG loop has {total} states, not the {n} + {np} of the augmented system and the plant estimate"
-        )));
+        return Err(DesignError::StateCount {
+            what: "LQG loop (the augmented system and the plant estimate)",
+            got: total,
+            expected: n + np,
+        });
     }
     let bi_di = &a.b_i * &a.d_i;
     let b = Mat::from_fn(total, 1, |i, _| {

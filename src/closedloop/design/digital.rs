@@ -135,7 +135,10 @@ impl Designer<'_> {
             self.spec.controller.lq.input_weight,
         );
         crate::linalg::dare::solve_dare(f.as_ref(), g.as_ref(), (q * t).as_ref(), (r * t).as_ref())
-            .map_err(|e| DesignError::Invalid(format!("discrete LQ of the DSP: {e}")))
+            .map_err(|source| DesignError::Dare {
+                what: "discrete LQ of the DSP",
+                source,
+            })
     }
 
     /// The DSP's law on `aug` (filter + controller of each axis) discretised by `lp.rule` at
@@ -164,9 +167,7 @@ impl Designer<'_> {
         let n = aug.n_states();
         let off = n - aug.n_plant();
         if aug.plant_states != (off..n).collect::<Vec<_>>() {
-            return Err(DesignError::Invalid(
-                "the augmented system does not keep the plant states last".into(),
-            ));
+            return Err(DesignError::PlantStatesNotLast);
         }
         let na = self.axes.len();
         Ok(DspLaw {
@@ -250,7 +251,10 @@ impl Designer<'_> {
                 observer,
             },
         );
-        spectral_radius(&m).map_err(DesignError::Invalid)
+        spectral_radius(&m).map_err(|source| DesignError::Eigen {
+            of: "the sampled loop",
+            source,
+        })
     }
 
     /// PID + LQG as one controller from the measured displacements `y_m` to the currents, in

@@ -162,9 +162,7 @@ impl Designer<'_> {
         dsp: &GainTable,
     ) -> Result<StateSpace, DesignError> {
         let aug = self.dsp_augmented(speed_hz)?;
-        let (k, l) = dsp
-            .at(speed_hz)
-            .ok_or_else(|| DesignError::Invalid("an empty gain table".into()))?;
+        let (k, l) = dsp.at(speed_hz).ok_or(DesignError::EmptyGainTable)?;
         self.lqg_controller_of(&aug, &k, &l, self.sampled_loop_of_file()?.as_ref())
     }
 

@@ -89,8 +89,66 @@ pub enum DesignError {
         top_hz: f64,
         rpm_as_hz: f64,
     },
-    #[error("{0}")]
-    Invalid(String),
+    /// A run-up's gain schedule with more speeds than [`crate::sim::design`] allows.
+    #[error(
+        "a gain schedule to {end_hz} Hz in steps of {step_hz} Hz needs {points} points, more than \
+         the limit of {limit}: lower the run-up's end speed (`runup.end_hz`)"
+    )]
+    ScheduleTooLong {
+        end_hz: f64,
+        step_hz: f64,
+        points: f64,
+        limit: usize,
+    },
+    /// A closed loop assembled with another number of states than its parts have.
+    #[error("the {what} has {got} states, not the {expected} of its parts")]
+    StateCount {
+        what: &'static str,
+        got: usize,
+        expected: usize,
+    },
+    /// The eigenvalues of a loop could not be computed.
+    #[error("the eigenvalues of {of}: {source}")]
+    Eigen {
+        of: &'static str,
+        source: crate::linalg::error::LinalgError,
+    },
+    /// A discrete Riccati equation (the DSP's LQ gain or Kalman filter) has no usable solution.
+    #[error("{what}: {source}")]
+    Dare {
+        what: &'static str,
+        source: crate::linalg::dare::DareError,
+    },
+    /// The DSP's gain table holds no speed.
+    #[error("the DSP's gain table is empty")]
+    EmptyGainTable,
+    /// No DSP model was built at a speed the Kalman filter's search asks for.
+    #[error("no DSP model at {speed_hz} Hz")]
+    NoDspModel { speed_hz: f64 },
+    /// The Kalman filter's search has no degree of stability to try.
+    #[error("no degree of stability to try for the Kalman filter")]
+    NoFilterToTry,
+    /// The DSP's augmented model must keep the plant states last.
+    #[error("the augmented system does not keep the plant states last")]
+    PlantStatesNotLast,
+    /// A PID + LQ or PID + LQG analysis without the design's LQ weight and Kalman filter.
+    #[error("PID + LQ and PID + LQG need the design's LQ weight and Kalman filter")]
+    NoVibrationDesign,
+    /// An analysis that runs on the sampled loop only, of a file without a sample rate.
+    #[error("{analysis} runs on the sampled loop: give [controller.chain] sample_rate_hz")]
+    NeedsSampledLoop { analysis: &'static str },
+    /// A loop with no forward mode in the rotor at a cross-coupling (API 617 Level I).
+    #[error(
+        "the loop has no forward rotor mode at Q = {q_n_per_m:.4e} N/m (share in the rotor ≥ \
+         {share})"
+    )]
+    NoForwardRotorMode { q_n_per_m: f64, share: f64 },
+    /// An input the analysis needs is not in the rotor file (its table and what it is).
+    #[error("{analysis} needs {needs}")]
+    Needs {
+        analysis: &'static str,
+        needs: &'static str,
+    },
 }
 
 /// Closed-loop behaviour at one speed.

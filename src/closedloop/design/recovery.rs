@@ -42,7 +42,10 @@ impl From<LqgError> for DesignError {
         match e {
             LqgError::Care(c) => DesignError::Care(c),
             LqgError::StateSpace(s) => DesignError::StateSpace(s),
-            e @ LqgError::Dare(_) => DesignError::Invalid(e.to_string()),
+            LqgError::Dare(source) => DesignError::Dare {
+                what: "discrete Kalman filter",
+                source,
+            },
         }
     }
 }
@@ -160,9 +163,12 @@ impl Designer<'_> {
                 })
                 .collect::<Result<Vec<_>, DesignError>>()?;
             Box::new(move |c: &LqgCase, e: &Estimator| {
-                let (s, aug, k) = dsp.iter().find(|d| d.0 == c.speed_hz).ok_or_else(|| {
-                    DesignError::Invalid(format!("no DSP model at {} Hz", c.speed_hz))
-                })?;
+                let (s, aug, k) =
+                    dsp.iter()
+                        .find(|d| d.0 == c.speed_hz)
+                        .ok_or(DesignError::NoDspModel {
+                            speed_hz: c.speed_hz,
+                        })?;
                 let ctrl = self.lqg_loop_controller_on(aug, k, e)?;
                 self.exact_response(*s, &ctrl, hz)
             })
@@ -183,9 +189,7 @@ impl Designer<'_> {
                 break;
             }
         }
-        let mut choice = choice.ok_or_else(|| {
-            DesignError::Invalid("no degree of stability to try for the Kalman filter".into())
-        })?;
+        let mut choice = choice.ok_or(DesignError::NoFilterToTry)?;
         choice.search = tried;
         if let Some(why) = choice.unmet.as_mut() {
             let list: Vec<String> = alphas.iter().map(|a| format!("{a:.3}")).collect();

@@ -39,8 +39,11 @@ impl Designer<'_> {
     /// [`RIGID_SHARE`] (the modal participation of the rigid-body coordinates; the elastic
     /// coordinates are the free-free modes, mass-orthogonal to the rigid motion).
     pub fn rigid_shaped(&self, aug: &Augmented) -> Result<Vec<ClosedLoopMode>, DesignError> {
-        let (ev, v) = balanced_eigen(aug.closed(None).as_ref())
-            .map_err(|e| DesignError::Invalid(format!("eigenvalues of the PID loop: {e}")))?;
+        let (ev, v) =
+            balanced_eigen(aug.closed(None).as_ref()).map_err(|source| DesignError::Eigen {
+                of: "the PID loop",
+                source,
+            })?;
         let m = &self.lin.plane[0];
         let p = m.nrows();
         let mut out = Vec::new();

@@ -214,8 +214,11 @@ pub(super) fn poles(
     speed_hz: f64,
     modes: Option<(&[[usize; 4]], &[f64])>,
 ) -> Result<Vec<LoopPole>, DesignError> {
-    let (ev, v, bound) = super::round_off::eigen_with_bounds(a.as_ref())
-        .map_err(|e| DesignError::Invalid(format!("eigenvalues of the whole-rotor loop: {e}")))?;
+    let (ev, v, bound) =
+        super::round_off::eigen_with_bounds(a.as_ref()).map_err(|source| DesignError::Eigen {
+            of: "the whole-rotor loop",
+            source,
+        })?;
     let mut out = Vec::with_capacity(ev.len());
     for (k, z) in ev.iter().enumerate() {
         let s = match t {
