@@ -24,6 +24,7 @@ mod faults_items;
 mod faults_labels;
 mod faults_outputs;
 mod faults_property;
+mod faults_typed;
 mod fe_free_free;
 mod fe_harmonic;
 mod fe_mass;
