@@ -7,23 +7,31 @@ EROM, AMB plant, PID + LQ control design), from Python.
 >>> camp.frequency_hz.shape           # (branches, speeds)
 
 Units are SI, frequencies and speeds in Hz. Every result has numpy arrays, the names of their
-rows/columns, and ``to_dict()``. Errors raise :class:`RotorFileError` (a bad rotor file: the
-CLI's ``file:line:column: `key`: reason`` text) or :class:`AmbrotorError` (an analysis that
-cannot be done).
+rows/columns, and ``to_dict()``. A :class:`Rotor` is one study of the library: each result is
+computed once per set of inputs and kept (a second ``design()`` over the same speeds costs
+nothing, :meth:`Rotor.computations` counts).
+
+Errors are subclasses of :class:`AmbrotorError`, each with the library's message (the CLI's
+text) and ``variant``, the name of the library's error: :class:`InputError` (a request refused:
+speeds that do not increase, an unknown name, a model too large for what was asked) and its
+subclass :class:`RotorFileError` (a bad rotor file, with ``file``, ``line``, ``column``, ``key``
+and ``reason``); :class:`DesignError` (a controller that cannot be designed, a rotor that
+cannot stand); :class:`SimulationError`; :class:`NumericsError` (a numerical kernel failed).
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field, fields
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _native
-from ._native import AmbrotorError, RotorFileError
+from ._native import (AmbrotorError, DesignError, InputError, NumericsError, RotorFileError,
+                      SimulationError)
 
 __all__ = [
-    "AmbrotorError", "RotorFileError", "Rotor", "Info", "Mode", "Modes", "Branch",
+    "AmbrotorError", "InputError", "RotorFileError", "DesignError", "SimulationError",
+    "NumericsError", "Rotor", "Info", "Mode", "Modes", "Branch",
     "CriticalSpeed", "Campbell", "Erom", "StateSpace", "Frf", "Design",
 ]
 __version__ = "0.1.0"
@@ -217,7 +225,8 @@ class Frf(_Result):
 
 @dataclass
 class Design(_Result):
-    """PID levitation + LQ vibration control design (see ``ambrotor design``)."""
+    """PID levitation + LQ vibration control design (see ``ambrotor design``); ``summary`` is
+    the document ``ambrotor design --json`` prints (verdicts, margins, critical speeds)."""
     gains: np.ndarray
     gains_tuned: bool
     critical_speeds_hz: np.ndarray
@@ -232,7 +241,14 @@ class Design(_Result):
     sensitivity_pid: np.ndarray
     sensitivity_lq: np.ndarray
     weight_met: bool
+    summary: dict = field(repr=False)
     raw: dict = field(repr=False)
+
+
+def _complex(parts: Tuple[List[float], List[float]]) -> np.ndarray:
+    """A complex array from the (real parts, imaginary parts) the extension returns."""
+    re, im = parts
+    return np.array(re, dtype=float) + 1j * np.array(im, dtype=float)
 
 
 def _speeds(speeds_hz) -> List[float]:
@@ -270,18 +286,18 @@ class Rotor:
 
     def info(self) -> Info:
         """Mass, centre of gravity, inertias, mesh and stations."""
-        d = json.loads(self._native.info())
+        d = self._native.info()
         d["nodes_z_m"] = np.array(d["nodes_z_m"])
         return Info(**d)
 
     def modes(self, speed_hz: float = 0.0, count: int = 6) -> Modes:
         """The ``count`` lowest modes at spin ``speed_hz`` (Hz)."""
-        d = json.loads(self._native.modes(float(speed_hz), int(count)))
+        d = self._native.modes(float(speed_hz), int(count))
         modes = []
         for m in d["modes"]:
             m["eigenvalue"] = complex(*m["eigenvalue"])
-            m["x"] = np.array(m["x"]["re"]) + 1j * np.array(m["x"]["im"])
-            m["y"] = np.array(m["y"]["re"]) + 1j * np.array(m["y"]["im"])
+            m["x"] = _complex(m["x"])
+            m["y"] = _complex(m["y"])
             modes.append(Mode(**m))
         d["modes"] = modes
         d["nodes_z_m"] = np.array(d["nodes_z_m"])
@@ -289,7 +305,7 @@ class Rotor:
 
     def campbell(self, speeds_hz: Sequence[float], count: int = 6) -> Campbell:
         """Campbell diagram over increasing ``speeds_hz``: ``count`` branches per whirl."""
-        d = json.loads(self._native.campbell(_speeds(speeds_hz), int(count)))
+        d = self._native.campbell(_speeds(speeds_hz), int(count))
         nan = float("nan")
         branches = [
             Branch(label=b["label"], whirl=b["whirl"], rigid=b["rigid"],
@@ -311,7 +327,7 @@ class Rotor:
 
     def erom(self) -> Erom:
         """The Extended Reduced Order physical Model (rigid elements and springs)."""
-        d = json.loads(self._native.erom())
+        d = self._native.erom()
         return Erom(
             rotor=d["rotor"], element_names=[e["name"] for e in d["elements"]],
             elements=d["elements"], reference_body=d["reference_body"],
@@ -326,7 +342,7 @@ class Rotor:
     def statespace(self, speed_hz: float = 0.0, amb: bool = True) -> StateSpace:
         """The linear radial model at ``speed_hz``: with ``amb`` the AMB plant (coil currents
         in, sensor displacements out), else the free mechanical rotor (forces in)."""
-        d = json.loads(self._native.statespace(float(speed_hz), bool(amb)))
+        d = self._native.statespace(float(speed_hz), bool(amb))
         nx = len(d["states"])
         nu, ny = len(d["inputs"]), len(d["outputs"])
         shape = {"a": (nx, nx), "b": (nx, nu), "c": (ny, nx), "d": (ny, nu)}
@@ -339,7 +355,7 @@ class Rotor:
             name, sep, direction = where.rpartition("_")
             stations = self.info().stations()
             if not sep or name not in stations:
-                raise AmbrotorError(f"\"{where}\": expected STATION_x or STATION_y with a station of "
+                raise InputError(f"\"{where}\": expected STATION_x or STATION_y with a station of "
                                     f"{sorted(stations)}")
             return stations[name], direction, where
         z, direction = where
@@ -351,15 +367,15 @@ class Rotor:
         ``output``: each ``"STATION_x"``/``"STATION_y"`` or ``(z, "x"|"y")``."""
         zi, di, ni = self._station(input)
         zo, do, no = self._station(output)
-        d = json.loads(self._native.frf((zi, di), (zo, do), _speeds(frequencies_hz), float(speed_hz)))
-        h = np.array(d["re"]) + 1j * np.array(d["im"])
-        return Frf(frequency_hz=np.array(d["frequency_hz"]), h=h, input=ni, output=no,
-                   speed_hz=d["speed_hz"])
+        freqs = _speeds(frequencies_hz)
+        h = _complex(self._native.frf((zi, di), (zo, do), freqs, float(speed_hz)))
+        return Frf(frequency_hz=np.array(freqs), h=h, input=ni, output=no,
+                   speed_hz=float(speed_hz))
 
     def design(self, speeds_hz: Optional[Sequence[float]] = None) -> Design:
         """PID levitation and LQ vibration control over ``speeds_hz`` (default 0-400 Hz, 41)."""
         speeds = _speeds(np.linspace(0.0, 400.0, 41) if speeds_hz is None else speeds_hz)
-        d = json.loads(self._native.design(speeds))
+        d = self._native.design(speeds)
         return Design(
             gains=np.array(d["gains"]), gains_tuned=d["gains_tuned"],
             critical_speeds_hz=np.array(d["critical_speeds_hz"]),
@@ -368,8 +384,16 @@ class Rotor:
             stable_lqg=np.array(d["lqg"]["stable"]), max_real_pid=np.array(d["pid"]["max_real"]),
             max_real_lq=np.array(d["lq"]["max_real"]), reductions=d["reductions"],
             sensitivity_pid=np.array(d["sensitivity_pid"]),
-            sensitivity_lq=np.array(d["sensitivity_lq"]), weight_met=d["weight_met"], raw=d,
+            sensitivity_lq=np.array(d["sensitivity_lq"]), weight_met=d["weight_met"],
+            summary=d["summary"], raw=d,
         )
+
+    def computations(self) -> Dict[str, int]:
+        """How many times this rotor's study computed each stage (``fe_model``, ``modes``,
+        ``campbell``, ``erom``, ``design``: each distinct set of inputs once), and this
+        process's Campbell diagrams and designs by every caller (``process_campbell``,
+        ``process_design``)."""
+        return dict(self._native.computations())
 
     def simulate(
         self,
@@ -393,7 +417,7 @@ class Rotor:
         """
         kinds = ["pid", "lq", "lqg"] if controller == "all" else [controller]
         rate = None if sample_rate_hz is None else float(sample_rate_hz)
-        return json.loads(self._native.simulate(scenario, kinds, speed_hz, rate))
+        return self._native.simulate(scenario, kinds, speed_hz, rate)
 
     def __repr__(self) -> str:
         i = self.info()

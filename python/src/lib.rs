@@ -1,46 +1,35 @@
-//! `ambrotor._native`: the Rust library behind the Python package. Each method is a thin call of
-//! one library function (the `lib_*` functions below, so that a change of the library's API is
-//! adapted here and nowhere else) whose result crosses to Python as a JSON document (f64 written
-//! in shortest round-trip form, so the numbers arrive unchanged); `ambrotor/__init__.py` turns
-//! them into result objects with numpy arrays.
+//! `ambrotor._native`: the Rust library behind the Python package. A rotor is one
+//! [`ambrotor::study::Study`] (`Sync`: shared by the Python threads, each result computed once
+//! per set of inputs and kept, so a second `design()` over the same speeds costs nothing); each
+//! method asks the study (or the library function the CLI's command calls) and hands its result
+//! to Python as Python objects: numbers, lists and dicts built from the library's types
+//! (`pythonize` for the serde records, no JSON text in between). `ambrotor/__init__.py` turns
+//! them into result objects with numpy arrays. Errors are raised as the exception classes of
+//! [`errors`].
 
-use ambrotor::closedloop::{design, Design, SpeedPoint};
+use ambrotor::closedloop::SpeedPoint;
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::erom::Erom;
-use ambrotor::fe::{dof, Dof, FeModel};
+use ambrotor::fe::{dof, Dof};
 use ambrotor::input::{self, RotorSpec};
-use ambrotor::modal::{Campbell, ModalOptions, Modes};
+use ambrotor::modal::ModalOptions;
 use ambrotor::plant::{rotor_plant_multibody, PlantKind};
+use ambrotor::study::Study;
+use errors::{file_error, input_error, lib_error, study_error};
 use faer::MatRef;
-use pyo3::create_exception;
-use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
-use serde_json::{json, Value};
+use pyo3::types::PyDict;
+use pythonize::pythonize;
 use std::f64::consts::PI;
 
+mod errors;
 mod overrides;
 mod sample;
 mod study;
 
-create_exception!(
-    _native,
-    AmbrotorError,
-    PyException,
-    "An error of ambrotor (the CLI's text)."
-);
-create_exception!(
-    _native,
-    RotorFileError,
-    AmbrotorError,
-    "An error in a rotor file: `file:line:column: `key`: reason`."
-);
-
-fn fail(e: impl std::fmt::Display) -> PyErr {
-    AmbrotorError::new_err(e.to_string())
-}
-
-fn file_error(e: input::RotorFileError) -> PyErr {
-    RotorFileError::new_err(e.to_string())
+/// A serde record of the library as the Python object of the same shape.
+fn py_of<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    pythonize(py, v).map_err(|e| errors::raise(errors::Kind::Numerics, "Conversion", e.to_string()))
 }
 
 fn rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
@@ -49,28 +38,12 @@ fn rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn cplx(v: &[faer::c64]) -> Value {
-    json!({"re": v.iter().map(|c| c.re).collect::<Vec<_>>(), "im": v.iter().map(|c| c.im).collect::<Vec<_>>()})
-}
-
-// --- The library calls (the only place that names library functions). ---
-
-fn lib_modes(model: &FeModel, speed_hz: f64, count: usize) -> Result<Modes, String> {
-    let opts = ModalOptions { count, basis: None };
-    Modes::compute(model, speed_hz, &opts).map_err(|e| e.to_string())
-}
-
-fn lib_campbell(model: &FeModel, speeds_hz: &[f64], count: usize) -> Result<Campbell, String> {
-    let opts = ModalOptions { count, basis: None };
-    Campbell::compute(model, speeds_hz, &opts, None).map_err(|e| e.to_string())
-}
-
-fn lib_erom(spec: &RotorSpec, model: &FeModel) -> Result<Erom, String> {
-    Erom::identify(spec, model).map_err(|e| e.to_string())
-}
-
-fn lib_design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<Design, String> {
-    design(spec, model, speeds_hz).map_err(|e| e.to_string())
+/// Real and imaginary parts of complex values.
+fn parts(v: &[faer::c64]) -> (Vec<f64>, Vec<f64>) {
+    (
+        v.iter().map(|c| c.re).collect(),
+        v.iter().map(|c| c.im).collect(),
+    )
 }
 
 /// The runs of one scenario, one per controller.
@@ -88,42 +61,42 @@ pub(crate) struct Runs {
 /// One time simulation per controller (the library's `Summary`, as `ambrotor simulate --json`);
 /// `sample_rate_hz`: None for the file's (`[controller.chain] sample_rate_hz`, else 10 kHz).
 pub(crate) fn simulate(
-    spec: &RotorSpec,
-    model: &FeModel,
+    study: &Study,
     scenario: &str,
     speed_hz: Option<f64>,
     controllers: &[String],
     sample_rate_hz: Option<f64>,
-) -> Result<Runs, String> {
+) -> PyResult<Runs> {
     use ambrotor::sim::{ControllerKind, Scenario, SignalChain, Simulation};
+    let (spec, model) = (&study.spec, study.model());
     let scenario = match (scenario, speed_hz) {
         ("levitation", _) => Scenario::Levitation,
         ("runup", _) => Scenario::Runup,
         ("unbalance", Some(s)) if s.is_finite() && s >= 0.0 => Scenario::Unbalance { speed_hz: s },
-        ("unbalance", _) => return Err("unbalance needs speed_hz ≥ 0".into()),
+        ("unbalance", _) => return Err(input_error("unbalance needs speed_hz ≥ 0", "Scenario")),
         (other, _) => {
-            return Err(format!(
-                "unknown scenario {other:?} (levitation, unbalance, runup)"
+            return Err(input_error(
+                format!("unknown scenario {other:?} (levitation, unbalance, runup)"),
+                "Scenario",
             ))
         }
     };
-    let mut chain = SignalChain::from_spec(spec).map_err(|e| e.to_string())?;
+    let mut chain = SignalChain::from_spec(spec).map_err(lib_error)?;
     if let Some(f) = sample_rate_hz {
         chain = chain.with_sample_rate(f);
     }
     let sample_rate_hz = chain.sample_rate_hz;
     let kinds = controllers
         .iter()
-        .map(|c| c.parse::<ControllerKind>().map_err(|e| e.to_string()))
-        .collect::<Result<Vec<_>, String>>()?;
+        .map(|c| c.parse::<ControllerKind>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| input_error(e, "UnknownController"))?;
     // Only the controllers asked for are designed (a PID run designs no LQ or Kalman filter).
-    let mut sim =
-        Simulation::for_controllers(spec, model, chain, &kinds).map_err(|e| e.to_string())?;
+    let mut sim = Simulation::for_controllers(spec, model, chain, &kinds).map_err(lib_error)?;
     let default_unbalance = if scenario == Scenario::Levitation {
         None
     } else {
-        sim.with_default_unbalance(spec, model)
-            .map_err(|e| e.to_string())?
+        sim.with_default_unbalance(spec, model).map_err(lib_error)?
     };
     let opt = sim.options(scenario);
     let mut runs = Runs {
@@ -135,10 +108,8 @@ pub(crate) fn simulate(
         default_unbalance,
     };
     for (c, &kind) in controllers.iter().zip(&kinds) {
-        let mut ctrl = sim.controller(kind).map_err(|e| e.to_string())?;
-        let r = sim
-            .run(&mut ctrl, &opt, |_, _| {})
-            .map_err(|e| e.to_string())?;
+        let mut ctrl = sim.controller(kind).map_err(lib_error)?;
+        let r = sim.run(&mut ctrl, &opt, |_, _| {}).map_err(lib_error)?;
         runs.summaries
             .push((c.clone(), sim.summary(kind, &opt, &r)));
         runs.steps = r.steps;
@@ -146,46 +117,18 @@ pub(crate) fn simulate(
     Ok(runs)
 }
 
-fn lib_simulate(
-    spec: &RotorSpec,
-    model: &FeModel,
-    scenario: &str,
-    speed_hz: Option<f64>,
-    controllers: &[String],
-    sample_rate_hz: Option<f64>,
-) -> Result<Value, String> {
-    let runs = simulate(spec, model, scenario, speed_hz, controllers, sample_rate_hz)?;
-    let mut doc = serde_json::Map::new();
-    for (c, summary) in &runs.summaries {
-        doc.insert(
-            c.clone(),
-            serde_json::to_value(summary).map_err(|e| e.to_string())?,
-        );
-    }
-    if !runs.summaries.is_empty() {
-        doc.insert("steps".into(), json!(runs.steps));
-    }
-    doc.insert("sample_rate_hz".into(), json!(runs.sample_rate_hz));
-    doc.insert("duration_s".into(), json!(runs.duration_s));
-    doc.insert("critical_speeds_hz".into(), json!(runs.critical_speeds_hz));
-    if let Some(n) = runs.default_unbalance {
-        doc.insert("note".into(), json!(n));
-    }
-    Ok(Value::Object(doc))
-}
-
-/// A rotor: the validated description, its loop made the loop as built (the file's DSP rate, or
-/// the default rate the CLI uses, `control::DEFAULT_SAMPLE_RATE_HZ`), and its FE model.
+/// A rotor: the study of the validated description, its loop made the loop as built (the
+/// file's DSP rate, or the default rate the CLI uses, `control::DEFAULT_SAMPLE_RATE_HZ`).
 #[pyclass(module = "ambrotor._native", frozen)]
 struct NativeRotor {
-    spec: RotorSpec,
-    model: FeModel,
+    study: Study,
 }
 
 fn rotor(mut spec: RotorSpec) -> NativeRotor {
     LoopAsBuilt::apply(&mut spec, false);
-    let model = FeModel::new(&spec);
-    NativeRotor { spec, model }
+    NativeRotor {
+        study: Study::new(spec),
+    }
 }
 
 /// Reads and validates an ambrotor rotor file.
@@ -209,105 +152,170 @@ fn from_ross(path: &str) -> PyResult<NativeRotor> {
     input::load_ross(path).map(rotor).map_err(file_error)
 }
 
-fn speed_points(points: &[SpeedPoint]) -> Value {
-    json!({
-        "speeds_hz": points.iter().map(|p| p.speed_hz).collect::<Vec<_>>(),
-        "max_real": points.iter().map(|p| p.max_real).collect::<Vec<_>>(),
-        "stable": points.iter().map(|p| p.stable).collect::<Vec<_>>(),
-    })
+fn speed_points<'py>(py: Python<'py>, points: &[SpeedPoint]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(
+        "speeds_hz",
+        points.iter().map(|p| p.speed_hz).collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "max_real",
+        points.iter().map(|p| p.max_real).collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "stable",
+        points.iter().map(|p| p.stable).collect::<Vec<_>>(),
+    )?;
+    Ok(d)
+}
+
+fn modal_options(count: usize) -> ModalOptions {
+    ModalOptions { count, basis: None }
 }
 
 #[pymethods]
 impl NativeRotor {
     /// The rotor file text of the mechanical rotor (materials, shaft, disks, bearings).
     fn to_toml(&self) -> String {
-        input::rotor_toml(&self.spec)
+        input::rotor_toml(&self.study.spec)
     }
 
-    fn info(&self) -> String {
-        let mp = self.model.mass_properties();
-        json!({
-            "name": self.spec.name,
-            "length_m": self.spec.length(),
-            "mass_kg": mp.mass_kg,
-            "cg_z_m": mp.cg_z_m,
-            "diametral_inertia_cg_kg_m2": mp.diametral_inertia_kg_m2,
-            "polar_inertia_kg_m2": mp.polar_inertia_kg_m2,
-            "nodes_z_m": self.model.mesh.nodes,
-            "elements": self.model.elements.len(),
-            "dof": self.model.n_dof(),
-            "sections": self.spec.sections,
-            "materials": self.spec.materials,
-            "disks": self.spec.disks,
-            "bearings": self.spec.bearings,
-            "ambs": self.spec.ambs,
-            "sensors": self.spec.sensors,
-            "options": self.spec.options,
-        })
-        .to_string()
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (spec, model) = (&self.study.spec, self.study.model());
+        let mp = model.mass_properties();
+        let d = PyDict::new(py);
+        d.set_item("name", &spec.name)?;
+        d.set_item("length_m", spec.length())?;
+        d.set_item("mass_kg", mp.mass_kg)?;
+        d.set_item("cg_z_m", mp.cg_z_m)?;
+        d.set_item("diametral_inertia_cg_kg_m2", mp.diametral_inertia_kg_m2)?;
+        d.set_item("polar_inertia_kg_m2", mp.polar_inertia_kg_m2)?;
+        d.set_item("nodes_z_m", &model.mesh.nodes)?;
+        d.set_item("elements", model.elements.len())?;
+        d.set_item("dof", model.n_dof())?;
+        d.set_item("sections", py_of(py, &spec.sections)?)?;
+        d.set_item("materials", py_of(py, &spec.materials)?)?;
+        d.set_item("disks", py_of(py, &spec.disks)?)?;
+        d.set_item("bearings", py_of(py, &spec.bearings)?)?;
+        d.set_item("ambs", py_of(py, &spec.ambs)?)?;
+        d.set_item("sensors", py_of(py, &spec.sensors)?)?;
+        d.set_item("options", py_of(py, &spec.options)?)?;
+        Ok(d)
     }
 
-    fn modes(&self, py: Python<'_>, speed_hz: f64, count: usize) -> PyResult<String> {
+    /// How many times the study computed each stage (`fe_model`, `modes`, `campbell`, `erom`,
+    /// `design`), and this process's Campbell diagrams and designs (`process_campbell`,
+    /// `process_design`, every caller counted).
+    fn computations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.study.computations();
+        let p = ambrotor::computations::counts();
+        let d = PyDict::new(py);
+        for (k, v) in [
+            ("fe_model", c.fe_model),
+            ("modes", c.modes),
+            ("campbell", c.campbell),
+            ("erom", c.erom),
+            ("design", c.design),
+            ("process_campbell", p.campbell),
+            ("process_design", p.design),
+        ] {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    fn modes<'py>(
+        &self,
+        py: Python<'py>,
+        speed_hz: f64,
+        count: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let m = py
-            .allow_threads(|| lib_modes(&self.model, speed_hz, count))
-            .map_err(fail)?;
-        let modes: Vec<Value> = m
+            .allow_threads(|| self.study.modes(speed_hz, &modal_options(count)))
+            .map_err(study_error)?;
+        let modes = m
             .modes
             .iter()
             .map(|o| {
-                json!({
-                    "frequency_hz": o.frequency_hz, "damping_ratio": o.damping_ratio,
-                    "eigenvalue": [o.eigenvalue.re, o.eigenvalue.im],
-                    "whirl": o.whirl, "whirl_ratio": o.whirl_ratio, "rigid": o.rigid,
-                    "modal_mass": o.modal_mass, "x": cplx(&o.x), "y": cplx(&o.y),
-                })
+                let d = PyDict::new(py);
+                d.set_item("frequency_hz", o.frequency_hz)?;
+                d.set_item("damping_ratio", o.damping_ratio)?;
+                d.set_item("eigenvalue", (o.eigenvalue.re, o.eigenvalue.im))?;
+                d.set_item("whirl", py_of(py, &o.whirl)?)?;
+                d.set_item("whirl_ratio", o.whirl_ratio)?;
+                d.set_item("rigid", o.rigid)?;
+                d.set_item("modal_mass", o.modal_mass)?;
+                d.set_item("x", parts(&o.x))?;
+                d.set_item("y", parts(&o.y))?;
+                Ok(d)
             })
-            .collect();
-        Ok(json!({
-            "speed_hz": m.speed_hz, "modes": modes, "rigid_body": m.rigid_body,
-            "basis_size": m.basis_size, "isotropic": m.isotropic, "nodes_z_m": self.model.mesh.nodes,
-        })
-        .to_string())
+            .collect::<PyResult<Vec<_>>>()?;
+        let d = PyDict::new(py);
+        d.set_item("speed_hz", m.speed_hz)?;
+        d.set_item("modes", modes)?;
+        d.set_item("rigid_body", py_of(py, &m.rigid_body)?)?;
+        d.set_item("basis_size", m.basis_size)?;
+        d.set_item("isotropic", m.isotropic)?;
+        d.set_item("nodes_z_m", &self.study.model().mesh.nodes)?;
+        Ok(d)
     }
 
-    fn campbell(&self, py: Python<'_>, speeds_hz: Vec<f64>, count: usize) -> PyResult<String> {
+    fn campbell<'py>(
+        &self,
+        py: Python<'py>,
+        speeds_hz: Vec<f64>,
+        count: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let c = py
-            .allow_threads(|| lib_campbell(&self.model, &speeds_hz, count))
-            .map_err(fail)?;
-        serde_json::to_string(&c).map_err(fail)
+            .allow_threads(|| self.study.campbell(&speeds_hz, &modal_options(count), None))
+            .map_err(study_error)?;
+        py_of(py, &*c)
     }
 
-    fn erom(&self, py: Python<'_>) -> PyResult<String> {
-        let e = py
-            .allow_threads(|| lib_erom(&self.spec, &self.model))
-            .map_err(fail)?;
-        let summary = e.summary().map_err(fail)?;
-        serde_json::to_string(&summary).map_err(fail)
+    fn erom<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let summary = py
+            .allow_threads(|| {
+                Erom::identify(&self.study.spec, self.study.model()).and_then(|e| e.summary())
+            })
+            .map_err(lib_error)?;
+        py_of(py, &summary)
     }
 
     #[pyo3(signature = (speed_hz, amb = true))]
-    fn statespace(&self, py: Python<'_>, speed_hz: f64, amb: bool) -> PyResult<String> {
+    fn statespace<'py>(
+        &self,
+        py: Python<'py>,
+        speed_hz: f64,
+        amb: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let kind = if amb {
             PlantKind::Amb
         } else {
             PlantKind::Mechanical
         };
-        let ss = py.allow_threads(|| {
-            let e = lib_erom(&self.spec, &self.model)?;
-            rotor_plant_multibody(&e, &self.spec, 2.0 * PI * speed_hz, kind)
-                .map_err(|e| e.to_string())
-        });
-        let ss = ss.map_err(fail)?;
-        Ok(json!({
-            "speed_hz": speed_hz, "amb": amb,
-            "a": rows(ss.a()), "b": rows(ss.b()), "c": rows(ss.c()), "d": rows(ss.d()),
-            "states": ss.states(), "inputs": ss.inputs(), "outputs": ss.outputs(),
-        })
-        .to_string())
+        let spec = &self.study.spec;
+        let ss = py
+            .allow_threads(|| {
+                let e = Erom::identify(spec, self.study.model())?;
+                rotor_plant_multibody(&e, spec, 2.0 * PI * speed_hz, kind)
+                    .map_err(ambrotor::closedloop::DesignError::from)
+                    .map_err(ambrotor::study::StudyError::from)
+            })
+            .map_err(lib_error)?;
+        let d = PyDict::new(py);
+        d.set_item("speed_hz", speed_hz)?;
+        d.set_item("amb", amb)?;
+        for (k, m) in [("a", ss.a()), ("b", ss.b()), ("c", ss.c()), ("d", ss.d())] {
+            d.set_item(k, rows(m))?;
+        }
+        d.set_item("states", ss.states())?;
+        d.set_item("inputs", ss.inputs())?;
+        d.set_item("outputs", ss.outputs())?;
+        Ok(d)
     }
 
     /// Receptance of the full FE model from a force at `input = (z, dir)` to the displacement at
-    /// `output = (z, dir)` (directions "x" or "y"), at spin `speed_hz`.
+    /// `output = (z, dir)` (directions "x" or "y"), at spin `speed_hz`: (re, im) lists.
     fn frf(
         &self,
         py: Python<'_>,
@@ -315,70 +323,93 @@ impl NativeRotor {
         output: (f64, String),
         frequencies_hz: Vec<f64>,
         speed_hz: f64,
-    ) -> PyResult<String> {
+    ) -> PyResult<(Vec<f64>, Vec<f64>)> {
+        let model = self.study.model();
         let at = |z: f64, d: &str| -> PyResult<usize> {
-            let node = self.model.mesh.node_at(z).ok_or_else(|| {
-                fail(format!(
-                    "z = {z} m is not an FE node (stations of the rotor are)"
-                ))
+            let node = model.mesh.node_at(z).ok_or_else(|| {
+                input_error(
+                    format!("z = {z} m is not an FE node (stations of the rotor are)"),
+                    "Station",
+                )
             })?;
             match d {
                 "x" => Ok(dof(node, Dof::X)),
                 "y" => Ok(dof(node, Dof::Y)),
-                _ => Err(fail(format!("direction \"{d}\": expected \"x\" or \"y\""))),
+                _ => Err(input_error(
+                    format!("direction \"{d}\": expected \"x\" or \"y\""),
+                    "Direction",
+                )),
             }
         };
         let (i, o) = (at(input.0, &input.1)?, at(output.0, &output.1)?);
         let w: Vec<f64> = frequencies_hz.iter().map(|f| 2.0 * PI * f).collect();
         let r = py
-            .allow_threads(|| self.model.receptance(2.0 * PI * speed_hz, i, o, &w))
-            .map_err(fail)?;
-        let re: Vec<f64> = r.values.iter().map(|v| v.re).collect();
-        let im: Vec<f64> = r.values.iter().map(|v| v.im).collect();
-        Ok(
-            json!({"frequency_hz": frequencies_hz, "re": re, "im": im, "speed_hz": speed_hz})
-                .to_string(),
-        )
+            .allow_threads(|| model.receptance(2.0 * PI * speed_hz, i, o, &w))
+            .map_err(|e| {
+                let v = errors::variant(&format!("{e:?}"));
+                errors::raise(errors::Kind::Numerics, &v, e.to_string())
+            })?;
+        Ok(parts(&r.values))
     }
 
     #[pyo3(signature = (scenario, controllers, speed_hz = None, sample_rate_hz = None))]
-    fn simulate(
+    fn simulate<'py>(
         &self,
-        py: Python<'_>,
+        py: Python<'py>,
         scenario: String,
         controllers: Vec<String>,
         speed_hz: Option<f64>,
         sample_rate_hz: Option<f64>,
-    ) -> PyResult<String> {
-        let v = py
-            .allow_threads(|| {
-                lib_simulate(
-                    &self.spec,
-                    &self.model,
-                    &scenario,
-                    speed_hz,
-                    &controllers,
-                    sample_rate_hz,
-                )
-            })
-            .map_err(fail)?;
-        Ok(v.to_string())
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let runs = py.allow_threads(|| {
+            simulate(
+                &self.study,
+                &scenario,
+                speed_hz,
+                &controllers,
+                sample_rate_hz,
+            )
+        })?;
+        let d = PyDict::new(py);
+        for (c, summary) in &runs.summaries {
+            d.set_item(c, py_of(py, summary)?)?;
+        }
+        if !runs.summaries.is_empty() {
+            d.set_item("steps", runs.steps)?;
+        }
+        d.set_item("sample_rate_hz", runs.sample_rate_hz)?;
+        d.set_item("duration_s", runs.duration_s)?;
+        d.set_item("critical_speeds_hz", runs.critical_speeds_hz)?;
+        if let Some(n) = runs.default_unbalance {
+            d.set_item("note", n)?;
+        }
+        Ok(d)
     }
 
-    fn design(&self, py: Python<'_>, speeds_hz: Vec<f64>) -> PyResult<String> {
-        let d = py
-            .allow_threads(|| lib_design(&self.spec, &self.model, &speeds_hz))
-            .map_err(fail)?;
-        Ok(json!({
-            "gains": d.gains, "gains_tuned": d.gains_tuned,
-            "critical_speeds_hz": d.critical_speeds_hz, "rigid_modes_hz": d.rigid_modes_hz,
-            "pid": speed_points(&d.campbell_pid), "lq": speed_points(&d.campbell_lq),
-            "lqg": speed_points(&d.campbell_lqg), "reductions": d.reductions,
-            "responses": d.responses, "sensitivity_pid": d.sensitivity_pid,
-            "sensitivity_lq": d.sensitivity_lq, "weight_met": d.weight.met,
-            "lq_weight_search": d.weight.search,
-        })
-        .to_string())
+    /// The study's design over `speeds_hz` (computed once per speed grid and kept).
+    fn design<'py>(&self, py: Python<'py>, speeds_hz: Vec<f64>) -> PyResult<Bound<'py, PyDict>> {
+        let (d, summary) = py
+            .allow_threads(|| {
+                let d = self.study.design(&speeds_hz)?;
+                Ok((d, self.study.design_summary(&speeds_hz)?))
+            })
+            .map_err(study_error)?;
+        let out = PyDict::new(py);
+        out.set_item("gains", &d.gains)?;
+        out.set_item("gains_tuned", d.gains_tuned)?;
+        out.set_item("critical_speeds_hz", &d.critical_speeds_hz)?;
+        out.set_item("rigid_modes_hz", &d.rigid_modes_hz)?;
+        out.set_item("pid", speed_points(py, &d.campbell_pid)?)?;
+        out.set_item("lq", speed_points(py, &d.campbell_lq)?)?;
+        out.set_item("lqg", speed_points(py, &d.campbell_lqg)?)?;
+        out.set_item("reductions", py_of(py, &d.reductions)?)?;
+        out.set_item("responses", py_of(py, &d.responses)?)?;
+        out.set_item("sensitivity_pid", &d.sensitivity_pid)?;
+        out.set_item("sensitivity_lq", &d.sensitivity_lq)?;
+        out.set_item("weight_met", d.weight.met)?;
+        out.set_item("lq_weight_search", py_of(py, &d.weight.search)?)?;
+        out.set_item("summary", py_of(py, &summary)?)?;
+        Ok(out)
     }
 }
 
@@ -389,7 +420,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(from_toml, m)?)?;
     m.add_function(wrap_pyfunction!(from_ross, m)?)?;
     study::register(m)?;
-    m.add("AmbrotorError", m.py().get_type::<AmbrotorError>())?;
-    m.add("RotorFileError", m.py().get_type::<RotorFileError>())?;
+    let py = m.py();
+    m.add("AmbrotorError", py.get_type::<errors::AmbrotorError>())?;
+    m.add("InputError", py.get_type::<errors::InputError>())?;
+    m.add("RotorFileError", py.get_type::<errors::RotorFileError>())?;
+    m.add("DesignError", py.get_type::<errors::DesignError>())?;
+    m.add("SimulationError", py.get_type::<errors::SimulationError>())?;
+    m.add("NumericsError", py.get_type::<errors::NumericsError>())?;
     Ok(())
 }

@@ -23,18 +23,19 @@
 //!   the file's sample rate; a file without `[[unbalance]]` runs with the CLI's default (ISO
 //!   21940-11 G 2.5 at the heaviest disk, `runup_default_unbalance`).
 //!
-//! Anything but the PID alone's stability needs the full design (PID, LQ and LQG together).
+//! Anything but the PID alone's stability needs the full design (PID, LQ and LQG together); a
+//! sample computes it only then (a PID run-up with the PID's stability designs no LQ or Kalman
+//! filter), on the sample's [`Study`].
 
+use crate::errors::{design_error, file_error, input_error, lib_error, study_error};
 use crate::overrides::{apply, Scalar};
 use ambrotor::closedloop::analysis::closed_loop_modes;
-use ambrotor::closedloop::{
-    design, ControllerVerdict, Design, Designer, SpeedPoint, UnbalancePeak,
-};
+use ambrotor::closedloop::{ControllerVerdict, Design, Designer, SpeedPoint, UnbalancePeak};
 use ambrotor::control::LoopAsBuilt;
-use ambrotor::erom::Erom;
-use ambrotor::fe::FeModel;
-use ambrotor::input::{self, RotorSpec};
+use ambrotor::input;
 use ambrotor::standards::Zone;
+use ambrotor::study::Study;
+use pyo3::PyResult;
 
 /// A figure of a sample: a cell of the study's table.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,20 +50,6 @@ pub enum Cell {
 impl From<Option<f64>> for Cell {
     fn from(v: Option<f64>) -> Cell {
         v.map_or(Cell::None, Cell::Float)
-    }
-}
-
-/// Why a sample failed: the rotor file as overridden (`file:line:column: key: reason`), or an
-/// analysis.
-#[derive(Debug)]
-pub enum SampleError {
-    File(input::RotorFileError),
-    Other(String),
-}
-
-impl From<String> for SampleError {
-    fn from(e: String) -> SampleError {
-        SampleError::Other(e)
     }
 }
 
@@ -104,36 +91,31 @@ impl Request {
         self.analyses.iter().any(|a| a == analysis)
     }
 
-    /// Only the PID alone's stability: no full design needed.
-    fn pid_stability_only(&self) -> bool {
-        self.analyses.iter().all(|a| a == "stability")
-            && self.controllers.iter().all(|c| c == "pid")
+    /// The full design is needed: for the sensitivity and API 617 verdicts, and for the
+    /// stability of PID + LQ or PID + LQG (the PID alone's is the design's first stage).
+    fn needs_full_design(&self) -> bool {
+        self.has("sensitivity")
+            || self.has("api617")
+            || (self.has("stability") && self.controllers.iter().any(|c| c != "pid"))
     }
 }
 
 /// Applies the overrides, validates the rotor and runs the request on it.
-pub fn run(
-    text: &str,
-    file: &str,
-    overrides: &[(String, Scalar)],
-    req: &Request,
-) -> Result<Row, SampleError> {
-    let text = apply(text, file, overrides).map_err(SampleError::Other)?;
-    let mut spec = input::parse_rotor(&text, file).map_err(SampleError::File)?;
+pub fn run(text: &str, file: &str, overrides: &[(String, Scalar)], req: &Request) -> PyResult<Row> {
+    let text = apply(text, file, overrides).map_err(|e| input_error(e, "Override"))?;
+    let mut spec = input::parse_rotor(&text, file).map_err(file_error)?;
     LoopAsBuilt::apply(&mut spec, false);
-    let model = FeModel::new(&spec);
+    let study = Study::new(spec);
     let mut row = Row::new();
-    if req.pid_stability_only() {
-        let points = pid_campbell(&spec, &model, &req.speeds_hz)?;
+    if req.needs_full_design() {
+        let d = study.design(&req.speeds_hz).map_err(study_error)?;
+        design_figures(&mut row, d, req);
+    } else if req.has("stability") {
+        let points = pid_campbell(&study, &req.speeds_hz)?;
         stability(&mut row, "pid", &points);
-        return Ok(row);
-    }
-    if req.has("stability") || req.has("sensitivity") || req.has("api617") {
-        let d = design(&spec, &model, &req.speeds_hz).map_err(|e| e.to_string())?;
-        design_figures(&mut row, &d, req);
     }
     if req.has("runup") {
-        let runs = crate::simulate(&spec, &model, "runup", None, &req.controllers, None)?;
+        let runs = crate::simulate(&study, "runup", None, &req.controllers, None)?;
         row.push((
             "runup_default_unbalance".into(),
             Cell::Bool(runs.default_unbalance.is_some()),
@@ -169,19 +151,15 @@ pub fn run(
 
 /// The PID alone's closed-loop Campbell points: the design's first stage and its loop at each
 /// speed, as the full design computes its `campbell_pid`.
-pub fn pid_campbell(
-    spec: &RotorSpec,
-    model: &FeModel,
-    speeds_hz: &[f64],
-) -> Result<Vec<SpeedPoint>, SampleError> {
-    let erom = Erom::identify_checked(spec, model).map_err(|e| e.to_string())?;
-    let d = Designer::new(spec, &erom, &spec.controller.design).map_err(|e| e.to_string())?;
+pub fn pid_campbell(study: &Study, speeds_hz: &[f64]) -> PyResult<Vec<SpeedPoint>> {
+    let spec = &study.spec;
+    let erom = study.erom().map_err(study_error)?;
+    let d = Designer::new(spec, erom, &spec.controller.design).map_err(lib_error)?;
     speeds_hz
         .iter()
         .map(|&s| {
-            let a = d.augmented(s).map_err(|e| e.to_string())?;
-            let (modes, max_real) =
-                closed_loop_modes(&a.closed(None)).map_err(|e| e.to_string())?;
+            let a = d.augmented(s).map_err(lib_error)?;
+            let (modes, max_real) = closed_loop_modes(&a.closed(None)).map_err(design_error)?;
             Ok(SpeedPoint {
                 speed_hz: s,
                 modes,

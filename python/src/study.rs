@@ -2,9 +2,9 @@
 //! expanded ([`crate::overrides::expand`]), overrides applied, and one sample run
 //! ([`crate::sample::run`]) returning a plain `dict` of its figures (no JSON in between).
 
+use crate::errors::input_error;
 use crate::overrides::{apply, expand, Scalar};
-use crate::sample::{run, Cell, Request, SampleError};
-use crate::{fail, file_error};
+use crate::sample::{run, Cell, Request};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 use pyo3::IntoPyObjectExt;
@@ -19,10 +19,13 @@ fn scalar(v: &Bound<'_, PyAny>) -> PyResult<Scalar> {
     } else if v.is_instance_of::<PyFloat>() || v.hasattr("__float__")? {
         Ok(Scalar::Float(v.extract()?))
     } else {
-        Err(fail(format!(
-            "an override value must be a number, a boolean or a string, not {}",
-            v.get_type().name()?
-        )))
+        Err(input_error(
+            format!(
+                "an override value must be a number, a boolean or a string, not {}",
+                v.get_type().name()?
+            ),
+            "Override",
+        ))
     }
 }
 
@@ -52,7 +55,7 @@ fn expand_path(
     name: &str,
 ) -> PyResult<Vec<(String, String, PyObject)>> {
     expand(text, name, path)
-        .map_err(fail)?
+        .map_err(|e| input_error(e, "Override"))?
         .into_iter()
         .map(|e| {
             let v = match &e.value {
@@ -73,7 +76,7 @@ fn apply_overrides(
     name: &str,
 ) -> PyResult<String> {
     let o = self::overrides(&overrides)?;
-    apply(text, name, &o).map_err(fail)
+    apply(text, name, &o).map_err(|e| input_error(e, "Override"))
 }
 
 /// One sample: the rotor file text with `overrides` applied, validated (a bad value raises
@@ -96,13 +99,8 @@ fn run_sample<'py>(
         controllers,
         speeds_hz,
     };
-    req.check().map_err(fail)?;
-    let row = py
-        .allow_threads(|| run(text, name, &o, &req))
-        .map_err(|e| match e {
-            SampleError::File(e) => file_error(e),
-            SampleError::Other(e) => fail(e),
-        })?;
+    req.check().map_err(|e| input_error(e, "Request"))?;
+    let row = py.allow_threads(|| run(text, name, &o, &req))?;
     let d = PyDict::new(py);
     for (k, v) in row {
         match v {

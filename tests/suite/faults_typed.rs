@@ -62,7 +62,10 @@ fn modal_sizes_are_refused_with_the_size_and_the_limit() {
         Err(e @ ModalError::TooManyForPartial { count: 10, dof: 22 }) => {
             assert!(e.to_string().contains("10 modes of 22 DOF"), "{e}");
         }
-        other => panic!("expected TooManyForPartial, got {:?}", other.map(|p| p.len())),
+        other => panic!(
+            "expected TooManyForPartial, got {:?}",
+            other.map(|p| p.len())
+        ),
     }
 }
 
@@ -88,7 +91,10 @@ fn simulation_size_is_typed() {
         Err(SimulationSizeError::Duration(-1.0))
     );
     let e = SimError::from(simulation_steps(0.0, 1e4).unwrap_err());
-    assert!(e.to_string().contains("positive number of seconds, got 0"), "{e}");
+    assert!(
+        e.to_string().contains("positive number of seconds, got 0"),
+        "{e}"
+    );
 }
 
 /// The example's signal chain with a negative delay on one axis, or no sample rate, is refused
@@ -149,7 +155,10 @@ fn controller_shapes_are_refused_with_the_sizes() {
     let pid = crate::common::paper_example().controller.pid;
     let e = Controller::new(&law, &pid, 1.0).unwrap_err();
     assert_eq!(e, ControllerError::StateSpaceShape { order: 2 });
-    assert!(e.to_string().contains("a must be 2×2, b and c of 2 values"), "{e}");
+    assert!(
+        e.to_string().contains("a must be 2×2, b and c of 2 values"),
+        "{e}"
+    );
     let e = ambrotor::control::block_diagonal(&[]).unwrap_err();
     assert_eq!(e, ControllerError::NoBlocks);
     let sys = StateSpace::new(
