@@ -134,14 +134,16 @@ fn rotor(mut spec: RotorSpec) -> NativeRotor {
 /// Reads and validates an ambrotor rotor file.
 #[pyfunction]
 fn from_file(path: &str) -> PyResult<NativeRotor> {
-    input::load(path).map(rotor).map_err(file_error)
+    ambrotor::control::load_rotor(path)
+        .map(rotor)
+        .map_err(file_error)
 }
 
 /// Parses an ambrotor rotor file's text; `name` is the file name used in errors.
 #[pyfunction]
 #[pyo3(signature = (text, name = "<string>"))]
 fn from_toml(text: &str, name: &str) -> PyResult<NativeRotor> {
-    input::parse_rotor(text, name)
+    ambrotor::control::parse_rotor(text, name)
         .map(rotor)
         .map_err(file_error)
 }

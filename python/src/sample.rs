@@ -32,7 +32,6 @@ use crate::overrides::{apply, Scalar};
 use ambrotor::closedloop::analysis::closed_loop_modes;
 use ambrotor::closedloop::{ControllerVerdict, Design, Designer, SpeedPoint, UnbalancePeak};
 use ambrotor::control::LoopAsBuilt;
-use ambrotor::input;
 use ambrotor::standards::Zone;
 use ambrotor::study::Study;
 use pyo3::PyResult;
@@ -103,7 +102,7 @@ impl Request {
 /// Applies the overrides, validates the rotor and runs the request on it.
 pub fn run(text: &str, file: &str, overrides: &[(String, Scalar)], req: &Request) -> PyResult<Row> {
     let text = apply(text, file, overrides).map_err(|e| input_error(e, "Override"))?;
-    let mut spec = input::parse_rotor(&text, file).map_err(file_error)?;
+    let mut spec = ambrotor::control::parse_rotor(&text, file).map_err(file_error)?;
     LoopAsBuilt::apply(&mut spec, false);
     let study = Study::new(spec);
     let mut row = Row::new();

@@ -168,7 +168,7 @@ fn warn(path: &Path, warnings: &[String]) {
 
 /// Reads, validates and meshes a rotor file.
 pub fn load(path: &Path) -> Result<(RotorSpec, FeModel)> {
-    let spec = input::load(path)?;
+    let spec = ambrotor::control::load_rotor(path)?;
     warn(path, &input::plausibility_warnings(&spec));
     let model = FeModel::new(&spec);
     warn(path, &model.accuracy_warnings());

@@ -45,7 +45,7 @@ pub struct LoopArg {
 /// The study of a rotor file on the loop as built (or the analog loop with `analog`), its
 /// warnings printed, and that loop.
 pub fn study_as_built(path: &Path, analog: bool) -> Result<(Study, LoopAsBuilt)> {
-    let mut spec = ambrotor::input::load(path)?;
+    let mut spec = ambrotor::control::load_rotor(path)?;
     let lab = LoopAsBuilt::apply(&mut spec, analog);
     let s = Study::new(spec);
     for w in s.warnings() {

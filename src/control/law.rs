@@ -3,7 +3,7 @@
 //! `i_<axis>` (A), applied as `i = −C(s) e`.
 
 use super::{ControllerError, LeadLag, Pid, TransferFunction};
-use crate::input::{ControllerLaw, PidSpec};
+use crate::input::{ControllerLaw, PidSpec, RotorFileError, RotorSpec};
 use crate::statespace::StateSpace;
 use faer::{c64, Mat};
 
@@ -131,4 +131,38 @@ impl Controller {
             .with_input_names(&[format!("e_{axis}")])?
             .with_output_names(&[format!("i_{axis}")])?)
     }
+}
+
+/// The rotor file's laws realised as the loop will realise them ([`Controller::new`], then
+/// its state space): a law whose matrices overflow or whose derived constants are not usable
+/// (a PID whose default derivative filter underflows) is refused here, at the table and the
+/// line of its `kind` ([`crate::input::LawSource`]), instead of in the middle of a design with
+/// no key. A lead-lag's gain is tuned later and is not checked here. The input stage validates
+/// what the file says; this is the control stage's judgement of it.
+pub fn check_file_laws(spec: &RotorSpec) -> Result<(), RotorFileError> {
+    for (at, law) in &spec.controller.radial.law_sources {
+        Controller::new(law, &PidSpec::default(), 1.0)
+            .and_then(|ctl| ctl.state_space("x"))
+            .map_err(|e| {
+                at.error(format!(
+                    "this law cannot be realised as a state-space controller: {e}"
+                ))
+            })?;
+    }
+    Ok(())
+}
+
+/// A rotor file read ([`crate::input::load`]) and its laws checked ([`check_file_laws`]).
+pub fn load_rotor(path: impl AsRef<std::path::Path>) -> Result<RotorSpec, RotorFileError> {
+    let spec = crate::input::load(path)?;
+    check_file_laws(&spec)?;
+    Ok(spec)
+}
+
+/// A rotor file's text parsed ([`crate::input::parse_rotor`], `name` the file name of its
+/// errors) and its laws checked ([`check_file_laws`]).
+pub fn parse_rotor(text: &str, name: &str) -> Result<RotorSpec, RotorFileError> {
+    let spec = crate::input::parse_rotor(text, name)?;
+    check_file_laws(&spec)?;
+    Ok(spec)
 }

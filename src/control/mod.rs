@@ -26,7 +26,7 @@ pub use chain::{
 pub use disturbance::{zoh_fundamental, DisturbanceLoop};
 pub use error::ControllerError;
 pub use kind::{radial_law_name, ControllerKind, UnknownController};
-pub use law::Controller;
+pub use law::{check_file_laws, load_rotor, parse_rotor, Controller};
 pub use leadlag::{LeadLag, SensorFilter};
 pub use loop_transfer::LoopTransfer;
 pub use pid::Pid;

@@ -109,6 +109,30 @@ pub struct AmbController {
     pub chain: SignalChain,
 }
 
+/// Where the rotor file gives a law: the table (`controller`, `controller.amb.<name>`) and the
+/// place of its `kind`, so that a later stage that cannot realise the law (the control stage's
+/// check, [`crate::control::check_file_laws`]) names them as the input stage does.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct LawSource {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    pub table: String,
+}
+
+impl LawSource {
+    /// The rotor-file error at this law's `kind`: `file:line:column: `table`: reason`.
+    pub fn error(&self, reason: impl Into<String>) -> super::RotorFileError {
+        super::RotorFileError::Invalid {
+            file: self.file.clone(),
+            line: self.line,
+            column: self.column,
+            key: self.table.clone(),
+            reason: reason.into(),
+        }
+    }
+}
+
 /// The law and chain of every AMB, with the per-AMB overrides.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RadialControllers {
@@ -118,6 +142,10 @@ pub struct RadialControllers {
     pub overrides: Vec<AmbController>,
     /// `[controller.unbalance_rejection]` (None: no notch filter in the DSP).
     pub unbalance_rejection: Option<super::UnbalanceRejection>,
+    /// Where the file gives each law that is not a lead-lag (the common law's table, then the
+    /// overrides' in name order), with the law; empty for a spec not read from a file.
+    #[serde(skip)]
+    pub law_sources: Vec<(LawSource, ControllerLaw)>,
 }
 
 impl Default for RadialControllers {
@@ -127,6 +155,7 @@ impl Default for RadialControllers {
             chain: SignalChain::default(),
             overrides: Vec::new(),
             unbalance_rejection: None,
+            law_sources: Vec::new(),
         }
     }
 }
@@ -148,7 +177,8 @@ impl RadialControllers {
 
 /// `[controller]`'s law, chain and `[controller.amb.<name>]` overrides. `ambs` are the AMB names.
 pub(crate) fn radial(c: &Checker, ctl: &RawController, ambs: &[String]) -> R<RadialControllers> {
-    let law = law(c, ctl, "controller")?.unwrap_or(ControllerLaw::LeadLag);
+    let mut law_sources = Vec::new();
+    let law = table_law(c, ctl, "controller", &mut law_sources)?.unwrap_or(ControllerLaw::LeadLag);
     let chain = chain(
         c,
         ctl.chain.as_ref(),
@@ -182,7 +212,7 @@ pub(crate) fn radial(c: &Checker, ctl: &RawController, ambs: &[String]) -> R<Rad
         }
         overrides.push(AmbController {
             amb: name.clone(),
-            law: law_or(c, raw, &key, &law)?,
+            law: table_law(c, raw, &key, &mut law_sources)?.unwrap_or_else(|| law.clone()),
             chain: self::chain(
                 c,
                 raw.chain.as_ref(),
@@ -200,15 +230,18 @@ pub(crate) fn radial(c: &Checker, ctl: &RawController, ambs: &[String]) -> R<Rad
         chain,
         overrides,
         unbalance_rejection,
+        law_sources,
     })
 }
 
-fn law_or(c: &Checker, raw: &RawController, key: &str, common: &ControllerLaw) -> R<ControllerLaw> {
-    Ok(law(c, raw, key)?.unwrap_or_else(|| common.clone()))
-}
-
-/// The law of one `[controller]`-like table (None when it gives no `kind` and no law key).
-fn law(c: &Checker, t: &RawController, table: &str) -> R<Option<ControllerLaw>> {
+/// The law of one `[controller]`-like table (None when it gives no `kind` and no law key); a law
+/// other than the lead-lag is listed in `sources` with the place of its `kind`.
+fn table_law(
+    c: &Checker,
+    t: &RawController,
+    table: &str,
+    sources: &mut Vec<(LawSource, ControllerLaw)>,
+) -> R<Option<ControllerLaw>> {
     let k = |f: &str| format!("{table}.{f}");
     let keys: [(&str, Option<std::ops::Range<usize>>); 11] = [
         ("kp", t.kp.as_ref().map(S::span)),
@@ -265,33 +298,17 @@ fn law(c: &Checker, t: &RawController, table: &str) -> R<Option<ControllerLaw>> 
         "transfer" => transfer(c, t, &k, kind.span())?,
         _ => statespace(c, t, &k, kind.span())?,
     };
-    realisable(c, &law, table, kind.span())?;
-    Ok(Some(law))
-}
-
-/// The law realised as the loop will realise it (`control::Controller`): a law whose matrices
-/// overflow or whose derived constants are not usable (a PID whose default derivative filter
-/// underflows) is refused here, at its table, instead of in the middle of a design with no key.
-/// A lead-lag's gain is tuned later and is not checked here.
-fn realisable(
-    c: &Checker,
-    law: &ControllerLaw,
-    table: &str,
-    span: std::ops::Range<usize>,
-) -> R<()> {
-    if *law == ControllerLaw::LeadLag {
-        return Ok(());
+    if law != ControllerLaw::LeadLag {
+        let (line, column) = c.loc.line_col(kind.span().start);
+        let at = LawSource {
+            file: c.loc.file.to_string(),
+            line,
+            column,
+            table: table.to_string(),
+        };
+        sources.push((at, law.clone()));
     }
-    crate::control::Controller::new(law, &super::spec::PidSpec::default(), 1.0)
-        .and_then(|ctl| ctl.state_space("x"))
-        .map(|_| ())
-        .map_err(|e| {
-            c.err(
-                span,
-                table,
-                format!("this law cannot be realised as a state-space controller: {e}"),
-            )
-        })
+    Ok(Some(law))
 }
 
 fn pid(

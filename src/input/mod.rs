@@ -21,7 +21,7 @@ mod validate;
 mod write;
 
 pub use controller::{
-    AmbController, ControllerLaw, Discretisation, RadialControllers, SignalChain,
+    AmbController, ControllerLaw, Discretisation, LawSource, RadialControllers, SignalChain,
 };
 pub use error::RotorFileError;
 pub use impeller::{Impeller, StageKind};

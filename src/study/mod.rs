@@ -94,7 +94,7 @@ pub struct Study {
 impl Study {
     /// Reads and validates a rotor file.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
-        Ok(Study::new(crate::input::load(path)?))
+        Ok(Study::new(crate::control::load_rotor(path)?))
     }
 
     pub fn new(spec: RotorSpec) -> Study {

@@ -385,8 +385,9 @@ fn negative_erom_masses_are_explained() {
 /// Laws whose realisation overflows, each valid key by key: a PID with kp = 1e300 (its
 /// realisation's output row overflows: "C[0, 1] is not finite" in the middle of a design
 /// before), a PID whose default derivative filter 10 kp/(2π kd) underflows (kd = 1e308), and a
-/// transfer function whose input gain overflows. Each is refused at parse with the file, line
-/// and the controller table's key path (the common law and a per-AMB one).
+/// transfer function whose input gain overflows. Each is read by the input stage and refused by
+/// the control stage's check of the file (`control::parse_rotor`, the front ends' loader) with
+/// the file, line and the controller table's key path (the common law and a per-AMB one).
 #[test]
 fn unrealisable_laws_are_refused_at_their_table() {
     let text = std::fs::read_to_string(example("compressor.toml")).unwrap();
@@ -416,7 +417,9 @@ fn unrealisable_laws_are_refused_at_their_table() {
         ),
     ];
     for (what, case, key) in cases {
-        let e = parse_rotor(&case, "c.toml").unwrap_err();
+        // The input stage reads the law; the control stage refuses it, at its table.
+        assert!(parse_rotor(&case, "c.toml").is_ok(), "{what}");
+        let e = ambrotor::control::parse_rotor(&case, "c.toml").unwrap_err();
         assert_eq!(e.key(), Some(key), "{what}: {e}");
         let s = e.to_string();
         assert!(

@@ -8,7 +8,7 @@ use crate::common::{model, shaft};
 use ambrotor::closedloop::DesignError;
 use ambrotor::control::{zoh_with_delays, Controller, ControllerError};
 use ambrotor::input::limits::{simulation_steps, SimulationSizeError, MAX_SIMULATION_STEPS};
-use ambrotor::input::{parse_rotor, ControllerLaw};
+use ambrotor::input::{parse_rotor, ControllerLaw, RotorFileError};
 use ambrotor::modal::{Campbell, ModalError, ModalOptions, PlaneModes};
 use ambrotor::sim::{SignalChain, SimError};
 use ambrotor::statespace::StateSpace;
@@ -196,4 +196,45 @@ fn level_one_analysis_names_the_missing_key() {
         other => panic!("expected Needs, got {:?}", other.err()),
     }
     assert_eq!(study.computations().design, 0);
+}
+
+/// A per-AMB transfer law whose input gain overflows (numerator 1e300): the input stage reads
+/// it (every key is valid), the control stage refuses it when the file is loaded, at the line
+/// and column of its `kind` value and the override's table, as the input stage names a key.
+#[test]
+fn an_unrealisable_law_is_refused_by_the_control_stage_at_its_kind() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/compressor.toml");
+    let transfer = "kind = \"transfer\"\nnumerator = [1e300, 1e300]\ndenominator = [1.0, 1e10]\n";
+    let text = format!(
+        "{}\n[controller.amb.AMB2]\n{transfer}",
+        std::fs::read_to_string(path).unwrap()
+    );
+    let line = 1
+        + text
+            .lines()
+            .position(|l| l == "[controller.amb.AMB2]")
+            .unwrap()
+        + 1;
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("c.toml");
+    std::fs::write(&file, &text).unwrap();
+    assert!(ambrotor::input::load(&file).is_ok());
+    match Study::load(&file).map(|_| ()) {
+        Err(StudyError::Input(RotorFileError::Invalid {
+            file: f,
+            line: l,
+            column,
+            key,
+            reason,
+        })) => {
+            assert_eq!(f, file.display().to_string());
+            assert_eq!((l, column), (line, 8), "the value of `kind = ...`");
+            assert_eq!(key, "controller.amb.AMB2");
+            assert!(
+                reason.starts_with("this law cannot be realised"),
+                "{reason}"
+            );
+        }
+        other => panic!("expected the law refused at its table, got {other:?}"),
+    }
 }
