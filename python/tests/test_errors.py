@@ -76,3 +76,14 @@ def test_a_simulation_refused_before_it_runs_is_a_simulation_error():
         r.simulate("levitation", controller="pid", sample_rate_hz=0.0)
     assert e.value.variant == "BadValue"
     assert np.isfinite(r.info().mass_kg)  # the rotor stays usable
+
+
+def test_an_unrealisable_law_is_a_rotor_file_error_at_its_table():
+    """A per-AMB transfer law whose input gain overflows: every key is valid, the control
+    stage refuses the law when the file is read, at the line of its ``kind`` and its table."""
+    text = (ROOT / "examples" / "compressor.toml").read_text()
+    text += '\n[controller.amb.AMB2]\nkind = "transfer"\nnumerator = [1e300, 1e300]\ndenominator = [1.0, 1e10]\n'
+    line = text.splitlines().index('kind = "transfer"') + 1
+    with pytest.raises(ab.RotorFileError, match="cannot be realised") as e:
+        ab.Rotor.from_toml(text, "c.toml")
+    assert (e.value.file, e.value.line, e.value.key) == ("c.toml", line, "controller.amb.AMB2")
