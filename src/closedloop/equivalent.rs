@@ -251,7 +251,7 @@ impl EquivalentBearings {
                 let v = h.norm();
                 v.is_finite()
                     .then_some(v)
-                    .ok_or_else(|| EquivalentError::SingularDynamicStiffness { frequency_hz: f })
+                    .ok_or(EquivalentError::SingularDynamicStiffness { frequency_hz: f })
             })
             .collect()
     }

@@ -121,7 +121,7 @@ fn shares(loads: &[ImpellerLoad], qa: f64, q: f64) -> Vec<CrossCoupling> {
 fn first_forward(m: &LoopModes, q: f64) -> Result<LoopMode, DesignError> {
     m.first_forward(ROTOR_SHARE)
         .copied()
-        .ok_or_else(|| DesignError::NoForwardRotorMode {
+        .ok_or(DesignError::NoForwardRotorMode {
             q_n_per_m: q,
             share: ROTOR_SHARE,
         })
