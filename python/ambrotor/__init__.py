@@ -31,7 +31,7 @@ from ._native import (AmbrotorError, DesignError, InputError, NumericsError, Rot
 
 __all__ = [
     "AmbrotorError", "InputError", "RotorFileError", "DesignError", "SimulationError",
-    "NumericsError", "Rotor", "Info", "Mode", "Modes", "Branch",
+    "NumericsError", "Rotor", "RunUp", "RunUpRun", "Info", "Mode", "Modes", "Branch",
     "CriticalSpeed", "Campbell", "Erom", "StateSpace", "Frf", "Design",
 ]
 __version__ = "0.1.0"
@@ -245,6 +245,36 @@ class Design(_Result):
     raw: dict = field(repr=False)
 
 
+@dataclass
+class RunUpRun(_Result):
+    """One controller's run-up on the nonlinear rotor and AMBs (``ambrotor simulate runup``):
+    its verdict in words, the largest displacement at each sensor (m) and current of each AMB
+    (A), the touchdowns and the unbalance-response peaks; ``summary`` is the whole record."""
+    controller: str
+    verdict: str
+    touchdown: bool
+    current_saturated: bool
+    max_displacement_m: np.ndarray
+    max_current_a: np.ndarray
+    passed_critical_speeds_hz: np.ndarray
+    ran_away_at_hz: Optional[float]
+    peaks: List[dict]
+    touchdowns: List[dict]
+    summary: dict = field(repr=False)
+
+
+@dataclass
+class RunUp(_Result):
+    """The run-up of each controller asked for, at the loop as built's sample rate; ``note``
+    says which unbalance was used when the file gives none."""
+    sample_rate_hz: float
+    duration_s: float
+    steps: int
+    critical_speeds_hz: np.ndarray
+    runs: Dict[str, RunUpRun]
+    note: Optional[str]
+
+
 def _complex(parts: Tuple[List[float], List[float]]) -> np.ndarray:
     """A complex array from the (real parts, imaginary parts) the extension returns."""
     re, im = parts
@@ -418,6 +448,27 @@ class Rotor:
         kinds = ["pid", "lq", "lqg"] if controller == "all" else [controller]
         rate = None if sample_rate_hz is None else float(sample_rate_hz)
         return self._native.simulate(scenario, kinds, speed_hz, rate)
+
+    def runup(self, controller: str = "all", sample_rate_hz: Optional[float] = None) -> RunUp:
+        """The run-up through the critical speeds (the file's ``[runup]``) under ``controller``
+        (``"pid"``, ``"lq"``, ``"lqg"`` or ``"all"``), as a :class:`RunUp`."""
+        d = self.simulate("runup", controller=controller, sample_rate_hz=sample_rate_hz)
+        kinds = ["pid", "lq", "lqg"] if controller == "all" else [controller]
+        runs = {
+            k: RunUpRun(
+                controller=k, verdict=s["verdict"], touchdown=s["touchdown"],
+                current_saturated=s["current_saturated"],
+                max_displacement_m=np.array(s["max_displacement_m"], dtype=float),
+                max_current_a=np.array(s["max_current_a"], dtype=float),
+                passed_critical_speeds_hz=np.array(s["passed_critical_speeds_hz"], dtype=float),
+                ran_away_at_hz=s["ran_away_at_hz"], peaks=s["peaks"], touchdowns=s["touchdowns"],
+                summary=s,
+            )
+            for k, s in ((k, d[k]) for k in kinds)
+        }
+        return RunUp(sample_rate_hz=d["sample_rate_hz"], duration_s=d["duration_s"],
+                     steps=d["steps"], critical_speeds_hz=np.array(d["critical_speeds_hz"]),
+                     runs=runs, note=d.get("note"))
 
     def __repr__(self) -> str:
         i = self.info()
