@@ -22,6 +22,8 @@ use crate::input::SignalChain;
 use crate::statespace::{PreparedResponse, StateSpace};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// `(G, K)` at one frequency ([`LoopTransfer::plant_and_controller`]).
 pub type PlantAndController = (Mat<c64>, Mat<c64>);
@@ -29,8 +31,9 @@ pub type PlantAndController = (Mat<c64>, Mat<c64>);
 /// A loop ready to be evaluated at any frequency.
 #[derive(Clone, Debug)]
 pub struct LoopTransfer {
-    /// Continuous (with the delays applied exactly) or discrete (delays in the registers).
-    plant: PreparedResponse,
+    /// Continuous (with the delays applied exactly) or discrete (delays in the registers);
+    /// shared by the loops of one sampled plant ([`sampled_prepared`]).
+    plant: Arc<PreparedResponse>,
     controller: PreparedResponse,
     /// The controller's sample time (None: continuous).
     dt: Option<f64>,
@@ -61,7 +64,7 @@ impl LoopTransfer {
         }
         let (plant, controller, sampled) = match common_sampling(chains)? {
             Some((t, rule)) => (
-                sampled_plant(plant, chains, t)?,
+                sampled_prepared(plant, chains, t)?,
                 match controller.dt() {
                     // A digital controller given as such (e.g. the DSP's own difference
                     // equations) is used as it is, at the loop's sample time.
@@ -81,13 +84,13 @@ impl LoopTransfer {
                 ))
             }
             None => (
-                analog_plant(plant, chains, false)?,
+                Arc::new(PreparedResponse::new(&analog_plant(plant, chains, false)?)),
                 controller.clone(),
                 false,
             ),
         };
         Ok(Self {
-            plant: PreparedResponse::new(&plant),
+            plant,
             dt: controller.dt(),
             controller: PreparedResponse::new(&controller),
             chains: chains.to_vec(),
@@ -228,4 +231,57 @@ impl LoopTransfer {
             )))
         }
     }
+}
+
+/// The sampled plants [`sampled_prepared`] keeps, by the sum of their `n²` (about 24 bytes each:
+/// the key's bits, `H` and the modal form), from where it starts anew.
+const SAMPLED_PLANTS_KEPT: usize = 1 << 21;
+
+/// What a sampled plant is a function of: the bits of the continuous plant's `A, B, C, D`, its
+/// dimensions, the chains, the signal names and the sample time.
+#[derive(PartialEq, Eq, Hash)]
+struct SampledKey {
+    dims: [usize; 3],
+    bits: Vec<u64>,
+    names: String,
+    t: u64,
+}
+
+/// The kept plants and the sum of their `n²`.
+type SampledPlants = Mutex<(HashMap<SampledKey, Arc<PreparedResponse>>, usize)>;
+
+/// [`sampled_plant`] (a matrix exponential of the plant with its chain) reduced for frequency
+/// responses, computed once for each distinct continuous plant, chain and sample time: the
+/// loops of one speed with different controllers (PID, PID + LQG, every filter a search tries)
+/// share it. The same function of the same bits, so the same numbers as computing it anew.
+fn sampled_prepared(
+    plant: &StateSpace,
+    chains: &[SignalChain],
+    t: f64,
+) -> Result<Arc<PreparedResponse>, ControllerError> {
+    static KEPT: OnceLock<SampledPlants> = OnceLock::new();
+    let key = SampledKey {
+        dims: [plant.nstates(), plant.ninputs(), plant.noutputs()],
+        bits: [plant.a(), plant.b(), plant.c(), plant.d()]
+            .iter()
+            .flat_map(|m| m.col_iter().flat_map(|c| c.iter().map(|v| v.to_bits())))
+            .collect(),
+        names: format!("{chains:?} {:?} {:?}", plant.inputs(), plant.outputs()),
+        t: t.to_bits(),
+    };
+    let kept = KEPT.get_or_init(|| Mutex::new((HashMap::new(), 0)));
+    if let Some(p) = kept.lock().ok().and_then(|m| m.0.get(&key).cloned()) {
+        return Ok(p);
+    }
+    let sampled = sampled_plant(plant, chains, t)?;
+    let weight = sampled.nstates().pow(2).max(key.bits.len());
+    let prepared = Arc::new(PreparedResponse::new(&sampled));
+    if let Ok(mut m) = kept.lock() {
+        if m.1 + weight > SAMPLED_PLANTS_KEPT {
+            *m = (HashMap::new(), 0);
+        }
+        m.1 += weight;
+        m.0.insert(key, Arc::clone(&prepared));
+    }
+    Ok(prepared)
 }

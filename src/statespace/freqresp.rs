@@ -1,11 +1,14 @@
 //! Frequency response `G(jω) = C (jωI − A)⁻¹ B + D` (continuous) or `G(e^{jωT})` (discrete),
-//! through one Hessenberg reduction and an O(n²) solve per frequency, parallel over frequencies.
+//! through one Hessenberg reduction and an O(n²) solve per frequency, or on long grids through
+//! the modal form (`modal_form`, O(n p m) per frequency), parallel over frequencies.
 
 use faer::{c64, Mat};
 use rayon::prelude::*;
+use std::sync::OnceLock;
 
 use super::error::StateSpaceError;
 use super::hessenberg::HessenbergForm;
+use super::modal_form::ModalForm;
 use super::model::StateSpace;
 
 /// Frequency response of a system with `p` outputs and `m` inputs.
@@ -95,7 +98,8 @@ impl StateSpace {
     /// Method: `A = Q H Qᵀ` (Householder Hessenberg reduction, once), then per frequency the
     /// shifted Hessenberg system `(sI − H) X = Qᵀ B` is solved by Gaussian elimination with
     /// partial pivoting along the subdiagonal in O(n²) per right-hand side, and
-    /// `G = C Q X + D`. Frequencies are processed in chunks in parallel (rayon), one workspace per
+    /// `G = C Q X + D`; on a grid long enough to pay for an eigen-solve, through the modal form
+    /// where it is accurate ([`PreparedResponse`]). Frequencies are processed in chunks in parallel (rayon), one workspace per
     /// chunk. To evaluate one system at many separate calls, reduce it once with
     /// [`PreparedResponse`] (the same numbers).
     ///
@@ -114,25 +118,39 @@ impl StateSpace {
 /// calls ([`StateSpace::freqresp`] reduces at every call): the reduction is O(n³), each
 /// frequency O(n²), so a loop evaluated at a grid and then at single frequencies (margins,
 /// peak refinement) pays the reduction once.
+///
+/// On a grid long enough to pay for an eigen-solve (`len (1 + m) ≥ MODAL_GRID n`) the
+/// frequencies are evaluated through the system's modal form instead (`modal_form`: O(n p m) a
+/// frequency), made once on the first such grid, where it is well conditioned; the points near a
+/// pole, and every point of a system without an accurate modal form, by the Hessenberg solve.
+/// The two agree to round-off (`modal_form`'s tests).
 #[derive(Debug, Clone)]
 pub struct PreparedResponse {
     form: HessenbergForm,
+    modal: OnceLock<Option<ModalForm>>,
     dt: Option<f64>,
     inputs: Vec<String>,
     outputs: Vec<String>,
 }
 
+/// A grid of `len` frequencies of an n-state, m-input system goes through the modal form when
+/// `len (1 + m) ≥ MODAL_GRID n`: the eigen-solve costs about as much as `MODAL_GRID n / (1 + m)`
+/// Hessenberg solves.
+const MODAL_GRID: usize = 10;
+
 impl PreparedResponse {
     pub fn new(sys: &StateSpace) -> Self {
         Self {
             form: HessenbergForm::new(sys),
+            modal: OnceLock::new(),
             dt: sys.dt(),
             inputs: sys.inputs().to_vec(),
             outputs: sys.outputs().to_vec(),
         }
     }
 
-    /// [`StateSpace::freqresp`] of the prepared system (the same numbers).
+    /// [`StateSpace::freqresp`] of the prepared system (the same numbers, the modal form's on a
+    /// long grid to round-off).
     pub fn freqresp(&self, omegas: &[f64]) -> Result<FrequencyResponse, StateSpaceError> {
         if let Some(&bad) = omegas.iter().find(|w| !w.is_finite()) {
             return Err(StateSpaceError::InvalidFrequency(bad));
@@ -147,12 +165,22 @@ impl PreparedResponse {
             .len()
             .div_ceil(4 * rayon::current_num_threads())
             .max(16);
+        let modal = self.modal_for(omegas.len());
         let results: Vec<Option<Mat<c64>>> = omegas
             .par_chunks(chunk)
             .flat_map_iter(|ws| {
                 let mut work = form.workspace();
+                let mut modal_work = modal.map(ModalForm::workspace);
                 ws.iter()
-                    .map(|&w| form.evaluate(shift(w), &mut work))
+                    .map(|&w| {
+                        let s = shift(w);
+                        if let (Some(f), Some(mw)) = (modal, modal_work.as_mut()) {
+                            if let Ok(g) = f.evaluate(s, mw) {
+                                return g;
+                            }
+                        }
+                        form.evaluate(s, &mut work)
+                    })
                     .collect::<Vec<_>>()
             })
             .collect();
@@ -173,5 +201,13 @@ impl PreparedResponse {
             inputs: self.inputs.clone(),
             outputs: self.outputs.clone(),
         })
+    }
+
+    /// The modal form for a grid of `len` frequencies (struct doc), made on first use.
+    fn modal_for(&self, len: usize) -> Option<&ModalForm> {
+        if len * (1 + self.inputs.len()) < MODAL_GRID * self.form.nstates() {
+            return None;
+        }
+        self.modal.get_or_init(|| self.form.modal()).as_ref()
     }
 }

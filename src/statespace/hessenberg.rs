@@ -21,6 +21,7 @@ use faer::linalg::householder::{
 use faer::linalg::qr::no_pivoting::factor::recommended_block_size;
 use faer::{c64, Conj, Mat};
 
+use super::modal_form::ModalForm;
 use super::model::StateSpace;
 
 /// `H`, `B̃`, `C̃` (row-major) and `D` of a system.
@@ -141,6 +142,17 @@ impl HessenbergForm {
             d: row_major(&sys.d().to_owned()),
             h_max,
         }
+    }
+
+    /// The modal form of this system ([`ModalForm::new`]), `None` where it is not accurate.
+    pub(crate) fn modal(&self) -> Option<ModalForm> {
+        let dims = (self.n, self.m, self.p);
+        ModalForm::new(dims, &self.h, &self.b, &self.c, &self.d, self.h_max)
+    }
+
+    /// Number of states.
+    pub(crate) fn nstates(&self) -> usize {
+        self.n
     }
 
     pub(crate) fn workspace(&self) -> Workspace {

@@ -21,6 +21,7 @@ mod discrete;
 mod error;
 mod freqresp;
 mod hessenberg;
+mod modal_form;
 mod model;
 mod names;
 
