@@ -70,14 +70,13 @@ impl ModalForm {
         let mut v = Mat::from_fn(n, n, |i, k| evd.U()[(i, k)]);
         crate::linalg::balance::unit_columns(&mut v);
         let h_f = a.norm_l2();
-        let bad: Vec<usize> = (0..n)
-            .filter(|&k| residual(&a, lambda[k], &v, k) > MAX_RESIDUAL * h_f)
-            .collect();
+        let inaccurate = |v: &Mat<c64>, k: usize| {
+            let r = residual(&a, lambda[k], v, k);
+            r.is_nan() || r > MAX_RESIDUAL * h_f
+        };
+        let bad: Vec<usize> = (0..n).filter(|&k| inaccurate(&v, k)).collect();
         refine(&a, &lambda, &mut v, &bad, h_max);
-        if bad
-            .iter()
-            .any(|&k| !(residual(&a, lambda[k], &v, k) <= MAX_RESIDUAL * h_f))
-        {
+        if bad.iter().any(|&k| inaccurate(&v, k)) {
             return None;
         }
         let inv = v.partial_piv_lu().inverse();
