@@ -121,8 +121,9 @@ impl StateSpace {
 ///
 /// On a grid long enough to pay for an eigen-solve (`len (1 + m) ≥ MODAL_GRID n`) the
 /// frequencies are evaluated through the system's modal form instead (`modal_form`: O(n p m) a
-/// frequency), made once on the first such grid, where it is well conditioned; the points near a
-/// pole, and every point of a system without an accurate modal form, by the Hessenberg solve.
+/// frequency), made once on the first such grid, where it is well conditioned, and used for
+/// every later call; the points near a pole, and every point of a system without an accurate
+/// modal form, by the Hessenberg solve.
 /// The two agree to round-off (`modal_form`'s tests).
 #[derive(Debug, Clone)]
 pub struct PreparedResponse {
@@ -203,10 +204,12 @@ impl PreparedResponse {
         })
     }
 
-    /// The modal form for a grid of `len` frequencies (struct doc), made on first use.
+    /// The modal form for a grid of `len` frequencies (struct doc), made on the first long grid
+    /// and used from then on for every call, short ones too (so a refinement at single
+    /// frequencies gives the grid's numbers).
     fn modal_for(&self, len: usize) -> Option<&ModalForm> {
         if len * (1 + self.inputs.len()) < MODAL_GRID * self.form.nstates() {
-            return None;
+            return self.modal.get().and_then(Option::as_ref);
         }
         self.modal.get_or_init(|| self.form.modal()).as_ref()
     }
