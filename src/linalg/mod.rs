@@ -9,6 +9,7 @@ pub mod dense;
 pub mod dense_ldlt;
 pub mod error;
 pub mod expm;
+pub mod francis;
 pub mod gauss;
 pub mod herm_band;
 pub mod inertia;

@@ -6,6 +6,7 @@ use ambrotor::closedloop::whole_campbell::NO_PEAK_DAMPING;
 use ambrotor::closedloop::{crossings, Designer};
 use ambrotor::modal::Whirl;
 use ambrotor::study::Study;
+use std::f64::consts::PI;
 
 fn seed_as_built() -> Study {
     let mut spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
@@ -132,4 +133,52 @@ fn seed_rigid_modes_are_found_by_shape() {
         let c = list.iter().find(|c| c.speed_hz == *t).unwrap();
         assert_eq!(c.rigid, Some(false), "{c:?}");
     }
+}
+
+/// In the UFU rig's loop sampled at 20 kHz the 18th plane mode (20.27 kHz at rest, undamped
+/// in the file) is seen aliased near 270 Hz, where its gyroscopic split met 1× at 241.6 and
+/// 306.4 Hz: no speed of the machine (unbalance at 1× does not excite a 20 kHz mode). Every
+/// listed crossing is a mode seen at its own frequency: its plane mode's frequency at rest is
+/// below the Nyquist frequency, and the LQ targets are the elastic ones of the bending modes.
+#[test]
+fn ufu_crossings_leave_out_aliased_modes() {
+    let mut spec = ambrotor::input::load("examples/ufu_amb_rig.toml").unwrap();
+    ambrotor::control::LoopAsBuilt::apply(&mut spec, false);
+    let study = Study::new(spec);
+    let spec = &study.spec;
+    let d = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
+    let (list, rotor) = d
+        .pid_criticals(study.model(), &d.crossing_grid(400.0))
+        .unwrap();
+    let nyquist = 0.5 * spec.controller.radial.chain.sample_rate_hz.unwrap();
+    assert!(rotor.omega.iter().any(|w| w / (2.0 * PI) > nyquist));
+    assert!(list.len() >= 10, "{list:?}");
+    for c in &list {
+        let rest = rotor.omega[c.mode.unwrap() - 1] / (2.0 * PI);
+        assert!(rest < nyquist, "{c:?} of a {rest} Hz mode");
+    }
+    let targets = ambrotor::closedloop::whole_campbell::lq_targets_hz(&list);
+    assert!(targets.len() >= 2, "{targets:?}");
+    for t in &targets {
+        let c = list.iter().find(|c| c.speed_hz == *t).unwrap();
+        assert_eq!(c.rigid, Some(false), "{c:?}");
+        assert!(c.mode.unwrap() > rotor.rigid, "{c:?}");
+    }
+}
+
+/// The design's critical speeds are the machine's: the elastic crossings of PID alone's loop
+/// as built on the whole rotor (`lq_targets_hz` of `critical.pid`, exactly), not the
+/// free-free rotor's (131.1, 206.1, 328.6 Hz on the seed). The PID + LQG loop designed for
+/// them is judged on the whole rotor like any other.
+#[test]
+fn seed_design_targets_the_machines_crossings() {
+    let study = seed_as_built();
+    let d = study.design(&[0.0, 100.0, 200.0, 300.0, 400.0]).unwrap();
+    let targets = ambrotor::closedloop::whole_campbell::lq_targets_hz(&d.critical.pid);
+    assert_eq!(d.critical_speeds_hz, targets);
+    assert_eq!(targets.len(), 3, "{targets:?}");
+    for (t, free_free) in targets.iter().zip([131.13, 206.13, 328.65]) {
+        assert!((t - free_free).abs() > 5.0, "{t} vs {free_free}");
+    }
+    assert!(d.whole_rotor.is_some());
 }

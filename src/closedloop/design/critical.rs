@@ -3,7 +3,7 @@
 //! with the design model and PID alone's responses there; the design's entry points that find
 //! them; the rotor-only crossings for a rotor on `[[bearing]]` supports.
 
-use super::whole_campbell::MachineCritical;
+use super::whole_campbell::{lq_targets_hz, MachineCritical};
 use super::{Augmented, Design, DesignError, DesignOptions, Designer};
 use crate::erom::Erom;
 use crate::fe::FeModel;
@@ -11,7 +11,8 @@ use crate::input::RotorSpec;
 use crate::modal::{Campbell, ModalOptions};
 
 /// The design on an identified EROM, with explicit options; the rotor-only Campbell diagram
-/// computed here on [`Designer::critical_speed_grid`].
+/// (for the rotor-only crossings of a rotor on `[[bearing]]` supports) computed here on
+/// [`Designer::critical_speed_grid`].
 pub fn design_with(
     spec: &RotorSpec,
     model: &FeModel,
@@ -21,29 +22,34 @@ pub fn design_with(
 ) -> Result<Design, DesignError> {
     check_operating_range(spec, speeds_hz)?;
     let d = Designer::new(spec, erom, options)?;
-    let grid = Designer::critical_speed_grid(options, speeds_hz);
-    let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-    let targets = Designer::elastic_critical_speeds(&campbell);
-    let rotor_only = rotor_only(spec, &targets);
-    d.design_on_rotor(model, targets, rotor_only, speeds_hz)
+    let rotor_only = if spec.bearings.is_empty() {
+        Vec::new()
+    } else {
+        let grid = Designer::critical_speed_grid(options, speeds_hz);
+        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+        Designer::elastic_critical_speeds(&campbell)
+    };
+    d.design_on_rotor(model, rotor_only, speeds_hz)
 }
 
-/// The rotor-only crossings to list: `crossings` for a rotor on `[[bearing]]` supports, none
-/// for a free-free one (its crossings are no speeds of the machine).
-fn rotor_only(spec: &RotorSpec, crossings: &[f64]) -> Vec<f64> {
+/// The rotor-only crossings to list: the elastic 1× crossings of `campbell` for a rotor on
+/// `[[bearing]]` supports, none for a free-free one (its crossings are no speeds of the
+/// machine).
+fn rotor_only(spec: &RotorSpec, campbell: &Campbell) -> Vec<f64> {
     if spec.bearings.is_empty() {
         Vec::new()
     } else {
-        crossings.to_vec()
+        Designer::elastic_critical_speeds(campbell)
     }
 }
 
-/// The design on an identified EROM whose LQ targets are the elastic 1× crossings of
-/// `campbell`, an open-loop Campbell diagram of the FE model on
-/// [`Designer::critical_speed_grid`] (computed once by the caller, e.g. a study, and shared
-/// with its other users); they are listed as the rotor-only critical speeds only when the
-/// rotor has `[[bearing]]` supports. The critical speeds of the machine are the closed-loop
-/// crossings of the whole rotor per controller ([`Design::critical`]).
+/// The design on an identified EROM. Its critical speeds are the machine's: the closed-loop
+/// crossings with 1× of PID alone's loop as built on the whole rotor, the elastic ones the LQ
+/// and Kalman filter targets ([`Designer::machine_critical_speeds`]); every controller's
+/// crossings are in [`Design::critical`]. `campbell`, an open-loop Campbell diagram of the FE
+/// model on [`Designer::critical_speed_grid`] (computed once by the caller, e.g. a study, and
+/// shared with its other users), gives only the rotor-only crossings listed for a rotor with
+/// `[[bearing]]` supports.
 pub fn design_on(
     spec: &RotorSpec,
     model: &FeModel,
@@ -53,9 +59,8 @@ pub fn design_on(
     options: &DesignOptions,
 ) -> Result<Design, DesignError> {
     check_operating_range(spec, speeds_hz)?;
-    let targets = Designer::elastic_critical_speeds(campbell);
-    let rotor_only = rotor_only(spec, &targets);
-    Designer::new(spec, erom, options)?.design_on_rotor(model, targets, rotor_only, speeds_hz)
+    let rotor_only = rotor_only(spec, campbell);
+    Designer::new(spec, erom, options)?.design_on_rotor(model, rotor_only, speeds_hz)
 }
 
 /// Refuses an operating range beyond the analysed speeds (the verdicts would not cover it).
@@ -73,6 +78,7 @@ fn check_operating_range(spec: &RotorSpec, speeds_hz: &[f64]) -> Result<(), Desi
 
 /// The critical speeds and what the weight search and the analysis need at each.
 pub struct CriticalSpeeds {
+    /// The LQ and Kalman filter targets, Hz.
     pub speeds_hz: Vec<f64>,
     pub(super) augmented: Vec<Augmented>,
     /// Elastic mode frequencies of the free-free EROM at each critical speed, Hz.
@@ -93,27 +99,40 @@ pub struct CriticalSpeeds {
 pub const CROSSING_INTERVALS: usize = 20;
 
 impl Designer<'_> {
-    /// The design stages after the tuning, on the whole rotor `model`: the LQ targets
-    /// `targets` with the closed-loop crossings of PID alone on the whole rotor, the LQ weight
-    /// for the targets, and the analyses; `rotor_only` the rotor-only crossings to list (empty
+    /// The design stages after the tuning, on the whole rotor `model`: the critical speeds of
+    /// the machine up to the top of `speeds_hz` ([`Designer::machine_critical_speeds`]), the LQ
+    /// weight for them, and the analyses; `rotor_only` the rotor-only crossings to list (empty
     /// for a rotor without supports).
     fn design_on_rotor(
         self,
         model: &FeModel,
-        targets: Vec<f64>,
         rotor_only: Vec<f64>,
         speeds_hz: &[f64],
     ) -> Result<Design, DesignError> {
-        let mut crit = self.critical_speeds_at(targets)?;
         let top = speeds_hz.iter().copied().fold(0.0, f64::max);
-        crit.grid_hz = self.crossing_grid(top);
-        let (machine, rotor) = self.pid_criticals(model, &crit.grid_hz)?;
-        crit.machine = machine;
-        crit.rotor = Some(rotor);
+        let crit = self.machine_critical_speeds(model, top)?;
         let weight = self.choose_weight(&crit)?;
         let mut d = self.analyse_on(Some(model), &crit, weight, speeds_hz)?;
         d.critical.rotor_only_hz = rotor_only;
         Ok(d)
+    }
+
+    /// The critical speeds of the machine up to `top_hz`: PID alone's crossings with 1× on the
+    /// whole rotor `model` over [`Designer::crossing_grid`], the LQ and Kalman filter targets
+    /// the elastic ones ([`lq_targets_hz`]), with what the weight search and the analysis need
+    /// at each.
+    pub fn machine_critical_speeds(
+        &self,
+        model: &FeModel,
+        top_hz: f64,
+    ) -> Result<CriticalSpeeds, DesignError> {
+        let grid_hz = self.crossing_grid(top_hz);
+        let (machine, rotor) = self.pid_criticals(model, &grid_hz)?;
+        let mut crit = self.critical_speeds_at(lq_targets_hz(&machine))?;
+        crit.grid_hz = grid_hz;
+        crit.machine = machine;
+        crit.rotor = Some(rotor);
+        Ok(crit)
     }
 }
 
@@ -125,16 +144,15 @@ impl Designer<'_> {
         campbell_grid(speed_max, options.critical_speed_step_hz)
     }
 
-    /// The LQ targets up to the top of `speeds_hz`: the elastic 1× crossings of the FE model's
-    /// Campbell diagram on [`Designer::critical_speed_grid`], with the PID responses there.
+    /// The critical speeds of the machine up to the top of `speeds_hz`
+    /// ([`Designer::machine_critical_speeds`]).
     pub fn critical_speeds_hz(
         &self,
         model: &FeModel,
         speeds_hz: &[f64],
     ) -> Result<CriticalSpeeds, DesignError> {
-        let grid = Self::critical_speed_grid(&self.options, speeds_hz);
-        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-        self.critical_speeds_at(Self::elastic_critical_speeds(&campbell))
+        let top = speeds_hz.iter().copied().fold(0.0, f64::max);
+        self.machine_critical_speeds(model, top)
     }
 
     /// The speeds the closed-loop crossings are searched on: 0 to `top_hz` in steps of

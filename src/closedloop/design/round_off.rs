@@ -34,12 +34,7 @@ pub type BoundedEigen = (Vec<c64>, Mat<c64>, Vec<f64>);
 pub fn eigen_with_bounds(a: MatRef<'_, f64>) -> Result<BoundedEigen, LinalgError> {
     let b = balance(a)?;
     let n = b.scale.len();
-    let evd = b
-        .matrix
-        .eigen()
-        .map_err(|_| LinalgError::EigenNoConvergence)?;
-    let values: Vec<c64> = (0..n).map(|k| evd.S()[k]).collect();
-    let mut x = evd.U().to_owned();
+    let (values, mut x) = crate::linalg::francis::eigen(b.matrix.as_ref())?;
     unit_columns(&mut x);
     let y = x.partial_piv_lu().inverse();
     let floor = ROUND_OFF_SAFETY * n as f64 * f64::EPSILON * b.matrix.norm_l2();

@@ -20,6 +20,12 @@ pub struct WeightChoice {
     pub unmet: Option<String>,
 }
 
+/// When no weight reaches the target, the weight taken is the smallest whose reduction is within
+/// this of the largest found, dB: the LQ peak reduction saturates as the weight grows (the
+/// gain grows as about `√w`, the peak no longer falls), and a larger weight then only raises
+/// the gains until the DSP's discrete Riccati problem has no solution.
+pub const SATURATION_DB: f64 = 0.5;
+
 impl Designer<'_> {
     pub(super) fn band(&self, f: f64) -> (f64, f64) {
         let [lo, hi] = self.options.peak_band;
@@ -63,7 +69,8 @@ impl Designer<'_> {
     }
 
     /// Stage 2: the LQ weight, given (`[controller.lq] weight`) or the smallest power of ten in
-    /// the search range that reaches the target reduction (else the best found).
+    /// the search range that reaches the target reduction (else the smallest within
+    /// [`SATURATION_DB`] of the best found).
     pub fn choose_weight(&self, crit: &CriticalSpeeds) -> Result<WeightChoice, DesignError> {
         let target = self.options.target_reduction_db;
         let mut search = Vec::new();
@@ -114,11 +121,23 @@ impl Designer<'_> {
                 break;
             }
         }
-        let Some((weight, r)) = best else {
+        let Some((mut weight, mut r)) = best else {
             return Err(CareError::NotStabilising.into());
         };
+        if let (Some(_), Ok(top)) = (verdict(&r), &r) {
+            // Unmet: the smallest weight within SATURATION_DB of the largest reduction.
+            if let Some(&(w, v)) = search
+                .iter()
+                .find(|(_, v)| v.is_some_and(|v| v >= top - SATURATION_DB))
+            {
+                (weight, r) = (w, Ok(v.unwrap_or(*top)));
+            }
+        }
         let unmet = verdict(&r).map(|why| {
-            format!("{why} for every weight 1e{e0}..1e{e1}; weight {weight:e} gave the largest")
+            format!(
+                "{why} for every weight 1e{e0}..1e{e1}; weight {weight:e} is the smallest \
+                 within {SATURATION_DB} dB of the largest"
+            )
         });
         Ok(WeightChoice {
             weight,

@@ -188,6 +188,29 @@ fn same_pole(poles: &[LoopPole], p: &LoopPole, near_hz: f64) -> Option<LoopPole>
     near(true).or_else(|| near(false))
 }
 
+/// The poles of `poles` seen at their own frequency: in a loop sampled every `t` a pole's
+/// frequency `f` is known only as one of `k/t ± f`; a pole of a plane mode whose frequency at
+/// rest (`rotor`) is nearer to another of them than to `f` is that mode seen aliased, above the
+/// Nyquist frequency, and is left out (it crosses no 1× below the Nyquist frequency; the
+/// unbalance force at 1× does not excite it there). Every pole is kept in a continuous loop.
+fn unaliased(poles: Vec<LoopPole>, rotor: &ModalRotor, t: Option<f64>) -> Vec<LoopPole> {
+    let Some(t) = t else { return poles };
+    let fs = 1.0 / t;
+    poles
+        .into_iter()
+        .filter(|p| {
+            let Some(rest) = p.mode.and_then(|m| rotor.omega.get(m - 1)) else {
+                return true;
+            };
+            let rest = rest / (2.0 * std::f64::consts::PI);
+            let k = (rest / fs).round();
+            let f = p.frequency_hz;
+            let alias = (rest - (k * fs - f)).abs().min((rest - (k * fs + f)).abs());
+            k == 0.0 || (rest - f).abs() <= alias
+        })
+        .collect()
+}
+
 /// The crossings of the per-speed poles `points` (module doc); `rigid_modes` is the number of
 /// rigid plane modes of the rotor.
 pub fn machine_crossings(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<MachineCritical> {
@@ -313,8 +336,14 @@ impl Designer<'_> {
         speeds_hz: &[f64],
         controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
     ) -> Result<Vec<MachineCritical>, DesignError> {
-        let points = self.whole_rotor_poles(rotor, speeds_hz, controller)?;
-        let at = |s: f64| self.poles_with(Some(rotor), s, &controller(s)?);
+        let t = self.sampled_loop_of_file()?.map(|l| l.sample_time_s);
+        let seen = |p: Vec<LoopPole>| unaliased(p, rotor, t);
+        let points: Vec<Vec<LoopPole>> = self
+            .whole_rotor_poles(rotor, speeds_hz, controller)?
+            .into_iter()
+            .map(seen)
+            .collect();
+        let at = |s: f64| Ok(seen(self.poles_with(Some(rotor), s, &controller(s)?)?));
         let mut out = bracketed(&points, rotor.rigid)
             .into_iter()
             .map(|b| refine(b, &at))

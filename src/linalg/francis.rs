@@ -1,0 +1,129 @@
+//! The eigendecomposition of a real nonsymmetric matrix by faer's *unblocked* Francis
+//! double-shift QR (the Hessenberg reduction, the Schur form, then the eigenvectors from it).
+//!
+//! faer's default switches to the blocked multishift QR with aggressive early deflation above
+//! an order of 75. On the closed loops of this crate (x and y planes alike, a controller that
+//! holds a model of the plant, so the spectrum has eigenvalues of multiplicity four) that
+//! variant can keep reordering its deflation window without converging; the unblocked
+//! double-shift sweep (LAPACK's `dlahqr` scheme, with its exceptional shifts) converges on the
+//! same matrices. Both are backward stable (Golub & Van Loan, *Matrix Computations*, §7.5), so
+//! the eigenvalues agree to round-off; only the cost differs (a few times more flops for large
+//! orders, immaterial at the orders of the loops here). Written here only as a choice of faer's
+//! parameters: faer has no public switch for it in `Mat::eigen`.
+
+use super::error::LinalgError;
+use faer::diag::Diag;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors, EvdParams};
+use faer::{c64, Mat, MatRef, Par};
+
+/// Eigenvalues and right eigenvectors (columns, not normalised) of the real matrix `a` by the
+/// unblocked Francis QR (module doc). A complex pair comes as `λ`, `λ̄` with eigenvectors
+/// `u + jv`, `u − jv`.
+pub fn eigen(a: MatRef<'_, f64>) -> Result<(Vec<c64>, Mat<c64>), LinalgError> {
+    let n = a.nrows();
+    let mut params: EvdParams = faer::auto!(f64);
+    params.schur.blocking_threshold = usize::MAX;
+    let par = Par::Seq;
+    let mut u = Mat::<f64>::zeros(n, n);
+    let (mut re, mut im) = (Diag::<f64>::zeros(n), Diag::<f64>::zeros(n));
+    let scratch = evd_scratch::<f64>(
+        n,
+        ComputeEigenvectors::No,
+        ComputeEigenvectors::Yes,
+        par,
+        params.into(),
+    );
+    let mut buf = MemBuffer::new(scratch);
+    let stack = MemStack::new(&mut buf);
+    evd_real(
+        a,
+        re.as_mut(),
+        im.as_mut(),
+        None,
+        Some(u.as_mut()),
+        par,
+        stack,
+        params.into(),
+    )
+    .map_err(|_| LinalgError::EigenNoConvergence)?;
+    let mut values = Vec::with_capacity(n);
+    let mut vectors = Mat::<c64>::zeros(n, n);
+    let mut j = 0;
+    while j < n {
+        if im[j] == 0.0 || j + 1 == n {
+            values.push(c64::new(re[j], 0.0));
+            for i in 0..n {
+                vectors[(i, j)] = c64::new(u[(i, j)], 0.0);
+            }
+            j += 1;
+        } else {
+            values.push(c64::new(re[j], im[j]));
+            values.push(c64::new(re[j], -im[j]));
+            for i in 0..n {
+                vectors[(i, j)] = c64::new(u[(i, j)], u[(i, j + 1)]);
+                vectors[(i, j + 1)] = c64::new(u[(i, j)], -u[(i, j + 1)]);
+            }
+            j += 2;
+        }
+    }
+    Ok((values, vectors))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::eigen;
+    use faer::linalg::solvers::DenseSolveCore;
+    use faer::{c64, Mat};
+
+    /// `S · blockdiag(R_1, …) · S⁻¹` of order 120 with every 2×2 rotation block repeated four
+    /// times (the multiplicity of the x/y-symmetric loops): each computed pair satisfies
+    /// `A v = λ v` to round-off and the eigenvalues are the blocks' to 1e-6 (a fourfold
+    /// eigenvalue is perturbed by `ε^{1/4}`-ish only if defective; these blocks are not).
+    #[test]
+    fn repeated_pairs_of_order_120() {
+        let n = 120;
+        let block = |b: usize| {
+            let r = 0.5 + 0.45 * ((b / 4) as f64 / 15.0);
+            let t = 0.1 + 0.2 * (b / 4) as f64;
+            (r * t.cos(), r * t.sin())
+        };
+        let d = Mat::from_fn(n, n, |i, j| {
+            let (b, bj) = (i / 2, j / 2);
+            if b != bj {
+                return 0.0;
+            }
+            let (c, s) = block(b);
+            match (i % 2, j % 2) {
+                (0, 0) | (1, 1) => c,
+                (0, 1) => -s,
+                _ => s,
+            }
+        });
+        let s = Mat::from_fn(n, n, |i, j| {
+            if i == j {
+                2.0
+            } else {
+                ((i * 7 + j * 13) % 17) as f64 / 17.0 - 0.5
+            }
+        } / 4.0);
+        let a = &s * &d * s.partial_piv_lu().inverse();
+        let (values, vectors) = eigen(a.as_ref()).unwrap();
+        assert_eq!(values.len(), n);
+        let ac = Mat::from_fn(n, n, |i, j| c64::new(a[(i, j)], 0.0));
+        for (k, lambda) in values.iter().enumerate() {
+            let v = vectors.col(k);
+            let r = &ac * v - v * *lambda;
+            assert!(r.norm_l2() <= 1e-9 * v.norm_l2(), "residual of pair {k}");
+            let nearest = (0..n / 2)
+                .map(|b| {
+                    let (c, s) = block(b);
+                    (lambda - c64::new(c, s))
+                        .norm()
+                        .min((lambda - c64::new(c, -s)).norm())
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-6, "eigenvalue {k} off by {nearest}");
+        }
+    }
+}
