@@ -182,3 +182,58 @@ fn seed_design_targets_the_machines_crossings() {
     }
     assert!(d.whole_rotor.is_some());
 }
+
+/// The API 617 rows at the machine's critical speeds: one per crossing of each controller
+/// (speed, whirl, mode exactly the crossing's); a forward crossing the unbalance response
+/// peaks at takes that peak's amplification factor, and for a lightly damped mode it is the
+/// single mode's `1/(2ζ)` to 25 % (the response peak is the mode's resonance plus the other
+/// modes' background, and the half-power width is read off a 401-speed grid); a backward
+/// crossing, which the forward test unbalance of this isotropic rotor does not excite, takes
+/// `1/(2ζ)` and says so; one where the loop is unstable (ζ < 0) has none.
+#[test]
+fn seed_api617_rows_are_at_the_crossings() {
+    use ambrotor::closedloop::api617_crossings::AmplificationSource;
+    let study = seed_as_built();
+    let d = study.design(&[0.0, 100.0, 200.0, 300.0, 400.0]).unwrap();
+    let rows = &d.api617_crossings;
+    for (list, crossings) in [
+        (&rows.pid, &d.critical.pid),
+        (&rows.lq, &d.critical.lq),
+        (&rows.lqg, &d.critical.lqg),
+    ] {
+        assert_eq!(list.len(), crossings.len());
+        for (r, c) in list.iter().zip(crossings) {
+            assert_eq!(r.crossing, *c);
+            assert_eq!(r.check.speed_hz, c.speed_hz);
+        }
+    }
+    let mut from_response = 0;
+    for r in &rows.pid {
+        let c = &r.crossing;
+        match r.amplification_source {
+            AmplificationSource::Response => {
+                from_response += 1;
+                assert_eq!(c.whirl, Some(Whirl::Forward), "{r:?}");
+                let af = r.check.amplification_factor.unwrap();
+                if c.damping_ratio < 0.15 {
+                    let single = 0.5 / c.damping_ratio;
+                    assert!((af / single - 1.0).abs() < 0.25, "{r:?}: {af} vs {single}");
+                }
+            }
+            AmplificationSource::Damping => {
+                let af = r.check.amplification_factor.unwrap();
+                assert!((af - 0.5 / c.damping_ratio).abs() < 1e-12, "{r:?}");
+            }
+            AmplificationSource::None => {
+                assert!(c.damping_ratio <= 0.0, "{r:?}");
+                assert_eq!(r.check.amplification_factor, None);
+            }
+        }
+    }
+    assert!(from_response >= 1, "{:?}", rows.pid);
+    assert!(rows
+        .pid
+        .iter()
+        .any(|r| r.crossing.whirl == Some(Whirl::Backward)
+            && r.amplification_source == AmplificationSource::Damping));
+}

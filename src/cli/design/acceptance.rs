@@ -228,6 +228,10 @@ pub fn acceptance_json(doc: &mut Value, d: &Design, loads: &[StaticLoad]) -> Res
         "closed_loop_critical_speeds_hz".into(),
         serde_json::to_value(&d.critical)?,
     );
+    out.insert(
+        "api617_at_critical_speeds".into(),
+        serde_json::to_value(&d.api617_crossings)?,
+    );
     out.insert("static_load".into(), serde_json::to_value(loads)?);
     Ok(())
 }

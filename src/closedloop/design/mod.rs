@@ -34,6 +34,7 @@ use std::f64::consts::PI;
 mod acceptance;
 mod analyses;
 mod api617;
+pub mod api617_crossings;
 mod critical;
 mod digital;
 mod exact;
@@ -52,6 +53,7 @@ pub use acceptance::{
     GainTable, LoopController, LoopParts, ScheduledGains,
 };
 pub use api617::UnbalancePeak;
+pub use api617_crossings::Api617Crossings;
 pub use critical::{design_on, design_with, CriticalSpeeds};
 pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
@@ -185,6 +187,9 @@ pub struct Design {
     /// The critical speeds of the machine: per controller its closed-loop crossings with 1×,
     /// forward and backward, with whirl and damping (`whole_campbell.rs`).
     pub critical: MachineCriticals,
+    /// The API 617 separation check at each of those crossings, per controller
+    /// (`api617_crossings.rs`).
+    pub api617_crossings: Api617Crossings,
     /// The closed-loop modes of PID alone at rest whose shape is rigid
     /// ([`Designer::rigid_shaped`]), the lowest two distinct, Hz.
     pub rigid_modes_hz: Vec<f64>,
@@ -407,6 +412,15 @@ impl<'a> Designer<'a> {
             None => None,
         };
         let critical = self.machine_criticals(crit, &acceptance, &gains.dsp)?;
+        let api617_crossings = Api617Crossings::of(
+            &critical,
+            [
+                &acceptance.api617,
+                &acceptance.api617_lq,
+                &acceptance.api617_lqg,
+            ],
+            self.spec.operating.as_ref(),
+        );
         let [campbell_pid, campbell_lq, campbell_lqg] = campbell;
         Ok(Design {
             options: self.options.clone(),
@@ -424,6 +438,7 @@ impl<'a> Designer<'a> {
             kalman_residual: syn.kalman_residual,
             critical_speeds_hz: crit.speeds_hz.clone(),
             critical,
+            api617_crossings,
             rigid_modes_hz,
             campbell_pid,
             campbell_lq,
