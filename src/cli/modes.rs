@@ -68,7 +68,7 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
     let table = modes_table(&study.spec.name, &modes, speed_hz);
     args.output.print("modes", &doc, &table)?;
     if let Some(dir) = args.output.dir()? {
-        wrote(&write_files(study, &modes, (speed_hz, &opts), &dir)?);
+        wrote(&write_files(study, &modes, (speed_hz, &opts), dir)?);
     }
     Ok(())
 }

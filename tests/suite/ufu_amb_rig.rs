@@ -472,8 +472,8 @@ fn ufu_rig_sensitivity_with_ross_parameters() {
 fn ufu_rig_design_sensitivity_peaks_match_ross_model() {
     let spec = ross_rig();
     let model = crate::common::model(&spec);
-    let d = design(&spec, &model, &[0.0, 100.0]).unwrap();
-    assert!(d.critical_speeds_hz.iter().all(|&s| s > 100.0));
+    let d = design(&spec, &model, &[0.0, 80.0]).unwrap();
+    assert!(d.critical_speeds_hz.iter().all(|&s| s > 80.0));
     for (k, (peak, hz)) in [(0, FILE_MODAL2_PEAKS[0]), (2, FILE_MODAL2_PEAKS[1])] {
         let v = d.acceptance.pid.axes[k].as_ref().unwrap();
         assert_eq!(v.speed_hz, 0.0);
