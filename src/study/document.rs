@@ -7,6 +7,7 @@
 //! equivalent bearings.
 
 use super::{DesignSummary, EquivalentSets};
+use crate::closedloop::api617_crossings::Api617Crossings;
 use crate::closedloop::gravity::StaticLoad;
 use crate::closedloop::loop_check::LoopCheck;
 use crate::closedloop::lqg::{Estimator, LqgFigures, RecoveryTried};
@@ -37,6 +38,8 @@ pub struct DesignDocument {
     pub api617_lqg: Vec<UnbalancePeak>,
     pub api617_lq: Vec<UnbalancePeak>,
     pub closed_loop_critical_speeds_hz: MachineCriticals,
+    /// API 617 per controller at each of its closed-loop crossings.
+    pub api617_at_critical_speeds: Api617Crossings,
     pub static_load: Vec<StaticLoad>,
     pub lqg_rigid_band_change_db: Vec<LqgRigidChange>,
     pub lqg_estimator: EstimatorChoice,
@@ -232,6 +235,7 @@ impl DesignDocument {
             api617_lqg: a.api617_lqg.clone(),
             api617_lq: a.api617_lq.clone(),
             closed_loop_critical_speeds_hz: d.critical.clone(),
+            api617_at_critical_speeds: d.api617_crossings.clone(),
             static_load,
             lqg_rigid_band_change_db: d.lqg_rigid_change_db.clone(),
             lqg_estimator: EstimatorChoice {

@@ -42,17 +42,13 @@ impl ThrustResponse {
     /// step that is not finite.
     pub fn new(rotor: &str, axis: &ThrustAxis, step_n: f64) -> Result<Self, DesignError> {
         if !step_n.is_finite() {
-            return Err(DesignError::Invalid(format!(
-                "the thrust axis's force step must be finite, got {step_n} N"
-            )));
+            return Err(DesignError::ThrustStepNotFinite { step_n });
         }
         if axis.stiffness() <= 0.0 {
-            return Err(DesignError::Invalid(format!(
-                "the thrust loop is statically unstable: k_i k_p = {:.4e} N/m does not exceed \
-                 k_s = {:.4e} N/m; raise kp",
-                axis.current_gain * axis.kp,
-                axis.negative_stiffness
-            )));
+            return Err(DesignError::ThrustStaticallyUnstable {
+                ki_kp: axis.current_gain * axis.kp,
+                ks: axis.negative_stiffness,
+            });
         }
         let wn = axis.natural_frequency();
         let sys = axis.closed_loop()?;

@@ -6,6 +6,7 @@ use ambrotor::closedloop::whole_campbell::NO_PEAK_DAMPING;
 use ambrotor::closedloop::{crossings, Designer};
 use ambrotor::modal::Whirl;
 use ambrotor::study::Study;
+use std::f64::consts::PI;
 
 fn seed_as_built() -> Study {
     let mut spec = ambrotor::input::load("examples/seed_rotor.toml").unwrap();
@@ -132,4 +133,90 @@ fn seed_rigid_modes_are_found_by_shape() {
         let c = list.iter().find(|c| c.speed_hz == *t).unwrap();
         assert_eq!(c.rigid, Some(false), "{c:?}");
     }
+}
+
+/// In the UFU rig's loop sampled at 20 kHz the 18th plane mode (20.27 kHz at rest, undamped
+/// in the file) is seen aliased near 270 Hz, where its gyroscopic split met 1× at 241.6 and
+/// 306.4 Hz: no speed of the machine (unbalance at 1× does not excite a 20 kHz mode). Every
+/// listed crossing is a mode seen at its own frequency: its plane mode's frequency at rest is
+/// below the Nyquist frequency, and the LQ targets are the elastic ones of the bending modes.
+#[test]
+fn ufu_crossings_leave_out_aliased_modes() {
+    let mut spec = ambrotor::input::load("examples/ufu_amb_rig.toml").unwrap();
+    ambrotor::control::LoopAsBuilt::apply(&mut spec, false);
+    let study = Study::new(spec);
+    let spec = &study.spec;
+    let d = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
+    let (list, rotor) = d
+        .pid_criticals(study.model(), &d.crossing_grid(400.0))
+        .unwrap();
+    let nyquist = 0.5 * spec.controller.radial.chain.sample_rate_hz.unwrap();
+    assert!(rotor.omega.iter().any(|w| w / (2.0 * PI) > nyquist));
+    assert!(list.len() >= 10, "{list:?}");
+    for c in &list {
+        let rest = rotor.omega[c.mode.unwrap() - 1] / (2.0 * PI);
+        assert!(rest < nyquist, "{c:?} of a {rest} Hz mode");
+    }
+    let targets = ambrotor::closedloop::whole_campbell::lq_targets_hz(&list);
+    assert!(targets.len() >= 2, "{targets:?}");
+    for t in &targets {
+        let c = list.iter().find(|c| c.speed_hz == *t).unwrap();
+        assert_eq!(c.rigid, Some(false), "{c:?}");
+        assert!(c.mode.unwrap() > rotor.rigid, "{c:?}");
+    }
+}
+
+/// The API 617 rows at the machine's critical speeds: one per crossing of each controller
+/// (speed, whirl, mode exactly the crossing's); a forward crossing the unbalance response
+/// peaks at takes that peak's amplification factor, and for a lightly damped mode it is the
+/// single mode's `1/(2ζ)` to 25 % (the response peak is the mode's resonance plus the other
+/// modes' background, and the half-power width is read off a 401-speed grid); a backward
+/// crossing, which the forward test unbalance of this isotropic rotor does not excite, takes
+/// `1/(2ζ)` and says so; one where the loop is unstable (ζ < 0) has none.
+#[test]
+fn seed_api617_rows_are_at_the_crossings() {
+    use ambrotor::closedloop::api617_crossings::AmplificationSource;
+    let study = seed_as_built();
+    let d = study.design(&[0.0, 100.0, 200.0, 300.0, 400.0]).unwrap();
+    let rows = &d.api617_crossings;
+    for (list, crossings) in [
+        (&rows.pid, &d.critical.pid),
+        (&rows.lq, &d.critical.lq),
+        (&rows.lqg, &d.critical.lqg),
+    ] {
+        assert_eq!(list.len(), crossings.len());
+        for (r, c) in list.iter().zip(crossings) {
+            assert_eq!(r.crossing, *c);
+            assert_eq!(r.check.speed_hz, c.speed_hz);
+        }
+    }
+    let mut from_response = 0;
+    for r in &rows.pid {
+        let c = &r.crossing;
+        match r.amplification_source {
+            AmplificationSource::Response => {
+                from_response += 1;
+                assert_eq!(c.whirl, Some(Whirl::Forward), "{r:?}");
+                let af = r.check.amplification_factor.unwrap();
+                if c.damping_ratio < 0.15 {
+                    let single = 0.5 / c.damping_ratio;
+                    assert!((af / single - 1.0).abs() < 0.25, "{r:?}: {af} vs {single}");
+                }
+            }
+            AmplificationSource::Damping => {
+                let af = r.check.amplification_factor.unwrap();
+                assert!((af - 0.5 / c.damping_ratio).abs() < 1e-12, "{r:?}");
+            }
+            AmplificationSource::None => {
+                assert!(c.damping_ratio <= 0.0, "{r:?}");
+                assert_eq!(r.check.amplification_factor, None);
+            }
+        }
+    }
+    assert!(from_response >= 1, "{:?}", rows.pid);
+    assert!(rows
+        .pid
+        .iter()
+        .any(|r| r.crossing.whirl == Some(Whirl::Backward)
+            && r.amplification_source == AmplificationSource::Damping));
 }
