@@ -24,8 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-NAME, EXPORT = sys.argv[1], Path(sys.argv[2])
-sys.argv = [sys.argv[0], NAME]
+ARGS = list(sys.argv)
+NAME, EXPORT = ARGS[1], Path(ARGS[2])
+sys.argv = [ARGS[0], NAME]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import asbuilt_sampled_loop as fe  # noqa: E402  (the FE plant of the same example)
 
@@ -83,17 +84,21 @@ def summary(z, t, plant_poles):
             "radius_all": float(np.max(np.abs(z)))}
 
 
-out = {"rotor": f"examples/{NAME}.toml", "fe_nodes": fe.nn, "controllers": {}}
-lqg = json.loads((EXPORT / "lqg" / "controller.json").read_text())
-grid = lqg["speeds_hz"]
-picks = [int(a) for a in sys.argv[3:]] or [0, len(grid) // 2, len(grid) - 1]
-for kind in ["pid", "lqg"]:
-    c = json.loads((EXPORT / kind / "controller.json").read_text())
-    t = 1.0 / c["sample_rate_hz"]
-    assert abs(t - fe.T) < 1e-15 * t
-    rows = []
-    for j in picks:
-        m, plant_poles = loop(c, j, grid[j])
-        rows.append({"speed_hz": grid[j], **summary(np.linalg.eigvals(m), t, plant_poles)})
-    out["controllers"][kind] = {"n_estimator": c["n_plant"], "per_speed": rows}
-print(json.dumps(out, indent=1))
+def main(picks):
+    out = {"rotor": f"examples/{NAME}.toml", "fe_nodes": fe.nn, "controllers": {}}
+    grid = json.loads((EXPORT / "lqg" / "controller.json").read_text())["speeds_hz"]
+    picks = picks or [0, len(grid) // 2, len(grid) - 1]
+    for kind in ["pid", "lqg"]:
+        c = json.loads((EXPORT / kind / "controller.json").read_text())
+        t = 1.0 / c["sample_rate_hz"]
+        assert abs(t - fe.T) < 1e-15 * t
+        rows = []
+        for j in picks:
+            m, plant_poles = loop(c, j, grid[j])
+            rows.append({"speed_hz": grid[j], **summary(np.linalg.eigvals(m), t, plant_poles)})
+        out["controllers"][kind] = {"n_estimator": c["n_plant"], "per_speed": rows}
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main([int(a) for a in ARGS[3:]])

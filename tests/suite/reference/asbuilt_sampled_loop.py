@@ -91,11 +91,14 @@ for (a, b, do, di, m) in elements:
     Gp[s, s] += 2 * mr
 
 for d in spec["disk"]:
-    rho = mat[d["material"]]["density"]
-    do, di, w = d["outer_diameter"], d["inner_diameter"], d["width"]
-    mass = rho * np.pi * (do**2 - di**2) * w / 4
-    ip = mass * (do**2 + di**2) / 8
-    idia = ip / 2 + mass * w * w / 12
+    if "mass" in d:  # a disk given by its mass and inertias (the compressor's impeller)
+        mass, ip, idia = d["mass"], d["polar_inertia"], d["diametral_inertia"]
+    else:
+        rho = mat[d["material"]]["density"]
+        do, di, w = d["outer_diameter"], d["inner_diameter"], d["width"]
+        mass = rho * np.pi * (do**2 - di**2) * w / 4
+        ip = mass * (do**2 + di**2) / 8
+        idia = ip / 2 + mass * w * w / 12
     i = node(d["z"])
     M[2 * i, 2 * i] += mass
     M[2 * i + 1, 2 * i + 1] += idia
@@ -124,8 +127,13 @@ chain = spec["controller"]["chain"]
 T = 1.0 / chain["sample_rate_hz"]
 wa = 2 * np.pi * chain["amplifier_bandwidth_hz"]
 ws = 2 * np.pi * chain["sensor_bandwidth_hz"] if "sensor_bandwidth_hz" in chain else None
-delay_samples = round(chain.get("delay_s", 0.0) / T)
-assert abs(delay_samples * T - chain.get("delay_s", 0.0)) < 1e-12, "a whole number of samples"
+# The delay as whole samples and a fraction of one (the compressor's 50 us at 10 kHz is half a
+# sample): over a sample the hold applies the command of d + 1 samples ago for the fraction, then
+# that of d samples ago (the modified z-transform).
+delay_samples = int(np.floor(chain.get("delay_s", 0.0) / T + 1e-9))
+delay_fraction = chain.get("delay_s", 0.0) - delay_samples * T
+if delay_fraction < 1e-12 * T:
+    delay_fraction = 0.0
 assert chain.get("discretisation", "tustin") == "tustin"
 
 
@@ -211,6 +219,8 @@ def sampled_plant(speed_hz):
     # A delay of d samples: a shift register of the commands before the hold (the plant takes
     # the oldest, the newest command enters the last).
     d = delay_samples
+    if delay_fraction > 0.0:
+        return fractional_delay(A, B, Cp, nx, na, d, delay_fraction) + (axes,)
     if d:
         nd = d * na
         Phi = np.block([[Phi, np.hstack([Gam, np.zeros((nx, (d - 1) * na))])],
@@ -219,6 +229,36 @@ def sampled_plant(speed_hz):
         Cp = np.hstack([Cp, np.zeros((na, nd))])
         A = sl.block_diag(A, np.zeros((nd, nd)))
     return Phi, Gam, Cp, A, axes
+
+
+def held(A, B, h):
+    """(e^{A h}, integral_0^h e^{A s} ds B)."""
+    nx, nu = B.shape
+    E = sl.expm(np.block([[A, B], [np.zeros((nu, nx + nu))]]) * h)
+    return E[:nx, :nx], E[:nx, nx:]
+
+
+def fractional_delay(A, B, Cp, nx, na, d, f):
+    """The sampled plant with a delay of d samples and f seconds (0 < f < T): registers of the
+    last d + 1 commands, newest first; x' = Phi x + G_new u[k-d] + G_old u[k-d-1]."""
+    phi_f, gam_f = held(A, B, f)
+    phi_r, gam_r = held(A, B, T - f)
+    phi = phi_r @ phi_f
+    g_old, g_new = phi_r @ gam_f, gam_r
+    nr = (d + 1) * na
+    Phi = np.zeros((nx + nr, nx + nr))
+    Gam = np.zeros((nx + nr, na))
+    Phi[:nx, :nx] = phi
+    if d == 0:
+        Gam[:nx] = g_new
+    else:
+        Phi[:nx, nx + (d - 1) * na:nx + d * na] = g_new
+    Phi[:nx, nx + d * na:nx + nr] = g_old
+    Gam[nx:nx + na] = np.eye(na)
+    for j in range(1, d + 1):
+        Phi[nx + j * na:nx + (j + 1) * na, nx + (j - 1) * na:nx + j * na] = np.eye(na)
+    Cp = np.hstack([Cp, np.zeros((na, nr))])
+    return Phi, Gam, Cp, sl.block_diag(A, np.zeros((nr, nr)))
 
 
 def sampled_loop(speed_hz):
