@@ -40,6 +40,50 @@ pub struct LoopCheck {
     /// The decay asked of PID + LQG: `(1 − τ)` × the slowest full-state decay, 1/s.
     pub required_decay_per_s: f64,
     pub stable: bool,
+    /// The same filter on the whole rotor as built, when the search judged it there
+    /// ([`WholeRotorCheck`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub whole_rotor: Option<WholeRotorCheck>,
+}
+
+/// A candidate filter's PID + LQG closed around the whole rotor as built at the judged speeds:
+/// stable when no pole grows beyond its round-off bound.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct WholeRotorCheck {
+    /// Plane modes of the whole-rotor model.
+    pub plane_modes: usize,
+    pub speeds_hz: Vec<f64>,
+    /// Per speed, the least damping ratio of a growing pole (None: none grows there).
+    pub least_growing_damping: Vec<Option<f64>>,
+    pub stable: bool,
+}
+
+impl WholeRotorCheck {
+    /// The check from the least growing damping ratio at each of `speeds_hz` (a NaN counts
+    /// as unstable).
+    pub fn new(
+        plane_modes: usize,
+        speeds_hz: Vec<f64>,
+        least_growing_damping: Vec<Option<f64>>,
+    ) -> Self {
+        let stable = least_growing_damping.iter().all(Option::is_none);
+        Self {
+            plane_modes,
+            speeds_hz,
+            least_growing_damping,
+            stable,
+        }
+    }
+
+    /// The least damping ratio of a growing pole over the speeds (0 when none grows; NaN as
+    /// −∞).
+    pub fn worst_damping(&self) -> f64 {
+        self.least_growing_damping
+            .iter()
+            .flatten()
+            .map(|&z| if z.is_nan() { f64::NEG_INFINITY } else { z })
+            .fold(0.0, f64::min)
+    }
 }
 
 impl LoopCheck {
@@ -61,7 +105,29 @@ impl LoopCheck {
             full_state_decay_per_s,
             required_decay_per_s: required,
             stable,
+            whole_rotor: None,
         }
+    }
+
+    /// This verdict with the whole rotor's beside it.
+    pub fn with_whole_rotor(mut self, w: WholeRotorCheck) -> Self {
+        self.whole_rotor = Some(w);
+        self
+    }
+
+    /// True when the filter passes on the design model and, when judged there, on the whole
+    /// rotor.
+    pub fn accepted(&self) -> bool {
+        self.stable && self.whole_rotor.as_ref().is_none_or(|w| w.stable)
+    }
+
+    /// How close a rejected filter comes, larger is better: the least damping ratio of a
+    /// growing pole on the whole rotor (0 when it is stable there and only the design model's
+    /// decay fails; −∞ when not judged on the whole rotor).
+    pub fn rejected_rank(&self) -> f64 {
+        self.whole_rotor
+            .as_ref()
+            .map_or(f64::NEG_INFINITY, WholeRotorCheck::worst_damping)
     }
 
     /// The sampled verdict from the spectral radii of PID + LQG and PID + LQ, sample time `t`.

@@ -46,8 +46,9 @@
 //! *Recovery search* ([`choose_recovery`]): σ_i = 0 (the physical noise model), then
 //! `10^{e/2}` A for `e` in [`RECOVERY_EXPONENTS`], the first that meets the targets at every
 //! critical speed (every elastic peak cut by ≥ the target reduction, the rigid-mode band within
-//! ±[`RIGID_BAND_TOLERANCE_DB`]) with a loop as built that passes [`LoopCheck`]; the smallest
-//! σ_i keeps the filter as slow (as little noise amplification) as the targets allow.
+//! ±[`RIGID_BAND_TOLERANCE_DB`]) with a loop as built that passes [`LoopCheck::accepted`] (the
+//! design model's loop and, when judged there, the whole rotor's); the smallest σ_i keeps the
+//! filter as slow (as little noise amplification) as the targets allow.
 
 use super::analysis::{magnitude, peak_in};
 use super::augmented::Augmented;
@@ -442,7 +443,9 @@ pub type LqgResponse<'a, E> = dyn Fn(&LqgCase, &Estimator) -> Result<Vec<f64>, E
 
 /// [`choose_recovery`] with the PID + LQG response over `hz` of each case and filter given by
 /// `respond` (e.g. on the loop as built, exact in the delay and the sampling); a filter for
-/// which `respond` fails at some case is skipped.
+/// which `respond` fails at some case is skipped. A filter is a candidate only when its loop
+/// check is [`LoopCheck::accepted`]; among candidates the closest to the targets is kept, and
+/// with none the rejected filter of the best [`LoopCheck::rejected_rank`] (the first of equals).
 pub fn choose_recovery_with<E>(
     cases: &[LqgCase],
     base: Estimator,
@@ -457,7 +460,7 @@ where
     let [e0, e1] = RECOVERY_EXPONENTS;
     let currents = std::iter::once(0.0).chain((e0..=e1).map(|e| 10f64.powf(f64::from(e) / 2.0)));
     let mut search = Vec::new();
-    let mut best: Option<(f64, Estimator, Vec<LqgFigures>, LoopCheck)> = None;
+    let mut best: Option<(Rank, Estimator, Vec<LqgFigures>, LoopCheck)> = None;
     let mut last_err = None;
     for si in currents {
         let est = Estimator {
@@ -477,12 +480,6 @@ where
         };
         let check = judge(&est)?;
         let (margin, red, rigid) = score(&figs, targets);
-        // An unstable loop is never a candidate; among stable ones the closest to the targets.
-        let margin = if check.stable {
-            margin
-        } else {
-            f64::NEG_INFINITY
-        };
         search.push(RecoveryTried {
             recovery_current_a: si,
             min_decay_per_s: est.min_decay_per_s,
@@ -490,49 +487,20 @@ where
             worst_rigid_band_change_db: rigid,
             loop_check: check.clone(),
         });
-        let met = margin >= 0.0;
-        if best.as_ref().is_none_or(|b| margin > b.0) || met {
-            best = Some((margin, est, figs, check));
+        let rank = Rank::of(&check, margin);
+        let met = rank.met();
+        if best.as_ref().is_none_or(|b| rank > b.0) || met {
+            best = Some((rank, est, figs, check));
         }
         if met || cases.is_empty() {
             break;
         }
     }
-    let Some((margin, estimator, figures, loop_check)) = best else {
+    let Some((rank, estimator, figures, loop_check)) = best else {
         return Err(last_err.unwrap_or_else(|| LqgError::Care(CareError::NotStabilising).into()));
     };
-    let unmet = (margin < 0.0).then(|| {
-        let (_, red, rigid) = score(&figures, targets);
-        let rejected = search.iter().filter(|t| !t.loop_check.stable).count();
-        let stability = if loop_check.stable {
-            if rejected > 0 {
-                format!(
-                    "; {rejected} of {} filters tried rejected: their {} loop is unstable or decays slower than {:.3} 1/s (PID + LQ's less {:.0} %)",
-                    search.len(),
-                    loop_check.loop_model,
-                    loop_check.required_decay_per_s,
-                    100.0 * DECAY_TOLERANCE
-                )
-            } else {
-                String::new()
-            }
-        } else {
-            format!(
-                "; no filter tried gives a {} loop that decays at {:.3} 1/s (PID + LQ's less {:.0} %): the closest decays at {:.3} 1/s",
-                loop_check.loop_model,
-                loop_check.required_decay_per_s,
-                100.0 * DECAY_TOLERANCE,
-                loop_check.worst_decay_per_s()
-            )
-        };
-        format!(
-            "no recovery current up to 1e{} A meets the targets (≥ {} dB at every elastic peak, rigid band within ±{} dB); σ_i = {:.3e} A came closest: smallest reduction {red:.1} dB, largest rigid-band change {rigid:.1} dB{stability}",
-            f64::from(e1) / 2.0,
-            targets.reduction_db,
-            targets.rigid_band_db,
-            estimator.recovery_current_a
-        )
-    });
+    let unmet =
+        (!rank.met()).then(|| unmet_reason(&search, &figures, &loop_check, targets, &estimator));
     Ok(RecoveryChoice {
         estimator,
         search,
@@ -541,4 +509,82 @@ where
         met: unmet.is_none(),
         unmet,
     })
+}
+
+/// How a filter ranks in the recovery search: an accepted filter by its margin to the targets
+/// (dB, [`score`]), above every rejected one, ranked by [`LoopCheck::rejected_rank`].
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+struct Rank {
+    accepted: bool,
+    value: f64,
+}
+
+impl Rank {
+    fn of(check: &LoopCheck, margin: f64) -> Self {
+        let accepted = check.accepted();
+        Self {
+            accepted,
+            value: if accepted {
+                margin
+            } else {
+                check.rejected_rank()
+            },
+        }
+    }
+
+    fn met(&self) -> bool {
+        self.accepted && self.value >= 0.0
+    }
+}
+
+/// Why the kept filter of a search misses the targets, in words.
+fn unmet_reason(
+    search: &[RecoveryTried],
+    figures: &[LqgFigures],
+    loop_check: &LoopCheck,
+    targets: &LqgTargets,
+    estimator: &Estimator,
+) -> String {
+    let (_, red, rigid) = score(figures, targets);
+    let rejected = search.iter().filter(|t| !t.loop_check.stable).count();
+    let model = loop_check.loop_model;
+    let decay = loop_check.required_decay_per_s;
+    let tol = 100.0 * DECAY_TOLERANCE;
+    let mut stability = if loop_check.stable {
+        if rejected > 0 {
+            format!(
+                "; {rejected} of {} filters tried rejected: their {model} loop is unstable or decays slower than {decay:.3} 1/s (PID + LQ's less {tol:.0} %)",
+                search.len(),
+            )
+        } else {
+            String::new()
+        }
+    } else {
+        format!(
+            "; no filter tried gives a {model} loop that decays at {decay:.3} 1/s (PID + LQ's less {tol:.0} %): the closest decays at {:.3} 1/s",
+            loop_check.worst_decay_per_s()
+        )
+    };
+    if let Some(w) = loop_check.whole_rotor.as_ref().filter(|w| !w.stable) {
+        let unstable = search
+            .iter()
+            .filter(|t| t.loop_check.whole_rotor.as_ref().is_some_and(|w| !w.stable))
+            .count();
+        stability.push_str(&format!(
+            "; {unstable} of {} filters tried unstable on the whole rotor as built ({} plane modes), the one kept least: its least damped growing pole has damping ratio {:.3e}",
+            search.len(),
+            w.plane_modes,
+            w.worst_damping()
+        ));
+    }
+    let (e1, db, band) = (
+        RECOVERY_EXPONENTS[1],
+        targets.reduction_db,
+        targets.rigid_band_db,
+    );
+    format!(
+        "no recovery current up to 1e{} A meets the targets (≥ {db} dB at every elastic peak, rigid band within ±{band} dB); σ_i = {:.3e} A came closest: smallest reduction {red:.1} dB, largest rigid-band change {rigid:.1} dB{stability}",
+        f64::from(e1) / 2.0,
+        estimator.recovery_current_a
+    )
 }

@@ -364,6 +364,7 @@ pub fn not_designed(
             full_state_decay_per_s: Vec::new(),
             required_decay_per_s: 0.0,
             stable: false,
+            whole_rotor: None,
         },
         met: false,
         unmet: Some(

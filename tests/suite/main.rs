@@ -34,6 +34,7 @@ mod herm_band;
 mod input_controller;
 mod input_errors;
 mod linalg_care;
+mod lq_whole_rotor;
 mod lqg;
 mod mesh_convergence;
 mod modal_roots;

@@ -40,6 +40,7 @@ mod exact;
 mod notes;
 mod on_amb;
 mod recovery;
+mod recovery_whole;
 mod remedy;
 mod rigid;
 mod round_off;

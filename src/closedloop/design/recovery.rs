@@ -5,14 +5,18 @@
 //! each candidate judged on the loop as built at rest and at the critical speeds against the
 //! same loop with the full-state LQ ([`crate::closedloop::loop_check`]): the sampled-data loop
 //! of the DSP ([`super::digital`]) when the loop is sampled, else the continuous loop of the
-//! design model (the chain's Padé).
+//! design model (the chain's Padé); and on the whole rotor as built (`recovery_whole.rs`),
+//! where a filter must destabilise no mode, the design model's or one it leaves out. When no
+//! filter passes both, the one least negatively damped on the whole rotor is kept, and the
+//! verdicts say it is unstable.
 //!
 //! The filter's degree of stability α ([`crate::closedloop::lqg`], module doc) is
 //! `[controller.design] kalman_min_decay` (1/s) when given. By default the search tries
 //! `α = ω_r`, `ω_r/3`, `ω_r/10` (ω_r the angular frequency of the lowest closed-loop rigid mode
 //! at rest: a filter whose error settles within a radian of the slowest motion the loop
 //! controls) and last the slowest decay of PID + LQ on the design model, and keeps the first
-//! (largest) α with which some recovery current meets the targets: the larger α, the better
+//! (largest) α with which some recovery current meets the targets (else the best search of
+//! all α): the larger α, the better
 //! damped the filter's own modes, which sit near the plant's lightly damped transmission zeros
 //! and, crossing 1×, are excited by unbalance. Too large an α (twice ω_r on the
 //! example) loses the recovery near those zeros: no recovery current then meets the targets.
@@ -20,10 +24,11 @@
 
 use super::digital::SampledLoop;
 use super::{CriticalSpeeds, DesignError, Designer};
+use crate::closedloop::augmented::Augmented;
 use crate::closedloop::loop_check::{continuous_check_against, full_state_decays, slowest};
 use crate::closedloop::lqg::{
     choose_recovery_with, design_model_response, Estimator, LoopCheck, LqgCase, LqgError,
-    LqgTargets, RecoveryChoice, RIGID_BAND_TOLERANCE_DB,
+    LqgResponse, LqgTargets, RecoveryChoice, RIGID_BAND_TOLERANCE_DB,
 };
 
 /// The degrees of stability tried for the Kalman filter, as fractions of the angular frequency
@@ -61,7 +66,8 @@ impl Designer<'_> {
     /// The recovery current for LQ weight `weight`: every elastic peak at every critical speed
     /// cut by the target reduction, the rigid-mode band (`rigid_band_hz`) changed by at most
     /// [`RIGID_BAND_TOLERANCE_DB`], and the loop as built stable with the margin at rest and at
-    /// every critical speed: `sampled` (the DSP's sampled-data loop), else the continuous one.
+    /// every critical speed: `sampled` (the DSP's sampled-data loop), else the continuous one,
+    /// on the design model and on the whole rotor (`recovery_whole.rs`).
     pub fn choose_recovery(
         &self,
         crit: &CriticalSpeeds,
@@ -102,11 +108,23 @@ impl Designer<'_> {
         .chain(cases.iter().map(|c| LqgCase { ..*c }))
         .collect();
         let full_lq = full_state_decays(&all)?;
-        let alphas: Vec<f64> = match self.options.kalman_min_decay_per_s {
+        let alphas = self.degrees_of_stability(&aug0, &full_lq)?;
+        let judge = self.recovery_judge(&all, full_lq, weight, sampled, crit)?;
+        let respond = self.recovery_response(crit, weight)?;
+        self.search_alphas(&cases, &targets, &crit.hz, &alphas, &*respond, &*judge)
+    }
+
+    /// The filter degrees of stability the search tries (module doc), largest first.
+    fn degrees_of_stability(
+        &self,
+        aug0: &Augmented,
+        full_lq: &[f64],
+    ) -> Result<Vec<f64>, DesignError> {
+        Ok(match self.options.kalman_min_decay_per_s {
             Some(a) => vec![a],
             None => {
-                let floor = slowest(&full_lq).max(0.0);
-                let lowest_rigid_hz = self.rigid_band(&aug0)?.0.first().copied().unwrap_or(0.0);
+                let floor = slowest(full_lq).max(0.0);
+                let lowest_rigid_hz = self.rigid_band(aug0)?.0.first().copied().unwrap_or(0.0);
                 let w = 2.0 * std::f64::consts::PI * lowest_rigid_hz;
                 DEGREE_OF_STABILITY_STEPS
                     .iter()
@@ -115,9 +133,38 @@ impl Designer<'_> {
                     .chain(std::iter::once(floor))
                     .collect()
             }
-        };
+        })
+    }
+
+    /// A candidate filter's verdict at the speeds of `all`: on the design model's loop as built
+    /// (`sampled`, else continuous) against PID + LQ's decays `full_lq`, and, for a sampled
+    /// loop, on the whole rotor of `crit` (when it has one) there and at the top of its crossing
+    /// search (`recovery_whole.rs`).
+    fn recovery_judge<'a>(
+        &'a self,
+        all: &'a [LqgCase<'a>],
+        full_lq: Vec<f64>,
+        weight: f64,
+        sampled: Option<&'a SampledLoop>,
+        crit: &CriticalSpeeds,
+    ) -> Result<Judge<'a>, DesignError> {
         let judged: Vec<f64> = all.iter().map(|c| c.speed_hz).collect();
-        let judge: Judge = match sampled {
+        let mut on_rotor = judged.clone();
+        let top = crit.grid_hz.iter().copied().fold(0.0, f64::max);
+        if top > judged.iter().copied().fold(0.0, f64::max) {
+            on_rotor.push(top);
+        }
+        let whole = match (crit.rotor.as_ref(), sampled) {
+            (Some(r), Some(_)) => Some(self.whole_rotor_judge(&on_rotor, weight, sampled, r)?),
+            _ => None,
+        };
+        let on_whole = move |check: LoopCheck, est: &Estimator| -> Result<LoopCheck, DesignError> {
+            Ok(match &whole {
+                Some(w) => check.with_whole_rotor(self.whole_rotor_check(w, est)?),
+                None => check,
+            })
+        };
+        Ok(match sampled {
             Some(lp) => {
                 let sc = judged
                     .iter()
@@ -132,53 +179,81 @@ impl Designer<'_> {
                         .iter()
                         .map(|c| self.sampled_radius(c, Some(est), lp))
                         .collect::<Result<Vec<_>, _>>()?;
-                    Ok(LoopCheck::sampled(
-                        judged.clone(),
-                        &rho,
-                        &full,
-                        lp.sample_time_s,
-                    ))
+                    let check = LoopCheck::sampled(judged.clone(), &rho, &full, lp.sample_time_s);
+                    on_whole(check, est)
                 })
             }
-            None => {
-                Box::new(|e: &Estimator| Ok(continuous_check_against(&all, e, full_lq.clone())?))
-            }
-        };
-        // The figures on the loop as built: the design model itself with an ideal chain, else
-        // the exact loop of the DSP's PID + LQG (module `exact`), its model and LQ gain at each
-        // critical speed computed once.
+            None => Box::new(move |e: &Estimator| {
+                Ok(continuous_check_against(all, e, full_lq.clone())?)
+            }),
+        })
+    }
+
+    /// The figures on the loop as built: the design model itself with an ideal chain, else
+    /// the exact loop of the DSP's PID + LQG (module `exact`), its model and LQ gain at each
+    /// critical speed computed once.
+    fn recovery_response<'a>(
+        &'a self,
+        crit: &'a CriticalSpeeds,
+        weight: f64,
+    ) -> Result<Respond<'a>, DesignError> {
         let hz = &crit.hz;
-        let respond: Respond = if self.chain_is_ideal() {
-            Box::new(|c: &LqgCase, e: &Estimator| Ok(design_model_response(c, e, hz)?))
-        } else {
-            let dsp = crit
-                .speeds_hz
-                .iter()
-                .map(|&s| {
-                    let (aug, k) = self.dsp_model(s, weight)?;
-                    Ok((s, aug, k))
-                })
-                .collect::<Result<Vec<_>, DesignError>>()?;
-            Box::new(move |c: &LqgCase, e: &Estimator| {
-                let (s, aug, k) = dsp.iter().find(|d| d.0 == c.speed_hz).ok_or_else(|| {
-                    DesignError::Invalid(format!("no DSP model at {} Hz", c.speed_hz))
-                })?;
-                let ctrl = self.lqg_loop_controller_on(aug, k, e)?;
-                self.exact_response(*s, &ctrl, hz)
+        if self.chain_is_ideal() {
+            return Ok(Box::new(|c: &LqgCase, e: &Estimator| {
+                Ok(design_model_response(c, e, hz)?)
+            }));
+        }
+        let dsp = crit
+            .speeds_hz
+            .iter()
+            .map(|&s| {
+                let (aug, k) = self.dsp_model(s, weight)?;
+                Ok((s, aug, k))
             })
+            .collect::<Result<Vec<_>, DesignError>>()?;
+        Ok(Box::new(move |c: &LqgCase, e: &Estimator| {
+            let (s, aug, k) = dsp.iter().find(|d| d.0 == c.speed_hz).ok_or_else(|| {
+                DesignError::Invalid(format!("no DSP model at {} Hz", c.speed_hz))
+            })?;
+            let ctrl = self.lqg_loop_controller_on(aug, k, e)?;
+            self.exact_response(*s, &ctrl, hz)
+        }))
+    }
+
+    /// The recovery search at each degree of stability of `alphas` in turn: the first (largest)
+    /// α with which the targets are met, else the best of the searches (a filter accepted
+    /// before one rejected, then the closer; the later of equals).
+    fn search_alphas(
+        &self,
+        cases: &[LqgCase],
+        targets: &LqgTargets,
+        hz: &[f64],
+        alphas: &[f64],
+        respond: &LqgResponse<'_, DesignError>,
+        judge: &dyn Fn(&Estimator) -> Result<LoopCheck, DesignError>,
+    ) -> Result<RecoveryChoice, DesignError> {
+        let key = |c: &RecoveryChoice| {
+            let lc = &c.loop_check;
+            let rank = if lc.accepted() {
+                0.0
+            } else {
+                lc.rejected_rank()
+            };
+            (lc.accepted(), rank)
         };
-        // The largest α that meets the targets (the best damped filter), else the smallest.
         let mut tried = Vec::new();
-        let mut choice = None;
-        for &alpha in &alphas {
+        let mut choice: Option<RecoveryChoice> = None;
+        for &alpha in alphas {
             let base = Estimator {
                 min_decay_per_s: alpha,
                 ..self.plain_estimator()
             };
-            let c = choose_recovery_with(&cases, base, &targets, hz, &*respond, &*judge)?;
+            let c = choose_recovery_with(cases, base, targets, hz, respond, judge)?;
             tried.extend(c.search.iter().cloned());
             let met = c.met;
-            choice = Some(c);
+            if met || choice.as_ref().is_none_or(|b| key(&c) >= key(b)) {
+                choice = Some(c);
+            }
             if met {
                 break;
             }
@@ -190,8 +265,9 @@ impl Designer<'_> {
         if let Some(why) = choice.unmet.as_mut() {
             let list: Vec<String> = alphas.iter().map(|a| format!("{a:.3}")).collect();
             why.push_str(&format!(
-                "; filter degrees of stability α tried: {} 1/s (the last kept)",
-                list.join(", ")
+                "; filter degrees of stability α tried: {} 1/s ({:.3} kept)",
+                list.join(", "),
+                choice.estimator.min_decay_per_s
             ));
         }
         Ok(choice)

@@ -313,7 +313,7 @@ impl Designer<'_> {
 
     /// The loop part `G` at `speed_hz` on `rotor` (None: the design model) and where its plane
     /// modes' states sit.
-    fn loop_part(
+    pub(super) fn loop_part(
         &self,
         rotor: Option<&ModalRotor>,
         speed_hz: f64,

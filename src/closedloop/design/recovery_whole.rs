@@ -1,0 +1,93 @@
+//! The whole rotor as built in the recovery search of the Kalman filter (`recovery.rs`): each
+//! candidate filter's PID + LQG, as the DSP runs it (its gains at the judged speed, the
+//! one-step predictor of a sampled loop), closed around the whole rotor the closed-loop
+//! crossings were found on (every plane mode below twice the whole-rotor cut-off,
+//! [`Designer::crossing_rotor`]) with the chain, at rest, at every critical speed and at the top
+//! of the speeds those crossings were searched over: the loop whose poles `whole_rotor.rs`
+//! judges the design by. A sampled loop only (the DSP's); an analog loop, and critical speeds
+//! given without that rotor (the simulation's controller, `sim::design`), are judged on the
+//! design model alone.
+//!
+//! The design model (the EROM and the chain, `super::digital`) decides whether a filter
+//! settles as fast as the full-state LQ; only the whole rotor says whether it destabilises a
+//! mode the design model leaves out, or one the design model misplaces. A candidate is kept
+//! only when both pass ([`crate::closedloop::loop_check::LoopCheck::accepted`]); when none
+//! does, the search keeps the one whose worst growing pole on the whole rotor is the least
+//! negatively damped.
+
+use super::whole_rotor::{close, grows, poles};
+use super::{DesignError, Designer, SampledLoop};
+use crate::closedloop::augmented::Augmented;
+use crate::closedloop::loop_check::WholeRotorCheck;
+use crate::closedloop::lqg::{discrete_kalman_filter, kalman_filter, Estimator};
+use crate::closedloop::modal_plant::ModalRotor;
+use crate::statespace::StateSpace;
+use faer::Mat;
+
+/// What the whole-rotor check of a candidate needs and does not depend on the filter: per
+/// judged speed the loop part (rotor and chain, held when sampled), the DSP's model and its
+/// LQ gain.
+pub(super) struct WholeRotorJudge {
+    plane_modes: usize,
+    points: Vec<(f64, StateSpace, Augmented, Mat<f64>)>,
+    lp: Option<SampledLoop>,
+}
+
+impl Designer<'_> {
+    /// The whole-rotor judge at `speeds_hz` for LQ weight `w` on the loop `lp` (None:
+    /// continuous), on `rotor`.
+    pub(super) fn whole_rotor_judge(
+        &self,
+        speeds_hz: &[f64],
+        w: f64,
+        lp: Option<&SampledLoop>,
+        rotor: &ModalRotor,
+    ) -> Result<WholeRotorJudge, DesignError> {
+        use rayon::prelude::*;
+        let points = speeds_hz
+            .par_iter()
+            .map(|&s| {
+                let (g, _) = self.loop_part(Some(rotor), s, lp)?;
+                let aug = self.dsp_augmented(s)?;
+                let k = self.dsp_gain_on(&aug, w, lp)?;
+                Ok((s, g, aug, k))
+            })
+            .collect::<Result<Vec<_>, DesignError>>()?;
+        Ok(WholeRotorJudge {
+            plane_modes: rotor.len(),
+            points,
+            lp: lp.cloned(),
+        })
+    }
+
+    /// The whole-rotor verdict of the filter of `est` (module doc).
+    pub(super) fn whole_rotor_check(
+        &self,
+        judge: &WholeRotorJudge,
+        est: &Estimator,
+    ) -> Result<WholeRotorCheck, DesignError> {
+        use rayon::prelude::*;
+        let lp = judge.lp.as_ref();
+        let least: Vec<Option<f64>> = judge
+            .points
+            .par_iter()
+            .map(|(s, g, aug, k)| {
+                let l = match lp {
+                    Some(lp) => discrete_kalman_filter(aug, est, lp.sample_time_s)?.l,
+                    None => kalman_filter(aug, est)?.l,
+                };
+                let ctrl = self.lqg_controller_of(aug, k, &l, lp)?;
+                let p = poles(&close(g, &ctrl), lp.map(|l| l.sample_time_s), *s, None)?;
+                Ok(p.iter()
+                    .filter(|p| grows(p))
+                    .map(|p| p.damping_ratio)
+                    .reduce(f64::min))
+            })
+            .collect::<Result<_, DesignError>>()?;
+        Ok(WholeRotorCheck::new(
+            judge.plane_modes,
+            judge.points.iter().map(|p| p.0).collect(),
+            least,
+        ))
+    }
+}
