@@ -41,6 +41,7 @@ mod exact;
 mod notes;
 mod on_amb;
 mod recovery;
+mod recovery_whole;
 mod remedy;
 mod rigid;
 mod round_off;
