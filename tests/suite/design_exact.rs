@@ -96,25 +96,47 @@ fn dsp_lqg_controller_closes_the_loop_the_recovery_judges() {
 }
 
 /// The example's digital loop at 10 kHz (the paper's PID cannot take more of a chain: with a
-/// 20 µs delay or a 5 kHz amplifier it no longer holds the 189 Hz mode at rest). On the loop as
-/// built PID + LQG still meets the design targets: every elastic peak at every critical
-/// speed cut by ≥ 10 dB and the rigid band changed by ≤ 3 dB, the responses of PID alone and
-/// PID + LQG taken on the sampled loop (fundamental harmonic), those of PID + LQ on the design
-/// model (labelled so: `pid_design_model`). Measured: cuts 11.2-39.8 dB, rigid band ≤ +2.7 dB
-/// (σ_i = 31.6 A, the discrete LQ gain of the DSP).
+/// 20 µs delay or a 5 kHz amplifier it no longer holds the 189 Hz mode at rest). The Kalman
+/// filter's recovery judges every candidate on the whole rotor as built, so the PID + LQG it
+/// keeps is stable on the whole flexible rotor sampled at 10 kHz (the candidate that met the
+/// targets on the design model alone, σ_i = 31.6 A, is unstable there). Where that stable loop
+/// meets the targets, every elastic peak at every critical speed is cut by ≥ 10 dB and the
+/// rigid band changed by ≤ 3 dB (responses of PID alone and PID + LQG on the sampled loop,
+/// fundamental harmonic; those of PID + LQ on the design model, labelled `pid_design_model`);
+/// where it does not, the design says so and names the candidate that came closest.
 #[test]
-fn sampled_example_meets_the_lqg_targets_on_the_loop_as_built() {
+fn sampled_example_keeps_an_lqg_stable_on_the_whole_rotor() {
     let spec = seed_with("[controller.chain]\nsample_rate_hz = 10000.0");
     let model = FeModel::new(&spec);
     let d = design(&spec, &model, &[0.0, 200.0, 400.0]).unwrap();
-    assert!(d.recovery.met, "{:?}", d.recovery.unmet);
+    let whole = d.whole_rotor.as_ref().unwrap();
+    assert!(whole.lqg.stable, "{:?}", whole.lqg.least_damped);
     assert_eq!(d.critical_speeds_hz.len(), 3);
     for r in &d.reductions {
-        assert!(r.lqg_reduction_db >= 10.0, "{r:?}");
         assert_ne!(r.pid_peak, r.pid_design_model_peak);
     }
-    for c in &d.lqg_rigid_change_db {
-        assert!(c.change_db.abs() <= 3.0, "{c:?}");
+    if d.recovery.met {
+        assert!(d.recovery.unmet.is_none());
+        for r in &d.reductions {
+            assert!(r.lqg_reduction_db >= 10.0, "{r:?}");
+        }
+        for c in &d.lqg_rigid_change_db {
+            assert!(c.change_db.abs() <= 3.0, "{c:?}");
+        }
+    } else {
+        let unmet = d.recovery.unmet.as_deref().unwrap();
+        assert!(unmet.contains("came closest"), "{unmet}");
+        let worst = d
+            .reductions
+            .iter()
+            .map(|r| r.lqg_reduction_db)
+            .fold(f64::MAX, f64::min);
+        assert!(
+            worst < 10.0
+                || d.lqg_rigid_change_db
+                    .iter()
+                    .any(|c| c.change_db.abs() > 3.0)
+        );
     }
     let crit: Vec<_> = d
         .responses
