@@ -96,7 +96,6 @@ pub fn passages(
         .iter()
         .map(|b| b.clearance)
         .fold(sim.air_gap_m(), f64::min);
-    let bound = clearance * PASS_FRACTION;
     let (start, end) = (opt.speed.start_hz, opt.speed.end_hz);
     let rising = opt.speed.rate_hz_per_s > 0.0 && end > start;
     let ctrl = sim.controller(kind).ok();
@@ -110,72 +109,108 @@ pub fn passages(
     let (list, source) = critical_speeds(sim, kind);
     let (mut peaks, mut out) = (Vec::new(), Vec::new());
     for (c, whirl, damping_ratio) in list {
-        let (lo, hi) = (0.85 * c, 1.15 * c);
-        if top < lo {
+        if top < 0.85 * c {
             continue;
         }
-        let mut worst: Option<(f64, &str)> = None;
-        for (s, name) in sim.sensors.iter().enumerate() {
-            let amp = &r.amplitude_m[s];
-            let best = (0..r.speed_hz.len())
-                .filter(|&k| r.speed_hz[k] >= lo && r.speed_hz[k] <= hi)
-                .max_by(|&a, &b| amp[a].total_cmp(&amp[b]));
-            if let Some(k) = best {
-                // A non-finite amplitude is the worst (the motion ran away there).
-                if worst.is_none_or(|w| !w.0.is_nan() && (amp[k].is_nan() || amp[k] > w.0)) {
-                    worst = Some((amp[k], name));
-                }
-                peaks.push(Peak {
-                    critical_speed_hz: c,
-                    sensor: name.clone(),
-                    speed_hz: r.speed_hz[k],
-                    amplitude_m: amp[k],
-                });
-            }
-        }
+        let worst = window_peaks(sim, r, c, &mut peaks);
         let traversed = rising && start <= c && top >= c;
-        let mut why = Vec::new();
-        if traversed {
-            let hit = r.touchdowns.iter().find(|t| {
-                let (a, b) = (t.speed_hz, opt.speed.speed_at(t.time_s + t.duration_s));
-                a <= hi && b >= lo
-            });
-            if let Some(t) = hit {
-                why.push(format!(
-                    "touched down on {} at {:.1} Hz",
-                    t.station, t.speed_hz
-                ));
-            }
-            if let Some((a, name)) = worst.filter(|w| w.0.is_nan() || w.0 >= bound) {
-                why.push(format!(
-                    "{name} reached {:.1} µm, beyond {PASS_FRACTION} of the {:.0} µm clearance",
-                    1e6 * a,
-                    1e6 * clearance
-                ));
-            }
-            if let Some(v) = away.filter(|&v| v <= hi) {
-                why.push(format!("the rotor left the air gap at {v:.1} Hz"));
-            }
-            if r.diverged_at_s.is_some() {
-                why.push("the motion diverged".into());
-            }
-            match radius(c) {
-                Some(rho) if rho < 1.0 => {}
-                Some(rho) => why.push(format!(
-                    "the loop as built is unstable there (|z| {rho:.5})"
-                )),
-                None => why.push("the loop as built could not be checked there".into()),
-            }
-        }
-        let passed = traversed && why.is_empty();
+        let why = if traversed {
+            let at = Window {
+                c,
+                clearance,
+                away,
+                radius: radius(c),
+            };
+            reasons(&at, opt, r, worst)
+        } else {
+            Vec::new()
+        };
         out.push(CriticalPassage {
             speed_hz: c,
             whirl,
             damping_ratio,
             traversed,
-            passed,
+            passed: traversed && why.is_empty(),
             not_passed: (!why.is_empty()).then(|| why.join(", ")),
         });
     }
     (peaks, out, source)
+}
+
+/// Each sensor's peak in `[0.85 c, 1.15 c]`, pushed onto `peaks`; returns the largest of them
+/// with its sensor (a non-finite amplitude is the worst: the motion ran away there).
+fn window_peaks<'a>(
+    sim: &'a Simulation,
+    r: &RunResult,
+    c: f64,
+    peaks: &mut Vec<Peak>,
+) -> Option<(f64, &'a str)> {
+    let (lo, hi) = (0.85 * c, 1.15 * c);
+    let mut worst: Option<(f64, &str)> = None;
+    for (s, name) in sim.sensors.iter().enumerate() {
+        let amp = &r.amplitude_m[s];
+        let best = (0..r.speed_hz.len())
+            .filter(|&k| r.speed_hz[k] >= lo && r.speed_hz[k] <= hi)
+            .max_by(|&a, &b| amp[a].total_cmp(&amp[b]));
+        if let Some(k) = best {
+            if worst.is_none_or(|w| !w.0.is_nan() && (amp[k].is_nan() || amp[k] > w.0)) {
+                worst = Some((amp[k], name));
+            }
+            peaks.push(Peak {
+                critical_speed_hz: c,
+                sensor: name.clone(),
+                speed_hz: r.speed_hz[k],
+                amplitude_m: amp[k],
+            });
+        }
+    }
+    worst
+}
+
+/// What a traversed crossing is judged against: its speed `c` (Hz), the clearance (m), the
+/// speed the rotor left the air gap at and the loop's spectral radius at `c`.
+struct Window {
+    c: f64,
+    clearance: f64,
+    away: Option<f64>,
+    radius: Option<f64>,
+}
+
+/// Why the traversed crossing `w.c` was not passed, in words (empty when it was passed);
+/// `worst` the largest sensor peak in its window.
+fn reasons(w: &Window, opt: &RunOptions, r: &RunResult, worst: Option<(f64, &str)>) -> Vec<String> {
+    let (lo, hi) = (0.85 * w.c, 1.15 * w.c);
+    let mut why = Vec::new();
+    let hit = r.touchdowns.iter().find(|t| {
+        let (a, b) = (t.speed_hz, opt.speed.speed_at(t.time_s + t.duration_s));
+        a <= hi && b >= lo
+    });
+    if let Some(t) = hit {
+        why.push(format!(
+            "touched down on {} at {:.1} Hz",
+            t.station, t.speed_hz
+        ));
+    }
+    let bound = w.clearance * PASS_FRACTION;
+    if let Some((a, name)) = worst.filter(|p| p.0.is_nan() || p.0 >= bound) {
+        why.push(format!(
+            "{name} reached {:.1} µm, beyond {PASS_FRACTION} of the {:.0} µm clearance",
+            1e6 * a,
+            1e6 * w.clearance
+        ));
+    }
+    if let Some(v) = w.away.filter(|&v| v <= hi) {
+        why.push(format!("the rotor left the air gap at {v:.1} Hz"));
+    }
+    if r.diverged_at_s.is_some() {
+        why.push("the motion diverged".into());
+    }
+    match w.radius {
+        Some(rho) if rho < 1.0 => {}
+        Some(rho) => why.push(format!(
+            "the loop as built is unstable there (|z| {rho:.5})"
+        )),
+        None => why.push("the loop as built could not be checked there".into()),
+    }
+    why
 }
