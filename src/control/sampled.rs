@@ -12,35 +12,48 @@
 //! ```
 //!
 //! realised with shift registers `v_{j,r}[k] = u_j[k − r]`, `r = 1 … d_j + (f_j > 0)`, after the
-//! plant states. Each `∫₀^h e^{As} ds b` comes from `exp([[A, b], [0, 0]] h)`, like
-//! [`StateSpace::c2d_zoh`]. The controller is discretised by the chain's rule: Tustin (bilinear,
+//! plant states. The integrals `∫₀^h e^{As} ds B` of all the inputs that share a delay fraction
+//! come from one `exp([[A, B], [0, 0]] h)`, like [`StateSpace::c2d_zoh`]. The controller is
+//! discretised by the chain's rule: Tustin (bilinear,
 //! the default) or zero-order hold. The frequency response of the result on the unit circle,
 //! `G(e^{jωT})`, is then exact for the sampled loop (as seen at the sampling instants).
 
 use super::chain::{analog_plant, sample_time};
 use super::ControllerError;
 use crate::input::{Discretisation, SignalChain};
-use crate::linalg::expm::try_expm;
+use crate::linalg::expm::hold_integrals;
 use crate::statespace::{StateSpace, StateSpaceError};
-use faer::Mat;
+use faer::{ColRef, Mat};
 
-/// `(e^{Ah}, ∫₀^h e^{As} ds b)` for one column `b`.
+/// `(e^{Ah}, ∫₀^h e^{As} ds B)` for every column of `b`.
 fn hold(
     a: faer::MatRef<'_, f64>,
     b: faer::MatRef<'_, f64>,
     h: f64,
 ) -> Result<(Mat<f64>, Mat<f64>), ControllerError> {
-    let n = a.nrows();
-    let aug = Mat::from_fn(n + 1, n + 1, |i, j| match (i < n, j < n) {
-        (true, true) => a[(i, j)] * h,
-        (true, false) => b[(i, 0)] * h,
-        _ => 0.0,
-    });
-    let e = try_expm(aug.as_ref()).map_err(StateSpaceError::from)?;
-    Ok((
-        e.as_ref().submatrix(0, 0, n, n).to_owned(),
-        e.as_ref().submatrix(0, n, n, 1).to_owned(),
-    ))
+    Ok(hold_integrals(a, b, h).map_err(StateSpaceError::from)?)
+}
+
+/// Per distinct delay fraction `f` (in order of first appearance): `f`, `e^{A(T−f)}`, the
+/// columns `Γ0 = ∫₀^{T−f} e^{As} ds B` and, for `f > 0`, `Γ1 = e^{A(T−f)} ∫₀^f e^{As} ds B`
+/// (module doc), each for all inputs at once.
+type Holds = Vec<(f64, Mat<f64>, Mat<f64>, Option<Mat<f64>>)>;
+
+fn holds(sys: &StateSpace, t: f64, fracs: &[f64]) -> Result<Holds, ControllerError> {
+    let mut out: Holds = Vec::new();
+    for &f in fracs {
+        if out.iter().any(|h| h.0 == f) {
+            continue;
+        }
+        let (phi1, g0) = hold(sys.a(), sys.b(), t - f)?;
+        let g1 = if f > 0.0 {
+            Some(&phi1 * hold(sys.a(), sys.b(), f)?.1)
+        } else {
+            None
+        };
+        out.push((f, phi1, g0, g1));
+    }
+    Ok(out)
 }
 
 /// Zero-order-hold discretisation of the continuous `sys` at sample time `t` with the input
@@ -88,7 +101,12 @@ pub fn zoh_with_delays(
         })
         .collect();
     let total = n + registers.iter().sum::<usize>();
-    let (phi, _) = hold(sys.a(), Mat::<f64>::zeros(n, 1).as_ref(), t)?;
+    let fracs: Vec<f64> = split.iter().map(|s| s.1).collect();
+    let holds = holds(sys, t, &fracs)?;
+    let phi = match holds.iter().find(|h| h.0 == 0.0) {
+        Some(h) => h.1.clone(),
+        None => hold(sys.a(), Mat::<f64>::zeros(n, 0).as_ref(), t)?.0,
+    };
     let mut a = Mat::<f64>::zeros(total, total);
     let mut b = Mat::<f64>::zeros(total, m);
     let mut c = Mat::<f64>::zeros(p, total);
@@ -102,24 +120,29 @@ pub fn zoh_with_delays(
         }
     }
     // Adds column `v` where `u_j[k − r]` enters: the input (r = 0) or register r.
-    let place =
-        |a: &mut Mat<f64>, b: &mut Mat<f64>, j: usize, r: usize, v: &Mat<f64>, rows: usize| {
-            for i in 0..rows {
-                if r == 0 {
-                    b[(i, j)] += v[(i, 0)];
-                } else {
-                    a[(i, offsets[j] + r - 1)] += v[(i, 0)];
-                }
+    let place = |a: &mut Mat<f64>,
+                 b: &mut Mat<f64>,
+                 j: usize,
+                 r: usize,
+                 v: ColRef<'_, f64>,
+                 rows: usize| {
+        for i in 0..rows {
+            if r == 0 {
+                b[(i, j)] += v[i];
+            } else {
+                a[(i, offsets[j] + r - 1)] += v[i];
             }
-        };
+        }
+    };
     for j in 0..m {
         let (whole, frac) = split[j];
-        let bj = sys.b().subcols(j, 1);
-        let (phi1, g0) = hold(sys.a(), bj, t - frac)?;
-        place(&mut a, &mut b, j, whole, &g0, n);
-        if frac > 0.0 {
-            let (_, g2) = hold(sys.a(), bj, frac)?;
-            place(&mut a, &mut b, j, whole + 1, &(&phi1 * &g2), n);
+        let h = holds
+            .iter()
+            .find(|h| h.0 == frac)
+            .expect("a hold per fraction");
+        place(&mut a, &mut b, j, whole, h.2.col(j), n);
+        if let Some(g1) = &h.3 {
+            place(&mut a, &mut b, j, whole + 1, g1.col(j), n);
         }
         // Shift registers: v_1[k+1] = u[k], v_r[k+1] = v_{r−1}[k].
         for r in 1..=registers[j] {

@@ -134,6 +134,41 @@ pub fn try_expm(a: MatRef<'_, f64>) -> Result<Mat<f64>, ExpmError> {
     Ok(e)
 }
 
+/// `(e^{Ah}, ∫₀^h e^{As} ds B)` for every column of `b` at once, from one exponential of the
+/// augmented matrix (Van Loan, "Computing integrals involving the matrix exponential", IEEE TAC
+/// 23(3), 1978):
+///
+/// ```text
+/// exp([[A, B], [0, 0]] h) = [[e^{Ah}, ∫₀^h e^{As} ds B], [0, I]]
+/// ```
+///
+/// The zero-order hold of a system and each delayed input's share of it. No inverse of `A` is
+/// needed (it may be singular). Errors as [`try_expm`], and [`ExpmError::NotSquare`] if `a` is
+/// not square or `b` has not `a`'s rows.
+pub fn hold_integrals(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    h: f64,
+) -> Result<(Mat<f64>, Mat<f64>), ExpmError> {
+    let (n, m) = (a.nrows(), b.ncols());
+    if a.ncols() != n || b.nrows() != n {
+        return Err(ExpmError::NotSquare {
+            nrows: n,
+            ncols: a.ncols().max(b.nrows()),
+        });
+    }
+    let aug = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
+        (true, true) => a[(i, j)] * h,
+        (true, false) => b[(i, j - n)] * h,
+        _ => 0.0,
+    });
+    let e = try_expm(aug.as_ref())?;
+    Ok((
+        e.as_ref().submatrix(0, 0, n, n).to_owned(),
+        e.as_ref().submatrix(0, n, n, m).to_owned(),
+    ))
+}
+
 fn first_non_finite(a: MatRef<'_, f64>) -> Option<(usize, usize)> {
     (0..a.ncols())
         .flat_map(|j| (0..a.nrows()).map(move |i| (i, j)))

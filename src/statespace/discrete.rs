@@ -5,7 +5,7 @@ use faer::Mat;
 
 use super::error::StateSpaceError;
 use super::model::{check_sample_time, solve_nonsingular, StateSpace};
-use crate::linalg::expm::try_expm;
+use crate::linalg::expm::hold_integrals;
 
 impl StateSpace {
     fn require_continuous(&self) -> Result<(), StateSpaceError> {
@@ -48,20 +48,8 @@ impl StateSpace {
     pub fn c2d_zoh(&self, t: f64) -> Result<StateSpace, StateSpaceError> {
         self.require_continuous()?;
         check_sample_time(Some(t))?;
-        let (n, m) = (self.nstates(), self.ninputs());
-        let aug = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
-            (true, true) => self.a()[(i, j)] * t,
-            (true, false) => self.b()[(i, j - n)] * t,
-            _ => 0.0,
-        });
-        let e = try_expm(aug.as_ref())?;
-        self.discretised(
-            e.as_ref().submatrix(0, 0, n, n).to_owned(),
-            e.as_ref().submatrix(0, n, n, m).to_owned(),
-            self.c().to_owned(),
-            self.d().to_owned(),
-            t,
-        )
+        let (phi, gamma) = hold_integrals(self.a(), self.b(), t)?;
+        self.discretised(phi, gamma, self.c().to_owned(), self.d().to_owned(), t)
     }
 
     /// Tustin (bilinear) discretisation with sample time `t`, optionally prewarped so that the
