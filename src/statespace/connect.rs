@@ -31,7 +31,10 @@ fn resolve(systems: &[StateSpace], kind: SignalKind, name: &str) -> Result<usize
     let hits: Vec<(usize, usize)> = systems
         .iter()
         .enumerate()
-        .filter_map(|(k, sys)| sys.index_of(kind, name).ok().map(|i| (k, i)))
+        .filter_map(|(k, sys)| {
+            let i = sys.names(kind).iter().position(|s| s == name)?;
+            Some((k, i))
+        })
         .collect();
     match hits.as_slice() {
         [(k, i)] => return Ok(offsets[*k] + i),
@@ -94,10 +97,8 @@ pub fn connect(
     let Some((first, rest)) = systems.split_first() else {
         return Err(StateSpaceError::NoSystems);
     };
-    let appended = rest
-        .iter()
-        .try_fold(first.clone(), |acc, sys| acc.append(sys))?;
     let states: Vec<&[String]> = systems.iter().map(|s| s.states()).collect();
+    let appended = append_all(first, rest, merge_names(SignalKind::State, &states))?;
     let (m, p) = (appended.ninputs(), appended.noutputs());
 
     let mut k = Mat::<f64>::zeros(m, p);
@@ -120,13 +121,50 @@ pub fn connect(
     for (row, name) in external_outputs.iter().enumerate() {
         s[(row, resolve(systems, SignalKind::Output, name)?)] = 1.0;
     }
-    let closed = interconnect(
+    interconnect(
         &appended,
         k.as_ref(),
         e.as_ref(),
         s.as_ref(),
         external_inputs.iter().map(|s| s.to_string()).collect(),
         external_outputs.iter().map(|s| s.to_string()).collect(),
-    )?;
-    closed.with_state_names(&merge_names(SignalKind::State, &states))
+    )
+}
+
+/// `first` and `rest` side by side in one pass: the matrices and sample time of repeated
+/// [`StateSpace::append`], with the given state names and default input and output names (the
+/// interconnection names its own inputs and outputs).
+fn append_all(
+    first: &StateSpace,
+    rest: &[StateSpace],
+    states: Vec<String>,
+) -> Result<StateSpace, StateSpaceError> {
+    let mut dt = first.dt();
+    let mut stateless = first.is_static();
+    for sys in rest {
+        dt = match (stateless, sys.is_static()) {
+            (true, _) => sys.dt(),
+            (_, true) => dt,
+            _ if dt == sys.dt() => dt,
+            _ => return Err(StateSpaceError::SampleTimeMismatch(dt, sys.dt())),
+        };
+        stateless &= sys.is_static();
+    }
+    let all = || std::iter::once(first).chain(rest.iter());
+    let (n, m, p) = all().fold((0, 0, 0), |(n, m, p), s| {
+        (n + s.nstates(), m + s.ninputs(), p + s.noutputs())
+    });
+    let (mut a, mut b) = (Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, m));
+    let (mut c, mut d) = (Mat::<f64>::zeros(p, n), Mat::<f64>::zeros(p, m));
+    let (mut i, mut j, mut k) = (0, 0, 0);
+    for s in all() {
+        let (ns, ms, ps) = (s.nstates(), s.ninputs(), s.noutputs());
+        a.as_mut().submatrix_mut(i, i, ns, ns).copy_from(s.a());
+        b.as_mut().submatrix_mut(i, j, ns, ms).copy_from(s.b());
+        c.as_mut().submatrix_mut(k, i, ps, ns).copy_from(s.c());
+        d.as_mut().submatrix_mut(k, j, ps, ms).copy_from(s.d());
+        (i, j, k) = (i + ns, j + ms, k + ps);
+    }
+    let named = |prefix: &str, count: usize| (0..count).map(|q| format!("{prefix}{q}")).collect();
+    StateSpace::from_parts(a, b, c, d, states, named("u", m), named("y", p), dt)
 }

@@ -203,7 +203,7 @@ impl StateSpace {
         (self.a, self.b, self.c, self.d)
     }
 
-    fn names(&self, kind: SignalKind) -> &[String] {
+    pub(crate) fn names(&self, kind: SignalKind) -> &[String] {
         match kind {
             SignalKind::State => &self.states,
             SignalKind::Input => &self.inputs,
