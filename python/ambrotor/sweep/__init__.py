@@ -35,6 +35,11 @@ __all__ = ["sweep", "SweepResult", "run_one", "Normal", "Uniform", "RelNormal", 
 ANALYSES = ("stability", "sensitivity", "api617", "runup")
 CONTROLLERS = ("pid", "lq", "lqg")
 DEFAULT_SPEEDS_HZ = tuple(10.0 * k for k in range(41))  # 0-400 Hz, 41 speeds (as `design`)
+# Tasks per worker of the default batches. The workers take the tasks as they free, so the last
+# one leaves the others idle for at most one task: with many small tasks that tail is a small
+# share of a worker's time (samples differ in cost, e.g. a run-up with or without contact),
+# while Dask's own cost per task stays far below one sample's.
+TASKS_PER_WORKER = 64
 
 
 def run_one(text: str, file: str, overrides: Sequence[Tuple[str, Any]], analyses: Sequence[str],
@@ -148,8 +153,8 @@ def sweep(
     ``controller``: ``pid``, ``lq``, ``lqg``, ``all`` or a list; ``speeds_hz``: the speeds of
     the closed-loop analysis (default 0-400 Hz, 41). ``workers``: the local cluster's workers
     (default 1; ignored with ``client`` or ``scheduler``); ``processes``: the local workers as
-    processes instead of threads. ``batch_size``: samples per Dask task (default: about four
-    tasks per worker). ``progress``: a bar on stderr.
+    processes instead of threads. ``batch_size``: samples per Dask task (default: about
+    ``TASKS_PER_WORKER`` tasks per worker). ``progress``: a bar on stderr.
     """
     path = Path(rotor)
     text = path.read_text()
@@ -166,7 +171,7 @@ def sweep(
     cl, owned = _client(client, scheduler, workers, processes)
     try:
         n_workers = max(1, len(cl.scheduler_info().get("workers", {})) or (workers or 1))
-        size = batch_size or max(1, len(draws) // (4 * n_workers))
+        size = batch_size or max(1, len(draws) // (TASKS_PER_WORKER * n_workers))
         indexed = list(enumerate(draws))
         batches = [indexed[k:k + size] for k in range(0, len(indexed), size)]
         from dask.distributed import as_completed
