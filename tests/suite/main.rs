@@ -35,6 +35,7 @@ mod herm_band;
 mod input_controller;
 mod input_errors;
 mod linalg_care;
+mod linalg_hold;
 mod lq_whole_rotor;
 mod lqg;
 mod mesh_convergence;
