@@ -39,9 +39,14 @@ fn hold(
 /// (module doc), each for all inputs at once.
 type Holds = Vec<(f64, Mat<f64>, Mat<f64>, Option<Mat<f64>>)>;
 
-fn holds(sys: &StateSpace, t: f64, fracs: &[f64]) -> Result<Holds, ControllerError> {
+/// `Φ = e^{AT}` and the [`Holds`] of the delays split as `(whole samples, fraction)`.
+fn holds(
+    sys: &StateSpace,
+    t: f64,
+    split: &[(usize, f64)],
+) -> Result<(Mat<f64>, Holds), ControllerError> {
     let mut out: Holds = Vec::new();
-    for &f in fracs {
+    for &(_, f) in split {
         if out.iter().any(|h| h.0 == f) {
             continue;
         }
@@ -53,7 +58,11 @@ fn holds(sys: &StateSpace, t: f64, fracs: &[f64]) -> Result<Holds, ControllerErr
         };
         out.push((f, phi1, g0, g1));
     }
-    Ok(out)
+    let phi = match out.iter().find(|h| h.0 == 0.0) {
+        Some(h) => h.1.clone(),
+        None => hold(sys.a(), Mat::<f64>::zeros(sys.nstates(), 0).as_ref(), t)?.0,
+    };
+    Ok((phi, out))
 }
 
 /// Zero-order-hold discretisation of the continuous `sys` at sample time `t` with the input
@@ -101,12 +110,7 @@ pub fn zoh_with_delays(
         })
         .collect();
     let total = n + registers.iter().sum::<usize>();
-    let fracs: Vec<f64> = split.iter().map(|s| s.1).collect();
-    let holds = holds(sys, t, &fracs)?;
-    let phi = match holds.iter().find(|h| h.0 == 0.0) {
-        Some(h) => h.1.clone(),
-        None => hold(sys.a(), Mat::<f64>::zeros(n, 0).as_ref(), t)?.0,
-    };
+    let (phi, holds) = holds(sys, t, &split)?;
     let mut a = Mat::<f64>::zeros(total, total);
     let mut b = Mat::<f64>::zeros(total, m);
     let mut c = Mat::<f64>::zeros(p, total);
