@@ -397,19 +397,19 @@ impl NativeRotor {
             })
             .map_err(study_error)?;
         let out = PyDict::new(py);
-        out.set_item("gains", &d.gains)?;
-        out.set_item("gains_tuned", d.gains_tuned)?;
-        out.set_item("critical_speeds_hz", &d.critical_speeds_hz)?;
-        out.set_item("rigid_modes_hz", &d.rigid_modes_hz)?;
-        out.set_item("pid", speed_points(py, &d.campbell_pid)?)?;
-        out.set_item("lq", speed_points(py, &d.campbell_lq)?)?;
-        out.set_item("lqg", speed_points(py, &d.campbell_lqg)?)?;
-        out.set_item("reductions", py_of(py, &d.reductions)?)?;
-        out.set_item("responses", py_of(py, &d.responses)?)?;
-        out.set_item("sensitivity_pid", &d.sensitivity_pid)?;
-        out.set_item("sensitivity_lq", &d.sensitivity_lq)?;
-        out.set_item("weight_met", d.weight.met)?;
-        out.set_item("lq_weight_search", py_of(py, &d.weight.search)?)?;
+        out.set_item("gains", &d.synthesis.gains)?;
+        out.set_item("gains_tuned", d.synthesis.gains_tuned)?;
+        out.set_item("critical_speeds_hz", &d.synthesis.critical_speeds_hz)?;
+        out.set_item("rigid_modes_hz", &d.analyses.rigid_modes_hz)?;
+        out.set_item("pid", speed_points(py, &d.analyses.campbell_pid)?)?;
+        out.set_item("lq", speed_points(py, &d.analyses.campbell_lq)?)?;
+        out.set_item("lqg", speed_points(py, &d.analyses.campbell_lqg)?)?;
+        out.set_item("reductions", py_of(py, &d.analyses.reductions)?)?;
+        out.set_item("responses", py_of(py, &d.analyses.responses)?)?;
+        out.set_item("sensitivity_pid", &d.analyses.sensitivity_pid)?;
+        out.set_item("sensitivity_lq", &d.analyses.sensitivity_lq)?;
+        out.set_item("weight_met", d.synthesis.weight.met)?;
+        out.set_item("lq_weight_search", py_of(py, &d.synthesis.weight.search)?)?;
         out.set_item("summary", py_of(py, &summary)?)?;
         Ok(out)
     }

@@ -259,9 +259,9 @@ fn design_figures(row: &mut Row, d: &Design, req: &Request) {
     for c in &req.controllers {
         let c = c.as_str();
         let (points, peaks) = match c {
-            "pid" => (&d.campbell_pid, &d.acceptance.api617),
-            "lq" => (&d.campbell_lq, &d.acceptance.api617_lq),
-            _ => (&d.campbell_lqg, &d.acceptance.api617_lqg),
+            "pid" => (&d.analyses.campbell_pid, &d.analyses.acceptance.api617),
+            "lq" => (&d.analyses.campbell_lq, &d.analyses.acceptance.api617_lq),
+            _ => (&d.analyses.campbell_lqg, &d.analyses.acceptance.api617_lqg),
         };
         let stable = points.iter().all(|p| p.stable);
         if req.has("stability") {
@@ -269,10 +269,11 @@ fn design_figures(row: &mut Row, d: &Design, req: &Request) {
         }
         if req.has("sensitivity") {
             match c {
-                "pid" => verdict(row, c, &d.acceptance.pid, stable),
-                "lqg" => verdict(row, c, &d.acceptance.lqg, stable),
+                "pid" => verdict(row, c, &d.analyses.acceptance.pid, stable),
+                "lqg" => verdict(row, c, &d.analyses.acceptance.lqg, stable),
                 _ => {
                     let peak = d
+                        .analyses
                         .sensitivity_lq
                         .iter()
                         .copied()
@@ -286,6 +287,9 @@ fn design_figures(row: &mut Row, d: &Design, req: &Request) {
         }
     }
     if req.has("api617") {
-        row.push(("unbalance_g_mm".into(), d.acceptance.unbalance_g_mm.into()));
+        row.push((
+            "unbalance_g_mm".into(),
+            d.analyses.acceptance.unbalance_g_mm.into(),
+        ));
     }
 }

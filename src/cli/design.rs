@@ -94,7 +94,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
     t += &acceptance_table(d, &loads, spec.operating.is_some());
     let eq = study.equivalent_bearings(speeds)?;
     t += &equivalent::text(eq);
-    for n in &d.notes {
+    for n in &d.analyses.notes {
         t += &format!("note: {n}\n");
     }
     let json = serde_json::to_value(DesignDocument::new(&spec.name, d, loads, (eq, lab)))?;
@@ -109,7 +109,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
 fn gains_text(study: &Study, d: &Design, doc: &DesignSummary) -> String {
     let spec = &study.spec;
     let mut t = String::new();
-    if d.gains.is_empty() {
+    if d.synthesis.gains.is_empty() {
         let kinds: Vec<String> = spec
             .ambs
             .iter()
@@ -126,13 +126,13 @@ fn gains_text(study: &Study, d: &Design, doc: &DesignSummary) -> String {
         let grows: Vec<Vec<Cell>> = spec
             .ambs
             .iter()
-            .zip(&d.gains)
+            .zip(&d.synthesis.gains)
             .map(|(a, g)| vec![Cell::Text(a.name.clone()), Cell::Float(*g)])
             .collect();
         t += &format_table(
             &[
                 "AMB",
-                if d.gains_tuned {
+                if d.synthesis.gains_tuned {
                     "PID gain [A/m] (tuned)"
                 } else {
                     "PID gain [A/m]"
@@ -144,21 +144,21 @@ fn gains_text(study: &Study, d: &Design, doc: &DesignSummary) -> String {
     t += &match doc.rigid_targets_hz {
         Some(targets) => format!(
             "closed-loop rigid modes at rest: {:.2?} Hz (targets {targets:?})\n",
-            d.rigid_modes_hz
+            d.analyses.rigid_modes_hz
         ),
         None => format!(
             "closed-loop rigid modes at rest: {:.2?} Hz (gains given, no tuning)\n",
-            d.rigid_modes_hz
+            d.analyses.rigid_modes_hz
         ),
     };
     t += &format!(
         "speeds the LQ is designed for (1x crossings of the FE rotor's own Campbell; the machine's critical speeds are the closed-loop crossings below): {:.1?} Hz\n",
-        d.critical_speeds_hz
+        d.synthesis.critical_speeds_hz
     );
     if !spec.bearings.is_empty() {
         t += &format!(
             "rotor-only critical speeds (Campbell of the FE model on its [[bearing]] supports): {:.1?} Hz\n",
-            d.critical.rotor_only_hz
+            d.analyses.critical.rotor_only_hz
         );
     }
     t
@@ -179,13 +179,16 @@ fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
         }
     };
     let bad = &doc.unstable_speeds_hz;
-    match &d.whole_rotor {
+    match &d.analyses.whole_rotor {
         Some(w) => {
-            let lq = format!("{} (design model)", LoopController::Lq.label_with(d.law));
+            let lq = format!(
+                "{} (design model)",
+                LoopController::Lq.label_with(d.synthesis.law)
+            );
             t += &whole_rotor_text(w, &say(&lq, doc.stable, &bad.lq))
         }
         None => {
-            let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.law));
+            let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));
             t += &say(&pid, doc.stable_pid, &bad.pid);
             t += &say(&lq, doc.stable, &bad.lq);
             t += &say(&format!("{lqg} (Kalman filter)"), doc.stable_lqg, &bad.lqg);
@@ -193,15 +196,15 @@ fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
     }
     t += &format!(
         "LQ weight {:e}{}; Riccati residual {:.2e}\n\n",
-        d.lq.weight,
-        match &d.weight.unmet {
+        d.synthesis.lq.weight,
+        match &d.synthesis.weight.unmet {
             None => String::new(),
             Some(why) => format!(
                 " ({} dB not reached at every peak: {why})",
-                d.options.target_reduction_db
+                d.synthesis.options.target_reduction_db
             ),
         },
-        d.lq.residual
+        d.synthesis.lq.residual
     );
     t
 }
@@ -209,6 +212,7 @@ fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
 /// The peak reductions at the critical speeds and the rigid-band change with LQ.
 fn reductions_text(d: &Design) -> String {
     let rrows: Vec<Vec<Cell>> = d
+        .analyses
         .reductions
         .iter()
         .map(|r| {
@@ -223,7 +227,7 @@ fn reductions_text(d: &Design) -> String {
             ]
         })
         .collect();
-    let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.law));
+    let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));
     let mut t = format_table(
         &[
             "critical speed [Hz]",
@@ -236,15 +240,20 @@ fn reductions_text(d: &Design) -> String {
         ],
         &rrows,
     );
-    if d.responses.iter().any(|r| r.pid_design_model.is_some()) {
+    if d.analyses
+        .responses
+        .iter()
+        .any(|r| r.pid_design_model.is_some())
+    {
         t += &format!("{pid} and {lqg} on the loop as built (delay exact, a sampled loop by its fundamental harmonic); {lq} (full state measured) on the design model (delay by Pade, hold by T/2), its reduction against {pid} on that model\n");
     }
     t += &format!(
         "rigid-mode response with LQ (peak over {:.0}-{:.0} Hz vs {}): {}\n",
-        d.rigid_band_hz[0],
-        d.rigid_band_hz[1],
-        d.law,
-        d.rigid_change_db
+        d.synthesis.rigid_band_hz[0],
+        d.synthesis.rigid_band_hz[1],
+        d.synthesis.law,
+        d.analyses
+            .rigid_change_db
             .iter()
             .map(|(s, v)| format!("{v:+.1} dB at {s:.0} Hz"))
             .collect::<Vec<_>>()
@@ -255,7 +264,7 @@ fn reductions_text(d: &Design) -> String {
 
 /// The input-side sensitivity table of the full-state LQ loop.
 fn sensitivity_text(d: &Design) -> String {
-    let axes: Vec<&str> = d.axes.iter().map(|a| a.name.as_str()).collect();
+    let axes: Vec<&str> = d.synthesis.axes.iter().map(|a| a.name.as_str()).collect();
     let mut t = String::new();
     t += "\ninput-side sensitivity of the full-state LQ loop (peak |S| at the path input U, over rest and the critical speeds)\n";
     let srows: Vec<Vec<Cell>> = axes
@@ -264,21 +273,24 @@ fn sensitivity_text(d: &Design) -> String {
         .map(|(i, a)| {
             vec![
                 Cell::Text(a.to_string()),
-                Cell::Float(d.sensitivity_pid[i]),
-                Cell::Float(d.sensitivity_lq[i]),
-                Cell::Text(d.zones()[i].to_string()),
+                Cell::Float(d.analyses.sensitivity_pid[i]),
+                Cell::Float(d.analyses.sensitivity_lq[i]),
+                Cell::Text(d.analyses.zones()[i].to_string()),
             ]
         })
         .collect();
-    let lq = LoopController::Lq.label_with(d.law);
-    t += &format_table(&["axis", d.law, &lq, &format!("zone ({lq})")], &srows);
+    let lq = LoopController::Lq.label_with(d.synthesis.law);
+    t += &format_table(
+        &["axis", d.synthesis.law, &lq, &format!("zone ({lq})")],
+        &srows,
+    );
     t
 }
 
 /// The figures and data files of `--out`.
 fn design_files(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Result<Vec<PathBuf>> {
     let mut files = figures(d, rotor, dir, eq)?;
-    let [a, b, q, r] = &d.lq_problem;
+    let [a, b, q, r] = &d.synthesis.lq_problem;
     let p = dir.join("lq_problem.json");
     ambrotor::report::atomic::write_atomic(
         &p,
@@ -291,7 +303,7 @@ fn design_files(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Res
     )?;
     files.push(p);
     let p = dir.join("loop_at_rest.json");
-    let parts = &d.acceptance.loop_at_rest;
+    let parts = &d.analyses.acceptance.loop_at_rest;
     let ss = |m: &ambrotor::statespace::StateSpace| {
         serde_json::json!({
             "A": rows(m.a()), "B": rows(m.b()), "C": rows(m.c()), "D": rows(m.d()),
@@ -313,11 +325,12 @@ fn design_files(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Res
 
 /// The PID + LQG lines of the table: rigid-band change and the Kalman filter's noise model.
 fn lqg_lines(d: &Design) -> String {
-    let r = &d.recovery;
+    let r = &d.synthesis.recovery;
     let e = &r.estimator;
     let mut t = format!(
         "rigid-mode response with LQG (same band): {}\n",
-        d.lqg_rigid_change_db
+        d.analyses
+            .lqg_rigid_change_db
             .iter()
             .map(|c| format!("{:+.1} dB at {:.0} Hz", c.change_db, c.critical_speed_hz))
             .collect::<Vec<_>>()
@@ -329,7 +342,7 @@ fn lqg_lines(d: &Design) -> String {
         e.sensor_noise_m,
         e.recovery_current_a,
         e.min_decay_per_s,
-        match (&r.unmet, d.whole_rotor.as_ref().map(|w| w.lqg.stable)) {
+        match (&r.unmet, d.analyses.whole_rotor.as_ref().map(|w| w.lqg.stable)) {
             (None, Some(false)) => " (LQG targets met at every critical speed on the design model; the loop as built is UNSTABLE, see above)".to_string(),
             (None, _) => " (LQG targets met at every critical speed)".to_string(),
             (Some(why), _) => format!(" ({why})"),
@@ -381,11 +394,11 @@ pub(crate) fn frequencies(points: &[SpeedPoint]) -> Vec<(f64, f64)> {
 
 fn figures(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Result<Vec<PathBuf>> {
     let mut w = Vec::new();
-    if let Some(whole) = &d.whole_rotor {
+    if let Some(whole) = &d.analyses.whole_rotor {
         w.extend(stability::write(whole, rotor, dir)?);
     }
-    for r in &d.responses {
-        w.extend(response_files(r, d.law, rotor, dir, eq)?);
+    for r in &d.analyses.responses {
+        w.extend(response_files(r, d.synthesis.law, rotor, dir, eq)?);
     }
     w.extend(loop_figures(d, rotor, dir)?);
     Ok(w)
@@ -461,20 +474,20 @@ fn response_files(
 /// The closed-loop Campbell diagram, both sensitivities and the controller's Bode plot.
 fn loop_figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut w = Vec::new();
-    let speeds: Vec<f64> = d.campbell_pid.iter().map(|p| p.speed_hz).collect();
-    let [pid, lq, _] = LoopController::ALL.map(|c| c.label_with(d.law));
+    let speeds: Vec<f64> = d.analyses.campbell_pid.iter().map(|p| p.speed_hz).collect();
+    let [pid, lq, _] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));
     let campbell = figures::ClosedLoopCampbell {
         speeds_hz: &speeds,
         controllers: vec![
             figures::ControllerModes {
                 label: &pid,
-                points: frequencies(&d.campbell_pid),
-                smallest_damping: smallest_damping(&d.campbell_pid),
+                points: frequencies(&d.analyses.campbell_pid),
+                smallest_damping: smallest_damping(&d.analyses.campbell_pid),
             },
             figures::ControllerModes {
                 label: &lq,
-                points: frequencies(&d.campbell_lq),
-                smallest_damping: smallest_damping(&d.campbell_lq),
+                points: frequencies(&d.analyses.campbell_lq),
+                smallest_damping: smallest_damping(&d.analyses.campbell_lq),
             },
         ],
         f_max_hz: 600.0,
@@ -484,45 +497,53 @@ fn loop_figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
             .save(&dir.join("closed_loop_campbell"))?,
     );
     let curves: Vec<(String, Vec<f64>)> = d
+        .synthesis
         .axes
         .iter()
         .map(|a| a.name.clone())
-        .zip(d.sensitivity_curves.iter().cloned())
+        .zip(d.analyses.sensitivity_curves.iter().cloned())
         .collect();
     w.extend(
         figures::sensitivity(
             &format!("{rotor}: sensitivity of the input-side PID + LQ loop"),
             "|S| (PID + LQ, at rest)",
-            &d.sensitivity_hz,
+            &d.analyses.sensitivity_hz,
             &curves,
         )
         .save(&dir.join("sensitivity"))?,
     );
     let curves: Vec<(String, Vec<f64>)> = d
+        .synthesis
         .axes
         .iter()
         .map(|a| a.name.clone())
-        .zip(d.acceptance.pid_sensitivity_at_rest.iter().cloned())
+        .zip(
+            d.analyses
+                .acceptance
+                .pid_sensitivity_at_rest
+                .iter()
+                .cloned(),
+        )
         .collect();
     w.extend(
         figures::sensitivity(
             &format!("{rotor}: sensitivity at the controller input (ISO 14839-3)"),
             "|S| (PID with its signal chain, at rest)",
-            &d.acceptance.sensitivity_hz,
+            &d.analyses.acceptance.sensitivity_hz,
             &curves,
         )
         .save(&dir.join("sensitivity_controller_input"))?,
     );
     let hz = log_grid(0.1, 10_000.0, 600);
-    let controller = d.loops[0].controller()?;
+    let controller = d.synthesis.loops[0].controller()?;
     let omegas: Vec<f64> = hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
     let h: Vec<c64> = controller.freqresp(&omegas)?.siso(0, 0);
     w.extend(
         figures::bode(
             &format!(
                 "{rotor}: controller of {} ({})",
-                d.axes[0].name,
-                if d.pids.is_empty() {
+                d.synthesis.axes[0].name,
+                if d.synthesis.pids.is_empty() {
                     "as given"
                 } else {
                     "filter and eq. 27"

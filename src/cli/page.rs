@@ -68,7 +68,7 @@ fn read(dir: &Path, name: &str) -> Option<String> {
 /// The closed-loop modes at rest with the PID (frequency, damping ratio), from the design.
 fn rest_modes(study: &Study) -> Option<Block> {
     let d = study.design(study.design_speeds_hz()?).ok()?;
-    let at_rest = d.campbell_pid.first()?;
+    let at_rest = d.analyses.campbell_pid.first()?;
     let mut rows: Vec<Vec<String>> = Vec::new();
     let mut last = f64::NAN;
     for m in &at_rest.modes {
@@ -230,7 +230,8 @@ fn figure_list(
     let mut critical: Vec<String> = study
         .computed_design(speeds_hz)
         .map(|d| {
-            d.responses
+            d.analyses
+                .responses
                 .iter()
                 .filter(|r| r.kind == ResponseKind::CriticalSpeed)
                 .map(|r| format!("{:.0}", r.speed_hz))
@@ -341,7 +342,7 @@ fn paper_section(study: &Study, dir: &Path, speeds_hz: &[f64]) -> Result<Option<
     }
     let rigid = study
         .computed_design(speeds_hz)
-        .map(|d| d.rigid_modes_hz.as_slice());
+        .map(|d| d.analyses.rigid_modes_hz.as_slice());
     let campbell = study.critical_speed_campbell(speeds_hz)?;
     // The Fig. 4 peaks of the springs model at rest (light damping), from the design.
     let fig4: Option<Vec<f64>> = study

@@ -268,12 +268,14 @@ impl EquivalentBearings {
         damping_ratio: Option<f64>,
     ) -> Result<Self, EquivalentError> {
         let at_rest = design
+            .analyses
             .campbell_pid
             .iter()
             .find(|p| p.speed_hz == 0.0)
             .map(|p| p.modes.as_slice())
             .unwrap_or_default();
         let rigid: Vec<ClosedLoopMode> = design
+            .analyses
             .rigid_modes_hz
             .iter()
             .filter_map(|&f| {
@@ -288,7 +290,7 @@ impl EquivalentBearings {
             .collect();
         let sensor_z: Vec<f64> = (0..spec.ambs.len())
             .map(|j| {
-                let ax = design.axes.iter().find(|a| a.amb_index == j);
+                let ax = design.synthesis.axes.iter().find(|a| a.amb_index == j);
                 ax.and_then(|a| spec.sensors.iter().find(|s| s.name == a.sensor))
                     .map_or(spec.ambs[j].z, |s| s.z)
             })

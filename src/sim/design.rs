@@ -225,9 +225,9 @@ impl ControlDesign {
         let designer = Designer::with_gains(
             spec,
             erom,
-            &design.options,
-            design.gains.clone(),
-            design.gains_tuned,
+            &design.synthesis.options,
+            design.synthesis.gains.clone(),
+            design.synthesis.gains_tuned,
         )?;
         let plan = Plan {
             top_hz: (1.05 * highest_mode_hz(erom)).max(1.0),
@@ -236,9 +236,9 @@ impl ControlDesign {
             wanted,
             source: Source::Design(design),
         };
-        let crit = design.critical_speeds_hz.clone();
+        let crit = design.synthesis.critical_speeds_hz.clone();
         let mut d = Self::scheduled(&designer, erom.clone(), crit, chain, &plan)?;
-        d.critical = Some(design.critical.clone());
+        d.critical = Some(design.analyses.critical.clone());
         Ok(d)
     }
 
@@ -444,11 +444,17 @@ fn gains(
             controller: Lqg,
             ..f
         })?;
-        kalman(designer, c, weight, d.map(|d| d.rigid_band_hz), on)
+        kalman(
+            designer,
+            c,
+            weight,
+            d.map(|d| d.synthesis.rigid_band_hz),
+            on,
+        )
     };
     let filter = match plan.source {
         Source::Design(d) if judged_on(designer, on.sampled_loop) => {
-            filters(&d.recovery, on).map(|l| (d.recovery.clone(), l))
+            filters(&d.synthesis.recovery, on).map(|l| (d.synthesis.recovery.clone(), l))
         }
         Source::Design(d) => searched(Some(d)),
         Source::Search => searched(None),
@@ -467,7 +473,7 @@ fn weight<'c>(
     crit: &dyn Fn() -> Result<&'c CriticalSpeeds, ControllerFailure>,
 ) -> Result<f64, ControllerFailure> {
     match source {
-        Source::Design(d) => Ok(d.weight.weight),
+        Source::Design(d) => Ok(d.synthesis.weight.weight),
         Source::Search => designer
             .choose_weight(crit()?)
             .map(|w| w.weight)

@@ -209,7 +209,7 @@ impl DesignDocument {
         let summary = DesignSummary::new(rotor, d);
         let u = &summary.unstable_speeds_hz;
         let model = "the design model (no FE model given)";
-        let (pid, lqg) = match &d.whole_rotor {
+        let (pid, lqg) = match &d.analyses.whole_rotor {
             Some(w) => (
                 Judgement::on_rotor(&w.pid, w),
                 Judgement::on_rotor(&w.lqg, w),
@@ -224,8 +224,8 @@ impl DesignDocument {
             &u.lq,
             "the design model (the EROM, full state measured: ideal, not realisable)",
         );
-        let a = &d.acceptance;
-        let r = &d.recovery;
+        let a = &d.analyses.acceptance;
+        let r = &d.synthesis.recovery;
         Self {
             lqg_axes: AxisFigures::new(&a.lqg, ""),
             pid_axes: AxisFigures::new(&a.pid, "_pid"),
@@ -234,10 +234,10 @@ impl DesignDocument {
             api617: a.api617.clone(),
             api617_lqg: a.api617_lqg.clone(),
             api617_lq: a.api617_lq.clone(),
-            closed_loop_critical_speeds_hz: d.critical.clone(),
-            api617_at_critical_speeds: d.api617_crossings.clone(),
+            closed_loop_critical_speeds_hz: d.analyses.critical.clone(),
+            api617_at_critical_speeds: d.analyses.api617_crossings.clone(),
             static_load,
-            lqg_rigid_band_change_db: d.lqg_rigid_change_db.clone(),
+            lqg_rigid_band_change_db: d.analyses.lqg_rigid_change_db.clone(),
             lqg_estimator: EstimatorChoice {
                 estimator: r.estimator,
                 search: r.search.clone(),

@@ -105,6 +105,7 @@ fn fitted(
         EquivalentBearings::of_design(d, lin, spec, damping_ratio).map_err(|e| e.to_string())?;
     let mut curves = Vec::new();
     for r in d
+        .analyses
         .responses
         .iter()
         .filter(|r| r.kind == ResponseKind::Reference)
@@ -117,6 +118,7 @@ fn fitted(
             .map_err(|e| e.to_string())?;
         // The peaks over the grid of the design's first response at this speed.
         let peaks = d
+            .analyses
             .responses
             .iter()
             .find(|x| x.speed_hz == r.speed_hz)

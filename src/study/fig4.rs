@@ -49,22 +49,29 @@ impl RestResponseReading {
         erom: &Erom,
         eq: &EquivalentSets,
     ) -> Result<Option<RestResponseReading>, DesignError> {
-        let (Some(&lowest), Some(mode)) = (d.rigid_modes_hz.first(), erom.modes.first()) else {
+        let (Some(&lowest), Some(mode)) = (d.analyses.rigid_modes_hz.first(), erom.modes.first())
+        else {
             return Ok(None);
         };
         let EquivalentFit::Fitted { bearings, .. } = &eq.loop_damping else {
             return Ok(None);
         };
-        let top = d.rigid_modes_hz.iter().copied().fold(0.0, f64::max);
+        let top = d
+            .analyses
+            .rigid_modes_hz
+            .iter()
+            .copied()
+            .fold(0.0, f64::max);
         let springs_elastic_peak_hz = eq
             .light_damping
             .response(0.0)
             .and_then(|r| r.peaks_hz.iter().copied().find(|&f| f > 1.2 * top));
-        let controller = match d.loops.first() {
+        let controller = match d.synthesis.loops.first() {
             Some(l) => l.controller()?,
             None => return Ok(None),
         };
         let closed_loop_peaks_hz = d
+            .analyses
             .responses
             .iter()
             .find(|r| r.speed_hz == 0.0 && r.kind == ResponseKind::Reference)
@@ -77,7 +84,7 @@ impl RestResponseReading {
             .unwrap_or_default();
         let h = controller.freqresp(&[0.0, 2.0 * PI * lowest])?.siso(0, 0);
         Ok(Some(RestResponseReading {
-            rigid_modes_hz: d.rigid_modes_hz.clone(),
+            rigid_modes_hz: d.analyses.rigid_modes_hz.clone(),
             rigid_damping_ratios: bearings
                 .rigid_modes
                 .iter()

@@ -94,11 +94,11 @@ fn min_damping(points: &[SpeedPoint]) -> f64 {
 impl DesignSummary {
     pub fn new(rotor: &str, d: &Design) -> DesignSummary {
         let design_model_unstable_speeds_hz = Verdicts {
-            pid: unstable(&d.campbell_pid),
-            lq: unstable(&d.campbell_lq),
-            lqg: unstable(&d.campbell_lqg),
+            pid: unstable(&d.analyses.campbell_pid),
+            lq: unstable(&d.analyses.campbell_lq),
+            lqg: unstable(&d.analyses.campbell_lqg),
         };
-        let whole = d.whole_rotor.as_ref();
+        let whole = d.analyses.whole_rotor.as_ref();
         let unstable_speeds_hz = Verdicts {
             pid: whole.map_or(design_model_unstable_speeds_hz.pid.clone(), |w| {
                 w.pid.unstable_speeds_hz.clone()
@@ -108,36 +108,41 @@ impl DesignSummary {
                 w.lqg.unstable_speeds_hz.clone()
             }),
         };
-        let k = &d.lq.k;
+        let k = &d.synthesis.lq.k;
         DesignSummary {
             rotor: rotor.to_string(),
-            gains_a_per_m: d.gains.clone(),
-            gains_tuned: d.gains_tuned,
-            rigid_targets_hz: d.gains_tuned.then_some(d.rigid_targets_hz),
-            axes: d.axes.clone(),
-            critical_speeds_hz: d.critical_speeds_hz.clone(),
-            rigid_modes_hz: d.rigid_modes_hz.clone(),
+            gains_a_per_m: d.synthesis.gains.clone(),
+            gains_tuned: d.synthesis.gains_tuned,
+            rigid_targets_hz: d
+                .synthesis
+                .gains_tuned
+                .then_some(d.synthesis.rigid_targets_hz),
+            axes: d.synthesis.axes.clone(),
+            critical_speeds_hz: d.synthesis.critical_speeds_hz.clone(),
+            rigid_modes_hz: d.analyses.rigid_modes_hz.clone(),
             stable: unstable_speeds_hz.lq.is_empty(),
             stable_pid: unstable_speeds_hz.pid.is_empty(),
             stable_lqg: unstable_speeds_hz.lqg.is_empty(),
             unstable_speeds_hz,
             design_model_unstable_speeds_hz,
             min_damping_ratio: Verdicts {
-                pid: min_damping(&d.campbell_pid),
-                lq: min_damping(&d.campbell_lq),
-                lqg: min_damping(&d.campbell_lqg),
+                pid: min_damping(&d.analyses.campbell_pid),
+                lq: min_damping(&d.analyses.campbell_lq),
+                lqg: min_damping(&d.analyses.campbell_lqg),
             },
             sensitivity_peaks: d
+                .synthesis
                 .axes
                 .iter()
-                .zip(&d.sensitivity_lq)
+                .zip(&d.analyses.sensitivity_lq)
                 .map(|(a, p)| (a.name.clone(), *p))
                 .collect(),
-            sensitivity_peaks_pid: d.sensitivity_pid.clone(),
-            sensitivity_zones: d.zones().iter().map(|z| z.to_string()).collect(),
-            peak_reduction_db: d.reductions.clone(),
-            rigid_band_hz: d.rigid_band_hz,
+            sensitivity_peaks_pid: d.analyses.sensitivity_pid.clone(),
+            sensitivity_zones: d.analyses.zones().iter().map(|z| z.to_string()).collect(),
+            peak_reduction_db: d.analyses.reductions.clone(),
+            rigid_band_hz: d.synthesis.rigid_band_hz,
             rigid_mode_change_db: d
+                .analyses
                 .rigid_change_db
                 .iter()
                 .map(|&(s, v)| RigidChange {
@@ -145,11 +150,12 @@ impl DesignSummary {
                     change_db: v,
                 })
                 .collect(),
-            lq_weight: d.weight.weight,
-            lq_target_reduction_db: d.options.target_reduction_db,
-            lq_weight_met: d.weight.met,
-            lq_weight_unmet: d.weight.unmet.clone(),
+            lq_weight: d.synthesis.weight.weight,
+            lq_target_reduction_db: d.synthesis.options.target_reduction_db,
+            lq_weight_met: d.synthesis.weight.met,
+            lq_weight_unmet: d.synthesis.weight.unmet.clone(),
             lq_weight_search: d
+                .synthesis
                 .weight
                 .search
                 .iter()
@@ -161,15 +167,15 @@ impl DesignSummary {
             lq_gain: (0..k.nrows())
                 .map(|i| (0..k.ncols()).map(|j| k[(i, j)]).collect())
                 .collect(),
-            riccati_residual: d.lq.residual,
-            kalman_riccati_residual: d.kalman_residual,
+            riccati_residual: d.synthesis.lq.residual,
+            kalman_riccati_residual: d.synthesis.kalman_residual,
             campbell: Verdicts {
-                pid: d.campbell_pid.clone(),
-                lq: d.campbell_lq.clone(),
-                lqg: d.campbell_lqg.clone(),
+                pid: d.analyses.campbell_pid.clone(),
+                lq: d.analyses.campbell_lq.clone(),
+                lqg: d.analyses.campbell_lqg.clone(),
             },
-            notes: d.notes.clone(),
-            whole_rotor: d.whole_rotor.clone(),
+            notes: d.analyses.notes.clone(),
+            whole_rotor: d.analyses.whole_rotor.clone(),
         }
     }
 }

@@ -112,7 +112,7 @@ fn verdicts_equal_the_growth_of_a_linear_simulation() {
         let study = Study::new(spec);
         let speeds = [0.0, 200.0, 400.0];
         let design = study.design(&speeds).unwrap();
-        let w = design.whole_rotor.as_ref().unwrap();
+        let w = design.analyses.whole_rotor.as_ref().unwrap();
         let t_file = w.sample_time_s.expect("the loop as built is sampled");
         assert_eq!(lab.sample_rate_hz, Some(1.0 / t_file));
         let zeta = study.spec.erom.damping_ratio;
@@ -127,7 +127,11 @@ fn verdicts_equal_the_growth_of_a_linear_simulation() {
             let mut loops = vec![("PID", d.pid_as_run().unwrap(), w.pid.worst[2])];
             if check_design {
                 let lqg = d
-                    .lqg_loop_controller(400.0, design.lq.weight, &design.recovery.estimator)
+                    .lqg_loop_controller(
+                        400.0,
+                        design.synthesis.lq.weight,
+                        &design.synthesis.recovery.estimator,
+                    )
                     .unwrap();
                 loops.push(("PID+LQG", lqg, w.lqg.worst[2]));
             }

@@ -178,11 +178,11 @@ fn seed_api617_rows_are_at_the_crossings() {
     use ambrotor::closedloop::api617_crossings::AmplificationSource;
     let study = seed_as_built();
     let d = study.design(&[0.0, 100.0, 200.0, 300.0, 400.0]).unwrap();
-    let rows = &d.api617_crossings;
+    let rows = &d.analyses.api617_crossings;
     for (list, crossings) in [
-        (&rows.pid, &d.critical.pid),
-        (&rows.lq, &d.critical.lq),
-        (&rows.lqg, &d.critical.lqg),
+        (&rows.pid, &d.analyses.critical.pid),
+        (&rows.lq, &d.analyses.critical.lq),
+        (&rows.lqg, &d.analyses.critical.lqg),
     ] {
         assert_eq!(list.len(), crossings.len());
         for (r, c) in list.iter().zip(crossings) {

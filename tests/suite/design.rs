@@ -13,19 +13,24 @@ fn example_rotor_design() {
     let model = FeModel::new(&spec);
     let speeds: Vec<f64> = (0..=20).map(|i| 20.0 * i as f64).collect();
     let d = design(&spec, &model, &speeds).unwrap();
-    assert!(d.gains_tuned);
-    assert_eq!(d.rigid_modes_hz.len(), 2);
+    assert!(d.synthesis.gains_tuned);
+    assert_eq!(d.analyses.rigid_modes_hz.len(), 2);
     assert!(
-        (d.rigid_modes_hz[0] / 35.0 - 1.0).abs() < 1e-6,
+        (d.analyses.rigid_modes_hz[0] / 35.0 - 1.0).abs() < 1e-6,
         "{:?}",
-        d.rigid_modes_hz
+        d.analyses.rigid_modes_hz
     );
     assert!(
-        (d.rigid_modes_hz[1] / 85.0 - 1.0).abs() < 1e-6,
+        (d.analyses.rigid_modes_hz[1] / 85.0 - 1.0).abs() < 1e-6,
         "{:?}",
-        d.rigid_modes_hz
+        d.analyses.rigid_modes_hz
     );
-    assert_eq!(d.critical_speeds_hz.len(), 3, "{:?}", d.critical_speeds_hz);
+    assert_eq!(
+        d.synthesis.critical_speeds_hz.len(),
+        3,
+        "{:?}",
+        d.synthesis.critical_speeds_hz
+    );
     let unstable = |p: &[ambrotor::closedloop::SpeedPoint]| {
         p.iter()
             .filter(|s| !s.stable)
@@ -33,31 +38,36 @@ fn example_rotor_design() {
             .collect::<Vec<_>>()
     };
     assert!(
-        unstable(&d.campbell_pid).is_empty(),
+        unstable(&d.analyses.campbell_pid).is_empty(),
         "PID unstable at {:?}",
-        unstable(&d.campbell_pid)
+        unstable(&d.analyses.campbell_pid)
     );
     assert!(
-        unstable(&d.campbell_lq).is_empty(),
+        unstable(&d.analyses.campbell_lq).is_empty(),
         "PID+LQ unstable at {:?}",
-        unstable(&d.campbell_lq)
+        unstable(&d.analyses.campbell_lq)
     );
     assert!(
-        unstable(&d.campbell_lqg).is_empty(),
+        unstable(&d.analyses.campbell_lqg).is_empty(),
         "PID+LQG unstable at {:?}",
-        unstable(&d.campbell_lqg)
+        unstable(&d.analyses.campbell_lqg)
     );
-    assert!(d.weight.met);
-    for r in &d.reductions {
+    assert!(d.synthesis.weight.met);
+    for r in &d.analyses.reductions {
         assert!(r.reduction_db >= 10.0, "{r:?}");
     }
-    assert!(d.lq.residual < 1e-10, "{}", d.lq.residual);
+    assert!(
+        d.synthesis.lq.residual < 1e-10,
+        "{}",
+        d.synthesis.lq.residual
+    );
     // Fig. 4-5: eq. 27 has no integral (the example sets none), so nothing peaks at a few Hz;
     // the responses at 0 and 30 Hz peak at the conical rigid mode (85 Hz, within 5 %; measured
     // 83.1 and 82.5 Hz). The parallel mode (35 Hz) is damped by the lead-lag's 44° of phase
     // lead and shows no peak of its own (measured).
     assert_eq!(spec.controller.pid.integral_time, None);
     for r in d
+        .analyses
         .responses
         .iter()
         .filter(|r| r.speed_hz == 0.0 || r.speed_hz == 30.0)
@@ -80,17 +90,17 @@ fn example_rotor_design() {
     }
     // The LQ does not degrade the rigid modes: their response over the rigid-mode band rises
     // by under 3 dB (measured: it falls, by 0.3, 1.4 and 4.1 dB) and falls by under 10 dB.
-    assert_eq!(d.rigid_change_db.len(), 3);
-    for (s, c) in &d.rigid_change_db {
+    assert_eq!(d.analyses.rigid_change_db.len(), 3);
+    for (s, c) in &d.analyses.rigid_change_db {
         assert!(
             *c < 3.0 && *c > -10.0,
             "rigid band changes by {c} dB at {s} Hz"
         );
     }
     assert!(
-        d.zones().iter().all(|z| *z == 'A' || *z == 'B'),
+        d.analyses.zones().iter().all(|z| *z == 'A' || *z == 'B'),
         "{:?} {:?}",
-        d.zones(),
-        d.sensitivity_lq
+        d.analyses.zones(),
+        d.analyses.sensitivity_lq
     );
 }

@@ -28,7 +28,12 @@ fn quick_design(spec: &RotorSpec) -> (Design, Augmented) {
     let d = design(spec, &model, &[0.0, 20.0]).unwrap();
     let lin = LinearErom::new(&Erom::identify(spec, &model).unwrap());
     let plant = rotor_plant(&lin, spec, 0.0, PlantKind::Amb).unwrap();
-    let aug = Augmented::from_paths(&plant, &d.axes, &paths(&d.loops).unwrap()).unwrap();
+    let aug = Augmented::from_paths(
+        &plant,
+        &d.synthesis.axes,
+        &paths(&d.synthesis.loops).unwrap(),
+    )
+    .unwrap();
     (d, aug)
 }
 
@@ -48,23 +53,36 @@ pub fn max_rel(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn design_sees_the_signal_chain() {
     let (d, aug) = quick_design(&seed_with(CHAIN));
-    let hz = &d.acceptance.sensitivity_hz;
+    let hz = &d.analyses.acceptance.sensitivity_hz;
     let ss = sensitivity(&aug.closed(None), &aug.b_u, &aug.c, hz).unwrap();
-    for (k, curve) in d.acceptance.pid_sensitivity_at_rest.iter().enumerate() {
+    for (k, curve) in d
+        .analyses
+        .acceptance
+        .pid_sensitivity_at_rest
+        .iter()
+        .enumerate()
+    {
         let e = max_rel(curve, &ss[k]);
         assert!(e < 1e-7, "axis {k}: {e:e}");
     }
-    for (m, t) in d.rigid_modes_hz.iter().zip([35.0, 85.0]) {
-        assert!((m / t - 1.0).abs() < 1e-6, "{:?}", d.rigid_modes_hz);
+    for (m, t) in d.analyses.rigid_modes_hz.iter().zip([35.0, 85.0]) {
+        assert!(
+            (m / t - 1.0).abs() < 1e-6,
+            "{:?}",
+            d.analyses.rigid_modes_hz
+        );
     }
     let (ideal, ideal_aug) = quick_design(&seed_with(""));
     // One amplifier and one sensor state per axis.
-    assert_eq!(aug.n_states(), ideal_aug.n_states() + 2 * d.axes.len());
-    for (a, b) in d.gains.iter().zip(&ideal.gains) {
+    assert_eq!(
+        aug.n_states(),
+        ideal_aug.n_states() + 2 * d.synthesis.axes.len()
+    );
+    for (a, b) in d.synthesis.gains.iter().zip(&ideal.synthesis.gains) {
         assert!((a / b - 1.0).abs() > 1e-5, "chain {a} vs ideal {b}");
     }
     // The reported PID peak is the largest |S| (refined beyond the grid samples).
-    for (v, curve) in d.acceptance.pid.axes.iter().zip(&ss) {
+    for (v, curve) in d.analyses.acceptance.pid.axes.iter().zip(&ss) {
         let v = v.as_ref().unwrap();
         let grid = curve.iter().copied().fold(0.0, f64::max);
         assert!(v.stability.sensitivity_peak >= grid * (1.0 - 1e-12));
@@ -84,7 +102,7 @@ fn lqg_sensitivity_without_lq_gain_is_the_pid_one() {
     };
     let l = kalman_filter(&aug, &plain).unwrap().l;
     let k = Mat::<f64>::zeros(aug.c.nrows(), aug.n_states());
-    let hz = &d.acceptance.sensitivity_hz;
+    let hz = &d.analyses.acceptance.sensitivity_hz;
     let ss = sensitivity(&aug.closed(None), &aug.b_u, &aug.c, hz).unwrap();
     let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
     for (axis, pid) in ss.iter().enumerate() {
@@ -182,7 +200,7 @@ fn api617_on_the_example() {
     let model = FeModel::new(&spec);
     let speeds: Vec<f64> = (0..=20).map(|i| 20.0 * i as f64).collect();
     let d = design(&spec, &model, &speeds).unwrap();
-    let a = &d.acceptance;
+    let a = &d.analyses.acceptance;
     let u = a.unbalance_g_mm.unwrap();
     let m = Erom::identify(&spec, &model).unwrap().target.mass_kg;
     assert!((u / (6350.0 * m / 7200.0) - 1.0).abs() < 1e-12);
@@ -335,13 +353,14 @@ fn design_json_and_modes_amb() {
 fn sampled_design_converges_to_the_analog_one() {
     let (analog, _) = quick_design(&seed_with(""));
     let (digital, _) = quick_design(&seed_with("[controller.chain]\nsample_rate_hz = 1.0e7"));
-    assert!(digital.acceptance.sampled && !analog.acceptance.sampled);
+    assert!(digital.analyses.acceptance.sampled && !analog.analyses.acceptance.sampled);
     for (a, d) in analog
+        .analyses
         .acceptance
         .pid
         .axes
         .iter()
-        .zip(&digital.acceptance.pid.axes)
+        .zip(&digital.analyses.acceptance.pid.axes)
     {
         let (a, d) = (
             &a.as_ref().unwrap().stability,
@@ -390,8 +409,8 @@ fn modes_amb_per_controller() {
     let model = FeModel::new(&spec);
     let d = design(&spec, &model, &[0.0, 400.0]).unwrap();
     for (v, point) in [
-        (&default, &d.campbell_lqg[0]),
-        (&run(&["--controller", "lq"]), &d.campbell_lq[0]),
+        (&default, &d.analyses.campbell_lqg[0]),
+        (&run(&["--controller", "lq"]), &d.analyses.campbell_lq[0]),
     ] {
         let got: Vec<f64> = v["modes"]
             .as_array()
@@ -417,7 +436,7 @@ fn closed_loop_crossings_have_their_whirl() {
     let model = FeModel::new(&spec);
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = design(&spec, &model, &speeds).unwrap();
-    let pid = &d.acceptance.closed_loop_critical_speeds[0];
+    let pid = &d.analyses.acceptance.closed_loop_critical_speeds[0];
     assert!(pid.iter().all(|c| c.whirl.is_some()), "{pid:?}");
     let whirl = |lo: f64, hi: f64| -> Vec<Whirl> {
         pid.iter()

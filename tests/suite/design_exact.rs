@@ -109,43 +109,46 @@ fn sampled_example_keeps_an_lqg_stable_on_the_whole_rotor() {
     let spec = seed_with("[controller.chain]\nsample_rate_hz = 10000.0");
     let model = FeModel::new(&spec);
     let d = design(&spec, &model, &[0.0, 200.0, 400.0]).unwrap();
-    let whole = d.whole_rotor.as_ref().unwrap();
+    let whole = d.analyses.whole_rotor.as_ref().unwrap();
     assert!(whole.lqg.stable, "{:?}", whole.lqg.least_damped);
-    assert_eq!(d.critical_speeds_hz.len(), 3);
-    for r in &d.reductions {
+    assert_eq!(d.synthesis.critical_speeds_hz.len(), 3);
+    for r in &d.analyses.reductions {
         assert_ne!(r.pid_peak, r.pid_design_model_peak);
     }
-    if d.recovery.met {
-        assert!(d.recovery.unmet.is_none());
-        for r in &d.reductions {
+    if d.synthesis.recovery.met {
+        assert!(d.synthesis.recovery.unmet.is_none());
+        for r in &d.analyses.reductions {
             assert!(r.lqg_reduction_db >= 10.0, "{r:?}");
         }
-        for c in &d.lqg_rigid_change_db {
+        for c in &d.analyses.lqg_rigid_change_db {
             assert!(c.change_db.abs() <= 3.0, "{c:?}");
         }
     } else {
-        let unmet = d.recovery.unmet.as_deref().unwrap();
+        let unmet = d.synthesis.recovery.unmet.as_deref().unwrap();
         assert!(unmet.contains("came closest"), "{unmet}");
         let worst = d
+            .analyses
             .reductions
             .iter()
             .map(|r| r.lqg_reduction_db)
             .fold(f64::MAX, f64::min);
         assert!(
             worst < 10.0
-                || d.lqg_rigid_change_db
+                || d.analyses
+                    .lqg_rigid_change_db
                     .iter()
                     .any(|c| c.change_db.abs() > 3.0)
         );
     }
     let crit: Vec<_> = d
+        .analyses
         .responses
         .iter()
         .filter(|r| r.pid_design_model.is_some())
         .collect();
-    assert_eq!(crit.len(), d.responses.len());
+    assert_eq!(crit.len(), d.analyses.responses.len());
     // The sampling shows in PID alone's response (the half-sample hold near its 189 Hz mode).
-    let r = &d.responses[0];
+    let r = &d.analyses.responses[0];
     let model_pid = r.pid_design_model.as_ref().unwrap();
     assert!(max_rel(&r.pid, model_pid) > 1e-3);
 }

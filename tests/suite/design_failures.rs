@@ -18,12 +18,12 @@ fn no_critical_speed_is_not_a_met_target() {
     let model = FeModel::new(&spec);
     let d = design(&spec, &model, &[0.0, 10.0, 20.0]).unwrap();
     assert!(
-        d.critical_speeds_hz.is_empty(),
+        d.synthesis.critical_speeds_hz.is_empty(),
         "{:?}",
-        d.critical_speeds_hz
+        d.synthesis.critical_speeds_hz
     );
-    assert!(!d.weight.met);
-    let why = d.weight.unmet.clone().unwrap();
+    assert!(!d.synthesis.weight.met);
+    let why = d.synthesis.weight.unmet.clone().unwrap();
     assert!(why.contains("no elastic critical speed"), "{why}");
 }
 
@@ -60,7 +60,7 @@ fn one_amb_is_refused_with_the_root_cause() {
     let model = FeModel::new(&spec);
     match design(&spec, &model, &[0.0]) {
         Err(DesignError::Tuning(TuningError::TooFewAxes { ambs: 1, .. })) => {}
-        other => panic!("{:?}", other.map(|d| d.gains)),
+        other => panic!("{:?}", other.map(|d| d.synthesis.gains)),
     }
 }
 

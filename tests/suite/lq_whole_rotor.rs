@@ -23,7 +23,7 @@ fn design_of(path: &str) -> Design {
 #[test]
 fn the_filter_kept_is_the_least_unstable_on_the_whole_rotor() {
     let d = design_of("examples/compressor.toml");
-    let r = &d.recovery;
+    let r = &d.synthesis.recovery;
     let kept = r
         .loop_check
         .whole_rotor
@@ -54,7 +54,11 @@ fn the_filter_kept_is_the_least_unstable_on_the_whole_rotor() {
             kept.least_growing_damping
         );
     }
-    let v = d.whole_rotor.as_ref().expect("whole-rotor verdicts");
+    let v = d
+        .analyses
+        .whole_rotor
+        .as_ref()
+        .expect("whole-rotor verdicts");
     assert!(!v.lqg.stable);
     let p = v.lqg.least_damped.unwrap();
     assert_eq!(p.speed_hz, 400.0);
@@ -73,11 +77,11 @@ fn the_filter_kept_is_the_least_unstable_on_the_whole_rotor() {
 #[test]
 fn the_example_filter_is_stable_on_the_whole_rotor() {
     let d = design_of("examples/seed_rotor.toml");
-    let r = &d.recovery;
+    let r = &d.synthesis.recovery;
     assert!(r.met && r.loop_check.accepted(), "{:?}", r.unmet);
     assert!(r.loop_check.whole_rotor.as_ref().unwrap().stable);
     assert!((r.estimator.recovery_current_a - 10f64.sqrt()).abs() < 1e-9);
     let alpha = 2.0 * std::f64::consts::PI * 35.0;
     assert!((r.estimator.min_decay_per_s - alpha).abs() < 1e-3 * alpha);
-    assert!(d.whole_rotor.as_ref().unwrap().lqg.stable);
+    assert!(d.analyses.whole_rotor.as_ref().unwrap().lqg.stable);
 }

@@ -59,14 +59,15 @@ fn augmented(
     chain: Option<&SignalChain>,
 ) -> Augmented {
     let plant = rotor_plant(lin, spec, 2.0 * PI * speed_hz, PlantKind::Amb).unwrap();
-    let mut paths = AxisPath::paper_all(&d.axes, &d.filter, &d.pids).unwrap();
+    let mut paths =
+        AxisPath::paper_all(&d.synthesis.axes, &d.synthesis.filter, &d.synthesis.pids).unwrap();
     if let Some(c) = chain {
         for p in &mut paths {
             p.measurement.insert(0, sensor(c).unwrap());
             p.actuation = vec![delay_pade(c).unwrap(), amplifier(c).unwrap()];
         }
     }
-    Augmented::from_paths(&plant, &d.axes, &paths).unwrap()
+    Augmented::from_paths(&plant, &d.synthesis.axes, &paths).unwrap()
 }
 
 /// Frobenius norm.
@@ -82,23 +83,26 @@ fn norm(m: &Mat<f64>) -> f64 {
 #[test]
 fn lqg_meets_the_targets_on_the_example() {
     let d = example().d;
-    assert!(d.recovery.met, "{:?}", d.recovery.unmet);
-    assert_eq!(d.reductions.len(), 12);
-    for r in &d.reductions {
+    assert!(d.synthesis.recovery.met, "{:?}", d.synthesis.recovery.unmet);
+    assert_eq!(d.analyses.reductions.len(), 12);
+    for r in &d.analyses.reductions {
         assert!(r.lqg_reduction_db >= 10.0, "{r:?}");
     }
-    assert_eq!(d.lqg_rigid_change_db.len(), d.critical_speeds_hz.len());
-    for c in &d.lqg_rigid_change_db {
+    assert_eq!(
+        d.analyses.lqg_rigid_change_db.len(),
+        d.synthesis.critical_speeds_hz.len()
+    );
+    for c in &d.analyses.lqg_rigid_change_db {
         assert!(c.change_db.abs() <= RIGID_BAND_TOLERANCE_DB, "{c:?}");
     }
-    let plain = &d.recovery.search[0];
+    let plain = &d.synthesis.recovery.search[0];
     assert_eq!(plain.recovery_current_a, 0.0);
     assert!(plain.worst_reduction_db < 10.0, "{plain:?}");
     assert!(plain.worst_rigid_band_change_db > 3.0, "{plain:?}");
-    assert!(d.recovery.estimator.recovery_current_a > 0.0);
+    assert!(d.synthesis.recovery.estimator.recovery_current_a > 0.0);
     // Stable over the grid: closed-loop eigenvalues of plant + PID + LQG at every speed.
-    assert_eq!(d.campbell_lqg.len(), 41);
-    for p in &d.campbell_lqg {
+    assert_eq!(d.analyses.campbell_lqg.len(), 41);
+    for p in &d.analyses.campbell_lqg {
         assert!(p.stable, "unstable at {} Hz: {}", p.speed_hz, p.max_real);
     }
 }
@@ -113,7 +117,7 @@ fn lqg_meets_the_targets_on_the_example() {
 #[test]
 fn riccati_residuals_of_regulator_and_filter() {
     let Example { spec, d, lin, .. } = example();
-    let [a, b, q, r] = &d.lq_problem;
+    let [a, b, q, r] = &d.synthesis.lq_problem;
     let x = lqr(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
         .unwrap()
         .x;
@@ -121,11 +125,11 @@ fn riccati_residuals_of_regulator_and_filter() {
     let res = a.transpose() * &x + &x * a - &x * b * b.transpose() * &x * rinv + q;
     assert!(norm(&res) / norm(q) < 1e-12, "{}", norm(&res) / norm(q));
     let k = b.transpose() * &x * rinv;
-    assert!(norm(&(&k - &d.lq.k)) / norm(&k) < 1e-10);
+    assert!(norm(&(&k - &d.synthesis.lq.k)) / norm(&k) < 1e-10);
 
     for s in [0.0, 208.059, 400.0] {
         let aug = augmented(&spec, &lin, &d, s, None);
-        let est = d.recovery.estimator;
+        let est = d.synthesis.recovery.estimator;
         let kal = kalman_filter(&aug, &est).unwrap();
         let [ap, cp, w, v] = filter_problem(&aug, &est);
         // The filter's degree of stability α: the Riccati equation of A_p + α I.
@@ -161,10 +165,15 @@ fn separation_principle() {
     for s in [0.0, 130.468, 328.273] {
         let aug = augmented(&spec, &lin, &d, s, None);
         let w = elastic_weights(&aug, &modal).unwrap();
-        let k = design_lq(&aug, &w, d.lq.weight, spec.controller.lq.input_weight)
-            .unwrap()
-            .k;
-        let kal = kalman_filter(&aug, &d.recovery.estimator).unwrap();
+        let k = design_lq(
+            &aug,
+            &w,
+            d.synthesis.lq.weight,
+            spec.controller.lq.input_weight,
+        )
+        .unwrap()
+        .k;
+        let kal = kalman_filter(&aug, &d.synthesis.recovery.estimator).unwrap();
         let cl = lqg_closed(&aug, &aug, &k, &kal.l).unwrap();
         let mut got = balanced_eigenvalues(cl.a()).unwrap();
         let (ap, cp, _) = plant_part(&aug);
@@ -215,12 +224,17 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
     let hz = log_grid(1.0, 1000.0, 2000);
     let f1 = modal[0].1 / (2.0 * PI);
     let mut data = Vec::new();
-    for &s in &d.critical_speeds_hz {
+    for &s in &d.synthesis.critical_speeds_hz {
         let aug = augmented(&spec, &lin, &d, s, Some(&chain));
         let w = elastic_weights(&aug, &modal).unwrap();
-        let k = design_lq(&aug, &w, d.lq.weight, spec.controller.lq.input_weight)
-            .unwrap()
-            .k;
+        let k = design_lq(
+            &aug,
+            &w,
+            d.synthesis.lq.weight,
+            spec.controller.lq.input_weight,
+        )
+        .unwrap()
+        .k;
         let pid = magnitude(&aug.closed_system(None).unwrap(), 0, 0, &hz).unwrap();
         let modes: Vec<f64> = lin
             .frequencies(2.0 * PI * s)
@@ -244,10 +258,10 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
     let targets = LqgTargets {
         reduction_db: 10.0,
         rigid_band_db: RIGID_BAND_TOLERANCE_DB,
-        peak_band: d.options.peak_band,
-        rigid_band_hz: d.rigid_band_hz,
+        peak_band: d.synthesis.options.peak_band,
+        rigid_band_hz: d.synthesis.rigid_band_hz,
     };
-    let base = d.recovery.estimator;
+    let base = d.synthesis.recovery.estimator;
     let choice = choose_recovery(&cases, base, &targets, &hz, &|e| {
         continuous_check(&cases, e)
     })
@@ -263,9 +277,14 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
         let s = 10.0 * i as f64;
         let aug = augmented(&spec, &lin, &d, s, Some(&chain));
         let w = elastic_weights(&aug, &modal).unwrap();
-        let k = design_lq(&aug, &w, d.lq.weight, spec.controller.lq.input_weight)
-            .unwrap()
-            .k;
+        let k = design_lq(
+            &aug,
+            &w,
+            d.synthesis.lq.weight,
+            spec.controller.lq.input_weight,
+        )
+        .unwrap()
+        .k;
         let kal = kalman_filter(&aug, &choice.estimator).unwrap();
         let cl = lqg_closed(&aug, &aug, &k, &kal.l).unwrap();
         let ev: Vec<c64> = balanced_eigenvalues(cl.a()).unwrap();
@@ -478,7 +497,7 @@ fn kalman_filter_has_its_degree_of_stability() {
 fn lqg_with_its_degree_of_stability_is_zone_a_and_well_damped() {
     use ambrotor::standards::Zone;
     let Example { d, .. } = example();
-    let acc = &d.acceptance;
+    let acc = &d.analyses.acceptance;
     for v in acc.lqg.axes.iter() {
         let v = v.as_ref().expect("an LQG verdict per axis");
         assert_eq!(v.stability.zone, Zone::A, "{v:?}");

@@ -446,13 +446,23 @@ fn example_rotor_refined_tenfold() {
     let d: Vec<_> = (0..2)
         .map(|i| design(&specs[i], &models[i], &speeds).unwrap())
         .collect();
-    for (a, b) in d[0].critical_speeds_hz.iter().zip(&d[1].critical_speeds_hz) {
+    for (a, b) in d[0]
+        .synthesis
+        .critical_speeds_hz
+        .iter()
+        .zip(&d[1].synthesis.critical_speeds_hz)
+    {
         assert!(rel(*a, *b, *a) < 1e-4, "critical speed {a} vs {b}");
     }
-    for (a, b) in d[0].rigid_modes_hz.iter().zip(&d[1].rigid_modes_hz) {
+    for (a, b) in d[0]
+        .analyses
+        .rigid_modes_hz
+        .iter()
+        .zip(&d[1].analyses.rigid_modes_hz)
+    {
         assert!(rel(*a, *b, *a) < 1e-4, "rigid mode {a} vs {b}");
     }
-    for (a, b) in d[0].pids.iter().zip(&d[1].pids) {
+    for (a, b) in d[0].synthesis.pids.iter().zip(&d[1].synthesis.pids) {
         assert!(
             rel(a.gain, b.gain, a.gain) < 1e-4,
             "PID gain {} vs {}",

@@ -131,13 +131,18 @@ fn no_35_hz_peak_is_the_loops_damping() {
         assert!(!near_35(zp), "ζ {zp}: no peak near 35 Hz expected");
     }
     let d = design(&spec, &model, &[0.0, 30.0]).unwrap();
-    let rest = &d.campbell_pid[0].modes;
+    let rest = &d.analyses.campbell_pid[0].modes;
     let parallel = rest
         .iter()
         .find(|m| (m.frequency_hz - 35.0).abs() < 0.5)
         .unwrap();
     assert!(parallel.damping_ratio > 0.3, "{parallel:?}");
-    let r = d.responses.iter().find(|r| r.speed_hz == 0.0).unwrap();
+    let r = d
+        .analyses
+        .responses
+        .iter()
+        .find(|r| r.speed_hz == 0.0)
+        .unwrap();
     let band: Vec<usize> = (0..r.frequency_hz.len())
         .filter(|&i| (20.0..60.0).contains(&r.frequency_hz[i]))
         .collect();

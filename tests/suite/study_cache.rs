@@ -39,7 +39,7 @@ fn a_design_is_computed_once_per_speed_grid() {
     let b_speeds = [0.0, 100.0, 400.0];
     let b = s.design(&b_speeds).unwrap();
     assert!(!std::ptr::eq(a, b));
-    assert_eq!(b.campbell_pid[1].speed_hz, 100.0);
+    assert_eq!(b.analyses.campbell_pid[1].speed_hz, 100.0);
     let after_two = s.computations();
     assert_eq!((after_two.design, after_two.campbell), (2, 1));
     assert_eq!(s.design_speeds_hz(), Some(&a_speeds[..]));
@@ -49,9 +49,15 @@ fn a_design_is_computed_once_per_speed_grid() {
     let (spec, model) = (&s.spec, s.model());
     let free = design(spec, model, &a_speeds).unwrap();
     let study = s.design(&a_speeds).unwrap();
-    assert_eq!(free.critical_speeds_hz, study.critical_speeds_hz);
-    assert_eq!(b.critical_speeds_hz, study.critical_speeds_hz);
-    assert_eq!(free.gains, study.gains);
+    assert_eq!(
+        free.synthesis.critical_speeds_hz,
+        study.synthesis.critical_speeds_hz
+    );
+    assert_eq!(
+        b.synthesis.critical_speeds_hz,
+        study.synthesis.critical_speeds_hz
+    );
+    assert_eq!(free.synthesis.gains, study.synthesis.gains);
     let free_json = serde_json::to_value(ambrotor::study::DesignSummary::new(&spec.name, &free));
     assert_eq!(free_json.unwrap(), summary_json(&s, &a_speeds));
     assert_eq!(s.computations().design, 2);

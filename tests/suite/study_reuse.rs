@@ -52,9 +52,9 @@ fn the_designs_controllers_are_the_simulations_own() {
     assert_eq!(of.a_c, own.a_c);
     assert_eq!((&of.b_c, &of.c_c, &of.d_c), (&own.b_c, &own.c_c, &own.d_c));
     assert_eq!(of.lq_weight, own.lq_weight);
-    assert_eq!(of.lq_weight, d.weight.weight);
+    assert_eq!(of.lq_weight, d.synthesis.weight.weight);
     assert_eq!(of.recovery.estimator, own.recovery.estimator);
-    assert_eq!(of.recovery.estimator, d.recovery.estimator);
+    assert_eq!(of.recovery.estimator, d.synthesis.recovery.estimator);
     assert_eq!(of.critical_speeds_hz.len(), own.critical_speeds_hz.len());
     for (a, b) in of.critical_speeds_hz.iter().zip(&own.critical_speeds_hz) {
         assert!((a / b - 1.0).abs() < 1e-10, "{a} against {b}");
@@ -67,7 +67,7 @@ fn the_designs_controllers_are_the_simulations_own() {
         assert!(relative(&p.a_p, &q.a_p) < 1e-9, "A_p at {} Hz", p.speed_hz);
     }
     let machine = of.critical.as_ref().expect("the design's crossings");
-    assert_eq!(machine.pid, d.critical.pid);
+    assert_eq!(machine.pid, d.analyses.critical.pid);
     assert!(own.critical.is_none());
 }
 
@@ -96,7 +96,11 @@ fn a_constant_speed_run_of_the_design_passes_no_crossing() {
     for c in &summary.critical_speeds {
         assert!(!c.traversed && !c.passed && c.not_passed.is_none(), "{c:?}");
         assert!(
-            d.critical.pid.iter().any(|m| m.speed_hz == c.speed_hz),
+            d.analyses
+                .critical
+                .pid
+                .iter()
+                .any(|m| m.speed_hz == c.speed_hz),
             "{} Hz is none of the design's PID crossings",
             c.speed_hz
         );

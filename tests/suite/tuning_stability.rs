@@ -63,7 +63,7 @@ fn unstable(text: &str) -> (f64, f64, String) {
             ..
         })) => (pole_re, pole_im, cause),
         Err(other) => panic!("another error: {other}"),
-        Ok(d) => panic!("reported as tuned: {:?}", d.rigid_modes_hz),
+        Ok(d) => panic!("reported as tuned: {:?}", d.analyses.rigid_modes_hz),
     }
 }
 

@@ -473,9 +473,9 @@ fn ufu_rig_design_sensitivity_peaks_match_ross_model() {
     let spec = ross_rig();
     let model = crate::common::model(&spec);
     let d = design(&spec, &model, &[0.0, 100.0]).unwrap();
-    assert!(d.critical_speeds_hz.iter().all(|&s| s > 100.0));
+    assert!(d.synthesis.critical_speeds_hz.iter().all(|&s| s > 100.0));
     for (k, (peak, hz)) in [(0, FILE_MODAL2_PEAKS[0]), (2, FILE_MODAL2_PEAKS[1])] {
-        let v = d.acceptance.pid.axes[k].as_ref().unwrap();
+        let v = d.analyses.acceptance.pid.axes[k].as_ref().unwrap();
         assert_eq!(v.speed_hz, 0.0);
         let st = &v.stability;
         assert!(
@@ -624,13 +624,13 @@ fn ufu_rig_lqg_meets_the_targets_with_a_well_damped_filter() {
     let model = crate::common::model(&spec);
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = design(&spec, &model, &speeds).unwrap();
-    assert!(d.recovery.met, "{:?}", d.recovery.unmet);
-    assert!(d.recovery.estimator.min_decay_per_s > 0.0);
-    for f in &d.recovery.figures {
+    assert!(d.synthesis.recovery.met, "{:?}", d.synthesis.recovery.unmet);
+    assert!(d.synthesis.recovery.estimator.min_decay_per_s > 0.0);
+    for f in &d.synthesis.recovery.figures {
         assert!(f.reduction_db.iter().all(|r| *r >= 10.0), "{f:?}");
         assert!(f.rigid_band_change_db.abs() <= 3.0, "{f:?}");
     }
-    let lqg = &d.acceptance.closed_loop_critical_speeds[2];
+    let lqg = &d.analyses.acceptance.closed_loop_critical_speeds[2];
     assert!(!lqg.is_empty());
     for c in lqg {
         assert!(c.damping_ratio >= 0.05, "{c:?}");

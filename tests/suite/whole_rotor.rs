@@ -50,7 +50,11 @@ fn flywheel_spillover_is_called_unstable_with_the_full_fe_mode() {
     let study = Study::load(Path::new(FLYWHEEL)).unwrap();
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = study.design(&speeds).unwrap();
-    let w = d.whole_rotor.as_ref().expect("whole-rotor verdicts");
+    let w = d
+        .analyses
+        .whole_rotor
+        .as_ref()
+        .expect("whole-rotor verdicts");
     assert!(w.converged, "{}", w.model_line());
     assert!(!w.pid.stable);
     assert!(w.pid.design_model_stable, "the EROM alone calls it stable");
@@ -93,7 +97,7 @@ fn converged_model_poles_equal_the_full_fe_loop() {
     let study = Study::load(Path::new(FLYWHEEL)).unwrap();
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = study.design(&speeds).unwrap();
-    let w = d.whole_rotor.as_ref().unwrap();
+    let w = d.analyses.whole_rotor.as_ref().unwrap();
     let spec = &study.spec;
     let erom = study.erom().unwrap();
     let designer = Designer::new(spec, erom, &spec.controller.design).unwrap();
@@ -123,8 +127,13 @@ fn design_model_side_equals_the_design_campbell() {
     let study = Study::new(crate::common::paper_example());
     let speeds: Vec<f64> = (0..=8).map(|i| 50.0 * i as f64).collect();
     let d = study.design(&speeds).unwrap();
-    let w = d.whole_rotor.as_ref().unwrap();
-    for (p, ours) in d.campbell_pid.iter().zip(&w.pid.design_model_worst) {
+    let w = d.analyses.whole_rotor.as_ref().unwrap();
+    for (p, ours) in d
+        .analyses
+        .campbell_pid
+        .iter()
+        .zip(&w.pid.design_model_worst)
+    {
         assert!(
             (p.max_real - ours).abs() < 1e-6 * p.max_real.abs().max(1.0),
             "{} Hz: {} vs {ours}",
@@ -132,7 +141,12 @@ fn design_model_side_equals_the_design_campbell() {
             p.max_real
         );
     }
-    for (p, ours) in d.campbell_lqg.iter().zip(&w.lqg.design_model_worst) {
+    for (p, ours) in d
+        .analyses
+        .campbell_lqg
+        .iter()
+        .zip(&w.lqg.design_model_worst)
+    {
         assert!(
             (p.max_real - ours).abs() < 1e-6 * p.max_real.abs().max(1.0),
             "LQG {} Hz: {} vs {ours}",
@@ -239,7 +253,7 @@ fn sampled_loops_as_built_equal_an_independent_full_fe_loop() {
         let speeds: Vec<f64> = (0..=8).map(|i| 50.0 * i as f64).collect();
         let d = study.design(&speeds).unwrap();
         if let Some(gains) = fx["gains_a_per_m"].as_array() {
-            for (g, r) in d.gains.iter().zip(gains) {
+            for (g, r) in d.synthesis.gains.iter().zip(gains) {
                 let r = r.as_f64().unwrap();
                 assert!(
                     (g / r - 1.0).abs() < 1e-9,
@@ -247,7 +261,7 @@ fn sampled_loops_as_built_equal_an_independent_full_fe_loop() {
                 );
             }
         }
-        let w = d.whole_rotor.as_ref().unwrap();
+        let w = d.analyses.whole_rotor.as_ref().unwrap();
         assert_eq!(w.sample_time_s, fx["sample_time_s"].as_f64());
         let spec = &study.spec;
         let designer = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();

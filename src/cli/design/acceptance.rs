@@ -32,7 +32,7 @@ fn verdict_rows(v: &ControllerVerdict) -> Vec<Vec<Cell>> {
 /// The text of the acceptance checks.
 /// The API 617 verdict word, marked when the loop is unstable as built there.
 fn api617_word(d: &Design, c: LoopController, speed_hz: f64, pass: Option<bool>) -> String {
-    match &d.whole_rotor {
+    match &d.analyses.whole_rotor {
         Some(w) => w.api617_word(c, speed_hz, pass),
         None => match pass {
             Some(true) => "pass".into(),
@@ -43,7 +43,7 @@ fn api617_word(d: &Design, c: LoopController, speed_hz: f64, pass: Option<bool>)
 }
 
 pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> String {
-    let a = &d.acceptance;
+    let a = &d.analyses.acceptance;
     let head = [
         "axis",
         "|S|max",
@@ -61,16 +61,16 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
     };
     let mut t = format!(
         "\nat the controller input (ISO 14839-3: excitation added to the sensor signal, one axis at a time), worst of rest and the critical speeds\n{} alone, with the signal chain ({how}):\n",
-        d.law
+        d.synthesis.law
     );
     t += &format_table(&head, &verdict_rows(&a.pid));
     t += &format!(
         "{} (Kalman filter), with the signal chain ({how}):\n",
-        LoopController::Lqg.label_with(d.law)
+        LoopController::Lqg.label_with(d.synthesis.law)
     );
     t += &format_table(&head, &verdict_rows(&a.lqg));
-    let c = &d.critical;
-    let [pid_l, lq_l, lqg_l] = LoopController::ALL.map(|c| c.label_with(d.law));
+    let c = &d.analyses.critical;
+    let [pid_l, lq_l, lqg_l] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));
     t += &format!(
         "closed-loop critical speeds (crossings of the closed-loop Campbell with 1x on the loop as built, whole rotor in {} plane modes; {lq_l} on the design model):\n  {pid_l}: {}\n  {lq_l}: {}\n  {lqg_l}: {}\n",
         c.plane_modes,
@@ -89,7 +89,7 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
 
 /// The API 617 unbalance response per controller (`u`: the unbalance, g mm).
 fn api617_table(d: &Design, u: f64, operating: bool) -> String {
-    let a = &d.acceptance;
+    let a = &d.analyses.acceptance;
     let mut t = String::new();
     t += &format!(
         "\nAPI 617 unbalance response (per controller, U = 6350 W/N = {u:.3} g mm split over the AMB stations){}\n",
@@ -109,7 +109,7 @@ fn api617_table(d: &Design, u: f64, operating: bool) -> String {
         .flat_map(|(c, peaks)| peaks.iter().map(move |p| (c, p)))
         .map(|(c, p)| {
             vec![
-                Cell::Text(c.label_with(d.law)),
+                Cell::Text(c.label_with(d.synthesis.law)),
                 Cell::Float(p.check.speed_hz),
                 opt(p.check.amplification_factor),
                 opt(p.check.required_margin_percent),

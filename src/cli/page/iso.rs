@@ -11,7 +11,7 @@ pub(super) fn iso_section(study: &Study) -> Option<Section> {
     let speeds = study.design_speeds_hz()?;
     let design = study.design(speeds).ok()?;
     let d = study.design_summary(speeds).ok()?;
-    let a = &design.acceptance;
+    let a = &design.analyses.acceptance;
     let opt = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1}"));
     let mut rows = Vec::new();
     for (name, v) in [("PID alone", &a.pid), ("PID + LQG", &a.lqg)] {

@@ -16,7 +16,7 @@ pub(super) const STABILITY_STEM: &str = "whole_rotor_stability";
 /// The verdict section, if the design was made with the FE model.
 pub(super) fn verdict_section(study: &Study, dir: &Path) -> Option<Section> {
     let d = study.design(study.design_speeds_hz()?).ok()?;
-    let w = d.whole_rotor.as_ref()?;
+    let w = d.analyses.whole_rotor.as_ref()?;
     let doc = study.design_summary(study.design_speeds_hz()?).ok()?;
     let lq = if doc.stable {
         "PID + LQ (ideal: the design model's full state measured, not realisable): stable on the design model.".to_string()
@@ -54,7 +54,7 @@ pub(super) fn verdict_section(study: &Study, dir: &Path) -> Option<Section> {
 /// API 617 per controller, failures and unstable loops marked.
 fn api617_table(d: &ambrotor::closedloop::Design, w: &WholeRotor) -> Block {
     use ambrotor::closedloop::LoopController as C;
-    let a = &d.acceptance;
+    let a = &d.analyses.acceptance;
     let opt = |v: Option<f64>| v.map_or("-".to_string(), fmt);
     let rows: Vec<Vec<String>> = [
         (C::Pid, &a.api617),
@@ -192,7 +192,12 @@ fn rest_response(study: &Study) -> String {
         .design_speeds_hz()
         .and_then(|s| study.design(s).ok())
         .map(|d| {
-            let f: Vec<String> = d.rigid_modes_hz.iter().map(|f| format!("{f:.1}")).collect();
+            let f: Vec<String> = d
+                .analyses
+                .rigid_modes_hz
+                .iter()
+                .map(|f| format!("{f:.1}"))
+                .collect();
             format!(
                 " The closed-loop rigid modes at rest are at {} Hz.",
                 f.join(" and ")

@@ -16,7 +16,7 @@ use crate::closedloop::lqg::{kalman_filter, Estimator, RecoveryChoice};
 use faer::Mat;
 
 /// The controller synthesis with the chosen weight.
-pub(super) struct Synthesis {
+pub(super) struct LqgSynthesis {
     pub lq: LqDesign,
     pub lq_problem: [Mat<f64>; 4],
     pub recovery: RecoveryChoice,
@@ -50,7 +50,7 @@ impl Designer<'_> {
         crit: &CriticalSpeeds,
         w: f64,
         rigid_band_hz: [f64; 2],
-    ) -> Result<Synthesis, DesignError> {
+    ) -> Result<LqgSynthesis, DesignError> {
         let r_in = self.spec.controller.lq.input_weight;
         let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
         let lq = self.lq_at(&aug_d, w)?;
@@ -58,7 +58,7 @@ impl Designer<'_> {
         let sampled = self.sampled_loop_of_file()?;
         let recovery = self.choose_recovery(crit, w, rigid_band_hz, sampled.as_ref())?;
         let kal = kalman_filter(&aug_d, &recovery.estimator)?;
-        Ok(Synthesis {
+        Ok(LqgSynthesis {
             lq,
             lq_problem,
             recovery,

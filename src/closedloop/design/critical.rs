@@ -112,7 +112,7 @@ impl Designer<'_> {
         crit.rotor = Some(rotor);
         let weight = self.choose_weight(&crit)?;
         let mut d = self.analyse_on(Some(model), &crit, weight, speeds_hz)?;
-        d.critical.rotor_only_hz = rotor_only;
+        d.analyses.critical.rotor_only_hz = rotor_only;
         Ok(d)
     }
 }

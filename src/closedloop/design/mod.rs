@@ -11,12 +11,12 @@
 //! The LQ gain (and the Kalman filter of the LQG) is *speed-scheduled*: designed on the augmented
 //! model at each analysed speed (the spin speed is measured on a real machine). With this rotor's
 //! strong gyroscopic split a single gain designed at rest does not hold the elastic modes over
-//! 0-400 Hz; `lq` in [`Design`] is the gain at `[controller.lq] design_speed_hz`.
+//! 0-400 Hz; `lq` in [`Synthesis`] is the gain at `[controller.lq] design_speed_hz`.
 
 use super::analysis::{closed_loop_modes, log_grid, ClosedLoopMode};
 use super::augmented::{axes, Augmented, Axis, AxisPath};
 use super::lq::{design_lq, elastic_weights, LqDesign};
-use super::lqg::{kalman_filter, Estimator, RecoveryChoice};
+use super::lqg::{kalman_filter, Estimator};
 use super::radial::{all_lead_lag, axis_loops, paths, AxisLoop};
 use super::tuning::{pids_for, tune, TuningError};
 use crate::control::{ControllerError, LeadLag, SensorFilter};
@@ -40,6 +40,7 @@ mod digital;
 mod exact;
 mod notes;
 mod on_amb;
+mod parts;
 mod recovery;
 mod recovery_whole;
 mod remedy;
@@ -59,6 +60,7 @@ pub use critical::{design_on, design_with, CriticalSpeeds};
 pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
 pub use on_amb::VibrationDesign;
+pub use parts::{DesignAnalyses, Synthesis};
 pub use remedy::Remedy;
 pub use weight::WeightChoice;
 pub use whole_campbell::MachineCriticals;
@@ -225,68 +227,11 @@ pub struct LqgRigidChange {
     pub change_db: f64,
 }
 
-/// Everything the design found.
+/// Everything the design found: the controller synthesis and its analyses.
 #[derive(Clone, Debug)]
 pub struct Design {
-    pub options: DesignOptions,
-    /// The rotor file's radial law (`PID`, `transfer function`, `state-space`): what the
-    /// controllers' labels name ([`crate::control::radial_law_name`]).
-    pub law: &'static str,
-    pub axes: Vec<Axis>,
-    pub filter: SensorFilter,
-    /// The lead-lags of eq. 27 per axis (empty unless every AMB has `kind = "leadlag"`).
-    pub pids: Vec<LeadLag>,
-    pub gains: Vec<f64>,
-    pub gains_tuned: bool,
-    /// The loop of each axis as built: controller of `[controller] kind` and signal chain.
-    pub loops: Vec<AxisLoop>,
-    /// Margins, ISO 14839-3, API 617 and the closed-loop critical speeds (`acceptance.rs`).
-    pub acceptance: Acceptance,
-    /// The rigid-mode targets of the tuning (`[controller.pid] rigid_targets_hz`), Hz.
-    pub rigid_targets_hz: [f64; 2],
-    pub lq: LqDesign,
-    pub kalman: Mat<f64>,
-    pub kalman_residual: f64,
-    /// The speeds the LQ and the Kalman filter are designed for: the elastic 1× crossings of
-    /// the FE model's Campbell diagram (free-free for a rotor without `[[bearing]]` supports).
-    pub critical_speeds_hz: Vec<f64>,
-    /// The critical speeds of the machine: per controller its closed-loop crossings with 1×,
-    /// forward and backward, with whirl and damping (`whole_campbell.rs`).
-    pub critical: MachineCriticals,
-    /// The API 617 separation check at each of those crossings, per controller
-    /// (`api617_crossings.rs`).
-    pub api617_crossings: Api617Crossings,
-    /// The closed-loop modes of PID alone at rest whose shape is rigid
-    /// ([`Designer::rigid_shaped`]), the lowest two distinct, Hz.
-    pub rigid_modes_hz: Vec<f64>,
-    pub campbell_pid: Vec<SpeedPoint>,
-    pub campbell_lq: Vec<SpeedPoint>,
-    pub campbell_lqg: Vec<SpeedPoint>,
-    pub responses: Vec<Response>,
-    pub reductions: Vec<PeakReduction>,
-    /// Change of the rigid-mode response with LQ, per critical speed: peak over the band of the
-    /// rigid modes (`rigid_band_hz`), PID+LQ over PID, dB (negative: LQ lowers it).
-    pub rigid_change_db: Vec<(f64, f64)>,
-    /// The same with PID + LQG.
-    pub lqg_rigid_change_db: Vec<LqgRigidChange>,
-    /// The Kalman filter's noise model (loop-transfer recovery searched, `closedloop::lqg`).
-    pub recovery: RecoveryChoice,
-    /// [`DesignOptions::rigid_band`] times the lowest and highest closed-loop rigid modes at rest.
-    pub rigid_band_hz: [f64; 2],
-    /// Largest |S| per axis over rest and the critical speeds, PID and PID+LQ.
-    pub sensitivity_pid: Vec<f64>,
-    pub sensitivity_lq: Vec<f64>,
-    /// |S| per axis at rest over `sensitivity_hz` (PID+LQ), for the plot.
-    pub sensitivity_hz: Vec<f64>,
-    pub sensitivity_curves: Vec<Vec<f64>>,
-    pub weight: WeightChoice,
-    /// What the user should know about the result (gains that saturate, inputs left unused).
-    pub notes: Vec<String>,
-    /// The LQ problem `(A, B, Q, R)` at the design speed (for cross-checks, e.g. with scipy).
-    pub lq_problem: [Mat<f64>; 4],
-    /// The verdicts of PID and PID + LQG on the whole flexible rotor (`whole_rotor.rs`); None
-    /// when the design was analysed without the FE model ([`Designer::analyse`]).
-    pub whole_rotor: Option<WholeRotor>,
+    pub synthesis: Synthesis,
+    pub analyses: DesignAnalyses,
 }
 
 /// The tuned loop: the first stage of the design, and what the later stages work on.
@@ -538,50 +483,44 @@ impl<'a> Designer<'a> {
         );
         let [campbell_pid, campbell_lq, campbell_lqg] = campbell;
         Ok(Design {
-            options: self.options.clone(),
-            law: crate::control::radial_law_name(self.spec),
-            axes: self.axes,
-            filter: self.filter,
-            pids: self.pids,
-            gains: self.gains,
-            gains_tuned: self.gains_tuned,
-            loops: self.loops,
-            acceptance,
-            rigid_targets_hz: self.spec.controller.pid.rigid_targets_hz,
-            lq: syn.lq,
-            kalman: syn.kalman,
-            kalman_residual: syn.kalman_residual,
-            critical_speeds_hz: crit.speeds_hz.clone(),
-            critical,
-            api617_crossings,
-            rigid_modes_hz,
-            campbell_pid,
-            campbell_lq,
-            campbell_lqg,
-            responses: resp.responses,
-            reductions: resp.reductions,
-            rigid_change_db: resp.rigid_change_db,
-            lqg_rigid_change_db: resp.lqg_rigid_change_db,
-            recovery: syn.recovery,
-            rigid_band_hz,
-            sensitivity_pid: sens.pid,
-            sensitivity_lq: sens.lq,
-            sensitivity_hz: sens.hz,
-            sensitivity_curves: sens.curves,
-            weight,
-            lq_problem: syn.lq_problem,
-            notes,
-            whole_rotor,
+            synthesis: Synthesis {
+                options: self.options.clone(),
+                law: crate::control::radial_law_name(self.spec),
+                axes: self.axes,
+                filter: self.filter,
+                pids: self.pids,
+                gains: self.gains,
+                gains_tuned: self.gains_tuned,
+                loops: self.loops,
+                rigid_targets_hz: self.spec.controller.pid.rigid_targets_hz,
+                lq: syn.lq,
+                weight,
+                lq_problem: syn.lq_problem,
+                kalman: syn.kalman,
+                kalman_residual: syn.kalman_residual,
+                recovery: syn.recovery,
+                critical_speeds_hz: crit.speeds_hz.clone(),
+                rigid_band_hz,
+            },
+            analyses: DesignAnalyses {
+                acceptance,
+                critical,
+                api617_crossings,
+                rigid_modes_hz,
+                campbell_pid,
+                campbell_lq,
+                campbell_lqg,
+                responses: resp.responses,
+                reductions: resp.reductions,
+                rigid_change_db: resp.rigid_change_db,
+                lqg_rigid_change_db: resp.lqg_rigid_change_db,
+                sensitivity_pid: sens.pid,
+                sensitivity_lq: sens.lq,
+                sensitivity_hz: sens.hz,
+                sensitivity_curves: sens.curves,
+                notes,
+                whole_rotor,
+            },
         })
-    }
-}
-
-impl Design {
-    /// ISO 14839-3 zones of the PID+LQ sensitivity peaks.
-    pub fn zones(&self) -> Vec<char> {
-        self.sensitivity_lq
-            .iter()
-            .map(|&p| crate::standards::Zone::of_peak(p).letter())
-            .collect()
     }
 }
