@@ -7,14 +7,14 @@ use super::campbell::parse_range;
 use super::common::{rows, spinner, wrote, Output};
 mod acceptance;
 pub mod equivalent;
-mod stability;
+pub(crate) mod stability;
 
 use acceptance::acceptance_table;
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::gravity::static_loads;
 use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint, WholeRotor};
 use ambrotor::control::LoopAsBuilt;
-use ambrotor::report::{figures, format_table, write_csv, Cell, Style};
+use ambrotor::report::{figures, format_table, write_csv, Cell, Figure, Style};
 use ambrotor::study::{DesignDocument, DesignSummary, EquivalentSets, Study};
 use anyhow::Result;
 use faer::c64;
@@ -400,20 +400,33 @@ fn figures(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Result<V
     for r in &d.analyses.responses {
         w.extend(response_files(r, d.synthesis.law, rotor, dir, eq)?);
     }
-    w.extend(loop_figures(d, rotor, dir)?);
+    for (stem, fig) in loop_figures(d, rotor)? {
+        w.extend(fig.save(&dir.join(stem))?);
+    }
     Ok(w)
 }
 
-/// The figure and CSV of one response (`frf_<speed>hz`), with the equivalent bearings' curves
-/// at its speed.
-fn response_files(
+/// The equivalent bearings' responses at `speed_hz`: (key, label, |x/f| in m/N).
+fn springs_at(eq: &EquivalentSets, speed_hz: f64) -> Vec<(&'static str, String, &[f64])> {
+    equivalent::labelled(eq)
+        .into_iter()
+        .filter_map(|(key, label, fit)| {
+            Some((
+                key,
+                label,
+                fit.response(speed_hz)?.magnitude_m_per_n.as_slice(),
+            ))
+        })
+        .collect()
+}
+
+/// The figure of one response, with the equivalent bearings' curves at its speed.
+pub(crate) fn response_figure(
     r: &ambrotor::closedloop::Response,
     law: &str,
     rotor: &str,
-    dir: &Path,
     eq: &EquivalentSets,
-) -> Result<Vec<PathBuf>> {
-    let stem = format!("frf_{:.0}hz", r.speed_hz);
+) -> Figure {
     let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(law));
     let lq = if r.pid_design_model.is_some() {
         format!("{lq} (design model)")
@@ -425,28 +438,37 @@ fn response_files(
         curves.push((lq.as_str(), r.lq.as_slice(), Style::Line));
         curves.push((lqg.as_str(), r.lqg.as_slice(), Style::Dashed));
     }
-    let labelled = equivalent::labelled(eq);
-    let extra: Vec<(&str, &String, &[f64])> = labelled
-        .iter()
-        .filter_map(|(key, label, fit)| {
-            Some((
-                *key,
-                label,
-                fit.response(r.speed_hz)?.magnitude_m_per_n.as_slice(),
-            ))
-        })
-        .collect();
+    let extra = springs_at(eq, r.speed_hz);
     for (_, label, h) in &extra {
         curves.push((label.as_str(), h, Style::Dashed));
     }
-    let mut w: Vec<PathBuf> = figures::frequency_response(
+    figures::frequency_response(
         &format!("{rotor}: response at {:.0} Hz spin", r.speed_hz),
         &format!("|{} / {}| [m/N]", r.output, r.input),
         &r.frequency_hz,
         &curves,
     )
-    .save(&dir.join(&stem))?
-    .into();
+}
+
+/// The file stem of a response's figure and CSV.
+pub(crate) fn response_stem(r: &ambrotor::closedloop::Response) -> String {
+    format!("frf_{:.0}hz", r.speed_hz)
+}
+
+/// The figure and CSV of one response (`frf_<speed>hz`), with the equivalent bearings' curves
+/// at its speed.
+fn response_files(
+    r: &ambrotor::closedloop::Response,
+    law: &str,
+    rotor: &str,
+    dir: &Path,
+    eq: &EquivalentSets,
+) -> Result<Vec<PathBuf>> {
+    let stem = response_stem(r);
+    let mut w: Vec<PathBuf> = response_figure(r, law, rotor, eq)
+        .save(&dir.join(&stem))?
+        .into();
+    let extra = springs_at(eq, r.speed_hz);
     let mut head = vec!["frequency_hz", "pid_m_per_n", "lq_m_per_n", "lqg_m_per_n"];
     let mut cols = vec![
         r.frequency_hz.clone(),
@@ -471,8 +493,9 @@ fn response_files(
     Ok(w)
 }
 
-/// The closed-loop Campbell diagram, both sensitivities and the controller's Bode plot.
-fn loop_figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
+/// The closed-loop Campbell diagram, both sensitivities and the controller's Bode plot, by file
+/// stem.
+pub(crate) fn loop_figures(d: &Design, rotor: &str) -> Result<Vec<(&'static str, Figure)>> {
     let mut w = Vec::new();
     let speeds: Vec<f64> = d.analyses.campbell_pid.iter().map(|p| p.speed_hz).collect();
     let [pid, lq, _] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));
@@ -492,10 +515,10 @@ fn loop_figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
         ],
         f_max_hz: 600.0,
     };
-    w.extend(
-        figures::closed_loop_campbell(&format!("{rotor}: closed-loop Campbell diagram"), &campbell)
-            .save(&dir.join("closed_loop_campbell"))?,
-    );
+    w.push((
+        "closed_loop_campbell",
+        figures::closed_loop_campbell(&format!("{rotor}: closed-loop Campbell diagram"), &campbell),
+    ));
     let curves: Vec<(String, Vec<f64>)> = d
         .synthesis
         .axes
@@ -503,15 +526,15 @@ fn loop_figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
         .map(|a| a.name.clone())
         .zip(d.analyses.sensitivity_curves.iter().cloned())
         .collect();
-    w.extend(
+    w.push((
+        "sensitivity",
         figures::sensitivity(
             &format!("{rotor}: sensitivity of the input-side PID + LQ loop"),
             "|S| (PID + LQ, at rest)",
             &d.analyses.sensitivity_hz,
             &curves,
-        )
-        .save(&dir.join("sensitivity"))?,
-    );
+        ),
+    ));
     let curves: Vec<(String, Vec<f64>)> = d
         .synthesis
         .axes
@@ -525,35 +548,37 @@ fn loop_figures(d: &Design, rotor: &str, dir: &Path) -> Result<Vec<PathBuf>> {
                 .cloned(),
         )
         .collect();
-    w.extend(
+    w.push((
+        "sensitivity_controller_input",
         figures::sensitivity(
             &format!("{rotor}: sensitivity at the controller input (ISO 14839-3)"),
             "|S| (PID with its signal chain, at rest)",
             &d.analyses.acceptance.sensitivity_hz,
             &curves,
-        )
-        .save(&dir.join("sensitivity_controller_input"))?,
-    );
+        ),
+    ));
+    w.push(("controller_bode", controller_bode(d, rotor)?));
+    Ok(w)
+}
+
+/// The Bode plot of the first axis's controller.
+fn controller_bode(d: &Design, rotor: &str) -> Result<Figure> {
     let hz = log_grid(0.1, 10_000.0, 600);
     let controller = d.synthesis.loops[0].controller()?;
     let omegas: Vec<f64> = hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
     let h: Vec<c64> = controller.freqresp(&omegas)?.siso(0, 0);
-    w.extend(
-        figures::bode(
-            &format!(
-                "{rotor}: controller of {} ({})",
-                d.synthesis.axes[0].name,
-                if d.synthesis.pids.is_empty() {
-                    "as given"
-                } else {
-                    "filter and eq. 27"
-                }
-            ),
-            "gain [dB A/m]",
-            &hz,
-            &h,
-        )
-        .save(&dir.join("controller_bode"))?,
-    );
-    Ok(w)
+    Ok(figures::bode(
+        &format!(
+            "{rotor}: controller of {} ({})",
+            d.synthesis.axes[0].name,
+            if d.synthesis.pids.is_empty() {
+                "as given"
+            } else {
+                "filter and eq. 27"
+            }
+        ),
+        "gain [dB A/m]",
+        &hz,
+        &h,
+    ))
 }

@@ -171,6 +171,13 @@ fn files(erom: &Erom, fe: &[f64], rotor: &str, dir: &Path) -> Result<Vec<PathBuf
         &csv_rows,
     )?;
     written.push(p);
+    written.extend(modes_figure(erom, fe, rotor).save(&dir.join("erom_modes"))?);
+    Ok(written)
+}
+
+/// The FE modes retained by `erom` (`fe`: their frequencies, Hz) and their values at the EROM
+/// stations.
+pub(crate) fn modes_figure(erom: &Erom, fe: &[f64], rotor: &str) -> Figure {
     let z = erom.mesh.nodes.clone();
     let mut panel = Panel::new("z [m]", "translation (normalised)");
     for (r, m) in erom.modes.iter().enumerate() {
@@ -188,8 +195,6 @@ fn files(erom: &Erom, fe: &[f64], rotor: &str, dir: &Path) -> Result<Vec<PathBuf
     for e in &erom.elements {
         panel = panel.vline(e.z_m, e.name.clone());
     }
-    let fig = Figure::new(format!("Free-free modes of {rotor} and the EROM stations"))
-        .panel(panel.legend(true));
-    written.extend(fig.save(&dir.join("erom_modes"))?);
-    Ok(written)
+    Figure::new(format!("Free-free modes of {rotor} and the EROM stations"))
+        .panel(panel.legend(true))
 }

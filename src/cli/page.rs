@@ -1,8 +1,7 @@
-//! `DIR/report.html`: the report's one page, assembled after the analyses have written their
-//! files into DIR. Figures are the SVG files beside it (inlined), in the paper's order, each
-//! with a caption naming the command and the files; the numbers and the captions come from
-//! the study's typed results (the ones the JSON files were written from), never from re-read
-//! files. Figures of DIR that the page does not know are shown at the end, so nothing is lost.
+//! `DIR/report.html`: the report's one page. Its figures (inlined SVG, in the paper's order, each
+//! with a caption naming the command and the files it wrote), tables, numbers and captions are
+//! drawn from the study's typed results (the ones the JSON files were written from) with the
+//! builders the commands save their files with; nothing is read back from DIR.
 
 use ambrotor::closedloop::ResponseKind;
 use ambrotor::control::LoopAsBuilt;
@@ -13,14 +12,18 @@ use ambrotor::study::{is_paper_rotor, paper_comparison, DesignSummary, RunupStud
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
+mod crossings;
 mod fig4;
+mod figures;
 mod iso;
 mod level1;
 mod rejection;
 mod runup;
 mod verdicts;
+pub(crate) use figures::THRUST_STEP_N;
+use figures::{data_links, FigureInputs};
 use iso::iso_section;
-use verdicts::{caption_for, verdict_section, STABILITY_STEM};
+use verdicts::{caption_for, verdict_section};
 
 /// (section id, section title, file stem, caption, producing command). `{r}` in a caption is
 /// the rotor file.
@@ -61,10 +64,6 @@ const FIGURES: &[(&str, &str, &str, &str, &str)] = &[
      "ambrotor design {r} --out DIR"),
 ];
 
-fn read(dir: &Path, name: &str) -> Option<String> {
-    std::fs::read_to_string(dir.join(name)).ok()
-}
-
 /// The closed-loop modes at rest with the PID (frequency, damping ratio), from the design.
 fn rest_modes(study: &Study) -> Option<Block> {
     let d = study.design(study.design_speeds_hz()?).ok()?;
@@ -87,13 +86,6 @@ fn rest_modes(study: &Study) -> Option<Block> {
         &["frequency [Hz]", "damping ratio"],
         rows,
     ))
-}
-
-fn data_links(dir: &Path, stem: &str) -> Vec<String> {
-    [format!("{stem}.csv"), format!("{stem}.png")]
-        .into_iter()
-        .filter(|f| dir.join(f).exists())
-        .collect()
 }
 
 fn fmt(v: f64) -> String {
@@ -136,46 +128,41 @@ fn table1(erom: &Erom) -> Block {
     )
 }
 
-/// Builds the page for the rotor file `rotor` from the study's results (its figures the SVG
-/// files the analyses wrote into `dir`) and writes `dir/report.html` (and `dir/paper.json` for
-/// the paper's rotor).
+/// Builds the page for the rotor file `rotor` from the study's results and writes
+/// `dir/report.html` (and `dir/paper.json` for the paper's rotor); `count` is the modes table's.
 pub fn write(
     rotor: &Path,
     (study, lab): (&Study, &LoopAsBuilt),
     dir: &Path,
-    speeds_hz: &[f64],
+    (speeds_hz, count): (&[f64], usize),
     runup: Option<&RunupStudy>,
 ) -> Result<PathBuf> {
     let spec = &study.spec;
     let r = rotor.display().to_string();
+    let figs = FigureInputs {
+        study,
+        speeds_hz,
+        count,
+    };
     let mut page = Page::new(format!("ambrotor report: {}", spec.name))
         .intro(format!(
-            "Rotor file {r}. {}. Every verdict below is on one loop: {}. The figures are the SVG files beside this page; each caption names the command that made it.",
+            "Rotor file {r}. {}. Every verdict below is on one loop: {}. The figures are drawn from the results the files beside this page were written from; each caption names the command that made it.",
             spec.description,
             lab.line()
         ))
         .section(rotor_section(study));
-    let (sections, mut used) = figure_sections(study, dir, speeds_hz, &r);
-    for s in sections {
+    for s in figure_sections(&figs, &r) {
         page = page.section(s);
     }
-    used.extend(runup::FIGURE_STEMS.iter().map(|s| s.to_string()));
-    used.extend(
-        [
-            STABILITY_STEM,
-            level1::LEVEL1_STEM,
-            rejection::REJECTION_STEM,
-        ]
-        .map(String::from),
-    );
-    let other = other_figures(dir, &used)?;
     let sections = [
         runup.map(|u| runup::section(u, dir, (&spec.name, &r))),
-        verdict_section(study, dir),
+        verdict_section(&figs),
+        study
+            .computed_design(speeds_hz)
+            .and_then(|d| crossings::section(d, spec.operating.is_some())),
         iso_section(study),
         level1::level1_section(study, dir, &r),
         rejection::rejection_section(study, dir, speeds_hz, &r),
-        (!other.blocks.is_empty()).then_some(other),
         paper_section(study, dir, speeds_hz)?,
         checks_section(study, speeds_hz),
     ];
@@ -264,25 +251,22 @@ fn figure_list(
         .collect()
 }
 
-/// The sections of the known figures that are in `dir`, and their stems.
-fn figure_sections(
-    study: &Study,
-    dir: &Path,
-    speeds_hz: &[f64],
-    r: &str,
-) -> (Vec<Section>, Vec<String>) {
+/// The sections of the known figures the study has results for.
+fn figure_sections(figs: &FigureInputs, r: &str) -> Vec<Section> {
+    let study = figs.study;
     let mut sections: Vec<Section> = Vec::new();
-    let mut used = Vec::new();
-    for (id, title, stem, caption, cmd) in figure_list(study, speeds_hz) {
-        let Some(svg) = read(dir, &format!("{stem}.svg")) else {
+    for (id, title, stem, caption, cmd) in figure_list(study, figs.speeds_hz) {
+        let Some(svg) = figs
+            .figure(&stem)
+            .and_then(|f| f.svg(Path::new(&stem)).ok())
+        else {
             continue;
         };
-        used.push(stem.clone());
         if sections.last().is_none_or(|s| s.id != id) {
             let t = if title.is_empty() { id } else { title.as_str() };
             sections.push(Section::new(id, t));
         }
-        let links = data_links(dir, &stem);
+        let links = data_links(&stem);
         let links: Vec<&str> = links.iter().map(String::as_str).collect();
         let (title, caption) = caption_for(study, &stem, &title, &caption);
         let Some(mut s) = sections.pop() else {
@@ -305,33 +289,7 @@ fn figure_sections(
         }
         sections.push(s);
     }
-    (sections, used)
-}
-
-/// The figures of `dir` that no section shows (`used`), so that nothing is lost.
-fn other_figures(dir: &Path, used: &[String]) -> Result<Section> {
-    let mut other = Section::new("other", "Other figures");
-    let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| format!("cannot read {}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "svg"))
-        .collect();
-    names.sort();
-    for p in names {
-        let stem = p
-            .file_stem()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_default();
-        if used.contains(&stem) {
-            continue;
-        }
-        if let Ok(svg) = std::fs::read_to_string(&p) {
-            let links = data_links(dir, &stem);
-            let links: Vec<&str> = links.iter().map(String::as_str).collect();
-            other = other.block(Block::figure(&svg, format!("{stem}.svg"), &links));
-        }
-    }
-    Ok(other)
+    sections
 }
 
 /// The paper's numbers beside ours, on the paper's rotor (also written as `paper.json`).
@@ -439,3 +397,6 @@ fn checks_section(study: &Study, speeds_hz: &[f64]) -> Option<Section> {
     }
     (!checks.blocks.is_empty()).then_some(checks)
 }
+
+#[cfg(test)]
+mod tests;

@@ -63,7 +63,7 @@ pub fn run(args: &Args) -> Result<()> {
         &args.rotor,
         (&study, &lab),
         &args.out,
-        &speeds,
+        (&speeds, args.count),
         runup.as_ref(),
     )?;
     wrote(&[html]);
@@ -140,7 +140,7 @@ fn analyses(
         }
     }
     if spec.thrust.is_some() {
-        thrust::show(study, 10.0, output)?;
+        thrust::show(study, page::THRUST_STEP_N, output)?;
     }
     Ok(runup)
 }

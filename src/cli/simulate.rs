@@ -516,7 +516,19 @@ pub(crate) fn contact_figures(
     dir: &Path,
     (orbits, forces): (&str, &str),
 ) -> Result<Vec<PathBuf>> {
+    let [o, f] = contact_figure_pair(backups, traces);
     let mut files = Vec::new();
+    files.extend(o.save(&dir.join(orbits))?);
+    files.extend(f.save(&dir.join(forces))?);
+    Ok(files)
+}
+
+/// The two figures of [`contact_figures`]: the orbits in their clearance circles and the
+/// contact forces against time.
+pub(crate) fn contact_figure_pair(
+    backups: &[BackupBearing],
+    traces: &[ContactTrace],
+) -> [Figure; 2] {
     let mut fig = Figure::new("orbits of the backup stations in their clearance")
         .columns(backups.len().clamp(1, 3));
     for (b, bb) in backups.iter().enumerate() {
@@ -551,7 +563,7 @@ pub(crate) fn contact_figures(
         );
         fig = fig.panel(panel);
     }
-    files.extend(fig.square_cells().save(&dir.join(orbits))?);
+    let orbit_figure = fig.square_cells();
     let mut fig = Figure::new("contact force on the backup bearings");
     for t in traces {
         let mut panel = Panel::new("Time [s]", format!("{} contact force [N]", t.label));
@@ -562,6 +574,5 @@ pub(crate) fn contact_figures(
         }
         fig = fig.panel(panel);
     }
-    files.extend(fig.save(&dir.join(forces))?);
-    Ok(files)
+    [orbit_figure, fig]
 }

@@ -3,6 +3,7 @@
 
 use super::common::{study, wrote, Output};
 use ambrotor::report::{write_csv, Figure, Panel, Series};
+use ambrotor::study::thrust::ThrustResponse;
 use ambrotor::study::Study;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -54,65 +55,62 @@ pub fn show(study: &Study, step: f64, output: &Output) -> Result<()> {
     );
     output.print("thrust", &serde_json::to_value(&r)?, &table)?;
     if let Some(dir) = output.dir()? {
-        let s = r.step;
-        let curves = (r.frequency_hz, r.magnitude_m_per_n);
-        wrote(&files(
-            &r.rotor,
-            step,
-            curves,
-            (s.time_s, s.z_m, s.current_a),
-            dir,
-        )?);
+        wrote(&files(&r, step, dir)?);
     }
     Ok(())
 }
 
 /// The response's and the step's CSV files and figures.
-fn files(
-    rotor: &str,
-    step: f64,
-    (hz, mag): (Vec<f64>, Vec<f64>),
-    (time, z, i): (Vec<f64>, Vec<f64>, Vec<f64>),
-    dir: &Path,
-) -> Result<Vec<PathBuf>> {
+fn files(r: &ThrustResponse, step: f64, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     let p = dir.join("thrust_frf.csv");
     write_csv(
         &p,
         &["frequency_hz", "magnitude_m_per_n"],
-        &[hz.clone(), mag.clone()],
+        &[r.frequency_hz.clone(), r.magnitude_m_per_n.clone()],
     )?;
     files.push(p);
     let p = dir.join("thrust_step.csv");
+    let s = &r.step;
     write_csv(
         &p,
         &["time_s", "z_m", "current_a"],
-        &[time.clone(), z.clone(), i.clone()],
+        &[s.time_s.clone(), s.z_m.clone(), s.current_a.clone()],
     )?;
     files.push(p);
-    files.extend(
-        Figure::new(format!("{}: thrust axis, PD (eq. 34)", rotor))
-            .panel(
-                Panel::new("frequency [Hz]", "|z / F_z| [m/N]")
-                    .log_x()
-                    .log_y()
-                    .series(Series::new("PD", hz, mag)),
-            )
-            .save(&dir.join("thrust_frf"))?,
-    );
-    files.extend(
-        Figure::new(format!("{}: thrust axis, {} N force step", rotor, step))
-            .panel(Panel::new("", "z [µm]").series(Series::new(
-                "displacement",
-                time.clone(),
-                z.iter().map(|v| 1e6 * v).collect(),
-            )))
-            .panel(
-                Panel::new("time [s]", "control current [A]")
-                    .series(Series::new("current", time, i)),
-            )
-            .size(1000, 800)
-            .save(&dir.join("thrust_step"))?,
-    );
+    for (stem, fig) in figures(r, step) {
+        files.extend(fig.save(&dir.join(stem))?);
+    }
     Ok(files)
+}
+
+/// The thrust axis's figures by file stem: the frequency response (Fig. 14) and the response
+/// to a force step of `step` N (Fig. 15).
+pub(crate) fn figures(r: &ThrustResponse, step: f64) -> [(&'static str, Figure); 2] {
+    let s = &r.step;
+    let frf = Figure::new(format!("{}: thrust axis, PD (eq. 34)", r.rotor)).panel(
+        Panel::new("frequency [Hz]", "|z / F_z| [m/N]")
+            .log_x()
+            .log_y()
+            .series(Series::new(
+                "PD",
+                r.frequency_hz.clone(),
+                r.magnitude_m_per_n.clone(),
+            )),
+    );
+    let time = Figure::new(format!("{}: thrust axis, {} N force step", r.rotor, step))
+        .panel(Panel::new("", "z [µm]").series(Series::new(
+            "displacement",
+            s.time_s.clone(),
+            s.z_m.iter().map(|v| 1e6 * v).collect(),
+        )))
+        .panel(
+            Panel::new("time [s]", "control current [A]").series(Series::new(
+                "current",
+                s.time_s.clone(),
+                s.current_a.clone(),
+            )),
+        )
+        .size(1000, 800);
+    [("thrust_frf", frf), ("thrust_step", time)]
 }

@@ -31,6 +31,7 @@ pub use design::{
     Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, VibrationDesign,
     WeightChoice, WholeRotor,
 };
+pub use design::{DesignAnalyses, Synthesis};
 pub use lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};
 pub use tuning::{pids_for, tune, TuningError};

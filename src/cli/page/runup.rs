@@ -2,8 +2,8 @@
 //! the API 617 check of the envelope, all rendered from the typed [`RunupStudy`] (the library
 //! computes them, `study::runup`).
 
-use super::{data_links, fmt, read};
-use crate::cli::simulate::{contact_figures, ContactTrace};
+use super::{data_links, fmt};
+use crate::cli::simulate::{contact_figure_pair, ContactTrace};
 use ambrotor::report::html::{Block, Section};
 use ambrotor::report::write_csv;
 use ambrotor::sim::ControllerKind;
@@ -37,7 +37,7 @@ pub(super) fn section(r: &RunupStudy, dir: &Path, (name, rotor): (&str, &str)) -
         "Run-up through the critical speeds (time simulation)",
     );
     if let Ok(svg) = ambrotor::report::figures::runup(r, name).svg(&dir.join("report_runup")) {
-        s = s.block(envelope_figure(r, dir, rotor, &svg));
+        s = s.block(envelope_figure(r, rotor, &svg));
     }
     match contact_blocks(r, dir, rotor) {
         Ok(blocks) => {
@@ -97,8 +97,8 @@ pub(super) fn section(r: &RunupStudy, dir: &Path, (name, rotor): (&str, &str)) -
     s
 }
 
-fn envelope_figure(r: &RunupStudy, dir: &Path, rotor: &str, svg: &str) -> Block {
-    let mut links = data_links(dir, "report_runup");
+fn envelope_figure(r: &RunupStudy, rotor: &str, svg: &str) -> Block {
+    let mut links = data_links("report_runup");
     links.extend(
         r.runs
             .iter()
@@ -229,12 +229,7 @@ fn contact_blocks(r: &RunupStudy, dir: &Path, rotor: &str) -> anyhow::Result<Vec
             contact_n: &run.contact_n,
         })
         .collect();
-    contact_figures(
-        &r.backup_bearings,
-        &traces,
-        dir,
-        (FIGURE_STEMS[1], FIGURE_STEMS[2]),
-    )?;
+    let [orbits, forces] = contact_figure_pair(&r.backup_bearings, &traces);
     let mut headers = vec!["time_s".to_string()];
     let mut cols = vec![r.runs[0].contact_time_s.clone()];
     for run in &r.runs {
@@ -266,11 +261,13 @@ fn contact_blocks(r: &RunupStudy, dir: &Path, rotor: &str) -> anyhow::Result<Vec
             )
         })
         .collect();
-    for (stem, what) in [
-        (FIGURE_STEMS[1], "Orbit of each backup-bearing station in its clearance circle (dashed) over the run-up, per controller: inside the circle the rotor is free, on it the station rolls or slides on the bearing, beyond it by the bearing's elastic deflection."),
-        (FIGURE_STEMS[2], "Normal contact force on each backup bearing against time over the run-up, per controller."),
+    for (stem, fig, what) in [
+        (FIGURE_STEMS[1], orbits, "Orbit of each backup-bearing station in its clearance circle (dashed) over the run-up, per controller: inside the circle the rotor is free, on it the station rolls or slides on the bearing, beyond it by the bearing's elastic deflection."),
+        (FIGURE_STEMS[2], forces, "Normal contact force on each backup bearing against time over the run-up, per controller."),
     ] {
-        if let Some(svg) = read(dir, &format!("{stem}.svg")) {
+        // Drawn in memory and saved beside the page (the report writes these files here).
+        let (_, svg) = fig.save_with_svg(&dir.join(stem))?;
+        {
             let png = format!("{stem}.png");
             let links = [png.as_str(), csv.as_str(), "runup.json"];
             blocks.push(Block::figure(

@@ -4,17 +4,16 @@
 //! (its controller kind, its own numbers).
 
 use super::fmt;
+use super::FigureInputs;
+use crate::cli::design::stability::STEM;
 use ambrotor::closedloop::WholeRotor;
 use ambrotor::input::ControllerLaw;
 use ambrotor::report::html::{Block, Section};
 use ambrotor::study::{is_paper_rotor, Study};
-use std::path::Path;
-
-/// The stem of the per-speed stability figure (`cli/design/stability.rs`).
-pub(super) const STABILITY_STEM: &str = "whole_rotor_stability";
 
 /// The verdict section, if the design was made with the FE model.
-pub(super) fn verdict_section(study: &Study, dir: &Path) -> Option<Section> {
+pub(super) fn verdict_section(figs: &FigureInputs) -> Option<Section> {
+    let study = figs.study;
     let d = study.design(study.design_speeds_hz()?).ok()?;
     let w = d.analyses.whole_rotor.as_ref()?;
     let doc = study.design_summary(study.design_speeds_hz()?).ok()?;
@@ -31,12 +30,13 @@ pub(super) fn verdict_section(study: &Study, dir: &Path) -> Option<Section> {
         .block(Block::text(w.verdict_line(&w.pid)))
         .block(Block::text(lq))
         .block(Block::text(w.verdict_line(&w.lqg)));
-    if let Ok(svg) = std::fs::read_to_string(dir.join(format!("{STABILITY_STEM}.svg"))) {
-        let links = super::data_links(dir, STABILITY_STEM);
-        let mut links: Vec<&str> = links.iter().map(String::as_str).collect();
-        if dir.join("whole_rotor_spillover.csv").exists() {
-            links.push("whole_rotor_spillover.csv");
-        }
+    let svg = figs
+        .figure(STEM)
+        .and_then(|f| f.svg(std::path::Path::new(STEM)).ok());
+    if let Some(svg) = svg {
+        let mut links = super::data_links(STEM);
+        links.push("whole_rotor_spillover.csv".into());
+        let links: Vec<&str> = links.iter().map(String::as_str).collect();
         let limit = if w.sample_time_s.is_some() {
             "the largest |z| of the one-sample transition matrix, stable below 1"
         } else {
@@ -44,7 +44,7 @@ pub(super) fn verdict_section(study: &Study, dir: &Path) -> Option<Section> {
         };
         s = s.block(Block::figure(
             &svg,
-            format!("Per speed, {limit}: PID and PID + LQG on the whole rotor (solid) and on the design model (dashed). Made by: ambrotor design --out DIR ({STABILITY_STEM}.svg)."),
+            format!("Per speed, {limit}: PID and PID + LQG on the whole rotor (solid) and on the design model (dashed). Made by: ambrotor design --out DIR ({STEM}.svg)."),
             &links,
         ));
     }

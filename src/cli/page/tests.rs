@@ -1,0 +1,62 @@
+//! The page is drawn from the study's typed results alone: written into an empty directory
+//! (no command wrote a figure there), it holds every figure of the report and the API 617
+//! rows at the machine's crossings. A page that still looked a figure up in its directory
+//! would miss it here.
+
+use super::write;
+use crate::cli::campbell::parse_range;
+use crate::cli::design::study_as_built;
+use std::path::Path;
+
+#[test]
+fn the_page_draws_every_figure_without_the_files_beside_it() {
+    let rotor = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/seed_rotor.toml");
+    let (study, lab) = study_as_built(&rotor, false).unwrap();
+    let speeds = parse_range("0:400:21", "--speeds").unwrap();
+    let d = study.design(&speeds).unwrap();
+    study.equivalent_bearings(&speeds).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let page = write(&rotor, (&study, &lab), dir.path(), (&speeds, 8), None).unwrap();
+    let html = std::fs::read_to_string(page).unwrap();
+    let mut stems: Vec<String> = [
+        "mode_shapes",
+        "erom_modes",
+        "frf_0hz",
+        "frf_30hz",
+        "campbell",
+        "controller_bode",
+        "thrust_frf",
+        "thrust_step",
+        "closed_loop_campbell",
+        "sensitivity_controller_input",
+        "sensitivity",
+        "whole_rotor_stability",
+    ]
+    .map(String::from)
+    .to_vec();
+    let critical: Vec<String> = d
+        .analyses
+        .responses
+        .iter()
+        .filter(|r| r.kind == ambrotor::closedloop::ResponseKind::CriticalSpeed)
+        .map(crate::cli::design::response_stem)
+        .collect();
+    assert!(!critical.is_empty(), "no response at a critical speed");
+    stems.extend(critical);
+    for stem in &stems {
+        // A figure's caption names its file; a caption is only written with its figure.
+        assert!(html.contains(&format!("({stem}.svg)")), "no figure {stem}");
+    }
+    // The rotor drawing and every figure above are inline SVG.
+    let svgs = html.matches("<svg").count();
+    assert!(svgs > stems.len(), "{svgs} SVG for {} figures", stems.len());
+    let rows = &d.analyses.api617_crossings;
+    for (key, list) in [("pid", &rows.pid), ("lqg", &rows.lqg)] {
+        assert!(!list.is_empty(), "no {key} crossing");
+        let caption = format!(
+            "its {} crossings with 1× (design.json api617_at_critical_speeds.{key})",
+            list.len()
+        );
+        assert!(html.contains(&caption), "no table: {caption}");
+    }
+}
