@@ -121,6 +121,11 @@ class Modes(_Result):
     def whirl(self) -> List[str]:
         return [m.whirl for m in self.modes]
 
+    def plot(self, ax=None):
+        """The mode shapes along the rotor (matplotlib, :func:`ambrotor.plot.modes`)."""
+        from . import plot
+        return plot.modes(self, ax)
+
 
 @dataclass
 class Branch(_Result):
@@ -156,6 +161,11 @@ class Campbell(_Result):
     @property
     def critical_speeds_hz(self) -> np.ndarray:
         return np.array([c.speed_hz for c in self.critical_speeds])
+
+    def plot(self, ax=None):
+        """The diagram, 1x line and critical speeds (matplotlib, :func:`ambrotor.plot.campbell`)."""
+        from . import plot
+        return plot.campbell(self, ax)
 
 
 @dataclass
@@ -222,6 +232,11 @@ class Frf(_Result):
     def phase_deg(self) -> np.ndarray:
         return np.degrees(np.unwrap(np.angle(self.h)))
 
+    def plot(self, ax=None):
+        """Magnitude and phase (matplotlib, :func:`ambrotor.plot.frf`); ``ax`` a pair of axes."""
+        from . import plot
+        return plot.frf(self, ax)
+
 
 @dataclass
 class Design(_Result):
@@ -243,6 +258,11 @@ class Design(_Result):
     weight_met: bool
     summary: dict = field(repr=False)
     raw: dict = field(repr=False)
+
+    def plot(self, ax=None):
+        """Closed-loop stability over the speeds (matplotlib, :func:`ambrotor.plot.design`)."""
+        from . import plot
+        return plot.design(self, ax)
 
 
 @dataclass

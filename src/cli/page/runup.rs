@@ -267,18 +267,16 @@ fn contact_blocks(r: &RunupStudy, dir: &Path, rotor: &str) -> anyhow::Result<Vec
     ] {
         // Drawn in memory and saved beside the page (the report writes these files here).
         let (_, svg) = fig.save_with_svg(&dir.join(stem))?;
-        {
-            let png = format!("{stem}.png");
-            let links = [png.as_str(), csv.as_str(), "runup.json"];
-            blocks.push(Block::figure(
-                &svg,
-                format!(
-                    "{what}{} Every touchdown is a row of runup.json (time, speed, bearing, peak force, duration, whirl). Made by: ambrotor report {rotor} --out DIR; the file's ramp: ambrotor simulate {rotor} runup --out DIR (backup_orbits, contact_force).",
-                    rows.concat()
-                ),
-                &links,
-            ));
-        }
+        let png = format!("{stem}.png");
+        let links = [png.as_str(), csv.as_str(), "runup.json"];
+        blocks.push(Block::figure(
+            &svg,
+            format!(
+                "{what}{} Every touchdown is a row of runup.json (time, speed, bearing, peak force, duration, whirl). Made by: ambrotor report {rotor} --out DIR; the file's ramp: ambrotor simulate {rotor} runup --out DIR (backup_orbits, contact_force).",
+                rows.concat()
+            ),
+            &links,
+        ));
     }
     Ok(blocks)
 }

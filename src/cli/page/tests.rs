@@ -1,11 +1,12 @@
 //! The page is drawn from the study's typed results alone: written into an empty directory
 //! (no command wrote a figure there), it holds every figure of the report and the API 617
-//! rows at the machine's crossings. A page that still looked a figure up in its directory
-//! would miss it here.
+//! rows at the machine's crossings (a factor from the pole's damping is checked against
+//! `1/(2ζ)`). A page that still looked a figure up in its directory would miss it here.
 
-use super::write;
+use super::{fmt, write};
 use crate::cli::campbell::parse_range;
 use crate::cli::design::study_as_built;
+use ambrotor::closedloop::api617_crossings::AmplificationSource;
 use std::path::Path;
 
 #[test]
@@ -58,5 +59,17 @@ fn the_page_draws_every_figure_without_the_files_beside_it() {
             list.len()
         );
         assert!(html.contains(&caption), "no table: {caption}");
+        // A row whose amplification factor is the single mode's is 1/(2ζ) of its pole: the
+        // cell shows the closed form of the row's own ζ, in the page's number format.
+        for r in list
+            .iter()
+            .filter(|r| r.amplification_source == AmplificationSource::Damping)
+        {
+            let z = r.crossing.damping_ratio;
+            let cells = format!("<td>{z:.4}</td><td>{}</td><td>1/(2ζ)</td>", fmt(0.5 / z));
+            assert!(html.contains(&cells), "no row {cells}");
+            let speed = format!("<tr><td>{}</td>", fmt(r.crossing.speed_hz));
+            assert!(html.contains(&speed), "no row at {speed}");
+        }
     }
 }
