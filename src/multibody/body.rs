@@ -253,6 +253,26 @@ pub(crate) struct Tilt {
     pub cw: V3,
 }
 
+impl Tilt {
+    /// [`Body::tilt`] of a body without shape values (the reference body): `R_t = J_r = I`,
+    /// `ω_E` the frame's rate and no convective term; the general form gives the same values
+    /// (its products with the zero tilt vanish).
+    fn untilted(f: &Frame) -> Self {
+        let [wx, wy, _] = f.omega_n;
+        let eye = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        Tilt {
+            rt: eye,
+            ex: eye[0],
+            ey: eye[1],
+            jx: eye[0],
+            jy: eye[1],
+            w_frame: [wx, wy, 0.0],
+            w: [wx, wy, f.spin],
+            cw: [0.0; 3],
+        }
+    }
+}
+
 impl BodyState {
     /// A state with rows of length `ns` (filled by [`Body::state_into`]).
     pub fn new(ns: usize) -> Self {
@@ -327,6 +347,9 @@ impl Body {
     /// (`s₀ = sin ϑ/ϑ`), `e_x^E`, `e_y^E` the first two rows of `R_t`, `J_r e_x`, `J_r e_y` the
     /// first two columns of `J_r`, and `v × v̇ = κ e_z`, `κ = φ ψ̇ − ψ φ̇`.
     pub fn tilt(&self, f: &Frame) -> Tilt {
+        if self.s.is_empty() {
+            return Tilt::untilted(f);
+        }
         let (mut phi, mut psi, mut dphi, mut dpsi) = (0.0, 0.0, 0.0, 0.0);
         for (r, &s) in self.s.iter().enumerate() {
             phi += s * f.qx[r];
@@ -382,202 +405,4 @@ impl Body {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A body with two modes, used by the tests below.
-    fn test_body() -> Body {
-        Body {
-            mass: 1.0,
-            diametral: 0.1,
-            polar: 0.05,
-            ell: 0.2,
-            u: vec![0.8, -0.5],
-            s: vec![3.0, -7.0],
-        }
-    }
-
-    /// The general vector form of [`Body::tilt`] (any `v`), the oracle of its closed form.
-    fn tilt_general(body: &Body, f: &Frame) -> Tilt {
-        let (mut phi, mut psi, mut dphi, mut dpsi) = (0.0, 0.0, 0.0, 0.0);
-        for r in 0..body.s.len() {
-            phi += body.s[r] * f.qx[r];
-            psi += body.s[r] * f.qy[r];
-            dphi += body.s[r] * f.dqx[r];
-            dpsi += body.s[r] * f.dqy[r];
-        }
-        let rv = [-psi, phi, 0.0];
-        let dv = [-dpsi, dphi, 0.0];
-        let rt = exp_rotation(rv);
-        let [_, c1, c2, d1, d2] = exp_coefficients(dot(rv, rv));
-        // J_r columns along e_x (−ψ) and e_y (φ): J_r e = e − c₁ v × e + c₂ v × (v × e).
-        let jr = |e: V3| {
-            add(
-                add(e, scale(-c1, cross(rv, e))),
-                scale(c2, cross(rv, cross(rv, e))),
-            )
-        };
-        let w_rel = jr(dv);
-        let wn_e = mul_t(&rt, f.omega_n);
-        let w_frame = add(wn_e, w_rel);
-        let vdv = cross(rv, dv);
-        let rate = 2.0 * dot(rv, dv);
-        let cw = add(
-            add(scale(-1.0, cross(w_rel, wn_e)), scale(-d1 * rate, vdv)),
-            add(scale(d2 * rate, cross(rv, vdv)), scale(c2, cross(dv, vdv))),
-        );
-        Tilt {
-            ex: mul_t(&rt, [1.0, 0.0, 0.0]),
-            ey: mul_t(&rt, [0.0, 1.0, 0.0]),
-            jx: jr([1.0, 0.0, 0.0]),
-            jy: jr([0.0, 1.0, 0.0]),
-            rt,
-            w_frame,
-            w: add(w_frame, [0.0, 0.0, f.spin]),
-            cw,
-        }
-    }
-
-    fn mat_mul(a: &[V3; 3], b: &[V3; 3]) -> [V3; 3] {
-        let mut r = [[0.0; 3]; 3];
-        for i in 0..3 {
-            for j in 0..3 {
-                r[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
-            }
-        }
-        r
-    }
-
-    /// `H = H_S S` and the convective terms equal central differences of H along the motion
-    /// with `Ṡ = 0`, and ω is the angular velocity of the body's frame plus the spin (h = 1e-5 s: O(h²) ≈ 1e-10 truncation), for small tilts (series branch)
-    /// and large ones (closed forms), to 1e-7 relative.
-    #[test]
-    fn convective_terms_are_the_time_derivative_of_h() {
-        for (q0, dq) in [(2e-4, 0.3), (0.15, 2.0)] {
-            let body = test_body();
-            let ns = 10;
-            let r0 = exp_rotation([0.3, -0.4, 0.2]);
-            let w_n = [1.7, -2.3, 0.0];
-            let qx0 = [q0, -0.5 * q0];
-            let qy0 = [0.7 * q0, q0];
-            let dqx = [dq, -0.4 * dq];
-            let dqy = [-0.6 * dq, 0.9 * dq];
-            let v_o = [0.2, 0.1, -0.3];
-            let spin = 40.0;
-            let at = |t: f64| {
-                let qx: Vec<f64> = (0..2).map(|r| qx0[r] + t * dqx[r]).collect();
-                let qy: Vec<f64> = (0..2).map(|r| qy0[r] + t * dqy[r]).collect();
-                let r_n = mat_mul(&r0, &exp_rotation(scale(t, w_n)));
-                let f = Frame {
-                    r_o: scale(t, v_o),
-                    v_o,
-                    r_n,
-                    omega_n: w_n,
-                    spin,
-                    qx: &qx,
-                    qy: &qy,
-                    dqx: &dqx,
-                    dqy: &dqy,
-                };
-                let st = body.state(&f, ns);
-                let mut s = vec![0.0; ns];
-                s[..3].copy_from_slice(&v_o);
-                s[3..5].copy_from_slice(&w_n[..2]);
-                s[5] = spin;
-                s[6..8].copy_from_slice(&dqx);
-                s[8..10].copy_from_slice(&dqy);
-                let hs = |h: &[Vec<f64>; 3]| -> V3 {
-                    [0, 1, 2].map(|i| (0..ns).map(|k| h[i][k] * s[k]).sum())
-                };
-                (
-                    st.v,
-                    st.w,
-                    hs(&st.hv),
-                    hs(&st.hw),
-                    st.cv,
-                    st.cw,
-                    st.p,
-                    st.r_e,
-                )
-            };
-            let h = 1e-5;
-            let (v, w, hv, hw, cv, cw, _, re) = at(0.0);
-            let (vp, wp, _, _, _, _, pp, rp) = at(h);
-            let (vm, wm, _, _, _, _, pm, rm) = at(-h);
-            // Angular velocity of the frame E from Rᵀ dR/dt (skew), plus the spin.
-            let mut rdot = [[0.0; 3]; 3];
-            for i in 0..3 {
-                for j in 0..3 {
-                    rdot[i][j] = (rp[i][j] - rm[i][j]) / (2.0 * h);
-                }
-            }
-            let mut ret = [[0.0; 3]; 3];
-            for i in 0..3 {
-                for j in 0..3 {
-                    ret[i][j] = (0..3).map(|k| re[k][i] * rdot[k][j]).sum();
-                }
-            }
-            let w_fd = [ret[2][1], ret[0][2], ret[1][0] + spin];
-            let close = |a: V3, b: V3, what: &str| {
-                let scale = dot(b, b).sqrt().max(1.0);
-                for i in 0..3 {
-                    assert!(
-                        (a[i] - b[i]).abs() < 1e-7 * scale,
-                        "{what} (q0 {q0}): {a:?} vs {b:?}"
-                    );
-                }
-            };
-            close(w_fd, w, "ω = frame rate + spin");
-            close(hv, v, "H_S S = V");
-            close(hw, w, "H_S S = ω");
-            close(scale(0.5 / h, add(pp, scale(-1.0, pm))), v, "dp/dt = V");
-            close(scale(0.5 / h, add(vp, scale(-1.0, vm))), cv, "c_V");
-            close(scale(0.5 / h, add(wp, scale(-1.0, wm))), cw, "c_ω");
-        }
-    }
-
-    /// The closed form of [`Body::tilt`] equals the general vector form for small tilts (the
-    /// series branch) and large ones (closed forms), moving and spinning: every field to
-    /// 1e-15 of its scale (a few ulps: the two differ only in the order of the products).
-    #[test]
-    fn closed_form_tilt_equals_the_vector_form() {
-        let body = test_body();
-        for q0 in [0.0, 3e-7, 2e-4, 0.15] {
-            let qx = [q0, -0.5 * q0];
-            let qy = [0.7 * q0, q0];
-            let dqx = [0.3, -0.12];
-            let dqy = [-0.18, 0.27];
-            let f = Frame {
-                r_o: [0.0; 3],
-                v_o: [0.2, 0.1, -0.3],
-                r_n: exp_rotation([0.3, -0.4, 0.2]),
-                omega_n: [1.7, -2.3, 0.0],
-                spin: 40.0,
-                qx: &qx,
-                qy: &qy,
-                dqx: &dqx,
-                dqy: &dqy,
-            };
-            let (a, b) = (body.tilt(&f), tilt_general(&body, &f));
-            let mut pairs = vec![
-                (a.ex, b.ex),
-                (a.ey, b.ey),
-                (a.jx, b.jx),
-                (a.jy, b.jy),
-                (a.w_frame, b.w_frame),
-                (a.w, b.w),
-                (a.cw, b.cw),
-            ];
-            pairs.extend(a.rt.iter().zip(&b.rt).map(|(x, y)| (*x, *y)));
-            for (x, y) in pairs {
-                let scale = dot(y, y).sqrt().max(1.0);
-                for i in 0..3 {
-                    assert!(
-                        (x[i] - y[i]).abs() <= 1e-15 * scale,
-                        "q0 {q0}: {x:?} vs {y:?}"
-                    );
-                }
-            }
-        }
-    }
-}
+mod tests;

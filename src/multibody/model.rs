@@ -433,11 +433,16 @@ impl MultibodyModel {
         let (n, o) = (self.n, self.q_offset());
         let r_n = rotation(&x[o + 3..o + 7]);
         let (qx, qy) = (&x[o + 8..o + 8 + n], &x[o + 8 + n..o + 8 + 2 * n]);
+        // The x and y stations of one z share their axis point (`u` is a function of z).
+        let (mut a, mut at) = ([0.0; 3], f64::NAN);
         for (s, out) in self.outputs.iter().zip(y.iter_mut()) {
-            let mut a = [0.0, 0.0, s.z - self.cg_z];
-            for ((&ur, &px), &py) in s.u.iter().zip(qx).zip(qy) {
-                a[0] += ur * px;
-                a[1] += ur * py;
+            if s.z != at {
+                at = s.z;
+                a = [0.0, 0.0, s.z - self.cg_z];
+                for ((&ur, &px), &py) in s.u.iter().zip(qx).zip(qy) {
+                    a[0] += ur * px;
+                    a[1] += ur * py;
+                }
             }
             // The inertial component of `r_O + R_N a` along the station's direction.
             let i = usize::from(s.direction == Direction::Y);

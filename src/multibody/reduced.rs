@@ -28,7 +28,9 @@
 //! method.
 
 use super::body::{mul, scale, V3};
-use crate::linalg::gauss::{solve_symmetric_in_place, GaussWork};
+use crate::linalg::gauss::{
+    cholesky_in_place, cholesky_solve_in_place, solve_symmetric_in_place, GaussWork,
+};
 
 /// `M^S` and `F^S` in the partitioned form above, `n` modes a plane: `nr = 3 + 2n`.
 #[derive(Clone, Debug)]
@@ -45,6 +47,7 @@ pub(crate) struct Partitioned {
     /// The reduced matrix and right-hand side, the solution `Ṡ_r`, the solver's buffers.
     k: Vec<f64>,
     g: Vec<f64>,
+    rhs: Vec<f64>,
     s_r: Vec<f64>,
     gauss: GaussWork,
 }
@@ -61,6 +64,7 @@ impl Partitioned {
             f_r: vec![0.0; nr],
             k: vec![0.0; nr * nr],
             g: vec![0.0; nr],
+            rhs: vec![0.0; nr],
             s_r: vec![0.0; nr],
             gauss: GaussWork::new(nr),
         }
@@ -98,36 +102,57 @@ impl Partitioned {
 
     /// Solves eq. 14 into `ds` (length `3 + nr`, `V̇_O` inertial), with `Ω̇_z = spin_acc` given
     /// (prescribed speed) or solved for (`None`). NaN if the reduced matrix is singular.
+    ///
+    /// The reduced matrix `K = C − BᵀB / M` is formed straight into the lower triangle the
+    /// Cholesky factor reads, without the spin's row and column when the speed is prescribed;
+    /// where Cholesky meets a non-positive pivot the whole system goes to
+    /// `solve_symmetric_in_place` (pivoted elimination).
     pub fn solve(&mut self, r_n: &[V3; 3], spin_acc: Option<f64>, ds: &mut [f64]) {
         let nr = self.nr;
         let inv_m = 1.0 / self.mass;
-        self.k.copy_from_slice(&self.c);
-        self.g.copy_from_slice(&self.f_r);
-        for (row, &fv) in self.b.iter().zip(&self.f_v) {
-            for (i, &bi) in row.iter().enumerate() {
-                if bi == 0.0 {
-                    continue;
-                }
-                let bi = inv_m * bi;
-                self.g[i] -= bi * fv;
-                let k = &mut self.k[i * nr + i..(i + 1) * nr];
-                for (kk, &bj) in k.iter_mut().zip(&row[i..]) {
-                    *kk -= bi * bj;
-                }
-            }
-        }
         for i in 0..nr {
-            for j in i + 1..nr {
-                self.k[j * nr + i] = self.k[i * nr + j];
+            let mut g = self.f_r[i];
+            for (row, &fv) in self.b.iter().zip(&self.f_v) {
+                if row[i] != 0.0 {
+                    g -= inv_m * row[i] * fv;
+                }
             }
+            self.g[i] = g;
         }
         let skip = spin_acc.map(|acc| {
             for i in 0..nr {
-                self.g[i] -= self.k[i * nr + 2] * acc;
+                self.g[i] -= self.reduced_entry(i.min(2), i.max(2), inv_m) * acc;
             }
             2
         });
-        solve_symmetric_in_place(&self.k, &self.g, nr, skip, &mut self.s_r, &mut self.gauss);
+        let kept = |p: usize| match skip {
+            Some(s) if p >= s => p + 1,
+            _ => p,
+        };
+        let m = nr - usize::from(skip.is_some());
+        for p in 0..m {
+            let i = kept(p);
+            self.rhs[p] = self.g[i];
+            for q in 0..=p {
+                self.k[p * m + q] = self.reduced_entry(kept(q), i, inv_m);
+            }
+        }
+        if cholesky_in_place(&mut self.k[..m * m], m, 1e-14).is_some() {
+            cholesky_solve_in_place(&self.k[..m * m], m, &mut self.rhs[..m]);
+            self.s_r.fill(0.0);
+            for p in 0..m {
+                self.s_r[kept(p)] = self.rhs[p];
+            }
+        } else {
+            for i in 0..nr {
+                for j in i..nr {
+                    let v = self.reduced_entry(i, j, inv_m);
+                    self.k[i * nr + j] = v;
+                    self.k[j * nr + i] = v;
+                }
+            }
+            solve_symmetric_in_place(&self.k, &self.g, nr, skip, &mut self.s_r, &mut self.gauss);
+        }
         if let Some(acc) = spin_acc {
             self.s_r[2] = acc;
         }
@@ -137,5 +162,17 @@ impl Partitioned {
         }
         ds[..3].copy_from_slice(&mul(r_n, scale(inv_m, a)));
         ds[3..3 + nr].copy_from_slice(&self.s_r);
+    }
+
+    /// Entry `(i, j)`, `i ≤ j`, of `K = C − BᵀB / M` (`inv_m = 1 / M`).
+    #[inline]
+    fn reduced_entry(&self, i: usize, j: usize, inv_m: f64) -> f64 {
+        let mut v = self.c[i * self.nr + j];
+        for row in &self.b {
+            if row[i] != 0.0 {
+                v -= inv_m * row[i] * row[j];
+            }
+        }
+        v
     }
 }

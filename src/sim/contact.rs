@@ -59,6 +59,65 @@ pub struct ContactForce {
     pub normal_power: f64,
 }
 
+impl super::rotor::NonlinearRotor {
+    /// The normal contact forces (N, per backup bearing) at state `x`: the penalty law of
+    /// the stations' positions and speeds (no other force enters it).
+    pub fn contact_at(&mut self, x: &[f64]) -> &[f64] {
+        self.observe(x);
+        self.contact_observed(x)
+    }
+
+    /// [`Self::contact_at`] of the state of the last [`Self::observe`] (its outputs reused).
+    /// The stations' speeds are evaluated only when one of them is beyond its clearance
+    /// (otherwise every contact force is zero whatever the speed).
+    pub fn contact_observed(&mut self, x: &[f64]) -> &[f64] {
+        let yb = self.n_sensor_outputs + self.actuators.len();
+        let beyond = self
+            .backups
+            .iter()
+            .enumerate()
+            .any(|(b, bb)| self.y[yb + 2 * b].hypot(self.y[yb + 2 * b + 1]) > bb.clearance);
+        if beyond {
+            self.model.radial_state(x, &mut self.radial);
+            self.contact_forces(x);
+        } else {
+            self.contact.fill(0.0);
+            self.contact_detail.fill(ContactForce::default());
+        }
+        &self.contact
+    }
+
+    /// The contact force of every backup bearing at state `x` (outputs observed, the radial
+    /// rates of `x` in `self.radial`) into [`Self::contact`] and [`Self::contact_detail`].
+    pub(super) fn contact_forces(&mut self, x: &[f64]) {
+        let nr = self.radial.len() / 2;
+        let rates = &self.radial[nr..];
+        let v = |row: &[f64]| -> f64 { row.iter().zip(rates).map(|(a, b)| a * b).sum() };
+        let yb = self.n_sensor_outputs + self.actuators.len();
+        let race0 = self.energy_offset() + 2 * self.backups.len() + 1;
+        for (b, bb) in self.backups.iter().enumerate() {
+            let (dx, dy) = (self.y[yb + 2 * b], self.y[yb + 2 * b + 1]);
+            if dx * dx + dy * dy < 0.99 * bb.clearance * bb.clearance {
+                // Well inside the clearance: no force whatever the station's speed.
+                self.contact[b] = 0.0;
+                self.contact_detail[b] = ContactForce::default();
+                continue;
+            }
+            let rows = &self.backup_rows[b];
+            let c = contact_force(
+                bb,
+                (dx, dy),
+                (v(&rows[0]), v(&rows[1])),
+                x[5],
+                x[race0 + b],
+                self.slip_scale[b],
+            );
+            self.contact[b] = c.normal;
+            self.contact_detail[b] = c;
+        }
+    }
+}
+
 /// The penalty contact of one bearing (module doc): station displacement `(dx, dy)` (m) and
 /// velocity `(vx, vy)` (m/s), spin `omega` (rad/s).
 pub fn contact_force(
@@ -69,6 +128,10 @@ pub fn contact_force(
     race: f64,
     v0: f64,
 ) -> ContactForce {
+    // Well inside the clearance (by far the common case) the square test decides alone.
+    if dx * dx + dy * dy < 0.99 * b.clearance * b.clearance {
+        return ContactForce::default();
+    }
     let r = dx.hypot(dy);
     if r <= b.clearance || !r.is_finite() {
         return ContactForce::default();

@@ -523,7 +523,7 @@ impl LoopState {
         }
         self.commands.at(0.0);
         // `control` observed this state: its outputs are reused.
-        rotor.contact_observed(x, &self.commands.applied);
+        rotor.contact_observed(x);
         let mut any = false;
         for b in 0..rotor.backups.len() {
             let f = rotor.contact_detail[b];
@@ -579,7 +579,7 @@ impl LoopState {
                 };
                 rk4_step_into(&mut f, ts, x, hh, &mut self.work);
                 rotor.finish_lag_step(x, applied);
-                rotor.spin_races(x, applied, hh);
+                rotor.spin_races(x, hh);
             }
             t0 = t1;
         }

@@ -138,12 +138,15 @@ impl MagnetAxis {
             .map_or(f64::INFINITY, |(a, _)| a * self.saturation_t.powi(2))
     }
 
-    /// The pull of one magnet with coil current `coil` (A, ≥ 0) across the gap `gap` (m).
+    /// The pull of one magnet with coil current `coil` (A, ≥ 0) across the gap `gap` (m):
+    /// `A cos α B² / μ0` with `B² = B_l² / (1 + r⁸)^(1/4)`, `r = B_l / B_s` (module doc), the
+    /// fourth root taken as two square roots.
     fn pull(&self, a: f64, n_half: f64, coil: f64, gap: f64) -> f64 {
+        const _: () = assert!(KNEE == 8, "the pull takes the knee's root as square roots");
         let b_l = n_half * coil / gap;
-        let r = b_l / self.saturation_t;
-        let b = b_l / (1.0 + r.powi(KNEE)).powf(1.0 / KNEE as f64);
-        a * b * b
+        let r2 = (b_l / self.saturation_t).powi(2);
+        let r8 = (r2 * r2) * (r2 * r2);
+        a * (b_l * b_l) / (1.0 + r8).sqrt().sqrt()
     }
 
     /// The axis force (N) for the control current `i` (A) at the displacement `x` (m), any `x`.

@@ -23,7 +23,7 @@
 //! the rotor `∫ Σ F_k · v_k dt`.
 
 use super::chain::SignalChain;
-use super::contact::{contact_force, ContactForce};
+use super::contact::ContactForce;
 use super::design::ControlDesign;
 use super::lags::LagStep;
 use super::magnet::{MagnetAxis, DEFAULT_SATURATION_T};
@@ -58,15 +58,15 @@ pub struct NonlinearRotor {
     /// `(U kg m, φ rad)` of each unbalance.
     pub unbalances: Vec<(f64, f64)>,
     /// Velocity rows (x, y) of each backup station on the radial rates.
-    backup_rows: Vec<[Vec<f64>; 2]>,
+    pub(super) backup_rows: Vec<[Vec<f64>; 2]>,
     /// Velocity rows of the AMB, unbalance and gravity inputs (in input order), for their work.
     work_rows: Vec<Vec<f64>>,
-    n_sensor_outputs: usize,
-    radial: Vec<f64>,
+    pub(super) n_sensor_outputs: usize,
+    pub(super) radial: Vec<f64>,
     u: Vec<f64>,
     /// Outputs of the multibody model (sensors, AMB stations, backup stations) at the last
     /// evaluation.
-    y: Vec<f64>,
+    pub(super) y: Vec<f64>,
     pub(super) coil: Vec<f64>,
     work: MultibodyWork,
     /// Per axis: amplifier bandwidth ω_a and sensor bandwidth ω_s (rad/s; None ideal), and the
@@ -236,12 +236,12 @@ impl NonlinearRotor {
     }
 
     /// Advances the race spins of `x` over a step `h` just taken (backward Euler,
-    /// [`super::contact::race_step`]) with the held commands.
-    pub fn spin_races(&mut self, x: &mut [f64], command: &[f64], h: f64) {
+    /// [`super::contact::race_step`]).
+    pub fn spin_races(&mut self, x: &mut [f64], h: f64) {
         if self.backups.iter().all(|b| b.race_inertia.is_none()) {
             return;
         }
-        self.contact_at(x, command);
+        self.contact_at(x);
         for b in 0..self.backups.len() {
             let c = self.contact_detail[b];
             let i = self.race_index(b);
@@ -425,25 +425,10 @@ impl NonlinearRotor {
             j += 2;
         }
         self.model.radial_state(x, &mut self.radial);
-        let nr = self.radial.len() / 2;
-        let rates = &self.radial[nr..];
-        let v = |row: &[f64]| -> f64 { row.iter().zip(rates).map(|(a, b)| a * b).sum() };
-        let yb = ns + na;
-        for (b, bb) in self.backups.iter().enumerate() {
-            let rows = &self.backup_rows[b];
-            let race = x[self.energy_offset() + 2 * self.backups.len() + 1 + b];
-            let c = contact_force(
-                bb,
-                (y[yb + 2 * b], y[yb + 2 * b + 1]),
-                (v(&rows[0]), v(&rows[1])),
-                omega,
-                race,
-                self.slip_scale[b],
-            );
-            self.u[j] = c.fx;
-            self.u[j + 1] = c.fy;
-            self.contact[b] = c.normal;
-            self.contact_detail[b] = c;
+        self.contact_forces(x);
+        for b in 0..self.backups.len() {
+            self.u[j] = self.contact_detail[b].fx;
+            self.u[j + 1] = self.contact_detail[b].fy;
             j += 2;
         }
         for w in &self.weights {
@@ -543,21 +528,6 @@ impl NonlinearRotor {
         self.backups.iter().enumerate().any(|(b, bb)| {
             self.y[yb + 2 * b].hypot(self.y[yb + 2 * b + 1]) > fraction * bb.clearance
         })
-    }
-
-    /// The normal contact forces (N, per backup bearing) at state `x` with the held commands.
-    pub fn contact_at(&mut self, x: &[f64], command: &[f64]) -> &[f64] {
-        self.observe(x);
-        self.contact_observed(x, command)
-    }
-
-    /// [`Self::contact_at`] of the state of the last [`Self::observe`] (its outputs reused).
-    pub fn contact_observed(&mut self, x: &[f64], command: &[f64]) -> &[f64] {
-        let mut coil = std::mem::take(&mut self.coil);
-        self.coil_currents(x, command, &mut coil);
-        self.coil = coil;
-        self.forces(x, 0.0);
-        &self.contact
     }
 
     /// The state of the rotor at rest, spinning at `omega_rad_s`, its centre offset by

@@ -124,7 +124,7 @@ fn free_run(rotor: &mut NonlinearRotor, x: &mut [f64], h: f64, duration: f64) ->
     let mut out = Vec::new();
     let steps = (duration / h).round() as usize;
     for k in 0..steps {
-        let f = rotor.contact_at(x, &[])[0];
+        let f = rotor.contact_at(x)[0];
         out.push((k as f64 * h, f));
         let mut d = |_: f64, xx: &[f64], dx: &mut [f64]| rotor.derivative(xx, &[], 0.0, dx);
         rk4_step_into(&mut d, k as f64 * h, x, h, &mut work);

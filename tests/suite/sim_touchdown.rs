@@ -144,7 +144,7 @@ fn resting_contact_forces_equal_the_static_closed_form() {
     let mut n = 0;
     integrate(&mut rotor, &mut x, &[], 2e-5, 1.0, |t, xx, r| {
         if t >= 0.9 {
-            let f = r.contact_at(xx, &[]);
+            let f = r.contact_at(xx);
             sum[0] += f[0];
             sum[1] += f[1];
             n += 1;
@@ -186,7 +186,7 @@ fn one_damped_impact_matches_the_linear_oscillators_closed_form() {
     let h = 1e-5;
     let mut touching = 0usize;
     integrate(&mut rotor, &mut x, &[], h, 2.0 * t_star, |_, xx, r| {
-        if r.contact_at(xx, &[])[0] > 0.0 {
+        if r.contact_at(xx)[0] > 0.0 {
             touching += 1;
         }
     });
@@ -222,7 +222,7 @@ fn whirl_run(mu: f64, start: f64, duration: f64) -> (f64, f64, f64, f64) {
     let (mut angle, mut last, mut t0) = (0.0, 0.0, f64::NAN);
     let (mut pen, mut slip, mut n) = (0.0, 0.0, 0usize);
     integrate(&mut rotor, &mut x, &[], 1e-5, duration, |t, xx, r| {
-        r.contact_at(xx, &[]);
+        r.contact_at(xx);
         let (px, py) = r.backup_position(0);
         let a = py.atan2(px);
         if t >= 0.5 * duration {
@@ -290,7 +290,7 @@ fn energy_balances_through_contact_with_friction_and_a_magnet() {
             .map(|b| r.normal_work(xx, b) + r.friction_energy(xx, b))
             .sum();
         let ext = r.external_work(xx);
-        touched |= r.contact_at(xx, &cmd).iter().any(|f| *f > 0.0);
+        touched |= r.contact_at(xx).iter().any(|f| *f > 0.0);
         let bal = e.kinetic + e.strain + contact - ext - e0.kinetic - e0.strain;
         worst = worst.max(bal.abs());
         scale = scale.max(ext.abs()).max(contact.abs());
