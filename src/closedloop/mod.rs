@@ -23,6 +23,7 @@ pub use design::api617_crossings;
 pub use design::design_on;
 pub use design::whole_campbell;
 pub use design::whole_rotor;
+pub use design::AmbCampbell;
 pub use design::MachineCriticals;
 pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,

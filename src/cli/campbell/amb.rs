@@ -2,11 +2,13 @@
 //! of the rotor file closed (controller kind, signal chain, gains tuned to the rigid-mode
 //! targets or given) and `--controller pid|lqg|lq` (default: the one the design recommends,
 //! PID + LQG when its recovery met the targets with a stable loop, else PID; stated), its
-//! closed-loop modes and their 1× crossings (the closed-loop critical speeds).
+//! closed-loop modes on the whole rotor as built (PID + LQ: the design model, ideal) and their
+//! 1× crossings (the machine's critical speeds); only the controller asked is designed.
 
 use crate::cli::common::{wrote, Output};
 use crate::cli::design::{frequencies, smallest_damping, study_as_built};
-use ambrotor::closedloop::{crossings, Designer, LoopController, SpeedPoint};
+use ambrotor::closedloop::whole_campbell::speed_runs;
+use ambrotor::closedloop::{AmbCampbell, Designer, LoopController};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv_rows, Cell};
 use anyhow::Result;
@@ -16,34 +18,28 @@ use std::path::Path;
 /// `--controller` and `--analog`.
 pub type Choice = (Option<LoopController>, bool);
 
-/// The rotor's name, its closed-loop points, the controller with the file's radial law (what
-/// its label names), how the controller was chosen, the loop as built.
-type Points = (
-    String,
-    Vec<SpeedPoint>,
-    (LoopController, &'static str),
-    String,
-    LoopAsBuilt,
-);
+/// The rotor's name, the loop of one controller on the rotor as built, the controller's label
+/// (with the file's radial law), how the controller was chosen, the loop as built.
+type Points = (String, AmbCampbell, String, String, LoopAsBuilt);
 
-/// The closed-loop points of the rotor file at `speeds_hz` with `choice` (None: the design's
-/// recommendation), the controller used and how it was chosen.
-fn points(rotor: &Path, speeds_hz: &[f64], (choice, analog): Choice) -> Result<Points> {
+/// The loop of the rotor file at `speeds_hz` with `choice` (None: the design's recommendation)
+/// on the whole rotor as built (PID + LQ: the design model), and how the controller was
+/// chosen; the LQ weight and Kalman filter are searched only for PID + LQ and PID + LQG.
+fn points(rotor: &Path, speeds_hz: &[f64], (choice, analog): Choice, crossings: bool) -> Result<Points> {
     let (study, lab) = study_as_built(rotor, analog)?;
     let spec = &study.spec;
     let d = Designer::new(spec, study.erom()?, &spec.controller.design)?;
-    let asked = choice;
     let top = speeds_hz.iter().copied().fold(0.0, f64::max);
-    let vib = match asked {
+    let vib = match choice {
         Some(LoopController::Pid) => None,
         _ => Some(d.vibration(study.model(), top.max(400.0))?),
     };
-    let (ctrl, how) = match (asked, &vib) {
+    let (ctrl, how) = match (choice, &vib) {
         (Some(c), _) => (c, "--controller".to_string()),
         (None, Some(v)) => (
             v.recommended,
             format!(
-                "recommended by the design ({})",
+                "no --controller: the one the design recommends ({})",
                 if v.recommended == LoopController::Lqg {
                     "its Kalman filter met the targets with a stable loop"
                 } else {
@@ -53,30 +49,58 @@ fn points(rotor: &Path, speeds_hz: &[f64], (choice, analog): Choice) -> Result<P
         ),
         (None, None) => (LoopController::Pid, "--controller".to_string()),
     };
-    let p = speeds_hz
-        .iter()
-        .map(|&s| d.closed_loop_point_with(s, ctrl, vib.as_ref()))
-        .collect::<Result<_, _>>()?;
-    let law = ambrotor::control::radial_law_name(spec);
-    Ok((spec.name.clone(), p, (ctrl, law), how, lab))
+    let c = d.amb_campbell(study.model(), speeds_hz, ctrl, vib.as_ref(), crossings)?;
+    let label = ctrl.label_with(ambrotor::control::radial_law_name(spec));
+    Ok((spec.name.clone(), c, label, how, lab))
 }
 
-fn mode_rows(p: &SpeedPoint, count: usize) -> Vec<Vec<Cell>> {
-    p.modes
-        .iter()
-        .take(count)
-        .enumerate()
-        .map(|(i, m)| {
-            vec![
-                Cell::Int(i as i64 + 1),
-                Cell::Float(m.frequency_hz),
-                Cell::Float(m.damping_ratio),
-            ]
-        })
-        .collect()
+/// The rotor the loop was closed around, in words.
+fn rotor_words(c: &AmbCampbell) -> String {
+    if c.ideal {
+        "the design model (ideal: its full state measured)".into()
+    } else {
+        format!("the whole rotor in {} plane modes", c.plane_modes)
+    }
 }
 
-/// `ambrotor modes --amb`: the lowest `count` closed-loop modes at `speed_hz`.
+fn mode_rows(c: &AmbCampbell, count: usize) -> Vec<Vec<Cell>> {
+    let text = |v: Option<String>| Cell::Text(v.unwrap_or_else(|| "-".into()));
+    match c.poles.first() {
+        Some(poles) => poles
+            .iter()
+            .take(count)
+            .enumerate()
+            .map(|(i, p)| {
+                vec![
+                    Cell::Int(i as i64 + 1),
+                    Cell::Float(p.frequency_hz),
+                    Cell::Float(p.damping_ratio),
+                    text(p.whirl.map(|w| w.to_string())),
+                    text(p.mode.map(|m| m.to_string())),
+                ]
+            })
+            .collect(),
+        None => c.points[0]
+            .modes
+            .iter()
+            .take(count)
+            .enumerate()
+            .map(|(i, m)| {
+                vec![
+                    Cell::Int(i as i64 + 1),
+                    Cell::Float(m.frequency_hz),
+                    Cell::Float(m.damping_ratio),
+                    text(None),
+                    text(None),
+                ]
+            })
+            .collect(),
+    }
+}
+
+const MODE_HEADS: [&str; 5] = ["mode", "frequency_hz", "damping_ratio", "whirl", "plane_mode"];
+
+/// `ambrotor modes --amb`: the lowest `count` closed-loop modes of the rotor at `speed_hz`.
 pub fn modes(
     rotor: &Path,
     speed_hz: f64,
@@ -84,37 +108,34 @@ pub fn modes(
     choice: Choice,
     output: &Output,
 ) -> Result<()> {
-    let (name, p, (ctrl, law), how, lab) = points(rotor, &[speed_hz], choice)?;
-    let p = &p[0];
+    let (name, c, label, how, lab) = points(rotor, &[speed_hz], choice, false)?;
+    let p = &c.points[0];
     let doc = json!({
         "rotor": name,
         "speed_hz": speed_hz,
         "amb_loops_closed": true,
         "loop_as_built": lab,
-        "controller": ctrl,
+        "controller": c.controller,
         "controller_chosen_by": how,
+        "rotor_model": {"plane_modes": c.plane_modes, "ideal": c.ideal},
         "stable": p.stable,
         "max_real_part_per_s": p.max_real,
-        "modes": p.modes.iter().take(count).collect::<Vec<_>>(),
+        "modes": match c.poles.first() {
+            Some(poles) => json!(poles.iter().take(count).collect::<Vec<_>>()),
+            None => json!(p.modes.iter().take(count).collect::<Vec<_>>()),
+        },
     });
     let table = format!(
-        "{}\nclosed-loop modes of {name} on its AMBs ({} loops closed, {how}) at {speed_hz} Hz: {}\n{}",
+        "{}\nclosed-loop modes of {name} on its AMBs ({label} loops closed, {how}) on {} at {speed_hz} Hz: {}\n{}",
         lab.line(),
-        ctrl.label_with(law),
+        rotor_words(&c),
         if p.stable { "stable" } else { "UNSTABLE" },
-        format_table(
-            &["mode", "frequency [Hz]", "damping ratio"],
-            &mode_rows(p, count)
-        )
+        format_table(&MODE_HEADS, &mode_rows(&c, count))
     );
     output.print("modes", &doc, &table)?;
     if let Some(dir) = output.dir()? {
         let path = dir.join("modes_amb.csv");
-        write_csv_rows(
-            &path,
-            &["mode", "frequency_hz", "damping_ratio"],
-            &mode_rows(p, count),
-        )?;
+        write_csv_rows(&path, &MODE_HEADS, &mode_rows(&c, count))?;
         wrote(&[path]);
     }
     Ok(())
@@ -122,17 +143,18 @@ pub fn modes(
 
 /// `ambrotor campbell --amb`: the closed-loop Campbell diagram and its 1× crossings.
 pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output) -> Result<()> {
-    let (name, pts, (ctrl, law), how, lab) = points(rotor, speeds_hz, choice)?;
-    let crit = crossings(&pts);
+    let (name, c, label, how, lab) = points(rotor, speeds_hz, choice, true)?;
+    let pts = &c.points;
     let doc = json!({
         "rotor": name,
         "amb_loops_closed": true,
         "loop_as_built": lab,
-        "controller": ctrl,
+        "controller": c.controller,
         "controller_chosen_by": how,
+        "rotor_model": {"plane_modes": c.plane_modes, "ideal": c.ideal},
         "speed_hz": speeds_hz,
         "points": pts,
-        "closed_loop_critical_speeds_hz": crit,
+        "closed_loop_critical_speeds_hz": c.crossings,
     });
     let unstable: Vec<f64> = pts
         .iter()
@@ -140,48 +162,53 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
         .map(|p| p.speed_hz)
         .collect();
     let mut table = format!(
-        "{}\nclosed-loop Campbell diagram of {name} on its AMBs ({} loops closed, {how}): {} speeds from {} to {} Hz, {}\n",
+        "{}\nclosed-loop Campbell diagram of {name} on its AMBs ({label} loops closed, {how}) on {}: {} speeds from {} to {} Hz, {}\n",
         lab.line(),
-        ctrl.label_with(law),
+        rotor_words(&c),
         speeds_hz.len(),
         speeds_hz[0],
         speeds_hz[speeds_hz.len() - 1],
         if unstable.is_empty() {
             "stable at every speed".to_string()
         } else {
-            format!("UNSTABLE at {unstable:?} Hz")
+            format!("UNSTABLE at {}", speed_runs(speeds_hz, &unstable))
         }
     );
-    table += "closed-loop critical speeds (1× crossings, rigid modes included)\n";
-    let rows: Vec<Vec<Cell>> = crit
+    table += "closed-loop critical speeds (1× crossings, forward and backward, rigid modes included)\n";
+    let text = |v: Option<String>| Cell::Text(v.unwrap_or_else(|| "-".into()));
+    let rows: Vec<Vec<Cell>> = c
+        .crossings
         .iter()
-        .map(|c| {
+        .map(|x| {
             vec![
-                Cell::Float(c.speed_hz),
-                Cell::Float(60.0 * c.speed_hz),
-                Cell::Float(c.damping_ratio),
+                Cell::Float(x.speed_hz),
+                Cell::Float(60.0 * x.speed_hz),
+                Cell::Float(x.damping_ratio),
+                text(x.whirl.map(|w| w.to_string())),
+                text(x.mode.map(|m| m.to_string())),
+                text(x.rigid.map(|r| if r { "rigid" } else { "elastic" }.to_string())),
             ]
         })
         .collect();
-    table += &format_table(&["speed [Hz]", "speed [rpm]", "damping ratio"], &rows);
+    let heads = ["speed_hz", "speed_rpm", "damping_ratio", "whirl", "plane_mode", "shape"];
+    table += &format_table(&heads, &rows);
     output.print("campbell", &doc, &table)?;
     if let Some(dir) = output.dir()? {
         let mut written = Vec::new();
         let p = dir.join("critical_speeds_amb.csv");
-        write_csv_rows(&p, &["speed_hz", "speed_rpm", "damping_ratio"], &rows)?;
+        write_csv_rows(&p, &heads, &rows)?;
         written.push(p);
-        let label = ctrl.label_with(law);
-        let c = figures::ClosedLoopCampbell {
+        let f = figures::ClosedLoopCampbell {
             speeds_hz,
             controllers: vec![figures::ControllerModes {
                 label: &label,
-                points: frequencies(&pts),
-                smallest_damping: smallest_damping(&pts),
+                points: frequencies(pts),
+                smallest_damping: smallest_damping(pts),
             }],
             f_max_hz: 1.5 * speeds_hz[speeds_hz.len() - 1].max(100.0),
         };
         written.extend(
-            figures::closed_loop_campbell(&format!("{name}: Campbell diagram on the AMBs"), &c)
+            figures::closed_loop_campbell(&format!("{name}: Campbell diagram on the AMBs"), &f)
                 .save(&dir.join("campbell_amb"))?,
         );
         wrote(&written);

@@ -58,6 +58,7 @@ pub use api617_crossings::Api617Crossings;
 pub use critical::{design_on, design_with, CriticalSpeeds};
 pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
+pub use on_amb::AmbCampbell;
 pub use on_amb::VibrationDesign;
 pub use remedy::Remedy;
 pub use weight::WeightChoice;

@@ -14,6 +14,7 @@
 //! dominant modal participation), not the pole's rank.
 
 use super::acceptance::ClosedLoopCritical;
+pub use super::whole_verdict::speed_runs;
 use super::whole_rotor::{grows, LoopPole, MODE_STEP};
 use super::{Acceptance, CriticalSpeeds, DesignError, Designer, GainTable, SpeedPoint};
 use crate::closedloop::analysis::ClosedLoopMode;
@@ -114,7 +115,7 @@ pub fn lq_targets_hz(pid: &[MachineCritical]) -> Vec<f64> {
 }
 
 /// The oscillating rotor poles of one speed, each once (a conjugate pair is one pole).
-fn rotor_poles(poles: &[LoopPole]) -> Vec<LoopPole> {
+pub fn rotor_poles(poles: &[LoopPole]) -> Vec<LoopPole> {
     let mut out: Vec<LoopPole> = Vec::new();
     for p in poles
         .iter()
@@ -336,15 +337,38 @@ impl Designer<'_> {
         speeds_hz: &[f64],
         controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
     ) -> Result<Vec<MachineCritical>, DesignError> {
+        let points = self.seen_poles(rotor, speeds_hz, controller)?;
+        self.criticals_of(rotor, &points, controller)
+    }
+
+    /// The poles of the loop of `controller(speed)` on `rotor` at each of `speeds_hz` as the
+    /// loop sees them (a plane mode seen aliased above the Nyquist frequency left out).
+    pub fn seen_poles(
+        &self,
+        rotor: &ModalRotor,
+        speeds_hz: &[f64],
+        controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
+    ) -> Result<Vec<Vec<LoopPole>>, DesignError> {
         let t = self.sampled_loop_of_file()?.map(|l| l.sample_time_s);
-        let seen = |p: Vec<LoopPole>| unaliased(p, rotor, t);
-        let points: Vec<Vec<LoopPole>> = self
+        Ok(self
             .whole_rotor_poles(rotor, speeds_hz, controller)?
             .into_iter()
-            .map(seen)
-            .collect();
+            .map(|p| unaliased(p, rotor, t))
+            .collect())
+    }
+
+    /// [`Designer::criticals_on`] from the poles `points` of [`Designer::seen_poles`] on the
+    /// speeds of their points.
+    pub fn criticals_of(
+        &self,
+        rotor: &ModalRotor,
+        points: &[Vec<LoopPole>],
+        controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
+    ) -> Result<Vec<MachineCritical>, DesignError> {
+        let t = self.sampled_loop_of_file()?.map(|l| l.sample_time_s);
+        let seen = |p: Vec<LoopPole>| unaliased(p, rotor, t);
         let at = |s: f64| Ok(seen(self.poles_with(Some(rotor), s, &controller(s)?)?));
-        let mut out = bracketed(&points, rotor.rigid)
+        let mut out = bracketed(points, rotor.rigid)
             .into_iter()
             .map(|b| refine(b, &at))
             .collect::<Result<Vec<_>, _>>()?;
