@@ -48,6 +48,7 @@ mod prepared_response;
 mod rejection_example;
 mod report_counts;
 mod report_study;
+mod rigid_shape;
 mod ross_import;
 mod sim;
 mod sim_digital;

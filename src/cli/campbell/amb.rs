@@ -25,7 +25,12 @@ type Points = (String, AmbCampbell, String, String, LoopAsBuilt);
 /// The loop of the rotor file at `speeds_hz` with `choice` (None: the design's recommendation)
 /// on the whole rotor as built (PID + LQ: the design model), and how the controller was
 /// chosen; the LQ weight and Kalman filter are searched only for PID + LQ and PID + LQG.
-fn points(rotor: &Path, speeds_hz: &[f64], (choice, analog): Choice, crossings: bool) -> Result<Points> {
+fn points(
+    rotor: &Path,
+    speeds_hz: &[f64],
+    (choice, analog): Choice,
+    crossings: bool,
+) -> Result<Points> {
     let (study, lab) = study_as_built(rotor, analog)?;
     let spec = &study.spec;
     let d = Designer::new(spec, study.erom()?, &spec.controller.design)?;
@@ -98,7 +103,13 @@ fn mode_rows(c: &AmbCampbell, count: usize) -> Vec<Vec<Cell>> {
     }
 }
 
-const MODE_HEADS: [&str; 5] = ["mode", "frequency_hz", "damping_ratio", "whirl", "plane_mode"];
+const MODE_HEADS: [&str; 5] = [
+    "mode",
+    "frequency_hz",
+    "damping_ratio",
+    "whirl",
+    "plane_mode",
+];
 
 /// `ambrotor modes --amb`: the lowest `count` closed-loop modes of the rotor at `speed_hz`.
 pub fn modes(
@@ -174,7 +185,8 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
             format!("UNSTABLE at {}", speed_runs(speeds_hz, &unstable))
         }
     );
-    table += "closed-loop critical speeds (1× crossings, forward and backward, rigid modes included)\n";
+    table +=
+        "closed-loop critical speeds (1× crossings, forward and backward, rigid modes included)\n";
     let text = |v: Option<String>| Cell::Text(v.unwrap_or_else(|| "-".into()));
     let rows: Vec<Vec<Cell>> = c
         .crossings
@@ -186,11 +198,21 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
                 Cell::Float(x.damping_ratio),
                 text(x.whirl.map(|w| w.to_string())),
                 text(x.mode.map(|m| m.to_string())),
-                text(x.rigid.map(|r| if r { "rigid" } else { "elastic" }.to_string())),
+                text(
+                    x.rigid
+                        .map(|r| if r { "rigid" } else { "elastic" }.to_string()),
+                ),
             ]
         })
         .collect();
-    let heads = ["speed_hz", "speed_rpm", "damping_ratio", "whirl", "plane_mode", "shape"];
+    let heads = [
+        "speed_hz",
+        "speed_rpm",
+        "damping_ratio",
+        "whirl",
+        "plane_mode",
+        "shape",
+    ];
     table += &format_table(&heads, &rows);
     output.print("campbell", &doc, &table)?;
     if let Some(dir) = output.dir()? {

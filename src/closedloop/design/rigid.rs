@@ -16,12 +16,14 @@ impl Designer<'_> {
     /// The two lowest closed-loop rigid modes of the PID loop at rest (`aug0`, the augmented
     /// system at rest; rigid by shape, [`Designer::rigid_shaped`]), Hz, and the band of the
     /// rigid modes `[rigid_band[0] × lowest, rigid_band[1] × highest]` the LQ and LQG must
-    /// leave alone. An overdamped rigid mode has no frequency and is not among them.
+    /// leave alone. An overdamped rigid mode has no frequency and is not among them, nor is a
+    /// mode above [`Designer::rigid_ceiling_hz`].
     pub fn rigid_band(&self, aug0: &Augmented) -> Result<(Vec<f64>, [f64; 2]), DesignError> {
         let floor = 0.25 * self.spec.controller.pid.rigid_targets_hz[0];
+        let ceiling = self.rigid_ceiling_hz();
         let rigid_modes_hz: Vec<f64> = distinct(&self.rigid_shaped(aug0)?)
             .iter()
-            .filter(|m| m.frequency_hz > floor)
+            .filter(|m| m.frequency_hz > floor && m.frequency_hz <= ceiling)
             .take(2)
             .map(|m| m.frequency_hz)
             .collect();
@@ -30,6 +32,21 @@ impl Designer<'_> {
             self.options.rigid_band[1] * rigid_modes_hz.last().copied().unwrap_or(0.0),
         ];
         Ok((rigid_modes_hz, band))
+    }
+
+    /// The highest frequency a rigid mode of the rotor on its bearings can have, Hz: adding the
+    /// two bearings' springs of one plane to the free-free rotor (rank two) raises its `k`-th
+    /// frequency to at most its `(k + 2)`-th (Rayleigh's interlacing), so the two rigid modes
+    /// lie at or below the design model's second elastic free-free mode (its first, when it
+    /// keeps one; no bound without elastic modes). A mode above it that the reduced model's
+    /// coordinates call rigid (a pole of the bearings' stiff high-frequency gain on the
+    /// truncated rotor) is no rigid mode of the rotor.
+    pub fn rigid_ceiling_hz(&self) -> f64 {
+        let mut w: Vec<f64> = self.elastic.iter().map(|e| e.1).collect();
+        w.sort_by(f64::total_cmp);
+        w.get(1)
+            .or(w.first())
+            .map_or(f64::INFINITY, |w| w / (2.0 * PI))
     }
 
     /// The oscillating closed-loop modes of PID alone on the design model `aug` whose shape is

@@ -14,8 +14,8 @@
 //! dominant modal participation), not the pole's rank.
 
 use super::acceptance::ClosedLoopCritical;
-pub use super::whole_verdict::speed_runs;
 use super::whole_rotor::{grows, LoopPole, MODE_STEP};
+pub use super::whole_verdict::speed_runs;
 use super::{Acceptance, CriticalSpeeds, DesignError, Designer, GainTable, SpeedPoint};
 use crate::closedloop::analysis::ClosedLoopMode;
 use crate::closedloop::modal_plant::ModalRotor;
