@@ -1,5 +1,6 @@
 //! All integration tests in one binary (one link against faer instead of one per file).
 
+mod api617_current;
 mod api617_level1;
 mod asbuilt_loop;
 mod backup_rating;

@@ -537,6 +537,9 @@ impl<'a> Designer<'a> {
             ],
             self.spec.operating.as_ref(),
         );
+        let top = speeds_hz.iter().copied().fold(0.0, f64::max);
+        let api617_crossings =
+            self.with_control_currents(api617_crossings, top, &gains.dsp, crit.rotor.as_ref())?;
         let [campbell_pid, campbell_lq, campbell_lqg] = campbell;
         Ok(Design {
             options: self.options.clone(),
