@@ -322,7 +322,7 @@ fn design_json_and_modes_amb() {
         .map(|m| m["frequency_hz"].as_f64().unwrap())
         .collect();
     assert!(
-        (f[0] / 35.0 - 1.0).abs() < 1e-3 && (f[2] / 85.0 - 1.0).abs() < 1e-3,
+        (f[0] / 35.0 - 1.0).abs() < 1e-3 && (f[1] / 85.0 - 1.0).abs() < 1e-3,
         "{f:?}"
     );
 }
@@ -359,9 +359,9 @@ fn sampled_design_converges_to_the_analog_one() {
 
 /// `modes --amb` per controller: without `--controller` it takes the design's recommendation
 /// (PID + LQG on the example: its Kalman filter meets the targets in the continuous loop) and
-/// says so; the PID + LQG and PID + LQ modes at rest are the eigenvalues of the design's own
-/// closed loops there (the design's Campbell point at 0 Hz, to 1e-9 relative: the same matrices
-/// assembled twice).
+/// says so, on the whole rotor, the same modes as `--controller lqg`; the PID + LQ (ideal)
+/// modes at rest are the eigenvalues of the design's own closed loop there (the design's
+/// Campbell point at 0 Hz, to 1e-9 relative: the same matrices assembled twice).
 #[test]
 fn modes_amb_per_controller() {
     let exe = env!("CARGO_BIN_EXE_ambrotor");
@@ -389,10 +389,12 @@ fn modes_amb_per_controller() {
     let spec = crate::common::paper_example();
     let model = FeModel::new(&spec);
     let d = design(&spec, &model, &[0.0, 400.0]).unwrap();
-    for (v, point) in [
-        (&default, &d.campbell_lqg[0]),
-        (&run(&["--controller", "lq"]), &d.campbell_lq[0]),
-    ] {
+    assert_eq!(
+        default["rotor_model"]["ideal"], false,
+        "PID + LQG on the whole rotor"
+    );
+    assert_eq!(default["modes"], run(&["--controller", "lqg"])["modes"]);
+    for (v, point) in [(&run(&["--controller", "lq"]), &d.campbell_lq[0])] {
         let got: Vec<f64> = v["modes"]
             .as_array()
             .unwrap()

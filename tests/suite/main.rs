@@ -10,6 +10,7 @@ mod closed_loop_blocks;
 mod common;
 mod control;
 mod control_laws;
+mod critical_crossings;
 mod critical_machine;
 mod design;
 mod design_acceptance;

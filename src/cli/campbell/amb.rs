@@ -44,7 +44,7 @@ fn points(
         (None, Some(v)) => (
             v.recommended,
             format!(
-                "no --controller: the one the design recommends ({})",
+                "no --controller: recommended by the design ({})",
                 if v.recommended == LoopController::Lqg {
                     "its Kalman filter met the targets with a stable loop"
                 } else {

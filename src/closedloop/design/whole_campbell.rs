@@ -6,7 +6,8 @@
 //! chain pole is left out), each with the plane mode it lives in and its whirl
 //! ([`super::whole_rotor::whirl_of`]). A crossing: between grid speeds `s_0 < s_1`, a pole at
 //! `s_0` with `f_0 > s_0` and the pole at `s_1` of the same whirl (the same plane mode when
-//! there is one) nearest in frequency with `f_1 ≤ s_1`, at
+//! there is one) nearest in frequency with `f_1 ≤ s_1`, `p_0` being in turn the pole at `s_0`
+//! nearest to it, at
 //! `s = s_0 + (s_1 − s_0) (f_0 − s_0)/((f_0 − s_0) − (f_1 − s_1))`, its damping ratio
 //! interpolated likewise. Every crossing is kept (a forward and a backward one a fraction of a
 //! hertz apart are two, each with its whirl); the conjugate of a pole is the same pole.
@@ -152,6 +153,11 @@ fn bracketed(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Bracketed> {
             let Some(p1) = same_pole(&w[1], p0, p0.frequency_hz) else {
                 continue;
             };
+            // The continuation both ways: a pole at `s_1` that another pole at `s_0` is nearer
+            // to is that pole's, not `p0`'s (a label that changes between the grid speeds).
+            if same_pole(&w[0], &p1, p1.frequency_hz).is_some_and(|q| q != *p0) {
+                continue;
+            }
             let (g0, g1) = (p0.frequency_hz - s0, p1.frequency_hz - s1);
             if g1 > 0.0 {
                 continue;
