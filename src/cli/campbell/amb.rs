@@ -69,38 +69,60 @@ fn rotor_words(c: &AmbCampbell) -> String {
 }
 
 fn mode_rows(c: &AmbCampbell, count: usize) -> Vec<Vec<Cell>> {
-    let text = |v: Option<String>| Cell::Text(v.unwrap_or_else(|| "-".into()));
-    match c.poles.first() {
+    let rows: Vec<(f64, f64, Option<String>, Option<String>)> = match c.poles.first() {
         Some(poles) => poles
             .iter()
-            .take(count)
-            .enumerate()
-            .map(|(i, p)| {
-                vec![
-                    Cell::Int(i as i64 + 1),
-                    Cell::Float(p.frequency_hz),
-                    Cell::Float(p.damping_ratio),
-                    text(p.whirl.map(|w| w.to_string())),
-                    text(p.mode.map(|m| m.to_string())),
-                ]
+            .map(|p| {
+                let whirl = p.whirl.map(|w| w.to_string());
+                (
+                    p.frequency_hz,
+                    p.damping_ratio,
+                    whirl,
+                    p.mode.map(|m| m.to_string()),
+                )
             })
             .collect(),
         None => c.points[0]
             .modes
             .iter()
-            .take(count)
-            .enumerate()
-            .map(|(i, m)| {
-                vec![
-                    Cell::Int(i as i64 + 1),
-                    Cell::Float(m.frequency_hz),
-                    Cell::Float(m.damping_ratio),
-                    text(None),
-                    text(None),
-                ]
-            })
+            .map(|m| (m.frequency_hz, m.damping_ratio, None, None))
             .collect(),
-    }
+    };
+    let text = |v: Option<String>| Cell::Text(v.unwrap_or_else(|| "-".into()));
+    rows.into_iter()
+        .take(count)
+        .enumerate()
+        .map(|(i, (f, z, whirl, mode))| {
+            vec![
+                Cell::Int(i as i64 + 1),
+                Cell::Float(f),
+                Cell::Float(z),
+                text(whirl),
+                text(mode),
+            ]
+        })
+        .collect()
+}
+
+/// The crossings' rows: speed, rpm, damping ratio, whirl, plane mode, shape.
+fn crossing_rows(c: &AmbCampbell) -> Vec<Vec<Cell>> {
+    let text = |v: Option<String>| Cell::Text(v.unwrap_or_else(|| "-".into()));
+    c.crossings
+        .iter()
+        .map(|x| {
+            vec![
+                Cell::Float(x.speed_hz),
+                Cell::Float(60.0 * x.speed_hz),
+                Cell::Float(x.damping_ratio),
+                text(x.whirl.map(|w| w.to_string())),
+                text(x.mode.map(|m| m.to_string())),
+                text(
+                    x.rigid
+                        .map(|r| if r { "rigid" } else { "elastic" }.to_string()),
+                ),
+            ]
+        })
+        .collect()
 }
 
 const MODE_HEADS: [&str; 5] = [
@@ -187,24 +209,7 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
     );
     table +=
         "closed-loop critical speeds (1× crossings, forward and backward, rigid modes included)\n";
-    let text = |v: Option<String>| Cell::Text(v.unwrap_or_else(|| "-".into()));
-    let rows: Vec<Vec<Cell>> = c
-        .crossings
-        .iter()
-        .map(|x| {
-            vec![
-                Cell::Float(x.speed_hz),
-                Cell::Float(60.0 * x.speed_hz),
-                Cell::Float(x.damping_ratio),
-                text(x.whirl.map(|w| w.to_string())),
-                text(x.mode.map(|m| m.to_string())),
-                text(
-                    x.rigid
-                        .map(|r| if r { "rigid" } else { "elastic" }.to_string()),
-                ),
-            ]
-        })
-        .collect();
+    let rows = crossing_rows(&c);
     let heads = [
         "speed_hz",
         "speed_rpm",
