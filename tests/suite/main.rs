@@ -1,5 +1,6 @@
 //! All integration tests in one binary (one link against faer instead of one per file).
 
+mod api617_current;
 mod api617_level1;
 mod asbuilt_loop;
 mod backup_rating;
@@ -9,6 +10,7 @@ mod closed_loop_blocks;
 mod common;
 mod control;
 mod control_laws;
+mod critical_crossings;
 mod critical_machine;
 mod design;
 mod design_acceptance;
@@ -49,6 +51,7 @@ mod prepared_response;
 mod rejection_example;
 mod report_counts;
 mod report_study;
+mod rigid_shape;
 mod ross_import;
 mod sim;
 mod sim_digital;

@@ -59,6 +59,7 @@ pub use api617_crossings::Api617Crossings;
 pub use critical::{design_on, design_with, CriticalSpeeds};
 pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
+pub use on_amb::AmbCampbell;
 pub use on_amb::VibrationDesign;
 pub use parts::{DesignAnalyses, Synthesis};
 pub use remedy::Remedy;
@@ -481,6 +482,9 @@ impl<'a> Designer<'a> {
             ],
             self.spec.operating.as_ref(),
         );
+        let top = speeds_hz.iter().copied().fold(0.0, f64::max);
+        let api617_crossings =
+            self.with_control_currents(api617_crossings, top, &gains.dsp, crit.rotor.as_ref())?;
         let [campbell_pid, campbell_lq, campbell_lqg] = campbell;
         Ok(Design {
             synthesis: Synthesis {

@@ -6,7 +6,8 @@
 //! chain pole is left out), each with the plane mode it lives in and its whirl
 //! ([`super::whole_rotor::whirl_of`]). A crossing: between grid speeds `s_0 < s_1`, a pole at
 //! `s_0` with `f_0 > s_0` and the pole at `s_1` of the same whirl (the same plane mode when
-//! there is one) nearest in frequency with `f_1 ≤ s_1`, at
+//! there is one) nearest in frequency with `f_1 ≤ s_1`, `p_0` being in turn the pole at `s_0`
+//! nearest to it, at
 //! `s = s_0 + (s_1 − s_0) (f_0 − s_0)/((f_0 − s_0) − (f_1 − s_1))`, its damping ratio
 //! interpolated likewise. Every crossing is kept (a forward and a backward one a fraction of a
 //! hertz apart are two, each with its whirl); the conjugate of a pole is the same pole.
@@ -15,6 +16,7 @@
 
 use super::acceptance::ClosedLoopCritical;
 use super::whole_rotor::{grows, LoopPole, MODE_STEP};
+pub use super::whole_verdict::speed_runs;
 use super::{Acceptance, CriticalSpeeds, DesignError, Designer, GainTable, SpeedPoint};
 use crate::closedloop::analysis::ClosedLoopMode;
 use crate::closedloop::modal_plant::ModalRotor;
@@ -114,7 +116,7 @@ pub fn lq_targets_hz(pid: &[MachineCritical]) -> Vec<f64> {
 }
 
 /// The oscillating rotor poles of one speed, each once (a conjugate pair is one pole).
-fn rotor_poles(poles: &[LoopPole]) -> Vec<LoopPole> {
+pub fn rotor_poles(poles: &[LoopPole]) -> Vec<LoopPole> {
     let mut out: Vec<LoopPole> = Vec::new();
     for p in poles
         .iter()
@@ -151,6 +153,11 @@ fn bracketed(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Bracketed> {
             let Some(p1) = same_pole(&w[1], p0, p0.frequency_hz) else {
                 continue;
             };
+            // The continuation both ways: a pole at `s_1` that another pole at `s_0` is nearer
+            // to is that pole's, not `p0`'s (a label that changes between the grid speeds).
+            if same_pole(&w[0], &p1, p1.frequency_hz).is_some_and(|q| q != *p0) {
+                continue;
+            }
             let (g0, g1) = (p0.frequency_hz - s0, p1.frequency_hz - s1);
             if g1 > 0.0 {
                 continue;
@@ -336,15 +343,38 @@ impl Designer<'_> {
         speeds_hz: &[f64],
         controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
     ) -> Result<Vec<MachineCritical>, DesignError> {
+        let points = self.seen_poles(rotor, speeds_hz, controller)?;
+        self.criticals_of(rotor, &points, controller)
+    }
+
+    /// The poles of the loop of `controller(speed)` on `rotor` at each of `speeds_hz` as the
+    /// loop sees them (a plane mode seen aliased above the Nyquist frequency left out).
+    pub fn seen_poles(
+        &self,
+        rotor: &ModalRotor,
+        speeds_hz: &[f64],
+        controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
+    ) -> Result<Vec<Vec<LoopPole>>, DesignError> {
         let t = self.sampled_loop_of_file()?.map(|l| l.sample_time_s);
-        let seen = |p: Vec<LoopPole>| unaliased(p, rotor, t);
-        let points: Vec<Vec<LoopPole>> = self
+        Ok(self
             .whole_rotor_poles(rotor, speeds_hz, controller)?
             .into_iter()
-            .map(seen)
-            .collect();
+            .map(|p| unaliased(p, rotor, t))
+            .collect())
+    }
+
+    /// [`Designer::criticals_on`] from the poles `points` of [`Designer::seen_poles`] on the
+    /// speeds of their points.
+    pub fn criticals_of(
+        &self,
+        rotor: &ModalRotor,
+        points: &[Vec<LoopPole>],
+        controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
+    ) -> Result<Vec<MachineCritical>, DesignError> {
+        let t = self.sampled_loop_of_file()?.map(|l| l.sample_time_s);
+        let seen = |p: Vec<LoopPole>| unaliased(p, rotor, t);
         let at = |s: f64| Ok(seen(self.poles_with(Some(rotor), s, &controller(s)?)?));
-        let mut out = bracketed(&points, rotor.rigid)
+        let mut out = bracketed(points, rotor.rigid)
             .into_iter()
             .map(|b| refine(b, &at))
             .collect::<Result<Vec<_>, _>>()?;
