@@ -220,3 +220,44 @@ fn seed_api617_rows_are_at_the_crossings() {
         .any(|r| r.crossing.whirl == Some(Whirl::Backward)
             && r.amplification_source == AmplificationSource::Damping));
 }
+
+/// At rest a mode's x and y copies are one repeated pole whose whirl label is the round-off's;
+/// spinning, it splits into a forward and a backward branch. Both branches are crossings: with
+/// both copies at rest labelled backward (as round-off may leave them), a forward pole at
+/// 9.6 Hz and a backward one at 8.9 Hz at 10 Hz give two crossings, one per whirl, each where
+/// the straight line between the grid speeds meets 1×: `f(s) = f_0 + (f_1 − f_0) s / 10`
+/// meets `s` at `s = f_0 / (1 − (f_1 − f_0) / 10)` (exact in floating point to 1e-12).
+#[test]
+fn a_repeated_pole_at_rest_is_followed_into_both_whirls() {
+    use ambrotor::closedloop::whole_campbell::machine_crossings;
+    use ambrotor::closedloop::whole_rotor::LoopPole;
+    let pole = |speed_hz: f64, frequency_hz: f64, whirl: Whirl| LoopPole {
+        speed_hz,
+        frequency_hz,
+        damping_ratio: 0.1,
+        growth_per_s: -0.1 * 2.0 * PI * frequency_hz,
+        radius: None,
+        round_off: 0.0,
+        mode: Some(2),
+        whirl: Some(whirl),
+    };
+    let at_rest = vec![
+        pole(0.0, 9.2, Whirl::Backward),
+        pole(0.0, 9.2, Whirl::Backward),
+    ];
+    let spinning = vec![
+        pole(10.0, 8.9, Whirl::Backward),
+        pole(10.0, 9.6, Whirl::Forward),
+    ];
+    let list = machine_crossings(&[at_rest, spinning], 2);
+    assert_eq!(list.len(), 2, "{list:?}");
+    for (c, whirl, f1) in [
+        (&list[0], Whirl::Backward, 8.9),
+        (&list[1], Whirl::Forward, 9.6),
+    ] {
+        let expected = 9.2 / (1.0 - (f1 - 9.2) / 10.0);
+        assert_eq!(c.whirl, Some(whirl), "{c:?}");
+        assert!((c.speed_hz - expected).abs() < 1e-12, "{c:?} vs {expected}");
+        assert_eq!(c.rigid, Some(true));
+    }
+}

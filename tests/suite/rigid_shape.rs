@@ -41,7 +41,12 @@ fn flywheel_bending_mode_is_not_rigid() {
     );
     let speeds: Vec<f64> = (0..=20).map(|i| 20.0 * i as f64).collect();
     let d = study.design(&speeds).unwrap();
-    assert_eq!(d.analyses.rigid_modes_hz.len(), 1, "{:?}", d.analyses.rigid_modes_hz);
+    assert_eq!(
+        d.analyses.rigid_modes_hz.len(),
+        1,
+        "{:?}",
+        d.analyses.rigid_modes_hz
+    );
     let conical = d.analyses.rigid_modes_hz[0];
     assert!((conical / CONICAL_HZ - 1.0).abs() < 0.01, "{conical}");
     assert!(
@@ -51,7 +56,13 @@ fn flywheel_bending_mode_is_not_rigid() {
     );
     assert!(designer.rigid_ceiling_hz() < 1.1 * BENDING_HZ);
     let bending = |f: f64| (f / BENDING_HZ - 1.0).abs() < 0.1;
-    for c in d.analyses.critical.pid.iter().filter(|c| bending(c.speed_hz)) {
+    for c in d
+        .analyses
+        .critical
+        .pid
+        .iter()
+        .filter(|c| bending(c.speed_hz))
+    {
         assert_eq!(c.rigid, Some(false), "{c:?}");
     }
 }

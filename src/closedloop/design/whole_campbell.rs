@@ -149,15 +149,7 @@ fn bracketed(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Bracketed> {
             continue;
         };
         let (s0, s1) = (a.speed_hz, b.speed_hz);
-        for p0 in w[0].iter().filter(|p| p.frequency_hz > s0) {
-            let Some(p1) = same_pole(&w[1], p0, p0.frequency_hz) else {
-                continue;
-            };
-            // The continuation both ways: a pole at `s_1` that another pole at `s_0` is nearer
-            // to is that pole's, not `p0`'s (a label that changes between the grid speeds).
-            if same_pole(&w[0], &p1, p1.frequency_hz).is_some_and(|q| q != *p0) {
-                continue;
-            }
+        for (p0, p1) in brackets(&w[0], &w[1]) {
             let (g0, g1) = (p0.frequency_hz - s0, p1.frequency_hz - s1);
             if g1 > 0.0 {
                 continue;
@@ -167,7 +159,7 @@ fn bracketed(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Bracketed> {
                 speed_hz: s0 + t * (s1 - s0),
                 damping_ratio: p0.damping_ratio + t * (p1.damping_ratio - p0.damping_ratio),
                 frequency_slope: (p1.frequency_hz - p0.frequency_hz) / (s1 - s0),
-                whirl: p0.whirl,
+                whirl: p1.whirl,
                 mode: p0.mode,
                 rigid: p0.mode.map(|m| m <= rigid_modes),
             };
@@ -176,6 +168,44 @@ fn bracketed(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Bracketed> {
     }
     out.sort_by(|a, b| a.0.speed_hz.total_cmp(&b.0.speed_hz));
     out
+}
+
+/// The pole pairs `(p_0, p_1)` of two neighbouring grid speeds that are one pole followed from
+/// `s_0` to `s_1`. Away from rest a pole at `s_1` continues the pole at `s_0` of its whirl and
+/// mode nearest in frequency, and only when each is the other's nearest (a label that changes
+/// between the grid speeds is not a crossing). At rest (`s_0 = 0`) whirl is not defined: the x
+/// and y copies of a mode are one repeated pole whose whirl label is the round-off's, and the
+/// pole splits into a forward and a backward branch as the rotor spins. Each pole at `s_1` then
+/// continues the pole of its mode at rest nearest in frequency, whatever its label, so both
+/// branches are followed.
+fn brackets(w0: &[LoopPole], w1: &[LoopPole]) -> Vec<(LoopPole, LoopPole)> {
+    let s0 = w0.first().map_or(0.0, |p| p.speed_hz);
+    if s0 == 0.0 {
+        return w1
+            .iter()
+            .filter_map(|p1| {
+                let p0 = w0
+                    .iter()
+                    .filter(|q| p1.mode.is_none() || q.mode == p1.mode)
+                    .min_by(|x, y| {
+                        (x.frequency_hz - p1.frequency_hz)
+                            .abs()
+                            .total_cmp(&(y.frequency_hz - p1.frequency_hz).abs())
+                    })?;
+                Some((*p0, *p1))
+            })
+            .collect();
+    }
+    w0.iter()
+        .filter(|p| p.frequency_hz > s0)
+        .filter_map(|p0| {
+            let p1 = same_pole(w1, p0, p0.frequency_hz)?;
+            // The continuation both ways: a pole at `s_1` that another pole at `s_0` is nearer
+            // to is that pole's, not `p0`'s.
+            let back = same_pole(w0, &p1, p1.frequency_hz);
+            (!back.is_some_and(|q| q != *p0)).then_some((*p0, p1))
+        })
+        .collect()
 }
 
 /// The pole of `poles` that continues `p` (the same whirl, the same plane mode when there is
