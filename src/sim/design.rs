@@ -150,11 +150,16 @@ fn failure(kind: super::ControllerKind, stage: String, e: &DesignError) -> Contr
 }
 
 impl ControlDesign {
-    /// Runs the design of `closedloop` over 0 to `top_hz` (None: 1.05 × the highest retained
-    /// free-free elastic frequency, so the critical speeds of the retained modes below it are
-    /// found) and the LQ gain and Kalman filter on a grid of at most `step_hz` from 0 to `end_hz`
-    /// (None: 1.15 × the highest critical speed found, `top_hz` if there is none), the filter's
-    /// recovery judged on the sampled loop of `chain`.
+    /// Runs the synthesis of `closedloop::design` over 0 to `top_hz` and the LQ gain and Kalman
+    /// filter on a grid of at most `step_hz` from 0 to `end_hz` (None: 1.15 × the highest
+    /// critical speed found, `top_hz` if there is none), the filter's recovery judged on the
+    /// sampled loop of `chain`. With PID + LQ or PID + LQG the critical speeds are the design's
+    /// (the elastic 1× crossings up to `top_hz`, None: [`DESIGN_TOP_HZ`], with PID alone's
+    /// crossings on the whole rotor as built, [`Designer::synthesis_critical_speeds`]), and so
+    /// are the LQ weight and the recovery, judged on that whole rotor: the controllers of
+    /// `ambrotor design` over the same top speed. A PID run takes the
+    /// rotor's free-free crossings up to `top_hz` (None: 1.05 × the highest retained free-free
+    /// elastic frequency) for its default end.
     ///
     /// Each controller stands or fails alone: a failed LQ or Kalman stage is kept in
     /// [`ControlDesign::failures`] (and [`ControlDesign::check`] refuses that controller), the
@@ -184,16 +189,24 @@ impl ControlDesign {
         chain: &SignalChain,
         wanted: &[super::ControllerKind],
     ) -> Result<Self, DesignError> {
+        use super::ControllerKind::{Lq, Lqg};
         // The stages of `closedloop::design` the controller needs (filter and PIDs, critical
         // speeds, LQ weight, the filter's recovery), without its analyses (Campbell diagrams,
         // responses, sensitivity): the same functions on the same inputs, so the same numbers.
         let erom = Erom::identify_checked(spec, model)?;
-        let top = top_hz.unwrap_or(1.05 * highest_mode_hz(&erom)).max(1.0);
-        let speeds_hz: Vec<f64> = (0..=20).map(|i| top * i as f64 / 20.0).collect();
         let designer = Designer::new(spec, &erom, &spec.controller.design)?;
-        let grid = Designer::critical_speed_grid(&spec.controller.design, &speeds_hz);
-        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-        let critical_speeds_hz = Designer::elastic_critical_speeds(&campbell);
+        let (crit, top) = if wanted.iter().any(|k| matches!(k, Lq | Lqg)) {
+            // The design's own critical speeds: the LQ weight and the Kalman filter's
+            // recovery are then searched at the design's targets, judged on the same whole
+            // rotor, so the controller is the design's.
+            let top = top_hz.unwrap_or(DESIGN_TOP_HZ);
+            let targets = elastic_crossings(spec, model, top)?;
+            let crit = designer.synthesis_critical_speeds(model, targets, top)?;
+            (Known::Machine(crit), top)
+        } else {
+            let top = top_hz.unwrap_or(1.05 * highest_mode_hz(&erom)).max(1.0);
+            (Known::Speeds(elastic_crossings(spec, model, top)?), top)
+        };
         let plan = Plan {
             top_hz: top,
             end_hz,
@@ -201,7 +214,7 @@ impl ControlDesign {
             wanted,
             source: Source::Search,
         };
-        Self::scheduled(&designer, erom.clone(), critical_speeds_hz, chain, &plan)
+        Self::scheduled(&designer, erom.clone(), crit, chain, &plan)
     }
 
     /// The controllers of `design`, a design of the same rotor file made before on `erom` (a
@@ -236,7 +249,7 @@ impl ControlDesign {
             wanted,
             source: Source::Design(design),
         };
-        let crit = design.critical_speeds_hz.clone();
+        let crit = Known::Speeds(design.critical_speeds_hz.clone());
         let mut d = Self::scheduled(&designer, erom.clone(), crit, chain, &plan)?;
         d.critical = Some(design.critical.clone());
         Ok(d)
@@ -247,10 +260,14 @@ impl ControlDesign {
     fn scheduled(
         designer: &Designer,
         erom: Erom,
-        critical_speeds_hz: Vec<f64>,
+        known: Known,
         chain: &SignalChain,
         plan: &Plan,
     ) -> Result<Self, DesignError> {
+        let (critical_speeds_hz, machine) = match known {
+            Known::Speeds(s) => (s, None),
+            Known::Machine(c) => (c.speeds_hz.clone(), Some(c)),
+        };
         let sampled_loop = simulation_loop(chain, designer.axes.len());
         let end = plan.end_hz.unwrap_or_else(|| {
             critical_speeds_hz
@@ -268,13 +285,17 @@ impl ControlDesign {
             .collect::<Result<Vec<_>, _>>()?;
         let nc = law.a_c.nrows();
         // The responses at the critical speeds serve only the LQ weight and the filter's search.
-        let crit = || designer.critical_speeds_at(critical_speeds_hz.clone());
+        let crit = std::cell::OnceCell::new();
+        if let Some(c) = machine {
+            let _ = crit.set(c);
+        }
+        let speeds = || designer.critical_speeds_at(critical_speeds_hz.clone());
         let on = Schedule {
             augmented: &augmented,
             grid_hz: &grid_hz,
             sampled_loop: &sampled_loop,
         };
-        let g = gains(designer, &crit, &on, plan, nc)?;
+        let g = gains(designer, (&crit, &speeds), &on, plan, nc)?;
         let schedule = grid_hz
             .iter()
             .zip(&augmented)
@@ -355,10 +376,43 @@ fn grid_intervals(end_hz: f64, step_hz: f64) -> Result<usize, DesignError> {
     Ok((n as usize).max(1))
 }
 
+/// The elastic 1× crossings of the rotor's Campbell diagram up to `top_hz` on the design's
+/// grid ([`Designer::critical_speed_grid`]): the design's LQ targets over the same top speed.
+fn elastic_crossings(
+    spec: &RotorSpec,
+    model: &FeModel,
+    top_hz: f64,
+) -> Result<Vec<f64>, DesignError> {
+    let grid = Designer::critical_speed_grid(&spec.controller.design, &[0.0, top_hz]);
+    let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+    Ok(Designer::elastic_critical_speeds(&campbell))
+}
+
 /// The highest retained free-free elastic frequency of an EROM, Hz.
 fn highest_mode_hz(erom: &Erom) -> f64 {
     erom.modes.iter().map(|m| m.omega_rad_s).fold(0.0, f64::max) / (2.0 * PI)
 }
+
+/// The top of the speeds `ambrotor design` analyses by default (`--speeds 0:400:41`), Hz: the
+/// top of the critical speeds (LQ and Kalman filter targets, the crossing search on the whole
+/// rotor) of a controller designed here, so that it is the one `design` judges.
+pub const DESIGN_TOP_HZ: f64 = 400.0;
+
+/// The critical speeds a schedule starts from.
+enum Known {
+    /// Speeds only: what the weight search and the filter's recovery need at them is computed
+    /// when a stage asks for it.
+    Speeds(Vec<f64>),
+    /// The design's critical speeds with PID alone's crossings on the whole rotor
+    /// ([`Designer::synthesis_critical_speeds`]), the whole rotor the recovery is judged on.
+    Machine(CriticalSpeeds),
+}
+
+/// The critical speeds of a schedule once computed, and how to compute them.
+type Critical<'a> = (
+    &'a std::cell::OnceCell<CriticalSpeeds>,
+    &'a dyn Fn() -> Result<CriticalSpeeds, DesignError>,
+);
 
 /// Where the LQ weight and the Kalman filter's noise model come from.
 #[derive(Clone, Copy)]
@@ -390,7 +444,7 @@ struct Schedule<'a> {
 /// when it is wanted, and a failed stage is recorded, not returned.
 fn gains(
     designer: &Designer,
-    crit: &dyn Fn() -> Result<CriticalSpeeds, DesignError>,
+    (once, crit): Critical,
     on: &Schedule,
     plan: &Plan,
     nc: usize,
@@ -407,7 +461,6 @@ fn gains(
         failures: Vec::new(),
     };
     let want_lq = wanted.contains(&Lq) || wanted.contains(&Lqg);
-    let once = std::cell::OnceCell::new();
     let crit = || match once.get() {
         Some(c) => Ok(c),
         None => crit()

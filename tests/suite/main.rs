@@ -19,6 +19,7 @@ mod dsp_lq;
 mod erom;
 mod erom_failures;
 mod example_rotor;
+mod export_design;
 mod faults_dare;
 mod faults_items;
 mod faults_labels;

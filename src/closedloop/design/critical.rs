@@ -75,7 +75,9 @@ fn check_operating_range(spec: &RotorSpec, speeds_hz: &[f64]) -> Result<(), Desi
 pub struct CriticalSpeeds {
     pub speeds_hz: Vec<f64>,
     pub(super) augmented: Vec<Augmented>,
-    /// Elastic mode frequencies of the free-free EROM at each critical speed, Hz.
+    /// Elastic mode frequencies of the free-free EROM at each critical speed within the
+    /// response grid (`[controller.design] response_grid_hz`): the peaks the LQ and PID + LQG
+    /// targets are judged on, Hz.
     pub(super) modes_hz: Vec<Vec<f64>>,
     /// PID responses at each critical speed.
     pub(super) pid: Vec<Vec<f64>>,
@@ -104,16 +106,30 @@ impl Designer<'_> {
         rotor_only: Vec<f64>,
         speeds_hz: &[f64],
     ) -> Result<Design, DesignError> {
-        let mut crit = self.critical_speeds_at(targets)?;
         let top = speeds_hz.iter().copied().fold(0.0, f64::max);
-        crit.grid_hz = self.crossing_grid(top);
-        let (machine, rotor) = self.pid_criticals(model, &crit.grid_hz)?;
-        crit.machine = machine;
-        crit.rotor = Some(rotor);
+        let crit = self.synthesis_critical_speeds(model, targets, top)?;
         let weight = self.choose_weight(&crit)?;
         let mut d = self.analyse_on(Some(model), &crit, weight, speeds_hz)?;
         d.critical.rotor_only_hz = rotor_only;
         Ok(d)
+    }
+
+    /// The critical speeds the synthesis works at: the LQ targets `targets` (Hz) with what the
+    /// weight search and the filter's recovery need there, PID alone's crossings with 1× on the
+    /// whole rotor `model` up to `top_hz` ([`Designer::crossing_grid`]) and that whole rotor,
+    /// on which the recovery judges each candidate filter (`recovery_whole.rs`).
+    pub fn synthesis_critical_speeds(
+        &self,
+        model: &FeModel,
+        targets: Vec<f64>,
+        top_hz: f64,
+    ) -> Result<CriticalSpeeds, DesignError> {
+        let mut crit = self.critical_speeds_at(targets)?;
+        crit.grid_hz = self.crossing_grid(top_hz);
+        let (machine, rotor) = self.pid_criticals(model, &crit.grid_hz)?;
+        crit.machine = machine;
+        crit.rotor = Some(rotor);
+        Ok(crit)
     }
 }
 
@@ -166,10 +182,20 @@ impl Designer<'_> {
             .iter()
             .map(|&s| self.augmented(s))
             .collect::<Result<_, _>>()?;
+        // A mode above the response grid is in the design model (the LQ gain and the filter
+        // know it) but no target: its peak is not on the grid (the band's part on the grid
+        // holds only the response's skirt at the grid's top).
+        let top_hz = hz.last().copied().unwrap_or(0.0);
         let modes_hz = speeds
             .iter()
-            .map(|&s| self.elastic_modes(s))
-            .collect::<Result<_, _>>()?;
+            .map(|&s| {
+                let modes = self.elastic_modes(s)?;
+                Ok(modes
+                    .into_iter()
+                    .filter(|&f| self.band(f).1 <= top_hz)
+                    .collect())
+            })
+            .collect::<Result<_, DesignError>>()?;
         let pid = self.pid_responses(&speeds, &augmented, &hz)?;
         Ok(CriticalSpeeds {
             speeds_hz: speeds,

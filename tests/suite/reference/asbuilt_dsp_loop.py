@@ -16,6 +16,11 @@ from ambrotor.
 
 Run:  ambrotor export-controller examples/ufu_amb_rig.toml --out /tmp/exp
       python3 asbuilt_dsp_loop.py ufu_amb_rig /tmp/exp [speed index ...]
+The fixture of tests/suite/export_design.rs: the compressor with `[runup] end_hz = 400.0`
+appended (the gain table every 20 Hz to 400 Hz, the design's speeds),
+      ambrotor export-controller compressor400.toml --out /tmp/exp400
+      python3 asbuilt_dsp_loop.py compressor /tmp/exp400 0 10 20 \
+          > ../../fixtures/export_design_compressor.json
 """
 
 import json
@@ -79,9 +84,16 @@ def summary(z, t, plant_poles):
     ok = [k for k in range(len(z)) if not fe.aliased(lam[k], plant_poles)]
     k = max(ok, key=lambda k: abs(z[k]))
     l = lam[k]
+    # The least damped oscillating pole below the Nyquist frequency (the whole-rotor verdict's
+    # "least damped" pole), beside the pole of the largest |z|.
+    osc = [k for k in ok if abs(lam[k].imag) > 1e-6 * abs(lam[k])]
+    m = min(osc, key=lambda k: -lam[k].real / abs(lam[k]))
     return {"radius": float(abs(z[k])), "frequency_hz": float(abs(l.imag) / (2 * np.pi)),
             "damping_ratio": float(-l.real / abs(l)) if abs(l) > 0 else 0.0,
-            "radius_all": float(np.max(np.abs(z)))}
+            "radius_all": float(np.max(np.abs(z))),
+            "least_damped": {"frequency_hz": float(abs(lam[m].imag) / (2 * np.pi)),
+                             "damping_ratio": float(-lam[m].real / abs(lam[m])),
+                             "radius": float(abs(z[m]))}}
 
 
 def main(picks):
