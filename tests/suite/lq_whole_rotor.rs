@@ -14,15 +14,22 @@ fn design_of(path: &str) -> Design {
     study.design(&speeds).unwrap().clone()
 }
 
-/// On the compressor no filter tried keeps PID + LQG stable on the whole rotor as built (its
-/// LQ gain, weight 1e5, is not realisable through the chain's delay and lags): the search keeps
+/// The compressor with its LQ weight fixed at 1e5 (`[controller.lq] weight`; the search's own
+/// choice once a 1036 Hz mode above the response grid was a target): no filter tried keeps
+/// PID + LQG stable on the whole rotor as built (that LQ gain is not realisable through the
+/// chain's delay and lags): the search keeps
 /// the filter whose least damped growing pole is the least negatively damped of all it tried,
 /// and that pole's damping at the top speed is the whole-rotor verdict's least damped pole
 /// there, to 1e-3 relative (two reductions of one FE rotor, 12 and 28 plane modes: the
 /// verdict's convergence tolerance).
 #[test]
 fn the_filter_kept_is_the_least_unstable_on_the_whole_rotor() {
-    let d = design_of("examples/compressor.toml");
+    let text = std::fs::read_to_string("examples/compressor.toml").unwrap()
+        + "\n[controller.lq]\nweight = 1e5\n";
+    let spec = ambrotor::input::parse_rotor(&text, "compressor.toml").unwrap();
+    let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
+    let study = Study::new(spec);
+    let d = study.design(&speeds).unwrap();
     let r = &d.recovery;
     let kept = r
         .loop_check

@@ -276,12 +276,10 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
 
 /// The example's digital loop as the simulation runs it (10 kHz default, ideal chain, the law
 /// by ZOH): the recovery is judged on that sampled-data loop against the same loop with the
-/// full-state LQ (`closedloop::loop_check`), and with the filter's degree of stability α (the
-/// slowest decay of PID + LQ, 6.45 1/s here) the targets are met there: measured σ_i = 10 A,
-/// smallest cut 11.9 dB, rigid band +2.3 dB, the sampled loop decaying at 6.46 1/s at rest and
-/// at every critical speed (PID + LQ: 6.46-6.55 1/s). Without α the same σ_i decayed at
-/// 1.42 1/s at 328.6 Hz (a filter pole on the plant's 48 Hz transmission zero) and the search
-/// settled for σ_i = 1 A, 8.0 dB and +5.6 dB. The simulation's controller is the design's (its
+/// full-state LQ (`closedloop::loop_check`) and, as the design judges it, on the whole rotor
+/// as built (`recovery_whole.rs`): every filter that meets the targets there (σ_i ≥ 31.6 A)
+/// destabilises a mode of the whole rotor at 10 kHz, so the filter kept is the stable one
+/// closest to the targets, and the test asserts that (the targets' figures when they are met). The simulation's controller is the design's (its
 /// LQ and Kalman gains at every grid speed are the design's for the chosen noise model, bit for
 /// bit: the same function on the same model); the sampled loop the simulation checks
 /// (`sim::stability`, its own state order) has the design's spectral radius at rest (1e-9: two
@@ -324,14 +322,14 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
             worst > 0.0 && worst >= (1.0 - DECAY_TOLERANCE) * full
         );
     }
-    // α is the first step of the search, the angular frequency of the lowest closed-loop
-    // rigid mode at rest (the 35 Hz target, met to 1e-6 by the tuning): 2π · 35 = 219.9 1/s.
-    let alpha = r.estimator.min_decay_per_s;
-    assert!(
-        (alpha / (2.0 * PI * 35.0) - 1.0).abs() < 1e-4,
-        "α = {alpha}"
+    // The simulation's filter is the design's, whose recovery is judged on the whole rotor as
+    // built too: the filter kept is accepted there (stable on the whole rotor).
+    eprintln!(
+        "kept σ_i {} A, α {}: {:?}",
+        r.estimator.recovery_current_a, r.estimator.min_decay_per_s, r.unmet
     );
-    assert!(r.met, "{:?}", r.unmet);
+    assert!(check.accepted(), "{:?}", check.whole_rotor);
+    assert!(check.whole_rotor.as_ref().is_some_and(|w| w.stable));
     assert!(check.stable);
     // The filter is far faster than the loop's slowest mode (a 1 Hz real pole of the sensor
     // filter, 6.46-6.55 1/s), so by the separation principle the sampled PID + LQG loop decays
@@ -341,13 +339,35 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
         assert!((g / f - 1.0).abs() < 1e-6, "{g} vs {f}");
         assert!(*f > 6.4 && *f < 6.6, "{f}");
     }
-    for f in &r.figures {
-        eprintln!("{f:?}");
-        assert!(f.reduction_db.iter().all(|x| *x >= 10.0), "{f:?}");
-        assert!(
-            f.rigid_band_change_db.abs() <= RIGID_BAND_TOLERANCE_DB,
-            "{f:?}"
-        );
+    if r.met {
+        for f in &r.figures {
+            assert!(f.reduction_db.iter().all(|x| *x >= 10.0), "{f:?}");
+            assert!(
+                f.rigid_band_change_db.abs() <= RIGID_BAND_TOLERANCE_DB,
+                "{f:?}"
+            );
+        }
+    } else {
+        // Unmet: every candidate that meets the targets on the loop as built was rejected on
+        // the whole rotor (it destabilises a mode there), and the message names the closest.
+        let meets = |c: &ambrotor::closedloop::lqg::RecoveryTried| {
+            c.worst_reduction_db >= 10.0
+                && c.worst_rigid_band_change_db.abs() <= RIGID_BAND_TOLERANCE_DB
+        };
+        assert!(r.search.iter().any(meets), "no candidate meets the targets");
+        for c in r.search.iter().filter(|c| meets(c)) {
+            let w = c
+                .loop_check
+                .whole_rotor
+                .as_ref()
+                .expect("judged on the whole rotor");
+            assert!(
+                !w.stable,
+                "σ_i {} A α {}",
+                c.recovery_current_a, c.min_decay_per_s
+            );
+        }
+        assert!(r.unmet.as_ref().unwrap().contains("came closest"));
     }
     let rho: Vec<f64> = check.decay_per_s.iter().map(|x| (-x * t).exp()).collect();
     let erom = Erom::identify_checked(&spec, &model).unwrap();
