@@ -85,17 +85,22 @@ fn pid_alone_is_reported_as_it_is() {
         // over a touchdown of at least 50 ms, several whirl periods): the whirl in contact is
         // the kinematic −(Ω − ω_r) R / (c + δ), to 5 % (both are means over a touchdown whose
         // speed, race speed and penetration vary, and the mean of a product is not the product
-        // of the means; measured up to 3.4 % on the file's 20 kHz Tustin loop). The bound on
-        // the slip is tight because the race spins up towards the journal's speed: the rolling
-        // rate is the small difference Ω − ω_r, and a slip of 1 % of Ω R is already of its
-        // order (a 61 ms touchdown at 0.9 % slip rolls at 93 Hz against a kinematic −6 Hz).
+        // of the means) plus what the slip itself allows: a slip `s` of the surface speed
+        // `Ω R` moves the rolling rate by up to `s Ω R / (c + δ)`, with R = 11.8 mm, c + δ ≈
+        // 0.26 mm that is `s` times 45 Ω (at 250 Hz and s = 7e-4, 7.7 Hz of a 67 Hz rate).
+        // The bound on the slip is tight because the race spins up towards the journal's
+        // speed: the rolling rate is the small difference Ω − ω_r, and a slip of 1 % of Ω R
+        // is already of its order (a 61 ms touchdown at 0.9 % slip rolls at 93 Hz against a
+        // kinematic −6 Hz).
         let slip = t["slip_fraction"].as_f64().unwrap_or(1.0);
         let long = t["duration_s"].as_f64().unwrap() >= 0.05;
         if let (true, Some(w)) = (slip < 1e-3 && long, t["contact_whirl_hz"].as_f64()) {
             let kin = t["rolling_whirl_hz"].as_f64().unwrap();
+            let depth = 2.5e-4 + t["max_penetration_m"].as_f64().unwrap();
+            let by_slip = slip * t["speed_hz"].as_f64().unwrap() * 11.8e-3 / depth;
             assert!(
-                (w / kin - 1.0).abs() < 0.05,
-                "{w} vs {kin} Hz at slip {slip}"
+                (w - kin).abs() < 0.05 * kin.abs() + by_slip,
+                "{w} vs {kin} Hz at slip {slip} (slip allows {by_slip} Hz)"
             );
         }
     }
