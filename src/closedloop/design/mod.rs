@@ -468,10 +468,9 @@ impl<'a> Designer<'a> {
         };
         let [pid, lq, lqg] = &campbell;
         let acceptance = self.acceptance(crit, w, &est, speeds_hz, [pid, lq, lqg], &gains)?;
-        let whole_rotor = match model {
-            Some(m) => Some(self.whole_rotor(m, speeds_hz, &gains.dsp)?),
-            None => None,
-        };
+        let whole_rotor = model
+            .map(|m| self.whole_rotor(m, speeds_hz, &gains.dsp))
+            .transpose()?;
         let critical = self.machine_criticals(crit, &acceptance, &gains.dsp)?;
         let api617_crossings = Api617Crossings::of(
             &critical,
