@@ -100,14 +100,7 @@ fn the_exported_pid_lqg_is_the_designs() {
     );
     let c = sim.controller(ControllerKind::Lqg).unwrap();
     let erom = s.erom().unwrap();
-    let designer = Designer::with_gains(
-        spec,
-        erom,
-        &d.synthesis.options,
-        d.synthesis.gains.clone(),
-        d.synthesis.gains_tuned,
-    )
-    .unwrap();
+    let designer = Designer::of_synthesis(spec, erom, &d.synthesis).unwrap();
     let t = 1.0 / c.sample_rate_hz;
     assert_eq!(c.speeds_hz.len(), 21);
     for (j, &speed) in c.speeds_hz.iter().enumerate() {
@@ -151,14 +144,7 @@ fn the_exported_pid_lqg_closed_around_the_fe_rotor_has_the_designs_verdict() {
     // The least damped rotor pole of the design's PID + LQG on its whole rotor at 400 Hz (the
     // poles the verdict takes its least damped pole from) against the script's there.
     let (spec, erom) = (&s.spec, s.erom().unwrap());
-    let designer = Designer::with_gains(
-        spec,
-        erom,
-        &d.synthesis.options,
-        d.synthesis.gains.clone(),
-        d.synthesis.gains_tuned,
-    )
-    .unwrap();
+    let designer = Designer::of_synthesis(spec, erom, &d.synthesis).unwrap();
     let rotor = ModalRotor::new(s.model(), w.plane_modes, spec.erom.damping_ratio).unwrap();
     let lqg = designer
         .lqg_loop_controller(

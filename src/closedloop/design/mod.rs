@@ -370,6 +370,17 @@ impl<'a> Designer<'a> {
         Self::assemble(spec, erom, options, rest, gains, tuned)
     }
 
+    /// [`Designer::with_gains`] with the options and PID gains of a design's synthesis: the
+    /// loop that design was made on.
+    pub fn of_synthesis(
+        spec: &'a RotorSpec,
+        erom: &Erom,
+        synthesis: &Synthesis,
+    ) -> Result<Designer<'a>, DesignError> {
+        let (options, gains) = (&synthesis.options, synthesis.gains.clone());
+        Self::with_gains(spec, erom, options, gains, synthesis.gains_tuned)
+    }
+
     fn assemble(
         spec: &'a RotorSpec,
         erom: &Erom,

@@ -219,13 +219,7 @@ impl ControlDesign {
         chain: &SignalChain,
         wanted: &[super::ControllerKind],
     ) -> Result<Self, DesignError> {
-        let designer = Designer::with_gains(
-            spec,
-            erom,
-            &design.synthesis.options,
-            design.synthesis.gains.clone(),
-            design.synthesis.gains_tuned,
-        )?;
+        let designer = Designer::of_synthesis(spec, erom, &design.synthesis)?;
         let plan = Plan {
             top_hz: (1.05 * highest_mode_hz(erom)).max(1.0),
             end_hz,
