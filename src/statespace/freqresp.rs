@@ -95,13 +95,13 @@ pub fn unwrapped_phase_deg(values: &[c64]) -> Vec<f64> {
 impl StateSpace {
     /// Transfer matrix `G(s) = C (sI − A)⁻¹ B + D` at one complex point `s` (for a discrete system
     /// `s` is the `z` of `G(z)`). Error [`StateSpaceError::Singular`] if `s` is a pole to working
-    /// precision. For many points use [`StateSpace::freqresp`], which reduces `A` only once.
+    /// precision. One balanced LU solve (`direct`); for many points use
+    /// [`StateSpace::freqresp`], which reduces `A` only once.
     pub fn evaluate(&self, s: c64) -> Result<Mat<c64>, StateSpaceError> {
         if !s.is_finite() {
             return Err(StateSpaceError::InvalidFrequency(s.norm()));
         }
-        let form = HessenbergForm::new(self);
-        form.evaluate(s, &mut form.workspace())
+        super::direct::evaluate_once(self, s)
             .ok_or(StateSpaceError::Singular("sI − A (s is a pole)"))
     }
 
@@ -113,8 +113,9 @@ impl StateSpace {
     /// partial pivoting along the subdiagonal in O(n²) per right-hand side, and
     /// `G = C Q X + D`; on a grid long enough to pay for an eigen-solve, through the modal form
     /// where it is accurate ([`PreparedResponse`]). Frequencies are processed in chunks in parallel (rayon), one workspace per
-    /// chunk. To evaluate one system at many separate calls, reduce it once with
-    /// [`PreparedResponse`] (the same numbers).
+    /// chunk; a single frequency by one balanced LU solve instead (`direct`). To evaluate one
+    /// system at many separate calls, reduce it once with [`PreparedResponse`] (the same
+    /// numbers).
     ///
     /// A frequency on a pole gives a flagged point ([`FrequencyResponse::singular`], NaN data)
     /// rather than an error, so that a sweep over an undamped or integrating system still returns
@@ -138,9 +139,14 @@ impl StateSpace {
 /// every later call; the points near a pole, and every point of a system without an accurate
 /// modal form, by the Hessenberg solve.
 /// The two agree to round-off (`modal_form`'s tests).
+///
+/// The reduction itself is made on the first call with more than one frequency: a system only
+/// ever evaluated at single frequencies gets one LU solve each (`direct`: at one point that is
+/// cheaper than the reduction), the same numbers to round-off.
 #[derive(Debug, Clone)]
 pub struct PreparedResponse {
-    form: HessenbergForm,
+    sys: StateSpace,
+    form: OnceLock<HessenbergForm>,
     modal: OnceLock<Option<ModalForm>>,
     dt: Option<f64>,
     inputs: Vec<String>,
@@ -155,7 +161,8 @@ const MODAL_GRID: usize = 10;
 impl PreparedResponse {
     pub fn new(sys: &StateSpace) -> Self {
         Self {
-            form: HessenbergForm::new(sys),
+            sys: sys.clone(),
+            form: OnceLock::new(),
             modal: OnceLock::new(),
             dt: sys.dt(),
             inputs: sys.inputs().to_vec(),
@@ -164,17 +171,22 @@ impl PreparedResponse {
     }
 
     /// [`StateSpace::freqresp`] of the prepared system (the same numbers, the modal form's on a
-    /// long grid to round-off).
+    /// long grid to round-off; one frequency before the first grid by one LU solve, to
+    /// round-off).
     pub fn freqresp(&self, omegas: &[f64]) -> Result<FrequencyResponse, StateSpaceError> {
         if let Some(&bad) = omegas.iter().find(|w| !w.is_finite()) {
             return Err(StateSpaceError::InvalidFrequency(bad));
         }
-        let form = &self.form;
         let dt = self.dt;
         let shift = |w: f64| match dt {
             None => c64::new(0.0, w),
             Some(t) => c64::from_polar(1.0, w * t),
         };
+        if let ([w], None) = (omegas, self.form.get()) {
+            let g = super::direct::evaluate_once(&self.sys, shift(*w));
+            return Ok(self.response_of(omegas, vec![g]));
+        }
+        let form = self.form();
         let chunk = omegas
             .len()
             .div_ceil(4 * rayon::current_num_threads())
@@ -198,6 +210,16 @@ impl PreparedResponse {
                     .collect::<Vec<_>>()
             })
             .collect();
+        Ok(self.response_of(omegas, results))
+    }
+
+    /// The Hessenberg form, reduced on first use.
+    fn form(&self) -> &HessenbergForm {
+        self.form.get_or_init(|| HessenbergForm::new(&self.sys))
+    }
+
+    /// The response at `omegas` from the value at each (`None`: singular, NaN data).
+    fn response_of(&self, omegas: &[f64], results: Vec<Option<Mat<c64>>>) -> FrequencyResponse {
         let (p, m) = (self.outputs.len(), self.inputs.len());
         let singular = results
             .iter()
@@ -208,22 +230,22 @@ impl PreparedResponse {
             .into_iter()
             .map(|g| g.unwrap_or_else(|| Mat::from_fn(p, m, |_, _| c64::new(f64::NAN, f64::NAN))))
             .collect();
-        Ok(FrequencyResponse {
+        FrequencyResponse {
             omega: omegas.to_vec(),
             data,
             singular,
             inputs: self.inputs.clone(),
             outputs: self.outputs.clone(),
-        })
+        }
     }
 
     /// The modal form for a grid of `len` frequencies (struct doc), made on the first long grid
     /// and used from then on for every call, short ones too (so a refinement at single
     /// frequencies gives the grid's numbers).
     fn modal_for(&self, len: usize) -> Option<&ModalForm> {
-        if len * (1 + self.inputs.len()) < MODAL_GRID * self.form.nstates() {
+        if len * (1 + self.inputs.len()) < MODAL_GRID * self.sys.nstates() {
             return self.modal.get().and_then(Option::as_ref);
         }
-        self.modal.get_or_init(|| self.form.modal()).as_ref()
+        self.modal.get_or_init(|| self.form().modal()).as_ref()
     }
 }

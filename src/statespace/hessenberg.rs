@@ -150,11 +150,6 @@ impl HessenbergForm {
         ModalForm::new(dims, &self.h, &self.b, &self.c, &self.d, self.h_max)
     }
 
-    /// Number of states.
-    pub(crate) fn nstates(&self) -> usize {
-        self.n
-    }
-
     pub(crate) fn workspace(&self) -> Workspace {
         Workspace {
             lu: vec![c64::new(0.0, 0.0); self.n * self.n],

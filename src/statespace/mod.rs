@@ -17,6 +17,7 @@
 
 mod algebra;
 mod connect;
+mod direct;
 mod discrete;
 mod error;
 mod freqresp;

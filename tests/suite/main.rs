@@ -62,6 +62,7 @@ mod sim_static_point;
 mod sim_touchdown;
 mod standards;
 mod statespace_algebra;
+mod statespace_direct;
 mod statespace_freqresp;
 mod study_cache;
 mod study_reuse;

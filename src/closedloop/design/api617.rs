@@ -25,6 +25,9 @@ use std::f64::consts::PI;
 /// Speeds of the API 617 unbalance response, and of the local grid around each peak.
 const UNBALANCE_SPEEDS: usize = 401;
 const LOCAL_SPEEDS: usize = 121;
+/// Peaks whose amplitudes agree to this (relative) are a tie, and the first one seen is kept:
+/// the x and y sensors of an isotropic rotor see the same peak, which round-off must not pick.
+const TIE: f64 = 1e-9;
 
 /// The API 617 result of one peak, with where it was seen.
 #[derive(Clone, Debug, Serialize)]
@@ -133,7 +136,7 @@ impl Designer<'_> {
                         .iter_mut()
                         .find(|q| (q.2.speed_hz / p.speed_hz - 1.0).abs() < 0.02)
                     {
-                        Some(q) if q.2.amplitude < p.amplitude => *q = (pl, k, p),
+                        Some(q) if q.2.amplitude < p.amplitude * (1.0 - TIE) => *q = (pl, k, p),
                         Some(_) => {}
                         None => coarse.push((pl, k, p)),
                     }
