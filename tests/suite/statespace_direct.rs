@@ -47,30 +47,7 @@ fn one_point_equals_the_closed_form_of_a_stiff_mass() {
 fn one_point_before_a_grid_agrees_with_the_grid() {
     // Twenty unit masses in a chain, springs 1, Rayleigh damping ζ ≈ 2e-3 (the chain of
     // `statespace_freqresp`), force on the first, displacements of the first and the last.
-    let count = 20;
-    let n = 2 * count;
-    let stiffness = |i: usize, j: usize| -> f64 {
-        match (i == j, i.abs_diff(j) == 1) {
-            (true, _) if i + 1 == count => 1.0,
-            (true, _) => 2.0,
-            (false, true) => -1.0,
-            _ => 0.0,
-        }
-    };
-    let (alpha, beta) = (3e-4, 2e-3);
-    let a = Mat::from_fn(n, n, |i, j| match (i < count, j < count) {
-        (true, false) => f64::from(u8::from(j - count == i)),
-        (false, true) => -stiffness(i - count, j),
-        (false, false) => {
-            -beta * stiffness(i - count, j - count) - if i == j { alpha } else { 0.0 }
-        }
-        _ => 0.0,
-    });
-    let b = Mat::from_fn(n, 1, |i, _| f64::from(u8::from(i == count)));
-    let c = Mat::from_fn(2, n, |i, j| {
-        f64::from(u8::from((i == 0 && j == 0) || (i == 1 && j == count - 1)))
-    });
-    let sys = StateSpace::new(a, b, c, Mat::zeros(2, 1), None).unwrap();
+    let sys = crate::statespace_freqresp::mass_spring_chain(20, 1.0, 3e-4, 2e-3);
     let resonances: Vec<f64> = sys
         .poles()
         .unwrap()

@@ -87,7 +87,7 @@ fn logspace(lo: f64, hi: f64, count: usize) -> Vec<f64> {
 /// Chain of `count` unit masses joined by springs `k` (the first also to ground), Rayleigh
 /// damping `α I + β K` (ζ(ω) = α/(2ω) + βω/2): input force on mass 0, outputs the
 /// displacements of mass 0 and of the last mass.
-fn mass_spring_chain(count: usize, k: f64, alpha: f64, beta: f64) -> StateSpace {
+pub(crate) fn mass_spring_chain(count: usize, k: f64, alpha: f64, beta: f64) -> StateSpace {
     let n = 2 * count;
     let stiffness = |i: usize, j: usize| -> f64 {
         if i == j {
