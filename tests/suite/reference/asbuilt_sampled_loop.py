@@ -4,13 +4,14 @@ Rotating Machines, the closed-form cylindrical element with Cowper's shear coeff
 rings lumped at their nodes (mass, polar and diametral inertia from their geometry), modal
 damping on every elastic free-free mode, the AMB force law f = k_i i + k_s x, and the DSP loop of
 the file's [controller.chain]: per axis the law (the seed's sensor filter and lead-lag of eq. 27,
-or the file's transfer function) discretised by Tustin, the plant with the amplifier's and the
+or the file's transfer function or PID) discretised by Tustin, the plant with the amplifier's and the
 sensor's first-order lags held over one sample (exact ZOH), the delay a whole number of samples.
 The lead-lag's gains are the design's tuned ones (inputs here, as a file's gains would be; the
 test checks that they are the design's). No code of ambrotor is used.
 
 Run:  python3 asbuilt_sampled_loop.py seed_rotor > ../../fixtures/whole_rotor_seed_sampled.json
       python3 asbuilt_sampled_loop.py ufu_amb_rig > ../../fixtures/whole_rotor_ufu_sampled.json
+      python3 asbuilt_sampled_loop.py compressor > ../../fixtures/whole_rotor_compressor_sampled.json
 """
 
 import json
@@ -144,7 +145,18 @@ def law(a):
         assert own["kind"] == "transfer"
         A, B, Cc, D = ss.tf2ss(own.get("gain", 1.0) * np.array(own["numerator"]), own["denominator"])
         return A, B, Cc, D
+    if spec["controller"].get("kind") == "pid":
+        return pid(spec["controller"])
     return lead_lag(GAINS[a])
+
+
+def pid(c):
+    """The file's PID, C(s) = kp + ki/s + kd s/(1 + s/wd), its derivative filter the file's or
+    wd = 10 kp/kd (the textbook N = 10), as one continuous state space (A, B, C, D)."""
+    kp, ki, kd = c.get("kp", 0.0), c.get("ki", 0.0), c.get("kd", 0.0)
+    wd = 2 * np.pi * c["derivative_filter_hz"] if "derivative_filter_hz" in c else 10 * kp / kd
+    num = np.polyadd(np.polymul([kp, ki], [1 / wd, 1]), [kd, 0, 0])
+    return ss.tf2ss(num, np.polymul([1, 0], [1 / wd, 1]))
 
 
 def lead_lag(gain):
