@@ -20,22 +20,6 @@
 //! adding modes no longer moves the closed-loop poles below a given frequency
 //! (`design/whole_rotor.rs`).
 //!
-//! *The static correction of the truncated modes.* A truncated rotor is too stiff at the AMBs:
-//! it misses the static flexibility `F_o = Σ_omitted φ_r φ_rᵀ / ω_r²` of the modes it leaves out,
-//! which the AMB forces (collocated, high loop gain) feel at every frequency below those modes.
-//! The kept shapes are augmented by the *residual vectors* `x_j = F_o b_j` of a unit force
-//! `b_j` at each AMB (modal truncation augmentation: the static response to the AMB loads that
-//! the kept modes do not carry), `M_p`-orthonormalised and diagonalised by Rayleigh–Ritz
-//! (`ψᵀ K ψ = Ω_ψ²`). With them the model's static compliance between any two stations, for
-//! loads at the AMBs, is the FE rotor's exactly (`G(0) = Σ_kept + (G_static − Σ_kept static)`),
-//! and its kept modes are unchanged (`ψ` is `M_p`- and `K`-orthogonal to them). The residual
-//! coordinates carry the modal damping ratio and the gyroscopic and support couplings as the
-//! modes do; they are states `res_<plane><j>` of the plant, not plane modes: [`ModalRotor::len`]
-//! and [`ModalRotor::omega`] count the kept modes only. `F_o b` is found without the omitted
-//! modes: `X = Q (K + σ M)⁻¹ Q̃ b` (`Q = I − Φ Φᵀ M` removes the kept modes, `Q̃ = Qᵀ` their
-//! forces) has `1/(ω_r² + σ)` on each omitted mode, and `F_o = Σ_j σʲ X (M X)ʲ` (a geometric
-//! series of ratio `σ / (ω_r² + σ)`, with `σ` far below the omitted modes) restores `1/ω_r²`.
-//!
 //! Written here rather than reusing `plant::rotor_plant`: that builder takes the EROM's own
 //! kinematics (a reference body and rigid elements), where this model has none.
 
@@ -53,13 +37,10 @@ pub struct ModalRotor {
     pub omega: Vec<f64>,
     /// The number of rigid plane modes (2 for a free rotor).
     pub rigid: usize,
-    /// Angular frequencies of the residual coordinates (module doc), rad/s.
-    residual_omega: Vec<f64>,
-    /// `Φᵀ G_p Φ` per unit speed over the kept shapes then the residual ones.
+    /// `Φᵀ G_p Φ` per unit speed, modes × modes.
     gyro: Mat<f64>,
-    /// `D` of one plane, over the kept shapes then the residual ones.
+    /// `D` of one plane, modes × modes.
     damping: Mat<f64>,
-    /// The kept shapes, then the residual ones.
     shapes: Mat<f64>,
     mesh: crate::fe::Mesh,
 }
@@ -75,17 +56,8 @@ impl ModalRotor {
     /// `damping_ratio` on the elastic ones.
     pub fn new(model: &FeModel, count: usize, damping_ratio: f64) -> Result<Self, ModalError> {
         let modes = PlaneModes::lowest(model, count)?;
-        let (psi, residual_omega) = residual_shapes(model, &modes);
-        let kept = modes.len();
-        let phi = Mat::from_fn(modes.shapes.nrows(), kept + psi.ncols(), |i, j| {
-            if j < kept {
-                modes.shapes[(i, j)]
-            } else {
-                psi[(i, j - kept)]
-            }
-        });
-        let all_omega: Vec<f64> = modes.omega.iter().chain(&residual_omega).copied().collect();
-        let m = phi.ncols();
+        let phi = &modes.shapes;
+        let m = modes.len();
         let mut damping = Mat::<f64>::zeros(m, m);
         for b in &model.bearings {
             let c = 0.5 * (b.bearing.c[0][0] + b.bearing.c[1][1]);
@@ -97,23 +69,16 @@ impl ModalRotor {
             }
         }
         for r in modes.rigid..m {
-            damping[(r, r)] += 2.0 * damping_ratio * all_omega[r];
+            damping[(r, r)] += 2.0 * damping_ratio * modes.omega[r];
         }
         Ok(Self {
             omega: modes.omega.clone(),
             rigid: modes.rigid,
-            residual_omega,
-            gyro: project(&model.gp, &phi),
+            gyro: project(&model.gp, phi),
             damping,
-            shapes: phi,
+            shapes: modes.shapes.clone(),
             mesh: model.mesh.clone(),
         })
-    }
-
-    /// The number of residual coordinates (module doc): one per AMB station whose residual
-    /// vector is independent, none when every mode is kept.
-    pub fn residual_len(&self) -> usize {
-        self.residual_omega.len()
     }
 
     /// The number of plane modes kept.
@@ -125,35 +90,6 @@ impl ModalRotor {
         self.omega.is_empty()
     }
 
-    /// The static compliance of the elastic shapes kept (modes and residual vectors) between
-    /// stations `z_a` and `z_b`, m/N: `Σ φ(z_a) φ(z_b) / ω²` over the non-rigid columns (the
-    /// rigid modes, free, have none). With every mode kept it is the FE rotor's elastic
-    /// compliance; the residual vectors make a truncated model's equal to it for loads at the
-    /// AMBs (module doc). None outside the rotor.
-    pub fn elastic_compliance(&self, z_a: f64, z_b: f64) -> Option<f64> {
-        self.compliance_over(z_a, z_b, self.shapes.ncols())
-    }
-
-    /// The same over the kept modes alone, without the residual vectors: what the truncated
-    /// modal sum gives.
-    pub fn kept_compliance(&self, z_a: f64, z_b: f64) -> Option<f64> {
-        self.compliance_over(z_a, z_b, self.len())
-    }
-
-    fn compliance_over(&self, z_a: f64, z_b: f64, columns: usize) -> Option<f64> {
-        let (a, b) = (self.row(z_a)?, self.row(z_b)?);
-        let w = self.omega.iter().chain(&self.residual_omega);
-        Some(
-            a.iter()
-                .zip(&b)
-                .zip(w)
-                .take(columns)
-                .skip(self.rigid)
-                .map(|((p, q), w)| p * q / (w * w))
-                .sum(),
-        )
-    }
-
     /// The highest plane mode kept, Hz.
     pub fn top_hz(&self) -> f64 {
         self.omega.last().copied().unwrap_or(0.0) / (2.0 * std::f64::consts::PI)
@@ -163,7 +99,7 @@ impl ModalRotor {
     fn row(&self, z: f64) -> Option<Vec<f64>> {
         let w = self.mesh.translation_weights(z)?;
         Some(
-            (0..self.shapes.ncols())
+            (0..self.len())
                 .map(|r| w.iter().map(|&(i, c)| c * self.shapes[(i, r)]).sum())
                 .collect(),
         )
@@ -184,14 +120,13 @@ impl ModalRotor {
         if spec.sensors.is_empty() {
             return Err(PlantError::Missing("[[sensor]]"));
         }
-        let m = self.shapes.ncols();
+        let m = self.len();
         let n = 2 * m;
         let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
         for i in 0..n {
             a[(i, n + i)] = 1.0;
             let r = i % m;
-            let w = self.omega.get(r).unwrap_or_else(|| &self.residual_omega[r - self.len()]);
-            a[(n + i, i)] = -w * w;
+            a[(n + i, i)] = -self.omega[r] * self.omega[r];
         }
         for i in 0..m {
             for j in 0..m {
@@ -234,15 +169,9 @@ impl ModalRotor {
                 outputs.push(format!("{}_{plane}", s.name));
             }
         }
-        let kept = self.len();
         let mut states: Vec<String> = ["x", "y"]
             .iter()
-            .flat_map(|p| {
-                (0..m).map(move |r| match r.checked_sub(kept) {
-                    None => Self::state_name(p, r),
-                    Some(j) => format!("res_{p}{}", j + 1),
-                })
-            })
+            .flat_map(|p| (0..m).map(move |r| Self::state_name(p, r)))
             .collect();
         states.extend(states.clone().iter().map(|s| format!("d{s}")));
         let d = Mat::zeros(ns, 2 * na);
@@ -251,65 +180,4 @@ impl ModalRotor {
             .with_input_names(&inputs)?
             .with_output_names(&outputs)?)
     }
-}
-
-/// The residual vectors of the AMB loads that the kept `modes` leave out, `M_p`-orthonormal and
-/// diagonal in the stiffness, with their angular frequencies (module doc); none when every mode
-/// is kept or the omitted modes carry no compliance at the AMBs.
-fn residual_shapes(model: &FeModel, modes: &PlaneModes) -> (Mat<f64>, Vec<f64>) {
-    let n = modes.shapes.nrows();
-    let none = (Mat::zeros(n, 0), Vec::new());
-    let loads: Vec<Vec<(usize, f64)>> = model
-        .ambs
-        .iter()
-        .filter_map(|(_, a)| model.mesh.translation_weights(a.z))
-        .collect();
-    if modes.len() >= n || loads.is_empty() {
-        return none;
-    }
-    let (phi, mass, k) = (&modes.shapes, &model.mp, model.plane_stiffness());
-    let b = Mat::from_fn(n, loads.len(), |i, j| {
-        loads[j].iter().filter(|l| l.0 == i).map(|l| l.1).sum::<f64>()
-    });
-    let top = modes.omega.last().copied().unwrap_or(0.0);
-    let sigma = if top > 0.0 { (1e-2 * top).powi(2) } else { 1.0 };
-    let shifted = k.ldlt_shifted(-sigma, Some(mass));
-    let remove_kept = |x: &mut Mat<f64>| {
-        let c = phi.transpose() * mass.mul(x);
-        *x -= phi * &c;
-    };
-    let mut forces = &b - mass.mul(&(phi * (phi.transpose() * &b)));
-    shifted.solve_in_place(&mut forces);
-    remove_kept(&mut forces);
-    let (mut flex, mut term) = (forces.clone(), forces);
-    for _ in 0..60 {
-        let mut next = mass.mul(&term) * sigma;
-        shifted.solve_in_place(&mut next);
-        remove_kept(&mut next);
-        term = next;
-        flex += &term;
-        if term.norm_l2() <= 1e-15 * flex.norm_l2() {
-            break;
-        }
-    }
-    // The share of the AMBs' elastic compliance the omitted modes carry; below round-off of
-    // the kept part there is nothing left to correct.
-    let residual: f64 = (0..b.ncols()).map(|j| b.col(j).transpose() * flex.col(j)).sum();
-    let kept: f64 = (modes.rigid..modes.len())
-        .map(|r| {
-            let w2 = modes.omega[r] * modes.omega[r];
-            (0..b.ncols()).map(|j| (b.col(j).transpose() * phi.col(r)).powi(2) / w2).sum::<f64>()
-        })
-        .sum();
-    if residual.is_nan() || residual <= 1e-12 * kept {
-        return none;
-    }
-    let gram = flex.transpose() * mass.mul(&flex);
-    let (s, u) = crate::linalg::jacobi::symmetric_eigen(&gram);
-    let smax = s.iter().copied().fold(0.0, f64::max);
-    let keep: Vec<usize> = (0..s.len()).filter(|&i| s[i] > 1e-14 * smax).collect();
-    let basis = Mat::from_fn(keep.len(), s.len(), |i, j| u[(j, keep[i])] / s[keep[i]].sqrt());
-    let v = &flex * basis.transpose();
-    let (lam, w) = crate::linalg::jacobi::symmetric_eigen(&(v.transpose() * k.mul(&v)));
-    (&v * &w, lam.iter().map(|l| l.max(0.0).sqrt()).collect())
 }
