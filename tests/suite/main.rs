@@ -22,6 +22,7 @@ mod erom;
 mod erom_failures;
 mod example_rotor;
 mod export_design;
+mod export_design_ufu;
 mod faults_dare;
 mod faults_items;
 mod faults_labels;
