@@ -63,6 +63,17 @@ fn radii_agree(w: &ambrotor::closedloop::whole_rotor::WholeRotor, rows: &[serde_
     }
 }
 
+/// The least damped oscillating pole of a rotor mode (not of the controller or the chain).
+pub(crate) fn least_damped_rotor_pole(
+    poles: &[ambrotor::closedloop::whole_rotor::LoopPole],
+) -> ambrotor::closedloop::whole_rotor::LoopPole {
+    *poles
+        .iter()
+        .filter(|p| p.mode.is_some() && p.frequency_hz > 0.0)
+        .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
+        .unwrap()
+}
+
 /// `design`'s default speeds, `--speeds 0:400:41`.
 fn design_speeds() -> Vec<f64> {
     (0..41).map(|i| 10.0 * i as f64).collect()
@@ -153,13 +164,7 @@ fn the_exported_pid_lqg_closed_around_the_fe_rotor_has_the_designs_verdict() {
             &d.synthesis.recovery.estimator,
         )
         .unwrap();
-    let p = designer
-        .poles_with(Some(&rotor), 400.0, &lqg)
-        .unwrap()
-        .into_iter()
-        .filter(|p| p.mode.is_some() && p.frequency_hz > 0.0)
-        .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
-        .unwrap();
+    let p = least_damped_rotor_pole(&designer.poles_with(Some(&rotor), 400.0, &lqg).unwrap());
     let f = top["least_damped"]["frequency_hz"].as_f64().unwrap();
     let z = top["least_damped"]["damping_ratio"].as_f64().unwrap();
     assert!((p.frequency_hz / f - 1.0).abs() < 0.01, "{p:?} vs {f} Hz");

@@ -6,6 +6,7 @@
 //! the recovery search stabilises PID + LQG: the design must call it unstable, with the script's
 //! least damped pole.
 
+use super::export_design::least_damped_rotor_pole;
 use ambrotor::closedloop::modal_plant::ModalRotor;
 use ambrotor::closedloop::Designer;
 use ambrotor::study::Study;
@@ -44,11 +45,7 @@ fn ufu_pid_lqg_as_built_is_unstable_with_the_full_fe_loops_pole() {
         let r = row["radius"].as_f64().unwrap();
         assert!((radius - r).abs() < 1e-4, "{speed} Hz: |z| {radius} vs {r}");
         assert!(radius > 1.0 && r > 1.0);
-        let p = poles
-            .iter()
-            .filter(|p| p.mode.is_some() && p.frequency_hz > 0.0)
-            .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
-            .unwrap();
+        let p = least_damped_rotor_pole(&poles);
         let f = row["least_damped"]["frequency_hz"].as_f64().unwrap();
         let z = row["least_damped"]["damping_ratio"].as_f64().unwrap();
         eprintln!(
