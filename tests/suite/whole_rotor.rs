@@ -242,6 +242,7 @@ fn sampled_loops_as_built_equal_an_independent_full_fe_loop() {
     let cases = [
         ("seed", "examples/seed_rotor.toml", 1e-3, 1e-3),
         ("ufu", "examples/ufu_amb_rig.toml", 2e-3, 1e-5),
+        ("compressor", "examples/compressor.toml", 1e-3, 1e-3),
     ];
     for (name, path, tol_converged, tol_all) in cases {
         let mut spec = ambrotor::input::load(path).unwrap();
@@ -275,6 +276,7 @@ fn sampled_loops_as_built_equal_an_independent_full_fe_loop() {
             let e = worst_match(&fx["poles"][i], &ours);
             let full = designer.poles_with(Some(&all), s, &pid).unwrap();
             let e_all = worst_match(&fx["poles"][i], &full);
+            eprintln!("{name} at {s} Hz: converged model {e:e}, every mode kept {e_all:e}");
             assert!(e < tol_converged, "{name} at {s} Hz: converged model {e:e}");
             assert!(
                 e_all < tol_all,
