@@ -206,8 +206,9 @@ impl NativeRotor {
     }
 
     /// How many times the study computed each stage (`fe_model`, `modes`, `campbell`, `erom`,
-    /// `design`), and this process's Campbell diagrams and designs (`process_campbell`,
-    /// `process_design`, every caller counted).
+    /// `design`), and this process's Campbell diagrams, designs and the synthesis's searches
+    /// (`process_campbell`, `process_design`, `process_weight_search`,
+    /// `process_recovery_search`, every caller counted).
     fn computations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let c = self.study.computations();
         let p = ambrotor::computations::counts();
@@ -220,6 +221,8 @@ impl NativeRotor {
             ("design", c.design),
             ("process_campbell", p.campbell),
             ("process_design", p.design),
+            ("process_weight_search", p.weight_search),
+            ("process_recovery_search", p.recovery_search),
         ] {
             d.set_item(k, v)?;
         }

@@ -161,7 +161,7 @@ pub fn write(
             .computed_design(speeds_hz)
             .and_then(|d| crossings::section(d, spec.operating.is_some())),
         iso_section(study),
-        level1::level1_section(study, dir, &r),
+        level1::level1_section(study, dir, &r, speeds_hz),
         rejection::rejection_section(study, dir, speeds_hz, &r),
         paper_section(study, dir, speeds_hz)?,
         checks_section(study, speeds_hz),

@@ -72,8 +72,8 @@ pub fn run(args: &Args) -> Result<()> {
         "computations",
         &serde_json::to_value(counts)?,
         &format!(
-            "computed in this report: {} Campbell diagrams, {} control designs",
-            counts.campbell, counts.design
+            "computed in this report: {} Campbell diagrams, {} control designs ({} LQ weight choices, {} Kalman recovery searches)",
+            counts.campbell, counts.design, counts.weight_search, counts.recovery_search
         ),
     )?;
     if let Some(sink) = sink {

@@ -23,6 +23,10 @@ pub struct Args {
     /// Points of the log decrement curve against Q.
     #[arg(long, default_value_t = 41)]
     pub points: usize,
+    /// Speed range START:STOP:COUNT (Hz) of the design whose controller is analysed, as
+    /// `ambrotor design --speeds` (the Level I analyses the controller that design reports).
+    #[arg(long, default_value = "0:400:41")]
+    pub speeds: String,
     #[command(flatten)]
     pub output: Output,
 }
@@ -110,6 +114,7 @@ pub fn run(args: &Args) -> Result<()> {
     let opts = StabilityOptions {
         controller: args.controller,
         curve_points: args.points,
+        speeds_hz: super::campbell::parse_range(&args.speeds, "--speeds")?,
     };
     let r = s.stability(&opts)?;
     let rotor = &s.spec.name;

@@ -1,7 +1,9 @@
 //! The API 617 Level I stability analysis of a rotor file ([`crate::standards::api617_level1`]):
 //! the anticipated cross-coupling `Q_A` of its `[[impeller]]` entries at the maximum continuous
 //! speed (`[operating] max_speed_hz`), the log decrement of the first forward mode of the AMB
-//! loop as built ([`crate::closedloop::cross_coupling::StabilityLoop`]) against an added
+//! loop as built ([`crate::closedloop::cross_coupling::StabilityLoop`]), under the controller of
+//! the study's design ([`Study::design`]: its PID gains, LQ weight and Kalman filter, the ones
+//! `ambrotor design` reports and the DSP runs, not a synthesis of its own), against an added
 //! cross-coupling `Q`, shared among the impellers in proportion to their `q_A`, `Q_0` by
 //! bisection, the screening, and the verdict in words.
 //!
@@ -17,7 +19,7 @@
 
 use super::{Study, StudyError};
 use crate::closedloop::cross_coupling::{CrossCoupling, LoopMode, LoopModes, StabilityLoop};
-use crate::closedloop::{DesignError, Designer, LoopController};
+use crate::closedloop::{DesignError, Designer, LoopController, VibrationDesign};
 use crate::erom::LinearErom;
 use crate::fe::FeModel;
 use crate::input::{Bearing, RotorSpec};
@@ -40,6 +42,10 @@ pub struct StabilityOptions {
     pub controller: Option<LoopController>,
     /// Points of the δ(Q) curve, from 0 to the larger of 2 Q_A and 1.5 Q_0.
     pub curve_points: usize,
+    /// The speed grid of the design whose controller is analysed ([`Study::design`], Hz): the
+    /// Level I analyses the controller that design reports. Default: the grid of `ambrotor
+    /// design` ([`design_speeds_hz`]).
+    pub speeds_hz: Vec<f64>,
 }
 
 impl Default for StabilityOptions {
@@ -47,8 +53,16 @@ impl Default for StabilityOptions {
         Self {
             controller: None,
             curve_points: 41,
+            speeds_hz: design_speeds_hz(),
         }
     }
+}
+
+/// The speed grid `ambrotor design` analyses by default (`--speeds 0:400:41`): 41 speeds from
+/// 0 to [`crate::sim::design::DESIGN_TOP_HZ`], Hz.
+pub fn design_speeds_hz() -> Vec<f64> {
+    let top = crate::sim::design::DESIGN_TOP_HZ;
+    (0..41).map(|i| top * i as f64 / 40.0).collect()
 }
 
 /// One impeller's anticipated cross-coupling.
@@ -238,6 +252,28 @@ fn needs(needs: &'static str) -> StudyError {
 }
 
 impl Study {
+    /// The controllers the Level I analyses: those of the design over `opts.speeds_hz` (the
+    /// study's, computed once; its PID gains, LQ weight and Kalman filter), so that the verdict
+    /// is on the controller that design reports. PID alone asked of a study without that design
+    /// takes the loop of the design's first stage ([`Designer::new`]: the same PID gains),
+    /// without the rest of the synthesis.
+    fn level1_loop(
+        &self,
+        opts: &StabilityOptions,
+    ) -> Result<(Designer<'_>, Option<VibrationDesign>), StudyError> {
+        let erom = self.erom()?;
+        let design = match (opts.controller, self.computed_design(&opts.speeds_hz)) {
+            (_, Some(d)) => d,
+            (Some(LoopController::Pid), None) => {
+                let d = Designer::new(&self.spec, erom, &self.spec.controller.design)?;
+                return Ok((d, None));
+            }
+            (_, None) => self.design(&opts.speeds_hz)?,
+        };
+        let d = Designer::of_synthesis(&self.spec, erom, &design.synthesis)?;
+        Ok((d, Some(VibrationDesign::of_synthesis(&design.synthesis))))
+    }
+
     /// The API 617 Level I analysis of the rotor file (module doc).
     pub fn stability(&self, opts: &StabilityOptions) -> Result<StabilityStudy, StudyError> {
         let spec = &self.spec;
@@ -253,11 +289,7 @@ impl Study {
         let loads = impeller_loads(spec, speed_hz);
         let qa: f64 = loads.iter().map(|l| l.qa_n_per_m).sum();
         let erom = self.erom()?;
-        let d = Designer::new(spec, erom, &spec.controller.design)?;
-        let vib = match opts.controller {
-            Some(LoopController::Pid) => None,
-            _ => Some(d.vibration(self.model(), speed_hz)?),
-        };
+        let (d, vib) = self.level1_loop(opts)?;
         let (controller, controller_choice) = match (opts.controller, &vib) {
             (Some(c), _) => (c, "asked for".to_string()),
             (None, Some(v)) => (v.recommended, "recommended by the design".to_string()),

@@ -130,6 +130,7 @@ fn single_mode_log_decrement_and_q0_match_closed_form() {
         .stability(&StabilityOptions {
             controller: Some(LoopController::Pid),
             curve_points: 2,
+            ..StabilityOptions::default()
         })
         .unwrap();
     assert_eq!(r.loop_model, "continuous");
@@ -237,13 +238,33 @@ fn impeller_errors_name_the_line_key_and_reason() {
     assert_eq!(ok.impellers[0].rated_power_w, 1e4);
 }
 
-/// The compressor example (PID + LQG on its 10 kHz DSP loop at 180 Hz): Level I passed with
-/// Q0/QA between 2 and 10 and the machine in Region A; the first forward mode is the one that
-/// loses its damping (the whole loop is stable exactly while δ > 0 on the curve).
+/// The compressor example (PID + LQG on its 10 kHz DSP loop at 180 Hz, the controller of the
+/// design over `ambrotor design`'s speeds): Level I passed with Q0/QA between 2 and 10 and the
+/// machine in Region A; the first forward mode is the one that loses its damping (the whole loop
+/// is stable exactly while δ > 0 on the curve).
+///
+/// Without `--controller` the Level I takes the controller the design recommends: that design's
+/// Kalman recovery misses its targets over 0-400 Hz, so it recommends PID alone, which its
+/// whole-rotor verdict calls unstable at 160-400 Hz: at 180 Hz the Level I's loop is unstable
+/// already without cross-coupling, and Level I is not passed. The one design serves both: the
+/// study computes it once.
 #[test]
 fn compressor_example_verdict() {
     let s = Study::load(std::path::Path::new("examples/compressor.toml")).unwrap();
-    let r = s.stability(&StabilityOptions::default()).unwrap();
+    let recommended = s.stability(&StabilityOptions::default()).unwrap();
+    let design = s.design(&StabilityOptions::default().speeds_hz).unwrap();
+    assert!(!design.synthesis.recovery.met);
+    let pid = &design.analyses.whole_rotor.as_ref().unwrap().pid;
+    assert!(pid.unstable_speeds_hz.contains(&180.0), "{pid:?}");
+    assert_eq!(recommended.controller, LoopController::Pid);
+    assert!(!recommended.loop_stable_at_zero && !recommended.level1_pass);
+    let r = s
+        .stability(&StabilityOptions {
+            controller: Some(LoopController::Lqg),
+            ..StabilityOptions::default()
+        })
+        .unwrap();
+    assert_eq!(s.computations().design, 1);
     assert_eq!(r.loop_model, "sampled");
     assert_eq!(r.speed_hz, 180.0);
     assert!(r.level1_pass, "{:?}", r.verdict);

@@ -101,11 +101,42 @@ fn json_files(dir: &Path) -> Vec<(String, serde_json::Value)> {
 /// built: what a run-up traverses).
 ///
 /// Then the page (see [`the_ufu_rigs_page_holds_none_of_the_examples_numbers`]), on the same
-/// report of the example.
+/// report of the example, and the UFU rig's report, which also computes one Campbell diagram
+/// and one design and names one set of critical speeds.
 #[test]
 fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
     let dir = report("examples/seed_rotor.toml");
     let files = json_files(dir.path());
+    one_campbell_and_one_design(&files);
+    one_set_of_critical_speeds(&files, 3);
+    runups_traverse_the_designs_crossings(&files);
+    let ufu = report("examples/ufu_amb_rig.toml");
+    the_ufu_rigs_page_holds_none_of_the_examples_numbers(&dir, &ufu);
+    let ufu_files = json_files(ufu.path());
+    one_campbell_and_one_design(&ufu_files);
+    one_set_of_critical_speeds(&ufu_files, 3);
+}
+
+/// The compressor's report as the example's: one open-loop Campbell diagram and one control
+/// design, though it has a section more, API 617 Level I stability (its `[[impeller]]`), whose
+/// loop is the design's controller (`Study::stability` on the study's design, no synthesis of
+/// its own); every JSON file names the design's critical speeds.
+#[test]
+fn the_compressors_report_computes_one_design_for_every_section() {
+    let dir = report("examples/compressor.toml");
+    let files = json_files(dir.path());
+    one_campbell_and_one_design(&files);
+    one_set_of_critical_speeds(&files, 1);
+    let page = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(
+        page.contains("API 617 Level I screening"),
+        "no Level I section on the compressor's page"
+    );
+}
+
+/// `computations.json` of a report counts one Campbell diagram and one design, whose LQ weight
+/// and Kalman recovery were each searched once (the run-up took the design's).
+fn one_campbell_and_one_design(files: &[(String, serde_json::Value)]) {
     let counts = &files
         .iter()
         .find(|(n, _)| n == "computations.json")
@@ -113,9 +144,16 @@ fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
         .1;
     assert_eq!(counts["campbell"], 1, "{counts}");
     assert_eq!(counts["design"], 1, "{counts}");
+    assert_eq!(counts["weight_search"], 1, "{counts}");
+    assert_eq!(counts["recovery_search"], 1, "{counts}");
+}
 
+/// The critical speeds of a report's JSON files are one set (see
+/// [`one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds`]): the design's
+/// list has `count` speeds.
+fn one_set_of_critical_speeds(files: &[(String, serde_json::Value)], count: usize) {
     let mut named: Vec<(String, Named)> = Vec::new();
-    for (name, v) in &files {
+    for (name, v) in files {
         let mut n = Named::default();
         collect(v, "", &mut n);
         if !n.values.is_empty() {
@@ -127,7 +165,7 @@ fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
     let design = &named[1].1.lists[0];
     assert_eq!(design.0, "/critical_speeds_hz");
     let reference = &design.1;
-    assert_eq!(reference.len(), 3, "{reference:?}");
+    assert_eq!(reference.len(), count, "{reference:?}");
     let same = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-10;
     let crossings = &files.iter().find(|(n, _)| n == "design.json").unwrap().1
         ["closed_loop_critical_speeds_hz"];
@@ -151,8 +189,6 @@ fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
             );
         }
     }
-    runups_traverse_the_designs_crossings(&files);
-    the_ufu_rigs_page_holds_none_of_the_examples_numbers(&dir);
 }
 
 /// Each run-up's critical speeds are its controller's closed-loop crossings in the design (the
@@ -262,11 +298,13 @@ fn numbers(text: &str) -> std::collections::BTreeSet<String> {
 /// appears in its page prose but those that are genuinely the same on both (each named below).
 /// The example's rest-response caption states its own design's loop damping (the equivalent
 /// bearings fitted with the loop's ζ, design.json), not a number written into the program.
-fn the_ufu_rigs_page_holds_none_of_the_examples_numbers(seed: &tempfile::TempDir) {
-    let ufu = report("examples/ufu_amb_rig.toml");
+fn the_ufu_rigs_page_holds_none_of_the_examples_numbers(
+    seed: &tempfile::TempDir,
+    ufu: &tempfile::TempDir,
+) {
     let page =
         |d: &tempfile::TempDir| std::fs::read_to_string(d.path().join("report.html")).unwrap();
-    let (seed_page, ufu_page) = (prose(&page(seed)), prose(&page(&ufu)));
+    let (seed_page, ufu_page) = (prose(&page(seed)), prose(&page(ufu)));
     let seed_numbers = numbers(&seed_page);
     assert!(seed_numbers.len() > 40, "{seed_numbers:?}");
     // Genuinely the same: the standards' names (ISO 14839-3, ISO 21940-11, API 617) and

@@ -14,7 +14,13 @@ use std::path::Path;
 pub(super) const LEVEL1_STEM: &str = "stability_log_decrement";
 
 /// The section, None when the rotor has no impeller; an analysis that fails is said in words.
-pub(super) fn level1_section(study: &Study, dir: &Path, rotor: &str) -> Option<Section> {
+/// `speeds_hz`: the grid of the report's design, whose controller the section analyses.
+pub(super) fn level1_section(
+    study: &Study,
+    dir: &Path,
+    rotor: &str,
+    speeds_hz: &[f64],
+) -> Option<Section> {
     if study.spec.impellers.is_empty() {
         return None;
     }
@@ -22,7 +28,11 @@ pub(super) fn level1_section(study: &Study, dir: &Path, rotor: &str) -> Option<S
         "level1",
         "API 617 Level I stability (aerodynamic cross-coupling)",
     );
-    let r = match study.stability(&StabilityOptions::default()) {
+    let opts = StabilityOptions {
+        speeds_hz: speeds_hz.to_vec(),
+        ..StabilityOptions::default()
+    };
+    let r = match study.stability(&opts) {
         Ok(r) => r,
         Err(e) => {
             return Some(s.block(Block::text(format!(

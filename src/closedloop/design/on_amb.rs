@@ -33,6 +33,26 @@ pub struct VibrationDesign {
 }
 
 impl VibrationDesign {
+    /// The LQ weight `weight` and the filter's recovery `recovery` with the controller they
+    /// recommend: PID + LQG when the recovery met its targets with a stable loop, else PID.
+    pub fn chosen(weight: f64, recovery: RecoveryChoice) -> Self {
+        let recommended = if recovery.met && recovery.loop_check.stable {
+            LoopController::Lqg
+        } else {
+            LoopController::Pid
+        };
+        VibrationDesign {
+            weight,
+            recovery,
+            recommended,
+        }
+    }
+
+    /// The vibration controllers of a design's synthesis (its LQ weight and recovery).
+    pub fn of_synthesis(synthesis: &super::Synthesis) -> Self {
+        Self::chosen(synthesis.weight.weight, synthesis.recovery.clone())
+    }
+
     /// The noise model of the chosen Kalman filter.
     pub fn estimator(&self) -> Estimator {
         self.recovery.estimator
@@ -54,16 +74,7 @@ impl Designer<'_> {
         let (_, band) = self.rigid_band(&self.augmented(0.0)?)?;
         let sampled = self.sampled_loop_of_file()?;
         let recovery = self.choose_recovery(&crit, weight, band, sampled.as_ref())?;
-        let recommended = if recovery.met && recovery.loop_check.stable {
-            LoopController::Lqg
-        } else {
-            LoopController::Pid
-        };
-        Ok(VibrationDesign {
-            weight,
-            recovery,
-            recommended,
-        })
+        Ok(VibrationDesign::chosen(weight, recovery))
     }
 
     /// The closed-loop modes at `speed_hz` with controller `ctrl` (the LQ gain and the Kalman

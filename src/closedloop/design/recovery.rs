@@ -78,6 +78,7 @@ impl Designer<'_> {
         rigid_band_hz: [f64; 2],
         sampled: Option<&SampledLoop>,
     ) -> Result<RecoveryChoice, DesignError> {
+        crate::computations::count_recovery_search();
         let ks = crit
             .augmented
             .iter()

@@ -72,6 +72,7 @@ impl Designer<'_> {
     /// the search range that reaches the target reduction (else the smallest within
     /// [`SATURATION_DB`] of the best found).
     pub fn choose_weight(&self, crit: &CriticalSpeeds) -> Result<WeightChoice, DesignError> {
+        crate::computations::count_weight_search();
         let target = self.options.target_reduction_db;
         let mut search = Vec::new();
         let verdict = |r: &Result<f64, String>| match r {
