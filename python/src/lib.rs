@@ -8,7 +8,7 @@
 //! [`errors`].
 
 use ambrotor::closedloop::SpeedPoint;
-use ambrotor::control::LoopAsBuilt;
+use ambrotor::control::{ControllerKind, LoopAsBuilt};
 use ambrotor::erom::Erom;
 use ambrotor::fe::{dof, Dof};
 use ambrotor::input::{self, RotorSpec};
@@ -48,7 +48,7 @@ fn parts(v: &[faer::c64]) -> (Vec<f64>, Vec<f64>) {
 
 /// The runs of one scenario, one per controller.
 pub(crate) struct Runs {
-    pub summaries: Vec<(String, ambrotor::sim::Summary)>,
+    pub summaries: Vec<(ControllerKind, ambrotor::sim::Summary)>,
     pub steps: usize,
     pub sample_rate_hz: f64,
     pub duration_s: f64,
@@ -58,16 +58,26 @@ pub(crate) struct Runs {
     pub default_unbalance: Option<String>,
 }
 
+/// The controllers named `pid`, `lq`, `lqg` (any case; [`ControllerKind`]'s `FromStr`); another
+/// name raises the input error `UnknownController`.
+pub(crate) fn controller_kinds(names: &[String]) -> PyResult<Vec<ControllerKind>> {
+    names
+        .iter()
+        .map(|c| c.parse::<ControllerKind>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| input_error(e, "UnknownController"))
+}
+
 /// One time simulation per controller (the library's `Summary`, as `ambrotor simulate --json`);
 /// `sample_rate_hz`: None for the file's (`[controller.chain] sample_rate_hz`, else 10 kHz).
 pub(crate) fn simulate(
     study: &Study,
     scenario: &str,
     speed_hz: Option<f64>,
-    controllers: &[String],
+    kinds: &[ControllerKind],
     sample_rate_hz: Option<f64>,
 ) -> PyResult<Runs> {
-    use ambrotor::sim::{ControllerKind, Scenario, SignalChain, Simulation};
+    use ambrotor::sim::{Scenario, SignalChain, Simulation};
     let (spec, model) = (&study.spec, study.model());
     let scenario = match (scenario, speed_hz) {
         ("levitation", _) => Scenario::Levitation,
@@ -86,13 +96,8 @@ pub(crate) fn simulate(
         chain = chain.with_sample_rate(f);
     }
     let sample_rate_hz = chain.sample_rate_hz;
-    let kinds = controllers
-        .iter()
-        .map(|c| c.parse::<ControllerKind>())
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| input_error(e, "UnknownController"))?;
     // Only the controllers asked for are designed (a PID run designs no LQ or Kalman filter).
-    let mut sim = Simulation::for_controllers(spec, model, chain, &kinds).map_err(lib_error)?;
+    let mut sim = Simulation::for_controllers(spec, model, chain, kinds).map_err(lib_error)?;
     let default_unbalance = if scenario == Scenario::Levitation {
         None
     } else {
@@ -107,11 +112,10 @@ pub(crate) fn simulate(
         critical_speeds_hz: sim.design.critical_speeds_hz.clone(),
         default_unbalance,
     };
-    for (c, &kind) in controllers.iter().zip(&kinds) {
+    for &kind in kinds {
         let mut ctrl = sim.controller(kind).map_err(lib_error)?;
         let r = sim.run(&mut ctrl, &opt, |_, _| {}).map_err(lib_error)?;
-        runs.summaries
-            .push((c.clone(), sim.summary(kind, &opt, &r)));
+        runs.summaries.push((kind, sim.summary(kind, &opt, &r)));
         runs.steps = r.steps;
     }
     Ok(runs)
@@ -366,18 +370,12 @@ impl NativeRotor {
         speed_hz: Option<f64>,
         sample_rate_hz: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let runs = py.allow_threads(|| {
-            simulate(
-                &self.study,
-                &scenario,
-                speed_hz,
-                &controllers,
-                sample_rate_hz,
-            )
-        })?;
+        let kinds = controller_kinds(&controllers)?;
+        let runs = py
+            .allow_threads(|| simulate(&self.study, &scenario, speed_hz, &kinds, sample_rate_hz))?;
         let d = PyDict::new(py);
         for (c, summary) in &runs.summaries {
-            d.set_item(c, py_of(py, summary)?)?;
+            d.set_item(c.name(), py_of(py, summary)?)?;
         }
         if !runs.summaries.is_empty() {
             d.set_item("steps", runs.steps)?;

@@ -31,7 +31,7 @@ use crate::errors::{design_error, file_error, input_error, lib_error, study_erro
 use crate::overrides::{apply, Scalar};
 use ambrotor::closedloop::analysis::closed_loop_modes;
 use ambrotor::closedloop::{ControllerVerdict, Design, Designer, SpeedPoint, UnbalancePeak};
-use ambrotor::control::LoopAsBuilt;
+use ambrotor::control::{ControllerKind, LoopAsBuilt};
 use ambrotor::standards::Zone;
 use ambrotor::study::Study;
 use pyo3::PyResult;
@@ -55,28 +55,19 @@ impl From<Option<f64>> for Cell {
 /// The analyses and controllers a sample runs.
 pub struct Request {
     pub analyses: Vec<String>,
-    pub controllers: Vec<String>,
+    pub controllers: Vec<ControllerKind>,
     pub speeds_hz: Vec<f64>,
 }
 
 pub type Row = Vec<(String, Cell)>;
 
 const ANALYSES: [&str; 4] = ["stability", "sensitivity", "api617", "runup"];
-const CONTROLLERS: [&str; 3] = ["pid", "lq", "lqg"];
 
 impl Request {
     pub fn check(&self) -> Result<(), String> {
         for a in &self.analyses {
             if !ANALYSES.contains(&a.as_str()) {
                 return Err(format!("unknown analysis {a:?} ({})", ANALYSES.join(", ")));
-            }
-        }
-        for c in &self.controllers {
-            if !CONTROLLERS.contains(&c.as_str()) {
-                return Err(format!(
-                    "unknown controller {c:?} ({})",
-                    CONTROLLERS.join(", ")
-                ));
             }
         }
         if self.speeds_hz.is_empty() || self.speeds_hz.iter().any(|s| !(s.is_finite() && *s >= 0.0))
@@ -95,7 +86,7 @@ impl Request {
     fn needs_full_design(&self) -> bool {
         self.has("sensitivity")
             || self.has("api617")
-            || (self.has("stability") && self.controllers.iter().any(|c| c != "pid"))
+            || (self.has("stability") && self.controllers.iter().any(|&c| c != ControllerKind::Pid))
     }
 }
 
@@ -256,22 +247,22 @@ fn api617(row: &mut Row, c: &str, peaks: &[UnbalancePeak], stable: bool) {
 }
 
 fn design_figures(row: &mut Row, d: &Design, req: &Request) {
-    for c in &req.controllers {
-        let c = c.as_str();
-        let (points, peaks) = match c {
-            "pid" => (&d.analyses.campbell_pid, &d.analyses.acceptance.api617),
-            "lq" => (&d.analyses.campbell_lq, &d.analyses.acceptance.api617_lq),
-            _ => (&d.analyses.campbell_lqg, &d.analyses.acceptance.api617_lqg),
+    for &kind in &req.controllers {
+        let c = kind.name();
+        let (points, peaks) = match kind {
+            ControllerKind::Pid => (&d.analyses.campbell_pid, &d.analyses.acceptance.api617),
+            ControllerKind::Lq => (&d.analyses.campbell_lq, &d.analyses.acceptance.api617_lq),
+            ControllerKind::Lqg => (&d.analyses.campbell_lqg, &d.analyses.acceptance.api617_lqg),
         };
         let stable = points.iter().all(|p| p.stable);
         if req.has("stability") {
             stability(row, c, points);
         }
         if req.has("sensitivity") {
-            match c {
-                "pid" => verdict(row, c, &d.analyses.acceptance.pid, stable),
-                "lqg" => verdict(row, c, &d.analyses.acceptance.lqg, stable),
-                _ => {
+            match kind {
+                ControllerKind::Pid => verdict(row, c, &d.analyses.acceptance.pid, stable),
+                ControllerKind::Lqg => verdict(row, c, &d.analyses.acceptance.lqg, stable),
+                ControllerKind::Lq => {
                     let peak = d
                         .analyses
                         .sensitivity_lq

@@ -96,7 +96,7 @@ fn run_sample<'py>(
     let o = self::overrides(&overrides)?;
     let req = Request {
         analyses,
-        controllers,
+        controllers: crate::controller_kinds(&controllers)?,
         speeds_hz,
     };
     req.check().map_err(|e| input_error(e, "Request"))?;

@@ -7,17 +7,15 @@
 //! ```
 //!
 //! (an absent bandwidth is an ideal element: `i = i_c(t − τ)`, `y_m = y`). The same chain is
-//! integrated in the nonlinear simulation ([`super::engine`]) and discretised exactly here for
-//! the linear checks ([`sampled_plant`]: zero-order hold with the input delay,
-//! [`crate::control::sampled::zoh_with_delays`]).
+//! integrated in the nonlinear simulation ([`super::engine`]) and discretised exactly for the
+//! linear checks ([`sampled_plant`]: the design's sampled plant, [`crate::control::sampled_plant`],
+//! zero-order hold with the input delay).
 
 use super::SimError;
-use crate::control::zoh_with_delays;
 use crate::input::RotorSpec;
 use crate::statespace::StateSpace;
 use faer::Mat;
 use serde::Serialize;
-use std::f64::consts::PI;
 
 /// The default sample rate of the digital controller, Hz.
 pub const DEFAULT_SAMPLE_RATE_HZ: f64 = crate::control::DEFAULT_SAMPLE_RATE_HZ;
@@ -105,6 +103,24 @@ impl SignalChain {
         self
     }
 
+    /// The chain of each of `n_axes` axes as a rotor file's table gives it (the form of the
+    /// design's loops): its lags, its delay (none when zero), this chain's sample rate and rule.
+    pub fn axis_tables(&self, n_axes: usize) -> Vec<crate::input::SignalChain> {
+        (0..n_axes)
+            .map(|k| {
+                let a = self.axis(k);
+                crate::input::SignalChain {
+                    amplifier_bandwidth_hz: a.amplifier_bandwidth_hz,
+                    sensor_bandwidth_hz: a.sensor_bandwidth_hz,
+                    delay_s: (a.delay_s > 0.0).then_some(a.delay_s),
+                    sample_rate_hz: Some(self.sample_rate_hz),
+                    discretisation: self.discretisation,
+                    ..Default::default()
+                }
+            })
+            .collect()
+    }
+
     /// Axis `k`'s elements (ideal when not given).
     pub fn axis(&self, k: usize) -> AxisChain {
         self.axes.get(k).copied().unwrap_or_default()
@@ -157,8 +173,10 @@ impl SignalChain {
 pub use crate::closedloop::sampled_loop::SampledPlant;
 
 /// The plant `ẋ = A x + B i`, `y = C x` (one input and one output per axis) with each axis'
-/// amplifier and sensor lags (states after the plant's: amplifiers, then sensors) and delays,
-/// zero-order-hold discretised at `t`.
+/// amplifier and sensor lags and delays, zero-order-hold discretised at `t`: the sampled plant of
+/// the design's analyses ([`crate::control::sampled_plant`] on the chain of every axis,
+/// [`SignalChain::axis_tables`]; states: the amplifier lags, the plant's, the sensors', then
+/// the delay registers, the plant's located by [`SampledPlant::plant_states`]).
 pub fn sampled_plant(
     a: &Mat<f64>,
     b: &Mat<f64>,
@@ -166,69 +184,10 @@ pub fn sampled_plant(
     chain: &SignalChain,
     t: f64,
 ) -> Result<SampledPlant, SimError> {
-    let (np, na) = (a.nrows(), b.ncols());
-    let amps: Vec<(usize, f64)> = (0..na)
-        .filter_map(|k| {
-            chain
-                .axis(k)
-                .amplifier_bandwidth_hz
-                .map(|f| (k, 2.0 * PI * f))
-        })
-        .collect();
-    let sens: Vec<(usize, f64)> = (0..na)
-        .filter_map(|k| chain.axis(k).sensor_bandwidth_hz.map(|f| (k, 2.0 * PI * f)))
-        .collect();
-    let n = np + amps.len() + sens.len();
-    let mut aa = Mat::<f64>::zeros(n, n);
-    let mut bb = Mat::<f64>::zeros(n, na);
-    let mut cc = Mat::<f64>::zeros(na, n);
-    for i in 0..np {
-        for j in 0..np {
-            aa[(i, j)] = a[(i, j)];
-        }
-    }
-    // Current into the plant: the amplifier state, or the command itself.
-    for k in 0..na {
-        match amps.iter().position(|&(ax, _)| ax == k) {
-            Some(p) => {
-                let s = np + p;
-                let w = amps[p].1;
-                aa[(s, s)] = -w;
-                bb[(s, k)] = w;
-                for i in 0..np {
-                    aa[(i, s)] = b[(i, k)];
-                }
-            }
-            None => {
-                for i in 0..np {
-                    bb[(i, k)] = b[(i, k)];
-                }
-            }
-        }
-        match sens.iter().position(|&(ax, _)| ax == k) {
-            Some(p) => {
-                let s = np + amps.len() + p;
-                let w = sens[p].1;
-                aa[(s, s)] = -w;
-                for j in 0..np {
-                    aa[(s, j)] = w * c[(k, j)];
-                }
-                cc[(k, s)] = 1.0;
-            }
-            None => {
-                for j in 0..np {
-                    cc[(k, j)] = c[(k, j)];
-                }
-            }
-        }
-    }
-    let sys = StateSpace::new(aa, bb, cc, Mat::zeros(na, na), None)?;
-    let delays: Vec<f64> = (0..na).map(|k| chain.axis(k).delay_s).collect();
-    let d = zoh_with_delays(&sys, t, &delays).map_err(SimError::SampledPlant)?;
-    Ok(SampledPlant {
-        phi: d.a().to_owned(),
-        gamma: d.b().to_owned(),
-        c: d.c().to_owned(),
-        plant_states: (0..np).collect(),
-    })
+    let na = b.ncols();
+    let part = StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(na, na), None)?;
+    let tables = chain.axis_tables(na);
+    Ok(crate::closedloop::rejection::sampled_part(
+        &part, &tables, t,
+    )?)
 }

@@ -150,6 +150,98 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
     assert!(g[(0, 1)].abs() < 1e-12);
 }
 
+/// The sampled plant with amplifier and sensor lags is the zero-order hold of the continuous
+/// plant augmented by hand, `[A  B 0; 0 −ω_a 0; ω_s C 0 −ω_s]` with `B_u = [0; ω_a; 0]` and
+/// `C_m = [0 0 1]` (the chain as the simulation integrates it), compared by its Markov
+/// parameters `C Φ^k Γ` (k = 0..40, independent of the realisation and of the order of the
+/// states): to 1e-12 of the largest (both are one matrix exponential of the same system, up to
+/// a permutation and scaling of the lag states: round-off).
+#[test]
+fn sampled_plant_with_lags_has_the_markov_parameters_of_the_augmented_hold() {
+    let (w, z) = (2.0 * std::f64::consts::PI * 50.0, 0.05);
+    let (wa, ws) = (
+        2.0 * std::f64::consts::PI * 2000.0,
+        2.0 * std::f64::consts::PI * 5000.0,
+    );
+    let mut a = Mat::<f64>::zeros(4, 4);
+    for k in 0..2 {
+        a[(2 * k, 2 * k + 1)] = 1.0;
+        a[(2 * k + 1, 2 * k)] = -w * w;
+        a[(2 * k + 1, 2 * k + 1)] = -2.0 * z * w;
+    }
+    let b = Mat::from_fn(4, 2, |i, k| f64::from(i == 2 * k + 1));
+    let c = Mat::from_fn(2, 4, |k, j| f64::from(j == 2 * k));
+    let t = 1e-4;
+    let lag = SignalChain {
+        axes: vec![
+            AxisChain {
+                amplifier_bandwidth_hz: Some(2000.0),
+                sensor_bandwidth_hz: Some(5000.0),
+                delay_s: 0.0,
+            };
+            2
+        ],
+        ..SignalChain::ideal(1e4)
+    };
+    let got = sampled_plant(&a, &b, &c, &lag, t).expect("lag");
+    // By hand: plant 0..4, amplifiers 4..6, sensors 6..8.
+    let mut aa = Mat::<f64>::zeros(8, 8);
+    let mut bb = Mat::<f64>::zeros(8, 2);
+    let mut cc = Mat::<f64>::zeros(2, 8);
+    for i in 0..4 {
+        for j in 0..4 {
+            aa[(i, j)] = a[(i, j)];
+        }
+    }
+    for k in 0..2 {
+        let (amp, sen) = (4 + k, 6 + k);
+        aa[(amp, amp)] = -wa;
+        bb[(amp, k)] = wa;
+        for i in 0..4 {
+            aa[(i, amp)] = b[(i, k)];
+            aa[(sen, i)] = ws * c[(k, i)];
+        }
+        aa[(sen, sen)] = -ws;
+        cc[(k, sen)] = 1.0;
+    }
+    let hand = StateSpace::new(aa, bb, cc, Mat::zeros(2, 2), None)
+        .expect("ss")
+        .c2d_zoh(t)
+        .expect("zoh");
+    let markov =
+        |phi: faer::MatRef<'_, f64>, gamma: faer::MatRef<'_, f64>, cm: faer::MatRef<'_, f64>| {
+            let mut x = gamma.to_owned();
+            (0..=40)
+                .map(|_| {
+                    let m = cm * &x;
+                    x = phi * &x;
+                    m
+                })
+                .collect::<Vec<_>>()
+        };
+    let (g, h) = (
+        markov(got.phi.as_ref(), got.gamma.as_ref(), got.c.as_ref()),
+        markov(hand.a(), hand.b(), hand.c()),
+    );
+    let big = h
+        .iter()
+        .flat_map(|m| (0..2).flat_map(move |i| (0..2).map(move |j| m[(i, j)].abs())))
+        .fold(0.0f64, f64::max);
+    let worst = g
+        .iter()
+        .zip(&h)
+        .flat_map(|(x, y)| {
+            (0..2).flat_map(move |i| (0..2).map(move |j| (x[(i, j)] - y[(i, j)]).abs()))
+        })
+        .fold(0.0f64, f64::max);
+    eprintln!(
+        "largest Markov parameter difference: {:.3e} of {:.3e}",
+        worst, big
+    );
+    assert!(worst <= 1e-12 * big, "{worst} of {big}");
+    assert_eq!(got.plant_states.len(), 4);
+}
+
 /// `[controller.chain]` reaches the simulation: the sample rate of the file replaces the 10 kHz
 /// default, the lags and delay are those of the file, and the JSON states them; a run-up's JSON
 /// has every key of the run-up output (a 0.05 s run: the keys, not the verdict).

@@ -92,23 +92,10 @@ pub struct ControlDesign {
 /// The sampled loop of the simulation: `chain` around the DSP, the law by the chain's rule (the
 /// rule the simulation's controller uses), for `n_axes` axes.
 pub fn simulation_loop(chain: &SignalChain, n_axes: usize) -> SampledLoop {
-    let fs = chain.sample_rate_hz;
     SampledLoop {
-        sample_time_s: 1.0 / fs,
+        sample_time_s: 1.0 / chain.sample_rate_hz,
         rule: chain.discretisation,
-        chains: (0..n_axes)
-            .map(|k| {
-                let a = chain.axis(k);
-                crate::input::SignalChain {
-                    amplifier_bandwidth_hz: a.amplifier_bandwidth_hz,
-                    sensor_bandwidth_hz: a.sensor_bandwidth_hz,
-                    delay_s: (a.delay_s > 0.0).then_some(a.delay_s),
-                    sample_rate_hz: Some(fs),
-                    discretisation: chain.discretisation,
-                    ..Default::default()
-                }
-            })
-            .collect(),
+        chains: chain.axis_tables(n_axes),
     }
 }
 
