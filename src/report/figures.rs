@@ -294,10 +294,10 @@ pub fn runup(r: &crate::study::RunupStudy, rotor: &str) -> Figure {
             format!("amplitude at {sensor} [µm]"),
         );
         for (i, run) in r.runs.iter().enumerate() {
-            let label = match run.summary.controller.name() {
-                "pid" => "PID",
-                "lq" => "PID + LQ",
-                _ => "PID + LQG",
+            let label = match run.summary.controller {
+                crate::control::ControllerKind::Pid => "PID",
+                crate::control::ControllerKind::Lq => "PID + LQ",
+                crate::control::ControllerKind::Lqg => "PID + LQG",
             };
             let y: Vec<f64> = run.envelope_m[k].iter().map(|v| 1e6 * v).collect();
             p = p.series(

@@ -71,13 +71,9 @@ fn sampled_loop_is_stable_with_lq_and_lqg_and_not_with_pid_alone_at_10_khz() {
     assert!(r[0] < 1.0, "PID alone at 40 kHz, at rest: ρ = {}", r[0]);
 }
 
-/// The sampled plant of an ideal chain is the plain zero-order hold of the plant (exactly: the
-/// same exponential); a one-sample delay adds one register per axis, `x[k+1] = Φ x + Γ v`,
-/// `v[k+1] = u[k]` (entries to 1e-14 of the largest); an amplifier lag adds a state whose
-/// steady gain is 1 (the DC gain of the sampled plant is the plant's, to 1e-9 relative).
-#[test]
-fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
-    // A mass on a spring with a damper, 2 axes (independent copies).
+/// A mass on a spring with a damper (50 Hz, ζ 0.05), 2 axes (independent copies): `(A, B, C)`,
+/// the force in and the displacement out of each axis, and the natural frequency `ω` (rad/s).
+fn two_springs() -> (Mat<f64>, Mat<f64>, Mat<f64>, f64) {
     let (w, z) = (2.0 * std::f64::consts::PI * 50.0, 0.05);
     let mut a = Mat::<f64>::zeros(4, 4);
     for k in 0..2 {
@@ -87,6 +83,31 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
     }
     let b = Mat::from_fn(4, 2, |i, k| f64::from(i == 2 * k + 1));
     let c = Mat::from_fn(2, 4, |k, j| f64::from(j == 2 * k));
+    (a, b, c, w)
+}
+
+/// A 10 kHz chain with a 2 kHz amplifier and a 5 kHz sensor on both axes, no delay.
+fn lag_chain() -> SignalChain {
+    SignalChain {
+        axes: vec![
+            AxisChain {
+                amplifier_bandwidth_hz: Some(2000.0),
+                sensor_bandwidth_hz: Some(5000.0),
+                delay_s: 0.0,
+            };
+            2
+        ],
+        ..SignalChain::ideal(1e4)
+    }
+}
+
+/// The sampled plant of an ideal chain is the plain zero-order hold of the plant (exactly: the
+/// same exponential); a one-sample delay adds one register per axis, `x[k+1] = Φ x + Γ v`,
+/// `v[k+1] = u[k]` (entries to 1e-14 of the largest); an amplifier lag adds a state whose
+/// steady gain is 1 (the DC gain of the sampled plant is the plant's, to 1e-9 relative).
+#[test]
+fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
+    let (a, b, c, w) = two_springs();
     let t = 1e-4;
     let ideal = sampled_plant(&a, &b, &c, &SignalChain::ideal(1e4), t).expect("sampled");
     let zoh = StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(2, 2), None)
@@ -123,17 +144,7 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
         assert_eq!(d.gamma[(4 + k, k)], 1.0);
         assert!((0..4).all(|i| d.gamma[(i, k)] == 0.0));
     }
-    let lag = SignalChain {
-        axes: vec![
-            AxisChain {
-                amplifier_bandwidth_hz: Some(2000.0),
-                sensor_bandwidth_hz: Some(5000.0),
-                delay_s: 0.0,
-            };
-            2
-        ],
-        ..SignalChain::ideal(1e4)
-    };
+    let lag = lag_chain();
     let l = sampled_plant(&a, &b, &c, &lag, t).expect("lag");
     assert_eq!(l.phi.nrows(), 8);
     // DC gain C (I − Φ)⁻¹ Γ of the sampled plant = the plant's 1/ω².
@@ -158,31 +169,13 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
 /// a permutation and scaling of the lag states: round-off).
 #[test]
 fn sampled_plant_with_lags_has_the_markov_parameters_of_the_augmented_hold() {
-    let (w, z) = (2.0 * std::f64::consts::PI * 50.0, 0.05);
+    let (a, b, c, _) = two_springs();
     let (wa, ws) = (
         2.0 * std::f64::consts::PI * 2000.0,
         2.0 * std::f64::consts::PI * 5000.0,
     );
-    let mut a = Mat::<f64>::zeros(4, 4);
-    for k in 0..2 {
-        a[(2 * k, 2 * k + 1)] = 1.0;
-        a[(2 * k + 1, 2 * k)] = -w * w;
-        a[(2 * k + 1, 2 * k + 1)] = -2.0 * z * w;
-    }
-    let b = Mat::from_fn(4, 2, |i, k| f64::from(i == 2 * k + 1));
-    let c = Mat::from_fn(2, 4, |k, j| f64::from(j == 2 * k));
     let t = 1e-4;
-    let lag = SignalChain {
-        axes: vec![
-            AxisChain {
-                amplifier_bandwidth_hz: Some(2000.0),
-                sensor_bandwidth_hz: Some(5000.0),
-                delay_s: 0.0,
-            };
-            2
-        ],
-        ..SignalChain::ideal(1e4)
-    };
+    let lag = lag_chain();
     let got = sampled_plant(&a, &b, &c, &lag, t).expect("lag");
     // By hand: plant 0..4, amplifiers 4..6, sensors 6..8.
     let mut aa = Mat::<f64>::zeros(8, 8);
