@@ -244,6 +244,33 @@ fn verdict(
     v
 }
 
+/// The maximum continuous speed the Level I is made at, Hz; an error naming what the rotor file
+/// lacks when it has no `[operating] max_speed_hz` or no `[[impeller]]`.
+fn level1_speed_hz(spec: &RotorSpec) -> Result<f64, StudyError> {
+    let speed_hz = spec
+        .operating
+        .map(|o| o.max_speed_hz)
+        .ok_or_else(|| needs("[operating] max_speed_hz (the maximum continuous speed)"))?;
+    if spec.impellers.is_empty() {
+        return Err(needs(
+            "at least one [[impeller]] (its anticipated cross-coupling)",
+        ));
+    }
+    Ok(speed_hz)
+}
+
+/// The controller analysed and why: the one asked for, else the design's recommendation.
+fn choice(
+    asked: Option<LoopController>,
+    vib: Option<&VibrationDesign>,
+) -> (LoopController, String) {
+    match (asked, vib) {
+        (Some(c), _) => (c, "asked for".to_string()),
+        (None, Some(v)) => (v.recommended, "recommended by the design".to_string()),
+        (None, None) => (LoopController::Pid, "asked for".to_string()),
+    }
+}
+
 fn needs(needs: &'static str) -> StudyError {
     StudyError::Design(DesignError::Needs {
         analysis: "the Level I analysis",
@@ -277,24 +304,12 @@ impl Study {
     /// The API 617 Level I analysis of the rotor file (module doc).
     pub fn stability(&self, opts: &StabilityOptions) -> Result<StabilityStudy, StudyError> {
         let spec = &self.spec;
-        let speed_hz = spec
-            .operating
-            .map(|o| o.max_speed_hz)
-            .ok_or_else(|| needs("[operating] max_speed_hz (the maximum continuous speed)"))?;
-        if spec.impellers.is_empty() {
-            return Err(needs(
-                "at least one [[impeller]] (its anticipated cross-coupling)",
-            ));
-        }
+        let speed_hz = level1_speed_hz(spec)?;
         let loads = impeller_loads(spec, speed_hz);
         let qa: f64 = loads.iter().map(|l| l.qa_n_per_m).sum();
         let erom = self.erom()?;
         let (d, vib) = self.level1_loop(opts)?;
-        let (controller, controller_choice) = match (opts.controller, &vib) {
-            (Some(c), _) => (c, "asked for".to_string()),
-            (None, Some(v)) => (v.recommended, "recommended by the design".to_string()),
-            (None, None) => (LoopController::Pid, "asked for".to_string()),
-        };
+        let (controller, controller_choice) = choice(opts.controller, vib.as_ref());
         let lp = StabilityLoop::new(
             &d,
             spec,
