@@ -71,13 +71,9 @@ fn sampled_loop_is_stable_with_lq_and_lqg_and_not_with_pid_alone_at_10_khz() {
     assert!(r[0] < 1.0, "PID alone at 40 kHz, at rest: ρ = {}", r[0]);
 }
 
-/// The sampled plant of an ideal chain is the plain zero-order hold of the plant (exactly: the
-/// same exponential); a one-sample delay adds one register per axis, `x[k+1] = Φ x + Γ v`,
-/// `v[k+1] = u[k]` (entries to 1e-14 of the largest); an amplifier lag adds a state whose
-/// steady gain is 1 (the DC gain of the sampled plant is the plant's, to 1e-9 relative).
-#[test]
-fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
-    // A mass on a spring with a damper, 2 axes (independent copies).
+/// A mass on a spring with a damper (50 Hz, ζ 0.05), 2 axes (independent copies): `(A, B, C)`,
+/// the force in and the displacement out of each axis, and the natural frequency `ω` (rad/s).
+fn two_springs() -> (Mat<f64>, Mat<f64>, Mat<f64>, f64) {
     let (w, z) = (2.0 * std::f64::consts::PI * 50.0, 0.05);
     let mut a = Mat::<f64>::zeros(4, 4);
     for k in 0..2 {
@@ -87,6 +83,31 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
     }
     let b = Mat::from_fn(4, 2, |i, k| f64::from(i == 2 * k + 1));
     let c = Mat::from_fn(2, 4, |k, j| f64::from(j == 2 * k));
+    (a, b, c, w)
+}
+
+/// A 10 kHz chain with a 2 kHz amplifier and a 5 kHz sensor on both axes, no delay.
+fn lag_chain() -> SignalChain {
+    SignalChain {
+        axes: vec![
+            AxisChain {
+                amplifier_bandwidth_hz: Some(2000.0),
+                sensor_bandwidth_hz: Some(5000.0),
+                delay_s: 0.0,
+            };
+            2
+        ],
+        ..SignalChain::ideal(1e4)
+    }
+}
+
+/// The sampled plant of an ideal chain is the plain zero-order hold of the plant (exactly: the
+/// same exponential); a one-sample delay adds one register per axis, `x[k+1] = Φ x + Γ v`,
+/// `v[k+1] = u[k]` (entries to 1e-14 of the largest); an amplifier lag adds a state whose
+/// steady gain is 1 (the DC gain of the sampled plant is the plant's, to 1e-9 relative).
+#[test]
+fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
+    let (a, b, c, w) = two_springs();
     let t = 1e-4;
     let ideal = sampled_plant(&a, &b, &c, &SignalChain::ideal(1e4), t).expect("sampled");
     let zoh = StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(2, 2), None)
@@ -123,17 +144,7 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
         assert_eq!(d.gamma[(4 + k, k)], 1.0);
         assert!((0..4).all(|i| d.gamma[(i, k)] == 0.0));
     }
-    let lag = SignalChain {
-        axes: vec![
-            AxisChain {
-                amplifier_bandwidth_hz: Some(2000.0),
-                sensor_bandwidth_hz: Some(5000.0),
-                delay_s: 0.0,
-            };
-            2
-        ],
-        ..SignalChain::ideal(1e4)
-    };
+    let lag = lag_chain();
     let l = sampled_plant(&a, &b, &c, &lag, t).expect("lag");
     assert_eq!(l.phi.nrows(), 8);
     // DC gain C (I − Φ)⁻¹ Γ of the sampled plant = the plant's 1/ω².
@@ -148,6 +159,80 @@ fn sampled_plant_with_the_chain_is_the_hold_of_the_continuous_one() {
         g[(0, 0)] * w * w
     );
     assert!(g[(0, 1)].abs() < 1e-12);
+}
+
+/// The sampled plant with amplifier and sensor lags is the zero-order hold of the continuous
+/// plant augmented by hand, `[A  B 0; 0 −ω_a 0; ω_s C 0 −ω_s]` with `B_u = [0; ω_a; 0]` and
+/// `C_m = [0 0 1]` (the chain as the simulation integrates it), compared by its Markov
+/// parameters `C Φ^k Γ` (k = 0..40, independent of the realisation and of the order of the
+/// states): to 1e-12 of the largest (both are one matrix exponential of the same system, up to
+/// a permutation and scaling of the lag states: round-off).
+#[test]
+fn sampled_plant_with_lags_has_the_markov_parameters_of_the_augmented_hold() {
+    let (a, b, c, _) = two_springs();
+    let (wa, ws) = (
+        2.0 * std::f64::consts::PI * 2000.0,
+        2.0 * std::f64::consts::PI * 5000.0,
+    );
+    let t = 1e-4;
+    let lag = lag_chain();
+    let got = sampled_plant(&a, &b, &c, &lag, t).expect("lag");
+    // By hand: plant 0..4, amplifiers 4..6, sensors 6..8.
+    let mut aa = Mat::<f64>::zeros(8, 8);
+    let mut bb = Mat::<f64>::zeros(8, 2);
+    let mut cc = Mat::<f64>::zeros(2, 8);
+    for i in 0..4 {
+        for j in 0..4 {
+            aa[(i, j)] = a[(i, j)];
+        }
+    }
+    for k in 0..2 {
+        let (amp, sen) = (4 + k, 6 + k);
+        aa[(amp, amp)] = -wa;
+        bb[(amp, k)] = wa;
+        for i in 0..4 {
+            aa[(i, amp)] = b[(i, k)];
+            aa[(sen, i)] = ws * c[(k, i)];
+        }
+        aa[(sen, sen)] = -ws;
+        cc[(k, sen)] = 1.0;
+    }
+    let hand = StateSpace::new(aa, bb, cc, Mat::zeros(2, 2), None)
+        .expect("ss")
+        .c2d_zoh(t)
+        .expect("zoh");
+    let markov =
+        |phi: faer::MatRef<'_, f64>, gamma: faer::MatRef<'_, f64>, cm: faer::MatRef<'_, f64>| {
+            let mut x = gamma.to_owned();
+            (0..=40)
+                .map(|_| {
+                    let m = cm * &x;
+                    x = phi * &x;
+                    m
+                })
+                .collect::<Vec<_>>()
+        };
+    let (g, h) = (
+        markov(got.phi.as_ref(), got.gamma.as_ref(), got.c.as_ref()),
+        markov(hand.a(), hand.b(), hand.c()),
+    );
+    let big = h
+        .iter()
+        .flat_map(|m| (0..2).flat_map(move |i| (0..2).map(move |j| m[(i, j)].abs())))
+        .fold(0.0f64, f64::max);
+    let worst = g
+        .iter()
+        .zip(&h)
+        .flat_map(|(x, y)| {
+            (0..2).flat_map(move |i| (0..2).map(move |j| (x[(i, j)] - y[(i, j)]).abs()))
+        })
+        .fold(0.0f64, f64::max);
+    eprintln!(
+        "largest Markov parameter difference: {:.3e} of {:.3e}",
+        worst, big
+    );
+    assert!(worst <= 1e-12 * big, "{worst} of {big}");
+    assert_eq!(got.plant_states.len(), 4);
 }
 
 /// `[controller.chain]` reaches the simulation: the sample rate of the file replaces the 10 kHz
