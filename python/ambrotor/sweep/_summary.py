@@ -58,6 +58,22 @@ def _plain(v: Any) -> Any:
     return v
 
 
+def marks_in_view(marks: Sequence[float], lo: float, hi: float, log: bool = False
+                  ) -> Tuple[List[float], List[float]]:
+    """The reference lines of a histogram whose bins span ``lo``-``hi``, split into those drawn
+    (within one span of the bins on either side: the axis at most triples, the bars keep a
+    third of it or more) and those beyond, named in the legend instead. ``log``: spans measured
+    in decades."""
+    f = (lambda u: math.log10(u)) if log else (lambda u: u)
+    a, b = f(lo), f(hi)
+    span = b - a if b > a else max(abs(a), 1.0)
+    shown, beyond = [], []
+    for m in marks:
+        inside = (m > 0 or not log) and a - span <= f(m) <= b + span
+        (shown if inside else beyond).append(m)
+    return shown, beyond
+
+
 @dataclass
 class SweepResult:
     """The study: ``table`` (pandas DataFrame, one row per sample), how it was made, and its
@@ -185,7 +201,9 @@ class SweepResult:
     def _histogram(self, plt, c: str, label: str):
         """One histogram in the report's colours, the samples whose loop is unstable (from the
         same controller's ``stable_*``, when the study has it) stacked in orange; |S|max with
-        the ISO 14839-3 zone limits, the largest real part with 0."""
+        the ISO 14839-3 zone limits, the largest real part with 0. The axis spans the samples:
+        a limit far outside them (:func:`marks_in_view`) is named in the legend instead of
+        drawn, since drawing it would squeeze every bar into a sliver narrower than its edge."""
         import numpy as np
 
         t = self.table
@@ -197,7 +215,8 @@ class SweepResult:
         if stable is not None:
             s = stable.fillna(True).astype(bool)
             groups = [v[ok & s], v[ok & ~s]]
-            colours, names = ["#0072b2", "#d55e00"], [f"stable ({ctl})", f"unstable ({ctl})"]
+            colours = ["#0072b2", "#d55e00"]
+            names = [f"stable ({ctl}): {len(groups[0])}", f"unstable ({ctl}): {len(groups[1])}"]
         n = int(ok.sum())
         x = v[ok]
         log = c.startswith("s_max_") and x.min() > 0 and x.max() > 10 * x.min()
@@ -205,26 +224,33 @@ class SweepResult:
         bins = (np.geomspace(x.min(), x.max(), nb + 1) if log
                 else np.histogram_bin_edges(x, bins=nb))
         fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
-        ax.hist(groups, bins=bins, color=colours, label=names, stacked=True, edgecolor="white")
+        ax.hist(groups, bins=bins, color=colours, label=names, stacked=True, edgecolor="white",
+                linewidth=0.5)
         if log:
             from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
             ax.set_xscale("log")
             ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 3.0, 5.0)))
             ax.xaxis.set_major_formatter(ScalarFormatter())
             ax.xaxis.set_minor_formatter(NullFormatter())
-        marks = {"s_max_": ([3.0, 4.0, 5.0], "ISO 14839-3 zone limits 3, 4, 5"),
+        marks = {"s_max_": ([3.0, 4.0, 5.0], "ISO 14839-3 zone limits"),
                  "max_real_": ([0.0], "stability limit")}
         xs, text = next((m for p, m in marks.items() if c.startswith(p)), ([], None))
-        for k, xv in enumerate(xs):
+        shown, beyond = marks_in_view(xs, bins[0], bins[-1], log)
+        for k, xv in enumerate(shown):
             ax.axvline(xv, color="#444444", linewidth=0.8, linestyle="--",
-                       label=text if k == 0 else None)
+                       label=f"{text} {', '.join(f'{m:g}' for m in shown)}" if k == 0 else None)
+        if beyond:
+            side = " ".join(f"{m:g} ({'below' if m < bins[0] else 'above'} every sample)"
+                            for m in beyond)
+            ax.plot([], [], " ", label=f"{text} off the axis: {side}")
+        same = " (all equal)" if x.min() == x.max() else ""
         ax.set_xlabel(f"{label}: {c}")
         ax.set_ylabel("samples")
-        ax.set_title(f"{Path(self.rotor).name}: {c} over {n} samples", fontsize=10)
+        ax.set_title(f"{Path(self.rotor).name}: {c} over {n} samples{same}", fontsize=10)
         ax.grid(True, color="#dddddd", linewidth=0.6)
         ax.set_axisbelow(True)
         if stable is not None or xs:
-            ax.legend(fontsize=8, frameon=False)
+            ax.legend(fontsize=8, frameon=True, framealpha=0.85, edgecolor="none")
         fig.tight_layout()
         return fig
 
