@@ -55,6 +55,99 @@ fn flat(m: MatRef<'_, f64>) -> Vec<f64> {
         .collect()
 }
 
+/// The entries of a matrix's rows that are not exactly zero, in column order, over the columns
+/// of two vectors side by side `[a; b]` (`a` of `width_a`), with their values at each grid speed
+/// of a schedule (one pattern: the union over the speeds). A row's product with `[a; b]` over
+/// these entries, accumulated in column order from 0, is bit-identical to the dense one for finite
+/// vectors: a skipped term `0 · v` is `±0`, and adding it changes no sum (`s + ±0 = s`, `+0 + −0
+/// = +0`). The filter + PID block is one independent block per axis, so most of its entries are
+/// zero.
+#[derive(Clone, Debug, Default)]
+struct SparseRows {
+    /// Row `i`: entries `start[i] .. start[i + 1]`, those from `split[i]` on in `b`.
+    start: Vec<usize>,
+    split: Vec<usize>,
+    /// Column within its vector.
+    col: Vec<usize>,
+    /// Per grid speed, the entries' values.
+    val: Vec<Vec<f64>>,
+}
+
+impl SparseRows {
+    /// From `entry(g, i, c)`: grid point `g` (of `points`), row `i` (of `rows`), column `c` of
+    /// `[a; b]` (`a` of `width_a`, `b` of `width_b`).
+    fn new(
+        points: usize,
+        rows: usize,
+        (width_a, width_b): (usize, usize),
+        entry: impl Fn(usize, usize, usize) -> f64,
+    ) -> Self {
+        let mut out = Self {
+            val: vec![Vec::new(); points],
+            ..Self::default()
+        };
+        for i in 0..rows {
+            out.start.push(out.col.len());
+            for c in 0..width_a + width_b {
+                if c == width_a {
+                    out.split.push(out.col.len());
+                }
+                if (0..points).any(|g| entry(g, i, c) != 0.0) {
+                    out.col.push(if c < width_a { c } else { c - width_a });
+                    for (g, v) in out.val.iter_mut().enumerate() {
+                        v.push(entry(g, i, c));
+                    }
+                }
+            }
+            if width_b == 0 {
+                out.split.push(out.col.len());
+            }
+        }
+        out.start.push(out.col.len());
+        out
+    }
+
+    /// `s` plus row `i` (grid point `g`) times `[a; b]`.
+    fn dot(&self, g: usize, i: usize, a: &[f64], b: &[f64], mut s: f64) -> f64 {
+        let (lo, mid, hi) = (self.start[i], self.split[i], self.start[i + 1]);
+        let v = &self.val[g];
+        for e in lo..mid {
+            s += v[e] * a[self.col[e]];
+        }
+        for e in mid..hi {
+            s += v[e] * b[self.col[e]];
+        }
+        s
+    }
+
+    /// Row `i` at grid points `g` and `h` times `[a; b]`, added to `(s, t)`.
+    fn dot2(&self, (g, h): (usize, usize), i: usize, a: &[f64], b: &[f64], st: &mut (f64, f64)) {
+        let (lo, mid, hi) = (self.start[i], self.split[i], self.start[i + 1]);
+        let (vg, vh) = (&self.val[g], &self.val[h]);
+        for e in lo..mid {
+            let x = a[self.col[e]];
+            st.0 += vg[e] * x;
+            st.1 += vh[e] * x;
+        }
+        for e in mid..hi {
+            let x = b[self.col[e]];
+            st.0 += vg[e] * x;
+            st.1 += vh[e] * x;
+        }
+    }
+}
+
+/// The controller's matrices as the step reads them ([`SparseRows`]): `[Φ_c Γ_c]` and `[C_c
+/// D_c]` over `[x_c; e]`, `K` over `[x_c; x̂]`, `Φ_o` over `x̂` and `Γ_o` over `[i; y]`.
+#[derive(Clone, Debug, Default)]
+struct Stepping {
+    filter: SparseRows,
+    output: SparseRows,
+    gain: SparseRows,
+    phi_o: SparseRows,
+    gamma_o: SparseRows,
+}
+
 /// The discrete controller (matrices row-major) and its state.
 #[derive(Clone, Debug, Serialize)]
 pub struct DigitalController {
@@ -103,6 +196,8 @@ pub struct DigitalController {
     notch_input: Vec<f64>,
     /// The generalized notch filter (unbalance rejection), if any.
     pub notch: Option<super::notch::DspNotch>,
+    #[serde(skip)]
+    stepping: Stepping,
 }
 
 impl DigitalController {
@@ -154,8 +249,10 @@ impl DigitalController {
             command: vec![0.0; na],
             notch_input: vec![0.0; na],
             notch: None,
+            stepping: Stepping::default(),
         };
         if kind == ControllerKind::Pid {
+            out.compile();
             return Ok(out);
         }
         design.check(kind).map_err(SimError::NotDesigned)?;
@@ -178,7 +275,34 @@ impl DigitalController {
         if out.speeds_hz.windows(2).any(|w| w[1] <= w[0]) || out.speeds_hz.is_empty() {
             return Err(SimError::GainSchedule);
         }
+        out.compile();
         Ok(out)
+    }
+
+    /// The matrices in the form the step reads ([`Stepping`]).
+    fn compile(&mut self) {
+        let (na, nc, np) = (self.n_axes, self.n_controller, self.n_plant);
+        let (phi, gam, c, d) = (&self.phi_c, &self.gamma_c, &self.c_c, &self.d_c);
+        let pick = |a: &[f64], wa: usize, b: &[f64], wb: usize, i: usize, j: usize| {
+            if j < wa {
+                a[i * wa + j]
+            } else {
+                b[i * wb + j - wa]
+            }
+        };
+        let filter = SparseRows::new(1, nc, (nc, na), |_, i, j| pick(phi, nc, gam, na, i, j));
+        let output = SparseRows::new(1, na, (nc, na), |_, i, j| pick(c, nc, d, na, i, j));
+        let (k, po, go) = (&self.k, &self.phi_o, &self.gamma_o);
+        let gain = SparseRows::new(k.len(), na, (nc, np), |g, i, j| k[g][i * (nc + np) + j]);
+        let phi_o = SparseRows::new(po.len(), np, (np, 0), |g, i, j| po[g][i * np + j]);
+        let gamma_o = SparseRows::new(go.len(), np, (na, na), |g, i, j| go[g][i * 2 * na + j]);
+        self.stepping = Stepping {
+            filter,
+            output,
+            gain,
+            phi_o,
+            gamma_o,
+        };
     }
 
     /// The controller clipping its commands at `limits` (A, one per axis; module doc of
@@ -227,37 +351,26 @@ impl DigitalController {
     pub fn step(&mut self, y: &[f64], speed_hz: f64, x_p: &[f64], current: &mut [f64]) {
         let (na, nc, np) = (self.n_axes, self.n_controller, self.n_plant);
         let (j, w) = self.interpolation(speed_hz);
-        let nk = nc + np;
+        let st = &self.stepping;
         for k in 0..na {
             let mut e = y[k];
             if self.kind != ControllerKind::Pid {
-                let (lo, hi) = (&self.k[j], &self.k[(j + 1).min(self.k.len() - 1)]);
-                let (lo, hi) = (&lo[k * nk..(k + 1) * nk], &hi[k * nk..(k + 1) * nk]);
+                let up = (j + 1).min(self.k.len() - 1);
                 let xp = if self.kind == ControllerKind::Lq {
-                    x_p
+                    &x_p[..np]
                 } else {
                     &self.x_o
                 };
                 // The blended gain row times the state as the blend of the two rows' products.
-                let (mut el, mut eh) = (0.0, 0.0);
-                let state = self.x_c.iter().take(nc).chain(xp.iter().take(np));
-                for ((a, b), v) in lo.iter().zip(hi).zip(state) {
-                    el += a * v;
-                    eh += b * v;
-                }
-                e += (1.0 - w) * el + w * eh;
+                let mut eh = (0.0, 0.0);
+                st.gain.dot2((j, up), k, &self.x_c, xp, &mut eh);
+                e += (1.0 - w) * eh.0 + w * eh.1;
             }
             self.e[k] = -e;
         }
         let hat = self.notch.as_mut().map(|n| n.estimate(speed_hz));
         for (k, c) in current.iter_mut().enumerate().take(na) {
-            let mut v = 0.0;
-            for j in 0..nc {
-                v += self.c_c[k * nc + j] * self.x_c[j];
-            }
-            for m in 0..na {
-                v += self.d_c[k * na + m] * self.e[m];
-            }
+            let v = st.output.dot(0, k, &self.x_c, &self.e, 0.0);
             let lim = self.current_limit_a[k];
             self.command[k] = v.clamp(-lim, lim);
             *c = match hat {
@@ -275,38 +388,17 @@ impl DigitalController {
         }
         if self.kind == ControllerKind::Lqg {
             let up = (j + 1).min(self.phi_o.len() - 1);
-            let (pl, ph, gl, gh) = (
-                &self.phi_o[j],
-                &self.phi_o[up],
-                &self.gamma_o[j],
-                &self.gamma_o[up],
-            );
             // Each row of the blended Φ, Γ times the state as the blend of the two rows' products.
             for i in 0..np {
-                let (mut lo, mut hi) = (0.0, 0.0);
-                let (rl, rh) = (&pl[i * np..(i + 1) * np], &ph[i * np..(i + 1) * np]);
-                for ((a, b), x) in rl.iter().zip(rh).zip(&self.x_o) {
-                    lo += a * x;
-                    hi += b * x;
-                }
-                for m in 0..2 * na {
-                    let u = if m < na { self.command[m] } else { y[m - na] };
-                    lo += gl[i * 2 * na + m] * u;
-                    hi += gh[i * 2 * na + m] * u;
-                }
-                self.next[i] = (1.0 - w) * lo + w * hi;
+                let mut lh = (0.0, 0.0);
+                st.phi_o.dot2((j, up), i, &self.x_o, &[], &mut lh);
+                st.gamma_o.dot2((j, up), i, &self.command, &y[..na], &mut lh);
+                self.next[i] = (1.0 - w) * lh.0 + w * lh.1;
             }
             self.x_o.copy_from_slice(&self.next[..np]);
         }
         for i in 0..nc {
-            let mut s = 0.0;
-            for m in 0..nc {
-                s += self.phi_c[i * nc + m] * self.x_c[m];
-            }
-            for m in 0..na {
-                s += self.gamma_c[i * na + m] * self.e[m];
-            }
-            self.next[i] = s;
+            self.next[i] = st.filter.dot(0, i, &self.x_c, &self.e, 0.0);
         }
         self.x_c.copy_from_slice(&self.next[..nc]);
     }
