@@ -4,6 +4,7 @@ of the same samples, the speed-up of 2 local workers over 1, and the per-sample 
 run-up on the example (for extrapolation to 1000 samples).
 
     python python/bench/sweep_overhead.py [--samples 200] [--repeat 3] [--full 2] [--runup N]
+    python python/bench/sweep_overhead.py --overhead N [--repeat R] [--analyses stability]
 
 (from the repository root, with the package and dask distributed pandas installed). Study:
 examples/seed_rotor.toml, ``amb.*.bias_current`` rel_uniform ±5 %, seed 1. Stability of the PID
@@ -11,6 +12,15 @@ alone over 41 speeds (0-400 Hz) for the overhead and the speed-up; ``--full`` sa
 stability + sensitivity + api617 + runup, all controllers, on 1 worker for the full cost.
 Wall times, medians of --repeat runs; the cluster start is timed apart (it is paid once per
 study). CPU: this process's (the workers are threads in it).
+
+``--overhead N``: Dask's cost per sample against a plain loop, the cluster start left out. One
+local cluster (1 worker, a thread) is started once; then, ``--repeat`` times and alternating,
+the same N samples run through a plain Python loop over the same Rust call
+(``_native.run_sample`` via ``run_one``) and through ``sweep(..., client=)`` on that cluster,
+with the default batches and with one sample per task. Per repeat the overhead per sample is
+``(T_sweep − T_loop) / N``; printed: its median over the repeats, in ms and as a fraction of
+the loop's median time per sample, and the sample's median time (each sample timed in the
+loop).
 """
 import argparse
 import os
@@ -73,15 +83,60 @@ def runup_speedup(n):
           f"2 workers: {1000 * two[0] / n / 3600:.2f} h at this load")
 
 
+def overhead(n, repeat, analyses):
+    """Dask's cost per sample against the plain loop (module doc, ``--overhead``)."""
+    from dask.distributed import Client, LocalCluster
+
+    study = (analyses, ["pid"])
+    text = SEED.read_text()
+    varied = expand(text, str(SEED), list(VARY.items()))
+    draws = [draw(varied, 1, i) for i in range(n)]
+    per_sample = []
+
+    def loop():
+        for d in draws:
+            t = time.perf_counter()
+            r = run_one(text, str(SEED), d, *study, DEFAULT_SPEEDS_HZ)
+            per_sample.append(time.perf_counter() - t)
+            assert "error" not in r, r
+
+    rows = {"loop": [], "sweep": [], "sweep, 1 sample per task": []}
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster, Client(cluster) as c:
+        kw = dict(analyses=study[0], controller=study[1], client=c)
+        sweep(SEED, VARY, 2, seed=1, **kw)  # warms the worker and the extension
+        for _ in range(repeat):
+            rows["loop"].append(timed(loop, 1)[0])
+            rows["sweep"].append(timed(lambda: sweep(SEED, VARY, n, seed=1, **kw), 1)[0])
+            rows["sweep, 1 sample per task"].append(
+                timed(lambda: sweep(SEED, VARY, n, seed=1, batch_size=1, **kw), 1)[0])
+    sample = statistics.median(per_sample)
+    print(f"{'+'.join(analyses)} (PID), {n} samples, {repeat} repeats, 1 local worker (thread), "
+          f"cluster start excluded; median time of one sample in the loop {1e3 * sample:.2f} ms")
+    for name, walls in rows.items():
+        print(f"  {name:28s} wall median {statistics.median(walls):8.3f} s  "
+              f"({', '.join(f'{w:.3f}' for w in walls)})")
+    for name in ("sweep", "sweep, 1 sample per task"):
+        over = statistics.median((s - l) / n for s, l in zip(rows[name], rows["loop"]))
+        print(f"  overhead per sample, {name:26s} median {1e3 * over:7.3f} ms = "
+              f"{over / sample:.4f} of a sample")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--samples", type=int, default=200)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--full", type=int, default=2)
     ap.add_argument("--runup", type=int, default=0)
+    ap.add_argument("--overhead", type=int, default=0)
+    ap.add_argument("--analyses", default="stability")
     a = ap.parse_args()
     n = a.samples
     print(f"load average at start: {os.getloadavg()}")
+    if a.overhead:
+        overhead(a.overhead, a.repeat, a.analyses.split(","))
+        print(f"load average at end: {os.getloadavg()}")
+        return
     if a.runup:
         runup_speedup(a.runup)
         print(f"load average at end: {os.getloadavg()}")
