@@ -61,7 +61,9 @@ fn flat(m: MatRef<'_, f64>) -> Vec<f64> {
 /// these entries, accumulated in column order from 0, is bit-identical to the dense one for finite
 /// vectors: a skipped term `0 · v` is `±0`, and adding it changes no sum (`s + ±0 = s`, `+0 + −0
 /// = +0`). The filter + PID block is one independent block per axis, so most of its entries are
-/// zero.
+/// zero. A scheduled row's two products (the grid interval's ends) are taken together, from the
+/// two values stored side by side, so that the pair of multiply-adds is one vector operation: the
+/// same two sums, lane by lane.
 #[derive(Clone, Debug, Default)]
 struct SparseRows {
     /// Row `i`: entries `start[i] .. start[i + 1]`, those from `split[i]` on in `b`.
@@ -71,6 +73,9 @@ struct SparseRows {
     col: Vec<usize>,
     /// Per grid speed, the entries' values.
     val: Vec<Vec<f64>>,
+    /// Per grid interval `j` (one, `(0, 0)`, for a single point), the values at its two ends
+    /// `j` and `min(j + 1, last)` side by side.
+    ends: Vec<Vec<[f64; 2]>>,
 }
 
 impl SparseRows {
@@ -104,6 +109,13 @@ impl SparseRows {
             }
         }
         out.start.push(out.col.len());
+        let last = points.saturating_sub(1);
+        out.ends = (0..last.max(1).min(points))
+            .map(|j| {
+                let (lo, hi) = (&out.val[j], &out.val[(j + 1).min(last)]);
+                lo.iter().zip(hi).map(|(&a, &b)| [a, b]).collect()
+            })
+            .collect();
         out
     }
 
@@ -120,20 +132,21 @@ impl SparseRows {
         s
     }
 
-    /// Row `i` at grid points `g` and `h` times `[a; b]`, added to `(s, t)`.
-    fn dot2(&self, (g, h): (usize, usize), i: usize, a: &[f64], b: &[f64], st: &mut (f64, f64)) {
+    /// Row `i` at the two ends of grid interval `j` (`j` and `min(j + 1, last)`) times `[a; b]`,
+    /// added to `st`.
+    fn dot2(&self, j: usize, i: usize, a: &[f64], b: &[f64], st: &mut [f64; 2]) {
         let (lo, mid, hi) = (self.start[i], self.split[i], self.start[i + 1]);
-        let (vg, vh) = (&self.val[g], &self.val[h]);
+        let v = &self.ends[j];
+        let mut acc = *st;
         for e in lo..mid {
-            let x = a[self.col[e]];
-            st.0 += vg[e] * x;
-            st.1 += vh[e] * x;
+            let (x, [p, q]) = (a[self.col[e]], v[e]);
+            acc = [acc[0] + p * x, acc[1] + q * x];
         }
         for e in mid..hi {
-            let x = b[self.col[e]];
-            st.0 += vg[e] * x;
-            st.1 += vh[e] * x;
+            let (x, [p, q]) = (b[self.col[e]], v[e]);
+            acc = [acc[0] + p * x, acc[1] + q * x];
         }
+        *st = acc;
     }
 }
 
@@ -355,16 +368,15 @@ impl DigitalController {
         for k in 0..na {
             let mut e = y[k];
             if self.kind != ControllerKind::Pid {
-                let up = (j + 1).min(self.k.len() - 1);
                 let xp = if self.kind == ControllerKind::Lq {
                     &x_p[..np]
                 } else {
                     &self.x_o
                 };
                 // The blended gain row times the state as the blend of the two rows' products.
-                let mut eh = (0.0, 0.0);
-                st.gain.dot2((j, up), k, &self.x_c, xp, &mut eh);
-                e += (1.0 - w) * eh.0 + w * eh.1;
+                let mut eh = [0.0; 2];
+                st.gain.dot2(j, k, &self.x_c, xp, &mut eh);
+                e += (1.0 - w) * eh[0] + w * eh[1];
             }
             self.e[k] = -e;
         }
@@ -387,13 +399,12 @@ impl DigitalController {
             n.update(&self.notch_input, speed_hz);
         }
         if self.kind == ControllerKind::Lqg {
-            let up = (j + 1).min(self.phi_o.len() - 1);
             // Each row of the blended Φ, Γ times the state as the blend of the two rows' products.
             for i in 0..np {
-                let mut lh = (0.0, 0.0);
-                st.phi_o.dot2((j, up), i, &self.x_o, &[], &mut lh);
-                st.gamma_o.dot2((j, up), i, &self.command, &y[..na], &mut lh);
-                self.next[i] = (1.0 - w) * lh.0 + w * lh.1;
+                let mut lh = [0.0; 2];
+                st.phi_o.dot2(j, i, &self.x_o, &[], &mut lh);
+                st.gamma_o.dot2(j, i, &self.command, &y[..na], &mut lh);
+                self.next[i] = (1.0 - w) * lh[0] + w * lh[1];
             }
             self.x_o.copy_from_slice(&self.next[..np]);
         }
