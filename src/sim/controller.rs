@@ -61,7 +61,8 @@ fn flat(m: MatRef<'_, f64>) -> Vec<f64> {
 /// these entries, accumulated in column order from 0, is bit-identical to the dense one for finite
 /// vectors: a skipped term `0 · v` is `±0`, and adding it changes no sum (`s + ±0 = s`, `+0 + −0
 /// = +0`). The filter + PID block is one independent block per axis, so most of its entries are
-/// zero. A scheduled row's two products (the grid interval's ends) are taken together, from the
+/// zero; a dense table is kept whole (its zeros too: the same sums, read without column
+/// indices). A scheduled row's two products (the grid interval's ends) are taken together, from the
 /// two values stored side by side, so that the pair of multiply-adds is one vector operation: the
 /// same two sums, lane by lane.
 #[derive(Clone, Debug, Default)]
@@ -76,19 +77,23 @@ struct SparseRows {
     /// Per grid interval `j` (one, `(0, 0)`, for a single point), the values at its two ends
     /// `j` and `min(j + 1, last)` side by side.
     ends: Vec<Vec<[f64; 2]>>,
+    /// Every entry kept, zeros too (a dense table: the same sums, read without the column
+    /// indices).
+    whole: bool,
 }
 
 impl SparseRows {
     /// From `entry(g, i, c)`: grid point `g` (of `points`), row `i` (of `rows`), column `c` of
-    /// `[a; b]` (`a` of `width_a`, `b` of `width_b`).
+    /// `[a; b]` (`a` of `width_a`, `b` of `width_b`); `whole`: keep the zeros too.
     fn new(
-        points: usize,
+        (points, whole): (usize, bool),
         rows: usize,
         (width_a, width_b): (usize, usize),
         entry: impl Fn(usize, usize, usize) -> f64,
     ) -> Self {
         let mut out = Self {
             val: vec![Vec::new(); points],
+            whole,
             ..Self::default()
         };
         for i in 0..rows {
@@ -97,7 +102,7 @@ impl SparseRows {
                 if c == width_a {
                     out.split.push(out.col.len());
                 }
-                if (0..points).any(|g| entry(g, i, c) != 0.0) {
+                if whole || (0..points).any(|g| entry(g, i, c) != 0.0) {
                     out.col.push(if c < width_a { c } else { c - width_a });
                     for (g, v) in out.val.iter_mut().enumerate() {
                         v.push(entry(g, i, c));
@@ -123,28 +128,33 @@ impl SparseRows {
     fn dot(&self, g: usize, i: usize, a: &[f64], b: &[f64], mut s: f64) -> f64 {
         let (lo, mid, hi) = (self.start[i], self.split[i], self.start[i + 1]);
         let v = &self.val[g];
-        for e in lo..mid {
-            s += v[e] * a[self.col[e]];
+        for (&c, &p) in self.col[lo..mid].iter().zip(&v[lo..mid]) {
+            s += p * a[c];
         }
-        for e in mid..hi {
-            s += v[e] * b[self.col[e]];
+        for (&c, &p) in self.col[mid..hi].iter().zip(&v[mid..hi]) {
+            s += p * b[c];
         }
         s
     }
 
     /// Row `i` at the two ends of grid interval `j` (`j` and `min(j + 1, last)`) times `[a; b]`,
-    /// added to `st`.
+    /// added to `st`. A table kept whole is read against `a` and `b` in order.
     fn dot2(&self, j: usize, i: usize, a: &[f64], b: &[f64], st: &mut [f64; 2]) {
         let (lo, mid, hi) = (self.start[i], self.split[i], self.start[i + 1]);
         let v = &self.ends[j];
         let mut acc = *st;
-        for e in lo..mid {
-            let (x, [p, q]) = (a[self.col[e]], v[e]);
-            acc = [acc[0] + p * x, acc[1] + q * x];
-        }
-        for e in mid..hi {
-            let (x, [p, q]) = (b[self.col[e]], v[e]);
-            acc = [acc[0] + p * x, acc[1] + q * x];
+        let mut add = |x: f64, [p, q]: [f64; 2]| acc = [acc[0] + p * x, acc[1] + q * x];
+        if self.whole {
+            a.iter().zip(&v[lo..mid]).for_each(|(&x, &pq)| add(x, pq));
+            b.iter().zip(&v[mid..hi]).for_each(|(&x, &pq)| add(x, pq));
+        } else {
+            let (ca, cb) = (&self.col[lo..mid], &self.col[mid..hi]);
+            ca.iter()
+                .zip(&v[lo..mid])
+                .for_each(|(&c, &pq)| add(a[c], pq));
+            cb.iter()
+                .zip(&v[mid..hi])
+                .for_each(|(&c, &pq)| add(b[c], pq));
         }
         *st = acc;
     }
@@ -303,12 +313,20 @@ impl DigitalController {
                 b[i * wb + j - wa]
             }
         };
-        let filter = SparseRows::new(1, nc, (nc, na), |_, i, j| pick(phi, nc, gam, na, i, j));
-        let output = SparseRows::new(1, na, (nc, na), |_, i, j| pick(c, nc, d, na, i, j));
+        let filter = SparseRows::new((1, false), nc, (nc, na), |_, i, j| {
+            pick(phi, nc, gam, na, i, j)
+        });
+        let output = SparseRows::new((1, false), na, (nc, na), |_, i, j| pick(c, nc, d, na, i, j));
+        // The scheduled tables are dense (the LQ gains and the Kalman filter couple every
+        // state): kept whole.
         let (k, po, go) = (&self.k, &self.phi_o, &self.gamma_o);
-        let gain = SparseRows::new(k.len(), na, (nc, np), |g, i, j| k[g][i * (nc + np) + j]);
-        let phi_o = SparseRows::new(po.len(), np, (np, 0), |g, i, j| po[g][i * np + j]);
-        let gamma_o = SparseRows::new(go.len(), np, (na, na), |g, i, j| go[g][i * 2 * na + j]);
+        let gain = SparseRows::new((k.len(), true), na, (nc, np), |g, i, j| {
+            k[g][i * (nc + np) + j]
+        });
+        let phi_o = SparseRows::new((po.len(), true), np, (np, 0), |g, i, j| po[g][i * np + j]);
+        let gamma_o = SparseRows::new((go.len(), true), np, (na, na), |g, i, j| {
+            go[g][i * 2 * na + j]
+        });
         self.stepping = Stepping {
             filter,
             output,
@@ -365,8 +383,8 @@ impl DigitalController {
         let (na, nc, np) = (self.n_axes, self.n_controller, self.n_plant);
         let (j, w) = self.interpolation(speed_hz);
         let st = &self.stepping;
-        for k in 0..na {
-            let mut e = y[k];
+        for (k, &y_k) in y.iter().enumerate().take(na) {
+            let mut e = y_k;
             if self.kind != ControllerKind::Pid {
                 let xp = if self.kind == ControllerKind::Lq {
                     &x_p[..np]

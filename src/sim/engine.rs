@@ -30,6 +30,9 @@ use super::SimError;
 use crate::multibody::{rk4_step_into, Rk4Work};
 use std::f64::consts::PI;
 
+mod history;
+pub use history::{History, RunResult};
+
 /// The prescribed speed: from `start_hz`, rising at `rate_hz_per_s` up to `end_hz`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct SpeedProfile {
@@ -102,96 +105,25 @@ pub struct RunOptions {
     pub static_current_a: Vec<f64>,
 }
 
-/// The time histories (every `record_every`-th sample), one column per signal, and what was
-/// seen over every sample. Preallocated: recording does not allocate per sample.
-#[derive(Clone, Debug, Default)]
-pub struct History {
-    pub time_s: Vec<f64>,
-    pub speed_hz: Vec<f64>,
-    /// Per sensor signal (x, y of every sensor): its value at each recorded sample, m.
-    pub sensor_m: Vec<Vec<f64>>,
-    /// Per axis: the current command at each recorded sample (A), after the amplifier's limit.
-    pub current_a: Vec<Vec<f64>>,
-    /// Per backup bearing: the normal contact force at each recorded sample, N.
-    pub contact_n: Vec<Vec<f64>>,
-    /// Per backup bearing, x then y: the station's displacement at each recorded sample, m.
-    pub backup_m: Vec<Vec<f64>>,
-}
-
-impl History {
-    fn with_capacity(n: usize, sensors: usize, axes: usize, backups: usize) -> Self {
-        let cols = |k: usize| (0..k).map(|_| Vec::with_capacity(n)).collect();
-        Self {
-            time_s: Vec::with_capacity(n),
-            speed_hz: Vec::with_capacity(n),
-            sensor_m: cols(sensors),
-            current_a: cols(axes),
-            contact_n: cols(backups),
-            backup_m: cols(2 * backups),
+impl RunOptions {
+    /// A positive finite duration, and a static current per axis (`na`) or none.
+    fn check(&self, na: usize) -> Result<(), SimError> {
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
+            return Err(SimError::BadValue {
+                what: "the duration",
+                must: "positive",
+                value: self.duration_s,
+                unit: "s",
+            });
         }
-    }
-
-    /// Number of recorded samples.
-    pub fn len(&self) -> usize {
-        self.time_s.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.time_s.is_empty()
-    }
-
-    /// Every `every`-th recorded sample.
-    pub fn decimated(&self, every: usize) -> History {
-        let every = every.max(1);
-        let pick = |v: &[f64]| v.iter().step_by(every).copied().collect::<Vec<f64>>();
-        let cols = |c: &[Vec<f64>]| c.iter().map(|v| pick(v)).collect();
-        History {
-            time_s: pick(&self.time_s),
-            speed_hz: pick(&self.speed_hz),
-            sensor_m: cols(&self.sensor_m),
-            current_a: cols(&self.current_a),
-            contact_n: cols(&self.contact_n),
-            backup_m: cols(&self.backup_m),
+        if !(self.static_current_a.is_empty() || self.static_current_a.len() == na) {
+            return Err(SimError::StaticCurrents {
+                currents: self.static_current_a.len(),
+                axes: na,
+            });
         }
+        Ok(())
     }
-}
-
-/// The outcome of a run.
-#[derive(Clone, Debug)]
-pub struct RunResult {
-    pub history: History,
-    pub touchdowns: Vec<Touchdown>,
-    /// Largest radial displacement `√(x² + y²)` per sensor, m.
-    pub max_displacement_m: Vec<f64>,
-    /// Largest |current command| per axis, A.
-    pub max_current_a: Vec<f64>,
-    pub current_saturated: bool,
-    /// The measured speed at every sample, Hz, and per sensor the radial displacement at every
-    /// sample, m (the run-up envelope is read from these).
-    pub speed_hz: Vec<f64>,
-    pub amplitude_m: Vec<Vec<f64>>,
-    pub steps: usize,
-    /// RK4 steps per sample away from the backup bearings and near them.
-    pub substeps: usize,
-    pub substeps_contact: usize,
-    pub inner_step_s: f64,
-    /// The time the state became non-finite (the motion ran away, e.g. into the pole faces);
-    /// the run stops there and reports what it saw until then.
-    pub diverged_at_s: Option<f64>,
-    /// Per backup bearing: the largest normal contact force (N), the friction heat over the run
-    /// (J) and the largest penetration beyond the clearance (m).
-    pub peak_contact_force_n: Vec<f64>,
-    pub friction_energy_j: Vec<f64>,
-    pub max_penetration_m: Vec<f64>,
-    /// The first sample with no contact on any bearing, s (0 for a run that starts free;
-    /// `None`: in contact throughout).
-    pub free_at_s: Option<f64>,
-    /// The state at the end of the run.
-    pub final_state: Vec<f64>,
-    /// Per axis, the speeds (Hz, lowest and highest) at which the control current beyond the
-    /// static one exceeded the AMB's bias current (one coil off: the force law left its linear
-    /// range); `None`: never.
-    pub beyond_bias_hz: Vec<Option<(f64, f64)>>,
 }
 
 /// The largest `ω h` of the fastest retained motion (module doc).
@@ -281,21 +213,8 @@ pub fn run(
     mut progress: impl FnMut(usize, usize),
 ) -> Result<RunResult, SimError> {
     let t_s = 1.0 / ctrl.sample_rate_hz;
-    if !(opt.duration_s.is_finite() && opt.duration_s > 0.0) {
-        return Err(SimError::BadValue {
-            what: "the duration",
-            must: "positive",
-            value: opt.duration_s,
-            unit: "s",
-        });
-    }
     let na = rotor.n_axes();
-    if !(opt.static_current_a.is_empty() || opt.static_current_a.len() == na) {
-        return Err(SimError::StaticCurrents {
-            currents: opt.static_current_a.len(),
-            axes: na,
-        });
-    }
+    opt.check(na)?;
     let steps = crate::input::limits::simulation_steps(opt.duration_s, ctrl.sample_rate_hz)?;
     // The chain's first-order lags are stepped exactly (`super::lags`): they set no bound.
     let free_hz = fastest_hz.0;
@@ -318,26 +237,12 @@ pub fn run(
     let n_sensors = rotor.n_sensor_outputs() / 2;
     let nb = rotor.backups.len();
     let every = opt.record_every.max(1);
-    let mut out = RunResult {
-        history: History::with_capacity(steps / every + 1, 2 * n_sensors, na, nb),
-        touchdowns: Vec::new(),
-        max_displacement_m: vec![0.0; n_sensors],
-        max_current_a: vec![0.0; na],
-        current_saturated: false,
-        speed_hz: Vec::with_capacity(steps),
-        amplitude_m: (0..n_sensors).map(|_| Vec::with_capacity(steps)).collect(),
-        steps,
-        substeps: n_free,
-        substeps_contact: n_contact,
-        inner_step_s: t_s / n_free as f64,
-        diverged_at_s: None,
-        peak_contact_force_n: vec![0.0; nb],
-        friction_energy_j: vec![0.0; nb],
-        max_penetration_m: vec![0.0; nb],
-        free_at_s: None,
-        final_state: Vec::new(),
-        beyond_bias_hz: vec![None; na],
-    };
+    let mut out = RunResult::empty(
+        (steps, every),
+        (n_sensors, na, nb),
+        (n_free, n_contact),
+        t_s,
+    );
     let mut loop_state = LoopState::new(rotor, ctrl, na, t_s);
     loop_state.last.clone_from(&static_a);
     if !opt.static_current_a.is_empty() && ctrl.needs_plant_state() {
