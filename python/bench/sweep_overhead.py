@@ -18,9 +18,10 @@ local cluster (1 worker, a thread) is started once; then, ``--repeat`` times and
 the same N samples run through a plain Python loop over the same Rust call
 (``_native.run_sample`` via ``run_one``) and through ``sweep(..., client=)`` on that cluster,
 with the default batches and with one sample per task. Per repeat the overhead per sample is
-``(T_sweep − T_loop) / N``; printed: its median over the repeats, in ms and as a fraction of
-the loop's median time per sample, and the sample's median time (each sample timed in the
-loop).
+``(T_sweep − T_loop) / N``, in wall time and in this process's CPU time (the worker is a
+thread in it: Dask's own work, scheduling and serialising, is counted, and the CPU time is far
+less sensitive to the machine's load than the wall time); printed: its median over the repeats,
+in ms and as a fraction of the loop's median time per sample (each sample timed in the loop).
 """
 import argparse
 import os
@@ -95,9 +96,9 @@ def overhead(n, repeat, analyses):
 
     def loop():
         for d in draws:
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             r = run_one(text, str(SEED), d, *study, DEFAULT_SPEEDS_HZ)
-            per_sample.append(time.perf_counter() - t)
+            per_sample.append((time.perf_counter() - t, time.process_time() - c))
             assert "error" not in r, r
 
     rows = {"loop": [], "sweep": [], "sweep, 1 sample per task": []}
@@ -106,20 +107,24 @@ def overhead(n, repeat, analyses):
         kw = dict(analyses=study[0], controller=study[1], client=c)
         sweep(SEED, VARY, 2, seed=1, **kw)  # warms the worker and the extension
         for _ in range(repeat):
-            rows["loop"].append(timed(loop, 1)[0])
-            rows["sweep"].append(timed(lambda: sweep(SEED, VARY, n, seed=1, **kw), 1)[0])
+            rows["loop"].append(timed(loop, 1))
+            rows["sweep"].append(timed(lambda: sweep(SEED, VARY, n, seed=1, **kw), 1))
             rows["sweep, 1 sample per task"].append(
-                timed(lambda: sweep(SEED, VARY, n, seed=1, batch_size=1, **kw), 1)[0])
-    sample = statistics.median(per_sample)
+                timed(lambda: sweep(SEED, VARY, n, seed=1, batch_size=1, **kw), 1))
+    sample = [statistics.median(p[i] for p in per_sample) for i in (0, 1)]
     print(f"{'+'.join(analyses)} (PID), {n} samples, {repeat} repeats, 1 local worker (thread), "
-          f"cluster start excluded; median time of one sample in the loop {1e3 * sample:.2f} ms")
-    for name, walls in rows.items():
-        print(f"  {name:28s} wall median {statistics.median(walls):8.3f} s  "
-              f"({', '.join(f'{w:.3f}' for w in walls)})")
+          f"cluster start excluded; one sample in the loop, median: {1e3 * sample[0]:.2f} ms "
+          f"wall, {1e3 * sample[1]:.2f} ms CPU")
+    for name, runs in rows.items():
+        print(f"  {name:28s} median wall {statistics.median(r[0] for r in runs):8.3f} s, CPU "
+              f"{statistics.median(r[1] for r in runs):8.3f} s  (wall "
+              f"{', '.join(f'{r[0]:.3f}' for r in runs)}; CPU "
+              f"{', '.join(f'{r[1]:.3f}' for r in runs)})")
     for name in ("sweep", "sweep, 1 sample per task"):
-        over = statistics.median((s - l) / n for s, l in zip(rows[name], rows["loop"]))
-        print(f"  overhead per sample, {name:26s} median {1e3 * over:7.3f} ms = "
-              f"{over / sample:.4f} of a sample")
+        for i, what in ((0, "wall"), (1, "CPU")):
+            over = statistics.median((s[i] - lo[i]) / n for s, lo in zip(rows[name], rows["loop"]))
+            print(f"  overhead per sample, {name:26s} {what:4s} median {1e3 * over:7.3f} ms = "
+                  f"{over / sample[i]:+.4f} of a sample")
 
 
 def main():
