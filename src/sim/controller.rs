@@ -55,6 +55,122 @@ fn flat(m: MatRef<'_, f64>) -> Vec<f64> {
         .collect()
 }
 
+/// The entries of a matrix's rows that are not exactly zero, in column order, over the columns
+/// of two vectors side by side `[a; b]` (`a` of `width_a`), with their values at each grid speed
+/// of a schedule (one pattern: the union over the speeds). A row's product with `[a; b]` over
+/// these entries, accumulated in column order from 0, is bit-identical to the dense one for finite
+/// vectors: a skipped term `0 · v` is `±0`, and adding it changes no sum (`s + ±0 = s`, `+0 + −0
+/// = +0`). The filter + PID block is one independent block per axis, so most of its entries are
+/// zero; a dense table is kept whole (its zeros too: the same sums, read without column
+/// indices). A scheduled row's two products (the grid interval's ends) are taken together, from the
+/// two values stored side by side, so that the pair of multiply-adds is one vector operation: the
+/// same two sums, lane by lane.
+#[derive(Clone, Debug, Default)]
+struct SparseRows {
+    /// Row `i`: entries `start[i] .. start[i + 1]`, those from `split[i]` on in `b`.
+    start: Vec<usize>,
+    split: Vec<usize>,
+    /// Column within its vector.
+    col: Vec<usize>,
+    /// Per grid speed, the entries' values.
+    val: Vec<Vec<f64>>,
+    /// Per grid interval `j` (one, `(0, 0)`, for a single point), the values at its two ends
+    /// `j` and `min(j + 1, last)` side by side.
+    ends: Vec<Vec<[f64; 2]>>,
+    /// Every entry kept, zeros too (a dense table: the same sums, read without the column
+    /// indices).
+    whole: bool,
+}
+
+impl SparseRows {
+    /// From `entry(g, i, c)`: grid point `g` (of `points`), row `i` (of `rows`), column `c` of
+    /// `[a; b]` (`a` of `width_a`, `b` of `width_b`); `whole`: keep the zeros too.
+    fn new(
+        (points, whole): (usize, bool),
+        rows: usize,
+        (width_a, width_b): (usize, usize),
+        entry: impl Fn(usize, usize, usize) -> f64,
+    ) -> Self {
+        let mut out = Self {
+            val: vec![Vec::new(); points],
+            whole,
+            ..Self::default()
+        };
+        for i in 0..rows {
+            out.start.push(out.col.len());
+            for c in 0..width_a + width_b {
+                if c == width_a {
+                    out.split.push(out.col.len());
+                }
+                if whole || (0..points).any(|g| entry(g, i, c) != 0.0) {
+                    out.col.push(if c < width_a { c } else { c - width_a });
+                    for (g, v) in out.val.iter_mut().enumerate() {
+                        v.push(entry(g, i, c));
+                    }
+                }
+            }
+            if width_b == 0 {
+                out.split.push(out.col.len());
+            }
+        }
+        out.start.push(out.col.len());
+        let last = points.saturating_sub(1);
+        out.ends = (0..last.max(1).min(points))
+            .map(|j| {
+                let (lo, hi) = (&out.val[j], &out.val[(j + 1).min(last)]);
+                lo.iter().zip(hi).map(|(&a, &b)| [a, b]).collect()
+            })
+            .collect();
+        out
+    }
+
+    /// `s` plus row `i` (grid point `g`) times `[a; b]`.
+    fn dot(&self, g: usize, i: usize, a: &[f64], b: &[f64], mut s: f64) -> f64 {
+        let (lo, mid, hi) = (self.start[i], self.split[i], self.start[i + 1]);
+        let v = &self.val[g];
+        for (&c, &p) in self.col[lo..mid].iter().zip(&v[lo..mid]) {
+            s += p * a[c];
+        }
+        for (&c, &p) in self.col[mid..hi].iter().zip(&v[mid..hi]) {
+            s += p * b[c];
+        }
+        s
+    }
+
+    /// Row `i` at the two ends of grid interval `j` (`j` and `min(j + 1, last)`) times `[a; b]`,
+    /// added to `st`. A table kept whole is read against `a` and `b` in order.
+    fn dot2(&self, j: usize, i: usize, a: &[f64], b: &[f64], st: &mut [f64; 2]) {
+        let (lo, mid, hi) = (self.start[i], self.split[i], self.start[i + 1]);
+        let v = &self.ends[j];
+        let mut acc = *st;
+        let mut add = |x: f64, [p, q]: [f64; 2]| acc = [acc[0] + p * x, acc[1] + q * x];
+        if self.whole {
+            a.iter().zip(&v[lo..mid]).for_each(|(&x, &pq)| add(x, pq));
+            b.iter().zip(&v[mid..hi]).for_each(|(&x, &pq)| add(x, pq));
+        } else {
+            let (ca, cb) = (&self.col[lo..mid], &self.col[mid..hi]);
+            ca.iter()
+                .zip(&v[lo..mid])
+                .for_each(|(&c, &pq)| add(a[c], pq));
+            cb.iter()
+                .zip(&v[mid..hi])
+                .for_each(|(&c, &pq)| add(b[c], pq));
+        }
+        *st = acc;
+    }
+}
+
+/// The controller's matrices as the step reads them ([`SparseRows`]): `[Φ_c Γ_c]` and `[C_c
+/// D_c]` over `[x_c; e]`, `K` over `[x_c; x̂]`, `Φ_o` over `x̂` and `Γ_o` over `[i; y]`.
+#[derive(Clone, Debug, Default)]
+struct Stepping {
+    filter: SparseRows,
+    output: SparseRows,
+    gain: SparseRows,
+    phi_o: SparseRows,
+    gamma_o: SparseRows,
+}
+
 /// The discrete controller (matrices row-major) and its state.
 #[derive(Clone, Debug, Serialize)]
 pub struct DigitalController {
@@ -103,6 +219,8 @@ pub struct DigitalController {
     notch_input: Vec<f64>,
     /// The generalized notch filter (unbalance rejection), if any.
     pub notch: Option<super::notch::DspNotch>,
+    #[serde(skip)]
+    stepping: Stepping,
 }
 
 impl DigitalController {
@@ -154,8 +272,10 @@ impl DigitalController {
             command: vec![0.0; na],
             notch_input: vec![0.0; na],
             notch: None,
+            stepping: Stepping::default(),
         };
         if kind == ControllerKind::Pid {
+            out.compile();
             return Ok(out);
         }
         design.check(kind).map_err(SimError::NotDesigned)?;
@@ -178,7 +298,42 @@ impl DigitalController {
         if out.speeds_hz.windows(2).any(|w| w[1] <= w[0]) || out.speeds_hz.is_empty() {
             return Err(SimError::GainSchedule);
         }
+        out.compile();
         Ok(out)
+    }
+
+    /// The matrices in the form the step reads ([`Stepping`]).
+    fn compile(&mut self) {
+        let (na, nc, np) = (self.n_axes, self.n_controller, self.n_plant);
+        let (phi, gam, c, d) = (&self.phi_c, &self.gamma_c, &self.c_c, &self.d_c);
+        let pick = |a: &[f64], wa: usize, b: &[f64], wb: usize, i: usize, j: usize| {
+            if j < wa {
+                a[i * wa + j]
+            } else {
+                b[i * wb + j - wa]
+            }
+        };
+        let filter = SparseRows::new((1, false), nc, (nc, na), |_, i, j| {
+            pick(phi, nc, gam, na, i, j)
+        });
+        let output = SparseRows::new((1, false), na, (nc, na), |_, i, j| pick(c, nc, d, na, i, j));
+        // The scheduled tables are dense (the LQ gains and the Kalman filter couple every
+        // state): kept whole.
+        let (k, po, go) = (&self.k, &self.phi_o, &self.gamma_o);
+        let gain = SparseRows::new((k.len(), true), na, (nc, np), |g, i, j| {
+            k[g][i * (nc + np) + j]
+        });
+        let phi_o = SparseRows::new((po.len(), true), np, (np, 0), |g, i, j| po[g][i * np + j]);
+        let gamma_o = SparseRows::new((go.len(), true), np, (na, na), |g, i, j| {
+            go[g][i * 2 * na + j]
+        });
+        self.stepping = Stepping {
+            filter,
+            output,
+            gain,
+            phi_o,
+            gamma_o,
+        };
     }
 
     /// The controller clipping its commands at `limits` (A, one per axis; module doc of
@@ -227,37 +382,25 @@ impl DigitalController {
     pub fn step(&mut self, y: &[f64], speed_hz: f64, x_p: &[f64], current: &mut [f64]) {
         let (na, nc, np) = (self.n_axes, self.n_controller, self.n_plant);
         let (j, w) = self.interpolation(speed_hz);
-        let nk = nc + np;
-        for k in 0..na {
-            let mut e = y[k];
+        let st = &self.stepping;
+        for (k, &y_k) in y.iter().enumerate().take(na) {
+            let mut e = y_k;
             if self.kind != ControllerKind::Pid {
-                let (lo, hi) = (&self.k[j], &self.k[(j + 1).min(self.k.len() - 1)]);
-                let (lo, hi) = (&lo[k * nk..(k + 1) * nk], &hi[k * nk..(k + 1) * nk]);
                 let xp = if self.kind == ControllerKind::Lq {
-                    x_p
+                    &x_p[..np]
                 } else {
                     &self.x_o
                 };
                 // The blended gain row times the state as the blend of the two rows' products.
-                let (mut el, mut eh) = (0.0, 0.0);
-                let state = self.x_c.iter().take(nc).chain(xp.iter().take(np));
-                for ((a, b), v) in lo.iter().zip(hi).zip(state) {
-                    el += a * v;
-                    eh += b * v;
-                }
-                e += (1.0 - w) * el + w * eh;
+                let mut eh = [0.0; 2];
+                st.gain.dot2(j, k, &self.x_c, xp, &mut eh);
+                e += (1.0 - w) * eh[0] + w * eh[1];
             }
             self.e[k] = -e;
         }
         let hat = self.notch.as_mut().map(|n| n.estimate(speed_hz));
         for (k, c) in current.iter_mut().enumerate().take(na) {
-            let mut v = 0.0;
-            for j in 0..nc {
-                v += self.c_c[k * nc + j] * self.x_c[j];
-            }
-            for m in 0..na {
-                v += self.d_c[k * na + m] * self.e[m];
-            }
+            let v = st.output.dot(0, k, &self.x_c, &self.e, 0.0);
             let lim = self.current_limit_a[k];
             self.command[k] = v.clamp(-lim, lim);
             *c = match hat {
@@ -274,39 +417,17 @@ impl DigitalController {
             n.update(&self.notch_input, speed_hz);
         }
         if self.kind == ControllerKind::Lqg {
-            let up = (j + 1).min(self.phi_o.len() - 1);
-            let (pl, ph, gl, gh) = (
-                &self.phi_o[j],
-                &self.phi_o[up],
-                &self.gamma_o[j],
-                &self.gamma_o[up],
-            );
             // Each row of the blended Φ, Γ times the state as the blend of the two rows' products.
             for i in 0..np {
-                let (mut lo, mut hi) = (0.0, 0.0);
-                let (rl, rh) = (&pl[i * np..(i + 1) * np], &ph[i * np..(i + 1) * np]);
-                for ((a, b), x) in rl.iter().zip(rh).zip(&self.x_o) {
-                    lo += a * x;
-                    hi += b * x;
-                }
-                for m in 0..2 * na {
-                    let u = if m < na { self.command[m] } else { y[m - na] };
-                    lo += gl[i * 2 * na + m] * u;
-                    hi += gh[i * 2 * na + m] * u;
-                }
-                self.next[i] = (1.0 - w) * lo + w * hi;
+                let mut lh = [0.0; 2];
+                st.phi_o.dot2(j, i, &self.x_o, &[], &mut lh);
+                st.gamma_o.dot2(j, i, &self.command, &y[..na], &mut lh);
+                self.next[i] = (1.0 - w) * lh[0] + w * lh[1];
             }
             self.x_o.copy_from_slice(&self.next[..np]);
         }
         for i in 0..nc {
-            let mut s = 0.0;
-            for m in 0..nc {
-                s += self.phi_c[i * nc + m] * self.x_c[m];
-            }
-            for m in 0..na {
-                s += self.gamma_c[i * na + m] * self.e[m];
-            }
-            self.next[i] = s;
+            self.next[i] = st.filter.dot(0, i, &self.x_c, &self.e, 0.0);
         }
         self.x_c.copy_from_slice(&self.next[..nc]);
     }
