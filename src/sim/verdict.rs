@@ -74,6 +74,10 @@ pub struct BeyondBias {
     pub amb: String,
     pub from_hz: f64,
     pub to_hz: f64,
+    /// The largest control current beyond the static one on either axis over the recorded
+    /// samples, A, and the AMB's bias current, A.
+    pub peak_a: f64,
+    pub bias_a: f64,
 }
 
 impl BeyondBias {
@@ -149,6 +153,43 @@ pub struct SteadyState {
     pub revolutions: usize,
 }
 
+/// The linearised sampled loop at the speed of a constant-speed run ([`super::stability`]): its
+/// spectral radius and the least stable pole's frequency and equivalent damping. With
+/// `ρ ≥ 1` the loop as built cannot hold a steady state at that speed: none is fitted.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LoopAtSpeed {
+    pub speed_hz: f64,
+    pub spectral_radius: f64,
+    pub frequency_hz: f64,
+    pub damping_ratio: f64,
+    pub stable: bool,
+}
+
+impl LoopAtSpeed {
+    /// The loop of `kind` as the simulation runs it (without an unbalance-rejection filter).
+    fn of(sim: &Simulation, kind: ControllerKind, speed_hz: f64) -> Option<Self> {
+        let ctrl = sim.controller(kind).ok()?;
+        let (rho, f, zeta) =
+            super::stability::least_stable_pole(&sim.design, &ctrl, speed_hz).ok()?;
+        Some(Self {
+            speed_hz,
+            spectral_radius: rho,
+            frequency_hz: f,
+            damping_ratio: zeta,
+            stable: rho < 1.0,
+        })
+    }
+
+    /// The verdict of an unstable loop in words.
+    fn words(&self) -> String {
+        format!(
+            "the loop as built is UNSTABLE at {:.1} Hz (spectral radius {:.5}, its least stable \
+             pole at {:.1} Hz, ζ {:.4}): no steady state to fit, the response grows",
+            self.speed_hz, self.spectral_radius, self.frequency_hz, self.damping_ratio
+        )
+    }
+}
+
 /// What a run showed (the JSON of `ambrotor simulate`, per controller).
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -184,6 +225,9 @@ pub struct Summary {
     pub whirl: Option<Whirl>,
     pub whirl_frequency_hz: Option<f64>,
     pub drop: Option<Drop>,
+    /// The loop at the speed of a constant-speed run (none for a ramp, a levitation or a drop).
+    pub loop_as_built: Option<LoopAtSpeed>,
+    /// The steady 1× fit of a constant-speed run; empty when the loop is unstable there.
     pub steady_state: Vec<SteadyState>,
     /// What happened, in words.
     pub verdict: String,
@@ -215,26 +259,12 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         .chunks(2)
         .map(|p| p.iter().copied().fold(0.0, f64::max))
         .collect();
-    let current_beyond_bias = sim
-        .ambs
-        .iter()
-        .enumerate()
-        .filter_map(|(a, name)| {
-            let axes = [2 * a, 2 * a + 1].map(|k| r.beyond_bias_hz.get(k).copied().flatten());
-            let (lo, hi) = axes
-                .iter()
-                .flatten()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-                    (lo.min(r.0), hi.max(r.1))
-                });
-            (lo <= hi).then(|| BeyondBias {
-                amb: name.clone(),
-                from_hz: lo,
-                to_hz: hi,
-            })
-        })
-        .collect();
+    let current_beyond_bias = beyond_bias(sim, r);
     let lifting = opt.offset != (0.0, 0.0);
+    let constant = opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 && !lifting;
+    let loop_as_built = (constant && opt.power_loss_s.is_none())
+        .then(|| LoopAtSpeed::of(sim, kind, opt.speed.start_hz))
+        .flatten();
     let (touchdowns, lift_off_s) = lift_off(opt, r);
     let longest = touchdowns
         .iter()
@@ -267,7 +297,8 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         whirl: longest.map(|t| t.whirl),
         whirl_frequency_hz: longest.and_then(|t| t.whirl_frequency_hz),
         drop: opt.power_loss_s.map(|f| drop(f, opt, r, &touchdowns)),
-        steady_state: if opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 && !lifting {
+        loop_as_built: loop_as_built.clone(),
+        steady_state: if constant && loop_as_built.as_ref().is_none_or(|l| l.stable) {
             steady_state(sim, opt.speed.start_hz, r)
         } else {
             Vec::new()
@@ -277,6 +308,39 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
     };
     s.verdict = verdict(sim, &s);
     s
+}
+
+/// Per AMB, where its control current beyond the static one exceeded the bias (either axis)
+/// and its peak over the recorded samples.
+fn beyond_bias(sim: &Simulation, r: &RunResult) -> Vec<BeyondBias> {
+    let h = &r.history;
+    let peak = |k: usize| {
+        let i_s = sim.static_current_a.get(k).copied().unwrap_or(0.0);
+        h.current_a.get(k).map_or(0.0, |c| {
+            c.iter().map(|i| (i - i_s).abs()).fold(0.0, f64::max)
+        })
+    };
+    sim.ambs
+        .iter()
+        .enumerate()
+        .filter_map(|(a, name)| {
+            let axes = [2 * a, 2 * a + 1].map(|k| r.beyond_bias_hz.get(k).copied().flatten());
+            let (lo, hi) = axes
+                .iter()
+                .flatten()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+                    (lo.min(r.0), hi.max(r.1))
+                });
+            let bias = sim.rotor.actuators.get(2 * a).and_then(|x| x.circuit);
+            (lo <= hi).then(|| BeyondBias {
+                amb: name.clone(),
+                from_hz: lo,
+                to_hz: hi,
+                peak_a: peak(2 * a).max(peak(2 * a + 1)),
+                bias_a: bias.map_or(f64::NAN, |c| c.1),
+            })
+        })
+        .collect()
 }
 
 fn drop(fault_s: f64, opt: &RunOptions, r: &RunResult, tds: &[Touchdown]) -> Drop {
@@ -479,11 +543,17 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
     for load in s.backup_load.iter().filter(|l| touched(&l.bearing)) {
         parts.push(load.words());
     }
+    if let Some(l) = s.loop_as_built.as_ref().filter(|l| !l.stable) {
+        parts.push(l.words());
+    }
     for b in &s.current_beyond_bias {
         parts.push(format!(
-            "{} needed more than its bias current at {}",
+            "{} needed more than its bias current at {} (peak {:.3} A of control current \
+             against its {:.3} A bias: one coil off, the force law beyond its linear range)",
             b.amb,
-            b.speeds()
+            b.speeds(),
+            b.peak_a,
+            b.bias_a
         ));
     }
     if s.current_saturated {

@@ -68,4 +68,5 @@ mod study_reuse;
 mod touchdown_levitation;
 mod tuning_stability;
 mod ufu_amb_rig;
+mod unbalance_steady;
 mod whole_rotor;
