@@ -188,7 +188,13 @@ pub fn one_x_outputs(
 ) -> Result<()> {
     let h = &r.history;
     if opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 {
-        v["steady_1x"] = json!(SteadyOneX::at_end(sim, spec, h, f64::INFINITY));
+        // An unstable loop as built holds no steady state: nothing is fitted (the verdict says so).
+        let unstable = v["loop_as_built"]["stable"] == json!(false);
+        v["steady_1x"] = if unstable {
+            serde_json::Value::Null
+        } else {
+            json!(SteadyOneX::at_end(sim, spec, h, f64::INFINITY))
+        };
         return Ok(());
     }
     if opt.speed.rate_hz_per_s == 0.0 {

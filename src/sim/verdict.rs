@@ -486,6 +486,40 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
             _ => "did not lift off its backup bearings".into(),
         });
     }
+    touchdown_words(sim, s, &mut parts);
+    if let Some(l) = s.loop_as_built.as_ref().filter(|l| !l.stable) {
+        parts.push(l.words());
+    }
+    for b in &s.current_beyond_bias {
+        parts.push(format!(
+            "{} needed more than its bias current at {} (peak {:.3} A of control current \
+             against its {:.3} A bias: one coil off, the force law beyond its linear range)",
+            b.amb,
+            b.speeds(),
+            b.peak_a,
+            b.bias_a
+        ));
+    }
+    if s.current_saturated {
+        parts.push("a current command reached the amplifier's limit".into());
+    }
+    if !s.passed_critical_speeds_hz.is_empty() {
+        parts.push(format!("passed {:.1?} Hz", s.passed_critical_speeds_hz));
+    }
+    for c in &s.critical_speeds {
+        if let Some(why) = &c.not_passed {
+            let whirl = c.whirl.map_or(String::new(), |w| format!(" ({w})"));
+            parts.push(format!("did not pass {:.1} Hz{whirl}: {why}", c.speed_hz));
+        }
+    }
+    if parts.is_empty() {
+        parts.push("no touchdown, inside the linear range".into());
+    }
+    parts.join("; ")
+}
+
+/// The touchdowns, the protection and the backup bearings' load of a run, in words.
+fn touchdown_words(sim: &Simulation, s: &Summary, parts: &mut Vec<String>) {
     for t in &s.touchdowns {
         let whirl = match (t.whirl, t.whirl_frequency_hz) {
             (Whirl::Bouncing, _) | (_, None) => "bouncing".to_string(),
@@ -543,33 +577,4 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
     for load in s.backup_load.iter().filter(|l| touched(&l.bearing)) {
         parts.push(load.words());
     }
-    if let Some(l) = s.loop_as_built.as_ref().filter(|l| !l.stable) {
-        parts.push(l.words());
-    }
-    for b in &s.current_beyond_bias {
-        parts.push(format!(
-            "{} needed more than its bias current at {} (peak {:.3} A of control current \
-             against its {:.3} A bias: one coil off, the force law beyond its linear range)",
-            b.amb,
-            b.speeds(),
-            b.peak_a,
-            b.bias_a
-        ));
-    }
-    if s.current_saturated {
-        parts.push("a current command reached the amplifier's limit".into());
-    }
-    if !s.passed_critical_speeds_hz.is_empty() {
-        parts.push(format!("passed {:.1?} Hz", s.passed_critical_speeds_hz));
-    }
-    for c in &s.critical_speeds {
-        if let Some(why) = &c.not_passed {
-            let whirl = c.whirl.map_or(String::new(), |w| format!(" ({w})"));
-            parts.push(format!("did not pass {:.1} Hz{whirl}: {why}", c.speed_hz));
-        }
-    }
-    if parts.is_empty() {
-        parts.push("no touchdown, inside the linear range".into());
-    }
-    parts.join("; ")
 }
