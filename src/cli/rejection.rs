@@ -189,7 +189,7 @@ pub fn one_x_outputs(
     let h = &r.history;
     if opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 {
         // An unstable loop as built holds no steady state: nothing is fitted (the verdict says so).
-        let unstable = v["loop_as_built"]["stable"] == json!(false);
+        let unstable = v["loop_at_speed"]["stable"] == json!(false);
         v["steady_1x"] = if unstable {
             serde_json::Value::Null
         } else {

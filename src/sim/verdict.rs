@@ -92,9 +92,16 @@ impl BeyondBias {
 }
 
 impl std::fmt::Display for BeyondBias {
-    /// `B2 320-345 Hz`.
+    /// `B2 320-345 Hz (peak 0.820 A, bias 0.400 A)`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} {}", self.amb, self.speeds())
+        write!(
+            f,
+            "{} {} (peak {:.3} A, bias {:.3} A)",
+            self.amb,
+            self.speeds(),
+            self.peak_a,
+            self.bias_a
+        )
     }
 }
 
@@ -226,7 +233,7 @@ pub struct Summary {
     pub whirl_frequency_hz: Option<f64>,
     pub drop: Option<Drop>,
     /// The loop at the speed of a constant-speed run (none for a ramp, a levitation or a drop).
-    pub loop_as_built: Option<LoopAtSpeed>,
+    pub loop_at_speed: Option<LoopAtSpeed>,
     /// The steady 1× fit of a constant-speed run; empty when the loop is unstable there.
     pub steady_state: Vec<SteadyState>,
     /// What happened, in words.
@@ -262,7 +269,7 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
     let current_beyond_bias = beyond_bias(sim, r);
     let lifting = opt.offset != (0.0, 0.0);
     let constant = opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 && !lifting;
-    let loop_as_built = (constant && opt.power_loss_s.is_none())
+    let loop_at_speed = (constant && opt.power_loss_s.is_none())
         .then(|| LoopAtSpeed::of(sim, kind, opt.speed.start_hz))
         .flatten();
     let (touchdowns, lift_off_s) = lift_off(opt, r);
@@ -297,8 +304,8 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         whirl: longest.map(|t| t.whirl),
         whirl_frequency_hz: longest.and_then(|t| t.whirl_frequency_hz),
         drop: opt.power_loss_s.map(|f| drop(f, opt, r, &touchdowns)),
-        loop_as_built: loop_as_built.clone(),
-        steady_state: if constant && loop_as_built.as_ref().is_none_or(|l| l.stable) {
+        loop_at_speed: loop_at_speed.clone(),
+        steady_state: if constant && loop_at_speed.as_ref().is_none_or(|l| l.stable) {
             steady_state(sim, opt.speed.start_hz, r)
         } else {
             Vec::new()
@@ -487,7 +494,7 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
         });
     }
     touchdown_words(sim, s, &mut parts);
-    if let Some(l) = s.loop_as_built.as_ref().filter(|l| !l.stable) {
+    if let Some(l) = s.loop_at_speed.as_ref().filter(|l| !l.stable) {
         parts.push(l.words());
     }
     for b in &s.current_beyond_bias {

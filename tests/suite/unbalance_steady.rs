@@ -60,7 +60,12 @@ fn check(path: &str, speed_hz: f64, max_duration_s: f64) {
         opt.record_every = 1;
         let r = sim.run(&mut ctrl, &opt, |_, _| {}).unwrap();
         let s = sim.summary(kind, &opt, &r);
-        let l = s.loop_as_built.clone().unwrap();
+        let l = s.loop_at_speed.clone().unwrap();
+        assert!(
+            s.current_beyond_bias.is_empty(),
+            "{kind:?}: {:?}",
+            s.current_beyond_bias
+        );
         assert_eq!(l.spectral_radius, rho);
         eprintln!(
             "{path} {kind:?} at {speed_hz} Hz: rho {rho:.6}, least stable pole {f:.2} Hz, zeta {zeta:.4}"
@@ -122,4 +127,65 @@ fn seed_steady_unbalance_response_equals_the_linear_sampled_loop() {
 #[test]
 fn ufu_steady_unbalance_response_equals_the_linear_sampled_loop() {
     check("examples/ufu_amb_rig.toml", 60.0, 6.0);
+}
+
+/// The seed under PID + LQG (stable as built at 60 Hz) with 40 times the small unbalance above
+/// (ten times the file's default): the control current beyond the static one exceeds the AMBs'
+/// 0.4 A bias, and the flag names the AMB, the speed and a peak that is the largest recorded
+/// |i − i_s| (checked here from the history), above the bias.
+#[test]
+fn a_large_unbalance_is_flagged_beyond_the_bias() {
+    let path = "examples/seed_rotor.toml";
+    let text = std::fs::read_to_string(path).unwrap();
+    let probe = parse_rotor(&text, path).unwrap();
+    let model = FeModel::new(&probe);
+    let m = model.mass_properties().mass_kg;
+    let chain = SignalChain::from_spec(&probe).unwrap();
+    let sim =
+        Simulation::for_controllers(&probe, &model, chain.clone(), &[ControllerKind::Lqg]).unwrap();
+    let amount = 10.0 * m * 2.5e-3 / (2.0 * std::f64::consts::PI * sim.runup.end_hz);
+    let z = probe
+        .disks
+        .iter()
+        .max_by(|a, b| a.mass.total_cmp(&b.mass))
+        .unwrap()
+        .z;
+    let text = format!("{text}\n[[unbalance]]\nz = {z}\namount = {amount}\n");
+    let spec = parse_rotor(&text, path).unwrap();
+    let mut sim =
+        Simulation::for_controllers(&spec, &model, chain, &[ControllerKind::Lqg]).unwrap();
+    let mut opt = sim.options(Scenario::Unbalance { speed_hz: 60.0 });
+    opt.duration_s = 0.3;
+    opt.record_every = 1;
+    let mut ctrl = sim.controller(ControllerKind::Lqg).unwrap();
+    let r = sim.run(&mut ctrl, &opt, |_, _| {}).unwrap();
+    let s = sim.summary(ControllerKind::Lqg, &opt, &r);
+    assert!(!s.current_beyond_bias.is_empty(), "{}", s.verdict);
+    for b in &s.current_beyond_bias {
+        let a = sim.ambs.iter().position(|n| *n == b.amb).unwrap();
+        let peak = [2 * a, 2 * a + 1]
+            .iter()
+            .flat_map(|&k| {
+                let i_s = sim.static_current_a.get(k).copied().unwrap_or(0.0);
+                r.history.current_a[k].iter().map(move |i| (i - i_s).abs())
+            })
+            .fold(0.0, f64::max);
+        assert_eq!(b.peak_a, peak);
+        assert!(
+            b.peak_a > b.bias_a && (b.bias_a - 0.4).abs() < 1e-12,
+            "{b:?}"
+        );
+        assert!(
+            (b.from_hz - 60.0).abs() < 1e-9 && (b.to_hz - 60.0).abs() < 1e-9,
+            "{b:?}"
+        );
+        assert!(
+            s.verdict.contains(&format!(
+                "{} needed more than its bias current at 60 Hz",
+                b.amb
+            )),
+            "{}",
+            s.verdict
+        );
+    }
 }

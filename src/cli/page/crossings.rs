@@ -46,6 +46,7 @@ pub(super) fn section(d: &Design, has_range: bool) -> Option<Section> {
                 "required SM [%]",
                 "SM [%]",
                 "verdict",
+                "1× current beyond the bias (API 617 unbalance)",
             ],
             table,
         ));
@@ -91,7 +92,31 @@ fn row(
         opt(r.check.required_margin_percent),
         opt(r.check.margin_percent),
         verdict(r, unstable_as_built, has_range),
+        beyond_bias(r),
     ]
+}
+
+/// The AMBs whose 1× control current under the API 617 unbalance exceeds the bias across the
+/// crossing's band, with the peak and the speeds, in words (`none` when none does).
+pub(super) fn beyond_bias(r: &CrossingCheck) -> String {
+    if r.current_beyond_bias.is_empty() {
+        return "none".to_string();
+    }
+    r.current_beyond_bias
+        .iter()
+        .map(|b| {
+            format!(
+                "{}: {:.3} A at {:.1} Hz against its {:.3} A bias ({:.1}-{:.1} Hz): beyond the linear range",
+                b.amb,
+                b.peak_current_a,
+                b.peak_speed_hz,
+                b.bias_current_a,
+                b.speed_range_hz[0],
+                b.speed_range_hz[1]
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// The verdict of a row in words.

@@ -6,7 +6,7 @@
 use super::{fmt, write};
 use crate::cli::campbell::parse_range;
 use crate::cli::design::study_as_built;
-use ambrotor::closedloop::api617_crossings::AmplificationSource;
+use ambrotor::closedloop::api617_crossings::{AmplificationSource, CurrentBeyondBias};
 use std::path::Path;
 
 #[test]
@@ -72,4 +72,29 @@ fn the_page_draws_every_figure_without_the_files_beside_it() {
             assert!(html.contains(&speed), "no row at {speed}");
         }
     }
+    api617_current_beyond_bias_is_on_the_page(&html, d);
+}
+
+/// The API 617 tables carry the design's `current_beyond_bias` per row in words: on the shipped
+/// seed no AMB exceeds its 0.4 A bias (the largest is below it), so every row reads `none`; a
+/// row flagged beyond the bias names the AMB, its peak, its speed, the bias and the range.
+fn api617_current_beyond_bias_is_on_the_page(html: &str, d: &ambrotor::closedloop::Design) {
+    assert!(html.contains("<th>1× current beyond the bias (API 617 unbalance)</th>"));
+    let rows = &d.analyses.api617_crossings;
+    let all: Vec<_> = rows.pid.iter().chain(&rows.lq).chain(&rows.lqg).collect();
+    assert!(all.iter().all(|r| r.current_beyond_bias.is_empty()));
+    let none = html.matches("<td>none</td></tr>").count();
+    assert!(none >= all.len(), "{none} rows read none of {}", all.len());
+    let mut flagged = all[0].clone();
+    flagged.current_beyond_bias.push(CurrentBeyondBias {
+        amb: "B2".into(),
+        bias_current_a: 0.4,
+        peak_current_a: 0.82,
+        peak_speed_hz: 330.0,
+        speed_range_hz: [320.0, 345.0],
+    });
+    assert_eq!(
+        super::crossings::beyond_bias(&flagged),
+        "B2: 0.820 A at 330.0 Hz against its 0.400 A bias (320.0-345.0 Hz): beyond the linear range"
+    );
 }

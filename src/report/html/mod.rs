@@ -110,6 +110,9 @@ pub fn escape(s: &str) -> String {
     o
 }
 
+/// A table cell longer than this many characters is text (a verdict, a list), set flush left.
+const WORDS_CELL: usize = 40;
+
 const CSS: &str = "body{font-family:'DejaVu Sans',Helvetica,Arial,sans-serif;max-width:1100px;\
 margin:2em auto;padding:0 1em;color:#222;line-height:1.45}\
 h1{font-size:1.7em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}\
@@ -119,7 +122,7 @@ figcaption{font-size:.92em;color:#333;margin-top:.4em}\
 table{border-collapse:collapse;margin:1em 0;font-size:.92em}\
 caption{text-align:left;font-weight:bold;padding:.3em 0}\
 td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}\
-th{background:#f2f2f2}td:first-child,th:first-child{text-align:left}\
+th{background:#f2f2f2}td:first-child,th:first-child,td.w{text-align:left}\
 nav ol{columns:2}code{background:#f4f4f4;padding:0 .2em}";
 
 impl Page {
@@ -222,7 +225,12 @@ fn block_html(h: &mut String, b: &Block) {
             for r in rows {
                 h.push_str("<tr>");
                 for c in r {
-                    let _ = write!(h, "<td>{}</td>", escape(c));
+                    // Numbers line up on the right; a sentence reads from the left.
+                    if c.chars().count() > WORDS_CELL {
+                        let _ = write!(h, "<td class=\"w\">{}</td>", escape(c));
+                    } else {
+                        let _ = write!(h, "<td>{}</td>", escape(c));
+                    }
                 }
                 h.push_str("</tr>\n");
             }
