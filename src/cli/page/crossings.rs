@@ -9,6 +9,10 @@ use ambrotor::closedloop::{Design, LoopController, WholeRotor};
 use ambrotor::modal::Whirl;
 use ambrotor::report::html::{Block, Section};
 
+/// The damping ratio from which a crossing's pole is heavily damped: `AF = 1/(2ζ) ≤ 2.5`, below
+/// API 617's threshold for a critical speed that needs a separation margin.
+const HEAVY_DAMPING: f64 = 0.2;
+
 /// The section, one table per controller with crossings; None when no controller has one.
 pub(super) fn section(d: &Design, has_range: bool) -> Option<Section> {
     let w = d.analyses.whole_rotor.as_ref();
@@ -136,7 +140,11 @@ fn verdict(r: &CrossingCheck, unstable_as_built: bool, has_range: bool) -> Strin
         }
         (Some(p), _, _) => if p { "pass" } else { "FAIL" }.to_string(),
     };
-    if r.crossing.damping_ratio <= 0.0 {
+    let z = r.crossing.damping_ratio;
+    if z >= HEAVY_DAMPING {
+        v += &format!("; a heavily damped pole (ζ {z:.2}), not a resonance an unbalance builds up");
+    }
+    if z <= 0.0 {
         v += "; the loop is UNSTABLE at this crossing (ζ ≤ 0)";
     } else if unstable_as_built {
         v += "; the loop as built is UNSTABLE at this speed: not a state the machine can hold";

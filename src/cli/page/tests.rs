@@ -70,6 +70,10 @@ fn the_page_draws_every_figure_without_the_files_beside_it() {
             assert!(html.contains(&cells), "no row {cells}");
             let speed = format!("<tr><td>{}</td>", fmt(r.crossing.speed_hz));
             assert!(html.contains(&speed), "no row at {speed}");
+            if z >= 0.2 {
+                let words = format!("a heavily damped pole (ζ {z:.2}), not a resonance");
+                assert!(html.contains(&words), "row at {speed}: no {words}");
+            }
         }
     }
     api617_current_beyond_bias_is_on_the_page(&html, d);
