@@ -154,6 +154,9 @@ pub fn least_stable_pole(
     Ok((z.norm(), f, -r / r.hypot(arg).max(1e-300)))
 }
 
+/// A plant `(A_p, B_i, C_p)`.
+type Plant = (Mat<f64>, Mat<f64>, Mat<f64>);
+
 /// The plant at `speed_hz` linearised about the operating point `op` (per axis `(i_0, x_0)`,
 /// module doc): `A_p + Σ_k b_k (k_s,eff − k_s) c_k` and `B_i` scaled by `k_i,eff / k_i`, `b_k`,
 /// `c_k` the force column and displacement row of AMB axis `k`.
@@ -162,7 +165,7 @@ fn operating_plant(
     lin: &LinearErom,
     spec: &RotorSpec,
     (speed_hz, op): (f64, &[(f64, f64)]),
-) -> Result<(Mat<f64>, Mat<f64>, Mat<f64>), SimError> {
+) -> Result<Plant, SimError> {
     let (mut a, mut b, c) = plant_at(&sim.design, speed_hz);
     let axes = spec
         .ambs

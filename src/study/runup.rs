@@ -449,6 +449,7 @@ mod tests {
             whirl: None,
             whirl_frequency_hz: None,
             drop: None,
+            loop_at_speed: None,
             steady_state: vec![],
             verdict: String::new(),
         };
