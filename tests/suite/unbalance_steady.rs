@@ -61,11 +61,6 @@ fn check(path: &str, speed_hz: f64, max_duration_s: f64) {
         let r = sim.run(&mut ctrl, &opt, |_, _| {}).unwrap();
         let s = sim.summary(kind, &opt, &r);
         let l = s.loop_at_speed.clone().unwrap();
-        assert!(
-            s.current_beyond_bias.is_empty(),
-            "{kind:?}: {:?}",
-            s.current_beyond_bias
-        );
         assert_eq!(l.spectral_radius, rho);
         eprintln!(
             "{path} {kind:?} at {speed_hz} Hz: rho {rho:.6}, least stable pole {f:.2} Hz, zeta {zeta:.4}"
@@ -75,6 +70,12 @@ fn check(path: &str, speed_hz: f64, max_duration_s: f64) {
             assert!(s.verdict.contains("UNSTABLE at"), "{}", s.verdict);
             continue;
         }
+        // A stable loop under the small unbalance stays within the bias.
+        assert!(
+            s.current_beyond_bias.is_empty(),
+            "{kind:?}: {:?}",
+            s.current_beyond_bias
+        );
         // Where the run settled: each axis' mean coil current over the fit's window and its
         // station's displacement at the end (its 1× part is below 1 % of the offset it corrects).
         let h = &r.history;
