@@ -76,17 +76,19 @@ pub fn transition(
     speed_hz: f64,
 ) -> Result<Mat<f64>, SimError> {
     let (a_p, b_i, c_p) = plant_at(design, speed_hz);
-    transition_of(&a_p, &b_i, &c_p, ctrl, speed_hz)
+    Ok(transition_of(&a_p, &b_i, &c_p, ctrl, speed_hz)?.0)
 }
 
-/// [`transition`] of the plant `(A_p, B_i, C_p)` given.
+/// [`transition`] of the plant `(A_p, B_i, C_p)` given, with the index in the loop's state of
+/// the plant's first state (the sampled plant's states: amplifier lags, the plant's, the
+/// sensors').
 fn transition_of(
     a_p: &Mat<f64>,
     b_i: &Mat<f64>,
     c_p: &Mat<f64>,
     ctrl: &DigitalController,
     speed_hz: f64,
-) -> Result<Mat<f64>, SimError> {
+) -> Result<(Mat<f64>, usize), SimError> {
     let t = 1.0 / ctrl.sample_rate_hz;
     let sp = sampled_plant(a_p, b_i, c_p, &ctrl.chain, t)?;
     let (na, nc, np) = (ctrl.n_axes, ctrl.n_controller, ctrl.n_plant);
@@ -108,7 +110,8 @@ fn transition_of(
         k,
         observer,
     };
-    Ok(sampled_loop::transition(&sp, &law))
+    let first = sp.plant_states.first().copied().unwrap_or(0);
+    Ok((sampled_loop::transition(&sp, &law), first))
 }
 
 /// The spectral radius `max |z|` of a transition matrix.
@@ -248,7 +251,7 @@ pub fn unbalance_response_about(
 ) -> Result<Vec<c64>, SimError> {
     let lin = LinearErom::new(&sim.design.erom);
     let (a_p, b_i, c_p) = operating_plant(sim, &lin, spec, (speed_hz, op))?;
-    let m = transition_of(&a_p, &b_i, &c_p, ctrl, speed_hz)?;
+    let (m, amps) = transition_of(&a_p, &b_i, &c_p, ctrl, speed_hz)?;
     let (np, na) = (a_p.nrows(), b_i.ncols());
     // The plant and the sensor lags: the states the force reaches within a sample.
     let sens: Vec<(usize, f64)> = (0..na)
@@ -259,9 +262,6 @@ pub fn unbalance_response_about(
                 .map(|f| (k, 2.0 * PI * f))
         })
         .collect();
-    let amps = (0..na)
-        .filter(|&k| ctrl.chain.axis(k).amplifier_bandwidth_hz.is_some())
-        .count();
     let nf = np + sens.len();
     let a = Mat::from_fn(nf, nf, |i, j| match (i < np, j < np) {
         (true, true) => a_p[(i, j)],
@@ -296,14 +296,9 @@ pub fn unbalance_response_about(
     });
     let g = |i: usize| {
         let (k, re) = (i % n, i < n);
-        // Plant and sensor-lag states come first in x_s, amplifier states between them.
-        let src = if k < np {
-            Some(k)
-        } else if k >= np + amps && k < nf + amps {
-            Some(k - amps)
-        } else {
-            None
-        };
+        // In x_s the amplifier lags (`amps` of them) come first, then the plant's and the
+        // sensor lags' states, in the order of `f`.
+        let src = (amps..amps + nf).contains(&k).then(|| k - amps);
         src.map_or(0.0, |s| if re { f[s].re } else { f[s].im })
     };
     let rhs = Mat::from_fn(2 * n, 1, |i, _| g(i));
@@ -311,7 +306,7 @@ pub fn unbalance_response_about(
     Ok((0..c_p.nrows())
         .map(|r| {
             (0..np)
-                .map(|j| c64::new(x[(j, 0)], x[(n + j, 0)]) * c_p[(r, j)])
+                .map(|j| c64::new(x[(amps + j, 0)], x[(n + amps + j, 0)]) * c_p[(r, j)])
                 .sum()
         })
         .collect())

@@ -244,26 +244,31 @@ fn impeller_errors_name_the_line_key_and_reason() {
 /// is stable exactly while δ > 0 on the curve).
 ///
 /// Without `--controller` the Level I takes the controller the design recommends: that design's
-/// Kalman recovery misses its targets over 0-400 Hz, so it recommends PID alone, which its
-/// whole-rotor verdict calls unstable at 160-400 Hz: at 180 Hz the Level I's loop is unstable
-/// already without cross-coupling, and Level I is not passed. The one design serves both: the
-/// study computes it once.
+/// Kalman recovery misses its targets over 0-400 Hz, but its PID + LQG is stable as built, while
+/// PID alone, which its whole-rotor verdict calls unstable at 160-400 Hz, is not: it recommends
+/// PID + LQG, and the Level I without `--controller` is the one with it. The one design serves
+/// both: the study computes it once.
 #[test]
 fn compressor_example_verdict() {
     let s = Study::load(std::path::Path::new("examples/compressor.toml")).unwrap();
     let recommended = s.stability(&StabilityOptions::default()).unwrap();
     let design = s.design(&StabilityOptions::default().speeds_hz).unwrap();
     assert!(!design.synthesis.recovery.met);
-    let pid = &design.analyses.whole_rotor.as_ref().unwrap().pid;
-    assert!(pid.unstable_speeds_hz.contains(&180.0), "{pid:?}");
-    assert_eq!(recommended.controller, LoopController::Pid);
-    assert!(!recommended.loop_stable_at_zero && !recommended.level1_pass);
+    let whole = design.analyses.whole_rotor.as_ref().unwrap();
+    assert!(
+        whole.pid.unstable_speeds_hz.contains(&180.0),
+        "{:?}",
+        whole.pid
+    );
+    assert!(whole.lqg.stable, "{:?}", whole.lqg);
+    assert_eq!(recommended.controller, LoopController::Lqg);
     let r = s
         .stability(&StabilityOptions {
             controller: Some(LoopController::Lqg),
             ..StabilityOptions::default()
         })
         .unwrap();
+    assert_eq!(recommended.log_decrement, r.log_decrement);
     assert_eq!(s.computations().design, 1);
     assert_eq!(r.loop_model, "sampled");
     assert_eq!(r.speed_hz, 180.0);

@@ -5,8 +5,8 @@
 //!
 //! The vibration controllers need the design's LQ weight and Kalman filter
 //! ([`Designer::vibration`]: the critical speeds up to the top speed asked for, the weight
-//! search, the recovery search on the loop as built). The design recommends PID + LQG when the
-//! recovery met its targets with a stable loop, else PID alone.
+//! search, the recovery search on the loop as built). The design recommends PID + LQG when its
+//! loop is stable as built (targets met or not), else PID alone.
 //!
 //! [`Designer::amb_campbell`] closes the loop of one controller, as the DSP runs it, around the
 //! whole rotor the machine's crossings are found on ([`Designer::crossing_rotor`]): its rotor
@@ -34,9 +34,10 @@ pub struct VibrationDesign {
 
 impl VibrationDesign {
     /// The LQ weight `weight` and the filter's recovery `recovery` with the controller they
-    /// recommend: PID + LQG when the recovery met its targets with a stable loop, else PID.
+    /// recommend: PID + LQG when its loop is stable as built (on the design model and the whole
+    /// rotor; targets met or not, the design reports which), else PID alone.
     pub fn chosen(weight: f64, recovery: RecoveryChoice) -> Self {
-        let recommended = if recovery.met && recovery.loop_check.stable {
+        let recommended = if recovery.loop_check.stable {
             LoopController::Lqg
         } else {
             LoopController::Pid

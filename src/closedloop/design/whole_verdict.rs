@@ -132,19 +132,30 @@ impl WholeRotor {
             .map(|r| r.words())
             .filter(|w| !w.is_empty())
             .map_or(String::new(), |w| format!("{w}; or "));
-        let mut s = format!(
-            " To stabilise it: {searched}a notch or low-pass at {:.0} Hz in the controller",
-            p.frequency_hz
-        );
+        let elastic = p.mode.is_some_and(|m| m > self.rigid_modes);
+        let mut s = format!(" To stabilise it: {searched}");
+        let mut untried = Vec::new();
+        if elastic {
+            untried.push(format!(
+                "a notch or low-pass at {:.0} Hz in the controller",
+                p.frequency_hz
+            ));
+        }
         if c.controller == LoopController::Lqg {
-            s += " (or a slower Kalman filter: less loop-transfer recovery)";
+            untried.push("a slower Kalman filter (less loop-transfer recovery)".to_string());
+            if let (true, Some(m)) = (left_out, p.mode) {
+                untried.push(format!(
+                    "that mode in the design model ([erom] modes = {})",
+                    m - self.rigid_modes
+                ));
+            }
         }
-        if let (true, Some(m)) = (left_out, p.mode) {
-            s += &format!(
-                ", or that mode in the design model ([erom] modes = {})",
-                m - self.rigid_modes
-            );
+        if untried.is_empty() {
+            s += "a retuned law for that mode";
+        } else {
+            s += &untried.join(", or ");
         }
+        s += " (not tried by the design)";
         s + "."
     }
 
