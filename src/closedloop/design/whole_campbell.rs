@@ -308,6 +308,29 @@ fn refine(
     Ok(c)
 }
 
+/// Two brackets whose refinements reach one pole (the same mode and whirl, within the
+/// refinement's tolerance in speed and [`SAME_POLE_DAMPING`] in damping) are one crossing:
+/// from rest, each branch of a repeated pole is bracketed once per pole at rest, and the
+/// refinement follows each bracket to the pole nearest the crossing.
+fn one_per_pole(list: Vec<MachineCritical>) -> Vec<MachineCritical> {
+    let mut out: Vec<MachineCritical> = Vec::with_capacity(list.len());
+    for c in list {
+        let same = out.iter().any(|k| {
+            k.whirl == c.whirl
+                && k.mode == c.mode
+                && (k.speed_hz - c.speed_hz).abs() <= 10.0 * REFINE_TOLERANCE_HZ
+                && (k.damping_ratio - c.damping_ratio).abs() <= SAME_POLE_DAMPING
+        });
+        if !same {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Damping ratios of two refined crossings of one pole agree to this.
+pub const SAME_POLE_DAMPING: f64 = 1e-5;
+
 /// The oscillating rotor poles of one speed as a closed-loop Campbell point (stability from
 /// every pole of the loop, the controller's and the chain's included).
 pub fn campbell_point(speed_hz: f64, poles: &[LoopPole]) -> SpeedPoint {
@@ -410,7 +433,7 @@ impl Designer<'_> {
             .collect::<Result<Vec<_>, _>>()?;
         out.retain(|c| c.damping_ratio < NO_PEAK_DAMPING);
         out.sort_by(|a, b| a.speed_hz.total_cmp(&b.speed_hz));
-        Ok(out)
+        Ok(one_per_pole(out))
     }
 
     /// The crossings of PID alone (as the DSP runs it) on the whole rotor `model` over
