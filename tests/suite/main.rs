@@ -65,6 +65,7 @@ mod standards;
 mod statespace_algebra;
 mod statespace_direct;
 mod statespace_freqresp;
+mod structural_damping;
 mod study_cache;
 mod study_reuse;
 mod touchdown_levitation;

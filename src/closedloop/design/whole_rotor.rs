@@ -154,6 +154,8 @@ pub struct WholeRotor {
     pub convergence_change: f64,
     /// Elastic modes per plane of the design model (the EROM).
     pub design_model_elastic_modes: usize,
+    /// The modal damping ratio of every elastic mode (`[erom] damping_ratio`).
+    pub structural_damping_ratio: f64,
     pub speeds_hz: Vec<f64>,
     pub pid: ControllerOnRotor,
     pub lqg: ControllerOnRotor,
@@ -594,6 +596,7 @@ impl Designer<'_> {
             converged: change < CONVERGENCE_TOLERANCE,
             convergence_change: change,
             design_model_elastic_modes: self.elastic.len(),
+            structural_damping_ratio: self.spec.erom.damping_ratio,
             speeds_hz: speeds_hz.to_vec(),
             pid,
             lqg,

@@ -4,6 +4,12 @@
 use super::whole_rotor::{ControllerOnRotor, LoopPole, SpilloverMode, WholeRotor};
 use super::LoopController;
 
+/// The structural damping ratio of an assembled steel rotor (material hysteresis, fits and
+/// laminations): 0.001 to 0.005. An undamped mode that the loop leaves less negatively damped
+/// than the upper end is decided by the damping a rotor file without it leaves out (modal
+/// damping adds to the loop's, to first order).
+pub const STRUCTURAL_DAMPING: (f64, f64) = (0.001, 0.005);
+
 /// `0-40, 100-400` style runs of the grid speeds in `bad` (consecutive on `grid`).
 pub fn speed_runs(grid: &[f64], bad: &[f64]) -> String {
     let mut runs: Vec<(f64, f64)> = Vec::new();
@@ -93,8 +99,26 @@ impl WholeRotor {
             .map(|p| format!(": {}", self.pole_words(&p)))
             .unwrap_or_default();
         let fix = worst.map(|p| self.remedy(c, &p)).unwrap_or_default();
+        let undamped = worst
+            .filter(|p| {
+                let elastic = p.mode.is_some_and(|m| m > self.rigid_modes);
+                elastic
+                    && self.structural_damping_ratio == 0.0
+                    && p.damping_ratio > -STRUCTURAL_DAMPING.1
+            })
+            .map(|p| {
+                format!(
+                    " The rotor file gives its elastic modes no damping ([erom] damping_ratio = 0): \
+                     this mode needs more than {} of its own to be stable (assembled steel rotors \
+                     have {} to {}); give the rotor's measured or estimated damping ratio.",
+                    damping_text(-p.damping_ratio),
+                    STRUCTURAL_DAMPING.0,
+                    STRUCTURAL_DAMPING.1
+                )
+            })
+            .unwrap_or_default();
         format!(
-            "{name}: UNSTABLE on the whole rotor at {} Hz{what}.{design}{fix}",
+            "{name}: UNSTABLE on the whole rotor at {} Hz{what}.{design}{fix}{undamped}",
             speed_runs(&self.speeds_hz, &c.unstable_speeds_hz)
         )
     }
