@@ -19,29 +19,26 @@
 //! the AMB plant are forces at the AMB stations, so `B_dp` is a multiple of `B_i` and the
 //! recovery holds for them too.
 //!
-//! *Why it is needed* (measured on `examples/seed_rotor.toml`, `tests/suite/lqg.rs`): with the
-//! physical noise figures alone (σ_f = 1 N, σ_y = 1 µm) the filter poles stay within 4 % of the
-//! plant's lightly damped modes: the filter trusts its model, the disturbance-driven motion
-//! stays in `x̃`, and the LQ term fed with `x̂` raises the rigid-mode band by 12-14 dB and cuts
-//! the elastic peaks by only 3.5-30 dB. The transmission zeros of `(A_p, B_i, C_p)`
-//! (non-collocated sensors) are all in the left half-plane, so the recovery is possible: as σ_i
-//! grows the filter poles move onto those zeros and to higher frequencies.
+//! *Why it is needed* (`tests/suite/lqg.rs` on `examples/seed_rotor.toml`): with the physical
+//! noise figures alone the filter poles stay close to the plant's lightly damped modes: the
+//! filter trusts its model, the disturbance-driven motion stays in `x̃`, and the LQ term fed
+//! with `x̂` raises the rigid-mode band and cuts the elastic peaks far less than PID + LQ does.
+//! The transmission zeros of `(A_p, B_i, C_p)` (non-collocated sensors) are all in the left
+//! half-plane, so the recovery is possible: as σ_i grows the filter poles move onto those zeros
+//! and to higher frequencies.
 //!
 //! *Degree of stability* (Anderson & Moore, *Optimal Control*, §3.5): those zeros are lightly
-//! damped (ζ 0.004-0.007 at the critical speeds; at 328.6 Hz spin a pair at 48 Hz decays at
-//! 1.34 1/s), and a filter pole that lands on one is a mode of the loop that rings: excited
-//! from the sensor signal it put |S| = 14 at 48 Hz (ISO 14839-3 zone D), and the sampled loop
-//! decayed at 1.4 1/s where PID + LQ decays at 6.45 1/s. So the filter is designed with a
+//! damped, and a filter pole that lands on one is a mode of the loop that rings: excited from
+//! the sensor signal it raises the sensitivity peak there (an ISO 14839-3 zone C or D loop) and
+//! the loop decays far slower than with PID + LQ. So the filter is designed with a
 //! prescribed degree of stability α ([`Estimator::min_decay_per_s`]): the Riccati equation of
 //! `A_p + α I` (continuous) or of `e^{αT} Φ` (discrete, the gain scaled back by `e^{−αT}`),
 //! whose stabilising gain puts every pole of `A_p − L C_p` left of `−α` (inside the circle of
 //! radius `e^{−αT}`). A zero right of `−α` is then approached from its mirror image about
 //! `−α`, not landed on, and the filter mode there is damped at `ζ ≳ α/ω`. How the design picks α
 //! (the largest of a few steps below the lowest rigid mode's `ω` that still meets the targets)
-//! and what it measured: [`crate::closedloop::design`]'s `recovery` stage. On the example at
-//! 10 kHz: with α = 6.45 1/s (PID + LQ's own slowest decay) σ_i = 10 A met the targets on the
-//! sampled loop, but PID + LQG was in zone D at rest (|S| 6.2 at 83 Hz) and a filter mode
-//! crossed 1× at 99 Hz with ζ 0.017 (API 617 AF 22); with α = 220 1/s: zone A, ζ ≥ 0.22.
+//! and why: [`crate::closedloop::design`]'s `recovery` stage; the figures on the example are
+//! in BENCHMARKS.md and `tests/suite/lqg.rs`.
 //!
 //! *Recovery search* ([`choose_recovery`]): σ_i = 0 (the physical noise model), then
 //! `10^{e/2}` A for `e` in [`RECOVERY_EXPONENTS`], the first that meets the targets at every

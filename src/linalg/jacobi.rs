@@ -6,9 +6,9 @@
 //! relative accuracy for scaled positive definite matrices) or is below `10⁻¹⁸ max |a_ii|`.
 //!
 //! Why by hand: faer 0.24's `self_adjoint_eigen` loses accuracy on the reduced FE plane problem
-//! `L⁻¹ K L⁻ᵀ` once it has a few hundred rows and an eigenvalue spread of `10⁸` or more (measured:
-//! residual `‖A v − λ v‖` of `3·10⁷` on a 202-row beam problem, the first eigenvalue 0.3 % off at
-//! 100 elements and 30 % off at 200), a defect the mesh-convergence tests guard. Jacobi is slower (`O(n³)` a sweep,
+//! `L⁻¹ K L⁻ᵀ` once it has a few hundred rows and an eigenvalue spread of `10⁸` or more (its
+//! residual `‖A v − λ v‖` grows far beyond round-off and the first eigenvalue drifts with the
+//! mesh), a defect the mesh-convergence tests guard. Jacobi is slower (`O(n³)` a sweep,
 //! 6–10 sweeps): [`checked_symmetric_eigen`] takes faer's result when its residual shows it
 //! backward stable, and this method otherwise.
 

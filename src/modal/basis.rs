@@ -17,9 +17,10 @@
 //! unchanged (`φ = D φ̃`).
 //!
 //! The dense eigen-solve is by Jacobi rotations (`linalg/jacobi.rs`): faer's `self_adjoint_eigen`
-//! returned eigenpairs with residuals of `10⁷` on these reduced matrices from ~100 elements
-//! (measured), which was the defect's main cause: the first mode 0.34 % off at 100 elements,
-//! 30 % at 200, and a spurious negative eigenvalue on supported rotors.
+//! returned eigenpairs with large residuals on these reduced matrices from about a hundred
+//! elements, which was the defect's main cause: the first mode off by a fraction of a percent
+//! at 100 elements and by tens of percent at 200, and a spurious negative eigenvalue on
+//! supported rotors (`tests/suite/mesh_convergence.rs` guards it).
 //!
 //! What remains is the round-off of any full solve, `ε λ_max`, with `λ_max/λ_1 ∝ N⁴` for `N`
 //! elements. The lowest modes are therefore found by shift-invert subspace iteration on the banded
@@ -29,11 +30,10 @@
 //! accuracy is reported as such.
 //!
 //! Neither solve escapes the rounding of the assembled `K`: it perturbs each eigenvalue by
-//! `~ε λ_max` whatever the algorithm (measured on the free-free beam: 2.6e-5 at 2000 elements,
-//! 3.8e-4 at 5000). The elastic frequencies are therefore finally taken from the Rayleigh quotient
-//! of each converged shape in the elements' deformation coordinates (`energy.rs`), accurate to
-//! `~ε N²` plus the square of the shape's error (1e-12 at 2000 elements, 1.1e-7 at 5000); the
-//! shapes are kept as solved.
+//! `~ε λ_max` whatever the algorithm (BENCHMARKS.md, beam accuracy at scale). The elastic
+//! frequencies are therefore finally taken from the Rayleigh quotient of each converged shape in
+//! the elements' deformation coordinates (`energy.rs`), accurate to `~ε N²` plus the square of
+//! the shape's error; the shapes are kept as solved.
 
 use super::energy::StrainForm;
 use super::partial;

@@ -188,8 +188,8 @@ impl<'a> Refiner<'a> {
         // The nearest other estimate is 2 reach away: a step past the first below
         // `accepted_step_for_gap` is taken as converged without the confirming factorisation
         // (2 factorisations a root instead of 3-4). On this non-Hermitian form the error after
-        // it is not the Hermitian `(|λ|/gap) δ²` bound: measured on shaft200 at rest, up to
-        // 2e-11 relative against the fully converged roots (those agree with ROSS to 1e-10).
+        // it is not the Hermitian `(|λ|/gap) δ²` bound; its size against the fully converged
+        // roots is in BENCHMARKS.md (modal and Campbell passes).
         let accept = accepted_step_for_gap(2.0 * reach, g.lambda.norm());
         match newton_accepting(full, g.lambda, &mut x, &mut u, accept, 1) {
             Some(l) if (l - g.lambda).norm() <= reach => (
