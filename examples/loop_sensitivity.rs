@@ -12,7 +12,7 @@
 //! and the best wall time of REPEAT evaluations (s).
 
 use ambrotor::control::LoopTransfer;
-use ambrotor::input::SignalChain;
+use ambrotor::input::ChainSpec;
 use ambrotor::statespace::StateSpace;
 use faer::Mat;
 use serde_json::Value;
@@ -43,14 +43,14 @@ fn main() {
     let points: usize = args.get(2).map_or(2000, |s| s.parse().expect("POINTS"));
     let repeat: usize = args.get(3).map_or(5, |s| s.parse().expect("REPEAT"));
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).expect("read")).unwrap();
-    let chains: Vec<SignalChain> = doc["chains"]
+    let chains: Vec<ChainSpec> = doc["chains"]
         .as_array()
         .expect("chains")
         .iter()
-        .map(|c| SignalChain {
+        .map(|c| ChainSpec {
             amplifier_bandwidth_hz: c["amplifier_bandwidth_hz"].as_f64(),
             sensor_bandwidth_hz: c["sensor_bandwidth_hz"].as_f64(),
-            ..SignalChain::default()
+            ..ChainSpec::default()
         })
         .collect();
     let hz: Vec<f64> = (0..points)

@@ -77,7 +77,7 @@ pub(crate) fn simulate(
     kinds: &[ControllerKind],
     sample_rate_hz: Option<f64>,
 ) -> PyResult<Runs> {
-    use ambrotor::sim::{Scenario, SignalChain, Simulation};
+    use ambrotor::sim::{Scenario, SignalChain, SimError, Simulation};
     let (spec, model) = (&study.spec, study.model());
     let scenario = match (scenario, speed_hz) {
         ("levitation", _) => Scenario::Levitation,
@@ -91,7 +91,7 @@ pub(crate) fn simulate(
             ))
         }
     };
-    let mut chain = SignalChain::from_spec(spec).map_err(lib_error)?;
+    let mut chain = SignalChain::from_spec(spec).map_err(|e| lib_error(SimError::from(e)))?;
     if let Some(f) = sample_rate_hz {
         chain = chain.with_sample_rate(f);
     }

@@ -20,7 +20,7 @@ use super::augmented::{Axis, AxisPath};
 use crate::control::{
     amplifier, pade_delay, sensor, Controller, ControllerError, LeadLag, SensorFilter,
 };
-use crate::input::{ControllerLaw, RotorSpec, SignalChain};
+use crate::input::{ChainSpec, ControllerLaw, RotorSpec};
 use crate::statespace::StateSpace;
 
 /// The loop of one axis.
@@ -30,7 +30,7 @@ pub struct AxisLoop {
     pub filter: Option<StateSpace>,
     /// The law `e → i` (m → A, applied as `i = −C(s) e`).
     pub law: StateSpace,
-    pub chain: SignalChain,
+    pub chain: ChainSpec,
 }
 
 impl AxisLoop {

@@ -58,7 +58,7 @@ pub struct LoopBlocks {
 /// [`sampled_plant`] with `chains` at `ts`, the plant's states located after the amplifier lags.
 pub fn sampled_part(
     part: &StateSpace,
-    chains: &[crate::input::SignalChain],
+    chains: &[crate::input::ChainSpec],
     ts: f64,
 ) -> Result<SampledPlant, DesignError> {
     let d = sampled_plant(part, chains, ts)?;

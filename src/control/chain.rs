@@ -1,13 +1,17 @@
-//! The signal chain of the AMB loops as continuous blocks (module `input::SignalChain` holds
-//! the keys): per axis `k` the loop runs
+//! The signal chain of the AMB loops: the chain as built ([`SignalChain`], resolved once from the
+//! rotor file's `[controller.chain]` and its per-AMB overrides, [`SignalChain::from_spec`]) and
+//! its elements as continuous blocks (the file's table of one AMB is [`crate::input::ChainSpec`]).
+//! Per axis `k` the loop runs
 //!
 //! ```text
 //! e_k → controller → delay e^{−sτ} → amplifier ω_a/(s + ω_a) → plant input k
 //! plant output k → sensor ω_s/(s + ω_s) → e_k
 //! ```
 //!
-//! Frequency responses use the delay exactly (`e^{−jωτ}`); eigenvalue analyses use its Padé
-//! approximant of the chain's order (`pade_delay`). An absent key is an ideal element.
+//! in the time domain `di/dt = ω_a (i_c(t − τ) − i)` (the command `i_c[k]` held) and
+//! `dy_m/dt = ω_s (y − y_m)` (the reading `y_m[k]` sampled). Frequency responses use the delay
+//! exactly (`e^{−jωτ}`); eigenvalue analyses use its Padé approximant of the chain's order
+//! (`pade_delay`). An absent key is an ideal element (`i = i_c(t − τ)`, `y_m = y`).
 //!
 //! *The loop as built* ([`LoopAsBuilt`]): a magnetic bearing is run by a DSP, so where the rotor
 //! file gives no `sample_rate_hz` the controller is sampled at [`DEFAULT_SAMPLE_RATE_HZ`] in every
@@ -15,7 +19,7 @@
 //! when asked for ([`LoopAsBuilt::apply`] with `analog`).
 
 use super::{first_order_lag, pade_delay, ControllerError};
-use crate::input::{Discretisation, RotorSpec, SignalChain};
+use crate::input::{ChainSpec, Discretisation, RotorSpec};
 use crate::statespace::StateSpace;
 use faer::{c64, Mat};
 use serde::Serialize;
@@ -24,6 +28,9 @@ use std::f64::consts::PI;
 /// The sample rate of the digital controller where the rotor file gives none, Hz (a common rate
 /// of AMB controller boards; the same for the design, the simulation and the export).
 pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 10_000.0;
+
+mod resolved;
+pub use resolved::{AxisChain, SignalChain};
 
 /// Where the loop's sample rate comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -67,7 +74,7 @@ impl LoopAsBuilt {
         } else {
             RateSource::Default
         };
-        let set = |c: &mut SignalChain| {
+        let set = |c: &mut ChainSpec| {
             if analog {
                 c.sample_rate_hz = None;
             } else if c.sample_rate_hz.is_none() {
@@ -134,17 +141,17 @@ fn lag_or_unit(bandwidth_hz: Option<f64>) -> Result<StateSpace, ControllerError>
 }
 
 /// The amplifier block of one axis (unit gain when ideal).
-pub fn amplifier(chain: &SignalChain) -> Result<StateSpace, ControllerError> {
+pub fn amplifier(chain: &ChainSpec) -> Result<StateSpace, ControllerError> {
     lag_or_unit(chain.amplifier_bandwidth_hz)
 }
 
 /// The sensor block of one axis (unit gain when ideal).
-pub fn sensor(chain: &SignalChain) -> Result<StateSpace, ControllerError> {
+pub fn sensor(chain: &ChainSpec) -> Result<StateSpace, ControllerError> {
     lag_or_unit(chain.sensor_bandwidth_hz)
 }
 
 /// The delay of one axis by its Padé approximant of `chain.pade_order` (unit gain when absent).
-pub fn delay_pade(chain: &SignalChain) -> Result<StateSpace, ControllerError> {
+pub fn delay_pade(chain: &ChainSpec) -> Result<StateSpace, ControllerError> {
     Ok(match chain.delay_s {
         Some(tau) => pade_delay(tau, chain.pade_order)?,
         None => StateSpace::gain(Mat::identity(1, 1))?,
@@ -152,14 +159,14 @@ pub fn delay_pade(chain: &SignalChain) -> Result<StateSpace, ControllerError> {
 }
 
 /// `e^{−jωτ}` exactly.
-pub fn delay_factor(chain: &SignalChain, omega: f64) -> c64 {
+pub fn delay_factor(chain: &ChainSpec, omega: f64) -> c64 {
     chain
         .delay_s
         .map_or(c64::new(1.0, 0.0), |tau| c64::from_polar(1.0, -omega * tau))
 }
 
 /// The sample time `1/f_s` of a digital controller, None for an analog one.
-pub fn sample_time(chain: &SignalChain) -> Option<f64> {
+pub fn sample_time(chain: &ChainSpec) -> Option<f64> {
     chain.sample_rate_hz.map(|f| 1.0 / f)
 }
 
@@ -174,10 +181,7 @@ pub fn block_diagonal(blocks: &[StateSpace]) -> Result<StateSpace, ControllerErr
 }
 
 /// Checks that `plant` is square with one chain per axis.
-pub(crate) fn check_axes(
-    plant: &StateSpace,
-    chains: &[SignalChain],
-) -> Result<(), ControllerError> {
+pub(crate) fn check_axes(plant: &StateSpace, chains: &[ChainSpec]) -> Result<(), ControllerError> {
     let (m, p) = (plant.ninputs(), plant.noutputs());
     if m != p || chains.len() != m {
         return Err(ControllerError::AxisCount {
@@ -194,7 +198,7 @@ pub(crate) fn check_axes(
 /// Inputs and outputs keep the plant's names.
 pub fn analog_plant(
     plant: &StateSpace,
-    chains: &[SignalChain],
+    chains: &[ChainSpec],
     pade: bool,
 ) -> Result<StateSpace, ControllerError> {
     check_axes(plant, chains)?;

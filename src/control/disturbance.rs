@@ -26,7 +26,7 @@
 
 use super::chain::{amplifier, block_diagonal, sensor};
 use super::{ControllerError, LoopTransfer};
-use crate::input::SignalChain;
+use crate::input::ChainSpec;
 use crate::statespace::{PreparedResponse, StateSpace};
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
@@ -48,7 +48,7 @@ impl DisturbanceLoop {
         plant: &StateSpace,
         axes: usize,
         controller: &StateSpace,
-        chains: &[SignalChain],
+        chains: &[ChainSpec],
     ) -> Result<Self, ControllerError> {
         let (m, p) = (plant.ninputs(), plant.noutputs());
         if axes == 0 || m <= axes || p <= axes || chains.len() != axes {

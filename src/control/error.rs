@@ -69,6 +69,27 @@ pub enum ControllerError {
     /// A digital controller in an analog loop.
     #[error("a digital controller in a loop without controller.chain.sample_rate_hz")]
     DigitalInAnalogLoop,
+    /// The sample rate of the digital controller is not a positive finite number.
+    #[error("the sample rate must be positive, got {value} Hz")]
+    SampleRate { value: f64 },
+    /// A signal-chain value of one AMB axis (`controller.chain.<key>`) out of its range.
+    #[error("axis {axis}: controller.chain.{key} must be {must}, got {value}")]
+    BadChainValue {
+        axis: usize,
+        key: &'static str,
+        must: &'static str,
+        value: f64,
+    },
+    /// Two AMBs sampled at different rates: one DSP runs every axis at one rate.
+    #[error(
+        "controller.chain: AMB {amb} is sampled at {rate_hz} Hz, another at {other_hz} Hz; the \
+         simulation runs one digital controller at one rate"
+    )]
+    MixedSampleRates {
+        amb: String,
+        rate_hz: f64,
+        other_hz: f64,
+    },
     /// The axes of one loop are sampled at different rates or discretised by different rules.
     #[error("every AMB axis of one loop must have the same sample rate and discretisation")]
     MixedSampling,

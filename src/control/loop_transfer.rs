@@ -18,7 +18,7 @@
 use super::chain::{analog_plant, block_diagonal, check_axes, delay_factor};
 use super::sampled::{common_sampling, discrete_controller, sampled_plant};
 use super::ControllerError;
-use crate::input::SignalChain;
+use crate::input::ChainSpec;
 use crate::statespace::{PreparedResponse, StateSpace};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
@@ -37,7 +37,7 @@ pub struct LoopTransfer {
     controller: PreparedResponse,
     /// The controller's sample time (None: continuous).
     dt: Option<f64>,
-    chains: Vec<SignalChain>,
+    chains: Vec<ChainSpec>,
     sampled: bool,
 }
 
@@ -50,7 +50,7 @@ impl LoopTransfer {
     pub fn new(
         plant: &StateSpace,
         controller: &StateSpace,
-        chains: &[SignalChain],
+        chains: &[ChainSpec],
     ) -> Result<Self, ControllerError> {
         check_axes(plant, chains)?;
         if controller.ninputs() != plant.noutputs() || controller.noutputs() != plant.ninputs() {
@@ -98,7 +98,7 @@ impl LoopTransfer {
     pub fn per_axis(
         plant: &StateSpace,
         controllers: &[StateSpace],
-        chains: &[SignalChain],
+        chains: &[ChainSpec],
     ) -> Result<Self, ControllerError> {
         Self::new(plant, &block_diagonal(controllers)?, chains)
     }
@@ -119,7 +119,7 @@ impl LoopTransfer {
     }
 
     /// The chain of each axis.
-    pub fn chains(&self) -> &[SignalChain] {
+    pub fn chains(&self) -> &[ChainSpec] {
         &self.chains
     }
 
@@ -252,7 +252,7 @@ type SampledPlants = Mutex<(HashMap<SampledKey, Arc<PreparedResponse>>, usize)>;
 /// share it. The same function of the same bits, so the same numbers as computing it anew.
 fn sampled_prepared(
     plant: &StateSpace,
-    chains: &[SignalChain],
+    chains: &[ChainSpec],
     t: f64,
 ) -> Result<Arc<PreparedResponse>, ControllerError> {
     static KEPT: OnceLock<SampledPlants> = OnceLock::new();

@@ -21,7 +21,7 @@ mod transfer;
 pub use actuator::{first_order_lag, pade_delay, Actuator};
 pub use chain::{
     amplifier, analog_plant, block_diagonal, delay_factor, delay_pade, sample_time, sensor,
-    LoopAsBuilt, RateSource, DEFAULT_SAMPLE_RATE_HZ,
+    AxisChain, LoopAsBuilt, RateSource, SignalChain, DEFAULT_SAMPLE_RATE_HZ,
 };
 pub use disturbance::{zoh_fundamental, DisturbanceLoop};
 pub use error::ControllerError;

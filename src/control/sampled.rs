@@ -20,7 +20,7 @@
 
 use super::chain::{analog_plant, sample_time};
 use super::ControllerError;
-use crate::input::{Discretisation, SignalChain};
+use crate::input::{ChainSpec, Discretisation};
 use crate::linalg::expm::hold_integrals;
 use crate::statespace::{StateSpace, StateSpaceError};
 use faer::{ColRef, Mat};
@@ -180,7 +180,7 @@ pub fn zoh_with_delays(
 /// The common sample time of the axes' chains (None: analog controller). Error if some axes are
 /// sampled and others not, or at different rates, or by different rules.
 pub fn common_sampling(
-    chains: &[SignalChain],
+    chains: &[ChainSpec],
 ) -> Result<Option<(f64, Discretisation)>, ControllerError> {
     let first = chains.first().map(|c| (sample_time(c), c.discretisation));
     if chains
@@ -208,7 +208,7 @@ pub fn discrete_controller(
 /// [`zoh_with_delays`] at the chains' common sample time `t`.
 pub fn sampled_plant(
     plant: &StateSpace,
-    chains: &[SignalChain],
+    chains: &[ChainSpec],
     t: f64,
 ) -> Result<StateSpace, ControllerError> {
     let analog = analog_plant(plant, chains, false)?;

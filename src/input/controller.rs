@@ -71,9 +71,11 @@ pub enum Discretisation {
     Zoh,
 }
 
-/// The blocks around the controller of one AMB axis; `None` is an ideal element.
+/// The `[controller.chain]` table of one AMB as the rotor file gives it, the common table with
+/// the AMB's override (`None` is an ideal element); the chain as built that every analysis and
+/// the simulation run is [`crate::control::SignalChain`], resolved from these tables.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SignalChain {
+pub struct ChainSpec {
     /// First-order current loop `ω_a/(s + ω_a)`, ω_a/2π in Hz.
     pub amplifier_bandwidth_hz: Option<f64>,
     /// First-order sensor `ω_s/(s + ω_s)`, ω_s/2π in Hz.
@@ -88,7 +90,7 @@ pub struct SignalChain {
     pub discretisation: Discretisation,
 }
 
-impl Default for SignalChain {
+impl Default for ChainSpec {
     fn default() -> Self {
         Self {
             amplifier_bandwidth_hz: None,
@@ -106,7 +108,7 @@ impl Default for SignalChain {
 pub struct AmbController {
     pub amb: String,
     pub law: ControllerLaw,
-    pub chain: SignalChain,
+    pub chain: ChainSpec,
 }
 
 /// Where the rotor file gives a law: the table (`controller`, `controller.amb.<name>`) and the
@@ -137,7 +139,7 @@ impl LawSource {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RadialControllers {
     pub law: ControllerLaw,
-    pub chain: SignalChain,
+    pub chain: ChainSpec,
     /// AMBs with their own law or chain, in name order.
     pub overrides: Vec<AmbController>,
     /// `[controller.unbalance_rejection]` (None: no notch filter in the DSP).
@@ -152,7 +154,7 @@ impl Default for RadialControllers {
     fn default() -> Self {
         Self {
             law: ControllerLaw::LeadLag,
-            chain: SignalChain::default(),
+            chain: ChainSpec::default(),
             overrides: Vec::new(),
             unbalance_rejection: None,
             law_sources: Vec::new(),
@@ -182,7 +184,7 @@ pub(crate) fn radial(c: &Checker, ctl: &RawController, ambs: &[String]) -> R<Rad
     let chain = chain(
         c,
         ctl.chain.as_ref(),
-        SignalChain::default(),
+        ChainSpec::default(),
         "controller.chain",
     )?;
     let mut overrides = Vec::new();
@@ -414,9 +416,32 @@ fn transfer(
             ),
         ));
     }
+    coefficient_limits(c, k, (num, &numerator), (den, &denominator))?;
+    let gain = t
+        .gain
+        .as_ref()
+        .map_or(Ok(1.0), |g| c.finite(g, &k("gain")))?;
+    Ok(ControllerLaw::Transfer {
+        numerator,
+        denominator,
+        gain,
+    })
+}
+
+/// A numerator or denominator as written and its values.
+type Coefficients<'a> = (&'a S<Vec<S<f64>>>, &'a [f64]);
+
+/// The limits of a transfer function's coefficients: no root beyond
+/// [`super::limits::MAX_ROOT_RAD_S`], no order beyond [`super::limits::MAX_CONTROLLER_ORDER`].
+fn coefficient_limits(
+    c: &Checker,
+    k: &dyn Fn(&str) -> String,
+    (num, numerator): Coefficients,
+    (den, denominator): Coefficients,
+) -> R<()> {
     for (v, key, p) in [
-        (den, "denominator", &denominator),
-        (num, "numerator", &numerator),
+        (den, "denominator", denominator),
+        (num, "numerator", numerator),
     ] {
         if let Some((i, scale)) = pole_scale_beyond(p) {
             return Err(c.err(
@@ -448,15 +473,7 @@ fn transfer(
             ),
         ));
     }
-    let gain = t
-        .gain
-        .as_ref()
-        .map_or(Ok(1.0), |g| c.finite(g, &k("gain")))?;
-    Ok(ControllerLaw::Transfer {
-        numerator,
-        denominator,
-        gain,
-    })
+    Ok(())
 }
 
 fn statespace(
@@ -519,7 +536,7 @@ fn statespace(
 }
 
 /// A chain table over `base` (the common chain for an override): each key given replaces it.
-fn chain(c: &Checker, raw: Option<&RawChain>, base: SignalChain, table: &str) -> R<SignalChain> {
+fn chain(c: &Checker, raw: Option<&RawChain>, base: ChainSpec, table: &str) -> R<ChainSpec> {
     let Some(r) = raw else {
         return Ok(base);
     };
@@ -552,7 +569,7 @@ fn chain(c: &Checker, raw: Option<&RawChain>, base: SignalChain, table: &str) ->
             return Err(c.err(v.span(), &k("sample_rate_hz"), why));
         }
     }
-    Ok(SignalChain {
+    Ok(ChainSpec {
         amplifier_bandwidth_hz: pos(
             &r.amplifier_bandwidth_hz,
             "amplifier_bandwidth_hz",

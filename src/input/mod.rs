@@ -21,7 +21,7 @@ mod validate;
 mod write;
 
 pub use controller::{
-    AmbController, ControllerLaw, Discretisation, LawSource, RadialControllers, SignalChain,
+    AmbController, ChainSpec, ControllerLaw, Discretisation, LawSource, RadialControllers,
 };
 pub use error::RotorFileError;
 pub use impeller::{Impeller, StageKind};

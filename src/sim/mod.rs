@@ -55,24 +55,9 @@ pub enum SimError {
         value: f64,
         unit: &'static str,
     },
-    /// A signal-chain value of one AMB axis (`controller.chain.<key>`) out of its range.
-    #[error("axis {axis}: controller.chain.{key} must be {must}, got {value}")]
-    BadChainValue {
-        axis: usize,
-        key: &'static str,
-        must: &'static str,
-        value: f64,
-    },
-    /// Two AMBs sampled at different rates: the simulation runs one DSP at one rate.
-    #[error(
-        "controller.chain: AMB {amb} is sampled at {rate_hz} Hz, another at {other_hz} Hz; the \
-         simulation runs one digital controller at one rate"
-    )]
-    MixedSampleRates {
-        amb: String,
-        rate_hz: f64,
-        other_hz: f64,
-    },
+    /// The signal chain as built is not valid (its values, or AMBs at different rates).
+    #[error(transparent)]
+    Chain(#[from] crate::control::ControllerError),
     /// The static (bias-side) currents given do not match the AMB axes.
     #[error("{currents} static currents for {axes} AMB axes")]
     StaticCurrents { currents: usize, axes: usize },

@@ -22,7 +22,6 @@
 //! energy plus its damping's heat), and the work of the AMB, unbalance and gravity forces on
 //! the rotor `∫ Σ F_k · v_k dt`.
 
-use super::chain::SignalChain;
 use super::contact::ContactForce;
 use super::design::ControlDesign;
 use super::lags::LagStep;
@@ -30,6 +29,7 @@ use super::magnet::{MagnetAxis, DEFAULT_SATURATION_T};
 use super::SimError;
 use crate::closedloop::gravity::GRAVITY_M_S2;
 use crate::control::Actuator;
+use crate::control::{AxisChain, SignalChain};
 use crate::erom::{Direction, Erom, LinearErom};
 use crate::input::{BackupBearing, Orientation, RotorSpec};
 use crate::multibody::{MultibodyModel, MultibodyWork, SpinDrive};
@@ -104,41 +104,9 @@ impl NonlinearRotor {
         axis_sensor: Vec<usize>,
     ) -> Result<Self, SimError> {
         let lin = LinearErom::new(erom);
-        let pairs = |z: f64| DIRS.map(|d| (z, d));
-        let mut inputs: Vec<(f64, Direction)> = spec.ambs.iter().flat_map(|a| pairs(a.z)).collect();
-        inputs.extend(spec.sim.unbalances.iter().flat_map(|u| pairs(u.z)));
-        inputs.extend(spec.sim.backup_bearings.iter().flat_map(|b| pairs(b.z)));
-        let bodies: Vec<(f64, f64)> = if spec.orientation == Orientation::Horizontal {
-            std::iter::once(&erom.reference)
-                .chain(&erom.elements)
-                .map(|e| (e.z_m, e.mass_kg * GRAVITY_M_S2))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        inputs.extend(bodies.iter().map(|b| (b.0, Direction::Y)));
-        let mut outputs: Vec<(f64, Direction)> =
-            spec.sensors.iter().flat_map(|s| pairs(s.z)).collect();
-        outputs.extend(spec.ambs.iter().flat_map(|a| pairs(a.z)));
-        outputs.extend(spec.sim.backup_bearings.iter().flat_map(|b| pairs(b.z)));
+        let (inputs, outputs, bodies) = stations(spec, erom);
         let model = MultibodyModel::new(erom, &inputs, &outputs)?.with_drive(SpinDrive::Speed);
-        let backup_rows = spec
-            .sim
-            .backup_bearings
-            .iter()
-            .map(|b| {
-                let row = |d| lin.station_row(b.z, d).ok_or(SimError::Station(b.z));
-                Ok([row(Direction::X)?, row(Direction::Y)?])
-            })
-            .collect::<Result<Vec<_>, SimError>>()?;
-        let nb2 = 2 * spec.sim.backup_bearings.len();
-        let n_work = inputs.len() - nb2;
-        let work_rows = inputs
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| *j < n_work - bodies.len() || *j >= n_work - bodies.len() + nb2)
-            .map(|(_, &(z, d))| lin.station_row(z, d).ok_or(SimError::Station(z)))
-            .collect::<Result<Vec<_>, SimError>>()?;
+        let (backup_rows, work_rows) = velocity_rows(spec, &lin, &inputs, bodies.len())?;
         let mut sim = spec.sim.clone();
         sim.resolve_unbalance(erom.target.mass_kg);
         let nu = model.n_inputs();
@@ -152,20 +120,15 @@ impl NonlinearRotor {
             });
         }
         let rad = |f: Option<f64>| f.map(|f| 2.0 * PI * f);
-        let lag = |f: fn(&super::chain::AxisChain) -> Option<f64>| -> Vec<Option<f64>> {
+        let lag = |f: fn(&AxisChain) -> Option<f64>| -> Vec<Option<f64>> {
             (0..na).map(|k| rad(f(&chain.axis(k)))).collect()
         };
+        let amplifier_rad_s = lag(|a| a.amplifier_bandwidth_hz);
+        let sensor_rad_s = lag(|a| a.sensor_bandwidth_hz);
         Ok(Self {
-            lags: LagStep::new(
-                lag(|a| a.amplifier_bandwidth_hz),
-                lag(|a| a.sensor_bandwidth_hz),
-            ),
-            amplifier_rad_s: (0..na)
-                .map(|k| rad(chain.axis(k).amplifier_bandwidth_hz))
-                .collect(),
-            sensor_rad_s: (0..na)
-                .map(|k| rad(chain.axis(k).sensor_bandwidth_hz))
-                .collect(),
+            lags: LagStep::new(amplifier_rad_s.clone(), sensor_rad_s.clone()),
+            amplifier_rad_s,
+            sensor_rad_s,
             axis_sensor,
             y: vec![0.0; model.n_outputs()],
             coil: vec![0.0; na],
@@ -563,4 +526,65 @@ impl NonlinearRotor {
             .sum();
         Some(1.0 / e.target.mass_kg + l * l / e.target.diametral_inertia_kg_m2 + modal)
     }
+}
+
+/// The multibody model's inputs (the AMBs, unbalances and backup bearings, x and y each, then
+/// the weight of every EROM body of a horizontal rotor along y), its outputs (the sensors, the
+/// AMB and the backup stations) and the bodies' `(z, m g)`.
+#[allow(clippy::type_complexity)]
+fn stations(
+    spec: &RotorSpec,
+    erom: &Erom,
+) -> (
+    Vec<(f64, Direction)>,
+    Vec<(f64, Direction)>,
+    Vec<(f64, f64)>,
+) {
+    let pairs = |z: f64| DIRS.map(|d| (z, d));
+    let mut inputs: Vec<(f64, Direction)> = spec.ambs.iter().flat_map(|a| pairs(a.z)).collect();
+    inputs.extend(spec.sim.unbalances.iter().flat_map(|u| pairs(u.z)));
+    inputs.extend(spec.sim.backup_bearings.iter().flat_map(|b| pairs(b.z)));
+    let bodies: Vec<(f64, f64)> = if spec.orientation == Orientation::Horizontal {
+        std::iter::once(&erom.reference)
+            .chain(&erom.elements)
+            .map(|e| (e.z_m, e.mass_kg * GRAVITY_M_S2))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    inputs.extend(bodies.iter().map(|b| (b.0, Direction::Y)));
+    let mut outputs: Vec<(f64, Direction)> = spec.sensors.iter().flat_map(|s| pairs(s.z)).collect();
+    outputs.extend(spec.ambs.iter().flat_map(|a| pairs(a.z)));
+    outputs.extend(spec.sim.backup_bearings.iter().flat_map(|b| pairs(b.z)));
+    (inputs, outputs, bodies)
+}
+
+/// The velocity rows (x, y) of each backup station, and of every input but the backup
+/// bearings' (the AMB, unbalance and gravity inputs, whose work the state integrates), on the
+/// radial rates; `n_bodies` weights end `inputs`.
+#[allow(clippy::type_complexity)]
+fn velocity_rows(
+    spec: &RotorSpec,
+    lin: &LinearErom,
+    inputs: &[(f64, Direction)],
+    n_bodies: usize,
+) -> Result<(Vec<[Vec<f64>; 2]>, Vec<Vec<f64>>), SimError> {
+    let backup_rows = spec
+        .sim
+        .backup_bearings
+        .iter()
+        .map(|b| {
+            let row = |d| lin.station_row(b.z, d).ok_or(SimError::Station(b.z));
+            Ok([row(Direction::X)?, row(Direction::Y)?])
+        })
+        .collect::<Result<Vec<_>, SimError>>()?;
+    let nb2 = 2 * spec.sim.backup_bearings.len();
+    let n_work = inputs.len() - nb2;
+    let work_rows = inputs
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| *j < n_work - n_bodies || *j >= n_work - n_bodies + nb2)
+        .map(|(_, &(z, d))| lin.station_row(z, d).ok_or(SimError::Station(z)))
+        .collect::<Result<Vec<_>, SimError>>()?;
+    Ok((backup_rows, work_rows))
 }

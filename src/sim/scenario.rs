@@ -19,13 +19,13 @@
 //! at the centred rotor is exact for the differential law), so it hangs centred at the
 //! design's equilibrium currents, with or without integral action.
 
-use super::chain::SignalChain;
 use super::controller::{ControllerKind, DigitalController};
 use super::design::ControlDesign;
 use super::engine::{run, RunOptions, RunResult, SpeedProfile};
 use super::rotor::NonlinearRotor;
 use super::SimError;
 use crate::closedloop::Design;
+use crate::control::SignalChain;
 use crate::erom::{Erom, LinearErom};
 use crate::fe::FeModel;
 use crate::input::{Orientation, RotorSpec};

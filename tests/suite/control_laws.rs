@@ -1,7 +1,7 @@
 //! The radial controller kinds and the signal chain against closed forms (validation).
 
 use ambrotor::control::{Controller, LeadLag, LoopTransfer, Pid, TransferFunction};
-use ambrotor::input::{ControllerLaw, Discretisation, PidSpec, SignalChain};
+use ambrotor::input::{ChainSpec, ControllerLaw, Discretisation, PidSpec};
 use ambrotor::standards::stability_margins;
 use ambrotor::statespace::StateSpace;
 use faer::{c64, Mat};
@@ -48,7 +48,7 @@ fn rad(hz: &[f64]) -> Vec<f64> {
     hz.iter().map(|f| 2.0 * PI * f).collect()
 }
 
-fn loop_of(controller: &Controller, chain: SignalChain) -> LoopTransfer {
+fn loop_of(controller: &Controller, chain: ChainSpec) -> LoopTransfer {
     LoopTransfer::new(&one_dof(), &controller.state_space("x").unwrap(), &[chain]).unwrap()
 }
 
@@ -91,7 +91,7 @@ fn pid_on_one_dof_amb_poles_and_sensitivity() {
         assert!(l.re < 0.0, "the PID levitates the rotor: {l}");
     }
     let hz = grid(1.0, 1e4, 200);
-    let s = loop_of(&ctl, SignalChain::default())
+    let s = loop_of(&ctl, ChainSpec::default())
         .axis_sensitivity(0, &rad(&hz))
         .unwrap();
     for (f, s) in hz.iter().zip(&s) {
@@ -208,16 +208,16 @@ fn statespace_equals_transfer() {
 fn delay_lowers_phase_margin_by_omega_c_tau() {
     let ctl = Controller::Pid(pid());
     let hz = grid(1.0, 1e4, 400);
-    let margins = |chain: SignalChain| {
+    let margins = |chain: ChainSpec| {
         let lt = loop_of(&ctl, chain);
         let l = lt.axis_loop(0, &rad(&hz)).unwrap();
         stability_margins(&hz, &l, |f| lt.axis_loop(0, &[2.0 * PI * f]).map(|v| v[0])).unwrap()
     };
-    let ideal = margins(SignalChain::default());
+    let ideal = margins(ChainSpec::default());
     let tau = 60e-6;
-    let delayed = margins(SignalChain {
+    let delayed = margins(ChainSpec {
         delay_s: Some(tau),
-        ..SignalChain::default()
+        ..ChainSpec::default()
     });
     let (fc, pm) = (
         ideal.phase_margin_hz.unwrap(),
@@ -245,10 +245,10 @@ fn delay_lowers_phase_margin_by_omega_c_tau() {
 fn amplifier_and_sensor_change_sensitivity_per_closed_form() {
     let p = pid();
     let (fa, fs) = (2500.0, 8000.0);
-    let chain = SignalChain {
+    let chain = ChainSpec {
         amplifier_bandwidth_hz: Some(fa),
         sensor_bandwidth_hz: Some(fs),
-        ..SignalChain::default()
+        ..ChainSpec::default()
     };
     let hz = grid(1.0, 1e4, 150);
     let s = loop_of(&Controller::Pid(p.clone()), chain)
@@ -272,7 +272,7 @@ fn amplifier_and_sensor_change_sensitivity_per_closed_form() {
 fn sampled_loop_converges_to_continuous() {
     let ctl = Controller::Pid(pid());
     let w = rad(&grid(1.0, 500.0, 120));
-    let exact = loop_of(&ctl, SignalChain::default())
+    let exact = loop_of(&ctl, ChainSpec::default())
         .axis_sensitivity(0, &w)
         .unwrap();
     let mut previous = f64::INFINITY;
@@ -280,10 +280,10 @@ fn sampled_loop_converges_to_continuous() {
         for rule in [Discretisation::Tustin, Discretisation::Zoh] {
             let lt = loop_of(
                 &ctl,
-                SignalChain {
+                ChainSpec {
                     sample_rate_hz: Some(fs),
                     discretisation: rule,
-                    ..SignalChain::default()
+                    ..ChainSpec::default()
                 },
             );
             assert!(lt.is_sampled());
@@ -316,10 +316,10 @@ fn sampled_loop_agrees_with_zoh_simulation() {
     let t = 1.0 / fs;
     let tau = 1.25 * t;
     let p = pid();
-    let chain = SignalChain {
+    let chain = ChainSpec {
         sample_rate_hz: Some(fs),
         delay_s: Some(tau),
-        ..SignalChain::default()
+        ..ChainSpec::default()
     };
     let ctl = Controller::Pid(p);
     let period = 50; // samples: f = 100 Hz
@@ -441,10 +441,10 @@ fn eigenvalue_paths_pade_and_discrete() {
     let ctl = Controller::Pid(p.clone());
     let k = ctl.state_space("x").unwrap();
     let tau = 60e-6;
-    let chain = SignalChain {
+    let chain = ChainSpec {
         delay_s: Some(tau),
         pade_order: 2,
-        ..SignalChain::default()
+        ..ChainSpec::default()
     };
     let g = analog_plant(&one_dof(), std::slice::from_ref(&chain), true).unwrap();
     let poles = k.feedback(&g, -1.0).unwrap().poles().unwrap();
@@ -462,7 +462,7 @@ fn eigenvalue_paths_pade_and_discrete() {
     assert!(checked >= 3, "{checked} poles checked");
 
     let t = 1e-5;
-    let ideal = SignalChain::default();
+    let ideal = ChainSpec::default();
     let gd = sampled_plant(&one_dof(), std::slice::from_ref(&ideal), t).unwrap();
     let kd = discrete_controller(&k, t, Discretisation::Tustin).unwrap();
     let zpoles = kd.feedback(&gd, -1.0).unwrap().poles().unwrap();

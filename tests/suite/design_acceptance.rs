@@ -501,7 +501,7 @@ fn lqg_controller_loop_equals_the_closed_loop_sensitivity() {
         )
         .unwrap();
         let ctrl = designer.lqg_controller(s, weight, &est).unwrap();
-        let chains = vec![ambrotor::input::SignalChain::default(); designer.axes.len()];
+        let chains = vec![ambrotor::input::ChainSpec::default(); designer.axes.len()];
         let lt = LoopTransfer::new(&axis_plant, &ctrl, &chains).unwrap();
         for axis in 0..designer.axes.len() {
             let exact: Vec<f64> = lt

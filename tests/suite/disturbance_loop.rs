@@ -4,7 +4,7 @@
 
 use crate::control_laws::{grid, jw, pid, KI, KS, M};
 use ambrotor::control::{zoh_fundamental, Controller, DisturbanceLoop};
-use ambrotor::input::{Discretisation, SignalChain};
+use ambrotor::input::{ChainSpec, Discretisation};
 use ambrotor::statespace::StateSpace;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -25,7 +25,7 @@ fn one_dof_disturbed() -> StateSpace {
     StateSpace::new(a, b, c, Mat::zeros(2, 2), None).unwrap()
 }
 
-fn response(chain: SignalChain, hz: &[f64]) -> Vec<c64> {
+fn response(chain: ChainSpec, hz: &[f64]) -> Vec<c64> {
     let ctl = Controller::Pid(pid()).state_space("x").unwrap();
     let dl = DisturbanceLoop::new(&one_dof_disturbed(), 1, &ctl, &[chain]).unwrap();
     let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
@@ -38,11 +38,11 @@ fn response(chain: SignalChain, hz: &[f64]) -> Vec<c64> {
 #[test]
 fn analog_disturbance_response_is_the_closed_form() {
     let (fa, fs, tau) = (2500.0, 8000.0, 60e-6);
-    let chain = SignalChain {
+    let chain = ChainSpec {
         amplifier_bandwidth_hz: Some(fa),
         sensor_bandwidth_hz: Some(fs),
         delay_s: Some(tau),
-        ..SignalChain::default()
+        ..ChainSpec::default()
     };
     let hz = grid(1.0, 1e4, 200);
     let p = pid();
@@ -65,14 +65,14 @@ fn analog_disturbance_response_is_the_closed_form() {
 #[test]
 fn sampled_disturbance_response_converges_to_analog() {
     let hz = grid(1.0, 500.0, 120);
-    let exact = response(SignalChain::default(), &hz);
+    let exact = response(ChainSpec::default(), &hz);
     let mut previous = f64::INFINITY;
     for fs in [1e4, 1e5, 1e6] {
         let h = response(
-            SignalChain {
+            ChainSpec {
                 sample_rate_hz: Some(fs),
                 discretisation: Discretisation::Tustin,
-                ..SignalChain::default()
+                ..ChainSpec::default()
             },
             &hz,
         );
@@ -106,12 +106,12 @@ fn sampled_disturbance_response_agrees_with_simulation() {
     let fs = 5000.0;
     let t = 1.0 / fs;
     let (fa, fsen, tau) = (2000.0, 6000.0, 1.25 * t);
-    let chain = SignalChain {
+    let chain = ChainSpec {
         sample_rate_hz: Some(fs),
         delay_s: Some(tau),
         amplifier_bandwidth_hz: Some(fa),
         sensor_bandwidth_hz: Some(fsen),
-        ..SignalChain::default()
+        ..ChainSpec::default()
     };
     let period = 40; // samples: f = 125 Hz
     let f = fs / period as f64;

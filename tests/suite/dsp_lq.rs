@@ -5,7 +5,7 @@
 use ambrotor::closedloop::{Designer, SampledLoop};
 use ambrotor::erom::Erom;
 use ambrotor::fe::FeModel;
-use ambrotor::input::{Discretisation, RotorSpec, SignalChain};
+use ambrotor::input::{ChainSpec, Discretisation, RotorSpec};
 
 fn designer(spec: &RotorSpec) -> Designer<'_> {
     let erom = Erom::identify_checked(spec, &FeModel::new(spec)).unwrap();
@@ -16,7 +16,7 @@ fn ideal_loop(fs: f64, axes: usize, rule: Discretisation) -> SampledLoop {
     SampledLoop {
         sample_time_s: 1.0 / fs,
         rule,
-        chains: vec![SignalChain::default(); axes],
+        chains: vec![ChainSpec::default(); axes],
     }
 }
 

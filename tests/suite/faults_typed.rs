@@ -108,7 +108,7 @@ fn chain_and_runup_values_are_refused_with_the_key() {
     chain.axes[2].delay_s = -1e-6;
     match chain.check() {
         Err(
-            e @ SimError::BadChainValue {
+            e @ ControllerError::BadChainValue {
                 axis: 2,
                 key: "delay_s",
                 value,
@@ -124,7 +124,7 @@ fn chain_and_runup_values_are_refused_with_the_key() {
     }
     let e = SignalChain::ideal(0.0).check().unwrap_err();
     assert!(
-        matches!(e, SimError::BadValue { what: "the sample rate", value, .. } if value == 0.0),
+        matches!(e, ControllerError::SampleRate { value } if value == 0.0),
         "{e:?}"
     );
     assert_eq!(e.to_string(), "the sample rate must be positive, got 0 Hz");

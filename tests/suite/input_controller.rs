@@ -3,8 +3,8 @@
 //! with file:line:key: reason.
 
 use ambrotor::input::{
-    parse_rotor, ControllerLaw, Discretisation, OperatingRange, Orientation, RotorFileError,
-    SignalChain,
+    parse_rotor, ChainSpec, ControllerLaw, Discretisation, OperatingRange, Orientation,
+    RotorFileError,
 };
 
 const BASE: &str = r#"[rotor]
@@ -63,7 +63,7 @@ fn defaults() {
     let spec = parse_rotor(BASE, "ok.toml").unwrap();
     let r = &spec.controller.radial;
     assert_eq!(r.law, ControllerLaw::LeadLag);
-    assert_eq!(r.chain, SignalChain::default());
+    assert_eq!(r.chain, ChainSpec::default());
     assert_eq!(r.chain.pade_order, 2);
     assert_eq!(r.chain.discretisation, Discretisation::Tustin);
     assert!(r.chain.amplifier_bandwidth_hz.is_none() && r.chain.sample_rate_hz.is_none());

@@ -14,7 +14,7 @@ use ambrotor::closedloop::{
 use ambrotor::control::{amplifier, delay_pade, sensor};
 use ambrotor::erom::{Erom, LinearErom};
 use ambrotor::fe::FeModel;
-use ambrotor::input::{RotorSpec, SignalChain};
+use ambrotor::input::{ChainSpec, RotorSpec};
 use ambrotor::linalg::balance::balanced_eigenvalues;
 use ambrotor::linalg::care::lqr;
 use ambrotor::plant::{rotor_plant, PlantKind};
@@ -56,7 +56,7 @@ fn augmented(
     lin: &LinearErom,
     d: &Design,
     speed_hz: f64,
-    chain: Option<&SignalChain>,
+    chain: Option<&ChainSpec>,
 ) -> Augmented {
     let plant = rotor_plant(lin, spec, 2.0 * PI * speed_hz, PlantKind::Amb).unwrap();
     let mut paths =
@@ -214,12 +214,12 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
         lin,
         modal,
     } = example();
-    let chain = SignalChain {
+    let chain = ChainSpec {
         amplifier_bandwidth_hz: Some(3000.0),
         sensor_bandwidth_hz: Some(10000.0),
         delay_s: Some(30e-6),
         pade_order: 2,
-        ..SignalChain::default()
+        ..ChainSpec::default()
     };
     let hz = log_grid(1.0, 1000.0, 2000);
     let f1 = modal[0].1 / (2.0 * PI);

@@ -5,7 +5,7 @@
 
 use super::control_laws::{grid, jw, one_dof, pid, plant_tf, KI, KS, M};
 use ambrotor::control::{block_diagonal, LoopTransfer};
-use ambrotor::input::SignalChain;
+use ambrotor::input::ChainSpec;
 use ambrotor::statespace::{PreparedResponse, StateSpace};
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -29,7 +29,7 @@ fn two_axes() -> LoopTransfer {
     LoopTransfer::new(
         &plant,
         &controller,
-        &[SignalChain::default(), SignalChain::default()],
+        &[ChainSpec::default(), ChainSpec::default()],
     )
     .unwrap()
 }

@@ -89,7 +89,9 @@ fn a_pid_run_designs_no_lq_or_kalman_filter() {
     let s = Study::load(EXAMPLE.as_ref()).unwrap();
     let (spec, model) = (&s.spec, s.model());
     let chain = SignalChain::from_spec(spec).unwrap();
-    let full = ControlDesign::new(spec, model, None, None, 20.0, &chain).unwrap();
+    let both = [ControllerKind::Lq, ControllerKind::Lqg];
+    let full =
+        ControlDesign::with_controllers(spec, model, None, None, 20.0, &chain, &both).unwrap();
     let pid = ControlDesign::with_controllers(spec, model, None, None, 20.0, &chain, &[]).unwrap();
     for kind in [ControllerKind::Lq, ControllerKind::Lqg] {
         let f = pid.check(kind).unwrap_err();

@@ -182,7 +182,7 @@ fn ufu_rig_controllers_equal_ross_factored_forms() {
 #[test]
 fn ufu_rig_mimo_sensitivity_equals_state_space_closed_loop() {
     use ambrotor::control::{analog_plant, block_diagonal};
-    use ambrotor::input::SignalChain;
+    use ambrotor::input::ChainSpec;
     use faer::Mat;
     let spec = ross_rig();
     let model = crate::common::model(&spec);
@@ -205,10 +205,10 @@ fn ufu_rig_mimo_sensitivity_equals_state_space_closed_loop() {
                 .unwrap()
         })
         .collect();
-    let chain = SignalChain {
+    let chain = ChainSpec {
         amplifier_bandwidth_hz: Some(2000.0),
         sensor_bandwidth_hz: Some(10000.0),
-        ..SignalChain::default()
+        ..ChainSpec::default()
     };
     let chains = vec![chain; 4];
     let lt = LoopTransfer::per_axis(&plant, &controllers, &chains).unwrap();

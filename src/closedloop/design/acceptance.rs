@@ -82,7 +82,7 @@ pub struct ClosedLoopCritical {
 pub struct LoopParts {
     pub plant: StateSpace,
     pub controller: StateSpace,
-    pub chains: Vec<crate::input::SignalChain>,
+    pub chains: Vec<crate::input::ChainSpec>,
 }
 
 /// Everything [`Designer`]'s acceptance stage finds.

@@ -21,7 +21,7 @@ use crate::closedloop::lqg::{
 };
 use crate::closedloop::sampled_loop::{spectral_radius, transition, DigitalLaw, SampledPlant};
 use crate::control::{common_sampling, discrete_controller, sampled_plant};
-use crate::input::{Discretisation, SignalChain};
+use crate::input::{ChainSpec, Discretisation};
 use crate::plant::{rotor_plant, PlantKind};
 use crate::statespace::StateSpace;
 use faer::Mat;
@@ -33,7 +33,7 @@ use std::f64::consts::PI;
 pub struct SampledLoop {
     pub sample_time_s: f64,
     pub rule: Discretisation,
-    pub chains: Vec<SignalChain>,
+    pub chains: Vec<ChainSpec>,
 }
 
 /// The continuous law of the DSP `ẋ_c = A_c x_c + B_c e`, `i = C_c x_c + D_c e`.
@@ -181,7 +181,7 @@ impl Designer<'_> {
     /// The sampled loop of the rotor file (`[controller.chain] sample_rate_hz`), None for an
     /// analog controller.
     pub fn sampled_loop_of_file(&self) -> Result<Option<SampledLoop>, DesignError> {
-        let chains: Vec<SignalChain> = self.loops.iter().map(|l| l.chain.clone()).collect();
+        let chains: Vec<ChainSpec> = self.loops.iter().map(|l| l.chain.clone()).collect();
         Ok(common_sampling(&chains)?.map(|(t, rule)| SampledLoop {
             sample_time_s: t,
             rule,

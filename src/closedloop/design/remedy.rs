@@ -19,7 +19,7 @@ use super::whole_rotor::{close, grows, poles, ControllerOnRotor};
 use super::{DesignError, Designer, GainTable, LoopController, SampledLoop};
 use crate::closedloop::modal_plant::ModalRotor;
 use crate::control::{analog_plant, discrete_controller, sampled_plant};
-use crate::input::SignalChain;
+use crate::input::ChainSpec;
 use crate::statespace::StateSpace;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -63,10 +63,10 @@ fn pick(speeds: &[f64]) -> Vec<f64> {
 }
 
 /// The chains of `lp` with every delay scaled by `factor`.
-fn scaled_delays(chains: &[SignalChain], factor: f64) -> Vec<SignalChain> {
+fn scaled_delays(chains: &[ChainSpec], factor: f64) -> Vec<ChainSpec> {
     chains
         .iter()
-        .map(|c| SignalChain {
+        .map(|c| ChainSpec {
             delay_s: c.delay_s.map(|d| d * factor).filter(|d| *d > 0.0),
             ..c.clone()
         })
@@ -80,7 +80,7 @@ impl Designer<'_> {
         &self,
         rotor: &ModalRotor,
         speeds: &[f64],
-        (chains, t): (&[SignalChain], Option<f64>),
+        (chains, t): (&[ChainSpec], Option<f64>),
         ctrl: &dyn Fn(f64) -> Result<StateSpace, DesignError>,
     ) -> Result<bool, DesignError> {
         for &s in speeds {
@@ -127,7 +127,7 @@ impl Designer<'_> {
         &self,
         rotor: &ModalRotor,
         speeds: &[f64],
-        (chains, t): (&[SignalChain], Option<f64>),
+        (chains, t): (&[ChainSpec], Option<f64>),
         ctrl: &dyn Fn(f64) -> Result<StateSpace, DesignError>,
     ) -> Result<Option<(bool, Option<f64>)>, DesignError> {
         let Some(tau) = chains.iter().filter_map(|c| c.delay_s).reduce(f64::max) else {
@@ -162,7 +162,7 @@ impl Designer<'_> {
             return Ok(None);
         }
         let speeds = pick(&verdict.unstable_speeds_hz);
-        let chains: Vec<SignalChain> = self.loops.iter().map(|l| l.chain.clone()).collect();
+        let chains: Vec<ChainSpec> = self.loops.iter().map(|l| l.chain.clone()).collect();
         let t = lp.map(|l| l.sample_time_s);
         let pid = self.pid_as_run()?;
         let ctrl: Box<dyn Fn(f64) -> Result<StateSpace, DesignError>> = match verdict.controller {

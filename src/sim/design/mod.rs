@@ -24,11 +24,11 @@
 //! or from the stages of the design run here for the controllers asked for
 //! ([`ControlDesign::with_controllers`], a simulation on its own).
 
-use super::chain::SignalChain;
 use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, RecoveryChoice};
 use crate::closedloop::{
     Axis, CriticalSpeeds, Design, DesignError, Designer, MachineCriticals, SampledLoop,
 };
+use crate::control::SignalChain;
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::Erom;
 use crate::fe::FeModel;
@@ -136,20 +136,9 @@ impl ControlDesign {
     /// Each controller stands or fails alone: a failed LQ or Kalman stage is kept in
     /// [`ControlDesign::failures`] (and [`ControlDesign::check`] refuses that controller), the
     /// PID and the plant schedule are still built.
-    pub fn new(
-        spec: &RotorSpec,
-        model: &FeModel,
-        top_hz: Option<f64>,
-        end_hz: Option<f64>,
-        step_hz: f64,
-        chain: &SignalChain,
-    ) -> Result<Self, DesignError> {
-        use super::ControllerKind::{Lq, Lqg};
-        Self::with_controllers(spec, model, top_hz, end_hz, step_hz, chain, &[Lq, Lqg])
-    }
-
-    /// As [`ControlDesign::new`], designing beyond the PID only the controllers in `wanted`
-    /// (`Lq`: the LQ gain; `Lqg`: the LQ gain and the Kalman filter); the others are listed in
+    ///
+    /// Beyond the PID only the controllers in `wanted` are designed (`Lq`: the LQ gain; `Lqg`:
+    /// the LQ gain and the Kalman filter); the others are listed in
     /// [`ControlDesign::failures`] as not asked for.
     #[allow(clippy::too_many_arguments)]
     pub fn with_controllers(
