@@ -5,6 +5,7 @@ mod api617_level1;
 mod asbuilt_loop;
 mod backup_rating;
 mod browser;
+mod chain_resolution;
 mod cli;
 mod closed_loop_blocks;
 mod common;
