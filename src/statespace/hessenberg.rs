@@ -59,77 +59,85 @@ fn abs1(z: c64) -> f64 {
     z.re.abs() + z.im.abs()
 }
 
+/// `A`, `B`, `C` after diagonal balancing, `D⁻¹ A D`, `D⁻¹ B`, `C D` with `D` in powers of 2
+/// (exact): the transfer function is unchanged, and `sI − A` of an AMB loop (1e-6 m next to
+/// 1e4 A/m gains) loses far fewer digits. The matrices as given when balancing fails.
+fn balanced(sys: &StateSpace) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
+    let mut h = sys.a().to_owned();
+    let mut b = sys.b().to_owned();
+    let mut c = sys.c().to_owned();
+    if let Ok(bal) = crate::linalg::balance::balance(h.as_ref()) {
+        let d = &bal.scale;
+        h = bal.matrix;
+        for i in 0..n {
+            for j in 0..m {
+                b[(i, j)] /= d[i];
+            }
+            for k in 0..p {
+                c[(k, i)] *= d[i];
+            }
+        }
+    }
+    (h, b, c)
+}
+
+/// `H = Qᵀ A Q` (Householder reduction to upper Hessenberg form, the entries below the
+/// subdiagonal set to zero), `Qᵀ B` and `C Q` in place; `n > 2`.
+fn reduce(h: &mut Mat<f64>, b: &mut Mat<f64>, c: &mut Mat<f64>) {
+    let (n, m, p) = (h.nrows(), b.ncols(), c.nrows());
+    let par = faer::get_global_parallelism();
+    let bs = recommended_block_size::<f64>(n - 1, n - 1);
+    let mut householder = Mat::<f64>::zeros(bs, n - 1);
+    let req = hessenberg_in_place_scratch::<f64>(n, bs, par, Default::default())
+        .or(
+            apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<f64>(
+                n - 1,
+                bs,
+                m,
+            ),
+        )
+        .or(apply_block_householder_sequence_on_the_right_in_place_scratch::<f64>(n - 1, bs, p));
+    let mut mem = MemBuffer::new(req);
+    let stack = MemStack::new(&mut mem);
+    hessenberg_in_place(
+        h.as_mut(),
+        householder.as_mut(),
+        par,
+        stack,
+        Default::default(),
+    );
+    let basis = h.as_ref().submatrix(1, 0, n - 1, n - 1);
+    apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj(
+        basis,
+        householder.as_ref(),
+        Conj::No,
+        b.as_mut().subrows_mut(1, n - 1),
+        par,
+        stack,
+    );
+    apply_block_householder_sequence_on_the_right_in_place_with_conj(
+        basis,
+        householder.as_ref(),
+        Conj::No,
+        c.as_mut().subcols_mut(1, n - 1),
+        par,
+        stack,
+    );
+    for j in 0..n {
+        for i in j + 2..n {
+            h[(i, j)] = 0.0;
+        }
+    }
+}
+
 impl HessenbergForm {
     /// Reduces `sys.a()` to Hessenberg form and transforms `B` and `C` with the same `Q`.
     pub(crate) fn new(sys: &StateSpace) -> Self {
         let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
-        let mut h = sys.a().to_owned();
-        let mut b = sys.b().to_owned();
-        let mut c = sys.c().to_owned();
-        // Diagonal balancing first, D⁻¹ A D, D⁻¹ B, C D with D in powers of 2 (exact): the
-        // transfer function is unchanged, and sI − A of an AMB loop (1e-6 m next to 1e4 A/m
-        // gains) loses far fewer digits.
-        if let Ok(bal) = crate::linalg::balance::balance(h.as_ref()) {
-            let d = &bal.scale;
-            h = bal.matrix;
-            for i in 0..n {
-                for j in 0..m {
-                    b[(i, j)] /= d[i];
-                }
-                for k in 0..p {
-                    c[(k, i)] *= d[i];
-                }
-            }
-        }
+        let (mut h, mut b, mut c) = balanced(sys);
         if n > 2 {
-            let par = faer::get_global_parallelism();
-            let bs = recommended_block_size::<f64>(n - 1, n - 1);
-            let mut householder = Mat::<f64>::zeros(bs, n - 1);
-            let req =
-                hessenberg_in_place_scratch::<f64>(n, bs, par, Default::default())
-                    .or(
-                        apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<
-                            f64,
-                        >(n - 1, bs, m),
-                    )
-                    .or(
-                        apply_block_householder_sequence_on_the_right_in_place_scratch::<f64>(
-                            n - 1,
-                            bs,
-                            p,
-                        ),
-                    );
-            let mut mem = MemBuffer::new(req);
-            let stack = MemStack::new(&mut mem);
-            hessenberg_in_place(
-                h.as_mut(),
-                householder.as_mut(),
-                par,
-                stack,
-                Default::default(),
-            );
-            let basis = h.as_ref().submatrix(1, 0, n - 1, n - 1);
-            apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj(
-                basis,
-                householder.as_ref(),
-                Conj::No,
-                b.as_mut().subrows_mut(1, n - 1),
-                par,
-                stack,
-            );
-            apply_block_householder_sequence_on_the_right_in_place_with_conj(
-                basis,
-                householder.as_ref(),
-                Conj::No,
-                c.as_mut().subcols_mut(1, n - 1),
-                par,
-                stack,
-            );
-            for j in 0..n {
-                for i in j + 2..n {
-                    h[(i, j)] = 0.0;
-                }
-            }
+            reduce(&mut h, &mut b, &mut c);
         }
         let h_max = if n == 0 { 0.0 } else { h.norm_max() };
         Self {

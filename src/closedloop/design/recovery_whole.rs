@@ -15,7 +15,8 @@
 //! does, the search keeps the one whose worst growing pole on the whole rotor is the least
 //! negatively damped.
 
-use super::whole_rotor::{close, grows, poles};
+use super::loop_poles::judged_poles;
+use super::whole_rotor::{close, grows};
 use super::{DesignError, Designer, SampledLoop};
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::loop_check::WholeRotorCheck;
@@ -77,7 +78,7 @@ impl Designer<'_> {
                     None => kalman_filter(aug, est)?.l,
                 };
                 let ctrl = self.lqg_controller_of(aug, k, &l, lp)?;
-                let p = poles(&close(g, &ctrl), lp.map(|l| l.sample_time_s), *s, None)?;
+                let p = judged_poles(&close(g, &ctrl), lp.map(|l| l.sample_time_s), *s, None)?;
                 Ok(p.iter()
                     .filter(|p| grows(p))
                     .map(|p| p.damping_ratio)
@@ -89,5 +90,27 @@ impl Designer<'_> {
             judge.points.iter().map(|p| p.0).collect(),
             least,
         ))
+    }
+}
+
+impl Designer<'_> {
+    /// The critical speeds the synthesis works at as [`Designer::synthesis_critical_speeds`]
+    /// gives them, without PID alone's crossings on the whole rotor (`machine` left empty):
+    /// the LQ targets `targets` with what the weight search and the recovery need there, the
+    /// crossing grid up to `top_hz` and the whole rotor ([`Designer::crossing_rotor`] over that
+    /// grid) on which the recovery judges each candidate filter. All that the LQ weight and
+    /// the Kalman filter read, for a caller that makes the controllers without the design's
+    /// analyses (a simulation's set-up).
+    pub fn synthesis_speeds(
+        &self,
+        model: &crate::fe::FeModel,
+        targets: Vec<f64>,
+        top_hz: f64,
+    ) -> Result<super::CriticalSpeeds, DesignError> {
+        let mut crit = self.critical_speeds_at(targets)?;
+        crit.grid_hz = self.crossing_grid(top_hz);
+        let top = crit.grid_hz.iter().copied().fold(0.0, f64::max);
+        crit.rotor = Some(self.crossing_rotor(model, top)?);
+        Ok(crit)
     }
 }

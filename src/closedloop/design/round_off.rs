@@ -37,7 +37,7 @@ pub fn eigen_with_bounds(a: MatRef<'_, f64>) -> Result<BoundedEigen, LinalgError
     let (values, mut x) = crate::linalg::francis::eigen(b.matrix.as_ref())?;
     unit_columns(&mut x);
     let y = x.partial_piv_lu().inverse();
-    let floor = ROUND_OFF_SAFETY * n as f64 * f64::EPSILON * b.matrix.norm_l2();
+    let floor = floor(&b.matrix);
     let bounds = (0..n)
         .map(|k| {
             let kappa = y.row(k).norm_l2();
@@ -51,6 +51,22 @@ pub fn eigen_with_bounds(a: MatRef<'_, f64>) -> Result<BoundedEigen, LinalgError
     let mut v = Mat::from_fn(n, n, |i, k| x[(i, k)] * b.scale[i]);
     unit_columns(&mut v);
     Ok((values, v, bounds))
+}
+
+/// The bound of a perfectly conditioned eigenvalue of the balanced matrix `b` (`κ = 1`), the
+/// smallest bound any of its eigenvalues has: `κ_k ≥ 1` for unit `x_k` with `y_kᴴ x_k = 1`.
+fn floor(b: &Mat<f64>) -> f64 {
+    ROUND_OFF_SAFETY * b.nrows() as f64 * f64::EPSILON * b.norm_l2()
+}
+
+/// The eigenvalues [`eigen_with_bounds`] gives (bit for bit: the same balancing and the same QR
+/// sweeps, [`crate::linalg::francis::eigenvalues`]) without the eigenvectors, and the smallest
+/// round-off bound of any of them (`κ = 1`): an eigenvalue further than that inside the
+/// stability boundary is not growing, whatever its own bound.
+pub fn eigenvalues_with_floor(a: MatRef<'_, f64>) -> Result<(Vec<c64>, f64), LinalgError> {
+    let b = balance(a)?;
+    let values = crate::linalg::francis::eigenvalues(b.matrix.as_ref())?;
+    Ok((values, floor(&b.matrix)))
 }
 
 #[cfg(test)]

@@ -32,6 +32,8 @@
 //! states, `E_r = ω_r² (|η_xr|² + |η_yr|²) + |η̇_xr|² + |η̇_yr|²`: a pole of a mode beyond the
 //! design model's is *spillover*, tabulated per speed.
 
+pub(super) use super::loop_poles::poles;
+use super::loop_poles::{eigenvalue_poles, judged_poles, Solve};
 use super::{DesignError, Designer, GainTable, LoopController, SampledLoop};
 use crate::closedloop::modal_plant::ModalRotor;
 use crate::control::{analog_plant, discrete_controller, sampled_plant};
@@ -208,65 +210,6 @@ fn mode_states(g: &StateSpace, m: usize) -> Option<Vec<[usize; 4]>> {
         .collect()
 }
 
-/// The poles of a loop `a` (sample time `t` for a sampled one), each named by its dominant
-/// plane mode when `modes` (state indices and `ω_r`) are given.
-pub(super) fn poles(
-    a: &Mat<f64>,
-    t: Option<f64>,
-    speed_hz: f64,
-    modes: Option<(&[[usize; 4]], &[f64])>,
-) -> Result<Vec<LoopPole>, DesignError> {
-    let (ev, v, bound) =
-        super::round_off::eigen_with_bounds(a.as_ref()).map_err(|source| DesignError::Eigen {
-            of: "the whole-rotor loop",
-            source,
-        })?;
-    let mut out = Vec::with_capacity(ev.len());
-    for (k, z) in ev.iter().enumerate() {
-        let s = match t {
-            Some(t) => c64::new(z.norm().ln() / t, z.im.atan2(z.re) / t),
-            None => *z,
-        };
-        let mode = modes.and_then(|(idx, w)| dominant(&v, k, idx, w));
-        let whirl = modes
-            .filter(|_| mode.is_some() && s.im != 0.0)
-            .and_then(|(idx, _)| whirl_of(&v, k, idx, s.im > 0.0));
-        out.push(LoopPole {
-            speed_hz,
-            frequency_hz: s.im.abs() / (2.0 * PI),
-            damping_ratio: if s.norm() > 0.0 {
-                -s.re / s.norm()
-            } else {
-                0.0
-            },
-            growth_per_s: s.re,
-            radius: t.map(|_| z.norm()),
-            round_off: bound[k],
-            mode,
-            whirl,
-        });
-    }
-    Ok(out)
-}
-
-/// The plane mode with the largest energy share of eigenvector `k` (None if the plant states
-/// carry under 1e-6 of the eigenvector's norm: a controller or chain pole).
-fn dominant(v: &Mat<c64>, k: usize, idx: &[[usize; 4]], w: &[f64]) -> Option<usize> {
-    let mut best = (0.0, None);
-    let mut total_plant = 0.0;
-    for (r, st) in idx.iter().enumerate() {
-        let e = w[r] * w[r] * (v[(st[0], k)].norm_sqr() + v[(st[1], k)].norm_sqr())
-            + v[(st[2], k)].norm_sqr()
-            + v[(st[3], k)].norm_sqr();
-        let raw: f64 = st.iter().map(|&i| v[(i, k)].norm_sqr()).sum();
-        total_plant += raw;
-        if e > best.0 {
-            best = (e, Some(r + 1));
-        }
-    }
-    (total_plant > 1e-12).then_some(best.1).flatten()
-}
-
 /// The worst value of a loop: largest `Re s`, or largest `|z|`.
 fn worst(p: &[LoopPole]) -> f64 {
     p.iter()
@@ -373,13 +316,14 @@ impl Designer<'_> {
         })
     }
 
-    /// The poles of PID alone and PID + LQG at `speed_hz` on `rotor` (None: the design model).
+    /// The poles of PID alone and PID + LQG at `speed_hz` on `rotor` (None: the design model),
+    /// each loop solved by `solve` (`loop_poles.rs`).
     fn loop_poles(
         &self,
         rotor: Option<&ModalRotor>,
         speed_hz: f64,
-        dsp: &GainTable,
-        lp: Option<&SampledLoop>,
+        (dsp, lp): (&GainTable, Option<&SampledLoop>),
+        solve: Solve,
     ) -> Result<[Vec<LoopPole>; 2], DesignError> {
         let (g, idx) = self.loop_part(rotor, speed_hz, lp)?;
         let modes = rotor
@@ -388,8 +332,8 @@ impl Designer<'_> {
         let t = lp.map(|l| l.sample_time_s);
         let [pid, lqg] = self.loop_controllers(speed_hz, dsp)?;
         Ok([
-            poles(&close(&g, &pid), t, speed_hz, modes)?,
-            poles(&close(&g, &lqg), t, speed_hz, modes)?,
+            solve(&close(&g, &pid), t, speed_hz, modes)?,
+            solve(&close(&g, &lqg), t, speed_hz, modes)?,
         ])
     }
 
@@ -422,8 +366,8 @@ impl Designer<'_> {
         let s = |p: &LoopPole| c64::new(p.growth_per_s, 2.0 * PI * p.frequency_hz);
         let mut change = 0.0f64;
         for speed in [0.0, top_hz] {
-            let a = self.loop_poles(Some(small), speed, dsp, lp)?;
-            let b = self.loop_poles(Some(large), speed, dsp, lp)?;
+            let a = self.loop_poles(Some(small), speed, (dsp, lp), eigenvalue_poles)?;
+            let b = self.loop_poles(Some(large), speed, (dsp, lp), eigenvalue_poles)?;
             for (pa, pb) in a.iter().zip(&b) {
                 for p in pa.iter().filter(|p| s(p).norm() < 2.0 * PI * cutoff_hz) {
                     let near = pb
@@ -560,8 +504,8 @@ impl Designer<'_> {
             .par_iter()
             .map(|&s| {
                 Ok([
-                    self.loop_poles(Some(&rotor), s, dsp, lp)?,
-                    self.loop_poles(None, s, dsp, lp)?,
+                    self.loop_poles(Some(&rotor), s, (dsp, lp), poles)?,
+                    self.loop_poles(None, s, (dsp, lp), judged_poles)?,
                 ])
             })
             .collect::<Result<_, DesignError>>()?;

@@ -127,8 +127,8 @@ impl ControlDesign {
     /// filter on a grid of at most `step_hz` from 0 to `end_hz` (None: 1.15 × the highest
     /// critical speed found, `top_hz` if there is none), the filter's recovery judged on the
     /// sampled loop of `chain`. With PID + LQ or PID + LQG the critical speeds are the design's
-    /// (the elastic 1× crossings up to `top_hz`, None: [`DESIGN_TOP_HZ`], with PID alone's
-    /// crossings on the whole rotor as built, [`Designer::synthesis_critical_speeds`]), and so
+    /// (the elastic 1× crossings up to `top_hz`, None: [`DESIGN_TOP_HZ`], with the whole
+    /// rotor as built PID alone's crossings are found on, [`Designer::synthesis_speeds`]), and so
     /// are the LQ weight and the recovery, judged on that whole rotor: the controllers of
     /// `ambrotor design` over the same top speed. A PID run takes the same
     /// critical speeds for its default end, without the whole-rotor crossings.
@@ -173,7 +173,7 @@ impl ControlDesign {
         let top = top_hz.unwrap_or(DESIGN_TOP_HZ).max(1.0);
         let targets = elastic_crossings(spec, model, top)?;
         let crit = if wanted.iter().any(|k| matches!(k, Lq | Lqg)) {
-            let crit = designer.synthesis_critical_speeds(model, targets, top)?;
+            let crit = designer.synthesis_speeds(model, targets, top)?;
             Known::Machine(Box::new(crit))
         } else {
             Known::Speeds(targets)
@@ -368,8 +368,8 @@ enum Known {
     /// Speeds only: what the weight search and the filter's recovery need at them is computed
     /// when a stage asks for it.
     Speeds(Vec<f64>),
-    /// The design's critical speeds with PID alone's crossings on the whole rotor
-    /// ([`Designer::synthesis_critical_speeds`]), the whole rotor the recovery is judged on.
+    /// The design's critical speeds with the whole rotor the recovery is judged on
+    /// ([`Designer::synthesis_speeds`]).
     Machine(Box<CriticalSpeeds>),
 }
 
