@@ -47,6 +47,8 @@ pub(crate) struct ModalForm {
 /// Scratch space for [`ModalForm::evaluate`] (one per thread).
 pub(crate) struct ModalWorkspace {
     t: Vec<c64>,
+    /// The result, row-major p×m.
+    g: Vec<c64>,
 }
 
 impl ModalForm {
@@ -111,6 +113,7 @@ impl ModalForm {
     pub(crate) fn workspace(&self) -> ModalWorkspace {
         ModalWorkspace {
             t: vec![c64::new(0.0, 0.0); self.lambda.len() * self.m],
+            g: Vec::with_capacity(self.p * self.m),
         }
     }
 
@@ -119,11 +122,12 @@ impl ModalForm {
     /// if the result overflows.
     #[allow(clippy::result_unit_err)]
     pub(crate) fn evaluate(&self, s: c64, ws: &mut ModalWorkspace) -> Result<Option<Mat<c64>>, ()> {
-        let (n, m) = (self.lambda.len(), self.m);
+        let (n, m, p) = (self.lambda.len(), self.m, self.p);
         let tol = NEAR_POLE * (self.h_max + s.norm());
         for (k, &l) in self.lambda.iter().enumerate() {
             let gap = s - l;
-            if gap.norm() <= tol {
+            // |gap| ≥ max(|re|, |im|): the modulus is needed only when both are within `tol`.
+            if gap.re.abs() <= tol && gap.im.abs() <= tol && gap.norm() <= tol {
                 return Err(());
             }
             let r = gap.inv();
@@ -134,16 +138,23 @@ impl ModalForm {
                 *t = w * r;
             }
         }
-        let t = &ws.t;
-        let g = Mat::from_fn(self.p, m, |i, j| {
-            let mut acc = c64::new(self.d[i * m + j], 0.0);
-            for k in 0..n {
-                acc += self.cv[i * n + k] * t[k * m + j];
+        // Row i of the result, `D_i + Σ_k (C̃V)_ik t_k`, summed over k in order for every column
+        // at once (each entry's sum is the same sequence of operations).
+        let g = &mut ws.g;
+        g.clear();
+        g.extend(self.d.iter().map(|&d| c64::new(d, 0.0)));
+        for i in 0..p {
+            let acc = &mut g[i * m..(i + 1) * m];
+            for (k, &c) in self.cv[i * n..(i + 1) * n].iter().enumerate() {
+                for (a, &t) in acc.iter_mut().zip(&ws.t[k * m..(k + 1) * m]) {
+                    *a += c * t;
+                }
             }
-            acc
-        });
-        let finite = (0..self.p).all(|i| (0..m).all(|j| g[(i, j)].is_finite()));
-        Ok(finite.then_some(g))
+        }
+        if !g.iter().all(|z| z.is_finite()) {
+            return Ok(None);
+        }
+        Ok(Some(Mat::from_fn(p, m, |i, j| g[i * m + j])))
     }
 }
 

@@ -5,8 +5,9 @@
 //!
 //! - [`poles`]: every eigenvalue with its eigenvector (mode, whirl) and its own bound;
 //! - [`judged_poles`]: for a caller that asks only which poles grow ([`grows`]): the eigenvalues
-//!   alone when every one is inside the stability boundary by more than the smallest bound
-//!   any eigenvalue has (then none grows, whatever its own bound), else [`poles`];
+//!   alone when none is beyond the stability boundary by more than half the smallest bound any
+//!   eigenvalue has (a growing pole is beyond it by more than its own bound, `κ_k ≥ 1` times
+//!   that smallest one; the half covers the round-off of `κ_k` itself), else [`poles`];
 //! - [`eigenvalue_poles`]: the eigenvalues alone (frequency, damping, growth), for a caller that
 //!   asks nothing else (the convergence in modes).
 //!
@@ -50,9 +51,9 @@ pub(super) fn poles(
 }
 
 /// The poles of loop `a` for a caller that asks only [`grows`] of them (module doc): without
-/// eigenvectors (no mode, no whirl) when every eigenvalue is inside the stability boundary by
-/// more than the smallest round-off bound (each then carries that bound, so [`marginal`] is
-/// not to be asked of them), else [`poles`] without modes.
+/// eigenvectors (no mode, no whirl) when no eigenvalue is beyond the stability boundary by
+/// more than half the smallest round-off bound (each then carries that bound, so none grows,
+/// and [`marginal`] is not to be asked of them), else [`poles`] without modes.
 pub(super) fn judged_poles(
     a: &Mat<f64>,
     t: Option<f64>,
@@ -61,7 +62,7 @@ pub(super) fn judged_poles(
 ) -> Result<Vec<LoopPole>, DesignError> {
     let (ev, floor) = eigenvalues_with_floor(a.as_ref()).map_err(eigen_error)?;
     let excess = |z: &c64| if t.is_some() { z.norm() - 1.0 } else { z.re };
-    if ev.iter().all(|z| excess(z) < -floor) {
+    if ev.iter().all(|z| excess(z) <= 0.5 * floor) {
         Ok(ev.iter().map(|z| pole_of(*z, t, speed_hz, floor)).collect())
     } else {
         poles(a, t, speed_hz, None)
