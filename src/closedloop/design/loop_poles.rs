@@ -128,3 +128,74 @@ fn dominant(v: &Mat<c64>, k: usize, idx: &[[usize; 4]], w: &[f64]) -> Option<usi
     }
     (total_plant > 1e-12).then_some(best.1).flatten()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::whole_rotor::grows;
+    use super::{eigenvalue_poles, judged_poles, poles};
+    use faer::linalg::solvers::DenseSolveCore;
+    use faer::Mat;
+
+    /// `S · blockdiag(r_k R(θ_k)) · S⁻¹` of order 8 for a fixed well-conditioned `S`: four
+    /// sampled pairs of radii `radii`.
+    fn loop_of(radii: [f64; 4]) -> Mat<f64> {
+        let d = Mat::from_fn(8, 8, |i, j| {
+            let (b, th) = (i / 2, 0.3 + 0.5 * (i / 2) as f64);
+            if j / 2 != b {
+                return 0.0;
+            }
+            let r = radii[b];
+            match (i % 2, j % 2) {
+                (0, 0) | (1, 1) => r * th.cos(),
+                (0, 1) => -r * th.sin(),
+                _ => r * th.sin(),
+            }
+        });
+        let s = Mat::from_fn(8, 8, |i, j| {
+            f64::from(u8::from(i == j)) + 0.25 * (((5 * i + 3 * j) % 7) as f64 / 7.0 - 0.4)
+        });
+        &s * &d * s.partial_piv_lu().inverse()
+    }
+
+    /// On a stable loop (`|z|` 0.5-0.99) the eigenvalues alone answer: no pole grows, and
+    /// every pole's frequency, damping and `|z|` are the full solve's bit for bit. On a loop
+    /// with one pair at `|z| = 1 + 1e-6` (far beyond its round-off bound, about 1e-14) and one
+    /// on `|z| = 1` (marginal), `judged_poles` falls back to the full solve: the same poles
+    /// grow, with the same bounds.
+    #[test]
+    fn judged_poles_answer_grows_as_the_full_solve() {
+        let t = Some(1e-4);
+        let bits = |p: &super::LoopPole| {
+            (
+                p.frequency_hz.to_bits(),
+                p.damping_ratio.to_bits(),
+                p.radius.map(f64::to_bits),
+            )
+        };
+        let stable = loop_of([0.5, 0.9, 0.95, 0.99]);
+        let full = poles(&stable, t, 10.0, None).unwrap();
+        for cheap in [
+            judged_poles(&stable, t, 10.0, None).unwrap(),
+            eigenvalue_poles(&stable, t, 10.0, None).unwrap(),
+        ] {
+            assert_eq!(cheap.len(), full.len());
+            assert!(!cheap.iter().any(grows) && !full.iter().any(grows));
+            for (a, b) in cheap.iter().zip(&full) {
+                assert_eq!(bits(a), bits(b));
+                assert!(
+                    a.round_off > 0.0 && a.round_off <= b.round_off,
+                    "{a:?} {b:?}"
+                );
+            }
+        }
+        let growing = loop_of([0.5, 1.0 + 1e-6, 1.0, 0.9]);
+        let full = poles(&growing, t, 10.0, None).unwrap();
+        let judged = judged_poles(&growing, t, 10.0, None).unwrap();
+        assert_eq!(full.iter().filter(|p| grows(p)).count(), 2);
+        for (a, b) in judged.iter().zip(&full) {
+            assert_eq!(bits(a), bits(b));
+            assert_eq!(a.round_off.to_bits(), b.round_off.to_bits());
+            assert_eq!(grows(a), grows(b));
+        }
+    }
+}
