@@ -29,6 +29,7 @@
 //! evaluates it four times per controller sample.
 
 use super::body::{add, cross, dot, scale, Body, Frame, Tilt, V3};
+use super::lanes::Real;
 use super::reduced::Partitioned;
 
 /// The bodies' mass moments of the translational part (module doc).
@@ -180,40 +181,75 @@ impl MassMoments {
 /// `p_x`, `p_y` (3 each), the forces `f_x`, `f_y` and the Gram entries `xx`, `xy`, `yy`.
 pub(crate) const MODAL_TERMS: usize = 11;
 
+/// How many rotational terms one body adds to the first three rows of `C` and `f_r`
+/// ([`rotation_terms`]): `C_00`, `C_01`, `C_02`, `C_11`, `C_12`, `C_22`, `f_0`, `f_1`, `f_2`.
+pub(crate) const DIRECT_TERMS: usize = 9;
+
 /// Adds body `b`'s rotational part of the first three rows of `C` and `f_r` ([`Partitioned`])
-/// at its tilt `t`, with the external torque `torque` (E components): the Gram matrix of the
-/// columns `e_x^E`, `e_y^E`, `e_z`, `J_r e_y`, `−J_r e_x` (the last two times `s_r`) under
-/// `diag(J, J, P)` and their products with `N − ω_E × J ω − J c_ω`. Returns the body's modal
-/// terms before the shape values `s_r` ([`MODAL_TERMS`], contracted over the bodies by
-/// [`ShapeProducts::add_modal`]); the reference body has no shape values and its modal terms
-/// are unused.
+/// at its tilt `t`, with the external torque `torque` (E components), and returns its modal
+/// terms ([`rotation_terms`]).
 pub(crate) fn add_rotation(
     b: &Body,
     t: &Tilt,
     torque: V3,
     g: &mut Partitioned,
 ) -> [f64; MODAL_TERMS] {
+    let (direct, modal) = rotation_terms(b.diametral, b.polar, t, torque);
+    add_direct(&direct, g);
+    modal
+}
+
+/// Adds one body's [`DIRECT_TERMS`] (from [`rotation_terms`]) to `C` and `f_r`.
+#[inline(always)]
+pub(crate) fn add_direct(d: &[f64; DIRECT_TERMS], g: &mut Partitioned) {
     let nr = g.nr;
     let (c, f_r) = (&mut g.c, &mut g.f_r);
-    let (dj, dp) = (b.diametral, b.polar);
-    let w = |a: V3, b: V3| dj * (a[0] * b[0] + a[1] * b[1]) + dp * a[2] * b[2];
+    c[0] += d[0];
+    c[1] += d[1];
+    c[2] += d[2];
+    c[nr + 1] += d[3];
+    c[nr + 2] += d[4];
+    c[2 * nr + 2] += d[5];
+    f_r[0] += d[6];
+    f_r[1] += d[7];
+    f_r[2] += d[8];
+}
+
+/// The rotational terms of a body of diametral and polar inertia `dj`, `dp` at its tilt `t`,
+/// with the external torque `torque` (E components): the Gram matrix of the columns `e_x^E`,
+/// `e_y^E`, `e_z`, `J_r e_y`, `−J_r e_x` (the last two times `s_r`) under `diag(J, J, P)` and
+/// their products with `N − ω_E × J ω − J c_ω`. Returned as the [`DIRECT_TERMS`] of the first
+/// three rows and the modal terms before the shape values `s_r` ([`MODAL_TERMS`], contracted
+/// over the bodies by [`ShapeProducts::add_modal`]; the reference body has no shape values and
+/// its modal terms are unused). One body or a pack of them (`lanes`).
+#[inline(always)]
+pub(crate) fn rotation_terms<T: Real>(
+    dj: T,
+    dp: T,
+    t: &Tilt<T>,
+    torque: [T; 3],
+) -> ([T; DIRECT_TERMS], [T; MODAL_TERMS]) {
+    let w = |a: [T; 3], b: [T; 3]| dj * (a[0] * b[0] + a[1] * b[1]) + dp * a[2] * b[2];
     let jw = [dj * t.w[0], dj * t.w[1], dp * t.w[2]];
     let jc = [dj * t.cw[0], dj * t.cw[1], dp * t.cw[2]];
+    let minus = T::splat(-1.0);
     let fr = add(
-        add(torque, scale(-1.0, cross(t.w_frame, jw))),
-        scale(-1.0, jc),
+        add(torque, scale(minus, cross(t.w_frame, jw))),
+        scale(minus, jc),
     );
     let (ex, ey, jx, jy) = (t.ex, t.ey, t.jx, t.jy);
-    c[0] += w(ex, ex);
-    c[1] += w(ex, ey);
-    c[2] += dp * ex[2];
-    c[nr + 1] += w(ey, ey);
-    c[nr + 2] += dp * ey[2];
-    c[2 * nr + 2] += dp;
-    f_r[0] += dot(ex, fr);
-    f_r[1] += dot(ey, fr);
-    f_r[2] += fr[2];
-    [
+    let direct = [
+        w(ex, ex),
+        w(ex, ey),
+        dp * ex[2],
+        w(ey, ey),
+        dp * ey[2],
+        dp,
+        dot(ex, fr),
+        dot(ey, fr),
+        fr[2],
+    ];
+    let modal = [
         w(ex, jy),
         w(ey, jy),
         dp * jy[2],
@@ -225,7 +261,8 @@ pub(crate) fn add_rotation(
         w(jy, jy),
         -w(jy, jx),
         w(jx, jx),
-    ]
+    ];
+    (direct, modal)
 }
 
 /// The elastic bodies' shape values `s_jr` and products `s_jr s_js` (fixed by the bodies,
@@ -260,21 +297,49 @@ impl ShapeProducts {
     }
 
     /// Adds the modal rows and columns of `C` and `f_r` from `terms` (one row of
-    /// [`MODAL_TERMS`] per elastic body, in the order of [`Self::new`]).
+    /// [`MODAL_TERMS`] per elastic body, in the order of [`Self::new`]): the sums of
+    /// [`Self::accumulate`] over the bodies, added by [`Self::finish`].
+    #[cfg(test)]
     pub fn add_modal(&self, terms: &[f64], g: &mut Partitioned) {
-        let (nr, n) = (g.nr, self.n);
-        let nb = terms.len() / MODAL_TERMS;
-        let (c, f_r) = (&mut g.c, &mut g.f_r);
-        for r in 0..n {
-            let mut lin = [0.0; 8];
-            for (sr, t) in self.s[r * nb..(r + 1) * nb]
-                .iter()
-                .zip(terms.chunks_exact(MODAL_TERMS))
-            {
-                for (l, v) in lin.iter_mut().zip(t) {
-                    *l += sr * v;
-                }
+        let mut sums = self.sums();
+        for (j, t) in terms.chunks_exact(MODAL_TERMS).enumerate() {
+            self.accumulate(j, t.try_into().unwrap(), &mut sums);
+        }
+        self.finish(&sums, g);
+    }
+
+    /// The zeroed sums of [`Self::accumulate`]: `n × 8` linear, `n × n × 3` quadratic.
+    pub fn sums(&self) -> Vec<f64> {
+        vec![0.0; self.n * 8 + self.n * self.n * 3]
+    }
+
+    /// Adds elastic body `j`'s modal terms times its shape values to `sums` (the bodies in
+    /// their order, one after the other: each sum over the bodies in that order).
+    #[inline(always)]
+    pub fn accumulate(&self, j: usize, t: &[f64; MODAL_TERMS], sums: &mut [f64]) {
+        let (n, nb) = (self.n, self.s.len() / self.n.max(1));
+        let (lin, quad) = sums.split_at_mut(n * 8);
+        for (r, l) in lin.chunks_exact_mut(8).enumerate() {
+            let sr = self.s[r * nb + j];
+            for (v, tt) in l.iter_mut().zip(t) {
+                *v += sr * tt;
             }
+        }
+        for (rq, q) in quad.chunks_exact_mut(3).enumerate() {
+            let p = self.ss[rq * nb + j];
+            for (v, tt) in q.iter_mut().zip(&t[8..]) {
+                *v += p * tt;
+            }
+        }
+    }
+
+    /// Adds the sums of [`Self::accumulate`] to the modal rows and columns of `C` and `f_r`.
+    pub fn finish(&self, sums: &[f64], g: &mut Partitioned) {
+        let (nr, n) = (g.nr, self.n);
+        let (c, f_r) = (&mut g.c, &mut g.f_r);
+        let (lin, quads) = sums.split_at(n * 8);
+        for r in 0..n {
+            let lin = &lin[r * 8..(r + 1) * 8];
             for p in 0..3 {
                 c[p * nr + 3 + r] += lin[p];
                 c[p * nr + 3 + n + r] += lin[3 + p];
@@ -282,13 +347,7 @@ impl ShapeProducts {
             f_r[3 + r] += lin[6];
             f_r[3 + n + r] += lin[7];
             for q in 0..n {
-                let mut quad = [0.0; 3];
-                let pair = &self.ss[(r * n + q) * nb..(r * n + q + 1) * nb];
-                for (p, t) in pair.iter().zip(terms.chunks_exact(MODAL_TERMS)) {
-                    for (v, tt) in quad.iter_mut().zip(&t[8..]) {
-                        *v += p * tt;
-                    }
-                }
+                let quad = &quads[(r * n + q) * 3..(r * n + q + 1) * 3];
                 c[(3 + r) * nr + 3 + n + q] += quad[1];
                 if q >= r {
                     c[(3 + r) * nr + 3 + q] += quad[0];

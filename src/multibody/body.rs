@@ -40,9 +40,12 @@
 //! the body's Euler equation (eq. 6, 8) written in `E_j` reads `J ω̇ + ω_E × J ω = N` with
 //! `ω_E = ω − Ω_z e_z` the frame rate: the spin angle θ appears nowhere.
 
+use super::lanes::{horner, Real};
+
 pub(crate) type V3 = [f64; 3];
 
-pub(crate) fn cross(a: V3, b: V3) -> V3 {
+#[inline(always)]
+pub(crate) fn cross<T: Real>(a: [T; 3], b: [T; 3]) -> [T; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -50,15 +53,18 @@ pub(crate) fn cross(a: V3, b: V3) -> V3 {
     ]
 }
 
-pub(crate) fn add(a: V3, b: V3) -> V3 {
+#[inline(always)]
+pub(crate) fn add<T: Real>(a: [T; 3], b: [T; 3]) -> [T; 3] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-pub(crate) fn scale(s: f64, a: V3) -> V3 {
+#[inline(always)]
+pub(crate) fn scale<T: Real>(s: T, a: [T; 3]) -> [T; 3] {
     [s * a[0], s * a[1], s * a[2]]
 }
 
-pub(crate) fn dot(a: V3, b: V3) -> f64 {
+#[inline(always)]
+pub(crate) fn dot<T: Real>(a: [T; 3], b: [T; 3]) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
@@ -102,32 +108,8 @@ pub(crate) fn rotation(e: &[f64]) -> [V3; 3] {
 /// `sin ϑ/ϑ`, `c₁`, `c₂` and `c₁'`, `c₂'` (derivatives with respect to `t = ϑ²`), by their
 /// Taylor series below `t = 10⁻²` (first neglected terms below 10⁻¹⁸) and closed forms above.
 pub(crate) fn exp_coefficients(t: f64) -> [f64; 5] {
-    if t < 1e-2 {
-        let p = |c: &[f64]| c.iter().rev().fold(0.0, |acc, ci| acc * t + ci);
-        [
-            p(&[1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0]),
-            p(&[
-                0.5,
-                -1.0 / 24.0,
-                1.0 / 720.0,
-                -1.0 / 40320.0,
-                1.0 / 3628800.0,
-            ]),
-            p(&[
-                1.0 / 6.0,
-                -1.0 / 120.0,
-                1.0 / 5040.0,
-                -1.0 / 362880.0,
-                1.0 / 39916800.0,
-            ]),
-            p(&[-1.0 / 24.0, 2.0 / 720.0, -3.0 / 40320.0, 4.0 / 3628800.0]),
-            p(&[
-                -1.0 / 120.0,
-                2.0 / 5040.0,
-                -3.0 / 362880.0,
-                4.0 / 39916800.0,
-            ]),
-        ]
+    if t < SERIES_BELOW {
+        exp_series(t)
     } else {
         let th = t.sqrt();
         let (s, c) = th.sin_cos();
@@ -139,6 +121,51 @@ pub(crate) fn exp_coefficients(t: f64) -> [f64; 5] {
             ((1.0 - c) * th - 3.0 * (th - s)) / (2.0 * t * t * th),
         ]
     }
+}
+
+/// Below this `t = ϑ²` [`exp_coefficients`] takes its Taylor series.
+pub(crate) const SERIES_BELOW: f64 = 1e-2;
+
+/// The Taylor series of [`exp_coefficients`] (for `t` below [`SERIES_BELOW`]), one body or a
+/// pack of them.
+#[inline(always)]
+pub(crate) fn exp_series<T: Real>(t: T) -> [T; 5] {
+    [
+        horner(
+            &[1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0],
+            t,
+        ),
+        horner(
+            &[
+                0.5,
+                -1.0 / 24.0,
+                1.0 / 720.0,
+                -1.0 / 40320.0,
+                1.0 / 3628800.0,
+            ],
+            t,
+        ),
+        horner(
+            &[
+                1.0 / 6.0,
+                -1.0 / 120.0,
+                1.0 / 5040.0,
+                -1.0 / 362880.0,
+                1.0 / 39916800.0,
+            ],
+            t,
+        ),
+        horner(&[-1.0 / 24.0, 2.0 / 720.0, -3.0 / 40320.0, 4.0 / 3628800.0], t),
+        horner(
+            &[
+                -1.0 / 120.0,
+                2.0 / 5040.0,
+                -3.0 / 362880.0,
+                4.0 / 39916800.0,
+            ],
+            t,
+        ),
+    ]
 }
 
 /// `exp(ṽ) = I + (sin ϑ/ϑ) ṽ + c₁ ṽ²` (Rodrigues), for any `v` (the tests' oracle and frames).
@@ -239,19 +266,22 @@ pub(crate) fn point_jacobian_into(u: &[f64], a: V3, r_n: &[V3; 3], hv: &mut [Vec
 /// The rotational kinematics of one body at one state (E components): `∂ω/∂Ω_x = e_x^E`,
 /// `∂ω/∂Ω_y = e_y^E`, `∂ω/∂Ω_z = e_z`, `∂ω/∂q̇_xr = s_r J_r e_y`, `∂ω/∂q̇_yr = −s_r J_r e_x`.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Tilt {
+pub(crate) struct Tilt<T = f64> {
     /// The elastic tilt `R_t(v)` (E → N).
-    pub rt: [V3; 3],
-    pub ex: V3,
-    pub ey: V3,
+    pub rt: [[T; 3]; 3],
+    pub ex: [T; 3],
+    pub ey: [T; 3],
     /// `J_r e_x`, `J_r e_y`.
-    pub jx: V3,
-    pub jy: V3,
+    pub jx: [T; 3],
+    pub jy: [T; 3],
     /// Frame rate `ω_E`, angular velocity `ω = ω_E + Ω_z e_z`, convective `c_ω`.
-    pub w_frame: V3,
-    pub w: V3,
-    pub cw: V3,
+    pub w_frame: [T; 3],
+    pub w: [T; 3],
+    pub cw: [T; 3],
 }
+
+/// A body's slopes and their rates `(φ, ψ, φ̇, ψ̇)` (one body or a pack of them).
+pub(crate) type Slopes<T> = [T; 4];
 
 impl Tilt {
     /// [`Body::tilt`] of a body without shape values (the reference body): `R_t = J_r = I`,
@@ -357,41 +387,9 @@ impl Body {
             dphi += s * f.dqx[r];
             dpsi += s * f.dqy[r];
         }
-        let (pp, qq, pq) = (phi * phi, psi * psi, phi * psi);
-        let t = pp + qq;
-        let [s0, c1, c2, d1, d2] = exp_coefficients(t);
-        let rt = [
-            [1.0 - c1 * pp, -c1 * pq, s0 * phi],
-            [-c1 * pq, 1.0 - c1 * qq, s0 * psi],
-            [-s0 * phi, -s0 * psi, 1.0 - c1 * t],
-        ];
-        let jx = [1.0 - c2 * pp, -c2 * pq, c1 * phi];
-        let jy = [-c2 * pq, 1.0 - c2 * qq, c1 * psi];
+        let coefficients = exp_coefficients(phi * phi + psi * psi);
         let [wx, wy, _] = f.omega_n;
-        let wn_e = add(scale(wx, rt[0]), scale(wy, rt[1]));
-        let w_rel = add(scale(-dpsi, jx), scale(dphi, jy));
-        let w_frame = add(wn_e, w_rel);
-        let kappa = phi * dpsi - psi * dphi;
-        let rate = 2.0 * (phi * dphi + psi * dpsi);
-        let lateral = d2 * rate * kappa;
-        let cw = add(
-            scale(-1.0, cross(w_rel, wn_e)),
-            [
-                lateral * phi + c2 * kappa * dphi,
-                lateral * psi + c2 * kappa * dpsi,
-                -d1 * rate * kappa,
-            ],
-        );
-        Tilt {
-            ex: rt[0],
-            ey: rt[1],
-            jx,
-            jy,
-            rt,
-            w_frame,
-            w: add(w_frame, [0.0, 0.0, f.spin]),
-            cw,
-        }
+        tilt_of([phi, psi, dphi, dpsi], coefficients, [wx, wy], f.spin)
     }
 
     /// `J ω` in body (E) axes.
@@ -401,6 +399,53 @@ impl Body {
             self.diametral * w[1],
             self.polar * w[2],
         ]
+    }
+}
+
+/// [`Body::tilt`] from the body's slopes, the coefficients [`exp_coefficients`] of
+/// `φ² + ψ²` and the frame's rates `(Ω_x, Ω_y)`, `Ω_z`: one body or a pack of them, the same
+/// operations in the same order.
+#[inline(always)]
+pub(crate) fn tilt_of<T: Real>(
+    [phi, psi, dphi, dpsi]: Slopes<T>,
+    [s0, c1, c2, d1, d2]: [T; 5],
+    [wx, wy]: [T; 2],
+    spin: T,
+) -> Tilt<T> {
+    let one = T::splat(1.0);
+    let (pp, qq, pq) = (phi * phi, psi * psi, phi * psi);
+    let t = pp + qq;
+    let rt = [
+        [one - c1 * pp, -c1 * pq, s0 * phi],
+        [-c1 * pq, one - c1 * qq, s0 * psi],
+        [-s0 * phi, -s0 * psi, one - c1 * t],
+    ];
+    let jx = [one - c2 * pp, -c2 * pq, c1 * phi];
+    let jy = [-c2 * pq, one - c2 * qq, c1 * psi];
+    let wn_e = add(scale(wx, rt[0]), scale(wy, rt[1]));
+    let w_rel = add(scale(-dpsi, jx), scale(dphi, jy));
+    let w_frame = add(wn_e, w_rel);
+    let kappa = phi * dpsi - psi * dphi;
+    let rate = T::splat(2.0) * (phi * dphi + psi * dpsi);
+    let lateral = d2 * rate * kappa;
+    let cw = add(
+        scale(T::splat(-1.0), cross(w_rel, wn_e)),
+        [
+            lateral * phi + c2 * kappa * dphi,
+            lateral * psi + c2 * kappa * dpsi,
+            -d1 * rate * kappa,
+        ],
+    );
+    let zero = T::splat(0.0);
+    Tilt {
+        ex: rt[0],
+        ey: rt[1],
+        jx,
+        jy,
+        rt,
+        w_frame,
+        w: add(w_frame, [zero, zero, spin]),
+        cw,
     }
 }
 

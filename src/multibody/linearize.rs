@@ -150,28 +150,17 @@ impl MultibodyModel {
         q
     }
 
-    /// Linearises at steady spin `omega_rad_s`: eq. 24-26 and the radial reduction.
-    pub fn linearize(&self, omega_rad_s: f64) -> Result<LinearizedModel, MultibodyError> {
-        let (x0, u0) = self.equilibrium(omega_rad_s)?;
+    /// `A_c`, `B_c`, `C_c` (eq. 24-26) of the full state at `(x0, u0)` by central differences.
+    fn full_jacobians(&self, x0: &[f64], u0: &[f64]) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
         let (nx, nu, ny) = (self.n_states(), self.n_inputs(), self.n_outputs());
-        let f0 = self.rhs(&x0, &u0);
-        let theta = self.q_offset() + 7;
-        if f0.iter().any(|v| !v.is_finite()) {
-            return Err(MultibodyError::NotFinite { t: 0.0 });
-        }
-        let equilibrium_residual = f0
-            .iter()
-            .enumerate()
-            .filter(|&(i, _)| i != theta)
-            .fold(0.0f64, |m, (_, v)| m.max(v.abs()));
         let mut a_full = Mat::<f64>::zeros(nx, nx);
         let mut c_full = Mat::<f64>::zeros(ny, nx);
         for k in 0..nx {
             let h = step(x0[k]);
-            let (mut xp, mut xm) = (x0.clone(), x0.clone());
+            let (mut xp, mut xm) = (x0.to_vec(), x0.to_vec());
             xp[k] += h;
             xm[k] -= h;
-            let (fp, fm) = (self.rhs(&xp, &u0), self.rhs(&xm, &u0));
+            let (fp, fm) = (self.rhs(&xp, u0), self.rhs(&xm, u0));
             for i in 0..nx {
                 a_full[(i, k)] = (fp[i] - fm[i]) / (2.0 * h);
             }
@@ -183,29 +172,27 @@ impl MultibodyModel {
         let mut b_full = Mat::<f64>::zeros(nx, nu);
         for k in 0..nu {
             let h = step(u0[k]);
-            let (mut up, mut um) = (u0.clone(), u0.clone());
+            let (mut up, mut um) = (u0.to_vec(), u0.to_vec());
             up[k] += h;
             um[k] -= h;
-            let (fp, fm) = (self.rhs(&x0, &up), self.rhs(&x0, &um));
+            let (fp, fm) = (self.rhs(x0, &up), self.rhs(x0, &um));
             for i in 0..nx {
                 b_full[(i, k)] = (fp[i] - fm[i]) / (2.0 * h);
             }
         }
-        if a_full
-            .col_iter()
-            .chain(b_full.col_iter())
-            .any(|c| c.iter().any(|v| !v.is_finite()))
-        {
-            return Err(MultibodyError::NotFinite { t: 0.0 });
-        }
-        let map = self.radial_map();
-        let nr = map.len();
-        let nl = self.inputs().len();
-        let a = Mat::from_fn(nr, nr, |i, j| {
-            map[i].1 * a_full[(map[i].0, map[j].0)] / map[j].1
-        });
-        let b = Mat::from_fn(nr, nl, |i, k| map[i].1 * b_full[(map[i].0, k)]);
-        let c = Mat::from_fn(ny, nr, |i, j| c_full[(i, map[j].0)] / map[j].1);
+        (a_full, b_full, c_full)
+    }
+
+    /// How far the full model's dropped states and the drive reach the radial model
+    /// ([`Coupling`]), from the full and the radial matrices and the radial `map`.
+    fn coupling(
+        &self,
+        map: &[(usize, f64)],
+        [a_full, b_full, c_full]: [&Mat<f64>; 3],
+        [a, b, c]: [&Mat<f64>; 3],
+    ) -> Coupling {
+        let (nx, nu, ny) = (self.n_states(), self.n_inputs(), self.n_outputs());
+        let (nr, nl) = (map.len(), self.inputs().len());
         let dropped: Vec<usize> = (0..nx).filter(|k| map.iter().all(|m| m.0 != *k)).collect();
         let ratio = |num: f64, den: f64| if den > 0.0 { num / den } else { num };
         let a_norm = frob(
@@ -255,12 +242,45 @@ impl MultibodyModel {
                 .flat_map(|&i| (nl..nu).map(move |k| (i, k)))
                 .map(|(i, k)| b_full[(i, k)]),
         );
-        let coupling = Coupling {
+        Coupling {
             states: ratio(rd + dr, a_norm),
             inputs: ratio(b_dropped, b_norm),
             outputs: ratio(c_dropped, c_norm),
             drive: ratio(drive_radial, drive_dropped),
-        };
+        }
+    }
+
+    /// Linearises at steady spin `omega_rad_s`: eq. 24-26 and the radial reduction.
+    pub fn linearize(&self, omega_rad_s: f64) -> Result<LinearizedModel, MultibodyError> {
+        let (x0, u0) = self.equilibrium(omega_rad_s)?;
+        let ny = self.n_outputs();
+        let f0 = self.rhs(&x0, &u0);
+        let theta = self.q_offset() + 7;
+        if f0.iter().any(|v| !v.is_finite()) {
+            return Err(MultibodyError::NotFinite { t: 0.0 });
+        }
+        let equilibrium_residual = f0
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| i != theta)
+            .fold(0.0f64, |m, (_, v)| m.max(v.abs()));
+        let (a_full, b_full, c_full) = self.full_jacobians(&x0, &u0);
+        if a_full
+            .col_iter()
+            .chain(b_full.col_iter())
+            .any(|c| c.iter().any(|v| !v.is_finite()))
+        {
+            return Err(MultibodyError::NotFinite { t: 0.0 });
+        }
+        let map = self.radial_map();
+        let nr = map.len();
+        let nl = self.inputs().len();
+        let a = Mat::from_fn(nr, nr, |i, j| {
+            map[i].1 * a_full[(map[i].0, map[j].0)] / map[j].1
+        });
+        let b = Mat::from_fn(nr, nl, |i, k| map[i].1 * b_full[(map[i].0, k)]);
+        let c = Mat::from_fn(ny, nr, |i, j| c_full[(i, map[j].0)] / map[j].1);
+        let coupling = self.coupling(&map, [&a_full, &b_full, &c_full], [&a, &b, &c]);
         Ok(LinearizedModel {
             omega_rad_s,
             a,

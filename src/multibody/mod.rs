@@ -31,6 +31,8 @@
 
 mod assembly;
 mod body;
+mod elastic;
+mod lanes;
 mod linearize;
 mod model;
 mod reduced;

@@ -29,10 +29,9 @@
 //! row of eq. 14 is dropped and its known acceleration moved to the right-hand side (this is
 //! eq. 15 with `H_S̄ = H_S,Ω_z Ω(t)`, the speed carried as a state).
 
-use super::assembly::{
-    add_rotation, add_station_force, Loads, MassMoments, ShapeProducts, MODAL_TERMS,
-};
+use super::assembly::{add_rotation, add_station_force, Loads, MassMoments};
 use super::body::{add, cross, dot, mul, mul_t, rotation, scale, Body, Frame};
+use super::elastic::{ElasticBodies, ElasticWork};
 use super::reduced::Partitioned;
 use super::MultibodyError;
 use crate::erom::{Direction, Erom};
@@ -70,9 +69,10 @@ pub struct MultibodyModel {
     outputs: Vec<Station>,
     gravity: f64,
     drive: SpinDrive,
-    /// The bodies' mass moments and shape products (`assembly`), fixed by the bodies.
+    /// The bodies' mass moments (`assembly`) and the elastic bodies across (`elastic`), fixed
+    /// by the bodies.
     moments: MassMoments,
-    shapes: ShapeProducts,
+    elastic: ElasticBodies,
 }
 
 fn check(what: &str, v: f64) -> Result<f64, MultibodyError> {
@@ -86,6 +86,87 @@ fn check(what: &str, v: f64) -> Result<f64, MultibodyError> {
     }
 }
 
+/// The station at `z` along `direction`, its mode translations interpolated from the FE shapes.
+fn station(
+    erom: &Erom,
+    &(z, direction): &(f64, Direction),
+    length: f64,
+) -> Result<Station, MultibodyError> {
+    check("station z", z)?;
+    let w = erom
+        .mesh
+        .translation_weights(z)
+        .ok_or(MultibodyError::Outside { z, length })?;
+    let u = erom
+        .modes
+        .iter()
+        .map(|m| w.iter().map(|&(i, c)| c * m.shape[i]).sum())
+        .collect();
+    Ok(Station { z, direction, u })
+}
+
+/// The reference body A and the elements B_j with their names, checked finite and
+/// axisymmetric.
+fn bodies_of(erom: &Erom) -> Result<(Vec<Body>, Vec<String>), MultibodyError> {
+    let a = &erom.reference;
+    let mut bodies = vec![Body {
+        mass: a.mass_kg,
+        diametral: a.inertia_x_kg_m2,
+        polar: a.inertia_z_kg_m2,
+        ell: a.distance_m,
+        u: Vec::new(),
+        s: Vec::new(),
+    }];
+    let mut body_names = vec![a.name.clone()];
+    for (j, el) in erom.elements.iter().enumerate() {
+        bodies.push(Body {
+            mass: el.mass_kg,
+            diametral: el.inertia_x_kg_m2,
+            polar: el.inertia_z_kg_m2,
+            ell: el.distance_m,
+            u: erom.modes.iter().map(|m| m.u[j]).collect(),
+            s: erom.modes.iter().map(|m| m.s[j]).collect(),
+        });
+        body_names.push(el.name.clone());
+    }
+    for b in &bodies {
+        for v in [b.mass, b.diametral, b.polar, b.ell]
+            .iter()
+            .chain(&b.u)
+            .chain(&b.s)
+        {
+            check("EROM body parameter", *v)?;
+        }
+    }
+    if erom
+        .elements
+        .iter()
+        .any(|e| e.inertia_x_kg_m2 != e.inertia_y_kg_m2)
+        || a.inertia_x_kg_m2 != a.inertia_y_kg_m2
+    {
+        return Err(MultibodyError::NotAxisymmetric);
+    }
+    Ok((bodies, body_names))
+}
+
+/// The modal springs `μ_r ω_r²` and dampers `2 ζ μ_r ω_r` of eq. 4.
+fn modal_springs(erom: &Erom) -> Result<(Vec<f64>, Vec<f64>), MultibodyError> {
+    let stiffness: Vec<f64> = erom
+        .modes
+        .iter()
+        .map(|m| m.modal_mass_kg * m.omega_rad_s * m.omega_rad_s)
+        .collect();
+    let damping: Vec<f64> = erom
+        .modes
+        .iter()
+        .map(|m| 2.0 * erom.damping_ratio * m.modal_mass_kg * m.omega_rad_s)
+        .collect();
+    for v in stiffness.iter().chain(&damping) {
+        check("modal stiffness or damping", *v)?;
+    }
+    Ok((stiffness, damping))
+}
+
 impl MultibodyModel {
     /// The model of `erom` with lateral forces at `inputs` and displacement sensors at
     /// `outputs` (any z on the rotor), torque-driven, without gravity.
@@ -96,82 +177,26 @@ impl MultibodyModel {
     ) -> Result<Self, MultibodyError> {
         let n = erom.n_modes();
         let length = erom.mesh.nodes.last().copied().unwrap_or(0.0);
-        let station = |&(z, direction): &(f64, Direction)| -> Result<Station, MultibodyError> {
-            check("station z", z)?;
-            let w = erom
-                .mesh
-                .translation_weights(z)
-                .ok_or(MultibodyError::Outside { z, length })?;
-            let u = erom
-                .modes
-                .iter()
-                .map(|m| w.iter().map(|&(i, c)| c * m.shape[i]).sum())
-                .collect();
-            Ok(Station { z, direction, u })
-        };
-        let inputs = inputs.iter().map(station).collect::<Result<Vec<_>, _>>()?;
-        let outputs = outputs.iter().map(station).collect::<Result<Vec<_>, _>>()?;
-        let a = &erom.reference;
-        let mut bodies = vec![Body {
-            mass: a.mass_kg,
-            diametral: a.inertia_x_kg_m2,
-            polar: a.inertia_z_kg_m2,
-            ell: a.distance_m,
-            u: Vec::new(),
-            s: Vec::new(),
-        }];
-        let mut body_names = vec![a.name.clone()];
-        for (j, el) in erom.elements.iter().enumerate() {
-            bodies.push(Body {
-                mass: el.mass_kg,
-                diametral: el.inertia_x_kg_m2,
-                polar: el.inertia_z_kg_m2,
-                ell: el.distance_m,
-                u: erom.modes.iter().map(|m| m.u[j]).collect(),
-                s: erom.modes.iter().map(|m| m.s[j]).collect(),
-            });
-            body_names.push(el.name.clone());
-        }
-        for b in &bodies {
-            for v in [b.mass, b.diametral, b.polar, b.ell]
-                .iter()
-                .chain(&b.u)
-                .chain(&b.s)
-            {
-                check("EROM body parameter", *v)?;
-            }
-        }
-        if erom
-            .elements
+        let inputs = inputs
             .iter()
-            .any(|e| e.inertia_x_kg_m2 != e.inertia_y_kg_m2)
-            || a.inertia_x_kg_m2 != a.inertia_y_kg_m2
-        {
-            return Err(MultibodyError::NotAxisymmetric);
-        }
-        let stiffness: Vec<f64> = erom
-            .modes
+            .map(|s| station(erom, s, length))
+            .collect::<Result<Vec<_>, _>>()?;
+        let outputs = outputs
             .iter()
-            .map(|m| m.modal_mass_kg * m.omega_rad_s * m.omega_rad_s)
-            .collect();
-        let damping = erom
-            .modes
-            .iter()
-            .map(|m| 2.0 * erom.damping_ratio * m.modal_mass_kg * m.omega_rad_s)
-            .collect();
-        for v in stiffness.iter().chain(&damping) {
-            check("modal stiffness or damping", *v)?;
-        }
+            .map(|s| station(erom, s, length))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (bodies, body_names) = bodies_of(erom)?;
+        let (stiffness, damping) = modal_springs(erom)?;
         let lowest_omega = erom
             .modes
             .iter()
             .map(|m| m.omega_rad_s)
             .fold(f64::INFINITY, f64::min);
         let moments = MassMoments::new(&bodies, n);
-        let shapes = ShapeProducts::new(&bodies[1..], n);
+        let elastic = ElasticBodies::new(&bodies[1..], n);
         Ok(Self {
             moments,
-            shapes,
+            elastic,
             bodies,
             body_names,
             n,
@@ -324,7 +349,7 @@ impl MultibodyModel {
     pub fn work(&self) -> MultibodyWork {
         MultibodyWork {
             parts: Partitioned::new(self.n, self.moments.mass()),
-            modal: vec![0.0; MODAL_TERMS * (self.bodies.len() - 1)],
+            elastic: self.elastic.work(),
         }
     }
 
@@ -358,15 +383,9 @@ impl MultibodyModel {
             ell_a: self.bodies[0].ell,
         };
         self.moments.add_translation(f, &loads, g);
-        for (k, b) in self.bodies.iter().enumerate() {
-            let t = b.tilt(f);
-            let torque_b = [0.0, 0.0, if k == 0 { torque } else { 0.0 }];
-            let terms = add_rotation(b, &t, torque_b, g);
-            if k > 0 {
-                w.modal[(k - 1) * MODAL_TERMS..k * MODAL_TERMS].copy_from_slice(&terms);
-            }
-        }
-        self.shapes.add_modal(&w.modal, g);
+        let a = &self.bodies[0];
+        add_rotation(a, &a.tilt(f), [0.0, 0.0, torque], g);
+        self.elastic.add_rotation(f, &mut w.elastic, g);
         for (k, s) in self.inputs.iter().enumerate() {
             if u[k] != 0.0 {
                 let i = usize::from(s.direction == Direction::Y);
@@ -504,8 +523,8 @@ impl MultibodyModel {
 #[derive(Clone, Debug)]
 pub struct MultibodyWork {
     parts: Partitioned,
-    /// The elastic bodies' rotational modal terms of one evaluation (`assembly`).
-    modal: Vec<f64>,
+    /// The elastic bodies' rotational terms of one evaluation (`elastic`).
+    elastic: ElasticWork,
 }
 
 /// Energy of a state, J.
