@@ -210,9 +210,9 @@ impl NativeRotor {
     }
 
     /// How many times the study computed each stage (`fe_model`, `modes`, `campbell`, `erom`,
-    /// `design`), and this process's Campbell diagrams, designs and the synthesis's searches
-    /// (`process_campbell`, `process_design`, `process_weight_search`,
-    /// `process_recovery_search`, every caller counted).
+    /// `synthesis`, `design`), and this process's Campbell diagrams, PID tunings, syntheses and
+    /// the synthesis's searches (`process_campbell`, `process_design`, `process_synthesis`,
+    /// `process_weight_search`, `process_recovery_search`, every caller counted).
     fn computations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let c = self.study.computations();
         let p = ambrotor::computations::counts();
@@ -222,9 +222,11 @@ impl NativeRotor {
             ("modes", c.modes),
             ("campbell", c.campbell),
             ("erom", c.erom),
+            ("synthesis", c.synthesis),
             ("design", c.design),
             ("process_campbell", p.campbell),
             ("process_design", p.design),
+            ("process_synthesis", p.synthesis),
             ("process_weight_search", p.weight_search),
             ("process_recovery_search", p.recovery_search),
         ] {

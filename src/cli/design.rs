@@ -15,9 +15,8 @@ use ambrotor::closedloop::gravity::static_loads;
 use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint, WholeRotor};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Figure, Style};
-use ambrotor::study::{DesignDocument, DesignSummary, EquivalentSets, Study};
+use ambrotor::study::{ControllerBode, DesignDocument, DesignSummary, EquivalentSets, Study};
 use anyhow::Result;
-use faer::c64;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
@@ -561,24 +560,18 @@ pub(crate) fn loop_figures(d: &Design, rotor: &str) -> Result<Vec<(&'static str,
     Ok(w)
 }
 
-/// The Bode plot of the first axis's controller.
+/// The Bode plot of the first axis's controller ([`ControllerBode`]).
 fn controller_bode(d: &Design, rotor: &str) -> Result<Figure> {
-    let hz = log_grid(0.1, 10_000.0, 600);
-    let controller = d.synthesis.loops[0].controller()?;
-    let omegas: Vec<f64> = hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
-    let h: Vec<c64> = controller.freqresp(&omegas)?.siso(0, 0);
+    let b = ControllerBode::of(&d.synthesis, log_grid(0.1, 10_000.0, 600))?;
+    let how = if b.as_given {
+        "as given"
+    } else {
+        "filter and eq. 27"
+    };
     Ok(figures::bode(
-        &format!(
-            "{rotor}: controller of {} ({})",
-            d.synthesis.axes[0].name,
-            if d.synthesis.pids.is_empty() {
-                "as given"
-            } else {
-                "filter and eq. 27"
-            }
-        ),
+        &format!("{rotor}: controller of {} ({how})", b.axis),
         "gain [dB A/m]",
-        &hz,
-        &h,
+        &b.hz,
+        &b.response,
     ))
 }

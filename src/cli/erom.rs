@@ -61,15 +61,14 @@ fn negative_note(erom: &Erom) -> Option<String> {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let s = study(&args.rotor)?;
-    let erom = Erom::identify(&s.spec, s.model())?;
-    show(&s, &erom, &args.output)
+    show(&study(&args.rotor)?, &args.output)
 }
 
-/// Table 1, residuals and the FE-vs-EROM frequencies of `erom`, identified on `study`.
-pub fn show(study: &Study, erom: &Erom, output: &Output) -> Result<()> {
+/// Table 1, residuals and the FE-vs-EROM frequencies of the study's identified EROM.
+pub fn show(study: &Study, output: &Output) -> Result<()> {
     let spec = &study.spec;
-    let summary = erom.summary()?;
+    let erom = study.identified_erom()?;
+    let summary = study.erom_summary()?;
     let table = table(&spec.name, erom, &summary.frequencies_hz);
     output.print("erom", &serde_json::to_value(&summary)?, &table)?;
     if let Some(dir) = output.dir()? {
@@ -78,7 +77,7 @@ pub fn show(study: &Study, erom: &Erom, output: &Output) -> Result<()> {
     // Shown first (the table is the diagnosis), then refused as `design` refuses it: an EROM
     // that does not reproduce the FE model is an error unless `[erom] max_frequency_error`
     // lets it through.
-    erom.check_frequencies(spec.erom.max_frequency_error)?;
+    study.erom()?;
     Ok(())
 }
 

@@ -3,13 +3,10 @@
 //! plot and CSV. NAME is a station name (AMB, sensor, disk, bearing, EROM element) with `_x` or
 //! `_y`, e.g. `B2_x`.
 
-use super::common::{load, wrote, Output};
+use super::common::{study, wrote, Output};
 use ambrotor::closedloop::analysis::log_grid;
-use ambrotor::erom::default_stations;
-use ambrotor::fe::{dof, Dof, FeModel};
-use ambrotor::input::RotorSpec;
 use ambrotor::report::{write_csv, Figure, Panel, Series};
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -42,40 +39,6 @@ pub struct Args {
     pub output: Output,
 }
 
-/// The global DOF of `NAME_x` / `NAME_y`.
-fn resolve(spec: &RotorSpec, model: &FeModel, name: &str) -> Result<usize> {
-    let (station, d) = name
-        .rsplit_once('_')
-        .with_context(|| format!("\"{name}\": expected STATION_x or STATION_y"))?;
-    let dir = match d {
-        "x" => Dof::X,
-        "y" => Dof::Y,
-        _ => bail!("\"{name}\": the direction must be _x or _y"),
-    };
-    let mut known: Vec<(String, f64)> = Vec::new();
-    known.extend(spec.ambs.iter().map(|a| (a.name.clone(), a.z)));
-    known.extend(spec.sensors.iter().map(|s| (s.name.clone(), s.z)));
-    known.extend(spec.disks.iter().map(|s| (s.name.clone(), s.z)));
-    known.extend(spec.bearings.iter().map(|s| (s.name.clone(), s.z)));
-    let st = spec
-        .erom
-        .stations
-        .clone()
-        .unwrap_or_else(|| default_stations(spec));
-    if let Some(names) = &spec.erom.names {
-        known.extend(names.iter().cloned().zip(st));
-    }
-    let Some((_, z)) = known.iter().find(|(n, _)| n == station) else {
-        let names: Vec<&str> = known.iter().map(|k| k.0.as_str()).collect();
-        bail!("no station named \"{station}\" (known: {names:?})");
-    };
-    let node = model
-        .mesh
-        .node_at(*z)
-        .with_context(|| format!("station {station} at z = {z} m is not a node"))?;
-    Ok(dof(node, dir))
-}
-
 pub fn run(args: &Args) -> Result<()> {
     anyhow::ensure!(args.speed.is_finite(), "--speed must be a finite number");
     anyhow::ensure!(
@@ -89,19 +52,11 @@ pub fn run(args: &Args) -> Result<()> {
     } else {
         args.speed
     };
-    let (spec, model) = load(&args.rotor)?;
-    let (i, o) = (
-        resolve(&spec, &model, &args.input)?,
-        resolve(&spec, &model, &args.output_at)?,
-    );
-    let w: Vec<f64> = hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
-    let r = model.receptance(2.0 * std::f64::consts::PI * speed_hz, i, o, &w)?;
-    let mag: Vec<f64> = r.values.iter().map(|v| v.norm()).collect();
-    let phase = ambrotor::statespace::unwrapped_phase_deg(&r.values);
-    let peak = mag.iter().enumerate().fold(
-        (0, 0.0),
-        |acc, (k, &m)| if m > acc.1 { (k, m) } else { acc },
-    );
+    let study = study(&args.rotor)?;
+    let spec = &study.spec;
+    let r = study.receptance(speed_hz, &args.input, &args.output_at, &hz)?;
+    let (mag, phase) = (r.magnitude_m_per_n, r.phase_deg);
+    let peak = (r.peak_hz, r.peak_m_per_n);
     let doc = json!({"rotor": spec.name, "speed_hz": speed_hz, "input": args.input, "output": args.output_at, "frequency_hz": hz, "magnitude_m_per_n": mag, "phase_deg": phase});
     let t = format!(
         "receptance {} → {} of {} at {} Hz spin (full FE model, {} supports): {} frequencies {}-{} Hz\nlargest |H| = {:.4e} m/N at {:.2} Hz\n",
@@ -114,7 +69,7 @@ pub fn run(args: &Args) -> Result<()> {
         hz[0],
         hz[n - 1],
         peak.1,
-        hz[peak.0]
+        peak.0
     );
     args.output.print("frf", &doc, &t)?;
     if let Some(dir) = args.output.dir()? {

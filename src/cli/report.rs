@@ -124,7 +124,7 @@ fn analyses(
     )?;
     let spec = &study.spec;
     if spec.bearings.is_empty() || !spec.ambs.is_empty() {
-        erom::show(study, study.erom()?, output)?;
+        erom::show(study, output)?;
     }
     let mut runup = None;
     if !spec.ambs.is_empty() && !spec.sensors.is_empty() {

@@ -2,9 +2,8 @@
 //! with state, input and output names (docs/method.md §4), linearised from the multibody equations
 //! (or, with `--analytic`, from the linear EROM).
 
-use super::common::{load, rows, Output};
-use ambrotor::erom::{Erom, LinearErom};
-use ambrotor::plant::{rotor_plant, rotor_plant_multibody, PlantKind};
+use super::common::{rows, study, Output};
+use ambrotor::plant::PlantKind;
 use ambrotor::report::{format_table, Cell};
 use anyhow::Result;
 use serde_json::json;
@@ -34,8 +33,8 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<()> {
     anyhow::ensure!(args.speed.is_finite(), "--speed must be a finite number");
-    let (spec, model) = load(&args.rotor)?;
-    let erom = Erom::identify(&spec, &model)?;
+    let study = study(&args.rotor)?;
+    let spec = &study.spec;
     let kind = if args.amb {
         PlantKind::Amb
     } else {
@@ -46,13 +45,8 @@ pub fn run(args: &Args) -> Result<()> {
     } else {
         args.speed
     };
-    let w = 2.0 * std::f64::consts::PI * speed_hz;
-    let ss = if args.analytic {
-        rotor_plant(&LinearErom::new(&erom), &spec, w, kind)?
-    } else {
-        rotor_plant_multibody(&erom, &spec, w, kind)?
-    };
-    let poles = ss.poles()?;
+    let m = study.plant(speed_hz, kind, args.analytic)?;
+    let (ss, poles) = (&m.plant, &m.poles);
     let doc = json!({
         "rotor": spec.name,
         "speed_hz": speed_hz,

@@ -32,6 +32,7 @@ pub use design::{
     Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, VibrationDesign,
     WeightChoice, WholeRotor,
 };
+pub use design::{design_of_synthesis, synthesis_on, SynthesisStage};
 pub use design::{DesignAnalyses, Synthesis};
 pub use lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};

@@ -86,95 +86,129 @@ pub fn zoh_with_delays(
     if let Some(dt) = sys.dt() {
         return Err(StateSpaceError::NotContinuous(dt).into());
     }
-    // Whole samples and fraction of each delay (a fraction within 1e-12 T of a whole sample
-    // counts as whole, so that τ = T is one register, not one plus an empty fraction).
-    let split: Vec<(usize, f64)> = delays
-        .iter()
-        .map(|&tau| {
-            let q = tau / t;
-            let whole = (q + 1e-12).floor();
-            let frac = ((q - whole) * t).max(0.0);
-            (whole as usize, if frac < 1e-12 * t { 0.0 } else { frac })
-        })
-        .collect();
-    let registers: Vec<usize> = split
-        .iter()
-        .map(|&(d, f)| d + usize::from(f > 0.0))
-        .collect();
-    let offsets: Vec<usize> = registers
-        .iter()
-        .scan(n, |acc, r| {
-            let o = *acc;
-            *acc += r;
-            Some(o)
-        })
-        .collect();
-    let total = n + registers.iter().sum::<usize>();
-    let (phi, holds) = holds(sys, t, &split)?;
-    let mut a = Mat::<f64>::zeros(total, total);
-    let mut b = Mat::<f64>::zeros(total, m);
-    let mut c = Mat::<f64>::zeros(p, total);
-    let mut d = Mat::<f64>::zeros(p, m);
+    let reg = Registers::new(delays, t, n);
+    let (phi, holds) = holds(sys, t, &reg.split)?;
+    let mut abcd = [
+        Mat::<f64>::zeros(reg.total, reg.total),
+        Mat::<f64>::zeros(reg.total, m),
+        Mat::<f64>::zeros(p, reg.total),
+        Mat::<f64>::zeros(p, m),
+    ];
     for i in 0..n {
         for j in 0..n {
-            a[(i, j)] = phi[(i, j)];
+            abcd[0][(i, j)] = phi[(i, j)];
         }
         for k in 0..p {
-            c[(k, i)] = sys.c()[(k, i)];
+            abcd[2][(k, i)] = sys.c()[(k, i)];
         }
     }
-    // Adds column `v` where `u_j[k − r]` enters: the input (r = 0) or register r.
-    let place = |a: &mut Mat<f64>,
-                 b: &mut Mat<f64>,
-                 j: usize,
-                 r: usize,
-                 v: ColRef<'_, f64>,
-                 rows: usize| {
-        for i in 0..rows {
-            if r == 0 {
-                b[(i, j)] += v[i];
-            } else {
-                a[(i, offsets[j] + r - 1)] += v[i];
-            }
-        }
-    };
     for j in 0..m {
-        let (whole, frac) = split[j];
+        let frac = reg.split[j].1;
         let h = holds
             .iter()
             .find(|h| h.0 == frac)
             .expect("a hold per fraction");
-        place(&mut a, &mut b, j, whole, h.2.col(j), n);
-        if let Some(g1) = &h.3 {
-            place(&mut a, &mut b, j, whole + 1, g1.col(j), n);
+        reg.wire(&mut abcd, sys, j, (&h.2, h.3.as_ref()));
+    }
+    let mut states = sys.states().to_vec();
+    for (j, &r) in reg.count.iter().enumerate() {
+        states.extend((1..=r).map(|q| format!("{}_z{q}", sys.inputs()[j])));
+    }
+    let [a, b, c, d] = abcd;
+    Ok(StateSpace::new(a, b, c, d, Some(t))?
+        .with_state_names(&states)?
+        .with_input_names(sys.inputs())?
+        .with_output_names(sys.outputs())?)
+}
+
+/// The shift registers of the delayed inputs after the `n` plant states: per input the whole
+/// samples and fraction of its delay, its register count and the index of its first register.
+struct Registers {
+    split: Vec<(usize, f64)>,
+    count: Vec<usize>,
+    offsets: Vec<usize>,
+    total: usize,
+}
+
+impl Registers {
+    fn new(delays: &[f64], t: f64, n: usize) -> Self {
+        // Whole samples and fraction of each delay (a fraction within 1e-12 T of a whole sample
+        // counts as whole, so that τ = T is one register, not one plus an empty fraction).
+        let split: Vec<(usize, f64)> = delays
+            .iter()
+            .map(|&tau| {
+                let q = tau / t;
+                let whole = (q + 1e-12).floor();
+                let frac = ((q - whole) * t).max(0.0);
+                (whole as usize, if frac < 1e-12 * t { 0.0 } else { frac })
+            })
+            .collect();
+        let count: Vec<usize> = split
+            .iter()
+            .map(|&(d, f)| d + usize::from(f > 0.0))
+            .collect();
+        let offsets: Vec<usize> = count
+            .iter()
+            .scan(n, |acc, r| {
+                let o = *acc;
+                *acc += r;
+                Some(o)
+            })
+            .collect();
+        let total = n + count.iter().sum::<usize>();
+        Registers {
+            split,
+            count,
+            offsets,
+            total,
         }
+    }
+
+    /// Adds column `v` (`rows` long) where `u_j[k − r]` enters: the input (r = 0) or register r.
+    fn place(&self, [a, b, ..]: &mut [Mat<f64>; 4], j: usize, r: usize, v: ColRef<'_, f64>) {
+        for i in 0..v.nrows() {
+            if r == 0 {
+                b[(i, j)] += v[i];
+            } else {
+                a[(i, self.offsets[j] + r - 1)] += v[i];
+            }
+        }
+    }
+
+    /// Wires input `j` of `sys` into `abcd`: its hold's columns (`g0`, and `g1` for a
+    /// fractional delay), its shift registers and its feed-through.
+    fn wire(
+        &self,
+        abcd: &mut [Mat<f64>; 4],
+        sys: &StateSpace,
+        j: usize,
+        (g0, g1): (&Mat<f64>, Option<&Mat<f64>>),
+    ) {
+        let whole = self.split[j].0;
+        self.place(abcd, j, whole, g0.col(j));
+        if let Some(g1) = g1 {
+            self.place(abcd, j, whole + 1, g1.col(j));
+        }
+        let [a, b, c, d] = abcd;
         // Shift registers: v_1[k+1] = u[k], v_r[k+1] = v_{r−1}[k].
-        for r in 1..=registers[j] {
-            let row = offsets[j] + r - 1;
+        for r in 1..=self.count[j] {
+            let row = self.offsets[j] + r - 1;
             if r == 1 {
                 b[(row, j)] = 1.0;
             } else {
                 a[(row, row - 1)] = 1.0;
             }
         }
-        let feed = Mat::from_fn(p, 1, |k, _| sys.d()[(k, j)]);
-        let r = registers[j];
-        for k in 0..p {
+        let feed = Mat::from_fn(sys.noutputs(), 1, |k, _| sys.d()[(k, j)]);
+        let r = self.count[j];
+        for k in 0..sys.noutputs() {
             if r == 0 {
                 d[(k, j)] += feed[(k, 0)];
             } else {
-                c[(k, offsets[j] + r - 1)] += feed[(k, 0)];
+                c[(k, self.offsets[j] + r - 1)] += feed[(k, 0)];
             }
         }
     }
-    let mut states = sys.states().to_vec();
-    for (j, &r) in registers.iter().enumerate() {
-        states.extend((1..=r).map(|q| format!("{}_z{q}", sys.inputs()[j])));
-    }
-    Ok(StateSpace::new(a, b, c, d, Some(t))?
-        .with_state_names(&states)?
-        .with_input_names(sys.inputs())?
-        .with_output_names(sys.outputs())?)
 }
 
 /// The common sample time of the axes' chains (None: analog controller). Error if some axes are

@@ -4,11 +4,13 @@
 //! report, the Python module) ask the study for results and only format them; every result
 //! derives `Serialize`. A study is `Sync`: threads (and Python) share one and its results.
 
+mod amb;
 mod document;
 mod equivalent;
 mod fig4;
 mod memo;
 mod paper;
+mod plant;
 pub mod rejection;
 mod results;
 mod runup;
@@ -17,6 +19,7 @@ pub mod steady;
 mod summary;
 pub mod thrust;
 
+pub use amb::{design_grid_covering, AmbCampbellStudy, ControllerBode};
 pub use document::{
     AxisFigures, ControllerVerdicts, DesignDocument, EstimatorChoice, Judgement, OnRotor,
 };
@@ -25,6 +28,7 @@ pub use fig4::RestResponseReading;
 pub use paper::{
     is_paper_rotor, paper_comparison, PaperRow, PAPER_B5_Z, PAPER_FIG4_PEAKS, PAPER_STATIONS,
 };
+pub use plant::{LinearModelError, PlantModel, ReceptanceResponse};
 pub use results::{
     real_shape, BranchCurve, CampbellCurves, CriticalMark, ModeShapes, ShapeLine, StationKind,
     StationMark,
@@ -35,7 +39,10 @@ pub use runup::{
 };
 pub use summary::{DesignSummary, Verdicts};
 
-use crate::closedloop::{design_on, Design, DesignError, Designer, ThrustAxis};
+use crate::closedloop::{
+    design_of_synthesis, synthesis_on, Design, DesignError, Designer, Synthesis, SynthesisStage,
+    ThrustAxis,
+};
 use crate::erom::{Erom, EromError, LinearErom};
 use crate::fe::FeModel;
 use crate::input::{RotorFileError, RotorSpec};
@@ -58,6 +65,8 @@ pub enum StudyError {
     Design(#[from] DesignError),
     #[error(transparent)]
     Sim(#[from] SimError),
+    #[error(transparent)]
+    LinearModel(#[from] LinearModelError),
 }
 
 /// The key of a modal computation: speeds (Hz, as bits), count, basis.
@@ -80,6 +89,9 @@ pub struct Computations {
     /// Open-loop Campbell diagrams, those of the critical speeds included.
     pub campbell: usize,
     pub erom: usize,
+    /// Controller syntheses ([`Study::synthesis`]).
+    pub synthesis: usize,
+    /// Designs: a synthesis's analyses ([`Study::design`]).
     pub design: usize,
 }
 
@@ -90,6 +102,10 @@ pub struct Study {
     modes: Memo<ModalKey, Arc<Modes>>,
     campbell: Memo<ModalKey, Arc<Campbell>>,
     erom: Memo<(), Erom>,
+    /// The identified EROM's check against the FE frequencies, once it passed.
+    erom_checked: Memo<(), ()>,
+    /// The controller syntheses, keyed by the speed grid of their design (Hz, as bits).
+    syntheses: Memo<Vec<u64>, SynthesisStage>,
     /// The designs, keyed by their speed grid (Hz, as bits).
     designs: Memo<Vec<u64>, (Vec<f64>, Design)>,
     /// The equivalent bearings of each design, keyed as the designs.
@@ -109,6 +125,8 @@ impl Study {
             modes: Memo::new(),
             campbell: Memo::new(),
             erom: Memo::new(),
+            erom_checked: Memo::new(),
+            syntheses: Memo::new(),
             designs: Memo::new(),
             equivalent: Memo::new(),
         }
@@ -121,6 +139,7 @@ impl Study {
             modes: self.modes.computed(),
             campbell: self.campbell.computed(),
             erom: self.erom.computed(),
+            synthesis: self.syntheses.computed(),
             design: self.designs.computed(),
         }
     }
@@ -201,10 +220,26 @@ impl Study {
     }
 
     /// The EROM identified from the FE model (once), refused if it does not reproduce the FE
-    /// ([`Erom::identify_checked`]).
+    /// ([`Erom::check_frequencies`] with `[erom] max_frequency_error`): what a design builds on.
     pub fn erom(&self) -> Result<&Erom, StudyError> {
+        let erom = self.identified_erom()?;
+        let limit = self.spec.erom.max_frequency_error;
+        self.erom_checked
+            .get_or_try_insert((), || erom.check_frequencies(limit))?;
+        Ok(erom)
+    }
+
+    /// The EROM identified from the FE model ([`Erom::identify`], once), checked or not: what
+    /// `ambrotor erom` shows before it refuses one that does not reproduce the FE.
+    pub fn identified_erom(&self) -> Result<&Erom, StudyError> {
         self.erom
-            .get_or_try_insert((), || Ok(Erom::identify_checked(&self.spec, self.model())?))
+            .get_or_try_insert((), || Erom::identify(&self.spec, self.model()))
+            .map_err(Into::into)
+    }
+
+    /// The summary of [`Study::identified_erom`]: Table 1, residuals, FE and EROM frequencies.
+    pub fn erom_summary(&self) -> Result<crate::erom::EromSummary, StudyError> {
+        Ok(self.identified_erom()?.summary()?)
     }
 
     /// The open-loop Campbell diagram whose elastic 1× crossings are the critical speeds of a
@@ -215,20 +250,42 @@ impl Study {
         self.campbell(&grid, &ModalOptions::default(), None)
     }
 
-    /// The control design over `speeds_hz` with the rotor file's options, computed once per
-    /// speed grid (another grid is another design); its critical speeds from
-    /// [`Study::critical_speed_campbell`].
-    pub fn design(&self, speeds_hz: &[f64]) -> Result<&Design, StudyError> {
-        let entry = self.designs.get_or_try_insert(speeds_key(speeds_hz), || {
+    /// The controller synthesis of the design over `speeds_hz` with the rotor file's options
+    /// ([`synthesis_on`]: PID tuning, LQ weight, Kalman filter), computed once per speed grid;
+    /// its LQ targets from [`Study::critical_speed_campbell`].
+    pub fn synthesis_stage(&self, speeds_hz: &[f64]) -> Result<&SynthesisStage, StudyError> {
+        self.syntheses.get_or_try_insert(speeds_key(speeds_hz), || {
             let campbell = self.critical_speed_campbell(speeds_hz)?;
-            let d = design_on(
+            Ok::<_, StudyError>(synthesis_on(
                 &self.spec,
                 self.model(),
                 self.erom()?,
                 &campbell,
                 speeds_hz,
                 &self.spec.controller.design,
-            )?;
+            )?)
+        })
+    }
+
+    /// The controllers of the design over `speeds_hz` ([`Study::synthesis_stage`]).
+    pub fn synthesis(&self, speeds_hz: &[f64]) -> Result<&Synthesis, StudyError> {
+        Ok(&self.synthesis_stage(speeds_hz)?.synthesis)
+    }
+
+    /// The synthesis of the design over `speeds_hz` if it was computed (and succeeded).
+    pub fn computed_synthesis(&self, speeds_hz: &[f64]) -> Option<&Synthesis> {
+        let stage = self.syntheses.get(&speeds_key(speeds_hz));
+        stage.map(|s| &s.synthesis)
+    }
+
+    /// The control design over `speeds_hz`: the analyses of [`Study::synthesis_stage`]
+    /// ([`design_of_synthesis`]), computed once per speed grid (another grid is another
+    /// design).
+    pub fn design(&self, speeds_hz: &[f64]) -> Result<&Design, StudyError> {
+        let entry = self.designs.get_or_try_insert(speeds_key(speeds_hz), || {
+            let stage = self.synthesis_stage(speeds_hz)?;
+            let (spec, model) = (&self.spec, self.model());
+            let d = design_of_synthesis(spec, model, self.erom()?, stage, speeds_hz)?;
             Ok::<_, StudyError>((speeds_hz.to_vec(), d))
         })?;
         Ok(&entry.1)

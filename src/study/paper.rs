@@ -95,6 +95,16 @@ pub fn paper_comparison(
             ));
         }
     }
+    rows.extend(rest_rows(rigid_modes_hz, fig4_peaks_hz));
+    rows.extend(critical_rows(campbell));
+    rows.extend(lead_lag_rows(spec));
+    rows.extend(station_rows(spec, mp.cg_z_m));
+    Ok(rows)
+}
+
+/// The closed-loop rigid modes at rest and the Fig. 4 response peaks against the paper's.
+fn rest_rows(rigid_modes_hz: Option<&[f64]>, fig4_peaks_hz: Option<&[f64]>) -> Vec<PaperRow> {
+    let mut rows = Vec::new();
     if let Some(r) = rigid_modes_hz {
         for (k, (paper, name)) in [(35.0, "parallel"), (85.0, "conical")].iter().enumerate() {
             if let Some(&ours) = r.get(k) {
@@ -124,13 +134,18 @@ pub fn paper_comparison(
             }
         }
     }
-    let c = campbell;
+    rows
+}
+
+/// The elastic critical speeds of `campbell` nearest the paper's Fig. 6 ones, whirl by whirl.
+fn critical_rows(campbell: &Campbell) -> Vec<PaperRow> {
+    let mut rows = Vec::new();
     for (paper, whirl) in [
         (130.0, Whirl::Backward),
         (210.0, Whirl::Forward),
         (320.0, Whirl::Backward),
     ] {
-        let near = c
+        let near = campbell
             .critical_speeds
             .iter()
             .filter(|s| s.whirl == whirl && !s.rigid)
@@ -149,24 +164,23 @@ pub fn paper_comparison(
             ));
         }
     }
+    rows
+}
+
+/// The lead-lag parameters of eq. 27 in the rotor file against the paper's.
+fn lead_lag_rows(spec: &RotorSpec) -> Vec<PaperRow> {
     let pid = &spec.controller.pid;
-    rows.push(rel(
-        "lead-lag α1",
-        "",
-        5.77511299392671,
-        pid.alpha1,
-        "eq. 27",
-    ));
-    rows.push(rel(
-        "lead-lag α2",
-        "",
-        3.22442479388603,
-        pid.alpha2,
-        "eq. 27",
-    ));
-    rows.push(rel("lead-lag T1", "s", 8e-3, pid.t1, "eq. 27"));
-    rows.push(rel("lead-lag T2", "s", 8e-3, pid.t2, "eq. 27"));
-    // Positions above B5 (ours: the rotor's B5 station, or the paper's z of B5).
+    vec![
+        rel("lead-lag α1", "", 5.77511299392671, pid.alpha1, "eq. 27"),
+        rel("lead-lag α2", "", 3.22442479388603, pid.alpha2, "eq. 27"),
+        rel("lead-lag T1", "s", 8e-3, pid.t1, "eq. 27"),
+        rel("lead-lag T2", "s", 8e-3, pid.t2, "eq. 27"),
+    ]
+}
+
+/// The centre of gravity (`cg_z_m`) and the named stations as positions above B5 (ours: the
+/// rotor's B5 station, or the paper's z of B5) against Table 1's.
+fn station_rows(spec: &RotorSpec, cg_z_m: f64) -> Vec<PaperRow> {
     let names = spec.erom.names.clone().unwrap_or_default();
     let stations = spec.erom.stations.clone().unwrap_or_default();
     let z_of = |n: &str| names.iter().position(|m| m == n).map(|i| stations[i]);
@@ -180,18 +194,18 @@ pub fn paper_comparison(
         deviation_kind: "mm",
         source: source.into(),
     };
-    rows.push(mm(
+    let mut rows = vec![mm(
         "centre of gravity".into(),
         PAPER_STATIONS[5].1,
-        mp.cg_z_m - b5,
+        cg_z_m - b5,
         "Table 1 (on B6)",
-    ));
+    )];
     for (n, paper) in PAPER_STATIONS {
         if let Some(z) = z_of(n) {
             rows.push(mm(format!("station {n}"), paper, z - b5, "Table 1, Fig. 3"));
         }
     }
-    Ok(rows)
+    rows
 }
 
 #[cfg(test)]

@@ -19,7 +19,7 @@
 
 use super::{Study, StudyError};
 use crate::closedloop::cross_coupling::{CrossCoupling, LoopMode, LoopModes, StabilityLoop};
-use crate::closedloop::{DesignError, Designer, LoopController, VibrationDesign};
+use crate::closedloop::{DesignError, LoopController, VibrationDesign};
 use crate::erom::LinearErom;
 use crate::fe::FeModel;
 use crate::input::{Bearing, RotorSpec};
@@ -279,28 +279,6 @@ fn needs(needs: &'static str) -> StudyError {
 }
 
 impl Study {
-    /// The controllers the Level I analyses: those of the design over `opts.speeds_hz` (the
-    /// study's, computed once; its PID gains, LQ weight and Kalman filter), so that the verdict
-    /// is on the controller that design reports. PID alone asked of a study without that design
-    /// takes the loop of the design's first stage ([`Designer::new`]: the same PID gains),
-    /// without the rest of the synthesis.
-    fn level1_loop(
-        &self,
-        opts: &StabilityOptions,
-    ) -> Result<(Designer<'_>, Option<VibrationDesign>), StudyError> {
-        let erom = self.erom()?;
-        let design = match (opts.controller, self.computed_design(&opts.speeds_hz)) {
-            (_, Some(d)) => d,
-            (Some(LoopController::Pid), None) => {
-                let d = Designer::new(&self.spec, erom, &self.spec.controller.design)?;
-                return Ok((d, None));
-            }
-            (_, None) => self.design(&opts.speeds_hz)?,
-        };
-        let d = Designer::of_synthesis(&self.spec, erom, &design.synthesis)?;
-        Ok((d, Some(VibrationDesign::of_synthesis(&design.synthesis))))
-    }
-
     /// The API 617 Level I analysis of the rotor file (module doc).
     pub fn stability(&self, opts: &StabilityOptions) -> Result<StabilityStudy, StudyError> {
         let spec = &self.spec;
@@ -308,7 +286,7 @@ impl Study {
         let loads = impeller_loads(spec, speed_hz);
         let qa: f64 = loads.iter().map(|l| l.qa_n_per_m).sum();
         let erom = self.erom()?;
-        let (d, vib) = self.level1_loop(opts)?;
+        let (d, vib) = self.controllers_of(opts.controller, &opts.speeds_hz)?;
         let (controller, controller_choice) = choice(opts.controller, vib.as_ref());
         let lp = StabilityLoop::new(
             &d,

@@ -93,21 +93,7 @@ fn min_damping(points: &[SpeedPoint]) -> f64 {
 
 impl DesignSummary {
     pub fn new(rotor: &str, d: &Design) -> DesignSummary {
-        let design_model_unstable_speeds_hz = Verdicts {
-            pid: unstable(&d.analyses.campbell_pid),
-            lq: unstable(&d.analyses.campbell_lq),
-            lqg: unstable(&d.analyses.campbell_lqg),
-        };
-        let whole = d.analyses.whole_rotor.as_ref();
-        let unstable_speeds_hz = Verdicts {
-            pid: whole.map_or(design_model_unstable_speeds_hz.pid.clone(), |w| {
-                w.pid.unstable_speeds_hz.clone()
-            }),
-            lq: design_model_unstable_speeds_hz.lq.clone(),
-            lqg: whole.map_or(design_model_unstable_speeds_hz.lqg.clone(), |w| {
-                w.lqg.unstable_speeds_hz.clone()
-            }),
-        };
+        let (unstable_speeds_hz, design_model_unstable_speeds_hz) = unstable_speeds(d);
         let k = &d.synthesis.lq.k;
         DesignSummary {
             rotor: rotor.to_string(),
@@ -154,16 +140,7 @@ impl DesignSummary {
             lq_target_reduction_db: d.synthesis.options.target_reduction_db,
             lq_weight_met: d.synthesis.weight.met,
             lq_weight_unmet: d.synthesis.weight.unmet.clone(),
-            lq_weight_search: d
-                .synthesis
-                .weight
-                .search
-                .iter()
-                .map(|&(w, r)| WeightTried {
-                    weight: w,
-                    worst_reduction_db: r,
-                })
-                .collect(),
+            lq_weight_search: weight_search(d),
             lq_gain: (0..k.nrows())
                 .map(|i| (0..k.ncols()).map(|j| k[(i, j)]).collect())
                 .collect(),
@@ -178,4 +155,36 @@ impl DesignSummary {
             whole_rotor: d.analyses.whole_rotor.clone(),
         }
     }
+}
+
+/// The unstable speeds per controller: those of the verdict (PID and PID + LQG on the whole
+/// rotor when it was analysed, PID + LQ on the design model), and the design model's.
+fn unstable_speeds(d: &Design) -> (Verdicts<Vec<f64>>, Verdicts<Vec<f64>>) {
+    let design_model = Verdicts {
+        pid: unstable(&d.analyses.campbell_pid),
+        lq: unstable(&d.analyses.campbell_lq),
+        lqg: unstable(&d.analyses.campbell_lqg),
+    };
+    let whole = d.analyses.whole_rotor.as_ref();
+    let verdict = Verdicts {
+        pid: whole.map_or(design_model.pid.clone(), |w| {
+            w.pid.unstable_speeds_hz.clone()
+        }),
+        lq: design_model.lq.clone(),
+        lqg: whole.map_or(design_model.lqg.clone(), |w| {
+            w.lqg.unstable_speeds_hz.clone()
+        }),
+    };
+    (verdict, design_model)
+}
+
+/// The LQ weights the search tried, with the worst reduction of each.
+fn weight_search(d: &Design) -> Vec<WeightTried> {
+    let search = d.synthesis.weight.search.iter();
+    search
+        .map(|&(w, r)| WeightTried {
+            weight: w,
+            worst_reduction_db: r,
+        })
+        .collect()
 }

@@ -247,11 +247,16 @@ fn impeller_errors_name_the_line_key_and_reason() {
 /// Kalman recovery misses its targets over 0-400 Hz, but its PID + LQG is stable as built, while
 /// PID alone, which its whole-rotor verdict calls unstable at 160-400 Hz, is not: it recommends
 /// PID + LQG, and the Level I without `--controller` is the one with it. The one design serves
-/// both: the study computes it once.
+/// both: the study computes it once, and the Level I alone only its synthesis.
 #[test]
 fn compressor_example_verdict() {
     let s = Study::load(std::path::Path::new("examples/compressor.toml")).unwrap();
     let recommended = s.stability(&StabilityOptions::default()).unwrap();
+    // The Level I needs only the synthesis: no design's analyses before one is asked for.
+    assert_eq!(
+        (s.computations().synthesis, s.computations().design),
+        (1, 0)
+    );
     let design = s.design(&StabilityOptions::default().speeds_hz).unwrap();
     assert!(!design.synthesis.recovery.met);
     let whole = design.analyses.whole_rotor.as_ref().unwrap();
@@ -270,6 +275,7 @@ fn compressor_example_verdict() {
         .unwrap();
     assert_eq!(recommended.log_decrement, r.log_decrement);
     assert_eq!(s.computations().design, 1);
+    assert_eq!(s.computations().synthesis, 1);
     assert_eq!(r.loop_model, "sampled");
     assert_eq!(r.speed_hz, 180.0);
     assert!(r.level1_pass, "{:?}", r.verdict);

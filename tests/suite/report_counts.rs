@@ -134,7 +134,8 @@ fn the_compressors_report_computes_one_design_for_every_section() {
     );
 }
 
-/// `computations.json` of a report counts one Campbell diagram and one design, whose LQ weight
+/// `computations.json` of a report counts one Campbell diagram and one design (one PID tuning and
+/// one controller synthesis), whose LQ weight
 /// and Kalman recovery were each searched once (the run-up took the design's).
 fn one_campbell_and_one_design(files: &[(String, serde_json::Value)]) {
     let counts = &files
@@ -144,6 +145,7 @@ fn one_campbell_and_one_design(files: &[(String, serde_json::Value)]) {
         .1;
     assert_eq!(counts["campbell"], 1, "{counts}");
     assert_eq!(counts["design"], 1, "{counts}");
+    assert_eq!(counts["synthesis"], 1, "{counts}");
     assert_eq!(counts["weight_search"], 1, "{counts}");
     assert_eq!(counts["recovery_search"], 1, "{counts}");
 }

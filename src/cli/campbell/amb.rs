@@ -1,14 +1,15 @@
 //! `--amb` for `ambrotor modes` and `ambrotor campbell`: the rotor on its AMBs with the loops
 //! of the rotor file closed (controller kind, signal chain, gains tuned to the rigid-mode
 //! targets or given) and `--controller pid|lqg|lq` (default: the one the design recommends,
-//! PID + LQG when its recovery met the targets with a stable loop, else PID; stated), its
-//! closed-loop modes on the whole rotor as built (PID + LQ: the design model, ideal) and their
-//! 1× crossings (the machine's critical speeds); only the controller asked is designed.
+//! PID + LQG when its loop is stable as built, else PID; stated), its closed-loop modes on the
+//! whole rotor as built (PID + LQ: the design model, ideal) and their 1× crossings (the
+//! machine's critical speeds); the controllers are the design's synthesis (the study's), PID
+//! alone asked needs only the tuning.
 
 use crate::cli::common::{wrote, Output};
 use crate::cli::design::{frequencies, smallest_damping, study_as_built};
 use ambrotor::closedloop::whole_campbell::speed_runs;
-use ambrotor::closedloop::{AmbCampbell, Designer, LoopController};
+use ambrotor::closedloop::{AmbCampbell, LoopController};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv_rows, Cell};
 use anyhow::Result;
@@ -24,7 +25,7 @@ type Points = (String, AmbCampbell, String, String, LoopAsBuilt);
 
 /// The loop of the rotor file at `speeds_hz` with `choice` (None: the design's recommendation)
 /// on the whole rotor as built (PID + LQ: the design model), and how the controller was
-/// chosen; the LQ weight and Kalman filter are searched only for PID + LQ and PID + LQG.
+/// chosen ([`ambrotor::study::Study::amb_campbell`]: the design's controllers).
 fn points(
     rotor: &Path,
     speeds_hz: &[f64],
@@ -32,31 +33,14 @@ fn points(
     crossings: bool,
 ) -> Result<Points> {
     let (study, lab) = study_as_built(rotor, analog)?;
-    let spec = &study.spec;
-    let d = Designer::new(spec, study.erom()?, &spec.controller.design)?;
-    let top = speeds_hz.iter().copied().fold(0.0, f64::max);
-    let vib = match choice {
-        Some(LoopController::Pid) => None,
-        _ => Some(d.vibration(study.model(), top.max(400.0))?),
-    };
-    let (ctrl, how) = match (choice, &vib) {
-        (Some(c), _) => (c, "--controller".to_string()),
-        (None, Some(v)) => (
-            v.recommended,
-            format!(
-                "no --controller: recommended by the design ({})",
-                if v.recommended == LoopController::Lqg {
-                    "its Kalman filter met the targets with a stable loop"
-                } else {
-                    "PID + LQG did not meet its targets"
-                }
-            ),
-        ),
-        (None, None) => (LoopController::Pid, "--controller".to_string()),
-    };
-    let c = d.amb_campbell(study.model(), speeds_hz, ctrl, vib.as_ref(), crossings)?;
-    let label = ctrl.label_with(ambrotor::control::radial_law_name(spec));
-    Ok((spec.name.clone(), c, label, how, lab))
+    let a = study.amb_campbell(speeds_hz, choice, crossings)?;
+    Ok((
+        study.spec.name.clone(),
+        a.campbell,
+        a.label,
+        a.chosen_by,
+        lab,
+    ))
 }
 
 /// The rotor the loop was closed around, in words.

@@ -277,7 +277,8 @@ impl Designer<'_> {
         Ok(LoopTransfer::new(&e.plant, &e.controller, &e.chains)?)
     }
 
-    /// The parts of [`Designer::pid_loop`]: axis plant, block-diagonal controller, chains.
+    /// The parts of the PID loop (`Designer::pid_loop`): axis plant, block-diagonal controller,
+    /// chains.
     pub fn pid_loop_parts(&self, speed_hz: f64) -> Result<LoopParts, DesignError> {
         let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
         Ok(LoopParts {

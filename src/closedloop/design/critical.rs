@@ -19,18 +19,14 @@ pub fn design_with(
     speeds_hz: &[f64],
     options: &DesignOptions,
 ) -> Result<Design, DesignError> {
-    check_operating_range(spec, speeds_hz)?;
-    let d = Designer::new(spec, erom, options)?;
     let grid = Designer::critical_speed_grid(options, speeds_hz);
     let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-    let targets = Designer::elastic_critical_speeds(&campbell);
-    let rotor_only = rotor_only(spec, &targets);
-    d.design_on_rotor(model, targets, rotor_only, speeds_hz)
+    design_on(spec, model, erom, &campbell, speeds_hz, options)
 }
 
 /// The rotor-only crossings to list: `crossings` for a rotor on `[[bearing]]` supports, none
 /// for a free-free one (its crossings are no speeds of the machine).
-fn rotor_only(spec: &RotorSpec, crossings: &[f64]) -> Vec<f64> {
+pub(super) fn rotor_only(spec: &RotorSpec, crossings: &[f64]) -> Vec<f64> {
     if spec.bearings.is_empty() {
         Vec::new()
     } else {
@@ -43,7 +39,8 @@ fn rotor_only(spec: &RotorSpec, crossings: &[f64]) -> Vec<f64> {
 /// [`Designer::critical_speed_grid`] (computed once by the caller, e.g. a study, and shared
 /// with its other users); they are listed as the rotor-only critical speeds only when the
 /// rotor has `[[bearing]]` supports. The critical speeds of the machine are the closed-loop
-/// crossings of the whole rotor per controller ([`Design::critical`]).
+/// crossings of the whole rotor per controller
+/// ([`DesignAnalyses::critical`](super::DesignAnalyses::critical)).
 pub fn design_on(
     spec: &RotorSpec,
     model: &FeModel,
@@ -52,14 +49,15 @@ pub fn design_on(
     speeds_hz: &[f64],
     options: &DesignOptions,
 ) -> Result<Design, DesignError> {
-    check_operating_range(spec, speeds_hz)?;
-    let targets = Designer::elastic_critical_speeds(campbell);
-    let rotor_only = rotor_only(spec, &targets);
-    Designer::new(spec, erom, options)?.design_on_rotor(model, targets, rotor_only, speeds_hz)
+    let stage = super::synthesis_on(spec, model, erom, campbell, speeds_hz, options)?;
+    super::design_of_synthesis(spec, model, erom, &stage, speeds_hz)
 }
 
 /// Refuses an operating range beyond the analysed speeds (the verdicts would not cover it).
-fn check_operating_range(spec: &RotorSpec, speeds_hz: &[f64]) -> Result<(), DesignError> {
+pub(super) fn check_operating_range(
+    spec: &RotorSpec,
+    speeds_hz: &[f64],
+) -> Result<(), DesignError> {
     let top_hz = speeds_hz.iter().copied().fold(0.0, f64::max);
     match &spec.operating {
         Some(r) if r.max_speed_hz > top_hz => Err(DesignError::OperatingBeyondAnalysis {
@@ -95,25 +93,6 @@ pub struct CriticalSpeeds {
 pub const CROSSING_INTERVALS: usize = 20;
 
 impl Designer<'_> {
-    /// The design stages after the tuning, on the whole rotor `model`: the LQ targets
-    /// `targets` with the closed-loop crossings of PID alone on the whole rotor, the LQ weight
-    /// for the targets, and the analyses; `rotor_only` the rotor-only crossings to list (empty
-    /// for a rotor without supports).
-    fn design_on_rotor(
-        self,
-        model: &FeModel,
-        targets: Vec<f64>,
-        rotor_only: Vec<f64>,
-        speeds_hz: &[f64],
-    ) -> Result<Design, DesignError> {
-        let top = speeds_hz.iter().copied().fold(0.0, f64::max);
-        let crit = self.synthesis_critical_speeds(model, targets, top)?;
-        let weight = self.choose_weight(&crit)?;
-        let mut d = self.analyse_on(Some(model), &crit, weight, speeds_hz)?;
-        d.analyses.critical.rotor_only_hz = rotor_only;
-        Ok(d)
-    }
-
     /// The critical speeds the synthesis works at: the LQ targets `targets` (Hz) with what the
     /// weight search and the filter's recovery need there, PID alone's crossings with 1× on the
     /// whole rotor `model` up to `top_hz` ([`Designer::crossing_grid`]) and that whole rotor,

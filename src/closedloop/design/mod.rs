@@ -46,6 +46,7 @@ mod recovery_whole;
 mod remedy;
 mod rigid;
 mod round_off;
+mod staged;
 mod weight;
 pub mod whole_campbell;
 pub mod whole_rotor;
@@ -63,6 +64,7 @@ pub use on_amb::AmbCampbell;
 pub use on_amb::VibrationDesign;
 pub use parts::{DesignAnalyses, Synthesis};
 pub use remedy::Remedy;
+pub use staged::{design_of_synthesis, synthesis_on, SynthesisStage};
 pub use weight::WeightChoice;
 pub use whole_campbell::MachineCriticals;
 pub use whole_rotor::WholeRotor;
@@ -456,7 +458,8 @@ impl<'a> Designer<'a> {
         self.analyse_on(None, crit, weight, speeds_hz)
     }
 
-    /// Stage 4 with the whole-rotor verdicts on `model` when given (`whole_rotor.rs`).
+    /// Stage 4 with the whole-rotor verdicts on `model` when given (`whole_rotor.rs`): the
+    /// synthesis ([`Designer::synthesize`]) and its analyses ([`Designer::analyse_synthesis`]).
     pub fn analyse_on(
         self,
         model: Option<&FeModel>,
@@ -464,11 +467,54 @@ impl<'a> Designer<'a> {
         weight: WeightChoice,
         speeds_hz: &[f64],
     ) -> Result<Design, DesignError> {
-        let w = weight.weight;
+        let synthesis = self.synthesize(crit, weight)?;
+        self.analyse_synthesis(model, crit, synthesis, speeds_hz)
+    }
+
+    /// The controller synthesis with the chosen weight: the LQ gain at the design speed, the
+    /// Kalman filter's recovery searched at the critical speeds `crit`, the loops as built.
+    pub fn synthesize(
+        &self,
+        crit: &CriticalSpeeds,
+        weight: WeightChoice,
+    ) -> Result<Synthesis, DesignError> {
+        let aug0 = self.augmented(0.0)?;
+        let (_, rigid_band_hz) = self.rigid_band(&aug0)?;
+        let syn = self.synthesis(crit, weight.weight, rigid_band_hz)?;
+        Ok(Synthesis {
+            options: self.options.clone(),
+            law: crate::control::radial_law_name(self.spec),
+            axes: self.axes.clone(),
+            filter: self.filter.clone(),
+            pids: self.pids.clone(),
+            gains: self.gains.clone(),
+            gains_tuned: self.gains_tuned,
+            loops: self.loops.clone(),
+            rigid_targets_hz: self.spec.controller.pid.rigid_targets_hz,
+            lq: syn.lq,
+            weight,
+            lq_problem: syn.lq_problem,
+            kalman: syn.kalman,
+            kalman_residual: syn.kalman_residual,
+            recovery: syn.recovery,
+            critical_speeds_hz: crit.speeds_hz.clone(),
+            rigid_band_hz,
+        })
+    }
+
+    /// The closed-loop analyses of `synthesis` (made on this loop at the critical speeds
+    /// `crit`) over `speeds_hz`, with the whole-rotor verdicts on `model` when given.
+    pub fn analyse_synthesis(
+        self,
+        model: Option<&FeModel>,
+        crit: &CriticalSpeeds,
+        synthesis: Synthesis,
+        speeds_hz: &[f64],
+    ) -> Result<Design, DesignError> {
+        let w = synthesis.weight.weight;
+        let est = synthesis.recovery.estimator;
         let aug0 = self.augmented(0.0)?;
         let (rigid_modes_hz, rigid_band_hz) = self.rigid_band(&aug0)?;
-        let syn = self.synthesis(crit, w, rigid_band_hz)?;
-        let est = syn.recovery.estimator;
         let (campbell, gains) = self.campbells(speeds_hz, w, &est)?;
         let resp = self.responses_at(crit, rigid_band_hz, w, &est)?;
         let sens = self.sensitivities(&aug0, crit, &resp.crit_k, w)?;
@@ -497,25 +543,7 @@ impl<'a> Designer<'a> {
             self.with_control_currents(api617_crossings, top, &gains.dsp, crit.rotor.as_ref())?;
         let [campbell_pid, campbell_lq, campbell_lqg] = campbell;
         Ok(Design {
-            synthesis: Synthesis {
-                options: self.options.clone(),
-                law: crate::control::radial_law_name(self.spec),
-                axes: self.axes,
-                filter: self.filter,
-                pids: self.pids,
-                gains: self.gains,
-                gains_tuned: self.gains_tuned,
-                loops: self.loops,
-                rigid_targets_hz: self.spec.controller.pid.rigid_targets_hz,
-                lq: syn.lq,
-                weight,
-                lq_problem: syn.lq_problem,
-                kalman: syn.kalman,
-                kalman_residual: syn.kalman_residual,
-                recovery: syn.recovery,
-                critical_speeds_hz: crit.speeds_hz.clone(),
-                rigid_band_hz,
-            },
+            synthesis,
             analyses: DesignAnalyses {
                 acceptance,
                 critical,
