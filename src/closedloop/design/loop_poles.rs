@@ -60,10 +60,10 @@ pub(super) fn judged_poles(
     speed_hz: f64,
     _modes: Modes,
 ) -> Result<Vec<LoopPole>, DesignError> {
-    let (ev, floor) = eigenvalues_with_floor(a.as_ref()).map_err(eigen_error)?;
-    let excess = |z: &c64| if t.is_some() { z.norm() - 1.0 } else { z.re };
-    if ev.iter().all(|z| excess(z) <= 0.5 * floor) {
-        Ok(ev.iter().map(|z| pole_of(*z, t, speed_hz, floor)).collect())
+    let cheap = eigenvalue_poles(a, t, speed_hz, None)?;
+    let excess = |p: &LoopPole| p.radius.map_or(p.growth_per_s, |r| r - 1.0);
+    if cheap.iter().all(|p| excess(p) <= 0.5 * p.round_off) {
+        Ok(cheap)
     } else {
         poles(a, t, speed_hz, None)
     }
