@@ -94,7 +94,10 @@ impl ElasticBodies {
         let mut slopes = [zero; 4];
         for r in 0..self.n {
             let s = Pack::load(&self.s, r * self.padded + j0);
-            for (v, q) in slopes.iter_mut().zip([f.qx[r], f.qy[r], f.dqx[r], f.dqy[r]]) {
+            for (v, q) in slopes
+                .iter_mut()
+                .zip([f.qx[r], f.qy[r], f.dqx[r], f.dqy[r]])
+            {
                 *v = *v + s * Pack::splat(q);
             }
         }

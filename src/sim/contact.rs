@@ -294,6 +294,31 @@ impl TouchdownLog {
         }
     }
 
+    /// Opens a touchdown of bearing `b` at sample `s` (the journal at `angle`).
+    fn start(&mut self, b: usize, s: &Sample, angle: f64) {
+        self.open[b] = Some(Open {
+            index: self.touchdowns.len(),
+            last_angle: angle,
+            friction_start_j: s.friction_energy_j,
+            ..Default::default()
+        });
+        self.touchdowns.push(Touchdown {
+            time_s: s.time_s,
+            speed_hz: s.speed_hz,
+            station: self.names[b].clone(),
+            peak_force_n: 0.0,
+            duration_s: 0.0,
+            impacts: 0,
+            whirl: Whirl::Bouncing,
+            whirl_frequency_hz: None,
+            contact_whirl_hz: None,
+            rolling_whirl_hz: 0.0,
+            slip_fraction: None,
+            friction_energy_j: 0.0,
+            max_penetration_m: 0.0,
+        });
+    }
+
     /// Takes sample `s` of bearing `b` (`t_s`: the sample time of the run).
     pub fn record(&mut self, b: usize, s: &Sample, t_s: f64) {
         let touching = s.force.normal > 0.0;
@@ -306,27 +331,7 @@ impl TouchdownLog {
             self.open[b] = None;
         }
         if touching && self.open[b].is_none() {
-            self.open[b] = Some(Open {
-                index: self.touchdowns.len(),
-                last_angle: angle,
-                friction_start_j: s.friction_energy_j,
-                ..Default::default()
-            });
-            self.touchdowns.push(Touchdown {
-                time_s: s.time_s,
-                speed_hz: s.speed_hz,
-                station: self.names[b].clone(),
-                peak_force_n: 0.0,
-                duration_s: 0.0,
-                impacts: 0,
-                whirl: Whirl::Bouncing,
-                whirl_frequency_hz: None,
-                contact_whirl_hz: None,
-                rolling_whirl_hz: 0.0,
-                slip_fraction: None,
-                friction_energy_j: 0.0,
-                max_penetration_m: 0.0,
-            });
+            self.start(b, s, angle);
         }
         let Some(o) = self.open[b].as_mut() else {
             return;
