@@ -44,9 +44,7 @@ pub(crate) struct Partitioned {
     /// `f_V` in N components and `f_r`.
     pub f_v: V3,
     pub f_r: Vec<f64>,
-    /// `B / M` (the factor of every `BᵀB / M` term), the reduced matrix and right-hand side,
-    /// the solution `Ṡ_r`, the solver's buffers.
-    b_m: [Vec<f64>; 3],
+    /// The reduced matrix and right-hand side, the solution `Ṡ_r`, the solver's buffers.
     k: Vec<f64>,
     g: Vec<f64>,
     rhs: Vec<f64>,
@@ -64,7 +62,6 @@ impl Partitioned {
             c: vec![0.0; nr * nr],
             f_v: [0.0; 3],
             f_r: vec![0.0; nr],
-            b_m: std::array::from_fn(|_| vec![0.0; nr]),
             k: vec![0.0; nr * nr],
             g: vec![0.0; nr],
             rhs: vec![0.0; nr],
@@ -113,23 +110,18 @@ impl Partitioned {
     pub fn solve(&mut self, r_n: &[V3; 3], spin_acc: Option<f64>, ds: &mut [f64]) {
         let nr = self.nr;
         let inv_m = 1.0 / self.mass;
-        for (b_m, row) in self.b_m.iter_mut().zip(&self.b) {
-            for (w, &b) in b_m.iter_mut().zip(row) {
-                *w = inv_m * b;
-            }
-        }
         for i in 0..nr {
             let mut g = self.f_r[i];
-            for ((row, b_m), &fv) in self.b.iter().zip(&self.b_m).zip(&self.f_v) {
+            for (row, &fv) in self.b.iter().zip(&self.f_v) {
                 if row[i] != 0.0 {
-                    g -= b_m[i] * fv;
+                    g -= inv_m * row[i] * fv;
                 }
             }
             self.g[i] = g;
         }
         let skip = spin_acc.map(|acc| {
             for i in 0..nr {
-                self.g[i] -= self.reduced_entry(i.min(2), i.max(2)) * acc;
+                self.g[i] -= self.reduced_entry(i.min(2), i.max(2), inv_m) * acc;
             }
             2
         });
@@ -142,7 +134,7 @@ impl Partitioned {
             let i = kept(p);
             self.rhs[p] = self.g[i];
             for q in 0..=p {
-                self.k[p * m + q] = self.reduced_entry(kept(q), i);
+                self.k[p * m + q] = self.reduced_entry(kept(q), i, inv_m);
             }
         }
         if cholesky_in_place(&mut self.k[..m * m], m, 1e-14).is_some() {
@@ -154,7 +146,7 @@ impl Partitioned {
         } else {
             for i in 0..nr {
                 for j in i..nr {
-                    let v = self.reduced_entry(i, j);
+                    let v = self.reduced_entry(i, j, inv_m);
                     self.k[i * nr + j] = v;
                     self.k[j * nr + i] = v;
                 }
@@ -172,13 +164,13 @@ impl Partitioned {
         ds[3..3 + nr].copy_from_slice(&self.s_r);
     }
 
-    /// Entry `(i, j)`, `i ≤ j`, of `K = C − BᵀB / M` (`B / M` formed by [`Self::solve`]).
+    /// Entry `(i, j)`, `i ≤ j`, of `K = C − BᵀB / M` (`inv_m = 1 / M`).
     #[inline]
-    fn reduced_entry(&self, i: usize, j: usize) -> f64 {
+    fn reduced_entry(&self, i: usize, j: usize, inv_m: f64) -> f64 {
         let mut v = self.c[i * self.nr + j];
-        for (row, b_m) in self.b.iter().zip(&self.b_m) {
+        for row in &self.b {
             if row[i] != 0.0 {
-                v -= b_m[i] * row[j];
+                v -= inv_m * row[i] * row[j];
             }
         }
         v
