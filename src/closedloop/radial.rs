@@ -17,6 +17,7 @@
 //! given (the `[controller.filter]` and `[controller.pid]` tables do not apply).
 
 use super::augmented::{Axis, AxisPath};
+use crate::control::band_stop::notched;
 use crate::control::{
     amplifier, pade_delay, sensor, Controller, ControllerError, LeadLag, SensorFilter,
 };
@@ -112,6 +113,8 @@ pub fn axis_loops(
                     Controller::new(law, &spec.controller.pid, 1.0)?.state_space(&ax.name)?,
                 ),
             };
+            let notches = &spec.controller.radial.notch_filters;
+            let law = notched(law, notches, (&ax.amb, &ax.name), &c.chain)?;
             Ok(AxisLoop {
                 filter,
                 law,

@@ -6,6 +6,7 @@
 //! `closedloop`; which of the three controllers runs is a [`ControllerKind`].
 
 mod actuator;
+pub mod band_stop;
 mod chain;
 mod disturbance;
 mod error;

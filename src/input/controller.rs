@@ -142,6 +142,8 @@ pub struct RadialControllers {
     pub overrides: Vec<AmbController>,
     /// `[controller.unbalance_rejection]` (None: no notch filter in the DSP).
     pub unbalance_rejection: Option<super::UnbalanceRejection>,
+    /// `[[controller.notch_filter]]`, in the order written (empty: none).
+    pub notch_filters: Vec<super::NotchFilter>,
     /// Where the file gives each law that is not a lead-lag (the common law's table, then the
     /// overrides' in name order), with the law; empty for a spec not read from a file.
     #[serde(skip)]
@@ -155,6 +157,7 @@ impl Default for RadialControllers {
             chain: SignalChain::default(),
             overrides: Vec::new(),
             unbalance_rejection: None,
+            notch_filters: Vec::new(),
             law_sources: Vec::new(),
         }
     }
@@ -202,6 +205,7 @@ pub(crate) fn radial(c: &Checker, ctl: &RawController, ambs: &[String]) -> R<Rad
             (raw.lq.is_some(), "lq"),
             (raw.amb.is_some(), "amb"),
             (raw.unbalance_rejection.is_some(), "unbalance_rejection"),
+            (raw.notch_filter.is_some(), "notch_filter"),
         ];
         if let Some((_, table)) = nested.iter().find(|(given, _)| *given) {
             return Err(c.err(
@@ -225,11 +229,17 @@ pub(crate) fn radial(c: &Checker, ctl: &RawController, ambs: &[String]) -> R<Rad
         Some(r) => Some(super::rejection::rejection(c, r)?),
         None => None,
     };
+    let notch_filters = super::notch_filter::notch_filters(
+        c,
+        ctl.notch_filter.as_deref().unwrap_or_default(),
+        ambs,
+    )?;
     Ok(RadialControllers {
         law,
         chain,
         overrides,
         unbalance_rejection,
+        notch_filters,
         law_sources,
     })
 }

@@ -10,6 +10,7 @@ mod error;
 mod impeller;
 mod keypath;
 pub mod limits;
+pub mod notch_filter;
 mod operating;
 mod plausibility;
 mod raw;
@@ -25,6 +26,7 @@ pub use controller::{
 };
 pub use error::RotorFileError;
 pub use impeller::{Impeller, StageKind};
+pub use notch_filter::NotchFilter;
 pub use operating::{OperatingRange, Orientation};
 pub use plausibility::plausibility_warnings;
 pub use rejection::{RejectionMode, UnbalanceRejection};

@@ -70,6 +70,7 @@ pub(crate) struct RawController {
     pub d: Option<S<f64>>,
     pub chain: Option<super::controller::RawChain>,
     pub unbalance_rejection: Option<super::rejection::RawRejection>,
+    pub notch_filter: Option<Vec<S<super::notch_filter::RawNotchFilter>>>,
     pub amb: Option<std::collections::BTreeMap<String, S<RawController>>>,
 }
 

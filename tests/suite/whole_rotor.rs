@@ -24,7 +24,7 @@ fn s_of(p: &LoopPole) -> c64 {
 
 /// The largest distance of the reference poles (below the cut-off, upper half plane) to the
 /// nearest pole of `ours`, relative to the reference pole's modulus.
-fn worst_match(reference: &serde_json::Value, ours: &[LoopPole]) -> f64 {
+pub fn worst_match(reference: &serde_json::Value, ours: &[LoopPole]) -> f64 {
     reference
         .as_array()
         .unwrap()
@@ -286,6 +286,16 @@ fn sampled_loops_as_built_equal_an_independent_full_fe_loop() {
         let reference = &fx["least_damped_at_top"];
         let p = w.pid.least_damped.unwrap();
         assert!(!w.pid.stable && p.speed_hz == 400.0, "{name}: {p:?}");
+        if name == "ufu" {
+            // The rig's law drives modes 4 to 9 (300-4000 Hz) unstable with no structural
+            // damping in the file: no notch filter tried makes it stable, and the verdict says so.
+            let pid = ambrotor::closedloop::LoopController::Pid;
+            let r = w.remedies.iter().find(|r| r.controller == pid).unwrap();
+            let notch = r.notch.as_ref().expect("notch filters tried");
+            assert!(notch.checked.is_none() && notch.tried > 0, "{notch:?}");
+            let line = w.verdict_line(&w.pid);
+            assert!(line.contains("no notch filter on mode 4"), "{line}");
+        }
         for (ours, key) in [
             (p.frequency_hz, "frequency_hz"),
             (p.damping_ratio, "damping_ratio"),

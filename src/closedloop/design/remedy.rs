@@ -9,7 +9,9 @@
 //! - *Delay* (both, at the file's rate, the controller unchanged): the largest delay
 //!   `τ ≤ τ_file` at which the loop is stable, by bisection ([`DELAY_BISECTIONS`] halvings of
 //!   `[0, τ_file]`), when it is stable with no delay at all.
-//! - *A notch or low-pass* at the frequency of the growing mode (the words of the verdict).
+//! - *Notch filters* (PID alone) on the elastic modes it drives unstable, checked on the whole
+//!   rotor at every design speed ([`super::notch_remedy`]). A low-pass, and a notch for PID +
+//!   LQG (whose gains would have to be designed again with it), are named but not tried.
 //!
 //! Each trial is judged at the speeds where the loop as built is unstable (at most
 //! [`MAX_REMEDY_SPEEDS`] of them, evenly picked, the first and the last kept): stable there
@@ -49,6 +51,8 @@ pub struct Remedy {
     pub stable_without_delay: Option<bool>,
     /// The largest delay at which it is stable, s (None: not even without one, or not searched).
     pub stable_below_delay_s: Option<f64>,
+    /// The notch filters tried on the destabilised elastic modes (None: not searched).
+    pub notch: Option<super::notch_remedy::NotchSearch>,
 }
 
 /// Up to [`MAX_REMEDY_SPEEDS`] of `speeds`, evenly picked, the first and last kept.
@@ -150,12 +154,13 @@ impl Designer<'_> {
         Ok(Some((true, Some(lo * tau))))
     }
 
-    /// The remedy of one unstable controller (module doc); None for a stable one.
+    /// The remedy of one unstable controller (module doc), the notch filters checked over
+    /// `speeds_hz`; None for a stable one.
     pub(super) fn remedy_for(
         &self,
         rotor: &ModalRotor,
         verdict: &ControllerOnRotor,
-        dsp: &GainTable,
+        (dsp, speeds_hz): (&GainTable, &[f64]),
         lp: Option<&SampledLoop>,
     ) -> Result<Option<Remedy>, DesignError> {
         if verdict.stable {
@@ -174,6 +179,10 @@ impl Designer<'_> {
             _ => (Vec::new(), None),
         };
         let delay = self.delay_search(rotor, &speeds, (&chains, t), ctrl.as_ref())?;
+        let notch = match verdict.controller {
+            LoopController::Pid => self.notch_search(rotor, &speeds, speeds_hz, lp)?,
+            _ => None,
+        };
         Ok(Some(Remedy {
             controller: verdict.controller,
             judged_at_speeds_hz: speeds,
@@ -182,6 +191,7 @@ impl Designer<'_> {
             file_delay_s: chains.iter().filter_map(|c| c.delay_s).reduce(f64::max),
             stable_without_delay: delay.map(|d| d.0),
             stable_below_delay_s: delay.and_then(|d| d.1),
+            notch,
         }))
     }
 }
@@ -216,6 +226,7 @@ impl Remedy {
             }
             _ => {}
         }
+        parts.extend(self.notch.as_ref().map(|n| n.words()));
         parts.join("; ")
     }
 }

@@ -582,7 +582,7 @@ impl Designer<'_> {
         let lqg = verdict(LoopController::Lqg, &pick(0, 1), &pick(1, 1));
         let mut remedies = Vec::new();
         for v in [&pid, &lqg] {
-            remedies.extend(self.remedy_for(&rotor, v, dsp, lp)?);
+            remedies.extend(self.remedy_for(&rotor, v, (dsp, speeds_hz), lp)?);
         }
         Ok(WholeRotor {
             loop_model: if sampled { "sampled" } else { "continuous" },

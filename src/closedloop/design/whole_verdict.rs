@@ -156,12 +156,21 @@ impl WholeRotor {
             .map(|r| r.words())
             .filter(|w| !w.is_empty())
             .map_or(String::new(), |w| format!("{w}; or "));
+        let notch_searched = self
+            .remedies
+            .iter()
+            .any(|r| r.controller == c.controller && r.notch.is_some());
         let elastic = p.mode.is_some_and(|m| m > self.rigid_modes);
         let mut s = format!(" To stabilise it: {searched}");
         let mut untried = Vec::new();
         if elastic {
+            let filter = if notch_searched {
+                "a low-pass"
+            } else {
+                "a notch or low-pass"
+            };
             untried.push(format!(
-                "a notch or low-pass at {:.0} Hz in the controller",
+                "{filter} at {:.0} Hz in the controller",
                 p.frequency_hz
             ));
         }

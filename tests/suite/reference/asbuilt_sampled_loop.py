@@ -9,6 +9,11 @@ sensor's first-order lags held over one sample (exact ZOH), the delay a whole nu
 The lead-lag's gains are the design's tuned ones (inputs here, as a file's gains would be; the
 test checks that they are the design's). No code of ambrotor is used.
 
+The file's [[controller.notch_filter]] tables run after the law of the AMBs they name: each the
+second-order section (s^2 + 2 g zeta w s + w^2)/(s^2 + 2 zeta w s + w^2), zeta = width/(2 f),
+g = 10^(-depth/20), its centre pre-warped (w_a = (2/T) tan(w T/2)) and mapped to z by substituting
+s = (2/T)(z - 1)/(z + 1) into its polynomials (a digital biquad; no state space of the law).
+
 Run:  python3 asbuilt_sampled_loop.py seed_rotor > ../../fixtures/whole_rotor_seed_sampled.json
       python3 asbuilt_sampled_loop.py ufu_amb_rig > ../../fixtures/whole_rotor_ufu_sampled.json
       python3 asbuilt_sampled_loop.py compressor > ../../fixtures/whole_rotor_compressor_sampled.json
@@ -23,14 +28,16 @@ import numpy as np
 import scipy.linalg as sl
 import scipy.signal as ss
 
-NAME = sys.argv[1]
+ROOT = Path(__file__).resolve().parents[3]
+# An example's name, or the path of a rotor file (a copy of an example with notch filters).
+FILE = Path(sys.argv[1]) if sys.argv[1].endswith(".toml") else ROOT / "examples" / f"{sys.argv[1]}.toml"
+NAME = FILE.stem
 # The design's tuned lead-lag gains of the seed example, A/m, AMB order (B2, B6).
 GAINS = {"seed_rotor": [1156.3873642557687, 1327.457022667926]}.get(NAME)
-SPEEDS_HZ = [0.0, 200.0, 400.0]
+SPEEDS_HZ = [float(v) for v in sys.argv[2].split(",")] if len(sys.argv) > 2 else [0.0, 200.0, 400.0]
 CUTOFF_HZ = 1900.0  # compare the poles below this (the seed's sensor filter's poles sit at 2 kHz)
 
-ROOT = Path(__file__).resolve().parents[3]
-spec = tomllib.loads((ROOT / "examples" / f"{NAME}.toml").read_text())
+spec = tomllib.loads(FILE.read_text())
 mat = {m["name"]: m for m in spec["material"]}
 
 # Mesh: each section split evenly, then a node at every station.
@@ -72,7 +79,7 @@ for (a, b, do, di, m) in elements:
     I = np.pi * (do**4 - di**4) / 64
     r = di / do
     kap = 6 * (1 + nu) * (1 + r * r) ** 2 / ((7 + 6 * nu) * (1 + r * r) ** 2 + (20 + 12 * nu) * r * r)
-    P = 12 * E * I / (kap * Gs * A * h * h)
+    P = 12 * E * I / (kap * Gs * A * h * h) if spec.get("model", {}).get("shear", True) else 0.0
     k = E * I / ((1 + P) * h**3) * np.array(
         [[12, 6 * h, -12, 6 * h], [6 * h, (4 + P) * h * h, -6 * h, (2 - P) * h * h],
          [-12, -6 * h, 12, -6 * h], [6 * h, (2 - P) * h * h, -6 * h, (4 + P) * h * h]])
@@ -117,6 +124,10 @@ mu0 = 4e-7 * np.pi
 ambs = spec["amb"]
 kis, kss = [], []
 for a in ambs:
+    if "current_gain" in a:  # an AMB given by its linearised coefficients
+        kis.append(a["current_gain"])
+        kss.append(a["negative_stiffness"])
+        continue
     kf = mu0 * a["coil_turns"] ** 2 * a["pole_area"] * np.cos(np.radians(a["pole_angle_deg"])) / 4
     kis.append(4 * kf * a["bias_current"] / a["air_gap"] ** 2)
     kss.append(4 * kf * a["bias_current"] ** 2 / a["air_gap"] ** 3)
@@ -124,9 +135,9 @@ sensor_of = []  # the nearest sensor to each AMB
 for a in ambs:
     sensor_of.append(min(spec["sensor"], key=lambda s: abs(s["z"] - a["z"]))["z"])
 
-chain = spec["controller"]["chain"]
-T = 1.0 / chain["sample_rate_hz"]
-wa = 2 * np.pi * chain["amplifier_bandwidth_hz"]
+chain = spec["controller"].get("chain", {})
+T = 1.0 / chain.get("sample_rate_hz", 10_000.0)  # ambrotor's documented default DSP rate
+wa = 2 * np.pi * chain["amplifier_bandwidth_hz"] if "amplifier_bandwidth_hz" in chain else None
 ws = 2 * np.pi * chain["sensor_bandwidth_hz"] if "sensor_bandwidth_hz" in chain else None
 # The delay as whole samples and a fraction of one (the compressor's 50 us at 10 kHz is half a
 # sample): over a sample the hold applies the command of d + 1 samples ago for the fraction, then
@@ -211,21 +222,26 @@ def sampled_plant(speed_hz):
     # States: q, q_dot, amplifier currents, sensor outputs (with a sensor lag); input: current
     # commands; output: the measured displacements.
     nsen = na if ws else 0
-    nx = 2 * N + na + nsen
+    namp = na if wa else 0  # no amplifier states for an ideal amplifier
+    nx = 2 * N + namp + nsen
     A = np.zeros((nx, nx))
     A[:N, N:2 * N] = np.eye(N)
     A[N:2 * N, :N] = -Minv @ K2
     A[N:2 * N, N:2 * N] = -Minv @ C2
-    A[N:2 * N, 2 * N:2 * N + na] = Minv @ Bf @ np.diag([kis[a] for a, _ in axes])
-    A[2 * N:2 * N + na, 2 * N:2 * N + na] = -wa * np.eye(na)
     B = np.zeros((nx, na))
-    B[2 * N:2 * N + na, :] = wa * np.eye(na)
-    if ws:
-        A[2 * N + na:, :N] = ws * Cy
-        A[2 * N + na:, 2 * N + na:] = -ws * np.eye(na)
-        Cp = np.hstack([np.zeros((na, 2 * N + na)), np.eye(na)])
+    force = Minv @ Bf @ np.diag([kis[a] for a, _ in axes])
+    if wa:
+        A[N:2 * N, 2 * N:2 * N + na] = force
+        A[2 * N:2 * N + na, 2 * N:2 * N + na] = -wa * np.eye(na)
+        B[2 * N:2 * N + na, :] = wa * np.eye(na)
     else:
-        Cp = np.hstack([Cy, np.zeros((na, N + na))])
+        B[N:2 * N, :] = force
+    if ws:
+        A[2 * N + namp:, :N] = ws * Cy
+        A[2 * N + namp:, 2 * N + namp:] = -ws * np.eye(na)
+        Cp = np.hstack([np.zeros((na, 2 * N + namp)), np.eye(na)])
+    else:
+        Cp = np.hstack([Cy, np.zeros((na, N + namp))])
     E = sl.expm(np.block([[A, B], [np.zeros((na, nx + na))]]) * T)
     Phi, Gam = E[:nx, :nx], E[:nx, nx:]
     # A delay of d samples: a shift register of the commands before the hold (the plant takes
@@ -273,9 +289,40 @@ def fractional_delay(A, B, Cp, nx, na, d, f):
     return Phi, Gam, Cp, sl.block_diag(A, np.zeros((nr, nr)))
 
 
+def notch_biquad(nf):
+    """The digital notch of one [[controller.notch_filter]] table: (numerator, denominator) in z,
+    highest power first (module doc)."""
+    f, width, depth = nf["frequency_hz"], nf["width_hz"], nf.get("depth_db", 40.0)
+    zeta, g = width / (2 * f), 10 ** (-depth / 20)
+    wa = 2 / T * np.tan(np.pi * f * T)
+    c = 2 / T
+    zm1, zp1 = np.array([1.0, -1.0]), np.array([1.0, 1.0])
+
+    def mapped(two_zeta):
+        return (c * c * np.polymul(zm1, zm1) + two_zeta * wa * c * np.polymul(zm1, zp1)
+                + wa * wa * np.polymul(zp1, zp1))
+
+    return mapped(2 * g * zeta), mapped(2 * zeta)
+
+
+def digital_law(a):
+    """The law of AMB `a` by Tustin, then its notch filters, as one discrete state space."""
+    Ad, Bd, Cd, Dd = tustin(*law(a))
+    for nf in spec["controller"].get("notch_filter", []):
+        if nf.get("amb", ambs[a]["name"]) != ambs[a]["name"]:
+            continue
+        An, Bn, Cn, Dn = ss.tf2ss(*notch_biquad(nf))
+        # Series: the law's output drives the notch.
+        Ad = np.block([[Ad, np.zeros((Ad.shape[0], An.shape[0]))], [Bn @ Cd, An]])
+        Bd = np.vstack([Bd, Bn @ Dd])
+        Cd = np.hstack([Dn @ Cd, Cn])
+        Dd = Dn @ Dd
+    return Ad, Bd, Cd, Dd
+
+
 def sampled_loop(speed_hz):
     Phi, Gam, Cp, A, axes = sampled_plant(speed_hz)
-    laws = [tustin(*law(a)) for a, _ in axes]
+    laws = [digital_law(a) for a, _ in axes]
     nc = sum(l[0].shape[0] for l in laws)
     Ak = sl.block_diag(*[l[0] for l in laws])
     Bk = sl.block_diag(*[l[1] for l in laws])
@@ -311,9 +358,12 @@ if __name__ == "__main__":
         z = np.linalg.eigvals(loop)
         lam = np.log(z.astype(complex)) / T
         keep = [(l.real, l.imag) for l in lam
-                if l.imag >= 0 and abs(l) < 2 * np.pi * CUTOFF_HZ and not aliased(l, plant_poles)]
+                if l.imag >= 0 and 1e-6 < abs(l) < 2 * np.pi * CUTOFF_HZ
+                and not aliased(l, plant_poles)]
         poles.append(keep)
-        k = int(np.argmax(np.abs(z)))
+        # The least damped pole of the loop. A PID without integral action keeps the script's
+        # integrator state, uncontrollable at z = 1 (lambda = 0): left out here and above.
+        k = int(np.argmax(np.where(np.abs(lam) > 1e-6, np.abs(z), 0.0)))
         if s == SPEEDS_HZ[-1]:
             l = lam[k]
             least = {"speed_hz": s, "radius": float(abs(z[k])), "frequency_hz": float(abs(l.imag) / (2 * np.pi)),

@@ -4,18 +4,27 @@ cylindrical element, no shear), the disk lumped at its node, modal damping on ev
 free-free mode, the AMB force law f = k_i i + k_s x, and the file's PID closed per axis, its
 sensor the nearest one. No code of ambrotor is used.
 
+The file's [[controller.notch_filter]] tables (an analog loop: no pre-warping) run after the PID
+of the AMBs they name, each N(s) = (s^2 + 2 g zeta w s + w^2)/(s^2 + 2 zeta w s + w^2),
+zeta = width/(2 f), g = 10^(-depth/20), realised by scipy's tf2ss.
+
 Run:  python3 whole_rotor_loop.py > ../../fixtures/whole_rotor_flywheel.json
+      python3 whole_rotor_loop.py FILE.toml   (a copy of the flywheel with notch filters)
 """
 
 import json
 import tomllib
 from pathlib import Path
 
+import sys
+
 import numpy as np
 import scipy.linalg as sl
+import scipy.signal as ss
 
 HERE = Path(__file__).parent
-spec = tomllib.loads((HERE / "flywheel_spillover.toml").read_text())
+FILE = Path(sys.argv[1]) if len(sys.argv) > 1 else HERE / "flywheel_spillover.toml"
+spec = tomllib.loads(FILE.read_text())
 mat = spec["material"][0]
 sh = spec["shaft"][0]
 rho, E = mat["density"], mat["youngs_modulus"]
@@ -66,6 +75,22 @@ c = spec["controller"]
 kp, kd, wd = c["kp"], c["kd"], 2 * np.pi * c["derivative_filter_hz"]
 
 
+def notches(amb):
+    """The notch sections of AMB `amb` in series, as one state space (A, B, C, D)."""
+    A, B, Cn, D = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.eye(1)
+    for nf in c.get("notch_filter", []):
+        if nf.get("amb", amb) != amb:
+            continue
+        f, width, depth = nf["frequency_hz"], nf["width_hz"], nf.get("depth_db", 40.0)
+        zn, g, wn = width / (2 * f), 10 ** (-depth / 20), 2 * np.pi * f
+        a2, b2, c2, d2 = ss.tf2ss([1, 2 * g * zn * wn, wn * wn], [1, 2 * zn * wn, wn * wn])
+        A = np.block([[A, np.zeros((A.shape[0], 2))], [b2 @ Cn, a2]])
+        B = np.vstack([B, b2 @ D])
+        Cn = np.hstack([d2 @ Cn, c2])
+        D = d2 @ D
+    return A, B, Cn, D
+
+
 def closed_loop(speed_hz):
     """The closed loop state matrix: (q_x, q_y, dq_x, dq_y, x_c per axis)."""
     Om = 2 * np.pi * speed_hz
@@ -81,20 +106,30 @@ def closed_loop(speed_hz):
             Kf[fa, fa] -= a["negative_stiffness"]
             axes.append((fa, ys, a["current_gain"]))
     na = len(axes)
+    nn = [notches(a["name"]) for a in ambs for _ in range(2)]
+    nt = 2 * N + na + sum(x[0].shape[0] for x in nn)
     Minv = np.linalg.inv(Mf)
-    Acl = np.zeros((2 * N + na, 2 * N + na))
+    Acl = np.zeros((nt, nt))
     Acl[:N, N:2 * N] = np.eye(N)
     Acl[N:2 * N, :N] = -Minv @ Kf
     Acl[N:2 * N, N:2 * N] = -Minv @ Cf
-    # e = -y; x_c' = -wd x_c + e; i = (kp + kd wd) e - kd wd^2 x_c
+    # e = -y; x_c' = -wd x_c + e; u = (kp + kd wd) e - kd wd^2 x_c; the notches take u to i.
+    off = 2 * N + na
     for k, (fa, ys, ki) in enumerate(axes):
         xc = 2 * N + k
         Acl[xc, xc] = -wd
         Acl[xc, ys] = -1.0
-        force = np.zeros(2 * N + na)
-        force[ys] = -(kp + kd * wd) * ki
-        force[xc] = -kd * wd * wd * ki
-        Acl[N:2 * N, :] += np.outer(Minv[:, fa], force)
+        u = np.zeros(nt)
+        u[ys] = -(kp + kd * wd)
+        u[xc] = -kd * wd * wd
+        An, Bn, Cn, Dn = nn[k]
+        m = An.shape[0]
+        Acl[off:off + m, off:off + m] = An
+        Acl[off:off + m, :] += np.outer(Bn[:, 0], u)
+        current = Dn[0, 0] * u
+        current[off:off + m] += Cn[0]
+        off += m
+        Acl[N:2 * N, :] += np.outer(Minv[:, fa], ki * current)
     return Acl
 
 

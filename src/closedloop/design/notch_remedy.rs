@@ -1,0 +1,302 @@
+//! The notch-filter remedy of a radial law that drives elastic modes unstable on the whole rotor
+//! ([`crate::control::band_stop`]): the design tries structural notch filters centred on the
+//! destabilised modes and checks each on the loop as built.
+//!
+//! - *The modes*: every elastic plane mode (above the rigid ones; for a sampled loop, at rest
+//!   below the DSP's Nyquist frequency: a mode seen aliased is not one a notch can reach) with a
+//!   growing pole of PID alone at the judged speeds ([`super::remedy`]); its band `[f_lo, f_hi]`
+//!   is the range of its growing poles' frequencies over those speeds (gyroscopic splitting
+//!   moves it with the speed), at least `0.1 f` wide about its middle `f`. Each mode has its own
+//!   notch: where two bands overlap, the two sections in series make one deeper notch (merging
+//!   them into one section over the union was tried and failed on a flywheel that this passes).
+//! - *The trials*: one notch per band, centred at its middle, of width `m (f_hi − f_lo)` for
+//!   `m` in [`WIDTH_MULTIPLES`] (narrowest first: the least phase lost at the rigid modes) and
+//!   each depth of [`DEPTHS_DB`], until one is checked.
+//! - *Checked*: the law followed by the trial's notches, discretised as the DSP runs it, is stable
+//!   on the converged whole rotor at every design speed, and every rigid mode's least damping
+//!   ratio over the speeds keeps at least [`RIGID_DAMPING_KEPT`] of its value without the notches.
+//!   Only then does the verdict name the filter as checked; otherwise it says what was tried.
+
+use super::whole_rotor::{grows, LoopPole};
+use super::{DesignError, Designer, SampledLoop};
+use crate::closedloop::modal_plant::ModalRotor;
+use crate::control::band_stop::notched;
+use crate::control::{block_diagonal, discrete_controller};
+use crate::input::NotchFilter;
+use crate::statespace::StateSpace;
+use serde::Serialize;
+
+/// The widths tried, as multiples of a mode's band (module doc).
+pub const WIDTH_MULTIPLES: [f64; 4] = [1.0, 1.5, 2.0, 3.0];
+/// The depths tried, dB.
+pub const DEPTHS_DB: [f64; 2] = [20.0, 40.0];
+/// The fraction of the rigid modes' least damping ratio a checked notch must keep.
+pub const RIGID_DAMPING_KEPT: f64 = 0.8;
+
+/// A destabilised elastic mode one notch covers.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NotchedMode {
+    /// Plane mode number (1 = lowest, rigid modes first).
+    pub mode: usize,
+    /// The range of their growing poles' frequencies over the judged speeds, Hz (module doc).
+    pub band_hz: [f64; 2],
+}
+
+/// `bands` (mode, `[f_lo, f_hi]`) widened to `0.1 f` about their middles, in mode order.
+fn widened(mut bands: Vec<(usize, [f64; 2])>) -> Vec<NotchedMode> {
+    bands.sort_by_key(|b| b.0);
+    bands
+        .into_iter()
+        .map(|(mode, b)| {
+            let f = 0.5 * (b[0] + b[1]);
+            let half = 0.5 * (b[1] - b[0]).max(0.1 * f);
+            NotchedMode {
+                mode,
+                band_hz: [f - half, f + half],
+            }
+        })
+        .collect()
+}
+
+/// The result of the notch search (module doc).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NotchSearch {
+    pub modes: Vec<NotchedMode>,
+    /// Sets of notch filters tried.
+    pub tried: usize,
+    /// The first set with which the loop is stable at every design speed and the rigid modes
+    /// keep their damping (None: none of them).
+    pub checked: Option<Vec<NotchFilter>>,
+    /// Of the sets tried, the least damped growing pole of the one that came closest (None when
+    /// one is checked, or every set failed on the rigid modes' damping only).
+    pub closest: Option<LoopPole>,
+    /// The rigid modes' least damping ratio without the notches.
+    pub rigid_damping_ratio: f64,
+}
+
+/// The trial sets: one notch per mode of `modes`, per width and depth (module doc).
+fn trial_sets(modes: &[NotchedMode]) -> Vec<Vec<NotchFilter>> {
+    let mut sets = Vec::new();
+    for &m in &WIDTH_MULTIPLES {
+        for &depth_db in &DEPTHS_DB {
+            sets.push(
+                modes
+                    .iter()
+                    .map(|n| {
+                        let f = 0.5 * (n.band_hz[0] + n.band_hz[1]);
+                        let band = n.band_hz[1] - n.band_hz[0];
+                        NotchFilter {
+                            frequency_hz: f,
+                            width_hz: (m * band).min(1.5 * f),
+                            depth_db,
+                            amb: None,
+                        }
+                    })
+                    .collect(),
+            );
+        }
+    }
+    sets
+}
+
+/// The least damping ratio of the rigid modes' poles (`mode ≤ rigid`) in `poles`.
+fn rigid_damping(poles: &[LoopPole], rigid: usize) -> f64 {
+    poles
+        .iter()
+        .filter(|p| p.mode.is_some_and(|m| m <= rigid) && p.frequency_hz > 0.0)
+        .map(|p| p.damping_ratio)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The least damped growing pole of `poles` (None: none grows).
+fn worst_growing(poles: &[LoopPole]) -> Option<LoopPole> {
+    poles
+        .iter()
+        .filter(|p| grows(p))
+        .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
+        .cloned()
+}
+
+impl Designer<'_> {
+    /// PID alone followed by `notches`, as the DSP runs it.
+    pub fn pid_with_notches(&self, notches: &[NotchFilter]) -> Result<StateSpace, DesignError> {
+        let blocks: Vec<StateSpace> = self
+            .loops
+            .iter()
+            .zip(&self.axes)
+            .map(|(l, ax)| {
+                Ok(notched(
+                    l.controller()?,
+                    notches,
+                    (&ax.amb, &ax.name),
+                    &l.chain,
+                )?)
+            })
+            .collect::<Result<_, DesignError>>()?;
+        let pid = block_diagonal(&blocks)?;
+        Ok(match self.sampled_loop_of_file()? {
+            Some(lp) => discrete_controller(&pid, lp.sample_time_s, lp.rule)?,
+            None => pid,
+        })
+    }
+
+    /// The elastic modes PID alone drives unstable at `speeds` on `rotor` (module doc).
+    fn destabilised_modes(
+        &self,
+        rotor: &ModalRotor,
+        speeds: &[f64],
+        lp: Option<&SampledLoop>,
+    ) -> Result<Vec<NotchedMode>, DesignError> {
+        let pid = self.pid_as_run()?;
+        let nyquist = lp.map_or(f64::INFINITY, |l| 0.5 / l.sample_time_s);
+        let reachable = |m: usize| rotor.omega[m - 1] / (2.0 * std::f64::consts::PI) < nyquist;
+        let mut bands: Vec<(usize, [f64; 2])> = Vec::new();
+        for &s in speeds {
+            for p in self.poles_with(Some(rotor), s, &pid)? {
+                let Some(m) = p.mode.filter(|&m| m > rotor.rigid && reachable(m)) else {
+                    continue;
+                };
+                if !grows(&p) || p.frequency_hz <= 0.0 {
+                    continue;
+                }
+                let f = p.frequency_hz;
+                match bands.iter_mut().find(|n| n.0 == m) {
+                    Some((_, b)) => *b = [b[0].min(f), b[1].max(f)],
+                    None => bands.push((m, [f; 2])),
+                }
+            }
+        }
+        Ok(widened(bands))
+    }
+
+    /// The loop of `controller` at every speed of `speeds`: its least damped growing pole (None:
+    /// stable at all of them, or the first growing one found when `stop_early`) and its rigid
+    /// modes' least damping ratio.
+    fn notch_trial(
+        &self,
+        rotor: &ModalRotor,
+        speeds: &[f64],
+        controller: &StateSpace,
+        stop_early: bool,
+    ) -> Result<(Option<LoopPole>, f64), DesignError> {
+        let (mut worst, mut rigid): (Option<LoopPole>, f64) = (None, f64::INFINITY);
+        for &s in speeds {
+            let poles = self.poles_with(Some(rotor), s, controller)?;
+            rigid = rigid.min(rigid_damping(&poles, rotor.rigid));
+            if let Some(p) = worst_growing(&poles) {
+                if worst
+                    .as_ref()
+                    .is_none_or(|w| p.damping_ratio < w.damping_ratio)
+                {
+                    worst = Some(p);
+                }
+                if stop_early {
+                    break;
+                }
+            }
+        }
+        Ok((worst, rigid))
+    }
+
+    /// The notch search for PID alone (module doc); None when no elastic mode grows.
+    pub(super) fn notch_search(
+        &self,
+        rotor: &ModalRotor,
+        judged: &[f64],
+        speeds_hz: &[f64],
+        lp: Option<&SampledLoop>,
+    ) -> Result<Option<NotchSearch>, DesignError> {
+        let modes = self.destabilised_modes(rotor, judged, lp)?;
+        if modes.is_empty() {
+            return Ok(None);
+        }
+        let (_, rigid0) = self.notch_trial(rotor, speeds_hz, &self.pid_as_run()?, false)?;
+        let sets = trial_sets(&modes);
+        let mut closest: Option<LoopPole> = None;
+        for (k, set) in sets.iter().enumerate() {
+            let ctl = self.pid_with_notches(set)?;
+            let (w, _) = self.notch_trial(rotor, judged, &ctl, false)?;
+            let (w, rigid) = match w {
+                Some(w) => (Some(w), f64::NAN),
+                None => self.notch_trial(rotor, speeds_hz, &ctl, false)?,
+            };
+            match w {
+                None if rigid >= RIGID_DAMPING_KEPT * rigid0 => {
+                    return Ok(Some(NotchSearch {
+                        modes,
+                        tried: k + 1,
+                        checked: Some(set.clone()),
+                        closest: None,
+                        rigid_damping_ratio: rigid0,
+                    }))
+                }
+                None => {}
+                Some(w) => {
+                    if closest
+                        .as_ref()
+                        .is_none_or(|c| w.damping_ratio > c.damping_ratio)
+                    {
+                        closest = Some(w);
+                    }
+                }
+            }
+        }
+        Ok(Some(NotchSearch {
+            modes,
+            tried: sets.len(),
+            checked: None,
+            closest,
+            rigid_damping_ratio: rigid0,
+        }))
+    }
+}
+
+impl NotchSearch {
+    /// The search's result in words (a clause of the remedy).
+    pub fn words(&self) -> String {
+        let modes: Vec<String> = self
+            .modes
+            .iter()
+            .map(|m| {
+                format!(
+                    "mode {} ({:.0}-{:.0} Hz)",
+                    m.mode, m.band_hz[0], m.band_hz[1]
+                )
+            })
+            .collect();
+        match &self.checked {
+            Some(set) => {
+                let filters: Vec<String> = set
+                    .iter()
+                    .map(|n| {
+                        format!(
+                            "frequency_hz = {:.1}, width_hz = {:.1}, depth_db = {:.0}",
+                            n.frequency_hz, n.width_hz, n.depth_db
+                        )
+                    })
+                    .collect();
+                format!(
+                    "notch filters on {} ([[controller.notch_filter]] {}) (checked: stable on \
+                     the whole rotor at every design speed, rigid modes' damping kept)",
+                    modes.join(", "),
+                    filters.join("; ")
+                )
+            }
+            None => {
+                let why = match &self.closest {
+                    Some(p) => format!(
+                        "the closest left a pole at {:.1} Hz, damping ratio {:.2e} at {} Hz",
+                        p.frequency_hz, p.damping_ratio, p.speed_hz
+                    ),
+                    None => "each cost the rigid modes their damping".to_string(),
+                };
+                format!(
+                    "no notch filter on {} makes it stable ({} sets of widths and depths \
+                     tried; {why})",
+                    modes.join(", "),
+                    self.tried
+                )
+            }
+        }
+    }
+}
