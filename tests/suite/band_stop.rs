@@ -51,7 +51,7 @@ fn closed_form(n: &NotchFilter, centre: f64, w: f64) -> c64 {
 fn the_analog_section_is_its_closed_form() {
     let n = notch(730.0, 150.0, 30.0);
     let chain = SignalChain::default();
-    let sys = notched(unit_law(), &[n.clone()], ("AMB1", "x"), &chain).unwrap();
+    let sys = notched(unit_law(), std::slice::from_ref(&n), ("AMB1", "x"), &chain).unwrap();
     let w0 = 2.0 * PI * n.frequency_hz;
     let mut worst: f64 = 0.0;
     for k in 0..=500 {
@@ -88,7 +88,7 @@ fn the_digital_notch_sits_at_its_frequency() {
         sample_rate_hz: Some(20_000.0),
         ..SignalChain::default()
     };
-    let sys = notched(unit_law(), &[n.clone()], ("AMB1", "x"), &chain).unwrap();
+    let sys = notched(unit_law(), std::slice::from_ref(&n), ("AMB1", "x"), &chain).unwrap();
     let digital = sys.c2d_tustin(t, None).unwrap();
     let warped_centre = 2.0 / t * (PI * n.frequency_hz * t).tan();
     let mut worst: f64 = 0.0;

@@ -77,15 +77,14 @@ fn the_checked_notch_makes_the_flywheel_stable_as_built() {
     )
     .unwrap();
     let p = w.pid.least_damped.unwrap();
-    let reference = &fx["least_damped_at_top"];
+    let r = |k: &str| fx["least_damped_at_top"][k].as_f64().unwrap();
     assert_eq!(p.speed_hz, 400.0);
-    let f_ref = reference["frequency_hz"].as_f64().unwrap();
-    let z_ref = reference["damping_ratio"].as_f64().unwrap();
-    assert!(
-        (p.frequency_hz / f_ref - 1.0).abs() < 0.01,
-        "{p:?} vs {f_ref}"
+    let (df, dz) = (
+        p.frequency_hz / r("frequency_hz") - 1.0,
+        p.damping_ratio - r("damping_ratio"),
     );
-    assert!((p.damping_ratio - z_ref).abs() < 1e-3, "{p:?} vs {z_ref}");
+    eprintln!("least damped: {p:?}, relative frequency {df:e}, damping ratio {dz:e}");
+    assert!(df.abs() < 0.01 && dz.abs() < 1e-3, "{p:?}");
     let spec = &study.spec;
     let designer = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
     let pid = designer.pid_as_run().unwrap();
@@ -96,6 +95,7 @@ fn the_checked_notch_makes_the_flywheel_stable_as_built() {
             &fx["poles"][i],
             &designer.poles_with(Some(&rotor), s, &pid).unwrap(),
         );
+        eprintln!("at {s} Hz: poles to {e:e}");
         assert!(e < 1e-3, "at {s} Hz: {e:e}");
     }
 }

@@ -170,14 +170,12 @@ impl Designer<'_> {
     }
 
     /// The loop of `controller` at every speed of `speeds`: its least damped growing pole (None:
-    /// stable at all of them, or the first growing one found when `stop_early`) and its rigid
-    /// modes' least damping ratio.
+    /// stable at all of them) and its rigid modes' least damping ratio.
     fn notch_trial(
         &self,
         rotor: &ModalRotor,
         speeds: &[f64],
         controller: &StateSpace,
-        stop_early: bool,
     ) -> Result<(Option<LoopPole>, f64), DesignError> {
         let (mut worst, mut rigid): (Option<LoopPole>, f64) = (None, f64::INFINITY);
         for &s in speeds {
@@ -189,9 +187,6 @@ impl Designer<'_> {
                     .is_none_or(|w| p.damping_ratio < w.damping_ratio)
                 {
                     worst = Some(p);
-                }
-                if stop_early {
-                    break;
                 }
             }
         }
@@ -210,15 +205,15 @@ impl Designer<'_> {
         if modes.is_empty() {
             return Ok(None);
         }
-        let (_, rigid0) = self.notch_trial(rotor, speeds_hz, &self.pid_as_run()?, false)?;
+        let (_, rigid0) = self.notch_trial(rotor, speeds_hz, &self.pid_as_run()?)?;
         let sets = trial_sets(&modes);
         let mut closest: Option<LoopPole> = None;
         for (k, set) in sets.iter().enumerate() {
             let ctl = self.pid_with_notches(set)?;
-            let (w, _) = self.notch_trial(rotor, judged, &ctl, false)?;
+            let (w, _) = self.notch_trial(rotor, judged, &ctl)?;
             let (w, rigid) = match w {
                 Some(w) => (Some(w), f64::NAN),
-                None => self.notch_trial(rotor, speeds_hz, &ctl, false)?,
+                None => self.notch_trial(rotor, speeds_hz, &ctl)?,
             };
             match w {
                 None if rigid >= RIGID_DAMPING_KEPT * rigid0 => {
@@ -230,15 +225,14 @@ impl Designer<'_> {
                         rigid_damping_ratio: rigid0,
                     }))
                 }
-                None => {}
-                Some(w) => {
+                Some(w)
                     if closest
                         .as_ref()
-                        .is_none_or(|c| w.damping_ratio > c.damping_ratio)
-                    {
-                        closest = Some(w);
-                    }
+                        .is_none_or(|c| w.damping_ratio > c.damping_ratio) =>
+                {
+                    closest = Some(w)
                 }
+                _ => {}
             }
         }
         Ok(Some(NotchSearch {
