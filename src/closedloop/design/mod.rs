@@ -39,6 +39,7 @@ mod critical;
 mod digital;
 mod exact;
 mod loop_poles;
+mod notch_remedy;
 mod notes;
 mod on_amb;
 mod parts;
