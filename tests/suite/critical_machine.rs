@@ -261,3 +261,46 @@ fn a_repeated_pole_at_rest_is_followed_into_both_whirls() {
         assert_eq!(c.rigid, Some(true));
     }
 }
+
+/// A heavily damped pole that the energy measure names by the same plane mode (a pole of the
+/// controller, ζ 0.99 at 1.4 Hz) is not a third branch of the repeated pole at rest: the poles
+/// are followed one-to-one, nearest in the complex plane first, so the two branches of the
+/// rotor's pole take its two copies and the crossings are the two of
+/// `a_repeated_pole_at_rest_is_followed_into_both_whirls`, to 1e-12.
+#[test]
+fn a_damped_pole_of_the_same_mode_is_not_a_third_branch() {
+    use ambrotor::closedloop::whole_campbell::machine_crossings;
+    use ambrotor::closedloop::whole_rotor::LoopPole;
+    let pole = |speed_hz: f64, frequency_hz: f64, zeta: f64, whirl: Whirl| {
+        let wd = 2.0 * PI * frequency_hz;
+        LoopPole {
+            speed_hz,
+            frequency_hz,
+            damping_ratio: zeta,
+            growth_per_s: -zeta * wd / (1.0 - zeta * zeta).sqrt(),
+            radius: None,
+            round_off: 0.0,
+            mode: Some(2),
+            whirl: Some(whirl),
+        }
+    };
+    let at_rest = vec![
+        pole(0.0, 9.2, 0.1, Whirl::Backward),
+        pole(0.0, 9.2, 0.1, Whirl::Backward),
+    ];
+    let spinning = vec![
+        pole(10.0, 1.4, 0.99, Whirl::Backward),
+        pole(10.0, 8.9, 0.1, Whirl::Backward),
+        pole(10.0, 9.6, 0.1, Whirl::Forward),
+    ];
+    let list = machine_crossings(&[at_rest, spinning], 2);
+    assert_eq!(list.len(), 2, "{list:?}");
+    for (c, whirl, f1) in [
+        (&list[0], Whirl::Backward, 8.9),
+        (&list[1], Whirl::Forward, 9.6),
+    ] {
+        let expected = 9.2 / (1.0 - (f1 - 9.2) / 10.0);
+        assert_eq!(c.whirl, Some(whirl), "{c:?}");
+        assert!((c.speed_hz - expected).abs() < 1e-12, "{c:?} vs {expected}");
+    }
+}

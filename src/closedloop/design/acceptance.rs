@@ -22,17 +22,20 @@
 //!
 //! *Closed-loop critical speeds*: the crossings of every closed-loop Campbell curve with 1×
 //! (rigid modes included), per controller: between two speeds `s_0 < s_1` of the grid a mode
-//! with `f_0 > s_0` whose nearest mode at `s_1` has `f_1 ≤ s_1` crosses at
+//! with `f_0 > s_0` that continues into a mode at `s_1` with `f_1 ≤ s_1` crosses at
 //! `s = s_0 + (s_1 − s_0) (f_0 − s_0)/((f_0 − s_0) − (f_1 − s_1))` (linear), its damping ratio
-//! interpolated likewise, with the slope `(f_1 − f_0)/(s_1 − s_0)`. Each mode at `s_1` ends one
-//! crossing of a grid interval (the x/y duplicates of one mode are one crossing), and two
-//! crossings are merged only when they are the same to 1e-9: a forward and a backward mode
-//! crossing 1× a fraction of a hertz apart are two crossings, each with its whirl.
+//! interpolated likewise, with the slope `(f_1 − f_0)/(s_1 − s_0)`. The modes of neighbouring
+//! speeds are paired one-to-one, nearest in the complex plane first (`follow.rs`): each mode
+//! ends at most one crossing of a grid interval, and the repeated pole at rest (the x and y
+//! copies of a mode) continues into both its forward and its backward branch. Two crossings
+//! are merged only when they are the same to 1e-9: a forward and a backward mode crossing 1× a
+//! fraction of a hertz apart are two crossings, each with its whirl.
 
 use super::api617::UnbalancePeak;
 use super::exact::axis_plant;
+use super::follow::{at_rest, one_to_one, s_plane, within_reach};
 use super::{CriticalSpeeds, DesignError, Designer, SpeedPoint};
-use crate::closedloop::analysis::log_grid;
+use crate::closedloop::analysis::{log_grid, ClosedLoopMode};
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::lq::lqg_closed;
 use crate::closedloop::lqg::Estimator;
@@ -215,26 +218,39 @@ pub fn lqg_sensitivity(
     )?)
 }
 
+/// The one-to-one pairs `(m_0, m_1)` of the modes of two neighbouring Campbell points
+/// ([`super::follow`]: nearest in the complex plane first; at rest the x and y copies of a mode
+/// are one repeated pole that continues into both its branches).
+fn followed<'a>(
+    p0: &'a SpeedPoint,
+    p1: &'a SpeedPoint,
+) -> Vec<(&'a ClosedLoopMode, &'a ClosedLoopMode)> {
+    let plane = |m: &ClosedLoopMode| s_plane(m.frequency_hz, m.damping_ratio);
+    let s0: Vec<c64> = p0.modes.iter().map(plane).collect();
+    let s1: Vec<c64> = p1.modes.iter().map(plane).collect();
+    let (kept, capacity) = if p0.speed_hz == 0.0 {
+        at_rest(&s0)
+    } else {
+        ((0..s0.len()).collect(), vec![1; s0.len()])
+    };
+    let step = p1.speed_hz - p0.speed_hz;
+    one_to_one(kept.len(), s1.len(), &capacity, |i, j| {
+        let (a, b) = (s0[kept[i]], s1[j]);
+        within_reach(a, b, step).then_some((0, (a - b).norm()))
+    })
+    .into_iter()
+    .map(|(i, j)| (&p0.modes[kept[i]], &p1.modes[j]))
+    .collect()
+}
+
 /// Closed-loop critical speeds of one Campbell diagram (module doc).
 pub fn crossings(points: &[SpeedPoint]) -> Vec<ClosedLoopCritical> {
     let mut out: Vec<ClosedLoopCritical> = Vec::new();
     for w in points.windows(2) {
-        let (p0, p1) = (&w[0], &w[1]);
-        let (s0, s1) = (p0.speed_hz, p1.speed_hz);
-        let mut ended: Vec<usize> = Vec::new();
-        for m0 in p0.modes.iter().filter(|m| m.frequency_hz > s0) {
-            let Some((j, m1)) = p1.modes.iter().enumerate().min_by(|(_, a), (_, b)| {
-                (a.frequency_hz - m0.frequency_hz)
-                    .abs()
-                    .total_cmp(&(b.frequency_hz - m0.frequency_hz).abs())
-            }) else {
-                continue;
-            };
-            if ended.contains(&j) {
-                continue;
-            }
+        let (s0, s1) = (w[0].speed_hz, w[1].speed_hz);
+        for (m0, m1) in followed(&w[0], &w[1]) {
             let (g0, g1) = (m0.frequency_hz - s0, m1.frequency_hz - s1);
-            if g1 > 0.0 {
+            if g0 <= 0.0 || g1 > 0.0 {
                 continue;
             }
             let t = g0 / (g0 - g1);
@@ -248,7 +264,6 @@ pub fn crossings(points: &[SpeedPoint]) -> Vec<ClosedLoopCritical> {
                 .iter()
                 .all(|o| (o.speed_hz / c.speed_hz - 1.0).abs() > 1e-9)
             {
-                ended.push(j);
                 out.push(c);
             }
         }

@@ -38,6 +38,7 @@ pub mod api617_crossings;
 mod critical;
 mod digital;
 mod exact;
+mod follow;
 mod notes;
 mod on_amb;
 mod parts;

@@ -4,17 +4,20 @@
 //! Per speed, the poles of the loop of one controller on the converged whole rotor
 //! ([`Designer::poles_with`]), the oscillating ones of the rotor's plane modes (a controller or
 //! chain pole is left out), each with the plane mode it lives in and its whirl
-//! ([`super::whole_rotor::whirl_of`]). A crossing: between grid speeds `s_0 < s_1`, a pole at
-//! `s_0` with `f_0 > s_0` and the pole at `s_1` of the same whirl (the same plane mode when
-//! there is one) nearest in frequency with `f_1 ≤ s_1`, `p_0` being in turn the pole at `s_0`
-//! nearest to it, at
+//! ([`super::whole_rotor::whirl_of`]). The poles of neighbouring grid speeds are paired
+//! one-to-one, nearest in the complex plane first, of the same whirl (`follow.rs`), so each pole is followed once and crosses 1× once per interval at
+//! most. A crossing: between grid speeds `s_0 < s_1`, a pole at `s_0` with `f_0 > s_0`
+//! followed into a pole with `f_1 ≤ s_1`, at
 //! `s = s_0 + (s_1 − s_0) (f_0 − s_0)/((f_0 − s_0) − (f_1 − s_1))`, its damping ratio
-//! interpolated likewise. Every crossing is kept (a forward and a backward one a fraction of a
-//! hertz apart are two, each with its whirl); the conjugate of a pole is the same pole.
+//! interpolated likewise, then refined on the loop itself (Illinois regula falsi, the pole
+//! followed along the bracket's line in the complex plane). Every crossing is kept (a forward
+//! and a backward one a fraction of a hertz apart are two, each with its whirl); the conjugate
+//! of a pole is the same pole.
 //! *Rigid* is the shape: the pole's plane mode is a rigid-body mode of the FE rotor (its
 //! dominant modal participation), not the pole's rank.
 
 use super::acceptance::ClosedLoopCritical;
+use super::follow::{self, PairKey};
 use super::whole_rotor::{grows, LoopPole, MODE_STEP};
 pub use super::whole_verdict::speed_runs;
 use super::{Acceptance, CriticalSpeeds, DesignError, Designer, GainTable, SpeedPoint};
@@ -23,6 +26,7 @@ use crate::closedloop::modal_plant::ModalRotor;
 use crate::fe::FeModel;
 use crate::modal::Whirl;
 use crate::statespace::StateSpace;
+use faer::c64;
 use serde::Serialize;
 
 /// A crossing of the whole rotor's closed-loop Campbell diagram with 1×.
@@ -137,8 +141,13 @@ pub fn rotor_poles(poles: &[LoopPole]) -> Vec<LoopPole> {
 }
 
 /// A crossing between two grid speeds with its bracket: `(s_0, f_0 − s_0)` and
-/// `(s_1, f_1 − s_1)`.
-type Bracketed = (MachineCritical, [(f64, f64); 2]);
+/// `(s_1, f_1 − s_1)`, and the two poles in the complex plane (rad/s).
+type Bracketed = (MachineCritical, [(f64, f64); 2], [c64; 2]);
+
+/// A rotor pole in the complex plane, rad/s.
+fn plane(p: &LoopPole) -> c64 {
+    c64::new(p.growth_per_s, 2.0 * std::f64::consts::PI * p.frequency_hz)
+}
 
 /// The crossings of the per-speed poles `points` with their brackets (module doc).
 fn bracketed(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Bracketed> {
@@ -151,7 +160,7 @@ fn bracketed(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Bracketed> {
         let (s0, s1) = (a.speed_hz, b.speed_hz);
         for (p0, p1) in brackets(&w[0], &w[1]) {
             let (g0, g1) = (p0.frequency_hz - s0, p1.frequency_hz - s1);
-            if g1 > 0.0 {
+            if g0 <= 0.0 || g1 > 0.0 {
                 continue;
             }
             let t = g0 / (g0 - g1);
@@ -163,66 +172,60 @@ fn bracketed(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Bracketed> {
                 mode: p0.mode,
                 rigid: p0.mode.map(|m| m <= rigid_modes),
             };
-            out.push((c, [(s0, g0), (s1, g1)]));
+            out.push((c, [(s0, g0), (s1, g1)], [plane(&p0), plane(&p1)]));
         }
     }
     out.sort_by(|a, b| a.0.speed_hz.total_cmp(&b.0.speed_hz));
     out
 }
 
-/// The pole pairs `(p_0, p_1)` of two neighbouring grid speeds that are one pole followed from
-/// `s_0` to `s_1`. Away from rest a pole at `s_1` continues the pole at `s_0` of its whirl and
-/// mode nearest in frequency, and only when each is the other's nearest (a label that changes
-/// between the grid speeds is not a crossing). At rest (`s_0 = 0`) whirl is not defined: the x
-/// and y copies of a mode are one repeated pole whose whirl label is the round-off's, and the
-/// pole splits into a forward and a backward branch as the rotor spins. Each pole at `s_1` then
-/// continues the pole of its mode at rest nearest in frequency, whatever its label, so both
-/// branches are followed.
-fn brackets(w0: &[LoopPole], w1: &[LoopPole]) -> Vec<(LoopPole, LoopPole)> {
-    let s0 = w0.first().map_or(0.0, |p| p.speed_hz);
-    if s0 == 0.0 {
-        return w1
-            .iter()
-            .filter_map(|p1| {
-                let p0 = w0
-                    .iter()
-                    .filter(|q| p1.mode.is_none() || q.mode == p1.mode)
-                    .min_by(|x, y| {
-                        (x.frequency_hz - p1.frequency_hz)
-                            .abs()
-                            .total_cmp(&(y.frequency_hz - p1.frequency_hz).abs())
-                    })?;
-                Some((*p0, *p1))
-            })
-            .collect();
+/// The rank of `p1` as the continuation of `p0` ([`follow::one_to_one`]): the same whirl
+/// (where both have one; at rest whirl is not defined) and within reach, nearest in the complex
+/// plane first. The plane mode is no criterion: the dominant mode of a pole that lives partly in
+/// the controller changes with speed.
+fn continuation(p0: &LoopPole, p1: &LoopPole, at_rest: bool) -> Option<PairKey> {
+    let whirls = !at_rest && p0.whirl.is_some() && p1.whirl.is_some();
+    let step = p1.speed_hz - p0.speed_hz;
+    if whirls && p0.whirl != p1.whirl || !follow::within_reach(plane(p0), plane(p1), step) {
+        return None;
     }
-    w0.iter()
-        .filter(|p| p.frequency_hz > s0)
-        .filter_map(|p0| {
-            let p1 = same_pole(w1, p0, p0.frequency_hz)?;
-            // The continuation both ways: a pole at `s_1` that another pole at `s_0` is nearer
-            // to is that pole's, not `p0`'s.
-            let back = same_pole(w0, &p1, p1.frequency_hz);
-            (!back.is_some_and(|q| q != *p0)).then_some((*p0, p1))
-        })
-        .collect()
+    Some((0, (plane(p0) - plane(p1)).norm()))
 }
 
-/// The pole of `poles` that continues `p` (the same whirl, the same plane mode when there is
-/// one, else any mode) nearest to `near_hz` in frequency.
-fn same_pole(poles: &[LoopPole], p: &LoopPole, near_hz: f64) -> Option<LoopPole> {
-    let near = |same_mode: bool| {
-        poles
-            .iter()
-            .filter(|q| q.whirl == p.whirl && (!same_mode || q.mode == p.mode))
-            .min_by(|x, y| {
-                (x.frequency_hz - near_hz)
-                    .abs()
-                    .total_cmp(&(y.frequency_hz - near_hz).abs())
-            })
-            .copied()
+/// The pole pairs `(p_0, p_1)` of two neighbouring grid speeds that are one pole followed from
+/// `s_0` to `s_1`: the one-to-one pairing of [`follow`] (nearest in the complex plane first,
+/// damping included, so a heavily damped controller pole that the energy measure names by a
+/// plane mode is not taken for the rotor's pole of that mode; each pole followed once). At rest
+/// (`s_0 = 0`) whirl is not defined: the x and y copies of a mode are one repeated pole whose
+/// whirl label is the round-off's, and it continues into both of its branches.
+fn brackets(w0: &[LoopPole], w1: &[LoopPole]) -> Vec<(LoopPole, LoopPole)> {
+    let s0 = w0.first().map_or(0.0, |p| p.speed_hz);
+    let rest = s0 == 0.0;
+    let (kept, capacity) = if rest {
+        follow::at_rest(&w0.iter().map(plane).collect::<Vec<_>>())
+    } else {
+        ((0..w0.len()).collect(), vec![1; w0.len()])
     };
-    near(true).or_else(|| near(false))
+    follow::one_to_one(kept.len(), w1.len(), &capacity, |i, j| {
+        continuation(&w0[kept[i]], &w1[j], rest)
+    })
+    .into_iter()
+    .map(|(i, j)| (w0[kept[i]], w1[j]))
+    .collect()
+}
+
+/// The pole of `poles` that continues the pole expected at `near` (complex plane) of `whirl`:
+/// the same whirl, nearest to `near`.
+fn same_pole(poles: &[LoopPole], whirl: Option<Whirl>, near: c64) -> Option<LoopPole> {
+    poles
+        .iter()
+        .filter(|q| whirl.is_none() || q.whirl == whirl)
+        .min_by(|x, y| {
+            (plane(x) - near)
+                .norm()
+                .total_cmp(&(plane(y) - near).norm())
+        })
+        .copied()
 }
 
 /// The poles of `poles` seen at their own frequency: in a loop sampled every `t` a pole's
@@ -262,50 +265,46 @@ pub fn machine_crossings(points: &[Vec<LoopPole>], rigid_modes: usize) -> Vec<Ma
 /// the controller that the rotor's energy measure names by a plane mode is such a pole).
 pub const NO_PEAK_DAMPING: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
-/// Regula falsi steps that refine a crossing between its grid speeds.
-pub const REFINE_STEPS: usize = 6;
+/// Regula falsi steps (Illinois) that refine a crossing between its grid speeds.
+pub const REFINE_STEPS: usize = 24;
 /// A refined crossing is within this of `f = Ω`, Hz.
 pub const REFINE_TOLERANCE_HZ: f64 = 1e-4;
 
-/// The crossing `b` refined by regula falsi on `g(Ω) = f(Ω) − Ω` of its pole, the poles at a
-/// speed from `poles_at`: the speed where the pole's damped frequency equals the speed to
-/// [`REFINE_TOLERANCE_HZ`] (or the last estimate after [`REFINE_STEPS`]), with its damping
-/// there and the slope of the last bracket.
+/// The crossing `b` refined by the Illinois regula falsi ([`follow::Falsi`]) on
+/// `g(Ω) = f(Ω) − Ω` of its pole, the poles at a speed from `poles_at`: at each estimate the
+/// pole of the crossing's whirl nearest (complex plane) to the straight line between the
+/// bracket's poles there, until the pole's damped frequency equals the speed to
+/// [`REFINE_TOLERANCE_HZ`], with its damping there and the slope of the last two estimates;
+/// None when the pole is lost or no estimate within [`REFINE_STEPS`] meets the tolerance (the
+/// bracket then followed no one pole across 1×).
 fn refine(
     b: Bracketed,
     poles_at: &dyn Fn(f64) -> Result<Vec<LoopPole>, DesignError>,
-) -> Result<MachineCritical, DesignError> {
-    let (mut c, [(mut s0, mut g0), (mut s1, mut g1)]) = b;
-    let pattern = LoopPole {
-        speed_hz: c.speed_hz,
-        frequency_hz: c.speed_hz,
-        damping_ratio: c.damping_ratio,
-        growth_per_s: 0.0,
-        radius: None,
-        round_off: 0.0,
-        mode: c.mode,
-        whirl: c.whirl,
-    };
+) -> Result<Option<MachineCritical>, DesignError> {
+    let (mut c, ends, mut at) = b;
+    let mut falsi = follow::Falsi::new(ends);
+    let mut last = ends[1];
     for _ in 0..REFINE_STEPS {
-        let s = s0 + (s1 - s0) * g0 / (g0 - g1);
+        let (s, t) = falsi.next();
+        let near = at[0] + (at[1] - at[0]) * t;
         let poles = rotor_poles(&poles_at(s)?);
-        let Some(q) = same_pole(&poles, &pattern, s) else {
-            break;
+        let Some(q) = same_pole(&poles, c.whirl, near) else {
+            return Ok(None);
         };
         let g = q.frequency_hz - s;
         c.speed_hz = s;
         c.damping_ratio = q.damping_ratio;
+        if s != last.0 {
+            c.frequency_slope = 1.0 + (g - last.1) / (s - last.0);
+        }
+        last = (s, g);
         if g.abs() <= REFINE_TOLERANCE_HZ {
-            break;
+            return Ok(Some(c));
         }
-        if g > 0.0 {
-            (s0, g0) = (s, g);
-        } else {
-            (s1, g1) = (s, g);
-        }
-        c.frequency_slope = 1.0 + (g1 - g0) / (s1 - s0);
+        at[usize::from(g <= 0.0)] = plane(&q);
+        falsi.update(s, g);
     }
-    Ok(c)
+    Ok(None)
 }
 
 /// Two brackets whose refinements reach one pole (the same mode and whirl, within the
@@ -427,10 +426,13 @@ impl Designer<'_> {
         let t = self.sampled_loop_of_file()?.map(|l| l.sample_time_s);
         let seen = |p: Vec<LoopPole>| unaliased(p, rotor, t);
         let at = |s: f64| Ok(seen(self.poles_with(Some(rotor), s, &controller(s)?)?));
-        let mut out = bracketed(points, rotor.rigid)
+        let mut out: Vec<MachineCritical> = bracketed(points, rotor.rigid)
             .into_iter()
             .map(|b| refine(b, &at))
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .flatten()
+            .collect();
         out.retain(|c| c.damping_ratio < NO_PEAK_DAMPING);
         out.sort_by(|a, b| a.speed_hz.total_cmp(&b.speed_hz));
         Ok(one_per_pole(out))
