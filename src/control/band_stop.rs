@@ -26,7 +26,7 @@
 
 use super::ControllerError;
 pub use crate::input::NotchFilter;
-use crate::input::{Discretisation, SignalChain};
+use crate::input::{ChainSpec, Discretisation};
 use crate::statespace::StateSpace;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -103,7 +103,7 @@ impl NotchFilter {
 }
 
 /// The sampling of one axis's chain: `(T, rule)`, None for an analog controller.
-fn sampling_of(chain: &SignalChain) -> Option<(f64, Discretisation)> {
+fn sampling_of(chain: &ChainSpec) -> Option<(f64, Discretisation)> {
     chain
         .sample_rate_hz
         .map(|f| (1.0 / f, chain.discretisation))
@@ -116,7 +116,7 @@ pub fn notched(
     law: StateSpace,
     notches: &[NotchFilter],
     (amb, axis): (&str, &str),
-    chain: &SignalChain,
+    chain: &ChainSpec,
 ) -> Result<StateSpace, ControllerError> {
     let mut out = law;
     for (k, n) in notches

@@ -12,6 +12,7 @@
 
 pub mod chain;
 pub mod contact;
+pub mod currents;
 pub mod controller;
 pub mod design;
 pub mod engine;

@@ -204,7 +204,8 @@ pub struct Summary {
     pub touchdown: bool,
     pub touchdowns: Vec<Touchdown>,
     pub max_displacement_m: Vec<f64>,
-    /// Per AMB, the larger of its two axes.
+    /// Per AMB, the larger of its two axes' largest |current command|; for a run that left the
+    /// air gap, over the recorded samples before it left ([`super::currents`]).
     pub max_current_a: Vec<f64>,
     pub current_saturated: bool,
     pub current_beyond_bias: Vec<BeyondBias>,
@@ -261,12 +262,18 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         .filter(|c| c.passed)
         .map(|c| c.speed_hz)
         .collect();
-    let max_current_a = r
-        .max_current_a
+    let in_gap = super::currents::recorded_in_gap(&r.history, sim.air_gap_m());
+    let per_axis: Vec<f64> = match in_gap {
+        Some(n) => (0..r.max_current_a.len())
+            .map(|k| super::currents::peak_current(&r.history, k, n, 0.0))
+            .collect(),
+        None => r.max_current_a.clone(),
+    };
+    let max_current_a = per_axis
         .chunks(2)
         .map(|p| p.iter().copied().fold(0.0, f64::max))
         .collect();
-    let current_beyond_bias = beyond_bias(sim, r);
+    let current_beyond_bias = super::currents::beyond_bias(sim, r, in_gap.map(|n| (n, ran_away_at_hz)));
     let lifting = opt.offset != (0.0, 0.0);
     let constant = opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 && !lifting;
     let loop_at_speed = (constant && opt.power_loss_s.is_none())
@@ -315,39 +322,6 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
     };
     s.verdict = verdict(sim, &s);
     s
-}
-
-/// Per AMB, where its control current beyond the static one exceeded the bias (either axis)
-/// and its peak over the recorded samples.
-fn beyond_bias(sim: &Simulation, r: &RunResult) -> Vec<BeyondBias> {
-    let h = &r.history;
-    let peak = |k: usize| {
-        let i_s = sim.static_current_a.get(k).copied().unwrap_or(0.0);
-        h.current_a.get(k).map_or(0.0, |c| {
-            c.iter().map(|i| (i - i_s).abs()).fold(0.0, f64::max)
-        })
-    };
-    sim.ambs
-        .iter()
-        .enumerate()
-        .filter_map(|(a, name)| {
-            let axes = [2 * a, 2 * a + 1].map(|k| r.beyond_bias_hz.get(k).copied().flatten());
-            let (lo, hi) = axes
-                .iter()
-                .flatten()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-                    (lo.min(r.0), hi.max(r.1))
-                });
-            let bias = sim.rotor.actuators.get(2 * a).and_then(|x| x.circuit);
-            (lo <= hi).then(|| BeyondBias {
-                amb: name.clone(),
-                from_hz: lo,
-                to_hz: hi,
-                peak_a: peak(2 * a).max(peak(2 * a + 1)),
-                bias_a: bias.map_or(f64::NAN, |c| c.1),
-            })
-        })
-        .collect()
 }
 
 fn drop(fault_s: f64, opt: &RunOptions, r: &RunResult, tds: &[Touchdown]) -> Drop {
@@ -473,7 +447,8 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
         ));
     } else if let Some(f) = s.ran_away_at_hz {
         parts.push(format!(
-            "the rotor left the AMB air gap ({:.3} mm) at {f:.1} Hz",
+            "the rotor left the AMB air gap ({:.3} mm) at {f:.1} Hz (its currents are counted \
+             until then: past the gap the force law is not the machine's)",
             1e3 * sim.air_gap_m()
         ));
     }

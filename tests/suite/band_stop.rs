@@ -4,7 +4,7 @@
 //! builds from the file.
 
 use ambrotor::control::band_stop::notched;
-use ambrotor::input::{parse_rotor, Discretisation, NotchFilter, SignalChain};
+use ambrotor::input::{parse_rotor, ChainSpec, Discretisation, NotchFilter};
 use ambrotor::statespace::StateSpace;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -50,7 +50,7 @@ fn closed_form(n: &NotchFilter, centre: f64, w: f64) -> c64 {
 #[test]
 fn the_analog_section_is_its_closed_form() {
     let n = notch(730.0, 150.0, 30.0);
-    let chain = SignalChain::default();
+    let chain = ChainSpec::default();
     let sys = notched(unit_law(), std::slice::from_ref(&n), ("AMB1", "x"), &chain).unwrap();
     let w0 = 2.0 * PI * n.frequency_hz;
     let mut worst: f64 = 0.0;
@@ -84,9 +84,9 @@ fn the_analog_section_is_its_closed_form() {
 fn the_digital_notch_sits_at_its_frequency() {
     let n = notch(730.0, 150.0, 30.0);
     let t = 1.0 / 20_000.0;
-    let chain = SignalChain {
+    let chain = ChainSpec {
         sample_rate_hz: Some(20_000.0),
-        ..SignalChain::default()
+        ..ChainSpec::default()
     };
     let sys = notched(unit_law(), std::slice::from_ref(&n), ("AMB1", "x"), &chain).unwrap();
     let digital = sys.c2d_tustin(t, None).unwrap();
@@ -112,7 +112,7 @@ fn the_digital_notch_sits_at_its_frequency() {
         (centre.im).abs() < 1e-12,
         "no phase at the centre: {centre:?}"
     );
-    let zoh_chain = SignalChain {
+    let zoh_chain = ChainSpec {
         discretisation: Discretisation::Zoh,
         ..chain.clone()
     };
