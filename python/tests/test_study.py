@@ -31,6 +31,7 @@ def test_second_design_computes_nothing(rigid):
     after_two = rigid.computations()
     assert after_one["design"] == before["design"] + 1
     assert after_one["process_design"] == before["process_design"] + 1
+    assert after_one["synthesis"] == before["synthesis"] + 1
     assert after_two == after_one  # no design, no Campbell diagram, no EROM the second time
     np.testing.assert_array_equal(d1.gains, d2.gains)
     np.testing.assert_array_equal(d1.max_real_pid, d2.max_real_pid)

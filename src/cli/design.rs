@@ -11,7 +11,6 @@ pub(crate) mod stability;
 
 use acceptance::acceptance_table;
 use ambrotor::closedloop::analysis::log_grid;
-use ambrotor::closedloop::gravity::static_loads;
 use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint, WholeRotor};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Figure, Style};
@@ -89,7 +88,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
     t += &reductions_text(d);
     t += &lqg_lines(d);
     t += &sensitivity_text(d);
-    let loads = static_loads(spec, &study.model().mass_properties())?;
+    let loads = study.static_loads()?;
     t += &acceptance_table(d, &loads, spec.operating.is_some());
     let eq = study.equivalent_bearings(speeds)?;
     t += &equivalent::text(eq);

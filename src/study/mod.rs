@@ -67,6 +67,8 @@ pub enum StudyError {
     Sim(#[from] SimError),
     #[error(transparent)]
     LinearModel(#[from] LinearModelError),
+    #[error(transparent)]
+    StaticLoad(#[from] crate::closedloop::gravity::StaticLoadError),
 }
 
 /// The key of a modal computation: speeds (Hz, as bits), count, basis.
@@ -201,6 +203,13 @@ impl Study {
         opts: &ModalOptions,
     ) -> Result<ModeShapes, StudyError> {
         Ok(ModeShapes::new(self.model(), &*self.modes(speed_hz, opts)?))
+    }
+
+    /// The AMBs' static loads under the rotor's weight (a horizontal rotor; none for a vertical
+    /// one): [`crate::closedloop::gravity::static_loads`].
+    pub fn static_loads(&self) -> Result<Vec<crate::closedloop::gravity::StaticLoad>, StudyError> {
+        let mass = self.model().mass_properties();
+        Ok(crate::closedloop::gravity::static_loads(&self.spec, &mass)?)
     }
 
     /// The thrust axis with its PD controller, if the file has a `[thrust]` table.

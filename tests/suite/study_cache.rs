@@ -139,3 +139,33 @@ fn a_failed_tuning_names_its_last_gains_and_the_poles() {
     assert!(err.contains("poles at rest: "), "{err}");
     assert!(err.contains("controller.pid"), "no way out named: {err}");
 }
+
+/// `modes --amb` and `campbell --amb` close the loop with the design's controllers: the study's
+/// one synthesis (no design's analyses, no synthesis of their own), so that the controller
+/// they recommend and the LQ weight and Kalman filter they close the loop with are those of
+/// `ambrotor design`; the design computed afterwards reuses that synthesis (counted once).
+#[test]
+fn the_loop_on_the_ambs_takes_the_designs_synthesis() {
+    let s = Study::load(EXAMPLE.as_ref()).unwrap();
+    let speeds = ambrotor::study::design_grid_covering(100.0);
+    assert_eq!(speeds, ambrotor::study::stability::design_speeds_hz());
+    let amb = s.amb_campbell(&[100.0], None, false).unwrap();
+    let c = s.computations();
+    assert_eq!((c.synthesis, c.design), (1, 0), "{c:?}");
+    let d = s.design(&speeds).unwrap();
+    assert_eq!(s.computations().synthesis, 1);
+    let recommended = ambrotor::closedloop::VibrationDesign::of_synthesis(&d.synthesis).recommended;
+    assert_eq!(amb.campbell.controller, recommended);
+    // PID alone asked of a fresh study takes only the tuning: no synthesis.
+    let fresh = Study::load(EXAMPLE.as_ref()).unwrap();
+    let pid = ambrotor::closedloop::LoopController::Pid;
+    let p = fresh.amb_campbell(&[100.0], Some(pid), false).unwrap();
+    assert_eq!(fresh.computations().synthesis, 0);
+    assert_eq!(p.campbell.controller, pid);
+    // Its loop is the design's PID loop: the same poles on the whole rotor, bit for bit.
+    let with_design = s.amb_campbell(&[100.0], Some(pid), false).unwrap();
+    assert_eq!(
+        p.campbell.points[0].max_real,
+        with_design.campbell.points[0].max_real
+    );
+}
