@@ -20,7 +20,7 @@ use ambrotor::erom::EromError;
 use ambrotor::input::RotorFileError as LibFileError;
 use ambrotor::modal::ModalError;
 use ambrotor::sim::SimError;
-use ambrotor::study::StudyError;
+use ambrotor::study::{LinearModelError, StudyError};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
@@ -169,6 +169,18 @@ pub fn file_error(e: LibFileError) -> PyErr {
     err
 }
 
+/// A linear model's error: a station name the rotor does not have is a refused request, a
+/// failed plant or receptance a design or numerics error.
+fn linear_model(e: &LinearModelError) -> (Kind, String) {
+    use LinearModelError as L;
+    let kind = match e {
+        L::NoDirection { .. } | L::UnknownStation { .. } | L::NotANode { .. } => Kind::Input,
+        L::Plant(_) => Kind::Design,
+        L::StateSpace(_) | L::Harmonic(_) => Kind::Numerics,
+    };
+    (kind, variant(&format!("{e:?}")))
+}
+
 /// A study's error as the exception of its kind.
 pub fn study_error(e: StudyError) -> PyErr {
     let (kind, name) = match &e {
@@ -177,6 +189,8 @@ pub fn study_error(e: StudyError) -> PyErr {
         StudyError::Erom(x) => erom(x),
         StudyError::Design(d) => design(d),
         StudyError::Sim(s) => sim(s),
+        StudyError::LinearModel(l) => linear_model(l),
+        StudyError::StaticLoad(l) => (Kind::Design, variant(&format!("{l:?}"))),
     };
     match e {
         StudyError::Input(f) => file_error(f),
