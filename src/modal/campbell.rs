@@ -250,7 +250,16 @@ fn check_speeds(speeds_hz: &[f64]) -> Result<(), ModalError> {
     Ok(())
 }
 
+/// The branches of `whirl` over the speeds of `solved`: modes matched speed to speed by MAC
+/// ([`follow`]), the lowest `count` at the first speed kept and labelled ([`labelled`]).
 fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Tracked> {
+    labelled(&follow(solved, whirl), whirl, count)
+}
+
+/// Each mode of `whirl` joined to the live track of the largest MAC (at least 0.3) with its
+/// modal coordinates at the previous speed, pairs taken best first; an unmatched mode starts a
+/// track, an unmatched track ends.
+fn follow(solved: &[SpeedModes], whirl: Whirl) -> Vec<Track> {
     let ns = solved.len();
     let mut tracks: Vec<Track> = Vec::new();
     for (k, sm) in solved.iter().enumerate() {
@@ -299,6 +308,12 @@ fn track(solved: &[SpeedModes], whirl: Whirl, count: usize) -> Vec<Tracked> {
             }
         }
     }
+    tracks
+}
+
+/// The tracks that start at or below the `count`-th lowest frequency at the first speed, by
+/// frequency, labelled (`1F`, `R1B`, …) as branches with their modal coordinates.
+fn labelled(tracks: &[Track], whirl: Whirl, count: usize) -> Vec<Tracked> {
     // Keep the branches that start at or below the count-th lowest frequency at the first speed
     // (later-born branches too, when they start below it).
     let mut first: Vec<f64> = tracks
