@@ -20,7 +20,6 @@ mod tuning;
 
 pub use augmented::{axes, Augmented, Axis, AxisPath};
 pub use design::api617_crossings;
-pub use design::design_on;
 pub use design::whole_campbell;
 pub use design::whole_rotor;
 pub use design::AmbCampbell;

@@ -10,8 +10,12 @@ use crate::fe::FeModel;
 use crate::input::RotorSpec;
 use crate::modal::{Campbell, ModalOptions};
 
-/// The design on an identified EROM, with explicit options; the rotor-only Campbell diagram
-/// computed here on [`Designer::critical_speed_grid`].
+/// The design on an identified EROM, with explicit options: the synthesis
+/// ([`super::synthesis_on`]) and its analyses ([`super::design_of_synthesis`]) on the rotor-only
+/// Campbell diagram computed here on [`Designer::critical_speed_grid`] (a study computes it once
+/// and shares it). The critical speeds of the machine are the closed-loop crossings of the
+/// whole rotor per controller
+/// ([`DesignAnalyses::critical`](super::DesignAnalyses::critical)).
 pub fn design_with(
     spec: &RotorSpec,
     model: &FeModel,
@@ -21,7 +25,8 @@ pub fn design_with(
 ) -> Result<Design, DesignError> {
     let grid = Designer::critical_speed_grid(options, speeds_hz);
     let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-    design_on(spec, model, erom, &campbell, speeds_hz, options)
+    let stage = super::synthesis_on(spec, model, erom, &campbell, speeds_hz, options)?;
+    super::design_of_synthesis(spec, model, erom, &stage, speeds_hz)
 }
 
 /// The rotor-only crossings to list: `crossings` for a rotor on `[[bearing]]` supports, none
@@ -32,25 +37,6 @@ pub(super) fn rotor_only(spec: &RotorSpec, crossings: &[f64]) -> Vec<f64> {
     } else {
         crossings.to_vec()
     }
-}
-
-/// The design on an identified EROM whose LQ targets are the elastic 1× crossings of
-/// `campbell`, an open-loop Campbell diagram of the FE model on
-/// [`Designer::critical_speed_grid`] (computed once by the caller, e.g. a study, and shared
-/// with its other users); they are listed as the rotor-only critical speeds only when the
-/// rotor has `[[bearing]]` supports. The critical speeds of the machine are the closed-loop
-/// crossings of the whole rotor per controller
-/// ([`DesignAnalyses::critical`](super::DesignAnalyses::critical)).
-pub fn design_on(
-    spec: &RotorSpec,
-    model: &FeModel,
-    erom: &Erom,
-    campbell: &Campbell,
-    speeds_hz: &[f64],
-    options: &DesignOptions,
-) -> Result<Design, DesignError> {
-    let stage = super::synthesis_on(spec, model, erom, campbell, speeds_hz, options)?;
-    super::design_of_synthesis(spec, model, erom, &stage, speeds_hz)
 }
 
 /// Refuses an operating range beyond the analysed speeds (the verdicts would not cover it).

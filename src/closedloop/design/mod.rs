@@ -57,7 +57,7 @@ pub use acceptance::{
 };
 pub use api617::UnbalancePeak;
 pub use api617_crossings::Api617Crossings;
-pub use critical::{design_on, design_with, CriticalSpeeds};
+pub use critical::{design_with, CriticalSpeeds};
 pub use digital::{DspLaw, SampledCase, SampledLoop};
 pub use notes::gain_notes;
 pub use on_amb::AmbCampbell;
