@@ -174,7 +174,10 @@ pub fn file_error(e: LibFileError) -> PyErr {
 fn linear_model(e: &LinearModelError) -> (Kind, String) {
     use LinearModelError as L;
     let kind = match e {
-        L::NoDirection { .. } | L::UnknownStation { .. } | L::NotANode { .. } => Kind::Input,
+        L::NoDirection { .. }
+        | L::BadDirection { .. }
+        | L::UnknownStation { .. }
+        | L::NotANode { .. } => Kind::Input,
         L::Plant(_) => Kind::Design,
         L::StateSpace(_) | L::Harmonic(_) => Kind::Numerics,
     };

@@ -21,6 +21,8 @@ pub enum LinearModelError {
     Harmonic(#[from] HarmonicError),
     #[error("\"{name}\": expected STATION_x or STATION_y")]
     NoDirection { name: String },
+    #[error("\"{name}\": the direction must be _x or _y")]
+    BadDirection { name: String },
     #[error("no station named \"{station}\" (known: {known:?})")]
     UnknownStation { station: String, known: Vec<String> },
     #[error("station {station} at z = {z_m} m is not a node")]
@@ -119,7 +121,7 @@ impl Study {
         let dir = match d {
             "x" => Dof::X,
             "y" => Dof::Y,
-            _ => return Err(no_direction()),
+            _ => return Err(LinearModelError::BadDirection { name: name.into() }),
         };
         let spec = &self.spec;
         let mut known: Vec<(String, f64)> = Vec::new();
