@@ -23,9 +23,12 @@ pub fn design_with(
     speeds_hz: &[f64],
     options: &DesignOptions,
 ) -> Result<Design, DesignError> {
-    let grid = Designer::critical_speed_grid(options, speeds_hz);
-    let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-    let stage = super::synthesis_on(spec, model, erom, &campbell, speeds_hz, options)?;
+    let targets = || {
+        let grid = Designer::critical_speed_grid(options, speeds_hz);
+        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+        Ok(Designer::elastic_critical_speeds(&campbell))
+    };
+    let stage = super::staged::synthesis_with(spec, model, erom, speeds_hz, options, targets)?;
     super::design_of_synthesis(spec, model, erom, &stage, speeds_hz)
 }
 

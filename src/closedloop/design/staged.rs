@@ -31,11 +31,25 @@ pub fn synthesis_on(
     speeds_hz: &[f64],
     options: &DesignOptions,
 ) -> Result<SynthesisStage, DesignError> {
+    let targets = || Ok(Designer::elastic_critical_speeds(campbell));
+    synthesis_with(spec, model, erom, speeds_hz, options, targets)
+}
+
+/// [`synthesis_on`] with the LQ targets from `targets`, asked for after the tuning (so that a
+/// rotor that cannot be tuned is refused for that before its Campbell diagram is computed).
+pub(super) fn synthesis_with(
+    spec: &RotorSpec,
+    model: &FeModel,
+    erom: &Erom,
+    speeds_hz: &[f64],
+    options: &DesignOptions,
+    targets: impl FnOnce() -> Result<Vec<f64>, DesignError>,
+) -> Result<SynthesisStage, DesignError> {
     check_operating_range(spec, speeds_hz)?;
     crate::computations::count_synthesis();
-    let targets = Designer::elastic_critical_speeds(campbell);
-    let rotor_only_hz = rotor_only(spec, &targets);
     let d = Designer::new(spec, erom, options)?;
+    let targets = targets()?;
+    let rotor_only_hz = rotor_only(spec, &targets);
     let top = speeds_hz.iter().copied().fold(0.0, f64::max);
     let critical = d.synthesis_critical_speeds(model, targets, top)?;
     let weight = d.choose_weight(&critical)?;
