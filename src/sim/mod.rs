@@ -12,8 +12,8 @@
 
 pub mod chain;
 pub mod contact;
-pub mod currents;
 pub mod controller;
+pub mod currents;
 pub mod design;
 pub mod engine;
 pub mod lags;

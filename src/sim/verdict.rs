@@ -273,7 +273,8 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         .chunks(2)
         .map(|p| p.iter().copied().fold(0.0, f64::max))
         .collect();
-    let current_beyond_bias = super::currents::beyond_bias(sim, r, in_gap.map(|n| (n, ran_away_at_hz)));
+    let current_beyond_bias =
+        super::currents::beyond_bias(sim, r, in_gap.map(|n| (n, ran_away_at_hz)));
     let lifting = opt.offset != (0.0, 0.0);
     let constant = opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 && !lifting;
     let loop_at_speed = (constant && opt.power_loss_s.is_none())
