@@ -74,7 +74,8 @@ def test_a_simulation_refused_before_it_runs_is_a_simulation_error():
     r = ab.Rotor.from_file(SEED)
     with pytest.raises(ab.SimulationError, match="the sample rate must be positive, got 0 Hz") as e:
         r.simulate("levitation", controller="pid", sample_rate_hz=0.0)
-    assert e.value.variant == "BadValue"
+    # the signal chain (one type, in control) refuses it: SimError::Chain(ControllerError::SampleRate)
+    assert e.value.variant == "Chain"
     assert np.isfinite(r.info().mass_kg)  # the rotor stays usable
 
 
