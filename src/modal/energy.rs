@@ -246,9 +246,9 @@ kyy = 2e8
     /// The accuracy: on the 5000-element Euler-Bernoulli beam (1 m, uniform) the quadratic
     /// `w = z² − z/2` (`θ = 2z − 1/2`), which the cubic element reproduces exactly, has the
     /// strain form `∫ EI w''² dz = 4 EI L`. The chord-rotation form returns it to 1e-11 (its error
-    /// is `~ε N² = 5e-9` at worst; measured 6.5e-14, as `α_e` is the same on every element); the
-    /// assembled form, whose error is `~ε N⁴` at worst, is off by 3.9e-3 (measured; asserted
-    /// over 1e-4): the accuracy advantage.
+    /// is `~ε N² = 5e-9` at worst, far smaller here as `α_e` is the same on every element); the
+    /// assembled form, whose error is `~ε N⁴` at worst, is off by more than 1e-4 (asserted): the
+    /// accuracy advantage.
     #[test]
     fn strain_form_is_accurate_on_a_smooth_vector() {
         let m = rotor(

@@ -102,9 +102,9 @@ mod tests {
     }
 
     /// Both sides of the bound on a sampled loop (T = 50 µs): an undamped pair on `|z| = 1`
-    /// (to round-off) is marginal, not growing; the same pair at `|z| = 1 + 1e-9`, five orders
-    /// above the bound (measured ~1e-14), grows; the damped poles are neither. The bound itself
-    /// is tiny (< 1e-12) and not zero.
+    /// (to round-off) is marginal, not growing; the same pair at `|z| = 1 + 1e-9`, orders of
+    /// magnitude above the bound, grows; the damped poles are neither. The bound itself is tiny
+    /// (< 1e-12) and not zero.
     #[test]
     fn undamped_pair_is_marginal_and_a_slightly_growing_one_is_not() {
         let t = 5e-5;
