@@ -250,6 +250,16 @@ fn a_repeated_pole_at_rest_is_followed_into_both_whirls() {
         pole(10.0, 9.6, Whirl::Forward),
     ];
     let list = machine_crossings(&[at_rest, spinning], 2);
+    for c in both_whirls_of_the_pole_at_9_2_hz(&list) {
+        assert_eq!(c.rigid, Some(true));
+    }
+}
+
+/// The two crossings of the repeated 9.2 Hz pole at rest followed linearly to 8.9 Hz backward
+/// and 9.6 Hz forward at 10 Hz: `f = 9.2/(1 − (f₁ − 9.2)/10)`, to 1e-12 (exact interpolation).
+fn both_whirls_of_the_pole_at_9_2_hz(
+    list: &[ambrotor::closedloop::whole_campbell::MachineCritical],
+) -> &[ambrotor::closedloop::whole_campbell::MachineCritical] {
     assert_eq!(list.len(), 2, "{list:?}");
     for (c, whirl, f1) in [
         (&list[0], Whirl::Backward, 8.9),
@@ -258,8 +268,8 @@ fn a_repeated_pole_at_rest_is_followed_into_both_whirls() {
         let expected = 9.2 / (1.0 - (f1 - 9.2) / 10.0);
         assert_eq!(c.whirl, Some(whirl), "{c:?}");
         assert!((c.speed_hz - expected).abs() < 1e-12, "{c:?} vs {expected}");
-        assert_eq!(c.rigid, Some(true));
     }
+    list
 }
 
 /// A heavily damped pole that the energy measure names by the same plane mode (a pole of the
@@ -294,13 +304,5 @@ fn a_damped_pole_of_the_same_mode_is_not_a_third_branch() {
         pole(10.0, 9.6, 0.1, Whirl::Forward),
     ];
     let list = machine_crossings(&[at_rest, spinning], 2);
-    assert_eq!(list.len(), 2, "{list:?}");
-    for (c, whirl, f1) in [
-        (&list[0], Whirl::Backward, 8.9),
-        (&list[1], Whirl::Forward, 9.6),
-    ] {
-        let expected = 9.2 / (1.0 - (f1 - 9.2) / 10.0);
-        assert_eq!(c.whirl, Some(whirl), "{c:?}");
-        assert!((c.speed_hz - expected).abs() < 1e-12, "{c:?} vs {expected}");
-    }
+    both_whirls_of_the_pole_at_9_2_hz(&list);
 }

@@ -118,7 +118,8 @@ fn worst_growing(poles: &[LoopPole]) -> Option<LoopPole> {
 }
 
 impl Designer<'_> {
-    /// PID alone followed by `notches`, as the DSP runs it.
+    /// PID alone followed by `notches` (besides the file's own), as the DSP runs it; with no
+    /// notches, PID alone as run ([`Designer::pid_as_run`]).
     pub fn pid_with_notches(&self, notches: &[NotchFilter]) -> Result<StateSpace, DesignError> {
         let blocks: Vec<StateSpace> = self
             .loops

@@ -36,7 +36,7 @@ pub(super) use super::loop_poles::poles;
 use super::loop_poles::{eigenvalue_poles, judged_poles, Solve};
 use super::{DesignError, Designer, GainTable, LoopController, SampledLoop};
 use crate::closedloop::modal_plant::ModalRotor;
-use crate::control::{analog_plant, discrete_controller, sampled_plant};
+use crate::control::{analog_plant, sampled_plant};
 use crate::fe::FeModel;
 use crate::modal::Whirl;
 use crate::plant::{rotor_plant, PlantKind};
@@ -309,11 +309,7 @@ impl Designer<'_> {
 
     /// PID alone as the DSP runs it (the law discretised by the chain's rule when sampled).
     pub fn pid_as_run(&self) -> Result<StateSpace, DesignError> {
-        let pid = self.pid_controller()?;
-        Ok(match self.sampled_loop_of_file()? {
-            Some(lp) => discrete_controller(&pid, lp.sample_time_s, lp.rule)?,
-            None => pid,
-        })
+        self.pid_with_notches(&[])
     }
 
     /// The poles of PID alone and PID + LQG at `speed_hz` on `rotor` (None: the design model),
