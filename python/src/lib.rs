@@ -8,7 +8,7 @@
 //! [`errors`].
 
 use ambrotor::closedloop::SpeedPoint;
-use ambrotor::control::{ControllerKind, LoopAsBuilt};
+use ambrotor::control::ControllerKind;
 use ambrotor::erom::Erom;
 use ambrotor::fe::{dof, Dof};
 use ambrotor::input::{self, RotorSpec};
@@ -128,10 +128,9 @@ struct NativeRotor {
     study: Study,
 }
 
-fn rotor(mut spec: RotorSpec) -> NativeRotor {
-    LoopAsBuilt::apply(&mut spec, false);
+fn rotor(spec: RotorSpec) -> NativeRotor {
     NativeRotor {
-        study: Study::new(spec),
+        study: Study::as_built(spec, false),
     }
 }
 

@@ -31,7 +31,7 @@ use crate::errors::{design_error, file_error, input_error, lib_error, study_erro
 use crate::overrides::{apply, Scalar};
 use ambrotor::closedloop::analysis::closed_loop_modes;
 use ambrotor::closedloop::{ControllerVerdict, Design, Designer, SpeedPoint, UnbalancePeak};
-use ambrotor::control::{ControllerKind, LoopAsBuilt};
+use ambrotor::control::ControllerKind;
 use ambrotor::standards::Zone;
 use ambrotor::study::Study;
 use pyo3::PyResult;
@@ -93,9 +93,8 @@ impl Request {
 /// Applies the overrides, validates the rotor and runs the request on it.
 pub fn run(text: &str, file: &str, overrides: &[(String, Scalar)], req: &Request) -> PyResult<Row> {
     let text = apply(text, file, overrides).map_err(|e| input_error(e, "Override"))?;
-    let mut spec = ambrotor::control::parse_rotor(&text, file).map_err(file_error)?;
-    LoopAsBuilt::apply(&mut spec, false);
-    let study = Study::new(spec);
+    let spec = ambrotor::control::parse_rotor(&text, file).map_err(file_error)?;
+    let study = Study::as_built(spec, false);
     let mut row = Row::new();
     if req.needs_full_design() {
         let d = study.design(&req.speeds_hz).map_err(study_error)?;

@@ -1,8 +1,7 @@
 //! Pieces shared by the subcommands: loading a rotor, output directory, JSON printing, progress
 //! on the terminal, `--quiet`.
 
-use ambrotor::fe::FeModel;
-use ambrotor::input::{self, RotorSpec};
+use ambrotor::input;
 use ambrotor::report::html::write_atomic;
 use ambrotor::study::Study;
 use anyhow::{Context, Result};
@@ -166,15 +165,6 @@ fn warn(path: &Path, warnings: &[String]) {
     }
 }
 
-/// Reads, validates and meshes a rotor file.
-pub fn load(path: &Path) -> Result<(RotorSpec, FeModel)> {
-    let spec = ambrotor::control::load_rotor(path)?;
-    warn(path, &input::plausibility_warnings(&spec));
-    let model = FeModel::new(&spec);
-    warn(path, &model.accuracy_warnings());
-    Ok((spec, model))
-}
-
 /// Reads and validates a rotor file into a [`Study`], its warnings printed.
 pub fn study(path: &Path) -> Result<Study> {
     let s = Study::load(path)?;
@@ -197,4 +187,15 @@ pub fn rows(m: MatRef<'_, f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
         .collect()
+}
+
+/// The loop an output is made on, in words (its first line): the study's loop as built, and
+/// the rate asked for with `--sample-rate` when it differs.
+pub fn loop_line(s: &Study, sample_rate_hz: f64) -> String {
+    let lab = s.loop_as_built();
+    let mut line = lab.line();
+    if lab.sample_rate_hz != Some(sample_rate_hz) {
+        line += &format!("; run at {sample_rate_hz} Hz (--sample-rate)");
+    }
+    line
 }

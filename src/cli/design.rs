@@ -14,7 +14,7 @@ use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint, WholeRotor};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Figure, Style};
-use ambrotor::study::{ControllerBode, DesignDocument, DesignSummary, EquivalentSets, Study};
+use ambrotor::study::{ControllerBode, DesignSummary, EquivalentSets, Study};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
 
@@ -43,9 +43,8 @@ pub struct LoopArg {
 /// The study of a rotor file on the loop as built (or the analog loop with `analog`), its
 /// warnings printed, and that loop.
 pub fn study_as_built(path: &Path, analog: bool) -> Result<(Study, LoopAsBuilt)> {
-    let mut spec = ambrotor::control::load_rotor(path)?;
-    let lab = LoopAsBuilt::apply(&mut spec, analog);
-    let s = Study::new(spec);
+    let s = Study::load_as_built(path, analog)?;
+    let lab = s.loop_as_built().clone();
     for w in s.warnings() {
         super::common::note(&format!("warning: {}: {w}", path.display()));
     }
@@ -95,7 +94,7 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
     for n in &d.analyses.notes {
         t += &format!("note: {n}\n");
     }
-    let json = serde_json::to_value(DesignDocument::new(&spec.name, d, loads, (eq, lab)))?;
+    let json = serde_json::to_value(study.design_document(speeds)?)?;
     output.print("design", &json, &t)?;
     if let Some(dir) = output.dir()? {
         wrote(&design_files(d, &spec.name, dir, eq)?);

@@ -4,13 +4,15 @@
 //! `DIR/controllers.json`: which were exported, and why any other could not be. `--controller`
 //! exports one of them, and designs only what that one needs (no LQ or Kalman filter for PID).
 //! Each is discretised by the rule the rotor file gives (`[controller.chain] discretisation`,
-//! named in the JSON and in the C header). With `[controller.unbalance_rejection]` each carries its generalized notch filter
-//! (`AMB_NOTCH` 1, the phase table up to the highest speed the file names).
+//! named in the JSON and in the C header). With `[controller.unbalance_rejection]` each carries
+//! its generalized notch filter (`AMB_NOTCH` 1, the phase table up to the highest speed the
+//! file names). The controllers are the study's (`Study::export_controller`); this command
+//! writes their files.
 
-use super::common::{load, note, say, wrote};
-use ambrotor::export::{to_c_checked, to_json};
+use super::common::{note, say, study, wrote};
 use ambrotor::report::atomic::write_atomic;
-use ambrotor::sim::{ControllerKind, SignalChain, Simulation};
+use ambrotor::study::controller_export::error_chain;
+use ambrotor::study::ExportedController;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -18,7 +20,8 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     /// Rotor file (TOML) with [[amb]], [[sensor]] and optionally [controller].
     pub rotor: PathBuf,
-    /// Controller sample rate, Hz (default: `[controller.chain] sample_rate_hz`, else 10 kHz).
+    /// Controller sample rate, Hz (default: `[controller.chain] sample_rate_hz`, else the
+    /// default DSP rate, 10 kHz).
     #[arg(long, value_parser = super::common::sample_rate_flag)]
     pub sample_rate: Option<f64>,
     /// Output directory (created if missing).
@@ -30,69 +33,45 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let (spec, model) = load(&args.rotor)?;
-    let mut chain = SignalChain::from_spec(&spec)?;
-    if let Some(f) = args.sample_rate {
-        chain = chain.with_sample_rate(f);
-    }
+    let s = study(&args.rotor)?;
     let kinds = super::simulate::kinds(args.controller);
-    let sim = Simulation::for_controllers(&spec, &model, chain.clone(), &kinds)?;
+    let export = s.export_controller(&kinds, args.sample_rate)?;
     let mut files = Vec::new();
-    let mut index = Vec::new();
-    let mut exported = Vec::new();
-    // Each controller stands alone: one that cannot be designed or written is stated in
-    // controllers.json and on stderr, the others are exported.
-    for kind in kinds {
-        match export_one(&sim, &spec, kind, &args.out) {
-            Ok(mut written) => {
-                files.append(&mut written);
-                exported.push(kind.name());
-                index.push(serde_json::json!({"controller": kind, "exported": true}));
-            }
-            Err(e) => {
-                note(&format!("warning: {e:#}"));
-                index.push(serde_json::json!({
-                    "controller": kind, "exported": false, "reason": format!("{e:#}"),
-                }));
-            }
+    for (kind, r) in &export.controllers {
+        match r {
+            Ok(c) => files.extend(write(c, &args.out.join(kind.name()))?),
+            Err(e) => note(&format!("warning: {}", error_chain(e))),
         }
     }
+    let exported = export.exported();
     anyhow::ensure!(
         !exported.is_empty(),
         "no controller of {} could be exported",
-        spec.name
+        s.spec.name
     );
     let p = args.out.join("controllers.json");
-    write_atomic(&p, serde_json::to_string_pretty(&index)?.as_bytes())
-        .with_context(|| format!("cannot write {}", p.display()))?;
+    write_atomic(
+        &p,
+        serde_json::to_string_pretty(&export.index())?.as_bytes(),
+    )
+    .with_context(|| format!("cannot write {}", p.display()))?;
     files.push(p);
+    say(&super::common::loop_line(&s, export.sample_rate_hz));
     say(&format!(
         "exported the {} controllers of {} at {} Hz",
         exported.join(", "),
-        spec.name,
-        chain.sample_rate_hz
+        s.spec.name,
+        export.sample_rate_hz
     ));
     wrote(&files);
     Ok(())
 }
 
-/// One controller's `controller.json`, `controller.h` and `controller.c` in `out/<kind>/`.
-fn export_one(
-    sim: &Simulation,
-    spec: &ambrotor::input::RotorSpec,
-    kind: ControllerKind,
-    out: &Path,
-) -> Result<Vec<PathBuf>> {
-    let c = ambrotor::sim::notch::with_file_rejection(sim, spec, sim.controller(kind)?)?;
-    let (h, src) = to_c_checked(&c)?;
-    let dir = out.join(kind.name());
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+/// One controller's `controller.json`, `controller.h` and `controller.c` in `dir`.
+fn write(c: &ExportedController, dir: &Path) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut files = Vec::new();
-    for (name, text) in [
-        ("controller.json", to_json(&c)?),
-        ("controller.h", h),
-        ("controller.c", src),
-    ] {
+    for (name, text) in &c.files {
         let p = dir.join(name);
         write_atomic(&p, text.as_bytes())
             .with_context(|| format!("cannot write {}", p.display()))?;

@@ -6,14 +6,12 @@
 //! `rejection.csv` and the figure `rejection_1x` (SVG + PNG).
 
 use super::common::{progress, study, wrote, Output};
-use ambrotor::input::RotorSpec;
 use ambrotor::report::{write_csv, Figure, Panel, Series, Style};
-use ambrotor::sim::{ControllerKind, DigitalController, RunOptions, RunResult, Simulation};
-use ambrotor::study::rejection::{RejectionStudy, TARGET_REDUCTION_DB, WINDOW_REVS};
-use ambrotor::study::steady::SteadyOneX;
+use ambrotor::sim::ControllerKind;
+use ambrotor::study::rejection::{RejectionStudy, TARGET_REDUCTION_DB};
 use anyhow::Result;
 use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -171,113 +169,4 @@ pub fn run(args: &Args) -> Result<()> {
         wrote(&files);
     }
     Ok(())
-}
-
-/// The 1× read-out of one `ambrotor simulate` run into its JSON `v`
-/// (`ambrotor::study::steady`): at the end of a constant-speed run the steady fit
-/// (`steady_1x`: amplitude and phase per sensor signal and per AMB axis current,
-/// `current_1x_a`, `force_1x_n`, `orbit_1x_m`, the fit's residual); along a ramp the windows of
-/// [`WINDOW_REVS`] revolutions (`one_x`), with `dir` also `one_x_<controller>.csv`.
-pub fn one_x_outputs(
-    sim: &Simulation,
-    spec: &RotorSpec,
-    opt: &RunOptions,
-    r: &RunResult,
-    v: &mut serde_json::Value,
-    dir: Option<&Path>,
-) -> Result<()> {
-    let h = &r.history;
-    if opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 {
-        // An unstable loop as built holds no steady state: nothing is fitted (the verdict says so).
-        let unstable = v["loop_at_speed"]["stable"] == json!(false);
-        v["steady_1x"] = if unstable {
-            serde_json::Value::Null
-        } else {
-            json!(SteadyOneX::at_end(sim, spec, h, f64::INFINITY))
-        };
-        return Ok(());
-    }
-    if opt.speed.rate_hz_per_s == 0.0 {
-        return Ok(());
-    }
-    let w = SteadyOneX::windows(sim, spec, h, WINDOW_REVS);
-    if let Some(dir) = dir {
-        let mut headers = vec!["speed_hz".to_string(), "residual".to_string()];
-        let mut cols = vec![
-            w.iter().map(|x| x.speed_hz).collect::<Vec<_>>(),
-            w.iter().map(|x| x.residual).collect(),
-        ];
-        let mut add = |name: String, f: &dyn Fn(&SteadyOneX) -> f64| {
-            headers.push(name);
-            cols.push(w.iter().map(f).collect());
-        };
-        for (a, amb) in sim.ambs.iter().enumerate() {
-            add(format!("current_1x_a_{amb}"), &|x| x.current_1x_a[a]);
-            add(format!("force_1x_n_{amb}"), &|x| x.force_1x_n[a]);
-        }
-        for (s, sensor) in sim.sensors.iter().enumerate() {
-            add(format!("orbit_1x_m_{sensor}"), &|x| x.orbit_1x_m[s]);
-        }
-        let kind = v["controller"].as_str().unwrap_or("run").to_string();
-        let p = dir.join(format!("one_x_{kind}.csv"));
-        let h: Vec<&str> = headers.iter().map(String::as_str).collect();
-        write_csv(&p, &h, &cols)?;
-        wrote(&[p]);
-    }
-    v["one_x"] = json!(w);
-    Ok(())
-}
-
-/// The line of `simulate`'s table for the steady 1× fit of a controller's JSON `s`, if any.
-pub fn steady_line(s: &serde_json::Value) -> Option<String> {
-    let f = s.get("steady_1x").filter(|f| !f.is_null())?;
-    let list = |key: &str, unit: &str, scale: f64| -> String {
-        f[key]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .map(|v| format!("{:.4}{unit}", v.as_f64().unwrap_or(f64::NAN) * scale))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            })
-            .unwrap_or_default()
-    };
-    Some(format!(
-        "     steady 1× over the last {:.0} revolutions at {:.2} Hz ({}): amplitude [{}], phase [{}]; 1× current per AMB [{}] A; fit residual {:.2e}, change between halves {:.2e}\n",
-        f["revolutions"].as_f64().unwrap_or(f64::NAN),
-        f["speed_hz"].as_f64().unwrap_or(f64::NAN),
-        list_names(f),
-        list("sensor_amplitude_m", " µm", 1e6),
-        list("sensor_phase_deg", "°", 1.0),
-        list("current_1x_a", "", 1.0),
-        f["residual"].as_f64().unwrap_or(f64::NAN),
-        f["change"].as_f64().unwrap_or(f64::NAN),
-    ))
-}
-
-fn list_names(f: &serde_json::Value) -> String {
-    f["signals"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|v| v.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        })
-        .unwrap_or_default()
-}
-
-/// `ctl` with the rotor file's unbalance rejection (`simulate --rejection`); an error when the
-/// file has none.
-pub fn with_rejection(
-    sim: &Simulation,
-    spec: &RotorSpec,
-    ctl: DigitalController,
-) -> Result<DigitalController> {
-    anyhow::ensure!(
-        spec.controller.radial.unbalance_rejection.is_some(),
-        "--rejection: {} has no [controller.unbalance_rejection]",
-        spec.name
-    );
-    Ok(ambrotor::sim::notch::with_file_rejection(sim, spec, ctl)?)
 }

@@ -53,6 +53,8 @@ pub enum ExportError {
         index: usize,
         value: f64,
     },
+    #[error("cannot write the controller as JSON: {0}")]
+    Json(#[from] serde_json::Error),
 }
 
 /// `(controller.h, controller.c)`; refused when an entry is not finite.
@@ -90,6 +92,11 @@ pub fn to_c_checked(c: &DigitalController) -> Result<(String, String), ExportErr
 /// [`c_comment_text`]; identifiers are the crate's own. Use [`to_c_checked`] unless every
 /// entry is known finite.
 pub fn to_c(c: &DigitalController) -> (String, String) {
+    (header(c), source(c))
+}
+
+/// `controller.h`: the sizes, the state and the two functions.
+fn header(c: &DigitalController) -> String {
     let kind = match c.kind {
         ControllerKind::Pid => 0,
         ControllerKind::Lq => 1,
@@ -160,6 +167,11 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
             .collect::<Vec<_>>()
             .join(", "),
     );
+    h
+}
+
+/// `controller.c`: the tables and the step.
+fn source(c: &DigitalController) -> String {
     let mut s =
         String::from("#include \"controller.h\"\n#include <stddef.h>\n#include <math.h>\n\n");
     array(&mut s, "PHI_C", &c.phi_c);
@@ -184,7 +196,7 @@ void amb_controller_step(amb_controller *s, const amb_real *y, amb_real speed_hz
         s.push_str(NOTCH_C);
     }
     s.push_str(STEP_C);
-    (h, s)
+    s
 }
 
 /// The notch filter's tables: `NOTCH_PARAMS` = (ε, t_s, on_above_hz, fade_hz, mode: 0

@@ -133,6 +133,22 @@ fn shaft_radius(raw: &RawFile, z: f64) -> f64 {
 
 /// Validates the simulation tables; `length` is the rotor's length (m).
 pub(super) fn simulation(c: &Checker, raw: &RawFile, length: f64) -> R<SimSpec> {
+    let runup = runup(c, raw)?;
+    let backup_bearings = (raw.backup_bearing.iter().enumerate())
+        .map(|(i, b)| backup_bearing(c, raw, i, b.get_ref(), length))
+        .collect::<R<Vec<_>>>()?;
+    let unbalances = (raw.unbalance.iter().enumerate())
+        .map(|(i, u)| unbalance(c, i, u, &runup, length))
+        .collect::<R<Vec<_>>>()?;
+    Ok(SimSpec {
+        backup_bearings,
+        unbalances,
+        runup,
+    })
+}
+
+/// The `[runup]` table (its defaults where absent).
+fn runup(c: &Checker, raw: &RawFile) -> R<RunupSpec> {
     let mut runup = RunupSpec::default();
     if let Some(r) = &raw.runup {
         let r = r.get_ref();
@@ -150,88 +166,99 @@ pub(super) fn simulation(c: &Checker, raw: &RawFile, length: f64) -> R<SimSpec> 
             runup.rate_hz_per_s = c.positive(v, "runup.rate_hz_per_s")?;
         }
     }
-    let mut backup_bearings = Vec::new();
-    for (i, b) in raw.backup_bearing.iter().enumerate() {
-        let b = b.get_ref();
-        let k = |f: &str| format!("backup_bearing[{i}].{f}");
-        let z = c.station(&b.z, &k("z"), length)?;
-        let opt =
-            |v: &Option<S<f64>>, f: &str| v.as_ref().map_or(Ok(0.0), |v| c.non_negative(v, &k(f)));
-        backup_bearings.push(BackupBearing {
-            name: b.name.clone().unwrap_or_else(|| format!("backup{}", i + 1)),
-            z,
-            clearance: c.positive(&b.clearance, &k("clearance"))?,
-            stiffness: c.positive(&b.stiffness, &k("stiffness"))?,
-            damping: opt(&b.damping, "damping")?,
-            friction: opt(&b.friction, "friction")?,
-            journal_radius: match &b.journal_radius {
-                Some(v) => c.positive(v, &k("journal_radius"))?,
-                None => shaft_radius(raw, z),
-            },
-            race_inertia: b
-                .race_inertia
-                .as_ref()
-                .map(|v| c.positive(v, &k("race_inertia")))
-                .transpose()?,
-            load_rating: b
-                .load_rating
-                .as_ref()
-                .map(|v| c.positive(v, &k("load_rating")))
-                .transpose()?,
-        });
-    }
-    let mut unbalances = Vec::new();
-    for (i, u) in raw.unbalance.iter().enumerate() {
-        let span = u.span();
-        let u = u.get_ref();
-        let k = |f: &str| format!("unbalance[{i}].{f}");
-        let z = c.station(&u.z, &k("z"), length)?;
-        let given = match (&u.amount, &u.grade) {
-            (Some(a), None) => UnbalanceAmount::Amount(c.non_negative(a, &k("amount"))?),
-            (None, Some(g)) => {
-                let grade = c.positive(g, &k("grade"))?;
-                let max_speed_hz =
-                    match (&u.max_speed_hz, runup.end_hz) {
-                        (Some(v), _) => c.positive(v, &k("max_speed_hz"))?,
-                        (None, Some(e)) => e,
-                        (None, None) => return Err(c.err(
-                            g.span(),
-                            &k("grade"),
-                            "a grade needs the maximum speed: give max_speed_hz or [runup] end_hz",
-                        )),
-                    };
-                UnbalanceAmount::Grade {
-                    grade,
-                    max_speed_hz,
+    Ok(runup)
+}
+
+/// The `i`-th `[[backup_bearing]]` table.
+fn backup_bearing(
+    c: &Checker,
+    raw: &RawFile,
+    i: usize,
+    b: &RawBackupBearing,
+    length: f64,
+) -> R<BackupBearing> {
+    let k = |f: &str| format!("backup_bearing[{i}].{f}");
+    let z = c.station(&b.z, &k("z"), length)?;
+    let opt =
+        |v: &Option<S<f64>>, f: &str| v.as_ref().map_or(Ok(0.0), |v| c.non_negative(v, &k(f)));
+    Ok(BackupBearing {
+        name: b.name.clone().unwrap_or_else(|| format!("backup{}", i + 1)),
+        z,
+        clearance: c.positive(&b.clearance, &k("clearance"))?,
+        stiffness: c.positive(&b.stiffness, &k("stiffness"))?,
+        damping: opt(&b.damping, "damping")?,
+        friction: opt(&b.friction, "friction")?,
+        journal_radius: match &b.journal_radius {
+            Some(v) => c.positive(v, &k("journal_radius"))?,
+            None => shaft_radius(raw, z),
+        },
+        race_inertia: b
+            .race_inertia
+            .as_ref()
+            .map(|v| c.positive(v, &k("race_inertia")))
+            .transpose()?,
+        load_rating: b
+            .load_rating
+            .as_ref()
+            .map(|v| c.positive(v, &k("load_rating")))
+            .transpose()?,
+    })
+}
+
+/// The `i`-th `[[unbalance]]` table; a grade without its own maximum speed takes the run-up's
+/// end.
+fn unbalance(
+    c: &Checker,
+    i: usize,
+    u: &S<RawUnbalance>,
+    runup: &RunupSpec,
+    length: f64,
+) -> R<Unbalance> {
+    let span = u.span();
+    let u = u.get_ref();
+    let k = |f: &str| format!("unbalance[{i}].{f}");
+    let z = c.station(&u.z, &k("z"), length)?;
+    let given = match (&u.amount, &u.grade) {
+        (Some(a), None) => UnbalanceAmount::Amount(c.non_negative(a, &k("amount"))?),
+        (None, Some(g)) => {
+            let grade = c.positive(g, &k("grade"))?;
+            let max_speed_hz = match (&u.max_speed_hz, runup.end_hz) {
+                (Some(v), _) => c.positive(v, &k("max_speed_hz"))?,
+                (None, Some(e)) => e,
+                (None, None) => {
+                    return Err(c.err(
+                        g.span(),
+                        &k("grade"),
+                        "a grade needs the maximum speed: give max_speed_hz or [runup] end_hz",
+                    ))
                 }
+            };
+            UnbalanceAmount::Grade {
+                grade,
+                max_speed_hz,
             }
-            _ => {
-                return Err(c.err(
-                    span,
-                    &format!("unbalance[{i}]"),
-                    "give exactly one of `amount` (kg m) or `grade` (ISO 21940-11 G, mm/s)",
-                ))
-            }
-        };
-        let angle_deg = match &u.angle_deg {
-            Some(v) => c.finite(v, &k("angle_deg"))?,
-            None => 0.0,
-        };
-        let amount = match given {
-            UnbalanceAmount::Amount(a) => a,
-            UnbalanceAmount::Grade { .. } => 0.0,
-        };
-        unbalances.push(Unbalance {
-            z,
-            given,
-            amount,
-            angle_deg,
-        });
-    }
-    Ok(SimSpec {
-        backup_bearings,
-        unbalances,
-        runup,
+        }
+        _ => {
+            return Err(c.err(
+                span,
+                &format!("unbalance[{i}]"),
+                "give exactly one of `amount` (kg m) or `grade` (ISO 21940-11 G, mm/s)",
+            ))
+        }
+    };
+    let angle_deg = match &u.angle_deg {
+        Some(v) => c.finite(v, &k("angle_deg"))?,
+        None => 0.0,
+    };
+    let amount = match given {
+        UnbalanceAmount::Amount(a) => a,
+        UnbalanceAmount::Grade { .. } => 0.0,
+    };
+    Ok(Unbalance {
+        z,
+        given,
+        amount,
+        angle_deg,
     })
 }
 

@@ -5,6 +5,7 @@
 //! derives `Serialize`. A study is `Sync`: threads (and Python) share one and its results.
 
 mod amb;
+pub mod controller_export;
 mod document;
 mod equivalent;
 mod fig4;
@@ -14,12 +15,14 @@ mod plant;
 pub mod rejection;
 mod results;
 mod runup;
+pub mod simulate;
 pub mod stability;
 pub mod steady;
 mod summary;
 pub mod thrust;
 
 pub use amb::{design_grid_covering, AmbCampbellStudy, ControllerBode};
+pub use controller_export::{ControllerExport, ExportEntry, ExportedController};
 pub use document::{
     AxisFigures, ControllerVerdicts, DesignDocument, EstimatorChoice, Judgement, OnRotor,
 };
@@ -37,12 +40,14 @@ pub use runup::{
     envelope, law_name, RunupFailure, RunupOptions, RunupRun, RunupSeparation, RunupStudy,
     RunupVerdict,
 };
+pub use simulate::{ControllerRun, SimulationRequest, SimulationStudy};
 pub use summary::{DesignSummary, Verdicts};
 
 use crate::closedloop::{
     design_of_synthesis, synthesis_on, Design, DesignError, Designer, Synthesis, SynthesisStage,
     ThrustAxis,
 };
+use crate::control::LoopAsBuilt;
 use crate::erom::{Erom, EromError, LinearErom};
 use crate::fe::FeModel;
 use crate::input::{RotorFileError, RotorSpec};
@@ -69,6 +74,11 @@ pub enum StudyError {
     LinearModel(#[from] LinearModelError),
     #[error(transparent)]
     StaticLoad(#[from] crate::closedloop::gravity::StaticLoadError),
+    #[error(transparent)]
+    Export(#[from] crate::export::ExportError),
+    /// A run with the unbalance rejection asked of a rotor file that has none.
+    #[error("{0} has no [controller.unbalance_rejection]")]
+    NoUnbalanceRejection(String),
 }
 
 /// The key of a modal computation: speeds (Hz, as bits), count, basis.
@@ -100,6 +110,8 @@ pub struct Computations {
 /// One rotor and the results computed on it so far.
 pub struct Study {
     pub spec: RotorSpec,
+    /// The loop every analysis of the study is made on ([`Study::loop_as_built`]).
+    loop_as_built: LoopAsBuilt,
     model: OnceLock<FeModel>,
     modes: Memo<ModalKey, Arc<Modes>>,
     campbell: Memo<ModalKey, Arc<Campbell>>,
@@ -115,14 +127,38 @@ pub struct Study {
 }
 
 impl Study {
-    /// Reads and validates a rotor file.
+    /// Reads and validates a rotor file, its loop the loop as built ([`Study::as_built`]): the
+    /// DSP at the file's `[controller.chain] sample_rate_hz`, else at
+    /// [`crate::control::DEFAULT_SAMPLE_RATE_HZ`], the same loop for every analysis, the
+    /// simulation and the export (and for the CLI and the Python module).
     pub fn load(path: &Path) -> Result<Study, StudyError> {
-        Ok(Study::new(crate::control::load_rotor(path)?))
+        Study::load_as_built(path, false)
     }
 
+    /// As [`Study::load`]; with `analog`, the analog loop (no sampling), asked for explicitly.
+    pub fn load_as_built(path: &Path, analog: bool) -> Result<Study, StudyError> {
+        Ok(Study::as_built(crate::control::load_rotor(path)?, analog))
+    }
+
+    /// The study of `spec` on the loop as built ([`LoopAsBuilt::apply`]): the default rate
+    /// wherever the file gives none; with `analog`, no sampling anywhere.
+    pub fn as_built(mut spec: RotorSpec, analog: bool) -> Study {
+        let lab = LoopAsBuilt::apply(&mut spec, analog);
+        Study::with_loop(spec, lab)
+    }
+
+    /// The study of `spec` with its chains as they stand: a chain without a sample rate is
+    /// analysed as the analog loop (front ends use [`Study::as_built`]).
     pub fn new(spec: RotorSpec) -> Study {
+        let analog = spec.controller.radial.chain.sample_rate_hz.is_none();
+        let lab = LoopAsBuilt::apply(&mut spec.clone(), analog);
+        Study::with_loop(spec, lab)
+    }
+
+    fn with_loop(spec: RotorSpec, loop_as_built: LoopAsBuilt) -> Study {
         Study {
             spec,
+            loop_as_built,
             model: OnceLock::new(),
             modes: Memo::new(),
             campbell: Memo::new(),
@@ -132,6 +168,13 @@ impl Study {
             designs: Memo::new(),
             equivalent: Memo::new(),
         }
+    }
+
+    /// The loop every analysis of this study is made on: its rate and where it comes from,
+    /// its rule, delay, amplifier and sensor ([`LoopAsBuilt::line`]: the first line of every
+    /// output).
+    pub fn loop_as_built(&self) -> &LoopAsBuilt {
+        &self.loop_as_built
     }
 
     /// How many times each stage was computed so far.
@@ -335,6 +378,17 @@ impl Study {
     /// The design's summary (the document `ambrotor design --json` prints).
     pub fn design_summary(&self, speeds_hz: &[f64]) -> Result<DesignSummary, StudyError> {
         Ok(DesignSummary::new(&self.spec.name, self.design(speeds_hz)?))
+    }
+
+    /// The document `ambrotor design --json` prints for the design over `speeds_hz`: the
+    /// summary with the acceptance figures, static loads, equivalent bearings and the loop as
+    /// built ([`DesignDocument`]).
+    pub fn design_document(&self, speeds_hz: &[f64]) -> Result<DesignDocument, StudyError> {
+        let d = self.design(speeds_hz)?;
+        let loads = self.static_loads()?;
+        let eq = self.equivalent_bearings(speeds_hz)?;
+        let lab = &self.loop_as_built;
+        Ok(DesignDocument::new(&self.spec.name, d, loads, (eq, lab)))
     }
 
     /// The run-up of the time simulation (see [`RunupStudy`]), its controllers designed for

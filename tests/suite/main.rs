@@ -50,6 +50,7 @@ mod multibody;
 mod notch_export;
 mod notch_rejection;
 mod notch_remedy;
+mod one_loop;
 mod paper_fig4;
 mod plane_split;
 mod prepared_response;

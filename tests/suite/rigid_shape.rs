@@ -19,7 +19,7 @@ const BENDING_HZ: f64 = 380.3050;
 /// by rank among the oscillating modes, is not rigid, and the rigid band ends well below it.
 #[test]
 fn flywheel_bending_mode_is_not_rigid() {
-    let study = Study::load(Path::new(FLYWHEEL)).unwrap();
+    let study = Study::load_as_built(Path::new(FLYWHEEL), true).unwrap();
     let spec = &study.spec;
     let designer = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
     let by_rank: Vec<f64> = designer

@@ -47,7 +47,7 @@ pub fn worst_match(reference: &serde_json::Value, ours: &[LoopPole]) -> f64 {
 /// calls it stable.
 #[test]
 fn flywheel_spillover_is_called_unstable_with_the_full_fe_mode() {
-    let study = Study::load(Path::new(FLYWHEEL)).unwrap();
+    let study = Study::load_as_built(Path::new(FLYWHEEL), true).unwrap();
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = study.design(&speeds).unwrap();
     let w = d
@@ -94,7 +94,7 @@ fn flywheel_spillover_is_called_unstable_with_the_full_fe_mode() {
 /// (the FE rotor itself in modal coordinates) equals it to 1e-6 (round-off of the two solves).
 #[test]
 fn converged_model_poles_equal_the_full_fe_loop() {
-    let study = Study::load(Path::new(FLYWHEEL)).unwrap();
+    let study = Study::load_as_built(Path::new(FLYWHEEL), true).unwrap();
     let speeds: Vec<f64> = (0..=40).map(|i| 10.0 * i as f64).collect();
     let d = study.design(&speeds).unwrap();
     let w = d.analyses.whole_rotor.as_ref().unwrap();

@@ -1,0 +1,118 @@
+//! One loop for every output when the rotor file gives no `sample_rate_hz`: the library's
+//! `Study::load`, the CLI's `design --json`, `simulate --json` and `export-controller` all
+//! analyse the DSP at the one documented default rate (`control::DEFAULT_SAMPLE_RATE_HZ`),
+//! and the analog loop only when asked for. The comparisons are exact: the CLI's JSON is the
+//! serde of the same study results (serde_json writes the shortest representation that reads
+//! back to the same `f64`), so any difference is a different loop, not round-off.
+
+use ambrotor::control::{RateSource, DEFAULT_SAMPLE_RATE_HZ};
+use ambrotor::study::Study;
+use std::path::Path;
+use std::process::Command;
+
+const SPEEDS: &str = "0:400:5";
+
+/// The seed rotor with its `[controller.chain] sample_rate_hz` line removed, in `dir`.
+fn without_rate(dir: &Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("sample_rate_hz"))
+        .collect();
+    assert_eq!(
+        kept.len() + 1,
+        text.lines().count(),
+        "one rate line removed"
+    );
+    let p = dir.join("seed_no_rate.toml");
+    std::fs::write(&p, kept.join("\n")).unwrap();
+    p
+}
+
+fn cli(args: &[&str], file: &Path) -> std::process::Output {
+    let o = Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .arg(args[0])
+        .arg(file)
+        .args(&args[1..])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+/// The library's study of a file without a rate is the loop at the default rate (not the
+/// analog loop), and `design --json` prints the very document of that study: every verdict,
+/// margin and figure equal. The analog study, asked for, is another loop.
+#[test]
+fn a_file_without_a_rate_is_one_loop_for_the_library_and_the_cli() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = without_rate(dir.path());
+    let speeds: Vec<f64> = (0..5).map(|i| 100.0 * i as f64).collect();
+    let study = Study::load(&file).unwrap();
+    let lab = study.loop_as_built();
+    assert_eq!(lab.sample_rate_hz, Some(DEFAULT_SAMPLE_RATE_HZ));
+    assert_eq!(lab.rate_source, RateSource::Default);
+    let d = study.design(&speeds).unwrap();
+    let w = d.analyses.whole_rotor.as_ref().unwrap();
+    assert_eq!(w.sample_time_s, Some(1.0 / DEFAULT_SAMPLE_RATE_HZ));
+    let library = serde_json::to_value(study.design_document(&speeds).unwrap()).unwrap();
+    let o = cli(&["design", "--json", "--speeds", SPEEDS], &file);
+    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "stable",
+        "stable_pid",
+        "stable_lqg",
+        "unstable_speeds_hz",
+        "verdicts",
+    ] {
+        assert_eq!(printed[key], library[key], "{key}");
+    }
+    assert_eq!(printed, library, "the whole document");
+    assert_eq!(printed["loop_as_built"]["rate_source"], "default");
+    let analog = Study::load_as_built(&file, true).unwrap();
+    assert_eq!(analog.loop_as_built().rate_source, RateSource::Analog);
+    let wa = analog.design(&speeds).unwrap();
+    assert_eq!(
+        wa.analyses.whole_rotor.as_ref().unwrap().sample_time_s,
+        None
+    );
+}
+
+/// The simulation and the exported controller of that file run at the same default rate, and
+/// every text output says so on a line of its own.
+#[test]
+fn simulate_and_export_run_the_default_rate() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = without_rate(dir.path());
+    let args = [
+        "simulate",
+        "levitation",
+        "--controller",
+        "pid",
+        "--duration",
+        "0.01",
+    ];
+    let mut json = args.to_vec();
+    json.push("--json");
+    let v: serde_json::Value = serde_json::from_slice(&cli(&json, &file).stdout).unwrap();
+    assert_eq!(v["sample_rate_hz"].as_f64(), Some(DEFAULT_SAMPLE_RATE_HZ));
+    let text = String::from_utf8(cli(&args, &file).stdout).unwrap();
+    let line = "loop as built: sampled at 10000 Hz (the default DSP rate";
+    assert!(text.contains(line), "{text}");
+    let out = dir.path().join("export");
+    let o = cli(
+        &[
+            "export-controller",
+            "--controller",
+            "pid",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &file,
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains(line));
+    let c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("pid/controller.json")).unwrap())
+            .unwrap();
+    assert_eq!(c["sample_rate_hz"].as_f64(), Some(DEFAULT_SAMPLE_RATE_HZ));
+}
