@@ -140,7 +140,8 @@ pub fn run(args: &Args) -> Result<()> {
         "met": r.met,
         "analysis": r,
     });
-    args.output.print("rejection", &doc, &summary(&r))?;
+    let text = format!("{}\n{}", s.loop_as_built().line(), summary(&r));
+    args.output.print("rejection", &doc, &text)?;
     if let Some(dir) = args.output.dir()? {
         let mut files = Vec::new();
         let p = dir.join("rejection.csv");

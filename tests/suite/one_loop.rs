@@ -12,9 +12,12 @@ use std::process::Command;
 
 const SPEEDS: &str = "0:400:5";
 
-/// The seed rotor with its `[controller.chain] sample_rate_hz` line removed, in `dir`.
+/// The compressor example with its `[controller.chain] sample_rate_hz` line removed, in `dir`
+/// (its DSP runs at 10 kHz, the default: the loop stays one whose PID levitates, so that the
+/// whole design runs; the seed rotor's PID is unstable at 10 kHz and its design is refused, by
+/// the library and the CLI alike).
 fn without_rate(dir: &Path) -> std::path::PathBuf {
-    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    let text = std::fs::read_to_string("examples/compressor.toml").unwrap();
     let kept: Vec<&str> = text
         .lines()
         .filter(|l| !l.trim_start().starts_with("sample_rate_hz"))
@@ -24,7 +27,7 @@ fn without_rate(dir: &Path) -> std::path::PathBuf {
         text.lines().count(),
         "one rate line removed"
     );
-    let p = dir.join("seed_no_rate.toml");
+    let p = dir.join("compressor_no_rate.toml");
     std::fs::write(&p, kept.join("\n")).unwrap();
     p
 }
@@ -100,16 +103,9 @@ fn simulate_and_export_run_the_default_rate() {
     let line = "loop as built: sampled at 10000 Hz (the default DSP rate";
     assert!(text.contains(line), "{text}");
     let out = dir.path().join("export");
-    let o = cli(
-        &[
-            "export-controller",
-            "--controller",
-            "pid",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &file,
-    );
+    let mut export = vec!["export-controller", "--controller", "pid", "--out"];
+    export.push(out.to_str().unwrap());
+    let o = cli(&export, &file);
     assert!(String::from_utf8_lossy(&o.stdout).contains(line));
     let c: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("pid/controller.json")).unwrap())
