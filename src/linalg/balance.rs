@@ -124,6 +124,22 @@ fn row_sq(m: &Mat<f64>, i: usize, skip: Option<usize>) -> f64 {
         .sum()
 }
 
+/// `[col_sq(m, i, Some(i)), row_sq(m, i, Some(i))]` of the square `m` in one pass: the two sums
+/// run side by side, each adding the same terms in the same order (from 0.0, index 0 first) as
+/// its own pass, so the same bits; independent of each other, they overlap in the pipeline.
+fn off_diagonal_sq(m: &Mat<f64>, i: usize) -> [f64; 2] {
+    let col = m.col_as_slice(i);
+    let (mut c, mut r) = (0.0, 0.0);
+    for (k, &v) in col.iter().enumerate() {
+        if k != i {
+            let w = m[(i, k)];
+            c += v * v;
+            r += w * w;
+        }
+    }
+    [c, r]
+}
+
 /// Balances the square matrix `a`: returns D (powers of 2) and D⁻¹ A D.
 ///
 /// Minimises the Frobenius norm of the off-diagonal part (diagonal entries are invariant under
@@ -135,7 +151,10 @@ pub fn balance(a: MatRef<'_, f64>) -> Result<Balanced, LinalgError> {
     let scale = parlett_reinsch(
         n,
         &mut m,
-        |m, i| [col_sq(m, i, Some(i)), row_sq(m, i, Some(i)), 0.0, 0.0],
+        |m, i| {
+            let [c, r] = off_diagonal_sq(m, i);
+            [c, r, 0.0, 0.0]
+        },
         |m, i, f| {
             for k in 0..n {
                 m[(i, k)] /= f;
@@ -229,6 +248,20 @@ pub fn unit_columns(v: &mut Mat<c64>) {
 
 #[cfg(test)]
 mod tests {
+    /// The one-pass sums of the balancing are the two separate sums bit for bit.
+    #[test]
+    fn one_pass_sums_are_the_separate_sums_bit_for_bit() {
+        let m = faer::Mat::from_fn(37, 37, |i, j| {
+            let x = ((7 * i + 13 * j) % 19) as f64 - 9.0;
+            x * 10f64.powi(((i * j) % 9) as i32 - 4) / 3.0
+        });
+        for i in 0..37 {
+            let [c, r] = super::off_diagonal_sq(&m, i);
+            assert_eq!(c.to_bits(), super::col_sq(&m, i, Some(i)).to_bits());
+            assert_eq!(r.to_bits(), super::row_sq(&m, i, Some(i)).to_bits());
+        }
+    }
+
     use super::*;
 
     /// Tridiagonal Toeplitz T (diagonal `d`, super `up`, sub `low`) similarity-transformed by

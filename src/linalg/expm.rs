@@ -24,6 +24,7 @@
 //! faer 0.24 has no matrix exponential, and zero-order-hold discretisation
 //! ([`crate::statespace`]) needs one.
 
+use super::memo::{key_of, BitsMemo};
 use faer::linalg::solvers::Solve;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
@@ -145,7 +146,25 @@ pub fn try_expm(a: MatRef<'_, f64>) -> Result<Mat<f64>, ExpmError> {
 /// The zero-order hold of a system and each delayed input's share of it. No inverse of `A` is
 /// needed (it may be singular). Errors as [`try_expm`], and [`ExpmError::NotSquare`] if `a` is
 /// not square or `b` has not `a`'s rows.
+///
+/// A result is kept ([`super::memo`]): the sampled plant of one rotor at one speed is formed by
+/// several analyses (the verdicts, the crossings, the remedy trials), the same bits each time.
 pub fn hold_integrals(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    h: f64,
+) -> Result<(Mat<f64>, Mat<f64>), ExpmError> {
+    static KEPT: BitsMemo<(Mat<f64>, Mat<f64>)> = BitsMemo::new(HOLDS_KEPT);
+    let words = a.nrows() * (a.ncols() + b.ncols());
+    let kept = KEPT.get_or_try(key_of(&[a, b], &[h]), words, || hold_anew(a, b, h))?;
+    Ok((kept.0.clone(), kept.1.clone()))
+}
+
+/// The 8-byte words of the hold integrals [`hold_integrals`] keeps (inputs and results).
+const HOLDS_KEPT: usize = 1 << 22;
+
+/// [`hold_integrals`] computed.
+fn hold_anew(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     h: f64,

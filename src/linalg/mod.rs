@@ -16,5 +16,6 @@ pub mod inertia;
 pub mod jacobi;
 pub mod lstsq;
 pub mod lyapunov;
+pub mod memo;
 
 pub use error::{CareError, LinalgError};

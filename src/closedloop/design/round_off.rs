@@ -20,6 +20,7 @@
 
 use crate::linalg::balance::{balance, unit_columns};
 use crate::linalg::error::LinalgError;
+use crate::linalg::memo::{key_of, BitsMemo};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat, MatRef};
 
@@ -29,9 +30,31 @@ pub const ROUND_OFF_SAFETY: f64 = 10.0;
 /// Eigenvalues, eigenvectors (columns) and each eigenvalue's round-off bound.
 pub type BoundedEigen = (Vec<c64>, Mat<c64>, Vec<f64>);
 
+/// A solve [`eigen_with_bounds`] keeps: its result and the floor of its balanced matrix.
+struct Solved {
+    eigen: BoundedEigen,
+    floor: f64,
+}
+
+/// The solves kept ([`crate::linalg::memo`]): where two analyses meet at one speed (the
+/// verdict of PID alone on the whole rotor and its remedy's trial of PID unchanged at the
+/// same speeds) they solve the same bits.
+static SOLVED: BitsMemo<Solved> = BitsMemo::new(SOLVES_KEPT);
+/// The eigenvalues alone kept, likewise.
+static VALUES: BitsMemo<(Vec<c64>, f64)> = BitsMemo::new(SOLVES_KEPT / 8);
+/// The 8-byte words of the solves kept (inputs and results).
+const SOLVES_KEPT: usize = 1 << 23;
+
 /// The eigenvalues of `a`, its eigenvectors (columns of unit norm, `a`'s coordinates) and each
 /// eigenvalue's round-off bound `|δλ_k|` (module doc), in `a`'s units.
 pub fn eigen_with_bounds(a: MatRef<'_, f64>) -> Result<BoundedEigen, LinalgError> {
+    let words = a.nrows() * (2 * a.nrows() + 3);
+    let s = SOLVED.get_or_try(key_of(&[a], &[]), words, || solve(a))?;
+    Ok(s.eigen.clone())
+}
+
+/// [`eigen_with_bounds`] computed, with the floor.
+fn solve(a: MatRef<'_, f64>) -> Result<Solved, LinalgError> {
     let b = balance(a)?;
     let n = b.scale.len();
     let (values, mut x) = crate::linalg::francis::eigen(b.matrix.as_ref())?;
@@ -50,7 +73,10 @@ pub fn eigen_with_bounds(a: MatRef<'_, f64>) -> Result<BoundedEigen, LinalgError
         .collect();
     let mut v = Mat::from_fn(n, n, |i, k| x[(i, k)] * b.scale[i]);
     unit_columns(&mut v);
-    Ok((values, v, bounds))
+    Ok(Solved {
+        eigen: (values, v, bounds),
+        floor,
+    })
 }
 
 /// The bound of a perfectly conditioned eigenvalue of the balanced matrix `b` (`κ = 1`), the
@@ -62,11 +88,19 @@ fn floor(b: &Mat<f64>) -> f64 {
 /// The eigenvalues [`eigen_with_bounds`] gives (bit for bit: the same balancing and the same QR
 /// sweeps, [`crate::linalg::francis::eigenvalues`]) without the eigenvectors, and the smallest
 /// round-off bound of any of them (`κ = 1`): an eigenvalue further than that inside the
-/// stability boundary is not growing, whatever its own bound.
+/// stability boundary is not growing, whatever its own bound. Taken from a kept full solve of
+/// the same bits when there is one.
 pub fn eigenvalues_with_floor(a: MatRef<'_, f64>) -> Result<(Vec<c64>, f64), LinalgError> {
-    let b = balance(a)?;
-    let values = crate::linalg::francis::eigenvalues(b.matrix.as_ref())?;
-    Ok((values, floor(&b.matrix)))
+    let key = key_of(&[a], &[]);
+    if let Some(s) = SOLVED.get(&key) {
+        return Ok((s.eigen.0.clone(), s.floor));
+    }
+    let kept = VALUES.get_or_try(key, 2 * a.nrows() + 1, || {
+        let b = balance(a)?;
+        let values = crate::linalg::francis::eigenvalues(b.matrix.as_ref())?;
+        Ok::<_, LinalgError>((values, floor(&b.matrix)))
+    })?;
+    Ok(kept.as_ref().clone())
 }
 
 #[cfg(test)]
@@ -105,6 +139,22 @@ mod tests {
     /// (to round-off) is marginal, not growing; the same pair at `|z| = 1 + 1e-9`, orders of
     /// magnitude above the bound, grows; the damped poles are neither. The bound itself is tiny
     /// (< 1e-12) and not zero.
+    /// The eigenvalues alone and their floor are the same bits computed afresh and taken from
+    /// a kept full solve of the same matrix, and the full solve's eigenvalues are those bits.
+    #[test]
+    fn eigenvalues_from_a_kept_full_solve_are_the_same_bits() {
+        let a = sampled(1.013);
+        let bits = |v: &[faer::c64]| -> Vec<(u64, u64)> {
+            v.iter().map(|z| (z.re.to_bits(), z.im.to_bits())).collect()
+        };
+        let (fresh, floor) = super::eigenvalues_with_floor(a.as_ref()).unwrap();
+        let (full, _, _) = super::eigen_with_bounds(a.as_ref()).unwrap();
+        let (kept, kept_floor) = super::eigenvalues_with_floor(a.as_ref()).unwrap();
+        assert_eq!(bits(&fresh), bits(&full));
+        assert_eq!(bits(&fresh), bits(&kept));
+        assert_eq!(floor.to_bits(), kept_floor.to_bits());
+    }
+
     #[test]
     fn undamped_pair_is_marginal_and_a_slightly_growing_one_is_not() {
         let t = 5e-5;
