@@ -12,7 +12,7 @@
 //! and the best wall time of REPEAT evaluations (s).
 
 use ambrotor::control::LoopTransfer;
-use ambrotor::input::ChainSpec;
+use ambrotor::control::{AxisChain, SignalChain};
 use ambrotor::statespace::StateSpace;
 use faer::Mat;
 use serde_json::Value;
@@ -43,16 +43,17 @@ fn main() {
     let points: usize = args.get(2).map_or(2000, |s| s.parse().expect("POINTS"));
     let repeat: usize = args.get(3).map_or(5, |s| s.parse().expect("REPEAT"));
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).expect("read")).unwrap();
-    let chains: Vec<ChainSpec> = doc["chains"]
+    let axes: Vec<AxisChain> = doc["chains"]
         .as_array()
         .expect("chains")
         .iter()
-        .map(|c| ChainSpec {
+        .map(|c| AxisChain {
             amplifier_bandwidth_hz: c["amplifier_bandwidth_hz"].as_f64(),
             sensor_bandwidth_hz: c["sensor_bandwidth_hz"].as_f64(),
-            ..ChainSpec::default()
+            ..AxisChain::default()
         })
         .collect();
+    let chain = SignalChain::analog_loop(axes);
     let hz: Vec<f64> = (0..points)
         .map(|i| 10f64.powf(4.0 * i as f64 / (points - 1) as f64))
         .collect();
@@ -62,10 +63,10 @@ fn main() {
     for _ in 0..repeat {
         let t = Instant::now();
         let (p, k) = (system(&doc["plant"]), system(&doc["controller"]));
-        let lt = LoopTransfer::new(&p, &k, &chains).expect("loop");
+        let lt = LoopTransfer::new(&p, &k, &chain).expect("loop");
         let s = lt.sensitivity_matrix(&w).expect("sensitivity");
         best = best.min(t.elapsed().as_secs_f64());
-        s_kk = (0..chains.len())
+        s_kk = (0..chain.axes.len())
             .map(|a| s.iter().map(|m| m[(a, a)].norm()).collect::<Vec<f64>>())
             .collect();
     }

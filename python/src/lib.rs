@@ -95,7 +95,9 @@ pub(crate) fn simulate(
     if let Some(f) = sample_rate_hz {
         chain = chain.with_sample_rate(f);
     }
-    let sample_rate_hz = chain.sample_rate_hz;
+    let sample_rate_hz = chain
+        .dsp_rate_hz()
+        .map_err(|e| lib_error(SimError::from(e)))?;
     // Only the controllers asked for are designed (a PID run designs no LQ or Kalman filter).
     let mut sim = Simulation::for_controllers(spec, model, chain, kinds).map_err(lib_error)?;
     let default_unbalance = if scenario == Scenario::Levitation {

@@ -314,7 +314,7 @@ fn design_files(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Res
             "description": "PID loop at rest: axis plant (AMB currents in, axis sensors out), block-diagonal controller e -> i with i = -K e, signal chain per axis; S = (I + P K)^-1 at the controller input",
             "plant": ss(&parts.plant),
             "controller": ss(&parts.controller),
-            "chains": parts.chains,
+            "chains": parts.chains(),
         }))?,
     )?;
     files.push(p);

@@ -70,7 +70,7 @@ pub fn run(args: &Args) -> Result<()> {
         "exported the {} controllers of {} at {} Hz",
         exported.join(", "),
         spec.name,
-        chain.sample_rate_hz
+        chain.dsp_rate_hz()?
     ));
     wrote(&files);
     Ok(())

@@ -207,7 +207,8 @@ fn text(
         },
         rotor,
         runs.first().map_or(0, |r| r.1.steps),
-        sim.chain.sample_rate_hz,
+        // A simulation is made only on a sampled chain (its design refuses the analog loop).
+        sim.chain.sample_rate_hz.unwrap_or(f64::NAN),
         runs.first().map_or(0, |r| r.1.substeps),
         runs.first().map_or(0.0, |r| r.1.inner_step_s),
         opt.duration_s
@@ -358,7 +359,7 @@ fn runup_figures(sim: &Simulation, runs: &Runs, dir: &Path) -> Result<Vec<PathBu
     let crit = &sim.design.critical_speeds_hz;
     let mut fig = Figure::new(format!(
         "run-up: radial amplitude at the sensors, {} Hz control",
-        sim.chain.sample_rate_hz
+        sim.chain.dsp_rate_hz()?
     ));
     for (s, name) in sim.sensors.iter().enumerate() {
         // Log scale: a run that ran away and one that stayed within microns, side by side.

@@ -30,10 +30,11 @@
 //! `y ∝ sin ωt` is `Y = −i X`).
 
 use super::augmented::{Augmented, AxisPath};
-use super::design::{DesignError, Designer, LoopController, SampledLoop, VibrationDesign};
+use super::design::{DesignError, Designer, LoopController, VibrationDesign};
 use super::lq::lqg_closed;
 use super::lqg::{discrete_kalman_filter, plant_part};
 use super::sampled_loop::{transition, DigitalLaw, SampledPlant};
+use crate::control::SignalChain;
 use crate::erom::{Direction, LinearErom};
 use crate::input::RotorSpec;
 use crate::linalg::balance::balanced_eigen;
@@ -137,7 +138,9 @@ impl LoopModes {
 /// The controller side of the loop, fixed by the nominal rotor.
 enum Side {
     Sampled {
-        lp: SampledLoop,
+        /// The DSP's chain and its sample time.
+        chain: SignalChain,
+        ts: f64,
         law: Box<DigitalLaw>,
         paths: Vec<AxisPath>,
     },
@@ -174,17 +177,18 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
             (_, Some(v)) => Some(v),
             (_, None) => return Err(DesignError::NoVibrationDesign),
         };
-        let side = match designer.sampled_loop_of_file()? {
-            Some(lp) => {
+        let chain = &designer.chain;
+        let side = match chain.sample_time_s() {
+            Some(ts) => {
                 let dsp = designer.dsp_augmented(speed_hz)?;
-                let d = designer.discrete_law(&dsp, &lp)?;
+                let d = designer.discrete_law(&dsp, chain)?;
                 let k = match vib {
-                    Some(v) => Some(designer.dsp_gain_on(&dsp, v.weight, Some(&lp))?),
+                    Some(v) => Some(designer.dsp_gain_on(&dsp, v.weight, chain)?),
                     None => None,
                 };
                 let observer = match (controller, vib) {
                     (LoopController::Lqg, Some(v)) => {
-                        let kal = discrete_kalman_filter(&dsp, &v.estimator(), lp.sample_time_s)?;
+                        let kal = discrete_kalman_filter(&dsp, &v.estimator(), ts)?;
                         Some((kal.phi_o, kal.gamma_o))
                     }
                     _ => None,
@@ -207,7 +211,8 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
                     })
                     .collect();
                 Side::Sampled {
-                    lp,
+                    chain: chain.clone(),
+                    ts,
                     law: Box::new(law),
                     paths,
                 }
@@ -247,7 +252,13 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
         &self,
         cc: &[CrossCoupling],
     ) -> Result<Option<(SampledPlant, &DigitalLaw, f64)>, DesignError> {
-        let Side::Sampled { lp, law, paths } = &self.side else {
+        let Side::Sampled {
+            chain,
+            ts,
+            law,
+            paths,
+        } = &self.side
+        else {
             return Ok(None);
         };
         let plant = rotor_plant(&self.lin, self.spec, self.omega_rad_s, PlantKind::Amb)?;
@@ -257,8 +268,8 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
         let (a_p, c_p, _) = plant_part(&aug);
         let na = axes.len();
         let part = StateSpace::new(a_p, aug.b_i.clone(), c_p, Mat::zeros(na, na), None)?;
-        let sp = super::rejection::sampled_part(&part, &lp.chains, lp.sample_time_s)?;
-        Ok(Some((sp, law, lp.sample_time_s)))
+        let sp = super::rejection::sampled_part(&part, chain, *ts)?;
+        Ok(Some((sp, law, *ts)))
     }
 
     /// The loop's state matrix with `cc` (one-sample transition for a sampled loop) and the
@@ -318,7 +329,7 @@ impl<'d, 'a> StabilityLoop<'d, 'a> {
         })?;
         let w = v.partial_piv_lu().inverse();
         let t = match &self.side {
-            Side::Sampled { lp, .. } => Some(lp.sample_time_s),
+            Side::Sampled { ts, .. } => Some(*ts),
             Side::Continuous { .. } => None,
         };
         let lambda = |z: c64| match t {

@@ -28,8 +28,8 @@ pub use design::{
     crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
     ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,
     Designer, DspLaw, GainTable, LoopController, LoopParts, LqgRigidChange, PeakReduction, Remedy,
-    Response, ResponseKind, SampledCase, SampledLoop, SpeedPoint, UnbalancePeak, VibrationDesign,
-    WeightChoice, WholeRotor,
+    Response, ResponseKind, SampledCase, SpeedPoint, UnbalancePeak, VibrationDesign, WeightChoice,
+    WholeRotor,
 };
 pub use design::{design_of_synthesis, synthesis_on, SynthesisStage};
 pub use design::{DesignAnalyses, Synthesis};

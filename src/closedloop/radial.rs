@@ -7,8 +7,8 @@
 //!   exactly there (delay `e^{−jωτ}`, sampled-data loop on the unit circle).
 //! - For eigenvalue analyses and the LQ / LQG design model ([`AxisLoop::path`], an
 //!   [`AxisPath`] of the augmented system): sensor lag → controller → delay → amplifier lag,
-//!   the delay by its Padé approximant of `pade_order`. A digital controller (`sample_rate_hz`
-//!   given) enters this continuous model as its continuous law plus the zero-order hold's
+//!   the delay by its Padé approximant of `pade_order`. A digital controller (the chain's
+//!   `sample_rate_hz`) enters this continuous model as its continuous law plus the zero-order hold's
 //!   average delay `T/2` (`e^{−sT/2}`, added to `delay_s` before the Padé approximant): the
 //!   continuous-time model of the sampled loop, exact as `ωT → 0`.
 //!
@@ -19,9 +19,10 @@
 use super::augmented::{Axis, AxisPath};
 use crate::control::band_stop::notched;
 use crate::control::{
-    amplifier, pade_delay, sensor, Controller, ControllerError, LeadLag, SensorFilter,
+    amplifier, pade_delay, sensor, AxisChain, Controller, ControllerError, LeadLag, SensorFilter,
+    SignalChain,
 };
-use crate::input::{ChainSpec, ControllerLaw, RotorSpec};
+use crate::input::{ControllerLaw, RotorSpec};
 use crate::statespace::StateSpace;
 
 /// The loop of one axis.
@@ -31,7 +32,10 @@ pub struct AxisLoop {
     pub filter: Option<StateSpace>,
     /// The law `e → i` (m → A, applied as `i = −C(s) e`).
     pub law: StateSpace,
-    pub chain: ChainSpec,
+    /// The axis's analog elements.
+    pub chain: AxisChain,
+    /// The DSP's sample rate, Hz (None: the analog loop).
+    pub sample_rate_hz: Option<f64>,
 }
 
 impl AxisLoop {
@@ -46,8 +50,8 @@ impl AxisLoop {
     /// The continuous delay of the eigenvalue model: `delay_s + T/2` (s; None when both are
     /// absent).
     pub fn model_delay_s(&self) -> Option<f64> {
-        let hold = self.chain.sample_rate_hz.map(|f| 0.5 / f);
-        match (self.chain.delay_s, hold) {
+        let hold = self.sample_rate_hz.map(|f| 0.5 / f);
+        match (self.chain.delay(), hold) {
             (None, None) => None,
             (a, b) => Some(a.unwrap_or(0.0) + b.unwrap_or(0.0)),
         }
@@ -84,16 +88,19 @@ pub fn all_lead_lag(spec: &RotorSpec) -> bool {
         .all(|a| spec.controller.radial.for_amb(&a.name).law == ControllerLaw::LeadLag)
 }
 
-/// The loop of every axis; `gains` (A/m, one per AMB, the last repeated) are the lead-lag gains
-/// (unused by the other kinds).
+/// The loop of every axis with its elements of `chain` (one per axis, in `axes`' order); `gains`
+/// (A/m, one per AMB, the last repeated) are the lead-lag gains (unused by the other kinds).
 pub fn axis_loops(
     spec: &RotorSpec,
     axes: &[Axis],
+    chain: &SignalChain,
     filter: &SensorFilter,
     gains: &[f64],
 ) -> Result<Vec<AxisLoop>, ControllerError> {
+    let elements = chain.axes_of(axes.len())?;
     axes.iter()
-        .map(|ax| {
+        .zip(elements)
+        .map(|(ax, element)| {
             let c = spec.controller.radial.for_amb(&ax.amb);
             let gain = gains
                 .get(ax.amb_index.min(gains.len().saturating_sub(1)))
@@ -114,11 +121,12 @@ pub fn axis_loops(
                 ),
             };
             let notches = &spec.controller.radial.notch_filters;
-            let law = notched(law, notches, (&ax.amb, &ax.name), &c.chain)?;
+            let law = notched(law, notches, (&ax.amb, &ax.name), chain.sampling())?;
             Ok(AxisLoop {
                 filter,
                 law,
-                chain: c.chain,
+                chain: element,
+                sample_rate_hz: chain.sample_rate_hz,
             })
         })
         .collect()

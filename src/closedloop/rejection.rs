@@ -34,7 +34,7 @@ use super::DesignError;
 use crate::control::notch::{
     converges_for_small_gain, notch_matrices, phase_parameter, predicted_shifts, PhaseParameter,
 };
-use crate::control::sampled_plant;
+use crate::control::{sampled_plant, SignalChain};
 use crate::input::RejectionMode;
 use crate::linalg::balance::balanced_eigenvalues;
 use crate::statespace::StateSpace;
@@ -55,15 +55,17 @@ pub struct LoopBlocks {
 }
 
 /// The continuous part `part` (amplifier currents in, sensor signals out) sampled by
-/// [`sampled_plant`] with `chains` at `ts`, the plant's states located after the amplifier lags.
+/// [`sampled_plant`] with the elements of `chain`'s axes at `ts`, the plant's states located
+/// after the amplifier lags: the one sampled plant of the design's and the simulation's checks.
 pub fn sampled_part(
     part: &StateSpace,
-    chains: &[crate::input::ChainSpec],
+    chain: &SignalChain,
     ts: f64,
 ) -> Result<SampledPlant, DesignError> {
-    let d = sampled_plant(part, chains, ts)?;
+    let d = sampled_plant(part, chain, ts)?;
     // `sampled_plant`'s states: the amplifier lags, then the plant's, then the sensors'.
-    let n_amp = chains
+    let n_amp = chain
+        .axes_of(part.ninputs())?
         .iter()
         .filter(|c| c.amplifier_bandwidth_hz.is_some())
         .count();

@@ -25,8 +25,8 @@
 //! Written here: a second-order section has no crate of its own worth a dependency.
 
 use super::ControllerError;
+use crate::input::Discretisation;
 pub use crate::input::NotchFilter;
-use crate::input::{ChainSpec, Discretisation};
 use crate::statespace::StateSpace;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -102,21 +102,15 @@ impl NotchFilter {
     }
 }
 
-/// The sampling of one axis's chain: `(T, rule)`, None for an analog controller.
-fn sampling_of(chain: &ChainSpec) -> Option<(f64, Discretisation)> {
-    chain
-        .sample_rate_hz
-        .map(|f| (1.0 / f, chain.discretisation))
-}
-
 /// `law` (a SISO `e → i` of axis `axis` of AMB `amb`) followed by every notch of `notches` that
-/// runs on `amb`, each section centred as the chain `chain` realises it
+/// runs on `amb`, each section centred as the DSP's `sampling` (`(T, rule)`,
+/// [`crate::control::SignalChain::sampling`]; None: analog) realises it
 /// ([`NotchFilter::realised_centre_rad_s`]). The input and output names stay the law's.
 pub fn notched(
     law: StateSpace,
     notches: &[NotchFilter],
     (amb, axis): (&str, &str),
-    chain: &ChainSpec,
+    sampling: Option<(f64, Discretisation)>,
 ) -> Result<StateSpace, ControllerError> {
     let mut out = law;
     for (k, n) in notches
@@ -124,7 +118,7 @@ pub fn notched(
         .enumerate()
         .filter(|(_, n)| n.applies_to(amb))
     {
-        let w = n.realised_centre_rad_s(sampling_of(chain))?;
+        let w = n.realised_centre_rad_s(sampling)?;
         let output = out.outputs()[0].clone();
         let section = n.section(w, (&output, &output, &format!("notch{k}_{axis}")))?;
         out = out.series(&section)?;

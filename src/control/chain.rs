@@ -1,6 +1,7 @@
 //! The signal chain of the AMB loops: the chain as built ([`SignalChain`], resolved once from the
 //! rotor file's `[controller.chain]` and its per-AMB overrides, [`SignalChain::from_spec`]) and
-//! its elements as continuous blocks (the file's table of one AMB is [`crate::input::ChainSpec`]).
+//! its elements as continuous blocks ([`amplifier`], [`sensor`], [`delay_pade`] of one axis's
+//! [`AxisChain`]; the rotor file's table of one AMB is read once, by [`SignalChain::from_spec`]).
 //! Per axis `k` the loop runs
 //!
 //! ```text
@@ -141,33 +142,27 @@ fn lag_or_unit(bandwidth_hz: Option<f64>) -> Result<StateSpace, ControllerError>
 }
 
 /// The amplifier block of one axis (unit gain when ideal).
-pub fn amplifier(chain: &ChainSpec) -> Result<StateSpace, ControllerError> {
-    lag_or_unit(chain.amplifier_bandwidth_hz)
+pub fn amplifier(axis: &AxisChain) -> Result<StateSpace, ControllerError> {
+    lag_or_unit(axis.amplifier_bandwidth_hz)
 }
 
 /// The sensor block of one axis (unit gain when ideal).
-pub fn sensor(chain: &ChainSpec) -> Result<StateSpace, ControllerError> {
-    lag_or_unit(chain.sensor_bandwidth_hz)
+pub fn sensor(axis: &AxisChain) -> Result<StateSpace, ControllerError> {
+    lag_or_unit(axis.sensor_bandwidth_hz)
 }
 
-/// The delay of one axis by its Padé approximant of `chain.pade_order` (unit gain when absent).
-pub fn delay_pade(chain: &ChainSpec) -> Result<StateSpace, ControllerError> {
-    Ok(match chain.delay_s {
-        Some(tau) => pade_delay(tau, chain.pade_order)?,
+/// The delay of one axis by its Padé approximant of `axis.pade_order` (unit gain when none).
+pub fn delay_pade(axis: &AxisChain) -> Result<StateSpace, ControllerError> {
+    Ok(match axis.delay() {
+        Some(tau) => pade_delay(tau, axis.pade_order)?,
         None => StateSpace::gain(Mat::identity(1, 1))?,
     })
 }
 
 /// `e^{−jωτ}` exactly.
-pub fn delay_factor(chain: &ChainSpec, omega: f64) -> c64 {
-    chain
-        .delay_s
+pub fn delay_factor(axis: &AxisChain, omega: f64) -> c64 {
+    axis.delay()
         .map_or(c64::new(1.0, 0.0), |tau| c64::from_polar(1.0, -omega * tau))
-}
-
-/// The sample time `1/f_s` of a digital controller, None for an analog one.
-pub fn sample_time(chain: &ChainSpec) -> Option<f64> {
-    chain.sample_rate_hz.map(|f| 1.0 / f)
 }
 
 /// Block-diagonal stack of `blocks` (all SISO here): inputs and outputs in order.
@@ -180,17 +175,21 @@ pub fn block_diagonal(blocks: &[StateSpace]) -> Result<StateSpace, ControllerErr
         .try_fold(first.clone(), |acc, b| acc.append(b))?)
 }
 
-/// Checks that `plant` is square with one chain per axis.
-pub(crate) fn check_axes(plant: &StateSpace, chains: &[ChainSpec]) -> Result<(), ControllerError> {
+/// Checks that `plant` is square with one axis of `chain` per input (or a chain of no axes:
+/// every axis ideal), and gives the elements of each axis.
+pub(crate) fn check_axes(
+    plant: &StateSpace,
+    chain: &SignalChain,
+) -> Result<Vec<AxisChain>, ControllerError> {
     let (m, p) = (plant.ninputs(), plant.noutputs());
-    if m != p || chains.len() != m {
+    if m != p {
         return Err(ControllerError::AxisCount {
             inputs: m,
             outputs: p,
-            chains: chains.len(),
+            chains: chain.axes.len(),
         });
     }
-    Ok(())
+    chain.axes_of(m)
 }
 
 /// The continuous part between the controller's output and its input, per axis `k`:
@@ -198,10 +197,10 @@ pub(crate) fn check_axes(plant: &StateSpace, chains: &[ChainSpec]) -> Result<(),
 /// Inputs and outputs keep the plant's names.
 pub fn analog_plant(
     plant: &StateSpace,
-    chains: &[ChainSpec],
+    chain: &SignalChain,
     pade: bool,
 ) -> Result<StateSpace, ControllerError> {
-    check_axes(plant, chains)?;
+    let chains = check_axes(plant, chain)?;
     let front: Vec<StateSpace> = chains
         .iter()
         .map(|c| {

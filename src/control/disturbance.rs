@@ -24,9 +24,8 @@
 //! Checked against the closed form of a one-mass loop with a delay, and against a simulation of
 //! the sampled loop at a fine step (`tests/suite/disturbance_loop.rs`).
 
-use super::chain::{amplifier, block_diagonal, sensor};
+use super::chain::{amplifier, block_diagonal, sensor, SignalChain};
 use super::{ControllerError, LoopTransfer};
-use crate::input::ChainSpec;
 use crate::statespace::{PreparedResponse, StateSpace};
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
@@ -43,18 +42,19 @@ pub struct DisturbanceLoop {
 impl DisturbanceLoop {
     /// `plant`'s first `axes` inputs are the axis currents and its first `axes` outputs the axis
     /// sensors (in [`LoopTransfer`]'s order). The remaining inputs are the disturbances, the
-    /// remaining outputs the responses. `controller` and `chains` are as in [`LoopTransfer::new`].
+    /// remaining outputs the responses. `controller` and `chain` are as in [`LoopTransfer::new`].
     pub fn new(
         plant: &StateSpace,
         axes: usize,
         controller: &StateSpace,
-        chains: &[ChainSpec],
+        chain: &SignalChain,
     ) -> Result<Self, ControllerError> {
         let (m, p) = (plant.ninputs(), plant.noutputs());
-        if axes == 0 || m <= axes || p <= axes || chains.len() != axes {
+        let given = chain.axes.len();
+        if axes == 0 || m <= axes || p <= axes || (given != 0 && given != axes) {
             return Err(ControllerError::DisturbanceLoop {
                 axes,
-                chains: chains.len(),
+                chains: given,
                 inputs: m,
                 outputs: p,
             });
@@ -66,7 +66,8 @@ impl DisturbanceLoop {
             plant.d().submatrix(0, 0, axes, axes).to_owned(),
             None,
         )?;
-        let lt = LoopTransfer::new(&loop_plant, controller, chains)?;
+        let lt = LoopTransfer::new(&loop_plant, controller, chain)?;
+        let chains = lt.chains();
         let mut front: Vec<StateSpace> = chains.iter().map(amplifier).collect::<Result<_, _>>()?;
         front.push(StateSpace::gain(Mat::identity(m - axes, m - axes))?);
         let mut back: Vec<StateSpace> = chains.iter().map(sensor).collect::<Result<_, _>>()?;

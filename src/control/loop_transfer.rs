@@ -15,10 +15,11 @@
 //! and axis `k`'s loop, broken at that axis with the others closed, is `l_k = 1/S_kk − 1`
 //! (so `S_kk = 1/(1 + l_k)`: its margins are those of the multi-axis loop at that point).
 
-use super::chain::{analog_plant, block_diagonal, check_axes, delay_factor};
-use super::sampled::{common_sampling, discrete_controller, sampled_plant};
+use super::chain::{
+    analog_plant, block_diagonal, check_axes, delay_factor, AxisChain, SignalChain,
+};
+use super::sampled::{discrete_controller, sampled_plant};
 use super::ControllerError;
-use crate::input::ChainSpec;
 use crate::statespace::{PreparedResponse, StateSpace};
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
@@ -37,22 +38,24 @@ pub struct LoopTransfer {
     controller: PreparedResponse,
     /// The controller's sample time (None: continuous).
     dt: Option<f64>,
-    chains: Vec<ChainSpec>,
+    /// The elements of each axis.
+    chains: Vec<AxisChain>,
     sampled: bool,
 }
 
 impl LoopTransfer {
-    /// `chains[k]` is axis `k`'s (plant input `k`, output `k`). The controller must have as
-    /// many inputs as the plant has outputs and vice versa (block-diagonal for per-axis
-    /// controllers, see [`block_diagonal`]). A sample rate in the chains (the same for every
-    /// axis) makes the loop sampled-data: a continuous controller is then discretised by the
-    /// chain's rule, a discrete one (at that sample time) taken as it is.
+    /// `chain.axes[k]` is axis `k`'s (plant input `k`, output `k`; no axes: every axis ideal).
+    /// The controller must have as many inputs as the plant has outputs and vice versa
+    /// (block-diagonal for per-axis controllers, see [`block_diagonal`]). The chain's sample
+    /// rate makes the loop sampled-data: a continuous controller is then discretised by the
+    /// chain's rule, a discrete one (at that sample time) taken as it is; the analog loop (no
+    /// rate) takes a continuous controller.
     pub fn new(
         plant: &StateSpace,
         controller: &StateSpace,
-        chains: &[ChainSpec],
+        chain: &SignalChain,
     ) -> Result<Self, ControllerError> {
-        check_axes(plant, chains)?;
+        let chains = check_axes(plant, chain)?;
         if controller.ninputs() != plant.noutputs() || controller.noutputs() != plant.ninputs() {
             return Err(ControllerError::Mismatch {
                 controller_inputs: controller.ninputs(),
@@ -61,9 +64,9 @@ impl LoopTransfer {
                 plant_inputs: plant.ninputs(),
             });
         }
-        let (plant, controller, sampled) = match common_sampling(chains)? {
+        let (plant, controller, sampled) = match chain.sampling() {
             Some((t, rule)) => (
-                sampled_prepared(plant, chains, t)?,
+                sampled_prepared(plant, chain, t)?,
                 match controller.dt() {
                     // A digital controller given as such (e.g. the DSP's own difference
                     // equations) is used as it is, at the loop's sample time.
@@ -80,7 +83,7 @@ impl LoopTransfer {
             ),
             None if controller.dt().is_some() => return Err(ControllerError::DigitalInAnalogLoop),
             None => (
-                Arc::new(PreparedResponse::new(&analog_plant(plant, chains, false)?)),
+                Arc::new(PreparedResponse::new(&analog_plant(plant, chain, false)?)),
                 controller.clone(),
                 false,
             ),
@@ -89,7 +92,7 @@ impl LoopTransfer {
             plant,
             dt: controller.dt(),
             controller: PreparedResponse::new(&controller),
-            chains: chains.to_vec(),
+            chains,
             sampled,
         })
     }
@@ -98,9 +101,9 @@ impl LoopTransfer {
     pub fn per_axis(
         plant: &StateSpace,
         controllers: &[StateSpace],
-        chains: &[ChainSpec],
+        chain: &SignalChain,
     ) -> Result<Self, ControllerError> {
-        Self::new(plant, &block_diagonal(controllers)?, chains)
+        Self::new(plant, &block_diagonal(controllers)?, chain)
     }
 
     /// True for a sampled-data loop.
@@ -118,8 +121,8 @@ impl LoopTransfer {
         self.dt
     }
 
-    /// The chain of each axis.
-    pub fn chains(&self) -> &[ChainSpec] {
+    /// The elements of each axis.
+    pub fn chains(&self) -> &[AxisChain] {
         &self.chains
     }
 
@@ -252,7 +255,7 @@ type SampledPlants = Mutex<(HashMap<SampledKey, Arc<PreparedResponse>>, usize)>;
 /// share it. The same function of the same bits, so the same numbers as computing it anew.
 fn sampled_prepared(
     plant: &StateSpace,
-    chains: &[ChainSpec],
+    chain: &SignalChain,
     t: f64,
 ) -> Result<Arc<PreparedResponse>, ControllerError> {
     static KEPT: OnceLock<SampledPlants> = OnceLock::new();
@@ -262,14 +265,19 @@ fn sampled_prepared(
             .iter()
             .flat_map(|m| m.col_iter().flat_map(|c| c.iter().map(|v| v.to_bits())))
             .collect(),
-        names: format!("{chains:?} {:?} {:?}", plant.inputs(), plant.outputs()),
+        names: format!(
+            "{:?} {:?} {:?}",
+            chain.axes,
+            plant.inputs(),
+            plant.outputs()
+        ),
         t: t.to_bits(),
     };
     let kept = KEPT.get_or_init(|| Mutex::new((HashMap::new(), 0)));
     if let Some(p) = kept.lock().ok().and_then(|m| m.0.get(&key).cloned()) {
         return Ok(p);
     }
-    let sampled = sampled_plant(plant, chains, t)?;
+    let sampled = sampled_plant(plant, chain, t)?;
     let weight = sampled.nstates().pow(2).max(key.bits.len());
     let prepared = Arc::new(PreparedResponse::new(&sampled));
     if let Ok(mut m) = kept.lock() {

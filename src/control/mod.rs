@@ -21,8 +21,8 @@ mod transfer;
 
 pub use actuator::{first_order_lag, pade_delay, Actuator};
 pub use chain::{
-    amplifier, analog_plant, block_diagonal, delay_factor, delay_pade, sample_time, sensor,
-    AxisChain, LoopAsBuilt, RateSource, SignalChain, DEFAULT_SAMPLE_RATE_HZ,
+    amplifier, analog_plant, block_diagonal, delay_factor, delay_pade, sensor, AxisChain,
+    LoopAsBuilt, RateSource, SignalChain, DEFAULT_SAMPLE_RATE_HZ,
 };
 pub use disturbance::{zoh_fundamental, DisturbanceLoop};
 pub use error::ControllerError;
@@ -31,5 +31,5 @@ pub use law::{check_file_laws, load_rotor, parse_rotor, Controller};
 pub use leadlag::{LeadLag, SensorFilter};
 pub use loop_transfer::LoopTransfer;
 pub use pid::Pid;
-pub use sampled::{common_sampling, discrete_controller, sampled_plant, zoh_with_delays};
+pub use sampled::{discrete_controller, loop_plant, sampled_plant, zoh_with_delays};
 pub use transfer::{polynomial, TransferFunction};

@@ -18,9 +18,9 @@
 //! the default) or zero-order hold. The frequency response of the result on the unit circle,
 //! `G(e^{jωT})`, is then exact for the sampled loop (as seen at the sampling instants).
 
-use super::chain::{analog_plant, sample_time};
+use super::chain::{analog_plant, check_axes, SignalChain};
 use super::ControllerError;
-use crate::input::{ChainSpec, Discretisation};
+use crate::input::Discretisation;
 use crate::linalg::expm::hold_integrals;
 use crate::statespace::{StateSpace, StateSpaceError};
 use faer::{ColRef, Mat};
@@ -211,21 +211,6 @@ impl Registers {
     }
 }
 
-/// The common sample time of the axes' chains (None: analog controller). Error if some axes are
-/// sampled and others not, or at different rates, or by different rules.
-pub fn common_sampling(
-    chains: &[ChainSpec],
-) -> Result<Option<(f64, Discretisation)>, ControllerError> {
-    let first = chains.first().map(|c| (sample_time(c), c.discretisation));
-    if chains
-        .iter()
-        .any(|c| Some((sample_time(c), c.discretisation)) != first)
-    {
-        return Err(ControllerError::MixedSampling);
-    }
-    Ok(first.and_then(|(t, rule)| t.map(|t| (t, rule))))
-}
-
 /// The digital controller: `controller` discretised at `t` by `rule`.
 pub fn discrete_controller(
     controller: &StateSpace,
@@ -238,14 +223,28 @@ pub fn discrete_controller(
     })
 }
 
-/// The sampled continuous part: amplifier, plant and sensor with the delays, by
-/// [`zoh_with_delays`] at the chains' common sample time `t`.
+/// The sampled continuous part: amplifier, plant and sensor with the delays of `chain`'s
+/// axes, by [`zoh_with_delays`] at the sample time `t` (the chain's own, or one a study tries).
 pub fn sampled_plant(
     plant: &StateSpace,
-    chains: &[ChainSpec],
+    chain: &SignalChain,
     t: f64,
 ) -> Result<StateSpace, ControllerError> {
-    let analog = analog_plant(plant, chains, false)?;
-    let delays: Vec<f64> = chains.iter().map(|c| c.delay_s.unwrap_or(0.0)).collect();
+    let analog = analog_plant(plant, chain, false)?;
+    let delays: Vec<f64> = check_axes(plant, chain)?
+        .iter()
+        .map(|c| c.delay_s)
+        .collect();
     zoh_with_delays(&analog, t, &delays)
+}
+
+/// The part of the loop between the controller's output and its input as `chain` builds it
+/// around `plant`: for the DSP's loop the [`sampled_plant`] at the chain's sample time, for the
+/// analog loop the [`analog_plant`] with each delay by its Padé approximant (the form eigenvalue
+/// analyses close with the controller).
+pub fn loop_plant(plant: &StateSpace, chain: &SignalChain) -> Result<StateSpace, ControllerError> {
+    match chain.sample_time_s() {
+        Some(t) => sampled_plant(plant, chain, t),
+        None => analog_plant(plant, chain, true),
+    }
 }

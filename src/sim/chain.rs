@@ -22,8 +22,8 @@ pub use crate::closedloop::sampled_loop::SampledPlant;
 
 /// The plant `ẋ = A x + B i`, `y = C x` (one input and one output per axis) with each axis'
 /// amplifier and sensor lags and delays, zero-order-hold discretised at `t`: the sampled plant of
-/// the design's analyses ([`crate::control::sampled_plant`] on the chain of every axis,
-/// [`SignalChain::axis_tables`]; states: the amplifier lags, the plant's, the sensors', then
+/// the design's analyses ([`crate::closedloop::rejection::sampled_part`] on the chain of every
+/// axis; states: the amplifier lags, the plant's, the sensors', then
 /// the delay registers, the plant's located by [`SampledPlant::plant_states`]).
 pub fn sampled_plant(
     a: &Mat<f64>,
@@ -34,8 +34,5 @@ pub fn sampled_plant(
 ) -> Result<SampledPlant, SimError> {
     let na = b.ncols();
     let part = StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(na, na), None)?;
-    let tables = chain.axis_tables(na);
-    Ok(crate::closedloop::rejection::sampled_part(
-        &part, &tables, t,
-    )?)
+    Ok(crate::closedloop::rejection::sampled_part(&part, chain, t)?)
 }

@@ -232,7 +232,7 @@ impl DigitalController {
         discretisation: Discretisation,
     ) -> Result<Self, SimError> {
         chain.check()?;
-        let fs = chain.sample_rate_hz;
+        let fs = chain.dsp_rate_hz()?;
         let t = 1.0 / fs;
         let (na, nc, np) = (design.axes.len(), design.n_controller(), design.n_plant());
         let block = StateSpace::new(
@@ -279,7 +279,7 @@ impl DigitalController {
             return Ok(out);
         }
         design.check(kind).map_err(SimError::NotDesigned)?;
-        let designed = design.sampled_loop.sample_time_s;
+        let designed = design.chain.dsp_sampling()?.0;
         if kind == ControllerKind::Lqg && (designed - t).abs() > 1e-12 * t {
             return Err(SimError::KalmanRate {
                 designed_hz: 1.0 / designed,

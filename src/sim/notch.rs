@@ -15,7 +15,7 @@
 //! does not allocate.
 
 use super::controller::grid_interval;
-use super::design::{simulation_loop, ControlDesign};
+use super::design::ControlDesign;
 use super::{ControllerKind, DigitalController, SimError};
 use crate::closedloop::rejection::{
     rejection_point_with, sampled_part, LoopBlocks, RejectionPoint,
@@ -92,8 +92,7 @@ pub fn dsp_blocks(
         None,
     )?;
     let ts = 1.0 / ctl.sample_rate_hz;
-    let lp = simulation_loop(&ctl.chain, na);
-    let sp = sampled_part(&part, &lp.chains, ts)?;
+    let sp = sampled_part(&part, &ctl.chain, ts)?;
     let (kj, kw) = ctl.interpolation(speed_hz);
     let kup = (kj + 1).min(ctl.k.len().saturating_sub(1));
     let law = DigitalLaw {

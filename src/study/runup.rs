@@ -265,7 +265,7 @@ impl RunupStudy {
         if let Some(f) = opts.sample_rate_hz {
             chain = chain.with_sample_rate(f);
         }
-        let sample_rate_hz = chain.sample_rate_hz;
+        let sample_rate_hz = chain.dsp_rate_hz()?;
         let mut sim = match design {
             Some(d) => Simulation::of_design(spec, model, d, chain, &opts.controllers)?,
             None => Simulation::for_controllers(spec, model, chain, &opts.controllers)?,

@@ -176,7 +176,7 @@ fn one_default_rate_for_every_analysis() {
     let sim = ambrotor::sim::SignalChain::from_spec(&spec).unwrap();
     assert_eq!(
         sim.sample_rate_hz,
-        ambrotor::control::DEFAULT_SAMPLE_RATE_HZ
+        Some(ambrotor::control::DEFAULT_SAMPLE_RATE_HZ)
     );
     assert_eq!(
         ambrotor::sim::DEFAULT_SAMPLE_RATE_HZ,

@@ -4,7 +4,7 @@
 //! builds from the file.
 
 use ambrotor::control::band_stop::notched;
-use ambrotor::input::{parse_rotor, ChainSpec, Discretisation, NotchFilter};
+use ambrotor::input::{parse_rotor, Discretisation, NotchFilter};
 use ambrotor::statespace::StateSpace;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -50,8 +50,7 @@ fn closed_form(n: &NotchFilter, centre: f64, w: f64) -> c64 {
 #[test]
 fn the_analog_section_is_its_closed_form() {
     let n = notch(730.0, 150.0, 30.0);
-    let chain = ChainSpec::default();
-    let sys = notched(unit_law(), std::slice::from_ref(&n), ("AMB1", "x"), &chain).unwrap();
+    let sys = notched(unit_law(), std::slice::from_ref(&n), ("AMB1", "x"), None).unwrap();
     let w0 = 2.0 * PI * n.frequency_hz;
     let mut worst: f64 = 0.0;
     for k in 0..=500 {
@@ -84,11 +83,8 @@ fn the_analog_section_is_its_closed_form() {
 fn the_digital_notch_sits_at_its_frequency() {
     let n = notch(730.0, 150.0, 30.0);
     let t = 1.0 / 20_000.0;
-    let chain = ChainSpec {
-        sample_rate_hz: Some(20_000.0),
-        ..ChainSpec::default()
-    };
-    let sys = notched(unit_law(), std::slice::from_ref(&n), ("AMB1", "x"), &chain).unwrap();
+    let tustin = Some((t, Discretisation::Tustin));
+    let sys = notched(unit_law(), std::slice::from_ref(&n), ("AMB1", "x"), tustin).unwrap();
     let digital = sys.c2d_tustin(t, None).unwrap();
     let warped_centre = 2.0 / t * (PI * n.frequency_hz * t).tan();
     let mut worst: f64 = 0.0;
@@ -112,14 +108,15 @@ fn the_digital_notch_sits_at_its_frequency() {
         (centre.im).abs() < 1e-12,
         "no phase at the centre: {centre:?}"
     );
-    let zoh_chain = ChainSpec {
-        discretisation: Discretisation::Zoh,
-        ..chain.clone()
-    };
-    let zoh = notched(unit_law(), &[n], ("AMB1", "x"), &zoh_chain)
-        .unwrap()
-        .c2d_zoh(t)
-        .unwrap();
+    let zoh = notched(
+        unit_law(),
+        &[n],
+        ("AMB1", "x"),
+        Some((t, Discretisation::Zoh)),
+    )
+    .unwrap()
+    .c2d_zoh(t)
+    .unwrap();
     let g_zoh = zoh.evaluate(z).unwrap()[(0, 0)].norm();
     assert!((g_zoh - 10f64.powf(-1.5)).abs() > 1e-3, "ZOH: {g_zoh}");
 }

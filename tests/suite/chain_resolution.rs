@@ -19,17 +19,19 @@ fn the_file_defaults_and_overrides_are_resolved_once() {
     let spec =
         seed_with("[controller.amb.B6.chain]\namplifier_bandwidth_hz = 3000.0\ndelay_s = 2.0e-5\n");
     let chain = SignalChain::from_spec(&spec).unwrap();
-    assert_eq!(chain.sample_rate_hz, 20_000.0);
+    assert_eq!(chain.sample_rate_hz, Some(20_000.0));
     assert_eq!(chain.discretisation, Discretisation::Tustin);
     let common = AxisChain {
         amplifier_bandwidth_hz: Some(5000.0),
         sensor_bandwidth_hz: None,
         delay_s: 0.0,
+        pade_order: 2,
     };
     let b6 = AxisChain {
         amplifier_bandwidth_hz: Some(3000.0),
         sensor_bandwidth_hz: None,
         delay_s: 2.0e-5,
+        pade_order: 2,
     };
     assert_eq!(chain.axes, vec![common, common, b6, b6]);
     assert!(!chain.is_ideal());

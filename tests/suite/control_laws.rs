@@ -1,7 +1,8 @@
 //! The radial controller kinds and the signal chain against closed forms (validation).
 
+use ambrotor::control::{AxisChain, SignalChain};
 use ambrotor::control::{Controller, LeadLag, LoopTransfer, Pid, TransferFunction};
-use ambrotor::input::{ChainSpec, ControllerLaw, Discretisation, PidSpec};
+use ambrotor::input::{ControllerLaw, Discretisation, PidSpec};
 use ambrotor::standards::stability_margins;
 use ambrotor::statespace::StateSpace;
 use faer::{c64, Mat};
@@ -48,8 +49,22 @@ fn rad(hz: &[f64]) -> Vec<f64> {
     hz.iter().map(|f| 2.0 * PI * f).collect()
 }
 
-fn loop_of(controller: &Controller, chain: ChainSpec) -> LoopTransfer {
-    LoopTransfer::new(&one_dof(), &controller.state_space("x").unwrap(), &[chain]).unwrap()
+/// One axis with the elements `axis`, sampled at `fs` by `rule` (None: the analog loop).
+pub fn one_axis(axis: AxisChain, fs: Option<f64>, rule: Discretisation) -> SignalChain {
+    SignalChain {
+        sample_rate_hz: fs,
+        discretisation: rule,
+        axes: vec![axis],
+    }
+}
+
+/// The analog loop of one ideal axis.
+fn analog_ideal() -> SignalChain {
+    SignalChain::analog_loop(vec![AxisChain::default()])
+}
+
+fn loop_of(controller: &Controller, chain: SignalChain) -> LoopTransfer {
+    LoopTransfer::new(&one_dof(), &controller.state_space("x").unwrap(), &chain).unwrap()
 }
 
 /// "pid" on the 1-DOF AMB: every closed-loop pole is a root of the closed-form characteristic
@@ -91,7 +106,7 @@ fn pid_on_one_dof_amb_poles_and_sensitivity() {
         assert!(l.re < 0.0, "the PID levitates the rotor: {l}");
     }
     let hz = grid(1.0, 1e4, 200);
-    let s = loop_of(&ctl, ChainSpec::default())
+    let s = loop_of(&ctl, analog_ideal())
         .axis_sensitivity(0, &rad(&hz))
         .unwrap();
     for (f, s) in hz.iter().zip(&s) {
@@ -208,17 +223,21 @@ fn statespace_equals_transfer() {
 fn delay_lowers_phase_margin_by_omega_c_tau() {
     let ctl = Controller::Pid(pid());
     let hz = grid(1.0, 1e4, 400);
-    let margins = |chain: ChainSpec| {
+    let margins = |chain: SignalChain| {
         let lt = loop_of(&ctl, chain);
         let l = lt.axis_loop(0, &rad(&hz)).unwrap();
         stability_margins(&hz, &l, |f| lt.axis_loop(0, &[2.0 * PI * f]).map(|v| v[0])).unwrap()
     };
-    let ideal = margins(ChainSpec::default());
+    let ideal = margins(analog_ideal());
     let tau = 60e-6;
-    let delayed = margins(ChainSpec {
-        delay_s: Some(tau),
-        ..ChainSpec::default()
-    });
+    let delayed = margins(one_axis(
+        AxisChain {
+            delay_s: tau,
+            ..AxisChain::default()
+        },
+        None,
+        Discretisation::Tustin,
+    ));
     let (fc, pm) = (
         ideal.phase_margin_hz.unwrap(),
         ideal.phase_margin_deg.unwrap(),
@@ -245,11 +264,15 @@ fn delay_lowers_phase_margin_by_omega_c_tau() {
 fn amplifier_and_sensor_change_sensitivity_per_closed_form() {
     let p = pid();
     let (fa, fs) = (2500.0, 8000.0);
-    let chain = ChainSpec {
-        amplifier_bandwidth_hz: Some(fa),
-        sensor_bandwidth_hz: Some(fs),
-        ..ChainSpec::default()
-    };
+    let chain = one_axis(
+        AxisChain {
+            amplifier_bandwidth_hz: Some(fa),
+            sensor_bandwidth_hz: Some(fs),
+            ..AxisChain::default()
+        },
+        None,
+        Discretisation::Tustin,
+    );
     let hz = grid(1.0, 1e4, 150);
     let s = loop_of(&Controller::Pid(p.clone()), chain)
         .axis_sensitivity(0, &rad(&hz))
@@ -272,20 +295,13 @@ fn amplifier_and_sensor_change_sensitivity_per_closed_form() {
 fn sampled_loop_converges_to_continuous() {
     let ctl = Controller::Pid(pid());
     let w = rad(&grid(1.0, 500.0, 120));
-    let exact = loop_of(&ctl, ChainSpec::default())
+    let exact = loop_of(&ctl, analog_ideal())
         .axis_sensitivity(0, &w)
         .unwrap();
     let mut previous = f64::INFINITY;
     for fs in [1e4, 1e5, 1e6] {
         for rule in [Discretisation::Tustin, Discretisation::Zoh] {
-            let lt = loop_of(
-                &ctl,
-                ChainSpec {
-                    sample_rate_hz: Some(fs),
-                    discretisation: rule,
-                    ..ChainSpec::default()
-                },
-            );
+            let lt = loop_of(&ctl, one_axis(AxisChain::default(), Some(fs), rule));
             assert!(lt.is_sampled());
             let s = lt.axis_sensitivity(0, &w).unwrap();
             let err = s
@@ -316,11 +332,14 @@ fn sampled_loop_agrees_with_zoh_simulation() {
     let t = 1.0 / fs;
     let tau = 1.25 * t;
     let p = pid();
-    let chain = ChainSpec {
-        sample_rate_hz: Some(fs),
-        delay_s: Some(tau),
-        ..ChainSpec::default()
-    };
+    let chain = one_axis(
+        AxisChain {
+            delay_s: tau,
+            ..AxisChain::default()
+        },
+        Some(fs),
+        Discretisation::Tustin,
+    );
     let ctl = Controller::Pid(p);
     let period = 50; // samples: f = 100 Hz
     let f = fs / period as f64;
@@ -441,12 +460,16 @@ fn eigenvalue_paths_pade_and_discrete() {
     let ctl = Controller::Pid(p.clone());
     let k = ctl.state_space("x").unwrap();
     let tau = 60e-6;
-    let chain = ChainSpec {
-        delay_s: Some(tau),
-        pade_order: 2,
-        ..ChainSpec::default()
-    };
-    let g = analog_plant(&one_dof(), std::slice::from_ref(&chain), true).unwrap();
+    let chain = one_axis(
+        AxisChain {
+            delay_s: tau,
+            pade_order: 2,
+            ..AxisChain::default()
+        },
+        None,
+        Discretisation::Tustin,
+    );
+    let g = analog_plant(&one_dof(), &chain, true).unwrap();
     let poles = k.feedback(&g, -1.0).unwrap().poles().unwrap();
     let mut checked = 0;
     for l in poles.iter().filter(|l| l.norm() * tau < 0.2) {
@@ -462,8 +485,7 @@ fn eigenvalue_paths_pade_and_discrete() {
     assert!(checked >= 3, "{checked} poles checked");
 
     let t = 1e-5;
-    let ideal = ChainSpec::default();
-    let gd = sampled_plant(&one_dof(), std::slice::from_ref(&ideal), t).unwrap();
+    let gd = sampled_plant(&one_dof(), &analog_ideal(), t).unwrap();
     let kd = discrete_controller(&k, t, Discretisation::Tustin).unwrap();
     let zpoles = kd.feedback(&gd, -1.0).unwrap().poles().unwrap();
     assert!(zpoles.iter().all(|z| z.norm() < 1.0), "sampled loop stable");

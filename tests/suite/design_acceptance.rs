@@ -501,8 +501,8 @@ fn lqg_controller_loop_equals_the_closed_loop_sensitivity() {
         )
         .unwrap();
         let ctrl = designer.lqg_controller(s, weight, &est).unwrap();
-        let chains = vec![ambrotor::input::ChainSpec::default(); designer.axes.len()];
-        let lt = LoopTransfer::new(&axis_plant, &ctrl, &chains).unwrap();
+        let ideal = ambrotor::control::SignalChain::analog_loop(Vec::new());
+        let lt = LoopTransfer::new(&axis_plant, &ctrl, &ideal).unwrap();
         for axis in 0..designer.axes.len() {
             let exact: Vec<f64> = lt
                 .axis_sensitivity(axis, &w)

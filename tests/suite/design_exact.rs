@@ -72,15 +72,16 @@ fn exact_responses_equal_the_design_model_with_an_ideal_chain() {
 fn dsp_lqg_controller_closes_the_loop_the_recovery_judges() {
     let spec = seed_with("[controller.chain]\nsample_rate_hz = 10000.0");
     let d = designer(&spec);
-    let lp = d.sampled_loop_of_file().unwrap().unwrap();
+    let lp = &d.chain;
+    let t = lp.sample_time_s().unwrap();
     let est = estimator(&d);
     for s in [0.0, 328.6] {
-        let case = d.sampled_case(s, WEIGHT, &lp).unwrap();
-        let rho_dsp = d.sampled_radius(&case, Some(&est), &lp).unwrap();
+        let case = d.sampled_case(s, WEIGHT, lp).unwrap();
+        let rho_dsp = d.sampled_radius(&case, Some(&est), lp).unwrap();
         let parts = d.pid_loop_parts(s).unwrap();
-        let g = sampled_plant(&parts.plant, &parts.chains, lp.sample_time_s).unwrap();
+        let g = sampled_plant(&parts.plant, &parts.chain, t).unwrap();
         let ctrl = d.lqg_loop_controller(s, WEIGHT, &est).unwrap();
-        assert_eq!(ctrl.dt(), Some(lp.sample_time_s));
+        assert_eq!(ctrl.dt(), Some(t));
         let closed = g.feedback(&ctrl, -1.0).unwrap();
         let rho = balanced_eigenvalues(closed.a())
             .unwrap()

@@ -2,9 +2,10 @@
 //! the delay against the closed form of the 1-DOF AMB, and in the sampling against a time
 //! simulation of the sampled loop.
 
-use crate::control_laws::{grid, jw, pid, KI, KS, M};
+use crate::control_laws::{grid, jw, one_axis, pid, KI, KS, M};
 use ambrotor::control::{zoh_fundamental, Controller, DisturbanceLoop};
-use ambrotor::input::{ChainSpec, Discretisation};
+use ambrotor::control::{AxisChain, SignalChain};
+use ambrotor::input::Discretisation::Tustin;
 use ambrotor::statespace::StateSpace;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -25,9 +26,9 @@ fn one_dof_disturbed() -> StateSpace {
     StateSpace::new(a, b, c, Mat::zeros(2, 2), None).unwrap()
 }
 
-fn response(chain: ChainSpec, hz: &[f64]) -> Vec<c64> {
+fn response(chain: SignalChain, hz: &[f64]) -> Vec<c64> {
     let ctl = Controller::Pid(pid()).state_space("x").unwrap();
-    let dl = DisturbanceLoop::new(&one_dof_disturbed(), 1, &ctl, &[chain]).unwrap();
+    let dl = DisturbanceLoop::new(&one_dof_disturbed(), 1, &ctl, &chain).unwrap();
     let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
     dl.response(&w).unwrap().iter().map(|h| h[(0, 0)]).collect()
 }
@@ -38,12 +39,16 @@ fn response(chain: ChainSpec, hz: &[f64]) -> Vec<c64> {
 #[test]
 fn analog_disturbance_response_is_the_closed_form() {
     let (fa, fs, tau) = (2500.0, 8000.0, 60e-6);
-    let chain = ChainSpec {
-        amplifier_bandwidth_hz: Some(fa),
-        sensor_bandwidth_hz: Some(fs),
-        delay_s: Some(tau),
-        ..ChainSpec::default()
-    };
+    let chain = one_axis(
+        AxisChain {
+            amplifier_bandwidth_hz: Some(fa),
+            sensor_bandwidth_hz: Some(fs),
+            delay_s: tau,
+            ..AxisChain::default()
+        },
+        None,
+        Tustin,
+    );
     let hz = grid(1.0, 1e4, 200);
     let p = pid();
     let lag = |s: c64, fc: f64| c64::new(2.0 * PI * fc, 0.0) / (s + 2.0 * PI * fc);
@@ -65,17 +70,10 @@ fn analog_disturbance_response_is_the_closed_form() {
 #[test]
 fn sampled_disturbance_response_converges_to_analog() {
     let hz = grid(1.0, 500.0, 120);
-    let exact = response(ChainSpec::default(), &hz);
+    let exact = response(one_axis(AxisChain::default(), None, Tustin), &hz);
     let mut previous = f64::INFINITY;
     for fs in [1e4, 1e5, 1e6] {
-        let h = response(
-            ChainSpec {
-                sample_rate_hz: Some(fs),
-                discretisation: Discretisation::Tustin,
-                ..ChainSpec::default()
-            },
-            &hz,
-        );
+        let h = response(one_axis(AxisChain::default(), Some(fs), Tustin), &hz);
         let err = h
             .iter()
             .zip(&exact)
@@ -106,13 +104,16 @@ fn sampled_disturbance_response_agrees_with_simulation() {
     let fs = 5000.0;
     let t = 1.0 / fs;
     let (fa, fsen, tau) = (2000.0, 6000.0, 1.25 * t);
-    let chain = ChainSpec {
-        sample_rate_hz: Some(fs),
-        delay_s: Some(tau),
-        amplifier_bandwidth_hz: Some(fa),
-        sensor_bandwidth_hz: Some(fsen),
-        ..ChainSpec::default()
-    };
+    let chain = one_axis(
+        AxisChain {
+            delay_s: tau,
+            amplifier_bandwidth_hz: Some(fa),
+            sensor_bandwidth_hz: Some(fsen),
+            ..AxisChain::default()
+        },
+        Some(fs),
+        Tustin,
+    );
     let period = 40; // samples: f = 125 Hz
     let f = fs / period as f64;
     let w = 2.0 * PI * f;

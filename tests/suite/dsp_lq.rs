@@ -2,22 +2,19 @@
 //! sample time goes to 0, and it holds the sampled loop where the continuous gain run by the DSP
 //! does not (the UFU rig at 10 kHz).
 
-use ambrotor::closedloop::{Designer, SampledLoop};
+use ambrotor::closedloop::Designer;
+use ambrotor::control::SignalChain;
 use ambrotor::erom::Erom;
 use ambrotor::fe::FeModel;
-use ambrotor::input::{ChainSpec, Discretisation, RotorSpec};
+use ambrotor::input::{Discretisation, RotorSpec};
 
 fn designer(spec: &RotorSpec) -> Designer<'_> {
     let erom = Erom::identify_checked(spec, &FeModel::new(spec)).unwrap();
     Designer::new(spec, &erom, &spec.controller.design).unwrap()
 }
 
-fn ideal_loop(fs: f64, axes: usize, rule: Discretisation) -> SampledLoop {
-    SampledLoop {
-        sample_time_s: 1.0 / fs,
-        rule,
-        chains: vec![ChainSpec::default(); axes],
-    }
+fn ideal_loop(fs: f64, rule: Discretisation) -> SignalChain {
+    SignalChain::ideal(fs).with_discretisation(rule)
 }
 
 fn rel(a: &faer::Mat<f64>, b: &faer::Mat<f64>) -> f64 {
@@ -39,7 +36,7 @@ fn discrete_lq_tends_to_the_continuous_gain() {
     let mut previous = f64::INFINITY;
     for fs in [1e4, 1e5, 1e6] {
         for rule in [Discretisation::Tustin, Discretisation::Zoh] {
-            let lp = ideal_loop(fs, d.axes.len(), rule);
+            let lp = ideal_loop(fs, rule);
             let dare = d.discrete_lq(&aug, w, &lp).unwrap();
             assert!(dare.residual < 1e-9, "{fs} Hz {rule:?}: {}", dare.residual);
             assert!(dare.spectral_radius < 1.0);
@@ -64,7 +61,7 @@ fn discrete_lq_tends_to_the_continuous_gain() {
 fn discrete_lq_holds_the_ufu_rig_at_10_khz() {
     let spec = ambrotor::input::load("examples/ufu_amb_rig.toml").unwrap();
     let d = designer(&spec);
-    let lp = ideal_loop(1e4, d.axes.len(), Discretisation::Zoh);
+    let lp = ideal_loop(1e4, Discretisation::Zoh);
     let w = 1e-3;
     for s in [0.0, 316.5] {
         let mut case = d.sampled_case(s, w, &lp).unwrap();

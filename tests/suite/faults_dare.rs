@@ -20,10 +20,9 @@ fn discrete_lq_solves_on_the_compressor_with_1_2_and_3_modes() {
         let spec = ambrotor::input::parse_rotor(&case, "compressor.toml").unwrap();
         let erom = Erom::identify_checked(&spec, &FeModel::new(&spec)).unwrap();
         let d = Designer::new(&spec, &erom, &spec.controller.design).unwrap();
-        let file_loop = d.sampled_loop_of_file().unwrap().unwrap();
+        assert!(d.chain.is_sampled());
         for rate_hz in [5e3, 1e4, 2e4] {
-            let mut lp = file_loop.clone();
-            lp.sample_time_s = 1.0 / rate_hz;
+            let lp = d.chain.clone().with_sample_rate(rate_hz);
             for speed_hz in [0.0, spec.operating.as_ref().unwrap().max_speed_hz] {
                 let aug = d.dsp_augmented(speed_hz).unwrap();
                 for w in [1e-4, 1e-3, 1e-2, 1e-1] {

@@ -11,10 +11,10 @@ use ambrotor::closedloop::lqg::{
 use ambrotor::closedloop::{
     design, design_lq, elastic_weights, lqg_closed, Augmented, AxisPath, Design,
 };
-use ambrotor::control::{amplifier, delay_pade, sensor};
+use ambrotor::control::{amplifier, delay_pade, sensor, AxisChain};
 use ambrotor::erom::{Erom, LinearErom};
 use ambrotor::fe::FeModel;
-use ambrotor::input::{ChainSpec, RotorSpec};
+use ambrotor::input::RotorSpec;
 use ambrotor::linalg::balance::balanced_eigenvalues;
 use ambrotor::linalg::care::lqr;
 use ambrotor::plant::{rotor_plant, PlantKind};
@@ -56,7 +56,7 @@ fn augmented(
     lin: &LinearErom,
     d: &Design,
     speed_hz: f64,
-    chain: Option<&ChainSpec>,
+    chain: Option<&AxisChain>,
 ) -> Augmented {
     let plant = rotor_plant(lin, spec, 2.0 * PI * speed_hz, PlantKind::Amb).unwrap();
     let mut paths =
@@ -214,12 +214,11 @@ fn lqg_meets_the_targets_with_a_signal_chain() {
         lin,
         modal,
     } = example();
-    let chain = ChainSpec {
+    let chain = AxisChain {
         amplifier_bandwidth_hz: Some(3000.0),
         sensor_bandwidth_hz: Some(10000.0),
-        delay_s: Some(30e-6),
+        delay_s: 30e-6,
         pade_order: 2,
-        ..ChainSpec::default()
     };
     let hz = log_grid(1.0, 1000.0, 2000);
     let f1 = modal[0].1 / (2.0 * PI);
@@ -406,9 +405,7 @@ fn lqg_filter_is_judged_on_the_sampled_loop_the_simulation_runs() {
         );
         assert!(kal.spectral_radius < 1.0, "{} Hz", p.speed_hz);
         // Its LQ gain is the DSP's discrete LQ on the same sampled loop, bit for bit.
-        let k = designer
-            .dsp_gain_on(&aug, d.lq_weight, Some(&d.sampled_loop))
-            .unwrap();
+        let k = designer.dsp_gain_on(&aug, d.lq_weight, &d.chain).unwrap();
         assert_eq!(norm(&(&k - &p.k)), 0.0, "{} Hz", p.speed_hz);
     }
     let ctrl = sim.controller(ControllerKind::Lqg).unwrap();

@@ -4,8 +4,8 @@
 //! against the per-call paths they replace (the same arithmetic, so equal bit for bit).
 
 use super::control_laws::{grid, jw, one_dof, pid, plant_tf, KI, KS, M};
+use ambrotor::control::SignalChain;
 use ambrotor::control::{block_diagonal, LoopTransfer};
-use ambrotor::input::ChainSpec;
 use ambrotor::statespace::{PreparedResponse, StateSpace};
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -26,12 +26,7 @@ fn two_axes() -> LoopTransfer {
     let plant = one_dof().append(&second_axis()).unwrap();
     let c = pid().state_space().unwrap();
     let controller = block_diagonal(&[c.clone(), c]).unwrap();
-    LoopTransfer::new(
-        &plant,
-        &controller,
-        &[ChainSpec::default(), ChainSpec::default()],
-    )
-    .unwrap()
+    LoopTransfer::new(&plant, &controller, &SignalChain::analog_loop(Vec::new())).unwrap()
 }
 
 /// A prepared system gives `StateSpace::freqresp`'s numbers exactly, on a grid and then at single

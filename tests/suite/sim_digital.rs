@@ -93,7 +93,7 @@ fn lag_chain() -> SignalChain {
             AxisChain {
                 amplifier_bandwidth_hz: Some(2000.0),
                 sensor_bandwidth_hz: Some(5000.0),
-                delay_s: 0.0,
+                ..AxisChain::default()
             };
             2
         ],
@@ -250,20 +250,21 @@ fn chain_keys_reach_the_simulation_and_the_runup_json_has_its_keys() {
     );
     let spec = parse_rotor(&text, "chain.toml").expect("valid");
     let chain = SignalChain::from_spec(&spec).expect("chain");
-    assert_eq!(chain.sample_rate_hz, 40_000.0);
+    assert_eq!(chain.sample_rate_hz, Some(40_000.0));
     assert_eq!(chain.axes.len(), 4);
     assert!(chain.axes.iter().all(|a| *a
         == AxisChain {
             amplifier_bandwidth_hz: Some(20000.0),
             sensor_bandwidth_hz: Some(40000.0),
             delay_s: 5.0e-6,
+            pade_order: 2,
         }));
     let (seed_spec, _) = seed();
     assert_eq!(
         SignalChain::from_spec(seed_spec)
             .expect("chain")
             .sample_rate_hz,
-        10_000.0
+        Some(10_000.0)
     );
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("chain.toml");

@@ -181,8 +181,7 @@ fn ufu_rig_controllers_equal_ross_factored_forms() {
 /// error is measured against the size of the terms, not of `S`).
 #[test]
 fn ufu_rig_mimo_sensitivity_equals_state_space_closed_loop() {
-    use ambrotor::control::{analog_plant, block_diagonal};
-    use ambrotor::input::ChainSpec;
+    use ambrotor::control::{analog_plant, block_diagonal, AxisChain, SignalChain};
     use faer::Mat;
     let spec = ross_rig();
     let model = crate::common::model(&spec);
@@ -205,12 +204,12 @@ fn ufu_rig_mimo_sensitivity_equals_state_space_closed_loop() {
                 .unwrap()
         })
         .collect();
-    let chain = ChainSpec {
+    let axis = AxisChain {
         amplifier_bandwidth_hz: Some(2000.0),
         sensor_bandwidth_hz: Some(10000.0),
-        ..ChainSpec::default()
+        ..AxisChain::default()
     };
-    let chains = vec![chain; 4];
+    let chains = SignalChain::analog_loop(vec![axis; 4]);
     let lt = LoopTransfer::per_axis(&plant, &controllers, &chains).unwrap();
     let g = analog_plant(&plant, &chains, false).unwrap();
     let k = block_diagonal(&controllers).unwrap();
@@ -373,8 +372,7 @@ fn ambrotor_sensitivity(spec: &RotorSpec, speed_hz: f64, hz: &[f64]) -> Vec<Vec<
         )
         .unwrap();
     let ctl: Vec<_> = d.loops.iter().map(|l| l.controller().unwrap()).collect();
-    let chains: Vec<_> = d.loops.iter().map(|l| l.chain.clone()).collect();
-    let lt = LoopTransfer::per_axis(&plant, &ctl, &chains).unwrap();
+    let lt = LoopTransfer::per_axis(&plant, &ctl, &d.chain).unwrap();
     let w: Vec<f64> = hz.iter().map(|f| 2.0 * PI * f).collect();
     (0..4)
         .map(|k| {

@@ -39,7 +39,7 @@ use crate::closedloop::analysis::{log_grid, ClosedLoopMode};
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::lq::lqg_closed;
 use crate::closedloop::lqg::Estimator;
-use crate::control::LoopTransfer;
+use crate::control::{LoopTransfer, SignalChain};
 use crate::linalg::balance::balanced_eigen;
 use crate::modal::Whirl;
 use crate::plant::{rotor_plant, PlantKind};
@@ -80,12 +80,20 @@ pub struct ClosedLoopCritical {
 
 /// The PID loop at one speed, as [`LoopTransfer::new`] takes it (for export and cross-checks):
 /// the axis plant (currents in, axis sensors out), the block-diagonal controller `e → i`
-/// (`i = −K e`) and the chain of each axis.
+/// (`i = −K e`) and the loop's chain.
 #[derive(Clone, Debug)]
 pub struct LoopParts {
     pub plant: StateSpace,
     pub controller: StateSpace,
-    pub chains: Vec<crate::input::ChainSpec>,
+    pub chain: SignalChain,
+}
+
+impl LoopParts {
+    /// The chain of each axis in the rotor file's table form (what the loop file writes for a
+    /// reader of the rotor file's keys).
+    pub fn chains(&self) -> Vec<crate::input::ChainSpec> {
+        self.chain.axis_tables(self.plant.ninputs())
+    }
 }
 
 /// Everything [`Designer`]'s acceptance stage finds.
@@ -276,12 +284,7 @@ impl Designer<'_> {
     /// The sensitivity grid (Hz), below the Nyquist frequency for a sampled loop.
     fn acceptance_grid(&self) -> Vec<f64> {
         let [s0, s1] = self.options.sensitivity_grid_hz;
-        let nyquist = self
-            .loops
-            .iter()
-            .filter_map(|l| l.chain.sample_rate_hz)
-            .fold(f64::INFINITY, f64::min)
-            * 0.5;
+        let nyquist = self.chain.sample_rate_hz.unwrap_or(f64::INFINITY) * 0.5;
         let top = s1.min(0.999 * nyquist);
         log_grid(s0, top.max(1.01 * s0), self.options.sensitivity_points)
     }
@@ -289,7 +292,7 @@ impl Designer<'_> {
     /// The exact loop of the PID alone at one speed (axis plant, controllers, chains).
     fn pid_loop(&self, speed_hz: f64) -> Result<LoopTransfer, DesignError> {
         let e = self.pid_loop_parts(speed_hz)?;
-        Ok(LoopTransfer::new(&e.plant, &e.controller, &e.chains)?)
+        Ok(LoopTransfer::new(&e.plant, &e.controller, &e.chain)?)
     }
 
     /// The parts of the PID loop (`Designer::pid_loop`): axis plant, block-diagonal controller,
@@ -299,7 +302,7 @@ impl Designer<'_> {
         Ok(LoopParts {
             plant: axis_plant(&plant, &self.axes, false)?,
             controller: self.pid_controller()?,
-            chains: self.loops.iter().map(|l| l.chain.clone()).collect(),
+            chain: self.chain.clone(),
         })
     }
 
@@ -348,7 +351,7 @@ impl Designer<'_> {
     ) -> Result<Vec<Option<AxisVerdict>>, DesignError> {
         let parts = self.pid_loop_parts(speed_hz)?;
         let ctrl = self.lqg_loop_controller(speed_hz, weight, est)?;
-        let lt = LoopTransfer::new(&parts.plant, &ctrl, &parts.chains)?;
+        let lt = LoopTransfer::new(&parts.plant, &ctrl, &parts.chain)?;
         let grid = lt.axis_sensitivities(&radians(hz))?;
         self.pid_verdicts(&lt, speed_hz, hz, &grid)
     }
@@ -464,7 +467,7 @@ impl Designer<'_> {
         Ok(Acceptance {
             pid: ControllerVerdict { axes: pid },
             lqg: ControllerVerdict { axes: lqg },
-            sampled: self.loops.iter().any(|l| l.chain.sample_rate_hz.is_some()),
+            sampled: self.chain.is_sampled(),
             sensitivity_hz: hz,
             pid_sensitivity_at_rest: curves,
             unbalance_g_mm: unbalance,

@@ -55,8 +55,7 @@ impl Designer<'_> {
         let aug_d = self.augmented(self.spec.controller.lq.design_speed_hz)?;
         let lq = self.lq_at(&aug_d, w)?;
         let lq_problem = lq_problem(&aug_d, &elastic_weights(&aug_d, &self.elastic)?, w, r_in);
-        let sampled = self.sampled_loop_of_file()?;
-        let recovery = self.choose_recovery(crit, w, rigid_band_hz, sampled.as_ref())?;
+        let recovery = self.choose_recovery(crit, w, rigid_band_hz, &self.chain)?;
         let kal = kalman_filter(&aug_d, &recovery.estimator)?;
         Ok(LqgSynthesis {
             lq,

@@ -187,8 +187,7 @@ impl Designer<'_> {
         let na = self.axes.len();
         let plant = axis_plant(&plant, &self.axes, true)?;
         let names = plant.inputs()[na..].to_vec();
-        let chains: Vec<_> = self.loops.iter().map(|l| l.chain.clone()).collect();
-        let h = DisturbanceLoop::new(&plant, na, &in_loop, &chains)?
+        let h = DisturbanceLoop::new(&plant, na, &in_loop, &self.chain)?
             .response(&[omega])?
             .remove(0);
         let k = match as_run.dt() {
@@ -196,8 +195,9 @@ impl Designer<'_> {
             None => as_run.evaluate(c64::new(0.0, omega))?,
         };
         let hold = self
-            .sampled_loop_of_file()?
-            .map_or(1.0, |l| zoh_fundamental(omega, l.sample_time_s).norm());
+            .chain
+            .sample_time_s()
+            .map_or(1.0, |t| zoh_fundamental(omega, t).norm());
         let lag =
             |f: Option<f64>| f.map_or(1.0, |f| 1.0 / c64::new(1.0, omega / (2.0 * PI * f)).norm());
         let n = self.spec.ambs.len();

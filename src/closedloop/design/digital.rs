@@ -20,21 +20,11 @@ use crate::closedloop::lqg::{
     discrete_kalman_filter, plant_part, plant_zoh, predictor_observer, Estimator,
 };
 use crate::closedloop::sampled_loop::{spectral_radius, transition, DigitalLaw, SampledPlant};
-use crate::control::{common_sampling, discrete_controller, sampled_plant};
-use crate::input::{ChainSpec, Discretisation};
+use crate::control::{discrete_controller, SignalChain};
 use crate::plant::{rotor_plant, PlantKind};
 use crate::statespace::StateSpace;
 use faer::Mat;
 use std::f64::consts::PI;
-
-/// A sampled loop: the sample time, the rule that discretises the law, and the analog chain of
-/// every axis (amplifier, sensor, delay; its `sample_rate_hz` and `discretisation` unused).
-#[derive(Clone, Debug, PartialEq)]
-pub struct SampledLoop {
-    pub sample_time_s: f64,
-    pub rule: Discretisation,
-    pub chains: Vec<ChainSpec>,
-}
 
 /// The continuous law of the DSP `ẋ_c = A_c x_c + B_c e`, `i = C_c x_c + D_c e`.
 #[derive(Clone, Debug)]
@@ -82,22 +72,24 @@ impl Designer<'_> {
         Ok(self.lq_at(aug, w)?.k)
     }
 
-    /// The LQ gain the DSP runs: for a sampled loop `lp` the discrete LQ of its own sampled
-    /// model ([`Designer::discrete_lq`]), else the continuous one ([`Designer::dsp_gain`]).
+    /// The LQ gain the DSP runs: on the DSP's loop of `chain` the discrete LQ of its own
+    /// sampled model ([`Designer::discrete_lq`]), on the analog loop the continuous one
+    /// ([`Designer::dsp_gain`]).
     pub fn dsp_gain_on(
         &self,
         aug: &Augmented,
         w: f64,
-        lp: Option<&SampledLoop>,
+        chain: &SignalChain,
     ) -> Result<Mat<f64>, DesignError> {
-        match lp {
-            Some(lp) => Ok(self.discrete_lq(aug, w, lp)?.k),
-            None => self.dsp_gain(aug, w),
+        if chain.is_sampled() {
+            Ok(self.discrete_lq(aug, w, chain)?.k)
+        } else {
+            self.dsp_gain(aug, w)
         }
     }
 
-    /// The discrete LQ gain of the DSP on the sampled loop `lp`: the law discretised by
-    /// `lp.rule` (`Φ_c, Γ_c, C_d, D_d`) and the plant part held over `T` (`Φ_p, Γ_p`, ZOH), with
+    /// The discrete LQ gain of the DSP on the DSP's loop of `chain` (error for the analog loop):
+    /// the law discretised by the chain's rule (`Φ_c, Γ_c, C_d, D_d`) and the plant part held over `T` (`Φ_p, Γ_p`, ZOH), with
     /// the LQ term `v` added to the law's input (`e = −C_p x_p + v`, `v = −K z`, `z = (x_c, x_p)`):
     ///
     /// ```text
@@ -115,10 +107,10 @@ impl Designer<'_> {
         &self,
         aug: &Augmented,
         w: f64,
-        lp: &SampledLoop,
+        chain: &SignalChain,
     ) -> Result<crate::linalg::dare::Dare, DesignError> {
-        let t = lp.sample_time_s;
-        let d = self.discrete_law(aug, lp)?;
+        let (t, _) = chain.dsp_sampling()?;
+        let d = self.discrete_law(aug, chain)?;
         let (a_p, c_p, _) = plant_part(aug);
         let zoh = plant_zoh(&a_p, &aug.b_i, &c_p, t)?;
         let (phi_c, gamma_c, c_d, d_d) = (d.a(), d.b(), d.c(), d.d());
@@ -141,23 +133,24 @@ impl Designer<'_> {
             })
     }
 
-    /// The DSP's law on `aug` (filter + controller of each axis) discretised by `lp.rule` at
-    /// `lp.sample_time_s`.
+    /// The DSP's law on `aug` (filter + controller of each axis) discretised by `chain`'s rule
+    /// at its sample time (error for the analog loop).
     pub fn discrete_law(
         &self,
         aug: &Augmented,
-        lp: &SampledLoop,
+        chain: &SignalChain,
     ) -> Result<StateSpace, DesignError> {
+        let (t, rule) = chain.dsp_sampling()?;
         let law = self.dsp_law(aug)?;
         let block = StateSpace::new(law.a_c, law.b_c, law.c_c, law.d_c, None)?;
-        Ok(discrete_controller(&block, lp.sample_time_s, lp.rule)?)
+        Ok(discrete_controller(&block, t, rule)?)
     }
 
     /// The DSP's model at `speed_hz` and the LQ gain it runs for weight `w` on the loop of the
     /// rotor file ([`Designer::dsp_gain_on`]).
     pub fn dsp_model(&self, speed_hz: f64, w: f64) -> Result<(Augmented, Mat<f64>), DesignError> {
         let aug = self.dsp_augmented(speed_hz)?;
-        let k = self.dsp_gain_on(&aug, w, self.sampled_loop_of_file()?.as_ref())?;
+        let k = self.dsp_gain_on(&aug, w, &self.chain)?;
         Ok((aug, k))
     }
 
@@ -178,47 +171,25 @@ impl Designer<'_> {
         })
     }
 
-    /// The sampled loop of the rotor file (`[controller.chain] sample_rate_hz`), None for an
-    /// analog controller.
-    pub fn sampled_loop_of_file(&self) -> Result<Option<SampledLoop>, DesignError> {
-        let chains: Vec<ChainSpec> = self.loops.iter().map(|l| l.chain.clone()).collect();
-        Ok(common_sampling(&chains)?.map(|(t, rule)| SampledLoop {
-            sample_time_s: t,
-            rule,
-            chains,
-        }))
-    }
-
-    /// The estimator-independent part of the sampled loop at `speed_hz` for LQ weight `w`.
+    /// The estimator-independent part of the DSP's loop of `chain` (error for the analog
+    /// loop) at `speed_hz` for LQ weight `w`.
     pub fn sampled_case(
         &self,
         speed_hz: f64,
         w: f64,
-        lp: &SampledLoop,
+        chain: &SignalChain,
     ) -> Result<SampledCase, DesignError> {
+        let (t, _) = chain.dsp_sampling()?;
         let augmented = self.dsp_augmented(speed_hz)?;
-        let k = self.dsp_gain_on(&augmented, w, Some(lp))?;
+        let k = self.dsp_gain_on(&augmented, w, chain)?;
         let (a_p, c_p, _) = plant_part(&augmented);
-        let np = a_p.nrows();
         let na = self.axes.len();
         let plant = StateSpace::new(a_p, augmented.b_i.clone(), c_p, Mat::zeros(na, na), None)?;
-        let d = sampled_plant(&plant, &lp.chains, lp.sample_time_s)?;
-        // `analog_plant`'s states: the amplifier lags, then the plant's, then the sensors'.
-        let n_amp = lp
-            .chains
-            .iter()
-            .filter(|c| c.amplifier_bandwidth_hz.is_some())
-            .count();
         Ok(SampledCase {
             speed_hz,
             augmented,
             k,
-            plant: SampledPlant {
-                phi: d.a().to_owned(),
-                gamma: d.b().to_owned(),
-                c: d.c().to_owned(),
-                plant_states: (n_amp..n_amp + np).collect(),
-            },
+            plant: crate::closedloop::rejection::sampled_part(&plant, chain, t)?,
         })
     }
 
@@ -228,11 +199,11 @@ impl Designer<'_> {
         &self,
         case: &SampledCase,
         est: Option<&Estimator>,
-        lp: &SampledLoop,
+        chain: &SignalChain,
     ) -> Result<f64, DesignError> {
         let aug = &case.augmented;
-        let t = lp.sample_time_s;
-        let d = self.discrete_law(aug, lp)?;
+        let (t, _) = chain.dsp_sampling()?;
+        let d = self.discrete_law(aug, chain)?;
         let observer = match est {
             Some(est) => {
                 let kal = discrete_kalman_filter(aug, est, t)?;
@@ -273,7 +244,7 @@ impl Designer<'_> {
         let aug = self.dsp_augmented(speed_hz)?;
         let k = self.dsp_gain(&aug, w)?;
         let l = crate::closedloop::lqg::kalman_filter(&aug, est)?.l;
-        self.lqg_controller_of(&aug, &k, &l, None)
+        self.lqg_controller_of(&aug, &k, &l, &self.chain.analog())
     }
 
     /// PID + LQG at `speed_hz` as the loop as built runs it: with `sample_rate_hz` the DSP's
@@ -297,16 +268,11 @@ impl Designer<'_> {
         k: &Mat<f64>,
         est: &Estimator,
     ) -> Result<StateSpace, DesignError> {
-        match self.sampled_loop_of_file()? {
-            Some(lp) => {
-                let l_d = discrete_kalman_filter(aug, est, lp.sample_time_s)?.l;
-                self.lqg_controller_of(aug, k, &l_d, Some(&lp))
-            }
-            None => {
-                let l = crate::closedloop::lqg::kalman_filter(aug, est)?.l;
-                self.lqg_controller_of(aug, k, &l, None)
-            }
-        }
+        let l = match self.chain.sample_time_s() {
+            Some(t) => discrete_kalman_filter(aug, est, t)?.l,
+            None => crate::closedloop::lqg::kalman_filter(aug, est)?.l,
+        };
+        self.lqg_controller_of(aug, k, &l, &self.chain)
     }
 
     /// PID + LQG on the DSP model `aug` with the LQ gain `k = [K_c, K_p]` and the filter gain
@@ -319,22 +285,22 @@ impl Designer<'_> {
     ///         + [−Γ_c; Γ_y − Γ_i D_c] y_m,     −i = [−(C_c − D_c K_c), D_c K_p] ξ + D_c y_m,
     /// ```
     ///
-    /// continuous (`lp` None: `'` = d/dt, `(Φ_c, Γ_c) = (A_c, B_c)`, `Φ_o = A_p − L C_p`,
-    /// `Γ_i = B_i`, `Γ_y = L`) or the DSP's one-sample step (`'` = next sample, the law
-    /// discretised by `lp.rule`, `(Φ_o, [Γ_i, Γ_y])` the predictor of
+    /// continuous (the analog loop of `chain`: `'` = d/dt, `(Φ_c, Γ_c) = (A_c, B_c)`,
+    /// `Φ_o = A_p − L C_p`, `Γ_i = B_i`, `Γ_y = L`) or the DSP's one-sample step (its sampled
+    /// loop: `'` = next sample, the law discretised by the chain's rule, `(Φ_o, [Γ_i, Γ_y])` the predictor of
     /// [`crate::closedloop::lqg::predictor_observer`] for `l = L_d`).
     pub fn lqg_controller_of(
         &self,
         aug: &Augmented,
         k: &Mat<f64>,
         l: &Mat<f64>,
-        lp: Option<&SampledLoop>,
+        chain: &SignalChain,
     ) -> Result<StateSpace, DesignError> {
         let law = self.dsp_law(aug)?;
         let (a_p, c_p, _) = plant_part(aug);
         let b_i = &aug.b_i;
         let na = law.d_c.ncols();
-        let (phi_c, gamma_c, c_c, d_c, phi_o, g_i, g_y, dt) = match lp {
+        let (phi_c, gamma_c, c_c, d_c, phi_o, g_i, g_y, dt) = match chain.sample_time_s() {
             None => (
                 law.a_c,
                 law.b_c,
@@ -345,9 +311,8 @@ impl Designer<'_> {
                 l.clone(),
                 None,
             ),
-            Some(lp) => {
-                let t = lp.sample_time_s;
-                let d = self.discrete_law(aug, lp)?;
+            Some(t) => {
+                let d = self.discrete_law(aug, chain)?;
                 let (phi_o, gamma_o) = predictor_observer(&a_p, b_i, &c_p, l, t)?;
                 let np = a_p.nrows();
                 (

@@ -58,13 +58,7 @@ pub(super) fn axis_plant(
 impl Designer<'_> {
     /// True when every axis's chain is ideal: the design model is then the loop as built.
     pub fn chain_is_ideal(&self) -> bool {
-        self.loops.iter().all(|l| {
-            let c = &l.chain;
-            c.amplifier_bandwidth_hz.is_none()
-                && c.sensor_bandwidth_hz.is_none()
-                && c.delay_s.is_none()
-                && c.sample_rate_hz.is_none()
-        })
+        self.chain.is_ideal() && !self.chain.is_sampled()
     }
 
     /// The block-diagonal controller of PID alone (`[controller] kind` law of each axis).
@@ -86,12 +80,11 @@ impl Designer<'_> {
         controller: &StateSpace,
     ) -> Result<DisturbanceLoop, DesignError> {
         let plant = rotor_plant(&self.lin, self.spec, 2.0 * PI * speed_hz, PlantKind::Amb)?;
-        let chains: Vec<_> = self.loops.iter().map(|l| l.chain.clone()).collect();
         Ok(DisturbanceLoop::new(
             &axis_plant(&plant, &self.axes, true)?,
             self.axes.len(),
             controller,
-            &chains,
+            &self.chain,
         )?)
     }
 
@@ -117,8 +110,7 @@ impl Designer<'_> {
             Mat::from_fn(q + 1, q + 1, |i, j| full.d()[(keep[i], keep[j])]),
             None,
         )?;
-        let chains: Vec<_> = self.loops.iter().map(|l| l.chain.clone()).collect();
-        Ok(DisturbanceLoop::new(&first, q, controller, &chains)?.magnitude(0, 0, hz)?)
+        Ok(DisturbanceLoop::new(&first, q, controller, &self.chain)?.magnitude(0, 0, hz)?)
     }
 
     /// The DSP's gain table at the speeds of `design` (the design model's) for LQ weight `w`
@@ -133,14 +125,14 @@ impl Designer<'_> {
         if self.chain_is_ideal() {
             return Ok(design.clone());
         }
-        let lp = self.sampled_loop_of_file()?;
+        let t = self.chain.sample_time_s();
         let kl: Vec<(Mat<f64>, Mat<f64>)> = design
             .speeds_hz
             .par_iter()
             .map(|&s| {
                 let (aug, k) = self.dsp_model(s, w)?;
-                let l = match &lp {
-                    Some(lp) => discrete_kalman_filter(&aug, est, lp.sample_time_s)?.l,
+                let l = match t {
+                    Some(t) => discrete_kalman_filter(&aug, est, t)?.l,
                     None => kalman_filter(&aug, est)?.l,
                 };
                 Ok((k, l))
@@ -163,7 +155,7 @@ impl Designer<'_> {
     ) -> Result<StateSpace, DesignError> {
         let aug = self.dsp_augmented(speed_hz)?;
         let (k, l) = dsp.at(speed_hz).ok_or(DesignError::EmptyGainTable)?;
-        self.lqg_controller_of(&aug, &k, &l, self.sampled_loop_of_file()?.as_ref())
+        self.lqg_controller_of(&aug, &k, &l, &self.chain)
     }
 
     /// PID alone's responses at `speeds` (their design models `augmented`) on the loop as built.

@@ -19,7 +19,7 @@ use super::lq::{design_lq, elastic_weights, LqDesign};
 use super::lqg::{kalman_filter, Estimator};
 use super::radial::{all_lead_lag, axis_loops, paths, AxisLoop};
 use super::tuning::{pids_for, tune, TuningError};
-use crate::control::{ControllerError, LeadLag, SensorFilter};
+use crate::control::{ControllerError, LeadLag, SensorFilter, SignalChain};
 use crate::erom::{Erom, EromError, LinearErom};
 use crate::fe::FeModel;
 pub use crate::input::DesignOptions;
@@ -61,7 +61,7 @@ pub use acceptance::{
 pub use api617::UnbalancePeak;
 pub use api617_crossings::Api617Crossings;
 pub use critical::{design_with, CriticalSpeeds};
-pub use digital::{DspLaw, SampledCase, SampledLoop};
+pub use digital::{DspLaw, SampledCase};
 pub use notes::gain_notes;
 pub use on_amb::AmbCampbell;
 pub use on_amb::VibrationDesign;
@@ -250,6 +250,9 @@ pub struct Designer<'a> {
     pub pids: Vec<LeadLag>,
     pub gains: Vec<f64>,
     pub gains_tuned: bool,
+    /// The loop's chain as the rotor file writes it (one axis per entry of `axes`): the DSP's
+    /// loop, or the analog loop when the file gives no sample rate.
+    pub chain: SignalChain,
     pub loops: Vec<AxisLoop>,
     paths: Vec<AxisPath>,
     /// The rotor mass (EROM target), kg.
@@ -265,6 +268,7 @@ struct AtRest {
     plant0: StateSpace,
     axes: Vec<Axis>,
     filter: SensorFilter,
+    chain: SignalChain,
 }
 
 impl AtRest {
@@ -282,6 +286,7 @@ impl AtRest {
             plant0,
             axes,
             filter,
+            chain: SignalChain::as_written(spec)?,
         })
     }
 }
@@ -347,9 +352,9 @@ impl<'a> Designer<'a> {
         let (gains, tuned) = match &spec.controller.pid.gains {
             Some(g) => (g.clone(), false),
             None if all_lead_lag(spec) => {
-                let (axes, filter) = (&rest.axes, &rest.filter);
+                let (axes, filter, chain) = (&rest.axes, &rest.filter, &rest.chain);
                 let paths_for = |g: &[f64]| {
-                    axis_loops(spec, axes, filter, g)
+                    axis_loops(spec, axes, chain, filter, g)
                         .and_then(|l| paths(&l))
                         .ok()
                 };
@@ -395,9 +400,13 @@ impl<'a> Designer<'a> {
         tuned: bool,
     ) -> Result<Designer<'a>, DesignError> {
         let AtRest {
-            lin, axes, filter, ..
+            lin,
+            axes,
+            filter,
+            chain,
+            ..
         } = rest;
-        let loops = axis_loops(spec, &axes, &filter, &gains)?;
+        let loops = axis_loops(spec, &axes, &chain, &filter, &gains)?;
         let paths = paths(&loops)?;
         let pids = if all_lead_lag(spec) {
             pids_for(&spec.controller.pid, &axes, &gains)
@@ -418,6 +427,7 @@ impl<'a> Designer<'a> {
             pids,
             gains,
             gains_tuned: tuned,
+            chain,
             loops,
             paths,
             mass_kg: erom.target.mass_kg,

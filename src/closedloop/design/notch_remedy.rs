@@ -18,10 +18,10 @@
 //!   Only then does the verdict name the filter as checked; otherwise it says what was tried.
 
 use super::whole_rotor::{grows, LoopPole};
-use super::{DesignError, Designer, SampledLoop};
+use super::{DesignError, Designer};
 use crate::closedloop::modal_plant::ModalRotor;
 use crate::control::band_stop::notched;
-use crate::control::{block_diagonal, discrete_controller};
+use crate::control::{block_diagonal, discrete_controller, SignalChain};
 use crate::input::NotchFilter;
 use crate::statespace::StateSpace;
 use serde::Serialize;
@@ -130,13 +130,13 @@ impl Designer<'_> {
                     l.controller()?,
                     notches,
                     (&ax.amb, &ax.name),
-                    &l.chain,
+                    self.chain.sampling(),
                 )?)
             })
             .collect::<Result<_, DesignError>>()?;
         let pid = block_diagonal(&blocks)?;
-        Ok(match self.sampled_loop_of_file()? {
-            Some(lp) => discrete_controller(&pid, lp.sample_time_s, lp.rule)?,
+        Ok(match self.chain.sampling() {
+            Some((t, rule)) => discrete_controller(&pid, t, rule)?,
             None => pid,
         })
     }
@@ -146,10 +146,10 @@ impl Designer<'_> {
         &self,
         rotor: &ModalRotor,
         speeds: &[f64],
-        lp: Option<&SampledLoop>,
+        chain: &SignalChain,
     ) -> Result<Vec<NotchedMode>, DesignError> {
         let pid = self.pid_as_run()?;
-        let nyquist = lp.map_or(f64::INFINITY, |l| 0.5 / l.sample_time_s);
+        let nyquist = chain.sample_time_s().map_or(f64::INFINITY, |t| 0.5 / t);
         let reachable = |m: usize| rotor.omega[m - 1] / (2.0 * std::f64::consts::PI) < nyquist;
         let mut bands: Vec<(usize, [f64; 2])> = Vec::new();
         for &s in speeds {
@@ -200,9 +200,9 @@ impl Designer<'_> {
         rotor: &ModalRotor,
         judged: &[f64],
         speeds_hz: &[f64],
-        lp: Option<&SampledLoop>,
+        chain: &SignalChain,
     ) -> Result<Option<NotchSearch>, DesignError> {
-        let modes = self.destabilised_modes(rotor, judged, lp)?;
+        let modes = self.destabilised_modes(rotor, judged, chain)?;
         if modes.is_empty() {
             return Ok(None);
         }

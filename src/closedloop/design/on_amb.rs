@@ -73,8 +73,7 @@ impl Designer<'_> {
         let crit = self.critical_speeds_hz(model, &[0.0, top_hz.max(1.0)])?;
         let weight = self.choose_weight(&crit)?.weight;
         let (_, band) = self.rigid_band(&self.augmented(0.0)?)?;
-        let sampled = self.sampled_loop_of_file()?;
-        let recovery = self.choose_recovery(&crit, weight, band, sampled.as_ref())?;
+        let recovery = self.choose_recovery(&crit, weight, band, &self.chain)?;
         Ok(VibrationDesign::chosen(weight, recovery))
     }
 

@@ -22,7 +22,6 @@
 //! example) loses the recovery near those zeros: no recovery current then meets the targets.
 //! `tests/suite/lqg.rs` checks the chosen α and σ_i against the targets on the example.
 
-use super::digital::SampledLoop;
 use super::{CriticalSpeeds, DesignError, Designer};
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::loop_check::{continuous_check_against, full_state_decays, slowest};
@@ -30,6 +29,7 @@ use crate::closedloop::lqg::{
     choose_recovery_with, design_model_response, Estimator, LoopCheck, LqgCase, LqgError,
     LqgResponse, LqgTargets, RecoveryChoice, RIGID_BAND_TOLERANCE_DB,
 };
+use crate::control::SignalChain;
 
 /// The degrees of stability tried for the Kalman filter, as fractions of the angular frequency
 /// of the lowest closed-loop rigid mode at rest, largest first (then the slowest decay of
@@ -69,14 +69,14 @@ impl Designer<'_> {
     /// The recovery current for LQ weight `weight`: every elastic peak at every critical speed
     /// cut by the target reduction, the rigid-mode band (`rigid_band_hz`) changed by at most
     /// [`RIGID_BAND_TOLERANCE_DB`], and the loop as built stable with the margin at rest and at
-    /// every critical speed: `sampled` (the DSP's sampled-data loop), else the continuous one,
+    /// every critical speed: on `chain`, the DSP's sampled-data loop or the continuous one,
     /// on the design model and on the whole rotor (`recovery_whole.rs`).
     pub fn choose_recovery(
         &self,
         crit: &CriticalSpeeds,
         weight: f64,
         rigid_band_hz: [f64; 2],
-        sampled: Option<&SampledLoop>,
+        chain: &SignalChain,
     ) -> Result<RecoveryChoice, DesignError> {
         crate::computations::count_recovery_search();
         let ks = crit
@@ -113,7 +113,7 @@ impl Designer<'_> {
         .collect();
         let full_lq = full_state_decays(&all)?;
         let alphas = self.degrees_of_stability(&aug0, &full_lq)?;
-        let judge = self.recovery_judge(&all, full_lq, weight, sampled, crit)?;
+        let judge = self.recovery_judge(&all, full_lq, weight, chain, crit)?;
         let respond = self.recovery_response(crit, weight)?;
         self.search_alphas(&cases, &targets, &crit.hz, &alphas, &*respond, &*judge)
     }
@@ -141,7 +141,7 @@ impl Designer<'_> {
     }
 
     /// A candidate filter's verdict at the speeds of `all`: on the design model's loop as built
-    /// (`sampled`, else continuous) against PID + LQ's decays `full_lq`, and, for a sampled
+    /// (`chain`: sampled or continuous) against PID + LQ's decays `full_lq`, and, for a sampled
     /// loop, on the whole rotor of `crit` (when it has one) there and at the top of its crossing
     /// search (`recovery_whole.rs`).
     fn recovery_judge<'a>(
@@ -149,7 +149,7 @@ impl Designer<'_> {
         all: &'a [LqgCase<'a>],
         full_lq: Vec<f64>,
         weight: f64,
-        sampled: Option<&'a SampledLoop>,
+        chain: &'a SignalChain,
         crit: &CriticalSpeeds,
     ) -> Result<Judge<'a>, DesignError> {
         let judged: Vec<f64> = all.iter().map(|c| c.speed_hz).collect();
@@ -158,8 +158,10 @@ impl Designer<'_> {
         if top > judged.iter().copied().fold(0.0, f64::max) {
             on_rotor.push(top);
         }
-        let whole = match (crit.rotor.as_ref(), sampled) {
-            (Some(r), Some(_)) => Some(self.whole_rotor_judge(&on_rotor, weight, sampled, r)?),
+        let whole = match crit.rotor.as_ref() {
+            Some(r) if chain.is_sampled() => {
+                Some(self.whole_rotor_judge(&on_rotor, weight, chain, r)?)
+            }
             _ => None,
         };
         let on_whole = move |check: LoopCheck, est: &Estimator| -> Result<LoopCheck, DesignError> {
@@ -168,22 +170,22 @@ impl Designer<'_> {
                 None => check,
             })
         };
-        Ok(match sampled {
-            Some(lp) => {
+        Ok(match chain.sample_time_s() {
+            Some(t) => {
                 let sc = judged
                     .iter()
-                    .map(|&s| self.sampled_case(s, weight, lp))
+                    .map(|&s| self.sampled_case(s, weight, chain))
                     .collect::<Result<Vec<_>, _>>()?;
                 let full = sc
                     .iter()
-                    .map(|c| self.sampled_radius(c, None, lp))
+                    .map(|c| self.sampled_radius(c, None, chain))
                     .collect::<Result<Vec<_>, _>>()?;
                 Box::new(move |est: &Estimator| {
                     let rho = sc
                         .iter()
-                        .map(|c| self.sampled_radius(c, Some(est), lp))
+                        .map(|c| self.sampled_radius(c, Some(est), chain))
                         .collect::<Result<Vec<_>, _>>()?;
-                    let check = LoopCheck::sampled(judged.clone(), &rho, &full, lp.sample_time_s);
+                    let check = LoopCheck::sampled(judged.clone(), &rho, &full, t);
                     on_whole(check, est)
                 })
             }

@@ -17,11 +17,12 @@
 
 use super::loop_poles::judged_poles;
 use super::whole_rotor::{close, grows};
-use super::{DesignError, Designer, SampledLoop};
+use super::{DesignError, Designer};
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::loop_check::WholeRotorCheck;
 use crate::closedloop::lqg::{discrete_kalman_filter, kalman_filter, Estimator};
 use crate::closedloop::modal_plant::ModalRotor;
+use crate::control::SignalChain;
 use crate::statespace::StateSpace;
 use faer::Mat;
 
@@ -31,33 +32,33 @@ use faer::Mat;
 pub(super) struct WholeRotorJudge {
     plane_modes: usize,
     points: Vec<(f64, StateSpace, Augmented, Mat<f64>)>,
-    lp: Option<SampledLoop>,
+    chain: SignalChain,
 }
 
 impl Designer<'_> {
-    /// The whole-rotor judge at `speeds_hz` for LQ weight `w` on the loop `lp` (None:
-    /// continuous), on `rotor`.
+    /// The whole-rotor judge at `speeds_hz` for LQ weight `w` on the loop of `chain` (sampled
+    /// or continuous), on `rotor`.
     pub(super) fn whole_rotor_judge(
         &self,
         speeds_hz: &[f64],
         w: f64,
-        lp: Option<&SampledLoop>,
+        chain: &SignalChain,
         rotor: &ModalRotor,
     ) -> Result<WholeRotorJudge, DesignError> {
         use rayon::prelude::*;
         let points = speeds_hz
             .par_iter()
             .map(|&s| {
-                let (g, _) = self.loop_part(Some(rotor), s, lp)?;
+                let (g, _) = self.loop_part(Some(rotor), s, chain)?;
                 let aug = self.dsp_augmented(s)?;
-                let k = self.dsp_gain_on(&aug, w, lp)?;
+                let k = self.dsp_gain_on(&aug, w, chain)?;
                 Ok((s, g, aug, k))
             })
             .collect::<Result<Vec<_>, DesignError>>()?;
         Ok(WholeRotorJudge {
             plane_modes: rotor.len(),
             points,
-            lp: lp.cloned(),
+            chain: chain.clone(),
         })
     }
 
@@ -68,17 +69,18 @@ impl Designer<'_> {
         est: &Estimator,
     ) -> Result<WholeRotorCheck, DesignError> {
         use rayon::prelude::*;
-        let lp = judge.lp.as_ref();
+        let chain = &judge.chain;
         let least: Vec<Option<f64>> = judge
             .points
             .par_iter()
             .map(|(s, g, aug, k)| {
-                let l = match lp {
-                    Some(lp) => discrete_kalman_filter(aug, est, lp.sample_time_s)?.l,
+                let t = chain.sample_time_s();
+                let l = match t {
+                    Some(t) => discrete_kalman_filter(aug, est, t)?.l,
                     None => kalman_filter(aug, est)?.l,
                 };
-                let ctrl = self.lqg_controller_of(aug, k, &l, lp)?;
-                let p = judged_poles(&close(g, &ctrl), lp.map(|l| l.sample_time_s), *s, None)?;
+                let ctrl = self.lqg_controller_of(aug, k, &l, chain)?;
+                let p = judged_poles(&close(g, &ctrl), t, *s, None)?;
                 Ok(p.iter()
                     .filter(|p| grows(p))
                     .map(|p| p.damping_ratio)

@@ -18,10 +18,9 @@
 //! means every pole with `Re s` (or `ln|z|/T`) not growing ([`super::whole_rotor::grows`]).
 
 use super::whole_rotor::{close, grows, poles, ControllerOnRotor};
-use super::{DesignError, Designer, GainTable, LoopController, SampledLoop};
+use super::{DesignError, Designer, GainTable, LoopController};
 use crate::closedloop::modal_plant::ModalRotor;
-use crate::control::{analog_plant, discrete_controller, sampled_plant};
-use crate::input::ChainSpec;
+use crate::control::{discrete_controller, loop_plant, AxisChain, SignalChain};
 use crate::statespace::StateSpace;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -66,34 +65,30 @@ fn pick(speeds: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The chains of `lp` with every delay scaled by `factor`.
-fn scaled_delays(chains: &[ChainSpec], factor: f64) -> Vec<ChainSpec> {
-    chains
+/// The longest delay of `chain`'s axes, None when none has one.
+fn longest_delay(chain: &SignalChain) -> Option<f64> {
+    chain
+        .axes
         .iter()
-        .map(|c| ChainSpec {
-            delay_s: c.delay_s.map(|d| d * factor).filter(|d| *d > 0.0),
-            ..c.clone()
-        })
-        .collect()
+        .filter_map(AxisChain::delay)
+        .reduce(f64::max)
 }
 
 impl Designer<'_> {
-    /// Stable at every speed of `speeds` on `rotor` with `chains`, sampled at `t` (None: the
+    /// Stable at every speed of `speeds` on `rotor` with `chain` (sampled at its rate, or the
     /// continuous loop, delay by Padé), with the controller `ctrl(speed)`.
     fn stable_trial(
         &self,
         rotor: &ModalRotor,
         speeds: &[f64],
-        (chains, t): (&[ChainSpec], Option<f64>),
+        chain: &SignalChain,
         ctrl: &dyn Fn(f64) -> Result<StateSpace, DesignError>,
     ) -> Result<bool, DesignError> {
+        let t = chain.sample_time_s();
         for &s in speeds {
             let plant = rotor.plant(self.spec, 2.0 * PI * s)?;
             let axis = super::exact::axis_plant(&plant, &self.axes, false)?;
-            let g = match t {
-                Some(t) => sampled_plant(&axis, chains, t)?,
-                None => analog_plant(&axis, chains, true)?,
-            };
+            let g = loop_plant(&axis, chain)?;
             if poles(&close(&g, &ctrl(s)?), t, s, None)?.iter().any(grows) {
                 return Ok(false);
             }
@@ -106,10 +101,11 @@ impl Designer<'_> {
         &self,
         rotor: &ModalRotor,
         speeds: &[f64],
-        lp: &SampledLoop,
+        chain: &SignalChain,
     ) -> Result<(Vec<f64>, Option<f64>), DesignError> {
         let pid = self.pid_controller()?;
-        let f_file = 1.0 / lp.sample_time_s;
+        let (t_file, rule) = chain.dsp_sampling()?;
+        let f_file = 1.0 / t_file;
         let rates: Vec<f64> = RATE_MULTIPLES
             .iter()
             .map(|m| m * f_file)
@@ -117,8 +113,9 @@ impl Designer<'_> {
             .collect();
         for &f in &rates {
             let t = 1.0 / f;
-            let law = discrete_controller(&pid, t, lp.rule)?;
-            if self.stable_trial(rotor, speeds, (&lp.chains, Some(t)), &|_| Ok(law.clone()))? {
+            let law = discrete_controller(&pid, t, rule)?;
+            let trial = chain.clone().with_sample_rate(f);
+            if self.stable_trial(rotor, speeds, &trial, &|_| Ok(law.clone()))? {
                 return Ok((rates, Some(f)));
             }
         }
@@ -131,14 +128,14 @@ impl Designer<'_> {
         &self,
         rotor: &ModalRotor,
         speeds: &[f64],
-        (chains, t): (&[ChainSpec], Option<f64>),
+        chain: &SignalChain,
         ctrl: &dyn Fn(f64) -> Result<StateSpace, DesignError>,
     ) -> Result<Option<(bool, Option<f64>)>, DesignError> {
-        let Some(tau) = chains.iter().filter_map(|c| c.delay_s).reduce(f64::max) else {
+        let Some(tau) = longest_delay(chain) else {
             return Ok(None);
         };
         let stable_at =
-            |f: f64| self.stable_trial(rotor, speeds, (&scaled_delays(chains, f), t), ctrl);
+            |f: f64| self.stable_trial(rotor, speeds, &chain.with_delays_scaled(f), ctrl);
         if !stable_at(0.0)? {
             return Ok(Some((false, None)));
         }
@@ -161,26 +158,24 @@ impl Designer<'_> {
         rotor: &ModalRotor,
         verdict: &ControllerOnRotor,
         (dsp, speeds_hz): (&GainTable, &[f64]),
-        lp: Option<&SampledLoop>,
+        chain: &SignalChain,
     ) -> Result<Option<Remedy>, DesignError> {
         if verdict.stable {
             return Ok(None);
         }
         let speeds = pick(&verdict.unstable_speeds_hz);
-        let chains: Vec<ChainSpec> = self.loops.iter().map(|l| l.chain.clone()).collect();
-        let t = lp.map(|l| l.sample_time_s);
         let pid = self.pid_as_run()?;
         let ctrl: Box<dyn Fn(f64) -> Result<StateSpace, DesignError>> = match verdict.controller {
             LoopController::Lqg => Box::new(|s| self.lqg_from_table(s, dsp)),
             _ => Box::new(move |_| Ok(pid.clone())),
         };
-        let (rates, at_rate) = match (lp, verdict.controller) {
-            (Some(lp), LoopController::Pid) => self.rate_search(rotor, &speeds, lp)?,
+        let (rates, at_rate) = match verdict.controller {
+            LoopController::Pid if chain.is_sampled() => self.rate_search(rotor, &speeds, chain)?,
             _ => (Vec::new(), None),
         };
-        let delay = self.delay_search(rotor, &speeds, (&chains, t), ctrl.as_ref())?;
+        let delay = self.delay_search(rotor, &speeds, chain, ctrl.as_ref())?;
         let notch = match verdict.controller {
-            LoopController::Pid => self.notch_search(rotor, &speeds, speeds_hz, lp)?,
+            LoopController::Pid => self.notch_search(rotor, &speeds, speeds_hz, chain)?,
             _ => None,
         };
         Ok(Some(Remedy {
@@ -188,7 +183,7 @@ impl Designer<'_> {
             judged_at_speeds_hz: speeds,
             sample_rates_tried_hz: rates,
             stable_at_sample_rate_hz: at_rate,
-            file_delay_s: chains.iter().filter_map(|c| c.delay_s).reduce(f64::max),
+            file_delay_s: longest_delay(chain),
             stable_without_delay: delay.map(|d| d.0),
             stable_below_delay_s: delay.and_then(|d| d.1),
             notch,

@@ -407,7 +407,7 @@ impl Designer<'_> {
         speeds_hz: &[f64],
         controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
     ) -> Result<Vec<Vec<LoopPole>>, DesignError> {
-        let t = self.sampled_loop_of_file()?.map(|l| l.sample_time_s);
+        let t = self.chain.sample_time_s();
         Ok(self
             .whole_rotor_poles(rotor, speeds_hz, controller)?
             .into_iter()
@@ -423,7 +423,7 @@ impl Designer<'_> {
         points: &[Vec<LoopPole>],
         controller: &(dyn Fn(f64) -> Result<StateSpace, DesignError> + Sync),
     ) -> Result<Vec<MachineCritical>, DesignError> {
-        let t = self.sampled_loop_of_file()?.map(|l| l.sample_time_s);
+        let t = self.chain.sample_time_s();
         let seen = |p: Vec<LoopPole>| unaliased(p, rotor, t);
         let at = |s: f64| Ok(seen(self.poles_with(Some(rotor), s, &controller(s)?)?));
         let mut out: Vec<MachineCritical> = bracketed(points, rotor.rigid)

@@ -34,9 +34,9 @@
 
 pub(super) use super::loop_poles::poles;
 use super::loop_poles::{eigenvalue_poles, judged_poles, Solve};
-use super::{DesignError, Designer, GainTable, LoopController, SampledLoop};
+use super::{DesignError, Designer, GainTable, LoopController};
 use crate::closedloop::modal_plant::ModalRotor;
-use crate::control::{analog_plant, sampled_plant};
+use crate::control::SignalChain;
 use crate::fe::FeModel;
 use crate::modal::Whirl;
 use crate::plant::{rotor_plant, PlantKind};
@@ -234,20 +234,16 @@ pub fn marginal(p: &LoopPole) -> bool {
 }
 
 impl Designer<'_> {
-    /// The continuous or sampled part of the loop (chain and plant) around `plant` (an AMB
+    /// The continuous or sampled part of the loop (`chain` and plant) around `plant` (an AMB
     /// plant with the file's signal names).
     fn loop_plant(
         &self,
         plant: &StateSpace,
-        lp: Option<&SampledLoop>,
+        chain: &SignalChain,
     ) -> Result<StateSpace, DesignError> {
         let axis =
             super::exact::axis_plant(plant, &self.axes, false)?.with_state_names(plant.states())?;
-        let chains: Vec<_> = self.loops.iter().map(|l| l.chain.clone()).collect();
-        Ok(match lp {
-            Some(lp) => sampled_plant(&axis, &chains, lp.sample_time_s)?,
-            None => analog_plant(&axis, &chains, true)?,
-        })
+        Ok(crate::control::loop_plant(&axis, chain)?)
     }
 
     /// PID alone and PID + LQG at `speed_hz` as the DSP runs them (`i = −K y_m`).
@@ -265,14 +261,14 @@ impl Designer<'_> {
         &self,
         rotor: Option<&ModalRotor>,
         speed_hz: f64,
-        lp: Option<&SampledLoop>,
+        chain: &SignalChain,
     ) -> Result<(StateSpace, Option<ModeStates>), DesignError> {
         let omega = 2.0 * PI * speed_hz;
         let plant = match rotor {
             Some(r) => r.plant(self.spec, omega)?,
             None => rotor_plant(&self.lin, self.spec, omega, PlantKind::Amb)?,
         };
-        let g = self.loop_plant(&plant, lp)?;
+        let g = self.loop_plant(&plant, chain)?;
         let idx = rotor.and_then(|r| mode_states(&g, r.len()));
         Ok((g, idx))
     }
@@ -285,13 +281,16 @@ impl Designer<'_> {
         speed_hz: f64,
         controller: &StateSpace,
     ) -> Result<Vec<LoopPole>, DesignError> {
-        let lp = self.sampled_loop_of_file()?;
-        let (g, idx) = self.loop_part(rotor, speed_hz, lp.as_ref())?;
+        let (g, idx) = self.loop_part(rotor, speed_hz, &self.chain)?;
         let modes = rotor
             .zip(idx.as_ref())
             .map(|(r, i)| (i.as_slice(), r.omega.as_slice()));
-        let t = lp.map(|l| l.sample_time_s);
-        poles(&close(&g, controller), t, speed_hz, modes)
+        poles(
+            &close(&g, controller),
+            self.chain.sample_time_s(),
+            speed_hz,
+            modes,
+        )
     }
 
     /// The plant part `G` of the loop at `speed_hz` on `rotor` (None: the design model) as the
@@ -302,9 +301,8 @@ impl Designer<'_> {
         rotor: Option<&ModalRotor>,
         speed_hz: f64,
     ) -> Result<(StateSpace, Option<f64>), DesignError> {
-        let lp = self.sampled_loop_of_file()?;
-        let (g, _) = self.loop_part(rotor, speed_hz, lp.as_ref())?;
-        Ok((g, lp.map(|l| l.sample_time_s)))
+        let (g, _) = self.loop_part(rotor, speed_hz, &self.chain)?;
+        Ok((g, self.chain.sample_time_s()))
     }
 
     /// PID alone as the DSP runs it (the law discretised by the chain's rule when sampled).
@@ -318,14 +316,14 @@ impl Designer<'_> {
         &self,
         rotor: Option<&ModalRotor>,
         speed_hz: f64,
-        (dsp, lp): (&GainTable, Option<&SampledLoop>),
+        (dsp, chain): (&GainTable, &SignalChain),
         solve: Solve,
     ) -> Result<[Vec<LoopPole>; 2], DesignError> {
-        let (g, idx) = self.loop_part(rotor, speed_hz, lp)?;
+        let (g, idx) = self.loop_part(rotor, speed_hz, chain)?;
         let modes = rotor
             .zip(idx.as_ref())
             .map(|(r, i)| (i.as_slice(), r.omega.as_slice()));
-        let t = lp.map(|l| l.sample_time_s);
+        let t = chain.sample_time_s();
         let [pid, lqg] = self.loop_controllers(speed_hz, dsp)?;
         Ok([
             solve(&close(&g, &pid), t, speed_hz, modes)?,
@@ -343,7 +341,7 @@ impl Designer<'_> {
             for v in [c.amplifier_bandwidth_hz, c.sensor_bandwidth_hz] {
                 f = f.max(v.unwrap_or(0.0));
             }
-            f = f.max(0.5 * c.sample_rate_hz.unwrap_or(0.0));
+            f = f.max(0.5 * l.sample_rate_hz.unwrap_or(0.0));
         }
         f
     }
@@ -357,13 +355,13 @@ impl Designer<'_> {
         top_hz: f64,
         cutoff_hz: f64,
         dsp: &GainTable,
-        lp: Option<&SampledLoop>,
+        chain: &SignalChain,
     ) -> Result<f64, DesignError> {
         let s = |p: &LoopPole| c64::new(p.growth_per_s, 2.0 * PI * p.frequency_hz);
         let mut change = 0.0f64;
         for speed in [0.0, top_hz] {
-            let a = self.loop_poles(Some(small), speed, (dsp, lp), eigenvalue_poles)?;
-            let b = self.loop_poles(Some(large), speed, (dsp, lp), eigenvalue_poles)?;
+            let a = self.loop_poles(Some(small), speed, (dsp, chain), eigenvalue_poles)?;
+            let b = self.loop_poles(Some(large), speed, (dsp, chain), eigenvalue_poles)?;
             for (pa, pb) in a.iter().zip(&b) {
                 for p in pa.iter().filter(|p| s(p).norm() < 2.0 * PI * cutoff_hz) {
                     let near = pb
@@ -384,7 +382,6 @@ impl Designer<'_> {
         top_hz: f64,
         dsp: &GainTable,
     ) -> Result<(ModalRotor, f64, f64), DesignError> {
-        let lp = self.sampled_loop_of_file()?;
         let cutoff = self.whole_rotor_cutoff_hz(top_hz);
         let zeta = self.spec.erom.damping_ratio;
         let limit = MAX_PLANE_MODES.min(2 * model.n_nodes());
@@ -398,7 +395,7 @@ impl Designer<'_> {
         let mut change = if count >= all { 0.0 } else { f64::INFINITY };
         while count < limit {
             let larger = ModalRotor::new(model, (count + MODE_STEP).min(limit), zeta)?;
-            change = self.pole_change(&rotor, &larger, top_hz, cutoff, dsp, lp.as_ref())?;
+            change = self.pole_change(&rotor, &larger, top_hz, cutoff, dsp, &self.chain)?;
             rotor = larger;
             count = rotor.len();
             if count >= all {
@@ -494,40 +491,39 @@ impl Designer<'_> {
         use rayon::prelude::*;
         let top = speeds_hz.iter().copied().fold(0.0, f64::max);
         let (rotor, change, cutoff) = self.converged_rotor(model, top, dsp)?;
-        let lp = self.sampled_loop_of_file()?;
-        let lp = lp.as_ref();
+        let chain = &self.chain;
         let per_speed: Vec<[[Vec<LoopPole>; 2]; 2]> = speeds_hz
             .par_iter()
             .map(|&s| {
                 Ok([
-                    self.loop_poles(Some(&rotor), s, (dsp, lp), poles)?,
-                    self.loop_poles(None, s, (dsp, lp), judged_poles)?,
+                    self.loop_poles(Some(&rotor), s, (dsp, chain), poles)?,
+                    self.loop_poles(None, s, (dsp, chain), judged_poles)?,
                 ])
             })
             .collect::<Result<_, DesignError>>()?;
         let pick = |model: usize, c: usize| -> Vec<Vec<LoopPole>> {
             per_speed.iter().map(|p| p[model][c].clone()).collect()
         };
-        let sampled = lp.is_some();
+        let sampled = chain.is_sampled();
         let first_left_out = rotor.rigid + self.elastic.len() + 1;
         let mut table = Vec::new();
         for (c, ctrl) in [LoopController::Pid, LoopController::Lqg]
             .into_iter()
             .enumerate()
         {
-            let limits = (cutoff, lp.map(|l| 0.5 / l.sample_time_s));
+            let limits = (cutoff, chain.sample_time_s().map(|t| 0.5 / t));
             table.extend(spillover(ctrl, &rotor, first_left_out, &pick(0, c), limits));
         }
         let pid = verdict(LoopController::Pid, &pick(0, 0), &pick(1, 0));
         let lqg = verdict(LoopController::Lqg, &pick(0, 1), &pick(1, 1));
         let mut remedies = Vec::new();
         for v in [&pid, &lqg] {
-            remedies.extend(self.remedy_for(&rotor, v, (dsp, speeds_hz), lp)?);
+            remedies.extend(self.remedy_for(&rotor, v, (dsp, speeds_hz), chain)?);
         }
         Ok(WholeRotor {
             loop_model: if sampled { "sampled" } else { "continuous" },
             law: crate::control::radial_law_name(self.spec),
-            sample_time_s: lp.map(|l| l.sample_time_s),
+            sample_time_s: chain.sample_time_s(),
             plane_modes: rotor.len(),
             rigid_modes: rotor.rigid,
             highest_mode_hz: rotor.top_hz(),

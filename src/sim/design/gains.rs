@@ -88,7 +88,7 @@ pub(super) fn gains(
         )
     };
     let filter = match plan.source {
-        Source::Design(d) if judged_on(designer, on.sampled_loop) => {
+        Source::Design(d) if judged_on(designer, on.chain) => {
             filters(&d.synthesis.recovery, on).map(|l| (d.synthesis.recovery.clone(), l))
         }
         Source::Design(d) => searched(Some(d)),
@@ -116,20 +116,21 @@ fn weight<'c>(
     }
 }
 
-/// The design's recovery was judged on `lp`: the rotor file's sampled loop is the simulation's
-/// (the same rate, rule and chain on every axis).
-fn judged_on(designer: &Designer, lp: &SampledLoop) -> bool {
-    let Ok(Some(file)) = designer.sampled_loop_of_file() else {
+/// The design's recovery was judged on `chain`: the rotor file's sampled loop is the
+/// simulation's (the same rate, rule and analog elements on every axis; the Padé order, which
+/// the sampled loop does not use, aside).
+fn judged_on(designer: &Designer, chain: &SignalChain) -> bool {
+    let file = &designer.chain;
+    let n = designer.axes.len();
+    let (Ok(ours), Ok(theirs)) = (file.axes_of(n), chain.axes_of(n)) else {
         return false;
     };
-    let delay = |d: Option<f64>| d.filter(|&d| d > 0.0);
-    file.sample_time_s == lp.sample_time_s
-        && file.rule == lp.rule
-        && file.chains.len() == lp.chains.len()
-        && file.chains.iter().zip(&lp.chains).all(|(a, b)| {
+    file.is_sampled()
+        && file.sampling() == chain.sampling()
+        && ours.iter().zip(&theirs).all(|(a, b)| {
             a.amplifier_bandwidth_hz == b.amplifier_bandwidth_hz
                 && a.sensor_bandwidth_hz == b.sensor_bandwidth_hz
-                && delay(a.delay_s) == delay(b.delay_s)
+                && a.delay() == b.delay()
         })
 }
 
@@ -153,7 +154,7 @@ fn lq_gains(
         .zip(on.grid_hz)
         .map(|(aug, s)| {
             designer
-                .dsp_gain_on(aug, weight, Some(on.sampled_loop))
+                .dsp_gain_on(aug, weight, on.chain)
                 .map_err(|e| failure(Lq, format!("discrete LQ gain at {s:.1} Hz"), &e))
         })
         .collect()
@@ -181,7 +182,7 @@ fn kalman(
         }
     };
     let recovery = designer
-        .choose_recovery(crit, weight, band, Some(on.sampled_loop))
+        .choose_recovery(crit, weight, band, on.chain)
         .map_err(fail("Kalman filter recovery".into()))?;
     let l = filters(&recovery, on)?;
     Ok((recovery, l))
@@ -189,7 +190,17 @@ fn kalman(
 
 /// The Kalman filter of the noise model `recovery` at every schedule speed.
 fn filters(recovery: &RecoveryChoice, on: &Schedule) -> Result<Vec<Mat<f64>>, ControllerFailure> {
-    let t = on.sampled_loop.sample_time_s;
+    let t = on
+        .chain
+        .dsp_sampling()
+        .map_err(|e| {
+            failure(
+                ControllerKind::Lqg,
+                "sample time".into(),
+                &DesignError::from(e),
+            )
+        })?
+        .0;
     on.augmented
         .iter()
         .zip(on.grid_hz)

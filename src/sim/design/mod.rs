@@ -25,9 +25,7 @@
 //! ([`ControlDesign::with_controllers`], a simulation on its own).
 
 use crate::closedloop::lqg::{discrete_kalman_filter, plant_part, RecoveryChoice};
-use crate::closedloop::{
-    Axis, CriticalSpeeds, Design, DesignError, Designer, MachineCriticals, SampledLoop,
-};
+use crate::closedloop::{Axis, CriticalSpeeds, Design, DesignError, Designer, MachineCriticals};
 use crate::control::SignalChain;
 use crate::control::{LeadLag, SensorFilter};
 use crate::erom::Erom;
@@ -69,15 +67,16 @@ pub struct ControlDesign {
     pub d_c: Mat<f64>,
     pub schedule: Vec<ScheduledPoint>,
     pub lq_weight: f64,
-    /// The design's recovery search for the Kalman filter, judged on [`ControlDesign::sampled_loop`].
+    /// The design's recovery search for the Kalman filter, judged on [`ControlDesign::chain`].
     /// When the PID + LQG controller was not designed (see `failures`): not met, `unmet` says
     /// why, no search and no loop check (see [`not_designed`]).
     pub recovery: RecoveryChoice,
     /// The controllers that could not be designed (or were not asked for), each with why; the
     /// PID always stands. Their schedule gains are zero and [`ControlDesign::check`] refuses them.
     pub failures: Vec<ControllerFailure>,
-    /// The sampled-data loop the filter was judged on.
-    pub sampled_loop: SampledLoop,
+    /// The DSP's chain of the sampled-data loop the filter was judged on (the simulation's:
+    /// its rate, its rule, the analog elements of every axis).
+    pub chain: SignalChain,
     /// Elastic critical speeds of the FE rotor (Hz), from `closedloop::design`.
     pub critical_speeds_hz: Vec<f64>,
     /// The design's critical speeds of the machine (per controller its closed-loop crossings
@@ -87,16 +86,6 @@ pub struct ControlDesign {
     /// Top of the gain schedule (Hz): the default run-up end.
     pub end_hz: f64,
     pub erom: Erom,
-}
-
-/// The sampled loop of the simulation: `chain` around the DSP, the law by the chain's rule (the
-/// rule the simulation's controller uses), for `n_axes` axes.
-pub fn simulation_loop(chain: &SignalChain, n_axes: usize) -> SampledLoop {
-    SampledLoop {
-        sample_time_s: 1.0 / chain.sample_rate_hz,
-        rule: chain.discretisation,
-        chains: chain.axis_tables(n_axes),
-    }
 }
 
 /// Why one controller of the design could not be made: the others stand (the PID needs only the
@@ -222,7 +211,7 @@ impl ControlDesign {
             Known::Speeds(s) => (s, None),
             Known::Machine(c) => (c.speeds_hz.clone(), Some(*c)),
         };
-        let sampled_loop = simulation_loop(chain, designer.axes.len());
+        chain.dsp_rate_hz()?;
         let end = plan.end_hz.unwrap_or_else(|| {
             critical_speeds_hz
                 .iter()
@@ -247,7 +236,7 @@ impl ControlDesign {
         let on = Schedule {
             augmented: &augmented,
             grid_hz: &grid_hz,
-            sampled_loop: &sampled_loop,
+            chain,
         };
         let g = gains(designer, (&crit, &speeds), &on, plan, nc)?;
         let schedule = grid_hz
@@ -281,10 +270,10 @@ impl ControlDesign {
                     .failures
                     .iter()
                     .find(|f| f.controller == super::ControllerKind::Lqg);
-                not_designed(designer, &sampled_loop, why)
+                not_designed(designer, chain, why)
             }),
             failures: g.failures,
-            sampled_loop,
+            chain: chain.clone(),
             critical_speeds_hz,
             critical: None,
             end_hz: end,
@@ -391,14 +380,14 @@ struct Plan<'a> {
 struct Schedule<'a> {
     augmented: &'a [crate::closedloop::Augmented],
     grid_hz: &'a [f64],
-    sampled_loop: &'a SampledLoop,
+    chain: &'a SignalChain,
 }
 
 /// The recovery "choice" of a PID + LQG controller that was not designed: the plain filter's
 /// noise model, nothing searched or checked, not met, with the reason.
 pub fn not_designed(
     designer: &Designer,
-    sampled_loop: &SampledLoop,
+    chain: &SignalChain,
     why: Option<&ControllerFailure>,
 ) -> RecoveryChoice {
     RecoveryChoice {
@@ -408,7 +397,7 @@ pub fn not_designed(
         loop_check: crate::closedloop::loop_check::LoopCheck {
             loop_model: "sampled",
             speeds_hz: Vec::new(),
-            sample_time_s: Some(sampled_loop.sample_time_s),
+            sample_time_s: chain.sample_time_s(),
             decay_per_s: Vec::new(),
             full_state_decay_per_s: Vec::new(),
             required_decay_per_s: 0.0,
