@@ -72,6 +72,6 @@ fn main() {
     }
     println!(
         "{}",
-        serde_json::json!({ "time_s": best, "hz": hz, "s_kk": s_kk, "axes": chains.len() })
+        serde_json::json!({ "time_s": best, "hz": hz, "s_kk": s_kk, "axes": chain.axes.len() })
     );
 }
