@@ -77,7 +77,7 @@ impl Study {
         sample_rate_hz: Option<f64>,
     ) -> Result<ControllerExport, StudyError> {
         let chain = self.signal_chain(sample_rate_hz)?;
-        let sample_rate_hz = chain.sample_rate_hz;
+        let sample_rate_hz = chain.dsp_rate_hz().map_err(crate::sim::SimError::from)?;
         let sim = Simulation::for_controllers(&self.spec, self.model(), chain, kinds)?;
         let controllers = (kinds.iter())
             .map(|&kind| (kind, self.exported(&sim, kind)))

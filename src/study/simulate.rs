@@ -167,7 +167,7 @@ impl Study {
             inner_step_s: last.inner_step_s,
             substeps: last.substeps,
             substeps_contact: last.substeps_contact,
-            sample_rate_hz: chain.sample_rate_hz,
+            sample_rate_hz: chain.dsp_rate_hz().map_err(crate::sim::SimError::from)?,
             chain,
             duration_s: opt.duration_s,
             critical_speeds_hz: sim.design.critical_speeds_hz.clone(),

@@ -129,7 +129,7 @@ fn runup_figures(sim: &Simulation, runs: &Runs, dir: &Path) -> Result<Vec<PathBu
     let crit = &sim.design.critical_speeds_hz;
     let mut fig = Figure::new(format!(
         "run-up: radial amplitude at the sensors, {} Hz control",
-        sim.chain.sample_rate_hz
+        sim.chain.dsp_rate_hz()?
     ));
     for (s, name) in sim.sensors.iter().enumerate() {
         // Log scale: a run that ran away and one that stayed within microns, side by side.
