@@ -2,8 +2,8 @@
 //! while the rotor was inside the AMB air gap.
 //!
 //! The AMB's force law ([`super::magnet`]: the pull of each magnet on its gap `g0 ∓ x`) describes
-//! the machine only for `|x| < g0`. Once a sensor's radial displacement reaches the air gap the
-//! rotor is at the pole faces; the model keeps each gap at least `g0 / 1000` so that the run can
+//! the machine only for `|x| < g0`. Once an AMB station's radial displacement reaches its air gap
+//! ([`super::NonlinearRotor::outside_air_gap`]) the rotor is at the pole faces; the model keeps each gap at least `g0 / 1000` so that the run can
 //! go on, but what the controller commands after that is not a current the machine would carry.
 //! A run that leaves the gap therefore reports its current figures over the recorded samples
 //! before it left ([`super::verdict::Summary::max_current_a`], [`BeyondBias`]).
@@ -11,17 +11,6 @@
 use super::engine::{History, RunResult};
 use super::scenario::Simulation;
 use super::verdict::BeyondBias;
-
-/// The number of recorded samples before a sensor's radial displacement `√(x² + y²)` first
-/// reached `gap` (or became non-finite); `None` when the rotor stayed inside the gap throughout.
-pub fn recorded_in_gap(h: &History, gap: f64) -> Option<usize> {
-    (0..h.len()).find(|&k| {
-        h.sensor_m.chunks(2).any(|xy| {
-            let r = xy[0][k].hypot(xy[1][k]);
-            !(r.is_finite() && r < gap)
-        })
-    })
-}
 
 /// The largest |current command| of axis `axis` over the first `n` recorded samples, A.
 pub fn peak_current(h: &History, axis: usize, n: usize, offset_a: f64) -> f64 {
@@ -81,24 +70,18 @@ pub(super) fn beyond_bias(
 mod tests {
     use super::*;
 
-    /// A rotor that reaches the gap (0.5 mm) at the fourth recorded sample, its current
-    /// growing a hundredfold after: the peak is the one before.
+    /// A rotor that reaches the gap at the fourth recorded sample, its current growing a
+    /// hundredfold after: the peak over the three samples before is the one before.
     #[test]
     fn currents_after_the_rotor_left_the_gap_are_not_counted() {
         let h = History {
             time_s: vec![0.0, 1.0, 2.0, 3.0, 4.0],
             speed_hz: vec![0.0; 5],
-            sensor_m: vec![
-                vec![1e-4, 2e-4, 3e-4, 4e-4, 6e-4],
-                vec![0.0, 0.0, 0.0, 3e-4, 0.0],
-            ],
+            sensor_m: vec![vec![0.0; 5], vec![0.0; 5]],
             current_a: vec![vec![0.1, -0.3, 0.2, 30.0, 50.0]],
             contact_n: Vec::new(),
             backup_m: Vec::new(),
         };
-        // √(4² + 3²)·1e-4 = 5e-4 reaches the gap at sample 3.
-        assert_eq!(recorded_in_gap(&h, 5e-4), Some(3));
-        assert_eq!(recorded_in_gap(&h, 1e-3), None);
         assert_eq!(peak_current(&h, 0, 3, 0.0), 0.3);
         assert_eq!(peak_current(&h, 0, 5, 0.0), 50.0);
         assert_eq!(peak_current(&h, 0, 3, 0.2), 0.5);

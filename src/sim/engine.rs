@@ -31,7 +31,7 @@ use crate::multibody::{rk4_step_into, Rk4Work};
 use std::f64::consts::PI;
 
 mod history;
-pub use history::{History, RunResult};
+pub use history::{GapExit, History, RunResult};
 
 /// The prescribed speed: from `start_hz`, rising at `rate_hz_per_s` up to `end_hz`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -249,9 +249,11 @@ pub fn run(
         // A state-feedback law is linearised at the static equilibrium: it feeds back the
         // state's deviation from the rotor hanging at the static currents (the shaft's sag and
         // the rigid offset that centres the sensors), not from the undeformed rotor.
-        let mut hung = rotor.initial_state(2.0 * PI * opt.speed.start_hz, 0.0, 0.0)?;
-        rotor.hang(&mut hung, &static_a);
-        rotor.radial_state(&hung, &mut loop_state.reference);
+        rotor.hung_radial_state(
+            2.0 * PI * opt.speed.start_hz,
+            &static_a,
+            &mut loop_state.reference,
+        )?;
     }
     let mut log = TouchdownLog::new(&rotor.backups);
     for k in 0..steps {
@@ -414,6 +416,20 @@ impl LoopState {
             let a = ys[2 * s].hypot(ys[2 * s + 1]);
             out.max_displacement_m[s] = out.max_displacement_m[s].max(a);
             col.push(a);
+        }
+        for (a, col) in out.amb_amplitude_m.iter_mut().enumerate() {
+            let r = rotor.amb_radius(a);
+            out.max_amb_displacement_m[a] = out.max_amb_displacement_m[a].max(r);
+            col.push(r);
+        }
+        if out.left_gap.is_none() {
+            out.left_gap = rotor.outside_air_gap().map(|(amb, r)| GapExit {
+                amb,
+                displacement_m: r,
+                time_s: t,
+                speed_hz,
+                recorded: out.history.len(),
+            });
         }
         let hist = &mut out.history;
         if keep {

@@ -24,17 +24,20 @@ pub mod passage;
 pub mod rotor;
 pub mod scenario;
 pub mod stability;
+pub mod static_point;
 pub mod verdict;
 
 pub use chain::{AxisChain, SignalChain, DEFAULT_SAMPLE_RATE_HZ};
 pub use controller::{ControllerKind, DigitalController, Discretisation};
 pub use design::{ControlDesign, ControllerFailure, ScheduledPoint};
 pub use engine::{
-    run, substeps, History, RunOptions, RunResult, SpeedProfile, Touchdown, Whirl, MAX_OMEGA_H,
+    run, substeps, GapExit, History, RunOptions, RunResult, SpeedProfile, Touchdown, Whirl,
+    MAX_OMEGA_H,
 };
 pub use magnet::MagnetAxis;
 pub use rotor::NonlinearRotor;
 pub use scenario::{Levitation, Peak, Scenario, Simulation, Summary, DROP_FAULT_S};
+pub use static_point::{AmbStatic, StaticPoint};
 pub use verdict::{BeyondBias, Drop, SteadyState};
 
 /// Why a simulation could not be set up or run.
@@ -113,6 +116,11 @@ pub enum SimError {
          same axes each"
     )]
     NotchTable,
+    /// The loop has no unique static equilibrium (a closed-loop pole at `z = 1`).
+    #[error(
+        "the static operating point of {0}: the loop has no unique equilibrium (a pole at z = 1)"
+    )]
+    StaticPoint(crate::control::ControllerKind),
     /// An unbalance-rejection run of a file without one.
     #[error("the rotor file has no [controller.unbalance_rejection]")]
     NoRejection,

@@ -9,9 +9,11 @@
 //!
 //! A crossing `c` is *traversed* by a run whose speed rose from at most `c` to at least `c`
 //! (a constant-speed run traverses none); it is *passed* when, in `[0.85 c, 1.15 c]`, the
-//! rotor did not touch down, every sensor displacement stayed below [`PASS_FRACTION`] of the
-//! smallest backup clearance (the AMB air gap without backup bearings), the motion had not left
-//! the air gap nor diverged, and the linearised sampled loop as built is stable at `c`
+//! rotor did not touch down, its displacement at each AMB's station stayed below
+//! [`PASS_FRACTION`] of that AMB's air gap and at each backup bearing's station below that
+//! fraction of the bearing's clearance (the rotor's own stations, from the model's shapes: a
+//! sensor outboard of an AMB reads more than the AMB sees on a tilted rotor), the motion had
+//! not left the air gap nor diverged, and the linearised sampled loop as built is stable at `c`
 //! (spectral radius of [`super::stability::transition`] below 1: a run that outran an
 //! instability has not passed that speed). Each crossing not passed says why in words.
 
@@ -90,12 +92,6 @@ pub fn passages(
     away: Option<f64>,
 ) -> (Vec<Peak>, Vec<CriticalPassage>, CriticalSource) {
     let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
-    let clearance = sim
-        .rotor
-        .backups
-        .iter()
-        .map(|b| b.clearance)
-        .fold(sim.air_gap_m(), f64::min);
     let (start, end) = (opt.speed.start_hz, opt.speed.end_hz);
     let rising = opt.speed.rate_hz_per_s > 0.0 && end > start;
     let ctrl = sim.controller(kind).ok();
@@ -112,16 +108,15 @@ pub fn passages(
         if top < 0.85 * c {
             continue;
         }
-        let worst = window_peaks(sim, r, c, &mut peaks);
+        window_peaks(sim, r, c, &mut peaks);
         let traversed = rising && start <= c && top >= c;
         let why = if traversed {
             let at = Window {
                 c,
-                clearance,
                 away,
                 radius: radius(c),
             };
-            reasons(&at, opt, r, worst)
+            reasons(&at, opt, r, worst_station(sim, r, c))
         } else {
             Vec::new()
         };
@@ -137,25 +132,15 @@ pub fn passages(
     (peaks, out, source)
 }
 
-/// Each sensor's peak in `[0.85 c, 1.15 c]`, pushed onto `peaks`; returns the largest of them
-/// with its sensor (a non-finite amplitude is the worst: the motion ran away there).
-fn window_peaks<'a>(
-    sim: &'a Simulation,
-    r: &RunResult,
-    c: f64,
-    peaks: &mut Vec<Peak>,
-) -> Option<(f64, &'a str)> {
+/// Each sensor's peak in `[0.85 c, 1.15 c]`, pushed onto `peaks`.
+fn window_peaks(sim: &Simulation, r: &RunResult, c: f64, peaks: &mut Vec<Peak>) {
     let (lo, hi) = (0.85 * c, 1.15 * c);
-    let mut worst: Option<(f64, &str)> = None;
     for (s, name) in sim.sensors.iter().enumerate() {
         let amp = &r.amplitude_m[s];
         let best = (0..r.speed_hz.len())
             .filter(|&k| r.speed_hz[k] >= lo && r.speed_hz[k] <= hi)
             .max_by(|&a, &b| amp[a].total_cmp(&amp[b]));
         if let Some(k) = best {
-            if worst.is_none_or(|w| !w.0.is_nan() && (amp[k].is_nan() || amp[k] > w.0)) {
-                worst = Some((amp[k], name));
-            }
             peaks.push(Peak {
                 critical_speed_hz: c,
                 sensor: name.clone(),
@@ -164,21 +149,70 @@ fn window_peaks<'a>(
             });
         }
     }
-    worst
 }
 
-/// What a traversed crossing is judged against: its speed `c` (Hz), the clearance (m), the
-/// speed the rotor left the air gap at and the loop's spectral radius at `c`.
+/// The rotor's station nearest its limit in `[0.85 c, 1.15 c]`: of each AMB (its radial
+/// displacement at every sample against its air gap) and of each backup bearing (at every
+/// recorded sample against its clearance). Returns the largest displacement over its limit, the
+/// station's name, the displacement (m) and the limit (m), and what the limit is (a non-finite
+/// displacement is the worst: the motion ran away there).
+fn worst_station<'a>(sim: &'a Simulation, r: &RunResult, c: f64) -> Option<Station<'a>> {
+    let (lo, hi) = (0.85 * c, 1.15 * c);
+    let peak = |speed: &[f64], amp: &dyn Fn(usize) -> f64| {
+        (0..speed.len())
+            .filter(|&k| speed[k] >= lo && speed[k] <= hi)
+            .map(amp)
+            .reduce(|a, b| {
+                if a.is_nan() || b.is_nan() {
+                    f64::NAN
+                } else {
+                    a.max(b)
+                }
+            })
+    };
+    let mut all = Vec::new();
+    for (a, name) in sim.ambs.iter().enumerate() {
+        let gap = sim.rotor.actuators[2 * a]
+            .circuit
+            .map_or(f64::INFINITY, |c| c.2);
+        let col = &r.amb_amplitude_m[a];
+        if let Some(p) = peak(&r.speed_hz, &|k| col[k]) {
+            all.push((p, name.as_str(), gap, "air gap"));
+        }
+    }
+    let h = &r.history;
+    for (b, bb) in sim.rotor.backups.iter().enumerate() {
+        let (x, y) = (&h.backup_m[2 * b], &h.backup_m[2 * b + 1]);
+        if let Some(p) = peak(&h.speed_hz, &|k| x[k].hypot(y[k])) {
+            all.push((p, bb.name.as_str(), bb.clearance, "clearance"));
+        }
+    }
+    all.into_iter()
+        .map(|(p, name, limit, what)| (p / limit, name, p, limit, what))
+        .reduce(|w, s| {
+            if w.0.is_nan() || (!s.0.is_nan() && w.0 >= s.0) {
+                w
+            } else {
+                s
+            }
+        })
+}
+
+/// A station against its limit: `(displacement / limit, name, displacement (m), limit (m),
+/// "air gap" or "clearance")`.
+type Station<'a> = (f64, &'a str, f64, f64, &'static str);
+
+/// What a traversed crossing is judged against: its speed `c` (Hz), the speed the rotor left
+/// the air gap at and the loop's spectral radius at `c`.
 struct Window {
     c: f64,
-    clearance: f64,
     away: Option<f64>,
     radius: Option<f64>,
 }
 
 /// Why the traversed crossing `w.c` was not passed, in words (empty when it was passed);
-/// `worst` the largest sensor peak in its window.
-fn reasons(w: &Window, opt: &RunOptions, r: &RunResult, worst: Option<(f64, &str)>) -> Vec<String> {
+/// `worst` the station nearest its limit in its window ([`worst_station`]).
+fn reasons(w: &Window, opt: &RunOptions, r: &RunResult, worst: Option<Station>) -> Vec<String> {
     let (lo, hi) = (0.85 * w.c, 1.15 * w.c);
     let mut why = Vec::new();
     let hit = r.touchdowns.iter().find(|t| {
@@ -191,12 +225,12 @@ fn reasons(w: &Window, opt: &RunOptions, r: &RunResult, worst: Option<(f64, &str
             t.station, t.speed_hz
         ));
     }
-    let bound = w.clearance * PASS_FRACTION;
-    if let Some((a, name)) = worst.filter(|p| p.0.is_nan() || p.0 >= bound) {
+    if let Some((_, name, a, limit, what)) = worst.filter(|p| p.0.is_nan() || p.0 >= PASS_FRACTION)
+    {
         why.push(format!(
-            "{name} reached {:.1} µm, beyond {PASS_FRACTION} of the {:.0} µm clearance",
+            "the rotor reached {:.1} µm at {name}, beyond {PASS_FRACTION} of its {:.0} µm {what}",
             1e6 * a,
-            1e6 * w.clearance
+            1e6 * limit
         ));
     }
     if let Some(v) = w.away.filter(|&v| v <= hi) {

@@ -91,6 +91,14 @@ fn transition_of(
 ) -> Result<(Mat<f64>, usize), SimError> {
     let t = 1.0 / ctrl.sample_rate_hz;
     let sp = sampled_plant(a_p, b_i, c_p, &ctrl.chain, t)?;
+    let law = law_at(ctrl, speed_hz);
+    let first = sp.plant_states.first().copied().unwrap_or(0);
+    Ok((sampled_loop::transition(&sp, &law), first))
+}
+
+/// The difference equations of `ctrl` at `speed_hz`: its tables interpolated as the controller
+/// interpolates them.
+pub(super) fn law_at(ctrl: &DigitalController, speed_hz: f64) -> DigitalLaw {
     let (na, nc, np) = (ctrl.n_axes, ctrl.n_controller, ctrl.n_plant);
     let (j, w) = ctrl.interpolation(speed_hz);
     let lerp = |t: &[Vec<f64>], r: usize, c: usize| {
@@ -102,16 +110,14 @@ fn transition_of(
     let k = (ctrl.kind != ControllerKind::Pid).then(|| lerp(&ctrl.k, na, nc + np));
     let observer = (ctrl.kind == ControllerKind::Lqg)
         .then(|| (lerp(&ctrl.phi_o, np, np), lerp(&ctrl.gamma_o, np, 2 * na)));
-    let law = DigitalLaw {
+    DigitalLaw {
         phi_c: mat(&ctrl.phi_c, nc, nc),
         gamma_c: mat(&ctrl.gamma_c, nc, na),
         c_c: mat(&ctrl.c_c, na, nc),
         d_c: mat(&ctrl.d_c, na, na),
         k,
         observer,
-    };
-    let first = sp.plant_states.first().copied().unwrap_or(0);
-    Ok((sampled_loop::transition(&sp, &law), first))
+    }
 }
 
 /// The spectral radius `max |z|` of a transition matrix.
@@ -193,12 +199,12 @@ fn operating_plant(
     Ok((a, b, c))
 }
 
-fn station(lin: &LinearErom, z: f64, d: Direction) -> Result<Vec<f64>, SimError> {
+pub(super) fn station(lin: &LinearErom, z: f64, d: Direction) -> Result<Vec<f64>, SimError> {
     lin.station_row(z, d).ok_or(SimError::Station(z))
 }
 
 /// `[0; M⁻¹ rowᵀ]`: the state column of a unit force along `row` (plant states `(q, q̇)`).
-fn force_column(lin: &LinearErom, row: &[f64]) -> Result<Vec<f64>, SimError> {
+pub(super) fn force_column(lin: &LinearErom, row: &[f64]) -> Result<Vec<f64>, SimError> {
     let n = lin.n_dof();
     let rhs = Mat::from_fn(n, 1, |i, _| row[i]);
     let x = solve_nonsingular(lin.m.as_ref(), rhs.as_ref()).ok_or(SimError::Station(f64::NAN))?;

@@ -219,9 +219,13 @@ pub struct Summary {
     pub levitation: Option<Levitation>,
     /// When the motion ran away (non-finite state), s; the run stopped there.
     pub diverged_at_s: Option<f64>,
-    /// The speed at which a sensor displacement first reached the AMB air gap (or became
+    /// The speed at which an AMB station's displacement first reached its air gap (or became
     /// non-finite): the rotor left the bearing's gap; no critical speed above it is passed.
     pub ran_away_at_hz: Option<f64>,
+    /// Where and when it did ([`LeftGap`]).
+    pub left_gap: Option<LeftGap>,
+    /// Per AMB, the largest radial displacement of its station, m.
+    pub max_amb_displacement_m: Vec<f64>,
     /// Per backup bearing (file order): largest normal force (N), friction heat (J), largest
     /// penetration beyond the clearance (m).
     pub backup_bearings: Vec<String>,
@@ -237,24 +241,43 @@ pub struct Summary {
     pub loop_at_speed: Option<LoopAtSpeed>,
     /// The steady 1× fit of a constant-speed run; empty when the loop is unstable there.
     pub steady_state: Vec<SteadyState>,
+    /// Where the loop holds the rotor at rest at the run's start speed, per AMB and sensor
+    /// ([`super::static_point`]; `null` when it could not be solved).
+    pub static_point: Option<super::static_point::StaticPoint>,
     /// What happened, in words.
     pub verdict: String,
 }
 
-/// The speed at which the rotor left the air gap (module doc of [`Summary::ran_away_at_hz`]).
-fn ran_away_at(r: &RunResult, gap: f64) -> Option<f64> {
-    (0..r.speed_hz.len())
-        .find(|&k| {
-            r.amplitude_m
-                .iter()
-                .any(|a| !(a[k].is_finite() && a[k] < gap))
-        })
-        .map(|k| r.speed_hz[k])
+/// Where the rotor left an AMB's air gap: its station reached the gap (or the motion became
+/// non-finite), judged at the AMB's own station from the model's shapes, not at a sensor.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LeftGap {
+    pub amb: String,
+    pub speed_hz: f64,
+    pub time_s: f64,
+    /// The station's radial displacement then and the AMB's air gap, m.
+    pub displacement_m: f64,
+    pub air_gap_m: f64,
+}
+
+impl LeftGap {
+    fn of(sim: &Simulation, e: &super::engine::GapExit) -> Self {
+        Self {
+            amb: sim.ambs.get(e.amb).cloned().unwrap_or_default(),
+            speed_hz: e.speed_hz,
+            time_s: e.time_s,
+            displacement_m: e.displacement_m,
+            air_gap_m: sim.rotor.actuators[2 * e.amb]
+                .circuit
+                .map_or(f64::INFINITY, |c| c.2),
+        }
+    }
 }
 
 /// Reads the summary of a run of `sim`.
 pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &RunResult) -> Summary {
-    let ran_away_at_hz = ran_away_at(r, sim.air_gap_m());
+    let left_gap = r.left_gap.as_ref().map(|e| LeftGap::of(sim, e));
+    let ran_away_at_hz = left_gap.as_ref().map(|l| l.speed_hz);
     let (peaks, critical_speeds, critical_speeds_from) =
         super::passage::passages(sim, kind, opt, r, ran_away_at_hz);
     let passed = critical_speeds
@@ -262,7 +285,7 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         .filter(|c| c.passed)
         .map(|c| c.speed_hz)
         .collect();
-    let in_gap = super::currents::recorded_in_gap(&r.history, sim.air_gap_m());
+    let in_gap = r.left_gap.map(|e| e.recorded);
     let per_axis: Vec<f64> = match in_gap {
         Some(n) => (0..r.max_current_a.len())
             .map(|k| super::currents::peak_current(&r.history, k, n, 0.0))
@@ -298,6 +321,8 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         levitation: lifting.then(|| levitation(opt, r, lift_off_s)),
         diverged_at_s: r.diverged_at_s,
         ran_away_at_hz,
+        left_gap,
+        max_amb_displacement_m: r.max_amb_displacement_m.clone(),
         backup_bearings: sim.rotor.backups.iter().map(|b| b.name.clone()).collect(),
         peak_contact_force_n: r.peak_contact_force_n.clone(),
         friction_energy_j: r.friction_energy_j.iter().sum(),
@@ -318,6 +343,7 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         } else {
             Vec::new()
         },
+        static_point: super::static_point::static_point(sim, kind, opt.speed.start_hz).ok(),
         touchdowns,
         verdict: String::new(),
     };
@@ -446,11 +472,15 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
         parts.push(format!(
             "the motion ran away (non-finite state) at t = {t:.4} s"
         ));
-    } else if let Some(f) = s.ran_away_at_hz {
+    } else if let Some(l) = &s.left_gap {
         parts.push(format!(
-            "the rotor left the AMB air gap ({:.3} mm) at {f:.1} Hz (its currents are counted \
-             until then: past the gap the force law is not the machine's)",
-            1e3 * sim.air_gap_m()
+            "the rotor left the air gap of {} ({:.3} mm, its station at {:.1} µm) at {:.1} Hz \
+             (its currents are counted until then: past the gap the force law is not the \
+             machine's)",
+            l.amb,
+            1e3 * l.air_gap_m,
+            1e6 * l.displacement_m,
+            l.speed_hz
         ));
     }
     if let Some(l) = &s.levitation {
@@ -470,6 +500,9 @@ fn verdict(sim: &Simulation, s: &Summary) -> String {
         });
     }
     touchdown_words(sim, s, &mut parts);
+    if let Some(p) = &s.static_point {
+        parts.extend(p.words());
+    }
     if let Some(l) = s.loop_at_speed.as_ref().filter(|l| !l.stable) {
         parts.push(l.words());
     }

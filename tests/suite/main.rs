@@ -68,6 +68,7 @@ mod standards;
 mod statespace_algebra;
 mod statespace_direct;
 mod statespace_freqresp;
+mod static_operating_point;
 mod structural_damping;
 mod study_cache;
 mod study_reuse;

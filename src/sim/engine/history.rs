@@ -70,6 +70,11 @@ pub struct RunResult {
     /// sample, m (the run-up envelope is read from these).
     pub speed_hz: Vec<f64>,
     pub amplitude_m: Vec<Vec<f64>>,
+    /// Per AMB, the radial displacement of its station at every sample, m, and its largest.
+    pub amb_amplitude_m: Vec<Vec<f64>>,
+    pub max_amb_displacement_m: Vec<f64>,
+    /// The first sample at which an AMB's station reached its air gap (the rotor left it).
+    pub left_gap: Option<GapExit>,
     pub steps: usize,
     /// RK4 steps per sample away from the backup bearings and near them.
     pub substeps: usize,
@@ -94,6 +99,19 @@ pub struct RunResult {
     pub beyond_bias_hz: Vec<Option<(f64, f64)>>,
 }
 
+/// Where and when the rotor first reached an AMB's air gap
+/// ([`super::NonlinearRotor::outside_air_gap`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GapExit {
+    /// The AMB (file order), its station's radial displacement (m), the time (s) and speed (Hz).
+    pub amb: usize,
+    pub displacement_m: f64,
+    pub time_s: f64,
+    pub speed_hz: f64,
+    /// The samples recorded in the history before it.
+    pub recorded: usize,
+}
+
 impl RunResult {
     /// Nothing seen yet: `steps` samples recorded every `every`, the histories reserved in full.
     pub(super) fn empty(
@@ -110,6 +128,9 @@ impl RunResult {
             current_saturated: false,
             speed_hz: Vec::with_capacity(steps),
             amplitude_m: (0..n_sensors).map(|_| Vec::with_capacity(steps)).collect(),
+            amb_amplitude_m: (0..na / 2).map(|_| Vec::with_capacity(steps)).collect(),
+            max_amb_displacement_m: vec![0.0; na / 2],
+            left_gap: None,
             steps,
             substeps: n_free,
             substeps_contact: n_contact,
