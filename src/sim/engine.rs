@@ -224,7 +224,8 @@ pub fn run(
         .unwrap_or_else(|| substeps(t_s, free_hz.max(fastest_hz.1)));
     ctrl.reset();
     rotor.power_lost = false;
-    let mut x = rotor.initial_state(2.0 * PI * opt.speed.start_hz, opt.offset.0, opt.offset.1)?;
+    let omega0 = 2.0 * PI * opt.speed.start_hz;
+    let mut x = rotor.initial_state(omega0, opt.offset.0, opt.offset.1)?;
     let static_a: Vec<f64> = (0..na)
         .map(|a| opt.static_current_a.get(a).copied().unwrap_or(0.0))
         .collect();
@@ -249,11 +250,7 @@ pub fn run(
         // A state-feedback law is linearised at the static equilibrium: it feeds back the
         // state's deviation from the rotor hanging at the static currents (the shaft's sag and
         // the rigid offset that centres the sensors), not from the undeformed rotor.
-        rotor.hung_radial_state(
-            2.0 * PI * opt.speed.start_hz,
-            &static_a,
-            &mut loop_state.reference,
-        )?;
+        rotor.hung_radial_state(omega0, &static_a, &mut loop_state.reference)?;
     }
     let mut log = TouchdownLog::new(&rotor.backups);
     for k in 0..steps {

@@ -25,6 +25,7 @@ pub mod rotor;
 pub mod scenario;
 pub mod stability;
 pub mod static_point;
+pub mod stations;
 pub mod verdict;
 
 pub use chain::{AxisChain, SignalChain, DEFAULT_SAMPLE_RATE_HZ};
@@ -116,9 +117,11 @@ pub enum SimError {
          same axes each"
     )]
     NotchTable,
-    /// The loop has no unique static equilibrium (a closed-loop pole at `z = 1`).
+    /// The loop has no unique static equilibrium (a closed-loop pole at `z = 1`), or Newton's
+    /// method on the force law did not converge to one.
     #[error(
-        "the static operating point of {0}: the loop has no unique equilibrium (a pole at z = 1)"
+        "the static operating point of {0} could not be solved: no unique equilibrium of its \
+         loop, or none that Newton's method on the AMB force law converges to"
     )]
     StaticPoint(crate::control::ControllerKind),
     /// An unbalance-rejection run of a file without one.

@@ -150,7 +150,11 @@ pub fn static_point(
     let mut z: Vec<f64> = (0..z0.nrows()).map(|i| z0[(i, 0)]).collect();
     let linear = amb_displacements(&eq, &z);
     let mut iterations = 0;
-    while iterations < NEWTON_ITERATIONS {
+    let mut converged = false;
+    while !converged {
+        if iterations == NEWTON_ITERATIONS {
+            return Err(singular());
+        }
         iterations += 1;
         let (r, j) = eq.residual(sim, &z);
         let rhs = Mat::from_fn(r.len(), 1, |i, _| -r[i]);
@@ -163,9 +167,7 @@ pub fn static_point(
                 size = size.max(v.abs());
             }
         }
-        if step <= NEWTON_TOLERANCE * size.max(1e-9) {
-            break;
-        }
+        converged = step <= NEWTON_TOLERANCE * size.max(1e-9);
     }
     let nonlinear = amb_displacements(&eq, &z);
     let correction = linear
@@ -286,6 +288,47 @@ fn add_rows(
     }
 }
 
+/// The Kalman filter's rows `(Φ_o − I) x̂ + Γ_o [u; C q]` from row (and column) `o` on.
+fn observer_rows(
+    (l, r0): (&mut Mat<f64>, &mut [f64]),
+    (phi_o, gamma_o): &(Mat<f64>, Mat<f64>),
+    (c_p, o): (&Mat<f64>, usize),
+    (u, u0): (&Mat<f64>, &[f64]),
+) {
+    let (np, na, nd) = (phi_o.nrows(), u.nrows(), c_p.ncols() / 2);
+    for r in 0..np {
+        l[(o + r, o + r)] -= 1.0;
+        for j in 0..np {
+            l[(o + r, o + j)] += phi_o[(r, j)];
+        }
+    }
+    let y = Mat::from_fn(na, u.ncols(), |k, j| if j < nd { c_p[(k, j)] } else { 0.0 });
+    add_rows((l, r0), (o, gamma_o.as_ref(), 0..na), (u, u0));
+    let zero = vec![0.0; na];
+    add_rows((l, r0), (o, gamma_o.as_ref(), na..2 * na), (&y, &zero));
+}
+
+/// Per AMB axis, its station's displacement row on `q` and its unit force `m_k` on the plant
+/// rows (`B₂ e_k / k_i`).
+#[allow(clippy::type_complexity)]
+fn amb_rows(
+    sim: &Simulation,
+    lin: &LinearErom,
+    b_i: &Mat<f64>,
+) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>), SimError> {
+    let nd = lin.n_dof();
+    let (mut rows, mut unit) = (Vec::new(), Vec::new());
+    for (a, &za) in sim.rotor.amb_z.iter().enumerate() {
+        for (d, dir) in [Direction::X, Direction::Y].into_iter().enumerate() {
+            let k = 2 * a + d;
+            rows.push(station(lin, za, dir)?);
+            let ki = sim.rotor.magnets[k].actuator.current_gain;
+            unit.push((0..nd).map(|r| b_i[(nd + r, k)] / ki).collect());
+        }
+    }
+    Ok((rows, unit))
+}
+
 /// `e = E z + e₀` of `ctrl`'s law (module doc; `hung`: the LQ's linearisation state).
 fn error_signal(
     ctrl: &DigitalController,
@@ -386,33 +429,10 @@ fn equations(
         (nd, law.gamma_c.as_ref(), 0..na),
         (&e, &e0),
     );
-    if let Some((phi_o, gamma_o)) = &law.observer {
-        let o = nd + nc;
-        for r in 0..np {
-            l[(o + r, o + r)] -= 1.0;
-            for j in 0..np {
-                l[(o + r, o + j)] += phi_o[(r, j)];
-            }
-        }
-        let y = Mat::from_fn(na, n, |k, j| if j < nd { c_p[(k, j)] } else { 0.0 });
-        add_rows((&mut l, &mut r0), (o, gamma_o.as_ref(), 0..na), (&u, &u0));
-        let zero = vec![0.0; na];
-        add_rows(
-            (&mut l, &mut r0),
-            (o, gamma_o.as_ref(), na..2 * na),
-            (&y, &zero),
-        );
+    if let Some(obs) = &law.observer {
+        observer_rows((&mut l, &mut r0), obs, (&c_p, nd + nc), (&u, &u0));
     }
-    let mut rows = Vec::with_capacity(na);
-    let mut unit = Vec::with_capacity(na);
-    for (a, &za) in sim.rotor.amb_z.iter().enumerate() {
-        for (d, dir) in [Direction::X, Direction::Y].into_iter().enumerate() {
-            let k = 2 * a + d;
-            rows.push(station(lin, za, dir)?);
-            let ki = sim.rotor.magnets[k].actuator.current_gain;
-            unit.push((0..nd).map(|r| b_i[(nd + r, k)] / ki).collect());
-        }
-    }
+    let (rows, unit) = amb_rows(sim, lin, &b_i)?;
     Ok(Equations {
         l,
         r0,
