@@ -86,12 +86,22 @@ pub struct StaticPoint {
     /// nonlinear one, m (the refinement by the force law), and Newton's iterations.
     pub nonlinear_correction_m: f64,
     pub newton_iterations: usize,
+    /// The spectral radius of the linearised sampled loop at the speed: with `ρ ≥ 1` the loop
+    /// cannot hold the rotor at this point (the equilibrium exists but is unstable).
+    pub spectral_radius: f64,
 }
 
 impl StaticPoint {
     /// The AMBs flagged, in words (empty when none is).
     pub fn words(&self) -> Vec<String> {
         let mut out = Vec::new();
+        if self.spectral_radius >= 1.0 {
+            out.push(format!(
+                "the loop is unstable at rest (|z| {:.5}): it cannot hold the rotor at its static \
+                 point",
+                self.spectral_radius
+            ));
+        }
         for a in &self.ambs {
             let [x, y] = a.displacement_m;
             if a.beyond_sag_fraction {
@@ -198,6 +208,9 @@ pub fn static_point(
         sensors,
         nonlinear_correction_m: correction,
         newton_iterations: iterations,
+        spectral_radius: super::stability::transition(&sim.design, &ctrl, speed_hz)
+            .and_then(|m| super::stability::spectral_radius(&m))
+            .unwrap_or(f64::NAN),
     })
 }
 

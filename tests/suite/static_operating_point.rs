@@ -63,6 +63,8 @@ fn settles_at_the_point(sim: &mut Simulation, kind: ControllerKind, tol_x: f64) 
     let r = sim.run(&mut ctrl, &opt, |_, _| {}).expect("run");
     assert!(r.diverged_at_s.is_none() && r.left_gap.is_none(), "{kind}");
     let p = static_point(sim, kind, 0.0).expect("static point");
+    assert!((p.spectral_radius / rho - 1.0).abs() < 1e-12, "{kind}");
+    assert!(p.words().is_empty(), "{kind}: {:?}", p.words());
     let last = |c: &Vec<f64>| *c.last().unwrap();
     let sim_i: Vec<f64> = r.history.current_a.iter().map(last).collect();
     let op_i: Vec<f64> = p.ambs.iter().flat_map(|a| a.current_a).collect();
@@ -104,6 +106,17 @@ fn the_ufu_rig_settles_at_each_controllers_static_point() {
     settles_at_the_point(&mut sim, ControllerKind::Pid, 1e-3);
     settles_at_the_point(&mut sim, ControllerKind::Lq, 1e-3);
     settles_at_the_point(&mut sim, ControllerKind::Lqg, 1e-2);
+}
+
+/// The UFU rig as built (its chain's one sample of delay): its PID + LQ has an equilibrium but
+/// cannot hold the rotor there, and the point says so.
+#[test]
+fn an_unstable_loops_static_point_says_it_cannot_hold_the_rotor() {
+    let text = std::fs::read_to_string("examples/ufu_amb_rig.toml").unwrap();
+    let sim = simulation(&text, "ufu.toml");
+    let p = static_point(&sim, ControllerKind::Lq, 0.0).expect("static point");
+    assert!(p.spectral_radius > 1.0, "{}", p.spectral_radius);
+    assert!(p.words().iter().any(|w| w.contains("unstable at rest")));
 }
 
 /// The example set horizontal cannot hang on its 3 A amplifiers: B6 carries most of the 11 kg
