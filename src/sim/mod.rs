@@ -24,17 +24,21 @@ pub mod passage;
 pub mod rotor;
 pub mod scenario;
 pub mod stability;
+pub mod static_point;
+pub mod stations;
 pub mod verdict;
 
 pub use chain::{AxisChain, SignalChain, DEFAULT_SAMPLE_RATE_HZ};
 pub use controller::{ControllerKind, DigitalController, Discretisation};
 pub use design::{ControlDesign, ControllerFailure, ScheduledPoint};
 pub use engine::{
-    run, substeps, History, RunOptions, RunResult, SpeedProfile, Touchdown, Whirl, MAX_OMEGA_H,
+    run, substeps, GapExit, History, RunOptions, RunResult, SpeedProfile, Touchdown, Whirl,
+    MAX_OMEGA_H,
 };
 pub use magnet::MagnetAxis;
 pub use rotor::NonlinearRotor;
 pub use scenario::{Levitation, Peak, Scenario, Simulation, Summary, DROP_FAULT_S};
+pub use static_point::{AmbStatic, StaticPoint};
 pub use verdict::{BeyondBias, Drop, SteadyState};
 
 /// Why a simulation could not be set up or run.
@@ -113,6 +117,13 @@ pub enum SimError {
          same axes each"
     )]
     NotchTable,
+    /// The loop has no unique static equilibrium (a closed-loop pole at `z = 1`), or Newton's
+    /// method on the force law did not converge to one.
+    #[error(
+        "the static operating point of {0} could not be solved: no unique equilibrium of its \
+         loop, or none that Newton's method on the AMB force law converges to"
+    )]
+    StaticPoint(crate::control::ControllerKind),
     /// An unbalance-rejection run of a file without one.
     #[error("the rotor file has no [controller.unbalance_rejection]")]
     NoRejection,
