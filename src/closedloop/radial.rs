@@ -18,6 +18,7 @@
 
 use super::augmented::{Axis, AxisPath};
 use crate::control::band_stop::notched;
+use crate::control::low_pass::low_passed;
 use crate::control::{
     amplifier, pade_delay, sensor, Controller, ControllerError, LeadLag, SensorFilter,
 };
@@ -115,6 +116,7 @@ pub fn axis_loops(
             };
             let notches = &spec.controller.radial.notch_filters;
             let law = notched(law, notches, (&ax.amb, &ax.name), &c.chain)?;
+            let law = low_passed(law, spec.controller.low_pass.as_ref(), &ax.name, &c.chain)?;
             Ok(AxisLoop {
                 filter,
                 law,

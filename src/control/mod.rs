@@ -14,6 +14,7 @@ mod kind;
 mod law;
 mod leadlag;
 mod loop_transfer;
+pub mod low_pass;
 pub mod notch;
 mod pid;
 mod sampled;

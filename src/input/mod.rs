@@ -10,6 +10,7 @@ mod error;
 mod impeller;
 mod keypath;
 pub mod limits;
+pub mod low_pass;
 pub mod notch_filter;
 mod operating;
 mod plausibility;
@@ -26,6 +27,7 @@ pub use controller::{
 };
 pub use error::RotorFileError;
 pub use impeller::{Impeller, StageKind};
+pub use low_pass::LowPass;
 pub use notch_filter::NotchFilter;
 pub use operating::{OperatingRange, Orientation};
 pub use plausibility::plausibility_warnings;

@@ -71,6 +71,7 @@ pub(crate) struct RawController {
     pub chain: Option<super::controller::RawChain>,
     pub unbalance_rejection: Option<super::rejection::RawRejection>,
     pub notch_filter: Option<Vec<S<super::notch_filter::RawNotchFilter>>>,
+    pub low_pass: Option<S<super::low_pass::RawLowPass>>,
     pub amb: Option<std::collections::BTreeMap<String, S<RawController>>>,
 }
 

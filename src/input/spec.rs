@@ -368,6 +368,9 @@ pub struct ControllerSpec {
     pub design: DesignOptions,
     /// The radial law and signal chain of each AMB (`input/controller.rs`).
     pub radial: super::RadialControllers,
+    /// `[controller.low_pass]`, in series after every radial law and its notch filters (None:
+    /// none; `input/low_pass.rs`).
+    pub low_pass: Option<super::LowPass>,
 }
 
 /// A validated rotor description.

@@ -40,6 +40,7 @@ mod digital;
 mod exact;
 mod follow;
 mod loop_poles;
+mod low_pass_remedy;
 mod notch_remedy;
 mod notes;
 mod on_amb;

@@ -21,6 +21,7 @@ use super::whole_rotor::{grows, LoopPole};
 use super::{DesignError, Designer, SampledLoop};
 use crate::closedloop::modal_plant::ModalRotor;
 use crate::control::band_stop::notched;
+use crate::control::low_pass::{low_passed, LowPass};
 use crate::control::{block_diagonal, discrete_controller};
 use crate::input::NotchFilter;
 use crate::statespace::StateSpace;
@@ -121,17 +122,23 @@ impl Designer<'_> {
     /// PID alone followed by `notches` (besides the file's own), as the DSP runs it; with no
     /// notches, PID alone as run ([`Designer::pid_as_run`]).
     pub fn pid_with_notches(&self, notches: &[NotchFilter]) -> Result<StateSpace, DesignError> {
+        self.pid_with_filters(notches, None)
+    }
+
+    /// PID alone followed by `notches` and `low_pass` (besides the file's own filters), as the
+    /// DSP runs it.
+    pub fn pid_with_filters(
+        &self,
+        notches: &[NotchFilter],
+        low_pass: Option<&LowPass>,
+    ) -> Result<StateSpace, DesignError> {
         let blocks: Vec<StateSpace> = self
             .loops
             .iter()
             .zip(&self.axes)
             .map(|(l, ax)| {
-                Ok(notched(
-                    l.controller()?,
-                    notches,
-                    (&ax.amb, &ax.name),
-                    &l.chain,
-                )?)
+                let law = notched(l.controller()?, notches, (&ax.amb, &ax.name), &l.chain)?;
+                Ok(low_passed(law, low_pass, &ax.name, &l.chain)?)
             })
             .collect::<Result<_, DesignError>>()?;
         let pid = block_diagonal(&blocks)?;
@@ -141,72 +148,35 @@ impl Designer<'_> {
         })
     }
 
-    /// The elastic modes PID alone drives unstable at `speeds` on `rotor` (module doc).
-    fn destabilised_modes(
-        &self,
-        rotor: &ModalRotor,
-        speeds: &[f64],
-        lp: Option<&SampledLoop>,
-    ) -> Result<Vec<NotchedMode>, DesignError> {
-        let pid = self.pid_as_run()?;
-        let nyquist = lp.map_or(f64::INFINITY, |l| 0.5 / l.sample_time_s);
-        let reachable = |m: usize| rotor.omega[m - 1] / (2.0 * std::f64::consts::PI) < nyquist;
-        let mut bands: Vec<(usize, [f64; 2])> = Vec::new();
-        for &s in speeds {
-            for p in self.poles_with(Some(rotor), s, &pid)? {
-                let Some(m) = p.mode.filter(|&m| m > rotor.rigid && reachable(m)) else {
-                    continue;
-                };
-                if !grows(&p) || p.frequency_hz <= 0.0 {
-                    continue;
-                }
-                let f = p.frequency_hz;
-                match bands.iter_mut().find(|n| n.0 == m) {
-                    Some((_, b)) => *b = [b[0].min(f), b[1].max(f)],
-                    None => bands.push((m, [f; 2])),
-                }
-            }
-        }
-        Ok(widened(bands))
-    }
-
-    /// The loop of `controller` at every speed of `speeds`: its least damped growing pole (None:
-    /// stable at all of them) and its rigid modes' least damping ratio.
-    fn notch_trial(
+    /// The loop of `controller` at every speed of `speeds` on `rotor`: its least damped growing
+    /// pole (None: stable at all of them) and its rigid modes' least damping ratio.
+    pub(super) fn notch_trial(
         &self,
         rotor: &ModalRotor,
         speeds: &[f64],
         controller: &StateSpace,
     ) -> Result<(Option<LoopPole>, f64), DesignError> {
-        let (mut worst, mut rigid): (Option<LoopPole>, f64) = (None, f64::INFINITY);
-        for &s in speeds {
-            let poles = self.poles_with(Some(rotor), s, controller)?;
-            rigid = rigid.min(rigid_damping(&poles, rotor.rigid));
-            if let Some(p) = worst_growing(&poles) {
-                if worst
-                    .as_ref()
-                    .is_none_or(|w| p.damping_ratio < w.damping_ratio)
-                {
-                    worst = Some(p);
-                }
-            }
-        }
-        Ok((worst, rigid))
+        let per_speed: Vec<Vec<LoopPole>> = speeds
+            .iter()
+            .map(|&s| self.poles_with(Some(rotor), s, controller))
+            .collect::<Result<_, _>>()?;
+        Ok(trial_summary(&per_speed, rotor.rigid))
     }
 
-    /// The notch search for PID alone (module doc); None when no elastic mode grows.
+    /// The notch search for PID alone (module doc), from its poles as built (`pid`, as the
+    /// verdict solved them); None when no elastic mode grows.
     pub(super) fn notch_search(
         &self,
         rotor: &ModalRotor,
-        judged: &[f64],
-        speeds_hz: &[f64],
+        pid: &PidAsBuilt,
         lp: Option<&SampledLoop>,
     ) -> Result<Option<NotchSearch>, DesignError> {
-        let modes = self.destabilised_modes(rotor, judged, lp)?;
+        let modes = destabilised_modes(rotor, &pid.judged_poles(), lp);
         if modes.is_empty() {
             return Ok(None);
         }
-        let (_, rigid0) = self.notch_trial(rotor, speeds_hz, &self.pid_as_run()?)?;
+        let (judged, speeds_hz) = (pid.judged_hz.as_slice(), pid.speeds_hz);
+        let (_, rigid0) = trial_summary(pid.per_speed, rotor.rigid);
         let sets = trial_sets(&modes);
         let mut closest: Option<LoopPole> = None;
         for (k, set) in sets.iter().enumerate() {
@@ -244,6 +214,71 @@ impl Designer<'_> {
             rigid_damping_ratio: rigid0,
         }))
     }
+}
+
+/// PID alone's loop as built, as the verdict solved it: its poles at every design speed and the
+/// speeds the remedies are judged at ([`super::remedy`]).
+pub struct PidAsBuilt<'a> {
+    pub speeds_hz: &'a [f64],
+    /// Per speed of `speeds_hz`, the loop's poles.
+    pub per_speed: &'a [Vec<LoopPole>],
+    pub judged_hz: Vec<f64>,
+}
+
+impl PidAsBuilt<'_> {
+    /// The poles at the judged speeds.
+    pub fn judged_poles(&self) -> Vec<&[LoopPole]> {
+        self.speeds_hz
+            .iter()
+            .zip(self.per_speed)
+            .filter(|(s, _)| self.judged_hz.contains(s))
+            .map(|(_, p)| p.as_slice())
+            .collect()
+    }
+}
+
+/// The least damped growing pole over the speeds of `per_speed` (None: stable at all of them)
+/// and the rigid modes' (`mode ≤ rigid`) least damping ratio.
+pub(super) fn trial_summary(per_speed: &[Vec<LoopPole>], rigid: usize) -> (Option<LoopPole>, f64) {
+    let (mut worst, mut least): (Option<LoopPole>, f64) = (None, f64::INFINITY);
+    for poles in per_speed {
+        least = least.min(rigid_damping(poles, rigid));
+        if let Some(p) = worst_growing(poles) {
+            if worst
+                .as_ref()
+                .is_none_or(|w| p.damping_ratio < w.damping_ratio)
+            {
+                worst = Some(p);
+            }
+        }
+    }
+    (worst, least)
+}
+
+/// The elastic modes PID alone drives unstable on `rotor` (module doc), from its poles at the
+/// judged speeds.
+fn destabilised_modes(
+    rotor: &ModalRotor,
+    judged: &[&[LoopPole]],
+    lp: Option<&SampledLoop>,
+) -> Vec<NotchedMode> {
+    let nyquist = lp.map_or(f64::INFINITY, |l| 0.5 / l.sample_time_s);
+    let reachable = |m: usize| rotor.omega[m - 1] / (2.0 * std::f64::consts::PI) < nyquist;
+    let mut bands: Vec<(usize, [f64; 2])> = Vec::new();
+    for p in judged.iter().flat_map(|ps| ps.iter()) {
+        let Some(m) = p.mode.filter(|&m| m > rotor.rigid && reachable(m)) else {
+            continue;
+        };
+        if !grows(p) || p.frequency_hz <= 0.0 {
+            continue;
+        }
+        let f = p.frequency_hz;
+        match bands.iter_mut().find(|n| n.0 == m) {
+            Some((_, b)) => *b = [b[0].min(f), b[1].max(f)],
+            None => bands.push((m, [f; 2])),
+        }
+    }
+    widened(bands)
 }
 
 impl NotchSearch {

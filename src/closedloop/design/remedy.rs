@@ -9,14 +9,17 @@
 //! - *Delay* (both, at the file's rate, the controller unchanged): the largest delay
 //!   `τ ≤ τ_file` at which the loop is stable, by bisection ([`DELAY_BISECTIONS`] halvings of
 //!   `[0, τ_file]`), when it is stable with no delay at all.
-//! - *Notch filters* (PID alone) on the elastic modes it drives unstable, checked on the whole
-//!   rotor at every design speed ([`super::notch_remedy`]). A low-pass, and a notch for PID +
-//!   LQG (whose gains would have to be designed again with it), are named but not tried.
+//! - *Notch filters* and *a low-pass* (PID alone) on the elastic modes it drives unstable,
+//!   checked on the whole rotor at every design speed ([`super::notch_remedy`],
+//!   [`super::low_pass_remedy`]), from PID alone's poles as the verdict solved them. PID + LQG
+//!   is not searched for a filter: its LQ gain and Kalman filter are designed on the law with its
+//!   filters, so a filter written into the file designs them again (named, not tried).
 //!
 //! Each trial is judged at the speeds where the loop as built is unstable (at most
 //! [`MAX_REMEDY_SPEEDS`] of them, evenly picked, the first and the last kept): stable there
 //! means every pole with `Re s` (or `ln|z|/T`) not growing ([`super::whole_rotor::grows`]).
 
+use super::notch_remedy::PidAsBuilt;
 use super::whole_rotor::{close, grows, poles, ControllerOnRotor};
 use super::{DesignError, Designer, GainTable, LoopController, SampledLoop};
 use crate::closedloop::modal_plant::ModalRotor;
@@ -53,6 +56,8 @@ pub struct Remedy {
     pub stable_below_delay_s: Option<f64>,
     /// The notch filters tried on the destabilised elastic modes (None: not searched).
     pub notch: Option<super::notch_remedy::NotchSearch>,
+    /// The low-passes tried below the destabilised elastic modes (None: not searched).
+    pub low_pass: Option<super::low_pass_remedy::LowPassSearch>,
 }
 
 /// Up to [`MAX_REMEDY_SPEEDS`] of `speeds`, evenly picked, the first and last kept.
@@ -154,12 +159,13 @@ impl Designer<'_> {
         Ok(Some((true, Some(lo * tau))))
     }
 
-    /// The remedy of one unstable controller (module doc), the notch filters checked over
-    /// `speeds_hz`; None for a stable one.
+    /// The remedy of one unstable controller (module doc), the filters checked over
+    /// `speeds_hz`; `pid_poles` are PID alone's poles as built per speed of `speeds_hz`. None
+    /// for a stable controller.
     pub(super) fn remedy_for(
         &self,
         rotor: &ModalRotor,
-        verdict: &ControllerOnRotor,
+        (verdict, pid_poles): (&ControllerOnRotor, &[Vec<super::whole_rotor::LoopPole>]),
         (dsp, speeds_hz): (&GainTable, &[f64]),
         lp: Option<&SampledLoop>,
     ) -> Result<Option<Remedy>, DesignError> {
@@ -179,9 +185,14 @@ impl Designer<'_> {
             _ => (Vec::new(), None),
         };
         let delay = self.delay_search(rotor, &speeds, (&chains, t), ctrl.as_ref())?;
-        let notch = match verdict.controller {
-            LoopController::Pid => self.notch_search(rotor, &speeds, speeds_hz, lp)?,
-            _ => None,
+        let as_built = PidAsBuilt {
+            speeds_hz,
+            per_speed: pid_poles,
+            judged_hz: speeds.clone(),
+        };
+        let (notch, low_pass) = match verdict.controller {
+            LoopController::Pid => self.filter_searches(rotor, &as_built, lp)?,
+            _ => (None, None),
         };
         Ok(Some(Remedy {
             controller: verdict.controller,
@@ -192,6 +203,7 @@ impl Designer<'_> {
             stable_without_delay: delay.map(|d| d.0),
             stable_below_delay_s: delay.and_then(|d| d.1),
             notch,
+            low_pass,
         }))
     }
 }
@@ -227,6 +239,18 @@ impl Remedy {
             _ => {}
         }
         parts.extend(self.notch.as_ref().map(|n| n.words()));
+        parts.extend(self.low_pass.as_ref().map(|n| n.words()));
         parts.join("; ")
+    }
+
+    /// The filter the verdict names as not tried for this controller (None: both searched).
+    pub fn untried_filter(&self) -> Option<&'static str> {
+        match (self.controller, &self.notch, &self.low_pass) {
+            (LoopController::Pid, Some(_), Some(_)) => None,
+            (LoopController::Pid, Some(_), None) => Some("a low-pass"),
+            (LoopController::Pid, None, Some(_)) => Some("a notch"),
+            (LoopController::Pid, None, None) => Some("a notch or low-pass"),
+            _ => Some("a notch or low-pass"),
+        }
     }
 }

@@ -521,8 +521,9 @@ impl Designer<'_> {
         let pid = verdict(LoopController::Pid, &pick(0, 0), &pick(1, 0));
         let lqg = verdict(LoopController::Lqg, &pick(0, 1), &pick(1, 1));
         let mut remedies = Vec::new();
+        let pid_poles = pick(0, 0);
         for v in [&pid, &lqg] {
-            remedies.extend(self.remedy_for(&rotor, v, (dsp, speeds_hz), lp)?);
+            remedies.extend(self.remedy_for(&rotor, (v, &pid_poles), (dsp, speeds_hz), lp)?);
         }
         Ok(WholeRotor {
             loop_model: if sampled { "sampled" } else { "continuous" },

@@ -156,19 +156,15 @@ impl WholeRotor {
             .map(|r| r.words())
             .filter(|w| !w.is_empty())
             .map_or(String::new(), |w| format!("{w}; or "));
-        let notch_searched = self
+        let untried_filter = self
             .remedies
             .iter()
-            .any(|r| r.controller == c.controller && r.notch.is_some());
+            .find(|r| r.controller == c.controller)
+            .map_or(Some("a notch or low-pass"), |r| r.untried_filter());
         let elastic = p.mode.is_some_and(|m| m > self.rigid_modes);
         let mut s = format!(" To stabilise it: {searched}");
         let mut untried = Vec::new();
-        if elastic {
-            let filter = if notch_searched {
-                "a low-pass"
-            } else {
-                "a notch or low-pass"
-            };
+        if let (true, Some(filter)) = (elastic, untried_filter) {
             untried.push(format!(
                 "{filter} at {:.0} Hz in the controller",
                 p.frequency_hz

@@ -16,6 +16,7 @@ pub(super) fn controller(c: &Checker, raw: &RawFile) -> R<ControllerSpec> {
         .map(|a| a.get_ref().name.get_ref().clone())
         .collect();
     out.radial = crate::input::controller::radial(c, ctl, &ambs)?;
+    out.low_pass = super::low_pass::low_pass(c, ctl, &out.radial)?;
     if let Some(p) = &ctl.pid {
         let pos = |v: &Option<S<f64>>, key: &str, d: f64| {
             v.as_ref().map_or(Ok(d), |v| c.positive(v, key))

@@ -11,6 +11,7 @@ use super::spec::*;
 
 mod controller;
 mod erom;
+mod low_pass;
 mod parts;
 mod shaft;
 

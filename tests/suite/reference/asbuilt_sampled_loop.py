@@ -9,7 +9,8 @@ sensor's first-order lags held over one sample (exact ZOH), the delay a whole nu
 The lead-lag's gains are the design's tuned ones (inputs here, as a file's gains would be; the
 test checks that they are the design's). No code of ambrotor is used.
 
-The file's [[controller.notch_filter]] tables run after the law of the AMBs they name: each the
+The file's [[controller.notch_filter]] tables (then its [controller.low_pass], the same way: the
+section w^2/(s^2 + 2 zeta w s + w^2)) run after the law of the AMBs they name: each the
 second-order section (s^2 + 2 g zeta w s + w^2)/(s^2 + 2 zeta w s + w^2), zeta = width/(2 f),
 g = 10^(-depth/20), its centre pre-warped (w_a = (2/T) tan(w T/2)) and mapped to z by substituting
 s = (2/T)(z - 1)/(z + 1) into its polynomials (a digital biquad; no state space of the law).
@@ -305,13 +306,27 @@ def notch_biquad(nf):
     return mapped(2 * g * zeta), mapped(2 * zeta)
 
 
+def low_pass_biquad(lp):
+    """The digital low-pass of [controller.low_pass]: w_a^2 / (s^2 + 2 zeta w_a s + w_a^2), its
+    corner pre-warped, mapped to z as a notch is: (numerator, denominator), highest power first."""
+    f, zeta = lp["frequency_hz"], lp.get("damping_ratio", 2 ** -0.5)
+    wa = 2 / T * np.tan(np.pi * f * T)
+    c = 2 / T
+    zm1, zp1 = np.array([1.0, -1.0]), np.array([1.0, 1.0])
+    den = c * c * np.polymul(zm1, zm1) + 2 * zeta * wa * c * np.polymul(zm1, zp1) + wa * wa * np.polymul(zp1, zp1)
+    return wa * wa * np.polymul(zp1, zp1), den
+
+
 def digital_law(a):
-    """The law of AMB `a` by Tustin, then its notch filters, as one discrete state space."""
+    """The law of AMB `a` by Tustin, then its notch filters and low-pass, as one discrete state
+    space."""
     Ad, Bd, Cd, Dd = tustin(*law(a))
-    for nf in spec["controller"].get("notch_filter", []):
-        if nf.get("amb", ambs[a]["name"]) != ambs[a]["name"]:
-            continue
-        An, Bn, Cn, Dn = ss.tf2ss(*notch_biquad(nf))
+    sections = [notch_biquad(nf) for nf in spec["controller"].get("notch_filter", [])
+                if nf.get("amb", ambs[a]["name"]) == ambs[a]["name"]]
+    if "low_pass" in spec["controller"]:
+        sections.append(low_pass_biquad(spec["controller"]["low_pass"]))
+    for section in sections:
+        An, Bn, Cn, Dn = ss.tf2ss(*section)
         # Series: the law's output drives the notch.
         Ad = np.block([[Ad, np.zeros((Ad.shape[0], An.shape[0]))], [Bn @ Cd, An]])
         Bd = np.vstack([Bd, Bn @ Dd])
