@@ -4,9 +4,10 @@
 //! discretised by the file's rule with its corner pre-warped; and the design's search on the rotors
 //! whose PID is unstable as built.
 
+use crate::notch_remedy::{as_built, simulated_pid, speeds};
 use crate::whole_rotor::worst_match;
 use ambrotor::closedloop::modal_plant::ModalRotor;
-use ambrotor::closedloop::whole_rotor::LoopPole;
+use ambrotor::closedloop::whole_rotor::{LoopPole, WholeRotor};
 use ambrotor::closedloop::{Designer, LoopController};
 use ambrotor::input::{parse_rotor, LowPass};
 use ambrotor::study::Study;
@@ -88,8 +89,7 @@ fn the_low_pass_table_is_validated() {
 /// evaluated at the Tustin-warped frequency (1e-9: round-off of the two discretisations).
 #[test]
 fn the_law_as_run_carries_the_low_pass() {
-    use ambrotor::sim::{ControllerKind, DigitalController, SignalChain, Simulation};
-    use faer::{c64, Mat};
+    use faer::c64;
     use std::f64::consts::PI;
     let lp = LowPass {
         frequency_hz: 450.0,
@@ -102,21 +102,8 @@ fn the_law_as_run_carries_the_low_pass() {
     // Per frequency of `fs`: the simulation's DSP and the design's PID as run, on the unit circle.
     let responses = |text: &str| -> Vec<(c64, c64)> {
         let spec = parse_rotor(text, "lp.toml").unwrap();
-        let model = ambrotor::fe::FeModel::new(&spec);
-        let chain = SignalChain::from_spec(&spec).unwrap();
-        let sim = Simulation::new(&spec, &model, chain).unwrap();
-        let rule = sim.chain.discretisation;
-        let c = DigitalController::new(&sim.design, ControllerKind::Pid, &sim.chain, rule).unwrap();
-        let (n, na) = (c.n_controller, c.n_axes);
-        let m = |v: &[f64], r: usize, k: usize| Mat::from_fn(r, k, |i, j| v[i * k + j]);
-        let dsp = ambrotor::statespace::StateSpace::new(
-            m(&c.phi_c, n, n),
-            m(&c.gamma_c, n, na),
-            m(&c.c_c, na, n),
-            m(&c.d_c, na, na),
-            Some(t),
-        )
-        .unwrap();
+        let dsp = simulated_pid(&spec);
+        assert_eq!(dsp.dt(), Some(t));
         let study = Study::new(spec.clone());
         let designer =
             Designer::new(&spec, study.erom().unwrap(), &spec.controller.design).unwrap();
@@ -151,16 +138,18 @@ fn the_law_as_run_carries_the_low_pass() {
 const FLYWHEEL: &str = "tests/suite/reference/flywheel_spillover.toml";
 const LOW_PASSED: &str = "tests/suite/reference/flywheel_low_pass.toml";
 
-/// The rotor file as the command line builds it: the default DSP rate where the file gives none.
-fn as_built(path: &str) -> ambrotor::input::RotorSpec {
-    let mut spec = ambrotor::control::load_rotor(path).unwrap();
-    ambrotor::control::LoopAsBuilt::apply(&mut spec, false);
-    spec
-}
-
-/// The CLI's default speeds, 0 to 400 Hz by 10 Hz.
-fn speeds() -> Vec<f64> {
-    (0..=40).map(|i| 10.0 * i as f64).collect()
+/// The design of `path` as built at the CLI's default speeds, its PID unstable as built, and the
+/// index of the PID's remedy.
+fn pid_remedy(path: &str) -> (WholeRotor, usize) {
+    let study = Study::new(as_built(path));
+    let d = study.design(&speeds()).unwrap();
+    let w = d.analyses.whole_rotor.clone().unwrap();
+    assert!(!w.pid.stable);
+    let at = w
+        .remedies
+        .iter()
+        .position(|r| r.controller == LoopController::Pid);
+    (w, at.unwrap())
 }
 
 /// The flywheel's PID, unstable as built (modes 4 to 6), has beside its notch filters a checked
@@ -168,15 +157,8 @@ fn speeds() -> Vec<f64> {
 /// the copy of the file holds it as the verdict prints it (0.1 Hz, 1e-4).
 #[test]
 fn the_flywheel_remedy_includes_a_checked_low_pass() {
-    let study = Study::new(as_built(FLYWHEEL));
-    let d = study.design(&speeds()).unwrap();
-    let w = d.analyses.whole_rotor.as_ref().unwrap();
-    assert!(!w.pid.stable);
-    let r = w
-        .remedies
-        .iter()
-        .find(|r| r.controller == LoopController::Pid)
-        .unwrap();
+    let (w, at) = pid_remedy(FLYWHEEL);
+    let r = &w.remedies[at];
     let search = r.low_pass.as_ref().expect("a low-pass searched");
     let checked = search.checked.as_ref().expect("a checked low-pass");
     let [lo, hi] = search.range_hz;
@@ -255,15 +237,8 @@ fn the_checked_low_pass_makes_the_flywheel_stable_as_built() {
 /// frequency of the search's to 1 % and its damping ratio to 1e-3.
 #[test]
 fn the_ufu_rig_has_no_remedy_and_says_why() {
-    let study = Study::new(as_built(UFU));
-    let d = study.design(&speeds()).unwrap();
-    let w = d.analyses.whole_rotor.as_ref().unwrap();
-    assert!(!w.pid.stable);
-    let r = w
-        .remedies
-        .iter()
-        .find(|r| r.controller == LoopController::Pid)
-        .unwrap();
+    let (w, at) = pid_remedy(UFU);
+    let r = &w.remedies[at];
     assert_eq!(r.stable_at_sample_rate_hz, None);
     assert_eq!(r.stable_without_delay, Some(false));
     assert!(r.notch.as_ref().unwrap().checked.is_none());

@@ -15,13 +15,13 @@ const FLYWHEEL: &str = "tests/suite/reference/flywheel_spillover.toml";
 const NOTCHED: &str = "tests/suite/reference/flywheel_notched.toml";
 
 /// The rotor file as the command line builds it: the default DSP rate where the file gives none.
-fn as_built(path: &str) -> ambrotor::input::RotorSpec {
+pub fn as_built(path: &str) -> ambrotor::input::RotorSpec {
     let mut spec = ambrotor::control::load_rotor(path).unwrap();
     ambrotor::control::LoopAsBuilt::apply(&mut spec, false);
     spec
 }
 
-fn speeds() -> Vec<f64> {
+pub fn speeds() -> Vec<f64> {
     (0..=40).map(|i| 10.0 * i as f64).collect()
 }
 
@@ -100,6 +100,28 @@ fn the_checked_notch_makes_the_flywheel_stable_as_built() {
     }
 }
 
+/// The simulation's DSP difference equations of PID alone (`ambrotor::sim::DigitalController`)
+/// for `spec`, as a discrete state space.
+pub fn simulated_pid(spec: &ambrotor::input::RotorSpec) -> ambrotor::statespace::StateSpace {
+    use ambrotor::sim::{ControllerKind, DigitalController, SignalChain, Simulation};
+    use faer::Mat;
+    let model = ambrotor::fe::FeModel::new(spec);
+    let chain = SignalChain::from_spec(spec).unwrap();
+    let sim = Simulation::new(spec, &model, chain).unwrap();
+    let rule = sim.chain.discretisation;
+    let c = DigitalController::new(&sim.design, ControllerKind::Pid, &sim.chain, rule).unwrap();
+    let (n, na) = (c.n_controller, c.n_axes);
+    let m = |v: &[f64], r: usize, k: usize| Mat::from_fn(r, k, |i, j| v[i * k + j]);
+    ambrotor::statespace::StateSpace::new(
+        m(&c.phi_c, n, n),
+        m(&c.gamma_c, n, na),
+        m(&c.c_c, na, n),
+        m(&c.d_c, na, na),
+        Some(1.0 / c.sample_rate_hz),
+    )
+    .unwrap()
+}
+
 /// The simulation's DSP step carries the notch filters: its PID difference equations (the
 /// design's law discretised by the file's rule) have, on the unit circle, the response of the
 /// design's PID as run to 1e-9 relative, and against the same rotor without the notches the
@@ -107,27 +129,12 @@ fn the_checked_notch_makes_the_flywheel_stable_as_built() {
 /// at its pre-warped frequency, evaluated at the Tustin-warped one) to 1e-9.
 #[test]
 fn the_simulated_dsp_runs_the_notch_filters() {
-    use ambrotor::sim::{ControllerKind, DigitalController, SignalChain, Simulation};
-    use faer::{c64, Mat};
+    use faer::c64;
     use std::f64::consts::PI;
     let response = |path: &str, f: f64| -> (c64, c64, Vec<ambrotor::input::NotchFilter>) {
         let spec = as_built(path);
-        let model = ambrotor::fe::FeModel::new(&spec);
-        let chain = SignalChain::from_spec(&spec).unwrap();
-        let sim = Simulation::new(&spec, &model, chain).unwrap();
-        let rule = sim.chain.discretisation;
-        let c = DigitalController::new(&sim.design, ControllerKind::Pid, &sim.chain, rule).unwrap();
-        let (n, na) = (c.n_controller, c.n_axes);
-        let m = |v: &[f64], r: usize, k: usize| Mat::from_fn(r, k, |i, j| v[i * k + j]);
-        let dsp = ambrotor::statespace::StateSpace::new(
-            m(&c.phi_c, n, n),
-            m(&c.gamma_c, n, na),
-            m(&c.c_c, na, n),
-            m(&c.d_c, na, na),
-            Some(1.0 / c.sample_rate_hz),
-        )
-        .unwrap();
-        let t = 1.0 / c.sample_rate_hz;
+        let dsp = simulated_pid(&spec);
+        let t = dsp.dt().unwrap();
         let z = c64::new((2.0 * PI * f * t).cos(), (2.0 * PI * f * t).sin());
         let study = Study::new(spec.clone());
         let designer =
