@@ -18,6 +18,7 @@
 
 use super::augmented::{Axis, AxisPath};
 use crate::control::band_stop::notched;
+use crate::control::low_pass::low_passed;
 use crate::control::{
     amplifier, pade_delay, sensor, AxisChain, Controller, ControllerError, LeadLag, SensorFilter,
     SignalChain,
@@ -122,6 +123,7 @@ pub fn axis_loops(
             };
             let notches = &spec.controller.radial.notch_filters;
             let law = notched(law, notches, (&ax.amb, &ax.name), chain.sampling())?;
+            let law = low_passed(law, spec.controller.low_pass.as_ref(), &ax.name, chain.sampling())?;
             Ok(AxisLoop {
                 filter,
                 law,
