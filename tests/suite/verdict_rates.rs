@@ -137,8 +137,9 @@ fn lq_verdict_equals_the_decay_of_a_linear_simulation() {
                     point.speed_hz,
                     point.max_real
                 );
-                let seconds = (40.0 / re.abs()).clamp(1.0, 20.0);
-                let sim = rk4_growth(&balanced, big, seconds, 0.05 * seconds);
+                // 20 s: on the UFU rig at rest a pole close to the dominant one had not
+                // faded in 2.4 s (−17.4 1/s simulated against −16.5).
+                let sim = rk4_growth(&balanced, big, 20.0, 1.0);
                 eprintln!(
                     "{path} PID+LQ at {rate} Hz, {} Hz: simulated {sim} 1/s, verdict {re} 1/s",
                     point.speed_hz
