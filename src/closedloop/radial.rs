@@ -123,7 +123,12 @@ pub fn axis_loops(
             };
             let notches = &spec.controller.radial.notch_filters;
             let law = notched(law, notches, (&ax.amb, &ax.name), chain.sampling())?;
-            let law = low_passed(law, spec.controller.low_pass.as_ref(), &ax.name, chain.sampling())?;
+            let law = low_passed(
+                law,
+                spec.controller.low_pass.as_ref(),
+                &ax.name,
+                chain.sampling(),
+            )?;
             Ok(AxisLoop {
                 filter,
                 law,
