@@ -1,9 +1,8 @@
 //! One loop for every output when the rotor file gives no `sample_rate_hz`: the library's
 //! `Study::load`, the CLI's `design --json`, `simulate --json` and `export-controller` all
 //! analyse the DSP at the one documented default rate (`control::DEFAULT_SAMPLE_RATE_HZ`),
-//! and the analog loop only when asked for. The comparisons are exact: the CLI's JSON is the
-//! serde of the same study results (serde_json writes the shortest representation that reads
-//! back to the same `f64`), so any difference is a different loop, not round-off.
+//! and the analog loop only when asked for. The CLI's JSON is the serde of the same study
+//! results: verdicts compare exactly, figures to round-off ([`same`]).
 
 use ambrotor::control::{RateSource, DEFAULT_SAMPLE_RATE_HZ};
 use ambrotor::study::Study;
@@ -43,9 +42,44 @@ fn cli(args: &[&str], file: &Path) -> std::process::Output {
     o
 }
 
+/// `a` and `b` equal: every string, flag and list length exactly, every number to 1e-6 of its
+/// size. The CLI and this test are two processes whose multithreaded reductions may sum in
+/// another order, so a pole's last bits can differ (seen: 1 ulp of a spectral radius); another
+/// loop (the analog one, another rate) moves the poles by far more than 1e-6. Residuals and
+/// round-off estimates are round-off themselves and are not compared. Text that prints a
+/// number compares exactly: its few digits do not see the last bits.
+fn same(path: &str, a: &serde_json::Value, b: &serde_json::Value) {
+    use serde_json::Value as V;
+    match (a, b) {
+        (V::Number(x), V::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            let skip = path.contains("residual") || path.contains("round_off");
+            assert!(
+                skip || (x - y).abs() <= 1e-6 * x.abs().max(y.abs()),
+                "{path}: {x} vs {y}"
+            );
+        }
+        (V::Array(x), V::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{path}");
+            for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                same(&format!("{path}[{i}]"), u, v);
+            }
+        }
+        (V::Object(x), V::Object(y)) => {
+            let keys = |m: &serde_json::Map<String, V>| m.keys().cloned().collect::<Vec<_>>();
+            assert_eq!(keys(x), keys(y), "{path}");
+            for (k, u) in x {
+                same(&format!("{path}.{k}"), u, &y[k]);
+            }
+        }
+        _ => assert_eq!(a, b, "{path}"),
+    }
+}
+
 /// The library's study of a file without a rate is the loop at the default rate (not the
-/// analog loop), and `design --json` prints the very document of that study: every verdict,
-/// margin and figure equal. The analog study, asked for, is another loop.
+/// analog loop), and `design --json` prints the document of that study: every verdict and
+/// list exactly, every figure to round-off ([`same`]). The analog study, asked for, is another
+/// loop.
 #[test]
 fn a_file_without_a_rate_is_one_loop_for_the_library_and_the_cli() {
     let dir = tempfile::tempdir().unwrap();
@@ -61,16 +95,20 @@ fn a_file_without_a_rate_is_one_loop_for_the_library_and_the_cli() {
     let library = serde_json::to_value(study.design_document(&speeds).unwrap()).unwrap();
     let o = cli(&["design", "--json", "--speeds", SPEEDS], &file);
     let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    for key in [
-        "stable",
-        "stable_pid",
-        "stable_lqg",
-        "unstable_speeds_hz",
-        "verdicts",
-    ] {
+    for key in ["stable", "stable_pid", "stable_lqg", "unstable_speeds_hz"] {
         assert_eq!(printed[key], library[key], "{key}");
     }
-    assert_eq!(printed, library, "the whole document");
+    for kind in ["pid", "lq", "lqg"] {
+        for key in ["stable", "unstable_speeds_hz", "judged_on"] {
+            let (a, b) = (
+                &printed["verdicts"][kind][key],
+                &library["verdicts"][kind][key],
+            );
+            assert_eq!(a, b, "{kind} {key}");
+        }
+    }
+    assert_eq!(printed["loop_as_built"], library["loop_as_built"]);
+    same("", &printed, &library);
     assert_eq!(printed["loop_as_built"]["rate_source"], "default");
     let analog = Study::load_as_built(&file, true).unwrap();
     assert_eq!(analog.loop_as_built().rate_source, RateSource::Analog);
