@@ -16,11 +16,9 @@
 //!
 //! `T` the rows `φ_r(z)` of the translation at a station (cubic Hermite between nodes). Each AMB
 //! axis adds `f = k_i i + k_s x` at its station, as in the EROM plant. Kept to all its modes this
-//! is the FE rotor itself (without the modal damping, exactly); truncated, the basis is completed
-//! by the static correction of the left-out modes at the AMB and sensor stations
-//! ([`PlaneModes::static_correction`]: Ritz vectors, states `psi_<plane><k>`, damped like a mode),
-//! so that its compliance between the stations is exact at rest, and it is converged when adding
-//! modes no longer moves the closed-loop poles below a given frequency (`design/whole_rotor.rs`).
+//! is the FE rotor itself (without the modal damping, exactly); truncated, it is converged when
+//! adding modes no longer moves the closed-loop poles below a given frequency
+//! (`design/whole_rotor.rs`).
 //!
 //! Written here rather than reusing `plant::rotor_plant`: that builder takes the EROM's own
 //! kinematics (a reference body and rigid elements), where this model has none.
@@ -37,8 +35,6 @@ use faer::Mat;
 pub struct ModalRotor {
     /// Angular frequencies of the plane modes, rad/s (0 for the rigid ones), lowest first.
     pub omega: Vec<f64>,
-    /// Angular frequencies of every column of the basis: the modes, then the static correction.
-    basis_omega: Vec<f64>,
     /// The number of rigid plane modes (2 for a free rotor).
     pub rigid: usize,
     /// `Φᵀ G_p Φ` per unit speed, modes × modes.
@@ -60,20 +56,8 @@ impl ModalRotor {
     /// `damping_ratio` on the elastic ones.
     pub fn new(model: &FeModel, count: usize, damping_ratio: f64) -> Result<Self, ModalError> {
         let modes = PlaneModes::lowest(model, count)?;
-        let stations: Vec<f64> = (model.ambs.iter().map(|(_, a)| a.z))
-            .chain(model.sensors.iter().map(|(_, s)| s.z))
-            .collect();
-        let extra = modes.static_correction(model, &stations)?;
-        let kept = modes.len();
-        let basis_omega: Vec<f64> = modes.omega.iter().chain(&extra.omega).copied().collect();
-        let m = basis_omega.len();
-        let phi = &Mat::from_fn(modes.shapes.nrows(), m, |i, j| {
-            if j < kept {
-                modes.shapes[(i, j)]
-            } else {
-                extra.shapes[(i, j - kept)]
-            }
-        });
+        let phi = &modes.shapes;
+        let m = modes.len();
         let mut damping = Mat::<f64>::zeros(m, m);
         for b in &model.bearings {
             let c = 0.5 * (b.bearing.c[0][0] + b.bearing.c[1][1]);
@@ -85,20 +69,19 @@ impl ModalRotor {
             }
         }
         for r in modes.rigid..m {
-            damping[(r, r)] += 2.0 * damping_ratio * basis_omega[r];
+            damping[(r, r)] += 2.0 * damping_ratio * modes.omega[r];
         }
         Ok(Self {
             omega: modes.omega.clone(),
-            basis_omega,
             rigid: modes.rigid,
             gyro: project(&model.gp, phi),
             damping,
-            shapes: phi.clone(),
+            shapes: modes.shapes.clone(),
             mesh: model.mesh.clone(),
         })
     }
 
-    /// The number of plane modes kept (the static correction not counted).
+    /// The number of plane modes kept.
     pub fn len(&self) -> usize {
         self.omega.len()
     }
@@ -116,7 +99,7 @@ impl ModalRotor {
     fn row(&self, z: f64) -> Option<Vec<f64>> {
         let w = self.mesh.translation_weights(z)?;
         Some(
-            (0..self.basis_omega.len())
+            (0..self.len())
                 .map(|r| w.iter().map(|&(i, c)| c * self.shapes[(i, r)]).sum())
                 .collect(),
         )
@@ -128,14 +111,6 @@ impl ModalRotor {
         format!("eta_{plane}{}", r + 1)
     }
 
-    /// The name of the state of basis column `r`: a mode, or a static-correction vector.
-    fn basis_state_name(&self, plane: &str, r: usize) -> String {
-        match r.checked_sub(self.len()) {
-            None => Self::state_name(plane, r),
-            Some(k) => format!("psi_{plane}{}", k + 1),
-        }
-    }
-
     /// The AMB plant at spin `omega_rad_s`: inputs `i_<AMB>_<d>` then `f_<AMB>_<d>`, outputs
     /// `<sensor>_<d>`, as [`crate::plant::rotor_plant`] names them; states `(q, q̇)`.
     pub fn plant(&self, spec: &RotorSpec, omega_rad_s: f64) -> Result<StateSpace, PlantError> {
@@ -145,13 +120,13 @@ impl ModalRotor {
         if spec.sensors.is_empty() {
             return Err(PlantError::Missing("[[sensor]]"));
         }
-        let m = self.basis_omega.len();
+        let m = self.len();
         let n = 2 * m;
         let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
         for i in 0..n {
             a[(i, n + i)] = 1.0;
             let r = i % m;
-            a[(n + i, i)] = -self.basis_omega[r] * self.basis_omega[r];
+            a[(n + i, i)] = -self.omega[r] * self.omega[r];
         }
         for i in 0..m {
             for j in 0..m {
@@ -196,7 +171,7 @@ impl ModalRotor {
         }
         let mut states: Vec<String> = ["x", "y"]
             .iter()
-            .flat_map(|p| (0..m).map(move |r| self.basis_state_name(p, r)))
+            .flat_map(|p| (0..m).map(move |r| Self::state_name(p, r)))
             .collect();
         states.extend(states.clone().iter().map(|s| format!("d{s}")));
         let d = Mat::zeros(ns, 2 * na);

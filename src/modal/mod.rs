@@ -13,7 +13,6 @@ mod partial;
 mod pencil;
 mod refine;
 mod solver;
-mod static_correction;
 
 pub use basis::{ModalError, PlaneModes};
 pub use campbell::{Branch, Campbell, CriticalSpeed, ModalOptions};
