@@ -63,3 +63,23 @@ fn an_amb_at_another_rate_is_refused_naming_it() {
         "{e}"
     );
 }
+
+/// B6 discretised by ZOH where the loop's rule is Tustin: one DSP runs one rule, so the chain is
+/// refused (not resolved with the loop's rule in place of B6's own).
+#[test]
+fn an_amb_with_another_rule_is_refused() {
+    let spec = seed_with("[controller.amb.B6.chain]\ndiscretisation = \"zoh\"\n");
+    assert_ne!(
+        spec.controller.radial.chain.discretisation,
+        Discretisation::Zoh,
+        "the example's own rule must differ from B6's for this test"
+    );
+    assert_eq!(
+        SignalChain::from_spec(&spec).unwrap_err(),
+        ControllerError::MixedSampling
+    );
+    assert_eq!(
+        SignalChain::as_written(&spec).unwrap_err(),
+        ControllerError::MixedSampling
+    );
+}

@@ -109,6 +109,11 @@ impl SignalChain {
                 }
                 rate = Some(f);
             }
+            // One DSP runs every axis by one rule: an AMB's own rule other than the loop's is
+            // refused, not silently replaced by it.
+            if c.discretisation != radial.chain.discretisation {
+                return Err(ControllerError::MixedSampling);
+            }
             let ax = AxisChain::of_table(&c);
             axes.extend([ax, ax]);
         }
