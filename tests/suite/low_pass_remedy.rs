@@ -4,8 +4,7 @@
 //! discretised by the file's rule with its corner pre-warped; and the design's search on the rotors
 //! whose PID is unstable as built.
 
-use crate::notch_remedy::{as_built, simulated_pid, speeds};
-use crate::whole_rotor::worst_match;
+use crate::notch_remedy::{as_built, poles_match_the_fixture, simulated_pid, speeds};
 use ambrotor::closedloop::modal_plant::ModalRotor;
 use ambrotor::closedloop::whole_rotor::{LoopPole, WholeRotor};
 use ambrotor::closedloop::{Designer, LoopController};
@@ -198,16 +197,7 @@ fn the_checked_low_pass_makes_the_flywheel_stable_as_built() {
         &std::fs::read_to_string("tests/fixtures/low_pass_flywheel_sampled.json").unwrap(),
     )
     .unwrap();
-    let spec = &study.spec;
-    let designer = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
-    let pid = designer.pid_as_run().unwrap();
-    let rotor = ModalRotor::new(study.model(), w.plane_modes, spec.erom.damping_ratio).unwrap();
-    for (i, s) in fx["speeds_hz"].as_array().unwrap().iter().enumerate() {
-        let s = s.as_f64().unwrap();
-        let ours = designer.poles_with(Some(&rotor), s, &pid).unwrap();
-        let e = worst_match(&fx["poles"][i], &ours);
-        eprintln!("at {s} Hz: poles to {e:e}");
-        assert!(e < 1e-3, "at {s} Hz: {e:e}");
+    poles_match_the_fixture(&study, w, &fx, |s, ours| {
         if s == 400.0 {
             let r = |k: &str| fx["least_damped_at_top"][k].as_f64().unwrap();
             let p = ours
@@ -226,7 +216,7 @@ fn the_checked_low_pass_makes_the_flywheel_stable_as_built() {
             assert_eq!(p.mode, Some(4));
             assert!(p.damping_ratio > 0.0 && 2.0 * PI * p.frequency_hz > 0.0);
         }
-    }
+    });
 }
 
 /// The UFU rig's transfer-function law, unstable as built, has no remedy among those searched,

@@ -85,18 +85,30 @@ fn the_checked_notch_makes_the_flywheel_stable_as_built() {
     );
     eprintln!("least damped: {p:?}, relative frequency {df:e}, damping ratio {dz:e}");
     assert!(df.abs() < 0.01 && dz.abs() < 1e-3, "{p:?}");
+    poles_match_the_fixture(&study, w, &fx, |_, _| {});
+}
+
+/// The fixture `fx` of the independent loop (`reference/asbuilt_sampled_loop.py`): the poles of
+/// PID alone as run on the whole rotor of `w` equal the fixture's to 1e-3 of their modulus (the
+/// convergence criterion) at each of its speeds; `more(speed, poles)` checks what else a test
+/// asks of them.
+pub fn poles_match_the_fixture(
+    study: &Study,
+    w: &ambrotor::closedloop::whole_rotor::WholeRotor,
+    fx: &serde_json::Value,
+    mut more: impl FnMut(f64, &[ambrotor::closedloop::whole_rotor::LoopPole]),
+) {
     let spec = &study.spec;
     let designer = Designer::new(spec, study.erom().unwrap(), &spec.controller.design).unwrap();
     let pid = designer.pid_as_run().unwrap();
     let rotor = ModalRotor::new(study.model(), w.plane_modes, spec.erom.damping_ratio).unwrap();
     for (i, s) in fx["speeds_hz"].as_array().unwrap().iter().enumerate() {
         let s = s.as_f64().unwrap();
-        let e = worst_match(
-            &fx["poles"][i],
-            &designer.poles_with(Some(&rotor), s, &pid).unwrap(),
-        );
+        let ours = designer.poles_with(Some(&rotor), s, &pid).unwrap();
+        let e = worst_match(&fx["poles"][i], &ours);
         eprintln!("at {s} Hz: poles to {e:e}");
         assert!(e < 1e-3, "at {s} Hz: {e:e}");
+        more(s, &ours);
     }
 }
 
