@@ -359,14 +359,6 @@ fn pid(
     })
 }
 
-fn numbers(c: &Checker, v: &S<Vec<S<f64>>>, key: &str) -> R<Vec<f64>> {
-    v.get_ref()
-        .iter()
-        .enumerate()
-        .map(|(i, x)| c.finite(x, &format!("{key}[{i}]")))
-        .collect()
-}
-
 /// The first coefficient `a_i` (after the leading non-zero `a_0`) whose root scale
 /// `|a_i / a_0|^(1/i)` (the size of the roots it can set) exceeds
 /// [`super::limits::MAX_ROOT_RAD_S`], with that scale.
@@ -394,8 +386,8 @@ fn transfer(
             "kind \"transfer\" needs numerator and denominator",
         ));
     };
-    let numerator = numbers(c, num, &k("numerator"))?;
-    let denominator = numbers(c, den, &k("denominator"))?;
+    let numerator = c.each(num, &k("numerator"), Checker::finite)?;
+    let denominator = c.each(den, &k("denominator"), Checker::finite)?;
     if denominator.first().is_none_or(|&a| a == 0.0) {
         return Err(c.err(
             den.span(),
@@ -516,7 +508,7 @@ fn statespace(
         .get_ref()
         .iter()
         .enumerate()
-        .map(|(i, r)| numbers(c, r, &format!("{}[{i}]", k("a"))))
+        .map(|(i, r)| c.each(r, &format!("{}[{i}]", k("a")), Checker::finite))
         .collect::<R<Vec<_>>>()?;
     let n = rows.len();
     if let Some((i, _)) = rows.iter().enumerate().find(|(_, r)| r.len() != n) {
@@ -529,8 +521,8 @@ fn statespace(
             ),
         ));
     }
-    let b_col = numbers(c, b, &k("b"))?;
-    let c_row = numbers(c, cm, &k("c"))?;
+    let b_col = c.each(b, &k("b"), Checker::finite)?;
+    let c_row = c.each(cm, &k("c"), Checker::finite)?;
     for (v, name, span) in [(&b_col, "b", b.span()), (&c_row, "c", cm.span())] {
         if v.len() != n {
             return Err(c.err(span, &k(name), format!("{} values for {n} states", v.len())));

@@ -276,10 +276,46 @@ impl Ross<'_> {
         &self,
         name: &str,
         version: &str,
-        mut shafts: Vec<(&str, Range<usize>, &Table)>,
+        shafts: Vec<(&str, Range<usize>, &Table)>,
         disks: Vec<(&str, &Table)>,
         bearings: Vec<(&str, &Table)>,
     ) -> R<RotorSpec> {
+        let (options, materials, sections) = self.shaft(shafts)?;
+        let nodes: Vec<f64> = std::iter::once(0.0)
+            .chain(sections.iter().map(ShaftSection::z_end))
+            .collect();
+        let disks = (disks.into_iter().enumerate())
+            .map(|(i, (k, t))| self.disk(t, k, i, &nodes))
+            .collect::<R<Vec<_>>>()?;
+        let bearings = (bearings.into_iter().enumerate())
+            .map(|(i, (k, t))| self.bearing(t, k, i, &nodes))
+            .collect::<R<Vec<_>>>()?;
+        Ok(RotorSpec {
+            name: name.to_string(),
+            description: format!("imported from a ROSS {version} rotor file"),
+            options,
+            materials,
+            sections,
+            disks,
+            bearings,
+            ambs: vec![],
+            sensors: vec![],
+            erom: EromSpec::default(),
+            controller: ControllerSpec::default(),
+            thrust: None,
+            operating: None,
+            orientation: Default::default(),
+            sim: Default::default(),
+            impellers: vec![],
+        })
+    }
+
+    /// The shaft elements in the order of their node numbers (0, 1, …, each once), one section
+    /// each from `z = 0`: the one set of model switches, the materials and the sections.
+    fn shaft(
+        &self,
+        mut shafts: Vec<(&str, Range<usize>, &Table)>,
+    ) -> R<(ModelOptions, Vec<Material>, Vec<ShaftSection>)> {
         if shafts.is_empty() {
             return Err(self.err(0..0, "ShaftElement", "the file has no ShaftElement"));
         }
@@ -297,29 +333,7 @@ impl Ross<'_> {
                     format!("shaft elements must be numbered 0, 1, …: expected n = {i}, got {n}");
                 return Err(self.err(span.clone(), &format!("\"{k}\".n"), reason));
             }
-            self.known_keys(t, k, SHAFT_KEYS)?;
-            self.zero(t, k, "axial_force", "an axial force")?;
-            self.zero(t, k, "torque", "a torque")?;
-            self.zero(t, k, "alpha", "proportional damping (alpha)")?;
-            self.zero(t, k, "beta", "proportional damping (beta)")?;
-            if let Some(v) = t.get("shear_method_calc") {
-                let key = format!("\"{k}\".shear_method_calc");
-                let m = self.string(v, &key)?;
-                if m != "cowper" {
-                    let reason = format!("shear coefficient \"{m}\": ambrotor uses Cowper's");
-                    return Err(self.err(v.span(), &key, reason));
-                }
-            }
-            let mut o = ModelOptions::default();
-            for (flag, slot) in [
-                ("shear_effects", &mut o.shear),
-                ("rotary_inertia", &mut o.rotary_inertia),
-                ("gyroscopic", &mut o.gyroscopic),
-            ] {
-                if let Some((b, _)) = self.flag(t, k, flag)? {
-                    *slot = b;
-                }
-            }
+            let o = self.shaft_options(t, k)?;
             match options {
                 None => options = Some((o, k)),
                 Some((first, fk)) if first != o => {
@@ -328,123 +342,157 @@ impl Ross<'_> {
                 }
                 Some(_) => {}
             }
-            let (length, odl) = (self.num(t, k, "L")?, self.num(t, k, "odl")?);
-            let idl = self.num(t, k, "idl")?;
-            let odr = if t.contains_key("odr") {
-                self.num(t, k, "odr")?
-            } else {
-                odl
-            };
-            let idr = if t.contains_key("idr") {
-                self.num(t, k, "idr")?
-            } else {
-                idl
-            };
-            let ok = length > 0.0
-                && odl > 0.0
-                && odr > 0.0
-                && (0.0..odl).contains(&idl)
-                && (0.0..odr).contains(&idr);
-            if !ok {
-                let reason = format!("needs L > 0 and 0 ≤ inner < outer diameter at both ends (L = {length}, idl = {idl}, odl = {odl}, idr = {idr}, odr = {odr})");
-                return Err(self.err(span.clone(), &format!("\"{k}\".L"), reason));
-            }
-            let material = self.material(t, k, &mut materials)?;
-            sections.push(ShaftSection {
-                z_start: z,
-                length,
-                outer_diameter: odl,
-                inner_diameter: idl,
-                outer_diameter_end: odr,
-                inner_diameter_end: idr,
-                material,
-                elements: 1,
-            });
-            z += length;
+            let section = self.section(t, k, span, z, &mut materials)?;
+            z += section.length;
+            sections.push(section);
         }
-        let nodes: Vec<f64> = std::iter::once(0.0)
-            .chain(sections.iter().map(ShaftSection::z_end))
-            .collect();
-        let at = |t: &Table, k: &str| -> R<f64> {
-            let n = self.node(t, k)?;
-            nodes.get(n).copied().ok_or_else(|| {
-                let (v, key) = self.get(t, k, "n").expect("read by node()");
-                let reason = format!(
-                    "node {n} is not on the shaft (nodes 0 to {})",
-                    nodes.len() - 1
-                );
-                self.err(v.span(), &key, reason)
-            })
+        let options = options.expect("at least one shaft element").0;
+        Ok((
+            options,
+            materials.into_iter().map(|(_, m)| m).collect(),
+            sections,
+        ))
+    }
+
+    /// A shaft element's model switches, after refusing what ambrotor does not model (axial
+    /// force, torque, proportional damping, a shear coefficient other than Cowper's).
+    fn shaft_options(&self, t: &Table, k: &str) -> R<ModelOptions> {
+        self.known_keys(t, k, SHAFT_KEYS)?;
+        self.zero(t, k, "axial_force", "an axial force")?;
+        self.zero(t, k, "torque", "a torque")?;
+        self.zero(t, k, "alpha", "proportional damping (alpha)")?;
+        self.zero(t, k, "beta", "proportional damping (beta)")?;
+        if let Some(v) = t.get("shear_method_calc") {
+            let key = format!("\"{k}\".shear_method_calc");
+            let m = self.string(v, &key)?;
+            if m != "cowper" {
+                let reason = format!("shear coefficient \"{m}\": ambrotor uses Cowper's");
+                return Err(self.err(v.span(), &key, reason));
+            }
+        }
+        let mut o = ModelOptions::default();
+        for (flag, slot) in [
+            ("shear_effects", &mut o.shear),
+            ("rotary_inertia", &mut o.rotary_inertia),
+            ("gyroscopic", &mut o.gyroscopic),
+        ] {
+            if let Some((b, _)) = self.flag(t, k, flag)? {
+                *slot = b;
+            }
+        }
+        Ok(o)
+    }
+
+    /// A shaft element as one section of one FE element from `z_start`: length, the diameters
+    /// at its left end (`idl`, `odl`) and right end (`idr`, `odr`, the left ones when absent),
+    /// its material added to `materials`.
+    fn section(
+        &self,
+        t: &Table,
+        k: &str,
+        span: &Range<usize>,
+        z_start: f64,
+        materials: &mut Vec<(String, Material)>,
+    ) -> R<ShaftSection> {
+        let (length, odl) = (self.num(t, k, "L")?, self.num(t, k, "odl")?);
+        let idl = self.num(t, k, "idl")?;
+        let odr = if t.contains_key("odr") {
+            self.num(t, k, "odr")?
+        } else {
+            odl
         };
-        let mut spec_disks = Vec::new();
-        for (k, t) in disks {
-            self.known_keys(t, k, DISK_KEYS)?;
-            let (mass, id, ip) = (
-                self.num(t, k, "m")?,
-                self.num(t, k, "Id")?,
-                self.num(t, k, "Ip")?,
+        let idr = if t.contains_key("idr") {
+            self.num(t, k, "idr")?
+        } else {
+            idl
+        };
+        let ok = length > 0.0
+            && odl > 0.0
+            && odr > 0.0
+            && (0.0..odl).contains(&idl)
+            && (0.0..odr).contains(&idr);
+        if !ok {
+            let reason = format!("needs L > 0 and 0 ≤ inner < outer diameter at both ends (L = {length}, idl = {idl}, odl = {odl}, idr = {idr}, odr = {odr})");
+            return Err(self.err(span.clone(), &format!("\"{k}\".L"), reason));
+        }
+        Ok(ShaftSection {
+            z_start,
+            length,
+            outer_diameter: odl,
+            inner_diameter: idl,
+            outer_diameter_end: odr,
+            inner_diameter_end: idr,
+            material: self.material(t, k, materials)?,
+            elements: 1,
+        })
+    }
+
+    /// The axial position of the element's node `n` on the shaft whose nodes are at `nodes`.
+    fn node_z(&self, t: &Table, k: &str, nodes: &[f64]) -> R<f64> {
+        let n = self.node(t, k)?;
+        nodes.get(n).copied().ok_or_else(|| {
+            let (v, key) = self.get(t, k, "n").expect("read by node()");
+            let reason = format!(
+                "node {n} is not on the shaft (nodes 0 to {})",
+                nodes.len() - 1
             );
-            if mass <= 0.0 {
-                let (v, key) = self.get(t, k, "m")?;
+            self.err(v.span(), &key, reason)
+        })
+    }
+
+    /// The `i`-th disk element: a point mass `m` with inertias `Id`, `Ip` at its node.
+    fn disk(&self, t: &Table, k: &str, i: usize, nodes: &[f64]) -> R<Disk> {
+        self.known_keys(t, k, DISK_KEYS)?;
+        let (mass, id, ip) = (
+            self.num(t, k, "m")?,
+            self.num(t, k, "Id")?,
+            self.num(t, k, "Ip")?,
+        );
+        if mass <= 0.0 {
+            let (v, key) = self.get(t, k, "m")?;
+            return Err(self.err(
+                v.span(),
+                &key,
+                format!(
+                    "a disk's mass must be positive, got {mass} (an ambrotor disk needs a mass)"
+                ),
+            ));
+        }
+        if id < 0.0 || ip < 0.0 {
+            return Err(self.err(
+                self.span_of(t),
+                &format!("\"{k}\".Id"),
+                "disk inertias must not be negative",
+            ));
+        }
+        Ok(Disk {
+            name: self.tag(t, k, "disk", i)?,
+            z: self.node_z(t, k, nodes)?,
+            mass,
+            polar_inertia: ip,
+            diametral_inertia: id,
+        })
+    }
+
+    /// The `i`-th bearing element: constant stiffness and damping at its node (no mass terms).
+    fn bearing(&self, t: &Table, k: &str, i: usize, nodes: &[f64]) -> R<Bearing> {
+        self.known_keys(t, k, BEARING_KEYS)?;
+        for m in ["mxx", "mxy", "myx", "myy"] {
+            if self.coefficient(t, k, m)? != 0.0 {
+                let v = &t[m];
                 return Err(self.err(
                     v.span(),
-                    &key,
-                    format!("a disk's mass must be positive, got {mass} (an ambrotor disk needs a mass)"),
+                    &format!("\"{k}\".{m}"),
+                    "bearing mass coefficients are not modelled by ambrotor",
                 ));
             }
-            if id < 0.0 || ip < 0.0 {
-                return Err(self.err(
-                    self.span_of(t),
-                    &format!("\"{k}\".Id"),
-                    "disk inertias must not be negative",
-                ));
-            }
-            spec_disks.push(Disk {
-                name: self.tag(t, k, "disk", spec_disks.len())?,
-                z: at(t, k)?,
-                mass,
-                polar_inertia: ip,
-                diametral_inertia: id,
-            });
         }
-        let mut spec_bearings = Vec::new();
-        for (k, t) in bearings {
-            self.known_keys(t, k, BEARING_KEYS)?;
-            for m in ["mxx", "mxy", "myx", "myy"] {
-                if self.coefficient(t, k, m)? != 0.0 {
-                    let v = &t[m];
-                    return Err(self.err(
-                        v.span(),
-                        &format!("\"{k}\".{m}"),
-                        "bearing mass coefficients are not modelled by ambrotor",
-                    ));
-                }
-            }
-            let c = |m: &str| self.coefficient(t, k, m);
-            spec_bearings.push(Bearing {
-                name: self.tag(t, k, "bearing", spec_bearings.len())?,
-                z: at(t, k)?,
-                k: [[c("kxx")?, c("kxy")?], [c("kyx")?, c("kyy")?]],
-                c: [[c("cxx")?, c("cxy")?], [c("cyx")?, c("cyy")?]],
-            });
-        }
-        Ok(RotorSpec {
-            name: name.to_string(),
-            description: format!("imported from a ROSS {version} rotor file"),
-            options: options.expect("at least one shaft element").0,
-            materials: materials.into_iter().map(|(_, m)| m).collect(),
-            sections,
-            disks: spec_disks,
-            bearings: spec_bearings,
-            ambs: vec![],
-            sensors: vec![],
-            erom: EromSpec::default(),
-            controller: ControllerSpec::default(),
-            thrust: None,
-            operating: None,
-            orientation: Default::default(),
-            sim: Default::default(),
-            impellers: vec![],
+        let c = |m: &str| self.coefficient(t, k, m);
+        Ok(Bearing {
+            name: self.tag(t, k, "bearing", i)?,
+            z: self.node_z(t, k, nodes)?,
+            k: [[c("kxx")?, c("kxy")?], [c("kyx")?, c("kyy")?]],
+            c: [[c("cxx")?, c("cxy")?], [c("cyx")?, c("cyy")?]],
         })
     }
 

@@ -11,6 +11,18 @@ fn text(s: &str) -> String {
     toml::Value::String(s.to_string()).to_string()
 }
 
+/// An array-of-tables entry `[[kind]]`: its `name` when given, then one `key = value` line per
+/// number.
+fn array_table(o: &mut String, kind: &str, name: Option<&str>, numbers: &[(&str, f64)]) {
+    let _ = writeln!(o, "\n[[{kind}]]");
+    if let Some(name) = name {
+        let _ = writeln!(o, "name = {}", text(name));
+    }
+    for (key, value) in numbers {
+        let _ = writeln!(o, "{key} = {value:?}");
+    }
+}
+
 /// The rotor file text of `spec`'s mechanical rotor.
 pub fn rotor_toml(spec: &RotorSpec) -> String {
     let mut out = String::new();
@@ -26,21 +38,20 @@ pub fn rotor_toml(spec: &RotorSpec) -> String {
         m.shear, m.rotary_inertia, m.gyroscopic
     );
     for mat in &spec.materials {
-        let _ = writeln!(
-            o,
-            "\n[[material]]\nname = {}\ndensity = {:?}\nyoungs_modulus = {:?}\nshear_modulus = {:?}",
-            text(&mat.name),
-            mat.density,
-            mat.youngs_modulus,
-            mat.shear_modulus
-        );
+        let numbers = [
+            ("density", mat.density),
+            ("youngs_modulus", mat.youngs_modulus),
+            ("shear_modulus", mat.shear_modulus),
+        ];
+        array_table(o, "material", Some(&mat.name), &numbers);
     }
     for s in &spec.sections {
-        let _ = writeln!(
-            o,
-            "\n[[shaft]]\nlength = {:?}\nouter_diameter = {:?}\ninner_diameter = {:?}",
-            s.length, s.outer_diameter, s.inner_diameter
-        );
+        let numbers = [
+            ("length", s.length),
+            ("outer_diameter", s.outer_diameter),
+            ("inner_diameter", s.inner_diameter),
+        ];
+        array_table(o, "shaft", None, &numbers);
         if s.outer_diameter_end != s.outer_diameter || s.inner_diameter_end != s.inner_diameter {
             let _ = writeln!(
                 o,
@@ -52,18 +63,16 @@ pub fn rotor_toml(spec: &RotorSpec) -> String {
         let _ = writeln!(o, "material = {material}\nelements = {}", s.elements);
     }
     for d in &spec.disks {
-        let _ = writeln!(
-            o,
-            "\n[[disk]]\nname = {}\nz = {:?}\nmass = {:?}\npolar_inertia = {:?}\ndiametral_inertia = {:?}",
-            text(&d.name),
-            d.z,
-            d.mass,
-            d.polar_inertia,
-            d.diametral_inertia
-        );
+        let numbers = [
+            ("z", d.z),
+            ("mass", d.mass),
+            ("polar_inertia", d.polar_inertia),
+            ("diametral_inertia", d.diametral_inertia),
+        ];
+        array_table(o, "disk", Some(&d.name), &numbers);
     }
     for b in &spec.bearings {
-        let _ = writeln!(o, "\n[[bearing]]\nname = {}\nz = {:?}", text(&b.name), b.z);
+        array_table(o, "bearing", Some(&b.name), &[("z", b.z)]);
         for (m, letter) in [(&b.k, "k"), (&b.c, "c")] {
             for (r, row) in ["x", "y"].iter().enumerate() {
                 for (c, col) in ["x", "y"].iter().enumerate() {

@@ -2,7 +2,7 @@
 //! `[thrust]`.
 
 use super::{Checker, R};
-use crate::input::raw::{RawFile, S};
+use crate::input::raw::{RawFile, RawPid, S};
 use crate::input::spec::*;
 
 pub(super) fn controller(c: &Checker, raw: &RawFile) -> R<ControllerSpec> {
@@ -18,53 +18,7 @@ pub(super) fn controller(c: &Checker, raw: &RawFile) -> R<ControllerSpec> {
     out.radial = crate::input::controller::radial(c, ctl, &ambs)?;
     out.low_pass = super::low_pass::low_pass(c, ctl, &out.radial)?;
     if let Some(p) = &ctl.pid {
-        let pos = |v: &Option<S<f64>>, key: &str, d: f64| {
-            v.as_ref().map_or(Ok(d), |v| c.positive(v, key))
-        };
-        out.pid.alpha1 = pos(&p.alpha1, "controller.pid.alpha1", out.pid.alpha1)?;
-        out.pid.alpha2 = pos(&p.alpha2, "controller.pid.alpha2", out.pid.alpha2)?;
-        out.pid.t1 = pos(&p.t1, "controller.pid.t1", out.pid.t1)?;
-        out.pid.t2 = pos(&p.t2, "controller.pid.t2", out.pid.t2)?;
-        if let Some(v) = &p.integral_time {
-            let t = c.non_negative(v, "controller.pid.integral_time")?;
-            out.pid.integral_time = (t > 0.0).then_some(t);
-        }
-        if let Some(g) = &p.gains {
-            let gains = g
-                .get_ref()
-                .iter()
-                .enumerate()
-                .map(|(i, v)| c.positive(v, &format!("controller.pid.gains[{i}]")))
-                .collect::<R<Vec<_>>>()?;
-            if gains.len() != raw.amb.len() {
-                return Err(c.err(
-                    g.span(),
-                    "controller.pid.gains",
-                    format!(
-                        "{} gains for {} AMBs: give one per AMB, in file order",
-                        gains.len(),
-                        raw.amb.len()
-                    ),
-                ));
-            }
-            out.pid.gains = Some(gains);
-        }
-        if let Some(t) = &p.rigid_targets_hz {
-            let v = t
-                .get_ref()
-                .iter()
-                .enumerate()
-                .map(|(i, v)| c.positive(v, &format!("controller.pid.rigid_targets_hz[{i}]")))
-                .collect::<R<Vec<_>>>()?;
-            if v.len() != 2 || v[0] >= v[1] {
-                return Err(c.err(
-                    t.span(),
-                    "controller.pid.rigid_targets_hz",
-                    "give two increasing frequencies [parallel, conical] in Hz",
-                ));
-            }
-            out.pid.rigid_targets_hz = [v[0], v[1]];
-        }
+        pid(c, p, raw.amb.len(), &mut out.pid)?;
     }
     if let Some(f) = &ctl.filter {
         if let Some(v) = &f.frequency_hz {
@@ -91,18 +45,51 @@ pub(super) fn controller(c: &Checker, raw: &RawFile) -> R<ControllerSpec> {
     Ok(out)
 }
 
-/// A list of finite numbers.
-fn list(c: &Checker, v: &S<Vec<S<f64>>>, key: &str) -> R<Vec<f64>> {
-    v.get_ref()
-        .iter()
-        .enumerate()
-        .map(|(i, x)| c.finite(x, &format!("{key}[{i}]")))
-        .collect()
+/// `[controller.pid]` over the defaults in `out`: the lead-lag numbers, the integral time (0:
+/// none), one gain per AMB (`ambs` of them) and the two rigid-mode targets.
+fn pid(c: &Checker, p: &RawPid, ambs: usize, out: &mut PidSpec) -> R<()> {
+    let pos =
+        |v: &Option<S<f64>>, key: &str, d: f64| v.as_ref().map_or(Ok(d), |v| c.positive(v, key));
+    out.alpha1 = pos(&p.alpha1, "controller.pid.alpha1", out.alpha1)?;
+    out.alpha2 = pos(&p.alpha2, "controller.pid.alpha2", out.alpha2)?;
+    out.t1 = pos(&p.t1, "controller.pid.t1", out.t1)?;
+    out.t2 = pos(&p.t2, "controller.pid.t2", out.t2)?;
+    if let Some(v) = &p.integral_time {
+        let t = c.non_negative(v, "controller.pid.integral_time")?;
+        out.integral_time = (t > 0.0).then_some(t);
+    }
+    if let Some(g) = &p.gains {
+        let gains = c.each(g, "controller.pid.gains", Checker::positive)?;
+        if gains.len() != ambs {
+            return Err(c.err(
+                g.span(),
+                "controller.pid.gains",
+                format!(
+                    "{} gains for {ambs} AMBs: give one per AMB, in file order",
+                    gains.len(),
+                ),
+            ));
+        }
+        out.gains = Some(gains);
+    }
+    if let Some(t) = &p.rigid_targets_hz {
+        let key = "controller.pid.rigid_targets_hz";
+        let v = c.each(t, key, Checker::positive)?;
+        if v.len() != 2 || v[0] >= v[1] {
+            return Err(c.err(
+                t.span(),
+                key,
+                "give two increasing frequencies [parallel, conical] in Hz",
+            ));
+        }
+        out.rigid_targets_hz = [v[0], v[1]];
+    }
+    Ok(())
 }
 
 /// An increasing pair of positive numbers.
 fn pair(c: &Checker, v: &S<Vec<S<f64>>>, key: &str) -> R<[f64; 2]> {
-    match list(c, v, key)?.as_slice() {
+    match c.each(v, key, Checker::finite)?.as_slice() {
         &[a, b] if a > 0.0 && a < b => Ok([a, b]),
         _ => Err(c.err(
             v.span(),
@@ -131,7 +118,7 @@ fn design(c: &Checker, d: &crate::input::raw::RawDesign, out: &mut DesignOptions
     }
     if let Some(v) = &d.response_speeds_hz {
         let key = "controller.design.response_speeds_hz";
-        let speeds = list(c, v, key)?;
+        let speeds = c.each(v, key, Checker::finite)?;
         if speeds.iter().any(|s| *s < 0.0) {
             return Err(c.err(v.span(), key, "speeds must not be negative"));
         }

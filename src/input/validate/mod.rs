@@ -60,6 +60,20 @@ impl Checker<'_> {
         }
     }
 
+    /// Each number of the list at `key` checked by `check` (its error names `key[i]`).
+    pub(super) fn each(
+        &self,
+        v: &S<Vec<S<f64>>>,
+        key: &str,
+        check: fn(&Self, &S<f64>, &str) -> R<f64>,
+    ) -> R<Vec<f64>> {
+        v.get_ref()
+            .iter()
+            .enumerate()
+            .map(|(i, x)| check(self, x, &format!("{key}[{i}]")))
+            .collect()
+    }
+
     fn opt_finite(&self, v: &Option<S<f64>>, key: &str) -> R<f64> {
         v.as_ref().map_or(Ok(0.0), |v| self.finite(v, key))
     }
@@ -88,37 +102,10 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
     let c = Checker {
         loc: Locator { file, text },
     };
-    let raw: RawFile = toml::from_str(text).map_err(|e| {
-        let span = e.span().unwrap_or(0..0);
-        // The dotted key of the value the error points at (`material[0].density`); for an
-        // error at a key itself (unknown, duplicated) the key's text.
-        let key = super::keypath::key_at(text, span.start)
-            .or_else(|| {
-                text.get(span.clone())
-                    .map(|s| s.trim().trim_matches('"').to_string())
-                    .filter(|s| !s.is_empty() && s.len() < 60 && !s.contains('\n'))
-            })
-            .unwrap_or_else(|| "(file)".to_string());
-        c.err(span, &key, e.message().trim().to_string())
-    })?;
-
+    let raw = read_raw(&c, text)?;
     let materials = parts::materials(&c, &raw)?;
-    let find_material = |name: &S<String>, key: &str| -> R<usize> {
-        materials
-            .iter()
-            .position(|m| &m.name == name.get_ref())
-            .ok_or_else(|| {
-                let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
-                c.err(
-                    name.span(),
-                    key,
-                    format!(
-                        "no material named \"{}\" (known: {known:?})",
-                        name.get_ref()
-                    ),
-                )
-            })
-    };
+    let find_material =
+        |name: &S<String>, key: &str| -> R<usize> { material_index(&c, &materials, name, key) };
 
     let sections = shaft::sections(&c, &raw, &find_material)?;
     shaft::derived_quantities(&c, &raw, &sections, &materials)?;
@@ -145,29 +132,7 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
     check_unique_names(&c, &raw)?;
 
     let erom = erom::erom(&c, &raw, length)?;
-
-    let options = raw
-        .model
-        .as_ref()
-        .map_or_else(ModelOptions::default, |m| ModelOptions {
-            shear: m.shear.unwrap_or(true),
-            rotary_inertia: m.rotary_inertia.unwrap_or(true),
-            gyroscopic: m.gyroscopic.unwrap_or(true),
-        });
-    let name = raw
-        .rotor
-        .as_ref()
-        .and_then(|r| r.name.clone())
-        .unwrap_or_else(|| {
-            std::path::Path::new(file)
-                .file_stem()
-                .map_or("rotor".into(), |s| s.to_string_lossy().into_owned())
-        });
-    let description = raw
-        .rotor
-        .as_ref()
-        .and_then(|r| r.description.clone())
-        .unwrap_or_default();
+    let (name, description) = name_and_description(&raw, file);
     let controller = controller::controller(&c, &raw)?;
     let thrust = controller::thrust(&c, &raw)?;
     let operating = super::operating::operating(&c, raw.operating.as_ref())?;
@@ -183,7 +148,7 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         controller,
         name,
         description,
-        options,
+        options: model_options(&raw),
         materials,
         sections,
         disks,
@@ -192,4 +157,69 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
         sensors,
         erom,
     })
+}
+
+/// The rotor file as written; a TOML or schema error names the dotted key of the value it
+/// points at (`material[0].density`), or for an error at a key itself (unknown, duplicated)
+/// the key's text.
+fn read_raw(c: &Checker, text: &str) -> R<RawFile> {
+    toml::from_str(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        let key = super::keypath::key_at(text, span.start)
+            .or_else(|| {
+                text.get(span.clone())
+                    .map(|s| s.trim().trim_matches('"').to_string())
+                    .filter(|s| !s.is_empty() && s.len() < 60 && !s.contains('\n'))
+            })
+            .unwrap_or_else(|| "(file)".to_string());
+        c.err(span, &key, e.message().trim().to_string())
+    })
+}
+
+/// The index of the material `name` (at `key`) in `materials`.
+fn material_index(c: &Checker, materials: &[Material], name: &S<String>, key: &str) -> R<usize> {
+    materials
+        .iter()
+        .position(|m| &m.name == name.get_ref())
+        .ok_or_else(|| {
+            let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+            c.err(
+                name.span(),
+                key,
+                format!(
+                    "no material named \"{}\" (known: {known:?})",
+                    name.get_ref()
+                ),
+            )
+        })
+}
+
+/// `[model]`: shear, rotary inertia and gyroscopic terms, each on unless switched off.
+fn model_options(raw: &RawFile) -> ModelOptions {
+    raw.model
+        .as_ref()
+        .map_or_else(ModelOptions::default, |m| ModelOptions {
+            shear: m.shear.unwrap_or(true),
+            rotary_inertia: m.rotary_inertia.unwrap_or(true),
+            gyroscopic: m.gyroscopic.unwrap_or(true),
+        })
+}
+
+/// `[rotor] name` (else the file's stem, else "rotor") and `description` (else empty).
+fn name_and_description(raw: &RawFile, file: &str) -> (String, String) {
+    let name = raw
+        .rotor
+        .as_ref()
+        .and_then(|r| r.name.clone())
+        .unwrap_or_else(|| {
+            std::path::Path::new(file)
+                .file_stem()
+                .map_or("rotor".into(), |s| s.to_string_lossy().into_owned())
+        });
+    let description = raw
+        .rotor
+        .as_ref()
+        .and_then(|r| r.description.clone())
+        .unwrap_or_default();
+    (name, description)
 }

@@ -66,28 +66,7 @@ pub(super) fn disk(
             "give either mass/polar_inertia/diametral_inertia or width/outer_diameter/inner_diameter/material, not both",
         )),
         (true, false) => {
-            let mass = match &d.mass {
-                Some(v) => c.positive(v, &k("mass"))?,
-                None => return Err(c.missing(span, &k("mass"), "missing (N.B. kg)")),
-            };
-            let ip = d.polar_inertia.as_ref().map_or(Ok(0.0), |v| c.non_negative(v, &k("polar_inertia")))?;
-            let id = d
-                .diametral_inertia
-                .as_ref()
-                .map_or(Ok(ip / 2.0), |v| c.non_negative(v, &k("diametral_inertia")))?;
-            // Any rigid body's principal moments obey the triangle inequality, so the polar
-            // moment is at most the sum of the two diametral ones (a thin disk has Ip = 2 Id);
-            // 1 % over is allowed for figures rounded where they were typed.
-            if let Some(v) = d.polar_inertia.as_ref().filter(|_| ip > 2.02 * id) {
-                return Err(c.err(
-                    v.span(),
-                    &k("polar_inertia"),
-                    format!(
-                        "{ip:e} kg m² is more than twice the diametral inertia {id:e} kg m²: no \
-                         rigid body has a polar moment above the sum of its two diametral ones"
-                    ),
-                ));
-            }
+            let (mass, ip, id) = disk_inertias(c, d, span, &k)?;
             Ok(Disk {
                 name,
                 z,
@@ -97,23 +76,7 @@ pub(super) fn disk(
             })
         }
         (false, true) => {
-            let width = match &d.width {
-                Some(v) => c.positive(v, &k("width"))?,
-                None => return Err(c.missing(span, &k("width"), "missing: disk geometry needs width")),
-            };
-            let outer = match &d.outer_diameter {
-                Some(v) => c.positive(v, &k("outer_diameter"))?,
-                None => return Err(c.missing(span, &k("outer_diameter"), "missing: disk geometry needs outer_diameter")),
-            };
-            let inner = d.inner_diameter.as_ref().map_or(Ok(0.0), |v| c.non_negative(v, &k("inner_diameter")))?;
-            if inner >= outer {
-                let v = d.inner_diameter.as_ref().expect("inner > 0 was given");
-                return Err(c.err(v.span(), &k("inner_diameter"), format!("inner diameter {inner} m must be smaller than the outer diameter {outer} m")));
-            }
-            let mat = match &d.material {
-                Some(m) => find_material(m, &k("material"))?,
-                None => return Err(c.missing(span, &k("material"), "missing: disk geometry needs a material")),
-            };
+            let (width, outer, inner, mat) = disk_geometry(c, d, span, &k, find_material)?;
             Ok(Disk::from_geometry(&name, z, width, outer, inner, materials[mat].density))
         }
         (false, false) => Err(c.missing(
@@ -122,6 +85,90 @@ pub(super) fn disk(
             "missing: give mass (and polar_inertia, diametral_inertia) or the geometry width, outer_diameter, material",
         )),
     }
+}
+
+/// A disk given by its inertias: mass, polar inertia (0 if absent) and diametral inertia
+/// (`Ip / 2` if absent), with `Ip ≤ 2 Id` (to 1 %).
+fn disk_inertias(
+    c: &Checker,
+    d: &RawDisk,
+    span: std::ops::Range<usize>,
+    k: &dyn Fn(&str) -> String,
+) -> R<(f64, f64, f64)> {
+    let mass = match &d.mass {
+        Some(v) => c.positive(v, &k("mass"))?,
+        None => return Err(c.missing(span, &k("mass"), "missing (N.B. kg)")),
+    };
+    let ip = d
+        .polar_inertia
+        .as_ref()
+        .map_or(Ok(0.0), |v| c.non_negative(v, &k("polar_inertia")))?;
+    let id = d
+        .diametral_inertia
+        .as_ref()
+        .map_or(Ok(ip / 2.0), |v| c.non_negative(v, &k("diametral_inertia")))?;
+    // Any rigid body's principal moments obey the triangle inequality, so the polar
+    // moment is at most the sum of the two diametral ones (a thin disk has Ip = 2 Id);
+    // 1 % over is allowed for figures rounded where they were typed.
+    if let Some(v) = d.polar_inertia.as_ref().filter(|_| ip > 2.02 * id) {
+        return Err(c.err(
+            v.span(),
+            &k("polar_inertia"),
+            format!(
+                "{ip:e} kg m² is more than twice the diametral inertia {id:e} kg m²: no \
+                 rigid body has a polar moment above the sum of its two diametral ones"
+            ),
+        ));
+    }
+    Ok((mass, ip, id))
+}
+
+/// A disk given by its geometry: width, outer and inner diameter (0 if absent) and the index
+/// of its material.
+fn disk_geometry(
+    c: &Checker,
+    d: &RawDisk,
+    span: std::ops::Range<usize>,
+    k: &dyn Fn(&str) -> String,
+    find_material: &dyn Fn(&S<String>, &str) -> R<usize>,
+) -> R<(f64, f64, f64, usize)> {
+    let width = match &d.width {
+        Some(v) => c.positive(v, &k("width"))?,
+        None => return Err(c.missing(span, &k("width"), "missing: disk geometry needs width")),
+    };
+    let outer = match &d.outer_diameter {
+        Some(v) => c.positive(v, &k("outer_diameter"))?,
+        None => {
+            return Err(c.missing(
+                span,
+                &k("outer_diameter"),
+                "missing: disk geometry needs outer_diameter",
+            ))
+        }
+    };
+    let inner = d
+        .inner_diameter
+        .as_ref()
+        .map_or(Ok(0.0), |v| c.non_negative(v, &k("inner_diameter")))?;
+    if inner >= outer {
+        let v = d.inner_diameter.as_ref().expect("inner > 0 was given");
+        return Err(c.err(
+            v.span(),
+            &k("inner_diameter"),
+            format!("inner diameter {inner} m must be smaller than the outer diameter {outer} m"),
+        ));
+    }
+    let mat = match &d.material {
+        Some(m) => find_material(m, &k("material"))?,
+        None => {
+            return Err(c.missing(
+                span,
+                &k("material"),
+                "missing: disk geometry needs a material",
+            ))
+        }
+    };
+    Ok((width, outer, inner, mat))
 }
 
 pub(super) fn amb(c: &Checker, a: &S<RawAmb>, i: usize, length: f64) -> R<Amb> {

@@ -2,8 +2,9 @@
 //! z = 0 upwards.
 
 use super::{Checker, R};
-use crate::input::raw::{RawFile, S};
-use crate::input::spec::ShaftSection;
+use crate::input::raw::{RawFile, RawShaft, S};
+use crate::input::spec::{Material, ShaftSection};
+use std::ops::Range;
 
 pub(super) fn sections(
     c: &Checker,
@@ -86,96 +87,35 @@ fn annulus(
     Ok((o, i))
 }
 
-/// The quantities the FE model derives from each section, `m = ρ A ℓ`, `ρ I ℓ`, `m ℓ²`,
-/// `E I / ℓ³`, `E I / ℓ` and `G A / ℓ` (beam element, `docs/method.md`), and the rotor's
-/// total mass and length: each must be a finite, normal positive number (a shaft 1e308 m long
-/// is valid key by key, but its mass overflows). The error names the section's most extreme
-/// value (length, diameter, or its material's density or modulus) as the cause.
+/// The quantities the FE model derives from each section (its [`section_quantities`]) and the
+/// rotor's total mass and length: each must be a finite, normal positive number (a shaft
+/// 1e308 m long is valid key by key, but its mass overflows). The error names the section's most
+/// extreme value (length, diameter, or its material's density or modulus) as the cause.
 pub(super) fn derived_quantities(
     c: &Checker,
     raw: &RawFile,
     sections: &[ShaftSection],
-    materials: &[crate::input::spec::Material],
+    materials: &[Material],
 ) -> R<()> {
-    use std::f64::consts::PI;
     let mut total_mass = 0.0;
     let mut total_length = 0.0;
     for (i, (sec, rs)) in sections.iter().zip(&raw.shaft).enumerate() {
         let m = &materials[sec.material];
-        let (o, inn) = (
-            sec.outer_diameter.max(sec.outer_diameter_end),
-            sec.inner_diameter.max(sec.inner_diameter_end),
-        );
-        let area = 0.25 * PI * (o * o - inn * inn);
-        let area_min = 0.25
-            * PI
-            * (sec.outer_diameter.powi(2) - sec.inner_diameter.powi(2))
-                .min(sec.outer_diameter_end.powi(2) - sec.inner_diameter_end.powi(2));
-        let second = PI / 64.0 * (o.powi(4) - inn.powi(4));
-        let l = sec.length;
-        // The stiffness of one element (the section's length over its element count).
-        let le = l / sec.elements as f64;
-        let mass = m.density * area * l;
-        total_mass += mass;
-        total_length += l;
-        let quantities = [
-            ("mass ρ A ℓ", mass),
-            ("mass of the thinnest end ρ A ℓ", m.density * area_min * l),
-            ("rotary inertia ρ I ℓ", m.density * second * l),
-            ("inertia m ℓ²", mass * l * l),
-            (
-                "bending stiffness E I / ℓ³",
-                m.youngs_modulus * second / (le * le * le),
-            ),
-            (
-                "rotational stiffness E I / ℓ",
-                m.youngs_modulus * second / le,
-            ),
-            ("shear stiffness G A / ℓ", m.shear_modulus * area_min / le),
+        let own = section_quantities(sec, m);
+        total_mass += own[0].1;
+        total_length += sec.length;
+        let totals = [
             ("the rotor's total mass", total_mass),
             ("the rotor's length", total_length),
         ];
-        let Some((what, value)) = quantities
+        let Some((what, value)) = own
             .iter()
+            .chain(&totals)
             .find(|(_, v)| !(v.is_finite() && v.is_normal() && *v > 0.0))
         else {
             continue;
         };
-        let rs = rs.get_ref();
-        let mat = raw
-            .material
-            .iter()
-            .position(|r| r.get_ref().name.get_ref() == &m.name)
-            .map(|j| (j, raw.material[j].get_ref()));
-        // (value, typical value, key, span): the cause is the value farthest from typical.
-        let mut causes = vec![
-            (l, 1.0, format!("shaft[{i}].length"), rs.length.span()),
-            (
-                o,
-                0.1,
-                format!("shaft[{i}].outer_diameter"),
-                rs.outer_diameter.span(),
-            ),
-        ];
-        if let Some((j, rm)) = mat {
-            causes.push((
-                m.density,
-                8e3,
-                format!("material[{j}].density"),
-                rm.density.span(),
-            ));
-            causes.push((
-                m.youngs_modulus,
-                2e11,
-                format!("material[{j}].youngs_modulus"),
-                rm.youngs_modulus.span(),
-            ));
-        }
-        let extreme = |v: f64, t: f64| (v / t).ln().abs();
-        let (v, _, key, span) = causes
-            .into_iter()
-            .max_by(|a, b| extreme(a.0, a.1).total_cmp(&extreme(b.0, b.1)))
-            .expect("at least the length and diameter");
+        let (v, key, span) = extreme_cause(raw, i, (sec, rs.get_ref()), m);
         return Err(c.err(
             span,
             &key,
@@ -186,6 +126,95 @@ pub(super) fn derived_quantities(
         ));
     }
     Ok(())
+}
+
+/// The quantities the FE model derives from a section of length `ℓ` (beam element,
+/// `docs/method.md`), the mass first: `m = ρ A ℓ` (A of the larger diameters), the mass of the
+/// thinnest end, `ρ I ℓ`, `m ℓ²`, and per element of length `ℓ_e = ℓ / elements`, `E I / ℓ_e³`,
+/// `E I / ℓ_e` and `G A_min / ℓ_e`.
+fn section_quantities(sec: &ShaftSection, m: &Material) -> [(&'static str, f64); 7] {
+    use std::f64::consts::PI;
+    let (o, inn) = (
+        sec.outer_diameter.max(sec.outer_diameter_end),
+        sec.inner_diameter.max(sec.inner_diameter_end),
+    );
+    let area = 0.25 * PI * (o * o - inn * inn);
+    let area_min = 0.25
+        * PI
+        * (sec.outer_diameter.powi(2) - sec.inner_diameter.powi(2))
+            .min(sec.outer_diameter_end.powi(2) - sec.inner_diameter_end.powi(2));
+    let second = PI / 64.0 * (o.powi(4) - inn.powi(4));
+    let l = sec.length;
+    // The stiffness of one element (the section's length over its element count).
+    let le = l / sec.elements as f64;
+    let mass = m.density * area * l;
+    [
+        ("mass ρ A ℓ", mass),
+        ("mass of the thinnest end ρ A ℓ", m.density * area_min * l),
+        ("rotary inertia ρ I ℓ", m.density * second * l),
+        ("inertia m ℓ²", mass * l * l),
+        (
+            "bending stiffness E I / ℓ³",
+            m.youngs_modulus * second / (le * le * le),
+        ),
+        (
+            "rotational stiffness E I / ℓ",
+            m.youngs_modulus * second / le,
+        ),
+        ("shear stiffness G A / ℓ", m.shear_modulus * area_min / le),
+    ]
+}
+
+/// The value of section `i` (as validated, `sec`, and as written, `rs`) or of its material `m`
+/// farthest, on a log scale, from a typical one (length 1 m, outer diameter 0.1 m, density
+/// 8e3 kg/m³, modulus 2e11 Pa): the value, its key and its span.
+fn extreme_cause(
+    raw: &RawFile,
+    i: usize,
+    (sec, rs): (&ShaftSection, &RawShaft),
+    m: &Material,
+) -> (f64, String, Range<usize>) {
+    let o = sec.outer_diameter.max(sec.outer_diameter_end);
+    let mat = raw
+        .material
+        .iter()
+        .position(|r| r.get_ref().name.get_ref() == &m.name)
+        .map(|j| (j, raw.material[j].get_ref()));
+    // (value, typical value, key, span): the cause is the value farthest from typical.
+    let mut causes = vec![
+        (
+            sec.length,
+            1.0,
+            format!("shaft[{i}].length"),
+            rs.length.span(),
+        ),
+        (
+            o,
+            0.1,
+            format!("shaft[{i}].outer_diameter"),
+            rs.outer_diameter.span(),
+        ),
+    ];
+    if let Some((j, rm)) = mat {
+        causes.push((
+            m.density,
+            8e3,
+            format!("material[{j}].density"),
+            rm.density.span(),
+        ));
+        causes.push((
+            m.youngs_modulus,
+            2e11,
+            format!("material[{j}].youngs_modulus"),
+            rm.youngs_modulus.span(),
+        ));
+    }
+    let extreme = |v: f64, t: f64| (v / t).ln().abs();
+    let (v, _, key, span) = causes
+        .into_iter()
+        .max_by(|a, b| extreme(a.0, a.1).total_cmp(&extreme(b.0, b.1)))
+        .expect("at least the length and diameter");
+    (v, key, span)
 }
 
 /// A disk's mass and inertias (given, or derived from its geometry and material) must be finite,
