@@ -1,5 +1,6 @@
 //! `ambrotor campbell ROTOR.toml --speeds START:STOP:COUNT [--rpm]`: the Campbell diagram.
 
+use super::args::ModesArgs;
 use super::common::{progress, study, wrote, Output};
 use ambrotor::input::limits;
 use ambrotor::modal::{Campbell, ModalOptions};
@@ -22,18 +23,8 @@ pub struct Args {
     /// Branches per whirl direction.
     #[arg(long, default_value_t = 6)]
     pub count: usize,
-    /// Plane modes in the reduction basis (default: 3·count + 10, at least 24; all if fewer).
-    #[arg(long)]
-    pub basis: Option<usize>,
-    /// The rotor on its AMBs with their PID loops closed ([controller] kind, chain, gains):
-    /// closed-loop modes and damping, and their 1× crossings.
-    #[arg(long)]
-    pub amb: bool,
-    /// With --amb: pid, lqg or lq (ideal); default the one the design recommends, stated.
-    #[arg(long, value_enum, requires = "amb")]
-    pub controller: Option<ambrotor::closedloop::LoopController>,
     #[command(flatten)]
-    pub as_built: super::design::LoopArg,
+    pub model: ModesArgs,
     #[command(flatten)]
     pub output: Output,
 }
@@ -70,15 +61,6 @@ pub fn parse_range(s: &str, what: &str) -> Result<Vec<f64>> {
         .collect())
 }
 
-/// "UNSTABLE" for a negative damping ratio (the mode grows), else "stable".
-fn stability(smallest_damping: f64) -> &'static str {
-    if smallest_damping < 0.0 {
-        "UNSTABLE"
-    } else {
-        "stable"
-    }
-}
-
 pub fn run(args: &Args) -> Result<()> {
     show(&study(&args.rotor)?, args)
 }
@@ -91,18 +73,13 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
         speeds.iter_mut().for_each(|s| *s /= 60.0);
     }
     anyhow::ensure!(args.count >= 1, "--count must be at least 1");
-    if args.amb {
-        return amb::campbell(
-            &args.rotor,
-            &speeds,
-            (args.controller, args.as_built.analog),
-            &args.output,
-        );
+    if args.model.amb {
+        return amb::campbell(&args.rotor, &speeds, args.model.choice(), &args.output);
     }
     let spec = &study.spec;
     let opts = ModalOptions {
         count: args.count,
-        basis: args.basis,
+        basis: args.model.basis,
     };
     let bar = progress(speeds.len() as u64, "campbell");
     let tick = || bar.inc(1);
@@ -130,13 +107,6 @@ pub fn show(study: &Study, args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// The first and last finite value of a branch's curve (NaN if none).
-fn ends(v: &[f64]) -> (f64, f64) {
-    let first = v.iter().copied().find(|v| v.is_finite());
-    let last = v.iter().rev().copied().find(|v| v.is_finite());
-    (first.unwrap_or(f64::NAN), last.unwrap_or(f64::NAN))
-}
-
 /// The branches' table, the unstable ones named, and the critical speeds' table.
 fn table(c: &Campbell, rotor: &str) -> String {
     let speeds = &c.speeds_hz;
@@ -151,22 +121,22 @@ fn table(c: &Campbell, rotor: &str) -> String {
         .branches
         .iter()
         .map(|b| {
-            let (first, last) = ends(&b.frequency_hz);
-            let zeta = b
-                .damping_ratio
-                .iter()
-                .copied()
-                .filter(|v| v.is_finite())
-                .fold(f64::INFINITY, f64::min);
+            let (first, last) = b.end_frequencies();
+            let zeta = b.smallest_damping();
             let kind = if b.rigid { "rigid" } else { "elastic" };
+            let stability = if zeta.is_some_and(|z| z < 0.0) {
+                "UNSTABLE"
+            } else {
+                "stable"
+            };
             vec![
                 Cell::Text(b.label.clone()),
                 Cell::Text(b.whirl.to_string()),
                 Cell::Text(kind.into()),
                 Cell::Float(first),
                 Cell::Float(last),
-                Cell::Float(if zeta.is_finite() { zeta } else { f64::NAN }),
-                Cell::Text(stability(zeta).into()),
+                Cell::Float(zeta.unwrap_or(f64::NAN)),
+                Cell::Text(stability.into()),
             ]
         })
         .collect();
@@ -185,7 +155,7 @@ fn table(c: &Campbell, rotor: &str) -> String {
     let unstable: Vec<&str> = c
         .branches
         .iter()
-        .filter(|b| b.damping_ratio.iter().any(|v| *v < 0.0))
+        .filter(|b| b.is_unstable())
         .map(|b| b.label.as_str())
         .collect();
     if !unstable.is_empty() {
@@ -197,20 +167,38 @@ fn table(c: &Campbell, rotor: &str) -> String {
     table + "\ncritical speeds (1× crossings)\n" + &critical_table(c)
 }
 
-fn critical_table(c: &Campbell) -> String {
-    let rows: Vec<Vec<Cell>> = c
-        .critical_speeds
+/// What a row of [`critical_rows`] is for: the table (speed also in rpm) or the CSV (the branch's
+/// kind after its whirl).
+#[derive(Clone, Copy, PartialEq)]
+enum Layout {
+    Table,
+    Csv,
+}
+
+/// One row per critical speed: speed, branch, whirl and damping ratio, laid out for `layout`.
+fn critical_rows(c: &Campbell, layout: Layout) -> Vec<Vec<Cell>> {
+    c.critical_speeds
         .iter()
         .map(|s| {
-            vec![
-                Cell::Float(s.speed_hz),
-                Cell::Float(s.speed_hz * 60.0),
+            let mut row = vec![Cell::Float(s.speed_hz)];
+            if layout == Layout::Table {
+                row.push(Cell::Float(s.speed_hz * 60.0));
+            }
+            row.extend([
                 Cell::Text(s.branch.clone()),
                 Cell::Text(s.whirl.to_string()),
-                Cell::Float(s.damping_ratio),
-            ]
+            ]);
+            if layout == Layout::Csv {
+                row.push(Cell::Text(s.rigid.to_string()));
+            }
+            row.push(Cell::Float(s.damping_ratio));
+            row
         })
-        .collect();
+        .collect()
+}
+
+fn critical_table(c: &Campbell) -> String {
+    let rows = critical_rows(c, Layout::Table);
     format_table(
         &[
             "speed [Hz]",
@@ -237,19 +225,7 @@ fn files(c: &Campbell, dir: &Path) -> Result<Vec<PathBuf>> {
     let h: Vec<&str> = headers.iter().map(String::as_str).collect();
     write_csv(&p, &h, &cols)?;
     let q = dir.join("critical_speeds.csv");
-    let rows: Vec<Vec<Cell>> = c
-        .critical_speeds
-        .iter()
-        .map(|s| {
-            vec![
-                Cell::Float(s.speed_hz),
-                Cell::Text(s.branch.clone()),
-                Cell::Text(s.whirl.to_string()),
-                Cell::Text(s.rigid.to_string()),
-                Cell::Float(s.damping_ratio),
-            ]
-        })
-        .collect();
+    let rows = critical_rows(c, Layout::Csv);
     write_csv_rows(
         &q,
         &["speed_hz", "branch", "whirl", "rigid", "damping_ratio"],

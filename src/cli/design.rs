@@ -3,6 +3,7 @@
 //! critical speeds, sensitivity zones; `--out DIR` adds the figures of the paper (Fig. 4-6, 8,
 //! 10-12) and the data.
 
+use super::args::float_cells;
 use super::campbell::parse_range;
 use super::common::{rows, spinner, wrote, Output};
 mod acceptance;
@@ -213,15 +214,16 @@ fn reductions_text(d: &Design) -> String {
         .reductions
         .iter()
         .map(|r| {
-            vec![
-                Cell::Float(r.critical_speed_hz),
-                Cell::Float(r.mode_hz),
-                Cell::Float(r.pid_peak),
-                Cell::Float(r.lq_peak),
-                Cell::Float(r.lqg_peak),
-                Cell::Float(r.reduction_db),
-                Cell::Float(r.lqg_reduction_db),
-            ]
+            float_cells(&[
+                r.critical_speed_hz,
+                r.mode_hz,
+                r.pid_peak,
+                r.lq_peak,
+                r.lqg_peak,
+                r.reduction_db,
+                r.lqg_reduction_db,
+            ])
+            .collect()
         })
         .collect();
     let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));
@@ -368,25 +370,17 @@ fn kind_name(law: &ambrotor::input::ControllerLaw) -> &'static str {
     }
 }
 
-/// The smallest damping ratio at each speed.
-pub(crate) fn smallest_damping(points: &[SpeedPoint]) -> Vec<f64> {
-    points
-        .iter()
-        .map(|p| {
-            p.modes
-                .iter()
-                .map(|m| m.damping_ratio)
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect()
-}
-
-/// Every `(speed, mode frequency)` pair, Hz.
-pub(crate) fn frequencies(points: &[SpeedPoint]) -> Vec<(f64, f64)> {
-    points
-        .iter()
-        .flat_map(|p| p.modes.iter().map(move |m| (p.speed_hz, m.frequency_hz)))
-        .collect()
+/// The closed-loop Campbell curves of one controller: its label, every `(speed, mode
+/// frequency)` pair and the least damping at each speed.
+pub(crate) fn controller_modes<'a>(
+    label: &'a str,
+    points: &[SpeedPoint],
+) -> figures::ControllerModes<'a> {
+    figures::ControllerModes {
+        label,
+        points: points.iter().flat_map(SpeedPoint::frequencies).collect(),
+        smallest_damping: points.iter().map(SpeedPoint::smallest_damping).collect(),
+    }
 }
 
 fn figures(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Result<Vec<PathBuf>> {
@@ -499,16 +493,8 @@ pub(crate) fn loop_figures(d: &Design, rotor: &str) -> Result<Vec<(&'static str,
     let campbell = figures::ClosedLoopCampbell {
         speeds_hz: &speeds,
         controllers: vec![
-            figures::ControllerModes {
-                label: &pid,
-                points: frequencies(&d.analyses.campbell_pid),
-                smallest_damping: smallest_damping(&d.analyses.campbell_pid),
-            },
-            figures::ControllerModes {
-                label: &lq,
-                points: frequencies(&d.analyses.campbell_lq),
-                smallest_damping: smallest_damping(&d.analyses.campbell_lq),
-            },
+            controller_modes(&pid, &d.analyses.campbell_pid),
+            controller_modes(&lq, &d.analyses.campbell_lq),
         ],
         f_max_hz: 600.0,
     };

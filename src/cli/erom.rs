@@ -1,5 +1,6 @@
 //! `ambrotor erom ROTOR.toml`: the EROM's Table 1, constraint residuals, FE-vs-EROM frequencies.
 
+use super::args::float_cells;
 use super::common::{study, wrote, Output};
 use ambrotor::erom::{Erom, FrequencyComparison, RigidElement};
 use ambrotor::report::{format_table, write_csv_rows, Cell, Figure, Panel, Series, Style};
@@ -16,15 +17,17 @@ pub struct Args {
 }
 
 fn row(e: &RigidElement) -> Vec<Cell> {
-    vec![
-        Cell::Text(e.name.clone()),
-        Cell::Float(e.z_m),
-        Cell::Float(e.distance_m),
-        Cell::Float(e.mass_kg),
-        Cell::Float(e.inertia_x_kg_m2),
-        Cell::Float(e.inertia_y_kg_m2),
-        Cell::Float(e.inertia_z_kg_m2),
-    ]
+    let numbers = [
+        e.z_m,
+        e.distance_m,
+        e.mass_kg,
+        e.inertia_x_kg_m2,
+        e.inertia_y_kg_m2,
+        e.inertia_z_kg_m2,
+    ];
+    std::iter::once(Cell::Text(e.name.clone()))
+        .chain(float_cells(&numbers))
+        .collect()
 }
 
 /// What negative masses or inertias in Table 1 mean, when there are any (`docs/method.md` §2):

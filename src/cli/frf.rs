@@ -3,6 +3,7 @@
 //! plot and CSV. NAME is a station name (AMB, sensor, disk, bearing, EROM element) with `_x` or
 //! `_y`, e.g. `B2_x`.
 
+use super::args::RotorAt;
 use super::common::{study, wrote, Output};
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::report::{write_csv, Figure, Panel, Series};
@@ -12,14 +13,8 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Rotor file (TOML).
-    pub rotor: PathBuf,
-    /// Spin speed, Hz (with --rpm: rpm; negative: the other spin direction).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
-    pub speed: f64,
-    /// Take --speed in rpm.
-    #[arg(long)]
-    pub rpm: bool,
+    #[command(flatten)]
+    pub at: RotorAt,
     /// Force input: STATION_x or STATION_y.
     #[arg(long)]
     pub input: String,
@@ -40,19 +35,14 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    anyhow::ensure!(args.speed.is_finite(), "--speed must be a finite number");
+    let speed_hz = args.at.hz()?;
     anyhow::ensure!(
         args.from > 0.0 && args.to > args.from && args.to.is_finite() && args.points >= 2,
         "need 0 < --from < --to and --points ≥ 2"
     );
     let hz = log_grid(args.from, args.to, args.points);
     let n = hz.len();
-    let speed_hz = if args.rpm {
-        args.speed / 60.0
-    } else {
-        args.speed
-    };
-    let study = study(&args.rotor)?;
+    let study = study(&args.at.rotor)?;
     let spec = &study.spec;
     let r = study.receptance(speed_hz, &args.input, &args.output_at, &hz)?;
     let (mag, phase) = (r.magnitude_m_per_n, r.phase_deg);
@@ -98,10 +88,10 @@ fn files(
             rotor,
             args.input,
             args.output_at,
-            if args.rpm {
-                format!("{} rpm spin", args.speed)
+            if args.at.rpm {
+                format!("{} rpm spin", args.at.speed)
             } else {
-                format!("{} Hz spin", args.speed)
+                format!("{} Hz spin", args.at.speed)
             }
         ))
         .panel(

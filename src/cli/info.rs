@@ -55,87 +55,49 @@ pub fn show(study: &Study, output: &Output) -> Result<()> {
 fn quantities(study: &Study) -> Vec<Vec<Cell>> {
     let (spec, model) = (&study.spec, study.model());
     let mp = model.mass_properties();
-    let f = Cell::Float;
-    vec![
-        vec![
-            Cell::Text("length".into()),
-            f(spec.length()),
-            Cell::Text("m".into()),
-        ],
-        vec![
-            Cell::Text("mass".into()),
-            f(mp.mass_kg),
-            Cell::Text("kg".into()),
-        ],
-        vec![
-            Cell::Text("centre of gravity z".into()),
-            f(mp.cg_z_m),
-            Cell::Text("m".into()),
-        ],
-        vec![
-            Cell::Text("diametral inertia about CG".into()),
+    let (f, n) = (Cell::Float, |v: usize| Cell::Int(v as i64));
+    [
+        ("length", f(spec.length()), "m"),
+        ("mass", f(mp.mass_kg), "kg"),
+        ("centre of gravity z", f(mp.cg_z_m), "m"),
+        (
+            "diametral inertia about CG",
             f(mp.diametral_inertia_kg_m2),
-            Cell::Text("kg m²".into()),
-        ],
-        vec![
-            Cell::Text("polar inertia".into()),
-            f(mp.polar_inertia_kg_m2),
-            Cell::Text("kg m²".into()),
-        ],
-        vec![
-            Cell::Text("nodes".into()),
-            Cell::Int(model.n_nodes() as i64),
-            Cell::Text(String::new()),
-        ],
-        vec![
-            Cell::Text("elements".into()),
-            Cell::Int(model.elements.len() as i64),
-            Cell::Text(String::new()),
-        ],
-        vec![
-            Cell::Text("degrees of freedom".into()),
-            Cell::Int(model.n_dof() as i64),
-            Cell::Text(String::new()),
-        ],
+            "kg m²",
+        ),
+        ("polar inertia", f(mp.polar_inertia_kg_m2), "kg m²"),
+        ("nodes", n(model.n_nodes()), ""),
+        ("elements", n(model.elements.len()), ""),
+        ("degrees of freedom", n(model.n_dof()), ""),
     ]
+    .into_iter()
+    .map(|(what, value, unit)| vec![Cell::Text(what.into()), value, Cell::Text(unit.into())])
+    .collect()
 }
 
-/// The rows of the disks, bearings, AMBs and sensors.
+/// The rows of the disks, bearings, AMBs and sensors: kind, name, z and the disks' mass.
 fn stations(spec: &RotorSpec) -> Vec<Vec<Cell>> {
-    let f = Cell::Float;
-    spec.disks
-        .iter()
-        .map(|d| {
-            vec![
-                Cell::Text("disk".into()),
-                Cell::Text(d.name.clone()),
-                f(d.z),
-                f(d.mass),
-            ]
-        })
-        .chain(spec.bearings.iter().map(|b| {
-            vec![
-                Cell::Text("bearing".into()),
-                Cell::Text(b.name.clone()),
-                f(b.z),
-                Cell::Text(String::new()),
-            ]
-        }))
-        .chain(spec.ambs.iter().map(|a| {
-            vec![
-                Cell::Text("amb".into()),
-                Cell::Text(a.name.clone()),
-                f(a.z),
-                Cell::Text(String::new()),
-            ]
-        }))
-        .chain(spec.sensors.iter().map(|s| {
-            vec![
-                Cell::Text("sensor".into()),
-                Cell::Text(s.name.clone()),
-                f(s.z),
-                Cell::Text(String::new()),
-            ]
-        }))
+    let row = |kind: &str, name: &str, z: f64, mass: Cell| {
+        vec![
+            Cell::Text(kind.into()),
+            Cell::Text(name.into()),
+            Cell::Float(z),
+            mass,
+        ]
+    };
+    let none = || Cell::Text(String::new());
+    let disks = (spec.disks.iter()).map(|d| row("disk", &d.name, d.z, Cell::Float(d.mass)));
+    disks
+        .chain(
+            spec.bearings
+                .iter()
+                .map(|b| row("bearing", &b.name, b.z, none())),
+        )
+        .chain(spec.ambs.iter().map(|a| row("amb", &a.name, a.z, none())))
+        .chain(
+            spec.sensors
+                .iter()
+                .map(|s| row("sensor", &s.name, s.z, none())),
+        )
         .collect()
 }

@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and dispatch; each subcommand in its own file.
 
+mod args;
 mod campbell;
 mod common;
 mod design;
@@ -42,7 +43,8 @@ enum Command {
     Campbell(campbell::Args),
     /// The EROM (Extended Reduced Order Physical Model): Table 1, residuals, FE vs EROM.
     Erom(erom::Args),
-    /// The linear radial model A, B, C, D (free mechanical rotor, or with --amb the AMB plant).
+    /// The linear radial model A, B, C, D of a rotor with [[amb]] and [[sensor]] (free
+    /// mechanical rotor, or with --amb the AMB plant).
     Statespace(statespace::Args),
     /// Receptance of the full FE model between two stations: Bode plot and CSV.
     Frf(frf::Args),

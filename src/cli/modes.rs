@@ -1,5 +1,6 @@
 //! `ambrotor modes ROTOR.toml [--speed HZ] [--count N]`: modes at one speed.
 
+use super::args::{ModesArgs, RotorAt};
 use super::common::{study, wrote, Output};
 use ambrotor::modal::{ModalOptions, Modes};
 use ambrotor::report::{self, format_table, write_csv, write_csv_rows, Cell};
@@ -10,58 +11,37 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Rotor file (TOML).
-    pub rotor: PathBuf,
-    /// Spin speed, Hz (with --rpm: rpm).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
-    pub speed: f64,
-    /// Take --speed in rpm.
-    #[arg(long)]
-    pub rpm: bool,
+    #[command(flatten)]
+    pub at: RotorAt,
     /// Number of oscillating modes to report (forward and backward counted separately).
     #[arg(long, default_value_t = 8)]
     pub count: usize,
-    /// Plane modes in the reduction basis (default: 3·count + 10, at least 24; all if fewer).
-    #[arg(long)]
-    pub basis: Option<usize>,
-    /// The rotor on its AMBs with their loops closed ([controller] kind, chain, gains).
-    #[arg(long)]
-    pub amb: bool,
-    /// With --amb: PID alone, PID + LQG, or PID + LQ (ideal: full state measured); default the
-    /// one the design recommends (PID + LQG when its Kalman filter met the targets), stated.
-    #[arg(long, value_enum, requires = "amb")]
-    pub controller: Option<ambrotor::closedloop::LoopController>,
     #[command(flatten)]
-    pub as_built: super::design::LoopArg,
+    pub model: ModesArgs,
     #[command(flatten)]
     pub output: Output,
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    show(&study(&args.rotor)?, args)
+    show(&study(&args.at.rotor)?, args)
 }
 
-/// The modes of a study at `args.speed` (its rotor file is the study's).
+/// The modes of a study at `args.at` (its rotor file is the study's).
 pub fn show(study: &Study, args: &Args) -> Result<()> {
-    anyhow::ensure!(args.speed.is_finite(), "--speed must be a finite number");
+    let speed_hz = args.at.hz()?;
     anyhow::ensure!(args.count >= 1, "--count must be at least 1");
-    let speed_hz = if args.rpm {
-        args.speed / 60.0
-    } else {
-        args.speed
-    };
-    if args.amb {
+    if args.model.amb {
         return super::campbell::amb::modes(
-            &args.rotor,
+            &args.at.rotor,
             speed_hz,
             args.count,
-            (args.controller, args.as_built.analog),
+            args.model.choice(),
             &args.output,
         );
     }
     let opts = ModalOptions {
         count: args.count,
-        basis: args.basis,
+        basis: args.model.basis,
     };
     let modes = study.modes(speed_hz, &opts)?;
     let doc = modes_doc(study, &modes, speed_hz);

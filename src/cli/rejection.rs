@@ -37,24 +37,13 @@ pub fn figure(r: &RejectionStudy, rotor: &str) -> Figure {
             (&r.without, Style::Dashed, "without"),
             (&r.with, Style::Line, "with"),
         ] {
-            cur = cur.series(
-                Series::new(
-                    format!("{amb} {tag}"),
-                    run.speed_hz.clone(),
-                    run.current_1x_a[a].clone(),
-                )
-                .style(style)
-                .color(a),
-            );
-            force = force.series(
-                Series::new(
-                    format!("{amb} {tag}"),
-                    run.speed_hz.clone(),
-                    run.force_1x_n[a].clone(),
-                )
-                .style(style)
-                .color(a),
-            );
+            let line = |y: &[Vec<f64>]| {
+                Series::new(format!("{amb} {tag}"), run.speed_hz.clone(), y[a].clone())
+                    .style(style)
+                    .color(a)
+            };
+            cur = cur.series(line(&run.current_1x_a));
+            force = force.series(line(&run.force_1x_n));
         }
         if let Some(b) = r.bias_current_a[a] {
             let x = r.with.speed_hz.clone();
@@ -100,11 +89,6 @@ pub fn figure(r: &RejectionStudy, rotor: &str) -> Figure {
 /// The summary in words and numbers.
 pub fn summary(r: &RejectionStudy) -> String {
     let opt = |v: Option<f64>, unit: &str| v.map_or("-".to_string(), |v| format!("{v:.2}{unit}"));
-    let slowest = r
-        .analysis
-        .iter()
-        .map(|p| p.convergence_rate_per_s)
-        .fold(f64::INFINITY, f64::min);
     format!(
         "unbalance rejection ({}), controller {}, gain ε = {:.2} 1/s, on above {} Hz, off bands {:?} Hz\n\
          loop with the filter: stable at every analysed speed: {}; slowest convergence rate {:.2} 1/s\n\
@@ -117,7 +101,7 @@ pub fn summary(r: &RejectionStudy) -> String {
         r.on_above_hz,
         r.off_bands_hz,
         r.stable_with_filter,
-        slowest,
+        r.slowest_convergence_per_s(),
         opt(r.min_reduction_db, " dB"),
         opt(r.max_current_1x_over_bias, ""),
         r.max_displacement_over_gap[0],

@@ -6,6 +6,7 @@
 //! counts the Campbell diagrams and control designs the run computed
 //! ([`ambrotor::computations`]).
 
+use super::args::{ModesArgs, RotorAt};
 use super::campbell::parse_range;
 use super::common::{progress, say, wrote, Output, Sink};
 use super::{campbell, design, erom, info, modes, page, thrust};
@@ -96,14 +97,9 @@ fn analyses(
     modes::show(
         study,
         &modes::Args {
-            rotor: args.rotor.clone(),
-            speed: 0.0,
-            rpm: false,
+            at: RotorAt::at_rest(args.rotor.clone()),
             count: args.count,
-            basis: None,
-            amb: false,
-            controller: None,
-            as_built: args.as_built,
+            model: ModesArgs::free_rotor(args.as_built),
             output: output.clone(),
         },
     )?;
@@ -115,10 +111,7 @@ fn analyses(
             rpm: false,
             // The design's critical-speed diagram has the default count (one diagram).
             count: ambrotor::modal::ModalOptions::default().count,
-            basis: None,
-            amb: false,
-            controller: None,
-            as_built: args.as_built,
+            model: ModesArgs::free_rotor(args.as_built),
             output: output.clone(),
         },
     )?;

@@ -2,23 +2,17 @@
 //! with state, input and output names (docs/method.md §4), linearised from the multibody equations
 //! (or, with `--analytic`, from the linear EROM).
 
+use super::args::RotorAt;
 use super::common::{rows, study, Output};
 use ambrotor::plant::PlantKind;
 use ambrotor::report::{format_table, Cell};
 use anyhow::Result;
 use serde_json::json;
-use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Rotor file (TOML) with [[amb]] and [[sensor]].
-    pub rotor: PathBuf,
-    /// Spin speed, Hz (with --rpm: rpm; negative: the other spin direction).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
-    pub speed: f64,
-    /// Take --speed in rpm.
-    #[arg(long)]
-    pub rpm: bool,
+    #[command(flatten)]
+    pub at: RotorAt,
     /// The AMB plant: inputs are the control currents, the AMB negative stiffness included
     /// (default: the free mechanical rotor, inputs are forces at the AMB stations).
     #[arg(long)]
@@ -32,18 +26,13 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    anyhow::ensure!(args.speed.is_finite(), "--speed must be a finite number");
-    let study = study(&args.rotor)?;
+    let speed_hz = args.at.hz()?;
+    let study = study(&args.at.rotor)?;
     let spec = &study.spec;
     let kind = if args.amb {
         PlantKind::Amb
     } else {
         PlantKind::Mechanical
-    };
-    let speed_hz = if args.rpm {
-        args.speed / 60.0
-    } else {
-        args.speed
     };
     let m = study.plant(speed_hz, kind, args.analytic)?;
     let (ss, poles) = (&m.plant, &m.poles);
@@ -68,13 +57,8 @@ pub fn run(args: &Args) -> Result<()> {
         ss.inputs().join(" "),
         ss.outputs().join(" ")
     );
-    let mut p = poles.clone();
-    p.sort_by(|a, b| {
-        a.im.abs()
-            .total_cmp(&b.im.abs())
-            .then(a.re.total_cmp(&b.re))
-    });
-    let prow: Vec<Vec<Cell>> = p
+    let prow: Vec<Vec<Cell>> = m
+        .poles_by_frequency()
         .iter()
         .map(|l| {
             vec![

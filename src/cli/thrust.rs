@@ -35,7 +35,6 @@ pub fn show(study: &Study, step: f64, output: &Output) -> Result<()> {
         .thrust_response(step)
         .context("the rotor file has no [thrust] table")??;
     let axis = &r.axis;
-    let z = &r.step.z_m;
     let table = format!(
         "thrust axis of {}: m = {:.4} kg, k_i = {} N/A, k_s = {} N/m, PD k_p = {} A/m, k_d = {} A s/m\n\
          natural frequency {:.3} Hz, damping ratio {:.4}, static compliance {:.4e} m/N\n\
@@ -50,8 +49,8 @@ pub fn show(study: &Study, step: f64, output: &Output) -> Result<()> {
         r.damping_ratio,
         r.static_compliance_m_per_n,
         step,
-        step / axis.stiffness(),
-        z.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+        r.step_final_m(),
+        r.step_peak_m()
     );
     output.print("thrust", &serde_json::to_value(&r)?, &table)?;
     if let Some(dir) = output.dir()? {

@@ -2,6 +2,7 @@
 //! modal masses), and the Campbell diagram with critical speeds.
 
 mod basis;
+mod branch;
 mod campbell;
 mod conservative;
 mod continuation;

@@ -42,6 +42,20 @@ pub struct PlantModel {
     pub poles: Vec<c64>,
 }
 
+impl PlantModel {
+    /// The poles ordered by `|Im λ|` (the damped natural frequency), then by `Re λ`: the real
+    /// poles first, each conjugate pair together.
+    pub fn poles_by_frequency(&self) -> Vec<c64> {
+        let mut p = self.poles.clone();
+        p.sort_by(|a, b| {
+            a.im.abs()
+                .total_cmp(&b.im.abs())
+                .then(a.re.total_cmp(&b.re))
+        });
+        p
+    }
+}
+
 /// The receptance `X_out / F_in` of the full FE model with its supports, with its peak.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct ReceptanceResponse {

@@ -147,6 +147,13 @@ fn file_rejection(spec: &RotorSpec, rate_factor: f64) -> Result<UnbalanceRejecti
 }
 
 impl RejectionStudy {
+    /// The slowest convergence rate of the filter's loop over the analysed speeds, 1/s (+∞
+    /// when none was analysed).
+    pub fn slowest_convergence_per_s(&self) -> f64 {
+        let rates = self.analysis.iter().map(|p| p.convergence_rate_per_s);
+        rates.fold(f64::INFINITY, f64::min)
+    }
+
     /// The run-up of `kind` with and without the rotor file's unbalance rejection, the ramp at
     /// the file's rate times `rate_factor`.
     pub fn run(

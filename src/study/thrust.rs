@@ -72,4 +72,14 @@ impl ThrustResponse {
             },
         })
     }
+
+    /// The step's final (static) displacement `F / k`, with `k = k_i k_p − k_s`, m.
+    pub fn step_final_m(&self) -> f64 {
+        self.step.force_n / self.axis.stiffness()
+    }
+
+    /// The step response's largest displacement `max_t |z(t)|`, m.
+    pub fn step_peak_m(&self) -> f64 {
+        self.step.z_m.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+    }
 }

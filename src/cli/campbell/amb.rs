@@ -7,7 +7,7 @@
 //! alone asked needs only the tuning.
 
 use crate::cli::common::{wrote, Output};
-use crate::cli::design::{frequencies, smallest_damping, study_as_built};
+use crate::cli::design::{controller_modes, study_as_built};
 use ambrotor::closedloop::whole_campbell::speed_runs;
 use ambrotor::closedloop::{AmbCampbell, LoopController};
 use ambrotor::control::LoopAsBuilt;
@@ -211,11 +211,7 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
         written.push(p);
         let f = figures::ClosedLoopCampbell {
             speeds_hz,
-            controllers: vec![figures::ControllerModes {
-                label: &label,
-                points: frequencies(pts),
-                smallest_damping: smallest_damping(pts),
-            }],
+            controllers: vec![controller_modes(&label, pts)],
             f_max_hz: 1.5 * speeds_hz[speeds_hz.len() - 1].max(100.0),
         };
         written.extend(

@@ -50,6 +50,7 @@ mod recovery_whole;
 mod remedy;
 mod rigid;
 mod round_off;
+mod speed_point;
 mod staged;
 mod weight;
 pub mod whole_campbell;
