@@ -1,6 +1,6 @@
 //! Option groups several subcommands share: the rotor file at a spin speed (`modes`,
-//! `statespace`, `frf`) and
-//! the rotor whose modes are found (`modes`, `campbell`), and table cells of several numbers.
+//! `statespace`, `frf`) and the rotor whose modes are found (`modes`, `campbell`); and the
+//! table cells of several numbers.
 
 use super::design::LoopArg;
 use ambrotor::closedloop::LoopController;
