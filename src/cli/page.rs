@@ -8,7 +8,9 @@ use ambrotor::control::LoopAsBuilt;
 use ambrotor::erom::Erom;
 use ambrotor::report::html::rotor::rotor_svg;
 use ambrotor::report::html::{write_atomic, Block, Page, Section};
-use ambrotor::study::{is_paper_rotor, paper_comparison, DesignSummary, RunupStudy, Study};
+use ambrotor::study::{
+    is_paper_rotor, paper_comparison, DesignSummary, RestModes, RunupStudy, Study,
+};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -67,16 +69,10 @@ const FIGURES: &[(&str, &str, &str, &str, &str)] = &[
 /// The closed-loop modes at rest with the PID (frequency, damping ratio), from the design.
 fn rest_modes(study: &Study) -> Option<Block> {
     let d = study.design(study.design_speeds_hz()?).ok()?;
-    let at_rest = d.analyses.campbell_pid.first()?;
-    let mut rows: Vec<Vec<String>> = Vec::new();
-    let mut last = f64::NAN;
-    for m in &at_rest.modes {
-        if (m.frequency_hz - last).abs() <= 1e-6 * last.abs() || m.frequency_hz > 1000.0 {
-            continue;
-        }
-        last = m.frequency_hz;
-        rows.push(vec![fmt(m.frequency_hz), fmt(m.damping_ratio)]);
-    }
+    let at_rest = RestModes::of(d)?;
+    let rows: Vec<Vec<String>> = (at_rest.modes.iter())
+        .map(|m| vec![fmt(m.frequency_hz), fmt(m.damping_ratio)])
+        .collect();
     Some(Block::table(
         format!(
             "Closed-loop modes at rest with the {} (each a pair, x and y), spin {} Hz",

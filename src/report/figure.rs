@@ -76,6 +76,9 @@ pub struct Panel {
     pub markers: Vec<Marker>,
     /// Draw a legend of the named series.
     pub legend: bool,
+    /// Put the legend below the axes (two columns), as a panel with labelled reference lines
+    /// always does: for a legend too long to sit in a corner of the axes.
+    pub legend_below: bool,
     /// One metre (one unit of plot coordinate) is as long on x as on y: an orbit's circle is
     /// drawn as a circle. The shorter range is widened about its centre to the panel's shape and
     /// the plotting area is narrowed to the exact aspect.
@@ -132,6 +135,7 @@ impl Panel {
             vlines: Vec::new(),
             markers: Vec::new(),
             legend: true,
+            legend_below: false,
             equal_scale: false,
         }
     }
@@ -177,6 +181,12 @@ impl Panel {
 
     pub fn legend(mut self, on: bool) -> Self {
         self.legend = on;
+        self
+    }
+
+    /// The legend below the axes ([`Panel::legend_below`]).
+    pub fn legend_below(mut self) -> Self {
+        self.legend_below = true;
         self
     }
 

@@ -13,6 +13,7 @@ mod memo;
 mod paper;
 mod plant;
 pub mod rejection;
+mod rest_modes;
 mod results;
 mod runup;
 pub mod simulate;
@@ -32,6 +33,7 @@ pub use paper::{
     is_paper_rotor, paper_comparison, PaperRow, PAPER_B5_Z, PAPER_FIG4_PEAKS, PAPER_STATIONS,
 };
 pub use plant::{LinearModelError, PlantModel, ReceptanceResponse};
+pub use rest_modes::{RestModes, REST_MODES_MAX_HZ};
 pub use results::{
     real_shape, BranchCurve, CampbellCurves, CriticalMark, ModeShapes, ShapeLine, StationKind,
     StationMark,
