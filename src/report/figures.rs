@@ -47,46 +47,8 @@ pub fn mode_shapes(shapes: &ModeShapes) -> Figure {
 /// grows: unstable) are crossed and named in the title.
 pub fn campbell(c: &CampbellCurves, rotor: &str) -> Figure {
     let s = &c.speeds_hz;
-    let mut panel = Panel::new("spin speed [Hz]", "natural frequency [Hz]");
-    let mut families: Vec<&str> = Vec::new();
-    let (mut ux, mut uy) = (Vec::new(), Vec::new());
-    let mut unstable: Vec<&str> = Vec::new();
-    for b in &c.branches {
-        let family = b.label.trim_end_matches(['F', 'B']);
-        let i = families
-            .iter()
-            .position(|f| *f == family)
-            .unwrap_or_else(|| {
-                families.push(family);
-                families.len() - 1
-            });
-        let (style, whirl) = if b.forward {
-            (Style::Line, "forward")
-        } else {
-            (Style::Dashed, "backward")
-        };
-        let kind = if b.rigid { "rigid" } else { "elastic" };
-        panel = panel.series(
-            Series::new(
-                format!("{} {whirl} ({kind})", b.label),
-                s.clone(),
-                b.frequency_hz.clone(),
-            )
-            .style(style)
-            .color(i % BLACK_INDEX),
-        );
-        let mut any = false;
-        for ((x, f), z) in s.iter().zip(&b.frequency_hz).zip(&b.damping_ratio) {
-            if *z < 0.0 && f.is_finite() {
-                ux.push(*x);
-                uy.push(*f);
-                any = true;
-            }
-        }
-        if any {
-            unstable.push(&b.label);
-        }
-    }
+    let panel = Panel::new("spin speed [Hz]", "natural frequency [Hz]");
+    let (mut panel, (ux, uy), unstable) = campbell_branches(c, panel);
     panel = panel.series(
         Series::new("1× spin", s.clone(), s.clone())
             .style(Style::Line)
@@ -134,6 +96,56 @@ pub fn campbell(c: &CampbellCurves, rotor: &str) -> Figure {
             .y_range(0.0, 1.25 * fmax)
             .legend(true),
     )
+}
+
+/// The branches of a Campbell diagram on `panel` (one colour per mode family, forward solid,
+/// backward dashed); returns the panel, the points of negative damping and the branches that
+/// have one.
+fn campbell_branches(
+    c: &CampbellCurves,
+    mut panel: Panel,
+) -> (Panel, (Vec<f64>, Vec<f64>), Vec<&str>) {
+    let s = &c.speeds_hz;
+    let mut families: Vec<&str> = Vec::new();
+    let (mut ux, mut uy) = (Vec::new(), Vec::new());
+    let mut unstable: Vec<&str> = Vec::new();
+    for b in &c.branches {
+        let family = b.label.trim_end_matches(['F', 'B']);
+        let i = families
+            .iter()
+            .position(|f| *f == family)
+            .unwrap_or_else(|| {
+                families.push(family);
+                families.len() - 1
+            });
+        let (style, whirl) = if b.forward {
+            (Style::Line, "forward")
+        } else {
+            (Style::Dashed, "backward")
+        };
+        let kind = if b.rigid { "rigid" } else { "elastic" };
+        panel = panel.series(
+            Series::new(
+                format!("{} {whirl} ({kind})", b.label),
+                s.clone(),
+                b.frequency_hz.clone(),
+            )
+            .style(style)
+            .color(i % BLACK_INDEX),
+        );
+        let mut any = false;
+        for ((x, f), z) in s.iter().zip(&b.frequency_hz).zip(&b.damping_ratio) {
+            if *z < 0.0 && f.is_finite() {
+                ux.push(*x);
+                uy.push(*f);
+                any = true;
+            }
+        }
+        if any {
+            unstable.push(&b.label);
+        }
+    }
+    (panel, (ux, uy), unstable)
 }
 
 /// Frequency responses of one input-output pair (log-log): one curve per `(label, magnitude,
@@ -278,66 +290,136 @@ pub fn bode(title: &str, gain_label: &str, hz: &[f64], h: &[faer::c64]) -> Figur
 }
 
 /// The run-up diagram: at each sensor the amplitude envelope (µm) against spin speed, one curve
-/// per controller, the critical speeds marked.
+/// per controller; on each curve its controller's critical speeds inside the run's range (the
+/// closed-loop crossings with 1× on the loop as built: forward filled circles, backward hollow
+/// squares, a crossing of unknown whirl a cross), and the rotor-only crossings as lines for a
+/// rotor on supports.
 pub fn runup(r: &crate::study::RunupStudy, rotor: &str) -> Figure {
     let mut fig = Figure::new(format!(
         "{rotor}: run-up {:.0} → {:.0} Hz at {:.0} Hz/s",
         r.start_hz, r.end_hz, r.rate_hz_per_s
     ));
-    for (k, sensor) in r.sensors.iter().enumerate() {
-        let mut p = Panel::new(
-            if k + 1 == r.sensors.len() {
-                "spin speed [Hz]"
-            } else {
-                ""
-            },
-            format!("amplitude at {sensor} [µm]"),
-        );
-        for (i, run) in r.runs.iter().enumerate() {
-            let label = match run.summary.controller {
-                crate::control::ControllerKind::Pid => "PID",
-                crate::control::ControllerKind::Lq => "PID + LQ",
-                crate::control::ControllerKind::Lqg => "PID + LQG",
-            };
-            let y: Vec<f64> = run.envelope_m[k].iter().map(|v| 1e6 * v).collect();
-            p = p.series(
-                Series::new(label, run.envelope_speed_hz.clone(), y)
-                    .style(if i == 0 { Style::Line } else { Style::Dashed })
-                    .color(i),
-            );
-        }
-        for c in &r.critical_speeds_hz {
-            p = p.vline(*c, format!("critical speed {c:.0} Hz"));
-        }
-        // Log amplitude: PID + LQ's micrometres beside a run that left the air gap, which is
-        // drawn up to it (the rest is in the CSV).
-        let values = || {
-            r.runs
-                .iter()
-                .flat_map(|run| run.envelope_m[k].iter().copied())
-                .filter(|v| v.is_finite() && *v > 0.0)
-        };
-        let top = values().fold(0.0, f64::max);
-        let shown = top.min(r.air_gap_m);
-        if shown > 0.0 {
-            let lo = values().fold(f64::INFINITY, f64::min).max(1e-3 * shown);
-            p = p.log_y().y_range(1e6 * 0.8 * lo, 1e6 * 1.5 * shown);
-        }
-        if top > r.air_gap_m {
-            let (a, b) = (r.start_hz, r.end_hz);
-            let gap = 1e6 * r.air_gap_m;
-            p = p.series(
-                Series::new(
-                    "AMB air gap (the rotor left it)",
-                    vec![a, b],
-                    vec![gap, gap],
-                )
-                .style(Style::Dashed)
-                .color(BLACK_INDEX),
-            );
-        }
-        fig = fig.panel(p.legend(true));
+    for k in 0..r.sensors.len() {
+        fig = fig.panel(runup_panel(r, k));
     }
-    let h = 350 * r.sensors.len().max(1) as u32 + 100;
+    let h = 450 * r.sensors.len().max(1) as u32 + 100;
     fig.size(1000, h)
+}
+
+/// The run-up panel of sensor `k` ([`runup`]).
+fn runup_panel(r: &crate::study::RunupStudy, k: usize) -> Panel {
+    let x_label = if k + 1 == r.sensors.len() {
+        "spin speed [Hz]"
+    } else {
+        ""
+    };
+    let mut p = Panel::new(x_label, format!("amplitude at {} [µm]", r.sensors[k]));
+    // Log amplitude: PID + LQ's micrometres beside a run that left the air gap, which is
+    // drawn up to it (the rest is in the CSV).
+    let values = || {
+        r.runs
+            .iter()
+            .flat_map(|run| run.envelope_m[k].iter().copied())
+            .filter(|v| v.is_finite() && *v > 0.0)
+    };
+    let top = values().fold(0.0, f64::max);
+    let shown = top.min(r.air_gap_m);
+    let range = (shown > 0.0).then(|| {
+        let lo = values().fold(f64::INFINITY, f64::min).max(1e-3 * shown);
+        (1e6 * 0.8 * lo, 1e6 * 1.5 * shown)
+    });
+    for (i, run) in r.runs.iter().enumerate() {
+        let label = run.summary.controller.label_with(&r.law_label);
+        let y: Vec<f64> = run.envelope_m[k].iter().map(|v| 1e6 * v).collect();
+        p = p.series(
+            Series::new(label.as_str(), run.envelope_speed_hz.clone(), y.clone())
+                .style(if i == 0 { Style::Line } else { Style::Dashed })
+                .color(i),
+        );
+        for s in crossing_marks(r, run, (&y, range), &label) {
+            p = p.series(s.color(i));
+        }
+    }
+    for c in r.rotor_only_in_range() {
+        p = p.vline(c, format!("rotor-only critical speed {c:.0} Hz"));
+    }
+    if let Some((lo, hi)) = range {
+        p = p.log_y().y_range(lo, hi);
+    }
+    if top > r.air_gap_m {
+        let (a, b) = (r.start_hz, r.end_hz);
+        let gap = 1e6 * r.air_gap_m;
+        p = p.series(
+            Series::new(
+                "AMB air gap (the rotor left it)",
+                vec![a, b],
+                vec![gap, gap],
+            )
+            .style(Style::Dashed)
+            .color(BLACK_INDEX),
+        );
+    }
+    p.legend(true).legend_below()
+}
+
+/// The marks of `run`'s critical speeds in the run's range on its envelope `y` (µm, at the
+/// run's bin centres; read by linear interpolation, held inside the axis range `range` of a
+/// log axis so that a crossing where the envelope is zero or beyond the gap still shows):
+/// one series per whirl (forward, backward, unknown), named after controller `label`.
+fn crossing_marks(
+    r: &crate::study::RunupStudy,
+    run: &crate::study::RunupRun,
+    (y, range): (&[f64], Option<(f64, f64)>),
+    label: &str,
+) -> Vec<Series> {
+    use crate::modal::Whirl;
+    let x = &run.envelope_speed_hz;
+    let at = |c: f64| {
+        let v = interpolate(x, y, c);
+        match range {
+            Some((lo, _)) if v.is_nan() || v < lo => lo,
+            Some((_, hi)) if v > hi => hi,
+            _ => v,
+        }
+    };
+    let kinds = [
+        (Some(Whirl::Forward), "forward", Style::Points),
+        (Some(Whirl::Backward), "backward", Style::Squares),
+        (None, "rotor-only", Style::Crosses),
+    ];
+    let mut out = Vec::new();
+    for (whirl, name, style) in kinds {
+        let xs: Vec<f64> = r
+            .crossings_in_range(run)
+            .filter(|c| c.whirl == whirl)
+            .map(|c| c.speed_hz)
+            .collect();
+        if xs.is_empty() {
+            continue;
+        }
+        let ys = xs.iter().map(|&c| at(c)).collect();
+        let what = if whirl.is_some() {
+            format!("{label}: {name} crossing with 1×")
+        } else {
+            format!("{label}: {name} critical speed")
+        };
+        out.push(Series::new(what, xs, ys).style(style));
+    }
+    out
+}
+
+/// `y(x)` at `c` by linear interpolation over increasing `x` (the end values beyond them; NaN
+/// when empty).
+fn interpolate(x: &[f64], y: &[f64], c: f64) -> f64 {
+    let k = x.partition_point(|v| *v < c);
+    match (k.checked_sub(1), x.get(k)) {
+        (None, Some(_)) => y[0],
+        (Some(j), None) => y[j],
+        (Some(j), Some(&b)) => {
+            let a = x[j];
+            let t = if b > a { (c - a) / (b - a) } else { 0.0 };
+            y[j] + t * (y[k] - y[j])
+        }
+        (None, None) => f64::NAN,
+    }
 }

@@ -186,6 +186,22 @@ pub fn law_name(law: &ControllerLaw) -> &'static str {
     }
 }
 
+/// The name of the radial law the rotor file's AMBs run ([`law_name`] of each AMB's law, its
+/// override or the common one; `per-AMB laws of different kinds` when they differ).
+pub fn law_of(spec: &RotorSpec) -> &'static str {
+    let radial = &spec.controller.radial;
+    let mut names = spec
+        .ambs
+        .iter()
+        .map(|a| law_name(&radial.for_amb(&a.name).law));
+    let first = names.next().unwrap_or_else(|| law_name(&radial.law));
+    if names.all(|n| n == first) {
+        first
+    } else {
+        "per-AMB laws of different kinds"
+    }
+}
+
 /// The run-ups of a rotor file.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunupStudy {
@@ -196,8 +212,18 @@ pub struct RunupStudy {
     /// The rotor file's rate, Hz/s (equal to `rate_hz_per_s` unless the run was sped up).
     pub file_rate_hz_per_s: f64,
     pub duration_s: f64,
+    /// The design's LQ targets (the elastic 1× crossings of the FE rotor's own Campbell
+    /// diagram); the speeds a run traverses are its controller's closed-loop crossings
+    /// ([`RunupStudy::crossings_in_range`]).
     pub critical_speeds_hz: Vec<f64>,
+    /// The rotor-only 1× crossings (the FE model on its `[[bearing]]` supports), only for a
+    /// rotor that has such supports; empty for a free-free one (its crossings are no speeds of
+    /// the machine).
+    pub rotor_only_speeds_hz: Vec<f64>,
     pub sensors: Vec<String>,
+    /// The AMBs (simulation order) and the air gap of each, m (None without a magnetic circuit).
+    pub ambs: Vec<String>,
+    pub amb_air_gaps_m: Vec<Option<f64>>,
     /// The unbalance the run used when the rotor file gives none (see [`RunupStudy::run`]).
     pub default_unbalance: Option<String>,
     /// The smallest AMB air gap, m (infinite when no AMB gives its magnetic circuit): a
@@ -207,8 +233,11 @@ pub struct RunupStudy {
     pub runs: Vec<RunupRun>,
     /// The rotor file's backup bearings.
     pub backup_bearings: Vec<crate::input::BackupBearing>,
-    /// The radial law of the rotor file ([`law_name`]).
+    /// The radial law of the rotor file ([`law_of`]).
     pub law: String,
+    /// The short name of that law the controllers' labels use
+    /// ([`crate::control::radial_law_name`]: `PID`, `transfer function`, ...).
+    pub law_label: String,
     /// The API 617 separation checks of every run that stayed in the air gap.
     pub api617: Vec<RunupSeparation>,
     /// The controllers asked for that could not be designed or built, with the reason: the
@@ -232,6 +261,29 @@ impl RunupRun {
 }
 
 impl RunupStudy {
+    /// The critical speeds of `run`'s controller inside the run's speed range (its closed-loop
+    /// crossings with 1× on the loop as built when the run's controllers are a design's, with
+    /// their whirl; the rotor-only crossings otherwise, [`Summary::critical_speeds_from`]).
+    pub fn crossings_in_range<'a>(
+        &self,
+        run: &'a RunupRun,
+    ) -> impl Iterator<Item = &'a crate::sim::passage::CriticalPassage> + 'a {
+        let (lo, hi) = (
+            self.start_hz.min(self.end_hz),
+            self.start_hz.max(self.end_hz),
+        );
+        (run.summary.critical_speeds.iter()).filter(move |c| (lo..=hi).contains(&c.speed_hz))
+    }
+
+    /// The rotor-only crossings ([`RunupStudy::rotor_only_speeds_hz`]) inside the run's range.
+    pub fn rotor_only_in_range(&self) -> impl Iterator<Item = f64> + '_ {
+        let (lo, hi) = (
+            self.start_hz.min(self.end_hz),
+            self.start_hz.max(self.end_hz),
+        );
+        (self.rotor_only_speeds_hz.iter().copied()).filter(move |c| (lo..=hi).contains(c))
+    }
+
     /// The run-ups of the controllers of `opts`, designed for the run
     /// ([`Simulation::for_controllers`]).
     pub fn run(
@@ -303,7 +355,10 @@ impl RunupStudy {
             file_rate_hz_per_s: file_rate,
             duration_s: opt.duration_s,
             critical_speeds_hz: sim.design.critical_speeds_hz.clone(),
+            rotor_only_speeds_hz: rotor_only(spec, &sim),
             sensors: sim.sensors.clone(),
+            ambs: sim.ambs.clone(),
+            amb_air_gaps_m: air_gaps(&sim),
             default_unbalance,
             air_gap_m: spec
                 .ambs
@@ -312,7 +367,8 @@ impl RunupStudy {
                 .fold(f64::INFINITY, f64::min),
             runs,
             backup_bearings: spec.sim.backup_bearings.clone(),
-            law: law_name(&spec.controller.radial.law).into(),
+            law: law_of(spec).into(),
+            law_label: crate::control::radial_law_name(spec).into(),
             api617,
             failed,
         })
@@ -355,6 +411,25 @@ impl RunupStudy {
             wall_time_s,
         })
     }
+}
+
+/// The rotor-only crossings of `sim` ([`RunupStudy::rotor_only_speeds_hz`]): the design's, or
+/// for a simulation that designed its own controllers its FE rotor's crossings when the rotor
+/// has supports.
+fn rotor_only(spec: &RotorSpec, sim: &Simulation) -> Vec<f64> {
+    match &sim.design.critical {
+        Some(m) => m.rotor_only_hz.clone(),
+        None if !spec.bearings.is_empty() => sim.design.critical_speeds_hz.clone(),
+        None => Vec::new(),
+    }
+}
+
+/// Each AMB's air gap in `sim`, m (None without a magnetic circuit).
+fn air_gaps(sim: &Simulation) -> Vec<Option<f64>> {
+    (0..sim.ambs.len())
+        .map(|a| sim.rotor.actuators.get(2 * a).and_then(|x| x.circuit))
+        .map(|c| c.map(|c| c.2))
+        .collect()
 }
 
 /// The amplitude envelope of a run: the largest of each sensor's `amplitude` (per sample) in

@@ -57,6 +57,7 @@ mod plane_split;
 mod prepared_response;
 mod rejection_example;
 mod report_counts;
+mod report_runup;
 mod report_study;
 mod rigid_shape;
 mod ross_import;

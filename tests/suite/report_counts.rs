@@ -112,6 +112,8 @@ fn one_report_computes_each_stage_once_and_names_one_set_of_critical_speeds() {
     runups_traverse_the_designs_crossings(&files);
     let ufu = report("examples/ufu_amb_rig.toml");
     the_ufu_rigs_page_holds_none_of_the_examples_numbers(&dir, &ufu);
+    the_runup_section_says_where_the_rotor_is(&dir);
+    the_ufu_rigs_page_names_its_controller(&ufu);
     let ufu_files = json_files(ufu.path());
     one_campbell_and_one_design(&ufu_files);
     one_set_of_critical_speeds(&ufu_files, 3);
@@ -336,4 +338,72 @@ fn the_ufu_rigs_page_holds_none_of_the_examples_numbers(
     let zeta = |k: usize| modes[k]["damping_ratio"].as_f64().unwrap();
     let stated = format!("ζ {:.2} and {:.3}", zeta(0), zeta(1));
     assert!(seed_page.contains(&stated), "{stated} not in the caption");
+}
+
+/// The run-up section renders, per controller, its largest displacement at each AMB against
+/// that AMB's air gap (runup.json `max_amb_displacement_m`, `amb_air_gaps_m`, in the page's
+/// words and rounding), whether it left the gap (the example's runs stay inside: `left_gap`
+/// null, the cell `no`), and the static operating point of each controller at each AMB.
+fn the_runup_section_says_where_the_rotor_is(seed: &tempfile::TempDir) {
+    let page = std::fs::read_to_string(seed.path().join("report.html")).unwrap();
+    let runup: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(seed.path().join("runup.json")).unwrap())
+            .unwrap();
+    for h in [
+        "<th>largest displacement at each AMB (of its air gap)</th>",
+        "<th>left the air gap</th>",
+        "<th>closed-loop crossings with 1× in the run [Hz] (F forward, B backward)</th>",
+    ] {
+        assert!(page.contains(h), "no column {h}");
+    }
+    assert!(page.contains("Static operating point per controller and AMB at the run's start speed"));
+    let ambs = runup["ambs"].as_array().unwrap();
+    let gaps = runup["amb_air_gaps_m"].as_array().unwrap();
+    assert_eq!(ambs.len(), 2);
+    for run in runup["runs"].as_array().unwrap() {
+        let s = &run["summary"];
+        assert!(s["left_gap"].is_null());
+        let cells: Vec<String> = ambs
+            .iter()
+            .zip(gaps)
+            .zip(s["max_amb_displacement_m"].as_array().unwrap())
+            .map(|((a, g), d)| {
+                let (g, d) = (g.as_f64().unwrap(), d.as_f64().unwrap());
+                format!(
+                    "{}: {:.1} µm ({:.1} % of its {:.0} µm gap)",
+                    a.as_str().unwrap(),
+                    1e6 * d,
+                    100.0 * d / g,
+                    1e6 * g
+                )
+            })
+            .collect();
+        // (A long cell carries a class: the cell is matched from its text on.)
+        let cell = format!(">{}</td><td>no</td>", cells.join("; "));
+        assert!(page.contains(&cell), "no cell {cell}");
+        let sp = &s["static_point"];
+        let controller = s["controller"].as_str().unwrap();
+        assert_eq!(sp["ambs"].as_array().unwrap().len(), 2, "{controller}");
+    }
+    // One static row per controller and AMB, under the table's caption.
+    let table = page
+        .split("Static operating point per controller and AMB")
+        .nth(1)
+        .unwrap();
+    let table = &table[..table.find("</table>").unwrap()];
+    assert_eq!(table.matches("<tr><td>").count(), 6, "{table}");
+}
+
+/// The UFU rig runs transfer functions: its page never calls its controller the paper's
+/// double lead-lag of eq. 27, and its run-up names the file's law.
+fn the_ufu_rigs_page_names_its_controller(ufu: &tempfile::TempDir) {
+    let page = std::fs::read_to_string(ufu.path().join("report.html")).unwrap();
+    let text = prose(&page);
+    for paper in ["eq. 27", "double lead-lag"] {
+        assert!(!page.contains(paper), "the UFU page says {paper}");
+    }
+    assert!(
+        text.contains("transfer function alone (the file's transfer-function controller)"),
+        "the run-up does not name the file's law"
+    );
 }

@@ -22,9 +22,11 @@ pub(super) fn section(d: &Design, has_range: bool) -> Option<Section> {
         "api617-crossings",
         "API 617 at the critical speeds of the machine",
     )
-    .block(Block::text(
+    .block(Block::text(super::verdicts::relabel(
         "Each controller's critical speeds are the crossings of its closed-loop Campbell diagram with 1× (PID alone and PID + LQG on the loop as built around the whole rotor, PID + LQ on the design model). At a forward crossing the amplification factor (AF) is the API 617 unbalance response's peak within the crossing's half-power band; otherwise (a backward crossing, which the forward unbalance does not excite, or no peak there) it is 1/(2ζ) of the crossing's pole. Where ζ ≤ 0 the loop is unstable at the crossing: there is no amplification factor and the standard's largest margin is required.",
-    ));
+        law,
+    )));
+    s = s.block(Block::text(failures(d, has_range)));
     for (c, list, key) in [
         (LoopController::Pid, &rows.pid, "pid"),
         (LoopController::Lq, &rows.lq, "lq"),
@@ -56,6 +58,55 @@ pub(super) fn section(d: &Design, has_range: bool) -> Option<Section> {
         ));
     }
     (s.blocks.len() > 1).then_some(s)
+}
+
+/// The API 617 failures at the crossings in words, each with its controller, speed, whirl and
+/// margins (or that there is none, or that nothing is judged without an operating range).
+fn failures(d: &Design, has_range: bool) -> String {
+    if !has_range {
+        return "API 617 separation margins: not judged, the rotor file has no [operating] speed range.".into();
+    }
+    let rows = &d.analyses.api617_crossings;
+    let law = d.synthesis.law;
+    let mut failed = Vec::new();
+    let mut judged = 0;
+    for (c, list) in [
+        (LoopController::Pid, &rows.pid),
+        (LoopController::Lq, &rows.lq),
+        (LoopController::Lqg, &rows.lqg),
+    ] {
+        for r in list {
+            judged += usize::from(r.check.pass.is_some());
+            if r.check.pass != Some(false) {
+                continue;
+            }
+            let margins = match (r.check.margin_percent, r.check.required_margin_percent) {
+                (Some(sm), Some(req)) => {
+                    format!(": {sm:.1} % from the operating range, {req:.1} % required")
+                }
+                _ => String::new(),
+            };
+            let whirl = match r.crossing.whirl {
+                Some(Whirl::Forward) => " (forward)",
+                Some(Whirl::Backward) => " (backward)",
+                None => "",
+            };
+            failed.push(format!(
+                "{} at {:.1} Hz{whirl}{margins}",
+                c.label_with(law),
+                r.crossing.speed_hz
+            ));
+        }
+    }
+    if failed.is_empty() {
+        format!("API 617 separation margins: no crossing fails ({judged} judged).")
+    } else {
+        format!(
+            "API 617 FAILS at {} of the {judged} crossings judged: {}.",
+            failed.len(),
+            failed.join("; ")
+        )
+    }
 }
 
 /// One row of controller `c`'s table.

@@ -14,11 +14,13 @@ pub(super) fn iso_section(study: &Study) -> Option<Section> {
     let a = &design.analyses.acceptance;
     let opt = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1}"));
     let mut rows = Vec::new();
-    for (name, v) in [("PID alone", &a.pid), ("PID + LQG", &a.lqg)] {
+    let law = ambrotor::control::radial_law_name(&study.spec);
+    let [pid, _, lqg] = ambrotor::control::ControllerKind::ALL.map(|c| c.label_with(law));
+    for (name, v) in [(format!("{pid} alone"), &a.pid), (lqg, &a.lqg)] {
         for ax in v.axes.iter().flatten() {
             let st = &ax.stability;
             rows.push(vec![
-                name.to_string(),
+                name.clone(),
                 ax.axis.clone(),
                 format!("{:.2}", st.sensitivity_peak),
                 format!("{:.1}", 20.0 * st.sensitivity_peak.log10()),
@@ -55,7 +57,7 @@ pub(super) fn iso_section(study: &Study) -> Option<Section> {
     Some(
         Section::new("iso", "Sensitivity, margins and ISO 14839-3 zones")
             .block(Block::table(
-                format!("At the controller input, where ISO 14839-3 takes it (excitation added to the sensor signal, one axis at a time, every other loop closed), with {chain}: peak |S| per axis, its ISO 14839-3 zone (A below 3 = 9.5 dB, B below 4 = 12 dB, C below 5 = 14 dB, D above), the gain and phase margins of the loop broken there, the worst of rest and the critical speeds; ambrotor design, design.json (sensitivity_peaks, iso_zone, gain_margin_db, phase_margin_deg; *_pid for PID alone)"),
+                super::verdicts::relabel(&format!("At the controller input, where ISO 14839-3 takes it (excitation added to the sensor signal, one axis at a time, every other loop closed), with {chain}: peak |S| per axis, its ISO 14839-3 zone (A below 3 = 9.5 dB, B below 4 = 12 dB, C below 5 = 14 dB, D above), the gain and phase margins of the loop broken there, the worst of rest and the critical speeds; ambrotor design, design.json (sensitivity_peaks, iso_zone, gain_margin_db, phase_margin_deg; *_pid for PID alone)"), law),
                 &[
                     "controller",
                     "axis",
@@ -71,7 +73,7 @@ pub(super) fn iso_section(study: &Study) -> Option<Section> {
             ))
             .block(Block::table(
                 "The input-side loop (broken at the current input of the full-state LQ loop, the design model without the chain): peak |S| per axis over rest and the critical speeds; design.json (sensitivity_peaks_lq_input_side, sensitivity_peaks_pid_input_side)",
-                &["axis", "PID", "PID + LQ", "zone (PID + LQ)"],
+                &["axis", &pid, &format!("{pid} + LQ"), &format!("zone ({pid} + LQ)")],
                 input_side,
             )),
     )

@@ -4,9 +4,12 @@
 
 use super::{data_links, fmt};
 use crate::cli::simulate::{contact_figure_pair, ContactTrace};
+use ambrotor::modal::Whirl;
 use ambrotor::report::html::{Block, Section};
 use ambrotor::report::write_csv;
-use ambrotor::sim::ControllerKind;
+use ambrotor::sim::static_point::SAG_FRACTION;
+use ambrotor::sim::verdict::Summary;
+use ambrotor::sim::{AmbStatic, ControllerKind, StaticPoint};
 use ambrotor::study::{RunupRun, RunupSeparation, RunupStudy};
 use std::path::Path;
 
@@ -17,15 +20,21 @@ pub(super) const FIGURE_STEMS: [&str; 3] = [
     "report_runup_contact",
 ];
 
-/// What each controller is, in the words of the rotor file's law.
-fn controller_words(kind: ControllerKind, law: &str) -> String {
+/// What each controller is, in the words of the rotor file's law `law` (`label`: its short name,
+/// [`RunupStudy::law_label`]).
+fn controller_words(kind: ControllerKind, (law, label): (&str, &str)) -> String {
     match kind {
-        ControllerKind::Pid => format!("PID alone (the file's {law})"),
-        ControllerKind::Lq => format!("PID + LQ (the {law} with the full-state LQ)"),
+        ControllerKind::Pid => format!("{label} alone (the file's {law})"),
+        ControllerKind::Lq => format!("{label} + LQ (the {law} with the full-state LQ)"),
         ControllerKind::Lqg => {
-            format!("PID + LQG (the {law} with the LQ on a Kalman filter: what a DSP runs)")
+            format!("{label} + LQG (the {law} with the LQ on a Kalman filter: what a DSP runs)")
         }
     }
+}
+
+/// The law's names of `r` for [`controller_words`].
+fn law(r: &RunupStudy) -> (&str, &str) {
+    (&r.law, &r.law_label)
 }
 
 /// The run-up section of the page.
@@ -52,8 +61,8 @@ pub(super) fn section(r: &RunupStudy, dir: &Path, (name, rotor): (&str, &str)) -
         .iter()
         .map(|run| verdict_row(r, run))
         .chain(r.failed.iter().map(|f| {
-            let mut row = vec![controller_words(f.controller, &r.law)];
-            row.extend(std::iter::repeat_n("-".to_string(), 6));
+            let mut row = vec![controller_words(f.controller, law(r))];
+            row.extend(std::iter::repeat_n("-".to_string(), 9));
             row.push(format!(
                 "NOT RUN: the controller could not be designed: {}",
                 f.reason
@@ -66,16 +75,22 @@ pub(super) fn section(r: &RunupStudy, dir: &Path, (name, rotor): (&str, &str)) -
         &[
             "controller",
             "verdict",
-            "largest displacement [m]",
+            "largest displacement at a sensor [m]",
+            "largest displacement at each AMB (of its air gap)",
+            "left the air gap",
             "largest current [A]",
             "current beyond bias",
             "touchdowns (peak force, penetration)",
+            "closed-loop crossings with 1× in the run [Hz] (F forward, B backward)",
             "critical speeds passed [Hz]",
             "what the simulation saw",
         ],
         rows,
     ));
-    let rows: Vec<Vec<String>> = r.api617.iter().map(separation_row).collect();
+    s = s.block(static_table(r));
+    let rows: Vec<Vec<String>> = (r.api617.iter())
+        .map(|a| separation_row(a, &r.law_label))
+        .collect();
     if !rows.is_empty() {
         s = s.block(Block::table(
             "API 617 separation margins of the run-up's response peaks near each critical speed (amplification factor AF by the half-power method on the run-up envelope, AF < 2.5 needs no margin; margins against the rotor file's [operating] range; a run that left the air gap is not read; where the loop as built is unstable the peak is a growing transient, not a resonance, and no margin is claimed)",
@@ -119,12 +134,17 @@ fn envelope_figure(r: &RunupStudy, rotor: &str, svg: &str) -> Block {
     let who: Vec<String> = r
         .runs
         .iter()
-        .map(|run| controller_words(run.summary.controller, &r.law))
+        .map(|run| controller_words(run.summary.controller, law(r)))
         .collect();
+    let rotor_only = if r.rotor_only_speeds_hz.is_empty() {
+        String::new()
+    } else {
+        " The rotor-only crossings (the FE rotor on its supports, campbell.json) are the dashed lines.".to_string()
+    };
     Block::figure(
         svg,
         format!(
-            "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz: {}; critical speeds marked.{shortened}{} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
+            "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz: {}. On each controller's curve, its critical speeds inside the run's range: the crossings of its closed-loop Campbell diagram with 1× on the loop as built (design.json closed_loop_critical_speeds_hz), forward whirl filled circles, backward hollow squares, as the design lists them; each is in the table below with whether the run passed it.{rotor_only}{shortened}{} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
             r.start_hz,
             r.end_hz,
             r.sample_rate_hz,
@@ -137,6 +157,7 @@ fn envelope_figure(r: &RunupStudy, rotor: &str, svg: &str) -> Block {
     )
 }
 
+/// One controller's row of the verdict table.
 fn verdict_row(r: &RunupStudy, run: &RunupRun) -> Vec<String> {
     let m = &run.summary;
     let beyond: Vec<String> = m
@@ -152,30 +173,158 @@ fn verdict_row(r: &RunupStudy, run: &RunupRun) -> Vec<String> {
         .filter(|((_, f), _)| **f > 0.0)
         .map(|((b, f), p)| format!("{b}: {f:.0} N, {:.1} µm", 1e6 * p))
         .collect();
+    let crossings: Vec<String> = r
+        .crossings_in_range(run)
+        .map(|c| {
+            let w = match c.whirl {
+                Some(Whirl::Forward) => " F",
+                Some(Whirl::Backward) => " B",
+                None => "",
+            };
+            format!("{:.1}{w}", c.speed_hz)
+        })
+        .collect();
+    let or = |v: Vec<String>, none: &str| {
+        if v.is_empty() {
+            none.to_string()
+        } else {
+            v.join("; ")
+        }
+    };
     vec![
-        controller_words(m.controller, &r.law),
+        controller_words(m.controller, law(r)),
         run.verdict.words(),
         fmt(m.max_displacement_m.iter().copied().fold(0.0, f64::max)),
+        amb_displacements(r, m),
+        left_gap(m),
         fmt(m.max_current_a.iter().copied().fold(0.0, f64::max)),
-        if beyond.is_empty() {
-            "no".into()
-        } else {
-            beyond.join("; ")
-        },
+        or(beyond, "no"),
         if contact.is_empty() {
             "none".into()
         } else {
             format!("{}: {}", m.touchdowns.len(), contact.join("; "))
         },
+        or(crossings, "none"),
         format!("{:.1?}", m.passed_critical_speeds_hz),
         m.verdict.clone(),
     ]
 }
 
-fn separation_row(a: &RunupSeparation) -> Vec<String> {
+/// Each AMB's largest radial displacement in the run, with its fraction of the air gap.
+fn amb_displacements(r: &RunupStudy, m: &Summary) -> String {
+    let cells: Vec<String> = (r.ambs.iter().zip(&m.max_amb_displacement_m))
+        .zip(&r.amb_air_gaps_m)
+        .map(|((a, d), gap)| match gap {
+            Some(g) => format!(
+                "{a}: {:.1} µm ({:.1} % of its {:.0} µm gap)",
+                1e6 * d,
+                100.0 * d / g,
+                1e6 * g
+            ),
+            None => format!("{a}: {:.1} µm", 1e6 * d),
+        })
+        .collect();
+    if cells.is_empty() {
+        "-".into()
+    } else {
+        cells.join("; ")
+    }
+}
+
+/// Where the rotor left an AMB's air gap, in words (`no` when it stayed inside).
+fn left_gap(m: &Summary) -> String {
+    match &m.left_gap {
+        Some(l) => format!(
+            "LEFT the gap at {}: {:.1} Hz (t = {:.3} s), {:.1} µm against its {:.0} µm gap",
+            l.amb,
+            l.speed_hz,
+            l.time_s,
+            1e6 * l.displacement_m,
+            1e6 * l.air_gap_m
+        ),
+        None if m.diverged_at_s.is_some() => "the motion diverged".into(),
+        None => "no".into(),
+    }
+}
+
+/// The static operating point of each controller's loop per AMB: where the rotor hangs under
+/// its weight at the run's start speed, the currents that hold it there, and the flags.
+fn static_table(r: &RunupStudy) -> Block {
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for run in &r.runs {
+        let who = run.summary.controller.label_with(&r.law_label);
+        let Some(sp) = &run.summary.static_point else {
+            let mut row = vec![who, "-".into()];
+            row.extend(std::iter::repeat_n("-".to_string(), 5));
+            row.push("not solved: the loop's static point could not be found".into());
+            rows.push(row);
+            continue;
+        };
+        for a in &sp.ambs {
+            rows.push(static_row(&who, sp, a));
+        }
+    }
+    Block::table(
+        format!("Static operating point per controller and AMB at the run's start speed, {:.0} Hz (runup.json summary.static_point): the loop as the simulation builds it under gravity, the linear loop's equilibrium refined by Newton's method on the AMB force law; flagged beyond {:.0} % of the air gap, over the current limit, or where the loop cannot hold the rotor (unstable at rest); a vertical rotor carries no weight on its radial AMBs and hangs at their centres", r.start_hz, 100.0 * SAG_FRACTION),
+        &[
+            "controller",
+            "AMB",
+            "displacement x, y [µm]",
+            "of the air gap [%]",
+            "current x, y [A]",
+            "bias [A]",
+            "current limit [A]",
+            "flags",
+        ],
+        rows,
+    )
+}
+
+/// One AMB's row of [`static_table`].
+fn static_row(who: &str, sp: &StaticPoint, a: &AmbStatic) -> Vec<String> {
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+    let [x, y] = a.displacement_m;
+    let [ix, iy] = a.current_a;
+    let mut flags = Vec::new();
+    if sp.spectral_radius >= 1.0 {
+        flags.push(format!(
+            "the loop is UNSTABLE at rest (|z| {:.5}): it cannot hold the rotor here",
+            sp.spectral_radius
+        ));
+    }
+    if a.beyond_sag_fraction {
+        flags.push(format!(
+            "hangs beyond {:.0} % of the air gap",
+            100.0 * SAG_FRACTION
+        ));
+    }
+    if a.over_limit {
+        flags.push("bias plus static current OVER the current limit".into());
+    }
+    vec![
+        who.to_string(),
+        a.amb.clone(),
+        format!("{:.2}, {:.2}", 1e6 * x, 1e6 * y),
+        if a.gap_fraction.is_finite() {
+            format!("{:.1}", 100.0 * a.gap_fraction)
+        } else {
+            "-".into()
+        },
+        format!("{ix:.3}, {iy:.3}"),
+        opt(a.bias_current_a),
+        opt(a.current_limit_a),
+        if flags.is_empty() {
+            "none".into()
+        } else {
+            flags.join("; ")
+        },
+    ]
+}
+
+fn separation_row(a: &RunupSeparation, label: &str) -> Vec<String> {
     let opt = |v: Option<f64>| v.map_or("-".to_string(), fmt);
     let mut row = vec![
-        a.controller.name().to_string(),
+        a.controller.label_with(label),
         a.sensor.clone(),
         fmt(a.critical_speed_hz),
     ];

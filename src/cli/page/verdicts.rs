@@ -28,7 +28,7 @@ pub(super) fn verdict_section(figs: &FigureInputs) -> Option<Section> {
     let mut s = Section::new("verdicts", "Stability of the machine as built")
         .block(Block::text(format!("{}.", w.model_line())))
         .block(Block::text(w.verdict_line(&w.pid)))
-        .block(Block::text(lq))
+        .block(Block::text(relabel(&lq, w.law)))
         .block(Block::text(w.verdict_line(&w.lqg)));
     let svg = figs
         .figure(STEM)
@@ -42,11 +42,8 @@ pub(super) fn verdict_section(figs: &FigureInputs) -> Option<Section> {
         } else {
             "the largest real part of the closed-loop poles, stable below 0"
         };
-        s = s.block(Block::figure(
-            &svg,
-            format!("Per speed, {limit}: PID and PID + LQG on the whole rotor (solid) and on the design model (dashed). Made by: ambrotor design --out DIR ({STEM}.svg)."),
-            &links,
-        ));
+        let caption = format!("Per speed, {limit}: PID and PID + LQG on the whole rotor (solid) and on the design model (dashed). Made by: ambrotor design --out DIR ({STEM}.svg).");
+        s = s.block(Block::figure(&svg, relabel(&caption, w.law), &links));
     }
     Some(s.block(spillover_table(w)).block(api617_table(d, w)))
 }
