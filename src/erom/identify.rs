@@ -27,7 +27,7 @@
 //! stages.
 
 use super::constraints::{
-    mass_inertia_rows, polar_rows, reference_body, solve_rows, spring_matrix,
+    mass_inertia_rows, polar_rows, reference_body, solve_rows, spring_matrix, Constraint,
 };
 use super::stations::station_names;
 use crate::fe::{FeModel, MassProperties};
@@ -194,22 +194,17 @@ impl Erom {
         damping_ratio: f64,
     ) -> Result<Self, EromError> {
         let mut warnings = Vec::new();
-        let mut free = model.clone();
-        if !free.bearings.is_empty() {
-            warnings.push("the supports of the rotor file are left out: the EROM is identified from the free-free modes".into());
-            free.bearings.clear();
-        }
+        let free = free_free(model, &mut warnings);
         let modes = station_modes(&free, n, z)?;
         let target = free.mass_properties();
         let ell: Vec<f64> = z.iter().map(|v| v - target.cg_z_m).collect();
         let ne = z.len();
-        let hint = "stations may sit on nodes of a retained mode (zero displacement and slope), or be too few to tell the modes apart";
 
         // (m, J) system.
         let mref = target.mass_kg / ne as f64;
         let jref = target.diametral_inertia_kg_m2 / ne as f64;
         let mut rows = mass_inertia_rows(&modes, &ell, mref, jref);
-        let mj = solve_rows(&rows, "mass and inertia", hint)?;
+        let mj = solve_rows(&rows, "mass and inertia", HINT)?;
         if mj.overdetermined {
             warnings.push(format!(
                 "{} stations give {} unknowns for {} constraints: least-squares solution, constraints not met exactly",
@@ -229,39 +224,19 @@ impl Erom {
             gyroscopic_fe[(0, 0)]
         };
         let mut all_res = mj.residuals.clone();
-        let polars = if polar_total > 0.0 {
-            let pref = polar_total / ne as f64;
-            let prow = polar_rows(&modes, &gyroscopic_fe, pref);
-            let ps = solve_rows(&prow, "polar inertia", hint)?;
-            if ps.overdetermined {
-                warnings.push(format!(
-                    "{ne} stations for {} gyroscopic constraints: least-squares polar inertias",
-                    prow.len()
-                ));
-            }
-            all_res.extend(ps.residuals);
-            rows.extend(prow);
-            ps.x.iter().map(|v| v * pref).collect::<Vec<f64>>()
-        } else {
-            vec![0.0; ne]
-        };
+        let polars = polar_inertias(
+            &modes,
+            &gyroscopic_fe,
+            polar_total,
+            ne,
+            &mut rows,
+            &mut all_res,
+            &mut warnings,
+        )?;
         let residuals: Vec<(String, f64)> = rows.into_iter().map(|r| r.name).zip(all_res).collect();
         let residual = residuals.iter().map(|r| r.1).fold(0.0, f64::max);
 
-        let elements: Vec<RigidElement> = (0..ne)
-            .map(|j| RigidElement {
-                name: names
-                    .get(j)
-                    .cloned()
-                    .unwrap_or_else(|| format!("B{}", j + 1)),
-                z_m: z[j],
-                distance_m: ell[j],
-                mass_kg: mj.x[j] * mref,
-                inertia_x_kg_m2: mj.x[ne + j] * jref,
-                inertia_y_kg_m2: mj.x[ne + j] * jref,
-                inertia_z_kg_m2: polars[j],
-            })
-            .collect();
+        let elements = rigid_elements(names, z, &ell, &mj.x, (mref, jref), &polars);
         let reference = reference_body(&target, polar_total, &elements)?;
         let springs = spring_matrix(&modes)?;
         Ok(Self {
@@ -284,6 +259,79 @@ impl Erom {
     pub fn n_modes(&self) -> usize {
         self.modes.len()
     }
+}
+
+/// Why a constraint system can be singular.
+const HINT: &str = "stations may sit on nodes of a retained mode (zero displacement and slope), or be too few to tell the modes apart";
+
+/// The rotor of `model` without its supports (the EROM is identified from the free-free modes),
+/// with a warning when it had some.
+fn free_free(model: &FeModel, warnings: &mut Vec<String>) -> FeModel {
+    let mut free = model.clone();
+    if !free.bearings.is_empty() {
+        warnings.push("the supports of the rotor file are left out: the EROM is identified from the free-free modes".into());
+        free.bearings.clear();
+    }
+    free
+}
+
+/// The polar inertias `P_j` of the `ne` elements from gyroscopic agreement with the FE modal
+/// gyroscopic matrix (module doc), scaled by `P/N` (`polar_total` the `P`): their rows are
+/// appended to `rows`, their residuals to `residuals`. Zeros when the model holds no polar
+/// inertia.
+fn polar_inertias(
+    modes: &[EromMode],
+    gyroscopic_fe: &Mat<f64>,
+    polar_total: f64,
+    ne: usize,
+    rows: &mut Vec<Constraint>,
+    residuals: &mut Vec<f64>,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<f64>, EromError> {
+    if polar_total > 0.0 {
+        let pref = polar_total / ne as f64;
+        let prow = polar_rows(modes, gyroscopic_fe, pref);
+        let ps = solve_rows(&prow, "polar inertia", HINT)?;
+        if ps.overdetermined {
+            warnings.push(format!(
+                "{ne} stations for {} gyroscopic constraints: least-squares polar inertias",
+                prow.len()
+            ));
+        }
+        residuals.extend(ps.residuals);
+        rows.extend(prow);
+        Ok(ps.x.iter().map(|v| v * pref).collect())
+    } else {
+        Ok(vec![0.0; ne])
+    }
+}
+
+/// The rigid elements at the stations `z` (names from `names`, else `B1`, `B2`, ...), `ell` from
+/// the centre of gravity: masses and diametral inertias from the scaled unknowns `mj`
+/// (`[m_j / mref..., J_j / jref...]`), polar inertias `polars`.
+fn rigid_elements(
+    names: &[String],
+    z: &[f64],
+    ell: &[f64],
+    mj: &[f64],
+    (mref, jref): (f64, f64),
+    polars: &[f64],
+) -> Vec<RigidElement> {
+    let ne = z.len();
+    (0..ne)
+        .map(|j| RigidElement {
+            name: names
+                .get(j)
+                .cloned()
+                .unwrap_or_else(|| format!("B{}", j + 1)),
+            z_m: z[j],
+            distance_m: ell[j],
+            mass_kg: mj[j] * mref,
+            inertia_x_kg_m2: mj[ne + j] * jref,
+            inertia_y_kg_m2: mj[ne + j] * jref,
+            inertia_z_kg_m2: polars[j],
+        })
+        .collect()
 }
 
 /// The `n` lowest free-free elastic modes of `free` at the stations `z`, each normalised to a

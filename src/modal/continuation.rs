@@ -18,14 +18,14 @@
 //! speed ([`ReducedRotor::roots`]).
 
 use super::basis::ModalError;
-use super::low::LowRoots;
-use super::pencil::accepted_step_for_gap;
 use super::refine::{Refiner, Root, Seeded};
-use super::solver::{Mode, ReducedRotor, SpeedModes, Whirl};
+use super::solver::{ReducedRotor, Whirl};
 use crate::fe::FeModel;
 use faer::c64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
+
+mod along;
 
 /// Roots followed beyond the wanted ones (a crossing inside the window keeps them all).
 const SPARE: usize = 2;
@@ -200,12 +200,7 @@ fn follow(
         }
         next.push((seeded, w));
     }
-    let mut w_sorted: Vec<f64> = next.iter().map(|r| r.1).collect();
-    w_sorted.sort_by(f64::total_cmp);
-    if w_sorted
-        .windows(2)
-        .any(|p| (p[1] - p[0]).abs() <= 1e-9 * p[1].abs().max(p[0].abs()))
-    {
+    if two_coincide(next.iter().map(|r| r.1).collect()) {
         return None; // two followed roots converged to one
     }
     // The window [cut-off, count-th wanted root]: the followed roots in it against the inertia.
@@ -235,320 +230,16 @@ fn follow(
     Some(next.into_iter().unzip())
 }
 
+/// True when two of the signed frequencies `ws` agree to 1e-9 relative (two followed roots
+/// converged to one).
+fn two_coincide(mut ws: Vec<f64>) -> bool {
+    ws.sort_by(f64::total_cmp);
+    ws.windows(2)
+        .any(|p| (p[1] - p[0]).abs() <= 1e-9 * p[1].abs().max(p[0].abs()))
+}
+
 /// Relative distance below which a seeded root is one already followed.
 pub(super) const SAME_ROOT: f64 = 1e-7;
-
-impl ReducedRotor {
-    /// The modes of a conservative rotor at each of `speeds_rad_s` (increasing) for a Campbell
-    /// diagram, by continuation on the full model (module doc): every root up to the cut-off (the
-    /// `count_per_whirl`-th lowest frequency of each whirl direction at the first speed, the
-    /// higher of the two) is followed for as long as Newton's method holds it, wherever it goes,
-    /// and a root entering below the cut-off is added when the inertia count finds it missing.
-    /// Each mode's modal coordinates are the projection `Φᵀ M_p x` of its full-model vector on
-    /// the basis (the coordinates the dense solve gives, for the MAC tracking and the rigid /
-    /// whirl classification of [`ReducedRotor::mode`]). None for other rotors, or when the
-    /// roots cannot be followed (the caller then solves speed by speed).
-    ///
-    /// *At rest* (a first speed of 0) the modes of an anisotropic rotor are planar: neither
-    /// forward nor backward (whirl ratio 0 to round-off). Each takes the whirl of its own
-    /// continuation at the next speed, the direction it has as soon as the rotor spins, and the
-    /// cut-off is set from those labels (so `count_per_whirl` of each direction, not the lowest
-    /// `2 count_per_whirl` of one).
-    pub(crate) fn modes_along(
-        &self,
-        model: &FeModel,
-        speeds_rad_s: &[f64],
-        count_per_whirl: usize,
-        progress: Option<&(dyn Fn() + Sync)>,
-    ) -> Result<Option<Vec<SpeedModes>>, ModalError> {
-        if !self.is_conservative() || speeds_rad_s.is_empty() {
-            return Ok(None);
-        }
-        let mut refiner = Refiner::new(self, model)?;
-        let zero = self.zero_tolerance();
-        // A free rotor's low (rigid-body) roots on the reduced rotor (`low.rs`), the others on
-        // the full model from `bottom` up.
-        let mut low = self
-            .low_roots()
-            .map(|(q, bottom)| LowRoots::new(q, zero, bottom));
-        let bottom = low.as_ref().map_or(zero, |l| l.bottom);
-        let mut followed: Vec<Followed> = Vec::new();
-        let mut cutoff = f64::NAN;
-        // The first speed's roots (seeded for the cut-off, followed from there).
-        let mut first: Option<Vec<Seeded>> = None;
-        // The modes at rest, in the followed order, until the next speed gives their whirl.
-        let mut at_rest: Option<Vec<Mode>> = None;
-        let mut out = Vec::with_capacity(speeds_rad_s.len());
-        for (k, &speed) in speeds_rad_s.iter().enumerate() {
-            refiner.set_speed(speed);
-            if let Some(l) = &mut low {
-                l.set_speed(speed);
-            }
-            let Some(p) = refiner.sym.as_ref() else {
-                return Ok(None);
-            };
-            let both = p.is_both_planes();
-            let signed = |r: &Root| {
-                let w = r.eigenvalue.im;
-                if !both && r.whirl == Some(Whirl::Backward) {
-                    -w
-                } else {
-                    w
-                }
-            };
-            let to_mode = |r: &Root, x: &[c64]| {
-                let backward = !both && r.whirl == Some(Whirl::Backward);
-                let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
-                self.mode(lam, &self.project(model, x, both), backward, false)
-            };
-            let rest = k == 0 && speed == 0.0 && both && speeds_rad_s.len() > 1;
-            if k == 0 {
-                // Enough estimates for `count_per_whirl` of each whirl direction.
-                let mut est: Vec<f64> = self
-                    .root_guesses(speed)?
-                    .iter()
-                    .map(|g| g.lambda.im)
-                    .filter(|&w| w >= bottom)
-                    .collect();
-                est.sort_by(f64::total_cmp);
-                let Some(&w_max) = est.get((2 * count_per_whirl + 3).min(est.len()).max(1) - 1)
-                else {
-                    return Ok(None);
-                };
-                let Some(seeded) = self.seed_modes(model, &refiner, speed, bottom, w_max)? else {
-                    return Ok(None);
-                };
-                cutoff = if rest {
-                    w_max * (1.0 + 1e-7) // set at the next speed, from the whirl labels
-                } else {
-                    whirl_cutoff(
-                        seeded.iter().map(|r| (r.0.whirl, r.0.eigenvalue.im)),
-                        count_per_whirl,
-                        w_max,
-                    )
-                };
-                first = Some(seeded);
-            }
-            // Follow.
-            let mut next: Vec<Followed> = Vec::with_capacity(followed.len() + 2);
-            let mut modes: Vec<Mode> = Vec::with_capacity(followed.len() + 2);
-            let previous: Vec<f64> = followed.iter().map(Followed::w).collect();
-            for (i, f) in followed.iter_mut().enumerate() {
-                let w0 = f.predict(speed);
-                let accept = accepted_step(&previous, i, bottom, cutoff);
-                let Some((r, Some(x))) =
-                    refiner.refine_sym_accepting(w0, f.x.clone(), 0.25 * w0.abs(), accept)
-                else {
-                    return Ok(None);
-                };
-                let w = signed(&r);
-                if w * f.w() < 0.0 {
-                    return Ok(None);
-                }
-                modes.push(to_mode(&r, &x));
-                let history = std::mem::take(&mut f.history);
-                next.push(Followed::at(history, speed, w, x));
-            }
-            let mut ws: Vec<f64> = next.iter().map(Followed::w).collect();
-            ws.sort_by(f64::total_cmp);
-            if ws
-                .windows(2)
-                .any(|p| (p[1] - p[0]).abs() <= 1e-9 * p[1].abs().max(p[0].abs()))
-            {
-                return Ok(None); // two followed roots converged to one
-            }
-            if let Some(mut rest_modes) = at_rest.take() {
-                // The whirl at rest is the one each root has here; then the cut-off.
-                for (m0, m) in rest_modes.iter_mut().zip(&modes) {
-                    m0.whirl = m.whirl;
-                }
-                cutoff = whirl_cutoff(
-                    rest_modes.iter().map(|m| (Some(m.whirl), m.eigenvalue.im)),
-                    count_per_whirl,
-                    cutoff,
-                );
-                let keep: Vec<bool> = rest_modes
-                    .iter()
-                    .map(|m| m.eigenvalue.im <= cutoff)
-                    .collect();
-                let mut it = keep.iter();
-                next.retain(|_| *it.next().unwrap_or(&true));
-                let mut it = keep.iter();
-                modes.retain(|_| *it.next().unwrap_or(&true));
-                let mut it = keep.iter();
-                rest_modes.retain(|_| *it.next().unwrap_or(&true));
-                rest_modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-                out.push(speed_modes(speeds_rad_s[0], rest_modes));
-            }
-            // Completeness below the cut-off; a missing root is seeded and added.
-            if !complete(&|w| p.count_below(w), both, &next, bottom, cutoff) {
-                let seeded = match first.take() {
-                    Some(s) => s,
-                    None => match self.seed_modes(model, &refiner, speed, bottom, cutoff)? {
-                        Some(s) => s,
-                        None => return Ok(None),
-                    },
-                };
-                for r in seeded {
-                    let Some(x) = r.1.clone() else {
-                        return Ok(None);
-                    };
-                    let w = signed(&r.0);
-                    if w.abs() < bottom
-                        || w.abs() > cutoff * 1.001
-                        || next
-                            .iter()
-                            .any(|f| (f.w() - w).abs() <= SAME_ROOT * w.abs())
-                    {
-                        continue;
-                    }
-                    modes.push(to_mode(&r.0, &x));
-                    next.push(Followed {
-                        history: vec![(speed, w)],
-                        x,
-                    });
-                }
-                if !complete(&|w| p.count_below(w), both, &next, bottom, cutoff) {
-                    return Ok(None);
-                }
-            }
-            if let Some(l) = &mut low {
-                let Some(roots) = l.step(self, speed)? else {
-                    return Ok(None);
-                };
-                for (w, eta) in roots {
-                    modes.push(self.mode(c64::new(0.0, w), &eta, w < 0.0, false));
-                }
-            }
-            followed = next;
-            if rest {
-                at_rest = Some(modes);
-            } else {
-                modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-                out.push(speed_modes(speed, modes));
-            }
-            if let Some(p) = progress {
-                p();
-            }
-        }
-        Ok(Some(out))
-    }
-
-    /// Every root in `[min_rad_s, max_rad_s]` at `speed` (the refiner's), refined from the reduced rotor's
-    /// modes (eigenvalue and the vector its modal coordinates expand to, a start that also
-    /// separates a root from the rigid-body zero roots next to it); None when one fails.
-    fn seed_modes(
-        &self,
-        model: &FeModel,
-        refiner: &Refiner,
-        speed: f64,
-        min_rad_s: f64,
-        max_rad_s: f64,
-    ) -> Result<Option<Vec<Seeded>>, ModalError> {
-        let Some(p) = refiner.sym.as_ref() else {
-            return Ok(None);
-        };
-        let both = p.is_both_planes();
-        let signed = |m: &Mode| {
-            let w = m.eigenvalue.im;
-            if !both && m.whirl == Whirl::Backward {
-                -w
-            } else {
-                w
-            }
-        };
-        let modes = self.solve_without_shapes(speed)?.modes;
-        let ws: Vec<f64> = modes.iter().map(signed).collect();
-        let mut out = Vec::new();
-        for (i, m) in modes.iter().enumerate() {
-            if m.eigenvalue.im > max_rad_s * 1.001 || m.eigenvalue.im < min_rad_s {
-                continue;
-            }
-            let reach = 0.5
-                * ws.iter()
-                    .enumerate()
-                    .filter(|&(j, _)| j != i)
-                    .map(|(_, w)| (w - ws[i]).abs())
-                    .fold(f64::INFINITY, f64::min);
-            let x0 = self.expand(model, &m.coords, both);
-            match refiner.refine_sym(ws[i], x0, reach) {
-                Some(r) => out.push(r),
-                None => return Ok(None),
-            }
-        }
-        Ok(Some(out))
-    }
-
-    /// The mode of `whirl` near `guess_hz` at the refiner's speed, by Newton's method from the
-    /// vector that the modal coordinates `coords` expand to (`Φ η`); None when it fails.
-    pub(crate) fn mode_near(
-        &self,
-        model: &FeModel,
-        refiner: &Refiner,
-        whirl: Whirl,
-        guess_hz: f64,
-        coords: &[c64],
-    ) -> Option<Mode> {
-        let p = refiner.sym.as_ref()?;
-        let both = p.is_both_planes();
-        let backward = !both && whirl == Whirl::Backward;
-        let w0 = 2.0 * PI * guess_hz * if backward { -1.0 } else { 1.0 };
-        let (r, Some(x)) =
-            refiner.refine_sym(w0, self.expand(model, coords, both), 0.25 * w0.abs())?
-        else {
-            return None;
-        };
-        let lam = c64::new(0.0, if backward { -1.0 } else { 1.0 } * r.eigenvalue.im);
-        Some(self.mode(lam, &self.project(model, &x, both), backward, false))
-    }
-}
-
-/// The relative Newton step accepted for followed root `i` of `ws` (signed frequencies at the
-/// previous speed; every root with `|ω|` in `[bottom, cutoff]` is among them, by the inertia
-/// check): after a step `δ` the error is about `(|ω| / gap) δ²` (`pencil::newton_accepting`),
-/// `gap` the distance to the nearest other root, at least the distance to the nearest followed
-/// one and to the window's ends; at most 1e-6, 0 for a root outside the window.
-fn accepted_step(ws: &[f64], i: usize, bottom: f64, cutoff: f64) -> f64 {
-    let w = ws[i];
-    let gap = ws
-        .iter()
-        .enumerate()
-        .filter(|&(j, _)| j != i)
-        .map(|(_, v)| (v - w).abs())
-        .fold((cutoff - w.abs()).min(w.abs() - bottom), f64::min);
-    accepted_step_for_gap(gap, w.abs())
-}
-
-/// The cut-off of the followed roots: the `count`-th lowest frequency (rad/s) of each whirl
-/// direction, the higher of the two (`fallback` for a direction with fewer), with a margin.
-fn whirl_cutoff(
-    roots: impl Iterator<Item = (Option<Whirl>, f64)>,
-    count: usize,
-    fallback: f64,
-) -> f64 {
-    let mut per_whirl: [Vec<f64>; 2] = Default::default();
-    for (whirl, w) in roots {
-        per_whirl[(whirl == Some(Whirl::Backward)) as usize].push(w);
-    }
-    per_whirl
-        .iter_mut()
-        .map(|v| {
-            v.sort_by(f64::total_cmp);
-            v.get(count.max(1) - 1).copied().unwrap_or(fallback)
-        })
-        .fold(0.0, f64::max)
-        * (1.0 + 1e-7)
-}
-
-/// The modes of one speed (undamped: no zero or overdamped eigenvalues counted).
-fn speed_modes(speed_rad_s: f64, modes: Vec<Mode>) -> SpeedModes {
-    SpeedModes {
-        speed_rad_s,
-        modes,
-        zero_eigenvalues: 0,
-        overdamped: 0,
-    }
-}
 
 /// True when the inertia (`count_below(ω)`: roots in `(0, |ω|)`, of the sign's whirl direction
 /// unless `both_planes`) counts as many roots in `[bottom, cutoff]` (per whirl direction in the

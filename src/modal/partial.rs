@@ -23,6 +23,7 @@
 //! no crate solves the banded pencil with a Sturm check; hence this module.
 
 use super::basis::{ModalError, PlaneModes, ScaledPencil};
+use crate::linalg::band::BandLdlt;
 use crate::linalg::jacobi::checked_symmetric_eigen;
 use faer::Mat;
 
@@ -124,39 +125,11 @@ fn iterate(p: &ScaledPencil, count: usize, q: usize) -> Result<(Vec<f64>, Mat<f6
     let rigid = p.rigid.min(count);
     let (mut last_change, mut stagnant) = (f64::INFINITY, 0usize);
     for step in 0..MAX_STEPS {
-        let mut b = p.m.mul(&x);
-        let mut y = b.clone();
-        f.solve_in_place(&mut y);
-        // Column scaling (F Y = B is kept): the columns differ in size by the ratios of the μ.
-        for j in 0..y.ncols() {
-            let s = y.col(j).norm_l2();
-            let s = if s > 0.0 { 1.0 / s } else { 1.0 };
-            for i in 0..n {
-                y[(i, j)] *= s;
-                b[(i, j)] *= s;
-            }
-        }
-        let ar = y.transpose() * &b;
-        let mr = y.transpose() * p.m.mul(&y);
-        let (mu, w) = ritz(&ar, &mr)?;
-        let lam: Vec<f64> = mu.iter().map(|m| m + sigma).collect();
-        x = &y * &w;
+        let (lam, y) = ritz_step(p, &f, &x, sigma)?;
+        x = y;
         if lam.len() <= count {
-            // Directions lost to round-off, down to the wanted modes: refill with fresh vectors.
-            // Above that the subspace goes on with what it kept: a fresh vector's `F⁻¹ M x` lies
-            // in the span of the lowest modes to `(λ_1 − σ)/(λ_q − σ)`, so on a spectrum as spread
-            // as a fine mesh's it would be dropped again, and its near-dependence, kept just
-            // above the drop threshold, made the Ritz values jitter at 1e-7 (no convergence:
-            // 28 modes of the 100-element free-free beam, `ambrotor modes`' default basis).
-            let extra = start_seeded(n, q - lam.len(), refill);
+            x = refilled(x, lam.len(), q, refill);
             refill += 1;
-            x = Mat::from_fn(n, q, |i, j| {
-                if j < lam.len() {
-                    x[(i, j)]
-                } else {
-                    extra[(i, j - lam.len())]
-                }
-            });
         }
         let lam_e = lam.get(p.rigid).map_or(tau, |v| v.abs()).max(tau);
         let scale = |i: usize| lam[i].abs().max(lam_e);
@@ -164,24 +137,7 @@ fn iterate(p: &ScaledPencil, count: usize, q: usize) -> Result<(Vec<f64>, Mat<f6
         let comparable = lam.len() > count.min(q - 1) && prev.len() > count.min(q - 1);
         let values =
             comparable && (rigid..count).all(|i| (lam[i] - prev[i]).abs() <= TOL * scale(i));
-        // The vectors converge as the square root of the values: check them on their own, by
-        // the M̃-norm of the change of each (sign-aligned) unit vector.
-        let vectors = values && {
-            let sign: Vec<f64> = (0..count)
-                .map(|j| {
-                    let dot: f64 = (0..n).map(|k| x[(k, j)] * px[(k, j)]).sum();
-                    if dot < 0.0 {
-                        -1.0
-                    } else {
-                        1.0
-                    }
-                })
-                .collect();
-            let d = Mat::from_fn(n, count, |i, j| x[(i, j)] - sign[j] * px[(i, j)]);
-            let md = p.m.mul(&d);
-            (rigid..count)
-                .all(|j| (0..n).map(|k| d[(k, j)] * md[(k, j)]).sum::<f64>() <= VTOL * VTOL)
-        };
+        let vectors = values && vectors_settled(p, &x, &px, rigid, count);
         // Past VECTOR_STEPS: values settled to round-off (which on very fine meshes jitters above
         // TOL) are accepted.
         let change = if comparable {
@@ -211,6 +167,80 @@ fn iterate(p: &ScaledPencil, count: usize, q: usize) -> Result<(Vec<f64>, Mat<f6
         }
     }
     Err(ModalError::NoConvergence)
+}
+
+/// One step of the module doc from the subspace `x` with the factorisation `f` of
+/// `K̃ − σ M̃`: `B = M̃ X`, `Y = F⁻¹ B` (columns scaled, `F Y = B` kept), the Ritz pairs of
+/// `(Yᵀ B, Yᵀ M̃ Y)`; returns `λ = σ + μ` and `X = Y W`.
+fn ritz_step(
+    p: &ScaledPencil,
+    f: &BandLdlt,
+    x: &Mat<f64>,
+    sigma: f64,
+) -> Result<(Vec<f64>, Mat<f64>), ModalError> {
+    let mut b = p.m.mul(x);
+    let mut y = b.clone();
+    f.solve_in_place(&mut y);
+    // Column scaling (F Y = B is kept): the columns differ in size by the ratios of the μ.
+    for j in 0..y.ncols() {
+        let s = y.col(j).norm_l2();
+        let s = if s > 0.0 { 1.0 / s } else { 1.0 };
+        for i in 0..y.nrows() {
+            y[(i, j)] *= s;
+            b[(i, j)] *= s;
+        }
+    }
+    let ar = y.transpose() * &b;
+    let mr = y.transpose() * p.m.mul(&y);
+    let (mu, w) = ritz(&ar, &mr)?;
+    let lam: Vec<f64> = mu.iter().map(|m| m + sigma).collect();
+    Ok((lam, &y * &w))
+}
+
+/// The subspace `x` with its first `kept` columns and fresh start vectors (seed `refill`) up to
+/// `q`: directions lost to round-off, down to the wanted modes, are refilled.
+///
+/// Above the wanted modes the subspace goes on with what it kept: a fresh vector's `F⁻¹ M x`
+/// lies in the span of the lowest modes to `(λ_1 − σ)/(λ_q − σ)`, so on a spectrum as spread as
+/// a fine mesh's it would be dropped again, and its near-dependence, kept just above the drop
+/// threshold, made the Ritz values jitter at 1e-7 (no convergence: 28 modes of the 100-element
+/// free-free beam, `ambrotor modes`' default basis).
+fn refilled(x: Mat<f64>, kept: usize, q: usize, refill: u64) -> Mat<f64> {
+    let n = x.nrows();
+    let extra = start_seeded(n, q - kept, refill);
+    Mat::from_fn(n, q, |i, j| {
+        if j < kept {
+            x[(i, j)]
+        } else {
+            extra[(i, j - kept)]
+        }
+    })
+}
+
+/// The vectors converge as the square root of the values: checked on their own, by the
+/// `M̃`-norm of the change of each wanted (sign-aligned) unit Ritz vector from `px` to `x`,
+/// at most [`VTOL`] for the elastic ones (`rigid..count`).
+fn vectors_settled(
+    p: &ScaledPencil,
+    x: &Mat<f64>,
+    px: &Mat<f64>,
+    rigid: usize,
+    count: usize,
+) -> bool {
+    let n = x.nrows();
+    let sign: Vec<f64> = (0..count)
+        .map(|j| {
+            let dot: f64 = (0..n).map(|k| x[(k, j)] * px[(k, j)]).sum();
+            if dot < 0.0 {
+                -1.0
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let d = Mat::from_fn(n, count, |i, j| x[(i, j)] - sign[j] * px[(i, j)]);
+    let md = p.m.mul(&d);
+    (rigid..count).all(|j| (0..n).map(|k| d[(k, j)] * md[(k, j)]).sum::<f64>() <= VTOL * VTOL)
 }
 
 /// Eigenpairs of the small pencil `(A, M)`, `M` positive semi-definite: `M = V S Vᵀ`, directions

@@ -86,6 +86,148 @@ pub(super) fn lowest_elastic(omega: &[f64]) -> f64 {
     omega.iter().copied().find(|&w| w > 0.0).unwrap_or(1.0)
 }
 
+/// `Φᵀ S Φ` for a support acting on the translation of one node, `S` the value `f` gives for
+/// each bearing of `model` (`phi`: the basis shapes).
+fn plane_support(
+    model: &FeModel,
+    phi: &Mat<f64>,
+    f: &dyn Fn(&crate::input::Bearing) -> f64,
+) -> Mat<f64> {
+    let m = phi.ncols();
+    let mut s = Mat::<f64>::zeros(m, m);
+    for b in &model.bearings {
+        let v = f(&b.bearing);
+        if v != 0.0 {
+            let row = phi.row(2 * b.node);
+            for i in 0..m {
+                for j in 0..m {
+                    s[(i, j)] += v * row[i] * row[j];
+                }
+            }
+        }
+    }
+    s
+}
+
+/// `Φᵀ (K_p + K_s) Φ = Λ` exactly by construction: Λ rather than a projection that carries the
+/// round-off of a very stiff shaft.
+fn basis_stiffness(basis: &PlaneModes) -> Mat<f64> {
+    let m = basis.len();
+    Mat::from_fn(
+        m,
+        m,
+        |i, j| if i == j { basis.omega[i].powi(2) } else { 0.0 },
+    )
+}
+
+/// The isotropic rotor's complex plane matrices `K_c = Λ − i Φᵀ K_xy Φ`, `C_c = Φᵀ (C_xx −
+/// i C_xy) Φ` and `−i Φᵀ G_p Φ` (`gm`), m × m.
+fn plane_matrices(
+    model: &FeModel,
+    basis: &PlaneModes,
+    gm: &Mat<f64>,
+) -> (Mat<c64>, Mat<c64>, Mat<c64>) {
+    let (m, phi) = (basis.len(), &basis.shapes);
+    let kt = basis_stiffness(basis);
+    let kxy = plane_support(model, phi, &|b| b.k[0][1]);
+    let cxx = plane_support(model, phi, &|b| b.c[0][0]);
+    let cxy = plane_support(model, phi, &|b| b.c[0][1]);
+    let k = Mat::from_fn(m, m, |i, j| c64::new(kt[(i, j)], -kxy[(i, j)]));
+    let c = Mat::from_fn(m, m, |i, j| c64::new(cxx[(i, j)], -cxy[(i, j)]));
+    let g = Mat::from_fn(m, m, |i, j| c64::new(0.0, -gm[(i, j)]));
+    (k, c, g)
+}
+
+/// The general rotor's matrices of both planes (2m × 2m, real as complex): the shaft's part
+/// `Λ − Φᵀ K_s Φ` (the basis holds the mean support stiffness) plus each plane's own supports,
+/// the support damping, and the skew plane coupling of `Φᵀ G_p Φ` (`gm`).
+fn both_plane_matrices(
+    model: &FeModel,
+    basis: &PlaneModes,
+    gm: &Mat<f64>,
+) -> (Mat<c64>, Mat<c64>, Mat<c64>) {
+    let (m, phi) = (basis.len(), &basis.shapes);
+    let ks =
+        &basis_stiffness(basis) - plane_support(model, phi, &|b| 0.5 * (b.k[0][0] + b.k[1][1]));
+    let sup = |r: usize, s: usize, damp: bool| {
+        plane_support(model, phi, &|b| if damp { b.c[r][s] } else { b.k[r][s] })
+    };
+    let block = |xx: Mat<f64>, xy: Mat<f64>, yx: Mat<f64>, yy: Mat<f64>| {
+        Mat::from_fn(2 * m, 2 * m, |i, j| {
+            let v = match (i < m, j < m) {
+                (true, true) => xx[(i, j)],
+                (true, false) => xy[(i, j - m)],
+                (false, true) => yx[(i - m, j)],
+                (false, false) => yy[(i - m, j - m)],
+            };
+            c64::new(v, 0.0)
+        })
+    };
+    let kx = &ks + sup(0, 0, false);
+    let ky = &ks + sup(1, 1, false);
+    let k = block(kx, sup(0, 1, false), sup(1, 0, false), ky);
+    let c = block(
+        sup(0, 0, true),
+        sup(0, 1, true),
+        sup(1, 0, true),
+        sup(1, 1, true),
+    );
+    let z = Mat::<f64>::zeros(m, m);
+    let g = block(z.clone(), gm.clone(), -gm, z);
+    (k, c, g)
+}
+
+/// `Φ_tᵀ Φ_t` over the translation rows of `phi`.
+fn translation_gram(model: &FeModel, phi: &Mat<f64>) -> Mat<f64> {
+    let m = phi.ncols();
+    Mat::from_fn(m, m, |i, j| {
+        (0..model.n_nodes())
+            .map(|k| phi[(2 * k, i)] * phi[(2 * k, j)])
+            .sum()
+    })
+}
+
+/// The Hermitian form of a conservative rotor (supports without damping, symmetric, and without
+/// cross stiffness when isotropic): the plane form from the basis frequencies and `gm`, or the
+/// real form of both planes' `k`, `g`; None otherwise.
+fn conservative_form(
+    model: &FeModel,
+    basis: &PlaneModes,
+    isotropic: bool,
+    gm: Mat<f64>,
+    k: &Mat<c64>,
+    g: &Mat<c64>,
+) -> Option<Conservative> {
+    let conservative_supports = model.bearings.iter().all(|b| {
+        let (k, c) = (&b.bearing.k, &b.bearing.c);
+        c.iter().flatten().all(|&v| v == 0.0)
+            && k[0][1] == k[1][0]
+            && (!isotropic || k[0][1] == 0.0)
+    });
+    match (conservative_supports, isotropic) {
+        (false, _) => None,
+        (true, true) => Some(Conservative::Plane {
+            s: basis.omega.clone(),
+            gm,
+        }),
+        (true, false) => {
+            let re = |a: &Mat<c64>| Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].re);
+            Conservative::real(&re(k), &re(g))
+        }
+    }
+}
+
+/// The scale `S = diag(ω_r)` of the first-order state (module doc), each `ω_r` at least 1e-4 of
+/// the lowest elastic one; twice over for both planes.
+fn coordinate_scale(omega: &[f64], isotropic: bool) -> Vec<f64> {
+    let floor = 1e-4 * lowest_elastic(omega);
+    let mut scale: Vec<f64> = omega.iter().map(|&w| w.max(floor)).collect();
+    if !isotropic {
+        scale = scale.iter().chain(scale.iter()).copied().collect();
+    }
+    scale
+}
+
 impl ReducedRotor {
     /// Builds the reduced rotor from the `basis_size` lowest plane modes (None: all, for small
     /// models). Every projection is made on the banded matrices: `O(n m²)` for `n` DOF and `m`
@@ -95,76 +237,13 @@ impl ReducedRotor {
             Some(m) => PlaneModes::lowest(model, m)?,
             None => PlaneModes::new(model)?,
         };
-        let m = basis.len();
         let phi = &basis.shapes;
-        // Φᵀ S Φ for a support acting on the translation of one node.
-        let plane_support = |f: &dyn Fn(&crate::input::Bearing) -> f64| {
-            let mut s = Mat::<f64>::zeros(m, m);
-            for b in &model.bearings {
-                let v = f(&b.bearing);
-                if v != 0.0 {
-                    let row = phi.row(2 * b.node);
-                    for i in 0..m {
-                        for j in 0..m {
-                            s[(i, j)] += v * row[i] * row[j];
-                        }
-                    }
-                }
-            }
-            s
-        };
-        // Φᵀ (K_p + K_s) Φ = Λ exactly by construction: use Λ rather than a projection that
-        // carries the round-off of a very stiff shaft; the shaft's part is Λ − Φᵀ K_s Φ.
-        let kt = Mat::from_fn(
-            m,
-            m,
-            |i, j| if i == j { basis.omega[i].powi(2) } else { 0.0 },
-        );
-        let ks = &kt - plane_support(&|b| 0.5 * (b.k[0][0] + b.k[1][1]));
         let gm = phi.transpose() * model.gp.mul(phi);
         let isotropic = model.is_isotropic();
-        let conservative_supports = model.bearings.iter().all(|b| {
-            let (k, c) = (&b.bearing.k, &b.bearing.c);
-            c.iter().flatten().all(|&v| v == 0.0)
-                && k[0][1] == k[1][0]
-                && (!isotropic || k[0][1] == 0.0)
-        });
         let (k, c, g) = if isotropic {
-            let kxy = plane_support(&|b| b.k[0][1]);
-            let cxx = plane_support(&|b| b.c[0][0]);
-            let cxy = plane_support(&|b| b.c[0][1]);
-            let k = Mat::from_fn(m, m, |i, j| c64::new(kt[(i, j)], -kxy[(i, j)]));
-            let c = Mat::from_fn(m, m, |i, j| c64::new(cxx[(i, j)], -cxy[(i, j)]));
-            let g = Mat::from_fn(m, m, |i, j| c64::new(0.0, -gm[(i, j)]));
-            (k, c, g)
+            plane_matrices(model, &basis, &gm)
         } else {
-            let sup = |r: usize, s: usize, damp: bool| {
-                plane_support(&|b| if damp { b.c[r][s] } else { b.k[r][s] })
-            };
-            let block = |xx: Mat<f64>, xy: Mat<f64>, yx: Mat<f64>, yy: Mat<f64>| {
-                Mat::from_fn(2 * m, 2 * m, |i, j| {
-                    let v = match (i < m, j < m) {
-                        (true, true) => xx[(i, j)],
-                        (true, false) => xy[(i, j - m)],
-                        (false, true) => yx[(i - m, j)],
-                        (false, false) => yy[(i - m, j - m)],
-                    };
-                    c64::new(v, 0.0)
-                })
-            };
-            // Shaft part plus each plane's own support stiffness.
-            let kx = &ks + sup(0, 0, false);
-            let ky = &ks + sup(1, 1, false);
-            let k = block(kx, sup(0, 1, false), sup(1, 0, false), ky);
-            let c = block(
-                sup(0, 0, true),
-                sup(0, 1, true),
-                sup(1, 0, true),
-                sup(1, 1, true),
-            );
-            let z = Mat::<f64>::zeros(m, m);
-            let g = block(z.clone(), gm.clone(), -&gm, z);
-            (k, c, g)
+            both_plane_matrices(model, &basis, &gm)
         };
         if !isotropic {
             static_stability(&k).map_err(|e| super::basis::name_supports(model, e))?;
@@ -173,31 +252,13 @@ impl ReducedRotor {
             .bearings
             .iter()
             .map(|b| {
-                let row = (0..m).map(|r| phi[(2 * b.node, r)]).collect();
+                let row = (0..basis.len()).map(|r| phi[(2 * b.node, r)]).collect();
                 (row, b.bearing.k)
             })
             .collect();
-        let translation_gram = Mat::from_fn(m, m, |i, j| {
-            (0..model.n_nodes())
-                .map(|k| phi[(2 * k, i)] * phi[(2 * k, j)])
-                .sum()
-        });
-        let conservative = match (conservative_supports, isotropic) {
-            (false, _) => None,
-            (true, true) => Some(Conservative::Plane {
-                s: basis.omega.clone(),
-                gm: gm.clone(),
-            }),
-            (true, false) => {
-                let re = |a: &Mat<c64>| Mat::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)].re);
-                Conservative::real(&re(&k), &re(&g))
-            }
-        };
-        let floor = 1e-4 * lowest_elastic(&basis.omega);
-        let mut scale: Vec<f64> = basis.omega.iter().map(|&w| w.max(floor)).collect();
-        if !isotropic {
-            scale = scale.iter().chain(scale.iter()).copied().collect();
-        }
+        let translation_gram = translation_gram(model, phi);
+        let conservative = conservative_form(model, &basis, isotropic, gm, &k, &g);
+        let scale = coordinate_scale(&basis.omega, isotropic);
         Ok(Self {
             complete: basis.len() == model.mp.n(),
             mass_shapes: std::sync::OnceLock::new(),
