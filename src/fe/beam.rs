@@ -315,11 +315,7 @@ impl BeamElement {
             ];
             return scale(f, m);
         }
-        let s = 1.0 / (1.0 + p);
-        scale(
-            self.material.density * l * s * s,
-            self.gram(|x| self.area_at(x), |(w, _, _)| w),
-        )
+        self.tapered_mass_form(|x| self.area_at(x), |(w, _, _)| w)
     }
 
     /// Rotary-inertia mass matrix `M_r` of one plane (zero when rotary inertia is off).
@@ -346,11 +342,19 @@ impl BeamElement {
             ];
             return scale(f, r);
         }
+        self.tapered_mass_form(|x| self.second_moment_at(x), |(_, t, _)| t)
+    }
+
+    /// `ρ L / (1 + Φ)² ∫₀¹ w(ξ) a(ξ) a(ξ)ᵀ dξ`: a mass form of a tapered element, [`Self::gram`]
+    /// of the section property `weight` (area or second moment) and the shape vector `pick`.
+    fn tapered_mass_form(
+        &self,
+        weight: impl Fn(f64) -> f64,
+        pick: impl Fn(([f64; 4], [f64; 4], [f64; 4])) -> [f64; 4],
+    ) -> Mat4 {
+        let (l, p) = (self.length, self.shear_parameter());
         let s = 1.0 / (1.0 + p);
-        scale(
-            self.material.density * l * s * s,
-            self.gram(|x| self.second_moment_at(x), |(_, t, _)| t),
-        )
+        scale(self.material.density * l * s * s, self.gram(weight, pick))
     }
 
     /// Mass matrix of one plane, `M_t + M_r`.

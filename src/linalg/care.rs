@@ -159,16 +159,9 @@ pub(crate) fn check_riccati_inputs(
     Ok((n, m))
 }
 
-/// Linear-quadratic regulator: the same as [`solve_care`], named as control engineers say it.
-/// The optimal control of ẋ = A x + B u for ∫ xᵀ Q x + uᵀ R u dt is u = −K x.
-pub fn lqr(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-) -> Result<Care, CareError> {
-    solve_care(a, b, q, r)
-}
+/// Linear-quadratic regulator: [`solve_care`], named as control engineers say it. The optimal
+/// control of ẋ = A x + B u for ∫ xᵀ Q x + uᵀ R u dt is u = −K x.
+pub use solve_care as lqr;
 
 /// Nearest power of 2 to the positive `x` (in the log sense).
 fn pow2(x: f64) -> f64 {

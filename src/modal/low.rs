@@ -91,23 +91,8 @@ impl Pencil for ReducedPlane {
             *y = self.spin * gx - 2.0 * w * x[i];
         }
     }
-    fn dot(a: &[f64], b: &[f64]) -> f64 {
-        <SymPencil as Pencil>::dot(a, b)
-    }
-    fn abs(v: f64) -> f64 {
-        <SymPencil as Pencil>::abs(v)
-    }
-    fn scale(a: &mut [f64], s: f64) {
-        <SymPencil as Pencil>::scale(a, s)
-    }
     fn inv(v: f64) -> f64 {
         <SymPencil as Pencil>::inv(v)
-    }
-    fn sub(a: f64, b: f64) -> f64 {
-        <SymPencil as Pencil>::sub(a, b)
-    }
-    fn scale_value(v: f64, s: f64) -> f64 {
-        <SymPencil as Pencil>::scale_value(v, s)
     }
 }
 

@@ -36,9 +36,51 @@ const MAX_STEPS: usize = 12;
 /// grown or fed non-finite input (`linalg::inertia`).
 pub(crate) use crate::linalg::inertia::Breakdown;
 
+/// The arithmetic Newton's method needs of the scalars of a form: `f64` (the plane form) or
+/// `c64`.
+pub(crate) trait Scalar:
+    Copy + std::ops::Sub<Output = Self> + std::ops::Mul<f64, Output = Self>
+{
+    /// `aᴴ b`.
+    fn dot(a: &[Self], b: &[Self]) -> Self;
+    fn abs(v: Self) -> f64;
+    /// `a ← s a`.
+    fn scale(a: &mut [Self], s: f64);
+    /// `√|aᴴ a|`.
+    fn norm(a: &[Self]) -> f64 {
+        Self::abs(Self::dot(a, a)).sqrt()
+    }
+}
+
+impl Scalar for f64 {
+    fn dot(a: &[f64], b: &[f64]) -> f64 {
+        a.iter().zip(b).map(|(x, y)| x * y).sum()
+    }
+    fn abs(v: f64) -> f64 {
+        v.abs()
+    }
+    fn scale(a: &mut [f64], s: f64) {
+        a.iter_mut().for_each(|v| *v *= s);
+    }
+}
+
+impl Scalar for c64 {
+    fn dot(a: &[c64], b: &[c64]) -> c64 {
+        a.iter()
+            .zip(b)
+            .fold(c64::new(0.0, 0.0), |s, (x, y)| s + x.conj() * y)
+    }
+    fn abs(v: c64) -> f64 {
+        v.norm()
+    }
+    fn scale(a: &mut [c64], s: f64) {
+        a.iter_mut().for_each(|v| *v *= s);
+    }
+}
+
 /// What Newton's method needs of a form of `Q`; the factorisation lives in the form.
 pub(crate) trait Pencil {
-    type T: Copy;
+    type T: Scalar;
     fn n(&self) -> usize;
     /// Factors `Q(l)` into the form's workspace.
     fn factor(&self, l: Self::T) -> Result<(), Breakdown>;
@@ -46,15 +88,8 @@ pub(crate) trait Pencil {
     fn solve(&self, x: &mut [Self::T]);
     /// `y ← Q'(l) x`.
     fn derivative_mul(&self, l: Self::T, x: &[Self::T], y: &mut [Self::T]);
-    fn dot(a: &[Self::T], b: &[Self::T]) -> Self::T;
-    fn abs(v: Self::T) -> f64;
-    fn scale(a: &mut [Self::T], s: f64);
+    /// The Newton correction `1 / v` of `v = wᴴ u`.
     fn inv(v: Self::T) -> Self::T;
-    fn sub(a: Self::T, b: Self::T) -> Self::T;
-    fn scale_value(v: Self::T, s: f64) -> Self::T;
-    fn norm(a: &[Self::T]) -> f64 {
-        Self::abs(Self::dot(a, a)).sqrt()
-    }
 }
 
 /// Newton's method from `l0` and the start vector in `x` (module doc); on success the root,
@@ -84,20 +119,20 @@ pub(crate) fn accepted_step_for_gap(gap: f64, lambda_abs: f64) -> f64 {
 /// root; a caller that knows the gap sets `accept = √(ε_target gap / |λ|)`.
 /// The rule applies from step `first` on (0: the first step; 1 when the start vector comes from
 /// a plain inverse-iteration step, not yet in the quadratic regime).
-pub(crate) fn newton_accepting<P: Pencil>(
+pub(crate) fn newton_accepting<T: Scalar, P: Pencil<T = T>>(
     p: &P,
-    l0: P::T,
-    x: &mut [P::T],
-    u: &mut [P::T],
+    l0: T,
+    x: &mut [T],
+    u: &mut [T],
     accept: f64,
     first: usize,
-) -> Option<P::T> {
+) -> Option<T> {
     // An estimate that is a root to working precision (a complete basis) is moved off it by
     // 1e-8 relative, so that the start vector can be computed.
     let l0 = match p.factor(l0) {
         Ok(()) => l0,
         Err(Breakdown::Singular) => {
-            let l = P::sub(l0, P::scale_value(l0, -1e-8));
+            let l = l0 - l0 * -1e-8;
             p.factor(l).ok()?;
             l
         }
@@ -107,21 +142,21 @@ pub(crate) fn newton_accepting<P: Pencil>(
     let mut l = l0;
     let mut last = f64::INFINITY;
     for step in 0..MAX_STEPS {
-        let nx = P::norm(x);
+        let nx = T::norm(x);
         if !(nx.is_finite() && nx > 0.0) {
             return None;
         }
-        P::scale(x, 1.0 / nx);
+        T::scale(x, 1.0 / nx);
         p.derivative_mul(l, x, u);
         p.solve(u);
-        let wu = P::dot(x, u);
-        if !(P::abs(wu).is_finite() && P::abs(wu) > 0.0) {
+        let wu = T::dot(x, u);
+        if !(T::abs(wu).is_finite() && T::abs(wu) > 0.0) {
             return None;
         }
         let dl = P::inv(wu);
-        l = P::sub(l, dl);
+        l = l - dl;
         x.copy_from_slice(u);
-        last = P::abs(dl) / P::abs(l).max(f64::MIN_POSITIVE);
+        last = T::abs(dl) / T::abs(l).max(f64::MIN_POSITIVE);
         if last <= TOL || (step >= first && last <= accept) {
             return Some(l);
         }
@@ -192,23 +227,8 @@ impl Pencil for SymPencil {
             *y = self.spin * *y - 2.0 * w * m;
         }
     }
-    fn dot(a: &[f64], b: &[f64]) -> f64 {
-        a.iter().zip(b).map(|(x, y)| x * y).sum()
-    }
-    fn abs(v: f64) -> f64 {
-        v.abs()
-    }
-    fn scale(a: &mut [f64], s: f64) {
-        a.iter_mut().for_each(|v| *v *= s);
-    }
     fn inv(v: f64) -> f64 {
         1.0 / v
-    }
-    fn sub(a: f64, b: f64) -> f64 {
-        a - b
-    }
-    fn scale_value(v: f64, s: f64) -> f64 {
-        v * s
     }
 }
 
@@ -296,26 +316,9 @@ impl Pencil for HermPencil {
         }
         hermitian_band_mul(self.n, self.kd, &dq, x, y);
     }
-    fn dot(a: &[c64], b: &[c64]) -> c64 {
-        a.iter()
-            .zip(b)
-            .fold(c64::new(0.0, 0.0), |s, (x, y)| s + x.conj() * y)
-    }
-    fn abs(v: c64) -> f64 {
-        v.norm()
-    }
-    fn scale(a: &mut [c64], s: f64) {
-        a.iter_mut().for_each(|v| *v *= s);
-    }
     fn inv(v: c64) -> c64 {
         // The frequency stays real: wᴴ u is real for a Hermitian Q (round-off aside).
         c64::new(1.0 / v.re, 0.0)
-    }
-    fn sub(a: c64, b: c64) -> c64 {
-        a - b
-    }
-    fn scale_value(v: c64, s: f64) -> c64 {
-        v * s
     }
 }
 
@@ -413,23 +416,8 @@ impl Pencil for FullPencil {
             ys.copy_from_slice(&d.pencil_derivative_mul(l, xs));
         });
     }
-    fn dot(a: &[c64], b: &[c64]) -> c64 {
-        HermPencil::dot(a, b)
-    }
-    fn abs(v: c64) -> f64 {
-        v.norm()
-    }
-    fn scale(a: &mut [c64], s: f64) {
-        a.iter_mut().for_each(|v| *v *= s);
-    }
     fn inv(v: c64) -> c64 {
         c64::new(1.0, 0.0) / v
-    }
-    fn sub(a: c64, b: c64) -> c64 {
-        a - b
-    }
-    fn scale_value(v: c64, s: f64) -> c64 {
-        v * s
     }
 }
 

@@ -100,13 +100,8 @@ pub(crate) fn interconnect(
     let a = sys.a() + sys.b() * (k * fc);
     let b = sys.b() * (e + k * fde);
     StateSpace::from_parts(
-        a,
-        b,
-        s * fc,
-        s * fde,
-        sys.states().to_vec(),
-        inputs,
-        outputs,
+        [a, b, s * fc, s * fde],
+        [sys.states().to_vec(), inputs, outputs],
         sys.dt(),
     )
 }
@@ -132,14 +127,10 @@ impl StateSpace {
         let a = block_lower(self.a(), (next.b() * self.c()).as_ref(), next.a());
         let b = vstack(self.b(), (next.b() * self.d()).as_ref());
         let c = hstack((next.d() * self.c()).as_ref(), next.c());
+        let states = merge_names(SignalKind::State, &[self.states(), next.states()]);
         StateSpace::from_parts(
-            a,
-            b,
-            c,
-            next.d() * self.d(),
-            merge_names(SignalKind::State, &[self.states(), next.states()]),
-            self.inputs().to_vec(),
-            next.outputs().to_vec(),
+            [a, b, c, next.d() * self.d()],
+            [states, self.inputs().to_vec(), next.outputs().to_vec()],
             dt,
         )
     }
@@ -156,30 +147,35 @@ impl StateSpace {
             ));
         }
         let dt = combined_dt(self, other)?;
-        StateSpace::from_parts(
+        let abcd = [
             block_diag(self.a(), other.a()),
             vstack(self.b(), other.b()),
             hstack(self.c(), other.c()),
             self.d() + other.d(),
-            merge_names(SignalKind::State, &[self.states(), other.states()]),
-            self.inputs().to_vec(),
-            self.outputs().to_vec(),
-            dt,
-        )
+        ];
+        let states = merge_names(SignalKind::State, &[self.states(), other.states()]);
+        let names = [states, self.inputs().to_vec(), self.outputs().to_vec()];
+        StateSpace::from_parts(abcd, names, dt)
     }
 
     /// Block-diagonal combination: inputs `[u₁; u₂]`, outputs `[y₁; y₂]`, no coupling. Names are
     /// concatenated (prefixed `s0.`/`s1.` per kind where they would repeat).
     pub fn append(&self, other: &StateSpace) -> Result<StateSpace, StateSpaceError> {
         let dt = combined_dt(self, other)?;
+        let pairs = [
+            (self.a(), other.a()),
+            (self.b(), other.b()),
+            (self.c(), other.c()),
+            (self.d(), other.d()),
+        ];
+        let names = [
+            (SignalKind::State, [self.states(), other.states()]),
+            (SignalKind::Input, [self.inputs(), other.inputs()]),
+            (SignalKind::Output, [self.outputs(), other.outputs()]),
+        ];
         StateSpace::from_parts(
-            block_diag(self.a(), other.a()),
-            block_diag(self.b(), other.b()),
-            block_diag(self.c(), other.c()),
-            block_diag(self.d(), other.d()),
-            merge_names(SignalKind::State, &[self.states(), other.states()]),
-            merge_names(SignalKind::Input, &[self.inputs(), other.inputs()]),
-            merge_names(SignalKind::Output, &[self.outputs(), other.outputs()]),
+            pairs.map(|(x, y)| block_diag(x, y)),
+            names.map(|(kind, both)| merge_names(kind, &both)),
             dt,
         )
     }

@@ -166,5 +166,5 @@ fn append_all(
         (i, j, k) = (i + ns, j + ms, k + ps);
     }
     let named = |prefix: &str, count: usize| (0..count).map(|q| format!("{prefix}{q}")).collect();
-    StateSpace::from_parts(a, b, c, d, states, named("u", m), named("y", p), dt)
+    StateSpace::from_parts([a, b, c, d], [states, named("u", m), named("y", p)], dt)
 }

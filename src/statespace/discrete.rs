@@ -23,16 +23,12 @@ impl StateSpace {
         d: Mat<f64>,
         t: f64,
     ) -> Result<StateSpace, StateSpaceError> {
-        StateSpace::from_parts(
-            a,
-            b,
-            c,
-            d,
+        let names = [
             self.states().to_vec(),
             self.inputs().to_vec(),
             self.outputs().to_vec(),
-            Some(t),
-        )
+        ];
+        StateSpace::from_parts([a, b, c, d], names, Some(t))
     }
 
     /// Zero-order-hold discretisation with sample time `t` (exact for piecewise-constant inputs):

@@ -83,16 +83,12 @@ impl StateSpace {
         dt: Option<f64>,
     ) -> Result<Self, StateSpaceError> {
         let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
-        Self::from_parts(
-            a,
-            b,
-            c,
-            d,
+        let names = [
             default_names("x", n),
             default_names("u", m),
             default_names("y", p),
-            dt,
-        )
+        ];
+        Self::from_parts([a, b, c, d], names, dt)
     }
 
     /// The static system `y = D u` (no states, continuous). A static system may be combined with
@@ -108,16 +104,11 @@ impl StateSpace {
         )
     }
 
-    /// Validating constructor used by every operation that builds a system.
-    #[allow(clippy::too_many_arguments)]
+    /// Validating constructor used by every operation that builds a system: the matrices
+    /// `[A, B, C, D]`, the names `[states, inputs, outputs]` and the sample time.
     pub(crate) fn from_parts(
-        a: Mat<f64>,
-        b: Mat<f64>,
-        c: Mat<f64>,
-        d: Mat<f64>,
-        states: Vec<String>,
-        inputs: Vec<String>,
-        outputs: Vec<String>,
+        [a, b, c, d]: [Mat<f64>; 4],
+        [states, inputs, outputs]: [Vec<String>; 3],
         dt: Option<f64>,
     ) -> Result<Self, StateSpaceError> {
         let n = a.nrows();
@@ -295,13 +286,17 @@ impl StateSpace {
             .collect::<Result<Vec<_>, _>>()?;
         let n = self.nstates();
         Self::from_parts(
-            self.a.clone(),
-            Mat::from_fn(n, iu.len(), |i, j| self.b[(i, iu[j])]),
-            Mat::from_fn(iy.len(), n, |i, j| self.c[(iy[i], j)]),
-            Mat::from_fn(iy.len(), iu.len(), |i, j| self.d[(iy[i], iu[j])]),
-            self.states.clone(),
-            iu.iter().map(|&j| self.inputs[j].clone()).collect(),
-            iy.iter().map(|&i| self.outputs[i].clone()).collect(),
+            [
+                self.a.clone(),
+                Mat::from_fn(n, iu.len(), |i, j| self.b[(i, iu[j])]),
+                Mat::from_fn(iy.len(), n, |i, j| self.c[(iy[i], j)]),
+                Mat::from_fn(iy.len(), iu.len(), |i, j| self.d[(iy[i], iu[j])]),
+            ],
+            [
+                self.states.clone(),
+                iu.iter().map(|&j| self.inputs[j].clone()).collect(),
+                iy.iter().map(|&i| self.outputs[i].clone()).collect(),
+            ],
             self.dt,
         )
     }
