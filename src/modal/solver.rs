@@ -120,13 +120,12 @@ fn basis_stiffness(basis: &PlaneModes) -> Mat<f64> {
     )
 }
 
+/// `K`, `C` and `G` (per unit speed) of the reduced rotor in modal coordinates.
+type ModalKcg = (Mat<c64>, Mat<c64>, Mat<c64>);
+
 /// The isotropic rotor's complex plane matrices `K_c = Λ − i Φᵀ K_xy Φ`, `C_c = Φᵀ (C_xx −
 /// i C_xy) Φ` and `−i Φᵀ G_p Φ` (`gm`), m × m.
-fn plane_matrices(
-    model: &FeModel,
-    basis: &PlaneModes,
-    gm: &Mat<f64>,
-) -> (Mat<c64>, Mat<c64>, Mat<c64>) {
+fn plane_matrices(model: &FeModel, basis: &PlaneModes, gm: &Mat<f64>) -> ModalKcg {
     let (m, phi) = (basis.len(), &basis.shapes);
     let kt = basis_stiffness(basis);
     let kxy = plane_support(model, phi, &|b| b.k[0][1]);
@@ -141,11 +140,7 @@ fn plane_matrices(
 /// The general rotor's matrices of both planes (2m × 2m, real as complex): the shaft's part
 /// `Λ − Φᵀ K_s Φ` (the basis holds the mean support stiffness) plus each plane's own supports,
 /// the support damping, and the skew plane coupling of `Φᵀ G_p Φ` (`gm`).
-fn both_plane_matrices(
-    model: &FeModel,
-    basis: &PlaneModes,
-    gm: &Mat<f64>,
-) -> (Mat<c64>, Mat<c64>, Mat<c64>) {
+fn both_plane_matrices(model: &FeModel, basis: &PlaneModes, gm: &Mat<f64>) -> ModalKcg {
     let (m, phi) = (basis.len(), &basis.shapes);
     let ks =
         &basis_stiffness(basis) - plane_support(model, phi, &|b| 0.5 * (b.k[0][0] + b.k[1][1]));
