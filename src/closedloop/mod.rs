@@ -15,6 +15,7 @@ pub mod modal_plant;
 pub mod radial;
 pub mod rejection;
 pub mod sampled_loop;
+pub mod schedule;
 mod thrust;
 mod tuning;
 

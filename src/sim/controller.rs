@@ -34,19 +34,8 @@ pub use crate::control::ControllerKind;
 /// simulation and the export).
 pub use crate::input::Discretisation;
 
-/// The interval `j` of the increasing grid `g` that holds `speed_hz` and the weight of its upper
-/// point (held constant outside the grid, as a DSP holds a gain table).
-pub fn grid_interval(g: &[f64], speed_hz: f64) -> (usize, f64) {
-    let n = g.len();
-    if n < 2 || speed_hz <= g[0] {
-        return (0, 0.0);
-    }
-    if speed_hz >= g[n - 1] {
-        return (n - 2, 1.0);
-    }
-    let j = g.partition_point(|&s| s <= speed_hz) - 1;
-    (j, (speed_hz - g[j]) / (g[j + 1] - g[j]))
-}
+/// The schedule's grid interval and weight, as the design reads its tables.
+pub use crate::closedloop::schedule::grid_interval;
 
 /// Row-major copy of a matrix.
 fn flat(m: MatRef<'_, f64>) -> Vec<f64> {

@@ -85,11 +85,9 @@ fn seed_pid_crossings_equal_a_full_fe_loop() {
 /// difference equations. Compared below the export's top grid speed (above it the export
 /// holds its last table, the design goes on to 400 Hz). Each physical pole crosses once:
 /// the lists are equal one for one, with the same whirl, each speed to `speed_rel` and the
-/// damping ratio to 1e-3. The two meshes agree to about 1e-4; between grid speeds the script
-/// interpolates the exported Kalman predictor (`Φ_o`, `Γ_o`) linearly, the design rebuilds it
-/// at the speed from the interpolated gains: on the seed, interpolating over two grid steps
-/// moves the 92 Hz pole by 7.6e-4 of its modulus at the middle speed (the script, measured),
-/// so about a quarter of that over one step.
+/// damping ratio to 1e-3. The two meshes agree to about 1e-4; between grid speeds both read the
+/// DSP's tables (LQ gain, Kalman predictor `Φ_o`, `Γ_o`) linearly, as the DSP does
+/// (`closedloop::schedule`).
 fn lqg_crossings_equal_a_full_fe_loop(example: &str, fixture_name: &str, speed_rel: f64) {
     let fx = fixture(fixture_name);
     let grid: Vec<f64> = fx["gain_grid_hz"]
@@ -118,10 +116,10 @@ fn lqg_crossings_equal_a_full_fe_loop(example: &str, fixture_name: &str, speed_r
 
 /// The seed's 9 crossings below 378 Hz, each pole once (the repeated rigid pole at rest into
 /// one backward crossing at 8.53 Hz and one forward at 9.13 Hz), to 5e-4 relative: eight agree
-/// to 1.1e-4 (the 92 Hz forward pole, ζ 0.59, the most sensitive to the predictor's
-/// interpolation above), the backward rigid crossing at 342.7 Hz (ζ 0.62, its frequency
-/// falling at 0.57 Hz/Hz) to 4.5e-4, a difference not explained yet (the design gives 342.75 Hz
-/// on its own 10 Hz gain grid too).
+/// to 8.1e-5 (the two rigid crossings near 9 Hz to 7e-8, where the tables change fastest with
+/// the speed), the backward rigid crossing at 342.7 Hz (ζ 0.62, its frequency falling at
+/// 0.57 Hz/Hz) to 4.6e-4, a difference of the whole-rotor model, not of the controller (the
+/// design gives 342.75 Hz on its own 10 Hz gain grid too).
 #[test]
 fn seed_lqg_crossings_equal_a_full_fe_loop() {
     lqg_crossings_equal_a_full_fe_loop("examples/seed_rotor.toml", "crossings_seed_lqg.json", 5e-4);

@@ -150,25 +150,11 @@ pub struct ScheduledGains {
 impl GainTable {
     /// `(K, L)` at `speed_hz`, linear between the grid speeds, held outside.
     pub fn at(&self, speed_hz: f64) -> Option<(Mat<f64>, Mat<f64>)> {
-        let g = &self.speeds_hz;
-        let n = g.len();
-        if n == 0 {
+        if self.speeds_hz.is_empty() {
             return None;
         }
-        let (j, w) = if n < 2 || speed_hz <= g[0] {
-            (0, 0.0)
-        } else if speed_hz >= g[n - 1] {
-            (n - 2, 1.0)
-        } else {
-            let j = g.partition_point(|&s| s <= speed_hz) - 1;
-            (j, (speed_hz - g[j]) / (g[j + 1] - g[j]))
-        };
-        let up = (j + 1).min(n - 1);
-        let lerp = |m: &[Mat<f64>]| {
-            Mat::from_fn(m[j].nrows(), m[j].ncols(), |r, c| {
-                (1.0 - w) * m[j][(r, c)] + w * m[up][(r, c)]
-            })
-        };
+        let ([j, up], w) = crate::closedloop::schedule::grid_ends(&self.speeds_hz, speed_hz);
+        let lerp = |m: &[Mat<f64>]| crate::closedloop::schedule::lerp(&m[j], &m[up], w);
         Some((lerp(&self.k), lerp(&self.l)))
     }
 }

@@ -120,17 +120,23 @@ impl Designer<'_> {
             [gamma_p * c_d, phi_p - gamma_p * d_d * &c_p],
         ]);
         let g = blocks([[gamma_c.to_owned()], [gamma_p * d_d]]);
-        let [_, _, q, r] = crate::closedloop::lq::lq_problem(
-            aug,
-            &crate::closedloop::lq::elastic_weights(aug, &self.elastic)?,
-            w,
-            self.spec.controller.lq.input_weight,
-        );
+        let [_, _, q, r] = self.dsp_lq_problem(aug, w)?;
         crate::linalg::dare::solve_dare(f.as_ref(), g.as_ref(), (q * t).as_ref(), (r * t).as_ref())
             .map_err(|source| DesignError::Dare {
                 what: "discrete LQ of the DSP",
                 source,
             })
+    }
+
+    /// The continuous LQ problem `(A − B_U C, B_U, Q, R)` of `closedloop::lq` on the DSP's
+    /// model `aug` for weight `w`: the `Q` and `R` [`Designer::discrete_lq`] samples.
+    pub fn dsp_lq_problem(&self, aug: &Augmented, w: f64) -> Result<[Mat<f64>; 4], DesignError> {
+        Ok(crate::closedloop::lq::lq_problem(
+            aug,
+            &crate::closedloop::lq::elastic_weights(aug, &self.elastic)?,
+            w,
+            self.spec.controller.lq.input_weight,
+        ))
     }
 
     /// The DSP's law on `aug` (filter + controller of each axis) discretised by `chain`'s rule
@@ -296,49 +302,62 @@ impl Designer<'_> {
         l: &Mat<f64>,
         chain: &SignalChain,
     ) -> Result<StateSpace, DesignError> {
-        let law = self.dsp_law(aug)?;
         let (a_p, c_p, _) = plant_part(aug);
-        let b_i = &aug.b_i;
-        let na = law.d_c.ncols();
-        let (phi_c, gamma_c, c_c, d_c, phi_o, g_i, g_y, dt) = match chain.sample_time_s() {
-            None => (
-                law.a_c,
-                law.b_c,
-                law.c_c,
-                law.d_c,
-                &a_p - l * &c_p,
-                b_i.clone(),
-                l.clone(),
-                None,
-            ),
-            Some(t) => {
-                let d = self.discrete_law(aug, chain)?;
-                let (phi_o, gamma_o) = predictor_observer(&a_p, b_i, &c_p, l, t)?;
-                let np = a_p.nrows();
-                (
-                    d.a().to_owned(),
-                    d.b().to_owned(),
-                    d.c().to_owned(),
-                    d.d().to_owned(),
-                    phi_o,
-                    gamma_o.submatrix(0, 0, np, na).to_owned(),
-                    gamma_o.submatrix(0, na, np, na).to_owned(),
-                    Some(t),
-                )
-            }
+        let Some(t) = chain.sample_time_s() else {
+            let law = self.dsp_law(aug)?;
+            let observer = [&a_p - l * &c_p, aug.b_i.clone(), l.clone()];
+            return assemble([law.a_c, law.b_c, law.c_c, law.d_c], observer, k, None);
         };
-        let (nc, np) = (phi_c.nrows(), phi_o.nrows());
-        let k_c = k.submatrix(0, 0, k.nrows(), nc).to_owned();
-        let k_p = k.submatrix(0, nc, k.nrows(), np).to_owned();
-        let c_x = &c_c - &d_c * &k_c;
-        let a = blocks([
-            [&phi_c - &gamma_c * &k_c, -(&gamma_c * &k_p)],
-            [&g_i * &c_x, &phi_o - &g_i * &d_c * &k_p],
-        ]);
-        let b = blocks([[-&gamma_c], [&g_y - &g_i * &d_c]]);
-        let c = blocks([[-&c_x, &d_c * &k_p]]);
-        Ok(StateSpace::new(a, b, c, d_c, dt)?)
+        let (phi_o, gamma_o) = predictor_observer(&a_p, &aug.b_i, &c_p, l, t)?;
+        self.dsp_lqg_controller(aug, k, &phi_o, &gamma_o, chain)
     }
+
+    /// PID + LQG as the DSP of the sampled loop of `chain` runs it, from its tables at one
+    /// speed: the LQ gain `k`, the Kalman predictor `(Φ_o, Γ_o = [Γ_i, Γ_y])` (as
+    /// [`crate::closedloop::lqg::predictor_observer`] makes them at a grid speed, or read
+    /// between grid speeds by [`crate::closedloop::schedule`]) and the law of `aug`
+    /// discretised by the chain's rule; the form of [`Designer::lqg_controller_of`].
+    pub fn dsp_lqg_controller(
+        &self,
+        aug: &Augmented,
+        k: &Mat<f64>,
+        phi_o: &Mat<f64>,
+        gamma_o: &Mat<f64>,
+        chain: &SignalChain,
+    ) -> Result<StateSpace, DesignError> {
+        let (t, _) = chain.dsp_sampling()?;
+        let d = self.discrete_law(aug, chain)?;
+        let (np, na) = (phi_o.nrows(), d.ninputs());
+        let observer = [
+            phi_o.to_owned(),
+            gamma_o.submatrix(0, 0, np, na).to_owned(),
+            gamma_o.submatrix(0, na, np, na).to_owned(),
+        ];
+        let law = [d.a(), d.b(), d.c(), d.d()].map(|m| m.to_owned());
+        assemble(law, observer, k, Some(t))
+    }
+}
+
+/// PID + LQG of [`Designer::lqg_controller_of`] from the law `[Φ_c, Γ_c, C_c, D_c]`, the
+/// observer `[Φ_o, Γ_i, Γ_y]` and the LQ gain `k = [K_c, K_p]` (`dt`: the sample time of a
+/// DSP's difference equations, `None` continuous).
+fn assemble(
+    [phi_c, gamma_c, c_c, d_c]: [Mat<f64>; 4],
+    [phi_o, g_i, g_y]: [Mat<f64>; 3],
+    k: &Mat<f64>,
+    dt: Option<f64>,
+) -> Result<StateSpace, DesignError> {
+    let (nc, np) = (phi_c.nrows(), phi_o.nrows());
+    let k_c = k.submatrix(0, 0, k.nrows(), nc).to_owned();
+    let k_p = k.submatrix(0, nc, k.nrows(), np).to_owned();
+    let c_x = &c_c - &d_c * &k_c;
+    let a = blocks([
+        [&phi_c - &gamma_c * &k_c, -(&gamma_c * &k_p)],
+        [&g_i * &c_x, &phi_o - &g_i * &d_c * &k_p],
+    ]);
+    let b = blocks([[-&gamma_c], [&g_y - &g_i * &d_c]]);
+    let c = blocks([[-&c_x, &d_c * &k_p]]);
+    Ok(StateSpace::new(a, b, c, d_c, dt)?)
 }
 
 /// The block matrix `[[M_00, M_01, …], [M_10, …], …]`: the blocks of one row share their row

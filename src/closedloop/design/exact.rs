@@ -12,7 +12,10 @@
 use super::{respond, DesignError, Designer, GainTable, Response, ResponseKind};
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::lq::lqg_closed;
-use crate::closedloop::lqg::{discrete_kalman_filter, kalman_filter, Estimator};
+use crate::closedloop::lqg::{
+    discrete_kalman_filter, kalman_filter, plant_part, predictor_observer, Estimator,
+};
+use crate::closedloop::schedule::{grid_ends, lerp};
 use crate::control::{block_diagonal, DisturbanceLoop};
 use crate::plant::{rotor_plant, PlantKind};
 use crate::statespace::StateSpace;
@@ -146,16 +149,38 @@ impl Designer<'_> {
         })
     }
 
-    /// PID + LQG of the loop as built at `speed_hz` with the DSP's gains interpolated in
-    /// `dsp` (a gain table of the DSP, as it runs one).
+    /// PID + LQG of the loop as built at `speed_hz` as the DSP runs it from `dsp` (a gain
+    /// table of the DSP): on a sampled loop its tables `K`, `Φ_o`, `Γ_o` made at the grid
+    /// speeds (each predictor on the plant at its own grid speed,
+    /// [`crate::closedloop::lqg::predictor_observer`]) and read at `speed_hz` linearly between
+    /// them ([`crate::closedloop::schedule`]), as the simulation's controller and the C export
+    /// read theirs; on the analog loop the filter of the plant at `speed_hz` with the gains
+    /// read there.
     pub(super) fn lqg_from_table(
         &self,
         speed_hz: f64,
         dsp: &GainTable,
     ) -> Result<StateSpace, DesignError> {
-        let aug = self.dsp_augmented(speed_hz)?;
-        let (k, l) = dsp.at(speed_hz).ok_or(DesignError::EmptyGainTable)?;
-        self.lqg_controller_of(&aug, &k, &l, &self.chain)
+        if dsp.speeds_hz.is_empty() {
+            return Err(DesignError::EmptyGainTable);
+        }
+        let Some(t) = self.chain.sample_time_s() else {
+            let aug = self.dsp_augmented(speed_hz)?;
+            let (k, l) = dsp.at(speed_hz).ok_or(DesignError::EmptyGainTable)?;
+            return self.lqg_controller_of(&aug, &k, &l, &self.chain);
+        };
+        let (ends, w) = grid_ends(&dsp.speeds_hz, speed_hz);
+        let table_at = |g: usize| -> Result<_, DesignError> {
+            let aug = self.dsp_augmented(dsp.speeds_hz[g])?;
+            let (a_p, c_p, _) = plant_part(&aug);
+            let predictor = predictor_observer(&a_p, &aug.b_i, &c_p, &dsp.l[g], t)?;
+            Ok((aug, predictor))
+        };
+        let [j, up] = ends;
+        let ((aug, lo), (_, hi)) = (table_at(j)?, table_at(up)?);
+        let k = lerp(&dsp.k[j], &dsp.k[up], w);
+        let (phi_o, gamma_o) = (lerp(&lo.0, &hi.0, w), lerp(&lo.1, &hi.1, w));
+        self.dsp_lqg_controller(&aug, &k, &phi_o, &gamma_o, &self.chain)
     }
 
     /// PID alone's responses at `speeds` (their design models `augmented`) on the loop as built.
