@@ -45,6 +45,8 @@ mod linalg_hold;
 mod low_pass_remedy;
 mod lq_whole_rotor;
 mod lqg;
+mod lqg_rates;
+mod lqg_verdict_rates;
 mod mesh_convergence;
 mod modal_roots;
 mod multibody;
