@@ -11,12 +11,19 @@
 //! - [`eigenvalue_poles`]: the eigenvalues alone (frequency, damping, growth), for a caller that
 //!   asks nothing else (the convergence in modes).
 //!
-//! The eigenvalues are the same bits in all three ([`eigenvalues_with_floor`]).
+//! The eigenvalues are the same bits in all three ([`eigenvalues_with_floor`]); [`poles`] alone
+//! takes a pole whose imaginary part is within its own round-off bound as real.
+//!
+//! *Whose pole.* A pole is the rotor's when its modal states take part in it: their share of
+//! its participation factors ([`rotor_share`], Pérez-Arriaga, Verghese & Schweppe 1982) is at
+//! least [`ROTOR_SHARE`]; it is then named by the plane mode with the largest energy in its
+//! eigenvector. The share, unlike the eigenvector's norm, does not depend on the units of the
+//! controller's and the chain's states.
 
 use super::round_off::{eigen_with_bounds, eigenvalues_with_floor};
 #[cfg(doc)]
 use super::whole_rotor::{grows, marginal};
-use super::whole_rotor::{whirl_of, LoopPole};
+use super::whole_rotor::{whirl_of, LoopPole, CONVERGENCE_TOLERANCE};
 use super::DesignError;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -29,18 +36,23 @@ pub(super) type Solve =
     fn(&Mat<f64>, Option<f64>, f64, Modes) -> Result<Vec<LoopPole>, DesignError>;
 
 /// The poles of a loop `a` (sample time `t` for a sampled one), each named by its dominant
-/// plane mode when `modes` (state indices and `ω_r`) are given.
+/// plane mode when `modes` (state indices and `ω_r`) are given and the rotor's modal states
+/// take part in it ([`rotor_share`]); a pole whose imaginary part is within its round-off is
+/// real ([`real_within_round_off`]).
 pub(super) fn poles(
     a: &Mat<f64>,
     t: Option<f64>,
     speed_hz: f64,
     modes: Modes,
 ) -> Result<Vec<LoopPole>, DesignError> {
-    let (ev, v, bound) = eigen_with_bounds(a.as_ref()).map_err(eigen_error)?;
+    let (ev, v, bound, share) = eigen_with_bounds(a.as_ref()).map_err(eigen_error)?;
     let mut out = Vec::with_capacity(ev.len());
     for (k, z) in ev.iter().enumerate() {
+        let z = &real_within_round_off(*z, t, bound[k]);
         let mut p = pole_of(*z, t, speed_hz, bound[k]);
-        p.mode = modes.and_then(|(idx, w)| dominant(&v, k, idx, w));
+        p.mode = modes
+            .filter(|(idx, _)| rotor_share(&share, k, idx) >= ROTOR_SHARE)
+            .and_then(|(idx, w)| dominant(&v, k, idx, w));
         let s_im = if t.is_some() { z.im.atan2(z.re) } else { z.im };
         p.whirl = modes
             .filter(|_| p.mode.is_some() && s_im != 0.0)
@@ -111,28 +123,61 @@ fn pole_of(z: c64, t: Option<f64>, speed_hz: f64, bound: f64) -> LoopPole {
     }
 }
 
-/// The plane mode with the largest energy share of eigenvector `k` (None if the plant states
-/// carry under 1e-6 of the eigenvector's norm: a controller or chain pole).
+/// A pole is the rotor's when its modal states carry at least this share of its participation
+/// ([`rotor_share`]), else the controller's or the chain's: the share is the pole's
+/// sensitivity to the rotor's own dynamics, so a pole under it moves by less than the accuracy
+/// the whole-rotor verdicts are stated to ([`CONVERGENCE_TOLERANCE`]) when the rotor changes.
+const ROTOR_SHARE: f64 = CONVERGENCE_TOLERANCE;
+
+/// Eigenvalue `z` (of a loop sampled every `t`, or continuous) with its imaginary part dropped
+/// when that is within its round-off bound `bound`: a real pole, or a repeated real pole (the
+/// x- and y-plane copies at rest) that round-off splits into a conjugate pair, is no
+/// oscillation (frequency 0, no whirl). A sampled pole on the negative real axis oscillates at
+/// the Nyquist frequency and is kept.
+fn real_within_round_off(z: c64, t: Option<f64>, bound: f64) -> c64 {
+    let resolved = z.im.abs() > bound || (t.is_some() && z.re < 0.0);
+    if resolved {
+        z
+    } else {
+        c64::new(z.re, 0.0)
+    }
+}
+
+/// The share of the rotor's modal states (`idx`) in the participation of eigenvalue `k`,
+/// `Σ_{i ∈ rotor} p_ik / Σ_i p_ik` (`p_ik = |x_ik y_ki|` from [`eigen_with_bounds`]). With
+/// `Σ_i x_ik y_ki = 1`, `Σ_{i ∈ rotor} x_ik y_ki = ∂λ_k/∂σ` when every open-loop pole of the
+/// rotor alone is shifted by `σ` (its states' diagonal of the loop matrix, the couplings kept):
+/// about 1 for a pole of the rotor the loop only moves, 0 for a controller or chain pole the
+/// rotor does not take part in, and independent of the units of the states.
+fn rotor_share(p: &Mat<f64>, k: usize, idx: &[[usize; 4]]) -> f64 {
+    let total: f64 = p.col(k).iter().sum();
+    let rotor: f64 = idx.iter().flatten().map(|&i| p[(i, k)]).sum();
+    if total > 0.0 {
+        rotor / total
+    } else {
+        0.0
+    }
+}
+
+/// The plane mode with the largest energy share of eigenvector `k`,
+/// `E_r = ω_r² (|η_xr|² + |η_yr|²) + |η̇_xr|² + |η̇_yr|²` (None when every `E_r` is 0).
 fn dominant(v: &Mat<c64>, k: usize, idx: &[[usize; 4]], w: &[f64]) -> Option<usize> {
     let mut best = (0.0, None);
-    let mut total_plant = 0.0;
     for (r, st) in idx.iter().enumerate() {
         let e = w[r] * w[r] * (v[(st[0], k)].norm_sqr() + v[(st[1], k)].norm_sqr())
             + v[(st[2], k)].norm_sqr()
             + v[(st[3], k)].norm_sqr();
-        let raw: f64 = st.iter().map(|&i| v[(i, k)].norm_sqr()).sum();
-        total_plant += raw;
         if e > best.0 {
             best = (e, Some(r + 1));
         }
     }
-    (total_plant > 1e-12).then_some(best.1).flatten()
+    best.1
 }
 
 #[cfg(test)]
 mod tests {
     use super::super::whole_rotor::grows;
-    use super::{eigenvalue_poles, judged_poles, poles};
+    use super::{eigenvalue_poles, judged_poles, poles, real_within_round_off};
     use faer::linalg::solvers::DenseSolveCore;
     use faer::Mat;
 
@@ -197,5 +242,72 @@ mod tests {
             assert_eq!(a.round_off.to_bits(), b.round_off.to_bits());
             assert_eq!(grows(a), grows(b));
         }
+    }
+
+    /// One plane mode (100 Hz, ζ 0.01; states x, y, ẋ, ẏ) fed by a lag `ċ = −a c + h x`
+    /// (`a` = 5000 1/s) through `ẍ += g c`, the lag's state `c` in units `scale` times larger
+    /// (`g/scale`, `h·scale`: the same loop). The lag's pole is the controller's (with
+    /// `p(s) = s² + 2ζωs + ω²` the rotor's share of its participation is about
+    /// `g h |p′(−a)| / p(−a)² ≈ 2e-8`, far under the threshold) and the mode's
+    /// four poles the rotor's (plane mode 1), whatever the units: the shares agree to 1e-9
+    /// between `scale` 1 and 1e6, where the eigenvector's norm in the rotor's states does not.
+    #[test]
+    fn rotor_poles_are_named_by_participation_whatever_the_units() {
+        let (w, z, a, g, h) = (2.0 * std::f64::consts::PI * 100.0, 0.01, 5000.0, 1.0, 1e3);
+        let lp = |scale: f64| {
+            Mat::from_fn(5, 5, |i, j| match (i, j) {
+                (0, 2) | (1, 3) => 1.0,
+                (2, 0) | (3, 1) => -w * w,
+                (2, 2) | (3, 3) => -2.0 * z * w,
+                (2, 4) => g / scale,
+                (4, 0) => h * scale,
+                (4, 4) => -a,
+                _ => 0.0,
+            })
+        };
+        let idx = [[0, 1, 2, 3]];
+        let shares = |scale: f64| {
+            let (ev, _, _, p) = super::eigen_with_bounds(lp(scale).as_ref()).unwrap();
+            let named = poles(&lp(scale), None, 0.0, Some((&idx, &[w]))).unwrap();
+            let mut out: Vec<_> = (0..5)
+                .map(|k| (ev[k].re, super::rotor_share(&p, k, &idx), named[k].mode))
+                .collect();
+            out.sort_by(|x, y| x.0.total_cmp(&y.0));
+            out
+        };
+        let (one, big) = (shares(1.0), shares(1e6));
+        let lag = one[0];
+        assert!(
+            (lag.0 + a).abs() < 1.0 && lag.1 < 1e-4 && lag.2.is_none(),
+            "{one:?}"
+        );
+        for s in &one[1..] {
+            assert!(s.1 > 0.999 && s.2 == Some(1), "{one:?}");
+        }
+        for (x, y) in one.iter().zip(&big) {
+            assert!((x.1 - y.1).abs() <= 1e-9 * x.1.max(y.1), "{one:?} {big:?}");
+            assert_eq!(x.2, y.2);
+        }
+    }
+
+    /// A real pole that round-off gives an imaginary part within its bound is real; one beyond
+    /// its bound, and a sampled one on the negative real axis (the Nyquist frequency), are not.
+    #[test]
+    fn an_imaginary_part_within_round_off_is_dropped() {
+        let c = faer::c64::new;
+        assert_eq!(
+            real_within_round_off(c(-9.2, 1e-11), None, 3e-6),
+            c(-9.2, 0.0)
+        );
+        assert_eq!(
+            real_within_round_off(c(-85.0, 219.8), None, 1e-6),
+            c(-85.0, 219.8)
+        );
+        assert_eq!(
+            real_within_round_off(c(0.99, 1e-15), Some(1e-4), 1e-13),
+            c(0.99, 0.0)
+        );
+        let nyquist = c(-0.5, 1e-15);
+        assert_eq!(real_within_round_off(nyquist, Some(1e-4), 1e-13), nyquist);
     }
 }

@@ -27,8 +27,9 @@ use faer::{c64, Mat, MatRef};
 /// Factor over the first-order bound (the second-order terms and `p(n)`'s constant).
 pub const ROUND_OFF_SAFETY: f64 = 10.0;
 
-/// Eigenvalues, eigenvectors (columns) and each eigenvalue's round-off bound.
-pub type BoundedEigen = (Vec<c64>, Mat<c64>, Vec<f64>);
+/// Eigenvalues, eigenvectors (columns), each eigenvalue's round-off bound and the states'
+/// participation in each eigenvalue ([`eigen_with_bounds`]).
+pub type BoundedEigen = (Vec<c64>, Mat<c64>, Vec<f64>, Mat<f64>);
 
 /// A solve [`eigen_with_bounds`] keeps: its result and the floor of its balanced matrix.
 struct Solved {
@@ -45,10 +46,14 @@ static VALUES: BitsMemo<(Vec<c64>, f64)> = BitsMemo::new(SOLVES_KEPT / 8);
 /// The 8-byte words of the solves kept (inputs and results).
 const SOLVES_KEPT: usize = 1 << 23;
 
-/// The eigenvalues of `a`, its eigenvectors (columns of unit norm, `a`'s coordinates) and each
-/// eigenvalue's round-off bound `|δλ_k|` (module doc), in `a`'s units.
+/// The eigenvalues of `a`, its eigenvectors (columns of unit norm, `a`'s coordinates), each
+/// eigenvalue's round-off bound `|δλ_k|` (module doc), in `a`'s units, and the participation
+/// of state `i` in eigenvalue `k`, `p_ik = |x_ik y_ki|` (`y_k` the left eigenvector with
+/// `y_kᵀ x_k = 1`: `Σ_i x_ik y_ki = 1`, and `x_ik y_ki = ∂λ_k/∂a_ii`, the eigenvalue's
+/// sensitivity to the state's own dynamics; unchanged by any scaling of the states, balancing
+/// included, so the same in `a`'s coordinates).
 pub fn eigen_with_bounds(a: MatRef<'_, f64>) -> Result<BoundedEigen, LinalgError> {
-    let words = a.nrows() * (2 * a.nrows() + 3);
+    let words = a.nrows() * (3 * a.nrows() + 3);
     let s = SOLVED.get_or_try(key_of(&[a], &[]), words, || solve(a))?;
     Ok(s.eigen.clone())
 }
@@ -71,10 +76,11 @@ fn solve(a: MatRef<'_, f64>) -> Result<Solved, LinalgError> {
             }
         })
         .collect();
+    let participation = Mat::from_fn(n, n, |i, k| (x[(i, k)] * y[(k, i)]).norm());
     let mut v = Mat::from_fn(n, n, |i, k| x[(i, k)] * b.scale[i]);
     unit_columns(&mut v);
     Ok(Solved {
-        eigen: (values, v, bounds),
+        eigen: (values, v, bounds, participation),
         floor,
     })
 }
@@ -148,7 +154,7 @@ mod tests {
             v.iter().map(|z| (z.re.to_bits(), z.im.to_bits())).collect()
         };
         let (fresh, floor) = super::eigenvalues_with_floor(a.as_ref()).unwrap();
-        let (full, _, _) = super::eigen_with_bounds(a.as_ref()).unwrap();
+        let (full, _, _, _) = super::eigen_with_bounds(a.as_ref()).unwrap();
         let (kept, kept_floor) = super::eigenvalues_with_floor(a.as_ref()).unwrap();
         assert_eq!(bits(&fresh), bits(&full));
         assert_eq!(bits(&fresh), bits(&kept));

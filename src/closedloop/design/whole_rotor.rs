@@ -28,9 +28,11 @@
 //! below the cut-off by more than [`CONVERGENCE_TOLERANCE`] of its modulus (at rest and at the
 //! top speed, PID and PID + LQG).
 //!
-//! *Which mode.* Each pole is named by the plane mode carrying most of its energy in the plant
-//! states, `E_r = ω_r² (|η_xr|² + |η_yr|²) + |η̇_xr|² + |η̇_yr|²`: a pole of a mode beyond the
-//! design model's is *spillover*, tabulated per speed.
+//! *Which mode.* A pole the rotor's modal states take part in (their share of its participation
+//! at least the convergence tolerance, `loop_poles.rs`) is named by the plane mode carrying most
+//! of its energy in the plant states, `E_r = ω_r² (|η_xr|² + |η_yr|²) + |η̇_xr|² + |η̇_yr|²`; the
+//! others are the controller's or the chain's. A pole of a mode beyond the design model's is
+//! *spillover*, tabulated per speed.
 
 pub(super) use super::loop_poles::poles;
 use super::loop_poles::{eigenvalue_poles, judged_poles, Solve};
