@@ -157,6 +157,7 @@ fn scatter(y: &[f64], n: usize, skip: Option<usize>, x: &mut [f64]) {
 /// `L Lᵀ` (Cholesky, `L` in the lower triangle): half the work of [`lu_in_place`] and no
 /// pivoting. `None` if a pivot is at most `tol · max|a_ii|` (not positive definite, or not
 /// finite).
+#[inline(always)]
 pub fn cholesky_in_place(a: &mut [f64], n: usize, tol: f64) -> Option<()> {
     let scale = (0..n).fold(0.0f64, |s, i| s.max(a[i * n + i].abs()));
     if !scale.is_finite() {
@@ -184,6 +185,7 @@ pub fn cholesky_in_place(a: &mut [f64], n: usize, tol: f64) -> Option<()> {
 }
 
 /// Solves `L Lᵀ x = b` with the factor of [`cholesky_in_place`]; `b` is overwritten by `x`.
+#[inline(always)]
 pub fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];

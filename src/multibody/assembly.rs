@@ -54,6 +54,7 @@ pub(crate) struct Loads {
 }
 
 /// `c(p, d) = ω (ω·p) − |ω|² p + 2 ω × d`.
+#[inline(always)]
 fn convective(w: V3, p: V3, d: V3) -> V3 {
     add(
         add(scale(dot(w, p), w), scale(-dot(w, w), p)),
@@ -88,6 +89,7 @@ impl MassMoments {
     }
 
     /// `Σ m u_r a` and `Σ m u_r ȧ` of mode r.
+    #[inline(always)]
     fn modal_moments(&self, f: &Frame, r: usize) -> (V3, V3) {
         let row = &self.m_uu[r * self.n..(r + 1) * self.n];
         let d = |q: &[f64]| -> f64 { row.iter().zip(q).map(|(a, b)| a * b).sum() };
@@ -98,6 +100,7 @@ impl MassMoments {
     }
 
     /// Adds the translational part of `M^S` and `F^S` to `g` (partitioned form, [`Partitioned`]).
+    #[inline(always)]
     pub fn add_translation(&self, f: &Frame, loads: &Loads, g: &mut Partitioned) {
         let n = self.n;
         let nr = g.nr;
@@ -188,6 +191,7 @@ pub(crate) const DIRECT_TERMS: usize = 9;
 /// Adds body `b`'s rotational part of the first three rows of `C` and `f_r` ([`Partitioned`])
 /// at its tilt `t`, with the external torque `torque` (E components), and returns its modal
 /// terms ([`rotation_terms`]).
+#[inline(always)]
 pub(crate) fn add_rotation(
     b: &Body,
     t: &Tilt,
@@ -334,6 +338,7 @@ impl ShapeProducts {
     }
 
     /// Adds the sums of [`Self::accumulate`] to the modal rows and columns of `C` and `f_r`.
+    #[inline(always)]
     pub fn finish(&self, sums: &[f64], g: &mut Partitioned) {
         let (nr, n) = (g.nr, self.n);
         let (c, f_r) = (&mut g.c, &mut g.f_r);
@@ -361,6 +366,7 @@ impl ShapeProducts {
 /// Adds the generalised force of a lateral force `force` along the inertial axis `i` (0: x,
 /// 1: y) at the axis point with shape values `u` and lever `ℓ`: `(∂V/∂S)ᵀ e_i force`; in N
 /// components `e_i` is row `i` of `R_N`.
+#[inline(always)]
 pub(crate) fn add_station_force(
     u: &[f64],
     ell: f64,

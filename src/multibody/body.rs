@@ -379,6 +379,7 @@ impl Body {
     ///
     /// (`s₀ = sin ϑ/ϑ`), `e_x^E`, `e_y^E` the first two rows of `R_t`, `J_r e_x`, `J_r e_y` the
     /// first two columns of `J_r`, and `v × v̇ = κ e_z`, `κ = φ ψ̇ − ψ φ̇`.
+    #[inline(always)]
     pub fn tilt(&self, f: &Frame) -> Tilt {
         if self.s.is_empty() {
             return Tilt::untilted(f);

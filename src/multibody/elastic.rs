@@ -4,8 +4,9 @@
 //! `φ_j = Σ_r s_r(z_j) q_xr`, `ψ_j` and their rates, the exponential map of its tilt, `J_r`,
 //! its frame rates (`body::tilt_of`), and its Gram and force terms (`assembly::rotation_terms`).
 //! Here the bodies' inertias and shape values are stored one array per quantity over the
-//! bodies (structure of arrays, padded to a multiple of [`LANES`] with bodies of no inertia and
-//! no shape), and that arithmetic runs on [`Pack`]s of [`LANES`] bodies at a time, which the
+//! bodies (structure of arrays, padded to a multiple of [`WIDE_LANES`] with bodies of no
+//! inertia and no shape), and that arithmetic runs on [`Pack`]s of [`LANES`] bodies at a time
+//! ([`WIDE_LANES`] when [`ElasticBodies::wide`] is set, for code compiled with AVX2), which the
 //! compiler issues as packed instructions. Every lane does the scalar form's operations in its
 //! order, and the bodies' terms are then added to `C` and `f_r` one body after the other in
 //! the bodies' order, as the body-by-body form adds them: the result is the same bit for bit
@@ -13,13 +14,13 @@
 
 use super::assembly::{add_direct, rotation_terms, ShapeProducts, DIRECT_TERMS, MODAL_TERMS};
 use super::body::{exp_coefficients, exp_series, tilt_of, Body, Frame, SERIES_BELOW};
-use super::lanes::{Pack, Real, LANES};
+use super::lanes::{Pack, Real, LANES, WIDE_LANES};
 use super::reduced::Partitioned;
 
 /// The elastic bodies' constants, one array per quantity over the bodies.
 #[derive(Clone, Debug)]
 pub(crate) struct ElasticBodies {
-    /// Modes a plane, bodies, bodies padded to a multiple of [`LANES`].
+    /// Modes a plane, bodies, bodies padded to a multiple of [`WIDE_LANES`].
     n: usize,
     bodies: usize,
     padded: usize,
@@ -29,6 +30,9 @@ pub(crate) struct ElasticBodies {
     s: Vec<f64>,
     /// The shape products of the modal contraction (`assembly`).
     shapes: ShapeProducts,
+    /// Packs of [`WIDE_LANES`] bodies in place of [`LANES`]: the same numbers bit for bit,
+    /// faster where the code runs with AVX2's 256-bit registers, slower on SSE2's.
+    pub wide: bool,
 }
 
 /// The modal contraction's sums of one evaluation ([`ElasticBodies::add_rotation`]).
@@ -41,7 +45,7 @@ impl ElasticBodies {
     /// From the elastic bodies (the reference body left out), `n` modes a plane.
     pub fn new(bodies: &[Body], n: usize) -> Self {
         let nb = bodies.len();
-        let padded = nb.div_ceil(LANES) * LANES;
+        let padded = nb.div_ceil(WIDE_LANES) * WIDE_LANES;
         let column = |v: &dyn Fn(&Body) -> f64| -> Vec<f64> {
             let mut c: Vec<f64> = bodies.iter().map(v).collect();
             c.resize(padded, 0.0);
@@ -61,6 +65,7 @@ impl ElasticBodies {
             polar: column(&|b| b.polar),
             s,
             shapes: ShapeProducts::new(bodies, n),
+            wide: false,
         }
     }
 
@@ -74,11 +79,22 @@ impl ElasticBodies {
     /// external torque on an elastic body), the modal rows and columns included: the terms of
     /// a pack of bodies are added lane by lane, body after body, into `C`, `f_r` and the modal
     /// contraction's sums (`assembly::ShapeProducts`).
+    #[inline(always)]
     pub fn add_rotation(&self, f: &Frame, w: &mut ElasticWork, g: &mut Partitioned) {
+        if self.wide {
+            self.add_packs::<WIDE_LANES>(f, w, g);
+        } else {
+            self.add_packs::<LANES>(f, w, g);
+        }
+    }
+
+    /// [`Self::add_rotation`] on packs of `W` bodies (`W` divides [`WIDE_LANES`]).
+    #[inline(always)]
+    fn add_packs<const W: usize>(&self, f: &Frame, w: &mut ElasticWork, g: &mut Partitioned) {
         w.sums.fill(0.0);
-        for j0 in (0..self.padded).step_by(LANES) {
-            let (direct, modal) = self.pack_terms(f, j0);
-            for l in 0..LANES.min(self.bodies - j0) {
+        for j0 in (0..self.bodies).step_by(W) {
+            let (direct, modal) = self.pack_terms::<W>(f, j0);
+            for l in 0..W.min(self.bodies - j0) {
                 add_direct(&direct.map(|p| p.0[l]), g);
                 self.shapes
                     .accumulate(j0 + l, &modal.map(|p| p.0[l]), &mut w.sums);
@@ -87,18 +103,22 @@ impl ElasticBodies {
         self.shapes.finish(&w.sums, g);
     }
 
-    /// The rotational terms of the bodies `j0 .. j0 + LANES`.
+    /// The rotational terms of the bodies `j0 .. j0 + W`.
     #[inline(always)]
-    fn pack_terms(&self, f: &Frame, j0: usize) -> ([Pack; DIRECT_TERMS], [Pack; MODAL_TERMS]) {
-        let zero = Pack::splat(0.0);
+    fn pack_terms<const W: usize>(
+        &self,
+        f: &Frame,
+        j0: usize,
+    ) -> ([Pack<W>; DIRECT_TERMS], [Pack<W>; MODAL_TERMS]) {
+        let zero = Pack::<W>::splat(0.0);
         let mut slopes = [zero; 4];
         for r in 0..self.n {
-            let s = Pack::load(&self.s, r * self.padded + j0);
+            let s = Pack::<W>::load(&self.s, r * self.padded + j0);
             for (v, q) in slopes
                 .iter_mut()
                 .zip([f.qx[r], f.qy[r], f.dqx[r], f.dqy[r]])
             {
-                *v = *v + s * Pack::splat(q);
+                *v = *v + s * Pack::<W>::splat(q);
             }
         }
         let t = slopes[0] * slopes[0] + slopes[1] * slopes[1];
@@ -106,17 +126,17 @@ impl ElasticBodies {
             exp_series(t)
         } else {
             let lanes = t.0.map(exp_coefficients);
-            std::array::from_fn(|k| Pack(std::array::from_fn(|l| lanes[l][k])))
+            std::array::from_fn(|k| Pack::<W>(std::array::from_fn(|l| lanes[l][k])))
         };
         let [wx, wy, _] = f.omega_n;
         let tilt = tilt_of(
             slopes,
             coefficients,
-            [Pack::splat(wx), Pack::splat(wy)],
-            Pack::splat(f.spin),
+            [Pack::<W>::splat(wx), Pack::<W>::splat(wy)],
+            Pack::<W>::splat(f.spin),
         );
-        let dj = Pack::load(&self.diametral, j0);
-        let dp = Pack::load(&self.polar, j0);
+        let dj = Pack::<W>::load(&self.diametral, j0);
+        let dp = Pack::<W>::load(&self.polar, j0);
         rotation_terms(dj, dp, &tilt, [zero; 3])
     }
 }
@@ -126,8 +146,9 @@ mod tests {
     use super::super::assembly::add_rotation;
     use super::*;
 
-    /// The packed bodies add to `C` and `f_r` exactly what the body-by-body form adds, for an
-    /// odd number of bodies (a padded lane) and tilts on both sides of the series' switch.
+    /// The packed bodies add to `C` and `f_r` exactly what the body-by-body form adds, on packs
+    /// of two and of four, for an odd number of bodies (padded lanes) and tilts on both sides of
+    /// the series' switch.
     #[test]
     fn packed_bodies_equal_the_body_by_body_sum_bit_for_bit() {
         let n = 2;
@@ -144,8 +165,9 @@ mod tests {
                 }
             })
             .collect();
-        let elastic = ElasticBodies::new(&bodies, n);
-        for amplitude in [1e-5, 0.2] {
+        let mut elastic = ElasticBodies::new(&bodies, n);
+        for (wide, amplitude) in [(false, 1e-5), (false, 0.2), (true, 1e-5), (true, 0.2)] {
+            elastic.wide = wide;
             let q = [amplitude, -0.6 * amplitude, 0.3 * amplitude, amplitude];
             let dq = [0.7, -1.3, 2.1, 0.4];
             let f = Frame {
@@ -171,7 +193,11 @@ mod tests {
             let bits = |g: &Partitioned| -> Vec<u64> {
                 g.c.iter().chain(&g.f_r).map(|v| v.to_bits()).collect()
             };
-            assert_eq!(bits(&packed), bits(&single), "amplitude {amplitude}");
+            assert_eq!(
+                bits(&packed),
+                bits(&single),
+                "amplitude {amplitude}, wide {wide}"
+            );
             assert!(packed.c[0] > 0.0 && packed.f_r.iter().any(|v| *v != 0.0));
         }
     }

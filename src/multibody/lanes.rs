@@ -2,18 +2,23 @@
 //!
 //! The ten elastic bodies of an EROM run the same tilt and Gram arithmetic (`body`,
 //! `assembly`) with different numbers. [`Real`] is the few operations that arithmetic uses;
-//! `f64` is one body, [`Pack`] is [`LANES`] bodies side by side (structure of arrays), so the
-//! compiler issues each operation as one packed instruction over the bodies (`mulpd`, `addpd`
-//! on x86-64's baseline SSE2, two `f64` a register). Each lane does the very operations of
-//! the scalar form in the same order: a pack's result equals the scalar result of each of its
-//! bodies bit for bit (Rust does not contract `a * b + c` into a fused multiply-add).
+//! `f64` is one body, [`Pack`] is `W` bodies side by side (structure of arrays), so the
+//! compiler issues each operation as one packed instruction over the bodies: [`LANES`] = 2 on
+//! x86-64's baseline SSE2 (`mulpd`, `addpd`: two `f64` a register), [`WIDE_LANES`] = 4 in the
+//! sample loop's AVX2 copy (`vmulpd`, `vaddpd` on 256-bit registers). Each lane does the very
+//! operations of the scalar form in the same order: a pack's result equals the scalar result
+//! of each of its bodies bit for bit, whatever its width (Rust does not contract `a * b + c`
+//! into a fused multiply-add).
 //! Written by hand: `std::simd` is not stable and the only operations needed are the four
 //! below, which LLVM vectorises from fixed-length lane loops.
 
 use std::ops::{Add, Mul, Neg, Sub};
 
-/// Bodies per [`Pack`]: the width of an SSE2 register in `f64`.
+/// Bodies per [`Pack`] of the baseline code: the width of an SSE2 register in `f64`.
 pub(crate) const LANES: usize = 2;
+
+/// Bodies per [`Pack`] of the AVX2 code: the width of a 256-bit register in `f64`.
+pub(crate) const WIDE_LANES: usize = 4;
 
 /// The operations the body arithmetic needs, on one value or one lane each.
 pub(crate) trait Real:
@@ -30,12 +35,12 @@ impl Real for f64 {
     }
 }
 
-/// [`LANES`] bodies' values of one quantity.
+/// `W` bodies' values of one quantity.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Pack(pub [f64; LANES]);
+pub(crate) struct Pack<const W: usize = LANES>(pub [f64; W]);
 
-impl Pack {
-    /// The lanes `j0 .. j0 + LANES` of `v` (padded to a multiple of [`LANES`]).
+impl<const W: usize> Pack<W> {
+    /// The lanes `j0 .. j0 + W` of `v` (padded to a multiple of `W`).
     #[inline(always)]
     pub fn load(v: &[f64], j0: usize) -> Self {
         Pack(std::array::from_fn(|l| v[j0 + l]))
@@ -44,10 +49,10 @@ impl Pack {
 
 macro_rules! lane_op {
     ($tr:ident, $f:ident, $op:tt) => {
-        impl $tr for Pack {
-            type Output = Pack;
+        impl<const W: usize> $tr for Pack<W> {
+            type Output = Pack<W>;
             #[inline(always)]
-            fn $f(self, o: Pack) -> Pack {
+            fn $f(self, o: Pack<W>) -> Pack<W> {
                 Pack(std::array::from_fn(|l| self.0[l] $op o.0[l]))
             }
         }
@@ -58,18 +63,18 @@ lane_op!(Add, add, +);
 lane_op!(Sub, sub, -);
 lane_op!(Mul, mul, *);
 
-impl Neg for Pack {
-    type Output = Pack;
+impl<const W: usize> Neg for Pack<W> {
+    type Output = Pack<W>;
     #[inline(always)]
-    fn neg(self) -> Pack {
+    fn neg(self) -> Pack<W> {
         Pack(self.0.map(|x| -x))
     }
 }
 
-impl Real for Pack {
+impl<const W: usize> Real for Pack<W> {
     #[inline(always)]
     fn splat(v: f64) -> Self {
-        Pack([v; LANES])
+        Pack([v; W])
     }
 }
 

@@ -118,6 +118,7 @@ impl MultibodyModel {
 
     /// The radial state `x_r = T X` (first order about the upright rotor, module doc) of a full
     /// state `x`, written into `out` (length `4 (2 + n)`).
+    #[inline(always)]
     pub fn radial_state(&self, x: &[f64], out: &mut [f64]) {
         let n = self.n_modes();
         let o = self.q_offset();

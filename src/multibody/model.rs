@@ -324,6 +324,7 @@ impl MultibodyModel {
         self.bodies.iter().map(|b| b.polar).sum()
     }
 
+    #[inline(always)]
     fn frame<'a>(&self, x: &'a [f64]) -> Frame<'a> {
         let n = self.n;
         let o = self.q_offset();
@@ -343,6 +344,12 @@ impl MultibodyModel {
     fn check_lengths(&self, x: &[f64], u: &[f64]) {
         assert_eq!(x.len(), self.n_states(), "state length");
         assert_eq!(u.len(), self.n_inputs(), "input length");
+    }
+
+    /// Evaluates the elastic bodies on packs of four (`true`) or two (`false`, the default) in
+    /// [`Self::rhs_into`]: the same numbers bit for bit; four for code compiled with AVX2.
+    pub fn set_wide_packs(&mut self, wide: bool) {
+        self.elastic.wide = wide;
     }
 
     /// The work space of [`Self::rhs_into`] for this model.
@@ -367,6 +374,7 @@ impl MultibodyModel {
 
     /// `M^S` and `F^S` in the partitioned form of `reduced` into `g` (no allocation), in
     /// closed form from the mass moments and each body's tilt (`assembly`).
+    #[inline(always)]
     fn partitioned_into(&self, f: &Frame, u: &[f64], w: &mut MultibodyWork) {
         let n = self.n;
         let g = &mut w.parts;
@@ -413,6 +421,7 @@ impl MultibodyModel {
     ///
     /// # Panics
     /// If `x`, `u` or `dx` has the wrong length.
+    #[inline(always)]
     pub fn rhs_into(&self, x: &[f64], u: &[f64], dx: &mut [f64], w: &mut MultibodyWork) {
         assert_eq!(dx.len(), self.n_states(), "derivative length");
         self.check_lengths(x, u);
@@ -447,6 +456,7 @@ impl MultibodyModel {
 
     /// [`Self::output`] into `y` (length [`Self::n_outputs`]), no allocation: the axis point
     /// `a = (u·q_x, u·q_y, ℓ)` of each station, read along its direction.
+    #[inline(always)]
     pub fn output_into(&self, x: &[f64], y: &mut [f64]) {
         assert_eq!(x.len(), self.n_states(), "state length");
         let (n, o) = (self.n, self.q_offset());

@@ -107,6 +107,7 @@ impl Partitioned {
     /// Cholesky factor reads, without the spin's row and column when the speed is prescribed;
     /// where Cholesky meets a non-positive pivot the whole system goes to
     /// `solve_symmetric_in_place` (pivoted elimination).
+    #[inline(always)]
     pub fn solve(&mut self, r_n: &[V3; 3], spin_acc: Option<f64>, ds: &mut [f64]) {
         let nr = self.nr;
         let inv_m = 1.0 / self.mass;

@@ -131,6 +131,7 @@ impl Rk4Work {
 
 /// One RK4 step of `dx/dt = f(t, x)` in place, `f(t, x, dx)` writing the slope into `dx`:
 /// the same formula as [`rk4_step`], without allocating.
+#[inline(always)]
 pub fn rk4_step_into(
     f: &mut impl FnMut(f64, &[f64], &mut [f64]),
     t: f64,

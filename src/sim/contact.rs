@@ -70,6 +70,7 @@ impl super::rotor::NonlinearRotor {
     /// [`Self::contact_at`] of the state of the last [`Self::observe`] (its outputs reused).
     /// The stations' speeds are evaluated only when one of them is beyond its clearance
     /// (otherwise every contact force is zero whatever the speed).
+    #[inline(always)]
     pub fn contact_observed(&mut self, x: &[f64]) -> &[f64] {
         let yb = self.n_sensor_outputs + self.actuators.len();
         let beyond = self
@@ -89,6 +90,7 @@ impl super::rotor::NonlinearRotor {
 
     /// The contact force of every backup bearing at state `x` (outputs observed, the radial
     /// rates of `x` in `self.radial`) into [`Self::contact`] and [`Self::contact_detail`].
+    #[inline(always)]
     pub(super) fn contact_forces(&mut self, x: &[f64]) {
         let nr = self.radial.len() / 2;
         let rates = &self.radial[nr..];
@@ -120,6 +122,7 @@ impl super::rotor::NonlinearRotor {
 
 /// The penalty contact of one bearing (module doc): station displacement `(dx, dy)` (m) and
 /// velocity `(vx, vy)` (m/s), spin `omega` (rad/s).
+#[inline(always)]
 pub fn contact_force(
     b: &crate::input::BackupBearing,
     (dx, dy): (f64, f64),
@@ -164,6 +167,7 @@ pub fn slip_scale(b: &crate::input::BackupBearing, peak_normal: f64, h: f64, w: 
 /// force `normal` and the slip `slip` (m/s) at the race speed `race`: with `u` the slip after
 /// the step, `J (s − u) / (R² h) = μ F_n tanh(u / v_0)`, solved by bisection (the left side
 /// falls and the right rises with `u`: one root between 0 and `s`).
+#[inline(always)]
 pub fn race_step(
     b: &crate::input::BackupBearing,
     race: f64,
@@ -320,6 +324,7 @@ impl TouchdownLog {
     }
 
     /// Takes sample `s` of bearing `b` (`t_s`: the sample time of the run).
+    #[inline(always)]
     pub fn record(&mut self, b: usize, s: &Sample, t_s: f64) {
         let touching = s.force.normal > 0.0;
         let angle = s.position.1.atan2(s.position.0);

@@ -36,6 +36,7 @@ pub use crate::input::Discretisation;
 
 /// The interval `j` of the increasing grid `g` that holds `speed_hz` and the weight of its upper
 /// point (held constant outside the grid, as a DSP holds a gain table).
+#[inline(always)]
 pub fn grid_interval(g: &[f64], speed_hz: f64) -> (usize, f64) {
     let n = g.len();
     if n < 2 || speed_hz <= g[0] {
@@ -125,6 +126,7 @@ impl SparseRows {
     }
 
     /// `s` plus row `i` (grid point `g`) times `[a; b]`.
+    #[inline(always)]
     fn dot(&self, g: usize, i: usize, a: &[f64], b: &[f64], mut s: f64) -> f64 {
         let (lo, mid, hi) = (self.start[i], self.split[i], self.start[i + 1]);
         let v = &self.val[g];
@@ -139,6 +141,7 @@ impl SparseRows {
 
     /// Row `i` at the two ends of grid interval `j` (`j` and `min(j + 1, last)`) times `[a; b]`,
     /// added to `st`. A table kept whole is read against `a` and `b` in order.
+    #[inline(always)]
     fn dot2(&self, j: usize, i: usize, a: &[f64], b: &[f64], st: &mut [f64; 2]) {
         let (lo, mid, hi) = (self.start[i], self.split[i], self.start[i + 1]);
         let v = &self.ends[j];
@@ -363,6 +366,7 @@ impl DigitalController {
     }
 
     /// Whether the controller needs the plant state (LQ state feedback).
+    #[inline(always)]
     pub fn needs_plant_state(&self) -> bool {
         self.kind == ControllerKind::Lq
     }
@@ -373,12 +377,14 @@ impl DigitalController {
     }
 
     /// Grid interval and weight of the upper point for a speed (held outside the grid).
+    #[inline(always)]
     pub fn interpolation(&self, speed_hz: f64) -> (usize, f64) {
         grid_interval(&self.speeds_hz, speed_hz)
     }
 
     /// One sample: sensor readings `y` (m, one per axis), measured speed (Hz), the plant state
     /// for LQ (`x_p`, else ignored), the current commands out (A, one per axis).
+    #[inline(always)]
     pub fn step(&mut self, y: &[f64], speed_hz: f64, x_p: &[f64], current: &mut [f64]) {
         let (na, nc, np) = (self.n_axes, self.n_controller, self.n_plant);
         let (j, w) = self.interpolation(speed_hz);

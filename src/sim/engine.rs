@@ -31,7 +31,9 @@ use crate::multibody::{rk4_step_into, Rk4Work};
 use std::f64::consts::PI;
 
 mod history;
+mod isa;
 pub use history::{GapExit, History, RunResult};
+pub use isa::InstructionSet;
 
 /// The prescribed speed: from `start_hz`, rising at `rate_hz_per_s` up to `end_hz`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -172,12 +174,14 @@ impl Commands {
         }
     }
 
+    #[inline(always)]
     fn push(&mut self, a: usize, c: f64) {
         self.queue[a].rotate_right(1);
         self.queue[a][0] = c;
     }
 
     /// Sets `applied` to the commands held from `t0` into the sample.
+    #[inline(always)]
     fn at(&mut self, t0: f64) {
         for (a, q) in self.queue.iter().enumerate() {
             let (d, f) = self.delays[a];
@@ -189,6 +193,7 @@ impl Commands {
 /// Sets each backup's friction regularisation for a sample with contact steps `h`
 /// ([`super::contact::slip_scale`]): the normal force it can reach is bounded by the penalty
 /// law at the station's radius after a sample at its present speed.
+#[inline(always)]
 fn set_slip_scales(rotor: &mut NonlinearRotor, x: &[f64], h: f64, t_s: f64) {
     rotor.observe(x);
     for b in 0..rotor.backups.len() {
@@ -204,8 +209,51 @@ fn set_slip_scales(rotor: &mut NonlinearRotor, x: &[f64], h: f64, t_s: f64) {
 /// Runs the controller `ctrl` on `rotor` (its state reset) as `opt` says; `fastest_hz`: the
 /// fastest free motion and the fastest contact motion (Hz). The chain is the controller's: each
 /// axis' command reaches its amplifier `τ` after the sample that computed it (over a sample,
-/// the command of sample `k − d − 1` until `t_k + f`, then that of `k − d`).
+/// the command of sample `k − d − 1` until `t_k + f`, then that of `k − d`). The loop runs on
+/// [`InstructionSet::detected`].
 pub fn run(
+    rotor: &mut NonlinearRotor,
+    ctrl: &mut DigitalController,
+    opt: &RunOptions,
+    fastest_hz: (f64, f64),
+    progress: impl FnMut(usize, usize),
+) -> Result<RunResult, SimError> {
+    simulate_on(
+        InstructionSet::detected(),
+        rotor,
+        ctrl,
+        opt,
+        fastest_hz,
+        progress,
+    )
+}
+
+/// [`run`] on the instruction set `isa` (AVX2 asked of a CPU without it: the baseline). Both
+/// give the same numbers bit for bit ([`InstructionSet`]).
+pub fn simulate_on(
+    isa: InstructionSet,
+    rotor: &mut NonlinearRotor,
+    ctrl: &mut DigitalController,
+    opt: &RunOptions,
+    fastest_hz: (f64, f64),
+    progress: impl FnMut(usize, usize),
+) -> Result<RunResult, SimError> {
+    #[cfg(target_arch = "x86_64")]
+    if isa == InstructionSet::Avx2 && isa.available() {
+        rotor.model.set_wide_packs(true);
+        // SAFETY: the CPU has AVX2 (checked above).
+        let r = unsafe { isa::loop_avx2(rotor, ctrl, opt, fastest_hz, progress) };
+        rotor.model.set_wide_packs(false);
+        return r;
+    }
+    let _ = isa;
+    isa::loop_baseline(rotor, ctrl, opt, fastest_hz, progress)
+}
+
+/// The body of [`run`], inlined into each instruction set's copy of the loop, with that copy's
+/// right-hand side `E` ([`InstructionSet`]).
+#[inline(always)]
+fn sample_loop<E: isa::Rhs>(
     rotor: &mut NonlinearRotor,
     ctrl: &mut DigitalController,
     opt: &RunOptions,
@@ -267,7 +315,7 @@ pub fn run(
         } else {
             n_free
         };
-        loop_state.integrate(rotor, opt, &mut x, t, t_s, n_sub);
+        loop_state.integrate::<E>(rotor, opt, &mut x, t, t_s, n_sub);
         if x.iter().any(|v| !v.is_finite()) {
             out.diverged_at_s = Some(t + t_s);
             break;
@@ -329,6 +377,7 @@ impl LoopState {
     }
 
     /// One controller sample at `t`: readings, the law, the commands queued.
+    #[inline(always)]
     fn control(
         &mut self,
         rotor: &mut NonlinearRotor,
@@ -395,6 +444,7 @@ impl LoopState {
     }
 
     /// What the sample shows: amplitudes, history (when `keep`), contacts.
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn record(
         &mut self,
@@ -471,7 +521,8 @@ impl LoopState {
 
     /// Integrates the rotor over one sample from `t` with `n_sub` steps per sample (the sample
     /// split where a delayed command switches).
-    fn integrate(
+    #[inline(always)]
+    fn integrate<E: isa::Rhs>(
         &mut self,
         rotor: &mut NonlinearRotor,
         opt: &RunOptions,
@@ -493,7 +544,7 @@ impl LoopState {
                 let ts = t + t0 + s as f64 * hh;
                 rotor.start_lag_step(x, hh);
                 let mut f = |tt: f64, xx: &[f64], dx: &mut [f64]| {
-                    rotor.derivative_exact_lags(xx, applied, opt.speed.acceleration(tt), dx)
+                    E::derivative(rotor, xx, applied, opt.speed.acceleration(tt), dx)
                 };
                 rk4_step_into(&mut f, ts, x, hh, &mut self.work);
                 rotor.finish_lag_step(x, applied);

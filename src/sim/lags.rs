@@ -112,6 +112,7 @@ impl LagStep {
     }
 
     /// Starts a step of length `h` from the coil currents `from` (A per axis).
+    #[inline(always)]
     pub fn start(&mut self, h: f64, from: &[f64]) {
         if h != self.h {
             self.h = h;
@@ -130,6 +131,7 @@ impl LagStep {
     }
 
     /// The coil current of axis `k` with the command `command` held, at the present stage.
+    #[inline(always)]
     pub fn current(&self, k: usize, command: f64) -> f64 {
         let d = match self.stage {
             0 => return self.from[k],
@@ -140,16 +142,19 @@ impl LagStep {
     }
 
     /// Records axis `k`'s sensor signal at the present stage.
+    #[inline(always)]
     pub fn sense(&mut self, k: usize, signal: f64) {
         self.signal[self.stage.min(3)][k] = signal;
     }
 
     /// The coil current of axis `k` at the step's end.
+    #[inline(always)]
     pub fn current_at_end(&self, k: usize, command: f64) -> f64 {
         command + (self.from[k] - command) * self.amp_decay[k][2]
     }
 
     /// The sensor state of axis `k` at the step's end from `y_m` at its start.
+    #[inline(always)]
     pub fn sensor_at_end(&self, k: usize, y_m: f64) -> f64 {
         let [e, w0, wm, w1] = self.sensor_weights[k];
         let s = &self.signal;
@@ -157,10 +162,12 @@ impl LagStep {
     }
 
     /// Whether axis `k` has an amplifier lag, a sensor lag.
+    #[inline(always)]
     pub fn has_amplifier(&self, k: usize) -> bool {
         self.amplifier[k].is_some()
     }
 
+    #[inline(always)]
     pub fn has_sensor(&self, k: usize) -> bool {
         self.sensor[k].is_some()
     }
@@ -170,6 +177,7 @@ impl super::rotor::NonlinearRotor {
     /// Starts an RK4 step of length `h` from `x` whose chain lags are stepped exactly
     /// ([`super::lags`]): the four [`Self::derivative_exact_lags`] of the step, then
     /// [`Self::finish_lag_step`].
+    #[inline(always)]
     pub fn start_lag_step(&mut self, x: &[f64], h: f64) {
         let n = self.model.n_states();
         let na = self.actuators.len();
@@ -180,6 +188,7 @@ impl super::rotor::NonlinearRotor {
     }
 
     /// Sets the lag states of `x` (after the RK4 step) to their exact values at the step's end.
+    #[inline(always)]
     pub fn finish_lag_step(&mut self, x: &mut [f64], command: &[f64]) {
         let (n, na) = (self.model.n_states(), self.actuators.len());
         for k in 0..na {

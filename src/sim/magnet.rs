@@ -89,6 +89,7 @@ impl MagnetAxis {
     /// poles in series, each across `g`; the iron's reluctance, the coil resistance and the
     /// motion's back-EMF left out, so the bound is the largest the supply allows). ∞ without a
     /// circuit.
+    #[inline(always)]
     pub fn slew_a_per_s(&self, x: f64) -> f64 {
         let (Some(lg), Some((_, _, g0))) = (self.inductance_gap, self.actuator.circuit) else {
             return f64::INFINITY;
@@ -102,6 +103,7 @@ impl MagnetAxis {
     /// its value at the last sample (current `last_i` at displacement `last_x`, m), now at the
     /// displacement `x` (m), over the sample `t_s` (s); a coil's current stays ≥ 0. When the two
     /// coils' ranges do not meet, the middle of the gap between them. `cmd` without a circuit.
+    #[inline(always)]
     pub fn supply_limited(&self, cmd: f64, (last_i, last_x): (f64, f64), x: f64, t_s: f64) -> f64 {
         let (Some(lg), Some((_, i0, g0))) = (self.inductance_gap, self.actuator.circuit) else {
             return cmd;
@@ -141,6 +143,7 @@ impl MagnetAxis {
     /// The pull of one magnet with coil current `coil` (A, ≥ 0) across the gap `gap` (m):
     /// `A cos α B² / μ0` with `B² = B_l² / (1 + r⁸)^(1/4)`, `r = B_l / B_s` (module doc), the
     /// fourth root taken as two square roots.
+    #[inline(always)]
     fn pull(&self, a: f64, n_half: f64, coil: f64, gap: f64) -> f64 {
         const _: () = assert!(KNEE == 8, "the pull takes the knee's root as square roots");
         let b_l = n_half * coil / gap;
@@ -150,6 +153,7 @@ impl MagnetAxis {
     }
 
     /// The axis force (N) for the control current `i` (A) at the displacement `x` (m), any `x`.
+    #[inline(always)]
     pub fn force(&self, i: f64, x: f64) -> f64 {
         let (Some((a, n_half)), Some((_, i0, g0))) = (self.geometry, self.actuator.circuit) else {
             return self.actuator.linear_force(i, x);

@@ -195,17 +195,20 @@ impl NonlinearRotor {
     }
 
     /// Index of backup `b`'s race spin in the state.
+    #[inline(always)]
     fn race_index(&self, b: usize) -> usize {
         self.energy_offset() + 2 * self.backups.len() + 1 + b
     }
 
     /// Spin of backup `b`'s race in state `x`, rad/s.
+    #[inline(always)]
     pub fn race_speed(&self, x: &[f64], b: usize) -> f64 {
         x[self.race_index(b)]
     }
 
     /// Advances the race spins of `x` over a step `h` just taken (backward Euler,
     /// [`super::contact::race_step`]).
+    #[inline(always)]
     pub fn spin_races(&mut self, x: &mut [f64], h: f64) {
         if self.backups.iter().all(|b| b.race_inertia.is_none()) {
             return;
@@ -231,6 +234,7 @@ impl NonlinearRotor {
     }
 
     /// Friction heat of backup bearing `b` so far (J) in state `x`.
+    #[inline(always)]
     pub fn friction_energy(&self, x: &[f64], b: usize) -> f64 {
         x[self.energy_offset() + 2 * b]
     }
@@ -246,12 +250,14 @@ impl NonlinearRotor {
     }
 
     /// Displacement `(x, y)` of backup station `b` at the last [`Self::observe`], m.
+    #[inline(always)]
     pub fn backup_position(&self, b: usize) -> (f64, f64) {
         let yb = self.n_sensor_outputs + self.actuators.len();
         (self.y[yb + 2 * b], self.y[yb + 2 * b + 1])
     }
 
     /// Speed of backup station `b` in state `x` (the linear station rows), m/s.
+    #[inline(always)]
     pub fn backup_speed(&mut self, x: &[f64], b: usize) -> f64 {
         self.model.radial_state(x, &mut self.radial);
         let nr = self.radial.len() / 2;
@@ -262,23 +268,27 @@ impl NonlinearRotor {
     }
 
     /// Evaluates the model outputs at `x` (read by the accessors below).
+    #[inline(always)]
     pub fn observe(&mut self, x: &[f64]) {
         let n = self.model.n_states();
         self.model.output_into(&x[..n], &mut self.y);
     }
 
     /// The displacement of AMB axis `k`'s station at the last [`Self::observe`], m.
+    #[inline(always)]
     pub fn amb_position(&self, k: usize) -> f64 {
         self.y[self.n_sensor_outputs + k]
     }
 
     /// Sensor signals (x, y per sensor) at the last [`Self::observe`].
+    #[inline(always)]
     pub fn sensors(&self) -> &[f64] {
         &self.y[..self.n_sensor_outputs]
     }
 
     /// What each axis reads (m): its sensor signal through the sensor lag, at the last
     /// [`Self::observe`] of `x`.
+    #[inline(always)]
     pub fn readings(&self, x: &[f64], out: &mut [f64]) {
         let base = self.model.n_states() + self.actuators.len();
         for (k, o) in out.iter_mut().enumerate() {
@@ -291,6 +301,7 @@ impl NonlinearRotor {
 
     /// The coil currents (A) for a state and the held command: the amplifier states, or the
     /// command itself for an ideal amplifier.
+    #[inline(always)]
     pub fn coil_currents(&self, x: &[f64], command: &[f64], out: &mut [f64]) {
         let base = self.model.n_states();
         for (k, o) in out.iter_mut().enumerate() {
@@ -302,6 +313,7 @@ impl NonlinearRotor {
     }
 
     /// The radial state of the linear plant (`LinearErom` coordinates and rates).
+    #[inline(always)]
     pub fn radial_state(&self, x: &[f64], out: &mut [f64]) {
         self.model.radial_state(x, out);
     }
@@ -371,6 +383,7 @@ impl NonlinearRotor {
 
     /// Fills the model inputs for state `x` (outputs observed), coil currents and spin
     /// acceleration `alpha`.
+    #[inline(always)]
     fn forces(&mut self, x: &[f64], alpha: f64) {
         let y = &self.y;
         let na = self.actuators.len();
@@ -406,6 +419,7 @@ impl NonlinearRotor {
     }
 
     /// Power of the AMB, unbalance and gravity forces on the rotor (W), after [`Self::forces`].
+    #[inline(always)]
     fn external_power(&self) -> f64 {
         let nr = self.radial.len() / 2;
         let rates = &self.radial[nr..];
@@ -429,6 +443,7 @@ impl NonlinearRotor {
     /// [`Self::derivative`] at the next RK4 stage of the step begun by
     /// [`Self::start_lag_step`]: the coil currents of the stage's time, the lag states held
     /// (their derivatives zero) and the sensor signal recorded for the exact step.
+    #[inline(always)]
     pub fn derivative_exact_lags(
         &mut self,
         x: &[f64],
@@ -440,6 +455,7 @@ impl NonlinearRotor {
         self.lags.stage += 1;
     }
 
+    #[inline(always)]
     fn derivative_with(
         &mut self,
         x: &[f64],
@@ -489,6 +505,7 @@ impl NonlinearRotor {
 
     /// Whether any backup station is beyond `fraction` of its clearance (at the last
     /// [`Self::observe`]).
+    #[inline(always)]
     pub fn near_contact(&self, fraction: f64) -> bool {
         let yb = self.n_sensor_outputs + self.actuators.len();
         self.backups.iter().enumerate().any(|(b, bb)| {

@@ -32,6 +32,7 @@ impl NonlinearRotor {
     }
 
     /// The radial displacement `√(x² + y²)` of AMB `a`'s station at the last [`Self::observe`], m.
+    #[inline(always)]
     pub fn amb_radius(&self, a: usize) -> f64 {
         self.amb_position(2 * a).hypot(self.amb_position(2 * a + 1))
     }
@@ -39,6 +40,7 @@ impl NonlinearRotor {
     /// The first AMB (file order) whose station is at or beyond its air gap at the last
     /// [`Self::observe`] (or not finite), with that displacement: the rotor is at its pole
     /// faces there. An AMB without a magnetic circuit has no gap to leave.
+    #[inline(always)]
     pub fn outside_air_gap(&self) -> Option<(usize, f64)> {
         (0..self.actuators.len() / 2).find_map(|a| {
             let gap = self.actuators[2 * a].circuit.map_or(f64::INFINITY, |c| c.2);

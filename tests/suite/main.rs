@@ -53,6 +53,7 @@ mod notch_rejection;
 mod notch_remedy;
 mod one_loop;
 mod paper_fig4;
+mod perf_instruction_set;
 mod plane_split;
 mod prepared_response;
 mod rejection_example;
