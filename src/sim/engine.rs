@@ -218,48 +218,41 @@ pub fn run(
     fastest_hz: (f64, f64),
     progress: impl FnMut(usize, usize),
 ) -> Result<RunResult, SimError> {
-    simulate_on(
-        InstructionSet::detected(),
+    let job = Job {
         rotor,
         ctrl,
         opt,
         fastest_hz,
-        progress,
-    )
+    };
+    #[cfg(target_arch = "x86_64")]
+    if InstructionSet::detected() == InstructionSet::Avx2 {
+        // SAFETY: `detected` gives AVX2 only where the CPU has it.
+        return unsafe { isa::loop_avx2(job, progress) };
+    }
+    isa::loop_baseline(job, progress)
 }
 
-/// [`run`] on the instruction set `isa` (AVX2 asked of a CPU without it: the baseline). Both
-/// give the same numbers bit for bit ([`InstructionSet`]).
-pub fn simulate_on(
-    isa: InstructionSet,
-    rotor: &mut NonlinearRotor,
-    ctrl: &mut DigitalController,
-    opt: &RunOptions,
+/// What [`run`] is given (its arguments but the progress callback).
+struct Job<'a> {
+    rotor: &'a mut NonlinearRotor,
+    ctrl: &'a mut DigitalController,
+    opt: &'a RunOptions,
     fastest_hz: (f64, f64),
-    progress: impl FnMut(usize, usize),
-) -> Result<RunResult, SimError> {
-    #[cfg(target_arch = "x86_64")]
-    if isa == InstructionSet::Avx2 && isa.available() {
-        rotor.model.set_wide_packs(true);
-        // SAFETY: the CPU has AVX2 (checked above).
-        let r = unsafe { isa::loop_avx2(rotor, ctrl, opt, fastest_hz, progress) };
-        rotor.model.set_wide_packs(false);
-        return r;
-    }
-    let _ = isa;
-    isa::loop_baseline(rotor, ctrl, opt, fastest_hz, progress)
 }
 
 /// The body of [`run`], inlined into each instruction set's copy of the loop, with that copy's
 /// right-hand side `E` ([`InstructionSet`]).
 #[inline(always)]
 fn sample_loop<E: isa::Rhs>(
-    rotor: &mut NonlinearRotor,
-    ctrl: &mut DigitalController,
-    opt: &RunOptions,
-    fastest_hz: (f64, f64),
+    job: Job<'_>,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<RunResult, SimError> {
+    let Job {
+        rotor,
+        ctrl,
+        opt,
+        fastest_hz,
+    } = job;
     let t_s = 1.0 / ctrl.sample_rate_hz;
     let na = rotor.n_axes();
     opt.check(na)?;
@@ -301,6 +294,7 @@ fn sample_loop<E: isa::Rhs>(
         rotor.hung_radial_state(omega0, &static_a, &mut loop_state.reference)?;
     }
     let mut log = TouchdownLog::new(&rotor.backups);
+    rotor.model.set_wide_packs(E::WIDE_PACKS);
     for k in 0..steps {
         let t = k as f64 * t_s;
         if opt.power_loss_s.is_some_and(|tf| t >= tf) {
@@ -324,13 +318,25 @@ fn sample_loop<E: isa::Rhs>(
             progress(k, steps);
         }
     }
+    rotor.model.set_wide_packs(false);
     progress(steps, steps);
+    Ok(finished(rotor, x, log, out))
+}
+
+/// The run's result after its last sample at state `x`: the touchdowns, each backup's friction
+/// energy, the final state.
+fn finished(
+    rotor: &NonlinearRotor,
+    x: Vec<f64>,
+    log: TouchdownLog,
+    mut out: RunResult,
+) -> RunResult {
     out.touchdowns = log.touchdowns;
-    for b in 0..nb {
+    for b in 0..rotor.backups.len() {
         out.friction_energy_j[b] = rotor.friction_energy(&x, b);
     }
     out.final_state = x;
-    Ok(out)
+    out
 }
 
 /// The loop's buffers over a run (nothing is allocated per sample).
@@ -544,7 +550,7 @@ impl LoopState {
                 let ts = t + t0 + s as f64 * hh;
                 rotor.start_lag_step(x, hh);
                 let mut f = |tt: f64, xx: &[f64], dx: &mut [f64]| {
-                    E::derivative(rotor, xx, applied, opt.speed.acceleration(tt), dx)
+                    E::derivative(rotor, (xx, applied, opt.speed.acceleration(tt)), dx)
                 };
                 rk4_step_into(&mut f, ts, x, hh, &mut self.work);
                 rotor.finish_lag_step(x, applied);

@@ -16,10 +16,9 @@
 //! `AMBROTOR_ISA=baseline` in the environment forces the baseline copy (to compare the two);
 //! any other value, or none, takes AVX2 where the CPU has it.
 
-use super::super::controller::DigitalController;
 use super::super::rotor::NonlinearRotor;
 use super::super::SimError;
-use super::{sample_loop, RunOptions, RunResult};
+use super::{sample_loop, Job, RunResult};
 use std::sync::OnceLock;
 
 /// The instruction set of the sample loop's copy.
@@ -57,43 +56,32 @@ impl InstructionSet {
     }
 }
 
-/// The right-hand side of one RK4 stage as a copy of the loop evaluates it
-/// ([`NonlinearRotor::derivative_exact_lags`]): out of line, one function for the four stages.
+/// One RK4 stage's arguments of [`NonlinearRotor::derivative_exact_lags`]: the state, the
+/// held commands (A), the spin acceleration (rad/s²).
+pub(super) type Stage<'a> = (&'a [f64], &'a [f64], f64);
+
+/// The right-hand side of one RK4 stage as a copy of the loop evaluates it: out of line, one
+/// function for the four stages.
 pub(super) trait Rhs {
-    fn derivative(
-        rotor: &mut NonlinearRotor,
-        x: &[f64],
-        command: &[f64],
-        alpha: f64,
-        dx: &mut [f64],
-    );
+    /// The elastic bodies on packs of four ([`crate::multibody::MultibodyModel::set_wide_packs`]).
+    const WIDE_PACKS: bool;
+    fn derivative(rotor: &mut NonlinearRotor, stage: Stage<'_>, dx: &mut [f64]);
 }
 
 /// The baseline copy's right-hand side.
 pub(super) struct BaselineRhs;
 
 impl Rhs for BaselineRhs {
+    const WIDE_PACKS: bool = false;
     #[inline(always)]
-    fn derivative(
-        rotor: &mut NonlinearRotor,
-        x: &[f64],
-        command: &[f64],
-        alpha: f64,
-        dx: &mut [f64],
-    ) {
-        derivative_baseline(rotor, x, command, alpha, dx);
+    fn derivative(rotor: &mut NonlinearRotor, stage: Stage<'_>, dx: &mut [f64]) {
+        derivative_baseline(rotor, stage, dx);
     }
 }
 
 #[inline(never)]
-fn derivative_baseline(
-    rotor: &mut NonlinearRotor,
-    x: &[f64],
-    command: &[f64],
-    alpha: f64,
-    dx: &mut [f64],
-) {
-    rotor.derivative_exact_lags(x, command, alpha, dx);
+fn derivative_baseline(rotor: &mut NonlinearRotor, (x, c, alpha): Stage<'_>, dx: &mut [f64]) {
+    rotor.derivative_exact_lags(x, c, alpha, dx);
 }
 
 /// The AVX2 copy's right-hand side: named only by [`loop_avx2`], which runs where the CPU has
@@ -103,16 +91,11 @@ pub(super) struct Avx2Rhs;
 
 #[cfg(target_arch = "x86_64")]
 impl Rhs for Avx2Rhs {
+    const WIDE_PACKS: bool = true;
     #[inline(always)]
-    fn derivative(
-        rotor: &mut NonlinearRotor,
-        x: &[f64],
-        command: &[f64],
-        alpha: f64,
-        dx: &mut [f64],
-    ) {
+    fn derivative(rotor: &mut NonlinearRotor, stage: Stage<'_>, dx: &mut [f64]) {
         // SAFETY: only `loop_avx2` evaluates `Avx2Rhs`, and it runs only on a CPU with AVX2.
-        unsafe { derivative_avx2(rotor, x, command, alpha, dx) }
+        unsafe { derivative_avx2(rotor, stage, dx) }
     }
 }
 
@@ -121,26 +104,17 @@ impl Rhs for Avx2Rhs {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline(never)]
-unsafe fn derivative_avx2(
-    rotor: &mut NonlinearRotor,
-    x: &[f64],
-    command: &[f64],
-    alpha: f64,
-    dx: &mut [f64],
-) {
-    rotor.derivative_exact_lags(x, command, alpha, dx);
+unsafe fn derivative_avx2(rotor: &mut NonlinearRotor, (x, c, alpha): Stage<'_>, dx: &mut [f64]) {
+    rotor.derivative_exact_lags(x, c, alpha, dx);
 }
 
 /// The sample loop compiled for the baseline.
 #[inline(never)]
 pub(super) fn loop_baseline(
-    rotor: &mut NonlinearRotor,
-    ctrl: &mut DigitalController,
-    opt: &RunOptions,
-    fastest_hz: (f64, f64),
+    job: Job<'_>,
     progress: impl FnMut(usize, usize),
 ) -> Result<RunResult, SimError> {
-    sample_loop::<BaselineRhs>(rotor, ctrl, opt, fastest_hz, progress)
+    sample_loop::<BaselineRhs>(job, progress)
 }
 
 /// The sample loop compiled with AVX2 (no FMA).
@@ -150,11 +124,8 @@ pub(super) fn loop_baseline(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 pub(super) unsafe fn loop_avx2(
-    rotor: &mut NonlinearRotor,
-    ctrl: &mut DigitalController,
-    opt: &RunOptions,
-    fastest_hz: (f64, f64),
+    job: Job<'_>,
     progress: impl FnMut(usize, usize),
 ) -> Result<RunResult, SimError> {
-    sample_loop::<Avx2Rhs>(rotor, ctrl, opt, fastest_hz, progress)
+    sample_loop::<Avx2Rhs>(job, progress)
 }
