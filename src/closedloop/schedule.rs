@@ -14,6 +14,7 @@ use faer::Mat;
 
 /// The interval `j` of the increasing grid `g` that holds `speed_hz` and the weight `w` of its
 /// upper point (held constant outside the grid, as a DSP holds a gain table).
+#[inline(always)]
 pub fn grid_interval(g: &[f64], speed_hz: f64) -> (usize, f64) {
     let n = g.len();
     if n < 2 || speed_hz <= g[0] {

@@ -31,7 +31,9 @@ use crate::multibody::{rk4_step_into, Rk4Work};
 use std::f64::consts::PI;
 
 mod history;
+mod isa;
 pub use history::{GapExit, History, RunResult};
+pub use isa::InstructionSet;
 
 /// The prescribed speed: from `start_hz`, rising at `rate_hz_per_s` up to `end_hz`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -172,12 +174,14 @@ impl Commands {
         }
     }
 
+    #[inline(always)]
     fn push(&mut self, a: usize, c: f64) {
         self.queue[a].rotate_right(1);
         self.queue[a][0] = c;
     }
 
     /// Sets `applied` to the commands held from `t0` into the sample.
+    #[inline(always)]
     fn at(&mut self, t0: f64) {
         for (a, q) in self.queue.iter().enumerate() {
             let (d, f) = self.delays[a];
@@ -189,6 +193,7 @@ impl Commands {
 /// Sets each backup's friction regularisation for a sample with contact steps `h`
 /// ([`super::contact::slip_scale`]): the normal force it can reach is bounded by the penalty
 /// law at the station's radius after a sample at its present speed.
+#[inline(always)]
 fn set_slip_scales(rotor: &mut NonlinearRotor, x: &[f64], h: f64, t_s: f64) {
     rotor.observe(x);
     for b in 0..rotor.backups.len() {
@@ -204,14 +209,50 @@ fn set_slip_scales(rotor: &mut NonlinearRotor, x: &[f64], h: f64, t_s: f64) {
 /// Runs the controller `ctrl` on `rotor` (its state reset) as `opt` says; `fastest_hz`: the
 /// fastest free motion and the fastest contact motion (Hz). The chain is the controller's: each
 /// axis' command reaches its amplifier `τ` after the sample that computed it (over a sample,
-/// the command of sample `k − d − 1` until `t_k + f`, then that of `k − d`).
+/// the command of sample `k − d − 1` until `t_k + f`, then that of `k − d`). The loop runs on
+/// [`InstructionSet::detected`].
 pub fn run(
     rotor: &mut NonlinearRotor,
     ctrl: &mut DigitalController,
     opt: &RunOptions,
     fastest_hz: (f64, f64),
+    progress: impl FnMut(usize, usize),
+) -> Result<RunResult, SimError> {
+    let job = Job {
+        rotor,
+        ctrl,
+        opt,
+        fastest_hz,
+    };
+    #[cfg(target_arch = "x86_64")]
+    if InstructionSet::detected() == InstructionSet::Avx2 {
+        // SAFETY: `detected` gives AVX2 only where the CPU has it.
+        return unsafe { isa::loop_avx2(job, progress) };
+    }
+    isa::loop_baseline(job, progress)
+}
+
+/// What [`run`] is given (its arguments but the progress callback).
+struct Job<'a> {
+    rotor: &'a mut NonlinearRotor,
+    ctrl: &'a mut DigitalController,
+    opt: &'a RunOptions,
+    fastest_hz: (f64, f64),
+}
+
+/// The body of [`run`], inlined into each instruction set's copy of the loop, with that copy's
+/// right-hand side `E` ([`InstructionSet`]).
+#[inline(always)]
+fn sample_loop<E: isa::Rhs>(
+    job: Job<'_>,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<RunResult, SimError> {
+    let Job {
+        rotor,
+        ctrl,
+        opt,
+        fastest_hz,
+    } = job;
     let t_s = 1.0 / ctrl.sample_rate_hz;
     let na = rotor.n_axes();
     opt.check(na)?;
@@ -253,6 +294,7 @@ pub fn run(
         rotor.hung_radial_state(omega0, &static_a, &mut loop_state.reference)?;
     }
     let mut log = TouchdownLog::new(&rotor.backups);
+    rotor.model.set_wide_packs(E::WIDE_PACKS);
     for k in 0..steps {
         let t = k as f64 * t_s;
         if opt.power_loss_s.is_some_and(|tf| t >= tf) {
@@ -267,7 +309,7 @@ pub fn run(
         } else {
             n_free
         };
-        loop_state.integrate(rotor, opt, &mut x, t, t_s, n_sub);
+        loop_state.integrate::<E>(rotor, opt, &mut x, t, t_s, n_sub);
         if x.iter().any(|v| !v.is_finite()) {
             out.diverged_at_s = Some(t + t_s);
             break;
@@ -276,13 +318,25 @@ pub fn run(
             progress(k, steps);
         }
     }
+    rotor.model.set_wide_packs(false);
     progress(steps, steps);
+    Ok(finished(rotor, x, log, out))
+}
+
+/// The run's result after its last sample at state `x`: the touchdowns, each backup's friction
+/// energy, the final state.
+fn finished(
+    rotor: &NonlinearRotor,
+    x: Vec<f64>,
+    log: TouchdownLog,
+    mut out: RunResult,
+) -> RunResult {
     out.touchdowns = log.touchdowns;
-    for b in 0..nb {
+    for b in 0..rotor.backups.len() {
         out.friction_energy_j[b] = rotor.friction_energy(&x, b);
     }
     out.final_state = x;
-    Ok(out)
+    out
 }
 
 /// The loop's buffers over a run (nothing is allocated per sample).
@@ -329,6 +383,7 @@ impl LoopState {
     }
 
     /// One controller sample at `t`: readings, the law, the commands queued.
+    #[inline(always)]
     fn control(
         &mut self,
         rotor: &mut NonlinearRotor,
@@ -395,6 +450,7 @@ impl LoopState {
     }
 
     /// What the sample shows: amplitudes, history (when `keep`), contacts.
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn record(
         &mut self,
@@ -471,7 +527,8 @@ impl LoopState {
 
     /// Integrates the rotor over one sample from `t` with `n_sub` steps per sample (the sample
     /// split where a delayed command switches).
-    fn integrate(
+    #[inline(always)]
+    fn integrate<E: isa::Rhs>(
         &mut self,
         rotor: &mut NonlinearRotor,
         opt: &RunOptions,
@@ -493,7 +550,7 @@ impl LoopState {
                 let ts = t + t0 + s as f64 * hh;
                 rotor.start_lag_step(x, hh);
                 let mut f = |tt: f64, xx: &[f64], dx: &mut [f64]| {
-                    rotor.derivative_exact_lags(xx, applied, opt.speed.acceleration(tt), dx)
+                    E::derivative(rotor, (xx, applied, opt.speed.acceleration(tt)), dx)
                 };
                 rk4_step_into(&mut f, ts, x, hh, &mut self.work);
                 rotor.finish_lag_step(x, applied);
