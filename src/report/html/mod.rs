@@ -121,7 +121,7 @@ figure svg{width:100%;height:auto;display:block}\
 figcaption{font-size:.92em;color:#333;margin-top:.4em}\
 table{border-collapse:collapse;margin:1em 0;font-size:.92em}\
 caption{text-align:left;font-weight:bold;padding:.3em 0}\
-td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}\
+td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right;vertical-align:top}\
 th{background:#f2f2f2}td:first-child,th:first-child,td.w{text-align:left}\
 nav ol{columns:2}code{background:#f4f4f4;padding:0 .2em}";
 
