@@ -178,7 +178,7 @@ fn show_runup(study: &Study, speeds: &[f64], args: &Args, output: &Output) -> Re
             s.controller.name(),
             s.touchdown,
             s.current_saturated,
-            s.max_displacement_m.iter().copied().fold(0.0, f64::max),
+            s.largest_displacement_m(),
             if run.ran_away() {
                 " (RAN AWAY: beyond the air gap)"
             } else {

@@ -9,7 +9,9 @@
 mod figures;
 
 use super::common::{note, study, wrote, Output};
-use ambrotor::sim::{ControllerKind, Scenario};
+use ambrotor::modal::Whirl;
+use ambrotor::sim::passage::CriticalSource;
+use ambrotor::sim::{ControllerKind, Scenario, Summary};
 use ambrotor::study::{ControllerRun, SimulationRequest, SimulationStudy, Study};
 use anyhow::{bail, Result};
 use serde_json::json;
@@ -183,7 +185,11 @@ fn text(args: &Args, s: &Study, r: &SimulationStudy) -> String {
         r.duration_s,
         super::common::loop_line(s, r.sample_rate_hz),
     );
-    t += &format!("critical speeds: {:.1?} Hz\n", r.critical_speeds_hz);
+    t += &format!(
+        "rotor-only 1× crossings (the FE rotor without its AMBs: they set the run's end and the LQ \
+         targets): {:.1?} Hz; the machine's critical speeds are each run's below\n",
+        r.critical_speeds_hz
+    );
     for run in &r.runs.0 {
         t += &run_lines(r, run);
     }
@@ -193,18 +199,18 @@ fn text(args: &Args, s: &Study, r: &SimulationStudy) -> String {
 /// The lines of one run in the table.
 fn run_lines(r: &SimulationStudy, run: &ControllerRun) -> String {
     let s = &run.summary;
-    let largest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     let mut t = format!(
         "{:<4} touchdown {:<5} saturated {:<5} max displacement {:.3e} m, max current {:.3} A, \
          passed {} Hz, wall {:.2} s\n",
         run.kind().name(),
         s.touchdown,
         s.current_saturated,
-        largest(&s.max_displacement_m),
-        largest(&s.max_current_a),
+        s.largest_displacement_m(),
+        s.largest_current_a(),
         json!(s.passed_critical_speeds_hz),
         run.wall_time_s,
     );
+    t += &crossing_line(s);
     if let Some(t_d) = s.diverged_at_s {
         t += &format!("     the motion ran away at t = {t_d:.4} s: run stopped there\n");
     } else if let Some(f) = s.ran_away_at_hz {
@@ -267,4 +273,31 @@ fn steady_line(f: &ambrotor::study::steady::SteadyOneX) -> String {
         f.residual,
         f.change,
     )
+}
+
+/// The critical speeds a run reached, each with its whirl and whether it was passed.
+fn crossing_line(s: &Summary) -> String {
+    let from = match s.critical_speeds_from {
+        CriticalSource::ClosedLoop => "closed-loop 1× crossings of the loop as built",
+        CriticalSource::RotorOnly => "rotor-only 1× crossings",
+    };
+    let each: Vec<String> = (s.critical_speeds.iter())
+        .map(|c| {
+            let w = match c.whirl {
+                Some(Whirl::Forward) => " F",
+                Some(Whirl::Backward) => " B",
+                None => "",
+            };
+            let how = match (c.traversed, c.passed) {
+                (_, true) => "passed",
+                (true, false) => "not passed",
+                (false, _) => "not reached",
+            };
+            format!("{:.1}{w} {how}", c.speed_hz)
+        })
+        .collect();
+    if each.is_empty() {
+        return String::new();
+    }
+    format!("     critical speeds ({from}): {}\n", each.join(", "))
 }

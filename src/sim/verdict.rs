@@ -248,6 +248,18 @@ pub struct Summary {
     pub verdict: String,
 }
 
+impl Summary {
+    /// The largest displacement at any sensor over the run, m.
+    pub fn largest_displacement_m(&self) -> f64 {
+        self.max_displacement_m.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// The largest current command of any AMB over the run, A.
+    pub fn largest_current_a(&self) -> f64 {
+        self.max_current_a.iter().copied().fold(0.0, f64::max)
+    }
+}
+
 /// Where the rotor left an AMB's air gap: its station reached the gap (or the motion became
 /// non-finite), judged at the AMB's own station from the model's shapes, not at a sensor.
 #[derive(Clone, Debug, PartialEq, Serialize)]

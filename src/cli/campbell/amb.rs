@@ -173,11 +173,7 @@ pub fn campbell(rotor: &Path, speeds_hz: &[f64], choice: Choice, output: &Output
         "points": pts,
         "closed_loop_critical_speeds_hz": c.crossings,
     });
-    let unstable: Vec<f64> = pts
-        .iter()
-        .filter(|p| !p.stable)
-        .map(|p| p.speed_hz)
-        .collect();
+    let unstable = c.unstable_speeds_hz();
     let mut table = format!(
         "{}\nclosed-loop Campbell diagram of {name} on its AMBs ({label} loops closed, {how}) on {}: {} speeds from {} to {} Hz, {}\n",
         lab.line(),

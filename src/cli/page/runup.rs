@@ -194,10 +194,10 @@ fn verdict_row(r: &RunupStudy, run: &RunupRun) -> Vec<String> {
     vec![
         controller_words(m.controller, law(r)),
         run.verdict.words(),
-        fmt(m.max_displacement_m.iter().copied().fold(0.0, f64::max)),
+        fmt(m.largest_displacement_m()),
         amb_displacements(r, m),
         left_gap(m),
-        fmt(m.max_current_a.iter().copied().fold(0.0, f64::max)),
+        fmt(m.largest_current_a()),
         or(beyond, "no"),
         if contact.is_empty() {
             "none".into()

@@ -113,6 +113,16 @@ pub struct AmbCampbell {
     pub crossings: Vec<MachineCritical>,
 }
 
+impl AmbCampbell {
+    /// The speeds (Hz) at which the loop is unstable, in the order of the points.
+    pub fn unstable_speeds_hz(&self) -> Vec<f64> {
+        (self.points.iter())
+            .filter(|p| !p.stable)
+            .map(|p| p.speed_hz)
+            .collect()
+    }
+}
+
 impl Designer<'_> {
     /// The loop of `ctrl` (the LQ weight and Kalman filter of `vib` for PID + LQ and PID + LQG;
     /// `vib` unused for PID) on the whole rotor `model` at `speeds_hz` (module doc); the
