@@ -199,3 +199,12 @@ pub fn loop_line(s: &Study, sample_rate_hz: f64) -> String {
     }
     line
 }
+
+/// The mark of a crossing's whirl in a table: " F" forward, " B" backward, nothing unknown.
+pub fn whirl_mark(w: Option<ambrotor::modal::Whirl>) -> &'static str {
+    match w {
+        Some(ambrotor::modal::Whirl::Forward) => " F",
+        Some(ambrotor::modal::Whirl::Backward) => " B",
+        None => "",
+    }
+}

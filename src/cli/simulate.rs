@@ -9,7 +9,6 @@
 mod figures;
 
 use super::common::{note, study, wrote, Output};
-use ambrotor::modal::Whirl;
 use ambrotor::sim::passage::CriticalSource;
 use ambrotor::sim::{ControllerKind, Scenario, Summary};
 use ambrotor::study::{ControllerRun, SimulationRequest, SimulationStudy, Study};
@@ -283,11 +282,7 @@ fn crossing_line(s: &Summary) -> String {
     };
     let each: Vec<String> = (s.critical_speeds.iter())
         .map(|c| {
-            let w = match c.whirl {
-                Some(Whirl::Forward) => " F",
-                Some(Whirl::Backward) => " B",
-                None => "",
-            };
+            let w = super::common::whirl_mark(c.whirl);
             let how = match (c.traversed, c.passed) {
                 (_, true) => "passed",
                 (true, false) => "not passed",

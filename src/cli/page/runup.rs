@@ -4,7 +4,6 @@
 
 use super::{data_links, fmt};
 use crate::cli::simulate::{contact_figure_pair, ContactTrace};
-use ambrotor::modal::Whirl;
 use ambrotor::report::html::{Block, Section};
 use ambrotor::report::write_csv;
 use ambrotor::sim::static_point::SAG_FRACTION;
@@ -176,11 +175,7 @@ fn verdict_row(r: &RunupStudy, run: &RunupRun) -> Vec<String> {
     let crossings: Vec<String> = r
         .crossings_in_range(run)
         .map(|c| {
-            let w = match c.whirl {
-                Some(Whirl::Forward) => " F",
-                Some(Whirl::Backward) => " B",
-                None => "",
-            };
+            let w = crate::cli::common::whirl_mark(c.whirl);
             format!("{:.1}{w}", c.speed_hz)
         })
         .collect();
