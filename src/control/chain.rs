@@ -26,9 +26,7 @@ use faer::{c64, Mat};
 use serde::Serialize;
 use std::f64::consts::PI;
 
-/// The sample rate of the digital controller where the rotor file gives none, Hz (a common rate
-/// of AMB controller boards; the same for the design, the simulation and the export).
-pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 10_000.0;
+pub use crate::input::limits::DEFAULT_SAMPLE_RATE_HZ;
 
 mod resolved;
 pub use resolved::{AxisChain, SignalChain};

@@ -99,6 +99,9 @@ pub enum ControllerError {
     /// Input delays that are not one finite non-negative value per input.
     #[error("{delays} input delays for {inputs} inputs, each finite and ≥ 0 s")]
     Delays { delays: usize, inputs: usize },
+    /// A loop delay of more samples than [`crate::input::limits::MAX_DELAY_SAMPLES`].
+    #[error("controller.chain.delay_s: {why}")]
+    DelayTooLong { why: String },
     /// A state-space law whose matrices do not have the sizes of its `a`.
     #[error("a state-space controller of order {order}: a must be {order}×{order}, b and c of {order} values")]
     StateSpaceShape { order: usize },

@@ -86,6 +86,12 @@ pub fn zoh_with_delays(
     if let Some(dt) = sys.dt() {
         return Err(StateSpaceError::NotContinuous(dt).into());
     }
+    if let Some(why) = delays
+        .iter()
+        .find_map(|&d| crate::input::limits::delay_beyond_limit(d, 1.0 / t))
+    {
+        return Err(ControllerError::DelayTooLong { why });
+    }
     let reg = Registers::new(delays, t, n);
     let (phi, holds) = holds(sys, t, &reg.split)?;
     let mut abcd = [

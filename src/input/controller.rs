@@ -571,6 +571,13 @@ fn chain(c: &Checker, raw: Option<&RawChain>, base: ChainSpec, table: &str) -> R
             return Err(c.err(v.span(), &k("sample_rate_hz"), why));
         }
     }
+    let delay_s = pos(&r.delay_s, "delay_s", base.delay_s)?;
+    if let (Some(tau), Some(v)) = (delay_s, &r.delay_s) {
+        let fs = sample_rate_hz.unwrap_or(super::limits::DEFAULT_SAMPLE_RATE_HZ);
+        if let Some(why) = super::limits::delay_beyond_limit(tau, fs) {
+            return Err(c.err(v.span(), &k("delay_s"), why));
+        }
+    }
     Ok(ChainSpec {
         amplifier_bandwidth_hz: pos(
             &r.amplifier_bandwidth_hz,
@@ -582,7 +589,7 @@ fn chain(c: &Checker, raw: Option<&RawChain>, base: ChainSpec, table: &str) -> R
             "sensor_bandwidth_hz",
             base.sensor_bandwidth_hz,
         )?,
-        delay_s: pos(&r.delay_s, "delay_s", base.delay_s)?,
+        delay_s,
         pade_order,
         sample_rate_hz,
         discretisation,

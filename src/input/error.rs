@@ -74,3 +74,38 @@ impl Locator<'_> {
         }
     }
 }
+
+/// Where some keys of the rotor file stand, for the checks made after parsing (a verdict that
+/// needs the analysis, e.g. the operating range against the analysed speeds): their errors name
+/// the file, line and column like the parser's. Empty for a rotor not read from a file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct KeyLocations {
+    file: String,
+    keys: Vec<(String, usize, usize)>,
+}
+
+impl KeyLocations {
+    /// No file.
+    pub(crate) fn of_file(file: &str) -> Self {
+        Self {
+            file: file.to_string(),
+            keys: Vec::new(),
+        }
+    }
+
+    /// Records `key` at the byte `offset` of the text `loc` reads.
+    pub(crate) fn record(&mut self, loc: &Locator<'_>, key: &str, offset: usize) {
+        let (line, column) = loc.line_col(offset);
+        self.keys.push((key.to_string(), line, column));
+    }
+
+    /// `FILE:LINE:COLUMN: ` of `key`, or the empty string when it was not recorded.
+    pub fn prefix(&self, key: &str) -> String {
+        self.keys
+            .iter()
+            .find(|(k, _, _)| k == key)
+            .map_or(String::new(), |(_, l, c)| {
+                format!("{}:{l}:{c}: ", self.file)
+            })
+    }
+}

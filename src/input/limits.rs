@@ -19,6 +19,10 @@ pub const MAX_EROM_STATIONS: usize = 500;
 /// separately, by [`MAX_SIMULATION_STEPS`].
 pub const MAX_SAMPLE_RATE_HZ: f64 = 1e8;
 
+/// The sample rate of the digital controller where the rotor file gives none, Hz (a common rate
+/// of AMB controller boards; the same for the design, the simulation and the export).
+pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 10_000.0;
+
 /// Why a DSP sample rate of `fs` Hz is refused, None when it is within
 /// [`MAX_SAMPLE_RATE_HZ`] (the rotor file's `controller.chain.sample_rate_hz` and the
 /// `--sample-rate` flags share it).
@@ -27,6 +31,24 @@ pub fn sample_rate_beyond_limit(fs: f64) -> Option<String> {
         format!(
             "{fs:e} Hz is {fs:e} DSP steps a simulated second, above the limit of \
              {MAX_SAMPLE_RATE_HZ:e} Hz (AMB controllers sample at 1 to 100 kHz)"
+        )
+    })
+}
+
+/// The most DSP samples of one loop delay (`controller.chain.delay_s` at the sample rate): each
+/// whole sample is one register state per AMB axis in every sampled loop; an AMB loop's delay is
+/// a few samples (conversion and computation), so a longer one is a unit typed wrong (ms as s).
+pub const MAX_DELAY_SAMPLES: f64 = 1000.0;
+
+/// Why a loop delay of `delay_s` at `fs` Hz is refused, None when it is within
+/// [`MAX_DELAY_SAMPLES`].
+pub fn delay_beyond_limit(delay_s: f64, fs: f64) -> Option<String> {
+    let samples = delay_s * fs;
+    (samples > MAX_DELAY_SAMPLES).then(|| {
+        format!(
+            "{delay_s} s at the {fs} Hz sample rate is {samples:e} samples of delay, above the \
+             limit of {MAX_DELAY_SAMPLES} (an AMB loop's delay is a few samples, microseconds: is \
+             it in ms?)"
         )
     })
 }

@@ -25,7 +25,7 @@ mod write;
 pub use controller::{
     AmbController, ChainSpec, ControllerLaw, Discretisation, LawSource, RadialControllers,
 };
-pub use error::RotorFileError;
+pub use error::{KeyLocations, RotorFileError};
 pub use impeller::{Impeller, StageKind};
 pub use low_pass::LowPass;
 pub use notch_filter::NotchFilter;

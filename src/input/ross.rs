@@ -293,6 +293,7 @@ impl Ross<'_> {
         Ok(RotorSpec {
             name: name.to_string(),
             description: format!("imported from a ROSS {version} rotor file"),
+            locations: Default::default(),
             options,
             materials,
             sections,

@@ -397,6 +397,9 @@ pub struct RotorSpec {
     pub sim: super::sim::SimSpec,
     /// `[[impeller]]` (aerodynamic data for the API 617 Level I stability analysis).
     pub impellers: Vec<super::Impeller>,
+    /// Where the keys checked after parsing stand in the file (not part of the rotor).
+    #[serde(skip)]
+    pub locations: super::KeyLocations,
 }
 
 impl RotorSpec {

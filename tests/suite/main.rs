@@ -40,6 +40,7 @@ mod figure_orbit;
 mod herm_band;
 mod input_controller;
 mod input_errors;
+mod input_located;
 mod linalg_care;
 mod linalg_hold;
 mod low_pass_remedy;

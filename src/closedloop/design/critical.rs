@@ -50,6 +50,7 @@ pub(super) fn check_operating_range(
     let top_hz = speeds_hz.iter().copied().fold(0.0, f64::max);
     match &spec.operating {
         Some(r) if r.max_speed_hz > top_hz => Err(DesignError::OperatingBeyondAnalysis {
+            at: spec.locations.prefix("operating.max_speed_hz"),
             max_speed_hz: r.max_speed_hz,
             top_hz,
             rpm_as_hz: r.max_speed_hz / 60.0,

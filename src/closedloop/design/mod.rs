@@ -92,12 +92,14 @@ pub enum DesignError {
     #[error(transparent)]
     Controller(#[from] ControllerError),
     #[error(
-        "[operating] max_speed_hz = {max_speed_hz} Hz is beyond the analysed speeds (up to \
+        "{at}`operating.max_speed_hz`: {max_speed_hz} Hz is beyond the analysed speeds (up to \
          {top_hz} Hz): the verdicts (stability, API 617 margins) would not cover the operating \
          range; analyse up to at least that speed (--speeds), or check the unit (Hz, not rpm: \
          {max_speed_hz} rpm is {rpm_as_hz:.1} Hz)"
     )]
     OperatingBeyondAnalysis {
+        /// `FILE:LINE:COLUMN: ` of the key, empty for a rotor not read from a file.
+        at: String,
         max_speed_hz: f64,
         top_hz: f64,
         rpm_as_hz: f64,

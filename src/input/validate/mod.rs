@@ -139,7 +139,13 @@ pub fn parse_rotor(text: &str, file: &str) -> R<RotorSpec> {
     let orientation = super::operating::orientation(&c, raw.rotor.as_ref())?;
     let sim = super::sim::simulation(&c, &raw, length)?;
     let impellers = super::impeller::impellers(&c, &raw, length)?;
+    let mut locations = super::KeyLocations::of_file(file);
+    if let Some(o) = &raw.operating {
+        let key = "operating.max_speed_hz";
+        locations.record(&c.loc, key, o.get_ref().max_speed_hz.span().start);
+    }
     Ok(RotorSpec {
+        locations,
         impellers,
         sim,
         operating,
