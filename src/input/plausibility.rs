@@ -12,6 +12,9 @@
 //! | rotor length | 5 mm .. 50 m | millimetres (600 for 0.6 m) |
 //! | shaft diameter | under half the rotor length and under 5 m | millimetres |
 //! | total mass | under 500 t | millimetres in every length (×1e9 in volume) |
+//! | backup bearing clearance | below every AMB's air gap | the rotor would touch the poles first |
+//! | `[runup] end_hz` | up to 5 kHz (300 000 rpm) | rpm typed for Hz |
+//! | DSP sample rate | at least the amplifier's and sensor's bandwidth | a loop sampled slower than its chain responds |
 
 use super::spec::RotorSpec;
 
@@ -87,6 +90,62 @@ pub fn plausibility_warnings(spec: &RotorSpec) -> Vec<String> {
         "kg",
         "check the units of lengths, diameters and densities",
     ));
+    w.extend(machine_warnings(spec));
+    w
+}
+
+/// The highest plausible run-up end speed, Hz (300 000 rpm: the fastest AMB machines).
+const MAX_PLAUSIBLE_RUNUP_HZ: f64 = 5000.0;
+
+/// The machine's own consistency: backup bearings inside the air gap, a run-up end speed in Hz,
+/// a DSP that samples at least as fast as its chain responds (module doc).
+fn machine_warnings(spec: &RotorSpec) -> Vec<String> {
+    let mut w = Vec::new();
+    let gap = spec
+        .ambs
+        .iter()
+        .filter_map(|a| a.circuit.as_ref().map(|c| (c.air_gap, a.name.as_str())))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    for (i, b) in spec.sim.backup_bearings.iter().enumerate() {
+        if let Some((g, amb)) = gap.filter(|(g, _)| b.clearance >= *g) {
+            w.push(format!(
+                "backup_bearing[{i}].clearance = {:e} m is not below AMB {amb}'s air gap {g:e} m: \
+                 the rotor would touch the pole faces before the backup bearing (backup \
+                 clearances are usually about half the air gap)",
+                b.clearance
+            ));
+        }
+    }
+    if let Some(end) = spec
+        .sim
+        .runup
+        .end_hz
+        .filter(|&e| e > MAX_PLAUSIBLE_RUNUP_HZ)
+    {
+        w.push(format!(
+            "runup.end_hz = {end} Hz is {:.0} rpm, beyond the fastest AMB machines \
+             ({MAX_PLAUSIBLE_RUNUP_HZ} Hz): Hz, not rpm? ({end} rpm is {:.1} Hz)",
+            end * 60.0,
+            end / 60.0
+        ));
+    }
+    let chain = &spec.controller.radial.chain;
+    let fs = chain
+        .sample_rate_hz
+        .unwrap_or(super::limits::DEFAULT_SAMPLE_RATE_HZ);
+    let lags = [
+        ("amplifier_bandwidth_hz", chain.amplifier_bandwidth_hz),
+        ("sensor_bandwidth_hz", chain.sensor_bandwidth_hz),
+    ];
+    for (key, bw) in lags {
+        if let Some(bw) = bw.filter(|&bw| fs < bw) {
+            w.push(format!(
+                "controller.chain.sample_rate_hz = {fs} Hz is below the chain's \
+                 {key} = {bw} Hz: the DSP samples slower than the chain it drives responds \
+                 (AMB DSPs usually sample at several times the amplifier's bandwidth)"
+            ));
+        }
+    }
     w
 }
 
@@ -132,5 +191,30 @@ mod tests {
             "{w}"
         );
         assert!(!w.contains("density"), "{w}");
+    }
+
+    /// The examples give no machine warning; a backup bearing wider than the air gap, rpm in
+    /// `[runup]` and a DSP slower than its amplifier each warn, naming the key.
+    #[test]
+    fn warns_on_the_machine_s_own_inconsistencies() {
+        let seed = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+        let ok = parse_rotor(&seed, "seed.toml").unwrap();
+        assert!(
+            machine_warnings(&ok).is_empty(),
+            "{:?}",
+            machine_warnings(&ok)
+        );
+        let gap = ok.ambs[0].circuit.as_ref().unwrap().air_gap;
+        let mut bad = ok.clone();
+        bad.sim.backup_bearings[0].clearance = 1.6 * gap;
+        bad.sim.runup.end_hz = Some(13200.0);
+        bad.controller.radial.chain.sample_rate_hz = Some(1000.0);
+        let w = machine_warnings(&bad).join("\n");
+        assert!(w.contains("backup_bearing[0].clearance"), "{w}");
+        assert!(
+            w.contains("runup.end_hz = 13200 Hz") && w.contains("220.0 Hz"),
+            "{w}"
+        );
+        assert!(w.contains("amplifier_bandwidth_hz = 5000 Hz"), "{w}");
     }
 }
