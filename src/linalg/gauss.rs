@@ -93,17 +93,38 @@ impl GaussWork {
     }
 }
 
+/// What [`solve_in_place`] may assume of the matrix.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Symmetry {
+    /// Any matrix: Gaussian elimination with partial pivoting ([`lu_in_place`]).
+    General,
+    /// Symmetric and normally positive definite (a generalised mass matrix; only the lower
+    /// triangle is read): Cholesky ([`cholesky_in_place`]), and Gaussian elimination with
+    /// pivoting where Cholesky meets a non-positive pivot (negative EROM element masses can make
+    /// `M^S` indefinite far from the reference configuration).
+    Symmetric,
+}
+
 /// Solves `M x = f` (row-major `m`, size `n`) leaving out row and column `skip` (its entry of
-/// `x` is set to 0), into `x`; `m` and `f` are not changed. `false` (and `x` NaN) if the matrix
-/// is singular (a pivot at most `1e-14 · max|M|`).
+/// `x` is set to 0), into `x`, by the factorisation `symmetry` allows; `m` and `f` are not
+/// changed. `false` (and `x` NaN) if the matrix is singular (a pivot at most `1e-14 · max|M|`).
 pub fn solve_in_place(
     m: &[f64],
     f: &[f64],
     n: usize,
     skip: Option<usize>,
+    symmetry: Symmetry,
     x: &mut [f64],
     w: &mut GaussWork,
 ) -> bool {
+    if symmetry == Symmetry::Symmetric {
+        let k = gather(m, f, n, skip, true, w);
+        if cholesky_in_place(&mut w.a, k, 1e-14).is_some() {
+            cholesky_solve_in_place(&w.a, k, &mut w.rhs);
+            scatter(&w.rhs, n, skip, x);
+            return true;
+        }
+    }
     let k = gather(m, f, n, skip, false, w);
     if lu_in_place(&mut w.a, k, &mut w.perm, 1e-14).is_none() {
         x[..n].iter_mut().for_each(|v| *v = f64::NAN);
@@ -203,27 +224,6 @@ pub fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
-/// [`solve_in_place`] for a symmetric `m` that is normally positive definite (a generalised
-/// mass matrix): Cholesky, and Gaussian elimination with pivoting where Cholesky meets a
-/// non-positive pivot (negative EROM element masses can make `M^S` indefinite far from the
-/// reference configuration).
-pub fn solve_symmetric_in_place(
-    m: &[f64],
-    f: &[f64],
-    n: usize,
-    skip: Option<usize>,
-    x: &mut [f64],
-    w: &mut GaussWork,
-) -> bool {
-    let k = gather(m, f, n, skip, true, w);
-    if cholesky_in_place(&mut w.a, k, 1e-14).is_none() {
-        return solve_in_place(m, f, n, skip, x, w);
-    }
-    cholesky_solve_in_place(&w.a, k, &mut w.rhs);
-    scatter(&w.rhs, n, skip, x);
-    true
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -287,7 +287,15 @@ mod tests {
         let mut w = GaussWork::new(n);
         for skip in [None, Some(0), Some(3), Some(5)] {
             let mut x = vec![0.0; n];
-            assert!(solve_in_place(&m, &f, n, skip, &mut x, &mut w));
+            assert!(solve_in_place(
+                &m,
+                &f,
+                n,
+                skip,
+                Symmetry::General,
+                &mut x,
+                &mut w
+            ));
             for i in (0..n).filter(|&i| Some(i) != skip) {
                 let r: f64 = (0..n).map(|j| m[i * n + j] * x[j]).sum();
                 assert!((r - f[i]).abs() <= 1e-13 * f[i].abs(), "{skip:?} row {i}");
@@ -301,7 +309,15 @@ mod tests {
             sing[2 * n + j] = 2.0 * sing[j];
         }
         let mut x = vec![0.0; n];
-        assert!(!solve_in_place(&sing, &f, n, None, &mut x, &mut w));
+        assert!(!solve_in_place(
+            &sing,
+            &f,
+            n,
+            None,
+            Symmetry::General,
+            &mut x,
+            &mut w
+        ));
         assert!(x.iter().all(|v| v.is_nan()));
     }
 
@@ -325,9 +341,25 @@ mod tests {
             for skip in [None, Some(3)] {
                 let mut w = GaussWork::new(n);
                 let mut x = vec![0.0; n];
-                assert!(solve_symmetric_in_place(m, &f, n, skip, &mut x, &mut w));
+                assert!(solve_in_place(
+                    m,
+                    &f,
+                    n,
+                    skip,
+                    Symmetry::Symmetric,
+                    &mut x,
+                    &mut w
+                ));
                 let mut y = vec![0.0; n];
-                assert!(solve_in_place(m, &f, n, skip, &mut y, &mut w));
+                assert!(solve_in_place(
+                    m,
+                    &f,
+                    n,
+                    skip,
+                    Symmetry::General,
+                    &mut y,
+                    &mut w
+                ));
                 for i in 0..n {
                     assert!(
                         (x[i] - y[i]).abs() <= 1e-10 * y[i].abs().max(1.0),

@@ -29,7 +29,7 @@
 
 use super::body::{mul, scale, V3};
 use crate::linalg::gauss::{
-    cholesky_in_place, cholesky_solve_in_place, solve_symmetric_in_place, GaussWork,
+    cholesky_in_place, cholesky_solve_in_place, solve_in_place, GaussWork, Symmetry,
 };
 
 /// `M^S` and `F^S` in the partitioned form above, `n` modes a plane: `nr = 3 + 2n`.
@@ -106,7 +106,7 @@ impl Partitioned {
     /// The reduced matrix `K = C − BᵀB / M` is formed straight into the lower triangle the
     /// Cholesky factor reads, without the spin's row and column when the speed is prescribed;
     /// where Cholesky meets a non-positive pivot the whole system goes to
-    /// `solve_symmetric_in_place` (pivoted elimination).
+    /// `solve_in_place` (with [`Symmetry::Symmetric`]: Cholesky, then pivoted elimination).
     #[inline(always)]
     pub fn solve(&mut self, r_n: &[V3; 3], spin_acc: Option<f64>, ds: &mut [f64]) {
         let nr = self.nr;
@@ -152,7 +152,8 @@ impl Partitioned {
                     self.k[j * nr + i] = v;
                 }
             }
-            solve_symmetric_in_place(&self.k, &self.g, nr, skip, &mut self.s_r, &mut self.gauss);
+            let (x, w) = (&mut self.s_r, &mut self.gauss);
+            solve_in_place(&self.k, &self.g, nr, skip, Symmetry::Symmetric, x, w);
         }
         if let Some(acc) = spin_acc {
             self.s_r[2] = acc;

@@ -147,7 +147,7 @@ fn closed_form_equals_the_sum_over_bodies() {
 /// entry (the two eliminations' round-off on a system of condition number about 1e3).
 #[test]
 fn reduced_solve_equals_the_full_solve() {
-    use crate::linalg::gauss::{solve_in_place, GaussWork};
+    use crate::linalg::gauss::{solve_in_place, GaussWork, Symmetry};
     for drive in [SpinDrive::Torque, SpinDrive::Speed] {
         let model = example(drive);
         let ns = model.n_velocities();
@@ -168,6 +168,7 @@ fn reduced_solve_equals_the_full_solve() {
                 &f,
                 ns,
                 skip,
+                Symmetry::General,
                 &mut ds,
                 &mut GaussWork::new(ns)
             ));
