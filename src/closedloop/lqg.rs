@@ -201,7 +201,7 @@ pub fn discrete_kalman_filter(
         phi_o,
         gamma_o,
         residual: dare.residual,
-        spectral_radius: dare.spectral_radius / grow,
+        spectral_radius: dare.closed_loop.spectral_radius / grow,
     })
 }
 

@@ -28,7 +28,7 @@
 //! 6. On failure, PBH tests on the eigenvalues of A with Re λ ≥ −1e-8‖A‖ tell an uncontrollable
 //!    (unstabilisable) mode or an unobservable mode on the imaginary axis (undetectable).
 //!
-//! The reported [`Care::residual`] is ‖Aᵀ X + X A − X G X + Q‖_F / ‖Q‖_F in the original
+//! The reported residual ([`Care`]) is ‖Aᵀ X + X A − X G X + Q‖_F / ‖Q‖_F in the original
 //! coordinates, or the same divided by ‖Aᵀ X + X A‖_F when Q = 0.
 
 use faer::linalg::solvers::Solve;
@@ -40,20 +40,33 @@ use super::error::{
 };
 use super::lyapunov::{lyapunov_balanced, sign_iteration, unstable_count};
 
-/// Stabilising solution of the CARE and the matching state-feedback gain.
+/// The stabilising solution of an algebraic Riccati equation, continuous ([`Care`]) or discrete
+/// ([`super::dare::Dare`]), with its state-feedback gain and how it was found; `S` tells how the
+/// stability of the closed loop `A − B K` was established.
 #[derive(Debug, Clone)]
-pub struct Care {
+pub struct Riccati<S> {
     /// X = Xᵀ ⪰ 0.
     pub x: Mat<f64>,
-    /// K = R⁻¹ Bᵀ X (u = −K x).
+    /// The gain of u = −K x.
     pub k: Mat<f64>,
-    /// ‖Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q‖_F / ‖Q‖_F (divided by ‖Aᵀ X + X A‖_F instead when Q = 0).
+    /// The relative residual of the equation at X, in the original coordinates.
     pub residual: f64,
-    /// Iterations of the Hamiltonian sign function.
+    /// Iterations of the method: the Hamiltonian sign function (CARE), doubling steps (DARE).
     pub iterations: usize,
-    /// Newton–Kleinman corrections accepted.
+    /// Newton corrections accepted after it: Newton–Kleinman (CARE), Hewer's (DARE).
     pub newton_steps: usize,
+    /// The stability of `A − B K`.
+    pub closed_loop: S,
 }
+
+/// `A − B K` is Hurwitz: verified by the Lyapunov solve of the last Newton–Kleinman step (which
+/// fails on a closed loop that is not stable).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Hurwitz;
+
+/// Stabilising solution of the CARE: K = R⁻¹ Bᵀ X; the residual is
+/// ‖Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q‖_F / ‖Q‖_F (divided by ‖Aᵀ X + X A‖_F instead when Q = 0).
+pub type Care = Riccati<Hurwitz>;
 
 /// At most this many Newton–Kleinman corrections (each should square the error; 1–2 are usual).
 const MAX_NEWTON_STEPS: usize = 8;
@@ -135,6 +148,7 @@ pub fn solve_care(
         residual,
         iterations,
         newton_steps,
+        closed_loop: Hurwitz,
     })
 }
 
@@ -200,7 +214,7 @@ fn riccati_residual(
     (res, lin)
 }
 
-/// The relative residual reported in [`Care::residual`].
+/// The relative residual reported in a [`Care`].
 fn relative_residual(
     a: MatRef<'_, f64>,
     g: MatRef<'_, f64>,

@@ -17,7 +17,7 @@
 //! `X = D⁻¹ X̃ D⁻¹` (the DARE is invariant under this change of coordinates; AMB plants mix
 //! 1e5 N/m, µm and ampere-level entries). The iteration stops when
 //! `‖H_{k+1} − H_k‖_F ≤ 4ε ‖H_{k+1}‖_F`; the result is checked: `ρ(A − B K) < 1` by the
-//! eigenvalues of the closed loop. The reported [`Dare::residual`] is
+//! eigenvalues of the closed loop. The reported residual ([`Dare`]) is
 //! `‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F` in the original coordinates.
 //!
 //!
@@ -36,22 +36,19 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 
 use super::balance::{balance_hamiltonian, balanced_eigenvalues};
-use super::care::{check_riccati_inputs, symmetrised};
+use super::care::{check_riccati_inputs, symmetrised, Riccati};
 use super::error::LinalgError;
 
-/// Stabilising solution of the DARE and the matching state-feedback gain.
-#[derive(Debug, Clone)]
-pub struct Dare {
-    /// X = Xᵀ ⪰ 0.
-    pub x: Mat<f64>,
-    /// K = (R + Bᵀ X B)⁻¹ Bᵀ X A (u[k] = −K x[k]).
-    pub k: Mat<f64>,
-    /// ‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F (0 for X = 0).
-    pub residual: f64,
+/// Stabilising solution of the DARE: K = (R + Bᵀ X B)⁻¹ Bᵀ X A (u[k] = −K x[k]); the residual
+/// is ‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F (0 for X = 0).
+pub type Dare = Riccati<Schur>;
+
+/// `A − B K` is Schur stable: its spectral radius, from the eigenvalues of the closed loop, is
+/// below 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Schur {
     /// ρ(A − B K) < 1.
     pub spectral_radius: f64,
-    /// Doubling steps taken.
-    pub iterations: usize,
 }
 
 /// Why the DARE could not be solved.
@@ -102,7 +99,7 @@ pub fn solve_dare(
     };
     let x = Mat::from_fn(n, n, |i, j| hk[(i, j)] / (d[i] * d[j]));
     let (q, r) = (q.as_ref(), r.as_ref());
-    match (checked_solution(a, b, q, r, x, iterations), failure) {
+    match (checked_solution(a, b, q, r, x, (iterations, 0)), failure) {
         (Ok(s), None) if s.residual <= RESIDUAL_TOL => Ok(s),
         (Ok(s), None) => Ok(newton(a, b, q, r, &s).unwrap_or(s)),
         // The doubling failed but its last iterate stabilises: Newton's method from there,
@@ -119,7 +116,7 @@ pub fn solve_dare(
 const ACCEPT_TOL: f64 = 1e-8;
 
 /// Residual above which a doubling solution is refined by Newton's method (relative, see
-/// [`Dare::residual`]): a thousand times the SDA's attainable accuracy on well-conditioned
+/// [`Dare`]): a thousand times the SDA's attainable accuracy on well-conditioned
 /// problems.
 pub const RESIDUAL_TOL: f64 = 1e-11;
 
@@ -189,14 +186,15 @@ fn stalled_steps(e: &DareError) -> usize {
     }
 }
 
-/// `K`, `ρ(A − B K)` and the residual of a candidate `X`; `Err` unless `ρ < 1`.
+/// `K`, `ρ(A − B K)` and the residual of a candidate `X` found after `(iterations,
+/// newton_steps)`; `Err` unless `ρ < 1`.
 fn checked_solution(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     q: MatRef<'_, f64>,
     r: MatRef<'_, f64>,
     x: Mat<f64>,
-    iterations: usize,
+    (iterations, newton_steps): (usize, usize),
 ) -> Result<Dare, DareError> {
     let x = symmetrised(x.as_ref());
     let btx = b.transpose() * &x;
@@ -214,8 +212,9 @@ fn checked_solution(
         x,
         k,
         residual,
-        spectral_radius,
         iterations,
+        newton_steps,
+        closed_loop: Schur { spectral_radius },
     })
 }
 
@@ -243,7 +242,8 @@ fn newton(
         let f = a - b * &k;
         let w = symmetrised((q + k.transpose() * r * &k).as_ref());
         let x = stein(f.as_ref(), w.as_ref())?;
-        let s = checked_solution(a, b, q, r, x, start.iterations + step).ok()?;
+        let steps = (start.iterations, start.newton_steps + step);
+        let s = checked_solution(a, b, q, r, x, steps).ok()?;
         k = s.k.clone();
         let floor = best.as_ref().map_or(start.residual, |b| b.residual);
         if s.residual < floor {
@@ -286,7 +286,7 @@ fn all_finite(m: &Mat<f64>) -> bool {
     (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)].is_finite()))
 }
 
-/// `‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F` (the [`Dare::residual`]).
+/// `‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F` (the residual of a [`Dare`]).
 fn relative_residual(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -369,7 +369,7 @@ mod tests {
             let r = &rr * rr.transpose() + Mat::<f64>::identity(m, m);
             let s = solve_dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
             assert!(s.residual <= 1e-10, "n = {n}: residual {:e}", s.residual);
-            assert!(s.spectral_radius < 1.0);
+            assert!(s.closed_loop.spectral_radius < 1.0);
             // X symmetric positive semi-definite.
             let ev = s.x.self_adjoint_eigenvalues(Side::Lower).unwrap();
             let max = ev.iter().copied().fold(0.0, f64::max);
@@ -439,8 +439,11 @@ mod fallback_tests {
             x: one(1.0),
             k: one(0.6),
             residual: 1.0,
-            spectral_radius: 0.3,
             iterations: 0,
+            newton_steps: 0,
+            closed_loop: Schur {
+                spectral_radius: 0.3,
+            },
         };
         let s = newton(
             one(a).as_ref(),

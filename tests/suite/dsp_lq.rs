@@ -39,7 +39,7 @@ fn discrete_lq_tends_to_the_continuous_gain() {
             let lp = ideal_loop(fs, rule);
             let dare = d.discrete_lq(&aug, w, &lp).unwrap();
             assert!(dare.residual < 1e-9, "{fs} Hz {rule:?}: {}", dare.residual);
-            assert!(dare.spectral_radius < 1.0);
+            assert!(dare.closed_loop.spectral_radius < 1.0);
             let e = rel(&dare.k, &k);
             if rule == Discretisation::Zoh {
                 assert!(e < previous / 5.0, "{fs} Hz: {e:e} after {previous:e}");

@@ -31,7 +31,8 @@ fn discrete_lq_solves_on_the_compressor_with_1_2_and_3_modes() {
                         .discrete_lq(&aug, w, &lp)
                         .unwrap_or_else(|e| panic!("{at}: {e}"));
                     assert!(s.residual <= 1e-9, "{at}: residual {:e}", s.residual);
-                    assert!(s.spectral_radius < 1.0, "{at}: ρ {}", s.spectral_radius);
+                    let rho = s.closed_loop.spectral_radius;
+                    assert!(rho < 1.0, "{at}: ρ {rho}");
                     let asym = (&s.x - s.x.transpose()).norm_l2() / s.x.norm_l2();
                     assert!(asym <= 1e-12, "{at}: asymmetry {asym:e}");
                     let ev = s.x.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
