@@ -114,28 +114,39 @@ struct Tracked {
     coords: Vec<Option<Vec<c64>>>,
 }
 
+/// How [`Campbell::compute_by`] solves the modes at each speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CampbellMethod {
+    /// A dense eigen-solve of the reduced rotor (`opts.basis_size()` plane modes) at every speed,
+    /// the speeds in parallel.
+    Reduced,
+    /// For a conservative rotor (undamped, symmetric supports): the frequencies of the full model
+    /// by continuation along the speeds (`ReducedRotor::modes_along`: a few banded
+    /// factorisations a root and speed instead of a dense eigen-solve of the reduced rotor with
+    /// vectors), so without the basis truncation; the branches are tracked by MAC of the
+    /// projected modal coordinates. A free rotor's rigid-body whirls (below half its lowest
+    /// elastic frequency) are followed on the reduced rotor instead (`low.rs`: the full model's
+    /// factorisation cannot resolve them). Other rotors, or roots that cannot be followed:
+    /// [`CampbellMethod::Reduced`].
+    Followed,
+}
+
 impl Campbell {
-    /// Solves the FE model at each speed (Hz) and tracks the branches.
+    /// Solves the FE model at each speed (Hz) and tracks the branches
+    /// ([`CampbellMethod::Reduced`]).
     pub fn compute(
         model: &FeModel,
         speeds_hz: &[f64],
         opts: &ModalOptions,
         progress: Option<&(dyn Fn() + Sync)>,
     ) -> Result<Self, ModalError> {
-        let reduced = ReducedRotor::new(model, Some(opts.basis_size()))?;
-        Self::from_reduced(&reduced, speeds_hz, opts, progress)
+        Self::compute_by(CampbellMethod::Reduced, model, speeds_hz, opts, progress)
     }
 
-    /// As [`Campbell::compute`], with the frequencies of a conservative rotor (undamped,
-    /// symmetric supports) from the full model by continuation along the speeds
-    /// (`ReducedRotor::modes_along`: a few banded factorisations a root and speed instead of a
-    /// dense eigen-solve of the reduced rotor with vectors), so without the basis truncation;
-    /// the branches are tracked by MAC of the projected modal coordinates and the critical
-    /// speeds found as in [`Campbell::compute`]. A free rotor's rigid-body whirls (below half
-    /// its lowest elastic frequency) are followed on the reduced rotor instead (`low.rs`: the
-    /// full model's factorisation cannot resolve them). Other rotors, or roots that cannot be
-    /// followed: [`Campbell::compute`].
-    pub fn compute_followed(
+    /// The Campbell diagram over `speeds_hz` (Hz) by `method`; the critical speeds of every
+    /// method are found by root finding on the branches ([`refine_crossing`]).
+    pub fn compute_by(
+        method: CampbellMethod,
         model: &FeModel,
         speeds_hz: &[f64],
         opts: &ModalOptions,
@@ -143,34 +154,33 @@ impl Campbell {
     ) -> Result<Self, ModalError> {
         let reduced = ReducedRotor::new(model, Some(opts.basis_size()))?;
         check_speeds(speeds_hz)?;
-        let speeds: Vec<f64> = speeds_hz
-            .iter()
-            .map(|s| 2.0 * std::f64::consts::PI * s)
-            .collect();
-        let Some(solved) = reduced.modes_along(model, &speeds, opts.count, progress)? else {
-            return Self::from_reduced(&reduced, speeds_hz, opts, progress);
-        };
-        // At a speed inside a bracket: Newton from the interpolated frequency and the vector
-        // the bracket end's modal coordinates expand to.
-        let mut refiner = Refiner::new(&reduced, model)?;
-        let mut solve = |s_hz: f64, whirl: Whirl, reference: &[c64], guess_hz: f64| {
-            refiner.set_speed(2.0 * std::f64::consts::PI * s_hz);
-            Ok(reduced
-                .mode_near(model, &refiner, whirl, guess_hz, reference)
-                .filter(|m| m.whirl == whirl)
-                .map(|m| (mac(reference, &m.coords), m)))
-        };
-        Self::from_solved(&reduced, speeds_hz, opts, &solved, &mut solve)
+        if method == CampbellMethod::Followed {
+            let speeds: Vec<f64> = speeds_hz
+                .iter()
+                .map(|s| 2.0 * std::f64::consts::PI * s)
+                .collect();
+            if let Some(solved) = reduced.modes_along(model, &speeds, opts.count, progress)? {
+                // At a speed inside a bracket: Newton from the interpolated frequency and the
+                // vector the bracket end's modal coordinates expand to.
+                let mut refiner = Refiner::new(&reduced, model)?;
+                let mut solve = |s_hz: f64, whirl: Whirl, reference: &[c64], guess_hz: f64| {
+                    refiner.set_speed(2.0 * std::f64::consts::PI * s_hz);
+                    let near = reduced.mode_near(model, &refiner, whirl, guess_hz, reference);
+                    Ok(best_match(near, whirl, reference))
+                };
+                return Self::from_solved(&reduced, speeds_hz, opts, &solved, &mut solve);
+            }
+        }
+        Self::from_reduced(&reduced, speeds_hz, opts, progress)
     }
 
-    /// As [`Campbell::compute`], from an already reduced rotor.
-    pub fn from_reduced(
+    /// [`CampbellMethod::Reduced`] on an already reduced rotor (the speeds checked).
+    fn from_reduced(
         reduced: &ReducedRotor,
         speeds_hz: &[f64],
         opts: &ModalOptions,
         progress: Option<&(dyn Fn() + Sync)>,
     ) -> Result<Self, ModalError> {
-        check_speeds(speeds_hz)?;
         faer::set_global_parallelism(faer::Par::Seq);
         let mut solved: Vec<SpeedModes> = speeds_hz
             .par_iter()
@@ -188,12 +198,7 @@ impl Campbell {
         // At a speed inside a bracket: the reduced rotor's mode of that whirl closest by MAC.
         let mut solve = |s_hz: f64, whirl: Whirl, reference: &[c64], _guess_hz: f64| {
             let solved = reduced.solve_without_shapes(2.0 * std::f64::consts::PI * s_hz)?;
-            Ok(solved
-                .modes
-                .into_iter()
-                .filter(|m| m.whirl == whirl)
-                .map(|m| (mac(reference, &m.coords), m))
-                .max_by(|x, y| x.0.total_cmp(&y.0)))
+            Ok(best_match(solved.modes, whirl, reference))
         };
         Self::from_solved(reduced, speeds_hz, opts, &solved, &mut solve)
     }
@@ -238,6 +243,19 @@ fn whirl_at_rest(solved: &mut [SpeedModes]) {
             m.whirl = n.whirl;
         }
     }
+}
+
+/// The mode of `whirl` among `modes` with the largest MAC against `reference`, with that MAC.
+fn best_match(
+    modes: impl IntoIterator<Item = Mode>,
+    whirl: Whirl,
+    reference: &[c64],
+) -> Option<(f64, Mode)> {
+    modes
+        .into_iter()
+        .filter(|m| m.whirl == whirl)
+        .map(|m| (mac(reference, &m.coords), m))
+        .max_by(|x, y| x.0.total_cmp(&y.0))
 }
 
 fn check_speeds(speeds_hz: &[f64]) -> Result<(), ModalError> {

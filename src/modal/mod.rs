@@ -16,7 +16,7 @@ mod refine;
 mod solver;
 
 pub use basis::{ModalError, PlaneModes};
-pub use campbell::{Branch, Campbell, CriticalSpeed, ModalOptions};
+pub use campbell::{Branch, Campbell, CampbellMethod, CriticalSpeed, ModalOptions};
 pub use modes::{Modes, RigidBodyKind, RigidBodyMode};
 pub use refine::Root;
 pub use solver::{Mode, ReducedRotor, SpeedModes, Whirl};

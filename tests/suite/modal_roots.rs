@@ -4,7 +4,9 @@
 
 use crate::common::*;
 use ambrotor::fe::FeModel;
-use ambrotor::modal::{Campbell, ModalError, ModalOptions, PlaneModes, ReducedRotor, Root, Whirl};
+use ambrotor::modal::{
+    Campbell, CampbellMethod, ModalError, ModalOptions, PlaneModes, ReducedRotor, Root, Whirl,
+};
 use std::f64::consts::PI;
 
 pub(crate) const TIMOSHENKO: &str = "shear = true\nrotary_inertia = true\ngyroscopic = true";
@@ -198,8 +200,7 @@ fn oversized_model_is_refused() {
     }
 }
 
-/// The Campbell diagram by continuation on the full model (`Campbell::compute_followed`, what
-/// `ambrotor campbell` runs) against the dense solve of the exact reduction at every speed: each
+/// The Campbell diagram by continuation on the full model (`CampbellMethod::Followed`) against the dense solve of the exact reduction at every speed: each
 /// elastic branch point is one of the exact roots to 1e-9 (both round-off: Newton stops at a
 /// relative step of 1e-11; a lost or swapped root would be off by a spacing, 1e-2 or more), and
 /// the critical speeds agree to 1e-9. The free-free rotor's forward rigid-body whirl (about 1 %
@@ -212,7 +213,8 @@ fn followed_campbell_equals_the_exact_reduction() {
     for (name, m) in rotors() {
         let speeds: Vec<f64> = (0..41).map(|i| 25.0 * i as f64).collect();
         let opts = ModalOptions::default();
-        let followed = Campbell::compute_followed(&m, &speeds, &opts, None).unwrap();
+        let followed =
+            Campbell::compute_by(CampbellMethod::Followed, &m, &speeds, &opts, None).unwrap();
         let dense = Campbell::compute(&m, &speeds, &opts, None).unwrap();
         if name == "damped" {
             assert_eq!(
@@ -290,34 +292,24 @@ fn anisotropic_whirl_at_rest_is_the_whirl_when_spinning() {
     let speeds: Vec<f64> = (0..21).map(|i| 25.0 * i as f64).collect();
     let mut spinning = speeds.clone();
     spinning[0] = 0.01;
-    type Compute = fn(
-        &FeModel,
-        &[f64],
-        &ModalOptions,
-        Option<&(dyn Fn() + Sync)>,
-    ) -> Result<Campbell, ModalError>;
-    let paths: [(&str, Compute); 2] = [
-        ("followed", Campbell::compute_followed),
-        ("dense", Campbell::compute),
-    ];
-    for (path, compute) in paths {
-        let at_rest = compute(&m, &speeds, &opts, None).unwrap();
-        let spun = compute(&m, &spinning, &opts, None).unwrap();
+    for path in [CampbellMethod::Followed, CampbellMethod::Reduced] {
+        let at_rest = Campbell::compute_by(path, &m, &speeds, &opts, None).unwrap();
+        let spun = Campbell::compute_by(path, &m, &spinning, &opts, None).unwrap();
         for whirl in [Whirl::Forward, Whirl::Backward] {
             let n = at_rest.branches.iter().filter(|b| b.whirl == whirl).count();
-            assert_eq!(n, opts.count, "{path}: {whirl} branches");
+            assert_eq!(n, opts.count, "{path:?}: {whirl} branches");
         }
         let labels =
             |c: &Campbell| -> Vec<String> { c.branches.iter().map(|b| b.label.clone()).collect() };
-        assert_eq!(labels(&at_rest), labels(&spun), "{path}");
+        assert_eq!(labels(&at_rest), labels(&spun), "{path:?}");
         for (a, b) in at_rest.branches.iter().zip(&spun.branches) {
             assert!(
                 a.frequency_hz.iter().all(|f| f.is_finite()),
-                "{path} {}: not whole from 0 Hz",
+                "{path:?} {}: not whole from 0 Hz",
                 a.label
             );
             let rel = (a.frequency_hz[0] / b.frequency_hz[0] - 1.0).abs();
-            assert!(rel < 1e-6, "{path} {}: {rel:e}", a.label);
+            assert!(rel < 1e-6, "{path:?} {}: {rel:e}", a.label);
         }
     }
 }
