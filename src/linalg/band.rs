@@ -200,7 +200,9 @@ impl BandLdlt {
 
     fn factor_in_place(&mut self) {
         let (n, kd) = (self.f.n, self.f.kd);
-        let (growth, singular) = with_fixed_kd!(kd, factor_real_kd(n, &mut self.f.data));
+        let mut ld = vec![0.0; kd + 1]; // l_ik d_k for the row being built, by i − k
+        let (growth, singular, _) =
+            with_fixed_kd!(kd, factor_ldl_kd::<f64>(n, &mut self.f.data, &mut ld));
         self.growth = growth;
         self.singular = singular;
     }
@@ -237,64 +239,152 @@ impl BandLdlt {
     }
 }
 
-/// `L D Lᵀ` in place of the lower band `a` (layout of [`SymBand`], module doc); returns the
-/// growth `max |l_ij| √|d_j| / √max|a_ii|` and whether a pivot vanished.
-#[inline(always)]
-fn factor_real_kd<const KD: usize>(kd: usize, n: usize, a: &mut [f64]) -> (f64, bool) {
-    let kd = width::<KD>(kd);
-    let w = kd + 1;
-    let amax = (0..n).fold(0.0f64, |m, i| m.max(a[i * w].abs()));
-    let tiny = f64::EPSILON * amax.max(f64::MIN_POSITIVE);
-    let mut singular = false;
-    let mut lmax = 0.0f64;
-    // Row-oriented: for row i, l_ij d_j = a_ij − Σ_{k<j} l_ik d_k l_jk; with p = i − j and
-    // q = i − k, l_jk is row j's entry q − p.
-    let mut ld = vec![0.0; w]; // l_ik d_k for the row being built, by i − k
-    for i in 0..kd.min(n) {
-        real_row(a, &mut ld, (tiny, &mut singular, &mut lmax), w, i, i);
-    }
-    for i in kd.min(n)..n {
-        real_row(a, &mut ld, (tiny, &mut singular, &mut lmax), w, i, kd);
-    }
-    (lmax / amax.sqrt().max(f64::MIN_POSITIVE), singular)
+/// The scalar of a banded `L D Lᴴ` ([`factor_ldl_kd`]): `f64` (a symmetric matrix, `L D Lᵀ`)
+/// or `c64` (a Hermitian one); `D` is real either way.
+pub(crate) trait BandScalar:
+    Copy
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<f64, Output = Self>
+{
+    /// The real part.
+    fn re(self) -> f64;
+    /// The scalar of real part `d` and no imaginary part.
+    fn from_re(d: f64) -> Self;
+    /// The complex conjugate.
+    fn conj(self) -> Self;
+    /// `Re(a conj(b))`.
+    fn re_mul_conj(a: Self, b: Self) -> f64;
+    /// A measure of the growth of `l_ij` on the pivot `d_j`, increasing with `|l_ij| √|d_j|`;
+    /// [`BandScalar::growth`] turns the largest back into `max |l_ij| √|d_j|`.
+    fn growth_term(l: Self, dj: f64) -> f64;
+    fn growth(largest_term: f64) -> f64;
 }
 
-/// Row `i` of [`factor_real_kd`] (`pmax` columns left of the diagonal, band width `w`); `st`:
-/// the pivot floor, the singular flag and the running growth.
+impl BandScalar for f64 {
+    fn re(self) -> f64 {
+        self
+    }
+    fn from_re(d: f64) -> f64 {
+        d
+    }
+    fn conj(self) -> f64 {
+        self
+    }
+    fn re_mul_conj(a: f64, b: f64) -> f64 {
+        a * b
+    }
+    fn growth_term(l: f64, dj: f64) -> f64 {
+        l.abs() * dj.abs().sqrt()
+    }
+    fn growth(largest_term: f64) -> f64 {
+        largest_term
+    }
+}
+
+impl BandScalar for faer::c64 {
+    fn re(self) -> f64 {
+        self.re
+    }
+    fn from_re(d: f64) -> Self {
+        faer::c64::new(d, 0.0)
+    }
+    fn conj(self) -> Self {
+        faer::c64::new(self.re, -self.im)
+    }
+    fn re_mul_conj(a: Self, b: Self) -> f64 {
+        a.re * b.re + a.im * b.im
+    }
+    /// `|l_ij|² |d_j|`: no square root per entry.
+    fn growth_term(l: Self, dj: f64) -> f64 {
+        l.norm_sqr() * dj.abs()
+    }
+    fn growth(largest_term: f64) -> f64 {
+        largest_term.sqrt()
+    }
+}
+
+/// `L D Lᴴ` in place of the lower band `f` (layout of [`SymBand`]; `L D Lᵀ` for real `T`), `ld`
+/// scratch of `kd + 1`: `l_ij d_j = a_ij − Σ_{k<j} l_ik d_k conj(l_jk)`,
+/// `d_i = a_ii − Σ_{j<i} Re(l_ij d_j conj(l_ij))`, a pivot within `ε max|a_ii|` of zero set to
+/// that floor (and the matrix flagged singular). Returns the growth
+/// `max |l_ij| √|d_j| / √max|a_ii|`, whether a pivot vanished and the number of negative pivots.
+/// Called through [`with_fixed_kd`].
 #[inline(always)]
-fn real_row(
-    a: &mut [f64],
-    ld: &mut [f64],
-    st: (f64, &mut bool, &mut f64),
+pub(crate) fn factor_ldl_kd<T: BandScalar, const KD: usize>(
+    kd: usize,
+    n: usize,
+    f: &mut [T],
+    ld: &mut [T],
+) -> (f64, bool, usize) {
+    let kd = width::<KD>(kd);
+    let w = kd + 1;
+    let amax = (0..n).fold(0.0f64, |m, i| m.max(f[i * w].re().abs()));
+    let tiny = f64::EPSILON * amax.max(f64::MIN_POSITIVE);
+    let mut st = Pivots {
+        tiny,
+        singular: false,
+        growth: 0.0,
+        negative: 0,
+    };
+    for i in 0..kd.min(n) {
+        ldl_row(f, ld, &mut st, w, i, i);
+    }
+    for i in kd.min(n)..n {
+        ldl_row(f, ld, &mut st, w, i, kd);
+    }
+    let growth = T::growth(st.growth) / amax.sqrt().max(f64::MIN_POSITIVE);
+    (growth, st.singular, st.negative)
+}
+
+/// Running state of [`factor_ldl_kd`]: the pivot floor, the singular flag, the largest
+/// [`BandScalar::growth_term`] and the negative pivots so far.
+struct Pivots {
+    tiny: f64,
+    singular: bool,
+    growth: f64,
+    negative: usize,
+}
+
+/// Row `i` of [`factor_ldl_kd`], coupled to the `pmax` columns before it (band width `w`).
+#[inline(always)]
+fn ldl_row<T: BandScalar>(
+    f: &mut [T],
+    ld: &mut [T],
+    st: &mut Pivots,
     w: usize,
     i: usize,
     pmax: usize,
 ) {
-    let (tiny, singular, lmax) = st;
-    let (before, rest) = a.split_at_mut(i * w);
+    let (before, rest) = f.split_at_mut(i * w);
     let row_i = &mut rest[..=pmax];
+    // p = i − j from the farthest column in: l_ij d_j needs l_ik d_k for k < j, i.e. ld[q] for
+    // q = i − k > p, already computed; l_jk is row j's entry q − p.
     for p in (1..=pmax).rev() {
         let j = i - p;
         let row_j = &before[j * w..j * w + pmax - p + 1];
         let mut s = row_i[p];
-        for (x, y) in ld[p + 1..=pmax].iter().zip(&row_j[1..]) {
-            s -= x * y;
+        for (&x, &y) in ld[p + 1..=pmax].iter().zip(&row_j[1..]) {
+            s = s - x * y.conj();
         }
         ld[p] = s; // = l_ij d_j
-        let dj = row_j[0];
+        let dj = row_j[0].re();
         let l = s / dj;
         row_i[p] = l;
-        *lmax = lmax.max(l.abs() * dj.abs().sqrt());
+        st.growth = st.growth.max(T::growth_term(l, dj));
     }
-    let mut d = row_i[0];
-    for (x, l) in ld[1..=pmax].iter().zip(&row_i[1..]) {
-        d -= x * l;
+    let mut d = row_i[0].re();
+    for (&x, &l) in ld[1..=pmax].iter().zip(&row_i[1..]) {
+        d -= T::re_mul_conj(x, l);
     }
-    if d.abs() <= tiny {
-        *singular = true;
-        d = if d < 0.0 { -tiny } else { tiny };
+    if d.abs() <= st.tiny {
+        st.singular = true;
+        d = if d < 0.0 { -st.tiny } else { st.tiny };
     }
-    row_i[0] = d;
+    if d < 0.0 {
+        st.negative += 1;
+    }
+    row_i[0] = T::from_re(d);
 }
 
 /// `y = A x` for the lower band `a` (layout of [`SymBand`]) of a symmetric (`conj` the

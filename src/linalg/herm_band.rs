@@ -20,7 +20,7 @@
 //! same shape allocates nothing. No crate offers a Hermitian banded `L D Lᴴ` with inertia (faer's
 //! sparse Bunch-Kaufman pivots, which destroys the count), hence this module.
 
-use super::band::{band_mul, solve_factored, width, with_fixed_kd};
+use super::band::{band_mul, factor_ldl_kd, solve_factored, with_fixed_kd};
 use faer::{c64, Mat};
 
 /// A Hermitian banded matrix (lower band stored).
@@ -126,7 +126,7 @@ impl HermLdlt {
         self.ld.resize(w, c64::new(0.0, 0.0));
         fill(&mut self.f);
         let (growth, singular, negative) =
-            with_fixed_kd!(kd, factor_kd(n, &mut self.f, &mut self.ld));
+            with_fixed_kd!(kd, factor_ldl_kd::<c64>(n, &mut self.f, &mut self.ld));
         self.growth = growth;
         self.singular = singular;
         self.negative = negative;
@@ -162,83 +162,6 @@ impl HermLdlt {
             solve_factored::<_>(self.n, &self.f, x, |v: c64| v.conj(), |d: c64| d.re)
         );
     }
-}
-
-/// `L D Lᴴ` in place of the lower band `f` (module doc), `ld` scratch of `kd + 1`; returns the
-/// growth, whether a pivot vanished and the number of negative pivots. `KD`: as in
-/// [`super::band::with_fixed_kd`].
-#[inline(always)]
-fn factor_kd<const KD: usize>(
-    kd: usize,
-    n: usize,
-    f: &mut [c64],
-    ld: &mut [c64],
-) -> (f64, bool, usize) {
-    let kd = width::<KD>(kd);
-    let w = kd + 1;
-    let amax = (0..n).fold(0.0f64, |m, i| m.max(f[i * w].re.abs()));
-    let tiny = f64::EPSILON * amax.max(f64::MIN_POSITIVE);
-    let mut st = RowState {
-        tiny,
-        singular: false,
-        lmax2: 0.0,
-        negative: 0,
-    };
-    for i in 0..kd.min(n) {
-        herm_row(f, ld, &mut st, w, i, i);
-    }
-    for i in kd.min(n)..n {
-        herm_row(f, ld, &mut st, w, i, kd);
-    }
-    (
-        st.lmax2.sqrt() / amax.sqrt().max(f64::MIN_POSITIVE),
-        st.singular,
-        st.negative,
-    )
-}
-
-/// Running state of [`factor_kd`].
-struct RowState {
-    tiny: f64,
-    singular: bool,
-    lmax2: f64,
-    negative: usize,
-}
-
-/// Row `i` of [`factor_kd`], coupled to the `pmax` columns before it (band width `w`).
-#[inline(always)]
-fn herm_row(f: &mut [c64], ld: &mut [c64], st: &mut RowState, w: usize, i: usize, pmax: usize) {
-    let (before, rest) = f.split_at_mut(i * w);
-    let row_i = &mut rest[..=pmax];
-    // p = i − j from the farthest column in: l_ij d_j needs l_ik d_k for k < j, i.e.
-    // ld[q] for q = i − k > p, already computed.
-    for p in (1..=pmax).rev() {
-        let j = i - p;
-        let row_j = &before[j * w..j * w + pmax - p + 1];
-        // k from max(i − kd, j − kd) to j − 1: q = i − k from p + 1 to pmax, and
-        // l_jk = row_j[q − p].
-        let mut s = row_i[p];
-        for (a, b) in ld[p + 1..=pmax].iter().zip(&row_j[1..]) {
-            s -= a * b.conj();
-        }
-        ld[p] = s;
-        let dj = row_j[0].re;
-        let l = s / dj;
-        row_i[p] = l;
-        st.lmax2 = st.lmax2.max(l.norm_sqr() * dj.abs());
-    }
-    let mut d = row_i[0].re;
-    for (a, l) in ld[1..=pmax].iter().zip(&row_i[1..]) {
-        d -= a.re * l.re + a.im * l.im; // Re(l_ij d_j conj(l_ij)) = d_j |l_ij|²
-    }
-    if d.abs() <= st.tiny {
-        st.singular = true;
-        d = if d < 0.0 { -st.tiny } else { st.tiny };
-    }
-    if d < 0.0 {
-        st.negative += 1;
-    }
-    row_i[0] = c64::new(d, 0.0);
 }
 
 super::inertia::impl_inertia!(HermLdlt);
