@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Python call overhead of ambrotor.Rotor.campbell (issue 15): the same Campbell call from
+"""Python call overhead of ambrotor.Rotor.campbell: the same Campbell call from
 Python and from Rust (campbell-timing), and ROSS's run_campbell on the same rotor.
 
     python python/bench/campbell_overhead.py [--repeat 5]   (from the repository root)
