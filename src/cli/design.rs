@@ -303,21 +303,13 @@ fn design_files(d: &Design, rotor: &str, dir: &Path, eq: &EquivalentSets) -> Res
     files.push(p);
     let p = dir.join("loop_at_rest.json");
     let parts = &d.analyses.acceptance.loop_at_rest;
-    let ss = |m: &ambrotor::statespace::StateSpace| {
-        serde_json::json!({
-            "A": rows(m.a()), "B": rows(m.b()), "C": rows(m.c()), "D": rows(m.d()),
-            "inputs": m.inputs(), "outputs": m.outputs(),
-        })
+    let file = LoopAtRest {
+        chains: parts.chains(),
+        controller: SystemRows::of(&parts.controller),
+        description: LOOP_AT_REST,
+        plant: SystemRows::of(&parts.plant),
     };
-    ambrotor::report::atomic::write_atomic(
-        &p,
-        &serde_json::to_vec(&serde_json::json!({
-            "description": "PID loop at rest: axis plant (AMB currents in, axis sensors out), block-diagonal controller e -> i with i = -K e, signal chain per axis; S = (I + P K)^-1 at the controller input",
-            "plant": ss(&parts.plant),
-            "controller": ss(&parts.controller),
-            "chains": parts.chains(),
-        }))?,
-    )?;
+    ambrotor::report::atomic::write_atomic(&p, &serde_json::to_vec(&file)?)?;
     files.push(p);
     Ok(files)
 }
@@ -348,6 +340,46 @@ fn lqg_lines(d: &Design) -> String {
         }
     );
     t
+}
+
+/// What `loop_at_rest.json` holds.
+const LOOP_AT_REST: &str = "PID loop at rest: axis plant (AMB currents in, axis sensors out), block-diagonal controller e -> i with i = -K e, signal chain per axis; S = (I + P K)^-1 at the controller input";
+
+/// The PID loop at rest as written to `loop_at_rest.json` (fields in the file's order).
+#[derive(serde::Serialize)]
+struct LoopAtRest {
+    chains: Vec<ambrotor::input::ChainSpec>,
+    controller: SystemRows,
+    description: &'static str,
+    plant: SystemRows,
+}
+
+/// A state-space system's matrices by rows and its signal names.
+#[derive(serde::Serialize)]
+struct SystemRows {
+    #[serde(rename = "A")]
+    a: Vec<Vec<f64>>,
+    #[serde(rename = "B")]
+    b: Vec<Vec<f64>>,
+    #[serde(rename = "C")]
+    c: Vec<Vec<f64>>,
+    #[serde(rename = "D")]
+    d: Vec<Vec<f64>>,
+    inputs: Vec<String>,
+    outputs: Vec<String>,
+}
+
+impl SystemRows {
+    fn of(m: &ambrotor::statespace::StateSpace) -> Self {
+        Self {
+            a: rows(m.a()),
+            b: rows(m.b()),
+            c: rows(m.c()),
+            d: rows(m.d()),
+            inputs: m.inputs().to_vec(),
+            outputs: m.outputs().to_vec(),
+        }
+    }
 }
 
 /// The LQ problem `(A, B, Q, R)` as written to `lq_problem.json`.
