@@ -327,15 +327,26 @@ impl Designer<'_> {
     ) -> Result<StateSpace, DesignError> {
         let (t, _) = chain.dsp_sampling()?;
         let d = self.discrete_law(aug, chain)?;
-        let (np, na) = (phi_o.nrows(), d.ninputs());
-        let observer = [
-            phi_o.to_owned(),
-            gamma_o.submatrix(0, 0, np, na).to_owned(),
-            gamma_o.submatrix(0, na, np, na).to_owned(),
-        ];
-        let law = [d.a(), d.b(), d.c(), d.d()].map(|m| m.to_owned());
-        assemble(law, observer, k, Some(t))
+        lqg_of_law(&d, k, phi_o, gamma_o, t)
     }
+}
+
+/// [`Designer::dsp_lqg_controller`] from the law `d` already discretised (sample time `t`).
+pub(super) fn lqg_of_law(
+    d: &StateSpace,
+    k: &Mat<f64>,
+    phi_o: &Mat<f64>,
+    gamma_o: &Mat<f64>,
+    t: f64,
+) -> Result<StateSpace, DesignError> {
+    let (np, na) = (phi_o.nrows(), d.ninputs());
+    let observer = [
+        phi_o.to_owned(),
+        gamma_o.submatrix(0, 0, np, na).to_owned(),
+        gamma_o.submatrix(0, na, np, na).to_owned(),
+    ];
+    let law = [d.a(), d.b(), d.c(), d.d()].map(|m| m.to_owned());
+    assemble(law, observer, k, Some(t))
 }
 
 /// PID + LQG of [`Designer::lqg_controller_of`] from the law `[Φ_c, Γ_c, C_c, D_c]`, the

@@ -9,6 +9,7 @@
 //! plant state measured, so it has no loop as built; its responses stay those of the design model
 //! (chain by Padé, hold by `T/2`), labelled ideal.
 
+use super::digital::lqg_of_law;
 use super::{respond, DesignError, Designer, GainTable, Response, ResponseKind};
 use crate::closedloop::augmented::Augmented;
 use crate::closedloop::lq::lqg_closed;
@@ -17,10 +18,30 @@ use crate::closedloop::lqg::{
 };
 use crate::closedloop::schedule::{grid_ends, lerp};
 use crate::control::{block_diagonal, DisturbanceLoop};
+use crate::linalg::memo::{key_of, BitsMemo};
 use crate::plant::{rotor_plant, PlantKind};
 use crate::statespace::StateSpace;
 use faer::Mat;
 use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// The DSP's tables at one grid speed that PID + LQG reads between grid speeds
+/// ([`Designer::lqg_from_table`]): the Kalman predictor `(Φ_o, Γ_o)` of the plant at that speed
+/// ([`crate::closedloop::lqg::predictor_observer`]) and the DSP's law discretised by the
+/// chain's rule ([`Designer::discrete_law`]).
+pub(super) struct GridEnd {
+    phi_o: Mat<f64>,
+    gamma_o: Mat<f64>,
+    law: StateSpace,
+}
+
+/// The grid ends a designer keeps ([`Designer::lqg_from_table`]), 8-byte words.
+pub(super) const GRID_ENDS_KEPT: usize = 1 << 22;
+
+/// An empty memo of grid ends for a new designer.
+pub(super) fn grid_ends_memo() -> BitsMemo<GridEnd> {
+    BitsMemo::new(GRID_ENDS_KEPT)
+}
 
 /// The axis plant: current of each axis in, its sensor out (rows may repeat a sensor); with
 /// `disturbances`, every input no axis drives follows the currents (in the plant's order, as
@@ -170,17 +191,36 @@ impl Designer<'_> {
             return self.lqg_controller_of(&aug, &k, &l, &self.chain);
         };
         let (ends, w) = grid_ends(&dsp.speeds_hz, speed_hz);
-        let table_at = |g: usize| -> Result<_, DesignError> {
-            let aug = self.dsp_augmented(dsp.speeds_hz[g])?;
-            let (a_p, c_p, _) = plant_part(&aug);
-            let predictor = predictor_observer(&a_p, &aug.b_i, &c_p, &dsp.l[g], t)?;
-            Ok((aug, predictor))
-        };
         let [j, up] = ends;
-        let ((aug, lo), (_, hi)) = (table_at(j)?, table_at(up)?);
+        let (lo, hi) = (self.grid_end(dsp, j, t)?, self.grid_end(dsp, up, t)?);
         let k = lerp(&dsp.k[j], &dsp.k[up], w);
-        let (phi_o, gamma_o) = (lerp(&lo.0, &hi.0, w), lerp(&lo.1, &hi.1, w));
-        self.dsp_lqg_controller(&aug, &k, &phi_o, &gamma_o, &self.chain)
+        let (phi_o, gamma_o) = (
+            lerp(&lo.phi_o, &hi.phi_o, w),
+            lerp(&lo.gamma_o, &hi.gamma_o, w),
+        );
+        lqg_of_law(&lo.law, &k, &phi_o, &gamma_o, t)
+    }
+
+    /// The DSP's tables at grid speed `g` of `dsp` on its loop sampled every `t`: the Kalman
+    /// predictor of the plant at that speed and the law discretised by the chain's rule
+    /// ([`GridEnd`]). Kept per designer under the exact bits of the grid speed, `t` and the
+    /// filter gain there ([`crate::linalg::memo`]): every speed of one grid interval reads the
+    /// same two, so they are made once, the same numbers as made anew.
+    fn grid_end(&self, dsp: &GainTable, g: usize, t: f64) -> Result<Arc<GridEnd>, DesignError> {
+        let (speed, l) = (dsp.speeds_hz[g], &dsp.l[g]);
+        let words = 3 * l.nrows() * (l.nrows() + 2 * l.ncols());
+        let key = key_of(&[l.as_ref()], &[speed, t]);
+        self.grid_ends.get_or_try(key, words, || {
+            let aug = self.dsp_augmented(speed)?;
+            let (a_p, c_p, _) = plant_part(&aug);
+            let (phi_o, gamma_o) = predictor_observer(&a_p, &aug.b_i, &c_p, l, t)?;
+            let law = self.discrete_law(&aug, &self.chain)?;
+            Ok(GridEnd {
+                phi_o,
+                gamma_o,
+                law,
+            })
+        })
     }
 
     /// PID alone's responses at `speeds` (their design models `augmented`) on the loop as built.

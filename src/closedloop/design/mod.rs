@@ -261,6 +261,8 @@ pub struct Designer<'a> {
     mass_kg: f64,
     /// `(μ_r, ω_r)` of the retained elastic modes, kg and rad/s.
     elastic: Vec<(f64, f64)>,
+    /// The DSP's tables at the grid speeds PID + LQG has been read between (`exact.rs`).
+    grid_ends: crate::linalg::memo::BitsMemo<exact::GridEnd>,
 }
 
 /// The AMB plant at rest, its axes and the sensor filter: what the tuning and the loops start
@@ -434,6 +436,7 @@ impl<'a> Designer<'a> {
             paths,
             mass_kg: erom.target.mass_kg,
             elastic,
+            grid_ends: exact::grid_ends_memo(),
         })
     }
 
