@@ -153,7 +153,8 @@ fn pid_remedy(path: &str) -> (WholeRotor, usize) {
 
 /// The flywheel's PID, unstable as built (modes 4 to 6), has beside its notch filters a checked
 /// low-pass, its corner in the range between the kept modes and the lowest destabilised mode;
-/// the copy of the file holds it as the verdict prints it (0.1 Hz, 1e-4).
+/// the copy of the file holds it as the verdict prints it (0.1 Hz, 1e-4). PID + LQG's search,
+/// its gains designed again with each low-pass, checks none (`remedy_lqg.rs`).
 #[test]
 fn the_flywheel_remedy_includes_a_checked_low_pass() {
     let (w, at) = pid_remedy(FLYWHEEL);
@@ -176,7 +177,10 @@ fn the_flywheel_remedy_includes_a_checked_low_pass() {
         "{line}"
     );
     let lqg = w.verdict_line(&w.lqg);
-    assert!(lqg.contains("a notch or low-pass at"), "{lqg}");
+    assert!(
+        lqg.contains("no low-pass between") && lqg.contains("designed again"),
+        "{lqg}"
+    );
 }
 
 /// With the remedy's low-pass in the file the design calls PID stable on the whole rotor as

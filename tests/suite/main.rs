@@ -59,6 +59,7 @@ mod perf_instruction_set;
 mod plane_split;
 mod prepared_response;
 mod rejection_example;
+mod remedy_lqg;
 mod report_counts;
 mod report_runup;
 mod report_study;

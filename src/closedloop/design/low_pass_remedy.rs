@@ -6,22 +6,23 @@
 //! - *The range*: between the modes the loop must keep and the destabilised ones. Below
 //!   `f_bad`, the lower edge of the lowest destabilised mode's band
 //!   ([`super::notch_remedy::NotchedMode`]); above `f_keep`, the highest frequency below `f_bad`
-//!   of PID alone's stable oscillating poles of the plant modes below that mode (the rigid modes
-//!   and the elastic ones the loop damps), at the judged speeds. A kept mode whose poles lie
-//!   above `f_bad` (gyroscopic splitting can put a lower mode's forward whirl above a higher
+//!   of the controller's stable oscillating poles of the plant modes below that mode (the rigid
+//!   modes and the elastic ones the loop damps), at the judged speeds. A kept mode whose poles
+//!   lie above `f_bad` (gyroscopic splitting can put a lower mode's forward whirl above a higher
 //!   one's backward whirl) is checked with the rest.
 //! - *The trials*: [`CORNERS`] corners spaced evenly in `ln f` over `[f_keep, f_bad]`, the
 //!   highest first (the least phase lost at the kept modes), for each damping ratio of
 //!   [`DAMPING_RATIOS`], until one is checked.
-//! - *Checked* as a notch is: the law followed by the low-pass, discretised as the DSP runs it, is
-//!   stable on the converged whole rotor at every design speed, and the rigid modes keep at least
+//! - *Checked* as a notch is: the law followed by the low-pass, discretised as the DSP runs it
+//!   (PID + LQG: its gains designed again on that law), is stable on the converged whole rotor
+//!   at every design speed, and the rigid modes keep at least
 //!   [`super::notch_remedy::RIGID_DAMPING_KEPT`] of their least damping ratio. Otherwise each
 //!   trial's least damped growing pole says why it fails: a destabilised mode that still grows
 //!   (the corner is too high), or a kept mode (or a pole of the controller) that now grows or
 //!   loses its damping (too low).
 
 use super::notch_remedy::{
-    trial_summary, NotchSearch, NotchedMode, PidAsBuilt, RIGID_DAMPING_KEPT,
+    trial_summary, FilterTrial, LoopAsBuilt, NotchSearch, NotchedMode, RIGID_DAMPING_KEPT,
 };
 use super::whole_rotor::{grows, LoopPole};
 use super::{DesignError, Designer};
@@ -39,14 +40,15 @@ pub const DAMPING_RATIOS: [f64; 2] = [std::f64::consts::FRAC_1_SQRT_2, 0.4];
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LowPassTrial {
     pub low_pass: LowPass,
-    /// Its least damped growing pole over the judged speeds (None: stable there).
+    /// Its least damped growing pole over the judged speeds, or over every design speed when
+    /// it is stable at those (None: stable at all of them).
     pub worst: Option<LoopPole>,
     /// True when the corner is too low: that pole is of a mode the loop must keep or of the
     /// controller, or the rigid modes lose their damping; false when a destabilised mode still
     /// grows (too high).
     pub kept_mode_fails: bool,
     /// The rigid modes' least damping ratio over every design speed (None: not computed, the
-    /// loop grows at a judged speed).
+    /// loop grows).
     pub rigid_damping_ratio: Option<f64>,
 }
 
@@ -60,6 +62,9 @@ pub struct LowPassSearch {
     /// The first low-pass with which the loop is stable at every design speed and the rigid
     /// modes keep their damping (None: none of them).
     pub checked: Option<LowPass>,
+    /// Low-passes tried with which the controller cannot be made (not in `trials`,
+    /// [`super::notch_remedy::FilterTrial`]).
+    pub undesignable: usize,
     /// The rigid modes' least damping ratio without the low-pass.
     pub rigid_damping_ratio: f64,
 }
@@ -93,50 +98,56 @@ fn trial_low_passes(range: [f64; 2]) -> Vec<LowPass> {
 }
 
 impl Designer<'_> {
-    /// The notch search, then the low-pass search on the modes it found, for PID alone from its
-    /// poles as built.
+    /// The notch search, then the low-pass search on the modes it found, of the controller whose
+    /// poles as built are `built`, each filter judged by `trial`; no low-pass search when
+    /// `low_pass` is false.
     pub(super) fn filter_searches(
         &self,
         rotor: &ModalRotor,
-        pid: &PidAsBuilt,
-        chain: &crate::control::SignalChain,
+        (built, chain): (&LoopAsBuilt, &crate::control::SignalChain),
+        trial: &FilterTrial,
+        low_pass: bool,
     ) -> Result<(Option<NotchSearch>, Option<LowPassSearch>), DesignError> {
-        let notch = self.notch_search(rotor, pid, chain)?;
+        let notch = self.notch_search(rotor, built, chain, trial)?;
         let low_pass = match &notch {
-            Some(n) => self.low_pass_search(rotor, pid, &n.modes)?,
-            None => None,
+            Some(n) if low_pass => self.low_pass_search(rotor, built, &n.modes, trial)?,
+            _ => None,
         };
         Ok((notch, low_pass))
     }
 
-    /// The low-pass search for PID alone (module doc) on the destabilised `modes`, from its
-    /// poles as built (`pid`); None when no elastic mode grows or no range lies between.
+    /// The low-pass search (module doc) on the destabilised `modes` of the controller whose
+    /// poles as built are `built`, each low-pass judged by `trial`; None when no elastic mode
+    /// grows or no range lies between.
     pub(super) fn low_pass_search(
         &self,
         rotor: &ModalRotor,
-        pid: &PidAsBuilt,
+        built: &LoopAsBuilt,
         modes: &[NotchedMode],
+        trial: &FilterTrial,
     ) -> Result<Option<LowPassSearch>, DesignError> {
         let Some(first) = modes.iter().min_by_key(|m| m.mode) else {
             return Ok(None);
         };
         let f_bad = first.band_hz[0];
-        let Some(keep) = kept_top_hz(&pid.judged_poles(), first.mode, f_bad) else {
+        let Some(keep) = kept_top_hz(&built.judged_poles(), first.mode, f_bad) else {
             return Ok(None);
         };
         let range_hz = [keep, f_bad];
-        let (_, rigid0) = trial_summary(pid.per_speed, rotor.rigid);
-        let mut trials = Vec::new();
+        let (_, rigid0) = trial_summary(built.per_speed, rotor.rigid);
+        let (mut trials, mut undesignable) = (Vec::new(), 0);
         for low_pass in trial_low_passes(range_hz) {
-            let ctl = self.pid_with_filters(&[], Some(&low_pass))?;
-            let (worst, _) = self.notch_trial(rotor, &pid.judged_hz, &ctl)?;
-            let rigid = match worst {
-                Some(_) => None,
-                None => {
-                    let (w, r) = self.notch_trial(rotor, pid.speeds_hz, &ctl)?;
-                    w.is_none().then_some(r)
-                }
+            let filters = (&[][..], Some(&low_pass));
+            let outcome = match trial(filters, &built.judged_hz)? {
+                Some((Some(w), _)) => Some((Some(w), None)),
+                Some((None, _)) => trial(filters, built.speeds_hz)?.map(|(w, r)| (w, Some(r))),
+                None => None,
             };
+            let Some((worst, rigid)) = outcome else {
+                undesignable += 1;
+                continue;
+            };
+            let rigid = rigid.filter(|_| worst.is_none());
             let kept_mode_fails = worst.is_some_and(|p| p.mode.is_none_or(|m| m < first.mode))
                 || rigid.is_some_and(|r| r < RIGID_DAMPING_KEPT * rigid0);
             let checked = worst.is_none() && rigid.is_some() && !kept_mode_fails;
@@ -151,6 +162,7 @@ impl Designer<'_> {
                     range_hz,
                     trials,
                     checked: Some(low_pass),
+                    undesignable,
                     rigid_damping_ratio: rigid0,
                 }));
             }
@@ -159,6 +171,7 @@ impl Designer<'_> {
             range_hz,
             trials,
             checked: None,
+            undesignable,
             rigid_damping_ratio: rigid0,
         }))
     }
@@ -218,10 +231,16 @@ impl LowPassSearch {
                 corner(t)
             ));
         }
+        if self.undesignable > 0 {
+            why.push(format!(
+                "with {} of them PID + LQG's LQ gain or Kalman filter has no stabilising solution",
+                self.undesignable
+            ));
+        }
         format!(
             "no low-pass between the kept modes ({lo:.0} Hz) and the destabilised ones \
              ({hi:.0} Hz) makes it stable ({} corners and damping ratios tried; {})",
-            self.trials.len(),
+            self.trials.len() + self.undesignable,
             why.join("; ")
         )
     }

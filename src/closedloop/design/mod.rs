@@ -41,6 +41,7 @@ mod exact;
 mod follow;
 mod loop_poles;
 mod low_pass_remedy;
+mod lqg_remedy;
 mod notch_remedy;
 mod notes;
 mod on_amb;
@@ -64,6 +65,7 @@ pub use api617::UnbalancePeak;
 pub use api617_crossings::Api617Crossings;
 pub use critical::{design_with, CriticalSpeeds};
 pub use digital::{DspLaw, SampledCase};
+pub use lqg_remedy::LqgRecipe;
 pub use notes::gain_notes;
 pub use on_amb::AmbCampbell;
 pub use on_amb::VibrationDesign;
@@ -541,7 +543,7 @@ impl<'a> Designer<'a> {
         let [pid, lq, lqg] = &campbell;
         let acceptance = self.acceptance(crit, w, &est, speeds_hz, [pid, lq, lqg], &gains)?;
         let whole_rotor = model
-            .map(|m| self.whole_rotor(m, speeds_hz, &gains.dsp))
+            .map(|m| self.whole_rotor(m, speeds_hz, &gains.dsp, &LqgRecipe::new(w, est)))
             .transpose()?;
         let critical = self.machine_criticals(crit, &acceptance, &gains.dsp)?;
         let api617_crossings = Api617Crossings::of(

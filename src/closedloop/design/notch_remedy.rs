@@ -4,7 +4,8 @@
 //!
 //! - *The modes*: every elastic plane mode (above the rigid ones; for a sampled loop, at rest
 //!   below the DSP's Nyquist frequency: a mode seen aliased is not one a notch can reach) with a
-//!   growing pole of PID alone at the judged speeds ([`super::remedy`]); its band `[f_lo, f_hi]`
+//!   growing pole of the controller (PID alone, or PID + LQG: [`super::lqg_remedy`]) at the
+//!   judged speeds ([`super::remedy`]); its band `[f_lo, f_hi]`
 //!   is the range of its growing poles' frequencies over those speeds (gyroscopic splitting
 //!   moves it with the speed), at least `0.1 f` wide about its middle `f`. Each mode has its own
 //!   notch: where two bands overlap, the two sections in series make one deeper notch (merging
@@ -12,7 +13,8 @@
 //! - *The trials*: one notch per band, centred at its middle, of width `m (f_hi − f_lo)` for
 //!   `m` in [`WIDTH_MULTIPLES`] (narrowest first: the least phase lost at the rigid modes) and
 //!   each depth of [`DEPTHS_DB`], until one is checked.
-//! - *Checked*: the law followed by the trial's notches, discretised as the DSP runs it, is stable
+//! - *Checked*: the law followed by the trial's notches, discretised as the DSP runs it (PID +
+//!   LQG: its LQ and Kalman gains designed again on that law, [`super::lqg_remedy`]), is stable
 //!   on the converged whole rotor at every design speed, and every rigid mode's least damping
 //!   ratio over the speeds keeps at least [`RIGID_DAMPING_KEPT`] of its value without the notches.
 //!   Only then does the verdict name the filter as checked; otherwise it says what was tried.
@@ -71,6 +73,8 @@ pub struct NotchSearch {
     /// Of the sets tried, the least damped growing pole of the one that came closest (None when
     /// one is checked, or every set failed on the rigid modes' damping only).
     pub closest: Option<LoopPole>,
+    /// Of the sets tried, those with which the controller cannot be made ([`FilterTrial`]).
+    pub undesignable: usize,
     /// The rigid modes' least damping ratio without the notches.
     pub rigid_damping_ratio: f64,
 }
@@ -164,28 +168,56 @@ impl Designer<'_> {
         Ok(trial_summary(&per_speed, rotor.rigid))
     }
 
-    /// The notch search for PID alone (module doc), from its poles as built (`pid`, as the
-    /// verdict solved them); None when no elastic mode grows.
+    /// PID alone with `notches` and `low_pass` on `rotor` at `speeds` ([`Designer::notch_trial`]
+    /// of [`Designer::pid_with_filters`]): the filter trial of PID alone's searches.
+    pub(super) fn pid_filter_trial(
+        &self,
+        rotor: &ModalRotor,
+        (notches, low_pass): (&[NotchFilter], Option<&LowPass>),
+        speeds: &[f64],
+    ) -> Result<Option<(Option<LoopPole>, f64)>, DesignError> {
+        let ctl = self.pid_with_filters(notches, low_pass)?;
+        Ok(Some(self.notch_trial(rotor, speeds, &ctl)?))
+    }
+}
+
+/// One filter trial of a controller: with the notches and the low-pass given, its least damped
+/// growing pole at the speeds given (None: stable at all of them) and its rigid modes' least
+/// damping ratio there ([`trial_summary`]); None when the controller cannot be made with them
+/// (PID + LQG: its LQ gain or Kalman filter has no stabilising solution, `lqg_remedy.rs`).
+pub(super) type FilterTrial<'t> = dyn Fn(
+        (&[NotchFilter], Option<&LowPass>),
+        &[f64],
+    ) -> Result<Option<(Option<LoopPole>, f64)>, DesignError>
+    + 't;
+
+impl Designer<'_> {
+    /// The notch search (module doc) of the controller whose poles as built are `built` (as
+    /// the verdict solved them), each set judged by `trial`; None when no elastic mode grows.
     pub(super) fn notch_search(
         &self,
         rotor: &ModalRotor,
-        pid: &PidAsBuilt,
+        built: &LoopAsBuilt,
         chain: &SignalChain,
+        trial: &FilterTrial,
     ) -> Result<Option<NotchSearch>, DesignError> {
-        let modes = destabilised_modes(rotor, &pid.judged_poles(), chain);
+        let modes = destabilised_modes(rotor, &built.judged_poles(), chain);
         if modes.is_empty() {
             return Ok(None);
         }
-        let (judged, speeds_hz) = (pid.judged_hz.as_slice(), pid.speeds_hz);
-        let (_, rigid0) = trial_summary(pid.per_speed, rotor.rigid);
+        let (judged, speeds_hz) = (built.judged_hz.as_slice(), built.speeds_hz);
+        let (_, rigid0) = trial_summary(built.per_speed, rotor.rigid);
         let sets = trial_sets(&modes);
-        let mut closest: Option<LoopPole> = None;
+        let (mut closest, mut undesignable): (Option<LoopPole>, usize) = (None, 0);
         for (k, set) in sets.iter().enumerate() {
-            let ctl = self.pid_with_notches(set)?;
-            let (w, _) = self.notch_trial(rotor, judged, &ctl)?;
-            let (w, rigid) = match w {
-                Some(w) => (Some(w), f64::NAN),
-                None => self.notch_trial(rotor, speeds_hz, &ctl)?,
+            let outcome = match trial((set, None), judged)? {
+                Some((Some(w), _)) => Some((Some(w), f64::NAN)),
+                Some((None, _)) => trial((set, None), speeds_hz)?,
+                None => None,
+            };
+            let Some((w, rigid)) = outcome else {
+                undesignable += 1;
+                continue;
             };
             match w {
                 None if rigid >= RIGID_DAMPING_KEPT * rigid0 => {
@@ -194,6 +226,7 @@ impl Designer<'_> {
                         tried: k + 1,
                         checked: Some(set.clone()),
                         closest: None,
+                        undesignable,
                         rigid_damping_ratio: rigid0,
                     }))
                 }
@@ -212,21 +245,22 @@ impl Designer<'_> {
             tried: sets.len(),
             checked: None,
             closest,
+            undesignable,
             rigid_damping_ratio: rigid0,
         }))
     }
 }
 
-/// PID alone's loop as built, as the verdict solved it: its poles at every design speed and the
-/// speeds the remedies are judged at ([`super::remedy`]).
-pub struct PidAsBuilt<'a> {
+/// One controller's loop as built, as the verdict solved it: its poles at every design speed and
+/// the speeds the remedies are judged at ([`super::remedy`]).
+pub struct LoopAsBuilt<'a> {
     pub speeds_hz: &'a [f64],
     /// Per speed of `speeds_hz`, the loop's poles.
     pub per_speed: &'a [Vec<LoopPole>],
     pub judged_hz: Vec<f64>,
 }
 
-impl PidAsBuilt<'_> {
+impl LoopAsBuilt<'_> {
     /// The poles at the judged speeds.
     pub fn judged_poles(&self) -> Vec<&[LoopPole]> {
         self.speeds_hz
@@ -256,8 +290,8 @@ pub(super) fn trial_summary(per_speed: &[Vec<LoopPole>], rigid: usize) -> (Optio
     (worst, least)
 }
 
-/// The elastic modes PID alone drives unstable on `rotor` (module doc), from its poles at the
-/// judged speeds.
+/// The elastic modes the controller drives unstable on `rotor` (module doc), from its poles at
+/// the judged speeds.
 fn destabilised_modes(
     rotor: &ModalRotor,
     judged: &[&[LoopPole]],
@@ -319,7 +353,18 @@ impl NotchSearch {
                         "the closest left a pole at {:.1} Hz, damping ratio {:.2e} at {} Hz",
                         p.frequency_hz, p.damping_ratio, p.speed_hz
                     ),
+                    None if self.undesignable == self.tried => {
+                        "with none of them can PID + LQG's LQ gain or Kalman filter be designed"
+                            .to_string()
+                    }
                     None => "each cost the rigid modes their damping".to_string(),
+                };
+                let why = match self.undesignable {
+                    n if n > 0 && n < self.tried => format!(
+                        "{why}; with {n} of them PID + LQG's LQ gain or Kalman filter has no \
+                         stabilising solution"
+                    ),
+                    _ => why,
                 };
                 format!(
                     "no notch filter on {} makes it stable ({} sets of widths and depths \

@@ -9,21 +9,24 @@
 //! - *Delay* (both, at the file's rate, the controller unchanged): the largest delay
 //!   `τ ≤ τ_file` at which the loop is stable, by bisection ([`DELAY_BISECTIONS`] halvings of
 //!   `[0, τ_file]`), when it is stable with no delay at all.
-//! - *Notch filters* and *a low-pass* (PID alone) on the elastic modes it drives unstable,
-//!   checked on the whole rotor at every design speed ([`super::notch_remedy`],
-//!   [`super::low_pass_remedy`]), from PID alone's poles as the verdict solved them. PID + LQG
-//!   is not searched for a filter: its LQ gain and Kalman filter are designed on the law with its
-//!   filters, so a filter written into the file designs them again (named, not tried).
+//! - *Notch filters* and *a low-pass* (both) on the elastic modes the controller drives
+//!   unstable, checked on the whole rotor at every design speed ([`super::notch_remedy`],
+//!   [`super::low_pass_remedy`]), from its poles as the verdict solved them. PID + LQG's LQ gain
+//!   and Kalman filter are designed on the law with its filters, so each filter it tries is
+//!   written into the file and they are designed again ([`super::lqg_remedy`]). PID + LQ feeds
+//!   back the design model's state, which the rotor does not have: no loop as built, no remedy.
 //!
 //! Each trial is judged at the speeds where the loop as built is unstable (at most
 //! [`MAX_REMEDY_SPEEDS`] of them, evenly picked, the first and the last kept): stable there
 //! means every pole with `Re s` (or `ln|z|/T`) not growing ([`super::whole_rotor::grows`]).
 
-use super::notch_remedy::PidAsBuilt;
+use super::lqg_remedy::LqgRecipe;
+use super::notch_remedy::LoopAsBuilt;
 use super::whole_rotor::{close, grows, poles, ControllerOnRotor};
 use super::{DesignError, Designer, GainTable, LoopController};
 use crate::closedloop::modal_plant::ModalRotor;
 use crate::control::{discrete_controller, loop_plant, AxisChain, SignalChain};
+use crate::input::{LowPass, NotchFilter};
 use crate::statespace::StateSpace;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -157,13 +160,13 @@ impl Designer<'_> {
     }
 
     /// The remedy of one unstable controller (module doc), the filters checked over
-    /// `speeds_hz`; `pid_poles` are PID alone's poles as built per speed of `speeds_hz`. None
-    /// for a stable controller.
+    /// `speeds_hz`; `built` are its poles as built per speed of `speeds_hz`, `recipe` what
+    /// PID + LQG is designed from. None for a stable controller.
     pub(super) fn remedy_for(
         &self,
         rotor: &ModalRotor,
-        (verdict, pid_poles): (&ControllerOnRotor, &[Vec<super::whole_rotor::LoopPole>]),
-        (dsp, speeds_hz): (&GainTable, &[f64]),
+        (verdict, built): (&ControllerOnRotor, &[Vec<super::whole_rotor::LoopPole>]),
+        (dsp, speeds_hz, recipe): (&GainTable, &[f64], &LqgRecipe),
         chain: &SignalChain,
     ) -> Result<Option<Remedy>, DesignError> {
         if verdict.stable {
@@ -180,14 +183,25 @@ impl Designer<'_> {
             _ => (Vec::new(), None),
         };
         let delay = self.delay_search(rotor, &speeds, chain, ctrl.as_ref())?;
-        let as_built = PidAsBuilt {
+        let as_built = LoopAsBuilt {
             speeds_hz,
-            per_speed: pid_poles,
+            per_speed: built,
             judged_hz: speeds.clone(),
         };
+        let on_pid =
+            |f: (&[NotchFilter], Option<&LowPass>), s: &[f64]| self.pid_filter_trial(rotor, f, s);
+        let on_lqg = |f: (&[NotchFilter], Option<&LowPass>), s: &[f64]| {
+            self.lqg_filter_trial(rotor, f, s, recipe)
+        };
         let (notch, low_pass) = match verdict.controller {
-            LoopController::Pid => self.filter_searches(rotor, &as_built, chain)?,
-            _ => (None, None),
+            LoopController::Pid => {
+                self.filter_searches(rotor, (&as_built, chain), &on_pid, true)?
+            }
+            LoopController::Lqg => {
+                let lp = self.lqg_may_add_low_pass();
+                self.filter_searches(rotor, (&as_built, chain), &on_lqg, lp)?
+            }
+            LoopController::Lq => (None, None),
         };
         Ok(Some(Remedy {
             controller: verdict.controller,
@@ -235,17 +249,26 @@ impl Remedy {
         }
         parts.extend(self.notch.as_ref().map(|n| n.words()));
         parts.extend(self.low_pass.as_ref().map(|n| n.words()));
+        if self.controller == LoopController::Lqg
+            && (self.notch.is_some() || self.low_pass.is_some())
+        {
+            parts.push(
+                "each filter tried written into the rotor file, PID + LQG's LQ gain and Kalman \
+                 filter designed again with it (the design's LQ weight and noise model)"
+                    .to_string(),
+            );
+        }
         parts.join("; ")
     }
 
     /// The filter the verdict names as not tried for this controller (None: both searched).
     pub fn untried_filter(&self) -> Option<&'static str> {
         match (self.controller, &self.notch, &self.low_pass) {
-            (LoopController::Pid, Some(_), Some(_)) => None,
-            (LoopController::Pid, Some(_), None) => Some("a low-pass"),
-            (LoopController::Pid, None, Some(_)) => Some("a notch"),
-            (LoopController::Pid, None, None) => Some("a notch or low-pass"),
-            _ => Some("a notch or low-pass"),
+            (LoopController::Lq, _, _) => Some("a notch or low-pass"),
+            (_, Some(_), Some(_)) => None,
+            (_, Some(_), None) => Some("a low-pass"),
+            (_, None, Some(_)) => Some("a notch"),
+            (_, None, None) => Some("a notch or low-pass"),
         }
     }
 }

@@ -483,12 +483,14 @@ fn spillover(
 
 impl Designer<'_> {
     /// The verdicts of PID alone and PID + LQG on the whole rotor `model` over `speeds_hz`,
-    /// with the DSP's gains `dsp` (module doc).
+    /// with the DSP's gains `dsp` (module doc); `recipe`: what they were designed from (for the
+    /// remedies, `remedy.rs`).
     pub fn whole_rotor(
         &self,
         model: &FeModel,
         speeds_hz: &[f64],
         dsp: &GainTable,
+        recipe: &super::LqgRecipe,
     ) -> Result<WholeRotor, DesignError> {
         use rayon::prelude::*;
         let top = speeds_hz.iter().copied().fold(0.0, f64::max);
@@ -519,9 +521,9 @@ impl Designer<'_> {
         let pid = verdict(LoopController::Pid, &pick(0, 0), &pick(1, 0));
         let lqg = verdict(LoopController::Lqg, &pick(0, 1), &pick(1, 1));
         let mut remedies = Vec::new();
-        let pid_poles = pick(0, 0);
-        for v in [&pid, &lqg] {
-            remedies.extend(self.remedy_for(&rotor, (v, &pid_poles), (dsp, speeds_hz), chain)?);
+        for (c, v) in [&pid, &lqg].into_iter().enumerate() {
+            let (built, on) = (pick(0, c), (dsp, speeds_hz, recipe));
+            remedies.extend(self.remedy_for(&rotor, (v, &built), on, chain)?);
         }
         Ok(WholeRotor {
             loop_model: if sampled { "sampled" } else { "continuous" },
