@@ -279,6 +279,11 @@ fn crossing_line(s: &Summary) -> String {
     let from = match s.critical_speeds_from {
         CriticalSource::ClosedLoop => "closed-loop 1× crossings of the loop as built",
         CriticalSource::RotorOnly => "rotor-only 1× crossings",
+        CriticalSource::NotSearched => {
+            return "     critical speeds: not judged (PID + LQ is ideal: its crossings are the \
+                    design model's, `ambrotor design`)\n"
+                .into()
+        }
     };
     let each: Vec<String> = (s.critical_speeds.iter())
         .map(|c| {

@@ -3,9 +3,10 @@
 //! The critical speeds of a controller are the crossings of its closed-loop Campbell diagram
 //! with 1× on the loop as built, forward and backward, when the simulation's controllers are
 //! those of a design ([`super::ControlDesign::critical`], `closedloop`'s `MachineCriticals`);
-//! a simulation that designed its controllers itself has only the rotor-only 1× crossings
-//! ([`super::ControlDesign::critical_speeds_hz`]), and says so
-//! ([`CriticalSource::RotorOnly`]).
+//! a simulation that designed its controllers itself finds them for the runs it makes
+//! (`study::simulate`, [`super::ControlDesign::machine_criticals`]), PID + LQ's aside
+//! ([`CriticalSource::NotSearched`]); without them it has only the rotor-only 1× crossings
+//! ([`super::ControlDesign::critical_speeds_hz`]), and says so ([`CriticalSource::RotorOnly`]).
 //!
 //! A crossing `c` is *traversed* by a run whose speed rose from at most `c` to at least `c`
 //! (a constant-speed run traverses none); it is *passed* when, in `[0.85 c, 1.15 c]`, the
@@ -38,6 +39,10 @@ pub enum CriticalSource {
     /// The rotor-only 1× crossings (the simulation designed its own controllers, without the
     /// closed-loop analyses).
     RotorOnly,
+    /// None searched: PID + LQ feeds back the design model's full state (ideal), its crossings
+    /// are the design's closed-loop Campbell diagram's, which a simulation on its own does not
+    /// compute; its passage is not judged.
+    NotSearched,
 }
 
 /// A critical speed of the controller that the run reached.
@@ -60,6 +65,9 @@ pub type Crossing = (f64, Option<Whirl>, Option<f64>);
 /// One controller's critical speeds and where they come from.
 pub fn critical_speeds(sim: &Simulation, kind: ControllerKind) -> (Vec<Crossing>, CriticalSource) {
     match &sim.design.critical {
+        Some(_) if kind == ControllerKind::Lq && !sim.design.lq_crossings_known => {
+            (Vec::new(), CriticalSource::NotSearched)
+        }
         Some(m) => {
             let list = match kind {
                 ControllerKind::Pid => &m.pid,

@@ -327,6 +327,10 @@ impl RunupStudy {
         let file_rate = opt.speed.rate_hz_per_s;
         opt.speed.rate_hz_per_s *= opts.rate_factor;
         opt.duration_s = opt.speed.ramp_time().max(0.1);
+        if design.is_none() {
+            // Controllers designed here: their crossings on the loop as built in the ramp's range.
+            (sim.design).search_crossings(spec, model, &opts.controllers, &opt.speed)?;
+        }
         let total = opts.controllers.len();
         let mut runs = Vec::new();
         let mut failed = Vec::new();

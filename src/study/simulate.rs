@@ -8,7 +8,10 @@
 //! verdict in words), its wall time, and its 1× read-out ([`crate::study::steady`]): at the end
 //! of a constant-speed run the steady fit over whole revolutions (none when the loop as built
 //! is unstable at that speed: it holds no steady state); along a ramp the fits over windows of
-//! [`WINDOW_REVS`] revolutions. The document `ambrotor simulate --json` prints is the serde of
+//! [`WINDOW_REVS`] revolutions. The critical speeds a run is judged on are the closed-loop
+//! crossings with 1× of each controller's loop as built inside a rising ramp's speed range
+//! ([`crate::sim::ControlDesign::machine_criticals`]); a constant-speed run or a coast-down
+//! traverses none and none is searched. The document `ambrotor simulate --json` prints is the serde of
 //! [`SimulationStudy`].
 
 use super::rejection::WINDOW_REVS;
@@ -152,6 +155,15 @@ impl Study {
         }
         opt.record_every = 1;
         opt.substeps = req.substeps.or(opt.substeps);
+        let speed = &opt.speed;
+        let range = match speed.rate_hz_per_s > 0.0 {
+            true => [speed.start_hz, speed.end_hz],
+            false => [0.0; 2],
+        };
+        let crossings = sim
+            .design
+            .machine_criticals(spec, model, &req.controllers, range)?;
+        sim.design.critical = Some(crossings);
         let mut runs = Vec::new();
         for &kind in &req.controllers {
             let mut ctrl = sim.controller(kind)?;

@@ -65,6 +65,7 @@ mod report_study;
 mod rigid_shape;
 mod ross_import;
 mod sim;
+mod sim_crossings;
 mod sim_digital;
 mod sim_linear_loop;
 mod sim_runup_example;

@@ -107,3 +107,44 @@ fn on_the_envelope(
         );
     }
 }
+
+/// The example's text with one soft `[[bearing]]` support added (1e5 N/m at z = 0.1 m, beside
+/// its AMBs).
+fn supported_seed() -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/seed_rotor.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    format!("{text}\n[[bearing]]\nname = \"soft\"\nz = 0.1\nkxx = 1e5\nkyy = 1e5\n")
+}
+
+/// A run-up whose controllers the run designs itself (PID alone, the ramp 10× the file's):
+/// the rotor on a `[[bearing]]` support gets one reference line per rotor-only crossing in the
+/// run's range in every sensor's panel, at exactly those speeds (the elastic 1× crossings of
+/// the FE rotor on its support, 131.1, 206.2 and 328.7 Hz, all inside 0-378 Hz); the same rotor
+/// free-free gets none (its free-free crossings are no speeds of the machine).
+#[test]
+fn the_runup_figure_draws_rotor_only_crossings_only_for_a_supported_rotor() {
+    let opts = RunupOptions {
+        controllers: vec![ambrotor::sim::ControllerKind::Pid],
+        rate_factor: 10.0,
+        ..RunupOptions::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("supported.toml");
+    std::fs::write(&file, supported_seed()).unwrap();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/seed_rotor.toml");
+    for (p, supported) in [(file, true), (path, false)] {
+        let study = Study::new(ambrotor::input::load(&p).unwrap());
+        let r = study.runup(&opts, |_, _| {}).unwrap();
+        let want: Vec<f64> = r.rotor_only_in_range().collect();
+        assert_eq!(want.len(), if supported { 3 } else { 0 }, "{want:?}");
+        let fig = ambrotor::report::figures::runup(&r, "seed");
+        for p in &fig.panels {
+            let got: Vec<f64> = p.vlines.iter().map(|v| v.0).collect();
+            assert_eq!(got, want);
+            assert!(p
+                .vlines
+                .iter()
+                .all(|v| v.1.starts_with("rotor-only critical speed")));
+        }
+    }
+}

@@ -34,24 +34,28 @@ pub(crate) fn speeds(v: &serde_json::Value) -> Vec<f64> {
         .collect()
 }
 
-/// PID + LQ passes 131, 206 and 329 Hz: no touchdown, no saturation, the motion stays far
-/// inside the 0.5 mm air gap (measured 1.5 µm, asserted below 50 µm: a tenth of the gap), and
-/// the currents far below the 3 A limit (measured 0.18 A).
+/// PID + LQ lifts the example through its run-up: no touchdown, no saturation, the motion
+/// stays far inside the 0.5 mm air gap (measured 1.5 µm, asserted below 50 µm: a tenth of the
+/// gap), and the currents far below the 3 A limit (measured 0.18 A). Its critical speeds are
+/// not judged: PID + LQ feeds back the design model's full state (ideal), its crossings are the
+/// design model's closed-loop Campbell diagram's, which the simulation on its own does not
+/// compute; the rotor-only crossings of this free-free rotor (131, 206, 329 Hz) are no speeds
+/// of the machine and are passed by nobody.
 #[test]
-fn example_runup_passes_every_critical_speed_with_pid_lq() {
+fn example_runup_with_pid_lq_stays_in_the_gap_and_its_crossings_are_not_judged() {
     let d = runup("lq");
     assert!(d["default_unbalance"].as_str().unwrap().contains("G 2.5"));
     let crit = speeds(&d["critical_speeds_hz"]);
     assert_eq!(crit.len(), 3, "{crit:?}");
     let r = &d["lq"];
-    assert_eq!(speeds(&r["passed_critical_speeds_hz"]), crit);
+    assert_eq!(r["critical_speeds_from"], "not_searched");
+    assert!(speeds(&r["passed_critical_speeds_hz"]).is_empty());
+    assert!(r["critical_speeds"].as_array().unwrap().is_empty());
     assert_eq!(r["touchdown"], false);
     assert_eq!(r["current_saturated"], false);
     assert!(r["ran_away_at_hz"].is_null());
     assert!(speeds(&r["max_displacement_m"]).iter().all(|x| *x < 5e-5));
     assert!(speeds(&r["max_current_a"]).iter().all(|i| *i < 3.0));
-    // One peak per sensor at every critical speed.
-    assert_eq!(r["peaks"].as_array().unwrap().len(), 2 * crit.len());
 }
 
 /// PID alone at the 10 kHz default is unstable in the sampled loop (its first bending mode

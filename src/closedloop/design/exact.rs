@@ -156,7 +156,7 @@ impl Designer<'_> {
     /// them ([`crate::closedloop::schedule`]), as the simulation's controller and the C export
     /// read theirs; on the analog loop the filter of the plant at `speed_hz` with the gains
     /// read there.
-    pub(super) fn lqg_from_table(
+    pub fn lqg_from_table(
         &self,
         speed_hz: f64,
         dsp: &GainTable,

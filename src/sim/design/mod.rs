@@ -35,6 +35,7 @@ use crate::modal::{Campbell, ModalOptions};
 use faer::Mat;
 use std::f64::consts::PI;
 
+mod crossings;
 mod gains;
 use gains::gains;
 
@@ -60,6 +61,10 @@ pub struct ControlDesign {
     pub axes: Vec<Axis>,
     pub filter: SensorFilter,
     pub pids: Vec<LeadLag>,
+    /// The PID gains the laws were made with, and whether they were tuned
+    /// ([`Designer::with_gains`] remakes the loop from them).
+    pub gains: Vec<f64>,
+    pub tuned: bool,
     /// The DSP's law `ẋ_c = A_c x_c + B_c e`, `i = C_c x_c + D_c e` (filter + law of each axis).
     pub a_c: Mat<f64>,
     pub b_c: Mat<f64>,
@@ -81,8 +86,12 @@ pub struct ControlDesign {
     pub critical_speeds_hz: Vec<f64>,
     /// The design's critical speeds of the machine (per controller its closed-loop crossings
     /// with 1× on the loop as built) when the controllers are a design's
-    /// ([`ControlDesign::of_design`]); None when designed here.
+    /// ([`ControlDesign::of_design`]); when designed here, those a simulation's runs can
+    /// traverse once searched ([`ControlDesign::search_crossings`]), None before.
     pub critical: Option<MachineCriticals>,
+    /// PID + LQ's crossings in [`ControlDesign::critical`] are known: a design's (its design
+    /// model's closed-loop Campbell diagram); a simulation on its own does not search them.
+    pub lq_crossings_known: bool,
     /// Top of the gain schedule (Hz): the default run-up end.
     pub end_hz: f64,
     pub erom: Erom,
@@ -195,6 +204,7 @@ impl ControlDesign {
         let crit = Known::Speeds(design.synthesis.critical_speeds_hz.clone());
         let mut d = Self::scheduled(&designer, erom.clone(), crit, chain, &plan)?;
         d.critical = Some(design.analyses.critical.clone());
+        d.lq_crossings_known = true;
         Ok(d)
     }
 
@@ -259,23 +269,22 @@ impl ControlDesign {
             axes: designer.axes.clone(),
             filter: designer.filter.clone(),
             pids: designer.pids.clone(),
+            gains: designer.gains.clone(),
+            tuned: designer.gains_tuned,
             a_c: law.a_c,
             b_c: law.b_c,
             c_c: law.c_c,
             d_c: law.d_c,
             schedule,
             lq_weight: g.weight,
-            recovery: g.recovery.unwrap_or_else(|| {
-                let why = g
-                    .failures
-                    .iter()
-                    .find(|f| f.controller == super::ControllerKind::Lqg);
-                not_designed(designer, chain, why)
-            }),
+            recovery: g
+                .recovery
+                .unwrap_or_else(|| why_not(designer, chain, &g.failures)),
             failures: g.failures,
             chain: chain.clone(),
             critical_speeds_hz,
             critical: None,
+            lq_crossings_known: false,
             end_hz: end,
             erom,
         })
@@ -381,6 +390,18 @@ struct Schedule<'a> {
     augmented: &'a [crate::closedloop::Augmented],
     grid_hz: &'a [f64],
     chain: &'a SignalChain,
+}
+
+/// [`not_designed`] with the reason `failures` give for PID + LQG.
+fn why_not(
+    designer: &Designer,
+    chain: &SignalChain,
+    failures: &[ControllerFailure],
+) -> RecoveryChoice {
+    let why = failures
+        .iter()
+        .find(|f| f.controller == super::ControllerKind::Lqg);
+    not_designed(designer, chain, why)
 }
 
 /// The recovery "choice" of a PID + LQG controller that was not designed: the plain filter's
