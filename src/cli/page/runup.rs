@@ -91,6 +91,7 @@ pub(super) fn section(r: &RunupStudy, dir: &Path, (name, rotor): (&str, &str)) -
         .map(|a| separation_row(a, &r.law_label))
         .collect();
     if !rows.is_empty() {
+        s = s.block(Block::text(separation_words(r)));
         s = s.block(Block::table(
             "API 617 separation margins of the run-up's response peaks near each critical speed (amplification factor AF by the half-power method on the run-up envelope, AF < 2.5 needs no margin; margins against the rotor file's [operating] range; a run that left the air gap is not read; where the loop as built is unstable the peak is a growing transient, not a resonance, and no margin is claimed)",
             &[
@@ -314,6 +315,73 @@ fn static_row(who: &str, sp: &StaticPoint, a: &AmbStatic) -> Vec<String> {
             flags.join("; ")
         },
     ]
+}
+
+/// The run-up's API 617 separation checks in words: the crossings (controller and critical
+/// speed) at which a sensor's peak fails its margin, each with its margins, or that none fails
+/// of those judged, or why none is judged; the crossings where the loop as built is unstable
+/// (no margin claimed) counted apart.
+fn separation_words(r: &RunupStudy) -> String {
+    let mut crossings: Vec<(ControllerKind, f64)> = Vec::new();
+    let (mut failed, mut unstable, mut no_range) = (Vec::new(), 0, false);
+    for a in &r.api617 {
+        let key = (a.controller, a.critical_speed_hz);
+        let first = !crossings.contains(&key);
+        if first {
+            crossings.push(key);
+            unstable += usize::from(a.loop_unstable);
+        }
+        let Some(chk) = a.check.filter(|_| !a.loop_unstable) else {
+            continue;
+        };
+        no_range |= chk.pass.is_none();
+        if chk.pass == Some(false) && !failed.iter().any(|f: &(_, String)| f.0 == key) {
+            let margins = match (chk.margin_percent, chk.required_margin_percent) {
+                (Some(sm), Some(req)) => {
+                    format!(": {sm:.1} % from the operating range, {req:.1} % required")
+                }
+                _ => String::new(),
+            };
+            let who = a.controller.label_with(&r.law_label);
+            let what = format!(
+                "{who} at {:.1} Hz ({}{margins})",
+                a.critical_speed_hz, a.sensor
+            );
+            failed.push((key, what));
+        }
+    }
+    let judged = (crossings.iter())
+        .filter(|k| {
+            (r.api617.iter()).any(|a| {
+                (a.controller, a.critical_speed_hz) == **k
+                    && !a.loop_unstable
+                    && a.check.is_some_and(|c| c.pass.is_some())
+            })
+        })
+        .count();
+    let apart = match unstable {
+        0 => String::new(),
+        n => format!(
+            " At {n} of the {} crossings the loop as built is unstable: no margin is claimed there.",
+            crossings.len()
+        ),
+    };
+    let head = "API 617 separation margins of the run-up";
+    if !failed.is_empty() {
+        let each: Vec<String> = failed.into_iter().map(|f| f.1).collect();
+        return format!(
+            "{head} FAIL at {} of the {judged} crossings judged: {}.{apart}",
+            each.len(),
+            each.join("; ")
+        );
+    }
+    match judged {
+        0 if no_range => {
+            format!("{head}: not judged, the rotor file has no [operating] speed range.{apart}")
+        }
+        0 => format!("{head}: not judged, no response peak within ±15 % of a crossing.{apart}"),
+        n => format!("{head}: no crossing fails ({n} judged).{apart}"),
+    }
 }
 
 fn separation_row(a: &RunupSeparation, label: &str) -> Vec<String> {
