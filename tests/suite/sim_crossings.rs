@@ -55,6 +55,33 @@ fn same_crossings(got: &[MachineCritical], want: &[MachineCritical], what: &str)
     }
 }
 
+/// The simulation's closed-loop crossings of `kind` and the design's (`ambrotor design`'s
+/// default 0-400 Hz, 41 speeds) inside a short run-up's speed range, under `kind` alone.
+fn simulated_and_designed(
+    kind: ControllerKind,
+) -> (ambrotor::study::SimulationStudy, Vec<MachineCritical>) {
+    let study = seed();
+    let s = short(&study, Scenario::Runup, &[kind]);
+    let (lo, hi) = (s.options.speed.start_hz, s.options.speed.end_hz);
+    let speeds: Vec<f64> = (0..41).map(|i| 10.0 * i as f64).collect();
+    let d = &study.design(&speeds).unwrap().analyses.critical;
+    let list = if kind == ControllerKind::Pid {
+        &d.pid
+    } else {
+        &d.lqg
+    };
+    let want = (list.iter())
+        .filter(|c| (lo..=hi).contains(&c.speed_hz))
+        .copied()
+        .collect();
+    (s, want)
+}
+
+/// The crossings the simulation searched.
+fn searched(s: &ambrotor::study::SimulationStudy) -> &ambrotor::closedloop::MachineCriticals {
+    (s.simulation.design.critical.as_ref()).expect("no closed-loop crossings searched")
+}
+
 /// The example's run-up under PID alone, simulated on its own (it designs its controller
 /// itself): its critical speeds are PID alone's closed-loop crossings of `ambrotor design`
 /// (the default 0-400 Hz, 41 speeds) inside the run's 0-378 Hz, the seven of them (34.4 B,
@@ -63,21 +90,8 @@ fn same_crossings(got: &[MachineCritical], want: &[MachineCritical], what: &str)
 /// would judge 131, 206 and 329 Hz.
 #[test]
 fn a_simulation_on_its_own_judges_the_design_s_closed_loop_crossings() {
-    let study = seed();
-    let s = short(&study, Scenario::Runup, &[ControllerKind::Pid]);
-    let (lo, hi) = (s.options.speed.start_hz, s.options.speed.end_hz);
-    let m = s
-        .simulation
-        .design
-        .critical
-        .as_ref()
-        .expect("no closed-loop crossings searched");
-    let speeds: Vec<f64> = (0..41).map(|i| 10.0 * i as f64).collect();
-    let d = study.design(&speeds).unwrap();
-    let want: Vec<MachineCritical> = (d.analyses.critical.pid.iter())
-        .filter(|c| (lo..=hi).contains(&c.speed_hz))
-        .copied()
-        .collect();
+    let (s, want) = simulated_and_designed(ControllerKind::Pid);
+    let m = searched(&s);
     assert_eq!(want.len(), 7, "{want:?}");
     same_crossings(&m.pid, &want, "PID alone");
     assert!(m.rotor_only_hz.is_empty(), "{:?}", m.rotor_only_hz);
@@ -96,21 +110,9 @@ fn a_simulation_on_its_own_judges_the_design_s_closed_loop_crossings() {
 /// them by up to 0.02 Hz here).
 #[test]
 fn pid_lqg_simulated_on_its_own_has_the_design_s_crossings_to_print_precision() {
-    let study = seed();
-    let s = short(&study, Scenario::Runup, &[ControllerKind::Lqg]);
-    let (lo, hi) = (s.options.speed.start_hz, s.options.speed.end_hz);
-    let m = s
-        .simulation
-        .design
-        .critical
-        .as_ref()
-        .expect("no closed-loop crossings searched");
+    let (s, want) = simulated_and_designed(ControllerKind::Lqg);
+    let m = searched(&s);
     assert!(m.pid.is_empty(), "PID alone was not asked for");
-    let speeds: Vec<f64> = (0..41).map(|i| 10.0 * i as f64).collect();
-    let d = study.design(&speeds).unwrap();
-    let want: Vec<&MachineCritical> = (d.analyses.critical.lqg.iter())
-        .filter(|c| (lo..=hi).contains(&c.speed_hz))
-        .collect();
     assert_eq!(want.len(), 9);
     assert_eq!(m.lqg.len(), want.len(), "{:?}", m.lqg);
     for (g, w) in m.lqg.iter().zip(want) {
