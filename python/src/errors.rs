@@ -195,7 +195,7 @@ pub fn study_error(e: StudyError) -> PyErr {
         StudyError::LinearModel(l) => linear_model(l),
         StudyError::StaticLoad(l) => (Kind::Design, variant(&format!("{l:?}"))),
         StudyError::Export(x) => (Kind::Numerics, variant(&format!("{x:?}"))),
-        StudyError::NoUnbalanceRejection(_) => (Kind::Input, variant(&format!("{e:?}"))),
+        StudyError::NoUnbalanceRejection { .. } => (Kind::Input, variant(&format!("{e:?}"))),
     };
     match e {
         StudyError::Input(f) => file_error(f),

@@ -219,7 +219,12 @@ fn run_lines(r: &SimulationStudy, run: &ControllerRun) -> String {
             r.simulation.air_gap_m()
         );
     }
-    t += &format!("     {}\n", s.verdict);
+    let outcome = match s.held {
+        Some(true) => "OK: ",
+        Some(false) => "FAILED: ",
+        None => "",
+    };
+    t += &format!("     {outcome}{}\n", s.verdict);
     if let Some(Some(f)) = &run.steady_1x {
         t += &steady_line(f);
     }
@@ -253,6 +258,7 @@ fn run_lines(r: &SimulationStudy, run: &ControllerRun) -> String {
 
 /// The line of the steady 1× fit at the end of a constant-speed run.
 fn steady_line(f: &ambrotor::study::steady::SteadyOneX) -> String {
+    use ambrotor::study::steady::{STEADY_CHANGE, STEADY_RESIDUAL};
     let list = |v: &[f64], unit: &str, scale: f64| -> String {
         let items: Vec<String> = v
             .iter()
@@ -260,9 +266,16 @@ fn steady_line(f: &ambrotor::study::steady::SteadyOneX) -> String {
             .collect();
         items.join(", ")
     };
+    let what = if f.steady {
+        "steady 1×"
+    } else {
+        "NOT STEADY (a transient, a sub-harmonic or a limit cycle remains: the amplitudes are no \
+         steady state) — 1× fit"
+    };
     format!(
-        "     steady 1× over the last {:.0} revolutions at {:.2} Hz ({}): amplitude [{}], phase \
-         [{}]; 1× current per AMB [{}] A; fit residual {:.2e}, change between halves {:.2e}\n",
+        "     {what} over the last {:.0} revolutions at {:.2} Hz ({}): amplitude [{}], phase \
+         [{}]; 1× current per AMB [{}] A; fit residual {:.2e}, change between halves {:.2e} \
+         (steady: at most {STEADY_RESIDUAL} and {STEADY_CHANGE})\n",
         f.revolutions,
         f.speed_hz,
         f.signals.join(", "),

@@ -246,6 +246,11 @@ pub struct Summary {
     /// Where the loop holds the rotor at rest at the run's start speed, per AMB and sensor
     /// ([`super::static_point`]; `null` when it could not be solved).
     pub static_point: Option<super::static_point::StaticPoint>,
+    /// Whether the machine held the rotor as intended ([`words::held`]): no divergence, no exit
+    /// from the gap, no touchdown after lift-off, a stable loop at rest and at speed, every
+    /// critical speed traversed passed, inside the linear range and the current limit; None for
+    /// a drop (power loss), which the backup bearings' protection judges.
+    pub held: Option<bool>,
     /// What happened, in words.
     pub verdict: String,
 }
@@ -359,8 +364,10 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         },
         static_point: super::static_point::static_point(sim, kind, opt.speed.start_hz).ok(),
         touchdowns,
+        held: None,
         verdict: String::new(),
     };
+    s.held = words::held(&s);
     s.verdict = words::verdict(sim, &s);
     s
 }

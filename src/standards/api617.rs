@@ -110,9 +110,18 @@ pub enum Side {
     Above,
 }
 
-/// API 617's required separation margin (%) for `af` on `side`; None when `af < 2.5`.
+/// The amplification factor below which API 617 requires no separation margin (the mode is
+/// critically damped).
+pub const AF_NO_MARGIN: f64 = 2.5;
+
+/// The damping ratio from which a pole is heavily damped: `AF = 1/(2ζ) ≤` [`AF_NO_MARGIN`], not a
+/// resonance an unbalance builds up.
+pub const HEAVY_DAMPING_RATIO: f64 = 1.0 / (2.0 * AF_NO_MARGIN);
+
+/// API 617's required separation margin (%) for `af` on `side`; None when `af <`
+/// [`AF_NO_MARGIN`].
 pub fn required_margin_percent(af: f64, side: Side) -> Option<f64> {
-    if af < 2.5 {
+    if af < AF_NO_MARGIN {
         return None;
     }
     let r = 17.0 * (1.0 - 1.0 / (af - 1.5));

@@ -79,8 +79,8 @@ pub enum StudyError {
     #[error(transparent)]
     Export(#[from] crate::export::ExportError),
     /// A run with the unbalance rejection asked of a rotor file that has none.
-    #[error("{0} has no [controller.unbalance_rejection]")]
-    NoUnbalanceRejection(String),
+    #[error("{rotor} has no [controller.unbalance_rejection]")]
+    NoUnbalanceRejection { rotor: String },
 }
 
 /// The key of a modal computation: speeds (Hz, as bits), count, basis.

@@ -43,9 +43,28 @@ pub const PAPER_STATIONS: [(&str, f64); 9] = [
 /// z of B5 above the bottom end in the paper's rotor, m.
 pub const PAPER_B5_Z: f64 = 0.2233;
 
-/// Is this the paper's rotor (the bundled example), for which the comparison applies?
+/// The paper's rotor: 0.6 m long (Fig. 3), 11.01 kg (the sum of Table 1), m.
+const PAPER_LENGTH_M: f64 = 0.6;
+const PAPER_MASS_KG: f64 = 11.01;
+
+/// Is this the paper's rotor, for which the comparison applies? Judged on the machine, not its
+/// name: the paper's length to 1 mm, its mass to 2 % (Table 1's masses are given to 0.01 kg per
+/// body and the shaft's density is not), and two AMBs at B2 and B6 to 1 mm.
 pub fn is_paper_rotor(spec: &RotorSpec) -> bool {
-    spec.name == "seed"
+    let station = |n: &str| {
+        PAPER_STATIONS
+            .iter()
+            .find(|(k, _)| *k == n)
+            .map(|(_, z)| PAPER_B5_Z + z)
+    };
+    let near = |a: f64, b: Option<f64>| b.is_some_and(|b| (a - b).abs() <= 1e-3);
+    let ambs_at_b2_b6 = spec.ambs.len() == 2
+        && ["B2", "B6"]
+            .iter()
+            .all(|n| spec.ambs.iter().any(|a| near(a.z, station(n))));
+    ambs_at_b2_b6
+        && near(spec.length(), Some(PAPER_LENGTH_M))
+        && (FeModel::new(spec).mass_properties().mass_kg / PAPER_MASS_KG - 1.0).abs() <= 0.02
 }
 
 fn rel(q: &str, unit: &str, paper: f64, ours: f64, source: &str) -> PaperRow {
@@ -253,6 +272,17 @@ mod tests {
         assert_eq!(get(&a, "closed-loop rigid mode (parallel)"), 35.0);
         assert!(b.iter().all(|r| !r.quantity.starts_with("closed-loop")));
         assert!(is_paper_rotor(&base));
+        let ufu = std::fs::read_to_string("examples/ufu_amb_rig.toml").unwrap();
+        assert!(!is_paper_rotor(
+            &crate::input::parse_rotor(&ufu, "ufu").unwrap()
+        ));
+        let renamed = text.replacen("name = \"seed\"", "name = \"my rotor\"", 1);
+        assert!(is_paper_rotor(
+            &crate::input::parse_rotor(&renamed, "r").unwrap()
+        ));
+        let mut moved = base.clone();
+        moved.ambs[0].z += 2e-3;
+        assert!(!is_paper_rotor(&moved), "an AMB 2 mm off B2");
         assert_eq!(
             a.iter()
                 .filter(|r| r.quantity.starts_with("station"))

@@ -140,7 +140,9 @@ impl Study {
         mut progress: impl FnMut(ControllerKind, usize, usize),
     ) -> Result<SimulationStudy, StudyError> {
         if req.rejection && self.spec.controller.radial.unbalance_rejection.is_none() {
-            return Err(StudyError::NoUnbalanceRejection(self.spec.name.clone()));
+            return Err(StudyError::NoUnbalanceRejection {
+                rotor: self.spec.name.clone(),
+            });
         }
         let (spec, model) = (&self.spec, self.model());
         let chain = self.signal_chain(req.sample_rate_hz)?;

@@ -14,7 +14,9 @@
 //! (the offset `c` takes the static current of a horizontal rotor). The residual is small when
 //! the response is steady and synchronous; a transient still decaying, a sub-harmonic or a
 //! run-away shows there. `change` compares the fits over the two halves of the window: the
-//! largest relative difference of a sensor amplitude, near zero once the run has settled.
+//! largest relative difference of a sensor amplitude, near zero once the run has settled. The
+//! response is called steady when the residual is at most [`STEADY_RESIDUAL`] (what is not 1×
+//! carries at most a tenth of the 1× RMS) and the change at most [`STEADY_CHANGE`].
 //!
 //! The transmitted force of an AMB axis is the linearised bearing force `k_i I + k_s X` of the
 //! phasors, `X` the displacement at the AMB station read off the straight line through the two
@@ -29,6 +31,12 @@ use crate::sim::{History, Simulation};
 use faer::c64;
 use serde::Serialize;
 use std::f64::consts::PI;
+
+/// The largest fit residual of a steady response (module doc).
+pub const STEADY_RESIDUAL: f64 = 0.1;
+
+/// The largest change of a steady response's amplitude between the window's halves.
+pub const STEADY_CHANGE: f64 = 0.05;
 
 /// The 1× response over one window of whole revolutions (module doc).
 #[derive(Clone, Debug, Serialize)]
@@ -57,6 +65,10 @@ pub struct SteadyOneX {
     pub residual: f64,
     /// The largest relative change of a sensor amplitude between the window's two halves.
     pub change: f64,
+    /// The residual and the change within [`STEADY_RESIDUAL`] and [`STEADY_CHANGE`]: a steady
+    /// synchronous response (otherwise a transient, a sub-harmonic or a limit cycle remains, and
+    /// the amplitudes are not a steady state).
+    pub steady: bool,
 }
 
 /// The straight-line weights of the sensors for station `z` (the two nearest sensors).
@@ -143,6 +155,7 @@ impl SteadyOneX {
                 .collect(),
             residual,
             change,
+            steady: residual <= STEADY_RESIDUAL && change <= STEADY_CHANGE,
         })
     }
 

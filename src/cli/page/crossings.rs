@@ -8,10 +8,7 @@ use ambrotor::closedloop::api617_crossings::{AmplificationSource, CrossingCheck}
 use ambrotor::closedloop::{Design, LoopController, WholeRotor};
 use ambrotor::modal::Whirl;
 use ambrotor::report::html::{Block, Section};
-
-/// The damping ratio from which a crossing's pole is heavily damped: `AF = 1/(2ζ) ≤ 2.5`, below
-/// API 617's threshold for a critical speed that needs a separation margin.
-const HEAVY_DAMPING: f64 = 0.2;
+use ambrotor::standards::api617::{AF_NO_MARGIN, HEAVY_DAMPING_RATIO};
 
 /// The section, one table per controller with crossings; None when no controller has one.
 pub(super) fn section(d: &Design, has_range: bool) -> Option<Section> {
@@ -182,7 +179,7 @@ fn verdict(r: &CrossingCheck, unstable_as_built: bool, has_range: bool) -> Strin
             "not judged: the rotor file has no [operating] speed range".to_string()
         }
         (None, _, _) => "not judged".to_string(),
-        (Some(true), None, _) => "pass: AF below 2.5, no margin required".to_string(),
+        (Some(true), None, _) => format!("pass: AF below {AF_NO_MARGIN}, no margin required"),
         (Some(true), Some(req), Some(sm)) => {
             format!("pass: {sm:.1} % from the operating range, {req:.1} % required")
         }
@@ -192,7 +189,7 @@ fn verdict(r: &CrossingCheck, unstable_as_built: bool, has_range: bool) -> Strin
         (Some(p), _, _) => if p { "pass" } else { "FAIL" }.to_string(),
     };
     let z = r.crossing.damping_ratio;
-    if z >= HEAVY_DAMPING {
+    if z >= HEAVY_DAMPING_RATIO {
         v += &format!("; a heavily damped pole (ζ {z:.2}), not a resonance an unbalance builds up");
     }
     if z <= 0.0 {

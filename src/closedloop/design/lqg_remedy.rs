@@ -71,6 +71,8 @@ impl Designer<'_> {
             paths,
             mass_kg: self.mass_kg,
             elastic: self.elastic.clone(),
+            // The DSP's tables depend on the law, hence on the filters: none shared.
+            grid_ends: super::exact::grid_ends_memo(),
         })
     }
 

@@ -75,6 +75,34 @@ pub(super) fn verdict(sim: &Simulation, s: &Summary) -> String {
     parts.join("; ")
 }
 
+/// Whether the machine held the rotor as intended (`Summary::held`); None for a drop.
+pub(super) fn held(s: &Summary) -> Option<bool> {
+    if s.drop.is_some() {
+        return None;
+    }
+    let lifted = s
+        .levitation
+        .as_ref()
+        .is_none_or(|l| l.lift_off_s.is_some() && l.rise_time_s.is_finite());
+    let at_rest = s
+        .static_point
+        .as_ref()
+        .is_none_or(|p| p.spectral_radius < 1.0);
+    let at_speed = s.loop_at_speed.as_ref().is_none_or(|l| l.stable);
+    let crossings = s.critical_speeds.iter().all(|c| !c.traversed || c.passed);
+    Some(
+        s.diverged_at_s.is_none()
+            && s.left_gap.is_none()
+            && !s.touchdown
+            && lifted
+            && at_rest
+            && at_speed
+            && crossings
+            && s.current_beyond_bias.is_empty()
+            && !s.current_saturated,
+    )
+}
+
 /// The touchdowns, the protection and the backup bearings' load of a run, in words.
 fn touchdown_words(sim: &Simulation, s: &Summary, parts: &mut Vec<String>) {
     for t in &s.touchdowns {
