@@ -14,10 +14,32 @@
 //!                                        C_s the isotropic part of the supports' damping),
 //! ```
 //!
-//! `T` the rows `φ_r(z)` of the translation at a station (cubic Hermite between nodes). Each AMB
-//! axis adds `f = k_i i + k_s x` at its station, as in the EROM plant. Kept to all its modes this
-//! is the FE rotor itself (without the modal damping, exactly); truncated, it is converged when
-//! adding modes no longer moves the closed-loop poles below a given frequency
+//! `T` the rows `φ_r(z)` of the translation at a station (cubic Hermite between nodes).
+//!
+//! *The modes left out* carry their static flexibility between the stations, the residual
+//! flexibility `R` ([`ResidualFlexibility`]: `R_ab = Σ_{r > m} φ_r(a) φ_r(b) / ω_r²`, the
+//! same for every speed), as a quasi-static deflection that adds no state: per plane, with
+//! `x_a` the AMBs' and `y` the sensors' deflections and `f` the AMBs' forces,
+//!
+//! ```text
+//! x_a = T_a q + R_aa f,   y = T_s q + R_sa f,   f = K_i i + K_s x_a + f_in
+//! ⇒ f = F (K_s T_a q + K_i i + f_in),   F = (I − K_s R_aa)⁻¹,
+//!   q̈ + … + K q = T_aᵀ F (K_s T_a q + K_i i + f_in),
+//!   y = (T_s + R_sa F K_s T_a) q + R_sa F (K_i i + f_in)
+//! ```
+//!
+//! (`K_i`, `K_s` the AMBs' current gains and negative stiffnesses; `T_aᵀ F K_s T_a` is
+//! symmetric). The plant has then a feed-through `D = R_sa F [K_i, I]` from the currents and
+//! forces to the sensors: the loop sees the rotor's whole static compliance between the
+//! stations, and truncation leaves the left-out modes' dynamic part only (`O(ω² / ω_{m+1}²)` of
+//! `R`). A loop is closed through it without an algebraic loop: behind an amplifier or sensor
+//! lag the feed-through lands on the lag's state; with an ideal chain a sampled reading sees
+//! the force held over the sample before, and the analog loop solves `(I + D_k D) u = …`
+//! (`design/whole_rotor.rs`). The quasi-static model needs
+//! the left-out modes statically stable against the AMBs' negative stiffness
+//! (`λ_max(K_s R_aa) < 1`), else [`ModalError::ResidualUnstable`]. Kept to all its modes this is
+//! the FE rotor itself (without the modal damping, exactly; `R = 0`); truncated, it is converged
+//! when adding modes no longer moves the closed-loop poles below a given frequency
 //! (`design/whole_rotor.rs`).
 //!
 //! Written here rather than reusing `plant::rotor_plant`: that builder takes the EROM's own
@@ -25,9 +47,10 @@
 
 use crate::fe::FeModel;
 use crate::input::RotorSpec;
-use crate::modal::{ModalError, PlaneModes};
+use crate::linalg::dense::solve_nonsingular;
+use crate::modal::{ModalError, PlaneModes, ResidualFlexibility};
 use crate::plant::PlantError;
-use crate::statespace::StateSpace;
+use crate::statespace::{StateSpace, StateSpaceError};
 use faer::Mat;
 
 /// The FE rotor in its lowest plane modes (module doc).
@@ -42,6 +65,8 @@ pub struct ModalRotor {
     /// `D` of one plane, modes × modes.
     damping: Mat<f64>,
     shapes: Mat<f64>,
+    /// The left-out modes' static flexibility at the rotor's AMB stations.
+    residual: ResidualFlexibility,
     mesh: crate::fe::Mesh,
 }
 
@@ -71,14 +96,61 @@ impl ModalRotor {
         for r in modes.rigid..m {
             damping[(r, r)] += 2.0 * damping_ratio * modes.omega[r];
         }
-        Ok(Self {
+        let stations: Vec<f64> = model.ambs.iter().map(|(_, a)| a.z).collect();
+        let residual = modes.residual_flexibility(model, &stations)?;
+        let rotor = Self {
             omega: modes.omega.clone(),
             rigid: modes.rigid,
             gyro: project(&model.gp, phi),
             damping,
             shapes: modes.shapes.clone(),
+            residual,
             mesh: model.mesh.clone(),
-        })
+        };
+        let ks: Vec<f64> = model
+            .ambs
+            .iter()
+            .map(|(_, a)| a.negative_stiffness)
+            .collect();
+        let ratio = rotor.residual_stiffness_ratio(&ks);
+        if ratio >= 1.0 {
+            return Err(ModalError::ResidualUnstable { kept: m, ratio });
+        }
+        Ok(rotor)
+    }
+
+    /// `λ_max(K_s R_aa)` at the residual's stations for negative stiffnesses `ks` (module doc;
+    /// the eigenvalues of `R^½ K_s R^½`, `R` symmetric and positive semi-definite): below 1 when
+    /// the left-out modes stand statically against the AMBs.
+    fn residual_stiffness_ratio(&self, ks: &[f64]) -> f64 {
+        if self.residual.is_empty() || ks.is_empty() {
+            return 0.0;
+        }
+        let r = self.station_residual(&self.residual.stations);
+        let (lam, v) = crate::linalg::jacobi::checked_symmetric_eigen(&r);
+        let n = lam.len();
+        let half = Mat::from_fn(n, n, |i, j| {
+            (0..n)
+                .map(|k| v[(i, k)] * lam[k].max(0.0).sqrt() * v[(j, k)])
+                .sum::<f64>()
+        });
+        let s = Mat::from_fn(n, n, |i, j| {
+            (0..n)
+                .map(|k| half[(i, k)] * ks[k] * half[(k, j)])
+                .sum::<f64>()
+        });
+        let (mu, _) = crate::linalg::jacobi::checked_symmetric_eigen(&s);
+        mu.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// `R_ab` between the stations `z` (rows) and the residual's own stations (columns).
+    fn station_residual(&self, z: &[f64]) -> Mat<f64> {
+        let rows: Vec<Vec<f64>> = z
+            .iter()
+            .map(|&z| self.residual.at(&self.mesh, z).unwrap_or_default())
+            .collect();
+        let cols = self.residual.stations.len();
+        Mat::from_fn(z.len(), cols, |a, b| rows[a].get(b).copied().unwrap_or(0.0))
     }
 
     /// The number of plane modes kept.
@@ -111,15 +183,84 @@ impl ModalRotor {
         format!("eta_{plane}{}", r + 1)
     }
 
-    /// The AMB plant at spin `omega_rad_s`: inputs `i_<AMB>_<d>` then `f_<AMB>_<d>`, outputs
-    /// `<sensor>_<d>`, as [`crate::plant::rotor_plant`] names them; states `(q, q̇)`.
-    pub fn plant(&self, spec: &RotorSpec, omega_rad_s: f64) -> Result<StateSpace, PlantError> {
-        if spec.ambs.is_empty() {
-            return Err(PlantError::Missing("[[amb]]"));
+    /// One plane's stations of `spec` with the residual flexibility condensed (module doc).
+    fn condensed(&self, spec: &RotorSpec) -> Result<Condensed, PlantError> {
+        let rows = |z: f64| self.row(z).ok_or(PlantError::Station(z));
+        let amb_rows: Vec<Vec<f64>> = spec
+            .ambs
+            .iter()
+            .map(|a| rows(a.z))
+            .collect::<Result<_, _>>()?;
+        let sensor_rows: Vec<Vec<f64>> = spec
+            .sensors
+            .iter()
+            .map(|s| rows(s.z))
+            .collect::<Result<_, _>>()?;
+        let (na, ns) = (spec.ambs.len(), spec.sensors.len());
+        if self.residual.is_empty() {
+            return Ok(Condensed {
+                force: amb_rows.clone(),
+                amb_rows,
+                sensor_rows,
+                feed: vec![vec![0.0; na]; ns],
+            });
         }
-        if spec.sensors.is_empty() {
-            return Err(PlantError::Missing("[[sensor]]"));
-        }
+        // The residual's column of each of the spec's AMBs, and R between the spec's stations.
+        let col: Vec<usize> = (spec.ambs.iter())
+            .map(|a| {
+                let at = self.residual.stations.iter().position(|&z| z == a.z);
+                at.ok_or(PlantError::Station(a.z))
+            })
+            .collect::<Result<_, _>>()?;
+        let r_of = |z: &[f64]| {
+            let r = self.station_residual(z);
+            Mat::from_fn(z.len(), na, |i, b| r[(i, col[b])])
+        };
+        let r_aa = r_of(&spec.ambs.iter().map(|a| a.z).collect::<Vec<_>>());
+        let r_sa = r_of(&spec.sensors.iter().map(|s| s.z).collect::<Vec<_>>());
+        let ks: Vec<f64> = spec.ambs.iter().map(|a| a.negative_stiffness).collect();
+        let lhs = Mat::from_fn(na, na, |a, b| {
+            f64::from(u8::from(a == b)) - ks[a] * r_aa[(a, b)]
+        });
+        let f =
+            solve_nonsingular(lhs.as_ref(), Mat::<f64>::identity(na, na).as_ref())
+                .ok_or(StateSpaceError::Singular(
+                "I − K_s R (the AMBs' negative stiffness against the static flexibility of the \
+                 modes left out)",
+            ))?;
+        let m = self.len();
+        let force: Vec<Vec<f64>> = (0..na)
+            .map(|b| {
+                (0..m)
+                    .map(|i| (0..na).map(|a| amb_rows[a][i] * f[(a, b)]).sum())
+                    .collect()
+            })
+            .collect();
+        let feed = &r_sa * &f;
+        let sensor_rows = (0..ns)
+            .map(|s| {
+                (0..m)
+                    .map(|i| {
+                        let res: f64 = (0..na).map(|b| feed[(s, b)] * ks[b] * amb_rows[b][i]).sum();
+                        sensor_rows[s][i] + res
+                    })
+                    .collect()
+            })
+            .collect();
+        let feed = (0..ns)
+            .map(|s| (0..na).map(|b| feed[(s, b)]).collect())
+            .collect();
+        Ok(Condensed {
+            amb_rows,
+            force,
+            sensor_rows,
+            feed,
+        })
+    }
+
+    /// The plane modes' own part of the plant matrix at spin `omega_rad_s`: `(q, q̇)` with
+    /// stiffness, damping and gyroscopic coupling (module doc), AMBs not yet added.
+    fn modal_dynamics(&self, omega_rad_s: f64) -> Mat<f64> {
         let m = self.len();
         let n = 2 * m;
         let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
@@ -137,34 +278,56 @@ impl ModalRotor {
                 a[(n + m + i, n + j)] = g;
             }
         }
+        a
+    }
+
+    /// The AMB plant at spin `omega_rad_s`: inputs `i_<AMB>_<d>` then `f_<AMB>_<d>`, outputs
+    /// `<sensor>_<d>`, as [`crate::plant::rotor_plant`] names them; states `(q, q̇)`; the
+    /// residual flexibility condensed into it (module doc).
+    pub fn plant(&self, spec: &RotorSpec, omega_rad_s: f64) -> Result<StateSpace, PlantError> {
+        if spec.ambs.is_empty() {
+            return Err(PlantError::Missing("[[amb]]"));
+        }
+        if spec.sensors.is_empty() {
+            return Err(PlantError::Missing("[[sensor]]"));
+        }
+        let m = self.len();
+        let n = 2 * m;
+        let mut a = self.modal_dynamics(omega_rad_s);
+        let st = self.condensed(spec)?;
         let na = 2 * spec.ambs.len();
+        let ns = 2 * spec.sensors.len();
         let mut b = Mat::<f64>::zeros(2 * n, 2 * na);
+        let mut d = Mat::<f64>::zeros(ns, 2 * na);
         let mut inputs = Vec::new();
         let mut forces = Vec::new();
         for (k, amb) in spec.ambs.iter().enumerate() {
-            let t = self.row(amb.z).ok_or(PlantError::Station(amb.z))?;
+            let (t, h) = (&st.amb_rows[k], &st.force[k]);
             for (p, plane) in ["x", "y"].iter().enumerate() {
                 let col = 2 * k + p;
                 for i in 0..m {
+                    let g = amb.negative_stiffness * h[i];
                     for j in 0..m {
-                        a[(n + p * m + i, p * m + j)] += amb.negative_stiffness * t[i] * t[j];
+                        a[(n + p * m + i, p * m + j)] += g * t[j];
                     }
-                    b[(n + p * m + i, col)] = amb.current_gain * t[i];
-                    b[(n + p * m + i, na + col)] = t[i];
+                    b[(n + p * m + i, col)] = amb.current_gain * h[i];
+                    b[(n + p * m + i, na + col)] = h[i];
+                }
+                for s in 0..spec.sensors.len() {
+                    d[(2 * s + p, col)] = amb.current_gain * st.feed[s][k];
+                    d[(2 * s + p, na + col)] = st.feed[s][k];
                 }
                 inputs.push(format!("i_{}_{plane}", amb.name));
                 forces.push(format!("f_{}_{plane}", amb.name));
             }
         }
         inputs.extend(forces);
-        let ns = 2 * spec.sensors.len();
         let mut c = Mat::<f64>::zeros(ns, 2 * n);
         let mut outputs = Vec::new();
         for (k, s) in spec.sensors.iter().enumerate() {
-            let t = self.row(s.z).ok_or(PlantError::Station(s.z))?;
             for (p, plane) in ["x", "y"].iter().enumerate() {
                 for i in 0..m {
-                    c[(2 * k + p, p * m + i)] = t[i];
+                    c[(2 * k + p, p * m + i)] = st.sensor_rows[k][i];
                 }
                 outputs.push(format!("{}_{plane}", s.name));
             }
@@ -174,10 +337,20 @@ impl ModalRotor {
             .flat_map(|p| (0..m).map(move |r| Self::state_name(p, r)))
             .collect();
         states.extend(states.clone().iter().map(|s| format!("d{s}")));
-        let d = Mat::zeros(ns, 2 * na);
         Ok(StateSpace::new(a, b, c, d, None)?
             .with_state_names(&states)?
             .with_input_names(&inputs)?
             .with_output_names(&outputs)?)
     }
+}
+
+/// One plane's AMB and sensor stations with the residual flexibility condensed (module doc):
+/// per AMB `b` its row `T_b` and the modal column of its force `h_b = Σ_a T_aᵀ F_ab`; per
+/// sensor `s` its row `T_s + Σ_b (R_sa F)_sb k_s,b T_b` and its force feed-through `(R_sa F)_sb`.
+/// Without residual `h_b = T_b`, the sensor rows are `T_s` and the feed-through is zero.
+struct Condensed {
+    amb_rows: Vec<Vec<f64>>,
+    force: Vec<Vec<f64>>,
+    sensor_rows: Vec<Vec<f64>>,
+    feed: Vec<Vec<f64>>,
 }

@@ -100,6 +100,13 @@ pub enum ModalError {
     /// The harmonic (both-plane) pencil of an anisotropic model could not be formed.
     #[error("invalid request: {0}")]
     Harmonic(#[source] crate::fe::HarmonicError),
+    /// The AMBs' negative stiffness overcomes the static stiffness of the modes a truncated
+    /// model leaves out (`λ_max(K_s R) ≥ 1`, `static_correction.rs`): they must be kept.
+    #[error(
+        "the modes left out of {kept} plane modes are statically unstable against the AMBs' \
+         negative stiffness (λ_max(k_s R) = {ratio:.3} ≥ 1 at the AMB stations): keep more modes"
+    )]
+    ResidualUnstable { kept: usize, ratio: f64 },
 }
 
 /// Above this many plane DOF the dense solve of every mode is refused (memory `8 n²` bytes per

@@ -14,9 +14,11 @@ mod partial;
 mod pencil;
 mod refine;
 mod solver;
+mod static_correction;
 
 pub use basis::{ModalError, PlaneModes};
 pub use campbell::{Branch, Campbell, CriticalSpeed, ModalOptions};
 pub use modes::{Modes, RigidBodyKind, RigidBodyMode};
 pub use refine::Root;
 pub use solver::{Mode, ReducedRotor, SpeedModes, Whirl};
+pub use static_correction::ResidualFlexibility;

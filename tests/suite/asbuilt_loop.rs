@@ -20,7 +20,7 @@ use ambrotor::statespace::StateSpace;
 use ambrotor::study::Study;
 
 /// The spec of `path` with every chain sampled at `rate_hz`.
-fn at_rate(path: &str, rate_hz: f64) -> RotorSpec {
+pub(crate) fn at_rate(path: &str, rate_hz: f64) -> RotorSpec {
     let mut spec = ambrotor::input::load(path).unwrap();
     let r = &mut spec.controller.radial;
     r.chain.sample_rate_hz = Some(rate_hz);
@@ -46,7 +46,14 @@ fn dense(m: faer::MatRef<'_, f64>) -> Vec<Vec<f64>> {
 /// The growth rate (1/s) of the sampled loop of `g` and `k` (sample time `t`) by simulation:
 /// `seconds` of steps, the log-norm (renormalised every step) at the maxima of two windows of
 /// `window_s`, one at the middle and one at the end.
-fn simulated_growth(g: &StateSpace, k: &StateSpace, t: f64, seconds: f64, window_s: f64) -> f64 {
+pub(crate) fn simulated_growth(
+    g: &StateSpace,
+    k: &StateSpace,
+    t: f64,
+    seconds: f64,
+    window_s: f64,
+) -> f64 {
+    assert_eq!(g.d().norm_max(), 0.0, "a plant part with a feed-through");
     let (ag, bg, cg) = (dense(g.a()), dense(g.b()), dense(g.c()));
     let (ak, bk, ck, dk) = (dense(k.a()), dense(k.b()), dense(k.c()), dense(k.d()));
     let (ng, nk) = (ag.len(), ak.len());
@@ -92,7 +99,7 @@ fn simulated_growth(g: &StateSpace, k: &StateSpace, t: f64, seconds: f64, window
 }
 
 /// The largest `ln|z|/T` of the loop of `pid` at `speed_hz` on `rotor` (the verdict's value).
-fn eigen_growth(d: &Designer, rotor: &ModalRotor, speed_hz: f64, k: &StateSpace) -> f64 {
+pub(crate) fn eigen_growth(d: &Designer, rotor: &ModalRotor, speed_hz: f64, k: &StateSpace) -> f64 {
     d.poles_with(Some(rotor), speed_hz, k)
         .unwrap()
         .iter()

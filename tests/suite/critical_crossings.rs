@@ -115,14 +115,15 @@ fn lqg_crossings_equal_a_full_fe_loop(example: &str, fixture_name: &str, speed_r
 }
 
 /// The seed's 9 crossings below 378 Hz, each pole once (the repeated rigid pole at rest into
-/// one backward crossing at 8.53 Hz and one forward at 9.13 Hz), to 5e-4 relative: eight agree
-/// to 8.1e-5 (the two rigid crossings near 9 Hz to 7e-8, where the tables change fastest with
-/// the speed), the backward rigid crossing at 342.7 Hz (ζ 0.62, its frequency falling at
-/// 0.57 Hz/Hz) to 4.6e-4, a difference of the whole-rotor model, not of the controller (the
-/// design gives 342.75 Hz on its own 10 Hz gain grid too).
+/// one backward crossing at 8.53 Hz and one forward at 9.13 Hz), to 1e-4 relative (the two
+/// meshes' agreement). The backward rigid crossing at 342.7 Hz (ζ 0.62, its frequency falling
+/// at 0.57 Hz/Hz) is the one the static flexibility of the modes left out at the collocated
+/// AMBs moves most: the rotor of the crossings, truncated to the modes below three times the
+/// top speed, carries it as its residual feed-through
+/// ([`ambrotor::closedloop::modal_plant::ModalRotor`]; without it that crossing was 4.6e-4 off).
 #[test]
 fn seed_lqg_crossings_equal_a_full_fe_loop() {
-    lqg_crossings_equal_a_full_fe_loop("examples/seed_rotor.toml", "crossings_seed_lqg.json", 5e-4);
+    lqg_crossings_equal_a_full_fe_loop("examples/seed_rotor.toml", "crossings_seed_lqg.json", 1e-4);
 }
 
 /// UFU's 5 crossings below 364 Hz, each pole once (the repeated rigid pole at rest into one

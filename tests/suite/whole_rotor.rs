@@ -228,20 +228,21 @@ fn operating_range_beyond_the_analysis_is_refused() {
 /// Timoshenko FE on its own mesh, the law by Tustin, plant and chain by exact ZOH; fixtures
 /// `tests/fixtures/whole_rotor_{seed,ufu}_sampled.json`), at rest, 200 and 400 Hz, relative to
 /// their modulus; the reference leaves out the folds of the FE modes above the Nyquist frequency
-/// (its docstring). The seed: the converged model to 1e-3 (the convergence criterion; found
-/// 8.9e-5, the two meshes differ, so the model with every mode kept is no closer). The UFU rig
-/// (one element per ROSS element: the same mesh): every mode kept to 1e-5 (found 3.5e-7, the
-/// round-off of the two solves); its converged model (26 plane modes) is 1.32e-3 off, at a
-/// real controller pole near −6790 1/s, ABOVE the 1e-3 aim: each step of two modes moves the
-/// poles by less than 1e-3 while the truncated modes' static flexibility at the collocated,
-/// high-gain AMBs adds up (42 modes: 6.5e-4); asserted below 2e-3 so that it cannot grow. The
+/// (its docstring). The seed: the converged model to 1e-3 (the convergence criterion; the two
+/// meshes differ, so the model with every mode kept is no closer). The UFU rig (one element
+/// per ROSS element: the same mesh): every mode kept to 1e-5 (the round-off of the two solves
+/// is far below), and its converged model to 1e-4: the modes it leaves out carry their static
+/// flexibility between the stations ([`ModalRotor`]'s residual feed-through), so what
+/// truncation leaves is their dynamic part, `(ω/ω_{m+1})²` and `Ω ω/ω_{m+1}²` of it (without
+/// the residual the left-out modes' static flexibility at the collocated, high-gain AMBs moved
+/// a real controller pole by more than 1e-3 while each step of two modes moved less). The
 /// design's verdict names the reference's least damped pole at 400 Hz (an elastic mode the PID
 /// drives unstable on both) to 1 % in frequency and damping ratio.
 #[test]
 fn sampled_loops_as_built_equal_an_independent_full_fe_loop() {
     let cases = [
         ("seed", "examples/seed_rotor.toml", 1e-3, 1e-3),
-        ("ufu", "examples/ufu_amb_rig.toml", 2e-3, 1e-5),
+        ("ufu", "examples/ufu_amb_rig.toml", 1e-4, 1e-5),
         ("compressor", "examples/compressor.toml", 1e-3, 1e-3),
     ];
     for (name, path, tol_converged, tol_all) in cases {

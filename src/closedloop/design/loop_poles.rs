@@ -25,6 +25,8 @@ use super::round_off::{eigen_with_bounds, eigenvalues_with_floor};
 use super::whole_rotor::{grows, marginal};
 use super::whole_rotor::{whirl_of, LoopPole, CONVERGENCE_TOLERANCE};
 use super::DesignError;
+use crate::linalg::dense::solve_nonsingular;
+use crate::statespace::{StateSpace, StateSpaceError};
 use faer::{c64, Mat};
 use std::f64::consts::PI;
 
@@ -34,6 +36,68 @@ pub(super) type Modes<'a> = Option<(&'a [[usize; 4]], &'a [f64])>;
 /// A way to solve a loop for its poles: [`poles`], [`judged_poles`] or [`eigenvalue_poles`].
 pub(super) type Solve =
     fn(&Mat<f64>, Option<f64>, f64, Modes) -> Result<Vec<LoopPole>, DesignError>;
+
+/// The closed loop of `whole_rotor.rs`'s module doc. A plant feed-through `D_g` (the residual flexibility of
+/// a truncated rotor behind an ideal amplifier and sensor, `modal_plant.rs`) closes without an
+/// algebraic loop. Sampled, the reading at `t_k` sees the output held over the sample before
+/// (the DSP samples, then updates its output): `y[k] = C_g x[k] + D_g w[k]`, `w[k+1] = u[k]`
+/// for the inputs `D_g` reads, states `[x; ξ; w]`. Continuous, `u = −(C_k ξ + D_k y)`,
+/// `y = C_g x + D_g u` give `u = −W (D_k C_g x + C_k ξ)`, `W = (I + D_k D_g)⁻¹`:
+///
+/// ```text
+/// [x; ξ]' = [A_g − B_g W D_k C_g, −B_g W C_k; B_k (I − D_g W D_k) C_g, A_k − B_k D_g W C_k] [x; ξ]
+/// ```
+///
+/// ([`StateSpaceError::AlgebraicLoop`] when `I + D_k D_g` is singular).
+pub(super) fn close(g: &StateSpace, k: &StateSpace) -> Result<Mat<f64>, DesignError> {
+    let (ag, bg, cg) = (g.a().to_owned(), g.b().to_owned(), g.c().to_owned());
+    let (ak, bk, ck, dk) = (k.a(), k.b().to_owned(), k.c().to_owned(), k.d().to_owned());
+    if g.d().norm_max() == 0.0 {
+        let tl = &ag - &bg * &dk * &cg;
+        return Ok(blocks(&[&[tl, -(&bg * &ck)], &[&bk * &cg, ak.to_owned()]]));
+    }
+    let dg = g.d().to_owned();
+    if g.dt().is_some() {
+        // The registers `w` of the inputs the feed-through reads.
+        let read: Vec<usize> = (0..dg.ncols())
+            .filter(|&j| dg.col(j).iter().any(|&v| v != 0.0))
+            .collect();
+        let dr = Mat::from_fn(dg.nrows(), read.len(), |i, j| dg[(i, read[j])]);
+        let pick = |m: &Mat<f64>| Mat::from_fn(read.len(), m.ncols(), |i, j| m[(read[i], j)]);
+        let (kc, kd) = (&dk * &cg, &dk * &dr);
+        return Ok(blocks(&[
+            &[&ag - &bg * &kc, -(&bg * &ck), -(&bg * &kd)],
+            &[&bk * &cg, ak.to_owned(), &bk * &dr],
+            &[-pick(&kc), -pick(&ck), -pick(&kd)],
+        ]));
+    }
+    let nu = dk.nrows();
+    let lhs = Mat::<f64>::identity(nu, nu) + &dk * &dg;
+    let w = solve_nonsingular(lhs.as_ref(), Mat::identity(nu, nu).as_ref())
+        .ok_or(StateSpaceError::AlgebraicLoop)?;
+    let (wdc, wc) = (&w * &dk * &cg, &w * &ck);
+    Ok(blocks(&[
+        &[&ag - &bg * &wdc, -(&bg * &wc)],
+        &[&bk * (&cg - &dg * &wdc), ak.to_owned() - &bk * &dg * &wc],
+    ]))
+}
+
+/// The matrix of the blocks `rows` (each row of blocks of one height, each column of one width).
+fn blocks(rows: &[&[Mat<f64>]]) -> Mat<f64> {
+    let heights: Vec<usize> = rows.iter().map(|r| r[0].nrows()).collect();
+    let widths: Vec<usize> = rows[0].iter().map(Mat::ncols).collect();
+    let mut out = Mat::<f64>::zeros(heights.iter().sum(), widths.iter().sum());
+    let mut i0 = 0;
+    for (r, h) in rows.iter().zip(&heights) {
+        let mut j0 = 0;
+        for (b, w) in r.iter().zip(&widths) {
+            out.submatrix_mut(i0, j0, *h, *w).copy_from(b);
+            j0 += w;
+        }
+        i0 += h;
+    }
+    out
+}
 
 /// The poles of a loop `a` (sample time `t` for a sampled one), each named by its dominant
 /// plane mode when `modes` (state indices and `ω_r`) are given and the rotor's modal states

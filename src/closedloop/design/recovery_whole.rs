@@ -80,7 +80,7 @@ impl Designer<'_> {
                     None => kalman_filter(aug, est)?.l,
                 };
                 let ctrl = self.lqg_controller_of(aug, k, &l, chain)?;
-                let p = judged_poles(&close(g, &ctrl), t, *s, None)?;
+                let p = judged_poles(&close(g, &ctrl)?, t, *s, None)?;
                 Ok(p.iter()
                     .filter(|p| grows(p))
                     .map(|p| p.damping_ratio)

@@ -94,7 +94,7 @@ impl Designer<'_> {
             let plant = rotor.plant(self.spec, 2.0 * PI * s)?;
             let axis = super::exact::axis_plant(&plant, &self.axes, false)?;
             let g = loop_plant(&axis, chain)?;
-            if poles(&close(&g, &ctrl(s)?), t, s, None)?.iter().any(grows) {
+            if poles(&close(&g, &ctrl(s)?)?, t, s, None)?.iter().any(grows) {
                 return Ok(false);
             }
         }

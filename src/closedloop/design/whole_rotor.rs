@@ -9,7 +9,8 @@
 //! controller `i = −K y_m`: PID alone (the `[controller] kind` law, discretised by the chain's
 //! rule when sampled) and PID + LQG (the DSP's difference equations with the scheduled gains,
 //! [`Designer::lqg_loop_controller_on`]: its Kalman filter is a controller from the sensors,
-//! realisable whatever the rotor). With `G = (A_g, B_g, C_g)` (no feed-through) and
+//! realisable whatever the rotor). With `G = (A_g, B_g, C_g)` (no feed-through; one, the
+//! residual flexibility of a truncated rotor behind an ideal chain, closes as [`close`] says) and
 //! `K = (A_k, B_k, C_k, D_k)` the loop is
 //!
 //! ```text
@@ -34,7 +35,7 @@
 //! others are the controller's or the chain's. A pole of a mode beyond the design model's is
 //! *spillover*, tabulated per speed.
 
-pub(super) use super::loop_poles::poles;
+pub(super) use super::loop_poles::{close, poles};
 use super::loop_poles::{eigenvalue_poles, judged_poles, Solve};
 use super::{DesignError, Designer, GainTable, LoopController};
 use crate::closedloop::modal_plant::ModalRotor;
@@ -171,22 +172,6 @@ pub struct WholeRotor {
 /// Per plane mode, the indices of its states (x, y, ẋ, ẏ) in a loop part.
 type ModeStates = Vec<[usize; 4]>;
 
-/// The closed loop of the module doc.
-pub(super) fn close(g: &StateSpace, k: &StateSpace) -> Mat<f64> {
-    let (ag, bg, cg) = (g.a().to_owned(), g.b().to_owned(), g.c().to_owned());
-    let (ak, bk, ck, dk) = (k.a(), k.b().to_owned(), k.c().to_owned(), k.d().to_owned());
-    let (ng, nk) = (ag.nrows(), ak.nrows());
-    let tl = &ag - &bg * &dk * &cg;
-    let tr = -(&bg * &ck);
-    let bl = &bk * &cg;
-    Mat::from_fn(ng + nk, ng + nk, |i, j| match (i < ng, j < ng) {
-        (true, true) => tl[(i, j)],
-        (true, false) => tr[(i, j - ng)],
-        (false, true) => bl[(i - ng, j)],
-        (false, false) => ak[(i - ng, j - ng)],
-    })
-}
-
 /// Where each plane mode's states sit in `g` (position and velocity, x and y planes); a
 /// connection may have prefixed the names (`s1.eta_x1`).
 fn mode_states(g: &StateSpace, m: usize) -> Option<Vec<[usize; 4]>> {
@@ -288,7 +273,7 @@ impl Designer<'_> {
             .zip(idx.as_ref())
             .map(|(r, i)| (i.as_slice(), r.omega.as_slice()));
         poles(
-            &close(&g, controller),
+            &close(&g, controller)?,
             self.chain.sample_time_s(),
             speed_hz,
             modes,
@@ -328,8 +313,8 @@ impl Designer<'_> {
         let t = chain.sample_time_s();
         let [pid, lqg] = self.loop_controllers(speed_hz, dsp)?;
         Ok([
-            solve(&close(&g, &pid), t, speed_hz, modes)?,
-            solve(&close(&g, &lqg), t, speed_hz, modes)?,
+            solve(&close(&g, &pid)?, t, speed_hz, modes)?,
+            solve(&close(&g, &lqg)?, t, speed_hz, modes)?,
         ])
     }
 
