@@ -119,7 +119,8 @@ pub fn lq_targets_hz(pid: &[MachineCritical]) -> Vec<f64> {
     out
 }
 
-/// The oscillating rotor poles of one speed, each once (a conjugate pair is one pole).
+/// The oscillating rotor poles of one speed, each once (a conjugate pair is one pole; at rest
+/// the x and y copies of a mode are one repeated pole, whatever whirl their eigenvectors show).
 pub fn rotor_poles(poles: &[LoopPole]) -> Vec<LoopPole> {
     let mut out: Vec<LoopPole> = Vec::new();
     for p in poles
@@ -128,7 +129,7 @@ pub fn rotor_poles(poles: &[LoopPole]) -> Vec<LoopPole> {
     {
         let same = |q: &LoopPole| {
             q.mode == p.mode
-                && q.whirl == p.whirl
+                && (q.whirl == p.whirl || p.speed_hz == 0.0)
                 && (q.frequency_hz - p.frequency_hz).abs() <= 1e-9 * p.frequency_hz
                 && (q.damping_ratio - p.damping_ratio).abs() <= 1e-9
         };
