@@ -533,6 +533,7 @@ mod tests {
             drop: None,
             loop_at_speed: None,
             steady_state: vec![],
+            held: None,
             verdict: String::new(),
         };
         RunupRun {
