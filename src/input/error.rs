@@ -78,10 +78,18 @@ impl Locator<'_> {
 /// Where some keys of the rotor file stand, for the checks made after parsing (a verdict that
 /// needs the analysis, e.g. the operating range against the analysed speeds): their errors name
 /// the file, line and column like the parser's. Empty for a rotor not read from a file.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct KeyLocations {
     file: String,
     keys: Vec<(String, usize, usize)>,
+}
+
+/// Where a rotor was written is not part of the rotor: the same rotor read from two files (or a
+/// written file read back) is equal whatever its locations.
+impl PartialEq for KeyLocations {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl KeyLocations {
