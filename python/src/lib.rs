@@ -106,18 +106,11 @@ pub(crate) fn simulate(
         sim.with_default_unbalance(spec, model).map_err(lib_error)?
     };
     let opt = sim.options(scenario);
-    // Passage is judged on each controller's closed-loop crossings of the loop as built inside a
-    // rising ramp's range, as `Study::simulate` does (a constant-speed run passes none).
-    let speed = &opt.speed;
-    let range = match speed.rate_hz_per_s > 0.0 {
-        true => [speed.start_hz, speed.end_hz],
-        false => [0.0; 2],
-    };
-    let crossings = sim
-        .design
-        .machine_criticals(spec, model, kinds, range)
+    // Passage is judged on each controller's closed-loop crossings of the loop as built, as
+    // `Study::simulate` does (a constant-speed run passes none).
+    (sim.design)
+        .search_crossings(spec, model, kinds, &opt.speed)
         .map_err(lib_error)?;
-    sim.design.critical = Some(crossings);
     let mut runs = Runs {
         summaries: Vec::new(),
         steps: 0,

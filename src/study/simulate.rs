@@ -157,15 +157,7 @@ impl Study {
         }
         opt.record_every = 1;
         opt.substeps = req.substeps.or(opt.substeps);
-        let speed = &opt.speed;
-        let range = match speed.rate_hz_per_s > 0.0 {
-            true => [speed.start_hz, speed.end_hz],
-            false => [0.0; 2],
-        };
-        let crossings = sim
-            .design
-            .machine_criticals(spec, model, &req.controllers, range)?;
-        sim.design.critical = Some(crossings);
+        (sim.design).search_crossings(spec, model, &req.controllers, &opt.speed)?;
         let mut runs = Vec::new();
         for &kind in &req.controllers {
             let mut ctrl = sim.controller(kind)?;
