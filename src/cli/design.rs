@@ -179,11 +179,18 @@ fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
     let bad = &doc.unstable_speeds_hz;
     match &d.analyses.whole_rotor {
         Some(w) => {
-            let lq = format!(
-                "{} (design model)",
-                LoopController::Lq.label_with(d.synthesis.law)
-            );
-            t += &whole_rotor_text(w, &say(&lq, doc.stable, &bad.lq))
+            let lq = match &d.analyses.lq_as_built {
+                Some(v) => format!("{}\n", v.verdict_line(d.synthesis.law)),
+                None => say(
+                    &format!(
+                        "{} (design model)",
+                        LoopController::Lq.label_with(d.synthesis.law)
+                    ),
+                    doc.stable,
+                    &bad.lq,
+                ),
+            };
+            t += &whole_rotor_text(w, &lq)
         }
         None => {
             let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));

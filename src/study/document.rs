@@ -13,7 +13,8 @@ use crate::closedloop::loop_check::LoopCheck;
 use crate::closedloop::lqg::{Estimator, LqgFigures, RecoveryTried};
 use crate::closedloop::whole_rotor::{ControllerOnRotor, LoopPole, WholeRotor};
 use crate::closedloop::{
-    AxisVerdict, ControllerVerdict, Design, LqgRigidChange, MachineCriticals, Remedy, UnbalancePeak,
+    AxisVerdict, ControllerVerdict, Design, LqAsBuilt, LqgRigidChange, MachineCriticals, Remedy,
+    UnbalancePeak,
 };
 use crate::control::LoopAsBuilt;
 use serde::ser::{SerializeMap, Serializer};
@@ -137,7 +138,8 @@ fn search_check<S: Serializer>(c: &LoopCheck, s: S) -> Result<S::Ok, S::Error> {
 }
 
 /// One verdict per controller: PID alone and PID + LQG on the whole rotor as built (the design
-/// model without an FE model), PID + LQ on the design model (ideal).
+/// model without an FE model), PID + LQ (ideal: the design model's full state measured) on its
+/// sampled loop as built, or on the analog design model when the loop is analog.
 #[derive(Clone, Debug, Serialize)]
 pub struct ControllerVerdicts {
     pub pid: Judgement,
@@ -187,6 +189,25 @@ impl Judgement {
         }
     }
 
+    fn lq_as_built(v: &LqAsBuilt, law: &str) -> Self {
+        Self {
+            stable: v.stable,
+            unstable_speeds_hz: v.unstable_speeds_hz.clone(),
+            judged_on: format!(
+                "the design model (the EROM, full state measured: ideal, not realisable) in the \
+                 sampled loop as built at {:.0} Hz (chain, hold, the law by the file's rule): \
+                 the loop the simulation runs",
+                1.0 / v.sample_time_s
+            ),
+            on_rotor: Some(OnRotor {
+                least_damped: v.least_damped,
+                remedy: None,
+                verdict: v.verdict_line(law),
+                design_model_stable: v.design_model_stable,
+            }),
+        }
+    }
+
     fn on_model(stable: bool, unstable_speeds_hz: &[f64], judged_on: &str) -> Self {
         Self {
             stable,
@@ -219,11 +240,14 @@ impl DesignDocument {
                 Judgement::on_model(summary.stable_lqg, &u.lqg, model),
             ),
         };
-        let lq = Judgement::on_model(
-            summary.stable,
-            &u.lq,
-            "the design model (the EROM, full state measured: ideal, not realisable)",
-        );
+        let lq = match &d.analyses.lq_as_built {
+            Some(v) => Judgement::lq_as_built(v, d.synthesis.law),
+            None => Judgement::on_model(
+                summary.stable,
+                &u.lq,
+                "the design model (the EROM, full state measured: ideal, not realisable)",
+            ),
+        };
         let a = &d.analyses.acceptance;
         let r = &d.synthesis.recovery;
         Self {

@@ -38,7 +38,8 @@ pub struct DesignSummary {
     pub axes: Vec<Axis>,
     pub critical_speeds_hz: Vec<f64>,
     pub rigid_modes_hz: Vec<f64>,
-    /// PID+LQ stable at every speed (ideal: on the design model, its full state measured).
+    /// PID+LQ stable at every speed (ideal: the design model's full state measured, in the
+    /// sampled loop as built when the loop is sampled).
     pub stable: bool,
     /// PID alone and PID + LQG stable at every speed on the whole rotor, the loop as the DSP
     /// runs it (`whole_rotor`; the design model's verdict without the FE model).
@@ -158,7 +159,8 @@ impl DesignSummary {
 }
 
 /// The unstable speeds per controller: those of the verdict (PID and PID + LQG on the whole
-/// rotor when it was analysed, PID + LQ on the design model), and the design model's.
+/// rotor when it was analysed, PID + LQ on its sampled loop as built when the loop is sampled,
+/// else on the design model), and the (analog) design model's.
 fn unstable_speeds(d: &Design) -> (Verdicts<Vec<f64>>, Verdicts<Vec<f64>>) {
     let design_model = Verdicts {
         pid: unstable(&d.analyses.campbell_pid),
@@ -170,7 +172,11 @@ fn unstable_speeds(d: &Design) -> (Verdicts<Vec<f64>>, Verdicts<Vec<f64>>) {
         pid: whole.map_or(design_model.pid.clone(), |w| {
             w.pid.unstable_speeds_hz.clone()
         }),
-        lq: design_model.lq.clone(),
+        lq: d
+            .analyses
+            .lq_as_built
+            .as_ref()
+            .map_or(design_model.lq.clone(), |v| v.unstable_speeds_hz.clone()),
         lqg: whole.map_or(design_model.lqg.clone(), |w| {
             w.lqg.unstable_speeds_hz.clone()
         }),

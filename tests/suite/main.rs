@@ -48,6 +48,7 @@ mod lq_whole_rotor;
 mod lqg;
 mod lqg_rates;
 mod lqg_verdict_rates;
+mod lqv_lq_as_built;
 mod mesh_convergence;
 mod modal_roots;
 mod multibody;

@@ -17,7 +17,9 @@ pub(super) fn verdict_section(figs: &FigureInputs) -> Option<Section> {
     let d = study.design(study.design_speeds_hz()?).ok()?;
     let w = d.analyses.whole_rotor.as_ref()?;
     let doc = study.design_summary(study.design_speeds_hz()?).ok()?;
-    let lq = if doc.stable {
+    let lq = if let Some(v) = &d.analyses.lq_as_built {
+        v.verdict_line(w.law)
+    } else if doc.stable {
         "PID + LQ (ideal: the design model's full state measured, not realisable): stable on the design model.".to_string()
     } else {
         format!(

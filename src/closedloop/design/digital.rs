@@ -207,6 +207,21 @@ impl Designer<'_> {
         est: Option<&Estimator>,
         chain: &SignalChain,
     ) -> Result<f64, DesignError> {
+        let m = self.sampled_transition(case, est, chain)?;
+        spectral_radius(&m).map_err(|source| DesignError::Eigen {
+            of: "the sampled loop",
+            source,
+        })
+    }
+
+    /// The one-sample transition matrix of the loop [`Designer::sampled_radius`] judges
+    /// ([`transition`]).
+    pub fn sampled_transition(
+        &self,
+        case: &SampledCase,
+        est: Option<&Estimator>,
+        chain: &SignalChain,
+    ) -> Result<Mat<f64>, DesignError> {
         let aug = &case.augmented;
         let (t, _) = chain.dsp_sampling()?;
         let d = self.discrete_law(aug, chain)?;
@@ -217,7 +232,7 @@ impl Designer<'_> {
             }
             None => None,
         };
-        let m = transition(
+        Ok(transition(
             &case.plant,
             &DigitalLaw {
                 phi_c: d.a().to_owned(),
@@ -227,11 +242,7 @@ impl Designer<'_> {
                 k: Some(case.k.clone()),
                 observer,
             },
-        );
-        spectral_radius(&m).map_err(|source| DesignError::Eigen {
-            of: "the sampled loop",
-            source,
-        })
+        ))
     }
 
     /// PID + LQG as one controller from the measured displacements `y_m` to the currents, in

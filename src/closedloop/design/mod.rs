@@ -41,6 +41,7 @@ mod exact;
 mod follow;
 mod loop_poles;
 mod low_pass_remedy;
+mod lq_as_built;
 mod lqg_remedy;
 mod notch_remedy;
 mod notes;
@@ -65,6 +66,7 @@ pub use api617::UnbalancePeak;
 pub use api617_crossings::Api617Crossings;
 pub use critical::{design_with, CriticalSpeeds};
 pub use digital::{DspLaw, SampledCase};
+pub use lq_as_built::LqAsBuilt;
 pub use lqg_remedy::LqgRecipe;
 pub use notes::gain_notes;
 pub use on_amb::AmbCampbell;
@@ -550,6 +552,7 @@ impl<'a> Designer<'a> {
         let whole_rotor = model
             .map(|m| self.whole_rotor(m, speeds_hz, &gains.dsp, &LqgRecipe::new(w, est)))
             .transpose()?;
+        let lq_as_built = self.lq_as_built(speeds_hz, w, lq)?;
         let critical = self.machine_criticals(crit, &acceptance, &gains.dsp)?;
         let api617_crossings = Api617Crossings::of(
             &critical,
@@ -584,6 +587,7 @@ impl<'a> Designer<'a> {
                 sensitivity_curves: sens.curves,
                 notes,
                 whole_rotor,
+                lq_as_built,
             },
         })
     }

@@ -83,6 +83,9 @@ pub struct DesignAnalyses {
     /// The verdicts of PID and PID + LQG on the whole flexible rotor (`whole_rotor.rs`); None
     /// when the design was analysed without the FE model ([`super::Designer::analyse`]).
     pub whole_rotor: Option<WholeRotor>,
+    /// PID + LQ's verdict on its sampled loop as built (`lq_as_built.rs`); None for an analog
+    /// loop (its verdict is then the design model's, `campbell_lq`).
+    pub lq_as_built: Option<super::LqAsBuilt>,
 }
 
 impl DesignAnalyses {
