@@ -9,10 +9,13 @@ use super::common::{rows, spinner, wrote, Output};
 mod acceptance;
 pub mod equivalent;
 pub(crate) mod stability;
+mod verdicts;
+use verdicts::verdicts_text;
+pub use verdicts::{unstable_as_built, zone_words};
 
 use acceptance::acceptance_table;
 use ambrotor::closedloop::analysis::log_grid;
-use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint, WholeRotor};
+use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint};
 use ambrotor::control::LoopAsBuilt;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Figure, Style};
 use ambrotor::study::{ControllerBode, DesignSummary, EquivalentSets, Study};
@@ -50,22 +53,6 @@ pub fn study_as_built(path: &Path, analog: bool) -> Result<(Study, LoopAsBuilt)>
         super::common::note(&format!("warning: {}: {w}", path.display()));
     }
     Ok((s, lab))
-}
-
-/// The whole-rotor verdicts in words, with the ideal PID + LQ line `lq` between them and the
-/// spillover table after.
-fn whole_rotor_text(w: &WholeRotor, lq: &str) -> String {
-    let mut t = format!("{}\n", w.model_line());
-    t += &format!("{}\n", w.verdict_line(&w.pid));
-    t += lq;
-    t += &format!("{}\n", w.verdict_line(&w.lqg));
-    let lines = w.spillover_lines();
-    if !lines.is_empty() {
-        t += "spillover (modes the design model leaves out; least damped over the speeds):\n";
-        t += &lines.join("\n");
-        t += "\n";
-    }
-    t
 }
 
 pub fn run(args: &Args) -> Result<()> {
@@ -162,58 +149,6 @@ fn gains_text(study: &Study, d: &Design, doc: &DesignSummary) -> String {
     t
 }
 
-/// The stability verdicts (whole rotor, or the design model without it) and the LQ weight.
-fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
-    let mut t = String::new();
-    let say = |name: &str, ok: bool, bad: &[f64]| {
-        if ok {
-            format!(
-                "{name}: stable over {}-{} Hz\n",
-                speeds[0],
-                speeds[speeds.len() - 1]
-            )
-        } else {
-            format!("{name}: UNSTABLE at {bad:?} Hz\n")
-        }
-    };
-    let bad = &doc.unstable_speeds_hz;
-    match &d.analyses.whole_rotor {
-        Some(w) => {
-            let lq = match &d.analyses.lq_as_built {
-                Some(v) => format!("{}\n", v.verdict_line(d.synthesis.law)),
-                None => say(
-                    &format!(
-                        "{} (design model)",
-                        LoopController::Lq.label_with(d.synthesis.law)
-                    ),
-                    doc.stable,
-                    &bad.lq,
-                ),
-            };
-            t += &whole_rotor_text(w, &lq)
-        }
-        None => {
-            let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));
-            t += &say(&pid, doc.stable_pid, &bad.pid);
-            t += &say(&lq, doc.stable, &bad.lq);
-            t += &say(&format!("{lqg} (Kalman filter)"), doc.stable_lqg, &bad.lqg);
-        }
-    }
-    t += &format!(
-        "LQ weight {:e}{}; Riccati residual {:.2e}\n\n",
-        d.synthesis.lq.weight,
-        match &d.synthesis.weight.unmet {
-            None => String::new(),
-            Some(why) => format!(
-                " ({} dB not reached at every peak: {why})",
-                d.synthesis.options.target_reduction_db
-            ),
-        },
-        d.synthesis.lq.residual
-    );
-    t
-}
-
 /// The peak reductions at the critical speeds and the rigid-band change with LQ.
 fn reductions_text(d: &Design) -> String {
     let rrows: Vec<Vec<Cell>> = d
@@ -281,7 +216,10 @@ fn sensitivity_text(d: &Design) -> String {
                 Cell::Text(a.to_string()),
                 Cell::Float(d.analyses.sensitivity_pid[i]),
                 Cell::Float(d.analyses.sensitivity_lq[i]),
-                Cell::Text(d.analyses.zones()[i].to_string()),
+                Cell::Text(zone_words(
+                    d.analyses.zones()[i],
+                    unstable_as_built(d, LoopController::Lq),
+                )),
             ]
         })
         .collect();

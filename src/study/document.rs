@@ -157,18 +157,20 @@ pub struct Judgement {
     pub on_rotor: Option<OnRotor>,
 }
 
-/// A verdict on the whole rotor: its least damped pole, the remedy of an unstable loop, the
-/// verdict in words and the design model's.
+/// A verdict on the loop as built: its least damped pole, the remedy of an unstable loop, the
+/// verdict in words, the design model's (the EROM in the same loop; PID + LQ's loop is the
+/// design model's, so the verdict itself) and the analog design model's (continuous loop).
 #[derive(Clone, Debug, Serialize)]
 pub struct OnRotor {
     pub least_damped: Option<LoopPole>,
     pub remedy: Option<Remedy>,
     pub verdict: String,
     pub design_model_stable: bool,
+    pub analog_design_model_stable: bool,
 }
 
 impl Judgement {
-    fn on_rotor(c: &ControllerOnRotor, w: &WholeRotor) -> Self {
+    fn on_rotor(c: &ControllerOnRotor, w: &WholeRotor, analog: &[f64]) -> Self {
         Self {
             stable: c.stable,
             unstable_speeds_hz: c.unstable_speeds_hz.clone(),
@@ -185,6 +187,7 @@ impl Judgement {
                     .cloned(),
                 verdict: w.verdict_line(c),
                 design_model_stable: c.design_model_stable,
+                analog_design_model_stable: analog.is_empty(),
             }),
         }
     }
@@ -203,7 +206,8 @@ impl Judgement {
                 least_damped: v.least_damped,
                 remedy: None,
                 verdict: v.verdict_line(law),
-                design_model_stable: v.design_model_stable,
+                design_model_stable: v.stable,
+                analog_design_model_stable: v.analog_design_model_stable,
             }),
         }
     }
@@ -229,11 +233,12 @@ impl DesignDocument {
     ) -> Self {
         let summary = DesignSummary::new(rotor, d);
         let u = &summary.unstable_speeds_hz;
+        let analog = &summary.analog_design_model_unstable_speeds_hz;
         let model = "the design model (no FE model given)";
         let (pid, lqg) = match &d.analyses.whole_rotor {
             Some(w) => (
-                Judgement::on_rotor(&w.pid, w),
-                Judgement::on_rotor(&w.lqg, w),
+                Judgement::on_rotor(&w.pid, w, &analog.pid),
+                Judgement::on_rotor(&w.lqg, w, &analog.lqg),
             ),
             None => (
                 Judgement::on_model(summary.stable_pid, &u.pid, model),
@@ -243,7 +248,7 @@ impl DesignDocument {
         let lq = match &d.analyses.lq_as_built {
             Some(v) => Judgement::lq_as_built(v, d.synthesis.law),
             None => Judgement::on_model(
-                summary.stable,
+                summary.stable_lq,
                 &u.lq,
                 "the design model (the EROM, full state measured: ideal, not realisable)",
             ),

@@ -38,18 +38,30 @@ pub struct DesignSummary {
     pub axes: Vec<Axis>,
     pub critical_speeds_hz: Vec<f64>,
     pub rigid_modes_hz: Vec<f64>,
-    /// PID+LQ stable at every speed (ideal: the design model's full state measured, in the
-    /// sampled loop as built when the loop is sampled).
+    /// Every controller stable as built at every speed: `stable_pid && stable_lq && stable_lqg`.
     pub stable: bool,
     /// PID alone and PID + LQG stable at every speed on the whole rotor, the loop as the DSP
     /// runs it (`whole_rotor`; the design model's verdict without the FE model).
     pub stable_pid: bool,
+    /// PID + LQ (ideal: the design model's full state measured) stable at every speed on its
+    /// sampled loop as built (the analog design model's verdict when the loop is analog).
+    pub stable_lq: bool,
     pub stable_lqg: bool,
     /// The speeds where each is unstable (the same loops as `stable_*`).
     pub unstable_speeds_hz: Verdicts<Vec<f64>>,
-    /// The same on the design model (the EROM), for comparison.
+    /// The same controllers on the design model (the EROM) in the loop the verdict is on
+    /// (sampled when the loop is sampled): PID + LQ's is its verdict, which is on the design
+    /// model already.
     pub design_model_unstable_speeds_hz: Verdicts<Vec<f64>>,
+    /// The same on the analog design model (continuous loop: the closed-loop Campbell
+    /// `campbell`), for comparison.
+    pub analog_design_model_unstable_speeds_hz: Verdicts<Vec<f64>>,
+    /// The least damping ratio of each verdict's loop: the least damped pole of the whole
+    /// rotor for PID and PID + LQG, of the sampled design model for PID + LQ (the analog
+    /// design model's `campbell` without them).
     pub min_damping_ratio: Verdicts<f64>,
+    /// What `campbell` is computed on.
+    pub campbell_loop: &'static str,
     /// Largest |S| per axis, PID+LQ: the full-state LQ loop broken at the path input (the
     /// design's acceptance figures of PID + LQG on the loop as built are
     /// [`super::DesignDocument`]'s `sensitivity_peaks`).
@@ -94,8 +106,9 @@ fn min_damping(points: &[SpeedPoint]) -> f64 {
 
 impl DesignSummary {
     pub fn new(rotor: &str, d: &Design) -> DesignSummary {
-        let (unstable_speeds_hz, design_model_unstable_speeds_hz) = unstable_speeds(d);
+        let [unstable_speeds_hz, design_model_unstable_speeds_hz, analog] = unstable_speeds(d);
         let k = &d.synthesis.lq.k;
+        let stable = |c: &[f64]| c.is_empty();
         DesignSummary {
             rotor: rotor.to_string(),
             gains_a_per_m: d.synthesis.gains.clone(),
@@ -107,16 +120,21 @@ impl DesignSummary {
             axes: d.synthesis.axes.clone(),
             critical_speeds_hz: d.synthesis.critical_speeds_hz.clone(),
             rigid_modes_hz: d.analyses.rigid_modes_hz.clone(),
-            stable: unstable_speeds_hz.lq.is_empty(),
-            stable_pid: unstable_speeds_hz.pid.is_empty(),
-            stable_lqg: unstable_speeds_hz.lqg.is_empty(),
+            stable: [
+                &unstable_speeds_hz.pid,
+                &unstable_speeds_hz.lq,
+                &unstable_speeds_hz.lqg,
+            ]
+            .iter()
+            .all(|u| stable(u)),
+            stable_pid: stable(&unstable_speeds_hz.pid),
+            stable_lq: stable(&unstable_speeds_hz.lq),
+            stable_lqg: stable(&unstable_speeds_hz.lqg),
             unstable_speeds_hz,
             design_model_unstable_speeds_hz,
-            min_damping_ratio: Verdicts {
-                pid: min_damping(&d.analyses.campbell_pid),
-                lq: min_damping(&d.analyses.campbell_lq),
-                lqg: min_damping(&d.analyses.campbell_lqg),
-            },
+            analog_design_model_unstable_speeds_hz: analog,
+            min_damping_ratio: min_damping_ratios(d),
+            campbell_loop: "the analog design model (the EROM, continuous loop)",
             sensitivity_peaks: d
                 .synthesis
                 .axes
@@ -160,28 +178,56 @@ impl DesignSummary {
 
 /// The unstable speeds per controller: those of the verdict (PID and PID + LQG on the whole
 /// rotor when it was analysed, PID + LQ on its sampled loop as built when the loop is sampled,
-/// else on the design model), and the (analog) design model's.
-fn unstable_speeds(d: &Design) -> (Verdicts<Vec<f64>>, Verdicts<Vec<f64>>) {
-    let design_model = Verdicts {
+/// else on the design model), the design model's in the same loop, and the analog design
+/// model's.
+fn unstable_speeds(d: &Design) -> [Verdicts<Vec<f64>>; 3] {
+    let analog = Verdicts {
         pid: unstable(&d.analyses.campbell_pid),
         lq: unstable(&d.analyses.campbell_lq),
         lqg: unstable(&d.analyses.campbell_lqg),
     };
     let whole = d.analyses.whole_rotor.as_ref();
+    let lq = d
+        .analyses
+        .lq_as_built
+        .as_ref()
+        .map_or(analog.lq.clone(), |v| v.unstable_speeds_hz.clone());
+    let pick =
+        |f: &dyn Fn(&WholeRotor) -> Vec<f64>, fallback: &[f64]| whole.map_or(fallback.to_vec(), f);
     let verdict = Verdicts {
-        pid: whole.map_or(design_model.pid.clone(), |w| {
-            w.pid.unstable_speeds_hz.clone()
-        }),
-        lq: d
-            .analyses
-            .lq_as_built
-            .as_ref()
-            .map_or(design_model.lq.clone(), |v| v.unstable_speeds_hz.clone()),
-        lqg: whole.map_or(design_model.lqg.clone(), |w| {
-            w.lqg.unstable_speeds_hz.clone()
-        }),
+        pid: pick(&|w| w.pid.unstable_speeds_hz.clone(), &analog.pid),
+        lq: lq.clone(),
+        lqg: pick(&|w| w.lqg.unstable_speeds_hz.clone(), &analog.lqg),
     };
-    (verdict, design_model)
+    let design_model = Verdicts {
+        pid: pick(
+            &|w| w.pid.design_model_unstable_speeds_hz.clone(),
+            &analog.pid,
+        ),
+        lq,
+        lqg: pick(
+            &|w| w.lqg.design_model_unstable_speeds_hz.clone(),
+            &analog.lqg,
+        ),
+    };
+    [verdict, design_model, analog]
+}
+
+/// The least damping ratio of each verdict's loop (the field's doc).
+fn min_damping_ratios(d: &Design) -> Verdicts<f64> {
+    let a = &d.analyses;
+    let whole = a.whole_rotor.as_ref();
+    let least = |p: Option<crate::closedloop::whole_rotor::LoopPole>, analog: &[SpeedPoint]| {
+        p.map_or(min_damping(analog), |p| p.damping_ratio)
+    };
+    Verdicts {
+        pid: least(whole.and_then(|w| w.pid.least_damped), &a.campbell_pid),
+        lq: least(
+            a.lq_as_built.as_ref().and_then(|v| v.least_damped),
+            &a.campbell_lq,
+        ),
+        lqg: least(whole.and_then(|w| w.lqg.least_damped), &a.campbell_lqg),
+    }
 }
 
 /// The LQ weights the search tried, with the worst reduction of each.

@@ -49,6 +49,7 @@ mod lqg;
 mod lqg_rates;
 mod lqg_verdict_rates;
 mod lqv_lq_as_built;
+mod lqv_one_meaning;
 mod mesh_convergence;
 mod modal_roots;
 mod multibody;

@@ -19,7 +19,7 @@ pub(super) fn verdict_section(figs: &FigureInputs) -> Option<Section> {
     let doc = study.design_summary(study.design_speeds_hz()?).ok()?;
     let lq = if let Some(v) = &d.analyses.lq_as_built {
         v.verdict_line(w.law)
-    } else if doc.stable {
+    } else if doc.stable_lq {
         "PID + LQ (ideal: the design model's full state measured, not realisable): stable on the design model.".to_string()
     } else {
         format!(

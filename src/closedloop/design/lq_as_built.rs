@@ -34,9 +34,9 @@ pub struct LqAsBuilt {
     pub largest_radius: Vec<f64>,
     /// The least damped pole over all speeds (a growing real pole has damping ratio −1).
     pub least_damped: Option<LoopPole>,
-    /// The continuous (analog) design model's verdict: the closed-loop Campbell of PID + LQ.
-    pub design_model_stable: bool,
-    pub design_model_unstable_speeds_hz: Vec<f64>,
+    /// The analog (continuous) design model's verdict: the closed-loop Campbell of PID + LQ.
+    pub analog_design_model_stable: bool,
+    pub analog_design_model_unstable_speeds_hz: Vec<f64>,
 }
 
 impl Designer<'_> {
@@ -94,8 +94,8 @@ impl Designer<'_> {
             unstable_speeds_hz: unstable,
             largest_radius,
             least_damped,
-            design_model_stable: design_unstable.is_empty() && !design_model.is_empty(),
-            design_model_unstable_speeds_hz: design_unstable,
+            analog_design_model_stable: design_unstable.is_empty() && !design_model.is_empty(),
+            analog_design_model_unstable_speeds_hz: design_unstable,
         }))
     }
 }
@@ -121,7 +121,7 @@ impl LqAsBuilt {
                 )
             })
             .unwrap_or_default();
-        let analog = match (self.design_model_stable, self.stable) {
+        let analog = match (self.analog_design_model_stable, self.stable) {
             (true, false) => " The analog design model calls it stable.",
             (false, true) => " The analog design model calls it unstable.",
             _ => "",
