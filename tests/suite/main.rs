@@ -50,6 +50,7 @@ mod lqg_rates;
 mod lqg_verdict_rates;
 mod lqv_lq_as_built;
 mod lqv_one_meaning;
+mod lqv_unstable_rows;
 mod mesh_convergence;
 mod modal_roots;
 mod multibody;

@@ -10,7 +10,8 @@ fn opt(v: Option<f64>) -> Cell {
     v.map_or(Cell::Text("-".into()), Cell::Float)
 }
 
-fn verdict_rows(v: &ControllerVerdict) -> Vec<Vec<Cell>> {
+/// The rows of `v`; `unstable`: its loop is unstable as built (each zone then says so).
+fn verdict_rows(v: &ControllerVerdict, unstable: bool) -> Vec<Vec<Cell>> {
     v.axes
         .iter()
         .flatten()
@@ -20,7 +21,7 @@ fn verdict_rows(v: &ControllerVerdict) -> Vec<Vec<Cell>> {
                 Cell::Float(a.stability.sensitivity_peak),
                 Cell::Float(20.0 * a.stability.sensitivity_peak.log10()),
                 Cell::Float(a.stability.sensitivity_peak_hz),
-                Cell::Text(a.stability.zone.letter().to_string()),
+                Cell::Text(super::zone_words(a.stability.zone.letter(), unstable)),
                 opt(a.stability.gain_margin_db),
                 opt(a.stability.phase_margin_deg),
                 Cell::Float(a.speed_hz),
@@ -63,12 +64,13 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
         "\nat the controller input (ISO 14839-3: excitation added to the sensor signal, one axis at a time), worst of rest and the critical speeds\n{} alone, with the signal chain ({how}):\n",
         d.synthesis.law
     );
-    t += &format_table(&head, &verdict_rows(&a.pid));
+    let unstable = |c: LoopController| super::unstable_as_built(d, c);
+    t += &format_table(&head, &verdict_rows(&a.pid, unstable(LoopController::Pid)));
     t += &format!(
         "{} (Kalman filter), with the signal chain ({how}):\n",
         LoopController::Lqg.label_with(d.synthesis.law)
     );
-    t += &format_table(&head, &verdict_rows(&a.lqg));
+    t += &format_table(&head, &verdict_rows(&a.lqg, unstable(LoopController::Lqg)));
     let c = &d.analyses.critical;
     let [pid_l, lq_l, lqg_l] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));
     t += &format!(

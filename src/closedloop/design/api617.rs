@@ -40,6 +40,9 @@ pub struct UnbalancePeak {
     pub output: String,
     /// m
     pub amplitude_m: f64,
+    /// The loop as built is unstable at this speed: the peak is no response the machine can
+    /// have, its AF no resonance of a stable loop (set by the design's verdicts).
+    pub loop_unstable: bool,
 }
 
 impl Designer<'_> {
@@ -169,6 +172,7 @@ impl Designer<'_> {
                 placement: ["in_phase", "anti_phase"][pl].into(),
                 output: self.axes[k].sensor_signal.clone(),
                 amplitude_m: best.amplitude,
+                loop_unstable: false,
             });
         }
         peaks.sort_by(|a, b| a.check.speed_hz.total_cmp(&b.check.speed_hz));

@@ -90,6 +90,9 @@ pub struct CrossingCheck {
     pub control_current_a: Vec<f64>,
     /// The AMBs whose 1× control current there exceeds the bias, with the speeds.
     pub current_beyond_bias: Vec<CurrentBeyondBias>,
+    /// The loop as built is unstable at the crossing speed: the row is no separation of a
+    /// stable loop's resonance (set by the design's verdicts).
+    pub loop_unstable: bool,
 }
 
 /// The rows of every controller: PID alone, PID + LQ (ideal, design model), PID + LQG.
@@ -138,6 +141,7 @@ pub fn crossing_check(
         response_peak_hz: matched.map(|p| p.check.speed_hz),
         control_current_a: Vec::new(),
         current_beyond_bias: Vec::new(),
+        loop_unstable: false,
     }
 }
 

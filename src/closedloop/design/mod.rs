@@ -40,6 +40,7 @@ mod digital;
 mod exact;
 mod follow;
 mod loop_poles;
+mod loop_unstable;
 mod low_pass_remedy;
 mod lq_as_built;
 mod lqg_remedy;
@@ -548,7 +549,7 @@ impl<'a> Designer<'a> {
             design: gains,
         };
         let [pid, lq, lqg] = &campbell;
-        let acceptance = self.acceptance(crit, w, &est, speeds_hz, [pid, lq, lqg], &gains)?;
+        let mut acceptance = self.acceptance(crit, w, &est, speeds_hz, [pid, lq, lqg], &gains)?;
         let whole_rotor = model
             .map(|m| self.whole_rotor(m, speeds_hz, &gains.dsp, &LqgRecipe::new(w, est)))
             .transpose()?;
@@ -566,6 +567,8 @@ impl<'a> Designer<'a> {
         let top = speeds_hz.iter().copied().fold(0.0, f64::max);
         let api617_crossings =
             self.with_control_currents(api617_crossings, top, &gains.dsp, crit.rotor.as_ref())?;
+        let flags = (whole_rotor.as_ref(), lq_as_built.as_ref());
+        let api617_crossings = loop_unstable::mark(&mut acceptance, api617_crossings, flags);
         let [campbell_pid, campbell_lq, campbell_lqg] = campbell;
         Ok(Design {
             synthesis,
