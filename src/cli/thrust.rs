@@ -1,7 +1,10 @@
-//! `ambrotor thrust ROTOR.toml`: the thrust axis with its PD controller (paper §7, eq. 34):
-//! natural frequency, damping, the frequency response (Fig. 14) and a step response (Fig. 15).
+//! `ambrotor thrust ROTOR.toml`: the thrust axis with its PD controller (paper §7, eq. 34) on the
+//! loop as built (`--analog`: the analog PD): the loop in words first, the analog natural
+//! frequency and damping, a vertical rotor's static point, the verdict, the frequency response
+//! (Fig. 14) and a step response (Fig. 15).
 
-use super::common::{study, wrote, Output};
+use super::common::{wrote, Output};
+use super::design::{study_as_built, LoopArg};
 use ambrotor::report::{write_csv, Figure, Panel, Series};
 use ambrotor::study::thrust::ThrustResponse;
 use ambrotor::study::Study;
@@ -16,11 +19,13 @@ pub struct Args {
     #[arg(long, default_value_t = 10.0)]
     pub step: f64,
     #[command(flatten)]
+    pub as_built: LoopArg,
+    #[command(flatten)]
     pub output: Output,
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let s = study(&args.rotor)?;
+    let (s, _) = study_as_built(&args.rotor, args.as_built.analog)?;
     anyhow::ensure!(
         s.spec.thrust.is_some(),
         "{}: no [thrust] table (current_gain, negative_stiffness, kp, kd)",
@@ -34,11 +39,22 @@ pub fn show(study: &Study, step: f64, output: &Output) -> Result<()> {
     let r = study
         .thrust_response(step)
         .context("the rotor file has no [thrust] table")??;
+    let table = text(&r, step);
+    output.print("thrust", &serde_json::to_value(&r)?, &table)?;
+    if let Some(dir) = output.dir()? {
+        wrote(&files(&r, step, dir)?);
+    }
+    Ok(())
+}
+
+/// The thrust axis in words: the loop first, the verdict after the static point.
+fn text(r: &ThrustResponse, step: f64) -> String {
     let axis = &r.axis;
-    let table = format!(
-        "thrust axis of {}: m = {:.4} kg, k_i = {} N/A, k_s = {} N/m, PD k_p = {} A/m, k_d = {} A s/m\n\
-         natural frequency {:.3} Hz, damping ratio {:.4}, static compliance {:.4e} m/N\n\
-         step of {} N: final displacement {:.4e} m, peak {:.4e} m\n",
+    let mut t = format!(
+        "{}\nthrust axis of {}: m = {:.4} kg, k_i = {} N/A, k_s = {} N/m, PD k_p = {} A/m, \
+         k_d = {} A s/m\nanalog PD at the centre (eq. 34): natural frequency {:.3} Hz, damping \
+         ratio {:.4}, static compliance {:.4e} m/N\n",
+        r.loop_line,
         r.rotor,
         axis.mass,
         axis.current_gain,
@@ -48,15 +64,21 @@ pub fn show(study: &Study, step: f64, output: &Output) -> Result<()> {
         r.natural_frequency_hz,
         r.damping_ratio,
         r.static_compliance_m_per_n,
+    );
+    if let Some(p) = &r.static_point {
+        t += &format!("{}\n", p.line());
+        for w in &p.warnings {
+            t += &format!("warning: {w}\n");
+        }
+    }
+    t += &format!(
+        "{}\nstep of {} N: final displacement {:.4e} m, peak {:.4e} m\n",
+        r.verdict,
         step,
         r.step_final_m(),
         r.step_peak_m()
     );
-    output.print("thrust", &serde_json::to_value(&r)?, &table)?;
-    if let Some(dir) = output.dir()? {
-        wrote(&files(&r, step, dir)?);
-    }
-    Ok(())
+    t
 }
 
 /// The response's and the step's CSV files and figures.
@@ -87,29 +109,39 @@ fn files(r: &ThrustResponse, step: f64, dir: &Path) -> Result<Vec<PathBuf>> {
 /// to a force step of `step` N (Fig. 15).
 pub(crate) fn figures(r: &ThrustResponse, step: f64) -> [(&'static str, Figure); 2] {
     let s = &r.step;
-    let frf = Figure::new(format!("{}: thrust axis, PD (eq. 34)", r.rotor)).panel(
+    let (law, label) = match &r.sampled {
+        Some(d) => (
+            format!("PD sampled at {} Hz", d.sample_rate_hz),
+            "PD as built",
+        ),
+        None => ("analog PD (eq. 34)".to_string(), "PD"),
+    };
+    let frf = Figure::new(format!("{}: thrust axis, {law}", r.rotor)).panel(
         Panel::new("frequency [Hz]", "|z / F_z| [m/N]")
             .log_x()
             .log_y()
             .series(Series::new(
-                "PD",
+                label,
                 r.frequency_hz.clone(),
                 r.magnitude_m_per_n.clone(),
             )),
     );
-    let time = Figure::new(format!("{}: thrust axis, {} N force step", r.rotor, step))
-        .panel(Panel::new("", "z [µm]").series(Series::new(
-            "displacement",
+    let time = Figure::new(format!(
+        "{}: thrust axis, {law}, {step} N force step",
+        r.rotor
+    ))
+    .panel(Panel::new("", "z [µm]").series(Series::new(
+        "displacement",
+        s.time_s.clone(),
+        s.z_m.iter().map(|v| 1e6 * v).collect(),
+    )))
+    .panel(
+        Panel::new("time [s]", "control current [A]").series(Series::new(
+            "current",
             s.time_s.clone(),
-            s.z_m.iter().map(|v| 1e6 * v).collect(),
-        )))
-        .panel(
-            Panel::new("time [s]", "control current [A]").series(Series::new(
-                "current",
-                s.time_s.clone(),
-                s.current_a.clone(),
-            )),
-        )
-        .size(1000, 800);
+            s.current_a.clone(),
+        )),
+    )
+    .size(1000, 800);
     [("thrust_frf", frf), ("thrust_step", time)]
 }

@@ -16,7 +16,7 @@ pub mod radial;
 pub mod rejection;
 pub mod sampled_loop;
 pub mod schedule;
-mod thrust;
+pub mod thrust;
 mod tuning;
 
 pub use augmented::{axes, Augmented, Axis, AxisPath};

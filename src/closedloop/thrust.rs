@@ -2,17 +2,23 @@
 //! by the PD controller `i = −(k_p z + k_d ż)`:
 //!
 //! ```text
-//! ż = [ 0                    1          ] z + [ 0   ] f,    y = z
-//!     [ (k_s − k_i k_p)/m    −k_i k_d/m ]     [ 1/m ]
+//! ż = [ 0                    1          ] z + [ 0   ] f,    y = [ z ] = [  1     0  ] z
+//!     [ (k_s − k_i k_p)/m    −k_i k_d/m ]     [ 1/m ]           [ i ]   [ −k_p  −k_d ]
 //! ```
 //!
 //! natural frequency `ω_n = √((k_i k_p − k_s)/m)`, damping ratio `ζ = k_i k_d / (2 m ω_n)`, static
-//! compliance `1/(k_i k_p − k_s)`. Frequency response (Fig. 14) and the step response (Fig. 15) by
-//! exact zero-order-hold discretisation.
+//! compliance `1/(k_i k_p − k_s)`: the analog loop of the paper. The DSP runs the same PD with a
+//! filtered derivative `k_d s/(1 + s/ω_d)` (a sampled law cannot differentiate), sampled with the
+//! signal chain ([`sampled`]); a vertical rotor's weight sets its static point ([`weight`]).
+//! Time responses step the discrete loop (the analog one by its exact zero-order hold).
 
 use crate::input::ThrustSpec;
 use crate::statespace::{StateSpace, StateSpaceError};
 use faer::Mat;
+use std::f64::consts::PI;
+
+pub mod sampled;
+pub mod weight;
 
 /// A sampled time response.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -33,6 +39,9 @@ pub struct ThrustAxis {
     pub negative_stiffness: f64,
     pub kp: f64,
     pub kd: f64,
+    /// `ω_d/2π` of the DSP's derivative filter, Hz (the file's, else `10 k_p/(2π k_d)`, the
+    /// radial PID's default).
+    pub derivative_filter_hz: f64,
 }
 
 impl ThrustAxis {
@@ -43,6 +52,17 @@ impl ThrustAxis {
             negative_stiffness: spec.negative_stiffness,
             kp: spec.kp,
             kd: spec.kd,
+            derivative_filter_hz: spec
+                .derivative_filter_hz
+                .unwrap_or(10.0 * spec.kp / (2.0 * PI * spec.kd)),
+        }
+    }
+
+    /// The same axis with the negative stiffness `ks` N/m (linearised at another point).
+    pub fn with_negative_stiffness(&self, ks: f64) -> Self {
+        Self {
+            negative_stiffness: ks,
+            ..self.clone()
         }
     }
 
@@ -60,7 +80,8 @@ impl ThrustAxis {
         self.current_gain * self.kd / (2.0 * self.mass * self.natural_frequency())
     }
 
-    /// The closed loop from a disturbance force (N) to the axial displacement (m).
+    /// The analog closed loop from a disturbance force (N) to the axial displacement (m) and
+    /// the control current (A) (module doc).
     pub fn closed_loop(&self) -> Result<StateSpace, StateSpaceError> {
         let m = self.mass;
         let a = Mat::from_fn(2, 2, |i, j| match (i, j) {
@@ -70,43 +91,63 @@ impl ThrustAxis {
             _ => 0.0,
         });
         let b = Mat::from_fn(2, 1, |i, _| if i == 1 { 1.0 / m } else { 0.0 });
-        let c = Mat::from_fn(1, 2, |_, j| if j == 0 { 1.0 } else { 0.0 });
-        StateSpace::new(a, b, c, Mat::zeros(1, 1), None)?
+        let c = Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => 1.0,
+            (1, 0) => -self.kp,
+            (1, 1) => -self.kd,
+            _ => 0.0,
+        });
+        StateSpace::new(a, b, c, Mat::zeros(2, 1), None)?
             .with_state_names(&["z", "dz"])?
             .with_input_names(&["f_z"])?
-            .with_output_names(&["z"])
+            .with_output_names(&["z", "i"])
     }
 
-    /// Response to a force step of `force` N, sampled every `dt` s for `steps` steps
-    /// (exact: the zero-order hold of a constant input is exact).
+    /// The analog loop's response to a force step of `force` N, sampled every `dt` s for
+    /// `steps` steps (exact: the zero-order hold of a constant input is exact).
     pub fn step_response(
         &self,
         force: f64,
         dt: f64,
         steps: usize,
     ) -> Result<StepResponse, StateSpaceError> {
-        let d = self.closed_loop()?.c2d_zoh(dt)?;
-        let (phi, gam) = (d.a(), d.b());
-        let mut x = [0.0f64; 2];
-        let (mut t, mut z, mut i) = (
-            Vec::with_capacity(steps + 1),
-            Vec::with_capacity(steps + 1),
-            Vec::with_capacity(steps + 1),
-        );
-        for k in 0..=steps {
-            t.push(k as f64 * dt);
-            z.push(x[0]);
-            i.push(-(self.kp * x[0] + self.kd * x[1]));
-            let nx = [
-                phi[(0, 0)] * x[0] + phi[(0, 1)] * x[1] + gam[(0, 0)] * force,
-                phi[(1, 0)] * x[0] + phi[(1, 1)] * x[1] + gam[(1, 0)] * force,
-            ];
-            x = nx;
-        }
-        Ok(StepResponse {
-            time: t,
-            z,
-            current: i,
-        })
+        Ok(step_of(&self.closed_loop()?.c2d_zoh(dt)?, force, steps, 1))
     }
+}
+
+/// Displacement beyond which a diverging step response is cut, m: no thrust bearing has a
+/// gap of a metre, and the linear loop means nothing long before.
+pub const DIVERGED_M: f64 = 1.0;
+
+/// The response of the discrete loop `sys` (input: the force; outputs: `z`, `i`) to a force
+/// step of `force` N over `steps` samples, `x[k+1] = A x[k] + B f`, `y[k] = C x[k] + D f`,
+/// recorded every `every` samples; cut where `|z|` passes [`DIVERGED_M`].
+pub fn step_of(sys: &StateSpace, force: f64, steps: usize, every: usize) -> StepResponse {
+    let (a, b, c, d) = (sys.a(), sys.b(), sys.c(), sys.d());
+    let dt = sys.dt().unwrap_or(0.0);
+    let n = a.nrows();
+    let mut x = vec![0.0f64; n];
+    let cap = steps / every.max(1) + 1;
+    let mut r = StepResponse {
+        time: Vec::with_capacity(cap),
+        z: Vec::with_capacity(cap),
+        current: Vec::with_capacity(cap),
+    };
+    for k in 0..=steps {
+        let out =
+            |row: usize| (0..n).map(|j| c[(row, j)] * x[j]).sum::<f64>() + d[(row, 0)] * force;
+        let z = out(0);
+        if k % every.max(1) == 0 {
+            r.time.push(k as f64 * dt);
+            r.z.push(z);
+            r.current.push(out(1));
+        }
+        if z.is_nan() || z.abs() > DIVERGED_M {
+            break;
+        }
+        x = (0..n)
+            .map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>() + b[(i, 0)] * force)
+            .collect();
+    }
+    r
 }

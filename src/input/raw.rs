@@ -46,6 +46,9 @@ pub(crate) struct RawThrust {
     pub kp: S<f64>,
     pub kd: S<f64>,
     pub mass: Option<S<f64>>,
+    pub derivative_filter_hz: Option<S<f64>>,
+    pub air_gap: Option<S<f64>>,
+    pub bias_current: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -304,6 +304,12 @@ pub struct ThrustSpec {
     pub kd: f64,
     /// kg (None: the rotor's mass)
     pub mass: Option<f64>,
+    /// Hz: the DSP's derivative filter `ω_d/2π` (None: `10 k_p/(2π k_d)`)
+    pub derivative_filter_hz: Option<f64>,
+    /// m: the thrust bearing's axial air gap (the sag of a vertical rotor is compared with it)
+    pub air_gap: Option<f64>,
+    /// A: the thrust AMB's bias current (a vertical rotor's axis is linearised at its load)
+    pub bias_current: Option<f64>,
 }
 
 /// The numbers of the control design (`[controller.design]`): bands, goals and grids of the

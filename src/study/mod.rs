@@ -263,14 +263,42 @@ impl Study {
         Some(ThrustAxis::new(t, self.model().mass_properties().mass_kg))
     }
 
-    /// The thrust axis's natural frequency, frequency and step responses under a force step of
-    /// `step_n` N ([`thrust::ThrustResponse`]); None without a `[thrust]` table.
+    /// The thrust axis on the study's loop: the DSP of `[controller.chain]` (its rate as the
+    /// study set it, its rule and the elements of its common table), or the analog PD when the
+    /// loop is not sampled; a vertical rotor's weight on it ([`thrust::ThrustSetup`]).
+    pub fn thrust_setup(&self) -> Option<thrust::ThrustSetup> {
+        let t = self.spec.thrust.as_ref()?;
+        let axis = self.thrust()?;
+        let c = &self.spec.controller.radial.chain;
+        let dsp = c.sample_rate_hz.map(|f| thrust::ThrustDsp {
+            chain: crate::control::AxisChain::of_table(c),
+            sample_rate_hz: f,
+            discretisation: c.discretisation,
+        });
+        let vertical = self.spec.orientation == crate::input::Orientation::Vertical;
+        let static_point = vertical.then(|| {
+            crate::closedloop::thrust::weight::ThrustStaticPoint::new(
+                &axis,
+                t.air_gap,
+                t.bias_current,
+            )
+        });
+        Some(thrust::ThrustSetup {
+            axis,
+            dsp,
+            static_point,
+        })
+    }
+
+    /// The thrust axis's natural frequency, verdict, frequency and step responses under a
+    /// force step of `step_n` N ([`thrust::ThrustResponse`]) on [`Study::thrust_setup`]; None
+    /// without a `[thrust]` table.
     pub fn thrust_response(
         &self,
         step_n: f64,
     ) -> Option<Result<thrust::ThrustResponse, StudyError>> {
-        let axis = self.thrust()?;
-        Some(thrust::ThrustResponse::new(&self.spec.name, &axis, step_n).map_err(Into::into))
+        let setup = self.thrust_setup()?;
+        Some(thrust::ThrustResponse::new(&self.spec.name, &setup, step_n).map_err(Into::into))
     }
 
     /// The EROM identified from the FE model (once), refused if it does not reproduce the FE

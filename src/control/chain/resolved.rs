@@ -267,7 +267,7 @@ impl SignalChain {
 impl AxisChain {
     /// The elements of one AMB's table (`[controller.chain]` with its override): its lags, its
     /// delay (zero when absent), its Padé order.
-    fn of_table(c: &ChainSpec) -> Self {
+    pub(crate) fn of_table(c: &ChainSpec) -> Self {
         Self {
             amplifier_bandwidth_hz: c.amplifier_bandwidth_hz,
             sensor_bandwidth_hz: c.sensor_bandwidth_hz,

@@ -145,17 +145,18 @@ pub(super) fn thrust(c: &Checker, raw: &RawFile) -> R<Option<ThrustSpec>> {
         None => None,
         Some(t) => {
             let t = t.get_ref();
+            let opt =
+                |v: &Option<S<f64>>, key: &str| v.as_ref().map(|v| c.positive(v, key)).transpose();
             Some(ThrustSpec {
                 current_gain: c.positive(&t.current_gain, "thrust.current_gain")?,
                 negative_stiffness: c
                     .non_negative(&t.negative_stiffness, "thrust.negative_stiffness")?,
                 kp: c.positive(&t.kp, "thrust.kp")?,
                 kd: c.positive(&t.kd, "thrust.kd")?,
-                mass: t
-                    .mass
-                    .as_ref()
-                    .map(|m| c.positive(m, "thrust.mass"))
-                    .transpose()?,
+                mass: opt(&t.mass, "thrust.mass")?,
+                derivative_filter_hz: opt(&t.derivative_filter_hz, "thrust.derivative_filter_hz")?,
+                air_gap: opt(&t.air_gap, "thrust.air_gap")?,
+                bias_current: opt(&t.bias_current, "thrust.bias_current")?,
             })
         }
     })
