@@ -12,7 +12,7 @@
 use super::augmented::Augmented;
 use super::lqg::plant_part;
 use crate::erom::{Direction, LinearErom};
-use crate::linalg::care::lqr;
+use crate::linalg::care::Care;
 use crate::linalg::CareError;
 use crate::plant::velocity_state;
 use crate::statespace::{StateSpace, StateSpaceError};
@@ -66,7 +66,7 @@ pub fn design_lq(
     r: f64,
 ) -> Result<LqDesign, CareError> {
     let [a, b, q, rm] = lq_problem(aug, weights, weight, r);
-    let care = lqr(a.as_ref(), b.as_ref(), q.as_ref(), rm.as_ref())?;
+    let care = Care::solve(a.as_ref(), b.as_ref(), q.as_ref(), rm.as_ref())?;
     Ok(LqDesign {
         k: care.k,
         residual: care.residual,

@@ -51,8 +51,8 @@ use super::analysis::{magnitude, peak_in};
 use super::augmented::Augmented;
 pub use super::loop_check::{continuous_check, LoopCheck, DECAY_TOLERANCE};
 use super::lq::lqg_closed;
-use crate::linalg::care::lqr;
-use crate::linalg::dare::{solve_dare, DareError};
+use crate::linalg::care::Care;
+use crate::linalg::dare::{Dare, DareError};
 use crate::linalg::expm::try_expm;
 use crate::linalg::CareError;
 use crate::statespace::StateSpace;
@@ -123,7 +123,7 @@ pub fn kalman_filter(design: &Augmented, est: &Estimator) -> Result<Kalman, Care
     let shifted = Mat::from_fn(ap.ncols(), ap.nrows(), |i, j| {
         ap[(j, i)] + if i == j { alpha } else { 0.0 }
     });
-    let care = lqr(shifted.as_ref(), cp.transpose(), w.as_ref(), v.as_ref())?;
+    let care = Care::solve(shifted.as_ref(), cp.transpose(), w.as_ref(), v.as_ref())?;
     // care.k = V⁻¹ C P  →  L = (V⁻¹ C P)ᵀ = P Cᵀ V⁻¹
     Ok(Kalman {
         l: care.k.transpose().to_owned(),
@@ -192,7 +192,7 @@ pub fn discrete_kalman_filter(
     // Degree of stability: the DARE of e^{αT} Φ, its gain scaled back by e^{−αT}.
     let grow = (est.min_decay_per_s * t).exp();
     let phi_grown = phi.transpose() * grow;
-    let dare = solve_dare(phi_grown.as_ref(), cp.transpose(), wd.as_ref(), vd.as_ref())?;
+    let dare = Dare::solve(phi_grown.as_ref(), cp.transpose(), wd.as_ref(), vd.as_ref())?;
     let l = dare.k.transpose() / grow;
     let (phi_o, gamma_o) = predictor_of(&d, &cp, &l);
     Ok(DiscreteKalman {

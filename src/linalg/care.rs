@@ -35,34 +35,10 @@ use faer::linalg::solvers::Solve;
 use faer::{c64, Mat, MatRef, Scale, Side};
 
 use super::balance::{balance_hamiltonian, balanced_eigenvalues};
-use super::error::{
-    check_finite, check_shape, check_square, check_symmetric, CareError, LinalgError,
-};
+use super::error::{check_finite, CareError, LinalgError};
 use super::lyapunov::{lyapunov_balanced, sign_iteration, unstable_count};
-
-/// The stabilising solution of an algebraic Riccati equation, continuous ([`Care`]) or discrete
-/// ([`super::dare::Dare`]), with its state-feedback gain and how it was found; `S` tells how the
-/// stability of the closed loop `A − B K` was established.
-#[derive(Debug, Clone)]
-pub struct Riccati<S> {
-    /// X = Xᵀ ⪰ 0.
-    pub x: Mat<f64>,
-    /// The gain of u = −K x.
-    pub k: Mat<f64>,
-    /// The relative residual of the equation at X, in the original coordinates.
-    pub residual: f64,
-    /// Iterations of the method: the Hamiltonian sign function (CARE), doubling steps (DARE).
-    pub iterations: usize,
-    /// Newton corrections accepted after it: Newton–Kleinman (CARE), Hewer's (DARE).
-    pub newton_steps: usize,
-    /// The stability of `A − B K`.
-    pub closed_loop: S,
-}
-
-/// `A − B K` is Hurwitz: verified by the Lyapunov solve of the last Newton–Kleinman step (which
-/// fails on a closed loop that is not stable).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Hurwitz;
+use super::riccati::{symmetrised, Problem};
+pub use super::riccati::{Equation, Hurwitz, Riccati};
 
 /// Stabilising solution of the CARE: K = R⁻¹ Bᵀ X; the residual is
 /// ‖Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q‖_F / ‖Q‖_F (divided by ‖Aᵀ X + X A‖_F instead when Q = 0).
@@ -82,17 +58,19 @@ const AXIS_TOL: f64 = 1e-8;
 /// σ_min/σ_max of a PBH matrix below this counts as rank deficient.
 const RANK_TOL: f64 = 1e-8;
 
-/// Solves the CARE Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q = 0 for its stabilising solution.
-///
-/// Shapes: A n×n, B n×m, Q n×n, R m×m. Never panics on bad input; see [`CareError`].
-pub fn solve_care(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-) -> Result<Care, CareError> {
-    let (n, m) = check_riccati_inputs(a, b, q, r)?;
-    let q = symmetrised(q);
+impl Equation for Hurwitz {
+    type Error = CareError;
+
+    /// Solves the CARE Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q = 0 for its stabilising solution (module
+    /// doc; [`Care::solve`]).
+    fn solve_checked(p: Problem<'_>) -> Result<Care, CareError> {
+        solve_care(p)
+    }
+}
+
+/// The CARE of the checked `p` (module doc, steps 1–6).
+fn solve_care(p: Problem<'_>) -> Result<Care, CareError> {
+    let Problem { a, b, q, r, n, m } = p;
 
     // 1. Input scaling and G = B R⁻¹ Bᵀ.
     if (0..m).any(|i| r[(i, i)] <= 0.0) {
@@ -152,39 +130,9 @@ pub fn solve_care(
     })
 }
 
-/// The shapes (A n×n, B n×m, Q n×n, R m×m), finiteness and symmetry of Q and R that a Riccati
-/// equation needs; returns (n, m).
-pub(crate) fn check_riccati_inputs(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-) -> Result<(usize, usize), LinalgError> {
-    let n = check_square("A", a)?;
-    let m = b.ncols();
-    check_shape("B", b, (n, m))?;
-    check_shape("Q", q, (n, n))?;
-    check_shape("R", r, (m, m))?;
-    for (what, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
-        check_finite(what, mat)?;
-    }
-    check_symmetric("Q", q)?;
-    check_symmetric("R", r)?;
-    Ok((n, m))
-}
-
-/// Linear-quadratic regulator: [`solve_care`], named as control engineers say it. The optimal
-/// control of ẋ = A x + B u for ∫ xᵀ Q x + uᵀ R u dt is u = −K x.
-pub use solve_care as lqr;
-
 /// Nearest power of 2 to the positive `x` (in the log sense).
 fn pow2(x: f64) -> f64 {
     2f64.powi(x.log2().round() as i32)
-}
-
-/// (M + Mᵀ)/2.
-pub(crate) fn symmetrised(m: MatRef<'_, f64>) -> Mat<f64> {
-    Mat::from_fn(m.nrows(), m.ncols(), |i, j| 0.5 * (m[(i, j)] + m[(j, i)]))
 }
 
 /// Smallest eigenvalue of the symmetric `m` divided by its largest |eigenvalue| (0 for m = 0).
@@ -406,7 +354,7 @@ mod tests {
         // 2 a x − x² b²/r + q = 0 → x = r (a + √(a² + b² q / r)) / b².
         // a = 1 (unstable), b = 2, q = 3, r = 0.5: x = (1 + √25)/8 = 0.75. Tolerance 1e-15
         // relative: a 1×1 problem, rounding only.
-        let care = solve_care(
+        let care = Care::solve(
             mat([[1.0]]).as_ref(),
             mat([[2.0]]).as_ref(),
             mat([[3.0]]).as_ref(),
@@ -421,7 +369,7 @@ mod tests {
     fn double_integrator_closed_form() {
         // A = [[0,1],[0,0]], B = [0;1], Q = I, R = 1: X = [[√3, 1], [1, √3]], K = [1, √3].
         // Tolerance 1e-14 absolute: entries O(1), conditioning O(1).
-        let care = lqr(
+        let care = Care::solve(
             mat([[0.0, 1.0], [0.0, 0.0]]).as_ref(),
             mat([[0.0], [1.0]]).as_ref(),
             Mat::<f64>::identity(2, 2).as_ref(),
@@ -439,7 +387,7 @@ mod tests {
     fn no_inputs_reduces_to_lyapunov_and_empty_state_is_trivial() {
         // m = 0: G = 0 and the CARE is Aᵀ X + X A + Q = 0; for A = −1, Q = 2: X = 1. Tolerance
         // 1e-15: scalar arithmetic. n = 0: an empty solution, not a panic.
-        let care = solve_care(
+        let care = Care::solve(
             mat([[-1.0]]).as_ref(),
             Mat::<f64>::zeros(1, 0).as_ref(),
             mat([[2.0]]).as_ref(),
@@ -448,7 +396,7 @@ mod tests {
         .unwrap();
         assert!((care.x[(0, 0)] - 1.0).abs() < 1e-15 && care.k.nrows() == 0);
         let empty = Mat::<f64>::zeros(0, 0);
-        let care = solve_care(
+        let care = Care::solve(
             empty.as_ref(),
             Mat::<f64>::zeros(0, 1).as_ref(),
             empty.as_ref(),

@@ -36,8 +36,8 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef, Side};
 
 use super::balance::{balance_hamiltonian, balanced_eigenvalues};
-use super::care::{check_riccati_inputs, symmetrised, Riccati};
 use super::error::LinalgError;
+use super::riccati::{symmetrised, Equation, Problem, Riccati};
 
 /// Stabilising solution of the DARE: K = (R + Bᵀ X B)⁻¹ Bᵀ X A (u[k] = −K x[k]); the residual
 /// is ‖Aᵀ X A − X − Aᵀ X B K + Q‖_F / ‖X‖_F (0 for X = 0).
@@ -74,16 +74,18 @@ const MAX_STEPS: usize = 60;
 /// The stopping test on the relative change of H (a few ε: the floor of the rounding).
 const STOP_TOL: f64 = 4.0 * f64::EPSILON;
 
-/// Solves the DARE for its stabilising solution. Shapes: A n×n, B n×m, Q n×n, R m×m.
-/// Never panics on bad input; see [`DareError`].
-pub fn solve_dare(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-) -> Result<Dare, DareError> {
-    let (n, _) = check_riccati_inputs(a, b, q, r)?;
-    let q = symmetrised(q);
+impl Equation for Schur {
+    type Error = DareError;
+
+    /// Solves the DARE for its stabilising solution (module doc; [`Dare::solve`]).
+    fn solve_checked(p: Problem<'_>) -> Result<Dare, DareError> {
+        solve_dare(p)
+    }
+}
+
+/// The DARE of the checked `p` (module doc).
+fn solve_dare(p: Problem<'_>) -> Result<Dare, DareError> {
+    let Problem { a, b, q, r, n, .. } = p;
     let r = symmetrised(r);
     let llt = r
         .llt(Side::Lower)
@@ -329,7 +331,7 @@ mod tests {
         let c: f64 = r - a * a * r - q * b * b;
         let exact = (-c + (c * c + 4.0 * b * b * q * r).sqrt()) / (2.0 * b * b);
         let one = |v: f64| Mat::from_fn(1, 1, |_, _| v);
-        let s = solve_dare(
+        let s = Dare::solve(
             one(a).as_ref(),
             one(b).as_ref(),
             one(q).as_ref(),
@@ -367,7 +369,7 @@ mod tests {
             let q = c.transpose() * &c;
             let rr = random(m, m, &mut state);
             let r = &rr * rr.transpose() + Mat::<f64>::identity(m, m);
-            let s = solve_dare(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+            let s = Dare::solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
             assert!(s.residual <= 1e-10, "n = {n}: residual {:e}", s.residual);
             assert!(s.closed_loop.spectral_radius < 1.0);
             // X symmetric positive semi-definite.
@@ -389,7 +391,7 @@ mod tests {
         let bm = Mat::from_fn(2, 2, |i, j| if i == j { b / dd[i] } else { 0.0 });
         let qm = Mat::from_fn(2, 2, |i, j| if i == j { q * dd[i] * dd[i] } else { 0.0 });
         let rm = Mat::from_fn(2, 2, |i, j| if i == j { r } else { 0.0 });
-        let s = solve_dare(am.as_ref(), bm.as_ref(), qm.as_ref(), rm.as_ref()).unwrap();
+        let s = Dare::solve(am.as_ref(), bm.as_ref(), qm.as_ref(), rm.as_ref()).unwrap();
         for (i, di) in dd.iter().enumerate() {
             let want = exact * di * di;
             assert!((s.x[(i, i)] - want).abs() <= 1e-13 * want);
@@ -401,17 +403,17 @@ mod tests {
         let one = Mat::from_fn(1, 1, |_, _| 1.0);
         let neg = Mat::from_fn(1, 1, |_, _| -1.0);
         assert!(matches!(
-            solve_dare(one.as_ref(), one.as_ref(), one.as_ref(), neg.as_ref()),
+            Dare::solve(one.as_ref(), one.as_ref(), one.as_ref(), neg.as_ref()),
             Err(DareError::RNotPositiveDefinite)
         ));
         // An unstable mode the input cannot reach: no stabilising solution.
         let a = Mat::from_fn(2, 2, |i, j| if i == j { 2.0 } else { 0.0 });
         let b = Mat::from_fn(2, 1, |i, _| if i == 0 { 1.0 } else { 0.0 });
         let q = Mat::<f64>::identity(2, 2);
-        assert!(solve_dare(a.as_ref(), b.as_ref(), q.as_ref(), one.as_ref()).is_err());
+        assert!(Dare::solve(a.as_ref(), b.as_ref(), q.as_ref(), one.as_ref()).is_err());
         let nan = Mat::from_fn(1, 1, |_, _| f64::NAN);
         assert!(matches!(
-            solve_dare(nan.as_ref(), one.as_ref(), one.as_ref(), one.as_ref()),
+            Dare::solve(nan.as_ref(), one.as_ref(), one.as_ref(), one.as_ref()),
             Err(DareError::Linalg(_))
         ));
     }

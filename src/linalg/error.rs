@@ -56,7 +56,7 @@ pub enum LinalgError {
     },
 }
 
-/// Errors of the continuous algebraic Riccati solver [`crate::linalg::care::solve_care`].
+/// Errors of the continuous algebraic Riccati solver [`crate::linalg::care::Care::solve`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CareError {
     /// Shape, finiteness or a lower-level failure.

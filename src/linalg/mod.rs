@@ -17,5 +17,6 @@ pub mod jacobi;
 pub mod lstsq;
 pub mod lyapunov;
 pub mod memo;
+pub mod riccati;
 
 pub use error::{CareError, LinalgError};

@@ -2,7 +2,7 @@
 //! typed errors. Residuals here are recomputed independently of the library's own figure.
 
 use ambrotor::linalg::balance::balanced_eigenvalues;
-use ambrotor::linalg::care::{lqr, solve_care, Care};
+use ambrotor::linalg::care::Care;
 use ambrotor::linalg::lyapunov::{controllability_gramian, solve_lyapunov};
 use ambrotor::linalg::{CareError, LinalgError};
 use faer::linalg::solvers::Solve;
@@ -105,7 +105,7 @@ fn random_systems_5_50_200() {
             .filter(|l| l.re > 0.0)
             .count();
         assert!(unstable > 0, "n = {n}: open loop should be unstable");
-        let care = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+        let care = Care::solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
         assert_solution(&a, &b, &q, &r, &care, 1e-10);
     }
 }
@@ -176,7 +176,7 @@ fn badly_scaled_amb_plant() {
         .filter(|l| l.re > 0.0)
         .count();
     assert!(unstable > 0, "plant should be open-loop unstable");
-    let care = lqr(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+    let care = Care::solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
     assert_solution(&a, &b, &q, &r, &care, 1e-10);
 }
 
@@ -204,7 +204,7 @@ fn matches_scipy_solve_continuous_are() {
             json_mat(&f["r"]),
             json_mat(&f["x"]),
         );
-        let care = solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
+        let care = Care::solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref()).unwrap();
         let diff = (&care.x - &x_ref).norm_l2() / x_ref.norm_l2();
         assert!(diff < 1e-10, "{name}: ‖X − X_scipy‖/‖X_scipy‖ = {diff:e}");
         assert_solution(&a, &b, &q, &r, &care, 1e-12);
@@ -222,7 +222,7 @@ fn unstabilisable_pair_is_reported_with_its_mode() {
     // Mode +1 has no input: (A, B) is not stabilisable; the PBH test names λ = 1 (to 1e-12).
     let a = m([[1.0, 0.0], [0.0, -1.0]]);
     let b = m([[0.0], [1.0]]);
-    let err = solve_care(
+    let err = Care::solve(
         a.as_ref(),
         b.as_ref(),
         Mat::<f64>::identity(2, 2).as_ref(),
@@ -243,7 +243,7 @@ fn undetectable_pair_is_reported_with_its_mode() {
     // so the Hamiltonian has eigenvalues ±i. The PBH test names λ = i (to 1e-12).
     let a = m([[0.0, 1.0], [-1.0, 0.0]]);
     let b = m([[0.0], [1.0]]);
-    let err = solve_care(
+    let err = Care::solve(
         a.as_ref(),
         b.as_ref(),
         Mat::<f64>::zeros(2, 2).as_ref(),
@@ -264,7 +264,7 @@ fn bad_weights_and_inputs_are_typed_errors() {
     let b = m([[0.0], [1.0]]);
     let q = Mat::<f64>::identity(2, 2);
     let solve = |a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>| {
-        solve_care(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+        Care::solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
     };
     assert_eq!(
         solve(&a, &b, &q, &m([[-1.0]])).unwrap_err(),

@@ -16,7 +16,7 @@ use ambrotor::erom::{Erom, LinearErom};
 use ambrotor::fe::FeModel;
 use ambrotor::input::RotorSpec;
 use ambrotor::linalg::balance::balanced_eigenvalues;
-use ambrotor::linalg::care::lqr;
+use ambrotor::linalg::care::Care;
 use ambrotor::plant::{rotor_plant, PlantKind};
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -118,7 +118,7 @@ fn lqg_meets_the_targets_on_the_example() {
 fn riccati_residuals_of_regulator_and_filter() {
     let Example { spec, d, lin, .. } = example();
     let [a, b, q, r] = &d.synthesis.lq_problem;
-    let x = lqr(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
+    let x = Care::solve(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
         .unwrap()
         .x;
     let rinv = 1.0 / r[(0, 0)];

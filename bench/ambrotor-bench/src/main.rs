@@ -267,7 +267,7 @@ fn care(common: &Common) -> Result<Output> {
     };
     let (a, b, q, r) = (mat("A")?, mat("B")?, mat("Q")?, mat("R")?);
     let (care, times) = timed(common.repeat, || {
-        Ok(ambrotor::linalg::care::solve_care(
+        Ok(ambrotor::linalg::care::Care::solve(
             a.as_ref(),
             b.as_ref(),
             q.as_ref(),
@@ -293,7 +293,7 @@ fn care(common: &Common) -> Result<Output> {
             "closed_loop_max_real": cl_max,
             "n": a.nrows(),
         }),
-        method: "timed: ambrotor::linalg::care::solve_care (scaled Hamiltonian matrix sign function + Newton-Kleinman)".into(),
+        method: "timed: ambrotor::linalg::care::Care::solve (scaled Hamiltonian matrix sign function + Newton-Kleinman)".into(),
         excluded: "first call, reading the JSON",
         info: json!({"iterations": care.iterations, "newton_steps": care.newton_steps}),
     })

@@ -121,7 +121,7 @@ impl Designer<'_> {
         ]);
         let g = blocks([[gamma_c.to_owned()], [gamma_p * d_d]]);
         let [_, _, q, r] = self.dsp_lq_problem(aug, w)?;
-        crate::linalg::dare::solve_dare(f.as_ref(), g.as_ref(), (q * t).as_ref(), (r * t).as_ref())
+        crate::linalg::dare::Dare::solve(f.as_ref(), g.as_ref(), (q * t).as_ref(), (r * t).as_ref())
             .map_err(|source| DesignError::Dare {
                 what: "discrete LQ of the DSP",
                 source,
