@@ -33,7 +33,7 @@ pub use design::{
     WholeRotor,
 };
 pub use design::{design_of_synthesis, synthesis_on, SynthesisStage};
-pub use design::{DesignAnalyses, Synthesis};
+pub use design::{DesignAnalyses, LqgRecipe, Synthesis};
 pub use lq::{design_lq, elastic_weights, lq_problem, lqg_closed, LqDesign};
 pub use thrust::{StepResponse, ThrustAxis};
 pub use tuning::{pids_for, tune, TuningError};

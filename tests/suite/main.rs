@@ -59,6 +59,7 @@ mod paper_fig4;
 mod perf_instruction_set;
 mod plane_split;
 mod prepared_response;
+mod rates_sample_rate;
 mod rejection_example;
 mod remedy_lqg;
 mod report_counts;

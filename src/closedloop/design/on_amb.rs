@@ -147,7 +147,7 @@ impl Designer<'_> {
             }
             _ => return self.ideal_campbell(speeds_hz, ctrl, vib, with_crossings),
         };
-        let rotor = self.crossing_rotor(model, top)?;
+        let rotor = self.crossing_rotor(model, top, &self.chain)?;
         let seen = self.seen_poles(&rotor, speeds_hz, &law)?;
         let crossings = if with_crossings {
             self.criticals_of(&rotor, &seen, &law)?

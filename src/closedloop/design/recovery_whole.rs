@@ -100,7 +100,8 @@ impl Designer<'_> {
     /// gives them, without PID alone's crossings on the whole rotor (`machine` left empty):
     /// the LQ targets `targets` with what the weight search and the recovery need there, the
     /// crossing grid up to `top_hz` and the whole rotor ([`Designer::crossing_rotor`] over that
-    /// grid) on which the recovery judges each candidate filter. All that the LQ weight and
+    /// grid, of the loop on `chain`) on which the recovery judges each candidate filter on
+    /// that loop. All that the LQ weight and
     /// the Kalman filter read, for a caller that makes the controllers without the design's
     /// analyses (a simulation's set-up).
     pub fn synthesis_speeds(
@@ -108,11 +109,12 @@ impl Designer<'_> {
         model: &crate::fe::FeModel,
         targets: Vec<f64>,
         top_hz: f64,
+        chain: &SignalChain,
     ) -> Result<super::CriticalSpeeds, DesignError> {
         let mut crit = self.critical_speeds_at(targets)?;
         crit.grid_hz = self.crossing_grid(top_hz);
         let top = crit.grid_hz.iter().copied().fold(0.0, f64::max);
-        crit.rotor = Some(self.crossing_rotor(model, top)?);
+        crit.rotor = Some(self.crossing_rotor(model, top, chain)?);
         Ok(crit)
     }
 }

@@ -23,6 +23,7 @@ pub use super::whole_verdict::speed_runs;
 use super::{Acceptance, CriticalSpeeds, DesignError, Designer, GainTable, SpeedPoint};
 use crate::closedloop::analysis::ClosedLoopMode;
 use crate::closedloop::modal_plant::ModalRotor;
+use crate::control::SignalChain;
 use crate::fe::FeModel;
 use crate::modal::Whirl;
 use crate::statespace::StateSpace;
@@ -369,13 +370,19 @@ impl Designer<'_> {
 }
 
 impl Designer<'_> {
-    /// The whole rotor the crossings are found on: the FE rotor in every plane mode below twice
-    /// the cut-off of the whole-rotor verdicts ([`Designer::whole_rotor_cutoff_hz`]; at least
+    /// The whole rotor the crossings of the loop on `chain` are found on: the FE rotor in every
+    /// plane mode below twice the cut-off of the whole-rotor verdicts of that loop
+    /// ([`Designer::whole_rotor_cutoff_hz`]: its Nyquist frequency among them; at least
     /// the design model's modes and [`MODE_STEP`] more), the cut-off at least
     /// three times `top_hz`, so every mode that crosses 1× below it is kept with the modes
     /// above that load it statically.
-    pub fn crossing_rotor(&self, model: &FeModel, top_hz: f64) -> Result<ModalRotor, DesignError> {
-        let cutoff = self.whole_rotor_cutoff_hz(top_hz);
+    pub fn crossing_rotor(
+        &self,
+        model: &FeModel,
+        top_hz: f64,
+        chain: &SignalChain,
+    ) -> Result<ModalRotor, DesignError> {
+        let cutoff = self.whole_rotor_cutoff_hz(top_hz, chain);
         let limit = super::whole_rotor::MAX_PLANE_MODES.min(2 * model.n_nodes());
         let zeta = self.spec.erom.damping_ratio;
         let mut count = (2 + self.elastic.len() + MODE_STEP).min(limit);
@@ -447,7 +454,7 @@ impl Designer<'_> {
         speeds_hz: &[f64],
     ) -> Result<(Vec<MachineCritical>, ModalRotor), DesignError> {
         let top = speeds_hz.iter().copied().fold(0.0, f64::max);
-        let rotor = self.crossing_rotor(model, top)?;
+        let rotor = self.crossing_rotor(model, top, &self.chain)?;
         let pid = self.pid_as_run()?;
         let list = self.criticals_on(&rotor, speeds_hz, &|_| Ok(pid.clone()))?;
         Ok((list, rotor))

@@ -22,8 +22,9 @@
 //! the Nyquist frequency). PID + LQ feeds back the design model's full state, which the rotor
 //! does not have: its verdict stays the design model's, labelled ideal.
 //!
-//! *Converged in modes.* The required cut-off is the largest of the DSP's Nyquist frequency,
-//! the amplifier and sensor bandwidths, [`SPEED_MULTIPLE`] × the highest analysed speed and
+//! *Converged in modes.* The required cut-off is the largest of the Nyquist frequency of the
+//! rate the loop runs at (the file's, or another one asked for), the amplifier and sensor
+//! bandwidths, [`SPEED_MULTIPLE`] × the highest analysed speed and
 //! twice the highest mode of the design model. The model keeps every plane mode below twice
 //! that cut-off, then grows by [`MODE_STEP`] modes until adding them moves no closed-loop pole
 //! below the cut-off by more than [`CONVERGENCE_TOLERANCE`] of its modulus (at rest and at the
@@ -318,19 +319,20 @@ impl Designer<'_> {
         ])
     }
 
-    /// The cut-off the whole-rotor model must reach (module doc), Hz.
-    pub fn whole_rotor_cutoff_hz(&self, top_speed_hz: f64) -> f64 {
+    /// The cut-off the whole-rotor model of the loop on `chain` must reach (module doc), Hz:
+    /// the Nyquist frequency and the bandwidths are those of `chain`, the loop the verdict is
+    /// about, which is the designer's own [`Designer::chain`] or the same loop run at another
+    /// rate (a simulation's or an export's `--sample-rate`).
+    pub fn whole_rotor_cutoff_hz(&self, top_speed_hz: f64, chain: &SignalChain) -> f64 {
         let mut f = SPEED_MULTIPLE * top_speed_hz;
         let top_design = self.elastic.iter().map(|e| e.1).fold(0.0, f64::max) / (2.0 * PI);
         f = f.max(2.0 * top_design);
-        for l in &self.loops {
-            let c = &l.chain;
+        for c in &chain.axes {
             for v in [c.amplifier_bandwidth_hz, c.sensor_bandwidth_hz] {
                 f = f.max(v.unwrap_or(0.0));
             }
-            f = f.max(0.5 * l.sample_rate_hz.unwrap_or(0.0));
         }
-        f
+        f.max(0.5 * chain.sample_rate_hz.unwrap_or(0.0))
     }
 
     /// The largest relative move of the poles below `cutoff_hz` from `small` to `large`, at
@@ -369,7 +371,7 @@ impl Designer<'_> {
         top_hz: f64,
         dsp: &GainTable,
     ) -> Result<(ModalRotor, f64, f64), DesignError> {
-        let cutoff = self.whole_rotor_cutoff_hz(top_hz);
+        let cutoff = self.whole_rotor_cutoff_hz(top_hz, &self.chain);
         let zeta = self.spec.erom.damping_ratio;
         let limit = MAX_PLANE_MODES.min(2 * model.n_nodes());
         let mut count = (2 + self.elastic.len() + MODE_STEP).min(limit);

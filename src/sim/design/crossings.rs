@@ -69,7 +69,7 @@ impl ControlDesign {
         if grid.len() < 2 || !kinds.iter().any(|k| *k != ControllerKind::Lq) {
             return Ok(out);
         }
-        let rotor = designer.crossing_rotor(model, top)?;
+        let rotor = designer.crossing_rotor(model, top, &designer.chain)?;
         out.plane_modes = rotor.len();
         let inside = |v: Vec<MachineCritical>| -> Vec<MachineCritical> {
             (v.into_iter())

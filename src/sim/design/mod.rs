@@ -160,7 +160,7 @@ impl ControlDesign {
         let top = top_hz.unwrap_or(DESIGN_TOP_HZ).max(1.0);
         let targets = elastic_crossings(spec, model, top)?;
         let crit = if wanted.iter().any(|k| matches!(k, Lq | Lqg)) {
-            let crit = designer.synthesis_speeds(model, targets, top)?;
+            let crit = designer.synthesis_speeds(model, targets, top, chain)?;
             Known::Machine(Box::new(crit))
         } else {
             Known::Speeds(targets)
