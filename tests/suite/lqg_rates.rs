@@ -69,6 +69,7 @@ fn rebuilt(name: &str, factor: f64, dump: bool) -> (LoopPole, Value) {
     let [_, _, q, r] = d.dsp_lq_problem(&aug, weight).unwrap();
     let [_, _, wn, vn] = filter_problem(&aug, est);
     let t = d.chain.sample_time_s().unwrap();
+    let dare = d.discrete_lq(&aug, weight, &d.chain).unwrap();
     let kd = d.dsp_gain_on(&aug, weight, &d.chain).unwrap();
     let ld = discrete_kalman_filter(&aug, est, t).unwrap().l;
     let value = json!({
@@ -78,7 +79,8 @@ fn rebuilt(name: &str, factor: f64, dump: bool) -> (LoopPole, Value) {
         "a_p": rows(&a_p), "b_i": rows(&aug.b_i), "c_p": rows(&c_p),
         "q": rows(&q), "r": rows(&r), "w": rows(&wn), "v": rows(&vn),
         "alpha": est.min_decay_per_s,
-        "k": rows(&kd), "l_d": rows(&ld),
+        "k": rows(&kd), "l_d": rows(&ld), "x": rows(&dare.x),
+        "dare_residual": dare.residual, "dare_steps": [dare.iterations, dare.newton_steps],
         "growth_per_s": pole.growth_per_s, "frequency_hz": pole.frequency_hz,
         "damping_ratio": pole.damping_ratio,
     });
