@@ -9,13 +9,13 @@
 
 use ambrotor::closedloop::SpeedPoint;
 use ambrotor::control::ControllerKind;
-use ambrotor::erom::Erom;
 use ambrotor::fe::{dof, Dof};
 use ambrotor::input::{self, RotorSpec};
 use ambrotor::modal::ModalOptions;
-use ambrotor::plant::{rotor_plant_multibody, PlantKind};
-use ambrotor::study::Study;
-use errors::{file_error, input_error, lib_error, study_error};
+use ambrotor::plant::PlantKind;
+use ambrotor::sim::Scenario;
+use ambrotor::study::{SimulationRequest, SimulationStudy, Study};
+use errors::{file_error, input_error, study_error};
 use faer::MatRef;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -46,18 +46,6 @@ fn parts(v: &[faer::c64]) -> (Vec<f64>, Vec<f64>) {
     )
 }
 
-/// The runs of one scenario, one per controller.
-pub(crate) struct Runs {
-    pub summaries: Vec<(ControllerKind, ambrotor::sim::Summary)>,
-    pub steps: usize,
-    pub sample_rate_hz: f64,
-    pub duration_s: f64,
-    pub critical_speeds_hz: Vec<f64>,
-    /// Set when the file has no `[[unbalance]]` and the run took the default (as the CLI does
-    /// for every scenario but levitation): what was used.
-    pub default_unbalance: Option<String>,
-}
-
 /// The controllers named `pid`, `lq`, `lqg` (any case; [`ControllerKind`]'s `FromStr`); another
 /// name raises the input error `UnknownController`.
 pub(crate) fn controller_kinds(names: &[String]) -> PyResult<Vec<ControllerKind>> {
@@ -68,64 +56,45 @@ pub(crate) fn controller_kinds(names: &[String]) -> PyResult<Vec<ControllerKind>
         .map_err(|e| input_error(e, "UnknownController"))
 }
 
-/// One time simulation per controller (the library's `Summary`, as `ambrotor simulate --json`);
-/// `sample_rate_hz`: None for the file's (`[controller.chain] sample_rate_hz`, else 10 kHz).
+/// The scenario `"levitation"`, `"unbalance"` (at `speed_hz`) or `"runup"`; another name
+/// raises the input error `Scenario`.
+fn scenario_of(scenario: &str, speed_hz: Option<f64>) -> PyResult<Scenario> {
+    match (scenario, speed_hz) {
+        ("levitation", _) => Ok(Scenario::Levitation),
+        ("runup", _) => Ok(Scenario::Runup),
+        ("unbalance", Some(s)) if s.is_finite() && s >= 0.0 => {
+            Ok(Scenario::Unbalance { speed_hz: s })
+        }
+        ("unbalance", _) => Err(input_error("unbalance needs speed_hz ≥ 0", "Scenario")),
+        (other, _) => Err(input_error(
+            format!("unknown scenario {other:?} (levitation, unbalance, runup)"),
+            "Scenario",
+        )),
+    }
+}
+
+/// The study's time simulation of `scenario` under each controller of `kinds`
+/// ([`Study::simulate`], the run `ambrotor simulate` makes: the same request gives the same
+/// result); `sample_rate_hz`: None for the loop as built's (`[controller.chain]
+/// sample_rate_hz`, else 10 kHz).
 pub(crate) fn simulate(
     study: &Study,
     scenario: &str,
     speed_hz: Option<f64>,
     kinds: &[ControllerKind],
     sample_rate_hz: Option<f64>,
-) -> PyResult<Runs> {
-    use ambrotor::sim::{Scenario, SignalChain, SimError, Simulation};
-    let (spec, model) = (&study.spec, study.model());
-    let scenario = match (scenario, speed_hz) {
-        ("levitation", _) => Scenario::Levitation,
-        ("runup", _) => Scenario::Runup,
-        ("unbalance", Some(s)) if s.is_finite() && s >= 0.0 => Scenario::Unbalance { speed_hz: s },
-        ("unbalance", _) => return Err(input_error("unbalance needs speed_hz ≥ 0", "Scenario")),
-        (other, _) => {
-            return Err(input_error(
-                format!("unknown scenario {other:?} (levitation, unbalance, runup)"),
-                "Scenario",
-            ))
-        }
-    };
-    let mut chain = SignalChain::from_spec(spec).map_err(|e| lib_error(SimError::from(e)))?;
-    if let Some(f) = sample_rate_hz {
-        chain = chain.with_sample_rate(f);
+) -> PyResult<SimulationStudy> {
+    if kinds.is_empty() {
+        return Err(input_error(
+            "simulate: at least one controller",
+            "UnknownController",
+        ));
     }
-    let sample_rate_hz = chain
-        .dsp_rate_hz()
-        .map_err(|e| lib_error(SimError::from(e)))?;
-    // Only the controllers asked for are designed (a PID run designs no LQ or Kalman filter).
-    let mut sim = Simulation::for_controllers(spec, model, chain, kinds).map_err(lib_error)?;
-    let default_unbalance = if scenario == Scenario::Levitation {
-        None
-    } else {
-        sim.with_default_unbalance(spec, model).map_err(lib_error)?
-    };
-    let opt = sim.options(scenario);
-    // Passage is judged on each controller's closed-loop crossings of the loop as built, as
-    // `Study::simulate` does (a constant-speed run passes none).
-    (sim.design)
-        .search_crossings(spec, model, kinds, &opt.speed)
-        .map_err(lib_error)?;
-    let mut runs = Runs {
-        summaries: Vec::new(),
-        steps: 0,
+    let req = SimulationRequest {
         sample_rate_hz,
-        duration_s: opt.duration_s,
-        critical_speeds_hz: sim.design.critical_speeds_hz.clone(),
-        default_unbalance,
+        ..SimulationRequest::new(scenario_of(scenario, speed_hz)?, kinds.to_vec())
     };
-    for &kind in kinds {
-        let mut ctrl = sim.controller(kind).map_err(lib_error)?;
-        let r = sim.run(&mut ctrl, &opt, |_, _| {}).map_err(lib_error)?;
-        runs.summaries.push((kind, sim.summary(kind, &opt, &r)));
-        runs.steps = r.steps;
-    }
-    Ok(runs)
+    study.simulate(&req, |_, _, _| {}).map_err(study_error)
 }
 
 /// A rotor: the study of the validated description, its loop made the loop as built (the
@@ -291,10 +260,8 @@ impl NativeRotor {
 
     fn erom<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let summary = py
-            .allow_threads(|| {
-                Erom::identify(&self.study.spec, self.study.model()).and_then(|e| e.summary())
-            })
-            .map_err(lib_error)?;
+            .allow_threads(|| self.study.erom_summary())
+            .map_err(study_error)?;
         py_of(py, &summary)
     }
 
@@ -310,15 +277,12 @@ impl NativeRotor {
         } else {
             PlantKind::Mechanical
         };
-        let spec = &self.study.spec;
-        let ss = py
-            .allow_threads(|| {
-                let e = Erom::identify(spec, self.study.model())?;
-                rotor_plant_multibody(&e, spec, 2.0 * PI * speed_hz, kind)
-                    .map_err(ambrotor::closedloop::DesignError::from)
-                    .map_err(ambrotor::study::StudyError::from)
-            })
-            .map_err(lib_error)?;
+        // The radial plant `ambrotor statespace` prints (`Study::plant`, linearised from the
+        // multibody equations of the identified EROM).
+        let m = py
+            .allow_threads(|| self.study.plant(speed_hz, kind, false))
+            .map_err(study_error)?;
+        let ss = &m.plant;
         let d = PyDict::new(py);
         d.set_item("speed_hz", speed_hz)?;
         d.set_item("amb", amb)?;
@@ -379,19 +343,11 @@ impl NativeRotor {
         sample_rate_hz: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let kinds = controller_kinds(&controllers)?;
-        let runs = py
+        let r = py
             .allow_threads(|| simulate(&self.study, &scenario, speed_hz, &kinds, sample_rate_hz))?;
-        let d = PyDict::new(py);
-        for (c, summary) in &runs.summaries {
-            d.set_item(c.name(), py_of(py, summary)?)?;
-        }
-        if !runs.summaries.is_empty() {
-            d.set_item("steps", runs.steps)?;
-        }
-        d.set_item("sample_rate_hz", runs.sample_rate_hz)?;
-        d.set_item("duration_s", runs.duration_s)?;
-        d.set_item("critical_speeds_hz", runs.critical_speeds_hz)?;
-        if let Some(n) = runs.default_unbalance {
+        // The document `ambrotor simulate --json` prints, and the default unbalance's note.
+        let d = py_of(py, &r)?.downcast_into::<PyDict>()?;
+        if let Some(n) = &r.default_unbalance {
             d.set_item("note", n)?;
         }
         Ok(d)

@@ -109,7 +109,8 @@ pub fn run(text: &str, file: &str, overrides: &[(String, Scalar)], req: &Request
             "runup_default_unbalance".into(),
             Cell::Bool(runs.default_unbalance.is_some()),
         ));
-        for (c, s) in runs.summaries {
+        for run in &runs.runs.0 {
+            let (c, s) = (run.kind(), &run.summary);
             let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             row.push((
                 format!("runup_peak_m_{c}"),

@@ -148,9 +148,9 @@ def test_from_ross_has_ross_frequencies(name):
 
 
 def test_simulate_levitation_equals_cli(rotor, tmp_path):
-    """The time simulation from Python is the library's run, as the CLI prints it: lift-off of
-    the example from its backup bearings (tests/data/sim_tables.toml) with PID + LQG, a
-    fixed-step run: the same numbers to round-off (1e-9 leaves room for summation order)."""
+    """The time simulation from Python is the library's run, `Study::simulate`, which the CLI
+    prints: lift-off of the example from its backup bearings (tests/data/sim_tables.toml) with
+    PID + LQG, the same numbers bit for bit (the JSON's shortest round-trip floats)."""
     f = tmp_path / "seed_sim.toml"
     f.write_text(SEED.read_text() + "\n" + (ROOT / "tests" / "data" / "sim_tables.toml").read_text())
     r = ab.Rotor.from_file(f)
@@ -161,9 +161,8 @@ def test_simulate_levitation_equals_cli(rotor, tmp_path):
     assert s["sample_rate_hz"] == c["sample_rate_hz"] and s["duration_s"] == c["duration_s"]
     for k in ("touchdown", "current_saturated", "passed_critical_speeds_hz"):
         assert s["lqg"][k] == c["lqg"][k], k
-    np.testing.assert_allclose(s["lqg"]["max_current_a"], c["lqg"]["max_current_a"], rtol=1e-9)
-    np.testing.assert_allclose(
-        s["lqg"]["max_displacement_m"], c["lqg"]["max_displacement_m"], rtol=1e-9, atol=1e-15
-    )
+    np.testing.assert_array_equal(s["lqg"]["max_current_a"], c["lqg"]["max_current_a"])
+    np.testing.assert_array_equal(s["lqg"]["max_displacement_m"], c["lqg"]["max_displacement_m"])
+    assert s["critical_speeds_hz"] == c["critical_speeds_hz"] and s["steps"] == c["steps"]
     with pytest.raises(ab.AmbrotorError, match="unbalance needs speed_hz"):
         rotor.simulate("unbalance", controller="pid")

@@ -87,8 +87,8 @@ def test_threads_share_one_study(rigid):
 
 def test_runup_is_a_typed_result_equal_to_the_cli(tmp_path):
     """The example's PID run-up as a RunUp: arrays per sensor and AMB, the verdict in words;
-    the CLI's run of the same file is the same library call (1e-9 leaves room for summation
-    order, as the levitation test)."""
+    the CLI's run of the same file is the same library call (`Study::simulate`): equal bit for
+    bit."""
     r = ab.Rotor.from_file(SEED)
     run = r.runup(controller="pid")
     out = subprocess.run([cli(), "simulate", str(SEED), "runup", "--controller", "pid", "--json"],
@@ -96,8 +96,9 @@ def test_runup_is_a_typed_result_equal_to_the_cli(tmp_path):
     c = json.loads(out.stdout)
     pid = run.runs["pid"]
     assert isinstance(pid.max_displacement_m, np.ndarray) and pid.max_displacement_m.shape == (2,)
-    np.testing.assert_allclose(pid.max_displacement_m, c["pid"]["max_displacement_m"], rtol=1e-9)
-    np.testing.assert_allclose(pid.max_current_a, c["pid"]["max_current_a"], rtol=1e-9)
+    np.testing.assert_array_equal(pid.max_displacement_m, c["pid"]["max_displacement_m"])
+    np.testing.assert_array_equal(pid.max_current_a, c["pid"]["max_current_a"])
     assert pid.touchdown == c["pid"]["touchdown"] and pid.verdict == c["pid"]["verdict"]
     np.testing.assert_array_equal(run.critical_speeds_hz, c["critical_speeds_hz"])
     assert run.sample_rate_hz == c["sample_rate_hz"] and run.steps == c["steps"]
+

@@ -129,8 +129,8 @@ def test_rows_equal_single_runs_of_the_varied_files(tmp_path):
 
 def test_runup_row_equals_a_single_run(tmp_path):
     """A short run-up of the example (to 40 Hz at 80 Hz/s, PID; the file has no [[unbalance]]:
-    the CLI's G 2.5 default): the row is `Rotor.simulate` of the varied file, bit for bit, and
-    the CLI's `simulate` to 1e-9 (its recording differs: summation order)."""
+    the CLI's G 2.5 default): the row is `Rotor.simulate` of the varied file and the CLI's
+    `simulate` (one library call, `Study::simulate`), bit for bit."""
     vary = [("amb.*.bias_current", "rel_uniform:-0.05:0.05"), ("runup.end_hz", [40.0]),
             ("runup.rate_hz_per_s", [80.0])]
     r = sweep(SEED, vary, samples=2, seed=4, analyses=["runup"], controller="pid")
@@ -143,7 +143,7 @@ def test_runup_row_equals_a_single_run(tmp_path):
         assert row["touchdown_pid"] == s["touchdown"] and not row["ran_away_pid"]
         assert row["runup_default_unbalance"] == True  # noqa: E712 (numpy bool)
     c = run_cli("simulate", f, "runup", "--controller", "pid")["pid"]
-    np.testing.assert_allclose(row["runup_peak_m_pid"], max(c["max_displacement_m"]), rtol=1e-9)
+    assert row["runup_peak_m_pid"] == max(c["max_displacement_m"])
 
 
 def test_same_seed_same_table_on_1_2_4_workers_and_on_a_scheduler():

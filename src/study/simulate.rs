@@ -146,6 +146,8 @@ impl Study {
         }
         let (spec, model) = (&self.spec, self.model());
         let chain = self.signal_chain(req.sample_rate_hz)?;
+        // A rate the chain refuses is refused before anything is designed.
+        let sample_rate_hz = chain.dsp_rate_hz().map_err(crate::sim::SimError::from)?;
         let mut sim = Simulation::for_controllers(spec, model, chain.clone(), &req.controllers)?;
         let default_unbalance = match req.scenario {
             Scenario::Levitation => None,
@@ -173,7 +175,7 @@ impl Study {
             inner_step_s: last.inner_step_s,
             substeps: last.substeps,
             substeps_contact: last.substeps_contact,
-            sample_rate_hz: chain.dsp_rate_hz().map_err(crate::sim::SimError::from)?,
+            sample_rate_hz,
             chain,
             duration_s: opt.duration_s,
             critical_speeds_hz: sim.design.critical_speeds_hz.clone(),
