@@ -102,3 +102,17 @@ def test_runup_is_a_typed_result_equal_to_the_cli(tmp_path):
     np.testing.assert_array_equal(run.critical_speeds_hz, c["critical_speeds_hz"])
     assert run.sample_rate_hz == c["sample_rate_hz"] and run.steps == c["steps"]
 
+
+def test_a_simulation_computes_one_campbell_which_the_design_shares():
+    """`simulate` takes the rotor's open-loop Campbell diagram from the study's memo: the
+    process computes one diagram for the run, and a design over the default speeds (0 to 400
+    Hz) reads the same entry; their critical speeds are one set (bit for bit)."""
+    r = ab.Rotor.from_file(SEED)
+    p0 = r.computations()["process_campbell"]
+    s = r.simulate("levitation", controller="pid")
+    c = r.computations()
+    assert (c["campbell"], c["process_campbell"]) == (1, p0 + 1), c
+    d = r.design(SPEEDS)
+    c = r.computations()
+    assert (c["campbell"], c["process_campbell"], c["design"]) == (1, p0 + 1, 1), c
+    np.testing.assert_array_equal(s["critical_speeds_hz"], d.critical_speeds_hz)

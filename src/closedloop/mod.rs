@@ -26,10 +26,10 @@ pub use design::whole_rotor;
 pub use design::AmbCampbell;
 pub use design::MachineCriticals;
 pub use design::{
-    crossings, design, design_with, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict,
-    ClosedLoopCritical, ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions,
-    Designer, DspLaw, GainTable, LoopController, LoopParts, LqgRigidChange, PeakReduction, Remedy,
-    Response, ResponseKind, SampledCase, SpeedPoint, UnbalancePeak, VibrationDesign, WeightChoice,
+    crossings, design, gain_notes, lqg_sensitivity, Acceptance, AxisVerdict, ClosedLoopCritical,
+    ControllerVerdict, CriticalSpeeds, Design, DesignError, DesignOptions, Designer, DspLaw,
+    GainTable, LoopController, LoopParts, LqgRigidChange, PeakReduction, Remedy, Response,
+    ResponseKind, SampledCase, SpeedPoint, UnbalancePeak, VibrationDesign, WeightChoice,
     WholeRotor,
 };
 pub use design::{design_of_synthesis, synthesis_on, SynthesisStage};

@@ -37,7 +37,7 @@ pub use engine::{
 };
 pub use magnet::MagnetAxis;
 pub use rotor::NonlinearRotor;
-pub use scenario::{Levitation, Peak, Scenario, Simulation, Summary, DROP_FAULT_S};
+pub use scenario::{Controllers, Levitation, Peak, Scenario, Simulation, Summary, DROP_FAULT_S};
 pub use static_point::{AmbStatic, StaticPoint};
 pub use verdict::{BeyondBias, Drop, SteadyState};
 

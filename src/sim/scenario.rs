@@ -29,6 +29,7 @@ use crate::control::SignalChain;
 use crate::erom::{Erom, LinearErom};
 use crate::fe::FeModel;
 use crate::input::{Orientation, RotorSpec};
+use crate::modal::Campbell;
 
 pub use super::verdict::{Drop, Levitation, Peak, Summary};
 
@@ -49,6 +50,17 @@ pub enum Scenario {
         speed_hz: f64,
         deceleration_hz_per_s: Option<f64>,
     },
+}
+
+/// Where the controllers of a simulation come from.
+#[derive(Clone, Copy, Debug)]
+pub enum Controllers<'a> {
+    /// Those of a design of the same rotor file made before on its EROM (a study's,
+    /// [`ControlDesign::of_design`]).
+    OfDesign(&'a Erom, &'a Design),
+    /// Designed for the run ([`ControlDesign::with_controllers`]) on the rotor's open-loop
+    /// Campbell diagram ([`ControlDesign::rotor_campbell`]'s; a study's memo entry).
+    Designed(&'a Campbell),
 }
 
 /// A rotor file ready to simulate: the control design, the nonlinear rotor, the chain.
@@ -79,17 +91,39 @@ impl Simulation {
     }
 
     /// As [`Simulation::new`], designing beyond the PID only the controllers in `wanted`
-    /// ([`ControlDesign::with_controllers`]: a PID run designs no LQ gain or Kalman filter).
+    /// ([`ControlDesign::with_controllers`]: a PID run designs no LQ gain or Kalman filter), on
+    /// the rotor's open-loop Campbell diagram computed here ([`ControlDesign::rotor_campbell`]:
+    /// a simulation on its own; a study hands its own to [`Simulation::with`]).
     pub fn for_controllers(
         spec: &RotorSpec,
         model: &FeModel,
         chain: SignalChain,
         wanted: &[ControllerKind],
     ) -> Result<Self, SimError> {
+        chain.check()?;
+        let campbell = ControlDesign::rotor_campbell(spec, model)?;
+        Self::with(spec, model, chain, wanted, Controllers::Designed(&campbell))
+    }
+
+    /// The simulation of the rotor file under `controllers`, designing beyond the PID only the
+    /// controllers in `wanted`.
+    pub fn with(
+        spec: &RotorSpec,
+        model: &FeModel,
+        chain: SignalChain,
+        wanted: &[ControllerKind],
+        controllers: Controllers<'_>,
+    ) -> Result<Self, SimError> {
+        let campbell = match controllers {
+            Controllers::OfDesign(erom, d) => {
+                return Self::of_design(spec, model, (erom, d), chain, wanted)
+            }
+            Controllers::Designed(c) => c,
+        };
         let r = &spec.sim.runup;
         chain.check()?;
         let design =
-            ControlDesign::with_controllers(spec, model, None, r.end_hz, 20.0, &chain, wanted)?;
+            ControlDesign::with_controllers(spec, model, campbell, r.end_hz, 20.0, &chain, wanted)?;
         Self::around(spec, model, chain, design)
     }
 

@@ -78,7 +78,9 @@ impl Study {
     ) -> Result<ControllerExport, StudyError> {
         let chain = self.signal_chain(sample_rate_hz)?;
         let sample_rate_hz = chain.dsp_rate_hz().map_err(crate::sim::SimError::from)?;
-        let sim = Simulation::for_controllers(&self.spec, self.model(), chain, kinds)?;
+        let campbell = self.rotor_campbell()?;
+        let on = crate::sim::Controllers::Designed(&campbell);
+        let sim = Simulation::with(&self.spec, self.model(), chain, kinds, on)?;
         let controllers = (kinds.iter())
             .map(|&kind| (kind, self.exported(&sim, kind)))
             .collect();

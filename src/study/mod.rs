@@ -54,7 +54,8 @@ use crate::erom::{Erom, EromError, LinearErom};
 use crate::fe::FeModel;
 use crate::input::{RotorFileError, RotorSpec};
 use crate::modal::{Campbell, ModalError, ModalOptions, Modes, Whirl};
-use crate::sim::SimError;
+use crate::sim::design::DESIGN_TOP_HZ;
+use crate::sim::{Controllers, SimError};
 use memo::Memo;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
@@ -304,6 +305,14 @@ impl Study {
         self.campbell(&grid, &ModalOptions::default(), None)
     }
 
+    /// The open-loop Campbell diagram the controllers designed for a simulation take their
+    /// critical speeds from ([`crate::sim::ControlDesign::rotor_campbell`]'s: the design's over
+    /// [`DESIGN_TOP_HZ`]), the entry of [`Study::critical_speed_campbell`] a design over the
+    /// default speeds shares.
+    pub fn rotor_campbell(&self) -> Result<Arc<Campbell>, StudyError> {
+        self.critical_speed_campbell(&[0.0, DESIGN_TOP_HZ])
+    }
+
     /// The controller synthesis of the design over `speeds_hz` with the rotor file's options
     /// ([`synthesis_on`]: PID tuning, LQ weight, Kalman filter), computed once per speed grid;
     /// its LQ targets from [`Study::critical_speed_campbell`].
@@ -394,13 +403,21 @@ impl Study {
     }
 
     /// The run-up of the time simulation (see [`RunupStudy`]), its controllers designed for
-    /// the run; `progress(done, total)` per controller sample.
+    /// the run on [`Study::rotor_campbell`]; `progress(done, total)` per controller sample.
     pub fn runup(
         &self,
         opts: &RunupOptions,
         progress: impl FnMut(usize, usize),
     ) -> Result<RunupStudy, StudyError> {
-        Ok(RunupStudy::run(&self.spec, self.model(), opts, progress)?)
+        let campbell = self.rotor_campbell()?;
+        let c = Controllers::Designed(&campbell);
+        Ok(RunupStudy::run_of(
+            &self.spec,
+            self.model(),
+            c,
+            opts,
+            progress,
+        )?)
     }
 
     /// The run-up of the time simulation under the controllers of the design over `speeds_hz`
@@ -412,11 +429,11 @@ impl Study {
         opts: &RunupOptions,
         progress: impl FnMut(usize, usize),
     ) -> Result<RunupStudy, StudyError> {
-        let d = (self.erom()?, self.design(speeds_hz)?);
+        let c = Controllers::OfDesign(self.erom()?, self.design(speeds_hz)?);
         Ok(RunupStudy::run_of(
             &self.spec,
             self.model(),
-            Some(d),
+            c,
             opts,
             progress,
         )?)

@@ -12,12 +12,12 @@
 //! linearised sampled loop as built is unstable is marked so: its amplification factor is
 //! that of a transient, not of a resonance a stable machine would show).
 
-use crate::closedloop::Design;
-use crate::erom::Erom;
 use crate::fe::FeModel;
 use crate::input::{ControllerLaw, RotorSpec};
 use crate::sim::stability::spectral_radii;
-use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation, Summary};
+use crate::sim::{
+    ControllerKind, Controllers, Scenario, SignalChain, SimError, Simulation, Summary,
+};
 use crate::standards::api617::{amplification_factors, separation, ResponsePeak, SeparationCheck};
 use serde::Serialize;
 
@@ -224,7 +224,7 @@ pub struct RunupStudy {
     /// The AMBs (simulation order) and the air gap of each, m (None without a magnetic circuit).
     pub ambs: Vec<String>,
     pub amb_air_gaps_m: Vec<Option<f64>>,
-    /// The unbalance the run used when the rotor file gives none (see [`RunupStudy::run`]).
+    /// The unbalance the run used when the rotor file gives none (see [`RunupStudy::run_of`]).
     pub default_unbalance: Option<String>,
     /// The smallest AMB air gap, m (infinite when no AMB gives its magnetic circuit): a
     /// displacement beyond it would put the rotor on the pole faces (without backup bearings
@@ -284,24 +284,13 @@ impl RunupStudy {
         (self.rotor_only_speeds_hz.iter().copied()).filter(move |c| (lo..=hi).contains(c))
     }
 
-    /// The run-ups of the controllers of `opts`, designed for the run
-    /// ([`Simulation::for_controllers`]).
-    pub fn run(
-        spec: &RotorSpec,
-        model: &FeModel,
-        opts: &RunupOptions,
-        progress: impl FnMut(usize, usize),
-    ) -> Result<RunupStudy, SimError> {
-        Self::run_of(spec, model, None, opts, progress)
-    }
-
-    /// The run-ups of the controllers of `opts`, those of `design` (a design of the same rotor
-    /// file made before on its EROM, [`Simulation::of_design`]) when given, else designed for
-    /// the run.
+    /// The run-ups of the controllers of `opts` under `controllers`: those of a design of the
+    /// same rotor file made before on its EROM ([`Simulation::of_design`]), or designed for the
+    /// run on the rotor's Campbell diagram ([`Simulation::with`]).
     pub fn run_of(
         spec: &RotorSpec,
         model: &FeModel,
-        design: Option<(&Erom, &Design)>,
+        controllers: Controllers<'_>,
         opts: &RunupOptions,
         mut progress: impl FnMut(usize, usize),
     ) -> Result<RunupStudy, SimError> {
@@ -318,16 +307,13 @@ impl RunupStudy {
             chain = chain.with_sample_rate(f);
         }
         let sample_rate_hz = chain.dsp_rate_hz()?;
-        let mut sim = match design {
-            Some(d) => Simulation::of_design(spec, model, d, chain, &opts.controllers)?,
-            None => Simulation::for_controllers(spec, model, chain, &opts.controllers)?,
-        };
+        let mut sim = Simulation::with(spec, model, chain, &opts.controllers, controllers)?;
         let default_unbalance = sim.with_default_unbalance(spec, model)?;
         let mut opt = sim.options(Scenario::Runup);
         let file_rate = opt.speed.rate_hz_per_s;
         opt.speed.rate_hz_per_s *= opts.rate_factor;
         opt.duration_s = opt.speed.ramp_time().max(0.1);
-        if design.is_none() {
+        if matches!(controllers, Controllers::Designed(_)) {
             // Controllers designed here: their crossings on the loop as built in the ramp's range.
             (sim.design).search_crossings(spec, model, &opts.controllers, &opt.speed)?;
         }

@@ -18,8 +18,8 @@ use super::rejection::WINDOW_REVS;
 use super::steady::SteadyOneX;
 use super::{Study, StudyError};
 use crate::sim::{
-    ControllerKind, DigitalController, RunOptions, RunResult, Scenario, SignalChain, Simulation,
-    Summary,
+    ControllerKind, Controllers, DigitalController, RunOptions, RunResult, Scenario, SignalChain,
+    Simulation, Summary,
 };
 use serde::ser::SerializeMap;
 use serde::{Serialize, Serializer};
@@ -148,7 +148,9 @@ impl Study {
         let chain = self.signal_chain(req.sample_rate_hz)?;
         // A rate the chain refuses is refused before anything is designed.
         let sample_rate_hz = chain.dsp_rate_hz().map_err(crate::sim::SimError::from)?;
-        let mut sim = Simulation::for_controllers(spec, model, chain.clone(), &req.controllers)?;
+        let campbell = self.rotor_campbell()?;
+        let on = Controllers::Designed(&campbell);
+        let mut sim = Simulation::with(spec, model, chain.clone(), &req.controllers, on)?;
         let default_unbalance = match req.scenario {
             Scenario::Levitation => None,
             _ => sim.with_default_unbalance(spec, model)?,

@@ -356,8 +356,10 @@ fn one_controllers_failure_leaves_the_others() {
     let spec = parse_rotor(&seed_text(), "seed.toml").unwrap();
     let model = ambrotor::fe::FeModel::new(&spec);
     let chain = SignalChain::from_spec(&spec).unwrap();
-    let d = ControlDesign::with_controllers(&spec, &model, None, Some(100.0), 50.0, &chain, &[])
-        .unwrap();
+    let campbell = ControlDesign::rotor_campbell(&spec, &model).unwrap();
+    let d =
+        ControlDesign::with_controllers(&spec, &model, &campbell, Some(100.0), 50.0, &chain, &[])
+            .unwrap();
     assert!(!d.recovery.met && d.recovery.search.is_empty());
     let zoh = ambrotor::sim::Discretisation::Zoh;
     assert!(DigitalController::new(&d, ControllerKind::Pid, &chain, zoh).is_ok());

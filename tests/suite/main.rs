@@ -55,6 +55,7 @@ mod notch_export;
 mod notch_rejection;
 mod notch_remedy;
 mod one_loop;
+mod orch_simulate_counts;
 mod paper_fig4;
 mod perf_instruction_set;
 mod plane_split;

@@ -90,9 +90,11 @@ fn a_pid_run_designs_no_lq_or_kalman_filter() {
     let (spec, model) = (&s.spec, s.model());
     let chain = SignalChain::from_spec(spec).unwrap();
     let both = [ControllerKind::Lq, ControllerKind::Lqg];
+    let campbell = s.rotor_campbell().unwrap();
     let full =
-        ControlDesign::with_controllers(spec, model, None, None, 20.0, &chain, &both).unwrap();
-    let pid = ControlDesign::with_controllers(spec, model, None, None, 20.0, &chain, &[]).unwrap();
+        ControlDesign::with_controllers(spec, model, &campbell, None, 20.0, &chain, &both).unwrap();
+    let pid =
+        ControlDesign::with_controllers(spec, model, &campbell, None, 20.0, &chain, &[]).unwrap();
     for kind in [ControllerKind::Lq, ControllerKind::Lqg] {
         let f = pid.check(kind).unwrap_err();
         assert_eq!(f.stage, "not asked for", "{f}");

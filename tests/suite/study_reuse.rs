@@ -46,8 +46,9 @@ fn the_designs_controllers_are_the_simulations_own() {
     let kinds = [ControllerKind::Lq, ControllerKind::Lqg];
     let erom = s.erom().unwrap();
     let of = ControlDesign::of_design(spec, erom, d, None, 20.0, &chain, &kinds).unwrap();
-    let own =
-        ControlDesign::with_controllers(spec, model, None, None, 20.0, &chain, &kinds).unwrap();
+    let campbell = s.rotor_campbell().unwrap();
+    let own = ControlDesign::with_controllers(spec, model, &campbell, None, 20.0, &chain, &kinds)
+        .unwrap();
     assert!(of.failures.is_empty(), "{:?}", of.failures);
     assert_eq!(of.a_c, own.a_c);
     assert_eq!((&of.b_c, &of.c_c, &of.d_c), (&own.b_c, &own.c_c, &own.d_c));

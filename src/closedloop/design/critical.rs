@@ -10,13 +10,14 @@ use crate::fe::FeModel;
 use crate::input::RotorSpec;
 use crate::modal::{Campbell, ModalOptions};
 
-/// The design on an identified EROM, with explicit options: the synthesis
-/// ([`super::synthesis_on`]) and its analyses ([`super::design_of_synthesis`]) on the rotor-only
-/// Campbell diagram computed here on [`Designer::critical_speed_grid`] (a study computes it once
-/// and shares it). The critical speeds of the machine are the closed-loop crossings of the
-/// whole rotor per controller
+/// The design of a rotor file on its own (no study), with explicit options: the synthesis and
+/// its analyses ([`super::design_of_synthesis`]) on the rotor-only Campbell diagram computed
+/// here ([`Designer::critical_speed_campbell`]; a study computes it once in its memo and hands
+/// it to [`super::synthesis_on`]), asked for after the tuning (so that a rotor that cannot be
+/// tuned is refused for that before its Campbell diagram is computed). The critical speeds of
+/// the machine are the closed-loop crossings of the whole rotor per controller
 /// ([`DesignAnalyses::critical`](super::DesignAnalyses::critical)).
-pub fn design_with(
+pub(super) fn design_alone(
     spec: &RotorSpec,
     model: &FeModel,
     erom: &Erom,
@@ -24,8 +25,7 @@ pub fn design_with(
     options: &DesignOptions,
 ) -> Result<Design, DesignError> {
     let targets = || {
-        let grid = Designer::critical_speed_grid(options, speeds_hz);
-        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
+        let campbell = Designer::critical_speed_campbell(model, options, speeds_hz)?;
         Ok(Designer::elastic_critical_speeds(&campbell))
     };
     let stage = super::staged::synthesis_with(spec, model, erom, speeds_hz, options, targets)?;
@@ -110,16 +110,28 @@ impl Designer<'_> {
         campbell_grid(speed_max, options.critical_speed_step_hz)
     }
 
-    /// The LQ targets up to the top of `speeds_hz`: the elastic 1× crossings of the FE model's
-    /// Campbell diagram on [`Designer::critical_speed_grid`], with the PID responses there.
-    pub fn critical_speeds_hz(
-        &self,
+    /// The open-loop Campbell diagram on [`Designer::critical_speed_grid`] of `speeds_hz` (the
+    /// default modal options) whose elastic 1× crossings are the LQ targets of a design over
+    /// `speeds_hz`: what a design or a simulation on its own computes (a study keeps one per grid
+    /// in its memo, `Study::critical_speed_campbell`, and hands it to every caller).
+    pub fn critical_speed_campbell(
         model: &FeModel,
+        options: &DesignOptions,
         speeds_hz: &[f64],
-    ) -> Result<CriticalSpeeds, DesignError> {
-        let grid = Self::critical_speed_grid(&self.options, speeds_hz);
-        let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-        self.critical_speeds_at(Self::elastic_critical_speeds(&campbell))
+    ) -> Result<Campbell, DesignError> {
+        let grid = Self::critical_speed_grid(options, speeds_hz);
+        Ok(Campbell::compute(
+            model,
+            &grid,
+            &ModalOptions::default(),
+            None,
+        )?)
+    }
+
+    /// The LQ targets of an open-loop Campbell diagram on [`Designer::critical_speed_grid`]
+    /// (its elastic 1× crossings) with the PID responses there.
+    pub fn critical_speeds_of(&self, campbell: &Campbell) -> Result<CriticalSpeeds, DesignError> {
+        self.critical_speeds_at(Self::elastic_critical_speeds(campbell))
     }
 
     /// The speeds the closed-loop crossings are searched on: 0 to `top_hz` in steps of

@@ -63,7 +63,7 @@ pub use acceptance::{
 };
 pub use api617::UnbalancePeak;
 pub use api617_crossings::Api617Crossings;
-pub use critical::{design_with, CriticalSpeeds};
+pub use critical::CriticalSpeeds;
 pub use digital::{DspLaw, SampledCase};
 pub use lqg_remedy::LqgRecipe;
 pub use notes::gain_notes;
@@ -344,7 +344,7 @@ fn db(a: f64, b: f64) -> f64 {
 /// grid of the closed-loop Campbell diagram.
 pub fn design(spec: &RotorSpec, model: &FeModel, speeds_hz: &[f64]) -> Result<Design, DesignError> {
     let erom = Erom::identify_checked(spec, model)?;
-    design_with(spec, model, &erom, speeds_hz, &spec.controller.design)
+    critical::design_alone(spec, model, &erom, speeds_hz, &spec.controller.design)
 }
 
 impl<'a> Designer<'a> {

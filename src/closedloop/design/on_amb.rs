@@ -21,6 +21,7 @@ use super::{DesignError, Designer, SpeedPoint};
 use crate::closedloop::lq::lqg_closed;
 use crate::closedloop::lqg::{Estimator, RecoveryChoice};
 use crate::fe::FeModel;
+use crate::modal::Campbell;
 use crate::statespace::StateSpace;
 use serde::Serialize;
 
@@ -68,9 +69,10 @@ impl Designer<'_> {
         self.point(speed_hz, &a.closed(None))
     }
 
-    /// The design's vibration-controller stages up to `top_hz` (module doc).
-    pub fn vibration(&self, model: &FeModel, top_hz: f64) -> Result<VibrationDesign, DesignError> {
-        let crit = self.critical_speeds_hz(model, &[0.0, top_hz.max(1.0)])?;
+    /// The design's vibration-controller stages (module doc) at the elastic 1× crossings of
+    /// `campbell`, an open-loop Campbell diagram on [`Designer::critical_speed_grid`].
+    pub fn vibration(&self, campbell: &Campbell) -> Result<VibrationDesign, DesignError> {
+        let crit = self.critical_speeds_of(campbell)?;
         let weight = self.choose_weight(&crit)?.weight;
         let (_, band) = self.rigid_band(&self.augmented(0.0)?)?;
         let recovery = self.choose_recovery(&crit, weight, band, &self.chain)?;

@@ -31,7 +31,7 @@ use crate::control::{LeadLag, SensorFilter};
 use crate::erom::Erom;
 use crate::fe::FeModel;
 use crate::input::RotorSpec;
-use crate::modal::{Campbell, ModalOptions};
+use crate::modal::Campbell;
 use faer::Mat;
 use std::f64::consts::PI;
 
@@ -121,15 +121,25 @@ impl std::fmt::Display for ControllerFailure {
 }
 
 impl ControlDesign {
-    /// Runs the synthesis of `closedloop::design` over 0 to `top_hz` and the LQ gain and Kalman
-    /// filter on a grid of at most `step_hz` from 0 to `end_hz` (None: 1.15 × the highest
-    /// critical speed found, `top_hz` if there is none), the filter's recovery judged on the
-    /// sampled loop of `chain`. With PID + LQ or PID + LQG the critical speeds are the design's
-    /// (the elastic 1× crossings up to `top_hz`, None: [`DESIGN_TOP_HZ`], with the whole
-    /// rotor as built PID alone's crossings are found on, [`Designer::synthesis_speeds`]), and so
-    /// are the LQ weight and the recovery, judged on that whole rotor: the controllers of
-    /// `ambrotor design` over the same top speed. A PID run takes the same
-    /// critical speeds for its default end, without the whole-rotor crossings.
+    /// The open-loop Campbell diagram the controllers designed for a simulation take their
+    /// critical speeds from: the design's over [`DESIGN_TOP_HZ`]
+    /// ([`Designer::critical_speed_campbell`]). A study keeps it in its memo
+    /// (`Study::critical_speed_campbell`); a simulation on its own computes it here.
+    pub fn rotor_campbell(spec: &RotorSpec, model: &FeModel) -> Result<Campbell, DesignError> {
+        Designer::critical_speed_campbell(model, &spec.controller.design, &[0.0, DESIGN_TOP_HZ])
+    }
+
+    /// Runs the synthesis of `closedloop::design` over 0 to the top speed of `campbell` (the
+    /// rotor's open-loop Campbell diagram on [`Designer::critical_speed_grid`],
+    /// [`ControlDesign::rotor_campbell`]: a study's, computed once in its memo) and the LQ gain
+    /// and Kalman filter on a grid of at most `step_hz` from 0 to `end_hz` (None: 1.15 × the
+    /// highest critical speed found, that top speed if there is none), the filter's recovery
+    /// judged on the sampled loop of `chain`. With PID + LQ or PID + LQG the critical speeds
+    /// are the design's (the elastic 1× crossings of `campbell`, with the whole rotor as built
+    /// PID alone's crossings are found on, [`Designer::synthesis_speeds`]), and so are the LQ
+    /// weight and the recovery, judged on that whole rotor: the controllers of `ambrotor design`
+    /// over the same top speed. A PID run takes the same critical speeds for its default end,
+    /// without the whole-rotor crossings.
     ///
     /// Each controller stands or fails alone: a failed LQ or Kalman stage is kept in
     /// [`ControlDesign::failures`] (and [`ControlDesign::check`] refuses that controller), the
@@ -142,7 +152,7 @@ impl ControlDesign {
     pub fn with_controllers(
         spec: &RotorSpec,
         model: &FeModel,
-        top_hz: Option<f64>,
+        campbell: &Campbell,
         end_hz: Option<f64>,
         step_hz: f64,
         chain: &SignalChain,
@@ -154,11 +164,12 @@ impl ControlDesign {
         // responses, sensitivity): the same functions on the same inputs, so the same numbers.
         let erom = Erom::identify_checked(spec, model)?;
         let designer = Designer::new(spec, &erom, &spec.controller.design)?;
-        // The design's own critical speeds (over `design`'s default top speed): the LQ weight
-        // and the Kalman filter's recovery are then searched at the design's targets, judged on
-        // the same whole rotor, so the controller is the design's.
-        let top = top_hz.unwrap_or(DESIGN_TOP_HZ).max(1.0);
-        let targets = elastic_crossings(spec, model, top)?;
+        // The design's own critical speeds (over the diagram's top speed, by default the top
+        // `design` analyses, [`DESIGN_TOP_HZ`]): the LQ weight and the Kalman filter's
+        // recovery are then searched at the design's targets, judged on the same whole rotor,
+        // so the controller is the design's.
+        let top = campbell.speeds_hz.last().copied().unwrap_or(0.0).max(1.0);
+        let targets = Designer::elastic_critical_speeds(campbell);
         let crit = if wanted.iter().any(|k| matches!(k, Lq | Lqg)) {
             let crit = designer.synthesis_speeds(model, targets, top)?;
             Known::Machine(Box::new(crit))
@@ -326,18 +337,6 @@ fn grid_intervals(end_hz: f64, step_hz: f64) -> Result<usize, DesignError> {
         });
     }
     Ok((n as usize).max(1))
-}
-
-/// The elastic 1× crossings of the rotor's Campbell diagram up to `top_hz` on the design's
-/// grid ([`Designer::critical_speed_grid`]): the design's LQ targets over the same top speed.
-fn elastic_crossings(
-    spec: &RotorSpec,
-    model: &FeModel,
-    top_hz: f64,
-) -> Result<Vec<f64>, DesignError> {
-    let grid = Designer::critical_speed_grid(&spec.controller.design, &[0.0, top_hz]);
-    let campbell = Campbell::compute(model, &grid, &ModalOptions::default(), None)?;
-    Ok(Designer::elastic_critical_speeds(&campbell))
 }
 
 /// The highest retained free-free elastic frequency of an EROM, Hz.
