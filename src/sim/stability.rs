@@ -29,17 +29,18 @@
 //! `∂F/∂x` and gain `∂F/∂i` taken here by central differences (for the differential law at the
 //! centre `k_s (1 + (i_s/i_b)²)` and `k_i`, `i_b` the bias).
 
-use super::chain::sampled_plant;
 use super::controller::{ControllerKind, DigitalController};
 use super::design::ControlDesign;
 use super::scenario::Simulation;
 use super::SimError;
+use crate::closedloop::rejection::sampled_part;
 use crate::closedloop::sampled_loop::{self, DigitalLaw};
 use crate::erom::Direction;
 use crate::erom::LinearErom;
 use crate::input::RotorSpec;
 use crate::linalg::dense::solve_nonsingular;
 use crate::linalg::expm::expm;
+use crate::statespace::StateSpace;
 use faer::{c64, Mat};
 use std::f64::consts::PI;
 
@@ -90,7 +91,15 @@ fn transition_of(
     speed_hz: f64,
 ) -> Result<(Mat<f64>, usize), SimError> {
     let t = 1.0 / ctrl.sample_rate_hz;
-    let sp = sampled_plant(a_p, b_i, c_p, &ctrl.chain, t)?;
+    let na = b_i.ncols();
+    let part = StateSpace::new(
+        a_p.clone(),
+        b_i.clone(),
+        c_p.clone(),
+        Mat::zeros(na, na),
+        None,
+    )?;
+    let sp = sampled_part(&part, &ctrl.chain, t)?;
     let law = law_at(ctrl, speed_hz);
     let first = sp.plant_states.first().copied().unwrap_or(0);
     Ok((sampled_loop::transition(&sp, &law), first))

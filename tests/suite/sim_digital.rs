@@ -2,9 +2,10 @@
 //! the sampled plant with the signal chain, the `[controller.chain]` keys in the simulation and
 //! the JSON of a run-up.
 
+use ambrotor::closedloop::rejection::sampled_part;
+use ambrotor::closedloop::sampled_loop::SampledPlant;
 use ambrotor::fe::FeModel;
 use ambrotor::input::{parse_rotor, RotorSpec};
-use ambrotor::sim::chain::sampled_plant;
 use ambrotor::sim::stability::spectral_radii;
 use ambrotor::sim::{
     AxisChain, ControllerKind, DigitalController, Discretisation, SignalChain, Simulation,
@@ -12,6 +13,20 @@ use ambrotor::sim::{
 use ambrotor::statespace::StateSpace;
 use faer::Mat;
 use std::sync::OnceLock;
+
+/// The sampled plant of `ẋ = A x + B i`, `y = C x` with the chain's elements at `t` (the
+/// library's one sampled plant, its plant states located).
+fn sampled_plant(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    c: &Mat<f64>,
+    chain: &SignalChain,
+    t: f64,
+) -> Result<SampledPlant, ambrotor::closedloop::DesignError> {
+    let n = b.ncols();
+    let part = StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(n, n), None)?;
+    sampled_part(&part, chain, t)
+}
 
 fn seed_text() -> String {
     // The example without its DSP chain: these tests set the chain themselves.

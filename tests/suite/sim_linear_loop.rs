@@ -4,11 +4,12 @@
 //! one-sample transition matrix of `sim::stability`): a step of disturbance current at one
 //! axis, from rest, at a speed between two points of the gain schedule.
 
+use ambrotor::closedloop::rejection::sampled_part;
 use ambrotor::fe::FeModel;
 use ambrotor::input::parse_rotor;
-use ambrotor::sim::chain::sampled_plant;
 use ambrotor::sim::stability::{plant_at, transition};
 use ambrotor::sim::{ControllerKind, SignalChain, Simulation};
+use ambrotor::statespace::StateSpace;
 use faer::Mat;
 
 /// Both sides are the same linear recursion computed two ways (scalar loops against matrix
@@ -25,7 +26,15 @@ fn step_response_of_the_digital_loop_is_its_exact_discrete_response() {
     for kind in [ControllerKind::Pid, ControllerKind::Lq, ControllerKind::Lqg] {
         let mut ctrl = sim.controller(kind).unwrap();
         let t = 1.0 / ctrl.sample_rate_hz;
-        let sp = sampled_plant(&a_p, &b_i, &c_p, &ctrl.chain, t).unwrap();
+        let n = b_i.ncols();
+        let part = StateSpace::new(
+            a_p.clone(),
+            b_i.clone(),
+            c_p.clone(),
+            Mat::zeros(n, n),
+            None,
+        );
+        let sp = sampled_part(&part.unwrap(), &ctrl.chain, t).unwrap();
         let m = transition(&sim.design, &ctrl, speed_hz).unwrap();
         let (na, ns) = (ctrl.n_axes, sp.phi.nrows());
         let d = 0.01; // A, at axis 0
