@@ -87,8 +87,8 @@ def test_threads_share_one_study(rigid):
 
 def test_runup_is_a_typed_result_equal_to_the_cli(tmp_path):
     """The example's PID run-up as a RunUp: arrays per sensor and AMB, the verdict in words;
-    the CLI's run of the same file is the same library call (1e-9 leaves room for summation
-    order, as the levitation test)."""
+    the CLI's run of the same file is the same library call (`Study::simulate`): equal bit for
+    bit."""
     r = ab.Rotor.from_file(SEED)
     run = r.runup(controller="pid")
     out = subprocess.run([cli(), "simulate", str(SEED), "runup", "--controller", "pid", "--json"],
@@ -96,8 +96,23 @@ def test_runup_is_a_typed_result_equal_to_the_cli(tmp_path):
     c = json.loads(out.stdout)
     pid = run.runs["pid"]
     assert isinstance(pid.max_displacement_m, np.ndarray) and pid.max_displacement_m.shape == (2,)
-    np.testing.assert_allclose(pid.max_displacement_m, c["pid"]["max_displacement_m"], rtol=1e-9)
-    np.testing.assert_allclose(pid.max_current_a, c["pid"]["max_current_a"], rtol=1e-9)
+    np.testing.assert_array_equal(pid.max_displacement_m, c["pid"]["max_displacement_m"])
+    np.testing.assert_array_equal(pid.max_current_a, c["pid"]["max_current_a"])
     assert pid.touchdown == c["pid"]["touchdown"] and pid.verdict == c["pid"]["verdict"]
     np.testing.assert_array_equal(run.critical_speeds_hz, c["critical_speeds_hz"])
     assert run.sample_rate_hz == c["sample_rate_hz"] and run.steps == c["steps"]
+
+
+def test_a_simulation_computes_one_campbell_which_the_design_shares():
+    """`simulate` takes the rotor's open-loop Campbell diagram from the study's memo: the
+    process computes one diagram for the run, and a design over the default speeds (0 to 400
+    Hz) reads the same entry; their critical speeds are one set (bit for bit)."""
+    r = ab.Rotor.from_file(SEED)
+    p0 = r.computations()["process_campbell"]
+    s = r.simulate("levitation", controller="pid")
+    c = r.computations()
+    assert (c["campbell"], c["process_campbell"]) == (1, p0 + 1), c
+    d = r.design(SPEEDS)
+    c = r.computations()
+    assert (c["campbell"], c["process_campbell"], c["design"]) == (1, p0 + 1, 1), c
+    np.testing.assert_array_equal(s["critical_speeds_hz"], d.critical_speeds_hz)

@@ -18,8 +18,8 @@ use super::rejection::WINDOW_REVS;
 use super::steady::SteadyOneX;
 use super::{Study, StudyError};
 use crate::sim::{
-    ControllerKind, DigitalController, RunOptions, RunResult, Scenario, SignalChain, Simulation,
-    Summary,
+    ControllerKind, Controllers, DigitalController, RunOptions, RunResult, Scenario, SignalChain,
+    Simulation, Summary,
 };
 use serde::ser::SerializeMap;
 use serde::{Serialize, Serializer};
@@ -146,7 +146,11 @@ impl Study {
         }
         let (spec, model) = (&self.spec, self.model());
         let chain = self.signal_chain(req.sample_rate_hz)?;
-        let mut sim = Simulation::for_controllers(spec, model, chain.clone(), &req.controllers)?;
+        // A rate the chain refuses is refused before anything is designed.
+        let sample_rate_hz = chain.dsp_rate_hz().map_err(crate::sim::SimError::from)?;
+        let campbell = self.rotor_campbell()?;
+        let on = Controllers::Designed(&campbell);
+        let mut sim = Simulation::with(spec, model, chain.clone(), &req.controllers, on)?;
         let default_unbalance = match req.scenario {
             Scenario::Levitation => None,
             _ => sim.with_default_unbalance(spec, model)?,
@@ -173,7 +177,7 @@ impl Study {
             inner_step_s: last.inner_step_s,
             substeps: last.substeps,
             substeps_contact: last.substeps_contact,
-            sample_rate_hz: chain.dsp_rate_hz().map_err(crate::sim::SimError::from)?,
+            sample_rate_hz,
             chain,
             duration_s: opt.duration_s,
             critical_speeds_hz: sim.design.critical_speeds_hz.clone(),
