@@ -12,6 +12,18 @@ pub struct Verdicts<T> {
     pub lqg: T,
 }
 
+impl<T> Verdicts<T> {
+    /// The value of controller `kind`.
+    pub fn of(&self, kind: crate::control::ControllerKind) -> &T {
+        use crate::control::ControllerKind::*;
+        match kind {
+            Pid => &self.pid,
+            Lq => &self.lq,
+            Lqg => &self.lqg,
+        }
+    }
+}
+
 /// A rigid-band change at a critical speed.
 #[derive(Clone, Debug, Serialize)]
 pub struct RigidChange {
