@@ -82,6 +82,7 @@ mod static_operating_point;
 mod structural_damping;
 mod study_cache;
 mod study_reuse;
+mod texts_remedy_modes;
 mod touchdown_levitation;
 mod tuning_stability;
 mod ufu_amb_rig;
