@@ -6,7 +6,7 @@
 use super::analysis::{closed_loop_modes, distinct};
 use super::augmented::{Augmented, Axis, AxisPath};
 use crate::control::LeadLag;
-use crate::input::{PidSpec, RotorSpec};
+use crate::input::{Amb, PidSpec, RotorSpec};
 use crate::statespace::StateSpace;
 use faer::c64;
 use std::f64::consts::PI;
@@ -14,10 +14,12 @@ use std::f64::consts::PI;
 /// Why the tuning failed.
 #[derive(Debug, thiserror::Error)]
 pub enum TuningError {
-    #[error("the PID gain tuning did not reach the rigid-mode targets {targets:?} Hz (last: {last:?} Hz after {iterations} iterations, with the gains {gains:?} A/m, one per AMB; the loop's poles at rest with those gains: {poles}); give [controller.pid] gains")]
+    #[error("the PID gain tuning did not reach the rigid-mode targets {targets:?} Hz: {missed} (after {iterations} iterations, with the gains {gains:?} A/m, one per AMB; the loop's poles at rest with those gains: {poles}); give [controller.pid] gains")]
     NoConvergence {
         targets: [f64; 2],
         last: Vec<f64>,
+        /// Each target against the mode the last gains give, in words ([`missed_words`]).
+        missed: String,
         iterations: usize,
         /// The last gains tried, A/m.
         gains: Vec<f64>,
@@ -39,6 +41,24 @@ pub enum TuningError {
         pole_im: f64,
         cause: String,
     },
+    #[error("the PID gain tuning toward the rigid-mode targets {targets:?} Hz ends statically unstable at rest: at AMB {amb}, k_i K(0) = {ki_k0:.4e} N/m is not above k_s = {ks:.4e} N/m, so the bearing's negative stiffness exceeds the law's static stiffness and the rotor has no equilibrium (the gains {gains:?} A/m, one per AMB; the loop's poles at rest: {poles}). The rotor is held only with K(0) > k_s / k_i = {k0_needed:.4e} A/m at that AMB. {cause}")]
+    StaticallyUnstable {
+        targets: [f64; 2],
+        /// The first AMB where `k_i K(0) ≤ k_s`.
+        amb: String,
+        /// `k_i K(0)` there, N/m.
+        ki_k0: f64,
+        /// Its negative stiffness `k_s`, N/m.
+        ks: f64,
+        /// The static gain that would hold the rotor there, `k_s / k_i`, A/m.
+        k0_needed: f64,
+        /// The last gains tried, A/m.
+        gains: Vec<f64>,
+        /// The PID loop's poles at rest with those gains, in words.
+        poles: String,
+        /// Why the targets ask for it and what to change ([`lead_advice`]).
+        cause: String,
+    },
     #[error("{ambs} AMB(s) and {sensors} sensor(s): levitating the 4 rigid-body DOF (2 translations, 2 tilts) needs at least 2 AMBs and 2 sensors at distinct stations")]
     TooFewAxes { ambs: usize, sensors: usize },
 }
@@ -50,38 +70,14 @@ pub enum TuningError {
 /// depend on `k_i` (the tuned K scales as 1/k_i): with a lead ratio `|C(jω_t)| / C(0)` the static
 /// condition needs `m ω_t² > k_s (|C(jω_t)|/C(0) − 1)`, met above the frequency this finds.
 fn instability_cause(rotor: &RotorSpec, gains: &[f64], mass: f64, pole: c64) -> String {
-    let lead = LeadLag::new(
-        &PidSpec {
-            integral_time: None,
-            ..rotor.controller.pid.clone()
-        },
-        1.0,
-    );
-    let ratio = |f: f64| lead.transfer(c64::new(0.0, 2.0 * PI * f)).norm();
-    let m = mass / rotor.ambs.len().max(1) as f64;
     for (a, g) in rotor.ambs.iter().zip(gains) {
         if a.current_gain * g <= a.negative_stiffness {
-            let ks = a.negative_stiffness;
-            let met = |f: f64| m * (2.0 * PI * f).powi(2) > ks * (ratio(f) - 1.0);
-            let t = rotor.controller.pid.rigid_targets_hz[0];
-            let needed = (1..=400)
-                .map(|i| t * 1.02f64.powi(i))
-                .find(|&f| met(f))
-                .map_or(
-                    "no frequency below 2700× the target: lower the lead".to_string(),
-                    |f| format!("a lowest rigid-mode target above about {f:.0} Hz"),
-                );
             return format!(
-                "at AMB {}, k_i K = {:.3e} N/m is not above k_s = {:.3e} N/m (the static condition). \
-                 The targets ask for k_i K |C(jω)| ≈ k_s + m ω² at the rigid mode, and this lead-lag \
-                 has |C(jω)|/C(0) = {:.1} at {t} Hz, so its static stiffness stays below k_s whatever \
-                 k_i is (the tuned K scales as 1/k_i). Change one of: {needed}; less lead \
-                 (pid.alpha1, pid.alpha2 nearer 1, or pid.t1, pid.t2 smaller); a lower k_s (bias \
-                 current)",
+                "at AMB {}, k_i K = {:.3e} N/m is not above k_s = {:.3e} N/m (the static condition). {}",
                 a.name,
                 a.current_gain * g,
-                ks,
-                ratio(t),
+                a.negative_stiffness,
+                lead_advice(rotor, mass, a.negative_stiffness),
             );
         }
     }
@@ -92,6 +88,77 @@ fn instability_cause(rotor: &RotorSpec, gains: &[f64], mass: f64, pole: c64) -> 
          pid.alpha2) or the targets",
         pole.im.abs() / (2.0 * PI)
     )
+}
+
+/// Why a tuning toward the targets keeps the static stiffness `k_i K` below an AMB's `k_s`
+/// (rotor mass `mass`), and what to change ([`instability_cause`]'s reasoning).
+fn lead_advice(rotor: &RotorSpec, mass: f64, ks: f64) -> String {
+    let lead = LeadLag::new(
+        &PidSpec {
+            integral_time: None,
+            ..rotor.controller.pid.clone()
+        },
+        1.0,
+    );
+    let ratio = |f: f64| lead.transfer(c64::new(0.0, 2.0 * PI * f)).norm();
+    let m = mass / rotor.ambs.len().max(1) as f64;
+    let met = |f: f64| m * (2.0 * PI * f).powi(2) > ks * (ratio(f) - 1.0);
+    let t = rotor.controller.pid.rigid_targets_hz[0];
+    let needed = (1..=400)
+        .map(|i| t * 1.02f64.powi(i))
+        .find(|&f| met(f))
+        .map_or(
+            "no frequency below 2700× the target: lower the lead".to_string(),
+            |f| format!("a lowest rigid-mode target above about {f:.0} Hz"),
+        );
+    format!(
+        "The targets ask for k_i K |C(jω)| ≈ k_s + m ω² at the rigid mode, and this lead-lag \
+         has |C(jω)|/C(0) = {:.1} at {t} Hz, so its static stiffness stays below k_s whatever \
+         k_i is (the tuned K scales as 1/k_i). Change one of: {needed}; less lead \
+         (pid.alpha1, pid.alpha2 nearer 1, or pid.t1, pid.t2 smaller); a lower k_s (bias \
+         current)",
+        ratio(t),
+    )
+}
+
+/// The first AMB at which the lead-lag with `gains` (one per AMB) is statically unstable at
+/// rest, with its gain: its static stiffness `k_i K(0)` (`K(0)` the gain, the lead-lag's sections
+/// being 1 at `s = 0`) not above the negative stiffness `k_s`, so `m ẍ = (k_s − k_i K(0)) x` has
+/// no restoring force. None with an integral action (`K(0)` unbounded) or when `k_i K(0) > k_s`
+/// at every AMB.
+fn static_shortfall<'r>(rotor: &'r RotorSpec, gains: &[f64]) -> Option<(&'r Amb, f64)> {
+    if rotor.controller.pid.integral_time.is_some() {
+        return None;
+    }
+    rotor
+        .ambs
+        .iter()
+        .zip(gains.iter().copied())
+        .find(|(a, g)| a.current_gain * g <= a.negative_stiffness)
+}
+
+/// Each target against the closed-loop mode the last gains give, `the 1st rigid mode at 22.24 Hz,
+/// 2.76 Hz (11.0 %) below its 25.0 Hz target`.
+fn missed_words(targets: [f64; 2], last: &[f64]) -> String {
+    let words: Vec<String> = targets
+        .iter()
+        .zip(last)
+        .enumerate()
+        .map(|(i, (t, f))| {
+            let side = if f < t { "below" } else { "above" };
+            format!(
+                "the {} rigid mode at {f:.2} Hz, {:.2} Hz ({:.1} %) {side} its {t:.1} Hz target",
+                ["1st", "2nd"][i],
+                (f - t).abs(),
+                100.0 * (f - t).abs() / t
+            )
+        })
+        .collect();
+    if words.is_empty() {
+        "no rigid mode found".to_string()
+    } else {
+        words.join("; ")
+    }
 }
 
 /// The poles of the PID loop at rest with `gains`, oscillating ones once (positive imaginary
@@ -221,6 +288,56 @@ fn newton_step(jac: &[Vec<f64>], r: &[f64], n_gains: usize) -> Option<Vec<f64>> 
     }
 }
 
+/// What a failed tuning says: the loop it tuned and the rotor's AMBs.
+struct Failure<'a> {
+    plant: &'a StateSpace,
+    axes: &'a [Axis],
+    paths: &'a PathsFor<'a>,
+    rotor: &'a RotorSpec,
+    mass: f64,
+}
+
+impl Failure<'_> {
+    /// The loop at rest with `gains` statically unstable at an AMB ([`static_shortfall`]).
+    fn statically(&self, gains: &[f64]) -> Option<TuningError> {
+        let (a, g) = static_shortfall(self.rotor, gains)?;
+        Some(TuningError::StaticallyUnstable {
+            targets: self.rotor.controller.pid.rigid_targets_hz,
+            amb: a.name.clone(),
+            ki_k0: a.current_gain * g,
+            ks: a.negative_stiffness,
+            k0_needed: a.negative_stiffness / a.current_gain,
+            gains: gains.to_vec(),
+            poles: poles_text(self.plant, self.axes, self.paths, gains),
+            cause: lead_advice(self.rotor, self.mass, a.negative_stiffness),
+        })
+    }
+
+    /// No two rigid modes to tune with `gains`: statically unstable, else [`TuningError::NoModes`].
+    fn no_modes(&self, gains: &[f64]) -> TuningError {
+        self.statically(gains)
+            .unwrap_or_else(|| TuningError::NoModes {
+                poles: poles_text(self.plant, self.axes, self.paths, gains),
+                gains: gains.to_vec(),
+            })
+    }
+
+    /// The targets not reached, the last modes `last` with `gains` after `iterations`:
+    /// statically unstable, else [`TuningError::NoConvergence`].
+    fn no_convergence(&self, last: Vec<f64>, gains: &[f64], iterations: usize) -> TuningError {
+        let targets = self.rotor.controller.pid.rigid_targets_hz;
+        self.statically(gains)
+            .unwrap_or_else(|| TuningError::NoConvergence {
+                targets,
+                missed: missed_words(targets, &last),
+                last,
+                iterations,
+                poles: poles_text(self.plant, self.axes, self.paths, gains),
+                gains: gains.to_vec(),
+            })
+    }
+}
+
 /// Tunes the gains on the AMB plant at rest, the loop of each gain vector being `paths(gains)`
 /// (the paper's filter and eq. 27, with the signal chain when the rotor file gives one).
 pub fn tune(
@@ -242,22 +359,16 @@ pub fn tune(
     };
     let mut last = vec![];
     let gains_of = |x: &[f64]| -> Vec<f64> { x.iter().map(|v| v.exp()).collect() };
-    let no_modes = |x: &[f64]| {
-        let gains = gains_of(x);
-        TuningError::NoModes {
-            poles: poles_text(plant_at_rest, axes, paths, &gains),
-            gains,
-        }
+    let why = Failure {
+        plant: plant_at_rest,
+        axes,
+        paths,
+        rotor,
+        mass,
     };
+    let no_modes = |x: &[f64]| why.no_modes(&gains_of(x));
     let failed = |last: Vec<f64>, x: &[f64], iterations: usize| {
-        let gains = gains_of(x);
-        TuningError::NoConvergence {
-            targets,
-            last,
-            iterations,
-            poles: poles_text(plant_at_rest, axes, paths, &gains),
-            gains,
-        }
+        why.no_convergence(last, &gains_of(x), iterations)
     };
     for it in 0..60 {
         let r = eval(&x).ok_or_else(|| no_modes(&x))?;
@@ -300,4 +411,20 @@ pub fn tune(
         }
     }
     Err(failed(last, &x, 60))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::missed_words;
+
+    /// Each target with its mode, the gap in hertz and in per cent of the target, and its side.
+    #[test]
+    fn a_missed_target_is_said_with_its_shortfall() {
+        let w = missed_words([25.0, 45.0], &[22.24, 51.03]);
+        assert_eq!(
+            w,
+            "the 1st rigid mode at 22.24 Hz, 2.76 Hz (11.0 %) below its 25.0 Hz target; the 2nd \
+             rigid mode at 51.03 Hz, 6.03 Hz (13.4 %) above its 45.0 Hz target"
+        );
+    }
 }

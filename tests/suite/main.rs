@@ -83,6 +83,7 @@ mod structural_damping;
 mod study_cache;
 mod study_reuse;
 mod texts_remedy_modes;
+mod texts_tuning_static;
 mod touchdown_levitation;
 mod tuning_stability;
 mod ufu_amb_rig;
