@@ -29,7 +29,7 @@
 use super::constraints::{
     mass_inertia_rows, polar_rows, reference_body, solve_rows, spring_matrix, Constraint,
 };
-use super::stations::station_names;
+use super::stations::{candidate_stations, station_names};
 use crate::fe::{FeModel, MassProperties};
 use crate::input::RotorSpec;
 use crate::modal::{ModalError, PlaneModes};
@@ -70,6 +70,18 @@ pub enum EromError {
         what: &'static str,
         value: f64,
         unit: &'static str,
+    },
+    #[error("the EROM's default stations z = {tried:?} m (the ends, AMBs, sensors and disks) fail with {modes} elastic modes: {cause}. {suggestion}")]
+    DefaultStations {
+        /// The default stations, m.
+        tried: Vec<f64>,
+        modes: usize,
+        /// Why they fail.
+        cause: Box<EromError>,
+        /// The first candidate set that works (None: none of them).
+        working: Option<Vec<f64>>,
+        /// The suggestion in words: the set to write, or the candidates tried.
+        suggestion: String,
     },
 }
 
@@ -136,15 +148,27 @@ impl Erom {
             .clone()
             .unwrap_or_else(|| super::default_stations(spec));
         let names = station_names(&z, spec.erom.names.as_deref());
-        Self::identify_with(model, n, &z, &names, spec.erom.damping_ratio)
+        match Self::identify_with(model, n, &z, &names, spec.erom.damping_ratio) {
+            Err(e @ (EromError::NonPhysical { .. } | EromError::Singular { .. }))
+                if spec.erom.stations.is_none() =>
+            {
+                Err(default_failed(spec, model, z, e))
+            }
+            r => r,
+        }
     }
 
     /// [`Erom::identify`], refused if it does not reproduce the FE frequencies at rest within
     /// `[erom] max_frequency_error` ([`Erom::check_frequencies`]): what a design builds on.
     pub fn identify_checked(spec: &RotorSpec, model: &FeModel) -> Result<Self, EromError> {
         let erom = Self::identify(spec, model)?;
-        erom.check_frequencies(spec.erom.max_frequency_error)?;
-        Ok(erom)
+        match erom.check_frequencies(spec.erom.max_frequency_error) {
+            Err(e) if spec.erom.stations.is_none() => {
+                let z = erom.elements.iter().map(|e| e.z_m).collect();
+                Err(default_failed(spec, model, z, e))
+            }
+            r => r.map(|_| erom),
+        }
     }
 
     /// The natural frequencies at rest of the FE modes retained and of the linear EROM, Hz, mode
@@ -258,6 +282,51 @@ impl Erom {
     /// Number of retained elastic modes per plane.
     pub fn n_modes(&self) -> usize {
         self.modes.len()
+    }
+}
+
+/// The failure `cause` of the default stations `tried`, with the first of the candidate sets
+/// ([`candidate_stations`]) that works: identified with a physical reference body and every
+/// retained mode's frequency at rest within `[erom] max_frequency_error`.
+fn default_failed(
+    spec: &RotorSpec,
+    model: &FeModel,
+    tried: Vec<f64>,
+    cause: EromError,
+) -> EromError {
+    let n = spec.erom.modes;
+    let candidates = candidate_stations(spec, &model.mesh.nodes, n);
+    let works = |z: &Vec<f64>| {
+        let names = station_names(z, None);
+        Erom::identify_with(model, n, z, &names, spec.erom.damping_ratio)
+            .and_then(|e| e.check_frequencies(spec.erom.max_frequency_error))
+            .is_ok()
+    };
+    let working = candidates.iter().find(|z| works(z)).cloned();
+    let suggestion =
+        match &working {
+            Some(z) => format!(
+            "Stations that work (the first of {} candidate sets tried: the rotor's masses with \
+             their gaps split, then evenly spaced; positive reference body, frequencies within \
+             max_frequency_error): write `[erom] stations = [{}]` in the rotor file",
+            candidates.len(),
+            z.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(", ")
+        ),
+            None => format!(
+            "None of {} candidate sets (the rotor's masses with their gaps split, evenly spaced \
+             sets of {} to {} stations) works either: give `[erom] stations = [...]` (distinct \
+             stations spread over the rotor), or fewer [erom] modes",
+            candidates.len(),
+            n + 2,
+            2 * n + 4
+        ),
+        };
+    EromError::DefaultStations {
+        tried,
+        modes: n,
+        cause: Box::new(cause),
+        working,
+        suggestion,
     }
 }
 
