@@ -4,17 +4,19 @@
 //! 10-12) and the data.
 
 use super::args::float_cells;
-use super::campbell::parse_range;
 use super::common::{rows, spinner, wrote, Output};
 mod acceptance;
 pub mod equivalent;
+mod speeds;
 pub(crate) mod stability;
 
 use acceptance::acceptance_table;
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint, WholeRotor};
 use ambrotor::control::LoopAsBuilt;
+use ambrotor::input::RotorSpec;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Figure, Style};
+use ambrotor::study::stability::design_speeds_for;
 use ambrotor::study::{ControllerBode, DesignSummary, EquivalentSets, Study};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
@@ -23,9 +25,10 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     /// Rotor file (TOML) with [[amb]], [[sensor]] and optionally [controller] tables.
     pub rotor: PathBuf,
-    /// Speed range of the closed-loop analysis START:STOP:COUNT, Hz.
-    #[arg(long, default_value = "0:400:41")]
-    pub speeds: String,
+    /// Speed range of the closed-loop analysis START:STOP:COUNT, Hz [default: 0 to the larger of
+    /// 400 Hz and 1.2 × `[operating] max_speed_hz`, every 10 Hz: 0:400:41 below 333 Hz]
+    #[arg(long)]
+    pub speeds: Option<String>,
     #[command(flatten)]
     pub as_built: LoopArg,
     #[command(flatten)]
@@ -54,11 +57,11 @@ pub fn study_as_built(path: &Path, analog: bool) -> Result<(Study, LoopAsBuilt)>
 
 /// The whole-rotor verdicts in words, with the ideal PID + LQ line `lq` between them and the
 /// spillover table after.
-fn whole_rotor_text(w: &WholeRotor, lq: &str) -> String {
+fn whole_rotor_text(w: &WholeRotor, lq: &str, spec: &RotorSpec) -> String {
     let mut t = format!("{}\n", w.model_line());
-    t += &format!("{}\n", w.verdict_line(&w.pid));
+    t += &format!("{}\n", speeds::verdict(w, &w.pid, spec));
     t += lq;
-    t += &format!("{}\n", w.verdict_line(&w.lqg));
+    t += &format!("{}\n", speeds::verdict(w, &w.lqg, spec));
     let lines = w.spillover_lines();
     if !lines.is_empty() {
         t += "spillover (modes the design model leaves out; least damped over the speeds):\n";
@@ -69,8 +72,9 @@ fn whole_rotor_text(w: &WholeRotor, lq: &str) -> String {
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let speeds = parse_range(&args.speeds, "--speeds")?;
+    let given = speeds::given(args.speeds.as_deref())?;
     let (study, lab) = study_as_built(&args.rotor, args.as_built.analog)?;
+    let speeds = given.unwrap_or_else(|| design_speeds_for(&study.spec));
     show(&study, &speeds, &args.output, &lab)
 }
 
@@ -83,8 +87,9 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
     bar.finish_and_clear();
     let doc = study.design_summary(speeds)?;
     let mut t = format!("control design of {}\n{}\n", spec.name, lab.line());
+    t += &speeds::line(spec, speeds);
     t += &gains_text(study, d, &doc);
-    t += &verdicts_text(d, &doc, speeds);
+    t += &verdicts_text(d, &doc, speeds, spec);
     t += &reductions_text(d);
     t += &lqg_lines(d);
     t += &sensitivity_text(d);
@@ -163,7 +168,7 @@ fn gains_text(study: &Study, d: &Design, doc: &DesignSummary) -> String {
 }
 
 /// The stability verdicts (whole rotor, or the design model without it) and the LQ weight.
-fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
+fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64], spec: &RotorSpec) -> String {
     let mut t = String::new();
     let say = |name: &str, ok: bool, bad: &[f64]| {
         if ok {
@@ -173,7 +178,8 @@ fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
                 speeds[speeds.len() - 1]
             )
         } else {
-            format!("{name}: UNSTABLE at {bad:?} Hz\n")
+            let v = format!("{name}: UNSTABLE at {bad:?} Hz\n");
+            speeds::with_operating_range(v, spec, bad)
         }
     };
     let bad = &doc.unstable_speeds_hz;
@@ -183,7 +189,7 @@ fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
                 "{} (design model)",
                 LoopController::Lq.label_with(d.synthesis.law)
             );
-            t += &whole_rotor_text(w, &say(&lq, doc.stable, &bad.lq))
+            t += &whole_rotor_text(w, &say(&lq, doc.stable, &bad.lq), spec)
         }
         None => {
             let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));

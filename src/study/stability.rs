@@ -65,6 +65,36 @@ pub fn design_speeds_hz() -> Vec<f64> {
     (0..41).map(|i| top * i as f64 / 40.0).collect()
 }
 
+/// The multiple of the maximum continuous speed the default design grid reaches at least: API
+/// 617 asks the lateral analysis to cover the operating range up to the trip speed (commonly
+/// 105-110 % of the maximum continuous speed) with a separation margin beyond it; 1.2 covers both.
+pub const OPERATING_MARGIN: f64 = 1.2;
+
+/// The speed grid `ambrotor design` analyses `spec` at by default, Hz: from 0 to
+/// `top = max(DESIGN_TOP_HZ, OPERATING_MARGIN × [operating] max_speed_hz)` rounded up to a
+/// multiple of 10 Hz, every 10 Hz (`top / 10 + 1` speeds). Without `[operating]`, or with a
+/// maximum speed under `DESIGN_TOP_HZ / OPERATING_MARGIN`, the grid of [`design_speeds_hz`].
+pub fn design_speeds_for(spec: &RotorSpec) -> Vec<f64> {
+    let base = design_speeds_hz();
+    let Some(max) = spec.operating.as_ref().map(|o| o.max_speed_hz) else {
+        return base;
+    };
+    let top = OPERATING_MARGIN * max;
+    if top <= crate::sim::design::DESIGN_TOP_HZ {
+        return base;
+    }
+    let steps = (top / 10.0).ceil() as usize;
+    (0..=steps).map(|i| 10.0 * i as f64).collect()
+}
+
+/// `above the operating range (max N Hz)` when every speed of `unstable_hz` (not empty) lies
+/// above `spec`'s `[operating] max_speed_hz`; None without `[operating]` or when one lies in it.
+pub fn above_operating_range(spec: &RotorSpec, unstable_hz: &[f64]) -> Option<String> {
+    let max = spec.operating.as_ref()?.max_speed_hz;
+    (!unstable_hz.is_empty() && unstable_hz.iter().all(|&s| s > max))
+        .then(|| format!("above the operating range (max {max} Hz)"))
+}
+
 /// One impeller's anticipated cross-coupling.
 #[derive(Clone, Debug, Serialize)]
 pub struct ImpellerLoad {

@@ -82,6 +82,7 @@ mod static_operating_point;
 mod structural_damping;
 mod study_cache;
 mod study_reuse;
+mod texts_design_speeds;
 mod texts_erom_stations;
 mod texts_remedy_modes;
 mod texts_tuning_static;
