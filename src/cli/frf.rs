@@ -6,6 +6,7 @@
 use super::args::RotorAt;
 use super::common::{study, wrote, Output};
 use ambrotor::closedloop::analysis::log_grid;
+use ambrotor::report::number::format_significant;
 use ambrotor::report::{write_csv, Figure, Panel, Series};
 use anyhow::Result;
 use serde_json::json;
@@ -56,8 +57,8 @@ pub fn run(args: &Args) -> Result<()> {
         speed_hz,
         spec.bearings.len(),
         n,
-        hz[0],
-        hz[n - 1],
+        format_significant(hz[0], 6),
+        format_significant(hz[n - 1], 6),
         peak.1,
         peak.0
     );

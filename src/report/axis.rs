@@ -152,8 +152,25 @@ fn multiples(lo: f64, hi: f64, step: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The next finer nice step below `step` (`1 → 0.5`, `2 → 1`, `5 → 2` × 10^k) and its minor
+/// divisions.
+fn finer(step: f64) -> (f64, usize) {
+    let mag = 10f64.powf(step.log10().floor());
+    match (step / mag).round() as i64 {
+        1 => (0.5 * mag, 5),
+        2 => (mag, 5),
+        _ => (2.0 * mag, 4),
+    }
+}
+
+/// Linear ticks over `[lo, hi]`: the nice step for about `target` of them ([`nice_step`]),
+/// made finer until at least two multiples of it fall inside (a span a little wider than one
+/// coarse step may hold only one, e.g. `[-0.3, 0.4]` with step 0.5: a lone "0" tells no scale).
 fn linear_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
-    let (step, minor_div) = nice_step(hi - lo, target);
+    let (mut step, mut minor_div) = nice_step(hi - lo, target);
+    while multiples(lo, hi, step).len() < 2 && step > 0.0 && (hi - lo) / step < 1e3 {
+        (step, minor_div) = finer(step);
+    }
     let major: Vec<f64> = multiples(lo, hi, step);
     let minor = multiples(lo, hi, step / minor_div as f64)
         .into_iter()
@@ -321,6 +338,50 @@ mod tests {
         assert_eq!(labels(&t), ["2.8", "3.0", "3.2"]);
         let t = Ticks::new(Scale::Linear, (0.0, 3e7), 2);
         assert_eq!(labels(&t), ["0", "1e7", "2e7", "3e7"]);
+    }
+
+    /// A span a little wider than one coarse step held a lone "0" tick (step 0.5 over
+    /// [-0.3, 0.4]); the step is refined until two ticks at least are inside, whatever the range.
+    #[test]
+    fn linear_ticks_are_never_fewer_than_two() {
+        let t = Ticks::new(Scale::Linear, (-0.3, 0.4), 2);
+        assert_eq!(labels(&t), ["-0.2", "0", "0.2", "0.4"]);
+        for k in -12..12 {
+            for (a, b) in [
+                (-0.3, 0.4),
+                (0.12, 0.26),
+                (-1.0, 0.45),
+                (0.9, 2.3),
+                (-0.05, 0.1),
+            ] {
+                for target in 2..8 {
+                    let m = 10f64.powi(k);
+                    let t = Ticks::new(Scale::Linear, (a * m, b * m), target);
+                    assert!(
+                        t.major.len() >= 2,
+                        "{:?} target {target}: {t:?}",
+                        (a * m, b * m)
+                    );
+                    let l = labels(&t);
+                    assert!(l.windows(2).all(|w| w[0] != w[1]), "{l:?}");
+                }
+            }
+        }
+    }
+
+    /// A range of zero width is widened symmetrically about its value: ±10 % of it, ±1 at 0.
+    #[test]
+    fn a_zero_width_range_gets_a_symmetric_span() {
+        for v in [0.0, 2.5e-7, -3.0, 1e5] {
+            let (lo, hi) = plot_range(Scale::Linear, None, [v, v, v].into_iter(), 0.05).unwrap();
+            assert!(lo < v && v < hi, "{v}: {lo} {hi}");
+            assert!(
+                (v - lo - (hi - v)).abs() <= 1e-12 * (hi - lo),
+                "{v}: {lo} {hi}"
+            );
+            let t = Ticks::new(Scale::Linear, (lo, hi), 2);
+            assert!(t.major.len() >= 2, "{v}: {t:?}");
+        }
     }
 
     #[test]

@@ -32,7 +32,7 @@ pub mod figures;
 pub mod html;
 mod labels;
 mod legend;
-mod number;
+pub mod number;
 mod plot;
 mod table;
 #[cfg(test)]

@@ -3,7 +3,7 @@
 /// Shortest text that parses back to exactly `v` (Rust's shortest round-trip digits), in
 /// scientific notation outside `1e-4 ≤ |v| < 1e15` so that no number becomes a long string of
 /// zeros. NaN and infinities are written `NaN`, `inf`, `-inf`.
-pub(crate) fn full_precision(v: f64) -> String {
+pub fn full_precision(v: f64) -> String {
     if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
         format!("{v}")
     } else {
@@ -13,7 +13,7 @@ pub(crate) fn full_precision(v: f64) -> String {
 
 /// `v` rounded to `sig` significant digits, in the shortest form (`0.02`, `500`, `2e-6`);
 /// scientific notation outside `1e-3 ≤ |v| < 1e6`.
-pub(crate) fn format_significant(v: f64, sig: usize) -> String {
+pub fn format_significant(v: f64, sig: usize) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }

@@ -84,6 +84,7 @@ mod study_cache;
 mod study_reuse;
 mod texts_design_speeds;
 mod texts_erom_stations;
+mod texts_figures;
 mod texts_remedy_modes;
 mod texts_tuning_static;
 mod touchdown_levitation;

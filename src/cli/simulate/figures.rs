@@ -4,6 +4,7 @@
 //! currents against their limit, speed against time), rendered from the study's runs.
 
 use ambrotor::input::BackupBearing;
+use ambrotor::report::number::format_significant;
 use ambrotor::report::{write_csv, Figure, Panel, Series, Style, BLACK_INDEX};
 use ambrotor::sim::Simulation;
 use ambrotor::study::steady::SteadyOneX;
@@ -28,7 +29,7 @@ pub fn outputs(
     files.extend(histories(sim, runs, dir, every)?);
     match which {
         Which::Runup => files.extend(runup_figures(sim, runs, dir)?),
-        Which::Levitation => files.extend(levitation_figure(sim, runs, dir)?),
+        Which::Levitation => files.extend(levitation_figure(sim, runs, s.options.offset, dir)?),
         Which::Unbalance => files.extend(unbalance_figure(sim, runs, dir)?),
         Which::Drop => {}
     }
@@ -188,29 +189,57 @@ fn runup_figures(sim: &Simulation, runs: &Runs, dir: &Path) -> Result<Vec<PathBu
     Ok(files)
 }
 
-/// The lift-off: displacement at the sensors against time.
-fn levitation_figure(sim: &Simulation, runs: &Runs, dir: &Path) -> Result<[PathBuf; 2]> {
+/// The axes along which the start offset `(x, y)` lies (index, name, offset in m): the nonzero
+/// components, both when the rotor starts centred.
+fn offset_axes(offset: (f64, f64)) -> Vec<(usize, &'static str, f64)> {
+    let both = [(0, "x", offset.0), (1, "y", offset.1)];
+    let along: Vec<_> = both.iter().copied().filter(|a| a.2 != 0.0).collect();
+    if along.is_empty() {
+        both.to_vec()
+    } else {
+        along
+    }
+}
+
+/// The lift-off from the start offset `offset` (m): displacement at the sensors against time,
+/// along each axis the offset has a component on (a horizontal rotor starts at the bottom, −y;
+/// a vertical one leaning along x).
+fn levitation_figure(
+    sim: &Simulation,
+    runs: &Runs,
+    offset: (f64, f64),
+    dir: &Path,
+) -> Result<[PathBuf; 2]> {
     let clearance = sim
         .rotor
         .backups
         .iter()
         .map(|b| b.clearance)
         .reduce(f64::min);
-    let mut fig = Figure::new("lift-off: displacement at the sensors along the start offset");
+    let axes = offset_axes(offset);
+    let start: Vec<String> = axes
+        .iter()
+        .map(|(_, dn, v)| format!("{dn} = {} mm", format_significant(v * 1e3, 3)))
+        .collect();
+    let mut fig = Figure::new(format!(
+        "lift-off: displacement at the sensors along the start offset ({})",
+        start.join(", ")
+    ));
     for (s, name) in sim.sensors.iter().enumerate() {
-        let mut panel = Panel::new("Time [s]", format!("x at {name} [m]"));
-        for (i, run) in runs.iter().enumerate() {
-            let (kind, r) = (run.kind(), &run.result);
-            let h = &r.history;
-            let x = h.sensor_m[2 * s].clone();
-            panel =
-                panel.series(Series::new(kind.name().to_uppercase(), h.time_s.clone(), x).color(i));
+        for &(d, dn, _) in &axes {
+            let mut panel = Panel::new("Time [s]", format!("{dn} at {name} [m]"));
+            for (i, run) in runs.iter().enumerate() {
+                let (kind, h) = (run.kind(), &run.result.history);
+                let x = h.sensor_m[2 * s + d].clone();
+                let label = kind.name().to_uppercase();
+                panel = panel.series(Series::new(label, h.time_s.clone(), x).color(i));
+            }
+            if let Some(c) = clearance {
+                // A run that ran away leaves the plot: the clearance bounds what matters.
+                panel = panel.y_range(-2.0 * c, 2.0 * c);
+            }
+            fig = fig.panel(panel);
         }
-        if let Some(c) = clearance {
-            // A run that ran away leaves the plot: the clearance bounds what matters.
-            panel = panel.y_range(-2.0 * c, 2.0 * c);
-        }
-        fig = fig.panel(panel);
     }
     Ok(fig.save(&dir.join("levitation"))?)
 }
