@@ -14,12 +14,11 @@ use std::f64::consts::PI;
 /// Why the tuning failed.
 #[derive(Debug, thiserror::Error)]
 pub enum TuningError {
-    #[error("the PID gain tuning did not reach the rigid-mode targets {targets:?} Hz: {missed} (after {iterations} iterations, with the gains {gains:?} A/m, one per AMB; the loop's poles at rest with those gains: {poles}); give [controller.pid] gains")]
+    #[error("the PID gain tuning did not reach the rigid-mode targets {targets:?} Hz: {} (after {iterations} iterations, with the gains {gains:?} A/m, one per AMB; the loop's poles at rest with those gains: {poles}); give [controller.pid] gains", missed_words(*.targets, .last))]
     NoConvergence {
         targets: [f64; 2],
+        /// The two lowest modes with the last gains, Hz (in words: [`missed_words`]).
         last: Vec<f64>,
-        /// Each target against the mode the last gains give, in words ([`missed_words`]).
-        missed: String,
         iterations: usize,
         /// The last gains tried, A/m.
         gains: Vec<f64>,
@@ -41,7 +40,7 @@ pub enum TuningError {
         pole_im: f64,
         cause: String,
     },
-    #[error("the PID gain tuning toward the rigid-mode targets {targets:?} Hz ends statically unstable at rest: at AMB {amb}, k_i K(0) = {ki_k0:.4e} N/m is not above k_s = {ks:.4e} N/m, so the bearing's negative stiffness exceeds the law's static stiffness and the rotor has no equilibrium (the gains {gains:?} A/m, one per AMB; the loop's poles at rest: {poles}). The rotor is held only with K(0) > k_s / k_i = {k0_needed:.4e} A/m at that AMB. {cause}")]
+    #[error("the PID gain tuning toward the rigid-mode targets {targets:?} Hz ends statically unstable at rest: at AMB {amb}, k_i K(0) = {ki_k0:.4e} N/m is not above k_s = {ks:.4e} N/m, so the bearing's negative stiffness exceeds the law's static stiffness and the rotor has no equilibrium; it is held only with K(0) > k_s / k_i = {k0_needed:.4e} A/m at that AMB (the gains {gains:?} A/m, one per AMB). {detail}")]
     StaticallyUnstable {
         targets: [f64; 2],
         /// The first AMB where `k_i K(0) ≤ k_s`.
@@ -54,10 +53,9 @@ pub enum TuningError {
         k0_needed: f64,
         /// The last gains tried, A/m.
         gains: Vec<f64>,
-        /// The PID loop's poles at rest with those gains, in words.
-        poles: String,
-        /// Why the targets ask for it and what to change ([`lead_advice`]).
-        cause: String,
+        /// The PID loop's poles at rest with those gains, why the targets ask for them and what
+        /// to change ([`lead_advice`]), in words.
+        detail: String,
     },
     #[error("{ambs} AMB(s) and {sensors} sensor(s): levitating the 4 rigid-body DOF (2 translations, 2 tilts) needs at least 2 AMBs and 2 sensors at distinct stations")]
     TooFewAxes { ambs: usize, sensors: usize },
@@ -308,8 +306,11 @@ impl Failure<'_> {
             ks: a.negative_stiffness,
             k0_needed: a.negative_stiffness / a.current_gain,
             gains: gains.to_vec(),
-            poles: poles_text(self.plant, self.axes, self.paths, gains),
-            cause: lead_advice(self.rotor, self.mass, a.negative_stiffness),
+            detail: format!(
+                "The loop's poles at rest with those gains: {}. {}",
+                poles_text(self.plant, self.axes, self.paths, gains),
+                lead_advice(self.rotor, self.mass, a.negative_stiffness)
+            ),
         })
     }
 
@@ -329,7 +330,6 @@ impl Failure<'_> {
         self.statically(gains)
             .unwrap_or_else(|| TuningError::NoConvergence {
                 targets,
-                missed: missed_words(targets, &last),
                 last,
                 iterations,
                 poles: poles_text(self.plant, self.axes, self.paths, gains),
