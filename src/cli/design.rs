@@ -4,10 +4,10 @@
 //! 10-12) and the data.
 
 use super::args::float_cells;
-use super::campbell::parse_range;
 use super::common::{rows, spinner, wrote, Output};
 mod acceptance;
 pub mod equivalent;
+mod speeds;
 pub(crate) mod stability;
 mod verdicts;
 use verdicts::verdicts_text;
@@ -17,7 +17,9 @@ use acceptance::acceptance_table;
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint};
 use ambrotor::control::LoopAsBuilt;
+use ambrotor::input::RotorSpec;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Figure, Style};
+use ambrotor::study::stability::design_speeds_for;
 use ambrotor::study::{ControllerBode, DesignSummary, EquivalentSets, Study};
 use anyhow::Result;
 use std::path::{Path, PathBuf};
@@ -26,9 +28,10 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     /// Rotor file (TOML) with [[amb]], [[sensor]] and optionally [controller] tables.
     pub rotor: PathBuf,
-    /// Speed range of the closed-loop analysis START:STOP:COUNT, Hz.
-    #[arg(long, default_value = "0:400:41")]
-    pub speeds: String,
+    /// Speed range of the closed-loop analysis START:STOP:COUNT, Hz [default: 0 to the larger of
+    /// 400 Hz and 1.2 × `[operating] max_speed_hz`, every 10 Hz: 0:400:41 below 333 Hz]
+    #[arg(long)]
+    pub speeds: Option<String>,
     #[command(flatten)]
     pub as_built: LoopArg,
     #[command(flatten)]
@@ -56,8 +59,9 @@ pub fn study_as_built(path: &Path, analog: bool) -> Result<(Study, LoopAsBuilt)>
 }
 
 pub fn run(args: &Args) -> Result<()> {
-    let speeds = parse_range(&args.speeds, "--speeds")?;
+    let given = speeds::given(args.speeds.as_deref())?;
     let (study, lab) = study_as_built(&args.rotor, args.as_built.analog)?;
+    let speeds = given.unwrap_or_else(|| design_speeds_for(&study.spec));
     show(&study, &speeds, &args.output, &lab)
 }
 
@@ -70,8 +74,9 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
     bar.finish_and_clear();
     let doc = study.design_summary(speeds)?;
     let mut t = format!("control design of {}\n{}\n", spec.name, lab.line());
+    t += &speeds::line(spec, speeds);
     t += &gains_text(study, d, &doc);
-    t += &verdicts_text(d, &doc, speeds);
+    t += &verdicts_text(d, &doc, speeds, spec);
     t += &reductions_text(d);
     t += &lqg_lines(d);
     t += &sensitivity_text(d);

@@ -3,6 +3,7 @@
 //! verdict, and the ISO 14839-3 zone of a loop unstable as built.
 
 use ambrotor::closedloop::{Design, LoopController, WholeRotor};
+use ambrotor::input::RotorSpec;
 use ambrotor::study::DesignSummary;
 
 /// True when controller `c` of `d` is unstable as built at some analysed speed (the whole
@@ -28,11 +29,11 @@ pub fn zone_words(zone: char, unstable: bool) -> String {
 
 /// The whole-rotor verdicts in words, with the ideal PID + LQ line `lq` between them and the
 /// spillover table after.
-fn whole_rotor_text(w: &WholeRotor, lq: &str) -> String {
+fn whole_rotor_text(w: &WholeRotor, lq: &str, spec: &RotorSpec) -> String {
     let mut t = format!("{}\n", w.model_line());
-    t += &format!("{}\n", w.verdict_line(&w.pid));
+    t += &format!("{}\n", super::speeds::verdict(w, &w.pid, spec));
     t += lq;
-    t += &format!("{}\n", w.verdict_line(&w.lqg));
+    t += &format!("{}\n", super::speeds::verdict(w, &w.lqg, spec));
     let lines = w.spillover_lines();
     if !lines.is_empty() {
         t += "spillover (modes the design model leaves out; least damped over the speeds):\n";
@@ -43,7 +44,7 @@ fn whole_rotor_text(w: &WholeRotor, lq: &str) -> String {
 }
 
 /// The stability verdicts (whole rotor, or the design model without it) and the LQ weight.
-pub fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String {
+pub fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64], spec: &RotorSpec) -> String {
     let mut t = String::new();
     let say = |name: &str, ok: bool, bad: &[f64]| {
         if ok {
@@ -53,7 +54,8 @@ pub fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String 
                 speeds[speeds.len() - 1]
             )
         } else {
-            format!("{name}: UNSTABLE at {bad:?} Hz\n")
+            let v = format!("{name}: UNSTABLE at {bad:?} Hz\n");
+            super::speeds::with_operating_range(v, spec, bad)
         }
     };
     let bad = &doc.unstable_speeds_hz;
@@ -70,7 +72,7 @@ pub fn verdicts_text(d: &Design, doc: &DesignSummary, speeds: &[f64]) -> String 
                     &bad.lq,
                 ),
             };
-            t += &whole_rotor_text(w, &lq)
+            t += &whole_rotor_text(w, &lq, spec)
         }
         None => {
             let [pid, lq, lqg] = LoopController::ALL.map(|c| c.label_with(d.synthesis.law));
