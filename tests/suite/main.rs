@@ -90,7 +90,6 @@ mod study_reuse;
 mod texts_design_speeds;
 mod texts_erom_stations;
 mod texts_figures;
-mod texts_remedy_modes;
 mod texts_tuning_static;
 mod thrust_as_built;
 mod touchdown_levitation;

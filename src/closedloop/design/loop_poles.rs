@@ -16,8 +16,8 @@
 //!
 //! *Whose pole.* A pole is the rotor's when its modal states take part in it: their share of
 //! its participation factors ([`rotor_share`], Pérez-Arriaga, Verghese & Schweppe 1982) is at
-//! least [`ROTOR_SHARE`]; it is then named by the plane mode with the largest kinetic energy in
-//! its eigenvector (`dominant`). The share, unlike the eigenvector's norm, does not depend on the units of the
+//! least [`ROTOR_SHARE`]; it is then named by the plane mode with the largest energy in its
+//! eigenvector. The share, unlike the eigenvector's norm, does not depend on the units of the
 //! controller's and the chain's states.
 
 use super::round_off::{eigen_with_bounds, eigenvalues_with_floor};
@@ -116,7 +116,7 @@ pub(super) fn poles(
         let mut p = pole_of(*z, t, speed_hz, bound[k]);
         p.mode = modes
             .filter(|(idx, _)| rotor_share(&share, k, idx) >= ROTOR_SHARE)
-            .and_then(|(idx, _)| dominant(&v, k, idx));
+            .and_then(|(idx, w)| dominant(&v, k, idx, w));
         let s_im = if t.is_some() { z.im.atan2(z.re) } else { z.im };
         p.whirl = modes
             .filter(|_| p.mode.is_some() && s_im != 0.0)
@@ -223,17 +223,14 @@ fn rotor_share(p: &Mat<f64>, k: usize, idx: &[[usize; 4]]) -> f64 {
     }
 }
 
-/// The plane mode carrying the largest share of the kinetic energy of eigenvector `k`, its
-/// shape in the `M_p`-orthonormal free-free modes: `T_r = |η̇_xr|² + |η̇_yr|²` (None when every
-/// `T_r` is 0). The kinetic energy, not the total: the potential energy `ω_r² |η_r|²` of a free
-/// mode weights an elastic mode by `ω_r²` against a rigid one's 0, so a rigid-body whirl at a
-/// few hertz with a trace of an elastic mode would be named by the elastic mode. A pole of the
-/// rotor's rigid motion on its bearings is then named by a rigid mode, the same shape criterion
-/// as the design's rigid modes (`rigid.rs`).
-fn dominant(v: &Mat<c64>, k: usize, idx: &[[usize; 4]]) -> Option<usize> {
+/// The plane mode with the largest energy share of eigenvector `k`,
+/// `E_r = ω_r² (|η_xr|² + |η_yr|²) + |η̇_xr|² + |η̇_yr|²` (None when every `E_r` is 0).
+fn dominant(v: &Mat<c64>, k: usize, idx: &[[usize; 4]], w: &[f64]) -> Option<usize> {
     let mut best = (0.0, None);
     for (r, st) in idx.iter().enumerate() {
-        let e = v[(st[2], k)].norm_sqr() + v[(st[3], k)].norm_sqr();
+        let e = w[r] * w[r] * (v[(st[0], k)].norm_sqr() + v[(st[1], k)].norm_sqr())
+            + v[(st[2], k)].norm_sqr()
+            + v[(st[3], k)].norm_sqr();
         if e > best.0 {
             best = (e, Some(r + 1));
         }

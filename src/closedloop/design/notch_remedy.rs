@@ -4,10 +4,8 @@
 //!
 //! - *The modes*: every elastic plane mode (above the rigid ones; for a sampled loop, at rest
 //!   below the DSP's Nyquist frequency: a mode seen aliased is not one a notch can reach) with a
-//!   growing pole above the rigid modes' poles at the same speed (a notch at or below them
-//!   would take the phase the bearings need; a growing rigid mode is `remedy.rs`'s
-//!   `RigidGrowth`, no filter's) of the controller (PID alone, or PID + LQG:
-//!   [`super::lqg_remedy`]) at the judged speeds ([`super::remedy`]); its band `[f_lo, f_hi]`
+//!   growing pole of the controller (PID alone, or PID + LQG: [`super::lqg_remedy`]) at the
+//!   judged speeds ([`super::remedy`]); its band `[f_lo, f_hi]`
 //!   is the range of its growing poles' frequencies over those speeds (gyroscopic splitting
 //!   moves it with the speed), at least `0.1 f` wide about its middle `f`. Each mode has its own
 //!   notch: where two bands overlap, the two sections in series make one deeper notch (merging
@@ -302,24 +300,17 @@ fn destabilised_modes(
     let nyquist = chain.sample_time_s().map_or(f64::INFINITY, |t| 0.5 / t);
     let reachable = |m: usize| rotor.omega[m - 1] / (2.0 * std::f64::consts::PI) < nyquist;
     let mut bands: Vec<(usize, [f64; 2])> = Vec::new();
-    for ps in judged {
-        let rigid_top = ps
-            .iter()
-            .filter(|p| p.mode.is_some_and(|m| m <= rotor.rigid))
-            .map(|p| p.frequency_hz)
-            .fold(0.0, f64::max);
-        for p in ps.iter() {
-            let Some(m) = p.mode.filter(|&m| m > rotor.rigid && reachable(m)) else {
-                continue;
-            };
-            if !grows(p) || p.frequency_hz <= rigid_top {
-                continue;
-            }
-            let f = p.frequency_hz;
-            match bands.iter_mut().find(|n| n.0 == m) {
-                Some((_, b)) => *b = [b[0].min(f), b[1].max(f)],
-                None => bands.push((m, [f; 2])),
-            }
+    for p in judged.iter().flat_map(|ps| ps.iter()) {
+        let Some(m) = p.mode.filter(|&m| m > rotor.rigid && reachable(m)) else {
+            continue;
+        };
+        if !grows(p) || p.frequency_hz <= 0.0 {
+            continue;
+        }
+        let f = p.frequency_hz;
+        match bands.iter_mut().find(|n| n.0 == m) {
+            Some((_, b)) => *b = [b[0].min(f), b[1].max(f)],
+            None => bands.push((m, [f; 2])),
         }
     }
     widened(bands)

@@ -60,52 +60,6 @@ pub struct Remedy {
     pub notch: Option<super::notch_remedy::NotchSearch>,
     /// The low-passes tried below the destabilised elastic modes (None: not searched).
     pub low_pass: Option<super::low_pass_remedy::LowPassSearch>,
-    /// The least damped growing pole of a rigid mode at the judged speeds (None: no rigid mode
-    /// grows): no filter reaches it ([`RigidGrowth`]).
-    pub rigid: Option<RigidGrowth>,
-}
-
-/// A rigid mode the loop drives unstable: the rotor's rigid motion on its bearings (named by its
-/// shape, `loop_poles.rs`), whose stiffness and damping are the law's own gain and phase at its
-/// frequency. A notch or a low-pass there takes away the very phase the mode needs; what helps
-/// is more gain (`kp`, the stiffness `k_i K − k_s`) or more phase lead (`kd`, a lead-lag's lead)
-/// at that frequency.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct RigidGrowth {
-    /// Plane mode number (1 = lowest, rigid modes first).
-    pub mode: usize,
-    pub frequency_hz: f64,
-    pub damping_ratio: f64,
-    pub speed_hz: f64,
-}
-
-/// The least damped growing pole of a rigid mode (`mode ≤ rigid`) in `judged`.
-fn rigid_growth(judged: &[&[super::whole_rotor::LoopPole]], rigid: usize) -> Option<RigidGrowth> {
-    judged
-        .iter()
-        .flat_map(|ps| ps.iter())
-        .filter(|p| p.mode.is_some_and(|m| m <= rigid) && grows(p))
-        .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
-        .map(|p| RigidGrowth {
-            mode: p.mode.unwrap_or(0),
-            frequency_hz: p.frequency_hz,
-            damping_ratio: p.damping_ratio,
-            speed_hz: p.speed_hz,
-        })
-}
-
-impl RigidGrowth {
-    /// What would help, in words (module doc of [`RigidGrowth`]).
-    pub fn words(&self) -> String {
-        let f = self.frequency_hz;
-        format!(
-            "mode {} is a rigid mode (the rotor's rigid motion on its bearings, by its shape), \
-             growing at {f:.1} Hz (damping ratio {:.2e} at {} Hz): no notch or low-pass \
-             reaches it without taking the phase it needs; what would help is more stiffness \
-             (kp) or more phase lead (kd, or a lead-lag's lead) at {f:.1} Hz",
-            self.mode, self.damping_ratio, self.speed_hz
-        )
-    }
 }
 
 /// Up to [`MAX_REMEDY_SPEEDS`] of `speeds`, evenly picked, the first and last kept.
@@ -234,7 +188,6 @@ impl Designer<'_> {
             per_speed: built,
             judged_hz: speeds.clone(),
         };
-        let rigid = rigid_growth(&as_built.judged_poles(), rotor.rigid);
         let on_pid =
             |f: (&[NotchFilter], Option<&LowPass>), s: &[f64]| self.pid_filter_trial(rotor, f, s);
         let on_lqg = |f: (&[NotchFilter], Option<&LowPass>), s: &[f64]| {
@@ -260,7 +213,6 @@ impl Designer<'_> {
             stable_below_delay_s: delay.and_then(|d| d.1),
             notch,
             low_pass,
-            rigid,
         }))
     }
 }
@@ -295,7 +247,6 @@ impl Remedy {
             }
             _ => {}
         }
-        parts.extend(self.rigid.as_ref().map(RigidGrowth::words));
         parts.extend(self.notch.as_ref().map(|n| n.words()));
         parts.extend(self.low_pass.as_ref().map(|n| n.words()));
         if self.controller == LoopController::Lqg

@@ -32,7 +32,7 @@
 //!
 //! *Which mode.* A pole the rotor's modal states take part in (their share of its participation
 //! at least the convergence tolerance, `loop_poles.rs`) is named by the plane mode carrying most
-//! of its kinetic energy in the plant states, `T_r = |η̇_xr|² + |η̇_yr|²` (its shape); the
+//! of its energy in the plant states, `E_r = ω_r² (|η_xr|² + |η_yr|²) + |η̇_xr|² + |η̇_yr|²`; the
 //! others are the controller's or the chain's. A pole of a mode beyond the design model's is
 //! *spillover*, tabulated per speed.
 
@@ -74,7 +74,7 @@ pub struct LoopPole {
     /// The eigen-solver's round-off bound on `|z|` (sampled) or `Re s` (continuous, 1/s)
     /// ([`super::round_off`]): within it of the stability boundary the pole is marginal.
     pub round_off: f64,
-    /// The plane mode carrying most of its kinetic energy (1 = lowest, rigid modes first); None when
+    /// The plane mode carrying most of its energy (1 = lowest, rigid modes first); None when
     /// the pole lives in the controller or the chain.
     pub mode: Option<usize>,
     /// The whirl of an oscillating pole of the rotor, from its eigenvector's x- and y-plane
