@@ -15,13 +15,14 @@
 //! fraction of the bearing's clearance (the rotor's own stations, from the model's shapes: a
 //! sensor outboard of an AMB reads more than the AMB sees on a tilted rotor), the motion had
 //! not left the air gap nor diverged, and the linearised sampled loop as built is stable at `c`
-//! (spectral radius of [`super::stability::transition`] below 1: a run that outran an
+//! (judged as [`AsBuilt`] says: on the whole flexible rotor, or the design model's sampled loop
+//! [`super::stability::transition`] with spectral radius below 1; a run that outran an
 //! instability has not passed that speed). Each crossing not passed says why in words.
 
 use super::controller::ControllerKind;
 use super::engine::{RunOptions, RunResult};
 use super::scenario::Simulation;
-use super::verdict::Peak;
+use super::verdict::{AsBuilt, JudgedOn, Peak, SpeedVerdict};
 use crate::modal::Whirl;
 use serde::Serialize;
 
@@ -94,6 +95,7 @@ pub fn critical_speeds(sim: &Simulation, kind: ControllerKind) -> (Vec<Crossing>
 /// `away`: the speed at which the rotor left the air gap.
 pub fn passages(
     sim: &Simulation,
+    judge: &AsBuilt,
     kind: ControllerKind,
     opt: &RunOptions,
     r: &RunResult,
@@ -102,14 +104,7 @@ pub fn passages(
     let top = r.speed_hz.iter().copied().fold(0.0, f64::max);
     let (start, end) = (opt.speed.start_hz, opt.speed.end_hz);
     let rising = opt.speed.rate_hz_per_s > 0.0 && end > start;
-    let ctrl = sim.controller(kind).ok();
-    let radius = |c: f64| {
-        ctrl.as_ref().and_then(|k| {
-            super::stability::transition(&sim.design, k, c)
-                .and_then(|m| super::stability::spectral_radius(&m))
-                .ok()
-        })
-    };
+    let radius = |c: f64| judge.at(sim, kind, c).ok();
     let (list, source) = critical_speeds(sim, kind);
     let (mut peaks, mut out) = (Vec::new(), Vec::new());
     for (c, whirl, damping_ratio) in list {
@@ -211,11 +206,11 @@ fn worst_station<'a>(sim: &'a Simulation, r: &RunResult, c: f64) -> Option<Stati
 type Station<'a> = (f64, &'a str, f64, f64, &'static str);
 
 /// What a traversed crossing is judged against: its speed `c` (Hz), the speed the rotor left
-/// the air gap at and the loop's spectral radius at `c`.
+/// the air gap at and the loop's verdict at `c`.
 struct Window {
     c: f64,
     away: Option<f64>,
-    radius: Option<f64>,
+    radius: Option<SpeedVerdict>,
 }
 
 /// Why the traversed crossing `w.c` was not passed, in words (empty when it was passed);
@@ -248,9 +243,14 @@ fn reasons(w: &Window, opt: &RunOptions, r: &RunResult, worst: Option<Station>) 
         why.push("the motion diverged".into());
     }
     match w.radius {
-        Some(rho) if rho < 1.0 => {}
-        Some(rho) => why.push(format!(
-            "the loop as built is unstable there (|z| {rho:.5})"
+        Some(v) if v.stable => {}
+        Some(v) => why.push(format!(
+            "the loop as built is unstable there (|z| {:.5}{})",
+            v.spectral_radius,
+            match v.judged_on {
+                JudgedOn::WholeRotor => ", whole rotor",
+                JudgedOn::DesignModel => "",
+            }
         )),
         None => why.push("the loop as built could not be checked there".into()),
     }

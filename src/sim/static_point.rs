@@ -96,8 +96,12 @@ impl StaticPoint {
     pub fn words(&self) -> Vec<String> {
         let mut out = Vec::new();
         if self.spectral_radius >= 1.0 {
+            let at = match self.speed_hz {
+                s if s > 0.0 => format!("at {s:.1} Hz"),
+                _ => "at rest".to_string(),
+            };
             out.push(format!(
-                "the loop is unstable at rest (|z| {:.5}): it cannot hold the rotor at its static \
+                "the loop is unstable {at} (|z| {:.5}): it cannot hold the rotor at its static \
                  point",
                 self.spectral_radius
             ));

@@ -22,7 +22,10 @@ use super::passage::{CriticalPassage, CriticalSource};
 use super::scenario::Simulation;
 use serde::Serialize;
 
+mod as_built;
 mod words;
+
+pub use as_built::{AsBuilt, JudgedOn, SpeedVerdict};
 
 pub use super::passage::PASS_FRACTION;
 
@@ -162,9 +165,10 @@ pub struct SteadyState {
     pub revolutions: usize,
 }
 
-/// The linearised sampled loop at the speed of a constant-speed run ([`super::stability`]): its
-/// spectral radius and the least stable pole's frequency and equivalent damping. With
-/// `ρ ≥ 1` the loop as built cannot hold a steady state at that speed: none is fitted.
+/// The linearised sampled loop at the speed of a constant-speed run, judged as [`AsBuilt`]
+/// says (the whole flexible rotor, or the design model's loop): its spectral radius and the
+/// least stable pole's frequency and equivalent damping. Unstable, the loop as built cannot
+/// hold a steady state at that speed: none is fitted.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LoopAtSpeed {
     pub speed_hz: f64,
@@ -172,28 +176,34 @@ pub struct LoopAtSpeed {
     pub frequency_hz: f64,
     pub damping_ratio: f64,
     pub stable: bool,
+    pub judged_on: JudgedOn,
 }
 
 impl LoopAtSpeed {
-    /// The loop of `kind` as the simulation runs it (without an unbalance-rejection filter).
-    fn of(sim: &Simulation, kind: ControllerKind, speed_hz: f64) -> Option<Self> {
-        let ctrl = sim.controller(kind).ok()?;
-        let (rho, f, zeta) =
-            super::stability::least_stable_pole(&sim.design, &ctrl, speed_hz).ok()?;
+    /// The loop of `kind` as the simulation runs it (without an unbalance-rejection filter),
+    /// judged by `judge`.
+    fn of(sim: &Simulation, judge: &AsBuilt, kind: ControllerKind, speed_hz: f64) -> Option<Self> {
+        let v = judge.with_pole(sim, kind, speed_hz).ok()?;
+        let (f, zeta) = v.pole.unwrap_or((f64::NAN, f64::NAN));
         Some(Self {
             speed_hz,
-            spectral_radius: rho,
+            spectral_radius: v.spectral_radius,
             frequency_hz: f,
             damping_ratio: zeta,
-            stable: rho < 1.0,
+            stable: v.stable,
+            judged_on: v.judged_on,
         })
     }
 
     /// The verdict of an unstable loop in words.
     fn words(&self) -> String {
+        let on = match self.judged_on {
+            JudgedOn::WholeRotor => " on the whole flexible rotor",
+            JudgedOn::DesignModel => "",
+        };
         format!(
-            "the loop as built is UNSTABLE at {:.1} Hz (spectral radius {:.5}, its least stable \
-             pole at {:.1} Hz, ζ {:.4}): no steady state to fit, the response grows",
+            "the loop as built is UNSTABLE at {:.1} Hz{on} (spectral radius {:.5}, its least \
+             stable pole at {:.1} Hz, ζ {:.4}): no steady state to fit, the response grows",
             self.speed_hz, self.spectral_radius, self.frequency_hz, self.damping_ratio
         )
     }
@@ -293,12 +303,25 @@ impl LeftGap {
     }
 }
 
-/// Reads the summary of a run of `sim`.
+/// Reads the summary of a run of `sim`, every stability verdict on the design model's sampled
+/// loop ([`AsBuilt::design_model`]; [`summary_as_built`] judges on the whole rotor).
 pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &RunResult) -> Summary {
+    summary_as_built(sim, &AsBuilt::design_model(), kind, opt, r)
+}
+
+/// Reads the summary of a run of `sim`, its stability verdicts (the loop at the critical
+/// speeds, at a constant speed, at the static point) from `judge`.
+pub fn summary_as_built(
+    sim: &Simulation,
+    judge: &AsBuilt,
+    kind: ControllerKind,
+    opt: &RunOptions,
+    r: &RunResult,
+) -> Summary {
     let left_gap = r.left_gap.as_ref().map(|e| LeftGap::of(sim, e));
     let ran_away_at_hz = left_gap.as_ref().map(|l| l.speed_hz);
     let (peaks, critical_speeds, critical_speeds_from) =
-        super::passage::passages(sim, kind, opt, r, ran_away_at_hz);
+        super::passage::passages(sim, judge, kind, opt, r, ran_away_at_hz);
     let passed = critical_speeds
         .iter()
         .filter(|c| c.passed)
@@ -320,7 +343,7 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
     let lifting = opt.offset != (0.0, 0.0);
     let constant = opt.speed.rate_hz_per_s == 0.0 && opt.speed.start_hz > 0.0 && !lifting;
     let loop_at_speed = (constant && opt.power_loss_s.is_none())
-        .then(|| LoopAtSpeed::of(sim, kind, opt.speed.start_hz))
+        .then(|| LoopAtSpeed::of(sim, judge, kind, opt.speed.start_hz))
         .flatten();
     let (touchdowns, lift_off_s) = lift_off(opt, r);
     let longest = touchdowns
@@ -346,10 +369,7 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         peak_contact_force_n: r.peak_contact_force_n.clone(),
         friction_energy_j: r.friction_energy_j.iter().sum(),
         max_penetration_m: r.max_penetration_m.clone(),
-        backup_load: sim
-            .rotor
-            .backups
-            .iter()
+        backup_load: (sim.rotor.backups.iter())
             .zip(&r.peak_contact_force_n)
             .map(|(b, &f)| BackupLoad::new(b, f))
             .collect(),
@@ -362,7 +382,7 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
         } else {
             Vec::new()
         },
-        static_point: super::static_point::static_point(sim, kind, opt.speed.start_hz).ok(),
+        static_point: static_point(sim, judge, kind, opt.speed.start_hz),
         touchdowns,
         held: None,
         verdict: String::new(),
@@ -370,6 +390,23 @@ pub fn summary(sim: &Simulation, kind: ControllerKind, opt: &RunOptions, r: &Run
     s.held = words::held(&s);
     s.verdict = words::verdict(sim, &s);
     s
+}
+
+/// The static point of `kind`'s loop at `speed_hz`, its spectral radius `judge`'s when that is
+/// the whole rotor's.
+fn static_point(
+    sim: &Simulation,
+    judge: &AsBuilt,
+    kind: ControllerKind,
+    speed_hz: f64,
+) -> Option<super::static_point::StaticPoint> {
+    let mut p = super::static_point::static_point(sim, kind, speed_hz).ok()?;
+    if let Ok(v) = judge.at(sim, kind, speed_hz) {
+        if v.judged_on == JudgedOn::WholeRotor {
+            p.spectral_radius = v.spectral_radius;
+        }
+    }
+    Some(p)
 }
 
 fn drop(fault_s: f64, opt: &RunOptions, r: &RunResult, tds: &[Touchdown]) -> Drop {

@@ -8,20 +8,33 @@
 //! speeds / left the gap at X Hz / touched down at X Hz / needed more than the bias from X Hz)
 //! and the API 617 separation check of the envelope's peaks near each forward critical speed
 //! the run reached (the controller's closed-loop crossings, [`crate::sim::passage`])
-//! ([`RunupSeparation`]; a run that left the air gap is not read, and a peak where the
-//! linearised sampled loop as built is unstable is marked so: its amplification factor is
-//! that of a transient, not of a resonance a stable machine would show).
+//! ([`RunupSeparation`]; a run that left the air gap is not read, and a peak where the loop
+//! as built is unstable is marked so: its amplification factor is that of a transient, not of a
+//! resonance a stable machine would show).
+//!
+//! The trajectory is the design model's (the EROM under the nonlinear AMBs); every stability
+//! verdict (the unstable speeds, the critical speeds passed, the API 617 rows' loop) is the
+//! loop as built around the whole flexible rotor, the design's ([`AsBuilt`]: its per-speed
+//! verdicts when the design given covers the run's speeds, else computed at the run's
+//! [`STABILITY_SPEEDS`]); PID + LQ, which feeds back the design model's full state, stays on
+//! the design model's sampled loop.
+
+mod as_built;
+mod law;
+
+pub use law::{law_name, law_of};
 
 use crate::closedloop::Design;
 use crate::erom::Erom;
 use crate::fe::FeModel;
-use crate::input::{ControllerLaw, RotorSpec};
-use crate::sim::stability::spectral_radii;
+use crate::input::RotorSpec;
+use crate::sim::verdict::{summary_as_built, AsBuilt, JudgedOn, SpeedVerdict};
 use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation, Summary};
 use crate::standards::api617::{amplification_factors, separation, ResponsePeak, SeparationCheck};
 use serde::Serialize;
 
-/// Speeds at which the run-up's verdict checks the linearised sampled loop, over the ramp.
+/// Speeds at which the run-up's verdict checks the loop as built over the ramp when no design
+/// covering the ramp gives its own ([`AsBuilt::over`]).
 pub const STABILITY_SPEEDS: usize = 41;
 
 /// How the run-up is made.
@@ -73,11 +86,12 @@ pub struct RunupRun {
 /// A run-up's verdict (the words of [`RunupVerdict::words`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunupVerdict {
-    /// The speed ranges (Hz) over which the linearised sampled loop as built is unstable
-    /// (spectral radius ≥ 1 at [`STABILITY_SPEEDS`] speeds over the ramp), and its largest
-    /// spectral radius there.
+    /// The speed ranges (Hz) over which the loop as built is unstable (at the speeds
+    /// [`AsBuilt::over`] checks over the ramp), and its largest spectral radius there.
     pub unstable_hz: Vec<(f64, f64)>,
     pub largest_spectral_radius: f64,
+    /// The loop those are judged on (the trajectory is the design model's).
+    pub judged_on: JudgedOn,
     pub left_gap_at_hz: Option<f64>,
     pub first_touchdown_hz: Option<f64>,
     /// The lowest speed at which an AMB's control current exceeded its bias.
@@ -88,15 +102,15 @@ pub struct RunupVerdict {
 }
 
 impl RunupVerdict {
-    fn new(s: &Summary, grid: &[f64], rho: &[f64], traversed: &[f64]) -> Self {
+    fn new(s: &Summary, at: &[SpeedVerdict], traversed: &[f64]) -> Self {
         let mut unstable_hz: Vec<(f64, f64)> = Vec::new();
-        for (k, (&f, &r)) in grid.iter().zip(rho).enumerate() {
-            if r < 1.0 {
+        for (k, v) in at.iter().enumerate() {
+            if v.stable {
                 continue;
             }
             match unstable_hz.last_mut() {
-                Some(last) if k > 0 && rho[k - 1] >= 1.0 => last.1 = f,
-                _ => unstable_hz.push((f, f)),
+                Some(last) if k > 0 && !at[k - 1].stable => last.1 = v.speed_hz,
+                _ => unstable_hz.push((v.speed_hz, v.speed_hz)),
             }
         }
         let beyond_bias_from_hz = s
@@ -116,7 +130,8 @@ impl RunupVerdict {
                 .all(|c| s.passed_critical_speeds_hz.contains(c));
         Self {
             unstable_hz,
-            largest_spectral_radius: rho.iter().copied().fold(0.0, f64::max),
+            largest_spectral_radius: at.iter().map(|v| v.spectral_radius).fold(0.0, f64::max),
+            judged_on: at.first().map_or(JudgedOn::DesignModel, |v| v.judged_on),
             left_gap_at_hz,
             first_touchdown_hz,
             beyond_bias_from_hz,
@@ -124,8 +139,22 @@ impl RunupVerdict {
         }
     }
 
-    /// The verdict in words: `passed`, or each way it failed.
+    /// The verdict in words: `passed`, or each way it failed; then the loop the stability is
+    /// judged on, the trajectory being the design model's.
     pub fn words(&self) -> String {
+        format!("{} ({})", self.outcome(), self.basis())
+    }
+
+    /// What the verdict is judged on, in words.
+    pub fn basis(&self) -> String {
+        format!(
+            "trajectory: the design model under the nonlinear AMBs; stability: {}",
+            self.judged_on.words()
+        )
+    }
+
+    /// `passed`, or each way the run failed.
+    fn outcome(&self) -> String {
         if self.passed {
             return "passed".into();
         }
@@ -168,38 +197,12 @@ pub struct RunupSeparation {
     /// resonance to separate from).
     pub peak: Option<ResponsePeak>,
     pub check: Option<SeparationCheck>,
-    /// The linearised sampled loop as built is unstable at the critical speed.
+    /// The loop as built is unstable at the critical speed ([`AsBuilt::at`]).
     pub loop_unstable: bool,
     /// The AMBs whose control current exceeded their bias in the run within ±15 % of the
     /// critical speed, each with the whole speed range where it did: there the peak is the
     /// response of a bearing outside its linear range.
     pub current_beyond_bias: Vec<crate::sim::BeyondBias>,
-}
-
-/// The name of the radial law the rotor file gives (what "PID" stands for in the run-up).
-pub fn law_name(law: &ControllerLaw) -> &'static str {
-    match law {
-        ControllerLaw::LeadLag => "double lead-lag (eq. 27)",
-        ControllerLaw::Pid { .. } => "PID with a filtered derivative",
-        ControllerLaw::Transfer { .. } => "transfer-function controller",
-        ControllerLaw::StateSpace { .. } => "state-space controller",
-    }
-}
-
-/// The name of the radial law the rotor file's AMBs run ([`law_name`] of each AMB's law, its
-/// override or the common one; `per-AMB laws of different kinds` when they differ).
-pub fn law_of(spec: &RotorSpec) -> &'static str {
-    let radial = &spec.controller.radial;
-    let mut names = spec
-        .ambs
-        .iter()
-        .map(|a| law_name(&radial.for_amb(&a.name).law));
-    let first = names.next().unwrap_or_else(|| law_name(&radial.law));
-    if names.all(|n| n == first) {
-        first
-    } else {
-        "per-AMB laws of different kinds"
-    }
 }
 
 /// The run-ups of a rotor file.
@@ -305,14 +308,7 @@ impl RunupStudy {
         opts: &RunupOptions,
         mut progress: impl FnMut(usize, usize),
     ) -> Result<RunupStudy, SimError> {
-        if !(opts.rate_factor.is_finite() && opts.rate_factor > 0.0) {
-            return Err(SimError::BadValue {
-                what: "the run-up's rate factor",
-                must: "finite and positive",
-                value: opts.rate_factor,
-                unit: "",
-            });
-        }
+        check_rate_factor(opts.rate_factor)?;
         let mut chain = SignalChain::from_spec(spec)?;
         if let Some(f) = opts.sample_rate_hz {
             chain = chain.with_sample_rate(f);
@@ -331,11 +327,14 @@ impl RunupStudy {
             // Controllers designed here: their crossings on the loop as built in the ramp's range.
             (sim.design).search_crossings(spec, model, &opts.controllers, &opt.speed)?;
         }
+        let (a, b) = (opt.speed.start_hz, opt.speed.end_hz);
+        let whole = design.and_then(|(_, d)| d.analyses.whole_rotor.as_ref());
+        let judge = AsBuilt::choose(spec, model, &sim, whole, [a.min(b), a.max(b)])?;
         let total = opts.controllers.len();
         let mut runs = Vec::new();
         let mut failed = Vec::new();
         for (k, &kind) in opts.controllers.iter().enumerate() {
-            let run = Self::one(&mut sim, kind, &opt, opts.bin_hz, |i, n| {
+            let run = Self::one((&mut sim, &judge), kind, &opt, opts.bin_hz, |i, n| {
                 progress(k * n + i, total * n)
             });
             match run {
@@ -349,7 +348,7 @@ impl RunupStudy {
         let api617 = runs
             .iter()
             .filter(|r| !r.ran_away())
-            .flat_map(|r| separations(r, &sim, spec))
+            .flat_map(|r| separations(r, (&sim, &judge), spec))
             .collect();
         Ok(RunupStudy {
             sample_rate_hz,
@@ -364,11 +363,7 @@ impl RunupStudy {
             ambs: sim.ambs.clone(),
             amb_air_gaps_m: air_gaps(&sim),
             default_unbalance,
-            air_gap_m: spec
-                .ambs
-                .iter()
-                .filter_map(|a| a.circuit.as_ref().map(|c| c.air_gap))
-                .fold(f64::INFINITY, f64::min),
+            air_gap_m: smallest_air_gap(spec),
             runs,
             backup_bearings: spec.sim.backup_bearings.clone(),
             law: law_of(spec).into(),
@@ -381,7 +376,7 @@ impl RunupStudy {
     /// One controller's run-up: the run, its summary, envelope and verdict. A controller that
     /// cannot be built is an error (listed under `failed`); so is a failed stability check.
     fn one(
-        sim: &mut Simulation,
+        (sim, judge): (&mut Simulation, &AsBuilt),
         kind: ControllerKind,
         opt: &crate::sim::RunOptions,
         bin_hz: f64,
@@ -393,19 +388,19 @@ impl RunupStudy {
         let grid: Vec<f64> = (0..n)
             .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
             .collect();
-        let rho = spectral_radii(&sim.design, &ctrl, &grid)?;
+        let at = judge.over(sim, kind, &grid)?;
         let start = std::time::Instant::now();
         let r = sim.run(&mut ctrl, opt, progress)?;
         let wall_time_s = start.elapsed().as_secs_f64();
         let (envelope_speed_hz, envelope_m) = envelope(&r.speed_hz, &r.amplitude_m, bin_hz);
-        let summary = sim.summary(kind, opt, &r);
+        let summary = summary_as_built(sim, judge, kind, opt, &r);
         let traversed: Vec<f64> = (summary.critical_speeds.iter())
             .filter(|c| c.traversed)
             .map(|c| c.speed_hz)
             .collect();
         let h = r.history;
         Ok(RunupRun {
-            verdict: RunupVerdict::new(&summary, &grid, &rho, &traversed),
+            verdict: RunupVerdict::new(&summary, &at, &traversed),
             contact_time_s: h.time_s,
             backup_m: h.backup_m,
             contact_n: h.contact_n,
@@ -415,6 +410,26 @@ impl RunupStudy {
             wall_time_s,
         })
     }
+}
+
+/// The run-up's rate factor is finite and positive.
+fn check_rate_factor(f: f64) -> Result<(), SimError> {
+    if f.is_finite() && f > 0.0 {
+        return Ok(());
+    }
+    Err(SimError::BadValue {
+        what: "the run-up's rate factor",
+        must: "finite and positive",
+        value: f,
+        unit: "",
+    })
+}
+
+/// The smallest AMB air gap of `spec`, m (infinite when no AMB gives its magnetic circuit).
+fn smallest_air_gap(spec: &RotorSpec) -> f64 {
+    (spec.ambs.iter())
+        .filter_map(|a| a.circuit.as_ref().map(|c| c.air_gap))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The rotor-only crossings of `sim` ([`RunupStudy::rotor_only_speeds_hz`]): the design's, or
@@ -464,10 +479,14 @@ pub fn envelope(
 
 /// The API 617 checks of one run (module doc): per sensor and forward critical speed the run
 /// reached (unbalance excites the forward ones; a rotor-only crossing has no whirl), the highest
-/// envelope peak within ±15 % of it against the rotor file's `[operating]` range.
-fn separations(run: &RunupRun, sim: &Simulation, spec: &RotorSpec) -> Vec<RunupSeparation> {
+/// envelope peak within ±15 % of it against the rotor file's `[operating]` range; the loop at
+/// it judged by `judge`.
+fn separations(
+    run: &RunupRun,
+    (sim, judge): (&Simulation, &AsBuilt),
+    spec: &RotorSpec,
+) -> Vec<RunupSeparation> {
     let kind = run.summary.controller;
-    let ctrl = sim.controller(kind).ok();
     let mut out = Vec::new();
     for (k, sensor) in sim.sensors.iter().enumerate() {
         let peaks = amplification_factors(&run.envelope_speed_hz, &run.envelope_m[k]);
@@ -480,9 +499,7 @@ fn separations(run: &RunupRun, sim: &Simulation, spec: &RotorSpec) -> Vec<RunupS
                 .filter(|p| (0.85 * c..=1.15 * c).contains(&p.speed_hz))
                 .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
                 .copied();
-            let loop_unstable = ctrl
-                .as_ref()
-                .is_none_or(|k| spectral_radii(&sim.design, k, &[c]).map_or(true, |r| r[0] >= 1.0));
+            let loop_unstable = judge.at(sim, kind, c).map_or(true, |v| !v.stable);
             out.push(RunupSeparation {
                 controller: kind,
                 sensor: sensor.clone(),
@@ -537,7 +554,7 @@ mod tests {
             verdict: String::new(),
         };
         RunupRun {
-            verdict: RunupVerdict::new(&summary, &[], &[], &[]),
+            verdict: RunupVerdict::new(&summary, &[], &[]),
             contact_time_s: vec![],
             backup_m: vec![],
             contact_n: vec![],

@@ -17,6 +17,7 @@
 use super::rejection::WINDOW_REVS;
 use super::steady::SteadyOneX;
 use super::{Study, StudyError};
+use crate::sim::verdict::AsBuilt;
 use crate::sim::{
     ControllerKind, DigitalController, RunOptions, RunResult, Scenario, SignalChain, Simulation,
     Summary,
@@ -158,13 +159,15 @@ impl Study {
         opt.record_every = 1;
         opt.substeps = req.substeps.or(opt.substeps);
         (sim.design).search_crossings(spec, model, &req.controllers, &opt.speed)?;
+        let judge = self.run_verdicts(&sim, &opt)?;
         let mut runs = Vec::new();
         for &kind in &req.controllers {
             let mut ctrl = sim.controller(kind)?;
             if req.rejection {
                 ctrl = crate::sim::notch::with_file_rejection(&sim, spec, ctrl)?;
             }
-            runs.push(self.run_one(&mut sim, ctrl, &opt, |k, n| progress(kind, k, n))?);
+            let on = (&mut sim, &judge);
+            runs.push(self.run_one(on, ctrl, &opt, |k, n| progress(kind, k, n))?);
         }
         let last = &runs.last().expect("at least one controller").result;
         Ok(SimulationStudy {
@@ -190,7 +193,7 @@ impl Study {
     /// One controller's run, its summary, wall time and 1× read-out.
     fn run_one(
         &self,
-        sim: &mut Simulation,
+        (sim, judge): (&mut Simulation, &AsBuilt),
         mut ctrl: DigitalController,
         opt: &RunOptions,
         progress: impl FnMut(usize, usize),
@@ -199,7 +202,7 @@ impl Study {
         let start = Instant::now();
         let r = sim.run(&mut ctrl, opt, progress)?;
         let wall_time_s = start.elapsed().as_secs_f64();
-        let summary = sim.summary(kind, opt, &r);
+        let summary = crate::sim::verdict::summary_as_built(sim, judge, kind, opt, &r);
         let (steady_1x, one_x) = one_x(sim, &self.spec, opt, &r, &summary);
         Ok(ControllerRun {
             summary,

@@ -66,6 +66,7 @@ mod report_runup;
 mod report_study;
 mod rigid_shape;
 mod ross_import;
+mod runv_runup_as_built;
 mod sim;
 mod sim_crossings;
 mod sim_digital;

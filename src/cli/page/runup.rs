@@ -70,7 +70,7 @@ pub(super) fn section(r: &RunupStudy, dir: &Path, (name, rotor): (&str, &str)) -
         }))
         .collect();
     s = s.block(Block::table(
-        "Verdict of the run-up per controller (runup.json): passed only with every critical speed it traversed passed (inside half the backup clearance, no touchdown, the linearised sampled loop as built stable there), no touchdown, inside the air gap and with no control current beyond the bias",
+        "Verdict of the run-up per controller (runup.json): passed only with every critical speed it traversed passed (inside half the backup clearance, no touchdown, the loop as built stable there), no touchdown, inside the air gap and with no control current beyond the bias. The trajectory is the design model's (the EROM under the nonlinear AMBs); the stability verdict is the design's: the loop as built on the whole flexible rotor (design.json whole_rotor) for PID alone and PID + LQG, the design model's sampled loop for PID + LQ (it feeds back the design model's full state)",
         &[
             "controller",
             "verdict",

@@ -89,7 +89,7 @@ impl ControlDesign {
     }
 
     /// The DSP's gain table of this schedule: its LQ gain and Kalman gain at each speed.
-    fn gain_table(&self) -> GainTable {
+    pub fn gain_table(&self) -> GainTable {
         GainTable {
             speeds_hz: self.schedule.iter().map(|p| p.speed_hz).collect(),
             k: self.schedule.iter().map(|p| p.k.clone()).collect(),
