@@ -8,9 +8,9 @@
 //! speeds / left the gap at X Hz / touched down at X Hz / needed more than the bias from X Hz)
 //! and the API 617 separation check of the envelope's peaks near each forward critical speed
 //! the run reached (the controller's closed-loop crossings, [`crate::sim::passage`])
-//! ([`RunupSeparation`]; a run that left the air gap is not read, and a peak where the loop
-//! as built is unstable is marked so: its amplification factor is that of a transient, not of a
-//! resonance a stable machine would show).
+//! ([`RunupSeparation`]; a run that left the air gap is not read, a crossing the run did not
+//! traverse has no peak read, and a peak where the loop as built is unstable is marked so: its
+//! amplification factor is that of a transient, not of a resonance a stable machine would show).
 //!
 //! The trajectory is the design model's (the EROM under the nonlinear AMBs); every stability
 //! verdict (the unstable speeds, the critical speeds passed, the API 617 rows' loop) is the
@@ -197,6 +197,8 @@ pub struct RunupSeparation {
     /// resonance to separate from).
     pub peak: Option<ResponsePeak>,
     pub check: Option<SeparationCheck>,
+    /// The run traversed the critical speed (one it only came near has no peak read).
+    pub traversed: bool,
     /// The loop as built is unstable at the critical speed ([`AsBuilt::at`]).
     pub loop_unstable: bool,
     /// The AMBs whose control current exceeded their bias in the run within ±15 % of the
@@ -479,8 +481,8 @@ pub fn envelope(
 
 /// The API 617 checks of one run (module doc): per sensor and forward critical speed the run
 /// reached (unbalance excites the forward ones; a rotor-only crossing has no whirl), the highest
-/// envelope peak within ±15 % of it against the rotor file's `[operating]` range; the loop at
-/// it judged by `judge`.
+/// envelope peak within ±15 % of it against the rotor file's `[operating]` range, read only
+/// where the run traversed the crossing; the loop at it judged by `judge`.
 fn separations(
     run: &RunupRun,
     (sim, judge): (&Simulation, &AsBuilt),
@@ -492,10 +494,11 @@ fn separations(
         let peaks = amplification_factors(&run.envelope_speed_hz, &run.envelope_m[k]);
         let forward = (run.summary.critical_speeds.iter())
             .filter(|c| c.whirl != Some(crate::modal::Whirl::Backward))
-            .map(|c| c.speed_hz);
-        for c in forward {
+            .map(|c| (c.speed_hz, c.traversed));
+        for (c, traversed) in forward {
             let peak = peaks
                 .iter()
+                .filter(|_| traversed)
                 .filter(|p| (0.85 * c..=1.15 * c).contains(&p.speed_hz))
                 .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
                 .copied();
@@ -506,6 +509,7 @@ fn separations(
                 critical_speed_hz: c,
                 check: peak.map(|p| separation(&p, spec.operating.as_ref())),
                 peak,
+                traversed,
                 loop_unstable,
                 current_beyond_bias: (run.summary.current_beyond_bias.iter())
                     .filter(|b| b.from_hz <= 1.15 * c && b.to_hz >= 0.85 * c)

@@ -64,7 +64,7 @@ fn grid_in(w: &WholeRotor, ranges: &[(f64, f64)]) -> Vec<f64> {
         .collect()
 }
 
-fn agrees_with_the_design(file: &str) {
+fn agrees_with_the_design(file: &str) -> usize {
     let study = example(file);
     let speeds = report_speeds();
     let opts = RunupOptions {
@@ -100,12 +100,34 @@ fn agrees_with_the_design(file: &str) {
             assert_eq!(a.loop_unstable, design, "{file} {kind:?} {a:?}");
         }
     }
+    rows_beyond_the_run_are_not_read(&r)
+}
+
+/// An API 617 row of a crossing the run did not traverse (beyond its end) has no peak read
+/// from the run; every row's `traversed` is its run's. Returns how many rows are beyond.
+fn rows_beyond_the_run_are_not_read(r: &RunupStudy) -> usize {
+    let mut beyond = 0;
+    for a in &r.api617 {
+        let run = (r.runs.iter())
+            .find(|run| run.summary.controller == a.controller)
+            .unwrap();
+        let c = (run.summary.critical_speeds.iter())
+            .find(|c| c.speed_hz == a.critical_speed_hz)
+            .unwrap();
+        assert_eq!(a.traversed, c.traversed, "{a:?}");
+        if !a.traversed {
+            assert!(a.peak.is_none() && a.check.is_none(), "{a:?}");
+            beyond += 1;
+        }
+    }
+    beyond
 }
 
 /// UFU: the design calls PID alone and PID + LQG unstable at every speed of 0-400 Hz.
 #[test]
 fn ufu_runup_stability_is_the_designs_whole_rotor() {
-    agrees_with_the_design("ufu_amb_rig.toml");
+    // PID + LQG's forward crossing at 388 Hz lies beyond the run's 364 Hz end.
+    assert!(agrees_with_the_design("ufu_amb_rig.toml") >= 1);
 }
 
 /// Seed: the design's PID alone is unstable from 15 Hz on its 5 Hz grid.

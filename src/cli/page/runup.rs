@@ -402,9 +402,20 @@ fn separation_row(a: &RunupSeparation, label: &str) -> Vec<String> {
         beyond.join("; ")
     };
     let (Some(p), Some(chk)) = (a.peak, a.check) else {
-        row.push("no peak within ±15 %".into());
+        row.push(
+            if a.traversed {
+                "no peak within ±15 %"
+            } else {
+                "-"
+            }
+            .into(),
+        );
         row.extend(std::iter::repeat_n("-".to_string(), 4));
-        row.push("none required (no resonance)".into());
+        row.push(match (a.traversed, a.loop_unstable) {
+            (false, _) => "NOT READ: the run did not traverse this crossing".into(),
+            (true, true) => "NOT JUDGED: the loop as built is unstable here".into(),
+            (true, false) => "none required (no resonance)".into(),
+        });
         row.push(beyond);
         return row;
     };
