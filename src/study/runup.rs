@@ -17,7 +17,9 @@
 //! loop as built around the whole flexible rotor, the design's ([`AsBuilt`]: its per-speed
 //! verdicts when the design given covers the run's speeds, else computed at the run's
 //! [`STABILITY_SPEEDS`]); PID + LQ, which feeds back the design model's full state, stays on
-//! the design model's sampled loop.
+//! the design model's sampled loop. The controllers run without the rotor file's
+//! `[controller.unbalance_rejection]` filter (the rejection study runs it, with and without):
+//! each run's verdict says so.
 
 mod as_built;
 mod law;
@@ -92,6 +94,8 @@ pub struct RunupVerdict {
     pub largest_spectral_radius: f64,
     /// The loop those are judged on (the trajectory is the design model's).
     pub judged_on: JudgedOn,
+    /// The rotor file's `[controller.unbalance_rejection]` filter is not in the run.
+    pub rejection_left_out: bool,
     pub left_gap_at_hz: Option<f64>,
     pub first_touchdown_hz: Option<f64>,
     /// The lowest speed at which an AMB's control current exceeded its bias.
@@ -132,6 +136,7 @@ impl RunupVerdict {
             unstable_hz,
             largest_spectral_radius: at.iter().map(|v| v.spectral_radius).fold(0.0, f64::max),
             judged_on: at.first().map_or(JudgedOn::DesignModel, |v| v.judged_on),
+            rejection_left_out: false,
             left_gap_at_hz,
             first_touchdown_hz,
             beyond_bias_from_hz,
@@ -147,8 +152,12 @@ impl RunupVerdict {
 
     /// What the verdict is judged on, in words.
     pub fn basis(&self) -> String {
+        let rejection = match self.rejection_left_out {
+            true => "; run without the rotor file's unbalance-rejection filter",
+            false => "",
+        };
         format!(
-            "trajectory: the design model under the nonlinear AMBs; stability: {}",
+            "trajectory: the design model under the nonlinear AMBs; stability: {}{rejection}",
             self.judged_on.words()
         )
     }
@@ -346,6 +355,11 @@ impl RunupStudy {
                     reason: e.to_string(),
                 }),
             }
+        }
+        // The DSP runs the controllers without the file's unbalance rejection (module doc).
+        let rejection_left_out = spec.controller.radial.unbalance_rejection.is_some();
+        for r in &mut runs {
+            r.verdict.rejection_left_out = rejection_left_out;
         }
         let api617 = runs
             .iter()

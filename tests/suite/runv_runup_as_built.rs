@@ -92,6 +92,13 @@ fn agrees_with_the_design(file: &str) -> usize {
         assert_eq!(v.largest_spectral_radius, largest, "{file} {kind:?}");
         assert!(!v.passed || want.is_empty(), "{file} {kind:?}");
         assert!(v.words().contains("whole flexible rotor"), "{}", v.words());
+        // The report's run-up runs without the file's unbalance rejection, and says so.
+        let rejection = study.spec.controller.radial.unbalance_rejection.is_some();
+        assert_eq!(v.rejection_left_out, rejection, "{file}");
+        let says = v
+            .words()
+            .contains("without the rotor file's unbalance-rejection filter");
+        assert_eq!(says, rejection, "{file}: {}", v.words());
         for p in &run.summary.passed_critical_speeds_hz {
             assert!(!w.unstable_near(c, *p), "{file} {kind:?}: passed {p} Hz");
         }

@@ -136,6 +136,10 @@ fn envelope_figure(r: &RunupStudy, rotor: &str, svg: &str) -> Block {
         .iter()
         .map(|run| controller_words(run.summary.controller, law(r)))
         .collect();
+    let rejection = match r.runs.iter().any(|run| run.verdict.rejection_left_out) {
+        true => " The controllers run WITHOUT the rotor file's [controller.unbalance_rejection] filter (its run with the filter is the unbalance-rejection section's): the currents and amplitudes here are those of the loop without it.",
+        false => "",
+    };
     let rotor_only = if r.rotor_only_speeds_hz.is_empty() {
         String::new()
     } else {
@@ -144,7 +148,7 @@ fn envelope_figure(r: &RunupStudy, rotor: &str, svg: &str) -> Block {
     Block::figure(
         svg,
         format!(
-            "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz: {}. On each controller's curve, its critical speeds inside the run's range: the crossings of its closed-loop Campbell diagram with 1× on the loop as built (design.json closed_loop_critical_speeds_hz), forward whirl filled circles, backward hollow squares, as the design lists them; each is in the table below with whether the run passed it.{rotor_only}{shortened}{} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
+            "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz: {}. On each controller's curve, its critical speeds inside the run's range: the crossings of its closed-loop Campbell diagram with 1× on the loop as built (design.json closed_loop_critical_speeds_hz), forward whirl filled circles, backward hollow squares, as the design lists them; each is in the table below with whether the run passed it.{rejection}{rotor_only}{shortened}{} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
             r.start_hz,
             r.end_hz,
             r.sample_rate_hz,
