@@ -70,7 +70,7 @@ pub(super) fn section(r: &RunupStudy, dir: &Path, (name, rotor): (&str, &str)) -
         }))
         .collect();
     s = s.block(Block::table(
-        "Verdict of the run-up per controller (runup.json): passed only with every critical speed it traversed passed (inside half the backup clearance, no touchdown, the linearised sampled loop as built stable there), no touchdown, inside the air gap and with no control current beyond the bias",
+        "Verdict of the run-up per controller (runup.json): passed only with every critical speed it traversed passed (inside half the backup clearance, no touchdown, the loop as built stable there), no touchdown, inside the air gap and with no control current beyond the bias. The trajectory is the design model's (the EROM under the nonlinear AMBs); the stability verdict is the design's: the loop as built on the whole flexible rotor (design.json whole_rotor) for PID alone and PID + LQG, the design model's sampled loop for PID + LQ (it feeds back the design model's full state)",
         &[
             "controller",
             "verdict",
@@ -136,6 +136,10 @@ fn envelope_figure(r: &RunupStudy, rotor: &str, svg: &str) -> Block {
         .iter()
         .map(|run| controller_words(run.summary.controller, law(r)))
         .collect();
+    let rejection = match r.runs.iter().any(|run| run.verdict.rejection_left_out) {
+        true => " The controllers run WITHOUT the rotor file's [controller.unbalance_rejection] filter (its run with the filter is the unbalance-rejection section's): the currents and amplitudes here are those of the loop without it.",
+        false => "",
+    };
     let rotor_only = if r.rotor_only_speeds_hz.is_empty() {
         String::new()
     } else {
@@ -144,7 +148,7 @@ fn envelope_figure(r: &RunupStudy, rotor: &str, svg: &str) -> Block {
     Block::figure(
         svg,
         format!(
-            "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz: {}. On each controller's curve, its critical speeds inside the run's range: the crossings of its closed-loop Campbell diagram with 1× on the loop as built (design.json closed_loop_critical_speeds_hz), forward whirl filled circles, backward hollow squares, as the design lists them; each is in the table below with whether the run passed it.{rotor_only}{shortened}{} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
+            "Largest radial displacement at each sensor against spin speed (bins of 2 Hz) while the speed is ramped from {:.0} to {:.0} Hz, the nonlinear rotor on its nonlinear AMBs under the digital controllers at {} Hz: {}. On each controller's curve, its critical speeds inside the run's range: the crossings of its closed-loop Campbell diagram with 1× on the loop as built (design.json closed_loop_critical_speeds_hz), forward whirl filled circles, backward hollow squares, as the design lists them; each is in the table below with whether the run passed it.{rejection}{rotor_only}{shortened}{} Made by: ambrotor report {rotor} --out DIR (report_runup.svg).",
             r.start_hz,
             r.end_hz,
             r.sample_rate_hz,
@@ -402,9 +406,20 @@ fn separation_row(a: &RunupSeparation, label: &str) -> Vec<String> {
         beyond.join("; ")
     };
     let (Some(p), Some(chk)) = (a.peak, a.check) else {
-        row.push("no peak within ±15 %".into());
+        row.push(
+            if a.traversed {
+                "no peak within ±15 %"
+            } else {
+                "-"
+            }
+            .into(),
+        );
         row.extend(std::iter::repeat_n("-".to_string(), 4));
-        row.push("none required (no resonance)".into());
+        row.push(match (a.traversed, a.loop_unstable) {
+            (false, _) => "NOT READ: the run did not traverse this crossing".into(),
+            (true, true) => "NOT JUDGED: the loop as built is unstable here".into(),
+            (true, false) => "none required (no resonance)".into(),
+        });
         row.push(beyond);
         return row;
     };
