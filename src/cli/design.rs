@@ -82,13 +82,17 @@ pub fn show(study: &Study, speeds: &[f64], output: &Output, lab: &LoopAsBuilt) -
     let d = study.design(speeds)?;
     bar.finish_and_clear();
     let doc = study.design_summary(speeds)?;
-    let mut t = format!("control design of {}\n{}\n", spec.name, lab.line());
+    let mut t = format!("control design of {}\n", spec.name);
+    let loads = study.static_loads()?;
+    for w in ambrotor::closedloop::gravity::words(&loads) {
+        t += &format!("NOT A PROMISE: {w}\n");
+    }
+    t += &format!("{}\n", lab.line());
     t += &gains_text(study, d, &doc);
     t += &verdicts_text(d, &doc, speeds);
     t += &reductions_text(d);
     t += &lqg_lines(d);
     t += &sensitivity_text(d);
-    let loads = study.static_loads()?;
     t += &acceptance_table(d, &loads, spec.operating.is_some());
     let eq = study.equivalent_bearings(speeds)?;
     t += &equivalent::text(eq);

@@ -15,7 +15,8 @@
 //! ```
 //!
 //! `T` the rows `φ_r(z)` of the translation at a station (cubic Hermite between nodes). Each AMB
-//! axis adds `f = k_i i + k_s x` at its station, as in the EROM plant. Kept to all its modes this
+//! axis adds `f = k_i i + k_s x` at its station with the `k_i`, `k_s` of its operating point
+//! ([`crate::plant::OperatingPoint`]), as in the EROM plant. Kept to all its modes this
 //! is the FE rotor itself (without the modal damping, exactly); truncated, it is converged when
 //! adding modes no longer moves the closed-loop poles below a given frequency
 //! (`design/whole_rotor.rs`).
@@ -43,6 +44,8 @@ pub struct ModalRotor {
     damping: Mat<f64>,
     shapes: Mat<f64>,
     mesh: crate::fe::Mesh,
+    /// The FE rotor's mass properties: its weight sets the AMBs' operating point.
+    mass: crate::fe::MassProperties,
 }
 
 /// `Φᵀ B Φ` for a banded symmetric plane matrix `B`.
@@ -78,6 +81,7 @@ impl ModalRotor {
             damping,
             shapes: modes.shapes.clone(),
             mesh: model.mesh.clone(),
+            mass: model.mass_properties(),
         })
     }
 
@@ -138,6 +142,7 @@ impl ModalRotor {
             }
         }
         let na = 2 * spec.ambs.len();
+        let op = crate::plant::OperatingPoint::of(spec, &self.mass);
         let mut b = Mat::<f64>::zeros(2 * n, 2 * na);
         let mut inputs = Vec::new();
         let mut forces = Vec::new();
@@ -147,9 +152,10 @@ impl ModalRotor {
                 let col = 2 * k + p;
                 for i in 0..m {
                     for j in 0..m {
-                        a[(n + p * m + i, p * m + j)] += amb.negative_stiffness * t[i] * t[j];
+                        a[(n + p * m + i, p * m + j)] +=
+                            op.axes[col].negative_stiffness * t[i] * t[j];
                     }
-                    b[(n + p * m + i, col)] = amb.current_gain * t[i];
+                    b[(n + p * m + i, col)] = op.axes[col].current_gain * t[i];
                     b[(n + p * m + i, na + col)] = t[i];
                 }
                 inputs.push(format!("i_{}_{plane}", amb.name));

@@ -11,6 +11,7 @@
 //! `ω_c / (s + ω_c)`, and a digital delay `e^{−sτ}` by its Padé approximant of order 1 or 2.
 
 use crate::input::Amb;
+use crate::plant::AxisPoint;
 use crate::statespace::{StateSpace, StateSpaceError};
 use faer::Mat;
 
@@ -35,6 +36,13 @@ impl Actuator {
                 .map(|c| (c.force_constant(), c.bias_current, c.air_gap)),
             current_limit: amb.current_limit,
         }
+    }
+
+    /// This axis linearised at the centre with the static control current `i_s`
+    /// ([`crate::plant::operating_point`]: `k_s (1 + (i_s/i_0)²)` below the bias).
+    pub fn at_static_current(&self, i_s: f64) -> AxisPoint {
+        let bias = self.circuit.map(|(_, i0, _)| i0);
+        AxisPoint::new(self.current_gain, self.negative_stiffness, bias, i_s)
     }
 
     /// The control current after the amplifier's limit.

@@ -26,6 +26,8 @@ pub struct LinearErom {
     /// The plane matrices `M_p`, `G_p`, `K_p`, `D_p` (one plane, `2 + n` square).
     pub plane: [Mat<f64>; 4],
     cg_z: f64,
+    /// The mass properties of the FE rotor the EROM reproduces.
+    target: crate::fe::MassProperties,
     /// Per retained mode, its FE plane shape.
     shapes: Vec<Vec<f64>>,
     mesh: crate::fe::Mesh,
@@ -101,6 +103,7 @@ impl LinearErom {
             coordinates,
             plane: [mp, gp, kp, dp],
             cg_z: erom.target.cg_z_m,
+            target: erom.target,
             shapes: erom.modes.iter().map(|m| m.shape.clone()).collect(),
             mesh: erom.mesh.clone(),
         }
@@ -114,6 +117,11 @@ impl LinearErom {
             Direction::Y => "y",
         };
         format!("q_{plane}{}", r + 1)
+    }
+
+    /// The mass properties of the FE rotor the EROM reproduces.
+    pub fn mass_properties(&self) -> &crate::fe::MassProperties {
+        &self.target
     }
 
     /// Number of coordinates, `2 (2 + n)`.

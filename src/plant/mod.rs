@@ -8,7 +8,9 @@
 //! *Mechanical plant*: inputs are forces at the AMB stations (x, y), `K_eff = K`.
 //! *AMB plant*: each AMB axis gives `f = k_i i + k_s x` (docs/method.md §5, `k_s > 0` destabilises), so
 //! the inputs are the control currents (`B_u` columns `k_i t(z_amb)`) and `K_eff = K − Σ k_s t tᵀ`;
-//! the forces at the AMB stations stay as disturbance inputs `f_<AMB>_x`, `f_<AMB>_y`.
+//! the forces at the AMB stations stay as disturbance inputs `f_<AMB>_x`, `f_<AMB>_y`. Each
+//! axis's `k_i`, `k_s` are those of its [`OperatingPoint`] (a horizontal rotor's y axes carry the
+//! weight: a larger `k_s`).
 //! Outputs: displacements at the sensor stations, `<sensor>_x`, `<sensor>_y`.
 //!
 //! Two roads to the same model: [`rotor_plant`] from the analytic linear EROM,
@@ -20,6 +22,9 @@ use crate::linalg::dense::solve_nonsingular;
 use crate::multibody::{linearize, MultibodyError};
 use crate::statespace::{StateSpace, StateSpaceError};
 use faer::{Mat, MatRef};
+
+pub mod operating_point;
+pub use operating_point::{AxisPoint, OperatingPoint};
 
 /// Why a plant could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -134,7 +139,7 @@ pub fn rotor_plant(
             states,
         },
         spec,
-        kind,
+        (&OperatingPoint::of(spec, lin.mass_properties()), kind),
     )
 }
 
@@ -163,13 +168,18 @@ pub fn rotor_plant_multibody(
             states: lm.state_names,
         },
         spec,
-        kind,
+        (&OperatingPoint::of(spec, &erom.target), kind),
     )
 }
 
-/// Names the signals and, for the AMB plant, closes `f = k_i i + k_s x` at every AMB axis:
-/// `A + B_f diag(k_s) C_a`, current inputs `B_f diag(k_i)`, force inputs kept as disturbances.
-fn assemble(m: Mechanical, spec: &RotorSpec, kind: PlantKind) -> Result<StateSpace, PlantError> {
+/// Names the signals and, for the AMB plant, closes `f = k_i i + k_s x` at every AMB axis with
+/// the axis's `k_i`, `k_s` at the operating point `op`: `A + B_f diag(k_s) C_a`, current inputs
+/// `B_f diag(k_i)`, force inputs kept as disturbances.
+fn assemble(
+    m: Mechanical,
+    spec: &RotorSpec,
+    (op, kind): (&OperatingPoint, PlantKind),
+) -> Result<StateSpace, PlantError> {
     let axes: Vec<(&crate::input::Amb, &str)> = spec
         .ambs
         .iter()
@@ -179,17 +189,17 @@ fn assemble(m: Mechanical, spec: &RotorSpec, kind: PlantKind) -> Result<StateSpa
     let mut a = m.a;
     let mut inputs = Vec::new();
     let b = if kind == PlantKind::Amb {
-        for (k, (amb, _)) in axes.iter().enumerate() {
+        for (k, p) in op.axes.iter().enumerate() {
             for i in 0..a.nrows() {
                 for j in 0..a.ncols() {
-                    a[(i, j)] += m.b_f[(i, k)] * amb.negative_stiffness * m.c_a[(k, j)];
+                    a[(i, j)] += m.b_f[(i, k)] * p.negative_stiffness * m.c_a[(k, j)];
                 }
             }
         }
         inputs.extend(axes.iter().map(|(amb, d)| format!("i_{}_{d}", amb.name)));
         Mat::from_fn(a.nrows(), 2 * na, |i, j| {
             if j < na {
-                m.b_f[(i, j)] * axes[j].0.current_gain
+                m.b_f[(i, j)] * op.axes[j].current_gain
             } else {
                 m.b_f[(i, j - na)]
             }

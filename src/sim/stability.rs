@@ -168,7 +168,8 @@ type Plant = (Mat<f64>, Mat<f64>, Mat<f64>);
 
 /// The plant at `speed_hz` linearised about the operating point `op` (per axis `(i_0, x_0)`,
 /// module doc): `A_p + Σ_k b_k (k_s,eff − k_s) c_k` and `B_i` scaled by `k_i,eff / k_i`, `b_k`,
-/// `c_k` the force column and displacement row of AMB axis `k`.
+/// `c_k` the force column and displacement row of AMB axis `k`, `k_s`, `k_i` the design plant's
+/// (at the static current, [`crate::plant::operating_point`]).
 fn operating_plant(
     sim: &Simulation,
     lin: &LinearErom,
@@ -188,15 +189,21 @@ fn operating_plant(
         let ki = (mag.force(i0 + hi, x0) - mag.force(i0 - hi, x0)) / (2.0 * hi);
         let row = station(lin, z, d)?;
         let col = force_column(lin, &row)?;
-        let dk = ks - mag.actuator.negative_stiffness;
+        let design = mag.actuator.at_static_current(static_current(sim, k));
+        let dk = ks - design.negative_stiffness;
         for i in 0..a.nrows() {
             for (j, r) in row.iter().enumerate() {
                 a[(i, j)] += col[i] * dk * r;
             }
-            b[(i, k)] *= ki / mag.actuator.current_gain;
+            b[(i, k)] *= ki / design.current_gain;
         }
     }
     Ok((a, b, c))
+}
+
+/// The static current of AMB axis `k` (0 without a static load).
+pub(super) fn static_current(sim: &Simulation, k: usize) -> f64 {
+    sim.static_current_a.get(k).copied().unwrap_or(0.0)
 }
 
 pub(super) fn station(lin: &LinearErom, z: f64, d: Direction) -> Result<Vec<f64>, SimError> {

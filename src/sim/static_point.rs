@@ -15,7 +15,7 @@
 //! ```
 //!
 //! with `A₂₁`, `B₂` the acceleration rows of the design's plant at the speed (`M⁻¹` of the
-//! stiffness with the AMBs' `k_s`, of the force `k_i` per unit current), `g = −Σ_j m_j g M⁻¹ r_jᵀ`
+//! stiffness with the AMBs' `k_s` at their static currents, of the force `k_i` per unit current), `g = −Σ_j m_j g M⁻¹ r_jᵀ`
 //! the weight of the EROM bodies, `a_k` the displacement row of AMB axis `k`'s station,
 //! `m_k = B₂ e_k / k_i` its unit force, `F_k` the simulation's force law ([`super::magnet`]).
 //! Without the last sum this is the DC equilibrium of the linear closed loop (solved first);
@@ -29,7 +29,7 @@
 
 use super::controller::{ControllerKind, DigitalController};
 use super::scenario::Simulation;
-use super::stability::{force_column, law_at, plant_at, station};
+use super::stability::{force_column, law_at, plant_at, static_current, station};
 use super::SimError;
 use crate::erom::{Direction, LinearErom};
 use crate::linalg::dense::solve_nonsingular;
@@ -265,7 +265,8 @@ impl Equations {
         let i = self.currents(z);
         for (k, mag) in sim.rotor.magnets.iter().enumerate() {
             let x = dot(&self.rows[k], &z[..self.nd]);
-            let (ki, ks) = (mag.actuator.current_gain, mag.actuator.negative_stiffness);
+            let design = mag.actuator.at_static_current(static_current(sim, k));
+            let (ki, ks) = (design.current_gain, design.negative_stiffness);
             let (hx, hi) = (1e-9, 1e-6);
             let f = mag.force(i[k], x);
             let fx = (mag.force(i[k], x + hx) - mag.force(i[k], x - hx)) / (2.0 * hx);

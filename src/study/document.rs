@@ -41,6 +41,10 @@ pub struct DesignDocument {
     /// API 617 per controller at each of its closed-loop crossings.
     pub api617_at_critical_speeds: Api617Crossings,
     pub static_load: Vec<StaticLoad>,
+    /// The operating point in words: an AMB whose static current is at or beyond its bias
+    /// ([`crate::closedloop::gravity::words`]; the key is absent when none is).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub operating_point: Vec<String>,
     pub lqg_rigid_band_change_db: Vec<LqgRigidChange>,
     pub lqg_estimator: EstimatorChoice,
     pub loop_as_built: LoopAsBuilt,
@@ -236,6 +240,7 @@ impl DesignDocument {
             api617_lq: a.api617_lq.clone(),
             closed_loop_critical_speeds_hz: d.analyses.critical.clone(),
             api617_at_critical_speeds: d.analyses.api617_crossings.clone(),
+            operating_point: crate::closedloop::gravity::words(&static_load),
             static_load,
             lqg_rigid_band_change_db: d.analyses.lqg_rigid_change_db.clone(),
             lqg_estimator: EstimatorChoice {

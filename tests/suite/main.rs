@@ -42,6 +42,7 @@ mod input_controller;
 mod input_errors;
 mod linalg_care;
 mod linalg_hold;
+mod loaded_operating_point;
 mod low_pass_remedy;
 mod lq_whole_rotor;
 mod lqg;
