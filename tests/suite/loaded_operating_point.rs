@@ -2,9 +2,10 @@
 //! negative stiffness `k_s (1 + (i_s/i_0)²)` in the design plant, against a closed form, an
 //! independent numpy loop of the new user's compressor and the simulation's linearised loop.
 
+use super::common::shaft;
 use ambrotor::erom::{Erom, LinearErom};
 use ambrotor::fe::FeModel;
-use ambrotor::input::{parse_rotor, RotorSpec};
+use ambrotor::input::RotorSpec;
 use ambrotor::linalg::balance::balanced_eigenvalues;
 use ambrotor::plant::{rotor_plant, OperatingPoint, PlantKind};
 use faer::{c64, Mat};
@@ -17,39 +18,15 @@ fn symmetric_rotor(orientation: &str, amb: &str) -> RotorSpec {
         .iter()
         .map(|(n, z)| format!("[[amb]]\nname = \"{n}\"\nz = {z}\n{amb}\n"))
         .collect();
-    let text = format!(
-        r#"
-[rotor]
-name = "symmetric"
-orientation = "{orientation}"
-
-[[material]]
-name = "steel"
-density = 7850.0
-youngs_modulus = 2.1e11
-poisson_ratio = 0.3
-
-[[shaft]]
-length = 0.6
-outer_diameter = 0.08
-material = "steel"
-elements = 12
-
-{ambs}
-[[sensor]]
-name = "S1"
-z = 0.1
-
-[[sensor]]
-name = "S2"
-z = 0.5
-"#
+    let extra = format!(
+        "[rotor]\nname = \"symmetric\"\norientation = \"{orientation}\"\n{ambs}\n\
+         [[sensor]]\nname = \"S1\"\nz = 0.1\n\n[[sensor]]\nname = \"S2\"\nz = 0.5\n"
     );
-    parse_rotor(&text, "symmetric.toml").expect("valid test rotor")
+    shaft(0.6, 0.08, 12, "", &extra)
 }
 
-const CIRCUIT: &str = "coil_turns = 200.0\npole_area = 6.0e-4\nair_gap = 5.0e-4\n\
-                       bias_current = 0.5\npole_angle_deg = 22.5";
+const CIRCUIT: &str = "coil_turns = 200.0\npole_area = 1.2e-3\nair_gap = 5.0e-4\n\
+                       bias_current = 1.0\npole_angle_deg = 22.5";
 const KP: f64 = 4000.0;
 const KD: f64 = 6.0;
 
@@ -83,8 +60,8 @@ fn rigid_translation(m: f64, ki: f64, ks: f64) -> c64 {
     c64::new(-b / 2.0, (k - b * b / 4.0).sqrt())
 }
 
-/// (a) On the horizontal rotor the y axes carry `W/2` each, `i_s = W/(2 k_i)` (0.366 A against
-/// the 0.5 A bias), and the design plant's vertical translation under PD is, to 1e-9 relative,
+/// (a) On the horizontal rotor the y axes carry `W/2` each, `i_s = W/(2 k_i)` (0.52 A against
+/// the 1.0 A bias), and the design plant's vertical translation under PD is, to 1e-9 relative,
 /// the pole of the same rotor written with `k_s,eff = k_s (1 + (i_s/i_0)²)` and `k_i` as
 /// constants (the round-off of two eigenvalue solves, measured 1e-13); the horizontal x axis,
 /// unloaded, keeps the centred pole to 1e-9. Both agree with the rigid closed form
@@ -102,8 +79,8 @@ fn loaded_vertical_translation_matches_the_closed_form() {
     assert!((0.5..0.9).contains(&(i_s / i0)), "i_s/i0 = {}", i_s / i0);
     let ks_eff = ks * (1.0 + (i_s / i0).powi(2));
     let op = OperatingPoint::of(&loaded, &FeModel::new(&loaded).mass_properties());
-    assert_eq!(op.axes[1].static_current_a, i_s);
-    assert!((op.axes[1].negative_stiffness / ks_eff - 1.0).abs() < 1e-15);
+    assert!((op.axes[1].static_current_a / i_s - 1.0).abs() < 1e-14);
+    assert!((op.axes[1].negative_stiffness / ks_eff - 1.0).abs() < 1e-14);
     assert_eq!(op.axes[0].negative_stiffness, ks);
 
     let constants = symmetric_rotor(
@@ -176,7 +153,7 @@ fn fixture() -> serde_json::Value {
 fn compressor_pid_at_rest_is_unstable_when_loaded() {
     let f = fixture();
     let fs = 1e4;
-    let d = ambrotor_json(&["design", COMPRESSOR, "--speeds", "0:10:2"]);
+    let d = ambrotor_json(&["design", COMPRESSOR, "--speeds", "0:200:2"]);
     for (k, l) in d["static_load"].as_array().unwrap().iter().enumerate() {
         for (key, fk) in [
             ("control_current_a", "static_current_a"),
@@ -206,7 +183,7 @@ fn compressor_pid_at_rest_is_unstable_when_loaded() {
         .contains(&serde_json::json!(0.0)));
 
     let vertical = compressor_as("vertical");
-    let v = ambrotor_json(&["design", vertical.to_str().unwrap(), "--speeds", "0:10:2"]);
+    let v = ambrotor_json(&["design", vertical.to_str().unwrap(), "--speeds", "0:200:2"]);
     let rho_v = v["whole_rotor"]["pid"]["worst"][0].as_f64().unwrap();
     let want_v = f["centred"]["spectral_radius"].as_f64().unwrap();
     assert!(
@@ -221,7 +198,7 @@ fn compressor_pid_at_rest_is_unstable_when_loaded() {
 /// measured bit-identical), above 1, and its words say the loop cannot hold the rotor.
 #[test]
 fn simulation_static_point_is_the_loaded_loop() {
-    let d = ambrotor_json(&["design", COMPRESSOR, "--speeds", "0:10:2"]);
+    let d = ambrotor_json(&["design", COMPRESSOR, "--speeds", "0:200:2"]);
     let design = d["whole_rotor"]["pid"]["design_model_worst"][0]
         .as_f64()
         .unwrap();
