@@ -76,8 +76,10 @@ pub fn words(loads: &[StaticLoad]) -> Vec<String> {
                 "{} carries its {:.0} N static load with {:.3} A of control current, at or beyond \
                  its {:.3} A bias: one coil is off at rest, the axis pulls one way only, and no \
                  linear verdict of this design (stability, margins, ISO 14839-3, API 617, \
-                 critical speeds) is a promise about the machine. A larger bias current (static \
-                 current well under the bias) makes the linearisation hold",
+                 critical speeds) is a promise about the machine: the design tunes and judges the \
+                 loop at the centred bias, and only the simulation (the force law at the static \
+                 current) speaks for the machine. A larger bias current (static current well \
+                 under the bias) makes the linearisation hold",
                 l.amb,
                 l.load_n,
                 l.control_current_a,

@@ -29,7 +29,8 @@
 //! the second line the law of the one coil left (the other's current `i_0 − |i_s|` would be
 //! negative: the amplifier holds it at zero; both lines meet at `|i_s| = i_0`). Beyond the bias
 //! the loaded axis pulls one way only: a motion that asks the off coil to pull is outside the
-//! linearisation, so no linear verdict of the loop is a promise there ([`AxisPoint::beyond_bias`]).
+//! linearisation, so no linear verdict of the loop is a promise there ([`AxisPoint::beyond_bias`]):
+//! the linear plants are then built at the centred bias ([`plant_axes`]).
 //! Without `[amb.circuit]` the file's constant `k_s`, `k_i` are the law (`f = k_i i + k_s x`
 //! at every current: no bias to measure the static current against). The x axes carry no static
 //! load (`i_s = 0`: the file's `k_s`, `k_i`), nor does any axis of a vertical rotor.
@@ -128,10 +129,14 @@ impl OperatingPoint {
         Self::with_loads(spec, &[])
     }
 
-    /// The operating point of the rotor of `spec` with mass properties `mass` (module doc):
-    /// the centred bias for a vertical rotor or an indeterminate one.
+    /// The point the linear plants of the rotor of `spec` with mass properties `mass` are built
+    /// at (module doc): the loaded point, or the centred bias for a vertical rotor, an
+    /// indeterminate one, or one with an axis beyond its bias ([`plant_axes`]).
     pub fn of(spec: &RotorSpec, mass: &MassProperties) -> Self {
-        Self::with_loads(spec, &weight_shares(spec, mass).unwrap_or_default())
+        let loaded = Self::with_loads(spec, &weight_shares(spec, mass).unwrap_or_default());
+        Self {
+            axes: plant_axes(loaded.axes, Self::centred(spec).axes),
+        }
     }
 
     /// The operating point with the static loads `loads_n` (+y, N, one per AMB; empty: none).
@@ -148,9 +153,18 @@ impl OperatingPoint {
             .collect();
         Self { axes }
     }
+}
 
-    /// Some axis is beyond its bias.
-    pub fn beyond_bias(&self) -> bool {
-        self.axes.iter().any(|a| a.beyond_bias)
+/// The axes every linear plant is built at: the `loaded` ones, or the `centred` ones when some
+/// loaded axis is beyond its bias. There one coil is off at rest and the axis pulls one way
+/// only: no linearisation of the machine at rest is a promise, and the one-coil law's larger
+/// `k_s` leaves the controller synthesis (PID tuning, LQ, LQG) without a plant it can close.
+/// The design then tunes and judges the loop on the centred bias, says in words that no linear
+/// verdict is a promise, and the simulation runs the nonlinear law at the static current.
+pub fn plant_axes(loaded: Vec<AxisPoint>, centred: Vec<AxisPoint>) -> Vec<AxisPoint> {
+    if loaded.iter().any(|a| a.beyond_bias) {
+        centred
+    } else {
+        loaded
     }
 }

@@ -189,7 +189,7 @@ fn operating_plant(
         let ki = (mag.force(i0 + hi, x0) - mag.force(i0 - hi, x0)) / (2.0 * hi);
         let row = station(lin, z, d)?;
         let col = force_column(lin, &row)?;
-        let design = mag.actuator.at_static_current(static_current(sim, k));
+        let design = design_axis(sim, k);
         let dk = ks - design.negative_stiffness;
         for i in 0..a.nrows() {
             for (j, r) in row.iter().enumerate() {
@@ -204,6 +204,19 @@ fn operating_plant(
 /// The static current of AMB axis `k` (0 without a static load).
 pub(super) fn static_current(sim: &Simulation, k: usize) -> f64 {
     sim.static_current_a.get(k).copied().unwrap_or(0.0)
+}
+
+/// The `k_i`, `k_s` of AMB axis `k` in the design's plant: at the static currents, or at the
+/// centred bias when some axis is beyond its bias ([`crate::plant::operating_point::plant_axes`]).
+pub(super) fn design_axis(sim: &Simulation, k: usize) -> crate::plant::AxisPoint {
+    let at = |i: &dyn Fn(usize) -> f64| -> Vec<crate::plant::AxisPoint> {
+        let m = &sim.rotor.magnets;
+        (0..m.len())
+            .map(|j| m[j].actuator.at_static_current(i(j)))
+            .collect()
+    };
+    let loaded = at(&|j| static_current(sim, j));
+    crate::plant::operating_point::plant_axes(loaded, at(&|_| 0.0))[k]
 }
 
 pub(super) fn station(lin: &LinearErom, z: f64, d: Direction) -> Result<Vec<f64>, SimError> {

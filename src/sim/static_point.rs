@@ -29,7 +29,7 @@
 
 use super::controller::{ControllerKind, DigitalController};
 use super::scenario::Simulation;
-use super::stability::{force_column, law_at, plant_at, static_current, station};
+use super::stability::{design_axis, force_column, law_at, plant_at, station};
 use super::SimError;
 use crate::erom::{Direction, LinearErom};
 use crate::linalg::dense::solve_nonsingular;
@@ -265,7 +265,7 @@ impl Equations {
         let i = self.currents(z);
         for (k, mag) in sim.rotor.magnets.iter().enumerate() {
             let x = dot(&self.rows[k], &z[..self.nd]);
-            let design = mag.actuator.at_static_current(static_current(sim, k));
+            let design = design_axis(sim, k);
             let (ki, ks) = (design.current_gain, design.negative_stiffness);
             let (hx, hi) = (1e-9, 1e-6);
             let f = mag.force(i[k], x);

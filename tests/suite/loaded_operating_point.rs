@@ -216,3 +216,48 @@ fn simulation_static_point_is_the_loaded_loop() {
     assert!((rho - design).abs() < 1e-12, "{rho} vs design {design}");
     assert!(rho > 1.0, "{rho}");
 }
+
+/// (d) Beyond the bias: the seed rotor set horizontal hangs most of its 11 kg on B6, whose
+/// static current (several amperes) is far beyond its 0.4 A bias. One coil is off at rest, so no
+/// linearisation is a promise: the design tunes and judges the loop on the centred bias, i.e.
+/// its summary and verdicts are those of the same rotor set vertical (the centred plant, exactly),
+/// and it says in words, first in the text, that no linear verdict is a promise there.
+#[test]
+fn beyond_the_bias_the_design_is_the_centred_one_and_says_so() {
+    let text = std::fs::read_to_string("examples/seed_rotor.toml").unwrap();
+    assert!(!text.contains("orientation"));
+    let dir = std::env::temp_dir().join(format!("ambrotor-loaded-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("seed_horizontal.toml");
+    std::fs::write(
+        &path,
+        text.replace("[rotor]\n", "[rotor]\norientation = \"horizontal\"\n"),
+    )
+    .unwrap();
+    let p = path.to_str().unwrap();
+    let speeds = ["--speeds", "0:200:2"];
+    let h = ambrotor_json(&["design", p, speeds[0], speeds[1]]);
+    let v = ambrotor_json(&["design", "examples/seed_rotor.toml", speeds[0], speeds[1]]);
+    let b6 = h["static_load"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["amb"] == "B6")
+        .unwrap();
+    assert_eq!(b6["beyond_bias"], true, "{b6}");
+    assert!(b6["control_current_a"].as_f64().unwrap() > 0.4, "{b6}");
+    assert_eq!(h["summary"], v["summary"]);
+    assert_eq!(h["verdicts"], v["verdicts"]);
+    let words = h["operating_point"].as_array().unwrap();
+    assert!(words.iter().any(|w| {
+        let w = w.as_str().unwrap();
+        w.contains("B6") && w.contains("beyond") && w.contains("centred bias")
+    }));
+    let o = Command::new(env!("CARGO_BIN_EXE_ambrotor"))
+        .args(["design", p, speeds[0], speeds[1]])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    let first = out.lines().nth(1).unwrap_or_default();
+    assert!(first.starts_with("NOT A PROMISE: B6"), "{out}");
+}

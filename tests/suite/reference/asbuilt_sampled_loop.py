@@ -2,7 +2,8 @@
 tests/suite/whole_rotor.rs): numpy FE of the Timoshenko beam (Friswell et al., Dynamics of
 Rotating Machines, the closed-form cylindrical element with Cowper's shear coefficient), the
 rings lumped at their nodes (mass, polar and diametral inertia from their geometry), modal
-damping on every elastic free-free mode, the AMB force law f = k_i i + k_s x, and the DSP loop of
+damping on every elastic free-free mode, the AMB force law f = k_i i + k_s x (on a horizontal rotor the y axes linearised where the weight
+puts them: the static current of each AMB's share and the differential law there), and the DSP loop of
 the file's [controller.chain]: per axis the law (the seed's sensor filter and lead-lag of eq. 27,
 or the file's transfer function or PID) discretised by Tustin, the plant with the amplifier's and the
 sensor's first-order lags held over one sample (exact ZOH), the delay a whole number of samples.
@@ -132,6 +133,39 @@ for a in ambs:
     kf = mu0 * a["coil_turns"] ** 2 * a["pole_area"] * np.cos(np.radians(a["pole_angle_deg"])) / 4
     kis.append(4 * kf * a["bias_current"] / a["air_gap"] ** 2)
     kss.append(4 * kf * a["bias_current"] ** 2 / a["air_gap"] ** 3)
+# A horizontal rotor hangs its weight W = m g (-y) on the two AMBs: their upward shares from the
+# moment balance, F_1 = W (z_2 - z_g)/(z_2 - z_1), F_2 = W (z_g - z_1)/(z_2 - z_1), with the mass
+# and first moment of this FE mass matrix (the rigid translation u = 1 and tilt u = z, theta = 1).
+# The DSP holds the rotor at the centre with the static current i_s = F/k_i on the y axis, where
+# the differential law F = k[(i0 + i)^2/(g - x)^2 - (i0 - i)^2/(g + x)^2] linearises to
+#   |i_s| < i0:  dF/dx = 4 k (i0^2 + i_s^2)/g^3 = k_s (1 + (i_s/i0)^2),  dF/di = k_i
+#   |i_s| >= i0: the other coil is off, F = k (i0 + |i_s|)^2/(g - x)^2:
+#                dF/dx = 2 k (i0 + |i_s|)^2/g^3,  dF/di = 2 k (i0 + |i_s|)/g^2
+# (an AMB given by its linearised coefficients keeps them: no bias to load). The x axes carry no
+# static load; a vertical rotor none.
+GRAVITY = 9.80665
+ks_axes = [[k, k] for k in kss]  # (x, y) per AMB
+ki_axes = [[k, k] for k in kis]
+if spec.get("rotor", {}).get("orientation", "vertical") == "horizontal":
+    assert len(ambs) == 2
+    trans, tilt = np.zeros(n), np.zeros(n)
+    trans[0::2] = 1.0
+    tilt[0::2], tilt[1::2] = nodes, 1.0
+    mass = trans @ M @ trans
+    zg = (trans @ M @ tilt) / mass
+    (z1, z2), weight = [a["z"] for a in ambs], mass * GRAVITY
+    for a, share in zip(ambs, [weight * (z2 - zg) / (z2 - z1), weight * (zg - z1) / (z2 - z1)]):
+        if "current_gain" in a:
+            continue
+        j = ambs.index(a)
+        kf = mu0 * a["coil_turns"] ** 2 * a["pole_area"] * np.cos(np.radians(a["pole_angle_deg"])) / 4
+        g0, i0 = a["air_gap"], a["bias_current"]
+        i_s = share / kis[j]
+        if abs(i_s) < i0:
+            ks_axes[j][1] = 4 * kf * (i0 * i0 + i_s * i_s) / g0**3
+        else:
+            ks_axes[j][1] = 2 * kf * (i0 + abs(i_s)) ** 2 / g0**3
+            ki_axes[j][1] = 2 * kf * (i0 + abs(i_s)) / g0**2
 sensor_of = []  # the nearest sensor to each AMB
 for a in ambs:
     sensor_of.append(min(spec["sensor"], key=lambda s: abs(s["z"] - a["z"]))["z"])
@@ -217,7 +251,7 @@ def sampled_plant(speed_hz):
         isn = node(sensor_of[a])
         Bf[p * n + 2 * ia, j] = 1.0
         Cy[j, p * n + 2 * isn] = 1.0
-        K2[p * n + 2 * ia, p * n + 2 * ia] -= kss[a]
+        K2[p * n + 2 * ia, p * n + 2 * ia] -= ks_axes[a][p]
     Minv = np.linalg.inv(M2)
     N = 2 * n
     # States: q, q_dot, amplifier currents, sensor outputs (with a sensor lag); input: current
@@ -230,7 +264,7 @@ def sampled_plant(speed_hz):
     A[N:2 * N, :N] = -Minv @ K2
     A[N:2 * N, N:2 * N] = -Minv @ C2
     B = np.zeros((nx, na))
-    force = Minv @ Bf @ np.diag([kis[a] for a, _ in axes])
+    force = Minv @ Bf @ np.diag([ki_axes[a][p] for a, p in axes])
     if wa:
         A[N:2 * N, 2 * N:2 * N + na] = force
         A[2 * N:2 * N + na, 2 * N:2 * N + na] = -wa * np.eye(na)
