@@ -109,12 +109,15 @@ fn loaded_vertical_translation_matches_the_closed_form() {
     );
 }
 
+/// `ambrotor ARGS`: its output.
+fn ambrotor(args: &[&str]) -> std::process::Output {
+    let bin = env!("CARGO_BIN_EXE_ambrotor");
+    Command::new(bin).args(args).output().unwrap()
+}
+
+/// `ambrotor ARGS --json`: its JSON.
 fn ambrotor_json(args: &[&str]) -> serde_json::Value {
-    let o = Command::new(env!("CARGO_BIN_EXE_ambrotor"))
-        .args(args)
-        .arg("--json")
-        .output()
-        .unwrap();
+    let o = ambrotor(&[args, &["--json"]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_slice(&o.stdout).unwrap()
 }
@@ -253,10 +256,7 @@ fn beyond_the_bias_the_design_is_the_centred_one_and_says_so() {
         let w = w.as_str().unwrap();
         w.contains("B6") && w.contains("beyond") && w.contains("centred bias")
     }));
-    let o = Command::new(env!("CARGO_BIN_EXE_ambrotor"))
-        .args(["design", p, speeds[0], speeds[1]])
-        .output()
-        .unwrap();
+    let o = ambrotor(&["design", p, speeds[0], speeds[1]]);
     let out = String::from_utf8_lossy(&o.stdout);
     let first = out.lines().nth(1).unwrap_or_default();
     assert!(first.starts_with("NOT A PROMISE: B6"), "{out}");
