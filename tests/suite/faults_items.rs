@@ -321,7 +321,7 @@ fn overflowing_derived_quantities_and_type_errors_name_the_key() {
     // A bias current of 1.797e308 A: k_i = μ0 N² A i0 cos α / g0² overflows (info --json gave
     // current_gain null with exit 0); refused at the AMB's table.
     let text = std::fs::read_to_string(example("compressor.toml")).unwrap();
-    let hot = text.replacen("bias_current = 1.0", "bias_current = 1.797e308", 1);
+    let hot = text.replacen("bias_current = 2.0", "bias_current = 1.797e308", 1);
     let e = parse_rotor(&hot, "b.toml").unwrap_err();
     assert_eq!(e.key(), Some("amb[0]"), "{e}");
     assert!(e.to_string().contains("k_i = inf"), "{e}");
@@ -391,18 +391,18 @@ fn negative_erom_masses_are_explained() {
 #[test]
 fn unrealisable_laws_are_refused_at_their_table() {
     let text = std::fs::read_to_string(example("compressor.toml")).unwrap();
-    let pid = "kp = 27800.0\nki = 2.8e5\nkd = 30.8\n";
+    let pid = "kp = 13900.0\nki = 1.4e5\nkd = 15.4\n";
     assert!(text.contains(pid));
     let transfer = "kind = \"transfer\"\nnumerator = [1e300, 1e300]\ndenominator = [1.0, 1e10]\n";
     let cases = [
         (
             "kp",
-            text.replacen("kp = 27800.0", "kp = 1e300", 1),
+            text.replacen("kp = 13900.0", "kp = 1e300", 1),
             "controller",
         ),
         (
             "kd",
-            text.replacen("kd = 30.8", "kd = 1e308", 1),
+            text.replacen("kd = 15.4", "kd = 1e308", 1),
             "controller",
         ),
         (

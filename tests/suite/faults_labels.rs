@@ -6,7 +6,7 @@ use ambrotor::control::{radial_law_name, ControllerKind};
 use ambrotor::input::parse_rotor;
 use std::process::Command;
 
-const PID: &str = "kind = \"pid\"\nkp = 27800.0\nki = 2.8e5\nkd = 30.8\n";
+const PID: &str = "kind = \"pid\"\nkp = 13900.0\nki = 1.4e5\nkd = 15.4\n";
 
 /// The compressor example with its PID written as the equal transfer function
 /// `C(s) = k_p + k_i/s + k_d s/(1 + s/ω_d)`, `ω_d = 10 k_p/k_d` (the PID's default filter),
@@ -14,7 +14,7 @@ const PID: &str = "kind = \"pid\"\nkp = 27800.0\nki = 2.8e5\nkd = 30.8\n";
 fn compressor_as_transfer() -> String {
     let text = std::fs::read_to_string("examples/compressor.toml").expect("example");
     assert!(text.contains(PID));
-    let (kp, ki, kd) = (27800.0f64, 2.8e5f64, 30.8f64);
+    let (kp, ki, kd) = (13900.0f64, 1.4e5f64, 15.4f64);
     let wd = 10.0 * kp / kd;
     let law = format!(
         "kind = \"transfer\"\nnumerator = [{:e}, {:e}, {:e}]\ndenominator = [{:e}, 1.0, 0.0]\n",

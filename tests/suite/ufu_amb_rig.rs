@@ -20,10 +20,14 @@ use std::f64::consts::PI;
 const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/ufu_amb_rig.toml");
 
 /// The rig as ROSS models it: the file without its DSP chain (ROSS's loop is analog, with
-/// ideal amplifier and sensor).
+/// ideal amplifier and sensor) and without the weight (ROSS's magnetic bearing element is
+/// linearised at its bias current alone, with no static current: the centred `k_s`, `k_i`).
 fn ross_rig() -> RotorSpec {
-    ambrotor::input::parse_rotor(&crate::common::without_chain(FILE), "ufu_amb_rig_ross.toml")
-        .unwrap()
+    let mut spec =
+        ambrotor::input::parse_rotor(&crate::common::without_chain(FILE), "ufu_amb_rig_ross.toml")
+            .unwrap();
+    spec.orientation = ambrotor::input::Orientation::Vertical;
+    spec
 }
 
 /// ROSS `rotor.m`, kg.

@@ -43,7 +43,7 @@ from scipy.optimize import linear_sum_assignment  # noqa: E402
 ARGS = list(sys.argv)
 NAME, KIND = ARGS[1], ARGS[2]
 EXPORT = Path(ARGS[3]) if len(ARGS) > 3 else None
-sys.argv = [ARGS[0], NAME] + ([str(EXPORT)] if EXPORT else [])
+sys.argv = [ARGS[0], NAME]  # the FE plant of the example (its argv[2] would be speeds)
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import asbuilt_sampled_loop as fe  # noqa: E402  (the FE plant and PID of the same example)
 
@@ -55,6 +55,7 @@ TOL_HZ = 1e-7
 ROTOR_SHARE = 1e-9
 
 if KIND == "lqg":
+    sys.argv = [ARGS[0], NAME, str(EXPORT)]  # the FE plant above is imported already
     import asbuilt_dsp_loop as dsp  # noqa: E402  (the exported controller as the DSP steps it)
 
     CTRL = json.loads((EXPORT / "lqg" / "controller.json").read_text())
