@@ -14,7 +14,11 @@
 //!                                        C_s the isotropic part of the supports' damping),
 //! ```
 //!
-//! `T` the rows `φ_r(z)` of the translation at a station (cubic Hermite between nodes).
+//! `T` the rows `φ_r(z)` of the translation at a station (cubic Hermite between nodes). Each AMB
+//! axis adds `f = k_i i + k_s x` at its station with the `k_i`, `k_s` of its operating point
+//! ([`crate::plant::OperatingPoint`]), as in the EROM plant: a horizontal rotor's loaded y axes
+//! have a larger `k_s` than its x axes, so every matrix below is one plane's, with that plane's
+//! `K_i`, `K_s`.
 //!
 //! *The modes left out* carry their static flexibility between the stations, the residual
 //! flexibility `R` ([`ResidualFlexibility`]: `R_ab = Σ_{r > m} φ_r(a) φ_r(b) / ω_r²`, the
@@ -36,8 +40,9 @@
 //! lag the feed-through lands on the lag's state; with an ideal chain a sampled reading sees
 //! the force held over the sample before, and the analog loop solves `(I + D_k D) u = …`
 //! (`design/whole_rotor.rs`). The quasi-static model needs
-//! the left-out modes statically stable against the AMBs' negative stiffness
-//! (`λ_max(K_s R_aa) < 1`), else [`ModalError::ResidualUnstable`]. Kept to all its modes this is
+//! the left-out modes statically stable against the AMBs' negative stiffness in each plane
+//! (`λ_max(K_s R_aa) < 1` with that plane's `K_s`), else the plant is refused with
+//! [`ModalError::ResidualUnstable`]. Kept to all its modes this is
 //! the FE rotor itself (without the modal damping, exactly; `R = 0`); truncated, it is converged
 //! when adding modes no longer moves the closed-loop poles below a given frequency
 //! (`design/whole_rotor.rs`).
@@ -68,6 +73,8 @@ pub struct ModalRotor {
     /// The left-out modes' static flexibility at the rotor's AMB stations.
     residual: ResidualFlexibility,
     mesh: crate::fe::Mesh,
+    /// The FE rotor's mass properties: its weight sets the AMBs' operating point.
+    mass: crate::fe::MassProperties,
 }
 
 /// `Φᵀ B Φ` for a banded symmetric plane matrix `B`.
@@ -98,7 +105,7 @@ impl ModalRotor {
         }
         let stations: Vec<f64> = model.ambs.iter().map(|(_, a)| a.z).collect();
         let residual = modes.residual_flexibility(model, &stations)?;
-        let rotor = Self {
+        Ok(Self {
             omega: modes.omega.clone(),
             rigid: modes.rigid,
             gyro: project(&model.gp, phi),
@@ -106,41 +113,8 @@ impl ModalRotor {
             shapes: modes.shapes.clone(),
             residual,
             mesh: model.mesh.clone(),
-        };
-        let ks: Vec<f64> = model
-            .ambs
-            .iter()
-            .map(|(_, a)| a.negative_stiffness)
-            .collect();
-        let ratio = rotor.residual_stiffness_ratio(&ks);
-        if ratio >= 1.0 {
-            return Err(ModalError::ResidualUnstable { kept: m, ratio });
-        }
-        Ok(rotor)
-    }
-
-    /// `λ_max(K_s R_aa)` at the residual's stations for negative stiffnesses `ks` (module doc;
-    /// the eigenvalues of `R^½ K_s R^½`, `R` symmetric and positive semi-definite): below 1 when
-    /// the left-out modes stand statically against the AMBs.
-    fn residual_stiffness_ratio(&self, ks: &[f64]) -> f64 {
-        if self.residual.is_empty() || ks.is_empty() {
-            return 0.0;
-        }
-        let r = self.station_residual(&self.residual.stations);
-        let (lam, v) = crate::linalg::jacobi::checked_symmetric_eigen(&r);
-        let n = lam.len();
-        let half = Mat::from_fn(n, n, |i, j| {
-            (0..n)
-                .map(|k| v[(i, k)] * lam[k].max(0.0).sqrt() * v[(j, k)])
-                .sum::<f64>()
-        });
-        let s = Mat::from_fn(n, n, |i, j| {
-            (0..n)
-                .map(|k| half[(i, k)] * ks[k] * half[(k, j)])
-                .sum::<f64>()
-        });
-        let (mu, _) = crate::linalg::jacobi::checked_symmetric_eigen(&s);
-        mu.iter().copied().fold(0.0, f64::max)
+            mass: model.mass_properties(),
+        })
     }
 
     /// `R_ab` between the stations `z` (rows) and the residual's own stations (columns).
@@ -183,29 +157,9 @@ impl ModalRotor {
         format!("eta_{plane}{}", r + 1)
     }
 
-    /// One plane's stations of `spec` with the residual flexibility condensed (module doc).
-    fn condensed(&self, spec: &RotorSpec) -> Result<Condensed, PlantError> {
-        let rows = |z: f64| self.row(z).ok_or(PlantError::Station(z));
-        let amb_rows: Vec<Vec<f64>> = spec
-            .ambs
-            .iter()
-            .map(|a| rows(a.z))
-            .collect::<Result<_, _>>()?;
-        let sensor_rows: Vec<Vec<f64>> = spec
-            .sensors
-            .iter()
-            .map(|s| rows(s.z))
-            .collect::<Result<_, _>>()?;
-        let (na, ns) = (spec.ambs.len(), spec.sensors.len());
-        if self.residual.is_empty() {
-            return Ok(Condensed {
-                force: amb_rows.clone(),
-                amb_rows,
-                sensor_rows,
-                feed: vec![vec![0.0; na]; ns],
-            });
-        }
-        // The residual's column of each of the spec's AMBs, and R between the spec's stations.
+    /// `R_aa` and `R_sa` between the AMB and sensor stations of `spec` (columns: its AMBs).
+    fn station_residuals(&self, spec: &RotorSpec) -> Result<(Mat<f64>, Mat<f64>), PlantError> {
+        let na = spec.ambs.len();
         let col: Vec<usize> = (spec.ambs.iter())
             .map(|a| {
                 let at = self.residual.stations.iter().position(|&z| z == a.z);
@@ -218,7 +172,46 @@ impl ModalRotor {
         };
         let r_aa = r_of(&spec.ambs.iter().map(|a| a.z).collect::<Vec<_>>());
         let r_sa = r_of(&spec.sensors.iter().map(|s| s.z).collect::<Vec<_>>());
-        let ks: Vec<f64> = spec.ambs.iter().map(|a| a.negative_stiffness).collect();
+        Ok((r_aa, r_sa))
+    }
+
+    /// Plane `plane` (0: x, 1: y) of the stations of `spec` with the residual flexibility
+    /// condensed (module doc), each AMB axis at its operating point `op`; refused
+    /// ([`ModalError::ResidualUnstable`]) when the left-out modes are statically unstable against
+    /// that plane's `K_s`.
+    fn condensed(
+        &self,
+        spec: &RotorSpec,
+        op: &crate::plant::OperatingPoint,
+        plane: usize,
+    ) -> Result<Condensed, PlantError> {
+        let rows = |z: f64| self.row(z).ok_or(PlantError::Station(z));
+        let amb_rows: Vec<Vec<f64>> = (spec.ambs.iter())
+            .map(|a| rows(a.z))
+            .collect::<Result<_, _>>()?;
+        let sensor_rows: Vec<Vec<f64>> = (spec.sensors.iter())
+            .map(|s| rows(s.z))
+            .collect::<Result<_, _>>()?;
+        let (na, ns) = (spec.ambs.len(), spec.sensors.len());
+        let axis = |k: usize| op.axes[2 * k + plane];
+        let ks: Vec<f64> = (0..na).map(|k| axis(k).negative_stiffness).collect();
+        let current_gain = (0..na).map(|k| axis(k).current_gain).collect();
+        if self.residual.is_empty() {
+            return Ok(Condensed {
+                force: amb_rows.clone(),
+                amb_rows,
+                sensor_rows,
+                feed: vec![vec![0.0; na]; ns],
+                current_gain,
+                negative_stiffness: ks,
+            });
+        }
+        let (r_aa, r_sa) = self.station_residuals(spec)?;
+        let ratio = residual_stiffness_ratio(&r_aa, &ks);
+        if ratio >= 1.0 {
+            let kept = self.len();
+            return Err(ModalError::ResidualUnstable { kept, ratio }.into());
+        }
         let lhs = Mat::from_fn(na, na, |a, b| {
             f64::from(u8::from(a == b)) - ks[a] * r_aa[(a, b)]
         });
@@ -255,6 +248,8 @@ impl ModalRotor {
             force,
             sensor_rows,
             feed,
+            current_gain,
+            negative_stiffness: ks,
         })
     }
 
@@ -294,7 +289,8 @@ impl ModalRotor {
         let m = self.len();
         let n = 2 * m;
         let mut a = self.modal_dynamics(omega_rad_s);
-        let st = self.condensed(spec)?;
+        let op = crate::plant::OperatingPoint::of(spec, &self.mass);
+        let st = [self.condensed(spec, &op, 0)?, self.condensed(spec, &op, 1)?];
         let na = 2 * spec.ambs.len();
         let ns = 2 * spec.sensors.len();
         let mut b = Mat::<f64>::zeros(2 * n, 2 * na);
@@ -302,19 +298,21 @@ impl ModalRotor {
         let mut inputs = Vec::new();
         let mut forces = Vec::new();
         for (k, amb) in spec.ambs.iter().enumerate() {
-            let (t, h) = (&st.amb_rows[k], &st.force[k]);
             for (p, plane) in ["x", "y"].iter().enumerate() {
+                let st = &st[p];
+                let (t, h) = (&st.amb_rows[k], &st.force[k]);
+                let (ki, ks) = (st.current_gain[k], st.negative_stiffness[k]);
                 let col = 2 * k + p;
                 for i in 0..m {
-                    let g = amb.negative_stiffness * h[i];
+                    let g = ks * h[i];
                     for j in 0..m {
                         a[(n + p * m + i, p * m + j)] += g * t[j];
                     }
-                    b[(n + p * m + i, col)] = amb.current_gain * h[i];
+                    b[(n + p * m + i, col)] = ki * h[i];
                     b[(n + p * m + i, na + col)] = h[i];
                 }
                 for s in 0..spec.sensors.len() {
-                    d[(2 * s + p, col)] = amb.current_gain * st.feed[s][k];
+                    d[(2 * s + p, col)] = ki * st.feed[s][k];
                     d[(2 * s + p, na + col)] = st.feed[s][k];
                 }
                 inputs.push(format!("i_{}_{plane}", amb.name));
@@ -327,7 +325,7 @@ impl ModalRotor {
         for (k, s) in spec.sensors.iter().enumerate() {
             for (p, plane) in ["x", "y"].iter().enumerate() {
                 for i in 0..m {
-                    c[(2 * k + p, p * m + i)] = st.sensor_rows[k][i];
+                    c[(2 * k + p, p * m + i)] = st[p].sensor_rows[k][i];
                 }
                 outputs.push(format!("{}_{plane}", s.name));
             }
@@ -347,10 +345,36 @@ impl ModalRotor {
 /// One plane's AMB and sensor stations with the residual flexibility condensed (module doc):
 /// per AMB `b` its row `T_b` and the modal column of its force `h_b = Σ_a T_aᵀ F_ab`; per
 /// sensor `s` its row `T_s + Σ_b (R_sa F)_sb k_s,b T_b` and its force feed-through `(R_sa F)_sb`.
-/// Without residual `h_b = T_b`, the sensor rows are `T_s` and the feed-through is zero.
+/// Without residual `h_b = T_b`, the sensor rows are `T_s` and the feed-through is zero. Per AMB
+/// the plane's `k_i` and `k_s` at the operating point.
 struct Condensed {
     amb_rows: Vec<Vec<f64>>,
     force: Vec<Vec<f64>>,
     sensor_rows: Vec<Vec<f64>>,
     feed: Vec<Vec<f64>>,
+    current_gain: Vec<f64>,
+    negative_stiffness: Vec<f64>,
+}
+
+/// `λ_max(K_s R_aa)` for the residual `r_aa` between the AMB stations and their negative
+/// stiffnesses `ks` (module doc; the eigenvalues of `R^½ K_s R^½`, `R` symmetric and positive
+/// semi-definite): below 1 when the left-out modes stand statically against the AMBs.
+fn residual_stiffness_ratio(r_aa: &Mat<f64>, ks: &[f64]) -> f64 {
+    if ks.is_empty() {
+        return 0.0;
+    }
+    let (lam, v) = crate::linalg::jacobi::checked_symmetric_eigen(r_aa);
+    let n = lam.len();
+    let half = Mat::from_fn(n, n, |i, j| {
+        (0..n)
+            .map(|k| v[(i, k)] * lam[k].max(0.0).sqrt() * v[(j, k)])
+            .sum::<f64>()
+    });
+    let s = Mat::from_fn(n, n, |i, j| {
+        (0..n)
+            .map(|k| half[(i, k)] * ks[k] * half[(k, j)])
+            .sum::<f64>()
+    });
+    let (mu, _) = crate::linalg::jacobi::checked_symmetric_eigen(&s);
+    mu.iter().copied().fold(0.0, f64::max)
 }

@@ -43,6 +43,7 @@ mod input_errors;
 mod input_located;
 mod linalg_care;
 mod linalg_hold;
+mod loaded_operating_point;
 mod low_pass_remedy;
 mod lq_whole_rotor;
 mod lqg;
