@@ -436,7 +436,8 @@ fn unrealisable_laws_are_refused_at_their_table() {
 #[test]
 fn a_rotor_that_never_rose_has_no_nan_rise_time() {
     let text = std::fs::read_to_string(example("compressor.toml")).unwrap();
-    let weak = text.replace("current_limit = 4.0", "current_limit = 0.05");
+    assert_eq!(text.matches("current_limit = 3.0").count(), 2);
+    let weak = text.replace("current_limit = 3.0", "current_limit = 0.05");
     let dir = tempfile::tempdir().unwrap();
     let p = write(dir.path(), "weak.toml", &weak);
     let args = [
