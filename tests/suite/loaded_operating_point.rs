@@ -151,7 +151,8 @@ fn fixture() -> serde_json::Value {
 /// to 4e-9 in ρ (the FE discretisations), so 1e-6 is the FE difference with a margin of 250;
 /// 1e-6 in ρ is 1.5e-3 of the growth rate. The same rotor standing vertical (no static load)
 /// is stable with the numpy centred ρ to the same 1e-6. The static currents and the loaded k_s
-/// agree to 1e-6 relative (the FE mass and centre of gravity: numpy's against ambrotor's).
+/// agree to 1e-6 relative (the FE mass and centre of gravity: numpy's against ambrotor's). The
+/// design's text says the PID loop is unstable on the whole rotor from rest on.
 #[test]
 fn compressor_pid_at_rest_is_unstable_when_loaded() {
     let f = fixture();
@@ -184,6 +185,12 @@ fn compressor_pid_at_rest_is_unstable_when_loaded() {
         .as_array()
         .unwrap()
         .contains(&serde_json::json!(0.0)));
+    let o = ambrotor(&["design", COMPRESSOR, "--speeds", "0:200:2"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("PID: UNSTABLE on the whole rotor at 0-200 Hz"),
+        "{text}"
+    );
 
     let vertical = compressor_as("vertical");
     let v = ambrotor_json(&["design", vertical.to_str().unwrap(), "--speeds", "0:200:2"]);
