@@ -244,7 +244,9 @@ class Design(_Result):
     the document ``ambrotor design --json`` prints (verdicts, margins, critical speeds)."""
     gains: np.ndarray
     gains_tuned: bool
-    critical_speeds_hz: np.ndarray
+    #: The speeds the LQ is designed for (1x crossings of the FE rotor's own Campbell diagram),
+    #: not the machine's critical speeds (``summary["closed_loop_critical_speeds_hz"]``).
+    lq_target_speeds_hz: np.ndarray
     rigid_modes_hz: np.ndarray
     speeds_hz: np.ndarray
     stable_pid: np.ndarray
@@ -290,7 +292,8 @@ class RunUp(_Result):
     sample_rate_hz: float
     duration_s: float
     steps: int
-    critical_speeds_hz: np.ndarray
+    #: The design's LQ targets; each run's critical speeds are in its ``summary``.
+    lq_target_speeds_hz: np.ndarray
     runs: Dict[str, RunUpRun]
     note: Optional[str]
 
@@ -428,7 +431,7 @@ class Rotor:
         d = self._native.design(speeds)
         return Design(
             gains=np.array(d["gains"]), gains_tuned=d["gains_tuned"],
-            critical_speeds_hz=np.array(d["critical_speeds_hz"]),
+            lq_target_speeds_hz=np.array(d["lq_target_speeds_hz"]),
             rigid_modes_hz=np.array(d["rigid_modes_hz"]), speeds_hz=np.array(d["pid"]["speeds_hz"]),
             stable_pid=np.array(d["pid"]["stable"]), stable_lq=np.array(d["lq"]["stable"]),
             stable_lqg=np.array(d["lqg"]["stable"]), max_real_pid=np.array(d["pid"]["max_real"]),
@@ -487,7 +490,7 @@ class Rotor:
             for k, s in ((k, d[k]) for k in kinds)
         }
         return RunUp(sample_rate_hz=d["sample_rate_hz"], duration_s=d["duration_s"],
-                     steps=d["steps"], critical_speeds_hz=np.array(d["critical_speeds_hz"]),
+                     steps=d["steps"], lq_target_speeds_hz=np.array(d["lq_target_speeds_hz"]),
                      runs=runs, note=d.get("note"))
 
     def __repr__(self) -> str:

@@ -83,12 +83,12 @@ def frf(f, ax: Optional[Tuple[Any, Any]] = None):
 
 def design(d, ax: Optional[Any] = None):
     """The largest real part of the closed-loop poles against spin speed, PID alone and PID + LQ
-    on the design model, the stability limit (0) dashed, and the critical speeds marked."""
+    on the design model, the stability limit (0) dashed, and the speeds the LQ is designed for marked."""
     ax = _axes(ax)
     ax.plot(d.speeds_hz, d.max_real_pid, "-", label="PID")
     ax.plot(d.speeds_hz, d.max_real_lq, "-", label="PID + LQ")
     ax.axhline(0.0, linestyle="--", color="black", label="stability limit")
-    for s in d.critical_speeds_hz:
+    for s in d.lq_target_speeds_hz:
         ax.axvline(s, linestyle=":", color="grey")
     ax.set_xlabel("spin speed [Hz]")
     ax.set_ylabel("largest Re s [1/s]")

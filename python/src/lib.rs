@@ -373,7 +373,7 @@ impl NativeRotor {
         let out = PyDict::new(py);
         out.set_item("gains", &d.synthesis.gains)?;
         out.set_item("gains_tuned", d.synthesis.gains_tuned)?;
-        out.set_item("critical_speeds_hz", &d.synthesis.critical_speeds_hz)?;
+        out.set_item("lq_target_speeds_hz", &d.synthesis.critical_speeds_hz)?;
         out.set_item("rigid_modes_hz", &d.analyses.rigid_modes_hz)?;
         let bad = &summary.unstable_speeds_hz;
         out.set_item("pid", speed_points(py, &d.analyses.campbell_pid, &bad.pid)?)?;

@@ -7,8 +7,8 @@
 //!   and `min_damping_ratio`, the whole rotor for PID and PID + LQG, the sampled design model
 //!   for PID + LQ); `max_real_*`, 1/s: the largest real part of the analog design model's
 //!   closed-loop poles (`campbell_*`), a margin figure, not the verdict.
-//! - `sensitivity`: ISO 14839-3 at the controller input, the worst of rest and the critical
-//!   speeds (a loop unstable at a speed of the grid has no zone and fails `zone_ab_*`) (`s_max_*`, `iso_zone_*`, `zone_ab_*`: zone A or B, `gain_margin_db_*`,
+//! - `sensitivity`: ISO 14839-3 at the controller input, the worst of rest and the
+//!   speeds the LQ is designed for (a loop unstable at a speed of the grid has no zone and fails `zone_ab_*`) (`s_max_*`, `iso_zone_*`, `zone_ab_*`: zone A or B, `gain_margin_db_*`,
 //!   `phase_margin_deg_*`: the smallest over the axes) for PID and PID + LQG; for PID + LQ
 //!   (ideal, full state measured: no controller input) the design's input-side peak
 //!   (`s_max_lq`, `iso_zone_lq`, `zone_ab_lq`).
@@ -146,7 +146,10 @@ fn stability(row: &mut Row, kind: ControllerKind, points: &[SpeedPoint], s: &Des
         format!("min_damping_{c}"),
         Some(min_damping).filter(|v| v.is_finite()).into(),
     ));
-    row.push((format!("first_unstable_hz_{c}"), unstable.first().copied().into()));
+    row.push((
+        format!("first_unstable_hz_{c}"),
+        unstable.first().copied().into(),
+    ));
 }
 
 /// `|S|max`, its zone and whether it is A or B; an unstable loop has no zone (its `|S|` says

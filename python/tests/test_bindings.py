@@ -163,6 +163,6 @@ def test_simulate_levitation_equals_cli(rotor, tmp_path):
         assert s["lqg"][k] == c["lqg"][k], k
     np.testing.assert_array_equal(s["lqg"]["max_current_a"], c["lqg"]["max_current_a"])
     np.testing.assert_array_equal(s["lqg"]["max_displacement_m"], c["lqg"]["max_displacement_m"])
-    assert s["critical_speeds_hz"] == c["critical_speeds_hz"] and s["steps"] == c["steps"]
+    assert s["lq_target_speeds_hz"] == c["lq_target_speeds_hz"] and s["steps"] == c["steps"]
     with pytest.raises(ab.AmbrotorError, match="unbalance needs speed_hz"):
         rotor.simulate("unbalance", controller="pid")

@@ -60,7 +60,7 @@ def test_design_equals_cli(rigid):
     c = json.loads(out.stdout)
     assert isinstance(d.gains, np.ndarray) and d.gains.dtype == float
     np.testing.assert_array_equal(d.gains, c["gains_a_per_m"])
-    np.testing.assert_array_equal(d.critical_speeds_hz, c["critical_speeds_hz"])
+    np.testing.assert_array_equal(d.lq_target_speeds_hz, c["lq_target_speeds_hz"])
     np.testing.assert_array_equal(d.rigid_modes_hz, c["rigid_modes_hz"])
     for k in ("stable", "stable_pid", "stable_lqg", "lq_weight", "riccati_residual", "campbell"):
         assert d.summary[k] == c[k], k
@@ -99,7 +99,7 @@ def test_runup_is_a_typed_result_equal_to_the_cli(tmp_path):
     np.testing.assert_array_equal(pid.max_displacement_m, c["pid"]["max_displacement_m"])
     np.testing.assert_array_equal(pid.max_current_a, c["pid"]["max_current_a"])
     assert pid.touchdown == c["pid"]["touchdown"] and pid.verdict == c["pid"]["verdict"]
-    np.testing.assert_array_equal(run.critical_speeds_hz, c["critical_speeds_hz"])
+    np.testing.assert_array_equal(run.lq_target_speeds_hz, c["lq_target_speeds_hz"])
     assert run.sample_rate_hz == c["sample_rate_hz"] and run.steps == c["steps"]
 
 
@@ -115,4 +115,4 @@ def test_a_simulation_computes_one_campbell_which_the_design_shares():
     d = r.design(SPEEDS)
     c = r.computations()
     assert (c["campbell"], c["process_campbell"], c["design"]) == (1, p0 + 1, 1), c
-    np.testing.assert_array_equal(s["critical_speeds_hz"], d.critical_speeds_hz)
+    np.testing.assert_array_equal(s["lq_target_speeds_hz"], d.lq_target_speeds_hz)

@@ -17,7 +17,6 @@ use acceptance::acceptance_table;
 use ambrotor::closedloop::analysis::log_grid;
 use ambrotor::closedloop::{Design, LoopController, ResponseKind, SpeedPoint};
 use ambrotor::control::LoopAsBuilt;
-use ambrotor::input::RotorSpec;
 use ambrotor::report::{figures, format_table, write_csv, Cell, Figure, Style};
 use ambrotor::study::stability::design_speeds_for;
 use ambrotor::study::{ControllerBode, DesignSummary, EquivalentSets, Study};
@@ -216,7 +215,7 @@ fn reductions_text(d: &Design) -> String {
 fn sensitivity_text(d: &Design) -> String {
     let axes: Vec<&str> = d.synthesis.axes.iter().map(|a| a.name.as_str()).collect();
     let mut t = String::new();
-    t += "\ninput-side sensitivity of the full-state LQ loop (peak |S| at the path input U, over rest and the critical speeds)\n";
+    t += "\ninput-side sensitivity of the full-state LQ loop (peak |S| at the path input U, over rest and the speeds the LQ is designed for)\n";
     let srows: Vec<Vec<Cell>> = axes
         .iter()
         .enumerate()

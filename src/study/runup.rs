@@ -228,7 +228,8 @@ pub struct RunupStudy {
     pub duration_s: f64,
     /// The design's LQ targets (the elastic 1× crossings of the FE rotor's own Campbell
     /// diagram); the speeds a run traverses are its controller's closed-loop crossings
-    /// ([`RunupStudy::crossings_in_range`]).
+    /// ([`RunupStudy::crossings_in_range`]). JSON key `lq_target_speeds_hz`.
+    #[serde(rename = "lq_target_speeds_hz")]
     pub critical_speeds_hz: Vec<f64>,
     /// The rotor-only 1× crossings (the FE model on its `[[bearing]]` supports), only for a
     /// rotor that has such supports; empty for a free-free one (its crossings are no speeds of
@@ -325,7 +326,10 @@ impl RunupStudy {
             (sim.design).search_crossings(spec, model, &opts.controllers, &opt.speed)?;
         }
         let (a, b) = (opt.speed.start_hz, opt.speed.end_hz);
-        let whole = design.and_then(|(_, d)| d.analyses.whole_rotor.as_ref());
+        let whole = match controllers {
+            Controllers::OfDesign(_, d) => d.analyses.whole_rotor.as_ref(),
+            Controllers::Designed(_) => None,
+        };
         let judge = AsBuilt::choose(spec, model, &sim, whole, [a.min(b), a.max(b)])?;
         let total = opts.controllers.len();
         let mut runs = Vec::new();

@@ -111,6 +111,9 @@ pub struct SimulationStudy {
     pub sample_rate_hz: f64,
     pub chain: SignalChain,
     pub duration_s: f64,
+    /// The speeds the LQ is designed for ([`crate::study::DesignSummary::critical_speeds_hz`]),
+    /// JSON key `lq_target_speeds_hz`; the machine's critical speeds are each run's crossings.
+    #[serde(rename = "lq_target_speeds_hz")]
     pub critical_speeds_hz: Vec<f64>,
     pub sensors: Vec<String>,
     pub ambs: Vec<String>,

@@ -48,6 +48,11 @@ pub struct DesignSummary {
     /// The rigid-mode targets of the tuning, Hz (None: the gains were given).
     pub rigid_targets_hz: Option<[f64; 2]>,
     pub axes: Vec<Axis>,
+    /// The speeds the LQ and the Kalman filter are designed for (the 1× crossings of the FE
+    /// rotor's own Campbell diagram: free-free for a rotor without `[[bearing]]` supports, as in
+    /// the paper), not the machine's critical speeds (the closed-loop crossings); JSON key
+    /// `lq_target_speeds_hz`.
+    #[serde(rename = "lq_target_speeds_hz")]
     pub critical_speeds_hz: Vec<f64>,
     pub rigid_modes_hz: Vec<f64>,
     /// Every controller stable as built at every speed: `stable_pid && stable_lq && stable_lqg`.

@@ -24,6 +24,7 @@ fn collect(v: &serde_json::Value, path: &str, out: &mut Named) {
                 let p = format!("{path}/{k}");
                 if [
                     "critical_speeds_hz",
+                    "lq_target_speeds_hz",
                     "critical_speed_hz",
                     "passed_critical_speeds_hz",
                 ]
@@ -36,7 +37,7 @@ fn collect(v: &serde_json::Value, path: &str, out: &mut Named) {
                         y => vec![y.as_f64().expect("a speed")],
                     };
                     out.values.extend(xs.iter().map(|&s| (p.clone(), s)));
-                    if k == "critical_speeds_hz" {
+                    if k == "critical_speeds_hz" || k == "lq_target_speeds_hz" {
                         out.lists.push((p.clone(), xs));
                     }
                 }

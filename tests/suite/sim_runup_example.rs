@@ -45,7 +45,7 @@ pub(crate) fn speeds(v: &serde_json::Value) -> Vec<f64> {
 fn example_runup_with_pid_lq_stays_in_the_gap_and_its_crossings_are_not_judged() {
     let d = runup("lq");
     assert!(d["default_unbalance"].as_str().unwrap().contains("G 2.5"));
-    let crit = speeds(&d["critical_speeds_hz"]);
+    let crit = speeds(&d["lq_target_speeds_hz"]);
     assert_eq!(crit.len(), 3, "{crit:?}");
     let r = &d["lq"];
     assert_eq!(r["critical_speeds_from"], "not_searched");

@@ -61,7 +61,7 @@ pub fn acceptance_table(d: &Design, loads: &[StaticLoad], operating: bool) -> St
         "delay exact"
     };
     let mut t = format!(
-        "\nat the controller input (ISO 14839-3: excitation added to the sensor signal, one axis at a time), worst of rest and the critical speeds\n{} alone, with the signal chain ({how}):\n",
+        "\nat the controller input (ISO 14839-3: excitation added to the sensor signal, one axis at a time), worst of rest and the speeds the LQ is designed for\n{} alone, with the signal chain ({how}):\n",
         d.synthesis.law
     );
     let unstable = |c: LoopController| super::unstable_as_built(d, c);

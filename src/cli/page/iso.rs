@@ -82,7 +82,7 @@ pub(super) fn iso_section(study: &Study) -> Option<Section> {
     Some(
         section
             .block(Block::table(
-                super::verdicts::relabel(&format!("At the controller input, where ISO 14839-3 takes it (excitation added to the sensor signal, one axis at a time, every other loop closed), with {chain}: peak |S| per axis, its ISO 14839-3 zone (A below 3 = 9.5 dB, B below 4 = 12 dB, C below 5 = 14 dB, D above), the gain and phase margins of the loop broken there, the worst of rest and the critical speeds; ambrotor design, design.json (sensitivity_peaks, iso_zone, gain_margin_db, phase_margin_deg; *_pid for PID alone)"), law),
+                super::verdicts::relabel(&format!("At the controller input, where ISO 14839-3 takes it (excitation added to the sensor signal, one axis at a time, every other loop closed), with {chain}: peak |S| per axis, its ISO 14839-3 zone (A below 3 = 9.5 dB, B below 4 = 12 dB, C below 5 = 14 dB, D above), the gain and phase margins of the loop broken there, the worst of rest and the speeds the LQ is designed for; ambrotor design, design.json (sensitivity_peaks, iso_zone, gain_margin_db, phase_margin_deg; *_pid for PID alone)"), law),
                 &[
                     "controller",
                     "axis",
@@ -97,7 +97,7 @@ pub(super) fn iso_section(study: &Study) -> Option<Section> {
                 rows,
             ))
             .block(Block::table(
-                "The input-side loop (broken at the current input of the full-state LQ loop, the design model without the chain): peak |S| per axis over rest and the critical speeds; design.json (sensitivity_peaks_lq_input_side, sensitivity_peaks_pid_input_side)",
+                "The input-side loop (broken at the current input of the full-state LQ loop, the design model without the chain): peak |S| per axis over rest and the speeds the LQ is designed for; design.json (sensitivity_peaks_lq_input_side, sensitivity_peaks_pid_input_side)",
                 &["axis", &pid, &format!("{pid} + LQ"), &format!("zone ({pid} + LQ)")],
                 input_side,
             )),

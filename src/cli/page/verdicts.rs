@@ -160,7 +160,7 @@ pub(super) fn caption_for(
         }
         s if s.starts_with("frf_") && s != "frf_30hz" && s != "frf_0hz" => (
             title.to_string(),
-            format!("Response at a critical speed: {name} alone, with PID + LQ (ideal, design model) and PID + LQG; the LQ lowers the elastic resonance crossing 1×."),
+            format!("Response at a speed the LQ is designed for (a 1× crossing of the FE rotor's own Campbell diagram, design.json lq_target_speeds_hz; the machine's critical speeds are the closed-loop crossings): {name} alone, with PID + LQ (ideal, design model) and PID + LQG; the LQ lowers the elastic resonance crossing 1×."),
         ),
         _ => (title.to_string(), default.to_string()),
     };

@@ -49,7 +49,7 @@ use faer::{c64, Mat};
 use serde::Serialize;
 use std::f64::consts::PI;
 
-/// The verdict of one axis: the worst of rest and the critical speeds.
+/// The verdict of one axis: the worst of rest and the speeds the LQ is designed for.
 #[derive(Clone, Debug, Serialize)]
 pub struct AxisVerdict {
     pub axis: String,

@@ -3,7 +3,7 @@
 //! closed-loop Campbell diagrams with the scheduled gains, the frequency responses at the
 //! reference and critical speeds with the peak reductions of each elastic mode (PID vs PID + LQ
 //! on the design model, PID vs PID + LQG on the loop as built), and the sensitivity peaks
-//! (ISO 14839-3) over rest and the critical speeds.
+//! (ISO 14839-3) over rest and the speeds the LQ is designed for.
 
 use super::{
     db, CriticalSpeeds, DesignError, Designer, GainTable, LqgRigidChange, PeakReduction, Response,

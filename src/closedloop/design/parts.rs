@@ -72,7 +72,7 @@ pub struct DesignAnalyses {
     pub rigid_change_db: Vec<(f64, f64)>,
     /// The same with PID + LQG.
     pub lqg_rigid_change_db: Vec<LqgRigidChange>,
-    /// Largest |S| per axis over rest and the critical speeds, PID and PID+LQ.
+    /// Largest |S| per axis over rest and the speeds the LQ is designed for, PID and PID+LQ.
     pub sensitivity_pid: Vec<f64>,
     pub sensitivity_lq: Vec<f64>,
     /// |S| per axis at rest over `sensitivity_hz` (PID+LQ), for the plot.
