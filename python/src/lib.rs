@@ -133,14 +133,7 @@ fn from_ross(path: &str) -> PyResult<NativeRotor> {
     input::load_ross(path).map(rotor).map_err(file_error)
 }
 
-/// Per speed of the design: the analog design model's largest real part (`max_real`, a margin
-/// figure) and the verdict on the loop as built (`stable`: the speed is not among the
-/// verdict's `unstable` speeds).
-fn speed_points<'py>(
-    py: Python<'py>,
-    points: &[SpeedPoint],
-    unstable: &[f64],
-) -> PyResult<Bound<'py, PyDict>> {
+fn speed_points<'py>(py: Python<'py>, points: &[SpeedPoint]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item(
         "speeds_hz",
@@ -152,9 +145,7 @@ fn speed_points<'py>(
     )?;
     d.set_item(
         "stable",
-        (points.iter())
-            .map(|p| !unstable.contains(&p.speed_hz))
-            .collect::<Vec<_>>(),
+        points.iter().map(|p| p.stable).collect::<Vec<_>>(),
     )?;
     Ok(d)
 }
@@ -375,10 +366,9 @@ impl NativeRotor {
         out.set_item("gains_tuned", d.synthesis.gains_tuned)?;
         out.set_item("lq_target_speeds_hz", &d.synthesis.critical_speeds_hz)?;
         out.set_item("rigid_modes_hz", &d.analyses.rigid_modes_hz)?;
-        let bad = &summary.unstable_speeds_hz;
-        out.set_item("pid", speed_points(py, &d.analyses.campbell_pid, &bad.pid)?)?;
-        out.set_item("lq", speed_points(py, &d.analyses.campbell_lq, &bad.lq)?)?;
-        out.set_item("lqg", speed_points(py, &d.analyses.campbell_lqg, &bad.lqg)?)?;
+        out.set_item("pid", speed_points(py, &d.analyses.campbell_pid)?)?;
+        out.set_item("lq", speed_points(py, &d.analyses.campbell_lq)?)?;
+        out.set_item("lqg", speed_points(py, &d.analyses.campbell_lqg)?)?;
         out.set_item("reductions", py_of(py, &d.analyses.reductions)?)?;
         out.set_item("responses", py_of(py, &d.analyses.responses)?)?;
         out.set_item("sensitivity_pid", &d.analyses.sensitivity_pid)?;

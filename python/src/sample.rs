@@ -2,11 +2,13 @@
 //! ([`crate::overrides`]), validated, and the asked analyses run on it, each figure a scalar
 //! keyed as the study's table names its column (`stable_pid`, `s_max_lqg`, ...).
 //!
-//! - `stability`: the design's verdict per controller over the speeds, on the loop as built
-//!   (`stable_*`, `min_damping_*`, `first_unstable_hz_*`: `design --json`'s `unstable_speeds_hz`
-//!   and `min_damping_ratio`, the whole rotor for PID and PID + LQG, the sampled design model
-//!   for PID + LQ); `max_real_*`, 1/s: the largest real part of the analog design model's
-//!   closed-loop poles (`campbell_*`), a margin figure, not the verdict.
+//! - `stability`: the analog design model's closed-loop Campbell per controller over the speeds
+//!   (not the verdict on the loop as built, which is `design --json`'s `unstable_speeds_hz`:
+//!   `stable_*`: every eigenvalue of the loop in the left half-plane at every speed;
+//!   `max_real_*`, 1/s; `min_damping_*`; `first_unstable_hz_*`). For the PID alone this is the
+//!   design's first stage ([`Designer::new`], the gains tuned or given) and its loop per speed,
+//!   without the LQ weight search and Kalman filter the full design adds: the same numbers as
+//!   the full design's `campbell_pid`.
 //! - `sensitivity`: ISO 14839-3 at the controller input, the worst of rest and the
 //!   speeds the LQ is designed for (a loop unstable at a speed of the grid has no zone and fails `zone_ab_*`) (`s_max_*`, `iso_zone_*`, `zone_ab_*`: zone A or B, `gain_margin_db_*`,
 //!   `phase_margin_deg_*`: the smallest over the axes) for PID and PID + LQG; for PID + LQ
@@ -28,10 +30,11 @@
 
 use crate::errors::{design_error, file_error, input_error, lib_error, study_error};
 use crate::overrides::{apply, Scalar};
-use ambrotor::closedloop::{ControllerVerdict, Design, SpeedPoint, UnbalancePeak};
+use ambrotor::closedloop::analysis::closed_loop_modes;
+use ambrotor::closedloop::{ControllerVerdict, Design, Designer, SpeedPoint, UnbalancePeak};
 use ambrotor::control::ControllerKind;
 use ambrotor::standards::Zone;
-use ambrotor::study::{DesignSummary, Study};
+use ambrotor::study::Study;
 use pyo3::PyResult;
 
 /// A figure of a sample: a cell of the study's table.
@@ -79,10 +82,12 @@ impl Request {
         self.analyses.iter().any(|a| a == analysis)
     }
 
-    /// The full design is needed: every stability, sensitivity and API 617 verdict is the
-    /// design's, on the loop as built (the whole rotor's verdict needs the whole design).
+    /// The full design is needed: for the sensitivity and API 617 verdicts, and for the
+    /// stability of PID + LQ or PID + LQG (the PID alone's is the design's first stage).
     fn needs_full_design(&self) -> bool {
-        self.has("sensitivity") || self.has("api617") || self.has("stability")
+        self.has("sensitivity")
+            || self.has("api617")
+            || (self.has("stability") && self.controllers.iter().any(|&c| c != ControllerKind::Pid))
     }
 }
 
@@ -95,6 +100,9 @@ pub fn run(text: &str, file: &str, overrides: &[(String, Scalar)], req: &Request
     if req.needs_full_design() {
         let d = study.design(&req.speeds_hz).map_err(study_error)?;
         design_figures(&mut row, d, req);
+    } else if req.has("stability") {
+        let points = pid_campbell(&study, &req.speeds_hz)?;
+        stability(&mut row, "pid", &points);
     }
     if req.has("runup") {
         let runs = crate::simulate(&study, "runup", None, &req.controllers, None)?;
@@ -132,24 +140,47 @@ pub fn run(text: &str, file: &str, overrides: &[(String, Scalar)], req: &Request
     Ok(row)
 }
 
-fn stability(row: &mut Row, kind: ControllerKind, points: &[SpeedPoint], s: &DesignSummary) {
-    let c = kind.name();
+/// The PID alone's closed-loop Campbell points: the design's first stage and its loop at each
+/// speed, as the full design computes its `campbell_pid`.
+pub fn pid_campbell(study: &Study, speeds_hz: &[f64]) -> PyResult<Vec<SpeedPoint>> {
+    let spec = &study.spec;
+    let erom = study.erom().map_err(study_error)?;
+    let d = Designer::new(spec, erom, &spec.controller.design).map_err(lib_error)?;
+    speeds_hz
+        .iter()
+        .map(|&s| {
+            let a = d.augmented(s).map_err(lib_error)?;
+            let (modes, max_real) = closed_loop_modes(&a.closed(None)).map_err(design_error)?;
+            Ok(SpeedPoint {
+                speed_hz: s,
+                modes,
+                max_real,
+                stable: max_real < 0.0,
+            })
+        })
+        .collect()
+}
+
+fn stability(row: &mut Row, c: &str, points: &[SpeedPoint]) {
     let max_real = points
         .iter()
         .map(|p| p.max_real)
         .fold(f64::NEG_INFINITY, f64::max);
-    let unstable = s.unstable_speeds_hz.of(kind);
-    let min_damping = *s.min_damping_ratio.of(kind);
-    row.push((format!("stable_{c}"), Cell::Bool(unstable.is_empty())));
+    let min_damping = points
+        .iter()
+        .flat_map(|p| p.modes.iter().map(|m| m.damping_ratio))
+        .fold(f64::INFINITY, f64::min);
+    let first = points.iter().find(|p| !p.stable).map(|p| p.speed_hz);
+    row.push((
+        format!("stable_{c}"),
+        Cell::Bool(points.iter().all(|p| p.stable)),
+    ));
     row.push((format!("max_real_{c}"), Cell::Float(max_real)));
     row.push((
         format!("min_damping_{c}"),
         Some(min_damping).filter(|v| v.is_finite()).into(),
     ));
-    row.push((
-        format!("first_unstable_hz_{c}"),
-        unstable.first().copied().into(),
-    ));
+    row.push((format!("first_unstable_hz_{c}"), first.into()));
 }
 
 /// `|S|max`, its zone and whether it is A or B; an unstable loop has no zone (its `|S|` says
@@ -217,7 +248,6 @@ fn api617(row: &mut Row, c: &str, peaks: &[UnbalancePeak], stable: bool) {
 }
 
 fn design_figures(row: &mut Row, d: &Design, req: &Request) {
-    let summary = DesignSummary::new("", d);
     for &kind in &req.controllers {
         let c = kind.name();
         let (points, peaks) = match kind {
@@ -225,9 +255,9 @@ fn design_figures(row: &mut Row, d: &Design, req: &Request) {
             ControllerKind::Lq => (&d.analyses.campbell_lq, &d.analyses.acceptance.api617_lq),
             ControllerKind::Lqg => (&d.analyses.campbell_lqg, &d.analyses.acceptance.api617_lqg),
         };
-        let stable = summary.unstable_speeds_hz.of(kind).is_empty();
+        let stable = points.iter().all(|p| p.stable);
         if req.has("stability") {
-            stability(row, kind, points, &summary);
+            stability(row, c, points);
         }
         if req.has("sensitivity") {
             match kind {

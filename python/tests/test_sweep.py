@@ -119,8 +119,11 @@ def test_rows_equal_single_runs_of_the_varied_files(tmp_path):
             assert row[f"phase_margin_deg_{ctl}"] == (min(pm) if pm else None)
         assert row["s_max_lq"] == max(c["sensitivity_peaks_lq_input_side"].values())
         for ctl in ("pid", "lq", "lqg"):
-            assert row[f"stable_{ctl}"] == (c["unstable_speeds_hz"][ctl] == [])
-            assert row[f"min_damping_{ctl}"] == c["min_damping_ratio"][ctl]
+            # The sweep's stability columns are the analog design model's closed-loop Campbell
+            # (design.json `campbell`, `analog_design_model_unstable_speeds_hz`).
+            assert row[f"stable_{ctl}"] == (c["analog_design_model_unstable_speeds_hz"][ctl] == [])
+            damping = [m["damping_ratio"] for p in c["campbell"][ctl] for m in p["modes"]]
+            assert row[f"min_damping_{ctl}"] == min(damping)
             peaks = c["api617" + ("" if ctl == "pid" else f"_{ctl}")]
             assert row[f"api617_amplitude_m_{ctl}"] == max(p["amplitude_m"] for p in peaks)
             assert row[f"api617_pass_{ctl}"] is None  # no [operating]: no separation verdict

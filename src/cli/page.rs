@@ -55,7 +55,7 @@ const FIGURES: &[(&str, &str, &str, &str, &str)] = &[
      "Frequency response of the thrust axis (Fig. 14).",
      "ambrotor thrust {r} --out DIR"),
     ("fig14", "", "thrust_step", "Step response of the thrust axis (Fig. 15).", "ambrotor thrust {r} --out DIR"),
-    ("beyond", "Beyond the paper", "closed_loop_campbell",
+    ("beyond", "Closed-loop Campbell diagram and sensitivity", "closed_loop_campbell",
      "Closed-loop Campbell diagram with the damping ratio of every mode (PID and PID + LQ); negative damping is instability.",
      "ambrotor design {r} --out DIR"),
     ("beyond", "", "sensitivity_controller_input",
@@ -92,9 +92,12 @@ fn fmt(v: f64) -> String {
     }
 }
 
-/// Table 1 in both frames: distance from the centre of gravity and from B5 (the paper's).
-fn table1(erom: &Erom) -> Block {
-    let b5 = erom.elements.iter().find(|e| e.name == "B5").map(|e| e.z_m);
+/// Table 1: distance from the centre of gravity, and on the paper's rotor also from B5 (the
+/// paper's frame).
+fn table1(erom: &Erom, paper: bool) -> Block {
+    let b5 = (erom.elements.iter())
+        .find(|e| paper && e.name == "B5")
+        .map(|e| e.z_m);
     let mut rows: Vec<Vec<String>> = Vec::new();
     for e in erom.elements.iter().chain(std::iter::once(&erom.reference)) {
         let mut r = vec![e.name.clone(), fmt(e.z_m), fmt(e.distance_m)];
@@ -280,7 +283,7 @@ fn figure_sections(figs: &FigureInputs, r: &str) -> Vec<Section> {
         }
         if stem == "erom_modes" {
             if let Ok(erom) = study.erom() {
-                s = s.block(table1(erom));
+                s = s.block(table1(erom, is_paper_rotor(&study.spec)));
             }
         }
         sections.push(s);

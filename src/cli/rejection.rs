@@ -114,7 +114,7 @@ pub fn run(args: &Args) -> Result<()> {
     let s = study(&args.rotor)?;
     let kind = args.controller;
     let bar = progress(1000, "run-up without and with rejection");
-    let r = RejectionStudy::run(&s.spec, s.model(), kind, args.rate_factor, |i, n| {
+    let r = s.rejection(kind, args.rate_factor, |i, n| {
         bar.set_position((1000 * i / n.max(1)) as u64)
     })?;
     bar.finish_and_clear();

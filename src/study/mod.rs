@@ -468,6 +468,24 @@ impl Study {
     }
 
     /// The run-up with and without the rotor file's unbalance rejection under the controller
+    /// `kind` designed for the run on [`Study::rotor_campbell`]
+    /// ([`rejection::RejectionStudy::run_of`]).
+    pub fn rejection(
+        &self,
+        kind: crate::sim::ControllerKind,
+        rate_factor: f64,
+        progress: impl FnMut(usize, usize),
+    ) -> Result<rejection::RejectionStudy, StudyError> {
+        let campbell = self.rotor_campbell()?;
+        self.rejection_under(
+            Controllers::Designed(&campbell),
+            kind,
+            rate_factor,
+            progress,
+        )
+    }
+
+    /// The run-up with and without the rotor file's unbalance rejection under the controller
     /// `kind` of the design over `speeds_hz` ([`rejection::RejectionStudy::run_of`]).
     pub fn rejection_of_design(
         &self,
@@ -476,11 +494,22 @@ impl Study {
         rate_factor: f64,
         progress: impl FnMut(usize, usize),
     ) -> Result<rejection::RejectionStudy, StudyError> {
-        let d = (self.erom()?, self.design(speeds_hz)?);
+        let d = Controllers::OfDesign(self.erom()?, self.design(speeds_hz)?);
+        self.rejection_under(d, kind, rate_factor, progress)
+    }
+
+    fn rejection_under(
+        &self,
+        controllers: Controllers<'_>,
+        kind: crate::sim::ControllerKind,
+        rate_factor: f64,
+        progress: impl FnMut(usize, usize),
+    ) -> Result<rejection::RejectionStudy, StudyError> {
+        let (spec, model) = (&self.spec, self.model());
         Ok(rejection::RejectionStudy::run_of(
-            &self.spec,
-            self.model(),
-            Some(d),
+            spec,
+            model,
+            controllers,
             kind,
             rate_factor,
             progress,

@@ -13,12 +13,10 @@
 //! critical speed of the ramp passed; and the loop with the filter stable at every analysed speed.
 
 use super::steady::SteadyOneX;
-use crate::closedloop::Design;
-use crate::erom::Erom;
 use crate::fe::FeModel;
 use crate::input::{RejectionMode, RotorSpec, UnbalanceRejection};
 use crate::sim::notch::DspNotch;
-use crate::sim::{ControllerKind, Scenario, SignalChain, SimError, Simulation};
+use crate::sim::{ControllerKind, Controllers, Scenario, SignalChain, SimError, Simulation};
 use serde::Serialize;
 
 /// Revolutions per window of the 1× read-out.
@@ -155,33 +153,20 @@ impl RejectionStudy {
     }
 
     /// The run-up of `kind` with and without the rotor file's unbalance rejection, the ramp at
-    /// the file's rate times `rate_factor`.
-    pub fn run(
-        spec: &RotorSpec,
-        model: &FeModel,
-        kind: ControllerKind,
-        rate_factor: f64,
-        progress: impl FnMut(usize, usize),
-    ) -> Result<RejectionStudy, SimError> {
-        Self::run_of(spec, model, None, kind, rate_factor, progress)
-    }
-
-    /// As [`RejectionStudy::run`], the controller that of `design` (a design of the same rotor
-    /// file made before on its EROM, [`Simulation::of_design`]) when given.
+    /// the file's rate times `rate_factor`, the controller that of a design of the same rotor
+    /// file made before on its EROM or designed for the run on the rotor's Campbell diagram
+    /// (`controllers`, [`Simulation::with`]).
     pub fn run_of(
         spec: &RotorSpec,
         model: &FeModel,
-        design: Option<(&Erom, &Design)>,
+        controllers: Controllers<'_>,
         kind: ControllerKind,
         rate_factor: f64,
         mut progress: impl FnMut(usize, usize),
     ) -> Result<RejectionStudy, SimError> {
         let rej = file_rejection(spec, rate_factor)?;
         let chain = SignalChain::from_spec(spec)?;
-        let mut sim = match design {
-            Some(d) => Simulation::of_design(spec, model, d, chain, &[kind])?,
-            None => Simulation::for_controllers(spec, model, chain, &[kind])?,
-        };
+        let mut sim = Simulation::with(spec, model, chain, &[kind], controllers)?;
         sim.with_default_unbalance(spec, model)?;
         let mut opt = sim.options(Scenario::Runup);
         opt.speed.rate_hz_per_s *= rate_factor;

@@ -1,7 +1,7 @@
 //! PID + LQ judged on its sampled loop as built (`closedloop/design/lq_as_built.rs`: the design
 //! model's full state fed back through the DSP, the chain and the hold) against an independent
 //! step: the simulation's own digital controller (`sim::controller`, `DigitalController::step`)
-//! run sample by sample on the simulation's sampled plant (`sim::chain::sampled_plant`) from a
+//! run sample by sample on the simulation's sampled plant (`closedloop::rejection::sampled_part`) from a
 //! generic initial state, its growth rate read from the norm of the plant state, at rest and at
 //! 200 Hz, on both examples. The verdict's rate is `ln max|z| / T` of the same speed.
 //!
@@ -12,9 +12,10 @@
 //! the windows cover many periods of the dominant pole, the others have faded relative to it;
 //! a different loop (the analog verdict, another gain, no chain) is off by far more.
 
-use ambrotor::sim::chain::sampled_plant;
+use ambrotor::closedloop::rejection::sampled_part;
 use ambrotor::sim::stability::plant_at;
 use ambrotor::sim::{ControllerKind, SignalChain, Simulation};
+use ambrotor::statespace::StateSpace;
 use ambrotor::study::{DesignDocument, Study};
 use faer::Mat;
 use std::path::Path;
@@ -27,7 +28,9 @@ fn stepped_rate(sim: &Simulation, speed_hz: f64, expected: f64) -> f64 {
     let mut ctrl = sim.controller(ControllerKind::Lq).unwrap();
     let t = 1.0 / ctrl.sample_rate_hz;
     let (a_p, b_i, c_p) = plant_at(&sim.design, speed_hz);
-    let sp = sampled_plant(&a_p, &b_i, &c_p, &ctrl.chain, t).unwrap();
+    let na = b_i.ncols();
+    let part = StateSpace::new(a_p, b_i, c_p, Mat::zeros(na, na), None).unwrap();
+    let sp = sampled_part(&part, &ctrl.chain, t).unwrap();
     let (na, ns) = (ctrl.n_axes, sp.phi.nrows());
     let seconds = (400.0 / expected.abs().max(1e-3)).min(5.0);
     let steps = (seconds / t).round() as usize;

@@ -97,6 +97,7 @@ mod thrust_as_built;
 mod touchdown_levitation;
 mod tuning_stability;
 mod ufu_amb_rig;
+mod ufu_amb_rig_sensitivity;
 mod unbalance_steady;
 mod verdict_rates;
 mod whole_rotor;

@@ -167,8 +167,9 @@ fn a_simulation_at_another_rate_finds_its_crossings_on_the_rotor_of_that_rate() 
     assert!(at_file.top_hz() >= 20_000.0 && at_rate.top_hz() >= 40_000.0);
     assert!(at_rate.len() > at_file.len());
     let kinds = [ControllerKind::Pid];
-    let sim =
-        ControlDesign::with_controllers(spec, model, None, None, 20.0, &chain, &kinds).unwrap();
+    let campbell = ControlDesign::rotor_campbell(spec, model).unwrap();
+    let sim = ControlDesign::with_controllers(spec, model, &campbell, None, 20.0, &chain, &kinds)
+        .unwrap();
     let crit = sim
         .machine_criticals(spec, model, &kinds, [0.0, 400.0])
         .unwrap();

@@ -5,7 +5,8 @@
 
 use ambrotor::fe::FeModel;
 use ambrotor::input::load;
-use ambrotor::sim::ControllerKind;
+use ambrotor::sim::design::ControlDesign;
+use ambrotor::sim::{ControllerKind, Controllers};
 use ambrotor::study::rejection::{RejectionStudy, GAP_FRACTION, TARGET_REDUCTION_DB};
 
 /// With rejection the run-up passes every critical speed in its range, the rotor within
@@ -19,7 +20,9 @@ fn seed_example_runup_with_rejection_meets_its_targets() {
     assert!(spec.controller.radial.unbalance_rejection.is_some());
     let model = FeModel::new(&spec);
     for kind in [ControllerKind::Lq, ControllerKind::Lqg] {
-        let r = RejectionStudy::run(&spec, &model, kind, 1.0, |_, _| {}).expect("study");
+        let campbell = ControlDesign::rotor_campbell(&spec, &model).expect("campbell");
+        let c = Controllers::Designed(&campbell);
+        let r = RejectionStudy::run_of(&spec, &model, c, kind, 1.0, |_, _| {}).expect("study");
         let whole: f64 = r
             .with
             .current_1x_a

@@ -168,7 +168,7 @@ fn one_set_of_critical_speeds(files: &[(String, serde_json::Value)], count: usiz
     let names: Vec<&str> = named.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, ["campbell.json", "design.json", "runup.json"]);
     let design = &named[1].1.lists[0];
-    assert_eq!(design.0, "/critical_speeds_hz");
+    assert_eq!(design.0, "/lq_target_speeds_hz");
     let reference = &design.1;
     assert_eq!(reference.len(), count, "{reference:?}");
     let same = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-10;
