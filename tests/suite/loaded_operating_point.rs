@@ -202,14 +202,17 @@ fn compressor_pid_at_rest_is_unstable_when_loaded() {
     );
 }
 
-/// (c) The simulation's static point of the same rotor is judged on the loaded loop: its
-/// spectral radius at rest is the design model's loaded one (`design_model_worst` at 0 Hz: the
-/// EROM's sampled PID loop, the same plant and controller tables), to 1e-12 (the same matrices;
-/// measured bit-identical), above 1, and its words say the loop cannot hold the rotor.
+/// (c) The simulation's static point of the same rotor is judged on the loaded loop as built:
+/// its spectral radius at rest is the design's whole-rotor one (`whole_rotor.pid.worst` at
+/// 0 Hz: the converged rotor's sampled PID loop at the loaded operating point), above 1, and its
+/// words say the loop cannot hold the rotor. The two whole-rotor models are converged each for
+/// its own run (the design's 0-200 Hz grid, the levitation at rest: different cut-offs and mode
+/// counts), so they agree to their convergence, not bit for bit: 1e-9 (measured 2.6e-11; the
+/// design model's EROM loop, 1.0006865, is 3.5e-7 away and fails it).
 #[test]
 fn simulation_static_point_is_the_loaded_loop() {
     let d = ambrotor_json(&["design", COMPRESSOR, "--speeds", "0:200:2"]);
-    let design = d["whole_rotor"]["pid"]["design_model_worst"][0]
+    let design = d["whole_rotor"]["pid"]["worst"][0]
         .as_f64()
         .unwrap();
     let s = ambrotor_json(&[
@@ -223,7 +226,7 @@ fn simulation_static_point_is_the_loaded_loop() {
     ]);
     let sp = &s["pid"]["static_point"];
     let rho = sp["spectral_radius"].as_f64().unwrap();
-    assert!((rho - design).abs() < 1e-12, "{rho} vs design {design}");
+    assert!((rho - design).abs() < 1e-9, "{rho} vs design {design}");
     assert!(rho > 1.0, "{rho}");
 }
 
