@@ -212,9 +212,7 @@ fn compressor_pid_at_rest_is_unstable_when_loaded() {
 #[test]
 fn simulation_static_point_is_the_loaded_loop() {
     let d = ambrotor_json(&["design", COMPRESSOR, "--speeds", "0:200:2"]);
-    let design = d["whole_rotor"]["pid"]["worst"][0]
-        .as_f64()
-        .unwrap();
+    let design = d["whole_rotor"]["pid"]["worst"][0].as_f64().unwrap();
     let s = ambrotor_json(&[
         "simulate",
         COMPRESSOR,
